@@ -1,0 +1,240 @@
+//! The batch evaluator: many points at once, structure of arrays.
+//!
+//! Each instruction runs as a tight loop over a block of [`LANES`] points, so the
+//! `match` on the opcode is paid once per block, not per point, and LLVM turns
+//! every arm into wide vector code. The kernel is compiled three times — AVX-512,
+//! AVX2+FMA and baseline — and the widest one the CPU supports is picked once at
+//! run time (`is_x86_feature_detected!`). Rejected: `target-cpu=native` in
+//! `.cargo/config.toml`, which is simpler but makes every binary non-portable and
+//! silently changes the code that tests run on a different machine.
+
+use crate::noise;
+use crate::tape::{Instr, OpCode, Tape};
+use std::sync::OnceLock;
+
+/// Points per block: 64 lanes = 4 AVX-512 vectors per op.
+pub const LANES: usize = 64;
+
+type Block = [f32; LANES];
+
+/// The instruction set the batch kernel was dispatched to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimdLevel {
+    /// AVX-512 (F + VL) with FMA.
+    Avx512,
+    /// AVX2 with FMA.
+    Avx2,
+    /// The target's baseline (SSE2 on x86-64, or whatever the target has).
+    Baseline,
+}
+
+/// The SIMD level this process uses (detected once).
+pub fn simd_level() -> SimdLevel {
+    static LEVEL: OnceLock<SimdLevel> = OnceLock::new();
+    *LEVEL.get_or_init(|| {
+        if std::env::var_os("SDFRAY_NO_SIMD").is_some() {
+            return SimdLevel::Baseline;
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            if is_x86_feature_detected!("avx512f")
+                && is_x86_feature_detected!("avx512vl")
+                && is_x86_feature_detected!("fma")
+            {
+                return SimdLevel::Avx512;
+            }
+            if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+                return SimdLevel::Avx2;
+            }
+        }
+        SimdLevel::Baseline
+    })
+}
+
+/// Evaluates a [`Tape`] over many points. Reuse one per thread.
+#[derive(Clone, Debug)]
+pub struct BatchEval<'t> {
+    tape: &'t Tape,
+    regs: Vec<Block>,
+    level: SimdLevel,
+}
+
+impl<'t> BatchEval<'t> {
+    /// An evaluator for `tape`.
+    pub fn new(tape: &'t Tape) -> Self {
+        BatchEval {
+            tape,
+            regs: vec![[0.0; LANES]; tape.nregs()],
+            level: simd_level(),
+        }
+    }
+
+    /// The tape this evaluator runs.
+    pub fn tape(&self) -> &'t Tape {
+        self.tape
+    }
+
+    /// The first output at each point `(xs[i], ys[i], zs[i])`, written to `out[i]`.
+    ///
+    /// # Panics
+    /// If the four slices differ in length.
+    pub fn eval(&mut self, xs: &[f32], ys: &[f32], zs: &[f32], out: &mut [f32]) {
+        let n = out.len();
+        assert!(
+            xs.len() == n && ys.len() == n && zs.len() == n,
+            "batch slices differ in length"
+        );
+        let r_out = self.tape.outputs()[0] as usize;
+        let mut start = 0;
+        while start < n {
+            let len = (n - start).min(LANES);
+            self.load(start, len, xs, ys, zs);
+            self.run();
+            out[start..start + len].copy_from_slice(&self.regs[r_out][..len]);
+            start += len;
+        }
+    }
+
+    /// Every output at each point: `outs[k][i]` is output `k` at point `i`.
+    ///
+    /// # Panics
+    /// If the slices differ in length or `outs` has fewer slices than outputs.
+    pub fn eval_all(&mut self, xs: &[f32], ys: &[f32], zs: &[f32], outs: &mut [&mut [f32]]) {
+        let n = xs.len();
+        assert!(
+            ys.len() == n && zs.len() == n,
+            "batch slices differ in length"
+        );
+        assert!(
+            outs.len() >= self.tape.outputs().len(),
+            "one output slice per tape output"
+        );
+        let mut start = 0;
+        while start < n {
+            let len = (n - start).min(LANES);
+            self.load(start, len, xs, ys, zs);
+            self.run();
+            for (o, &r) in outs.iter_mut().zip(self.tape.outputs()) {
+                o[start..start + len].copy_from_slice(&self.regs[r as usize][..len]);
+            }
+            start += len;
+        }
+    }
+
+    fn load(&mut self, start: usize, len: usize, xs: &[f32], ys: &[f32], zs: &[f32]) {
+        for (k, src) in [xs, ys, zs].into_iter().enumerate() {
+            let block = &mut self.regs[k];
+            block[..len].copy_from_slice(&src[start..start + len]);
+            // pad with the last point so that padding lanes stay finite
+            let last = block[len - 1];
+            block[len..].fill(last);
+        }
+    }
+
+    fn run(&mut self) {
+        let instrs = self.tape.instrs();
+        let regs = &mut self.regs[..];
+        match self.level {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the level was chosen by detecting these features on this CPU
+            SimdLevel::Avx512 => unsafe { kernel_avx512(instrs, regs) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above
+            SimdLevel::Avx2 => unsafe { kernel_avx2(instrs, regs) },
+            _ => kernel(instrs, regs),
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+unsafe fn kernel_avx512(instrs: &[Instr], regs: &mut [Block]) {
+    kernel(instrs, regs)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn kernel_avx2(instrs: &[Instr], regs: &mut [Block]) {
+    kernel(instrs, regs)
+}
+
+/// Run every instruction over one block of lanes.
+#[inline(always)]
+fn kernel(instrs: &[Instr], regs: &mut [Block]) {
+    let base = regs.as_mut_ptr();
+    let n = regs.len();
+    for ins in instrs {
+        assert!(
+            (ins.out as usize) < n
+                && (ins.a as usize) < n
+                && (ins.b as usize) < n
+                && (ins.c as usize) < n
+        );
+        // unused operands point at register 0 (x), which is never an output
+        assert!(ins.out != ins.a && ins.out != ins.b && ins.out != ins.c);
+        // SAFETY: indices are in bounds (checked above), and the register allocator
+        // never assigns an instruction's output to one of its operands, so `o` does
+        // not alias `a`, `b` or `c` for any operand the op reads.
+        let (o, a, b, c) = unsafe {
+            (
+                &mut *base.add(ins.out as usize),
+                &*base.add(ins.a as usize),
+                &*base.add(ins.b as usize),
+                &*base.add(ins.c as usize),
+            )
+        };
+        let k = ins.fimm();
+        macro_rules! map1 {
+            ($f:expr) => {
+                for i in 0..LANES {
+                    o[i] = $f(a[i]);
+                }
+            };
+        }
+        macro_rules! map2 {
+            ($f:expr) => {
+                for i in 0..LANES {
+                    o[i] = $f(a[i], b[i]);
+                }
+            };
+        }
+        match ins.op {
+            OpCode::Const => o.fill(k),
+            OpCode::Neg => map1!(|x: f32| -x),
+            OpCode::Abs => map1!(f32::abs),
+            OpCode::Sqrt => map1!(f32::sqrt),
+            OpCode::Square => map1!(|x: f32| x * x),
+            OpCode::Sin => map1!(crate::math::sin),
+            OpCode::Cos => map1!(crate::math::cos),
+            OpCode::Floor => map1!(f32::floor),
+            OpCode::Sign => map1!(crate::math::sign),
+            OpCode::Add => map2!(|x: f32, y: f32| x + y),
+            OpCode::Sub => map2!(|x: f32, y: f32| x - y),
+            OpCode::Mul => map2!(|x: f32, y: f32| x * y),
+            OpCode::Div => map2!(|x: f32, y: f32| x / y),
+            OpCode::Min => map2!(f32::min),
+            OpCode::Max => map2!(f32::max),
+            OpCode::Atan2 => map2!(crate::math::atan2),
+            OpCode::AddC => map1!(|x: f32| x + k),
+            OpCode::SubC => map1!(|x: f32| x - k),
+            OpCode::RSubC => map1!(|x: f32| k - x),
+            OpCode::MulC => map1!(|x: f32| x * k),
+            OpCode::DivC => map1!(|x: f32| x / k),
+            OpCode::RDivC => map1!(|x: f32| k / x),
+            OpCode::MinC => map1!(|x: f32| x.min(k)),
+            OpCode::MaxC => map1!(|x: f32| x.max(k)),
+            OpCode::Select => {
+                for i in 0..LANES {
+                    o[i] = if a[i] >= 0.0 { b[i] } else { c[i] };
+                }
+            }
+            OpCode::Noise(kind) => {
+                let seed = ins.imm;
+                for i in 0..LANES {
+                    o[i] = noise::eval(kind, seed, a[i], b[i], c[i]);
+                }
+            }
+            OpCode::Input => {}
+        }
+    }
+}

@@ -1,0 +1,169 @@
+//! The typed errors of building and compiling fields.
+//!
+//! Builders never panic on bad parameters: an invalid parameter yields an [`Sdf`]
+//! that carries a [`FieldError`] (like `reqwest`'s deferred builder errors), so
+//! chains stay readable; [`Sdf::check`] and [`Sdf::compile`] report the first one.
+//! Rejected: `Result` from every builder call, which turns every chain into a
+//! ladder of `?` and still needs a final check for combinations.
+//!
+//! [`Sdf`]: crate::Sdf
+//! [`Sdf::check`]: crate::Sdf::check
+//! [`Sdf::compile`]: crate::Sdf::compile
+
+use crate::sdf::Dim;
+
+/// Why a field could not be built or compiled.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FieldError {
+    /// A parameter is out of its valid range (negative radius, NaN, zero size, …).
+    #[error("{shape}: {param} must be {rule}, got {value}")]
+    BadParam {
+        /// The primitive or operation.
+        shape: &'static str,
+        /// The parameter's name.
+        param: &'static str,
+        /// What the parameter must be.
+        rule: &'static str,
+        /// The value given.
+        value: String,
+    },
+    /// A 2D shape where a 3D one is needed, or the reverse.
+    #[error("{op} needs a {expected} shape, got a {got} one")]
+    Dimension {
+        /// The operation.
+        op: &'static str,
+        /// The dimension it needs.
+        expected: Dim,
+        /// The dimension it got.
+        got: Dim,
+    },
+    /// An operation needs a bounded child (twist and bend derive their Lipschitz
+    /// bound from the child's extent).
+    #[error("{0} needs a bounded shape (it derives its Lipschitz bound from the shape's extent)")]
+    Unbounded(&'static str),
+    /// A polygon with too few vertices.
+    #[error("polygon needs at least 3 vertices, got {0}")]
+    TooFewVertices(usize),
+    /// A shape nested deeper than the limit.
+    #[error("shape is nested deeper than {0} levels (use union_all for many shapes)")]
+    TooDeep(usize),
+}
+
+/// Check that a value is finite and satisfies `ok`.
+pub(crate) fn check(
+    shape: &'static str,
+    param: &'static str,
+    rule: &'static str,
+    value: f32,
+    ok: impl Fn(f32) -> bool,
+) -> Result<(), FieldError> {
+    if value.is_finite() && ok(value) {
+        Ok(())
+    } else {
+        Err(FieldError::BadParam {
+            shape,
+            param,
+            rule,
+            value: format!("{value}"),
+        })
+    }
+}
+
+/// `value > 0` and finite.
+pub(crate) fn positive(
+    shape: &'static str,
+    param: &'static str,
+    value: f32,
+) -> Result<(), FieldError> {
+    check(shape, param, "positive", value, |v| v > 0.0)
+}
+
+/// `value >= 0` and finite.
+pub(crate) fn non_negative(
+    shape: &'static str,
+    param: &'static str,
+    value: f32,
+) -> Result<(), FieldError> {
+    check(shape, param, "non-negative", value, |v| v >= 0.0)
+}
+
+/// Finite.
+pub(crate) fn finite(
+    shape: &'static str,
+    param: &'static str,
+    value: f32,
+) -> Result<(), FieldError> {
+    check(shape, param, "finite", value, |_| true)
+}
+
+/// Every component finite.
+pub(crate) fn finite3(
+    shape: &'static str,
+    param: &'static str,
+    v: glam::Vec3,
+) -> Result<(), FieldError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(FieldError::BadParam {
+            shape,
+            param,
+            rule: "finite",
+            value: format!("{v}"),
+        })
+    }
+}
+
+/// Every component positive and finite.
+pub(crate) fn positive3(
+    shape: &'static str,
+    param: &'static str,
+    v: glam::Vec3,
+) -> Result<(), FieldError> {
+    if v.is_finite() && v.min_element() > 0.0 {
+        Ok(())
+    } else {
+        Err(FieldError::BadParam {
+            shape,
+            param,
+            rule: "positive in every component",
+            value: format!("{v}"),
+        })
+    }
+}
+
+/// Every component positive and finite (2D).
+pub(crate) fn positive2(
+    shape: &'static str,
+    param: &'static str,
+    v: glam::Vec2,
+) -> Result<(), FieldError> {
+    if v.is_finite() && v.min_element() > 0.0 {
+        Ok(())
+    } else {
+        Err(FieldError::BadParam {
+            shape,
+            param,
+            rule: "positive in every component",
+            value: format!("{v}"),
+        })
+    }
+}
+
+/// Every component finite (2D).
+pub(crate) fn finite2(
+    shape: &'static str,
+    param: &'static str,
+    v: glam::Vec2,
+) -> Result<(), FieldError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(FieldError::BadParam {
+            shape,
+            param,
+            rule: "finite",
+            value: format!("{v}"),
+        })
+    }
+}

@@ -1,0 +1,328 @@
+//! Interval arithmetic over the tape: a box in, a bound on the field out.
+//!
+//! Every op maps input intervals to an interval that contains the op's value at
+//! every point inside them. Containment holds for the evaluators' own `f32`
+//! results, not just for real arithmetic: round-to-nearest is monotone, so an op
+//! that is monotone in each argument, evaluated at the interval's ends, bounds the
+//! same op evaluated anywhere inside. Non-monotone ops (`sin`, `cos`, `atan2`,
+//! noise) use Lipschitz or corner arguments and are widened by a few ulps.
+//! While it runs, the evaluator records for each `min`/`max`/`select` which side can
+//! win; [`crate::Tape::simplify`] turns that into a shorter tape for the box.
+//!
+//! Rejected: affine arithmetic (tighter bounds, but several times the cost per op
+//! and no simple choice record).
+
+use crate::math;
+use crate::noise;
+use crate::tape::{Choice, OpCode, Tape};
+
+/// A closed interval `[lo, hi]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interval {
+    /// Lower bound.
+    pub lo: f32,
+    /// Upper bound.
+    pub hi: f32,
+}
+
+impl Interval {
+    /// `[lo, hi]`.
+    pub const fn new(lo: f32, hi: f32) -> Self {
+        Interval { lo, hi }
+    }
+
+    /// The degenerate interval `[v, v]`.
+    pub const fn point(v: f32) -> Self {
+        Interval { lo: v, hi: v }
+    }
+
+    /// The whole real line.
+    pub const EVERYTHING: Interval = Interval {
+        lo: f32::NEG_INFINITY,
+        hi: f32::INFINITY,
+    };
+
+    /// Whether `v` lies inside.
+    pub fn contains(self, v: f32) -> bool {
+        self.lo <= v && v <= self.hi
+    }
+
+    /// Midpoint.
+    pub fn mid(self) -> f32 {
+        0.5 * (self.lo + self.hi)
+    }
+
+    /// Half the width.
+    pub fn radius(self) -> f32 {
+        0.5 * (self.hi - self.lo)
+    }
+
+    /// The smallest interval holding both.
+    pub fn hull(self, o: Interval) -> Interval {
+        Interval::new(self.lo.min(o.lo), self.hi.max(o.hi))
+    }
+
+    /// Replace NaN bounds by infinities (an unknown bound is no bound).
+    fn sane(self) -> Interval {
+        Interval::new(
+            if self.lo.is_nan() {
+                f32::NEG_INFINITY
+            } else {
+                self.lo
+            },
+            if self.hi.is_nan() {
+                f32::INFINITY
+            } else {
+                self.hi
+            },
+        )
+    }
+
+    /// Widen by a few ulps plus an absolute epsilon (for approximated functions).
+    fn widen(self, abs: f32) -> Interval {
+        let e = |v: f32| abs + v.abs() * 4.0 * f32::EPSILON;
+        Interval::new(self.lo - e(self.lo), self.hi + e(self.hi))
+    }
+
+    fn neg(self) -> Interval {
+        Interval::new(-self.hi, -self.lo)
+    }
+
+    fn abs(self) -> Interval {
+        if self.lo >= 0.0 {
+            self
+        } else if self.hi <= 0.0 {
+            self.neg()
+        } else {
+            Interval::new(0.0, (-self.lo).max(self.hi))
+        }
+    }
+
+    fn square(self) -> Interval {
+        let a = self.abs();
+        Interval::new(a.lo * a.lo, a.hi * a.hi)
+    }
+
+    fn sqrt(self) -> Interval {
+        // √ of a negative is NaN in the point evaluators: report an unbounded interval
+        if self.lo < 0.0 {
+            if self.hi < 0.0 {
+                return Interval::new(f32::NAN, f32::NAN).sane();
+            }
+            return Interval::new(0.0, self.hi.sqrt()).hull(Interval::EVERYTHING);
+        }
+        Interval::new(self.lo.sqrt(), self.hi.sqrt())
+    }
+
+    fn add(self, o: Interval) -> Interval {
+        Interval::new(self.lo + o.lo, self.hi + o.hi).sane()
+    }
+
+    fn sub(self, o: Interval) -> Interval {
+        Interval::new(self.lo - o.hi, self.hi - o.lo).sane()
+    }
+
+    fn mul(self, o: Interval) -> Interval {
+        let p = [
+            self.lo * o.lo,
+            self.lo * o.hi,
+            self.hi * o.lo,
+            self.hi * o.hi,
+        ];
+        if p.iter().any(|v| v.is_nan()) {
+            return Interval::EVERYTHING;
+        }
+        Interval::new(
+            p[0].min(p[1]).min(p[2]).min(p[3]),
+            p[0].max(p[1]).max(p[2]).max(p[3]),
+        )
+    }
+
+    fn div(self, o: Interval) -> Interval {
+        if o.lo <= 0.0 && o.hi >= 0.0 {
+            return Interval::EVERYTHING;
+        }
+        let p = [
+            self.lo / o.lo,
+            self.lo / o.hi,
+            self.hi / o.lo,
+            self.hi / o.hi,
+        ];
+        if p.iter().any(|v| v.is_nan()) {
+            return Interval::EVERYTHING;
+        }
+        Interval::new(
+            p[0].min(p[1]).min(p[2]).min(p[3]),
+            p[0].max(p[1]).max(p[2]).max(p[3]),
+        )
+    }
+
+    /// sin/cos: the value at the midpoint ± the radius (both are 1-Lipschitz), cut to
+    /// [−1, 1].
+    fn lipschitz1(self, f: fn(f32) -> f32) -> Interval {
+        let r = self.radius();
+        if !r.is_finite() || r > 3.2 {
+            return Interval::new(-1.0, 1.0).widen(1e-6);
+        }
+        let c = f(self.mid());
+        Interval::new((c - r).max(-1.0), (c + r).min(1.0)).widen(2e-6)
+    }
+
+    fn atan2(y: Interval, x: Interval) -> Interval {
+        use std::f32::consts::PI;
+        let full = Interval::new(-PI, PI).widen(1e-5);
+        // a box that holds the origin or crosses the branch cut (x < 0, y = 0)
+        let has_origin = x.contains(0.0) && y.contains(0.0);
+        let crosses_cut = x.lo < 0.0 && y.lo < 0.0 && y.hi >= 0.0;
+        if has_origin
+            || crosses_cut
+            || !(x.lo.is_finite() && x.hi.is_finite() && y.lo.is_finite() && y.hi.is_finite())
+        {
+            return full;
+        }
+        // the angular extremes of a box seen from outside lie at its corners
+        let c = [
+            math::atan2(y.lo, x.lo),
+            math::atan2(y.lo, x.hi),
+            math::atan2(y.hi, x.lo),
+            math::atan2(y.hi, x.hi),
+        ];
+        Interval::new(
+            c[0].min(c[1]).min(c[2]).min(c[3]),
+            c[0].max(c[1]).max(c[2]).max(c[3]),
+        )
+        .widen(2e-5)
+    }
+
+    fn floor(self) -> Interval {
+        Interval::new(self.lo.floor(), self.hi.floor())
+    }
+
+    fn sign(self) -> Interval {
+        Interval::new(math::sign(self.lo), math::sign(self.hi))
+    }
+}
+
+/// Evaluates a [`Tape`] over boxes, recording branch choices. Reuse one per thread.
+#[derive(Clone, Debug)]
+pub struct IntervalEval<'t> {
+    tape: &'t Tape,
+    regs: Vec<Interval>,
+    choices: Vec<Choice>,
+}
+
+impl<'t> IntervalEval<'t> {
+    /// An evaluator for `tape`.
+    pub fn new(tape: &'t Tape) -> Self {
+        IntervalEval {
+            tape,
+            regs: vec![Interval::point(0.0); tape.nregs()],
+            choices: vec![Choice::Both; tape.len()],
+        }
+    }
+
+    /// The tape this evaluator runs.
+    pub fn tape(&self) -> &'t Tape {
+        self.tape
+    }
+
+    /// The choices recorded by the last [`eval`](Self::eval), one per instruction.
+    pub fn choices(&self) -> &[Choice] {
+        &self.choices
+    }
+
+    /// A bound on the first output over the box `x × y × z`.
+    pub fn eval(&mut self, x: Interval, y: Interval, z: Interval) -> Interval {
+        let r = &mut self.regs;
+        r[0] = x;
+        r[1] = y;
+        r[2] = z;
+        for (ins, choice) in self.tape.instrs().iter().zip(self.choices.iter_mut()) {
+            let a = r[ins.a as usize];
+            let k = Interval::point(ins.fimm());
+            let pick = |a: Interval, b: Interval, min: bool| -> (Interval, Choice) {
+                let v = if min {
+                    Interval::new(a.lo.min(b.lo), a.hi.min(b.hi))
+                } else {
+                    Interval::new(a.lo.max(b.lo), a.hi.max(b.hi))
+                };
+                // NaN-free inputs only: min/max ignore a NaN operand, so never prune then
+                let c = if a.lo.is_nan() || a.hi.is_nan() || b.lo.is_nan() || b.hi.is_nan() {
+                    Choice::Both
+                } else if (min && a.hi < b.lo) || (!min && a.lo > b.hi) {
+                    Choice::Left
+                } else if (min && b.hi < a.lo) || (!min && b.lo > a.hi) {
+                    Choice::Right
+                } else {
+                    Choice::Both
+                };
+                (v, c)
+            };
+            *choice = Choice::Both;
+            let v = match ins.op {
+                OpCode::Const => k,
+                OpCode::Neg => a.neg(),
+                OpCode::Abs => a.abs(),
+                OpCode::Sqrt => a.sqrt(),
+                OpCode::Square => a.square(),
+                OpCode::Sin => a.lipschitz1(math::sin),
+                OpCode::Cos => a.lipschitz1(math::cos),
+                OpCode::Floor => a.floor(),
+                OpCode::Sign => a.sign(),
+                OpCode::Add => a.add(r[ins.b as usize]),
+                OpCode::Sub => a.sub(r[ins.b as usize]),
+                OpCode::Mul => a.mul(r[ins.b as usize]),
+                OpCode::Div => a.div(r[ins.b as usize]),
+                OpCode::Min | OpCode::Max => {
+                    let (v, c) = pick(a, r[ins.b as usize], ins.op == OpCode::Min);
+                    *choice = c;
+                    v
+                }
+                OpCode::MinC | OpCode::MaxC => {
+                    let (v, c) = pick(a, k, ins.op == OpCode::MinC);
+                    *choice = c;
+                    v
+                }
+                OpCode::Atan2 => Interval::atan2(a, r[ins.b as usize]),
+                OpCode::AddC => a.add(k),
+                OpCode::SubC => a.sub(k),
+                OpCode::RSubC => k.sub(a),
+                OpCode::MulC => a.mul(k),
+                OpCode::DivC => a.div(k),
+                OpCode::RDivC => k.div(a),
+                OpCode::Select => {
+                    let (b, c) = (r[ins.b as usize], r[ins.c as usize]);
+                    if a.lo >= 0.0 {
+                        *choice = Choice::Left;
+                        b
+                    } else if a.hi < 0.0 {
+                        *choice = Choice::Right;
+                        c
+                    } else {
+                        b.hull(c)
+                    }
+                }
+                OpCode::Noise(kind) => {
+                    // the value at the box centre ± L·(half diagonal), cut to the amplitude
+                    let (b, c) = (r[ins.b as usize], r[ins.c as usize]);
+                    let amp = kind.amplitude();
+                    let half = if kind.is_3d() {
+                        (a.radius().powi(2) + b.radius().powi(2) + c.radius().powi(2)).sqrt()
+                    } else {
+                        (a.radius().powi(2) + b.radius().powi(2)).sqrt()
+                    };
+                    if half.is_finite() && half * kind.lipschitz() < amp {
+                        let v = noise::eval(kind, ins.imm, a.mid(), b.mid(), c.mid());
+                        let d = half * kind.lipschitz();
+                        Interval::new((v - d).max(-amp), (v + d).min(amp)).widen(1e-5)
+                    } else {
+                        Interval::new(-amp, amp).widen(1e-5)
+                    }
+                }
+                OpCode::Input => unreachable!("inputs are not instructions"),
+            };
+            r[ins.out as usize] = v;
+        }
+        r[self.tape.outputs()[0] as usize]
+    }
+}

@@ -1,0 +1,322 @@
+//! Lowering: the one recursive walk of the graph, generic over the number type.
+//!
+//! [`lower`] computes a node's distance from its children's, for any [`Num`]: with
+//! `f32` it is the tree-walking reference evaluator, with the builder's handle it
+//! records the tape. Material weights ride along through the [`Mats`] parameter:
+//! `()` when only the distance is wanted (costs nothing), a weight per material
+//! tag when shading needs to know which surface was hit and how smooth blends mix.
+
+use crate::builder::{self, E};
+use crate::error::FieldError;
+use crate::num::{Num, V3, v2, v3};
+use crate::sdf::{CombineOp, Dim, Node, Sdf};
+use crate::tape::Tape;
+use glam::Vec3;
+use std::f32::consts::{FRAC_1_SQRT_2, TAU};
+
+/// How material weights combine; `W` is the weight set carried per value.
+pub(crate) trait Mats<T: Num> {
+    type W: Clone;
+    /// The weights of a material tag.
+    fn tag(&self, tag: u32) -> Self::W;
+    /// `a` where `c >= 0`, else `b`.
+    fn select(&self, c: T, a: Self::W, b: Self::W) -> Self::W;
+    /// `a·h + b·(1 − h)`.
+    fn mix(&self, a: Self::W, b: Self::W, h: T) -> Self::W;
+}
+
+/// Distance only.
+pub(crate) struct NoMats;
+
+impl<T: Num> Mats<T> for NoMats {
+    type W = ();
+    fn tag(&self, _: u32) {}
+    fn select(&self, _: T, _: (), _: ()) {}
+    fn mix(&self, _: (), _: (), _: T) {}
+}
+
+/// One weight per distinct tag of the field.
+pub(crate) struct TagMats {
+    pub tags: Vec<u32>,
+}
+
+impl<T: Num> Mats<T> for TagMats {
+    type W = Vec<T>;
+    fn tag(&self, tag: u32) -> Vec<T> {
+        self.tags
+            .iter()
+            .map(|&t| T::lit(if t == tag { 1.0 } else { 0.0 }))
+            .collect()
+    }
+    fn select(&self, c: T, a: Vec<T>, b: Vec<T>) -> Vec<T> {
+        a.into_iter().zip(b).map(|(a, b)| c.select(a, b)).collect()
+    }
+    fn mix(&self, a: Vec<T>, b: Vec<T>, h: T) -> Vec<T> {
+        a.into_iter().zip(b).map(|(a, b)| T::mix(b, a, h)).collect()
+    }
+}
+
+/// Polynomial smooth minimum (Quilez): the value and the blend factor `h`, the
+/// weight of `a` (1 where `a` dominates, 0 where `b` does).
+pub fn smooth_min<T: Num>(a: T, b: T, k: f32) -> (T, T) {
+    // blend weight of a: 1/2 where a = b, saturating once |a − b| ≥ k
+    let h = ((b - a) * (0.5 / k) + 0.5).clamp(0.0, 1.0);
+    // mix toward a, minus the polynomial bulge that makes the blend smooth
+    let d = T::mix(b, a, h) - h * h.rsub(1.0) * k;
+    (d, h)
+}
+
+/// Combine two child results.
+pub(crate) fn combine<T: Num, M: Mats<T>>(
+    m: &M,
+    op: CombineOp,
+    (a, wa): (T, M::W),
+    (b, wb): (T, M::W),
+    k: f32,
+) -> (T, M::W) {
+    match op {
+        CombineOp::Intersect => (a.max(b), m.select(a - b, wa, wb)),
+        CombineOp::Subtract => (a.max(-b), m.select(a + b, wa, wb)),
+        CombineOp::Xor => (a.min(b).max(-a.max(b)), m.select(b.abs() - a.abs(), wa, wb)),
+        CombineOp::SmoothUnion => {
+            let (d, h) = smooth_min(a, b, k);
+            (d, m.mix(wa, wb, h))
+        }
+        CombineOp::SmoothIntersect => {
+            let (d, h) = smooth_min(-a, -b, k);
+            (-d, m.mix(wa, wb, h))
+        }
+        CombineOp::SmoothSubtract => {
+            let (d, h) = smooth_min(-a, b, k);
+            (-d, m.mix(wa, wb, h))
+        }
+        CombineOp::ChamferUnion => (
+            (a.min(b)).min((a + b - k) * FRAC_1_SQRT_2),
+            m.select(b - a, wa, wb),
+        ),
+        CombineOp::ChamferIntersect => (
+            (a.max(b)).max((a + b + k) * FRAC_1_SQRT_2),
+            m.select(a - b, wa, wb),
+        ),
+        CombineOp::ChamferSubtract => (
+            (a.max(-b)).max((a - b + k) * FRAC_1_SQRT_2),
+            m.select(a + b, wa, wb),
+        ),
+        CombineOp::RoundUnion => {
+            let u = v2(a.rsub(k).max_c(0.0), b.rsub(k).max_c(0.0));
+            (a.min(b).max_c(k) - u.length(), m.select(b - a, wa, wb))
+        }
+        CombineOp::RoundIntersect => {
+            let u = v2((a + k).max_c(0.0), (b + k).max_c(0.0));
+            (a.max(b).min_c(-k) + u.length(), m.select(a - b, wa, wb))
+        }
+        CombineOp::RoundSubtract => {
+            let nb = -b;
+            let u = v2((a + k).max_c(0.0), (nb + k).max_c(0.0));
+            (a.max(nb).min_c(-k) + u.length(), m.select(a + b, wa, wb))
+        }
+    }
+}
+
+/// The distance (and material weights) of `s` at `p`; `w` is the material of
+/// untagged shapes below this node.
+pub(crate) fn lower<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W) -> (T, M::W) {
+    match s.node() {
+        Node::Prim3(prim) => (prim.eval(p), w.clone()),
+        Node::Prim2(prim) => (prim.eval(p.xy()), w.clone()),
+        Node::Union(list) => union_balanced(list, p, m, w),
+        Node::Combine { op, a, b, k } => {
+            let ra = lower(a, p, m, w);
+            let rb = lower(b, p, m, w);
+            combine(m, *op, ra, rb, *k)
+        }
+        Node::Round { a, r } => {
+            let (d, wa) = lower(a, p, m, w);
+            (d - *r, wa)
+        }
+        Node::Onion { a, t } => {
+            let (d, wa) = lower(a, p, m, w);
+            (d.abs() - *t, wa)
+        }
+        Node::Revolve { a, offset } => {
+            // the 2D x coordinate is the distance from the y axis
+            let q = v3(p.xz().length() - *offset, p.y, T::lit(0.0));
+            lower(a, q, m, w)
+        }
+        Node::Extrude { a, h } => {
+            // exact extrusion: combine the 2D distance with the slab |z| ≤ h
+            let (d2, wa) = lower(a, v3(p.x, p.y, T::lit(0.0)), m, w);
+            let wz = p.z.abs() - *h;
+            let d = d2.max(wz).min_c(0.0) + v2(d2.max_c(0.0), wz.max_c(0.0)).length();
+            (d, wa)
+        }
+        Node::Translate { a, v } => lower(a, p.sub_c(v.to_array()), m, w),
+        Node::Rotate { a, inv } => lower(a, p.mat_c(*inv), m, w),
+        Node::Scale { a, s } => {
+            let (d, wa) = lower(a, p.scale_c(1.0 / *s), m, w);
+            (d * *s, wa)
+        }
+        Node::ScaleXyz { a, s } => {
+            let q = v3(p.x / s.x, p.y / s.y, p.z / s.z);
+            let (d, wa) = lower(a, q, m, w);
+            let smax = if a.dim() == Dim::D2 {
+                s.x.max(s.y)
+            } else {
+                s.max_element()
+            };
+            (d * smax, wa)
+        }
+        Node::Mirror { a, axes } => {
+            let q = v3(
+                if axes.has(0) { p.x.abs() } else { p.x },
+                if axes.has(1) { p.y.abs() } else { p.y },
+                if axes.has(2) { p.z.abs() } else { p.z },
+            );
+            lower(a, q, m, w)
+        }
+        Node::Repeat { a, period } => {
+            // fold every axis into the cell around the origin
+            let rep = |x: T, c: f32| if c > 0.0 { x - (x / c).round() * c } else { x };
+            lower(
+                a,
+                v3(rep(p.x, period.x), rep(p.y, period.y), rep(p.z, period.z)),
+                m,
+                w,
+            )
+        }
+        Node::RepeatLimited { a, period, count } => {
+            let rep = |x: T, c: f32, n: f32| {
+                if c > 0.0 {
+                    x - (x / c).round().clamp(-n, n) * c
+                } else {
+                    x
+                }
+            };
+            let q = v3(
+                rep(p.x, period.x, count.x),
+                rep(p.y, period.y, count.y),
+                rep(p.z, period.z, count.z),
+            );
+            lower(a, q, m, w)
+        }
+        Node::RepeatPolar { a, n } => {
+            let sector = TAU / *n as f32;
+            let (u, v) = if a.dim() == Dim::D2 {
+                (p.x, p.y)
+            } else {
+                (p.x, p.z)
+            };
+            // fold the angle into the sector centred on +x
+            let ang = (v.atan2(u) + sector * 0.5).modulo(sector) - sector * 0.5;
+            let r = v2(u, v).length();
+            let (cu, cv) = (r * ang.cos(), r * ang.sin());
+            let q = if a.dim() == Dim::D2 {
+                v3(cu, cv, p.z)
+            } else {
+                v3(cu, p.y, cv)
+            };
+            lower(a, q, m, w)
+        }
+        Node::Elongate { a, h } => {
+            let q = v3(
+                p.x - p.x.clamp(-h.x, h.x),
+                p.y - p.y.clamp(-h.y, h.y),
+                p.z - p.z.clamp(-h.z, h.z),
+            );
+            lower(a, q, m, w)
+        }
+        Node::Twist { a, k } => {
+            // rotate (x, z) by k·y
+            let ang = p.y * *k;
+            let (c, s) = (ang.cos(), ang.sin());
+            lower(a, v3(c * p.x - s * p.z, p.y, s * p.x + c * p.z), m, w)
+        }
+        Node::Bend { a, k } => {
+            // rotate (x, y) by k·x
+            let ang = p.x * *k;
+            let (c, s) = (ang.cos(), ang.sin());
+            lower(a, v3(c * p.x - s * p.y, s * p.x + c * p.y, p.z), m, w)
+        }
+        Node::Displace { a, noise, amp } => {
+            let (d, wa) = lower(a, p, m, w);
+            (d + noise.eval_num(p) * *amp, wa)
+        }
+        Node::Tag { a, tag } => lower(a, p, m, &m.tag(*tag)),
+        Node::Invalid(_) => (T::lit(f32::NAN), w.clone()),
+    }
+}
+
+fn union_balanced<T: Num, M: Mats<T>>(list: &[Sdf], p: V3<T>, m: &M, w: &M::W) -> (T, M::W) {
+    if list.len() == 1 {
+        return lower(&list[0], p, m, w);
+    }
+    let (l, r) = list.split_at(list.len() / 2);
+    let (a, wa) = union_balanced(l, p, m, w);
+    let (b, wb) = union_balanced(r, p, m, w);
+    (a.min(b), m.select(b - a, wa, wb))
+}
+
+/// The distinct material tags of a field (always including the default, 0), sorted.
+fn tags_of(s: &Sdf, out: &mut Vec<u32>) {
+    if let Node::Tag { tag, .. } = s.node() {
+        out.push(*tag);
+    }
+    for c in crate::sdf::node_children(s.node()) {
+        tags_of(c, out);
+    }
+}
+
+/// A tape whose outputs are the distance, then one weight per material tag.
+#[derive(Clone, Debug)]
+pub struct MaterialTape {
+    /// The program: output 0 is the distance, output `1 + i` the weight of `tags[i]`.
+    pub tape: Tape,
+    /// The material tags, sorted; the weights at any point sum to 1.
+    pub tags: Vec<u32>,
+}
+
+impl Sdf {
+    /// The distinct material tags in this field (always including 0), sorted.
+    pub fn tags(&self) -> Vec<u32> {
+        let mut t = vec![0];
+        tags_of(self, &mut t);
+        t.sort_unstable();
+        t.dedup();
+        t
+    }
+
+    /// Compile to a tape computing the distance.
+    pub fn compile(&self) -> Result<Tape, FieldError> {
+        self.check()?;
+        let (ops, d) = builder::record(|x, y, z| lower(self, v3(x, y, z), &NoMats, &()).0);
+        Ok(Tape::from_ssa(&ops, &[d.0]))
+    }
+
+    /// Compile to a tape computing the distance and the material weights.
+    pub fn compile_materials(&self) -> Result<MaterialTape, FieldError> {
+        self.check()?;
+        let mats = TagMats { tags: self.tags() };
+        let (ops, (d, ws)) = builder::record(|x, y, z| {
+            let base: Vec<E> = Mats::<E>::tag(&mats, 0);
+            lower(self, v3(x, y, z), &mats, &base)
+        });
+        let outputs: Vec<u32> = std::iter::once(d.0).chain(ws.iter().map(|e| e.0)).collect();
+        Ok(MaterialTape {
+            tape: Tape::from_ssa(&ops, &outputs),
+            tags: mats.tags,
+        })
+    }
+
+    /// The distance at `p` by walking the graph (the test reference: slow, simple).
+    pub fn eval_reference(&self, p: Vec3) -> f32 {
+        lower(self, v3(p.x, p.y, p.z), &NoMats, &()).0
+    }
+
+    /// The distance and the material weights (per [`Sdf::tags`]) at `p`, by walking
+    /// the graph.
+    pub fn eval_reference_materials(&self, p: Vec3) -> (f32, Vec<f32>) {
+        let mats = TagMats { tags: self.tags() };
+        let base: Vec<f32> = Mats::<f32>::tag(&mats, 0);
+        lower(self, v3(p.x, p.y, p.z), &mats, &base)
+    }
+}

@@ -1,0 +1,157 @@
+//! [`Noise`]: a seeded noise field (value or Perlin, fBm octaves) for displacement
+//! and material patterns.
+//!
+//! A `Noise` lowers to a sum of fused noise ops, one per octave, each at its own
+//! frequency and seed (`seed + octave`), so octaves do not correlate. Its Lipschitz
+//! bound is the sum over octaves of `amplitude · frequency · L_kind`.
+
+use crate::error::{self, FieldError};
+use crate::noise::NoiseKind;
+use crate::num::{Num, V3};
+
+/// The lattice noise a [`Noise`] sums.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum NoiseBasis {
+    /// Value noise.
+    Value,
+    /// Perlin gradient noise.
+    Perlin,
+}
+
+/// A seeded fractal noise field in 2D (x, z) or 3D.
+///
+/// ```
+/// use sdfray_field::Noise;
+/// let n = Noise::perlin(7).frequency(2.0).fbm(4, 2.0, 0.5);
+/// assert_eq!(n.eval(glam::Vec3::new(0.3, 0.1, 0.2)), n.eval(glam::Vec3::new(0.3, 0.1, 0.2)));
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Noise {
+    /// Value or Perlin.
+    pub basis: NoiseBasis,
+    /// Seed of the first octave.
+    pub seed: u32,
+    /// Lattice cells per unit of the first octave.
+    pub frequency: f32,
+    /// Number of octaves (1 to 16).
+    pub octaves: u32,
+    /// Frequency ratio between octaves.
+    pub lacunarity: f32,
+    /// Amplitude ratio between octaves.
+    pub gain: f32,
+    /// Whether the noise varies in 3D; 2D noise reads (x, z) only (terrain).
+    pub three_d: bool,
+}
+
+impl Noise {
+    /// One octave of 3D value noise at frequency 1.
+    pub fn value(seed: u32) -> Noise {
+        Noise {
+            basis: NoiseBasis::Value,
+            seed,
+            frequency: 1.0,
+            octaves: 1,
+            lacunarity: 2.0,
+            gain: 0.5,
+            three_d: true,
+        }
+    }
+
+    /// One octave of 3D Perlin noise at frequency 1.
+    pub fn perlin(seed: u32) -> Noise {
+        Noise {
+            basis: NoiseBasis::Perlin,
+            ..Noise::value(seed)
+        }
+    }
+
+    /// Set the base frequency.
+    pub fn frequency(mut self, f: f32) -> Noise {
+        self.frequency = f;
+        self
+    }
+
+    /// Fractal sum: `octaves` octaves, each `lacunarity` times the frequency and
+    /// `gain` times the amplitude of the previous one.
+    pub fn fbm(mut self, octaves: u32, lacunarity: f32, gain: f32) -> Noise {
+        self.octaves = octaves;
+        self.lacunarity = lacunarity;
+        self.gain = gain;
+        self
+    }
+
+    /// Make the noise 2D over (x, z) (for heightfields) instead of 3D.
+    pub fn planar(mut self) -> Noise {
+        self.three_d = false;
+        self
+    }
+
+    /// Check the parameters.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        error::positive("noise", "frequency", self.frequency)?;
+        error::check(
+            "noise",
+            "octaves",
+            "between 1 and 16",
+            self.octaves as f32,
+            |v| (1.0..=16.0).contains(&v),
+        )?;
+        error::positive("noise", "lacunarity", self.lacunarity)?;
+        error::check("noise", "gain", "between 0 and 1", self.gain, |v| {
+            (0.0..=1.0).contains(&v)
+        })?;
+        Ok(())
+    }
+
+    fn kind(&self) -> NoiseKind {
+        match (self.basis, self.three_d) {
+            (NoiseBasis::Value, false) => NoiseKind::Value2,
+            (NoiseBasis::Value, true) => NoiseKind::Value3,
+            (NoiseBasis::Perlin, false) => NoiseKind::Perlin2,
+            (NoiseBasis::Perlin, true) => NoiseKind::Perlin3,
+        }
+    }
+
+    /// The octaves as (amplitude, frequency, seed).
+    fn octave_list(&self) -> impl Iterator<Item = (f32, f32, u32)> + '_ {
+        (0..self.octaves.min(16)).map(move |i| {
+            (
+                self.gain.powi(i as i32),
+                self.frequency * self.lacunarity.powi(i as i32),
+                self.seed.wrapping_add(i),
+            )
+        })
+    }
+
+    /// A Lipschitz bound of the whole sum.
+    pub fn lipschitz(&self) -> f32 {
+        let l = self.kind().lipschitz();
+        self.octave_list().map(|(a, f, _)| a * f * l).sum()
+    }
+
+    /// A bound on |noise|.
+    pub fn amplitude(&self) -> f32 {
+        let a = self.kind().amplitude();
+        self.octave_list().map(|(g, _, _)| g * a).sum()
+    }
+
+    /// The noise at a point, for any [`Num`].
+    pub fn eval_num<T: Num>(&self, p: V3<T>) -> T {
+        let kind = self.kind();
+        let mut sum = T::lit(0.0);
+        for (a, f, seed) in self.octave_list() {
+            let (x, y, z) = if self.three_d {
+                (p.x * f, p.y * f, p.z * f)
+            } else {
+                (p.x * f, p.z * f, T::lit(0.0))
+            };
+            sum = sum + T::noise(kind, seed, x, y, z) * a;
+        }
+        sum
+    }
+
+    /// The noise at a point.
+    pub fn eval(&self, p: glam::Vec3) -> f32 {
+        self.eval_num(crate::num::v3(p.x, p.y, p.z))
+    }
+}

@@ -1,0 +1,94 @@
+//! The point evaluator: one `f32` point through the tape.
+//!
+//! The simplest way to run a tape, used where points arrive one at a time (probes,
+//! gradient stencils, 2D figure traces). A `match` per instruction over a small
+//! register file; no allocation after construction.
+
+use crate::noise;
+use crate::tape::{OpCode, Tape};
+use glam::Vec3;
+
+/// Evaluates a [`Tape`] at single points. Reuse one per thread.
+#[derive(Clone, Debug)]
+pub struct PointEval<'t> {
+    tape: &'t Tape,
+    regs: Vec<f32>,
+}
+
+impl<'t> PointEval<'t> {
+    /// An evaluator for `tape`.
+    pub fn new(tape: &'t Tape) -> Self {
+        PointEval {
+            tape,
+            regs: vec![0.0; tape.nregs()],
+        }
+    }
+
+    /// The tape this evaluator runs.
+    pub fn tape(&self) -> &'t Tape {
+        self.tape
+    }
+
+    /// The first output at `p`.
+    #[inline]
+    pub fn eval(&mut self, p: Vec3) -> f32 {
+        self.run(p);
+        self.regs[self.tape.outputs()[0] as usize]
+    }
+
+    /// Every output at `p`, written to `out` (which must have one slot per output).
+    pub fn eval_all(&mut self, p: Vec3, out: &mut [f32]) {
+        self.run(p);
+        for (o, &r) in out.iter_mut().zip(self.tape.outputs()) {
+            *o = self.regs[r as usize];
+        }
+    }
+
+    fn run(&mut self, p: Vec3) {
+        let r = &mut self.regs;
+        r[0] = p.x;
+        r[1] = p.y;
+        r[2] = p.z;
+        for ins in self.tape.instrs() {
+            let a = r[ins.a as usize];
+            let v = match ins.op {
+                OpCode::Const => ins.fimm(),
+                OpCode::Neg
+                | OpCode::Abs
+                | OpCode::Sqrt
+                | OpCode::Square
+                | OpCode::Sin
+                | OpCode::Cos
+                | OpCode::Floor
+                | OpCode::Sign => ins.op.eval_unary(a),
+                OpCode::Add
+                | OpCode::Sub
+                | OpCode::Mul
+                | OpCode::Div
+                | OpCode::Min
+                | OpCode::Max
+                | OpCode::Atan2 => ins.op.eval_binary(a, r[ins.b as usize]),
+                OpCode::AddC
+                | OpCode::SubC
+                | OpCode::RSubC
+                | OpCode::MulC
+                | OpCode::DivC
+                | OpCode::RDivC
+                | OpCode::MinC
+                | OpCode::MaxC => ins.op.eval_binary(a, ins.fimm()),
+                OpCode::Select => {
+                    if a >= 0.0 {
+                        r[ins.b as usize]
+                    } else {
+                        r[ins.c as usize]
+                    }
+                }
+                OpCode::Noise(kind) => {
+                    noise::eval(kind, ins.imm, a, r[ins.b as usize], r[ins.c as usize])
+                }
+                OpCode::Input => unreachable!("inputs are not instructions"),
+            };
+            r[ins.out as usize] = v;
+        }
+    }
+}

@@ -1,0 +1,1111 @@
+//! [`Sdf`]: the field graph that users build, and its metadata.
+//!
+//! An `Sdf` is an immutable, reference-counted node: a primitive, a combination of
+//! children, a domain transform of a child, or a material tag. Each node computes
+//! at construction its dimension, exactness, Lipschitz bound, bounding box and
+//! depth, so every question about a field is answered without walking it. Sharing
+//! an `Sdf` (cloning it) shares the node; the tape compiler deduplicates the ops.
+//! Plain unions are n-ary and flatten as they are built, so `a | b | c | …` over
+//! thousands of shapes stays shallow and lowers to a balanced `min` tree (which
+//! interval pruning then cuts down per tile).
+
+use crate::aabb::Aabb;
+use crate::error::{self, FieldError};
+use crate::noise_field::Noise;
+use crate::prim2::Prim2;
+use crate::prim3::Prim3;
+use glam::{Quat, Vec3};
+use std::fmt;
+use std::sync::Arc;
+
+/// Deepest nesting a field may have (bounds every recursion over the graph).
+pub const MAX_DEPTH: usize = 2048;
+
+/// Whether a field lives in the plane (x, y) or in space.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Dim {
+    /// A 2D field of (x, y); z is ignored.
+    D2,
+    /// A 3D field of (x, y, z).
+    D3,
+}
+
+impl fmt::Display for Dim {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Dim::D2 => "2D",
+            Dim::D3 => "3D",
+        })
+    }
+}
+
+/// How far a field's value can be trusted as a distance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Exactness {
+    /// A bound: |f| never exceeds L times the true distance (safe with step f/L).
+    Bound,
+    /// The exact distance outside the shape, a bound inside (e.g. `min` of exact fields).
+    ExactOutside,
+    /// The exact signed Euclidean distance everywhere.
+    Exact,
+}
+
+/// Which axes an operation applies to (a small bit set: `Axes::X | Axes::Z`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Axes(u8);
+
+impl Axes {
+    /// The x axis.
+    pub const X: Axes = Axes(1);
+    /// The y axis.
+    pub const Y: Axes = Axes(2);
+    /// The z axis.
+    pub const Z: Axes = Axes(4);
+    /// All three axes.
+    pub const XYZ: Axes = Axes(7);
+    /// Whether axis `i` (0 = x) is in the set.
+    pub fn has(self, i: usize) -> bool {
+        self.0 & (1 << i) != 0
+    }
+    /// Whether no axis is in the set.
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+}
+
+impl std::ops::BitOr for Axes {
+    type Output = Axes;
+    fn bitor(self, o: Axes) -> Axes {
+        Axes(self.0 | o.0)
+    }
+}
+
+/// How two fields combine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum CombineOp {
+    /// `max(a, b)`.
+    Intersect,
+    /// `max(a, −b)`.
+    Subtract,
+    /// `max(min(a, b), −max(a, b))`: inside exactly one.
+    Xor,
+    /// Polynomial smooth minimum with radius k.
+    SmoothUnion,
+    /// Polynomial smooth maximum with radius k.
+    SmoothIntersect,
+    /// Smooth `max(a, −b)` with radius k.
+    SmoothSubtract,
+    /// Union with a 45° chamfer of size k.
+    ChamferUnion,
+    /// Intersection with a 45° chamfer of size k.
+    ChamferIntersect,
+    /// Subtraction with a 45° chamfer of size k.
+    ChamferSubtract,
+    /// Union with a quarter-circle fillet of radius k.
+    RoundUnion,
+    /// Intersection with a quarter-circle fillet of radius k.
+    RoundIntersect,
+    /// Subtraction with a quarter-circle fillet of radius k.
+    RoundSubtract,
+}
+
+impl CombineOp {
+    /// The op's name in the API.
+    pub fn name(self) -> &'static str {
+        match self {
+            CombineOp::Intersect => "intersect",
+            CombineOp::Subtract => "subtract",
+            CombineOp::Xor => "xor",
+            CombineOp::SmoothUnion => "smooth_union",
+            CombineOp::SmoothIntersect => "smooth_intersect",
+            CombineOp::SmoothSubtract => "smooth_subtract",
+            CombineOp::ChamferUnion => "chamfer_union",
+            CombineOp::ChamferIntersect => "chamfer_intersect",
+            CombineOp::ChamferSubtract => "chamfer_subtract",
+            CombineOp::RoundUnion => "round_union",
+            CombineOp::RoundIntersect => "round_intersect",
+            CombineOp::RoundSubtract => "round_subtract",
+        }
+    }
+
+    /// Whether the op takes a radius.
+    pub fn has_radius(self) -> bool {
+        !matches!(
+            self,
+            CombineOp::Intersect | CombineOp::Subtract | CombineOp::Xor
+        )
+    }
+}
+
+/// The node kinds of the graph.
+#[derive(Clone, Debug)]
+pub(crate) enum Node {
+    Prim3(Prim3),
+    Prim2(Prim2),
+    Union(Vec<Sdf>),
+    Combine {
+        op: CombineOp,
+        a: Sdf,
+        b: Sdf,
+        k: f32,
+    },
+    Round {
+        a: Sdf,
+        r: f32,
+    },
+    Onion {
+        a: Sdf,
+        t: f32,
+    },
+    Revolve {
+        a: Sdf,
+        offset: f32,
+    },
+    Extrude {
+        a: Sdf,
+        h: f32,
+    },
+    Translate {
+        a: Sdf,
+        v: Vec3,
+    },
+    Rotate {
+        a: Sdf,
+        inv: [[f32; 3]; 3],
+    },
+    Scale {
+        a: Sdf,
+        s: f32,
+    },
+    ScaleXyz {
+        a: Sdf,
+        s: Vec3,
+    },
+    Mirror {
+        a: Sdf,
+        axes: Axes,
+    },
+    Repeat {
+        a: Sdf,
+        period: Vec3,
+    },
+    RepeatLimited {
+        a: Sdf,
+        period: Vec3,
+        count: Vec3,
+    },
+    RepeatPolar {
+        a: Sdf,
+        n: u32,
+    },
+    Elongate {
+        a: Sdf,
+        h: Vec3,
+    },
+    Twist {
+        a: Sdf,
+        k: f32,
+    },
+    Bend {
+        a: Sdf,
+        k: f32,
+    },
+    Displace {
+        a: Sdf,
+        noise: Noise,
+        amp: f32,
+    },
+    Tag {
+        a: Sdf,
+        tag: u32,
+    },
+    Invalid(FieldError),
+}
+
+#[derive(Debug)]
+pub(crate) struct SdfNode {
+    pub node: Node,
+    pub dim: Dim,
+    pub exact: Exactness,
+    pub lipschitz: f32,
+    pub bounds: Aabb,
+    pub depth: usize,
+    pub count: usize,
+}
+
+/// A signed distance field: a node of the field graph.
+///
+/// Build one from primitives ([`sphere`](crate::sphere), [`circle`](crate::circle),
+/// …) with combinators and transforms; compile it with [`Sdf::compile`] to
+/// evaluate it fast. Cloning is cheap (it shares the node).
+///
+/// ```
+/// use sdfray_field::{sphere, round_box, PointEval};
+/// use glam::Vec3;
+/// let ball = sphere(1.0).translate(Vec3::new(0.0, 1.0, 0.0));
+/// let cube = round_box(Vec3::splat(0.8), 0.1).rotate_y(30.0).translate(Vec3::new(2.2, 0.8, 0.0));
+/// let shape = ball.smooth_union(&cube, 0.4);
+/// let tape = shape.compile().unwrap();
+/// let d = PointEval::new(&tape).eval(Vec3::new(0.0, 3.0, 0.0));
+/// assert!((d - 1.0).abs() < 1e-5);
+/// ```
+#[derive(Clone)]
+pub struct Sdf(pub(crate) Arc<SdfNode>);
+
+impl fmt::Debug for Sdf {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Sdf")
+            .field("kind", &self.kind_name())
+            .field("dim", &self.0.dim)
+            .field("nodes", &self.0.count)
+            .field("lipschitz", &self.0.lipschitz)
+            .finish()
+    }
+}
+
+fn invalid(e: FieldError) -> Sdf {
+    Sdf(Arc::new(SdfNode {
+        node: Node::Invalid(e),
+        dim: Dim::D3,
+        exact: Exactness::Bound,
+        lipschitz: 1.0,
+        bounds: Aabb::EVERYTHING,
+        depth: 1,
+        count: 1,
+    }))
+}
+
+/// Wrap a parameter check: `Err` becomes an invalid node.
+macro_rules! try_sdf {
+    ($e:expr) => {
+        if let Err(e) = $e {
+            return invalid(e);
+        }
+    };
+}
+
+impl Sdf {
+    pub(crate) fn from_node(
+        node: Node,
+        dim: Dim,
+        exact: Exactness,
+        lipschitz: f32,
+        bounds: Aabb,
+    ) -> Sdf {
+        let children = node_children(&node);
+        if let Some(e) = children.iter().find_map(|c| c.error()) {
+            return invalid(e.clone());
+        }
+        let depth = 1 + children.iter().map(|c| c.0.depth).max().unwrap_or(0);
+        if depth > MAX_DEPTH {
+            return invalid(FieldError::TooDeep(MAX_DEPTH));
+        }
+        let count = 1 + children.iter().map(|c| c.0.count).sum::<usize>();
+        Sdf(Arc::new(SdfNode {
+            node,
+            dim,
+            exact,
+            lipschitz,
+            bounds,
+            depth,
+            count,
+        }))
+    }
+
+    /// A 3D primitive (validated).
+    pub fn prim3(p: Prim3) -> Sdf {
+        try_sdf!(p.validate());
+        let (exact, l, b) = (p.exactness(), p.lipschitz(), p.bounds());
+        Sdf::from_node(Node::Prim3(p), Dim::D3, exact, l, b)
+    }
+
+    /// A 2D primitive (validated).
+    pub fn prim2(p: Prim2) -> Sdf {
+        try_sdf!(p.validate());
+        let (exact, l, b) = (p.exactness(), p.lipschitz(), p.bounds());
+        Sdf::from_node(Node::Prim2(p), Dim::D2, exact, l, b)
+    }
+
+    pub(crate) fn node(&self) -> &Node {
+        &self.0.node
+    }
+
+    /// The first error in this field's construction, if any.
+    pub fn error(&self) -> Option<&FieldError> {
+        match &self.0.node {
+            Node::Invalid(e) => Some(e),
+            _ => None,
+        }
+    }
+
+    /// `Ok` if every parameter in the field was valid, else the first error.
+    pub fn check(&self) -> Result<(), FieldError> {
+        self.error().map_or(Ok(()), |e| Err(e.clone()))
+    }
+
+    /// 2D or 3D.
+    pub fn dim(&self) -> Dim {
+        self.0.dim
+    }
+
+    /// Whether the value is an exact distance ([`Exactness`]).
+    pub fn exactness(&self) -> Exactness {
+        self.0.exact
+    }
+
+    /// Whether the value is the exact signed distance everywhere.
+    pub fn is_exact(&self) -> bool {
+        self.0.exact == Exactness::Exact
+    }
+
+    /// A Lipschitz bound L: |f(p) − f(q)| ≤ L·|p − q|. A marcher that divides its
+    /// steps by L never steps through the surface.
+    pub fn lipschitz(&self) -> f32 {
+        self.0.lipschitz
+    }
+
+    /// A box that holds the surface (infinite for unbounded shapes).
+    pub fn bounds(&self) -> Aabb {
+        self.0.bounds
+    }
+
+    /// Number of graph nodes (shared nodes counted once per use).
+    pub fn node_count(&self) -> usize {
+        self.0.count
+    }
+
+    /// Nesting depth of the graph.
+    pub fn depth(&self) -> usize {
+        self.0.depth
+    }
+
+    /// A short name of the node kind (`"sphere"`, `"union"`, `"translate"`, …).
+    pub fn kind_name(&self) -> &'static str {
+        match &self.0.node {
+            Node::Prim3(p) => p.name(),
+            Node::Prim2(p) => p.name(),
+            Node::Union(_) => "union",
+            Node::Combine { op, .. } => op.name(),
+            Node::Round { .. } => "round",
+            Node::Onion { .. } => "onion",
+            Node::Revolve { .. } => "revolve",
+            Node::Extrude { .. } => "extrude",
+            Node::Translate { .. } => "translate",
+            Node::Rotate { .. } => "rotate",
+            Node::Scale { .. } => "scale",
+            Node::ScaleXyz { .. } => "scale_xyz",
+            Node::Mirror { .. } => "mirror",
+            Node::Repeat { .. } => "repeat",
+            Node::RepeatLimited { .. } => "repeat_limited",
+            Node::RepeatPolar { .. } => "repeat_polar",
+            Node::Elongate { .. } => "elongate",
+            Node::Twist { .. } => "twist",
+            Node::Bend { .. } => "bend",
+            Node::Displace { .. } => "displace",
+            Node::Tag { .. } => "material",
+            Node::Invalid(_) => "invalid",
+        }
+    }
+
+    /// The direct children of this node.
+    pub fn children(&self) -> Vec<Sdf> {
+        node_children(&self.0.node).into_iter().cloned().collect()
+    }
+
+    fn same_dim(op: &'static str, a: &Sdf, b: &Sdf) -> Result<Dim, FieldError> {
+        if a.dim() == b.dim() {
+            Ok(a.dim())
+        } else {
+            Err(FieldError::Dimension {
+                op,
+                expected: a.dim(),
+                got: b.dim(),
+            })
+        }
+    }
+
+    fn need_dim(&self, op: &'static str, d: Dim) -> Result<(), FieldError> {
+        if self.dim() == d {
+            Ok(())
+        } else {
+            Err(FieldError::Dimension {
+                op,
+                expected: d,
+                got: self.dim(),
+            })
+        }
+    }
+
+    // ---- combination -----------------------------------------------------------------
+
+    /// Union, `min(a, b)`: the nearer surface decides.
+    pub fn union(&self, other: &Sdf) -> Sdf {
+        Sdf::union_all([self.clone(), other.clone()])
+    }
+
+    /// The union of many shapes at once (a flat, balanced `min`).
+    pub fn union_all(shapes: impl IntoIterator<Item = Sdf>) -> Sdf {
+        let mut list: Vec<Sdf> = Vec::new();
+        for s in shapes {
+            try_sdf!(s.check());
+            match &s.0.node {
+                // flatten nested plain unions so that long chains stay shallow
+                Node::Union(children) => list.extend(children.iter().cloned()),
+                _ => list.push(s),
+            }
+        }
+        match list.len() {
+            0 => invalid(FieldError::BadParam {
+                shape: "union",
+                param: "shapes",
+                rule: "at least one shape",
+                value: "none".into(),
+            }),
+            1 => list.pop().expect("one shape"),
+            _ => {
+                let dim = list[0].dim();
+                if let Some(s) = list.iter().find(|s| s.dim() != dim) {
+                    return invalid(FieldError::Dimension {
+                        op: "union",
+                        expected: dim,
+                        got: s.dim(),
+                    });
+                }
+                let exact = list
+                    .iter()
+                    .map(|s| s.exactness())
+                    .min()
+                    .expect("nonempty")
+                    .min(Exactness::ExactOutside);
+                let l = list.iter().map(|s| s.lipschitz()).fold(0.0, f32::max);
+                let b = list
+                    .iter()
+                    .map(|s| s.bounds())
+                    .reduce(|a, b| a.union(&b))
+                    .expect("nonempty");
+                // depth and count of a flat union: one level over its widest child
+                let depth = 1 + list.iter().map(|c| c.0.depth).max().unwrap_or(0);
+                let count = 1 + list.iter().map(|c| c.0.count).sum::<usize>();
+                if depth > MAX_DEPTH {
+                    return invalid(FieldError::TooDeep(MAX_DEPTH));
+                }
+                Sdf(Arc::new(SdfNode {
+                    node: Node::Union(list),
+                    dim,
+                    exact,
+                    lipschitz: l,
+                    bounds: b,
+                    depth,
+                    count,
+                }))
+            }
+        }
+    }
+
+    fn combine(&self, op: CombineOp, other: &Sdf, k: f32) -> Sdf {
+        try_sdf!(self.check());
+        try_sdf!(other.check());
+        let dim = match Sdf::same_dim(op.name(), self, other) {
+            Ok(d) => d,
+            Err(e) => return invalid(e),
+        };
+        if op.has_radius() {
+            try_sdf!(error::positive(op.name(), "k", k));
+        }
+        let lmax = self.lipschitz().max(other.lipschitz());
+        let (exact, l) = match op {
+            CombineOp::ChamferUnion
+            | CombineOp::ChamferIntersect
+            | CombineOp::ChamferSubtract
+            | CombineOp::RoundUnion
+            | CombineOp::RoundIntersect
+            | CombineOp::RoundSubtract => (Exactness::Bound, lmax * std::f32::consts::SQRT_2),
+            _ => (Exactness::Bound, lmax),
+        };
+        let (ba, bb) = (self.bounds(), other.bounds());
+        let bounds = match op {
+            CombineOp::Intersect | CombineOp::ChamferIntersect | CombineOp::RoundIntersect => {
+                ba.intersect(&bb)
+            }
+            CombineOp::SmoothIntersect => ba.intersect(&bb).expand(k),
+            CombineOp::Subtract | CombineOp::ChamferSubtract | CombineOp::RoundSubtract => ba,
+            CombineOp::SmoothSubtract => ba.expand(k),
+            CombineOp::Xor => ba.union(&bb),
+            _ => ba.union(&bb).expand(k),
+        };
+        Sdf::from_node(
+            Node::Combine {
+                op,
+                a: self.clone(),
+                b: other.clone(),
+                k,
+            },
+            dim,
+            exact,
+            l,
+            bounds,
+        )
+    }
+
+    /// Intersection, `max(a, b)`.
+    pub fn intersect(&self, other: &Sdf) -> Sdf {
+        self.combine(CombineOp::Intersect, other, 0.0)
+    }
+
+    /// Subtraction, `max(a, −b)`: `self` with `other` carved out.
+    pub fn subtract(&self, other: &Sdf) -> Sdf {
+        self.combine(CombineOp::Subtract, other, 0.0)
+    }
+
+    /// Exclusive or: inside exactly one of the two.
+    pub fn xor(&self, other: &Sdf) -> Sdf {
+        self.combine(CombineOp::Xor, other, 0.0)
+    }
+
+    /// Smooth union with blend radius `k` (polynomial smooth min; materials blend).
+    pub fn smooth_union(&self, other: &Sdf, k: f32) -> Sdf {
+        self.combine(CombineOp::SmoothUnion, other, k)
+    }
+
+    /// Smooth intersection with blend radius `k`.
+    pub fn smooth_intersect(&self, other: &Sdf, k: f32) -> Sdf {
+        self.combine(CombineOp::SmoothIntersect, other, k)
+    }
+
+    /// Smooth subtraction with blend radius `k`.
+    pub fn smooth_subtract(&self, other: &Sdf, k: f32) -> Sdf {
+        self.combine(CombineOp::SmoothSubtract, other, k)
+    }
+
+    /// Union with a 45° chamfer of size `k`.
+    pub fn chamfer_union(&self, other: &Sdf, k: f32) -> Sdf {
+        self.combine(CombineOp::ChamferUnion, other, k)
+    }
+
+    /// Intersection with a 45° chamfer of size `k`.
+    pub fn chamfer_intersect(&self, other: &Sdf, k: f32) -> Sdf {
+        self.combine(CombineOp::ChamferIntersect, other, k)
+    }
+
+    /// Subtraction with a 45° chamfer of size `k`.
+    pub fn chamfer_subtract(&self, other: &Sdf, k: f32) -> Sdf {
+        self.combine(CombineOp::ChamferSubtract, other, k)
+    }
+
+    /// Union with a round fillet (a quarter circle of radius `k`).
+    pub fn round_union(&self, other: &Sdf, k: f32) -> Sdf {
+        self.combine(CombineOp::RoundUnion, other, k)
+    }
+
+    /// Intersection with a round fillet of radius `k`.
+    pub fn round_intersect(&self, other: &Sdf, k: f32) -> Sdf {
+        self.combine(CombineOp::RoundIntersect, other, k)
+    }
+
+    /// Subtraction with a round fillet of radius `k`.
+    pub fn round_subtract(&self, other: &Sdf, k: f32) -> Sdf {
+        self.combine(CombineOp::RoundSubtract, other, k)
+    }
+
+    // ---- shape modifiers ---------------------------------------------------------------
+
+    /// Rounding: offset the surface outward by `r` (`d − r`).
+    pub fn round(&self, r: f32) -> Sdf {
+        try_sdf!(error::non_negative("round", "r", r));
+        let exact = if self.is_exact() {
+            Exactness::ExactOutside
+        } else {
+            self.exactness()
+        };
+        Sdf::from_node(
+            Node::Round { a: self.clone(), r },
+            self.dim(),
+            exact,
+            self.lipschitz(),
+            self.bounds().expand(r),
+        )
+    }
+
+    /// Onion: a shell of thickness `2t` around the surface (`|d| − t`).
+    pub fn onion(&self, t: f32) -> Sdf {
+        try_sdf!(error::positive("onion", "t", t));
+        Sdf::from_node(
+            Node::Onion { a: self.clone(), t },
+            self.dim(),
+            if self.is_exact() {
+                Exactness::Exact
+            } else {
+                Exactness::Bound
+            },
+            self.lipschitz(),
+            self.bounds().expand(t),
+        )
+    }
+
+    /// Revolve a 2D shape around the y axis: the 2D x coordinate becomes the
+    /// distance from the axis minus `offset`.
+    pub fn revolve(&self, offset: f32) -> Sdf {
+        try_sdf!(self.need_dim("revolve", Dim::D2));
+        try_sdf!(error::finite("revolve", "offset", offset));
+        let b = self.bounds();
+        let r = (b.min.x.abs().max(b.max.x.abs()) + offset.abs()).max(0.0);
+        let bounds = Aabb::new(Vec3::new(-r, b.min.y, -r), Vec3::new(r, b.max.y, r));
+        Sdf::from_node(
+            Node::Revolve {
+                a: self.clone(),
+                offset,
+            },
+            Dim::D3,
+            self.exactness(),
+            self.lipschitz(),
+            bounds,
+        )
+    }
+
+    /// Extrude a 2D shape along z, to the slab |z| ≤ `h` (exact for exact shapes).
+    pub fn extrude(&self, h: f32) -> Sdf {
+        try_sdf!(self.need_dim("extrude", Dim::D2));
+        try_sdf!(error::positive("extrude", "h", h));
+        let b = self.bounds();
+        let bounds = Aabb::new(
+            Vec3::new(b.min.x, b.min.y, -h),
+            Vec3::new(b.max.x, b.max.y, h),
+        );
+        Sdf::from_node(
+            Node::Extrude { a: self.clone(), h },
+            Dim::D3,
+            self.exactness(),
+            self.lipschitz(),
+            bounds,
+        )
+    }
+
+    // ---- domain transforms -------------------------------------------------------------
+
+    /// Move by `v` (for 2D shapes z is ignored).
+    pub fn translate(&self, v: Vec3) -> Sdf {
+        try_sdf!(error::finite3("translate", "v", v));
+        let v = if self.dim() == Dim::D2 {
+            v.with_z(0.0)
+        } else {
+            v
+        };
+        Sdf::from_node(
+            Node::Translate { a: self.clone(), v },
+            self.dim(),
+            self.exactness(),
+            self.lipschitz(),
+            self.bounds().translate(v),
+        )
+    }
+
+    /// Rotate by a quaternion (3D shapes; 2D shapes only about z).
+    pub fn rotate_quat(&self, q: Quat) -> Sdf {
+        if !q.is_finite() || q.length_squared() < 1e-12 {
+            return invalid(FieldError::BadParam {
+                shape: "rotate",
+                param: "rotation",
+                rule: "a finite, non-zero rotation",
+                value: format!("{q}"),
+            });
+        }
+        let q = q.normalize();
+        if self.dim() == Dim::D2 {
+            let axis = q * Vec3::Z;
+            if (axis - Vec3::Z).length() > 1e-4 {
+                return invalid(FieldError::Dimension {
+                    op: "rotate (other than about z)",
+                    expected: Dim::D3,
+                    got: Dim::D2,
+                });
+            }
+        }
+        let m = glam::Mat3::from_quat(q);
+        let inv = m.transpose();
+        let rows = [
+            inv.row(0).to_array(),
+            inv.row(1).to_array(),
+            inv.row(2).to_array(),
+        ];
+        Sdf::from_node(
+            Node::Rotate {
+                a: self.clone(),
+                inv: rows,
+            },
+            self.dim(),
+            self.exactness(),
+            self.lipschitz(),
+            self.bounds().transform(m),
+        )
+    }
+
+    /// Rotate by `degrees` about `axis`.
+    pub fn rotate(&self, axis: Vec3, degrees: f32) -> Sdf {
+        try_sdf!(error::finite3("rotate", "axis", axis));
+        try_sdf!(error::finite("rotate", "degrees", degrees));
+        if axis.length_squared() < 1e-12 {
+            return invalid(FieldError::BadParam {
+                shape: "rotate",
+                param: "axis",
+                rule: "non-zero",
+                value: format!("{axis}"),
+            });
+        }
+        self.rotate_quat(Quat::from_axis_angle(
+            axis.normalize(),
+            degrees.to_radians(),
+        ))
+    }
+
+    /// Rotate by Euler angles in degrees, applied about x, then y, then z.
+    pub fn rotate_euler(&self, degrees: Vec3) -> Sdf {
+        try_sdf!(error::finite3("rotate_euler", "degrees", degrees));
+        let r = degrees * (std::f32::consts::PI / 180.0);
+        self.rotate_quat(Quat::from_euler(glam::EulerRot::ZYX, r.z, r.y, r.x))
+    }
+
+    /// Rotate about the x axis by `degrees`.
+    pub fn rotate_x(&self, degrees: f32) -> Sdf {
+        self.rotate(Vec3::X, degrees)
+    }
+
+    /// Rotate about the y axis by `degrees`.
+    pub fn rotate_y(&self, degrees: f32) -> Sdf {
+        self.rotate(Vec3::Y, degrees)
+    }
+
+    /// Rotate about the z axis by `degrees` (the 2D rotation).
+    pub fn rotate_z(&self, degrees: f32) -> Sdf {
+        self.rotate(Vec3::Z, degrees)
+    }
+
+    /// Uniform scale by `s` (exact: `s·f(p/s)`).
+    pub fn scale(&self, s: f32) -> Sdf {
+        try_sdf!(error::positive("scale", "s", s));
+        Sdf::from_node(
+            Node::Scale { a: self.clone(), s },
+            self.dim(),
+            self.exactness(),
+            self.lipschitz(),
+            self.bounds().scale(Vec3::splat(s)),
+        )
+    }
+
+    /// Non-uniform scale: `max(s)·f(p/s)`. Stretching makes the field overestimate
+    /// distance in the squeezed directions, so L grows by `max(s)/min(s)`.
+    pub fn scale_xyz(&self, s: Vec3) -> Sdf {
+        let s = if self.dim() == Dim::D2 {
+            s.with_z(1.0)
+        } else {
+            s
+        };
+        try_sdf!(error::positive3("scale_xyz", "s", s));
+        let ratio = if self.dim() == Dim::D2 {
+            s.x.max(s.y) / s.x.min(s.y)
+        } else {
+            s.max_element() / s.min_element()
+        };
+        Sdf::from_node(
+            Node::ScaleXyz { a: self.clone(), s },
+            self.dim(),
+            if ratio == 1.0 {
+                self.exactness()
+            } else {
+                Exactness::Bound
+            },
+            self.lipschitz() * ratio,
+            self.bounds().scale(s),
+        )
+    }
+
+    /// Mirror symmetry: evaluate the child at `|p|` on the given axes, so the
+    /// positive half is reflected onto the negative half.
+    pub fn mirror(&self, axes: Axes) -> Sdf {
+        let mut b = self.bounds();
+        for i in 0..3 {
+            if axes.has(i) {
+                let e = b.min[i].abs().max(b.max[i].abs());
+                b.min[i] = -e;
+                b.max[i] = e;
+            }
+        }
+        Sdf::from_node(
+            Node::Mirror {
+                a: self.clone(),
+                axes,
+            },
+            self.dim(),
+            Exactness::Bound,
+            self.lipschitz(),
+            b,
+        )
+    }
+
+    /// Infinite repetition with cell size `period` per axis (0 = no repetition on
+    /// that axis). Exact when the child is symmetric within its cell and fits in it.
+    pub fn repeat(&self, period: Vec3) -> Sdf {
+        try_sdf!(error::check(
+            "repeat",
+            "period",
+            "non-negative in every component",
+            period.min_element(),
+            |v| v >= 0.0
+        ));
+        try_sdf!(error::finite3("repeat", "period", period));
+        if period == Vec3::ZERO {
+            return self.clone();
+        }
+        let mut b = self.bounds();
+        for i in 0..3 {
+            if period[i] > 0.0 {
+                b.min[i] = f32::NEG_INFINITY;
+                b.max[i] = f32::INFINITY;
+            }
+        }
+        Sdf::from_node(
+            Node::Repeat {
+                a: self.clone(),
+                period,
+            },
+            self.dim(),
+            Exactness::Bound,
+            self.lipschitz(),
+            b,
+        )
+    }
+
+    /// Limited repetition: copies at `period·i` for integer `i` in `[−count, count]`
+    /// per axis (a period of 0 means no repetition on that axis).
+    pub fn repeat_limited(&self, period: Vec3, count: Vec3) -> Sdf {
+        try_sdf!(error::finite3("repeat_limited", "period", period));
+        try_sdf!(error::finite3("repeat_limited", "count", count));
+        try_sdf!(error::check(
+            "repeat_limited",
+            "period",
+            "non-negative in every component",
+            period.min_element(),
+            |v| v >= 0.0
+        ));
+        try_sdf!(error::check(
+            "repeat_limited",
+            "count",
+            "non-negative whole numbers up to 10000",
+            count.max_element(),
+            |v| v <= 10_000.0 && count.min_element() >= 0.0 && count.round() == count
+        ));
+        let ext = period * count;
+        let b = Aabb::new(self.bounds().min - ext, self.bounds().max + ext);
+        Sdf::from_node(
+            Node::RepeatLimited {
+                a: self.clone(),
+                period,
+                count,
+            },
+            self.dim(),
+            Exactness::Bound,
+            self.lipschitz(),
+            b,
+        )
+    }
+
+    /// Polar repetition: `n` copies around the y axis (for 2D shapes: around the
+    /// origin of the plane). The child's copy at angle 0 lies along +x.
+    pub fn repeat_polar(&self, n: u32) -> Sdf {
+        try_sdf!(error::check(
+            "repeat_polar",
+            "n",
+            "between 1 and 10000",
+            n as f32,
+            |v| (1.0..=10_000.0).contains(&v)
+        ));
+        let b = self.bounds();
+        let bounds = if self.dim() == Dim::D2 {
+            let r = b.radius_in_plane(0, 1);
+            Aabb::new(Vec3::new(-r, -r, b.min.z), Vec3::new(r, r, b.max.z))
+        } else {
+            let r = b.radius_in_plane(0, 2);
+            Aabb::new(Vec3::new(-r, b.min.y, -r), Vec3::new(r, b.max.y, r))
+        };
+        Sdf::from_node(
+            Node::RepeatPolar { a: self.clone(), n },
+            self.dim(),
+            Exactness::Bound,
+            self.lipschitz(),
+            bounds,
+        )
+    }
+
+    /// Elongate: stretch the shape by inserting a slab of half-size `h` per axis at
+    /// its centre (exact for exact shapes).
+    pub fn elongate(&self, h: Vec3) -> Sdf {
+        try_sdf!(error::finite3("elongate", "h", h));
+        try_sdf!(error::check(
+            "elongate",
+            "h",
+            "non-negative in every component",
+            h.min_element(),
+            |v| v >= 0.0
+        ));
+        let h = if self.dim() == Dim::D2 {
+            h.with_z(0.0)
+        } else {
+            h
+        };
+        let b = Aabb::new(self.bounds().min - h, self.bounds().max + h);
+        Sdf::from_node(
+            Node::Elongate { a: self.clone(), h },
+            self.dim(),
+            self.exactness(),
+            self.lipschitz(),
+            b,
+        )
+    }
+
+    /// Twist about the y axis by `k` radians per unit of height.
+    ///
+    /// L: the twist map's Jacobian has norm at most `c/2 + √(1 + c²/4)` with
+    /// `c = |k|·R`, where R is the child's bounding radius about the axis; inside
+    /// that cylinder the bound is proved, which is where the surface lies.
+    pub fn twist(&self, k: f32) -> Sdf {
+        try_sdf!(self.need_dim("twist", Dim::D3));
+        try_sdf!(error::finite("twist", "k", k));
+        let b = self.bounds();
+        if !b.is_finite() {
+            return invalid(FieldError::Unbounded("twist"));
+        }
+        let r = b.radius_in_plane(0, 2);
+        let l = self.lipschitz() * warp_lipschitz(k.abs() * r);
+        let bounds = Aabb::new(Vec3::new(-r, b.min.y, -r), Vec3::new(r, b.max.y, r));
+        Sdf::from_node(
+            Node::Twist { a: self.clone(), k },
+            Dim::D3,
+            Exactness::Bound,
+            l,
+            bounds,
+        )
+    }
+
+    /// Bend: rotate the (x, y) plane by `k·x` radians (Quilez's cheap bend).
+    /// L as for [`twist`](Self::twist), with R the child's radius in the (x, y) plane.
+    pub fn bend(&self, k: f32) -> Sdf {
+        try_sdf!(self.need_dim("bend", Dim::D3));
+        try_sdf!(error::finite("bend", "k", k));
+        let b = self.bounds();
+        if !b.is_finite() {
+            return invalid(FieldError::Unbounded("bend"));
+        }
+        let r = b.radius_in_plane(0, 1);
+        let l = self.lipschitz() * warp_lipschitz(k.abs() * r);
+        let bounds = Aabb::new(Vec3::new(-r, -r, b.min.z), Vec3::new(r, r, b.max.z));
+        Sdf::from_node(
+            Node::Bend { a: self.clone(), k },
+            Dim::D3,
+            Exactness::Bound,
+            l,
+            bounds,
+        )
+    }
+
+    /// Displace the surface by `amplitude · noise(p)`. L grows by
+    /// `|amplitude| · L_noise`.
+    pub fn displace(&self, noise: &Noise, amplitude: f32) -> Sdf {
+        try_sdf!(noise.validate());
+        try_sdf!(error::finite("displace", "amplitude", amplitude));
+        let l = self.lipschitz() + amplitude.abs() * noise.lipschitz();
+        let b = self.bounds().expand(amplitude.abs() * noise.amplitude());
+        Sdf::from_node(
+            Node::Displace {
+                a: self.clone(),
+                noise: noise.clone(),
+                amp: amplitude,
+            },
+            self.dim(),
+            Exactness::Bound,
+            l,
+            b,
+        )
+    }
+
+    /// Tag the shape with a material id (0 is the default material). Unions pick
+    /// the nearest child's material; smooth blends mix materials.
+    pub fn material(&self, tag: u32) -> Sdf {
+        Sdf::from_node(
+            Node::Tag {
+                a: self.clone(),
+                tag,
+            },
+            self.dim(),
+            self.exactness(),
+            self.lipschitz(),
+            self.bounds(),
+        )
+    }
+}
+
+/// Norm bound of the Jacobian of a twist/bend with `c = k·R`:
+/// the largest singular value of `[[1, c], [0, 1]]`, `c/2 + √(1 + c²/4)`.
+fn warp_lipschitz(c: f32) -> f32 {
+    c / 2.0 + (1.0 + c * c / 4.0).sqrt()
+}
+
+pub(crate) fn node_children(n: &Node) -> Vec<&Sdf> {
+    match n {
+        Node::Prim3(_) | Node::Prim2(_) | Node::Invalid(_) => vec![],
+        Node::Union(v) => v.iter().collect(),
+        Node::Combine { a, b, .. } => vec![a, b],
+        Node::Round { a, .. }
+        | Node::Onion { a, .. }
+        | Node::Revolve { a, .. }
+        | Node::Extrude { a, .. }
+        | Node::Translate { a, .. }
+        | Node::Rotate { a, .. }
+        | Node::Scale { a, .. }
+        | Node::ScaleXyz { a, .. }
+        | Node::Mirror { a, .. }
+        | Node::Repeat { a, .. }
+        | Node::RepeatLimited { a, .. }
+        | Node::RepeatPolar { a, .. }
+        | Node::Elongate { a, .. }
+        | Node::Twist { a, .. }
+        | Node::Bend { a, .. }
+        | Node::Displace { a, .. }
+        | Node::Tag { a, .. } => vec![a],
+    }
+}
+
+impl std::ops::BitOr for &Sdf {
+    type Output = Sdf;
+    fn bitor(self, o: &Sdf) -> Sdf {
+        self.union(o)
+    }
+}
+impl std::ops::BitOr for Sdf {
+    type Output = Sdf;
+    fn bitor(self, o: Sdf) -> Sdf {
+        self.union(&o)
+    }
+}
+impl std::ops::BitAnd for &Sdf {
+    type Output = Sdf;
+    fn bitand(self, o: &Sdf) -> Sdf {
+        self.intersect(o)
+    }
+}
+impl std::ops::BitAnd for Sdf {
+    type Output = Sdf;
+    fn bitand(self, o: Sdf) -> Sdf {
+        self.intersect(&o)
+    }
+}
+impl std::ops::Sub for &Sdf {
+    type Output = Sdf;
+    fn sub(self, o: &Sdf) -> Sdf {
+        self.subtract(o)
+    }
+}
+impl std::ops::Sub for Sdf {
+    type Output = Sdf;
+    fn sub(self, o: Sdf) -> Sdf {
+        self.subtract(&o)
+    }
+}

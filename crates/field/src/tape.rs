@@ -1,0 +1,439 @@
+//! The tape: a flat, register-allocated program that evaluates a field.
+//!
+//! A [`Tape`] holds the live SSA ops of a compiled field (topological order) and the
+//! same ops as register instructions. Registers 0, 1, 2 always hold x, y, z;
+//! every other register is reused once its value is dead (linear scan on last
+//! use), which keeps the batch evaluator's working set in L1 even for scenes of
+//! thousands of primitives. An instruction's output register never equals one of
+//! its inputs: the batch kernel relies on that to hand LLVM non-aliasing slices.
+//!
+//! Rejected: evaluating the SSA list directly (one slot per op: a 1000-sphere
+//! scene would need megabytes of batch registers), and a stack machine (more
+//! instructions and no way to prune a branch by rewriting one op).
+
+use crate::math;
+use crate::noise::NoiseKind;
+
+/// The operation of one tape instruction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum OpCode {
+    /// Input variable `imm` (0 = x, 1 = y, 2 = z). Never emitted as an instruction.
+    Input,
+    /// The constant `imm` (f32 bits).
+    Const,
+    /// −a
+    Neg,
+    /// |a|
+    Abs,
+    /// √a
+    Sqrt,
+    /// a²
+    Square,
+    /// sin a
+    Sin,
+    /// cos a
+    Cos,
+    /// ⌊a⌋
+    Floor,
+    /// sign a
+    Sign,
+    /// a + b
+    Add,
+    /// a − b
+    Sub,
+    /// a · b
+    Mul,
+    /// a / b
+    Div,
+    /// min(a, b)
+    Min,
+    /// max(a, b)
+    Max,
+    /// atan2(a, b)
+    Atan2,
+    /// a + imm
+    AddC,
+    /// a − imm
+    SubC,
+    /// imm − a
+    RSubC,
+    /// a · imm
+    MulC,
+    /// a / imm
+    DivC,
+    /// imm / a
+    RDivC,
+    /// min(a, imm)
+    MinC,
+    /// max(a, imm)
+    MaxC,
+    /// b where a ≥ 0, else c
+    Select,
+    /// lattice noise of (a, b, c), seed `imm`
+    Noise(NoiseKind),
+}
+
+impl OpCode {
+    /// The form of this binary op that takes a constant right operand.
+    pub fn with_const(self) -> Option<OpCode> {
+        Some(match self {
+            OpCode::Add => OpCode::AddC,
+            OpCode::Sub => OpCode::SubC,
+            OpCode::Mul => OpCode::MulC,
+            OpCode::Div => OpCode::DivC,
+            OpCode::Min => OpCode::MinC,
+            OpCode::Max => OpCode::MaxC,
+            _ => return None,
+        })
+    }
+
+    pub(crate) fn is_commutative(self) -> bool {
+        matches!(self, OpCode::Add | OpCode::Mul | OpCode::Min | OpCode::Max)
+    }
+
+    /// How many register operands the op reads.
+    pub fn arity(self) -> usize {
+        match self {
+            OpCode::Input | OpCode::Const => 0,
+            OpCode::Neg
+            | OpCode::Abs
+            | OpCode::Sqrt
+            | OpCode::Square
+            | OpCode::Sin
+            | OpCode::Cos
+            | OpCode::Floor
+            | OpCode::Sign
+            | OpCode::AddC
+            | OpCode::SubC
+            | OpCode::RSubC
+            | OpCode::MulC
+            | OpCode::DivC
+            | OpCode::RDivC
+            | OpCode::MinC
+            | OpCode::MaxC => 1,
+            OpCode::Add
+            | OpCode::Sub
+            | OpCode::Mul
+            | OpCode::Div
+            | OpCode::Min
+            | OpCode::Max
+            | OpCode::Atan2 => 2,
+            OpCode::Select | OpCode::Noise(_) => 3,
+        }
+    }
+
+    /// Evaluate a unary op (also used for constant folding).
+    #[inline(always)]
+    pub fn eval_unary(self, a: f32) -> f32 {
+        match self {
+            OpCode::Neg => -a,
+            OpCode::Abs => a.abs(),
+            OpCode::Sqrt => a.sqrt(),
+            OpCode::Square => a * a,
+            OpCode::Sin => math::sin(a),
+            OpCode::Cos => math::cos(a),
+            OpCode::Floor => a.floor(),
+            OpCode::Sign => math::sign(a),
+            _ => unreachable!("not a unary op: {self:?}"),
+        }
+    }
+
+    /// Evaluate a binary op, or a constant-operand op with `b` as the constant.
+    #[inline(always)]
+    pub fn eval_binary(self, a: f32, b: f32) -> f32 {
+        match self {
+            OpCode::Add | OpCode::AddC => a + b,
+            OpCode::Sub | OpCode::SubC => a - b,
+            OpCode::RSubC => b - a,
+            OpCode::Mul | OpCode::MulC => a * b,
+            OpCode::Div | OpCode::DivC => a / b,
+            OpCode::RDivC => b / a,
+            OpCode::Min | OpCode::MinC => a.min(b),
+            OpCode::Max | OpCode::MaxC => a.max(b),
+            OpCode::Atan2 => math::atan2(a, b),
+            _ => unreachable!("not a binary op: {self:?}"),
+        }
+    }
+}
+
+/// One op in SSA form: operands are indices of earlier ops.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SsaOp {
+    /// The operation.
+    pub op: OpCode,
+    /// First operand (an op index).
+    pub a: u32,
+    /// Second operand.
+    pub b: u32,
+    /// Third operand.
+    pub c: u32,
+    /// Immediate: constant bits, input index or noise seed.
+    pub imm: u32,
+}
+
+impl SsaOp {
+    pub(crate) fn input(i: u32) -> SsaOp {
+        SsaOp {
+            op: OpCode::Input,
+            a: 0,
+            b: 0,
+            c: 0,
+            imm: i,
+        }
+    }
+}
+
+/// One register instruction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Instr {
+    /// The operation.
+    pub op: OpCode,
+    /// The register written.
+    pub out: u32,
+    /// First operand register.
+    pub a: u32,
+    /// Second operand register.
+    pub b: u32,
+    /// Third operand register.
+    pub c: u32,
+    /// Immediate: constant bits or noise seed.
+    pub imm: u32,
+}
+
+impl Instr {
+    /// The immediate as a float.
+    #[inline(always)]
+    pub fn fimm(&self) -> f32 {
+        f32::from_bits(self.imm)
+    }
+}
+
+/// Which operand of a `min`/`max`/`select` can win inside a region (from interval
+/// evaluation), used to prune the tape there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Choice {
+    /// Either may win: keep the op.
+    #[default]
+    Both,
+    /// Only the first operand (`a`; for `select`, the `b` branch) can win.
+    Left,
+    /// Only the second operand (for `select`, the `c` branch) can win.
+    Right,
+}
+
+/// A compiled field: SSA ops and the register program that runs them.
+#[derive(Clone, Debug)]
+pub struct Tape {
+    ssa: Vec<SsaOp>,
+    ssa_outputs: Vec<u32>,
+    instrs: Vec<Instr>,
+    /// For each SSA op, the index of its instruction (`u32::MAX` for inputs).
+    instr_of: Vec<u32>,
+    outputs: Vec<u32>,
+    nregs: usize,
+}
+
+/// Number of registers reserved for the inputs x, y, z.
+pub const INPUT_REGS: usize = 3;
+
+impl Tape {
+    /// Build a tape from SSA ops (topological, inputs first) and output op indices:
+    /// dead ops are dropped and registers allocated.
+    pub(crate) fn from_ssa(ops: &[SsaOp], outputs: &[u32]) -> Tape {
+        // mark the ops the outputs depend on (ids are topological: one reverse pass)
+        let mut live = vec![false; ops.len()];
+        for &o in outputs {
+            live[o as usize] = true;
+        }
+        for i in (0..ops.len()).rev() {
+            if live[i] {
+                let op = ops[i];
+                let n = op.op.arity();
+                for &arg in [op.a, op.b, op.c].iter().take(n) {
+                    live[arg as usize] = true;
+                }
+            }
+        }
+        // renumber live ops; inputs keep 0, 1, 2
+        let mut new_id = vec![u32::MAX; ops.len()];
+        let mut ssa: Vec<SsaOp> = (0..INPUT_REGS as u32).map(SsaOp::input).collect();
+        for (i, op) in ops.iter().enumerate() {
+            if op.op == OpCode::Input {
+                new_id[i] = op.imm;
+                continue;
+            }
+            if !live[i] {
+                continue;
+            }
+            let mut op = *op;
+            let n = op.op.arity();
+            let remap = |v: u32| new_id[v as usize];
+            if n > 0 {
+                op.a = remap(op.a);
+            }
+            if n > 1 {
+                op.b = remap(op.b);
+            }
+            if n > 2 {
+                op.c = remap(op.c);
+            }
+            new_id[i] = ssa.len() as u32;
+            ssa.push(op);
+        }
+        let ssa_outputs: Vec<u32> = outputs.iter().map(|&o| new_id[o as usize]).collect();
+        Self::allocate(ssa, ssa_outputs)
+    }
+
+    /// Linear-scan register allocation over live SSA ops.
+    fn allocate(ssa: Vec<SsaOp>, ssa_outputs: Vec<u32>) -> Tape {
+        // last use of every value; outputs live to the end
+        let mut last_use = vec![0usize; ssa.len()];
+        for (i, op) in ssa.iter().enumerate() {
+            let n = op.op.arity();
+            for &arg in [op.a, op.b, op.c].iter().take(n) {
+                last_use[arg as usize] = i;
+            }
+        }
+        for &o in &ssa_outputs {
+            last_use[o as usize] = usize::MAX;
+        }
+        let mut reg_of = vec![u32::MAX; ssa.len()];
+        for i in 0..INPUT_REGS {
+            reg_of[i] = i as u32;
+        }
+        let mut free: Vec<u32> = Vec::new();
+        let mut nregs = INPUT_REGS;
+        let mut instrs = Vec::with_capacity(ssa.len());
+        let mut instr_of = vec![u32::MAX; ssa.len()];
+        for (i, op) in ssa.iter().enumerate().skip(INPUT_REGS) {
+            // allocate the output before freeing the operands: out never aliases an input
+            let out = free.pop().unwrap_or_else(|| {
+                nregs += 1;
+                (nregs - 1) as u32
+            });
+            reg_of[i] = out;
+            let n = op.op.arity();
+            let reg = |v: u32| reg_of[v as usize];
+            let (a, b, c) = (
+                if n > 0 { reg(op.a) } else { 0 },
+                if n > 1 { reg(op.b) } else { 0 },
+                if n > 2 { reg(op.c) } else { 0 },
+            );
+            instr_of[i] = instrs.len() as u32;
+            instrs.push(Instr {
+                op: op.op,
+                out,
+                a,
+                b,
+                c,
+                imm: op.imm,
+            });
+            // free operands whose last use is here (inputs are never freed)
+            let mut args = [op.a, op.b, op.c];
+            args[n..].iter_mut().for_each(|v| *v = u32::MAX);
+            args.sort_unstable();
+            let mut prev = u32::MAX;
+            for &arg in args.iter().filter(|&&v| v != u32::MAX) {
+                if arg != prev && arg as usize >= INPUT_REGS && last_use[arg as usize] == i {
+                    free.push(reg_of[arg as usize]);
+                }
+                prev = arg;
+            }
+            // a value nobody reads (only possible for outputs) keeps its register
+        }
+        let outputs = ssa_outputs.iter().map(|&o| reg_of[o as usize]).collect();
+        Tape {
+            ssa,
+            ssa_outputs,
+            instrs,
+            instr_of,
+            outputs,
+            nregs,
+        }
+    }
+
+    /// The register instructions, in order.
+    pub fn instrs(&self) -> &[Instr] {
+        &self.instrs
+    }
+
+    /// The SSA ops (inputs first), in order.
+    pub fn ssa(&self) -> &[SsaOp] {
+        &self.ssa
+    }
+
+    /// Number of registers the program uses (including the three inputs).
+    pub fn nregs(&self) -> usize {
+        self.nregs
+    }
+
+    /// The registers holding the outputs.
+    pub fn outputs(&self) -> &[u32] {
+        &self.outputs
+    }
+
+    /// Number of instructions.
+    pub fn len(&self) -> usize {
+        self.instrs.len()
+    }
+
+    /// Whether the tape has no instructions (a field that is a constant or an input).
+    pub fn is_empty(&self) -> bool {
+        self.instrs.is_empty()
+    }
+
+    /// A shorter tape that computes the same outputs wherever `choices` hold:
+    /// every `min`/`max`/`select` with a one-sided choice is replaced by the operand
+    /// that wins, and what no longer feeds an output is dropped.
+    ///
+    /// `choices` is indexed by instruction (as filled by the interval evaluator).
+    pub fn simplify(&self, choices: &[Choice]) -> Tape {
+        assert_eq!(
+            choices.len(),
+            self.instrs.len(),
+            "one choice per instruction"
+        );
+        // alias[i]: the SSA value that op i is replaced by
+        let mut alias: Vec<u32> = (0..self.ssa.len() as u32).collect();
+        let mut ops = self.ssa.clone();
+        for i in INPUT_REGS..self.ssa.len() {
+            let mut op = ops[i];
+            let n = op.op.arity();
+            if n > 0 {
+                op.a = alias[op.a as usize];
+            }
+            if n > 1 {
+                op.b = alias[op.b as usize];
+            }
+            if n > 2 {
+                op.c = alias[op.c as usize];
+            }
+            ops[i] = op;
+            let choice = choices[self.instr_of[i] as usize];
+            match (op.op, choice) {
+                (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC, Choice::Left) => {
+                    alias[i] = op.a;
+                }
+                (OpCode::Min | OpCode::Max, Choice::Right) => alias[i] = op.b,
+                (OpCode::MinC | OpCode::MaxC, Choice::Right) => {
+                    ops[i] = SsaOp {
+                        op: OpCode::Const,
+                        a: 0,
+                        b: 0,
+                        c: 0,
+                        imm: op.imm,
+                    };
+                }
+                (OpCode::Select, Choice::Left) => alias[i] = op.b,
+                (OpCode::Select, Choice::Right) => alias[i] = op.c,
+                _ => {}
+            }
+        }
+        let outputs: Vec<u32> = self
+            .ssa_outputs
+            .iter()
+            .map(|&o| alias[o as usize])
+            .collect();
+        Tape::from_ssa(&ops, &outputs)
+    }
+}
