@@ -18,10 +18,7 @@ pub struct Aabb {
 
 impl Aabb {
     /// All of space.
-    pub const EVERYTHING: Aabb = Aabb {
-        min: Vec3::NEG_INFINITY,
-        max: Vec3::INFINITY,
-    };
+    pub const EVERYTHING: Aabb = Aabb { min: Vec3::NEG_INFINITY, max: Vec3::INFINITY };
 
     /// The box `[min, max]`.
     pub fn new(min: Vec3, max: Vec3) -> Aabb {
@@ -40,42 +37,27 @@ impl Aabb {
 
     /// The smallest box holding both.
     pub fn union(&self, o: &Aabb) -> Aabb {
-        Aabb {
-            min: self.min.min(o.min),
-            max: self.max.max(o.max),
-        }
+        Aabb { min: self.min.min(o.min), max: self.max.max(o.max) }
     }
 
     /// The overlap of both (may be empty: min > max).
     pub fn intersect(&self, o: &Aabb) -> Aabb {
-        Aabb {
-            min: self.min.max(o.min),
-            max: self.max.min(o.max),
-        }
+        Aabb { min: self.min.max(o.min), max: self.max.min(o.max) }
     }
 
     /// Grow by `r` on every side.
     pub fn expand(&self, r: f32) -> Aabb {
-        Aabb {
-            min: self.min - Vec3::splat(r),
-            max: self.max + Vec3::splat(r),
-        }
+        Aabb { min: self.min - Vec3::splat(r), max: self.max + Vec3::splat(r) }
     }
 
     /// Move by `v`.
     pub fn translate(&self, v: Vec3) -> Aabb {
-        Aabb {
-            min: self.min + v,
-            max: self.max + v,
-        }
+        Aabb { min: self.min + v, max: self.max + v }
     }
 
     /// Scale per axis by positive factors.
     pub fn scale(&self, s: Vec3) -> Aabb {
-        Aabb {
-            min: self.min * s,
-            max: self.max * s,
-        }
+        Aabb { min: self.min * s, max: self.max * s }
     }
 
     /// The box of this box's corners under a linear map.
@@ -83,10 +65,7 @@ impl Aabb {
         if !self.is_finite() {
             return Aabb::EVERYTHING;
         }
-        let mut out = Aabb {
-            min: Vec3::INFINITY,
-            max: Vec3::NEG_INFINITY,
-        };
+        let mut out = Aabb { min: Vec3::INFINITY, max: Vec3::NEG_INFINITY };
         for i in 0..8 {
             let c = Vec3::new(
                 if i & 1 == 0 { self.min.x } else { self.max.x },

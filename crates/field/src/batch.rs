@@ -62,11 +62,7 @@ pub struct BatchEval<'t> {
 impl<'t> BatchEval<'t> {
     /// An evaluator for `tape`.
     pub fn new(tape: &'t Tape) -> Self {
-        BatchEval {
-            tape,
-            regs: vec![[0.0; LANES]; tape.nregs()],
-            level: simd_level(),
-        }
+        BatchEval { tape, regs: vec![[0.0; LANES]; tape.nregs()], level: simd_level() }
     }
 
     /// The tape this evaluator runs.
@@ -80,10 +76,7 @@ impl<'t> BatchEval<'t> {
     /// If the four slices differ in length.
     pub fn eval(&mut self, xs: &[f32], ys: &[f32], zs: &[f32], out: &mut [f32]) {
         let n = out.len();
-        assert!(
-            xs.len() == n && ys.len() == n && zs.len() == n,
-            "batch slices differ in length"
-        );
+        assert!(xs.len() == n && ys.len() == n && zs.len() == n, "batch slices differ in length");
         let r_out = self.tape.outputs()[0] as usize;
         let mut start = 0;
         while start < n {
@@ -101,14 +94,8 @@ impl<'t> BatchEval<'t> {
     /// If the slices differ in length or `outs` has fewer slices than outputs.
     pub fn eval_all(&mut self, xs: &[f32], ys: &[f32], zs: &[f32], outs: &mut [&mut [f32]]) {
         let n = xs.len();
-        assert!(
-            ys.len() == n && zs.len() == n,
-            "batch slices differ in length"
-        );
-        assert!(
-            outs.len() >= self.tape.outputs().len(),
-            "one output slice per tape output"
-        );
+        assert!(ys.len() == n && zs.len() == n, "batch slices differ in length");
+        assert!(outs.len() >= self.tape.outputs().len(), "one output slice per tape output");
         let mut start = 0;
         while start < n {
             let len = (n - start).min(LANES);
@@ -164,12 +151,7 @@ fn kernel(instrs: &[Instr], regs: &mut [Block]) {
     let base = regs.as_mut_ptr();
     let n = regs.len();
     for ins in instrs {
-        assert!(
-            (ins.out as usize) < n
-                && (ins.a as usize) < n
-                && (ins.b as usize) < n
-                && (ins.c as usize) < n
-        );
+        assert!((ins.out as usize) < n && (ins.a as usize) < n && (ins.b as usize) < n && (ins.c as usize) < n);
         // unused operands point at register 0 (x), which is never an output
         assert!(ins.out != ins.a && ins.out != ins.b && ins.out != ins.c);
         // SAFETY: indices are in bounds (checked above), and the register allocator

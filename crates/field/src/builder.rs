@@ -40,18 +40,12 @@ pub(crate) fn record<R>(f: impl FnOnce(E, E, E) -> R) -> (Vec<SsaOp>, R) {
     let y = push(SsaOp::input(1));
     let z = push(SsaOp::input(2));
     let r = f(x, y, z);
-    let b = BUILDER
-        .with(|b| b.borrow_mut().take())
-        .expect("builder present");
+    let b = BUILDER.with(|b| b.borrow_mut().take()).expect("builder present");
     (b.ops, r)
 }
 
 fn with<R>(f: impl FnOnce(&mut Builder) -> R) -> R {
-    BUILDER.with(|b| {
-        f(b.borrow_mut()
-            .as_mut()
-            .expect("E used outside tape::record"))
-    })
+    BUILDER.with(|b| f(b.borrow_mut().as_mut().expect("E used outside tape::record")))
 }
 
 fn push(op: SsaOp) -> E {
@@ -84,13 +78,7 @@ fn konst(v: f32) -> E {
     } else {
         v
     };
-    push(SsaOp {
-        op: OpCode::Const,
-        a: 0,
-        b: 0,
-        c: 0,
-        imm: v.to_bits(),
-    })
+    push(SsaOp { op: OpCode::Const, a: 0, b: 0, c: 0, imm: v.to_bits() })
 }
 
 fn unary(op: OpCode, a: E) -> E {
@@ -101,18 +89,10 @@ fn unary(op: OpCode, a: E) -> E {
     if op == OpCode::Neg && inner.op == OpCode::Neg {
         return E(inner.a);
     }
-    if op == OpCode::Abs
-        && (inner.op == OpCode::Abs || inner.op == OpCode::Square || inner.op == OpCode::Sqrt)
-    {
+    if op == OpCode::Abs && (inner.op == OpCode::Abs || inner.op == OpCode::Square || inner.op == OpCode::Sqrt) {
         return a;
     }
-    push(SsaOp {
-        op,
-        a: a.0,
-        b: 0,
-        c: 0,
-        imm: 0,
-    })
+    push(SsaOp { op, a: a.0, b: 0, c: 0, imm: 0 })
 }
 
 /// A binary op with a constant right operand.
@@ -127,13 +107,7 @@ fn binary_c(op: OpCode, a: E, c: f32) -> E {
         (OpCode::Mul, -1.0) => return unary(OpCode::Neg, a),
         _ => {}
     }
-    push(SsaOp {
-        op: cop,
-        a: a.0,
-        b: 0,
-        c: 0,
-        imm: c.to_bits(),
-    })
+    push(SsaOp { op: cop, a: a.0, b: 0, c: 0, imm: c.to_bits() })
 }
 
 fn binary(op: OpCode, a: E, b: E) -> E {
@@ -143,27 +117,9 @@ fn binary(op: OpCode, a: E, b: E) -> E {
         (Some(x), _) => match op {
             OpCode::Add | OpCode::Mul | OpCode::Min | OpCode::Max => binary_c(op, b, x),
             OpCode::Sub if x == 0.0 => unary(OpCode::Neg, b),
-            OpCode::Sub => push(SsaOp {
-                op: OpCode::RSubC,
-                a: b.0,
-                b: 0,
-                c: 0,
-                imm: x.to_bits(),
-            }),
-            OpCode::Div => push(SsaOp {
-                op: OpCode::RDivC,
-                a: b.0,
-                b: 0,
-                c: 0,
-                imm: x.to_bits(),
-            }),
-            _ => push(SsaOp {
-                op,
-                a: a.0,
-                b: b.0,
-                c: 0,
-                imm: 0,
-            }),
+            OpCode::Sub => push(SsaOp { op: OpCode::RSubC, a: b.0, b: 0, c: 0, imm: x.to_bits() }),
+            OpCode::Div => push(SsaOp { op: OpCode::RDivC, a: b.0, b: 0, c: 0, imm: x.to_bits() }),
+            _ => push(SsaOp { op, a: a.0, b: b.0, c: 0, imm: 0 }),
         },
         _ => {
             if a == b && matches!(op, OpCode::Min | OpCode::Max) {
@@ -173,18 +129,8 @@ fn binary(op: OpCode, a: E, b: E) -> E {
                 return unary(OpCode::Square, a);
             }
             // commutative ops: canonical operand order so a+b and b+a dedupe
-            let (a, b) = if op.is_commutative() && a.0 > b.0 {
-                (b, a)
-            } else {
-                (a, b)
-            };
-            push(SsaOp {
-                op,
-                a: a.0,
-                b: b.0,
-                c: 0,
-                imm: 0,
-            })
+            let (a, b) = if op.is_commutative() && a.0 > b.0 { (b, a) } else { (a, b) };
+            push(SsaOp { op, a: a.0, b: b.0, c: 0, imm: 0 })
         }
     }
 }
@@ -285,25 +231,13 @@ impl Num for E {
         if let Some(c) = const_of(self) {
             return if c >= 0.0 { a } else { b };
         }
-        push(SsaOp {
-            op: OpCode::Select,
-            a: self.0,
-            b: a.0,
-            c: b.0,
-            imm: 0,
-        })
+        push(SsaOp { op: OpCode::Select, a: self.0, b: a.0, c: b.0, imm: 0 })
     }
     fn noise(kind: NoiseKind, seed: u32, x: Self, y: Self, z: Self) -> Self {
         let z = if kind.is_3d() { z } else { konst(0.0) };
         if let (Some(a), Some(b), Some(c)) = (const_of(x), const_of(y), const_of(z)) {
             return konst(crate::noise::eval(kind, seed, a, b, c));
         }
-        push(SsaOp {
-            op: OpCode::Noise(kind),
-            a: x.0,
-            b: y.0,
-            c: z.0,
-            imm: seed,
-        })
+        push(SsaOp { op: OpCode::Noise(kind), a: x.0, b: y.0, c: z.0, imm: seed })
     }
 }

@@ -60,110 +60,57 @@ pub(crate) fn check(
     if value.is_finite() && ok(value) {
         Ok(())
     } else {
-        Err(FieldError::BadParam {
-            shape,
-            param,
-            rule,
-            value: format!("{value}"),
-        })
+        Err(FieldError::BadParam { shape, param, rule, value: format!("{value}") })
     }
 }
 
 /// `value > 0` and finite.
-pub(crate) fn positive(
-    shape: &'static str,
-    param: &'static str,
-    value: f32,
-) -> Result<(), FieldError> {
+pub(crate) fn positive(shape: &'static str, param: &'static str, value: f32) -> Result<(), FieldError> {
     check(shape, param, "positive", value, |v| v > 0.0)
 }
 
 /// `value >= 0` and finite.
-pub(crate) fn non_negative(
-    shape: &'static str,
-    param: &'static str,
-    value: f32,
-) -> Result<(), FieldError> {
+pub(crate) fn non_negative(shape: &'static str, param: &'static str, value: f32) -> Result<(), FieldError> {
     check(shape, param, "non-negative", value, |v| v >= 0.0)
 }
 
 /// Finite.
-pub(crate) fn finite(
-    shape: &'static str,
-    param: &'static str,
-    value: f32,
-) -> Result<(), FieldError> {
+pub(crate) fn finite(shape: &'static str, param: &'static str, value: f32) -> Result<(), FieldError> {
     check(shape, param, "finite", value, |_| true)
 }
 
 /// Every component finite.
-pub(crate) fn finite3(
-    shape: &'static str,
-    param: &'static str,
-    v: glam::Vec3,
-) -> Result<(), FieldError> {
+pub(crate) fn finite3(shape: &'static str, param: &'static str, v: glam::Vec3) -> Result<(), FieldError> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(FieldError::BadParam {
-            shape,
-            param,
-            rule: "finite",
-            value: format!("{v}"),
-        })
+        Err(FieldError::BadParam { shape, param, rule: "finite", value: format!("{v}") })
     }
 }
 
 /// Every component positive and finite.
-pub(crate) fn positive3(
-    shape: &'static str,
-    param: &'static str,
-    v: glam::Vec3,
-) -> Result<(), FieldError> {
+pub(crate) fn positive3(shape: &'static str, param: &'static str, v: glam::Vec3) -> Result<(), FieldError> {
     if v.is_finite() && v.min_element() > 0.0 {
         Ok(())
     } else {
-        Err(FieldError::BadParam {
-            shape,
-            param,
-            rule: "positive in every component",
-            value: format!("{v}"),
-        })
+        Err(FieldError::BadParam { shape, param, rule: "positive in every component", value: format!("{v}") })
     }
 }
 
 /// Every component positive and finite (2D).
-pub(crate) fn positive2(
-    shape: &'static str,
-    param: &'static str,
-    v: glam::Vec2,
-) -> Result<(), FieldError> {
+pub(crate) fn positive2(shape: &'static str, param: &'static str, v: glam::Vec2) -> Result<(), FieldError> {
     if v.is_finite() && v.min_element() > 0.0 {
         Ok(())
     } else {
-        Err(FieldError::BadParam {
-            shape,
-            param,
-            rule: "positive in every component",
-            value: format!("{v}"),
-        })
+        Err(FieldError::BadParam { shape, param, rule: "positive in every component", value: format!("{v}") })
     }
 }
 
 /// Every component finite (2D).
-pub(crate) fn finite2(
-    shape: &'static str,
-    param: &'static str,
-    v: glam::Vec2,
-) -> Result<(), FieldError> {
+pub(crate) fn finite2(shape: &'static str, param: &'static str, v: glam::Vec2) -> Result<(), FieldError> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(FieldError::BadParam {
-            shape,
-            param,
-            rule: "finite",
-            value: format!("{v}"),
-        })
+        Err(FieldError::BadParam { shape, param, rule: "finite", value: format!("{v}") })
     }
 }

@@ -43,12 +43,8 @@ impl GradientMethod {
             (Vec3::Z, Vec3::new(0.0, 0.0, 0.5)),
             (Vec3::NEG_Z, Vec3::new(0.0, 0.0, -0.5)),
         ];
-        const F: [(Vec3, Vec3); 4] = [
-            (Vec3::ZERO, Vec3::new(-1.0, -1.0, -1.0)),
-            (Vec3::X, Vec3::X),
-            (Vec3::Y, Vec3::Y),
-            (Vec3::Z, Vec3::Z),
-        ];
+        const F: [(Vec3, Vec3); 4] =
+            [(Vec3::ZERO, Vec3::new(-1.0, -1.0, -1.0)), (Vec3::X, Vec3::X), (Vec3::Y, Vec3::Y), (Vec3::Z, Vec3::Z)];
         const T: [(Vec3, Vec3); 4] = [
             (Vec3::new(1.0, -1.0, -1.0), Vec3::new(0.25, -0.25, -0.25)),
             (Vec3::new(-1.0, -1.0, 1.0), Vec3::new(-0.25, -0.25, 0.25)),
@@ -75,7 +71,5 @@ pub fn gradient(eval: &mut PointEval<'_>, p: Vec3, method: GradientMethod, eps: 
 
 /// The unit normal at `p` (the normalized gradient; +y where the gradient vanishes).
 pub fn normal(eval: &mut PointEval<'_>, p: Vec3, method: GradientMethod, eps: f32) -> Vec3 {
-    gradient(eval, p, method, eps)
-        .try_normalize()
-        .unwrap_or(Vec3::Y)
+    gradient(eval, p, method, eps).try_normalize().unwrap_or(Vec3::Y)
 }

@@ -37,10 +37,7 @@ impl Interval {
     }
 
     /// The whole real line.
-    pub const EVERYTHING: Interval = Interval {
-        lo: f32::NEG_INFINITY,
-        hi: f32::INFINITY,
-    };
+    pub const EVERYTHING: Interval = Interval { lo: f32::NEG_INFINITY, hi: f32::INFINITY };
 
     /// Whether `v` lies inside.
     pub fn contains(self, v: f32) -> bool {
@@ -65,16 +62,8 @@ impl Interval {
     /// Replace NaN bounds by infinities (an unknown bound is no bound).
     fn sane(self) -> Interval {
         Interval::new(
-            if self.lo.is_nan() {
-                f32::NEG_INFINITY
-            } else {
-                self.lo
-            },
-            if self.hi.is_nan() {
-                f32::INFINITY
-            } else {
-                self.hi
-            },
+            if self.lo.is_nan() { f32::NEG_INFINITY } else { self.lo },
+            if self.hi.is_nan() { f32::INFINITY } else { self.hi },
         )
     }
 
@@ -123,38 +112,22 @@ impl Interval {
     }
 
     fn mul(self, o: Interval) -> Interval {
-        let p = [
-            self.lo * o.lo,
-            self.lo * o.hi,
-            self.hi * o.lo,
-            self.hi * o.hi,
-        ];
+        let p = [self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi];
         if p.iter().any(|v| v.is_nan()) {
             return Interval::EVERYTHING;
         }
-        Interval::new(
-            p[0].min(p[1]).min(p[2]).min(p[3]),
-            p[0].max(p[1]).max(p[2]).max(p[3]),
-        )
+        Interval::new(p[0].min(p[1]).min(p[2]).min(p[3]), p[0].max(p[1]).max(p[2]).max(p[3]))
     }
 
     fn div(self, o: Interval) -> Interval {
         if o.lo <= 0.0 && o.hi >= 0.0 {
             return Interval::EVERYTHING;
         }
-        let p = [
-            self.lo / o.lo,
-            self.lo / o.hi,
-            self.hi / o.lo,
-            self.hi / o.hi,
-        ];
+        let p = [self.lo / o.lo, self.lo / o.hi, self.hi / o.lo, self.hi / o.hi];
         if p.iter().any(|v| v.is_nan()) {
             return Interval::EVERYTHING;
         }
-        Interval::new(
-            p[0].min(p[1]).min(p[2]).min(p[3]),
-            p[0].max(p[1]).max(p[2]).max(p[3]),
-        )
+        Interval::new(p[0].min(p[1]).min(p[2]).min(p[3]), p[0].max(p[1]).max(p[2]).max(p[3]))
     }
 
     /// sin/cos: the value at the midpoint ± the radius (both are 1-Lipschitz), cut to
@@ -174,24 +147,13 @@ impl Interval {
         // a box that holds the origin or crosses the branch cut (x < 0, y = 0)
         let has_origin = x.contains(0.0) && y.contains(0.0);
         let crosses_cut = x.lo < 0.0 && y.lo < 0.0 && y.hi >= 0.0;
-        if has_origin
-            || crosses_cut
-            || !(x.lo.is_finite() && x.hi.is_finite() && y.lo.is_finite() && y.hi.is_finite())
+        if has_origin || crosses_cut || !(x.lo.is_finite() && x.hi.is_finite() && y.lo.is_finite() && y.hi.is_finite())
         {
             return full;
         }
         // the angular extremes of a box seen from outside lie at its corners
-        let c = [
-            math::atan2(y.lo, x.lo),
-            math::atan2(y.lo, x.hi),
-            math::atan2(y.hi, x.lo),
-            math::atan2(y.hi, x.hi),
-        ];
-        Interval::new(
-            c[0].min(c[1]).min(c[2]).min(c[3]),
-            c[0].max(c[1]).max(c[2]).max(c[3]),
-        )
-        .widen(2e-5)
+        let c = [math::atan2(y.lo, x.lo), math::atan2(y.lo, x.hi), math::atan2(y.hi, x.lo), math::atan2(y.hi, x.hi)];
+        Interval::new(c[0].min(c[1]).min(c[2]).min(c[3]), c[0].max(c[1]).max(c[2]).max(c[3])).widen(2e-5)
     }
 
     fn floor(self) -> Interval {
@@ -214,11 +176,7 @@ pub struct IntervalEval<'t> {
 impl<'t> IntervalEval<'t> {
     /// An evaluator for `tape`.
     pub fn new(tape: &'t Tape) -> Self {
-        IntervalEval {
-            tape,
-            regs: vec![Interval::point(0.0); tape.nregs()],
-            choices: vec![Choice::Both; tape.len()],
-        }
+        IntervalEval { tape, regs: vec![Interval::point(0.0); tape.nregs()], choices: vec![Choice::Both; tape.len()] }
     }
 
     /// The tape this evaluator runs.

@@ -43,10 +43,7 @@ pub(crate) struct TagMats {
 impl<T: Num> Mats<T> for TagMats {
     type W = Vec<T>;
     fn tag(&self, tag: u32) -> Vec<T> {
-        self.tags
-            .iter()
-            .map(|&t| T::lit(if t == tag { 1.0 } else { 0.0 }))
-            .collect()
+        self.tags.iter().map(|&t| T::lit(if t == tag { 1.0 } else { 0.0 })).collect()
     }
     fn select(&self, c: T, a: Vec<T>, b: Vec<T>) -> Vec<T> {
         a.into_iter().zip(b).map(|(a, b)| c.select(a, b)).collect()
@@ -90,18 +87,9 @@ pub(crate) fn combine<T: Num, M: Mats<T>>(
             let (d, h) = smooth_min(-a, b, k);
             (-d, m.mix(wa, wb, h))
         }
-        CombineOp::ChamferUnion => (
-            (a.min(b)).min((a + b - k) * FRAC_1_SQRT_2),
-            m.select(b - a, wa, wb),
-        ),
-        CombineOp::ChamferIntersect => (
-            (a.max(b)).max((a + b + k) * FRAC_1_SQRT_2),
-            m.select(a - b, wa, wb),
-        ),
-        CombineOp::ChamferSubtract => (
-            (a.max(-b)).max((a - b + k) * FRAC_1_SQRT_2),
-            m.select(a + b, wa, wb),
-        ),
+        CombineOp::ChamferUnion => ((a.min(b)).min((a + b - k) * FRAC_1_SQRT_2), m.select(b - a, wa, wb)),
+        CombineOp::ChamferIntersect => ((a.max(b)).max((a + b + k) * FRAC_1_SQRT_2), m.select(a - b, wa, wb)),
+        CombineOp::ChamferSubtract => ((a.max(-b)).max((a - b + k) * FRAC_1_SQRT_2), m.select(a + b, wa, wb)),
         CombineOp::RoundUnion => {
             let u = v2(a.rsub(k).max_c(0.0), b.rsub(k).max_c(0.0));
             (a.min(b).max_c(k) - u.length(), m.select(b - a, wa, wb))
@@ -159,11 +147,7 @@ pub(crate) fn lower<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W) -> (
         Node::ScaleXyz { a, s } => {
             let q = v3(p.x / s.x, p.y / s.y, p.z / s.z);
             let (d, wa) = lower(a, q, m, w);
-            let smax = if a.dim() == Dim::D2 {
-                s.x.max(s.y)
-            } else {
-                s.max_element()
-            };
+            let smax = if a.dim() == Dim::D2 { s.x.max(s.y) } else { s.max_element() };
             (d * smax, wa)
         }
         Node::Mirror { a, axes } => {
@@ -177,52 +161,27 @@ pub(crate) fn lower<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W) -> (
         Node::Repeat { a, period } => {
             // fold every axis into the cell around the origin
             let rep = |x: T, c: f32| if c > 0.0 { x - (x / c).round() * c } else { x };
-            lower(
-                a,
-                v3(rep(p.x, period.x), rep(p.y, period.y), rep(p.z, period.z)),
-                m,
-                w,
-            )
+            lower(a, v3(rep(p.x, period.x), rep(p.y, period.y), rep(p.z, period.z)), m, w)
         }
         Node::RepeatLimited { a, period, count } => {
             let rep = |x: T, c: f32, n: f32| {
-                if c > 0.0 {
-                    x - (x / c).round().clamp(-n, n) * c
-                } else {
-                    x
-                }
+                if c > 0.0 { x - (x / c).round().clamp(-n, n) * c } else { x }
             };
-            let q = v3(
-                rep(p.x, period.x, count.x),
-                rep(p.y, period.y, count.y),
-                rep(p.z, period.z, count.z),
-            );
+            let q = v3(rep(p.x, period.x, count.x), rep(p.y, period.y, count.y), rep(p.z, period.z, count.z));
             lower(a, q, m, w)
         }
         Node::RepeatPolar { a, n } => {
             let sector = TAU / *n as f32;
-            let (u, v) = if a.dim() == Dim::D2 {
-                (p.x, p.y)
-            } else {
-                (p.x, p.z)
-            };
+            let (u, v) = if a.dim() == Dim::D2 { (p.x, p.y) } else { (p.x, p.z) };
             // fold the angle into the sector centred on +x
             let ang = (v.atan2(u) + sector * 0.5).modulo(sector) - sector * 0.5;
             let r = v2(u, v).length();
             let (cu, cv) = (r * ang.cos(), r * ang.sin());
-            let q = if a.dim() == Dim::D2 {
-                v3(cu, cv, p.z)
-            } else {
-                v3(cu, p.y, cv)
-            };
+            let q = if a.dim() == Dim::D2 { v3(cu, cv, p.z) } else { v3(cu, p.y, cv) };
             lower(a, q, m, w)
         }
         Node::Elongate { a, h } => {
-            let q = v3(
-                p.x - p.x.clamp(-h.x, h.x),
-                p.y - p.y.clamp(-h.y, h.y),
-                p.z - p.z.clamp(-h.z, h.z),
-            );
+            let q = v3(p.x - p.x.clamp(-h.x, h.x), p.y - p.y.clamp(-h.y, h.y), p.z - p.z.clamp(-h.z, h.z));
             lower(a, q, m, w)
         }
         Node::Twist { a, k } => {
@@ -301,10 +260,7 @@ impl Sdf {
             lower(self, v3(x, y, z), &mats, &base)
         });
         let outputs: Vec<u32> = std::iter::once(d.0).chain(ws.iter().map(|e| e.0)).collect();
-        Ok(MaterialTape {
-            tape: Tape::from_ssa(&ops, &outputs),
-            tags: mats.tags,
-        })
+        Ok(MaterialTape { tape: Tape::from_ssa(&ops, &outputs), tags: mats.tags })
     }
 
     /// The distance at `p` by walking the graph (the test reference: slow, simple).

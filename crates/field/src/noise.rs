@@ -36,9 +36,7 @@ impl NoiseKind {
         match self {
             NoiseKind::Value2 => 2.0 * FADE_SLOPE * std::f32::consts::SQRT_2,
             NoiseKind::Value3 => 2.0 * FADE_SLOPE * 1.732_050_8,
-            NoiseKind::Perlin2 => {
-                (2.0 * FADE_SLOPE * std::f32::consts::SQRT_2 + 1.0) * std::f32::consts::SQRT_2
-            }
+            NoiseKind::Perlin2 => (2.0 * FADE_SLOPE * std::f32::consts::SQRT_2 + 1.0) * std::f32::consts::SQRT_2,
             NoiseKind::Perlin3 => (2.0 * FADE_SLOPE * 2.0 + 1.0) * 1.732_050_8,
         }
     }
@@ -114,11 +112,7 @@ fn value2(seed: u32, x: f32, y: f32) -> f32 {
     let (iy, fy) = cell(y);
     let (u, v) = (fade(fx), fade(fy));
     let a = lerp(lattice(seed, ix, iy, 0), lattice(seed, ix + 1, iy, 0), u);
-    let b = lerp(
-        lattice(seed, ix, iy + 1, 0),
-        lattice(seed, ix + 1, iy + 1, 0),
-        u,
-    );
+    let b = lerp(lattice(seed, ix, iy + 1, 0), lattice(seed, ix + 1, iy + 1, 0), u);
     lerp(a, b, v)
 }
 
@@ -128,16 +122,8 @@ fn value3(seed: u32, x: f32, y: f32, z: f32) -> f32 {
     let (iz, fz) = cell(z);
     let (u, v, w) = (fade(fx), fade(fy), fade(fz));
     let l = |dx, dy, dz| lattice(seed, ix + dx, iy + dy, iz + dz);
-    let a = lerp(
-        lerp(l(0, 0, 0), l(1, 0, 0), u),
-        lerp(l(0, 1, 0), l(1, 1, 0), u),
-        v,
-    );
-    let b = lerp(
-        lerp(l(0, 0, 1), l(1, 0, 1), u),
-        lerp(l(0, 1, 1), l(1, 1, 1), u),
-        v,
-    );
+    let a = lerp(lerp(l(0, 0, 0), l(1, 0, 0), u), lerp(l(0, 1, 0), l(1, 1, 0), u), v);
+    let b = lerp(lerp(l(0, 0, 1), l(1, 0, 1), u), lerp(l(0, 1, 1), l(1, 1, 1), u), v);
     lerp(a, b, w)
 }
 
@@ -171,13 +157,7 @@ fn perlin2(seed: u32, x: f32, y: f32) -> f32 {
     let (ix, fx) = cell(x);
     let (iy, fy) = cell(y);
     let (u, v) = (fade(fx), fade(fy));
-    let g = |dx: i32, dy: i32| {
-        grad2(
-            hash(seed, ix + dx, iy + dy, 0),
-            fx - dx as f32,
-            fy - dy as f32,
-        )
-    };
+    let g = |dx: i32, dy: i32| grad2(hash(seed, ix + dx, iy + dy, 0), fx - dx as f32, fy - dy as f32);
     lerp(lerp(g(0, 0), g(1, 0), u), lerp(g(0, 1), g(1, 1), u), v)
 }
 
@@ -187,23 +167,10 @@ fn perlin3(seed: u32, x: f32, y: f32, z: f32) -> f32 {
     let (iz, fz) = cell(z);
     let (u, v, w) = (fade(fx), fade(fy), fade(fz));
     let g = |dx: i32, dy: i32, dz: i32| {
-        grad3(
-            hash(seed, ix + dx, iy + dy, iz + dz),
-            fx - dx as f32,
-            fy - dy as f32,
-            fz - dz as f32,
-        )
+        grad3(hash(seed, ix + dx, iy + dy, iz + dz), fx - dx as f32, fy - dy as f32, fz - dz as f32)
     };
-    let a = lerp(
-        lerp(g(0, 0, 0), g(1, 0, 0), u),
-        lerp(g(0, 1, 0), g(1, 1, 0), u),
-        v,
-    );
-    let b = lerp(
-        lerp(g(0, 0, 1), g(1, 0, 1), u),
-        lerp(g(0, 1, 1), g(1, 1, 1), u),
-        v,
-    );
+    let a = lerp(lerp(g(0, 0, 0), g(1, 0, 0), u), lerp(g(0, 1, 0), g(1, 1, 0), u), v);
+    let b = lerp(lerp(g(0, 0, 1), g(1, 0, 1), u), lerp(g(0, 1, 1), g(1, 1, 1), u), v);
     lerp(a, b, w)
 }
 
@@ -214,20 +181,12 @@ mod tests {
     struct Rng(u64);
     impl Rng {
         fn f(&mut self) -> f32 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             ((self.0 >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
         }
     }
 
-    const KINDS: [NoiseKind; 4] = [
-        NoiseKind::Value2,
-        NoiseKind::Value3,
-        NoiseKind::Perlin2,
-        NoiseKind::Perlin3,
-    ];
+    const KINDS: [NoiseKind; 4] = [NoiseKind::Value2, NoiseKind::Value3, NoiseKind::Perlin2, NoiseKind::Perlin3];
 
     #[test]
     fn deterministic_and_seeded() {

@@ -46,23 +46,12 @@ pub struct Noise {
 impl Noise {
     /// One octave of 3D value noise at frequency 1.
     pub fn value(seed: u32) -> Noise {
-        Noise {
-            basis: NoiseBasis::Value,
-            seed,
-            frequency: 1.0,
-            octaves: 1,
-            lacunarity: 2.0,
-            gain: 0.5,
-            three_d: true,
-        }
+        Noise { basis: NoiseBasis::Value, seed, frequency: 1.0, octaves: 1, lacunarity: 2.0, gain: 0.5, three_d: true }
     }
 
     /// One octave of 3D Perlin noise at frequency 1.
     pub fn perlin(seed: u32) -> Noise {
-        Noise {
-            basis: NoiseBasis::Perlin,
-            ..Noise::value(seed)
-        }
+        Noise { basis: NoiseBasis::Perlin, ..Noise::value(seed) }
     }
 
     /// Set the base frequency.
@@ -89,17 +78,9 @@ impl Noise {
     /// Check the parameters.
     pub fn validate(&self) -> Result<(), FieldError> {
         error::positive("noise", "frequency", self.frequency)?;
-        error::check(
-            "noise",
-            "octaves",
-            "between 1 and 16",
-            self.octaves as f32,
-            |v| (1.0..=16.0).contains(&v),
-        )?;
+        error::check("noise", "octaves", "between 1 and 16", self.octaves as f32, |v| (1.0..=16.0).contains(&v))?;
         error::positive("noise", "lacunarity", self.lacunarity)?;
-        error::check("noise", "gain", "between 0 and 1", self.gain, |v| {
-            (0.0..=1.0).contains(&v)
-        })?;
+        error::check("noise", "gain", "between 0 and 1", self.gain, |v| (0.0..=1.0).contains(&v))?;
         Ok(())
     }
 
@@ -115,11 +96,7 @@ impl Noise {
     /// The octaves as (amplitude, frequency, seed).
     fn octave_list(&self) -> impl Iterator<Item = (f32, f32, u32)> + '_ {
         (0..self.octaves.min(16)).map(move |i| {
-            (
-                self.gain.powi(i as i32),
-                self.frequency * self.lacunarity.powi(i as i32),
-                self.seed.wrapping_add(i),
-            )
+            (self.gain.powi(i as i32), self.frequency * self.lacunarity.powi(i as i32), self.seed.wrapping_add(i))
         })
     }
 
@@ -140,11 +117,7 @@ impl Noise {
         let kind = self.kind();
         let mut sum = T::lit(0.0);
         for (a, f, seed) in self.octave_list() {
-            let (x, y, z) = if self.three_d {
-                (p.x * f, p.y * f, p.z * f)
-            } else {
-                (p.x * f, p.z * f, T::lit(0.0))
-            };
+            let (x, y, z) = if self.three_d { (p.x * f, p.y * f, p.z * f) } else { (p.x * f, p.z * f, T::lit(0.0)) };
             sum = sum + T::noise(kind, seed, x, y, z) * a;
         }
         sum

@@ -293,19 +293,11 @@ impl<T: Num> V3<T> {
     }
     /// Cross product.
     pub fn cross(self, o: Self) -> Self {
-        v3(
-            self.y * o.z - self.z * o.y,
-            self.z * o.x - self.x * o.z,
-            self.x * o.y - self.y * o.x,
-        )
+        v3(self.y * o.z - self.z * o.y, self.z * o.x - self.x * o.z, self.x * o.y - self.y * o.x)
     }
     /// Multiply by a constant 3×3 matrix given as rows.
     pub fn mat_c(self, rows: [[f32; 3]; 3]) -> Self {
-        v3(
-            self.dot_c(rows[0]),
-            self.dot_c(rows[1]),
-            self.dot_c(rows[2]),
-        )
+        v3(self.dot_c(rows[0]), self.dot_c(rows[1]), self.dot_c(rows[2]))
     }
     /// The x and y components.
     pub fn xy(self) -> V2<T> {

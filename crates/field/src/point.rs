@@ -18,10 +18,7 @@ pub struct PointEval<'t> {
 impl<'t> PointEval<'t> {
     /// An evaluator for `tape`.
     pub fn new(tape: &'t Tape) -> Self {
-        PointEval {
-            tape,
-            regs: vec![0.0; tape.nregs()],
-        }
+        PointEval { tape, regs: vec![0.0; tape.nregs()] }
     }
 
     /// The tape this evaluator runs.
@@ -61,13 +58,9 @@ impl<'t> PointEval<'t> {
                 | OpCode::Cos
                 | OpCode::Floor
                 | OpCode::Sign => ins.op.eval_unary(a),
-                OpCode::Add
-                | OpCode::Sub
-                | OpCode::Mul
-                | OpCode::Div
-                | OpCode::Min
-                | OpCode::Max
-                | OpCode::Atan2 => ins.op.eval_binary(a, r[ins.b as usize]),
+                OpCode::Add | OpCode::Sub | OpCode::Mul | OpCode::Div | OpCode::Min | OpCode::Max | OpCode::Atan2 => {
+                    ins.op.eval_binary(a, r[ins.b as usize])
+                }
                 OpCode::AddC
                 | OpCode::SubC
                 | OpCode::RSubC
@@ -83,9 +76,7 @@ impl<'t> PointEval<'t> {
                         r[ins.c as usize]
                     }
                 }
-                OpCode::Noise(kind) => {
-                    noise::eval(kind, ins.imm, a, r[ins.b as usize], r[ins.c as usize])
-                }
+                OpCode::Noise(kind) => noise::eval(kind, ins.imm, a, r[ins.b as usize], r[ins.c as usize]),
                 OpCode::Input => unreachable!("inputs are not instructions"),
             };
             r[ins.out as usize] = v;

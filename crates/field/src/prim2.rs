@@ -81,9 +81,7 @@ impl Prim2 {
 
     /// A box holding the curve (z is unbounded: a 2D field is the same at every z).
     pub fn bounds(&self) -> Aabb {
-        let flat = |min: Vec2, max: Vec2| {
-            Aabb::new(min.extend(f32::NEG_INFINITY), max.extend(f32::INFINITY))
-        };
+        let flat = |min: Vec2, max: Vec2| Aabb::new(min.extend(f32::NEG_INFINITY), max.extend(f32::INFINITY));
         match self {
             Prim2::Circle { r } => flat(Vec2::splat(-r), Vec2::splat(*r)),
             Prim2::Box { b } => flat(-*b, *b),
@@ -104,11 +102,7 @@ impl Prim2 {
                 let pa = p.sub_c(a.to_array());
                 let ba = *b - *a;
                 let bb = ba.length_squared();
-                let h = if bb > 0.0 {
-                    (pa.dot_c(ba.to_array()) / bb).clamp(0.0, 1.0)
-                } else {
-                    T::lit(0.0)
-                };
+                let h = if bb > 0.0 { (pa.dot_c(ba.to_array()) / bb).clamp(0.0, 1.0) } else { T::lit(0.0) };
                 pa.sub(V2::lit(ba.x, ba.y).scale(h)).length()
             }
             Prim2::HalfPlane { n, h } => {

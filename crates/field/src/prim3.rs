@@ -87,13 +87,9 @@ impl Prim3 {
             Prim3::Box { b } => error::positive3(n, "b", *b),
             Prim3::RoundBox { b, r } => {
                 error::positive3(n, "b", *b)?;
-                error::check(
-                    n,
-                    "r",
-                    "non-negative and at most the smallest half extent",
-                    *r,
-                    |r| r >= 0.0 && r <= b.min_element(),
-                )
+                error::check(n, "r", "non-negative and at most the smallest half extent", *r, |r| {
+                    r >= 0.0 && r <= b.min_element()
+                })
             }
             Prim3::Torus { major, minor } => {
                 error::positive(n, "major", *major)?;
@@ -131,9 +127,7 @@ impl Prim3 {
         match self {
             Prim3::Sphere { r } => Aabb::centered(Vec3::splat(*r)),
             Prim3::Box { b } | Prim3::RoundBox { b, .. } => Aabb::centered(*b),
-            Prim3::Torus { major, minor } => {
-                Aabb::centered(Vec3::new(major + minor, *minor, major + minor))
-            }
+            Prim3::Torus { major, minor } => Aabb::centered(Vec3::new(major + minor, *minor, major + minor)),
             Prim3::Plane { .. } => Aabb::EVERYTHING,
             Prim3::Capsule { a, b, r } => Aabb::new(a.min(*b), a.max(*b)).expand(*r),
             Prim3::CappedCylinder { h, r } => Aabb::centered(Vec3::new(*r, *h, *r)),
@@ -156,14 +150,8 @@ impl Prim3 {
                 let ba = *b - *a;
                 let bb = ba.length_squared();
                 // project onto the segment, clamped to its ends
-                let h = if bb > 0.0 {
-                    (pa.dot_c(ba.to_array()) / bb).clamp(0.0, 1.0)
-                } else {
-                    T::lit(0.0)
-                };
-                pa.sub(crate::num::V3::lit(ba.x, ba.y, ba.z).scale(h))
-                    .length()
-                    - *r
+                let h = if bb > 0.0 { (pa.dot_c(ba.to_array()) / bb).clamp(0.0, 1.0) } else { T::lit(0.0) };
+                pa.sub(crate::num::V3::lit(ba.x, ba.y, ba.z).scale(h)).length() - *r
             }
             Prim3::CappedCylinder { h, r } => {
                 let d = v2(p.xz().length() - *r, p.y.abs() - *h);

@@ -130,10 +130,7 @@ impl CombineOp {
 
     /// Whether the op takes a radius.
     pub fn has_radius(self) -> bool {
-        !matches!(
-            self,
-            CombineOp::Intersect | CombineOp::Subtract | CombineOp::Xor
-        )
+        !matches!(self, CombineOp::Intersect | CombineOp::Subtract | CombineOp::Xor)
     }
 }
 
@@ -143,82 +140,24 @@ pub(crate) enum Node {
     Prim3(Prim3),
     Prim2(Prim2),
     Union(Vec<Sdf>),
-    Combine {
-        op: CombineOp,
-        a: Sdf,
-        b: Sdf,
-        k: f32,
-    },
-    Round {
-        a: Sdf,
-        r: f32,
-    },
-    Onion {
-        a: Sdf,
-        t: f32,
-    },
-    Revolve {
-        a: Sdf,
-        offset: f32,
-    },
-    Extrude {
-        a: Sdf,
-        h: f32,
-    },
-    Translate {
-        a: Sdf,
-        v: Vec3,
-    },
-    Rotate {
-        a: Sdf,
-        inv: [[f32; 3]; 3],
-    },
-    Scale {
-        a: Sdf,
-        s: f32,
-    },
-    ScaleXyz {
-        a: Sdf,
-        s: Vec3,
-    },
-    Mirror {
-        a: Sdf,
-        axes: Axes,
-    },
-    Repeat {
-        a: Sdf,
-        period: Vec3,
-    },
-    RepeatLimited {
-        a: Sdf,
-        period: Vec3,
-        count: Vec3,
-    },
-    RepeatPolar {
-        a: Sdf,
-        n: u32,
-    },
-    Elongate {
-        a: Sdf,
-        h: Vec3,
-    },
-    Twist {
-        a: Sdf,
-        k: f32,
-    },
-    Bend {
-        a: Sdf,
-        k: f32,
-    },
-    Displace {
-        a: Sdf,
-        noise: Noise,
-        amp: f32,
-    },
-    Tag {
-        a: Sdf,
-        tag: u32,
-    },
+    Combine { op: CombineOp, a: Sdf, b: Sdf, k: f32 },
+    Round { a: Sdf, r: f32 },
+    Onion { a: Sdf, t: f32 },
+    Revolve { a: Sdf, offset: f32 },
+    Extrude { a: Sdf, h: f32 },
+    Translate { a: Sdf, v: Vec3 },
+    Rotate { a: Sdf, inv: [[f32; 3]; 3] },
+    Scale { a: Sdf, s: f32 },
+    ScaleXyz { a: Sdf, s: Vec3 },
+    Mirror { a: Sdf, axes: Axes },
+    Repeat { a: Sdf, period: Vec3 },
+    RepeatLimited { a: Sdf, period: Vec3, count: Vec3 },
+    RepeatPolar { a: Sdf, n: u32 },
+    Elongate { a: Sdf, h: Vec3 },
+    Twist { a: Sdf, k: f32 },
+    Bend { a: Sdf, k: f32 },
+    Displace { a: Sdf, noise: Noise, amp: f32 },
+    Tag { a: Sdf, tag: u32 },
     Invalid(FieldError),
 }
 
@@ -285,13 +224,7 @@ macro_rules! try_sdf {
 }
 
 impl Sdf {
-    pub(crate) fn from_node(
-        node: Node,
-        dim: Dim,
-        exact: Exactness,
-        lipschitz: f32,
-        bounds: Aabb,
-    ) -> Sdf {
+    pub(crate) fn from_node(node: Node, dim: Dim, exact: Exactness, lipschitz: f32, bounds: Aabb) -> Sdf {
         let children = node_children(&node);
         if let Some(e) = children.iter().find_map(|c| c.error()) {
             return invalid(e.clone());
@@ -301,15 +234,7 @@ impl Sdf {
             return invalid(FieldError::TooDeep(MAX_DEPTH));
         }
         let count = 1 + children.iter().map(|c| c.0.count).sum::<usize>();
-        Sdf(Arc::new(SdfNode {
-            node,
-            dim,
-            exact,
-            lipschitz,
-            bounds,
-            depth,
-            count,
-        }))
+        Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, bounds, depth, count }))
     }
 
     /// A 3D primitive (validated).
@@ -416,24 +341,12 @@ impl Sdf {
         if a.dim() == b.dim() {
             Ok(a.dim())
         } else {
-            Err(FieldError::Dimension {
-                op,
-                expected: a.dim(),
-                got: b.dim(),
-            })
+            Err(FieldError::Dimension { op, expected: a.dim(), got: b.dim() })
         }
     }
 
     fn need_dim(&self, op: &'static str, d: Dim) -> Result<(), FieldError> {
-        if self.dim() == d {
-            Ok(())
-        } else {
-            Err(FieldError::Dimension {
-                op,
-                expected: d,
-                got: self.dim(),
-            })
-        }
+        if self.dim() == d { Ok(()) } else { Err(FieldError::Dimension { op, expected: d, got: self.dim() }) }
     }
 
     // ---- combination -----------------------------------------------------------------
@@ -465,39 +378,18 @@ impl Sdf {
             _ => {
                 let dim = list[0].dim();
                 if let Some(s) = list.iter().find(|s| s.dim() != dim) {
-                    return invalid(FieldError::Dimension {
-                        op: "union",
-                        expected: dim,
-                        got: s.dim(),
-                    });
+                    return invalid(FieldError::Dimension { op: "union", expected: dim, got: s.dim() });
                 }
-                let exact = list
-                    .iter()
-                    .map(|s| s.exactness())
-                    .min()
-                    .expect("nonempty")
-                    .min(Exactness::ExactOutside);
+                let exact = list.iter().map(|s| s.exactness()).min().expect("nonempty").min(Exactness::ExactOutside);
                 let l = list.iter().map(|s| s.lipschitz()).fold(0.0, f32::max);
-                let b = list
-                    .iter()
-                    .map(|s| s.bounds())
-                    .reduce(|a, b| a.union(&b))
-                    .expect("nonempty");
+                let b = list.iter().map(|s| s.bounds()).reduce(|a, b| a.union(&b)).expect("nonempty");
                 // depth and count of a flat union: one level over its widest child
                 let depth = 1 + list.iter().map(|c| c.0.depth).max().unwrap_or(0);
                 let count = 1 + list.iter().map(|c| c.0.count).sum::<usize>();
                 if depth > MAX_DEPTH {
                     return invalid(FieldError::TooDeep(MAX_DEPTH));
                 }
-                Sdf(Arc::new(SdfNode {
-                    node: Node::Union(list),
-                    dim,
-                    exact,
-                    lipschitz: l,
-                    bounds: b,
-                    depth,
-                    count,
-                }))
+                Sdf(Arc::new(SdfNode { node: Node::Union(list), dim, exact, lipschitz: l, bounds: b, depth, count }))
             }
         }
     }
@@ -524,27 +416,14 @@ impl Sdf {
         };
         let (ba, bb) = (self.bounds(), other.bounds());
         let bounds = match op {
-            CombineOp::Intersect | CombineOp::ChamferIntersect | CombineOp::RoundIntersect => {
-                ba.intersect(&bb)
-            }
+            CombineOp::Intersect | CombineOp::ChamferIntersect | CombineOp::RoundIntersect => ba.intersect(&bb),
             CombineOp::SmoothIntersect => ba.intersect(&bb).expand(k),
             CombineOp::Subtract | CombineOp::ChamferSubtract | CombineOp::RoundSubtract => ba,
             CombineOp::SmoothSubtract => ba.expand(k),
             CombineOp::Xor => ba.union(&bb),
             _ => ba.union(&bb).expand(k),
         };
-        Sdf::from_node(
-            Node::Combine {
-                op,
-                a: self.clone(),
-                b: other.clone(),
-                k,
-            },
-            dim,
-            exact,
-            l,
-            bounds,
-        )
+        Sdf::from_node(Node::Combine { op, a: self.clone(), b: other.clone(), k }, dim, exact, l, bounds)
     }
 
     /// Intersection, `max(a, b)`.
@@ -612,18 +491,8 @@ impl Sdf {
     /// Rounding: offset the surface outward by `r` (`d − r`).
     pub fn round(&self, r: f32) -> Sdf {
         try_sdf!(error::non_negative("round", "r", r));
-        let exact = if self.is_exact() {
-            Exactness::ExactOutside
-        } else {
-            self.exactness()
-        };
-        Sdf::from_node(
-            Node::Round { a: self.clone(), r },
-            self.dim(),
-            exact,
-            self.lipschitz(),
-            self.bounds().expand(r),
-        )
+        let exact = if self.is_exact() { Exactness::ExactOutside } else { self.exactness() };
+        Sdf::from_node(Node::Round { a: self.clone(), r }, self.dim(), exact, self.lipschitz(), self.bounds().expand(r))
     }
 
     /// Onion: a shell of thickness `2t` around the surface (`|d| − t`).
@@ -632,11 +501,7 @@ impl Sdf {
         Sdf::from_node(
             Node::Onion { a: self.clone(), t },
             self.dim(),
-            if self.is_exact() {
-                Exactness::Exact
-            } else {
-                Exactness::Bound
-            },
+            if self.is_exact() { Exactness::Exact } else { Exactness::Bound },
             self.lipschitz(),
             self.bounds().expand(t),
         )
@@ -650,16 +515,7 @@ impl Sdf {
         let b = self.bounds();
         let r = (b.min.x.abs().max(b.max.x.abs()) + offset.abs()).max(0.0);
         let bounds = Aabb::new(Vec3::new(-r, b.min.y, -r), Vec3::new(r, b.max.y, r));
-        Sdf::from_node(
-            Node::Revolve {
-                a: self.clone(),
-                offset,
-            },
-            Dim::D3,
-            self.exactness(),
-            self.lipschitz(),
-            bounds,
-        )
+        Sdf::from_node(Node::Revolve { a: self.clone(), offset }, Dim::D3, self.exactness(), self.lipschitz(), bounds)
     }
 
     /// Extrude a 2D shape along z, to the slab |z| ≤ `h` (exact for exact shapes).
@@ -667,17 +523,8 @@ impl Sdf {
         try_sdf!(self.need_dim("extrude", Dim::D2));
         try_sdf!(error::positive("extrude", "h", h));
         let b = self.bounds();
-        let bounds = Aabb::new(
-            Vec3::new(b.min.x, b.min.y, -h),
-            Vec3::new(b.max.x, b.max.y, h),
-        );
-        Sdf::from_node(
-            Node::Extrude { a: self.clone(), h },
-            Dim::D3,
-            self.exactness(),
-            self.lipschitz(),
-            bounds,
-        )
+        let bounds = Aabb::new(Vec3::new(b.min.x, b.min.y, -h), Vec3::new(b.max.x, b.max.y, h));
+        Sdf::from_node(Node::Extrude { a: self.clone(), h }, Dim::D3, self.exactness(), self.lipschitz(), bounds)
     }
 
     // ---- domain transforms -------------------------------------------------------------
@@ -685,11 +532,7 @@ impl Sdf {
     /// Move by `v` (for 2D shapes z is ignored).
     pub fn translate(&self, v: Vec3) -> Sdf {
         try_sdf!(error::finite3("translate", "v", v));
-        let v = if self.dim() == Dim::D2 {
-            v.with_z(0.0)
-        } else {
-            v
-        };
+        let v = if self.dim() == Dim::D2 { v.with_z(0.0) } else { v };
         Sdf::from_node(
             Node::Translate { a: self.clone(), v },
             self.dim(),
@@ -722,16 +565,9 @@ impl Sdf {
         }
         let m = glam::Mat3::from_quat(q);
         let inv = m.transpose();
-        let rows = [
-            inv.row(0).to_array(),
-            inv.row(1).to_array(),
-            inv.row(2).to_array(),
-        ];
+        let rows = [inv.row(0).to_array(), inv.row(1).to_array(), inv.row(2).to_array()];
         Sdf::from_node(
-            Node::Rotate {
-                a: self.clone(),
-                inv: rows,
-            },
+            Node::Rotate { a: self.clone(), inv: rows },
             self.dim(),
             self.exactness(),
             self.lipschitz(),
@@ -751,10 +587,7 @@ impl Sdf {
                 value: format!("{axis}"),
             });
         }
-        self.rotate_quat(Quat::from_axis_angle(
-            axis.normalize(),
-            degrees.to_radians(),
-        ))
+        self.rotate_quat(Quat::from_axis_angle(axis.normalize(), degrees.to_radians()))
     }
 
     /// Rotate by Euler angles in degrees, applied about x, then y, then z.
@@ -794,25 +627,13 @@ impl Sdf {
     /// Non-uniform scale: `max(s)·f(p/s)`. Stretching makes the field overestimate
     /// distance in the squeezed directions, so L grows by `max(s)/min(s)`.
     pub fn scale_xyz(&self, s: Vec3) -> Sdf {
-        let s = if self.dim() == Dim::D2 {
-            s.with_z(1.0)
-        } else {
-            s
-        };
+        let s = if self.dim() == Dim::D2 { s.with_z(1.0) } else { s };
         try_sdf!(error::positive3("scale_xyz", "s", s));
-        let ratio = if self.dim() == Dim::D2 {
-            s.x.max(s.y) / s.x.min(s.y)
-        } else {
-            s.max_element() / s.min_element()
-        };
+        let ratio = if self.dim() == Dim::D2 { s.x.max(s.y) / s.x.min(s.y) } else { s.max_element() / s.min_element() };
         Sdf::from_node(
             Node::ScaleXyz { a: self.clone(), s },
             self.dim(),
-            if ratio == 1.0 {
-                self.exactness()
-            } else {
-                Exactness::Bound
-            },
+            if ratio == 1.0 { self.exactness() } else { Exactness::Bound },
             self.lipschitz() * ratio,
             self.bounds().scale(s),
         )
@@ -829,28 +650,15 @@ impl Sdf {
                 b.max[i] = e;
             }
         }
-        Sdf::from_node(
-            Node::Mirror {
-                a: self.clone(),
-                axes,
-            },
-            self.dim(),
-            Exactness::Bound,
-            self.lipschitz(),
-            b,
-        )
+        Sdf::from_node(Node::Mirror { a: self.clone(), axes }, self.dim(), Exactness::Bound, self.lipschitz(), b)
     }
 
     /// Infinite repetition with cell size `period` per axis (0 = no repetition on
     /// that axis). Exact when the child is symmetric within its cell and fits in it.
     pub fn repeat(&self, period: Vec3) -> Sdf {
-        try_sdf!(error::check(
-            "repeat",
-            "period",
-            "non-negative in every component",
-            period.min_element(),
-            |v| v >= 0.0
-        ));
+        try_sdf!(
+            error::check("repeat", "period", "non-negative in every component", period.min_element(), |v| v >= 0.0)
+        );
         try_sdf!(error::finite3("repeat", "period", period));
         if period == Vec3::ZERO {
             return self.clone();
@@ -862,16 +670,7 @@ impl Sdf {
                 b.max[i] = f32::INFINITY;
             }
         }
-        Sdf::from_node(
-            Node::Repeat {
-                a: self.clone(),
-                period,
-            },
-            self.dim(),
-            Exactness::Bound,
-            self.lipschitz(),
-            b,
-        )
+        Sdf::from_node(Node::Repeat { a: self.clone(), period }, self.dim(), Exactness::Bound, self.lipschitz(), b)
     }
 
     /// Limited repetition: copies at `period·i` for integer `i` in `[−count, count]`
@@ -896,11 +695,7 @@ impl Sdf {
         let ext = period * count;
         let b = Aabb::new(self.bounds().min - ext, self.bounds().max + ext);
         Sdf::from_node(
-            Node::RepeatLimited {
-                a: self.clone(),
-                period,
-                count,
-            },
+            Node::RepeatLimited { a: self.clone(), period, count },
             self.dim(),
             Exactness::Bound,
             self.lipschitz(),
@@ -911,13 +706,7 @@ impl Sdf {
     /// Polar repetition: `n` copies around the y axis (for 2D shapes: around the
     /// origin of the plane). The child's copy at angle 0 lies along +x.
     pub fn repeat_polar(&self, n: u32) -> Sdf {
-        try_sdf!(error::check(
-            "repeat_polar",
-            "n",
-            "between 1 and 10000",
-            n as f32,
-            |v| (1.0..=10_000.0).contains(&v)
-        ));
+        try_sdf!(error::check("repeat_polar", "n", "between 1 and 10000", n as f32, |v| (1.0..=10_000.0).contains(&v)));
         let b = self.bounds();
         let bounds = if self.dim() == Dim::D2 {
             let r = b.radius_in_plane(0, 1);
@@ -926,39 +715,17 @@ impl Sdf {
             let r = b.radius_in_plane(0, 2);
             Aabb::new(Vec3::new(-r, b.min.y, -r), Vec3::new(r, b.max.y, r))
         };
-        Sdf::from_node(
-            Node::RepeatPolar { a: self.clone(), n },
-            self.dim(),
-            Exactness::Bound,
-            self.lipschitz(),
-            bounds,
-        )
+        Sdf::from_node(Node::RepeatPolar { a: self.clone(), n }, self.dim(), Exactness::Bound, self.lipschitz(), bounds)
     }
 
     /// Elongate: stretch the shape by inserting a slab of half-size `h` per axis at
     /// its centre (exact for exact shapes).
     pub fn elongate(&self, h: Vec3) -> Sdf {
         try_sdf!(error::finite3("elongate", "h", h));
-        try_sdf!(error::check(
-            "elongate",
-            "h",
-            "non-negative in every component",
-            h.min_element(),
-            |v| v >= 0.0
-        ));
-        let h = if self.dim() == Dim::D2 {
-            h.with_z(0.0)
-        } else {
-            h
-        };
+        try_sdf!(error::check("elongate", "h", "non-negative in every component", h.min_element(), |v| v >= 0.0));
+        let h = if self.dim() == Dim::D2 { h.with_z(0.0) } else { h };
         let b = Aabb::new(self.bounds().min - h, self.bounds().max + h);
-        Sdf::from_node(
-            Node::Elongate { a: self.clone(), h },
-            self.dim(),
-            self.exactness(),
-            self.lipschitz(),
-            b,
-        )
+        Sdf::from_node(Node::Elongate { a: self.clone(), h }, self.dim(), self.exactness(), self.lipschitz(), b)
     }
 
     /// Twist about the y axis by `k` radians per unit of height.
@@ -976,13 +743,7 @@ impl Sdf {
         let r = b.radius_in_plane(0, 2);
         let l = self.lipschitz() * warp_lipschitz(k.abs() * r);
         let bounds = Aabb::new(Vec3::new(-r, b.min.y, -r), Vec3::new(r, b.max.y, r));
-        Sdf::from_node(
-            Node::Twist { a: self.clone(), k },
-            Dim::D3,
-            Exactness::Bound,
-            l,
-            bounds,
-        )
+        Sdf::from_node(Node::Twist { a: self.clone(), k }, Dim::D3, Exactness::Bound, l, bounds)
     }
 
     /// Bend: rotate the (x, y) plane by `k·x` radians (Quilez's cheap bend).
@@ -997,13 +758,7 @@ impl Sdf {
         let r = b.radius_in_plane(0, 1);
         let l = self.lipschitz() * warp_lipschitz(k.abs() * r);
         let bounds = Aabb::new(Vec3::new(-r, -r, b.min.z), Vec3::new(r, r, b.max.z));
-        Sdf::from_node(
-            Node::Bend { a: self.clone(), k },
-            Dim::D3,
-            Exactness::Bound,
-            l,
-            bounds,
-        )
+        Sdf::from_node(Node::Bend { a: self.clone(), k }, Dim::D3, Exactness::Bound, l, bounds)
     }
 
     /// Displace the surface by `amplitude · noise(p)`. L grows by
@@ -1014,11 +769,7 @@ impl Sdf {
         let l = self.lipschitz() + amplitude.abs() * noise.lipschitz();
         let b = self.bounds().expand(amplitude.abs() * noise.amplitude());
         Sdf::from_node(
-            Node::Displace {
-                a: self.clone(),
-                noise: noise.clone(),
-                amp: amplitude,
-            },
+            Node::Displace { a: self.clone(), noise: noise.clone(), amp: amplitude },
             self.dim(),
             Exactness::Bound,
             l,
@@ -1030,10 +781,7 @@ impl Sdf {
     /// the nearest child's material; smooth blends mix materials.
     pub fn material(&self, tag: u32) -> Sdf {
         Sdf::from_node(
-            Node::Tag {
-                a: self.clone(),
-                tag,
-            },
+            Node::Tag { a: self.clone(), tag },
             self.dim(),
             self.exactness(),
             self.lipschitz(),

@@ -111,13 +111,7 @@ impl OpCode {
             | OpCode::RDivC
             | OpCode::MinC
             | OpCode::MaxC => 1,
-            OpCode::Add
-            | OpCode::Sub
-            | OpCode::Mul
-            | OpCode::Div
-            | OpCode::Min
-            | OpCode::Max
-            | OpCode::Atan2 => 2,
+            OpCode::Add | OpCode::Sub | OpCode::Mul | OpCode::Div | OpCode::Min | OpCode::Max | OpCode::Atan2 => 2,
             OpCode::Select | OpCode::Noise(_) => 3,
         }
     }
@@ -173,13 +167,7 @@ pub struct SsaOp {
 
 impl SsaOp {
     pub(crate) fn input(i: u32) -> SsaOp {
-        SsaOp {
-            op: OpCode::Input,
-            a: 0,
-            b: 0,
-            c: 0,
-            imm: i,
-        }
+        SsaOp { op: OpCode::Input, a: 0, b: 0, c: 0, imm: i }
     }
 }
 
@@ -320,14 +308,7 @@ impl Tape {
                 if n > 2 { reg(op.c) } else { 0 },
             );
             instr_of[i] = instrs.len() as u32;
-            instrs.push(Instr {
-                op: op.op,
-                out,
-                a,
-                b,
-                c,
-                imm: op.imm,
-            });
+            instrs.push(Instr { op: op.op, out, a, b, c, imm: op.imm });
             // free operands whose last use is here (inputs are never freed)
             let mut args = [op.a, op.b, op.c];
             args[n..].iter_mut().for_each(|v| *v = u32::MAX);
@@ -342,14 +323,7 @@ impl Tape {
             // a value nobody reads (only possible for outputs) keeps its register
         }
         let outputs = ssa_outputs.iter().map(|&o| reg_of[o as usize]).collect();
-        Tape {
-            ssa,
-            ssa_outputs,
-            instrs,
-            instr_of,
-            outputs,
-            nregs,
-        }
+        Tape { ssa, ssa_outputs, instrs, instr_of, outputs, nregs }
     }
 
     /// The register instructions, in order.
@@ -388,11 +362,7 @@ impl Tape {
     ///
     /// `choices` is indexed by instruction (as filled by the interval evaluator).
     pub fn simplify(&self, choices: &[Choice]) -> Tape {
-        assert_eq!(
-            choices.len(),
-            self.instrs.len(),
-            "one choice per instruction"
-        );
+        assert_eq!(choices.len(), self.instrs.len(), "one choice per instruction");
         // alias[i]: the SSA value that op i is replaced by
         let mut alias: Vec<u32> = (0..self.ssa.len() as u32).collect();
         let mut ops = self.ssa.clone();
@@ -416,24 +386,14 @@ impl Tape {
                 }
                 (OpCode::Min | OpCode::Max, Choice::Right) => alias[i] = op.b,
                 (OpCode::MinC | OpCode::MaxC, Choice::Right) => {
-                    ops[i] = SsaOp {
-                        op: OpCode::Const,
-                        a: 0,
-                        b: 0,
-                        c: 0,
-                        imm: op.imm,
-                    };
+                    ops[i] = SsaOp { op: OpCode::Const, a: 0, b: 0, c: 0, imm: op.imm };
                 }
                 (OpCode::Select, Choice::Left) => alias[i] = op.b,
                 (OpCode::Select, Choice::Right) => alias[i] = op.c,
                 _ => {}
             }
         }
-        let outputs: Vec<u32> = self
-            .ssa_outputs
-            .iter()
-            .map(|&o| alias[o as usize])
-            .collect();
+        let outputs: Vec<u32> = self.ssa_outputs.iter().map(|&o| alias[o as usize]).collect();
         Tape::from_ssa(&ops, &outputs)
     }
 }
