@@ -190,6 +190,7 @@ fn kernel(instrs: &[Instr], regs: &mut [Block]) {
             OpCode::Cos => map1!(crate::math::cos),
             OpCode::Floor => map1!(f32::floor),
             OpCode::Sign => map1!(crate::math::sign),
+            OpCode::Ln => map1!(crate::math::ln),
             OpCode::Add => map2!(|x: f32, y: f32| x + y),
             OpCode::Sub => map2!(|x: f32, y: f32| x - y),
             OpCode::Mul => map2!(|x: f32, y: f32| x * y),

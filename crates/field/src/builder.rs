@@ -215,6 +215,9 @@ impl Num for E {
     fn sign(self) -> Self {
         unary(OpCode::Sign, self)
     }
+    fn ln(self) -> Self {
+        unary(OpCode::Ln, self)
+    }
     fn min(self, o: Self) -> Self {
         binary(OpCode::Min, self, o)
     }

@@ -227,6 +227,7 @@ impl<'t> IntervalEval<'t> {
                 OpCode::Cos => a.lipschitz1(math::cos),
                 OpCode::Floor => a.floor(),
                 OpCode::Sign => a.sign(),
+                OpCode::Ln => Interval::new(math::ln(a.lo.max(0.0)), math::ln(a.hi.max(0.0))).widen(1e-6).sane(),
                 OpCode::Add => a.add(r[ins.b as usize]),
                 OpCode::Sub => a.sub(r[ins.b as usize]),
                 OpCode::Mul => a.mul(r[ins.b as usize]),

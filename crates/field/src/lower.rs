@@ -112,6 +112,7 @@ pub(crate) fn lower<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W) -> (
     match s.node() {
         Node::Prim3(prim) => (prim.eval(p), w.clone()),
         Node::Prim2(prim) => (prim.eval(p.xy()), w.clone()),
+        Node::Fractal(f) => (f.eval(p), w.clone()),
         Node::Union(list) => union_balanced(list, p, m, w),
         Node::Combine { op, a, b, k } => {
             let ra = lower(a, p, m, w);

@@ -37,6 +37,34 @@ pub fn sin(x: f32) -> f32 {
     p * (1.0 - 2.0 * parity)
 }
 
+/// Natural logarithm by exponent extraction and an odd series in
+/// `s = (m − 1)/(m + 1)` for the mantissa m in [√½, √2) (relative error < 1e-7).
+#[inline(always)]
+pub fn ln(x: f32) -> f32 {
+    let bits = x.to_bits();
+    // split x = m · 2^e with m in [1, 2), then move m into [√½, √2)
+    let mut e = ((bits >> 23) & 0xff) as i32 - 127;
+    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    if m > std::f32::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    let l = 2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0)))));
+    let r = e as f32 * std::f32::consts::LN_2 + l;
+    // the special cases of ln: 0 → −∞, negative or NaN → NaN, ∞ → ∞, subnormals → below ln(f32::MIN_POSITIVE)
+    if x > 0.0 && x < f32::INFINITY {
+        if bits < 0x0080_0000 { -87.5 } else { r }
+    } else if x == 0.0 {
+        f32::NEG_INFINITY
+    } else if x == f32::INFINITY {
+        f32::INFINITY
+    } else {
+        f32::NAN
+    }
+}
+
 /// Cosine as `sin(x + π/2)`.
 #[inline(always)]
 pub fn cos(x: f32) -> f32 {
@@ -78,6 +106,17 @@ mod tests {
             assert!((cos(x) - x.cos()).abs() < 2e-5, "cos {x}");
             x += 0.0137;
         }
+    }
+
+    #[test]
+    fn ln_matches_std() {
+        let mut x = 1e-30f32;
+        while x < 1e30 {
+            assert!((ln(x) - x.ln()).abs() <= 2e-6 * x.ln().abs().max(1.0), "ln {x}");
+            x *= 1.37;
+        }
+        assert_eq!(ln(0.0), f32::NEG_INFINITY);
+        assert!(ln(-1.0).is_nan());
     }
 
     #[test]

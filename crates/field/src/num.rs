@@ -41,6 +41,8 @@ pub trait Num:
     fn cos(self) -> Self;
     /// Largest integer not above `self`.
     fn floor(self) -> Self;
+    /// Natural logarithm (−∞ at 0, NaN below).
+    fn ln(self) -> Self;
     /// −1, 0 or +1.
     fn sign(self) -> Self;
     /// The smaller of two values.
@@ -116,6 +118,10 @@ impl Num for f32 {
     #[inline(always)]
     fn sign(self) -> Self {
         math::sign(self)
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        math::ln(self)
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {

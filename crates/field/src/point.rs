@@ -57,7 +57,8 @@ impl<'t> PointEval<'t> {
                 | OpCode::Sin
                 | OpCode::Cos
                 | OpCode::Floor
-                | OpCode::Sign => ins.op.eval_unary(a),
+                | OpCode::Sign
+                | OpCode::Ln => ins.op.eval_unary(a),
                 OpCode::Add | OpCode::Sub | OpCode::Mul | OpCode::Div | OpCode::Min | OpCode::Max | OpCode::Atan2 => {
                     ins.op.eval_binary(a, r[ins.b as usize])
                 }

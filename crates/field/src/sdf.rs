@@ -42,6 +42,9 @@ impl fmt::Display for Dim {
 /// How far a field's value can be trusted as a distance.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Exactness {
+    /// A distance estimate with no proved bound (fractals): it may overshoot a
+    /// little; march it with a step scale below 1.
+    Estimate,
     /// A bound: |f| never exceeds L times the true distance (safe with step f/L).
     Bound,
     /// The exact distance outside the shape, a bound inside (e.g. `min` of exact fields).
@@ -139,6 +142,7 @@ impl CombineOp {
 pub(crate) enum Node {
     Prim3(Prim3),
     Prim2(Prim2),
+    Fractal(crate::fractal::Fractal),
     Union(Vec<Sdf>),
     Combine { op: CombineOp, a: Sdf, b: Sdf, k: f32 },
     Round { a: Sdf, r: f32 },
@@ -202,7 +206,7 @@ impl fmt::Debug for Sdf {
     }
 }
 
-fn invalid(e: FieldError) -> Sdf {
+pub(crate) fn invalid(e: FieldError) -> Sdf {
     Sdf(Arc::new(SdfNode {
         node: Node::Invalid(e),
         dim: Dim::D3,
@@ -249,6 +253,10 @@ impl Sdf {
         try_sdf!(p.validate());
         let (exact, l, b) = (p.exactness(), p.lipschitz(), p.bounds());
         Sdf::from_node(Node::Prim2(p), Dim::D2, exact, l, b)
+    }
+
+    pub(crate) fn invalid(e: FieldError) -> Sdf {
+        invalid(e)
     }
 
     pub(crate) fn node(&self) -> &Node {
@@ -309,6 +317,7 @@ impl Sdf {
         match &self.0.node {
             Node::Prim3(p) => p.name(),
             Node::Prim2(p) => p.name(),
+            Node::Fractal(f) => f.name(),
             Node::Union(_) => "union",
             Node::Combine { op, .. } => op.name(),
             Node::Round { .. } => "round",
@@ -510,6 +519,8 @@ impl Sdf {
     /// Revolve a 2D shape around the y axis: the 2D x coordinate becomes the
     /// distance from the axis minus `offset`.
     pub fn revolve(&self, offset: f32) -> Sdf {
+        // an invalid child's own error first (it has no real dimension or bounds)
+        try_sdf!(self.check());
         try_sdf!(self.need_dim("revolve", Dim::D2));
         try_sdf!(error::finite("revolve", "offset", offset));
         let b = self.bounds();
@@ -520,6 +531,8 @@ impl Sdf {
 
     /// Extrude a 2D shape along z, to the slab |z| ≤ `h` (exact for exact shapes).
     pub fn extrude(&self, h: f32) -> Sdf {
+        // an invalid child's own error first (it has no real dimension or bounds)
+        try_sdf!(self.check());
         try_sdf!(self.need_dim("extrude", Dim::D2));
         try_sdf!(error::positive("extrude", "h", h));
         let b = self.bounds();
@@ -734,6 +747,8 @@ impl Sdf {
     /// `c = |k|·R`, where R is the child's bounding radius about the axis; inside
     /// that cylinder the bound is proved, which is where the surface lies.
     pub fn twist(&self, k: f32) -> Sdf {
+        // an invalid child's own error first (it has no real dimension or bounds)
+        try_sdf!(self.check());
         try_sdf!(self.need_dim("twist", Dim::D3));
         try_sdf!(error::finite("twist", "k", k));
         let b = self.bounds();
@@ -747,8 +762,13 @@ impl Sdf {
     }
 
     /// Bend: rotate the (x, y) plane by `k·x` radians (Quilez's cheap bend).
-    /// L as for [`twist`](Self::twist), with R the child's radius in the (x, y) plane.
+    ///
+    /// L: the Jacobian is `R·(I + u·eₓᵀ)` with `|u| = |k|·|(x, y)|`; unlike twist's,
+    /// the extra column can lie along x itself, so its norm is at most `1 + c` with
+    /// `c = |k|·R` (attained where u ∥ x), R the child's radius in the (x, y) plane.
     pub fn bend(&self, k: f32) -> Sdf {
+        // an invalid child's own error first (it has no real dimension or bounds)
+        try_sdf!(self.check());
         try_sdf!(self.need_dim("bend", Dim::D3));
         try_sdf!(error::finite("bend", "k", k));
         let b = self.bounds();
@@ -756,7 +776,7 @@ impl Sdf {
             return invalid(FieldError::Unbounded("bend"));
         }
         let r = b.radius_in_plane(0, 1);
-        let l = self.lipschitz() * warp_lipschitz(k.abs() * r);
+        let l = self.lipschitz() * (1.0 + k.abs() * r);
         let bounds = Aabb::new(Vec3::new(-r, -r, b.min.z), Vec3::new(r, r, b.max.z));
         Sdf::from_node(Node::Bend { a: self.clone(), k }, Dim::D3, Exactness::Bound, l, bounds)
     }
@@ -790,7 +810,7 @@ impl Sdf {
     }
 }
 
-/// Norm bound of the Jacobian of a twist/bend with `c = k·R`:
+/// Norm bound of the Jacobian of a twist with `c = k·R`:
 /// the largest singular value of `[[1, c], [0, 1]]`, `c/2 + √(1 + c²/4)`.
 fn warp_lipschitz(c: f32) -> f32 {
     c / 2.0 + (1.0 + c * c / 4.0).sqrt()
@@ -798,7 +818,7 @@ fn warp_lipschitz(c: f32) -> f32 {
 
 pub(crate) fn node_children(n: &Node) -> Vec<&Sdf> {
     match n {
-        Node::Prim3(_) | Node::Prim2(_) | Node::Invalid(_) => vec![],
+        Node::Prim3(_) | Node::Prim2(_) | Node::Fractal(_) | Node::Invalid(_) => vec![],
         Node::Union(v) => v.iter().collect(),
         Node::Combine { a, b, .. } => vec![a, b],
         Node::Round { a, .. }

@@ -37,6 +37,8 @@ pub enum OpCode {
     Floor,
     /// sign a
     Sign,
+    /// ln a
+    Ln,
     /// a + b
     Add,
     /// a − b
@@ -103,6 +105,7 @@ impl OpCode {
             | OpCode::Cos
             | OpCode::Floor
             | OpCode::Sign
+            | OpCode::Ln
             | OpCode::AddC
             | OpCode::SubC
             | OpCode::RSubC
@@ -128,6 +131,7 @@ impl OpCode {
             OpCode::Cos => math::cos(a),
             OpCode::Floor => a.floor(),
             OpCode::Sign => math::sign(a),
+            OpCode::Ln => math::ln(a),
             _ => unreachable!("not a unary op: {self:?}"),
         }
     }

@@ -1,0 +1,138 @@
+//! Fractal distance estimators: the Mandelbulb and the Menger sponge.
+//!
+//! These are the article's example of fields that are only *estimates*: the
+//! Mandelbulb's `½·ln|w|·|w| / |dw|` is not a proved bound, so a marcher that
+//! trusts it fully may overshoot by a little (use a `step_scale` below 1). The
+//! Menger sponge, by contrast, is a true bound built from boxes and folds.
+//! Iterations are unrolled at compile time with escaped orbits frozen by
+//! `select`, so the estimator stays branch-free and runs on the tape.
+
+use crate::aabb::Aabb;
+use crate::error::{self, FieldError};
+use crate::num::{Num, V3, v2, v3};
+use crate::sdf::{Dim, Exactness, Node, Sdf};
+use glam::Vec3;
+
+/// A fractal and its parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Fractal {
+    /// The Mandelbulb `w ← w^n + p` in spherical coordinates, bounded by radius ~1.2.
+    Mandelbulb {
+        /// Integer power (2 to 16; 8 is the classic).
+        power: u32,
+        /// Orbit iterations (1 to 32).
+        iterations: u32,
+    },
+    /// The Menger sponge in the cube [−1, 1]³.
+    Menger {
+        /// Recursion levels (1 to 8).
+        iterations: u32,
+    },
+}
+
+/// `x^n` by repeated squaring (n ≥ 1).
+fn powi<T: Num>(x: T, n: u32) -> T {
+    let mut result: Option<T> = None;
+    let (mut base, mut n) = (x, n);
+    while n > 0 {
+        if n & 1 == 1 {
+            result = Some(match result {
+                Some(r) => r * base,
+                None => base,
+            });
+        }
+        n >>= 1;
+        if n > 0 {
+            base = base.square();
+        }
+    }
+    result.unwrap_or(T::lit(1.0))
+}
+
+impl Fractal {
+    pub(crate) fn name(&self) -> &'static str {
+        match self {
+            Fractal::Mandelbulb { .. } => "mandelbulb",
+            Fractal::Menger { .. } => "menger",
+        }
+    }
+
+    fn validate(&self) -> Result<(), FieldError> {
+        match self {
+            Fractal::Mandelbulb { power, iterations } => {
+                error::check("mandelbulb", "power", "a whole number from 2 to 16", *power as f32, |v| {
+                    (2.0..=16.0).contains(&v)
+                })?;
+                error::check("mandelbulb", "iterations", "from 1 to 32", *iterations as f32, |v| {
+                    (1.0..=32.0).contains(&v)
+                })
+            }
+            Fractal::Menger { iterations } => {
+                error::check("menger", "iterations", "from 1 to 8", *iterations as f32, |v| (1.0..=8.0).contains(&v))
+            }
+        }
+    }
+
+    /// The distance estimate at `p`.
+    pub fn eval<T: Num>(&self, p: V3<T>) -> T {
+        match self {
+            Fractal::Mandelbulb { power, iterations } => {
+                let n = *power as f32;
+                let mut w = p;
+                let mut m = w.length2();
+                let mut dz = T::lit(1.0);
+                for _ in 0..*iterations {
+                    // the derivative: dz ← n·r^(n−1)·dz + 1
+                    let r = m.sqrt();
+                    let dz_next = powi(r, power - 1) * dz * n + 1.0;
+                    // w ← w^n + p in spherical coordinates
+                    let theta = v2(w.x, w.z).length().atan2(w.y) * n;
+                    let phi = w.x.atan2(w.z) * n;
+                    let rn = powi(r, *power);
+                    let st = theta.sin();
+                    let w_next = v3(st * phi.sin(), theta.cos(), st * phi.cos()).scale(rn).add(p);
+                    // freeze orbits that have escaped (|w|² > 256)
+                    let live = m.rsub(256.0);
+                    w = v3(live.select(w_next.x, w.x), live.select(w_next.y, w.y), live.select(w_next.z, w.z));
+                    dz = live.select(dz_next, dz);
+                    m = w.length2();
+                }
+                // the Hubbard–Douady estimate ½·ln|w|·|w| / |dz| = ¼·ln(m)·√m / dz
+                m.ln() * m.sqrt() * 0.25 / dz
+            }
+            Fractal::Menger { iterations } => {
+                // start from the cube, then carve a cross at every level
+                let q = p.abs().sub_c([1.0, 1.0, 1.0]);
+                let mut d = q.max_c(0.0).length() + q.max_elem().min_c(0.0);
+                let mut s = 1.0f32;
+                for _ in 0..*iterations {
+                    let a = v3((p.x * s).modulo(2.0) - 1.0, (p.y * s).modulo(2.0) - 1.0, (p.z * s).modulo(2.0) - 1.0);
+                    s *= 3.0;
+                    let r = v3(a.x.abs().rsub(1.0) * 3.0, a.y.abs().rsub(1.0) * 3.0, a.z.abs().rsub(1.0) * 3.0).abs();
+                    let (da, db, dc) = (r.x.max(r.y), r.y.max(r.z), r.z.max(r.x));
+                    let c = (da.min(db).min(dc) - 1.0) / s;
+                    d = d.max(c);
+                }
+                d
+            }
+        }
+    }
+}
+
+/// A power-`power` Mandelbulb distance estimate with `iterations` orbit steps.
+pub fn mandelbulb(power: u32, iterations: u32) -> Sdf {
+    let f = Fractal::Mandelbulb { power, iterations };
+    if let Err(e) = f.validate() {
+        return Sdf::invalid(e);
+    }
+    Sdf::from_node(Node::Fractal(f), Dim::D3, Exactness::Estimate, 1.0, Aabb::centered(Vec3::splat(1.25)))
+}
+
+/// A Menger sponge filling [−1, 1]³ with `iterations` levels.
+pub fn menger(iterations: u32) -> Sdf {
+    let f = Fractal::Menger { iterations };
+    if let Err(e) = f.validate() {
+        return Sdf::invalid(e);
+    }
+    Sdf::from_node(Node::Fractal(f), Dim::D3, Exactness::Bound, 1.0, Aabb::centered(Vec3::ONE))
+}

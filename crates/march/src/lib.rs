@@ -1,0 +1,35 @@
+//! # sdfray-march
+//!
+//! Ray marching over signed distance fields: the article's loop, `p ← p + d(p)·r̂`,
+//! with its three stop conditions (hit below ε, miss past the maximum distance,
+//! miss out of steps). Three methods ([`Method`]): the naive fixed step, sphere
+//! tracing, and over-relaxed sphere tracing with its fallback. Every step is
+//! divided by the field's Lipschitz bound, so deformed fields never overshoot.
+//!
+//! ```
+//! use sdfray_field::{sphere, PointEval};
+//! use sdfray_march::{march, MarchSettings, Outcome, Ray, Sample};
+//! use glam::Vec3;
+//!
+//! let tape = sphere(1.0).compile().unwrap();
+//! let mut eval = PointEval::new(&tape);
+//! let ray = Ray::new(Vec3::new(0.0, 0.0, -4.0), Vec3::Z);
+//! let mut samples: Vec<Sample<Vec3>> = Vec::new();
+//! let trace = march(&mut |p| eval.eval(p), 1.0, &ray, &MarchSettings::default(), &mut samples);
+//! assert_eq!(trace.outcome, Outcome::Hit);
+//! assert!((trace.t - 3.0).abs() < 1e-3);
+//! assert_eq!(samples.len() as u32, trace.steps);
+//! ```
+
+mod packet;
+mod scalar;
+mod settings;
+mod state;
+mod trace;
+
+pub use packet::PacketMarcher;
+pub use scalar::{Point, Ray, march};
+pub use sdfray_field::{GradientMethod, gradient, normal};
+pub use settings::{MAX_STEPS_LIMIT, MarchSettings, Method, SettingsError};
+pub use state::{RayState, Step};
+pub use trace::{Outcome, Recorder, Sample, Trace};

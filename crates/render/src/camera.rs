@@ -1,0 +1,134 @@
+//! [`Camera`]: the pinned camera convention, perspective or orthographic.
+//!
+//! Right-handed, y up. `forward = normalize(target − eye)`,
+//! `right = normalize(forward × up)`, `up' = right × forward`. For pixel
+//! `(px, py)` of a `W×H` image (`py = 0` the top row) and a sub-pixel offset
+//! `(jx, jy)` (½, ½ is the pixel centre):
+//!
+//! ```text
+//! h  = tan(fov_y / 2)
+//! sx = ((px + jx) / W · 2 − 1) · (W / H) · h
+//! sy = (1 − (py + jy) / H · 2) · h
+//! dir = normalize(forward + sx · right + sy · up')
+//! ```
+//!
+//! The orthographic camera uses the same basis and a view height `V`: every ray
+//! has `dir = forward` and starts at `eye + (sx · right + sy · up') · V / 2`, with
+//! `sx`, `sy` as above without the factor `h`. Tests and external tools rely on
+//! this exact mapping; do not change it.
+
+use glam::{Vec2, Vec3};
+use sdfray_march::Ray;
+
+/// Perspective or orthographic projection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Pinhole camera with a vertical field of view in degrees.
+    Perspective {
+        /// Vertical field of view, degrees.
+        fov_y: f32,
+    },
+    /// Parallel rays; the image spans `view_height` world units vertically.
+    Orthographic {
+        /// Height of the view in world units.
+        view_height: f32,
+    },
+}
+
+/// A look-at camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Eye position.
+    pub eye: Vec3,
+    /// The point looked at.
+    pub target: Vec3,
+    /// The up hint.
+    pub up: Vec3,
+    /// The projection.
+    pub projection: Projection,
+}
+
+impl Camera {
+    /// A perspective camera at `eye` looking at `target`, y up, `fov_y` degrees.
+    pub fn look_at(eye: Vec3, target: Vec3, fov_y: f32) -> Camera {
+        Camera { eye, target, up: Vec3::Y, projection: Projection::Perspective { fov_y } }
+    }
+
+    /// Check that the camera defines a basis: eye ≠ target, up not parallel to the
+    /// view direction, a field of view in (0, 180) or a positive view height.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.eye.is_finite() && self.target.is_finite() && self.up.is_finite()) {
+            return Err("camera: eye, target and up must be finite".into());
+        }
+        let f = self.target - self.eye;
+        if f.length() < 1e-6 {
+            return Err("camera: eye and target must differ".into());
+        }
+        if f.normalize().cross(self.up).length() < 1e-6 {
+            return Err("camera: up must not be parallel to the view direction".into());
+        }
+        match self.projection {
+            Projection::Perspective { fov_y } if !(fov_y > 0.0 && fov_y < 180.0) => {
+                Err(format!("camera: fov must be between 0 and 180 degrees, got {fov_y}"))
+            }
+            Projection::Orthographic { view_height } if !(view_height.is_finite() && view_height > 0.0) => {
+                Err(format!("camera: view height must be positive, got {view_height}"))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// The orthonormal basis `(forward, right, up')`.
+    pub fn basis(&self) -> (Vec3, Vec3, Vec3) {
+        let forward = (self.target - self.eye).normalize();
+        let right = forward.cross(self.up).normalize();
+        let up = right.cross(forward);
+        (forward, right, up)
+    }
+
+    /// The ray through pixel `(px, py)` of a `width × height` image at sub-pixel
+    /// offset `j` (`Vec2::splat(0.5)` is the centre).
+    pub fn ray(&self, px: u32, py: u32, width: u32, height: u32, j: Vec2) -> Ray<Vec3> {
+        let (forward, right, up) = self.basis();
+        CameraRays { forward, right, up, cam: *self, width, height }.ray(px, py, j)
+    }
+
+    /// A generator of rays for one image size (basis computed once).
+    pub fn rays(&self, width: u32, height: u32) -> CameraRays {
+        let (forward, right, up) = self.basis();
+        CameraRays { forward, right, up, cam: *self, width, height }
+    }
+}
+
+/// Rays of one camera at one image size.
+#[derive(Clone, Copy, Debug)]
+pub struct CameraRays {
+    forward: Vec3,
+    right: Vec3,
+    up: Vec3,
+    cam: Camera,
+    width: u32,
+    height: u32,
+}
+
+impl CameraRays {
+    /// The ray through pixel `(px, py)` at sub-pixel offset `j`.
+    #[inline]
+    pub fn ray(&self, px: u32, py: u32, j: Vec2) -> Ray<Vec3> {
+        let (w, h) = (self.width as f32, self.height as f32);
+        // screen coordinates in [−aspect, aspect] × [−1, 1]
+        let sx = ((px as f32 + j.x) / w * 2.0 - 1.0) * (w / h);
+        let sy = 1.0 - (py as f32 + j.y) / h * 2.0;
+        match self.cam.projection {
+            Projection::Perspective { fov_y } => {
+                let th = (fov_y.to_radians() * 0.5).tan();
+                let dir = (self.forward + sx * th * self.right + sy * th * self.up).normalize();
+                Ray::new(self.cam.eye, dir)
+            }
+            Projection::Orthographic { view_height } => {
+                let origin = self.cam.eye + (sx * self.right + sy * self.up) * (view_height * 0.5);
+                Ray::new(origin, self.forward)
+            }
+        }
+    }
+}

@@ -1,0 +1,52 @@
+//! Colour transforms: tone mapping, the sRGB transfer function, and the heatmap
+//! used for step-count images.
+
+use crate::settings::Tonemap;
+use glam::Vec3;
+
+/// Tone map linear radiance to [0, 1].
+pub fn tonemap(c: Vec3, t: Tonemap, exposure: f32) -> Vec3 {
+    let c = (c * exposure).max(Vec3::ZERO);
+    match t {
+        Tonemap::Clamp => c.min(Vec3::ONE),
+        Tonemap::Reinhard => c / (Vec3::ONE + c),
+        Tonemap::Aces => {
+            // Narkowicz 2015 fit of the ACES reference rendering transform
+            let (a, b, cc, d, e) = (2.51, 0.03, 2.43, 0.59, 0.14);
+            ((c * (a * c + b)) / (c * (cc * c + d) + e)).clamp(Vec3::ZERO, Vec3::ONE)
+        }
+    }
+}
+
+/// The sRGB transfer function (linear → encoded), per component.
+pub fn srgb_encode(v: f32) -> f32 {
+    let v = v.clamp(0.0, 1.0);
+    if v <= 0.003_130_8 { v * 12.92 } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 }
+}
+
+/// The inverse sRGB transfer function (encoded → linear).
+pub fn srgb_decode(v: f32) -> f32 {
+    let v = v.clamp(0.0, 1.0);
+    if v <= 0.040_45 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) }
+}
+
+/// Quantize an encoded [0, 1] value to 8 bits.
+pub fn to_u8(v: f32) -> u8 {
+    (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+}
+
+/// A perceptual heatmap (dark blue → cyan → yellow → red) for t in [0, 1],
+/// returned as display (sRGB-encoded) colour.
+pub fn heatmap(t: f32) -> Vec3 {
+    let t = t.clamp(0.0, 1.0);
+    let stops = [
+        Vec3::new(0.05, 0.03, 0.25),
+        Vec3::new(0.0, 0.45, 0.85),
+        Vec3::new(0.1, 0.85, 0.75),
+        Vec3::new(0.95, 0.9, 0.2),
+        Vec3::new(0.95, 0.15, 0.1),
+    ];
+    let x = t * (stops.len() - 1) as f32;
+    let i = (x.floor() as usize).min(stops.len() - 2);
+    stops[i].lerp(stops[i + 1], x - i as f32)
+}

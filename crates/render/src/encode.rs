@@ -1,0 +1,139 @@
+//! Image encoding to bytes: 8-bit sRGB PNG and 32-bit float OpenEXR.
+//!
+//! Encoders return bytes and never touch the file system (only the binary does
+//! IO, and writes atomically). PNG output tone maps shaded frames and applies the
+//! sRGB transfer function; EXR output keeps linear floats.
+
+use crate::color;
+use crate::error::RenderError;
+use crate::frame::{Frame, Mode};
+use crate::settings::RenderSettings;
+use glam::Vec3;
+
+/// The frame's colour as display sRGB bytes (RGB, row-major).
+pub fn display_rgb8(f: &Frame, s: &RenderSettings) -> Vec<u8> {
+    let mut out = Vec::with_capacity(f.color.len() * 3);
+    for c in &f.color {
+        let d = match f.mode {
+            // shaded frames are linear radiance: tone map, then encode
+            Mode::Shaded => {
+                let t = color::tonemap(*c, s.tonemap, s.exposure);
+                Vec3::new(color::srgb_encode(t.x), color::srgb_encode(t.y), color::srgb_encode(t.z))
+            }
+            // visualization modes already hold display colour
+            _ => *c,
+        };
+        out.extend([color::to_u8(d.x), color::to_u8(d.y), color::to_u8(d.z)]);
+    }
+    out
+}
+
+/// Encode RGB8 pixels as a PNG (tagged sRGB).
+pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, RenderError> {
+    if rgb.len() != width as usize * height as usize * 3 {
+        return Err(RenderError::Encode("pixel buffer does not match the image size".into()));
+    }
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, width, height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        let mut w = enc.write_header().map_err(|e| RenderError::Encode(e.to_string()))?;
+        w.write_image_data(rgb).map_err(|e| RenderError::Encode(e.to_string()))?;
+    }
+    Ok(bytes)
+}
+
+/// Decode a PNG into (width, height, RGB8) — for tests and reference images.
+pub fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), RenderError> {
+    let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut r = dec.read_info().map_err(|e| RenderError::Encode(e.to_string()))?;
+    let mut buf = vec![0; r.output_buffer_size().ok_or_else(|| RenderError::Encode("png too large".into()))?];
+    let info = r.next_frame(&mut buf).map_err(|e| RenderError::Encode(e.to_string()))?;
+    buf.truncate(info.buffer_size());
+    let rgb = match info.color_type {
+        png::ColorType::Rgb => buf,
+        png::ColorType::Rgba => buf.chunks(4).flat_map(|p| [p[0], p[1], p[2]]).collect(),
+        other => return Err(RenderError::Encode(format!("unsupported png colour type {other:?}"))),
+    };
+    Ok((info.width, info.height, rgb))
+}
+
+/// Encode named float channels as a single-layer OpenEXR file.
+pub fn encode_exr(width: u32, height: u32, channels: &[(&str, Vec<f32>)]) -> Result<Vec<u8>, RenderError> {
+    use exr::prelude::*;
+    let n = width as usize * height as usize;
+    if channels.iter().any(|(_, d)| d.len() != n) {
+        return Err(RenderError::Encode("channel does not match the image size".into()));
+    }
+    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> =
+        channels.iter().map(|(name, d)| AnyChannel::new(*name, FlatSamples::F32(d.clone()))).collect();
+    let layer = Layer::new(
+        (width as usize, height as usize),
+        LayerAttributes::default(),
+        Encoding::SMALL_LOSSLESS,
+        AnyChannels::sort(list),
+    );
+    let image = Image::from_layer(layer);
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    image.write().to_buffered(&mut bytes).map_err(|e| RenderError::Encode(e.to_string()))?;
+    Ok(bytes.into_inner())
+}
+
+/// The beauty image as linear float RGB EXR (shaded frames: exposure applied, no
+/// tone mapping).
+pub fn beauty_exr(f: &Frame, s: &RenderSettings) -> Result<Vec<u8>, RenderError> {
+    let k = if f.mode == Mode::Shaded { s.exposure } else { 1.0 };
+    let ch = |i: usize| f.color.iter().map(|c| c[i] * k).collect::<Vec<f32>>();
+    encode_exr(f.width, f.height, &[("R", ch(0)), ("G", ch(1)), ("B", ch(2))])
+}
+
+/// Which AOV to write.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Aov {
+    /// `Z`: t of the pixel-centre ray, +∞ on a miss.
+    Depth,
+    /// `R, G, B`: world-space normal x, y, z (0 on a miss).
+    Normal,
+    /// `Y`: steps of the primary march.
+    Steps,
+    /// `Y`: dominant material tag (−1 on a miss).
+    Material,
+}
+
+impl Aov {
+    /// Every AOV.
+    pub const ALL: [Aov; 4] = [Aov::Depth, Aov::Normal, Aov::Steps, Aov::Material];
+
+    /// The name used on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            Aov::Depth => "depth",
+            Aov::Normal => "normal",
+            Aov::Steps => "steps",
+            Aov::Material => "material",
+        }
+    }
+
+    /// Parse a name.
+    pub fn parse(s: &str) -> Option<Aov> {
+        Aov::ALL.into_iter().find(|a| a.name() == s)
+    }
+}
+
+/// Encode one AOV of a frame rendered with `aovs: true`.
+pub fn aov_exr(f: &Frame, aov: Aov) -> Result<Vec<u8>, RenderError> {
+    if f.depth.is_empty() {
+        return Err(RenderError::Encode("the frame was rendered without AOVs".into()));
+    }
+    match aov {
+        Aov::Depth => encode_exr(f.width, f.height, &[("Z", f.depth.clone())]),
+        Aov::Normal => {
+            let ch = |i: usize| f.normal.iter().map(|n| n[i]).collect::<Vec<f32>>();
+            encode_exr(f.width, f.height, &[("R", ch(0)), ("G", ch(1)), ("B", ch(2))])
+        }
+        Aov::Steps => encode_exr(f.width, f.height, &[("Y", f.steps.iter().map(|&s| s as f32).collect())]),
+        Aov::Material => encode_exr(f.width, f.height, &[("Y", f.material.clone())]),
+    }
+}

@@ -1,0 +1,92 @@
+//! [`Frame`]: a rendered image with its AOVs and statistics.
+
+use glam::Vec3;
+
+/// What the image shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Mode {
+    /// Full shading (linear radiance, tone mapped on output).
+    #[default]
+    Shaded,
+    /// Primary-ray depth, near bright, far dark.
+    Depth,
+    /// World-space normals as colour (`n·½ + ½`).
+    Normals,
+    /// Steps per primary ray as a heatmap.
+    Steps,
+}
+
+/// Counters of one render.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Stats {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Primary rays traced.
+    pub rays: u64,
+    /// Primary rays that hit.
+    pub hits: u64,
+    /// Sum of primary-ray steps.
+    pub steps: u64,
+    /// Most steps of one primary ray.
+    pub max_steps: u32,
+    /// Secondary rays (shadow and reflection).
+    pub secondary_rays: u64,
+    /// All field evaluations (marching, normals, AO, shadows, materials).
+    pub evals: u64,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+impl Stats {
+    /// Mean steps per primary ray.
+    pub fn mean_steps(&self) -> f64 {
+        if self.rays == 0 { 0.0 } else { self.steps as f64 / self.rays as f64 }
+    }
+
+    /// Field evaluations per pixel.
+    pub fn evals_per_pixel(&self) -> f64 {
+        let px = self.width as f64 * self.height as f64;
+        if px == 0.0 { 0.0 } else { self.evals as f64 / px }
+    }
+
+    /// Primary rays per second, in millions.
+    pub fn mrays_per_s(&self) -> f64 {
+        if self.seconds <= 0.0 { 0.0 } else { self.rays as f64 / self.seconds / 1e6 }
+    }
+
+    pub(crate) fn add(&mut self, o: &Stats) {
+        self.rays += o.rays;
+        self.hits += o.hits;
+        self.steps += o.steps;
+        self.max_steps = self.max_steps.max(o.max_steps);
+        self.secondary_rays += o.secondary_rays;
+        self.evals += o.evals;
+    }
+}
+
+/// A rendered image and its per-pixel AOVs (row-major, top row first).
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// What `color` holds.
+    pub mode: Mode,
+    /// Linear radiance for [`Mode::Shaded`]; display colour for the other modes.
+    pub color: Vec<Vec3>,
+    /// t of the pixel-centre ray (+∞ on a miss).
+    pub depth: Vec<f32>,
+    /// World-space normal at the centre ray's hit (0 on a miss).
+    pub normal: Vec<Vec3>,
+    /// Steps of the centre ray's primary march.
+    pub steps: Vec<u32>,
+    /// Dominant material tag at the centre ray's hit (−1 on a miss).
+    pub material: Vec<f32>,
+    /// Counters.
+    pub stats: Stats,
+}

@@ -1,0 +1,40 @@
+//! # sdfray-render
+//!
+//! The CPU renderer: the article's shader loop over a whole image. A [`Scene`]
+//! (field, materials, lights, [`Camera`], [`RenderSettings`]) compiles once into
+//! tapes; [`render`] marches packets of primary rays per tile on all cores and
+//! shades the hits with normals from the field's gradient, Lambert and
+//! Blinn-Phong lighting, soft shadows, ambient occlusion, reflections and fog.
+//! Frames encode to sRGB PNG or float OpenEXR bytes (the caller writes files).
+//!
+//! ```
+//! use sdfray_render::{scenes, render, RenderOptions, encode_png, display_rgb8};
+//! let scene = scenes::sphere_scene().compile().unwrap();
+//! let frame = render(&scene, &RenderOptions::new(32, 24), &|_, _| {}).unwrap();
+//! assert!(frame.stats.hits > 0);
+//! let png = encode_png(32, 24, &display_rgb8(&frame, &scene.scene.settings)).unwrap();
+//! assert_eq!(&png[1..4], b"PNG");
+//! ```
+
+mod camera;
+pub mod color;
+mod encode;
+mod error;
+mod frame;
+mod light;
+mod material;
+mod render;
+mod scene;
+pub mod scenes;
+mod settings;
+mod shade;
+
+pub use camera::{Camera, CameraRays, Projection};
+pub use encode::{Aov, aov_exr, beauty_exr, decode_png, display_rgb8, encode_exr, encode_png};
+pub use error::RenderError;
+pub use frame::{Frame, Mode, Stats};
+pub use light::{Light, LightKind, Shadows};
+pub use material::{Material, Pattern};
+pub use render::{MAX_PIXELS, MAX_SIDE, RenderOptions, check_size, render, sample_offset};
+pub use scene::{Compiled, Scene};
+pub use settings::{AmbientOcclusion, Fog, MAX_SPP, RenderSettings, Sky, Tonemap};

@@ -1,0 +1,107 @@
+//! [`Light`]: directional (sun) and point lights, and their shadow settings.
+
+use glam::Vec3;
+
+/// Where the light comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// A light at infinity; `direction` points from the scene toward the light.
+    Sun {
+        /// Direction toward the light (normalized on use).
+        direction: Vec3,
+    },
+    /// A point light with inverse-square falloff.
+    Point {
+        /// Position.
+        position: Vec3,
+    },
+}
+
+/// How a light casts shadows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shadows {
+    /// No shadow rays.
+    Off,
+    /// Hard shadows: any hit along the shadow ray blocks the light.
+    Hard,
+    /// Soft shadows by Quilez's improved penumbra estimate; larger `k` is sharper.
+    Soft {
+        /// Penumbra sharpness (2 = very soft, 32 = nearly hard).
+        k: f32,
+    },
+}
+
+/// A light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    /// Sun or point.
+    pub kind: LightKind,
+    /// Linear RGB colour.
+    pub color: Vec3,
+    /// Intensity multiplier.
+    pub intensity: f32,
+    /// Shadows.
+    pub shadows: Shadows,
+}
+
+impl Light {
+    /// A white sun from `direction` with soft shadows (k = 16).
+    pub fn sun(direction: Vec3) -> Light {
+        Light {
+            kind: LightKind::Sun { direction },
+            color: Vec3::ONE,
+            intensity: 1.0,
+            shadows: Shadows::Soft { k: 16.0 },
+        }
+    }
+
+    /// A white point light at `position` with hard shadows.
+    pub fn point(position: Vec3, intensity: f32) -> Light {
+        Light { kind: LightKind::Point { position }, color: Vec3::ONE, intensity, shadows: Shadows::Hard }
+    }
+
+    /// Check the parameters.
+    pub fn validate(&self) -> Result<(), String> {
+        match self.kind {
+            LightKind::Sun { direction } if !(direction.is_finite() && direction.length() > 1e-6) => {
+                return Err("light: sun direction must be a non-zero vector".into());
+            }
+            LightKind::Point { position } if !position.is_finite() => {
+                return Err("light: point position must be finite".into());
+            }
+            _ => {}
+        }
+        if !(self.color.is_finite() && self.color.min_element() >= 0.0) {
+            return Err("light: colour must be non-negative".into());
+        }
+        if !(self.intensity.is_finite() && self.intensity >= 0.0) {
+            return Err("light: intensity must be non-negative".into());
+        }
+        if let Shadows::Soft { k } = self.shadows {
+            if !(k.is_finite() && k > 0.0) {
+                return Err(format!("light: soft shadow k must be positive, got {k}"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Direction toward the light from `p`, and the distance to it.
+    pub fn toward(&self, p: Vec3) -> (Vec3, f32) {
+        match self.kind {
+            LightKind::Sun { direction } => (direction.normalize(), f32::INFINITY),
+            LightKind::Point { position } => {
+                let v = position - p;
+                let d = v.length();
+                (if d > 0.0 { v / d } else { Vec3::Y }, d)
+            }
+        }
+    }
+
+    /// The light's radiance arriving at `p` (before shadowing).
+    pub fn radiance(&self, p: Vec3) -> Vec3 {
+        match self.kind {
+            LightKind::Sun { .. } => self.color * self.intensity,
+            LightKind::Point { position } => self.color * self.intensity / (position - p).length_squared().max(1e-4),
+        }
+    }
+}

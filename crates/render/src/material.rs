@@ -1,0 +1,118 @@
+//! [`Material`]: how a surface reflects light, and procedural patterns.
+//!
+//! Materials are looked up by the tag the field carries (`Sdf::material(tag)`);
+//! where smooth unions blend two tagged shapes, the renderer blends their
+//! materials with the field's blend weights. Colours are linear RGB.
+
+use glam::Vec3;
+use sdfray_field::Noise;
+
+/// A procedural colour pattern over the surface.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub enum Pattern {
+    /// The base colour everywhere.
+    #[default]
+    Solid,
+    /// A 3D checkerboard of the base colour and `other`, cells of size `scale`.
+    Checker {
+        /// The second colour.
+        other: Vec3,
+        /// Cell size in world units.
+        scale: f32,
+    },
+    /// Blend from the base colour to `other` by a noise field mapped to [0, 1].
+    Noise {
+        /// The second colour.
+        other: Vec3,
+        /// The noise.
+        noise: Noise,
+    },
+}
+
+/// A Blinn-Phong material with optional mirror reflection.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// Base colour (linear RGB).
+    pub color: Vec3,
+    /// Diffuse weight.
+    pub diffuse: f32,
+    /// Specular weight.
+    pub specular: f32,
+    /// Blinn-Phong exponent.
+    pub shininess: f32,
+    /// Mirror reflection weight in [0, 1].
+    pub reflectivity: f32,
+    /// Surface pattern.
+    pub pattern: Pattern,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            color: Vec3::splat(0.7),
+            diffuse: 1.0,
+            specular: 0.3,
+            shininess: 32.0,
+            reflectivity: 0.0,
+            pattern: Pattern::Solid,
+        }
+    }
+}
+
+impl Material {
+    /// A default material of colour `color`.
+    pub fn color(color: Vec3) -> Material {
+        Material { color, ..Material::default() }
+    }
+
+    /// Check the parameters.
+    pub fn validate(&self) -> Result<(), String> {
+        let ok = |v: f32| v.is_finite() && v >= 0.0;
+        if !(self.color.is_finite() && self.color.min_element() >= 0.0) {
+            return Err(format!("material: color must be non-negative, got {}", self.color));
+        }
+        if !ok(self.diffuse) || !ok(self.specular) {
+            return Err("material: diffuse and specular must be non-negative".into());
+        }
+        if !(self.shininess.is_finite() && self.shininess >= 1.0 && self.shininess <= 10_000.0) {
+            return Err(format!("material: shininess must be between 1 and 10000, got {}", self.shininess));
+        }
+        if !(0.0..=1.0).contains(&self.reflectivity) {
+            return Err(format!("material: reflectivity must be between 0 and 1, got {}", self.reflectivity));
+        }
+        match &self.pattern {
+            Pattern::Solid => Ok(()),
+            Pattern::Checker { other, scale } => {
+                if !(other.is_finite() && other.min_element() >= 0.0 && scale.is_finite() && *scale > 0.0) {
+                    Err("material: checker needs a non-negative colour and a positive scale".into())
+                } else {
+                    Ok(())
+                }
+            }
+            Pattern::Noise { other, noise } => {
+                noise.validate().map_err(|e| e.to_string())?;
+                if other.is_finite() && other.min_element() >= 0.0 {
+                    Ok(())
+                } else {
+                    Err("material: noise pattern needs a non-negative colour".into())
+                }
+            }
+        }
+    }
+
+    /// The albedo at world point `p`.
+    pub fn albedo(&self, p: Vec3) -> Vec3 {
+        match &self.pattern {
+            Pattern::Solid => self.color,
+            Pattern::Checker { other, scale } => {
+                let c = (p / *scale).floor();
+                let parity = (c.x + c.y + c.z).rem_euclid(2.0);
+                if parity < 0.5 { self.color } else { *other }
+            }
+            Pattern::Noise { other, noise } => {
+                let t = (noise.eval(p) / noise.amplitude().max(1e-6) * 0.5 + 0.5).clamp(0.0, 1.0);
+                self.color.lerp(*other, t)
+            }
+        }
+    }
+}

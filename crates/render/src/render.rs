@@ -1,0 +1,262 @@
+//! [`render`]: the image in tiles over all cores.
+//!
+//! The image is cut into square tiles; rayon hands tiles to worker threads, each
+//! with its own packet marcher and shading scratch (no locks on the hot path).
+//! A tile generates all its primary rays (every sample of every pixel), marches
+//! them as one packet, shades the hits in batch passes, and averages the
+//! samples. Progress is reported per finished tile; a cancel flag is checked
+//! between tiles.
+
+use crate::color;
+use crate::error::RenderError;
+use crate::frame::{Frame, Mode, Stats};
+use crate::scene::Compiled;
+use crate::shade::{self, Shader};
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+use sdfray_field::BatchEval;
+use sdfray_march::{PacketMarcher, Ray, Trace};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// The largest image side.
+pub const MAX_SIDE: u32 = 16_384;
+/// The most pixels in one image.
+pub const MAX_PIXELS: u64 = 64 * 1024 * 1024;
+
+/// What to render.
+#[derive(Clone, Debug)]
+pub struct RenderOptions {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// What the image shows (non-shaded modes trace primary rays only, 1 spp).
+    pub mode: Mode,
+    /// Fill the AOV buffers (depth, normal, steps, material) from centre rays.
+    pub aovs: bool,
+    /// Tile side in pixels.
+    pub tile: u32,
+    /// Set to stop the render early (it then returns [`RenderError::Cancelled`]).
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl RenderOptions {
+    /// Shaded, no AOVs, 16-pixel tiles.
+    pub fn new(width: u32, height: u32) -> RenderOptions {
+        RenderOptions { width, height, mode: Mode::Shaded, aovs: false, tile: 16, cancel: None }
+    }
+}
+
+/// Check an image size against the limits.
+pub fn check_size(width: u32, height: u32) -> Result<(), RenderError> {
+    let px = width as u64 * height as u64;
+    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE || px > MAX_PIXELS {
+        return Err(RenderError::Size { width, height, max: MAX_SIDE, max_pixels: MAX_PIXELS });
+    }
+    Ok(())
+}
+
+/// Stratified sub-pixel offset of sample `s` of `n` at pixel `(x, y)`:
+/// one jittered point per cell of a near-square grid, deterministic per pixel.
+pub fn sample_offset(x: u32, y: u32, s: u32, n: u32) -> Vec2 {
+    if n == 1 {
+        return Vec2::splat(0.5);
+    }
+    let cols = (n as f32).sqrt().ceil() as u32;
+    let rows = n.div_ceil(cols);
+    let (cx, cy) = (s % cols, s / cols);
+    // a hash of pixel and sample gives the jitter inside the cell
+    let mut h = x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ s.wrapping_mul(0xcb1a_b31f);
+    h ^= h >> 13;
+    h = h.wrapping_mul(0x5bd1_e995);
+    h ^= h >> 15;
+    let jx = (h & 0xffff) as f32 / 65_536.0;
+    let jy = (h >> 16) as f32 / 65_536.0;
+    Vec2::new((cx as f32 + jx) / cols as f32, (cy as f32 + jy) / rows as f32)
+}
+
+struct TileOut {
+    x0: u32,
+    y0: u32,
+    w: u32,
+    h: u32,
+    color: Vec<Vec3>,
+    depth: Vec<f32>,
+    normal: Vec<Vec3>,
+    steps: Vec<u32>,
+    material: Vec<f32>,
+}
+
+/// Render `c` at the options' size; `progress(done, total)` is called per tile.
+pub fn render(
+    c: &Compiled,
+    o: &RenderOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Frame, RenderError> {
+    check_size(o.width, o.height)?;
+    if !(1..=256).contains(&o.tile) {
+        return Err(RenderError::Invalid(format!("tile size must be 1 to 256, got {}", o.tile)));
+    }
+    let start = Instant::now();
+    let spp = if o.mode == Mode::Shaded { c.scene.settings.spp } else { 1 };
+    // cut the image into tiles
+    let mut tiles = Vec::new();
+    for y0 in (0..o.height).step_by(o.tile as usize) {
+        for x0 in (0..o.width).step_by(o.tile as usize) {
+            tiles.push((x0, y0, o.tile.min(o.width - x0), o.tile.min(o.height - y0)));
+        }
+    }
+    let total = tiles.len();
+    let done = AtomicUsize::new(0);
+    let cancelled = || o.cancel.as_ref().is_some_and(|f| f.load(Ordering::Relaxed));
+    let rays = c.scene.camera.rays(o.width, o.height);
+    let results: Vec<(Option<TileOut>, Stats)> = tiles
+        .par_iter()
+        .map_init(
+            || Shader {
+                marcher: PacketMarcher::new(&c.tape),
+                mat_eval: BatchEval::new(&c.materials.tape),
+                stats: Stats::default(),
+            },
+            |sh, &(x0, y0, w, h)| {
+                if cancelled() {
+                    return (None, Stats::default());
+                }
+                sh.stats = Stats::default();
+                let t = render_tile(c, o, sh, &rays, spp, (x0, y0, w, h));
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress(n, total);
+                (Some(t), sh.stats)
+            },
+        )
+        .collect();
+    if cancelled() {
+        return Err(RenderError::Cancelled);
+    }
+    // assemble the tiles into the frame
+    let npx = (o.width * o.height) as usize;
+    let mut f = Frame {
+        width: o.width,
+        height: o.height,
+        mode: o.mode,
+        color: vec![Vec3::ZERO; npx],
+        depth: if o.aovs { vec![f32::INFINITY; npx] } else { Vec::new() },
+        normal: if o.aovs { vec![Vec3::ZERO; npx] } else { Vec::new() },
+        steps: if o.aovs { vec![0; npx] } else { Vec::new() },
+        material: if o.aovs { vec![-1.0; npx] } else { Vec::new() },
+        stats: Stats { width: o.width, height: o.height, spp, ..Stats::default() },
+    };
+    for (tile, st) in results {
+        f.stats.add(&st);
+        let Some(t) = tile else { return Err(RenderError::Cancelled) };
+        for ty in 0..t.h {
+            for tx in 0..t.w {
+                let src = (ty * t.w + tx) as usize;
+                let dst = ((t.y0 + ty) * o.width + t.x0 + tx) as usize;
+                f.color[dst] = t.color[src];
+                if o.aovs {
+                    f.depth[dst] = t.depth[src];
+                    f.normal[dst] = t.normal[src];
+                    f.steps[dst] = t.steps[src];
+                    f.material[dst] = t.material[src];
+                }
+            }
+        }
+    }
+    f.stats.seconds = start.elapsed().as_secs_f64();
+    Ok(f)
+}
+
+fn render_tile<'t>(
+    c: &'t Compiled,
+    o: &RenderOptions,
+    sh: &mut Shader<'t>,
+    cam: &crate::camera::CameraRays,
+    spp: u32,
+    (x0, y0, w, h): (u32, u32, u32, u32),
+) -> TileOut {
+    let s = &c.scene.settings;
+    let npx = (w * h) as usize;
+    // every sample of every pixel of the tile, pixel-major
+    let mut rays: Vec<Ray<Vec3>> = Vec::with_capacity(npx * spp as usize);
+    for ty in 0..h {
+        for tx in 0..w {
+            let (px, py) = (x0 + tx, y0 + ty);
+            for k in 0..spp {
+                rays.push(cam.ray(px, py, sample_offset(px, py, k, spp)));
+            }
+        }
+    }
+    // march all primary rays as one packet
+    let mut traces = vec![Trace::EMPTY; rays.len()];
+    sh.marcher.march(&rays, c.lipschitz, &s.march, &mut traces);
+    for t in &traces {
+        sh.stats.rays += 1;
+        sh.stats.hits += t.outcome.is_hit() as u64;
+        sh.stats.steps += t.steps as u64;
+        sh.stats.max_steps = sh.stats.max_steps.max(t.steps);
+        sh.stats.evals += t.evals as u64;
+    }
+    // the centre ray of each pixel, for AOVs and the non-shaded modes
+    let (centre_rays, centre_traces) = if spp == 1 {
+        (rays.clone(), traces.clone())
+    } else if o.aovs {
+        let cr: Vec<Ray<Vec3>> = (0..npx as u32)
+            .map(|i| cam.ray(x0 + i % w, y0 + i / w, Vec2::splat(0.5)))
+            .collect();
+        let mut ct = vec![Trace::EMPTY; cr.len()];
+        sh.marcher.march(&cr, c.lipschitz, &s.march, &mut ct);
+        sh.stats.evals += ct.iter().map(|t| t.evals as u64).sum::<u64>();
+        (cr, ct)
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    let need_normals = o.aovs || o.mode == Mode::Normals;
+    let mut normal = vec![Vec3::ZERO; if need_normals { npx } else { 0 }];
+    let mut material = vec![-1.0f32; if o.aovs { npx } else { 0 }];
+    if need_normals || o.aovs {
+        let hit: Vec<usize> = (0..centre_traces.len()).filter(|&i| centre_traces[i].outcome.is_hit()).collect();
+        let pts: Vec<Vec3> = hit.iter().map(|&i| centre_rays[i].at(centre_traces[i].t)).collect();
+        if need_normals {
+            let ns = shade::normals(sh.marcher.evaluator(), &pts, s.normals, s.normal_epsilon, &mut sh.stats);
+            for (k, &i) in hit.iter().enumerate() {
+                normal[i] = ns[k];
+            }
+        }
+        if o.aovs {
+            let tags = shade::dominant_tags(&mut sh.mat_eval, &c.materials.tags, &pts, &mut sh.stats);
+            for (k, &i) in hit.iter().enumerate() {
+                material[i] = tags[k];
+            }
+        }
+    }
+    let depth: Vec<f32> = if o.aovs || o.mode == Mode::Depth {
+        centre_traces.iter().map(|t| if t.outcome.is_hit() { t.t } else { f32::INFINITY }).collect()
+    } else {
+        Vec::new()
+    };
+    let steps: Vec<u32> = if o.aovs { centre_traces.iter().map(|t| t.steps).collect() } else { Vec::new() };
+    // the image itself
+    let color: Vec<Vec3> = match o.mode {
+        Mode::Shaded => {
+            let col = sh.shade(c, &rays, &traces, 0);
+            // average the samples of each pixel
+            col.chunks(spp as usize).map(|c| c.iter().copied().sum::<Vec3>() / spp as f32).collect()
+        }
+        Mode::Depth => {
+            let far = s.march.max_distance;
+            depth
+                .iter()
+                .map(|&t| if t.is_finite() { Vec3::splat(1.0 - (t / far).sqrt().min(1.0)) } else { Vec3::ZERO })
+                .collect()
+        }
+        Mode::Normals => normal.iter().map(|n| if *n == Vec3::ZERO { Vec3::ZERO } else { *n * 0.5 + 0.5 }).collect(),
+        Mode::Steps => {
+            let max = s.march.max_steps as f32;
+            centre_traces.iter().map(|t| color::heatmap(t.steps as f32 / max)).collect()
+        }
+    };
+    TileOut { x0, y0, w, h, color, depth, normal, steps, material }
+}

@@ -1,0 +1,106 @@
+//! [`Scene`]: a field with materials, lights, a camera and settings; and
+//! [`Compiled`], the scene with its tapes, ready to render many times.
+
+use crate::camera::Camera;
+use crate::error::RenderError;
+use crate::light::Light;
+use crate::material::Material;
+use crate::settings::RenderSettings;
+use glam::Vec3;
+use sdfray_field::{Dim, MaterialTape, Sdf, Tape};
+
+/// Everything needed to render a picture.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The geometry (a 3D field).
+    pub field: Sdf,
+    /// Materials by tag; tags without an entry use [`Material::default`].
+    pub materials: Vec<(u32, Material)>,
+    /// The camera.
+    pub camera: Camera,
+    /// The lights.
+    pub lights: Vec<Light>,
+    /// How to render.
+    pub settings: RenderSettings,
+}
+
+impl Scene {
+    /// A scene of `field` with a default camera, one sun and default settings.
+    pub fn new(field: Sdf) -> Scene {
+        Scene {
+            field,
+            materials: Vec::new(),
+            camera: Camera::look_at(Vec3::new(0.0, 2.0, -6.0), Vec3::new(0.0, 1.0, 0.0), 40.0),
+            lights: vec![Light::sun(Vec3::new(-0.5, 0.8, -0.3))],
+            settings: RenderSettings::default(),
+        }
+    }
+
+    /// Replace the camera.
+    pub fn with_camera(mut self, c: Camera) -> Scene {
+        self.camera = c;
+        self
+    }
+
+    /// Replace the lights.
+    pub fn with_lights(mut self, l: Vec<Light>) -> Scene {
+        self.lights = l;
+        self
+    }
+
+    /// Set the material of a tag.
+    pub fn with_material(mut self, tag: u32, m: Material) -> Scene {
+        self.materials.retain(|(t, _)| *t != tag);
+        self.materials.push((tag, m));
+        self
+    }
+
+    /// Replace the settings.
+    pub fn with_settings(mut self, s: RenderSettings) -> Scene {
+        self.settings = s;
+        self
+    }
+
+    /// The material of `tag`.
+    pub fn material(&self, tag: u32) -> Material {
+        self.materials.iter().find(|(t, _)| *t == tag).map(|(_, m)| m.clone()).unwrap_or_default()
+    }
+
+    /// Validate and compile the scene's tapes.
+    pub fn compile(&self) -> Result<Compiled, RenderError> {
+        self.field.check()?;
+        if self.field.dim() != Dim::D3 {
+            return Err(RenderError::Invalid("a 2D field cannot be rendered in 3D: use `sdfray figure`, or extrude or revolve it".into()));
+        }
+        self.camera.validate().map_err(RenderError::Invalid)?;
+        self.settings.validate().map_err(RenderError::Invalid)?;
+        for l in &self.lights {
+            l.validate().map_err(RenderError::Invalid)?;
+        }
+        if self.lights.len() > 64 {
+            return Err(RenderError::Invalid(format!("at most 64 lights, got {}", self.lights.len())));
+        }
+        for (_, m) in &self.materials {
+            m.validate().map_err(RenderError::Invalid)?;
+        }
+        let tape = self.field.compile()?;
+        let materials = self.field.compile_materials()?;
+        let mats = materials.tags.iter().map(|&t| self.material(t)).collect();
+        Ok(Compiled { scene: self.clone(), tape, materials, mats, lipschitz: self.field.lipschitz() })
+    }
+}
+
+/// A validated scene with its compiled tapes.
+#[derive(Clone, Debug)]
+pub struct Compiled {
+    /// The scene.
+    pub scene: Scene,
+    /// The distance tape.
+    pub tape: Tape,
+    /// The distance-and-material-weights tape.
+    pub materials: MaterialTape,
+    /// The material of each tag in `materials.tags`, in order.
+    pub mats: Vec<Material>,
+    /// The field's Lipschitz bound.
+    pub lipschitz: f32,
+}

@@ -1,0 +1,207 @@
+//! The standard scenes, built through the Rust API: used by the CLI, tests,
+//! benchmarks and the docs gallery.
+//!
+//! | name | what it exercises |
+//! |---|---|
+//! | `sphere` | one sphere on a plane: the analytic reference |
+//! | `showcase` | the article's scene: spheres, a box, a ground plane, smooth blends, soft shadows, AO, reflections, fog |
+//! | `columns` | infinite repetition; many glancing rays toward the horizon |
+//! | `twist` | a twisted box: L > 1 |
+//! | `terrain` | fBm displacement of a ground plane |
+//! | `fractal` | a Mandelbulb distance estimator |
+//! | `blobs-1000` | 1000 seeded random spheres |
+
+use crate::camera::{Camera, Projection};
+use crate::light::{Light, LightKind, Shadows};
+use crate::material::{Material, Pattern};
+use crate::scene::Scene;
+use crate::settings::{Fog, RenderSettings, Sky};
+use glam::Vec3;
+use sdfray_field::{
+    Noise, Sdf, box3, capped_cylinder, mandelbulb, plane, round_box, sphere, torus,
+};
+
+/// Name and one-line description of every standard scene.
+pub const SCENES: [(&str, &str); 7] = [
+    ("sphere", "one sphere of radius 1 on the plane y = 0: the analytic reference"),
+    ("showcase", "the article's scene: spheres, a box and a ground plane with smooth blends, soft shadows, AO, reflections and fog"),
+    ("columns", "an infinite grid of columns: repetition and glancing rays"),
+    ("twist", "a twisted box (Lipschitz bound above 1) on a checker floor"),
+    ("terrain", "fBm-displaced terrain under a low sun"),
+    ("fractal", "a Mandelbulb distance estimator"),
+    ("blobs-1000", "1000 seeded random spheres"),
+];
+
+/// A standard scene by name.
+pub fn by_name(name: &str) -> Option<Scene> {
+    Some(match name {
+        "sphere" => sphere_scene(),
+        "showcase" => showcase(),
+        "columns" => columns(),
+        "twist" => twist(),
+        "terrain" => terrain(),
+        "fractal" => fractal(),
+        "blobs-1000" => blobs(1000, 1),
+        _ => return None,
+    })
+}
+
+fn checker_floor() -> Material {
+    Material {
+        color: Vec3::splat(0.8),
+        specular: 0.05,
+        pattern: Pattern::Checker { other: Vec3::splat(0.45), scale: 1.0 },
+        ..Material::default()
+    }
+}
+
+/// `sphere`: radius 1 at (0, 1, 0) on y = 0; eye (0, 1.5, −4), target (0, 1, 0), 45°.
+pub fn sphere_scene() -> Scene {
+    let field = sphere(1.0).translate(Vec3::new(0.0, 1.0, 0.0)).material(1) | plane(Vec3::Y, 0.0).material(2);
+    Scene::new(field)
+        .with_camera(Camera::look_at(Vec3::new(0.0, 1.5, -4.0), Vec3::new(0.0, 1.0, 0.0), 45.0))
+        .with_lights(vec![Light::sun(Vec3::new(-0.5, 0.8, -0.4))])
+        .with_material(1, Material { color: Vec3::new(0.9, 0.35, 0.2), ..Material::default() })
+        .with_material(2, checker_floor())
+}
+
+/// The `showcase` field alone (about ten primitives), for benchmarks.
+pub fn showcase_field() -> Sdf {
+    let ball = sphere(1.0).translate(Vec3::new(0.0, 1.0, 0.0));
+    let cube = round_box(Vec3::splat(0.75), 0.12).rotate_y(30.0).translate(Vec3::new(2.1, 0.75, 0.6));
+    let blob = ball.smooth_union(&cube, 0.45).material(1);
+    let small = sphere(0.45)
+        .translate(Vec3::new(-1.5, 0.45, -0.9))
+        .smooth_union(&sphere(0.3).translate(Vec3::new(-1.05, 0.3, -1.35)), 0.25)
+        .material(2);
+    let mirror = sphere(0.8).translate(Vec3::new(-2.3, 0.8, 1.4)).material(3);
+    let ring = torus(0.6, 0.15).rotate_x(70.0).translate(Vec3::new(0.9, 0.6, -1.6)).material(4);
+    let pillar = capped_cylinder(1.2, 0.25).translate(Vec3::new(3.4, 1.2, 2.6)).material(4);
+    let ground = plane(Vec3::Y, 0.0).material(5);
+    Sdf::union_all([blob, small, mirror, ring, pillar, ground])
+}
+
+/// `showcase`: the article's scene with every effect on.
+pub fn showcase() -> Scene {
+    let settings = RenderSettings {
+        reflections: 2,
+        fog: Some(Fog { color: Vec3::new(0.7, 0.76, 0.85), density: 0.025 }),
+        ..RenderSettings::default()
+    };
+    Scene::new(showcase_field())
+        .with_camera(Camera::look_at(Vec3::new(0.5, 2.4, -6.5), Vec3::new(0.3, 0.8, 0.3), 42.0))
+        .with_lights(vec![
+            Light { intensity: 1.1, shadows: Shadows::Soft { k: 12.0 }, ..Light::sun(Vec3::new(-0.6, 0.75, -0.35)) },
+            Light {
+                kind: LightKind::Point { position: Vec3::new(3.0, 3.0, -3.0) },
+                color: Vec3::new(1.0, 0.85, 0.6),
+                intensity: 4.0,
+                shadows: Shadows::Hard,
+            },
+        ])
+        .with_material(1, Material { color: Vec3::new(0.9, 0.42, 0.22), specular: 0.5, ..Material::default() })
+        .with_material(2, Material { color: Vec3::new(0.25, 0.55, 0.9), specular: 0.6, shininess: 64.0, ..Material::default() })
+        .with_material(3, Material { color: Vec3::splat(0.9), specular: 0.9, shininess: 128.0, reflectivity: 0.7, ..Material::default() })
+        .with_material(4, Material { color: Vec3::new(0.35, 0.8, 0.4), ..Material::default() })
+        .with_material(5, Material { reflectivity: 0.15, ..checker_floor() })
+        .with_settings(settings)
+}
+
+/// `columns`: an infinite grid of columns seen from low down.
+pub fn columns() -> Scene {
+    let column = capped_cylinder(1.5, 0.3).round(0.05).translate(Vec3::new(0.0, 1.5, 0.0));
+    let field = column.repeat(Vec3::new(3.0, 0.0, 3.0)).material(1) | plane(Vec3::Y, 0.0).material(2);
+    let settings = RenderSettings {
+        fog: Some(Fog { color: Vec3::new(0.75, 0.8, 0.9), density: 0.02 }),
+        march: sdfray_march::MarchSettings { max_distance: 150.0, ..Default::default() },
+        ..RenderSettings::default()
+    };
+    Scene::new(field)
+        .with_camera(Camera::look_at(Vec3::new(1.5, 1.2, -1.5), Vec3::new(8.0, 1.5, 20.0), 60.0))
+        .with_lights(vec![Light::sun(Vec3::new(-0.4, 0.6, -0.5))])
+        .with_material(1, Material { color: Vec3::new(0.85, 0.8, 0.7), ..Material::default() })
+        .with_material(2, checker_floor())
+        .with_settings(settings)
+}
+
+/// `twist`: a box twisted about y (L > 1).
+pub fn twist() -> Scene {
+    let bar = box3(Vec3::new(0.5, 1.5, 0.5)).twist(1.2).translate(Vec3::new(0.0, 1.5, 0.0)).material(1);
+    let field = bar | plane(Vec3::Y, 0.0).material(2);
+    Scene::new(field)
+        .with_camera(Camera::look_at(Vec3::new(0.0, 2.0, -5.0), Vec3::new(0.0, 1.4, 0.0), 45.0))
+        .with_lights(vec![Light::sun(Vec3::new(-0.6, 0.7, -0.4))])
+        .with_material(1, Material { color: Vec3::new(0.7, 0.3, 0.85), specular: 0.5, ..Material::default() })
+        .with_material(2, checker_floor())
+}
+
+/// `terrain`: a ground plane displaced by planar fBm.
+pub fn terrain() -> Scene {
+    let noise = Noise::perlin(11).planar().frequency(0.35).fbm(5, 2.0, 0.5);
+    let field = plane(Vec3::Y, 0.0).displace(&noise, 1.2).material(1);
+    let settings = RenderSettings {
+        fog: Some(Fog { color: Vec3::new(0.72, 0.78, 0.88), density: 0.03 }),
+        march: sdfray_march::MarchSettings { max_distance: 80.0, max_steps: 512, ..Default::default() },
+        ao: None,
+        ..RenderSettings::default()
+    };
+    let rock = Material {
+        color: Vec3::new(0.45, 0.38, 0.3),
+        specular: 0.05,
+        pattern: Pattern::Noise { other: Vec3::new(0.35, 0.5, 0.25), noise: Noise::value(5).frequency(1.5) },
+        ..Material::default()
+    };
+    Scene::new(field)
+        .with_camera(Camera::look_at(Vec3::new(0.0, 3.0, -8.0), Vec3::new(0.0, 0.5, 4.0), 50.0))
+        .with_lights(vec![Light { shadows: Shadows::Soft { k: 8.0 }, ..Light::sun(Vec3::new(-0.7, 0.35, 0.2)) }])
+        .with_material(1, rock)
+        .with_settings(settings)
+}
+
+/// `fractal`: a power-8 Mandelbulb.
+pub fn fractal() -> Scene {
+    let field = mandelbulb(8, 8).material(1);
+    let settings = RenderSettings {
+        march: sdfray_march::MarchSettings { hit_epsilon: 5e-4, max_distance: 10.0, ..Default::default() },
+        sky: Sky::flat(Vec3::new(0.08, 0.09, 0.12)),
+        reflections: 0,
+        ..RenderSettings::default()
+    };
+    Scene::new(field)
+        .with_camera(Camera::look_at(Vec3::new(0.0, 1.2, -2.6), Vec3::ZERO, 45.0))
+        .with_lights(vec![Light { shadows: Shadows::Soft { k: 8.0 }, ..Light::sun(Vec3::new(-0.5, 0.8, -0.6)) }])
+        .with_material(1, Material { color: Vec3::new(0.85, 0.7, 0.45), specular: 0.4, ..Material::default() })
+        .with_settings(settings)
+}
+
+/// `blobs-N`: `n` spheres of radius 0.03–0.12 with centres uniform in
+/// [−0.8, 0.8]³ (seeded), seen orthographically over [−1, 1]³ from −z.
+pub fn blobs(n: usize, seed: u64) -> Scene {
+    let mut rng = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut next = || {
+        // xorshift64*
+        rng ^= rng >> 12;
+        rng ^= rng << 25;
+        rng ^= rng >> 27;
+        (rng.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let spheres: Vec<Sdf> = (0..n.max(1))
+        .map(|_| {
+            let c = Vec3::new(next(), next(), next()) * 1.6 - 0.8;
+            let r = 0.03 + 0.09 * next();
+            sphere(r).translate(c)
+        })
+        .collect();
+    let field = Sdf::union_all(spheres).material(1);
+    let settings = RenderSettings { ao: None, reflections: 0, ..RenderSettings::default() };
+    Scene::new(field)
+        .with_camera(Camera {
+            eye: Vec3::new(0.0, 0.0, -2.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            projection: Projection::Orthographic { view_height: 2.0 },
+        })
+        .with_lights(vec![Light::sun(Vec3::new(-0.5, 0.7, -0.6))])
+        .with_material(1, Material { color: Vec3::new(0.8, 0.5, 0.3), ..Material::default() })
+        .with_settings(settings)
+}

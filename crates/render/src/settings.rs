@@ -1,0 +1,170 @@
+//! [`RenderSettings`]: everything about how a scene is rendered that is not
+//! geometry, light or camera: marching, normals, ambient occlusion, reflections,
+//! fog, background and tone mapping. Scenes carry defaults; the command line
+//! overrides them.
+
+use glam::Vec3;
+use sdfray_field::GradientMethod;
+use sdfray_march::MarchSettings;
+
+/// Ambient occlusion sampled along the normal (Quilez's 5-tap estimate).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AmbientOcclusion {
+    /// Samples along the normal (1 to 16).
+    pub samples: u32,
+    /// Distance of the farthest sample.
+    pub distance: f32,
+    /// How strongly occlusion darkens (0 = off).
+    pub strength: f32,
+}
+
+impl Default for AmbientOcclusion {
+    fn default() -> Self {
+        AmbientOcclusion { samples: 5, distance: 0.5, strength: 1.0 }
+    }
+}
+
+/// Exponential distance fog.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fog {
+    /// Fog colour (linear RGB).
+    pub color: Vec3,
+    /// Density: transmittance is `exp(−density · t)`.
+    pub density: f32,
+}
+
+/// A vertical sky gradient behind the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sky {
+    /// Colour at the zenith.
+    pub zenith: Vec3,
+    /// Colour at the horizon.
+    pub horizon: Vec3,
+    /// Colour below the horizon.
+    pub ground: Vec3,
+}
+
+impl Default for Sky {
+    fn default() -> Self {
+        Sky { zenith: Vec3::new(0.25, 0.45, 0.85), horizon: Vec3::new(0.75, 0.82, 0.92), ground: Vec3::splat(0.35) }
+    }
+}
+
+impl Sky {
+    /// A single flat colour.
+    pub fn flat(c: Vec3) -> Sky {
+        Sky { zenith: c, horizon: c, ground: c }
+    }
+
+    /// The sky colour seen in direction `dir`.
+    pub fn color(&self, dir: Vec3) -> Vec3 {
+        let y = dir.y;
+        if y >= 0.0 {
+            self.horizon.lerp(self.zenith, y.sqrt().min(1.0))
+        } else {
+            self.horizon.lerp(self.ground, (-y * 4.0).min(1.0))
+        }
+    }
+}
+
+/// How linear radiance becomes display colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Tonemap {
+    /// Clamp to [0, 1].
+    Clamp,
+    /// Reinhard `c / (1 + c)`.
+    Reinhard,
+    /// The ACES filmic curve (Narkowicz's fit).
+    #[default]
+    Aces,
+}
+
+/// Rendering settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Marching of primary and reflection rays.
+    pub march: MarchSettings,
+    /// Normal estimation stencil.
+    pub normals: GradientMethod,
+    /// Normal estimation step.
+    pub normal_epsilon: f32,
+    /// Ambient occlusion (None = off).
+    pub ao: Option<AmbientOcclusion>,
+    /// Maximum reflection depth (0 = no reflections).
+    pub reflections: u32,
+    /// Distance fog (None = off).
+    pub fog: Option<Fog>,
+    /// Background.
+    pub sky: Sky,
+    /// Ambient light strength (sky light on surfaces).
+    pub ambient: f32,
+    /// Tone mapping.
+    pub tonemap: Tonemap,
+    /// Exposure multiplier before tone mapping.
+    pub exposure: f32,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Most steps a shadow ray takes.
+    pub shadow_steps: u32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings {
+            march: MarchSettings::default(),
+            normals: GradientMethod::Tetrahedron,
+            normal_epsilon: 1e-3,
+            ao: Some(AmbientOcclusion::default()),
+            reflections: 1,
+            fog: None,
+            sky: Sky::default(),
+            ambient: 0.35,
+            tonemap: Tonemap::Aces,
+            exposure: 1.0,
+            spp: 1,
+            shadow_steps: 64,
+        }
+    }
+}
+
+/// The most samples per pixel.
+pub const MAX_SPP: u32 = 1024;
+
+impl RenderSettings {
+    /// Check every setting.
+    pub fn validate(&self) -> Result<(), String> {
+        self.march.validate().map_err(|e| e.to_string())?;
+        if !(self.normal_epsilon.is_finite() && self.normal_epsilon > 0.0) {
+            return Err(format!("normal epsilon must be positive, got {}", self.normal_epsilon));
+        }
+        if let Some(ao) = &self.ao {
+            if !(1..=16).contains(&ao.samples) || !(ao.distance.is_finite() && ao.distance > 0.0) {
+                return Err("ao: samples must be 1 to 16 and distance positive".into());
+            }
+            if !(ao.strength.is_finite() && ao.strength >= 0.0) {
+                return Err("ao: strength must be non-negative".into());
+            }
+        }
+        if self.reflections > 8 {
+            return Err(format!("reflections must be at most 8, got {}", self.reflections));
+        }
+        if let Some(f) = &self.fog {
+            if !(f.density.is_finite() && f.density >= 0.0 && f.color.is_finite()) {
+                return Err("fog: density must be non-negative".into());
+            }
+        }
+        if !(self.exposure.is_finite() && self.exposure > 0.0) {
+            return Err("exposure must be positive".into());
+        }
+        if !(self.ambient.is_finite() && self.ambient >= 0.0) {
+            return Err("ambient must be non-negative".into());
+        }
+        if self.spp == 0 || self.spp > MAX_SPP {
+            return Err(format!("samples per pixel must be between 1 and {MAX_SPP}, got {}", self.spp));
+        }
+        if self.shadow_steps == 0 || self.shadow_steps > 10_000 {
+            return Err("shadow steps must be between 1 and 10000".into());
+        }
+        Ok(())
+    }
+}

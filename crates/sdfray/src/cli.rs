@@ -1,0 +1,165 @@
+//! The command-line interface: every subcommand and flag, documented for `--help`.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Render and explore signed distance fields by sphere tracing.
+#[derive(Parser, Debug)]
+#[command(name = "sdfray", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do (default: render the showcase to showcase.png).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a scene to an image (default: the built-in showcase).
+    Render(Box<RenderArgs>),
+    /// List the built-in standard scenes.
+    Scenes,
+    /// Render every standard scene side by side and compare marchers.
+    Bench(BenchArgs),
+}
+
+/// The marching method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MarchKind {
+    /// Sphere tracing: step by the safe distance d/L.
+    Sphere,
+    /// The naive fixed step (see --fixed-step).
+    Fixed,
+    /// Over-relaxed sphere tracing with fallback (see --relaxation).
+    Relaxed,
+}
+
+/// The normal estimator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum NormalsKind {
+    /// Central differences, 6 evaluations.
+    Central,
+    /// Forward differences, 4 evaluations.
+    Forward,
+    /// Tetrahedron technique, 4 evaluations.
+    Tetra,
+}
+
+/// What the image shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum ModeKind {
+    /// Full shading.
+    #[default]
+    Shaded,
+    /// Primary-ray depth.
+    Depth,
+    /// Surface normals as colour.
+    Normals,
+    /// Steps per primary ray as a heatmap.
+    Steps,
+}
+
+/// The camera projection.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CameraKind {
+    /// The scene's perspective camera.
+    Perspective,
+    /// An orthographic camera with the same eye and target (see --view-height).
+    Ortho,
+}
+
+/// How statistics are printed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum StatsFormat {
+    /// One human-readable line on stderr.
+    Text,
+    /// One JSON object on stdout.
+    Json,
+}
+
+/// `sdfray render`.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// A built-in standard scene (see `sdfray scenes`).
+    #[arg(long, value_name = "NAME")]
+    pub scene: Option<String>,
+    /// Output image: .png (8-bit sRGB) or .exr (32-bit float linear) [default: SCENE.png].
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Image size as WIDTHxHEIGHT.
+    #[arg(long, value_name = "WxH", default_value = "960x540")]
+    pub size: String,
+    /// Samples per pixel (stratified) [default: the scene's].
+    #[arg(long, value_name = "N")]
+    pub spp: Option<u32>,
+    /// Also write AOVs as OpenEXR beside the image: depth, normal, steps, material (comma-separated).
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    pub aov: Vec<String>,
+    /// Marching method [default: the scene's, normally sphere].
+    #[arg(long, value_enum)]
+    pub march: Option<MarchKind>,
+    /// Relaxation factor ω for --march relaxed, in [1, 2).
+    #[arg(long, value_name = "W", default_value_t = 1.6)]
+    pub relaxation: f32,
+    /// Step length for --march fixed.
+    #[arg(long, value_name = "S", default_value_t = 0.05)]
+    pub fixed_step: f32,
+    /// Hit threshold: a hit when the safe distance falls below E.
+    #[arg(long, value_name = "E")]
+    pub epsilon: Option<f32>,
+    /// Step limit: a miss after N steps.
+    #[arg(long, value_name = "N")]
+    pub max_steps: Option<u32>,
+    /// Range limit: a miss after travelling D.
+    #[arg(long, value_name = "D")]
+    pub max_distance: Option<f32>,
+    /// Normal estimator.
+    #[arg(long, value_enum)]
+    pub normals: Option<NormalsKind>,
+    /// Worker threads [default: all cores].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// What the image shows; depth, normals and steps trace primary rays only.
+    #[arg(long, value_enum, default_value_t = ModeKind::Shaded)]
+    pub mode: ModeKind,
+    /// Camera projection [default: the scene's].
+    #[arg(long, value_enum)]
+    pub camera: Option<CameraKind>,
+    /// View height in world units for --camera ortho [default: fits the perspective view at the target].
+    #[arg(long, value_name = "V")]
+    pub view_height: Option<f32>,
+    /// Print statistics: `--stats` (text on stderr) or `--stats json` (JSON on stdout).
+    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "text", value_name = "FORMAT")]
+    pub stats: Option<StatsFormat>,
+}
+
+/// `sdfray bench`.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Image size per scene as WIDTHxHEIGHT.
+    #[arg(long, value_name = "WxH", default_value = "256x256")]
+    pub size: String,
+    /// Only these scenes (comma-separated) [default: all standard scenes].
+    #[arg(long, value_delimiter = ',')]
+    pub scenes: Vec<String>,
+    /// Repetitions per measurement (the fastest counts).
+    #[arg(long, default_value_t = 3)]
+    pub repeat: u32,
+    /// Worker threads [default: all cores].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Parse `WIDTHxHEIGHT`.
+pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| anyhow::anyhow!("size must look like 640x480, got {s:?}"))?;
+    let w: u32 = w.trim().parse().map_err(|_| anyhow::anyhow!("size must look like 640x480, got {s:?}"))?;
+    let h: u32 = h.trim().parse().map_err(|_| anyhow::anyhow!("size must look like 640x480, got {s:?}"))?;
+    sdfray_render::check_size(w, h)?;
+    Ok((w, h))
+}

@@ -1,0 +1,40 @@
+//! `sdfray`: the command-line tool. The only crate that touches files, the
+//! terminal and the network; everything else is in the libraries.
+
+mod bench;
+mod cli;
+mod output;
+mod render_cmd;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = cli::Cli::parse();
+    // no subcommand: render the showcase with every default
+    let command = cli.command.unwrap_or_else(|| {
+        cli::Cli::parse_from(["sdfray", "render"]).command.expect("render parses")
+    });
+    let result = match command {
+        cli::Command::Render(args) => render_cmd::run(&args),
+        cli::Command::Scenes => {
+            for (name, about) in sdfray_render::scenes::SCENES {
+                println!("{name:<12} {about}");
+            }
+            Ok(())
+        }
+        cli::Command::Bench(args) => bench::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // one line: the error and its causes, lowercase, no backtrace
+            let mut msg = format!("error: {e}");
+            for cause in e.chain().skip(1) {
+                msg.push_str(&format!(": {cause}"));
+            }
+            eprintln!("{msg}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,200 @@
+//! `sdfray render`: a scene to an image, with AOVs and statistics.
+
+use crate::cli::{CameraKind, MarchKind, ModeKind, NormalsKind, RenderArgs, StatsFormat, parse_size};
+use crate::output::{sibling, write_atomic};
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use sdfray_field::GradientMethod;
+use sdfray_march::Method;
+use sdfray_render::{Aov, Frame, Mode, Projection, RenderOptions, Scene, Stats, scenes};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Apply the command-line overrides to a scene's settings and camera.
+pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
+    let s = &mut scene.settings;
+    if let Some(n) = a.spp {
+        s.spp = n;
+    }
+    if let Some(m) = a.march {
+        s.march.method = match m {
+            MarchKind::Sphere => Method::Sphere,
+            MarchKind::Fixed => Method::Fixed { step: a.fixed_step },
+            MarchKind::Relaxed => Method::Relaxed { omega: a.relaxation },
+        };
+    }
+    if let Some(e) = a.epsilon {
+        s.march.hit_epsilon = e;
+    }
+    if let Some(n) = a.max_steps {
+        s.march.max_steps = n;
+    }
+    if let Some(d) = a.max_distance {
+        s.march.max_distance = d;
+    }
+    if let Some(n) = a.normals {
+        s.normals = match n {
+            NormalsKind::Central => GradientMethod::Central,
+            NormalsKind::Forward => GradientMethod::Forward,
+            NormalsKind::Tetra => GradientMethod::Tetrahedron,
+        };
+    }
+    match a.camera {
+        Some(CameraKind::Ortho) => {
+            let cam = &mut scene.camera;
+            // by default, the view height that the perspective view has at the target
+            let h = match (a.view_height, cam.projection) {
+                (Some(v), _) => v,
+                (None, Projection::Perspective { fov_y }) => {
+                    2.0 * (cam.target - cam.eye).length() * (fov_y.to_radians() * 0.5).tan()
+                }
+                (None, Projection::Orthographic { view_height }) => view_height,
+            };
+            cam.projection = Projection::Orthographic { view_height: h };
+        }
+        Some(CameraKind::Perspective) => {
+            if let Projection::Orthographic { .. } = scene.camera.projection {
+                scene.camera.projection = Projection::Perspective { fov_y: 45.0 };
+            }
+        }
+        None => {
+            if a.view_height.is_some() {
+                bail!("--view-height needs --camera ortho");
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Parse the AOV list.
+fn parse_aovs(list: &[String]) -> Result<Vec<Aov>> {
+    let mut out = Vec::new();
+    for name in list.iter().map(|s| s.trim()).filter(|s| !s.is_empty()) {
+        let aov = Aov::parse(name)
+            .with_context(|| format!("unknown aov {name:?} (expected depth, normal, steps or material)"))?;
+        if !out.contains(&aov) {
+            out.push(aov);
+        }
+    }
+    Ok(out)
+}
+
+/// The statistics as one JSON object.
+pub fn stats_json(st: &Stats) -> String {
+    format!(
+        "{{\"width\":{},\"height\":{},\"spp\":{},\"rays\":{},\"hits\":{},\"mean_steps\":{:.4},\"max_steps\":{},\"secondary_rays\":{},\"evals\":{},\"evals_per_pixel\":{:.3},\"seconds\":{:.6},\"mrays_per_s\":{:.4}}}",
+        st.width,
+        st.height,
+        st.spp,
+        st.rays,
+        st.hits,
+        st.mean_steps(),
+        st.max_steps,
+        st.secondary_rays,
+        st.evals,
+        st.evals_per_pixel(),
+        st.seconds,
+        st.mrays_per_s()
+    )
+}
+
+/// The statistics as one line of text.
+pub fn stats_text(st: &Stats) -> String {
+    format!(
+        "{}x{} at {} spp: {} rays, {:.1}% hit, {:.1} steps/ray (max {}), {:.0} evals/pixel, {:.3} s, {:.2} Mrays/s",
+        st.width,
+        st.height,
+        st.spp,
+        st.rays,
+        if st.rays > 0 { 100.0 * st.hits as f64 / st.rays as f64 } else { 0.0 },
+        st.mean_steps(),
+        st.max_steps,
+        st.evals_per_pixel(),
+        st.seconds,
+        st.mrays_per_s()
+    )
+}
+
+/// A rayon pool with `threads` workers (all cores by default).
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        if n == 0 || n > 1024 {
+            bail!("threads must be between 1 and 1024, got {n}");
+        }
+        b = b.num_threads(n);
+    }
+    b.build().context("cannot start worker threads")
+}
+
+/// Render with a progress bar on an interactive stderr.
+pub fn render_with_progress(c: &sdfray_render::Compiled, o: &RenderOptions) -> Result<Frame> {
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(0);
+        b.set_style(
+            ProgressStyle::with_template("{spinner} rendering [{bar:30}] {percent}% {elapsed} eta {eta}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let f = sdfray_render::render(c, o, &|done, total| {
+        if let Some(b) = &bar {
+            b.set_length(total as u64);
+            b.set_position(done as u64);
+        }
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    Ok(f?)
+}
+
+/// `sdfray render`.
+pub fn run(a: &RenderArgs) -> Result<()> {
+    let (w, h) = parse_size(&a.size)?;
+    let name = a.scene.clone().unwrap_or_else(|| "showcase".into());
+    let mut scene = scenes::by_name(&name).with_context(|| {
+        let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();
+        format!("unknown scene {name:?} (expected one of: {})", names.join(", "))
+    })?;
+    let inputs: Vec<PathBuf> = Vec::new();
+    apply_overrides(&mut scene, a)?;
+    let aovs = parse_aovs(&a.aov)?;
+    let out = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{name}.png")));
+    let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    if ext != "png" && ext != "exr" {
+        bail!("output must end in .png or .exr, got {}", out.display());
+    }
+    let compiled = scene.compile()?;
+    let mode = match a.mode {
+        ModeKind::Shaded => Mode::Shaded,
+        ModeKind::Depth => Mode::Depth,
+        ModeKind::Normals => Mode::Normals,
+        ModeKind::Steps => Mode::Steps,
+    };
+    let opts = RenderOptions { mode, aovs: !aovs.is_empty(), ..RenderOptions::new(w, h) };
+    let frame = pool(a.threads)?.install(|| render_with_progress(&compiled, &opts))?;
+    // encode everything first, then write: a failed encode leaves no file behind
+    let s = &compiled.scene.settings;
+    let beauty = if ext == "exr" {
+        sdfray_render::beauty_exr(&frame, s)?
+    } else {
+        sdfray_render::encode_png(w, h, &sdfray_render::display_rgb8(&frame, s))?
+    };
+    let mut files = vec![(out.clone(), beauty)];
+    for aov in &aovs {
+        files.push((sibling(&out, &format!("{}.exr", aov.name())), sdfray_render::aov_exr(&frame, *aov)?));
+    }
+    for (path, bytes) in &files {
+        write_atomic(path, bytes, &inputs)?;
+    }
+    match a.stats {
+        Some(StatsFormat::Json) => println!("{}", stats_json(&frame.stats)),
+        Some(StatsFormat::Text) => eprintln!("{}", stats_text(&frame.stats)),
+        None => {}
+    }
+    Ok(())
+}
