@@ -82,7 +82,7 @@ impl<'t> BatchEval<'t> {
         while start < n {
             let len = (n - start).min(LANES);
             self.load(start, len, xs, ys, zs);
-            self.run();
+            self.run_width(len.div_ceil(16) * 16);
             out[start..start + len].copy_from_slice(&self.regs[r_out][..len]);
             start += len;
         }
@@ -100,12 +100,28 @@ impl<'t> BatchEval<'t> {
         while start < n {
             let len = (n - start).min(LANES);
             self.load(start, len, xs, ys, zs);
-            self.run();
+            self.run_width(len.div_ceil(16) * 16);
             for (o, &r) in outs.iter_mut().zip(self.tape.outputs()) {
                 o[start..start + len].copy_from_slice(&self.regs[r as usize][..len]);
             }
             start += len;
         }
+    }
+
+    /// The input registers x, y, z of one block, to be filled by the caller before
+    /// [`run_block`](Self::run_block) (the zero-copy path of the packet marcher).
+    pub fn block_inputs(&mut self) -> (&mut [f32; LANES], &mut [f32; LANES], &mut [f32; LANES]) {
+        let (x, rest) = self.regs.split_at_mut(1);
+        let (y, z) = rest.split_at_mut(1);
+        (&mut x[0], &mut y[0], &mut z[0])
+    }
+
+    /// Run the tape on the first `width` lanes of the input block (rounded up to a
+    /// multiple of 16; lanes past `width` hold whatever the inputs held) and return
+    /// the first output's block.
+    pub fn run_block(&mut self, width: usize) -> &[f32; LANES] {
+        self.run_width(width.clamp(1, LANES).div_ceil(16) * 16);
+        &self.regs[self.tape.outputs()[0] as usize]
     }
 
     fn load(&mut self, start: usize, len: usize, xs: &[f32], ys: &[f32], zs: &[f32]) {
@@ -118,36 +134,49 @@ impl<'t> BatchEval<'t> {
         }
     }
 
-    fn run(&mut self) {
+    fn run_width(&mut self, width: usize) {
         let instrs = self.tape.instrs();
         let regs = &mut self.regs[..];
         match self.level {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: the level was chosen by detecting these features on this CPU
-            SimdLevel::Avx512 => unsafe { kernel_avx512(instrs, regs) },
+            SimdLevel::Avx512 => unsafe { kernel_avx512(instrs, regs, width) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as above
-            SimdLevel::Avx2 => unsafe { kernel_avx2(instrs, regs) },
-            _ => kernel(instrs, regs),
+            SimdLevel::Avx2 => unsafe { kernel_avx2(instrs, regs, width) },
+            _ => kernel(instrs, regs, width),
         }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-unsafe fn kernel_avx512(instrs: &[Instr], regs: &mut [Block]) {
-    kernel(instrs, regs)
+unsafe fn kernel_avx512(instrs: &[Instr], regs: &mut [Block], width: usize) {
+    kernel(instrs, regs, width)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn kernel_avx2(instrs: &[Instr], regs: &mut [Block]) {
-    kernel(instrs, regs)
+unsafe fn kernel_avx2(instrs: &[Instr], regs: &mut [Block], width: usize) {
+    kernel(instrs, regs, width)
 }
 
-/// Run every instruction over one block of lanes.
+/// Run every instruction over the first `width` lanes of one block (`width` is a
+/// multiple of 16: whole AVX-512 vectors).
 #[inline(always)]
-fn kernel(instrs: &[Instr], regs: &mut [Block]) {
+fn kernel(instrs: &[Instr], regs: &mut [Block], width: usize) {
+    match width {
+        16 => kernel_n::<16>(instrs, regs),
+        32 => kernel_n::<32>(instrs, regs),
+        48 => kernel_n::<48>(instrs, regs),
+        _ => kernel_n::<LANES>(instrs, regs),
+    }
+}
+
+/// The kernel for a compile-time lane count `N` (so every op loop has a constant
+/// trip count and fully vectorizes).
+#[inline(always)]
+fn kernel_n<const N: usize>(instrs: &[Instr], regs: &mut [Block]) {
     let base = regs.as_mut_ptr();
     let n = regs.len();
     for ins in instrs {
@@ -168,20 +197,20 @@ fn kernel(instrs: &[Instr], regs: &mut [Block]) {
         let k = ins.fimm();
         macro_rules! map1 {
             ($f:expr) => {
-                for i in 0..LANES {
+                for i in 0..N {
                     o[i] = $f(a[i]);
                 }
             };
         }
         macro_rules! map2 {
             ($f:expr) => {
-                for i in 0..LANES {
+                for i in 0..N {
                     o[i] = $f(a[i], b[i]);
                 }
             };
         }
         match ins.op {
-            OpCode::Const => o.fill(k),
+            OpCode::Const => o[..N].fill(k),
             OpCode::Neg => map1!(|x: f32| -x),
             OpCode::Abs => map1!(f32::abs),
             OpCode::Sqrt => map1!(f32::sqrt),
@@ -207,13 +236,13 @@ fn kernel(instrs: &[Instr], regs: &mut [Block]) {
             OpCode::MinC => map1!(|x: f32| x.min(k)),
             OpCode::MaxC => map1!(|x: f32| x.max(k)),
             OpCode::Select => {
-                for i in 0..LANES {
+                for i in 0..N {
                     o[i] = if a[i] >= 0.0 { b[i] } else { c[i] };
                 }
             }
             OpCode::Noise(kind) => {
                 let seed = ins.imm;
-                for i in 0..LANES {
+                for i in 0..N {
                     o[i] = noise::eval(kind, seed, a[i], b[i], c[i]);
                 }
             }

@@ -105,6 +105,8 @@ fn binary_c(op: OpCode, a: E, c: f32) -> E {
     match (op, c) {
         (OpCode::Add | OpCode::Sub, 0.0) | (OpCode::Mul | OpCode::Div, 1.0) => return a,
         (OpCode::Mul, -1.0) => return unary(OpCode::Neg, a),
+        // fields are finite wherever they are evaluated, so x·0 = 0
+        (OpCode::Mul, 0.0) => return konst(0.0),
         _ => {}
     }
     push(SsaOp { op: cop, a: a.0, b: 0, c: 0, imm: c.to_bits() })

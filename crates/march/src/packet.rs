@@ -1,44 +1,74 @@
 //! The packet marcher: many rays advanced together through the batch evaluator.
 //!
-//! Each round gathers the sample points of all rays still marching into
-//! structure-of-arrays buffers, evaluates them in one [`BatchEval`] call, and
-//! updates each ray with the shared [`RayState`] rule; finished rays drop out of
-//! the active list, so later rounds only pay for the rays still going (glancing
-//! rays do not hold back the rest). Rejected: marching one ray at a time through
-//! the batch evaluator (a block of 64 lanes for 1 point), and fixed-width SIMD
-//! packets with masks (lanes of finished rays keep costing until the packet ends).
+//! Rays live in the lanes of one evaluator block, with their state in
+//! structure-of-arrays form. Each round computes every lane's sample point
+//! straight into the evaluator's input registers, runs the tape once for the
+//! block, and advances all lanes with one vectorized update (the same arithmetic
+//! as [`RayState`], which the scalar marcher uses; a test checks both give
+//! identical traces). A lane whose ray finishes is refilled from the queue of
+//! rays not yet started, so blocks stay full while work remains; once the queue
+//! is empty the live lanes are kept contiguous and the block runs only as wide as
+//! they need (in steps of 16 lanes).
+//!
+//! Rejected: gathering active rays into fresh arrays every round, and a scalar
+//! per-lane update through [`RayState`] — measured, either bookkeeping cost more
+//! than evaluating the field.
+//!
+//! [`RayState`]: crate::RayState
 
 use crate::scalar::Ray;
-use crate::settings::MarchSettings;
-use crate::state::{RayState, Step};
-use crate::trace::Trace;
+use crate::settings::{MarchSettings, Method};
+use crate::trace::{Outcome, Trace};
 use glam::Vec3;
-use sdfray_field::{BatchEval, Tape};
+use sdfray_field::{BatchEval, LANES, Tape};
 
 /// Marches packets of rays through one tape; reuse one per thread.
 #[derive(Debug)]
 pub struct PacketMarcher<'t> {
     eval: BatchEval<'t>,
-    state: Vec<RayState>,
-    active: Vec<u32>,
-    xs: Vec<f32>,
-    ys: Vec<f32>,
-    zs: Vec<f32>,
-    ds: Vec<f32>,
+}
+
+type F = [f32; LANES];
+
+/// The rays in the block's lanes (lanes `0..n` are live), structure of arrays.
+struct Lanes {
+    ox: F,
+    oy: F,
+    oz: F,
+    dx: F,
+    dy: F,
+    dz: F,
+    t: F,
+    t_max: F,
+    omega: F,
+    last_t: F,
+    last_r: F,
+    last_step: F,
+    steps: [u32; LANES],
+    ray: [u32; LANES],
+    /// 0 = marching, else the outcome code of the finished lane.
+    done: [u32; LANES],
+    n: usize,
+}
+
+const HIT: u32 = 1;
+const MISS_DISTANCE: u32 = 2;
+const MISS_STEPS: u32 = 3;
+
+impl Lanes {
+    /// Move lane `from` into lane `to`.
+    fn copy_lane(&mut self, to: usize, from: usize) {
+        macro_rules! mv {
+            ($($f:ident),*) => { $( self.$f[to] = self.$f[from]; )* };
+        }
+        mv!(ox, oy, oz, dx, dy, dz, t, t_max, omega, last_t, last_r, last_step, steps, ray, done);
+    }
 }
 
 impl<'t> PacketMarcher<'t> {
     /// A marcher for `tape`.
     pub fn new(tape: &'t Tape) -> Self {
-        PacketMarcher {
-            eval: BatchEval::new(tape),
-            state: Vec::new(),
-            active: Vec::new(),
-            xs: Vec::new(),
-            ys: Vec::new(),
-            zs: Vec::new(),
-            ds: Vec::new(),
-        }
+        PacketMarcher { eval: BatchEval::new(tape) }
     }
 
     /// The batch evaluator (for shading work on the same tape).
@@ -53,54 +83,185 @@ impl<'t> PacketMarcher<'t> {
     pub fn march(&mut self, rays: &[Ray<Vec3>], lipschitz: f32, s: &MarchSettings, out: &mut [Trace]) {
         assert_eq!(rays.len(), out.len(), "one trace per ray");
         let inv_l = 1.0 / lipschitz.max(1e-6);
-        self.state.clear();
-        self.state.extend(rays.iter().map(|r| RayState::new(r.t_min, r.t_max, s)));
-        self.active.clear();
-        self.active.extend(0..rays.len() as u32);
-        let mut last_d = vec![f32::INFINITY; 0];
-        last_d.resize(rays.len(), f32::INFINITY);
-        while !self.active.is_empty() {
-            // retire rays that hit a limit; gather the sample points of the rest
-            self.xs.clear();
-            self.ys.clear();
-            self.zs.clear();
-            let mut keep = 0;
-            for k in 0..self.active.len() {
-                let i = self.active[k] as usize;
-                let st = &self.state[i];
-                if let Some(outcome) = st.limit(s) {
-                    out[i] = st.finish(outcome, last_d[i]);
-                    continue;
+        let omega0 = match s.method {
+            Method::Relaxed { omega } => omega,
+            _ => 1.0,
+        };
+        let z = [0.0; LANES];
+        let mut ln = Lanes {
+            ox: z,
+            oy: z,
+            oz: z,
+            dx: z,
+            dy: z,
+            dz: z,
+            t: z,
+            t_max: z,
+            omega: z,
+            last_t: z,
+            last_r: z,
+            last_step: z,
+            steps: [0; LANES],
+            ray: [0; LANES],
+            done: [0; LANES],
+            n: 0,
+        };
+        let mut next = 0usize;
+        loop {
+            // refill free lanes from the queue (rays that start past their range finish at once)
+            while ln.n < LANES && next < rays.len() {
+                let r = &rays[next];
+                let (t0, t1) = (r.t_min.max(0.0), r.t_max.min(s.max_distance));
+                if t0 > t1 {
+                    out[next] = Trace { outcome: Outcome::MissMaxDistance, t: t0, steps: 0, evals: 0, distance: f32::INFINITY };
+                } else {
+                    let l = ln.n;
+                    (ln.ox[l], ln.oy[l], ln.oz[l]) = (r.origin.x, r.origin.y, r.origin.z);
+                    (ln.dx[l], ln.dy[l], ln.dz[l]) = (r.dir.x, r.dir.y, r.dir.z);
+                    (ln.t[l], ln.t_max[l], ln.omega[l]) = (t0, t1, omega0);
+                    (ln.last_t[l], ln.last_r[l], ln.last_step[l]) = (t0, 0.0, 0.0);
+                    (ln.steps[l], ln.ray[l], ln.done[l]) = (0, next as u32, 0);
+                    ln.n += 1;
                 }
-                let p = rays[i].at(st.t);
-                self.xs.push(p.x);
-                self.ys.push(p.y);
-                self.zs.push(p.z);
-                self.active[keep] = i as u32;
-                keep += 1;
+                next += 1;
             }
-            self.active.truncate(keep);
-            if keep == 0 {
+            if ln.n == 0 {
                 break;
             }
-            // evaluate every active ray's sample in one batch
-            self.ds.resize(keep, 0.0);
-            self.eval.eval(&self.xs, &self.ys, &self.zs, &mut self.ds);
-            // advance each ray by its safe distance; drop the ones that finished
-            let mut keep2 = 0;
-            for k in 0..keep {
-                let i = self.active[k] as usize;
-                let d = self.ds[k];
-                last_d[i] = d;
-                match self.state[i].advance(d, inv_l, s) {
-                    Step::Advance(_) => {
-                        self.active[keep2] = i as u32;
-                        keep2 += 1;
-                    }
-                    Step::Done(outcome) => out[i] = self.state[i].finish(outcome, d),
-                }
+            let n = ln.n;
+            let w = n.div_ceil(16) * 16;
+            // every lane's sample point, straight into the evaluator's inputs
+            let level = sdfray_field::simd_level();
+            {
+                let (xs, ys, zs) = self.eval.block_inputs();
+                points_mv(level, &ln, xs, ys, zs);
             }
-            self.active.truncate(keep2);
+            // evaluate the block once
+            let ds = *self.eval.run_block(w);
+            // advance all lanes at once (the RayState rule, vectorized)
+            let any_done = advance_mv(level, &mut ln, &ds, inv_l, s);
+            if !any_done {
+                continue;
+            }
+            // retire finished lanes by moving the last live lane in (lanes above l
+            // are already settled this round, so scanning downward is safe)
+            for l in (0..n).rev() {
+                if ln.done[l] == 0 {
+                    continue;
+                }
+                let outcome = match ln.done[l] {
+                    HIT => Outcome::Hit,
+                    MISS_DISTANCE => Outcome::MissMaxDistance,
+                    _ => Outcome::MissMaxSteps,
+                };
+                out[ln.ray[l] as usize] =
+                    Trace { outcome, t: ln.t[l], steps: ln.steps[l], evals: ln.steps[l], distance: ds[l] };
+                let last = ln.n - 1;
+                ln.copy_lane(l, last);
+                ln.n -= 1;
+            }
         }
     }
+}
+
+/// Define `$name` that runs `$inner` compiled for the widest instruction set the
+/// CPU has (the batch kernel's multiversioning): `$inner` is `#[inline(always)]`,
+/// so each `#[target_feature]` wrapper gets its own vectorized copy.
+macro_rules! multiversion {
+    (fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty => $inner:ident) => {
+        fn $name(level: sdfray_field::SimdLevel, $($arg: $ty),*) -> $ret {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+                unsafe fn wide($($arg: $ty),*) -> $ret {
+                    $inner($($arg),*)
+                }
+                #[target_feature(enable = "avx2,fma")]
+                unsafe fn avx2($($arg: $ty),*) -> $ret {
+                    $inner($($arg),*)
+                }
+                match level {
+                    // SAFETY: the level was detected on this CPU
+                    sdfray_field::SimdLevel::Avx512 => return unsafe { wide($($arg),*) },
+                    // SAFETY: as above
+                    sdfray_field::SimdLevel::Avx2 => return unsafe { avx2($($arg),*) },
+                    sdfray_field::SimdLevel::Baseline => {}
+                }
+            }
+            let _ = level;
+            $inner($($arg),*)
+        }
+    };
+}
+
+multiversion!(fn points_mv(ln: &Lanes, xs: &mut F, ys: &mut F, zs: &mut F) -> () => points);
+multiversion!(fn advance_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings) -> bool => advance);
+
+/// Sample points of all lanes: `origin + dir · t`.
+#[inline(always)]
+fn points(ln: &Lanes, xs: &mut F, ys: &mut F, zs: &mut F) {
+    for l in 0..LANES {
+        xs[l] = ln.ox[l] + ln.dx[l] * ln.t[l];
+        ys[l] = ln.oy[l] + ln.dy[l] * ln.t[l];
+        zs[l] = ln.oz[l] + ln.dz[l] * ln.t[l];
+    }
+}
+
+/// Advance every lane by its sample (branch-free, so it vectorizes); returns
+/// whether any live lane finished.
+#[inline(always)]
+fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings) -> bool {
+    let (eps, scale, max_steps) = (s.hit_epsilon, s.step_scale, s.max_steps);
+    match s.method {
+        Method::Fixed { step } => {
+            for l in 0..LANES {
+                // the naive baseline: a hit only if a sample lands near or inside
+                let hit = ds[l] * inv_l < eps;
+                ln.steps[l] += 1;
+                ln.t[l] = if hit { ln.t[l] } else { ln.t[l] + step };
+            }
+        }
+        Method::Sphere | Method::Relaxed { .. } => {
+            for l in 0..LANES {
+                // the safe distance: no surface is closer than d / L
+                let r = ds[l] * inv_l;
+                // relaxed steps must keep consecutive safe spheres overlapping
+                let fail = (ln.omega[l] > 1.0) & (ln.steps[l] > 0) & (r.abs() + ln.last_r[l] < ln.last_step[l]);
+                let hit = !fail & (r < eps);
+                let keep = !fail & !hit;
+                let step = r * ln.omega[l] * scale;
+                let t = ln.t[l];
+                // on a failed relaxed step, go back to the last safe sphere's edge
+                let new_t = if fail { ln.last_t[l] + ln.last_r[l] * scale } else { t + step };
+                ln.last_t[l] = if keep { t } else { ln.last_t[l] };
+                ln.last_r[l] = if keep { r } else { ln.last_r[l] };
+                ln.last_step[l] = if keep { step } else { ln.last_step[l] };
+                ln.omega[l] = if fail { 1.0 } else { ln.omega[l] };
+                ln.steps[l] += 1;
+                ln.t[l] = if hit { t } else { new_t };
+                ln.done[l] = if hit { HIT } else { 0 };
+            }
+        }
+    }
+    if let Method::Fixed { .. } = s.method {
+        for l in 0..LANES {
+            ln.done[l] = if ds[l] * inv_l < eps { HIT } else { 0 };
+        }
+    }
+    // the range and step limits, in the order RayState checks them
+    let mut any = 0u32;
+    for l in 0..LANES {
+        let code = if ln.done[l] != 0 {
+            HIT
+        } else if ln.t[l] > ln.t_max[l] {
+            MISS_DISTANCE
+        } else if ln.steps[l] >= max_steps {
+            MISS_STEPS
+        } else {
+            0
+        };
+        ln.done[l] = code;
+        any |= if l < ln.n { code } else { 0 };
+    }
+    any != 0
 }

@@ -89,14 +89,17 @@ impl Camera {
     /// The ray through pixel `(px, py)` of a `width × height` image at sub-pixel
     /// offset `j` (`Vec2::splat(0.5)` is the centre).
     pub fn ray(&self, px: u32, py: u32, width: u32, height: u32, j: Vec2) -> Ray<Vec3> {
-        let (forward, right, up) = self.basis();
-        CameraRays { forward, right, up, cam: *self, width, height }.ray(px, py, j)
+        self.rays(width, height).ray(px, py, j)
     }
 
     /// A generator of rays for one image size (basis computed once).
     pub fn rays(&self, width: u32, height: u32) -> CameraRays {
         let (forward, right, up) = self.basis();
-        CameraRays { forward, right, up, cam: *self, width, height }
+        let tan_half = match self.projection {
+            Projection::Perspective { fov_y } => (fov_y.to_radians() * 0.5).tan(),
+            Projection::Orthographic { .. } => 1.0,
+        };
+        CameraRays { forward, right, up, cam: *self, width, height, tan_half }
     }
 }
 
@@ -109,6 +112,7 @@ pub struct CameraRays {
     cam: Camera,
     width: u32,
     height: u32,
+    tan_half: f32,
 }
 
 impl CameraRays {
@@ -120,8 +124,8 @@ impl CameraRays {
         let sx = ((px as f32 + j.x) / w * 2.0 - 1.0) * (w / h);
         let sy = 1.0 - (py as f32 + j.y) / h * 2.0;
         match self.cam.projection {
-            Projection::Perspective { fov_y } => {
-                let th = (fov_y.to_radians() * 0.5).tan();
+            Projection::Perspective { .. } => {
+                let th = self.tan_half;
                 let dir = (self.forward + sx * th * self.right + sy * th * self.up).normalize();
                 Ray::new(self.cam.eye, dir)
             }

@@ -200,9 +200,7 @@ fn render_tile<'t>(
         sh.stats.evals += t.evals as u64;
     }
     // the centre ray of each pixel, for AOVs and the non-shaded modes
-    let (centre_rays, centre_traces) = if spp == 1 {
-        (rays.clone(), traces.clone())
-    } else if o.aovs {
+    let (own_rays, own_traces) = if spp > 1 && o.aovs {
         let cr: Vec<Ray<Vec3>> = (0..npx as u32)
             .map(|i| cam.ray(x0 + i % w, y0 + i / w, Vec2::splat(0.5)))
             .collect();
@@ -213,6 +211,8 @@ fn render_tile<'t>(
     } else {
         (Vec::new(), Vec::new())
     };
+    let (centre_rays, centre_traces): (&[Ray<Vec3>], &[Trace]) =
+        if spp == 1 { (&rays, &traces) } else { (&own_rays, &own_traces) };
     let need_normals = o.aovs || o.mode == Mode::Normals;
     let mut normal = vec![Vec3::ZERO; if need_normals { npx } else { 0 }];
     let mut material = vec![-1.0f32; if o.aovs { npx } else { 0 }];
