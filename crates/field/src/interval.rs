@@ -176,7 +176,7 @@ pub struct IntervalEval<'t> {
 impl<'t> IntervalEval<'t> {
     /// An evaluator for `tape`.
     pub fn new(tape: &'t Tape) -> Self {
-        IntervalEval { tape, regs: vec![Interval::point(0.0); tape.nregs()], choices: vec![Choice::Both; tape.len()] }
+        IntervalEval { tape, regs: vec![Interval::point(0.0); tape.ssa().len()], choices: vec![Choice::Both; tape.ssa().len()] }
     }
 
     /// The tape this evaluator runs.
@@ -184,7 +184,7 @@ impl<'t> IntervalEval<'t> {
         self.tape
     }
 
-    /// The choices recorded by the last [`eval`](Self::eval), one per instruction.
+    /// The choices recorded by the last [`eval`](Self::eval), one per SSA op.
     pub fn choices(&self) -> &[Choice] {
         &self.choices
     }
@@ -195,9 +195,11 @@ impl<'t> IntervalEval<'t> {
         r[0] = x;
         r[1] = y;
         r[2] = z;
-        for (ins, choice) in self.tape.instrs().iter().zip(self.choices.iter_mut()) {
+        // one interval per SSA op (no register allocation needed for this pass)
+        let ssa = self.tape.ssa();
+        for (out, (ins, choice)) in ssa.iter().zip(self.choices.iter_mut()).enumerate().skip(crate::tape::INPUT_REGS) {
             let a = r[ins.a as usize];
-            let k = Interval::point(ins.fimm());
+            let k = Interval::point(f32::from_bits(ins.imm));
             let pick = |a: Interval, b: Interval, min: bool| -> (Interval, Choice) {
                 let v = if min {
                     Interval::new(a.lo.min(b.lo), a.hi.min(b.hi))
@@ -280,8 +282,8 @@ impl<'t> IntervalEval<'t> {
                 }
                 OpCode::Input => unreachable!("inputs are not instructions"),
             };
-            r[ins.out as usize] = v;
+            r[out] = v;
         }
-        r[self.tape.outputs()[0] as usize]
+        r[self.tape.ssa_outputs()[0] as usize]
     }
 }

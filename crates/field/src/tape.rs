@@ -213,14 +213,20 @@ pub enum Choice {
     Right,
 }
 
-/// A compiled field: SSA ops and the register program that runs them.
+/// A compiled field: SSA ops, and the register program that runs them (built
+/// on first use: interval passes read the SSA form directly, so the many
+/// intermediate tapes of tile pruning never pay for register allocation).
 #[derive(Clone, Debug)]
 pub struct Tape {
     ssa: Vec<SsaOp>,
     ssa_outputs: Vec<u32>,
+    program: std::sync::OnceLock<Program>,
+}
+
+/// The register-allocated form of a tape.
+#[derive(Clone, Debug)]
+struct Program {
     instrs: Vec<Instr>,
-    /// For each SSA op, the index of its instruction (`u32::MAX` for inputs).
-    instr_of: Vec<u32>,
     outputs: Vec<u32>,
     nregs: usize,
 }
@@ -273,11 +279,15 @@ impl Tape {
             ssa.push(op);
         }
         let ssa_outputs: Vec<u32> = outputs.iter().map(|&o| new_id[o as usize]).collect();
-        Self::allocate(ssa, ssa_outputs)
+        Tape { ssa, ssa_outputs, program: std::sync::OnceLock::new() }
+    }
+
+    fn program(&self) -> &Program {
+        self.program.get_or_init(|| Self::allocate(&self.ssa, &self.ssa_outputs))
     }
 
     /// Linear-scan register allocation over live SSA ops.
-    fn allocate(ssa: Vec<SsaOp>, ssa_outputs: Vec<u32>) -> Tape {
+    fn allocate(ssa: &[SsaOp], ssa_outputs: &[u32]) -> Program {
         // last use of every value; outputs live to the end
         let mut last_use = vec![0usize; ssa.len()];
         for (i, op) in ssa.iter().enumerate() {
@@ -286,7 +296,7 @@ impl Tape {
                 last_use[arg as usize] = i;
             }
         }
-        for &o in &ssa_outputs {
+        for &o in ssa_outputs {
             last_use[o as usize] = usize::MAX;
         }
         let mut reg_of = vec![u32::MAX; ssa.len()];
@@ -296,7 +306,6 @@ impl Tape {
         let mut free: Vec<u32> = Vec::new();
         let mut nregs = INPUT_REGS;
         let mut instrs = Vec::with_capacity(ssa.len());
-        let mut instr_of = vec![u32::MAX; ssa.len()];
         for (i, op) in ssa.iter().enumerate().skip(INPUT_REGS) {
             // allocate the output before freeing the operands: out never aliases an input
             let out = free.pop().unwrap_or_else(|| {
@@ -311,7 +320,6 @@ impl Tape {
                 if n > 1 { reg(op.b) } else { 0 },
                 if n > 2 { reg(op.c) } else { 0 },
             );
-            instr_of[i] = instrs.len() as u32;
             instrs.push(Instr { op: op.op, out, a, b, c, imm: op.imm });
             // free operands whose last use is here (inputs are never freed)
             let mut args = [op.a, op.b, op.c];
@@ -327,12 +335,12 @@ impl Tape {
             // a value nobody reads (only possible for outputs) keeps its register
         }
         let outputs = ssa_outputs.iter().map(|&o| reg_of[o as usize]).collect();
-        Tape { ssa, ssa_outputs, instrs, instr_of, outputs, nregs }
+        Program { instrs, outputs, nregs }
     }
 
     /// The register instructions, in order.
     pub fn instrs(&self) -> &[Instr] {
-        &self.instrs
+        &self.program().instrs
     }
 
     /// The SSA ops (inputs first), in order.
@@ -342,31 +350,36 @@ impl Tape {
 
     /// Number of registers the program uses (including the three inputs).
     pub fn nregs(&self) -> usize {
-        self.nregs
+        self.program().nregs
     }
 
     /// The registers holding the outputs.
     pub fn outputs(&self) -> &[u32] {
-        &self.outputs
+        &self.program().outputs
+    }
+
+    /// The SSA ops holding the outputs.
+    pub fn ssa_outputs(&self) -> &[u32] {
+        &self.ssa_outputs
     }
 
     /// Number of instructions.
     pub fn len(&self) -> usize {
-        self.instrs.len()
+        self.ssa.len() - INPUT_REGS
     }
 
     /// Whether the tape has no instructions (a field that is a constant or an input).
     pub fn is_empty(&self) -> bool {
-        self.instrs.is_empty()
+        self.len() == 0
     }
 
     /// A shorter tape that computes the same outputs wherever `choices` hold:
     /// every `min`/`max`/`select` with a one-sided choice is replaced by the operand
     /// that wins, and what no longer feeds an output is dropped.
     ///
-    /// `choices` is indexed by instruction (as filled by the interval evaluator).
+    /// `choices` is indexed by SSA op (as filled by the interval evaluator).
     pub fn simplify(&self, choices: &[Choice]) -> Tape {
-        assert_eq!(choices.len(), self.instrs.len(), "one choice per instruction");
+        assert_eq!(choices.len(), self.ssa.len(), "one choice per SSA op");
         // alias[i]: the SSA value that op i is replaced by
         let mut alias: Vec<u32> = (0..self.ssa.len() as u32).collect();
         let mut ops = self.ssa.clone();
@@ -383,7 +396,7 @@ impl Tape {
                 op.c = alias[op.c as usize];
             }
             ops[i] = op;
-            let choice = choices[self.instr_of[i] as usize];
+            let choice = choices[i];
             match (op.op, choice) {
                 (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC, Choice::Left) => {
                     alias[i] = op.a;

@@ -45,6 +45,8 @@ struct Lanes {
     last_r: F,
     last_step: F,
     steps: [u32; LANES],
+    /// Steps spent before this march (evaluations = steps − steps0).
+    steps0: [u32; LANES],
     ray: [u32; LANES],
     /// 0 = marching, else the outcome code of the finished lane.
     done: [u32; LANES],
@@ -61,7 +63,7 @@ impl Lanes {
         macro_rules! mv {
             ($($f:ident),*) => { $( self.$f[to] = self.$f[from]; )* };
         }
-        mv!(ox, oy, oz, dx, dy, dz, t, t_max, omega, last_t, last_r, last_step, steps, ray, done);
+        mv!(ox, oy, oz, dx, dy, dz, t, t_max, omega, last_t, last_r, last_step, steps, steps0, ray, done);
     }
 }
 
@@ -81,7 +83,24 @@ impl<'t> PacketMarcher<'t> {
     /// # Panics
     /// If `out` and `rays` differ in length.
     pub fn march(&mut self, rays: &[Ray<Vec3>], lipschitz: f32, s: &MarchSettings, out: &mut [Trace]) {
+        self.march_resume(rays, None, lipschitz, s, out);
+    }
+
+    /// March every ray, ray `i` having already spent `steps[i]` of its step budget
+    /// (a march continued across depth segments); `out[i].steps` counts all of them.
+    ///
+    /// # Panics
+    /// If `out`, `rays` and `steps` differ in length.
+    pub fn march_resume(
+        &mut self,
+        rays: &[Ray<Vec3>],
+        steps: Option<&[u32]>,
+        lipschitz: f32,
+        s: &MarchSettings,
+        out: &mut [Trace],
+    ) {
         assert_eq!(rays.len(), out.len(), "one trace per ray");
+        assert!(steps.is_none_or(|v| v.len() == rays.len()), "one step count per ray");
         let inv_l = 1.0 / lipschitz.max(1e-6);
         let omega0 = match s.method {
             Method::Relaxed { omega } => omega,
@@ -102,6 +121,7 @@ impl<'t> PacketMarcher<'t> {
             last_r: z,
             last_step: z,
             steps: [0; LANES],
+            steps0: [0; LANES],
             ray: [0; LANES],
             done: [0; LANES],
             n: 0,
@@ -112,15 +132,18 @@ impl<'t> PacketMarcher<'t> {
             while ln.n < LANES && next < rays.len() {
                 let r = &rays[next];
                 let (t0, t1) = (r.t_min.max(0.0), r.t_max.min(s.max_distance));
-                if t0 > t1 {
-                    out[next] = Trace { outcome: Outcome::MissMaxDistance, t: t0, steps: 0, evals: 0, distance: f32::INFINITY };
+                let steps0 = steps.map_or(0, |v| v[next]);
+                if t0 > t1 || steps0 >= s.max_steps {
+                    let outcome = if t0 > t1 { Outcome::MissMaxDistance } else { Outcome::MissMaxSteps };
+                    out[next] = Trace { outcome, t: t0, steps: steps0, evals: 0, distance: f32::INFINITY };
                 } else {
                     let l = ln.n;
                     (ln.ox[l], ln.oy[l], ln.oz[l]) = (r.origin.x, r.origin.y, r.origin.z);
                     (ln.dx[l], ln.dy[l], ln.dz[l]) = (r.dir.x, r.dir.y, r.dir.z);
                     (ln.t[l], ln.t_max[l], ln.omega[l]) = (t0, t1, omega0);
                     (ln.last_t[l], ln.last_r[l], ln.last_step[l]) = (t0, 0.0, 0.0);
-                    (ln.steps[l], ln.ray[l], ln.done[l]) = (0, next as u32, 0);
+                    (ln.steps[l], ln.ray[l], ln.done[l]) = (steps0, next as u32, 0);
+                    ln.steps0[l] = steps0;
                     ln.n += 1;
                 }
                 next += 1;
@@ -154,8 +177,13 @@ impl<'t> PacketMarcher<'t> {
                     MISS_DISTANCE => Outcome::MissMaxDistance,
                     _ => Outcome::MissMaxSteps,
                 };
-                out[ln.ray[l] as usize] =
-                    Trace { outcome, t: ln.t[l], steps: ln.steps[l], evals: ln.steps[l], distance: ds[l] };
+                out[ln.ray[l] as usize] = Trace {
+                    outcome,
+                    t: ln.t[l],
+                    steps: ln.steps[l],
+                    evals: ln.steps[l] - ln.steps0[l],
+                    distance: ds[l],
+                };
                 let last = ln.n - 1;
                 ln.copy_lane(l, last);
                 ln.n -= 1;
@@ -225,8 +253,12 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings) -> bool {
             for l in 0..LANES {
                 // the safe distance: no surface is closer than d / L
                 let r = ds[l] * inv_l;
-                // relaxed steps must keep consecutive safe spheres overlapping
-                let fail = (ln.omega[l] > 1.0) & (ln.steps[l] > 0) & (r.abs() + ln.last_r[l] < ln.last_step[l]);
+                // relaxed steps must keep consecutive safe spheres overlapping and must
+                // not land inside (a crossed surface), as in RayState
+                let crossed = (r < 0.0) & (ln.last_step[l] > 0.0);
+                let fail = (ln.omega[l] > 1.0)
+                    & (ln.steps[l] > 0)
+                    & (crossed | (r.abs() + ln.last_r[l] < ln.last_step[l]));
                 let hit = !fail & (r < eps);
                 let keep = !fail & !hit;
                 let step = r * ln.omega[l] * scale;

@@ -18,6 +18,7 @@
 
 mod camera;
 pub mod color;
+mod cull;
 mod encode;
 mod error;
 mod frame;

@@ -14,7 +14,7 @@ use crate::scene::Compiled;
 use crate::shade::{self, Shader};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use sdfray_field::BatchEval;
+use sdfray_field::{BatchEval, Tape};
 use sdfray_march::{PacketMarcher, Ray, Trace};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -40,12 +40,14 @@ pub struct RenderOptions {
     pub tile: u32,
     /// Set to stop the render early (it then returns [`RenderError::Cancelled`]).
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Trace primary rays through interval-culled cells with pruned tapes.
+    pub prune: bool,
 }
 
 impl RenderOptions {
     /// Shaded, no AOVs, 16-pixel tiles.
     pub fn new(width: u32, height: u32) -> RenderOptions {
-        RenderOptions { width, height, mode: Mode::Shaded, aovs: false, tile: 16, cancel: None }
+        RenderOptions { width, height, mode: Mode::Shaded, aovs: false, tile: 32, cancel: None, prune: true }
     }
 }
 
@@ -112,6 +114,7 @@ pub fn render(
     let done = AtomicUsize::new(0);
     let cancelled = || o.cancel.as_ref().is_some_and(|f| f.load(Ordering::Relaxed));
     let rays = c.scene.camera.rays(o.width, o.height);
+    let full_tape = Arc::new(c.tape.clone());
     let results: Vec<(Option<TileOut>, Stats)> = tiles
         .par_iter()
         .map_init(
@@ -125,7 +128,7 @@ pub fn render(
                     return (None, Stats::default());
                 }
                 sh.stats = Stats::default();
-                let t = render_tile(c, o, sh, &rays, spp, (x0, y0, w, h));
+                let t = render_tile(c, o, sh, &rays, &full_tape, spp, (x0, y0, w, h));
                 let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                 progress(n, total);
                 (Some(t), sh.stats)
@@ -174,6 +177,7 @@ fn render_tile<'t>(
     o: &RenderOptions,
     sh: &mut Shader<'t>,
     cam: &crate::camera::CameraRays,
+    full_tape: &Arc<Tape>,
     spp: u32,
     (x0, y0, w, h): (u32, u32, u32, u32),
 ) -> TileOut {
@@ -189,9 +193,9 @@ fn render_tile<'t>(
             }
         }
     }
-    // march all primary rays as one packet
-    let mut traces = vec![Trace::EMPTY; rays.len()];
-    sh.marcher.march(&rays, c.lipschitz, &s.march, &mut traces);
+    // march all primary rays (through culled, pruned cells, or as one packet)
+    let need_normals = o.aovs || o.mode != Mode::Depth && o.mode != Mode::Steps;
+    let (traces, pre_normals) = primary(c, o, sh, cam, full_tape, (x0, y0, w, h), &rays, spp, need_normals);
     for t in &traces {
         sh.stats.rays += 1;
         sh.stats.hits += t.outcome.is_hit() as u64;
@@ -200,32 +204,28 @@ fn render_tile<'t>(
         sh.stats.evals += t.evals as u64;
     }
     // the centre ray of each pixel, for AOVs and the non-shaded modes
-    let (own_rays, own_traces) = if spp > 1 && o.aovs {
+    let (own_rays, own_traces, own_normals) = if spp > 1 && o.aovs {
         let cr: Vec<Ray<Vec3>> = (0..npx as u32)
             .map(|i| cam.ray(x0 + i % w, y0 + i / w, Vec2::splat(0.5)))
             .collect();
-        let mut ct = vec![Trace::EMPTY; cr.len()];
-        sh.marcher.march(&cr, c.lipschitz, &s.march, &mut ct);
+        let (ct, cn) = primary(c, o, sh, cam, full_tape, (x0, y0, w, h), &cr, 1, true);
         sh.stats.evals += ct.iter().map(|t| t.evals as u64).sum::<u64>();
-        (cr, ct)
+        (cr, ct, cn)
     } else {
-        (Vec::new(), Vec::new())
+        (Vec::new(), Vec::new(), Vec::new())
     };
-    let (centre_rays, centre_traces): (&[Ray<Vec3>], &[Trace]) =
-        if spp == 1 { (&rays, &traces) } else { (&own_rays, &own_traces) };
-    let need_normals = o.aovs || o.mode == Mode::Normals;
-    let mut normal = vec![Vec3::ZERO; if need_normals { npx } else { 0 }];
+    let (centre_rays, centre_traces, centre_normals): (&[Ray<Vec3>], &[Trace], &[Vec3]) =
+        if spp == 1 { (&rays, &traces, &pre_normals) } else { (&own_rays, &own_traces, &own_normals) };
+    let want_normals = o.aovs || o.mode == Mode::Normals;
+    let mut normal = vec![Vec3::ZERO; if want_normals { npx } else { 0 }];
     let mut material = vec![-1.0f32; if o.aovs { npx } else { 0 }];
-    if need_normals || o.aovs {
+    if want_normals {
+        normal.copy_from_slice(centre_normals);
+    }
+    if o.aovs {
         let hit: Vec<usize> = (0..centre_traces.len()).filter(|&i| centre_traces[i].outcome.is_hit()).collect();
         let pts: Vec<Vec3> = hit.iter().map(|&i| centre_rays[i].at(centre_traces[i].t)).collect();
-        if need_normals {
-            let ns = shade::normals(sh.marcher.evaluator(), &pts, s.normals, s.normal_epsilon, &mut sh.stats);
-            for (k, &i) in hit.iter().enumerate() {
-                normal[i] = ns[k];
-            }
-        }
-        if o.aovs {
+        {
             let tags = shade::dominant_tags(&mut sh.mat_eval, &c.materials.tags, &pts, &mut sh.stats);
             for (k, &i) in hit.iter().enumerate() {
                 material[i] = tags[k];
@@ -241,7 +241,7 @@ fn render_tile<'t>(
     // the image itself
     let color: Vec<Vec3> = match o.mode {
         Mode::Shaded => {
-            let col = sh.shade(c, &rays, &traces, 0);
+            let col = sh.shade(c, &rays, &traces, Some(&pre_normals), 0);
             // average the samples of each pixel
             col.chunks(spp as usize).map(|c| c.iter().copied().sum::<Vec3>() / spp as f32).collect()
         }
@@ -259,4 +259,119 @@ fn render_tile<'t>(
         }
     };
     TileOut { x0, y0, w, h, color, depth, normal, steps, material }
+}
+
+/// Trace primary rays of one tile (`rays` pixel-major, `spp` per pixel): through
+/// the culled, pruned cells of [`crate::cull`] when pruning is on, else as one
+/// packet with the full tape. Returns the traces and, if asked, the normal at
+/// every hit (zero elsewhere), taken with the tape that traced the hit.
+#[allow(clippy::too_many_arguments)]
+fn primary<'t>(
+    c: &'t Compiled,
+    o: &RenderOptions,
+    sh: &mut Shader<'t>,
+    cam: &crate::camera::CameraRays,
+    full_tape: &Arc<Tape>,
+    (x0, y0, w, h): (u32, u32, u32, u32),
+    rays: &[Ray<Vec3>],
+    spp: u32,
+    want_normals: bool,
+) -> (Vec<Trace>, Vec<Vec3>) {
+    let s = &c.scene.settings;
+    let mut normals = vec![Vec3::ZERO; if want_normals { rays.len() } else { 0 }];
+    if !o.prune {
+        let mut traces = vec![Trace::EMPTY; rays.len()];
+        sh.marcher.march(rays, c.lipschitz, &s.march, &mut traces);
+        if want_normals {
+            let hit: Vec<usize> = (0..rays.len()).filter(|&i| traces[i].outcome.is_hit()).collect();
+            let pts: Vec<Vec3> = hit.iter().map(|&i| rays[i].at(traces[i].t)).collect();
+            let ns = shade::normals(sh.marcher.evaluator(), &pts, s.normals, s.normal_epsilon, &mut sh.stats);
+            for (k, &i) in hit.iter().enumerate() {
+                normals[i] = ns[k];
+            }
+        }
+        return (traces, normals);
+    }
+    // cut the tile's frustum into cells that may hold surface, each with its pruned tape
+    let cs = crate::cull::CullSettings {
+        margin: 2.0 * (s.normal_epsilon * 1.75 + s.march.hit_epsilon),
+        short_tape: 256,
+        min_px: 8,
+        max_cells: 4096,
+        split: 2,
+        depth_ratio: 2.0,
+    };
+    let range = crate::cull::depth_range(cam, (x0, y0, w, h), &c.scene.field.bounds(), s.march.max_distance);
+    let leaves = if range.0 <= range.1 {
+        crate::cull::leaves(full_tape, cam, (x0, y0, w, h), range, &cs)
+    } else {
+        Vec::new()
+    };
+    // every ray starts as a miss at the far end; leaves in depth order refine it
+    let mut traces: Vec<Trace> = vec![
+        Trace { outcome: sdfray_march::Outcome::MissMaxDistance, t: s.march.max_distance, steps: 0, evals: 0, distance: f32::INFINITY };
+        rays.len()
+    ];
+    let mut t_cur = vec![0.0f32; rays.len()];
+    let mut done = vec![false; rays.len()];
+    let (mut idx, mut seg, mut steps0) = (Vec::new(), Vec::new(), Vec::new());
+    for leaf in &leaves {
+        // the tile's rays through this leaf that are still marching and have not passed it
+        idx.clear();
+        seg.clear();
+        steps0.clear();
+        for py in leaf.y0..leaf.y0 + leaf.h {
+            for px in leaf.x0..leaf.x0 + leaf.w {
+                let base = (((py - y0) * w + (px - x0)) * spp) as usize;
+                for i in base..base + spp as usize {
+                    if done[i] || t_cur[i] > leaf.tb {
+                        continue;
+                    }
+                    idx.push(i);
+                    seg.push(Ray { t_min: t_cur[i].max(leaf.ta), t_max: leaf.tb, ..rays[i] });
+                    steps0.push(traces[i].steps);
+                }
+            }
+        }
+        if idx.is_empty() {
+            continue;
+        }
+        // march them through the leaf with its pruned tape
+        let mut marcher = sdfray_march::PacketMarcher::new(&leaf.tape);
+        let mut tr = vec![Trace::EMPTY; seg.len()];
+        marcher.march_resume(&seg, Some(&steps0), c.lipschitz, &s.march, &mut tr);
+        let mut hits = Vec::new();
+        for (k, &i) in idx.iter().enumerate() {
+            let evals = traces[i].evals + tr[k].evals;
+            traces[i] = Trace { evals, ..tr[k] };
+            match tr[k].outcome {
+                sdfray_march::Outcome::Hit => {
+                    done[i] = true;
+                    hits.push(i);
+                }
+                sdfray_march::Outcome::MissMaxSteps => done[i] = true,
+                // left the leaf: continue in the next leaf that covers the pixel
+                sdfray_march::Outcome::MissMaxDistance => t_cur[i] = tr[k].t,
+            }
+        }
+        // normals at the hits, with the leaf's tape (exact within the margin)
+        if want_normals && !hits.is_empty() {
+            let pts: Vec<Vec3> = hits.iter().map(|&i| rays[i].at(traces[i].t)).collect();
+            let ns = shade::normals(marcher.evaluator(), &pts, s.normals, s.normal_epsilon, &mut sh.stats);
+            for (k, &i) in hits.iter().enumerate() {
+                normals[i] = ns[k];
+            }
+        }
+    }
+    // rays that left every leaf: a miss at the far end (or where they stopped)
+    for i in 0..rays.len() {
+        if !done[i] && traces[i].outcome != sdfray_march::Outcome::Hit {
+            traces[i] = Trace {
+                outcome: sdfray_march::Outcome::MissMaxDistance,
+                t: t_cur[i].max(s.march.max_distance),
+                ..traces[i]
+            };
+        }
+    }
+    (traces, normals)
 }

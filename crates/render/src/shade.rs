@@ -158,8 +158,12 @@ fn shadow_rays(
                     }
                 }
                 Shadows::Soft { k: sharp } => {
-                    // the penumbra estimate from the closest approach between two samples
-                    let y = if ph[i] < 1e19 { h * h / (2.0 * ph[i]) } else { 0.0 };
+                    // the penumbra estimate from the closest approach between two samples;
+                    // y is capped at the step (ph): past it the spheres' intersection lies
+                    // behind the previous sample, and uncapped (h ≥ 2·ph, which fields that
+                    // are estimates produce as the ray leaves them) d would collapse to 0
+                    // and wrongly shadow the point
+                    let y = if ph[i] < 1e19 { (h * h / (2.0 * ph[i])).min(ph[i]) } else { 0.0 };
                     let d = (h * h - y * y).max(0.0).sqrt();
                     res[i] = res[i].min(sharp * d / (t[i] - y).max(1e-4));
                     ph[i] = h;
@@ -221,7 +225,14 @@ fn ambient_occlusion(
 
 impl<'t> Shader<'t> {
     /// Shade a batch of rays with their traces; `depth` counts reflection bounces.
-    pub fn shade(&mut self, c: &'t Compiled, rays: &[Ray<Vec3>], traces: &[Trace], depth: u32) -> Vec<Vec3> {
+    pub fn shade(
+        &mut self,
+        c: &'t Compiled,
+        rays: &[Ray<Vec3>],
+        traces: &[Trace],
+        normals_in: Option<&[Vec3]>,
+        depth: u32,
+    ) -> Vec<Vec3> {
         let s = &c.scene.settings;
         let inv_l = 1.0 / c.lipschitz.max(1e-6);
         let mut out: Vec<Vec3> = rays.iter().map(|r| s.sky.color(r.dir)).collect();
@@ -238,8 +249,10 @@ impl<'t> Shader<'t> {
         if hits.index.is_empty() {
             return out;
         }
-        let eval = self.marcher.evaluator();
-        hits.n = normals(eval, &hits.p, s.normals, s.normal_epsilon, &mut self.stats);
+        hits.n = match normals_in {
+            Some(n) if n.len() == rays.len() => hits.index.iter().map(|&i| n[i]).collect(),
+            _ => normals(self.marcher.evaluator(), &hits.p, s.normals, s.normal_epsilon, &mut self.stats),
+        };
         // surface properties: blend the materials by the field's weights
         let weights = material_weights(&mut self.mat_eval, c.materials.tags.len(), &hits.p, &mut self.stats);
         let nh = hits.index.len();
@@ -330,7 +343,7 @@ impl<'t> Shader<'t> {
                 self.marcher.march(&rays2, c.lipschitz, &s.march, &mut tr2);
                 self.stats.secondary_rays += rays2.len() as u64;
                 self.stats.evals += tr2.iter().map(|t| t.evals as u64).sum::<u64>();
-                let c2 = self.shade(c, &rays2, &tr2, depth + 1);
+                let c2 = self.shade(c, &rays2, &tr2, None, depth + 1);
                 for (k, &i) in refl.iter().enumerate() {
                     col[i] = col[i].lerp(c2[k], reflect[i]);
                 }

@@ -1,6 +1,7 @@
 //! The command-line interface: every subcommand and flag, documented for `--help`.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use crate::figure_cmd::FigureArgs;
 use std::path::PathBuf;
 
 /// Render and explore signed distance fields by sphere tracing.
@@ -21,6 +22,8 @@ pub enum Command {
     Scenes,
     /// Render every standard scene side by side and compare marchers.
     Bench(BenchArgs),
+    /// Draw one of the article's 2D figures as SVG (and PNG with --png).
+    Figure(FigureArgs),
 }
 
 /// The marching method.
@@ -66,6 +69,15 @@ pub enum CameraKind {
     Perspective,
     /// An orthographic camera with the same eye and target (see --view-height).
     Ortho,
+}
+
+/// On or off.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Toggle {
+    /// Enabled.
+    On,
+    /// Disabled.
+    Off,
 }
 
 /// How statistics are printed.
@@ -128,6 +140,9 @@ pub struct RenderArgs {
     /// View height in world units for --camera ortho [default: fits the perspective view at the target].
     #[arg(long, value_name = "V")]
     pub view_height: Option<f32>,
+    /// Interval culling and tape pruning of primary rays (same image, less work).
+    #[arg(long, value_enum, default_value_t = Toggle::On)]
+    pub prune: Toggle,
     /// Print statistics: `--stats` (text on stderr) or `--stats json` (JSON on stdout).
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "text", value_name = "FORMAT")]
     pub stats: Option<StatsFormat>,

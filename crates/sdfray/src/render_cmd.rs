@@ -175,7 +175,12 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         ModeKind::Normals => Mode::Normals,
         ModeKind::Steps => Mode::Steps,
     };
-    let opts = RenderOptions { mode, aovs: !aovs.is_empty(), ..RenderOptions::new(w, h) };
+    let opts = RenderOptions {
+        mode,
+        aovs: !aovs.is_empty(),
+        prune: a.prune == crate::cli::Toggle::On,
+        ..RenderOptions::new(w, h)
+    };
     let frame = pool(a.threads)?.install(|| render_with_progress(&compiled, &opts))?;
     // encode everything first, then write: a failed encode leaves no file behind
     let s = &compiled.scene.settings;
