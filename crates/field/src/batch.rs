@@ -15,7 +15,27 @@ use std::sync::OnceLock;
 /// Points per block: 64 lanes = 4 AVX-512 vectors per op.
 pub const LANES: usize = 64;
 
-type Block = [f32; LANES];
+/// One register: a block of lanes, aligned to a cache line. With the `Vec`'s default
+/// 4-byte alignment the allocator puts blocks 16 or 32 bytes off a line, and then
+/// every AVX-512 load and store splits across two lines (about half the speed).
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct Block([f32; LANES]);
+
+impl std::ops::Deref for Block {
+    type Target = [f32; LANES];
+    #[inline(always)]
+    fn deref(&self) -> &[f32; LANES] {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Block {
+    #[inline(always)]
+    fn deref_mut(&mut self) -> &mut [f32; LANES] {
+        &mut self.0
+    }
+}
 
 /// The instruction set the batch kernel was dispatched to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -62,7 +82,7 @@ pub struct BatchEval<'t> {
 impl<'t> BatchEval<'t> {
     /// An evaluator for `tape`.
     pub fn new(tape: &'t Tape) -> Self {
-        BatchEval { tape, regs: vec![[0.0; LANES]; tape.nregs()], level: simd_level() }
+        BatchEval { tape, regs: vec![Block([0.0; LANES]); tape.nregs()], level: simd_level() }
     }
 
     /// The tape this evaluator runs.
@@ -113,7 +133,7 @@ impl<'t> BatchEval<'t> {
     pub fn block_inputs(&mut self) -> (&mut [f32; LANES], &mut [f32; LANES], &mut [f32; LANES]) {
         let (x, rest) = self.regs.split_at_mut(1);
         let (y, z) = rest.split_at_mut(1);
-        (&mut x[0], &mut y[0], &mut z[0])
+        (&mut x[0].0, &mut y[0].0, &mut z[0].0)
     }
 
     /// Run the tape on the first `width` lanes of the input block (rounded up to a
@@ -121,7 +141,7 @@ impl<'t> BatchEval<'t> {
     /// the first output's block.
     pub fn run_block(&mut self, width: usize) -> &[f32; LANES] {
         self.run_width(width.clamp(1, LANES).div_ceil(16) * 16);
-        &self.regs[self.tape.outputs()[0] as usize]
+        &self.regs[self.tape.outputs()[0] as usize].0
     }
 
     fn load(&mut self, start: usize, len: usize, xs: &[f32], ys: &[f32], zs: &[f32]) {

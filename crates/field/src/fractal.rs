@@ -97,8 +97,9 @@ impl Fractal {
                     dz = live.select(dz_next, dz);
                     m = w.length2();
                 }
-                // the Hubbard–Douady estimate ½·ln|w|·|w| / |dz| = ¼·ln(m)·√m / dz
-                m.ln() * m.sqrt() * 0.25 / dz
+                // the Hubbard–Douady estimate ½·ln|w|·|w| / |dz| = ¼·ln(m)·√m / dz; the
+                // origin's orbit stays at w = 0, where ln(m)·√m would be −∞·0 = NaN
+                m.max_c(1e-30).ln() * m.sqrt() * 0.25 / dz
             }
             Fractal::Menger { iterations } => {
                 // start from the cube, then carve a cross at every level

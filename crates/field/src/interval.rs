@@ -2,10 +2,10 @@
 //!
 //! Every op maps input intervals to an interval that contains the op's value at
 //! every point inside them. Containment holds for the evaluators' own `f32`
-//! results, not just for real arithmetic: round-to-nearest is monotone, so an op
-//! that is monotone in each argument, evaluated at the interval's ends, bounds the
-//! same op evaluated anywhere inside. Non-monotone ops (`sin`, `cos`, `atan2`,
-//! noise) use Lipschitz or corner arguments and are widened by a few ulps.
+//! results, not just for real arithmetic: arithmetic ops round their ends outward
+//! by one ulp (the rounded point results of every input inside then stay inside),
+//! and non-monotone ops (`sin`, `cos`, `atan2`, noise) use Lipschitz or corner
+//! arguments and are widened by a few ulps.
 //! While it runs, the evaluator records for each `min`/`max`/`select` which side can
 //! win; [`crate::Tape::simplify`] turns that into a shorter tape for the box.
 //!
@@ -54,9 +54,24 @@ impl Interval {
         0.5 * (self.hi - self.lo)
     }
 
+    /// The midpoint as rounded, and the distance from it to the farther end:
+    /// [`radius`](Self::radius) can fall half an ulp of the midpoint short of an
+    /// end (the rounded midpoint sits off-centre), which matters far from 0.
+    fn centre(self) -> (f32, f32) {
+        let m = self.mid();
+        (m, (self.hi - m).max(m - self.lo))
+    }
+
     /// The smallest interval holding both.
     pub fn hull(self, o: Interval) -> Interval {
         Interval::new(self.lo.min(o.lo), self.hi.max(o.hi))
+    }
+
+    /// Round outward by one ulp: the exact result of an op on the endpoints lies
+    /// within one ulp of its rounded value, so this keeps containment exact even
+    /// where point evaluators round the other way (compositions far from the origin).
+    fn out(self) -> Interval {
+        Interval::new(self.lo.next_down(), self.hi.next_up())
     }
 
     /// Replace NaN bounds by infinities (an unknown bound is no bound).
@@ -89,7 +104,7 @@ impl Interval {
 
     fn square(self) -> Interval {
         let a = self.abs();
-        Interval::new(a.lo * a.lo, a.hi * a.hi)
+        Interval::new((a.lo * a.lo).next_down().max(0.0), (a.hi * a.hi).next_up())
     }
 
     fn sqrt(self) -> Interval {
@@ -100,15 +115,15 @@ impl Interval {
             }
             return Interval::new(0.0, self.hi.sqrt()).hull(Interval::EVERYTHING);
         }
-        Interval::new(self.lo.sqrt(), self.hi.sqrt())
+        Interval::new(self.lo.sqrt().next_down().max(0.0), self.hi.sqrt().next_up())
     }
 
     fn add(self, o: Interval) -> Interval {
-        Interval::new(self.lo + o.lo, self.hi + o.hi).sane()
+        Interval::new(self.lo + o.lo, self.hi + o.hi).out().sane()
     }
 
     fn sub(self, o: Interval) -> Interval {
-        Interval::new(self.lo - o.hi, self.hi - o.lo).sane()
+        Interval::new(self.lo - o.hi, self.hi - o.lo).out().sane()
     }
 
     fn mul(self, o: Interval) -> Interval {
@@ -116,7 +131,7 @@ impl Interval {
         if p.iter().any(|v| v.is_nan()) {
             return Interval::EVERYTHING;
         }
-        Interval::new(p[0].min(p[1]).min(p[2]).min(p[3]), p[0].max(p[1]).max(p[2]).max(p[3]))
+        Interval::new(p[0].min(p[1]).min(p[2]).min(p[3]), p[0].max(p[1]).max(p[2]).max(p[3])).out()
     }
 
     fn div(self, o: Interval) -> Interval {
@@ -127,17 +142,17 @@ impl Interval {
         if p.iter().any(|v| v.is_nan()) {
             return Interval::EVERYTHING;
         }
-        Interval::new(p[0].min(p[1]).min(p[2]).min(p[3]), p[0].max(p[1]).max(p[2]).max(p[3]))
+        Interval::new(p[0].min(p[1]).min(p[2]).min(p[3]), p[0].max(p[1]).max(p[2]).max(p[3])).out()
     }
 
     /// sin/cos: the value at the midpoint ± the radius (both are 1-Lipschitz), cut to
     /// [−1, 1].
     fn lipschitz1(self, f: fn(f32) -> f32) -> Interval {
-        let r = self.radius();
+        let (m, r) = self.centre();
         if !r.is_finite() || r > 3.2 {
             return Interval::new(-1.0, 1.0).widen(1e-6);
         }
-        let c = f(self.mid());
+        let c = f(m);
         Interval::new((c - r).max(-1.0), (c + r).min(1.0)).widen(2e-6)
     }
 
@@ -267,13 +282,10 @@ impl<'t> IntervalEval<'t> {
                     // the value at the box centre ± L·(half diagonal), cut to the amplitude
                     let (b, c) = (r[ins.b as usize], r[ins.c as usize]);
                     let amp = kind.amplitude();
-                    let half = if kind.is_3d() {
-                        (a.radius().powi(2) + b.radius().powi(2) + c.radius().powi(2)).sqrt()
-                    } else {
-                        (a.radius().powi(2) + b.radius().powi(2)).sqrt()
-                    };
+                    let ((ma, ra), (mb, rb), (mc, rc)) = (a.centre(), b.centre(), c.centre());
+                    let half = if kind.is_3d() { (ra * ra + rb * rb + rc * rc).sqrt() } else { (ra * ra + rb * rb).sqrt() };
                     if half.is_finite() && half * kind.lipschitz() < amp {
-                        let v = noise::eval(kind, ins.imm, a.mid(), b.mid(), c.mid());
+                        let v = noise::eval(kind, ins.imm, ma, mb, mc);
                         let d = half * kind.lipschitz();
                         Interval::new((v - d).max(-amp), (v + d).min(amp)).widen(1e-5)
                     } else {

@@ -25,8 +25,12 @@ pub fn sign(x: f32) -> f32 {
 pub fn sin(x: f32) -> f32 {
     // reduce: x = k·π + r with |r| ≤ π/2
     let k = (x * (1.0 / PI) + 0.5).floor();
-    let r = (x - k * 3.140_625) - k * 9.676_536e-4;
-    // evaluate the Taylor polynomial of sin(r) (error < 6e-8 on |r| ≤ π/2)
+    sin_reduced((x - k * 3.140_625) - k * 9.676_536e-4, k)
+}
+
+/// `(−1)^k · sin(r)` for |r| ≤ π/2: the Taylor polynomial (error < 6e-8 there).
+#[inline(always)]
+fn sin_reduced(r: f32, k: f32) -> f32 {
     let r2 = r * r;
     let p = r
         * (1.0
@@ -65,10 +69,13 @@ pub fn ln(x: f32) -> f32 {
     }
 }
 
-/// Cosine as `sin(x + π/2)`.
+/// Cosine as `sin(x + π/2)`, with π/2 added after the range reduction: adding it
+/// to x first rounds away up to half an ulp of x (3e-5 at |x| ≈ 1000).
 #[inline(always)]
 pub fn cos(x: f32) -> f32 {
-    sin(x + FRAC_PI_2)
+    // x + π/2 = k·π + r with |r| ≤ π/2
+    let k = (x * (1.0 / PI) + 1.0).floor();
+    sin_reduced(((x - k * 3.140_625) - k * 9.676_536e-4) + FRAC_PI_2, k)
 }
 
 /// `atan2(y, x)` by octant reduction and a degree-11 odd polynomial for atan on [0, 1].

@@ -1,0 +1,1414 @@
+//! The evaluators against each other and against the field's own claims, over
+//! seeded random compositions of every node kind the public API has:
+//!
+//! - point, batch and tree-walk (`eval_reference`) values agree; material tapes
+//!   agree with distance tapes and their weights sum to 1;
+//! - interval bounds contain every point value inside their box;
+//! - tapes pruned by interval choices compute the same values inside the box;
+//! - `|f(p) − f(q)| ≤ L·|p − q|` for every node kind (one test per kind);
+//! - gradients and normals are unit length near exact surfaces and match the
+//!   analytic normals of spheres, boxes and planes;
+//! - bad parameters give `Err`, never a panic;
+//! - the SIMD and baseline batch kernels give bit-identical results.
+//!
+//! Everything is seeded (a tiny PCG below), so every failure replays exactly. To
+//! cover a new primitive, add one line to `primitive_table!`: the build fails
+//! until every `Prim3`/`Prim2` variant has its line.
+
+use glam::{Quat, Vec2, Vec3, Vec4};
+use sdfray_field::*;
+
+// ---- a tiny seeded PCG (PCG-XSH-RR 64/32) --------------------------------------------
+
+#[derive(Clone, Debug)]
+struct Pcg {
+    state: u64,
+    inc: u64,
+}
+
+impl Pcg {
+    fn new(seed: u64) -> Pcg {
+        let mut r = Pcg { state: 0, inc: (seed << 1) | 1 };
+        r.next_u32();
+        r.state = r.state.wrapping_add(0x853C_49E6_748F_EA9B ^ seed.rotate_left(29));
+        r.next_u32();
+        r
+    }
+
+    fn next_u32(&mut self) -> u32 {
+        let old = self.state;
+        self.state = old.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(self.inc);
+        let x = (((old >> 18) ^ old) >> 27) as u32;
+        x.rotate_right((old >> 59) as u32)
+    }
+
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f32 {
+        (self.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
+    }
+
+    /// Uniform in [lo, hi).
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Uniform in 0..n.
+    fn below(&mut self, n: usize) -> usize {
+        ((self.next_u32() as u64 * n as u64) >> 32) as usize
+    }
+
+    fn chance(&mut self, p: f32) -> bool {
+        self.unit() < p
+    }
+
+    /// ±1.
+    fn sign(&mut self) -> f32 {
+        if self.chance(0.5) { 1.0 } else { -1.0 }
+    }
+
+    fn vec3(&mut self, lo: f32, hi: f32) -> Vec3 {
+        Vec3::new(self.range(lo, hi), self.range(lo, hi), self.range(lo, hi))
+    }
+
+    fn vec2(&mut self, lo: f32, hi: f32) -> Vec2 {
+        Vec2::new(self.range(lo, hi), self.range(lo, hi))
+    }
+
+    /// A random unit vector.
+    fn dir(&mut self) -> Vec3 {
+        loop {
+            let v = self.vec3(-1.0, 1.0);
+            let l = v.length();
+            if (0.1..=1.0).contains(&l) {
+                return v / l;
+            }
+        }
+    }
+
+    /// A random unit vector in the plane.
+    fn dir2(&mut self) -> Vec2 {
+        let a = self.range(0.0, std::f32::consts::TAU);
+        Vec2::new(a.cos(), a.sin())
+    }
+
+    /// A point of the box `[lo, hi]` (never outside it despite rounding).
+    fn in_box(&mut self, lo: Vec3, hi: Vec3) -> Vec3 {
+        let t = Vec3::new(self.unit(), self.unit(), self.unit());
+        (lo + (hi - lo) * t).clamp(lo, hi)
+    }
+}
+
+// ---- the primitive table: one line per primitive --------------------------------------
+
+/// A primitive constructor: `make` builds a random valid instance, `bad` one with a
+/// bad parameter.
+struct Prim {
+    variant: &'static str,
+    make: fn(&mut Pcg) -> Sdf,
+    bad: fn() -> Sdf,
+}
+
+/// Builds `PRIM3`/`PRIM2`, a compile-time check that every `Prim3`/`Prim2` variant
+/// has a line, and one Lipschitz test per primitive.
+macro_rules! primitive_table {
+    (
+        3D { $($v3:ident($r3:ident) => $make3:expr, bad: $bad3:expr;)* }
+        2D { $($v2:ident($r2:ident) => $make2:expr, bad: $bad2:expr;)* }
+    ) => {
+        const PRIM3: &[Prim] = &[$(Prim { variant: stringify!($v3), make: |$r3: &mut Pcg| $make3, bad: || $bad3 },)*];
+        const PRIM2: &[Prim] = &[$(Prim { variant: stringify!($v2), make: |$r2: &mut Pcg| $make2, bad: || $bad2 },)*];
+
+        /// Fails to compile when a primitive has no line in `primitive_table!`.
+        #[allow(dead_code)]
+        fn every_primitive_variant_has_a_line_in_primitive_table(p3: &Prim3, p2: &Prim2) {
+            match p3 {
+                $(Prim3::$v3 { .. } => {})*
+            }
+            match p2 {
+                $(Prim2::$v2 { .. } => {})*
+            }
+        }
+
+        /// `|f(p) − f(q)| ≤ L·|p − q|` per primitive.
+        #[allow(non_snake_case)]
+        mod lipschitz_prim3 {
+            $(#[test] fn $v3() { super::lipschitz_primitive(super::PRIM3, stringify!($v3)); })*
+        }
+
+        /// `|f(p) − f(q)| ≤ L·|p − q|` per primitive.
+        #[allow(non_snake_case)]
+        mod lipschitz_prim2 {
+            $(#[test] fn $v2() { super::lipschitz_primitive(super::PRIM2, stringify!($v2)); })*
+        }
+    };
+}
+
+primitive_table! {
+    3D {
+        Sphere(r) => sphere(r.range(0.2, 1.5)), bad: sphere(-1.0);
+        Box(r) => box3(r.vec3(0.1, 1.2)), bad: box3(Vec3::new(1.0, 0.0, 1.0));
+        RoundBox(r) => { let b = r.vec3(0.2, 1.2); round_box(b, r.range(0.0, b.min_element())) }, bad: round_box(Vec3::ONE, 1.5);
+        Torus(r) => torus(r.range(0.5, 1.3), r.range(0.05, 0.5)), bad: torus(1.0, f32::NAN);
+        Plane(r) => plane(r.dir() * r.range(0.5, 2.0), r.range(-1.0, 1.0)), bad: plane(Vec3::ZERO, 0.0);
+        Capsule(r) => capsule(r.vec3(-1.0, 1.0), r.vec3(-1.0, 1.0), r.range(0.05, 0.6)), bad: capsule(Vec3::ZERO, Vec3::X, 0.0);
+        CappedCylinder(r) => capped_cylinder(r.range(0.1, 1.2), r.range(0.1, 1.0)), bad: capped_cylinder(-1.0, 1.0);
+        BoxFrame(r) => { let b = r.vec3(0.3, 1.2); box_frame(b, r.range(0.02, 0.49 * b.min_element())) }, bad: box_frame(Vec3::ONE, 0.6);
+        CappedTorus(r) => capped_torus(r.range(5.0, 180.0), r.range(0.4, 1.2), r.range(0.05, 0.4)), bad: capped_torus(0.0, 1.0, 0.2);
+        Link(r) => link(r.range(0.0, 0.8), r.range(0.2, 0.8), r.range(0.05, 0.3)), bad: link(-0.1, 0.5, 0.1);
+        Cylinder(r) => cylinder(r.vec2(-1.0, 1.0), r.range(0.1, 1.0)), bad: cylinder(Vec2::ZERO, 0.0);
+        CappedCylinderBetween(r) => capped_cylinder_between(r.vec3(-1.0, 1.0), r.vec3(-1.0, 1.0), r.range(0.1, 0.6)), bad: capped_cylinder_between(Vec3::ONE, Vec3::ONE, 0.5);
+        RoundedCylinder(r) => { let (ra, h) = (r.range(0.2, 1.0), r.range(0.2, 1.0)); rounded_cylinder(ra, r.range(0.0, ra.min(h)), h) }, bad: rounded_cylinder(0.5, 0.6, 1.0);
+        Cone(r) => cone(r.range(5.0, 85.0), r.range(0.3, 1.5)), bad: cone(90.0, 1.0);
+        CappedCone(r) => capped_cone(r.range(0.2, 1.0), r.range(0.0, 1.0), r.range(0.05, 1.0)), bad: capped_cone(1.0, 0.0, 0.0);
+        RoundCone(r) => { let (r1, r2) = (r.range(0.1, 0.8), r.range(0.1, 0.8)); round_cone(r1, r2, (r1 - r2).abs() + r.range(0.05, 1.5)) }, bad: round_cone(0.5, 0.1, 0.3);
+        HexPrism(r) => hex_prism(r.vec2(0.2, 1.2)), bad: hex_prism(Vec2::new(1.0, -1.0));
+        TriPrism(r) => tri_prism(r.vec2(0.2, 1.2)), bad: tri_prism(Vec2::new(f32::NAN, 1.0));
+        VerticalCapsule(r) => vertical_capsule(r.range(0.0, 1.5), r.range(0.1, 0.6)), bad: vertical_capsule(1.0, -0.2);
+        SolidAngle(r) => solid_angle(r.range(5.0, 175.0), r.range(0.3, 1.5)), bad: solid_angle(180.0, 1.0);
+        CutSphere(r) => { let rad = r.range(0.3, 1.5); cut_sphere(rad, r.range(-0.95, 0.95) * rad) }, bad: cut_sphere(1.0, 1.0);
+        CutHollowSphere(r) => { let rad = r.range(0.3, 1.5); cut_hollow_sphere(rad, r.range(-0.95, 0.95) * rad, r.range(0.02, 0.3)) }, bad: cut_hollow_sphere(1.0, 0.5, 0.0);
+        Octahedron(r) => octahedron(r.range(0.2, 1.5)), bad: octahedron(0.0);
+        Pyramid(r) => pyramid(r.range(0.2, 2.0)), bad: pyramid(f32::NAN);
+        Ellipsoid(r) => ellipsoid(r.vec3(0.2, 1.2)), bad: ellipsoid(Vec3::new(1.0, 0.0, 1.0));
+        Triangle(r) => triangle(r.vec3(-1.0, 1.0), r.vec3(-1.0, 1.0), r.vec3(-1.0, 1.0)), bad: triangle(Vec3::ZERO, Vec3::X, Vec3::X * 3.0);
+        Quad(r) => random_quad(r), bad: quad(Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0));
+    }
+    2D {
+        Circle(r) => circle(r.range(0.2, 1.5)), bad: circle(f32::INFINITY);
+        Box(r) => box2(r.vec2(0.1, 1.2)), bad: box2(Vec2::new(-1.0, 1.0));
+        Segment(r) => segment(r.vec2(-1.2, 1.2), r.vec2(-1.2, 1.2)), bad: segment(Vec2::new(f32::NAN, 0.0), Vec2::ONE);
+        HalfPlane(r) => half_plane(r.dir2() * r.range(0.5, 2.0), r.range(-1.0, 1.0)), bad: half_plane(Vec2::ZERO, 1.0);
+        RoundedBox(r) => { let b = r.vec2(0.2, 1.2); let m = b.min_element(); rounded_box2(b, Vec4::new(r.range(0.0, m), r.range(0.0, m), r.range(0.0, m), r.range(0.0, m))) }, bad: rounded_box2(Vec2::ONE, Vec4::new(0.1, 2.0, 0.0, 0.0));
+        OrientedBox(r) => oriented_box2(r.vec2(-1.2, 1.2), r.vec2(-1.2, 1.2), r.range(0.05, 0.8)), bad: oriented_box2(Vec2::ONE, Vec2::ONE, 0.1);
+        Triangle(r) => triangle2(r.vec2(-1.2, 1.2), r.vec2(-1.2, 1.2), r.vec2(-1.2, 1.2)), bad: triangle2(Vec2::ZERO, Vec2::X, Vec2::X * 2.0);
+        EquilateralTriangle(r) => equilateral_triangle(r.range(0.2, 1.2)), bad: equilateral_triangle(0.0);
+        IsoscelesTriangle(r) => isosceles_triangle(Vec2::new(r.range(0.1, 1.0), r.range(0.2, 1.5) * r.sign())), bad: isosceles_triangle(Vec2::new(0.5, 0.0));
+        Rhombus(r) => rhombus(r.vec2(0.1, 1.2)), bad: rhombus(Vec2::new(1.0, f32::NAN));
+        Trapezoid(r) => trapezoid(r.range(0.0, 1.0), r.range(0.05, 1.0), r.range(0.1, 1.0)), bad: trapezoid(0.0, 0.0, 1.0);
+        Parallelogram(r) => parallelogram(r.range(0.1, 1.0), r.range(0.1, 1.0), r.range(-0.8, 0.8)), bad: parallelogram(1.0, -1.0, 0.0);
+        Pentagon(r) => pentagon(r.range(0.2, 1.2)), bad: pentagon(-1.0);
+        Hexagon(r) => hexagon(r.range(0.2, 1.2)), bad: hexagon(f32::NAN);
+        Octagon(r) => octagon(r.range(0.2, 1.2)), bad: octagon(0.0);
+        Star(r) => { let n = 3 + r.below(6) as u32; star(r.range(0.3, 1.3), n, r.range(2.0, n as f32)) }, bad: star(1.0, 5, 6.0);
+        Pie(r) => pie(r.range(5.0, 175.0), r.range(0.2, 1.3)), bad: pie(180.0, 1.0);
+        Arc(r) => arc(r.range(5.0, 180.0), r.range(0.3, 1.2), r.range(0.02, 0.4)), bad: arc(90.0, 1.0, 0.0);
+        Ring(r) => { let rad = r.range(0.3, 1.2); ring(r.range(5.0, 180.0), rad, r.range(0.02, 1.9 * rad)) }, bad: ring(90.0, 0.5, 1.0);
+        Ellipse(r) => ellipse(Vec2::new(r.range(0.2, 1.2), r.range(0.2, 1.2))), bad: ellipse(Vec2::new(1.0, 0.0));
+        Polygon(r) => { let n = 3 + r.below(6); polygon((0..n).map(|_| r.vec2(-1.2, 1.2)).collect::<Vec<_>>()) }, bad: polygon(vec![Vec2::ZERO, Vec2::X, Vec2::X * 2.0]);
+        Cross(r) => { let x = r.range(0.2, 1.2); cross(Vec2::new(x, r.range(0.05, x))) }, bad: cross(Vec2::new(0.5, 1.0));
+        Vesica(r) => { let rad = r.range(0.3, 1.3); vesica(rad, r.range(0.0, 0.95 * rad)) }, bad: vesica(1.0, 1.0);
+        Moon(r) => { let (ra, rb) = (r.range(0.3, 1.2), r.range(0.2, 1.2)); moon(r.range((rb - ra).max(0.0) + 0.02, ra + rb - 0.02), ra, rb) }, bad: moon(0.0, 1.0, 0.5);
+        Heart(r) => heart(r.range(0.3, 1.5)), bad: heart(-1.0);
+        Egg(r) => { let ra = r.range(0.2, 1.2); egg(ra, r.range(0.0, ra)) }, bad: egg(0.5, 1.0);
+        UnevenCapsule(r) => { let (r1, r2) = (r.range(0.1, 0.8), r.range(0.1, 0.8)); uneven_capsule(r1, r2, (r1 - r2).abs() + r.range(0.05, 1.5)) }, bad: uneven_capsule(0.5, 0.2, 0.2);
+    }
+}
+
+/// The fractals: a random instance and one with a bad parameter each.
+const FRACTALS: [Prim; 2] = [
+    Prim {
+        variant: "mandelbulb",
+        make: |r| mandelbulb(2 + r.below(7) as u32, 1 + r.below(5) as u32),
+        bad: || mandelbulb(1, 4),
+    },
+    Prim { variant: "menger", make: |r| menger(1 + r.below(4) as u32), bad: || menger(9) },
+];
+
+/// Fails to compile when a fractal is added: give it a line in `FRACTALS`.
+#[allow(dead_code)]
+fn every_fractal_has_a_line_in_fractals(f: &Fractal) -> &'static str {
+    match f {
+        Fractal::Mandelbulb { .. } => FRACTALS[0].variant,
+        Fractal::Menger { .. } => FRACTALS[1].variant,
+    }
+}
+
+/// A planar convex quad: four corners in order on a circle.
+fn random_quad(r: &mut Pcg) -> Sdf {
+    let (c, n) = (r.vec3(-0.5, 0.5), r.dir());
+    let u = n.any_orthonormal_vector();
+    let v = n.cross(u);
+    let (rad, a0) = (r.range(0.3, 1.2), r.range(0.0, std::f32::consts::TAU));
+    let corner = |k: f32, jitter: f32| {
+        let a = a0 + k * std::f32::consts::FRAC_PI_2 + jitter;
+        c + (u * a.cos() + v * a.sin()) * rad
+    };
+    let j = [r.range(-0.4, 0.4), r.range(-0.4, 0.4), r.range(-0.4, 0.4), r.range(-0.4, 0.4)];
+    quad(corner(0.0, j[0]), corner(1.0, j[1]), corner(2.0, j[2]), corner(3.0, j[3]))
+}
+
+// ---- combinations: one entry per CombineOp --------------------------------------------
+
+type Combinator = fn(&Sdf, &Sdf, f32) -> Sdf;
+
+const COMBINATORS: [(CombineOp, Combinator); 12] = [
+    (CombineOp::Intersect, |a, b, _| a.intersect(b)),
+    (CombineOp::Subtract, |a, b, _| a.subtract(b)),
+    (CombineOp::Xor, |a, b, _| a.xor(b)),
+    (CombineOp::SmoothUnion, |a, b, k| a.smooth_union(b, k)),
+    (CombineOp::SmoothIntersect, |a, b, k| a.smooth_intersect(b, k)),
+    (CombineOp::SmoothSubtract, |a, b, k| a.smooth_subtract(b, k)),
+    (CombineOp::ChamferUnion, |a, b, k| a.chamfer_union(b, k)),
+    (CombineOp::ChamferIntersect, |a, b, k| a.chamfer_intersect(b, k)),
+    (CombineOp::ChamferSubtract, |a, b, k| a.chamfer_subtract(b, k)),
+    (CombineOp::RoundUnion, |a, b, k| a.round_union(b, k)),
+    (CombineOp::RoundIntersect, |a, b, k| a.round_intersect(b, k)),
+    (CombineOp::RoundSubtract, |a, b, k| a.round_subtract(b, k)),
+];
+
+/// Fails to compile when a `CombineOp` is added: give it a line in `COMBINATORS`.
+fn combinator_index(op: CombineOp) -> usize {
+    match op {
+        CombineOp::Intersect => 0,
+        CombineOp::Subtract => 1,
+        CombineOp::Xor => 2,
+        CombineOp::SmoothUnion => 3,
+        CombineOp::SmoothIntersect => 4,
+        CombineOp::SmoothSubtract => 5,
+        CombineOp::ChamferUnion => 6,
+        CombineOp::ChamferIntersect => 7,
+        CombineOp::ChamferSubtract => 8,
+        CombineOp::RoundUnion => 9,
+        CombineOp::RoundIntersect => 10,
+        CombineOp::RoundSubtract => 11,
+    }
+}
+
+#[test]
+fn tables_cover_every_combination_and_primitive() {
+    for (i, (op, f)) in COMBINATORS.iter().enumerate() {
+        assert_eq!(combinator_index(*op), i, "{op:?} is in the wrong slot");
+        let s = f(&sphere(1.0), &box3(Vec3::splat(0.7)).translate(Vec3::X), 0.3);
+        s.check().unwrap();
+        assert_eq!(s.kind_name(), op.name(), "{op:?} builds the wrong node");
+    }
+    // every line of the primitive table builds a different primitive of its dimension
+    let mut r = Pcg::new(1);
+    for (table, dim) in [(PRIM3, Dim::D3), (PRIM2, Dim::D2)] {
+        let mut names: Vec<&str> = Vec::new();
+        for p in table {
+            let s = (p.make)(&mut r);
+            s.check().unwrap_or_else(|e| panic!("{}: {e}", p.variant));
+            assert_eq!(s.dim(), dim, "{}", p.variant);
+            assert!(s.children().is_empty(), "{} is not a primitive", p.variant);
+            assert!(!names.contains(&s.kind_name()), "two lines build {}", s.kind_name());
+            names.push(s.kind_name());
+        }
+    }
+}
+
+// ---- the random field generator -------------------------------------------------------
+
+/// What the generator may use.
+#[derive(Clone, Copy, Debug)]
+struct Gen {
+    /// Twist, bend, the repetitions and the Mandelbulb: their Lipschitz bounds hold
+    /// only inside a cylinder or for symmetric children, or (the Mandelbulb, an
+    /// estimate) not at all, so the random-composition Lipschitz test leaves them out
+    /// (the others have their own tests with the right children).
+    warps: bool,
+}
+
+const ANY: Gen = Gen { warps: true };
+const SAFE: Gen = Gen { warps: false };
+
+fn random_noise(r: &mut Pcg) -> Noise {
+    let seed = r.next_u32();
+    let mut n = if r.chance(0.5) { Noise::value(seed) } else { Noise::perlin(seed) };
+    n = n.frequency(r.range(0.4, 3.0));
+    if r.chance(0.4) {
+        n = n.fbm(2 + r.below(3) as u32, r.range(1.8, 2.3), r.range(0.3, 0.7));
+    }
+    if r.chance(0.3) {
+        n = n.planar();
+    }
+    n
+}
+
+fn random_axes(r: &mut Pcg) -> Axes {
+    let all = [Axes::X, Axes::Y, Axes::Z];
+    let mut a = all[r.below(3)];
+    for ax in all {
+        if r.chance(0.3) {
+            a = a | ax;
+        }
+    }
+    a
+}
+
+fn random_combine(r: &mut Pcg, a: &Sdf, b: &Sdf) -> Sdf {
+    match r.below(COMBINATORS.len() + 3) {
+        12 => a | b,
+        13 => a & b,
+        14 => a - b,
+        i => (COMBINATORS[i].1)(a, b, r.range(0.05, 0.6)),
+    }
+}
+
+fn leaf2(r: &mut Pcg) -> Sdf {
+    let s = (PRIM2[r.below(PRIM2.len())].make)(r);
+    if r.chance(0.5) { s.translate(r.vec3(-1.0, 1.0)) } else { s }
+}
+
+fn leaf3(r: &mut Pcg, g: Gen) -> Sdf {
+    let s = match r.below(40) {
+        0..4 => leaf2(r).revolve(r.range(-0.3, 1.5)),
+        4..8 => leaf2(r).extrude(r.range(0.1, 1.0)),
+        8 => menger(1 + r.below(3) as u32).scale(r.range(0.5, 1.5)),
+        9 if g.warps => mandelbulb(2 + r.below(7) as u32, 1 + r.below(4) as u32),
+        _ => (PRIM3[r.below(PRIM3.len())].make)(r),
+    };
+    if r.chance(0.6) { s.translate(r.vec3(-1.5, 1.5)) } else { s }
+}
+
+/// Bound an unbounded field (twist and bend need a finite box).
+fn bounded(s: Sdf) -> Sdf {
+    if s.bounds().is_finite() { s } else { s.intersect(&sphere(2.5)) }
+}
+
+/// A random 3D field of at most `depth` levels of operators.
+fn gen3(r: &mut Pcg, depth: u32, g: Gen) -> Sdf {
+    if depth == 0 || r.chance(0.1) {
+        return leaf3(r, g);
+    }
+    let d = depth - 1;
+    loop {
+        let s = match r.below(24) {
+            0 => gen3(r, d, g).union(&gen3(r, d, g)),
+            1 => {
+                let n = 2 + r.below(4);
+                Sdf::union_all((0..n).map(|_| gen3(r, d, g)).collect::<Vec<_>>())
+            }
+            2 | 3 => {
+                let (a, b) = (gen3(r, d, g), gen3(r, d, g));
+                random_combine(r, &a, &b)
+            }
+            4 => gen3(r, d, g).round(r.range(0.0, 0.3)),
+            5 => gen3(r, d, g).onion(r.range(0.02, 0.2)),
+            6 => gen3(r, d, g).translate(r.vec3(-1.5, 1.5)),
+            7 => gen3(r, d, g).rotate(r.dir(), r.range(-180.0, 180.0)),
+            8 => gen3(r, d, g).rotate_euler(r.vec3(-180.0, 180.0)),
+            9 => {
+                let (s, a) = (gen3(r, d, g), r.range(-90.0, 90.0));
+                match r.below(4) {
+                    0 => s.rotate_x(a),
+                    1 => s.rotate_y(a),
+                    2 => s.rotate_z(a),
+                    _ => s.rotate_quat(Quat::from_axis_angle(r.dir(), a.to_radians())),
+                }
+            }
+            10 => gen3(r, d, g).scale(r.range(0.4, 2.0)),
+            11 => gen3(r, d, g).scale_xyz(r.vec3(0.5, 2.0)),
+            12 => gen3(r, d, g).mirror(random_axes(r)),
+            13 if g.warps => {
+                let p = Vec3::new(r.range(0.0, 1.0), r.range(0.0, 1.0), r.range(0.0, 1.0));
+                let period = Vec3::select(p.cmplt(Vec3::splat(0.4)), Vec3::ZERO, p * 4.0 + 1.0);
+                gen3(r, d, g).repeat(period)
+            }
+            14 if g.warps => {
+                let period = r.vec3(1.0, 3.0);
+                let count = Vec3::new(r.below(3) as f32, r.below(3) as f32, r.below(3) as f32);
+                gen3(r, d, g).repeat_limited(period, count)
+            }
+            15 if g.warps => gen3(r, d, g).repeat_polar(1 + r.below(9) as u32),
+            16 => gen3(r, d, g).elongate(r.vec3(0.0, 0.6)),
+            17 if g.warps => bounded(gen3(r, d, g)).twist(r.range(-1.5, 1.5)),
+            18 if g.warps => bounded(gen3(r, d, g)).bend(r.range(-0.8, 0.8)),
+            19 => {
+                let n = random_noise(r);
+                gen3(r, d, g).displace(&n, r.range(-0.25, 0.25))
+            }
+            20 => gen3(r, d, g).material(1 + r.below(4) as u32),
+            21 => gen2(r, d, g).revolve(r.range(-0.3, 1.5)),
+            22 => gen2(r, d, g).extrude(r.range(0.1, 1.0)),
+            23 => leaf3(r, g),
+            _ => continue,
+        };
+        return s;
+    }
+}
+
+/// A random 2D field of at most `depth` levels of operators.
+fn gen2(r: &mut Pcg, depth: u32, g: Gen) -> Sdf {
+    if depth == 0 || r.chance(0.25) {
+        return leaf2(r);
+    }
+    let d = depth - 1;
+    loop {
+        let s = match r.below(17) {
+            0 => gen2(r, d, g).union(&gen2(r, d, g)),
+            1 => {
+                let n = 2 + r.below(3);
+                Sdf::union_all((0..n).map(|_| gen2(r, d, g)).collect::<Vec<_>>())
+            }
+            2 | 3 => {
+                let (a, b) = (gen2(r, d, g), gen2(r, d, g));
+                random_combine(r, &a, &b)
+            }
+            4 => gen2(r, d, g).round(r.range(0.0, 0.3)),
+            5 => gen2(r, d, g).onion(r.range(0.02, 0.2)),
+            6 => gen2(r, d, g).translate(r.vec3(-1.5, 1.5)),
+            7 => {
+                let (s, a) = (gen2(r, d, g), r.range(-180.0, 180.0));
+                match r.below(3) {
+                    0 => s.rotate_z(a),
+                    1 => s.rotate(Vec3::NEG_Z * 2.0, a),
+                    _ => s.rotate_euler(Vec3::new(0.0, 0.0, a)),
+                }
+            }
+            8 => gen2(r, d, g).scale(r.range(0.4, 2.0)),
+            9 => gen2(r, d, g).scale_xyz(r.vec3(0.5, 2.0)),
+            10 => gen2(r, d, g).mirror(random_axes(r)),
+            11 if g.warps => gen2(r, d, g).repeat(Vec3::new(r.range(1.0, 4.0), r.range(0.0, 4.0), 0.0)),
+            12 if g.warps => {
+                let count = Vec3::new(r.below(3) as f32, r.below(3) as f32, 0.0);
+                gen2(r, d, g).repeat_limited(r.vec3(1.0, 3.0).with_z(0.0), count)
+            }
+            13 if g.warps => gen2(r, d, g).repeat_polar(1 + r.below(9) as u32),
+            14 => gen2(r, d, g).elongate(r.vec3(0.0, 0.6)),
+            15 => {
+                let n = random_noise(r);
+                gen2(r, d, g).displace(&n, r.range(-0.25, 0.25))
+            }
+            16 => gen2(r, d, g).material(1 + r.below(4) as u32),
+            _ => continue,
+        };
+        return s;
+    }
+}
+
+/// A random valid field: mostly 3D, sometimes 2D.
+fn random_field(r: &mut Pcg, g: Gen) -> Sdf {
+    let depth = 2 + r.below(4) as u32;
+    let s = if r.chance(0.2) { gen2(r, depth, g) } else { gen3(r, depth, g) };
+    s.check().unwrap_or_else(|e| panic!("the generator built an invalid field: {e}"));
+    s
+}
+
+/// Points as structure of arrays: uniform in a box, plus points on the axes and the
+/// origin (where lengths, angles and folds hit their special cases).
+fn sample_points(r: &mut Pcg, n: usize) -> [Vec<f32>; 3] {
+    let mut xs = Vec::with_capacity(n);
+    let mut ys = Vec::with_capacity(n);
+    let mut zs = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut p = r.vec3(-4.0, 4.0);
+        match i % 16 {
+            0 => p = Vec3::ZERO,
+            1 => p *= Vec3::Y,
+            2 => p *= Vec3::X,
+            3 => p *= Vec3::new(1.0, 1.0, 0.0),
+            _ => {}
+        }
+        xs.push(p.x);
+        ys.push(p.y);
+        zs.push(p.z);
+    }
+    [xs, ys, zs]
+}
+
+/// The field's tree of node kinds, for failure messages: `union(sphere, translate(box3))`.
+fn describe(s: &Sdf) -> String {
+    let kids = s.children();
+    if kids.is_empty() {
+        return s.kind_name().to_string();
+    }
+    let inner: Vec<String> = kids.iter().map(describe).collect();
+    format!("{}({})", s.kind_name(), inner.join(", "))
+}
+
+fn close(a: f32, b: f32) -> bool {
+    (a - b).abs() <= 1e-5 * a.abs().max(b.abs()) + 1e-6
+}
+
+fn same_bits(a: f32, b: f32) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+/// The node kinds other than primitives and combinations.
+const OP_KINDS: [&str; 18] = [
+    "union",
+    "round",
+    "onion",
+    "revolve",
+    "extrude",
+    "translate",
+    "rotate",
+    "scale",
+    "scale_xyz",
+    "mirror",
+    "repeat",
+    "repeat_limited",
+    "repeat_polar",
+    "elongate",
+    "twist",
+    "bend",
+    "displace",
+    "material",
+];
+
+/// Every node kind name the tables know: operators, combinations, primitives.
+fn every_kind() -> Vec<&'static str> {
+    let mut r = Pcg::new(0);
+    let mut kinds: Vec<&str> = OP_KINDS.to_vec();
+    kinds.extend(COMBINATORS.iter().map(|(op, _)| op.name()));
+    kinds.extend(PRIM3.iter().chain(PRIM2).map(|p| (p.make)(&mut r).kind_name()));
+    kinds.extend(FRACTALS.iter().map(|f| (f.make)(&mut r).kind_name()));
+    kinds
+}
+
+fn kinds_in(s: &Sdf, seen: &mut std::collections::BTreeSet<&'static str>) {
+    seen.insert(s.kind_name());
+    for c in s.children() {
+        kinds_in(&c, seen);
+    }
+}
+
+/// The fields of `point_batch_and_reference_agree` hold every node kind.
+#[test]
+fn generator_builds_every_node_kind() {
+    let mut seen = std::collections::BTreeSet::new();
+    for seed in 0..FIELDS {
+        kinds_in(&random_field(&mut Pcg::new(seed), ANY), &mut seen);
+    }
+    for k in every_kind() {
+        assert!(seen.contains(k), "no random field has a {k} node");
+    }
+}
+
+// ---- evaluator agreement --------------------------------------------------------------
+
+/// Random fields in the agreement test.
+const FIELDS: u64 = 600;
+
+#[test]
+fn point_batch_and_reference_agree() {
+    let mut instrs = 0;
+    for seed in 0..FIELDS {
+        let mut r = Pcg::new(seed);
+        let s = random_field(&mut r, ANY);
+        let tape = s.compile().unwrap();
+        instrs += tape.len();
+        let [xs, ys, zs] = sample_points(&mut r, 1000);
+        let mut pe = PointEval::new(&tape);
+        let pv: Vec<f32> = (0..xs.len()).map(|i| pe.eval(Vec3::new(xs[i], ys[i], zs[i]))).collect();
+        for (i, &v) in pv.iter().enumerate() {
+            let p = Vec3::new(xs[i], ys[i], zs[i]);
+            assert!(v.is_finite(), "seed {seed}: {} is {v} at {p}", describe(&s));
+            let reference = s.eval_reference(p);
+            assert!(close(v, reference), "seed {seed}: point {v} vs reference {reference} at {p} for {}", describe(&s));
+        }
+        let mut be = BatchEval::new(&tape);
+        for len in [1, 63, 64, 65, 1000] {
+            let off = r.below(xs.len() - len + 1);
+            let range = off..off + len;
+            let mut out = vec![f32::NAN; len];
+            be.eval(&xs[range.clone()], &ys[range.clone()], &zs[range.clone()], &mut out);
+            for (i, &b) in out.iter().enumerate() {
+                let v = pv[off + i];
+                assert!(close(v, b), "seed {seed}: batch {b} vs point {v} (len {len}, index {i}) for {}", describe(&s));
+            }
+        }
+    }
+    // the generator builds real work, not just single primitives
+    assert!(instrs > FIELDS as usize * 40, "fields too small: {instrs} instructions in {FIELDS} fields");
+}
+
+#[test]
+fn material_tapes_agree_with_distance_tapes() {
+    let mut tagged = 0;
+    for seed in 1000..1200 {
+        let mut r = Pcg::new(seed);
+        let s = random_field(&mut r, ANY);
+        let tape = s.compile().unwrap();
+        let mt = s.compile_materials().unwrap();
+        assert_eq!(mt.tags, s.tags());
+        assert_eq!(mt.tape.outputs().len(), 1 + mt.tags.len());
+        assert!(mt.tags.contains(&0));
+        if mt.tags.len() > 1 {
+            tagged += 1;
+        }
+        let n = mt.tape.outputs().len();
+        let [xs, ys, zs] = sample_points(&mut r, 65);
+        let mut pe = PointEval::new(&tape);
+        let mut pm = PointEval::new(&mt.tape);
+        let mut point_all = vec![vec![0.0f32; xs.len()]; n];
+        let mut row = vec![0.0f32; n];
+        for i in 0..xs.len() {
+            let p = Vec3::new(xs[i], ys[i], zs[i]);
+            pm.eval_all(p, &mut row);
+            let d = pe.eval(p);
+            assert!(same_bits(row[0], d), "seed {seed}: material distance {} vs {d} at {p}", row[0]);
+            assert_eq!(pm.eval(p).to_bits(), row[0].to_bits());
+            let sum: f32 = row[1..].iter().sum();
+            assert!((sum - 1.0).abs() < 1e-5, "seed {seed}: weights {:?} sum to {sum} at {p}", &row[1..]);
+            for &w in &row[1..] {
+                assert!((-1e-6..=1.0 + 1e-6).contains(&w), "seed {seed}: weight {w} at {p}");
+            }
+            let (rd, rw) = s.eval_reference_materials(p);
+            assert!(close(rd, d), "seed {seed}: reference distance {rd} vs {d}");
+            for (a, b) in rw.iter().zip(&row[1..]) {
+                assert!((a - b).abs() < 1e-5, "seed {seed}: reference weights {rw:?} vs {:?} at {p}", &row[1..]);
+            }
+            for (k, v) in row.iter().enumerate() {
+                point_all[k][i] = *v;
+            }
+        }
+        // the batch evaluator's eval_all, on an odd length
+        let mut bufs = vec![vec![f32::NAN; xs.len()]; n];
+        let mut outs: Vec<&mut [f32]> = bufs.iter_mut().map(|b| b.as_mut_slice()).collect();
+        BatchEval::new(&mt.tape).eval_all(&xs, &ys, &zs, &mut outs);
+        for k in 0..n {
+            for i in 0..xs.len() {
+                assert!(close(bufs[k][i], point_all[k][i]), "seed {seed}: batch output {k} at {i}");
+            }
+        }
+    }
+    assert!(tagged > 20, "only {tagged} fields had material tags");
+}
+
+// ---- SIMD dispatch --------------------------------------------------------------------
+
+#[test]
+fn simd_level_matches_the_cpu() {
+    let level = simd_level();
+    let expected = if std::env::var_os("SDFRAY_NO_SIMD").is_some() {
+        SimdLevel::Baseline
+    } else {
+        detected_level()
+    };
+    assert_eq!(level, expected);
+}
+
+#[cfg(target_arch = "x86_64")]
+fn detected_level() -> SimdLevel {
+    if is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512vl") && is_x86_feature_detected!("fma")
+    {
+        SimdLevel::Avx512
+    } else if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+        SimdLevel::Avx2
+    } else {
+        SimdLevel::Baseline
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn detected_level() -> SimdLevel {
+    SimdLevel::Baseline
+}
+
+/// A hash of the batch values of many random fields; also checks that they equal
+/// the point evaluator's bit for bit.
+fn batch_checksum() -> u64 {
+    let mut h = 0xCBF2_9CE4_8422_2325u64;
+    for seed in 2000..2150 {
+        let mut r = Pcg::new(seed);
+        let s = random_field(&mut r, ANY);
+        let tape = s.compile().unwrap();
+        let [xs, ys, zs] = sample_points(&mut r, 333);
+        let mut out = vec![0.0; xs.len()];
+        BatchEval::new(&tape).eval(&xs, &ys, &zs, &mut out);
+        let mut pe = PointEval::new(&tape);
+        for (i, &v) in out.iter().enumerate() {
+            let p = pe.eval(Vec3::new(xs[i], ys[i], zs[i]));
+            assert!(same_bits(v, p), "seed {seed}: batch {v} vs point {p} at {i} ({:?})", simd_level());
+            h = (h ^ v.to_bits() as u64).wrapping_mul(0x100_0000_01B3);
+        }
+    }
+    h
+}
+
+/// The SIMD level is fixed per process, so the baseline kernel runs in a child
+/// process of this test binary with `SDFRAY_NO_SIMD` set; both must produce the
+/// same bits.
+#[test]
+fn simd_and_baseline_kernels_are_bit_identical() {
+    const NAME: &str = "simd_and_baseline_kernels_are_bit_identical";
+    let sum = batch_checksum();
+    if std::env::var_os("SDFRAY_NO_SIMD").is_some() {
+        // the child (or a whole run under SDFRAY_NO_SIMD)
+        assert_eq!(simd_level(), SimdLevel::Baseline);
+        println!("CHECKSUM {sum:016x}");
+        return;
+    }
+    let exe = std::env::current_exe().expect("test binary path");
+    let out = std::process::Command::new(exe)
+        .args([NAME, "--exact", "--nocapture", "--test-threads=1"])
+        .env("SDFRAY_NO_SIMD", "1")
+        .output()
+        .expect("run the test binary again");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "baseline run failed:\n{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let child = stdout
+        .lines()
+        .find_map(|l| l.split("CHECKSUM ").nth(1)?.split_whitespace().next())
+        .unwrap_or_else(|| panic!("no checksum in the child's output:\n{stdout}"));
+    assert_eq!(child, format!("{sum:016x}"), "{:?} and baseline kernels differ", simd_level());
+}
+
+// ---- intervals ------------------------------------------------------------------------
+
+/// A random box: tiny, small, large or a single point.
+fn random_box(r: &mut Pcg) -> (Vec3, Vec3) {
+    let c = r.vec3(-3.5, 3.5);
+    let size = match r.below(4) {
+        0 => 0.0,
+        1 => r.range(1e-4, 0.05),
+        2 => r.range(0.05, 1.0),
+        _ => r.range(1.0, 8.0),
+    };
+    let half = r.vec3(0.2, 1.0) * size;
+    (c - half, c + half)
+}
+
+fn intervals(lo: Vec3, hi: Vec3) -> (Interval, Interval, Interval) {
+    (Interval::new(lo.x, hi.x), Interval::new(lo.y, hi.y), Interval::new(lo.z, hi.z))
+}
+
+fn corners(lo: Vec3, hi: Vec3) -> impl Iterator<Item = Vec3> {
+    (0..8).map(move |i| {
+        Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        )
+    })
+}
+
+#[test]
+fn interval_bounds_contain_point_values() {
+    for seed in 3000..3500 {
+        let mut r = Pcg::new(seed);
+        let s = random_field(&mut r, ANY);
+        let tape = s.compile().unwrap();
+        let mut ie = IntervalEval::new(&tape);
+        let mut pe = PointEval::new(&tape);
+        for _ in 0..12 {
+            let (lo, hi) = random_box(&mut r);
+            let (x, y, z) = intervals(lo, hi);
+            let iv = ie.eval(x, y, z);
+            assert!(iv.lo <= iv.hi, "seed {seed}: empty or NaN interval {iv:?}");
+            let inside: Vec<Vec3> = (0..40).map(|_| r.in_box(lo, hi)).collect();
+            for p in corners(lo, hi).chain(inside) {
+                let v = pe.eval(p);
+                assert!(
+                    iv.contains(v),
+                    "seed {seed}: {v} at {p} is outside {iv:?} over [{lo}, {hi}] for {}:\n{:?}",
+                    describe(&s),
+                    tape.instrs()
+                );
+            }
+        }
+    }
+}
+
+/// Far from the origin trig arguments are large (a twist turns by k·y) and every
+/// rounding error is bigger: the bounds must still hold.
+#[test]
+fn interval_bounds_hold_far_from_the_origin() {
+    for seed in 3500..3900 {
+        let mut r = Pcg::new(seed);
+        // a tall box keeps the twisted coordinates' bounds tight; others are random
+        let c = if seed % 2 == 0 { box3(Vec3::new(0.5, 1000.0, 0.7)) } else { bounded(gen3(&mut r, 2, SAFE)) };
+        let s = c.twist(r.range(0.5, 3.0)).translate(Vec3::new(0.0, -r.range(0.0, 800.0), 0.0));
+        let tape = s.compile().unwrap();
+        let mut ie = IntervalEval::new(&tape);
+        let mut pe = PointEval::new(&tape);
+        for _ in 0..20 {
+            let centre = r.vec3(-3.0, 3.0) * Vec3::new(1.0, 300.0, 1.0);
+            let mut half = r.vec3(0.0, 1.0) * 10f32.powf(r.range(-7.0, 0.0));
+            // some coordinates exact (degenerate intervals): the tightest bounds
+            for i in 0..3 {
+                if r.chance(0.4) {
+                    half[i] = 0.0;
+                }
+            }
+            let (lo, hi) = (centre - half, centre + half);
+            let (x, y, z) = intervals(lo, hi);
+            let iv = ie.eval(x, y, z);
+            for p in corners(lo, hi).chain((0..30).map(|_| r.in_box(lo, hi))) {
+                let v = pe.eval(p);
+                assert!(iv.contains(v), "seed {seed}: {v} at {p} is outside {iv:?} for {}", describe(&s));
+            }
+        }
+    }
+}
+
+#[test]
+fn pruned_tapes_agree_inside_their_box() {
+    let (mut shorter, mut boxes) = (0, 0);
+    for seed in 4000..4500 {
+        let mut r = Pcg::new(seed);
+        let s = random_field(&mut r, ANY);
+        let tape = s.compile().unwrap();
+        let mut ie = IntervalEval::new(&tape);
+        let mut pe = PointEval::new(&tape);
+        for _ in 0..12 {
+            let (lo, hi) = random_box(&mut r);
+            let (x, y, z) = intervals(lo, hi);
+            ie.eval(x, y, z);
+            let small = tape.simplify(ie.choices());
+            boxes += 1;
+            assert!(small.len() <= tape.len(), "seed {seed}: pruning grew the tape");
+            if small.len() < tape.len() {
+                shorter += 1;
+            }
+            let mut ps = PointEval::new(&small);
+            let inside: Vec<Vec3> = (0..40).map(|_| r.in_box(lo, hi)).collect();
+            for p in corners(lo, hi).chain(inside) {
+                let (full, pruned) = (pe.eval(p), ps.eval(p));
+                assert!(same_bits(full, pruned), "seed {seed}: pruned {pruned} vs full {full} at {p} for {}", describe(&s));
+            }
+        }
+    }
+    assert!(shorter * 5 > boxes, "pruning rarely shortened a tape: {shorter} of {boxes}");
+}
+
+#[test]
+fn pruning_cuts_a_big_union_down_to_its_neighbourhood() {
+    let mut r = Pcg::new(5);
+    let balls: Vec<Sdf> = (0..200).map(|_| sphere(r.range(0.1, 0.3)).translate(r.vec3(-10.0, 10.0))).collect();
+    let s = Sdf::union_all(balls);
+    let tape = s.compile().unwrap();
+    let mut ie = IntervalEval::new(&tape);
+    let mut pe = PointEval::new(&tape);
+    let c = Vec3::new(1.0, 2.0, 3.0);
+    let (lo, hi) = (c - 0.25, c + 0.25);
+    let (x, y, z) = intervals(lo, hi);
+    ie.eval(x, y, z);
+    let small = tape.simplify(ie.choices());
+    assert!(small.len() * 10 < tape.len(), "{} of {} instructions left", small.len(), tape.len());
+    let mut ps = PointEval::new(&small);
+    for _ in 0..200 {
+        let p = r.in_box(lo, hi);
+        assert_eq!(pe.eval(p).to_bits(), ps.eval(p).to_bits());
+    }
+}
+
+// ---- Lipschitz bounds -----------------------------------------------------------------
+
+/// Where the Lipschitz pairs are sampled.
+#[derive(Clone, Copy, Debug)]
+enum Region {
+    /// A box.
+    Box(Vec3, Vec3),
+    /// The cylinder x² + z² ≤ r², lo ≤ y ≤ hi (twist).
+    CylinderY { r: f32, lo: f32, hi: f32 },
+    /// The cylinder x² + y² ≤ r², lo ≤ z ≤ hi (bend).
+    CylinderZ { r: f32, lo: f32, hi: f32 },
+}
+
+impl Region {
+    /// The field's bounds grown by 1, within |x| ≤ 5.
+    fn around(s: &Sdf) -> Region {
+        let b = s.bounds();
+        let (mut lo, mut hi) = (b.min - 1.0, b.max + 1.0);
+        for i in 0..3 {
+            lo[i] = lo[i].max(-5.0);
+            hi[i] = hi[i].min(5.0);
+            if lo[i] >= hi[i] {
+                (lo[i], hi[i]) = (-5.0, 5.0);
+            }
+        }
+        Region::Box(lo, hi)
+    }
+
+    fn sample(&self, r: &mut Pcg) -> Vec3 {
+        match *self {
+            Region::Box(lo, hi) => r.in_box(lo, hi),
+            Region::CylinderY { r: rad, lo, hi } => {
+                let d = r.vec2(-1.0, 1.0) * rad;
+                let p = Vec3::new(d.x, r.range(lo, hi), d.y);
+                if self.contains(p) { p } else { self.sample(r) }
+            }
+            Region::CylinderZ { r: rad, lo, hi } => {
+                let d = r.vec2(-1.0, 1.0) * rad;
+                let p = Vec3::new(d.x, d.y, r.range(lo, hi));
+                if self.contains(p) { p } else { self.sample(r) }
+            }
+        }
+    }
+
+    fn contains(&self, p: Vec3) -> bool {
+        match *self {
+            Region::Box(lo, hi) => p.cmpge(lo).all() && p.cmple(hi).all(),
+            Region::CylinderY { r, lo, hi } => p.x * p.x + p.z * p.z <= r * r && (lo..=hi).contains(&p.y),
+            Region::CylinderZ { r, lo, hi } => p.x * p.x + p.y * p.y <= r * r && (lo..=hi).contains(&p.z),
+        }
+    }
+}
+
+/// Check `|f(p) − f(q)| ≤ L·|p − q| + 1e-4` on random pairs in `region`.
+fn check_lipschitz(what: &str, s: &Sdf, region: Region, r: &mut Pcg, pairs: usize) {
+    let tape = s.compile().unwrap_or_else(|e| panic!("{what}: {e}"));
+    let l = s.lipschitz();
+    assert!(l.is_finite() && l > 0.0, "{what}: L = {l}");
+    let mut pe = PointEval::new(&tape);
+    let mut done = 0;
+    while done < pairs {
+        let p = region.sample(r);
+        // pair lengths from 1e-3 to 3, log-uniform
+        let q = p + r.dir() * 10f32.powf(r.range(-3.0, 0.5));
+        if !region.contains(q) {
+            continue;
+        }
+        done += 1;
+        let (fp, fq) = (pe.eval(p), pe.eval(q));
+        let dist = (p - q).length();
+        let ok = (fp - fq).abs() <= l * dist + 1e-4;
+        assert!(
+            ok,
+            "{what}: |f(p) − f(q)| = |{fp} − {fq}| = {} > L·|p − q| = {l}·{dist} = {}\n p = {p}, q = {q}, region {region:?}\n {}",
+            (fp - fq).abs(),
+            l * dist,
+            describe(s)
+        );
+    }
+}
+
+fn lipschitz_primitive(table: &[Prim], variant: &str) {
+    let p = table.iter().find(|p| p.variant == variant).expect("in the table");
+    for seed in 0..40 {
+        let mut r = Pcg::new(seed);
+        let s = (p.make)(&mut r);
+        check_lipschitz(&format!("{variant} (seed {seed})"), &s, Region::around(&s), &mut r, 2000);
+    }
+}
+
+/// A random child whose Lipschitz bound holds everywhere.
+fn child3(r: &mut Pcg) -> Sdf {
+    gen3(r, 2, SAFE)
+}
+
+fn child2(r: &mut Pcg) -> Sdf {
+    gen2(r, 2, SAFE)
+}
+
+/// A child symmetric about the three coordinate planes (for repetition).
+fn symmetric3(r: &mut Pcg, half: f32) -> Sdf {
+    let s = match r.below(5) {
+        0 => sphere(r.range(0.2, 1.0) * half),
+        1 => box3(r.vec3(0.2, 1.0) * half),
+        2 => round_box(Vec3::splat(half * 0.8), half * r.range(0.0, 0.5)),
+        3 => torus(half * 0.6, half * r.range(0.1, 0.35)),
+        _ => capped_cylinder(r.range(0.2, 1.0) * half, r.range(0.2, 1.0) * half),
+    };
+    match r.below(4) {
+        0 => s.onion(0.05),
+        1 => s.round(0.05),
+        _ => s,
+    }
+}
+
+fn symmetric2(r: &mut Pcg, half: f32) -> Sdf {
+    if r.chance(0.5) { circle(r.range(0.2, 1.0) * half) } else { box2(r.vec2(0.2, 1.0) * half) }
+}
+
+fn around(s: Sdf) -> (Sdf, Region) {
+    let region = Region::around(&s);
+    (s, region)
+}
+
+/// Builds `OP_CASES` and one Lipschitz test per case.
+macro_rules! op_cases {
+    ($($name:ident($r:ident) => $make:expr;)*) => {
+        const OP_CASES: &[(&str, fn(&mut Pcg) -> (Sdf, Region))] = &[$((stringify!($name), |$r: &mut Pcg| $make),)*];
+
+        /// `|f(p) − f(q)| ≤ L·|p − q|` per operator, over random children.
+        mod lipschitz_op {
+            $(#[test] fn $name() { super::lipschitz_op(stringify!($name)); })*
+        }
+    };
+}
+
+op_cases! {
+    union(r) => around(child3(r).union(&child3(r)));
+    union_all(r) => around(Sdf::union_all([child3(r), child3(r), child3(r), child2(r).extrude(0.5)]));
+    intersect(r) => around(child3(r).intersect(&child3(r)));
+    subtract(r) => around(child3(r).subtract(&child3(r)));
+    xor(r) => around(child3(r).xor(&child3(r)));
+    smooth_union(r) => around(child3(r).smooth_union(&child3(r), r.range(0.05, 1.0)));
+    smooth_intersect(r) => around(child3(r).smooth_intersect(&child3(r), r.range(0.05, 1.0)));
+    smooth_subtract(r) => around(child3(r).smooth_subtract(&child3(r), r.range(0.05, 1.0)));
+    chamfer_union(r) => around(child3(r).chamfer_union(&child3(r), r.range(0.05, 1.0)));
+    chamfer_intersect(r) => around(child3(r).chamfer_intersect(&child3(r), r.range(0.05, 1.0)));
+    chamfer_subtract(r) => around(child3(r).chamfer_subtract(&child3(r), r.range(0.05, 1.0)));
+    round_union(r) => around(child3(r).round_union(&child3(r), r.range(0.05, 1.0)));
+    round_intersect(r) => around(child3(r).round_intersect(&child3(r), r.range(0.05, 1.0)));
+    round_subtract(r) => around(child3(r).round_subtract(&child3(r), r.range(0.05, 1.0)));
+    combine_2d(r) => { let (a, b) = (child2(r), child2(r)); around(random_combine(r, &a, &b)) };
+    round(r) => around(child3(r).round(r.range(0.0, 0.5)));
+    onion(r) => around(child3(r).onion(r.range(0.01, 0.3)));
+    onion_2d(r) => around(child2(r).onion(r.range(0.01, 0.3)));
+    revolve(r) => around(child2(r).revolve(r.range(-0.5, 1.5)));
+    extrude(r) => around(child2(r).extrude(r.range(0.05, 1.5)));
+    translate(r) => around(child3(r).translate(r.vec3(-2.0, 2.0)));
+    rotate_axis_angle(r) => around(child3(r).rotate(r.dir(), r.range(-180.0, 180.0)));
+    rotate_euler(r) => around(child3(r).rotate_euler(r.vec3(-180.0, 180.0)));
+    rotate_2d(r) => around(child2(r).rotate_z(r.range(-180.0, 180.0)));
+    scale(r) => around(child3(r).scale(r.range(0.2, 3.0)));
+    scale_xyz(r) => around(child3(r).scale_xyz(r.vec3(0.3, 3.0)));
+    scale_xyz_2d(r) => around(child2(r).scale_xyz(r.vec3(0.3, 3.0)));
+    mirror(r) => around(child3(r).mirror(random_axes(r)));
+    repeat(r) => {
+        let period = Vec3::new(r.range(1.0, 3.0), if r.chance(0.5) { 0.0 } else { r.range(1.0, 3.0) }, r.range(1.0, 3.0));
+        let half = 0.5 * period.max_element();
+        (symmetric3(r, half).repeat(period), Region::Box(Vec3::splat(-5.0), Vec3::splat(5.0)))
+    };
+    repeat_2d(r) => {
+        let period = Vec3::new(r.range(1.0, 3.0), r.range(1.0, 3.0), 0.0);
+        (symmetric2(r, 0.5 * period.max_element()).repeat(period), Region::Box(Vec3::splat(-5.0), Vec3::splat(5.0)))
+    };
+    repeat_limited(r) => {
+        let period = r.vec3(1.0, 3.0);
+        let count = Vec3::new(r.below(4) as f32, r.below(4) as f32, r.below(4) as f32);
+        around(symmetric3(r, 0.5 * period.max_element()).repeat_limited(period, count))
+    };
+    repeat_polar(r) => {
+        // symmetric about z = 0, the sector's centre line
+        let c = symmetric3(r, 0.6).translate(Vec3::new(r.range(0.0, 2.0), r.range(-1.0, 1.0), 0.0));
+        around(c.repeat_polar(1 + r.below(12) as u32))
+    };
+    repeat_polar_2d(r) => {
+        let c = symmetric2(r, 0.6).translate(Vec3::new(r.range(0.0, 2.0), 0.0, 0.0));
+        around(c.repeat_polar(1 + r.below(12) as u32))
+    };
+    elongate(r) => around(child3(r).elongate(r.vec3(0.0, 1.0)));
+    elongate_2d(r) => around(child2(r).elongate(r.vec3(0.0, 1.0)));
+    twist(r) => {
+        let c = bounded(child3(r));
+        let b = c.bounds();
+        let s = c.twist(r.range(-2.0, 2.0));
+        (s, Region::CylinderY { r: b.radius_in_plane(0, 2), lo: b.min.y - 1.0, hi: b.max.y + 1.0 })
+    };
+    bend(r) => {
+        let c = bounded(child3(r));
+        let b = c.bounds();
+        let s = c.bend(r.range(-1.0, 1.0));
+        (s, Region::CylinderZ { r: b.radius_in_plane(0, 1), lo: b.min.z - 1.0, hi: b.max.z + 1.0 })
+    };
+    displace_value(r) => around(child3(r).displace(&Noise::value(r.next_u32()).frequency(r.range(0.5, 4.0)), r.range(-0.3, 0.3)));
+    displace_perlin(r) => around(child3(r).displace(&Noise::perlin(r.next_u32()).frequency(r.range(0.5, 4.0)), r.range(-0.3, 0.3)));
+    displace_fbm(r) => {
+        let n = Noise::perlin(r.next_u32()).frequency(r.range(0.5, 2.0)).fbm(2 + r.below(4) as u32, 2.0, 0.5);
+        around(child3(r).displace(&n, r.range(-0.3, 0.3)))
+    };
+    displace_planar(r) => {
+        let n = Noise::value(r.next_u32()).frequency(r.range(0.5, 2.0)).fbm(3, 2.0, 0.5).planar();
+        around(child3(r).displace(&n, r.range(-0.3, 0.3)))
+    };
+    material(r) => around(child3(r).material(1 + r.below(5) as u32));
+    menger(r) => around(menger(1 + r.below(4) as u32).scale(r.range(0.5, 2.0)));
+    random_composition(r) => around(random_field(r, SAFE));
+}
+
+fn lipschitz_op(name: &str) {
+    let (_, make) = OP_CASES.iter().find(|(n, _)| *n == name).expect("in the table");
+    for seed in 0..40 {
+        let mut r = Pcg::new(seed);
+        let (s, region) = make(&mut r);
+        s.check().unwrap_or_else(|e| panic!("{name} (seed {seed}): {e}"));
+        check_lipschitz(&format!("{name} (seed {seed})"), &s, region, &mut r, 1500);
+    }
+}
+
+#[test]
+fn op_cases_cover_every_node_kind() {
+    let mut r = Pcg::new(0);
+    let kinds: Vec<&str> = OP_CASES.iter().map(|(_, make)| make(&mut r).0.kind_name()).collect();
+    for k in OP_KINDS.iter().copied().chain(COMBINATORS.iter().map(|(op, _)| op.name())) {
+        assert!(kinds.contains(&k), "no Lipschitz case builds a {k} node");
+    }
+}
+
+// ---- gradients ------------------------------------------------------------------------
+
+const METHODS: [GradientMethod; 3] = [GradientMethod::Central, GradientMethod::Forward, GradientMethod::Tetrahedron];
+const EPS: f32 = 1e-3;
+
+/// Gradient and normal by every method at `p`, checked against `expected` (or only
+/// for unit length when `None`).
+fn check_gradient(what: &str, pe: &mut PointEval<'_>, p: Vec3, expected: Option<Vec3>) {
+    for m in METHODS {
+        let g = gradient(pe, p, m, EPS);
+        let n = normal(pe, p, m, EPS);
+        assert!((g.length() - 1.0).abs() < 1e-3, "{what}: |∇f| = {} by {m:?} at {p}", g.length());
+        assert!((n.length() - 1.0).abs() < 1e-5, "{what}: |n| = {} by {m:?}", n.length());
+        assert!((n - g.normalize()).length() < 1e-5, "{what}: normal {n} vs gradient {g}");
+        if let Some(e) = expected {
+            assert!((n - e).length() < 1e-3, "{what}: normal {n} by {m:?} at {p}, expected {e}");
+        }
+    }
+}
+
+/// A random rigid motion plus uniform scale (keeps a field exact).
+fn rigid(r: &mut Pcg, s: Sdf) -> Sdf {
+    s.rotate(r.dir(), r.range(-180.0, 180.0)).scale(r.range(1.0, 2.0)).translate(r.vec3(-1.0, 1.0))
+}
+
+/// Exact fields whose level sets near the surface curve with radius at least ~1:
+/// forward differences are first order, with an error of about ε·κ/2, so sharp
+/// edges (κ = 1/distance) are left to the analytic box test below.
+#[test]
+fn gradients_are_unit_near_smooth_exact_surfaces() {
+    let mut r = Pcg::new(77);
+    for i in 0..60 {
+        let s = match i % 5 {
+            0 => sphere(r.range(1.0, 2.0)),
+            1 => {
+                let rad = r.range(1.0, 1.2);
+                round_box(Vec3::splat(rad) + r.vec3(0.0, 1.0), rad)
+            }
+            2 => capsule(r.vec3(-1.0, 1.0), r.vec3(-1.0, 1.0), r.range(1.0, 1.5)),
+            3 => plane(r.dir(), r.range(-1.0, 1.0)),
+            _ => circle(r.range(1.0, 2.0)).extrude(3.0).intersect(&plane(Vec3::Z, -2.0)),
+        };
+        let s = if i % 5 == 4 { s } else { rigid(&mut r, s) };
+        let tape = s.compile().unwrap();
+        let mut pe = PointEval::new(&tape);
+        let b = Region::around(&s);
+        let mut found = 0;
+        while found < 50 {
+            let p = b.sample(&mut r);
+            let d = pe.eval(p);
+            // just outside, and (spheres, planes) just inside
+            let inside_ok = i % 5 == 0 || i % 5 == 3;
+            if (0.005..0.2).contains(&d) || (inside_ok && (-0.2..-0.005).contains(&d)) {
+                if i % 5 == 4 && p.z.abs() > 1.5 {
+                    continue; // the cap edges of the cut cylinder
+                }
+                check_gradient(&format!("shape {i} {}", s.kind_name()), &mut pe, p, None);
+                found += 1;
+            }
+        }
+        if i % 5 != 4 {
+            assert!(s.is_exact(), "shape {i} should be exact");
+        }
+    }
+}
+
+#[test]
+fn normals_match_analytic_sphere_box_and_plane() {
+    let mut r = Pcg::new(99);
+    for _ in 0..40 {
+        // sphere: the normal is the direction from the centre
+        // (radius ≥ 1.2: forward differences err by about ε·κ/2)
+        let (c, rad) = (r.vec3(-2.0, 2.0), r.range(1.2, 2.5));
+        let s = sphere(rad).translate(c);
+        let tape = s.compile().unwrap();
+        let mut pe = PointEval::new(&tape);
+        for _ in 0..20 {
+            let dir = r.dir();
+            let p = c + dir * (rad + r.range(-0.15, 0.15));
+            check_gradient("sphere", &mut pe, p, Some(dir));
+        }
+
+        // box, rotated: away from edges the normal is the rotated face axis
+        let half = r.vec3(0.5, 1.5);
+        let (axis, deg) = (r.dir(), r.range(-180.0, 180.0));
+        let rot = Quat::from_axis_angle(axis, deg.to_radians());
+        let s = box3(half).rotate(axis, deg).translate(c);
+        let tape = s.compile().unwrap();
+        let mut pe = PointEval::new(&tape);
+        for _ in 0..20 {
+            let (i, sign) = (r.below(3), if r.chance(0.5) { 1.0 } else { -1.0 });
+            let mut local = Vec3::ZERO;
+            for j in 0..3 {
+                local[j] = r.range(-1.0, 1.0) * (half[j] - 0.25);
+            }
+            local[i] = sign * (half[i] + r.range(-0.2, 0.2));
+            let mut n = Vec3::ZERO;
+            n[i] = sign;
+            check_gradient("box", &mut pe, c + rot * local, Some(rot * n));
+        }
+
+        // plane: the normal is n (normalized) everywhere
+        let (n, h) = (r.dir() * r.range(0.5, 3.0), r.range(-2.0, 2.0));
+        let tape = plane(n, h).compile().unwrap();
+        let mut pe = PointEval::new(&tape);
+        for _ in 0..20 {
+            check_gradient("plane", &mut pe, r.vec3(-3.0, 3.0), Some(n.normalize()));
+        }
+    }
+}
+
+// ---- bad parameters -------------------------------------------------------------------
+
+/// `s` must carry an error that `check`, `compile` and `compile_materials` report.
+fn expect_err(what: &str, s: &Sdf) -> FieldError {
+    let e = s.check().expect_err(what);
+    assert_eq!(s.error(), Some(&e), "{what}");
+    assert_eq!(s.compile().expect_err(what), e, "{what}");
+    assert_eq!(s.compile_materials().expect_err(what), e, "{what}");
+    assert!(!e.to_string().is_empty());
+    // the tree walk of an invalid field does not panic either
+    let _ = s.eval_reference(Vec3::ONE);
+    e
+}
+
+#[test]
+fn bad_primitive_parameters_are_errors() {
+    for p in PRIM3.iter().chain(PRIM2) {
+        let e = expect_err(p.variant, &(p.bad)());
+        assert!(matches!(e, FieldError::BadParam { .. }), "{}: {e:?}", p.variant);
+    }
+    for f in &FRACTALS {
+        let e = expect_err(f.variant, &(f.bad)());
+        assert!(matches!(e, FieldError::BadParam { .. }), "{}: {e:?}", f.variant);
+        assert_eq!((f.make)(&mut Pcg::new(3)).kind_name(), f.variant);
+    }
+    expect_err("mandelbulb power 17", &mandelbulb(17, 4));
+    expect_err("mandelbulb 0 iterations", &mandelbulb(8, 0));
+    expect_err("menger 0 iterations", &menger(0));
+    let e = expect_err("polygon of two vertices", &polygon(vec![Vec2::ZERO, Vec2::X]));
+    assert_eq!(e, FieldError::TooFewVertices(2));
+}
+
+#[test]
+fn bad_operator_parameters_are_errors() {
+    let a = sphere(1.0);
+    let b = box3(Vec3::splat(0.5));
+    let flat = circle(1.0);
+    let nan = f32::NAN;
+    let inf = f32::INFINITY;
+    let vnan = Vec3::new(0.0, nan, 0.0);
+
+    for (op, f) in COMBINATORS {
+        if op.has_radius() {
+            for k in [-1.0, 0.0, nan, inf, -inf] {
+                expect_err(&format!("{op:?} k = {k}"), &f(&a, &b, k));
+            }
+        }
+        for (x, y) in [(&a, &flat), (&flat, &a)] {
+            let e = expect_err(&format!("{op:?} 2D/3D"), &f(x, y, 0.5));
+            assert!(matches!(e, FieldError::Dimension { .. }), "{op:?}: {e:?}");
+        }
+    }
+    let e = expect_err("union 2D/3D", &a.union(&flat));
+    assert!(matches!(e, FieldError::Dimension { .. }), "{e:?}");
+    expect_err("union_all 2D/3D", &Sdf::union_all([a.clone(), b.clone(), flat.clone()]));
+    expect_err("union_all of nothing", &Sdf::union_all(Vec::new()));
+
+    let cases: Vec<(&str, Sdf)> = vec![
+        ("round r < 0", a.round(-0.1)),
+        ("round NaN", a.round(nan)),
+        ("onion t = 0", a.onion(0.0)),
+        ("onion t < 0", a.onion(-0.1)),
+        ("onion NaN", flat.onion(nan)),
+        ("revolve 3D", a.revolve(0.0)),
+        ("revolve NaN", flat.revolve(nan)),
+        ("extrude 3D", a.extrude(1.0)),
+        ("extrude h = 0", flat.extrude(0.0)),
+        ("extrude h < 0", flat.extrude(-1.0)),
+        ("extrude inf", flat.extrude(inf)),
+        ("translate NaN", a.translate(vnan)),
+        ("translate inf", flat.translate(Vec3::new(inf, 0.0, 0.0))),
+        ("rotate zero axis", a.rotate(Vec3::ZERO, 30.0)),
+        ("rotate NaN axis", a.rotate(vnan, 30.0)),
+        ("rotate NaN angle", a.rotate(Vec3::Y, nan)),
+        ("rotate_x inf", a.rotate_x(inf)),
+        ("rotate_euler NaN", a.rotate_euler(vnan)),
+        ("rotate_quat zero", a.rotate_quat(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0))),
+        ("rotate_quat NaN", a.rotate_quat(Quat::from_xyzw(nan, 0.0, 0.0, 1.0))),
+        ("rotate 2D about x", flat.rotate_x(30.0)),
+        ("rotate_euler 2D about y", flat.rotate_euler(Vec3::new(0.0, 10.0, 0.0))),
+        ("scale 0", a.scale(0.0)),
+        ("scale < 0", a.scale(-2.0)),
+        ("scale NaN", a.scale(nan)),
+        ("scale inf", a.scale(inf)),
+        ("scale_xyz 0", a.scale_xyz(Vec3::new(1.0, 0.0, 1.0))),
+        ("scale_xyz < 0", a.scale_xyz(Vec3::new(1.0, 1.0, -1.0))),
+        ("scale_xyz NaN", flat.scale_xyz(vnan)),
+        ("scale_xyz 2D 0", flat.scale_xyz(Vec3::new(0.0, 1.0, 1.0))),
+        ("repeat < 0", a.repeat(Vec3::new(1.0, -1.0, 0.0))),
+        ("repeat NaN", a.repeat(vnan)),
+        ("repeat inf", a.repeat(Vec3::new(inf, 1.0, 1.0))),
+        ("repeat_limited period < 0", a.repeat_limited(Vec3::new(-1.0, 1.0, 1.0), Vec3::ONE)),
+        ("repeat_limited count < 0", a.repeat_limited(Vec3::ONE, Vec3::new(1.0, -1.0, 1.0))),
+        ("repeat_limited count 1.5", a.repeat_limited(Vec3::ONE, Vec3::new(1.5, 1.0, 1.0))),
+        ("repeat_limited count huge", a.repeat_limited(Vec3::ONE, Vec3::splat(1e9))),
+        ("repeat_limited NaN", a.repeat_limited(Vec3::ONE, vnan)),
+        ("repeat_polar 0", a.repeat_polar(0)),
+        ("repeat_polar huge", flat.repeat_polar(1_000_000)),
+        ("elongate < 0", a.elongate(Vec3::new(0.0, -0.5, 0.0))),
+        ("elongate NaN", a.elongate(vnan)),
+        ("twist NaN", a.twist(nan)),
+        ("twist 2D", flat.twist(1.0)),
+        ("bend inf", a.bend(inf)),
+        ("bend 2D", flat.bend(1.0)),
+        ("displace NaN amplitude", a.displace(&Noise::value(1), nan)),
+        ("displace frequency 0", a.displace(&Noise::value(1).frequency(0.0), 0.1)),
+        ("displace frequency NaN", a.displace(&Noise::perlin(1).frequency(nan), 0.1)),
+        ("displace octaves 0", a.displace(&Noise::perlin(1).fbm(0, 2.0, 0.5), 0.1)),
+        ("displace octaves 17", a.displace(&Noise::perlin(1).fbm(17, 2.0, 0.5), 0.1)),
+        ("displace lacunarity 0", a.displace(&Noise::value(1).fbm(3, 0.0, 0.5), 0.1)),
+        ("displace gain 2", a.displace(&Noise::value(1).fbm(3, 2.0, 2.0), 0.1)),
+        ("displace gain NaN", flat.displace(&Noise::value(1).fbm(3, 2.0, nan), 0.1)),
+    ];
+    for (what, s) in &cases {
+        expect_err(what, s);
+    }
+
+    // twist and bend derive L from the child's extent: unbounded children are errors
+    for (what, s) in [
+        ("twist plane", plane(Vec3::Y, 0.0).twist(1.0)),
+        ("bend plane", plane(Vec3::Y, 0.0).bend(1.0)),
+        ("twist repeat", a.repeat(Vec3::new(3.0, 0.0, 0.0)).twist(0.5)),
+        ("bend union with a plane", (&a | &plane(Vec3::Y, 0.0)).bend(0.5)),
+    ] {
+        assert_eq!(expect_err(what, &s), FieldError::Unbounded(if what.starts_with("twist") { "twist" } else { "bend" }));
+    }
+
+    // an error anywhere below reaches the root, through every kind of node
+    let bad = sphere(-1.0);
+    let e = bad.check().unwrap_err();
+    let wrapped: Vec<(&str, Sdf)> = vec![
+        ("union", a.union(&bad)),
+        ("union_all", Sdf::union_all([a.clone(), bad.clone()])),
+        ("operator |", &bad | &a),
+        ("operator &", &a & &bad),
+        ("operator -", &a - &bad),
+        ("smooth_union", a.smooth_union(&bad, 0.3)),
+        ("round_subtract", bad.round_subtract(&a, 0.3)),
+        ("round", bad.round(0.1)),
+        ("onion", bad.onion(0.1)),
+        ("translate", bad.translate(Vec3::X)),
+        ("rotate", bad.rotate_y(30.0)),
+        ("scale", bad.scale(2.0)),
+        ("scale_xyz", bad.scale_xyz(Vec3::ONE)),
+        ("mirror", bad.mirror(Axes::XYZ)),
+        ("repeat", bad.repeat(Vec3::ONE)),
+        ("repeat_limited", bad.repeat_limited(Vec3::ONE, Vec3::ONE)),
+        ("repeat_polar", bad.repeat_polar(5)),
+        ("elongate", bad.elongate(Vec3::ONE)),
+        ("twist", bad.twist(1.0)),
+        ("bend", bad.bend(1.0)),
+        ("displace", bad.displace(&Noise::value(1), 0.1)),
+        ("material", bad.material(3)),
+    ];
+    for (what, s) in &wrapped {
+        assert_eq!(expect_err(what, s), e, "{what}");
+    }
+    let bad2 = circle(-1.0);
+    let e2 = bad2.check().unwrap_err();
+    for (what, s) in [("revolve", bad2.revolve(1.0)), ("extrude", bad2.extrude(1.0)), ("2D union", &bad2 | &flat)] {
+        assert_eq!(expect_err(what, &s), e2, "{what}");
+    }
+}
+
+#[test]
+fn nesting_deeper_than_the_limit_is_an_error() {
+    let mut s = sphere(1.0);
+    for i in 1..MAX_DEPTH {
+        s = if i % 2 == 0 { s.translate(Vec3::X * 1e-3) } else { s.smooth_union(&sphere(0.5), 0.1) };
+    }
+    assert_eq!(s.depth(), MAX_DEPTH);
+    s.check().unwrap();
+    let deep = s.translate(Vec3::Y);
+    assert_eq!(expect_err("too deep", &deep), FieldError::TooDeep(MAX_DEPTH));
+    assert_eq!(expect_err("too deep, wrapped", &deep.material(2)), FieldError::TooDeep(MAX_DEPTH));
+    // long unions stay flat
+    let wide = (0..5000).fold(sphere(1.0), |u, i| u | sphere(0.1).translate(Vec3::X * i as f32));
+    assert!(wide.depth() < 10);
+    wide.check().unwrap();
+}
