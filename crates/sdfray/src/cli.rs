@@ -24,6 +24,12 @@ pub enum Command {
     Bench(BenchArgs),
     /// Draw one of the article's 2D figures as SVG (and PNG with --png).
     Figure(FigureArgs),
+    /// Validate a scene file: parse, build and check it, and print a one-line summary.
+    Check(crate::scene_cmd::CheckArgs),
+    /// The distance, gradient and nearest material of a scene file at a point.
+    Probe(crate::scene_cmd::ProbeArgs),
+    /// Open the explorer in a browser: the article's figures live, and a live 3D preview of a scene.
+    Serve(crate::serve::ServeArgs),
 }
 
 /// The marching method.
@@ -92,6 +98,15 @@ pub enum StatsFormat {
 /// `sdfray render`.
 #[derive(Args, Debug)]
 pub struct RenderArgs {
+    /// A scene file (.rhai) to render instead of a built-in scene (see docs/scene-language.md).
+    #[arg(value_name = "SCENE.rhai")]
+    pub file: Option<PathBuf>,
+    /// Re-render whenever the scene file (or a file it imports) changes; a broken edit keeps the last image.
+    #[arg(long, requires = "file")]
+    pub watch: bool,
+    /// Raise a scene script limit: NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes).
+    #[arg(long = "limit", value_name = "NAME=N")]
+    pub limit: Vec<String>,
     /// A built-in standard scene (see `sdfray scenes`).
     #[arg(long, value_name = "NAME")]
     pub scene: Option<String>,
@@ -111,19 +126,19 @@ pub struct RenderArgs {
     #[arg(long, value_enum)]
     pub march: Option<MarchKind>,
     /// Relaxation factor ω for --march relaxed, in [1, 2).
-    #[arg(long, value_name = "W", default_value_t = 1.6)]
+    #[arg(long, value_name = "W", default_value_t = 1.6, allow_negative_numbers = true)]
     pub relaxation: f32,
     /// Step length for --march fixed.
-    #[arg(long, value_name = "S", default_value_t = 0.05)]
+    #[arg(long, value_name = "S", default_value_t = 0.05, allow_negative_numbers = true)]
     pub fixed_step: f32,
     /// Hit threshold: a hit when the safe distance falls below E.
-    #[arg(long, value_name = "E")]
+    #[arg(long, value_name = "E", allow_negative_numbers = true)]
     pub epsilon: Option<f32>,
     /// Step limit: a miss after N steps.
     #[arg(long, value_name = "N")]
     pub max_steps: Option<u32>,
     /// Range limit: a miss after travelling D.
-    #[arg(long, value_name = "D")]
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
     pub max_distance: Option<f32>,
     /// Normal estimator.
     #[arg(long, value_enum)]
@@ -138,7 +153,7 @@ pub struct RenderArgs {
     #[arg(long, value_enum)]
     pub camera: Option<CameraKind>,
     /// View height in world units for --camera ortho [default: fits the perspective view at the target].
-    #[arg(long, value_name = "V")]
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
     pub view_height: Option<f32>,
     /// Interval culling and tape pruning of primary rays (same image, less work).
     #[arg(long, value_enum, default_value_t = Toggle::On)]

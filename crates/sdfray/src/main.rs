@@ -3,8 +3,11 @@
 
 mod bench;
 mod cli;
+mod figure_cmd;
 mod output;
 mod render_cmd;
+mod scene_cmd;
+mod serve;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -24,6 +27,10 @@ fn main() -> ExitCode {
             Ok(())
         }
         cli::Command::Bench(args) => bench::run(&args),
+        cli::Command::Figure(args) => figure_cmd::run(&args),
+        cli::Command::Check(args) => scene_cmd::check(&args),
+        cli::Command::Probe(args) => scene_cmd::probe(&args),
+        cli::Command::Serve(args) => serve::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,737 @@
+//! The six figures: what each one shows, its defaults (the article's), and its
+//! drawing.
+//!
+//! One entry point, [`render`], takes a [`FigureKind`] and [`FigureOptions`]
+//! whose every field is optional: unset means "the article's default for this
+//! figure". The CLI maps its flags onto the options one to one, and a scene
+//! from anywhere (built in, flags, a scene file later) is just `Some(sdf)`.
+//! Rejected: one options struct per figure, which would make the CLI and the
+//! explorer repeat six near-identical sets of flags and defaults.
+
+use crate::draw::{self, FieldInfo, TraceStyle};
+use crate::error::{FigureError, bad};
+use crate::field2::Field2;
+use crate::grid::Rect;
+use crate::probe::{probe, project_to_surface};
+use crate::scenes;
+use crate::svg::{Svg, View, fixed, num, palette, pretty, signed};
+use crate::trace::{Ray2, Trace2, fan, method_name, skipped_surfaces, surface_entry, trace, trace_with_lipschitz};
+use glam::Vec2;
+use sdfray_field::Sdf;
+use sdfray_march::{MarchSettings, Method, Outcome};
+
+/// Which figure to draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FigureKind {
+    /// One ray sphere-traced towards a circle, each sample with its safe ring.
+    Stepping,
+    /// A fan of rays through circles and a ground line, coloured by stop reason.
+    Scene,
+    /// The four gradient probes around a surface point and the normal.
+    Normal,
+    /// The field as a heatmap with iso-distance lines and the zero contour.
+    Field,
+    /// The same ray with fixed steps and with sphere tracing.
+    FixedVsSphere,
+    /// A non-conservative field (L > 1) traced without and with the 1/L correction.
+    Overshoot,
+}
+
+impl FigureKind {
+    /// Every figure, in the article's order.
+    pub const ALL: [FigureKind; 6] = [
+        FigureKind::Stepping,
+        FigureKind::Scene,
+        FigureKind::Normal,
+        FigureKind::Field,
+        FigureKind::FixedVsSphere,
+        FigureKind::Overshoot,
+    ];
+
+    /// The name used on the command line and for file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            FigureKind::Stepping => "stepping",
+            FigureKind::Scene => "scene",
+            FigureKind::Normal => "normal",
+            FigureKind::Field => "field",
+            FigureKind::FixedVsSphere => "fixed-vs-sphere",
+            FigureKind::Overshoot => "overshoot",
+        }
+    }
+
+    /// The figure named `name`.
+    pub fn from_name(name: &str) -> Option<FigureKind> {
+        FigureKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// One line about what the figure shows.
+    pub fn about(self) -> &'static str {
+        match self {
+            FigureKind::Stepping => "one ray sphere-traced towards a circle, each sample with its safe ring",
+            FigureKind::Scene => "a fan of rays through circles and a ground line, coloured by stop reason",
+            FigureKind::Normal => "the four gradient probes around a surface point and the normal they give",
+            FigureKind::Field => "the scene's signed distance as a heatmap with iso-distance lines",
+            FigureKind::FixedVsSphere => "the same ray with fixed steps and with sphere tracing",
+            FigureKind::Overshoot => "a field with L > 1 traced without and with the 1/L correction",
+        }
+    }
+
+    /// The article's scene for this figure.
+    pub fn default_scene(self) -> Sdf {
+        match self {
+            FigureKind::Stepping => scenes::stepping_circle(),
+            FigureKind::Scene | FigureKind::Field => scenes::circles_and_ground(),
+            FigureKind::Normal => scenes::unit_circle(),
+            FigureKind::FixedVsSphere => scenes::thin_wall(),
+            FigureKind::Overshoot => scenes::squashed_ellipse(),
+        }
+    }
+
+    /// Whether the figure has two panels stacked.
+    fn panels(self) -> usize {
+        match self {
+            FigureKind::FixedVsSphere | FigureKind::Overshoot => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// A figure's options. `None` everywhere means the article's figure.
+#[derive(Clone, Debug, Default)]
+pub struct FigureOptions {
+    /// The 2D scene (default: the figure's built-in scene).
+    pub scene: Option<Sdf>,
+    /// The part of the plane shown (default: the figure's, or fitted to a custom scene).
+    pub view: Option<Rect>,
+    /// Image size in pixels.
+    pub size: Option<(u32, u32)>,
+    /// The rays' origin.
+    pub origin: Option<Vec2>,
+    /// The ray direction (the centre of a fan).
+    pub dir: Option<Vec2>,
+    /// Rays in the fan (`scene`).
+    pub rays: Option<u32>,
+    /// The fan's spread in degrees (`scene`).
+    pub spread: Option<f32>,
+    /// Hit threshold ε of the march.
+    pub hit_epsilon: Option<f32>,
+    /// Maximum steps of the march.
+    pub max_steps: Option<u32>,
+    /// Maximum distance of the march.
+    pub max_distance: Option<f32>,
+    /// The fixed step (`fixed-vs-sphere`).
+    pub fixed_step: Option<f32>,
+    /// The probe offset ε (`normal`).
+    pub probe_eps: Option<f32>,
+    /// The probed point (`normal`; moved onto the surface).
+    pub point: Option<Vec2>,
+}
+
+/// Largest image side.
+pub const MAX_SIZE: u32 = 4096;
+/// Most rays in a fan.
+pub const MAX_RAYS: u32 = 256;
+
+/// The article's defaults for one figure.
+struct Defaults {
+    view: Rect,
+    size: (u32, u32),
+    origin: Vec2,
+    dir: Vec2,
+    rays: u32,
+    spread: f32,
+    max_distance: f32,
+    max_steps: u32,
+    fixed_step: f32,
+    probe_eps: f32,
+    point: Vec2,
+}
+
+fn defaults(kind: FigureKind) -> Defaults {
+    let rect = |x0: f32, y0: f32, x1: f32, y1: f32| Rect::new(Vec2::new(x0, y0), Vec2::new(x1, y1));
+    let base = Defaults {
+        view: rect(-2.6, -1.3, 2.6, 1.8),
+        size: (720, 520),
+        origin: Vec2::new(-2.4, 0.2),
+        dir: Vec2::from_angle((-5f32).to_radians()),
+        rays: 9,
+        spread: 60.0,
+        max_distance: 6.5,
+        max_steps: 64,
+        fixed_step: 0.4,
+        probe_eps: 0.12,
+        point: Vec2::from_angle(50f32.to_radians()),
+    };
+    match kind {
+        FigureKind::Stepping => Defaults {
+            view: rect(-2.2, -1.3, 2.2, 1.3),
+            origin: Vec2::new(-1.4, -0.47),
+            dir: Vec2::from_angle(34f32.to_radians()),
+            max_distance: 6.0,
+            ..base
+        },
+        FigureKind::Scene | FigureKind::Field => base,
+        FigureKind::Normal => {
+            Defaults { view: Rect::new(base.point - Vec2::new(0.75, 0.45), base.point + Vec2::new(0.75, 0.45)), ..base }
+        }
+        FigureKind::FixedVsSphere => Defaults {
+            view: rect(-2.5, -0.9, 2.6, 1.4),
+            size: (720, 760),
+            origin: Vec2::new(-2.3, 0.1),
+            dir: Vec2::new(1.0, 0.03),
+            max_distance: 4.6,
+            ..base
+        },
+        FigureKind::Overshoot => Defaults {
+            view: rect(-2.6, -1.2, 2.6, 1.8),
+            size: (720, 760),
+            origin: Vec2::new(-2.0, 1.0),
+            dir: Vec2::new(1.0, -0.6),
+            max_distance: 4.5,
+            ..base
+        },
+    }
+}
+
+/// Options with every default filled in and checked.
+struct Resolved {
+    kind: FigureKind,
+    field: Field2,
+    view: Rect,
+    size: (u32, u32),
+    ray: Ray2,
+    rays: u32,
+    spread: f32,
+    settings: MarchSettings,
+    fixed_step: f32,
+    probe_eps: f32,
+    point: Vec2,
+}
+
+fn resolve(kind: FigureKind, o: &FigureOptions) -> Result<Resolved, FigureError> {
+    let d = defaults(kind);
+    let custom = o.scene.is_some();
+    let scene = o.scene.clone().unwrap_or_else(|| kind.default_scene());
+    let field = Field2::new(&scene)?;
+    let size = o.size.unwrap_or(d.size);
+    if !(64..=MAX_SIZE).contains(&size.0) || !(64..=MAX_SIZE).contains(&size.1) {
+        return Err(bad(format!("figure size must be 64 to {MAX_SIZE} pixels a side, got {}x{}", size.0, size.1)));
+    }
+    let origin = o.origin.unwrap_or(d.origin);
+    let dir = o.dir.unwrap_or(d.dir);
+    if !origin.is_finite() || !dir.is_finite() || dir.length_squared() < 1e-12 {
+        return Err(bad("the ray needs a finite origin and a non-zero direction"));
+    }
+    let rays = o.rays.unwrap_or(d.rays);
+    if !(1..=MAX_RAYS).contains(&rays) {
+        return Err(bad(format!("rays must be 1 to {MAX_RAYS}, got {rays}")));
+    }
+    let spread = o.spread.unwrap_or(d.spread);
+    if !(spread.is_finite() && (0.0..=360.0).contains(&spread)) {
+        return Err(bad(format!("spread must be 0 to 360 degrees, got {spread}")));
+    }
+    let fixed_step = o.fixed_step.unwrap_or(d.fixed_step);
+    let probe_eps = o.probe_eps.unwrap_or(d.probe_eps);
+    if !(probe_eps.is_finite() && probe_eps > 0.0) {
+        return Err(bad(format!("the probe offset must be positive, got {probe_eps}")));
+    }
+    let settings = MarchSettings {
+        hit_epsilon: o.hit_epsilon.unwrap_or(1e-3),
+        max_distance: o.max_distance.unwrap_or(d.max_distance),
+        max_steps: o.max_steps.unwrap_or(d.max_steps),
+        method: Method::Sphere,
+        step_scale: 1.0,
+    };
+    settings.validate()?;
+    MarchSettings { method: Method::Fixed { step: fixed_step }, ..settings }.validate()?;
+    // the probed point lies on the surface
+    let point = if kind == FigureKind::Normal {
+        let p = project_to_surface(&field, o.point.unwrap_or(d.point), 1e-3);
+        if !p.is_finite() {
+            return Err(bad("the probe point must be finite"));
+        }
+        p
+    } else {
+        o.point.unwrap_or(d.point)
+    };
+    let view = match o.view {
+        Some(v) => v,
+        None if custom => fit_view(kind, &scene, origin, point, probe_eps, d.view),
+        None if kind == FigureKind::Normal => Rect::new(point - Vec2::new(0.75, 0.45), point + Vec2::new(0.75, 0.45)),
+        None => d.view,
+    };
+    let s = view.size();
+    if !(view.min.is_finite() && view.max.is_finite() && s.x > 1e-4 && s.y > 1e-4) {
+        return Err(bad("the view must be a finite rectangle with a positive width and height"));
+    }
+    Ok(Resolved {
+        kind,
+        field,
+        view,
+        size,
+        ray: Ray2::new(origin, dir),
+        rays,
+        spread,
+        settings,
+        fixed_step,
+        probe_eps,
+        point,
+    })
+}
+
+/// A view for a custom scene: its bounds (where finite) and the ray origin, or
+/// the probe's neighbourhood for the normal figure, with a margin.
+fn fit_view(kind: FigureKind, scene: &Sdf, origin: Vec2, point: Vec2, eps: f32, fallback: Rect) -> Rect {
+    if kind == FigureKind::Normal {
+        let h = (4.0 * eps).max(0.3);
+        return Rect::new(point - Vec2::new(h * 1.6, h), point + Vec2::new(h * 1.6, h));
+    }
+    let b = scene.bounds();
+    let (min, max) = (b.min.truncate(), b.max.truncate());
+    let mut r = if min.is_finite() && max.is_finite() { Rect::new(min, max) } else { fallback };
+    if kind != FigureKind::Field {
+        r = r.include(origin);
+    }
+    r.expand(0.15 * r.size().max_element().max(0.1))
+}
+
+/// Draw figure `kind` with `options`, as an SVG document.
+pub fn render(kind: FigureKind, options: &FigureOptions) -> Result<String, FigureError> {
+    let r = resolve(kind, options)?;
+    Ok(match kind {
+        FigureKind::Stepping => stepping(&r)?,
+        FigureKind::Scene => scene(&r)?,
+        FigureKind::Normal => normal(&r)?,
+        FigureKind::Field => field(&r),
+        FigureKind::FixedVsSphere => fixed_vs_sphere(&r)?,
+        FigureKind::Overshoot => overshoot(&r)?,
+    })
+}
+
+// ---- layout ---------------------------------------------------------------------------
+
+const MARGIN: f32 = 14.0;
+const HEADING: f32 = 26.0;
+const FOOTER: f32 = 60.0;
+
+/// Where each panel's heading and plot go, and the footer.
+struct Layout {
+    panels: Vec<(Vec2, Rect)>,
+    footer: Rect,
+}
+
+fn layout(size: (u32, u32), n: usize) -> Layout {
+    let (w, h) = (size.0 as f32, size.1 as f32);
+    let plot_h = ((h - 2.0 * MARGIN - FOOTER) / n as f32 - HEADING).max(8.0);
+    let panels = (0..n)
+        .map(|i| {
+            let top = MARGIN + i as f32 * (HEADING + plot_h);
+            (Vec2::new(MARGIN, top + 17.0), draw::px_rect(MARGIN, top + HEADING, w - 2.0 * MARGIN, plot_h))
+        })
+        .collect();
+    Layout { panels, footer: draw::px_rect(MARGIN, h - MARGIN - FOOTER, w - 2.0 * MARGIN, FOOTER) }
+}
+
+/// The legend at the footer's left and notes at its right.
+fn footer(svg: &mut Svg, l: &Layout, info: &FieldInfo, notes: &[String]) {
+    let f = l.footer;
+    let width = (f.size().x * 0.4).clamp(120.0, 290.0);
+    draw::legend(svg, Vec2::new(f.min.x, f.min.y + 8.0), width, info);
+    // one note per line; an empty note leaves its line free (for a key)
+    for (i, n) in notes.iter().enumerate().filter(|(_, n)| !n.is_empty()) {
+        draw::note(svg, Vec2::new(f.max.x, f.min.y + 20.0 + 15.0 * i as f32), n, "end");
+    }
+}
+
+fn new_svg(r: &Resolved, title: &str) -> (Svg, Layout) {
+    let svg = Svg::new(r.size.0, r.size.1, title, r.kind.about());
+    (svg, layout(r.size, r.kind.panels()))
+}
+
+fn stop_note(s: &MarchSettings) -> String {
+    format!("stops: d < ε = {} · t > {} · {} steps", pretty(s.hit_epsilon), pretty(s.max_distance), s.max_steps)
+}
+
+fn lipschitz_note(field: &Field2) -> Option<String> {
+    let l = field.lipschitz();
+    (l != 1.0).then(|| format!("Lipschitz bound L = {}: each step is d(p)/L", pretty(l)))
+}
+
+/// A clipped group for drawings over the field.
+fn overlay(svg: &mut Svg, id: &str) {
+    svg.open("g", &[("class", "overlay".into()), ("clip-path", format!("url(#{id}-clip)"))]);
+}
+
+fn steps(n: usize) -> String {
+    if n == 1 { "1 step".into() } else { format!("{n} steps") }
+}
+
+fn trace_summary(t: &Trace2) -> String {
+    let n = steps(t.steps());
+    match t.outcome {
+        Outcome::Hit => format!("hit in {n}"),
+        Outcome::MissMaxDistance => format!("missed (max distance) after {n}"),
+        Outcome::MissMaxSteps => format!("missed (out of steps) after {n}"),
+    }
+}
+
+/// Label the last sample of a trace that ended inside a shape, and mark where
+/// the ray really entered it.
+fn landed_inside(svg: &mut Svg, view: &View, field: &Field2, t: &Trace2) {
+    if let (true, Some(s)) = (t.ended_inside(), t.samples.last()) {
+        let at = view.p(s.point) + Vec2::new(0.0, 20.0);
+        draw::label(svg, at, &format!("landed inside: d = {}", signed(s.distance, 2)), 11.0, palette::WARN, "middle");
+        if let Some(p) = surface_entry(field, t) {
+            draw::entry_mark(svg, view, p);
+        }
+    }
+}
+
+// ---- the figures ----------------------------------------------------------------------
+
+fn stepping(r: &Resolved) -> Result<String, FigureError> {
+    let t = trace(&r.field, &r.ray, &r.settings)?;
+    let (mut svg, l) = new_svg(r, "Distance-guided stepping");
+    let (head, plot) = l.panels[0];
+    let view = View::new(r.view, plot);
+    let info = draw::field_background(&mut svg, &view, &r.field, "p0");
+    overlay(&mut svg, "p0");
+    let style = TraceStyle {
+        color: palette::INK,
+        ring_opacity: 1.0,
+        ring_fill: true,
+        labels: true,
+        radii: true,
+        touch: true,
+        squares: false,
+    };
+    draw::rings(&mut svg, &view, &r.field, &t, &style, &mut Vec::new());
+    draw::ray(&mut svg, &view, &t, &style);
+    draw::origin(&mut svg, &view, r.ray.origin, &[r.ray.dir]);
+    svg.close("g");
+    draw::frame(&mut svg, &view);
+    draw::heading(&mut svg, head, &format!("Sphere tracing one ray: {}", trace_summary(&t)));
+    let notes = vec![
+        "orange ring: d(p), the distance to the nearest surface".to_string(),
+        lipschitz_note(&r.field).unwrap_or_else(|| "each step: pₙ₊₁ = pₙ + d(pₙ)·r̂".to_string()),
+        stop_note(&r.settings),
+    ];
+    footer(&mut svg, &l, &info, &notes);
+    Ok(svg.finish())
+}
+
+fn scene(r: &Resolved) -> Result<String, FigureError> {
+    let rays = fan(r.ray.origin, r.ray.dir, r.rays, r.spread);
+    let traces = rays.iter().map(|ray| trace(&r.field, ray, &r.settings)).collect::<Result<Vec<_>, _>>()?;
+    let (mut svg, l) = new_svg(r, "A 2D ray-marching scene");
+    let (head, plot) = l.panels[0];
+    let view = View::new(r.view, plot);
+    let info = draw::field_background(&mut svg, &view, &r.field, "p0");
+    overlay(&mut svg, "p0");
+    // every ring under every ray (the shared first ring once)
+    let mut seen = Vec::new();
+    for t in &traces {
+        draw::rings(&mut svg, &view, &r.field, t, &scene_style(t.outcome), &mut seen);
+    }
+    for t in &traces {
+        draw::ray(&mut svg, &view, t, &scene_style(t.outcome));
+    }
+    draw::origin(&mut svg, &view, r.ray.origin, &[]);
+    svg.close("g");
+    draw::frame(&mut svg, &view);
+    let n = traces.len();
+    draw::heading(
+        &mut svg,
+        head,
+        &format!("A fan of {n} ray{}: each step is the distance to the nearest shape", if n == 1 { "" } else { "s" }),
+    );
+    // the key: one swatch per stop reason, with counts
+    let f = l.footer;
+    let mut x = f.max.x;
+    let y = f.min.y + 20.0;
+    svg.open("g", &[("class", "key".into())]);
+    for o in [Outcome::MissMaxSteps, Outcome::MissMaxDistance, Outcome::Hit] {
+        let count = traces.iter().filter(|t| t.outcome == o).count();
+        let label = match o {
+            Outcome::Hit => format!("hit ({count})"),
+            Outcome::MissMaxDistance => format!("max distance ({count})"),
+            Outcome::MissMaxSteps => format!("max steps ({count})"),
+        };
+        draw::note(&mut svg, Vec2::new(x, y), &label, "end");
+        x -= 6.0 * label.chars().count() as f32 + 26.0;
+        svg.leaf(
+            "line",
+            &[
+                ("class", o.name().into()),
+                ("x1", num(x)),
+                ("y1", num(y - 4.0)),
+                ("x2", num(x + 18.0)),
+                ("y2", num(y - 4.0)),
+                ("stroke", draw::outcome_color(o).into()),
+                ("stroke-width", "3".into()),
+            ],
+        );
+        x -= 16.0;
+    }
+    svg.close("g");
+    let notes = vec![
+        String::new(),
+        lipschitz_note(&r.field).unwrap_or_else(|| "each ring touches the nearest shape (white dot)".to_string()),
+        stop_note(&r.settings),
+    ];
+    footer(&mut svg, &l, &info, &notes);
+    Ok(svg.finish())
+}
+
+fn scene_style(o: Outcome) -> TraceStyle {
+    TraceStyle {
+        color: draw::outcome_color(o),
+        ring_opacity: 0.6,
+        ring_fill: false,
+        labels: false,
+        radii: false,
+        touch: true,
+        squares: false,
+    }
+}
+
+fn normal(r: &Resolved) -> Result<String, FigureError> {
+    let pr = probe(&r.field, r.point, r.probe_eps)?;
+    let (mut svg, l) = new_svg(r, "Gradient samples and surface normal");
+    let (head, plot) = l.panels[0];
+    let view = View::new(r.view, plot);
+    let info = draw::field_background(&mut svg, &view, &r.field, "p0");
+    overlay(&mut svg, "p0");
+    let p = view.p(pr.point);
+    let line = |svg: &mut Svg, class: &str, a: Vec2, b: Vec2, color: &str, width: &str, dash: &str| {
+        svg.leaf(
+            "line",
+            &[
+                ("class", class.into()),
+                ("x1", num(a.x)),
+                ("y1", num(a.y)),
+                ("x2", num(b.x)),
+                ("y2", num(b.y)),
+                ("stroke", color.into()),
+                ("stroke-width", width.into()),
+                ("stroke-dasharray", dash.into()),
+            ],
+        );
+    };
+    // the tangent, dashed
+    let tan = Vec2::new(pr.normal.y, -pr.normal.x);
+    line(&mut svg, "tangent", view.p(pr.point - tan * 10.0), view.p(pr.point + tan * 10.0), palette::MUTED, "1", "5 4");
+    // the stencil: red left–right, purple below–above, through p
+    line(&mut svg, "stencil", view.p(pr.left.point), view.p(pr.right.point), palette::PROBE_X, "1.4", "3 2");
+    line(&mut svg, "stencil", view.p(pr.below.point), view.p(pr.above.point), palette::PROBE_Y, "1.4", "3 2");
+    // the normal: the two differences as components, and their sum normalized
+    let len = 0.28 * plot.size().y;
+    let n_px = Vec2::new(pr.normal.x, -pr.normal.y);
+    let (gx, gy) = (p + Vec2::new(n_px.x * len, 0.0), p + Vec2::new(0.0, n_px.y * len));
+    if (gx - p).length() > 8.0 {
+        draw::arrow(&mut svg, p, gx, palette::PROBE_X, 1.4, "component component-x");
+    }
+    if (gy - p).length() > 8.0 {
+        draw::arrow(&mut svg, p, gy, palette::PROBE_Y, 1.4, "component component-y");
+    }
+    let tip = p + n_px * len;
+    line(&mut svg, "guide", gx, tip, palette::MUTED, "0.8", "2 3");
+    line(&mut svg, "guide", gy, tip, palette::MUTED, "0.8", "2 3");
+    draw::arrow(&mut svg, p, tip, palette::HIT, 3.0, "normal");
+    draw::label(&mut svg, tip + n_px * 14.0 + Vec2::new(0.0, 4.0), "n", 14.0, palette::HIT, "middle");
+    // the probes and their values; labels sit off the axes, on the side away
+    // from the normal, so neither the arrows nor each other cover them
+    let off = view.len(pr.eps).max(40.0);
+    let side_x = if n_px.x >= 0.0 { -1.0 } else { 1.0 };
+    let side_y = if n_px.y >= 0.0 { -1.0 } else { 1.0 };
+    let ax = if side_x > 0.0 { "start" } else { "end" };
+    let probes = [
+        (pr.left, palette::PROBE_X, "left", "d(p−εx)", Vec2::new(-off + 4.0, side_y * 16.0 + 4.0), "end"),
+        (pr.right, palette::PROBE_X, "right", "d(p+εx)", Vec2::new(off - 4.0, side_y * 16.0 + 4.0), "start"),
+        (pr.below, palette::PROBE_Y, "below", "d(p−εy)", Vec2::new(side_x * 10.0, off + 4.0), ax),
+        (pr.above, palette::PROBE_Y, "above", "d(p+εy)", Vec2::new(side_x * 10.0, -off + 4.0), ax),
+    ];
+    for (s, color, which, name, at, anchor) in probes {
+        let c = view.p(s.point);
+        let axis = if which == "left" || which == "right" { "probe-x" } else { "probe-y" };
+        svg.leaf(
+            "circle",
+            &[
+                ("class", format!("probe {axis} {which}")),
+                ("data-value", fixed(s.value, 5)),
+                ("cx", num(c.x)),
+                ("cy", num(c.y)),
+                ("r", "5".into()),
+                ("fill", color.into()),
+                ("stroke", "#ffffff".into()),
+                ("stroke-width", "1.5".into()),
+            ],
+        );
+        draw::label(&mut svg, p + at, &format!("{name} = {}", signed(s.value, 3)), 11.5, color, anchor);
+    }
+    svg.leaf(
+        "circle",
+        &[
+            ("class", "point".into()),
+            ("cx", num(p.x)),
+            ("cy", num(p.y)),
+            ("r", "4.5".into()),
+            ("fill", "#000000".into()),
+            ("stroke", "#ffffff".into()),
+            ("stroke-width", "1.5".into()),
+        ],
+    );
+    svg.close("g");
+    draw::frame(&mut svg, &view);
+    draw::heading(
+        &mut svg,
+        head,
+        &format!("Normal from four probes (ε = {}): n = ({}, {})", pretty(pr.eps), num(pr.normal.x), num(pr.normal.y)),
+    );
+    let notes = vec![
+        "∇d ≈ (d(p+εx) − d(p−εx), d(p+εy) − d(p−εy)) / 2ε".to_string(),
+        format!("= ({}, {}),  n = ∇d / |∇d|", signed(pr.gradient.x, 3), signed(pr.gradient.y, 3)),
+        format!("p = ({}, {}) on the surface: d(p) = {}", num(pr.point.x), num(pr.point.y), signed(pr.value, 3)),
+    ];
+    footer(&mut svg, &l, &info, &notes);
+    Ok(svg.finish())
+}
+
+fn field(r: &Resolved) -> String {
+    let (mut svg, l) = new_svg(r, "A signed distance field");
+    let (head, plot) = l.panels[0];
+    let view = View::new(r.view, plot);
+    let info = draw::field_background(&mut svg, &view, &r.field, "p0");
+    draw::frame(&mut svg, &view);
+    draw::heading(&mut svg, head, "The signed distance field: negative inside, zero on the surface, positive outside");
+    let mut notes = vec![
+        format!("thin lines: iso-distance every {}", pretty(info.step)),
+        "bold line: the surface, d = 0".to_string(),
+    ];
+    if r.field.lipschitz() != 1.0 {
+        notes.push(format!("Lipschitz bound L = {}", pretty(r.field.lipschitz())));
+    }
+    footer(&mut svg, &l, &info, &notes);
+    svg.finish()
+}
+
+fn fixed_vs_sphere(r: &Resolved) -> Result<String, FigureError> {
+    let fixed = MarchSettings { method: Method::Fixed { step: r.fixed_step }, ..r.settings };
+    let tf = trace(&r.field, &r.ray, &fixed)?;
+    let ts = trace(&r.field, &r.ray, &r.settings)?;
+    let (mut svg, l) = new_svg(r, "Fixed steps against sphere tracing");
+    let mut info = None;
+    for (i, t) in [&tf, &ts].into_iter().enumerate() {
+        let id = format!("p{i}");
+        let (head, plot) = l.panels[i];
+        let view = View::new(r.view, plot);
+        info = Some(draw::field_background(&mut svg, &view, &r.field, &id));
+        overlay(&mut svg, &id);
+        let style = if i == 0 {
+            TraceStyle {
+                color: palette::FIXED,
+                ring_opacity: 0.4,
+                ring_fill: false,
+                labels: false,
+                radii: false,
+                touch: false,
+                squares: true,
+            }
+        } else {
+            TraceStyle {
+                color: palette::INK,
+                ring_opacity: 1.0,
+                ring_fill: true,
+                labels: false,
+                radii: false,
+                touch: true,
+                squares: false,
+            }
+        };
+        draw::rings(&mut svg, &view, &r.field, t, &style, &mut Vec::new());
+        draw::ray(&mut svg, &view, t, &style);
+        draw::origin(&mut svg, &view, r.ray.origin, &[r.ray.dir]);
+        let skipped = skipped_surfaces(&r.field, t);
+        for p in &skipped {
+            draw::skipped_mark(&mut svg, &view, *p, "stepped over");
+        }
+        landed_inside(&mut svg, &view, &r.field, t);
+        svg.close("g");
+        draw::frame(&mut svg, &view);
+        let mut text = format!("{}: {}", capitalize(&method_name(t.settings.method)), trace_summary(t));
+        if !skipped.is_empty() {
+            text.push_str(&format!(", stepping over {} surface{}", skipped.len(), plural(skipped.len())));
+        }
+        draw::heading(&mut svg, head, &text);
+    }
+    let notes = vec![
+        format!("fixed step {}: {} · sphere tracing: {}", pretty(r.fixed_step), steps(tf.steps()), steps(ts.steps())),
+        "a fixed step can jump past a thin shape; d(p) cannot".to_string(),
+        stop_note(&r.settings),
+    ];
+    footer(&mut svg, &l, &info.expect("two panels"), &notes);
+    Ok(svg.finish())
+}
+
+fn overshoot(r: &Resolved) -> Result<String, FigureError> {
+    let lip = r.field.lipschitz();
+    let naive = trace_with_lipschitz(&r.field, &r.ray, &r.settings, 1.0)?;
+    let safe = trace(&r.field, &r.ray, &r.settings)?;
+    let (mut svg, l) = new_svg(r, "Why the Lipschitz bound matters");
+    let mut info = None;
+    for (i, t) in [&naive, &safe].into_iter().enumerate() {
+        let id = format!("p{i}");
+        let (head, plot) = l.panels[i];
+        let view = View::new(r.view, plot);
+        info = Some(draw::field_background(&mut svg, &view, &r.field, &id));
+        overlay(&mut svg, &id);
+        let style = TraceStyle {
+            color: if i == 0 { palette::WARN } else { palette::INK },
+            ring_opacity: 1.0,
+            ring_fill: true,
+            labels: false,
+            radii: false,
+            touch: false,
+            squares: false,
+        };
+        draw::rings(&mut svg, &view, &r.field, t, &style, &mut Vec::new());
+        draw::ray(&mut svg, &view, t, &style);
+        draw::origin(&mut svg, &view, r.ray.origin, &[r.ray.dir]);
+        let skipped = skipped_surfaces(&r.field, t);
+        for p in &skipped {
+            draw::skipped_mark(&mut svg, &view, *p, "stepped over");
+        }
+        landed_inside(&mut svg, &view, &r.field, t);
+        svg.close("g");
+        draw::frame(&mut svg, &view);
+        let what = if i == 0 {
+            format!("Ignoring L = {} (steps of d)", pretty(lip))
+        } else {
+            format!("With the 1/L correction (steps of d/{})", pretty(lip))
+        };
+        let mut text = format!("{what}: {}", trace_summary(t));
+        if !skipped.is_empty() {
+            text.push_str(&format!(", stepping over {} surface{}", skipped.len(), plural(skipped.len())));
+        } else if t.outcome.is_hit() && t.ended_inside() {
+            text.push_str(", but inside the shape");
+        }
+        draw::heading(&mut svg, head, &text);
+    }
+    let notes = vec![
+        format!("here d(p) can be up to {}× the true distance", pretty(lip)),
+        format!("d(p)/L is safe again: {} instead of {}", steps(safe.steps()), steps(naive.steps())),
+        stop_note(&r.settings),
+    ];
+    footer(&mut svg, &l, &info.expect("two panels"), &notes);
+    Ok(svg.finish())
+}
+
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
+
+fn capitalize(s: &str) -> String {
+    let mut c = s.chars();
+    c.next().map(|f| f.to_uppercase().collect::<String>() + c.as_str()).unwrap_or_default()
+}

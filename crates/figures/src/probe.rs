@@ -1,0 +1,86 @@
+//! The gradient probe of the article's third figure: four samples around a
+//! point, the gradient they reconstruct, and the normal.
+//!
+//! Central differences in x and y, exactly the article's formula
+//! `∇d(p) ≈ (d(p+εx) − d(p−εx), d(p+εy) − d(p−εy))`, divided by 2ε so that the
+//! gradient of an exact field has length 1. Rejected: reusing
+//! [`sdfray_field::gradient`] alone, which returns only the vector; a figure
+//! must show every probe point and the value it read.
+
+use crate::error::{FigureError, bad};
+use crate::field2::Field2;
+use glam::Vec2;
+
+/// One probe: where the field was read and what it said.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProbeSample {
+    /// The probe point, `p ± ε` along one axis.
+    pub point: Vec2,
+    /// The field value there.
+    pub value: f32,
+}
+
+/// The four probes around a point and what they reconstruct.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Probe {
+    /// The probed point.
+    pub point: Vec2,
+    /// The probe offset ε.
+    pub eps: f32,
+    /// The field value at the point itself.
+    pub value: f32,
+    /// `p − εx`.
+    pub left: ProbeSample,
+    /// `p + εx`.
+    pub right: ProbeSample,
+    /// `p − εy`.
+    pub below: ProbeSample,
+    /// `p + εy`.
+    pub above: ProbeSample,
+    /// The central-difference gradient `((r − l) / 2ε, (a − b) / 2ε)`.
+    pub gradient: Vec2,
+    /// The normalized gradient: the surface normal (+y if the gradient vanishes).
+    pub normal: Vec2,
+}
+
+/// Probe `field` around `p` with offset `eps`.
+pub fn probe(field: &Field2, p: Vec2, eps: f32) -> Result<Probe, FigureError> {
+    if !(eps.is_finite() && eps > 0.0) {
+        return Err(bad(format!("the probe offset must be positive, got {eps}")));
+    }
+    if !p.is_finite() {
+        return Err(bad("the probe point must be finite"));
+    }
+    let mut f = field.evaluator();
+    let mut at = |o: Vec2| ProbeSample { point: p + o, value: f(p + o) };
+    // the four probes: left/right along x, below/above along y
+    let (left, right) = (at(Vec2::new(-eps, 0.0)), at(Vec2::new(eps, 0.0)));
+    let (below, above) = (at(Vec2::new(0.0, -eps)), at(Vec2::new(0.0, eps)));
+    let value = at(Vec2::ZERO).value;
+    // their differences: the gradient, then the normal
+    let gradient = Vec2::new(right.value - left.value, above.value - below.value) / (2.0 * eps);
+    let normal = gradient.try_normalize().unwrap_or(Vec2::Y);
+    Ok(Probe { point: p, eps, value, left, right, below, above, gradient, normal })
+}
+
+/// Move `p` onto the surface: Newton steps `p ← p − f(p)·∇f / |∇f|²` (with a
+/// gradient offset of `eps`), at most 32 of them. For an exact field one step
+/// from nearby lands on the nearest surface point. Returns `p` unchanged where
+/// the gradient vanishes.
+pub fn project_to_surface(field: &Field2, p: Vec2, eps: f32) -> Vec2 {
+    let mut f = field.evaluator();
+    let mut q = p;
+    for _ in 0..32 {
+        let d = f(q);
+        if d.abs() < 1e-6 {
+            break;
+        }
+        let h = eps.max(1e-5);
+        let g = Vec2::new(f(q + Vec2::X * h) - f(q - Vec2::X * h), f(q + Vec2::Y * h) - f(q - Vec2::Y * h)) / (2.0 * h);
+        if g.length_squared() < 1e-12 {
+            break;
+        }
+        q -= g * (d / g.length_squared());
+    }
+    if q.is_finite() { q } else { p }
+}

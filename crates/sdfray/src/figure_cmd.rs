@@ -1,0 +1,201 @@
+//! `sdfray figure`: the article's 2D figures as SVG (and PNG through resvg).
+//!
+//! The flags map one to one onto [`FigureOptions`]; a flag left out keeps the
+//! article's default for that figure. Shapes given with `--circle`, `--box` and
+//! `--ground` replace the built-in scene (a scene file will plug in the same
+//! way, as one more source of an `Sdf`). Rasterizing lives here, not in the
+//! figures library, so that only the binary depends on resvg and only the
+//! binary does IO. Rejected: shelling out to an external rasterizer, which
+//! the user may not have installed.
+
+use crate::output::write_atomic;
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use glam::{Vec2, Vec3};
+use sdfray_field::{Sdf, box2, circle, half_plane};
+use sdfray_figures::{FigureKind, FigureOptions, Rect, render};
+use std::path::PathBuf;
+
+/// The figures (as in the article, plus three that explain its claims).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FigureName {
+    /// One ray sphere-traced towards a circle, with each sample's safe ring.
+    Stepping,
+    /// A fan of rays through circles and a ground line, coloured by stop reason.
+    Scene,
+    /// The four gradient probes around a surface point and the normal.
+    Normal,
+    /// Any 2D scene as a heatmap with iso-distance lines and the zero contour.
+    Field,
+    /// The same ray with fixed steps and with sphere tracing.
+    FixedVsSphere,
+    /// A field with L > 1 traced without and with the 1/L correction.
+    Overshoot,
+}
+
+impl FigureName {
+    fn kind(self) -> FigureKind {
+        match self {
+            FigureName::Stepping => FigureKind::Stepping,
+            FigureName::Scene => FigureKind::Scene,
+            FigureName::Normal => FigureKind::Normal,
+            FigureName::Field => FigureKind::Field,
+            FigureName::FixedVsSphere => FigureKind::FixedVsSphere,
+            FigureName::Overshoot => FigureKind::Overshoot,
+        }
+    }
+}
+
+/// `sdfray figure`.
+#[derive(Args, Debug)]
+pub struct FigureArgs {
+    /// Which figure to draw.
+    #[arg(value_enum)]
+    pub kind: FigureName,
+    /// Output SVG file.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
+    /// Also write a PNG beside the SVG (same name, .png), rasterized by resvg.
+    #[arg(long)]
+    pub png: bool,
+    /// Image size as WIDTHxHEIGHT [default: the figure's, 720x520 or 720x760].
+    #[arg(long, value_name = "WxH")]
+    pub size: Option<String>,
+    /// A circle of radius R at (X, Y); repeat for more. Shapes replace the built-in scene.
+    #[arg(long, value_name = "X,Y,R", allow_hyphen_values = true, value_parser = floats::<3>)]
+    pub circle: Vec<[f32; 3]>,
+    /// A box with half extents (W, H) centred at (X, Y); repeat for more.
+    #[arg(long = "box", value_name = "X,Y,W,H", allow_hyphen_values = true, value_parser = floats::<4>)]
+    pub boxes: Vec<[f32; 4]>,
+    /// A ground line at height Y (inside below it).
+    #[arg(long, value_name = "Y", allow_hyphen_values = true)]
+    pub ground: Option<f32>,
+    /// Stretch the scene by (SX, SY): a non-uniform scale, Lipschitz bound max/min.
+    #[arg(long, value_name = "SX,SY", value_parser = floats::<2>)]
+    pub stretch: Option<[f32; 2]>,
+    /// The ray origin.
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = floats::<2>)]
+    pub origin: Option<[f32; 2]>,
+    /// The ray direction (the centre of the fan for `scene`).
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = floats::<2>, conflicts_with = "angle")]
+    pub dir: Option<[f32; 2]>,
+    /// The ray direction as an angle in degrees, counter-clockwise from +x.
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub angle: Option<f32>,
+    /// Number of rays in the fan (`scene`).
+    #[arg(long, value_name = "N")]
+    pub rays: Option<u32>,
+    /// Spread of the fan in degrees (`scene`).
+    #[arg(long, value_name = "DEG")]
+    pub spread: Option<f32>,
+    /// Hit threshold: a hit when the safe distance falls below E [default: 0.001].
+    #[arg(long, value_name = "E")]
+    pub epsilon: Option<f32>,
+    /// Step limit: a miss after N steps [default: 64].
+    #[arg(long, value_name = "N")]
+    pub max_steps: Option<u32>,
+    /// Range limit: a miss after travelling D.
+    #[arg(long, value_name = "D")]
+    pub max_distance: Option<f32>,
+    /// Step length of the fixed-step marcher (`fixed-vs-sphere`) [default: 0.4].
+    #[arg(long, value_name = "S")]
+    pub fixed_step: Option<f32>,
+    /// Offset ε of the gradient probes (`normal`) [default: 0.12].
+    #[arg(long, value_name = "E")]
+    pub probe_eps: Option<f32>,
+    /// The probed point (`normal`), moved onto the nearest surface.
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = floats::<2>)]
+    pub point: Option<[f32; 2]>,
+    /// The part of the plane shown [default: the figure's, or fitted to the shapes given].
+    #[arg(long, value_name = "X0,Y0,X1,Y1", allow_hyphen_values = true, value_parser = floats::<4>)]
+    pub view: Option<[f32; 4]>,
+}
+
+/// Parse `N` comma-separated numbers.
+fn floats<const N: usize>(s: &str) -> Result<[f32; N], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let err = || format!("expected {N} comma-separated numbers, got {s:?}");
+    if parts.len() != N {
+        return Err(err());
+    }
+    let mut out = [0.0; N];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        *o = p.parse::<f32>().map_err(|_| err())?;
+        if !o.is_finite() {
+            return Err(err());
+        }
+    }
+    Ok(out)
+}
+
+/// The scene from the shape flags, if any were given.
+fn scene_from_flags(a: &FigureArgs) -> Option<Sdf> {
+    let at = |s: Sdf, x: f32, y: f32| s.translate(Vec3::new(x, y, 0.0));
+    let mut shapes: Vec<Sdf> = a.circle.iter().map(|&[x, y, r]| at(circle(r), x, y)).collect();
+    shapes.extend(a.boxes.iter().map(|&[x, y, w, h]| at(box2(Vec2::new(w, h)), x, y)));
+    shapes.extend(a.ground.map(|y| half_plane(Vec2::Y, -y)));
+    (!shapes.is_empty()).then(|| Sdf::union_all(shapes))
+}
+
+/// The library's options from the flags.
+pub fn options(a: &FigureArgs) -> Result<FigureOptions> {
+    let kind = a.kind.kind();
+    let mut scene = scene_from_flags(a);
+    if let Some([sx, sy]) = a.stretch {
+        if !(sx > 0.0 && sy > 0.0) {
+            bail!("stretch factors must be positive, got {sx},{sy}");
+        }
+        let base = scene.take().unwrap_or_else(|| kind.default_scene());
+        scene = Some(base.scale_xyz(Vec3::new(sx, sy, 1.0)));
+    }
+    let size = a.size.as_deref().map(crate::cli::parse_size).transpose()?;
+    let v2 = |p: [f32; 2]| Vec2::new(p[0], p[1]);
+    let dir = match (a.dir, a.angle) {
+        (Some(d), _) => Some(v2(d)),
+        (None, Some(deg)) => Some(Vec2::from_angle(deg.to_radians())),
+        (None, None) => None,
+    };
+    Ok(FigureOptions {
+        scene,
+        view: a.view.map(|[x0, y0, x1, y1]| Rect::new(Vec2::new(x0, y0), Vec2::new(x1, y1))),
+        size,
+        origin: a.origin.map(v2),
+        dir,
+        rays: a.rays,
+        spread: a.spread,
+        hit_epsilon: a.epsilon,
+        max_steps: a.max_steps,
+        max_distance: a.max_distance,
+        fixed_step: a.fixed_step,
+        probe_eps: a.probe_eps,
+        point: a.point.map(v2),
+    })
+}
+
+/// Rasterize an SVG document to PNG bytes with resvg (system fonts for the labels).
+pub fn rasterize(svg: &str) -> Result<Vec<u8>> {
+    let mut opt = resvg::usvg::Options::default();
+    opt.fontdb_mut().load_system_fonts();
+    let tree = resvg::usvg::Tree::from_str(svg, &opt).context("cannot parse the figure's svg")?;
+    let size = tree.size().to_int_size();
+    let mut pixmap =
+        resvg::tiny_skia::Pixmap::new(size.width(), size.height()).context("cannot allocate the png image")?;
+    resvg::render(&tree, resvg::tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap.encode_png().context("cannot encode the png image")
+}
+
+/// Run `sdfray figure`.
+pub fn run(a: &FigureArgs) -> Result<()> {
+    let opts = options(a)?;
+    let svg = render(a.kind.kind(), &opts)?;
+    let png_path = a.output.with_extension("png");
+    if a.png && png_path == a.output {
+        bail!("with --png the output must be the .svg file, got {}", a.output.display());
+    }
+    write_atomic(&a.output, svg.as_bytes(), &[])?;
+    if a.png {
+        let png = rasterize(&svg)?;
+        write_atomic(&png_path, &png, &[])?;
+    }
+    Ok(())
+}

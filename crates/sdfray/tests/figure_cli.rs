@@ -1,0 +1,204 @@
+//! `sdfray figure`, end to end: the real binary, in a fresh temporary directory
+//! per test (removed afterwards).
+//!
+//! Covered: every figure kind to SVG and PNG (the PNG's size read back), the
+//! shape and ray flags (negative numbers included), every error path (exit code
+//! 2 and one line on stderr starting `error: `), and the committed figures of
+//! docs/figures.md: regenerating them with the commands listed in [`DOCS`]
+//! gives the same bytes. After an intended change, regenerate them with
+//! `SDFRAY_BLESS=1 cargo test --release -p sdfray --test figure_cli`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+const BIN: &str = env!("CARGO_BIN_EXE_sdfray");
+
+/// The figures embedded in docs/figures.md: file name and `sdfray figure` arguments.
+const DOCS: &[(&str, &[&str])] = &[
+    ("stepping.svg", &["stepping"]),
+    ("stepping-miss.svg", &["stepping", "--angle", "40"]),
+    ("scene.svg", &["scene"]),
+    ("scene-step-limit.svg", &["scene", "--max-steps", "16"]),
+    ("field.svg", &["field"]),
+    ("fixed-vs-sphere.svg", &["fixed-vs-sphere"]),
+    ("overshoot.svg", &["overshoot"]),
+    ("normal.svg", &["normal"]),
+    ("normal-corner.svg", &["normal", "--box", "0,0,1,0.5", "--point", "0.95,0.6", "--probe-eps", "0.2"]),
+];
+
+/// A fresh directory under the system temp dir, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> TempDir {
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let n = N.fetch_add(1, Ordering::Relaxed);
+        let p = std::env::temp_dir().join(format!("sdfray-figure-cli-{}-{n}-{tag}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        TempDir(p)
+    }
+
+    fn join(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+
+    fn files(&self) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(&self.0)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn figure(args: &[&str], out: &Path) -> Output {
+    Command::new(BIN).arg("figure").args(args).arg("-o").arg(out).output().expect("run sdfray")
+}
+
+fn ok(args: &[&str], out: &Path) -> String {
+    let o = figure(args, out);
+    assert!(o.status.success(), "sdfray figure {args:?} failed: {}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read_to_string(out).expect("the svg was written")
+}
+
+/// Exit code 2 and exactly one line on stderr, starting `error: `.
+fn fails(args: &[&str], out: &Path) -> String {
+    let o = figure(args, out);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {o:?}");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(err.starts_with("error: "), "{args:?}: {err:?}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err:?}");
+    err
+}
+
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "not a png");
+    let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().unwrap());
+    (be(16), be(20))
+}
+
+#[test]
+fn every_kind_writes_svg_and_png() {
+    let dir = TempDir::new("kinds");
+    for (kind, size) in [
+        ("stepping", (720, 520)),
+        ("scene", (720, 520)),
+        ("normal", (720, 520)),
+        ("field", (720, 520)),
+        ("fixed-vs-sphere", (720, 760)),
+        ("overshoot", (720, 760)),
+    ] {
+        let out = dir.join(&format!("{kind}.svg"));
+        let svg = ok(&[kind, "--png"], &out);
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+        assert!(svg.contains(&format!("viewBox=\"0 0 {} {}\"", size.0, size.1)));
+        let png = std::fs::read(dir.join(&format!("{kind}.png"))).unwrap();
+        assert_eq!(png_size(&png), size, "{kind}");
+    }
+    // nothing but the outputs (no temporary files left)
+    assert_eq!(dir.files().len(), 12, "{:?}", dir.files());
+}
+
+#[test]
+fn flags_set_the_scene_the_rays_and_the_size() {
+    let dir = TempDir::new("flags");
+    let out = dir.join("f.svg");
+    let svg = ok(
+        &[
+            "scene",
+            "--circle",
+            "-1,0.5,0.4",
+            "--circle=0.8,-0.2,0.3",
+            "--box",
+            "0.5,1,0.3,0.2",
+            "--ground",
+            "-0.9",
+            "--origin",
+            "-2.5,0.3",
+            "--angle",
+            "-10",
+            "--rays",
+            "5",
+            "--spread",
+            "40",
+            "--size",
+            "400x300",
+            "--max-steps",
+            "30",
+            "--max-distance",
+            "5",
+            "--epsilon",
+            "0.01",
+        ],
+        &out,
+    );
+    assert!(svg.contains("viewBox=\"0 0 400 300\""));
+    assert_eq!(svg.matches("<g class=\"ray ").count(), 5);
+    assert!(svg.contains("d &lt; ε = 0.01 · t &gt; 5 · 30 steps"), "the stop conditions are printed");
+    // the direction as a vector, a view, and a stretched scene (L = 3)
+    let svg = ok(&["stepping", "--dir", "1,0.2", "--view", "-3,-2,3,2", "--stretch", "3,1"], &out);
+    assert!(svg.contains("L = 3"), "the Lipschitz bound is shown");
+    let svg = ok(&["normal", "--point", "0.2,1.5", "--probe-eps", "0.05"], &out);
+    assert!(svg.contains("ε = 0.05"));
+    let svg = ok(&["fixed-vs-sphere", "--fixed-step", "0.05"], &out);
+    assert!(svg.contains("Fixed steps of 0.05"));
+}
+
+#[test]
+fn bad_flags_are_one_line_errors() {
+    let dir = TempDir::new("errors");
+    let out = dir.join("f.svg");
+    assert!(fails(&["scene", "--rays", "0"], &out).contains("rays"));
+    assert!(fails(&["stepping", "--dir", "0,0"], &out).contains("direction"));
+    assert!(fails(&["stepping", "--size", "10x10"], &out).contains("size"));
+    assert!(fails(&["stepping", "--circle", "0,0,-1"], &out).contains("circle"));
+    assert!(fails(&["stepping", "--stretch", "0,1"], &out).contains("stretch"));
+    assert!(fails(&["stepping", "--max-steps", "0"], &out).contains("max steps"));
+    assert!(fails(&["normal", "--probe-eps", "0"], &out).contains("probe offset"));
+    assert!(fails(&["stepping", "--png"], &dir.join("f.png")).contains(".svg"));
+    assert!(fails(&["stepping"], &dir.join("missing/f.svg")).contains("does not exist"));
+    assert!(dir.files().is_empty(), "a failed figure writes nothing: {:?}", dir.files());
+    // flags that do not parse are clap's usage errors: exit 2, `error: …` first
+    for (args, says) in [(&["nope"][..], "nope"), (&["stepping", "--origin", "1"][..], "2 comma-separated numbers")] {
+        let o = figure(args, &out);
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.starts_with("error: ") && err.lines().next().unwrap().contains(says), "{err}");
+    }
+}
+
+/// The SVGs committed under docs/figures/ are what the CLI makes.
+#[test]
+fn docs_figures_regenerate_identically() {
+    let docs = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/figures");
+    let bless = std::env::var_os("SDFRAY_BLESS").is_some_and(|v| v == "1");
+    let dir = TempDir::new("docs");
+    let mut stale = Vec::new();
+    for (name, args) in DOCS {
+        if bless {
+            ok(args, &docs.join(name));
+            continue;
+        }
+        let fresh = ok(args, &dir.join(name));
+        match std::fs::read_to_string(docs.join(name)) {
+            Ok(committed) if committed == fresh => {}
+            Ok(_) => stale.push(format!("{name} differs from `sdfray figure {}`", args.join(" "))),
+            Err(_) => stale.push(format!("{name} is missing")),
+        }
+    }
+    assert!(stale.is_empty(), "docs/figures is stale (regenerate with SDFRAY_BLESS=1):\n{}", stale.join("\n"));
+    // and docs/figures.md embeds every one of them
+    let md = std::fs::read_to_string(docs.join("../figures.md")).expect("docs/figures.md");
+    for (name, _) in DOCS {
+        assert!(md.contains(&format!("figures/{name}")), "docs/figures.md does not embed {name}");
+    }
+}
