@@ -191,7 +191,11 @@ pub struct IntervalEval<'t> {
 impl<'t> IntervalEval<'t> {
     /// An evaluator for `tape`.
     pub fn new(tape: &'t Tape) -> Self {
-        IntervalEval { tape, regs: vec![Interval::point(0.0); tape.ssa().len()], choices: vec![Choice::Both; tape.ssa().len()] }
+        IntervalEval {
+            tape,
+            regs: vec![Interval::point(0.0); tape.ssa().len()],
+            choices: vec![Choice::Both; tape.ssa().len()],
+        }
     }
 
     /// The tape this evaluator runs.
@@ -283,7 +287,8 @@ impl<'t> IntervalEval<'t> {
                     let (b, c) = (r[ins.b as usize], r[ins.c as usize]);
                     let amp = kind.amplitude();
                     let ((ma, ra), (mb, rb), (mc, rc)) = (a.centre(), b.centre(), c.centre());
-                    let half = if kind.is_3d() { (ra * ra + rb * rb + rc * rc).sqrt() } else { (ra * ra + rb * rb).sqrt() };
+                    let half =
+                        if kind.is_3d() { (ra * ra + rb * rb + rc * rc).sqrt() } else { (ra * ra + rb * rb).sqrt() };
                     if half.is_finite() && half * kind.lipschitz() < amp {
                         let v = noise::eval(kind, ins.imm, ma, mb, mc);
                         let d = half * kind.lipschitz();

@@ -222,11 +222,14 @@ impl<T: Num> V2<T> {
     pub fn scale_c(self, s: f32) -> Self {
         v2(self.x * s, self.y * s)
     }
-    /// Component-wise add.
+    /// Component-wise add (a method, not `std::ops::Add`, so generic formulas
+    /// need no extra trait bounds).
+    #[allow(clippy::should_implement_trait)]
     pub fn add(self, o: Self) -> Self {
         v2(self.x + o.x, self.y + o.y)
     }
-    /// Component-wise subtract.
+    /// Component-wise subtract (a method, like [`add`](Self::add)).
+    #[allow(clippy::should_implement_trait)]
     pub fn sub(self, o: Self) -> Self {
         v2(self.x - o.x, self.y - o.y)
     }
@@ -285,11 +288,14 @@ impl<T: Num> V3<T> {
     pub fn scale_c(self, s: f32) -> Self {
         v3(self.x * s, self.y * s, self.z * s)
     }
-    /// Component-wise add.
+    /// Component-wise add (a method, not `std::ops::Add`, so generic formulas
+    /// need no extra trait bounds).
+    #[allow(clippy::should_implement_trait)]
     pub fn add(self, o: Self) -> Self {
         v3(self.x + o.x, self.y + o.y, self.z + o.z)
     }
-    /// Component-wise subtract.
+    /// Component-wise subtract (a method, like [`add`](Self::add)).
+    #[allow(clippy::should_implement_trait)]
     pub fn sub(self, o: Self) -> Self {
         v3(self.x - o.x, self.y - o.y, self.z - o.z)
     }

@@ -300,8 +300,8 @@ impl Tape {
             last_use[o as usize] = usize::MAX;
         }
         let mut reg_of = vec![u32::MAX; ssa.len()];
-        for i in 0..INPUT_REGS {
-            reg_of[i] = i as u32;
+        for (i, r) in reg_of.iter_mut().enumerate().take(INPUT_REGS) {
+            *r = i as u32;
         }
         let mut free: Vec<u32> = Vec::new();
         let mut nregs = INPUT_REGS;

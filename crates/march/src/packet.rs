@@ -16,6 +16,9 @@
 //!
 //! [`RayState`]: crate::RayState
 
+// lane loops index several structure-of-arrays fields by the same lane number
+#![allow(clippy::needless_range_loop)]
+
 use crate::scalar::Ray;
 use crate::settings::{MarchSettings, Method};
 use crate::trace::{Outcome, Trace};
@@ -256,9 +259,8 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings) -> bool {
                 // relaxed steps must keep consecutive safe spheres overlapping and must
                 // not land inside (a crossed surface), as in RayState
                 let crossed = (r < 0.0) & (ln.last_step[l] > 0.0);
-                let fail = (ln.omega[l] > 1.0)
-                    & (ln.steps[l] > 0)
-                    & (crossed | (r.abs() + ln.last_r[l] < ln.last_step[l]));
+                let fail =
+                    (ln.omega[l] > 1.0) & (ln.steps[l] > 0) & (crossed | (r.abs() + ln.last_r[l] < ln.last_step[l]));
                 let hit = !fail & (r < eps);
                 let keep = !fail & !hit;
                 let step = r * ln.omega[l] * scale;

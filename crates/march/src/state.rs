@@ -82,8 +82,11 @@ impl RayState {
             }
             Method::Sphere | Method::Relaxed { .. } => {
                 // over-relaxation check: the previous sphere and this one must overlap,
-                // otherwise the relaxed step may have jumped over a surface
-                if self.omega > 1.0 && self.steps > 1 && r.abs() + self.last_r < self.last_step {
+                // otherwise the relaxed step may have jumped over a surface; and a step
+                // that landed inside (r < 0) did cross one (the spheres of a head-on
+                // approach to a flat face only touch: |r| + last_r == last_step)
+                let crossed = r < 0.0 && self.last_step > 0.0;
+                if self.omega > 1.0 && self.steps > 1 && (crossed || r.abs() + self.last_r < self.last_step) {
                     let back = self.last_t + self.last_r * s.step_scale;
                     let delta = back - self.t;
                     self.t = back;

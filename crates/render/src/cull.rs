@@ -64,7 +64,7 @@ fn cell_box(cam: &CameraRays, x0: u32, y0: u32, w: u32, h: u32, ta: f32, tb: f32
         cam.ray(x0, y0 + h - 1, Vec2::new(0.0, 1.0)),
         cam.ray(x0 + w - 1, y0 + h - 1, Vec2::ONE),
     ];
-    let centre = cam.ray(x0 + w / 2, y0 + h / 2, Vec2::new(if w % 2 == 0 { 0.0 } else { 0.5 }, if h % 2 == 0 { 0.0 } else { 0.5 }));
+    let centre = cam.ray(x0 + w / 2, y0 + h / 2, Vec2::new(if w.is_multiple_of(2) { 0.0 } else { 0.5 }, if h.is_multiple_of(2) { 0.0 } else { 0.5 }));
     let mut lo = Vec3::INFINITY;
     let mut hi = Vec3::NEG_INFINITY;
     let mut cos_min = 1.0f32;

@@ -77,10 +77,10 @@ impl Light {
         if !(self.intensity.is_finite() && self.intensity >= 0.0) {
             return Err("light: intensity must be non-negative".into());
         }
-        if let Shadows::Soft { k } = self.shadows {
-            if !(k.is_finite() && k > 0.0) {
-                return Err(format!("light: soft shadow k must be positive, got {k}"));
-            }
+        if let Shadows::Soft { k } = self.shadows
+            && !(k.is_finite() && k > 0.0)
+        {
+            return Err(format!("light: soft shadow k must be positive, got {k}"));
         }
         Ok(())
     }

@@ -48,9 +48,9 @@ pub fn by_name(name: &str) -> Option<Scene> {
 
 fn checker_floor() -> Material {
     Material {
-        color: Vec3::splat(0.8),
+        color: Vec3::splat(0.75),
         specular: 0.05,
-        pattern: Pattern::Checker { other: Vec3::splat(0.45), scale: 1.0 },
+        pattern: Pattern::Checker { other: Vec3::splat(0.3), scale: 1.0 },
         ..Material::default()
     }
 }
@@ -85,24 +85,31 @@ pub fn showcase_field() -> Sdf {
 pub fn showcase() -> Scene {
     let settings = RenderSettings {
         reflections: 2,
-        fog: Some(Fog { color: Vec3::new(0.7, 0.76, 0.85), density: 0.025 }),
+        fog: Some(Fog { color: Vec3::new(0.62, 0.7, 0.82), density: 0.012 }),
+        ambient: 0.22,
+        sky: Sky { zenith: Vec3::new(0.18, 0.36, 0.75), horizon: Vec3::new(0.62, 0.7, 0.82), ground: Vec3::splat(0.3) },
         ..RenderSettings::default()
     };
     Scene::new(showcase_field())
         .with_camera(Camera::look_at(Vec3::new(0.5, 2.4, -6.5), Vec3::new(0.3, 0.8, 0.3), 42.0))
         .with_lights(vec![
-            Light { intensity: 1.1, shadows: Shadows::Soft { k: 12.0 }, ..Light::sun(Vec3::new(-0.6, 0.75, -0.35)) },
+            Light {
+                intensity: 1.6,
+                color: Vec3::new(1.0, 0.93, 0.82),
+                shadows: Shadows::Soft { k: 12.0 },
+                ..Light::sun(Vec3::new(-0.6, 0.75, -0.35))
+            },
             Light {
                 kind: LightKind::Point { position: Vec3::new(3.0, 3.0, -3.0) },
                 color: Vec3::new(1.0, 0.85, 0.6),
-                intensity: 4.0,
+                intensity: 3.0,
                 shadows: Shadows::Hard,
             },
         ])
-        .with_material(1, Material { color: Vec3::new(0.9, 0.42, 0.22), specular: 0.5, ..Material::default() })
-        .with_material(2, Material { color: Vec3::new(0.25, 0.55, 0.9), specular: 0.6, shininess: 64.0, ..Material::default() })
+        .with_material(1, Material { color: Vec3::new(0.85, 0.25, 0.08), specular: 0.5, ..Material::default() })
+        .with_material(2, Material { color: Vec3::new(0.08, 0.3, 0.85), specular: 0.6, shininess: 64.0, ..Material::default() })
         .with_material(3, Material { color: Vec3::splat(0.9), specular: 0.9, shininess: 128.0, reflectivity: 0.7, ..Material::default() })
-        .with_material(4, Material { color: Vec3::new(0.35, 0.8, 0.4), ..Material::default() })
+        .with_material(4, Material { color: Vec3::new(0.12, 0.6, 0.2), ..Material::default() })
         .with_material(5, Material { reflectivity: 0.15, ..checker_floor() })
         .with_settings(settings)
 }

@@ -138,7 +138,7 @@ impl RenderSettings {
             return Err(format!("normal epsilon must be positive, got {}", self.normal_epsilon));
         }
         if let Some(ao) = &self.ao {
-            if !(1..=16).contains(&ao.samples) || !(ao.distance.is_finite() && ao.distance > 0.0) {
+            if !((1..=16).contains(&ao.samples) && ao.distance.is_finite() && ao.distance > 0.0) {
                 return Err("ao: samples must be 1 to 16 and distance positive".into());
             }
             if !(ao.strength.is_finite() && ao.strength >= 0.0) {
@@ -148,10 +148,10 @@ impl RenderSettings {
         if self.reflections > 8 {
             return Err(format!("reflections must be at most 8, got {}", self.reflections));
         }
-        if let Some(f) = &self.fog {
-            if !(f.density.is_finite() && f.density >= 0.0 && f.color.is_finite()) {
-                return Err("fog: density must be non-negative".into());
-            }
+        if let Some(f) = &self.fog
+            && !(f.density.is_finite() && f.density >= 0.0 && f.color.is_finite())
+        {
+            return Err("fog: density must be non-negative".into());
         }
         if !(self.exposure.is_finite() && self.exposure > 0.0) {
             return Err("exposure must be positive".into());

@@ -277,8 +277,11 @@ impl<'t> Shader<'t> {
         }
         // ambient occlusion
         let eval = self.marcher.evaluator();
+        // (reflected surfaces are seen small and blended: they skip AO)
         let ao = match &s.ao {
-            Some(ao) if ao.strength > 0.0 => ambient_occlusion(eval, ao, inv_l, &hits.p, &hits.n, &mut self.stats),
+            Some(ao) if ao.strength > 0.0 && depth == 0 => {
+                ambient_occlusion(eval, ao, inv_l, &hits.p, &hits.n, &mut self.stats)
+            }
             _ => vec![1.0; nh],
         };
         // ambient sky light
@@ -351,9 +354,9 @@ impl<'t> Shader<'t> {
         }
         // distance fog
         if let Some(f) = &s.fog {
-            for i in 0..nh {
-                let a = 1.0 - (-f.density * hits.t[i]).exp();
-                col[i] = col[i].lerp(f.color, a);
+            for (c, t) in col.iter_mut().zip(&hits.t) {
+                let a = 1.0 - (-f.density * t).exp();
+                *c = c.lerp(f.color, a);
             }
         }
         for (k, &i) in hits.index.iter().enumerate() {
