@@ -77,7 +77,8 @@ fn showcase() -> Sdf {
     let pill = capsule(Vec3::new(0.5, 0.3, -1.6), Vec3::new(2.0, 0.3, -1.2), 0.3);
     let post = capped_cylinder(0.9, 0.25).translate(Vec3::new(-0.5, 0.9, 2.0));
     let slab = box3(Vec3::new(0.6, 0.15, 0.6)).translate(Vec3::new(1.5, 0.15, 1.8));
-    let blob = ball.smooth_union(&ball2, 0.5).smooth_union(&ball3, 0.4).smooth_union(&cube, 0.4).smooth_union(&ball4, 0.3);
+    let blob =
+        ball.smooth_union(&ball2, 0.5).smooth_union(&ball3, 0.4).smooth_union(&cube, 0.4).smooth_union(&ball4, 0.3);
     Sdf::union_all([blob, ring, pill, post, slab, plane(Vec3::Y, 0.0)])
 }
 
@@ -292,7 +293,10 @@ fn main() {
         "| {:<9} | {:>6} | {:>4} | {:>11} | {:>11} | {:>11} | {:>11} | {:>11} | {:>10} |",
         "field", "instrs", "regs", "point M/s", "batch M/s", "tree M/s", "hand M/s", "batch÷point", "batch÷hand"
     );
-    println!("|:{:-<10}|{:->7}:|{:->5}:|{:->12}:|{:->12}:|{:->12}:|{:->12}:|{:->12}:|{:->11}:|", "", "", "", "", "", "", "", "", "");
+    println!(
+        "|:{:-<10}|{:->7}:|{:->5}:|{:->12}:|{:->12}:|{:->12}:|{:->12}:|{:->12}:|{:->11}:|",
+        "", "", "", "", "", "", "", "", ""
+    );
     for (((name, _), tape), [point, batch, reference, hand]) in fields.iter().zip(&tapes).zip(&rows) {
         println!(
             "| {:<9} | {:>6} | {:>4} | {:>11.1} | {:>11.1} | {:>11.1} | {:>11.1} | {:>10.1}× | {:>9.2}× |",

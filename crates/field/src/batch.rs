@@ -12,8 +12,10 @@ use crate::noise;
 use crate::tape::{Instr, OpCode, Tape};
 use std::sync::OnceLock;
 
-/// Points per block: 64 lanes = 4 AVX-512 vectors per op.
-pub const LANES: usize = 64;
+/// Points per block: 256 lanes = 16 AVX-512 vectors per op (measured: 64 lanes
+/// spent a third of the time decoding ops; 256 amortize it and still fit in L1
+/// for the short pruned tapes).
+pub const LANES: usize = 256;
 
 /// One register: a block of lanes, aligned to a cache line. With the `Vec`'s default
 /// 4-byte alignment the allocator puts blocks 16 or 32 bytes off a line, and then
@@ -82,6 +84,12 @@ pub struct BatchEval<'t> {
 impl<'t> BatchEval<'t> {
     /// An evaluator for `tape`.
     pub fn new(tape: &'t Tape) -> Self {
+        // the kernel's safety rests on these: check them once per tape, not per op
+        let n = tape.nregs() as u32;
+        for ins in tape.instrs() {
+            assert!(ins.out < n && ins.a < n && ins.b < n && ins.c < n, "register out of range");
+            assert!(ins.out != ins.a && ins.out != ins.b && ins.out != ins.c, "output aliases an operand");
+        }
         BatchEval { tape, regs: vec![Block([0.0; LANES]); tape.nregs()], level: simd_level() }
     }
 
@@ -102,7 +110,7 @@ impl<'t> BatchEval<'t> {
         while start < n {
             let len = (n - start).min(LANES);
             self.load(start, len, xs, ys, zs);
-            self.run_width(len.div_ceil(16) * 16);
+            self.run_width(len);
             out[start..start + len].copy_from_slice(&self.regs[r_out][..len]);
             start += len;
         }
@@ -120,7 +128,7 @@ impl<'t> BatchEval<'t> {
         while start < n {
             let len = (n - start).min(LANES);
             self.load(start, len, xs, ys, zs);
-            self.run_width(len.div_ceil(16) * 16);
+            self.run_width(len);
             for (o, &r) in outs.iter_mut().zip(self.tape.outputs()) {
                 o[start..start + len].copy_from_slice(&self.regs[r as usize][..len]);
             }
@@ -137,10 +145,11 @@ impl<'t> BatchEval<'t> {
     }
 
     /// Run the tape on the first `width` lanes of the input block (rounded up to a
-    /// multiple of 16; lanes past `width` hold whatever the inputs held) and return
+    /// power-of-two count of 16-lane vectors; lanes past `width` hold whatever the
+    /// inputs held) and return
     /// the first output's block.
     pub fn run_block(&mut self, width: usize) -> &[f32; LANES] {
-        self.run_width(width.clamp(1, LANES).div_ceil(16) * 16);
+        self.run_width(width);
         &self.regs[self.tape.outputs()[0] as usize].0
     }
 
@@ -185,10 +194,12 @@ unsafe fn kernel_avx2(instrs: &[Instr], regs: &mut [Block], width: usize) {
 /// multiple of 16: whole AVX-512 vectors).
 #[inline(always)]
 fn kernel(instrs: &[Instr], regs: &mut [Block], width: usize) {
+    // round up to a power-of-two count of 16-lane vectors: five copies of the kernel
     match width {
-        16 => kernel_n::<16>(instrs, regs),
-        32 => kernel_n::<32>(instrs, regs),
-        48 => kernel_n::<48>(instrs, regs),
+        0..=16 => kernel_n::<16>(instrs, regs),
+        17..=32 => kernel_n::<32>(instrs, regs),
+        33..=64 => kernel_n::<64>(instrs, regs),
+        65..=128 => kernel_n::<128>(instrs, regs),
         _ => kernel_n::<LANES>(instrs, regs),
     }
 }
@@ -200,10 +211,10 @@ fn kernel_n<const N: usize>(instrs: &[Instr], regs: &mut [Block]) {
     let base = regs.as_mut_ptr();
     let n = regs.len();
     for ins in instrs {
-        assert!((ins.out as usize) < n && (ins.a as usize) < n && (ins.b as usize) < n && (ins.c as usize) < n);
+        debug_assert!((ins.out as usize) < n && (ins.a as usize) < n && (ins.b as usize) < n && (ins.c as usize) < n);
         // unused operands point at register 0 (x), which is never an output
-        assert!(ins.out != ins.a && ins.out != ins.b && ins.out != ins.c);
-        // SAFETY: indices are in bounds (checked above), and the register allocator
+        debug_assert!(ins.out != ins.a && ins.out != ins.b && ins.out != ins.c);
+        // SAFETY: indices are in bounds (checked in `BatchEval::new`), and the register allocator
         // never assigns an instruction's output to one of its operands, so `o` does
         // not alias `a`, `b` or `c` for any operand the op reads.
         let (o, a, b, c) = unsafe {

@@ -672,18 +672,13 @@ fn material_tapes_agree_with_distance_tapes() {
 #[test]
 fn simd_level_matches_the_cpu() {
     let level = simd_level();
-    let expected = if std::env::var_os("SDFRAY_NO_SIMD").is_some() {
-        SimdLevel::Baseline
-    } else {
-        detected_level()
-    };
+    let expected = if std::env::var_os("SDFRAY_NO_SIMD").is_some() { SimdLevel::Baseline } else { detected_level() };
     assert_eq!(level, expected);
 }
 
 #[cfg(target_arch = "x86_64")]
 fn detected_level() -> SimdLevel {
-    if is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512vl") && is_x86_feature_detected!("fma")
-    {
+    if is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512vl") && is_x86_feature_detected!("fma") {
         SimdLevel::Avx512
     } else if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
         SimdLevel::Avx2
@@ -857,7 +852,11 @@ fn pruned_tapes_agree_inside_their_box() {
             let inside: Vec<Vec3> = (0..40).map(|_| r.in_box(lo, hi)).collect();
             for p in corners(lo, hi).chain(inside) {
                 let (full, pruned) = (pe.eval(p), ps.eval(p));
-                assert!(same_bits(full, pruned), "seed {seed}: pruned {pruned} vs full {full} at {p} for {}", describe(&s));
+                assert!(
+                    same_bits(full, pruned),
+                    "seed {seed}: pruned {pruned} vs full {full} at {p} for {}",
+                    describe(&s)
+                );
             }
         }
     }
@@ -1146,14 +1145,17 @@ fn rigid(r: &mut Pcg, s: Sdf) -> Sdf {
     s.rotate(r.dir(), r.range(-180.0, 180.0)).scale(r.range(1.0, 2.0)).translate(r.vec3(-1.0, 1.0))
 }
 
-/// Exact fields whose level sets near the surface curve with radius at least ~1:
-/// forward differences are first order, with an error of about ε·κ/2, so sharp
-/// edges (κ = 1/distance) are left to the analytic box test below.
+/// Exact fields whose level sets near the surface curve with radius at least ~1,
+/// within a few units of the origin: forward differences are first order (an
+/// error of about ε·κ/2) and lose about ulp(|p|)/ε to rounding, so sharp edges
+/// (κ = 1/distance) are left to the analytic box test below, and big shapes (a
+/// torus, whose tube and hole both curve) out.
 #[test]
 fn gradients_are_unit_near_smooth_exact_surfaces() {
     let mut r = Pcg::new(77);
-    for i in 0..60 {
-        let s = match i % 5 {
+    for i in 0..75 {
+        let kind = i % 5;
+        let s = match kind {
             0 => sphere(r.range(1.0, 2.0)),
             1 => {
                 let rad = r.range(1.0, 1.2);
@@ -1161,28 +1163,29 @@ fn gradients_are_unit_near_smooth_exact_surfaces() {
             }
             2 => capsule(r.vec3(-1.0, 1.0), r.vec3(-1.0, 1.0), r.range(1.0, 1.5)),
             3 => plane(r.dir(), r.range(-1.0, 1.0)),
-            _ => circle(r.range(1.0, 2.0)).extrude(3.0).intersect(&plane(Vec3::Z, -2.0)),
+            _ => capped_cylinder(3.0, r.range(1.0, 2.0)),
         };
-        let s = if i % 5 == 4 { s } else { rigid(&mut r, s) };
+        assert!(s.is_exact(), "shape {i} ({}) should be exact", s.kind_name());
+        // the cylinder's rims are edges: keep its samples to the side (|y| < 2)
+        let (s, sample) = if kind == 4 {
+            (s, Region::Box(Vec3::new(-4.0, -2.0, -4.0), Vec3::new(4.0, 2.0, 4.0)))
+        } else {
+            let moved = rigid(&mut r, s);
+            let region = Region::around(&moved);
+            (moved, region)
+        };
         let tape = s.compile().unwrap();
         let mut pe = PointEval::new(&tape);
-        let b = Region::around(&s);
         let mut found = 0;
         while found < 50 {
-            let p = b.sample(&mut r);
+            let p = sample.sample(&mut r);
             let d = pe.eval(p);
             // just outside, and (spheres, planes) just inside
-            let inside_ok = i % 5 == 0 || i % 5 == 3;
+            let inside_ok = kind == 0 || kind == 3;
             if (0.005..0.2).contains(&d) || (inside_ok && (-0.2..-0.005).contains(&d)) {
-                if i % 5 == 4 && p.z.abs() > 1.5 {
-                    continue; // the cap edges of the cut cylinder
-                }
-                check_gradient(&format!("shape {i} {}", s.kind_name()), &mut pe, p, None);
+                check_gradient(&format!("shape {i} {}", describe(&s)), &mut pe, p, None);
                 found += 1;
             }
-        }
-        if i % 5 != 4 {
-            assert!(s.is_exact(), "shape {i} should be exact");
         }
     }
 }
@@ -1356,7 +1359,10 @@ fn bad_operator_parameters_are_errors() {
         ("twist repeat", a.repeat(Vec3::new(3.0, 0.0, 0.0)).twist(0.5)),
         ("bend union with a plane", (&a | &plane(Vec3::Y, 0.0)).bend(0.5)),
     ] {
-        assert_eq!(expect_err(what, &s), FieldError::Unbounded(if what.starts_with("twist") { "twist" } else { "bend" }));
+        assert_eq!(
+            expect_err(what, &s),
+            FieldError::Unbounded(if what.starts_with("twist") { "twist" } else { "bend" })
+        );
     }
 
     // an error anywhere below reaches the root, through every kind of node

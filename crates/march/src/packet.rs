@@ -160,12 +160,12 @@ impl<'t> PacketMarcher<'t> {
             let level = sdfray_field::simd_level();
             {
                 let (xs, ys, zs) = self.eval.block_inputs();
-                points_mv(level, &ln, xs, ys, zs);
+                points_mv(level, &ln, xs, ys, zs, w);
             }
             // evaluate the block once
             let ds = *self.eval.run_block(w);
             // advance all lanes at once (the RayState rule, vectorized)
-            let any_done = advance_mv(level, &mut ln, &ds, inv_l, s);
+            let any_done = advance_mv(level, &mut ln, &ds, inv_l, s, w);
             if !any_done {
                 continue;
             }
@@ -225,13 +225,13 @@ macro_rules! multiversion {
     };
 }
 
-multiversion!(fn points_mv(ln: &Lanes, xs: &mut F, ys: &mut F, zs: &mut F) -> () => points);
-multiversion!(fn advance_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings) -> bool => advance);
+multiversion!(fn points_mv(ln: &Lanes, xs: &mut F, ys: &mut F, zs: &mut F, w: usize) -> () => points);
+multiversion!(fn advance_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool => advance);
 
 /// Sample points of all lanes: `origin + dir · t`.
 #[inline(always)]
-fn points(ln: &Lanes, xs: &mut F, ys: &mut F, zs: &mut F) {
-    for l in 0..LANES {
+fn points(ln: &Lanes, xs: &mut F, ys: &mut F, zs: &mut F, w: usize) {
+    for l in 0..w.min(LANES) {
         xs[l] = ln.ox[l] + ln.dx[l] * ln.t[l];
         ys[l] = ln.oy[l] + ln.dy[l] * ln.t[l];
         zs[l] = ln.oz[l] + ln.dz[l] * ln.t[l];
@@ -241,11 +241,12 @@ fn points(ln: &Lanes, xs: &mut F, ys: &mut F, zs: &mut F) {
 /// Advance every lane by its sample (branch-free, so it vectorizes); returns
 /// whether any live lane finished.
 #[inline(always)]
-fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings) -> bool {
+fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool {
+    let w = w.min(LANES);
     let (eps, scale, max_steps) = (s.hit_epsilon, s.step_scale, s.max_steps);
     match s.method {
         Method::Fixed { step } => {
-            for l in 0..LANES {
+            for l in 0..w {
                 // the naive baseline: a hit only if a sample lands near or inside
                 let hit = ds[l] * inv_l < eps;
                 ln.steps[l] += 1;
@@ -253,7 +254,7 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings) -> bool {
             }
         }
         Method::Sphere | Method::Relaxed { .. } => {
-            for l in 0..LANES {
+            for l in 0..w {
                 // the safe distance: no surface is closer than d / L
                 let r = ds[l] * inv_l;
                 // relaxed steps must keep consecutive safe spheres overlapping and must
@@ -278,13 +279,13 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings) -> bool {
         }
     }
     if let Method::Fixed { .. } = s.method {
-        for l in 0..LANES {
+        for l in 0..w {
             ln.done[l] = if ds[l] * inv_l < eps { HIT } else { 0 };
         }
     }
     // the range and step limits, in the order RayState checks them
     let mut any = 0u32;
-    for l in 0..LANES {
+    for l in 0..w {
         let code = if ln.done[l] != 0 {
             HIT
         } else if ln.t[l] > ln.t_max[l] {

@@ -125,12 +125,12 @@ pub struct RenderArgs {
     /// Marching method [default: the scene's, normally sphere].
     #[arg(long, value_enum)]
     pub march: Option<MarchKind>,
-    /// Relaxation factor ω for --march relaxed, in [1, 2).
-    #[arg(long, value_name = "W", default_value_t = 1.6, allow_negative_numbers = true)]
-    pub relaxation: f32,
-    /// Step length for --march fixed.
-    #[arg(long, value_name = "S", default_value_t = 0.05, allow_negative_numbers = true)]
-    pub fixed_step: f32,
+    /// Relaxation factor ω for --march relaxed, in [1, 2) [default: 1.6].
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
+    pub relaxation: Option<f32>,
+    /// Step length for --march fixed [default: 0.05].
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub fixed_step: Option<f32>,
     /// Hit threshold: a hit when the safe distance falls below E.
     #[arg(long, value_name = "E", allow_negative_numbers = true)]
     pub epsilon: Option<f32>,

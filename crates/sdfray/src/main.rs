@@ -13,7 +13,22 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = cli::Cli::parse();
+    let cli = match cli::Cli::try_parse() {
+        Ok(c) => c,
+        // --help and --version print as clap formats them
+        Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion) => {
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        // usage errors: one line, like every other error
+        Err(e) => {
+            let text = e.to_string();
+            let line = text.lines().next().unwrap_or("error: invalid arguments").trim_end();
+            let line = if line.starts_with("error:") { line.to_string() } else { format!("error: {line}") };
+            eprintln!("{line} (see --help)");
+            return ExitCode::from(2);
+        }
+    };
     // no subcommand: render the showcase with every default
     let command = cli.command.unwrap_or_else(|| {
         cli::Cli::parse_from(["sdfray", "render"]).command.expect("render parses")

@@ -1,7 +1,7 @@
 //! `sdfray render`: a scene to an image, with AOVs and statistics.
 
 use crate::cli::{CameraKind, MarchKind, ModeKind, NormalsKind, RenderArgs, StatsFormat, parse_size};
-use crate::output::{sibling, write_atomic};
+use crate::output::{check_output, sibling, write_all_atomic};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use sdfray_field::GradientMethod;
@@ -16,11 +16,17 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
     if let Some(n) = a.spp {
         s.spp = n;
     }
+    if a.relaxation.is_some() && a.march != Some(MarchKind::Relaxed) {
+        bail!("--relaxation needs --march relaxed");
+    }
+    if a.fixed_step.is_some() && a.march != Some(MarchKind::Fixed) {
+        bail!("--fixed-step needs --march fixed");
+    }
     if let Some(m) = a.march {
         s.march.method = match m {
             MarchKind::Sphere => Method::Sphere,
-            MarchKind::Fixed => Method::Fixed { step: a.fixed_step },
-            MarchKind::Relaxed => Method::Relaxed { omega: a.relaxation },
+            MarchKind::Fixed => Method::Fixed { step: a.fixed_step.unwrap_or(0.05) },
+            MarchKind::Relaxed => Method::Relaxed { omega: a.relaxation.unwrap_or(1.6) },
         };
     }
     if let Some(e) = a.epsilon {
@@ -154,13 +160,39 @@ pub fn render_with_progress(c: &sdfray_render::Compiled, o: &RenderOptions) -> R
 
 /// `sdfray render`.
 pub fn run(a: &RenderArgs) -> Result<()> {
+    match (&a.file, a.watch) {
+        (Some(file), true) => crate::scene_cmd::watch(file, |inputs| render_once(a, inputs)),
+        (None, true) => bail!("--watch needs a scene file: sdfray render --watch scene.rhai"),
+        _ => render_once(a, &mut Vec::new()),
+    }
+}
+
+/// One render; the files a scene script read go to `inputs` (never overwritten).
+fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
     let (w, h) = parse_size(&a.size)?;
-    let name = a.scene.clone().unwrap_or_else(|| "showcase".into());
-    let mut scene = scenes::by_name(&name).with_context(|| {
-        let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();
-        format!("unknown scene {name:?} (expected one of: {})", names.join(", "))
-    })?;
-    let inputs: Vec<PathBuf> = Vec::new();
+    let (name, mut scene) = match &a.file {
+        Some(file) => {
+            if a.scene.is_some() {
+                bail!("give a scene file or --scene, not both");
+            }
+            let loaded = crate::scene_cmd::load(file, &a.limit, inputs)?;
+            let name = crate::scene_cmd::stem(file);
+            match loaded.content {
+                sdfray_scene::Content::Scene(s) => (name, *s),
+                sdfray_scene::Content::Figure(f) => {
+                    return crate::scene_cmd::render_figure(a, &f, &name, (w, h), inputs);
+                }
+            }
+        }
+        None => {
+            let name = a.scene.clone().unwrap_or_else(|| "showcase".into());
+            let scene = scenes::by_name(&name).with_context(|| {
+                let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();
+                format!("unknown scene {name:?} (expected one of: {})", names.join(", "))
+            })?;
+            (name, scene)
+        }
+    };
     apply_overrides(&mut scene, a)?;
     let aovs = parse_aovs(&a.aov)?;
     let out = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{name}.png")));
@@ -168,6 +200,8 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if ext != "png" && ext != "exr" {
         bail!("output must end in .png or .exr, got {}", out.display());
     }
+    // fail before the work, not after it
+    check_output(&out, inputs)?;
     let compiled = scene.compile()?;
     let mode = match a.mode {
         ModeKind::Shaded => Mode::Shaded,
@@ -193,9 +227,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     for aov in &aovs {
         files.push((sibling(&out, &format!("{}.exr", aov.name())), sdfray_render::aov_exr(&frame, *aov)?));
     }
-    for (path, bytes) in &files {
-        write_atomic(path, bytes, &inputs)?;
-    }
+    write_all_atomic(&files, inputs)?;
     match a.stats {
         Some(StatsFormat::Json) => println!("{}", stats_json(&frame.stats)),
         Some(StatsFormat::Text) => eprintln!("{}", stats_text(&frame.stats)),

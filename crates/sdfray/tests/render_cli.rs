@@ -1,0 +1,766 @@
+//! `sdfray render`, `sdfray scenes` and `sdfray bench`, end to end: the real
+//! binary run in a fresh temporary directory per test (removed afterwards).
+//!
+//! Covered: the no-argument default (the showcase at 960x540 in the working
+//! directory), every render flag, PNG and EXR beauty output, AOVs read back with
+//! the `exr` crate, `--stats` in both formats, every error path (exit code 2 and
+//! exactly one line on stderr, `error: ` and then lowercase, never a panic), and
+//! atomic output (no temporary file left behind; an existing output survives a
+//! failed render unchanged).
+
+use sdfray_render::{RenderOptions, decode_png, display_rgb8, render, scenes};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+const BIN: &str = env!("CARGO_BIN_EXE_sdfray");
+
+/// A fresh directory under the system temp dir, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> TempDir {
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let n = N.fetch_add(1, Ordering::Relaxed);
+        let p = std::env::temp_dir().join(format!("sdfray-render-cli-{}-{n}-{tag}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        TempDir(p)
+    }
+
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    fn join(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+
+    /// File names in the directory, sorted.
+    fn names(&self) -> Vec<String> {
+        let mut v: Vec<String> =
+            std::fs::read_dir(&self.0).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        v.sort();
+        v
+    }
+
+    /// No temporary file of an atomic write is left in the directory.
+    fn assert_no_tmp(&self, ctx: &str) {
+        let tmp: Vec<String> = self.names().into_iter().filter(|n| n.ends_with(".tmp") || n.contains(".tmp")).collect();
+        assert!(tmp.is_empty(), "{ctx}: temporary files left behind: {tmp:?}");
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn run(dir: &Path, args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(dir)
+        .env_remove("SDFRAY_NO_SIMD")
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {BIN}: {e}"))
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// Run and expect success; returns (stdout, stderr).
+fn ok(dir: &TempDir, args: &[&str]) -> (String, String) {
+    let out = run(dir.path(), args);
+    let (so, se) = (text(&out.stdout), text(&out.stderr));
+    assert!(out.status.success(), "sdfray {args:?} failed ({:?}):\nstdout: {so}\nstderr: {se}", out.status);
+    assert!(!se.contains("panicked"), "sdfray {args:?} panicked: {se}");
+    dir.assert_no_tmp(&format!("sdfray {args:?}"));
+    (so, se)
+}
+
+/// Run and expect the error contract: exit code 2, exactly one line on stderr,
+/// `error: ` then a lowercase word, no panic, nothing on stdout. Returns the line.
+fn fails(dir: &TempDir, args: &[&str]) -> String {
+    let out = run(dir.path(), args);
+    let (so, se) = (text(&out.stdout), text(&out.stderr));
+    let ctx = format!("sdfray {args:?}");
+    assert_eq!(out.status.code(), Some(2), "{ctx}: exit status {:?}, stderr: {se}", out.status);
+    assert!(!se.contains("panicked"), "{ctx} panicked: {se}");
+    assert!(so.is_empty(), "{ctx}: printed on stdout: {so}");
+    let lines: Vec<&str> = se.lines().collect();
+    assert_eq!(lines.len(), 1, "{ctx}: expected exactly one line on stderr, got:\n{se}");
+    assert!(se.ends_with('\n'), "{ctx}: the error line is not terminated");
+    let msg =
+        lines[0].strip_prefix("error: ").unwrap_or_else(|| panic!("{ctx}: {se:?} does not start with \"error: \""));
+    let first = msg.chars().next().unwrap_or_else(|| panic!("{ctx}: an empty error message"));
+    assert!(!first.is_uppercase(), "{ctx}: the message starts with a capital: {msg:?}");
+    assert!(
+        first.is_lowercase() || first == '-' || first == '"',
+        "{ctx}: the message does not start with a word: {msg:?}"
+    );
+    dir.assert_no_tmp(&ctx);
+    msg.to_string()
+}
+
+/// Width and height from a PNG's IHDR chunk.
+fn png_size(path: &Path) -> (u32, u32) {
+    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        b.len() > 24 && &b[..8] == b"\x89PNG\r\n\x1a\n" && &b[12..16] == b"IHDR",
+        "{} is not a PNG",
+        path.display()
+    );
+    let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+    (be(16), be(20))
+}
+
+fn png_pixels(path: &Path) -> (u32, u32, Vec<u8>) {
+    decode_png(&std::fs::read(path).unwrap()).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// An EXR's size and channels by name (row-major, top row first).
+fn read_exr(path: &Path) -> (usize, usize, BTreeMap<String, Vec<f32>>) {
+    let image =
+        exr::prelude::read_first_flat_layer_from_file(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let layer = &image.layer_data;
+    let (w, h) = (layer.size.0, layer.size.1);
+    let mut ch = BTreeMap::new();
+    for c in &layer.channel_data.list {
+        let v = match &c.sample_data {
+            exr::prelude::FlatSamples::F32(v) => v.clone(),
+            other => panic!("{}: channel {} is not f32: {other:?}", path.display(), c.name),
+        };
+        assert_eq!(v.len(), w * h, "{}: channel {} has the wrong length", path.display(), c.name);
+        ch.insert(c.name.to_string(), v);
+    }
+    (w, h, ch)
+}
+
+// ---------------------------------------------------------------------------
+// A small JSON reader for the `--stats json` and `bench --json` output.
+
+#[derive(Clone, Debug, PartialEq)]
+enum Json {
+    Null,
+    Bool(bool),
+    Num(f64),
+    Str(String),
+    Arr(Vec<Json>),
+    Obj(Vec<(String, Json)>),
+}
+
+impl Json {
+    fn parse(s: &str) -> Json {
+        let b = s.trim().as_bytes();
+        let mut i = 0;
+        let v = Json::value(b, &mut i);
+        assert_eq!(i, b.len(), "trailing characters after JSON in {s:?}");
+        v
+    }
+
+    fn ws(b: &[u8], i: &mut usize) {
+        while *i < b.len() && b[*i].is_ascii_whitespace() {
+            *i += 1;
+        }
+    }
+
+    fn value(b: &[u8], i: &mut usize) -> Json {
+        Json::ws(b, i);
+        let v = match b.get(*i).copied() {
+            Some(b'{') => {
+                *i += 1;
+                let mut items = Vec::new();
+                Json::ws(b, i);
+                if b.get(*i) == Some(&b'}') {
+                    *i += 1;
+                } else {
+                    loop {
+                        Json::ws(b, i);
+                        let Json::Str(k) = Json::value(b, i) else { panic!("an object key must be a string") };
+                        Json::ws(b, i);
+                        assert_eq!(b.get(*i), Some(&b':'), "expected ':' at {i}");
+                        *i += 1;
+                        let v = Json::value(b, i);
+                        assert!(items.iter().all(|(x, _): &(String, Json)| *x != k), "duplicate key {k:?}");
+                        items.push((k, v));
+                        Json::ws(b, i);
+                        match b.get(*i) {
+                            Some(b',') => *i += 1,
+                            Some(b'}') => {
+                                *i += 1;
+                                break;
+                            }
+                            c => panic!("expected ',' or '}}' at {i}, got {c:?}"),
+                        }
+                    }
+                }
+                Json::Obj(items)
+            }
+            Some(b'[') => {
+                *i += 1;
+                let mut items = Vec::new();
+                Json::ws(b, i);
+                if b.get(*i) == Some(&b']') {
+                    *i += 1;
+                } else {
+                    loop {
+                        items.push(Json::value(b, i));
+                        Json::ws(b, i);
+                        match b.get(*i) {
+                            Some(b',') => *i += 1,
+                            Some(b']') => {
+                                *i += 1;
+                                break;
+                            }
+                            c => panic!("expected ',' or ']' at {i}, got {c:?}"),
+                        }
+                    }
+                }
+                Json::Arr(items)
+            }
+            Some(b'"') => {
+                *i += 1;
+                let start = *i;
+                while b[*i] != b'"' {
+                    assert_ne!(b[*i], b'\\', "escapes are not expected here");
+                    *i += 1;
+                }
+                *i += 1;
+                Json::Str(String::from_utf8(b[start..*i - 1].to_vec()).unwrap())
+            }
+            Some(b't') if b[*i..].starts_with(b"true") => {
+                *i += 4;
+                Json::Bool(true)
+            }
+            Some(b'f') if b[*i..].starts_with(b"false") => {
+                *i += 5;
+                Json::Bool(false)
+            }
+            Some(b'n') if b[*i..].starts_with(b"null") => {
+                *i += 4;
+                Json::Null
+            }
+            _ => {
+                let start = *i;
+                while *i < b.len() && matches!(b[*i], b'-' | b'+' | b'.' | b'e' | b'E' | b'0'..=b'9') {
+                    *i += 1;
+                }
+                let s = std::str::from_utf8(&b[start..*i]).unwrap();
+                Json::Num(s.parse().unwrap_or_else(|_| panic!("not a JSON number: {s:?} at {start}")))
+            }
+        };
+        Json::ws(b, i);
+        v
+    }
+
+    fn get(&self, key: &str) -> &Json {
+        match self {
+            Json::Obj(items) => items
+                .iter()
+                .find(|(k, _)| k == key)
+                .map(|(_, v)| v)
+                .unwrap_or_else(|| panic!("no key {key:?} in {self:?}")),
+            _ => panic!("not an object: {self:?}"),
+        }
+    }
+
+    fn num(&self, key: &str) -> f64 {
+        match self.get(key) {
+            Json::Num(n) => *n,
+            v => panic!("{key} is not a number: {v:?}"),
+        }
+    }
+}
+
+const STATS_KEYS: [&str; 10] =
+    ["width", "height", "spp", "rays", "hits", "mean_steps", "max_steps", "evals_per_pixel", "seconds", "mrays_per_s"];
+
+/// Check one stats object against the image it describes.
+fn check_stats(j: &Json, w: u32, h: u32, spp: u32, ctx: &str) {
+    for k in STATS_KEYS {
+        let v = j.num(k);
+        assert!(v.is_finite() && v >= 0.0, "{ctx}: {k} = {v}");
+    }
+    assert_eq!((j.num("width"), j.num("height"), j.num("spp")), (w as f64, h as f64, spp as f64), "{ctx}");
+    let rays = j.num("rays");
+    assert_eq!(rays, (w * h * spp) as f64, "{ctx}: one primary ray per sample");
+    assert!(j.num("hits") <= rays, "{ctx}: more hits than rays");
+    assert!(j.num("mean_steps") <= j.num("max_steps"), "{ctx}: mean steps above the maximum");
+    assert!(j.num("mean_steps") >= 1.0 || rays == 0.0, "{ctx}: every ray takes a step");
+    assert!(j.num("evals_per_pixel") >= j.num("mean_steps") * spp as f64 * 0.99, "{ctx}: fewer evaluations than steps");
+}
+
+/// `--stats json` of a render, parsed.
+fn stats(dir: &TempDir, args: &[&str]) -> Json {
+    let mut a = args.to_vec();
+    a.extend(["--stats", "json"]);
+    let (so, _) = ok(dir, &a);
+    let lines: Vec<&str> = so.lines().collect();
+    assert_eq!(lines.len(), 1, "--stats json prints one line: {so}");
+    Json::parse(lines[0])
+}
+
+// ---------------------------------------------------------------------------
+
+#[test]
+fn no_arguments_renders_the_showcase_at_960x540_in_the_working_directory() {
+    let dir = TempDir::new("default");
+    let (so, se) = ok(&dir, &[]);
+    assert!(so.is_empty() && se.is_empty(), "the default render is quiet off a terminal: {so:?} {se:?}");
+    assert_eq!(dir.names(), ["showcase.png"]);
+    assert_eq!(png_size(&dir.join("showcase.png")), (960, 540));
+    // `render` without flags is the same command
+    let sub = TempDir::new("default-render");
+    ok(&sub, &["render"]);
+    assert_eq!(sub.names(), ["showcase.png"]);
+    assert_eq!(std::fs::read(dir.join("showcase.png")).unwrap(), std::fs::read(sub.join("showcase.png")).unwrap());
+}
+
+#[test]
+fn scenes_lists_all_seven_with_descriptions() {
+    let dir = TempDir::new("scenes");
+    let (so, _) = ok(&dir, &["scenes"]);
+    let names: Vec<&str> = so.lines().map(|l| l.split_whitespace().next().unwrap_or("")).collect();
+    assert_eq!(names, ["sphere", "showcase", "columns", "twist", "terrain", "fractal", "blobs-1000"], "{so}");
+    for line in so.lines() {
+        assert!(line.split_whitespace().count() >= 3, "a scene without a description: {line:?}");
+    }
+    assert!(dir.names().is_empty(), "`scenes` writes nothing");
+}
+
+#[test]
+fn scene_output_and_size_flags_match_the_library_render() {
+    let dir = TempDir::new("scene");
+    for name in ["sphere", "twist", "blobs-1000"] {
+        let out = format!("{name}-out.png");
+        ok(&dir, &["render", "--scene", name, "-o", &out, "--size", "40x30"]);
+        let (w, h, cli) = png_pixels(&dir.join(&out));
+        assert_eq!((w, h), (40, 30));
+        // the very image the library renders with the same defaults
+        let c = scenes::by_name(name).unwrap().compile().unwrap();
+        let f = render(&c, &RenderOptions::new(40, 30), &|_, _| {}).unwrap();
+        assert_eq!(cli, display_rgb8(&f, &c.scene.settings), "{name}: the CLI image differs from the library's");
+    }
+    // without -o the image is SCENE.png in the working directory; sizes are WxH or WXH
+    ok(&dir, &["render", "--scene", "columns", "--size", "17X9"]);
+    assert_eq!(png_size(&dir.join("columns.png")), (17, 9));
+    // an output in a subdirectory that exists
+    std::fs::create_dir(dir.join("sub")).unwrap();
+    ok(&dir, &["render", "--scene", "sphere", "--size", "8x6", "--output", "sub/s.png"]);
+    assert_eq!(png_size(&dir.join("sub/s.png")), (8, 6));
+}
+
+#[test]
+fn spp_changes_the_rays_and_the_image() {
+    let dir = TempDir::new("spp");
+    let one = stats(&dir, &["render", "--scene", "sphere", "--size", "24x16", "--spp", "1", "-o", "a.png"]);
+    check_stats(&one, 24, 16, 1, "--spp 1");
+    let four = stats(&dir, &["render", "--scene", "sphere", "--size", "24x16", "--spp", "4", "-o", "b.png"]);
+    check_stats(&four, 24, 16, 4, "--spp 4");
+    assert_ne!(png_pixels(&dir.join("a.png")).2, png_pixels(&dir.join("b.png")).2, "4 spp looks exactly like 1 spp");
+}
+
+/// The distance to the ground y = 0 of the centre column's ray in row `py` of an
+/// image `h` high, for the `sphere` scene's camera (eye (0, 1.5, −4), target
+/// (0, 1, 0), 45°), by the pinned camera formula (in the centre column sx = 0).
+fn ground_t(h: usize, py: usize) -> f32 {
+    let forward = glam::Vec3::new(0.0, -0.5, 4.0).normalize();
+    let right = forward.cross(glam::Vec3::Y).normalize();
+    let up = right.cross(forward);
+    let sy = (1.0 - (py as f32 + 0.5) / h as f32 * 2.0) * 22.5f32.to_radians().tan();
+    let dir = (forward + sy * up).normalize();
+    -1.5 / dir.y
+}
+
+#[test]
+fn aovs_are_written_beside_the_image_as_valid_exr() {
+    let dir = TempDir::new("aov");
+    // an odd size: the centre pixel's ray is the camera's forward axis, which meets
+    // the sphere of radius 1 at (0, 1, 0) from the eye (0, 1.5, −4) at √16.25 − 1
+    let (w, h) = (65usize, 49usize);
+    ok(
+        &dir,
+        &["render", "--scene", "sphere", "--size", "65x49", "-o", "img.png", "--aov", "depth,normal,steps,material"],
+    );
+    assert_eq!(dir.names(), ["img.depth.exr", "img.material.exr", "img.normal.exr", "img.png", "img.steps.exr"]);
+    let centre = (h / 2) * w + w / 2;
+    let (top_left, bottom) = (0, (h - 1) * w + w / 2);
+
+    let (ew, eh, depth) = read_exr(&dir.join("img.depth.exr"));
+    assert_eq!((ew, eh), (w, h));
+    assert_eq!(depth.keys().collect::<Vec<_>>(), ["Z"]);
+    let z = &depth["Z"];
+    let t = 16.25f32.sqrt() - 1.0;
+    assert!((z[centre] - t).abs() < 2e-3, "centre depth {} vs analytic {t}", z[centre]);
+    assert_eq!(z[top_left], f32::INFINITY, "the sky has infinite depth");
+    let t_ground = ground_t(h, h - 1);
+    assert!((z[bottom] - t_ground).abs() < 1e-2, "bottom depth {} vs the ground's {t_ground}", z[bottom]);
+
+    let (_, _, normal) = read_exr(&dir.join("img.normal.exr"));
+    assert_eq!(normal.keys().collect::<Vec<_>>(), ["B", "G", "R"]);
+    let n = [normal["R"][centre], normal["G"][centre], normal["B"][centre]];
+    let want = [0.0, 0.5 / 16.25f32.sqrt(), -4.0 / 16.25f32.sqrt()];
+    assert!(n.iter().zip(want).all(|(a, b)| (a - b).abs() < 5e-3), "centre normal {n:?} vs {want:?}");
+    assert_eq!([normal["R"][top_left], normal["G"][top_left], normal["B"][top_left]], [0.0; 3]);
+    assert!((normal["G"][bottom] - 1.0).abs() < 1e-3, "the ground's normal is +y");
+
+    let (_, _, steps) = read_exr(&dir.join("img.steps.exr"));
+    assert_eq!(steps.keys().collect::<Vec<_>>(), ["Y"]);
+    assert!(steps["Y"].iter().all(|&s| (1.0..=256.0).contains(&s) && s.fract() == 0.0), "steps are whole and in range");
+    assert!(steps["Y"][centre] <= 4.0, "head-on at an exact sphere takes a few steps, not {}", steps["Y"][centre]);
+
+    let (_, _, material) = read_exr(&dir.join("img.material.exr"));
+    assert_eq!(material.keys().collect::<Vec<_>>(), ["Y"]);
+    assert_eq!((material["Y"][centre], material["Y"][bottom], material["Y"][top_left]), (1.0, 2.0, -1.0));
+
+    // one AOV alone, repeated names collapse, and AOVs beside an EXR beauty
+    ok(
+        &dir,
+        &["render", "--scene", "sphere", "--size", "8x8", "-o", "one.exr", "--aov", "depth,depth", "--aov", "steps"],
+    );
+    for f in ["one.exr", "one.depth.exr", "one.steps.exr"] {
+        assert!(dir.join(f).is_file(), "{f} missing: {:?}", dir.names());
+    }
+    assert!(!dir.join("one.normal.exr").exists());
+}
+
+#[test]
+fn exr_beauty_is_linear_float_rgb() {
+    let dir = TempDir::new("exr");
+    ok(&dir, &["render", "--scene", "sphere", "--size", "32x24", "-o", "b.exr"]);
+    let (w, h, ch) = read_exr(&dir.join("b.exr"));
+    assert_eq!((w, h), (32, 24));
+    assert_eq!(ch.keys().collect::<Vec<_>>(), ["B", "G", "R"]);
+    for (k, v) in &ch {
+        assert!(v.iter().all(|x| x.is_finite() && *x >= 0.0), "channel {k} has a negative or non-finite value");
+    }
+    // linear: the sky at the top is bright blue-white, and not tone mapped to ≤ 1 by force
+    let top = [ch["R"][0], ch["G"][0], ch["B"][0]];
+    assert!(top[2] > top[0] && top[2] > 0.5, "the sky pixel {top:?}");
+    // an upper-case extension is an EXR too
+    ok(&dir, &["render", "--scene", "sphere", "--size", "4x4", "-o", "c.EXR"]);
+    assert_eq!(read_exr(&dir.join("c.EXR")).0, 4);
+}
+
+#[test]
+fn march_methods_and_their_parameters_change_the_work() {
+    let dir = TempDir::new("march");
+    let base = ["render", "--scene", "sphere", "--size", "48x32", "--mode", "depth", "-o", "m.png"];
+    let with = |extra: &[&str]| {
+        let mut a = base.to_vec();
+        a.extend_from_slice(extra);
+        let j = stats(&dir, &a);
+        check_stats(&j, 48, 32, 1, &format!("{extra:?}"));
+        j
+    };
+    let sphere = with(&["--march", "sphere"]);
+    let default = with(&[]);
+    assert_eq!(sphere.num("mean_steps"), default.num("mean_steps"), "sphere tracing is the default");
+    let fixed = with(&["--march", "fixed"]);
+    let fixed_fine = with(&["--march", "fixed", "--fixed-step", "0.02"]);
+    assert!(fixed.num("mean_steps") > 2.0 * sphere.num("mean_steps"), "the fixed step is the slow baseline");
+    assert!(fixed_fine.num("mean_steps") > fixed.num("mean_steps"), "a smaller --fixed-step takes more steps");
+    let relaxed = with(&["--march", "relaxed"]);
+    let relaxed_19 = with(&["--march", "relaxed", "--relaxation", "1.9"]);
+    let relaxed_1 = with(&["--march", "relaxed", "--relaxation", "1"]);
+    assert_eq!(relaxed_1.num("mean_steps"), sphere.num("mean_steps"), "ω = 1 is plain sphere tracing");
+    assert_ne!(relaxed.num("mean_steps"), sphere.num("mean_steps"), "--march relaxed changes the steps");
+    assert_ne!(relaxed_19.num("mean_steps"), relaxed.num("mean_steps"), "--relaxation changes the steps");
+    // over-relaxation finds the same surfaces (the fixed step runs out of steps on far ones)
+    for j in [&relaxed, &relaxed_19] {
+        assert!((j.num("hits") - sphere.num("hits")).abs() <= 0.03 * sphere.num("hits"), "hits {j:?} vs {sphere:?}");
+    }
+}
+
+#[test]
+fn epsilon_max_steps_and_max_distance_are_the_three_stop_conditions() {
+    let dir = TempDir::new("stop");
+    let base = ["render", "--scene", "sphere", "--size", "48x32", "--mode", "depth", "-o", "s.png"];
+    let with = |extra: &[&str]| {
+        let mut a = base.to_vec();
+        a.extend_from_slice(extra);
+        stats(&dir, &a)
+    };
+    let loose = with(&["--epsilon", "0.01"]);
+    let tight = with(&["--epsilon", "0.00001", "--max-steps", "5000"]);
+    assert!(tight.num("mean_steps") > loose.num("mean_steps"), "a smaller epsilon takes more steps");
+    let few = with(&["--max-steps", "3"]);
+    assert!(few.num("max_steps") <= 3.0, "--max-steps 3: {few:?}");
+    assert!(few.num("hits") < loose.num("hits"), "three steps reach fewer surfaces");
+    // the sphere's front is 3.03 from the eye and the ground further: nothing within 2
+    let near = with(&["--max-distance", "2"]);
+    assert_eq!(near.num("hits"), 0.0, "--max-distance 2: {near:?}");
+    let far = with(&["--max-distance", "1000", "--max-steps", "2000"]);
+    assert!(far.num("hits") > loose.num("hits") * 0.9);
+}
+
+#[test]
+fn normal_estimators_give_nearly_the_same_normals() {
+    let dir = TempDir::new("normals");
+    let mut got = Vec::new();
+    for n in ["central", "forward", "tetra"] {
+        let out = format!("{n}.png");
+        ok(&dir, &["render", "--scene", "sphere", "--size", "33x25", "--normals", n, "-o", &out, "--aov", "normal"]);
+        let (_, _, ch) = read_exr(&dir.join(&format!("{n}.normal.exr")));
+        got.push(ch);
+    }
+    let centre = 12 * 33 + 16;
+    for ch in &got[1..] {
+        for k in ["R", "G", "B"] {
+            assert!((ch[k][centre] - got[0][k][centre]).abs() < 5e-3, "{k} at the centre differs between estimators");
+        }
+    }
+    // and they are not the same computation
+    assert!(got[0] != got[1] || got[0] != got[2], "the estimators give bit-identical normals");
+}
+
+#[test]
+fn thread_counts_give_identical_images() {
+    let dir = TempDir::new("threads");
+    for n in ["1", "2", "3"] {
+        ok(&dir, &["render", "--scene", "showcase", "--size", "48x27", "--threads", n, "-o", &format!("t{n}.png")]);
+    }
+    let one = std::fs::read(dir.join("t1.png")).unwrap();
+    assert_eq!(one, std::fs::read(dir.join("t2.png")).unwrap(), "1 and 2 threads differ");
+    assert_eq!(one, std::fs::read(dir.join("t3.png")).unwrap(), "1 and 3 threads differ");
+}
+
+#[test]
+fn modes_show_depth_normals_and_steps() {
+    let dir = TempDir::new("modes");
+    let (w, h) = (33usize, 25usize);
+    let mut imgs = BTreeMap::new();
+    for m in ["shaded", "depth", "normals", "steps"] {
+        ok(&dir, &["render", "--scene", "sphere", "--size", "33x25", "--mode", m, "-o", &format!("{m}.png")]);
+        imgs.insert(m, png_pixels(&dir.join(&format!("{m}.png"))).2);
+    }
+    let px = |m: &str, i: usize| [imgs[m][3 * i], imgs[m][3 * i + 1], imgs[m][3 * i + 2]];
+    let centre = (h / 2) * w + w / 2;
+    // the sky: black in depth and normals, the sky colour when shaded
+    assert_eq!(px("depth", 0), [0, 0, 0]);
+    assert_eq!(px("normals", 0), [0, 0, 0]);
+    assert!(px("shaded", 0)[2] > 150, "a shaded sky is bright");
+    // depth: grey, 1 − √(t / max distance)
+    let d = px("depth", centre);
+    let want = (255.0 * (1.0 - ((16.25f32.sqrt() - 1.0) / 100.0).sqrt())).round() as i32;
+    assert!(d[0] == d[1] && d[1] == d[2] && (d[0] as i32 - want).abs() <= 1, "centre depth colour {d:?} vs {want}");
+    // normals: n·½ + ½ encoded as it is
+    let n = px("normals", centre);
+    let want = [0.5, 0.5 + 0.25 / 16.25f32.sqrt(), 0.5 - 2.0 / 16.25f32.sqrt()].map(|v| (v * 255.0).round() as i32);
+    assert!(n.iter().zip(want).all(|(a, b)| (*a as i32 - b).abs() <= 2), "normal colour {n:?} vs {want:?}");
+    // steps: a heatmap, cooler where the ray hit the sphere head-on than at the horizon
+    assert_ne!(imgs["steps"], imgs["depth"]);
+    assert!(imgs.values().collect::<std::collections::BTreeSet<_>>().len() == 4, "the modes must differ");
+}
+
+#[test]
+fn camera_projection_and_view_height() {
+    let dir = TempDir::new("camera");
+    let r = |extra: &[&str], out: &str| {
+        let mut a = vec!["render", "--scene", "sphere", "--size", "32x24", "-o", out];
+        a.extend_from_slice(extra);
+        ok(&dir, &a);
+        png_pixels(&dir.join(out)).2
+    };
+    let persp = r(&[], "p.png");
+    assert_eq!(persp, r(&["--camera", "perspective"], "p2.png"), "the sphere scene's camera is perspective");
+    let ortho = r(&["--camera", "ortho"], "o.png");
+    let ortho3 = r(&["--camera", "ortho", "--view-height", "3"], "o3.png");
+    let ortho6 = r(&["--camera", "ortho", "--view-height", "6"], "o6.png");
+    assert_ne!(persp, ortho);
+    assert_ne!(ortho3, ortho6, "--view-height changes the view");
+    // the orthographic scene can be seen in perspective too
+    ok(&dir, &["render", "--scene", "blobs-1000", "--size", "16x16", "--camera", "perspective", "-o", "bp.png"]);
+    ok(
+        &dir,
+        &[
+            "render",
+            "--scene",
+            "blobs-1000",
+            "--size",
+            "16x16",
+            "--camera",
+            "ortho",
+            "--view-height",
+            "1",
+            "-o",
+            "bo.png",
+        ],
+    );
+    assert_ne!(png_pixels(&dir.join("bp.png")).2, png_pixels(&dir.join("bo.png")).2);
+}
+
+#[test]
+fn pruning_on_and_off_give_the_same_picture() {
+    let dir = TempDir::new("prune");
+    for scene in ["showcase", "blobs-1000"] {
+        ok(&dir, &["render", "--scene", scene, "--size", "64x36", "--prune", "on", "-o", "on.png"]);
+        ok(&dir, &["render", "--scene", scene, "--size", "64x36", "--prune", "off", "-o", "off.png"]);
+        let (a, b) = (png_pixels(&dir.join("on.png")).2, png_pixels(&dir.join("off.png")).2);
+        let off = a
+            .chunks(3)
+            .zip(b.chunks(3))
+            .filter(|(p, q)| p.iter().zip(q.iter()).any(|(x, y)| x.abs_diff(*y) > 8))
+            .count();
+        assert!(off * 100 <= a.len() / 3, "{scene}: {off} pixels differ with --prune off");
+    }
+}
+
+#[test]
+fn stats_print_one_line_as_text_or_json() {
+    let dir = TempDir::new("stats");
+    let (so, se) = ok(&dir, &["render", "--scene", "sphere", "--size", "20x10", "--stats", "-o", "a.png"]);
+    assert!(so.is_empty(), "--stats prints text on stderr only: {so:?}");
+    assert_eq!(se.lines().count(), 1, "{se}");
+    assert!(se.contains("20x10") && se.contains("rays") && se.contains("Mrays/s"), "{se}");
+    let (so, se) = ok(&dir, &["render", "--scene", "sphere", "--size", "20x10", "--stats", "text", "-o", "a.png"]);
+    assert!(so.is_empty() && se.lines().count() == 1);
+    let (so, se) = ok(&dir, &["render", "--scene", "sphere", "--size", "20x10", "--stats", "json", "-o", "a.png"]);
+    assert!(se.is_empty(), "--stats json prints on stdout only: {se:?}");
+    let j = Json::parse(so.trim());
+    check_stats(&j, 20, 10, 1, "--stats json");
+    let Json::Obj(items) = &j else { unreachable!() };
+    for k in STATS_KEYS {
+        assert!(items.iter().any(|(x, _)| x == k), "--stats json lacks {k}: {so}");
+    }
+    // a shaded showcase also casts secondary rays
+    let j = stats(&dir, &["render", "--size", "20x10", "--spp", "2", "-o", "b.png"]);
+    check_stats(&j, 20, 10, 2, "showcase --spp 2");
+    assert!(j.num("hits") > 0.0 && j.num("seconds") > 0.0 && j.num("mrays_per_s") > 0.0);
+}
+
+#[test]
+fn every_error_path_exits_2_with_one_lowercase_line() {
+    let dir = TempDir::new("errors");
+    let r = |extra: &[&str]| {
+        let mut a = vec!["render", "--scene", "sphere"];
+        if !extra.contains(&"-o") {
+            a.extend(["-o", "out.png"]);
+        }
+        if !extra.contains(&"--size") {
+            a.extend(["--size", "8x8"]);
+        }
+        a.extend_from_slice(extra);
+        a.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["render".into(), "--scene".into(), "nope".into(), "--size".into(), "8x8".into()], "unknown scene"),
+        (r(&["--size", "0x0"]), "size"),
+        (r(&["--size", "100000x100000"]), "size"),
+        (r(&["--size", "abc"]), "size"),
+        (r(&["--size", "8x"]), "size"),
+        (r(&["--aov", "bogus"]), "aov"),
+        (r(&["--aov", "depth,bogus"]), "aov"),
+        (r(&["-o", "out.jpg"]), ".png or .exr"),
+        (r(&["-o", "out"]), ".png or .exr"),
+        (r(&["--threads", "0"]), "threads"),
+        (r(&["--epsilon", "-1"]), "epsilon"),
+        (r(&["--epsilon=-1"]), "epsilon"),
+        (r(&["--epsilon", "0"]), "epsilon"),
+        (r(&["--max-steps", "0"]), "max steps"),
+        (r(&["--march", "relaxed", "--relaxation", "2.5"]), "relaxation"),
+        (r(&["--march", "relaxed", "--relaxation", "0.5"]), "relaxation"),
+        (r(&["--march", "fixed", "--fixed-step", "0"]), "fixed step"),
+        (r(&["--max-distance", "0"]), "max distance"),
+        (r(&["--spp", "0"]), "samples per pixel"),
+        (r(&["--view-height", "2"]), "--camera ortho"),
+        (r(&["--camera", "ortho", "--view-height", "0"]), "view height"),
+        (r(&["-o", "missing/deeper/out.png"]), "does not exist"),
+    ];
+    for (args, needle) in &cases {
+        let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+        let msg = fails(&dir, &a);
+        assert!(msg.contains(needle), "sdfray {a:?}: {msg:?} does not mention {needle:?}");
+        assert!(dir.names().is_empty(), "sdfray {a:?} left files: {:?}", dir.names());
+    }
+    // the missing output directory is not created
+    assert!(!dir.join("missing").exists());
+    // an unwritable place: a directory where the file should go
+    std::fs::create_dir(dir.join("taken.png")).unwrap();
+    let msg = fails(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "taken.png"]);
+    assert!(msg.contains("taken.png"), "{msg}");
+    assert!(dir.join("taken.png").is_dir(), "the directory in the way survives");
+    #[cfg(target_os = "linux")]
+    {
+        // and a file system that refuses new files, even to root
+        let msg =
+            fails(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "/proc/sdfray-render-cli-test.png"]);
+        assert!(msg.starts_with("cannot"), "{msg}");
+    }
+}
+
+#[test]
+fn a_failed_render_leaves_an_existing_output_unchanged() {
+    let dir = TempDir::new("atomic");
+    let out = dir.join("keep.png");
+    std::fs::write(&out, b"the previous image").unwrap();
+    for bad in [
+        &["--max-steps", "0"][..],
+        &["--aov", "nope"],
+        &["--size", "0x0"],
+        &["--threads", "0"],
+        &["--march", "relaxed", "--relaxation", "2.5"],
+    ] {
+        let mut a = vec!["render", "--scene", "sphere", "-o", "keep.png"];
+        if !bad.contains(&"--size") {
+            a.extend(["--size", "8x8"]);
+        }
+        a.extend_from_slice(bad);
+        fails(&dir, &a);
+        assert!(std::fs::read(&out).unwrap() == b"the previous image", "{bad:?} touched the existing output");
+        assert_eq!(dir.names(), ["keep.png"]);
+    }
+    // a successful render replaces it, atomically, leaving nothing else
+    ok(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "keep.png"]);
+    assert_eq!(png_size(&out), (8, 8));
+    assert_eq!(dir.names(), ["keep.png"]);
+}
+
+#[test]
+fn a_failed_aov_write_leaves_the_existing_image_unchanged() {
+    let dir = TempDir::new("atomic-aov");
+    let out = dir.join("img.png");
+    std::fs::write(&out, b"the previous image").unwrap();
+    // the depth AOV cannot be written: a directory is in its way
+    std::fs::create_dir(dir.join("img.depth.exr")).unwrap();
+    fails(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "img.png", "--aov", "depth"]);
+    assert!(std::fs::read(&out).unwrap() == b"the previous image", "the beauty image was replaced by a failed render");
+}
+
+#[test]
+fn bench_runs_every_scene_as_a_table_and_as_json() {
+    let dir = TempDir::new("bench");
+    let names = ["sphere", "showcase", "columns", "twist", "terrain", "fractal", "blobs-1000"];
+    let (so, _) = ok(&dir, &["bench", "--size", "32x32", "--repeat", "1"]);
+    for name in names {
+        let row = so.lines().find(|l| l.split_whitespace().next() == Some(name));
+        let row = row.unwrap_or_else(|| panic!("bench table lacks {name}:\n{so}"));
+        let nums: Vec<f64> = row.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
+        assert!(nums.len() >= 8 && nums.iter().all(|x| x.is_finite() && *x >= 0.0), "bad row {row:?}");
+    }
+    let (so, _) = ok(&dir, &["bench", "--size", "32x32", "--repeat", "1", "--json"]);
+    let Json::Arr(rows) = Json::parse(so.trim()) else { panic!("bench --json is not an array: {so}") };
+    let got: Vec<&Json> = rows.iter().map(|r| r.get("scene")).collect();
+    assert_eq!(got, names.map(|n| Json::Str(n.into())).iter().collect::<Vec<_>>());
+    for r in &rows {
+        assert_eq!((r.num("width"), r.num("height")), (32.0, 32.0));
+        for run in ["plain", "relaxed", "fixed", "shaded"] {
+            check_stats(r.get(run), 32, 32, 1, &format!("bench {:?} {run}", r.get("scene")));
+        }
+        for k in
+            ["relaxed_over_plain_steps", "relaxed_over_plain_time", "fixed_over_plain_steps", "fixed_over_plain_time"]
+        {
+            assert!(r.num(k).is_finite() && r.num(k) > 0.0, "{k} in {r:?}");
+        }
+    }
+    // only some scenes, and a bad scene name is an error
+    let (so, _) = ok(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", "sphere,twist", "--json"]);
+    let Json::Arr(rows) = Json::parse(so.trim()) else { panic!() };
+    assert_eq!(rows.len(), 2);
+    fails(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", "nope"]);
+    fails(&dir, &["bench", "--size", "0x8"]);
+    assert!(dir.names().is_empty(), "bench writes no files");
+}
