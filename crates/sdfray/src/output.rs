@@ -29,6 +29,9 @@ pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<()> {
     if path.file_name().is_none() {
         bail!("output path has no file name: {}", path.display());
     }
+    if path.is_dir() {
+        bail!("output is a directory: {}", path.display());
+    }
     if let Ok(target) = path.canonicalize() {
         for i in inputs {
             if i.canonicalize().is_ok_and(|c| c == target) {

@@ -202,6 +202,9 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
     }
     // fail before the work, not after it
     check_output(&out, inputs)?;
+    for aov in &aovs {
+        check_output(&sibling(&out, &format!("{}.exr", aov.name())), inputs)?;
+    }
     let compiled = scene.compile()?;
     let mode = match a.mode {
         ModeKind::Shaded => Mode::Shaded,
