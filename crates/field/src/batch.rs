@@ -81,6 +81,25 @@ pub struct BatchEval<'t> {
     level: SimdLevel,
 }
 
+thread_local! {
+    static POOL: std::cell::RefCell<Vec<Vec<Block>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+impl Drop for BatchEval<'_> {
+    fn drop(&mut self) {
+        let regs = std::mem::take(&mut self.regs);
+        // keep a few register files per thread, small ones only
+        if regs.capacity() <= 4096 {
+            let _ = POOL.try_with(|p| {
+                let mut p = p.borrow_mut();
+                if p.len() < 8 {
+                    p.push(regs);
+                }
+            });
+        }
+    }
+}
+
 impl<'t> BatchEval<'t> {
     /// An evaluator for `tape`.
     pub fn new(tape: &'t Tape) -> Self {
@@ -90,7 +109,12 @@ impl<'t> BatchEval<'t> {
             assert!(ins.out < n && ins.a < n && ins.b < n && ins.c < n, "register out of range");
             assert!(ins.out != ins.a && ins.out != ins.b && ins.out != ins.c, "output aliases an operand");
         }
-        BatchEval { tape, regs: vec![Block([0.0; LANES]); tape.nregs()], level: simd_level() }
+        // reuse a register file from this thread's pool (pruned renders make many
+        // short-lived evaluators; fresh 1 KiB blocks each time cost more than the work)
+        let mut regs = POOL.with(|p| p.borrow_mut().pop()).unwrap_or_default();
+        regs.clear();
+        regs.resize(tape.nregs(), Block([0.0; LANES]));
+        BatchEval { tape, regs, level: simd_level() }
     }
 
     /// The tape this evaluator runs.

@@ -186,16 +186,37 @@ pub struct IntervalEval<'t> {
     tape: &'t Tape,
     regs: Vec<Interval>,
     choices: Vec<Choice>,
+    caps: Vec<f32>,
+}
+
+type Buffers = (Vec<Interval>, Vec<Choice>, Vec<f32>);
+
+thread_local! {
+    static POOL: std::cell::RefCell<Vec<Buffers>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+impl Drop for IntervalEval<'_> {
+    fn drop(&mut self) {
+        let b = (std::mem::take(&mut self.regs), std::mem::take(&mut self.choices), std::mem::take(&mut self.caps));
+        let _ = POOL.try_with(|p| {
+            let mut p = p.borrow_mut();
+            if p.len() < 16 {
+                p.push(b);
+            }
+        });
+    }
 }
 
 impl<'t> IntervalEval<'t> {
     /// An evaluator for `tape`.
     pub fn new(tape: &'t Tape) -> Self {
-        IntervalEval {
-            tape,
-            regs: vec![Interval::point(0.0); tape.ssa().len()],
-            choices: vec![Choice::Both; tape.ssa().len()],
-        }
+        // reuse buffers from this thread's pool (tile pruning makes many evaluators)
+        let (mut regs, mut choices, caps) = POOL.with(|p| p.borrow_mut().pop()).unwrap_or_default();
+        regs.clear();
+        regs.resize(tape.ssa().len(), Interval::point(0.0));
+        choices.clear();
+        choices.resize(tape.ssa().len(), Choice::Both);
+        IntervalEval { tape, regs, choices, caps }
     }
 
     /// The tape this evaluator runs.
@@ -301,6 +322,68 @@ impl<'t> IntervalEval<'t> {
             };
             r[out] = v;
         }
-        r[self.tape.ssa_outputs()[0] as usize]
+        self.prune_min_trees();
+        r_out(&self.regs, self.tape)
     }
+
+    /// Strengthen the choices of `min` ops by what lies above them.
+    ///
+    /// The local rule keeps both sides of `min(a, b)` unless one interval lies
+    /// wholly above the other. But in a tree of mins (a union of many shapes) a
+    /// subtree whose lower bound exceeds the upper bound of *any* sibling on its
+    /// path to the root can never decide the result either. One backward pass
+    /// computes, for every op, a cap: the smallest upper bound among the
+    /// siblings of the mins above it (+∞ where a non-min use intervenes, and the
+    /// largest cap over all uses of a shared op). A side whose lower bound exceeds
+    /// `min(cap, other side's upper bound)` is dropped: wherever it would be the
+    /// smaller side, an ancestor picks a smaller value anyway. For a union of n
+    /// shapes this keeps the shapes that can be nearest in the box, not only
+    /// those that beat their neighbour in the tree.
+    fn prune_min_trees(&mut self) {
+        let ssa = self.tape.ssa();
+        let n = ssa.len();
+        let r = &self.regs;
+        // cap[i]: above this value, op i's result cannot reach an output
+        let cap = &mut self.caps;
+        cap.clear();
+        cap.resize(n, f32::NEG_INFINITY);
+        for &o in self.tape.ssa_outputs() {
+            cap[o as usize] = f32::INFINITY;
+        }
+        for i in (crate::tape::INPUT_REGS..n).rev() {
+            let op = ssa[i];
+            let ci = cap[i];
+            match op.op {
+                OpCode::Min => {
+                    let (a, b) = (op.a as usize, op.b as usize);
+                    let (ca, cb) = (ci.min(r[b].hi), ci.min(r[a].hi));
+                    cap[a] = cap[a].max(ca);
+                    cap[b] = cap[b].max(cb);
+                    // drop a side that cannot be below the cap (NaN bounds never prune)
+                    if r[a].lo > ca {
+                        self.choices[i] = Choice::Right;
+                    } else if r[b].lo > cb {
+                        self.choices[i] = Choice::Left;
+                    }
+                }
+                OpCode::MinC => {
+                    let a = op.a as usize;
+                    let k = f32::from_bits(op.imm);
+                    cap[a] = cap[a].max(ci.min(k));
+                    if r[a].lo > ci.min(k) {
+                        self.choices[i] = Choice::Right;
+                    }
+                }
+                _ => {
+                    for &arg in [op.a, op.b, op.c].iter().take(op.op.arity()) {
+                        cap[arg as usize] = f32::INFINITY;
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn r_out(regs: &[Interval], tape: &Tape) -> Interval {
+    regs[tape.ssa_outputs()[0] as usize]
 }

@@ -22,7 +22,10 @@
 use crate::camera::CameraRays;
 use glam::{Vec2, Vec3};
 use sdfray_field::{Aabb, Choice, Interval, IntervalEval, Tape};
+use rayon::prelude::*;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 
 /// A leaf of the subdivision: a pixel rectangle, a depth segment, and the tape
 /// that is exact inside its (margin-grown) box.
@@ -48,8 +51,6 @@ pub(crate) struct CullSettings {
     pub min_px: u32,
     /// Most cells examined per tile (bounds the work of a pathological scene).
     pub max_cells: usize,
-    /// Children per axis when a cell splits.
-    pub split: u32,
     /// A cell splits in depth once it is this many times deeper than wide.
     pub depth_ratio: f32,
 }
@@ -91,20 +92,23 @@ fn prunes(choices: &[Choice]) -> bool {
     choices.iter().any(|c| *c != Choice::Both)
 }
 
-/// Subdivide one tile into leaves (sorted by `ta`) that may hold surface.
-pub(crate) fn leaves(
-    tape: &Arc<Tape>,
-    cam: &CameraRays,
-    (x0, y0, w, h): (u32, u32, u32, u32),
-    (t_near, t_far): (f32, f32),
-    cs: &CullSettings,
-) -> Vec<Leaf> {
-    let mut out = Vec::new();
-    let mut budget = cs.max_cells;
-    let mut stack = vec![(x0, y0, w, h, t_near, t_far, tape.clone())];
-    while let Some((x0, y0, w, h, ta, tb, tape)) = stack.pop() {
-        let (bx, width) = cell_box(cam, x0, y0, w, h, ta, tb, cs.margin);
-        // bound the field over the cell
+/// One cell of the subdivision: a pixel rectangle and a depth segment.
+#[derive(Clone, Copy, Debug)]
+struct Cell {
+    x0: u32,
+    y0: u32,
+    w: u32,
+    h: u32,
+    ta: f32,
+    tb: f32,
+}
+
+/// Subdivide `cell` with `tape`, appending the leaves that may hold surface.
+/// Large cells hand their children to rayon; small ones recurse in place.
+fn subdivide(tape: Arc<Tape>, cam: &CameraRays, c: Cell, cs: &CullSettings, budget: &AtomicUsize) -> Vec<Leaf> {
+    let (bx, width) = cell_box(cam, c.x0, c.y0, c.w, c.h, c.ta, c.tb, cs.margin);
+    // bound the field over the cell, and keep the shorter tape that is exact inside it
+    let (iv, pruned) = {
         let mut ev = IntervalEval::new(&tape);
         let iv = ev.eval(
             Interval::new(bx.min.x, bx.max.x),
@@ -113,40 +117,90 @@ pub(crate) fn leaves(
         );
         // positive everywhere: no surface in this cell, skip it
         if iv.lo > 0.0 {
-            continue;
+            return Vec::new();
         }
-        // the shorter tape that is exact inside the cell
-        let tape = if prunes(ev.choices()) { Arc::new(tape.simplify(ev.choices())) } else { tape };
-        budget = budget.saturating_sub(1);
-        let deep = tb - ta > cs.depth_ratio * width;
-        let wide = w > cs.min_px || h > cs.min_px;
-        if tape.len() <= cs.short_tape || budget == 0 || (!deep && !wide) || iv.hi < 0.0 {
-            out.push(Leaf { x0, y0, w, h, ta, tb, tape });
-            continue;
-        }
-        // split wide cells k×k ways in screen space and deep ones k ways in depth,
-        // aiming at cells about as deep as they are wide
-        let k = cs.split.max(2);
-        let kd = if deep || !wide { (((tb - ta) / width.max(1e-6)).ceil() as u32).clamp(2, k) } else { 1 };
-        let kx = if wide { k.min(w.div_ceil(cs.min_px)).max(1) } else { 1 };
-        let ky = if wide { k.min(h.div_ceil(cs.min_px)).max(1) } else { 1 };
-        // push far segments first so near cells pop (and are emitted) first
-        for d in (0..kd).rev() {
-            let da = ta + (tb - ta) * d as f32 / kd as f32;
-            let db = if d + 1 == kd { tb } else { ta + (tb - ta) * (d + 1) as f32 / kd as f32 };
-            for j in 0..ky {
-                let (cy, cy1) = (y0 + h * j / ky, y0 + h * (j + 1) / ky);
-                for i in 0..kx {
-                    let (cx, cx1) = (x0 + w * i / kx, x0 + w * (i + 1) / kx);
-                    if cx1 > cx && cy1 > cy {
-                        stack.push((cx, cy, cx1 - cx, cy1 - cy, da, db, tape.clone()));
-                    }
+        (iv, prunes(ev.choices()).then(|| Arc::new(tape.simplify(ev.choices()))))
+    };
+    let tape = pruned.unwrap_or(tape);
+    let out_of_budget = budget.fetch_sub(1, Ordering::Relaxed) <= 1;
+    let deep = c.tb - c.ta > cs.depth_ratio * width;
+    let wide = c.w > cs.min_px || c.h > cs.min_px;
+    if tape.len() <= cs.short_tape || out_of_budget || (!deep && !wide) || iv.hi < 0.0 {
+        return vec![Leaf { x0: c.x0, y0: c.y0, w: c.w, h: c.h, ta: c.ta, tb: c.tb, tape }];
+    }
+    // children: deep cells split in depth only; others split 2×2 in screen space,
+    // and in depth too unless already shallow, so cells stay roughly cubic
+    let mut kids = Vec::with_capacity(8);
+    let depth_parts = if deep {
+        (((c.tb - c.ta) / (cs.depth_ratio * width.max(1e-6))).ceil() as u32).clamp(2, 16)
+    } else if c.tb - c.ta > 0.5 * width {
+        2
+    } else {
+        1
+    };
+    let (sx, sy) = if deep || !wide { (1, 1) } else { (2.min(c.w), 2.min(c.h)) };
+    for d in 0..depth_parts {
+        let ta = c.ta + (c.tb - c.ta) * d as f32 / depth_parts as f32;
+        let tb = if d + 1 == depth_parts { c.tb } else { c.ta + (c.tb - c.ta) * (d + 1) as f32 / depth_parts as f32 };
+        for j in 0..sy {
+            let (y0, y1) = (c.y0 + c.h * j / sy, c.y0 + c.h * (j + 1) / sy);
+            for i in 0..sx {
+                let (x0, x1) = (c.x0 + c.w * i / sx, c.x0 + c.w * (i + 1) / sx);
+                if x1 > x0 && y1 > y0 {
+                    kids.push(Cell { x0, y0, w: x1 - x0, h: y1 - y0, ta, tb });
                 }
             }
         }
     }
-    out.sort_by(|a, b| a.ta.total_cmp(&b.ta));
-    out
+    if c.w * c.h >= 64 * 64 {
+        kids.into_par_iter().flat_map_iter(|k| subdivide(tape.clone(), cam, k, cs, budget)).collect()
+    } else {
+        kids.into_iter().flat_map(|k| subdivide(tape.clone(), cam, k, cs, budget)).collect()
+    }
+}
+
+/// Subdivide the whole image into leaves that may hold surface, and hand each
+/// tile the leaves that overlap it (clipped to it), in depth order.
+///
+/// The subdivision starts from the whole image, not per tile: the first levels
+/// run the long tape on a few big cells, and each level's cells run the shorter
+/// tapes their parents pruned (per-tile roots evaluated the full tape hundreds of
+/// times over, which cost more than the marching it saved).
+pub(crate) fn tile_leaves(
+    tape: &Arc<Tape>,
+    cam: &CameraRays,
+    (width, height): (u32, u32),
+    tiles: &[(u32, u32, u32, u32)],
+    (t_near, t_far): (f32, f32),
+    cs: &CullSettings,
+) -> Vec<Vec<Leaf>> {
+    let budget = AtomicUsize::new(cs.max_cells);
+    let leaves = if t_near <= t_far {
+        subdivide(tape.clone(), cam, Cell { x0: 0, y0: 0, w: width, h: height, ta: t_near, tb: t_far }, cs, &budget)
+    } else {
+        Vec::new()
+    };
+    let mut per_tile: Vec<Vec<Leaf>> = vec![Vec::new(); tiles.len()];
+    let tile = tiles.first().map_or(1, |t| t.2.max(t.3)).max(1);
+    let cols = width.div_ceil(tile);
+    for leaf in leaves {
+        // the tiles this leaf overlaps (tiles form a regular grid of side `tile`)
+        for ty in leaf.y0 / tile..=(leaf.y0 + leaf.h - 1) / tile {
+            for tx in leaf.x0 / tile..=(leaf.x0 + leaf.w - 1) / tile {
+                let k = (ty * cols + tx) as usize;
+                let Some(&(x0, y0, w, h)) = tiles.get(k) else { continue };
+                let (lx0, ly0) = (leaf.x0.max(x0), leaf.y0.max(y0));
+                let (lx1, ly1) = ((leaf.x0 + leaf.w).min(x0 + w), (leaf.y0 + leaf.h).min(y0 + h));
+                if lx1 > lx0 && ly1 > ly0 {
+                    per_tile[k].push(Leaf { x0: lx0, y0: ly0, w: lx1 - lx0, h: ly1 - ly0, ..leaf.clone() });
+                }
+            }
+        }
+    }
+    for l in &mut per_tile {
+        l.sort_by(|a, b| a.ta.total_cmp(&b.ta));
+    }
+    per_tile
 }
 
 /// The depth range over which rays of a tile can meet the field's bounding box:

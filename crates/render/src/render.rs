@@ -14,7 +14,7 @@ use crate::scene::Compiled;
 use crate::shade::{self, Shader};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use sdfray_field::{BatchEval, Tape};
+use sdfray_field::BatchEval;
 use sdfray_march::{PacketMarcher, Ray, Trace};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -115,20 +115,42 @@ pub fn render(
     let cancelled = || o.cancel.as_ref().is_some_and(|f| f.load(Ordering::Relaxed));
     let rays = c.scene.camera.rays(o.width, o.height);
     let full_tape = Arc::new(c.tape.clone());
+    // culled, pruned cells for the whole image, bucketed per tile
+    let tile_leaves = if o.prune {
+        let s = &c.scene.settings;
+        let cs = crate::cull::CullSettings {
+            margin: 2.0 * (s.normal_epsilon * 1.75 + s.march.hit_epsilon),
+            short_tape: 64,
+            min_px: 4,
+            max_cells: 1 << 20,
+            depth_ratio: 2.0,
+        };
+        let range = crate::cull::depth_range(
+            &rays,
+            (0, 0, o.width, o.height),
+            &c.scene.field.bounds(),
+            s.march.max_distance,
+        );
+        Some(crate::cull::tile_leaves(&full_tape, &rays, (o.width, o.height), &tiles, range, &cs))
+    } else {
+        None
+    };
     let results: Vec<(Option<TileOut>, Stats)> = tiles
         .par_iter()
+        .enumerate()
         .map_init(
             || Shader {
                 marcher: PacketMarcher::new(&c.tape),
                 mat_eval: BatchEval::new(&c.materials.tape),
                 stats: Stats::default(),
             },
-            |sh, &(x0, y0, w, h)| {
+            |sh, (k, &(x0, y0, w, h))| {
                 if cancelled() {
                     return (None, Stats::default());
                 }
                 sh.stats = Stats::default();
-                let t = render_tile(c, o, sh, &rays, &full_tape, spp, (x0, y0, w, h));
+                let leaves = tile_leaves.as_ref().map(|l| l[k].as_slice());
+                let t = render_tile(c, o, sh, &rays, leaves, spp, (x0, y0, w, h));
                 let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                 progress(n, total);
                 (Some(t), sh.stats)
@@ -177,7 +199,7 @@ fn render_tile<'t>(
     o: &RenderOptions,
     sh: &mut Shader<'t>,
     cam: &crate::camera::CameraRays,
-    full_tape: &Arc<Tape>,
+    leaves: Option<&[crate::cull::Leaf]>,
     spp: u32,
     (x0, y0, w, h): (u32, u32, u32, u32),
 ) -> TileOut {
@@ -195,7 +217,7 @@ fn render_tile<'t>(
     }
     // march all primary rays (through culled, pruned cells, or as one packet)
     let need_normals = o.aovs || o.mode != Mode::Depth && o.mode != Mode::Steps;
-    let (traces, pre_normals) = primary(c, o, sh, cam, full_tape, (x0, y0, w, h), &rays, spp, need_normals);
+    let (traces, pre_normals) = primary(c, sh, leaves, (x0, y0, w, h), &rays, spp, need_normals);
     for t in &traces {
         sh.stats.rays += 1;
         sh.stats.hits += t.outcome.is_hit() as u64;
@@ -208,7 +230,7 @@ fn render_tile<'t>(
         let cr: Vec<Ray<Vec3>> = (0..npx as u32)
             .map(|i| cam.ray(x0 + i % w, y0 + i / w, Vec2::splat(0.5)))
             .collect();
-        let (ct, cn) = primary(c, o, sh, cam, full_tape, (x0, y0, w, h), &cr, 1, true);
+        let (ct, cn) = primary(c, sh, leaves, (x0, y0, w, h), &cr, 1, true);
         sh.stats.evals += ct.iter().map(|t| t.evals as u64).sum::<u64>();
         (cr, ct, cn)
     } else {
@@ -262,24 +284,21 @@ fn render_tile<'t>(
 }
 
 /// Trace primary rays of one tile (`rays` pixel-major, `spp` per pixel): through
-/// the culled, pruned cells of [`crate::cull`] when pruning is on, else as one
-/// packet with the full tape. Returns the traces and, if asked, the normal at
+/// the tile's culled, pruned cells (leaves of [`crate::cull`]) when pruning is on,
+/// else as one packet with the full tape. Returns the traces and, if asked, the normal at
 /// every hit (zero elsewhere), taken with the tape that traced the hit.
-#[allow(clippy::too_many_arguments)]
 fn primary<'t>(
     c: &'t Compiled,
-    o: &RenderOptions,
     sh: &mut Shader<'t>,
-    cam: &crate::camera::CameraRays,
-    full_tape: &Arc<Tape>,
-    (x0, y0, w, h): (u32, u32, u32, u32),
+    leaves: Option<&[crate::cull::Leaf]>,
+    (x0, y0, w, _h): (u32, u32, u32, u32),
     rays: &[Ray<Vec3>],
     spp: u32,
     want_normals: bool,
 ) -> (Vec<Trace>, Vec<Vec3>) {
     let s = &c.scene.settings;
     let mut normals = vec![Vec3::ZERO; if want_normals { rays.len() } else { 0 }];
-    if !o.prune {
+    let Some(leaves) = leaves else {
         let mut traces = vec![Trace::EMPTY; rays.len()];
         sh.marcher.march(rays, c.lipschitz, &s.march, &mut traces);
         if want_normals {
@@ -291,21 +310,6 @@ fn primary<'t>(
             }
         }
         return (traces, normals);
-    }
-    // cut the tile's frustum into cells that may hold surface, each with its pruned tape
-    let cs = crate::cull::CullSettings {
-        margin: 2.0 * (s.normal_epsilon * 1.75 + s.march.hit_epsilon),
-        short_tape: 256,
-        min_px: 8,
-        max_cells: 4096,
-        split: 2,
-        depth_ratio: 2.0,
-    };
-    let range = crate::cull::depth_range(cam, (x0, y0, w, h), &c.scene.field.bounds(), s.march.max_distance);
-    let leaves = if range.0 <= range.1 {
-        crate::cull::leaves(full_tape, cam, (x0, y0, w, h), range, &cs)
-    } else {
-        Vec::new()
     };
     // every ray starts as a miss at the far end; leaves in depth order refine it
     let mut traces: Vec<Trace> = vec![
@@ -315,7 +319,7 @@ fn primary<'t>(
     let mut t_cur = vec![0.0f32; rays.len()];
     let mut done = vec![false; rays.len()];
     let (mut idx, mut seg, mut steps0) = (Vec::new(), Vec::new(), Vec::new());
-    for leaf in &leaves {
+    for leaf in leaves {
         // the tile's rays through this leaf that are still marching and have not passed it
         idx.clear();
         seg.clear();

@@ -102,7 +102,7 @@ pub struct RenderArgs {
     #[arg(value_name = "SCENE.rhai")]
     pub file: Option<PathBuf>,
     /// Re-render whenever the scene file (or a file it imports) changes; a broken edit keeps the last image.
-    #[arg(long, requires = "file")]
+    #[arg(long)]
     pub watch: bool,
     /// Raise a scene script limit: NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes).
     #[arg(long = "limit", value_name = "NAME=N")]

@@ -1,0 +1,189 @@
+//! The sandboxed Rhai engine: limits, the confined module resolver, the custom
+//! types, vector arithmetic and every binding of the table.
+//!
+//! Rhai's core has no file, network or process access; the only way out is
+//! `import`, which goes through [`Resolver`](crate::resolver::Resolver) and reaches
+//! only `.rhai` files inside the scene's folder. `eval` is disabled (it would run
+//! code that no diagnostic can point into), `print` and `debug` go to the caller's
+//! callback (the library never touches the terminal), and undefined variables are
+//! compile errors (strict mode). Rejected: `Engine::new_raw` with hand-picked
+//! packages, which loses the ordinary math, string and array functions that
+//! scene scripts use and are all pure.
+
+use crate::error::{ErrorKind, fault};
+use crate::limits::Limit;
+use crate::resolver::Resolver;
+use crate::state::State;
+use crate::table::{self, Call, Func};
+use crate::values::{FigureVal, Rng, SceneVal, convert, describe_bad, fmt_num};
+use glam::{Vec2, Vec3};
+use rhai::{Dynamic, Engine, EvalAltResult, INT, NativeCallContext};
+use sdfray_field::{Noise, Sdf};
+use sdfray_render::{AmbientOcclusion, Camera, Fog, Light, Pattern, Sky};
+use std::any::TypeId;
+use std::sync::Arc;
+
+// `rhai::FLOAT` is `f32` (the `f32_float` feature): script numbers are the field's numbers
+const _: fn(rhai::FLOAT) -> f32 = |x| x;
+
+/// Where `print` and `debug` output goes.
+pub type PrintFn = Arc<dyn Fn(&str) + Send + Sync>;
+
+/// Run one binding: convert the arguments, call, check the result.
+fn invoke(
+    func: &'static Func,
+    st: &State,
+    ctx: &NativeCallContext,
+    args: &mut [&mut Dynamic],
+) -> Result<Dynamic, Box<EvalAltResult>> {
+    let pos = ctx.call_position();
+    let (this, rest): (Option<Dynamic>, &[&mut Dynamic]) = match func.recv {
+        Some(_) if !args.is_empty() => (Some((*args[0]).clone()), &args[1..]),
+        _ => (None, &args[..]),
+    };
+    let mut vals = Vec::with_capacity(func.params.len());
+    for (i, p) in func.params.iter().enumerate() {
+        let v = match rest.get(i) {
+            Some(d) => convert(p.kind, d).ok_or_else(|| {
+                let got = describe_bad(p.kind, d);
+                let msg = if func.is_operator() {
+                    format!("`{}` needs {} on the right, got {got}", func.name, p.kind.expected())
+                } else {
+                    format!("{}: {} must be {}, got {got}", func.name, p.name, p.kind.expected())
+                };
+                fault(ErrorKind::Arguments, msg, pos)
+            })?,
+            None => match p.default {
+                Some(l) => l.to_val(p.kind),
+                None => return Err(fault(ErrorKind::Arguments, format!("{}: missing {}", func.name, p.name), pos)),
+            },
+        };
+        vals.push(v);
+    }
+    let mut call = Call { name: func.name, this, args: vals, state: st };
+    let out = (func.run)(&mut call).map_err(|f| fault(f.kind, f.message, pos))?;
+    if let Some(s) = out.read_lock::<Sdf>() {
+        if let Some(e) = s.error() {
+            return Err(fault(ErrorKind::Value, e.to_string(), pos));
+        }
+        if s.node_count() > st.limits.nodes {
+            return Err(fault(ErrorKind::Limit, st.limits.exceeded(Limit::Nodes), pos));
+        }
+    }
+    Ok(out)
+}
+
+fn shape_text(s: &Sdf) -> String {
+    let n = s.node_count();
+    format!("shape({}, {}, {n} node{})", s.kind_name(), s.dim(), if n == 1 { "" } else { "s" })
+}
+
+fn vec3_text(v: &Vec3) -> String {
+    format!("vec3({}, {}, {})", fmt_num(v.x), fmt_num(v.y), fmt_num(v.z))
+}
+
+fn vec2_text(v: &Vec2) -> String {
+    format!("vec2({}, {})", fmt_num(v.x), fmt_num(v.y))
+}
+
+fn register_vectors(e: &mut Engine) {
+    e.register_type_with_name::<Vec3>("vec3");
+    e.register_type_with_name::<Vec2>("vec2");
+    e.register_get_set("x", |v: &mut Vec3| v.x, |v: &mut Vec3, x: f32| v.x = x);
+    e.register_get_set("y", |v: &mut Vec3| v.y, |v: &mut Vec3, x: f32| v.y = x);
+    e.register_get_set("z", |v: &mut Vec3| v.z, |v: &mut Vec3, x: f32| v.z = x);
+    e.register_get_set("x", |v: &mut Vec2| v.x, |v: &mut Vec2, x: f32| v.x = x);
+    e.register_get_set("y", |v: &mut Vec2| v.y, |v: &mut Vec2, x: f32| v.y = x);
+    macro_rules! arith {
+        ($t:ty) => {
+            e.register_fn("+", |a: $t, b: $t| a + b);
+            e.register_fn("-", |a: $t, b: $t| a - b);
+            e.register_fn("*", |a: $t, b: $t| a * b);
+            e.register_fn("/", |a: $t, b: $t| a / b);
+            e.register_fn("-", |a: $t| -a);
+            e.register_fn("==", |a: $t, b: $t| a == b);
+            e.register_fn("!=", |a: $t, b: $t| a != b);
+            e.register_fn("+", |a: $t, s: f32| a + s);
+            e.register_fn("-", |a: $t, s: f32| a - s);
+            e.register_fn("*", |a: $t, s: f32| a * s);
+            e.register_fn("/", |a: $t, s: f32| a / s);
+            e.register_fn("*", |s: f32, a: $t| a * s);
+            e.register_fn("+", |a: $t, s: INT| a + s as f32);
+            e.register_fn("-", |a: $t, s: INT| a - s as f32);
+            e.register_fn("*", |a: $t, s: INT| a * s as f32);
+            e.register_fn("/", |a: $t, s: INT| a / s as f32);
+            e.register_fn("*", |s: INT, a: $t| a * s as f32);
+        };
+    }
+    arith!(Vec3);
+    arith!(Vec2);
+    e.register_fn("to_string", |v: &mut Vec3| vec3_text(v));
+    e.register_fn("to_debug", |v: &mut Vec3| vec3_text(v));
+    e.register_fn("to_string", |v: &mut Vec2| vec2_text(v));
+    e.register_fn("to_debug", |v: &mut Vec2| vec2_text(v));
+}
+
+fn register_types(e: &mut Engine) {
+    e.register_type_with_name::<Sdf>("shape");
+    e.register_type_with_name::<Noise>("noise");
+    e.register_type_with_name::<Light>("light");
+    e.register_type_with_name::<Camera>("camera");
+    e.register_type_with_name::<Pattern>("pattern");
+    e.register_type_with_name::<AmbientOcclusion>("ao");
+    e.register_type_with_name::<Fog>("fog");
+    e.register_type_with_name::<Sky>("sky");
+    e.register_type_with_name::<SceneVal>("scene");
+    e.register_type_with_name::<FigureVal>("figure");
+    e.register_type_with_name::<Rng>("rng");
+    e.register_fn("to_string", |s: &mut Sdf| shape_text(s));
+    e.register_fn("to_debug", |s: &mut Sdf| shape_text(s));
+    e.register_fn("to_string", |n: &mut Noise| format!("{n:?}"));
+    e.register_fn("to_string", |l: &mut Light| format!("{l:?}"));
+    e.register_fn("to_string", |c: &mut Camera| format!("{c:?}"));
+    e.register_fn("to_string", |s: &mut SceneVal| format!("scene({})", shape_text(&s.scene.field)));
+    e.register_fn("to_string", |s: &mut FigureVal| format!("figure({})", shape_text(&s.field)));
+}
+
+/// A sandboxed engine with every binding, for one run with `state`.
+pub(crate) fn build(state: Arc<State>, on_print: Option<PrintFn>) -> Engine {
+    let mut e = Engine::new();
+    e.set_module_resolver(Resolver { state: state.clone() });
+    e.disable_symbol("eval");
+    let l = &state.limits;
+    e.set_max_operations(l.operations.max(1));
+    e.set_max_call_levels(l.call_levels.max(1));
+    e.set_max_expr_depths(l.expr_depth.max(2), (l.expr_depth / 2).max(1));
+    e.set_max_string_size(l.string_size.max(1));
+    e.set_max_array_size(l.array_size.max(1));
+    e.set_max_map_size(l.map_size.max(1));
+    e.set_strict_variables(true);
+    e.set_fail_on_invalid_map_property(true);
+    match on_print {
+        Some(f) => {
+            let g = f.clone();
+            e.on_print(move |s| f(s));
+            e.on_debug(move |s, src, pos| match (src, pos.line()) {
+                (Some(src), Some(line)) => g(&format!("{src}:{line}: {s}")),
+                _ => g(s),
+            });
+        }
+        None => {
+            e.on_print(|_| {});
+            e.on_debug(|_, _, _| {});
+        }
+    }
+    register_types(&mut e);
+    register_vectors(&mut e);
+    for func in table::all() {
+        for n in func.required()..=func.params.len() {
+            let mut types: Vec<TypeId> = Vec::with_capacity(n + 1);
+            if let Some(r) = func.recv {
+                types.push(r.type_id());
+            }
+            types.extend(std::iter::repeat_n(TypeId::of::<Dynamic>(), n));
+            let st = state.clone();
+            e.register_raw_fn(func.name, types, move |ctx, args| invoke(func, &st, &ctx, args));
+        }
+    }
+    e
+}

@@ -1,0 +1,459 @@
+//! [`SceneError`]: one diagnostic with its place, `file:line:col: message`, the
+//! offending source line and a caret; and the translation of Rhai's errors into
+//! such diagnostics.
+//!
+//! Rhai's own messages are written for embedders ("Function not found: sphree
+//! (f32)"); a scene author needs the nearest valid name, the expected arguments,
+//! and the limit that stopped the script. So every Rhai error is mapped here, and
+//! errors raised inside a function or an imported module are reported where they
+//! happened, in the file where they happened. Rejected: passing Rhai's `Display`
+//! through with a prefix, which puts positions in parentheses at the end, capital
+//! letters first, and internal type names (`&str | ImmutableString | String`) in
+//! the middle.
+
+use crate::limits::{Limit, Limits};
+use crate::table::{self, Func};
+use crate::values::describe_type;
+use rhai::{EvalAltResult, ParseErrorType, Position};
+use std::fmt;
+use std::path::PathBuf;
+
+/// What went wrong, broadly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// The file could not be read.
+    Io,
+    /// The source does not parse.
+    Syntax,
+    /// An unknown function or variable.
+    Unknown,
+    /// Wrong argument types or counts.
+    Arguments,
+    /// A value out of its valid range (negative radius, NaN, zero scale, …).
+    Value,
+    /// A resource limit stopped the script.
+    Limit,
+    /// An `import` that is not allowed or not found.
+    Import,
+    /// Any other run-time error (a `throw`, an index out of bounds, …).
+    Runtime,
+}
+
+/// A diagnostic: where (file, 1-based line and column; 0 when unknown) and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SceneError {
+    /// The file, as given (the scene file, or the imported file the error is in).
+    pub file: String,
+    /// Line, from 1 (0: no position).
+    pub line: usize,
+    /// Column, from 1 (0: no position).
+    pub col: usize,
+    /// The message: lowercase, no trailing period.
+    pub message: String,
+    /// The source line the error points at, if known.
+    pub source_line: Option<String>,
+    /// What kind of error.
+    pub kind: ErrorKind,
+    /// Every file read before the error (for `--watch`).
+    pub files: Vec<PathBuf>,
+}
+
+impl SceneError {
+    pub(crate) fn new(file: &str, kind: ErrorKind, message: impl Into<String>) -> SceneError {
+        SceneError {
+            file: file.to_string(),
+            line: 0,
+            col: 0,
+            message: message.into(),
+            source_line: None,
+            kind,
+            files: Vec::new(),
+        }
+    }
+
+    /// `file:line:col` (or just the file when there is no position).
+    pub fn location(&self) -> String {
+        if self.line > 0 { format!("{}:{}:{}", self.file, self.line, self.col) } else { self.file.clone() }
+    }
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.location(), self.message)?;
+        if let Some(src) = &self.source_line {
+            let num = self.line.to_string();
+            let pad = " ".repeat(num.len());
+            // keep tabs so that the caret lines up under the same characters
+            let lead: String =
+                src.chars().take(self.col.saturating_sub(1)).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
+            write!(f, "\n {num} | {src}\n {pad} | {lead}^")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+/// Edit distance with adjacent transpositions (`fgo` is one edit from `fog`).
+fn distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let w = b.len() + 1;
+    let mut d = vec![0usize; (a.len() + 1) * w];
+    for i in 0..=a.len() {
+        d[i * w] = i;
+    }
+    for (j, v) in d.iter_mut().enumerate().take(w) {
+        *v = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut v = (d[(i - 1) * w + j] + 1).min(d[i * w + j - 1] + 1).min(d[(i - 1) * w + j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                v = v.min(d[(i - 2) * w + j - 2] + 1);
+            }
+            d[i * w + j] = v;
+        }
+    }
+    d[a.len() * w + b.len()]
+}
+
+/// The candidate nearest to `name`, if it is near enough to be a likely typo.
+pub(crate) fn nearest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    // one- and two-letter names are too short to guess at
+    let limit = (name.chars().count() / 3).min(3);
+    let mut best: Option<(usize, &str)> = None;
+    for c in candidates {
+        if c == name {
+            continue;
+        }
+        let d = distance(&name.to_ascii_lowercase(), &c.to_ascii_lowercase());
+        // a prefix typo (`spher`) or a near miss
+        let ok = (limit > 0 && d <= limit) || (name.len() >= 3 && c.starts_with(name) && c.len() <= name.len() + 3);
+        if ok && best.is_none_or(|(bd, bc)| d < bd || (d == bd && c < bc)) {
+            best = Some((d, c));
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
+/// ` (did you mean `x`?)`, or nothing.
+pub(crate) fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
+    nearest(name, candidates).map(|c| format!(" (did you mean `{c}`?)")).unwrap_or_default()
+}
+
+/// Rhai's own functions, for suggestions.
+const RHAI_FUNCTIONS: [&str; 40] = [
+    "print",
+    "debug",
+    "len",
+    "push",
+    "pop",
+    "insert",
+    "remove",
+    "contains",
+    "keys",
+    "values",
+    "range",
+    "sin",
+    "cos",
+    "tan",
+    "asin",
+    "acos",
+    "atan",
+    "sqrt",
+    "exp",
+    "ln",
+    "log",
+    "abs",
+    "floor",
+    "ceiling",
+    "round",
+    "min",
+    "max",
+    "to_float",
+    "to_int",
+    "to_string",
+    "sign",
+    "PI",
+    "E",
+    "type_of",
+    "parse_int",
+    "parse_float",
+    "map",
+    "filter",
+    "reduce",
+    "for_each",
+];
+
+/// What the error mapping needs to know about the run.
+pub(crate) struct ErrCtx<'a> {
+    /// The name of the main file.
+    pub main: &'a str,
+    /// The source of every file read: (name, text).
+    pub sources: &'a [(String, String)],
+    /// Functions defined by the scripts: (name, parameters).
+    pub script_fns: &'a [(String, Vec<String>)],
+    /// The limits in force.
+    pub limits: &'a Limits,
+    /// Every file read.
+    pub files: &'a [PathBuf],
+}
+
+impl ErrCtx<'_> {
+    fn text(&self, file: &str) -> Option<&str> {
+        self.sources.iter().find(|(n, _)| n == file).map(|(_, t)| t.as_str())
+    }
+
+    pub(crate) fn at(&self, file: &str, pos: Position, kind: ErrorKind, message: String) -> SceneError {
+        let (line, col) = match (pos.line(), pos.position()) {
+            (Some(l), Some(c)) => (l, c),
+            (Some(l), None) => (l, 1),
+            _ => (0, 0),
+        };
+        let source_line = (line > 0)
+            .then(|| self.text(file).and_then(|t| t.lines().nth(line - 1)).map(|s| s.trim_end().to_string()))
+            .flatten();
+        SceneError { file: file.to_string(), line, col, message, source_line, kind, files: self.files.to_vec() }
+    }
+
+    /// Words of a file, for suggesting variable names.
+    fn words(&self, file: &str) -> Vec<&str> {
+        let mut w: Vec<&str> = self
+            .text(file)
+            .unwrap_or("")
+            .split(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .filter(|s| s.chars().next().is_some_and(|c| c.is_alphabetic() || c == '_'))
+            .collect();
+        w.sort_unstable();
+        w.dedup();
+        w
+    }
+
+    /// A parse error.
+    pub(crate) fn parse(&self, file: &str, e: &ParseErrorType, pos: Position) -> SceneError {
+        let (kind, msg) = match e {
+            ParseErrorType::VariableUndefined(name) => {
+                let words = self.words(file);
+                // a variable spelled like a function is usually a call without parentheses
+                let text = self.text(file).unwrap_or("");
+                let declared = |kw: &str| {
+                    text.match_indices(&format!("{kw} {name}"))
+                        .any(|(i, m)| !text[i + m.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '_'))
+                };
+                let hint = if table::all().any(|f| f.name == name.as_str()) {
+                    format!(" (`{name}` is a function: call it as `{name}(...)`)")
+                } else if declared("const") {
+                    format!(" (a function sees only its parameters: write `global::{name}` for the constant)")
+                } else if declared("let") {
+                    " (a function sees only its parameters: pass it in, or make it a `const` and write `global::NAME`)"
+                        .replace("NAME", name)
+                } else {
+                    suggest(name, words.iter().copied().filter(|w| *w != name.as_str()))
+                };
+                (ErrorKind::Unknown, format!("unknown variable `{name}`{hint}"))
+            }
+            ParseErrorType::ModuleUndefined(m) => {
+                (ErrorKind::Unknown, format!("unknown module `{m}` (import it first: import \"{m}.rhai\" as {m};)"))
+            }
+            ParseErrorType::ExprTooDeep => (ErrorKind::Limit, self.limits.exceeded(Limit::ExprDepth)),
+            ParseErrorType::LiteralTooLarge(what, _) if what.contains("tring") => {
+                (ErrorKind::Limit, self.limits.exceeded(Limit::StringSize))
+            }
+            ParseErrorType::LiteralTooLarge(what, _) if what.contains("rray") => {
+                (ErrorKind::Limit, self.limits.exceeded(Limit::ArraySize))
+            }
+            ParseErrorType::LiteralTooLarge(what, _) if what.contains("map") => {
+                (ErrorKind::Limit, self.limits.exceeded(Limit::MapSize))
+            }
+            ParseErrorType::Reserved(s) if s == "eval" => {
+                (ErrorKind::Syntax, "`eval` is disabled in scene scripts: write the code directly".into())
+            }
+            ParseErrorType::Reserved(s) => (ErrorKind::Syntax, format!("`{s}` is a reserved word")),
+            ParseErrorType::UnexpectedEOF => (ErrorKind::Syntax, "unexpected end of file".into()),
+            other => (ErrorKind::Syntax, tidy(&other.to_string())),
+        };
+        self.at(file, pos, kind, msg)
+    }
+
+    /// A run-time error, located where it happened.
+    pub(crate) fn eval(&self, e: &EvalAltResult) -> SceneError {
+        let (inner, file, pos) = innermost(e, self.main);
+        let (kind, msg) = self.message(inner);
+        if let EvalAltResult::ErrorParsing(p, ppos) = inner {
+            return self.parse(&file, p, *ppos);
+        }
+        self.at(&file, pos, kind, msg)
+    }
+
+    fn message(&self, e: &EvalAltResult) -> (ErrorKind, String) {
+        use EvalAltResult as E;
+        match e {
+            E::ErrorRuntime(d, _) => match d.read_lock::<Fault>() {
+                Some(f) => (f.kind, f.message.clone()),
+                None => (ErrorKind::Runtime, format!("script threw: {d}")),
+            },
+            E::ErrorFunctionNotFound(sig, _) => fn_not_found(sig, self.script_fns),
+            E::ErrorVariableNotFound(name, _) => (ErrorKind::Unknown, format!("unknown variable `{name}`")),
+            E::ErrorModuleNotFound(m, _) => (ErrorKind::Import, format!("cannot import \"{m}\": no such file")),
+            E::ErrorTooManyOperations(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::Operations)),
+            E::ErrorStackOverflow(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::CallLevels)),
+            E::ErrorDataTooLarge(what, _) => {
+                let l = if what.contains("rray") {
+                    Limit::ArraySize
+                } else if what.contains("map") {
+                    Limit::MapSize
+                } else {
+                    Limit::StringSize
+                };
+                (ErrorKind::Limit, self.limits.exceeded(l))
+            }
+            E::ErrorMismatchDataType(want, got, _) | E::ErrorMismatchOutputType(want, got, _) => {
+                (ErrorKind::Arguments, format!("expected {}, got {}", describe_type(want), describe_type(got)))
+            }
+            E::ErrorIndexingType(t, _) => (ErrorKind::Arguments, format!("cannot index into {}", describe_type(t))),
+            E::ErrorArrayBounds(len, idx, _) => {
+                (ErrorKind::Runtime, format!("index {idx} is out of bounds for an array of {len}"))
+            }
+            E::ErrorStringBounds(len, idx, _) => {
+                (ErrorKind::Runtime, format!("index {idx} is out of bounds for a string of {len} characters"))
+            }
+            E::ErrorFor(_) => (ErrorKind::Arguments, "`for` needs an array, a range or a string to loop over".into()),
+            E::ErrorPropertyNotFound(p, _) => (ErrorKind::Unknown, format!("no property `{p}`")),
+            E::ErrorAssignmentToConstant(v, _) => (ErrorKind::Runtime, format!("cannot change the constant `{v}`")),
+            E::ErrorDotExpr(s, _) if s.is_empty() => (ErrorKind::Syntax, "malformed dot expression".into()),
+            E::ErrorArithmetic(s, _) => (ErrorKind::Value, tidy(s)),
+            E::ErrorTooManyModules(_) => (ErrorKind::Limit, "too many imports".into()),
+            E::ErrorTooManyVariables(_) => (ErrorKind::Limit, "too many variables".into()),
+            E::ErrorSystem(s, err) => (ErrorKind::Io, tidy(&format!("{s}: {err}"))),
+            other => {
+                let text = other.to_string();
+                // Rhai appends " (line L, position C)"; the diagnostic has its own
+                let text = match text.rfind(" (line ") {
+                    Some(i) if text.ends_with(')') => &text[..i],
+                    _ => &text,
+                };
+                (ErrorKind::Runtime, tidy(text))
+            }
+        }
+    }
+}
+
+/// The innermost error, the file it is in and its position (errors inside a
+/// function or module are wrapped; an inner error without a position belongs to
+/// the call that raised it).
+fn innermost<'a>(e: &'a EvalAltResult, file: &str) -> (&'a EvalAltResult, String, Position) {
+    let (inner_file, inner, outer_pos) = match e {
+        EvalAltResult::ErrorInFunctionCall(_, src, inner, pos) => {
+            (if src.is_empty() { file.to_string() } else { src.clone() }, inner, *pos)
+        }
+        EvalAltResult::ErrorInModule(path, inner, pos) => (path.clone(), inner, *pos),
+        other => return (other, file.to_string(), other.position()),
+    };
+    let (ie, f, p) = innermost(inner, &inner_file);
+    if p.is_none() { (ie, file.to_string(), outer_pos) } else { (ie, f, p) }
+}
+
+/// Lowercase the first letter and drop a trailing period (Rhai's messages are sentences).
+pub(crate) fn tidy(s: &str) -> String {
+    let s = s.trim().trim_end_matches('.');
+    let mut c = s.chars();
+    match c.next() {
+        // keep acronyms and code (`AST`, `'x'`) as they are
+        Some(f) if f.is_uppercase() && c.clone().next().is_some_and(|n| n.is_lowercase()) => {
+            f.to_lowercase().chain(c).collect()
+        }
+        _ => s.to_string(),
+    }
+}
+
+/// An error raised by a binding: a message and its kind.
+#[derive(Clone, Debug)]
+pub(crate) struct Fault {
+    pub kind: ErrorKind,
+    pub message: String,
+}
+
+/// A binding's error as a Rhai error at `pos`.
+pub(crate) fn fault(kind: ErrorKind, message: String, pos: Position) -> Box<EvalAltResult> {
+    Box::new(EvalAltResult::ErrorRuntime(rhai::Dynamic::from(Fault { kind, message }), pos))
+}
+
+/// Split Rhai's `name (t1, t2)` signature.
+fn parse_sig(sig: &str) -> (&str, Vec<&str>) {
+    match sig.split_once(" (") {
+        Some((name, rest)) => {
+            let inner = rest.strip_suffix(')').unwrap_or(rest);
+            let args = if inner.trim().is_empty() { Vec::new() } else { inner.split(", ").collect() };
+            (name, args)
+        }
+        None => (sig, Vec::new()),
+    }
+}
+
+/// How to call a bound function, as the docs write it.
+pub(crate) fn usage(f: &Func) -> String {
+    let params: Vec<String> = f
+        .params
+        .iter()
+        .map(|p| match p.default {
+            Some(d) => format!("{} = {d}", p.name),
+            None => p.name.to_string(),
+        })
+        .collect();
+    let params = params.join(", ");
+    match (f.recv, f.is_operator()) {
+        (Some(r), true) if f.params.is_empty() => format!("{}{}", f.name, r.name()),
+        (Some(r), true) => format!("{} {} {}", r.name(), f.name, params),
+        (Some(r), false) => format!("{}.{}({params})", r.name(), f.name),
+        (None, _) => format!("{}({params})", f.name),
+    }
+}
+
+fn fn_not_found(sig: &str, script_fns: &[(String, Vec<String>)]) -> (ErrorKind, String) {
+    let (name, args) = parse_sig(sig);
+    let entries: Vec<&Func> = table::all().filter(|f| f.name == name).collect();
+    let types: Vec<String> = args.iter().map(|a| describe_type(a)).collect();
+    if let Some((_, params)) = script_fns.iter().find(|(n, _)| n == name) {
+        return (
+            ErrorKind::Arguments,
+            format!(
+                "wrong number of arguments for `{name}`: got {}, expected {name}({})",
+                args.len(),
+                params.join(", ")
+            ),
+        );
+    }
+    if entries.is_empty() {
+        if !name.starts_with(|c: char| c.is_alphabetic() || c == '_') {
+            let what = match types.len() {
+                1 => format!("`{name}` cannot be applied to {}", types[0]),
+                _ => format!("`{name}` cannot combine {}", types.join(" and ")),
+            };
+            return (ErrorKind::Arguments, what);
+        }
+        if RHAI_FUNCTIONS.contains(&name) {
+            return (ErrorKind::Arguments, format!("`{name}` cannot take ({})", types.join(", ")));
+        }
+        let names =
+            table::all().map(|f| f.name).chain(RHAI_FUNCTIONS).chain(script_fns.iter().map(|(n, _)| n.as_str()));
+        return (ErrorKind::Unknown, format!("unknown function `{name}`{}", suggest(name, names)));
+    }
+    // a method called on the wrong kind of value
+    let recvs: Vec<&str> = entries.iter().filter_map(|f| f.recv.map(|r| r.name())).collect();
+    let first = args.first().copied().unwrap_or("()");
+    let first_short = first.rsplit("::").next().unwrap_or(first);
+    let is_method = !recvs.is_empty() && entries.iter().all(|f| f.recv.is_some());
+    let forms: Vec<String> = entries.iter().map(|f| usage(f)).collect();
+    if is_method && !recvs.contains(&first_short) {
+        let mut rs = recvs.clone();
+        rs.dedup();
+        let on: Vec<String> = rs.iter().map(|r| describe_type(r)).collect();
+        let got = types.first().cloned().unwrap_or_else(|| "nothing".into());
+        return (ErrorKind::Arguments, format!("`{name}` works on {}, got {got}", on.join(" or ")));
+    }
+    let n = if is_method { args.len().saturating_sub(1) } else { args.len() };
+    let noun = if n == 1 { "argument" } else { "arguments" };
+    (ErrorKind::Arguments, format!("`{name}` got {n} {noun}, expected {}", forms.join(" or ")))
+}

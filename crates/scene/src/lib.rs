@@ -1,0 +1,328 @@
+//! # sdfray-scene
+//!
+//! The scene language: a [Rhai](https://rhai.rs) script builds a scene with the
+//! field library's names (`sphere(1.0).translate(0, 1, 0) | plane()`), runs once,
+//! and returns a scene, a shape or a 2D figure. Every diagnostic is a
+//! [`SceneError`] that prints as `file:line:col: message` with the offending line
+//! and a caret; scripts run sandboxed under [`Limits`], and `import` reaches only
+//! `.rhai` files in the scene's folder.
+//!
+//! ```
+//! use sdfray_scene::{load_str, Content, Options};
+//! let src = r#"
+//!     let ball = sphere(1).translate(0, 1, 0).material(#{ color: rgb(0.9, 0.5, 0.3) });
+//!     scene(ball | plane())
+//!         .camera(look_at(vec3(0, 2, -6), [0, 1, 0], 40))
+//!         .light(sun([-0.5, 0.8, -0.3]).soft_shadows(16))
+//! "#;
+//! let loaded = load_str("demo.rhai", src, &Options::default()).unwrap();
+//! let Content::Scene(scene) = &loaded.content else { panic!("a 3D scene") };
+//! assert_eq!(scene.materials.len(), 1);
+//!
+//! let err = load_str("bad.rhai", "let s = sphere(-1.0);\ns", &Options::default()).unwrap_err();
+//! assert_eq!((err.line, err.col), (1, 9));
+//! assert_eq!(err.message, "sphere: r must be positive, got -1");
+//! assert_eq!(err.to_string(), "bad.rhai:1:9: sphere: r must be positive, got -1\n 1 | let s = sphere(-1.0);\n   |         ^");
+//! ```
+//!
+//! The library reads the scene file and its imports (read-only, confined to the
+//! scene's folder) and nothing else; it never writes and never prints: `print`
+//! goes to [`Options::on_print`].
+
+mod engine;
+mod error;
+mod limits;
+mod materials;
+mod prims;
+mod resolver;
+mod settings;
+mod state;
+mod table;
+mod values;
+
+pub mod docs;
+
+pub use engine::PrintFn;
+pub use error::{ErrorKind, SceneError};
+pub use limits::{Limit, Limits};
+pub use materials::{Key, MATERIAL_KEYS};
+pub use settings::{MARCH_KEYS, SETTINGS_KEYS};
+pub use table::{Func, Group, Param, all as functions};
+pub use values::{Kind, Lit, Recv, Rng};
+
+use error::ErrCtx;
+use glam::Vec2;
+use rhai::Dynamic;
+use sdfray_field::{Dim, Sdf};
+use sdfray_render::Scene;
+use state::{Folder, State, lock};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use values::{FigureVal, SceneVal, describe};
+
+/// How to run a script.
+#[derive(Clone, Default)]
+pub struct Options {
+    /// The resource limits.
+    pub limits: Limits,
+    /// Where `print` and `debug` output goes (dropped when `None`).
+    pub on_print: Option<PrintFn>,
+}
+
+impl std::fmt::Debug for Options {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Options").field("limits", &self.limits).field("on_print", &self.on_print.is_some()).finish()
+    }
+}
+
+/// The region a 2D figure shows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    /// The centre, in world units.
+    pub center: Vec2,
+    /// The height shown, in world units.
+    pub height: f32,
+}
+
+/// A 2D figure: a 2D field and the region to show.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    /// The field (2D).
+    pub field: Sdf,
+    /// The region set by `figure(..).view(..)`; `None` to fit the shape.
+    pub view: Option<View>,
+}
+
+impl Figure {
+    /// The region to show in an image of aspect `width / height`: the script's
+    /// view, or the shape's bounds with a margin (a 4-unit view about the origin
+    /// for unbounded shapes).
+    pub fn fit(&self, aspect: f32) -> View {
+        if let Some(v) = self.view {
+            return v;
+        }
+        let b = self.field.bounds();
+        let (lo, hi) = (b.min.truncate(), b.max.truncate());
+        if lo.is_finite() && hi.is_finite() {
+            let size = hi - lo;
+            let height = (size.y.max(size.x / aspect.max(1e-3)) * 1.25).max(1e-3);
+            View { center: (lo + hi) * 0.5, height }
+        } else {
+            View { center: Vec2::ZERO, height: 4.0 }
+        }
+    }
+}
+
+/// What a script built.
+#[derive(Clone, Debug)]
+pub enum Content {
+    /// A 3D scene, ready to compile and render.
+    Scene(Box<Scene>),
+    /// A 2D figure.
+    Figure(Figure),
+}
+
+/// A loaded script: what it built, and the files it read.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The scene or figure.
+    pub content: Content,
+    /// The scene file and every file it imported, in reading order (for `--watch`).
+    pub files: Vec<PathBuf>,
+}
+
+impl Loaded {
+    /// The field (3D for scenes, 2D for figures).
+    pub fn field(&self) -> &Sdf {
+        match &self.content {
+            Content::Scene(s) => &s.field,
+            Content::Figure(f) => &f.field,
+        }
+    }
+
+    /// The scene, if the script built a 3D one.
+    pub fn scene(&self) -> Option<&Scene> {
+        match &self.content {
+            Content::Scene(s) => Some(s),
+            Content::Figure(_) => None,
+        }
+    }
+
+    /// The figure, if the script built a 2D one.
+    pub fn figure(&self) -> Option<&Figure> {
+        match &self.content {
+            Content::Figure(f) => Some(f),
+            Content::Scene(_) => None,
+        }
+    }
+}
+
+/// Load a scene file with the default options.
+pub fn load(path: impl AsRef<Path>) -> Result<Loaded, SceneError> {
+    load_with(path, &Options::default())
+}
+
+/// Load a 2D scene file (for `sdfray figure`): an error if it builds a 3D scene.
+pub fn load_2d(path: impl AsRef<Path>, opts: &Options) -> Result<Figure, SceneError> {
+    let path = path.as_ref();
+    let loaded = load_with(path, opts)?;
+    match loaded.content {
+        Content::Figure(f) => Ok(f),
+        Content::Scene(_) => Err(SceneError {
+            files: loaded.files,
+            ..SceneError::new(
+                &path.display().to_string(),
+                ErrorKind::Arguments,
+                "this script builds a 3D scene; a figure needs a 2D shape",
+            )
+        }),
+    }
+}
+
+/// Load a scene file.
+pub fn load_with(path: impl AsRef<Path>, opts: &Options) -> Result<Loaded, SceneError> {
+    let path = path.as_ref();
+    let shown = path.display().to_string();
+    let io = |e: std::io::Error| {
+        let mut err = SceneError::new(&shown, ErrorKind::Io, format!("cannot read: {}", error::tidy(&e.to_string())));
+        err.files = vec![path.to_path_buf()];
+        err
+    };
+    let text = std::fs::read_to_string(path).map_err(io)?;
+    let canonical = path.canonicalize().map_err(io)?;
+    let folder = Folder {
+        canonical: canonical.parent().map(Path::to_path_buf).unwrap_or_default(),
+        shown: path.parent().map(Path::to_path_buf).unwrap_or_default(),
+    };
+    run(&shown, Some((path.to_path_buf(), canonical)), &text, Some(folder), opts)
+}
+
+/// Run a script given as a string, named `name` in diagnostics (it cannot `import`).
+pub fn load_str(name: &str, source: &str, opts: &Options) -> Result<Loaded, SceneError> {
+    run(name, None, source, None, opts)
+}
+
+/// Run a snippet and name the type of its value (`"shape"`, `"f32"`, …): the
+/// docs test runs every example through this.
+#[doc(hidden)]
+pub fn run_snippet(source: &str) -> Result<String, SceneError> {
+    let state = Arc::new(State::new(Limits::default(), None));
+    state.add_source("snippet".into(), PathBuf::new(), source.to_string());
+    let engine = engine::build(state.clone(), None);
+    let ast = compile(&engine, &state, "snippet", source)?;
+    let v = engine.eval_ast::<Dynamic>(&ast).map_err(|e| errors(&state, "snippet").eval(&e))?;
+    Ok(engine.map_type_name(v.type_name()).to_string())
+}
+
+/// Record the functions a script defines (for argument-count messages).
+pub(crate) fn record_fns(st: &State, ast: &rhai::AST) {
+    let mut fns = lock(&st.script_fns);
+    for f in ast.iter_functions() {
+        fns.push((f.name.to_string(), f.params.iter().map(|p| p.to_string()).collect()));
+    }
+}
+
+/// The error mapper for a run (a snapshot of what the run read so far).
+struct Errors {
+    main: String,
+    sources: Vec<(String, String)>,
+    script_fns: Vec<(String, Vec<String>)>,
+    limits: Limits,
+    files: Vec<PathBuf>,
+}
+
+impl Errors {
+    fn ctx(&self) -> ErrCtx<'_> {
+        ErrCtx {
+            main: &self.main,
+            sources: &self.sources,
+            script_fns: &self.script_fns,
+            limits: &self.limits,
+            files: &self.files,
+        }
+    }
+
+    fn eval(&self, e: &rhai::EvalAltResult) -> SceneError {
+        self.ctx().eval(e)
+    }
+}
+
+fn errors(st: &State, main: &str) -> Errors {
+    Errors {
+        main: main.to_string(),
+        sources: lock(&st.sources).clone(),
+        script_fns: lock(&st.script_fns).clone(),
+        limits: st.limits.clone(),
+        files: lock(&st.files).clone(),
+    }
+}
+
+fn compile(engine: &rhai::Engine, st: &State, name: &str, source: &str) -> Result<rhai::AST, SceneError> {
+    let mut ast = engine.compile(source).map_err(|e| errors(st, name).ctx().parse(name, &e.0, e.1))?;
+    ast.set_source(name.to_string());
+    record_fns(st, &ast);
+    Ok(ast)
+}
+
+fn run(
+    name: &str,
+    paths: Option<(PathBuf, PathBuf)>,
+    source: &str,
+    folder: Option<Folder>,
+    opts: &Options,
+) -> Result<Loaded, SceneError> {
+    let state = Arc::new(State::new(opts.limits.clone(), folder));
+    match &paths {
+        Some((given, canonical)) => {
+            state.add_source(name.to_string(), given.clone(), source.to_string());
+            lock(&state.import_stack).push(canonical.clone());
+        }
+        None => lock(&state.sources).push((name.to_string(), source.to_string())),
+    }
+    let engine = engine::build(state.clone(), opts.on_print.clone());
+    let ast = compile(&engine, &state, name, source)?;
+    // the engine never panics on bad input as far as we know; if it does, a
+    // diagnostic is still better than a backtrace
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| engine.eval_ast::<Dynamic>(&ast)));
+    let value = match result {
+        Ok(Ok(v)) => v,
+        Ok(Err(e)) => return Err(errors(&state, name).eval(&e)),
+        Err(_) => {
+            let mut e = SceneError::new(name, ErrorKind::Runtime, "internal error while running the script");
+            e.files = lock(&state.files).clone();
+            return Err(e);
+        }
+    };
+    let files = lock(&state.files).clone();
+    let content = finish(&state, value).map_err(|message| {
+        let pos = ast.statements().last().map(|s| s.position()).unwrap_or(rhai::Position::NONE);
+        errors(&state, name).ctx().at(name, pos, ErrorKind::Arguments, message)
+    })?;
+    Ok(Loaded { content, files })
+}
+
+/// Turn the script's value into a scene or figure.
+fn finish(st: &State, v: Dynamic) -> Result<Content, String> {
+    let with_materials = |mut scene: Scene| {
+        for (tag, m) in &lock(&st.materials).allocated {
+            if !scene.materials.iter().any(|(t, _)| t == tag) {
+                scene.materials.push((*tag, m.clone()));
+            }
+        }
+        scene
+    };
+    if let Some(s) = v.read_lock::<SceneVal>() {
+        return Ok(Content::Scene(Box::new(with_materials(s.scene.clone()))));
+    }
+    if let Some(f) = v.read_lock::<FigureVal>() {
+        let view = f.view.map(|(center, height)| View { center, height });
+        return Ok(Content::Figure(Figure { field: f.field.clone(), view }));
+    }
+    if let Some(s) = v.read_lock::<Sdf>() {
+        return Ok(match s.dim() {
+            Dim::D3 => Content::Scene(Box::new(with_materials(Scene::new(s.clone())))),
+            Dim::D2 => Content::Figure(Figure { field: s.clone(), view: None }),
+        });
+    }
+    Err(format!("the script must end with a shape, a scene or a figure, got {}", describe(&v)))
+}

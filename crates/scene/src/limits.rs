@@ -1,0 +1,187 @@
+//! [`Limits`]: the resource limits a scene script runs under, and the messages
+//! that name them.
+//!
+//! Bad input is the normal case for a scene file, and a script is a program: it
+//! can loop forever, recurse without end, or build a field with a billion nodes.
+//! Each of those is stopped by one named limit, and every limit's message says how
+//! to raise it (`--limit NAME=N` on the command line). Rejected: a wall-clock
+//! timeout, which makes the same script pass or fail depending on the machine and
+//! needs a second thread to enforce; Rhai's operation counter is deterministic.
+
+use std::fmt;
+
+/// The resource limits of one script run.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Most Rhai operations (statements, expressions, calls) the script may run.
+    pub operations: u64,
+    /// Deepest nesting of function calls (recursion).
+    pub call_levels: usize,
+    /// Deepest nesting of expressions in the source (at the top level; functions get half).
+    pub expr_depth: usize,
+    /// Longest string, in bytes.
+    pub string_size: usize,
+    /// Longest array.
+    pub array_size: usize,
+    /// Largest object map.
+    pub map_size: usize,
+    /// Most nodes any one shape may have.
+    pub nodes: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            operations: 20_000_000,
+            call_levels: 64,
+            expr_depth: 128,
+            string_size: 1 << 20,
+            array_size: 50_000,
+            map_size: 10_000,
+            nodes: 200_000,
+        }
+    }
+}
+
+/// One limit: its name (for `--limit NAME=N`) and what it bounds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Limit {
+    /// [`Limits::operations`].
+    Operations,
+    /// [`Limits::call_levels`].
+    CallLevels,
+    /// [`Limits::expr_depth`].
+    ExprDepth,
+    /// [`Limits::string_size`].
+    StringSize,
+    /// [`Limits::array_size`].
+    ArraySize,
+    /// [`Limits::map_size`].
+    MapSize,
+    /// [`Limits::nodes`].
+    Nodes,
+}
+
+impl Limit {
+    /// Every limit, in documentation order.
+    pub const ALL: [Limit; 7] = [
+        Limit::Operations,
+        Limit::CallLevels,
+        Limit::ExprDepth,
+        Limit::StringSize,
+        Limit::ArraySize,
+        Limit::MapSize,
+        Limit::Nodes,
+    ];
+
+    /// The name used by `--limit NAME=N`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Limit::Operations => "operations",
+            Limit::CallLevels => "call_levels",
+            Limit::ExprDepth => "expr_depth",
+            Limit::StringSize => "string_size",
+            Limit::ArraySize => "array_size",
+            Limit::MapSize => "map_size",
+            Limit::Nodes => "nodes",
+        }
+    }
+
+    /// What the limit bounds, for the docs.
+    pub fn about(self) -> &'static str {
+        match self {
+            Limit::Operations => "operations the script may run (stops endless loops)",
+            Limit::CallLevels => "nested function calls (stops endless recursion)",
+            Limit::ExprDepth => "nesting of expressions in the source",
+            Limit::StringSize => "bytes in one string",
+            Limit::ArraySize => "elements in one array",
+            Limit::MapSize => "entries in one object map",
+            Limit::Nodes => "nodes in one shape (stops absurd scenes)",
+        }
+    }
+
+    /// Parse a limit's name.
+    pub fn parse(name: &str) -> Option<Limit> {
+        Limit::ALL.into_iter().find(|l| l.name() == name)
+    }
+}
+
+impl fmt::Display for Limit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl Limits {
+    /// The value of one limit.
+    pub fn get(&self, l: Limit) -> u64 {
+        match l {
+            Limit::Operations => self.operations,
+            Limit::CallLevels => self.call_levels as u64,
+            Limit::ExprDepth => self.expr_depth as u64,
+            Limit::StringSize => self.string_size as u64,
+            Limit::ArraySize => self.array_size as u64,
+            Limit::MapSize => self.map_size as u64,
+            Limit::Nodes => self.nodes as u64,
+        }
+    }
+
+    /// Apply one `NAME=N` setting (as given to `--limit`).
+    ///
+    /// ```
+    /// let mut l = sdfray_scene::Limits::default();
+    /// l.apply("operations=1_000_000").unwrap();
+    /// assert_eq!(l.operations, 1_000_000);
+    /// assert!(l.apply("speed=3").is_err());
+    /// ```
+    pub fn apply(&mut self, setting: &str) -> Result<(), String> {
+        let names: Vec<&str> = Limit::ALL.iter().map(|l| l.name()).collect();
+        let (name, value) = setting
+            .split_once('=')
+            .ok_or_else(|| format!("--limit needs NAME=N, got {setting:?} (limits: {})", names.join(", ")))?;
+        let name = name.trim();
+        let limit = Limit::parse(name).ok_or_else(|| {
+            let hint = crate::error::suggest(name, names.iter().copied());
+            format!("unknown limit `{name}`{hint} (limits: {})", names.join(", "))
+        })?;
+        let v: u64 = value
+            .trim()
+            .replace('_', "")
+            .parse()
+            .ok()
+            .filter(|&v| v > 0)
+            .ok_or_else(|| format!("--limit {name} needs a positive whole number, got {value:?}"))?;
+        // the engine stores most limits as usize and panics on nothing, but keep them sane
+        let v_usize = usize::try_from(v).unwrap_or(usize::MAX);
+        match limit {
+            Limit::Operations => self.operations = v,
+            Limit::CallLevels => self.call_levels = v_usize.min(100_000),
+            Limit::ExprDepth => self.expr_depth = v_usize.min(100_000),
+            Limit::StringSize => self.string_size = v_usize,
+            Limit::ArraySize => self.array_size = v_usize,
+            Limit::MapSize => self.map_size = v_usize,
+            Limit::Nodes => self.nodes = v_usize,
+        }
+        Ok(())
+    }
+
+    /// Apply many `NAME=N` settings.
+    pub fn apply_all<S: AsRef<str>>(&mut self, settings: &[S]) -> Result<(), String> {
+        settings.iter().try_for_each(|s| self.apply(s.as_ref()))
+    }
+
+    /// The message for a script that ran into limit `l`.
+    pub fn exceeded(&self, l: Limit) -> String {
+        let n = self.get(l);
+        let what = match l {
+            Limit::Operations => format!("the script ran more than {n} operations (an endless loop?)"),
+            Limit::CallLevels => format!("functions nest deeper than {n} calls (endless recursion?)"),
+            Limit::ExprDepth => format!("an expression is nested deeper than {n} levels"),
+            Limit::StringSize => format!("a string grew longer than {n} bytes"),
+            Limit::ArraySize => format!("an array grew longer than {n} elements"),
+            Limit::MapSize => format!("an object map grew larger than {n} entries"),
+            Limit::Nodes => format!("a shape has more than {n} nodes"),
+        };
+        format!("{what}; raise the limit with --limit {}=N", l.name())
+    }
+}

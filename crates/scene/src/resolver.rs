@@ -1,0 +1,110 @@
+//! The module resolver: `import "parts.rhai" as parts;` loads a `.rhai` file from
+//! the scene's folder (or a folder below it), and from nowhere else.
+//!
+//! Paths are relative, may not climb (`..`), must end in `.rhai` (or have no
+//! extension, which means `.rhai`), and must still lie inside the folder after
+//! links are resolved. Each file is evaluated once per load (a cache by canonical
+//! path), runs under the same operation counter as the scene, and a file that
+//! imports itself, directly or not, is an error. Rejected: Rhai's
+//! `FileModuleResolver`, which resolves absolute paths and `..` anywhere on disk.
+
+use crate::error::{ErrorKind, fault};
+use crate::state::{Folder, State, lock};
+use rhai::module_resolvers::ModuleResolver;
+use rhai::{Engine, EvalAltResult, GlobalRuntimeState, Module, Position, Scope};
+use std::path::{Component, Path, PathBuf};
+use std::sync::Arc;
+
+type SharedModule = Arc<Module>;
+type RhaiResultOf<T> = Result<T, Box<EvalAltResult>>;
+
+/// Resolves imports inside the scene's folder.
+pub(crate) struct Resolver {
+    pub state: Arc<State>,
+}
+
+/// The canonical path of an import and how to show it.
+fn confine(folder: &Folder, name: &str) -> Result<(PathBuf, String), String> {
+    let rel = Path::new(name);
+    if name.trim().is_empty() {
+        return Err("import needs a file name, like import \"parts.rhai\" as parts".into());
+    }
+    if rel.is_absolute() || rel.components().any(|c| !matches!(c, Component::Normal(_) | Component::CurDir)) {
+        return Err(format!("cannot import \"{name}\": only files in the scene's folder can be imported"));
+    }
+    let mut rel = rel.to_path_buf();
+    match rel.extension() {
+        None => {
+            rel.set_extension("rhai");
+        }
+        Some(e) if e == "rhai" => {}
+        Some(_) => return Err(format!("cannot import \"{name}\": only .rhai files can be imported")),
+    }
+    let shown = folder.shown.join(&rel).display().to_string();
+    let canon =
+        folder.canonical.join(&rel).canonicalize().map_err(|_| format!("cannot import \"{name}\": no file {shown}"))?;
+    if !canon.starts_with(&folder.canonical) {
+        return Err(format!("cannot import \"{name}\": it leads outside the scene's folder"));
+    }
+    if !canon.is_file() {
+        return Err(format!("cannot import \"{name}\": {shown} is not a file"));
+    }
+    Ok((canon, shown))
+}
+
+impl Resolver {
+    fn load(
+        &self,
+        engine: &Engine,
+        global: Option<&mut GlobalRuntimeState>,
+        name: &str,
+        pos: Position,
+    ) -> RhaiResultOf<SharedModule> {
+        let st = &self.state;
+        let folder = st.folder.as_ref().ok_or_else(|| {
+            fault(ErrorKind::Import, "import needs a scene file (this script was not loaded from a file)".into(), pos)
+        })?;
+        let (canon, shown) = confine(folder, name).map_err(|m| fault(ErrorKind::Import, m, pos))?;
+        if let Some(m) = lock(&st.modules).get(&canon) {
+            return Ok(m.clone());
+        }
+        if lock(&st.import_stack).contains(&canon) {
+            return Err(fault(ErrorKind::Import, format!("cannot import \"{name}\": it imports itself"), pos));
+        }
+        let text = std::fs::read_to_string(&canon).map_err(|e| {
+            fault(ErrorKind::Import, format!("cannot read {shown}: {}", crate::error::tidy(&e.to_string())), pos)
+        })?;
+        st.add_source(shown.clone(), canon.clone(), text.clone());
+        let in_module = |e: Box<EvalAltResult>| Box::new(EvalAltResult::ErrorInModule(shown.clone(), e, pos));
+        let mut ast = engine.compile(&text).map_err(|e| in_module(Box::new(EvalAltResult::ErrorParsing(*e.0, e.1))))?;
+        ast.set_source(shown.clone());
+        crate::record_fns(st, &ast);
+        lock(&st.import_stack).push(canon.clone());
+        let mut scope = Scope::new();
+        let result = match global {
+            Some(g) => Module::eval_ast_as_new_raw(engine, &mut scope, g, &ast),
+            None => Module::eval_ast_as_new(scope, &ast, engine),
+        };
+        lock(&st.import_stack).retain(|p| p != &canon);
+        let module: SharedModule = result.map_err(in_module)?.into();
+        lock(&st.modules).insert(canon, module.clone());
+        Ok(module)
+    }
+}
+
+impl ModuleResolver for Resolver {
+    fn resolve(&self, engine: &Engine, _source: Option<&str>, path: &str, pos: Position) -> RhaiResultOf<SharedModule> {
+        self.load(engine, None, path, pos)
+    }
+
+    fn resolve_raw(
+        &self,
+        engine: &Engine,
+        global: &mut GlobalRuntimeState,
+        _scope: &mut Scope,
+        path: &str,
+        pos: Position,
+    ) -> RhaiResultOf<SharedModule> {
+        self.load(engine, Some(global), path, pos)
+    }
+}

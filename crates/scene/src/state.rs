@@ -1,0 +1,103 @@
+//! [`State`]: what one script run accumulates besides its value: the files it
+//! read (with their text, for diagnostics), the materials it registered, the
+//! functions it defined, and the import stack.
+//!
+//! The bindings are `Fn + Send + Sync` closures registered once per engine, and
+//! the engine is built per load, so the state is shared behind an `Arc` with a
+//! `Mutex` per part (the script is single-threaded; the locks are never held
+//! while script code runs). Rejected: a thread-local, which would leak state
+//! between loads on the same thread when a load fails half-way.
+
+use crate::limits::Limits;
+use sdfray_render::Material;
+use std::collections::{BTreeSet, HashMap};
+use std::path::PathBuf;
+use std::sync::{Mutex, MutexGuard};
+
+/// Materials registered by the script.
+#[derive(Default)]
+pub(crate) struct Materials {
+    /// Allocated tags with their materials, in order of first use.
+    pub allocated: Vec<(u32, Material)>,
+    /// Tags the script used as numbers.
+    pub explicit: BTreeSet<u32>,
+}
+
+/// The folder imports are confined to.
+pub(crate) struct Folder {
+    /// Its canonical path.
+    pub canonical: PathBuf,
+    /// How to show it (as the user gave it; empty for the current directory).
+    pub shown: PathBuf,
+}
+
+/// State shared by the bindings of one run.
+pub(crate) struct State {
+    pub limits: Limits,
+    pub folder: Option<Folder>,
+    pub materials: Mutex<Materials>,
+    /// (name as shown, text) of every file read.
+    pub sources: Mutex<Vec<(String, String)>>,
+    /// Every file read, in order.
+    pub files: Mutex<Vec<PathBuf>>,
+    /// Functions the scripts define: (name, parameters).
+    pub script_fns: Mutex<Vec<(String, Vec<String>)>>,
+    /// Files being imported (to refuse cycles).
+    pub import_stack: Mutex<Vec<PathBuf>>,
+    /// Modules already evaluated, by canonical path.
+    pub modules: Mutex<HashMap<PathBuf, std::sync::Arc<rhai::Module>>>,
+}
+
+/// Lock, ignoring poisoning (a panic elsewhere must not turn into another here).
+pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl State {
+    pub(crate) fn new(limits: Limits, folder: Option<Folder>) -> State {
+        State {
+            limits,
+            folder,
+            materials: Mutex::default(),
+            sources: Mutex::default(),
+            files: Mutex::default(),
+            script_fns: Mutex::default(),
+            import_stack: Mutex::default(),
+            modules: Mutex::default(),
+        }
+    }
+
+    /// The tag of material `m`: an equal material's, or the lowest free one from 1.
+    pub(crate) fn materials_tag_for(&self, m: Material) -> Result<u32, String> {
+        let mut mats = lock(&self.materials);
+        if let Some((t, _)) = mats.allocated.iter().find(|(_, x)| *x == m) {
+            return Ok(*t);
+        }
+        let mut tag = 1u32;
+        while mats.explicit.contains(&tag) || mats.allocated.iter().any(|(t, _)| *t == tag) {
+            tag = tag.checked_add(1).ok_or("too many materials")?;
+        }
+        mats.allocated.push((tag, m));
+        Ok(tag)
+    }
+
+    /// Record a tag the script uses as a number.
+    pub(crate) fn materials_mark_explicit(&self, tag: u32) -> Result<(), String> {
+        let mut mats = lock(&self.materials);
+        if mats.allocated.iter().any(|(t, _)| *t == tag) {
+            return Err(format!(
+                "tag {tag} is already used by a material map; use another number (or maps everywhere)"
+            ));
+        }
+        mats.explicit.insert(tag);
+        Ok(())
+    }
+
+    pub(crate) fn add_source(&self, shown: String, path: PathBuf, text: String) {
+        lock(&self.sources).push((shown, text));
+        let mut files = lock(&self.files);
+        if !files.contains(&path) {
+            files.push(path);
+        }
+    }
+}

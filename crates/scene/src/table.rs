@@ -1,0 +1,639 @@
+//! The binding table: every function a script can call, as data.
+//!
+//! Each [`Func`] names the function, its receiver (for methods: `shape.translate`),
+//! its parameters with kinds and defaults, a one-line description, an example,
+//! and the Rust that runs it. The engine registers every entry from this table
+//! (one registration per arity that the defaults allow), the error mapper reads it
+//! to suggest names and expected arguments, and `docs/scene-language.md` is
+//! generated from it, so the three cannot drift. Primitives have their own table
+//! in `prims.rs`: adding a primitive to the field library is one line there.
+//! Rejected: `#[export_module]` plugin modules, which keep no parameter kinds or
+//! defaults for messages and docs, and hand-written registration calls, which
+//! drift from the docs the first time someone adds a function.
+
+use crate::error::{ErrorKind, Fault};
+use crate::materials;
+use crate::state::State;
+use crate::values::{FigureVal, Kind, Lit, Recv, Rng, SceneVal, Val, float, int};
+use glam::{Quat, Vec2, Vec3};
+use rhai::Dynamic;
+use rhai::Variant;
+use sdfray_field::{Axes, Dim, Exactness, Noise, Sdf};
+use sdfray_render::{AmbientOcclusion, Camera, Fog, Light, Pattern, Projection, Scene, Shadows, Sky};
+
+/// The sections of the docs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Group {
+    /// Vectors and colours.
+    Values,
+    /// 3D primitives.
+    Prim3,
+    /// 2D primitives.
+    Prim2,
+    /// Fractal distance estimators.
+    Fractal,
+    /// Combinations of two shapes.
+    Combine,
+    /// Shape modifiers.
+    Modify,
+    /// Domain transforms.
+    Domain,
+    /// Questions about a shape.
+    Query,
+    /// Noise.
+    Noise,
+    /// Materials and patterns.
+    Material,
+    /// Lights.
+    Light,
+    /// Cameras.
+    Camera,
+    /// Settings values.
+    Settings,
+    /// The scene.
+    Scene,
+    /// 2D figures.
+    Figure,
+    /// Random numbers.
+    Random,
+}
+
+impl Group {
+    /// Every group in docs order.
+    pub const ALL: [Group; 16] = [
+        Group::Values,
+        Group::Prim3,
+        Group::Prim2,
+        Group::Fractal,
+        Group::Combine,
+        Group::Modify,
+        Group::Domain,
+        Group::Query,
+        Group::Noise,
+        Group::Material,
+        Group::Light,
+        Group::Camera,
+        Group::Settings,
+        Group::Scene,
+        Group::Figure,
+        Group::Random,
+    ];
+
+    /// The section title.
+    pub fn title(self) -> &'static str {
+        match self {
+            Group::Values => "Vectors and colours",
+            Group::Prim3 => "3D primitives",
+            Group::Prim2 => "2D primitives",
+            Group::Fractal => "Fractals",
+            Group::Combine => "Combining shapes",
+            Group::Modify => "Modifiers",
+            Group::Domain => "Domain transforms",
+            Group::Query => "Questions about a shape",
+            Group::Noise => "Noise",
+            Group::Material => "Materials and patterns",
+            Group::Light => "Lights",
+            Group::Camera => "Cameras",
+            Group::Settings => "Render settings values",
+            Group::Scene => "The scene",
+            Group::Figure => "2D figures",
+            Group::Random => "Random numbers",
+        }
+    }
+}
+
+/// One parameter.
+#[derive(Clone, Copy, Debug)]
+pub struct Param {
+    /// Its name (as in the Rust API).
+    pub name: &'static str,
+    /// What it accepts.
+    pub kind: Kind,
+    /// Its default; parameters with defaults come last.
+    pub default: Option<Lit>,
+}
+
+/// The Rust side of a binding.
+pub(crate) type Run = fn(&mut Call) -> Result<Dynamic, Fault>;
+
+/// One bound function (or method, or operator).
+#[derive(Clone, Copy)]
+pub struct Func {
+    /// The name scripts call.
+    pub name: &'static str,
+    /// The docs section.
+    pub group: Group,
+    /// For methods: the value they are called on.
+    pub recv: Option<Recv>,
+    /// The parameters (after the receiver).
+    pub params: &'static [Param],
+    /// What it returns, for the docs.
+    pub returns: &'static str,
+    /// One line: what it does.
+    pub doc: &'static str,
+    /// An example that runs.
+    pub example: &'static str,
+    pub(crate) run: Run,
+}
+
+impl Func {
+    /// Whether the name is an operator (`|`, `&`, `-`).
+    pub fn is_operator(&self) -> bool {
+        !self.name.starts_with(|c: char| c.is_alphabetic() || c == '_')
+    }
+
+    /// How many parameters must be given.
+    pub fn required(&self) -> usize {
+        self.params.iter().take_while(|p| p.default.is_none()).count()
+    }
+}
+
+impl std::fmt::Debug for Func {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&crate::error::usage(self))
+    }
+}
+
+/// A required parameter.
+pub(crate) const fn p(name: &'static str, kind: Kind) -> Param {
+    Param { name, kind, default: None }
+}
+
+/// A parameter with a default.
+pub(crate) const fn d(name: &'static str, kind: Kind, default: Lit) -> Param {
+    Param { name, kind, default: Some(default) }
+}
+
+/// A free function.
+pub(crate) const fn free(
+    group: Group,
+    name: &'static str,
+    params: &'static [Param],
+    returns: &'static str,
+    doc: &'static str,
+    example: &'static str,
+    run: Run,
+) -> Func {
+    Func { name, group, recv: None, params, returns, doc, example, run }
+}
+
+/// A method of `recv`.
+pub(crate) const fn method(
+    group: Group,
+    recv: Recv,
+    name: &'static str,
+    params: &'static [Param],
+    returns: &'static str,
+    doc: &'static str,
+    example: &'static str,
+    run: Run,
+) -> Func {
+    Func { name, group, recv: Some(recv), params, returns, doc, example, run }
+}
+
+/// A call in progress: the converted arguments.
+pub(crate) struct Call<'a> {
+    pub name: &'static str,
+    pub this: Option<Dynamic>,
+    pub args: Vec<Val>,
+    pub state: &'a State,
+}
+
+fn internal(name: &str, i: usize) -> Fault {
+    Fault { kind: ErrorKind::Arguments, message: format!("{name}: internal error: argument {i} has the wrong kind") }
+}
+
+impl Call<'_> {
+    pub fn f(&self, i: usize) -> Result<f32, Fault> {
+        match self.args.get(i) {
+            Some(Val::F(v)) => Ok(*v),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn i(&self, i: usize) -> Result<i64, Fault> {
+        match self.args.get(i) {
+            Some(Val::I(v)) => Ok(*v),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    /// A whole number that fits a `u32` (seeds, counts, iterations).
+    pub fn u32(&self, i: usize, param: &str) -> Result<u32, Fault> {
+        let v = self.i(i)?;
+        u32::try_from(v).map_err(|_| Fault {
+            kind: ErrorKind::Value,
+            message: format!("{}: {param} must be a whole number from 0 to {}, got {v}", self.name, u32::MAX),
+        })
+    }
+
+    pub fn v3(&self, i: usize) -> Result<Vec3, Fault> {
+        match self.args.get(i) {
+            Some(Val::V3(v)) => Ok(*v),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn v2(&self, i: usize) -> Result<Vec2, Fault> {
+        match self.args.get(i) {
+            Some(Val::V2(v)) => Ok(*v),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn shape(&self, i: usize) -> Result<Sdf, Fault> {
+        match self.args.get(i) {
+            Some(Val::Shape(v)) => Ok(v.clone()),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn shapes(&self, i: usize) -> Result<Vec<Sdf>, Fault> {
+        match self.args.get(i) {
+            Some(Val::Shapes(v)) => Ok(v.clone()),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn noise(&self, i: usize) -> Result<Noise, Fault> {
+        match self.args.get(i) {
+            Some(Val::Noise(v)) => Ok(v.clone()),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn s(&self, i: usize) -> Result<String, Fault> {
+        match self.args.get(i) {
+            Some(Val::Str(v)) => Ok(v.clone()),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn map(&self, i: usize) -> Result<rhai::Map, Fault> {
+        match self.args.get(i) {
+            Some(Val::Map(v)) => Ok(v.clone()),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn light(&self, i: usize) -> Result<Light, Fault> {
+        match self.args.get(i) {
+            Some(Val::Light(v)) => Ok(*v),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn lights(&self, i: usize) -> Result<Vec<Light>, Fault> {
+        match self.args.get(i) {
+            Some(Val::Lights(v)) => Ok(v.clone()),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn camera(&self, i: usize) -> Result<Camera, Fault> {
+        match self.args.get(i) {
+            Some(Val::Camera(v)) => Ok(*v),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn v4(&self, i: usize) -> Result<glam::Vec4, Fault> {
+        match self.args.get(i) {
+            Some(Val::V4(v)) => Ok(*v),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn points(&self, i: usize) -> Result<Vec<Vec2>, Fault> {
+        match self.args.get(i) {
+            Some(Val::Points(v)) => Ok(v.clone()),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    pub fn any(&self, i: usize) -> Result<Dynamic, Fault> {
+        match self.args.get(i) {
+            Some(Val::Any(v)) => Ok(v.clone()),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
+    fn this<T: Clone + 'static>(&self) -> Result<T, Fault> {
+        self.this.as_ref().and_then(|d| d.read_lock::<T>().map(|v| v.clone())).ok_or_else(|| internal(self.name, 0))
+    }
+
+    pub fn this_shape(&self) -> Result<Sdf, Fault> {
+        self.this::<Sdf>()
+    }
+    pub fn this_noise(&self) -> Result<Noise, Fault> {
+        self.this::<Noise>()
+    }
+    pub fn this_light(&self) -> Result<Light, Fault> {
+        self.this::<Light>()
+    }
+    pub fn this_camera(&self) -> Result<Camera, Fault> {
+        self.this::<Camera>()
+    }
+    pub fn this_scene(&self) -> Result<SceneVal, Fault> {
+        self.this::<SceneVal>()
+    }
+    pub fn this_figure(&self) -> Result<FigureVal, Fault> {
+        self.this::<FigureVal>()
+    }
+    pub fn this_rng(&self) -> Result<Rng, Fault> {
+        self.this::<Rng>()
+    }
+
+    /// A value error of this function.
+    pub fn bad(&self, msg: impl Into<String>) -> Fault {
+        Fault { kind: ErrorKind::Value, message: format!("{}: {}", self.name, msg.into()) }
+    }
+
+    /// An argument error of this function.
+    pub fn wrong(&self, msg: impl Into<String>) -> Fault {
+        Fault { kind: ErrorKind::Arguments, message: format!("{}: {}", self.name, msg.into()) }
+    }
+}
+
+/// Return a value to the script.
+pub(crate) fn ok<T: Variant + Clone>(v: T) -> Result<Dynamic, Fault> {
+    Ok(Dynamic::from(v))
+}
+
+/// A validation message from the render crate as a value error.
+fn checked<T: Variant + Clone>(v: T, r: Result<(), String>) -> Result<Dynamic, Fault> {
+    r.map_err(|message| Fault { kind: ErrorKind::Value, message })?;
+    ok(v)
+}
+
+/// Every binding: the primitives, then the rest.
+pub fn all() -> impl Iterator<Item = &'static Func> {
+    crate::prims::PRIMITIVES.iter().chain(CORE.iter())
+}
+
+use Group as G;
+use Kind::{
+    Any, Color, Float as F, Int, Lights as LightsK, Map, Noise as NoiseK, Shape, Shapes, Str, Vec2 as V2, Vec3 as V3,
+};
+use Recv as R;
+
+fn combine(c: &mut Call, f: fn(&Sdf, &Sdf, f32) -> Sdf) -> Result<Dynamic, Fault> {
+    let k = if c.args.len() > 1 { c.f(1)? } else { 0.0 };
+    ok(f(&c.this_shape()?, &c.shape(0)?, k))
+}
+
+fn parse_axes(c: &Call, s: &str) -> Result<Axes, Fault> {
+    let mut axes: Option<Axes> = None;
+    for ch in s.chars() {
+        let a = match ch.to_ascii_lowercase() {
+            'x' => Axes::X,
+            'y' => Axes::Y,
+            'z' => Axes::Z,
+            _ => return Err(c.bad(format!("axes must be letters x, y and z (like \"xz\"), got {s:?}"))),
+        };
+        axes = Some(axes.map_or(a, |b| b | a));
+    }
+    axes.ok_or_else(|| c.bad("axes must name at least one of x, y and z (like \"xz\")"))
+}
+
+fn exactness_name(e: Exactness) -> &'static str {
+    match e {
+        Exactness::Exact => "exact",
+        Exactness::ExactOutside => "exact outside",
+        Exactness::Bound => "bound",
+        Exactness::Estimate => "estimate",
+    }
+}
+
+#[rustfmt::skip]
+static CORE: &[Func] = &[
+    // ---- values ----------------------------------------------------------------------
+    free(G::Values, "vec3", &[p("x", F), p("y", F), p("z", F)], "vec3", "A 3D vector; `[x, y, z]` works wherever a vector is expected.", "vec3(0.0, 1.0, 0.0)", |c| ok(Vec3::new(c.f(0)?, c.f(1)?, c.f(2)?))),
+    free(G::Values, "vec2", &[p("x", F), p("y", F)], "vec2", "A 2D vector; `[x, y]` works wherever a 2D vector is expected.", "vec2(1.0, 0.5)", |c| ok(Vec2::new(c.f(0)?, c.f(1)?))),
+    free(G::Values, "rgb", &[p("r", F), p("g", F), p("b", F)], "color", "A linear RGB colour (components 0 to 1; `[r, g, b]` works too).", "rgb(0.9, 0.5, 0.3)", |c| ok(Vec3::new(c.f(0)?, c.f(1)?, c.f(2)?))),
+    free(G::Values, "length", &[p("v", V3)], "float", "The length of a vector.", "length(vec3(3.0, 4.0, 0.0))", |c| Ok(float(c.v3(0)?.length()))),
+    free(G::Values, "normalize", &[p("v", V3)], "vec3", "The vector scaled to length 1.", "normalize([1.0, 1.0, 0.0])", |c| {
+        let v = c.v3(0)?;
+        if v.length_squared() < 1e-24 || !v.is_finite() {
+            return Err(c.bad(format!("v must be a finite, non-zero vector, got {v}")));
+        }
+        ok(v.normalize())
+    }),
+    free(G::Values, "dot", &[p("a", V3), p("b", V3)], "float", "The dot product.", "dot(vec3(1.0, 0.0, 0.0), [0.5, 1.0, 0.0])", |c| Ok(float(c.v3(0)?.dot(c.v3(1)?)))),
+    free(G::Values, "cross", &[p("a", V3), p("b", V3)], "vec3", "The cross product.", "cross(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0))", |c| ok(c.v3(0)?.cross(c.v3(1)?))),
+    // ---- combinations ----------------------------------------------------------------
+    method(G::Combine, R::Shape, "|", &[p("other", Shape)], "shape", "Union (`min`): the nearer surface decides; same as `union`.", "sphere(1.0) | box3([0.5, 2.0, 0.5])", |c| combine(c, |a, b, _| a.union(b))),
+    method(G::Combine, R::Shape, "&", &[p("other", Shape)], "shape", "Intersection (`max`); same as `intersect`.", "sphere(1.0) & box3([0.8, 0.8, 0.8])", |c| combine(c, |a, b, _| a.intersect(b))),
+    method(G::Combine, R::Shape, "-", &[p("other", Shape)], "shape", "Subtraction: the left shape with the right one carved out; same as `subtract`.", "box3([1.0, 1.0, 1.0]) - sphere(1.2)", |c| combine(c, |a, b, _| a.subtract(b))),
+    method(G::Combine, R::Shape, "union", &[p("other", Shape)], "shape", "Union, `min(a, b)`.", "sphere(1.0).union(sphere(0.5).translate(1.0, 0.0, 0.0))", |c| combine(c, |a, b, _| a.union(b))),
+    free(G::Combine, "union_all", &[p("shapes", Shapes)], "shape", "The union of many shapes at once (a flat, balanced `min`).", "union_all([sphere(0.5), sphere(0.5).translate(1.0, 0.0, 0.0)])", |c| ok(Sdf::union_all(c.shapes(0)?))),
+    method(G::Combine, R::Shape, "intersect", &[p("other", Shape)], "shape", "Intersection, `max(a, b)`.", "sphere(1.0).intersect(box3([0.8, 0.8, 0.8]))", |c| combine(c, |a, b, _| a.intersect(b))),
+    method(G::Combine, R::Shape, "subtract", &[p("other", Shape)], "shape", "Subtraction, `max(a, -b)`: this shape with `other` carved out.", "box3([1.0, 1.0, 1.0]).subtract(sphere(1.2))", |c| combine(c, |a, b, _| a.subtract(b))),
+    method(G::Combine, R::Shape, "xor", &[p("other", Shape)], "shape", "Exclusive or: inside exactly one of the two.", "sphere(1.0).xor(box3([0.7, 0.7, 0.7]))", |c| combine(c, |a, b, _| a.xor(b))),
+    method(G::Combine, R::Shape, "smooth_union", &[p("other", Shape), p("k", F)], "shape", "Smooth union with blend radius `k` (polynomial smooth min; materials blend).", "sphere(1.0).smooth_union(sphere(0.6).translate(1.2, 0.0, 0.0), 0.4)", |c| combine(c, |a, b, k| a.smooth_union(b, k))),
+    method(G::Combine, R::Shape, "smooth_intersect", &[p("other", Shape), p("k", F)], "shape", "Smooth intersection with blend radius `k`.", "sphere(1.0).smooth_intersect(box3([0.8, 0.8, 0.8]), 0.2)", |c| combine(c, |a, b, k| a.smooth_intersect(b, k))),
+    method(G::Combine, R::Shape, "smooth_subtract", &[p("other", Shape), p("k", F)], "shape", "Smooth subtraction with blend radius `k`.", "box3([1.0, 1.0, 1.0]).smooth_subtract(sphere(1.2), 0.2)", |c| combine(c, |a, b, k| a.smooth_subtract(b, k))),
+    method(G::Combine, R::Shape, "chamfer_union", &[p("other", Shape), p("k", F)], "shape", "Union with a 45° chamfer of size `k`.", "box3([1.0, 0.2, 1.0]).chamfer_union(box3([0.3, 1.0, 0.3]), 0.15)", |c| combine(c, |a, b, k| a.chamfer_union(b, k))),
+    method(G::Combine, R::Shape, "chamfer_intersect", &[p("other", Shape), p("k", F)], "shape", "Intersection with a 45° chamfer of size `k`.", "box3([1.0, 1.0, 1.0]).chamfer_intersect(sphere(1.3), 0.1)", |c| combine(c, |a, b, k| a.chamfer_intersect(b, k))),
+    method(G::Combine, R::Shape, "chamfer_subtract", &[p("other", Shape), p("k", F)], "shape", "Subtraction with a 45° chamfer of size `k`.", "box3([1.0, 1.0, 1.0]).chamfer_subtract(sphere(1.2), 0.1)", |c| combine(c, |a, b, k| a.chamfer_subtract(b, k))),
+    method(G::Combine, R::Shape, "round_union", &[p("other", Shape), p("k", F)], "shape", "Union with a round fillet (a quarter circle of radius `k`).", "box3([1.0, 0.2, 1.0]).round_union(box3([0.3, 1.0, 0.3]), 0.2)", |c| combine(c, |a, b, k| a.round_union(b, k))),
+    method(G::Combine, R::Shape, "round_intersect", &[p("other", Shape), p("k", F)], "shape", "Intersection with a round fillet of radius `k`.", "box3([1.0, 1.0, 1.0]).round_intersect(sphere(1.3), 0.1)", |c| combine(c, |a, b, k| a.round_intersect(b, k))),
+    method(G::Combine, R::Shape, "round_subtract", &[p("other", Shape), p("k", F)], "shape", "Subtraction with a round fillet of radius `k`.", "box3([1.0, 1.0, 1.0]).round_subtract(sphere(1.2), 0.1)", |c| combine(c, |a, b, k| a.round_subtract(b, k))),
+    // ---- modifiers -------------------------------------------------------------------
+    method(G::Modify, R::Shape, "round", &[p("r", F)], "shape", "Rounding: offset the surface outward by `r` (`d - r`).", "box3([1.0, 0.5, 0.5]).round(0.1)", |c| ok(c.this_shape()?.round(c.f(0)?))),
+    method(G::Modify, R::Shape, "onion", &[p("t", F)], "shape", "Onion: a shell of thickness `2t` around the surface (`|d| - t`).", "sphere(1.0).onion(0.05)", |c| ok(c.this_shape()?.onion(c.f(0)?))),
+    method(G::Modify, R::Shape, "revolve", &[d("offset", F, Lit::F(0.0))], "shape", "Revolve a 2D shape around the y axis: its x becomes the distance from the axis minus `offset`.", "circle(0.25).revolve(1.0)", |c| ok(c.this_shape()?.revolve(c.f(0)?))),
+    method(G::Modify, R::Shape, "extrude", &[p("h", F)], "shape", "Extrude a 2D shape along z to the slab `|z| <= h`.", "box2([1.0, 0.5]).extrude(0.2)", |c| ok(c.this_shape()?.extrude(c.f(0)?))),
+    // ---- domain ----------------------------------------------------------------------
+    method(G::Domain, R::Shape, "translate", &[p("v", V3)], "shape", "Move by `v` (for 2D shapes z is ignored).", "sphere(1.0).translate(vec3(0.0, 1.0, 0.0))", |c| ok(c.this_shape()?.translate(c.v3(0)?))),
+    method(G::Domain, R::Shape, "translate", &[p("x", F), p("y", F), p("z", F)], "shape", "Move by `(x, y, z)`.", "sphere(1.0).translate(0.0, 1.0, 0.0)", |c| ok(c.this_shape()?.translate(Vec3::new(c.f(0)?, c.f(1)?, c.f(2)?)))),
+    method(G::Domain, R::Shape, "rotate", &[p("axis", V3), p("degrees", F)], "shape", "Rotate by `degrees` about `axis` (2D shapes only about z).", "box3([1.0, 0.2, 0.2]).rotate([1.0, 1.0, 0.0], 45.0)", |c| ok(c.this_shape()?.rotate(c.v3(0)?, c.f(1)?))),
+    method(G::Domain, R::Shape, "rotate_x", &[p("degrees", F)], "shape", "Rotate about the x axis.", "torus(1.0, 0.2).rotate_x(90.0)", |c| ok(c.this_shape()?.rotate_x(c.f(0)?))),
+    method(G::Domain, R::Shape, "rotate_y", &[p("degrees", F)], "shape", "Rotate about the y axis.", "box3([1.0, 0.5, 0.5]).rotate_y(30.0)", |c| ok(c.this_shape()?.rotate_y(c.f(0)?))),
+    method(G::Domain, R::Shape, "rotate_z", &[p("degrees", F)], "shape", "Rotate about the z axis (the 2D rotation).", "box2([1.0, 0.2]).rotate_z(30.0)", |c| ok(c.this_shape()?.rotate_z(c.f(0)?))),
+    method(G::Domain, R::Shape, "rotate_euler", &[p("degrees", V3)], "shape", "Rotate by Euler angles in degrees, about x, then y, then z.", "box3([1.0, 0.5, 0.2]).rotate_euler([30.0, 45.0, 0.0])", |c| ok(c.this_shape()?.rotate_euler(c.v3(0)?))),
+    method(G::Domain, R::Shape, "rotate_quat", &[p("x", F), p("y", F), p("z", F), p("w", F)], "shape", "Rotate by the quaternion `(x, y, z, w)` (normalized on use).", "box3([1.0, 0.5, 0.2]).rotate_quat(0.0, 0.383, 0.0, 0.924)", |c| ok(c.this_shape()?.rotate_quat(Quat::from_xyzw(c.f(0)?, c.f(1)?, c.f(2)?, c.f(3)?)))),
+    method(G::Domain, R::Shape, "scale", &[p("s", F)], "shape", "Uniform scale by `s` (exact: `s * f(p / s)`).", "sphere(1.0).scale(2.0)", |c| ok(c.this_shape()?.scale(c.f(0)?))),
+    method(G::Domain, R::Shape, "scale_xyz", &[p("s", V3)], "shape", "Non-uniform scale per axis; raises the Lipschitz bound by max(s) / min(s).", "sphere(1.0).scale_xyz([2.0, 1.0, 1.0])", |c| ok(c.this_shape()?.scale_xyz(c.v3(0)?))),
+    method(G::Domain, R::Shape, "mirror", &[p("axes", Str)], "shape", "Mirror symmetry on the named axes (`\"x\"`, `\"xz\"`, …): the positive half is reflected onto the negative.", "sphere(0.5).translate(1.0, 0.0, 0.0).mirror(\"x\")", |c| {
+        let axes = parse_axes(c, &c.s(0)?)?;
+        ok(c.this_shape()?.mirror(axes))
+    }),
+    method(G::Domain, R::Shape, "repeat", &[p("period", V3)], "shape", "Infinite repetition with cell size `period` per axis (0: no repetition on that axis).", "sphere(0.4).repeat([2.0, 0.0, 2.0])", |c| ok(c.this_shape()?.repeat(c.v3(0)?))),
+    method(G::Domain, R::Shape, "repeat_limited", &[p("period", V3), p("count", V3)], "shape", "Copies at `period * i` for whole `i` in `[-count, count]` per axis.", "sphere(0.4).repeat_limited([1.0, 0.0, 1.0], [2.0, 0.0, 2.0])", |c| ok(c.this_shape()?.repeat_limited(c.v3(0)?, c.v3(1)?))),
+    method(G::Domain, R::Shape, "repeat_polar", &[p("n", Int)], "shape", "`n` copies around the y axis (2D: around the origin); the copy at angle 0 lies along +x.", "sphere(0.3).translate(2.0, 0.0, 0.0).repeat_polar(8)", |c| {
+        let n = c.u32(0, "n")?;
+        ok(c.this_shape()?.repeat_polar(n))
+    }),
+    method(G::Domain, R::Shape, "elongate", &[p("h", V3)], "shape", "Stretch by inserting a slab of half-size `h` per axis at the centre.", "sphere(0.5).elongate([1.0, 0.0, 0.0])", |c| ok(c.this_shape()?.elongate(c.v3(0)?))),
+    method(G::Domain, R::Shape, "twist", &[p("k", F)], "shape", "Twist about the y axis by `k` radians per unit of height (raises the Lipschitz bound).", "box3([0.5, 1.5, 0.5]).twist(1.2)", |c| ok(c.this_shape()?.twist(c.f(0)?))),
+    method(G::Domain, R::Shape, "bend", &[p("k", F)], "shape", "Bend: rotate the (x, y) plane by `k * x` radians (raises the Lipschitz bound).", "box3([1.5, 0.2, 0.5]).bend(0.4)", |c| ok(c.this_shape()?.bend(c.f(0)?))),
+    method(G::Domain, R::Shape, "displace", &[p("noise", NoiseK), p("amplitude", F)], "shape", "Displace the surface by `amplitude * noise(p)` (raises the Lipschitz bound).", "sphere(1.0).displace(perlin(3).frequency(2.0), 0.1)", |c| ok(c.this_shape()?.displace(&c.noise(0)?, c.f(1)?))),
+    method(G::Material, R::Shape, "material", &[p("m", Any)], "shape", "Give the shape a material: a map `#{ color: rgb(..), specular: .., .. }` (see Materials), a colour, or a numeric tag set with `scene.material(tag, ..)`.", "sphere(1.0).material(#{ color: rgb(0.9, 0.5, 0.3), specular: 0.5 })", |c| {
+        let tag = materials::tag_of(c, 0)?;
+        ok(c.this_shape()?.material(tag))
+    }),
+    // ---- queries ---------------------------------------------------------------------
+    method(G::Query, R::Shape, "distance", &[p("p", V3)], "float", "The field's value at point `p` (for placing things on surfaces).", "sphere(1.0).distance([0.0, 3.0, 0.0])", |c| Ok(float(c.this_shape()?.eval_reference(c.v3(0)?)))),
+    method(G::Query, R::Shape, "lipschitz", &[], "float", "The shape's Lipschitz bound L (1 for exact distances).", "box3([0.5, 1.5, 0.5]).twist(1.2).lipschitz()", |c| Ok(float(c.this_shape()?.lipschitz()))),
+    method(G::Query, R::Shape, "node_count", &[], "int", "The number of nodes in the shape's graph.", "(sphere(1.0) | plane()).node_count()", |c| Ok(int(c.this_shape()?.node_count() as i64))),
+    method(G::Query, R::Shape, "dim", &[], "string", "`\"2D\"` or `\"3D\"`.", "circle(1.0).dim()", |c| Ok(Dynamic::from(c.this_shape()?.dim().to_string()))),
+    method(G::Query, R::Shape, "exactness", &[], "string", "`\"exact\"`, `\"exact outside\"`, `\"bound\"` or `\"estimate\"`.", "sphere(1.0).smooth_union(sphere(0.5), 0.2).exactness()", |c| Ok(Dynamic::from(exactness_name(c.this_shape()?.exactness()).to_string()))),
+    method(G::Query, R::Shape, "bounds_min", &[], "vec3", "The low corner of a box that holds the surface (components may be infinite).", "sphere(1.0).translate(0.0, 1.0, 0.0).bounds_min()", |c| ok(c.this_shape()?.bounds().min)),
+    method(G::Query, R::Shape, "bounds_max", &[], "vec3", "The high corner of a box that holds the surface (components may be infinite).", "sphere(1.0).bounds_max()", |c| ok(c.this_shape()?.bounds().max)),
+    // ---- noise -----------------------------------------------------------------------
+    free(G::Noise, "perlin", &[d("seed", Int, Lit::I(0))], "noise", "One octave of 3D Perlin (gradient) noise at frequency 1.", "perlin(7)", |c| ok(Noise::perlin(c.u32(0, "seed")?))),
+    free(G::Noise, "value_noise", &[d("seed", Int, Lit::I(0))], "noise", "One octave of 3D value noise at frequency 1 (Rust: `Noise::value`).", "value_noise(5).frequency(1.5)", |c| ok(Noise::value(c.u32(0, "seed")?))),
+    method(G::Noise, R::Noise, "frequency", &[p("f", F)], "noise", "Set the base frequency (lattice cells per unit).", "perlin(1).frequency(0.35)", |c| checked_noise(c.this_noise()?.frequency(c.f(0)?))),
+    method(G::Noise, R::Noise, "fbm", &[p("octaves", Int), d("lacunarity", F, Lit::F(2.0)), d("gain", F, Lit::F(0.5))], "noise", "Fractal sum of `octaves` octaves, each `lacunarity` times the frequency and `gain` times the amplitude of the last.", "perlin(11).fbm(5, 2.0, 0.5)", |c| {
+        let o = c.u32(0, "octaves")?;
+        checked_noise(c.this_noise()?.fbm(o, c.f(1)?, c.f(2)?))
+    }),
+    method(G::Noise, R::Noise, "planar", &[], "noise", "Make the noise 2D over (x, z), for heightfields.", "perlin(11).planar().frequency(0.35)", |c| ok(c.this_noise()?.planar())),
+    method(G::Noise, R::Noise, "sample", &[p("p", V3)], "float", "The noise's value at point `p`.", "perlin(1).sample([0.3, 0.1, 0.2])", |c| Ok(float(c.this_noise()?.eval(c.v3(0)?)))),
+    // ---- materials -------------------------------------------------------------------
+    free(G::Material, "checker", &[p("other", Color), d("scale", F, Lit::F(1.0))], "pattern", "A 3D checkerboard of the material's colour and `other`, cells of size `scale`.", "checker(rgb(0.45, 0.45, 0.45), 1.0)", |c| {
+        let pat = Pattern::Checker { other: c.v3(0)?, scale: c.f(1)? };
+        materials::check_pattern(c, &pat)?;
+        ok(pat)
+    }),
+    free(G::Material, "noise_pattern", &[p("other", Color), p("noise", NoiseK)], "pattern", "Blend from the material's colour to `other` by a noise mapped to [0, 1].", "noise_pattern(rgb(0.35, 0.5, 0.25), value_noise(5).frequency(1.5))", |c| {
+        let pat = Pattern::Noise { other: c.v3(0)?, noise: c.noise(1)? };
+        materials::check_pattern(c, &pat)?;
+        ok(pat)
+    }),
+    // ---- lights ----------------------------------------------------------------------
+    free(G::Light, "sun", &[p("direction", V3)], "light", "A white light at infinity from `direction` (toward the light), soft shadows k = 16.", "sun(vec3(-0.5, 0.8, -0.3))", |c| {
+        let l = Light::sun(c.v3(0)?);
+        checked(l, l.validate())
+    }),
+    free(G::Light, "point_light", &[p("position", V3), d("intensity", F, Lit::F(1.0))], "light", "A white point light with inverse-square falloff and hard shadows (Rust: `Light::point`).", "point_light(vec3(3.0, 3.0, -3.0), 4.0)", |c| {
+        let l = Light::point(c.v3(0)?, c.f(1)?);
+        checked(l, l.validate())
+    }),
+    method(G::Light, R::Light, "color", &[p("c", Color)], "light", "Set the light's colour (linear RGB).", "sun([0.0, 1.0, 0.0]).color(rgb(1.0, 0.85, 0.6))", |c| {
+        let l = Light { color: c.v3(0)?, ..c.this_light()? };
+        checked(l, l.validate())
+    }),
+    method(G::Light, R::Light, "intensity", &[p("i", F)], "light", "Set the intensity multiplier.", "sun([0.0, 1.0, 0.0]).intensity(1.1)", |c| {
+        let l = Light { intensity: c.f(0)?, ..c.this_light()? };
+        checked(l, l.validate())
+    }),
+    method(G::Light, R::Light, "soft_shadows", &[d("k", F, Lit::F(16.0))], "light", "Soft shadows by Quilez's penumbra estimate; larger `k` is sharper (2 very soft, 32 nearly hard).", "sun([0.0, 1.0, 0.0]).soft_shadows(8.0)", |c| {
+        let l = Light { shadows: Shadows::Soft { k: c.f(0)? }, ..c.this_light()? };
+        checked(l, l.validate())
+    }),
+    method(G::Light, R::Light, "hard_shadows", &[], "light", "Hard shadows: any hit toward the light blocks it.", "sun([0.0, 1.0, 0.0]).hard_shadows()", |c| ok(Light { shadows: Shadows::Hard, ..c.this_light()? })),
+    method(G::Light, R::Light, "no_shadows", &[], "light", "No shadow rays for this light.", "point_light([0.0, 3.0, 0.0]).no_shadows()", |c| ok(Light { shadows: Shadows::Off, ..c.this_light()? })),
+    // ---- camera ----------------------------------------------------------------------
+    free(G::Camera, "look_at", &[p("eye", V3), p("target", V3), d("fov", F, Lit::F(40.0))], "camera", "A perspective camera at `eye` looking at `target`, y up, `fov` degrees vertically.", "look_at(vec3(0.0, 2.0, -6.0), vec3(0.0, 1.0, 0.0), 40.0)", |c| {
+        let cam = Camera::look_at(c.v3(0)?, c.v3(1)?, c.f(2)?);
+        checked(cam, cam.validate())
+    }),
+    free(G::Camera, "orthographic", &[p("eye", V3), p("target", V3), p("view_height", F)], "camera", "An orthographic camera: parallel rays, the image spans `view_height` world units vertically.", "orthographic(vec3(0.0, 0.0, -2.0), vec3(0.0, 0.0, 0.0), 2.0)", |c| {
+        let cam = Camera { projection: Projection::Orthographic { view_height: c.f(2)? }, ..Camera::look_at(c.v3(0)?, c.v3(1)?, 45.0) };
+        checked(cam, cam.validate())
+    }),
+    method(G::Camera, R::Camera, "up", &[p("up", V3)], "camera", "Set the up hint (default y).", "look_at([0.0, 0.0, -5.0], [0.0, 0.0, 0.0]).up([1.0, 1.0, 0.0])", |c| {
+        let cam = Camera { up: c.v3(0)?, ..c.this_camera()? };
+        checked(cam, cam.validate())
+    }),
+    // ---- settings values -------------------------------------------------------------
+    free(G::Settings, "ao", &[d("samples", Int, Lit::I(5)), d("distance", F, Lit::F(0.5)), d("strength", F, Lit::F(1.0))], "ao", "Ambient occlusion sampled along the normal, for `settings(#{ ao: .. })`.", "ao(5, 0.5, 1.0)", |c| {
+        let ao = AmbientOcclusion { samples: c.u32(0, "samples")?, distance: c.f(1)?, strength: c.f(2)? };
+        let s = sdfray_render::RenderSettings { ao: Some(ao), ..Default::default() };
+        checked(ao, s.validate())
+    }),
+    free(G::Settings, "fog", &[p("color", Color), p("density", F)], "fog", "Exponential distance fog: transmittance `exp(-density * t)`, for `settings(#{ fog: .. })`.", "fog(rgb(0.7, 0.76, 0.85), 0.025)", |c| {
+        let f = Fog { color: c.v3(0)?, density: c.f(1)? };
+        let s = sdfray_render::RenderSettings { fog: Some(f), ..Default::default() };
+        checked(f, s.validate())
+    }),
+    free(G::Settings, "sky", &[p("zenith", Color), p("horizon", Color), p("ground", Color)], "sky", "A vertical gradient behind the scene, for `settings(#{ sky: .. })`.", "sky(rgb(0.25, 0.45, 0.85), rgb(0.75, 0.82, 0.92), rgb(0.35, 0.35, 0.35))", |c| {
+        let s = Sky { zenith: c.v3(0)?, horizon: c.v3(1)?, ground: c.v3(2)? };
+        materials::check_sky(c, &s)?;
+        ok(s)
+    }),
+    free(G::Settings, "sky", &[p("color", Color)], "sky", "A flat background colour (Rust: `Sky::flat`).", "sky(rgb(0.08, 0.09, 0.12))", |c| {
+        let s = Sky::flat(c.v3(0)?);
+        materials::check_sky(c, &s)?;
+        ok(s)
+    }),
+    // ---- the scene -------------------------------------------------------------------
+    free(G::Scene, "scene", &[p("shape", Shape)], "scene", "A scene of a 3D shape with the default camera, one sun and default settings; the script's last value.", "scene(sphere(1.0) | plane())", |c| {
+        let field = c.shape(0)?;
+        if field.dim() != Dim::D3 {
+            return Err(c.wrong("needs a 3D shape, got a 2D one (extrude or revolve it, or use figure(shape))"));
+        }
+        ok(SceneVal { scene: Scene::new(field), default_lights: true })
+    }),
+    method(G::Scene, R::Scene, "camera", &[p("camera", Kind::Camera)], "scene", "Set the camera.", "scene(sphere(1.0)).camera(look_at([0.0, 1.0, -4.0], [0.0, 0.0, 0.0], 45.0))", |c| {
+        let mut s = c.this_scene()?;
+        s.scene.camera = c.camera(0)?;
+        ok(s)
+    }),
+    method(G::Scene, R::Scene, "light", &[p("light", Kind::Light)], "scene", "Add a light; the first call replaces the default sun.", "scene(sphere(1.0)).light(sun([-0.5, 0.8, -0.4]))", |c| {
+        let mut s = c.this_scene()?;
+        if s.default_lights {
+            s.scene.lights.clear();
+            s.default_lights = false;
+        }
+        s.scene.lights.push(c.light(0)?);
+        if s.scene.lights.len() > 64 {
+            return Err(c.bad("a scene has at most 64 lights"));
+        }
+        ok(s)
+    }),
+    method(G::Scene, R::Scene, "lights", &[p("lights", LightsK)], "scene", "Replace all lights (an empty array: no lights).", "scene(sphere(1.0)).lights([sun([0.0, 1.0, 0.0]), point_light([2.0, 2.0, -2.0], 3.0)])", |c| {
+        let mut s = c.this_scene()?;
+        s.scene.lights = c.lights(0)?;
+        s.default_lights = false;
+        if s.scene.lights.len() > 64 {
+            return Err(c.bad(format!("a scene has at most 64 lights, got {}", s.scene.lights.len())));
+        }
+        ok(s)
+    }),
+    method(G::Scene, R::Scene, "settings", &[p("settings", Map)], "scene", "Change render settings from a map (see Render settings); keys not given keep their values.", "scene(sphere(1.0)).settings(#{ reflections: 2, spp: 4, fog: fog(rgb(0.7, 0.76, 0.85), 0.025) })", |c| {
+        let mut s = c.this_scene()?;
+        crate::settings::apply(c, &mut s.scene.settings, &c.map(0)?)?;
+        ok(s)
+    }),
+    method(G::Scene, R::Scene, "material", &[p("tag", Int), p("m", Any)], "scene", "Set the material of a numeric tag (as given to `shape.material(tag)`).", "scene(sphere(1.0).material(7)).material(7, #{ color: rgb(0.2, 0.6, 0.9) })", |c| {
+        let mut s = c.this_scene()?;
+        let tag = c.u32(0, "tag")?;
+        c.state.materials_mark_explicit(tag).map_err(|m| c.bad(m))?;
+        let m = materials::material_of(c, &c.any(1)?, "m")?;
+        s.scene = s.scene.with_material(tag, m);
+        ok(s)
+    }),
+    // ---- figures ---------------------------------------------------------------------
+    free(G::Figure, "figure", &[p("shape", Shape)], "figure", "A 2D figure of a 2D shape, viewed to fit its bounds; the script's last value.", "figure(circle(1.0) | box2([2.0, 0.2]))", |c| {
+        let field = c.shape(0)?;
+        if field.dim() != Dim::D2 {
+            return Err(c.wrong("needs a 2D shape, got a 3D one (use scene(shape) for 3D)"));
+        }
+        ok(FigureVal { field, view: None })
+    }),
+    method(G::Figure, R::Figure, "view", &[p("center", V2), p("height", F)], "figure", "Show the region of height `height` (world units) centred on `center`.", "figure(circle(1.0)).view([0.0, 0.0], 3.0)", |c| {
+        let (center, h) = (c.v2(0)?, c.f(1)?);
+        if !(center.is_finite() && h.is_finite() && h > 0.0) {
+            return Err(c.bad(format!("height must be positive and center finite, got {h} and {center}")));
+        }
+        ok(FigureVal { view: Some((center, h)), ..c.this_figure()? })
+    }),
+    // ---- random ----------------------------------------------------------------------
+    free(G::Random, "rng", &[d("seed", Int, Lit::I(1))], "rng", "A seeded random number generator (xorshift64*, the one `blobs` uses); copies share its state.", "rng(42)", |c| {
+        let seed = c.i(0)?;
+        ok(Rng::new(seed as u64))
+    }),
+    method(G::Random, R::Rng, "next", &[], "float", "The next number in [0, 1).", "rng(1).next()", |c| Ok(float(c.this_rng()?.next_f32()))),
+    method(G::Random, R::Rng, "range", &[p("lo", F), p("hi", F)], "float", "The next number in [lo, hi).", "rng(1).range(-1.0, 1.0)", |c| {
+        let (lo, hi) = (c.f(0)?, c.f(1)?);
+        Ok(float(lo + (hi - lo) * c.this_rng()?.next_f32()))
+    }),
+];
+
+fn checked_noise(n: Noise) -> Result<Dynamic, Fault> {
+    n.validate().map_err(|e| Fault { kind: ErrorKind::Value, message: e.to_string() })?;
+    ok(n)
+}

@@ -1,0 +1,422 @@
+//! The values a script handles, and the checked conversions from Rhai's
+//! [`Dynamic`] into the types the bindings need.
+//!
+//! Every bound function declares the [`Kind`] of each parameter; before the
+//! function runs, each argument is converted here, so a wrong type is reported as
+//! `sphere: r must be a number, got a string` at the call, and integers are
+//! accepted wherever a number is expected (`sphere(1)`). Rejected: registering
+//! every function once per combination of integer and float arguments (Rhai
+//! dispatches on exact types), which multiplies the registrations by 2ⁿ and still
+//! gives Rhai's generic "function not found" for every other mistake.
+
+use glam::{Vec2, Vec3};
+use rhai::{Dynamic, INT};
+use sdfray_field::{Noise, Sdf};
+use sdfray_render::{Camera, Light, Pattern, Scene};
+use std::any::TypeId;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// What a parameter accepts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A number (integers are accepted).
+    Float,
+    /// A whole number (floats with no fraction are accepted).
+    Int,
+    /// A 3D vector: `vec3(x, y, z)` or `[x, y, z]`.
+    Vec3,
+    /// A 2D vector: `vec2(x, y)` or `[x, y]`.
+    Vec2,
+    /// Four numbers: `[a, b, c, d]` (one number means all four).
+    Vec4,
+    /// A linear RGB colour: `rgb(r, g, b)` or `[r, g, b]`.
+    Color,
+    /// A shape.
+    Shape,
+    /// An array of shapes.
+    Shapes,
+    /// An array of 2D points.
+    Points,
+    /// A noise.
+    Noise,
+    /// A string.
+    Str,
+    /// An object map `#{ key: value }`.
+    Map,
+    /// A light.
+    Light,
+    /// An array of lights.
+    Lights,
+    /// A camera.
+    Camera,
+    /// A surface pattern.
+    Pattern,
+    /// Several kinds; the function says which (see its description).
+    Any,
+}
+
+impl Kind {
+    /// The kind's name in the docs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Float => "float",
+            Kind::Int => "int",
+            Kind::Vec3 => "vec3",
+            Kind::Vec2 => "vec2",
+            Kind::Vec4 => "[a, b, c, d]",
+            Kind::Color => "color",
+            Kind::Shape => "shape",
+            Kind::Shapes => "[shape]",
+            Kind::Points => "[vec2]",
+            Kind::Noise => "noise",
+            Kind::Str => "string",
+            Kind::Map => "map",
+            Kind::Light => "light",
+            Kind::Lights => "[light]",
+            Kind::Camera => "camera",
+            Kind::Pattern => "pattern",
+            Kind::Any => "any",
+        }
+    }
+
+    /// What an argument of this kind must be, for messages.
+    pub fn expected(self) -> &'static str {
+        match self {
+            Kind::Float => "a number",
+            Kind::Int => "a whole number",
+            Kind::Vec3 => "a vec3 or [x, y, z]",
+            Kind::Vec2 => "a vec2 or [x, y]",
+            Kind::Vec4 => "[a, b, c, d] or one number",
+            Kind::Color => "a colour, rgb(r, g, b) or [r, g, b]",
+            Kind::Shape => "a shape",
+            Kind::Shapes => "an array of shapes",
+            Kind::Points => "an array of 2D points",
+            Kind::Noise => "a noise, such as perlin(1)",
+            Kind::Str => "a string",
+            Kind::Map => "an object map #{ ... }",
+            Kind::Light => "a light, such as sun(dir)",
+            Kind::Lights => "an array of lights",
+            Kind::Camera => "a camera, such as look_at(eye, target, fov)",
+            Kind::Pattern => "a pattern, such as checker(color, scale)",
+            Kind::Any => "a value",
+        }
+    }
+}
+
+/// A default value of a parameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Lit {
+    /// A number.
+    F(f32),
+    /// A whole number.
+    I(i64),
+    /// A vector.
+    V3([f32; 3]),
+    /// A string.
+    S(&'static str),
+}
+
+impl std::fmt::Display for Lit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Lit::F(v) => write!(f, "{}", fmt_num(*v)),
+            Lit::I(v) => write!(f, "{v}"),
+            Lit::V3(v) => write!(f, "[{}, {}, {}]", fmt_num(v[0]), fmt_num(v[1]), fmt_num(v[2])),
+            Lit::S(s) => write!(f, "{s:?}"),
+        }
+    }
+}
+
+/// A number as a script would write it (`1.0`, `0.25`).
+pub fn fmt_num(v: f32) -> String {
+    if v.is_finite() && v == v.trunc() && v.abs() < 1e7 { format!("{v:.1}") } else { format!("{v}") }
+}
+
+/// A converted argument.
+#[derive(Clone, Debug)]
+pub(crate) enum Val {
+    F(f32),
+    I(i64),
+    V3(Vec3),
+    V2(Vec2),
+    V4(glam::Vec4),
+    Shape(Sdf),
+    Shapes(Vec<Sdf>),
+    Points(Vec<Vec2>),
+    Noise(Noise),
+    Str(String),
+    Map(rhai::Map),
+    Light(Light),
+    Lights(Vec<Light>),
+    Camera(Camera),
+    Any(Dynamic),
+}
+
+impl Lit {
+    pub(crate) fn to_val(self, kind: Kind) -> Val {
+        match (self, kind) {
+            (Lit::F(v), _) => Val::F(v),
+            (Lit::I(v), Kind::Float) => Val::F(v as f32),
+            (Lit::I(v), _) => Val::I(v),
+            (Lit::V3(v), Kind::Vec2) => Val::V2(Vec2::new(v[0], v[1])),
+            (Lit::V3(v), _) => Val::V3(Vec3::from_array(v)),
+            (Lit::S(s), _) => Val::Str(s.to_string()),
+        }
+    }
+}
+
+/// A seeded random number generator (xorshift64*), shared between copies.
+#[derive(Clone, Debug)]
+pub struct Rng(pub(crate) Arc<AtomicU64>);
+
+impl Rng {
+    /// A generator seeded like the standard scenes' (`blobs`).
+    pub fn new(seed: u64) -> Rng {
+        Rng(Arc::new(AtomicU64::new(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)))
+    }
+
+    /// The next number in [0, 1), with 24 random bits.
+    pub fn next_f32(&self) -> f32 {
+        let mut x = self.0.load(Ordering::Relaxed);
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.0.store(x, Ordering::Relaxed);
+        (x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+/// A scene under construction.
+#[derive(Clone, Debug)]
+pub(crate) struct SceneVal {
+    pub scene: Scene,
+    /// Whether the lights are still the defaults (the first `.light` replaces them).
+    pub default_lights: bool,
+}
+
+/// A 2D figure under construction.
+#[derive(Clone, Debug)]
+pub(crate) struct FigureVal {
+    pub field: Sdf,
+    pub view: Option<(Vec2, f32)>,
+}
+
+/// The receiver of a method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Recv {
+    /// A shape.
+    Shape,
+    /// A noise.
+    Noise,
+    /// A light.
+    Light,
+    /// A camera.
+    Camera,
+    /// A scene.
+    Scene,
+    /// A figure.
+    Figure,
+    /// A random number generator.
+    Rng,
+}
+
+impl Recv {
+    pub(crate) fn type_id(self) -> TypeId {
+        match self {
+            Recv::Shape => TypeId::of::<Sdf>(),
+            Recv::Noise => TypeId::of::<Noise>(),
+            Recv::Light => TypeId::of::<Light>(),
+            Recv::Camera => TypeId::of::<Camera>(),
+            Recv::Scene => TypeId::of::<SceneVal>(),
+            Recv::Figure => TypeId::of::<FigureVal>(),
+            Recv::Rng => TypeId::of::<Rng>(),
+        }
+    }
+
+    /// The receiver's name in the docs and in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Recv::Shape => "shape",
+            Recv::Noise => "noise",
+            Recv::Light => "light",
+            Recv::Camera => "camera",
+            Recv::Scene => "scene",
+            Recv::Figure => "figure",
+            Recv::Rng => "rng",
+        }
+    }
+}
+
+/// The script-facing name of every custom type, as registered with the engine.
+pub(crate) const TYPE_NAMES: [(&str, &str); 13] = [
+    ("shape", "a shape"),
+    ("vec3", "a vec3"),
+    ("vec2", "a vec2"),
+    ("noise", "a noise"),
+    ("light", "a light"),
+    ("camera", "a camera"),
+    ("pattern", "a pattern"),
+    ("ao", "an ao setting"),
+    ("fog", "a fog setting"),
+    ("sky", "a sky"),
+    ("scene", "a scene"),
+    ("figure", "a figure"),
+    ("rng", "an rng"),
+];
+
+/// A value's type, with an article, for messages (`a string`, `an array of 2`).
+pub(crate) fn describe(d: &Dynamic) -> String {
+    if d.is_int() {
+        return "an integer".into();
+    }
+    if d.is_float() {
+        return "a number".into();
+    }
+    if d.is_string() {
+        return "a string".into();
+    }
+    if d.is_bool() {
+        return "a bool".into();
+    }
+    if d.is_unit() {
+        return "nothing (`()`)".into();
+    }
+    if d.is_char() {
+        return "a character".into();
+    }
+    if d.is_map() {
+        return "an object map".into();
+    }
+    if d.is_fnptr() {
+        return "a function pointer".into();
+    }
+    if let Ok(a) = d.as_array_ref() {
+        return match a.len() {
+            0 => "an empty array".into(),
+            n => format!("an array of {n}"),
+        };
+    }
+    describe_type(d.type_name())
+}
+
+/// A type name (as Rhai reports it) with an article.
+pub(crate) fn describe_type(name: &str) -> String {
+    let short = name.rsplit("::").next().unwrap_or(name);
+    if let Some((_, d)) = TYPE_NAMES.iter().find(|(n, _)| *n == name || *n == short) {
+        return (*d).to_string();
+    }
+    match short {
+        "i64" | "INT" => "an integer".into(),
+        "f32" | "f64" | "FLOAT" => "a number".into(),
+        "&str | ImmutableString | String" | "string" | "ImmutableString" | "String" | "&str" => "a string".into(),
+        "bool" => "a bool".into(),
+        "()" => "nothing (`()`)".into(),
+        "char" => "a character".into(),
+        "map" | "Map" => "an object map".into(),
+        "array" | "Array" => "an array".into(),
+        "Fn" | "FnPtr" => "a function pointer".into(),
+        "range" | "Range<i64>" => "a range".into(),
+        other if other.starts_with("Vec<") || other.contains("Dynamic>") => "an array".into(),
+        other if other.starts_with(|c: char| "aeiou".contains(c)) => format!("an {other}"),
+        other => format!("a {other}"),
+    }
+}
+
+fn number(d: &Dynamic) -> Option<f32> {
+    if let Ok(v) = d.as_float() { Some(v) } else { d.as_int().ok().map(|v| v as f32) }
+}
+
+fn whole(d: &Dynamic) -> Option<i64> {
+    if let Ok(v) = d.as_int() {
+        return Some(v);
+    }
+    let v = d.as_float().ok()?;
+    (v.is_finite() && v == v.trunc() && v.abs() < 9.0e15).then_some(v as i64)
+}
+
+fn numbers<const N: usize>(d: &Dynamic) -> Option<[f32; N]> {
+    let a = d.as_array_ref().ok()?;
+    if a.len() != N {
+        return None;
+    }
+    let mut out = [0.0; N];
+    for (o, v) in out.iter_mut().zip(a.iter()) {
+        *o = number(v)?;
+    }
+    Some(out)
+}
+
+pub(crate) fn to_vec3(d: &Dynamic) -> Option<Vec3> {
+    if let Some(v) = d.read_lock::<Vec3>() {
+        return Some(*v);
+    }
+    numbers::<3>(d).map(Vec3::from_array)
+}
+
+pub(crate) fn to_vec2(d: &Dynamic) -> Option<Vec2> {
+    if let Some(v) = d.read_lock::<Vec2>() {
+        return Some(*v);
+    }
+    numbers::<2>(d).map(Vec2::from_array)
+}
+
+fn cast<T: Clone + 'static>(d: &Dynamic) -> Option<T> {
+    d.read_lock::<T>().map(|v| v.clone())
+}
+
+fn list<T>(d: &Dynamic, each: impl Fn(&Dynamic) -> Option<T>) -> Option<Vec<T>> {
+    let a = d.as_array_ref().ok()?;
+    a.iter().map(each).collect()
+}
+
+/// Convert an argument to `kind`; `None` when it has the wrong type.
+pub(crate) fn convert(kind: Kind, d: &Dynamic) -> Option<Val> {
+    Some(match kind {
+        Kind::Float => Val::F(number(d)?),
+        Kind::Int => Val::I(whole(d)?),
+        Kind::Vec3 | Kind::Color => Val::V3(to_vec3(d)?),
+        Kind::Vec2 => Val::V2(to_vec2(d)?),
+        Kind::Vec4 => Val::V4(match number(d) {
+            Some(v) => glam::Vec4::splat(v),
+            None => glam::Vec4::from_array(numbers::<4>(d)?),
+        }),
+        Kind::Shape => Val::Shape(cast::<Sdf>(d)?),
+        Kind::Shapes => Val::Shapes(list(d, cast::<Sdf>)?),
+        Kind::Points => Val::Points(list(d, to_vec2)?),
+        Kind::Noise => Val::Noise(cast::<Noise>(d)?),
+        Kind::Str => Val::Str(d.clone().into_string().ok()?),
+        Kind::Map => Val::Map(d.read_lock::<rhai::Map>().map(|m| m.clone())?),
+        Kind::Light => Val::Light(cast::<Light>(d)?),
+        Kind::Lights => Val::Lights(list(d, cast::<Light>)?),
+        Kind::Camera => Val::Camera(cast::<Camera>(d)?),
+        Kind::Pattern => Val::Any(cast::<Pattern>(d).map(Dynamic::from)?),
+        Kind::Any => Val::Any(d.clone()),
+    })
+}
+
+/// Why an array did not convert: the first element of the wrong type.
+pub(crate) fn describe_bad(kind: Kind, d: &Dynamic) -> String {
+    let elem_ok = |e: &Dynamic| match kind {
+        Kind::Vec3 | Kind::Color | Kind::Vec2 | Kind::Vec4 => number(e).is_some(),
+        Kind::Shapes => e.is::<Sdf>(),
+        Kind::Points => to_vec2(e).is_some(),
+        Kind::Lights => e.is::<Light>(),
+        _ => true,
+    };
+    if let Ok(a) = d.as_array_ref()
+        && let Some((i, e)) = a.iter().enumerate().find(|(_, e)| !elem_ok(e))
+    {
+        return format!("{} with {} at index {i}", describe(d), describe(e));
+    }
+    describe(d)
+}
+
+/// Wrap values for the script.
+pub(crate) fn float(v: f32) -> Dynamic {
+    Dynamic::from_float(v)
+}
+
+pub(crate) fn int(v: i64) -> Dynamic {
+    Dynamic::from_int(v as INT)
+}

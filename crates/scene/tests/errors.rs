@@ -1,0 +1,398 @@
+//! Bad scripts: each must fail with its exact message at its exact position
+//! (`file:line:col`), never with a panic.
+
+use ErrorKind::*;
+use sdfray_scene::{ErrorKind, Limits, Options, SceneError, load, load_str, load_with};
+use std::path::{Path, PathBuf};
+
+/// (script, line, col, kind, message)
+const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
+    // syntax
+    ("sphere(1", 1, 9, Syntax, "expecting ')' to close the arguments list of this function call 'sphere'"),
+    ("let = 3;", 1, 5, Syntax, "expecting name of a variable"),
+    ("let s = sphere(1);\nsphere(\"abc", 2, 8, Syntax, "open string is not terminated"),
+    ("eval(\"sphere(1)\")", 1, 1, Syntax, "reserved keyword 'eval' is disabled"),
+    // unknown names
+    ("sphree(1)", 1, 1, Unknown, "unknown function `sphree` (did you mean `sphere`?)"),
+    ("frobnicate(1)", 1, 1, Unknown, "unknown function `frobnicate`"),
+    ("sphere(1).translat(0, 1, 0)", 1, 11, Unknown, "unknown function `translat` (did you mean `translate`?)"),
+    ("let radius = 1;\nsphere(radus)", 2, 8, Unknown, "unknown variable `radus` (did you mean `radius`?)"),
+    (
+        "let r = 1.0;\nfn f() { sphere(r) }\nf()",
+        2,
+        17,
+        Unknown,
+        "unknown variable `r` (a function sees only its parameters: pass it in, or make it a `const` and write `global::r`)",
+    ),
+    (
+        "const R = 1.0;\nfn f() { sphere(R) }\nf()",
+        2,
+        17,
+        Unknown,
+        "unknown variable `R` (a function sees only its parameters: write `global::R` for the constant)",
+    ),
+    ("let s = sphere;", 1, 9, Unknown, "unknown variable `sphere` (`sphere` is a function: call it as `sphere(...)`)"),
+    // argument counts
+    ("sphere(1, 2)", 1, 1, Arguments, "`sphere` got 2 arguments, expected sphere(r)"),
+    (
+        "let s = sphere(1.0);\ns.translate(1, 2)",
+        2,
+        3,
+        Arguments,
+        "`translate` got 2 arguments, expected shape.translate(v) or shape.translate(x, y, z)",
+    ),
+    ("look_at([0, 0, -5])", 1, 1, Arguments, "`look_at` got 1 argument, expected look_at(eye, target, fov = 40.0)"),
+    (
+        "fn leg(h, r) { capped_cylinder(h, r) }\nleg(1.0)",
+        2,
+        1,
+        Arguments,
+        "wrong number of arguments for `leg`: got 1, expected leg(h, r)",
+    ),
+    // argument types
+    ("sphere(\"a\")", 1, 1, Arguments, "sphere: r must be a number, got a string"),
+    ("sphere(1).translate([1, 2])", 1, 11, Arguments, "translate: v must be a vec3 or [x, y, z], got an array of 2"),
+    (
+        "box3([1, \"x\", 1])",
+        1,
+        1,
+        Arguments,
+        "box3: half must be a vec3 or [x, y, z], got an array of 3 with a string at index 1",
+    ),
+    ("perlin(1).translate(1, 2, 3)", 1, 11, Arguments, "`translate` works on a shape, got a noise"),
+    ("sphere(1) | 2", 1, 11, Arguments, "`|` needs a shape on the right, got an integer"),
+    ("sphere(1) + sphere(2)", 1, 11, Arguments, "`+` cannot combine a shape and a shape"),
+    ("mandelbulb(2.5)", 1, 1, Arguments, "mandelbulb: power must be a whole number, got a number"),
+    (
+        "sphere(1).material(\"red\")",
+        1,
+        11,
+        Arguments,
+        "material: m must be a material map #{ color: .. }, a colour or a numeric tag, got a string",
+    ),
+    (
+        "scene(circle(1))",
+        1,
+        1,
+        Arguments,
+        "scene: needs a 3D shape, got a 2D one (extrude or revolve it, or use figure(shape))",
+    ),
+    ("let n = 1 + 2;\nn", 2, 1, Arguments, "the script must end with a shape, a scene or a figure, got an integer"),
+    // invalid values
+    ("let s = sphere(-1.0);", 1, 9, Value, "sphere: r must be positive, got -1"),
+    ("sphere(0.0 / 0.0)", 1, 1, Value, "sphere: r must be positive, got NaN"),
+    ("box3([1, 1, 1]).scale(0)", 1, 17, Value, "scale: s must be positive, got 0"),
+    ("sphere(1).scale_xyz([1, 0, 1])", 1, 11, Value, "scale_xyz: s must be positive in every component, got [1, 0, 1]"),
+    ("menger(-1)", 1, 1, Value, "menger: iterations must be a whole number from 0 to 4294967295, got -1"),
+    ("perlin(1).fbm(40)", 1, 11, Value, "noise: octaves must be between 1 and 16, got 40"),
+    ("sphere(1).smooth_union(sphere(1), -0.5)", 1, 11, Value, "smooth_union: k must be positive, got -0.5"),
+    ("sphere(1) | circle(1)", 1, 11, Value, "union needs a 3D shape, got a 2D one"),
+    ("sphere(1).revolve()", 1, 11, Value, "revolve needs a 2D shape, got a 3D one"),
+    (
+        "plane().twist(1.0)",
+        1,
+        9,
+        Value,
+        "twist needs a bounded shape (it derives its Lipschitz bound from the shape's extent)",
+    ),
+    ("sphere(1).mirror(\"xw\")", 1, 11, Value, "mirror: axes must be letters x, y and z (like \"xz\"), got \"xw\""),
+    ("sphere(1).rotate([0, 0, 0], 30)", 1, 11, Value, "rotate: axis must be non-zero, got [0, 0, 0]"),
+    ("sphere(1).material(#{ reflectivity: 2 })", 1, 11, Value, "material: reflectivity must be between 0 and 1, got 2"),
+    (
+        "sphere(1).material(#{ colr: 1 })",
+        1,
+        11,
+        Unknown,
+        "material: unknown key `colr` (did you mean `color`?) (keys: color, diffuse, specular, shininess, reflectivity, pattern)",
+    ),
+    (
+        "scene(sphere(1)).settings(#{ fgo: 1 })",
+        1,
+        18,
+        Unknown,
+        "settings: unknown key `fgo` (did you mean `fog`?) (keys: march, normals, normal_epsilon, ao, reflections, fog, sky, ambient, tonemap, exposure, spp, shadow_steps)",
+    ),
+    (
+        "scene(sphere(1)).settings(#{ spp: 0 })",
+        1,
+        18,
+        Value,
+        "settings: samples per pixel must be between 1 and 1024, got 0",
+    ),
+    (
+        "scene(sphere(1)).settings(#{ march: #{ method: \"spher\" } })",
+        1,
+        18,
+        Value,
+        "settings.march: method must be one of \"sphere\", \"relaxed\", \"fixed\", got \"spher\" (did you mean `sphere`?)",
+    ),
+    ("scene(sphere(1)).camera(look_at([0, 1, 0], [0, 1, 0]))", 1, 25, Value, "camera: eye and target must differ"),
+    ("sun([0, 0, 0])", 1, 1, Value, "light: sun direction must be a non-zero vector"),
+    (
+        "sphere(1).material(#{ color: rgb(1, 0, 0) });\nsphere(1).material(1)",
+        2,
+        11,
+        Value,
+        "material: tag 1 is already used by a material map; use another number (or maps everywhere)",
+    ),
+    // errors inside functions point into the function
+    (
+        "fn leg(h) {\n    capped_cylinder(h, -0.1)\n}\nleg(1.0)",
+        2,
+        5,
+        Value,
+        "capped_cylinder: r must be positive, got -0.1",
+    ),
+    // other run-time errors
+    ("throw \"custom\"", 1, 1, Runtime, "script threw: custom"),
+    ("let a = [1, 2];\na[5]", 2, 3, Runtime, "index 5 is out of bounds for an array of 2"),
+    ("import \"parts\" as p;", 1, 8, Import, "import needs a scene file (this script was not loaded from a file)"),
+];
+
+fn run(src: &str, limits: Limits) -> SceneError {
+    let opts = Options { limits, ..Options::default() };
+    match load_str("bad.rhai", src, &opts) {
+        Ok(l) => panic!("script should fail:\n{src}\nbut built {:?}", l.field()),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn bad_scripts_fail_with_their_exact_message_and_position() {
+    assert!(BAD.len() >= 25);
+    let mut failures = Vec::new();
+    for &(src, line, col, kind, msg) in BAD {
+        let e = run(src, Limits::default());
+        if (e.line, e.col, e.kind, e.message.as_str()) != (line, col, kind, msg) {
+            failures.push(format!(
+                "{src:?}\n  want {line}:{col} {kind:?} {msg}\n  got  {}:{} {:?} {}",
+                e.line, e.col, e.kind, e.message
+            ));
+        }
+        assert_eq!(e.file, "bad.rhai");
+        assert!(!e.message.ends_with('.'), "{}", e.message);
+        assert!(!e.message.starts_with(|c: char| c.is_uppercase()), "{}", e.message);
+    }
+    assert!(failures.is_empty(), "{} mismatches:\n{}", failures.len(), failures.join("\n"));
+}
+
+#[test]
+fn a_diagnostic_shows_the_line_and_a_caret() {
+    let e = run("let a = sphere(1.0);\nlet b = sphere(-1.0);\na | b", Limits::default());
+    assert_eq!(
+        e.to_string(),
+        "bad.rhai:2:9: sphere: r must be positive, got -1\n 2 | let b = sphere(-1.0);\n   |         ^"
+    );
+    // tabs are kept so that the caret lines up
+    let e = run("\tlet b = sphere(-1.0);", Limits::default());
+    assert_eq!(
+        e.to_string(),
+        "bad.rhai:1:10: sphere: r must be positive, got -1\n 1 | \tlet b = sphere(-1.0);\n   | \t        ^"
+    );
+}
+
+#[test]
+fn limits_stop_runaway_scripts_and_name_the_flag() {
+    let small = Limits { operations: 100_000, ..Limits::default() };
+    let e = run("let n = 0;\nloop { n += 1; }", small.clone());
+    assert_eq!((e.line, e.kind), (2, Limit));
+    assert_eq!(
+        e.message,
+        "the script ran more than 100000 operations (an endless loop?); raise the limit with --limit operations=N"
+    );
+
+    let e = run("fn f(x) { f(x + 1) }\nf(1)", Limits::default());
+    assert_eq!((e.line, e.col, e.kind), (2, 1, Limit));
+    assert_eq!(
+        e.message,
+        "functions nest deeper than 64 calls (endless recursion?); raise the limit with --limit call_levels=N"
+    );
+
+    let e = run("let a = sphere(1);\nfor i in 0..30 { a = a | a; }\na", Limits::default());
+    assert_eq!((e.line, e.col, e.kind), (2, 24, Limit));
+    assert_eq!(e.message, "a shape has more than 200000 nodes; raise the limit with --limit nodes=N");
+
+    let e = run("let s = \"x\";\nloop { s += s; }", Limits::default());
+    assert_eq!((e.line, e.kind), (2, Limit));
+    assert_eq!(e.message, "a string grew longer than 1048576 bytes; raise the limit with --limit string_size=N");
+
+    let e = run("let a = [];\nloop { a.push(1); }", Limits { array_size: 1000, ..Limits::default() });
+    assert_eq!((e.line, e.kind), (2, Limit));
+    assert_eq!(e.message, "an array grew longer than 1000 elements; raise the limit with --limit array_size=N");
+
+    let deep = format!("sphere({}1.0{})", "(".repeat(200), ")".repeat(200));
+    let e = run(&deep, Limits::default());
+    assert_eq!(e.kind, Limit);
+    assert_eq!(e.message, "an expression is nested deeper than 128 levels; raise the limit with --limit expr_depth=N");
+
+    // raising a limit lets the script through
+    let mut raised = Limits::default();
+    raised.apply("nodes=5000000").unwrap();
+    let opts = Options { limits: raised, ..Options::default() };
+    load_str("ok.rhai", "let a = sphere(1);\nfor i in 0..18 { a = a | a; }\na", &opts).unwrap();
+}
+
+#[test]
+fn unknown_limits_are_rejected_with_a_suggestion() {
+    let mut l = Limits::default();
+    assert_eq!(
+        l.apply("operation=5").unwrap_err(),
+        "unknown limit `operation` (did you mean `operations`?) (limits: operations, call_levels, expr_depth, string_size, array_size, map_size, nodes)"
+    );
+    assert_eq!(l.apply("nodes=-3").unwrap_err(), "--limit nodes needs a positive whole number, got \"-3\"");
+    assert_eq!(
+        l.apply("nodes").unwrap_err(),
+        "--limit needs NAME=N, got \"nodes\" (limits: operations, call_levels, expr_depth, string_size, array_size, map_size, nodes)"
+    );
+}
+
+/// A fresh folder under the target directory.
+fn folder(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("lib")).unwrap();
+    dir
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn imports_stay_inside_the_scene_folder() {
+    let root = folder("imports-confined");
+    let dir = root.join("scene");
+    std::fs::create_dir_all(&dir).unwrap();
+    write(&root, "outside.rhai", "fn x() { sphere(1) }");
+    let cases = [
+        (
+            "import \"../outside.rhai\" as o;\no::x()",
+            "cannot import \"../outside.rhai\": only files in the scene's folder can be imported",
+        ),
+        (
+            "import \"/etc/passwd\" as o;\no::x()",
+            "cannot import \"/etc/passwd\": only files in the scene's folder can be imported",
+        ),
+        (
+            "import \"missing\" as o;\no::x()",
+            &format!("cannot import \"missing\": no file {}", dir.join("missing.rhai").display()),
+        ),
+        ("import \"notes.txt\" as o;\no::x()", "cannot import \"notes.txt\": only .rhai files can be imported"),
+    ];
+    for (i, (src, msg)) in cases.iter().enumerate() {
+        let p = write(&dir, &format!("s{i}.rhai"), src);
+        let e = load(&p).unwrap_err();
+        assert_eq!((e.line, e.col, e.kind, e.message.as_str()), (1, 8, Import, *msg), "{src}");
+        assert_eq!(e.file, p.display().to_string());
+    }
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink(root.join("outside.rhai"), dir.join("link.rhai")).unwrap();
+        let p = write(&dir, "sl.rhai", "import \"link\" as o;\no::x()");
+        let e = load(&p).unwrap_err();
+        assert_eq!(e.message, "cannot import \"link\": it leads outside the scene's folder");
+    }
+}
+
+#[test]
+fn errors_in_imported_files_point_into_them() {
+    let dir = folder("imports-errors");
+    write(&dir, "lib/parts.rhai", "fn leg(h) {\n    capped_cylinder(h, -1.0)\n}\n");
+    write(&dir, "lib/broken.rhai", "fn leg(h) {\n    capped_cylinder(h 0.1)\n}\n");
+    write(&dir, "lib/a.rhai", "import \"lib/b\" as b;\nfn f() { 1 }\n");
+    write(&dir, "lib/b.rhai", "import \"lib/a\" as a;\nfn g() { 1 }\n");
+    let shown = |f: &str| dir.join(f).display().to_string();
+
+    let p = write(&dir, "runtime.rhai", "import \"lib/parts\" as parts;\nparts::leg(1.0)");
+    let e = load(&p).unwrap_err();
+    assert_eq!((e.file.as_str(), e.line, e.col, e.kind), (shown("lib/parts.rhai").as_str(), 2, 5, Value));
+    assert_eq!(e.message, "capped_cylinder: r must be positive, got -1");
+    assert_eq!(e.source_line.as_deref(), Some("    capped_cylinder(h, -1.0)"));
+    assert!(e.files.iter().any(|f| f.ends_with("lib/parts.rhai")), "{:?}", e.files);
+
+    let p = write(&dir, "syntax.rhai", "import \"lib/broken\" as parts;\nparts::leg(1.0)");
+    let e = load(&p).unwrap_err();
+    assert_eq!((e.file.as_str(), e.line, e.col, e.kind), (shown("lib/broken.rhai").as_str(), 2, 23, Syntax));
+    assert_eq!(e.message, "expecting ',' to separate the arguments to function call 'capped_cylinder'");
+
+    let p = write(&dir, "cycle.rhai", "import \"lib/a\" as a;\nsphere(1)");
+    let e = load(&p).unwrap_err();
+    assert_eq!((e.file.as_str(), e.line, e.col, e.kind), (shown("lib/b.rhai").as_str(), 1, 8, Import));
+    assert_eq!(e.message, "cannot import \"lib/a\": it imports itself");
+
+    let p = write(&dir, "self.rhai", "import \"self\" as me;\nsphere(1)");
+    let e = load(&p).unwrap_err();
+    assert_eq!(e.message, "cannot import \"self\": it imports itself");
+}
+
+#[test]
+fn a_missing_scene_file_is_a_diagnostic() {
+    let e = load("no/such/scene.rhai").unwrap_err();
+    assert_eq!(e.kind, Io);
+    assert_eq!(e.to_string(), "no/such/scene.rhai: cannot read: no such file or directory (os error 2)");
+}
+
+#[test]
+fn mutated_scripts_never_panic() {
+    // every example, cut and corrupted in many places: diagnostics, never panics
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move |n: usize| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n as u64) as usize
+    };
+    let junk = [
+        "(", ")", "{", "}", ";", ",", ".", "-", "\"", "#{", "[", "]", "0", "1e99", "-1", "let", "fn", "x", "|", "&",
+        "..", "::",
+    ];
+    let opts = Options { limits: Limits { operations: 200_000, ..Limits::default() }, ..Options::default() };
+    let mut runs = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "rhai") {
+            continue;
+        }
+        let src = std::fs::read_to_string(&path).unwrap();
+        let chars: Vec<char> = src.chars().collect();
+        for _ in 0..12 {
+            let mut s: Vec<char> = chars.clone();
+            for _ in 0..3 {
+                let at = next(s.len().max(1));
+                match next(3) {
+                    0 => {
+                        let end = (at + next(8)).min(s.len());
+                        s.drain(at..end);
+                    }
+                    1 => s.splice(at..at, junk[next(junk.len())].chars()).for_each(drop),
+                    _ => s.truncate(at),
+                }
+            }
+            let text: String = s.into_iter().collect();
+            let _ = load_with_text(&path, &text, &opts);
+            runs += 1;
+        }
+    }
+    assert!(runs > 100);
+}
+
+fn load_with_text(path: &Path, text: &str, opts: &Options) -> Result<(), SceneError> {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("mutants");
+    std::fs::create_dir_all(dir.join("lib")).unwrap();
+    for lib in std::fs::read_dir(path.parent().unwrap().join("lib")).unwrap() {
+        let lib = lib.unwrap().path();
+        std::fs::copy(&lib, dir.join("lib").join(lib.file_name().unwrap())).unwrap();
+    }
+    let p = dir.join(path.file_name().unwrap());
+    std::fs::write(&p, text).unwrap();
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_with(&p, opts).map(|_| ())));
+    let r = r.unwrap_or_else(|_| panic!("panic on:\n{text}"));
+    if let Err(e) = &r {
+        assert!(!e.message.contains("internal error"), "{e}\non:\n{text}");
+        assert!(!e.message.is_empty());
+    }
+    r
+}

@@ -1,0 +1,183 @@
+//! What scripts can say: the language features the scene files rely on.
+
+use glam::{Vec2, Vec3};
+use sdfray_render::{Light, Projection, Shadows};
+use sdfray_scene::{Content, Options, load_str};
+use std::sync::{Arc, Mutex};
+
+fn scene(src: &str) -> sdfray_render::Scene {
+    match load_str("t.rhai", src, &Options::default()).unwrap_or_else(|e| panic!("{e}")).content {
+        Content::Scene(s) => *s,
+        Content::Figure(_) => panic!("a figure"),
+    }
+}
+
+fn dist(src: &str, p: Vec3) -> f32 {
+    scene(src).field.eval_reference(p)
+}
+
+#[test]
+fn integers_arrays_and_vectors_are_interchangeable_where_it_makes_sense() {
+    let a = dist("sphere(1).translate(0, 1, 0)", Vec3::new(0.0, 3.0, 0.0));
+    let b = dist("sphere(1.0).translate([0.0, 1.0, 0.0])", Vec3::new(0.0, 3.0, 0.0));
+    let c = dist("sphere(1.0).translate(vec3(0, 1, 0))", Vec3::new(0.0, 3.0, 0.0));
+    assert!((a - 1.0).abs() < 1e-6 && a == b && b == c);
+    // vector arithmetic and fields
+    let d = dist(
+        "let v = vec3(1, 2, 3) * 2 - vec3(2, 4, 6) + ([0, 0, 0].len() - 3); sphere(1).translate(v.x, v.y, v.z)",
+        Vec3::ZERO,
+    );
+    assert!((d + 1.0).abs() < 1e-6, "{d}");
+    let d = dist("let v = vec3(0, 0, 0); v.y = 2.0; sphere(1).translate(-v / 2)", Vec3::new(0.0, -1.0, 0.0));
+    assert!((d + 1.0).abs() < 1e-6, "{d}");
+    // whole floats where whole numbers are expected
+    load_str("t.rhai", "menger(3.0)", &Options::default()).unwrap();
+}
+
+#[test]
+fn operators_methods_and_functions_are_the_same_operations() {
+    let p = Vec3::new(0.3, 0.2, 0.1);
+    let a = dist("sphere(1) | box3([2, 0.2, 0.2])", p);
+    let b = dist("sphere(1).union(box3([2, 0.2, 0.2]))", p);
+    let c = dist("union(sphere(1), box3([2, 0.2, 0.2]))", p);
+    assert!(a == b && b == c);
+    let i = dist("sphere(1) & box3([2, 0.2, 0.2])", p);
+    assert_eq!(i, dist("sphere(1).intersect(box3([2, 0.2, 0.2]))", p));
+    let s = dist("sphere(1) - box3([2, 0.2, 0.2])", p);
+    assert_eq!(s, dist("sphere(1).subtract(box3([2, 0.2, 0.2]))", p));
+}
+
+#[test]
+fn loops_functions_and_variables_are_ordinary_rhai() {
+    let s = scene(
+        "fn post(x) { capped_cylinder(1.0, 0.1).translate(x, 1, 0) }
+         let all = [];
+         for i in 0..10 { all.push(post(i * 0.5)); }
+         let row = union_all(all);
+         if row.node_count() > 5 { row } else { sphere(1) }",
+    );
+    assert_eq!(s.field.node_count(), 21);
+}
+
+#[test]
+fn equal_materials_share_a_tag_and_register_in_the_scene() {
+    let s = scene(
+        "let gold = #{ color: rgb(1.0, 0.8, 0.2), specular: 0.9 };
+         let a = sphere(1).material(gold);
+         let b = box3([1, 1, 1]).translate(3, 0, 0).material(#{ specular: 0.9, color: [1.0, 0.8, 0.2] });
+         let c = torus(1, 0.2).translate(-3, 0, 0).material(rgb(0.1, 0.2, 0.3));
+         let d = sphere(0.5).translate(0, 3, 0).material(7);
+         scene(a | b | c | d).material(7, #{ color: rgb(0.5, 0.5, 0.5), reflectivity: 0.5 })",
+    );
+    let mut tags: Vec<u32> = s.materials.iter().map(|(t, _)| *t).collect();
+    tags.sort();
+    assert_eq!(tags, vec![1, 2, 7]);
+    assert_eq!(s.material(1).color, Vec3::new(1.0, 0.8, 0.2));
+    assert_eq!(s.material(1).specular, 0.9);
+    assert_eq!(s.material(2).color, Vec3::new(0.1, 0.2, 0.3));
+    assert_eq!(s.material(7).reflectivity, 0.5);
+    assert_eq!(s.field.tags(), vec![0, 1, 2, 7]);
+}
+
+#[test]
+fn a_bare_shape_gets_the_default_scene_and_the_first_light_replaces_the_sun() {
+    let s = scene("sphere(1)");
+    assert_eq!(s.lights.len(), 1);
+    let s =
+        scene("scene(sphere(1)).light(point_light([0, 3, 0], 2.0).no_shadows()).light(sun([0, 1, 0]).hard_shadows())");
+    assert_eq!(s.lights.len(), 2);
+    assert_eq!(s.lights[0], Light { shadows: Shadows::Off, ..Light::point(Vec3::new(0.0, 3.0, 0.0), 2.0) });
+    assert_eq!(s.lights[1].shadows, Shadows::Hard);
+    let s = scene("scene(sphere(1)).lights([])");
+    assert!(s.lights.is_empty());
+}
+
+#[test]
+fn cameras_and_every_setting_are_reachable() {
+    let s = scene(
+        "scene(sphere(1))
+            .camera(orthographic([0, 0, -5], [0, 0, 0], 3.0).up([0, 1, 0.1]))
+            .settings(#{
+                march: #{ hit_epsilon: 0.0001, max_distance: 50, max_steps: 300, method: \"relaxed\", omega: 1.5, step_scale: 0.9 },
+                normals: \"central\", normal_epsilon: 0.002, ao: ao(8, 0.4, 0.5), reflections: 3,
+                fog: fog(rgb(0.5, 0.5, 0.5), 0.1), sky: rgb(0.1, 0.1, 0.1), ambient: 0.2,
+                tonemap: \"reinhard\", exposure: 1.5, spp: 4, shadow_steps: 32,
+            })
+            .settings(#{ ao: false })",
+    );
+    assert_eq!(s.camera.projection, Projection::Orthographic { view_height: 3.0 });
+    assert_eq!(s.camera.up, Vec3::new(0.0, 1.0, 0.1));
+    let st = &s.settings;
+    assert_eq!(st.march.method, sdfray_march::Method::Relaxed { omega: 1.5 });
+    assert_eq!(
+        (st.march.hit_epsilon, st.march.max_distance, st.march.max_steps, st.march.step_scale),
+        (0.0001, 50.0, 300, 0.9)
+    );
+    assert_eq!(st.normals, sdfray_field::GradientMethod::Central);
+    assert_eq!(
+        (st.normal_epsilon, st.reflections, st.ambient, st.exposure, st.spp, st.shadow_steps),
+        (0.002, 3, 0.2, 1.5, 4, 32)
+    );
+    assert_eq!(st.ao, None, "the second settings call switched AO off and kept the rest");
+    assert_eq!(st.fog.map(|f| f.density), Some(0.1));
+    assert_eq!(st.sky, sdfray_render::Sky::flat(Vec3::splat(0.1)));
+    assert_eq!(st.tonemap, sdfray_render::Tonemap::Reinhard);
+}
+
+#[test]
+fn a_2d_script_is_a_figure() {
+    let l = load_str("t.rhai", "circle(1) | box2([2, 0.1])", &Options::default()).unwrap();
+    let f = l.figure().expect("a figure");
+    assert_eq!(f.field.dim(), sdfray_field::Dim::D2);
+    let v = f.fit(2.0);
+    assert_eq!(v.center, Vec2::ZERO);
+    assert!(v.height >= 2.0);
+    let l = load_str("t.rhai", "figure(circle(1)).view([1, 2], 5)", &Options::default()).unwrap();
+    let v = l.figure().unwrap().fit(1.0);
+    assert_eq!((v.center, v.height), (Vec2::new(1.0, 2.0), 5.0));
+    // and 2D shapes become solids
+    let d = dist("circle(0.25).revolve(1.0)", Vec3::new(1.0, 0.0, 0.0));
+    assert!((d + 0.25).abs() < 1e-5);
+}
+
+#[test]
+fn print_goes_to_the_callback_and_rng_is_deterministic() {
+    let lines = Arc::new(Mutex::new(Vec::new()));
+    let sink = lines.clone();
+    let opts = Options {
+        on_print: Some(Arc::new(move |s: &str| sink.lock().unwrap().push(s.to_string()))),
+        ..Options::default()
+    };
+    load_str(
+        "t.rhai",
+        "let r = rng(7); print(r.next()); print(rng(7).next()); print(sphere(1)); print(vec3(1, 2, 3)); sphere(1)",
+        &opts,
+    )
+    .unwrap();
+    let l = lines.lock().unwrap();
+    assert_eq!(l[0], l[1]);
+    assert_eq!(l[2], "shape(sphere, 3D, 1 node)");
+    assert_eq!(l[3], "vec3(1.0, 2.0, 3.0)");
+}
+
+#[test]
+fn queries_answer_questions_about_shapes() {
+    let s = scene(
+        "let s = box3([0.5, 1.5, 0.5]).twist(1.2); if s.lipschitz() > 1.0 && s.dim() == \"3D\" { s } else { sphere(1) }",
+    );
+    assert!(s.field.lipschitz() > 1.0);
+    let s = scene("let s = sphere(1); sphere(s.distance([0, 3, 0])).translate(s.bounds_max())");
+    assert!((s.field.eval_reference(Vec3::ONE) + 2.0).abs() < 1e-5);
+}
+
+#[test]
+fn imports_share_functions_and_exported_constants() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("imports-ok");
+    std::fs::create_dir_all(dir.join("parts")).unwrap();
+    std::fs::write(dir.join("parts/leg.rhai"), "export const R = 0.1;\nfn leg(h) { capped_cylinder(h, global::R) }")
+        .unwrap();
+    std::fs::write(dir.join("table.rhai"), "import \"parts/leg.rhai\" as p;\nimport \"parts/leg\" as again;\np::leg(1.0).translate(p::R, 0, 0) | again::leg(2.0)").unwrap();
+    let l = sdfray_scene::load(dir.join("table.rhai")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(l.files.len(), 2, "{:?}", l.files);
+    assert!(l.files[1].ends_with("parts/leg.rhai"));
+}

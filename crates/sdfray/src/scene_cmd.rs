@@ -1,0 +1,351 @@
+//! Scene files on the command line: `sdfray check`, `sdfray probe`, the 2D
+//! picture `sdfray render` makes of a 2D scene, and `--watch`.
+//!
+//! `check` loads, validates and compiles a script and prints one line (or the
+//! diagnostic, exit 2); `probe` evaluates the compiled tape at one point. Watching
+//! polls the modification times of the scene and every file it imported, every
+//! 200 ms; a broken edit prints its diagnostic and leaves the last good image in
+//! place. Rejected: a file-notification crate (inotify and friends), which adds a
+//! dependency, behaves differently per platform and over network mounts, and
+//! saves nothing a 200 ms poll of a handful of files costs.
+
+use crate::cli::RenderArgs;
+use crate::output::write_atomic;
+use anyhow::{Result, bail};
+use clap::Args;
+use glam::{Vec2, Vec3};
+use sdfray_field::{BatchEval, Dim, GradientMethod, PointEval, gradient};
+use sdfray_scene::{Content, Figure, Loaded, Options, SceneError};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime};
+
+/// `sdfray check`.
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// The scene file.
+    #[arg(value_name = "SCENE.rhai")]
+    pub file: PathBuf,
+    /// Raise a script limit: NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes).
+    #[arg(long = "limit", value_name = "NAME=N")]
+    pub limit: Vec<String>,
+}
+
+/// `sdfray probe`.
+#[derive(Args, Debug)]
+pub struct ProbeArgs {
+    /// The scene file.
+    #[arg(value_name = "SCENE.rhai")]
+    pub file: PathBuf,
+    /// The point: X Y Z (X Y for a 2D scene).
+    #[arg(value_name = "COORD", num_args = 2..=3, required = true, allow_negative_numbers = true)]
+    pub coords: Vec<f32>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Raise a script limit: NAME=N (see `sdfray check --help`).
+    #[arg(long = "limit", value_name = "NAME=N")]
+    pub limit: Vec<String>,
+}
+
+/// Load options: the limits from `--limit`, `print` to stderr.
+pub fn options(limits: &[String]) -> Result<Options> {
+    let mut o = Options { on_print: Some(Arc::new(|s: &str| eprintln!("{s}"))), ..Options::default() };
+    o.limits.apply_all(limits).map_err(anyhow::Error::msg)?;
+    Ok(o)
+}
+
+/// Load a scene file; the files it read (even when it fails) go to `inputs`.
+pub fn load(file: &Path, limits: &[String], inputs: &mut Vec<PathBuf>) -> Result<Loaded> {
+    let opts = options(limits)?;
+    match sdfray_scene::load_with(file, &opts) {
+        Ok(l) => {
+            inputs.extend(l.files.iter().cloned());
+            Ok(l)
+        }
+        Err(e) => {
+            inputs.extend(e.files.iter().cloned());
+            if inputs.is_empty() {
+                inputs.push(file.to_path_buf());
+            }
+            Err(e.into())
+        }
+    }
+}
+
+/// The name of a scene file without folder and extension (`examples/x.rhai` → `x`).
+pub fn stem(file: &Path) -> String {
+    file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into())
+}
+
+fn fmt_bound(v: f32) -> String {
+    if v.is_finite() {
+        format!("{v:.3}")
+    } else if v > 0.0 {
+        "inf".into()
+    } else {
+        "-inf".into()
+    }
+}
+
+/// `sdfray check`.
+pub fn check(a: &CheckArgs) -> Result<()> {
+    let loaded = load(&a.file, &a.limit, &mut Vec::new())?;
+    let field = loaded.field();
+    let (what, tape_len, extra) = match &loaded.content {
+        Content::Scene(s) => {
+            // the full validation a render does (camera, lights, settings, materials)
+            let c = s.compile().map_err(|e| plain_error(&loaded, &a.file, &e.to_string()))?;
+            let (lights, mats) = (s.lights.len(), s.materials.len());
+            let plural = |n: usize| if n == 1 { "" } else { "s" };
+            ("3D scene", c.tape.len(), format!(", {mats} material{}, {lights} light{}", plural(mats), plural(lights)))
+        }
+        Content::Figure(_) => {
+            let tape = field.compile().map_err(|e| plain_error(&loaded, &a.file, &e.to_string()))?;
+            ("2D figure", tape.len(), String::new())
+        }
+    };
+    let b = field.bounds();
+    let bounds = match field.dim() {
+        Dim::D3 => format!(
+            "({}, {}, {})..({}, {}, {})",
+            fmt_bound(b.min.x),
+            fmt_bound(b.min.y),
+            fmt_bound(b.min.z),
+            fmt_bound(b.max.x),
+            fmt_bound(b.max.y),
+            fmt_bound(b.max.z)
+        ),
+        Dim::D2 => {
+            format!(
+                "({}, {})..({}, {})",
+                fmt_bound(b.min.x),
+                fmt_bound(b.min.y),
+                fmt_bound(b.max.x),
+                fmt_bound(b.max.y)
+            )
+        }
+    };
+    println!(
+        "{}: ok: {what}, {} nodes, tape {tape_len} instructions, lipschitz {:.3}, bounds {bounds}{extra}",
+        a.file.display(),
+        field.node_count(),
+        field.lipschitz()
+    );
+    Ok(())
+}
+
+/// A diagnostic without a position (for checks after the script ran).
+fn plain_error(loaded: &Loaded, file: &Path, message: &str) -> SceneError {
+    SceneError {
+        file: file.display().to_string(),
+        line: 0,
+        col: 0,
+        message: message.to_string(),
+        source_line: None,
+        kind: sdfray_scene::ErrorKind::Value,
+        files: loaded.files.clone(),
+    }
+}
+
+fn num(v: f32) -> String {
+    if v.is_finite() { format!("{v}") } else { "null".into() }
+}
+
+/// `sdfray probe`.
+pub fn probe(a: &ProbeArgs) -> Result<()> {
+    let loaded = load(&a.file, &a.limit, &mut Vec::new())?;
+    let field = loaded.field();
+    let dim = field.dim();
+    let p = match (dim, a.coords.as_slice()) {
+        (Dim::D3, [x, y, z]) => Vec3::new(*x, *y, *z),
+        (Dim::D2, [x, y]) => Vec3::new(*x, *y, 0.0),
+        (Dim::D3, _) => bail!("{} is a 3D scene: give the point as X Y Z", a.file.display()),
+        (Dim::D2, _) => bail!("{} is a 2D scene: give the point as X Y", a.file.display()),
+    };
+    if !p.is_finite() {
+        bail!("the point must be finite, got {p}");
+    }
+    let tape = field.compile()?;
+    let mats = field.compile_materials()?;
+    let mut eval = PointEval::new(&tape);
+    let d = eval.eval(p);
+    // a step that stays well above the f32 spacing of the point's coordinates
+    let g = gradient(&mut eval, p, GradientMethod::Central, 1e-3 * p.length().max(1.0));
+    let mut out = vec![0.0; mats.tags.len() + 1];
+    PointEval::new(&mats.tape).eval_all(p, &mut out);
+    let weights: Vec<(u32, f32)> = mats.tags.iter().copied().zip(out[1..].iter().copied()).collect();
+    let (tag, _) = weights.iter().copied().fold((0, f32::NEG_INFINITY), |b, w| if w.1 > b.1 { w } else { b });
+    let material = loaded.scene().map(|s| s.material(tag));
+    let grad: Vec<f32> = if dim == Dim::D2 { vec![g.x, g.y] } else { vec![g.x, g.y, g.z] };
+    if a.json {
+        let g: Vec<String> = grad.iter().map(|v| num(*v)).collect();
+        let w: Vec<String> =
+            weights.iter().filter(|(_, w)| *w > 0.0).map(|(t, w)| format!("\"{t}\":{}", num(*w))).collect();
+        let m = match &material {
+            Some(m) => format!(
+                ",\"color\":[{},{},{}],\"specular\":{},\"reflectivity\":{}",
+                num(m.color.x),
+                num(m.color.y),
+                num(m.color.z),
+                num(m.specular),
+                num(m.reflectivity)
+            ),
+            None => String::new(),
+        };
+        println!(
+            "{{\"distance\":{},\"gradient\":[{}],\"gradient_length\":{},\"material\":{tag},\"weights\":{{{}}}{m}}}",
+            num(d),
+            g.join(","),
+            num(g_len(&grad)),
+            w.join(",")
+        );
+    } else {
+        let g: Vec<String> = grad.iter().map(|v| format!("{v:.4}")).collect();
+        println!("distance  {d:.6}");
+        println!("gradient  ({})  length {:.4}", g.join(", "), g_len(&grad));
+        let blend: Vec<String> = weights
+            .iter()
+            .filter(|(_, w)| *w > 1e-6 && *w < 1.0 - 1e-6)
+            .map(|(t, w)| format!("{t}: {:.3}", w))
+            .collect();
+        let blend = if blend.is_empty() { String::new() } else { format!(" (blend {})", blend.join(", ")) };
+        match material {
+            Some(m) => println!(
+                "material  {tag}{}: color ({:.3}, {:.3}, {:.3}), diffuse {}, specular {}, shininess {}, reflectivity {}{blend}",
+                if tag == 0 { " (default)" } else { "" },
+                m.color.x,
+                m.color.y,
+                m.color.z,
+                m.diffuse,
+                m.specular,
+                m.shininess,
+                m.reflectivity
+            ),
+            None => println!("material  {tag}{blend}"),
+        }
+    }
+    Ok(())
+}
+
+fn g_len(g: &[f32]) -> f32 {
+    g.iter().map(|v| v * v).sum::<f32>().sqrt()
+}
+
+/// A 2D figure as an sRGB picture: Quilez's distance-field colouring (orange
+/// outside, blue inside, bands of equal distance, the zero contour in white),
+/// 2×2 supersampled.
+pub fn picture_2d(fig: &Figure, w: u32, h: u32) -> Result<Vec<u8>> {
+    let tape = fig.field.compile()?;
+    let view = fig.fit(w as f32 / h as f32);
+    let px = view.height / h as f32;
+    let origin = view.center - Vec2::new(w as f32, h as f32) * 0.5 * px;
+    let period = view.height / 16.0;
+    let mut eval = BatchEval::new(&tape);
+    let n = (w * 2) as usize;
+    let (mut xs, mut ys, zs, mut ds) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut rgb = Vec::with_capacity((w * h * 3) as usize);
+    let mut acc = vec![Vec3::ZERO; w as usize];
+    for row in 0..h {
+        acc.iter_mut().for_each(|a| *a = Vec3::ZERO);
+        for sy in 0..2 {
+            // image rows go down, y goes up
+            let y = origin.y + (h - row) as f32 * px - (sy as f32 + 0.5) * 0.5 * px;
+            for i in 0..n {
+                xs[i] = origin.x + (i as f32 + 0.5) * 0.5 * px;
+                ys[i] = y;
+            }
+            eval.eval(&xs, &ys, &zs, &mut ds);
+            for (i, d) in ds.iter().enumerate() {
+                let d = *d;
+                let base = if d > 0.0 { Vec3::new(0.9, 0.6, 0.3) } else { Vec3::new(0.65, 0.85, 1.0) };
+                let mut c = base * (1.0 - (-6.0 * d.abs() / view.height * 2.0).exp());
+                c *= 0.8 + 0.2 * (std::f32::consts::TAU * d / period).cos();
+                let edge = (d.abs() / (1.5 * px)).clamp(0.0, 1.0);
+                let t = 1.0 - edge * edge * (3.0 - 2.0 * edge);
+                c = c.lerp(Vec3::ONE, t);
+                if !d.is_finite() {
+                    c = Vec3::ZERO;
+                }
+                acc[i / 2] += c * 0.25;
+            }
+        }
+        for c in &acc {
+            let c = c.clamp(Vec3::ZERO, Vec3::ONE);
+            rgb.extend([(c.x * 255.0 + 0.5) as u8, (c.y * 255.0 + 0.5) as u8, (c.z * 255.0 + 0.5) as u8]);
+        }
+    }
+    Ok(rgb)
+}
+
+/// `sdfray render` of a 2D scene: its distance field as a PNG.
+pub fn render_figure(a: &RenderArgs, fig: &Figure, name: &str, size: (u32, u32), inputs: &[PathBuf]) -> Result<()> {
+    let (w, h) = size;
+    let out = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{name}.png")));
+    let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    if ext != "png" {
+        bail!("a 2D scene renders to .png, got {}", out.display());
+    }
+    if !a.aov.is_empty() {
+        bail!("a 2D scene has no AOVs (--aov is for 3D scenes)");
+    }
+    let started = Instant::now();
+    let png = sdfray_render::encode_png(w, h, &picture_2d(fig, w, h)?)?;
+    write_atomic(&out, &png, inputs)?;
+    if a.stats.is_some() {
+        eprintln!("{w}x{h} 2D figure: {:.3} s", started.elapsed().as_secs_f64());
+    }
+    Ok(())
+}
+
+type Stamp = Vec<Option<(SystemTime, u64)>>;
+
+fn stamps(files: &[PathBuf]) -> Stamp {
+    files.iter().map(|f| std::fs::metadata(f).ok().and_then(|m| Some((m.modified().ok()?, m.len())))).collect()
+}
+
+fn error_line(e: &anyhow::Error) -> String {
+    let mut msg = format!("error: {e}");
+    for cause in e.chain().skip(1) {
+        msg.push_str(&format!(": {cause}"));
+    }
+    msg
+}
+
+/// Run `once` now and again whenever the scene file or a file it read changes.
+/// A failure of the scene (a diagnostic) is printed and watching goes on; any
+/// other failure (a bad flag) ends the watch.
+pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>) -> Result<()> {
+    let mut watched = vec![file.to_path_buf()];
+    loop {
+        let mut files = Vec::new();
+        let started = Instant::now();
+        match once(&mut files) {
+            Ok(()) => {
+                watched = files;
+                if !watched.iter().any(|f| f == file) {
+                    watched.insert(0, file.to_path_buf());
+                }
+                eprintln!(
+                    "rendered in {:.2} s; watching {} file{} for changes (ctrl-c to stop)",
+                    started.elapsed().as_secs_f64(),
+                    watched.len(),
+                    if watched.len() == 1 { "" } else { "s" }
+                );
+            }
+            Err(e) if e.downcast_ref::<SceneError>().is_some() => {
+                for f in files {
+                    if !watched.contains(&f) {
+                        watched.push(f);
+                    }
+                }
+                eprintln!("{}\nkeeping the last good image; watching for changes", error_line(&e));
+            }
+            Err(e) => return Err(e),
+        }
+        let before = stamps(&watched);
+        while stamps(&watched) == before {
+            std::thread::sleep(Duration::from_millis(200));
+        }
+    }
+}

@@ -1,0 +1,240 @@
+//! `sdfray render FILE`, `check`, `probe` and `render --watch` on scene files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn sdfray() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sdfray"))
+}
+
+fn run(args: &[&str]) -> Output {
+    sdfray().args(args).output().expect("sdfray runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn example(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name).display().to_string()
+}
+
+/// A fresh folder for one test.
+fn folder(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scene-cli").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn no_panic(o: &Output) {
+    let err = text(&o.stderr);
+    assert!(!err.contains("panicked") && !err.contains("backtrace") && !err.contains("RUST_BACKTRACE"), "{err}");
+}
+
+#[test]
+fn check_prints_a_one_line_summary() {
+    let o = run(&["check", &example("showcase.rhai")]);
+    no_panic(&o);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    assert_eq!(out.lines().count(), 1, "{out}");
+    assert!(out.starts_with(&format!("{}: ok: 3D scene, 26 nodes, tape ", example("showcase.rhai"))), "{out}");
+    assert!(
+        out.contains("lipschitz 1.000, bounds (-inf, -inf, -inf)..(inf, inf, inf), 5 materials, 2 lights"),
+        "{out}"
+    );
+
+    let o = run(&["check", &example("twist.rhai")]);
+    assert!(text(&o.stdout).contains("lipschitz 1.511"), "{}", text(&o.stdout));
+    let o = run(&["check", &example("shapes-2d.rhai")]);
+    assert!(text(&o.stdout).contains(": ok: 2D figure, "), "{}", text(&o.stdout));
+}
+
+#[test]
+fn a_bad_scene_prints_its_diagnostic_and_exits_2() {
+    let dir = folder("bad");
+    let file = dir.join("bad.rhai");
+    std::fs::write(&file, "let a = sphere(1.0);\nlet b = sphere(-1.0);\na | b\n").unwrap();
+    let f = file.display().to_string();
+    for args in [vec!["check", &f], vec!["render", &f, "-o", "unused.png"], vec!["probe", &f, "0", "0", "0"]] {
+        let o = run(&args);
+        no_panic(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert_eq!(
+            text(&o.stderr),
+            format!("error: {f}:2:9: sphere: r must be positive, got -1\n 2 | let b = sphere(-1.0);\n   |         ^\n"),
+            "{args:?}"
+        );
+    }
+    std::fs::write(&file, "sphree(1)").unwrap();
+    let o = run(&["check", &f]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).starts_with(&format!("error: {f}:1:1: unknown function `sphree` (did you mean `sphere`?)"))
+    );
+}
+
+#[test]
+fn limits_are_raised_from_the_command_line() {
+    let dir = folder("limits");
+    let file = dir.join("loop.rhai");
+    std::fs::write(&file, "let n = 0;\nfor i in 0..100000 { n += 1; }\nsphere(1)").unwrap();
+    let f = file.display().to_string();
+    let o = run(&["check", &f, "--limit", "operations=1000"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains(
+            "the script ran more than 1000 operations (an endless loop?); raise the limit with --limit operations=N"
+        ),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = run(&["check", &f, "--limit", "operations=10_000_000"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = run(&["check", &f, "--limit", "speed=1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("unknown limit `speed`"));
+}
+
+#[test]
+fn probe_reports_distance_gradient_and_material() {
+    let o = run(&["probe", &example("sphere.rhai"), "0", "3", "0"]);
+    no_panic(&o);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    assert!(out.contains("distance  1.000000"), "{out}");
+    let g: Vec<f32> = out.lines().nth(1).unwrap()["gradient  (".len()..]
+        .split(')')
+        .next()
+        .unwrap()
+        .split(", ")
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(g.len() == 3 && g[0].abs() < 1e-3 && (g[1] - 1.0).abs() < 1e-3 && g[2].abs() < 1e-3, "{out}");
+    assert!(out.contains("material  1: color (0.900, 0.350, 0.200)"), "{out}");
+
+    let o = run(&["probe", &example("sphere.rhai"), "--json", "0", "-0.5", "-2"]);
+    let out = text(&o.stdout);
+    assert!(out.starts_with("{\"distance\":-0.5,\"gradient\":["), "{out}");
+    assert!(out.contains("\"material\":2"), "{out}");
+
+    // 2D scenes take X Y
+    let o = run(&["probe", &example("shapes-2d.rhai"), "0", "5"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).starts_with("distance  "));
+    let o = run(&["probe", &example("shapes-2d.rhai"), "0", "5", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("is a 2D scene: give the point as X Y"));
+    let o = run(&["probe", &example("sphere.rhai"), "0", "5"]);
+    assert!(text(&o.stderr).contains("is a 3D scene: give the point as X Y Z"));
+}
+
+fn png_size(path: &Path) -> (u32, u32) {
+    let b = std::fs::read(path).unwrap();
+    assert_eq!(&b[1..4], b"PNG");
+    (u32::from_be_bytes(b[16..20].try_into().unwrap()), u32::from_be_bytes(b[20..24].try_into().unwrap()))
+}
+
+#[test]
+fn render_takes_a_scene_file_and_flags_override_its_settings() {
+    let dir = folder("render");
+    let file = dir.join("s.rhai");
+    std::fs::write(&file, "scene(sphere(1) | plane(1)).settings(#{ spp: 2 })").unwrap();
+    let (f, out) = (file.display().to_string(), dir.join("s.png"));
+    let o = run(&["render", &f, "--size", "40x30", "-o", &out.display().to_string(), "--stats", "json"]);
+    no_panic(&o);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(png_size(&out), (40, 30));
+    assert!(text(&o.stdout).contains("\"spp\":2"), "the script's setting: {}", text(&o.stdout));
+    let o = run(&["render", &f, "--size", "40x30", "-o", &out.display().to_string(), "--stats", "json", "--spp", "1"]);
+    assert!(text(&o.stdout).contains("\"spp\":1"), "the flag wins: {}", text(&o.stdout));
+
+    // a 2D scene renders its distance field
+    let out2 = dir.join("fig.png");
+    let o = run(&["render", &example("shapes-2d.rhai"), "--size", "48x32", "-o", &out2.display().to_string()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(png_size(&out2), (48, 32));
+
+    let o = run(&["render", &f, "--scene", "sphere"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(text(&o.stderr), "error: give a scene file or --scene, not both\n");
+}
+
+#[test]
+fn render_never_overwrites_its_scene_file() {
+    let dir = folder("overwrite");
+    let file = dir.join("scene.png");
+    std::fs::write(&file, "sphere(1)").unwrap();
+    let f = file.display().to_string();
+    let o = run(&["render", &f, "--size", "16x16", "-o", &f]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("refusing to overwrite the input file"), "{}", text(&o.stderr));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "sphere(1)");
+}
+
+fn wait_for(what: &str, mut ok: impl FnMut() -> bool) {
+    let start = Instant::now();
+    while !ok() {
+        assert!(start.elapsed() < Duration::from_secs(60), "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Wait out the file system's timestamp granularity before editing again.
+fn edit(path: &Path, text: &str) {
+    std::thread::sleep(Duration::from_millis(1100));
+    std::fs::write(path, text).unwrap();
+}
+
+#[test]
+fn watch_re_renders_on_every_change_and_keeps_the_last_good_image() {
+    let dir = folder("watch");
+    std::fs::create_dir_all(dir.join("lib")).unwrap();
+    let part = dir.join("lib/part.rhai");
+    std::fs::write(&part, "fn ball() { sphere(1).material(rgb(0.9, 0.1, 0.1)) }").unwrap();
+    let file = dir.join("w.rhai");
+    std::fs::write(&file, "import \"lib/part\" as p;\np::ball() | plane(1)").unwrap();
+    let (out, log) = (dir.join("w.png"), dir.join("stderr.txt"));
+    let mut child = sdfray()
+        .args(["render", "--watch", &file.display().to_string(), "--size", "32x24", "-o", &out.display().to_string()])
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .unwrap();
+    let log_text = || std::fs::read_to_string(&log).unwrap_or_default();
+    let renders = || log_text().matches("rendered in").count();
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        wait_for("the first render", || renders() == 1 && out.exists());
+        assert!(log_text().contains("watching 2 files for changes"), "{}", log_text());
+        let first = std::fs::read(&out).unwrap();
+
+        // a broken edit: the diagnostic, and the image stays
+        edit(&file, "import \"lib/part\" as p;\np::ball() | sphere(-1)");
+        wait_for("the diagnostic", || log_text().contains("sphere: r must be positive, got -1"));
+        assert!(
+            log_text().contains(&format!("error: {}:2:13: sphere: r must be positive, got -1", file.display())),
+            "{}",
+            log_text()
+        );
+        assert!(log_text().contains("keeping the last good image"));
+        assert_eq!(std::fs::read(&out).unwrap(), first);
+
+        // fixed again: a new render
+        edit(&file, "import \"lib/part\" as p;\np::ball() | plane(0.5)");
+        wait_for("the second render", || renders() == 2);
+        let second = std::fs::read(&out).unwrap();
+        assert_ne!(second, first);
+
+        // an edit of the imported file re-renders too
+        edit(&part, "fn ball() { sphere(1).material(rgb(0.1, 0.1, 0.9)) }");
+        wait_for("the third render", || renders() == 3);
+        assert_ne!(std::fs::read(&out).unwrap(), second);
+    }));
+    child.kill().ok();
+    child.wait().ok();
+    if let Err(e) = result {
+        std::panic::resume_unwind(e);
+    }
+}

@@ -1,0 +1,19 @@
+// terrain: a ground plane displaced by planar fBm (five octaves of Perlin
+// noise), coloured by value noise, under a low sun and fog.
+
+let heights = perlin(11).planar().frequency(0.35).fbm(5, 2.0, 0.5);
+let rock = #{
+    color: rgb(0.45, 0.38, 0.3),
+    specular: 0.05,
+    pattern: noise_pattern(rgb(0.35, 0.5, 0.25), value_noise(5).frequency(1.5)),
+};
+let land = plane().displace(heights, 1.2).material(rock);
+
+scene(land)
+    .camera(look_at(vec3(0.0, 3.0, -8.0), vec3(0.0, 0.5, 4.0), 50.0))
+    .light(sun(vec3(-0.7, 0.35, 0.2)).soft_shadows(8.0))
+    .settings(#{
+        fog: fog(rgb(0.72, 0.78, 0.88), 0.03),
+        march: #{ max_distance: 80.0, max_steps: 512 },
+        ao: false,
+    })
