@@ -40,7 +40,8 @@ pub struct RenderOptions {
     pub tile: u32,
     /// Set to stop the render early (it then returns [`RenderError::Cancelled`]).
     pub cancel: Option<Arc<AtomicBool>>,
-    /// Trace primary rays through interval-culled cells with pruned tapes.
+    /// Trace primary rays through interval-culled cells with pruned tapes (ignored
+    /// for distance estimates, which are not conservative).
     pub prune: bool,
 }
 
@@ -115,8 +116,11 @@ pub fn render(
     let cancelled = || o.cancel.as_ref().is_some_and(|f| f.load(Ordering::Relaxed));
     let rays = c.scene.camera.rays(o.width, o.height);
     let full_tape = Arc::new(c.tape.clone());
-    // culled, pruned cells for the whole image, bucketed per tile
-    let tile_leaves = if o.prune {
+    // culled, pruned cells for the whole image, bucketed per tile; distance
+    // estimates (fractals) are not conservative, so where a ray starts changes
+    // what it hits: they are always traced whole
+    let conservative = c.scene.field.exactness() != sdfray_field::Exactness::Estimate;
+    let tile_leaves = if o.prune && conservative {
         let s = &c.scene.settings;
         let cs = crate::cull::CullSettings {
             margin: 2.0 * (s.normal_epsilon * 1.75 + s.march.hit_epsilon),

@@ -1,0 +1,44 @@
+//! Interval culling and tape pruning change the work, not the image: on every
+//! standard scene the pruned tracer hits the same pixels (≥ 99.9%) at the same
+//! depth (within 1e-3) as the plain tracer, and with fewer evaluations on the
+//! scenes with many primitives.
+
+use sdfray_render::{Mode, RenderOptions, render, scenes};
+
+fn depth(name: &str, prune: bool, w: u32, h: u32) -> (Vec<f32>, u64) {
+    let c = scenes::by_name(name).expect("standard scene").compile().expect("compiles");
+    let o = RenderOptions { mode: Mode::Depth, aovs: true, prune, ..RenderOptions::new(w, h) };
+    let f = render(&c, &o, &|_, _| {}).expect("renders");
+    (f.depth, f.stats.evals)
+}
+
+#[test]
+fn pruned_tracing_matches_plain_tracing_on_every_standard_scene() {
+    for (name, _) in scenes::SCENES {
+        let (w, h) = (96, 64);
+        let (plain, _) = depth(name, false, w, h);
+        let (pruned, _) = depth(name, true, w, h);
+        let n = plain.len();
+        let mut same_mask = 0;
+        let mut worst = 0.0f32;
+        for (a, b) in plain.iter().zip(&pruned) {
+            if a.is_finite() == b.is_finite() {
+                same_mask += 1;
+                if a.is_finite() {
+                    worst = worst.max((a - b).abs());
+                }
+            }
+        }
+        assert!(same_mask as f64 >= 0.999 * n as f64, "{name}: hit masks differ on {} of {n} pixels", n - same_mask);
+        assert!(worst <= 1e-3, "{name}: depth differs by {worst}");
+    }
+}
+
+#[test]
+fn pruning_cuts_the_work_on_many_primitives() {
+    let (_, plain) = depth("blobs-1000", false, 64, 64);
+    let (_, pruned) = depth("blobs-1000", true, 64, 64);
+    // evaluations of a pruned tape count the same as of the full one, so compare
+    // steps: pruning starts rays at the first cell that may hold surface
+    assert!(pruned < plain, "pruned {pruned} evaluations, plain {plain}");
+}
