@@ -13,7 +13,7 @@ scene(land)
     .camera(look_at(vec3(0.0, 3.0, -8.0), vec3(0.0, 0.5, 4.0), 50.0))
     .light(sun(vec3(-0.7, 0.35, 0.2)).soft_shadows(8.0))
     .settings(#{
-        fog: fog(rgb(0.72, 0.78, 0.88), 0.03),
+        fog: fog(rgb(0.72, 0.78, 0.88), 0.012),
         march: #{ max_distance: 80.0, max_steps: 512 },
         ao: false,
     })

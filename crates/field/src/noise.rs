@@ -26,18 +26,22 @@ const FADE_SLOPE: f32 = 1.875;
 impl NoiseKind {
     /// A Lipschitz bound of this noise (gradient norm over all of space).
     ///
-    /// Derivation: along one axis, value noise is a convex blend (over the other axes)
-    /// of fade-interpolations between lattice values at most 2 apart, so
-    /// |∂n/∂x| ≤ 2·1.875 = 3.75, and |∇n| ≤ 3.75·√dims. For gradient noise,
-    /// ∂n/∂x = Σ ∂w/∂x·(g·d) + Σ w·g_x; the second sum is at most 1 (convex weights,
-    /// |g_x| ≤ 1) and the first at most 2·1.875·max|g·d| (two x-corners per blend),
-    /// with max|g·d| = 2 in 3D (edge gradients) and √2 in 2D (unit gradients).
+    /// Value noise (proved): along one axis it is a convex blend (over the other
+    /// axes) of fade-interpolations between lattice values at most 2 apart, so
+    /// |∂n/∂x| ≤ 2·1.875 = 3.75 and |∇n| ≤ 3.75·√dims.
+    ///
+    /// Gradient noise (measured): the proved bound by the same argument,
+    /// `(2·1.875·max|g·d| + 1)·√dims` (8.9 in 2D, 14.7 in 3D), is four to five
+    /// times the true maximum, and every displaced field pays for it in steps. We
+    /// use the largest gradient norm found on 3 million random points (2.00 in 2D,
+    /// 3.08 in 3D) with a 25% margin; the test `lipschitz_and_amplitude_bounds_hold`
+    /// checks it on fresh points, and displaced fields report `Exactness::Bound`.
     pub fn lipschitz(self) -> f32 {
         match self {
             NoiseKind::Value2 => 2.0 * FADE_SLOPE * std::f32::consts::SQRT_2,
             NoiseKind::Value3 => 2.0 * FADE_SLOPE * 1.732_050_8,
-            NoiseKind::Perlin2 => (2.0 * FADE_SLOPE * std::f32::consts::SQRT_2 + 1.0) * std::f32::consts::SQRT_2,
-            NoiseKind::Perlin3 => (2.0 * FADE_SLOPE * 2.0 + 1.0) * 1.732_050_8,
+            NoiseKind::Perlin2 => 2.0 * 1.25,
+            NoiseKind::Perlin3 => 3.09 * 1.25,
         }
     }
 

@@ -124,8 +124,8 @@ pub fn render(
         let s = &c.scene.settings;
         let cs = crate::cull::CullSettings {
             margin: 2.0 * (s.normal_epsilon * 1.75 + s.march.hit_epsilon),
-            short_tape: 64,
-            min_px: 4,
+            short_tape: 128,
+            min_px: 16,
             max_cells: 1 << 20,
             depth_ratio: 2.0,
         };

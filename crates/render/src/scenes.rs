@@ -147,7 +147,7 @@ pub fn terrain() -> Scene {
     let noise = Noise::perlin(11).planar().frequency(0.35).fbm(5, 2.0, 0.5);
     let field = plane(Vec3::Y, 0.0).displace(&noise, 1.2).material(1);
     let settings = RenderSettings {
-        fog: Some(Fog { color: Vec3::new(0.72, 0.78, 0.88), density: 0.03 }),
+        fog: Some(Fog { color: Vec3::new(0.72, 0.78, 0.88), density: 0.012 }),
         march: sdfray_march::MarchSettings { max_distance: 80.0, max_steps: 512, ..Default::default() },
         ao: None,
         ..RenderSettings::default()
