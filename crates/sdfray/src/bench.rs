@@ -26,6 +26,12 @@ fn with_method(mut scene: sdfray_render::Scene, m: Method) -> Result<Compiled> {
 
 /// `sdfray bench`.
 pub fn run(a: &BenchArgs) -> Result<()> {
+    if a.cull {
+        return cull_suite(a);
+    }
+    if a.plot.is_some() {
+        anyhow::bail!("--plot needs --cull");
+    }
     let (w, h) = parse_size(&a.size)?;
     let names: Vec<String> = if a.scenes.is_empty() {
         scenes::SCENES.iter().map(|s| s.0.to_string()).collect()
@@ -37,7 +43,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     for name in &names {
         let scene = scenes::by_name(name).with_context(|| format!("unknown scene {name:?}"))?;
         // primary rays only: the marchers are what is compared
-        let o = RenderOptions { mode: Mode::Depth, ..RenderOptions::new(w, h) };
+        let prune = a.prune == crate::cli::Toggle::On;
+        let o = RenderOptions { mode: Mode::Depth, prune, ..RenderOptions::new(w, h) };
         let plain = with_method(scene.clone(), Method::Sphere)?;
         let relaxed = with_method(scene.clone(), Method::Relaxed { omega: 1.6 })?;
         let fixed = with_method(scene.clone(), Method::Fixed { step: 0.05 })?;
@@ -47,7 +54,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 measure(&plain, &o, a.repeat)?,
                 measure(&relaxed, &o, a.repeat)?,
                 measure(&fixed, &o, a.repeat)?,
-                measure(&shaded, &RenderOptions::new(w, h), a.repeat)?,
+                measure(&shaded, &RenderOptions { prune, ..RenderOptions::new(w, h) }, a.repeat)?,
             ))
         })?;
         rows.push((name.clone(), p, r, f, s));
@@ -97,4 +104,134 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `sdfray bench --cull`: what interval culling and tape pruning buy, side by side.
+fn cull_suite(a: &BenchArgs) -> Result<()> {
+    let (w, h) = parse_size(&a.size)?;
+    let pool = pool(a.threads)?;
+    let normals = |prune| RenderOptions { mode: Mode::Normals, prune, ..RenderOptions::new(w, h) };
+    // time against scene size: blobs-N, depth and normals, pruned and not
+    let mut rows = Vec::new();
+    for n in [10usize, 100, 1000, 10_000] {
+        let c = scenes::blobs(n, 1).compile()?;
+        let (on, off) = pool.install(|| -> Result<_> {
+            Ok((measure(&c, &normals(true), a.repeat)?, measure(&c, &normals(false), a.repeat)?))
+        })?;
+        rows.push((n, on, off));
+    }
+    // showcase: evaluations per primary ray, pruned + relaxed against plain
+    let show = scenes::showcase();
+    let plain = with_method(show.clone(), Method::Sphere)?;
+    let relaxed = with_method(show.clone(), Method::Relaxed { omega: 1.6 })?;
+    let depth = |prune| RenderOptions { mode: Mode::Depth, prune, ..RenderOptions::new(w, h) };
+    let (p_plain, p_pruned, p_relaxed, p_both, shaded, primary) = pool.install(|| -> Result<_> {
+        Ok((
+            measure(&plain, &depth(false), a.repeat)?,
+            measure(&plain, &depth(true), a.repeat)?,
+            measure(&relaxed, &depth(false), a.repeat)?,
+            measure(&relaxed, &depth(true), a.repeat)?,
+            measure(&plain, &RenderOptions { prune: true, ..RenderOptions::new(w, h) }, a.repeat)?,
+            measure(&plain, &depth(true), a.repeat)?,
+        ))
+    })?;
+    let per_ray = |s: &Stats| s.mean_steps();
+    if a.json {
+        let blobs: Vec<String> = rows
+            .iter()
+            .map(|(n, on, off)| {
+                format!(
+                    "{{\"spheres\":{n},\"pruned_seconds\":{:.6},\"unpruned_seconds\":{:.6},\"speedup\":{:.3}}}",
+                    on.seconds,
+                    off.seconds,
+                    off.seconds / on.seconds.max(1e-9)
+                )
+            })
+            .collect();
+        println!(
+            "{{\"width\":{w},\"height\":{h},\"blobs\":[{}],\"showcase_evals_per_ray\":{{\"plain\":{:.3},\"pruned\":{:.3},\"relaxed\":{:.3},\"pruned_relaxed\":{:.3}}},\"showcase_shaded_over_primary\":{:.3}}}",
+            blobs.join(","),
+            per_ray(&p_plain),
+            per_ray(&p_pruned),
+            per_ray(&p_relaxed),
+            per_ray(&p_both),
+            shaded.seconds / primary.seconds.max(1e-9)
+        );
+    } else {
+        println!("blobs-N at {w}x{h}, depth and normals (primary rays), fastest of {}", a.repeat.max(1));
+        println!("{:>8} {:>12} {:>12} {:>9}", "spheres", "pruned ms", "unpruned ms", "speedup");
+        for (n, on, off) in &rows {
+            println!("{:>8} {:>12.1} {:>12.1} {:>8.1}x", n, on.seconds * 1e3, off.seconds * 1e3, off.seconds / on.seconds.max(1e-9));
+        }
+        println!();
+        println!("showcase at {w}x{h}: field evaluations per primary ray");
+        println!("  plain sphere tracing     {:>7.2}", per_ray(&p_plain));
+        println!("  pruned                   {:>7.2}  ({:.2} of plain)", per_ray(&p_pruned), per_ray(&p_pruned) / per_ray(&p_plain));
+        println!("  relaxed                  {:>7.2}  ({:.2} of plain)", per_ray(&p_relaxed), per_ray(&p_relaxed) / per_ray(&p_plain));
+        println!("  pruned and relaxed       {:>7.2}  ({:.2} of plain)", per_ray(&p_both), per_ray(&p_both) / per_ray(&p_plain));
+        println!("showcase shaded ÷ primary-only time: {:.2}", shaded.seconds / primary.seconds.max(1e-9));
+    }
+    if let Some(path) = &a.plot {
+        crate::output::write_atomic(path, plot_svg(&rows).as_bytes(), &[])?;
+    }
+    Ok(())
+}
+
+/// A log–log plot of render time against sphere count, pruned and unpruned.
+fn plot_svg(rows: &[(usize, Stats, Stats)]) -> String {
+    let (w, h, m) = (520.0f64, 320.0f64, 56.0f64);
+    let xs: Vec<f64> = rows.iter().map(|r| (r.0 as f64).log10()).collect();
+    let all: Vec<f64> = rows.iter().flat_map(|r| [r.1.seconds, r.2.seconds]).map(|s| (s.max(1e-6) * 1e3).log10()).collect();
+    let (x0, x1) = (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+    let (y0, y1) = (all.iter().cloned().fold(f64::INFINITY, f64::min).floor(), all.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil());
+    let px = |x: f64| m + (x - x0) / (x1 - x0).max(1e-9) * (w - 2.0 * m);
+    let py = |y: f64| h - m - (y - y0) / (y1 - y0).max(1e-9) * (h - 2.0 * m);
+    let line = |sel: &dyn Fn(&(usize, Stats, Stats)) -> f64, color: &str| {
+        let pts: Vec<String> = rows
+            .iter()
+            .map(|r| format!("{:.1},{:.1}", px((r.0 as f64).log10()), py((sel(r).max(1e-6) * 1e3).log10())))
+            .collect();
+        let dots: String = pts
+            .iter()
+            .map(|p| {
+                let (x, y) = p.split_once(',').unwrap_or(("0", "0"));
+                format!("<circle cx=\"{x}\" cy=\"{y}\" r=\"3.5\" fill=\"{color}\"/>")
+            })
+            .collect();
+        format!("<polyline fill=\"none\" stroke=\"{color}\" stroke-width=\"2.5\" points=\"{}\"/>{dots}", pts.join(" "))
+    };
+    let mut svg = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    );
+    // axes, decades and labels
+    svg += &format!("<line x1=\"{m}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#333\"/>", h - m, w - m, h - m);
+    svg += &format!("<line x1=\"{m}\" y1=\"{m}\" x2=\"{m}\" y2=\"{}\" stroke=\"#333\"/>", h - m);
+    for r in rows {
+        let x = px((r.0 as f64).log10());
+        svg += &format!("<text x=\"{x:.1}\" y=\"{}\" text-anchor=\"middle\">{}</text>", h - m + 18.0, r.0);
+    }
+    let mut d = y0;
+    while d <= y1 + 1e-9 {
+        let y = py(d);
+        svg += &format!(
+            "<line x1=\"{m}\" y1=\"{y:.1}\" x2=\"{}\" y2=\"{y:.1}\" stroke=\"#ddd\"/><text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
+            w - m,
+            m - 6.0,
+            y + 4.0,
+            format_ms(10f64.powf(d))
+        );
+        d += 1.0;
+    }
+    svg += &format!("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">spheres (log)</text>", w / 2.0, h - 12.0);
+    svg += &format!("<text x=\"14\" y=\"{}\" transform=\"rotate(-90 14 {})\" text-anchor=\"middle\">ms per frame (log)</text>", h / 2.0, h / 2.0);
+    svg += &line(&|r| r.2.seconds, "#c0392b");
+    svg += &line(&|r| r.1.seconds, "#1f6fb2");
+    svg += &format!("<text x=\"{}\" y=\"{}\" fill=\"#c0392b\">unpruned</text>", m + 10.0, m + 4.0);
+    svg += &format!("<text x=\"{}\" y=\"{}\" fill=\"#1f6fb2\">pruned</text>", m + 10.0, m + 20.0);
+    svg += "\n</svg>\n";
+    svg
+}
+
+fn format_ms(v: f64) -> String {
+    if v >= 1.0 { format!("{v:.0} ms") } else { format!("{v} ms") }
 }

@@ -28,7 +28,7 @@ pub enum Command {
     Check(crate::scene_cmd::CheckArgs),
     /// The distance, gradient and nearest material of a scene file at a point.
     Probe(crate::scene_cmd::ProbeArgs),
-    /// Open the explorer in a browser: the article's figures live, and a live 3D preview of a scene.
+    /// Serve the explorer on 127.0.0.1: the article's figures live in a browser, and a live 3D preview.
     Serve(crate::serve::ServeArgs),
 }
 
@@ -181,6 +181,16 @@ pub struct BenchArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Interval culling and tape pruning of primary rays in the scene table.
+    #[arg(long, value_enum, default_value_t = Toggle::On)]
+    pub prune: Toggle,
+    /// Run the culling suite instead: blobs-N (10 to 10000 spheres) pruned and
+    /// unpruned, showcase evaluations per ray, shaded ÷ primary time.
+    #[arg(long)]
+    pub cull: bool,
+    /// With --cull: also write the time-against-count plot as SVG.
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
 }
 
 /// Parse `WIDTHxHEIGHT`.
