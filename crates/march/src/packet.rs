@@ -283,20 +283,17 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> b
             ln.done[l] = if ds[l] * inv_l < eps { HIT } else { 0 };
         }
     }
-    // the range and step limits, in the order RayState checks them
+    // the range and step limits, in the order RayState checks them (arithmetic
+    // instead of an if-chain, so that this loop vectorizes too)
+    let n = ln.n;
     let mut any = 0u32;
     for l in 0..w {
-        let code = if ln.done[l] != 0 {
-            HIT
-        } else if ln.t[l] > ln.t_max[l] {
-            MISS_DISTANCE
-        } else if ln.steps[l] >= max_steps {
-            MISS_STEPS
-        } else {
-            0
-        };
+        let hit = (ln.done[l] != 0) as u32;
+        let far = (ln.t[l] > ln.t_max[l]) as u32;
+        let out = (ln.steps[l] >= max_steps) as u32;
+        let code = hit * HIT + (1 - hit) * (far * MISS_DISTANCE + (1 - far) * out * MISS_STEPS);
         ln.done[l] = code;
-        any |= if l < ln.n { code } else { 0 };
+        any |= code * ((l < n) as u32);
     }
     any != 0
 }

@@ -29,6 +29,9 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     if a.cull {
         return cull_suite(a);
     }
+    if a.primary {
+        return primary_suite(a);
+    }
     if a.plot.is_some() {
         anyhow::bail!("--plot needs --cull");
     }
@@ -234,4 +237,52 @@ fn plot_svg(rows: &[(usize, Stats, Stats)]) -> String {
 
 fn format_ms(v: f64) -> String {
     if v >= 1.0 { format!("{v:.0} ms") } else { format!("{v} ms") }
+}
+
+/// `sdfray bench --primary`: primary rays of `sphere` (depth mode): the packet
+/// marcher on all threads and on one, against one ray at a time through the point
+/// evaluator (the shader way), all at the same settings.
+fn primary_suite(a: &BenchArgs) -> Result<()> {
+    let (w, h) = parse_size(&a.size)?;
+    let c = scenes::sphere_scene().compile()?;
+    let o = RenderOptions { mode: Mode::Depth, prune: false, ..RenderOptions::new(w, h) };
+    let all = pool(a.threads)?.install(|| measure(&c, &o, a.repeat))?;
+    let one = pool(Some(1))?.install(|| measure(&c, &o, a.repeat))?;
+    // one ray at a time: the scalar marcher and the point evaluator
+    let cam = c.scene.camera.rays(w, h);
+    let mut best = f64::INFINITY;
+    let mut hits = 0u64;
+    for _ in 0..a.repeat.max(1) {
+        let start = std::time::Instant::now();
+        let mut ev = sdfray_field::PointEval::new(&c.tape);
+        hits = 0;
+        for py in 0..h {
+            for px in 0..w {
+                let ray = cam.ray(px, py, glam::Vec2::splat(0.5));
+                let t = sdfray_march::march(&mut |p| ev.eval(p), c.lipschitz, &ray, &c.scene.settings.march, &mut ());
+                hits += t.outcome.is_hit() as u64;
+            }
+        }
+        best = best.min(start.elapsed().as_secs_f64());
+    }
+    let rays = (w * h) as f64;
+    let mr = |s: f64| rays / s / 1e6;
+    if a.json {
+        println!(
+            "{{\"width\":{w},\"height\":{h},\"packets_all_threads_mrays\":{:.3},\"packets_one_thread_mrays\":{:.3},\"scalar_one_thread_mrays\":{:.3},\"batching_gain\":{:.3},\"thread_scaling\":{:.3}}}",
+            all.mrays_per_s(),
+            one.mrays_per_s(),
+            mr(best),
+            one.mrays_per_s() / mr(best),
+            all.mrays_per_s() / one.mrays_per_s().max(1e-9)
+        );
+        return Ok(());
+    }
+    println!("sphere at {w}x{h}, depth mode (primary rays, hit at d < {}, max distance {}, {} steps)", c.scene.settings.march.hit_epsilon, c.scene.settings.march.max_distance, c.scene.settings.march.max_steps);
+    println!("  packets, all threads      {:>8.2} Mrays/s  ({:.1} ms)", all.mrays_per_s(), all.seconds * 1e3);
+    println!("  packets, one thread       {:>8.2} Mrays/s  ({:.1} ms)", one.mrays_per_s(), one.seconds * 1e3);
+    println!("  one ray at a time, one    {:>8.2} Mrays/s  ({:.1} ms, {hits} hits)", mr(best), best * 1e3);
+    println!("  batching gain (one thread)   {:.1}x", one.mrays_per_s() / mr(best));
+    println!("  thread scaling               {:.2}x", all.mrays_per_s() / one.mrays_per_s().max(1e-9));
+    Ok(())
 }

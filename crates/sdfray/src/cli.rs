@@ -188,6 +188,10 @@ pub struct BenchArgs {
     /// unpruned, showcase evaluations per ray, shaded ÷ primary time.
     #[arg(long)]
     pub cull: bool,
+    /// Run the primary-ray suite instead: `sphere` in depth mode, packets on all
+    /// threads, on one thread, and one ray at a time through the point evaluator.
+    #[arg(long)]
+    pub primary: bool,
     /// With --cull: also write the time-against-count plot as SVG.
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,

@@ -1,0 +1,672 @@
+//! The explorer's wire format: every request and response body as a serde
+//! type, the limits every request is checked against, and [`ApiError`], the
+//! one-line JSON error that every failure becomes.
+//!
+//! Request bodies are read and parsed here ([`JsonBody`]) rather than by axum's
+//! `Json` extractor, so that every rejection (a wrong content type, a body over
+//! the limit, malformed JSON, an unknown field, a value out of range) answers
+//! with the same `{"error": "…"}` shape and a status chosen here. Rejected:
+//! axum's built-in rejections, whose bodies are plain text in several
+//! wordings, and `#[serde(untagged)]` enums for the scene sources, whose only
+//! error is "data did not match any variant".
+
+use axum::body::Body;
+use axum::extract::{FromRequest, Request};
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use sdfray_scene::SceneError;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value, json};
+
+// ---- limits -----------------------------------------------------------------------------
+
+/// Largest request body, in bytes.
+pub const MAX_BODY: usize = 256 * 1024;
+/// Most shapes (circles and boxes) in a structured 2D scene.
+pub const MAX_SHAPES: usize = 64;
+/// Largest coordinate, radius or extent accepted in a 2D request.
+pub const MAX_COORD: f32 = 1.0e4;
+/// Most steps of one 2D trace.
+pub const MAX_TRACE_STEPS: u32 = 1000;
+/// Most rays in one trace request (the figures' fan limit).
+pub const MAX_RAYS: u32 = sdfray_figures::MAX_RAYS;
+/// Most samples one trace request may record: rays × max steps.
+pub const MAX_TRACE_SAMPLES: u64 = 65_536;
+/// Most points in one value request.
+pub const MAX_VALUE_POINTS: usize = 1024;
+/// Largest side of a field background, in pixels.
+pub const MAX_FIELD_SIDE: u32 = 4096;
+/// Most grid samples of one field background.
+pub const MAX_FIELD_SAMPLES: usize = 250_000;
+/// Largest side of a rendered image.
+pub const MAX_RENDER_SIDE: u32 = 2048;
+/// Most pixels of a rendered image (1920 × 1080).
+pub const MAX_RENDER_PIXELS: u64 = 1920 * 1080;
+/// Most samples per pixel of a render.
+pub const MAX_RENDER_SPP: u32 = 16;
+/// Renders that may run at once (a newer render on the same channel cancels the older).
+pub const MAX_CONCURRENT_RENDERS: usize = 2;
+/// How long a render waits for a free slot before it is refused.
+pub const RENDER_QUEUE_SECONDS: u64 = 10;
+/// Longest render channel name.
+pub const MAX_CHANNEL_LEN: usize = 64;
+/// Longest wait of `GET /api/source?wait=…`, in seconds.
+pub const LONG_POLL_SECONDS: u64 = 25;
+
+// ---- errors -----------------------------------------------------------------------------
+
+/// A failed request: a status and a one-line reason, sent as
+/// `{"error": "…", …}` with optional extra fields (a scene error's line and column).
+#[derive(Debug)]
+pub struct ApiError {
+    /// The HTTP status.
+    pub status: StatusCode,
+    /// The reason, one line.
+    pub message: String,
+    /// Extra fields of the body.
+    pub extra: Map<String, Value>,
+}
+
+impl ApiError {
+    /// An error with a status and a reason (newlines folded into spaces).
+    pub fn new(status: StatusCode, message: impl Into<String>) -> ApiError {
+        let message: String = message.into();
+        let one_line =
+            message.split(['\n', '\r']).map(str::trim).filter(|s| !s.is_empty()).collect::<Vec<_>>().join(" ");
+        ApiError { status, message: one_line, extra: Map::new() }
+    }
+
+    /// 400: the request is not what the API accepts (syntax, types, unknown fields).
+    pub fn bad(message: impl Into<String>) -> ApiError {
+        ApiError::new(StatusCode::BAD_REQUEST, message)
+    }
+
+    /// 422: well-formed, but a value is out of range or the scene fails.
+    pub fn invalid(message: impl Into<String>) -> ApiError {
+        ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, message)
+    }
+
+    /// 422 for a scene script that fails, with its place.
+    pub fn scene(e: &SceneError) -> ApiError {
+        let mut err = ApiError::invalid(if e.line > 0 {
+            format!("{}: {}", e.location(), e.message)
+        } else {
+            format!("{}: {}", e.file, e.message)
+        });
+        err.extra.insert("file".into(), json!(e.file));
+        err.extra.insert("line".into(), json!(e.line));
+        err.extra.insert("col".into(), json!(e.col));
+        err.extra.insert("message".into(), json!(e.message));
+        err.extra.insert("kind".into(), json!(format!("{:?}", e.kind).to_lowercase()));
+        if let Some(src) = &e.source_line {
+            err.extra.insert("source_line".into(), json!(src));
+        }
+        err
+    }
+
+    /// Add an extra field to the body.
+    pub fn with(mut self, key: &str, value: Value) -> ApiError {
+        self.extra.insert(key.into(), value);
+        self
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        let mut body = Map::new();
+        body.insert("error".into(), Value::String(self.message));
+        body.extend(self.extra);
+        let mut r = (self.status, Value::Object(body).to_string()).into_response();
+        r.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("application/json"));
+        r
+    }
+}
+
+/// Check a condition, or fail with 422.
+pub fn ensure(ok: bool, message: impl FnOnce() -> String) -> Result<(), ApiError> {
+    if ok { Ok(()) } else { Err(ApiError::invalid(message())) }
+}
+
+/// A finite number within ±[`MAX_COORD`].
+pub fn coord(name: &str, v: f32) -> Result<f32, ApiError> {
+    ensure(v.is_finite() && v.abs() <= MAX_COORD, || {
+        format!("{name} must be a finite number within ±{MAX_COORD}, got {v}")
+    })?;
+    Ok(v)
+}
+
+/// A point whose coordinates pass [`coord`].
+pub fn point(name: &str, p: [f32; 2]) -> Result<glam::Vec2, ApiError> {
+    Ok(glam::Vec2::new(coord(name, p[0])?, coord(name, p[1])?))
+}
+
+// ---- the body extractor -----------------------------------------------------------------
+
+/// A JSON request body of type `T`: `Content-Type: application/json`, at most
+/// [`MAX_BODY`] bytes, parsed strictly (unknown fields are errors).
+pub struct JsonBody<T>(pub T);
+
+impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
+    type Rejection = ApiError;
+
+    async fn from_request(req: Request, _state: &S) -> Result<Self, Self::Rejection> {
+        let ct = req.headers().get(header::CONTENT_TYPE).and_then(|v| v.to_str().ok()).unwrap_or("");
+        let mime = ct.split(';').next().unwrap_or("").trim();
+        if !mime.eq_ignore_ascii_case("application/json") {
+            return Err(ApiError::new(
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                format!("the request body must be JSON with content-type application/json, got {:?}", ct),
+            ));
+        }
+        let too_large = || {
+            ApiError::new(
+                StatusCode::PAYLOAD_TOO_LARGE,
+                format!("the request body is over the limit of {MAX_BODY} bytes"),
+            )
+        };
+        let declared =
+            req.headers().get(header::CONTENT_LENGTH).and_then(|v| v.to_str().ok()).and_then(|v| v.parse::<u64>().ok());
+        if declared.is_some_and(|n| n > MAX_BODY as u64) {
+            return Err(too_large());
+        }
+        let bytes = axum::body::to_bytes(req.into_body(), MAX_BODY).await.map_err(|_| too_large())?;
+        parse_json(&bytes).map(JsonBody)
+    }
+}
+
+/// Parse a JSON body, mapping serde's errors onto one-line 400s.
+pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
+    serde_json::from_slice(bytes).map_err(|e| {
+        use serde_json::error::Category;
+        match e.classify() {
+            Category::Syntax | Category::Eof | Category::Io => ApiError::bad(format!("malformed JSON: {e}")),
+            Category::Data => ApiError::bad(format!("bad request: {e}")),
+        }
+    })
+}
+
+/// A JSON response with `Cache-Control: no-store`.
+pub fn json_response<T: Serialize>(value: &T) -> Response {
+    match serde_json::to_string(value) {
+        Ok(body) => {
+            let mut r = Response::new(Body::from(body));
+            r.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("application/json"));
+            r
+        }
+        Err(e) => {
+            ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, format!("cannot encode the response: {e}")).into_response()
+        }
+    }
+}
+
+// ---- 2D requests ------------------------------------------------------------------------
+
+/// A 2D scene: exactly one of a built-in figure scene, a scene script, or
+/// shapes (circles, boxes and a ground line, combined with `min`).
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneScene {
+    /// A built-in scene of the figures: `stepping-circle`, `circles-and-ground`,
+    /// `unit-circle`, `thin-wall`, `squashed-ellipse`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub builtin: Option<String>,
+    /// A scene script that ends with a 2D shape or figure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub script: Option<String>,
+    /// Circles.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub circles: Vec<CircleSpec>,
+    /// Axis-aligned boxes, optionally rounded.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub boxes: Vec<BoxSpec>,
+    /// A ground line at this height (inside below it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<f32>,
+}
+
+/// A circle.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CircleSpec {
+    /// Its centre.
+    pub center: [f32; 2],
+    /// Its radius (positive).
+    pub radius: f32,
+}
+
+/// An axis-aligned box.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    /// Its centre.
+    pub center: [f32; 2],
+    /// Half its width and height (positive).
+    pub half: [f32; 2],
+    /// Corner radius (0: sharp corners).
+    #[serde(default)]
+    pub round: f32,
+}
+
+/// A rectangle of the plane.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RectSpec {
+    /// Lower-left corner.
+    pub min: [f32; 2],
+    /// Upper-right corner.
+    pub max: [f32; 2],
+}
+
+/// The marching method's name.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum MethodName {
+    /// Sphere tracing.
+    #[default]
+    Sphere,
+    /// Fixed steps of `step`.
+    Fixed,
+    /// Over-relaxed sphere tracing with factor `omega`.
+    Relaxed,
+}
+
+/// March settings of a 2D trace; every field is optional.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MarchSpec {
+    /// `sphere` (default), `fixed` or `relaxed`.
+    #[serde(default)]
+    pub method: MethodName,
+    /// The fixed step (default 0.4).
+    pub step: Option<f32>,
+    /// The relaxation factor ω in [1, 2) (default 1.6).
+    pub omega: Option<f32>,
+    /// Hit threshold ε (default 0.001).
+    pub epsilon: Option<f32>,
+    /// Step limit (default 64).
+    pub max_steps: Option<u32>,
+    /// Range limit (default 6.5).
+    pub max_distance: Option<f32>,
+}
+
+/// `POST /api/trace`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TraceRequest {
+    /// The scene.
+    pub scene: PlaneScene,
+    /// The rays' origin.
+    pub origin: [f32; 2],
+    /// The ray direction (the fan's centre); or give `angle`.
+    pub dir: Option<[f32; 2]>,
+    /// The direction in degrees counter-clockwise from +x.
+    pub angle: Option<f32>,
+    /// Rays in the fan (default 1).
+    pub rays: Option<u32>,
+    /// The fan's spread in degrees (default 0).
+    pub spread: Option<f32>,
+    /// March settings.
+    #[serde(default)]
+    pub march: MarchSpec,
+}
+
+/// One sample of a trace.
+#[derive(Clone, Debug, Serialize)]
+pub struct SampleOut {
+    /// Distance along the ray.
+    pub t: f32,
+    /// The sample point.
+    pub p: [f32; 2],
+    /// The field value `d(p)`.
+    pub d: f32,
+    /// The safe ring's radius `max(d, 0) / L`.
+    pub r: f32,
+    /// The step taken from here.
+    pub step: f32,
+    /// Where the ring touches the nearest surface (exact fields only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub touch: Option<[f32; 2]>,
+}
+
+/// One traced ray.
+#[derive(Clone, Debug, Serialize)]
+pub struct TraceOut {
+    /// The origin.
+    pub origin: [f32; 2],
+    /// The unit direction r̂.
+    pub dir: [f32; 2],
+    /// `hit`, `miss-max-distance` or `miss-max-steps`.
+    pub outcome: &'static str,
+    /// Samples evaluated.
+    pub steps: usize,
+    /// Where the march stopped along the ray.
+    pub t_end: f32,
+    /// Where the drawn ray ends.
+    pub end: [f32; 2],
+    /// Whether the last sample is inside a shape.
+    pub ended_inside: bool,
+    /// Every sample in order.
+    pub samples: Vec<SampleOut>,
+    /// Surfaces stepped over between samples (fixed steps, ignored L).
+    pub skipped: Vec<[f32; 2]>,
+}
+
+/// How many rays ended each way.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Counts {
+    /// Hits.
+    pub hit: usize,
+    /// Misses past the maximum distance.
+    #[serde(rename = "miss-max-distance")]
+    pub miss_max_distance: usize,
+    /// Misses out of steps.
+    #[serde(rename = "miss-max-steps")]
+    pub miss_max_steps: usize,
+}
+
+/// The answer to `POST /api/trace`.
+#[derive(Clone, Debug, Serialize)]
+pub struct TraceResponse {
+    /// The field's Lipschitz bound (steps are d/L).
+    pub lipschitz: f32,
+    /// `exact`, `exact-outside`, `bound` or `estimate`.
+    pub exactness: &'static str,
+    /// The method's description ("sphere tracing", "fixed steps of 0.4").
+    pub method: String,
+    /// Hit threshold, step limit and range limit actually used.
+    pub epsilon: f32,
+    /// The step limit.
+    pub max_steps: u32,
+    /// The range limit.
+    pub max_distance: f32,
+    /// The rays.
+    pub traces: Vec<TraceOut>,
+    /// Stop reasons counted.
+    pub counts: Counts,
+    /// Server time spent, milliseconds.
+    pub ms: f64,
+}
+
+/// `POST /api/field`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FieldRequest {
+    /// The scene.
+    pub scene: PlaneScene,
+    /// The region shown (default: the script's view, or fitted to the scene).
+    pub view: Option<RectSpec>,
+    /// The drawing's size in pixels (the view is widened to its aspect).
+    pub size: [u32; 2],
+    /// Pixels per grid cell (default 4, 1 to 32).
+    pub cell: Option<f32>,
+}
+
+/// One filled band: the set `{d ≤ level}` (even-odd), painted from the top level down.
+#[derive(Clone, Debug, Serialize)]
+pub struct BandOut {
+    /// The level.
+    pub level: f32,
+    /// The fill colour of the band just below the level.
+    pub color: String,
+    /// SVG path data in plane coordinates (y up).
+    pub d: String,
+}
+
+/// One piece of the legend's colour bar.
+#[derive(Clone, Debug, Serialize)]
+pub struct LegendOut {
+    /// From this value.
+    pub from: f32,
+    /// To this value.
+    pub to: f32,
+    /// Its colour.
+    pub color: String,
+}
+
+/// The answer to `POST /api/field`.
+#[derive(Clone, Debug, Serialize)]
+pub struct FieldResponse {
+    /// The region drawn (the request's, widened to the size's aspect).
+    pub view: RectSpec,
+    /// Pixels per plane unit.
+    pub scale: f32,
+    /// Smallest value in view.
+    pub lo: f32,
+    /// Largest value in view.
+    pub hi: f32,
+    /// Spacing of the iso-lines.
+    pub step: f32,
+    /// The iso-levels.
+    pub levels: Vec<f32>,
+    /// The colour under every band (values above the top level).
+    pub background: String,
+    /// The bands, highest level first.
+    pub bands: Vec<BandOut>,
+    /// Iso-distance lines (every level but 0), path data.
+    pub iso: String,
+    /// The surface `d = 0`, path data.
+    pub surface: String,
+    /// The legend's colour bar from the deepest inside to the farthest outside value.
+    pub legend: Vec<LegendOut>,
+    /// The field's Lipschitz bound.
+    pub lipschitz: f32,
+    /// Its exactness.
+    pub exactness: &'static str,
+    /// Server time spent, milliseconds.
+    pub ms: f64,
+}
+
+/// `POST /api/value`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValueRequest {
+    /// The scene.
+    pub scene: PlaneScene,
+    /// Where to read the field (1 to [`MAX_VALUE_POINTS`]).
+    pub points: Vec<[f32; 2]>,
+}
+
+/// The answer to `POST /api/value`.
+#[derive(Clone, Debug, Serialize)]
+pub struct ValueResponse {
+    /// `d(p)` at each point.
+    pub values: Vec<f32>,
+}
+
+/// `POST /api/probe`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeRequest {
+    /// The scene.
+    pub scene: PlaneScene,
+    /// The probed point.
+    pub point: [f32; 2],
+    /// The probe offset ε (default 0.12, up to 10).
+    pub eps: Option<f32>,
+    /// Move the point onto the surface first (default true).
+    pub snap: Option<bool>,
+}
+
+/// One probe sample.
+#[derive(Clone, Debug, Serialize)]
+pub struct ProbeSampleOut {
+    /// Where.
+    pub p: [f32; 2],
+    /// The field value there.
+    pub d: f32,
+}
+
+/// The answer to `POST /api/probe`.
+#[derive(Clone, Debug, Serialize)]
+pub struct ProbeResponse {
+    /// The probed point (on the surface when snapped).
+    pub point: [f32; 2],
+    /// `d` at the point.
+    pub value: f32,
+    /// The offset ε.
+    pub eps: f32,
+    /// `p − εx`.
+    pub left: ProbeSampleOut,
+    /// `p + εx`.
+    pub right: ProbeSampleOut,
+    /// `p − εy`.
+    pub below: ProbeSampleOut,
+    /// `p + εy`.
+    pub above: ProbeSampleOut,
+    /// `((r − l) / 2ε, (a − b) / 2ε)`.
+    pub gradient: [f32; 2],
+    /// `|∇d|` (1 for an exact field).
+    pub gradient_length: f32,
+    /// The normalized gradient.
+    pub normal: [f32; 2],
+    /// The same estimate with ε = 10⁻⁴, for comparison.
+    pub reference_normal: [f32; 2],
+    /// The angle between the two normals, degrees.
+    pub error_degrees: f32,
+}
+
+/// `POST /api/figure`: any figure of `sdfray figure`, as SVG.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FigureRequest {
+    /// `stepping`, `scene`, `normal`, `field`, `fixed-vs-sphere` or `overshoot`.
+    pub kind: String,
+    /// The scene (default: the figure's).
+    pub scene: Option<PlaneScene>,
+    /// The region shown.
+    pub view: Option<RectSpec>,
+    /// Size in pixels.
+    pub size: Option<[u32; 2]>,
+    /// Ray origin.
+    pub origin: Option<[f32; 2]>,
+    /// Ray direction.
+    pub dir: Option<[f32; 2]>,
+    /// Rays in the fan.
+    pub rays: Option<u32>,
+    /// Fan spread, degrees.
+    pub spread: Option<f32>,
+    /// March settings (the method is the figure's own).
+    pub march: Option<MarchSpec>,
+    /// Probe offset.
+    pub probe_eps: Option<f32>,
+    /// Probed point.
+    pub point: Option<[f32; 2]>,
+}
+
+// ---- 3D requests ------------------------------------------------------------------------
+
+/// What a render shows.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ModeName {
+    /// Full shading.
+    #[default]
+    Shaded,
+    /// Normals as colour.
+    Normals,
+    /// Depth.
+    Depth,
+    /// Steps per ray as a heatmap.
+    Steps,
+}
+
+/// A camera override: the scene's projection is kept unless `fov` or
+/// `view_height` is given.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// Eye position.
+    pub eye: [f32; 3],
+    /// The point looked at.
+    pub target: [f32; 3],
+    /// Up hint (default +y).
+    pub up: Option<[f32; 3]>,
+    /// Vertical field of view in degrees (perspective).
+    pub fov: Option<f32>,
+    /// View height in world units (orthographic).
+    pub view_height: Option<f32>,
+}
+
+/// `POST /api/render`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderRequest {
+    /// A scene script (3D); or give `scene`.
+    pub script: Option<String>,
+    /// A standard scene by name.
+    pub scene: Option<String>,
+    /// Override the scene's camera.
+    pub camera: Option<CameraSpec>,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// What the image shows (default shaded).
+    #[serde(default)]
+    pub mode: ModeName,
+    /// Samples per pixel (default: the scene's, capped at [`MAX_RENDER_SPP`]).
+    pub spp: Option<u32>,
+    /// A newer render on the same channel cancels this one (default `"default"`).
+    pub channel: Option<String>,
+    /// A quick frame (the page's first, low-resolution one): 1 spp and no
+    /// interval pruning, whose set-up pass pays off only over many pixels.
+    #[serde(default)]
+    pub preview: bool,
+}
+
+/// Statistics of a render, sent as the `X-Sdfray-Stats` header.
+#[derive(Clone, Debug, Serialize)]
+pub struct RenderStats {
+    /// Width.
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Primary rays.
+    pub rays: u64,
+    /// Primary rays that hit.
+    pub hits: u64,
+    /// Mean steps per primary ray.
+    pub steps_per_ray: f64,
+    /// Most steps of one ray.
+    pub max_steps: u32,
+    /// Field evaluations per pixel.
+    pub evals_per_pixel: f64,
+    /// Milliseconds rendering.
+    pub render_ms: f64,
+    /// Milliseconds in all (script, compile, render, encode).
+    pub total_ms: f64,
+    /// Whether the compiled scene came from the cache.
+    pub cached: bool,
+    /// Whether it was a quick frame.
+    pub preview: bool,
+    /// The scene's own camera (for "reset view").
+    pub scene_camera: CameraSpec,
+    /// The field's Lipschitz bound.
+    pub lipschitz: f32,
+}
+
+/// `PUT /api/source`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SaveRequest {
+    /// The new text of the served file.
+    pub text: String,
+    /// The version the edit started from (409 if the file changed since).
+    pub version: u64,
+}
+
+/// The served file, as `GET /api/source` returns it.
+#[derive(Clone, Debug, Serialize)]
+pub struct SourceResponse {
+    /// Its file name.
+    pub name: String,
+    /// Bumped on every change (on disk or saved).
+    pub version: u64,
+    /// Its text (absent if it cannot be read).
+    pub text: Option<String>,
+    /// Why it cannot be read.
+    pub error: Option<String>,
+}

@@ -1,0 +1,183 @@
+//! `sdfray serve`: the explorer, a local web app with the article's three
+//! figures as live, draggable panels and a live 3D preview of a scene script.
+//!
+//! The binary serves an embedded page ([`assets`]) and a JSON API
+//! ([`routes`], documented in `docs/explorer.md`) on 127.0.0.1 only, unless
+//! `--host` says otherwise (with a warning). The 2D panels are drawn from the
+//! library's own traces and probes ([`plane`]); renders run on blocking
+//! threads over rayon with cancellation of superseded frames ([`render`]);
+//! the served scene file is watched and saved atomically ([`source`]). The
+//! server is axum on a multi-threaded tokio runtime, started here and shut
+//! down gracefully on Ctrl-C or SIGTERM. Rejected: a hand-rolled HTTP server
+//! on `std::net` (HTTP parsing, keep-alive and back-pressure are exactly what
+//! a maintained stack gets right) and a WebSocket protocol (request/response
+//! with per-channel cancellation covers dragging without a second protocol).
+
+mod api;
+mod assets;
+mod plane;
+mod render;
+mod routes;
+mod source;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use std::io::Write;
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::{Semaphore, watch};
+
+/// `sdfray serve`.
+#[derive(Args, Debug)]
+pub struct ServeArgs {
+    /// A scene file (.rhai) to edit live: it is watched for changes and edits are saved back to it.
+    /// Or the name of a standard scene (see `sdfray scenes`) to start the 3D panel with.
+    #[arg(value_name = "SCENE")]
+    pub scene: Option<String>,
+    /// The port to listen on (0 picks a free one).
+    #[arg(long, short, value_name = "P", default_value_t = 7878)]
+    pub port: u16,
+    /// Listen on this address instead of 127.0.0.1. Anyone who can reach it can use the
+    /// explorer and save over the served file.
+    #[arg(long, value_name = "ADDR")]
+    pub host: Option<IpAddr>,
+    /// Seconds a render may wait for a free render slot before it is refused (for tests).
+    #[arg(long, hide = true, value_name = "S", default_value_t = api::RENDER_QUEUE_SECONDS)]
+    pub queue_timeout: u64,
+}
+
+/// What every request shares.
+pub struct AppState {
+    plane: plane::PlaneCache,
+    plane_slots: Semaphore,
+    renderer: Arc<render::Renderer>,
+    served: Option<Arc<source::Served>>,
+    start_scene: Option<String>,
+    /// The `Host` values accepted (`None`: any, when bound to a non-loopback address).
+    hosts: Option<Vec<String>>,
+    stop: watch::Receiver<bool>,
+}
+
+/// Run the explorer until Ctrl-C or SIGTERM.
+pub fn run(args: &ServeArgs) -> Result<()> {
+    let (served, start_scene) = match &args.scene {
+        None => (None, None),
+        Some(s) if Path::new(s).exists() => (Some(Arc::new(source::Served::open(Path::new(s))?)), None),
+        Some(s) if sdfray_render::scenes::by_name(s).is_some() => (None, Some(s.clone())),
+        Some(s) => bail!("{s}: no such scene file or standard scene (see `sdfray scenes`)"),
+    };
+    let ip = args.host.unwrap_or(IpAddr::V4(Ipv4Addr::LOCALHOST));
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .thread_name("sdfray-serve")
+        .build()
+        .context("cannot start the async runtime")?;
+    let renderer = Arc::new(render::Renderer::new(Duration::from_secs(args.queue_timeout))?);
+    runtime.block_on(serve(ip, args.port, args.host.is_some(), served, start_scene, renderer))
+}
+
+async fn serve(
+    ip: IpAddr,
+    port: u16,
+    explicit_host: bool,
+    served: Option<Arc<source::Served>>,
+    start_scene: Option<String>,
+    renderer: Arc<render::Renderer>,
+) -> Result<()> {
+    let addr = SocketAddr::new(ip, port);
+    let listener = tokio::net::TcpListener::bind(addr).await.with_context(|| {
+        format!("cannot listen on {addr} (is another explorer running there? --port 0 picks a free port)")
+    })?;
+    let local = listener.local_addr().context("cannot read the listening address")?;
+    let port = local.port();
+    let with_port = |ip: IpAddr| match ip {
+        IpAddr::V6(v6) => format!("[{v6}]:{port}"),
+        v4 => format!("{v4}:{port}"),
+    };
+    let shown = with_port(local.ip());
+    // on every address: the URL to open here is still the loopback one
+    let url = match local.ip() {
+        IpAddr::V4(v4) if v4.is_unspecified() => with_port(IpAddr::V4(Ipv4Addr::LOCALHOST)),
+        IpAddr::V6(v6) if v6.is_unspecified() => with_port(IpAddr::V6(std::net::Ipv6Addr::LOCALHOST)),
+        _ => shown.clone(),
+    };
+    let hosts = ip.is_loopback().then(|| {
+        let mut h = vec![shown.clone()];
+        for other in [format!("localhost:{port}"), format!("127.0.0.1:{port}"), format!("[::1]:{port}")] {
+            if !h.contains(&other) {
+                h.push(other);
+            }
+        }
+        h
+    });
+    if explicit_host && !ip.is_loopback() {
+        let what = match &served {
+            Some(f) => format!(", and save over {}", f.path().display()),
+            None => String::new(),
+        };
+        eprintln!(
+            "warning: listening on {ip}, not only on this machine: anyone who can reach {shown} can use the explorer{what}"
+        );
+    }
+    let (stop_tx, stop) = watch::channel(false);
+    if let Some(f) = &served {
+        tokio::spawn(f.clone().watch(stop.clone()));
+    }
+    let state = Arc::new(AppState {
+        plane: plane::PlaneCache::new(),
+        plane_slots: Semaphore::new(4 * std::thread::available_parallelism().map_or(2, |n| n.get())),
+        renderer,
+        served: served.clone(),
+        start_scene,
+        hosts,
+        stop,
+    });
+    let app = routes::router(state);
+    {
+        let mut out = std::io::stdout().lock();
+        writeln!(out, "sdfray explorer: http://{url}/")?;
+        match &served {
+            Some(f) => {
+                writeln!(out, "editing {} (reloaded when it changes; edits are saved to it)", f.path().display())?
+            }
+            None => writeln!(out, "no scene file: start with `sdfray serve FILE.rhai` to edit one")?,
+        }
+        writeln!(out, "press Ctrl-C to stop")?;
+        out.flush()?;
+    }
+    let shutdown = async move {
+        stop_signal().await;
+        let _ = stop_tx.send(true);
+        // long polls end at once; anything else gets a moment to finish
+        tokio::spawn(async {
+            tokio::time::sleep(Duration::from_secs(3)).await;
+            std::process::exit(0);
+        });
+    };
+    axum::serve(listener, app).with_graceful_shutdown(shutdown).await.context("the server failed")?;
+    Ok(())
+}
+
+/// Ctrl-C, or SIGTERM on Unix.
+async fn stop_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {}
+        _ = term => {}
+    }
+}

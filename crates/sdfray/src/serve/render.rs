@@ -1,0 +1,342 @@
+//! The 3D panel's renders: a compiled-scene cache, a bounded number of
+//! renders at once, and cancellation of superseded renders.
+//!
+//! Every render belongs to a *channel* (one per browser tab). A new render on
+//! a channel raises the cancel flag of the one before it, which the renderer
+//! checks between tiles, so dragging the camera never builds a queue: the
+//! stale frame stops within a tile and answers 409. Renders run on a blocking
+//! thread that hands the tiles to rayon; the async executor only waits. At
+//! most [`MAX_CONCURRENT_RENDERS`] run at once, each slot with its own rayon
+//! pool: in one shared pool, a cancelled render's remaining tiles (no-ops,
+//! but still jobs) would wait behind the other render's tiles, and its slot
+//! would stay taken until that render ended. Others wait for a slot (and
+//! can still be superseded while waiting) or get 503 after
+//! [`RENDER_QUEUE_SECONDS`] (by default). A client that disconnects cancels
+//! its render too (the request's guard raises the flag when axum drops the
+//! handler). A *preview* frame, the page's quick low-resolution one, is 1 spp
+//! and skips interval pruning, whose set-up pass only pays off over many
+//! pixels. Rejected: a single worker thread with a queue (a superseded frame
+//! would still be rendered before the fresh one) and rendering on the
+//! executor (one frame would stall every other request).
+
+use super::api::*;
+use super::assets;
+use axum::http::StatusCode;
+use glam::Vec3;
+use sdfray_render::{Camera, Compiled, Mode, Projection, RenderError, RenderOptions, display_rgb8, encode_png, render};
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use tokio::sync::{Notify, Semaphore};
+
+/// A cancel flag that async code can wait on.
+#[derive(Clone, Default)]
+pub struct Cancel {
+    flag: Arc<AtomicBool>,
+    notify: Arc<Notify>,
+}
+
+impl Cancel {
+    /// Raise the flag.
+    pub fn cancel(&self) {
+        self.flag.store(true, Ordering::SeqCst);
+        self.notify.notify_waiters();
+    }
+
+    /// Whether it was raised.
+    pub fn is_cancelled(&self) -> bool {
+        self.flag.load(Ordering::SeqCst)
+    }
+
+    /// Resolves once the flag is raised.
+    pub async fn cancelled(&self) {
+        loop {
+            // a Notified future sees notify_waiters from its creation on
+            let n = self.notify.notified();
+            if self.is_cancelled() {
+                return;
+            }
+            n.await;
+        }
+    }
+}
+
+/// Compiled scenes, most recently used first, keyed by source.
+type CompiledCache = Vec<(String, Arc<Compiled>)>;
+
+/// The render service shared by all requests.
+pub struct Renderer {
+    slots: Arc<Semaphore>,
+    /// One rayon pool per slot, free ones here (a held permit guarantees one).
+    pools: Arc<Mutex<Vec<rayon::ThreadPool>>>,
+    channels: Mutex<HashMap<String, (u64, Cancel)>>,
+    next_id: AtomicU64,
+    cache: Mutex<CompiledCache>,
+    queue_timeout: Duration,
+}
+
+const CACHE_ENTRIES: usize = 8;
+
+/// A finished render: PNG bytes and statistics.
+pub struct Rendered {
+    /// The image.
+    pub png: Vec<u8>,
+    /// Its statistics.
+    pub stats: RenderStats,
+}
+
+/// Removes the channel entry (if still ours) and cancels the render when the
+/// request ends, however it ends.
+struct JobGuard<'a> {
+    renderer: &'a Renderer,
+    channel: String,
+    id: u64,
+    cancel: Cancel,
+}
+
+impl Drop for JobGuard<'_> {
+    fn drop(&mut self) {
+        self.cancel.cancel();
+        let mut ch = self.renderer.channels.lock().unwrap_or_else(|p| p.into_inner());
+        if ch.get(&self.channel).is_some_and(|(id, _)| *id == self.id) {
+            ch.remove(&self.channel);
+        }
+    }
+}
+
+/// Puts a slot's rayon pool back on drop.
+struct PoolGuard {
+    pool: Option<rayon::ThreadPool>,
+    home: Arc<Mutex<Vec<rayon::ThreadPool>>>,
+}
+
+impl PoolGuard {
+    fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        self.pool.as_ref().expect("held until drop").install(f)
+    }
+}
+
+impl Drop for PoolGuard {
+    fn drop(&mut self) {
+        if let Some(p) = self.pool.take() {
+            self.home.lock().unwrap_or_else(|p| p.into_inner()).push(p);
+        }
+    }
+}
+
+fn v3(a: [f32; 3]) -> Vec3 {
+    Vec3::from_array(a)
+}
+
+/// The wire form of a camera.
+pub fn camera_spec(c: &Camera) -> CameraSpec {
+    let (fov, view_height) = match c.projection {
+        Projection::Perspective { fov_y } => (Some(fov_y), None),
+        Projection::Orthographic { view_height } => (None, Some(view_height)),
+    };
+    CameraSpec { eye: c.eye.to_array(), target: c.target.to_array(), up: Some(c.up.to_array()), fov, view_height }
+}
+
+/// The scene's camera with the request's override applied and checked.
+fn apply_camera(scene: &Camera, spec: &CameraSpec) -> Result<Camera, ApiError> {
+    let finite = |v: [f32; 3]| v.iter().all(|x| x.is_finite() && x.abs() <= 1e6);
+    ensure(finite(spec.eye) && finite(spec.target) && spec.up.is_none_or(finite), || {
+        "camera eye, target and up must be finite numbers within ±1000000".into()
+    })?;
+    let projection = match (spec.fov, spec.view_height, scene.projection) {
+        (Some(_), Some(_), _) => return Err(ApiError::invalid("camera: give fov or view_height, not both")),
+        (Some(fov_y), None, _) => Projection::Perspective { fov_y },
+        (None, Some(view_height), _) => Projection::Orthographic { view_height },
+        (None, None, p) => p,
+    };
+    let cam = Camera { eye: v3(spec.eye), target: v3(spec.target), up: spec.up.map_or(Vec3::Y, v3), projection };
+    cam.validate().map_err(ApiError::invalid)?;
+    Ok(cam)
+}
+
+impl Renderer {
+    /// A renderer with [`MAX_CONCURRENT_RENDERS`] slots; a render waits at
+    /// most `queue_timeout` for one.
+    pub fn new(queue_timeout: Duration) -> anyhow::Result<Renderer> {
+        let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
+        let pools = (0..MAX_CONCURRENT_RENDERS)
+            .map(|i| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .thread_name(move |t| format!("sdfray-render-{i}-{t}"))
+                    .build()
+                    .map_err(|e| anyhow::anyhow!("cannot start the render threads: {e}"))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        Ok(Renderer {
+            slots: Arc::new(Semaphore::new(MAX_CONCURRENT_RENDERS)),
+            pools: Arc::new(Mutex::new(pools)),
+            channels: Mutex::new(HashMap::new()),
+            next_id: AtomicU64::new(1),
+            cache: Mutex::new(Vec::new()),
+            queue_timeout,
+        })
+    }
+
+    /// The compiled scene for a request's source, from the cache when it is there.
+    fn compiled(&self, req: &RenderRequest) -> Result<(Arc<Compiled>, bool), ApiError> {
+        let key = match (&req.script, &req.scene) {
+            (Some(s), None) => format!("script:{s}"),
+            (None, Some(n)) => format!("scene:{n}"),
+            _ => {
+                return Err(ApiError::invalid(
+                    "give a scene script (script) or a standard scene name (scene), not both",
+                ));
+            }
+        };
+        {
+            let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
+            if let Some(i) = c.iter().position(|(k, _)| *k == key) {
+                let e = c.remove(i);
+                let hit = e.1.clone();
+                c.insert(0, e);
+                return Ok((hit, true));
+            }
+        }
+        let scene = match (&req.script, &req.scene) {
+            (Some(src), _) => {
+                let loaded = sdfray_scene::load_str("scene.rhai", src, &sdfray_scene::Options::default())
+                    .map_err(|e| ApiError::scene(&e))?;
+                match loaded.content {
+                    sdfray_scene::Content::Scene(s) => *s,
+                    sdfray_scene::Content::Figure(_) => {
+                        return Err(ApiError::invalid(
+                            "scene.rhai: this script builds a 2D figure; the 3D panel needs a 3D shape or scene (extrude or revolve a 2D shape)",
+                        ));
+                    }
+                }
+            }
+            (None, Some(name)) => sdfray_render::scenes::by_name(name).ok_or_else(|| {
+                let names: Vec<&str> = sdfray_render::scenes::SCENES.iter().map(|(n, _)| *n).collect();
+                ApiError::invalid(format!("unknown standard scene {name:?} (known: {})", names.join(", ")))
+            })?,
+            (None, None) => unreachable!("checked above"),
+        };
+        let compiled = Arc::new(scene.compile().map_err(|e| ApiError::invalid(format!("scene.rhai: {e}")))?);
+        let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
+        c.insert(0, (key, compiled.clone()));
+        c.truncate(CACHE_ENTRIES);
+        Ok((compiled, false))
+    }
+
+    /// Render a request: wait for a slot, render on a blocking thread, encode PNG.
+    pub async fn render(self: &Arc<Self>, req: RenderRequest) -> Result<Rendered, ApiError> {
+        let start = Instant::now();
+        // check everything that needs no scene first
+        let (w, h) = (req.width, req.height);
+        ensure(
+            (1..=MAX_RENDER_SIDE).contains(&w)
+                && (1..=MAX_RENDER_SIDE).contains(&h)
+                && w as u64 * h as u64 <= MAX_RENDER_PIXELS,
+            || {
+                format!(
+                    "render size must be 1 to {MAX_RENDER_SIDE} pixels a side and at most {MAX_RENDER_PIXELS} pixels, got {w}x{h}"
+                )
+            },
+        )?;
+        if let Some(spp) = req.spp {
+            ensure((1..=MAX_RENDER_SPP).contains(&spp), || {
+                format!("spp must be from 1 to {MAX_RENDER_SPP}, got {spp}")
+            })?;
+        }
+        let channel = req.channel.clone().unwrap_or_else(|| "default".into());
+        ensure(
+            !channel.is_empty() && channel.len() <= MAX_CHANNEL_LEN && channel.chars().all(|c| c.is_ascii_graphic()),
+            || format!("channel must be 1 to {MAX_CHANNEL_LEN} printable ASCII characters"),
+        )?;
+        if req.script.as_ref().is_some_and(|s| s.len() > assets::MAX_SCRIPT) {
+            return Err(ApiError::invalid(format!("the script is over the limit of {} bytes", assets::MAX_SCRIPT)));
+        }
+        // supersede the channel's previous render
+        let id = self.next_id.fetch_add(1, Ordering::Relaxed);
+        let cancel = Cancel::default();
+        {
+            let mut ch = self.channels.lock().unwrap_or_else(|p| p.into_inner());
+            if let Some((_, old)) = ch.insert(channel.clone(), (id, cancel.clone())) {
+                old.cancel();
+            }
+        }
+        let _guard = JobGuard { renderer: self, channel, id, cancel: cancel.clone() };
+        let superseded = || ApiError::new(StatusCode::CONFLICT, "render superseded by a newer one on the same channel");
+        // wait for a slot, unless superseded first
+        let permit = tokio::select! {
+            p = self.slots.clone().acquire_owned() => p.map_err(|_| ApiError::new(StatusCode::SERVICE_UNAVAILABLE, "the server is shutting down"))?,
+            _ = cancel.cancelled() => return Err(superseded()),
+            _ = tokio::time::sleep(self.queue_timeout) => {
+                return Err(ApiError::new(StatusCode::SERVICE_UNAVAILABLE, format!(
+                    "all {MAX_CONCURRENT_RENDERS} render slots stayed busy for {} s; try again",
+                    self.queue_timeout.as_secs_f32()
+                )));
+            }
+        };
+        let this = self.clone();
+        let flag = cancel.flag.clone();
+        let job = tokio::task::spawn_blocking(move || -> Result<Rendered, ApiError> {
+            let _permit = permit;
+            // this slot's pool, returned when the render ends however it ends
+            let pool = this.pools.lock().unwrap_or_else(|p| p.into_inner()).pop().expect("a pool per permit");
+            let pool = PoolGuard { pool: Some(pool), home: this.pools.clone() };
+            let (base, cached) = this.compiled(&req)?;
+            let scene_camera = camera_spec(&base.scene.camera);
+            let camera = match &req.camera {
+                Some(spec) => apply_camera(&base.scene.camera, spec)?,
+                None => base.scene.camera,
+            };
+            let spp = if req.preview { 1 } else { req.spp.unwrap_or(base.scene.settings.spp).clamp(1, MAX_RENDER_SPP) };
+            let owned;
+            let compiled: &Compiled = if camera != base.scene.camera || spp != base.scene.settings.spp {
+                let mut c = (*base).clone();
+                c.scene.camera = camera;
+                c.scene.settings.spp = spp;
+                owned = c;
+                &owned
+            } else {
+                &base
+            };
+            if flag.load(Ordering::SeqCst) {
+                return Err(superseded());
+            }
+            let mode = match req.mode {
+                ModeName::Shaded => Mode::Shaded,
+                ModeName::Normals => Mode::Normals,
+                ModeName::Depth => Mode::Depth,
+                ModeName::Steps => Mode::Steps,
+            };
+            let opts = RenderOptions { mode, cancel: Some(flag), prune: !req.preview, ..RenderOptions::new(w, h) };
+            let frame = pool.install(|| render(compiled, &opts, &|_, _| {})).map_err(|e| match e {
+                RenderError::Cancelled => superseded(),
+                other => ApiError::invalid(other.to_string()),
+            })?;
+            let png = encode_png(w, h, &display_rgb8(&frame, &compiled.scene.settings))
+                .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?;
+            let s = frame.stats;
+            let stats = RenderStats {
+                width: w,
+                height: h,
+                spp: s.spp,
+                rays: s.rays,
+                hits: s.hits,
+                steps_per_ray: s.mean_steps(),
+                max_steps: s.max_steps,
+                evals_per_pixel: s.evals_per_pixel(),
+                render_ms: s.seconds * 1e3,
+                total_ms: start.elapsed().as_secs_f64() * 1e3,
+                cached,
+                preview: req.preview,
+                scene_camera,
+                lipschitz: compiled.lipschitz,
+            };
+            Ok(Rendered { png, stats })
+        });
+        match job.await {
+            Ok(r) => r,
+            Err(e) => Err(ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, format!("the render failed: {e}"))),
+        }
+    }
+}

@@ -1,0 +1,270 @@
+//! The HTTP surface: the route table, the handlers (thin: parse, hand the
+//! work to a blocking thread, answer), the embedded page, and the guard that
+//! keeps other web sites out.
+//!
+//! A local server is reachable from any page the user has open, so every
+//! request passes [`guard`]: its `Host` must name this server (which defeats
+//! DNS rebinding) and a cross-site `Origin` is refused; request bodies must
+//! be `application/json`, which a cross-site form cannot send without a CORS
+//! preflight that this server never grants. No route takes a path: the only
+//! file it touches is the served scene. Rejected: `tower-http`'s CORS and
+//! static-file services (the first answers a question this server must not be
+//! asked, the second serves a directory where four embedded files suffice).
+
+use super::AppState;
+use super::api::*;
+use super::assets;
+use super::plane;
+use axum::Router;
+use axum::body::Body;
+use axum::extract::{RawQuery, Request, State};
+use axum::http::{HeaderValue, Method, StatusCode, Uri, header};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use serde_json::json;
+use std::sync::Arc;
+use std::time::Duration;
+
+type St = State<Arc<AppState>>;
+
+/// The explorer's routes.
+pub fn router(state: Arc<AppState>) -> Router {
+    Router::new()
+        .route("/", get(index))
+        .route("/index.html", get(index))
+        .route("/app.js", get(|| async { asset("text/javascript; charset=utf-8", assets::APP_JS) }))
+        .route("/style.css", get(|| async { asset("text/css; charset=utf-8", assets::STYLE_CSS) }))
+        .route("/favicon.svg", get(|| async { asset("image/svg+xml", assets::FAVICON_SVG) }))
+        .route("/api/info", get(info))
+        .route("/api/scenes", get(scenes))
+        .route("/api/trace", post(trace))
+        .route("/api/field", post(field))
+        .route("/api/value", post(value))
+        .route("/api/probe", post(probe))
+        .route("/api/figure", post(figure))
+        .route("/api/render", post(render))
+        .route("/api/source", get(source_get).put(source_put))
+        .fallback(not_found)
+        .method_not_allowed_fallback(method_not_allowed)
+        .layer(middleware::from_fn_with_state(state.clone(), guard))
+        .with_state(state)
+}
+
+// ---- the guard --------------------------------------------------------------------------
+
+/// Refuse requests whose `Host` is not this server or whose `Origin` is
+/// another site; mark every answer `nosniff` and API answers `no-store`.
+async fn guard(State(s): St, req: Request, next: Next) -> Response {
+    let host = req.headers().get(header::HOST).and_then(|v| v.to_str().ok()).map(str::to_ascii_lowercase);
+    let Some(host) = host else {
+        return ApiError::bad("the request has no Host header").into_response();
+    };
+    if let Some(allowed) = &s.hosts
+        && !allowed.contains(&host)
+    {
+        return ApiError::new(StatusCode::FORBIDDEN, format!("host {host:?} is not this server (use {})", allowed[0]))
+            .into_response();
+    }
+    if let Some(origin) = req.headers().get(header::ORIGIN) {
+        let ok = origin.to_str().is_ok_and(|o| o.eq_ignore_ascii_case(&format!("http://{host}")));
+        if !ok {
+            return ApiError::new(StatusCode::FORBIDDEN, "cross-origin requests are not allowed").into_response();
+        }
+    }
+    let api = req.uri().path().starts_with("/api/");
+    let mut r = next.run(req).await;
+    let h = r.headers_mut();
+    h.insert(header::X_CONTENT_TYPE_OPTIONS, HeaderValue::from_static("nosniff"));
+    if api {
+        h.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
+    }
+    r
+}
+
+async fn not_found(method: Method, uri: Uri) -> ApiError {
+    ApiError::new(StatusCode::NOT_FOUND, format!("no such endpoint: {method} {}", uri.path()))
+}
+
+async fn method_not_allowed(method: Method, uri: Uri) -> ApiError {
+    ApiError::new(StatusCode::METHOD_NOT_ALLOWED, format!("{method} is not allowed on {}", uri.path()))
+}
+
+// ---- the page ---------------------------------------------------------------------------
+
+const CSP: &str = "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' blob: data:; \
+                   connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
+
+fn asset(content_type: &'static str, body: &'static str) -> Response {
+    let mut r = Response::new(Body::from(body));
+    let h = r.headers_mut();
+    h.insert(header::CONTENT_TYPE, HeaderValue::from_static(content_type));
+    h.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-cache"));
+    r
+}
+
+async fn index() -> Response {
+    let mut r = asset("text/html; charset=utf-8", assets::INDEX_HTML);
+    r.headers_mut().insert(header::CONTENT_SECURITY_POLICY, HeaderValue::from_static(CSP));
+    r
+}
+
+// ---- info -------------------------------------------------------------------------------
+
+async fn info(State(s): St) -> Response {
+    let served = match &s.served {
+        Some(f) => {
+            let snap = f.snapshot();
+            // what the file builds decides which panel opens it
+            let text = snap.text.clone();
+            let kind = tokio::task::spawn_blocking(move || match text {
+                None => "unreadable",
+                Some(t) => match sdfray_scene::load_str("scene.rhai", &t, &sdfray_scene::Options::default()) {
+                    Ok(l) if l.figure().is_some() => "figure",
+                    Ok(_) => "scene",
+                    Err(_) => "error",
+                },
+            })
+            .await
+            .unwrap_or("error");
+            json!({ "name": f.name(), "version": snap.version, "kind": kind })
+        }
+        None => serde_json::Value::Null,
+    };
+    let scenes: Vec<_> = sdfray_render::scenes::SCENES.iter().map(|(n, a)| json!({ "name": n, "about": a })).collect();
+    let figures: Vec<_> =
+        sdfray_figures::FigureKind::ALL.iter().map(|k| json!({ "name": k.name(), "about": k.about() })).collect();
+    let builtins: Vec<_> = plane::BUILTINS.iter().map(|(n, _)| *n).collect();
+    json_response(&json!({
+        "version": env!("CARGO_PKG_VERSION"),
+        "served": served,
+        "start_scene": s.start_scene,
+        "scenes": scenes,
+        "figures": figures,
+        "builtins_2d": builtins,
+        "limits": {
+            "body_bytes": MAX_BODY,
+            "script_bytes": assets::MAX_SCRIPT,
+            "shapes": MAX_SHAPES,
+            "rays": MAX_RAYS,
+            "trace_steps": MAX_TRACE_STEPS,
+            "trace_samples": MAX_TRACE_SAMPLES,
+            "value_points": MAX_VALUE_POINTS,
+            "field_side": MAX_FIELD_SIDE,
+            "field_samples": MAX_FIELD_SAMPLES,
+            "render_side": MAX_RENDER_SIDE,
+            "render_pixels": MAX_RENDER_PIXELS,
+            "render_spp": MAX_RENDER_SPP,
+            "concurrent_renders": MAX_CONCURRENT_RENDERS,
+        },
+    }))
+}
+
+async fn scenes() -> Response {
+    let list: Vec<_> = assets::STARTERS
+        .iter()
+        .map(|(name, script)| {
+            let about = sdfray_render::scenes::SCENES.iter().find(|(n, _)| n == name).map_or("", |(_, a)| a);
+            json!({ "name": name, "about": about, "script": script })
+        })
+        .collect();
+    json_response(&json!({ "scenes": list, "scene_2d": assets::SCENE_2D }))
+}
+
+// ---- 2D ---------------------------------------------------------------------------------
+
+impl AppState {
+    /// Run 2D work on a blocking thread, a bounded number at once.
+    async fn plane_work<T: Send + 'static>(
+        self: &Arc<Self>,
+        work: impl FnOnce(&AppState) -> Result<T, ApiError> + Send + 'static,
+    ) -> Result<T, ApiError> {
+        let _slot = self
+            .plane_slots
+            .acquire()
+            .await
+            .map_err(|_| ApiError::new(StatusCode::SERVICE_UNAVAILABLE, "the server is shutting down"))?;
+        let st = self.clone();
+        tokio::task::spawn_blocking(move || work(&st))
+            .await
+            .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, format!("the request failed: {e}")))?
+    }
+}
+
+async fn trace(State(s): St, JsonBody(req): JsonBody<TraceRequest>) -> Result<Response, ApiError> {
+    let out = s.plane_work(move |st| plane::traces(&*st.plane.get(&req.scene)?, &req)).await?;
+    Ok(json_response(&out))
+}
+
+async fn field(State(s): St, JsonBody(req): JsonBody<FieldRequest>) -> Result<Response, ApiError> {
+    let out = s.plane_work(move |st| plane::field(&*st.plane.get(&req.scene)?, &req)).await?;
+    Ok(json_response(&out))
+}
+
+async fn value(State(s): St, JsonBody(req): JsonBody<ValueRequest>) -> Result<Response, ApiError> {
+    let out = s.plane_work(move |st| plane::values(&*st.plane.get(&req.scene)?, &req)).await?;
+    Ok(json_response(&out))
+}
+
+async fn probe(State(s): St, JsonBody(req): JsonBody<ProbeRequest>) -> Result<Response, ApiError> {
+    let out = s.plane_work(move |st| plane::probe_at(&*st.plane.get(&req.scene)?, &req)).await?;
+    Ok(json_response(&out))
+}
+
+async fn figure(State(s): St, JsonBody(req): JsonBody<FigureRequest>) -> Result<Response, ApiError> {
+    let svg = s.plane_work(move |st| plane::figure(&st.plane, &req)).await?;
+    let mut r = Response::new(Body::from(svg));
+    r.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("image/svg+xml"));
+    Ok(r)
+}
+
+// ---- 3D ---------------------------------------------------------------------------------
+
+async fn render(State(s): St, JsonBody(req): JsonBody<RenderRequest>) -> Result<Response, ApiError> {
+    let out = s.renderer.render(req).await?;
+    let stats = serde_json::to_string(&out.stats).unwrap_or_else(|_| "{}".into());
+    let mut r = Response::new(Body::from(out.png));
+    let h = r.headers_mut();
+    h.insert(header::CONTENT_TYPE, HeaderValue::from_static("image/png"));
+    if let Ok(v) = HeaderValue::from_str(&stats) {
+        h.insert("x-sdfray-stats", v);
+    }
+    Ok(r)
+}
+
+// ---- the served file --------------------------------------------------------------------
+
+fn served(s: &AppState) -> Result<&Arc<super::source::Served>, ApiError> {
+    s.served.as_ref().ok_or_else(|| {
+        ApiError::new(
+            StatusCode::NOT_FOUND,
+            "no scene file is served (start the explorer with `sdfray serve FILE.rhai`)",
+        )
+    })
+}
+
+async fn source_get(State(s): St, RawQuery(q): RawQuery) -> Result<Response, ApiError> {
+    let f = served(&s)?;
+    let mut wait = None;
+    for pair in q.as_deref().unwrap_or("").split('&').filter(|p| !p.is_empty()) {
+        match pair.split_once('=') {
+            Some(("wait", v)) => {
+                wait = Some(
+                    v.parse::<u64>().map_err(|_| ApiError::bad(format!("wait must be a version number, got {v:?}")))?,
+                )
+            }
+            _ => return Err(ApiError::bad(format!("unknown query parameter {pair:?} (only wait=VERSION)"))),
+        }
+    }
+    let snap = match wait {
+        Some(seen) => f.wait_change(seen, Duration::from_secs(LONG_POLL_SECONDS), s.stop.clone()).await,
+        None => f.snapshot(),
+    };
+    Ok(json_response(&f.response(&snap)))
+}
+
+async fn source_put(State(s): St, JsonBody(req): JsonBody<SaveRequest>) -> Result<Response, ApiError> {
+    let f = served(&s)?.clone();
+    let snap = f.save(req.text, req.version).await?;
+    Ok(json_response(&f.response(&snap)))
+}

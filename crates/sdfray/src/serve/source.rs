@@ -1,0 +1,211 @@
+//! The served scene file: read it, notice when it changes on disk, and save
+//! edits back to it atomically. It is the only file the explorer touches.
+//!
+//! The file's path is fixed when the server starts (canonicalized, so a
+//! symlink is followed once and the rename lands on the real file); no request
+//! names a path. A poller compares the file's length, modification time and
+//! content every [`POLL`]; each change bumps a version that browsers wait on
+//! with a long poll (`GET /api/source?wait=N`). A save names the version it
+//! was edited from and is refused (409) if the file changed since, so an edit
+//! never silently overwrites a change made in another editor. Rejected: the
+//! `notify` crate (a dependency with per-platform behaviour for what is one
+//! stat call per poll on one file; editors that save by rename-and-replace
+//! need extra handling there) and server-sent events (a second streaming
+//! mechanism where one long poll per tab suffices).
+
+use super::api::{ApiError, SourceResponse};
+use crate::output::write_atomic;
+use axum::http::StatusCode;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, SystemTime};
+use tokio::sync::watch;
+
+/// How often the file is checked for changes.
+pub const POLL: Duration = Duration::from_millis(250);
+
+/// What the file holds now.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    /// Bumped on every change.
+    pub version: u64,
+    /// The text, if it could be read.
+    pub text: Option<String>,
+    /// Why it could not.
+    pub error: Option<String>,
+}
+
+/// The served file.
+pub struct Served {
+    path: PathBuf,
+    name: String,
+    tx: watch::Sender<Snapshot>,
+    stamp: Mutex<Option<(u64, SystemTime)>>,
+    /// Held while polling and while saving.
+    io: Mutex<()>,
+}
+
+/// Largest served file.
+pub const MAX_FILE: u64 = super::assets::MAX_SCRIPT as u64;
+
+fn read(path: &Path) -> (Option<String>, Option<String>, Option<(u64, SystemTime)>) {
+    let meta = match std::fs::metadata(path) {
+        Ok(m) => m,
+        Err(e) => return (None, Some(format!("cannot read the scene file: {e}")), None),
+    };
+    let stamp = Some((meta.len(), meta.modified().unwrap_or(SystemTime::UNIX_EPOCH)));
+    if meta.len() > MAX_FILE {
+        return (None, Some(format!("the scene file is over the limit of {MAX_FILE} bytes")), stamp);
+    }
+    match std::fs::read_to_string(path) {
+        Ok(t) => (Some(t), None, stamp),
+        Err(e) => (None, Some(format!("cannot read the scene file: {e}")), stamp),
+    }
+}
+
+impl Served {
+    /// Serve `path`, which must be an existing `.rhai` file.
+    pub fn open(path: &Path) -> anyhow::Result<Served> {
+        let canonical = path.canonicalize().map_err(|e| anyhow::anyhow!("cannot open {}: {e}", path.display()))?;
+        if !canonical.is_file() {
+            anyhow::bail!("{} is not a file", path.display());
+        }
+        if canonical.extension().and_then(|e| e.to_str()) != Some("rhai") {
+            anyhow::bail!("the explorer serves scene scripts (.rhai) only, got {}", path.display());
+        }
+        let name =
+            canonical.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "scene.rhai".into());
+        let (text, error, stamp) = read(&canonical);
+        if let Some(e) = &error {
+            anyhow::bail!("{}: {e}", path.display());
+        }
+        let (tx, _) = watch::channel(Snapshot { version: 1, text, error: None });
+        Ok(Served { path: canonical, name, tx, stamp: Mutex::new(stamp), io: Mutex::new(()) })
+    }
+
+    /// The file's name (no directories: the page shows it).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The canonical path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The current contents.
+    pub fn snapshot(&self) -> Snapshot {
+        self.tx.borrow().clone()
+    }
+
+    /// The wire form of a snapshot.
+    pub fn response(&self, s: &Snapshot) -> SourceResponse {
+        SourceResponse { name: self.name.clone(), version: s.version, text: s.text.clone(), error: s.error.clone() }
+    }
+
+    /// Wait until the version differs from `seen`, at most `limit` (or until `stop`).
+    pub async fn wait_change(&self, seen: u64, limit: Duration, mut stop: watch::Receiver<bool>) -> Snapshot {
+        let mut rx = self.tx.subscribe();
+        let changed = rx.wait_for(|s| s.version != seen);
+        tokio::select! {
+            r = tokio::time::timeout(limit, changed) => {
+                if let Ok(Ok(s)) = r { return s.clone(); }
+            }
+            _ = stop.wait_for(|s| *s) => {}
+        }
+        self.snapshot()
+    }
+
+    /// Check the file once; bump the version if its contents changed.
+    pub fn poll(&self) {
+        let _io = self.io.lock().unwrap_or_else(|p| p.into_inner());
+        self.poll_locked();
+    }
+
+    /// [`Served::poll`], with the IO lock held.
+    fn poll_locked(&self) {
+        let now = std::fs::metadata(&self.path).ok().map(|m| (m.len(), m.modified().unwrap_or(SystemTime::UNIX_EPOCH)));
+        {
+            let mut stamp = self.stamp.lock().unwrap_or_else(|p| p.into_inner());
+            if now.is_some() && now == *stamp {
+                return;
+            }
+            *stamp = now;
+        }
+        let (text, error, _) = read(&self.path);
+        self.tx.send_if_modified(|s| {
+            if s.text == text && s.error == error {
+                return false;
+            }
+            s.version += 1;
+            s.text = text;
+            s.error = error;
+            true
+        });
+    }
+
+    /// Poll the file until `stop` is raised.
+    pub async fn watch(self: std::sync::Arc<Self>, mut stop: watch::Receiver<bool>) {
+        let mut tick = tokio::time::interval(POLL);
+        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        loop {
+            tokio::select! {
+                _ = tick.tick() => {}
+                _ = stop.wait_for(|s| *s) => return,
+            }
+            let this = self.clone();
+            // stat and read off the executor
+            let _ = tokio::task::spawn_blocking(move || this.poll()).await;
+        }
+    }
+
+    /// Save `text` over the file if it is still at `version`; returns the new state.
+    pub async fn save(self: &std::sync::Arc<Self>, text: String, version: u64) -> Result<Snapshot, ApiError> {
+        if text.len() as u64 > MAX_FILE {
+            return Err(ApiError::invalid(format!("the text is over the limit of {MAX_FILE} bytes")));
+        }
+        let this = self.clone();
+        tokio::task::spawn_blocking(move || this.save_blocking(text, version))
+            .await
+            .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, format!("cannot save: {e}")))?
+    }
+
+    /// The save, under the IO lock: the poller cannot see the file between
+    /// the version check, the write and the new snapshot.
+    fn save_blocking(&self, text: String, version: u64) -> Result<Snapshot, ApiError> {
+        let _io = self.io.lock().unwrap_or_else(|p| p.into_inner());
+        // pick up a change on disk that the poller has not seen yet
+        self.poll_locked();
+        let current = self.snapshot();
+        if current.version != version {
+            return Err(ApiError::new(
+                StatusCode::CONFLICT,
+                format!(
+                    "{} changed since version {version} (now version {}): reload it first",
+                    self.name, current.version
+                ),
+            )
+            .with("version", current.version.into()));
+        }
+        let failed = |e: anyhow::Error| {
+            let mut msg = format!("cannot save {}: {e}", self.name);
+            for c in e.chain().skip(1) {
+                msg.push_str(&format!(": {c}"));
+            }
+            ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, msg)
+        };
+        write_atomic(&self.path, text.as_bytes(), &[]).map_err(failed)?;
+        let written = std::fs::metadata(&self.path)
+            .map(|m| (m.len(), m.modified().unwrap_or(SystemTime::UNIX_EPOCH)))
+            .map_err(|e| failed(e.into()))?;
+        *self.stamp.lock().unwrap_or_else(|p| p.into_inner()) = Some(written);
+        let mut out = None;
+        self.tx.send_modify(|s| {
+            s.version += 1;
+            s.text = Some(text);
+            s.error = None;
+            out = Some(s.clone());
+        });
+        Ok(out.expect("send_modify ran"))
+    }
+}
