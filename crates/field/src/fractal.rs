@@ -110,7 +110,8 @@ impl Fractal {
                     let a = v3((p.x * s).modulo(2.0) - 1.0, (p.y * s).modulo(2.0) - 1.0, (p.z * s).modulo(2.0) - 1.0);
                     s *= 3.0;
                     // the cross of this level: |1 − 3|a|| per axis (Quilez)
-                    let r = v3((a.x.abs() * 3.0).rsub(1.0), (a.y.abs() * 3.0).rsub(1.0), (a.z.abs() * 3.0).rsub(1.0)).abs();
+                    let r =
+                        v3((a.x.abs() * 3.0).rsub(1.0), (a.y.abs() * 3.0).rsub(1.0), (a.z.abs() * 3.0).rsub(1.0)).abs();
                     let (da, db, dc) = (r.x.max(r.y), r.y.max(r.z), r.z.max(r.x));
                     let c = (da.min(db).min(dc) - 1.0) / s;
                     d = d.max(c);

@@ -243,6 +243,10 @@ fn points(ln: &Lanes, xs: &mut F, ys: &mut F, zs: &mut F, w: usize) {
 #[inline(always)]
 fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool {
     let w = w.min(LANES);
+    let omega0 = match s.method {
+        Method::Relaxed { omega } => omega,
+        _ => 1.0,
+    };
     let (eps, scale, max_steps) = (s.hit_epsilon, s.step_scale, s.max_steps);
     match s.method {
         Method::Fixed { step } => {
@@ -264,8 +268,13 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> b
                     (ln.omega[l] > 1.0) & (ln.steps[l] > 0) & (crossed | (r.abs() + ln.last_r[l] < ln.last_step[l]));
                 let hit = !fail & (r < eps);
                 let keep = !fail & !hit;
-                let step = r * ln.omega[l] * scale;
                 let t = ln.t[l];
+                // back in open space (the field grows again after a fallback): relax again
+                let reopen = !fail & !hit & (omega0 > 1.0) & (ln.omega[l] == 1.0) & (ln.steps[l] > 0) & (r > ln.last_r[l]);
+                ln.omega[l] = if reopen { omega0 } else { ln.omega[l] };
+                // a relaxed step leaving the segment falls back to the plain one
+                let relaxed = r * ln.omega[l] * scale;
+                let step = if t + relaxed > ln.t_max[l] { r * scale } else { relaxed };
                 // on a failed relaxed step, go back to the last safe sphere's edge
                 let new_t = if fail { ln.last_t[l] + ln.last_r[l] * scale } else { t + step };
                 ln.last_t[l] = if keep { t } else { ln.last_t[l] };

@@ -96,8 +96,19 @@ impl RayState {
                 if r < s.hit_epsilon {
                     return Step::Done(Outcome::Hit);
                 }
-                // advance by the safe distance (times ω while relaxing)
-                let step = r * self.omega * s.step_scale;
+                // back in open space (the field grows again after a fallback): relax again
+                if let Method::Relaxed { omega } = s.method
+                    && self.omega == 1.0
+                    && self.steps > 1
+                    && r > self.last_r
+                {
+                    self.omega = omega;
+                }
+                // advance by the safe distance (times ω while relaxing); a relaxed step
+                // that would leave the segment is not checked by a next sample, so
+                // it falls back to the plain, safe step (segments resume from there)
+                let relaxed = r * self.omega * s.step_scale;
+                let step = if self.t + relaxed > self.t_max { r * s.step_scale } else { relaxed };
                 self.last_t = self.t;
                 self.last_r = r;
                 self.last_step = step;

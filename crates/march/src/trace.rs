@@ -45,7 +45,8 @@ pub struct Trace {
 
 impl Trace {
     /// A trace that has not started (used to initialize buffers).
-    pub const EMPTY: Trace = Trace { outcome: Outcome::MissMaxSteps, t: 0.0, steps: 0, evals: 0, distance: f32::INFINITY };
+    pub const EMPTY: Trace =
+        Trace { outcome: Outcome::MissMaxSteps, t: 0.0, steps: 0, evals: 0, distance: f32::INFINITY };
 }
 
 /// One sample of a march: where the field was evaluated and what it said.

@@ -21,11 +21,10 @@
 
 use crate::camera::CameraRays;
 use glam::{Vec2, Vec3};
-use sdfray_field::{Aabb, Choice, Interval, IntervalEval, Tape};
 use rayon::prelude::*;
+use sdfray_field::{Aabb, Choice, Interval, IntervalEval, Tape};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-
 
 /// A leaf of the subdivision: a pixel rectangle, a depth segment, and the tape
 /// that is exact inside its (margin-grown) box.
@@ -65,7 +64,11 @@ fn cell_box(cam: &CameraRays, x0: u32, y0: u32, w: u32, h: u32, ta: f32, tb: f32
         cam.ray(x0, y0 + h - 1, Vec2::new(0.0, 1.0)),
         cam.ray(x0 + w - 1, y0 + h - 1, Vec2::ONE),
     ];
-    let centre = cam.ray(x0 + w / 2, y0 + h / 2, Vec2::new(if w.is_multiple_of(2) { 0.0 } else { 0.5 }, if h.is_multiple_of(2) { 0.0 } else { 0.5 }));
+    let centre = cam.ray(
+        x0 + w / 2,
+        y0 + h / 2,
+        Vec2::new(if w.is_multiple_of(2) { 0.0 } else { 0.5 }, if h.is_multiple_of(2) { 0.0 } else { 0.5 }),
+    );
     let mut lo = Vec3::INFINITY;
     let mut hi = Vec3::NEG_INFINITY;
     let mut cos_min = 1.0f32;
@@ -205,7 +208,12 @@ pub(crate) fn tile_leaves(
 
 /// The depth range over which rays of a tile can meet the field's bounding box:
 /// `[0, max_distance]` cut to the box (a lower bound on entry, an upper bound on exit).
-pub(crate) fn depth_range(cam: &CameraRays, tile: (u32, u32, u32, u32), bounds: &Aabb, max_distance: f32) -> (f32, f32) {
+pub(crate) fn depth_range(
+    cam: &CameraRays,
+    tile: (u32, u32, u32, u32),
+    bounds: &Aabb,
+    max_distance: f32,
+) -> (f32, f32) {
     if !bounds.is_finite() {
         return (0.0, max_distance);
     }

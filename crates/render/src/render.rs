@@ -93,11 +93,7 @@ struct TileOut {
 }
 
 /// Render `c` at the options' size; `progress(done, total)` is called per tile.
-pub fn render(
-    c: &Compiled,
-    o: &RenderOptions,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Frame, RenderError> {
+pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Frame, RenderError> {
     check_size(o.width, o.height)?;
     if !(1..=256).contains(&o.tile) {
         return Err(RenderError::Invalid(format!("tile size must be 1 to 256, got {}", o.tile)));
@@ -129,12 +125,8 @@ pub fn render(
             max_cells: 1 << 20,
             depth_ratio: 2.0,
         };
-        let range = crate::cull::depth_range(
-            &rays,
-            (0, 0, o.width, o.height),
-            &c.scene.field.bounds(),
-            s.march.max_distance,
-        );
+        let range =
+            crate::cull::depth_range(&rays, (0, 0, o.width, o.height), &c.scene.field.bounds(), s.march.max_distance);
         Some(crate::cull::tile_leaves(&full_tape, &rays, (o.width, o.height), &tiles, range, &cs))
     } else {
         None
@@ -231,9 +223,7 @@ fn render_tile<'t>(
     }
     // the centre ray of each pixel, for AOVs and the non-shaded modes
     let (own_rays, own_traces, own_normals) = if spp > 1 && o.aovs {
-        let cr: Vec<Ray<Vec3>> = (0..npx as u32)
-            .map(|i| cam.ray(x0 + i % w, y0 + i / w, Vec2::splat(0.5)))
-            .collect();
+        let cr: Vec<Ray<Vec3>> = (0..npx as u32).map(|i| cam.ray(x0 + i % w, y0 + i / w, Vec2::splat(0.5))).collect();
         let (ct, cn) = primary(c, sh, leaves, (x0, y0, w, h), &cr, 1, true);
         sh.stats.evals += ct.iter().map(|t| t.evals as u64).sum::<u64>();
         (cr, ct, cn)
@@ -317,7 +307,13 @@ fn primary<'t>(
     };
     // every ray starts as a miss at the far end; leaves in depth order refine it
     let mut traces: Vec<Trace> = vec![
-        Trace { outcome: sdfray_march::Outcome::MissMaxDistance, t: s.march.max_distance, steps: 0, evals: 0, distance: f32::INFINITY };
+        Trace {
+            outcome: sdfray_march::Outcome::MissMaxDistance,
+            t: s.march.max_distance,
+            steps: 0,
+            evals: 0,
+            distance: f32::INFINITY
+        };
         rays.len()
     ];
     let mut t_cur = vec![0.0f32; rays.len()];

@@ -70,7 +70,9 @@ impl Scene {
     pub fn compile(&self) -> Result<Compiled, RenderError> {
         self.field.check()?;
         if self.field.dim() != Dim::D3 {
-            return Err(RenderError::Invalid("a 2D field cannot be rendered in 3D: use `sdfray figure`, or extrude or revolve it".into()));
+            return Err(RenderError::Invalid(
+                "a 2D field cannot be rendered in 3D: use `sdfray figure`, or extrude or revolve it".into(),
+            ));
         }
         self.camera.validate().map_err(RenderError::Invalid)?;
         self.settings.validate().map_err(RenderError::Invalid)?;

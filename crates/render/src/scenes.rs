@@ -17,14 +17,15 @@ use crate::material::{Material, Pattern};
 use crate::scene::Scene;
 use crate::settings::{Fog, RenderSettings, Sky};
 use glam::Vec3;
-use sdfray_field::{
-    Noise, Sdf, box3, capped_cylinder, mandelbulb, plane, round_box, sphere, torus,
-};
+use sdfray_field::{Noise, Sdf, box3, capped_cylinder, mandelbulb, plane, round_box, sphere, torus};
 
 /// Name and one-line description of every standard scene.
 pub const SCENES: [(&str, &str); 7] = [
     ("sphere", "one sphere of radius 1 on the plane y = 0: the analytic reference"),
-    ("showcase", "the article's scene: spheres, a box and a ground plane with smooth blends, soft shadows, AO, reflections and fog"),
+    (
+        "showcase",
+        "the article's scene: spheres, a box and a ground plane with smooth blends, soft shadows, AO, reflections and fog",
+    ),
     ("columns", "an infinite grid of columns: repetition and glancing rays"),
     ("twist", "a twisted box (Lipschitz bound above 1) on a checker floor"),
     ("terrain", "fBm-displaced terrain under a low sun"),
@@ -107,8 +108,20 @@ pub fn showcase() -> Scene {
             },
         ])
         .with_material(1, Material { color: Vec3::new(0.85, 0.25, 0.08), specular: 0.5, ..Material::default() })
-        .with_material(2, Material { color: Vec3::new(0.08, 0.3, 0.85), specular: 0.6, shininess: 64.0, ..Material::default() })
-        .with_material(3, Material { color: Vec3::splat(0.9), specular: 0.9, shininess: 128.0, reflectivity: 0.7, ..Material::default() })
+        .with_material(
+            2,
+            Material { color: Vec3::new(0.08, 0.3, 0.85), specular: 0.6, shininess: 64.0, ..Material::default() },
+        )
+        .with_material(
+            3,
+            Material {
+                color: Vec3::splat(0.9),
+                specular: 0.9,
+                shininess: 128.0,
+                reflectivity: 0.7,
+                ..Material::default()
+            },
+        )
         .with_material(4, Material { color: Vec3::new(0.12, 0.6, 0.2), ..Material::default() })
         .with_material(5, Material { reflectivity: 0.15, ..checker_floor() })
         .with_settings(settings)

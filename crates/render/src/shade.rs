@@ -88,12 +88,7 @@ fn material_weights(eval: &mut BatchEval<'_>, ntags: usize, points: &[Vec3], sta
 }
 
 /// The dominant tag at each point (for the material AOV).
-pub(crate) fn dominant_tags(
-    eval: &mut BatchEval<'_>,
-    tags: &[u32],
-    points: &[Vec3],
-    stats: &mut Stats,
-) -> Vec<f32> {
+pub(crate) fn dominant_tags(eval: &mut BatchEval<'_>, tags: &[u32], points: &[Vec3], stats: &mut Stats) -> Vec<f32> {
     material_weights(eval, tags.len(), points, stats)
         .iter()
         .map(|w| {
@@ -203,8 +198,7 @@ fn ambient_occlusion(
 ) -> Vec<f32> {
     let taps = ao.samples as usize;
     // tap distances along the normal, and their weights (falling off with distance)
-    let hs: Vec<f32> =
-        (0..taps).map(|i| 0.01 + ao.distance * (i as f32 + 1.0) / taps as f32).collect();
+    let hs: Vec<f32> = (0..taps).map(|i| 0.01 + ao.distance * (i as f32 + 1.0) / taps as f32).collect();
     let ws: Vec<f32> = (0..taps).map(|i| 0.95f32.powi(i as i32)).collect();
     let norm: f32 = hs.iter().zip(&ws).map(|(h, w)| h * w).sum();
     let mut pts = Vec::with_capacity(p.len() * taps);

@@ -36,11 +36,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         anyhow::bail!("--plot needs --cull");
     }
     let (w, h) = parse_size(&a.size)?;
-    let names: Vec<String> = if a.scenes.is_empty() {
-        scenes::SCENES.iter().map(|s| s.0.to_string()).collect()
-    } else {
-        a.scenes.clone()
-    };
+    let names: Vec<String> =
+        if a.scenes.is_empty() { scenes::SCENES.iter().map(|s| s.0.to_string()).collect() } else { a.scenes.clone() };
     let pool = pool(a.threads)?;
     let mut rows = Vec::new();
     for name in &names {
@@ -164,14 +161,32 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
         println!("blobs-N at {w}x{h}, depth and normals (primary rays), fastest of {}", a.repeat.max(1));
         println!("{:>8} {:>12} {:>12} {:>9}", "spheres", "pruned ms", "unpruned ms", "speedup");
         for (n, on, off) in &rows {
-            println!("{:>8} {:>12.1} {:>12.1} {:>8.1}x", n, on.seconds * 1e3, off.seconds * 1e3, off.seconds / on.seconds.max(1e-9));
+            println!(
+                "{:>8} {:>12.1} {:>12.1} {:>8.1}x",
+                n,
+                on.seconds * 1e3,
+                off.seconds * 1e3,
+                off.seconds / on.seconds.max(1e-9)
+            );
         }
         println!();
         println!("showcase at {w}x{h}: field evaluations per primary ray");
         println!("  plain sphere tracing     {:>7.2}", per_ray(&p_plain));
-        println!("  pruned                   {:>7.2}  ({:.2} of plain)", per_ray(&p_pruned), per_ray(&p_pruned) / per_ray(&p_plain));
-        println!("  relaxed                  {:>7.2}  ({:.2} of plain)", per_ray(&p_relaxed), per_ray(&p_relaxed) / per_ray(&p_plain));
-        println!("  pruned and relaxed       {:>7.2}  ({:.2} of plain)", per_ray(&p_both), per_ray(&p_both) / per_ray(&p_plain));
+        println!(
+            "  pruned                   {:>7.2}  ({:.2} of plain)",
+            per_ray(&p_pruned),
+            per_ray(&p_pruned) / per_ray(&p_plain)
+        );
+        println!(
+            "  relaxed                  {:>7.2}  ({:.2} of plain)",
+            per_ray(&p_relaxed),
+            per_ray(&p_relaxed) / per_ray(&p_plain)
+        );
+        println!(
+            "  pruned and relaxed       {:>7.2}  ({:.2} of plain)",
+            per_ray(&p_both),
+            per_ray(&p_both) / per_ray(&p_plain)
+        );
         println!("showcase shaded ÷ primary-only time: {:.2}", shaded.seconds / primary.seconds.max(1e-9));
     }
     if let Some(path) = &a.plot {
@@ -184,9 +199,14 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
 fn plot_svg(rows: &[(usize, Stats, Stats)]) -> String {
     let (w, h, m) = (520.0f64, 320.0f64, 56.0f64);
     let xs: Vec<f64> = rows.iter().map(|r| (r.0 as f64).log10()).collect();
-    let all: Vec<f64> = rows.iter().flat_map(|r| [r.1.seconds, r.2.seconds]).map(|s| (s.max(1e-6) * 1e3).log10()).collect();
-    let (x0, x1) = (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
-    let (y0, y1) = (all.iter().cloned().fold(f64::INFINITY, f64::min).floor(), all.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil());
+    let all: Vec<f64> =
+        rows.iter().flat_map(|r| [r.1.seconds, r.2.seconds]).map(|s| (s.max(1e-6) * 1e3).log10()).collect();
+    let (x0, x1) =
+        (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+    let (y0, y1) = (
+        all.iter().cloned().fold(f64::INFINITY, f64::min).floor(),
+        all.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil(),
+    );
     let px = |x: f64| m + (x - x0) / (x1 - x0).max(1e-9) * (w - 2.0 * m);
     let py = |y: f64| h - m - (y - y0) / (y1 - y0).max(1e-9) * (h - 2.0 * m);
     let line = |sel: &dyn Fn(&(usize, Stats, Stats)) -> f64, color: &str| {
@@ -226,7 +246,11 @@ fn plot_svg(rows: &[(usize, Stats, Stats)]) -> String {
         d += 1.0;
     }
     svg += &format!("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">spheres (log)</text>", w / 2.0, h - 12.0);
-    svg += &format!("<text x=\"14\" y=\"{}\" transform=\"rotate(-90 14 {})\" text-anchor=\"middle\">ms per frame (log)</text>", h / 2.0, h / 2.0);
+    svg += &format!(
+        "<text x=\"14\" y=\"{}\" transform=\"rotate(-90 14 {})\" text-anchor=\"middle\">ms per frame (log)</text>",
+        h / 2.0,
+        h / 2.0
+    );
     svg += &line(&|r| r.2.seconds, "#c0392b");
     svg += &line(&|r| r.1.seconds, "#1f6fb2");
     svg += &format!("<text x=\"{}\" y=\"{}\" fill=\"#c0392b\">unpruned</text>", m + 10.0, m + 4.0);
@@ -278,7 +302,10 @@ fn primary_suite(a: &BenchArgs) -> Result<()> {
         );
         return Ok(());
     }
-    println!("sphere at {w}x{h}, depth mode (primary rays, hit at d < {}, max distance {}, {} steps)", c.scene.settings.march.hit_epsilon, c.scene.settings.march.max_distance, c.scene.settings.march.max_steps);
+    println!(
+        "sphere at {w}x{h}, depth mode (primary rays, hit at d < {}, max distance {}, {} steps)",
+        c.scene.settings.march.hit_epsilon, c.scene.settings.march.max_distance, c.scene.settings.march.max_steps
+    );
     println!("  packets, all threads      {:>8.2} Mrays/s  ({:.1} ms)", all.mrays_per_s(), all.seconds * 1e3);
     println!("  packets, one thread       {:>8.2} Mrays/s  ({:.1} ms)", one.mrays_per_s(), one.seconds * 1e3);
     println!("  one ray at a time, one    {:>8.2} Mrays/s  ({:.1} ms, {hits} hits)", mr(best), best * 1e3);

@@ -1,7 +1,7 @@
 //! The command-line interface: every subcommand and flag, documented for `--help`.
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
 use crate::figure_cmd::FigureArgs;
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
 /// Render and explore signed distance fields by sphere tracing.
@@ -199,9 +199,7 @@ pub struct BenchArgs {
 
 /// Parse `WIDTHxHEIGHT`.
 pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| anyhow::anyhow!("size must look like 640x480, got {s:?}"))?;
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| anyhow::anyhow!("size must look like 640x480, got {s:?}"))?;
     let w: u32 = w.trim().parse().map_err(|_| anyhow::anyhow!("size must look like 640x480, got {s:?}"))?;
     let h: u32 = h.trim().parse().map_err(|_| anyhow::anyhow!("size must look like 640x480, got {s:?}"))?;
     sdfray_render::check_size(w, h)?;

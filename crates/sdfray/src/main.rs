@@ -30,9 +30,8 @@ fn main() -> ExitCode {
         }
     };
     // no subcommand: render the showcase with every default
-    let command = cli.command.unwrap_or_else(|| {
-        cli::Cli::parse_from(["sdfray", "render"]).command.expect("render parses")
-    });
+    let command =
+        cli.command.unwrap_or_else(|| cli::Cli::parse_from(["sdfray", "render"]).command.expect("render parses"));
     let result = match command {
         cli::Command::Render(args) => render_cmd::run(&args),
         cli::Command::Scenes => {

@@ -1,0 +1,1077 @@
+//! API tests of `sdfray serve`: the real binary on a free loopback port, spoken
+//! to over plain HTTP/1.1 from a small client in this file. Every endpoint,
+//! every error status, the limits, the served file's watch and save, and a
+//! bounded loopback load test of the trace endpoint (its numbers go to
+//! BENCHMARKS.md; run it alone with
+//! `cargo test --release -p sdfray --test serve_api load -- --nocapture --test-threads=1`).
+//!
+//! A hand-written client rather than an HTTP crate: the tests must send
+//! malformed requests (wrong content types, oversized bodies, no Host, a
+//! foreign Origin) that a client library would refuse or repair.
+
+use serde_json::{Value, json};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+// ---- the server -----------------------------------------------------------------------
+
+struct Server {
+    child: Child,
+    port: u16,
+    stderr: PathBuf,
+}
+
+impl Server {
+    fn start(args: &[&str]) -> Server {
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let stderr = std::env::temp_dir().join(format!(
+            "sdfray-serve-{}-{}.err",
+            std::process::id(),
+            N.fetch_add(1, Ordering::Relaxed)
+        ));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_sdfray"))
+            .arg("serve")
+            .args(args)
+            .args(["--port", "0"])
+            .stdout(Stdio::piped())
+            .stderr(std::fs::File::create(&stderr).unwrap())
+            .spawn()
+            .expect("start sdfray serve");
+        let mut out = BufReader::new(child.stdout.take().unwrap());
+        let mut line = String::new();
+        out.read_line(&mut line).unwrap();
+        let port = line
+            .trim()
+            .strip_prefix("sdfray explorer: http://127.0.0.1:")
+            .or_else(|| line.trim().strip_prefix("sdfray explorer: http://[::1]:"))
+            .and_then(|r| r.trim_end_matches('/').parse().ok());
+        let Some(port) = port else {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("no URL in {line:?}: {}", std::fs::read_to_string(&stderr).unwrap_or_default());
+        };
+        // keep reading stdout so the server never blocks on a full pipe
+        std::thread::spawn(move || {
+            let mut sink = String::new();
+            let _ = out.read_to_string(&mut sink);
+        });
+        Server { child, port, stderr }
+    }
+
+    fn get(&self, path: &str) -> Resp {
+        request(self.port, "GET", path, &[], b"")
+    }
+
+    fn post(&self, path: &str, body: &Value) -> Resp {
+        request(self.port, "POST", path, &[("Content-Type", "application/json")], body.to_string().as_bytes())
+    }
+
+    fn put(&self, path: &str, body: &Value) -> Resp {
+        request(self.port, "PUT", path, &[("Content-Type", "application/json")], body.to_string().as_bytes())
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        let _ = std::fs::remove_file(&self.stderr);
+    }
+}
+
+// ---- a small HTTP/1.1 client ------------------------------------------------------------
+
+#[derive(Debug)]
+struct Resp {
+    status: u16,
+    headers: Vec<(String, String)>,
+    body: Vec<u8>,
+}
+
+impl Resp {
+    fn header(&self, name: &str) -> Option<&str> {
+        self.headers.iter().find(|(k, _)| k.eq_ignore_ascii_case(name)).map(|(_, v)| v.as_str())
+    }
+
+    fn json(&self) -> Value {
+        serde_json::from_slice(&self.body)
+            .unwrap_or_else(|e| panic!("not JSON ({e}): {}", String::from_utf8_lossy(&self.body)))
+    }
+
+    fn text(&self) -> String {
+        String::from_utf8_lossy(&self.body).into_owned()
+    }
+
+    /// The one-line reason of an error answer.
+    fn error(&self) -> String {
+        let v = self.json();
+        let e = v["error"].as_str().unwrap_or_else(|| panic!("no error field in {v}")).to_string();
+        assert!(!e.contains('\n'), "one line: {e:?}");
+        assert_eq!(self.header("content-type"), Some("application/json"));
+        e
+    }
+}
+
+fn raw(port: u16, head: &str, body: &[u8]) -> Resp {
+    let mut s = TcpStream::connect(("127.0.0.1", port)).expect("connect");
+    s.set_read_timeout(Some(Duration::from_secs(120))).unwrap();
+    s.write_all(head.as_bytes()).unwrap();
+    s.write_all(body).unwrap();
+    let mut buf = Vec::new();
+    s.read_to_end(&mut buf).unwrap();
+    parse(&buf).unwrap_or_else(|| panic!("bad response: {}", String::from_utf8_lossy(&buf)))
+}
+
+fn request(port: u16, method: &str, path: &str, headers: &[(&str, &str)], body: &[u8]) -> Resp {
+    let mut head = format!("{method} {path} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nConnection: close\r\n");
+    for (k, v) in headers {
+        head.push_str(&format!("{k}: {v}\r\n"));
+    }
+    if method != "GET" || !body.is_empty() {
+        head.push_str(&format!("Content-Length: {}\r\n", body.len()));
+    }
+    head.push_str("\r\n");
+    raw(port, &head, body)
+}
+
+fn parse(buf: &[u8]) -> Option<Resp> {
+    let end = buf.windows(4).position(|w| w == b"\r\n\r\n")?;
+    let head = std::str::from_utf8(&buf[..end]).ok()?;
+    let mut lines = head.split("\r\n");
+    let status = lines.next()?.split(' ').nth(1)?.parse().ok()?;
+    let headers: Vec<(String, String)> =
+        lines.filter_map(|l| l.split_once(':').map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))).collect();
+    let mut body = buf[end + 4..].to_vec();
+    let chunked = headers.iter().any(|(k, v)| k.eq_ignore_ascii_case("transfer-encoding") && v.contains("chunked"));
+    if chunked {
+        let mut out = Vec::new();
+        let mut rest = &body[..];
+        loop {
+            let nl = rest.windows(2).position(|w| w == b"\r\n")?;
+            let n = usize::from_str_radix(std::str::from_utf8(&rest[..nl]).ok()?.trim(), 16).ok()?;
+            if n == 0 {
+                break;
+            }
+            out.extend_from_slice(&rest[nl + 2..nl + 2 + n]);
+            rest = &rest[nl + 2 + n + 2..];
+        }
+        body = out;
+    }
+    Some(Resp { status, headers, body })
+}
+
+/// A keep-alive connection (for the load test).
+struct Conn {
+    r: BufReader<TcpStream>,
+    w: TcpStream,
+    port: u16,
+}
+
+impl Conn {
+    fn open(port: u16) -> Conn {
+        let s = TcpStream::connect(("127.0.0.1", port)).unwrap();
+        s.set_nodelay(true).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+        Conn { r: BufReader::new(s.try_clone().unwrap()), w: s, port }
+    }
+
+    fn post(&mut self, path: &str, body: &[u8]) -> Option<(u16, Vec<u8>)> {
+        let head = format!(
+            "POST {path} HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+            self.port,
+            body.len()
+        );
+        self.w.write_all(head.as_bytes()).ok()?;
+        self.w.write_all(body).ok()?;
+        let mut line = String::new();
+        self.r.read_line(&mut line).ok()?;
+        let status = line.split(' ').nth(1)?.parse().ok()?;
+        let mut len = 0;
+        loop {
+            line.clear();
+            self.r.read_line(&mut line).ok()?;
+            if line == "\r\n" {
+                break;
+            }
+            if let Some((k, v)) = line.split_once(':')
+                && k.eq_ignore_ascii_case("content-length")
+            {
+                len = v.trim().parse().ok()?;
+            }
+        }
+        let mut out = vec![0; len];
+        self.r.read_exact(&mut out).ok()?;
+        Some((status, out))
+    }
+}
+
+// ---- fixtures -------------------------------------------------------------------------
+
+fn temp_dir(name: &str) -> PathBuf {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let d = std::env::temp_dir().join(format!(
+        "sdfray-api-{name}-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn starter(name: &str) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes").join(format!("{name}.rhai"));
+    std::fs::read_to_string(path).unwrap()
+}
+
+fn stepping_request() -> Value {
+    json!({
+        "scene": { "circles": [{ "center": [0.8, 0.0], "radius": 0.9 }] },
+        "origin": [-1.4, -0.47],
+        "angle": 34.0,
+        "march": { "epsilon": 0.001, "max_steps": 64, "max_distance": 6.0 }
+    })
+}
+
+fn stats(r: &Resp) -> Value {
+    serde_json::from_str(r.header("x-sdfray-stats").expect("stats header")).unwrap()
+}
+
+fn assert_status(r: &Resp, status: u16, contains: &str) {
+    assert_eq!(r.status, status, "{}", r.text());
+    let e = r.error();
+    assert!(e.contains(contains), "{e:?} should contain {contains:?}");
+}
+
+// ---- the page -------------------------------------------------------------------------
+
+#[test]
+fn the_page_and_its_assets_are_embedded_with_no_outside_urls() {
+    let s = Server::start(&[]);
+    let page = s.get("/");
+    assert_eq!(page.status, 200);
+    assert_eq!(page.header("content-type"), Some("text/html; charset=utf-8"));
+    assert!(page.header("content-security-policy").unwrap().contains("default-src 'none'"));
+    assert!(page.text().contains("<title>sdfray explorer</title>"));
+    for (path, ct) in [
+        ("/app.js", "text/javascript; charset=utf-8"),
+        ("/style.css", "text/css; charset=utf-8"),
+        ("/favicon.svg", "image/svg+xml"),
+        ("/index.html", "text/html; charset=utf-8"),
+    ] {
+        let r = s.get(path);
+        assert_eq!(r.status, 200, "{path}");
+        assert_eq!(r.header("content-type"), Some(ct), "{path}");
+        assert_eq!(r.header("x-content-type-options"), Some("nosniff"));
+    }
+    // no CDN: the only absolute URL anywhere is the SVG namespace
+    for path in ["/", "/app.js", "/style.css", "/favicon.svg"] {
+        let t = s.get(path).text().replace("http://www.w3.org/2000/svg", "");
+        assert!(
+            !t.contains("http://") && !t.contains("https://") && !t.contains("//cdn"),
+            "{path} loads nothing from outside"
+        );
+    }
+}
+
+#[test]
+fn info_lists_the_scenes_the_figures_and_the_limits() {
+    let s = Server::start(&[]);
+    let r = s.get("/api/info");
+    assert_eq!(r.status, 200);
+    assert_eq!(r.header("cache-control"), Some("no-store"));
+    let v = r.json();
+    assert_eq!(v["served"], Value::Null);
+    assert_eq!(v["scenes"].as_array().unwrap().len(), sdfray_render::scenes::SCENES.len());
+    assert_eq!(v["figures"].as_array().unwrap().len(), 6);
+    assert_eq!(v["limits"]["rays"], 256);
+    assert_eq!(v["limits"]["concurrent_renders"], 2);
+    assert_eq!(v["limits"]["body_bytes"], 256 * 1024);
+}
+
+#[test]
+fn every_starter_script_is_its_standard_scene() {
+    let s = Server::start(&[]);
+    let r = s.get("/api/scenes");
+    assert_eq!(r.status, 200);
+    let v = r.json();
+    let list = v["scenes"].as_array().unwrap();
+    assert_eq!(list.len(), sdfray_render::scenes::SCENES.len());
+    for sc in list {
+        let name = sc["name"].as_str().unwrap();
+        // the script and the built-in Rust scene trace the same rays the same way
+        let a = s.post(
+            "/api/render",
+            &json!({ "script": sc["script"], "width": 40, "height": 24, "mode": "steps", "channel": "a" }),
+        );
+        let b = s
+            .post("/api/render", &json!({ "scene": name, "width": 40, "height": 24, "mode": "steps", "channel": "b" }));
+        assert_eq!(a.status, 200, "{name}: {}", a.text());
+        assert_eq!(b.status, 200, "{name}: {}", b.text());
+        let (sa, sb) = (stats(&a), stats(&b));
+        for key in ["hits", "rays", "max_steps", "steps_per_ray", "scene_camera", "lipschitz"] {
+            assert_eq!(sa[key], sb[key], "{name}: {key}");
+        }
+        assert_eq!(a.body, b.body, "{name}: the same steps");
+        // and shade them the same: materials, lights, sky, fog
+        let shaded = |src: Value| {
+            let mut req = json!({ "width": 40, "height": 24, "spp": 1, "channel": "c" });
+            req.as_object_mut().unwrap().extend(src.as_object().unwrap().clone());
+            let r = s.post("/api/render", &req);
+            assert_eq!(r.status, 200, "{name}: {}", r.text());
+            r.body
+        };
+        assert!(
+            shaded(json!({ "script": sc["script"] })) == shaded(json!({ "scene": name })),
+            "{name}: the same picture"
+        );
+    }
+    // the scene panel's 2D script is the article's circles-and-ground scene
+    let t = |scene: Value| {
+        s.post("/api/trace", &json!({ "scene": scene, "origin": [-2.4, 0.2], "angle": -5, "rays": 9, "spread": 60 }))
+            .json()
+    };
+    assert_eq!(
+        t(json!({ "script": v["scene_2d"] }))["traces"],
+        t(json!({ "builtin": "circles-and-ground" }))["traces"]
+    );
+}
+
+// ---- 2D: traces -------------------------------------------------------------------------
+
+#[test]
+fn trace_returns_the_librarys_trace() {
+    let s = Server::start(&[]);
+    let r = s.post("/api/trace", &stepping_request());
+    assert_eq!(r.status, 200, "{}", r.text());
+    let v = r.json();
+    assert_eq!(v["lipschitz"], 1.0);
+    assert_eq!(v["exactness"], "exact");
+    assert_eq!(v["method"], "sphere tracing");
+    let t = &v["traces"][0];
+    assert_eq!(t["outcome"], "hit");
+    // the same march, run here through the library
+    let field =
+        sdfray_figures::Field2::new(&sdfray_field::circle(0.9).translate(glam::Vec3::new(0.8, 0.0, 0.0))).unwrap();
+    let ray = sdfray_figures::Ray2::from_angle(glam::Vec2::new(-1.4, -0.47), 34.0);
+    let settings = sdfray_march::MarchSettings { max_distance: 6.0, max_steps: 64, ..Default::default() };
+    let lib = sdfray_figures::trace(&field, &ray, &settings).unwrap();
+    let samples = t["samples"].as_array().unwrap();
+    assert_eq!(t["steps"], lib.steps());
+    assert_eq!(samples.len(), lib.samples.len());
+    for (s, l) in samples.iter().zip(&lib.samples) {
+        assert_eq!(s["t"].as_f64().unwrap() as f32, l.t);
+        assert_eq!(s["d"].as_f64().unwrap() as f32, l.distance);
+        assert_eq!(s["r"].as_f64().unwrap() as f32, l.radius);
+        assert_eq!(s["step"].as_f64().unwrap() as f32, l.step);
+        assert_eq!([s["p"][0].as_f64().unwrap() as f32, s["p"][1].as_f64().unwrap() as f32], l.point.to_array());
+        // each ring touches the circle: the touch point lies on the surface
+        let q = glam::Vec2::new(s["touch"][0].as_f64().unwrap() as f32, s["touch"][1].as_f64().unwrap() as f32);
+        assert!(field.value(q).abs() < 1e-3, "touch point off the surface by {}", field.value(q));
+    }
+    assert!(samples.last().unwrap()["d"].as_f64().unwrap() < 0.001);
+    assert_eq!(v["counts"]["hit"], 1);
+    assert_eq!(t["skipped"].as_array().unwrap().len(), 0);
+}
+
+#[test]
+fn trace_fans_fixed_steps_and_lipschitz() {
+    let s = Server::start(&[]);
+    // the article's fan through circles and a ground line
+    let v = s
+        .post(
+            "/api/trace",
+            &json!({ "scene": { "builtin": "circles-and-ground" }, "origin": [-2.4, 0.2], "angle": -5, "rays": 9, "spread": 60 }),
+        )
+        .json();
+    let traces = v["traces"].as_array().unwrap();
+    assert_eq!(traces.len(), 9);
+    let c = &v["counts"];
+    assert_eq!(
+        c["hit"].as_u64().unwrap() + c["miss-max-distance"].as_u64().unwrap() + c["miss-max-steps"].as_u64().unwrap(),
+        9
+    );
+    // fixed steps jump through the thin wall; sphere tracing never does
+    let thin = |method: &str| {
+        s.post(
+            "/api/trace",
+            &json!({ "scene": { "builtin": "thin-wall" }, "origin": [-2.3, 0.1], "dir": [1.0, 0.03],
+                     "march": { "method": method, "step": 0.4, "max_distance": 4.6 } }),
+        )
+        .json()
+    };
+    let fixed = thin("fixed");
+    assert_eq!(fixed["method"], "fixed steps of 0.4");
+    assert!(!fixed["traces"][0]["skipped"].as_array().unwrap().is_empty(), "{fixed}");
+    let sphere = thin("sphere");
+    assert!(sphere["traces"][0]["skipped"].as_array().unwrap().is_empty());
+    assert_eq!(sphere["traces"][0]["outcome"], "hit");
+    let relaxed = thin("relaxed");
+    assert!(relaxed["method"].as_str().unwrap().starts_with("over-relaxed"));
+    // a squashed ellipse: L = 2.5, every ring is d / L
+    let e = s
+        .post(
+            "/api/trace",
+            &json!({ "scene": { "builtin": "squashed-ellipse" }, "origin": [-2.0, 1.0], "dir": [1.0, -0.6] }),
+        )
+        .json();
+    assert_eq!(e["lipschitz"], 2.5);
+    let s0 = &e["traces"][0]["samples"][0];
+    assert!((s0["r"].as_f64().unwrap() - s0["d"].as_f64().unwrap() / 2.5).abs() < 1e-6);
+    assert!(s0.get("touch").is_none(), "no touch points for a bound");
+    // shapes: boxes and a ground line; a ray straight down hits the ground
+    let g = s
+        .post(
+            "/api/trace",
+            &json!({ "scene": { "boxes": [{ "center": [3.0, 3.0], "half": [0.5, 0.25], "round": 0.1 }], "ground": -1.0 },
+                     "origin": [0.0, 0.0], "angle": -90 }),
+        )
+        .json();
+    let end = &g["traces"][0]["end"];
+    assert!((end[1].as_f64().unwrap() + 1.0).abs() < 0.01, "{end}");
+    // a 2D scene script
+    let sc = s
+        .post("/api/trace", &json!({ "scene": { "script": "circle(0.5).translate(1.0, 0.0, 0.0)" }, "origin": [-1.0, 0.0], "angle": 0 }))
+        .json();
+    assert_eq!(sc["traces"][0]["outcome"], "hit");
+    assert!((sc["traces"][0]["end"][0].as_f64().unwrap() - 0.5).abs() < 0.01);
+}
+
+#[test]
+fn trace_rejects_bad_requests_with_one_line_reasons() {
+    let s = Server::start(&[]);
+    let with = |patch: Value| {
+        let mut req = stepping_request();
+        for (k, v) in patch.as_object().unwrap() {
+            if v.is_null() {
+                req.as_object_mut().unwrap().remove(k);
+            } else {
+                req[k] = v.clone();
+            }
+        }
+        s.post("/api/trace", &req)
+    };
+    // malformed and mistyped: 400
+    let r = request(s.port, "POST", "/api/trace", &[("Content-Type", "application/json")], b"{\"scene\": ");
+    assert_status(&r, 400, "malformed JSON");
+    assert_status(&with(json!({ "origni": [0, 0] })), 400, "unknown field `origni`");
+    assert_status(&with(json!({ "origin": null })), 400, "missing field `origin`");
+    assert_status(&with(json!({ "origin": "left" })), 400, "bad request");
+    assert_status(&with(json!({ "rays": -3 })), 400, "bad request");
+    assert_status(&with(json!({ "march": { "method": "bisection" } })), 400, "unknown variant `bisection`");
+    // not JSON at all: 415
+    let r = request(
+        s.port,
+        "POST",
+        "/api/trace",
+        &[("Content-Type", "text/plain")],
+        stepping_request().to_string().as_bytes(),
+    );
+    assert_status(&r, 415, "application/json");
+    let r = request(s.port, "POST", "/api/trace", &[], stepping_request().to_string().as_bytes());
+    assert_eq!(r.status, 415);
+    // out of range: 422
+    assert_status(&with(json!({ "rays": 0 })), 422, "rays must be from 1 to 256");
+    assert_status(&with(json!({ "rays": 257 })), 422, "rays must be from 1 to 256");
+    assert_status(&with(json!({ "spread": 400 })), 422, "spread");
+    assert_status(&with(json!({ "march": { "max_steps": 1001 } })), 422, "max_steps must be from 1 to 1000");
+    assert_status(&with(json!({ "march": { "max_steps": 0 } })), 422, "max_steps");
+    assert_status(
+        &with(json!({ "rays": 256, "march": { "max_steps": 1000 } })),
+        422,
+        "rays × max_steps must be at most 65536",
+    );
+    assert_status(&with(json!({ "march": { "epsilon": 0 } })), 422, "epsilon");
+    assert_status(&with(json!({ "march": { "max_distance": -1 } })), 422, "max_distance");
+    assert_status(&with(json!({ "march": { "method": "fixed", "step": 0 } })), 422, "step");
+    assert_status(&with(json!({ "march": { "method": "relaxed", "omega": 2.5 } })), 422, "omega");
+    assert_status(&with(json!({ "origin": [1e9, 0] })), 422, "origin must be a finite number");
+    assert_status(&with(json!({ "angle": null, "dir": [0, 0] })), 422, "dir must not be zero");
+    assert_status(&with(json!({ "dir": [1, 0] })), 422, "not both");
+    assert_status(&with(json!({ "angle": null })), 422, "give the ray direction");
+    // scenes that fail: 422, scripts with their place
+    assert_status(&with(json!({ "scene": {} })), 422, "exactly one of builtin, script, or shapes");
+    assert_status(&with(json!({ "scene": { "builtin": "thin-wall", "ground": 0 } })), 422, "exactly one");
+    assert_status(&with(json!({ "scene": { "builtin": "donut" } })), 422, "unknown built-in 2D scene \"donut\"");
+    assert_status(
+        &with(json!({ "scene": { "circles": [{ "center": [0, 0], "radius": -1 }] } })),
+        422,
+        "radius must be positive",
+    );
+    let many: Vec<Value> = (0..65).map(|i| json!({ "center": [i, 0], "radius": 0.1 })).collect();
+    assert_status(&with(json!({ "scene": { "circles": many } })), 422, "at most 64 shapes");
+    let r = with(json!({ "scene": { "script": "let a = circle(0.5);\nlet b = circle(-2.0);\na | b" } }));
+    assert_status(&r, 422, "scene.rhai:2:9: circle: r must be positive");
+    let v = r.json();
+    assert_eq!((v["line"].as_u64(), v["col"].as_u64()), (Some(2), Some(9)));
+    assert_eq!(v["source_line"], "let b = circle(-2.0);");
+    let r = with(json!({ "scene": { "script": "let a = circle(0.5)\nlet b = ;" } }));
+    assert_eq!(r.status, 422);
+    assert!(r.json()["line"].as_u64().unwrap() >= 1);
+    assert_status(&with(json!({ "scene": { "script": "sphere(1.0)" } })), 422, "3D scene");
+    assert_status(&with(json!({ "scene": { "script": "loop { }" } })), 422, "scene.rhai");
+}
+
+// ---- 2D: the field, values, probes, figures ---------------------------------------------------
+
+#[test]
+fn field_backgrounds_are_bands_iso_lines_and_the_surface() {
+    let s = Server::start(&[]);
+    let r = s.post(
+        "/api/field",
+        &json!({ "scene": { "builtin": "unit-circle" }, "view": { "min": [-2, -1], "max": [2, 1] }, "size": [400, 200], "cell": 4 }),
+    );
+    assert_eq!(r.status, 200, "{}", r.text());
+    let v = r.json();
+    assert!((v["lo"].as_f64().unwrap() + 1.0).abs() < 0.05, "deepest inside ≈ −1");
+    assert_eq!(v["scale"], 100.0);
+    assert!(!v["bands"].as_array().unwrap().is_empty());
+    assert!(v["surface"].as_str().unwrap().starts_with('M'));
+    assert!(v["iso"].as_str().unwrap().contains('L'));
+    let legend = v["legend"].as_array().unwrap();
+    assert_eq!(legend[0]["from"], v["lo"]);
+    assert!(legend.windows(2).all(|w| w[0]["to"] == w[1]["from"]), "the legend is one bar");
+    assert!(v["levels"].as_array().unwrap().contains(&json!(0.0)));
+    // the view is widened to the size's aspect
+    let w = s.post("/api/field", &json!({ "scene": { "builtin": "unit-circle" }, "view": { "min": [-1, -1], "max": [1, 1] }, "size": [400, 200] })).json();
+    assert_eq!(w["view"], json!({ "min": [-2.0, -1.0], "max": [2.0, 1.0] }));
+    // no view: the scene's bounds with a margin
+    let fit = s
+        .post(
+            "/api/field",
+            &json!({ "scene": { "script": "figure(circle(1.0)).view([3.0, 0.0], 2.0)" }, "size": [200, 200] }),
+        )
+        .json();
+    assert_eq!(fit["view"], json!({ "min": [2.0, -1.0], "max": [4.0, 1.0] }));
+    // the limits
+    let f = |size: Value, cell: Value| {
+        s.post("/api/field", &json!({ "scene": { "builtin": "unit-circle" }, "size": size, "cell": cell }))
+    };
+    assert_status(&f(json!([8, 8]), json!(4)), 422, "size must be 16 to 4096");
+    assert_status(&f(json!([5000, 100]), json!(4)), 422, "size must be 16 to 4096");
+    assert_status(&f(json!([4096, 4096]), json!(1)), 422, "over the limit of 250000");
+    assert_status(&f(json!([400, 400]), json!(0.5)), 422, "cell must be from 1 to 32");
+    let bad_view = s.post(
+        "/api/field",
+        &json!({ "scene": { "builtin": "unit-circle" }, "view": { "min": [1, 1], "max": [1, 2] }, "size": [100, 100] }),
+    );
+    assert_status(&bad_view, 422, "view must have max above min");
+}
+
+#[test]
+fn values_and_probes() {
+    let s = Server::start(&[]);
+    let v = s
+        .post("/api/value", &json!({ "scene": { "builtin": "unit-circle" }, "points": [[0, 0], [2, 0], [0, 1]] }))
+        .json();
+    let vals: Vec<f64> = v["values"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!((vals[0] + 1.0).abs() < 1e-6 && (vals[1] - 1.0).abs() < 1e-6 && vals[2].abs() < 1e-6, "{vals:?}");
+    assert_status(
+        &s.post("/api/value", &json!({ "scene": { "builtin": "unit-circle" }, "points": [] })),
+        422,
+        "1 to 1024 points",
+    );
+    let many: Vec<Value> = (0..1025).map(|_| json!([0, 0])).collect();
+    assert_status(
+        &s.post("/api/value", &json!({ "scene": { "builtin": "unit-circle" }, "points": many })),
+        422,
+        "1 to 1024 points",
+    );
+    // a probe on the unit circle: the normal is the position
+    let p = s
+        .post("/api/probe", &json!({ "scene": { "builtin": "unit-circle" }, "point": [0.643, 0.766], "eps": 0.12 }))
+        .json();
+    let n = [p["normal"][0].as_f64().unwrap(), p["normal"][1].as_f64().unwrap()];
+    assert!((n[0] - 0.643).abs() < 0.01 && (n[1] - 0.766).abs() < 0.01, "{n:?}");
+    assert!((p["gradient_length"].as_f64().unwrap() - 1.0).abs() < 0.01);
+    assert!(p["error_degrees"].as_f64().unwrap() < 0.5);
+    assert_eq!(p["left"]["p"][1], p["point"][1]);
+    // snapping moves the point onto the surface
+    let p = s.post("/api/probe", &json!({ "scene": { "builtin": "unit-circle" }, "point": [2.0, 0.0] })).json();
+    assert!((p["point"][0].as_f64().unwrap() - 1.0).abs() < 1e-4 && p["value"].as_f64().unwrap().abs() < 1e-4);
+    let p = s
+        .post("/api/probe", &json!({ "scene": { "builtin": "unit-circle" }, "point": [2.0, 0.0], "snap": false }))
+        .json();
+    assert_eq!(p["point"], json!([2.0, 0.0]));
+    // near a corner a large ε drifts from the true normal
+    let corner = |eps: f64| {
+        s.post("/api/probe", &json!({ "scene": { "boxes": [{ "center": [0, 0], "half": [1.2, 0.7] }] }, "point": [1.15, 0.7], "eps": eps }))
+            .json()["error_degrees"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(corner(0.6) > 5.0 * corner(0.01).max(0.2), "{} vs {}", corner(0.6), corner(0.01));
+    assert_status(
+        &s.post("/api/probe", &json!({ "scene": { "builtin": "unit-circle" }, "point": [1, 0], "eps": 0 })),
+        422,
+        "eps must be positive",
+    );
+    assert_status(
+        &s.post("/api/probe", &json!({ "scene": { "builtin": "unit-circle" }, "point": [1, 0], "eps": 11 })),
+        422,
+        "at most 10",
+    );
+}
+
+#[test]
+fn figure_is_the_cli_figure() {
+    let s = Server::start(&[]);
+    for kind in sdfray_figures::FigureKind::ALL {
+        let r = s.post("/api/figure", &json!({ "kind": kind.name() }));
+        assert_eq!(r.status, 200, "{}", r.text());
+        assert_eq!(r.header("content-type"), Some("image/svg+xml"));
+        let lib = sdfray_figures::render(kind, &sdfray_figures::FigureOptions::default()).unwrap();
+        assert_eq!(r.text(), lib, "{}: the very figure `sdfray figure` draws", kind.name());
+    }
+    let r = s.post(
+        "/api/figure",
+        &json!({ "kind": "scene", "scene": { "circles": [{ "center": [0, 0], "radius": 0.5 }] }, "rays": 5, "size": [400, 300],
+                 "march": { "max_steps": 20 } }),
+    );
+    assert_eq!(r.status, 200);
+    assert_eq!(r.text().matches("<g class=\"ray ").count(), 5);
+    assert_status(&s.post("/api/figure", &json!({ "kind": "pie-chart" })), 422, "unknown figure \"pie-chart\"");
+    assert_status(&s.post("/api/figure", &json!({ "kind": "scene", "rays": 300 })), 422, "rays");
+    assert_status(&s.post("/api/figure", &json!({ "kind": "scene", "size": [3000, 3000] })), 422, "2048");
+}
+
+// ---- 3D ----------------------------------------------------------------------------------
+
+#[test]
+fn render_returns_a_png_with_stats() {
+    let s = Server::start(&[]);
+    let r = s.post("/api/render", &json!({ "scene": "sphere", "width": 64, "height": 36 }));
+    assert_eq!(r.status, 200, "{}", r.text());
+    assert_eq!(r.header("content-type"), Some("image/png"));
+    let (w, h, rgb) = sdfray_render::decode_png(&r.body).unwrap();
+    assert_eq!((w, h), (64, 36));
+    assert!(rgb.chunks(3).any(|p| p != &rgb[..3]), "not blank");
+    let st = stats(&r);
+    assert_eq!(st["rays"], 64 * 36);
+    assert!(st["hits"].as_u64().unwrap() > 0);
+    assert!(st["steps_per_ray"].as_f64().unwrap() > 1.0);
+    assert_eq!(st["cached"], false);
+    assert_eq!(st["scene_camera"]["fov"], 45.0);
+    let again = s.post("/api/render", &json!({ "scene": "sphere", "width": 64, "height": 36 }));
+    assert_eq!(stats(&again)["cached"], true);
+    assert_eq!(again.body, r.body, "deterministic");
+    // the camera override and every mode
+    let cam = json!({ "eye": [3.0, 2.0, -3.0], "target": [0.0, 1.0, 0.0] });
+    let moved = s.post("/api/render", &json!({ "scene": "sphere", "width": 64, "height": 36, "camera": cam }));
+    assert_eq!(moved.status, 200);
+    assert_ne!(moved.body, r.body);
+    assert_eq!(stats(&moved)["scene_camera"], st["scene_camera"], "the scene's own camera is reported");
+    for mode in ["shaded", "normals", "depth", "steps"] {
+        let m = s.post("/api/render", &json!({ "scene": "sphere", "width": 32, "height": 18, "mode": mode }));
+        assert_eq!(m.status, 200, "{mode}");
+    }
+    // a script, spp; a quick frame is 1 spp and the same picture
+    let sc = s.post("/api/render", &json!({ "script": starter("sphere"), "width": 32, "height": 18, "spp": 4 }));
+    assert_eq!(stats(&sc)["spp"], 4);
+    let quick = s.post(
+        "/api/render",
+        &json!({ "script": starter("sphere"), "width": 32, "height": 18, "spp": 4, "preview": true }),
+    );
+    assert_eq!((stats(&quick)["spp"].clone(), stats(&quick)["preview"].clone()), (json!(1), json!(true)));
+    let full = s.post("/api/render", &json!({ "script": starter("sphere"), "width": 32, "height": 18, "spp": 1 }));
+    let (_, _, a) = sdfray_render::decode_png(&quick.body).unwrap();
+    let (_, _, b) = sdfray_render::decode_png(&full.body).unwrap();
+    let differing = a.iter().zip(&b).filter(|(x, y)| x.abs_diff(**y) > 8).count();
+    assert!(differing <= a.len() / 50, "{differing} of {} channel values differ", a.len());
+    // orthographic zoom through view_height
+    let o = s.post(
+        "/api/render",
+        &json!({ "scene": "blobs-1000", "width": 16, "height": 16,
+        "camera": { "eye": [0.0, 0.0, -2.0], "target": [0.0, 0.0, 0.0], "view_height": 1.0 } }),
+    );
+    assert_eq!(o.status, 200);
+    assert_eq!(stats(&o)["scene_camera"]["view_height"], 2.0);
+}
+
+#[test]
+fn render_rejects_bad_requests() {
+    let s = Server::start(&[]);
+    let r = |body: Value| s.post("/api/render", &body);
+    assert_status(&r(json!({ "scene": "sphere", "width": 0, "height": 10 })), 422, "render size must be 1 to 2048");
+    assert_status(&r(json!({ "scene": "sphere", "width": 4000, "height": 10 })), 422, "render size");
+    assert_status(&r(json!({ "scene": "sphere", "width": 1921, "height": 1081 })), 422, "at most 2073600 pixels");
+    assert_status(
+        &r(json!({ "scene": "sphere", "width": 8, "height": 8, "spp": 17 })),
+        422,
+        "spp must be from 1 to 16",
+    );
+    assert_status(
+        &r(json!({ "scene": "sphere", "width": 8, "height": 8, "mode": "xray" })),
+        400,
+        "unknown variant `xray`",
+    );
+    assert_status(&r(json!({ "scene": "teapot", "width": 8, "height": 8 })), 422, "unknown standard scene \"teapot\"");
+    assert_status(&r(json!({ "width": 8, "height": 8 })), 422, "give a scene script");
+    assert_status(&r(json!({ "scene": "sphere", "script": "sphere(1.0)", "width": 8, "height": 8 })), 422, "not both");
+    assert_status(&r(json!({ "scene": "sphere", "width": 8, "height": 8, "channel": "" })), 422, "channel");
+    assert_status(&r(json!({ "scene": "sphere", "width": 8, "height": 8, "channel": "a b" })), 422, "channel");
+    let same = json!({ "eye": [0, 1, 0], "target": [0, 1, 0] });
+    assert_status(
+        &r(json!({ "scene": "sphere", "width": 8, "height": 8, "camera": same })),
+        422,
+        "eye and target must differ",
+    );
+    let both = json!({ "eye": [0, 1, -3], "target": [0, 1, 0], "fov": 40, "view_height": 2 });
+    assert_status(&r(json!({ "scene": "sphere", "width": 8, "height": 8, "camera": both })), 422, "not both");
+    let bad = r(json!({ "script": "let ball = sphere(1.0);\nscene(ball | flor)", "width": 8, "height": 8 }));
+    assert_status(&bad, 422, "scene.rhai:2:");
+    assert_eq!(bad.json()["line"], 2);
+    assert!(bad.error().contains("flor"));
+    assert_status(&r(json!({ "script": "circle(1.0)", "width": 8, "height": 8 })), 422, "2D figure");
+    let huge = format!("// {}\nsphere(1.0)", "x".repeat(206 * 1024));
+    assert_status(&r(json!({ "script": huge, "width": 8, "height": 8 })), 422, "over the limit of 204800 bytes");
+}
+
+/// A slow render: the terrain scene at a size that takes seconds.
+fn slow(channel: &str) -> Value {
+    json!({ "scene": "terrain", "width": 1280, "height": 720, "channel": channel })
+}
+
+#[test]
+fn a_superseded_render_is_cancelled_not_queued() {
+    let s = Server::start(&[]);
+    let port = s.port;
+    let old = std::thread::spawn(move || {
+        let r = request(
+            port,
+            "POST",
+            "/api/render",
+            &[("Content-Type", "application/json")],
+            slow("tab").to_string().as_bytes(),
+        );
+        (r, Instant::now())
+    });
+    std::thread::sleep(Duration::from_millis(400));
+    let sent = Instant::now();
+    let new = s.post("/api/render", &json!({ "scene": "sphere", "width": 32, "height": 18, "channel": "tab" }));
+    assert_eq!(new.status, 200, "{}", new.text());
+    let (r, done) = old.join().unwrap();
+    assert_status(&r, 409, "superseded");
+    // the old render stopped within a tile instead of running on (it takes far longer than this)
+    assert!(done.duration_since(sent) < Duration::from_secs(8), "cancelled after {:?}", done.duration_since(sent));
+    // other channels are independent
+    let a = s.post("/api/render", &json!({ "scene": "sphere", "width": 16, "height": 9, "channel": "one" }));
+    let b = s.post("/api/render", &json!({ "scene": "sphere", "width": 16, "height": 9, "channel": "two" }));
+    assert_eq!((a.status, b.status), (200, 200));
+}
+
+#[test]
+fn concurrent_renders_are_bounded() {
+    let s = Server::start(&["--queue-timeout", "2"]);
+    let port = s.port;
+    let busy: Vec<_> = ["x", "y"]
+        .into_iter()
+        .map(|ch| {
+            std::thread::spawn(move || {
+                request(
+                    port,
+                    "POST",
+                    "/api/render",
+                    &[("Content-Type", "application/json")],
+                    slow(ch).to_string().as_bytes(),
+                )
+            })
+        })
+        .collect();
+    std::thread::sleep(Duration::from_millis(500));
+    // both slots are taken: a third render waits for the queue timeout and is refused
+    let t0 = Instant::now();
+    let third = s.post("/api/render", &json!({ "scene": "sphere", "width": 16, "height": 9, "channel": "z" }));
+    assert_status(&third, 503, "render slots stayed busy for 2 s");
+    assert!(t0.elapsed() >= Duration::from_millis(1900));
+    // superseding the busy renders frees their slots (within a tile; the machine may be loaded)
+    for ch in ["x", "y"] {
+        let mut r = s.post("/api/render", &json!({ "scene": "sphere", "width": 16, "height": 9, "channel": ch }));
+        for _ in 0..3 {
+            if r.status != 503 {
+                break;
+            }
+            r = s.post("/api/render", &json!({ "scene": "sphere", "width": 16, "height": 9, "channel": ch }));
+        }
+        assert_eq!(r.status, 200, "{}", r.text());
+    }
+    for b in busy {
+        assert_eq!(b.join().unwrap().status, 409);
+    }
+}
+
+#[test]
+fn a_client_that_goes_away_frees_its_render_slot() {
+    let s = Server::start(&["--queue-timeout", "3"]);
+    // two slow renders whose clients hang up
+    for ch in ["gone-1", "gone-2"] {
+        let body = slow(ch).to_string();
+        let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+        let head = format!(
+            "POST /api/render HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+            s.port,
+            body.len()
+        );
+        c.write_all(head.as_bytes()).unwrap();
+        c.write_all(body.as_bytes()).unwrap();
+        std::thread::sleep(Duration::from_millis(300));
+        drop(c);
+    }
+    // their renders were cancelled, so a new one gets a slot well within the queue timeout
+    let r = s.post("/api/render", &json!({ "scene": "sphere", "width": 16, "height": 9, "channel": "here" }));
+    assert_eq!(r.status, 200, "{}", r.text());
+}
+
+// ---- limits, guards, routes ---------------------------------------------------------------------
+
+#[test]
+fn request_bodies_are_bounded() {
+    let s = Server::start(&[]);
+    let big = vec![b' '; 300 * 1024];
+    let r = request(s.port, "POST", "/api/trace", &[("Content-Type", "application/json")], &big);
+    assert_status(&r, 413, "over the limit of 262144 bytes");
+    // a body without a declared length is cut off at the limit too
+    let head = format!(
+        "POST /api/trace HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\nConnection: close\r\n\r\n",
+        s.port
+    );
+    let mut chunked = Vec::new();
+    for _ in 0..40 {
+        chunked.extend_from_slice(format!("{:x}\r\n", 8192).as_bytes());
+        chunked.extend_from_slice(&[b' '; 8192]);
+        chunked.extend_from_slice(b"\r\n");
+    }
+    chunked.extend_from_slice(b"0\r\n\r\n");
+    assert_status(&raw(s.port, &head, &chunked), 413, "over the limit");
+}
+
+#[test]
+fn other_sites_are_kept_out() {
+    let s = Server::start(&[]);
+    let body = stepping_request().to_string();
+    // DNS rebinding: a foreign Host
+    let r = raw(
+        s.port,
+        &format!("GET /api/info HTTP/1.1\r\nHost: evil.example:{}\r\nConnection: close\r\n\r\n", s.port),
+        b"",
+    );
+    assert_status(&r, 403, "is not this server");
+    // a cross-site request
+    let r = request(
+        s.port,
+        "POST",
+        "/api/trace",
+        &[("Content-Type", "application/json"), ("Origin", "http://evil.example")],
+        body.as_bytes(),
+    );
+    assert_status(&r, 403, "cross-origin");
+    let own = format!("http://127.0.0.1:{}", s.port);
+    let r = request(
+        s.port,
+        "POST",
+        "/api/trace",
+        &[("Content-Type", "application/json"), ("Origin", &own)],
+        body.as_bytes(),
+    );
+    assert_eq!(r.status, 200);
+    let r =
+        raw(s.port, &format!("GET /api/info HTTP/1.1\r\nHost: localhost:{}\r\nConnection: close\r\n\r\n", s.port), b"");
+    assert_eq!(r.status, 200);
+    // no Host at all
+    let r = raw(s.port, "GET /api/info HTTP/1.0\r\n\r\n", b"");
+    assert_eq!(r.status, 400);
+}
+
+#[test]
+fn unknown_routes_and_methods() {
+    let s = Server::start(&[]);
+    assert_status(&s.get("/api/nothing"), 404, "no such endpoint: GET /api/nothing");
+    assert_status(&s.get("/../../etc/passwd"), 404, "no such endpoint");
+    assert_status(&s.get("/api/trace"), 405, "GET is not allowed on /api/trace");
+    let r = request(s.port, "DELETE", "/api/source", &[], b"");
+    assert_status(&r, 405, "DELETE is not allowed");
+}
+
+// ---- the served file -------------------------------------------------------------------------------
+
+#[test]
+fn without_a_scene_file_there_is_no_source() {
+    let s = Server::start(&[]);
+    assert_status(&s.get("/api/source"), 404, "no scene file is served");
+    assert_status(&s.put("/api/source", &json!({ "text": "x", "version": 1 })), 404, "no scene file is served");
+}
+
+#[test]
+fn the_served_file_is_watched_and_saved_atomically() {
+    let dir = temp_dir("served");
+    let file = dir.join("scene.rhai");
+    let other = dir.join("other.rhai");
+    std::fs::write(&file, starter("sphere")).unwrap();
+    std::fs::write(&other, "// not served\n").unwrap();
+    let s = Server::start(&[file.to_str().unwrap()]);
+    let info = s.get("/api/info").json();
+    assert_eq!(info["served"]["name"], "scene.rhai");
+    assert_eq!(info["served"]["kind"], "scene");
+    let v = s.get("/api/source").json();
+    assert_eq!(v["text"], starter("sphere"));
+    let v1 = v["version"].as_u64().unwrap();
+    // a change on disk: the long poll answers with it
+    let port = s.port;
+    let waiter = std::thread::spawn(move || request(port, "GET", &format!("/api/source?wait={v1}"), &[], b"").json());
+    std::thread::sleep(Duration::from_millis(200));
+    std::fs::write(&file, "sphere(2.0)\n").unwrap();
+    let changed = waiter.join().unwrap();
+    assert_eq!(changed["text"], "sphere(2.0)\n");
+    let v2 = changed["version"].as_u64().unwrap();
+    assert!(v2 > v1);
+    // a long poll on an old version answers at once
+    let t0 = Instant::now();
+    assert_eq!(s.get(&format!("/api/source?wait={v1}")).json()["version"], v2);
+    assert!(t0.elapsed() < Duration::from_secs(2));
+    // saving from a stale version is refused; from the current one it writes the file
+    assert_status(
+        &s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": v1 })),
+        409,
+        "changed since version",
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "sphere(2.0)\n");
+    let saved = s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": v2 }));
+    assert_eq!(saved.status, 200, "{}", saved.text());
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "sphere(3.0)\n");
+    let v3 = saved.json()["version"].as_u64().unwrap();
+    assert!(v3 > v2);
+    std::thread::sleep(Duration::from_millis(600));
+    assert_eq!(s.get("/api/source").json()["version"], v3, "our own save is not a change on disk");
+    // only that file was touched: no temporary files left, the sibling untouched
+    let mut names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    assert_eq!(names, ["other.rhai", "scene.rhai"]);
+    assert_eq!(std::fs::read_to_string(&other).unwrap(), "// not served\n");
+    // bad requests
+    assert_status(&s.get("/api/source?wait=soon"), 400, "wait must be a version number");
+    assert_status(&s.get("/api/source?path=/etc/passwd"), 400, "unknown query parameter");
+    assert_status(&s.put("/api/source", &json!({ "text": "x" })), 400, "missing field `version`");
+    let huge = "x".repeat(210 * 1024);
+    assert_status(&s.put("/api/source", &json!({ "text": huge, "version": v3 })), 422, "over the limit");
+    // a file deleted on disk is reported, not fatal
+    std::fs::remove_file(&file).unwrap();
+    let gone = s.get(&format!("/api/source?wait={v3}")).json();
+    assert!(gone["text"].is_null() && gone["error"].as_str().unwrap().contains("cannot read"), "{gone}");
+    drop(s);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_command_line() {
+    let dir = temp_dir("cli");
+    let txt = dir.join("notes.txt");
+    std::fs::write(&txt, "hello").unwrap();
+    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_sdfray")).arg("serve").args(args).output().unwrap();
+    let o = run(&[txt.to_str().unwrap(), "--port", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("serves scene scripts (.rhai) only"));
+    let o = run(&["no-such-scene", "--port", "0"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no such scene file or standard scene"));
+    // a standard scene by name opens the 3D panel with it
+    let s = Server::start(&["columns"]);
+    assert_eq!(s.get("/api/info").json()["start_scene"], "columns");
+    // another address only with --host, and then with a warning
+    let s = Server::start(&["--host", "0.0.0.0"]);
+    std::thread::sleep(Duration::from_millis(100));
+    let err = std::fs::read_to_string(&s.stderr).unwrap();
+    assert!(err.contains("warning: listening on 0.0.0.0"), "{err}");
+    let quiet = Server::start(&[]);
+    assert_eq!(std::fs::read_to_string(&quiet.stderr).unwrap(), "");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+// ---- the load test ------------------------------------------------------------------------------------
+
+#[test]
+fn load_test_trace_endpoint_and_first_frame() {
+    const CONNECTIONS: usize = 4;
+    const REQUESTS: usize = 5000; // per connection
+    const TIME_LIMIT: Duration = Duration::from_secs(20);
+    let s = Server::start(&[]);
+    let port = s.port;
+    // a drag: the circle moves a little with every request
+    let start = Instant::now();
+    let workers: Vec<_> = (0..CONNECTIONS)
+        .map(|w| {
+            std::thread::spawn(move || {
+                let mut conn = Conn::open(port);
+                let (mut lat, mut errors) = (Vec::with_capacity(REQUESTS), 0usize);
+                for i in 0..REQUESTS {
+                    if start.elapsed() > TIME_LIMIT {
+                        break;
+                    }
+                    let x = 0.8 + 0.3 * ((i + 97 * w) as f32 * 0.05).sin();
+                    let mut req = stepping_request();
+                    req["scene"]["circles"][0]["center"] = json!([x, 0.1 * (i % 7) as f32]);
+                    let body = req.to_string();
+                    let t = Instant::now();
+                    match conn.post("/api/trace", body.as_bytes()) {
+                        Some((200, b)) if b.starts_with(b"{\"lipschitz\"") => lat.push(t.elapsed()),
+                        _ => {
+                            errors += 1;
+                            conn = Conn::open(port);
+                        }
+                    }
+                }
+                (lat, errors)
+            })
+        })
+        .collect();
+    let mut lat = Vec::new();
+    let mut errors = 0;
+    for w in workers {
+        let (l, e) = w.join().unwrap();
+        lat.extend(l);
+        errors += e;
+    }
+    let wall = start.elapsed();
+    lat.sort();
+    let pct = |p: f64| lat[((lat.len() as f64 * p) as usize).min(lat.len() - 1)].as_secs_f64() * 1e3;
+    let rps = lat.len() as f64 / wall.as_secs_f64();
+    println!(
+        "explorer load: POST /api/trace, {} requests over {CONNECTIONS} keep-alive connections in {:.2} s: \
+         {rps:.0} req/s, p50 {:.3} ms, p99 {:.3} ms, max {:.3} ms, {errors} errors",
+        lat.len(),
+        wall.as_secs_f64(),
+        pct(0.50),
+        pct(0.99),
+        pct(1.0),
+    );
+    assert_eq!(errors, 0);
+    assert!(lat.len() >= 1000, "only {} requests in the time limit", lat.len());
+    // the first 3D frame at 320×180 (script, compile, render, encode; a fresh server)
+    for scene in ["sphere", "showcase"] {
+        let fresh = Server::start(&[]);
+        // the page's quick frame: what a user sees first
+        let body = json!({ "script": starter(scene), "width": 320, "height": 180, "preview": true });
+        let t = Instant::now();
+        let r = fresh.post("/api/render", &body);
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        assert_eq!(r.status, 200);
+        let st = stats(&r);
+        println!(
+            "explorer first frame: {scene} 320x180, {ms:.1} ms round trip ({:.1} ms rendering, {:.1} ms in the server)",
+            st["render_ms"].as_f64().unwrap(),
+            st["total_ms"].as_f64().unwrap()
+        );
+        // the refined frame at the same size (the scene's spp, interval pruning on)
+        let t = Instant::now();
+        let r = fresh.post("/api/render", &json!({ "script": starter(scene), "width": 320, "height": 180 }));
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        assert_eq!(r.status, 200);
+        println!(
+            "explorer full frame: {scene} 320x180, {ms:.1} ms round trip ({:.1} ms rendering)",
+            stats(&r)["render_ms"].as_f64().unwrap()
+        );
+    }
+}

@@ -1,0 +1,321 @@
+// Browser tests of the explorer: `sdfray serve` in Debian's headless Chromium,
+// driven by Playwright (playwright-core: no browser download).
+//
+//   cargo build --release -p sdfray && node tests/browser/run.mjs
+//
+// Starts the release binary on a free loopback port with a temporary scene
+// file, runs every test in one fresh browser profile, writes a screenshot of
+// each panel to docs/explorer/, stops the server, and prints `N passed, M
+// failed` (exit status 1 if any failed). Environment: SDFRAY_BIN (the binary,
+// default target/release/sdfray), CHROMIUM (default /usr/bin/chromium),
+// SCREENSHOTS=0 to leave docs/explorer/ alone.
+
+import { chromium } from 'playwright-core';
+import { spawn } from 'node:child_process';
+import { mkdtempSync, rmSync, writeFileSync, readFileSync, copyFileSync, mkdirSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, dirname, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import assert from 'node:assert/strict';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const root = resolve(here, '..', '..');
+const BIN = process.env.SDFRAY_BIN || join(root, 'target', 'release', 'sdfray');
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+const SHOTS = process.env.SCREENSHOTS !== '0';
+const SHOT_DIR = join(root, 'docs', 'explorer');
+const TOTAL_LIMIT_MS = 300_000;
+
+const work = mkdtempSync(join(tmpdir(), 'sdfray-browser-'));
+const sceneFile = join(work, 'scene.rhai');
+copyFileSync(join(root, 'crates', 'sdfray', 'assets', 'scenes', 'showcase.rhai'), sceneFile);
+
+let server = null, context = null;
+const cleanup = async () => {
+  if (context) await context.close().catch(() => {});
+  if (server && server.exitCode === null) server.kill('SIGTERM');
+  rmSync(work, { recursive: true, force: true });
+};
+const watchdog = setTimeout(async () => {
+  console.error(`browser tests: over the time limit of ${TOTAL_LIMIT_MS / 1000} s, stopping`);
+  await cleanup();
+  console.log('0 passed, 1 failed');
+  process.exit(1);
+}, TOTAL_LIMIT_MS);
+
+// ---- the server -------------------------------------------------------------------------
+
+function startServer() {
+  return new Promise((ok, fail) => {
+    server = spawn(BIN, ['serve', sceneFile, '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '', err = '';
+    const t = setTimeout(() => fail(new Error(`the server printed no URL within 20 s: ${out}${err}`)), 20_000);
+    server.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
+      if (m) { clearTimeout(t); ok(m[0]); }
+    });
+    server.stderr.on('data', (d) => { err += d; });
+    server.on('error', (e) => { clearTimeout(t); fail(new Error(`cannot start ${BIN}: ${e.message}`)); });
+    server.on('exit', (code) => { clearTimeout(t); fail(new Error(`the server exited (${code}): ${err}`)); });
+  });
+}
+
+// ---- helpers ----------------------------------------------------------------------------
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+async function until(what, fn, ms = 10_000) {
+  const end = Date.now() + ms;
+  let last;
+  for (;;) {
+    try { const v = await fn(); if (v) return v; } catch (e) { last = e; }
+    if (Date.now() > end) throw new Error(`timed out waiting for ${what}${last ? `: ${last.message}` : ''}`);
+    await sleep(50);
+  }
+}
+
+async function center(page, selector) {
+  const b = await page.locator(selector).first().boundingBox();
+  assert.ok(b, `${selector} is on screen`);
+  return [b.x + b.width / 2, b.y + b.height / 2];
+}
+
+async function drag(page, from, to, steps = 12) {
+  await page.mouse.move(from[0], from[1]);
+  await page.mouse.down();
+  for (let i = 1; i <= steps; i++) {
+    await page.mouse.move(from[0] + (to[0] - from[0]) * i / steps, from[1] + (to[1] - from[1]) * i / steps);
+    await sleep(16);
+  }
+  await page.mouse.up();
+}
+
+async function open(page, url, panel) {
+  await page.goto(`${url}#${panel}`);
+  await until('the page to start', () => page.evaluate(() => document.body.dataset.ready === 'true'));
+  await until(`the ${panel} panel`, () => page.evaluate((p) => document.body.dataset.panel === p, panel));
+}
+
+async function shot(page, name) {
+  if (!SHOTS) return;
+  mkdirSync(SHOT_DIR, { recursive: true });
+  await sleep(150);
+  await page.screenshot({ path: join(SHOT_DIR, `${name}.png`), fullPage: false });
+}
+
+// Mean and spread of the canvas pixels (a blank canvas has no spread).
+async function canvasStats(page) {
+  return page.evaluate(() => {
+    const c = document.getElementById('render-canvas');
+    if (!c.width || !c.height) return { w: 0, h: 0, mean: 0, sd: 0, frames: 0 };
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let s = 0, s2 = 0, n = 0;
+    for (let i = 0; i < d.length; i += 16) { const v = (d[i] + d[i + 1] + d[i + 2]) / 3; s += v; s2 += v * v; n++; }
+    const mean = s / n;
+    return { w: c.width, h: c.height, mean, sd: Math.sqrt(Math.max(0, s2 / n - mean * mean)), frames: +(c.dataset.frames || 0), last: c.dataset.last };
+  });
+}
+
+const stepCount = (page) => page.locator('#step-count').getAttribute('data-steps').then(Number);
+
+// ---- the tests --------------------------------------------------------------------------
+
+const tests = [];
+const test = (name, fn) => tests.push({ name, fn });
+
+test('the page loads with four panels and no script errors', async ({ page, url, errors }) => {
+  await open(page, url, 'stepping');
+  assert.equal(await page.title(), 'sdfray explorer');
+  assert.equal(await page.locator('.tabs a').count(), 4);
+  await until('the first trace', async () => (await stepCount(page)) > 0);
+  await until('the field background', () => page.locator('#step-svg .surface').count());
+  assert.match(await page.locator('#served-badge').innerText(), /scene\.rhai/);
+  assert.deepEqual(errors, []);
+});
+
+test('stepping: dragging the circle changes the step count', async ({ page, url }) => {
+  await open(page, url, 'stepping');
+  await until('the first trace', async () => (await stepCount(page)) > 0);
+  const before = await stepCount(page);
+  const outcome = await page.locator('#step-count').getAttribute('data-outcome');
+  assert.equal(outcome, 'hit');
+  const c = await center(page, '#step-svg [data-drag=circle]');
+  // move the circle up and out of the ray's way: the ray misses and takes another number of steps
+  await drag(page, c, [c[0] + 10, c[1] - 190]);
+  await until('a new step count', async () => (await stepCount(page)) !== before);
+  const after = await stepCount(page);
+  assert.notEqual(after, before, `steps before ${before}, after ${after}`);
+  // the readout and the drawing agree with the trace
+  assert.equal(await page.locator('#step-svg g.ray').getAttribute('data-steps'), String(after));
+  assert.ok((await page.locator('#step-svg circle.ring').count()) > 0);
+  // put it back for the screenshot: the article's figure, rings converging on the circle
+  await page.click('#step-reset');
+  await until('the reset trace', async () => (await stepCount(page)) === before);
+  await page.mouse.move(...(await center(page, '#step-svg [data-drag=circle]')));
+  await until('the cursor value', async () => (await page.locator('#step-cursor').innerText()).includes('='));
+  await shot(page, 'stepping');
+});
+
+test('stepping: step-by-step mode shows one ring and the update rule', async ({ page, url }) => {
+  await open(page, url, 'stepping');
+  await until('the first trace', async () => (await stepCount(page)) > 0);
+  await page.check('#step-mode');
+  assert.equal(await page.locator('#step-svg circle.ring').count(), 1);
+  await page.click('#step-next');
+  await until('step 1', async () => (await page.locator('#step-math').innerText()).includes('p₂ = p₁ + d(p₁)·r̂'));
+  await shot(page, 'stepping-steps');
+  await page.click('#step-next');
+  const math = await page.locator('#step-math').innerText();
+  assert.match(math, /p₂ = \(/);
+  assert.match(math, /p₃ = p₂ \+ d\(p₂\)·r̂/);
+  assert.equal(await page.locator('#step-svg circle.ring').count(), 1);
+  await page.click('#step-method button[data-value=fixed]');
+  await until('fixed steps', async () => (await page.locator('#step-math').innerText()).includes('s·r̂'));
+});
+
+test('scene: the ray-count slider sets the number of rays drawn', async ({ page, url }) => {
+  await open(page, url, 'scene');
+  await until('the default fan', async () => (await page.locator('#scene-svg g.ray').count()) === 9);
+  for (const n of [3, 17]) {
+    await page.locator('#scene-rays').fill(String(n));
+    await until(`${n} rays`, async () => (await page.locator('#scene-svg g.ray').count()) === n);
+  }
+  const hits = Number(await page.locator('#scene-n-hit').innerText());
+  const dist = Number(await page.locator('#scene-n-dist').innerText());
+  const steps = Number(await page.locator('#scene-n-steps').innerText());
+  assert.equal(hits + dist + steps, 17);
+  await page.locator('#scene-rays').fill('13');
+  await until('13 rays', async () => (await page.locator('#scene-svg g.ray').count()) === 13);
+  await until('the field background', () => page.locator('#scene-svg .surface').count());
+  await shot(page, 'scene');
+});
+
+test('scene: a broken scene script shows its error with the line', async ({ page, url }) => {
+  await open(page, url, 'scene');
+  await until('the default fan', async () => (await page.locator('#scene-svg g.ray').count()) === 9);
+  const ta = page.locator('#scene-editor textarea');
+  await ta.fill('let a = circle(0.5);\nlet b = circle(-1.0);\na | b\n');
+  const box = page.locator('#scene-error');
+  await until('the error', () => box.isVisible());
+  const text = await box.innerText();
+  assert.match(text, /line 2, col \d+/);
+  assert.match(text, /r must be positive/);
+  assert.equal(await page.locator('#scene-editor .gutter .bad').innerText(), '2');
+  // the last good drawing stays
+  assert.equal(await page.locator('#scene-svg g.ray').count(), 9);
+  await ta.fill('circle(0.8).translate(0.5, 0.2, 0.0) | half_plane([0.0, 1.0], 0.9)\n');
+  await until('the error to clear', async () => !(await box.isVisible()));
+});
+
+test('normal: dragging the point moves it along the surface', async ({ page, url }) => {
+  await open(page, url, 'normal');
+  await until('the probes', async () => (await page.locator('#normal-svg circle.probe').count()) === 4);
+  const n0 = await page.locator('#nv-normal').innerText();
+  const p = await center(page, '#normal-point-handle');
+  await drag(page, p, [p[0] - 160, p[1] + 20]);
+  await until('a new normal', async () => (await page.locator('#nv-normal').innerText()) !== n0);
+  // the point stays on the unit circle: |n| = 1 and the gradient length is 1
+  assert.match(await page.locator('#nv-len').innerText(), /^(0\.99|1\.00)/);
+  // a large ε spoils the estimate near a corner
+  await page.selectOption('#normal-shape', 'box');
+  await page.locator('#normal-eps').fill('-0.2');
+  await until('a visible error', async () => parseFloat(await page.locator('#nv-error').innerText()) > 1);
+  await page.selectOption('#normal-shape', 'unit-circle');
+  await page.locator('#normal-eps').fill('-0.92');
+  await until('the probes', async () => (await page.locator('#normal-svg circle.probe').count()) === 4);
+  await sleep(300);
+  await shot(page, 'normal');
+});
+
+test('3D: the preview renders and the canvas is not blank', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a full frame', async () => (await canvasStats(page)).last === 'full', 60_000);
+  const s = await canvasStats(page);
+  assert.ok(s.w > 100 && s.h > 50, `canvas ${s.w}x${s.h}`);
+  assert.ok(s.sd > 10, `the canvas is blank (mean ${s.mean}, sd ${s.sd})`);
+  assert.match(await page.locator('#render-stats').innerText(), /steps\/ray \d/);
+  // orbit: a drag re-renders
+  const frames = s.frames;
+  const c = await center(page, '#render-canvas');
+  await drag(page, c, [c[0] + 80, c[1] + 10], 6);
+  await until('a new frame', async () => (await canvasStats(page)).frames > frames, 30_000);
+  await page.dblclick('#render-canvas');
+  await until('a full frame', async () => (await canvasStats(page)).last === 'full', 60_000);
+  await shot(page, 'render');
+});
+
+test('3D: a broken scene shows its line while the last image stays', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const ta = page.locator('#render-editor textarea');
+  const good = await ta.inputValue();
+  await ta.fill('let ball = sphere(1.0);\nlet floor = plane(0.0);\nscene(ball | flor)\n');
+  const box = page.locator('#render-error');
+  await until('the error', () => box.isVisible(), 20_000);
+  assert.match(await box.innerText(), /line 3, col \d+/);
+  assert.match(await box.innerText(), /flor/);
+  const s = await canvasStats(page);
+  assert.ok(s.sd > 10, 'the last good image stays');
+  await shot(page, 'render-error');
+  await ta.fill(good);
+  await until('the error to clear', async () => !(await box.isVisible()), 30_000);
+});
+
+test('3D: the served file reloads when it changes on disk, and Save writes it', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const ta = page.locator('#render-editor textarea');
+  const text = readFileSync(sceneFile, 'utf8');
+  const changed = text.replace('torus(0.6, 0.15)', 'torus(0.7, 0.12)');
+  assert.notEqual(changed, text);
+  writeFileSync(sceneFile, changed);
+  await until('the reload', async () => (await ta.inputValue()) === changed, 15_000);
+  await ta.fill(`${changed}// saved from the browser\n`);
+  await page.click('#render-save');
+  await until('the save', () => readFileSync(sceneFile, 'utf8').endsWith('// saved from the browser\n'), 10_000);
+  await until('a clean state', async () => (await page.locator('#render-save').innerText()) === 'Saved');
+  writeFileSync(sceneFile, text);
+  await until('the reload', async () => (await ta.inputValue()) === text, 15_000);
+});
+
+// ---- run --------------------------------------------------------------------------------
+
+let passed = 0, failed = 0;
+try {
+  const url = await startServer();
+  context = await chromium.launchPersistentContext(join(work, 'profile'), {
+    executablePath: CHROMIUM,
+    headless: true,
+    args: [
+      '--headless', '--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--no-first-run',
+    ],
+    viewport: { width: 1360, height: 860 },
+    deviceScaleFactor: 1,
+  });
+  for (const t of tests) {
+    const page = await context.newPage();
+    const errors = [];
+    page.on('pageerror', (e) => errors.push(e.message));
+    page.on('console', (m) => { if (m.type() === 'error' && !/409|Conflict/.test(m.text())) errors.push(m.text()); });
+    const t0 = Date.now();
+    try {
+      await t.fn({ page, url, errors });
+      passed++;
+      console.log(`ok   ${t.name} (${Date.now() - t0} ms)`);
+    } catch (e) {
+      failed++;
+      console.log(`FAIL ${t.name} (${Date.now() - t0} ms)\n     ${String(e && e.stack || e).split('\n').slice(0, 4).join('\n     ')}`);
+    }
+    await page.close();
+  }
+} catch (e) {
+  failed++;
+  console.log(`FAIL setup\n     ${e && e.message}`);
+} finally {
+  clearTimeout(watchdog);
+  await cleanup();
+}
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
