@@ -270,7 +270,8 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> b
                 let keep = !fail & !hit;
                 let t = ln.t[l];
                 // back in open space (the field grows again after a fallback): relax again
-                let reopen = !fail & !hit & (omega0 > 1.0) & (ln.omega[l] == 1.0) & (ln.steps[l] > 0) & (r > ln.last_r[l]);
+                let reopen =
+                    !fail & !hit & (omega0 > 1.0) & (ln.omega[l] == 1.0) & (ln.steps[l] > 0) & (r > ln.last_r[l]);
                 ln.omega[l] = if reopen { omega0 } else { ln.omega[l] };
                 // a relaxed step leaving the segment falls back to the plain one
                 let relaxed = r * ln.omega[l] * scale;
