@@ -122,24 +122,30 @@ fn shadow_rays(
     let mut t = vec![0.0f32; n];
     let mut ph = vec![1e20f32; n];
     let mut active: Vec<usize> = (0..n).collect();
-    let (mut xs, mut ys, mut zs, mut ds) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut ds: Vec<f32> = Vec::new();
     stats.secondary_rays += n as u64;
     for _ in 0..max_steps {
         if active.is_empty() {
             break;
         }
-        // gather the current sample of every active shadow ray
-        xs.clear();
-        ys.clear();
-        zs.clear();
-        for &i in &active {
-            let p = origins[i] + dirs[i] * t[i];
-            xs.push(p.x);
-            ys.push(p.y);
-            zs.push(p.z);
-        }
+        // evaluate the current sample of every active shadow ray, a block at a time,
+        // writing the points straight into the evaluator's inputs
         ds.resize(active.len(), 0.0);
-        eval.eval(&xs, &ys, &zs, &mut ds);
+        for (chunk, out) in active.chunks(sdfray_field::LANES).zip(ds.chunks_mut(sdfray_field::LANES)) {
+            {
+                let (xs, ys, zs) = eval.block_inputs();
+                for (l, &i) in chunk.iter().enumerate() {
+                    let p = origins[i] + dirs[i] * t[i];
+                    (xs[l], ys[l], zs[l]) = (p.x, p.y, p.z);
+                }
+                let last = chunk.len() - 1;
+                let (lx, ly, lz) = (xs[last], ys[last], zs[last]);
+                xs[chunk.len()..].fill(lx);
+                ys[chunk.len()..].fill(ly);
+                zs[chunk.len()..].fill(lz);
+            }
+            out.copy_from_slice(&eval.run_block(chunk.len())[..chunk.len()]);
+        }
         stats.evals += active.len() as u64;
         let mut keep = 0;
         for k in 0..active.len() {
