@@ -197,7 +197,7 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
 
 /// A log–log plot of render time against sphere count, pruned and unpruned.
 fn plot_svg(rows: &[(usize, Stats, Stats)]) -> String {
-    let (w, h, m) = (520.0f64, 320.0f64, 56.0f64);
+    let (w, h, m, ml) = (560.0f64, 320.0f64, 48.0f64, 100.0f64);
     let xs: Vec<f64> = rows.iter().map(|r| (r.0 as f64).log10()).collect();
     let all: Vec<f64> =
         rows.iter().flat_map(|r| [r.1.seconds, r.2.seconds]).map(|s| (s.max(1e-6) * 1e3).log10()).collect();
@@ -207,7 +207,7 @@ fn plot_svg(rows: &[(usize, Stats, Stats)]) -> String {
         all.iter().cloned().fold(f64::INFINITY, f64::min).floor(),
         all.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil(),
     );
-    let px = |x: f64| m + (x - x0) / (x1 - x0).max(1e-9) * (w - 2.0 * m);
+    let px = |x: f64| ml + (x - x0) / (x1 - x0).max(1e-9) * (w - ml - m);
     let py = |y: f64| h - m - (y - y0) / (y1 - y0).max(1e-9) * (h - 2.0 * m);
     let line = |sel: &dyn Fn(&(usize, Stats, Stats)) -> f64, color: &str| {
         let pts: Vec<String> = rows
@@ -227,8 +227,8 @@ fn plot_svg(rows: &[(usize, Stats, Stats)]) -> String {
         "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
     );
     // axes, decades and labels
-    svg += &format!("<line x1=\"{m}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#333\"/>", h - m, w - m, h - m);
-    svg += &format!("<line x1=\"{m}\" y1=\"{m}\" x2=\"{m}\" y2=\"{}\" stroke=\"#333\"/>", h - m);
+    svg += &format!("<line x1=\"{ml}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#333\"/>", h - m, w - m, h - m);
+    svg += &format!("<line x1=\"{ml}\" y1=\"{m}\" x2=\"{ml}\" y2=\"{}\" stroke=\"#333\"/>", h - m);
     for r in rows {
         let x = px((r.0 as f64).log10());
         svg += &format!("<text x=\"{x:.1}\" y=\"{}\" text-anchor=\"middle\">{}</text>", h - m + 18.0, r.0);
@@ -237,15 +237,15 @@ fn plot_svg(rows: &[(usize, Stats, Stats)]) -> String {
     while d <= y1 + 1e-9 {
         let y = py(d);
         svg += &format!(
-            "<line x1=\"{m}\" y1=\"{y:.1}\" x2=\"{}\" y2=\"{y:.1}\" stroke=\"#ddd\"/><text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
+            "<line x1=\"{ml}\" y1=\"{y:.1}\" x2=\"{}\" y2=\"{y:.1}\" stroke=\"#ddd\"/><text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
             w - m,
-            m - 6.0,
+            ml - 6.0,
             y + 4.0,
             format_ms(10f64.powf(d))
         );
         d += 1.0;
     }
-    svg += &format!("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">spheres (log)</text>", w / 2.0, h - 12.0);
+    svg += &format!("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">spheres (log)</text>", (ml + w - m) / 2.0, h - 12.0);
     svg += &format!(
         "<text x=\"14\" y=\"{}\" transform=\"rotate(-90 14 {})\" text-anchor=\"middle\">ms per frame (log)</text>",
         h / 2.0,
@@ -253,8 +253,8 @@ fn plot_svg(rows: &[(usize, Stats, Stats)]) -> String {
     );
     svg += &line(&|r| r.2.seconds, "#c0392b");
     svg += &line(&|r| r.1.seconds, "#1f6fb2");
-    svg += &format!("<text x=\"{}\" y=\"{}\" fill=\"#c0392b\">unpruned</text>", m + 10.0, m + 4.0);
-    svg += &format!("<text x=\"{}\" y=\"{}\" fill=\"#1f6fb2\">pruned</text>", m + 10.0, m + 20.0);
+    svg += &format!("<text x=\"{}\" y=\"{}\" fill=\"#c0392b\">unpruned</text>", ml + 10.0, m + 4.0);
+    svg += &format!("<text x=\"{}\" y=\"{}\" fill=\"#1f6fb2\">pruned</text>", ml + 10.0, m + 20.0);
     svg += "\n</svg>\n";
     svg
 }
