@@ -168,28 +168,7 @@ fn simplify_open(line: &[Vec2], tol: f32) -> Vec<Vec2> {
     let mut keep = vec![false; line.len()];
     keep[0] = true;
     keep[line.len() - 1] = true;
-    let mut stack = vec![(0, line.len() - 1)];
-    while let Some((a, b)) = stack.pop() {
-        let (mut worst, mut at) = (0.0f32, a);
-        for i in a + 1..b {
-            let ab = line[b] - line[a];
-            let h = if ab.length_squared() > 0.0 {
-                ((line[i] - line[a]).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let d = line[i].distance(line[a] + ab * h);
-            if d > worst {
-                worst = d;
-                at = i;
-            }
-        }
-        if worst > tol {
-            keep[at] = true;
-            stack.push((a, at));
-            stack.push((at, b));
-        }
-    }
+    crate::grid::refine(|i| line[i], &mut keep, vec![(0, line.len() - 1)], tol);
     (0..line.len()).filter(|&i| keep[i]).map(|i| line[i]).collect()
 }
 

@@ -296,8 +296,14 @@ pub fn simplify_loop(ring: &[Vec2], tol: f32) -> Vec<Vec2> {
     keep[0] = true;
     keep[far] = true;
     keep[ring.len()] = true;
-    let pt = |i: usize| ring[i % ring.len()];
-    let mut stack = vec![(0, far), (far, ring.len())];
+    refine(|i| ring[i % ring.len()], &mut keep, vec![(0, far), (far, ring.len())], tol);
+    (0..ring.len()).filter(|&i| keep[i]).map(|i| ring[i]).collect()
+}
+
+/// The Douglas–Peucker refinement shared by open lines and loops: split each span
+/// `(a, b)` at its point farthest from the chord while that is more than `tol`
+/// away, marking the split points in `keep`.
+pub(crate) fn refine(pt: impl Fn(usize) -> Vec2, keep: &mut [bool], mut stack: Vec<(usize, usize)>, tol: f32) {
     while let Some((a, b)) = stack.pop() {
         if b <= a + 1 {
             continue;
@@ -317,7 +323,6 @@ pub fn simplify_loop(ring: &[Vec2], tol: f32) -> Vec<Vec2> {
             stack.push((at, b));
         }
     }
-    (0..ring.len()).filter(|&i| keep[i]).map(|i| ring[i]).collect()
 }
 
 fn seg_distance(p: Vec2, a: Vec2, b: Vec2) -> f32 {

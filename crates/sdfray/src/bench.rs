@@ -245,7 +245,8 @@ fn plot_svg(rows: &[(usize, Stats, Stats)]) -> String {
         );
         d += 1.0;
     }
-    svg += &format!("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">spheres (log)</text>", (ml + w - m) / 2.0, h - 12.0);
+    svg +=
+        &format!("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">spheres (log)</text>", (ml + w - m) / 2.0, h - 12.0);
     svg += &format!(
         "<text x=\"14\" y=\"{}\" transform=\"rotate(-90 14 {})\" text-anchor=\"middle\">ms per frame (log)</text>",
         h / 2.0,

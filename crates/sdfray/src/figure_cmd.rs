@@ -109,6 +109,9 @@ pub struct FigureArgs {
     /// The part of the plane shown [default: the figure's, or fitted to the shapes given].
     #[arg(long, value_name = "X0,Y0,X1,Y1", allow_hyphen_values = true, value_parser = floats::<4>)]
     pub view: Option<[f32; 4]>,
+    /// Draw the 2D scene of a scene file (.rhai) instead of the built-in one.
+    #[arg(long, value_name = "FILE")]
+    pub scene_file: Option<std::path::PathBuf>,
 }
 
 /// Parse `N` comma-separated numbers.
@@ -141,6 +144,19 @@ fn scene_from_flags(a: &FigureArgs) -> Option<Sdf> {
 pub fn options(a: &FigureArgs) -> Result<FigureOptions> {
     let kind = a.kind.kind();
     let mut scene = scene_from_flags(a);
+    // a 2D scene file: its field, and its view unless --view says otherwise
+    let mut file_view = None;
+    if let Some(path) = &a.scene_file {
+        if scene.is_some() {
+            bail!("give --scene-file or shape flags (--circle, --box, --ground), not both");
+        }
+        let fig = sdfray_scene::load_2d(path, &sdfray_scene::Options::default()).map_err(|e| anyhow::anyhow!("{e}"))?;
+        file_view = fig.view.map(|v| {
+            let half = Vec2::splat(v.height * 0.5);
+            Rect::new(v.center - half, v.center + half)
+        });
+        scene = Some(fig.field);
+    }
     if let Some([sx, sy]) = a.stretch {
         if !(sx > 0.0 && sy > 0.0) {
             bail!("stretch factors must be positive, got {sx},{sy}");
@@ -157,7 +173,7 @@ pub fn options(a: &FigureArgs) -> Result<FigureOptions> {
     };
     Ok(FigureOptions {
         scene,
-        view: a.view.map(|[x0, y0, x1, y1]| Rect::new(Vec2::new(x0, y0), Vec2::new(x1, y1))),
+        view: a.view.map(|[x0, y0, x1, y1]| Rect::new(Vec2::new(x0, y0), Vec2::new(x1, y1))).or(file_view),
         size,
         origin: a.origin.map(v2),
         dir,

@@ -202,3 +202,33 @@ fn docs_figures_regenerate_identically() {
         assert!(md.contains(&format!("figures/{name}")), "docs/figures.md does not embed {name}");
     }
 }
+
+#[test]
+fn a_2d_scene_file_draws_in_every_figure() {
+    let dir = TempDir::new("scene-file");
+    let script = dir.join("two.rhai");
+    std::fs::write(
+        &script,
+        "figure(circle(0.5).translate(0.8, 0.2, 0.0) | half_plane([0.0, 1.0], 0.6)).view([0.0, 0.0], 3.0)\n",
+    )
+    .unwrap();
+    let s = script.to_str().unwrap();
+    let plain = ok(&["field"], &dir.join("plain.svg"));
+    for kind in ["stepping", "scene", "normal", "field", "fixed-vs-sphere", "overshoot"] {
+        let svg = ok(&[kind, "--scene-file", s], &dir.join(&format!("{kind}.svg")));
+        assert!(svg.starts_with("<svg") || svg.contains("<svg"), "{kind}: not an svg");
+    }
+    // the scene changes the picture
+    assert_ne!(std::fs::read_to_string(dir.join("field.svg")).unwrap(), plain);
+    // a 3D scene, a broken script, and a file together with shape flags are errors
+    let solid = dir.join("solid.rhai");
+    std::fs::write(&solid, "sphere(1.0)\n").unwrap();
+    let o = figure(&["field", "--scene-file", solid.to_str().unwrap()], &dir.join("x.svg"));
+    assert_eq!(o.status.code(), Some(2));
+    let broken = dir.join("broken.rhai");
+    std::fs::write(&broken, "circle(\n").unwrap();
+    let o = figure(&["field", "--scene-file", broken.to_str().unwrap()], &dir.join("y.svg"));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("broken.rhai:"), "{o:?}");
+    fails(&["field", "--scene-file", s, "--circle", "0,0,1"], &dir.join("z.svg"));
+}
