@@ -649,16 +649,7 @@ fn fixed_vs_sphere(r: &Resolved) -> Result<String, FigureError> {
                 squares: false,
             }
         };
-        draw::rings(&mut svg, &view, &r.field, t, &style, &mut Vec::new());
-        draw::ray(&mut svg, &view, t, &style);
-        draw::origin(&mut svg, &view, r.ray.origin, &[r.ray.dir]);
-        let skipped = skipped_surfaces(&r.field, t);
-        for p in &skipped {
-            draw::skipped_mark(&mut svg, &view, *p, "stepped over");
-        }
-        landed_inside(&mut svg, &view, &r.field, t);
-        svg.close("g");
-        draw::frame(&mut svg, &view);
+        let skipped = trace_panel(&mut svg, &view, r, t, &style);
         let mut text = format!("{}: {}", capitalize(&method_name(t.settings.method)), trace_summary(t));
         if !skipped.is_empty() {
             text.push_str(&format!(", stepping over {} surface{}", skipped.len(), plural(skipped.len())));
@@ -672,6 +663,23 @@ fn fixed_vs_sphere(r: &Resolved) -> Result<String, FigureError> {
     ];
     footer(&mut svg, &l, &info.expect("two panels"), &notes);
     Ok(svg.finish())
+}
+
+/// One traced ray in a comparison panel: its rings, the ray, its origin, marks where
+/// it stepped over or landed inside a surface; closes the panel's group and frames
+/// it. Returns the surfaces stepped over.
+fn trace_panel(svg: &mut Svg, view: &View, r: &Resolved, t: &Trace2, style: &TraceStyle) -> Vec<Vec2> {
+    draw::rings(svg, view, &r.field, t, style, &mut Vec::new());
+    draw::ray(svg, view, t, style);
+    draw::origin(svg, view, r.ray.origin, &[r.ray.dir]);
+    let skipped = skipped_surfaces(&r.field, t);
+    for p in &skipped {
+        draw::skipped_mark(svg, view, *p, "stepped over");
+    }
+    landed_inside(svg, view, &r.field, t);
+    svg.close("g");
+    draw::frame(svg, view);
+    skipped
 }
 
 fn overshoot(r: &Resolved) -> Result<String, FigureError> {
@@ -695,16 +703,7 @@ fn overshoot(r: &Resolved) -> Result<String, FigureError> {
             touch: false,
             squares: false,
         };
-        draw::rings(&mut svg, &view, &r.field, t, &style, &mut Vec::new());
-        draw::ray(&mut svg, &view, t, &style);
-        draw::origin(&mut svg, &view, r.ray.origin, &[r.ray.dir]);
-        let skipped = skipped_surfaces(&r.field, t);
-        for p in &skipped {
-            draw::skipped_mark(&mut svg, &view, *p, "stepped over");
-        }
-        landed_inside(&mut svg, &view, &r.field, t);
-        svg.close("g");
-        draw::frame(&mut svg, &view);
+        let skipped = trace_panel(&mut svg, &view, r, t, &style);
         let what = if i == 0 {
             format!("Ignoring L = {} (steps of d)", pretty(lip))
         } else {

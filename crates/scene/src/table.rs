@@ -203,21 +203,42 @@ fn internal(name: &str, i: usize) -> Fault {
     Fault { kind: ErrorKind::Arguments, message: format!("{name}: internal error: argument {i} has the wrong kind") }
 }
 
+/// Typed accessors for the checked arguments of a call: `call.f(0)`, `call.shape(1)`, …
+/// (the binding table has already checked each kind, so a mismatch is an internal error).
+macro_rules! accessors {
+    ($($name:ident: $var:ident -> $ty:ty,)*) => {
+        impl Call<'_> {
+            $(
+                pub fn $name(&self, i: usize) -> Result<$ty, Fault> {
+                    match self.args.get(i) {
+                        Some(Val::$var(v)) => Ok(v.clone()),
+                        _ => Err(internal(self.name, i)),
+                    }
+                }
+            )*
+        }
+    };
+}
+
+accessors! {
+    f: F -> f32,
+    i: I -> i64,
+    v3: V3 -> Vec3,
+    v2: V2 -> Vec2,
+    shape: Shape -> Sdf,
+    shapes: Shapes -> Vec<Sdf>,
+    noise: Noise -> Noise,
+    s: Str -> String,
+    map: Map -> rhai::Map,
+    light: Light -> Light,
+    lights: Lights -> Vec<Light>,
+    camera: Camera -> Camera,
+    v4: V4 -> glam::Vec4,
+    points: Points -> Vec<Vec2>,
+    any: Any -> Dynamic,
+}
+
 impl Call<'_> {
-    pub fn f(&self, i: usize) -> Result<f32, Fault> {
-        match self.args.get(i) {
-            Some(Val::F(v)) => Ok(*v),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn i(&self, i: usize) -> Result<i64, Fault> {
-        match self.args.get(i) {
-            Some(Val::I(v)) => Ok(*v),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
     /// A whole number that fits a `u32` (seeds, counts, iterations).
     pub fn u32(&self, i: usize, param: &str) -> Result<u32, Fault> {
         let v = self.i(i)?;
@@ -225,97 +246,6 @@ impl Call<'_> {
             kind: ErrorKind::Value,
             message: format!("{}: {param} must be a whole number from 0 to {}, got {v}", self.name, u32::MAX),
         })
-    }
-
-    pub fn v3(&self, i: usize) -> Result<Vec3, Fault> {
-        match self.args.get(i) {
-            Some(Val::V3(v)) => Ok(*v),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn v2(&self, i: usize) -> Result<Vec2, Fault> {
-        match self.args.get(i) {
-            Some(Val::V2(v)) => Ok(*v),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn shape(&self, i: usize) -> Result<Sdf, Fault> {
-        match self.args.get(i) {
-            Some(Val::Shape(v)) => Ok(v.clone()),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn shapes(&self, i: usize) -> Result<Vec<Sdf>, Fault> {
-        match self.args.get(i) {
-            Some(Val::Shapes(v)) => Ok(v.clone()),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn noise(&self, i: usize) -> Result<Noise, Fault> {
-        match self.args.get(i) {
-            Some(Val::Noise(v)) => Ok(v.clone()),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn s(&self, i: usize) -> Result<String, Fault> {
-        match self.args.get(i) {
-            Some(Val::Str(v)) => Ok(v.clone()),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn map(&self, i: usize) -> Result<rhai::Map, Fault> {
-        match self.args.get(i) {
-            Some(Val::Map(v)) => Ok(v.clone()),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn light(&self, i: usize) -> Result<Light, Fault> {
-        match self.args.get(i) {
-            Some(Val::Light(v)) => Ok(*v),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn lights(&self, i: usize) -> Result<Vec<Light>, Fault> {
-        match self.args.get(i) {
-            Some(Val::Lights(v)) => Ok(v.clone()),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn camera(&self, i: usize) -> Result<Camera, Fault> {
-        match self.args.get(i) {
-            Some(Val::Camera(v)) => Ok(*v),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn v4(&self, i: usize) -> Result<glam::Vec4, Fault> {
-        match self.args.get(i) {
-            Some(Val::V4(v)) => Ok(*v),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn points(&self, i: usize) -> Result<Vec<Vec2>, Fault> {
-        match self.args.get(i) {
-            Some(Val::Points(v)) => Ok(v.clone()),
-            _ => Err(internal(self.name, i)),
-        }
-    }
-
-    pub fn any(&self, i: usize) -> Result<Dynamic, Fault> {
-        match self.args.get(i) {
-            Some(Val::Any(v)) => Ok(v.clone()),
-            _ => Err(internal(self.name, i)),
-        }
     }
 
     fn this<T: Clone + 'static>(&self) -> Result<T, Fault> {
