@@ -61,6 +61,7 @@ pub fn simd_level() -> SimdLevel {
         {
             if is_x86_feature_detected!("avx512f")
                 && is_x86_feature_detected!("avx512vl")
+                && is_x86_feature_detected!("avx2")
                 && is_x86_feature_detected!("fma")
             {
                 return SimdLevel::Avx512;

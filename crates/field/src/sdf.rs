@@ -18,6 +18,9 @@ use glam::{Quat, Vec3};
 use std::fmt;
 use std::sync::Arc;
 
+/// The largest Lipschitz bound a field may have: steps of d/L shrink to nothing past it.
+pub const MAX_LIPSCHITZ: f32 = 1e6;
+
 /// Deepest nesting a field may have (bounds every recursion over the graph).
 pub const MAX_DEPTH: usize = 2048;
 
@@ -232,6 +235,15 @@ impl Sdf {
         let children = node_children(&node);
         if let Some(e) = children.iter().find_map(|c| c.error()) {
             return invalid(e.clone());
+        }
+        // a marcher divides its steps by L: beyond this bound it would never arrive
+        if !(lipschitz.is_finite() && lipschitz <= MAX_LIPSCHITZ) {
+            return invalid(FieldError::BadParam {
+                shape: node_name(&node),
+                param: "Lipschitz bound",
+                rule: "at most 1e6 (a smaller twist, bend, stretch, frequency or amplitude)",
+                value: format!("{lipschitz}"),
+            });
         }
         let depth = 1 + children.iter().map(|c| c.0.depth).max().unwrap_or(0);
         if depth > MAX_DEPTH {
@@ -814,6 +826,18 @@ impl Sdf {
 /// the largest singular value of `[[1, c], [0, 1]]`, `c/2 + √(1 + c²/4)`.
 fn warp_lipschitz(c: f32) -> f32 {
     c / 2.0 + (1.0 + c * c / 4.0).sqrt()
+}
+
+/// The API name of a node kind (for errors raised while building it).
+fn node_name(n: &Node) -> &'static str {
+    match n {
+        Node::Twist { .. } => "twist",
+        Node::Bend { .. } => "bend",
+        Node::Displace { .. } => "displace",
+        Node::ScaleXyz { .. } => "scale_xyz",
+        Node::Combine { op, .. } => op.name(),
+        _ => "shape",
+    }
 }
 
 pub(crate) fn node_children(n: &Node) -> Vec<&Sdf> {

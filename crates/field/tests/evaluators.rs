@@ -1418,3 +1418,13 @@ fn nesting_deeper_than_the_limit_is_an_error() {
     assert!(wide.depth() < 10);
     wide.check().unwrap();
 }
+
+#[test]
+fn fields_too_steep_to_march_are_errors() {
+    use sdfray_field::{Noise, sphere};
+    // L = ∞ or beyond MAX_LIPSCHITZ: steps of d/L would never arrive
+    assert!(sphere(1.0).twist(1e30).check().is_err());
+    assert!(sphere(1.0).displace(&Noise::perlin(0).frequency(1e38), 1.0).check().is_err());
+    assert!(sphere(1.0).scale_xyz(glam::Vec3::new(1e7, 1.0, 1.0)).check().is_err());
+    assert!(sphere(1.0).twist(2.0).check().is_ok());
+}

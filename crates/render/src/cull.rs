@@ -95,6 +95,10 @@ fn prunes(choices: &[Choice]) -> bool {
     choices.iter().any(|c| *c != Choice::Both)
 }
 
+/// The deepest subdivision (bounds the recursion: 24 levels split a 16k image to
+/// single pixels and depth by 2^24 or more).
+const MAX_LEVELS: u32 = 24;
+
 /// One cell of the subdivision: a pixel rectangle and a depth segment.
 #[derive(Clone, Copy, Debug)]
 struct Cell {
@@ -108,7 +112,14 @@ struct Cell {
 
 /// Subdivide `cell` with `tape`, appending the leaves that may hold surface.
 /// Large cells hand their children to rayon; small ones recurse in place.
-fn subdivide(tape: Arc<Tape>, cam: &CameraRays, c: Cell, cs: &CullSettings, budget: &AtomicUsize) -> Vec<Leaf> {
+fn subdivide(
+    tape: Arc<Tape>,
+    cam: &CameraRays,
+    c: Cell,
+    cs: &CullSettings,
+    budget: &AtomicUsize,
+    level: u32,
+) -> Vec<Leaf> {
     let (bx, width) = cell_box(cam, c.x0, c.y0, c.w, c.h, c.ta, c.tb, cs.margin);
     // bound the field over the cell, and keep the shorter tape that is exact inside it
     let (iv, pruned) = {
@@ -128,7 +139,16 @@ fn subdivide(tape: Arc<Tape>, cam: &CameraRays, c: Cell, cs: &CullSettings, budg
     let out_of_budget = budget.fetch_sub(1, Ordering::Relaxed) <= 1;
     let deep = c.tb - c.ta > cs.depth_ratio * width;
     let wide = c.w > cs.min_px || c.h > cs.min_px;
-    if tape.len() <= cs.short_tape || out_of_budget || (!deep && !wide) || iv.hi < 0.0 {
+    // leaves: short tapes, solid cells, the budget or depth spent (a cell at the eye
+    // stays "deep" however thin it gets), and bounds that are not numbers
+    let unbounded = !(iv.lo.is_finite() && iv.hi.is_finite());
+    if tape.len() <= cs.short_tape
+        || out_of_budget
+        || (!deep && !wide)
+        || iv.hi < 0.0
+        || unbounded
+        || level >= MAX_LEVELS
+    {
         return vec![Leaf { x0: c.x0, y0: c.y0, w: c.w, h: c.h, ta: c.ta, tb: c.tb, tape }];
     }
     // children: deep cells split in depth only; others split 2×2 in screen space,
@@ -156,9 +176,9 @@ fn subdivide(tape: Arc<Tape>, cam: &CameraRays, c: Cell, cs: &CullSettings, budg
         }
     }
     if c.w * c.h >= 64 * 64 {
-        kids.into_par_iter().flat_map_iter(|k| subdivide(tape.clone(), cam, k, cs, budget)).collect()
+        kids.into_par_iter().flat_map_iter(|k| subdivide(tape.clone(), cam, k, cs, budget, level + 1)).collect()
     } else {
-        kids.into_iter().flat_map(|k| subdivide(tape.clone(), cam, k, cs, budget)).collect()
+        kids.into_iter().flat_map(|k| subdivide(tape.clone(), cam, k, cs, budget, level + 1)).collect()
     }
 }
 
@@ -179,7 +199,7 @@ pub(crate) fn tile_leaves(
 ) -> Vec<Vec<Leaf>> {
     let budget = AtomicUsize::new(cs.max_cells);
     let leaves = if t_near <= t_far {
-        subdivide(tape.clone(), cam, Cell { x0: 0, y0: 0, w: width, h: height, ta: t_near, tb: t_far }, cs, &budget)
+        subdivide(tape.clone(), cam, Cell { x0: 0, y0: 0, w: width, h: height, ta: t_near, tb: t_far }, cs, &budget, 0)
     } else {
         Vec::new()
     };

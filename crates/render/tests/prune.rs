@@ -42,3 +42,24 @@ fn pruning_cuts_the_work_on_many_primitives() {
     // steps: pruning starts rays at the first cell that may hold surface
     assert!(pruned < plain, "pruned {pruned} evaluations, plain {plain}");
 }
+
+#[test]
+fn an_eye_touching_a_surface_does_not_recurse_forever() {
+    use glam::Vec3;
+    use sdfray_field::{Sdf, sphere};
+    use sdfray_render::{Camera, Scene};
+    // a long tape that does not prune near the eye, and an eye 3 mm from the surface:
+    // the cell at the eye stays deeper than wide however thin it gets
+    let mut s: Sdf = sphere(1.0);
+    for i in 0..20 {
+        let c = Vec3::new((i % 5) as f32 - 2.0, 0.8, (i / 5) as f32);
+        s = s.smooth_union(&sphere(0.3).translate(c), 0.3);
+    }
+    let scene = Scene::new(s).with_camera(Camera::look_at(Vec3::new(0.0, 0.0, -1.003), Vec3::ZERO, 40.0));
+    let c = scene.compile().expect("compiles");
+    for prune in [true, false] {
+        let o = RenderOptions { mode: Mode::Depth, prune, ..RenderOptions::new(48, 48) };
+        let f = render(&c, &o, &|_, _| {}).expect("renders");
+        assert!(f.stats.hits > 0);
+    }
+}

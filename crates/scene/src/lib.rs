@@ -179,6 +179,29 @@ pub fn load_2d(path: impl AsRef<Path>, opts: &Options) -> Result<Figure, SceneEr
     }
 }
 
+/// The most bytes a scene file (or an imported one) may have.
+pub const MAX_SCRIPT_BYTES: u64 = 16 * 1024 * 1024;
+
+/// Read a script: a regular file of at most [`MAX_SCRIPT_BYTES`] (so that
+/// `/dev/zero` or a huge file is an error, not a hang).
+pub(crate) fn read_script(path: &Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let f = std::fs::File::open(path)?;
+    let meta = f.metadata()?;
+    if !meta.is_file() {
+        return Err(std::io::Error::other("not a regular file"));
+    }
+    if meta.len() > MAX_SCRIPT_BYTES {
+        return Err(std::io::Error::other(format!("larger than {} MiB", MAX_SCRIPT_BYTES >> 20)));
+    }
+    let mut text = String::new();
+    f.take(MAX_SCRIPT_BYTES + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_SCRIPT_BYTES {
+        return Err(std::io::Error::other(format!("larger than {} MiB", MAX_SCRIPT_BYTES >> 20)));
+    }
+    Ok(text)
+}
+
 /// Load a scene file.
 pub fn load_with(path: impl AsRef<Path>, opts: &Options) -> Result<Loaded, SceneError> {
     let path = path.as_ref();
@@ -188,7 +211,7 @@ pub fn load_with(path: impl AsRef<Path>, opts: &Options) -> Result<Loaded, Scene
         err.files = vec![path.to_path_buf()];
         err
     };
-    let text = std::fs::read_to_string(path).map_err(io)?;
+    let text = read_script(path).map_err(io)?;
     let canonical = path.canonicalize().map_err(io)?;
     let folder = Folder {
         canonical: canonical.parent().map(Path::to_path_buf).unwrap_or_default(),

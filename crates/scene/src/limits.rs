@@ -10,6 +10,10 @@
 
 use std::fmt;
 
+/// The most `call_levels` and `expr_depth` may be raised to (measured: 2000 nested
+/// calls overflow the main thread's 8 MiB stack).
+pub const MAX_DEPTH_LIMIT: usize = 1000;
+
 /// The resource limits of one script run.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Limits {
@@ -155,8 +159,9 @@ impl Limits {
         let v_usize = usize::try_from(v).unwrap_or(usize::MAX);
         match limit {
             Limit::Operations => self.operations = v,
-            Limit::CallLevels => self.call_levels = v_usize.min(100_000),
-            Limit::ExprDepth => self.expr_depth = v_usize.min(100_000),
+            // deeper than about a thousand, Rhai's recursion outgrows the stack
+            Limit::CallLevels => self.call_levels = v_usize.min(MAX_DEPTH_LIMIT),
+            Limit::ExprDepth => self.expr_depth = v_usize.min(MAX_DEPTH_LIMIT),
             Limit::StringSize => self.string_size = v_usize,
             Limit::ArraySize => self.array_size = v_usize,
             Limit::MapSize => self.map_size = v_usize,

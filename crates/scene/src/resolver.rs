@@ -71,7 +71,7 @@ impl Resolver {
         if lock(&st.import_stack).contains(&canon) {
             return Err(fault(ErrorKind::Import, format!("cannot import \"{name}\": it imports itself"), pos));
         }
-        let text = std::fs::read_to_string(&canon).map_err(|e| {
+        let text = crate::read_script(&canon).map_err(|e| {
             fault(ErrorKind::Import, format!("cannot read {shown}: {}", crate::error::tidy(&e.to_string())), pos)
         })?;
         st.add_source(shown.clone(), canon.clone(), text.clone());

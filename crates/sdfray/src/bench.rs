@@ -109,6 +109,9 @@ pub fn run(a: &BenchArgs) -> Result<()> {
 /// `sdfray bench --cull`: what interval culling and tape pruning buy, side by side.
 fn cull_suite(a: &BenchArgs) -> Result<()> {
     let (w, h) = parse_size(&a.size)?;
+    if let Some(p) = &a.plot {
+        crate::output::check_output(p, &[])?;
+    }
     let pool = pool(a.threads)?;
     let normals = |prune| RenderOptions { mode: Mode::Normals, prune, ..RenderOptions::new(w, h) };
     // time against scene size: blobs-N, depth and normals, pruned and not

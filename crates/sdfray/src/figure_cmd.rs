@@ -8,7 +8,7 @@
 //! binary does IO. Rejected: shelling out to an external rasterizer, which
 //! the user may not have installed.
 
-use crate::output::write_atomic;
+use crate::output::{check_output, write_all_atomic};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use glam::{Vec2, Vec3};
@@ -200,18 +200,30 @@ pub fn rasterize(svg: &str) -> Result<Vec<u8>> {
     pixmap.encode_png().context("cannot encode the png image")
 }
 
+/// The most samples a figure may draw (each is a ring and a dot in the SVG).
+const MAX_FIGURE_STEPS: u32 = 10_000;
+
 /// Run `sdfray figure`.
 pub fn run(a: &FigureArgs) -> Result<()> {
-    let opts = options(a)?;
-    let svg = render(a.kind.kind(), &opts)?;
+    if a.max_steps.is_some_and(|n| n > MAX_FIGURE_STEPS) {
+        bail!("figures draw every sample: --max-steps must be at most {MAX_FIGURE_STEPS}");
+    }
     let png_path = a.output.with_extension("png");
     if a.png && png_path == a.output {
         bail!("with --png the output must be the .svg file, got {}", a.output.display());
     }
-    write_atomic(&a.output, svg.as_bytes(), &[])?;
+    // the scene file is an input: never written over
+    let inputs: Vec<std::path::PathBuf> = a.scene_file.iter().cloned().collect();
+    check_output(&a.output, &inputs)?;
     if a.png {
-        let png = rasterize(&svg)?;
-        write_atomic(&png_path, &png, &[])?;
+        check_output(&png_path, &inputs)?;
     }
-    Ok(())
+    let opts = options(a)?;
+    let svg = render(a.kind.kind(), &opts)?;
+    // rasterize first, then write both files together
+    let mut files = vec![(a.output.clone(), svg.clone().into_bytes())];
+    if a.png {
+        files.push((png_path, rasterize(&svg)?));
+    }
+    write_all_atomic(&files, &inputs)
 }

@@ -12,6 +12,22 @@ mod serve;
 use clap::Parser;
 use std::process::ExitCode;
 
+/// Let a closed stdout end the process quietly (`sdfray check x.rhai | head -0`), as
+/// for any Unix tool, instead of `println!` panicking on the broken pipe. Not for
+/// `serve`, whose sockets must survive clients that hang up.
+#[cfg(unix)]
+fn default_sigpipe() {
+    unsafe extern "C" {
+        fn signal(signum: i32, handler: usize) -> usize;
+    }
+    const SIGPIPE: i32 = 13;
+    const SIG_DFL: usize = 0;
+    // SAFETY: restoring the default action of one signal before any thread starts
+    unsafe {
+        signal(SIGPIPE, SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
     let cli = match cli::Cli::try_parse() {
         Ok(c) => c,
@@ -32,6 +48,10 @@ fn main() -> ExitCode {
     // no subcommand: render the showcase with every default
     let command =
         cli.command.unwrap_or_else(|| cli::Cli::parse_from(["sdfray", "render"]).command.expect("render parses"));
+    #[cfg(unix)]
+    if !matches!(command, cli::Command::Serve(_)) {
+        default_sigpipe();
+    }
     let result = match command {
         cli::Command::Render(args) => render_cmd::run(&args),
         cli::Command::Scenes => {

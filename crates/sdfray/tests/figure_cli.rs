@@ -232,3 +232,22 @@ fn a_2d_scene_file_draws_in_every_figure() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("broken.rhai:"), "{o:?}");
     fails(&["field", "--scene-file", s, "--circle", "0,0,1"], &dir.join("z.svg"));
 }
+
+#[test]
+fn a_figure_never_overwrites_its_scene_file() {
+    let dir = TempDir::new("no-overwrite");
+    let script = dir.join("s.rhai");
+    let text = "figure(circle(0.5))\n";
+    std::fs::write(&script, text).unwrap();
+    let s = script.to_str().unwrap();
+    fails(&["field", "--scene-file", s], &script);
+    assert_eq!(std::fs::read_to_string(&script).unwrap(), text);
+    // nor through the --png sibling
+    let png = dir.join("t.png");
+    std::fs::write(&png, "keep").unwrap();
+    let o = figure(&["field", "--scene-file", png.to_str().unwrap(), "--png"], &dir.join("t.svg"));
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&png).unwrap(), "keep");
+    // and figures that would draw a million samples are refused up front
+    fails(&["stepping", "--max-steps", "1000000"], &dir.join("big.svg"));
+}

@@ -238,3 +238,13 @@ fn watch_re_renders_on_every_change_and_keeps_the_last_good_image() {
         std::panic::resume_unwind(e);
     }
 }
+
+#[test]
+fn a_scene_that_is_not_a_regular_file_is_an_error_not_a_hang() {
+    for cmd in ["check", "render"] {
+        let o = run(&[cmd, "/dev/zero"]);
+        no_panic(&o);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {o:?}");
+        assert!(text(&o.stderr).contains("not a regular file"), "{cmd}: {}", text(&o.stderr));
+    }
+}
