@@ -140,8 +140,9 @@ fn subdivide(
     let deep = c.tb - c.ta > cs.depth_ratio * width;
     let wide = c.w > cs.min_px || c.h > cs.min_px;
     // leaves: short tapes, solid cells, the budget or depth spent (a cell at the eye
-    // stays "deep" however thin it gets), and bounds that are not numbers
-    let unbounded = !(iv.lo.is_finite() && iv.hi.is_finite());
+    // stays "deep" however thin it gets), and bounds that are not numbers (infinite
+    // bounds are normal in the upper levels and still split)
+    let unbounded = iv.lo.is_nan() || iv.hi.is_nan();
     if tape.len() <= cs.short_tape
         || out_of_budget
         || (!deep && !wide)

@@ -36,11 +36,12 @@ fn pruned_tracing_matches_plain_tracing_on_every_standard_scene() {
 
 #[test]
 fn pruning_cuts_the_work_on_many_primitives() {
-    let (_, plain) = depth("blobs-1000", false, 64, 64);
-    let (_, pruned) = depth("blobs-1000", true, 64, 64);
+    let (_, plain) = depth("blobs-1000", false, 192, 192);
+    let (_, pruned) = depth("blobs-1000", true, 192, 192);
     // evaluations of a pruned tape count the same as of the full one, so compare
     // steps: pruning starts rays at the first cell that may hold surface
-    assert!(pruned < plain, "pruned {pruned} evaluations, plain {plain}");
+    // (measured: about 0.6; a subdivision that stops early lands near 0.9)
+    assert!((pruned as f64) < 0.75 * plain as f64, "pruned {pruned} evaluations, plain {plain}");
 }
 
 #[test]
