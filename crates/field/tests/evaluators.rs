@@ -1428,3 +1428,31 @@ fn fields_too_steep_to_march_are_errors() {
     assert!(sphere(1.0).scale_xyz(glam::Vec3::new(1e7, 1.0, 1.0)).check().is_err());
     assert!(sphere(1.0).twist(2.0).check().is_ok());
 }
+
+#[test]
+fn smooth_blends_keep_tight_interval_bounds_over_wide_boxes() {
+    // the blend is written as min(a, b) minus a bulge of at most k/4, so however
+    // wide the box, the bound stays within k/4 of the plain union's (the mix form
+    // of the same polynomial lost it: a box 15 units from two spheres bounded
+    // below zero)
+    let a = sphere(1.0).translate(Vec3::new(-1.0, 1.0, 0.0));
+    let b = sphere(1.0).translate(Vec3::new(1.5, 1.0, 0.0));
+    let k = 0.5;
+    let smooth = a.smooth_union(&b, k).compile().unwrap();
+    let hard = a.union(&b).compile().unwrap();
+    let mut r = Pcg::new(0x5eed_b1e4);
+    for _ in 0..200 {
+        let c = Vec3::new(r.range(-20.0, 20.0), r.range(-20.0, 20.0), r.range(-20.0, 20.0));
+        let h = Vec3::splat(r.range(0.1, 8.0));
+        let bx = |t: &Tape| {
+            IntervalEval::new(t).eval(
+                Interval::new(c.x - h.x, c.x + h.x),
+                Interval::new(c.y - h.y, c.y + h.y),
+                Interval::new(c.z - h.z, c.z + h.z),
+            )
+        };
+        let (s, u) = (bx(&smooth), bx(&hard));
+        assert!(s.lo >= u.lo - k / 4.0 - 1e-4, "box at {c} ± {h}: smooth {s:?}, union {u:?}");
+        assert!(s.hi <= u.hi + 1e-4, "box at {c} ± {h}: smooth {s:?}, union {u:?}");
+    }
+}

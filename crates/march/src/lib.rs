@@ -21,9 +21,12 @@
 //! assert_eq!(samples.len() as u32, trace.steps);
 //! ```
 
+#[macro_use]
+mod lanes;
 mod packet;
 mod scalar;
 mod settings;
+mod shadow;
 mod state;
 mod trace;
 
@@ -31,5 +34,6 @@ pub use packet::PacketMarcher;
 pub use scalar::{Point, Ray, march};
 pub use sdfray_field::{GradientMethod, gradient, normal};
 pub use settings::{MAX_STEPS_LIMIT, MarchSettings, Method, SettingsError};
+pub use shadow::{Penumbra, ShadowRay, ShadowSettings, ShadowState, march_shadows};
 pub use state::{RayState, Step};
 pub use trace::{Outcome, Recorder, Sample, Trace};

@@ -19,6 +19,7 @@
 // lane loops index several structure-of-arrays fields by the same lane number
 #![allow(clippy::needless_range_loop)]
 
+use crate::lanes::F;
 use crate::scalar::Ray;
 use crate::settings::{MarchSettings, Method};
 use crate::trace::{Outcome, Trace};
@@ -31,44 +32,24 @@ pub struct PacketMarcher<'t> {
     eval: BatchEval<'t>,
 }
 
-type F = [f32; LANES];
-
-/// The rays in the block's lanes (lanes `0..n` are live), structure of arrays.
-struct Lanes {
-    ox: F,
-    oy: F,
-    oz: F,
-    dx: F,
-    dy: F,
-    dz: F,
-    t: F,
-    t_max: F,
-    omega: F,
-    last_t: F,
-    last_r: F,
-    last_step: F,
-    steps: [u32; LANES],
-    /// Steps spent before this march (evaluations = steps − steps0).
-    steps0: [u32; LANES],
-    ray: [u32; LANES],
-    /// 0 = marching, else the outcome code of the finished lane.
-    done: [u32; LANES],
-    n: usize,
+lanes! {
+    /// The rays in the block's lanes, structure of arrays.
+    struct Lanes {
+        f32: [ox, oy, oz, dx, dy, dz, t, t_max, omega, last_t, last_r, last_step],
+        u32: [
+            steps,
+            /// Steps spent before this march (evaluations = steps − steps0).
+            steps0,
+            ray,
+            /// 0 = marching, else the outcome code of the finished lane.
+            done,
+        ],
+    }
 }
 
 const HIT: u32 = 1;
 const MISS_DISTANCE: u32 = 2;
 const MISS_STEPS: u32 = 3;
-
-impl Lanes {
-    /// Move lane `from` into lane `to`.
-    fn copy_lane(&mut self, to: usize, from: usize) {
-        macro_rules! mv {
-            ($($f:ident),*) => { $( self.$f[to] = self.$f[from]; )* };
-        }
-        mv!(ox, oy, oz, dx, dy, dz, t, t_max, omega, last_t, last_r, last_step, steps, steps0, ray, done);
-    }
-}
 
 impl<'t> PacketMarcher<'t> {
     /// A marcher for `tape`.
@@ -109,26 +90,7 @@ impl<'t> PacketMarcher<'t> {
             Method::Relaxed { omega } => omega,
             _ => 1.0,
         };
-        let z = [0.0; LANES];
-        let mut ln = Lanes {
-            ox: z,
-            oy: z,
-            oz: z,
-            dx: z,
-            dy: z,
-            dz: z,
-            t: z,
-            t_max: z,
-            omega: z,
-            last_t: z,
-            last_r: z,
-            last_step: z,
-            steps: [0; LANES],
-            steps0: [0; LANES],
-            ray: [0; LANES],
-            done: [0; LANES],
-            n: 0,
-        };
+        let mut ln = Lanes::take();
         let mut next = 0usize;
         loop {
             // refill free lanes from the queue (rays that start past their range finish at once)
@@ -160,7 +122,7 @@ impl<'t> PacketMarcher<'t> {
             let level = sdfray_field::simd_level();
             {
                 let (xs, ys, zs) = self.eval.block_inputs();
-                points_mv(level, &ln, xs, ys, zs, w);
+                sample_points!(level, ln, xs, ys, zs, w);
             }
             // evaluate the block once
             let ds = *self.eval.run_block(w);
@@ -192,51 +154,11 @@ impl<'t> PacketMarcher<'t> {
                 ln.n -= 1;
             }
         }
+        Lanes::give(ln);
     }
 }
 
-/// Define `$name` that runs `$inner` compiled for the widest instruction set the
-/// CPU has (the batch kernel's multiversioning): `$inner` is `#[inline(always)]`,
-/// so each `#[target_feature]` wrapper gets its own vectorized copy.
-macro_rules! multiversion {
-    (fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty => $inner:ident) => {
-        fn $name(level: sdfray_field::SimdLevel, $($arg: $ty),*) -> $ret {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-                unsafe fn wide($($arg: $ty),*) -> $ret {
-                    $inner($($arg),*)
-                }
-                #[target_feature(enable = "avx2,fma")]
-                unsafe fn avx2($($arg: $ty),*) -> $ret {
-                    $inner($($arg),*)
-                }
-                match level {
-                    // SAFETY: the level was detected on this CPU
-                    sdfray_field::SimdLevel::Avx512 => return unsafe { wide($($arg),*) },
-                    // SAFETY: as above
-                    sdfray_field::SimdLevel::Avx2 => return unsafe { avx2($($arg),*) },
-                    sdfray_field::SimdLevel::Baseline => {}
-                }
-            }
-            let _ = level;
-            $inner($($arg),*)
-        }
-    };
-}
-
-multiversion!(fn points_mv(ln: &Lanes, xs: &mut F, ys: &mut F, zs: &mut F, w: usize) -> () => points);
 multiversion!(fn advance_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool => advance);
-
-/// Sample points of all lanes: `origin + dir · t`.
-#[inline(always)]
-fn points(ln: &Lanes, xs: &mut F, ys: &mut F, zs: &mut F, w: usize) {
-    for l in 0..w.min(LANES) {
-        xs[l] = ln.ox[l] + ln.dx[l] * ln.t[l];
-        ys[l] = ln.oy[l] + ln.dy[l] * ln.t[l];
-        zs[l] = ln.oz[l] + ln.dz[l] * ln.t[l];
-    }
-}
 
 /// Advance every lane by its sample (branch-free, so it vectorizes); returns
 /// whether any live lane finished.

@@ -16,6 +16,7 @@
 //! assert_eq!(&png[1..4], b"PNG");
 //! ```
 
+mod bundle;
 mod camera;
 pub mod color;
 mod cull;

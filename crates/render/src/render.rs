@@ -116,7 +116,8 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
     // estimates (fractals) are not conservative, so where a ray starts changes
     // what it hits: they are always traced whole
     let conservative = c.scene.field.exactness() != sdfray_field::Exactness::Estimate;
-    let tile_leaves = if o.prune && conservative {
+    let prune = o.prune && conservative;
+    let tile_leaves = if prune {
         let s = &c.scene.settings;
         let cs = crate::cull::CullSettings {
             margin: 2.0 * (s.normal_epsilon * 1.75 + s.march.hit_epsilon),
@@ -139,6 +140,7 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
                 marcher: PacketMarcher::new(&c.tape),
                 mat_eval: BatchEval::new(&c.materials.tape),
                 stats: Stats::default(),
+                prune: prune.then(|| full_tape.clone()),
             },
             |sh, (k, &(x0, y0, w, h))| {
                 if cancelled() {

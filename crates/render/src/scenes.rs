@@ -9,7 +9,7 @@
 //! | `twist` | a twisted box: L > 1 |
 //! | `terrain` | fBm displacement of a ground plane |
 //! | `fractal` | a Mandelbulb distance estimator |
-//! | `blobs-1000` | 1000 seeded random spheres |
+//! | `blobs-1000` | 1000 seeded random spheres (`blobs-N`: any count from 1 to 100 000) |
 
 use crate::camera::{Camera, Projection};
 use crate::light::{Light, LightKind, Shadows};
@@ -33,8 +33,14 @@ pub const SCENES: [(&str, &str); 7] = [
     ("blobs-1000", "1000 seeded random spheres"),
 ];
 
-/// A standard scene by name.
+/// The most spheres `blobs-N` takes by name.
+pub const MAX_BLOBS: usize = 100_000;
+
+/// A standard scene by name (and `blobs-N` for any `N` from 1 to [`MAX_BLOBS`]).
 pub fn by_name(name: &str) -> Option<Scene> {
+    if let Some(n) = name.strip_prefix("blobs-").and_then(|n| n.parse::<usize>().ok()) {
+        return (1..=MAX_BLOBS).contains(&n).then(|| blobs(n, 1));
+    }
     Some(match name {
         "sphere" => sphere_scene(),
         "showcase" => showcase(),
@@ -42,7 +48,6 @@ pub fn by_name(name: &str) -> Option<Scene> {
         "twist" => twist(),
         "terrain" => terrain(),
         "fractal" => fractal(),
-        "blobs-1000" => blobs(1000, 1),
         _ => return None,
     })
 }

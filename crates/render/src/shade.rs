@@ -6,19 +6,30 @@
 //! shadow ray of a light marched as one packet, every reflection ray as one
 //! packet shaded by the same function one level deeper. Per-pixel recursion
 //! (the shader way) would evaluate one point at a time and lose the SIMD batch.
+//!
+//! With pruning on, every secondary pass runs through a [`crate::bundle`]: AO
+//! taps and material weights with tapes pruned to the hits' box, shadow and
+//! reflection rays segment by segment with each segment's pruned tape, ending
+//! where the rest of the ray is provably clear. The distances are the same, so
+//! is the image.
 
+use crate::bundle::{self, BundleSettings, Cut, Rays};
 use crate::frame::Stats;
 use crate::light::Shadows;
 use crate::scene::Compiled;
 use glam::Vec3;
-use sdfray_field::{BatchEval, GradientMethod};
-use sdfray_march::{PacketMarcher, Ray, Trace};
+use sdfray_field::{Aabb, BatchEval, Choice, GradientMethod, Interval, IntervalEval, Tape};
+use sdfray_march::{PacketMarcher, Penumbra, Ray, ShadowRay, ShadowSettings, ShadowState, Trace, march_shadows};
+use std::sync::Arc;
 
 /// Per-thread scratch for shading.
 pub(crate) struct Shader<'t> {
     pub marcher: PacketMarcher<'t>,
     pub mat_eval: BatchEval<'t>,
     pub stats: Stats,
+    /// The full distance tape, shared, when secondary rays are pruned (`None`: they
+    /// use the full tape throughout).
+    pub prune: Option<Arc<Tape>>,
 }
 
 /// Hits of a batch: position, normal, view direction, ray distance.
@@ -35,12 +46,28 @@ fn soa(points: &[Vec3]) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
     (points.iter().map(|p| p.x).collect(), points.iter().map(|p| p.y).collect(), points.iter().map(|p| p.z).collect())
 }
 
-/// Evaluate the distance tape at many points.
-fn eval_points(eval: &mut BatchEval<'_>, points: &[Vec3], stats: &mut Stats) -> Vec<f32> {
-    let (xs, ys, zs) = soa(points);
-    let mut out = vec![0.0; points.len()];
-    eval.eval(&xs, &ys, &zs, &mut out);
-    stats.evals += points.len() as u64;
+/// Evaluate the distance tape at `n` points, point `k` given by `point(k)`, a
+/// block at a time, writing them straight into the evaluator's inputs (no
+/// point list, no structure-of-arrays copy).
+fn eval_with(eval: &mut BatchEval<'_>, n: usize, point: impl Fn(usize) -> Vec3, stats: &mut Stats) -> Vec<f32> {
+    let mut out = vec![0.0; n];
+    for start in (0..n).step_by(sdfray_field::LANES) {
+        let w = (n - start).min(sdfray_field::LANES);
+        {
+            let (xs, ys, zs) = eval.block_inputs();
+            for l in 0..w {
+                let p = point(start + l);
+                (xs[l], ys[l], zs[l]) = (p.x, p.y, p.z);
+            }
+            // padding lanes repeat the last point, so they stay finite
+            let (lx, ly, lz) = (xs[w - 1], ys[w - 1], zs[w - 1]);
+            xs[w..].fill(lx);
+            ys[w..].fill(ly);
+            zs[w..].fill(lz);
+        }
+        out[start..start + w].copy_from_slice(&eval.run_block(w)[..w]);
+    }
+    stats.evals += n as u64;
     out
 }
 
@@ -53,14 +80,9 @@ pub(crate) fn normals(
     stats: &mut Stats,
 ) -> Vec<Vec3> {
     let stencil = method.stencil();
-    // gather every stencil sample of every point
-    let mut samples = Vec::with_capacity(points.len() * stencil.len());
-    for p in points {
-        for (o, _) in stencil {
-            samples.push(*p + *o * eps);
-        }
-    }
-    let d = eval_points(eval, &samples, stats);
+    // every stencil sample of every point
+    let m = stencil.len();
+    let d = eval_with(eval, points.len() * m, |k| points[k / m] + stencil[k % m].0 * eps, stats);
     // weight the samples into gradients and normalize
     points
         .iter()
@@ -75,7 +97,7 @@ pub(crate) fn normals(
         .collect()
 }
 
-/// Material weights at hit points: `out[i]` is the weight of each tag at hit `i`.
+/// Material weights at hit points: `out[k][i]` is the weight of tag `k` at hit `i`.
 fn material_weights(eval: &mut BatchEval<'_>, ntags: usize, points: &[Vec3], stats: &mut Stats) -> Vec<Vec<f32>> {
     let (xs, ys, zs) = soa(points);
     let mut bufs: Vec<Vec<f32>> = vec![vec![0.0; points.len()]; ntags + 1];
@@ -84,113 +106,82 @@ fn material_weights(eval: &mut BatchEval<'_>, ntags: usize, points: &[Vec3], sta
         eval.eval_all(&xs, &ys, &zs, &mut slices);
     }
     stats.evals += points.len() as u64;
-    (0..points.len()).map(|i| (0..ntags).map(|k| bufs[k + 1][i]).collect()).collect()
+    // output 0 is the distance
+    bufs.remove(0);
+    bufs
 }
 
 /// The dominant tag at each point (for the material AOV).
 pub(crate) fn dominant_tags(eval: &mut BatchEval<'_>, tags: &[u32], points: &[Vec3], stats: &mut Stats) -> Vec<f32> {
-    material_weights(eval, tags.len(), points, stats)
-        .iter()
-        .map(|w| {
-            let best = w.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).map(|(i, _)| i).unwrap_or(0);
+    let w = material_weights(eval, tags.len(), points, stats);
+    (0..points.len())
+        .map(|i| {
+            let best = (0..tags.len()).max_by(|&a, &b| w[a][i].total_cmp(&w[b][i])).unwrap_or(0);
             tags[best] as f32
         })
         .collect()
 }
 
-/// Soft or hard shadow factor for many rays toward a light (1 = lit, 0 = shadowed).
-///
-/// Soft shadows use Quilez's improved penumbra estimate: along the shadow ray,
-/// the closest approach of the field to the ray, relative to the distance
-/// travelled, estimates how much of the light is covered.
+/// `tape` pruned to the box around `points` grown by `grow` (the tape itself
+/// when nothing prunes).
+fn pruned_near(tape: &Tape, points: &[Vec3], grow: f32) -> Option<Tape> {
+    let (lo, hi) = points.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+    if !(lo.is_finite() && hi.is_finite()) {
+        return None;
+    }
+    // rounding of the points computed from these: a relative margin
+    let g = grow + 1e-5 * (1.0 + lo.abs().max(hi.abs()).max_element());
+    let bx = Aabb::new(lo - Vec3::splat(g), hi + Vec3::splat(g));
+    let mut ev = IntervalEval::new(tape);
+    ev.eval(Interval::new(bx.min.x, bx.max.x), Interval::new(bx.min.y, bx.max.y), Interval::new(bx.min.z, bx.max.z));
+    ev.choices().iter().any(|c| *c != Choice::Both).then(|| tape.simplify(ev.choices()))
+}
+
+/// Whether a segment whose field is at least `lo` (times `inv_l`) up to `tb` can
+/// change no shadow ray's result: no sample there can end the ray, and none can
+/// lower its penumbra estimate below 1 (the estimate's `d` is at least `h/√2`,
+/// its denominator at most `tb`).
+fn shadow_clear(kind: Shadows, lo: f32, tb: f32, inv_l: f32, eps: f32) -> bool {
+    let h = lo * inv_l;
+    match kind {
+        Shadows::Off => true,
+        Shadows::Hard => h >= eps,
+        Shadows::Soft { k } => h >= eps && k * h >= std::f32::consts::SQRT_2 * tb.max(1e-4) * 1.001,
+    }
+}
+
+/// Soft or hard shadow factor for many rays toward a light (1 = lit, 0 = shadowed),
+/// marched in one packet by [`march_shadows`]; with a bundle `cut`, only up to its
+/// clear tail (past it, every ray's estimate stands) and with its pruned tape.
+#[allow(clippy::too_many_arguments)]
 fn shadow_rays(
-    eval: &mut BatchEval<'_>,
+    full: &mut BatchEval<'_>,
+    cut: Option<&Cut>,
     inv_l: f32,
-    origins: &[Vec3],
-    dirs: &[Vec3],
-    t_max: &[f32],
+    rays: &Rays<'_>,
     kind: Shadows,
     max_steps: u32,
     eps: f32,
     stats: &mut Stats,
 ) -> Vec<f32> {
-    let n = origins.len();
-    let mut res = vec![1.0f32; n];
-    if kind == Shadows::Off {
-        return res;
-    }
-    let mut t = vec![0.0f32; n];
-    let mut ph = vec![1e20f32; n];
-    let mut active: Vec<usize> = (0..n).collect();
-    let mut ds: Vec<f32> = Vec::new();
+    let n = rays.origins.len();
+    let penumbra = match kind {
+        Shadows::Off => return vec![1.0; n],
+        Shadows::Hard => Penumbra::Hard,
+        Shadows::Soft { k } => Penumbra::Soft { k },
+    };
+    let cfg = ShadowSettings { penumbra, max_steps, eps };
+    let sr: Vec<ShadowRay> =
+        (0..n).map(|i| ShadowRay { origin: rays.origins[i], dir: rays.dirs[i], t_end: rays.t_max[i] }).collect();
+    let mut st = vec![ShadowState::START; n];
     stats.secondary_rays += n as u64;
-    for _ in 0..max_steps {
-        if active.is_empty() {
-            break;
-        }
-        // evaluate the current sample of every active shadow ray, a block at a time,
-        // writing the points straight into the evaluator's inputs
-        ds.resize(active.len(), 0.0);
-        for (chunk, out) in active.chunks(sdfray_field::LANES).zip(ds.chunks_mut(sdfray_field::LANES)) {
-            {
-                let (xs, ys, zs) = eval.block_inputs();
-                for (l, &i) in chunk.iter().enumerate() {
-                    let p = origins[i] + dirs[i] * t[i];
-                    (xs[l], ys[l], zs[l]) = (p.x, p.y, p.z);
-                }
-                let last = chunk.len() - 1;
-                let (lx, ly, lz) = (xs[last], ys[last], zs[last]);
-                xs[chunk.len()..].fill(lx);
-                ys[chunk.len()..].fill(ly);
-                zs[chunk.len()..].fill(lz);
-            }
-            out.copy_from_slice(&eval.run_block(chunk.len())[..chunk.len()]);
-        }
-        stats.evals += active.len() as u64;
-        let mut keep = 0;
-        for k in 0..active.len() {
-            let i = active[k];
-            let h = ds[k] * inv_l;
-            match kind {
-                Shadows::Hard => {
-                    if h < eps {
-                        res[i] = 0.0;
-                        continue;
-                    }
-                }
-                Shadows::Soft { k: sharp } => {
-                    // the penumbra estimate from the closest approach between two samples;
-                    // y is capped at the step (ph): past it the spheres' intersection lies
-                    // behind the previous sample, and uncapped (h ≥ 2·ph, which fields that
-                    // are estimates produce as the ray leaves them) d would collapse to 0
-                    // and wrongly shadow the point
-                    let y = if ph[i] < 1e19 { (h * h / (2.0 * ph[i])).min(ph[i]) } else { 0.0 };
-                    let d = (h * h - y * y).max(0.0).sqrt();
-                    res[i] = res[i].min(sharp * d / (t[i] - y).max(1e-4));
-                    ph[i] = h;
-                    if res[i] < 1e-3 || h < eps {
-                        res[i] = 0.0;
-                        continue;
-                    }
-                }
-                Shadows::Off => {}
-            }
-            // advance by the safe distance, never stalling
-            t[i] += h.max(eps);
-            if t[i] < t_max[i] {
-                active[keep] = i;
-                keep += 1;
-            }
-        }
-        active.truncate(keep);
-    }
-    if let Shadows::Soft { .. } = kind {
-        for r in &mut res {
-            let c = r.clamp(0.0, 1.0);
-            *r = c * c * (3.0 - 2.0 * c);
-        }
-    }
-    res
+    let all: Vec<u32> = (0..n as u32).collect();
+    stats.evals += match cut {
+        None => march_shadows(full, &sr, &mut st, &all, 1.0, inv_l, &cfg),
+        Some(c) if c.stop > 0.0 => march_shadows(&mut BatchEval::new(&c.tape), &sr, &mut st, &all, c.stop, inv_l, &cfg),
+        Some(_) => 0,
+    };
+    st.iter().map(|s| s.light(&cfg)).collect()
 }
 
 /// Ambient occlusion at many hits: 1 = open, 0 = fully occluded.
@@ -207,13 +198,7 @@ fn ambient_occlusion(
     let hs: Vec<f32> = (0..taps).map(|i| 0.01 + ao.distance * (i as f32 + 1.0) / taps as f32).collect();
     let ws: Vec<f32> = (0..taps).map(|i| 0.95f32.powi(i as i32)).collect();
     let norm: f32 = hs.iter().zip(&ws).map(|(h, w)| h * w).sum();
-    let mut pts = Vec::with_capacity(p.len() * taps);
-    for (pi, ni) in p.iter().zip(n) {
-        for h in &hs {
-            pts.push(*pi + *ni * *h);
-        }
-    }
-    let d = eval_points(eval, &pts, stats);
+    let d = eval_with(eval, p.len() * taps, |k| p[k / taps] + n[k / taps] * hs[k % taps], stats);
     (0..p.len())
         .map(|i| {
             // how much closer the geometry is than the tap distance, weighted
@@ -261,26 +246,31 @@ impl<'t> Shader<'t> {
         let mut specular = vec![0.0f32; nh];
         let mut shininess = vec![0.0f32; nh];
         let mut reflect = vec![0.0f32; nh];
-        for i in 0..nh {
-            for (k, m) in c.mats.iter().enumerate() {
-                let w = weights[i][k];
-                if w <= 0.0 {
+        for (k, m) in c.mats.iter().enumerate() {
+            let w = &weights[k];
+            for i in 0..nh {
+                if w[i] <= 0.0 {
                     continue;
                 }
-                albedo[i] += m.albedo(hits.p[i]) * w;
-                diffuse[i] += m.diffuse * w;
-                specular[i] += m.specular * w;
-                shininess[i] += m.shininess * w;
-                reflect[i] += m.reflectivity * w;
+                albedo[i] += m.albedo(hits.p[i]) * w[i];
+                diffuse[i] += m.diffuse * w[i];
+                specular[i] += m.specular * w[i];
+                shininess[i] += m.shininess * w[i];
+                reflect[i] += m.reflectivity * w[i];
             }
-            shininess[i] = shininess[i].max(1.0);
         }
-        // ambient occlusion
-        let eval = self.marcher.evaluator();
-        // (reflected surfaces are seen small and blended: they skip AO)
+        for sh in &mut shininess {
+            *sh = sh.max(1.0);
+        }
+        // ambient occlusion (reflected surfaces are seen small and blended: they skip
+        // it), with the tape pruned to the box of every tap
         let ao = match &s.ao {
             Some(ao) if ao.strength > 0.0 && depth == 0 => {
-                ambient_occlusion(eval, ao, inv_l, &hits.p, &hits.n, &mut self.stats)
+                let reach = 0.01 + ao.distance.abs();
+                match self.prune.as_ref().and_then(|full| pruned_near(full, &hits.p, reach)) {
+                    Some(t) => ambient_occlusion(&mut BatchEval::new(&t), ao, inv_l, &hits.p, &hits.n, &mut self.stats),
+                    None => ambient_occlusion(self.marcher.evaluator(), ao, inv_l, &hits.p, &hits.n, &mut self.stats),
+                }
             }
             _ => vec![1.0; nh],
         };
@@ -292,7 +282,7 @@ impl<'t> Shader<'t> {
                 albedo[i] * sky * (s.ambient * ao[i])
             })
             .collect();
-        // direct light: one shadow packet per light, only for surfaces that face it
+        // direct light: one shadow bundle per light, only for surfaces that face it
         let offset = (s.march.hit_epsilon * 10.0).max(s.normal_epsilon * 2.0);
         for light in &c.scene.lights {
             let mut lit = Vec::new();
@@ -306,16 +296,24 @@ impl<'t> Shader<'t> {
                     tm.push(dist.min(s.march.max_distance));
                 }
             }
-            let eval = self.marcher.evaluator();
+            let shadow = Rays { origins: &o, dirs: &d, t_max: &tm };
+            let eps = s.march.hit_epsilon;
+            let cut = match (&self.prune, light.shadows) {
+                (Some(full), Shadows::Hard | Shadows::Soft { .. }) => {
+                    bundle::cut(full, &shadow, &BundleSettings { first: 4.0 * offset, margin: 0.0 }, &|lo, tb| {
+                        shadow_clear(light.shadows, lo, tb, inv_l, eps)
+                    })
+                }
+                _ => None,
+            };
             let sh = shadow_rays(
-                eval,
+                self.marcher.evaluator(),
+                cut.as_ref(),
                 inv_l,
-                &o,
-                &d,
-                &tm,
+                &shadow,
                 light.shadows,
                 s.shadow_steps,
-                s.march.hit_epsilon,
+                eps,
                 &mut self.stats,
             );
             for (k, &i) in lit.iter().enumerate() {
@@ -330,7 +328,7 @@ impl<'t> Shader<'t> {
                 col[i] += (albedo[i] * diffuse[i] * ndl + Vec3::splat(spec)) * rad;
             }
         }
-        // reflections: one packet of mirror rays, shaded one level deeper
+        // reflections: one bundle of mirror rays, shaded one level deeper
         if depth < s.reflections {
             let refl: Vec<usize> = (0..nh).filter(|&i| reflect[i] > 0.0).collect();
             if !refl.is_empty() {
@@ -342,11 +340,9 @@ impl<'t> Shader<'t> {
                         Ray::new(hits.p[i] + n * offset, d)
                     })
                     .collect();
-                let mut tr2 = vec![Trace::EMPTY; rays2.len()];
-                self.marcher.march(&rays2, c.lipschitz, &s.march, &mut tr2);
                 self.stats.secondary_rays += rays2.len() as u64;
-                self.stats.evals += tr2.iter().map(|t| t.evals as u64).sum::<u64>();
-                let c2 = self.shade(c, &rays2, &tr2, None, depth + 1);
+                let (tr2, n2) = self.reflect(c, &rays2, offset);
+                let c2 = self.shade(c, &rays2, &tr2, n2.as_deref(), depth + 1);
                 for (k, &i) in refl.iter().enumerate() {
                     col[i] = col[i].lerp(c2[k], reflect[i]);
                 }
@@ -363,5 +359,84 @@ impl<'t> Shader<'t> {
             out[i] = col[k];
         }
         out
+    }
+
+    /// March reflection rays as one packet: with the full tape, or (pruning on) up
+    /// to their bundle's clear tail (past it they miss) with its pruned tape, which
+    /// also takes the normals at the hits.
+    fn reflect(&mut self, c: &Compiled, rays: &[Ray<Vec3>], first: f32) -> (Vec<Trace>, Option<Vec<Vec3>>) {
+        let s = &c.scene.settings;
+        let mut traces = vec![Trace::EMPTY; rays.len()];
+        let cut = self.prune.clone().and_then(|full| {
+            let inv_l = 1.0 / c.lipschitz.max(1e-6);
+            let (origins, dirs): (Vec<Vec3>, Vec<Vec3>) = rays.iter().map(|r| (r.origin, r.dir)).unzip();
+            let t_max: Vec<f32> = rays.iter().map(|r| r.t_max.min(s.march.max_distance)).collect();
+            let hit_eps = s.march.hit_epsilon;
+            bundle::cut(
+                &full,
+                &Rays { origins: &origins, dirs: &dirs, t_max: &t_max },
+                &BundleSettings { first: 4.0 * first, margin: 2.0 * (s.normal_epsilon * 1.75 + hit_eps) },
+                &|lo, _| lo * inv_l >= hit_eps * 1.001,
+            )
+            .map(|cut| (cut, t_max))
+        });
+        let Some((cut, t_max)) = cut else {
+            self.marcher.march(rays, c.lipschitz, &s.march, &mut traces);
+            self.stats.evals += traces.iter().map(|t| t.evals as u64).sum::<u64>();
+            return (traces, None);
+        };
+        // up to the stop with the pruned tape; whatever passes it misses
+        let part: Vec<Ray<Vec3>> = rays
+            .iter()
+            .zip(&t_max)
+            .map(|(r, &tm)| Ray { t_max: if cut.stop >= 1.0 { tm } else { cut.stop * tm }, ..*r })
+            .collect();
+        let mut marcher = PacketMarcher::new(&cut.tape);
+        marcher.march(&part, c.lipschitz, &s.march, &mut traces);
+        self.stats.evals += traces.iter().map(|t| t.evals as u64).sum::<u64>();
+        let mut out = vec![Vec3::ZERO; rays.len()];
+        let hits: Vec<usize> = (0..rays.len()).filter(|&i| traces[i].outcome.is_hit()).collect();
+        let pts: Vec<Vec3> = hits.iter().map(|&i| rays[i].at(traces[i].t)).collect();
+        let ns = normals(marcher.evaluator(), &pts, s.normals, s.normal_epsilon, &mut self.stats);
+        for (k, &i) in hits.iter().enumerate() {
+            out[i] = ns[k];
+        }
+        (traces, Some(out))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenes;
+    use glam::Vec2;
+
+    #[test]
+    fn pruned_secondary_rays_give_the_same_colours_on_every_standard_scene() {
+        for (name, _) in scenes::SCENES {
+            let c = scenes::by_name(name).unwrap().compile().unwrap();
+            let (w, h) = (48, 32);
+            let cam = c.scene.camera.rays(w, h);
+            let rays: Vec<Ray<Vec3>> = (0..w * h).map(|i| cam.ray(i % w, i / w, Vec2::splat(0.5))).collect();
+            // the same primary hits for both, from the full tape
+            let mut traces = vec![Trace::EMPTY; rays.len()];
+            PacketMarcher::new(&c.tape).march(&rays, c.lipschitz, &c.scene.settings.march, &mut traces);
+            let shade = |prune: Option<Arc<Tape>>| {
+                let mut sh = Shader {
+                    marcher: PacketMarcher::new(&c.tape),
+                    mat_eval: BatchEval::new(&c.materials.tape),
+                    stats: Stats::default(),
+                    prune,
+                };
+                let col = sh.shade(&c, &rays, &traces, None, 0);
+                (col, sh.stats.evals)
+            };
+            let (plain, plain_evals) = shade(None);
+            let (pruned, pruned_evals) = shade(Some(Arc::new(c.tape.clone())));
+            for (k, (a, b)) in plain.iter().zip(&pruned).enumerate() {
+                assert_eq!(a.to_array().map(f32::to_bits), b.to_array().map(f32::to_bits), "{name}: pixel {k}");
+            }
+            assert!(pruned_evals <= plain_evals, "{name}: {pruned_evals} evaluations pruned, {plain_evals} plain");
+        }
     }
 }

@@ -64,3 +64,20 @@ fn an_eye_touching_a_surface_does_not_recurse_forever() {
         assert!(f.stats.hits > 0);
     }
 }
+
+#[test]
+fn pruning_cuts_the_secondary_work_of_the_showcase() {
+    // shadow and reflection rays stop at their bundle's clear tail (that they give
+    // the same colours is tested in the crate, on the same primary hits)
+    let c = scenes::by_name("showcase").expect("standard scene").compile().expect("compiles");
+    let shaded =
+        |prune| render(&c, &RenderOptions { prune, ..RenderOptions::new(96, 64) }, &|_, _| {}).expect("renders");
+    let (plain, pruned) = (shaded(false), shaded(true));
+    // measured: 0.88 of the plain evaluations at this size (0.74 at 1024×1024)
+    assert!(
+        (pruned.stats.evals as f64) < 0.95 * plain.stats.evals as f64,
+        "{} of {}",
+        pruned.stats.evals,
+        plain.stats.evals
+    );
+}

@@ -28,7 +28,32 @@ fn default_sigpipe() {
     }
 }
 
+/// Keep freed memory in glibc's heaps instead of handing it back at once: the
+/// render threads allocate and free their scratch (a few hundred KiB) per tile,
+/// and pruning builds and drops tapes of up to megabytes per cell. With the
+/// defaults each such free calls `madvise` or `munmap`, whose TLB shootdowns and
+/// fresh page faults cost a tenth of a shaded render and a quarter of a
+/// 10 000-sphere one (measured with `perf`). Setting one threshold turns glibc's
+/// adaptive mmap threshold off, so both are set. Rejected: a replacement
+/// allocator (a dependency, and C code to build, for what two settings do).
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn keep_freed_memory() {
+    unsafe extern "C" {
+        fn mallopt(param: i32, value: i32) -> i32;
+    }
+    const M_TRIM_THRESHOLD: i32 = -1;
+    const M_MMAP_THRESHOLD: i32 = -3;
+    // SAFETY: glibc tuning calls made before any other thread starts
+    unsafe {
+        mallopt(M_TRIM_THRESHOLD, 256 << 20);
+        // the largest value glibc accepts on 64-bit targets
+        mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    }
+}
+
 fn main() -> ExitCode {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    keep_freed_memory();
     let cli = match cli::Cli::try_parse() {
         Ok(c) => c,
         // --help and --version print as clap formats them

@@ -188,7 +188,11 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
             let name = a.scene.clone().unwrap_or_else(|| "showcase".into());
             let scene = scenes::by_name(&name).with_context(|| {
                 let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();
-                format!("unknown scene {name:?} (expected one of: {})", names.join(", "))
+                format!(
+                    "unknown scene {name:?} (expected one of: {}, or blobs-N for N from 1 to {})",
+                    names.join(", "),
+                    scenes::MAX_BLOBS
+                )
             })?;
             (name, scene)
         }

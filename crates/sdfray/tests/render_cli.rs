@@ -332,6 +332,28 @@ fn scenes_lists_all_seven_with_descriptions() {
 }
 
 #[test]
+fn blobs_of_any_count_render_by_name() {
+    // `blobs-N` is the culling benchmark's scene at any size, one name per count
+    let dir = TempDir::new("blobs-n");
+    for n in ["1", "40", "2500"] {
+        let name = format!("blobs-{n}");
+        let j = stats(&dir, &["render", "--scene", &name, "--size", "24x24", "--mode", "normals"]);
+        let lib = sdfray_render::scenes::by_name(&name).unwrap().compile().unwrap();
+        let f = sdfray_render::render(
+            &lib,
+            &sdfray_render::RenderOptions {
+                mode: sdfray_render::Mode::Normals,
+                ..sdfray_render::RenderOptions::new(24, 24)
+            },
+            &|_, _| {},
+        )
+        .unwrap();
+        assert_eq!(j.num("hits"), f.stats.hits as f64, "{name}");
+        assert!(f.stats.hits > 0, "{name}");
+    }
+}
+
+#[test]
 fn scene_output_and_size_flags_match_the_library_render() {
     let dir = TempDir::new("scene");
     for name in ["sphere", "twist", "blobs-1000"] {
@@ -648,6 +670,8 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
     };
     let cases: Vec<(Vec<String>, &str)> = vec![
         (vec!["render".into(), "--scene".into(), "nope".into(), "--size".into(), "8x8".into()], "unknown scene"),
+        (vec!["render".into(), "--scene".into(), "blobs-0".into(), "--size".into(), "8x8".into()], "blobs-N"),
+        (vec!["render".into(), "--scene".into(), "blobs-100001".into(), "--size".into(), "8x8".into()], "blobs-N"),
         (r(&["--size", "0x0"]), "size"),
         (r(&["--size", "100000x100000"]), "size"),
         (r(&["--size", "abc"]), "size"),

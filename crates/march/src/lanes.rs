@@ -1,0 +1,127 @@
+//! What the two packet marchers share: structure-of-arrays lane blocks (with a
+//! per-thread pool, so that short marches do not zero 256-lane arrays each
+//! time), multiversioned lane loops, and the sample-point pass.
+//!
+//! Rejected: one generic marcher over a "ray kind" trait (the two lane updates
+//! share nothing but their shape, and a trait object in the lane loop would
+//! stop it from vectorizing).
+
+use sdfray_field::LANES;
+
+/// One lane block's worth of `f32`s.
+pub(crate) type F = [f32; LANES];
+
+/// Define `$name` that runs `$inner` compiled for the widest instruction set the
+/// CPU has (the batch kernel's multiversioning): `$inner` is `#[inline(always)]`,
+/// so each `#[target_feature]` wrapper gets its own vectorized copy.
+macro_rules! multiversion {
+    ($vis:vis fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty => $inner:ident) => {
+        $vis fn $name(level: sdfray_field::SimdLevel, $($arg: $ty),*) -> $ret {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+                unsafe fn wide($($arg: $ty),*) -> $ret {
+                    $inner($($arg),*)
+                }
+                #[target_feature(enable = "avx2,fma")]
+                unsafe fn avx2($($arg: $ty),*) -> $ret {
+                    $inner($($arg),*)
+                }
+                match level {
+                    // SAFETY: the level was detected on this CPU
+                    sdfray_field::SimdLevel::Avx512 => return unsafe { wide($($arg),*) },
+                    // SAFETY: as above
+                    sdfray_field::SimdLevel::Avx2 => return unsafe { avx2($($arg),*) },
+                    sdfray_field::SimdLevel::Baseline => {}
+                }
+            }
+            let _ = level;
+            $inner($($arg),*)
+        }
+    };
+}
+
+/// Define a lane block: `f32` and `u32` arrays, one entry per lane, and the live
+/// count `n`; with `copy_lane`, and `take`/`give` through a per-thread pool.
+macro_rules! lanes {
+    (
+        $(#[$m:meta])* struct $name:ident {
+            f32: [$($(#[$fm:meta])* $f:ident),* $(,)?],
+            u32: [$($(#[$um:meta])* $u:ident),* $(,)?] $(,)?
+        }
+    ) => {
+        $(#[$m])*
+        struct $name {
+            $($(#[$fm])* $f: [f32; sdfray_field::LANES],)*
+            $($(#[$um])* $u: [u32; sdfray_field::LANES],)*
+            /// Lanes `0..n` are live.
+            n: usize,
+        }
+
+        impl $name {
+            /// Move lane `from` into lane `to`.
+            fn copy_lane(&mut self, to: usize, from: usize) {
+                $( self.$f[to] = self.$f[from]; )*
+                $( self.$u[to] = self.$u[from]; )*
+            }
+
+            /// The pool of this thread (lane blocks are a few KiB each).
+            fn pool<R>(f: impl FnOnce(&mut Vec<Box<$name>>) -> R) -> Option<R> {
+                thread_local! {
+                    static POOL: std::cell::RefCell<Vec<Box<$name>>> = const { std::cell::RefCell::new(Vec::new()) };
+                }
+                POOL.try_with(|p| f(&mut p.borrow_mut())).ok()
+            }
+
+            /// Empty lanes, from this thread's pool when it has some.
+            fn take() -> Box<$name> {
+                let mut ln = Self::pool(|p| p.pop()).flatten().unwrap_or_else(|| {
+                    Box::new($name {
+                        $($f: [0.0; sdfray_field::LANES],)*
+                        $($u: [0; sdfray_field::LANES],)*
+                        n: 0,
+                    })
+                });
+                ln.n = 0;
+                ln
+            }
+
+            /// Hand lanes back to this thread's pool.
+            fn give(ln: Box<$name>) {
+                Self::pool(|p| {
+                    if p.len() < 4 {
+                        p.push(ln);
+                    }
+                });
+            }
+        }
+    };
+}
+
+multiversion!(pub(crate) fn points_mv(o: [&F; 3], d: [&F; 3], t: &F, xs: &mut F, ys: &mut F, zs: &mut F, w: usize) -> () => points);
+
+/// Every lane's sample point, `origin + dir · t`, into the evaluator's inputs.
+#[inline(always)]
+fn points(o: [&F; 3], d: [&F; 3], t: &F, xs: &mut F, ys: &mut F, zs: &mut F, w: usize) {
+    for l in 0..w.min(LANES) {
+        xs[l] = o[0][l] + d[0][l] * t[l];
+        ys[l] = o[1][l] + d[1][l] * t[l];
+        zs[l] = o[2][l] + d[2][l] * t[l];
+    }
+}
+
+/// The sample points of lanes with fields `ox`…`dz` and `t`.
+macro_rules! sample_points {
+    ($level:expr, $ln:expr, $xs:expr, $ys:expr, $zs:expr, $w:expr) => {
+        $crate::lanes::points_mv(
+            $level,
+            [&$ln.ox, &$ln.oy, &$ln.oz],
+            [&$ln.dx, &$ln.dy, &$ln.dz],
+            &$ln.t,
+            $xs,
+            $ys,
+            $zs,
+            $w,
+        )
+    };
+}

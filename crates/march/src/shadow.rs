@@ -1,0 +1,339 @@
+//! Shadow rays in packets: hard shadows and Quilez's soft-shadow penumbra
+//! estimate, marched through the batch evaluator.
+//!
+//! A shadow ray walks from a surface toward a light by the safe distance and
+//! ends dark when it comes within ε of a surface. Soft shadows also track, at
+//! every sample, how closely the ray passes the field relative to how far it
+//! has come (Quilez's improved estimate, from the closest approach between two
+//! consecutive safe spheres); the smallest such ratio, scaled by the penumbra
+//! sharpness `k`, is how much of the light stays visible.
+//!
+//! As in the packet marcher, rays live in structure-of-arrays lanes of one
+//! evaluator block, each round writes the sample points straight into the
+//! evaluator's inputs, the update is branch-free so it vectorizes, and finished
+//! lanes are refilled from the queue. A march can stop at a fraction of every
+//! ray's range and resume later from [`ShadowState`] with another tape (the
+//! renderer's pruned depth segments). Rejected: a per-lane update through an
+//! index list into the bundle's state (measured: the gathers, scatters and
+//! bounds checks cost more than evaluating a 100-instruction tape).
+
+// lane loops index several structure-of-arrays fields by the same lane number
+#![allow(clippy::needless_range_loop)]
+
+use crate::lanes::F;
+use glam::Vec3;
+use sdfray_field::{BatchEval, LANES};
+
+/// How a shadow ray darkens.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Penumbra {
+    /// Lit or not: dark once a sample comes within ε of a surface.
+    Hard,
+    /// Quilez's penumbra estimate with sharpness `k` (2 very soft, 32 nearly hard).
+    Soft {
+        /// Sharpness.
+        k: f32,
+    },
+}
+
+/// What every shadow ray of a march shares.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowSettings {
+    /// Hard or soft.
+    pub penumbra: Penumbra,
+    /// Most samples per ray.
+    pub max_steps: u32,
+    /// Closer than this to a surface (in safe distance) is dark.
+    pub eps: f32,
+}
+
+/// One shadow ray: from `origin` (already off the surface) along `dir` to `t_end`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowRay {
+    /// Start.
+    pub origin: Vec3,
+    /// Unit direction toward the light.
+    pub dir: Vec3,
+    /// Where the ray ends (the light, or the maximum distance).
+    pub t_end: f32,
+}
+
+/// A shadow ray's state between samples: where it is and what it has seen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowState {
+    /// Where the next sample is taken.
+    pub t: f32,
+    /// The previous sample's safe distance (`1e20` before the first).
+    pub ph: f32,
+    /// The visible fraction so far: 1 lit, 0 dark (and ended).
+    pub res: f32,
+    /// Samples taken.
+    pub steps: u32,
+}
+
+impl ShadowState {
+    /// A ray before its first sample.
+    pub const START: ShadowState = ShadowState { t: 0.0, ph: 1e20, res: 1.0, steps: 0 };
+
+    /// Whether the ray's march is over: dark, past its end, or out of steps.
+    pub fn ended(&self, ray: &ShadowRay, s: &ShadowSettings) -> bool {
+        self.res == 0.0 || self.t >= ray.t_end || self.steps >= s.max_steps
+    }
+
+    /// The light factor (1 lit, 0 dark): soft penumbras are smoothstepped.
+    pub fn light(&self, s: &ShadowSettings) -> f32 {
+        match s.penumbra {
+            Penumbra::Hard => self.res,
+            Penumbra::Soft { .. } => {
+                let c = self.res.clamp(0.0, 1.0);
+                c * c * (3.0 - 2.0 * c)
+            }
+        }
+    }
+}
+
+lanes! {
+    /// The rays in the block's lanes, structure of arrays.
+    struct Lanes {
+        f32: [ox, oy, oz, dx, dy, dz, t, ph, res, t_stop, t_end],
+        u32: [
+            steps,
+            ray,
+            /// Nonzero once the lane's march is over (ended or stopped).
+            done,
+        ],
+    }
+}
+
+/// March the rays `which` (indices into `rays` and `state`) with `eval` until
+/// each has ended or passed the fraction `stop` of its range (`stop` ≥ 1: to
+/// the end); their states are updated in place. Returns the samples taken.
+///
+/// # Panics
+/// If `rays` and `state` differ in length or an index is out of range.
+pub fn march_shadows(
+    eval: &mut BatchEval<'_>,
+    rays: &[ShadowRay],
+    state: &mut [ShadowState],
+    which: &[u32],
+    stop: f32,
+    inv_lipschitz: f32,
+    s: &ShadowSettings,
+) -> u64 {
+    assert_eq!(rays.len(), state.len(), "one state per shadow ray");
+    let mut ln = Lanes::take();
+    let level = sdfray_field::simd_level();
+    let mut evals = 0u64;
+    let mut next = 0usize;
+    loop {
+        // refill free lanes from the queue (rays already over or past the stop are skipped)
+        while ln.n < LANES && next < which.len() {
+            let i = which[next] as usize;
+            next += 1;
+            let (r, st) = (&rays[i], &state[i]);
+            let t_stop = if stop >= 1.0 { f32::INFINITY } else { stop * r.t_end };
+            if st.ended(r, s) || st.t >= t_stop {
+                continue;
+            }
+            let l = ln.n;
+            (ln.ox[l], ln.oy[l], ln.oz[l]) = (r.origin.x, r.origin.y, r.origin.z);
+            (ln.dx[l], ln.dy[l], ln.dz[l]) = (r.dir.x, r.dir.y, r.dir.z);
+            (ln.t[l], ln.ph[l], ln.res[l], ln.steps[l]) = (st.t, st.ph, st.res, st.steps);
+            (ln.t_stop[l], ln.t_end[l], ln.ray[l], ln.done[l]) = (t_stop, r.t_end, i as u32, 0);
+            ln.n += 1;
+        }
+        if ln.n == 0 {
+            break;
+        }
+        let n = ln.n;
+        let w = n.div_ceil(16) * 16;
+        // every lane's sample point, straight into the evaluator's inputs
+        {
+            let (xs, ys, zs) = eval.block_inputs();
+            sample_points!(level, ln, xs, ys, zs, w);
+        }
+        let ds = *eval.run_block(w);
+        evals += n as u64;
+        // take every lane's sample at once
+        if !advance_mv(level, &mut ln, &ds, inv_lipschitz, s, w) {
+            continue;
+        }
+        // retire finished lanes by moving the last live lane in (scanning downward)
+        for l in (0..n).rev() {
+            if ln.done[l] == 0 {
+                continue;
+            }
+            state[ln.ray[l] as usize] = ShadowState { t: ln.t[l], ph: ln.ph[l], res: ln.res[l], steps: ln.steps[l] };
+            let last = ln.n - 1;
+            ln.copy_lane(l, last);
+            ln.n -= 1;
+        }
+    }
+    Lanes::give(ln);
+    evals
+}
+
+multiversion!(fn advance_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool => advance);
+
+/// Take every lane's sample (branch-free, so it vectorizes); returns whether any
+/// live lane finished.
+#[inline(always)]
+fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool {
+    let w = w.min(LANES);
+    let (eps, max_steps) = (s.eps, s.max_steps);
+    match s.penumbra {
+        Penumbra::Hard => {
+            for l in 0..w {
+                // the safe distance: no surface is closer than d / L
+                let h = ds[l] * inv_l;
+                ln.res[l] = if h < eps { 0.0 } else { ln.res[l] };
+                // advance by the safe distance, never stalling
+                ln.t[l] += h.max(eps);
+                ln.steps[l] += 1;
+            }
+        }
+        Penumbra::Soft { k } => {
+            for l in 0..w {
+                let h = ds[l] * inv_l;
+                // the closest approach between this safe sphere and the previous one;
+                // y is capped at the step (ph): past it the spheres' intersection lies
+                // behind the previous sample, and uncapped (h ≥ 2·ph, which fields that
+                // are estimates produce as the ray leaves them) d would collapse to 0
+                // and wrongly shadow the point
+                let ph = ln.ph[l];
+                let y = if ph < 1e19 { (h * h / (2.0 * ph)).min(ph) } else { 0.0 };
+                let d = (h * h - y * y).max(0.0).sqrt();
+                // the smallest approach-to-distance ratio so far; dark once it vanishes
+                let r = ln.res[l].min(k * d / (ln.t[l] - y).max(1e-4));
+                ln.res[l] = if (r < 1e-3) | (h < eps) { 0.0 } else { r };
+                ln.ph[l] = h;
+                // advance by the safe distance, never stalling
+                ln.t[l] += h.max(eps);
+                ln.steps[l] += 1;
+            }
+        }
+    }
+    // over: dark, past the end, out of steps, or past the stop (arithmetic, so it vectorizes)
+    let n = ln.n;
+    let mut any = 0u32;
+    for l in 0..w {
+        let over =
+            (ln.res[l] == 0.0) | (ln.t[l] >= ln.t_end[l]) | (ln.steps[l] >= max_steps) | (ln.t[l] >= ln.t_stop[l]);
+        ln.done[l] = over as u32;
+        any |= (over & (l < n)) as u32;
+    }
+    any != 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sdfray_field::{plane, sphere};
+
+    /// The plain per-ray loop the packet version must match sample for sample.
+    fn reference(f: &mut dyn FnMut(Vec3) -> f32, r: &ShadowRay, s: &ShadowSettings) -> ShadowState {
+        let mut st = ShadowState::START;
+        while !st.ended(r, s) {
+            let h = f(r.origin + r.dir * st.t);
+            match s.penumbra {
+                Penumbra::Hard => {
+                    if h < s.eps {
+                        st.res = 0.0;
+                    }
+                }
+                Penumbra::Soft { k } => {
+                    let y = if st.ph < 1e19 { (h * h / (2.0 * st.ph)).min(st.ph) } else { 0.0 };
+                    let d = (h * h - y * y).max(0.0).sqrt();
+                    let res = st.res.min(k * d / (st.t - y).max(1e-4));
+                    st.res = if res < 1e-3 || h < s.eps { 0.0 } else { res };
+                    st.ph = h;
+                }
+            }
+            st.t += h.max(s.eps);
+            st.steps += 1;
+        }
+        st
+    }
+
+    fn scene() -> sdfray_field::Sdf {
+        sphere(0.5).translate(Vec3::new(0.0, 1.0, 0.0)).union(&plane(Vec3::Y, 0.0))
+    }
+
+    fn rays(n: usize) -> Vec<ShadowRay> {
+        // seeded rays from the floor toward a high light, some passing the sphere
+        let mut seed = 0x2545_f491u32;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        (0..n)
+            .map(|_| {
+                let origin = Vec3::new(4.0 * rnd() - 2.0, 0.01, 4.0 * rnd() - 2.0);
+                let light = Vec3::new(0.3 * rnd(), 5.0, 0.3 * rnd());
+                ShadowRay { origin, dir: (light - origin).normalize(), t_end: origin.distance(light) }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn packets_match_the_per_ray_loop_exactly() {
+        let f = scene();
+        let tape = f.compile().unwrap();
+        let mut eval = BatchEval::new(&tape);
+        let rays = rays(700);
+        let which: Vec<u32> = (0..rays.len() as u32).collect();
+        for penumbra in [Penumbra::Hard, Penumbra::Soft { k: 8.0 }] {
+            let s = ShadowSettings { penumbra, max_steps: 64, eps: 1e-3 };
+            let mut state = vec![ShadowState::START; rays.len()];
+            march_shadows(&mut eval, &rays, &mut state, &which, 1.0, 1.0, &s);
+            let mut pe = sdfray_field::PointEval::new(&tape);
+            let mut dark = 0;
+            for (r, st) in rays.iter().zip(&state) {
+                let want = reference(&mut |p| pe.eval(p), r, &s);
+                assert_eq!(*st, want, "{penumbra:?} ray {r:?}");
+                dark += (st.res < 0.5) as u32;
+            }
+            // the sphere shadows some of the floor, not all of it
+            assert!(dark > 0 && dark < rays.len() as u32, "{penumbra:?}: {dark} dark");
+        }
+    }
+
+    #[test]
+    fn a_march_stopped_and_resumed_is_the_same_march() {
+        let tape = scene().compile().unwrap();
+        let mut eval = BatchEval::new(&tape);
+        let rays = rays(300);
+        let which: Vec<u32> = (0..rays.len() as u32).collect();
+        let s = ShadowSettings { penumbra: Penumbra::Soft { k: 16.0 }, max_steps: 64, eps: 1e-3 };
+        let mut whole = vec![ShadowState::START; rays.len()];
+        let e1 = march_shadows(&mut eval, &rays, &mut whole, &which, 1.0, 1.0, &s);
+        let mut parts = vec![ShadowState::START; rays.len()];
+        let mut e2 = 0;
+        for stop in [0.1, 0.3, 0.6, 1.0] {
+            e2 += march_shadows(&mut eval, &rays, &mut parts, &which, stop, 1.0, &s);
+            if stop < 1.0 {
+                // every ray has ended or passed this stop
+                for (r, st) in rays.iter().zip(&parts) {
+                    assert!(st.ended(r, &s) || st.t >= stop * r.t_end);
+                }
+            }
+        }
+        assert_eq!(whole, parts);
+        assert_eq!(e1, e2);
+    }
+
+    #[test]
+    fn every_shadow_march_terminates_within_its_step_budget() {
+        // a ray grazing inside a huge flat slab would crawl: the budget ends it
+        let tape = plane(Vec3::Y, 0.0).compile().unwrap();
+        let mut eval = BatchEval::new(&tape);
+        let rays = vec![ShadowRay { origin: Vec3::new(0.0, 0.002, 0.0), dir: Vec3::X, t_end: 1e6 }; 3];
+        let s = ShadowSettings { penumbra: Penumbra::Hard, max_steps: 10, eps: 1e-3 };
+        let mut state = vec![ShadowState::START; 3];
+        let evals = march_shadows(&mut eval, &rays, &mut state, &[0, 1, 2], 1.0, 1.0, &s);
+        assert_eq!(evals, 30);
+        assert!(state.iter().all(|st| st.steps == 10 && st.res == 1.0));
+    }
+}

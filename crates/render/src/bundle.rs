@@ -1,0 +1,276 @@
+//! Ray bundles: interval culling and tape pruning for secondary rays.
+//!
+//! Shadow and reflection rays leave the cells the primary rays were culled
+//! in, so a tile's secondary rays are bounded on their own. The bundle's range
+//! is cut into segments that grow geometrically (`[0, s0]`, `[s0, 2·s0]`, … —
+//! each about as long as the bundle is wide there), and the interval evaluator
+//! finds the clear tail: the segments from which on the field provably cannot
+//! change any ray's result (no shadow ray can darken, no reflection ray can
+//! hit). Rays then march only up to that point, all in one packet, with the
+//! tape pruned to the box of the part before it. The search runs from the far
+//! end as a binary tree, each node bounded with its parent's pruned tape, so it
+//! costs a few interval passes, not one per segment.
+//!
+//! Exact: a ray's samples up to the stop are the samples it would take anyway
+//! (the pruned tape gives the same distances there), and past the stop nothing
+//! it could see changes its result.
+//!
+//! Rejected, measured: marching each segment with its own pruned tape (the
+//! packets split into many narrow ones, and the per-round cost of a narrow
+//! packet ate what the shorter tapes saved), a world-space octree of pruned
+//! tapes (one packet's lanes would need different tapes), and skipping clear
+//! segments in the middle of a ray (that moves every later sample, so the image
+//! changes).
+
+use glam::Vec3;
+use sdfray_field::{Aabb, Choice, Interval, IntervalEval, Tape};
+use std::sync::Arc;
+
+/// Where a bundle's rays may stop, and the tape to march them with until then.
+#[derive(Clone, Debug)]
+pub(crate) struct Cut {
+    /// The clear tail starts at this fraction of every ray's range (1: no clear
+    /// tail; 0: nothing to march).
+    pub stop: f32,
+    /// A tape exact over the box of every ray's part before `stop`.
+    pub tape: Arc<Tape>,
+}
+
+/// How a bundle is cut.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BundleSettings {
+    /// Length of the first segment along the longest ray.
+    pub first: f32,
+    /// Grow every box by this (the normal stencil, for rays whose hits take normals).
+    pub margin: f32,
+}
+
+/// The most segments in one bundle (the last one takes the rest of the range:
+/// 2^40 times the first length is beyond any `max_distance`).
+const MAX_SEGMENTS: usize = 40;
+
+/// Rays of a bundle: `origin + t·dir` for `t` in `[0, t_max]` (finite).
+pub(crate) struct Rays<'a> {
+    pub origins: &'a [Vec3],
+    pub dirs: &'a [Vec3],
+    pub t_max: &'a [f32],
+}
+
+/// Find the bundle's clear tail and prune `tape` for the part before it;
+/// `clear(lo, tb)` says whether a field bounded below by `lo` over a segment
+/// whose rays end by `tb` can change no ray's result there. `None` when the
+/// rays give no finite box (march them whole with `tape`).
+///
+/// Ray `i` at fraction `s` of its range is `(1 − s)·o_i + s·e_i`, with `e_i` its
+/// end point, so at every `s` the bundle lies in `(1 − s)·O + s·E` for the boxes
+/// `O` of the origins and `E` of the ends, and a segment `[sa, sb]` in the hull of
+/// that box at both ends: one pass over the rays, then constant work per segment.
+/// Rays toward a point light all end near it, so their segments shrink there.
+pub(crate) fn cut(
+    tape: &Arc<Tape>,
+    rays: &Rays<'_>,
+    bs: &BundleSettings,
+    clear: &dyn Fn(f32, f32) -> bool,
+) -> Option<Cut> {
+    // the boxes of the origins and of the end points
+    let (mut o_lo, mut o_hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+    let (mut e_lo, mut e_hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+    let mut t_end = 0.0f32;
+    for ((o, d), &tm) in rays.origins.iter().zip(rays.dirs).zip(rays.t_max) {
+        let e = *o + *d * tm.max(0.0);
+        (o_lo, o_hi) = (o_lo.min(*o), o_hi.max(*o));
+        (e_lo, e_hi) = (e_lo.min(e), e_hi.max(e));
+        t_end = t_end.max(tm);
+    }
+    if rays.origins.is_empty()
+        || !(t_end > 0.0 && t_end.is_finite() && bs.first > 0.0)
+        || !(o_lo.is_finite() && o_hi.is_finite() && e_lo.is_finite() && e_hi.is_finite())
+    {
+        return None;
+    }
+    // segment ends as fractions: the first length, doubling, the last one up to the end
+    let mut ends = vec![0.0f32];
+    let mut t = bs.first;
+    while ends.len() < MAX_SEGMENTS && t < t_end {
+        ends.push(t / t_end);
+        t *= 2.0;
+    }
+    ends.push(1.0);
+    // the samples are computed in f32 as o + d·t: a relative margin covers their rounding
+    let scale = o_lo.abs().max(o_hi.abs()).max(e_lo.abs()).max(e_hi.abs()).max_element();
+    let grow = Vec3::splat(bs.margin + 1e-5 * (1.0 + scale));
+    let at = |s: f32| (o_lo * (1.0 - s) + e_lo * s, o_hi * (1.0 - s) + e_hi * s);
+    let boxes: Vec<Aabb> = ends
+        .windows(2)
+        .map(|w| {
+            let ((a_lo, a_hi), (b_lo, b_hi)) = (at(w[0]), at(w[1]));
+            Aabb::new(a_lo.min(b_lo) - grow, a_hi.max(b_hi) + grow)
+        })
+        .collect();
+    let tb: Vec<f32> = ends.iter().map(|s| s * t_end).collect();
+    let search = Search { ends: &tb, boxes: &boxes, clear };
+    // the last segment that is not clear, searched from the far end (a short tape
+    // skips the root: it holds the origins, next to surfaces, and is seldom clear)
+    let n = boxes.len();
+    let (root, last) = if tape.len() >= PRUNE_SEARCH || n == 1 {
+        search.last_unclear(tape, 0, n)
+    } else {
+        match search.last_unclear(tape, n / 2, n) {
+            (_, Some(k)) => (tape.clone(), Some(k)),
+            _ => (tape.clone(), search.last_unclear(tape, 0, n / 2).1),
+        }
+    };
+    let Some(last) = last else {
+        return Some(Cut { stop: 0.0, tape: root });
+    };
+    // the tape for everything before the clear tail (inside the root's box)
+    let prefix = bound(&root, &union(&boxes[..=last]), true).1;
+    Some(Cut { stop: ends[last + 1], tape: prefix })
+}
+
+/// The segments of a bundle and the caller's clear test.
+struct Search<'a> {
+    ends: &'a [f32],
+    boxes: &'a [Aabb],
+    clear: &'a dyn Fn(f32, f32) -> bool,
+}
+
+impl Search<'_> {
+    /// Over segments `i..j`, bounded with `tape`: the node's pruned tape and the
+    /// last segment that is not clear, if any (the right half is searched first,
+    /// and the left only if the right is all clear).
+    fn last_unclear(&self, tape: &Arc<Tape>, i: usize, j: usize) -> (Arc<Tape>, Option<usize>) {
+        let (lo, pruned) = bound(tape, &union(&self.boxes[i..j]), tape.len() >= PRUNE_SEARCH);
+        if !lo.is_nan() && (self.clear)(lo, self.ends[j]) {
+            return (pruned, None);
+        }
+        if j - i == 1 {
+            return (pruned, Some(i));
+        }
+        let mid = (i + j) / 2;
+        if let (_, Some(k)) = self.last_unclear(&pruned, mid, j) {
+            return (pruned, Some(k));
+        }
+        let (_, k) = self.last_unclear(&pruned, i, mid);
+        (pruned, k)
+    }
+}
+
+/// The union of boxes (at least one).
+fn union(boxes: &[Aabb]) -> Aabb {
+    boxes[1..].iter().fold(boxes[0], |a, b| a.union(b))
+}
+
+/// Tapes at least this long are pruned at every node of the search (shorter
+/// ones only once, for the prefix: pruning costs about as much as the interval
+/// pass, and the search visits several nodes).
+const PRUNE_SEARCH: usize = 512;
+
+/// A lower bound of `tape` over `bx`, and (if `prune`) the tape pruned to the box.
+fn bound(tape: &Arc<Tape>, bx: &Aabb, prune: bool) -> (f32, Arc<Tape>) {
+    let mut ev = IntervalEval::new(tape);
+    let iv = ev.eval(
+        Interval::new(bx.min.x, bx.max.x),
+        Interval::new(bx.min.y, bx.max.y),
+        Interval::new(bx.min.z, bx.max.z),
+    );
+    let pruned = if prune && ev.choices().iter().any(|c| *c != Choice::Both) {
+        Arc::new(tape.simplify(ev.choices()))
+    } else {
+        tape.clone()
+    };
+    (iv.lo, pruned)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sdfray_field::{BatchEval, sphere};
+
+    fn spheres() -> Arc<Tape> {
+        // three spheres in a row and a far one: a bundle near the first sees one
+        let mut f = sphere(0.5);
+        for x in [3.0, 6.0, 40.0] {
+            f = f.union(&sphere(0.5).translate(Vec3::new(x, 0.0, 0.0)));
+        }
+        Arc::new(f.compile().unwrap())
+    }
+
+    /// Seeded rays from beside the first sphere, along +x or away from the row.
+    fn fan(n: usize, dir: Vec3) -> (Vec<Vec3>, Vec<Vec3>, Vec<f32>) {
+        let mut seed = 0x9e37_79b9u32;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        let origins = (0..n).map(|_| Vec3::new(-1.0 + 0.2 * rnd(), 0.2 * rnd() - 0.1, 0.8)).collect();
+        let dirs = (0..n).map(|_| (dir + Vec3::new(0.0, 0.05 * rnd(), -0.02 * rnd())).normalize()).collect();
+        let t_max = (0..n).map(|_| 2.0 + 18.0 * rnd()).collect();
+        (origins, dirs, t_max)
+    }
+
+    #[test]
+    fn rays_leaving_the_scene_stop_early_with_a_short_tape() {
+        let tape = spheres();
+        // away from the row (toward −x, +z): the rays start about 0.6 from the first
+        // sphere, so a test asking for 0.8 is clear only once they are past it
+        let (o, d, t) = fan(64, Vec3::new(-1.0, 0.0, 1.0));
+        let rays = Rays { origins: &o, dirs: &d, t_max: &t };
+        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|lo, _| lo > 0.8).unwrap();
+        assert!(c.stop > 0.0 && c.stop < 0.5, "stop {}", c.stop);
+        assert!(c.tape.len() < tape.len(), "not pruned: {} of {}", c.tape.len(), tape.len());
+        // along the row, every sphere is ahead: no clear tail before the last one
+        let (o, d, t) = fan(64, Vec3::X);
+        let rays = Rays { origins: &o, dirs: &d, t_max: &t };
+        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|lo, _| lo > 0.8).unwrap();
+        assert!(c.stop > 0.25, "stop {}", c.stop);
+    }
+
+    #[test]
+    fn the_pruned_tape_gives_the_same_distances_before_the_stop() {
+        let tape = spheres();
+        for dir in [Vec3::X, Vec3::new(1.0, 0.3, -0.2), Vec3::new(-1.0, 0.0, 1.0)] {
+            let (o, d, t) = fan(64, dir);
+            let rays = Rays { origins: &o, dirs: &d, t_max: &t };
+            let c = cut(&tape, &rays, &BundleSettings { first: 0.25, margin: 0.0 }, &|lo, _| lo > 0.3).unwrap();
+            let (mut full, mut pruned) = (BatchEval::new(&tape), BatchEval::new(&c.tape));
+            for i in 0..o.len() {
+                for k in 0..=64 {
+                    let p = o[i] + d[i] * (c.stop * t[i] * k as f32 / 64.0);
+                    let (mut a, mut b) = ([0.0f32], [0.0f32]);
+                    full.eval(&[p.x], &[p.y], &[p.z], &mut a);
+                    pruned.eval(&[p.x], &[p.y], &[p.z], &mut b);
+                    assert_eq!(a[0].to_bits(), b[0].to_bits(), "ray {i} at {k}/64 of the stop");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_clear_tail_really_is_clear() {
+        let tape = spheres();
+        let (o, d, t) = fan(64, Vec3::new(1.0, 0.4, 0.3));
+        let rays = Rays { origins: &o, dirs: &d, t_max: &t };
+        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|lo, _| lo > 0.2).unwrap();
+        // densely sampled, the field past the stop stays above the test's bound
+        let mut full = BatchEval::new(&tape);
+        for i in 0..o.len() {
+            for k in 0..=256 {
+                let s = c.stop + (1.0 - c.stop) * k as f32 / 256.0;
+                let p = o[i] + d[i] * (s * t[i]);
+                let mut a = [0.0f32];
+                full.eval(&[p.x], &[p.y], &[p.z], &mut a);
+                assert!(a[0] > 0.2, "ray {i} at {s}: {}", a[0]);
+            }
+        }
+    }
+
+    #[test]
+    fn no_rays_no_cut() {
+        let tape = spheres();
+        let rays = Rays { origins: &[], dirs: &[], t_max: &[] };
+        assert!(cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|_, _| false).is_none());
+    }
+}
