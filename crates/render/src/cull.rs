@@ -26,17 +26,18 @@ use sdfray_field::{Aabb, Choice, Interval, IntervalEval, Tape};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// A leaf of the subdivision: a pixel rectangle, a depth segment, and the tape
-/// that is exact inside its (margin-grown) box.
+/// A cell of the subdivision handed to a tile: a pixel rectangle (inside the
+/// tile), a depth segment, and a tape exact inside its (margin-grown) box. A
+/// leaf is marched with that tape; an open cell is judged (and perhaps split)
+/// only once a ray of the tile reaches it.
 #[derive(Clone, Debug)]
-pub(crate) struct Leaf {
-    pub x0: u32,
-    pub y0: u32,
-    pub w: u32,
-    pub h: u32,
-    pub ta: f32,
-    pub tb: f32,
+pub(crate) struct Work {
+    pub cell: Cell,
     pub tape: Arc<Tape>,
+    /// Subdivision depth (bounds the recursion).
+    pub level: u32,
+    /// A leaf (march it) or open (its tape is its parent's: judge it first).
+    pub leaf: bool,
 }
 
 /// Limits of the subdivision.
@@ -52,6 +53,9 @@ pub(crate) struct CullSettings {
     pub max_cells: usize,
     /// A cell splits in depth once it is this many times deeper than wide.
     pub depth_ratio: f32,
+    /// Cells no larger than this many pixels are left to the tiles, to be judged
+    /// only where a ray reaches them (the tile area).
+    pub lazy_px: u32,
 }
 
 /// The bounding box of the rays through pixels `[x0, x0 + w) × [y0, y0 + h)`
@@ -101,29 +105,39 @@ const MAX_LEVELS: u32 = 24;
 
 /// One cell of the subdivision: a pixel rectangle and a depth segment.
 #[derive(Clone, Copy, Debug)]
-struct Cell {
-    x0: u32,
-    y0: u32,
-    w: u32,
-    h: u32,
-    ta: f32,
-    tb: f32,
+pub(crate) struct Cell {
+    pub x0: u32,
+    pub y0: u32,
+    pub w: u32,
+    pub h: u32,
+    pub ta: f32,
+    pub tb: f32,
 }
 
-/// Subdivide `cell` with `tape`, appending the leaves that may hold surface.
-/// Large cells hand their children to rayon; small ones recurse in place.
-fn subdivide(
-    tape: Arc<Tape>,
+/// What the interval pass says of a cell.
+pub(crate) enum Verdict {
+    /// No surface in it.
+    Empty,
+    /// March it with this tape.
+    Leaf(Arc<Tape>),
+    /// Judge these children with this tape (exact in the whole cell).
+    Split(Arc<Tape>, Vec<Cell>),
+}
+
+/// Bound the field over cell `c` with `tape` (exact in the cell), and decide:
+/// empty, a leaf, or children to judge in turn.
+pub(crate) fn judge(
+    tape: &Arc<Tape>,
     cam: &CameraRays,
     c: Cell,
     cs: &CullSettings,
     budget: &AtomicUsize,
     level: u32,
-) -> Vec<Leaf> {
+) -> Verdict {
     let (bx, width) = cell_box(cam, c.x0, c.y0, c.w, c.h, c.ta, c.tb, cs.margin);
     // bound the field over the cell, and keep the shorter tape that is exact inside it
     let (iv, pruned) = {
-        let mut ev = IntervalEval::new(&tape);
+        let mut ev = IntervalEval::new(tape);
         let iv = ev.eval(
             Interval::new(bx.min.x, bx.max.x),
             Interval::new(bx.min.y, bx.max.y),
@@ -131,11 +145,11 @@ fn subdivide(
         );
         // positive everywhere: no surface in this cell, skip it
         if iv.lo > 0.0 {
-            return Vec::new();
+            return Verdict::Empty;
         }
         (iv, prunes(ev.choices()).then(|| Arc::new(tape.simplify(ev.choices()))))
     };
-    let tape = pruned.unwrap_or(tape);
+    let tape = pruned.unwrap_or_else(|| tape.clone());
     let out_of_budget = budget.fetch_sub(1, Ordering::Relaxed) <= 1;
     let deep = c.tb - c.ta > cs.depth_ratio * width;
     let wide = c.w > cs.min_px || c.h > cs.min_px;
@@ -150,7 +164,7 @@ fn subdivide(
         || unbounded
         || level >= MAX_LEVELS
     {
-        return vec![Leaf { x0: c.x0, y0: c.y0, w: c.w, h: c.h, ta: c.ta, tb: c.tb, tape }];
+        return Verdict::Leaf(tape);
     }
     // children: deep cells split in depth only; others split 2×2 in screen space,
     // and in depth too unless already shallow, so cells stay roughly cubic
@@ -176,53 +190,81 @@ fn subdivide(
             }
         }
     }
-    if c.w * c.h >= 64 * 64 {
-        kids.into_par_iter().flat_map_iter(|k| subdivide(tape.clone(), cam, k, cs, budget, level + 1)).collect()
-    } else {
-        kids.into_iter().flat_map(|k| subdivide(tape.clone(), cam, k, cs, budget, level + 1)).collect()
+    Verdict::Split(tape, kids)
+}
+
+/// Subdivide `c` (whose tape is `tape`) down to cells no larger than a tile,
+/// which are left open for the tiles to judge lazily. Large cells hand their
+/// children to rayon.
+fn subdivide(
+    tape: Arc<Tape>,
+    cam: &CameraRays,
+    c: Cell,
+    cs: &CullSettings,
+    budget: &AtomicUsize,
+    level: u32,
+) -> Vec<Work> {
+    if c.w * c.h <= cs.lazy_px {
+        return vec![Work { cell: c, tape, level, leaf: false }];
+    }
+    match judge(&tape, cam, c, cs, budget, level) {
+        Verdict::Empty => Vec::new(),
+        Verdict::Leaf(tape) => vec![Work { cell: c, tape, level, leaf: true }],
+        Verdict::Split(tape, kids) => {
+            if c.w * c.h >= 64 * 64 {
+                kids.into_par_iter().flat_map_iter(|k| subdivide(tape.clone(), cam, k, cs, budget, level + 1)).collect()
+            } else {
+                kids.into_iter().flat_map(|k| subdivide(tape.clone(), cam, k, cs, budget, level + 1)).collect()
+            }
+        }
     }
 }
 
-/// Subdivide the whole image into leaves that may hold surface, and hand each
-/// tile the leaves that overlap it (clipped to it), in depth order.
+/// Subdivide the whole image down to tile-sized cells that may hold surface,
+/// and hand each tile the cells that overlap it (clipped to it), in depth order.
 ///
 /// The subdivision starts from the whole image, not per tile: the first levels
 /// run the long tape on a few big cells, and each level's cells run the shorter
 /// tapes their parents pruned (per-tile roots evaluated the full tape hundreds of
-/// times over, which cost more than the marching it saved).
-pub(crate) fn tile_leaves(
+/// times over, which cost more than the marching it saved). Below the tile size
+/// it is lazy: a tile judges a cell only when one of its rays gets there, so the
+/// cells behind the first surface are never bounded (measured on `blobs-10000`:
+/// rays entered one leaf in ten of the eager subdivision).
+pub(crate) fn tile_work(
     tape: &Arc<Tape>,
     cam: &CameraRays,
     (width, height): (u32, u32),
     tiles: &[(u32, u32, u32, u32)],
     (t_near, t_far): (f32, f32),
     cs: &CullSettings,
-) -> Vec<Vec<Leaf>> {
+) -> Vec<Vec<Work>> {
     let budget = AtomicUsize::new(cs.max_cells);
     let leaves = if t_near <= t_far {
         subdivide(tape.clone(), cam, Cell { x0: 0, y0: 0, w: width, h: height, ta: t_near, tb: t_far }, cs, &budget, 0)
     } else {
         Vec::new()
     };
-    let mut per_tile: Vec<Vec<Leaf>> = vec![Vec::new(); tiles.len()];
+    let mut per_tile: Vec<Vec<Work>> = vec![Vec::new(); tiles.len()];
     let tile = tiles.first().map_or(1, |t| t.2.max(t.3)).max(1);
     let cols = width.div_ceil(tile);
-    for leaf in leaves {
-        // the tiles this leaf overlaps (tiles form a regular grid of side `tile`)
-        for ty in leaf.y0 / tile..=(leaf.y0 + leaf.h - 1) / tile {
-            for tx in leaf.x0 / tile..=(leaf.x0 + leaf.w - 1) / tile {
+    for work in leaves {
+        // the tiles this cell overlaps (tiles form a regular grid of side `tile`)
+        let c = work.cell;
+        for ty in c.y0 / tile..=(c.y0 + c.h - 1) / tile {
+            for tx in c.x0 / tile..=(c.x0 + c.w - 1) / tile {
                 let k = (ty * cols + tx) as usize;
                 let Some(&(x0, y0, w, h)) = tiles.get(k) else { continue };
-                let (lx0, ly0) = (leaf.x0.max(x0), leaf.y0.max(y0));
-                let (lx1, ly1) = ((leaf.x0 + leaf.w).min(x0 + w), (leaf.y0 + leaf.h).min(y0 + h));
+                let (lx0, ly0) = (c.x0.max(x0), c.y0.max(y0));
+                let (lx1, ly1) = ((c.x0 + c.w).min(x0 + w), (c.y0 + c.h).min(y0 + h));
                 if lx1 > lx0 && ly1 > ly0 {
-                    per_tile[k].push(Leaf { x0: lx0, y0: ly0, w: lx1 - lx0, h: ly1 - ly0, ..leaf.clone() });
+                    let cell = Cell { x0: lx0, y0: ly0, w: lx1 - lx0, h: ly1 - ly0, ..c };
+                    per_tile[k].push(Work { cell, ..work.clone() });
                 }
             }
         }
     }
     for l in &mut per_tile {
-        l.sort_by(|a, b| a.ta.total_cmp(&b.ta));
+        l.sort_by(|a, b| a.cell.ta.total_cmp(&b.cell.ta));
     }
     per_tile
 }

@@ -117,21 +117,22 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
     // what it hits: they are always traced whole
     let conservative = c.scene.field.exactness() != sdfray_field::Exactness::Estimate;
     let prune = o.prune && conservative;
-    let tile_leaves = if prune {
+    let cull = prune.then(|| {
         let s = &c.scene.settings;
         let cs = crate::cull::CullSettings {
             margin: 2.0 * (s.normal_epsilon * 1.75 + s.march.hit_epsilon),
-            short_tape: 128,
+            short_tape: 48,
             min_px: 16,
             max_cells: 1 << 20,
             depth_ratio: 2.0,
+            lazy_px: o.tile * o.tile,
         };
         let range =
             crate::cull::depth_range(&rays, (0, 0, o.width, o.height), &c.scene.field.bounds(), s.march.max_distance);
-        Some(crate::cull::tile_leaves(&full_tape, &rays, (o.width, o.height), &tiles, range, &cs))
-    } else {
-        None
-    };
+        let work = crate::cull::tile_work(&full_tape, &rays, (o.width, o.height), &tiles, range, &cs);
+        (work, cs)
+    });
+    let budget = AtomicUsize::new(cull.as_ref().map_or(0, |(_, cs)| cs.max_cells));
     let results: Vec<(Option<TileOut>, Stats)> = tiles
         .par_iter()
         .enumerate()
@@ -147,8 +148,8 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
                     return (None, Stats::default());
                 }
                 sh.stats = Stats::default();
-                let leaves = tile_leaves.as_ref().map(|l| l[k].as_slice());
-                let t = render_tile(c, o, sh, &rays, leaves, spp, (x0, y0, w, h));
+                let cells = cull.as_ref().map(|(work, cs)| Cells { work: &work[k], settings: cs, budget: &budget });
+                let t = render_tile(c, o, sh, &rays, cells.as_ref(), spp, (x0, y0, w, h));
                 let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                 progress(n, total);
                 (Some(t), sh.stats)
@@ -197,7 +198,7 @@ fn render_tile<'t>(
     o: &RenderOptions,
     sh: &mut Shader<'t>,
     cam: &crate::camera::CameraRays,
-    leaves: Option<&[crate::cull::Leaf]>,
+    cells: Option<&Cells<'_>>,
     spp: u32,
     (x0, y0, w, h): (u32, u32, u32, u32),
 ) -> TileOut {
@@ -215,7 +216,7 @@ fn render_tile<'t>(
     }
     // march all primary rays (through culled, pruned cells, or as one packet)
     let need_normals = o.aovs || o.mode != Mode::Depth && o.mode != Mode::Steps;
-    let (traces, pre_normals) = primary(c, sh, leaves, (x0, y0, w, h), &rays, spp, need_normals);
+    let (traces, pre_normals) = primary(c, sh, cam, cells, (x0, y0, w, h), &rays, spp, need_normals);
     for t in &traces {
         sh.stats.rays += 1;
         sh.stats.hits += t.outcome.is_hit() as u64;
@@ -226,7 +227,7 @@ fn render_tile<'t>(
     // the centre ray of each pixel, for AOVs and the non-shaded modes
     let (own_rays, own_traces, own_normals) = if spp > 1 && o.aovs {
         let cr: Vec<Ray<Vec3>> = (0..npx as u32).map(|i| cam.ray(x0 + i % w, y0 + i / w, Vec2::splat(0.5))).collect();
-        let (ct, cn) = primary(c, sh, leaves, (x0, y0, w, h), &cr, 1, true);
+        let (ct, cn) = primary(c, sh, cam, cells, (x0, y0, w, h), &cr, 1, true);
         sh.stats.evals += ct.iter().map(|t| t.evals as u64).sum::<u64>();
         (cr, ct, cn)
     } else {
@@ -279,14 +280,25 @@ fn render_tile<'t>(
     TileOut { x0, y0, w, h, color, depth, normal, steps, material }
 }
 
+/// A tile's share of the culling: its cells in depth order, and what judging
+/// more of them needs.
+pub(crate) struct Cells<'a> {
+    work: &'a [crate::cull::Work],
+    settings: &'a crate::cull::CullSettings,
+    budget: &'a AtomicUsize,
+}
+
 /// Trace primary rays of one tile (`rays` pixel-major, `spp` per pixel): through
-/// the tile's culled, pruned cells (leaves of [`crate::cull`]) when pruning is on,
-/// else as one packet with the full tape. Returns the traces and, if asked, the normal at
-/// every hit (zero elsewhere), taken with the tape that traced the hit.
+/// the tile's culled, pruned cells ([`crate::cull`]) when pruning is on, judging
+/// open cells only once a ray reaches them; else as one packet with the full
+/// tape. Returns the traces and, if asked, the normal at every hit (zero
+/// elsewhere), taken with the tape that traced the hit.
+#[allow(clippy::too_many_arguments)]
 fn primary<'t>(
     c: &'t Compiled,
     sh: &mut Shader<'t>,
-    leaves: Option<&[crate::cull::Leaf]>,
+    cam: &crate::camera::CameraRays,
+    cells: Option<&Cells<'_>>,
     (x0, y0, w, _h): (u32, u32, u32, u32),
     rays: &[Ray<Vec3>],
     spp: u32,
@@ -294,7 +306,7 @@ fn primary<'t>(
 ) -> (Vec<Trace>, Vec<Vec3>) {
     let s = &c.scene.settings;
     let mut normals = vec![Vec3::ZERO; if want_normals { rays.len() } else { 0 }];
-    let Some(leaves) = leaves else {
+    let Some(cells) = cells else {
         let mut traces = vec![Trace::EMPTY; rays.len()];
         sh.marcher.march(rays, c.lipschitz, &s.march, &mut traces);
         if want_normals {
@@ -307,7 +319,7 @@ fn primary<'t>(
         }
         return (traces, normals);
     };
-    // every ray starts as a miss at the far end; leaves in depth order refine it
+    // every ray starts as a miss at the far end; cells in depth order refine it
     let mut traces: Vec<Trace> = vec![
         Trace {
             outcome: sdfray_march::Outcome::MissMaxDistance,
@@ -321,29 +333,53 @@ fn primary<'t>(
     let mut t_cur = vec![0.0f32; rays.len()];
     let mut done = vec![false; rays.len()];
     let (mut idx, mut seg, mut steps0) = (Vec::new(), Vec::new(), Vec::new());
-    for leaf in leaves {
-        // the tile's rays through this leaf that are still marching and have not passed it
+    // the tile's cells as a stack, nearest on top
+    let mut stack: Vec<crate::cull::Work> = cells.work.iter().rev().cloned().collect();
+    while let Some(work) = stack.pop() {
+        let cell = work.cell;
+        // the tile's rays through this cell that are still marching and have not passed it
         idx.clear();
         seg.clear();
         steps0.clear();
-        for py in leaf.y0..leaf.y0 + leaf.h {
-            for px in leaf.x0..leaf.x0 + leaf.w {
+        for py in cell.y0..cell.y0 + cell.h {
+            for px in cell.x0..cell.x0 + cell.w {
                 let base = (((py - y0) * w + (px - x0)) * spp) as usize;
                 for i in base..base + spp as usize {
-                    if done[i] || t_cur[i] > leaf.tb {
+                    if done[i] || t_cur[i] > cell.tb {
                         continue;
                     }
                     idx.push(i);
-                    seg.push(Ray { t_min: t_cur[i].max(leaf.ta), t_max: leaf.tb, ..rays[i] });
+                    seg.push(Ray { t_min: t_cur[i].max(cell.ta), t_max: cell.tb, ..rays[i] });
                     steps0.push(traces[i].steps);
                 }
             }
         }
+        // no ray gets here: the cell is never bounded
         if idx.is_empty() {
             continue;
         }
+        // an open cell is judged now: empty, a leaf, or children in its place
+        let tape = if work.leaf {
+            work.tape
+        } else {
+            match crate::cull::judge(&work.tape, cam, cell, cells.settings, cells.budget, work.level) {
+                crate::cull::Verdict::Empty => continue,
+                crate::cull::Verdict::Leaf(t) => t,
+                crate::cull::Verdict::Split(t, kids) => {
+                    for k in kids {
+                        // keep the stack ordered by depth, nearest on top
+                        let at = stack.partition_point(|x| x.cell.ta >= k.ta);
+                        stack.insert(
+                            at,
+                            crate::cull::Work { cell: k, tape: t.clone(), level: work.level + 1, leaf: false },
+                        );
+                    }
+                    continue;
+                }
+            }
+        };
         // march them through the leaf with its pruned tape
-        let mut marcher = sdfray_march::PacketMarcher::new(&leaf.tape);
+        let mut marcher = sdfray_march::PacketMarcher::new(&tape);
         let mut tr = vec![Trace::EMPTY; seg.len()];
         marcher.march_resume(&seg, Some(&steps0), c.lipschitz, &s.march, &mut tr);
         let mut hits = Vec::new();
@@ -356,7 +392,7 @@ fn primary<'t>(
                     hits.push(i);
                 }
                 sdfray_march::Outcome::MissMaxSteps => done[i] = true,
-                // left the leaf: continue in the next leaf that covers the pixel
+                // left the cell: continue in the next cell that covers the pixel
                 sdfray_march::Outcome::MissMaxDistance => t_cur[i] = tr[k].t,
             }
         }
@@ -369,7 +405,7 @@ fn primary<'t>(
             }
         }
     }
-    // rays that left every leaf: a miss at the far end (or where they stopped)
+    // rays that left every cell: a miss at the far end (or where they stopped)
     for i in 0..rays.len() {
         if !done[i] && traces[i].outcome != sdfray_march::Outcome::Hit {
             traces[i] = Trace {
