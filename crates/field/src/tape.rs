@@ -380,37 +380,70 @@ impl Tape {
     /// `choices` is indexed by SSA op (as filled by the interval evaluator).
     pub fn simplify(&self, choices: &[Choice]) -> Tape {
         assert_eq!(choices.len(), self.ssa.len(), "one choice per SSA op");
-        // alias[i]: the SSA value that op i is replaced by
-        let mut alias: Vec<u32> = (0..self.ssa.len() as u32).collect();
-        let mut ops = self.ssa.clone();
-        for i in INPUT_REGS..self.ssa.len() {
-            let mut op = ops[i];
-            let n = op.op.arity();
-            if n > 0 {
-                op.a = alias[op.a as usize];
-            }
-            if n > 1 {
-                op.b = alias[op.b as usize];
-            }
-            if n > 2 {
-                op.c = alias[op.c as usize];
-            }
-            ops[i] = op;
-            let choice = choices[i];
-            match (op.op, choice) {
-                (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC, Choice::Left) => {
-                    alias[i] = op.a;
-                }
-                (OpCode::Min | OpCode::Max, Choice::Right) => alias[i] = op.b,
+        let ops = &self.ssa;
+        let n = ops.len();
+        // alias[i]: the SSA value op i is replaced by (itself unless a choice drops a
+        // side); a `min`/`max` with a constant whose constant wins becomes that constant
+        let mut alias: Vec<u32> = Vec::with_capacity(n);
+        let mut to_const = vec![false; n];
+        for (i, (op, choice)) in ops.iter().zip(choices).enumerate() {
+            let resolve = |v: u32| alias[v as usize];
+            let a = match (op.op, *choice) {
+                (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC, Choice::Left) => resolve(op.a),
+                (OpCode::Min | OpCode::Max, Choice::Right) => resolve(op.b),
                 (OpCode::MinC | OpCode::MaxC, Choice::Right) => {
-                    ops[i] = SsaOp { op: OpCode::Const, a: 0, b: 0, c: 0, imm: op.imm };
+                    to_const[i] = true;
+                    i as u32
                 }
-                (OpCode::Select, Choice::Left) => alias[i] = op.b,
-                (OpCode::Select, Choice::Right) => alias[i] = op.c,
-                _ => {}
+                (OpCode::Select, Choice::Left) => resolve(op.b),
+                (OpCode::Select, Choice::Right) => resolve(op.c),
+                _ => i as u32,
+            };
+            alias.push(a);
+        }
+        // mark what the outputs still depend on (ids are topological: one reverse pass)
+        let mut live = vec![false; n];
+        for &o in &self.ssa_outputs {
+            live[alias[o as usize] as usize] = true;
+        }
+        for i in (INPUT_REGS..n).rev() {
+            if !live[i] || to_const[i] {
+                continue;
+            }
+            let op = ops[i];
+            for &arg in [op.a, op.b, op.c].iter().take(op.op.arity()) {
+                live[alias[arg as usize] as usize] = true;
             }
         }
-        let outputs: Vec<u32> = self.ssa_outputs.iter().map(|&o| alias[o as usize]).collect();
-        Tape::from_ssa(&ops, &outputs)
+        // emit the live ops in order, renumbered; inputs keep 0, 1, 2
+        let mut new_id = vec![u32::MAX; n];
+        let mut ssa: Vec<SsaOp> = (0..INPUT_REGS as u32).map(SsaOp::input).collect();
+        for i in 0..n {
+            let op = ops[i];
+            if op.op == OpCode::Input {
+                new_id[i] = op.imm;
+                continue;
+            }
+            if !live[i] {
+                continue;
+            }
+            let op = if to_const[i] {
+                SsaOp { op: OpCode::Const, a: 0, b: 0, c: 0, imm: op.imm }
+            } else {
+                let k = op.op.arity();
+                let remap = |v: u32| new_id[alias[v as usize] as usize];
+                SsaOp {
+                    a: if k > 0 { remap(op.a) } else { op.a },
+                    b: if k > 1 { remap(op.b) } else { op.b },
+                    c: if k > 2 { remap(op.c) } else { op.c },
+                    ..op
+                }
+            };
+            new_id[i] = ssa.len() as u32;
+            ssa.push(op);
+        }
+        let ssa_outputs = self.ssa_outputs.iter().map(|&o| new_id[alias[o as usize] as usize]).collect();
+        Tape { ssa, ssa_outputs, program: std::sync::OnceLock::new() }
     }
+
 }
