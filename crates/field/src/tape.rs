@@ -445,5 +445,4 @@ impl Tape {
         let ssa_outputs = self.ssa_outputs.iter().map(|&o| new_id[alias[o as usize] as usize]).collect();
         Tape { ssa, ssa_outputs, program: std::sync::OnceLock::new() }
     }
-
 }

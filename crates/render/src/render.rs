@@ -338,24 +338,15 @@ fn primary<'t>(
     while let Some(work) = stack.pop() {
         let cell = work.cell;
         // the tile's rays through this cell that are still marching and have not passed it
-        idx.clear();
-        seg.clear();
-        steps0.clear();
-        for py in cell.y0..cell.y0 + cell.h {
-            for px in cell.x0..cell.x0 + cell.w {
-                let base = (((py - y0) * w + (px - x0)) * spp) as usize;
-                for i in base..base + spp as usize {
-                    if done[i] || t_cur[i] > cell.tb {
-                        continue;
-                    }
-                    idx.push(i);
-                    seg.push(Ray { t_min: t_cur[i].max(cell.ta), t_max: cell.tb, ..rays[i] });
-                    steps0.push(traces[i].steps);
-                }
-            }
-        }
+        let pixel_rays = |px: u32, py: u32| {
+            let base = (((py - y0) * w + (px - x0)) * spp) as usize;
+            base..base + spp as usize
+        };
+        let live = |i: usize| !done[i] && t_cur[i] <= cell.tb;
+        let reached = (cell.y0..cell.y0 + cell.h)
+            .any(|py| (cell.x0..cell.x0 + cell.w).any(|px| pixel_rays(px, py).any(|i| live(i))));
         // no ray gets here: the cell is never bounded
-        if idx.is_empty() {
+        if !reached {
             continue;
         }
         // an open cell is judged now: empty, a leaf, or children in its place
@@ -378,6 +369,20 @@ fn primary<'t>(
                 }
             }
         };
+        idx.clear();
+        seg.clear();
+        steps0.clear();
+        for py in cell.y0..cell.y0 + cell.h {
+            for px in cell.x0..cell.x0 + cell.w {
+                for i in pixel_rays(px, py) {
+                    if live(i) {
+                        idx.push(i);
+                        seg.push(Ray { t_min: t_cur[i].max(cell.ta), t_max: cell.tb, ..rays[i] });
+                        steps0.push(traces[i].steps);
+                    }
+                }
+            }
+        }
         // march them through the leaf with its pruned tape
         let mut marcher = sdfray_march::PacketMarcher::new(&tape);
         let mut tr = vec![Trace::EMPTY; seg.len()];
