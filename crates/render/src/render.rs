@@ -344,7 +344,7 @@ fn primary<'t>(
         };
         let live = |i: usize| !done[i] && t_cur[i] <= cell.tb;
         let reached = (cell.y0..cell.y0 + cell.h)
-            .any(|py| (cell.x0..cell.x0 + cell.w).any(|px| pixel_rays(px, py).any(|i| live(i))));
+            .any(|py| (cell.x0..cell.x0 + cell.w).any(|px| pixel_rays(px, py).any(&live)));
         // no ray gets here: the cell is never bounded
         if !reached {
             continue;
