@@ -40,8 +40,9 @@ pub struct RenderOptions {
     pub tile: u32,
     /// Set to stop the render early (it then returns [`RenderError::Cancelled`]).
     pub cancel: Option<Arc<AtomicBool>>,
-    /// Trace primary rays through interval-culled cells with pruned tapes (ignored
-    /// for distance estimates, which are not conservative).
+    /// Trace primary rays through interval-culled cells with pruned tapes, and stop
+    /// shadow and reflection rays at their bundle's proved clear tail (ignored for
+    /// distance estimates, which are not conservative).
     pub prune: bool,
 }
 
@@ -343,8 +344,8 @@ fn primary<'t>(
             base..base + spp as usize
         };
         let live = |i: usize| !done[i] && t_cur[i] <= cell.tb;
-        let reached = (cell.y0..cell.y0 + cell.h)
-            .any(|py| (cell.x0..cell.x0 + cell.w).any(|px| pixel_rays(px, py).any(&live)));
+        let reached =
+            (cell.y0..cell.y0 + cell.h).any(|py| (cell.x0..cell.x0 + cell.w).any(|px| pixel_rays(px, py).any(&live)));
         // no ray gets here: the cell is never bounded
         if !reached {
             continue;

@@ -107,7 +107,7 @@ pub struct RenderArgs {
     /// Raise a scene script limit: NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes).
     #[arg(long = "limit", value_name = "NAME=N")]
     pub limit: Vec<String>,
-    /// A built-in standard scene (see `sdfray scenes`).
+    /// A built-in standard scene (see `sdfray scenes`; `blobs-N` takes any count up to 100000).
     #[arg(long, value_name = "NAME")]
     pub scene: Option<String>,
     /// Output image: .png (8-bit sRGB) or .exr (32-bit float linear) [default: SCENE.png].
@@ -155,7 +155,7 @@ pub struct RenderArgs {
     /// View height in world units for --camera ortho [default: fits the perspective view at the target].
     #[arg(long, value_name = "V", allow_negative_numbers = true)]
     pub view_height: Option<f32>,
-    /// Interval culling and tape pruning of primary rays (same image, less work).
+    /// Interval culling and tape pruning of primary, shadow and reflection rays (same image, less work).
     #[arg(long, value_enum, default_value_t = Toggle::On)]
     pub prune: Toggle,
     /// Print statistics: `--stats` (text on stderr) or `--stats json` (JSON on stdout).
@@ -181,7 +181,7 @@ pub struct BenchArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Interval culling and tape pruning of primary rays in the scene table.
+    /// Interval culling and tape pruning in the scene table.
     #[arg(long, value_enum, default_value_t = Toggle::On)]
     pub prune: Toggle,
     /// Run the culling suite instead: blobs-N (10 to 10000 spheres) pruned and
