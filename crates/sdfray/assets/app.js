@@ -688,7 +688,7 @@ function renderPanel(starters, startName) {
   const canvas = $('render-canvas'), ctx = canvas.getContext('2d');
   const R = {
     script: '', good: null, cam: null, sceneCam: null, mode: 'shaded', channel: 'tab-' + Math.random().toString(36).slice(2, 10),
-    inflight: false, dirty: false, refine: 0, drawn: 0, lastFull: null,
+    inflight: false, dirty: false, refine: 0, drawn: 0, lastFull: null, seq: 0,
   };
   const editor = makeEditor($('render-editor'), {
     onInput: debounce((v) => { R.script = v; frame(); if (served) served.changed(); }, 300),
@@ -723,9 +723,15 @@ function renderPanel(starters, startName) {
     const body = { script: R.script, width: w, height: h, mode: R.mode, channel: R.channel, preview: !full };
     if (R.cam) body.camera = R.cam;
     const t0 = performance.now();
-    const res = await api('/api/render', body);
+    // every request supersedes the ones before it: a late answer to an older one
+    // (a full frame of the last good script, finishing after the error of a newer
+    // script came back) must neither draw nor clear that error
+    const id = ++R.seq;
+    let res;
+    try { res = await api('/api/render', body); } catch (e) { e.seq = id; throw e; }
     const stats = JSON.parse(res.headers.get('x-sdfray-stats') || '{}');
     const bmp = await createImageBitmap(await res.blob());
+    if (id !== R.seq) return;
     const rect = canvas.getBoundingClientRect();
     const dpr = Math.min(2, window.devicePixelRatio || 1);
     canvas.width = Math.round(rect.width * dpr); canvas.height = Math.round(rect.height * dpr);
@@ -761,6 +767,7 @@ function renderPanel(starters, startName) {
 
   function fail(e) {
     if (e.status === 409) return; // superseded by a newer frame: nothing to show
+    if (e.seq !== undefined && e.seq !== R.seq) return; // an older request's error
     canvas.classList.add('stale');
     showError($('render-error'), editor, e);
   }
