@@ -175,7 +175,7 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> b
             for l in 0..w {
                 // the naive baseline: a hit only if a sample lands near or inside
                 let hit = ds[l] * inv_l < eps;
-                ln.steps[l] += 1;
+                ln.steps[l] = ln.steps[l].wrapping_add(1);
                 ln.t[l] = if hit { ln.t[l] } else { ln.t[l] + step };
             }
         }
@@ -204,7 +204,7 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> b
                 ln.last_r[l] = if keep { r } else { ln.last_r[l] };
                 ln.last_step[l] = if keep { step } else { ln.last_step[l] };
                 ln.omega[l] = if fail { 1.0 } else { ln.omega[l] };
-                ln.steps[l] += 1;
+                ln.steps[l] = ln.steps[l].wrapping_add(1);
                 ln.t[l] = if hit { t } else { new_t };
                 ln.done[l] = if hit { HIT } else { 0 };
             }

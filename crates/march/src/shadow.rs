@@ -105,9 +105,11 @@ lanes! {
     }
 }
 
-/// March the rays `which` (indices into `rays` and `state`) with `eval` until
-/// each has ended or passed the fraction `stop` of its range (`stop` ≥ 1: to
-/// the end); their states are updated in place. Returns the samples taken.
+/// March the rays `which` (distinct indices into `rays` and `state`) with `eval`
+/// until each has ended or passed the fraction `stop` of its range (`stop` ≥ 1:
+/// to the end); their states are updated in place. Returns the samples taken.
+/// Lanes past the live ones are evaluated and advanced with the block, as in the
+/// packet marcher, but never read back.
 ///
 /// # Panics
 /// If `rays` and `state` differ in length or an index is out of range.
@@ -189,7 +191,7 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> 
                 ln.res[l] = if h < eps { 0.0 } else { ln.res[l] };
                 // advance by the safe distance, never stalling
                 ln.t[l] += h.max(eps);
-                ln.steps[l] += 1;
+                ln.steps[l] = ln.steps[l].wrapping_add(1);
             }
         }
         Penumbra::Soft { k } => {
@@ -209,7 +211,7 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> 
                 ln.ph[l] = h;
                 // advance by the safe distance, never stalling
                 ln.t[l] += h.max(eps);
-                ln.steps[l] += 1;
+                ln.steps[l] = ln.steps[l].wrapping_add(1);
             }
         }
     }

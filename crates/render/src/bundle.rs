@@ -45,8 +45,9 @@ pub(crate) struct BundleSettings {
     pub margin: f32,
 }
 
-/// The most segments in one bundle (the last one takes the rest of the range:
-/// 2^40 times the first length is beyond any `max_distance`).
+/// The most segments in one bundle (the last one takes the rest of the range;
+/// with the usual first lengths, 2^40 of them reach past any `max_distance`, and
+/// with tiny ones the last segment is merely long).
 const MAX_SEGMENTS: usize = 40;
 
 /// Rays of a bundle: `origin + t·dir` for `t` in `[0, t_max]` (finite).
@@ -59,7 +60,8 @@ pub(crate) struct Rays<'a> {
 /// Find the bundle's clear tail and prune `tape` for the part before it;
 /// `clear(lo, tb)` says whether a field bounded below by `lo` over a segment
 /// whose rays end by `tb` can change no ray's result there. `None` when the
-/// rays give no finite box (march them whole with `tape`).
+/// rays give no finite box or a ray's range is not finite (march them whole
+/// with `tape`).
 ///
 /// Ray `i` at fraction `s` of its range is `(1 − s)·o_i + s·e_i`, with `e_i` its
 /// end point, so at every `s` the bundle lies in `(1 − s)·O + s·E` for the boxes
@@ -77,6 +79,9 @@ pub(crate) fn cut(
     let (mut e_lo, mut e_hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
     let mut t_end = 0.0f32;
     for ((o, d), &tm) in rays.origins.iter().zip(rays.dirs).zip(rays.t_max) {
+        if !tm.is_finite() {
+            return None;
+        }
         let e = *o + *d * tm.max(0.0);
         (o_lo, o_hi) = (o_lo.min(*o), o_hi.max(*o));
         (e_lo, e_hi) = (e_lo.min(e), e_hi.max(e));

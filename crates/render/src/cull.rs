@@ -49,7 +49,7 @@ pub(crate) struct CullSettings {
     pub short_tape: usize,
     /// Smallest cell side in pixels.
     pub min_px: u32,
-    /// Most cells examined per tile (bounds the work of a pathological scene).
+    /// Most cells judged in one render (bounds the work of a pathological scene).
     pub max_cells: usize,
     /// A cell splits in depth once it is this many times deeper than wide.
     pub depth_ratio: f32,
@@ -150,7 +150,9 @@ pub(crate) fn judge(
         (iv, prunes(ev.choices()).then(|| Arc::new(tape.simplify(ev.choices()))))
     };
     let tape = pruned.unwrap_or_else(|| tape.clone());
-    let out_of_budget = budget.fetch_sub(1, Ordering::Relaxed) <= 1;
+    // spend one cell of the budget (saturating: once spent, every cell is a leaf)
+    let left = budget.fetch_update(Ordering::Relaxed, Ordering::Relaxed, |b| Some(b.saturating_sub(1))).unwrap_or(0);
+    let out_of_budget = left <= 1;
     let deep = c.tb - c.ta > cs.depth_ratio * width;
     let wide = c.w > cs.min_px || c.h > cs.min_px;
     // leaves: short tapes, solid cells, the budget or depth spent (a cell at the eye

@@ -7,11 +7,11 @@
 //! packet shaded by the same function one level deeper. Per-pixel recursion
 //! (the shader way) would evaluate one point at a time and lose the SIMD batch.
 //!
-//! With pruning on, every secondary pass runs through a [`crate::bundle`]: AO
-//! taps and material weights with tapes pruned to the hits' box, shadow and
-//! reflection rays segment by segment with each segment's pruned tape, ending
-//! where the rest of the ray is provably clear. The distances are the same, so
-//! is the image.
+//! With pruning on, AO taps use the tape pruned to the box of every tap, and a
+//! tile's shadow rays toward one light (and its reflection rays) form a
+//! [`crate::bundle`]: they march in one packet only up to the bundle's proved
+//! clear tail, with the tape pruned for the part before it. The samples they
+//! take are the ones they would take anyway, so the colours are the same bits.
 
 use crate::bundle::{self, BundleSettings, Cut, Rays};
 use crate::frame::Stats;
@@ -361,13 +361,16 @@ impl<'t> Shader<'t> {
         out
     }
 
-    /// March reflection rays as one packet: with the full tape, or (pruning on) up
-    /// to their bundle's clear tail (past it they miss) with its pruned tape, which
-    /// also takes the normals at the hits.
+    /// March reflection rays as one packet: with the full tape, or (pruning on, not
+    /// over-relaxed) up to their bundle's clear tail (past it they miss) with its
+    /// pruned tape, which also takes the normals at the hits.
     fn reflect(&mut self, c: &Compiled, rays: &[Ray<Vec3>], first: f32) -> (Vec<Trace>, Option<Vec<Vec3>>) {
         let s = &c.scene.settings;
         let mut traces = vec![Trace::EMPTY; rays.len()];
-        let cut = self.prune.clone().and_then(|full| {
+        // (not for over-relaxation: its step depends on where the range ends, so a
+        // shortened range would change the samples)
+        let relaxed = matches!(s.march.method, sdfray_march::Method::Relaxed { .. });
+        let cut = self.prune.clone().filter(|_| !relaxed).and_then(|full| {
             let inv_l = 1.0 / c.lipschitz.max(1e-6);
             let (origins, dirs): (Vec<Vec3>, Vec<Vec3>) = rays.iter().map(|r| (r.origin, r.dir)).unzip();
             let t_max: Vec<f32> = rays.iter().map(|r| r.t_max.min(s.march.max_distance)).collect();
@@ -413,8 +416,14 @@ mod tests {
 
     #[test]
     fn pruned_secondary_rays_give_the_same_colours_on_every_standard_scene() {
-        for (name, _) in scenes::SCENES {
-            let c = scenes::by_name(name).unwrap().compile().unwrap();
+        let relaxed = {
+            let mut s = scenes::showcase();
+            s.settings.march.method = sdfray_march::Method::Relaxed { omega: 1.6 };
+            ("showcase, relaxed", s)
+        };
+        let all = scenes::SCENES.iter().map(|(n, _)| (*n, scenes::by_name(n).unwrap())).chain([relaxed]);
+        for (name, scene) in all {
+            let c = scene.compile().unwrap();
             let (w, h) = (48, 32);
             let cam = c.scene.camera.rays(w, h);
             let rays: Vec<Ray<Vec3>> = (0..w * h).map(|i| cam.ray(i % w, i / w, Vec2::splat(0.5))).collect();

@@ -34,7 +34,9 @@ fn default_sigpipe() {
 /// defaults each such free calls `madvise` or `munmap`, whose TLB shootdowns and
 /// fresh page faults cost a tenth of a shaded render and a quarter of a
 /// 10 000-sphere one (measured with `perf`). Setting one threshold turns glibc's
-/// adaptive mmap threshold off, so both are set. Rejected: a replacement
+/// adaptive mmap threshold off, so both are set. The price: a long-running
+/// `serve` keeps a heavy render's freed scratch (up to the trim threshold per
+/// heap) for the next one instead of returning it. Rejected: a replacement
 /// allocator (a dependency, and C code to build, for what two settings do).
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 fn keep_freed_memory() {
