@@ -12,7 +12,10 @@
 //! marches only through the leaves that cover its pixel, in depth order, with
 //! each leaf's pruned tape, starting at the first leaf that may hold a surface.
 //! Boxes are grown by a margin that covers the normal stencil, so normals at a
-//! hit are taken with the leaf's tape too.
+//! hit are taken with the leaf's tape too. The subdivision runs eagerly over
+//! the whole image down to tile-sized cells; below that a tile judges a cell
+//! only when one of its rays reaches it, so nothing behind the first surface is
+//! ever bounded.
 //!
 //! Rejected: one pruned tape per screen tile over the whole depth range (a long
 //! frustum keeps almost every primitive, because the far end is far from

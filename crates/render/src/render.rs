@@ -3,7 +3,8 @@
 //! The image is cut into square tiles; rayon hands tiles to worker threads, each
 //! with its own packet marcher and shading scratch (no locks on the hot path).
 //! A tile generates all its primary rays (every sample of every pixel), marches
-//! them as one packet, shades the hits in batch passes, and averages the
+//! them through its culled cells ([`crate::cull`]; one packet per cell) or, with
+//! pruning off, as one packet, shades the hits in batch passes, and averages the
 //! samples. Progress is reported per finished tile; a cancel flag is checked
 //! between tiles.
 
@@ -47,7 +48,7 @@ pub struct RenderOptions {
 }
 
 impl RenderOptions {
-    /// Shaded, no AOVs, 16-pixel tiles.
+    /// Shaded, no AOVs, 32-pixel tiles, pruning on.
     pub fn new(width: u32, height: u32) -> RenderOptions {
         RenderOptions { width, height, mode: Mode::Shaded, aovs: false, tile: 32, cancel: None, prune: true }
     }
