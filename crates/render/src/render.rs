@@ -26,6 +26,9 @@ pub const MAX_SIDE: u32 = 16_384;
 /// The most pixels in one image.
 pub const MAX_PIXELS: u64 = 64 * 1024 * 1024;
 
+/// Culling stops splitting a cell once its tape is this short.
+const SHORT_TAPE: usize = 48;
+
 /// What to render.
 #[derive(Clone, Debug)]
 pub struct RenderOptions {
@@ -119,11 +122,13 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
     // what it hits: they are always traced whole
     let conservative = c.scene.field.exactness() != sdfray_field::Exactness::Estimate;
     let prune = o.prune && conservative;
-    let cull = prune.then(|| {
+    // a tape already as short as a leaf's would be one leaf per tile: culling it only
+    // adds bookkeeping (measured 10–20% on `sphere`, `columns` and `twist`)
+    let cull = (prune && full_tape.len() > SHORT_TAPE).then(|| {
         let s = &c.scene.settings;
         let cs = crate::cull::CullSettings {
             margin: 2.0 * (s.normal_epsilon * 1.75 + s.march.hit_epsilon),
-            short_tape: 48,
+            short_tape: SHORT_TAPE,
             min_px: 16,
             max_cells: 1 << 20,
             depth_ratio: 2.0,
