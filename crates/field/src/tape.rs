@@ -380,54 +380,81 @@ impl Tape {
     /// `choices` is indexed by SSA op (as filled by the interval evaluator).
     pub fn simplify(&self, choices: &[Choice]) -> Tape {
         assert_eq!(choices.len(), self.ssa.len(), "one choice per SSA op");
+        // scratch reused per thread: culling simplifies many long tapes, and fresh
+        // buffers for each cost page faults
+        thread_local! {
+            static SCRATCH: std::cell::RefCell<(Vec<u32>, Vec<u32>, Vec<u8>)> =
+                const { std::cell::RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
+        }
+        SCRATCH.with(|cell| {
+            let mut guard = cell.borrow_mut();
+            let (alias, new_id, flags) = &mut *guard;
+            self.simplify_with(choices, alias, new_id, flags)
+        })
+    }
+
+    fn simplify_with(
+        &self,
+        choices: &[Choice],
+        alias: &mut Vec<u32>,
+        new_id: &mut Vec<u32>,
+        flags: &mut Vec<u8>,
+    ) -> Tape {
+        const LIVE: u8 = 1;
+        const CONST: u8 = 2;
         let ops = &self.ssa;
         let n = ops.len();
         // alias[i]: the SSA value op i is replaced by (itself unless a choice drops a
         // side); a `min`/`max` with a constant whose constant wins becomes that constant
-        let mut alias: Vec<u32> = Vec::with_capacity(n);
-        let mut to_const = vec![false; n];
+        alias.clear();
+        flags.clear();
+        flags.resize(n, 0);
         for (i, (op, choice)) in ops.iter().zip(choices).enumerate() {
-            let resolve = |v: u32| alias[v as usize];
             let a = match (op.op, *choice) {
-                (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC, Choice::Left) => resolve(op.a),
-                (OpCode::Min | OpCode::Max, Choice::Right) => resolve(op.b),
+                (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC, Choice::Left) => alias[op.a as usize],
+                (OpCode::Min | OpCode::Max, Choice::Right) => alias[op.b as usize],
                 (OpCode::MinC | OpCode::MaxC, Choice::Right) => {
-                    to_const[i] = true;
+                    flags[i] = CONST;
                     i as u32
                 }
-                (OpCode::Select, Choice::Left) => resolve(op.b),
-                (OpCode::Select, Choice::Right) => resolve(op.c),
+                (OpCode::Select, Choice::Left) => alias[op.b as usize],
+                (OpCode::Select, Choice::Right) => alias[op.c as usize],
                 _ => i as u32,
             };
             alias.push(a);
         }
         // mark what the outputs still depend on (ids are topological: one reverse pass)
-        let mut live = vec![false; n];
         for &o in &self.ssa_outputs {
-            live[alias[o as usize] as usize] = true;
+            flags[alias[o as usize] as usize] |= LIVE;
         }
+        let mut count = 0;
         for i in (INPUT_REGS..n).rev() {
-            if !live[i] || to_const[i] {
+            if flags[i] & LIVE == 0 {
+                continue;
+            }
+            count += 1;
+            if flags[i] & CONST != 0 {
                 continue;
             }
             let op = ops[i];
             for &arg in [op.a, op.b, op.c].iter().take(op.op.arity()) {
-                live[alias[arg as usize] as usize] = true;
+                flags[alias[arg as usize] as usize] |= LIVE;
             }
         }
         // emit the live ops in order, renumbered; inputs keep 0, 1, 2
-        let mut new_id = vec![u32::MAX; n];
-        let mut ssa: Vec<SsaOp> = (0..INPUT_REGS as u32).map(SsaOp::input).collect();
-        for i in 0..n {
-            let op = ops[i];
+        new_id.clear();
+        new_id.resize(n, u32::MAX);
+        let mut ssa: Vec<SsaOp> = Vec::with_capacity(INPUT_REGS + count);
+        ssa.extend((0..INPUT_REGS as u32).map(SsaOp::input));
+        for (i, op) in ops.iter().enumerate() {
             if op.op == OpCode::Input {
                 new_id[i] = op.imm;
                 continue;
             }
-            if !live[i] {
+            if flags[i] & LIVE == 0 {
                 continue;
             }
-            let op = if to_const[i] {
+            let op = if flags[i] & CONST != 0 {
                 SsaOp { op: OpCode::Const, a: 0, b: 0, c: 0, imm: op.imm }
             } else {
                 let k = op.op.arity();
@@ -436,7 +463,7 @@ impl Tape {
                     a: if k > 0 { remap(op.a) } else { op.a },
                     b: if k > 1 { remap(op.b) } else { op.b },
                     c: if k > 2 { remap(op.c) } else { op.c },
-                    ..op
+                    ..*op
                 }
             };
             new_id[i] = ssa.len() as u32;
