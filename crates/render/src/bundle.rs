@@ -29,12 +29,28 @@ use std::sync::Arc;
 /// Where a bundle's rays may stop, and the tape to march them with until then.
 #[derive(Clone, Debug)]
 pub(crate) struct Cut {
-    /// The clear tail starts at this fraction of every ray's range (1: no clear
-    /// tail; 0: nothing to march).
-    pub stop: f32,
-    /// A tape exact over the box of every ray's part before `stop`.
-    pub tape: Arc<Tape>,
+    /// The range before the clear tail in consecutive parts, each as the fraction
+    /// of every ray's range where it ends and a tape exact over its box (empty
+    /// when the whole range is clear).
+    pub parts: Vec<(f32, Arc<Tape>)>,
 }
+
+impl Cut {
+    /// Where the clear tail starts, as a fraction of every ray's range (1: no
+    /// clear tail; 0: nothing to march).
+    #[cfg(test)]
+    fn stop(&self) -> f32 {
+        self.parts.last().map_or(0.0, |p| p.0)
+    }
+}
+
+/// Tapes at least this long have the range before the clear tail marched in two
+/// parts, each with its own tape: the segments double in length, so the first
+/// half of them is short and near the origins (where rays crawl away from the
+/// surface they left), and its box holds only what is near. Shorter tapes keep
+/// one part: the extra pruning pass and packet cost about what they save
+/// (measured: `blobs-1000` shaded 0.8× with two parts, the showcase 1.0–1.05×).
+const SPLIT_TAPE: usize = 256;
 
 /// How a bundle is cut.
 #[derive(Clone, Copy, Debug)]
@@ -126,11 +142,20 @@ pub(crate) fn cut(
         }
     };
     let Some(last) = last else {
-        return Some(Cut { stop: 0.0, tape: root });
+        return Some(Cut { parts: Vec::new() });
     };
-    // the tape for everything before the clear tail (inside the root's box)
-    let prefix = bound(&root, &union(&boxes[..=last]), true).1;
-    Some(Cut { stop: ends[last + 1], tape: prefix })
+    // the parts before the clear tail, each part's tape pruned (inside the root's
+    // box) for its own box
+    let n_pre = last + 1;
+    let mut bounds = if tape.len() >= SPLIT_TAPE && n_pre >= 2 { vec![n_pre / 2, n_pre] } else { vec![n_pre] };
+    bounds.dedup();
+    let mut parts = Vec::with_capacity(bounds.len());
+    let mut a = 0;
+    for b in bounds {
+        parts.push((ends[b], bound(&root, &union(&boxes[a..b]), true).1));
+        a = b;
+    }
+    Some(Cut { parts })
 }
 
 /// The segments of a bundle and the caller's clear test.
@@ -224,13 +249,14 @@ mod tests {
         let (o, d, t) = fan(64, Vec3::new(-1.0, 0.0, 1.0));
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
         let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|lo, _| lo > 0.8).unwrap();
-        assert!(c.stop > 0.0 && c.stop < 0.5, "stop {}", c.stop);
-        assert!(c.tape.len() < tape.len(), "not pruned: {} of {}", c.tape.len(), tape.len());
+        assert!(c.stop() > 0.0 && c.stop() < 0.5, "stop {}", c.stop());
+        let shortest = c.parts.iter().map(|p| p.1.len()).min().unwrap();
+        assert!(shortest < tape.len(), "not pruned: {shortest} of {}", tape.len());
         // along the row, every sphere is ahead: no clear tail before the last one
         let (o, d, t) = fan(64, Vec3::X);
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
         let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|lo, _| lo > 0.8).unwrap();
-        assert!(c.stop > 0.25, "stop {}", c.stop);
+        assert!(c.stop() > 0.25, "stop {}", c.stop());
     }
 
     #[test]
@@ -240,15 +266,21 @@ mod tests {
             let (o, d, t) = fan(64, dir);
             let rays = Rays { origins: &o, dirs: &d, t_max: &t };
             let c = cut(&tape, &rays, &BundleSettings { first: 0.25, margin: 0.0 }, &|lo, _| lo > 0.3).unwrap();
-            let (mut full, mut pruned) = (BatchEval::new(&tape), BatchEval::new(&c.tape));
-            for i in 0..o.len() {
-                for k in 0..=64 {
-                    let p = o[i] + d[i] * (c.stop * t[i] * k as f32 / 64.0);
-                    let (mut a, mut b) = ([0.0f32], [0.0f32]);
-                    full.eval(&[p.x], &[p.y], &[p.z], &mut a);
-                    pruned.eval(&[p.x], &[p.y], &[p.z], &mut b);
-                    assert_eq!(a[0].to_bits(), b[0].to_bits(), "ray {i} at {k}/64 of the stop");
+            let mut full = BatchEval::new(&tape);
+            let mut start = 0.0;
+            for (end, part) in &c.parts {
+                let mut pruned = BatchEval::new(part);
+                for i in 0..o.len() {
+                    for k in 0..=64 {
+                        let s = start + (end - start) * k as f32 / 64.0;
+                        let p = o[i] + d[i] * (s * t[i]);
+                        let (mut a, mut b) = ([0.0f32], [0.0f32]);
+                        full.eval(&[p.x], &[p.y], &[p.z], &mut a);
+                        pruned.eval(&[p.x], &[p.y], &[p.z], &mut b);
+                        assert_eq!(a[0].to_bits(), b[0].to_bits(), "ray {i} at {s} (part ending at {end})");
+                    }
                 }
+                start = *end;
             }
         }
     }
@@ -263,7 +295,7 @@ mod tests {
         let mut full = BatchEval::new(&tape);
         for i in 0..o.len() {
             for k in 0..=256 {
-                let s = c.stop + (1.0 - c.stop) * k as f32 / 256.0;
+                let s = c.stop() + (1.0 - c.stop()) * k as f32 / 256.0;
                 let p = o[i] + d[i] * (s * t[i]);
                 let mut a = [0.0f32];
                 full.eval(&[p.x], &[p.y], &[p.z], &mut a);

@@ -178,8 +178,12 @@ fn shadow_rays(
     let all: Vec<u32> = (0..n as u32).collect();
     stats.evals += match cut {
         None => march_shadows(full, &sr, &mut st, &all, 1.0, inv_l, &cfg),
-        Some(c) if c.stop > 0.0 => march_shadows(&mut BatchEval::new(&c.tape), &sr, &mut st, &all, c.stop, inv_l, &cfg),
-        Some(_) => 0,
+        // part by part, each with its tape: the same samples, in order
+        Some(c) => c
+            .parts
+            .iter()
+            .map(|(end, tape)| march_shadows(&mut BatchEval::new(tape), &sr, &mut st, &all, *end, inv_l, &cfg))
+            .sum(),
     };
     st.iter().map(|s| s.light(&cfg)).collect()
 }
@@ -388,22 +392,63 @@ impl<'t> Shader<'t> {
             self.stats.evals += traces.iter().map(|t| t.evals as u64).sum::<u64>();
             return (traces, None);
         };
-        // up to the stop with the pruned tape; whatever passes it misses
-        let part: Vec<Ray<Vec3>> = rays
-            .iter()
-            .zip(&t_max)
-            .map(|(r, &tm)| Ray { t_max: if cut.stop >= 1.0 { tm } else { cut.stop * tm }, ..*r })
-            .collect();
-        let mut marcher = PacketMarcher::new(&cut.tape);
-        marcher.march(&part, c.lipschitz, &s.march, &mut traces);
-        self.stats.evals += traces.iter().map(|t| t.evals as u64).sum::<u64>();
+        // part by part up to the stop, each with its tape; whatever passes it misses
         let mut out = vec![Vec3::ZERO; rays.len()];
-        let hits: Vec<usize> = (0..rays.len()).filter(|&i| traces[i].outcome.is_hit()).collect();
-        let pts: Vec<Vec3> = hits.iter().map(|&i| rays[i].at(traces[i].t)).collect();
-        let ns = normals(marcher.evaluator(), &pts, s.normals, s.normal_epsilon, &mut self.stats);
-        for (k, &i) in hits.iter().enumerate() {
-            out[i] = ns[k];
+        let mut t_cur: Vec<f32> = rays.iter().map(|r| r.t_min.max(0.0)).collect();
+        let mut steps = vec![0u32; rays.len()];
+        let mut evals = vec![0u32; rays.len()];
+        let mut live: Vec<usize> = (0..rays.len()).collect();
+        for (end, tape) in &cut.parts {
+            if live.is_empty() {
+                break;
+            }
+            let part: Vec<Ray<Vec3>> = live
+                .iter()
+                .map(|&i| Ray {
+                    t_min: t_cur[i],
+                    t_max: if *end >= 1.0 { t_max[i] } else { end * t_max[i] },
+                    ..rays[i]
+                })
+                .collect();
+            let steps0: Vec<u32> = live.iter().map(|&i| steps[i]).collect();
+            let mut tr = vec![Trace::EMPTY; part.len()];
+            let mut marcher = PacketMarcher::new(tape);
+            marcher.march_resume(&part, Some(&steps0), c.lipschitz, &s.march, &mut tr);
+            let mut hits = Vec::new();
+            let mut next = Vec::with_capacity(live.len());
+            for (k, &i) in live.iter().enumerate() {
+                evals[i] += tr[k].evals;
+                steps[i] = tr[k].steps;
+                traces[i] = Trace { evals: evals[i], ..tr[k] };
+                match tr[k].outcome {
+                    sdfray_march::Outcome::Hit => hits.push(i),
+                    sdfray_march::Outcome::MissMaxSteps => {}
+                    // past this part: on into the next one
+                    sdfray_march::Outcome::MissMaxDistance => {
+                        t_cur[i] = tr[k].t;
+                        next.push(i);
+                    }
+                }
+            }
+            // normals at the hits, with the tape of the part that holds them
+            let pts: Vec<Vec3> = hits.iter().map(|&i| rays[i].at(traces[i].t)).collect();
+            let ns = normals(marcher.evaluator(), &pts, s.normals, s.normal_epsilon, &mut self.stats);
+            for (k, &i) in hits.iter().enumerate() {
+                out[i] = ns[k];
+            }
+            live = next;
         }
+        // rays that passed the stop (or never started) miss
+        for &i in &live {
+            traces[i] = Trace {
+                outcome: sdfray_march::Outcome::MissMaxDistance,
+                t: t_cur[i],
+                steps: steps[i],
+                evals: evals[i],
+                distance: f32::INFINITY,
+            };
+        }
+        self.stats.evals += evals.iter().map(|&e| e as u64).sum::<u64>();
         (traces, Some(out))
     }
 }
