@@ -197,7 +197,7 @@ fn union(boxes: &[Aabb]) -> Aabb {
 const PRUNE_SEARCH: usize = 512;
 
 /// A lower bound of `tape` over `bx`, and (if `prune`) the tape pruned to the box.
-fn bound(tape: &Arc<Tape>, bx: &Aabb, prune: bool) -> (f32, Arc<Tape>) {
+pub(crate) fn bound(tape: &Arc<Tape>, bx: &Aabb, prune: bool) -> (f32, Arc<Tape>) {
     let mut ev = IntervalEval::new(tape);
     let iv = ev.eval(
         Interval::new(bx.min.x, bx.max.x),

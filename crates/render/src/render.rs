@@ -339,7 +339,7 @@ fn primary<'t>(
     ];
     let mut t_cur = vec![0.0f32; rays.len()];
     let mut done = vec![false; rays.len()];
-    let (mut idx, mut seg, mut steps0) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut idx, mut seg) = (Vec::new(), Vec::new());
     // the tile's cells as a stack, nearest on top
     let mut stack: Vec<crate::cull::Work> = cells.work.iter().rev().cloned().collect();
     while let Some(work) = stack.pop() {
@@ -378,43 +378,35 @@ fn primary<'t>(
         };
         idx.clear();
         seg.clear();
-        steps0.clear();
         for py in cell.y0..cell.y0 + cell.h {
             for px in cell.x0..cell.x0 + cell.w {
                 for i in pixel_rays(px, py) {
                     if live(i) {
                         idx.push(i);
                         seg.push(Ray { t_min: t_cur[i].max(cell.ta), t_max: cell.tb, ..rays[i] });
-                        steps0.push(traces[i].steps);
                     }
                 }
             }
         }
-        // march them through the leaf with its pruned tape
-        let mut marcher = sdfray_march::PacketMarcher::new(&tape);
-        let mut tr = vec![Trace::EMPTY; seg.len()];
-        marcher.march_resume(&seg, Some(&steps0), c.lipschitz, &s.march, &mut tr);
-        let mut hits = Vec::new();
-        for (k, &i) in idx.iter().enumerate() {
-            let evals = traces[i].evals + tr[k].evals;
-            traces[i] = Trace { evals, ..tr[k] };
-            match tr[k].outcome {
-                sdfray_march::Outcome::Hit => {
-                    done[i] = true;
-                    hits.push(i);
-                }
-                sdfray_march::Outcome::MissMaxSteps => done[i] = true,
-                // left the cell: continue in the next cell that covers the pixel
-                sdfray_march::Outcome::MissMaxDistance => t_cur[i] = tr[k].t,
-            }
+        // march them through the leaf with its pruned tape; the ones that left it go on
+        // in the next cell that covers their pixel
+        let left = shade::march_piece(
+            &tape,
+            rays,
+            &idx,
+            &seg,
+            c.lipschitz,
+            &s.march,
+            &mut traces,
+            want_normals.then_some((normals.as_mut_slice(), s.normals, s.normal_epsilon)),
+            &mut sh.stats,
+        );
+        for &i in &idx {
+            done[i] = true;
         }
-        // normals at the hits, with the leaf's tape (exact within the margin)
-        if want_normals && !hits.is_empty() {
-            let pts: Vec<Vec3> = hits.iter().map(|&i| rays[i].at(traces[i].t)).collect();
-            let ns = shade::normals(marcher.evaluator(), &pts, s.normals, s.normal_epsilon, &mut sh.stats);
-            for (k, &i) in hits.iter().enumerate() {
-                normals[i] = ns[k];
-            }
+        for i in left {
+            done[i] = false;
+            t_cur[i] = traces[i].t;
         }
     }
     // rays that left every cell: a miss at the far end (or where they stopped)

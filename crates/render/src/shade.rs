@@ -18,7 +18,7 @@ use crate::frame::Stats;
 use crate::light::Shadows;
 use crate::scene::Compiled;
 use glam::Vec3;
-use sdfray_field::{Aabb, BatchEval, Choice, GradientMethod, Interval, IntervalEval, Tape};
+use sdfray_field::{Aabb, BatchEval, GradientMethod, Tape};
 use sdfray_march::{PacketMarcher, Penumbra, Ray, ShadowRay, ShadowSettings, ShadowState, Trace, march_shadows};
 use std::sync::Arc;
 
@@ -97,6 +97,49 @@ pub(crate) fn normals(
         .collect()
 }
 
+/// March the pieces `seg` of the rays `idx` (a depth cell, or a part of a bundle)
+/// with `tape`, continuing each ray's trace in `traces` (steps and evaluations
+/// add up); with `normals`, the normal at each new hit is taken with the same
+/// tape (exact within the piece's margin). Returns the rays that left the piece
+/// (their traces end past it, where the next piece resumes).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn march_piece(
+    tape: &Tape,
+    rays: &[Ray<Vec3>],
+    idx: &[usize],
+    seg: &[Ray<Vec3>],
+    lipschitz: f32,
+    march: &sdfray_march::MarchSettings,
+    traces: &mut [Trace],
+    normals_out: Option<(&mut [Vec3], GradientMethod, f32)>,
+    stats: &mut Stats,
+) -> Vec<usize> {
+    let steps0: Vec<u32> = idx.iter().map(|&i| traces[i].steps).collect();
+    let mut marcher = PacketMarcher::new(tape);
+    let mut tr = vec![Trace::EMPTY; seg.len()];
+    marcher.march_resume(seg, Some(&steps0), lipschitz, march, &mut tr);
+    let (mut hits, mut left) = (Vec::new(), Vec::new());
+    for (k, &i) in idx.iter().enumerate() {
+        traces[i] = Trace { evals: traces[i].evals + tr[k].evals, ..tr[k] };
+        match tr[k].outcome {
+            sdfray_march::Outcome::Hit => hits.push(i),
+            sdfray_march::Outcome::MissMaxSteps => {}
+            // past the piece: the next one resumes there
+            sdfray_march::Outcome::MissMaxDistance => left.push(i),
+        }
+    }
+    if let Some((out, method, eps)) = normals_out
+        && !hits.is_empty()
+    {
+        let pts: Vec<Vec3> = hits.iter().map(|&i| rays[i].at(traces[i].t)).collect();
+        let ns = normals(marcher.evaluator(), &pts, method, eps, stats);
+        for (k, &i) in hits.iter().enumerate() {
+            out[i] = ns[k];
+        }
+    }
+    left
+}
+
 /// Material weights at hit points: `out[k][i]` is the weight of tag `k` at hit `i`.
 fn material_weights(eval: &mut BatchEval<'_>, ntags: usize, points: &[Vec3], stats: &mut Stats) -> Vec<Vec<f32>> {
     let (xs, ys, zs) = soa(points);
@@ -123,18 +166,15 @@ pub(crate) fn dominant_tags(eval: &mut BatchEval<'_>, tags: &[u32], points: &[Ve
 }
 
 /// `tape` pruned to the box around `points` grown by `grow` (the tape itself
-/// when nothing prunes).
-fn pruned_near(tape: &Tape, points: &[Vec3], grow: f32) -> Option<Tape> {
+/// when nothing prunes or the points have no finite box).
+fn pruned_near(tape: &Arc<Tape>, points: &[Vec3], grow: f32) -> Arc<Tape> {
     let (lo, hi) = points.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
     if !(lo.is_finite() && hi.is_finite()) {
-        return None;
+        return tape.clone();
     }
     // rounding of the points computed from these: a relative margin
     let g = grow + 1e-5 * (1.0 + lo.abs().max(hi.abs()).max_element());
-    let bx = Aabb::new(lo - Vec3::splat(g), hi + Vec3::splat(g));
-    let mut ev = IntervalEval::new(tape);
-    ev.eval(Interval::new(bx.min.x, bx.max.x), Interval::new(bx.min.y, bx.max.y), Interval::new(bx.min.z, bx.max.z));
-    ev.choices().iter().any(|c| *c != Choice::Both).then(|| tape.simplify(ev.choices()))
+    bundle::bound(tape, &Aabb::new(lo - Vec3::splat(g), hi + Vec3::splat(g)), true).1
 }
 
 /// Whether a segment whose field is at least `lo` (times `inv_l`) up to `tb` can
@@ -271,8 +311,11 @@ impl<'t> Shader<'t> {
         let ao = match &s.ao {
             Some(ao) if ao.strength > 0.0 && depth == 0 => {
                 let reach = 0.01 + ao.distance.abs();
-                match self.prune.as_ref().and_then(|full| pruned_near(full, &hits.p, reach)) {
-                    Some(t) => ambient_occlusion(&mut BatchEval::new(&t), ao, inv_l, &hits.p, &hits.n, &mut self.stats),
+                match &self.prune {
+                    Some(full) => {
+                        let t = pruned_near(full, &hits.p, reach);
+                        ambient_occlusion(&mut BatchEval::new(&t), ao, inv_l, &hits.p, &hits.n, &mut self.stats)
+                    }
                     None => ambient_occlusion(self.marcher.evaluator(), ao, inv_l, &hits.p, &hits.n, &mut self.stats),
                 }
             }
@@ -394,9 +437,9 @@ impl<'t> Shader<'t> {
         };
         // part by part up to the stop, each with its tape; whatever passes it misses
         let mut out = vec![Vec3::ZERO; rays.len()];
-        let mut t_cur: Vec<f32> = rays.iter().map(|r| r.t_min.max(0.0)).collect();
-        let mut steps = vec![0u32; rays.len()];
-        let mut evals = vec![0u32; rays.len()];
+        for (i, r) in rays.iter().enumerate() {
+            traces[i] = Trace { outcome: sdfray_march::Outcome::MissMaxDistance, t: r.t_min.max(0.0), ..Trace::EMPTY };
+        }
         let mut live: Vec<usize> = (0..rays.len()).collect();
         for (end, tape) in &cut.parts {
             if live.is_empty() {
@@ -405,50 +448,24 @@ impl<'t> Shader<'t> {
             let part: Vec<Ray<Vec3>> = live
                 .iter()
                 .map(|&i| Ray {
-                    t_min: t_cur[i],
+                    t_min: traces[i].t,
                     t_max: if *end >= 1.0 { t_max[i] } else { end * t_max[i] },
                     ..rays[i]
                 })
                 .collect();
-            let steps0: Vec<u32> = live.iter().map(|&i| steps[i]).collect();
-            let mut tr = vec![Trace::EMPTY; part.len()];
-            let mut marcher = PacketMarcher::new(tape);
-            marcher.march_resume(&part, Some(&steps0), c.lipschitz, &s.march, &mut tr);
-            let mut hits = Vec::new();
-            let mut next = Vec::with_capacity(live.len());
-            for (k, &i) in live.iter().enumerate() {
-                evals[i] += tr[k].evals;
-                steps[i] = tr[k].steps;
-                traces[i] = Trace { evals: evals[i], ..tr[k] };
-                match tr[k].outcome {
-                    sdfray_march::Outcome::Hit => hits.push(i),
-                    sdfray_march::Outcome::MissMaxSteps => {}
-                    // past this part: on into the next one
-                    sdfray_march::Outcome::MissMaxDistance => {
-                        t_cur[i] = tr[k].t;
-                        next.push(i);
-                    }
-                }
-            }
-            // normals at the hits, with the tape of the part that holds them
-            let pts: Vec<Vec3> = hits.iter().map(|&i| rays[i].at(traces[i].t)).collect();
-            let ns = normals(marcher.evaluator(), &pts, s.normals, s.normal_epsilon, &mut self.stats);
-            for (k, &i) in hits.iter().enumerate() {
-                out[i] = ns[k];
-            }
-            live = next;
+            live = march_piece(
+                tape,
+                rays,
+                &live,
+                &part,
+                c.lipschitz,
+                &s.march,
+                &mut traces,
+                Some((&mut out, s.normals, s.normal_epsilon)),
+                &mut self.stats,
+            );
         }
-        // rays that passed the stop (or never started) miss
-        for &i in &live {
-            traces[i] = Trace {
-                outcome: sdfray_march::Outcome::MissMaxDistance,
-                t: t_cur[i],
-                steps: steps[i],
-                evals: evals[i],
-                distance: f32::INFINITY,
-            };
-        }
-        self.stats.evals += evals.iter().map(|&e| e as u64).sum::<u64>();
+        self.stats.evals += traces.iter().map(|t| t.evals as u64).sum::<u64>();
         (traces, Some(out))
     }
 }
