@@ -29,6 +29,8 @@ scene(blob | small | mirror | ring | pillar | ground)
     .light(point_light(vec3(3.0, 3.0, -3.0), 3.0).color(rgb(1.0, 0.85, 0.6)))
     .settings(#{
         reflections: 2,
+        // enough steps for floor rays at the horizon (about 330 at 100 units)
+        march: #{ max_steps: 512 },
         fog: fog(rgb(0.62, 0.7, 0.82), 0.012),
         ambient: 0.22,
         sky: sky(rgb(0.18, 0.36, 0.75), rgb(0.62, 0.7, 0.82), rgb(0.3, 0.3, 0.3)),

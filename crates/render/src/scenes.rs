@@ -93,6 +93,12 @@ pub fn showcase() -> Scene {
         reflections: 2,
         fog: Some(Fog { color: Vec3::new(0.62, 0.7, 0.82), density: 0.012 }),
         ambient: 0.22,
+        // floor rays near the horizon close in on the plane by a factor (1 − sin θ)
+        // a step and need about ln(h/ε)/sin θ steps: 330 at 100 units. With 256
+        // they run out and show sky, and whether a ray runs out then depends on
+        // where its march starts (a culled one starts later), so the floor must
+        // reach the fog within the budget
+        march: sdfray_march::MarchSettings { max_steps: 512, ..Default::default() },
         sky: Sky { zenith: Vec3::new(0.18, 0.36, 0.75), horizon: Vec3::new(0.62, 0.7, 0.82), ground: Vec3::splat(0.3) },
         ..RenderSettings::default()
     };

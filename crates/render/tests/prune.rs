@@ -15,7 +15,9 @@ fn depth(name: &str, prune: bool, w: u32, h: u32) -> (Vec<f32>, u64) {
 #[test]
 fn pruned_tracing_matches_plain_tracing_on_every_standard_scene() {
     for (name, _) in scenes::SCENES {
-        let (w, h) = (96, 64);
+        // large enough that a one-pixel line across the image (say at the horizon)
+        // is more than 0.1% of it
+        let (w, h) = (256, 256);
         let (plain, _) = depth(name, false, w, h);
         let (pruned, _) = depth(name, true, w, h);
         let n = plain.len();

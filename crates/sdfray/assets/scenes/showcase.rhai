@@ -50,6 +50,8 @@ scene(union_all([blob, small, mirror, ring, pillar, ground]))
     .light(lamp)
     .settings(#{
         reflections: 2,
+        // enough steps for floor rays at the horizon (about 330 at 100 units)
+        march: #{ max_steps: 512 },
         fog: fog(rgb(0.62, 0.7, 0.82), 0.012),
         ambient: 0.22,
         sky: sky(rgb(0.18, 0.36, 0.75),
