@@ -98,6 +98,52 @@ macro_rules! lanes {
     };
 }
 
+/// A set of lanes of a block, a bit each (bit `l % 64` of word `l / 64`).
+pub(crate) type Mask = [u64; LANES / 64];
+
+multiversion!(pub(crate) fn mask_mv(v: &[u32; LANES], n: usize) -> Mask => mask);
+
+/// The lanes below `n` whose entry in `v` is nonzero. Built 64 lanes to a word
+/// from comparisons, so it compiles to vector tests: the marchers retire lanes
+/// from it instead of scanning every lane with a branch that mispredicts on the
+/// few that finished (measured: a fifth of the marchers' own time).
+#[inline(always)]
+fn mask(v: &[u32; LANES], n: usize) -> Mask {
+    let mut m = [0u64; LANES / 64];
+    for (w, word) in m.iter_mut().enumerate() {
+        let mut bits = 0u64;
+        for j in 0..64 {
+            bits |= ((v[w * 64 + j] != 0) as u64) << j;
+        }
+        // only live lanes
+        let lo = w * 64;
+        *word = if n >= lo + 64 {
+            bits
+        } else if n > lo {
+            bits & ((1u64 << (n - lo)) - 1)
+        } else {
+            0
+        };
+    }
+    m
+}
+
+/// The lanes in `m`, highest first (the order in which finished lanes are retired:
+/// every finished lane above the one retired is gone, so the last lane is live).
+pub(crate) fn descending(m: Mask) -> impl Iterator<Item = usize> {
+    (0..m.len()).rev().flat_map(move |w| {
+        let mut bits = m[w];
+        std::iter::from_fn(move || {
+            if bits == 0 {
+                return None;
+            }
+            let j = 63 - bits.leading_zeros() as usize;
+            bits &= !(1u64 << j);
+            Some(w * 64 + j)
+        })
+    })
+}
+
 multiversion!(pub(crate) fn points_mv(o: [&F; 3], d: [&F; 3], t: &F, xs: &mut F, ys: &mut F, zs: &mut F, w: usize) -> () => points);
 
 /// Every lane's sample point, `origin + dir · t`, into the evaluator's inputs.

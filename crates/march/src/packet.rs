@@ -131,12 +131,9 @@ impl<'t> PacketMarcher<'t> {
             if !any_done {
                 continue;
             }
-            // retire finished lanes by moving the last live lane in (lanes above l
-            // are already settled this round, so scanning downward is safe)
-            for l in (0..n).rev() {
-                if ln.done[l] == 0 {
-                    continue;
-                }
+            // retire finished lanes by moving the last live lane in (highest first:
+            // the finished lanes above l are gone, so the last lane is live)
+            for l in crate::lanes::descending(crate::lanes::mask_mv(level, &ln.done, n)) {
                 let outcome = match ln.done[l] {
                     HIT => Outcome::Hit,
                     MISS_DISTANCE => Outcome::MissMaxDistance,

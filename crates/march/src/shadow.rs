@@ -160,11 +160,8 @@ pub fn march_shadows(
         if !advance_mv(level, &mut ln, &ds, inv_lipschitz, s, w) {
             continue;
         }
-        // retire finished lanes by moving the last live lane in (scanning downward)
-        for l in (0..n).rev() {
-            if ln.done[l] == 0 {
-                continue;
-            }
+        // retire finished lanes by moving the last live lane in (highest first)
+        for l in crate::lanes::descending(crate::lanes::mask_mv(level, &ln.done, n)) {
             state[ln.ray[l] as usize] = ShadowState { t: ln.t[l], ph: ln.ph[l], res: ln.res[l], steps: ln.steps[l] };
             let last = ln.n - 1;
             ln.copy_lane(l, last);
