@@ -236,6 +236,10 @@ fn tags_of(s: &Sdf, out: &mut Vec<u32>) {
 pub struct MaterialTape {
     /// The program: output 0 is the distance, output `1 + i` the weight of `tags[i]`.
     pub tape: Tape,
+    /// The weights alone: output `i` is the weight of `tags[i]`. What only the
+    /// distance needs is dropped, so where one material covers a subtree (a cloud
+    /// of spheres under one tag) its whole distance computation goes.
+    pub weights: Tape,
     /// The material tags, sorted; the weights at any point sum to 1.
     pub tags: Vec<u32>,
 }
@@ -266,7 +270,12 @@ impl Sdf {
             lower(self, v3(x, y, z), &mats, &base)
         });
         let outputs: Vec<u32> = std::iter::once(d.0).chain(ws.iter().map(|e| e.0)).collect();
-        Ok(MaterialTape { tape: Tape::from_ssa(&ops, &outputs), tags: mats.tags })
+        let weights: Vec<u32> = ws.iter().map(|e| e.0).collect();
+        Ok(MaterialTape {
+            tape: Tape::from_ssa(&ops, &outputs),
+            weights: Tape::from_ssa(&ops, &weights),
+            tags: mats.tags,
+        })
     }
 
     /// The distance at `p` by walking the graph (the test reference: slow, simple).

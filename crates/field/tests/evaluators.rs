@@ -632,11 +632,20 @@ fn material_tapes_agree_with_distance_tapes() {
         let [xs, ys, zs] = sample_points(&mut r, 65);
         let mut pe = PointEval::new(&tape);
         let mut pm = PointEval::new(&mt.tape);
+        let mut pw = PointEval::new(&mt.weights);
+        assert_eq!(mt.weights.outputs().len(), mt.tags.len());
+        assert!(mt.weights.len() <= mt.tape.len());
         let mut point_all = vec![vec![0.0f32; xs.len()]; n];
         let mut row = vec![0.0f32; n];
+        let mut wrow = vec![0.0f32; n - 1];
         for i in 0..xs.len() {
             let p = Vec3::new(xs[i], ys[i], zs[i]);
             pm.eval_all(p, &mut row);
+            // the weights-only tape gives the same weights, bit for bit
+            pw.eval_all(p, &mut wrow);
+            for (a, b) in wrow.iter().zip(&row[1..]) {
+                assert!(same_bits(*a, *b), "seed {seed}: weights-only {wrow:?} vs {:?} at {p}", &row[1..]);
+            }
             let d = pe.eval(p);
             assert!(same_bits(row[0], d), "seed {seed}: material distance {} vs {d} at {p}", row[0]);
             assert_eq!(pm.eval(p).to_bits(), row[0].to_bits());
@@ -1455,4 +1464,23 @@ fn smooth_blends_keep_tight_interval_bounds_over_wide_boxes() {
         assert!(s.lo >= u.lo - k / 4.0 - 1e-4, "box at {c} ± {h}: smooth {s:?}, union {u:?}");
         assert!(s.hi <= u.hi + 1e-4, "box at {c} ± {h}: smooth {s:?}, union {u:?}");
     }
+}
+
+#[test]
+fn one_material_over_a_cloud_needs_none_of_its_distances() {
+    // a thousand-instruction cloud under one tag: its weights are constants
+    let mut cloud = sphere(0.1);
+    for i in 1..100 {
+        cloud = cloud.union(&sphere(0.1).translate(Vec3::new(i as f32 * 0.3, 0.0, 0.0)));
+    }
+    let mt = cloud.material(3).union(&plane(Vec3::Y, 0.0).material(4)).compile_materials().unwrap();
+    assert!(mt.tape.len() > 300, "{} instructions", mt.tape.len());
+    // the weights still need the cloud's distance where it meets the plane's
+    assert!(mt.weights.len() >= mt.tape.len() / 2, "{} of {}", mt.weights.len(), mt.tape.len());
+    let lone = cloud.material(3).compile_materials().unwrap();
+    assert!(lone.weights.len() <= 4, "{} instructions for constant weights", lone.weights.len());
+    let mut w = vec![0.0; lone.tags.len()];
+    PointEval::new(&lone.weights).eval_all(Vec3::new(0.5, 0.2, 0.1), &mut w);
+    assert_eq!(lone.tags, vec![0, 3]);
+    assert_eq!(w, vec![0.0, 1.0]);
 }

@@ -146,7 +146,7 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
         .map_init(
             || Shader {
                 marcher: PacketMarcher::new(&c.tape),
-                mat_eval: BatchEval::new(&c.materials.tape),
+                mat_eval: BatchEval::new(&c.materials.weights),
                 stats: Stats::default(),
                 prune: prune.then(|| full_tape.clone()),
             },

@@ -15,7 +15,7 @@
 
 use crate::bundle::{self, BundleSettings, Cut, Rays};
 use crate::frame::Stats;
-use crate::light::Shadows;
+use crate::light::{LightKind, Shadows};
 use crate::scene::Compiled;
 use glam::Vec3;
 use sdfray_field::{Aabb, BatchEval, GradientMethod, Tape};
@@ -140,17 +140,16 @@ pub(crate) fn march_piece(
     left
 }
 
-/// Material weights at hit points: `out[k][i]` is the weight of tag `k` at hit `i`.
+/// Material weights at hit points, with the weights-only material tape: `out[k][i]`
+/// is the weight of tag `k` at hit `i`.
 fn material_weights(eval: &mut BatchEval<'_>, ntags: usize, points: &[Vec3], stats: &mut Stats) -> Vec<Vec<f32>> {
     let (xs, ys, zs) = soa(points);
-    let mut bufs: Vec<Vec<f32>> = vec![vec![0.0; points.len()]; ntags + 1];
+    let mut bufs: Vec<Vec<f32>> = vec![vec![0.0; points.len()]; ntags];
     {
         let mut slices: Vec<&mut [f32]> = bufs.iter_mut().map(|b| b.as_mut_slice()).collect();
         eval.eval_all(&xs, &ys, &zs, &mut slices);
     }
     stats.evals += points.len() as u64;
-    // output 0 is the distance
-    bufs.remove(0);
     bufs
 }
 
@@ -292,15 +291,20 @@ impl<'t> Shader<'t> {
         let mut reflect = vec![0.0f32; nh];
         for (k, m) in c.mats.iter().enumerate() {
             let w = &weights[k];
+            let solid = matches!(m.pattern, crate::material::Pattern::Solid);
             for i in 0..nh {
-                if w[i] <= 0.0 {
-                    continue;
+                // a weight of zero (or below) adds exactly nothing: a select, not a branch
+                // (away from blends weights are 0 or 1, in an order no branch predicts)
+                let wi = if w[i] > 0.0 { w[i] } else { 0.0 };
+                if solid {
+                    albedo[i] += m.color * wi;
+                } else if wi > 0.0 {
+                    albedo[i] += m.albedo(hits.p[i]) * wi;
                 }
-                albedo[i] += m.albedo(hits.p[i]) * w[i];
-                diffuse[i] += m.diffuse * w[i];
-                specular[i] += m.specular * w[i];
-                shininess[i] += m.shininess * w[i];
-                reflect[i] += m.reflectivity * w[i];
+                diffuse[i] += m.diffuse * wi;
+                specular[i] += m.specular * wi;
+                shininess[i] += m.shininess * wi;
+                reflect[i] += m.reflectivity * wi;
             }
         }
         for sh in &mut shininess {
@@ -332,10 +336,15 @@ impl<'t> Shader<'t> {
         // direct light: one shadow bundle per light, only for surfaces that face it
         let offset = (s.march.hit_epsilon * 10.0).max(s.normal_epsilon * 2.0);
         for light in &c.scene.lights {
-            let mut lit = Vec::new();
-            let (mut o, mut d, mut tm) = (Vec::new(), Vec::new(), Vec::new());
+            let mut lit = Vec::with_capacity(nh);
+            let (mut o, mut d, mut tm) = (Vec::with_capacity(nh), Vec::with_capacity(nh), Vec::with_capacity(nh));
+            // (a sun's direction is the same everywhere: normalized once)
+            let sun = match light.kind {
+                LightKind::Sun { .. } => Some(light.toward(Vec3::ZERO)),
+                LightKind::Point { .. } => None,
+            };
             for i in 0..nh {
-                let (l, dist) = light.toward(hits.p[i]);
+                let (l, dist) = sun.unwrap_or_else(|| light.toward(hits.p[i]));
                 if hits.n[i].dot(l) > 0.0 {
                     lit.push(i);
                     o.push(hits.p[i] + hits.n[i] * offset);
@@ -364,14 +373,19 @@ impl<'t> Shader<'t> {
                 &mut self.stats,
             );
             for (k, &i) in lit.iter().enumerate() {
+                // in full shadow the light adds exactly nothing
+                if sh[k] == 0.0 {
+                    continue;
+                }
                 let n = hits.n[i];
                 let l = d[k];
                 let v = -hits.dir[i];
                 let ndl = n.dot(l).max(0.0);
                 let rad = light.radiance(hits.p[i]) * sh[k];
-                // Lambert diffuse plus Blinn-Phong specular
+                // Lambert diffuse plus Blinn-Phong specular (nothing facing away from the half vector)
                 let h = (l + v).normalize_or_zero();
-                let spec = specular[i] * n.dot(h).max(0.0).powf(shininess[i]) * ndl;
+                let ndh = n.dot(h);
+                let spec = if ndh > 0.0 { specular[i] * ndh.powf(shininess[i]) * ndl } else { 0.0 };
                 col[i] += (albedo[i] * diffuse[i] * ndl + Vec3::splat(spec)) * rad;
             }
         }
@@ -495,7 +509,7 @@ mod tests {
             let shade = |prune: Option<Arc<Tape>>| {
                 let mut sh = Shader {
                     marcher: PacketMarcher::new(&c.tape),
-                    mat_eval: BatchEval::new(&c.materials.tape),
+                    mat_eval: BatchEval::new(&c.materials.weights),
                     stats: Stats::default(),
                     prune,
                 };
