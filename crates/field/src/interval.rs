@@ -70,8 +70,14 @@ impl Interval {
     /// Round outward by one ulp: the exact result of an op on the endpoints lies
     /// within one ulp of its rounded value, so this keeps containment exact even
     /// where point evaluators round the other way (compositions far from the origin).
+    /// Never across zero: rounding keeps the sign of a sum, difference, product or
+    /// quotient, so an end that is not negative (not positive) bounds point results
+    /// that are not either. Without that, a sum of squares reaching 0 (a box around
+    /// a sphere's centre) got a negative lower end, and √ of it the whole line.
     fn out(self) -> Interval {
-        Interval::new(self.lo.next_down(), self.hi.next_up())
+        let lo = if self.lo >= 0.0 { self.lo.next_down().max(0.0) } else { self.lo.next_down() };
+        let hi = if self.hi <= 0.0 { self.hi.next_up().min(0.0) } else { self.hi.next_up() };
+        Interval::new(lo, hi)
     }
 
     /// Replace NaN bounds by infinities (an unknown bound is no bound).

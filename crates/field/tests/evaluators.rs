@@ -1484,3 +1484,26 @@ fn one_material_over_a_cloud_needs_none_of_its_distances() {
     assert_eq!(lone.tags, vec![0, 3]);
     assert_eq!(w, vec![0.0, 1.0]);
 }
+
+#[test]
+fn a_box_around_a_spheres_centre_keeps_finite_bounds() {
+    // x² + y² + z² reaches 0 in the box: rounding it outward must not make the
+    // lower end negative, or √ of it is unbounded and nothing inside ever prunes
+    let near = sphere(0.5);
+    let far = sphere(0.5).translate(Vec3::new(10.0, 0.0, 0.0));
+    let tape = near.union(&far).compile().unwrap();
+    let mut ie = IntervalEval::new(&tape);
+    let (x, y, z) = intervals(Vec3::splat(-0.25), Vec3::splat(0.25));
+    let iv = ie.eval(x, y, z);
+    // the box lies inside the near sphere: −0.5 at the centre, at most √3/4 − 0.5 at a corner
+    assert!(iv.lo >= -0.5001 && iv.hi <= 3f32.sqrt() / 4.0 - 0.5 + 1e-4, "{iv:?}");
+    assert!(iv.hi < 0.0, "{iv:?}");
+    // and the far sphere can never win there
+    let pruned = tape.simplify(ie.choices());
+    assert!(pruned.len() < tape.len(), "{} of {} instructions", pruned.len(), tape.len());
+    let mut pe = PointEval::new(&pruned);
+    let mut full = PointEval::new(&tape);
+    for p in corners(Vec3::splat(-0.25), Vec3::splat(0.25)) {
+        assert_eq!(pe.eval(p).to_bits(), full.eval(p).to_bits());
+    }
+}

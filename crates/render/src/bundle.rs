@@ -52,6 +52,11 @@ impl Cut {
 /// (measured: `blobs-1000` shaded 0.8× with two parts, the showcase 1.0–1.05×).
 const SPLIT_TAPE: usize = 256;
 
+/// Tapes at least this long are marched in four parts (measured: `blobs-1000`,
+/// about 11 000 instructions, shaded 0.92× against two parts at 512×512 on one
+/// thread; one part per segment was no better than four).
+const SPLIT4_TAPE: usize = 2048;
+
 /// How a bundle is cut.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct BundleSettings {
@@ -147,7 +152,13 @@ pub(crate) fn cut(
     // the parts before the clear tail, each part's tape pruned (inside the root's
     // box) for its own box
     let n_pre = last + 1;
-    let mut bounds = if tape.len() >= SPLIT_TAPE && n_pre >= 2 { vec![n_pre / 2, n_pre] } else { vec![n_pre] };
+    let mut bounds = if tape.len() >= SPLIT4_TAPE && n_pre >= 4 {
+        vec![n_pre / 4, n_pre / 2, 3 * n_pre / 4, n_pre]
+    } else if tape.len() >= SPLIT_TAPE && n_pre >= 2 {
+        vec![n_pre / 2, n_pre]
+    } else {
+        vec![n_pre]
+    };
     bounds.dedup();
     let mut parts = Vec::with_capacity(bounds.len());
     let mut a = 0;
