@@ -101,6 +101,9 @@ macro_rules! lanes {
 /// A set of lanes of a block, a bit each (bit `l % 64` of word `l / 64`).
 pub(crate) type Mask = [u64; LANES / 64];
 
+// every lane has its bit
+const _: () = assert!(LANES % 64 == 0);
+
 multiversion!(pub(crate) fn mask_mv(v: &[u32; LANES], n: usize) -> Mask => mask);
 
 /// The lanes below `n` whose entry in `v` is nonzero. Built 64 lanes to a word

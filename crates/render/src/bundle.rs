@@ -270,6 +270,26 @@ mod tests {
         assert!(c.stop() > 0.25, "stop {}", c.stop());
     }
 
+    /// Densely sampled before the stop, every part's tape gives the full tape's bits.
+    fn assert_parts_exact(tape: &Tape, c: &Cut, (o, d, t): (&[Vec3], &[Vec3], &[f32])) {
+        let mut full = BatchEval::new(tape);
+        let mut start = 0.0;
+        for (end, part) in &c.parts {
+            let mut pruned = BatchEval::new(part);
+            for i in 0..o.len() {
+                for k in 0..=64 {
+                    let s = start + (end - start) * k as f32 / 64.0;
+                    let p = o[i] + d[i] * (s * t[i]);
+                    let (mut a, mut b) = ([0.0f32], [0.0f32]);
+                    full.eval(&[p.x], &[p.y], &[p.z], &mut a);
+                    pruned.eval(&[p.x], &[p.y], &[p.z], &mut b);
+                    assert_eq!(a[0].to_bits(), b[0].to_bits(), "ray {i} at {s} (part ending at {end})");
+                }
+            }
+            start = *end;
+        }
+    }
+
     #[test]
     fn the_pruned_tape_gives_the_same_distances_before_the_stop() {
         let tape = spheres();
@@ -277,23 +297,29 @@ mod tests {
             let (o, d, t) = fan(64, dir);
             let rays = Rays { origins: &o, dirs: &d, t_max: &t };
             let c = cut(&tape, &rays, &BundleSettings { first: 0.25, margin: 0.0 }, &|lo, _| lo > 0.3).unwrap();
-            let mut full = BatchEval::new(&tape);
-            let mut start = 0.0;
-            for (end, part) in &c.parts {
-                let mut pruned = BatchEval::new(part);
-                for i in 0..o.len() {
-                    for k in 0..=64 {
-                        let s = start + (end - start) * k as f32 / 64.0;
-                        let p = o[i] + d[i] * (s * t[i]);
-                        let (mut a, mut b) = ([0.0f32], [0.0f32]);
-                        full.eval(&[p.x], &[p.y], &[p.z], &mut a);
-                        pruned.eval(&[p.x], &[p.y], &[p.z], &mut b);
-                        assert_eq!(a[0].to_bits(), b[0].to_bits(), "ray {i} at {s} (part ending at {end})");
-                    }
-                }
-                start = *end;
-            }
+            assert_parts_exact(&tape, &c, (&o, &d, &t));
         }
+    }
+
+    #[test]
+    fn long_tapes_march_in_four_exact_parts() {
+        // a long row of spheres beside the rays' path (480 spheres, thousands of
+        // instructions): the rays pass them all, so the clear tail starts late
+        let mut f = sphere(0.2).translate(Vec3::new(0.0, 0.5, 0.8));
+        for i in 1..480 {
+            let (x, y) = ((i / 8) as f32 * 0.5, 0.5 + 0.4 * (i % 8) as f32);
+            f = f.union(&sphere(0.2).translate(Vec3::new(x, y, 0.8)));
+        }
+        let tape = Arc::new(f.compile().unwrap());
+        assert!(tape.len() >= SPLIT4_TAPE, "{} instructions", tape.len());
+        let (o, d, t) = fan(64, Vec3::X);
+        let rays = Rays { origins: &o, dirs: &d, t_max: &t };
+        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|lo, _| lo > 0.3).unwrap();
+        assert_eq!(c.parts.len(), 4, "stop {}", c.stop());
+        // the parts follow each other, each pruned for its own stretch
+        assert!(c.parts.windows(2).all(|w| w[0].0 < w[1].0));
+        assert!(c.parts[0].1.len() < tape.len(), "the near part is not pruned");
+        assert_parts_exact(&tape, &c, (&o, &d, &t));
     }
 
     #[test]

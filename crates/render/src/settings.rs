@@ -159,6 +159,11 @@ impl RenderSettings {
         if !(self.ambient.is_finite() && self.ambient >= 0.0) {
             return Err("ambient must be non-negative".into());
         }
+        for (name, c) in [("zenith", self.sky.zenith), ("horizon", self.sky.horizon), ("ground", self.sky.ground)] {
+            if !(c.is_finite() && c.min_element() >= 0.0) {
+                return Err(format!("sky: {name} must be a non-negative colour, got {c}"));
+            }
+        }
         if self.spp == 0 || self.spp > MAX_SPP {
             return Err(format!("samples per pixel must be between 1 and {MAX_SPP}, got {}", self.spp));
         }
@@ -166,5 +171,21 @@ impl RenderSettings {
             return Err("shadow steps must be between 1 and 10000".into());
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn skies_need_non_negative_finite_colours() {
+        assert!(RenderSettings::default().validate().is_ok());
+        for bad in [Vec3::new(-0.1, 0.5, 0.5), Vec3::new(f32::NAN, 0.5, 0.5), Vec3::splat(f32::INFINITY)] {
+            let mut s = RenderSettings::default();
+            s.sky.ground = bad;
+            let e = s.validate().unwrap_err();
+            assert!(e.starts_with("sky: ground must be a non-negative colour"), "{e}");
+        }
     }
 }
