@@ -102,7 +102,7 @@ macro_rules! lanes {
 pub(crate) type Mask = [u64; LANES / 64];
 
 // every lane has its bit
-const _: () = assert!(LANES % 64 == 0);
+const _: () = assert!(LANES.is_multiple_of(64));
 
 multiversion!(pub(crate) fn mask_mv(v: &[u32; LANES], n: usize) -> Mask => mask);
 
