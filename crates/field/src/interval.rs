@@ -345,18 +345,22 @@ impl<'t> IntervalEval<'t> {
     /// smaller side, an ancestor picks a smaller value anyway. For a union of n
     /// shapes this keeps the shapes that can be nearest in the box, not only
     /// those that beat their neighbour in the tree.
+    ///
+    /// Only the `min`s are visited: an op used by an output or by anything but a
+    /// `min` has a cap of +∞ from the start ([`crate::tape::MinTree`], found once
+    /// per tape), and every use of an op comes after it, so its cap is final when
+    /// the backward walk reaches it. (Measured: the walk over every op was a
+    /// third of an interval pass.)
     fn prune_min_trees(&mut self) {
         let ssa = self.tape.ssa();
-        let n = ssa.len();
+        let tree = self.tape.min_tree();
         let r = &self.regs;
         // cap[i]: above this value, op i's result cannot reach an output
         let cap = &mut self.caps;
         cap.clear();
-        cap.resize(n, f32::NEG_INFINITY);
-        for &o in self.tape.ssa_outputs() {
-            cap[o as usize] = f32::INFINITY;
-        }
-        for i in (crate::tape::INPUT_REGS..n).rev() {
+        cap.extend(tree.plain_use.iter().map(|&p| if p { f32::INFINITY } else { f32::NEG_INFINITY }));
+        for &i in tree.mins.iter().rev() {
+            let i = i as usize;
             let op = ssa[i];
             let ci = cap[i];
             match op.op {
@@ -380,11 +384,7 @@ impl<'t> IntervalEval<'t> {
                         self.choices[i] = Choice::Right;
                     }
                 }
-                _ => {
-                    for &arg in [op.a, op.b, op.c].iter().take(op.op.arity()) {
-                        cap[arg as usize] = f32::INFINITY;
-                    }
-                }
+                _ => unreachable!("only mins are listed"),
             }
         }
     }

@@ -221,6 +221,18 @@ pub struct Tape {
     ssa: Vec<SsaOp>,
     ssa_outputs: Vec<u32>,
     program: std::sync::OnceLock<Program>,
+    min_tree: std::sync::OnceLock<MinTree>,
+}
+
+/// What the interval pass's min-tree pruning needs of a tape's shape, found on
+/// the first interval pass (see `IntervalEval::prune_min_trees`).
+#[derive(Clone, Debug)]
+pub(crate) struct MinTree {
+    /// Per op: used by an output or by an op that is not a `min` (its cap is +∞
+    /// whatever the box).
+    pub plain_use: Vec<bool>,
+    /// The `min` and `min`-with-constant ops, in order.
+    pub mins: Vec<u32>,
 }
 
 /// The register-allocated form of a tape.
@@ -279,11 +291,34 @@ impl Tape {
             ssa.push(op);
         }
         let ssa_outputs: Vec<u32> = outputs.iter().map(|&o| new_id[o as usize]).collect();
-        Tape { ssa, ssa_outputs, program: std::sync::OnceLock::new() }
+        Tape { ssa, ssa_outputs, program: std::sync::OnceLock::new(), min_tree: std::sync::OnceLock::new() }
     }
 
     fn program(&self) -> &Program {
         self.program.get_or_init(|| Self::allocate(&self.ssa, &self.ssa_outputs))
+    }
+
+    /// The tape's min trees: which ops have a use that is not a `min`, and where the
+    /// `min`s are (so an interval pass visits only those on its way back).
+    pub(crate) fn min_tree(&self) -> &MinTree {
+        self.min_tree.get_or_init(|| {
+            let mut plain_use = vec![false; self.ssa.len()];
+            let mut mins = Vec::new();
+            for &o in &self.ssa_outputs {
+                plain_use[o as usize] = true;
+            }
+            for (i, op) in self.ssa.iter().enumerate().skip(INPUT_REGS) {
+                match op.op {
+                    OpCode::Min | OpCode::MinC => mins.push(i as u32),
+                    _ => {
+                        for &arg in [op.a, op.b, op.c].iter().take(op.op.arity()) {
+                            plain_use[arg as usize] = true;
+                        }
+                    }
+                }
+            }
+            MinTree { plain_use, mins }
+        })
     }
 
     /// Linear-scan register allocation over live SSA ops.
@@ -470,6 +505,6 @@ impl Tape {
             ssa.push(op);
         }
         let ssa_outputs = self.ssa_outputs.iter().map(|&o| new_id[alias[o as usize] as usize]).collect();
-        Tape { ssa, ssa_outputs, program: std::sync::OnceLock::new() }
+        Tape { ssa, ssa_outputs, program: std::sync::OnceLock::new(), min_tree: std::sync::OnceLock::new() }
     }
 }
