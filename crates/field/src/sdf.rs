@@ -24,6 +24,10 @@ pub const MAX_LIPSCHITZ: f32 = 1e6;
 /// Deepest nesting a field may have (bounds every recursion over the graph).
 pub const MAX_DEPTH: usize = 2048;
 
+/// Unions of fewer shapes than this are flattened into a union that takes them
+/// (see [`Sdf::union_all`]).
+pub const FLAT_UNION: usize = 256;
+
 /// Whether a field lives in the plane (x, y) or in space.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Dim {
@@ -378,13 +382,21 @@ impl Sdf {
     }
 
     /// The union of many shapes at once (a flat, balanced `min`).
+    ///
+    /// Unions among the shapes are flattened into this one, so that a chain
+    /// `a | b | c | …` stays shallow; but only unions of fewer than
+    /// [`FLAT_UNION`] shapes: flattening copies the children, and a chain built
+    /// one shape at a time in a loop would copy all of them on every step
+    /// (quadratic: 50 000 spheres took a minute). A full union becomes one child
+    /// of the next, so the depth grows by one per [`FLAT_UNION`] shapes. The
+    /// distance is the same either way (`min` is exact).
     pub fn union_all(shapes: impl IntoIterator<Item = Sdf>) -> Sdf {
         let mut list: Vec<Sdf> = Vec::new();
         for s in shapes {
             try_sdf!(s.check());
             match &s.0.node {
                 // flatten nested plain unions so that long chains stay shallow
-                Node::Union(children) => list.extend(children.iter().cloned()),
+                Node::Union(children) if children.len() < FLAT_UNION => list.extend(children.iter().cloned()),
                 _ => list.push(s),
             }
         }

@@ -1422,9 +1422,9 @@ fn nesting_deeper_than_the_limit_is_an_error() {
     let deep = s.translate(Vec3::Y);
     assert_eq!(expect_err("too deep", &deep), FieldError::TooDeep(MAX_DEPTH));
     assert_eq!(expect_err("too deep, wrapped", &deep.material(2)), FieldError::TooDeep(MAX_DEPTH));
-    // long unions stay flat
+    // long unions stay shallow: one level per FLAT_UNION shapes
     let wide = (0..5000).fold(sphere(1.0), |u, i| u | sphere(0.1).translate(Vec3::X * i as f32));
-    assert!(wide.depth() < 10);
+    assert!(wide.depth() <= 3 + 5000 / (FLAT_UNION - 1), "depth {}", wide.depth());
     wide.check().unwrap();
 }
 
@@ -1505,5 +1505,30 @@ fn a_box_around_a_spheres_centre_keeps_finite_bounds() {
     let mut full = PointEval::new(&tape);
     for p in corners(Vec3::splat(-0.25), Vec3::splat(0.25)) {
         assert_eq!(pe.eval(p).to_bits(), full.eval(p).to_bits());
+    }
+}
+
+#[test]
+fn a_union_built_one_shape_at_a_time_stays_linear_and_shallow() {
+    // `s = s | shape` in a loop: each step used to copy every child so far
+    let n = 20_000;
+    let ball = |i: usize| sphere(0.1).translate(Vec3::new((i % 100) as f32, (i / 100) as f32, 0.0));
+    let mut s = ball(0);
+    for i in 1..n {
+        s = s | ball(i);
+    }
+    assert!(s.check().is_ok());
+    // a full union is not copied into the next but nested in it (copying made the
+    // loop quadratic: all children so far on every step), so the depth grows by
+    // one per FLAT_UNION shapes, far below MAX_DEPTH
+    assert!(s.depth() > 2 && s.depth() <= 3 + n / (FLAT_UNION - 1), "depth {}", s.depth());
+    // and the field is the same as one flat union's, bit for bit
+    let flat = Sdf::union_all((0..n).map(ball));
+    let (a, b) = (s.compile().unwrap(), flat.compile().unwrap());
+    let (mut pa, mut pb) = (PointEval::new(&a), PointEval::new(&b));
+    let mut r = Pcg::new(77);
+    for _ in 0..200 {
+        let p = r.in_box(Vec3::new(-1.0, -1.0, -1.0), Vec3::new(100.0, 200.0, 1.0));
+        assert_eq!(pa.eval(p).to_bits(), pb.eval(p).to_bits(), "at {p}");
     }
 }
