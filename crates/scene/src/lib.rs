@@ -183,9 +183,14 @@ pub fn load_2d(path: impl AsRef<Path>, opts: &Options) -> Result<Figure, SceneEr
 pub const MAX_SCRIPT_BYTES: u64 = 16 * 1024 * 1024;
 
 /// Read a script: a regular file of at most [`MAX_SCRIPT_BYTES`] (so that
-/// `/dev/zero` or a huge file is an error, not a hang).
+/// `/dev/zero`, a named pipe or a huge file is an error, not a hang). The path
+/// is checked before it is opened, because opening a pipe blocks until a writer
+/// comes; and the open file again, in case the path changed in between.
 pub(crate) fn read_script(path: &Path) -> std::io::Result<String> {
     use std::io::Read;
+    if !std::fs::metadata(path)?.is_file() {
+        return Err(std::io::Error::other("not a regular file"));
+    }
     let f = std::fs::File::open(path)?;
     let meta = f.metadata()?;
     if !meta.is_file() {
@@ -198,6 +203,10 @@ pub(crate) fn read_script(path: &Path) -> std::io::Result<String> {
     f.take(MAX_SCRIPT_BYTES + 1).read_to_string(&mut text)?;
     if text.len() as u64 > MAX_SCRIPT_BYTES {
         return Err(std::io::Error::other(format!("larger than {} MiB", MAX_SCRIPT_BYTES >> 20)));
+    }
+    // a byte-order mark (some editors write one) is not part of the script
+    if let Some(rest) = text.strip_prefix('\u{feff}') {
+        text = rest.to_string();
     }
     Ok(text)
 }

@@ -95,8 +95,8 @@ impl Limit {
     pub fn about(self) -> &'static str {
         match self {
             Limit::Operations => "operations the script may run (stops endless loops)",
-            Limit::CallLevels => "nested function calls (stops endless recursion)",
-            Limit::ExprDepth => "nesting of expressions in the source",
+            Limit::CallLevels => "nested function calls (stops endless recursion); at most 1000",
+            Limit::ExprDepth => "nesting of expressions in the source; at most 1000",
             Limit::StringSize => "bytes in one string",
             Limit::ArraySize => "elements in one array",
             Limit::MapSize => "entries in one object map",
@@ -160,8 +160,13 @@ impl Limits {
         match limit {
             Limit::Operations => self.operations = v,
             // deeper than about a thousand, Rhai's recursion outgrows the stack
-            Limit::CallLevels => self.call_levels = v_usize.min(MAX_DEPTH_LIMIT),
-            Limit::ExprDepth => self.expr_depth = v_usize.min(MAX_DEPTH_LIMIT),
+            Limit::CallLevels | Limit::ExprDepth if v_usize > MAX_DEPTH_LIMIT => {
+                return Err(format!(
+                    "--limit {name} can be at most {MAX_DEPTH_LIMIT} (deeper nesting overflows the stack), got {v}"
+                ));
+            }
+            Limit::CallLevels => self.call_levels = v_usize,
+            Limit::ExprDepth => self.expr_depth = v_usize,
             Limit::StringSize => self.string_size = v_usize,
             Limit::ArraySize => self.array_size = v_usize,
             Limit::MapSize => self.map_size = v_usize,
@@ -187,6 +192,11 @@ impl Limits {
             Limit::MapSize => format!("an object map grew larger than {n} entries"),
             Limit::Nodes => format!("a shape has more than {n} nodes"),
         };
-        format!("{what}; raise the limit with --limit {}=N", l.name())
+        let at_most = matches!(l, Limit::CallLevels | Limit::ExprDepth) && n >= MAX_DEPTH_LIMIT as u64;
+        if at_most {
+            format!("{what}, the most a script may nest")
+        } else {
+            format!("{what}; raise the limit with --limit {}=N", l.name())
+        }
     }
 }

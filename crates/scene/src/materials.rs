@@ -52,9 +52,14 @@ pub(crate) fn num(ctx: &str, key: &str, v: &Dynamic) -> Result<f32, Fault> {
 
 pub(crate) fn whole(ctx: &str, key: &str, v: &Dynamic) -> Result<u32, Fault> {
     match entry(ctx, key, Kind::Int, v)? {
+        // (the setting's own range is checked where it is used: here only what fits)
         Val::I(x) => u32::try_from(x).map_err(|_| Fault {
             kind: ErrorKind::Value,
-            message: format!("{ctx}: {key} must be a whole number from 0 to {}, got {x}", u32::MAX),
+            message: if x < 0 {
+                format!("{ctx}: {key} must not be negative, got {x}")
+            } else {
+                format!("{ctx}: {key} is too large, got {x}")
+            },
         }),
         _ => unreachable_kind(ctx),
     }

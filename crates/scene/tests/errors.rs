@@ -230,6 +230,18 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
     raised.apply("nodes=5000000").unwrap();
     let opts = Options { limits: raised, ..Options::default() };
     load_str("ok.rhai", "let a = sphere(1);\nfor i in 0..18 { a = a | a; }\na", &opts).unwrap();
+
+    // nesting limits stop at what the stack holds, and say so instead of "raise it"
+    let mut l = Limits::default();
+    assert_eq!(
+        l.apply("expr_depth=5000").unwrap_err(),
+        "--limit expr_depth can be at most 1000 (deeper nesting overflows the stack), got 5000"
+    );
+    l.apply("expr_depth=1000").unwrap();
+    let deep = format!("sphere({}1.0{})", "(".repeat(1200), ")".repeat(1200));
+    let e = run(&deep, l);
+    assert_eq!(e.kind, Limit);
+    assert_eq!(e.message, "an expression is nested deeper than 1000 levels, the most a script may nest");
 }
 
 #[test]
@@ -395,4 +407,24 @@ fn load_with_text(path: &Path, text: &str, opts: &Options) -> Result<(), SceneEr
         assert!(!e.message.is_empty());
     }
     r
+}
+
+#[test]
+fn a_byte_order_mark_is_not_part_of_the_script() {
+    let dir = folder("bom");
+    let path = dir.join("bom.rhai");
+    std::fs::write(&path, "\u{feff}let s = sphere(1.0);\ns.translate(0.0, \"a\", 0.0)").unwrap();
+    // the script runs, and positions count from the first real character
+    let e = load(&path).map(|_| ()).unwrap_err();
+    assert_eq!((e.line, e.col, e.kind), (2, 3, Arguments), "{e:?}");
+    std::fs::write(&path, "\u{feff}sphere(1.0)").unwrap();
+    load(&path).unwrap();
+}
+
+#[test]
+fn whole_number_settings_say_what_is_wrong() {
+    let e = load_str("s.rhai", "scene(sphere(1.0)).settings(#{ march: #{ max_steps: -1 } })", &Options::default())
+        .map(|_| ())
+        .unwrap_err();
+    assert!(e.message.ends_with("max_steps must not be negative, got -1"), "{}", e.message);
 }

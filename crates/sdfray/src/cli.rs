@@ -186,11 +186,11 @@ pub struct BenchArgs {
     pub prune: Toggle,
     /// Run the culling suite instead: blobs-N (10 to 10000 spheres) pruned and
     /// unpruned, showcase evaluations per ray, shaded ÷ primary time.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["primary", "scenes", "prune"])]
     pub cull: bool,
     /// Run the primary-ray suite instead: `sphere` in depth mode, packets on all
     /// threads, on one thread, and one ray at a time through the point evaluator.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["scenes", "prune", "plot"])]
     pub primary: bool,
     /// With --cull: also write the time-against-count plot as SVG.
     #[arg(long, value_name = "FILE")]

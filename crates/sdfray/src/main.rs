@@ -53,6 +53,15 @@ fn keep_freed_memory() {
     }
 }
 
+/// clap's usage error as one line: its first paragraph (the message and what it
+/// names on the lines below, such as the missing arguments), without the usage
+/// summary that follows.
+fn usage_line(text: &str) -> String {
+    let parts: Vec<&str> = text.lines().take_while(|l| !l.trim().is_empty()).map(str::trim).collect();
+    let line = if parts.is_empty() { "error: invalid arguments".to_string() } else { parts.join(" ") };
+    if line.starts_with("error:") { line } else { format!("error: {line}") }
+}
+
 fn main() -> ExitCode {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     keep_freed_memory();
@@ -65,10 +74,7 @@ fn main() -> ExitCode {
         }
         // usage errors: one line, like every other error
         Err(e) => {
-            let text = e.to_string();
-            let line = text.lines().next().unwrap_or("error: invalid arguments").trim_end();
-            let line = if line.starts_with("error:") { line.to_string() } else { format!("error: {line}") };
-            eprintln!("{line} (see --help)");
+            eprintln!("{} (see --help)", usage_line(&e.to_string()));
             return ExitCode::from(2);
         }
     };

@@ -292,8 +292,14 @@ pub fn render_figure(a: &RenderArgs, fig: &Figure, name: &str, size: (u32, u32),
     let started = Instant::now();
     let png = sdfray_render::encode_png(w, h, &picture_2d(fig, w, h)?)?;
     write_atomic(&out, &png, inputs)?;
-    if a.stats.is_some() {
-        eprintln!("{w}x{h} 2D figure: {:.3} s", started.elapsed().as_secs_f64());
+    // four samples per pixel (2×2)
+    let (secs, evals) = (started.elapsed().as_secs_f64(), 4 * w as u64 * h as u64);
+    match a.stats {
+        Some(crate::cli::StatsFormat::Json) => println!(
+            "{{\"width\":{w},\"height\":{h},\"dim\":\"2d\",\"evals\":{evals},\"evals_per_pixel\":4.000,\"seconds\":{secs:.6}}}"
+        ),
+        Some(crate::cli::StatsFormat::Text) => eprintln!("{w}x{h} 2D figure: {evals} evals (4/pixel), {secs:.3} s"),
+        None => {}
     }
     Ok(())
 }

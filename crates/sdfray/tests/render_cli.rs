@@ -785,6 +785,16 @@ fn bench_runs_every_scene_as_a_table_and_as_json() {
     let Json::Arr(rows) = Json::parse(so.trim()) else { panic!() };
     assert_eq!(rows.len(), 2);
     fails(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", "nope"]);
+    // the suites measure fixed scenes: flags they would ignore are errors
+    for args in [["--cull", "--primary"], ["--cull", "--scenes=sphere"], ["--primary", "--scenes=twist"]] {
+        let msg = fails(&dir, &["bench", "--size", "8x8", args[0], args[1]]);
+        assert!(msg.contains("cannot be used with"), "{args:?}: {msg}");
+    }
+    // a missing argument is named
+    let msg = fails(&dir, &["check"]);
+    assert!(msg.contains("not provided: <SCENE"), "{msg}");
+    let msg = fails(&dir, &["figure", "stepping"]);
+    assert!(msg.contains("--output"), "{msg}");
     fails(&dir, &["bench", "--size", "0x8"]);
     assert!(dir.names().is_empty(), "bench writes no files");
 }

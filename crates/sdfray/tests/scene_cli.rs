@@ -156,6 +156,23 @@ fn render_takes_a_scene_file_and_flags_override_its_settings() {
     let o = run(&["render", &example("shapes-2d.rhai"), "--size", "48x32", "-o", &out2.display().to_string()]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert_eq!(png_size(&out2), (48, 32));
+    // and --stats json prints JSON for it too
+    let o = run(&[
+        "render",
+        &example("shapes-2d.rhai"),
+        "--size",
+        "48x32",
+        "-o",
+        &out2.display().to_string(),
+        "--stats",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let so = text(&o.stdout);
+    assert!(
+        so.starts_with("{\"width\":48,\"height\":32,\"dim\":\"2d\",\"evals\":6144,") && so.ends_with("}\n"),
+        "{so}"
+    );
 
     let o = run(&["render", &f, "--scene", "sphere"]);
     assert_eq!(o.status.code(), Some(2));
@@ -241,10 +258,38 @@ fn watch_re_renders_on_every_change_and_keeps_the_last_good_image() {
 
 #[test]
 fn a_scene_that_is_not_a_regular_file_is_an_error_not_a_hang() {
-    for cmd in ["check", "render"] {
-        let o = run(&[cmd, "/dev/zero"]);
-        no_panic(&o);
-        assert_eq!(o.status.code(), Some(2), "{cmd}: {o:?}");
-        assert!(text(&o.stderr).contains("not a regular file"), "{cmd}: {}", text(&o.stderr));
+    // a device that never ends, and a named pipe that nobody writes (opening it
+    // would block forever)
+    let dir = std::env::temp_dir().join(format!("sdfray-fifo-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("pipe.rhai");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success());
+    let mut paths = vec!["/dev/zero".to_string()];
+    if made {
+        paths.push(fifo.display().to_string());
     }
+    for path in &paths {
+        for cmd in ["check", "render"] {
+            let mut child = sdfray()
+                .args([cmd, path.as_str()])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap();
+            // a hang fails the test instead of stalling it
+            let start = std::time::Instant::now();
+            while child.try_wait().unwrap().is_none() {
+                if start.elapsed() > std::time::Duration::from_secs(20) {
+                    child.kill().ok();
+                    panic!("{cmd} {path}: still running after 20 s");
+                }
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            let o = child.wait_with_output().unwrap();
+            no_panic(&o);
+            assert_eq!(o.status.code(), Some(2), "{cmd} {path}: {o:?}");
+            assert!(text(&o.stderr).contains("not a regular file"), "{cmd} {path}: {}", text(&o.stderr));
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
