@@ -51,6 +51,17 @@ impl Default for Sky {
 }
 
 impl Sky {
+    /// Check the colours: each finite and non-negative. `Err` names the first
+    /// one that is not (`"zenith"`, `"horizon"` or `"ground"`), with its value.
+    pub fn validate(&self) -> Result<(), (&'static str, Vec3)> {
+        for (name, c) in [("zenith", self.zenith), ("horizon", self.horizon), ("ground", self.ground)] {
+            if !(c.is_finite() && c.min_element() >= 0.0) {
+                return Err((name, c));
+            }
+        }
+        Ok(())
+    }
+
     /// A single flat colour.
     pub fn flat(c: Vec3) -> Sky {
         Sky { zenith: c, horizon: c, ground: c }
@@ -159,11 +170,7 @@ impl RenderSettings {
         if !(self.ambient.is_finite() && self.ambient >= 0.0) {
             return Err("ambient must be non-negative".into());
         }
-        for (name, c) in [("zenith", self.sky.zenith), ("horizon", self.sky.horizon), ("ground", self.sky.ground)] {
-            if !(c.is_finite() && c.min_element() >= 0.0) {
-                return Err(format!("sky: {name} must be a non-negative colour, got {c}"));
-            }
-        }
+        self.sky.validate().map_err(|(name, c)| format!("sky: {name} must be a non-negative colour, got {c}"))?;
         if self.spp == 0 || self.spp > MAX_SPP {
             return Err(format!("samples per pixel must be between 1 and {MAX_SPP}, got {}", self.spp));
         }

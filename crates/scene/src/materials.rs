@@ -162,10 +162,5 @@ pub(crate) fn check_pattern(c: &Call, p: &Pattern) -> Result<(), Fault> {
 
 /// A sky's colours must be finite and non-negative.
 pub(crate) fn check_sky(c: &Call, s: &Sky) -> Result<(), Fault> {
-    for (name, v) in [("zenith", s.zenith), ("horizon", s.horizon), ("ground", s.ground)] {
-        if !(v.is_finite() && v.min_element() >= 0.0) {
-            return Err(c.bad(format!("{name} must be a non-negative colour, got {v}")));
-        }
-    }
-    Ok(())
+    s.validate().map_err(|(name, v)| c.bad(format!("{name} must be a non-negative colour, got {v}")))
 }
