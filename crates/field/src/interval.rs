@@ -235,8 +235,27 @@ impl<'t> IntervalEval<'t> {
         &self.choices
     }
 
-    /// A bound on the first output over the box `x × y × z`.
+    /// A bound on the first output over the box `x × y × z`; the choices keep the
+    /// tape's values everywhere in the box.
     pub fn eval(&mut self, x: Interval, y: Interval, z: Interval) -> Interval {
+        self.eval_below(x, y, z, f32::INFINITY)
+    }
+
+    /// As [`eval`](Self::eval), for a caller that needs the first output's values
+    /// only below `cap` (a marcher that only asks "is a surface within ε, and how
+    /// far is the nearest one that is"). The choices may also drop the members of
+    /// the output's union (its tree of `min`s) that stay at or above `cap` in the
+    /// box. The pruned tape then
+    ///
+    /// - equals the tape at every point of the box where either is below `cap`,
+    ///   and is at least `cap` where the tape is;
+    /// - is at least the tape everywhere (only operands of `min`s are dropped);
+    /// - keeps the tape's Lipschitz bound (it is a `min` of the tape's own members).
+    ///
+    /// So, for `cap` above the hit threshold, sphere tracing with it inside the box
+    /// finds the same surfaces, taking longer steps past the dropped members; a
+    /// step must not leave the box, where nothing is known of them.
+    pub fn eval_below(&mut self, x: Interval, y: Interval, z: Interval, cap: f32) -> Interval {
         let r = &mut self.regs;
         r[0] = x;
         r[1] = y;
@@ -328,7 +347,7 @@ impl<'t> IntervalEval<'t> {
             };
             r[out] = v;
         }
-        self.prune_min_trees();
+        self.prune_min_trees(cap);
         r_out(&self.regs, self.tape)
     }
 
@@ -351,14 +370,21 @@ impl<'t> IntervalEval<'t> {
     /// per tape), and every use of an op comes after it, so its cap is final when
     /// the backward walk reaches it. (Measured: the walk over every op was a
     /// third of an interval pass.)
-    fn prune_min_trees(&mut self) {
+    fn prune_min_trees(&mut self, out_cap: f32) {
+        // (a NaN cap is no cap)
+        let out_cap = if out_cap.is_nan() { f32::INFINITY } else { out_cap };
         let ssa = self.tape.ssa();
         let tree = self.tape.min_tree();
         let r = &self.regs;
-        // cap[i]: above this value, op i's result cannot reach an output
+        // cap[i]: above this value, op i's result cannot reach an output (or the
+        // caller does not need it)
         let cap = &mut self.caps;
         cap.clear();
         cap.extend(tree.plain_use.iter().map(|&p| if p { f32::INFINITY } else { f32::NEG_INFINITY }));
+        for (k, &o) in self.tape.ssa_outputs().iter().enumerate() {
+            let c = if k == 0 { out_cap } else { f32::INFINITY };
+            cap[o as usize] = cap[o as usize].max(c);
+        }
         for &i in tree.mins.iter().rev() {
             let i = i as usize;
             let op = ssa[i];

@@ -228,8 +228,8 @@ pub struct Tape {
 /// the first interval pass (see `IntervalEval::prune_min_trees`).
 #[derive(Clone, Debug)]
 pub(crate) struct MinTree {
-    /// Per op: used by an output or by an op that is not a `min` (its cap is +∞
-    /// whatever the box).
+    /// Per op: used by an op that is not a `min` (its cap is +∞ whatever the box;
+    /// the outputs' caps are the caller's).
     pub plain_use: Vec<bool>,
     /// The `min` and `min`-with-constant ops, in order.
     pub mins: Vec<u32>,
@@ -304,9 +304,6 @@ impl Tape {
         self.min_tree.get_or_init(|| {
             let mut plain_use = vec![false; self.ssa.len()];
             let mut mins = Vec::new();
-            for &o in &self.ssa_outputs {
-                plain_use[o as usize] = true;
-            }
             for (i, op) in self.ssa.iter().enumerate().skip(INPUT_REGS) {
                 match op.op {
                     OpCode::Min | OpCode::MinC => mins.push(i as u32),

@@ -872,6 +872,56 @@ fn pruned_tapes_agree_inside_their_box() {
     assert!(shorter * 5 > boxes, "pruning rarely shortened a tape: {shorter} of {boxes}");
 }
 
+/// `eval_below`: below the cap the pruned tape gives the tape's bits, at or above
+/// it the pruned value is too, and it is never below the tape (it only drops
+/// members of the output's union).
+#[test]
+fn tapes_pruned_below_a_cap_agree_below_it() {
+    let (mut shorter, mut boxes) = (0, 0);
+    for seed in 4500..4800 {
+        let mut r = Pcg::new(seed);
+        // a union of random fields and a floor, so that the output's tree of mins has members
+        let members: Vec<Sdf> = (0..r.below(5) + 1)
+            .map(|_| {
+                let depth = 2 + r.below(3) as u32;
+                gen3(&mut r, depth, ANY)
+            })
+            .collect();
+        let s = Sdf::union_all(members).union(&plane(Vec3::Y, r.range(0.5, 3.0)));
+        let tape = s.compile().unwrap();
+        let mut ie = IntervalEval::new(&tape);
+        let mut pe = PointEval::new(&tape);
+        for _ in 0..12 {
+            let (lo, hi) = random_box(&mut r);
+            let (x, y, z) = intervals(lo, hi);
+            ie.eval(x, y, z);
+            let exact = tape.simplify(ie.choices()).len();
+            let cap = if r.chance(0.1) { f32::INFINITY } else { r.range(0.0, 2.0) };
+            ie.eval_below(x, y, z, cap);
+            let small = tape.simplify(ie.choices());
+            boxes += 1;
+            assert!(small.len() <= exact, "seed {seed}: a cap kept more than exact pruning");
+            if small.len() < exact {
+                shorter += 1;
+            }
+            let mut ps = PointEval::new(&small);
+            let inside: Vec<Vec3> = (0..40).map(|_| r.in_box(lo, hi)).collect();
+            for p in corners(lo, hi).chain(inside) {
+                let (full, pruned) = (pe.eval(p), ps.eval(p));
+                let what =
+                    || format!("seed {seed}: pruned {pruned} vs full {full} at {p}, cap {cap}, for {}", describe(&s));
+                if full < cap {
+                    assert!(same_bits(full, pruned), "{}", what());
+                } else {
+                    assert!(pruned >= cap || full.is_nan(), "{}", what());
+                }
+                assert!(pruned >= full || full.is_nan() || pruned.is_nan(), "{}", what());
+            }
+        }
+    }
+    assert!(shorter * 10 > boxes, "a cap rarely pruned more: {shorter} of {boxes}");
+}
+
 #[test]
 fn pruning_cuts_a_big_union_down_to_its_neighbourhood() {
     let mut r = Pcg::new(5);

@@ -34,6 +34,6 @@ pub use packet::PacketMarcher;
 pub use scalar::{Point, Ray, march};
 pub use sdfray_field::{GradientMethod, gradient, normal};
 pub use settings::{MAX_STEPS_LIMIT, MarchSettings, Method, SettingsError};
-pub use shadow::{Penumbra, ShadowRay, ShadowSettings, ShadowState, march_shadows};
+pub use shadow::{Pause, Penumbra, ShadowRay, ShadowSettings, ShadowState, march_shadows};
 pub use state::{RayState, Step};
 pub use trace::{Outcome, Recorder, Sample, Trace};

@@ -47,6 +47,13 @@ lanes! {
     }
 }
 
+/// Whether a march's last step may cross the rays' ends.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum End {
+    Overshoot,
+    Clamp,
+}
+
 const HIT: u32 = 1;
 const MISS_DISTANCE: u32 = 2;
 const MISS_STEPS: u32 = 3;
@@ -82,6 +89,35 @@ impl<'t> PacketMarcher<'t> {
         lipschitz: f32,
         s: &MarchSettings,
         out: &mut [Trace],
+    ) {
+        self.run(rays, steps, lipschitz, s, out, End::Overshoot);
+    }
+
+    /// As [`march_resume`](Self::march_resume), but no step crosses a ray's end: a
+    /// step that would stops there, and the ray misses at exactly `t_max` (for a
+    /// tape trusted only up to it; a later march resumes there).
+    ///
+    /// # Panics
+    /// If `out`, `rays` and `steps` differ in length.
+    pub fn march_within(
+        &mut self,
+        rays: &[Ray<Vec3>],
+        steps: Option<&[u32]>,
+        lipschitz: f32,
+        s: &MarchSettings,
+        out: &mut [Trace],
+    ) {
+        self.run(rays, steps, lipschitz, s, out, End::Clamp);
+    }
+
+    fn run(
+        &mut self,
+        rays: &[Ray<Vec3>],
+        steps: Option<&[u32]>,
+        lipschitz: f32,
+        s: &MarchSettings,
+        out: &mut [Trace],
+        end: End,
     ) {
         assert_eq!(rays.len(), out.len(), "one trace per ray");
         assert!(steps.is_none_or(|v| v.len() == rays.len()), "one step count per ray");
@@ -127,7 +163,10 @@ impl<'t> PacketMarcher<'t> {
             // evaluate the block once
             let ds = *self.eval.run_block(w);
             // advance all lanes at once (the RayState rule, vectorized)
-            let any_done = advance_mv(level, &mut ln, &ds, inv_l, s, w);
+            let any_done = match end {
+                End::Overshoot => advance_mv(level, &mut ln, &ds, inv_l, s, w),
+                End::Clamp => advance_clamped_mv(level, &mut ln, &ds, inv_l, s, w),
+            };
             if !any_done {
                 continue;
             }
@@ -156,11 +195,23 @@ impl<'t> PacketMarcher<'t> {
 }
 
 multiversion!(fn advance_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool => advance);
+multiversion!(fn advance_clamped_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool => advance_clamped);
 
-/// Advance every lane by its sample (branch-free, so it vectorizes); returns
-/// whether any live lane finished.
 #[inline(always)]
 fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool {
+    advance_lanes::<false>(ln, ds, inv_l, s, w)
+}
+
+#[inline(always)]
+fn advance_clamped(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool {
+    advance_lanes::<true>(ln, ds, inv_l, s, w)
+}
+
+/// Advance every lane by its sample (branch-free, so it vectorizes); returns
+/// whether any live lane finished. With `CLAMP`, no step goes past `t_max`, and
+/// reaching it is a miss (a separate copy: the plain march pays nothing for it).
+#[inline(always)]
+fn advance_lanes<const CLAMP: bool>(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool {
     let w = w.min(LANES);
     let omega0 = match s.method {
         Method::Relaxed { omega } => omega,
@@ -202,6 +253,7 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> b
                 ln.last_step[l] = if keep { step } else { ln.last_step[l] };
                 ln.omega[l] = if fail { 1.0 } else { ln.omega[l] };
                 ln.steps[l] = ln.steps[l].wrapping_add(1);
+                let new_t = if CLAMP { new_t.min(ln.t_max[l]) } else { new_t };
                 ln.t[l] = if hit { t } else { new_t };
                 ln.done[l] = if hit { HIT } else { 0 };
             }
@@ -218,7 +270,7 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> b
     let mut any = 0u32;
     for l in 0..w {
         let hit = (ln.done[l] != 0) as u32;
-        let far = (ln.t[l] > ln.t_max[l]) as u32;
+        let far = if CLAMP { ln.t[l] >= ln.t_max[l] } else { ln.t[l] > ln.t_max[l] } as u32;
         let out = (ln.steps[l] >= max_steps) as u32;
         let code = hit * HIT + (1 - hit) * (far * MISS_DISTANCE + (1 - far) * out * MISS_STEPS);
         ln.done[l] = code;

@@ -105,11 +105,25 @@ lanes! {
     }
 }
 
+/// Where a march pauses, as a fraction of every ray's range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pause {
+    /// The fraction (1 or more: the rays' ends).
+    pub at: f32,
+    /// No step crosses the pause: one that would ends there, and the next march
+    /// takes its sample at the pause (for a tape trusted only up to it).
+    pub clamp: bool,
+}
+
+impl Pause {
+    /// March to the rays' ends.
+    pub const END: Pause = Pause { at: 1.0, clamp: false };
+}
+
 /// March the rays `which` (distinct indices into `rays` and `state`) with `eval`
-/// until each has ended or passed the fraction `stop` of its range (`stop` ≥ 1:
-/// to the end); their states are updated in place. Returns the samples taken.
-/// Lanes past the live ones are evaluated and advanced with the block, as in the
-/// packet marcher, but never read back.
+/// until each has ended or reached the `pause`; their states are updated in
+/// place. Returns the samples taken. Lanes past the live ones are evaluated and
+/// advanced with the block, as in the packet marcher, but never read back.
 ///
 /// # Panics
 /// If `rays` and `state` differ in length or an index is out of range.
@@ -118,7 +132,7 @@ pub fn march_shadows(
     rays: &[ShadowRay],
     state: &mut [ShadowState],
     which: &[u32],
-    stop: f32,
+    pause: Pause,
     inv_lipschitz: f32,
     s: &ShadowSettings,
 ) -> u64 {
@@ -133,7 +147,7 @@ pub fn march_shadows(
             let i = which[next] as usize;
             next += 1;
             let (r, st) = (&rays[i], &state[i]);
-            let t_stop = if stop >= 1.0 { f32::INFINITY } else { stop * r.t_end };
+            let t_stop = if pause.at >= 1.0 { f32::INFINITY } else { pause.at * r.t_end };
             if st.ended(r, s) || st.t >= t_stop {
                 continue;
             }
@@ -157,7 +171,12 @@ pub fn march_shadows(
         let ds = *eval.run_block(w);
         evals += n as u64;
         // take every lane's sample at once
-        if !advance_mv(level, &mut ln, &ds, inv_lipschitz, s, w) {
+        let any = if pause.clamp {
+            advance_clamped_mv(level, &mut ln, &ds, inv_lipschitz, s, w)
+        } else {
+            advance_mv(level, &mut ln, &ds, inv_lipschitz, s, w)
+        };
+        if !any {
             continue;
         }
         // retire finished lanes by moving the last live lane in (highest first)
@@ -173,11 +192,23 @@ pub fn march_shadows(
 }
 
 multiversion!(fn advance_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool => advance);
+multiversion!(fn advance_clamped_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool => advance_clamped);
 
-/// Take every lane's sample (branch-free, so it vectorizes); returns whether any
-/// live lane finished.
 #[inline(always)]
 fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool {
+    advance_lanes::<false>(ln, ds, inv_l, s, w)
+}
+
+#[inline(always)]
+fn advance_clamped(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool {
+    advance_lanes::<true>(ln, ds, inv_l, s, w)
+}
+
+/// Take every lane's sample (branch-free, so it vectorizes); returns whether any
+/// live lane finished. With `CLAMP`, no step goes past the stop (a separate copy:
+/// the plain march pays nothing for it).
+#[inline(always)]
+fn advance_lanes<const CLAMP: bool>(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool {
     let w = w.min(LANES);
     let (eps, max_steps) = (s.eps, s.max_steps);
     match s.penumbra {
@@ -186,8 +217,9 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> 
                 // the safe distance: no surface is closer than d / L
                 let h = ds[l] * inv_l;
                 ln.res[l] = if h < eps { 0.0 } else { ln.res[l] };
-                // advance by the safe distance, never stalling
-                ln.t[l] += h.max(eps);
+                // advance by the safe distance, never stalling (nor past a clamped stop)
+                let t1 = ln.t[l] + h.max(eps);
+                ln.t[l] = if CLAMP { t1.min(ln.t_stop[l]) } else { t1 };
                 ln.steps[l] = ln.steps[l].wrapping_add(1);
             }
         }
@@ -205,9 +237,12 @@ fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> 
                 // the smallest approach-to-distance ratio so far; dark once it vanishes
                 let r = ln.res[l].min(k * d / (ln.t[l] - y).max(1e-4));
                 ln.res[l] = if (r < 1e-3) | (h < eps) { 0.0 } else { r };
-                ln.ph[l] = h;
-                // advance by the safe distance, never stalling
-                ln.t[l] += h.max(eps);
+                // advance by the safe distance, never stalling (nor past a clamped
+                // stop: then the step taken is the safe sphere the next sample sees)
+                let (t0, t1) = (ln.t[l], ln.t[l] + h.max(eps));
+                let clamped = CLAMP && t1 > ln.t_stop[l];
+                ln.t[l] = if clamped { ln.t_stop[l] } else { t1 };
+                ln.ph[l] = if clamped { ln.t_stop[l] - t0 } else { h };
                 ln.steps[l] = ln.steps[l].wrapping_add(1);
             }
         }
@@ -286,7 +321,7 @@ mod tests {
         for penumbra in [Penumbra::Hard, Penumbra::Soft { k: 8.0 }] {
             let s = ShadowSettings { penumbra, max_steps: 64, eps: 1e-3 };
             let mut state = vec![ShadowState::START; rays.len()];
-            march_shadows(&mut eval, &rays, &mut state, &which, 1.0, 1.0, &s);
+            march_shadows(&mut eval, &rays, &mut state, &which, Pause::END, 1.0, &s);
             let mut pe = sdfray_field::PointEval::new(&tape);
             let mut dark = 0;
             for (r, st) in rays.iter().zip(&state) {
@@ -307,11 +342,11 @@ mod tests {
         let which: Vec<u32> = (0..rays.len() as u32).collect();
         let s = ShadowSettings { penumbra: Penumbra::Soft { k: 16.0 }, max_steps: 64, eps: 1e-3 };
         let mut whole = vec![ShadowState::START; rays.len()];
-        let e1 = march_shadows(&mut eval, &rays, &mut whole, &which, 1.0, 1.0, &s);
+        let e1 = march_shadows(&mut eval, &rays, &mut whole, &which, Pause::END, 1.0, &s);
         let mut parts = vec![ShadowState::START; rays.len()];
         let mut e2 = 0;
         for stop in [0.1, 0.3, 0.6, 1.0] {
-            e2 += march_shadows(&mut eval, &rays, &mut parts, &which, stop, 1.0, &s);
+            e2 += march_shadows(&mut eval, &rays, &mut parts, &which, Pause { at: stop, clamp: false }, 1.0, &s);
             if stop < 1.0 {
                 // every ray has ended or passed this stop
                 for (r, st) in rays.iter().zip(&parts) {
@@ -324,6 +359,40 @@ mod tests {
     }
 
     #[test]
+    fn a_clamped_pause_is_never_stepped_past() {
+        let tape = scene().compile().unwrap();
+        let mut eval = BatchEval::new(&tape);
+        let rays = rays(300);
+        let which: Vec<u32> = (0..rays.len() as u32).collect();
+        for penumbra in [Penumbra::Hard, Penumbra::Soft { k: 16.0 }] {
+            let s = ShadowSettings { penumbra, max_steps: 256, eps: 1e-3 };
+            let mut whole = vec![ShadowState::START; rays.len()];
+            march_shadows(&mut eval, &rays, &mut whole, &which, Pause::END, 1.0, &s);
+            let mut parts = vec![ShadowState::START; rays.len()];
+            for at in [0.05, 0.2, 0.5, 1.0] {
+                let pause = Pause { at, clamp: at < 1.0 };
+                march_shadows(&mut eval, &rays, &mut parts, &which, pause, 1.0, &s);
+                if at < 1.0 {
+                    // every ray that goes on stands exactly at the pause
+                    for (r, st) in rays.iter().zip(&parts) {
+                        let stop = at * r.t_end;
+                        assert!(st.t <= stop, "{penumbra:?}: {} past {stop}", st.t);
+                        assert!(st.res == 0.0 || st.steps >= s.max_steps || st.t == stop, "{penumbra:?}: {st:?}");
+                    }
+                }
+            }
+            // the extra samples at the pauses change the verdict of (almost) no ray,
+            // and a soft estimate only by how it is sampled
+            let mut differ = 0;
+            for (a, b) in whole.iter().zip(&parts) {
+                let (la, lb) = (a.light(&s), b.light(&s));
+                differ += ((la - lb).abs() > 0.05) as u32;
+            }
+            assert!(differ * 100 <= rays.len() as u32, "{penumbra:?}: {differ} of {} rays differ", rays.len());
+        }
+    }
+
+    #[test]
     fn every_shadow_march_terminates_within_its_step_budget() {
         // a ray grazing inside a huge flat slab would crawl: the budget ends it
         let tape = plane(Vec3::Y, 0.0).compile().unwrap();
@@ -331,7 +400,7 @@ mod tests {
         let rays = vec![ShadowRay { origin: Vec3::new(0.0, 0.002, 0.0), dir: Vec3::X, t_end: 1e6 }; 3];
         let s = ShadowSettings { penumbra: Penumbra::Hard, max_steps: 10, eps: 1e-3 };
         let mut state = vec![ShadowState::START; 3];
-        let evals = march_shadows(&mut eval, &rays, &mut state, &[0, 1, 2], 1.0, 1.0, &s);
+        let evals = march_shadows(&mut eval, &rays, &mut state, &[0, 1, 2], Pause::END, 1.0, &s);
         assert_eq!(evals, 30);
         assert!(state.iter().all(|st| st.steps == 10 && st.res == 1.0));
     }

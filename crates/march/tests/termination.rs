@@ -445,6 +445,59 @@ fn same_trace(a: &Trace, b: &Trace) -> bool {
         && (a.distance.to_bits() == b.distance.to_bits() || (a.distance - b.distance).abs() <= 1e-6)
 }
 
+/// A march within the range never steps past its end, and a ray marched in such
+/// pieces (each resumed where the last one stopped) finds the hit of one march:
+/// the same outcome, at the same surface within ε.
+#[test]
+fn marches_within_their_range_stop_at_its_end() {
+    let (mut hits, mut clamped) = (0, 0);
+    for seed in 3100..3130u64 {
+        let mut r = Pcg::new(seed);
+        let field = random_field(&mut r, seed.is_multiple_of(2));
+        let s = MarchSettings { max_steps: 100_000, ..MarchSettings::default() };
+        let rays: Vec<Ray<Vec3>> = (0..200).map(|_| random_ray(&mut r)).collect();
+        let mut whole = vec![Trace::EMPTY; rays.len()];
+        let mut pm = PacketMarcher::new(&field.tape);
+        pm.march(&rays, field.l, &s, &mut whole);
+        // pieces ending at seeded fractions of each ray's range
+        let mut cuts: Vec<f32> = (0..4).map(|_| r.range(0.0, 1.0)).collect();
+        cuts.sort_by(f32::total_cmp);
+        cuts.push(1.0);
+        for (i, ray) in rays.iter().enumerate() {
+            let (t0, t1) = (ray.t_min.max(0.0), ray.t_max.min(s.max_distance));
+            if t0 > t1 {
+                continue; // an empty range: nothing to march
+            }
+            let mut tr = Trace { t: t0, ..Trace::EMPTY };
+            for &c in &cuts {
+                let end = t0 + (t1 - t0) * c;
+                let piece = Ray { t_min: tr.t, t_max: end, ..*ray };
+                let mut out = [Trace::EMPTY];
+                pm.march_within(std::slice::from_ref(&piece), Some(&[tr.steps]), field.l, &s, &mut out);
+                assert!(out[0].t <= end, "seed {seed}, ray {i}: stepped to {} past {end}", out[0].t);
+                if out[0].outcome != Outcome::MissMaxDistance {
+                    tr = out[0];
+                    break;
+                }
+                assert_eq!(out[0].t, end, "seed {seed}, ray {i}: a clamped miss ends at the piece's end");
+                clamped += (c < 1.0) as u32;
+                tr = out[0];
+            }
+            let want = whole[i];
+            assert_eq!(tr.outcome, want.outcome, "seed {seed}, ray {i} on {}: {tr:?} vs {want:?}", field.what);
+            if want.outcome == Outcome::Hit {
+                hits += 1;
+                let (a, b) = (ray.at(tr.t), ray.at(want.t));
+                assert!(
+                    a.distance(b) <= 4.0 * s.hit_epsilon * field.l.max(1.0),
+                    "seed {seed}, ray {i}: hit at {a} vs {b}"
+                );
+            }
+        }
+    }
+    assert!(hits > 500 && clamped > 5000, "{hits} hits, {clamped} clamped pieces");
+}
+
 #[test]
 fn the_packet_marcher_gives_the_scalar_traces() {
     let mut bitwise = 0usize;

@@ -11,13 +11,28 @@
 //! end as a binary tree, each node bounded with its parent's pruned tape, so it
 //! costs a few interval passes, not one per segment.
 //!
-//! Exact: a ray's samples up to the stop are the samples it would take anyway
-//! (the pruned tape gives the same distances there), and past the stop nothing
-//! it could see changes its result.
+//! Before the clear tail, shadow and reflection rays need the field only below a
+//! cap: a reflection ray asks only whether a surface lies within ε, a shadow ray
+//! also how close it passes relative to how far it has come. So every segment
+//! is pruned with [`IntervalEval::eval_below`], which also drops the shapes that
+//! stay above the cap there: the floor a shadow ray rises from, the spheres it
+//! passes far from. Runs of segments with the same tape march as one part, and
+//! no step leaves a part but the last (a dropped shape is known to be far only
+//! inside the part's box). Without the floor, a ray that left it no longer
+//! crawls away from it in steps that grow by a constant factor.
 //!
-//! Rejected, measured: marching each segment with its own pruned tape (the
-//! packets split into many narrow ones, and the per-round cost of a narrow
-//! packet ate what the shorter tapes saved), a world-space octree of pruned
+//! Exact where it matters: the pruned tape gives the field's own value at every
+//! sample below the cap, so a ray finds the same surfaces within ε, and a value
+//! above it could change no result. The samples past a dropped shape move (the
+//! steps are longer), so a soft shadow is sampled elsewhere and a hit lands
+//! elsewhere within ε: colours change by a level or two of 255, at a few
+//! pixels (measured on every standard scene; tested within 4/255). Past the
+//! stop nothing a ray could see changes its result.
+//!
+//! Rejected, measured: marching each segment with its own pruned tape, without
+//! caps (the packets split into many narrow ones, and the per-round cost of a
+//! narrow packet ate what the shorter tapes saved; with caps, a part is a run of
+//! segments whose tape is the same), a world-space octree of pruned
 //! tapes (one packet's lanes would need different tapes), and skipping clear
 //! segments in the middle of a ray (that moves every later sample, so the image
 //! changes).
@@ -29,10 +44,22 @@ use std::sync::Arc;
 /// Where a bundle's rays may stop, and the tape to march them with until then.
 #[derive(Clone, Debug)]
 pub(crate) struct Cut {
-    /// The range before the clear tail in consecutive parts, each as the fraction
-    /// of every ray's range where it ends and a tape exact over its box (empty
-    /// when the whole range is clear).
-    pub parts: Vec<(f32, Arc<Tape>)>,
+    /// The range before the clear tail in consecutive parts (empty when the whole
+    /// range is clear).
+    pub parts: Vec<Part>,
+}
+
+/// One stretch of a bundle's range and the tape to march it with.
+#[derive(Clone, Debug)]
+pub(crate) struct Part {
+    /// Where the part ends, as a fraction of every ray's range.
+    pub end: f32,
+    /// A tape exact over the part's box below the caller's cap
+    /// ([`BundleSettings::below`]).
+    pub tape: Arc<Tape>,
+    /// Whether no step may cross `end`: the tape dropped shapes that are known to
+    /// be far only inside the part's box, so a step past it could skip them.
+    pub clamp: bool,
 }
 
 impl Cut {
@@ -40,30 +67,23 @@ impl Cut {
     /// clear tail; 0: nothing to march).
     #[cfg(test)]
     fn stop(&self) -> f32 {
-        self.parts.last().map_or(0.0, |p| p.0)
+        self.parts.last().map_or(0.0, |p| p.end)
     }
 }
 
-/// Tapes at least this long have the range before the clear tail marched in two
-/// parts, each with its own tape: the segments double in length, so the first
-/// half of them is short and near the origins (where rays crawl away from the
-/// surface they left), and its box holds only what is near. Shorter tapes keep
-/// one part: the extra pruning pass and packet cost about what they save
-/// (measured: `blobs-1000` shaded 0.8× with two parts, the showcase 1.0–1.05×).
-const SPLIT_TAPE: usize = 256;
-
-/// Tapes at least this long are marched in four parts (measured: `blobs-1000`,
-/// about 11 000 instructions, shaded 0.92× against two parts at 512×512 on one
-/// thread; one part per segment was no better than four).
-const SPLIT4_TAPE: usize = 2048;
-
 /// How a bundle is cut.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct BundleSettings {
+#[derive(Clone, Copy)]
+pub(crate) struct BundleSettings<'a> {
     /// Length of the first segment along the longest ray.
     pub first: f32,
     /// Grow every box by this (the normal stencil, for rays whose hits take normals).
     pub margin: f32,
+    /// The cap for a segment whose rays end by `tb`: the marches need the field's
+    /// values only below it (`+∞`: everywhere). Each segment before the clear tail
+    /// is pruned with [`IntervalEval::eval_below`], which also drops the shapes
+    /// that stay above the cap there; runs of segments with the same tape march as
+    /// one part, whose steps stop at its end.
+    pub below: &'a dyn Fn(f32) -> f32,
 }
 
 /// The most segments in one bundle (the last one takes the rest of the range;
@@ -78,8 +98,8 @@ pub(crate) struct Rays<'a> {
     pub t_max: &'a [f32],
 }
 
-/// Find the bundle's clear tail and prune `tape` for the part before it;
-/// `clear(lo, tb)` says whether a field bounded below by `lo` over a segment
+/// Find the bundle's clear tail, and cut the range before it into parts with
+/// `tape` pruned for each (below the cap `bs.below`); `clear(lo, tb)` says whether a field bounded below by `lo` over a segment
 /// whose rays end by `tb` can change no ray's result there. `None` when the
 /// rays give no finite box or a ray's range is not finite (march them whole
 /// with `tape`).
@@ -149,24 +169,7 @@ pub(crate) fn cut(
     let Some(last) = last else {
         return Some(Cut { parts: Vec::new() });
     };
-    // the parts before the clear tail, each part's tape pruned (inside the root's
-    // box) for its own box
-    let n_pre = last + 1;
-    let mut bounds = if tape.len() >= SPLIT4_TAPE && n_pre >= 4 {
-        vec![n_pre / 4, n_pre / 2, 3 * n_pre / 4, n_pre]
-    } else if tape.len() >= SPLIT_TAPE && n_pre >= 2 {
-        vec![n_pre / 2, n_pre]
-    } else {
-        vec![n_pre]
-    };
-    bounds.dedup();
-    let mut parts = Vec::with_capacity(bounds.len());
-    let mut a = 0;
-    for b in bounds {
-        parts.push((ends[b], bound(&root, &union(&boxes[a..b]), true).1));
-        a = b;
-    }
-    Some(Cut { parts })
+    Some(Cut { parts: capped_parts(&root, &boxes[..=last], &ends, &tb, bs.below) })
 }
 
 /// The segments of a bundle and the caller's clear test.
@@ -195,6 +198,43 @@ impl Search<'_> {
         let (_, k) = self.last_unclear(&pruned, i, mid);
         (pruned, k)
     }
+}
+
+/// The segments `boxes` (ending at fractions `ends[1..]`, rays by `tb[1..]`), each
+/// pruned below its cap; a run of segments with the same choices is one part, and
+/// every part but the last is clamped (past the last one lies the clear tail,
+/// where nothing is hit and a dropped shape changes nothing).
+fn capped_parts(root: &Arc<Tape>, boxes: &[Aabb], ends: &[f32], tb: &[f32], below: &dyn Fn(f32) -> f32) -> Vec<Part> {
+    let mut parts: Vec<Part> = Vec::new();
+    let mut ev = IntervalEval::new(root);
+    let mut last: Vec<Choice> = Vec::new();
+    for (j, bx) in boxes.iter().enumerate() {
+        ev.eval_below(
+            Interval::new(bx.min.x, bx.max.x),
+            Interval::new(bx.min.y, bx.max.y),
+            Interval::new(bx.min.z, bx.max.z),
+            below(tb[j + 1]),
+        );
+        // the same choices as the segment before: the same part
+        if let Some(p) = parts.last_mut()
+            && last == ev.choices()
+        {
+            p.end = ends[j + 1];
+            continue;
+        }
+        last.clear();
+        last.extend_from_slice(ev.choices());
+        let tape = if last.iter().any(|c| *c != Choice::Both) { Arc::new(root.simplify(&last)) } else { root.clone() };
+        // choices that differ only where the tape was cut anyway give the same ops
+        match parts.last_mut() {
+            Some(p) if p.tape.ssa() == tape.ssa() => p.end = ends[j + 1],
+            _ => parts.push(Part { end: ends[j + 1], tape, clamp: true }),
+        }
+    }
+    if let Some(p) = parts.last_mut() {
+        p.clamp = false;
+    }
+    parts
 }
 
 /// The union of boxes (at least one).
@@ -226,7 +266,7 @@ pub(crate) fn bound(tape: &Arc<Tape>, bx: &Aabb, prune: bool) -> (f32, Arc<Tape>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use sdfray_field::{BatchEval, sphere};
+    use sdfray_field::{BatchEval, plane, sphere};
 
     fn spheres() -> Arc<Tape> {
         // three spheres in a row and a far one: a bundle near the first sees one
@@ -259,14 +299,20 @@ mod tests {
         // sphere, so a test asking for 0.8 is clear only once they are past it
         let (o, d, t) = fan(64, Vec3::new(-1.0, 0.0, 1.0));
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|lo, _| lo > 0.8).unwrap();
+        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0, below: &|_| f32::INFINITY }, &|lo, _| {
+            lo > 0.8
+        })
+        .unwrap();
         assert!(c.stop() > 0.0 && c.stop() < 0.5, "stop {}", c.stop());
-        let shortest = c.parts.iter().map(|p| p.1.len()).min().unwrap();
+        let shortest = c.parts.iter().map(|p| p.tape.len()).min().unwrap();
         assert!(shortest < tape.len(), "not pruned: {shortest} of {}", tape.len());
         // along the row, every sphere is ahead: no clear tail before the last one
         let (o, d, t) = fan(64, Vec3::X);
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|lo, _| lo > 0.8).unwrap();
+        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0, below: &|_| f32::INFINITY }, &|lo, _| {
+            lo > 0.8
+        })
+        .unwrap();
         assert!(c.stop() > 0.25, "stop {}", c.stop());
     }
 
@@ -274,7 +320,7 @@ mod tests {
     fn assert_parts_exact(tape: &Tape, c: &Cut, (o, d, t): (&[Vec3], &[Vec3], &[f32])) {
         let mut full = BatchEval::new(tape);
         let mut start = 0.0;
-        for (end, part) in &c.parts {
+        for Part { end, tape: part, .. } in &c.parts {
             let mut pruned = BatchEval::new(part);
             for i in 0..o.len() {
                 for k in 0..=64 {
@@ -296,13 +342,61 @@ mod tests {
         for dir in [Vec3::X, Vec3::new(1.0, 0.3, -0.2), Vec3::new(-1.0, 0.0, 1.0)] {
             let (o, d, t) = fan(64, dir);
             let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-            let c = cut(&tape, &rays, &BundleSettings { first: 0.25, margin: 0.0 }, &|lo, _| lo > 0.3).unwrap();
+            let c =
+                cut(&tape, &rays, &BundleSettings { first: 0.25, margin: 0.0, below: &|_| f32::INFINITY }, &|lo, _| {
+                    lo > 0.3
+                })
+                .unwrap();
             assert_parts_exact(&tape, &c, (&o, &d, &t));
         }
     }
 
     #[test]
-    fn long_tapes_march_in_four_exact_parts() {
+    fn capped_parts_agree_below_the_cap_and_drop_the_floor_rays_leave() {
+        // spheres above a floor, rays leaving the floor upward past them
+        let mut f = plane(Vec3::Y, 0.0);
+        for x in [0.0, 3.0, 6.0, 40.0] {
+            f = f.union(&sphere(0.5).translate(Vec3::new(x, 1.0, 0.0)));
+        }
+        let tape = Arc::new(f.compile().unwrap());
+        let (mut o, d, t) = fan(64, Vec3::new(1.0, 0.6, 0.0));
+        for p in &mut o {
+            p.y = 0.01;
+        }
+        let rays = Rays { origins: &o, dirs: &d, t_max: &t };
+        let cap = |tb: f32| 0.001 + 0.1 * tb;
+        let bs = BundleSettings { first: 0.1, margin: 0.0, below: &cap };
+        let c = cut(&tape, &rays, &bs, &|lo, tb| lo >= cap(tb)).unwrap();
+        assert!(!c.parts.is_empty() && c.parts.iter().all(|p| p.tape.len() < tape.len()), "the floor stays");
+        // every part but the last is clamped, and they follow each other
+        assert!(c.parts.iter().rev().skip(1).all(|p| p.clamp) && !c.parts.last().unwrap().clamp);
+        assert!(c.parts.windows(2).all(|w| w[0].end < w[1].end));
+        // densely sampled, each part's tape gives the full tape's bits below its cap
+        let mut full = BatchEval::new(&tape);
+        let mut start = 0.0;
+        for p in &c.parts {
+            let mut pruned = BatchEval::new(&p.tape);
+            for i in 0..o.len() {
+                for k in 0..=64 {
+                    let s = start + (p.end - start) * k as f32 / 64.0;
+                    let q = o[i] + d[i] * (s * t[i]);
+                    let (mut a, mut b) = ([0.0f32], [0.0f32]);
+                    full.eval(&[q.x], &[q.y], &[q.z], &mut a);
+                    pruned.eval(&[q.x], &[q.y], &[q.z], &mut b);
+                    // (the cap of the segment holding the sample is at least the cap of its start)
+                    if a[0] < cap(s * t[i]) {
+                        assert_eq!(a[0].to_bits(), b[0].to_bits(), "ray {i} at {s} (part ending at {})", p.end);
+                    } else {
+                        assert!(b[0] >= a[0], "ray {i} at {s}: {} below {}", b[0], a[0]);
+                    }
+                }
+            }
+            start = p.end;
+        }
+    }
+
+    #[test]
+    fn long_tapes_are_pruned_part_by_part() {
         // a long row of spheres beside the rays' path (480 spheres, thousands of
         // instructions): the rays pass them all, so the clear tail starts late
         let mut f = sphere(0.2).translate(Vec3::new(0.0, 0.5, 0.8));
@@ -311,14 +405,17 @@ mod tests {
             f = f.union(&sphere(0.2).translate(Vec3::new(x, y, 0.8)));
         }
         let tape = Arc::new(f.compile().unwrap());
-        assert!(tape.len() >= SPLIT4_TAPE, "{} instructions", tape.len());
+        assert!(tape.len() >= 2000, "{} instructions", tape.len());
         let (o, d, t) = fan(64, Vec3::X);
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|lo, _| lo > 0.3).unwrap();
-        assert_eq!(c.parts.len(), 4, "stop {}", c.stop());
+        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0, below: &|_| f32::INFINITY }, &|lo, _| {
+            lo > 0.3
+        })
+        .unwrap();
+        assert!(c.parts.len() >= 4, "{} parts, stop {}", c.parts.len(), c.stop());
         // the parts follow each other, each pruned for its own stretch
-        assert!(c.parts.windows(2).all(|w| w[0].0 < w[1].0));
-        assert!(c.parts[0].1.len() < tape.len(), "the near part is not pruned");
+        assert!(c.parts.windows(2).all(|w| w[0].end < w[1].end));
+        assert!(c.parts[0].tape.len() < tape.len(), "the near part is not pruned");
         assert_parts_exact(&tape, &c, (&o, &d, &t));
     }
 
@@ -327,7 +424,10 @@ mod tests {
         let tape = spheres();
         let (o, d, t) = fan(64, Vec3::new(1.0, 0.4, 0.3));
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|lo, _| lo > 0.2).unwrap();
+        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0, below: &|_| f32::INFINITY }, &|lo, _| {
+            lo > 0.2
+        })
+        .unwrap();
         // densely sampled, the field past the stop stays above the test's bound
         let mut full = BatchEval::new(&tape);
         for i in 0..o.len() {
@@ -345,6 +445,9 @@ mod tests {
     fn no_rays_no_cut() {
         let tape = spheres();
         let rays = Rays { origins: &[], dirs: &[], t_max: &[] };
-        assert!(cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0 }, &|_, _| false).is_none());
+        assert!(
+            cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0, below: &|_| f32::INFINITY }, &|_, _| false)
+                .is_none()
+        );
     }
 }

@@ -18,8 +18,8 @@ use crate::frame::Stats;
 use crate::light::{LightKind, Shadows};
 use crate::scene::Compiled;
 use glam::Vec3;
-use sdfray_field::{Aabb, BatchEval, GradientMethod, Tape};
-use sdfray_march::{PacketMarcher, Penumbra, Ray, ShadowRay, ShadowSettings, ShadowState, Trace, march_shadows};
+use sdfray_field::{BatchEval, Choice, GradientMethod, Interval, IntervalEval, Tape};
+use sdfray_march::{PacketMarcher, Pause, Penumbra, Ray, ShadowRay, ShadowSettings, ShadowState, Trace, march_shadows};
 use std::sync::Arc;
 
 /// Per-thread scratch for shading.
@@ -100,11 +100,13 @@ pub(crate) fn normals(
 /// March the pieces `seg` of the rays `idx` (a depth cell, or a part of a bundle)
 /// with `tape`, continuing each ray's trace in `traces` (steps and evaluations
 /// add up); with `normals`, the normal at each new hit is taken with the same
-/// tape (exact within the piece's margin). Returns the rays that left the piece
-/// (their traces end past it, where the next piece resumes).
+/// tape (exact within the piece's margin); with `clamp`, no step leaves the piece
+/// (see [`bundle::Part::clamp`]). Returns the rays that left the piece (their
+/// traces end past it, or at its end when clamped, where the next piece resumes).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn march_piece(
     tape: &Tape,
+    clamp: bool,
     rays: &[Ray<Vec3>],
     idx: &[usize],
     seg: &[Ray<Vec3>],
@@ -117,7 +119,11 @@ pub(crate) fn march_piece(
     let steps0: Vec<u32> = idx.iter().map(|&i| traces[i].steps).collect();
     let mut marcher = PacketMarcher::new(tape);
     let mut tr = vec![Trace::EMPTY; seg.len()];
-    marcher.march_resume(seg, Some(&steps0), lipschitz, march, &mut tr);
+    if clamp {
+        marcher.march_within(seg, Some(&steps0), lipschitz, march, &mut tr);
+    } else {
+        marcher.march_resume(seg, Some(&steps0), lipschitz, march, &mut tr);
+    }
     let (mut hits, mut left) = (Vec::new(), Vec::new());
     for (k, &i) in idx.iter().enumerate() {
         traces[i] = Trace { evals: traces[i].evals + tr[k].evals, ..tr[k] };
@@ -164,16 +170,20 @@ pub(crate) fn dominant_tags(eval: &mut BatchEval<'_>, tags: &[u32], points: &[Ve
         .collect()
 }
 
-/// `tape` pruned to the box around `points` grown by `grow` (the tape itself
-/// when nothing prunes or the points have no finite box).
-fn pruned_near(tape: &Arc<Tape>, points: &[Vec3], grow: f32) -> Arc<Tape> {
+/// `tape` pruned to the box around `points` grown by `grow`, exact below `cap`
+/// (`+∞`: everywhere; see [`IntervalEval::eval_below`]); the tape itself when
+/// nothing prunes or the points have no finite box.
+fn pruned_near(tape: &Arc<Tape>, points: &[Vec3], grow: f32, cap: f32) -> Arc<Tape> {
     let (lo, hi) = points.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
     if !(lo.is_finite() && hi.is_finite()) {
         return tape.clone();
     }
     // rounding of the points computed from these: a relative margin
-    let g = grow + 1e-5 * (1.0 + lo.abs().max(hi.abs()).max_element());
-    bundle::bound(tape, &Aabb::new(lo - Vec3::splat(g), hi + Vec3::splat(g)), true).1
+    let g = Vec3::splat(grow + 1e-5 * (1.0 + lo.abs().max(hi.abs()).max_element()));
+    let (lo, hi) = (lo - g, hi + g);
+    let mut ev = IntervalEval::new(tape);
+    ev.eval_below(Interval::new(lo.x, hi.x), Interval::new(lo.y, hi.y), Interval::new(lo.z, hi.z), cap);
+    if ev.choices().iter().any(|c| *c != Choice::Both) { Arc::new(tape.simplify(ev.choices())) } else { tape.clone() }
 }
 
 /// Whether a segment whose field is at least `lo` (times `inv_l`) up to `tb` can
@@ -187,6 +197,19 @@ fn shadow_clear(kind: Shadows, lo: f32, tb: f32, inv_l: f32, eps: f32) -> bool {
         Shadows::Hard => h >= eps,
         Shadows::Soft { k } => h >= eps && k * h >= std::f32::consts::SQRT_2 * tb.max(1e-4) * 1.001,
     }
+}
+
+/// The least field value (in field units, Lipschitz bound `l`) that
+/// [`shadow_clear`] passes for a segment whose rays end by `tb`: at or above it, a
+/// sample neither ends a shadow ray nor lowers its estimate, so a shadow march
+/// needs the field only below it.
+fn shadow_cap(kind: Shadows, tb: f32, l: f32, eps: f32) -> f32 {
+    let h = match kind {
+        Shadows::Off => 0.0,
+        Shadows::Hard => eps,
+        Shadows::Soft { k } => eps.max(std::f32::consts::SQRT_2 * tb.max(1e-4) * 1.001 / k.max(1e-6)),
+    };
+    h * l * 1.001
 }
 
 /// Soft or hard shadow factor for many rays toward a light (1 = lit, 0 = shadowed),
@@ -216,12 +239,15 @@ fn shadow_rays(
     stats.secondary_rays += n as u64;
     let all: Vec<u32> = (0..n as u32).collect();
     stats.evals += match cut {
-        None => march_shadows(full, &sr, &mut st, &all, 1.0, inv_l, &cfg),
+        None => march_shadows(full, &sr, &mut st, &all, Pause::END, inv_l, &cfg),
         // part by part, each with its tape: the same samples, in order
         Some(c) => c
             .parts
             .iter()
-            .map(|(end, tape)| march_shadows(&mut BatchEval::new(tape), &sr, &mut st, &all, *end, inv_l, &cfg))
+            .map(|p| {
+                let pause = Pause { at: p.end, clamp: p.clamp };
+                march_shadows(&mut BatchEval::new(&p.tape), &sr, &mut st, &all, pause, inv_l, &cfg)
+            })
             .sum(),
     };
     st.iter().map(|s| s.light(&cfg)).collect()
@@ -317,7 +343,9 @@ impl<'t> Shader<'t> {
                 let reach = 0.01 + ao.distance.abs();
                 match &self.prune {
                     Some(full) => {
-                        let t = pruned_near(full, &hits.p, reach);
+                        // (a tap's field at or above its distance adds no occlusion:
+                        // the taps need the field only below the farthest one)
+                        let t = pruned_near(full, &hits.p, reach, reach * c.lipschitz * 1.001);
                         ambient_occlusion(&mut BatchEval::new(&t), ao, inv_l, &hits.p, &hits.n, &mut self.stats)
                     }
                     None => ambient_occlusion(self.marcher.evaluator(), ao, inv_l, &hits.p, &hits.n, &mut self.stats),
@@ -356,9 +384,11 @@ impl<'t> Shader<'t> {
             let eps = s.march.hit_epsilon;
             let cut = match (&self.prune, light.shadows) {
                 (Some(full), Shadows::Hard | Shadows::Soft { .. }) => {
-                    bundle::cut(full, &shadow, &BundleSettings { first: 4.0 * offset, margin: 0.0 }, &|lo, tb| {
-                        shadow_clear(light.shadows, lo, tb, inv_l, eps)
-                    })
+                    // shadow rays need the field only below the cap: the shapes above it
+                    // drop out (the floor a ray leaves, the shapes it passes far from)
+                    let below = |tb: f32| shadow_cap(light.shadows, tb, c.lipschitz, eps);
+                    let bs = BundleSettings { first: 4.0 * offset, margin: 0.0, below: &below };
+                    bundle::cut(full, &shadow, &bs, &|lo, tb| shadow_clear(light.shadows, lo, tb, inv_l, eps))
                 }
                 _ => None,
             };
@@ -423,8 +453,9 @@ impl<'t> Shader<'t> {
     }
 
     /// March reflection rays as one packet: with the full tape, or (pruning on, not
-    /// over-relaxed) up to their bundle's clear tail (past it they miss) with its
-    /// pruned tape, which also takes the normals at the hits.
+    /// over-relaxed) up to their bundle's clear tail (past it they miss) part by
+    /// part with the parts' tapes, and the normals at the hits with a tape pruned
+    /// exactly around them (the parts' tapes are exact only below ε).
     fn reflect(&mut self, c: &Compiled, rays: &[Ray<Vec3>], first: f32) -> (Vec<Trace>, Option<Vec<Vec3>>) {
         let s = &c.scene.settings;
         let mut traces = vec![Trace::EMPTY; rays.len()];
@@ -436,26 +467,28 @@ impl<'t> Shader<'t> {
             let (origins, dirs): (Vec<Vec3>, Vec<Vec3>) = rays.iter().map(|r| (r.origin, r.dir)).unzip();
             let t_max: Vec<f32> = rays.iter().map(|r| r.t_max.min(s.march.max_distance)).collect();
             let hit_eps = s.march.hit_epsilon;
+            // a reflection ray needs the field only below the hit threshold (its
+            // normals are taken afterwards, with a tape exact around its hits)
+            let below = |_: f32| hit_eps * c.lipschitz * 1.001;
             bundle::cut(
                 &full,
                 &Rays { origins: &origins, dirs: &dirs, t_max: &t_max },
-                &BundleSettings { first: 4.0 * first, margin: 2.0 * (s.normal_epsilon * 1.75 + hit_eps) },
+                &BundleSettings { first: 4.0 * first, margin: 0.0, below: &below },
                 &|lo, _| lo * inv_l >= hit_eps * 1.001,
             )
-            .map(|cut| (cut, t_max))
+            .map(|cut| (cut, t_max, full))
         });
-        let Some((cut, t_max)) = cut else {
+        let Some((cut, t_max, full)) = cut else {
             self.marcher.march(rays, c.lipschitz, &s.march, &mut traces);
             self.stats.evals += traces.iter().map(|t| t.evals as u64).sum::<u64>();
             return (traces, None);
         };
         // part by part up to the stop, each with its tape; whatever passes it misses
-        let mut out = vec![Vec3::ZERO; rays.len()];
         for (i, r) in rays.iter().enumerate() {
             traces[i] = Trace { outcome: sdfray_march::Outcome::MissMaxDistance, t: r.t_min.max(0.0), ..Trace::EMPTY };
         }
         let mut live: Vec<usize> = (0..rays.len()).collect();
-        for (end, tape) in &cut.parts {
+        for p in &cut.parts {
             if live.is_empty() {
                 break;
             }
@@ -463,23 +496,35 @@ impl<'t> Shader<'t> {
                 .iter()
                 .map(|&i| Ray {
                     t_min: traces[i].t,
-                    t_max: if *end >= 1.0 { t_max[i] } else { end * t_max[i] },
+                    t_max: if p.end >= 1.0 { t_max[i] } else { p.end * t_max[i] },
                     ..rays[i]
                 })
                 .collect();
             live = march_piece(
-                tape,
+                &p.tape,
+                p.clamp,
                 rays,
                 &live,
                 &part,
                 c.lipschitz,
                 &s.march,
                 &mut traces,
-                Some((&mut out, s.normals, s.normal_epsilon)),
+                None,
                 &mut self.stats,
             );
         }
         self.stats.evals += traces.iter().map(|t| t.evals as u64).sum::<u64>();
+        // the normals at the hits, with the tape pruned (exactly) around them
+        let hits: Vec<usize> = (0..rays.len()).filter(|&i| traces[i].outcome.is_hit()).collect();
+        let pts: Vec<Vec3> = hits.iter().map(|&i| rays[i].at(traces[i].t)).collect();
+        let mut out = vec![Vec3::ZERO; rays.len()];
+        if !pts.is_empty() {
+            let tape = pruned_near(&full, &pts, 2.0 * (s.normal_epsilon * 1.75 + s.march.hit_epsilon), f32::INFINITY);
+            let ns = normals(&mut BatchEval::new(&tape), &pts, s.normals, s.normal_epsilon, &mut self.stats);
+            for (k, &i) in hits.iter().enumerate() {
+                out[i] = ns[k];
+            }
+        }
         (traces, Some(out))
     }
 }
@@ -491,7 +536,21 @@ mod tests {
     use glam::Vec2;
 
     #[test]
-    fn pruned_secondary_rays_give_the_same_colours_on_every_standard_scene() {
+    fn the_shadow_cap_is_the_least_value_the_clear_test_passes() {
+        for kind in [Shadows::Hard, Shadows::Soft { k: 2.0 }, Shadows::Soft { k: 12.0 }, Shadows::Soft { k: 64.0 }] {
+            for l in [1.0, 1.7, 4.0] {
+                for tb in [0.0, 1e-3, 0.05, 1.0, 30.0, 100.0] {
+                    let (eps, cap) = (1e-3, shadow_cap(kind, tb, l, 1e-3));
+                    assert!(shadow_clear(kind, cap, tb, 1.0 / l, eps), "{kind:?}, L {l}, tb {tb}: cap {cap}");
+                    // and not far above the least one: within 1% of it
+                    assert!(!shadow_clear(kind, cap * 0.99, tb, 1.0 / l, eps), "{kind:?}, L {l}, tb {tb}: cap {cap}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn pruned_secondary_rays_give_nearly_the_same_colours_on_every_standard_scene() {
         let relaxed = {
             let mut s = scenes::showcase();
             s.settings.march.method = sdfray_march::Method::Relaxed { omega: 1.6 };
@@ -518,10 +577,20 @@ mod tests {
             };
             let (plain, plain_evals) = shade(None);
             let (pruned, pruned_evals) = shade(Some(Arc::new(c.tape.clone())));
-            for (k, (a, b)) in plain.iter().zip(&pruned).enumerate() {
-                assert_eq!(a.to_array().map(f32::to_bits), b.to_array().map(f32::to_bits), "{name}: pixel {k}");
+            // secondary rays take other samples past the shapes their tapes dropped
+            // (the same hits within ε, the same penumbra up to where it is sampled):
+            // every colour within 4/255, and nearly all within 1/255
+            let diff: Vec<f32> = plain.iter().zip(&pruned).map(|(a, b)| (*a - *b).abs().max_element()).collect();
+            for (k, d) in diff.iter().enumerate() {
+                assert!(*d <= 4.0 / 255.0, "{name}: pixel {k}: {} against {}", pruned[k], plain[k]);
             }
-            assert!(pruned_evals <= plain_evals, "{name}: {pruned_evals} evaluations pruned, {plain_evals} plain");
+            let off = diff.iter().filter(|&&d| d > 1.0 / 255.0).count();
+            assert!(off * 100 <= diff.len(), "{name}: {off} of {} pixels off by more than 1/255", diff.len());
+            // (a step cut short at a part's end can add a sample)
+            assert!(
+                pruned_evals <= plain_evals + plain_evals / 50,
+                "{name}: {pruned_evals} evaluations pruned, {plain_evals} plain"
+            );
         }
     }
 }

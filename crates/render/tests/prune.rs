@@ -69,15 +69,16 @@ fn an_eye_touching_a_surface_does_not_recurse_forever() {
 
 #[test]
 fn pruning_cuts_the_secondary_work_of_the_showcase() {
-    // shadow and reflection rays stop at their bundle's clear tail (that they give
-    // the same colours is tested in the crate, on the same primary hits)
+    // shadow and reflection rays stop at their bundle's clear tail and step past
+    // the shapes their tapes drop (that they give nearly the same colours is
+    // tested in the crate, on the same primary hits)
     let c = scenes::by_name("showcase").expect("standard scene").compile().expect("compiles");
     let shaded =
         |prune| render(&c, &RenderOptions { prune, ..RenderOptions::new(96, 64) }, &|_, _| {}).expect("renders");
     let (plain, pruned) = (shaded(false), shaded(true));
-    // measured: 0.88 of the plain evaluations at this size (0.74 at 1024×1024)
+    // measured: 0.70 of the plain evaluations at this size (0.57 at 1024×1024)
     assert!(
-        (pruned.stats.evals as f64) < 0.95 * plain.stats.evals as f64,
+        (pruned.stats.evals as f64) < 0.8 * plain.stats.evals as f64,
         "{} of {}",
         pruned.stats.evals,
         plain.stats.evals
