@@ -64,7 +64,14 @@ fn invoke(
     let out = (func.run)(&mut call).map_err(|f| fault(f.kind, f.message, pos))?;
     if let Some(s) = out.read_lock::<Sdf>() {
         if let Some(e) = s.error() {
-            return Err(fault(ErrorKind::Value, e.to_string(), pos));
+            let mut msg = e.to_string();
+            // script numbers are f32: a literal past its range reads as ±inf
+            if let sdfray_field::FieldError::BadParam { value, .. } = e
+                && (value == "inf" || value == "-inf")
+            {
+                msg.push_str(" (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)");
+            }
+            return Err(fault(ErrorKind::Value, msg, pos));
         }
         if s.node_count() > st.limits.nodes {
             return Err(fault(ErrorKind::Limit, st.limits.exceeded(Limit::Nodes), pos));

@@ -754,7 +754,7 @@ function renderPanel(starters, startName) {
   function showStats(s, wall, full) {
     const box = $('render-stats'); clear(box);
     const item = (k, v) => { const sp = el('span', {}, box, `${k} `); el('b', {}, sp, v); };
-    item('steps/ray', fix(s.steps_per_ray, 1));
+    item('steps/ray', fix(s.mean_steps, 1));
     item('max', String(s.max_steps));
     item('hits', `${fix(100 * s.hits / Math.max(1, s.rays), 0)}%`);
     item('frame', `${s.width}×${s.height}${full ? '' : ' (preview)'}`);

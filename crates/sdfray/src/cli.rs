@@ -117,7 +117,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "WxH", default_value = "960x540")]
     pub size: String,
     /// Samples per pixel (stratified) [default: the scene's].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = count::<u32>)]
     pub spp: Option<u32>,
     /// Also write AOVs as OpenEXR beside the image: depth, normal, steps, material (comma-separated).
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
@@ -135,7 +135,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "E", allow_negative_numbers = true)]
     pub epsilon: Option<f32>,
     /// Step limit: a miss after N steps.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = count::<u32>)]
     pub max_steps: Option<u32>,
     /// Range limit: a miss after travelling D.
     #[arg(long, value_name = "D", allow_negative_numbers = true)]
@@ -144,7 +144,7 @@ pub struct RenderArgs {
     #[arg(long, value_enum)]
     pub normals: Option<NormalsKind>,
     /// Worker threads [default: all cores].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = count::<usize>)]
     pub threads: Option<usize>,
     /// What the image shows; depth, normals and steps trace primary rays only.
     #[arg(long, value_enum, default_value_t = ModeKind::Shaded)]
@@ -155,11 +155,11 @@ pub struct RenderArgs {
     /// View height in world units for --camera ortho [default: fits the perspective view at the target].
     #[arg(long, value_name = "V", allow_negative_numbers = true)]
     pub view_height: Option<f32>,
-    /// Interval culling and tape pruning of primary, shadow and reflection rays (same image, less work).
+    /// Interval culling and tape pruning of primary, shadow and reflection rays (nearly the same image, less work).
     #[arg(long, value_enum, default_value_t = Toggle::On)]
     pub prune: Toggle,
     /// Print statistics: `--stats` (text on stderr) or `--stats json` (JSON on stdout).
-    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "text", value_name = "FORMAT")]
+    #[arg(long, num_args = 0..=1, default_missing_value = "text", value_name = "text|json", value_parser = stats_format)]
     pub stats: Option<StatsFormat>,
 }
 
@@ -173,10 +173,10 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',')]
     pub scenes: Vec<String>,
     /// Repetitions per measurement (the fastest counts), 1 to 1000.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub repeat: u32,
     /// Worker threads [default: all cores].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = count::<usize>)]
     pub threads: Option<usize>,
     /// Print JSON instead of a table.
     #[arg(long)]
@@ -195,6 +195,29 @@ pub struct BenchArgs {
     /// With --cull: also write the time-against-count plot as SVG.
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+}
+
+/// Parse a count (a whole number), saying so plainly when it is negative (clap's
+/// own message for `-1` would be "unexpected argument").
+pub fn count<T: std::str::FromStr>(s: &str) -> Result<T, String> {
+    let t = s.trim();
+    if t.strip_prefix('-').is_some_and(|n| n.parse::<f64>().is_ok()) {
+        return Err("must not be negative".into());
+    }
+    t.parse::<T>().map_err(|_| "must be a whole number".into())
+}
+
+/// Parse `--stats`'s optional format. The word after a bare `--stats` is taken as
+/// its value, so a scene file there gets its own hint.
+fn stats_format(s: &str) -> Result<StatsFormat, String> {
+    match s {
+        "text" => Ok(StatsFormat::Text),
+        "json" => Ok(StatsFormat::Json),
+        _ if s.ends_with(".rhai") || std::path::Path::new(s).exists() => {
+            Err(format!("the format is text or json; for the scene {s:?}, put it before --stats or write --stats=text"))
+        }
+        _ => Err("the format is text or json".into()),
+    }
 }
 
 /// Parse `WIDTHxHEIGHT`.

@@ -83,25 +83,25 @@ pub struct FigureArgs {
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub angle: Option<f32>,
     /// Number of rays in the fan (`scene`).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = crate::cli::count::<u32>)]
     pub rays: Option<u32>,
     /// Spread of the fan in degrees (`scene`).
-    #[arg(long, value_name = "DEG")]
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     pub spread: Option<f32>,
     /// Hit threshold: a hit when the safe distance falls below E [default: 0.001].
-    #[arg(long, value_name = "E")]
+    #[arg(long, value_name = "E", allow_negative_numbers = true)]
     pub epsilon: Option<f32>,
     /// Step limit: a miss after N steps [default: 64].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = crate::cli::count::<u32>)]
     pub max_steps: Option<u32>,
     /// Range limit: a miss after travelling D.
-    #[arg(long, value_name = "D")]
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
     pub max_distance: Option<f32>,
     /// Step length of the fixed-step marcher (`fixed-vs-sphere`) [default: 0.4].
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub fixed_step: Option<f32>,
     /// Offset ε of the gradient probes (`normal`) [default: 0.12].
-    #[arg(long, value_name = "E")]
+    #[arg(long, value_name = "E", allow_negative_numbers = true)]
     pub probe_eps: Option<f32>,
     /// The probed point (`normal`), moved onto the nearest surface.
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = floats::<2>)]

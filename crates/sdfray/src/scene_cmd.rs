@@ -289,6 +289,24 @@ pub fn render_figure(a: &RenderArgs, fig: &Figure, name: &str, size: (u32, u32),
     if !a.aov.is_empty() {
         bail!("a 2D scene has no AOVs (--aov is for 3D scenes)");
     }
+    // flags that only a 3D render reads: an error, not silently nothing
+    let given = [
+        ("--spp", a.spp.is_some()),
+        ("--march", a.march.is_some()),
+        ("--relaxation", a.relaxation.is_some()),
+        ("--fixed-step", a.fixed_step.is_some()),
+        ("--epsilon", a.epsilon.is_some()),
+        ("--max-steps", a.max_steps.is_some()),
+        ("--max-distance", a.max_distance.is_some()),
+        ("--normals", a.normals.is_some()),
+        ("--mode", a.mode != crate::cli::ModeKind::Shaded),
+        ("--camera", a.camera.is_some()),
+        ("--view-height", a.view_height.is_some()),
+    ];
+    let given: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
+    if !given.is_empty() {
+        bail!("a 2D scene is drawn as a distance picture: {} only apply to 3D scenes", given.join(", "));
+    }
     let started = Instant::now();
     let png = sdfray_render::encode_png(w, h, &picture_2d(fig, w, h)?)?;
     write_atomic(&out, &png, inputs)?;

@@ -164,6 +164,10 @@ fn bad_flags_are_one_line_errors() {
     assert!(fails(&["stepping", "--stretch", "0,1"], &out).contains("stretch"));
     assert!(fails(&["stepping", "--max-steps", "0"], &out).contains("max steps"));
     assert!(fails(&["normal", "--probe-eps", "0"], &out).contains("probe offset"));
+    // negative values reach the checks (clap alone would call them unknown flags)
+    assert!(fails(&["scene", "--rays", "-5"], &out).contains("must not be negative"));
+    assert!(fails(&["scene", "--spread", "-5"], &out).contains("spread"));
+    assert!(fails(&["normal", "--probe-eps", "-0.1"], &out).contains("probe offset"));
     assert!(fails(&["stepping", "--png"], &dir.join("f.png")).contains(".svg"));
     assert!(fails(&["stepping"], &dir.join("missing/f.svg")).contains("does not exist"));
     assert!(dir.files().is_empty(), "a failed figure writes nothing: {:?}", dir.files());

@@ -693,6 +693,11 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         (r(&["--view-height", "2"]), "--camera ortho"),
         (r(&["--camera", "ortho", "--view-height", "0"]), "view height"),
         (r(&["-o", "missing/deeper/out.png"]), "does not exist"),
+        // a negative count is named as such (clap alone would call it an unknown flag)
+        (r(&["--spp", "-1"]), "must not be negative"),
+        (r(&["--threads", "-2"]), "must not be negative"),
+        (r(&["--max-steps", "1.5"]), "whole number"),
+        (r(&["--stats", "yaml"]), "text or json"),
     ];
     for (args, needle) in &cases {
         let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
@@ -714,6 +719,29 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
             fails(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "/proc/sdfray-render-cli-test.png"]);
         assert!(msg.starts_with("cannot"), "{msg}");
     }
+}
+
+#[test]
+fn scene_file_mistakes_get_a_hint() {
+    let dir = TempDir::new("hints");
+    std::fs::write(dir.join("big.rhai"), "scene(sphere(1e300))").unwrap();
+    std::fs::write(dir.join("flat.rhai"), "circle(1.0)").unwrap();
+    // a literal past f32's range reads as inf: say why
+    // (scene errors show the line and a caret under the message)
+    let out = run(dir.path(), &["render", "big.rhai", "--size", "8x8"]);
+    let msg = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{msg}");
+    assert!(msg.starts_with("error: big.rhai:1:7: ") && msg.contains("got inf") && msg.contains("32-bit"), "{msg}");
+    // the word after a bare --stats is its format: a scene there gets a hint
+    let msg = fails(&dir, &["render", "--stats", "flat.rhai", "--size", "8x8"]);
+    assert!(msg.contains("put it before --stats"), "{msg}");
+    // a 2D scene refuses the flags it would ignore, naming them
+    let msg = fails(&dir, &["render", "flat.rhai", "--size", "8x8", "--spp", "4", "--camera", "ortho"]);
+    assert!(msg.contains("--spp, --camera") && msg.contains("3D"), "{msg}");
+    assert_eq!(dir.names(), ["big.rhai", "flat.rhai"], "an error wrote a file");
+    // and renders without them
+    ok(&dir, &["render", "flat.rhai", "--size", "8x8", "--stats"]);
+    assert!(dir.join("flat.png").exists());
 }
 
 #[test]

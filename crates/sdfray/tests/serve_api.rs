@@ -313,7 +313,7 @@ fn every_starter_script_is_its_standard_scene() {
         assert_eq!(a.status, 200, "{name}: {}", a.text());
         assert_eq!(b.status, 200, "{name}: {}", b.text());
         let (sa, sb) = (stats(&a), stats(&b));
-        for key in ["hits", "rays", "max_steps", "steps_per_ray", "scene_camera", "lipschitz"] {
+        for key in ["hits", "rays", "max_steps", "mean_steps", "scene_camera", "lipschitz"] {
             assert_eq!(sa[key], sb[key], "{name}: {key}");
         }
         assert_eq!(a.body, b.body, "{name}: the same steps");
@@ -653,7 +653,7 @@ fn render_returns_a_png_with_stats() {
     let st = stats(&r);
     assert_eq!(st["rays"], 64 * 36);
     assert!(st["hits"].as_u64().unwrap() > 0);
-    assert!(st["steps_per_ray"].as_f64().unwrap() > 1.0);
+    assert!(st["mean_steps"].as_f64().unwrap() > 1.0);
     assert_eq!(st["cached"], false);
     assert_eq!(st["scene_camera"]["fov"], 45.0);
     let again = s.post("/api/render", &json!({ "scene": "sphere", "width": 64, "height": 36 }));

@@ -629,7 +629,7 @@ pub struct RenderStats {
     /// Primary rays that hit.
     pub hits: u64,
     /// Mean steps per primary ray.
-    pub steps_per_ray: f64,
+    pub mean_steps: f64,
     /// Most steps of one ray.
     pub max_steps: u32,
     /// Field evaluations per pixel.

@@ -322,7 +322,7 @@ impl Renderer {
                 spp: s.spp,
                 rays: s.rays,
                 hits: s.hits,
-                steps_per_ray: s.mean_steps(),
+                mean_steps: s.mean_steps(),
                 max_steps: s.max_steps,
                 evals_per_pixel: s.evals_per_pixel(),
                 render_ms: s.seconds * 1e3,
