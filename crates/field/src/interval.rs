@@ -193,9 +193,11 @@ pub struct IntervalEval<'t> {
     regs: Vec<Interval>,
     choices: Vec<Choice>,
     caps: Vec<f32>,
+    exact_caps: Vec<f32>,
+    capped: bool,
 }
 
-type Buffers = (Vec<Interval>, Vec<Choice>, Vec<f32>);
+type Buffers = (Vec<Interval>, Vec<Choice>, Vec<f32>, Vec<f32>);
 
 thread_local! {
     static POOL: std::cell::RefCell<Vec<Buffers>> = const { std::cell::RefCell::new(Vec::new()) };
@@ -203,7 +205,12 @@ thread_local! {
 
 impl Drop for IntervalEval<'_> {
     fn drop(&mut self) {
-        let b = (std::mem::take(&mut self.regs), std::mem::take(&mut self.choices), std::mem::take(&mut self.caps));
+        let b = (
+            std::mem::take(&mut self.regs),
+            std::mem::take(&mut self.choices),
+            std::mem::take(&mut self.caps),
+            std::mem::take(&mut self.exact_caps),
+        );
         let _ = POOL.try_with(|p| {
             let mut p = p.borrow_mut();
             if p.len() < 16 {
@@ -217,17 +224,24 @@ impl<'t> IntervalEval<'t> {
     /// An evaluator for `tape`.
     pub fn new(tape: &'t Tape) -> Self {
         // reuse buffers from this thread's pool (tile pruning makes many evaluators)
-        let (mut regs, mut choices, caps) = POOL.with(|p| p.borrow_mut().pop()).unwrap_or_default();
+        let (mut regs, mut choices, caps, exact_caps) = POOL.with(|p| p.borrow_mut().pop()).unwrap_or_default();
         regs.clear();
         regs.resize(tape.ssa().len(), Interval::point(0.0));
         choices.clear();
         choices.resize(tape.ssa().len(), Choice::Both);
-        IntervalEval { tape, regs, choices, caps }
+        IntervalEval { tape, regs, choices, caps, exact_caps, capped: false }
     }
 
     /// The tape this evaluator runs.
     pub fn tape(&self) -> &'t Tape {
         self.tape
+    }
+
+    /// Whether the last pass dropped something only its cap allowed (see
+    /// [`eval_below`](Self::eval_below)): if not, the pruned tape is exact over
+    /// the whole box.
+    pub fn capped(&self) -> bool {
+        self.capped
     }
 
     /// The choices recorded by the last [`eval`](Self::eval), one per SSA op.
@@ -244,17 +258,24 @@ impl<'t> IntervalEval<'t> {
     /// As [`eval`](Self::eval), for a caller that needs the first output's values
     /// only below `cap` (a marcher that only asks "is a surface within ε, and how
     /// far is the nearest one that is"). The choices may also drop the members of
-    /// the output's union (its tree of `min`s) that stay at or above `cap` in the
-    /// box. The pruned tape then
+    /// the output's union (its tree of `min`s) that stay above `cap` in the box.
+    /// The pruned tape then
     ///
     /// - equals the tape at every point of the box where either is below `cap`,
     ///   and is at least `cap` where the tape is;
     /// - is at least the tape everywhere (only operands of `min`s are dropped);
-    /// - keeps the tape's Lipschitz bound (it is a `min` of the tape's own members).
+    /// - keeps the tape's Lipschitz bound (it is a `min` of the tape's own members,
+    ///   each of which the bound holds for on its own, as the field's bound is
+    ///   built: a union's is the largest of its members').
+    ///
+    /// A member is never dropped beside one whose bound is the whole line (which
+    /// may be NaN, where the `min` would have given the dropped member).
     ///
     /// So, for `cap` above the hit threshold, sphere tracing with it inside the box
-    /// finds the same surfaces, taking longer steps past the dropped members; a
-    /// step must not leave the box, where nothing is known of them.
+    /// never steps through a surface, and takes longer steps past the dropped
+    /// members (so its samples move: a ray grazing a surface within ε may come out
+    /// otherwise); a step must not leave the box, where nothing is known of them
+    /// (unless [`capped`](Self::capped) says nothing was dropped for the cap).
     pub fn eval_below(&mut self, x: Interval, y: Interval, z: Interval, cap: f32) -> Interval {
         let r = &mut self.regs;
         r[0] = x;
@@ -373,41 +394,91 @@ impl<'t> IntervalEval<'t> {
     fn prune_min_trees(&mut self, out_cap: f32) {
         // (a NaN cap is no cap)
         let out_cap = if out_cap.is_nan() { f32::INFINITY } else { out_cap };
+        self.capped = false;
+        if out_cap < f32::INFINITY {
+            self.walk_mins::<true>(out_cap);
+        } else {
+            self.walk_mins::<false>(out_cap);
+        }
+    }
+
+    /// The backward walk of [`prune_min_trees`](Self::prune_min_trees); with
+    /// `CAPPING` it also keeps the exact pass's caps, to tell the drops that only
+    /// the caller's cap allows (a separate copy: the exact pass pays nothing).
+    fn walk_mins<const CAPPING: bool>(&mut self, out_cap: f32) {
         let ssa = self.tape.ssa();
         let tree = self.tape.min_tree();
         let r = &self.regs;
-        // cap[i]: above this value, op i's result cannot reach an output (or the
-        // caller does not need it)
-        let cap = &mut self.caps;
+        // cap[i]: above this value, op i's result cannot reach an output (or is not
+        // a value the caller needs); exact[i]: the same whatever the caller needs
+        let (cap, exact) = (&mut self.caps, &mut self.exact_caps);
+        let init = |p: &bool| if *p { f32::INFINITY } else { f32::NEG_INFINITY };
         cap.clear();
-        cap.extend(tree.plain_use.iter().map(|&p| if p { f32::INFINITY } else { f32::NEG_INFINITY }));
+        cap.extend(tree.plain_use.iter().map(init));
+        if CAPPING {
+            exact.clear();
+            exact.extend(tree.plain_use.iter().map(init));
+        }
         for (k, &o) in self.tape.ssa_outputs().iter().enumerate() {
             let c = if k == 0 { out_cap } else { f32::INFINITY };
             cap[o as usize] = cap[o as usize].max(c);
+            if CAPPING {
+                exact[o as usize] = f32::INFINITY;
+            }
         }
         for &i in tree.mins.iter().rev() {
             let i = i as usize;
             let op = ssa[i];
             let ci = cap[i];
+            let xi = if CAPPING { exact[i] } else { ci };
             match op.op {
                 OpCode::Min => {
                     let (a, b) = (op.a as usize, op.b as usize);
                     let (ca, cb) = (ci.min(r[b].hi), ci.min(r[a].hi));
                     cap[a] = cap[a].max(ca);
                     cap[b] = cap[b].max(cb);
-                    // drop a side that cannot be below the cap (NaN bounds never prune)
-                    if r[a].lo > ca {
+                    let (xa, xb) = if CAPPING {
+                        let (xa, xb) = (xi.min(r[b].hi), xi.min(r[a].hi));
+                        exact[a] = exact[a].max(xa);
+                        exact[b] = exact[b].max(xb);
+                        (xa, xb)
+                    } else {
+                        (ca, cb)
+                    };
+                    // drop a side that cannot be below the cap (NaN bounds never
+                    // prune): where the caller's cap lets either go, the nearer one
+                    // (the farther one's steps are longer); else as the exact pass
+                    // would; else what only the cap allows, never beside a side
+                    // that may be NaN (its bound is the whole line: the min would
+                    // have hidden its NaN)
+                    let (da, db) = (r[a].lo > ca, r[b].lo > cb);
+                    let (ea, eb) = (r[a].lo > xa, r[b].lo > xb);
+                    if CAPPING && da && db {
+                        let drop_a = r[a].lo <= r[b].lo;
+                        self.choices[i] = if drop_a { Choice::Right } else { Choice::Left };
+                        self.capped |= if drop_a { !ea } else { !eb };
+                    } else if ea {
                         self.choices[i] = Choice::Right;
-                    } else if r[b].lo > cb {
+                    } else if eb {
                         self.choices[i] = Choice::Left;
+                    } else if CAPPING && da && r[b].lo > f32::NEG_INFINITY {
+                        self.choices[i] = Choice::Right;
+                        self.capped = true;
+                    } else if CAPPING && db && r[a].lo > f32::NEG_INFINITY {
+                        self.choices[i] = Choice::Left;
+                        self.capped = true;
                     }
                 }
                 OpCode::MinC => {
                     let a = op.a as usize;
                     let k = f32::from_bits(op.imm);
                     cap[a] = cap[a].max(ci.min(k));
+                    if CAPPING {
+                        exact[a] = exact[a].max(xi.min(k));
+                    }
                     if r[a].lo > ci.min(k) {
                         self.choices[i] = Choice::Right;
+                        self.capped |= CAPPING && r[a].lo <= xi.min(k);
                     }
                 }
                 _ => unreachable!("only mins are listed"),

@@ -900,10 +900,10 @@ fn tapes_pruned_below_a_cap_agree_below_it() {
             ie.eval_below(x, y, z, cap);
             let small = tape.simplify(ie.choices());
             boxes += 1;
-            assert!(small.len() <= exact, "seed {seed}: a cap kept more than exact pruning");
-            if small.len() < exact {
-                shorter += 1;
-            }
+            // the exact choices unless the cap allowed others: the same tape when
+            // it did not
+            assert!(ie.capped() || small.len() == exact, "seed {seed}: capped() missed a drop");
+            shorter += (small.len() < exact) as u32;
             let mut ps = PointEval::new(&small);
             let inside: Vec<Vec3> = (0..40).map(|_| r.in_box(lo, hi)).collect();
             for p in corners(lo, hi).chain(inside) {

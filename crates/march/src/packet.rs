@@ -93,9 +93,10 @@ impl<'t> PacketMarcher<'t> {
         self.run(rays, steps, lipschitz, s, out, End::Overshoot);
     }
 
-    /// As [`march_resume`](Self::march_resume), but no step crosses a ray's end: a
-    /// step that would stops there, and the ray misses at exactly `t_max` (for a
-    /// tape trusted only up to it; a later march resumes there).
+    /// As [`march_resume`](Self::march_resume), but no step by the field crosses a
+    /// ray's end: a step that would stops there, and the ray misses at exactly
+    /// `t_max` (for a tape trusted only up to it; a later march resumes there).
+    /// Fixed steps keep their length: where they land does not depend on the field.
     ///
     /// # Panics
     /// If `out`, `rays` and `steps` differ in length.

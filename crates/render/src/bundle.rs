@@ -6,8 +6,8 @@
 //! each about as long as the bundle is wide there), and the interval evaluator
 //! finds the clear tail: the segments from which on the field provably cannot
 //! change any ray's result (no shadow ray can darken, no reflection ray can
-//! hit). Rays then march only up to that point, all in one packet, with the
-//! tape pruned to the box of the part before it. The search runs from the far
+//! hit). Rays then march only up to that point, all in one packet, part by part
+//! with tapes pruned for each (below). The search runs from the far
 //! end as a binary tree, each node bounded with its parent's pruned tape, so it
 //! costs a few interval passes, not one per segment.
 //!
@@ -17,17 +17,20 @@
 //! is pruned with [`IntervalEval::eval_below`], which also drops the shapes that
 //! stay above the cap there: the floor a shadow ray rises from, the spheres it
 //! passes far from. Runs of segments with the same tape march as one part, and
-//! no step leaves a part but the last (a dropped shape is known to be far only
-//! inside the part's box). Without the floor, a ray that left it no longer
+//! no step leaves a part whose tape dropped a shape for the cap (the shape is
+//! known to be far only inside the part's box), unless it is the last part (the
+//! clear tail follows). Without the floor, a ray that left it no longer
 //! crawls away from it in steps that grow by a constant factor.
 //!
 //! Exact where it matters: the pruned tape gives the field's own value at every
-//! sample below the cap, so a ray finds the same surfaces within ε, and a value
-//! above it could change no result. The samples past a dropped shape move (the
-//! steps are longer), so a soft shadow is sampled elsewhere and a hit lands
-//! elsewhere within ε: colours change by a level or two of 255, at a few
-//! pixels (measured on every standard scene; tested within 4/255). Past the
-//! stop nothing a ray could see changes its result.
+//! sample below the cap, so no step passes through a surface, and a value above
+//! the cap could change no result. The samples past a dropped shape move (the
+//! steps are longer), so a soft shadow is sampled elsewhere, a hit lands
+//! elsewhere within ε, and a ray grazing a surface within ε may come out
+//! otherwise: on the standard scenes at 256×256, under 0.1% of pixels move by
+//! more than 2 levels of 255 and none by more than 12 (tested on every standard
+//! scene within 4/255 of linear colour). Past the stop nothing a ray could see
+//! changes its result.
 //!
 //! Rejected, measured: marching each segment with its own pruned tape, without
 //! caps (the packets split into many narrow ones, and the per-round cost of a
@@ -57,7 +60,7 @@ pub(crate) struct Part {
     /// A tape exact over the part's box below the caller's cap
     /// ([`BundleSettings::below`]).
     pub tape: Arc<Tape>,
-    /// Whether no step may cross `end`: the tape dropped shapes that are known to
+    /// Whether no step may cross `end`: the tape dropped shapes for the cap that are known to
     /// be far only inside the part's box, so a step past it could skip them.
     pub clamp: bool,
 }
@@ -76,13 +79,11 @@ impl Cut {
 pub(crate) struct BundleSettings<'a> {
     /// Length of the first segment along the longest ray.
     pub first: f32,
-    /// Grow every box by this (the normal stencil, for rays whose hits take normals).
-    pub margin: f32,
     /// The cap for a segment whose rays end by `tb`: the marches need the field's
     /// values only below it (`+∞`: everywhere). Each segment before the clear tail
     /// is pruned with [`IntervalEval::eval_below`], which also drops the shapes
     /// that stay above the cap there; runs of segments with the same tape march as
-    /// one part, whose steps stop at its end.
+    /// one part, whose steps stop at its end if it dropped one.
     pub below: &'a dyn Fn(f32) -> f32,
 }
 
@@ -144,7 +145,7 @@ pub(crate) fn cut(
     ends.push(1.0);
     // the samples are computed in f32 as o + d·t: a relative margin covers their rounding
     let scale = o_lo.abs().max(o_hi.abs()).max(e_lo.abs()).max(e_hi.abs()).max_element();
-    let grow = Vec3::splat(bs.margin + 1e-5 * (1.0 + scale));
+    let grow = Vec3::splat(1e-5 * (1.0 + scale));
     let at = |s: f32| (o_lo * (1.0 - s) + e_lo * s, o_hi * (1.0 - s) + e_hi * s);
     let boxes: Vec<Aabb> = ends
         .windows(2)
@@ -201,9 +202,10 @@ impl Search<'_> {
 }
 
 /// The segments `boxes` (ending at fractions `ends[1..]`, rays by `tb[1..]`), each
-/// pruned below its cap; a run of segments with the same choices is one part, and
-/// every part but the last is clamped (past the last one lies the clear tail,
-/// where nothing is hit and a dropped shape changes nothing).
+/// pruned below its cap; a run of segments with the same tape is one part, which
+/// is clamped if its tape dropped a shape for the cap, unless it is the last (past
+/// it lies the clear tail, where nothing is hit and a dropped shape changes
+/// nothing).
 fn capped_parts(root: &Arc<Tape>, boxes: &[Aabb], ends: &[f32], tb: &[f32], below: &dyn Fn(f32) -> f32) -> Vec<Part> {
     let mut parts: Vec<Part> = Vec::new();
     let mut ev = IntervalEval::new(root);
@@ -215,11 +217,13 @@ fn capped_parts(root: &Arc<Tape>, boxes: &[Aabb], ends: &[f32], tb: &[f32], belo
             Interval::new(bx.min.z, bx.max.z),
             below(tb[j + 1]),
         );
+        // (a tape exact over its box lets steps leave it)
+        let clamp = ev.capped();
         // the same choices as the segment before: the same part
         if let Some(p) = parts.last_mut()
             && last == ev.choices()
         {
-            p.end = ends[j + 1];
+            (p.end, p.clamp) = (ends[j + 1], p.clamp | clamp);
             continue;
         }
         last.clear();
@@ -227,10 +231,11 @@ fn capped_parts(root: &Arc<Tape>, boxes: &[Aabb], ends: &[f32], tb: &[f32], belo
         let tape = if last.iter().any(|c| *c != Choice::Both) { Arc::new(root.simplify(&last)) } else { root.clone() };
         // choices that differ only where the tape was cut anyway give the same ops
         match parts.last_mut() {
-            Some(p) if p.tape.ssa() == tape.ssa() => p.end = ends[j + 1],
-            _ => parts.push(Part { end: ends[j + 1], tape, clamp: true }),
+            Some(p) if p.tape.ssa() == tape.ssa() => (p.end, p.clamp) = (ends[j + 1], p.clamp | clamp),
+            _ => parts.push(Part { end: ends[j + 1], tape, clamp }),
         }
     }
+    // past the last part lies the clear tail: nothing there to step through
     if let Some(p) = parts.last_mut() {
         p.clamp = false;
     }
@@ -266,7 +271,7 @@ pub(crate) fn bound(tape: &Arc<Tape>, bx: &Aabb, prune: bool) -> (f32, Arc<Tape>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use sdfray_field::{BatchEval, plane, sphere};
+    use sdfray_field::{BatchEval, OpCode, plane, sphere};
 
     fn spheres() -> Arc<Tape> {
         // three spheres in a row and a far one: a bundle near the first sees one
@@ -299,20 +304,16 @@ mod tests {
         // sphere, so a test asking for 0.8 is clear only once they are past it
         let (o, d, t) = fan(64, Vec3::new(-1.0, 0.0, 1.0));
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0, below: &|_| f32::INFINITY }, &|lo, _| {
-            lo > 0.8
-        })
-        .unwrap();
+        let c =
+            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.8).unwrap();
         assert!(c.stop() > 0.0 && c.stop() < 0.5, "stop {}", c.stop());
         let shortest = c.parts.iter().map(|p| p.tape.len()).min().unwrap();
         assert!(shortest < tape.len(), "not pruned: {shortest} of {}", tape.len());
         // along the row, every sphere is ahead: no clear tail before the last one
         let (o, d, t) = fan(64, Vec3::X);
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0, below: &|_| f32::INFINITY }, &|lo, _| {
-            lo > 0.8
-        })
-        .unwrap();
+        let c =
+            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.8).unwrap();
         assert!(c.stop() > 0.25, "stop {}", c.stop());
     }
 
@@ -342,10 +343,7 @@ mod tests {
         for dir in [Vec3::X, Vec3::new(1.0, 0.3, -0.2), Vec3::new(-1.0, 0.0, 1.0)] {
             let (o, d, t) = fan(64, dir);
             let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-            let c =
-                cut(&tape, &rays, &BundleSettings { first: 0.25, margin: 0.0, below: &|_| f32::INFINITY }, &|lo, _| {
-                    lo > 0.3
-                })
+            let c = cut(&tape, &rays, &BundleSettings { first: 0.25, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.3)
                 .unwrap();
             assert_parts_exact(&tape, &c, (&o, &d, &t));
         }
@@ -353,23 +351,36 @@ mod tests {
 
     #[test]
     fn capped_parts_agree_below_the_cap_and_drop_the_floor_rays_leave() {
-        // spheres above a floor, rays leaving the floor upward past them
+        // spheres above a floor, rays leaving the floor upward past them (all as
+        // long, as toward a sun, so that a segment's box rises with its rays)
         let mut f = plane(Vec3::Y, 0.0);
         for x in [0.0, 3.0, 6.0, 40.0] {
             f = f.union(&sphere(0.5).translate(Vec3::new(x, 1.0, 0.0)));
         }
         let tape = Arc::new(f.compile().unwrap());
-        let (mut o, d, t) = fan(64, Vec3::new(1.0, 0.6, 0.0));
+        let (mut o, d, _) = fan(64, Vec3::new(1.0, 0.6, 0.0));
+        let t = vec![10.0; o.len()];
         for p in &mut o {
             p.y = 0.01;
         }
+        // the floor is y itself, alone or in a `min` (the spheres read y − 1)
+        let floor = |t: &Tape| {
+            t.ssa_outputs()[0] == 1 || t.ssa().iter().any(|op| op.op == OpCode::Min && (op.a == 1 || op.b == 1))
+        };
+        assert!(floor(&tape));
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
         let cap = |tb: f32| 0.001 + 0.1 * tb;
-        let bs = BundleSettings { first: 0.1, margin: 0.0, below: &cap };
+        let bs = BundleSettings { first: 0.1, below: &cap };
         let c = cut(&tape, &rays, &bs, &|lo, tb| lo >= cap(tb)).unwrap();
-        assert!(!c.parts.is_empty() && c.parts.iter().all(|p| p.tape.len() < tape.len()), "the floor stays");
-        // every part but the last is clamped, and they follow each other
-        assert!(c.parts.iter().rev().skip(1).all(|p| p.clamp) && !c.parts.last().unwrap().clamp);
+        // next to the floor only the floor is near (the spheres drop exactly, so its
+        // part needs no clamp); above it the floor drops for the cap, although it is
+        // the nearest shape there, so no step may leave that part; the last part is
+        // never clamped (the clear tail follows)
+        let p = &c.parts;
+        assert!(p.len() >= 3, "{} parts", p.len());
+        assert!(p[0].tape.len() < tape.len() && floor(&p[0].tape) && !p[0].clamp);
+        assert!(!floor(&p[1].tape) && p[1].clamp);
+        assert!(p[2..].iter().all(|p| !floor(&p.tape)) && !p.last().unwrap().clamp);
         assert!(c.parts.windows(2).all(|w| w[0].end < w[1].end));
         // densely sampled, each part's tape gives the full tape's bits below its cap
         let mut full = BatchEval::new(&tape);
@@ -408,10 +419,8 @@ mod tests {
         assert!(tape.len() >= 2000, "{} instructions", tape.len());
         let (o, d, t) = fan(64, Vec3::X);
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0, below: &|_| f32::INFINITY }, &|lo, _| {
-            lo > 0.3
-        })
-        .unwrap();
+        let c =
+            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.3).unwrap();
         assert!(c.parts.len() >= 4, "{} parts, stop {}", c.parts.len(), c.stop());
         // the parts follow each other, each pruned for its own stretch
         assert!(c.parts.windows(2).all(|w| w[0].end < w[1].end));
@@ -424,10 +433,8 @@ mod tests {
         let tape = spheres();
         let (o, d, t) = fan(64, Vec3::new(1.0, 0.4, 0.3));
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-        let c = cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0, below: &|_| f32::INFINITY }, &|lo, _| {
-            lo > 0.2
-        })
-        .unwrap();
+        let c =
+            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.2).unwrap();
         // densely sampled, the field past the stop stays above the test's bound
         let mut full = BatchEval::new(&tape);
         for i in 0..o.len() {
@@ -445,9 +452,6 @@ mod tests {
     fn no_rays_no_cut() {
         let tape = spheres();
         let rays = Rays { origins: &[], dirs: &[], t_max: &[] };
-        assert!(
-            cut(&tape, &rays, &BundleSettings { first: 0.1, margin: 0.0, below: &|_| f32::INFINITY }, &|_, _| false)
-                .is_none()
-        );
+        assert!(cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY }, &|_, _| false).is_none());
     }
 }

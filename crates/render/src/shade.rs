@@ -387,7 +387,7 @@ impl<'t> Shader<'t> {
                     // shadow rays need the field only below the cap: the shapes above it
                     // drop out (the floor a ray leaves, the shapes it passes far from)
                     let below = |tb: f32| shadow_cap(light.shadows, tb, c.lipschitz, eps);
-                    let bs = BundleSettings { first: 4.0 * offset, margin: 0.0, below: &below };
+                    let bs = BundleSettings { first: 4.0 * offset, below: &below };
                     bundle::cut(full, &shadow, &bs, &|lo, tb| shadow_clear(light.shadows, lo, tb, inv_l, eps))
                 }
                 _ => None,
@@ -473,7 +473,7 @@ impl<'t> Shader<'t> {
             bundle::cut(
                 &full,
                 &Rays { origins: &origins, dirs: &dirs, t_max: &t_max },
-                &BundleSettings { first: 4.0 * first, margin: 0.0, below: &below },
+                &BundleSettings { first: 4.0 * first, below: &below },
                 &|lo, _| lo * inv_l >= hit_eps * 1.001,
             )
             .map(|cut| (cut, t_max, full))
