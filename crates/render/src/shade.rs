@@ -46,17 +46,17 @@ fn soa(points: &[Vec3]) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
     (points.iter().map(|p| p.x).collect(), points.iter().map(|p| p.y).collect(), points.iter().map(|p| p.z).collect())
 }
 
-/// Evaluate the distance tape at `n` points, point `k` given by `point(k)`, a
-/// block at a time, writing them straight into the evaluator's inputs (no
-/// point list, no structure-of-arrays copy).
-fn eval_with(eval: &mut BatchEval<'_>, n: usize, point: impl Fn(usize) -> Vec3, stats: &mut Stats) -> Vec<f32> {
+/// Evaluate the distance tape at the `n` points of `points`, a block at a time,
+/// writing them straight into the evaluator's inputs (no point list, no
+/// structure-of-arrays copy).
+fn eval_with(eval: &mut BatchEval<'_>, n: usize, points: impl Iterator<Item = Vec3>, stats: &mut Stats) -> Vec<f32> {
     let mut out = vec![0.0; n];
+    let mut points = points.take(n);
     for start in (0..n).step_by(sdfray_field::LANES) {
         let w = (n - start).min(sdfray_field::LANES);
         {
             let (xs, ys, zs) = eval.block_inputs();
-            for l in 0..w {
-                let p = point(start + l);
+            for (l, p) in (0..w).zip(&mut points) {
                 (xs[l], ys[l], zs[l]) = (p.x, p.y, p.z);
             }
             // padding lanes repeat the last point, so they stay finite
@@ -82,7 +82,12 @@ pub(crate) fn normals(
     let stencil = method.stencil();
     // every stencil sample of every point
     let m = stencil.len();
-    let d = eval_with(eval, points.len() * m, |k| points[k / m] + stencil[k % m].0 * eps, stats);
+    let d = eval_with(
+        eval,
+        points.len() * m,
+        points.iter().flat_map(|p| stencil.iter().map(move |s| *p + s.0 * eps)),
+        stats,
+    );
     // weight the samples into gradients and normalize
     points
         .iter()
@@ -267,7 +272,8 @@ fn ambient_occlusion(
     let hs: Vec<f32> = (0..taps).map(|i| 0.01 + ao.distance * (i as f32 + 1.0) / taps as f32).collect();
     let ws: Vec<f32> = (0..taps).map(|i| 0.95f32.powi(i as i32)).collect();
     let norm: f32 = hs.iter().zip(&ws).map(|(h, w)| h * w).sum();
-    let d = eval_with(eval, p.len() * taps, |k| p[k / taps] + n[k / taps] * hs[k % taps], stats);
+    let d =
+        eval_with(eval, p.len() * taps, p.iter().zip(n).flat_map(|(p, n)| hs.iter().map(move |h| *p + *n * *h)), stats);
     (0..p.len())
         .map(|i| {
             // how much closer the geometry is than the tap distance, weighted
