@@ -185,7 +185,7 @@ impl Search<'_> {
     /// last segment that is not clear, if any (the right half is searched first,
     /// and the left only if the right is all clear).
     fn last_unclear(&self, tape: &Arc<Tape>, i: usize, j: usize) -> (Arc<Tape>, Option<usize>) {
-        let (lo, pruned) = bound(tape, &union(&self.boxes[i..j]), tape.len() >= PRUNE_SEARCH);
+        let (lo, pruned) = bound(tape, &union(&self.boxes[i..j]), tape.len() >= PRUNE_SEARCH, f32::INFINITY);
         if !lo.is_nan() && (self.clear)(lo, self.ends[j]) {
             return (pruned, None);
         }
@@ -252,13 +252,15 @@ fn union(boxes: &[Aabb]) -> Aabb {
 /// pass, and the search visits several nodes).
 const PRUNE_SEARCH: usize = 512;
 
-/// A lower bound of `tape` over `bx`, and (if `prune`) the tape pruned to the box.
-pub(crate) fn bound(tape: &Arc<Tape>, bx: &Aabb, prune: bool) -> (f32, Arc<Tape>) {
+/// A lower bound of `tape` over `bx`, and (if `prune`) the tape pruned to the box,
+/// exact below `cap` (`+∞`: everywhere; see [`IntervalEval::eval_below`]).
+pub(crate) fn bound(tape: &Arc<Tape>, bx: &Aabb, prune: bool, cap: f32) -> (f32, Arc<Tape>) {
     let mut ev = IntervalEval::new(tape);
-    let iv = ev.eval(
+    let iv = ev.eval_below(
         Interval::new(bx.min.x, bx.max.x),
         Interval::new(bx.min.y, bx.max.y),
         Interval::new(bx.min.z, bx.max.z),
+        cap,
     );
     let pruned = if prune && ev.choices().iter().any(|c| *c != Choice::Both) {
         Arc::new(tape.simplify(ev.choices()))

@@ -18,7 +18,7 @@ use crate::frame::Stats;
 use crate::light::{LightKind, Shadows};
 use crate::scene::Compiled;
 use glam::Vec3;
-use sdfray_field::{BatchEval, Choice, GradientMethod, Interval, IntervalEval, Tape};
+use sdfray_field::{Aabb, BatchEval, GradientMethod, Tape};
 use sdfray_march::{PacketMarcher, Pause, Penumbra, Ray, ShadowRay, ShadowSettings, ShadowState, Trace, march_shadows};
 use std::sync::Arc;
 
@@ -185,10 +185,7 @@ fn pruned_near(tape: &Arc<Tape>, points: &[Vec3], grow: f32, cap: f32) -> Arc<Ta
     }
     // rounding of the points computed from these: a relative margin
     let g = Vec3::splat(grow + 1e-5 * (1.0 + lo.abs().max(hi.abs()).max_element()));
-    let (lo, hi) = (lo - g, hi + g);
-    let mut ev = IntervalEval::new(tape);
-    ev.eval_below(Interval::new(lo.x, hi.x), Interval::new(lo.y, hi.y), Interval::new(lo.z, hi.z), cap);
-    if ev.choices().iter().any(|c| *c != Choice::Both) { Arc::new(tape.simplify(ev.choices())) } else { tape.clone() }
+    bundle::bound(tape, &Aabb::new(lo - g, hi + g), true, cap).1
 }
 
 /// Whether a segment whose field is at least `lo` (times `inv_l`) up to `tb` can
@@ -245,7 +242,7 @@ fn shadow_rays(
     let all: Vec<u32> = (0..n as u32).collect();
     stats.evals += match cut {
         None => march_shadows(full, &sr, &mut st, &all, Pause::END, inv_l, &cfg),
-        // part by part, each with its tape: the same samples, in order
+        // part by part, in order, each with its tape (exact below the cap)
         Some(c) => c
             .parts
             .iter()
