@@ -2,8 +2,8 @@
 //!
 //! Shadow and reflection rays leave the cells the primary rays were culled
 //! in, so a tile's secondary rays are bounded on their own. The bundle's range
-//! is cut into segments that grow geometrically (`[0, s0]`, `[s0, 2·s0]`, … —
-//! each about as long as the bundle is wide there), and the interval evaluator
+//! is cut into segments that grow geometrically (`[0, s0]`, `[s0, 4·s0]`, …),
+//! and the interval evaluator
 //! finds the clear tail: the segments from which on the field provably cannot
 //! change any ray's result (no shadow ray can darken, no reflection ray can
 //! hit). Rays then march only up to that point, all in one packet, part by part
@@ -88,9 +88,18 @@ pub(crate) struct BundleSettings<'a> {
 }
 
 /// The most segments in one bundle (the last one takes the rest of the range;
-/// with the usual first lengths, 2^40 of them reach past any `max_distance`, and
+/// with the usual first lengths, 4^40 of them reach past any `max_distance`, and
 /// with tiny ones the last segment is merely long).
 const MAX_SEGMENTS: usize = 40;
+
+/// Each segment ends this many times farther than the one before. Longer
+/// segments mean fewer interval passes per bundle but looser boxes (measured
+/// with callgrind, 256×256, one thread, shaded: growth 2, 3, 4 and 8 took
+/// 544, 538, 534 and 544 M instructions on the showcase and 2925, 2582, 2433
+/// and 2548 M on `blobs-1000`; by the clock, 512×512 on one thread, four runs
+/// of each alternated, growth 2 against 4: the showcase 147–188 against 146–151
+/// ms, `blobs-1000` 552–609 against 431–440 ms).
+const GROWTH: f32 = 4.0;
 
 /// Rays of a bundle: `origin + t·dir` for `t` in `[0, t_max]` (finite).
 pub(crate) struct Rays<'a> {
@@ -135,12 +144,12 @@ pub(crate) fn cut(
     {
         return None;
     }
-    // segment ends as fractions: the first length, doubling, the last one up to the end
+    // segment ends as fractions: the first length, growing, the last one up to the end
     let mut ends = vec![0.0f32];
     let mut t = bs.first;
     while ends.len() < MAX_SEGMENTS && t < t_end {
         ends.push(t / t_end);
-        t *= 2.0;
+        t *= GROWTH;
     }
     ends.push(1.0);
     // the samples are computed in f32 as o + d·t: a relative margin covers their rounding
