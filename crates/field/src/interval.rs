@@ -225,10 +225,15 @@ impl<'t> IntervalEval<'t> {
     pub fn new(tape: &'t Tape) -> Self {
         // reuse buffers from this thread's pool (tile pruning makes many evaluators)
         let (mut regs, mut choices, caps, exact_caps) = POOL.with(|p| p.borrow_mut().pop()).unwrap_or_default();
-        regs.clear();
-        regs.resize(tape.ssa().len(), Interval::point(0.0));
-        choices.clear();
-        choices.resize(tape.ssa().len(), Choice::Both);
+        // (no need to clear what is kept: a pass writes every op's interval and
+        // choice before anything reads them, and a long tape's buffers are large)
+        let n = tape.ssa().len();
+        regs.truncate(n);
+        regs.resize(n, Interval::point(0.0));
+        choices.truncate(n);
+        choices.resize(n, Choice::Both);
+        // (the inputs' choices are never written by a pass)
+        choices.iter_mut().take(crate::tape::INPUT_REGS).for_each(|c| *c = Choice::Both);
         IntervalEval { tape, regs, choices, caps, exact_caps, capped: false }
     }
 

@@ -474,7 +474,9 @@ impl Tape {
             }
         }
         // emit the live ops in order, renumbered; inputs keep 0, 1, 2
-        new_id.clear();
+        // (only live ops and inputs are looked up, each after it is numbered: what
+        // a long tape's buffer kept from before need not be cleared)
+        new_id.truncate(n);
         new_id.resize(n, u32::MAX);
         let mut ssa: Vec<SsaOp> = Vec::with_capacity(INPUT_REGS + count);
         ssa.extend((0..INPUT_REGS as u32).map(SsaOp::input));
