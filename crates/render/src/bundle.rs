@@ -28,9 +28,10 @@
 //! steps are longer), so a soft shadow is sampled elsewhere, a hit lands
 //! elsewhere within ε, and a ray grazing a surface within ε may come out
 //! otherwise: on the standard scenes at 256×256, under 0.1% of pixels move by
-//! more than 2 levels of 255 and none by more than 12 (tested on every standard
-//! scene within 4/255 of linear colour). Past the stop nothing a ray could see
-//! changes its result.
+//! more than 2 levels of 255 and none by more than 15 (tested on every standard
+//! scene within 4/255 of linear colour; a grazing reflection in the `mirrors`
+//! example moves a few pixels by up to 65). Past the stop nothing a ray could
+//! see changes its result.
 //!
 //! Rejected, measured: marching each segment with its own pruned tape, without
 //! caps (the packets split into many narrow ones, and the per-round cost of a
