@@ -559,7 +559,14 @@ mod tests {
             s.settings.march.method = sdfray_march::Method::Relaxed { omega: 1.6 };
             ("showcase, relaxed", s)
         };
-        let all = scenes::SCENES.iter().map(|(n, _)| (*n, scenes::by_name(n).unwrap())).chain([relaxed]);
+        // (fixed steps march the parts too, unclamped: where they land does not
+        // depend on the field)
+        let fixed = {
+            let mut s = scenes::showcase();
+            s.settings.march.method = sdfray_march::Method::Fixed { step: 0.05 };
+            ("showcase, fixed steps", s)
+        };
+        let all = scenes::SCENES.iter().map(|(n, _)| (*n, scenes::by_name(n).unwrap())).chain([relaxed, fixed]);
         for (name, scene) in all {
             let c = scene.compile().unwrap();
             let (w, h) = (48, 32);
