@@ -15,7 +15,7 @@ pub(crate) type F = [f32; LANES];
 /// CPU has (the batch kernel's multiversioning): `$inner` is `#[inline(always)]`,
 /// so each `#[target_feature]` wrapper gets its own vectorized copy.
 macro_rules! multiversion {
-    ($vis:vis fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty => $inner:ident) => {
+    ($vis:vis fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty => $inner:path) => {
         $vis fn $name(level: sdfray_field::SimdLevel, $($arg: $ty),*) -> $ret {
             #[cfg(target_arch = "x86_64")]
             {

@@ -30,7 +30,7 @@ mod shadow;
 mod state;
 mod trace;
 
-pub use packet::PacketMarcher;
+pub use packet::{End, PacketMarcher};
 pub use scalar::{Point, Ray, march};
 pub use sdfray_field::{GradientMethod, gradient, normal};
 pub use settings::{MAX_STEPS_LIMIT, MarchSettings, Method, SettingsError};

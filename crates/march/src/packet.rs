@@ -48,9 +48,11 @@ lanes! {
 }
 
 /// Whether a march's last step may cross the rays' ends.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum End {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum End {
+    /// It may: the samples are those of one march over the whole range.
     Overshoot,
+    /// It may not: it stops at the end (the tape is trusted only up to there).
     Clamp,
 }
 
@@ -74,44 +76,19 @@ impl<'t> PacketMarcher<'t> {
     /// # Panics
     /// If `out` and `rays` differ in length.
     pub fn march(&mut self, rays: &[Ray<Vec3>], lipschitz: f32, s: &MarchSettings, out: &mut [Trace]) {
-        self.march_resume(rays, None, lipschitz, s, out);
+        self.march_resume(rays, None, lipschitz, s, out, End::Overshoot);
     }
 
     /// March every ray, ray `i` having already spent `steps[i]` of its step budget
     /// (a march continued across depth segments); `out[i].steps` counts all of them.
+    /// With [`End::Clamp`], no step by the field crosses a ray's end: a step that
+    /// would stops there, and the ray misses at exactly `t_max` (for a tape trusted
+    /// only up to it; a later march resumes there). Fixed steps keep their length:
+    /// where they land does not depend on the field.
     ///
     /// # Panics
     /// If `out`, `rays` and `steps` differ in length.
     pub fn march_resume(
-        &mut self,
-        rays: &[Ray<Vec3>],
-        steps: Option<&[u32]>,
-        lipschitz: f32,
-        s: &MarchSettings,
-        out: &mut [Trace],
-    ) {
-        self.run(rays, steps, lipschitz, s, out, End::Overshoot);
-    }
-
-    /// As [`march_resume`](Self::march_resume), but no step by the field crosses a
-    /// ray's end: a step that would stops there, and the ray misses at exactly
-    /// `t_max` (for a tape trusted only up to it; a later march resumes there).
-    /// Fixed steps keep their length: where they land does not depend on the field.
-    ///
-    /// # Panics
-    /// If `out`, `rays` and `steps` differ in length.
-    pub fn march_within(
-        &mut self,
-        rays: &[Ray<Vec3>],
-        steps: Option<&[u32]>,
-        lipschitz: f32,
-        s: &MarchSettings,
-        out: &mut [Trace],
-    ) {
-        self.run(rays, steps, lipschitz, s, out, End::Clamp);
-    }
-
-    fn run(
         &mut self,
         rays: &[Ray<Vec3>],
         steps: Option<&[u32]>,
@@ -195,18 +172,8 @@ impl<'t> PacketMarcher<'t> {
     }
 }
 
-multiversion!(fn advance_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool => advance);
-multiversion!(fn advance_clamped_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool => advance_clamped);
-
-#[inline(always)]
-fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool {
-    advance_lanes::<false>(ln, ds, inv_l, s, w)
-}
-
-#[inline(always)]
-fn advance_clamped(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool {
-    advance_lanes::<true>(ln, ds, inv_l, s, w)
-}
+multiversion!(fn advance_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool => advance_lanes::<false>);
+multiversion!(fn advance_clamped_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &MarchSettings, w: usize) -> bool => advance_lanes::<true>);
 
 /// Advance every lane by its sample (branch-free, so it vectorizes); returns
 /// whether any live lane finished. With `CLAMP`, no step goes past `t_max`, and

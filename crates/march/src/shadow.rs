@@ -191,18 +191,8 @@ pub fn march_shadows(
     evals
 }
 
-multiversion!(fn advance_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool => advance);
-multiversion!(fn advance_clamped_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool => advance_clamped);
-
-#[inline(always)]
-fn advance(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool {
-    advance_lanes::<false>(ln, ds, inv_l, s, w)
-}
-
-#[inline(always)]
-fn advance_clamped(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool {
-    advance_lanes::<true>(ln, ds, inv_l, s, w)
-}
+multiversion!(fn advance_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool => advance_lanes::<false>);
+multiversion!(fn advance_clamped_mv(ln: &mut Lanes, ds: &F, inv_l: f32, s: &ShadowSettings, w: usize) -> bool => advance_lanes::<true>);
 
 /// Take every lane's sample (branch-free, so it vectorizes); returns whether any
 /// live lane finished. With `CLAMP`, no step goes past the stop (a separate copy:

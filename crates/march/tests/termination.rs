@@ -16,7 +16,7 @@
 
 use glam::Vec3;
 use sdfray_field::{GradientMethod, PointEval, Sdf, Tape, box3, gradient, plane, round_box, sphere, torus};
-use sdfray_march::{MarchSettings, Method, Outcome, PacketMarcher, Ray, Sample, Trace, march};
+use sdfray_march::{End, MarchSettings, Method, Outcome, PacketMarcher, Ray, Sample, Trace, march};
 
 /// PCG-XSH-RR 64/32 (O'Neill): a tiny seeded generator.
 struct Pcg {
@@ -473,7 +473,7 @@ fn marches_within_their_range_stop_at_its_end() {
                 let end = t0 + (t1 - t0) * c;
                 let piece = Ray { t_min: tr.t, t_max: end, ..*ray };
                 let mut out = [Trace::EMPTY];
-                pm.march_within(std::slice::from_ref(&piece), Some(&[tr.steps]), field.l, &s, &mut out);
+                pm.march_resume(std::slice::from_ref(&piece), Some(&[tr.steps]), field.l, &s, &mut out, End::Clamp);
                 assert!(out[0].t <= end, "seed {seed}, ray {i}: stepped to {} past {end}", out[0].t);
                 if out[0].outcome != Outcome::MissMaxDistance {
                     tr = out[0];

@@ -392,7 +392,7 @@ fn primary<'t>(
         // in the next cell that covers their pixel
         let left = shade::march_piece(
             &tape,
-            false,
+            sdfray_march::End::Overshoot,
             rays,
             &idx,
             &seg,

@@ -19,7 +19,9 @@ use crate::light::{LightKind, Shadows};
 use crate::scene::Compiled;
 use glam::Vec3;
 use sdfray_field::{Aabb, BatchEval, GradientMethod, Tape};
-use sdfray_march::{PacketMarcher, Pause, Penumbra, Ray, ShadowRay, ShadowSettings, ShadowState, Trace, march_shadows};
+use sdfray_march::{
+    End, PacketMarcher, Pause, Penumbra, Ray, ShadowRay, ShadowSettings, ShadowState, Trace, march_shadows,
+};
 use std::sync::Arc;
 
 /// Per-thread scratch for shading.
@@ -105,13 +107,13 @@ pub(crate) fn normals(
 /// March the pieces `seg` of the rays `idx` (a depth cell, or a part of a bundle)
 /// with `tape`, continuing each ray's trace in `traces` (steps and evaluations
 /// add up); with `normals`, the normal at each new hit is taken with the same
-/// tape (exact within the piece's margin); with `clamp`, no step leaves the piece
-/// (see [`bundle::Part::clamp`]). Returns the rays that left the piece (their
+/// tape (exact within the piece's margin); with [`End::Clamp`], no step leaves the
+/// piece (see [`bundle::Part::clamp`]). Returns the rays that left the piece (their
 /// traces end past it, or at its end when clamped, where the next piece resumes).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn march_piece(
     tape: &Tape,
-    clamp: bool,
+    end: End,
     rays: &[Ray<Vec3>],
     idx: &[usize],
     seg: &[Ray<Vec3>],
@@ -124,11 +126,7 @@ pub(crate) fn march_piece(
     let steps0: Vec<u32> = idx.iter().map(|&i| traces[i].steps).collect();
     let mut marcher = PacketMarcher::new(tape);
     let mut tr = vec![Trace::EMPTY; seg.len()];
-    if clamp {
-        marcher.march_within(seg, Some(&steps0), lipschitz, march, &mut tr);
-    } else {
-        marcher.march_resume(seg, Some(&steps0), lipschitz, march, &mut tr);
-    }
+    marcher.march_resume(seg, Some(&steps0), lipschitz, march, &mut tr, end);
     let (mut hits, mut left) = (Vec::new(), Vec::new());
     for (k, &i) in idx.iter().enumerate() {
         traces[i] = Trace { evals: traces[i].evals + tr[k].evals, ..tr[k] };
@@ -505,7 +503,7 @@ impl<'t> Shader<'t> {
                 .collect();
             live = march_piece(
                 &p.tape,
-                p.clamp,
+                if p.clamp { End::Clamp } else { End::Overshoot },
                 rays,
                 &live,
                 &part,
