@@ -80,6 +80,17 @@ impl ShadowState {
         self.res == 0.0 || self.t >= ray.t_end || self.steps >= s.max_steps
     }
 
+    /// Jump over a stretch where, by a proof of the caller's (an interval bound),
+    /// no sample could end the ray or lower its estimate: a ray still marching and
+    /// short of the fraction `at` of its range moves there, and its next sample
+    /// starts the closest-approach estimate afresh (no previous safe sphere).
+    pub fn skip_to(&mut self, ray: &ShadowRay, s: &ShadowSettings, at: f32) {
+        let t = at * ray.t_end;
+        if !self.ended(ray, s) && self.t < t {
+            (self.t, self.ph) = (t, ShadowState::START.ph);
+        }
+    }
+
     /// The light factor (1 lit, 0 dark): soft penumbras are smoothstepped.
     pub fn light(&self, s: &ShadowSettings) -> f32 {
         match s.penumbra {
@@ -380,6 +391,31 @@ mod tests {
             }
             assert!(differ * 100 <= rays.len() as u32, "{penumbra:?}: {differ} of {} rays differ", rays.len());
         }
+    }
+
+    #[test]
+    fn a_skip_moves_only_marching_rays_short_of_it() {
+        let s = ShadowSettings { penumbra: Penumbra::Soft { k: 16.0 }, max_steps: 8, eps: 1e-3 };
+        let r = ShadowRay { origin: Vec3::ZERO, dir: Vec3::Y, t_end: 10.0 };
+        let mid = ShadowState { t: 1.0, ph: 0.5, res: 0.7, steps: 3 };
+        let mut st = mid;
+        st.skip_to(&r, &s, 0.4);
+        // moved to 4 with a fresh estimate, its verdict so far and its steps kept
+        assert_eq!(st, ShadowState { t: 4.0, ph: ShadowState::START.ph, ..mid });
+        // already past the point, dark, or out of steps: left alone
+        for st0 in
+            [ShadowState { t: 5.0, ..mid }, ShadowState { res: 0.0, ..mid }, ShadowState { steps: s.max_steps, ..mid }]
+        {
+            let mut st = st0;
+            st.skip_to(&r, &s, 0.4);
+            assert_eq!(st, st0);
+        }
+        // and a skipped march resumes from there
+        let tape = scene().compile().unwrap();
+        let mut eval = BatchEval::new(&tape);
+        let mut state = [st];
+        march_shadows(&mut eval, &[r], &mut state, &[0], Pause::END, 1.0, &s);
+        assert!(state[0].t > 4.0 && state[0].steps > 3, "{:?}", state[0]);
     }
 
     #[test]

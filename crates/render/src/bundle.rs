@@ -33,13 +33,19 @@
 //! example moves a few pixels by up to 65). Past the stop nothing a ray could
 //! see changes its result.
 //!
+//! The same passes also find clear segments before the stop (a ray passes one
+//! shape, crosses open space, then nears the next): a run of them is a clear
+//! part, which the rays jump instead of marching. Jumping moves the later
+//! samples as the caps do, and no more (measured: 1.9% fewer instructions for a
+//! shaded showcase frame).
+//!
 //! Rejected, measured: marching each segment with its own pruned tape, without
 //! caps (the packets split into many narrow ones, and the per-round cost of a
 //! narrow packet ate what the shorter tapes saved; with caps, a part is a run of
 //! segments whose tape is the same), a world-space octree of pruned
-//! tapes (one packet's lanes would need different tapes), and skipping clear
-//! segments in the middle of a ray (that moves every later sample, so the image
-//! changes).
+//! tapes (one packet's lanes would need different tapes), and smaller bundles
+//! (a tile's shadow rays in groups of 256 or 128: fewer samples, but the extra
+//! interval passes cost more, 12% and 29% more instructions).
 
 use glam::Vec3;
 use sdfray_field::{Aabb, Choice, Interval, IntervalEval, Tape};
@@ -59,8 +65,9 @@ pub(crate) struct Part {
     /// Where the part ends, as a fraction of every ray's range.
     pub end: f32,
     /// A tape exact over the part's box below the caller's cap
-    /// ([`BundleSettings::below`]).
-    pub tape: Arc<Tape>,
+    /// ([`BundleSettings::below`]); `None` for a clear part, where no sample can
+    /// change any ray's result: the rays jump to its end.
+    pub tape: Option<Arc<Tape>>,
     /// Whether no step may cross `end`: the tape dropped shapes for the cap that are known to
     /// be far only inside the part's box, so a step past it could skip them.
     pub clamp: bool,
@@ -180,7 +187,7 @@ pub(crate) fn cut(
     let Some(last) = last else {
         return Some(Cut { parts: Vec::new() });
     };
-    Some(Cut { parts: capped_parts(&root, &boxes[..=last], &ends, &tb, bs.below) })
+    Some(Cut { parts: capped_parts(&root, &boxes[..=last], (&ends, &tb), bs.below, clear) })
 }
 
 /// The segments of a bundle and the caller's clear test.
@@ -215,22 +222,39 @@ impl Search<'_> {
 /// pruned below its cap; a run of segments with the same tape is one part, which
 /// is clamped if its tape dropped a shape for the cap, unless it is the last (past
 /// it lies the clear tail, where nothing is hit and a dropped shape changes
-/// nothing).
-fn capped_parts(root: &Arc<Tape>, boxes: &[Aabb], ends: &[f32], tb: &[f32], below: &dyn Fn(f32) -> f32) -> Vec<Part> {
+/// nothing). A run of segments that `clear` passes is a clear part: nothing
+/// there can change a result, so the rays jump over it.
+fn capped_parts(
+    root: &Arc<Tape>,
+    boxes: &[Aabb],
+    (ends, tb): (&[f32], &[f32]),
+    below: &dyn Fn(f32) -> f32,
+    clear: &dyn Fn(f32, f32) -> bool,
+) -> Vec<Part> {
     let mut parts: Vec<Part> = Vec::new();
     let mut ev = IntervalEval::new(root);
     let mut last: Vec<Choice> = Vec::new();
     for (j, bx) in boxes.iter().enumerate() {
-        ev.eval_below(
+        let iv = ev.eval_below(
             Interval::new(bx.min.x, bx.max.x),
             Interval::new(bx.min.y, bx.max.y),
             Interval::new(bx.min.z, bx.max.z),
             below(tb[j + 1]),
         );
+        // a clear segment, jumped over (the bound is the whole tape's: the cap
+        // changes only the choices)
+        if !iv.lo.is_nan() && clear(iv.lo, tb[j + 1]) {
+            match parts.last_mut() {
+                Some(p) if p.tape.is_none() => p.end = ends[j + 1],
+                _ => parts.push(Part { end: ends[j + 1], tape: None, clamp: false }),
+            }
+            continue;
+        }
         // (a tape exact over its box lets steps leave it)
         let clamp = ev.capped();
         // the same choices as the segment before: the same part
         if let Some(p) = parts.last_mut()
+            && p.tape.is_some()
             && last == ev.choices()
         {
             (p.end, p.clamp) = (ends[j + 1], p.clamp | clamp);
@@ -241,11 +265,17 @@ fn capped_parts(root: &Arc<Tape>, boxes: &[Aabb], ends: &[f32], tb: &[f32], belo
         let tape = if last.iter().any(|c| *c != Choice::Both) { Arc::new(root.simplify(&last)) } else { root.clone() };
         // choices that differ only where the tape was cut anyway give the same ops
         match parts.last_mut() {
-            Some(p) if p.tape.ssa() == tape.ssa() => (p.end, p.clamp) = (ends[j + 1], p.clamp | clamp),
-            _ => parts.push(Part { end: ends[j + 1], tape, clamp }),
+            Some(p) if p.tape.as_ref().is_some_and(|t| t.ssa() == tape.ssa()) => {
+                (p.end, p.clamp) = (ends[j + 1], p.clamp | clamp)
+            }
+            _ => parts.push(Part { end: ends[j + 1], tape: Some(tape), clamp }),
         }
     }
-    // past the last part lies the clear tail: nothing there to step through
+    // a clear run at the end belongs to the clear tail; past the last part lies the
+    // clear tail: nothing there to step through
+    while parts.last().is_some_and(|p| p.tape.is_none()) {
+        parts.pop();
+    }
     if let Some(p) = parts.last_mut() {
         p.clamp = false;
     }
@@ -319,7 +349,7 @@ mod tests {
         let c =
             cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.8).unwrap();
         assert!(c.stop() > 0.0 && c.stop() < 0.5, "stop {}", c.stop());
-        let shortest = c.parts.iter().map(|p| p.tape.len()).min().unwrap();
+        let shortest = c.parts.iter().filter_map(|p| p.tape.as_ref().map(|t| t.len())).min().unwrap();
         assert!(shortest < tape.len(), "not pruned: {shortest} of {}", tape.len());
         // along the row, every sphere is ahead: no clear tail before the last one
         let (o, d, t) = fan(64, Vec3::X);
@@ -329,20 +359,26 @@ mod tests {
         assert!(c.stop() > 0.25, "stop {}", c.stop());
     }
 
-    /// Densely sampled before the stop, every part's tape gives the full tape's bits.
-    fn assert_parts_exact(tape: &Tape, c: &Cut, (o, d, t): (&[Vec3], &[Vec3], &[f32])) {
+    /// Densely sampled before the stop, every part's tape gives the full tape's
+    /// bits, and in a clear part the field stays above `clear` (the test's bound).
+    fn assert_parts_exact(tape: &Tape, c: &Cut, (o, d, t): (&[Vec3], &[Vec3], &[f32]), clear: f32) {
         let mut full = BatchEval::new(tape);
         let mut start = 0.0;
         for Part { end, tape: part, .. } in &c.parts {
-            let mut pruned = BatchEval::new(part);
+            let mut pruned = part.as_deref().map(BatchEval::new);
             for i in 0..o.len() {
                 for k in 0..=64 {
                     let s = start + (end - start) * k as f32 / 64.0;
                     let p = o[i] + d[i] * (s * t[i]);
                     let (mut a, mut b) = ([0.0f32], [0.0f32]);
                     full.eval(&[p.x], &[p.y], &[p.z], &mut a);
-                    pruned.eval(&[p.x], &[p.y], &[p.z], &mut b);
-                    assert_eq!(a[0].to_bits(), b[0].to_bits(), "ray {i} at {s} (part ending at {end})");
+                    match &mut pruned {
+                        Some(pruned) => {
+                            pruned.eval(&[p.x], &[p.y], &[p.z], &mut b);
+                            assert_eq!(a[0].to_bits(), b[0].to_bits(), "ray {i} at {s} (part ending at {end})");
+                        }
+                        None => assert!(a[0] > clear, "ray {i} at {s} (clear part ending at {end}): {}", a[0]),
+                    }
                 }
             }
             start = *end;
@@ -357,7 +393,7 @@ mod tests {
             let rays = Rays { origins: &o, dirs: &d, t_max: &t };
             let c = cut(&tape, &rays, &BundleSettings { first: 0.25, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.3)
                 .unwrap();
-            assert_parts_exact(&tape, &c, (&o, &d, &t));
+            assert_parts_exact(&tape, &c, (&o, &d, &t), 0.3);
         }
     }
 
@@ -369,6 +405,8 @@ mod tests {
         for x in [0.0, 3.0, 6.0, 40.0] {
             f = f.union(&sphere(0.5).translate(Vec3::new(x, 1.0, 0.0)));
         }
+        // and a small one the rays pass close by, soon after they leave the floor
+        f = f.union(&sphere(0.2).translate(Vec3::new(0.0, 0.9, 0.8)));
         let tape = Arc::new(f.compile().unwrap());
         let (mut o, d, _) = fan(64, Vec3::new(1.0, 0.6, 0.0));
         let t = vec![10.0; o.len()];
@@ -387,24 +425,35 @@ mod tests {
         // next to the floor only the floor is near (the spheres drop exactly, so its
         // part needs no clamp); above it the floor drops for the cap, although it is
         // the nearest shape there, so no step may leave that part; the last part is
-        // never clamped (the clear tail follows)
+        // never clamped (the clear tail follows); between them the rays cross a clear
+        // stretch, which they jump
         let p = &c.parts;
         assert!(p.len() >= 3, "{} parts", p.len());
-        assert!(p[0].tape.len() < tape.len() && floor(&p[0].tape) && !p[0].clamp);
-        assert!(!floor(&p[1].tape) && p[1].clamp);
-        assert!(p[2..].iter().all(|p| !floor(&p.tape)) && !p.last().unwrap().clamp);
+        let tapes: Vec<&Tape> = p.iter().filter_map(|p| p.tape.as_deref()).collect();
+        assert!(p[0].tape.is_some(), "the first part is clear");
+        assert!(p.iter().any(|p| p.tape.is_none()), "no clear part");
+        assert!(tapes[0].len() < tape.len() && floor(tapes[0]) && !p[0].clamp);
+        assert!(!floor(tapes[1]) && p.iter().filter(|p| p.tape.is_some()).nth(1).unwrap().clamp);
+        assert!(tapes[2..].iter().all(|t| !floor(t)) && !p.last().unwrap().clamp);
+        assert!(p.last().unwrap().tape.is_some(), "a clear part ends the cut");
         assert!(c.parts.windows(2).all(|w| w[0].end < w[1].end));
         // densely sampled, each part's tape gives the full tape's bits below its cap
+        // (and in a clear part the field stays above it)
         let mut full = BatchEval::new(&tape);
         let mut start = 0.0;
         for p in &c.parts {
-            let mut pruned = BatchEval::new(&p.tape);
+            let mut pruned = p.tape.as_deref().map(BatchEval::new);
             for i in 0..o.len() {
                 for k in 0..=64 {
                     let s = start + (p.end - start) * k as f32 / 64.0;
                     let q = o[i] + d[i] * (s * t[i]);
                     let (mut a, mut b) = ([0.0f32], [0.0f32]);
                     full.eval(&[q.x], &[q.y], &[q.z], &mut a);
+                    let Some(pruned) = &mut pruned else {
+                        // (the clear test holds with the cap at the segment's end)
+                        assert!(a[0] >= cap(s * t[i]), "ray {i} at {s} (clear part ending at {}): {}", p.end, a[0]);
+                        continue;
+                    };
                     pruned.eval(&[q.x], &[q.y], &[q.z], &mut b);
                     // (the cap of the segment holding the sample is at least the cap of its start)
                     if a[0] < cap(s * t[i]) {
@@ -436,8 +485,9 @@ mod tests {
         assert!(c.parts.len() >= 4, "{} parts, stop {}", c.parts.len(), c.stop());
         // the parts follow each other, each pruned for its own stretch
         assert!(c.parts.windows(2).all(|w| w[0].end < w[1].end));
-        assert!(c.parts[0].tape.len() < tape.len(), "the near part is not pruned");
-        assert_parts_exact(&tape, &c, (&o, &d, &t));
+        let near = c.parts.iter().find_map(|p| p.tape.as_ref()).unwrap();
+        assert!(near.len() < tape.len(), "the near part is not pruned");
+        assert_parts_exact(&tape, &c, (&o, &d, &t), 0.3);
     }
 
     #[test]

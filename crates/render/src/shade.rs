@@ -10,8 +10,10 @@
 //! With pruning on, AO taps use the tape pruned to the box of every tap, and a
 //! tile's shadow rays toward one light (and its reflection rays) form a
 //! [`crate::bundle`]: they march in one packet only up to the bundle's proved
-//! clear tail, with the tape pruned for the part before it. The samples they
-//! take are the ones they would take anyway, so the colours are the same bits.
+//! clear tail, part by part with tapes exact below the least value the rays
+//! need, and jump the clear parts. Their samples move past the shapes those
+//! tapes drop, so colours differ from the full march by a few 1/255 at most
+//! (tested on every standard scene).
 
 use crate::bundle::{self, BundleSettings, Cut, Rays};
 use crate::frame::Stats;
@@ -244,9 +246,18 @@ fn shadow_rays(
         Some(c) => c
             .parts
             .iter()
-            .map(|p| {
-                let pause = Pause { at: p.end, clamp: p.clamp };
-                march_shadows(&mut BatchEval::new(&p.tape), &sr, &mut st, &all, pause, inv_l, &cfg)
+            .map(|p| match &p.tape {
+                Some(tape) => {
+                    let pause = Pause { at: p.end, clamp: p.clamp };
+                    march_shadows(&mut BatchEval::new(tape), &sr, &mut st, &all, pause, inv_l, &cfg)
+                }
+                // a clear part: no sample there could change a result
+                None => {
+                    for (r, st) in sr.iter().zip(&mut st) {
+                        st.skip_to(r, &cfg, p.end);
+                    }
+                    0
+                }
             })
             .sum(),
     };
@@ -493,6 +504,13 @@ impl<'t> Shader<'t> {
             if live.is_empty() {
                 break;
             }
+            // a clear part: no ray can hit there, so it jumps to the end
+            let Some(tape) = &p.tape else {
+                for &i in &live {
+                    traces[i].t = traces[i].t.max(p.end * t_max[i]);
+                }
+                continue;
+            };
             let part: Vec<Ray<Vec3>> = live
                 .iter()
                 .map(|&i| Ray {
@@ -502,7 +520,7 @@ impl<'t> Shader<'t> {
                 })
                 .collect();
             live = march_piece(
-                &p.tape,
+                tape,
                 if p.clamp { End::Clamp } else { End::Overshoot },
                 rays,
                 &live,
