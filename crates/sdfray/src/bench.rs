@@ -19,6 +19,21 @@ fn measure(c: &Compiled, o: &RenderOptions, repeat: u32) -> Result<Stats> {
     Ok(best.expect("at least one run"))
 }
 
+/// As [`measure`] for several renders, alternated run by run, so that a slow
+/// phase of a shared machine slows each alike (their ratios are what is reported).
+fn measure_alternated(runs: &[(&Compiled, &RenderOptions)], repeat: u32) -> Result<Vec<Stats>> {
+    let mut best: Vec<Option<Stats>> = vec![None; runs.len()];
+    for _ in 0..repeat.max(1) {
+        for ((c, o), best) in runs.iter().zip(&mut best) {
+            let f = render(c, o, &|_, _| {})?;
+            if best.is_none_or(|s| f.stats.seconds < s.seconds) {
+                *best = Some(f.stats);
+            }
+        }
+    }
+    Ok(best.into_iter().map(|s| s.expect("at least one run")).collect())
+}
+
 fn with_method(mut scene: sdfray_render::Scene, m: Method) -> Result<Compiled> {
     scene.settings.march.method = m;
     Ok(scene.compile()?)
@@ -49,15 +64,10 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         let relaxed = with_method(scene.clone(), Method::Relaxed { omega: 1.6 })?;
         let fixed = with_method(scene.clone(), Method::Fixed { step: 0.05 })?;
         let shaded = scene.compile()?;
-        let (p, r, f, s) = pool.install(|| -> Result<_> {
-            Ok((
-                measure(&plain, &o, a.repeat)?,
-                measure(&relaxed, &o, a.repeat)?,
-                measure(&fixed, &o, a.repeat)?,
-                measure(&shaded, &RenderOptions { prune, ..RenderOptions::new(w, h) }, a.repeat)?,
-            ))
-        })?;
-        rows.push((name.clone(), p, r, f, s));
+        let all = RenderOptions { prune, ..RenderOptions::new(w, h) };
+        let runs = [(&plain, &o), (&relaxed, &o), (&fixed, &o), (&shaded, &all)];
+        let m = pool.install(|| measure_alternated(&runs, a.repeat))?;
+        rows.push((name.clone(), m[0], m[1], m[2], m[3]));
     }
     if a.json {
         let items: Vec<String> = rows
@@ -119,7 +129,8 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
     for n in [10usize, 100, 1000, 10_000] {
         let c = scenes::blobs(n, 1).compile()?;
         let (on, off) = pool.install(|| -> Result<_> {
-            Ok((measure(&c, &normals(true), a.repeat)?, measure(&c, &normals(false), a.repeat)?))
+            let m = measure_alternated(&[(&c, &normals(true)), (&c, &normals(false))], a.repeat)?;
+            Ok((m[0], m[1]))
         })?;
         rows.push((n, on, off));
     }
@@ -128,16 +139,11 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
     let plain = with_method(show.clone(), Method::Sphere)?;
     let relaxed = with_method(show.clone(), Method::Relaxed { omega: 1.6 })?;
     let depth = |prune| RenderOptions { mode: Mode::Depth, prune, ..RenderOptions::new(w, h) };
-    let (p_plain, p_pruned, p_relaxed, p_both, shaded, primary) = pool.install(|| -> Result<_> {
-        Ok((
-            measure(&plain, &depth(false), a.repeat)?,
-            measure(&plain, &depth(true), a.repeat)?,
-            measure(&relaxed, &depth(false), a.repeat)?,
-            measure(&relaxed, &depth(true), a.repeat)?,
-            measure(&plain, &RenderOptions { prune: true, ..RenderOptions::new(w, h) }, a.repeat)?,
-            measure(&plain, &depth(true), a.repeat)?,
-        ))
-    })?;
+    let (off, on, all) = (depth(false), depth(true), RenderOptions { prune: true, ..RenderOptions::new(w, h) });
+    let runs = [(&plain, &off), (&plain, &on), (&relaxed, &off), (&relaxed, &on), (&plain, &all)];
+    let m = pool.install(|| measure_alternated(&runs, a.repeat))?;
+    // (primary-only is the pruned plain depth run)
+    let (p_plain, p_pruned, p_relaxed, p_both, shaded, primary) = (m[0], m[1], m[2], m[3], m[4], m[1]);
     let per_ray = |s: &Stats| s.mean_steps();
     if a.json {
         let blobs: Vec<String> = rows
