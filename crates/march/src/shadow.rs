@@ -13,7 +13,8 @@
 //! evaluator's inputs, the update is branch-free so it vectorizes, and finished
 //! lanes are refilled from the queue. A march can stop at a fraction of every
 //! ray's range and resume later from [`ShadowState`] with another tape (the
-//! renderer's pruned depth segments). Rejected: a per-lane update through an
+//! renderer's pruned depth segments), or jump a stretch proved clear
+//! ([`ShadowState::skip_to`]). Rejected: a per-lane update through an
 //! index list into the bundle's state (measured: the gathers, scatters and
 //! bounds checks cost more than evaluating a 100-instruction tape).
 
@@ -63,7 +64,8 @@ pub struct ShadowRay {
 pub struct ShadowState {
     /// Where the next sample is taken.
     pub t: f32,
-    /// The previous sample's safe distance (`1e20` before the first).
+    /// The previous sample's safe distance (`1e20` before the first, and after a
+    /// [`skip_to`](Self::skip_to)).
     pub ph: f32,
     /// The visible fraction so far: 1 lit, 0 dark (and ended).
     pub res: f32,

@@ -33,11 +33,13 @@
 //! example moves a few pixels by up to 65). Past the stop nothing a ray could
 //! see changes its result.
 //!
-//! The same passes also find clear segments before the stop (a ray passes one
-//! shape, crosses open space, then nears the next): a run of them is a clear
-//! part, which the rays jump instead of marching. Jumping moves the later
-//! samples as the caps do, and no more (measured: 1.9% fewer instructions for a
-//! shaded showcase frame).
+//! The same passes also find clear segments before the stop (next to the floor
+//! a ray leaves, once the floor drops for the cap; between one shape a ray
+//! passes and the next): a run of them is a clear part, which the rays jump
+//! instead of marching. A jump moves the later samples as the caps do, and
+//! takes no step of the ray's budget (callgrind, one thread, shaded showcase:
+//! 1.2% fewer instructions at 256×256, 1.9% at 512×512). Not for fixed steps,
+//! whose hits it would move off their grid ([`BundleSettings::jump`]).
 //!
 //! Rejected, measured: marching each segment with its own pruned tape, without
 //! caps (the packets split into many narrow ones, and the per-round cost of a
@@ -93,6 +95,10 @@ pub(crate) struct BundleSettings<'a> {
     /// that stay above the cap there; runs of segments with the same tape march as
     /// one part, whose steps stop at its end if it dropped one.
     pub below: &'a dyn Fn(f32) -> f32,
+    /// Whether the rays may jump the clear stretches before the clear tail (not
+    /// for fixed steps: their samples lie on a grid and every step counts toward
+    /// the budget; a jump would move their hits by up to a step).
+    pub jump: bool,
 }
 
 /// The most segments in one bundle (the last one takes the rest of the range;
@@ -187,7 +193,8 @@ pub(crate) fn cut(
     let Some(last) = last else {
         return Some(Cut { parts: Vec::new() });
     };
-    Some(Cut { parts: capped_parts(&root, &boxes[..=last], (&ends, &tb), bs.below, clear) })
+    let jump = bs.jump.then_some(clear);
+    Some(Cut { parts: capped_parts(&root, &boxes[..=last], (&ends, &tb), bs.below, jump) })
 }
 
 /// The segments of a bundle and the caller's clear test.
@@ -222,18 +229,20 @@ impl Search<'_> {
 /// pruned below its cap; a run of segments with the same tape is one part, which
 /// is clamped if its tape dropped a shape for the cap, unless it is the last (past
 /// it lies the clear tail, where nothing is hit and a dropped shape changes
-/// nothing). A run of segments that `clear` passes is a clear part: nothing
-/// there can change a result, so the rays jump over it.
+/// nothing). With `jump`, a run of segments that it passes is a clear part:
+/// nothing there can change a result, so the rays jump over it.
 fn capped_parts(
     root: &Arc<Tape>,
     boxes: &[Aabb],
     (ends, tb): (&[f32], &[f32]),
     below: &dyn Fn(f32) -> f32,
-    clear: &dyn Fn(f32, f32) -> bool,
+    jump: Option<&dyn Fn(f32, f32) -> bool>,
 ) -> Vec<Part> {
     let mut parts: Vec<Part> = Vec::new();
     let mut ev = IntervalEval::new(root);
+    // the choices of the last marched part, and its tape
     let mut last: Vec<Choice> = Vec::new();
+    let mut last_tape: Option<Arc<Tape>> = None;
     for (j, bx) in boxes.iter().enumerate() {
         let iv = ev.eval_below(
             Interval::new(bx.min.x, bx.max.x),
@@ -243,7 +252,10 @@ fn capped_parts(
         );
         // a clear segment, jumped over (the bound is the whole tape's: the cap
         // changes only the choices)
-        if !iv.lo.is_nan() && clear(iv.lo, tb[j + 1]) {
+        if let Some(clear) = jump
+            && !iv.lo.is_nan()
+            && clear(iv.lo, tb[j + 1])
+        {
             match parts.last_mut() {
                 Some(p) if p.tape.is_none() => p.end = ends[j + 1],
                 _ => parts.push(Part { end: ends[j + 1], tape: None, clamp: false }),
@@ -252,17 +264,25 @@ fn capped_parts(
         }
         // (a tape exact over its box lets steps leave it)
         let clamp = ev.capped();
-        // the same choices as the segment before: the same part
-        if let Some(p) = parts.last_mut()
-            && p.tape.is_some()
-            && last == ev.choices()
-        {
-            (p.end, p.clamp) = (ends[j + 1], p.clamp | clamp);
-            continue;
-        }
-        last.clear();
-        last.extend_from_slice(ev.choices());
-        let tape = if last.iter().any(|c| *c != Choice::Both) { Arc::new(root.simplify(&last)) } else { root.clone() };
+        let tape = match &last_tape {
+            // the same choices as the last marched segment: the same tape (and,
+            // right after it, the same part)
+            Some(t) if last == ev.choices() => {
+                if let Some(p) = parts.last_mut()
+                    && p.tape.is_some()
+                {
+                    (p.end, p.clamp) = (ends[j + 1], p.clamp | clamp);
+                    continue;
+                }
+                t.clone()
+            }
+            _ => {
+                last.clear();
+                last.extend_from_slice(ev.choices());
+                if last.iter().any(|c| *c != Choice::Both) { Arc::new(root.simplify(&last)) } else { root.clone() }
+            }
+        };
+        last_tape = Some(tape.clone());
         // choices that differ only where the tape was cut anyway give the same ops
         match parts.last_mut() {
             Some(p) if p.tape.as_ref().is_some_and(|t| t.ssa() == tape.ssa()) => {
@@ -347,7 +367,8 @@ mod tests {
         let (o, d, t) = fan(64, Vec3::new(-1.0, 0.0, 1.0));
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
         let c =
-            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.8).unwrap();
+            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY, jump: true }, &|lo, _| lo > 0.8)
+                .unwrap();
         assert!(c.stop() > 0.0 && c.stop() < 0.5, "stop {}", c.stop());
         let shortest = c.parts.iter().filter_map(|p| p.tape.as_ref().map(|t| t.len())).min().unwrap();
         assert!(shortest < tape.len(), "not pruned: {shortest} of {}", tape.len());
@@ -355,7 +376,8 @@ mod tests {
         let (o, d, t) = fan(64, Vec3::X);
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
         let c =
-            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.8).unwrap();
+            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY, jump: true }, &|lo, _| lo > 0.8)
+                .unwrap();
         assert!(c.stop() > 0.25, "stop {}", c.stop());
     }
 
@@ -391,7 +413,10 @@ mod tests {
         for dir in [Vec3::X, Vec3::new(1.0, 0.3, -0.2), Vec3::new(-1.0, 0.0, 1.0)] {
             let (o, d, t) = fan(64, dir);
             let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-            let c = cut(&tape, &rays, &BundleSettings { first: 0.25, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.3)
+            let c =
+                cut(&tape, &rays, &BundleSettings { first: 0.25, below: &|_| f32::INFINITY, jump: true }, &|lo, _| {
+                    lo > 0.3
+                })
                 .unwrap();
             assert_parts_exact(&tape, &c, (&o, &d, &t), 0.3);
         }
@@ -420,7 +445,7 @@ mod tests {
         assert!(floor(&tape));
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
         let cap = |tb: f32| 0.001 + 0.1 * tb;
-        let bs = BundleSettings { first: 0.1, below: &cap };
+        let bs = BundleSettings { first: 0.1, below: &cap, jump: true };
         let c = cut(&tape, &rays, &bs, &|lo, tb| lo >= cap(tb)).unwrap();
         // next to the floor only the floor is near (the spheres drop exactly, so its
         // part needs no clamp); above it the floor drops for the cap, although it is
@@ -481,8 +506,10 @@ mod tests {
         let (o, d, t) = fan(64, Vec3::X);
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
         let c =
-            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.3).unwrap();
-        assert!(c.parts.len() >= 4, "{} parts, stop {}", c.parts.len(), c.stop());
+            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY, jump: true }, &|lo, _| lo > 0.3)
+                .unwrap();
+        let marched = c.parts.iter().filter(|p| p.tape.is_some()).count();
+        assert!(marched >= 3, "{marched} parts marched, stop {}", c.stop());
         // the parts follow each other, each pruned for its own stretch
         assert!(c.parts.windows(2).all(|w| w[0].end < w[1].end));
         let near = c.parts.iter().find_map(|p| p.tape.as_ref()).unwrap();
@@ -496,7 +523,8 @@ mod tests {
         let (o, d, t) = fan(64, Vec3::new(1.0, 0.4, 0.3));
         let rays = Rays { origins: &o, dirs: &d, t_max: &t };
         let c =
-            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY }, &|lo, _| lo > 0.2).unwrap();
+            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY, jump: true }, &|lo, _| lo > 0.2)
+                .unwrap();
         // densely sampled, the field past the stop stays above the test's bound
         let mut full = BatchEval::new(&tape);
         for i in 0..o.len() {
@@ -514,6 +542,9 @@ mod tests {
     fn no_rays_no_cut() {
         let tape = spheres();
         let rays = Rays { origins: &[], dirs: &[], t_max: &[] };
-        assert!(cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY }, &|_, _| false).is_none());
+        assert!(
+            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY, jump: true }, &|_, _| false)
+                .is_none()
+        );
     }
 }

@@ -12,8 +12,8 @@
 //! [`crate::bundle`]: they march in one packet only up to the bundle's proved
 //! clear tail, part by part with tapes exact below the least value the rays
 //! need, and jump the clear parts. Their samples move past the shapes those
-//! tapes drop, so colours differ from the full march by a few 1/255 at most
-//! (tested on every standard scene).
+//! tapes drop, so colours differ slightly from the full march's (by how much is
+//! in [`crate::bundle`]; tested on every standard scene).
 
 use crate::bundle::{self, BundleSettings, Cut, Rays};
 use crate::frame::Stats;
@@ -216,7 +216,8 @@ fn shadow_cap(kind: Shadows, tb: f32, l: f32, eps: f32) -> f32 {
 
 /// Soft or hard shadow factor for many rays toward a light (1 = lit, 0 = shadowed),
 /// marched in one packet by [`march_shadows`]; with a bundle `cut`, only up to its
-/// clear tail (past it, every ray's estimate stands) and with its pruned tape.
+/// clear tail (past it, every ray's estimate stands), part by part with the
+/// parts' tapes, and jumping its clear parts (a jump takes no step of the budget).
 #[allow(clippy::too_many_arguments)]
 fn shadow_rays(
     full: &mut BatchEval<'_>,
@@ -399,7 +400,7 @@ impl<'t> Shader<'t> {
                     // shadow rays need the field only below the cap: the shapes above it
                     // drop out (the floor a ray leaves, the shapes it passes far from)
                     let below = |tb: f32| shadow_cap(light.shadows, tb, c.lipschitz, eps);
-                    let bs = BundleSettings { first: 4.0 * offset, below: &below };
+                    let bs = BundleSettings { first: 4.0 * offset, below: &below, jump: true };
                     bundle::cut(full, &shadow, &bs, &|lo, tb| shadow_clear(light.shadows, lo, tb, inv_l, eps))
                 }
                 _ => None,
@@ -466,14 +467,17 @@ impl<'t> Shader<'t> {
 
     /// March reflection rays as one packet: with the full tape, or (pruning on, not
     /// over-relaxed) up to their bundle's clear tail (past it they miss) part by
-    /// part with the parts' tapes, and the normals at the hits with a tape pruned
-    /// exactly around them (the parts' tapes are exact only below ε).
+    /// part with the parts' tapes, jumping the clear parts (where no ray can hit;
+    /// a jump takes no step of the budget), and the normals at the hits with a
+    /// tape pruned exactly around them (the parts' tapes are exact only below ε).
     fn reflect(&mut self, c: &Compiled, rays: &[Ray<Vec3>], first: f32) -> (Vec<Trace>, Option<Vec<Vec3>>) {
         let s = &c.scene.settings;
         let mut traces = vec![Trace::EMPTY; rays.len()];
         // (not for over-relaxation: its step depends on where the range ends, so a
         // shortened range would change the samples)
         let relaxed = matches!(s.march.method, sdfray_march::Method::Relaxed { .. });
+        // (nor jumps for fixed steps: they would move the hits off the step grid)
+        let fixed = matches!(s.march.method, sdfray_march::Method::Fixed { .. });
         let cut = self.prune.clone().filter(|_| !relaxed).and_then(|full| {
             let inv_l = 1.0 / c.lipschitz.max(1e-6);
             let (origins, dirs): (Vec<Vec3>, Vec<Vec3>) = rays.iter().map(|r| (r.origin, r.dir)).unzip();
@@ -485,7 +489,7 @@ impl<'t> Shader<'t> {
             bundle::cut(
                 &full,
                 &Rays { origins: &origins, dirs: &dirs, t_max: &t_max },
-                &BundleSettings { first: 4.0 * first, below: &below },
+                &BundleSettings { first: 4.0 * first, below: &below, jump: !fixed },
                 &|lo, _| lo * inv_l >= hit_eps * 1.001,
             )
             .map(|cut| (cut, t_max, full))
@@ -565,6 +569,79 @@ mod tests {
                     assert!(!shadow_clear(kind, cap * 0.99, tb, 1.0 / l, eps), "{kind:?}, L {l}, tb {tb}: cap {cap}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn fixed_step_reflections_are_the_full_march_s_own() {
+        // fixed steps neither jump nor stop at a part's end: their samples are the
+        // full march's, so are their hits (the parts' tapes are exact below ε)
+        let mut scene = scenes::showcase();
+        scene.settings.march.method = sdfray_march::Method::Fixed { step: 0.05 };
+        let c = scene.compile().unwrap();
+        let (w, h) = (48, 32);
+        let cam = c.scene.camera.rays(w, h);
+        // (camera rays, marched as if they were a tile's reflection rays)
+        let rays: Vec<Ray<Vec3>> = (0..w * h).map(|i| cam.ray(i % w, i / w, Vec2::splat(0.5))).collect();
+        let reflect = |prune: Option<Arc<Tape>>| {
+            let mut sh = Shader {
+                marcher: PacketMarcher::new(&c.tape),
+                mat_eval: BatchEval::new(&c.materials.weights),
+                stats: Stats::default(),
+                prune,
+            };
+            sh.reflect(&c, &rays, 0.01).0
+        };
+        let (plain, pruned) = (reflect(None), reflect(Some(Arc::new(c.tape.clone()))));
+        assert!(plain.iter().filter(|t| t.outcome.is_hit()).count() > rays.len() / 2);
+        for (k, (a, b)) in plain.iter().zip(&pruned).enumerate() {
+            assert_eq!((a.outcome, a.t.to_bits(), a.steps), (b.outcome, b.t.to_bits(), b.steps), "ray {k}");
+        }
+    }
+
+    #[test]
+    fn shadow_rays_jump_clear_stretches_and_see_the_same() {
+        // rays leaving a floor, a sphere some of them hit, then open space, then a
+        // row of spheres that they pass close by (the floor drops for the cap, so
+        // the stretch next to it is clear)
+        let mut f = sdfray_field::plane(Vec3::Y, 0.0);
+        f = f.union(&sdfray_field::sphere(0.2).translate(Vec3::new(0.0, 0.6, 1.0)));
+        for x in [3.0, 3.6, 4.2] {
+            f = f.union(&sdfray_field::sphere(0.4).translate(Vec3::new(x, 2.6, 0.0)));
+        }
+        let tape = Arc::new(f.compile().unwrap());
+        let mut seed = 0x1234_5677u32;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        let n = 256;
+        let o: Vec<Vec3> = (0..n).map(|_| Vec3::new(-1.0 + 0.2 * rnd(), 0.01, 0.7 + 0.2 * rnd())).collect();
+        let d = vec![Vec3::new(1.0, 0.6, 0.0).normalize(); n];
+        let tm = vec![20.0; n];
+        let rays = Rays { origins: &o, dirs: &d, t_max: &tm };
+        let (eps, k) = (1e-3, 12.0);
+        for kind in [Shadows::Hard, Shadows::Soft { k }] {
+            let below = |tb: f32| shadow_cap(kind, tb, 1.0, eps);
+            let bs = BundleSettings { first: 0.04, below: &below, jump: true };
+            let cut = bundle::cut(&tape, &rays, &bs, &|lo, tb| shadow_clear(kind, lo, tb, 1.0, eps)).unwrap();
+            assert!(cut.parts.iter().any(|p| p.tape.is_none()), "{kind:?}: no clear part");
+            let mut full = BatchEval::new(&tape);
+            let (mut plain_stats, mut pruned_stats) = (Stats::default(), Stats::default());
+            let plain = shadow_rays(&mut full, None, 1.0, &rays, kind, 256, eps, &mut plain_stats);
+            let pruned = shadow_rays(&mut full, Some(&cut), 1.0, &rays, kind, 256, eps, &mut pruned_stats);
+            // some rays are shadowed, some (nearly) lit
+            assert!(plain.iter().any(|&l| l < 0.1) && plain.iter().any(|&l| l > 0.6), "{kind:?}");
+            let off = plain.iter().zip(&pruned).filter(|(a, b)| (*a - *b).abs() > 0.02).count();
+            assert!(off * 50 <= n, "{kind:?}: {off} of {n} rays differ by more than 0.02");
+            assert!(
+                pruned_stats.evals * 10 < plain_stats.evals * 9,
+                "{kind:?}: {} evaluations with the cut, {} without",
+                pruned_stats.evals,
+                plain_stats.evals
+            );
         }
     }
 

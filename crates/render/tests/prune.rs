@@ -69,8 +69,8 @@ fn an_eye_touching_a_surface_does_not_recurse_forever() {
 
 #[test]
 fn pruning_cuts_the_secondary_work_of_the_showcase() {
-    // shadow and reflection rays stop at their bundle's clear tail and step past
-    // the shapes their tapes drop (that they give nearly the same colours is
+    // shadow and reflection rays stop at their bundle's clear tail, jump the clear
+    // stretches before it and step past the shapes their tapes drop (that they give nearly the same colours is
     // tested in the crate, on the same primary hits)
     let c = scenes::by_name("showcase").expect("standard scene").compile().expect("compiles");
     let shaded =
