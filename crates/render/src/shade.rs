@@ -304,7 +304,14 @@ impl<'t> Shader<'t> {
         let inv_l = 1.0 / c.lipschitz.max(1e-6);
         let mut out: Vec<Vec3> = rays.iter().map(|r| s.sky.color(r.dir)).collect();
         // collect the hits
-        let mut hits = Hits { index: Vec::new(), p: Vec::new(), n: Vec::new(), dir: Vec::new(), t: Vec::new() };
+        let m = traces.iter().filter(|t| t.outcome.is_hit()).count();
+        let mut hits = Hits {
+            index: Vec::with_capacity(m),
+            p: Vec::with_capacity(m),
+            n: Vec::new(),
+            dir: Vec::with_capacity(m),
+            t: Vec::with_capacity(m),
+        };
         for (i, (r, tr)) in rays.iter().zip(traces).enumerate() {
             if tr.outcome.is_hit() {
                 hits.index.push(i);
@@ -330,6 +337,11 @@ impl<'t> Shader<'t> {
         let mut reflect = vec![0.0f32; nh];
         for (k, m) in c.mats.iter().enumerate() {
             let w = &weights[k];
+            // a material no hit of the batch weighs adds exactly nothing: skipped
+            // (most tiles see one or two of a scene's materials)
+            if !w.iter().any(|&x| x > 0.0) {
+                continue;
+            }
             let solid = matches!(m.pattern, crate::material::Pattern::Solid);
             for i in 0..nh {
                 // a weight of zero (or below) adds exactly nothing: a select, not a branch
