@@ -27,8 +27,9 @@
 //! the cap could change no result. The samples past a dropped shape move (the
 //! steps are longer), so a soft shadow is sampled elsewhere, a hit lands
 //! elsewhere within ε, and a ray grazing a surface within ε may come out
-//! otherwise: on the standard scenes at 256×256, under 0.1% of pixels move by
-//! more than 2 levels of 255 and none by more than 15 (tested on every standard
+//! otherwise: on the standard scenes at 256×256, against the exact march of
+//! the same primary hits, under 0.1% of pixels move by more than 2 levels of
+//! 255 and none by more than 15 (tested on every standard
 //! scene within 4/255 of linear colour; a grazing reflection in the `mirrors`
 //! example moves a few pixels by up to 65). Past the stop nothing a ray could
 //! see changes its result.
@@ -38,7 +39,7 @@
 //! passes and the next): a run of them is a clear part, which the rays jump
 //! instead of marching. A jump moves the later samples as the caps do, and
 //! takes no step of the ray's budget (callgrind, one thread, shaded showcase:
-//! 1.2% fewer instructions at 256×256, 1.9% at 512×512). Not for fixed steps,
+//! 1.1% fewer instructions at 256×256, 1.9% at 512×512). Not for fixed steps,
 //! whose hits it would move off their grid ([`BundleSettings::jump`]).
 //!
 //! Rejected, measured: marching each segment with its own pruned tape, without
@@ -47,7 +48,8 @@
 //! segments whose tape is the same), a world-space octree of pruned
 //! tapes (one packet's lanes would need different tapes), and smaller bundles
 //! (a tile's shadow rays in groups of 256 or 128: fewer samples, but the extra
-//! interval passes cost more, 12% and 29% more instructions).
+//! interval passes cost more: callgrind, shaded showcase at 512×512, 12% and
+//! 29% more instructions).
 
 use glam::Vec3;
 use sdfray_field::{Aabb, Choice, Interval, IntervalEval, Tape};
@@ -455,6 +457,7 @@ mod tests {
         let p = &c.parts;
         assert!(p.len() >= 3, "{} parts", p.len());
         let tapes: Vec<&Tape> = p.iter().filter_map(|p| p.tape.as_deref()).collect();
+        assert!(tapes.len() >= 3, "{} parts marched", tapes.len());
         assert!(p[0].tape.is_some(), "the first part is clear");
         assert!(p.iter().any(|p| p.tape.is_none()), "no clear part");
         assert!(tapes[0].len() < tape.len() && floor(tapes[0]) && !p[0].clamp);

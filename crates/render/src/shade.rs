@@ -593,7 +593,9 @@ mod tests {
         let c = scene.compile().unwrap();
         let (w, h) = (48, 32);
         let cam = c.scene.camera.rays(w, h);
-        // (camera rays, marched as if they were a tile's reflection rays)
+        // (camera rays, marched as if they were a tile's reflection rays: their
+        // bundle has no clear tail, the floor reaches past every segment, so even
+        // the rays that miss march alike)
         let rays: Vec<Ray<Vec3>> = (0..w * h).map(|i| cam.ray(i % w, i / w, Vec2::splat(0.5))).collect();
         let reflect = |prune: Option<Arc<Tape>>| {
             let mut sh = Shader {
@@ -602,9 +604,21 @@ mod tests {
                 stats: Stats::default(),
                 prune,
             };
-            sh.reflect(&c, &rays, 0.01).0
+            sh.reflect(&c, &rays, 0.01)
         };
-        let (plain, pruned) = (reflect(None), reflect(Some(Arc::new(c.tape.clone()))));
+        let ((plain, _), (pruned, normals)) = (reflect(None), reflect(Some(Arc::new(c.tape.clone()))));
+        // (the pruned path ran: its normals come from it)
+        assert!(normals.is_some());
+        // and these rays have clear stretches they would jump if they could
+        let (origins, dirs): (Vec<Vec3>, Vec<Vec3>) = rays.iter().map(|r| (r.origin, r.dir)).unzip();
+        let t_max = vec![c.scene.settings.march.max_distance; rays.len()];
+        let eps = c.scene.settings.march.hit_epsilon;
+        let below = |_: f32| eps * c.lipschitz * 1.001;
+        let bs = BundleSettings { first: 0.04, below: &below, jump: true };
+        let inv_l = 1.0 / c.lipschitz;
+        let rs = Rays { origins: &origins, dirs: &dirs, t_max: &t_max };
+        let cut = bundle::cut(&Arc::new(c.tape.clone()), &rs, &bs, &|lo, _| lo * inv_l >= eps * 1.001).unwrap();
+        assert!(cut.parts.iter().any(|p| p.tape.is_none()), "no clear part to jump");
         assert!(plain.iter().filter(|t| t.outcome.is_hit()).count() > rays.len() / 2);
         for (k, (a, b)) in plain.iter().zip(&pruned).enumerate() {
             assert_eq!((a.outcome, a.t.to_bits(), a.steps), (b.outcome, b.t.to_bits(), b.steps), "ray {k}");
@@ -637,13 +651,23 @@ mod tests {
         let (eps, k) = (1e-3, 12.0);
         for kind in [Shadows::Hard, Shadows::Soft { k }] {
             let below = |tb: f32| shadow_cap(kind, tb, 1.0, eps);
-            let bs = BundleSettings { first: 0.04, below: &below, jump: true };
-            let cut = bundle::cut(&tape, &rays, &bs, &|lo, tb| shadow_clear(kind, lo, tb, 1.0, eps)).unwrap();
+            let clear = |lo, tb| shadow_clear(kind, lo, tb, 1.0, eps);
+            let cut = |jump| bundle::cut(&tape, &rays, &BundleSettings { first: 0.04, below: &below, jump }, &clear);
+            let (cut, marched) = (cut(true).unwrap(), cut(false).unwrap());
             assert!(cut.parts.iter().any(|p| p.tape.is_none()), "{kind:?}: no clear part");
             let mut full = BatchEval::new(&tape);
-            let (mut plain_stats, mut pruned_stats) = (Stats::default(), Stats::default());
+            let (mut plain_stats, mut pruned_stats, mut marched_stats) =
+                (Stats::default(), Stats::default(), Stats::default());
             let plain = shadow_rays(&mut full, None, 1.0, &rays, kind, 256, eps, &mut plain_stats);
             let pruned = shadow_rays(&mut full, Some(&cut), 1.0, &rays, kind, 256, eps, &mut pruned_stats);
+            // (the same cut, its clear stretches marched instead)
+            shadow_rays(&mut full, Some(&marched), 1.0, &rays, kind, 256, eps, &mut marched_stats);
+            assert!(
+                pruned_stats.evals < marched_stats.evals,
+                "{kind:?}: {} evaluations jumping, {} marching",
+                pruned_stats.evals,
+                marched_stats.evals
+            );
             // some rays are shadowed, some (nearly) lit
             assert!(plain.iter().any(|&l| l < 0.1) && plain.iter().any(|&l| l > 0.6), "{kind:?}");
             let off = plain.iter().zip(&pruned).filter(|(a, b)| (*a - *b).abs() > 0.02).count();
