@@ -348,13 +348,7 @@ mod tests {
 
     /// Seeded rays from beside the first sphere, along +x or away from the row.
     fn fan(n: usize, dir: Vec3) -> (Vec<Vec3>, Vec<Vec3>, Vec<f32>) {
-        let mut seed = 0x9e37_79b9u32;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed as f32 / u32::MAX as f32
-        };
+        let mut rnd = crate::seeded::uniform(0x9e37_79b9);
         let origins = (0..n).map(|_| Vec3::new(-1.0 + 0.2 * rnd(), 0.2 * rnd() - 0.1, 0.8)).collect();
         let dirs = (0..n).map(|_| (dir + Vec3::new(0.0, 0.05 * rnd(), -0.02 * rnd())).normalize()).collect();
         let t_max = (0..n).map(|_| 2.0 + 18.0 * rnd()).collect();

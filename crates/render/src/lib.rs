@@ -28,6 +28,8 @@ mod material;
 mod render;
 mod scene;
 pub mod scenes;
+#[cfg(test)]
+mod seeded;
 mod settings;
 mod shade;
 

@@ -15,8 +15,7 @@ use crate::scene::Compiled;
 use crate::shade::{self, Shader};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use sdfray_field::BatchEval;
-use sdfray_march::{PacketMarcher, Ray, Trace};
+use sdfray_march::{Ray, Trace};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
@@ -144,12 +143,7 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
         .par_iter()
         .enumerate()
         .map_init(
-            || Shader {
-                marcher: PacketMarcher::new(&c.tape),
-                mat_eval: BatchEval::new(&c.materials.weights),
-                stats: Stats::default(),
-                prune: prune.then(|| full_tape.clone()),
-            },
+            || Shader::new(c, prune.then(|| full_tape.clone())),
             |sh, (k, &(x0, y0, w, h))| {
                 if cancelled() {
                     return (None, Stats::default());

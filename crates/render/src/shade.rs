@@ -291,6 +291,17 @@ fn ambient_occlusion(
 }
 
 impl<'t> Shader<'t> {
+    /// Fresh scratch for shading `c`, with the full tape for pruning secondary
+    /// rays (`None`: they use the full tape throughout).
+    pub fn new(c: &'t Compiled, prune: Option<Arc<Tape>>) -> Self {
+        Shader {
+            marcher: PacketMarcher::new(&c.tape),
+            mat_eval: BatchEval::new(&c.materials.weights),
+            stats: Stats::default(),
+            prune,
+        }
+    }
+
     /// Shade a batch of rays with their traces; `depth` counts reflection bounces.
     pub fn shade(
         &mut self,
@@ -597,15 +608,7 @@ mod tests {
         // bundle has no clear tail, the floor reaches past every segment, so even
         // the rays that miss march alike)
         let rays: Vec<Ray<Vec3>> = (0..w * h).map(|i| cam.ray(i % w, i / w, Vec2::splat(0.5))).collect();
-        let reflect = |prune: Option<Arc<Tape>>| {
-            let mut sh = Shader {
-                marcher: PacketMarcher::new(&c.tape),
-                mat_eval: BatchEval::new(&c.materials.weights),
-                stats: Stats::default(),
-                prune,
-            };
-            sh.reflect(&c, &rays, 0.01)
-        };
+        let reflect = |prune: Option<Arc<Tape>>| Shader::new(&c, prune).reflect(&c, &rays, 0.01);
         let ((plain, _), (pruned, normals)) = (reflect(None), reflect(Some(Arc::new(c.tape.clone()))));
         // (the pruned path ran: its normals come from it)
         assert!(normals.is_some());
@@ -636,13 +639,7 @@ mod tests {
             f = f.union(&sdfray_field::sphere(0.4).translate(Vec3::new(x, 2.6, 0.0)));
         }
         let tape = Arc::new(f.compile().unwrap());
-        let mut seed = 0x1234_5677u32;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed as f32 / u32::MAX as f32
-        };
+        let mut rnd = crate::seeded::uniform(0x1234_5677);
         let n = 256;
         let o: Vec<Vec3> = (0..n).map(|_| Vec3::new(-1.0 + 0.2 * rnd(), 0.01, 0.7 + 0.2 * rnd())).collect();
         let d = vec![Vec3::new(1.0, 0.6, 0.0).normalize(); n];
@@ -705,12 +702,7 @@ mod tests {
             let mut traces = vec![Trace::EMPTY; rays.len()];
             PacketMarcher::new(&c.tape).march(&rays, c.lipschitz, &c.scene.settings.march, &mut traces);
             let shade = |prune: Option<Arc<Tape>>| {
-                let mut sh = Shader {
-                    marcher: PacketMarcher::new(&c.tape),
-                    mat_eval: BatchEval::new(&c.materials.weights),
-                    stats: Stats::default(),
-                    prune,
-                };
+                let mut sh = Shader::new(&c, prune);
                 let col = sh.shade(&c, &rays, &traces, None, 0);
                 (col, sh.stats.evals)
             };
