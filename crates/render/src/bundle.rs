@@ -9,7 +9,8 @@
 //! hit). Rays then march only up to that point, all in one packet, part by part
 //! with tapes pruned for each (below). The search runs from the far
 //! end as a binary tree, each node bounded with its parent's pruned tape, so it
-//! costs a few interval passes, not one per segment.
+//! costs a few interval passes, not one per segment; then the last segment that
+//! is not clear is halved twice, to find where in it the tail starts.
 //!
 //! Before the clear tail, shadow and reflection rays need the field only below a
 //! cap: a reflection ray asks only whether a surface lies within ε, a shadow ray
@@ -117,6 +118,15 @@ const MAX_SEGMENTS: usize = 40;
 /// ms, `blobs-1000` 552–609 against 431–440 ms).
 const GROWTH: f32 = 4.0;
 
+/// How many times the last segment before the clear tail is halved to find
+/// where the tail really starts (then the rays stop sooner, and the part before
+/// it has a smaller box). For tapes shorter than [`PRUNE_SEARCH`] only: each
+/// halving is an interval pass with the search's root, which for a long tape
+/// costs more than the samples it saves (callgrind, shaded, 256×256, one
+/// thread: the showcase 515 → 509 M with two, 509 M with three, `twist` 285 →
+/// 275 M; `blobs-1000` 2342 → 2427 M had it been used there).
+const TAIL_BISECTIONS: usize = 2;
+
 /// Rays of a bundle: `origin + t·dir` for `t` in `[0, t_max]` (finite).
 pub(crate) struct Rays<'a> {
     pub origins: &'a [Vec3],
@@ -195,6 +205,27 @@ pub(crate) fn cut(
     let Some(last) = last else {
         return Some(Cut { parts: Vec::new() });
     };
+    // the clear tail may start inside the last segment that is not clear: bisect
+    // it (the part after `b` is clear; `a` is where it may not be)
+    let (mut ends, mut boxes, mut tb) = (ends, boxes, tb);
+    let (mut a, mut b) = (ends[last], ends[last + 1]);
+    for _ in 0..if root.len() < PRUNE_SEARCH { TAIL_BISECTIONS } else { 0 } {
+        let mid = 0.5 * (a + b);
+        let ((m_lo, m_hi), (b_lo, b_hi)) = (at(mid), at(b));
+        let bx = Aabb::new(m_lo.min(b_lo) - grow, m_hi.max(b_hi) + grow);
+        let (lo, _) = bound(&root, &bx, false, f32::INFINITY);
+        if !lo.is_nan() && clear(lo, b * t_end) {
+            b = mid;
+        } else {
+            a = mid;
+        }
+    }
+    if b < ends[last + 1] {
+        ends[last + 1] = b;
+        tb[last + 1] = b * t_end;
+        let ((s_lo, s_hi), (b_lo, b_hi)) = (at(ends[last]), at(b));
+        boxes[last] = Aabb::new(s_lo.min(b_lo) - grow, s_hi.max(b_hi) + grow);
+    }
     let jump = bs.jump.then_some(clear);
     Some(Cut { parts: capped_parts(&root, &boxes[..=last], (&ends, &tb), bs.below, jump) })
 }
@@ -426,8 +457,10 @@ mod tests {
         for x in [0.0, 3.0, 6.0, 40.0] {
             f = f.union(&sphere(0.5).translate(Vec3::new(x, 1.0, 0.0)));
         }
-        // and a small one the rays pass close by, soon after they leave the floor
+        // and small ones the rays pass close by, soon after they leave the floor
+        // and farther up
         f = f.union(&sphere(0.2).translate(Vec3::new(0.0, 0.9, 0.8)));
+        f = f.union(&sphere(0.2).translate(Vec3::new(3.4, 2.9, 0.8)));
         let tape = Arc::new(f.compile().unwrap());
         let (mut o, d, _) = fan(64, Vec3::new(1.0, 0.6, 0.0));
         let t = vec![10.0; o.len()];
@@ -517,22 +550,29 @@ mod tests {
     #[test]
     fn the_clear_tail_really_is_clear() {
         let tape = spheres();
-        let (o, d, t) = fan(64, Vec3::new(1.0, 0.4, 0.3));
-        let rays = Rays { origins: &o, dirs: &d, t_max: &t };
-        let c =
-            cut(&tape, &rays, &BundleSettings { first: 0.1, below: &|_| f32::INFINITY, jump: true }, &|lo, _| lo > 0.2)
-                .unwrap();
-        // densely sampled, the field past the stop stays above the test's bound
-        let mut full = BatchEval::new(&tape);
-        for i in 0..o.len() {
-            for k in 0..=256 {
-                let s = c.stop() + (1.0 - c.stop()) * k as f32 / 256.0;
-                let p = o[i] + d[i] * (s * t[i]);
-                let mut a = [0.0f32];
-                full.eval(&[p.x], &[p.y], &[p.z], &mut a);
-                assert!(a[0] > 0.2, "ray {i} at {s}: {}", a[0]);
+        let mut inside = 0;
+        for dir in [Vec3::X, Vec3::new(1.0, 0.3, -0.2), Vec3::new(1.0, 0.4, 0.3)] {
+            let (o, d, t) = fan(64, dir);
+            let rays = Rays { origins: &o, dirs: &d, t_max: &t };
+            let bs = BundleSettings { first: 0.1, below: &|_| f32::INFINITY, jump: true };
+            let c = cut(&tape, &rays, &bs, &|lo, _| lo > 0.4).unwrap();
+            // densely sampled, the field past the stop stays above the test's bound
+            let mut full = BatchEval::new(&tape);
+            for i in (0..o.len()).filter(|_| c.stop() < 1.0) {
+                for k in 0..=256 {
+                    let s = c.stop() + (1.0 - c.stop()) * k as f32 / 256.0;
+                    let p = o[i] + d[i] * (s * t[i]);
+                    let mut a = [0.0f32];
+                    full.eval(&[p.x], &[p.y], &[p.z], &mut a);
+                    assert!(a[0] > 0.4, "{dir}: ray {i} at {s}: {}", a[0]);
+                }
             }
+            // a stop strictly inside a segment was found by halving it
+            let t_end = t.iter().fold(0.0f32, |m, &x| m.max(x));
+            let k = (c.stop() * t_end / bs.first).log(GROWTH);
+            inside += (c.stop() < 1.0 && (k - k.round()).abs() > 1e-3) as u32;
         }
+        assert!(inside > 0, "no stop inside a segment");
     }
 
     #[test]
