@@ -182,13 +182,12 @@ pub(crate) fn cut(
     let scale = o_lo.abs().max(o_hi.abs()).max(e_lo.abs()).max(e_hi.abs()).max_element();
     let grow = Vec3::splat(1e-5 * (1.0 + scale));
     let at = |s: f32| (o_lo * (1.0 - s) + e_lo * s, o_hi * (1.0 - s) + e_hi * s);
-    let boxes: Vec<Aabb> = ends
-        .windows(2)
-        .map(|w| {
-            let ((a_lo, a_hi), (b_lo, b_hi)) = (at(w[0]), at(w[1]));
-            Aabb::new(a_lo.min(b_lo) - grow, a_hi.max(b_hi) + grow)
-        })
-        .collect();
+    // the box of every ray between the fractions `a` and `b` of its range
+    let seg_box = |a: f32, b: f32| {
+        let ((a_lo, a_hi), (b_lo, b_hi)) = (at(a), at(b));
+        Aabb::new(a_lo.min(b_lo) - grow, a_hi.max(b_hi) + grow)
+    };
+    let boxes: Vec<Aabb> = ends.windows(2).map(|w| seg_box(w[0], w[1])).collect();
     let tb: Vec<f32> = ends.iter().map(|s| s * t_end).collect();
     let search = Search { ends: &tb, boxes: &boxes, clear };
     // the last segment that is not clear, searched from the far end (a short tape
@@ -211,9 +210,7 @@ pub(crate) fn cut(
     let (mut a, mut b) = (ends[last], ends[last + 1]);
     for _ in 0..if root.len() < PRUNE_SEARCH { TAIL_BISECTIONS } else { 0 } {
         let mid = 0.5 * (a + b);
-        let ((m_lo, m_hi), (b_lo, b_hi)) = (at(mid), at(b));
-        let bx = Aabb::new(m_lo.min(b_lo) - grow, m_hi.max(b_hi) + grow);
-        let (lo, _) = bound(&root, &bx, false, f32::INFINITY);
+        let (lo, _) = bound(&root, &seg_box(mid, b), false, f32::INFINITY);
         if !lo.is_nan() && clear(lo, b * t_end) {
             b = mid;
         } else {
@@ -223,8 +220,7 @@ pub(crate) fn cut(
     if b < ends[last + 1] {
         ends[last + 1] = b;
         tb[last + 1] = b * t_end;
-        let ((s_lo, s_hi), (b_lo, b_hi)) = (at(ends[last]), at(b));
-        boxes[last] = Aabb::new(s_lo.min(b_lo) - grow, s_hi.max(b_hi) + grow);
+        boxes[last] = seg_box(ends[last], b);
     }
     let jump = bs.jump.then_some(clear);
     Some(Cut { parts: capped_parts(&root, &boxes[..=last], (&ends, &tb), bs.below, jump) })
