@@ -290,6 +290,32 @@ fn ambient_occlusion(
         .collect()
 }
 
+/// The bundle cut of reflection rays starting `first` off their surfaces (with
+/// `jump`, the rays may jump its clear parts), and each ray's range.
+fn reflection_cut(
+    full: &Arc<Tape>,
+    c: &Compiled,
+    rays: &[Ray<Vec3>],
+    first: f32,
+    jump: bool,
+) -> Option<(Cut, Vec<f32>)> {
+    let s = &c.scene.settings;
+    let inv_l = 1.0 / c.lipschitz.max(1e-6);
+    let (origins, dirs): (Vec<Vec3>, Vec<Vec3>) = rays.iter().map(|r| (r.origin, r.dir)).unzip();
+    let t_max: Vec<f32> = rays.iter().map(|r| r.t_max.min(s.march.max_distance)).collect();
+    let hit_eps = s.march.hit_epsilon;
+    // a reflection ray needs the field only below the hit threshold (its normals
+    // are taken afterwards, with a tape exact around its hits)
+    let below = |_: f32| hit_eps * c.lipschitz * 1.001;
+    bundle::cut(
+        full,
+        &Rays { origins: &origins, dirs: &dirs, t_max: &t_max },
+        &BundleSettings { first: 4.0 * first, below: &below, jump },
+        &|lo, _| lo * inv_l >= hit_eps * 1.001,
+    )
+    .map(|cut| (cut, t_max))
+}
+
 impl<'t> Shader<'t> {
     /// Fresh scratch for shading `c`, with the full tape for pruning secondary
     /// rays (`None`: they use the full tape throughout).
@@ -501,22 +527,11 @@ impl<'t> Shader<'t> {
         let relaxed = matches!(s.march.method, sdfray_march::Method::Relaxed { .. });
         // (nor jumps for fixed steps: they would move the hits off the step grid)
         let fixed = matches!(s.march.method, sdfray_march::Method::Fixed { .. });
-        let cut = self.prune.clone().filter(|_| !relaxed).and_then(|full| {
-            let inv_l = 1.0 / c.lipschitz.max(1e-6);
-            let (origins, dirs): (Vec<Vec3>, Vec<Vec3>) = rays.iter().map(|r| (r.origin, r.dir)).unzip();
-            let t_max: Vec<f32> = rays.iter().map(|r| r.t_max.min(s.march.max_distance)).collect();
-            let hit_eps = s.march.hit_epsilon;
-            // a reflection ray needs the field only below the hit threshold (its
-            // normals are taken afterwards, with a tape exact around its hits)
-            let below = |_: f32| hit_eps * c.lipschitz * 1.001;
-            bundle::cut(
-                &full,
-                &Rays { origins: &origins, dirs: &dirs, t_max: &t_max },
-                &BundleSettings { first: 4.0 * first, below: &below, jump: !fixed },
-                &|lo, _| lo * inv_l >= hit_eps * 1.001,
-            )
-            .map(|cut| (cut, t_max, full))
-        });
+        let cut = self
+            .prune
+            .clone()
+            .filter(|_| !relaxed)
+            .and_then(|full| reflection_cut(&full, c, rays, first, !fixed).map(|(cut, t_max)| (cut, t_max, full)));
         let Some((cut, t_max, full)) = cut else {
             self.marcher.march(rays, c.lipschitz, &s.march, &mut traces);
             self.stats.evals += traces.iter().map(|t| t.evals as u64).sum::<u64>();
@@ -613,14 +628,7 @@ mod tests {
         // (the pruned path ran: its normals come from it)
         assert!(normals.is_some());
         // and these rays have clear stretches they would jump if they could
-        let (origins, dirs): (Vec<Vec3>, Vec<Vec3>) = rays.iter().map(|r| (r.origin, r.dir)).unzip();
-        let t_max = vec![c.scene.settings.march.max_distance; rays.len()];
-        let eps = c.scene.settings.march.hit_epsilon;
-        let below = |_: f32| eps * c.lipschitz * 1.001;
-        let bs = BundleSettings { first: 0.04, below: &below, jump: true };
-        let inv_l = 1.0 / c.lipschitz;
-        let rs = Rays { origins: &origins, dirs: &dirs, t_max: &t_max };
-        let cut = bundle::cut(&Arc::new(c.tape.clone()), &rs, &bs, &|lo, _| lo * inv_l >= eps * 1.001).unwrap();
+        let (cut, _) = reflection_cut(&Arc::new(c.tape.clone()), &c, &rays, 0.01, true).unwrap();
         assert!(cut.parts.iter().any(|p| p.tape.is_none()), "no clear part to jump");
         assert!(plain.iter().filter(|t| t.outcome.is_hit()).count() > rays.len() / 2);
         for (k, (a, b)) in plain.iter().zip(&pruned).enumerate() {
