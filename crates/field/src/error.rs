@@ -60,6 +60,8 @@ pub(crate) fn check(
     if value.is_finite() && ok(value) {
         Ok(())
     } else {
+        // (an infinity or NaN breaks the finite part of every rule: say that one)
+        let rule = if value.is_finite() { rule } else { "finite" };
         Err(FieldError::BadParam { shape, param, rule, value: format!("{value}") })
     }
 }
@@ -93,7 +95,8 @@ pub(crate) fn positive3(shape: &'static str, param: &'static str, v: glam::Vec3)
     if v.is_finite() && v.min_element() > 0.0 {
         Ok(())
     } else {
-        Err(FieldError::BadParam { shape, param, rule: "positive in every component", value: format!("{v}") })
+        let rule = if v.is_finite() { "positive in every component" } else { "finite" };
+        Err(FieldError::BadParam { shape, param, rule, value: format!("{v}") })
     }
 }
 
@@ -102,7 +105,8 @@ pub(crate) fn positive2(shape: &'static str, param: &'static str, v: glam::Vec2)
     if v.is_finite() && v.min_element() > 0.0 {
         Ok(())
     } else {
-        Err(FieldError::BadParam { shape, param, rule: "positive in every component", value: format!("{v}") })
+        let rule = if v.is_finite() { "positive in every component" } else { "finite" };
+        Err(FieldError::BadParam { shape, param, rule, value: format!("{v}") })
     }
 }
 

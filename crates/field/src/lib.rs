@@ -47,6 +47,7 @@ mod gradient;
 mod interval;
 mod lower;
 pub mod math;
+mod multiversion;
 pub mod noise;
 mod noise_field;
 pub mod num;

@@ -1,45 +1,16 @@
 //! What the two packet marchers share: structure-of-arrays lane blocks (with a
 //! per-thread pool, so that short marches do not zero 256-lane arrays each
-//! time), multiversioned lane loops, and the sample-point pass.
+//! time), lane loops multiversioned by [`sdfray_field::multiversion`], and the
+//! sample-point pass.
 //!
 //! Rejected: one generic marcher over a "ray kind" trait (the two lane updates
 //! share nothing but their shape, and a trait object in the lane loop would
 //! stop it from vectorizing).
 
-use sdfray_field::LANES;
+use sdfray_field::{LANES, multiversion};
 
 /// One lane block's worth of `f32`s.
 pub(crate) type F = [f32; LANES];
-
-/// Define `$name` that runs `$inner` compiled for the widest instruction set the
-/// CPU has (the batch kernel's multiversioning): `$inner` is `#[inline(always)]`,
-/// so each `#[target_feature]` wrapper gets its own vectorized copy.
-macro_rules! multiversion {
-    ($vis:vis fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty => $inner:path) => {
-        $vis fn $name(level: sdfray_field::SimdLevel, $($arg: $ty),*) -> $ret {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-                unsafe fn wide($($arg: $ty),*) -> $ret {
-                    $inner($($arg),*)
-                }
-                #[target_feature(enable = "avx2,fma")]
-                unsafe fn avx2($($arg: $ty),*) -> $ret {
-                    $inner($($arg),*)
-                }
-                match level {
-                    // SAFETY: the level was detected on this CPU
-                    sdfray_field::SimdLevel::Avx512 => return unsafe { wide($($arg),*) },
-                    // SAFETY: as above
-                    sdfray_field::SimdLevel::Avx2 => return unsafe { avx2($($arg),*) },
-                    sdfray_field::SimdLevel::Baseline => {}
-                }
-            }
-            let _ = level;
-            $inner($($arg),*)
-        }
-    };
-}
 
 /// Define a lane block: `f32` and `u32` arrays, one entry per lane, and the live
 /// count `n`; with `copy_lane`, and `take`/`give` through a per-thread pool.

@@ -24,7 +24,7 @@ use crate::scalar::Ray;
 use crate::settings::{MarchSettings, Method};
 use crate::trace::{Outcome, Trace};
 use glam::Vec3;
-use sdfray_field::{BatchEval, LANES, Tape};
+use sdfray_field::{BatchEval, LANES, Tape, multiversion};
 
 /// Marches packets of rays through one tape; reuse one per thread.
 #[derive(Debug)]

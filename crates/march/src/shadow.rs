@@ -23,7 +23,7 @@
 
 use crate::lanes::F;
 use glam::Vec3;
-use sdfray_field::{BatchEval, LANES};
+use sdfray_field::{BatchEval, LANES, multiversion};
 
 /// How a shadow ray darkens.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -32,6 +32,7 @@ pub mod scenes;
 mod seeded;
 mod settings;
 mod shade;
+mod specular;
 
 pub use camera::{Camera, CameraRays, Projection};
 pub use encode::{Aov, aov_exr, beauty_exr, decode_png, display_rgb8, encode_exr, encode_png};

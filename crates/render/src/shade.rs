@@ -19,6 +19,7 @@ use crate::bundle::{self, BundleSettings, Cut, Rays};
 use crate::frame::Stats;
 use crate::light::{LightKind, Shadows};
 use crate::scene::Compiled;
+use crate::specular;
 use glam::Vec3;
 use sdfray_field::{Aabb, BatchEval, GradientMethod, Tape};
 use sdfray_march::{
@@ -425,6 +426,7 @@ impl<'t> Shader<'t> {
             .collect();
         // direct light: one shadow bundle per light, only for surfaces that face it
         let offset = (s.march.hit_epsilon * 10.0).max(s.normal_epsilon * 2.0);
+        let (mut pow, mut shin) = (Vec::with_capacity(nh), Vec::with_capacity(nh));
         for light in &c.scene.lights {
             let mut lit = Vec::with_capacity(nh);
             let (mut o, mut d, mut tm) = (Vec::with_capacity(nh), Vec::with_capacity(nh), Vec::with_capacity(nh));
@@ -464,20 +466,25 @@ impl<'t> Shader<'t> {
                 eps,
                 &mut self.stats,
             );
+            // Blinn-Phong: n·h toward the half vector (nothing facing away from it),
+            // raised to the shininess for the whole batch in one vectorized pass
+            pow.clear();
+            shin.clear();
+            for (k, &i) in lit.iter().enumerate() {
+                let h = (d[k] - hits.dir[i]).normalize_or_zero();
+                pow.push(hits.n[i].dot(h));
+                shin.push(shininess[i]);
+            }
+            specular::unit_powers(&mut pow, &shin);
             for (k, &i) in lit.iter().enumerate() {
                 // in full shadow the light adds exactly nothing
                 if sh[k] == 0.0 {
                     continue;
                 }
-                let n = hits.n[i];
-                let l = d[k];
-                let v = -hits.dir[i];
-                let ndl = n.dot(l).max(0.0);
+                let ndl = hits.n[i].dot(d[k]).max(0.0);
                 let rad = light.radiance(hits.p[i]) * sh[k];
-                // Lambert diffuse plus Blinn-Phong specular (nothing facing away from the half vector)
-                let h = (l + v).normalize_or_zero();
-                let ndh = n.dot(h);
-                let spec = if ndh > 0.0 { specular[i] * ndh.powf(shininess[i]) * ndl } else { 0.0 };
+                // Lambert diffuse plus the specular highlight
+                let spec = specular[i] * pow[k] * ndl;
                 col[i] += (albedo[i] * diffuse[i] * ndl + Vec3::splat(spec)) * rad;
             }
         }

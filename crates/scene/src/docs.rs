@@ -193,7 +193,7 @@ file.
 /// The reference page, in Markdown.
 pub fn markdown() -> String {
     let mut out = String::from(INTRO);
-    out.push_str("\n## Limits\n\nA script runs under limits that stop endless loops, endless recursion and absurd scenes. Each error names its limit; raise one with `--limit NAME=N` (on `render`, `check` and `probe`).\n\n| limit | default | bounds |\n|---|---|---|\n");
+    out.push_str("\n## Limits\n\nA script runs under limits that stop endless loops, endless recursion and absurd scenes. Each error names its limit; raise one with `--limit NAME=N` (on `render`, `check`, `probe`, `figure --scene-file` and `serve`).\n\n| limit | default | bounds |\n|---|---|---|\n");
     let l = Limits::default();
     for lim in Limit::ALL {
         let _ = writeln!(out, "| `{}` | {} | {} |", lim.name(), l.get(lim), lim.about());

@@ -77,16 +77,29 @@ impl SceneError {
     }
 }
 
+/// The most characters of the source line an error shows.
+const EXCERPT: usize = 120;
+
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}: {}", self.location(), self.message)?;
         if let Some(src) = &self.source_line {
             let num = self.line.to_string();
             let pad = " ".repeat(num.len());
+            // a long line is cut to a window around the caret, marked by ellipses
+            let chars: Vec<char> = src.chars().collect();
+            let at = self.col.saturating_sub(1).min(chars.len());
+            let from = at.saturating_sub(EXCERPT / 2);
+            let to = (from + EXCERPT).min(chars.len());
+            let (open, close) = (if from > 0 { "…" } else { "" }, if to < chars.len() { "…" } else { "" });
+            let shown: String = chars[from..to].iter().collect();
             // keep tabs so that the caret lines up under the same characters
-            let lead: String =
-                src.chars().take(self.col.saturating_sub(1)).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
-            write!(f, "\n {num} | {src}\n {pad} | {lead}^")?;
+            let lead: String = open
+                .chars()
+                .chain(chars[from..at].iter().copied())
+                .map(|c| if c == '\t' { '\t' } else { ' ' })
+                .collect();
+            write!(f, "\n {num} | {open}{shown}{close}\n {pad} | {lead}^")?;
         }
         Ok(())
     }

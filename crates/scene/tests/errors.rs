@@ -80,7 +80,15 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ("let n = 1 + 2;\nn", 2, 1, Arguments, "the script must end with a shape, a scene or a figure, got an integer"),
     // invalid values
     ("let s = sphere(-1.0);", 1, 9, Value, "sphere: r must be positive, got -1"),
-    ("sphere(0.0 / 0.0)", 1, 1, Value, "sphere: r must be positive, got NaN"),
+    ("sphere(0.0 / 0.0)", 1, 1, Value, "sphere: r must be finite, got NaN"),
+    (
+        "sphere(1.0 / 0.0)",
+        1,
+        1,
+        Value,
+        "sphere: r must be finite, got inf (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)",
+    ),
+    ("box3(vec3(1.0, 1.0 / 0.0, 1.0))", 1, 1, Value, "box3: b must be finite, got [1, inf, 1]"),
     ("box3([1, 1, 1]).scale(0)", 1, 17, Value, "scale: s must be positive, got 0"),
     ("sphere(1).scale_xyz([1, 0, 1])", 1, 11, Value, "scale_xyz: s must be positive in every component, got [1, 0, 1]"),
     ("menger(-1)", 1, 1, Value, "menger: iterations must be a whole number from 0 to 4294967295, got -1"),
@@ -189,6 +197,24 @@ fn a_diagnostic_shows_the_line_and_a_caret() {
         e.to_string(),
         "bad.rhai:1:10: sphere: r must be positive, got -1\n 1 | \tlet b = sphere(-1.0);\n   | \t        ^"
     );
+}
+
+#[test]
+fn a_long_line_is_cut_to_a_window_around_the_caret() {
+    // a bad call between two long arrays, all on one line
+    let nums: Vec<String> = (0..300).map(|i| i.to_string()).collect();
+    let src = format!("let xs = [{}]; let b = sphere(-1.0); let ys = [{}]; b", nums.join(", "), nums.join(", "));
+    let e = run(&src, Limits::default());
+    let text = e.to_string();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 3, "{text}");
+    // the excerpt is bounded and marked cut at both ends
+    assert!(lines[1].chars().count() < 140, "{}", lines[1]);
+    assert!(lines[1].starts_with(" 1 | …") && lines[1].ends_with('…'), "{}", lines[1]);
+    // and the caret still points at the bad call
+    let caret = lines[2].chars().count() - 1;
+    let under: String = lines[1].chars().skip(caret).take(12).collect();
+    assert_eq!(under, "sphere(-1.0)", "{text}");
 }
 
 #[test]

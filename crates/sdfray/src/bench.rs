@@ -56,7 +56,10 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let pool = pool(a.threads)?;
     let mut rows = Vec::new();
     for name in &names {
-        let scene = scenes::by_name(name).with_context(|| format!("unknown scene {name:?}"))?;
+        let scene = scenes::by_name(name).with_context(|| {
+            let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();
+            format!("unknown scene {name:?} (expected one of: {}, or blobs-N)", names.join(", "))
+        })?;
         // primary rays only: the marchers are what is compared
         let prune = a.prune == crate::cli::Toggle::On;
         let o = RenderOptions { mode: Mode::Depth, prune, ..RenderOptions::new(w, h) };
@@ -120,6 +123,9 @@ pub fn run(a: &BenchArgs) -> Result<()> {
 fn cull_suite(a: &BenchArgs) -> Result<()> {
     let (w, h) = parse_size(&a.size)?;
     if let Some(p) = &a.plot {
+        if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
+            anyhow::bail!("the plot is SVG: --plot must end in .svg, got {}", p.display());
+        }
         crate::output::check_output(p, &[])?;
     }
     let pool = pool(a.threads)?;

@@ -112,6 +112,9 @@ pub struct FigureArgs {
     /// Draw the 2D scene of a scene file (.rhai) instead of the built-in one.
     #[arg(long, value_name = "FILE")]
     pub scene_file: Option<std::path::PathBuf>,
+    /// Raise a limit of the scene file's script: NAME=N (see `sdfray check --help`).
+    #[arg(long = "limit", value_name = "NAME=N")]
+    pub limit: Vec<String>,
 }
 
 /// Parse `N` comma-separated numbers.
@@ -146,11 +149,15 @@ pub fn options(a: &FigureArgs) -> Result<FigureOptions> {
     let mut scene = scene_from_flags(a);
     // a 2D scene file: its field, and its view unless --view says otherwise
     let mut file_view = None;
+    if a.scene_file.is_none() && !a.limit.is_empty() {
+        bail!("--limit needs --scene-file (it bounds the script)");
+    }
     if let Some(path) = &a.scene_file {
         if scene.is_some() {
             bail!("give --scene-file or shape flags (--circle, --box, --ground), not both");
         }
-        let fig = sdfray_scene::load_2d(path, &sdfray_scene::Options::default()).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let opts = crate::scene_cmd::options(&a.limit)?;
+        let fig = sdfray_scene::load_2d(path, &opts).map_err(|e| anyhow::anyhow!("{e}"))?;
         file_view = fig.view.map(|v| {
             let half = Vec2::splat(v.height * 0.5);
             Rect::new(v.center - half, v.center + half)
@@ -208,10 +215,14 @@ pub fn run(a: &FigureArgs) -> Result<()> {
     if a.max_steps.is_some_and(|n| n > MAX_FIGURE_STEPS) {
         bail!("figures draw every sample: --max-steps must be at most {MAX_FIGURE_STEPS}");
     }
-    let png_path = a.output.with_extension("png");
-    if a.png && png_path == a.output {
-        bail!("with --png the output must be the .svg file, got {}", a.output.display());
+    // figures are SVG (with --png, a PNG beside it)
+    if !a.output.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
+        bail!(
+            "a figure is written as SVG: the output must end in .svg (add --png for a PNG beside it), got {}",
+            a.output.display()
+        );
     }
+    let png_path = a.output.with_extension("png");
     // the scene file is an input: never written over
     let inputs: Vec<std::path::PathBuf> = a.scene_file.iter().cloned().collect();
     check_output(&a.output, &inputs)?;

@@ -64,7 +64,8 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
         let name = path.file_name().context("output path has no file name")?.to_string_lossy().into_owned();
         let tmp = dir_of(path).join(format!(".{name}.{}.tmp", std::process::id()));
         let written = (|| -> Result<()> {
-            let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+            // (named by the output: the temporary file is ours, not the user's)
+            let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot write {}", path.display()))?;
             temps.push(tmp.clone());
             f.write_all(bytes).with_context(|| format!("cannot write {}", path.display()))?;
             f.sync_all().ok();

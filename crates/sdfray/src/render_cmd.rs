@@ -185,6 +185,9 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
             }
         }
         None => {
+            if !a.limit.is_empty() {
+                bail!("--limit needs a scene file (it bounds the script): sdfray render --limit NAME=N scene.rhai");
+            }
             let name = a.scene.clone().unwrap_or_else(|| "showcase".into());
             let scene = scenes::by_name(&name).with_context(|| {
                 let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();

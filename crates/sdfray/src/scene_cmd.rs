@@ -305,7 +305,8 @@ pub fn render_figure(a: &RenderArgs, fig: &Figure, name: &str, size: (u32, u32),
     ];
     let given: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
     if !given.is_empty() {
-        bail!("a 2D scene is drawn as a distance picture: {} only apply to 3D scenes", given.join(", "));
+        let verb = if given.len() == 1 { "applies" } else { "apply" };
+        bail!("a 2D scene is drawn as a distance picture: {} only {verb} to 3D scenes", given.join(", "));
     }
     let started = Instant::now();
     let png = sdfray_render::encode_png(w, h, &picture_2d(fig, w, h)?)?;
@@ -322,10 +323,11 @@ pub fn render_figure(a: &RenderArgs, fig: &Figure, name: &str, size: (u32, u32),
     Ok(())
 }
 
-type Stamp = Vec<Option<(SystemTime, u64)>>;
+/// A file's modification time and length (`None`: it cannot be read).
+type Stamp = Option<(SystemTime, u64)>;
 
-fn stamps(files: &[PathBuf]) -> Stamp {
-    files.iter().map(|f| std::fs::metadata(f).ok().and_then(|m| Some((m.modified().ok()?, m.len())))).collect()
+fn stamp(file: &Path) -> Stamp {
+    std::fs::metadata(file).ok().and_then(|m| Some((m.modified().ok()?, m.len())))
 }
 
 fn error_line(e: &anyhow::Error) -> String {
@@ -342,6 +344,9 @@ fn error_line(e: &anyhow::Error) -> String {
 pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>) -> Result<()> {
     let mut watched = vec![file.to_path_buf()];
     loop {
+        // stamped before the render reads them, so that a save during the render
+        // is a change too (and starts the next one at once)
+        let read_from: Vec<(PathBuf, Stamp)> = watched.iter().map(|f| (f.clone(), stamp(f))).collect();
         let mut files = Vec::new();
         let started = Instant::now();
         match once(&mut files) {
@@ -367,9 +372,44 @@ pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>)
             }
             Err(e) => return Err(e),
         }
-        let before = stamps(&watched);
-        while stamps(&watched) == before {
+        // (a file this render read first is stamped now)
+        let before: Vec<Stamp> = watched
+            .iter()
+            .map(|f| read_from.iter().find(|(g, _)| g == f).map_or_else(|| stamp(f), |(_, s)| *s))
+            .collect();
+        while watched.iter().map(|f| stamp(f)).collect::<Vec<_>>() == before {
             std::thread::sleep(Duration::from_millis(200));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_save_during_the_render_starts_the_next_one() {
+        let dir = std::env::temp_dir().join(format!("sdfray-watch-race-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("scene.rhai");
+        std::fs::write(&file, "scene(sphere(1.0))").unwrap();
+        let (done, finished) = std::sync::mpsc::channel();
+        let watched = file.clone();
+        std::thread::spawn(move || {
+            let mut calls = 0;
+            let r = watch(&watched, |_| {
+                calls += 1;
+                if calls == 1 {
+                    // the user saves while the first render runs
+                    std::fs::write(&watched, "scene(sphere(2.0) | sphere(0.5))").unwrap();
+                    return Ok(());
+                }
+                bail!("second render")
+            });
+            done.send(r.map_err(|e| e.to_string())).unwrap();
+        });
+        let r = finished.recv_timeout(Duration::from_secs(20)).expect("the save during the render went unnoticed");
+        assert_eq!(r, Err("second render".to_string()));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -169,6 +169,10 @@ fn bad_flags_are_one_line_errors() {
     assert!(fails(&["scene", "--spread", "-5"], &out).contains("spread"));
     assert!(fails(&["normal", "--probe-eps", "-0.1"], &out).contains("probe offset"));
     assert!(fails(&["stepping", "--png"], &dir.join("f.png")).contains(".svg"));
+    // a figure is SVG whatever the output's name says
+    assert!(fails(&["stepping"], &dir.join("f.png")).contains("must end in .svg"));
+    assert!(fails(&["stepping"], &dir.join("f.txt")).contains("must end in .svg"));
+    assert!(fails(&["stepping", "--limit", "operations=10"], &out).contains("--limit needs --scene-file"));
     assert!(fails(&["stepping"], &dir.join("missing/f.svg")).contains("does not exist"));
     assert!(dir.files().is_empty(), "a failed figure writes nothing: {:?}", dir.files());
     // flags that do not parse are clap's usage errors: exit 2, `error: …` first
@@ -235,6 +239,21 @@ fn a_2d_scene_file_draws_in_every_figure() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("broken.rhai:"), "{o:?}");
     fails(&["field", "--scene-file", s, "--circle", "0,0,1"], &dir.join("z.svg"));
+}
+
+#[test]
+fn limit_bounds_the_scene_file_s_script() {
+    let dir = TempDir::new("limit");
+    let script = dir.join("loop.rhai");
+    std::fs::write(&script, "let r = 0.0;\nfor i in 0..2000 { r += 0.0001; }\nfigure(circle(0.5 + r))\n").unwrap();
+    let s = script.to_str().unwrap();
+    // the hint names a flag that figure has, and raising it lets the script finish
+    let o = figure(&["field", "--scene-file", s, "--limit", "operations=500"], &dir.join("a.svg"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("raise the limit with --limit operations=N"), "{err}");
+    ok(&["field", "--scene-file", s, "--limit", "operations=100000"], &dir.join("b.svg"));
+    assert!(fails(&["field", "--scene-file", s, "--limit", "nope=1"], &dir.join("c.svg")).contains("unknown limit"));
 }
 
 #[test]

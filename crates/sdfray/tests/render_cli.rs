@@ -724,6 +724,13 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
 #[test]
 fn scene_file_mistakes_get_a_hint() {
     let dir = TempDir::new("hints");
+    // a limit bounds a script: a standard scene has none to bound
+    assert!(
+        fails(&dir, &["render", "--scene", "sphere", "--limit", "operations=5"]).contains("--limit needs a scene file")
+    );
+    // the cull suite's plot is SVG
+    assert!(fails(&dir, &["bench", "--cull", "--plot", "p.png"]).contains("--plot must end in .svg"));
+    assert!(fails(&dir, &["bench", "--scenes", "nope"]).contains("expected one of: sphere, showcase"));
     std::fs::write(dir.join("big.rhai"), "scene(sphere(1e300))").unwrap();
     std::fs::write(dir.join("flat.rhai"), "circle(1.0)").unwrap();
     // a literal past f32's range reads as inf: say why

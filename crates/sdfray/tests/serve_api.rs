@@ -987,6 +987,15 @@ fn the_command_line() {
     assert!(err.contains("warning: listening on 0.0.0.0"), "{err}");
     let quiet = Server::start(&[]);
     assert_eq!(std::fs::read_to_string(&quiet.stderr).unwrap(), "");
+    // --limit bounds every script the explorer runs, as the hint in its errors says
+    let looping = "let r = 0.0;\nfor i in 0..2000 { r += 0.0001; }\nsphere(1.0 + r)";
+    let body = json!({ "script": looping, "width": 8, "height": 8 });
+    let tight = Server::start(&["--limit", "operations=500"]);
+    assert_status(&tight.post("/api/render", &body), 422, "raise the limit with --limit operations=N");
+    assert_eq!(quiet.post("/api/render", &body).status, 200);
+    let o = run(&["--limit", "nope=1", "--port", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown limit"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

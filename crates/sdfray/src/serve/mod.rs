@@ -46,6 +46,18 @@ pub struct ServeArgs {
     /// Seconds a render may wait for a free render slot before it is refused (for tests).
     #[arg(long, hide = true, value_name = "S", default_value_t = api::RENDER_QUEUE_SECONDS)]
     pub queue_timeout: u64,
+    /// Raise a limit of every script the explorer runs: NAME=N (see `sdfray check --help`).
+    #[arg(long = "limit", value_name = "NAME=N")]
+    pub limit: Vec<String>,
+}
+
+/// The limits every script runs under, from `--limit` (set once, at start).
+static LIMITS: std::sync::OnceLock<sdfray_scene::Limits> = std::sync::OnceLock::new();
+
+/// The options every script the explorer runs is loaded with (`print` dropped:
+/// nothing would read it).
+pub(crate) fn script_options() -> sdfray_scene::Options {
+    sdfray_scene::Options { limits: LIMITS.get().cloned().unwrap_or_default(), on_print: None }
 }
 
 /// What every request shares.
@@ -62,6 +74,9 @@ pub struct AppState {
 
 /// Run the explorer until Ctrl-C or SIGTERM.
 pub fn run(args: &ServeArgs) -> Result<()> {
+    let mut limits = sdfray_scene::Limits::default();
+    limits.apply_all(&args.limit).map_err(anyhow::Error::msg)?;
+    let _ = LIMITS.set(limits);
     let (served, start_scene) = match &args.scene {
         None => (None, None),
         Some(s) if Path::new(s).exists() => (Some(Arc::new(source::Served::open(Path::new(s))?)), None),

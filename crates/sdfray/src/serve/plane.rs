@@ -91,8 +91,8 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
         })?;
         (f.1(), None)
     } else if let Some(src) = &spec.script {
-        let loaded = sdfray_scene::load_str("scene.rhai", src, &sdfray_scene::Options::default())
-            .map_err(|e| ApiError::scene(&e))?;
+        let loaded =
+            sdfray_scene::load_str("scene.rhai", src, &super::script_options()).map_err(|e| ApiError::scene(&e))?;
         match loaded.figure() {
             Some(fig) => (fig.field.clone(), fig.view.map(|v| (v.center, v.height))),
             None => {

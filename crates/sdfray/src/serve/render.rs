@@ -201,7 +201,7 @@ impl Renderer {
         }
         let scene = match (&req.script, &req.scene) {
             (Some(src), _) => {
-                let loaded = sdfray_scene::load_str("scene.rhai", src, &sdfray_scene::Options::default())
+                let loaded = sdfray_scene::load_str("scene.rhai", src, &super::script_options())
                     .map_err(|e| ApiError::scene(&e))?;
                 match loaded.content {
                     sdfray_scene::Content::Scene(s) => *s,

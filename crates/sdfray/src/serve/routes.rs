@@ -119,7 +119,7 @@ async fn info(State(s): St) -> Response {
             let text = snap.text.clone();
             let kind = tokio::task::spawn_blocking(move || match text {
                 None => "unreadable",
-                Some(t) => match sdfray_scene::load_str("scene.rhai", &t, &sdfray_scene::Options::default()) {
+                Some(t) => match sdfray_scene::load_str("scene.rhai", &t, &super::script_options()) {
                     Ok(l) if l.figure().is_some() => "figure",
                     Ok(_) => "scene",
                     Err(_) => "error",
