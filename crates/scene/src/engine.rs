@@ -152,7 +152,7 @@ fn register_types(e: &mut Engine) {
 }
 
 /// A sandboxed engine with every binding, for one run with `state`.
-pub(crate) fn build(state: Arc<State>, on_print: Option<PrintFn>) -> Engine {
+pub(crate) fn build(state: Arc<State>, on_print: Option<PrintFn>, memory: Option<crate::MemoryProbe>) -> Engine {
     let mut e = Engine::new();
     e.set_module_resolver(Resolver { state: state.clone() });
     e.disable_symbol("eval");
@@ -163,6 +163,12 @@ pub(crate) fn build(state: Arc<State>, on_print: Option<PrintFn>) -> Engine {
     e.set_max_string_size(l.string_size.max(1));
     e.set_max_array_size(l.array_size.max(1));
     e.set_max_map_size(l.map_size.max(1));
+    // what the script holds, checked at every operation: Rhai bounds each string,
+    // array and map, but not a map or array filled by index with big values
+    if let Some(held) = memory {
+        let (base, cap) = (held(), (l.memory as i64).saturating_mul(1 << 20));
+        e.on_progress(move |_| (held().saturating_sub(base) > cap).then_some(Dynamic::UNIT));
+    }
     e.set_strict_variables(true);
     e.set_fail_on_invalid_map_property(true);
     match on_print {

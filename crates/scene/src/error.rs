@@ -312,6 +312,8 @@ impl ErrCtx<'_> {
             E::ErrorModuleNotFound(m, _) => (ErrorKind::Import, format!("cannot import \"{m}\": no such file")),
             E::ErrorTooManyOperations(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::Operations)),
             E::ErrorStackOverflow(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::CallLevels)),
+            // (only the memory probe terminates a script)
+            E::ErrorTerminated(..) => (ErrorKind::Limit, self.limits.exceeded(Limit::Memory)),
             E::ErrorDataTooLarge(what, _) => {
                 let l = if what.contains("rray") {
                     Limit::ArraySize

@@ -67,11 +67,23 @@ pub struct Options {
     pub limits: Limits,
     /// Where `print` and `debug` output goes (dropped when `None`).
     pub on_print: Option<PrintFn>,
+    /// The bytes the calling thread holds now (allocated less freed), for the
+    /// [`Limits::memory`] limit; `None`: memory is not bounded. The script runs
+    /// on the calling thread, so a counting global allocator with a per-thread
+    /// count (as the `sdfray` binary has) measures exactly what it holds.
+    pub memory: Option<MemoryProbe>,
 }
+
+/// How many bytes the calling thread holds now: see [`Options::memory`].
+pub type MemoryProbe = Arc<dyn Fn() -> i64 + Send + Sync>;
 
 impl std::fmt::Debug for Options {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Options").field("limits", &self.limits).field("on_print", &self.on_print.is_some()).finish()
+        f.debug_struct("Options")
+            .field("limits", &self.limits)
+            .field("on_print", &self.on_print.is_some())
+            .field("memory", &self.memory.is_some())
+            .finish()
     }
 }
 
@@ -240,7 +252,7 @@ pub fn load_str(name: &str, source: &str, opts: &Options) -> Result<Loaded, Scen
 pub fn run_snippet(source: &str) -> Result<String, SceneError> {
     let state = Arc::new(State::new(Limits::default(), None));
     state.add_source("snippet".into(), PathBuf::new(), source.to_string());
-    let engine = engine::build(state.clone(), None);
+    let engine = engine::build(state.clone(), None, None);
     let ast = compile(&engine, &state, "snippet", source)?;
     let v = engine.eval_ast::<Dynamic>(&ast).map_err(|e| errors(&state, "snippet").eval(&e))?;
     Ok(engine.map_type_name(v.type_name()).to_string())
@@ -311,7 +323,7 @@ fn run(
         }
         None => lock(&state.sources).push((name.to_string(), source.to_string())),
     }
-    let engine = engine::build(state.clone(), opts.on_print.clone());
+    let engine = engine::build(state.clone(), opts.on_print.clone(), opts.memory.clone());
     let ast = compile(&engine, &state, name, source)?;
     // the engine never panics on bad input as far as we know; if it does, a
     // diagnostic is still better than a backtrace

@@ -31,6 +31,9 @@ pub struct Limits {
     pub map_size: usize,
     /// Most nodes any one shape may have.
     pub nodes: usize,
+    /// Most memory the script may hold at once, in MiB (enforced only when the
+    /// run has a [`crate::Options::memory`] probe, as the CLI's runs do).
+    pub memory: usize,
 }
 
 impl Default for Limits {
@@ -43,6 +46,7 @@ impl Default for Limits {
             array_size: 50_000,
             map_size: 10_000,
             nodes: 200_000,
+            memory: 1024,
         }
     }
 }
@@ -64,11 +68,13 @@ pub enum Limit {
     MapSize,
     /// [`Limits::nodes`].
     Nodes,
+    /// [`Limits::memory`].
+    Memory,
 }
 
 impl Limit {
     /// Every limit, in documentation order.
-    pub const ALL: [Limit; 7] = [
+    pub const ALL: [Limit; 8] = [
         Limit::Operations,
         Limit::CallLevels,
         Limit::ExprDepth,
@@ -76,6 +82,7 @@ impl Limit {
         Limit::ArraySize,
         Limit::MapSize,
         Limit::Nodes,
+        Limit::Memory,
     ];
 
     /// The name used by `--limit NAME=N`.
@@ -88,6 +95,7 @@ impl Limit {
             Limit::ArraySize => "array_size",
             Limit::MapSize => "map_size",
             Limit::Nodes => "nodes",
+            Limit::Memory => "memory",
         }
     }
 
@@ -101,6 +109,7 @@ impl Limit {
             Limit::ArraySize => "elements in one array",
             Limit::MapSize => "entries in one object map",
             Limit::Nodes => "nodes in one shape (stops absurd scenes)",
+            Limit::Memory => "MiB of memory the script holds at once (the other size limits bound one value each)",
         }
     }
 
@@ -127,6 +136,7 @@ impl Limits {
             Limit::ArraySize => self.array_size as u64,
             Limit::MapSize => self.map_size as u64,
             Limit::Nodes => self.nodes as u64,
+            Limit::Memory => self.memory as u64,
         }
     }
 
@@ -171,6 +181,7 @@ impl Limits {
             Limit::ArraySize => self.array_size = v_usize,
             Limit::MapSize => self.map_size = v_usize,
             Limit::Nodes => self.nodes = v_usize,
+            Limit::Memory => self.memory = v_usize,
         }
         Ok(())
     }
@@ -191,6 +202,7 @@ impl Limits {
             Limit::ArraySize => format!("an array grew longer than {n} elements"),
             Limit::MapSize => format!("an object map grew larger than {n} entries"),
             Limit::Nodes => format!("a shape has more than {n} nodes"),
+            Limit::Memory => format!("the script holds more than {n} MiB of memory"),
         };
         let at_most = matches!(l, Limit::CallLevels | Limit::ExprDepth) && n >= MAX_DEPTH_LIMIT as u64;
         if at_most {

@@ -200,6 +200,32 @@ fn a_diagnostic_shows_the_line_and_a_caret() {
 }
 
 #[test]
+fn the_memory_limit_stops_a_script_that_holds_too_much() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicI64, Ordering};
+    // a probe that sees 1 MiB more at every operation
+    let seen = Arc::new(AtomicI64::new(0));
+    let grows = seen.clone();
+    let probe: sdfray_scene::MemoryProbe = Arc::new(move || grows.fetch_add(1 << 20, Ordering::Relaxed));
+    let src = "let m = #{};\nfor i in 0..1000 { m[`k${i}`] = i; }\nsphere(1.0)";
+    let limits = Limits { memory: 64, ..Limits::default() };
+    let opts = Options { limits, memory: Some(probe.clone()), ..Options::default() };
+    let e = load_str("big.rhai", src, &opts).unwrap_err();
+    assert_eq!(e.kind, Limit, "{e}");
+    assert_eq!(e.message, "the script holds more than 64 MiB of memory; raise the limit with --limit memory=N");
+    // it stopped soon after 64 MiB, not at the end
+    assert!(seen.load(Ordering::Relaxed) < 80 << 20);
+    // a probe that sees nothing new lets it run; and without a probe there is no bound
+    let flat: sdfray_scene::MemoryProbe = Arc::new(|| 5 << 30);
+    let opts = Options { limits: Limits { memory: 64, ..Limits::default() }, memory: Some(flat), ..Options::default() };
+    assert!(load_str("big.rhai", src, &opts).is_ok());
+    assert!(
+        load_str("big.rhai", src, &Options { limits: Limits { memory: 1, ..Limits::default() }, ..Options::default() })
+            .is_ok()
+    );
+}
+
+#[test]
 fn a_long_line_is_cut_to_a_window_around_the_caret() {
     // a bad call between two long arrays, all on one line
     let nums: Vec<String> = (0..300).map(|i| i.to_string()).collect();
@@ -275,12 +301,12 @@ fn unknown_limits_are_rejected_with_a_suggestion() {
     let mut l = Limits::default();
     assert_eq!(
         l.apply("operation=5").unwrap_err(),
-        "unknown limit `operation` (did you mean `operations`?) (limits: operations, call_levels, expr_depth, string_size, array_size, map_size, nodes)"
+        "unknown limit `operation` (did you mean `operations`?) (limits: operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory)"
     );
     assert_eq!(l.apply("nodes=-3").unwrap_err(), "--limit nodes needs a positive whole number, got \"-3\"");
     assert_eq!(
         l.apply("nodes").unwrap_err(),
-        "--limit needs NAME=N, got \"nodes\" (limits: operations, call_levels, expr_depth, string_size, array_size, map_size, nodes)"
+        "--limit needs NAME=N, got \"nodes\" (limits: operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory)"
     );
 }
 

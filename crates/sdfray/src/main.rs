@@ -3,6 +3,7 @@
 
 mod bench;
 mod cli;
+mod counting;
 mod figure_cmd;
 mod output;
 mod render_cmd;
@@ -11,6 +12,9 @@ mod serve;
 
 use clap::Parser;
 use std::process::ExitCode;
+
+#[global_allocator]
+static ALLOC: counting::Counting = counting::Counting;
 
 /// Let a closed stdout end the process quietly (`sdfray check x.rhai | head -0`), as
 /// for any Unix tool, instead of `println!` panicking on the broken pipe. Not for

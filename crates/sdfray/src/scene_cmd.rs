@@ -26,7 +26,7 @@ pub struct CheckArgs {
     /// The scene file.
     #[arg(value_name = "SCENE.rhai")]
     pub file: PathBuf,
-    /// Raise a script limit: NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes).
+    /// Raise a script limit: NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory).
     #[arg(long = "limit", value_name = "NAME=N")]
     pub limit: Vec<String>,
 }
@@ -50,7 +50,11 @@ pub struct ProbeArgs {
 
 /// Load options: the limits from `--limit`, `print` to stderr.
 pub fn options(limits: &[String]) -> Result<Options> {
-    let mut o = Options { on_print: Some(Arc::new(|s: &str| eprintln!("{s}"))), ..Options::default() };
+    let mut o = Options {
+        on_print: Some(Arc::new(|s: &str| eprintln!("{s}"))),
+        memory: Some(Arc::new(crate::counting::held)),
+        ..Options::default()
+    };
     o.limits.apply_all(limits).map_err(anyhow::Error::msg)?;
     Ok(o)
 }

@@ -99,6 +99,30 @@ fn limits_are_raised_from_the_command_line() {
 }
 
 #[test]
+fn a_script_that_fills_a_map_with_big_values_stops_at_the_memory_limit() {
+    let dir = folder("memory");
+    let file = dir.join("hoard.rhai");
+    // every value is under the string limit and the map under its entry limit, but
+    // together they would hold 2.6 GB
+    let hoard = "let s = \"x\";\nfor i in 0..19 { s += s; }\nlet m = #{};\nfor i in 0..5000 { m[`k${i}`] = s + i; }\nsphere(1.0)";
+    std::fs::write(&file, hoard).unwrap();
+    let f = file.display().to_string();
+    let o = run(&["check", &f, "--limit", "memory=64"]);
+    no_panic(&o);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(err.contains("hoard.rhai:4:"), "{err}");
+    assert!(
+        err.contains("the script holds more than 64 MiB of memory; raise the limit with --limit memory=N"),
+        "{err}"
+    );
+    // a script that holds little is not affected
+    std::fs::write(&file, "let m = #{};\nfor i in 0..5000 { m[`k${i}`] = i; }\nsphere(1.0)").unwrap();
+    let o = run(&["check", &f, "--limit", "memory=64"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+}
+
+#[test]
 fn probe_reports_distance_gradient_and_material() {
     let o = run(&["probe", &example("sphere.rhai"), "0", "3", "0"]);
     no_panic(&o);

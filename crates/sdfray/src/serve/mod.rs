@@ -57,7 +57,11 @@ static LIMITS: std::sync::OnceLock<sdfray_scene::Limits> = std::sync::OnceLock::
 /// The options every script the explorer runs is loaded with (`print` dropped:
 /// nothing would read it).
 pub(crate) fn script_options() -> sdfray_scene::Options {
-    sdfray_scene::Options { limits: LIMITS.get().cloned().unwrap_or_default(), on_print: None }
+    sdfray_scene::Options {
+        limits: LIMITS.get().cloned().unwrap_or_default(),
+        on_print: None,
+        memory: Some(Arc::new(crate::counting::held)),
+    }
 }
 
 /// What every request shares.
