@@ -242,9 +242,14 @@ impl Call<'_> {
     /// A whole number that fits a `u32` (seeds, counts, iterations).
     pub fn u32(&self, i: usize, param: &str) -> Result<u32, Fault> {
         let v = self.i(i)?;
+        // (the shape's own range, often narrower, is checked with the value)
         u32::try_from(v).map_err(|_| Fault {
             kind: ErrorKind::Value,
-            message: format!("{}: {param} must be a whole number from 0 to {}, got {v}", self.name, u32::MAX),
+            message: if v < 0 {
+                format!("{}: {param} must not be negative, got {v}", self.name)
+            } else {
+                format!("{}: {param} must be at most {}, got {v}", self.name, u32::MAX)
+            },
         })
     }
 
