@@ -377,7 +377,12 @@ fn primary<'t>(
                 for i in pixel_rays(px, py) {
                     if live(i) {
                         idx.push(i);
-                        seg.push(Ray { t_min: t_cur[i].max(cell.ta), t_max: cell.tb, ..rays[i] });
+                        // (the whole ray copied, then its range set: built field by field,
+                        // it went through the stack in pieces that stalled store forwarding,
+                        // two fifths of this function's time)
+                        seg.push(rays[i]);
+                        let r = seg.last_mut().expect("just pushed");
+                        (r.t_min, r.t_max) = (t_cur[i].max(cell.ta), cell.tb);
                     }
                 }
             }
