@@ -139,7 +139,7 @@ impl<'t> PacketMarcher<'t> {
                 sample_points!(level, ln, xs, ys, zs, w);
             }
             // evaluate the block once
-            let ds = *self.eval.run_block(w);
+            let ds = self.eval.run_block(w);
             // advance all lanes at once (the RayState rule, vectorized)
             let any_done = match end {
                 End::Overshoot => advance_mv(level, &mut ln, &ds, inv_l, s, w),

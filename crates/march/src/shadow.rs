@@ -181,7 +181,7 @@ pub fn march_shadows(
             let (xs, ys, zs) = eval.block_inputs();
             sample_points!(level, ln, xs, ys, zs, w);
         }
-        let ds = *eval.run_block(w);
+        let ds = eval.run_block(w);
         evals += n as u64;
         // take every lane's sample at once
         let any = if pause.clamp {

@@ -176,17 +176,17 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
     for (tile, st) in results {
         f.stats.add(&st);
         let Some(t) = tile else { return Err(RenderError::Cancelled) };
+        // a tile row at a time (a slice copy, not a bounds-checked store per pixel)
         for ty in 0..t.h {
-            for tx in 0..t.w {
-                let src = (ty * t.w + tx) as usize;
-                let dst = ((t.y0 + ty) * o.width + t.x0 + tx) as usize;
-                f.color[dst] = t.color[src];
-                if o.aovs {
-                    f.depth[dst] = t.depth[src];
-                    f.normal[dst] = t.normal[src];
-                    f.steps[dst] = t.steps[src];
-                    f.material[dst] = t.material[src];
-                }
+            let src = (ty * t.w) as usize..((ty + 1) * t.w) as usize;
+            let at = ((t.y0 + ty) * o.width + t.x0) as usize;
+            let dst = at..at + t.w as usize;
+            f.color[dst.clone()].copy_from_slice(&t.color[src.clone()]);
+            if o.aovs {
+                f.depth[dst.clone()].copy_from_slice(&t.depth[src.clone()]);
+                f.normal[dst.clone()].copy_from_slice(&t.normal[src.clone()]);
+                f.steps[dst.clone()].copy_from_slice(&t.steps[src.clone()]);
+                f.material[dst].copy_from_slice(&t.material[src]);
             }
         }
     }
