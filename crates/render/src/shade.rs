@@ -132,7 +132,9 @@ pub(crate) fn march_piece(
     marcher.march_resume(seg, Some(&steps0), lipschitz, march, &mut tr, end);
     let (mut hits, mut left) = (Vec::new(), Vec::new());
     for (k, &i) in idx.iter().enumerate() {
-        traces[i] = Trace { evals: traces[i].evals + tr[k].evals, ..tr[k] };
+        let evals = traces[i].evals + tr[k].evals;
+        traces[i] = tr[k];
+        traces[i].evals = evals;
         match tr[k].outcome {
             sdfray_march::Outcome::Hit => hits.push(i),
             sdfray_march::Outcome::MissMaxSteps => {}
