@@ -47,6 +47,9 @@ pub enum FieldError {
     /// A shape nested deeper than the limit.
     #[error("shape is nested deeper than {0} levels (use union_all for many shapes)")]
     TooDeep(usize),
+    /// A shape with more nodes than the limit, a shared part counted once per use.
+    #[error("shape has more than {0} nodes (a part used in several places counts once per use)")]
+    TooLarge(usize),
 }
 
 /// Check that a value is finite and satisfies `ok`.

@@ -69,5 +69,5 @@ pub use noise_field::{Noise, NoiseBasis};
 pub use point::PointEval;
 pub use prim2::*;
 pub use prim3::*;
-pub use sdf::{Axes, CombineOp, Dim, Exactness, FLAT_UNION, MAX_DEPTH, MAX_LIPSCHITZ, Sdf};
+pub use sdf::{Axes, CombineOp, Dim, Exactness, FLAT_UNION, MAX_DEPTH, MAX_LIPSCHITZ, MAX_NODES, Sdf};
 pub use tape::{Choice, INPUT_REGS, Instr, OpCode, SsaOp, Tape};

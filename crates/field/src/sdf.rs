@@ -24,6 +24,12 @@ pub const MAX_LIPSCHITZ: f32 = 1e6;
 /// Deepest nesting a field may have (bounds every recursion over the graph).
 pub const MAX_DEPTH: usize = 2048;
 
+/// Most nodes a field may have, a shared node counted once per use: compiling
+/// and the reference evaluator visit a shared node once per use, so this bounds
+/// their work (at the bound, compiling takes seconds; `s.smooth_union(&s.translate(…))`
+/// repeated doubles the count each time and would otherwise run for days).
+pub const MAX_NODES: usize = 4_000_000;
+
 /// Unions of fewer shapes than this are flattened into a union that takes them
 /// (see [`Sdf::union_all`]).
 pub const FLAT_UNION: usize = 256;
@@ -253,7 +259,10 @@ impl Sdf {
         if depth > MAX_DEPTH {
             return invalid(FieldError::TooDeep(MAX_DEPTH));
         }
-        let count = 1 + children.iter().map(|c| c.0.count).sum::<usize>();
+        let count = children.iter().fold(1usize, |n, c| n.saturating_add(c.0.count));
+        if count > MAX_NODES {
+            return invalid(FieldError::TooLarge(MAX_NODES));
+        }
         Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, bounds, depth, count }))
     }
 
@@ -418,9 +427,12 @@ impl Sdf {
                 let b = list.iter().map(|s| s.bounds()).reduce(|a, b| a.union(&b)).expect("nonempty");
                 // depth and count of a flat union: one level over its widest child
                 let depth = 1 + list.iter().map(|c| c.0.depth).max().unwrap_or(0);
-                let count = 1 + list.iter().map(|c| c.0.count).sum::<usize>();
+                let count = list.iter().fold(1usize, |n, c| n.saturating_add(c.0.count));
                 if depth > MAX_DEPTH {
                     return invalid(FieldError::TooDeep(MAX_DEPTH));
+                }
+                if count > MAX_NODES {
+                    return invalid(FieldError::TooLarge(MAX_NODES));
                 }
                 Sdf(Arc::new(SdfNode { node: Node::Union(list), dim, exact, lipschitz: l, bounds: b, depth, count }))
             }
@@ -652,6 +664,8 @@ impl Sdf {
     /// Uniform scale by `s` (exact: `s·f(p/s)`).
     pub fn scale(&self, s: f32) -> Sdf {
         try_sdf!(error::positive("scale", "s", s));
+        // (the evaluators divide by s: below about 3e-39, 1/s is infinite)
+        try_sdf!(error::check("scale", "s", "large enough that 1/s is finite", s, |s| (1.0 / s).is_finite()));
         Sdf::from_node(
             Node::Scale { a: self.clone(), s },
             self.dim(),

@@ -410,6 +410,10 @@ impl Tape {
     /// that wins, and what no longer feeds an output is dropped.
     ///
     /// `choices` is indexed by SSA op (as filled by the interval evaluator).
+    ///
+    /// # Panics
+    /// If `choices` does not have one entry per SSA op of this tape (choices
+    /// from another tape's interval pass).
     pub fn simplify(&self, choices: &[Choice]) -> Tape {
         assert_eq!(choices.len(), self.ssa.len(), "one choice per SSA op");
         // scratch reused per thread: culling simplifies many long tapes, and fresh

@@ -1406,6 +1406,9 @@ fn bad_operator_parameters_are_errors() {
         ("displace lacunarity 0", a.displace(&Noise::value(1).fbm(3, 0.0, 0.5), 0.1)),
         ("displace gain 2", a.displace(&Noise::value(1).fbm(3, 2.0, 2.0), 0.1)),
         ("displace gain NaN", flat.displace(&Noise::value(1).fbm(3, 2.0, nan), 0.1)),
+        ("displace top octave past 1e6", a.displace(&Noise::perlin(1).frequency(10.0).fbm(16, 4.0, 0.5), 1e-9)),
+        ("displace top octave overflows", a.displace(&Noise::perlin(1).frequency(1e30).fbm(16, 1e10, 0.5), 1e-9)),
+        ("scale too small to invert", a.scale(1e-39)),
     ];
     for (what, s) in &cases {
         expect_err(what, s);
@@ -1459,6 +1462,31 @@ fn bad_operator_parameters_are_errors() {
     for (what, s) in [("revolve", bad2.revolve(1.0)), ("extrude", bad2.extrude(1.0)), ("2D union", &bad2 | &flat)] {
         assert_eq!(expect_err(what, &s), e2, "{what}");
     }
+}
+
+#[test]
+fn a_graph_that_shares_its_parts_is_bounded_by_its_uses() {
+    // each step uses the last shape twice: 2^n uses of the first sphere
+    let mut s = sphere(0.5);
+    let mut n = 0;
+    while s.check().is_ok() {
+        assert!(s.node_count() <= MAX_NODES);
+        s = s.smooth_union(&s.translate(Vec3::X * 0.01), 0.1);
+        n += 1;
+        assert!(n < 64, "the count never reached the limit");
+    }
+    assert_eq!(s.check(), Err(FieldError::TooLarge(MAX_NODES)));
+    // far past the limit it stays an error (the count saturates, never wraps)
+    for _ in 0..70 {
+        s = s.smooth_union(&s.translate(Vec3::X * 0.01), 0.1);
+    }
+    assert_eq!(s.compile().unwrap_err(), FieldError::TooLarge(MAX_NODES));
+    // below it, a shared graph compiles (hash-consing shares its code)
+    let mut small = sphere(0.5);
+    for _ in 0..10 {
+        small = small.smooth_union(&small.translate(Vec3::X * 0.01), 0.1);
+    }
+    assert!(small.compile().is_ok());
 }
 
 #[test]

@@ -99,7 +99,8 @@ impl<'t> PacketMarcher<'t> {
     ) {
         assert_eq!(rays.len(), out.len(), "one trace per ray");
         assert!(steps.is_none_or(|v| v.len() == rays.len()), "one step count per ray");
-        let inv_l = 1.0 / lipschitz.max(1e-6);
+        let s = &s.bounded();
+        let inv_l = crate::settings::inv_lipschitz(lipschitz);
         let omega0 = match s.method {
             Method::Relaxed { omega } => omega,
             _ => 1.0,
@@ -142,8 +143,8 @@ impl<'t> PacketMarcher<'t> {
             let ds = self.eval.run_block(w);
             // advance all lanes at once (the RayState rule, vectorized)
             let any_done = match end {
-                End::Overshoot => advance_mv(level, &mut ln, &ds, inv_l, s, w),
-                End::Clamp => advance_clamped_mv(level, &mut ln, &ds, inv_l, s, w),
+                End::Overshoot => advance_mv(level, &mut ln, ds, inv_l, s, w),
+                End::Clamp => advance_clamped_mv(level, &mut ln, ds, inv_l, s, w),
             };
             if !any_done {
                 continue;

@@ -48,7 +48,8 @@ pub fn march<P: Point>(
     settings: &MarchSettings,
     rec: &mut impl Recorder<P>,
 ) -> Trace {
-    let inv_l = 1.0 / lipschitz.max(1e-6);
+    let settings = &settings.bounded();
+    let inv_l = crate::settings::inv_lipschitz(lipschitz);
     let mut st = RayState::new(ray.t_min, ray.t_max, settings);
     let mut last_d = f32::INFINITY;
     loop {

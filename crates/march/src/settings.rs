@@ -94,3 +94,19 @@ impl MarchSettings {
         }
     }
 }
+
+impl MarchSettings {
+    /// These settings with `max_steps` no higher than [`MAX_STEPS_LIMIT`]: every
+    /// march bounds its loop by this, whatever settings a caller built
+    /// ([`MarchSettings::validate`] says what is wrong with them).
+    pub(crate) fn bounded(&self) -> MarchSettings {
+        MarchSettings { max_steps: self.max_steps.min(MAX_STEPS_LIMIT), ..*self }
+    }
+}
+
+/// `1 / L` for the marchers' steps, for any `lipschitz` a caller passes: clamped
+/// to [1e-6, [`sdfray_field::MAX_LIPSCHITZ`]], and NaN, zero or negative (no
+/// bound at all) taken as 1, so that a step is never NaN, infinite or zero.
+pub(crate) fn inv_lipschitz(lipschitz: f32) -> f32 {
+    if lipschitz.is_nan() || lipschitz <= 0.0 { 1.0 } else { 1.0 / lipschitz.clamp(1e-6, sdfray_field::MAX_LIPSCHITZ) }
+}

@@ -150,6 +150,13 @@ pub fn march_shadows(
     s: &ShadowSettings,
 ) -> u64 {
     assert_eq!(rays.len(), state.len(), "one state per shadow ray");
+    // (bounded whatever a caller passes: see `MarchSettings::bounded`)
+    let s = &ShadowSettings { max_steps: s.max_steps.min(crate::MAX_STEPS_LIMIT), ..*s };
+    let inv_lipschitz = if inv_lipschitz.is_finite() && inv_lipschitz > 0.0 {
+        inv_lipschitz.clamp(1.0 / sdfray_field::MAX_LIPSCHITZ, 1e6)
+    } else {
+        1.0
+    };
     let mut ln = Lanes::take();
     let level = sdfray_field::simd_level();
     let mut evals = 0u64;
@@ -185,9 +192,9 @@ pub fn march_shadows(
         evals += n as u64;
         // take every lane's sample at once
         let any = if pause.clamp {
-            advance_clamped_mv(level, &mut ln, &ds, inv_lipschitz, s, w)
+            advance_clamped_mv(level, &mut ln, ds, inv_lipschitz, s, w)
         } else {
-            advance_mv(level, &mut ln, &ds, inv_lipschitz, s, w)
+            advance_mv(level, &mut ln, ds, inv_lipschitz, s, w)
         };
         if !any {
             continue;

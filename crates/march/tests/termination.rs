@@ -610,3 +610,25 @@ fn over_relaxation_head_on_into_flat_faces_stops_at_the_surface() {
         }
     }
 }
+
+#[test]
+fn settings_no_caller_validated_still_bound_the_march() {
+    let tape = sphere(1.0).compile().unwrap();
+    let ray = Ray::new(Vec3::new(0.0, 0.0, -4.0), Vec3::Z);
+    // a field that is NaN everywhere and a step budget far past the limit: the
+    // march still ends, at the limit
+    let unbounded = MarchSettings { max_steps: u32::MAX, ..MarchSettings::default() };
+    let tr = march(&mut |_p: Vec3| f32::NAN, 1.0, &ray, &unbounded, &mut ());
+    assert!(tr.steps <= sdfray_march::MAX_STEPS_LIMIT, "{tr:?}");
+    // a Lipschitz bound that is no bound marches as L = 1 (not 1e6 times too far)
+    let s = MarchSettings::default();
+    let mut eval = PointEval::new(&tape);
+    for l in [f32::NAN, 0.0, -1.0] {
+        let tr = march(&mut |p| eval.eval(p), l, &ray, &s, &mut ());
+        assert_eq!(tr.outcome, Outcome::Hit, "L = {l}: {tr:?}");
+        assert!((tr.t - 3.0).abs() < 1e-2, "L = {l}: {tr:?}");
+        let mut packet = [Trace::EMPTY];
+        PacketMarcher::new(&tape).march(&[ray], l, &s, &mut packet);
+        assert_eq!(packet[0].outcome, Outcome::Hit, "packet, L = {l}: {:?}", packet[0]);
+    }
+}

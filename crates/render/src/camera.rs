@@ -64,7 +64,13 @@ impl Camera {
         if f.length() < 1e-6 {
             return Err("camera: eye and target must differ".into());
         }
-        if f.normalize().cross(self.up).length() < 1e-6 {
+        if !f.length().is_finite() {
+            return Err("camera: eye and target are too far apart (their distance overflows)".into());
+        }
+        if self.up.length() < 1e-6 {
+            return Err(format!("camera: up must be a non-zero vector, got {}", self.up));
+        }
+        if f.normalize().cross(self.up.normalize()).length() < 1e-6 {
             return Err("camera: up must not be parallel to the view direction".into());
         }
         match self.projection {
@@ -134,5 +140,22 @@ impl CameraRays {
                 Ray::new(origin, self.forward)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bad_camera_is_told_what_is_wrong() {
+        let base = Camera::look_at(Vec3::new(0.0, 1.0, -4.0), Vec3::ZERO, 45.0);
+        assert!(base.validate().is_ok());
+        let says = |c: Camera| c.validate().unwrap_err();
+        assert!(says(Camera { eye: Vec3::ZERO, ..base }).contains("must differ"));
+        assert!(says(Camera { eye: Vec3::new(0.0, 0.0, -1e20), ..base }).contains("too far apart"));
+        assert!(says(Camera { up: Vec3::splat(1e-7), ..base }).contains("non-zero"));
+        assert!(says(Camera { up: Vec3::new(0.0, 1.0, -4.0), ..base }).contains("parallel"));
+        assert!(says(Camera { eye: Vec3::splat(f32::NAN), ..base }).contains("finite"));
     }
 }

@@ -6,7 +6,9 @@ use glam::Vec3;
 
 /// Tone map linear radiance to [0, 1].
 pub fn tonemap(c: Vec3, t: Tonemap, exposure: f32) -> Vec3 {
-    let c = (c * exposure).max(Vec3::ZERO);
+    // (a radiance past 1e18 is white in every curve: capped so that the curves'
+    // squares stay finite, and an infinite one does not become NaN)
+    let c = (c * exposure).clamp(Vec3::ZERO, Vec3::splat(1e18));
     match t {
         Tonemap::Clamp => c.min(Vec3::ONE),
         Tonemap::Reinhard => c / (Vec3::ONE + c),
@@ -49,4 +51,23 @@ pub fn heatmap(t: f32) -> Vec3 {
     let x = t * (stops.len() - 1) as f32;
     let i = (x.floor() as usize).min(stops.len() - 2);
     stops[i].lerp(stops[i + 1], x - i as f32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overexposure_is_white_in_every_curve_never_black_or_nan() {
+        for t in [Tonemap::Clamp, Tonemap::Reinhard, Tonemap::Aces] {
+            for c in [1e3, 1e20, 3e38, f32::INFINITY] {
+                let out = tonemap(Vec3::splat(c), t, 1.0);
+                assert!(out.is_finite() && out.min_element() > 0.99, "{t:?} at {c}: {out}");
+                let out = tonemap(Vec3::splat(1.0), t, c);
+                assert!(out.is_finite() && out.min_element() > 0.99, "{t:?} at exposure {c}: {out}");
+            }
+            assert_eq!(tonemap(Vec3::ZERO, t, 1.0), Vec3::ZERO);
+            assert!(tonemap(Vec3::splat(f32::NAN), t, 1.0).is_finite());
+        }
+    }
 }

@@ -30,7 +30,8 @@ pub fn display_rgb8(f: &Frame, s: &RenderSettings) -> Vec<u8> {
 
 /// Encode RGB8 pixels as a PNG (tagged sRGB).
 pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, RenderError> {
-    if rgb.len() != width as usize * height as usize * 3 {
+    // (checked: on a 32-bit target the product overflows first)
+    if (width as usize).checked_mul(height as usize).and_then(|n| n.checked_mul(3)) != Some(rgb.len()) {
         return Err(RenderError::Encode("pixel buffer does not match the image size".into()));
     }
     let mut bytes = Vec::new();
@@ -63,8 +64,8 @@ pub fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), RenderError> {
 /// Encode named float channels as a single-layer OpenEXR file.
 pub fn encode_exr(width: u32, height: u32, channels: &[(&str, Vec<f32>)]) -> Result<Vec<u8>, RenderError> {
     use exr::prelude::*;
-    let n = width as usize * height as usize;
-    if channels.iter().any(|(_, d)| d.len() != n) {
+    let n = (width as usize).checked_mul(height as usize);
+    if channels.iter().any(|(_, d)| Some(d.len()) != n) {
         return Err(RenderError::Encode("channel does not match the image size".into()));
     }
     let list: SmallVec<[AnyChannel<FlatSamples>; 4]> =

@@ -66,9 +66,10 @@ pub fn check_size(width: u32, height: u32) -> Result<(), RenderError> {
 }
 
 /// Stratified sub-pixel offset of sample `s` of `n` at pixel `(x, y)`:
-/// one jittered point per cell of a near-square grid, deterministic per pixel.
+/// one jittered point per cell of a near-square grid, deterministic per pixel
+/// (`n` of 0 or 1: the pixel's centre).
 pub fn sample_offset(x: u32, y: u32, s: u32, n: u32) -> Vec2 {
-    if n == 1 {
+    if n <= 1 {
         return Vec2::splat(0.5);
     }
     let cols = (n as f32).sqrt().ceil() as u32;
@@ -99,6 +100,11 @@ struct TileOut {
 /// Render `c` at the options' size; `progress(done, total)` is called per tile.
 pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Frame, RenderError> {
     check_size(o.width, o.height)?;
+    // (the fields of `Compiled` are public: what was valid at compile may not be now)
+    c.scene.validate()?;
+    if c.mats.len() != c.materials.tags.len() || !(c.lipschitz.is_finite() && c.lipschitz > 0.0) {
+        return Err(RenderError::Invalid("the compiled scene's tapes do not match: compile it again".into()));
+    }
     if !(1..=256).contains(&o.tile) {
         return Err(RenderError::Invalid(format!("tile size must be 1 to 256, got {}", o.tile)));
     }
@@ -420,4 +426,30 @@ fn primary<'t>(
         }
     }
     (traces, normals)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_changed_after_compile_are_errors_not_panics() {
+        let good = crate::scenes::sphere_scene().compile().unwrap();
+        let o = RenderOptions::new(8, 8);
+        assert!(render(&good, &o, &|_, _| {}).is_ok());
+        let mut c = good.clone();
+        c.scene.settings.spp = 0;
+        assert!(matches!(render(&c, &o, &|_, _| {}), Err(RenderError::Invalid(m)) if m.contains("samples per pixel")));
+        let mut c = good.clone();
+        c.scene.settings.march.max_steps = 5_000_000;
+        assert!(render(&c, &o, &|_, _| {}).is_err());
+        let mut c = good.clone();
+        c.lipschitz = f32::NAN;
+        assert!(render(&c, &o, &|_, _| {}).is_err());
+        let mut c = good;
+        c.mats.clear();
+        assert!(render(&c, &o, &|_, _| {}).is_err());
+        // and a sample count of 0 is the centre, as 1 is
+        assert_eq!(sample_offset(3, 4, 0, 0), Vec2::splat(0.5));
+    }
 }

@@ -74,6 +74,16 @@ impl Scene {
                 "a 2D field cannot be rendered in 3D: use `sdfray figure`, or extrude or revolve it".into(),
             ));
         }
+        self.validate()?;
+        let tape = self.field.compile()?;
+        let materials = self.field.compile_materials()?;
+        let mats = materials.tags.iter().map(|&t| self.material(t)).collect();
+        Ok(Compiled { scene: self.clone(), tape, materials, mats, lipschitz: self.field.lipschitz() })
+    }
+
+    /// Check the camera, settings, lights and materials (what [`Scene::compile`]
+    /// checks besides the field).
+    pub fn validate(&self) -> Result<(), RenderError> {
         self.camera.validate().map_err(RenderError::Invalid)?;
         self.settings.validate().map_err(RenderError::Invalid)?;
         for l in &self.lights {
@@ -85,14 +95,14 @@ impl Scene {
         for (_, m) in &self.materials {
             m.validate().map_err(RenderError::Invalid)?;
         }
-        let tape = self.field.compile()?;
-        let materials = self.field.compile_materials()?;
-        let mats = materials.tags.iter().map(|&t| self.material(t)).collect();
-        Ok(Compiled { scene: self.clone(), tape, materials, mats, lipschitz: self.field.lipschitz() })
+        Ok(())
     }
 }
 
-/// A validated scene with its compiled tapes.
+/// A validated scene with its compiled tapes. The fields are public for reading;
+/// [`crate::render`] checks the settings again (they are cheap to check, and may
+/// have been changed since [`Scene::compile`]), but a tape swapped for another
+/// field's is the caller's to answer for.
 #[derive(Clone, Debug)]
 pub struct Compiled {
     /// The scene.

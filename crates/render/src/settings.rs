@@ -159,10 +159,13 @@ impl RenderSettings {
         if self.reflections > 8 {
             return Err(format!("reflections must be at most 8, got {}", self.reflections));
         }
-        if let Some(f) = &self.fog
-            && !(f.density.is_finite() && f.density >= 0.0 && f.color.is_finite())
-        {
-            return Err("fog: density must be non-negative".into());
+        if let Some(f) = &self.fog {
+            if !(f.density.is_finite() && f.density >= 0.0) {
+                return Err(format!("fog: density must be non-negative, got {}", f.density));
+            }
+            if !(f.color.is_finite() && f.color.min_element() >= 0.0) {
+                return Err(format!("fog: colour must be a non-negative colour, got {}", f.color));
+            }
         }
         if !(self.exposure.is_finite() && self.exposure > 0.0) {
             return Err("exposure must be positive".into());
@@ -184,6 +187,16 @@ impl RenderSettings {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fog_needs_a_density_and_a_colour_each_said_apart() {
+        let fog = |density, color| RenderSettings { fog: Some(Fog { density, color }), ..RenderSettings::default() };
+        assert!(fog(0.1, Vec3::splat(0.5)).validate().is_ok());
+        assert!(fog(-1.0, Vec3::splat(0.5)).validate().unwrap_err().starts_with("fog: density"));
+        for bad in [Vec3::new(-0.1, 0.5, 0.5), Vec3::new(f32::NAN, 0.5, 0.5)] {
+            assert!(fog(0.1, bad).validate().unwrap_err().starts_with("fog: colour"));
+        }
+    }
 
     #[test]
     fn skies_need_non_negative_finite_colours() {

@@ -12,6 +12,7 @@
 
 use crate::error::{ErrorKind, fault};
 use crate::limits::Limit;
+use crate::limits::MAX_DEPTH_LIMIT;
 use crate::resolver::Resolver;
 use crate::state::State;
 use crate::table::{self, Call, Func};
@@ -158,8 +159,11 @@ pub(crate) fn build(state: Arc<State>, on_print: Option<PrintFn>, memory: Option
     e.disable_symbol("eval");
     let l = &state.limits;
     e.set_max_operations(l.operations.max(1));
-    e.set_max_call_levels(l.call_levels.max(1));
-    e.set_max_expr_depths(l.expr_depth.max(2), (l.expr_depth / 2).max(1));
+    // (the depths are clamped here too: the fields are public, and past the
+    // bound Rhai's recursion overflows an 8 MiB stack, which aborts the process)
+    let (calls, depth) = (l.call_levels.clamp(1, MAX_DEPTH_LIMIT), l.expr_depth.clamp(2, MAX_DEPTH_LIMIT));
+    e.set_max_call_levels(calls);
+    e.set_max_expr_depths(depth, (depth / 2).max(1));
     e.set_max_string_size(l.string_size.max(1));
     e.set_max_array_size(l.array_size.max(1));
     e.set_max_map_size(l.map_size.max(1));

@@ -993,6 +993,12 @@ fn the_command_line() {
     let tight = Server::start(&["--limit", "operations=500"]);
     assert_status(&tight.post("/api/render", &body), 422, "raise the limit with --limit operations=N");
     assert_eq!(quiet.post("/api/render", &body).status, 200);
+    // the deepest recursion the limits allow runs on the explorer's threads
+    let deep = Server::start(&["--limit", "call_levels=1000"]);
+    let script = "fn f(n) { if n == 0 { 1.0 } else { f(n - 1) } }\nsphere(f(990))";
+    let r = deep.post("/api/render", &json!({ "script": script, "width": 8, "height": 8 }));
+    assert_eq!(r.status, 200, "{}", r.error());
+    assert_eq!(deep.get("/api/info").status, 200);
     let o = run(&["--limit", "nope=1", "--port", "0"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown limit"));
