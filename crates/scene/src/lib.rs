@@ -308,7 +308,35 @@ fn compile(engine: &rhai::Engine, st: &State, name: &str, source: &str) -> Resul
     Ok(ast)
 }
 
+/// The stack a script runs on: twice what Rhai's recursion needs at the deepest
+/// limits ([`limits::MAX_DEPTH_LIMIT`] calls fit in 8 MiB).
+const SCRIPT_STACK: usize = 16 << 20;
+
+/// Run a script on a thread of its own with a stack of [`SCRIPT_STACK`], so that
+/// the depth limits hold whatever thread the caller is on (a stack overflow
+/// aborts the process, past any `catch_unwind`). Rejected: asking callers for a
+/// big stack (tokio's blocking threads have 2 MiB, and the failure is an abort).
 fn run(
+    name: &str,
+    paths: Option<(PathBuf, PathBuf)>,
+    source: &str,
+    folder: Option<Folder>,
+    opts: &Options,
+) -> Result<Loaded, SceneError> {
+    std::thread::scope(|s| {
+        let worker = std::thread::Builder::new()
+            .name("sdfray-script".into())
+            .stack_size(SCRIPT_STACK)
+            .spawn_scoped(s, || run_here(name, paths, source, folder, opts));
+        match worker.map(|w| w.join()) {
+            Ok(Ok(result)) => result,
+            Ok(Err(_)) => Err(SceneError::new(name, ErrorKind::Runtime, "internal error while running the script")),
+            Err(e) => Err(SceneError::new(name, ErrorKind::Runtime, format!("cannot start the script's thread: {e}"))),
+        }
+    })
+}
+
+fn run_here(
     name: &str,
     paths: Option<(PathBuf, PathBuf)>,
     source: &str,

@@ -193,7 +193,11 @@ impl Limits {
 
     /// The message for a script that ran into limit `l`.
     pub fn exceeded(&self, l: Limit) -> String {
-        let n = self.get(l);
+        // (the engine holds the depths to the most a script may nest)
+        let n = match l {
+            Limit::CallLevels | Limit::ExprDepth => self.get(l).min(MAX_DEPTH_LIMIT as u64),
+            _ => self.get(l),
+        };
         let what = match l {
             Limit::Operations => format!("the script ran more than {n} operations (an endless loop?)"),
             Limit::CallLevels => format!("functions nest deeper than {n} calls (endless recursion?)"),

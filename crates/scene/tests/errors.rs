@@ -228,6 +228,25 @@ fn the_memory_limit_stops_a_script_that_holds_too_much() {
 }
 
 #[test]
+fn the_deepest_recursion_allowed_runs_on_any_thread() {
+    // a 2 MiB thread (tokio's blocking threads) would overflow at a few hundred
+    // calls: the script runs on a thread of its own
+    let limits = Limits { call_levels: 1000, ..Limits::default() };
+    let src = "fn f(n) { if n == 0 { sphere(1.0) } else { f(n - 1) } }\nf(990)";
+    let r = std::thread::Builder::new()
+        .stack_size(2 << 20)
+        .spawn(move || load_str("deep.rhai", src, &Options { limits, ..Options::default() }).map(|_| ()))
+        .unwrap()
+        .join()
+        .unwrap();
+    assert!(r.is_ok(), "{r:?}");
+    // past the most a script may nest (set straight in the field), it is the limit
+    let limits = Limits { call_levels: 200_000, ..Limits::default() };
+    let e = run("fn f(n) { f(n + 1) }\nf(0)", limits);
+    assert_eq!(e.message, "functions nest deeper than 1000 calls (endless recursion?), the most a script may nest");
+}
+
+#[test]
 fn a_long_line_is_cut_to_a_window_around_the_caret() {
     // a bad call between two long arrays, all on one line
     let nums: Vec<String> = (0..300).map(|i| i.to_string()).collect();

@@ -51,10 +51,6 @@ pub struct ServeArgs {
     pub limit: Vec<String>,
 }
 
-/// The stack of the explorer's threads (the main thread's 8 MiB holds the deepest
-/// script recursion the limits allow; this is twice that).
-const SCRIPT_STACK: usize = 16 << 20;
-
 /// The limits every script runs under, from `--limit` (set once, at start).
 static LIMITS: std::sync::OnceLock<sdfray_scene::Limits> = std::sync::OnceLock::new();
 
@@ -95,9 +91,6 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .thread_name("sdfray-serve")
-        // scripts run on the blocking threads: Rhai's recursion at the deepest
-        // `--limit call_levels` needs more than the 2 MiB default
-        .thread_stack_size(SCRIPT_STACK)
         .build()
         .context("cannot start the async runtime")?;
     let renderer = Arc::new(render::Renderer::new(Duration::from_secs(args.queue_timeout))?);
