@@ -158,6 +158,22 @@ pub fn render_with_progress(c: &sdfray_render::Compiled, o: &RenderOptions) -> R
     Ok(f?)
 }
 
+/// Past this Lipschitz bound a render is worth a warning.
+const STEEP: f32 = 100.0;
+
+/// What to tell the user about a field whose Lipschitz bound `l` is steep. The
+/// bound is the whole field's: every step of every ray is divided by it, and a
+/// ray stops as a hit where the safe distance d / L drops below ε (Hart's
+/// rule), so a steep part (a squashing scale, a strong twist) makes the whole
+/// scene creep and stop short of surfaces.
+pub fn lipschitz_warning(l: f32) -> Option<String> {
+    (l > STEEP).then(|| {
+        format!(
+            "warning: the field's Lipschitz bound is {l:.0}: every step is divided by it and rays stop where d / {l:.0} < ε, so expect false hits in front of surfaces and slow renders (a non-uniform scale or a strong twist or bend makes it steep)"
+        )
+    })
+}
+
 /// `sdfray render`.
 pub fn run(a: &RenderArgs) -> Result<()> {
     match (&a.file, a.watch) {
@@ -213,6 +229,9 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
         check_output(&sibling(&out, &format!("{}.exr", aov.name())), inputs)?;
     }
     let compiled = scene.compile()?;
+    if let Some(w) = lipschitz_warning(compiled.lipschitz) {
+        eprintln!("{w}");
+    }
     let mode = match a.mode {
         ModeKind::Shaded => Mode::Shaded,
         ModeKind::Depth => Mode::Depth,

@@ -136,6 +136,9 @@ pub fn check(a: &CheckArgs) -> Result<()> {
         field.node_count(),
         field.lipschitz()
     );
+    if let Some(w) = crate::render_cmd::lipschitz_warning(field.lipschitz()) {
+        eprintln!("{w}");
+    }
     Ok(())
 }
 

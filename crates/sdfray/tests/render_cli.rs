@@ -722,6 +722,25 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
 }
 
 #[test]
+fn a_steep_field_renders_with_a_warning() {
+    let dir = TempDir::new("steep");
+    // squashed to a thousandth: L = 1000 for the whole scene
+    std::fs::write(dir.join("flat.rhai"), "plane([0, 1, 0], 0.0) | sphere(1.0).scale_xyz([1, 1, 0.001])").unwrap();
+    std::fs::write(dir.join("fine.rhai"), "plane([0, 1, 0], 0.0) | sphere(1.0)").unwrap();
+    let out = run(dir.path(), &["render", "flat.rhai", "--size", "16x12"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(err.contains("warning: the field's Lipschitz bound is 1000"), "{err}");
+    let out = run(dir.path(), &["render", "fine.rhai", "--size", "16x12"]);
+    assert!(!text(&out.stderr).contains("warning"), "{}", text(&out.stderr));
+    // check says so too, beside its summary
+    let out = run(dir.path(), &["check", "flat.rhai"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("ok: 3D"), "{}", text(&out.stdout));
+    assert!(text(&out.stderr).contains("warning: the field's Lipschitz bound is 1000"), "{}", text(&out.stderr));
+}
+
+#[test]
 fn scene_file_mistakes_get_a_hint() {
     let dir = TempDir::new("hints");
     // a limit bounds a script: a standard scene has none to bound
