@@ -258,6 +258,13 @@ test('3D: a broken scene shows its line while the last image stays', async ({ pa
   const s = await canvasStats(page);
   assert.ok(s.sd > 10, 'the last good image stays');
   await shot(page, 'render-error');
+  // the view still moves while the script is broken: an orbit draws the last
+  // good script, and the error stays up
+  const before = (await canvasStats(page)).frames;
+  const c = await center(page, '#render-canvas');
+  await drag(page, c, [c[0] + 120, c[1] + 30]);
+  await until('a frame of the new view', async () => (await canvasStats(page)).frames > before, 20_000);
+  assert.ok(await box.isVisible(), 'the error stays while the script is broken');
   await ta.fill(good);
   await until('the error to clear', async () => !(await box.isVisible()), 30_000);
 });
@@ -277,6 +284,58 @@ test('3D: the served file reloads when it changes on disk, and Save writes it', 
   await until('a clean state', async () => (await page.locator('#render-save').innerText()) === 'Saved');
   writeFileSync(sceneFile, text);
   await until('the reload', async () => (await ta.inputValue()) === text, 15_000);
+});
+
+test('3D: a save over a change on disk is refused, and a standard scene is an unsaved edit', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const ta = page.locator('#render-editor textarea');
+  const save = page.locator('#render-save');
+  const text = readFileSync(sceneFile, 'utf8');
+  await until('the served text', async () => (await ta.inputValue()) === text, 15_000);
+  // unsaved edits here, then someone else changes the file
+  await ta.fill(`${text}// mine\n`);
+  await until('the unsaved state', async () => (await save.innerText()) === 'Save');
+  const theirs = `${text}// theirs\n`;
+  writeFileSync(sceneFile, theirs);
+  await until('the banner', async () => /changed on disk/.test(await page.locator('#render-banner').innerText()), 15_000);
+  assert.equal(await ta.inputValue(), `${text}// mine\n`, 'unsaved edits are kept');
+  // saving now would lose their change: refused, and the file keeps it
+  await save.click();
+  await until('the refusal', async () => /Not saved/.test(await page.locator('#render-banner').innerText()), 20_000);
+  assert.equal(readFileSync(sceneFile, 'utf8'), theirs);
+  // loading it takes their text, clean
+  await page.locator('#render-banner button', { hasText: 'Load' }).first().click();
+  await until('their text', async () => (await ta.inputValue()) === theirs, 10_000);
+  await until('a clean state', async () => (await save.innerText()) === 'Saved');
+  // a standard scene in the served file's editor is an unsaved change
+  await page.selectOption('#render-start', 'sphere');
+  await until('the unsaved state', async () => (await save.innerText()) === 'Save');
+  await page.selectOption('#render-start', '@served');
+  await until('a clean state', async () => (await save.innerText()) === 'Saved');
+  writeFileSync(sceneFile, text);
+  await until('the reload', async () => (await ta.inputValue()) === text, 15_000);
+});
+
+test('3D: zooming stops at a near and a far limit, and comes back', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const c = await center(page, '#render-canvas');
+  await page.mouse.move(c[0], c[1]);
+  const box = page.locator('#render-error');
+  for (const dy of [200, -200]) {
+    // far past either limit (each notch scales the distance by e^0.3)
+    for (let i = 0; i < 90; i++) await page.mouse.wheel(0, dy);
+    const n = (await canvasStats(page)).frames;
+    await until('a frame at the limit', async () => (await canvasStats(page)).frames > n, 20_000);
+    await sleep(400);
+    assert.ok(!(await box.isVisible()), `no error at the ${dy > 0 ? 'far' : 'near'} limit: ${await box.innerText()}`);
+  }
+  // and back out from the near limit: the view still zooms
+  const n = (await canvasStats(page)).frames;
+  for (let i = 0; i < 5; i++) await page.mouse.wheel(0, 200);
+  await until('a frame', async () => (await canvasStats(page)).frames > n, 20_000);
+  assert.ok(!(await box.isVisible()));
 });
 
 // ---- run --------------------------------------------------------------------------------

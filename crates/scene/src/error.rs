@@ -107,6 +107,29 @@ impl fmt::Display for SceneError {
 
 impl std::error::Error for SceneError {}
 
+/// The position just after the last character before `pos` that is not
+/// whitespace, when that is on an earlier line (else `pos` itself).
+fn after_last_token(text: &str, pos: Position) -> Position {
+    let (Some(line), Some(col)) = (pos.line(), pos.position()) else { return pos };
+    let lines: Vec<&str> = text.lines().collect();
+    if line == 0 || line > lines.len() {
+        return pos;
+    }
+    // only if nothing but whitespace stands before `pos` on its own line
+    if !lines[line - 1].chars().take(col.saturating_sub(1)).all(char::is_whitespace) {
+        return pos;
+    }
+    // (blank lines and comment lines are skipped)
+    (0..line - 1)
+        .rev()
+        .find_map(|l| {
+            let t = lines[l].trim_end();
+            let (l, c) = (u16::try_from(l + 1).ok()?, u16::try_from(t.chars().count() + 1).ok()?);
+            (!t.is_empty() && !t.trim_start().starts_with("//")).then(|| Position::new(l, c))
+        })
+        .unwrap_or(pos)
+}
+
 /// Edit distance with adjacent transpositions (`fgo` is one edit from `fog`).
 fn distance(a: &str, b: &str) -> usize {
     let a: Vec<char> = a.chars().collect();
@@ -286,6 +309,14 @@ impl ErrCtx<'_> {
             ParseErrorType::Reserved(s) => (ErrorKind::Syntax, format!("`{s}` is a reserved word")),
             ParseErrorType::UnexpectedEOF => (ErrorKind::Syntax, "unexpected end of file".into()),
             other => (ErrorKind::Syntax, tidy(&other.to_string())),
+        };
+        // a missing `;` is found at the next token, often on the next line: it
+        // belongs at the end of the statement before
+        let pos = match e {
+            ParseErrorType::MissingToken(t, _) if t == ";" => {
+                self.text(file).map_or(pos, |text| after_last_token(text, pos))
+            }
+            _ => pos,
         };
         self.at(file, pos, kind, msg)
     }

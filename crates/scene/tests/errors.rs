@@ -10,6 +10,15 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     // syntax
     ("sphere(1", 1, 9, Syntax, "expecting ')' to close the arguments list of this function call 'sphere'"),
     ("let = 3;", 1, 5, Syntax, "expecting name of a variable"),
+    // a missing `;` is reported where it is missing, not at the next line's start
+    (
+        "let a = sphere(1.0)\n// the other\n\nlet b = sphere(2.0);\na | b",
+        1,
+        20,
+        Syntax,
+        "expecting ';' to terminate this statement",
+    ),
+    ("let a = sphere(1.0) let b = 2;\na", 1, 21, Syntax, "expecting ';' to terminate this statement"),
     ("let s = sphere(1);\nsphere(\"abc", 2, 8, Syntax, "open string is not terminated"),
     ("eval(\"sphere(1)\")", 1, 1, Syntax, "reserved keyword 'eval' is disabled"),
     // unknown names

@@ -85,13 +85,14 @@ class Plane {
     this.gHandles = el('g', { class: 'handles' }, svg);
     this.cell = 3; this.drag = null; this.onDrag = null; this.cursor = null; this.fieldOk = false;
     this.layout();
-    this.refreshField = latest(() => this.loadField());
+    // (a new field makes the cursor's readout stale too: it is read again)
+    this.refreshField = latest(async () => { await this.loadField(); if (this.cursor) await this.loadCursor(); });
     this.readCursor = latest(() => this.loadCursor());
     svg.addEventListener('pointerdown', (e) => this.down(e));
     svg.addEventListener('pointermove', (e) => this.move(e));
     svg.addEventListener('pointerup', (e) => this.up(e));
     svg.addEventListener('pointercancel', (e) => this.up(e));
-    svg.addEventListener('pointerleave', () => { if (!this.drag) this.cursorEl.textContent = '—'; });
+    svg.addEventListener('pointerleave', () => { if (!this.drag) { this.cursor = null; this.cursorEl.textContent = '—'; } });
   }
 
   layout() {
@@ -475,7 +476,12 @@ function scenePanel(starter) {
 
   const request = latest(async () => {
     const march = { epsilon: 1e-3, max_steps: S.maxSteps, max_distance: S.maxDist };
-    S.trace = await api('/api/trace', { scene: { script: S.good }, origin: S.origin, angle: S.angle, rays: S.rays, spread: S.spread, march });
+    const script = S.good;
+    const trace = await api('/api/trace', { scene: { script }, origin: S.origin, angle: S.angle, rays: S.rays, spread: S.spread, march });
+    // a newer good script came back meanwhile (the served file, loaded at start):
+    // this answer is of the old scene, and must not draw over the new one
+    if (S.good !== script) { request(); return; }
+    S.trace = trace;
     draw();
   });
 
@@ -687,7 +693,7 @@ function renderPanel(starters, startName) {
   let served = null;
   const canvas = $('render-canvas'), ctx = canvas.getContext('2d');
   const R = {
-    script: '', good: null, cam: null, sceneCam: null, mode: 'shaded', channel: 'tab-' + Math.random().toString(36).slice(2, 10),
+    script: '', good: null, bad: null, cam: null, sceneCam: null, mode: 'shaded', channel: 'tab-' + Math.random().toString(36).slice(2, 10),
     inflight: false, dirty: false, refine: 0, drawn: 0, lastFull: null, seq: 0,
   };
   const editor = makeEditor($('render-editor'), {
@@ -707,6 +713,8 @@ function renderPanel(starters, startName) {
   function setScript(text, resetView) {
     editor.value = text; R.script = text;
     if (resetView) { R.cam = null; R.sceneCam = null; }
+    // (a standard scene in the editor of a served file is an unsaved change)
+    if (served) served.changed();
     frame();
   }
 
@@ -720,7 +728,10 @@ function renderPanel(starters, startName) {
 
   async function send(scale, full) {
     const [w, h] = size(scale);
-    const body = { script: R.script, width: w, height: h, mode: R.mode, channel: R.channel, preview: !full };
+    // while the editor's script is broken, a new view (an orbit, a zoom) draws
+    // the last good script, and its error stays up
+    const script = R.script === R.bad && R.good !== null ? R.good : R.script;
+    const body = { script, width: w, height: h, mode: R.mode, channel: R.channel, preview: !full };
     if (R.cam) body.camera = R.cam;
     const t0 = performance.now();
     // every request supersedes the ones before it: a late answer to an older one
@@ -728,7 +739,7 @@ function renderPanel(starters, startName) {
     // script came back) must neither draw nor clear that error
     const id = ++R.seq;
     let res;
-    try { res = await api('/api/render', body); } catch (e) { e.seq = id; throw e; }
+    try { res = await api('/api/render', body); } catch (e) { e.seq = id; e.script = script; throw e; }
     const stats = JSON.parse(res.headers.get('x-sdfray-stats') || '{}');
     const bmp = await createImageBitmap(await res.blob());
     if (id !== R.seq) return;
@@ -746,8 +757,8 @@ function renderPanel(starters, startName) {
       R.sceneCam = sc; R.cam = structuredClone(stats.scene_camera);
       if (hadOverride) R.dirty = true; // drawn with the old view: draw the scene's own next
     }
-    R.good = R.script;
-    hideError($('render-error'), editor);
+    R.good = script;
+    if (script === R.script) { R.bad = null; hideError($('render-error'), editor); }
     showStats(stats, performance.now() - t0, full);
   }
 
@@ -768,6 +779,8 @@ function renderPanel(starters, startName) {
   function fail(e) {
     if (e.status === 409) return; // superseded by a newer frame: nothing to show
     if (e.seq !== undefined && e.seq !== R.seq) return; // an older request's error
+    // (a script the scene language refused: views of it draw the last good one)
+    if (e.status >= 400 && e.status < 500 && e.script === R.script) R.bad = R.script;
     canvas.classList.add('stale');
     showError($('render-error'), editor, e);
   }
@@ -824,7 +837,13 @@ function renderPanel(starters, startName) {
     e.preventDefault();
     const f = Math.exp(clamp(e.deltaY, -200, 200) * 0.0015), c = R.cam;
     if (c.view_height) c.view_height = clamp(c.view_height * f, 1e-3, 1e5);
-    else c.eye = v3.add(c.target, v3.mul(v3.sub(c.eye, c.target), f));
+    else {
+      // the eye's distance to the target stays in [1e-3, 1e5]: closer, eye and
+      // target would meet (and a zero offset never grows back); farther, the
+      // camera leaves the range the API accepts
+      const off = v3.sub(c.eye, c.target), d = Math.hypot(...off);
+      c.eye = v3.add(c.target, v3.mul(off, clamp(d * f, 1e-3, 1e5) / d));
+    }
     frame();
   }, { passive: false });
   const resetView = () => { if (R.sceneCam) { R.cam = JSON.parse(R.sceneCam); frame(); } };
@@ -886,18 +905,27 @@ function servedFile(info, getEditor, setText, save, banner) {
   badge.appendChild(document.createTextNode('editing ')); el('b', {}, badge, info.name);
   save.hidden = false;
   save.addEventListener('click', () => S.save());
-  // long poll: the server answers when the file changes on disk
+  // long poll: the server answers when the file changes on disk. `seen` is the
+  // last version heard of; `version` the one the editor's text is based on, which
+  // a save sends: with unsaved edits it stays behind, so that saving over the
+  // change on disk is refused (409) instead of silently losing it
   (async () => {
+    let seen = version;
     for (;;) {
       try {
-        const s = await api(`/api/source?wait=${version}`);
-        if (s.version !== version) {
-          const dirty = disk !== null && getEditor().value !== disk;
-          version = s.version;
-          if (s.text === disk) continue;
-          if (!dirty && s.text !== null) { disk = s.text; setText(s.text); S.changed(); notice(`Reloaded ${info.name}: it changed on disk.`, []); }
-          else if (s.text !== null) { const text = s.text; notice(`${info.name} changed on disk.`, [['Load it', () => { disk = text; setText(text); S.changed(); banner.hidden = true; }]]); disk = s.text; S.changed(); }
-          else notice(`${info.name}: ${s.error}`, []);
+        const s = await api(`/api/source?wait=${seen}`);
+        if (s.version === seen) continue;
+        seen = s.version;
+        if (s.text === null) { notice(`${info.name}: ${s.error}`, []); continue; }
+        // the same text (our own save, a touch): nothing to merge
+        if (s.text === disk) { version = s.version; continue; }
+        const dirty = disk !== null && getEditor().value !== disk;
+        if (!dirty) {
+          version = s.version; disk = s.text; setText(s.text); S.changed();
+          notice(`Reloaded ${info.name}: it changed on disk.`, []);
+        } else {
+          const [text, v] = [s.text, s.version];
+          notice(`${info.name} changed on disk; saving now would overwrite that change.`, [['Load it', () => { version = v; disk = text; setText(text); S.changed(); banner.hidden = true; }]]);
         }
       } catch { await sleep(2000); }
     }
