@@ -540,7 +540,7 @@ function scenePanel(starter) {
       $('scene-n-steps').textContent = R.counts['miss-max-steps'];
       const steps = R.traces.reduce((a, t) => a + t.steps, 0);
       const box = $('scene-summary');
-      box.textContent = `${R.traces.length} ray${R.traces.length === 1 ? '' : 's'} · ${steps} steps · ${fix(steps / R.traces.length, 1)} per ray`;
+      box.textContent = `${R.traces.length} ray${R.traces.length === 1 ? '' : 's'} · ${steps} step${steps === 1 ? '' : 's'} · ${fix(steps / R.traces.length, 1)} per ray`;
       box.dataset.rays = R.traces.length;
     }
     const o = plane.px(S.origin), d = dir(), tip = [o[0] + d[0] * 56, o[1] - d[1] * 56];
@@ -941,7 +941,8 @@ async function main() {
   const served = info.served;
   const panels = {};
   panels.stepping = steppingPanel();
-  const servedIs2d = served && served.kind === 'figure';
+  // (a file that does not run yet opens where it probably belongs)
+  const servedIs2d = served && (served.kind === 'figure' || (served.kind === 'error' && served.likely === 'figure'));
   panels.scene = scenePanel(lib.scene_2d);
   panels.normal = normalPanel();
   panels.render = renderPanel(lib.scenes, info.start_scene || 'showcase');

@@ -906,6 +906,24 @@ fn without_a_scene_file_there_is_no_source() {
 }
 
 #[test]
+fn a_served_file_that_does_not_run_yet_opens_where_it_probably_belongs() {
+    let dir = temp_dir("likely");
+    for (name, text, likely) in [
+        ("flat.rhai", "let c = circle(1.0);\nfigure(c | flor)", "figure"),
+        ("solid.rhai", "let c = sphere(1.0);\nc | flor", "scene"),
+        ("lifted.rhai", "let c = circle(1.0).extrude(0.5);\nc | flor", "scene"),
+    ] {
+        let file = dir.join(name);
+        std::fs::write(&file, text).unwrap();
+        let s = Server::start(&[file.to_str().unwrap()]);
+        let info = s.get("/api/info").json();
+        assert_eq!(info["served"]["kind"], "error", "{name}");
+        assert_eq!(info["served"]["likely"], likely, "{name}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn the_served_file_is_watched_and_saved_atomically() {
     let dir = temp_dir("served");
     let file = dir.join("scene.rhai");

@@ -111,23 +111,37 @@ async fn index() -> Response {
 
 // ---- info -------------------------------------------------------------------------------
 
+/// Whether a script that does not run yet is probably a 2D figure: it calls
+/// `figure(`, or 2D primitives and no 3D ones (nor `extrude` or `revolve`).
+fn looks_like_a_figure(text: &str) -> bool {
+    use sdfray_scene::Group;
+    let calls = |group: Group| {
+        sdfray_scene::functions()
+            .filter(move |f| f.group == group && f.recv.is_none())
+            .any(|f| text.contains(&format!("{}(", f.name)))
+    };
+    let lifted = text.contains("extrude(") || text.contains("revolve(");
+    text.contains("figure(") || (calls(Group::Prim2) && !calls(Group::Prim3) && !lifted)
+}
+
 async fn info(State(s): St) -> Response {
     let served = match &s.served {
         Some(f) => {
             let snap = f.snapshot();
             // what the file builds decides which panel opens it
             let text = snap.text.clone();
-            let kind = tokio::task::spawn_blocking(move || match text {
-                None => "unreadable",
+            let (kind, likely) = tokio::task::spawn_blocking(move || match text {
+                None => ("unreadable", "scene"),
                 Some(t) => match sdfray_scene::load_str("scene.rhai", &t, &super::script_options()) {
-                    Ok(l) if l.figure().is_some() => "figure",
-                    Ok(_) => "scene",
-                    Err(_) => "error",
+                    Ok(l) if l.figure().is_some() => ("figure", "figure"),
+                    Ok(_) => ("scene", "scene"),
+                    // broken: the panel is guessed from the functions it calls
+                    Err(_) => ("error", if looks_like_a_figure(&t) { "figure" } else { "scene" }),
                 },
             })
             .await
-            .unwrap_or("error");
-            json!({ "name": f.name(), "version": snap.version, "kind": kind })
+            .unwrap_or(("error", "scene"));
+            json!({ "name": f.name(), "version": snap.version, "kind": kind, "likely": likely })
         }
         None => serde_json::Value::Null,
     };
