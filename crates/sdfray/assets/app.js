@@ -614,7 +614,13 @@ function normalPanel() {
     const P = S.probe;
     if (!P) return;
     const p = plane.px(P.point), n = [P.normal[0], -P.normal[1]];
-    const len = 0.26 * plane.h;
+    // the arrow (and its label, 24 px beyond) stays inside the figure: shortened
+    // where the point is near an edge, never below 30 px
+    const fit = Math.min(
+      n[0] > 0 ? (plane.w - 24 - p[0]) / n[0] : n[0] < 0 ? (24 - p[0]) / n[0] : Infinity,
+      n[1] > 0 ? (plane.h - 24 - p[1]) / n[1] : n[1] < 0 ? (24 - p[1]) / n[1] : Infinity,
+    );
+    const len = Math.max(30, Math.min(0.26 * plane.h, fit));
     const tan = [n[1], -n[0]];
     el('line', { class: 'tangent', x1: p[0] - tan[0] * 2000, y1: p[1] - tan[1] * 2000, x2: p[0] + tan[0] * 2000, y2: p[1] + tan[1] * 2000, stroke: C.muted, 'stroke-width': 1, 'stroke-dasharray': '5 4' }, g);
     const L = plane.px(P.left.p), Rr = plane.px(P.right.p), B = plane.px(P.below.p), A = plane.px(P.above.p);
