@@ -317,6 +317,19 @@ test('3D: a save over a change on disk is refused, and a standard scene is an un
   await until('the reload', async () => (await ta.inputValue()) === text, 15_000);
 });
 
+test('3D: a steep field says so beside its stats', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const stats = page.locator('#render-stats');
+  assert.ok(!/steep/.test(await stats.innerText()), 'the showcase is not steep');
+  const ta = page.locator('#render-editor textarea');
+  const good = await ta.inputValue();
+  await ta.fill('plane([0, 1, 0], 0.0) | sphere(1.0).scale_xyz([1, 1, 0.001])\n');
+  await until('the warning', async () => /steep field/.test(await stats.innerText()), 30_000);
+  await ta.fill(good);
+  await until('the warning to go', async () => !/steep field/.test(await stats.innerText()), 30_000);
+});
+
 test('3D: zooming stops at a near and a far limit, and comes back', async ({ page, url }) => {
   await open(page, url, 'render');
   await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);

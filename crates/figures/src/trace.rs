@@ -40,13 +40,16 @@ impl Ray2 {
 }
 
 /// A fan of `count` rays from `origin`, spread evenly over `spread_degrees`
-/// and centred on `dir` (one ray: just `dir`).
+/// and centred on `dir` (one ray: just `dir`). A full turn (360°) spaces them
+/// evenly around the circle, without a ray at both ends.
 pub fn fan(origin: Vec2, dir: Vec2, count: u32, spread_degrees: f32) -> Vec<Ray2> {
     let centre = dir.normalize_or_zero();
+    // (−180° and +180° are one direction: a full turn has count gaps, not count − 1)
+    let gaps = if spread_degrees >= 360.0 { count } else { count.saturating_sub(1) };
     (0..count)
         .map(|i| {
             // evenly spaced angles from −spread/2 to +spread/2
-            let f = if count > 1 { i as f32 / (count - 1) as f32 - 0.5 } else { 0.0 };
+            let f = if count > 1 { i as f32 / gaps as f32 - 0.5 } else { 0.0 };
             let rot = Vec2::from_angle((f * spread_degrees).to_radians());
             Ray2 { origin, dir: rot.rotate(centre) }
         })

@@ -173,6 +173,14 @@ fn fans_spread_evenly_about_the_direction() {
     }
     assert!(rays.iter().all(|r| r.origin == o && (r.dir.length() - 1.0).abs() < 1e-6));
     assert_eq!(fan(o, Vec2::Y, 1, 90.0)[0].dir, Vec2::Y);
+    // a full turn: every ray its own direction, evenly 90° apart
+    let full = fan(o, Vec2::X, 4, 360.0);
+    for (i, a) in full.iter().enumerate() {
+        for b in &full[i + 1..] {
+            assert!((a.dir.dot(b.dir)).abs() < 1e-5 || a.dir.dot(b.dir) < -0.99, "{full:?}");
+        }
+    }
+    assert!(full.windows(2).all(|w| w[0].dir.dot(w[1].dir).abs() < 1e-5), "{full:?}");
 }
 
 #[test]
