@@ -9,7 +9,9 @@
 /// Define `$name` that runs `$inner` compiled for the widest instruction set the
 /// CPU has: `$inner` is `#[inline(always)]`, so each `#[target_feature]` wrapper
 /// gets its own vectorized copy. `$name` takes the level as its first argument
-/// (from [`simd_level`](crate::simd_level)).
+/// (from [`simd_level`](crate::simd_level)); any other level than the detected
+/// one runs the baseline copy, so that a safe caller can never run instructions
+/// the CPU lacks.
 #[macro_export]
 macro_rules! multiversion {
     ($vis:vis fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty => $inner:path) => {
@@ -24,6 +26,8 @@ macro_rules! multiversion {
                 unsafe fn avx2($($arg: $ty),*) -> $ret {
                     $inner($($arg),*)
                 }
+                // (a level is a public enum anyone can build: only the detected one counts)
+                let level = if level == $crate::simd_level() { level } else { $crate::SimdLevel::Baseline };
                 match level {
                     // SAFETY: the level was detected on this CPU
                     $crate::SimdLevel::Avx512 => return unsafe { wide($($arg),*) },

@@ -44,12 +44,19 @@ impl Ray2 {
 /// evenly around the circle, without a ray at both ends.
 pub fn fan(origin: Vec2, dir: Vec2, count: u32, spread_degrees: f32) -> Vec<Ray2> {
     let centre = dir.normalize_or_zero();
-    // (−180° and +180° are one direction: a full turn has count gaps, not count − 1)
-    let gaps = if spread_degrees >= 360.0 { count } else { count.saturating_sub(1) };
+    let full = spread_degrees >= 360.0;
     (0..count)
         .map(|i| {
-            // evenly spaced angles from −spread/2 to +spread/2
-            let f = if count > 1 { i as f32 / gaps as f32 - 0.5 } else { 0.0 };
+            // evenly spaced angles from −spread/2 to +spread/2; a full turn has count
+            // gaps, not count − 1 (−180° and +180° are one direction), with one ray
+            // along `dir` whatever the count
+            let f = if count <= 1 {
+                0.0
+            } else if full {
+                (i as f32 - (count / 2) as f32) / count as f32
+            } else {
+                i as f32 / (count - 1) as f32 - 0.5
+            };
             let rot = Vec2::from_angle((f * spread_degrees).to_radians());
             Ray2 { origin, dir: rot.rotate(centre) }
         })

@@ -181,6 +181,8 @@ fn fans_spread_evenly_about_the_direction() {
         }
     }
     assert!(full.windows(2).all(|w| w[0].dir.dot(w[1].dir).abs() < 1e-5), "{full:?}");
+    // and an odd count keeps a ray along the direction
+    assert!(fan(o, Vec2::X, 9, 360.0).iter().any(|r| (r.dir - Vec2::X).length() < 1e-5));
 }
 
 #[test]

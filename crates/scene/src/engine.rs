@@ -170,7 +170,7 @@ pub(crate) fn build(state: Arc<State>, on_print: Option<PrintFn>, memory: Option
     // what the script holds, checked at every operation: Rhai bounds each string,
     // array and map, but not a map or array filled by index with big values
     if let Some(held) = memory {
-        let (base, cap) = (held(), (l.memory as i64).saturating_mul(1 << 20));
+        let (base, cap) = (held(), i64::try_from(l.memory).unwrap_or(i64::MAX).saturating_mul(1 << 20));
         e.on_progress(move |_| (held().saturating_sub(base) > cap).then_some(Dynamic::UNIT));
     }
     e.set_strict_variables(true);

@@ -123,9 +123,11 @@ fn after_last_token(text: &str, pos: Position) -> Position {
     (0..line - 1)
         .rev()
         .find_map(|l| {
-            let t = lines[l].trim_end();
+            // (a trailing `//` comment is not the statement: the `;` goes before it)
+            let code = lines[l].find("//").map_or(lines[l], |i| &lines[l][..i]);
+            let t = code.trim_end();
             let (l, c) = (u16::try_from(l + 1).ok()?, u16::try_from(t.chars().count() + 1).ok()?);
-            (!t.is_empty() && !t.trim_start().starts_with("//")).then(|| Position::new(l, c))
+            (!t.is_empty()).then(|| Position::new(l, c))
         })
         .unwrap_or(pos)
 }

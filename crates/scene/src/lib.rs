@@ -68,9 +68,10 @@ pub struct Options {
     /// Where `print` and `debug` output goes (dropped when `None`).
     pub on_print: Option<PrintFn>,
     /// The bytes the calling thread holds now (allocated less freed), for the
-    /// [`Limits::memory`] limit; `None`: memory is not bounded. The script runs
-    /// on the calling thread, so a counting global allocator with a per-thread
-    /// count (as the `sdfray` binary has) measures exactly what it holds.
+    /// [`Limits::memory`] limit; `None`: memory is not bounded. It is called on
+    /// the thread the script runs on (a thread of its own, where the probe's
+    /// baseline is taken too), so a counting global allocator with a per-thread
+    /// count (as the `sdfray` binary has) measures exactly what the script holds.
     pub memory: Option<MemoryProbe>,
 }
 

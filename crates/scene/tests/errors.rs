@@ -19,6 +19,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         "expecting ';' to terminate this statement",
     ),
     ("let a = sphere(1.0) let b = 2;\na", 1, 21, Syntax, "expecting ';' to terminate this statement"),
+    ("let a = sphere(1.0) // the ball\nlet b = 2;\na", 1, 20, Syntax, "expecting ';' to terminate this statement"),
     ("let s = sphere(1);\nsphere(\"abc", 2, 8, Syntax, "open string is not terminated"),
     ("eval(\"sphere(1)\")", 1, 1, Syntax, "reserved keyword 'eval' is disabled"),
     // unknown names

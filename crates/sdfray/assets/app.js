@@ -86,7 +86,7 @@ class Plane {
     this.cell = 3; this.drag = null; this.onDrag = null; this.cursor = null; this.fieldOk = false;
     this.layout();
     // (a new field makes the cursor's readout stale too: it is read again)
-    this.refreshField = latest(async () => { await this.loadField(); if (this.cursor) await this.loadCursor(); });
+    this.refreshField = latest(async () => { await this.loadField(); if (this.cursor) this.readCursor(); });
     this.readCursor = latest(() => this.loadCursor());
     svg.addEventListener('pointerdown', (e) => this.down(e));
     svg.addEventListener('pointermove', (e) => this.move(e));
@@ -134,10 +134,11 @@ class Plane {
   }
 
   async loadCursor() {
-    if (!this.cursor) return;
-    const r = await api('/api/value', { scene: this.sceneOf(), points: [this.cursor] });
-    const v = r.values[0];
-    this.cursorEl.textContent = `d${pt(this.cursor)} = ${sgn(v, 3)}`;
+    const at = this.cursor;
+    if (!at) return;
+    const r = await api('/api/value', { scene: this.sceneOf(), points: [at] });
+    // (the value of the point it was read at, whatever the cursor did meanwhile)
+    if (this.cursor) this.cursorEl.textContent = `d${pt(at)} = ${sgn(r.values[0], 3)}`;
   }
 
   down(e) {
@@ -790,8 +791,9 @@ function renderPanel(starters, startName) {
   function fail(e) {
     if (e.status === 409) return; // superseded by a newer frame: nothing to show
     if (e.seq !== undefined && e.seq !== R.seq) return; // an older request's error
-    // (a script the scene language refused: views of it draw the last good one)
-    if (e.status >= 400 && e.status < 500 && e.script === R.script) R.bad = R.script;
+    // (a script the scene language refused, which its errors' line says, not a
+    // camera out of range: views of it draw the last good one)
+    if (e.info && e.info.line !== undefined && e.script === R.script) R.bad = R.script;
     canvas.classList.add('stale');
     showError($('render-error'), editor, e);
   }
@@ -853,7 +855,8 @@ function renderPanel(starters, startName) {
       // target would meet (and a zero offset never grows back); farther, the
       // camera leaves the range the API accepts
       const off = v3.sub(c.eye, c.target), d = Math.hypot(...off);
-      c.eye = v3.add(c.target, v3.mul(off, clamp(d * f, 1e-3, 1e5) / d));
+      // (a scene's own camera may start outside that range: it only moves toward it)
+      c.eye = v3.add(c.target, v3.mul(off, clamp(d * f, Math.min(1e-3, d), Math.max(1e5, d)) / d));
     }
     frame();
   }, { passive: false });
@@ -883,11 +886,14 @@ function renderPanel(starters, startName) {
 
 function servedFile(info, getEditor, setText, save, banner) {
   const badge = $('served-badge');
-  let version = info.version, disk = null;
+  // `version` and `base`: the file's version and text the editor's text is based
+  // on (a save sends that version); `disk`: the file's latest text, which the
+  // Save button compares the editor with
+  let version = info.version, base = null, disk = null;
   const S = {
     async load() {
       const s = await api('/api/source');
-      version = s.version; disk = s.text;
+      version = s.version; base = disk = s.text;
       if (s.text !== null) setText(s.text);
       S.changed(); banner.hidden = true;
     },
@@ -900,7 +906,7 @@ function servedFile(info, getEditor, setText, save, banner) {
     async save() {
       try {
         const s = await api('/api/source', { text: getEditor().value, version }, 'PUT');
-        version = s.version; disk = s.text; banner.hidden = true; S.changed();
+        version = s.version; base = disk = s.text; banner.hidden = true; S.changed();
       } catch (e) {
         notice(`Not saved: ${e.message}`, e.status === 409 ? [['Load the file', () => S.load()]] : []);
       }
@@ -917,9 +923,8 @@ function servedFile(info, getEditor, setText, save, banner) {
   save.hidden = false;
   save.addEventListener('click', () => S.save());
   // long poll: the server answers when the file changes on disk. `seen` is the
-  // last version heard of; `version` the one the editor's text is based on, which
-  // a save sends: with unsaved edits it stays behind, so that saving over the
-  // change on disk is refused (409) instead of silently losing it
+  // last version heard of. With unsaved edits, `version` stays behind, so that
+  // saving over the change on disk is refused (409) instead of losing it
   (async () => {
     let seen = version;
     for (;;) {
@@ -928,16 +933,21 @@ function servedFile(info, getEditor, setText, save, banner) {
         if (s.version === seen) continue;
         seen = s.version;
         if (s.text === null) { notice(`${info.name}: ${s.error}`, []); continue; }
-        // the same text (our own save, a touch): nothing to merge
-        if (s.text === disk) { version = s.version; continue; }
-        const dirty = disk !== null && getEditor().value !== disk;
-        if (!dirty) {
-          version = s.version; disk = s.text; setText(s.text); S.changed();
-          notice(`Reloaded ${info.name}: it changed on disk.`, []);
+        const edited = base !== null && getEditor().value !== base;
+        const fresh = s.text !== disk;
+        disk = s.text;
+        if (!edited) {
+          // nothing unsaved: the editor follows the file
+          version = s.version; base = s.text;
+          if (fresh) { setText(s.text); notice(`Reloaded ${info.name}: it changed on disk.`, []); }
+        } else if (s.text === base) {
+          // back to the text the edits started from (a touch): saving loses nothing
+          version = s.version;
         } else {
           const [text, v] = [s.text, s.version];
-          notice(`${info.name} changed on disk; saving now would overwrite that change.`, [['Load it', () => { version = v; disk = text; setText(text); S.changed(); banner.hidden = true; }]]);
+          notice(`${info.name} changed on disk; saving now would overwrite that change.`, [['Load it', () => { version = v; base = disk = text; setText(text); S.changed(); banner.hidden = true; }]]);
         }
+        S.changed();
       } catch { await sleep(2000); }
     }
   })();
