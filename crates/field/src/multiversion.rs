@@ -8,14 +8,13 @@
 
 /// Define `$name` that runs `$inner` compiled for the widest instruction set the
 /// CPU has: `$inner` is `#[inline(always)]`, so each `#[target_feature]` wrapper
-/// gets its own vectorized copy. `$name` takes the level as its first argument
-/// (from [`simd_level`](crate::simd_level)); any other level than the detected
-/// one runs the baseline copy, so that a safe caller can never run instructions
-/// the CPU lacks.
+/// gets its own vectorized copy. `$name` picks the copy by
+/// [`simd_level`](crate::simd_level) itself (a level passed in by the caller
+/// would let a safe caller pick instructions the CPU lacks).
 #[macro_export]
 macro_rules! multiversion {
     ($vis:vis fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty => $inner:path) => {
-        $vis fn $name(level: $crate::SimdLevel, $($arg: $ty),*) -> $ret {
+        $vis fn $name($($arg: $ty),*) -> $ret {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
@@ -26,9 +25,7 @@ macro_rules! multiversion {
                 unsafe fn avx2($($arg: $ty),*) -> $ret {
                     $inner($($arg),*)
                 }
-                // (a level is a public enum anyone can build: only the detected one counts)
-                let level = if level == $crate::simd_level() { level } else { $crate::SimdLevel::Baseline };
-                match level {
+                match $crate::simd_level() {
                     // SAFETY: the level was detected on this CPU
                     $crate::SimdLevel::Avx512 => return unsafe { wide($($arg),*) },
                     // SAFETY: as above
@@ -36,7 +33,6 @@ macro_rules! multiversion {
                     $crate::SimdLevel::Baseline => {}
                 }
             }
-            let _ = level;
             $inner($($arg),*)
         }
     };

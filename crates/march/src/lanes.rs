@@ -132,16 +132,7 @@ fn points(o: [&F; 3], d: [&F; 3], t: &F, xs: &mut F, ys: &mut F, zs: &mut F, w: 
 
 /// The sample points of lanes with fields `ox`…`dz` and `t`.
 macro_rules! sample_points {
-    ($level:expr, $ln:expr, $xs:expr, $ys:expr, $zs:expr, $w:expr) => {
-        $crate::lanes::points_mv(
-            $level,
-            [&$ln.ox, &$ln.oy, &$ln.oz],
-            [&$ln.dx, &$ln.dy, &$ln.dz],
-            &$ln.t,
-            $xs,
-            $ys,
-            $zs,
-            $w,
-        )
+    ($ln:expr, $xs:expr, $ys:expr, $zs:expr, $w:expr) => {
+        $crate::lanes::points_mv([&$ln.ox, &$ln.oy, &$ln.oz], [&$ln.dx, &$ln.dy, &$ln.dz], &$ln.t, $xs, $ys, $zs, $w)
     };
 }

@@ -134,24 +134,23 @@ impl<'t> PacketMarcher<'t> {
             let n = ln.n;
             let w = n.div_ceil(16) * 16;
             // every lane's sample point, straight into the evaluator's inputs
-            let level = sdfray_field::simd_level();
             {
                 let (xs, ys, zs) = self.eval.block_inputs();
-                sample_points!(level, ln, xs, ys, zs, w);
+                sample_points!(ln, xs, ys, zs, w);
             }
             // evaluate the block once
             let ds = self.eval.run_block(w);
             // advance all lanes at once (the RayState rule, vectorized)
             let any_done = match end {
-                End::Overshoot => advance_mv(level, &mut ln, ds, inv_l, s, w),
-                End::Clamp => advance_clamped_mv(level, &mut ln, ds, inv_l, s, w),
+                End::Overshoot => advance_mv(&mut ln, ds, inv_l, s, w),
+                End::Clamp => advance_clamped_mv(&mut ln, ds, inv_l, s, w),
             };
             if !any_done {
                 continue;
             }
             // retire finished lanes by moving the last live lane in (highest first:
             // the finished lanes above l are gone, so the last lane is live)
-            for l in crate::lanes::descending(crate::lanes::mask_mv(level, &ln.done, n)) {
+            for l in crate::lanes::descending(crate::lanes::mask_mv(&ln.done, n)) {
                 let outcome = match ln.done[l] {
                     HIT => Outcome::Hit,
                     MISS_DISTANCE => Outcome::MissMaxDistance,

@@ -158,7 +158,6 @@ pub fn march_shadows(
         1.0
     };
     let mut ln = Lanes::take();
-    let level = sdfray_field::simd_level();
     let mut evals = 0u64;
     let mut next = 0usize;
     loop {
@@ -186,21 +185,21 @@ pub fn march_shadows(
         // every lane's sample point, straight into the evaluator's inputs
         {
             let (xs, ys, zs) = eval.block_inputs();
-            sample_points!(level, ln, xs, ys, zs, w);
+            sample_points!(ln, xs, ys, zs, w);
         }
         let ds = eval.run_block(w);
         evals += n as u64;
         // take every lane's sample at once
         let any = if pause.clamp {
-            advance_clamped_mv(level, &mut ln, ds, inv_lipschitz, s, w)
+            advance_clamped_mv(&mut ln, ds, inv_lipschitz, s, w)
         } else {
-            advance_mv(level, &mut ln, ds, inv_lipschitz, s, w)
+            advance_mv(&mut ln, ds, inv_lipschitz, s, w)
         };
         if !any {
             continue;
         }
         // retire finished lanes by moving the last live lane in (highest first)
-        for l in crate::lanes::descending(crate::lanes::mask_mv(level, &ln.done, n)) {
+        for l in crate::lanes::descending(crate::lanes::mask_mv(&ln.done, n)) {
             state[ln.ray[l] as usize] = ShadowState { t: ln.t[l], ph: ln.ph[l], res: ln.res[l], steps: ln.steps[l] };
             let last = ln.n - 1;
             ln.copy_lane(l, last);

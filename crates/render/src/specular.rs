@@ -42,12 +42,8 @@ pub(crate) fn pow_unit(x: f32, s: f32) -> f32 {
     if x > 0.0 { p * scale } else { 0.0 }
 }
 
-multiversion!(fn powers_mv(x: &mut [f32], s: &[f32]) -> () => powers);
-
-/// `x[k] ← x[k]^s[k]` for every `k`, vectorized: see [`pow_unit`].
-pub(crate) fn unit_powers(x: &mut [f32], s: &[f32]) {
-    powers_mv(sdfray_field::simd_level(), x, s);
-}
+// `unit_powers(x, s)`: `x[k] ← x[k]^s[k]` for every `k`, vectorized (see `pow_unit`)
+multiversion!(pub(crate) fn unit_powers(x: &mut [f32], s: &[f32]) -> () => powers);
 
 #[inline(always)]
 fn powers(x: &mut [f32], s: &[f32]) {

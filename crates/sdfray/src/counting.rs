@@ -28,6 +28,11 @@ pub fn held() -> i64 {
     HELD.try_with(Cell::get).unwrap_or(0)
 }
 
+/// The scene language's memory probe: [`held`] of the script's thread.
+pub fn probe() -> sdfray_scene::MemoryProbe {
+    std::sync::Arc::new(held)
+}
+
 /// [`System`], counting.
 pub struct Counting;
 

@@ -52,7 +52,7 @@ pub struct ProbeArgs {
 pub fn options(limits: &[String]) -> Result<Options> {
     let mut o = Options {
         on_print: Some(Arc::new(|s: &str| eprintln!("{s}"))),
-        memory: Some(Arc::new(crate::counting::held)),
+        memory: Some(crate::counting::probe()),
         ..Options::default()
     };
     o.limits.apply_all(limits).map_err(anyhow::Error::msg)?;

@@ -60,7 +60,7 @@ pub(crate) fn script_options() -> sdfray_scene::Options {
     sdfray_scene::Options {
         limits: LIMITS.get().cloned().unwrap_or_default(),
         on_print: None,
-        memory: Some(Arc::new(crate::counting::held)),
+        memory: Some(crate::counting::probe()),
     }
 }
 
