@@ -325,9 +325,9 @@ test('3D: a steep field says so beside its stats', async ({ page, url }) => {
   const ta = page.locator('#render-editor textarea');
   const good = await ta.inputValue();
   await ta.fill('plane([0, 1, 0], 0.0) | sphere(1.0).scale_xyz([1, 1, 0.001])\n');
-  await until('the warning', async () => /steep field/.test(await stats.innerText()), 30_000);
+  await until('the warning', async () => /steep part/.test(await stats.innerText()), 30_000);
   await ta.fill(good);
-  await until('the warning to go', async () => !/steep field/.test(await stats.innerText()), 30_000);
+  await until('the warning to go', async () => !/steep part/.test(await stats.innerText()), 30_000);
 });
 
 test('3D: zooming stops at a near and a far limit, and comes back', async ({ page, url }) => {

@@ -118,10 +118,13 @@ pub(crate) fn lower<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W) -> (
         Node::Prim3(prim) => (prim.eval(p), w.clone()),
         Node::Prim2(prim) => (prim.eval(p.xy()), w.clone()),
         Node::Fractal(f) => (f.eval(p), w.clone()),
-        Node::Union(list) => union_balanced(list, p, m, w),
+        Node::Union(list) => union_balanced(list, s.lipschitz(), p, m, w),
         Node::Combine { op, a, b, k } => {
-            let ra = lower(a, p, m, w);
-            let rb = lower(b, p, m, w);
+            let (mut ra, mut rb) = (lower(a, p, m, w), lower(b, p, m, w));
+            if !op.has_radius() {
+                ra.0 = rescaled(ra.0, a.lipschitz(), s.lipschitz());
+                rb.0 = rescaled(rb.0, b.lipschitz(), s.lipschitz());
+            }
             combine(m, *op, ra, rb, *k)
         }
         Node::Round { a, r } => {
@@ -211,14 +214,22 @@ pub(crate) fn lower<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W) -> (
     }
 }
 
-fn union_balanced<T: Num, M: Mats<T>>(list: &[Sdf], p: V3<T>, m: &M, w: &M::W) -> (T, M::W) {
+fn union_balanced<T: Num, M: Mats<T>>(list: &[Sdf], l: f32, p: V3<T>, m: &M, w: &M::W) -> (T, M::W) {
     if list.len() == 1 {
-        return lower(&list[0], p, m, w);
+        let (d, wd) = lower(&list[0], p, m, w);
+        return (rescaled(d, list[0].lipschitz(), l), wd);
     }
-    let (l, r) = list.split_at(list.len() / 2);
-    let (a, wa) = union_balanced(l, p, m, w);
-    let (b, wb) = union_balanced(r, p, m, w);
+    let (left, right) = list.split_at(list.len() / 2);
+    let (a, wa) = union_balanced(left, l, p, m, w);
+    let (b, wb) = union_balanced(right, l, p, m, w);
     (a.min(b), m.select(b - a, wa, wb))
+}
+
+/// A part's value `d` with Lipschitz bound `from`, brought down to the bound `to`
+/// of the `min`/`max` it is a part of (see [`crate::sdf::flattest`]); unchanged
+/// where it is not steeper (no instruction is added).
+fn rescaled<T: Num>(d: T, from: f32, to: f32) -> T {
+    if from > to { d * (to / from) } else { d }
 }
 
 /// The distinct material tags of a field (always including the default, 0), sorted.

@@ -184,6 +184,8 @@ pub(crate) struct SdfNode {
     pub dim: Dim,
     pub exact: Exactness,
     pub lipschitz: f32,
+    /// The largest Lipschitz bound of this node or any node below it.
+    pub steepest: f32,
     pub bounds: Aabb,
     pub depth: usize,
     pub count: usize,
@@ -225,6 +227,7 @@ pub(crate) fn invalid(e: FieldError) -> Sdf {
         dim: Dim::D3,
         exact: Exactness::Bound,
         lipschitz: 1.0,
+        steepest: 1.0,
         bounds: Aabb::EVERYTHING,
         depth: 1,
         count: 1,
@@ -263,7 +266,8 @@ impl Sdf {
         if count > MAX_NODES {
             return invalid(FieldError::TooLarge(MAX_NODES));
         }
-        Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, bounds, depth, count }))
+        let steepest = children.iter().map(|c| c.0.steepest).fold(lipschitz, f32::max);
+        Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, steepest, bounds, depth, count }))
     }
 
     /// A 3D primitive (validated).
@@ -320,6 +324,15 @@ impl Sdf {
     /// steps by L never steps through the surface.
     pub fn lipschitz(&self) -> f32 {
         self.0.lipschitz
+    }
+
+    /// The largest Lipschitz bound of this field or any part of it. A union (or
+    /// `min`/`max` combination) takes the bound of its flattest part and rescales
+    /// steeper parts to it, so that one squashed or twisted shape does not slow
+    /// the floor beside it; but the steep part itself is still marched in steps of
+    /// `f / L` and stops where `f / L < ε`, in front of its surface.
+    pub fn steepest(&self) -> f32 {
+        self.0.steepest
     }
 
     /// A box that holds the surface (infinite for unbounded shapes).
@@ -422,8 +435,14 @@ impl Sdf {
                 if let Some(s) = list.iter().find(|s| s.dim() != dim) {
                     return invalid(FieldError::Dimension { op: "union", expected: dim, got: s.dim() });
                 }
-                let exact = list.iter().map(|s| s.exactness()).min().expect("nonempty").min(Exactness::ExactOutside);
-                let l = list.iter().map(|s| s.lipschitz()).fold(0.0, f32::max);
+                let mut exact =
+                    list.iter().map(|s| s.exactness()).min().expect("nonempty").min(Exactness::ExactOutside);
+                // the flattest part's bound: steeper parts are rescaled to it
+                let l = flattest(list.iter());
+                if list.iter().any(|s| s.lipschitz() > l) {
+                    exact = exact.min(Exactness::Bound);
+                }
+                let steepest = list.iter().map(|c| c.0.steepest).fold(l, f32::max);
                 let b = list.iter().map(|s| s.bounds()).reduce(|a, b| a.union(&b)).expect("nonempty");
                 // depth and count of a flat union: one level over its widest child
                 let depth = 1 + list.iter().map(|c| c.0.depth).max().unwrap_or(0);
@@ -434,12 +453,22 @@ impl Sdf {
                 if count > MAX_NODES {
                     return invalid(FieldError::TooLarge(MAX_NODES));
                 }
-                Sdf(Arc::new(SdfNode { node: Node::Union(list), dim, exact, lipschitz: l, bounds: b, depth, count }))
+                Sdf(Arc::new(SdfNode {
+                    node: Node::Union(list),
+                    dim,
+                    exact,
+                    lipschitz: l,
+                    steepest,
+                    bounds: b,
+                    depth,
+                    count,
+                }))
             }
         }
     }
 
     fn combine(&self, op: CombineOp, other: &Sdf, k: f32) -> Sdf {
+        // (see `flattest` for the bound of the ops without a radius)
         try_sdf!(self.check());
         try_sdf!(other.check());
         let dim = match Sdf::same_dim(op.name(), self, other) {
@@ -457,7 +486,12 @@ impl Sdf {
             | CombineOp::RoundUnion
             | CombineOp::RoundIntersect
             | CombineOp::RoundSubtract => (Exactness::Bound, lmax * std::f32::consts::SQRT_2),
-            _ => (Exactness::Bound, lmax),
+            // a blend's shape depends on how fast both sides change: not rescaled
+            CombineOp::SmoothUnion | CombineOp::SmoothIntersect | CombineOp::SmoothSubtract => (Exactness::Bound, lmax),
+            // min and max alone: the steeper side is rescaled to the flatter's bound
+            CombineOp::Intersect | CombineOp::Subtract | CombineOp::Xor => {
+                (Exactness::Bound, flattest([self, other].into_iter()))
+            }
         };
         let (ba, bb) = (self.bounds(), other.bounds());
         let bounds = match op {
@@ -864,6 +898,17 @@ fn node_name(n: &Node) -> &'static str {
         Node::Combine { op, .. } => op.name(),
         _ => "shape",
     }
+}
+
+/// The Lipschitz bound of a `min`/`max` of `parts`: the flattest part's. Each
+/// steeper part is multiplied by `flattest / L` (in [`crate::lower`]), which keeps
+/// its sign (so its surface) and makes it `flattest`-Lipschitz; so a floor beside a
+/// squashed shape is marched in its own full steps, not in steps cut by the
+/// squash (which made rays stop where `f / L < ε`, metres in front of the floor).
+/// A bound of 0 (a constant part) rescales nothing: the steepest bound is kept.
+pub(crate) fn flattest<'a>(parts: impl Iterator<Item = &'a Sdf>) -> f32 {
+    let (lo, hi) = parts.map(|s| s.lipschitz()).fold((f32::INFINITY, 0.0f32), |(lo, hi), l| (lo.min(l), hi.max(l)));
+    if lo > 0.0 { lo } else { hi }
 }
 
 pub(crate) fn node_children(n: &Node) -> Vec<&Sdf> {

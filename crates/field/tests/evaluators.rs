@@ -1085,6 +1085,11 @@ op_cases! {
     intersect(r) => around(child3(r).intersect(&child3(r)));
     subtract(r) => around(child3(r).subtract(&child3(r)));
     xor(r) => around(child3(r).xor(&child3(r)));
+    // (a steep part beside a flat one: the steep one is rescaled to the flat bound)
+    union_steep(r) => around(Sdf::union_all([child3(r), child3(r).scale_xyz(r.vec3(0.1, 10.0)), child2(r).extrude(0.5)]));
+    intersect_steep(r) => around(child3(r).scale_xyz(r.vec3(0.1, 10.0)).intersect(&child3(r)));
+    subtract_steep(r) => around(child3(r).subtract(&child3(r).scale_xyz(r.vec3(0.1, 10.0))));
+    xor_steep(r) => around(child3(r).xor(&child3(r).scale_xyz(r.vec3(0.1, 10.0))));
     smooth_union(r) => around(child3(r).smooth_union(&child3(r), r.range(0.05, 1.0)));
     smooth_intersect(r) => around(child3(r).smooth_intersect(&child3(r), r.range(0.05, 1.0)));
     smooth_subtract(r) => around(child3(r).smooth_subtract(&child3(r), r.range(0.05, 1.0)));
@@ -1168,6 +1173,51 @@ fn lipschitz_op(name: &str) {
         s.check().unwrap_or_else(|e| panic!("{name} (seed {seed}): {e}"));
         check_lipschitz(&format!("{name} (seed {seed})"), &s, region, &mut r, 1500);
     }
+}
+
+/// A combination's name, the combination, and the plain `min`/`max` it rescales.
+type Case = (&'static str, Sdf, fn(f32, f32) -> f32);
+
+#[test]
+fn a_min_or_max_takes_its_flattest_part_s_bound_and_keeps_the_surface() {
+    // the rescaled steep part keeps its sign, so the combination's surface (and
+    // inside) is the one of the plain min or max of the parts
+    let mut tried = 0;
+    for seed in 0..40 {
+        let mut r = Pcg::new(7000 + seed);
+        let flat = child3(&mut r);
+        let steep = child3(&mut r).scale_xyz(r.vec3(0.1, 10.0)).twist(r.range(0.5, 2.0));
+        // (a random child may be steep itself)
+        if steep.lipschitz() <= flat.lipschitz() {
+            continue;
+        }
+        tried += 1;
+        let cases: [Case; 3] = [
+            ("union", flat.union(&steep), f32::min),
+            ("intersect", flat.intersect(&steep), f32::max),
+            ("subtract", steep.subtract(&flat), |a, b| a.max(-b)),
+        ];
+        let (tf, ts) = (flat.compile().unwrap(), steep.compile().unwrap());
+        let (mut pf, mut ps) = (PointEval::new(&tf), PointEval::new(&ts));
+        for (name, s, plain) in cases {
+            assert_eq!(s.lipschitz(), flat.lipschitz(), "{name} (seed {seed})");
+            assert_eq!(s.steepest(), steep.lipschitz(), "{name} (seed {seed})");
+            let t = s.compile().unwrap();
+            let mut pe = PointEval::new(&t);
+            let region = Region::around(&s);
+            for _ in 0..500 {
+                let p = region.sample(&mut r);
+                let (a, b) = (pf.eval(p), ps.eval(p));
+                let want = if name == "subtract" { plain(b, a) } else { plain(a, b) };
+                let got = pe.eval(p);
+                // the same side of the surface (values within rounding of 0 aside)
+                if want.abs() > 1e-5 {
+                    assert_eq!(got > 0.0, want > 0.0, "{name} (seed {seed}) at {p}: {got} against {want}");
+                }
+            }
+        }
+    }
+    assert!(tried >= 30, "only {tried} seeds had a steeper part");
 }
 
 #[test]

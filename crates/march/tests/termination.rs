@@ -92,7 +92,9 @@ fn twisted(r: &mut Pcg) -> Sdf {
     box3(half).twist(r.range(0.8, 2.5)).translate(r.vec3(-1.0, 1.0))
 }
 
-/// One to four primitives; with `deformed`, at least one twisted box (L > 1).
+/// One to four primitives; with `deformed`, at least one twisted box, and the
+/// whole twisted a little more (L > 1: a union alone takes its flattest part's
+/// bound, and rescales the twisted box to it).
 fn random_field(r: &mut Pcg, deformed: bool) -> Field {
     let n = 1 + r.below(4);
     let mut parts: Vec<Sdf> = (0..n).map(|_| leaf(r)).collect();
@@ -103,6 +105,9 @@ fn random_field(r: &mut Pcg, deformed: bool) -> Field {
     let mut f = parts[0].clone();
     for p in &parts[1..] {
         f = if r.below(3) == 0 { f.smooth_union(p, r.range(0.05, 0.4)) } else { f | p.clone() };
+    }
+    if deformed {
+        f = f.twist(r.range(0.2, 0.8));
     }
     let what = format!("{f:?}");
     let l = f.lipschitz();
@@ -571,7 +576,14 @@ fn over_relaxation_never_hits_behind_sphere_tracing() {
             if st.outcome == Outcome::Hit {
                 assert_ne!(rt.outcome, Outcome::MissMaxDistance, "{ctx}: over-relaxation jumped over the surface");
                 if rt.outcome == Outcome::Hit {
-                    assert!(rt.t <= st.t + eps, "{ctx}: relaxed hit {} behind sphere tracing's first hit", rt.t - st.t);
+                    // (both stop in the zone where f / L < ε, which reaches about L·ε
+                    // along a ray where the field underestimates by L)
+                    let slack = eps * field.l;
+                    assert!(
+                        rt.t <= st.t + slack,
+                        "{ctx}: relaxed hit {} behind sphere tracing's first hit",
+                        rt.t - st.t
+                    );
                     both += 1;
                 }
             }

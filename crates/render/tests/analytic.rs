@@ -289,3 +289,21 @@ fn the_scene_settings_keep_every_hit_within_epsilon_of_the_surface() {
     eprintln!("shipped settings: {out_of_steps} grazing rays ran out of steps");
     assert!(out_of_steps * 20 <= (W * H) as usize, "{out_of_steps} rays ran out of steps: more than 5%");
 }
+
+#[test]
+fn a_steep_part_elsewhere_does_not_move_the_hits() {
+    // a squashed shape behind the camera has Lipschitz bound 1000; a union takes
+    // its flattest part's bound and rescales the steep part to it, so the sphere
+    // and the floor are still marched, and hit, as exact fields (with the steep
+    // bound for the whole union they stopped where d / 1000 < ε, far in front)
+    let mut scene = precise(scenes::sphere_scene());
+    let steep = sdfray_field::sphere(0.2).scale_xyz(Vec3::new(1.0, 1.0, 0.001)).translate(Vec3::new(0.0, 1.5, -40.0));
+    let l = steep.lipschitz();
+    assert!((l - 1000.0).abs() < 0.1, "{l}");
+    scene.field = scene.field.union(&steep);
+    assert_eq!((scene.field.lipschitz(), scene.field.steepest()), (1.0, l));
+    let f = render_aovs(&scene, W, H);
+    compare_exactly(&scene, &f, "with a steep part behind the camera", true);
+    let f = render_aovs_unpruned(&scene, W, H);
+    compare_exactly(&scene, &f, "with a steep part behind the camera, no pruning", true);
+}

@@ -780,10 +780,11 @@ function renderPanel(starters, startName) {
     item('render', `${fix(s.render_ms, 1)} ms`);
     item('round trip', `${fix(wall, 1)} ms`);
     if (s.lipschitz !== 1) item('L', pretty(s.lipschitz));
-    // (as `sdfray render` warns: every step is divided by L, and rays stop where d / L < ε)
-    if (s.lipschitz > 100) {
-      const w = el('span', { class: 'steep', title: 'Every step is divided by the Lipschitz bound L, and a ray stops where d / L < ε: expect false hits in front of surfaces. A non-uniform scale or a strong twist or bend makes L large.' }, box, '');
-      el('b', {}, w, 'steep field: rays stop short of surfaces');
+    // (as `sdfray render` warns: near a steep part every step is divided by its L,
+    // and rays stop where d / L < ε)
+    if (s.steepest > 100) {
+      const w = el('span', { class: 'steep', title: `Part of the field has Lipschitz bound ${pretty(s.steepest)}: near it every step is divided by that bound, and a ray stops where d / L < ε, so expect false hits in front of it. A non-uniform scale or a strong twist or bend makes a part steep.` }, box, '');
+      el('b', {}, w, 'steep part: rays stop short of it');
     }
     box.dataset.renderMs = s.render_ms;
   }

@@ -161,15 +161,16 @@ pub fn render_with_progress(c: &sdfray_render::Compiled, o: &RenderOptions) -> R
 /// Past this Lipschitz bound a render is worth a warning.
 const STEEP: f32 = 100.0;
 
-/// What to tell the user about a field whose Lipschitz bound `l` is steep. The
-/// bound is the whole field's: every step of every ray is divided by it, and a
-/// ray stops as a hit where the safe distance d / L drops below ε (Hart's
-/// rule), so a steep part (a squashing scale, a strong twist) makes the whole
-/// scene creep and stop short of surfaces.
+/// What to tell the user about a field whose steepest part has Lipschitz bound
+/// `l` ([`sdfray_field::Sdf::steepest`]). A union rescales its steep parts to its
+/// flattest part's bound, so the floor beside them is marched at full speed; but
+/// near the steep part every step is still divided by its bound, and a ray stops
+/// as a hit where the safe distance d / L drops below ε (Hart's rule), so that
+/// part creeps and stops short of its surface.
 pub fn lipschitz_warning(l: f32) -> Option<String> {
     (l > STEEP).then(|| {
         format!(
-            "warning: the field's Lipschitz bound is {l:.0}: every step is divided by it and rays stop where d / {l:.0} < ε, so expect false hits in front of surfaces and slow renders (a non-uniform scale or a strong twist or bend makes it steep)"
+            "warning: part of the field has Lipschitz bound {l:.0}: near it every step is divided by {l:.0} and rays stop where d / {l:.0} < ε, so expect false hits in front of it and slow renders (a non-uniform scale or a strong twist or bend makes a part steep)"
         )
     })
 }
@@ -229,7 +230,7 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
         check_output(&sibling(&out, &format!("{}.exr", aov.name())), inputs)?;
     }
     let compiled = scene.compile()?;
-    if let Some(w) = lipschitz_warning(compiled.lipschitz) {
+    if let Some(w) = lipschitz_warning(compiled.scene.field.steepest()) {
         eprintln!("{w}");
     }
     let mode = match a.mode {

@@ -130,13 +130,19 @@ pub fn check(a: &CheckArgs) -> Result<()> {
             )
         }
     };
+    // (a union takes its flattest part's bound: the steepest part's is shown beside it)
+    let steepest = if field.steepest() > field.lipschitz() {
+        format!(" (steepest part {:.3})", field.steepest())
+    } else {
+        String::new()
+    };
     println!(
-        "{}: ok: {what}, {} nodes, tape {tape_len} instructions, lipschitz {:.3}, bounds {bounds}{extra}",
+        "{}: ok: {what}, {} nodes, tape {tape_len} instructions, lipschitz {:.3}{steepest}, bounds {bounds}{extra}",
         a.file.display(),
         field.node_count(),
         field.lipschitz()
     );
-    if let Some(w) = crate::render_cmd::lipschitz_warning(field.lipschitz()) {
+    if let Some(w) = crate::render_cmd::lipschitz_warning(field.steepest()) {
         eprintln!("{w}");
     }
     Ok(())

@@ -47,7 +47,8 @@ fn check_prints_a_one_line_summary() {
     );
 
     let o = run(&["check", &example("twist.rhai")]);
-    assert!(text(&o.stdout).contains("lipschitz 1.511"), "{}", text(&o.stdout));
+    // (the floor's bound, and the twisted box's beside it)
+    assert!(text(&o.stdout).contains("lipschitz 1.000 (steepest part 1.511), "), "{}", text(&o.stdout));
     let o = run(&["check", &example("shapes-2d.rhai")]);
     assert!(text(&o.stdout).contains(": ok: 2D figure, "), "{}", text(&o.stdout));
 }

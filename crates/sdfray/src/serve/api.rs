@@ -646,6 +646,8 @@ pub struct RenderStats {
     pub scene_camera: CameraSpec,
     /// The field's Lipschitz bound.
     pub lipschitz: f32,
+    /// The largest Lipschitz bound of any part of the field.
+    pub steepest: f32,
 }
 
 /// `PUT /api/source`.

@@ -331,6 +331,7 @@ impl Renderer {
                 preview: req.preview,
                 scene_camera,
                 lipschitz: compiled.lipschitz,
+                steepest: compiled.scene.field.steepest(),
             };
             Ok(Rendered { png, stats })
         });
