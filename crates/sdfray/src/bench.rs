@@ -146,10 +146,20 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
     let relaxed = with_method(show.clone(), Method::Relaxed { omega: 1.6 })?;
     let depth = |prune| RenderOptions { mode: Mode::Depth, prune, ..RenderOptions::new(w, h) };
     let (off, on, all) = (depth(false), depth(true), RenderOptions { prune: true, ..RenderOptions::new(w, h) });
-    let runs = [(&plain, &off), (&plain, &on), (&relaxed, &off), (&relaxed, &on), (&plain, &all)];
+    // and where the shaded frame's time goes: the showcase with its effects
+    // turned on one at a time (lights without shadows, + AO, + shadows; the full
+    // frame adds reflections)
+    let effects = showcase_effects(&show)?;
+    let mut runs = vec![(&plain, &off), (&plain, &on), (&relaxed, &off), (&relaxed, &on), (&plain, &all)];
+    runs.extend(effects.iter().map(|(_, c)| (c, &all)));
     let m = pool.install(|| measure_alternated(&runs, a.repeat))?;
     // (primary-only is the pruned plain depth run)
     let (p_plain, p_pruned, p_relaxed, p_both, shaded, primary) = (m[0], m[1], m[2], m[3], m[4], m[1]);
+    let steps: Vec<(&str, Stats)> = [("primary rays (depth mode)", primary)]
+        .into_iter()
+        .chain(effects.iter().zip(&m[5..]).map(|((name, _), s)| (*name, *s)))
+        .chain([("+ reflections: the shaded frame", shaded)])
+        .collect();
     let per_ray = |s: &Stats| s.mean_steps();
     if a.json {
         let blobs: Vec<String> = rows
@@ -164,13 +174,18 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
             })
             .collect();
         println!(
-            "{{\"width\":{w},\"height\":{h},\"blobs\":[{}],\"showcase_evals_per_ray\":{{\"plain\":{:.3},\"pruned\":{:.3},\"relaxed\":{:.3},\"pruned_relaxed\":{:.3}}},\"showcase_shaded_over_primary\":{:.3}}}",
+            "{{\"width\":{w},\"height\":{h},\"blobs\":[{}],\"showcase_evals_per_ray\":{{\"plain\":{:.3},\"pruned\":{:.3},\"relaxed\":{:.3},\"pruned_relaxed\":{:.3}}},\"showcase_shaded_over_primary\":{:.3},\"showcase_effects\":[{}]}}",
             blobs.join(","),
             per_ray(&p_plain),
             per_ray(&p_pruned),
             per_ray(&p_relaxed),
             per_ray(&p_both),
-            shaded.seconds / primary.seconds.max(1e-9)
+            shaded.seconds / primary.seconds.max(1e-9),
+            steps
+                .iter()
+                .map(|(name, s)| format!("{{\"frame\":\"{name}\",\"seconds\":{:.6},\"evals\":{}}}", s.seconds, s.evals))
+                .collect::<Vec<_>>()
+                .join(",")
         );
     } else {
         println!("blobs-N at {w}x{h}, depth and normals (primary rays), fastest of {}", a.repeat.max(1));
@@ -202,12 +217,48 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
             per_ray(&p_both),
             per_ray(&p_both) / per_ray(&p_plain)
         );
+        println!();
+        println!("showcase at {w}x{h}: where a shaded frame's time goes (each line adds one effect)");
+        println!("  {:<36} {:>9} {:>8} {:>10}", "frame", "ms", "÷ depth", "M evals");
+        for (name, s) in &steps {
+            println!(
+                "  {:<36} {:>9.1} {:>8.2} {:>10.1}",
+                name,
+                s.seconds * 1e3,
+                s.seconds / primary.seconds.max(1e-9),
+                s.evals as f64 / 1e6
+            );
+        }
         println!("showcase shaded ÷ primary-only time: {:.2}", shaded.seconds / primary.seconds.max(1e-9));
     }
     if let Some(path) = &a.plot {
         crate::output::write_atomic(path, plot_svg(&rows).as_bytes(), &[])?;
     }
     Ok(())
+}
+
+/// The showcase with its effects added one at a time, short of the full frame:
+/// its lights without shadows (normals, materials, Blinn–Phong, fog), then with
+/// ambient occlusion, then with shadows (the full frame adds reflections).
+fn showcase_effects(show: &sdfray_render::Scene) -> Result<Vec<(&'static str, Compiled)>> {
+    let mut lit = show.clone();
+    lit.settings.reflections = 0;
+    let ao = lit.settings.ao.take();
+    let shadows: Vec<_> = lit.lights.iter().map(|l| l.shadows).collect();
+    for l in &mut lit.lights {
+        l.shadows = sdfray_render::Shadows::Off;
+    }
+    let mut with_ao = lit.clone();
+    with_ao.settings.ao = ao;
+    let mut with_shadows = with_ao.clone();
+    for (l, s) in with_shadows.lights.iter_mut().zip(shadows) {
+        l.shadows = s;
+    }
+    Ok(vec![
+        ("+ normals, materials, lights, fog", lit.compile()?),
+        ("+ ambient occlusion", with_ao.compile()?),
+        ("+ shadows", with_shadows.compile()?),
+    ])
 }
 
 /// A log–log plot of render time against sphere count, pruned and unpruned.

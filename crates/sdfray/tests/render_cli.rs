@@ -834,6 +834,21 @@ fn bench_runs_every_scene_as_a_table_and_as_json() {
             assert!(r.num(k).is_finite() && r.num(k) > 0.0, "{k} in {r:?}");
         }
     }
+    // the culling suite, with its plot and the showcase's effects one at a time
+    let (so, _) = ok(&dir, &["bench", "--cull", "--size", "16x16", "--repeat", "1", "--json", "--plot", "p.svg"]);
+    let r = Json::parse(so.trim());
+    let Json::Arr(blobs) = r.get("blobs") else { panic!("no blobs in {so}") };
+    assert_eq!(blobs.iter().map(|b| b.num("spheres")).collect::<Vec<_>>(), [10.0, 100.0, 1000.0, 10_000.0]);
+    assert!(r.get("showcase_evals_per_ray").num("pruned") > 0.0, "{so}");
+    let Json::Arr(effects) = r.get("showcase_effects") else { panic!("no effects in {so}") };
+    assert_eq!(effects.len(), 5, "{so}");
+    // each effect adds field evaluations (normals, AO taps, shadow rays, reflection rays)
+    let evals: Vec<f64> = effects.iter().map(|e| e.num("evals")).collect();
+    assert!(evals.windows(2).all(|w| w[1] > w[0]), "evaluations {evals:?}");
+    let last = effects.last().unwrap().num("seconds") / effects[0].num("seconds");
+    assert!((last - r.num("showcase_shaded_over_primary")).abs() < 1e-2 * last, "{so}");
+    assert!(std::fs::read_to_string(dir.join("p.svg")).unwrap().starts_with("<svg"), "the plot is not SVG");
+    std::fs::remove_file(dir.join("p.svg")).unwrap();
     // only some scenes, and a bad scene name is an error
     let (so, _) = ok(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", "sphere,twist", "--json"]);
     let Json::Arr(rows) = Json::parse(so.trim()) else { panic!() };
@@ -850,5 +865,5 @@ fn bench_runs_every_scene_as_a_table_and_as_json() {
     let msg = fails(&dir, &["figure", "stepping"]);
     assert!(msg.contains("--output"), "{msg}");
     fails(&dir, &["bench", "--size", "0x8"]);
-    assert!(dir.names().is_empty(), "bench writes no files");
+    assert!(dir.names().is_empty(), "bench writes no files (but the plot asked for)");
 }
