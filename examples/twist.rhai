@@ -1,6 +1,8 @@
 // twist: a box twisted about y by 1.2 radians per unit of height. The twist
-// raises the field's Lipschitz bound above 1, and the marcher divides its steps
-// by it (`sdfray check examples/twist.rhai` prints the bound).
+// raises the box's Lipschitz bound above 1, and the marcher divides its steps
+// near the box by it; the union with the floor rescales the box to the floor's
+// bound, so the floor is marched in full steps (`sdfray check
+// examples/twist.rhai` prints both bounds).
 
 import "lib/floor.rhai" as floor;
 

@@ -391,8 +391,11 @@ impl<'t> IntervalEval<'t> {
     /// shapes this keeps the shapes that can be nearest in the box, not only
     /// those that beat their neighbour in the tree.
     ///
-    /// Only the `min`s are visited: an op used by an output or by anything but a
-    /// `min` has a cap of +∞ from the start ([`crate::tape::MinTree`], found once
+    /// A multiplication by a positive constant `k` passes its cap on as `cap / k`
+    /// (a union's rescaled part, a uniform scale: `k·min(a, b) = min(k·a, k·b)`).
+    ///
+    /// Only the `min`s (and those scales) are visited: an op used by an output or
+    /// by anything else has a cap of +∞ from the start ([`crate::tape::MinTree`], found once
     /// per tape), and every use of an op comes after it, so its cap is final when
     /// the backward walk reaches it. (Measured: the walk over every op was a
     /// third of an interval pass.)
@@ -486,7 +489,17 @@ impl<'t> IntervalEval<'t> {
                         self.capped |= CAPPING && r[a].lo <= xi.min(k);
                     }
                 }
-                _ => unreachable!("only mins are listed"),
+                OpCode::MulC => {
+                    // (k > 0, or it would not be listed): above cap / k the part's
+                    // value times k is above the cap (rounded up: never below it)
+                    let k = f32::from_bits(op.imm);
+                    let up = |c: f32| if c.is_finite() { (c / k).next_up() } else { c / k };
+                    cap[op.a as usize] = cap[op.a as usize].max(up(ci));
+                    if CAPPING {
+                        exact[op.a as usize] = exact[op.a as usize].max(up(xi));
+                    }
+                }
+                _ => unreachable!("only mins and positive scales are listed"),
             }
         }
     }

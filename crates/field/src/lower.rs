@@ -114,25 +114,41 @@ pub(crate) fn combine<T: Num, M: Mats<T>>(
 /// The distance (and material weights) of `s` at `p`; `w` is the material of
 /// untagged shapes below this node.
 pub(crate) fn lower<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W) -> (T, M::W) {
+    lower_as(s, p, m, w, false)
+}
+
+/// [`lower`], with each `min`/`max` rescaling its steeper parts to its flattest
+/// part's bound (see [`crate::sdf::flattest`]), or, `raw`, none of them: below an
+/// op that reads the value itself, not only its sign (`round`, `onion`,
+/// `displace`, the smooth, chamfer and round blends), a rescaled part would move
+/// that op's surface, so what it reads is the plain `min`/`max` (with bound
+/// [`Sdf::steepest`]).
+fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -> (T, M::W) {
+    // (a part marched as it is: domain ops, positive scales, tags)
+    let lower = |a: &Sdf, p: V3<T>, m: &M, w: &M::W| lower_as(a, p, m, w, raw);
+    // (a part whose value an op reads)
+    let read = |a: &Sdf, p: V3<T>, m: &M, w: &M::W| lower_as(a, p, m, w, true);
     match s.node() {
         Node::Prim3(prim) => (prim.eval(p), w.clone()),
         Node::Prim2(prim) => (prim.eval(p.xy()), w.clone()),
         Node::Fractal(f) => (f.eval(p), w.clone()),
-        Node::Union(list) => union_balanced(list, s.lipschitz(), p, m, w),
+        // (a raw union rescales nothing: every part is below the bound ∞)
+        Node::Union(list) => union_balanced(list, if raw { f32::INFINITY } else { s.lipschitz() }, p, m, w),
+        Node::Combine { op, a, b, k } if op.has_radius() => combine(m, *op, read(a, p, m, w), read(b, p, m, w), *k),
         Node::Combine { op, a, b, k } => {
             let (mut ra, mut rb) = (lower(a, p, m, w), lower(b, p, m, w));
-            if !op.has_radius() {
+            if !raw {
                 ra.0 = rescaled(ra.0, a.lipschitz(), s.lipschitz());
                 rb.0 = rescaled(rb.0, b.lipschitz(), s.lipschitz());
             }
             combine(m, *op, ra, rb, *k)
         }
         Node::Round { a, r } => {
-            let (d, wa) = lower(a, p, m, w);
+            let (d, wa) = read(a, p, m, w);
             (d - *r, wa)
         }
         Node::Onion { a, t } => {
-            let (d, wa) = lower(a, p, m, w);
+            let (d, wa) = read(a, p, m, w);
             (d.abs() - *t, wa)
         }
         Node::Revolve { a, offset } => {
@@ -206,7 +222,7 @@ pub(crate) fn lower<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W) -> (
             lower(a, v3(c * p.x - s * p.y, s * p.x + c * p.y, p.z), m, w)
         }
         Node::Displace { a, noise, amp } => {
-            let (d, wa) = lower(a, p, m, w);
+            let (d, wa) = read(a, p, m, w);
             (d + noise.eval_num(p) * *amp, wa)
         }
         Node::Tag { a, tag } => lower(a, p, m, &m.tag(*tag)),
@@ -214,9 +230,11 @@ pub(crate) fn lower<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W) -> (
     }
 }
 
+/// A balanced `min` over `list`, each part rescaled to the bound `l` (`∞`: raw,
+/// see [`lower_as`]).
 fn union_balanced<T: Num, M: Mats<T>>(list: &[Sdf], l: f32, p: V3<T>, m: &M, w: &M::W) -> (T, M::W) {
     if list.len() == 1 {
-        let (d, wd) = lower(&list[0], p, m, w);
+        let (d, wd) = lower_as(&list[0], p, m, w, l == f32::INFINITY);
         return (rescaled(d, list[0].lipschitz(), l), wd);
     }
     let (left, right) = list.split_at(list.len() / 2);

@@ -184,7 +184,7 @@ pub(crate) struct SdfNode {
     pub dim: Dim,
     pub exact: Exactness,
     pub lipschitz: f32,
-    /// The largest Lipschitz bound of this node or any node below it.
+    /// The bound with no `min`/`max` rescaled (see [`Sdf::steepest`]).
     pub steepest: f32,
     pub bounds: Aabb,
     pub depth: usize,
@@ -221,6 +221,16 @@ impl fmt::Debug for Sdf {
     }
 }
 
+/// A field too steep to march: near it a step of `d / L` would never arrive.
+fn too_steep(shape: &'static str, l: f32) -> Sdf {
+    invalid(FieldError::BadParam {
+        shape,
+        param: "Lipschitz bound",
+        rule: "at most 1e6 (a smaller twist, bend, stretch, frequency or amplitude)",
+        value: format!("{l}"),
+    })
+}
+
 pub(crate) fn invalid(e: FieldError) -> Sdf {
     Sdf(Arc::new(SdfNode {
         node: Node::Invalid(e),
@@ -251,12 +261,7 @@ impl Sdf {
         }
         // a marcher divides its steps by L: beyond this bound it would never arrive
         if !(lipschitz.is_finite() && lipschitz <= MAX_LIPSCHITZ) {
-            return invalid(FieldError::BadParam {
-                shape: node_name(&node),
-                param: "Lipschitz bound",
-                rule: "at most 1e6 (a smaller twist, bend, stretch, frequency or amplitude)",
-                value: format!("{lipschitz}"),
-            });
+            return too_steep(node_name(&node), lipschitz);
         }
         let depth = 1 + children.iter().map(|c| c.0.depth).max().unwrap_or(0);
         if depth > MAX_DEPTH {
@@ -266,7 +271,21 @@ impl Sdf {
         if count > MAX_NODES {
             return invalid(FieldError::TooLarge(MAX_NODES));
         }
-        let steepest = children.iter().map(|c| c.0.steepest).fold(lipschitz, f32::max);
+        let steepest = match (&node, children.as_slice()) {
+            // a min or max of parts: the steepest part's (as the plain min or max)
+            (Node::Combine { op, .. }, _) if !op.has_radius() => {
+                children.iter().map(|c| c.0.steepest).fold(lipschitz, f32::max)
+            }
+            // an op that reads its part's value was given its unrescaled bound
+            (Node::Combine { .. } | Node::Round { .. } | Node::Onion { .. } | Node::Displace { .. }, _) => lipschitz,
+            // an op on one part scales its bound by a factor (or adds nothing):
+            // the same factor on the part's unrescaled bound
+            (_, [c]) => lipschitz * (c.0.steepest / c.0.lipschitz),
+            _ => lipschitz,
+        };
+        if !(steepest.is_finite() && steepest <= MAX_LIPSCHITZ) {
+            return too_steep(node_name(&node), steepest);
+        }
         Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, steepest, bounds, depth, count }))
     }
 
@@ -326,11 +345,15 @@ impl Sdf {
         self.0.lipschitz
     }
 
-    /// The largest Lipschitz bound of this field or any part of it. A union (or
+    /// The field's Lipschitz bound as if no `min` or `max` rescaled its parts:
+    /// the largest factor by which steps are divided anywhere. A union (or
     /// `min`/`max` combination) takes the bound of its flattest part and rescales
     /// steeper parts to it, so that one squashed or twisted shape does not slow
-    /// the floor beside it; but the steep part itself is still marched in steps of
-    /// `f / L` and stops where `f / L < ε`, in front of its surface.
+    /// the floor beside it; but near the steep part rays still march in steps of
+    /// `f / L` with this L, and stop where `f / L < ε`, in front of its surface.
+    /// An op that reads the value itself (`round`, `onion`, `displace`, the
+    /// smooth, chamfer and round blends) reads the plain `min`/`max` below it, so
+    /// its shape does not depend on what else the union holds: its bound is this.
     pub fn steepest(&self) -> f32 {
         self.0.steepest
     }
@@ -443,6 +466,9 @@ impl Sdf {
                     exact = exact.min(Exactness::Bound);
                 }
                 let steepest = list.iter().map(|c| c.0.steepest).fold(l, f32::max);
+                if !(steepest.is_finite() && steepest <= MAX_LIPSCHITZ) {
+                    return too_steep("union", steepest);
+                }
                 let b = list.iter().map(|s| s.bounds()).reduce(|a, b| a.union(&b)).expect("nonempty");
                 // depth and count of a flat union: one level over its widest child
                 let depth = 1 + list.iter().map(|c| c.0.depth).max().unwrap_or(0);
@@ -478,7 +504,8 @@ impl Sdf {
         if op.has_radius() {
             try_sdf!(error::positive(op.name(), "k", k));
         }
-        let lmax = self.lipschitz().max(other.lipschitz());
+        // (a blend reads the values: the parts' unrescaled bounds)
+        let lmax = self.steepest().max(other.steepest());
         let (exact, l) = match op {
             CombineOp::ChamferUnion
             | CombineOp::ChamferIntersect
@@ -571,7 +598,8 @@ impl Sdf {
     pub fn round(&self, r: f32) -> Sdf {
         try_sdf!(error::non_negative("round", "r", r));
         let exact = if self.is_exact() { Exactness::ExactOutside } else { self.exactness() };
-        Sdf::from_node(Node::Round { a: self.clone(), r }, self.dim(), exact, self.lipschitz(), self.bounds().expand(r))
+        // (`d − r` reads the value: the part's unrescaled bound, see `Sdf::steepest`)
+        Sdf::from_node(Node::Round { a: self.clone(), r }, self.dim(), exact, self.steepest(), self.bounds().expand(r))
     }
 
     /// Onion: a shell of thickness `2t` around the surface (`|d| − t`).
@@ -581,7 +609,8 @@ impl Sdf {
             Node::Onion { a: self.clone(), t },
             self.dim(),
             if self.is_exact() { Exactness::Exact } else { Exactness::Bound },
-            self.lipschitz(),
+            // (`|d| − t` reads the value: the part's unrescaled bound)
+            self.steepest(),
             self.bounds().expand(t),
         )
     }
@@ -858,7 +887,8 @@ impl Sdf {
     pub fn displace(&self, noise: &Noise, amplitude: f32) -> Sdf {
         try_sdf!(noise.validate());
         try_sdf!(error::finite("displace", "amplitude", amplitude));
-        let l = self.lipschitz() + amplitude.abs() * noise.lipschitz();
+        // (`d + a·n` reads the value: the part's unrescaled bound)
+        let l = self.steepest() + amplitude.abs() * noise.lipschitz();
         let b = self.bounds().expand(amplitude.abs() * noise.amplitude());
         Sdf::from_node(
             Node::Displace { a: self.clone(), noise: noise.clone(), amp: amplitude },

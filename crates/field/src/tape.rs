@@ -228,10 +228,11 @@ pub struct Tape {
 /// the first interval pass (see `IntervalEval::prune_min_trees`).
 #[derive(Clone, Debug)]
 pub(crate) struct MinTree {
-    /// Per op: used by an op that is not a `min` (its cap is +∞ whatever the box;
-    /// the outputs' caps are the caller's).
+    /// Per op: used by an op that is not a `min` or a positive scale (its cap is
+    /// +∞ whatever the box; the outputs' caps are the caller's).
     pub plain_use: Vec<bool>,
-    /// The `min` and `min`-with-constant ops, in order.
+    /// The `min` and `min`-with-constant ops, and the multiplications by a
+    /// positive constant (a cap passes through them scaled), in order.
     pub mins: Vec<u32>,
 }
 
@@ -307,6 +308,9 @@ impl Tape {
             for (i, op) in self.ssa.iter().enumerate().skip(INPUT_REGS) {
                 match op.op {
                     OpCode::Min | OpCode::MinC => mins.push(i as u32),
+                    // (a union's part rescaled to its bound, a uniform scale: `k·min(a,
+                    // b) = min(k·a, k·b)`, so a cap passes through as cap / k)
+                    OpCode::MulC if f32::from_bits(op.imm) > 0.0 => mins.push(i as u32),
                     _ => {
                         for &arg in [op.a, op.b, op.c].iter().take(op.op.arity()) {
                             plain_use[arg as usize] = true;

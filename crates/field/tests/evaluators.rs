@@ -943,6 +943,94 @@ fn pruning_cuts_a_big_union_down_to_its_neighbourhood() {
     }
 }
 
+#[test]
+fn pruning_reaches_through_a_rescaled_part() {
+    // an ellipsoid's bound is a little above 1, so the cloud of them (a tagged
+    // group, one part of the outer union) is rescaled to the floor's bound: a
+    // multiplication, through which the pruning pass must still see
+    let mut r = Pcg::new(6);
+    let cloud: Vec<Sdf> = (0..300).map(|_| ellipsoid(r.vec3(0.1, 0.3)).translate(r.vec3(-10.0, 10.0))).collect();
+    let s = Sdf::union_all(cloud).material(1) | plane(Vec3::Y, 0.0).material(2);
+    assert!(s.lipschitz() < Sdf::union_all([ellipsoid(Vec3::ONE * 0.2), sphere(1.0)]).steepest());
+    // (and a uniform scale of a union, which multiplies too)
+    let scaled = s.scale(2.0);
+    for (what, s, lo, hi) in [
+        ("a floor beside a rescaled cloud", &s, Vec3::new(-1.0, -0.05, -1.0), Vec3::new(1.0, 0.05, 1.0)),
+        ("the same, scaled", &scaled, Vec3::new(-2.0, -0.1, -2.0), Vec3::new(2.0, 0.1, 2.0)),
+    ] {
+        let tape = s.compile().unwrap();
+        let mut ie = IntervalEval::new(&tape);
+        let (x, y, z) = intervals(lo, hi);
+        ie.eval(x, y, z);
+        let small = tape.simplify(ie.choices());
+        assert!(small.len() < 40, "{what}: {} of {} instructions left", small.len(), tape.len());
+        let (mut pe, mut ps) = (PointEval::new(&tape), PointEval::new(&small));
+        for _ in 0..200 {
+            let p = r.in_box(lo, hi);
+            assert_eq!(pe.eval(p).to_bits(), ps.eval(p).to_bits(), "{what} at {p}");
+        }
+    }
+}
+
+#[test]
+fn an_op_that_reads_the_value_sees_the_plain_union() {
+    // a squashed disc (L = 100) beside a small far sphere: the union rescales the
+    // disc, but rounding, a shell, a displacement and a blend of the union read
+    // the plain min, so they make the shapes they make of each part alone
+    let e = sphere(1.0).scale_xyz(Vec3::new(1.0, 1.0, 0.01));
+    let far = sphere(0.1).translate(Vec3::new(5.0, 0.0, 0.0));
+    let u = e.union(&far);
+    assert_eq!(u.lipschitz(), 1.0);
+    let n = Noise::perlin(3).frequency(2.0);
+    let other = box3(Vec3::splat(0.2)).translate(Vec3::new(0.0, 2.0, 0.0));
+    let cases = [
+        ("round", u.round(0.005), e.round(0.005).union(&far.round(0.005))),
+        ("onion", u.onion(0.01), e.onion(0.01).union(&far.onion(0.01))),
+        ("displace", u.displace(&n, 0.01), e.displace(&n, 0.01).union(&far.displace(&n, 0.01))),
+        (
+            "smooth union",
+            u.smooth_union(&other, 0.3),
+            e.smooth_union(&other, 0.3).union(&far.smooth_union(&other, 0.3)),
+        ),
+    ];
+    let mut r = Pcg::new(8);
+    for (what, got, want) in cases {
+        // the same steepest bound as the parts' own
+        assert!(got.steepest() >= 100.0 * 0.999, "{what}: steepest {}", got.steepest());
+        let (tg, tw) = (got.compile().unwrap(), want.compile().unwrap());
+        let (mut pg, mut pw) = (PointEval::new(&tg), PointEval::new(&tw));
+        // along x, the rounded disc's surface stays at 1.005 (not 1.5)
+        if what == "round" {
+            assert!(pg.eval(Vec3::new(1.004, 0.0, 0.0)) < 0.0 && pg.eval(Vec3::new(1.006, 0.0, 0.0)) > 0.0, "{what}");
+        }
+        for _ in 0..2000 {
+            let p = r.vec3(-1.5, 1.5) * Vec3::new(1.0, 1.0, 0.05);
+            let (a, b) = (pg.eval(p), pw.eval(p));
+            // the same side of the surface near the disc (the far parts differ only
+            // where a blend reaches them)
+            if b.abs() > 1e-4 && (p.x.abs() < 1.3 || what != "smooth union") {
+                assert_eq!(a > 0.0, b > 0.0, "{what} at {p}: {a} against {b}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_steepest_bound_multiplies_through_an_op_above_a_rescaled_union() {
+    let e80 = sphere(1.0).scale_xyz(Vec3::new(1.0, 1.0, 1.0 / 80.0));
+    let floor = plane(Vec3::Y, 0.0);
+    let u = e80.union(&floor);
+    assert_eq!(u.lipschitz(), 1.0);
+    assert!((u.steepest() - 80.0).abs() < 0.01, "{}", u.steepest());
+    // a stretch of the union stretches its steep part too: 2 × 80
+    let s = u.scale_xyz(Vec3::new(1.0, 2.0, 1.0));
+    assert_eq!(s.lipschitz(), 2.0);
+    assert!((s.steepest() - 160.0).abs() < 0.1, "{}", s.steepest());
+    // and past MAX_LIPSCHITZ near a part is still an error
+    let huge = sphere(1.0).scale_xyz(Vec3::new(1.0, 1.0, 1e-4)).union(&floor).scale_xyz(Vec3::new(1.0, 1.0, 1e-3));
+    assert!(huge.check().is_err(), "a part with bound 1e7 passed");
+}
+
 // ---- Lipschitz bounds -----------------------------------------------------------------
 
 /// Where the Lipschitz pairs are sampled.
@@ -1201,7 +1289,7 @@ fn a_min_or_max_takes_its_flattest_part_s_bound_and_keeps_the_surface() {
         let (mut pf, mut ps) = (PointEval::new(&tf), PointEval::new(&ts));
         for (name, s, plain) in cases {
             assert_eq!(s.lipschitz(), flat.lipschitz(), "{name} (seed {seed})");
-            assert_eq!(s.steepest(), steep.lipschitz(), "{name} (seed {seed})");
+            assert_eq!(s.steepest(), flat.steepest().max(steep.steepest()), "{name} (seed {seed})");
             let t = s.compile().unwrap();
             let mut pe = PointEval::new(&t);
             let region = Region::around(&s);

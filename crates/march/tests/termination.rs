@@ -92,9 +92,10 @@ fn twisted(r: &mut Pcg) -> Sdf {
     box3(half).twist(r.range(0.8, 2.5)).translate(r.vec3(-1.0, 1.0))
 }
 
-/// One to four primitives; with `deformed`, at least one twisted box, and the
-/// whole twisted a little more (L > 1: a union alone takes its flattest part's
-/// bound, and rescales the twisted box to it).
+/// One to four primitives; with `deformed`, at least one twisted box (steepest
+/// bound above 1), and half of the time the whole twisted a little more (L > 1:
+/// a union alone takes its flattest part's bound, and rescales the twisted box to
+/// it, so the other half marches rescaled parts at the union's bound).
 fn random_field(r: &mut Pcg, deformed: bool) -> Field {
     let n = 1 + r.below(4);
     let mut parts: Vec<Sdf> = (0..n).map(|_| leaf(r)).collect();
@@ -106,13 +107,13 @@ fn random_field(r: &mut Pcg, deformed: bool) -> Field {
     for p in &parts[1..] {
         f = if r.below(3) == 0 { f.smooth_union(p, r.range(0.05, 0.4)) } else { f | p.clone() };
     }
-    if deformed {
+    if deformed && r.below(2) == 0 {
         f = f.twist(r.range(0.2, 0.8));
     }
     let what = format!("{f:?}");
     let l = f.lipschitz();
     if deformed {
-        assert!(l > 1.0, "a twisted field has L > 1, got {l} for {what}");
+        assert!(f.steepest() > 1.0, "a twisted part has L > 1, got {} for {what}", f.steepest());
     }
     let tape = f.compile().unwrap_or_else(|e| panic!("compile {what}: {e}"));
     Field { what, tape, l }

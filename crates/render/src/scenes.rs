@@ -6,7 +6,7 @@
 //! | `sphere` | one sphere on a plane: the analytic reference |
 //! | `showcase` | the article's scene: spheres, a box, a ground plane, smooth blends, soft shadows, AO, reflections, fog |
 //! | `columns` | infinite repetition; many glancing rays toward the horizon |
-//! | `twist` | a twisted box: L > 1 |
+//! | `twist` | a twisted box: L > 1 near it, 1 for the floor |
 //! | `terrain` | fBm displacement of a ground plane |
 //! | `fractal` | a Mandelbulb distance estimator |
 //! | `blobs-1000` | 1000 seeded random spheres (`blobs-N`: any count from 1 to 100 000) |
@@ -27,7 +27,7 @@ pub const SCENES: [(&str, &str); 7] = [
         "the article's scene: spheres, a box and a ground plane with smooth blends, soft shadows, AO, reflections and fog",
     ),
     ("columns", "an infinite grid of columns: repetition and glancing rays"),
-    ("twist", "a twisted box (Lipschitz bound above 1) on a checker floor"),
+    ("twist", "a twisted box (Lipschitz bound above 1 near it) on a checker floor"),
     ("terrain", "fBm-displaced terrain under a low sun"),
     ("fractal", "a Mandelbulb distance estimator"),
     ("blobs-1000", "1000 seeded random spheres"),
@@ -155,7 +155,7 @@ pub fn columns() -> Scene {
         .with_settings(settings)
 }
 
-/// `twist`: a box twisted about y (L > 1).
+/// `twist`: a box twisted about y (L > 1 near it; the union with the floor takes the floor's).
 pub fn twist() -> Scene {
     let bar = box3(Vec3::new(0.5, 1.5, 0.5)).twist(1.2).translate(Vec3::new(0.0, 1.5, 0.0)).material(1);
     let field = bar | plane(Vec3::Y, 0.0).material(2);

@@ -166,6 +166,11 @@ fn queries_answer_questions_about_shapes() {
         "let s = box3([0.5, 1.5, 0.5]).twist(1.2); if s.lipschitz() > 1.0 && s.dim() == \"3D\" { s } else { sphere(1) }",
     );
     assert!(s.field.lipschitz() > 1.0);
+    // a union takes its flattest part's bound; the steepest part's is asked apart
+    let s = scene(
+        "let u = box3([0.5, 1.5, 0.5]).twist(1.2) | plane([0, 1, 0], 0.0); if u.lipschitz() == 1.0 && u.steepest() > 1.0 { u } else { sphere(1) }",
+    );
+    assert!(s.field.steepest() > 1.0);
     let s = scene("let s = sphere(1); sphere(s.distance([0, 3, 0])).translate(s.bounds_max())");
     assert!((s.field.eval_reference(Vec3::ONE) + 2.0).abs() < 1e-5);
 }

@@ -724,7 +724,7 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
 #[test]
 fn a_steep_field_renders_with_a_warning() {
     let dir = TempDir::new("steep");
-    // squashed to a thousandth: L = 1000 for the whole scene
+    // squashed to a thousandth: L = 1000 near the sphere (the floor's is 1)
     std::fs::write(dir.join("flat.rhai"), "plane([0, 1, 0], 0.0) | sphere(1.0).scale_xyz([1, 1, 0.001])").unwrap();
     std::fs::write(dir.join("fine.rhai"), "plane([0, 1, 0], 0.0) | sphere(1.0)").unwrap();
     let out = run(dir.path(), &["render", "flat.rhai", "--size", "16x12"]);
