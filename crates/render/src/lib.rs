@@ -24,6 +24,7 @@ mod encode;
 mod error;
 mod frame;
 mod light;
+mod lighting;
 mod material;
 mod render;
 mod scene;

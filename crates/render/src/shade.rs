@@ -17,9 +17,9 @@
 
 use crate::bundle::{self, BundleSettings, Cut, Rays};
 use crate::frame::Stats;
-use crate::light::{LightKind, Shadows};
+use crate::light::Shadows;
+use crate::lighting::{self, Surfaces};
 use crate::scene::Compiled;
-use crate::specular;
 use glam::Vec3;
 use sdfray_field::{Aabb, BatchEval, GradientMethod, Tape};
 use sdfray_march::{
@@ -419,31 +419,31 @@ impl<'t> Shader<'t> {
             _ => vec![1.0; nh],
         };
         // ambient sky light
-        let mut col: Vec<Vec3> = (0..nh)
+        let col: Vec<Vec3> = (0..nh)
             .map(|i| {
                 let n = hits.n[i];
                 let sky = s.sky.ground.lerp(s.sky.zenith, 0.5 + 0.5 * n.y);
                 albedo[i] * sky * (s.ambient * ao[i])
             })
             .collect();
-        // direct light: one shadow bundle per light, only for surfaces that face it
+        // direct light: one shadow bundle per light, only for surfaces that face it,
+        // and the light added in passes over the hits as arrays
         let offset = (s.march.hit_epsilon * 10.0).max(s.normal_epsilon * 2.0);
-        let (mut pow, mut shin) = (Vec::with_capacity(nh), Vec::with_capacity(nh));
+        let mut surf = Surfaces::new(&hits.p, &hits.n, &hits.dir);
+        surf.albedo = [0, 1, 2].map(|c| albedo.iter().map(|a| a[c]).collect());
+        (surf.diffuse, surf.specular, surf.shininess) = (diffuse, specular, shininess);
+        let mut rgb = [0, 1, 2].map(|k| col.iter().map(|c| c[k]).collect::<Vec<f32>>());
+        let (mut pow, mut shadowed) = (Vec::with_capacity(nh), vec![0.0f32; nh]);
         for light in &c.scene.lights {
+            let toward = lighting::toward(light, &surf);
             let mut lit = Vec::with_capacity(nh);
             let (mut o, mut d, mut tm) = (Vec::with_capacity(nh), Vec::with_capacity(nh), Vec::with_capacity(nh));
-            // (a sun's direction is the same everywhere: normalized once)
-            let sun = match light.kind {
-                LightKind::Sun { .. } => Some(light.toward(Vec3::ZERO)),
-                LightKind::Point { .. } => None,
-            };
             for i in 0..nh {
-                let (l, dist) = sun.unwrap_or_else(|| light.toward(hits.p[i]));
-                if hits.n[i].dot(l) > 0.0 {
+                if toward.ndl[i] > 0.0 {
                     lit.push(i);
                     o.push(hits.p[i] + hits.n[i] * offset);
-                    d.push(l);
-                    tm.push(dist.min(s.march.max_distance));
+                    d.push(Vec3::new(toward.l[0][i], toward.l[1][i], toward.l[2][i]));
+                    tm.push(toward.dist(i).min(s.march.max_distance));
                 }
             }
             let shadow = Rays { origins: &o, dirs: &d, t_max: &tm };
@@ -468,28 +468,14 @@ impl<'t> Shader<'t> {
                 eps,
                 &mut self.stats,
             );
-            // Blinn-Phong: n·h toward the half vector (nothing facing away from it),
-            // raised to the shininess for the whole batch in one vectorized pass
-            pow.clear();
-            shin.clear();
+            // (facing away, or in full shadow: the light adds exactly nothing)
+            shadowed.fill(0.0);
             for (k, &i) in lit.iter().enumerate() {
-                let h = (d[k] - hits.dir[i]).normalize_or_zero();
-                pow.push(hits.n[i].dot(h));
-                shin.push(shininess[i]);
+                shadowed[i] = sh[k];
             }
-            specular::unit_powers(&mut pow, &shin);
-            for (k, &i) in lit.iter().enumerate() {
-                // in full shadow the light adds exactly nothing
-                if sh[k] == 0.0 {
-                    continue;
-                }
-                let ndl = hits.n[i].dot(d[k]).max(0.0);
-                let rad = light.radiance(hits.p[i]) * sh[k];
-                // Lambert diffuse plus the specular highlight
-                let spec = specular[i] * pow[k] * ndl;
-                col[i] += (albedo[i] * diffuse[i] * ndl + Vec3::splat(spec)) * rad;
-            }
+            lighting::add_light(light, &surf, &toward, &shadowed, &mut rgb, &mut pow);
         }
+        let mut col: Vec<Vec3> = (0..nh).map(|i| Vec3::new(rgb[0][i], rgb[1][i], rgb[2][i])).collect();
         // reflections: one bundle of mirror rays, shaded one level deeper
         if depth < s.reflections {
             let refl: Vec<usize> = (0..nh).filter(|&i| reflect[i] > 0.0).collect();
