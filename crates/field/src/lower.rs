@@ -133,7 +133,7 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
         Node::Prim2(prim) => (prim.eval(p.xy()), w.clone()),
         Node::Fractal(f) => (f.eval(p), w.clone()),
         // (a raw union rescales nothing: every part is below the bound ∞)
-        Node::Union(list) => union_balanced(list, if raw { f32::INFINITY } else { s.lipschitz() }, p, m, w),
+        Node::Union(list) => union_balanced(list, if raw { None } else { Some(s.lipschitz()) }, p, m, w),
         Node::Combine { op, a, b, k } if op.has_radius() => combine(m, *op, read(a, p, m, w), read(b, p, m, w), *k),
         Node::Combine { op, a, b, k } => {
             let (mut ra, mut rb) = (lower(a, p, m, w), lower(b, p, m, w));
@@ -230,12 +230,12 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
     }
 }
 
-/// A balanced `min` over `list`, each part rescaled to the bound `l` (`∞`: raw,
-/// see [`lower_as`]).
-fn union_balanced<T: Num, M: Mats<T>>(list: &[Sdf], l: f32, p: V3<T>, m: &M, w: &M::W) -> (T, M::W) {
+/// A balanced `min` over `list`, each part rescaled to the bound `l` (`None`:
+/// raw, nothing rescaled, see [`lower_as`]).
+fn union_balanced<T: Num, M: Mats<T>>(list: &[Sdf], l: Option<f32>, p: V3<T>, m: &M, w: &M::W) -> (T, M::W) {
     if list.len() == 1 {
-        let (d, wd) = lower_as(&list[0], p, m, w, l == f32::INFINITY);
-        return (rescaled(d, list[0].lipschitz(), l), wd);
+        let (d, wd) = lower_as(&list[0], p, m, w, l.is_none());
+        return (l.map_or(d, |l| rescaled(d, list[0].lipschitz(), l)), wd);
     }
     let (left, right) = list.split_at(list.len() / 2);
     let (a, wa) = union_balanced(left, l, p, m, w);

@@ -280,7 +280,7 @@ impl Sdf {
             (Node::Combine { .. } | Node::Round { .. } | Node::Onion { .. } | Node::Displace { .. }, _) => lipschitz,
             // an op on one part scales its bound by a factor (or adds nothing):
             // the same factor on the part's unrescaled bound
-            (_, [c]) => lipschitz * (c.0.steepest / c.0.lipschitz),
+            (_, [c]) if c.0.lipschitz > 0.0 => lipschitz * (c.0.steepest / c.0.lipschitz),
             _ => lipschitz,
         };
         if !(steepest.is_finite() && steepest <= MAX_LIPSCHITZ) {
@@ -935,7 +935,9 @@ fn node_name(n: &Node) -> &'static str {
 /// its sign (so its surface) and makes it `flattest`-Lipschitz; so a floor beside a
 /// squashed shape is marched in its own full steps, not in steps cut by the
 /// squash (which made rays stop where `f / L < ε`, metres in front of the floor).
-/// A bound of 0 (a constant part) rescales nothing: the steepest bound is kept.
+/// Below an op that reads the value (`round`, `onion`, `displace`, the radius
+/// blends) nothing is rescaled: see `lower_as` and [`Sdf::steepest`]. A bound of
+/// 0 (no part has one today) rescales nothing: the steepest bound is kept.
 pub(crate) fn flattest<'a>(parts: impl Iterator<Item = &'a Sdf>) -> f32 {
     let (lo, hi) = parts.map(|s| s.lipschitz()).fold((f32::INFINITY, 0.0f32), |(lo, hi), l| (lo.min(l), hi.max(l)));
     if lo > 0.0 { lo } else { hi }

@@ -304,13 +304,24 @@ impl Tape {
     pub(crate) fn min_tree(&self) -> &MinTree {
         self.min_tree.get_or_init(|| {
             let mut plain_use = vec![false; self.ssa.len()];
+            // (whether an op is listed: a min, or a scale of a listed op)
+            let mut listed = vec![false; self.ssa.len()];
             let mut mins = Vec::new();
             for (i, op) in self.ssa.iter().enumerate().skip(INPUT_REGS) {
+                let k = f32::from_bits(op.imm);
                 match op.op {
-                    OpCode::Min | OpCode::MinC => mins.push(i as u32),
-                    // (a union's part rescaled to its bound, a uniform scale: `k·min(a,
-                    // b) = min(k·a, k·b)`, so a cap passes through as cap / k)
-                    OpCode::MulC if f32::from_bits(op.imm) > 0.0 => mins.push(i as u32),
+                    OpCode::Min | OpCode::MinC => {
+                        mins.push(i as u32);
+                        listed[i] = true;
+                    }
+                    // a union's part rescaled to its bound, a uniform scale of a union:
+                    // `k·min(a, b) = min(k·a, k·b)`, so a cap passes through as cap / k
+                    // (only over a min tree: other scales, of coordinates or noise,
+                    // would only lengthen the walk)
+                    OpCode::MulC if k > 0.0 && k.is_finite() && listed[op.a as usize] => {
+                        mins.push(i as u32);
+                        listed[i] = true;
+                    }
                     _ => {
                         for &arg in [op.a, op.b, op.c].iter().take(op.op.arity()) {
                             plain_use[arg as usize] = true;

@@ -41,7 +41,12 @@ impl Surfaces {
 
     /// How many hits.
     pub fn len(&self) -> usize {
-        self.diffuse.len()
+        let n = self.p[0].len();
+        debug_assert!(
+            [&self.diffuse, &self.specular, &self.shininess, &self.albedo[0]].iter().all(|v| v.len() == n),
+            "the surface terms are filled for every hit"
+        );
+        n
     }
 }
 
@@ -134,7 +139,8 @@ fn point_directions_lanes(
         let (x, y, z) = (at[0] - px[i], at[1] - py[i], at[2] - pz[i]);
         let q = x * x + y * y + z * z;
         let d = q.sqrt();
-        let up = d <= 0.0;
+        // (as `Light::toward`: straight up unless the distance is positive, NaN too)
+        let up = d.is_nan() || d <= 0.0;
         lx[i] = if up { 0.0 } else { x / d };
         ly[i] = if up { 1.0 } else { y / d };
         lz[i] = if up { 0.0 } else { z / d };
@@ -211,7 +217,8 @@ fn accumulate_lanes(
     g: &mut [f32],
     b: &mut [f32],
 ) {
-    // (every slice cut to the shortest: the loop then needs no bounds checks)
+    // (every slice cut to the outputs' length, which they all have: the loop then
+    // needs no bounds checks)
     let n = r.len();
     let (ndl, dist2, shadow, pow) = (&ndl[..n], &dist2[..n], &shadow[..n], &pow[..n]);
     let (diffuse, specular, ar, ag, ab) = (&diffuse[..n], &specular[..n], &ar[..n], &ag[..n], &ab[..n]);

@@ -1,4 +1,4 @@
-//! The Blinn-Phong specular power `(n·h)^s` of a whole batch of lit hits in one
+//! The Blinn-Phong specular power `(n·h)^s` of a whole batch of hits in one
 //! vectorized pass: `2^(s · log2 x)` with polynomial `log2` and `exp2`.
 //!
 //! Rejected: `f32::powf` per hit inside the shading loop. Each is a libm call
