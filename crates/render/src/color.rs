@@ -4,6 +4,30 @@
 use crate::settings::Tonemap;
 use glam::Vec3;
 
+/// [`tonemap`] of one channel (every curve acts on each channel alone): the same
+/// arithmetic, for passes over plain `f32`s.
+#[inline(always)]
+pub fn tonemap1(x: f32, t: Tonemap, exposure: f32) -> f32 {
+    let c = (x * exposure).clamp(0.0, 1e18);
+    match t {
+        Tonemap::Clamp => c.min(1.0),
+        Tonemap::Reinhard => c / (1.0 + c),
+        Tonemap::Aces => {
+            let (a, b, cc, d, e) = (2.51, 0.03, 2.43, 0.59, 0.14);
+            ((c * (a * c + b)) / (c * (cc * c + d) + e)).clamp(0.0, 1.0)
+        }
+    }
+}
+
+/// [`srgb_encode`] with the power as [`crate::specular::pow_unit`]'s polynomial,
+/// which vectorizes (within about 1e-6 of `powf`: a value that lands that close
+/// to the middle between two 8-bit levels may round to the other one).
+#[inline(always)]
+pub(crate) fn srgb_encode_unit(v: f32) -> f32 {
+    let v = v.clamp(0.0, 1.0);
+    if v <= 0.003_130_8 { v * 12.92 } else { 1.055 * crate::specular::pow_unit(v, 1.0 / 2.4) - 0.055 }
+}
+
 /// Tone map linear radiance to [0, 1].
 pub fn tonemap(c: Vec3, t: Tonemap, exposure: f32) -> Vec3 {
     // (a radiance past 1e18 is white in every curve: capped so that the curves'
@@ -56,6 +80,28 @@ pub fn heatmap(t: f32) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_vectorized_srgb_encoding_is_the_scalar_one_to_a_level() {
+        let mut next = crate::seeded::uniform(0x5a6b);
+        let (mut off, n) = (0, 300_000);
+        for k in 0..n {
+            // uniform, and crowded near black where the curve is steepest
+            let v = if k % 2 == 0 { next() } else { next().powi(6) };
+            let (a, b) = (srgb_encode_unit(v), srgb_encode(v));
+            assert!((a - b).abs() <= 2e-6, "{v}: {a} against {b}");
+            let (qa, qb) = (to_u8(a), to_u8(b));
+            assert!(qa.abs_diff(qb) <= 1, "{v}: level {qa} against {qb}");
+            off += (qa != qb) as usize;
+        }
+        assert!(off * 1000 <= n, "{off} of {n} values on another 8-bit level");
+        // and each curve on one channel is the colour curve's
+        for t in [Tonemap::Clamp, Tonemap::Reinhard, Tonemap::Aces] {
+            for x in [0.0, 0.01, 0.3, 1.0, 4.0, 1e20, f32::INFINITY] {
+                assert_eq!(tonemap1(x, t, 1.3).to_bits(), tonemap(Vec3::splat(x), t, 1.3).x.to_bits(), "{t:?} {x}");
+            }
+        }
+    }
 
     #[test]
     fn overexposure_is_white_in_every_curve_never_black_or_nan() {

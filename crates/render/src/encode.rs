@@ -7,29 +7,80 @@
 use crate::color;
 use crate::error::RenderError;
 use crate::frame::{Frame, Mode};
-use crate::settings::RenderSettings;
-use glam::Vec3;
+use crate::settings::{RenderSettings, Tonemap};
+use sdfray_field::multiversion;
 
 /// The frame's colour as display sRGB bytes (RGB, row-major).
 pub fn display_rgb8(f: &Frame, s: &RenderSettings) -> Vec<u8> {
-    let mut out = Vec::with_capacity(f.color.len() * 3);
-    for c in &f.color {
-        let d = match f.mode {
-            // shaded frames are linear radiance: tone map, then encode
-            Mode::Shaded => {
-                let t = color::tonemap(*c, s.tonemap, s.exposure);
-                Vec3::new(color::srgb_encode(t.x), color::srgb_encode(t.y), color::srgb_encode(t.z))
-            }
+    let mut out = vec![0u8; f.color.len() * 3];
+    // a few thousand pixels at a time, through a buffer that stays in cache
+    const CHUNK: usize = 4096;
+    let mut flat = Vec::with_capacity(CHUNK * 3);
+    for (pixels, out) in f.color.chunks(CHUNK).zip(out.chunks_mut(CHUNK * 3)) {
+        flat.clear();
+        flat.extend(pixels.iter().flat_map(|c| c.to_array()));
+        match f.mode {
+            // shaded frames are linear radiance: tone map, then encode (a vectorized
+            // pass: libm's `powf` per channel kept the loop scalar)
+            Mode::Shaded => display_shaded(&flat, s.tonemap, s.exposure, out),
             // visualization modes already hold display colour
-            _ => *c,
-        };
-        out.extend([color::to_u8(d.x), color::to_u8(d.y), color::to_u8(d.z)]);
+            _ => {
+                for (o, v) in out.iter_mut().zip(&flat) {
+                    *o = color::to_u8(*v);
+                }
+            }
+        }
     }
     out
 }
 
-/// Encode RGB8 pixels as a PNG (tagged sRGB).
+// `display_shaded(v, ..)`: each linear value tone mapped, sRGB encoded and quantized
+multiversion!(fn display_shaded(v: &[f32], tonemap: Tonemap, exposure: f32, out: &mut [u8]) -> () => display_lanes);
+
+#[inline(always)]
+fn display_lanes(v: &[f32], tonemap: Tonemap, exposure: f32, out: &mut [u8]) {
+    // (cut to one length: no bounds checks; one loop per curve: no branch in it)
+    let n = out.len();
+    let v = &v[..n];
+    let encode = |x: f32| color::to_u8(color::srgb_encode_unit(x));
+    match tonemap {
+        Tonemap::Clamp => {
+            for i in 0..n {
+                out[i] = encode(color::tonemap1(v[i], Tonemap::Clamp, exposure));
+            }
+        }
+        Tonemap::Reinhard => {
+            for i in 0..n {
+                out[i] = encode(color::tonemap1(v[i], Tonemap::Reinhard, exposure));
+            }
+        }
+        Tonemap::Aces => {
+            for i in 0..n {
+                out[i] = encode(color::tonemap1(v[i], Tonemap::Aces, exposure));
+            }
+        }
+    }
+}
+
+/// How hard PNG encoding works on the file's size.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PngCompression {
+    /// Smaller files, for images that are kept (`sdfray render`).
+    #[default]
+    Small,
+    /// About fifteen times faster, for files about a third larger: for frames
+    /// shown once (the explorer sends one per view change). Measured on the
+    /// showcase at 1024×1024: 78 ms and 273 KB small, 5 ms and 360 KB fast.
+    Fast,
+}
+
+/// Encode RGB8 pixels as a PNG (tagged sRGB), compressed [`PngCompression::Small`].
 pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, RenderError> {
+    encode_png_with(width, height, rgb, PngCompression::Small)
+}
+
+/// Encode RGB8 pixels as a PNG (tagged sRGB), compressed as asked.
+pub fn encode_png_with(width: u32, height: u32, rgb: &[u8], c: PngCompression) -> Result<Vec<u8>, RenderError> {
     // (checked: on a 32-bit target the product overflows first)
     if (width as usize).checked_mul(height as usize).and_then(|n| n.checked_mul(3)) != Some(rgb.len()) {
         return Err(RenderError::Encode("pixel buffer does not match the image size".into()));
@@ -40,6 +91,10 @@ pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, Render
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        enc.set_compression(match c {
+            PngCompression::Small => png::Compression::Balanced,
+            PngCompression::Fast => png::Compression::Fast,
+        });
         let mut w = enc.write_header().map_err(|e| RenderError::Encode(e.to_string()))?;
         w.write_image_data(rgb).map_err(|e| RenderError::Encode(e.to_string()))?;
     }
@@ -136,5 +191,25 @@ pub fn aov_exr(f: &Frame, aov: Aov) -> Result<Vec<u8>, RenderError> {
         }
         Aov::Steps => encode_exr(f.width, f.height, &[("Y", f.steps.iter().map(|&s| s as f32).collect())]),
         Aov::Material => encode_exr(f.width, f.height, &[("Y", f.material.clone())]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_compressions_decode_to_the_same_pixels() {
+        // a rendered frame (smooth gradients, a checker floor): what the encoders see
+        let c = crate::scenes::showcase().compile().unwrap();
+        let f = crate::render(&c, &crate::RenderOptions::new(96, 64), &|_, _| {}).unwrap();
+        let rgb = display_rgb8(&f, &c.scene.settings);
+        let (small, fast) =
+            (encode_png(96, 64, &rgb).unwrap(), encode_png_with(96, 64, &rgb, PngCompression::Fast).unwrap());
+        for png in [&small, &fast] {
+            assert_eq!(decode_png(png).unwrap(), (96, 64, rgb.clone()));
+        }
+        // (and a wrong size is an error for both)
+        assert!(encode_png_with(97, 64, &rgb, PngCompression::Fast).is_err());
     }
 }

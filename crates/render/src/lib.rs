@@ -36,7 +36,9 @@ mod shade;
 mod specular;
 
 pub use camera::{Camera, CameraRays, Projection};
-pub use encode::{Aov, aov_exr, beauty_exr, decode_png, display_rgb8, encode_exr, encode_png};
+pub use encode::{
+    Aov, PngCompression, aov_exr, beauty_exr, decode_png, display_rgb8, encode_exr, encode_png, encode_png_with,
+};
 pub use error::RenderError;
 pub use frame::{Frame, Mode, Stats};
 pub use light::{Light, LightKind, Shadows};

@@ -23,7 +23,10 @@ use super::api::*;
 use super::assets;
 use axum::http::StatusCode;
 use glam::Vec3;
-use sdfray_render::{Camera, Compiled, Mode, Projection, RenderError, RenderOptions, display_rgb8, encode_png, render};
+use sdfray_render::{
+    Camera, Compiled, Mode, PngCompression, Projection, RenderError, RenderOptions, display_rgb8, encode_png_with,
+    render,
+};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -313,7 +316,8 @@ impl Renderer {
                 RenderError::Cancelled => superseded(),
                 other => ApiError::invalid(other.to_string()),
             })?;
-            let png = encode_png(w, h, &display_rgb8(&frame, &compiled.scene.settings))
+            // (a frame is shown once: encoded fast, not small)
+            let png = encode_png_with(w, h, &display_rgb8(&frame, &compiled.scene.settings), PngCompression::Fast)
                 .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?;
             let s = frame.stats;
             let stats = RenderStats {
