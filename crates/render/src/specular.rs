@@ -12,7 +12,8 @@ use sdfray_field::multiversion;
 /// 2 / ln 2: `log2 m = (2 / ln 2) · atanh z` with `z = (m − 1) / (m + 1)`.
 const LOG2_SCALE: f32 = std::f32::consts::LOG2_E * 2.0;
 
-/// `x^s` for `x` in [0, 1] and `s ≥ 1` (`x ≤ 0` gives exactly 0).
+/// `x^s` for `x` in [0, 1] and `s > 0` (`x ≤ 0` gives exactly 0): shininess powers
+/// here, and the sRGB curve's `1 / 2.4` in [`crate::color`].
 #[inline(always)]
 pub(crate) fn pow_unit(x: f32, s: f32) -> f32 {
     // split x = m · 2^e with m in [√½, √2)
@@ -26,7 +27,8 @@ pub(crate) fn pow_unit(x: f32, s: f32) -> f32 {
     let z2 = z * z;
     let series = 1.0 + z2 * (1.0 / 3.0 + z2 * (1.0 / 5.0 + z2 * (1.0 / 7.0 + z2 * (1.0 / 9.0))));
     let log2x = e + LOG2_SCALE * z * series;
-    // 2^y = 2^k · 2^f with k the nearest integer, |f| ≤ ½ (below 2^-126 is zero)
+    // 2^y = 2^k · 2^f with k the nearest integer, |f| ≤ ½ (y is held at −126 or
+    // above: a power below 2^-126 comes out as 2^-126, about 1e-38)
     let y = (s * log2x).max(-126.0);
     let k = (y + 0.5).floor();
     let f = (y - k) * std::f32::consts::LN_2;
