@@ -13,9 +13,11 @@
 //! can still be superseded while waiting) or get 503 after
 //! [`RENDER_QUEUE_SECONDS`] (by default). A client that disconnects cancels
 //! its render too (the request's guard raises the flag when axum drops the
-//! handler). A *preview* frame, the page's quick low-resolution one, is 1 spp
-//! and skips interval pruning, whose set-up pass only pays off over many
-//! pixels. Rejected: a single worker thread with a queue (a superseded frame
+//! handler). A *preview* frame, the page's quick low-resolution one, is 1 spp.
+//! It used to skip interval pruning, whose set-up pass then cost more than it
+//! saved at its size; since lazy culling it saves: the showcase at 320×180
+//! renders in 28–32 ms pruned against 44–47 ms not (break-even near 160×90).
+//! Rejected: a single worker thread with a queue (a superseded frame
 //! would still be rendered before the fresh one) and rendering on the
 //! executor (one frame would stall every other request).
 
@@ -311,7 +313,7 @@ impl Renderer {
                 ModeName::Depth => Mode::Depth,
                 ModeName::Steps => Mode::Steps,
             };
-            let opts = RenderOptions { mode, cancel: Some(flag), prune: !req.preview, ..RenderOptions::new(w, h) };
+            let opts = RenderOptions { mode, cancel: Some(flag), ..RenderOptions::new(w, h) };
             let frame = pool.install(|| render(compiled, &opts, &|_, _| {})).map_err(|e| match e {
                 RenderError::Cancelled => superseded(),
                 other => ApiError::invalid(other.to_string()),
