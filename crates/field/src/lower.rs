@@ -132,7 +132,7 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
         Node::Prim3(prim) => (prim.eval(p), w.clone()),
         Node::Prim2(prim) => (prim.eval(p.xy()), w.clone()),
         Node::Fractal(f) => (f.eval(p), w.clone()),
-        // (a raw union rescales nothing: every part is below the bound ∞)
+        // (a raw union rescales nothing)
         Node::Union(list) => union_balanced(list, if raw { None } else { Some(s.lipschitz()) }, p, m, w),
         Node::Combine { op, a, b, k } if op.has_radius() => combine(m, *op, read(a, p, m, w), read(b, p, m, w), *k),
         Node::Combine { op, a, b, k } => {
