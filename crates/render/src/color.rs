@@ -7,8 +7,12 @@ use glam::Vec3;
 /// [`tonemap`] of one channel (every curve acts on each channel alone): the same
 /// arithmetic, for passes over plain `f32`s.
 #[inline(always)]
-pub fn tonemap1(x: f32, t: Tonemap, exposure: f32) -> f32 {
-    let c = (x * exposure).clamp(0.0, 1e18);
+pub(crate) fn tonemap1(x: f32, t: Tonemap, exposure: f32) -> f32 {
+    // (clamped as glam's `Vec3::clamp` does, NaN and −0 to +0: `f32::clamp` keeps
+    // a NaN, which the clamp curve's `min` then turns white)
+    let c = x * exposure;
+    let c = if c > 0.0 { c } else { 0.0 };
+    let c = if c < 1e18 { c } else { 1e18 };
     match t {
         Tonemap::Clamp => c.min(1.0),
         Tonemap::Reinhard => c / (1.0 + c),
@@ -20,7 +24,7 @@ pub fn tonemap1(x: f32, t: Tonemap, exposure: f32) -> f32 {
 }
 
 /// [`srgb_encode`] with the power as [`crate::specular::pow_unit`]'s polynomial,
-/// which vectorizes (within about 1e-6 of `powf`: a value that lands that close
+/// which vectorizes (within about 2e-7 of `powf`: a value that lands that close
 /// to the middle between two 8-bit levels may round to the other one).
 #[inline(always)]
 pub(crate) fn srgb_encode_unit(v: f32) -> f32 {
@@ -89,17 +93,22 @@ mod tests {
             // uniform, and crowded near black where the curve is steepest
             let v = if k % 2 == 0 { next() } else { next().powi(6) };
             let (a, b) = (srgb_encode_unit(v), srgb_encode(v));
-            assert!((a - b).abs() <= 2e-6, "{v}: {a} against {b}");
+            assert!((a - b).abs() <= 4e-7, "{v}: {a} against {b}");
             let (qa, qb) = (to_u8(a), to_u8(b));
             assert!(qa.abs_diff(qb) <= 1, "{v}: level {qa} against {qb}");
             off += (qa != qb) as usize;
         }
-        assert!(off * 1000 <= n, "{off} of {n} values on another 8-bit level");
-        // and each curve on one channel is the colour curve's
+        assert!(off * 20_000 <= n, "{off} of {n} values on another 8-bit level");
+        // and each curve on one channel is the colour curve's, to the bit, bad
+        // values included (NaN is black, not white)
         for t in [Tonemap::Clamp, Tonemap::Reinhard, Tonemap::Aces] {
-            for x in [0.0, 0.01, 0.3, 1.0, 4.0, 1e20, f32::INFINITY] {
-                assert_eq!(tonemap1(x, t, 1.3).to_bits(), tonemap(Vec3::splat(x), t, 1.3).x.to_bits(), "{t:?} {x}");
+            for e in [1.3, 0.0] {
+                for x in [0.0, -0.0, -1.0, 0.01, 0.3, 1.0, 4.0, 1e20, f32::INFINITY, f32::NEG_INFINITY, f32::NAN] {
+                    let want = tonemap(Vec3::splat(x), t, e).x;
+                    assert_eq!(tonemap1(x, t, e).to_bits(), want.to_bits(), "{t:?} {x} at exposure {e}");
+                }
             }
+            assert_eq!(tonemap1(f32::NAN, t, 1.0), 0.0, "{t:?}");
         }
     }
 

@@ -64,19 +64,21 @@ fn display_lanes(v: &[f32], tonemap: Tonemap, exposure: f32, out: &mut [u8]) {
 
 /// How hard PNG encoding works on the file's size.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum PngCompression {
-    /// Smaller files, for images that are kept (`sdfray render`).
+    /// The `png` crate's balanced level (zlib's 6), for images that are kept
+    /// (`sdfray render`).
     #[default]
-    Small,
-    /// About fifteen times faster, for files about a third larger: for frames
-    /// shown once (the explorer sends one per view change). Measured on the
-    /// showcase at 1024×1024: 78 ms and 273 KB small, 5 ms and 360 KB fast.
+    Balanced,
+    /// The `png` crate's fast level (fdeflate): about fifteen times faster, for
+    /// files about a third larger; for frames shown once (the explorer sends one
+    /// per view change). Measured in BENCHMARKS.md.
     Fast,
 }
 
-/// Encode RGB8 pixels as a PNG (tagged sRGB), compressed [`PngCompression::Small`].
+/// Encode RGB8 pixels as a PNG (tagged sRGB), compressed [`PngCompression::Balanced`].
 pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, RenderError> {
-    encode_png_with(width, height, rgb, PngCompression::Small)
+    encode_png_with(width, height, rgb, PngCompression::Balanced)
 }
 
 /// Encode RGB8 pixels as a PNG (tagged sRGB), compressed as asked.
@@ -92,7 +94,7 @@ pub fn encode_png_with(width: u32, height: u32, rgb: &[u8], c: PngCompression) -
         enc.set_depth(png::BitDepth::Eight);
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
         enc.set_compression(match c {
-            PngCompression::Small => png::Compression::Balanced,
+            PngCompression::Balanced => png::Compression::Balanced,
             PngCompression::Fast => png::Compression::Fast,
         });
         let mut w = enc.write_header().map_err(|e| RenderError::Encode(e.to_string()))?;
@@ -197,6 +199,65 @@ pub fn aov_exr(f: &Frame, aov: Aov) -> Result<Vec<u8>, RenderError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The per-pixel display encoding the vectorized pass replaced.
+    fn per_pixel(f: &Frame, s: &RenderSettings) -> Vec<u8> {
+        let mut out = Vec::new();
+        for c in &f.color {
+            let d = match f.mode {
+                Mode::Shaded => {
+                    let t = color::tonemap(*c, s.tonemap, s.exposure);
+                    glam::Vec3::new(color::srgb_encode(t.x), color::srgb_encode(t.y), color::srgb_encode(t.z))
+                }
+                _ => *c,
+            };
+            out.extend([color::to_u8(d.x), color::to_u8(d.y), color::to_u8(d.z)]);
+        }
+        out
+    }
+
+    #[test]
+    fn the_display_pass_is_the_per_pixel_encoding_to_a_level() {
+        // more than two chunks, and a ragged last one; bad values among them
+        let n = 2 * 4096 + 5;
+        let mut next = crate::seeded::uniform(0xd15b);
+        let bad = [f32::NAN, f32::INFINITY, -1.0, -0.0, 1e30];
+        let color: Vec<glam::Vec3> = (0..n)
+            .map(|i| match i % 97 {
+                k @ 0..5 => glam::Vec3::new(bad[k], next(), bad[(k + 1) % 5]),
+                _ => glam::Vec3::new(next(), next(), next()) * 3.0,
+            })
+            .collect();
+        for mode in [Mode::Shaded, Mode::Depth, Mode::Normals, Mode::Steps] {
+            let f = Frame {
+                width: n as u32,
+                height: 1,
+                mode,
+                color: color.clone(),
+                depth: Vec::new(),
+                normal: Vec::new(),
+                steps: Vec::new(),
+                material: Vec::new(),
+                stats: Default::default(),
+            };
+            for tonemap in [Tonemap::Clamp, Tonemap::Reinhard, Tonemap::Aces] {
+                for exposure in [1.0, 0.25, 4.0] {
+                    let s = RenderSettings { tonemap, exposure, ..RenderSettings::default() };
+                    let (got, want) = (display_rgb8(&f, &s), per_pixel(&f, &s));
+                    assert_eq!(got.len(), want.len());
+                    let off = got.iter().zip(&want).filter(|(a, b)| a != b).count();
+                    let worst = got.iter().zip(&want).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
+                    let what = format!("{mode:?}, {tonemap:?}, exposure {exposure}");
+                    // visualization modes exactly; shaded within a level, rarely
+                    if mode == Mode::Shaded {
+                        assert!(worst <= 1 && off * 1000 <= got.len(), "{what}: {off} bytes off, by up to {worst}");
+                    } else {
+                        assert_eq!(off, 0, "{what}");
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn both_compressions_decode_to_the_same_pixels() {

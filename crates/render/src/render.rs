@@ -120,6 +120,10 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
     let total = tiles.len();
     let done = AtomicUsize::new(0);
     let cancelled = || o.cancel.as_ref().is_some_and(|f| f.load(Ordering::Relaxed));
+    // (cancelled already: not even the culling pass)
+    if cancelled() {
+        return Err(RenderError::Cancelled);
+    }
     let rays = c.scene.camera.rays(o.width, o.height);
     let full_tape = Arc::new(c.tape.clone());
     // culled, pruned cells for the whole image, bucketed per tile; distance

@@ -12,8 +12,9 @@ use sdfray_field::multiversion;
 /// 2 / ln 2: `log2 m = (2 / ln 2) · atanh z` with `z = (m − 1) / (m + 1)`.
 const LOG2_SCALE: f32 = std::f32::consts::LOG2_E * 2.0;
 
-/// `x^s` for `x` in [0, 1] and `s > 0` (`x ≤ 0` gives exactly 0): shininess powers
-/// here, and the sRGB curve's `1 / 2.4` in [`crate::color`].
+/// `x^s` for `x` in [0, 1] and `s > 0` (`x ≤ 0` gives exactly 0, a subnormal `x`
+/// is read as 2^-126): shininess powers here, and the sRGB curve's `1 / 2.4` in
+/// [`crate::color`] (above its linear segment, so never near 2^-126).
 #[inline(always)]
 pub(crate) fn pow_unit(x: f32, s: f32) -> f32 {
     // split x = m · 2^e with m in [√½, √2)

@@ -680,8 +680,8 @@ fn render_returns_a_png_with_stats() {
     let full = s.post("/api/render", &json!({ "script": starter("sphere"), "width": 32, "height": 18, "spp": 1 }));
     let (_, _, a) = sdfray_render::decode_png(&quick.body).unwrap();
     let (_, _, b) = sdfray_render::decode_png(&full.body).unwrap();
-    let differing = a.iter().zip(&b).filter(|(x, y)| x.abs_diff(**y) > 8).count();
-    assert!(differing <= a.len() / 50, "{differing} of {} channel values differ", a.len());
+    // (both pruned, both 1 spp: the same bytes)
+    assert!(a == b, "a quick frame differs from a 1-spp frame");
     // orthographic zoom through view_height
     let o = s.post(
         "/api/render",

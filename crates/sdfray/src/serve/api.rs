@@ -609,8 +609,7 @@ pub struct RenderRequest {
     pub spp: Option<u32>,
     /// A newer render on the same channel cancels this one (default `"default"`).
     pub channel: Option<String>,
-    /// A quick frame (the page's first, low-resolution one): 1 spp and no
-    /// interval pruning, whose set-up pass pays off only over many pixels.
+    /// A quick frame (the page's first, low-resolution one): 1 spp.
     #[serde(default)]
     pub preview: bool,
 }

@@ -16,7 +16,9 @@
 //! handler). A *preview* frame, the page's quick low-resolution one, is 1 spp.
 //! It used to skip interval pruning, whose set-up pass then cost more than it
 //! saved at its size; since lazy culling it saves: the showcase at 320×180
-//! renders in 28–32 ms pruned against 44–47 ms not (break-even near 160×90).
+//! renders in 28–32 ms pruned against 44–47 ms not (at 160×90 pruning is a
+//! little slower, 11–17 against 10–12 ms; the page's quick frame is a third of
+//! the canvas, up to about 435×245).
 //! Rejected: a single worker thread with a queue (a superseded frame
 //! would still be rendered before the fresh one) and rendering on the
 //! executor (one frame would stall every other request).
