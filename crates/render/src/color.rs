@@ -4,12 +4,14 @@
 use crate::settings::Tonemap;
 use glam::Vec3;
 
-/// [`tonemap`] of one channel (every curve acts on each channel alone): the same
-/// arithmetic, for passes over plain `f32`s.
+/// [`tonemap`] of one channel (every curve acts on each channel alone), for
+/// passes over plain `f32`s.
 #[inline(always)]
 pub(crate) fn tonemap1(x: f32, t: Tonemap, exposure: f32) -> f32 {
-    // (clamped as glam's `Vec3::clamp` does, NaN and −0 to +0: `f32::clamp` keeps
-    // a NaN, which the clamp curve's `min` then turns white)
+    // (a radiance past 1e18 is white in every curve: capped so that the curves'
+    // squares stay finite, and an infinite one does not become NaN; NaN and −0
+    // go to +0, where `f32::clamp` would keep a NaN for the clamp curve's `min` to
+    // turn white)
     let c = x * exposure;
     let c = if c > 0.0 { c } else { 0.0 };
     let c = if c < 1e18 { c } else { 1e18 };
@@ -17,6 +19,7 @@ pub(crate) fn tonemap1(x: f32, t: Tonemap, exposure: f32) -> f32 {
         Tonemap::Clamp => c.min(1.0),
         Tonemap::Reinhard => c / (1.0 + c),
         Tonemap::Aces => {
+            // Narkowicz 2015 fit of the ACES reference rendering transform
             let (a, b, cc, d, e) = (2.51, 0.03, 2.43, 0.59, 0.14);
             ((c * (a * c + b)) / (c * (cc * c + d) + e)).clamp(0.0, 1.0)
         }
@@ -34,18 +37,7 @@ pub(crate) fn srgb_encode_unit(v: f32) -> f32 {
 
 /// Tone map linear radiance to [0, 1].
 pub fn tonemap(c: Vec3, t: Tonemap, exposure: f32) -> Vec3 {
-    // (a radiance past 1e18 is white in every curve: capped so that the curves'
-    // squares stay finite, and an infinite one does not become NaN)
-    let c = (c * exposure).clamp(Vec3::ZERO, Vec3::splat(1e18));
-    match t {
-        Tonemap::Clamp => c.min(Vec3::ONE),
-        Tonemap::Reinhard => c / (Vec3::ONE + c),
-        Tonemap::Aces => {
-            // Narkowicz 2015 fit of the ACES reference rendering transform
-            let (a, b, cc, d, e) = (2.51, 0.03, 2.43, 0.59, 0.14);
-            ((c * (a * c + b)) / (c * (cc * c + d) + e)).clamp(Vec3::ZERO, Vec3::ONE)
-        }
-    }
+    c.map(|x| tonemap1(x, t, exposure))
 }
 
 /// The sRGB transfer function (linear → encoded), per component.
@@ -99,12 +91,24 @@ mod tests {
             off += (qa != qb) as usize;
         }
         assert!(off * 20_000 <= n, "{off} of {n} values on another 8-bit level");
-        // and each curve on one channel is the colour curve's, to the bit, bad
-        // values included (NaN is black, not white)
+        // and each curve on one channel is the colour curves' `Vec3` form (as they
+        // were written before the per-channel one), to the bit, bad values
+        // included (NaN is black, not white)
+        let reference = |c: Vec3, t: Tonemap, exposure: f32| {
+            let c = (c * exposure).clamp(Vec3::ZERO, Vec3::splat(1e18));
+            match t {
+                Tonemap::Clamp => c.min(Vec3::ONE),
+                Tonemap::Reinhard => c / (Vec3::ONE + c),
+                Tonemap::Aces => {
+                    let (a, b, cc, d, e) = (2.51, 0.03, 2.43, 0.59, 0.14);
+                    ((c * (a * c + b)) / (c * (cc * c + d) + e)).clamp(Vec3::ZERO, Vec3::ONE)
+                }
+            }
+        };
         for t in [Tonemap::Clamp, Tonemap::Reinhard, Tonemap::Aces] {
             for e in [1.3, 0.0] {
                 for x in [0.0, -0.0, -1.0, 0.01, 0.3, 1.0, 4.0, 1e20, f32::INFINITY, f32::NEG_INFINITY, f32::NAN] {
-                    let want = tonemap(Vec3::splat(x), t, e).x;
+                    let want = reference(Vec3::splat(x), t, e).x;
                     assert_eq!(tonemap1(x, t, e).to_bits(), want.to_bits(), "{t:?} {x} at exposure {e}");
                 }
             }

@@ -39,26 +39,19 @@ multiversion!(fn display_shaded(v: &[f32], tonemap: Tonemap, exposure: f32, out:
 
 #[inline(always)]
 fn display_lanes(v: &[f32], tonemap: Tonemap, exposure: f32, out: &mut [u8]) {
-    // (cut to one length: no bounds checks; one loop per curve: no branch in it)
-    let n = out.len();
-    let v = &v[..n];
-    let encode = |x: f32| color::to_u8(color::srgb_encode_unit(x));
+    // one loop per curve, the curve a constant in it: no branch in the loop
+    #[inline(always)]
+    fn pass(v: &[f32], out: &mut [u8], curve: impl Fn(f32) -> f32) {
+        // (cut to one length: no bounds checks)
+        let v = &v[..out.len()];
+        for (o, &x) in out.iter_mut().zip(v) {
+            *o = color::to_u8(color::srgb_encode_unit(curve(x)));
+        }
+    }
     match tonemap {
-        Tonemap::Clamp => {
-            for i in 0..n {
-                out[i] = encode(color::tonemap1(v[i], Tonemap::Clamp, exposure));
-            }
-        }
-        Tonemap::Reinhard => {
-            for i in 0..n {
-                out[i] = encode(color::tonemap1(v[i], Tonemap::Reinhard, exposure));
-            }
-        }
-        Tonemap::Aces => {
-            for i in 0..n {
-                out[i] = encode(color::tonemap1(v[i], Tonemap::Aces, exposure));
-            }
-        }
+        Tonemap::Clamp => pass(v, out, |x| color::tonemap1(x, Tonemap::Clamp, exposure)),
+        Tonemap::Reinhard => pass(v, out, |x| color::tonemap1(x, Tonemap::Reinhard, exposure)),
+        Tonemap::Aces => pass(v, out, |x| color::tonemap1(x, Tonemap::Aces, exposure)),
     }
 }
 

@@ -161,6 +161,7 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
         .chain([("+ reflections: the shaded frame", shaded)])
         .collect();
     let per_ray = |s: &Stats| s.mean_steps();
+    let ratio = shaded.seconds / primary.seconds.max(1e-9);
     if a.json {
         let blobs: Vec<String> = rows
             .iter()
@@ -180,7 +181,7 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
             per_ray(&p_pruned),
             per_ray(&p_relaxed),
             per_ray(&p_both),
-            shaded.seconds / primary.seconds.max(1e-9),
+            ratio,
             steps
                 .iter()
                 .map(|(name, s)| format!("{{\"frame\":\"{name}\",\"seconds\":{:.6},\"evals\":{}}}", s.seconds, s.evals))
@@ -229,7 +230,7 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
                 s.evals as f64 / 1e6
             );
         }
-        println!("showcase shaded ÷ primary-only time: {:.2}", shaded.seconds / primary.seconds.max(1e-9));
+        println!("showcase shaded ÷ primary-only time: {ratio:.2}");
     }
     if let Some(path) = &a.plot {
         crate::output::write_atomic(path, plot_svg(&rows).as_bytes(), &[])?;
