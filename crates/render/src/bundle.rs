@@ -52,6 +52,7 @@
 //! interval passes cost more: callgrind, shaded showcase at 512×512, 12% and
 //! 29% more instructions).
 
+use crate::pruned;
 use glam::Vec3;
 use sdfray_field::{Aabb, Choice, Interval, IntervalEval, Tape};
 use std::sync::Arc;
@@ -308,7 +309,7 @@ fn capped_parts(
             _ => {
                 last.clear();
                 last.extend_from_slice(ev.choices());
-                if last.iter().any(|c| *c != Choice::Both) { Arc::new(root.simplify(&last)) } else { root.clone() }
+                if last.iter().any(|c| *c != Choice::Both) { pruned::simplified(root, &last) } else { root.clone() }
             }
         };
         last_tape = Some(tape.clone());
@@ -352,7 +353,7 @@ pub(crate) fn bound(tape: &Arc<Tape>, bx: &Aabb, prune: bool, cap: f32) -> (f32,
         cap,
     );
     let pruned = if prune && ev.choices().iter().any(|c| *c != Choice::Both) {
-        Arc::new(tape.simplify(ev.choices()))
+        pruned::simplified(tape, ev.choices())
     } else {
         tape.clone()
     };

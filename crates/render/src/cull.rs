@@ -150,7 +150,7 @@ pub(crate) fn judge(
         if iv.lo > 0.0 {
             return Verdict::Empty;
         }
-        (iv, prunes(ev.choices()).then(|| Arc::new(tape.simplify(ev.choices()))))
+        (iv, prunes(ev.choices()).then(|| crate::pruned::simplified(tape, ev.choices())))
     };
     let tape = pruned.unwrap_or_else(|| tape.clone());
     // spend one cell of the budget (saturating: once spent, every cell is a leaf)

@@ -26,6 +26,7 @@ mod frame;
 mod light;
 mod lighting;
 mod material;
+mod pruned;
 mod render;
 mod scene;
 pub mod scenes;
