@@ -198,7 +198,13 @@ pub fn markdown() -> String {
     for lim in Limit::ALL {
         let _ = writeln!(out, "| `{}` | {} | {} |", lim.name(), l.get(lim), lim.about());
     }
-    out.push_str("\nTwo bounds are fixed: `call_levels` and `expr_depth` go no higher than 1000 (deeper, the interpreter's recursion overflows the stack), and a shape nests at most 2048 levels deep (every pass over a shape recurses through it; `union_all` of any number of shapes is one level, and a chain `a | b | …` one level per 256 shapes).\n");
+    let _ = writeln!(
+        out,
+        "\nSome bounds are fixed. `call_levels` and `expr_depth` go no higher than 1000 (deeper, the interpreter's recursion overflows the stack). A shape nests at most 2048 levels deep (every pass over a shape recurses through it; `union_all` of any number of shapes is one level, and a chain `a | b | …` one level per 256 shapes). A script file is at most {} MiB, of at most {} lines of at most {} characters (the interpreter counts positions in 16 bits: past them its errors would point at the wrong place).",
+        crate::MAX_SCRIPT_BYTES >> 20,
+        crate::MAX_LINES,
+        crate::MAX_LINE_CHARS
+    );
     out.push_str("\n## Materials\n\n`shape.material(m)` takes a map with these keys (all optional), a colour, or a numeric tag whose material is set with `scene.material(tag, m)`:\n\n");
     key_table(&mut out, &MATERIAL_KEYS, material_default);
     out.push_str("## Render settings\n\n`scene.settings(#{ .. })` takes a map with these keys (all optional; the command line's flags override them):\n\n");

@@ -250,8 +250,17 @@ impl ErrCtx<'_> {
             (Some(l), None) => (l, 1),
             _ => (0, 0),
         };
+        // (a position just past a final newline is the empty line at the end of
+        // the file, where a parse error at the end of the text points)
         let source_line = (line > 0)
-            .then(|| self.text(file).and_then(|t| t.lines().nth(line - 1)).map(|s| s.trim_end().to_string()))
+            .then(|| {
+                let text = self.text(file)?;
+                match text.lines().nth(line - 1) {
+                    Some(l) => Some(l.trim_end().to_string()),
+                    None if line == text.lines().count() + 1 => Some(String::new()),
+                    None => None,
+                }
+            })
             .flatten();
         SceneError { file: file.to_string(), line, col, message, source_line, kind, files: self.files.to_vec() }
     }

@@ -302,7 +302,41 @@ fn errors(st: &State, main: &str) -> Errors {
     }
 }
 
+/// The most lines a script may have, and characters a line may have: Rhai
+/// counts positions in 16 bits, so past these its errors would point at the
+/// wrong place (line 65 535 for every later line).
+pub const MAX_LINES: usize = 65_535;
+
+/// See [`MAX_LINES`].
+pub const MAX_LINE_CHARS: usize = 65_535;
+
+/// Where a script first goes past [`MAX_LINES`] or [`MAX_LINE_CHARS`]: its
+/// line and column, and why.
+pub(crate) fn too_long(text: &str) -> Option<(usize, usize, String)> {
+    for (i, line) in text.lines().enumerate() {
+        if i >= MAX_LINES {
+            return Some((i + 1, 1, format!("a script may have at most {MAX_LINES} lines")));
+        }
+        // (bytes first: a line is never more characters than bytes)
+        if line.len() > MAX_LINE_CHARS && line.chars().count() > MAX_LINE_CHARS {
+            let msg = format!("a line may have at most {MAX_LINE_CHARS} characters");
+            return Some((i + 1, MAX_LINE_CHARS + 1, msg));
+        }
+    }
+    None
+}
+
 fn compile(engine: &rhai::Engine, st: &State, name: &str, source: &str) -> Result<rhai::AST, SceneError> {
+    if let Some((line, col, message)) = too_long(source) {
+        let files = lock(&st.files).clone();
+        return Err(SceneError {
+            line,
+            col,
+            source_line: None,
+            files,
+            ..SceneError::new(name, ErrorKind::Limit, message)
+        });
+    }
     let mut ast = engine.compile(source).map_err(|e| errors(st, name).ctx().parse(name, &e.0, e.1))?;
     ast.set_source(name.to_string());
     record_fns(st, &ast);

@@ -74,6 +74,9 @@ impl Resolver {
         let text = crate::read_script(&canon).map_err(|e| {
             fault(ErrorKind::Import, format!("cannot read {shown}: {}", crate::error::tidy(&e.to_string())), pos)
         })?;
+        if let Some((line, col, msg)) = crate::too_long(&text) {
+            return Err(fault(ErrorKind::Limit, format!("cannot import \"{name}\": {shown}:{line}:{col}: {msg}"), pos));
+        }
         st.add_source(shown.clone(), canon.clone(), text.clone());
         let in_module = |e: Box<EvalAltResult>| Box::new(EvalAltResult::ErrorInModule(shown.clone(), e, pos));
         let mut ast = engine.compile(&text).map_err(|e| in_module(Box::new(EvalAltResult::ErrorParsing(*e.0, e.1))))?;

@@ -212,6 +212,35 @@ fn a_diagnostic_shows_the_line_and_a_caret() {
 }
 
 #[test]
+fn an_error_at_the_end_of_the_file_shows_the_empty_last_line() {
+    // the parse error points just past the final newline: the empty line there
+    let e = run("let a = sphere(1.0\n", Limits::default());
+    assert_eq!((e.line, e.col, e.source_line.as_deref()), (2, 1, Some("")), "{e}");
+    assert!(e.to_string().ends_with("\n 2 | \n   | ^"), "{e}");
+}
+
+#[test]
+fn scripts_past_the_positions_rhai_can_count_are_refused_where_they_go_past() {
+    // Rhai counts lines and columns in 16 bits: past them every error would point
+    // at line 65 535, so the script is refused at the first line too many
+    let ok_lines = "let a = 1;\n".repeat(65_534) + "sphere(1.0)";
+    assert!(load_str("long.rhai", &ok_lines, &Options::default()).is_ok());
+    let e = run(&("let a = 1;\n".repeat(69_999) + "sphere(-1.0)"), Limits::default());
+    assert_eq!((e.line, e.col, e.kind), (65_536, 1, Limit), "{e}");
+    assert_eq!(e.message, "a script may have at most 65535 lines");
+    let e = run(&format!("let b = {}sphere(-1.0); b", " ".repeat(70_000)), Limits::default());
+    assert_eq!((e.line, e.col, e.kind), (1, 65_536, Limit), "{e}");
+    assert_eq!(e.message, "a line may have at most 65535 characters");
+    // an imported file too
+    let dir = folder("imports-too-long");
+    write(&dir, "lib/long.rhai", &"let a = 1;\n".repeat(65_536));
+    let p = write(&dir, "main.rhai", "import \"lib/long\" as l;\nsphere(1.0)");
+    let e = load(&p).unwrap_err();
+    assert_eq!((e.line, e.col, e.kind), (1, 8, Limit), "{e}");
+    assert!(e.message.ends_with("lib/long.rhai:65536:1: a script may have at most 65535 lines"), "{}", e.message);
+}
+
+#[test]
 fn the_memory_limit_stops_a_script_that_holds_too_much() {
     use std::sync::Arc;
     use std::sync::atomic::{AtomicI64, Ordering};

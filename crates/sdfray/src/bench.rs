@@ -89,20 +89,36 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 )
             })
             .collect();
-        println!("[{}]", items.join(","));
+        outln!("[{}]", items.join(","))?;
         return Ok(());
     }
-    println!("primary rays at {w}x{h} (depth mode); shaded = all effects at the scene's settings");
-    println!(
+    outln!("primary rays at {w}x{h} (depth mode); shaded = all effects at the scene's settings")?;
+    outln!(
         "{:<12} {:>9} {:>9} {:>10} {:>10} {:>9} {:>9} {:>9} {:>9}",
-        "scene", "ms/frame", "Mrays/s", "steps/ray", "evals/px", "relax÷pl", "relax÷pl", "fixed÷pl", "fixed÷pl"
-    );
-    println!(
+        "scene",
+        "ms/frame",
+        "Mrays/s",
+        "steps/ray",
+        "evals/px",
+        "relax÷pl",
+        "relax÷pl",
+        "fixed÷pl",
+        "fixed÷pl"
+    )?;
+    outln!(
         "{:<12} {:>9} {:>9} {:>10} {:>10} {:>9} {:>9} {:>9} {:>9}   shaded ms",
-        "", "", "", "", "", "(steps)", "(time)", "(steps)", "(time)"
-    );
+        "",
+        "",
+        "",
+        "",
+        "",
+        "(steps)",
+        "(time)",
+        "(steps)",
+        "(time)"
+    )?;
     for (n, p, r, f, s) in &rows {
-        println!(
+        outln!(
             "{:<12} {:>9.1} {:>9.2} {:>10.1} {:>10.1} {:>9.2} {:>9.2} {:>9.2} {:>9.2}   {:>9.1}",
             n,
             p.seconds * 1e3,
@@ -114,7 +130,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             f.mean_steps() / p.mean_steps().max(1e-9),
             f.seconds / p.seconds.max(1e-9),
             s.seconds * 1e3,
-        );
+        )?;
     }
     Ok(())
 }
@@ -174,7 +190,7 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
                 )
             })
             .collect();
-        println!(
+        outln!(
             "{{\"width\":{w},\"height\":{h},\"blobs\":[{}],\"showcase_evals_per_ray\":{{\"plain\":{:.3},\"pruned\":{:.3},\"relaxed\":{:.3},\"pruned_relaxed\":{:.3}}},\"showcase_shaded_over_primary\":{:.3},\"showcase_effects\":[{}]}}",
             blobs.join(","),
             per_ray(&p_plain),
@@ -187,50 +203,50 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
                 .map(|(name, s)| format!("{{\"frame\":\"{name}\",\"seconds\":{:.6},\"evals\":{}}}", s.seconds, s.evals))
                 .collect::<Vec<_>>()
                 .join(",")
-        );
+        )?;
     } else {
-        println!("blobs-N at {w}x{h}, depth and normals (primary rays), fastest of {}", a.repeat.max(1));
-        println!("{:>8} {:>12} {:>12} {:>9}", "spheres", "pruned ms", "unpruned ms", "speedup");
+        outln!("blobs-N at {w}x{h}, depth and normals (primary rays), fastest of {}", a.repeat.max(1))?;
+        outln!("{:>8} {:>12} {:>12} {:>9}", "spheres", "pruned ms", "unpruned ms", "speedup")?;
         for (n, on, off) in &rows {
-            println!(
+            outln!(
                 "{:>8} {:>12.1} {:>12.1} {:>8.1}x",
                 n,
                 on.seconds * 1e3,
                 off.seconds * 1e3,
                 off.seconds / on.seconds.max(1e-9)
-            );
+            )?;
         }
-        println!();
-        println!("showcase at {w}x{h}: field evaluations per primary ray");
-        println!("  plain sphere tracing     {:>7.2}", per_ray(&p_plain));
-        println!(
+        outln!()?;
+        outln!("showcase at {w}x{h}: field evaluations per primary ray")?;
+        outln!("  plain sphere tracing     {:>7.2}", per_ray(&p_plain))?;
+        outln!(
             "  pruned                   {:>7.2}  ({:.2} of plain)",
             per_ray(&p_pruned),
             per_ray(&p_pruned) / per_ray(&p_plain)
-        );
-        println!(
+        )?;
+        outln!(
             "  relaxed                  {:>7.2}  ({:.2} of plain)",
             per_ray(&p_relaxed),
             per_ray(&p_relaxed) / per_ray(&p_plain)
-        );
-        println!(
+        )?;
+        outln!(
             "  pruned and relaxed       {:>7.2}  ({:.2} of plain)",
             per_ray(&p_both),
             per_ray(&p_both) / per_ray(&p_plain)
-        );
-        println!();
-        println!("showcase at {w}x{h}: where a shaded frame's time goes (each line adds one effect)");
-        println!("  {:<36} {:>9} {:>8} {:>10}", "frame", "ms", "÷ depth", "M evals");
+        )?;
+        outln!()?;
+        outln!("showcase at {w}x{h}: where a shaded frame's time goes (each line adds one effect)")?;
+        outln!("  {:<36} {:>9} {:>8} {:>10}", "frame", "ms", "÷ depth", "M evals")?;
         for (name, s) in &steps {
-            println!(
+            outln!(
                 "  {:<36} {:>9.1} {:>8.2} {:>10.1}",
                 name,
                 s.seconds * 1e3,
                 s.seconds / primary.seconds.max(1e-9),
                 s.evals as f64 / 1e6
-            );
+            )?;
         }
-        println!("showcase shaded ÷ primary-only time: {ratio:.2}");
+        outln!("showcase shaded ÷ primary-only time: {ratio:.2}")?;
     }
     if let Some(path) = &a.plot {
         crate::output::write_atomic(path, plot_svg(&rows).as_bytes(), &[])?;
@@ -360,24 +376,26 @@ fn primary_suite(a: &BenchArgs) -> Result<()> {
     let rays = (w * h) as f64;
     let mr = |s: f64| rays / s / 1e6;
     if a.json {
-        println!(
+        outln!(
             "{{\"width\":{w},\"height\":{h},\"packets_all_threads_mrays\":{:.3},\"packets_one_thread_mrays\":{:.3},\"scalar_one_thread_mrays\":{:.3},\"batching_gain\":{:.3},\"thread_scaling\":{:.3}}}",
             all.mrays_per_s(),
             one.mrays_per_s(),
             mr(best),
             one.mrays_per_s() / mr(best),
             all.mrays_per_s() / one.mrays_per_s().max(1e-9)
-        );
+        )?;
         return Ok(());
     }
-    println!(
+    outln!(
         "sphere at {w}x{h}, depth mode (primary rays, hit at d < {}, max distance {}, {} steps)",
-        c.scene.settings.march.hit_epsilon, c.scene.settings.march.max_distance, c.scene.settings.march.max_steps
-    );
-    println!("  packets, all threads      {:>8.2} Mrays/s  ({:.1} ms)", all.mrays_per_s(), all.seconds * 1e3);
-    println!("  packets, one thread       {:>8.2} Mrays/s  ({:.1} ms)", one.mrays_per_s(), one.seconds * 1e3);
-    println!("  one ray at a time, one    {:>8.2} Mrays/s  ({:.1} ms, {hits} hits)", mr(best), best * 1e3);
-    println!("  batching gain (one thread)   {:.1}x", one.mrays_per_s() / mr(best));
-    println!("  thread scaling               {:.2}x", all.mrays_per_s() / one.mrays_per_s().max(1e-9));
+        c.scene.settings.march.hit_epsilon,
+        c.scene.settings.march.max_distance,
+        c.scene.settings.march.max_steps
+    )?;
+    outln!("  packets, all threads      {:>8.2} Mrays/s  ({:.1} ms)", all.mrays_per_s(), all.seconds * 1e3)?;
+    outln!("  packets, one thread       {:>8.2} Mrays/s  ({:.1} ms)", one.mrays_per_s(), one.seconds * 1e3)?;
+    outln!("  one ray at a time, one    {:>8.2} Mrays/s  ({:.1} ms, {hits} hits)", mr(best), best * 1e3)?;
+    outln!("  batching gain (one thread)   {:.1}x", one.mrays_per_s() / mr(best))?;
+    outln!("  thread scaling               {:.2}x", all.mrays_per_s() / one.mrays_per_s().max(1e-9))?;
     Ok(())
 }

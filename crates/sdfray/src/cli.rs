@@ -6,7 +6,14 @@ use std::path::PathBuf;
 
 /// Render and explore signed distance fields by sphere tracing.
 #[derive(Parser, Debug)]
-#[command(name = "sdfray", version, about, long_about = None)]
+#[command(
+    name = "sdfray",
+    version,
+    about,
+    long_about = None,
+    after_help = "With no command, sdfray renders the built-in showcase to ./showcase.png at 960x540 \
+                  (the same as `sdfray render`), replacing a showcase.png already there."
+)]
 pub struct Cli {
     /// What to do (default: render the showcase to showcase.png).
     #[command(subcommand)]

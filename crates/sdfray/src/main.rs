@@ -1,6 +1,24 @@
 //! `sdfray`: the command-line tool. The only crate that touches files, the
 //! terminal and the network; everything else is in the libraries.
 
+/// `println!` that fails with an error instead of panicking when stdout cannot be
+/// written (a full disk, a closed file): `outln!(...)?`.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout(), $($arg)*).map_err(|e| anyhow::anyhow!("cannot write to stdout: {e}"))
+    }};
+}
+
+/// `eprintln!` for diagnostics: a stderr that cannot be written is ignored (there
+/// is nowhere left to say so), never a panic.
+macro_rules! errln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod bench;
 mod cli;
 mod counting;
@@ -73,12 +91,12 @@ fn main() -> ExitCode {
         Ok(c) => c,
         // --help and --version print as clap formats them
         Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion) => {
-            let _ = e.print();
-            return ExitCode::SUCCESS;
+            // (a help that cannot be printed is a failure, as any other output)
+            return if e.print().is_ok() { ExitCode::SUCCESS } else { ExitCode::from(2) };
         }
         // usage errors: one line, like every other error
         Err(e) => {
-            eprintln!("{} (see --help)", usage_line(&e.to_string()));
+            errln!("{} (see --help)", usage_line(&e.to_string()));
             return ExitCode::from(2);
         }
     };
@@ -92,10 +110,7 @@ fn main() -> ExitCode {
     let result = match command {
         cli::Command::Render(args) => render_cmd::run(&args),
         cli::Command::Scenes => {
-            for (name, about) in sdfray_render::scenes::SCENES {
-                println!("{name:<12} {about}");
-            }
-            Ok(())
+            sdfray_render::scenes::SCENES.iter().try_for_each(|(name, about)| outln!("{name:<12} {about}"))
         }
         cli::Command::Bench(args) => bench::run(&args),
         cli::Command::Figure(args) => figure_cmd::run(&args),
@@ -111,7 +126,7 @@ fn main() -> ExitCode {
             for cause in e.chain().skip(1) {
                 msg.push_str(&format!(": {cause}"));
             }
-            eprintln!("{msg}");
+            errln!("{msg}");
             ExitCode::from(2)
         }
     }

@@ -6,6 +6,12 @@
 //! failure part-way leaves every existing output as it was. Rejected: writing
 //! and renaming file by file (a failed AOV write would leave a new image beside
 //! old AOVs).
+//!
+//! A temporary file is created exclusively (`O_CREAT | O_EXCL`: never through a
+//! link or over a file someone planted, in a shared directory such as /tmp) under
+//! a short name with a random part, so any output name the file system accepts
+//! can be written. Rejected: a name built from the output's (`.NAME.PID.tmp`: a
+//! predictable name, and 11 bytes longer than the longest output name allowed).
 
 use anyhow::{Context, Result, bail};
 use std::io::Write;
@@ -61,12 +67,14 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
     };
     // write every temporary file beside its target
     for (path, bytes) in files {
-        let name = path.file_name().context("output path has no file name")?.to_string_lossy().into_owned();
-        let tmp = dir_of(path).join(format!(".{name}.{}.tmp", std::process::id()));
         let written = (|| -> Result<()> {
-            // (named by the output: the temporary file is ours, not the user's)
-            let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot write {}", path.display()))?;
-            temps.push(tmp.clone());
+            let (mut f, tmp) =
+                create_temp(&dir_of(path)).with_context(|| format!("cannot write {}", path.display()))?;
+            temps.push(tmp);
+            // (a file written over keeps its permissions, as an editor's save would)
+            if let Ok(meta) = std::fs::metadata(path) {
+                f.set_permissions(meta.permissions()).ok();
+            }
             f.write_all(bytes).with_context(|| format!("cannot write {}", path.display()))?;
             f.sync_all().ok();
             Ok(())
@@ -86,9 +94,94 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
     Ok(())
 }
 
+/// The most names tried for one temporary file (each taken one means someone
+/// else is creating files of this form in the directory).
+const TEMP_TRIES: usize = 16;
+
+/// A new, empty temporary file in `dir`, created exclusively, and its path.
+fn create_temp(dir: &Path) -> std::io::Result<(std::fs::File, PathBuf)> {
+    use std::hash::{BuildHasher, Hasher};
+    // (each `RandomState` hashes with fresh keys from an OS-seeded generator)
+    let names = std::iter::repeat_with(|| {
+        let r = std::collections::hash_map::RandomState::new().build_hasher().finish();
+        format!(".sdfray-{}-{r:016x}.tmp", std::process::id())
+    });
+    create_first_free(dir, names)
+}
+
+/// The first of `names` in `dir` that can be created exclusively (a name that
+/// exists, as a file or a link, is passed over), up to [`TEMP_TRIES`] of them.
+fn create_first_free(dir: &Path, names: impl Iterator<Item = String>) -> std::io::Result<(std::fs::File, PathBuf)> {
+    let mut last = None;
+    for name in names.take(TEMP_TRIES) {
+        let tmp = dir.join(name);
+        match std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
+            Ok(f) => return Ok((f, tmp)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(last.unwrap_or_else(|| std::io::Error::other("no free temporary name")))
+}
+
 /// `dir/stem.suffix` for a sibling file of `path` (`out/a.png` + `depth.exr` →
 /// `out/a.depth.exr`).
 pub fn sibling(path: &Path, suffix: &str) -> PathBuf {
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "image".into());
     path.with_file_name(format!("{stem}.{suffix}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("sdfray-output-{}-{tag}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_planted_link_or_file_is_passed_over_never_written_through() {
+        let d = scratch("planted");
+        std::fs::write(d.join("victim"), b"precious").unwrap();
+        std::os::unix::fs::symlink(d.join("victim"), d.join("a.tmp")).unwrap();
+        std::fs::write(d.join("b.tmp"), b"someone else's").unwrap();
+        let names = ["a.tmp", "b.tmp", "c.tmp"].map(String::from);
+        let (mut f, tmp) = create_first_free(&d, names.into_iter()).unwrap();
+        assert_eq!(tmp, d.join("c.tmp"));
+        f.write_all(b"ours").unwrap();
+        assert_eq!(std::fs::read(d.join("victim")).unwrap(), b"precious");
+        assert_eq!(std::fs::read(d.join("b.tmp")).unwrap(), b"someone else's");
+        // every name taken: an error, after a bounded number of tries
+        let taken = std::iter::repeat_n(String::from("b.tmp"), 1000);
+        assert_eq!(create_first_free(&d, taken).unwrap_err().kind(), std::io::ErrorKind::AlreadyExists);
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn temporary_names_are_short_and_differ() {
+        let d = scratch("names");
+        let (_, a) = create_temp(&d).unwrap();
+        let (_, b) = create_temp(&d).unwrap();
+        assert_ne!(a, b);
+        assert!(a.file_name().unwrap().len() <= 40, "{}", a.display());
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_file_written_over_keeps_its_permissions() {
+        use std::os::unix::fs::PermissionsExt;
+        let d = scratch("perms");
+        let p = d.join("scene.rhai");
+        std::fs::write(&p, b"old").unwrap();
+        std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o600)).unwrap();
+        write_atomic(&p, b"new", &[]).unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"new");
+        assert_eq!(std::fs::metadata(&p).unwrap().permissions().mode() & 0o777, 0o600);
+        std::fs::remove_dir_all(&d).unwrap();
+    }
 }

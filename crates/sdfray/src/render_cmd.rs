@@ -231,7 +231,7 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
     }
     let compiled = scene.compile()?;
     if let Some(w) = lipschitz_warning(compiled.scene.field.steepest()) {
-        eprintln!("{w}");
+        errln!("{w}");
     }
     let mode = match a.mode {
         ModeKind::Shaded => Mode::Shaded,
@@ -259,8 +259,8 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
     }
     write_all_atomic(&files, inputs)?;
     match a.stats {
-        Some(StatsFormat::Json) => println!("{}", stats_json(&frame.stats)),
-        Some(StatsFormat::Text) => eprintln!("{}", stats_text(&frame.stats)),
+        Some(StatsFormat::Json) => outln!("{}", stats_json(&frame.stats))?,
+        Some(StatsFormat::Text) => errln!("{}", stats_text(&frame.stats)),
         None => {}
     }
     Ok(())

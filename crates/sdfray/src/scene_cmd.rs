@@ -51,7 +51,7 @@ pub struct ProbeArgs {
 /// Load options: the limits from `--limit`, `print` to stderr.
 pub fn options(limits: &[String]) -> Result<Options> {
     let mut o = Options {
-        on_print: Some(Arc::new(|s: &str| eprintln!("{s}"))),
+        on_print: Some(Arc::new(|s: &str| errln!("{s}"))),
         memory: Some(crate::counting::probe()),
         ..Options::default()
     };
@@ -136,14 +136,14 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     } else {
         String::new()
     };
-    println!(
+    outln!(
         "{}: ok: {what}, {} nodes, tape {tape_len} instructions, lipschitz {:.3}{steepest}, bounds {bounds}{extra}",
         a.file.display(),
         field.node_count(),
         field.lipschitz()
-    );
+    )?;
     if let Some(w) = crate::render_cmd::lipschitz_warning(field.steepest()) {
-        eprintln!("{w}");
+        errln!("{w}");
     }
     Ok(())
 }
@@ -206,17 +206,17 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
             ),
             None => String::new(),
         };
-        println!(
+        outln!(
             "{{\"distance\":{},\"gradient\":[{}],\"gradient_length\":{},\"material\":{tag},\"weights\":{{{}}}{m}}}",
             num(d),
             g.join(","),
             num(g_len(&grad)),
             w.join(",")
-        );
+        )?;
     } else {
         let g: Vec<String> = grad.iter().map(|v| format!("{v:.4}")).collect();
-        println!("distance  {d:.6}");
-        println!("gradient  ({})  length {:.4}", g.join(", "), g_len(&grad));
+        outln!("distance  {d:.6}")?;
+        outln!("gradient  ({})  length {:.4}", g.join(", "), g_len(&grad))?;
         let blend: Vec<String> = weights
             .iter()
             .filter(|(_, w)| *w > 1e-6 && *w < 1.0 - 1e-6)
@@ -224,7 +224,7 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
             .collect();
         let blend = if blend.is_empty() { String::new() } else { format!(" (blend {})", blend.join(", ")) };
         match material {
-            Some(m) => println!(
+            Some(m) => outln!(
                 "material  {tag}{}: color ({:.3}, {:.3}, {:.3}), diffuse {}, specular {}, shininess {}, reflectivity {}{blend}",
                 if tag == 0 { " (default)" } else { "" },
                 m.color.x,
@@ -234,8 +234,8 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
                 m.specular,
                 m.shininess,
                 m.reflectivity
-            ),
-            None => println!("material  {tag}{blend}"),
+            )?,
+            None => outln!("material  {tag}{blend}")?,
         }
     }
     Ok(())
@@ -327,10 +327,10 @@ pub fn render_figure(a: &RenderArgs, fig: &Figure, name: &str, size: (u32, u32),
     // four samples per pixel (2×2)
     let (secs, evals) = (started.elapsed().as_secs_f64(), 4 * w as u64 * h as u64);
     match a.stats {
-        Some(crate::cli::StatsFormat::Json) => println!(
+        Some(crate::cli::StatsFormat::Json) => outln!(
             "{{\"width\":{w},\"height\":{h},\"dim\":\"2d\",\"evals\":{evals},\"evals_per_pixel\":4.000,\"seconds\":{secs:.6}}}"
-        ),
-        Some(crate::cli::StatsFormat::Text) => eprintln!("{w}x{h} 2D figure: {evals} evals (4/pixel), {secs:.3} s"),
+        )?,
+        Some(crate::cli::StatsFormat::Text) => errln!("{w}x{h} 2D figure: {evals} evals (4/pixel), {secs:.3} s"),
         None => {}
     }
     Ok(())
@@ -368,7 +368,7 @@ pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>)
                 if !watched.iter().any(|f| f == file) {
                     watched.insert(0, file.to_path_buf());
                 }
-                eprintln!(
+                errln!(
                     "rendered in {:.2} s; watching {} file{} for changes (ctrl-c to stop)",
                     started.elapsed().as_secs_f64(),
                     watched.len(),
@@ -381,7 +381,7 @@ pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>)
                         watched.push(f);
                     }
                 }
-                eprintln!("{}\nkeeping the last good image; watching for changes", error_line(&e));
+                errln!("{}\nkeeping the last good image; watching for changes", error_line(&e));
             }
             Err(e) => return Err(e),
         }

@@ -317,6 +317,9 @@ fn no_arguments_renders_the_showcase_at_960x540_in_the_working_directory() {
     ok(&sub, &["render"]);
     assert_eq!(sub.names(), ["showcase.png"]);
     assert_eq!(std::fs::read(dir.join("showcase.png")).unwrap(), std::fs::read(sub.join("showcase.png")).unwrap());
+    // and the help says so
+    let (help, _) = ok(&dir, &["--help"]);
+    assert!(help.contains("With no command, sdfray renders the built-in showcase to ./showcase.png"), "{help}");
 }
 
 #[test]
@@ -866,4 +869,32 @@ fn bench_runs_every_scene_as_a_table_and_as_json() {
     assert!(msg.contains("--output"), "{msg}");
     fails(&dir, &["bench", "--size", "0x8"]);
     assert!(dir.names().is_empty(), "bench writes no files (but the plot asked for)");
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_stdout_or_stderr_that_cannot_be_written_is_an_error_not_a_panic() {
+    let dir = TempDir::new("dev-full");
+    let full = || std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    for args in [&["scenes"][..], &["render", "--scene", "sphere", "--size", "8x8", "-o", "a.png", "--stats", "json"]] {
+        let out = Command::new(BIN).args(args).current_dir(dir.path()).stdout(full()).output().unwrap();
+        let se = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {:?}, stderr: {se}", out.status);
+        assert_eq!(se.trim_end(), "error: cannot write to stdout: No space left on device (os error 28)", "{args:?}");
+    }
+    // a failing stderr: the error has nowhere to go, but the exit status still says so
+    let out = Command::new(BIN).args(["render", "--scene", "nope"]).current_dir(dir.path()).stderr(full()).output();
+    let out = out.unwrap();
+    assert_eq!(out.status.code(), Some(2), "{:?}", out.status);
+}
+
+#[test]
+fn any_output_name_the_file_system_takes_can_be_written() {
+    // 255 bytes, the longest name most file systems allow: the temporary file
+    // beside it must not need a longer one
+    let dir = TempDir::new("long-name");
+    let name = format!("{}.png", "d".repeat(251));
+    ok(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", &name]);
+    assert_eq!(png_size(&dir.join(&name)), (8, 8));
+    assert_eq!(dir.names(), [name]);
 }

@@ -439,6 +439,17 @@ fn trace_fans_fixed_steps_and_lipschitz() {
         .json();
     assert_eq!(sc["traces"][0]["outcome"], "hit");
     assert!((sc["traces"][0]["end"][0].as_f64().unwrap() - 0.5).abs() < 0.01);
+    // every 2D endpoint holds a script to the same limit as a render
+    let huge = json!({ "script": format!("// {}\ncircle(1.0)", "x".repeat(206 * 1024)) });
+    for (path, body) in [
+        ("/api/trace", json!({ "scene": huge, "origin": [-2.0, 0.0], "angle": 0 })),
+        ("/api/value", json!({ "scene": huge, "points": [[0, 0]] })),
+        ("/api/probe", json!({ "scene": huge, "point": [0.5, 0.5] })),
+        ("/api/field", json!({ "scene": huge, "size": [32, 32] })),
+        ("/api/figure", json!({ "kind": "scene", "scene": huge })),
+    ] {
+        assert_status(&s.post(path, &body), 422, "over the limit of 204800 bytes");
+    }
 }
 
 #[test]

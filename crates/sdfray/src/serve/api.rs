@@ -87,6 +87,16 @@ impl ApiError {
         ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, message)
     }
 
+    /// 422 for a script over [`super::assets::MAX_SCRIPT`] bytes (every endpoint
+    /// that runs one checks it first).
+    pub fn check_script(script: &str) -> Result<(), ApiError> {
+        let max = super::assets::MAX_SCRIPT;
+        if script.len() > max {
+            return Err(ApiError::invalid(format!("the script is over the limit of {max} bytes")));
+        }
+        Ok(())
+    }
+
     /// 422 for a scene script that fails, with its place.
     pub fn scene(e: &SceneError) -> ApiError {
         let mut err = ApiError::invalid(if e.line > 0 {

@@ -136,7 +136,7 @@ async fn serve(
             Some(f) => format!(", and save over {}", f.path().display()),
             None => String::new(),
         };
-        eprintln!(
+        errln!(
             "warning: listening on {ip}, not only on this machine: anyone who can reach {shown} can use the explorer{what}"
         );
     }

@@ -91,6 +91,7 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
         })?;
         (f.1(), None)
     } else if let Some(src) = &spec.script {
+        ApiError::check_script(src)?;
         let loaded =
             sdfray_scene::load_str("scene.rhai", src, &super::script_options()).map_err(|e| ApiError::scene(&e))?;
         match loaded.figure() {

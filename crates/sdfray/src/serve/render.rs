@@ -24,7 +24,6 @@
 //! executor (one frame would stall every other request).
 
 use super::api::*;
-use super::assets;
 use axum::http::StatusCode;
 use glam::Vec3;
 use sdfray_render::{
@@ -257,8 +256,8 @@ impl Renderer {
             !channel.is_empty() && channel.len() <= MAX_CHANNEL_LEN && channel.chars().all(|c| c.is_ascii_graphic()),
             || format!("channel must be 1 to {MAX_CHANNEL_LEN} printable ASCII characters"),
         )?;
-        if req.script.as_ref().is_some_and(|s| s.len() > assets::MAX_SCRIPT) {
-            return Err(ApiError::invalid(format!("the script is over the limit of {} bytes", assets::MAX_SCRIPT)));
+        if let Some(s) = &req.script {
+            ApiError::check_script(s)?;
         }
         // supersede the channel's previous render
         let id = self.next_id.fetch_add(1, Ordering::Relaxed);
