@@ -79,6 +79,18 @@ pub(crate) fn non_negative(shape: &'static str, param: &'static str, value: f32)
     check(shape, param, "non-negative", value, |v| v >= 0.0)
 }
 
+/// A rule on more than one number (`ok` says whether it holds), with the value
+/// shown as the user gave it: the point, not the distance to the other one.
+pub(crate) fn holds(
+    shape: &'static str,
+    param: &'static str,
+    rule: &'static str,
+    ok: bool,
+    shown: impl std::fmt::Display,
+) -> Result<(), FieldError> {
+    if ok { Ok(()) } else { Err(FieldError::BadParam { shape, param, rule, value: shown.to_string() }) }
+}
+
 /// Finite.
 pub(crate) fn finite(shape: &'static str, param: &'static str, value: f32) -> Result<(), FieldError> {
     check(shape, param, "finite", value, |_| true)

@@ -278,7 +278,7 @@ impl Prim2 {
             Prim2::OrientedBox { a, b, th } => {
                 error::finite2(n, "a", *a)?;
                 error::finite2(n, "b", *b)?;
-                error::check(n, "b", "a point other than a", a.distance(*b), |l| l > 0.0)?;
+                error::holds(n, "b", "a point other than a", a.distance(*b) > 0.0, b)?;
                 error::positive(n, "th", *th)
             }
             Prim2::Segment { a, b } => {
@@ -287,7 +287,7 @@ impl Prim2 {
             }
             Prim2::HalfPlane { n: normal, h } => {
                 error::finite2(n, "n", *normal)?;
-                error::check(n, "n", "a non-zero vector", normal.length(), |l| l > 1e-6)?;
+                error::holds(n, "n", "a non-zero vector", normal.length() > 1e-6, normal)?;
                 error::finite(n, "h", *h)
             }
             Prim2::Triangle { a, b, c } => {
@@ -296,7 +296,7 @@ impl Prim2 {
                 error::finite2(n, "c", *c)?;
                 let scale = (*b - *a).length().max((*c - *a).length()).max((*c - *b).length());
                 let area = (*b - *a).perp_dot(*c - *a).abs();
-                error::check(n, "c", "a corner off the line through a and b", area, |s| s > 1e-7 * scale * scale)
+                error::holds(n, "c", "a corner off the line through a and b", area > 1e-7 * scale * scale, c)
             }
             Prim2::EquilateralTriangle { r } | Prim2::Pentagon { r } | Prim2::Hexagon { r } | Prim2::Octagon { r } => {
                 error::positive(n, "r", *r)
@@ -348,9 +348,14 @@ impl Prim2 {
                 let far = v.iter().copied().max_by(|a, b| a.distance(v[0]).total_cmp(&b.distance(v[0])));
                 let axis = far.unwrap_or(v[0]) - v[0];
                 let area = v.iter().map(|p| axis.perp_dot(*p - v[0]).abs()).fold(0.0, f32::max);
-                error::check(n, "v", "vertices that are not all on one line", area, |a| {
-                    a > 1e-7 * axis.length_squared()
-                })
+                let on_line = format!("{} vertices on one line", v.len());
+                error::holds(
+                    n,
+                    "v",
+                    "vertices that are not all on one line",
+                    area > 1e-7 * axis.length_squared(),
+                    on_line,
+                )
             }
             Prim2::Cross { b } => {
                 error::positive2(n, "b", *b)?;

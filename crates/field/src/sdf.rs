@@ -799,12 +799,15 @@ impl Sdf {
             period.min_element(),
             |v| v >= 0.0
         ));
+        // (the first component that breaks the rule is the one named)
+        let whole = |v: f32| (0.0..=10_000.0).contains(&v) && v.round() == v;
+        let bad = count.to_array().into_iter().find(|v| !whole(*v));
         try_sdf!(error::check(
             "repeat_limited",
             "count",
             "non-negative whole numbers up to 10000",
-            count.max_element(),
-            |v| v <= 10_000.0 && count.min_element() >= 0.0 && count.round() == count
+            bad.unwrap_or(0.0),
+            whole
         ));
         let ext = period * count;
         let b = Aabb::new(self.bounds().min - ext, self.bounds().max + ext);
@@ -820,7 +823,7 @@ impl Sdf {
     /// Polar repetition: `n` copies around the y axis (for 2D shapes: around the
     /// origin of the plane). The child's copy at angle 0 lies along +x.
     pub fn repeat_polar(&self, n: u32) -> Sdf {
-        try_sdf!(error::check("repeat_polar", "n", "between 1 and 10000", n as f32, |v| (1.0..=10_000.0).contains(&v)));
+        try_sdf!(error::holds("repeat_polar", "n", "between 1 and 10000", (1..=10_000).contains(&n), n));
         let b = self.bounds();
         let bounds = if self.dim() == Dim::D2 {
             let r = b.radius_in_plane(0, 1);

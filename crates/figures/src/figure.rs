@@ -132,6 +132,15 @@ pub struct FigureOptions {
 pub const MAX_SIZE: u32 = 4096;
 /// Most rays in a fan.
 pub const MAX_RAYS: u32 = 256;
+/// The farthest a ray's origin or the probed point may lie from 0 on an axis:
+/// past it an `f32` has too few steps across a view to draw in.
+pub const MAX_COORD: f32 = 1e6;
+
+/// A point as `x,y` as the command line takes it, large values in exponent form.
+fn show(p: Vec2) -> String {
+    let one = |v: f32| if v.abs() >= 1e6 { format!("{v:e}") } else { format!("{v}") };
+    format!("{},{}", one(p.x), one(p.y))
+}
 
 /// The article's defaults for one figure.
 struct Defaults {
@@ -223,6 +232,12 @@ fn resolve(kind: FigureKind, o: &FigureOptions) -> Result<Resolved, FigureError>
     if !origin.is_finite() || !dir.is_finite() || dir.length_squared() < 1e-12 {
         return Err(bad("the ray needs a finite origin and a non-zero direction"));
     }
+    if origin.abs().max_element() > MAX_COORD {
+        return Err(bad(format!(
+            "the ray's origin must be within {MAX_COORD:e} of 0 on both axes, got {}",
+            show(origin)
+        )));
+    }
     let rays = o.rays.unwrap_or(d.rays);
     if !(1..=MAX_RAYS).contains(&rays) {
         return Err(bad(format!("rays must be 1 to {MAX_RAYS}, got {rays}")));
@@ -247,7 +262,14 @@ fn resolve(kind: FigureKind, o: &FigureOptions) -> Result<Resolved, FigureError>
     MarchSettings { method: Method::Fixed { step: fixed_step }, ..settings }.validate()?;
     // the probed point lies on the surface
     let point = if kind == FigureKind::Normal {
-        let p = project_to_surface(&field, o.point.unwrap_or(d.point), 1e-3);
+        let asked = o.point.unwrap_or(d.point);
+        if !(asked.is_finite() && asked.abs().max_element() <= MAX_COORD) {
+            return Err(bad(format!(
+                "the probe point must be within {MAX_COORD:e} of 0 on both axes, got {}",
+                show(asked)
+            )));
+        }
+        let p = project_to_surface(&field, asked, 1e-3);
         if !p.is_finite() {
             return Err(bad("the probe point must be finite"));
         }

@@ -72,10 +72,10 @@ impl MarchSettings {
     pub fn validate(&self) -> Result<(), SettingsError> {
         let bad = |m: String| Err(SettingsError(m));
         if !(self.hit_epsilon.is_finite() && self.hit_epsilon > 0.0) {
-            return bad(format!("hit epsilon must be positive, got {}", self.hit_epsilon));
+            return bad(format!("hit epsilon must be positive and finite, got {}", self.hit_epsilon));
         }
         if !(self.max_distance.is_finite() && self.max_distance > 0.0) {
-            return bad(format!("max distance must be positive, got {}", self.max_distance));
+            return bad(format!("max distance must be positive and finite, got {}", self.max_distance));
         }
         if self.max_steps == 0 || self.max_steps > MAX_STEPS_LIMIT {
             return bad(format!("max steps must be between 1 and {MAX_STEPS_LIMIT}, got {}", self.max_steps));
@@ -85,7 +85,7 @@ impl MarchSettings {
         }
         match self.method {
             Method::Fixed { step } if !(step.is_finite() && step > 0.0) => {
-                bad(format!("fixed step must be positive, got {step}"))
+                bad(format!("fixed step must be positive and finite, got {step}"))
             }
             Method::Relaxed { omega } if !(omega.is_finite() && (1.0..2.0).contains(&omega)) => {
                 bad(format!("relaxation must be in [1, 2), got {omega}"))

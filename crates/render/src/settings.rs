@@ -146,7 +146,7 @@ impl RenderSettings {
     pub fn validate(&self) -> Result<(), String> {
         self.march.validate().map_err(|e| e.to_string())?;
         if !(self.normal_epsilon.is_finite() && self.normal_epsilon > 0.0) {
-            return Err(format!("normal epsilon must be positive, got {}", self.normal_epsilon));
+            return Err(format!("normal epsilon must be positive and finite, got {}", self.normal_epsilon));
         }
         if let Some(ao) = &self.ao {
             if !((1..=16).contains(&ao.samples) && ao.distance.is_finite() && ao.distance > 0.0) {

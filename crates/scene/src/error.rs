@@ -82,8 +82,9 @@ const EXCERPT: usize = 120;
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.location(), self.message)?;
+        write!(f, "{}: {}", visible(&self.location()), visible(&self.message))?;
         if let Some(src) = &self.source_line {
+            let src = &visible(src);
             let num = self.line.to_string();
             let pad = " ".repeat(num.len());
             // a long line is cut to a window around the caret, marked by ellipses
@@ -106,6 +107,20 @@ impl fmt::Display for SceneError {
 }
 
 impl std::error::Error for SceneError {}
+
+/// `s` safe to print on a terminal: each control character other than a tab
+/// becomes one visible character (its control picture, `␀` for NUL, or `�`), so
+/// a caret under it still lines up.
+fn visible(s: &str) -> std::borrow::Cow<'_, str> {
+    let shown = |c: char| match c {
+        '\t' => c,
+        '\0'..='\x1f' => char::from_u32(0x2400 + c as u32).unwrap_or('\u{fffd}'),
+        '\x7f' => '\u{2421}',
+        c if c.is_control() => '\u{fffd}',
+        c => c,
+    };
+    if s.chars().all(|c| shown(c) == c) { s.into() } else { s.chars().map(shown).collect::<String>().into() }
+}
 
 /// The position just after the last character before `pos` that is not
 /// whitespace, when that is on an earlier line (else `pos` itself).

@@ -117,6 +117,36 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ),
     ("sphere(1).mirror(\"xw\")", 1, 11, Value, "mirror: axes must be letters x, y and z (like \"xz\"), got \"xw\""),
     ("sphere(1).rotate([0, 0, 0], 30)", 1, 11, Value, "rotate: axis must be non-zero, got [0, 0, 0]"),
+    // a rule on several numbers shows what was given, the first bad component of many
+    (
+        "sphere(0.4).repeat_limited([1, 1, 1], [1, -2, 0.5])",
+        1,
+        13,
+        Value,
+        "repeat_limited: count must be non-negative whole numbers up to 10000, got -2",
+    ),
+    (
+        "sphere(0.4).repeat_polar(2147483647)",
+        1,
+        13,
+        Value,
+        "repeat_polar: n must be between 1 and 10000, got 2147483647",
+    ),
+    (
+        "polygon([[0, 0], [1, 0], [2, 0]])",
+        1,
+        1,
+        Value,
+        "polygon: v must be vertices that are not all on one line, got 3 vertices on one line",
+    ),
+    (
+        "capped_cylinder_between([1, 2, 3], [1, 2, 3], 0.2)",
+        1,
+        1,
+        Value,
+        "capped_cylinder_between: b must be a point other than a, got [1, 2, 3]",
+    ),
+    ("plane([0, 0, 0], 1)", 1, 1, Value, "plane: n must be a non-zero vector, got [0, 0, 0]"),
     ("sphere(1).material(#{ reflectivity: 2 })", 1, 11, Value, "material: reflectivity must be between 0 and 1, got 2"),
     (
         "sphere(1).material(#{ colr: 1 })",
@@ -209,6 +239,20 @@ fn a_diagnostic_shows_the_line_and_a_caret() {
         e.to_string(),
         "bad.rhai:1:10: sphere: r must be positive, got -1\n 1 | \tlet b = sphere(-1.0);\n   | \t        ^"
     );
+}
+
+#[test]
+fn control_characters_print_as_visible_ones_and_the_caret_still_lines_up() {
+    // a NUL in the script: the message and the excerpt show it as ␀, not raw
+    let e = run("let a = \"\u{7}\"; let b = sphere(-1.0); b", Limits::default());
+    let text = e.to_string();
+    assert!(!text.chars().any(|c| c.is_control() && c != '\n'), "{text:?}");
+    let caret = format!("\n   | {}^", " ".repeat(21));
+    assert!(text.ends_with(&format!(" 1 | let a = \"\u{2407}\"; let b = sphere(-1.0); b{caret}")), "{text}");
+    let e = run("sphere(1.0)\u{0}", Limits::default());
+    assert!(e.to_string().starts_with("bad.rhai:1:12: unexpected '\u{2400}'"), "{e}");
+    // the message itself keeps the character (for the API's JSON)
+    assert!(e.message.contains('\u{0}'), "{:?}", e.message);
 }
 
 #[test]

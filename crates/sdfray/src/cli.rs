@@ -230,9 +230,14 @@ fn stats_format(s: &str) -> Result<StatsFormat, String> {
 
 /// Parse `WIDTHxHEIGHT`.
 pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| anyhow::anyhow!("size must look like 640x480, got {s:?}"))?;
-    let w: u32 = w.trim().parse().map_err(|_| anyhow::anyhow!("size must look like 640x480, got {s:?}"))?;
-    let h: u32 = h.trim().parse().map_err(|_| anyhow::anyhow!("size must look like 640x480, got {s:?}"))?;
+    let (w, h) = parse_dims(s)?;
     sdfray_render::check_size(w, h)?;
     Ok((w, h))
+}
+
+/// `WIDTHxHEIGHT` as two numbers, with no rule on their size (the caller's).
+pub fn parse_dims(s: &str) -> anyhow::Result<(u32, u32)> {
+    let bad = || anyhow::anyhow!("size must look like 640x480, got {s:?}");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    Ok((w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?))
 }

@@ -171,7 +171,13 @@ pub fn options(a: &FigureArgs) -> Result<FigureOptions> {
         let base = scene.take().unwrap_or_else(|| kind.default_scene());
         scene = Some(base.scale_xyz(Vec3::new(sx, sy, 1.0)));
     }
-    let size = a.size.as_deref().map(crate::cli::parse_size).transpose()?;
+    // (the figure's own rule on its size, in the library)
+    let size = a.size.as_deref().map(crate::cli::parse_dims).transpose()?;
+    if let Some([x0, y0, x1, y1]) = a.view
+        && !(x1 > x0 && y1 > y0)
+    {
+        bail!("--view must be XMIN,YMIN,XMAX,YMAX with max above min on both axes, got {x0},{y0},{x1},{y1}");
+    }
     let v2 = |p: [f32; 2]| Vec2::new(p[0], p[1]);
     let dir = match (a.dir, a.angle) {
         (Some(d), _) => Some(v2(d)),
@@ -212,8 +218,8 @@ const MAX_FIGURE_STEPS: u32 = 10_000;
 
 /// Run `sdfray figure`.
 pub fn run(a: &FigureArgs) -> Result<()> {
-    if a.max_steps.is_some_and(|n| n > MAX_FIGURE_STEPS) {
-        bail!("figures draw every sample: --max-steps must be at most {MAX_FIGURE_STEPS}");
+    if let Some(n) = a.max_steps.filter(|n| !(1..=MAX_FIGURE_STEPS).contains(n)) {
+        bail!("figures draw every sample: --max-steps must be between 1 and {MAX_FIGURE_STEPS}, got {n}");
     }
     // figures are SVG (with --png, a PNG beside it)
     if !a.output.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {

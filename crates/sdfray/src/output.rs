@@ -127,8 +127,17 @@ fn create_first_free(dir: &Path, names: impl Iterator<Item = String>) -> std::io
 /// `dir/stem.suffix` for a sibling file of `path` (`out/a.png` + `depth.exr` →
 /// `out/a.depth.exr`).
 pub fn sibling(path: &Path, suffix: &str) -> PathBuf {
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "image".into());
-    path.with_file_name(format!("{stem}.{suffix}"))
+    let stem = path.file_stem().unwrap_or("image".as_ref());
+    path.with_file_name(named(stem, suffix))
+}
+
+/// `name.suffix` as a path, byte for byte (`a.b` + `png` → `a.b.png`, where
+/// `with_extension` would give `a.png`; a name that is not UTF-8 stays so).
+pub fn named(name: &std::ffi::OsStr, suffix: &str) -> PathBuf {
+    let mut s = name.to_os_string();
+    s.push(".");
+    s.push(suffix);
+    PathBuf::from(s)
 }
 
 #[cfg(test)]

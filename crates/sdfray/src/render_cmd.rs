@@ -205,7 +205,7 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
             if !a.limit.is_empty() {
                 bail!("--limit needs a scene file (it bounds the script): sdfray render --limit NAME=N scene.rhai");
             }
-            let name = a.scene.clone().unwrap_or_else(|| "showcase".into());
+            let name: String = a.scene.clone().unwrap_or_else(|| "showcase".into());
             let scene = scenes::by_name(&name).with_context(|| {
                 let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();
                 format!(
@@ -214,12 +214,12 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
                     scenes::MAX_BLOBS
                 )
             })?;
-            (name, scene)
+            (name.into(), scene)
         }
     };
     apply_overrides(&mut scene, a)?;
     let aovs = parse_aovs(&a.aov)?;
-    let out = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{name}.png")));
+    let out = a.output.clone().unwrap_or_else(|| crate::output::named(&name, "png"));
     let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     if ext != "png" && ext != "exr" {
         bail!("output must end in .png or .exr, got {}", out.display());

@@ -77,9 +77,10 @@ pub fn load(file: &Path, limits: &[String], inputs: &mut Vec<PathBuf>) -> Result
     }
 }
 
-/// The name of a scene file without folder and extension (`examples/x.rhai` → `x`).
-pub fn stem(file: &Path) -> String {
-    file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into())
+/// The name of a scene file without folder and extension (`examples/x.rhai` →
+/// `x`), byte for byte (a name that is not UTF-8 stays as it is).
+pub fn stem(file: &Path) -> std::ffi::OsString {
+    file.file_stem().map(|s| s.to_os_string()).unwrap_or_else(|| "scene".into())
 }
 
 fn fmt_bound(v: f32) -> String {
@@ -292,9 +293,15 @@ pub fn picture_2d(fig: &Figure, w: u32, h: u32) -> Result<Vec<u8>> {
 }
 
 /// `sdfray render` of a 2D scene: its distance field as a PNG.
-pub fn render_figure(a: &RenderArgs, fig: &Figure, name: &str, size: (u32, u32), inputs: &[PathBuf]) -> Result<()> {
+pub fn render_figure(
+    a: &RenderArgs,
+    fig: &Figure,
+    name: &std::ffi::OsStr,
+    size: (u32, u32),
+    inputs: &[PathBuf],
+) -> Result<()> {
     let (w, h) = size;
-    let out = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{name}.png")));
+    let out = a.output.clone().unwrap_or_else(|| crate::output::named(name, "png"));
     let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     if ext != "png" {
         bail!("a 2D scene renders to .png, got {}", out.display());

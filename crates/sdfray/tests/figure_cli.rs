@@ -80,6 +80,12 @@ fn fails(args: &[&str], out: &Path) -> String {
     err
 }
 
+/// The message of a one-line error, without `error: ` and the newline.
+fn error(args: &[&str], out: &Path) -> String {
+    let err = fails(args, out);
+    err.trim_end().strip_prefix("error: ").unwrap_or(&err).to_string()
+}
+
 fn png_size(bytes: &[u8]) -> (u32, u32) {
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "not a png");
     let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().unwrap());
@@ -162,7 +168,27 @@ fn bad_flags_are_one_line_errors() {
     assert!(fails(&["stepping", "--size", "10x10"], &out).contains("size"));
     assert!(fails(&["stepping", "--circle", "0,0,-1"], &out).contains("circle"));
     assert!(fails(&["stepping", "--stretch", "0,1"], &out).contains("stretch"));
-    assert!(fails(&["stepping", "--max-steps", "0"], &out).contains("max steps"));
+    assert_eq!(
+        error(&["stepping", "--max-steps", "0"], &out),
+        "figures draw every sample: --max-steps must be between 1 and 10000, got 0"
+    );
+    // each message names the figure's own rule and the value that broke it
+    assert_eq!(
+        error(&["stepping", "--size", "16384x16384"], &out),
+        "figure size must be 64 to 4096 pixels a side, got 16384x16384"
+    );
+    assert_eq!(
+        error(&["normal", "--point", "1e30,1e30"], &out),
+        "the probe point must be within 1e6 of 0 on both axes, got 1e30,1e30"
+    );
+    assert_eq!(
+        error(&["stepping", "--origin", "-2e7,0"], &out),
+        "the ray's origin must be within 1e6 of 0 on both axes, got -2e7,0"
+    );
+    assert_eq!(
+        error(&["field", "--view", "1,1,0,0"], &out),
+        "--view must be XMIN,YMIN,XMAX,YMAX with max above min on both axes, got 1,1,0,0"
+    );
     assert!(fails(&["normal", "--probe-eps", "0"], &out).contains("probe offset"));
     // negative values reach the checks (clap alone would call them unknown flags)
     assert!(fails(&["scene", "--rays", "-5"], &out).contains("must not be negative"));

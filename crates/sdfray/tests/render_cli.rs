@@ -898,3 +898,26 @@ fn any_output_name_the_file_system_takes_can_be_written() {
     assert_eq!(png_size(&dir.join(&name)), (8, 8));
     assert_eq!(dir.names(), [name]);
 }
+
+#[cfg(unix)]
+#[test]
+fn a_scene_file_name_that_is_not_utf8_names_its_outputs_byte_for_byte() {
+    use std::ffi::OsStr;
+    use std::os::unix::ffi::OsStrExt;
+    let dir = TempDir::new("non-utf8");
+    let scene = OsStr::from_bytes(b"n\xffu.v2.rhai");
+    std::fs::write(dir.path().join(scene), "scene(sphere(1.0))").unwrap();
+    let out = Command::new(BIN)
+        .arg("render")
+        .arg(scene)
+        .args(["--size", "8x8", "--aov", "depth"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let mut names: Vec<Vec<u8>> =
+        std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().as_bytes().to_vec()).collect();
+    names.sort();
+    let want: [&[u8]; 3] = [b"n\xffu.v2.depth.exr", b"n\xffu.v2.png", b"n\xffu.v2.rhai"];
+    assert_eq!(names, want.map(<[u8]>::to_vec));
+}
