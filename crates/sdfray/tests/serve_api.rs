@@ -586,6 +586,12 @@ fn values_and_probes() {
         422,
         "1 to 1024 points",
     );
+    // a number no f32 holds is named as sent, not as the infinity it would become
+    assert_status(
+        &s.post("/api/value", &json!({ "scene": { "builtin": "unit-circle" }, "points": [[0, 0], [1e308, 0]] })),
+        422,
+        "numbers must be at most 3.4028235e38 in size (32-bit floats), got 1e+308 at points[1][0]",
+    );
     let many: Vec<Value> = (0..1025).map(|_| json!([0, 0])).collect();
     assert_status(
         &s.post("/api/value", &json!({ "scene": { "builtin": "unit-circle" }, "points": many })),

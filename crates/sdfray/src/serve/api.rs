@@ -185,15 +185,46 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
     }
 }
 
-/// Parse a JSON body, mapping serde's errors onto one-line 400s.
+/// Parse a JSON body, mapping serde's errors onto one-line 400s, and a number
+/// too large for the `f32` it becomes onto a 422 that names it (serde would turn
+/// `1e308` into infinity, and the message would then say "got inf").
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
-    serde_json::from_slice(bytes).map_err(|e| {
-        use serde_json::error::Category;
-        match e.classify() {
-            Category::Syntax | Category::Eof | Category::Io => ApiError::bad(format!("malformed JSON: {e}")),
-            Category::Data => ApiError::bad(format!("bad request: {e}")),
-        }
-    })
+    use serde_json::error::Category;
+    let map = |e: serde_json::Error| match e.classify() {
+        Category::Syntax | Category::Eof | Category::Io => ApiError::bad(format!("malformed JSON: {e}")),
+        Category::Data => ApiError::bad(format!("bad request: {e}")),
+    };
+    let value: serde_json::Value = serde_json::from_slice(bytes).map_err(map)?;
+    if let Some((path, n)) = too_large_for_f32(&value, &mut String::new()) {
+        return Err(ApiError::invalid(format!(
+            "numbers must be at most {:e} in size (32-bit floats), got {n} at {path}",
+            f32::MAX
+        )));
+    }
+    serde_json::from_value(value).map_err(map)
+}
+
+/// The first number in `v` (depth first) whose size no `f32` reaches, and where.
+fn too_large_for_f32(v: &serde_json::Value, path: &mut String) -> Option<(String, serde_json::Number)> {
+    use serde_json::Value;
+    match v {
+        Value::Number(n) => n.as_f64().filter(|x| x.abs() > f32::MAX as f64).map(|_| (path.clone(), n.clone())),
+        Value::Array(items) => items.iter().enumerate().find_map(|(i, item)| {
+            let len = path.len();
+            path.push_str(&format!("[{i}]"));
+            let found = too_large_for_f32(item, path);
+            path.truncate(len);
+            found
+        }),
+        Value::Object(fields) => fields.iter().find_map(|(k, item)| {
+            let len = path.len();
+            path.push_str(&if len == 0 { k.clone() } else { format!(".{k}") });
+            let found = too_large_for_f32(item, path);
+            path.truncate(len);
+            found
+        }),
+        _ => None,
+    }
 }
 
 /// A JSON response with `Cache-Control: no-store`.
