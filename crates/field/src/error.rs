@@ -65,7 +65,7 @@ pub(crate) fn check(
     } else {
         // (an infinity or NaN breaks the finite part of every rule: say that one)
         let rule = if value.is_finite() { rule } else { "finite" };
-        Err(FieldError::BadParam { shape, param, rule, value: format!("{value}") })
+        Err(FieldError::BadParam { shape, param, rule, value: num(value) })
     }
 }
 
@@ -77,6 +77,17 @@ pub(crate) fn positive(shape: &'static str, param: &'static str, value: f32) -> 
 /// `value >= 0` and finite.
 pub(crate) fn non_negative(shape: &'static str, param: &'static str, value: f32) -> Result<(), FieldError> {
     check(shape, param, "non-negative", value, |v| v >= 0.0)
+}
+
+/// A number as a message shows it: in exponent form when large (`1e30`, not 31
+/// digits) or tiny, as Rust prints it otherwise (`-1`, `0.25`).
+pub(crate) fn num(v: f32) -> String {
+    if v.is_finite() && v != 0.0 && !(1e-4..1e6).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
+}
+
+/// Numbers as `[a, b, c]`, each as [`num`] shows it.
+pub(crate) fn nums(v: &[f32]) -> String {
+    format!("[{}]", v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(", "))
 }
 
 /// A rule on more than one number (`ok` says whether it holds), with the value
@@ -101,7 +112,7 @@ pub(crate) fn finite3(shape: &'static str, param: &'static str, v: glam::Vec3) -
     if v.is_finite() {
         Ok(())
     } else {
-        Err(FieldError::BadParam { shape, param, rule: "finite", value: format!("{v}") })
+        Err(FieldError::BadParam { shape, param, rule: "finite", value: nums(&v.to_array()) })
     }
 }
 
@@ -111,7 +122,7 @@ pub(crate) fn positive3(shape: &'static str, param: &'static str, v: glam::Vec3)
         Ok(())
     } else {
         let rule = if v.is_finite() { "positive in every component" } else { "finite" };
-        Err(FieldError::BadParam { shape, param, rule, value: format!("{v}") })
+        Err(FieldError::BadParam { shape, param, rule, value: nums(&v.to_array()) })
     }
 }
 
@@ -121,7 +132,7 @@ pub(crate) fn positive2(shape: &'static str, param: &'static str, v: glam::Vec2)
         Ok(())
     } else {
         let rule = if v.is_finite() { "positive in every component" } else { "finite" };
-        Err(FieldError::BadParam { shape, param, rule, value: format!("{v}") })
+        Err(FieldError::BadParam { shape, param, rule, value: nums(&v.to_array()) })
     }
 }
 
@@ -130,6 +141,6 @@ pub(crate) fn finite2(shape: &'static str, param: &'static str, v: glam::Vec2) -
     if v.is_finite() {
         Ok(())
     } else {
-        Err(FieldError::BadParam { shape, param, rule: "finite", value: format!("{v}") })
+        Err(FieldError::BadParam { shape, param, rule: "finite", value: nums(&v.to_array()) })
     }
 }

@@ -278,7 +278,7 @@ impl Prim2 {
             Prim2::OrientedBox { a, b, th } => {
                 error::finite2(n, "a", *a)?;
                 error::finite2(n, "b", *b)?;
-                error::holds(n, "b", "a point other than a", a.distance(*b) > 0.0, b)?;
+                error::holds(n, "b", "a point other than a", a.distance(*b) > 0.0, error::nums(&b.to_array()))?;
                 error::positive(n, "th", *th)
             }
             Prim2::Segment { a, b } => {
@@ -287,7 +287,7 @@ impl Prim2 {
             }
             Prim2::HalfPlane { n: normal, h } => {
                 error::finite2(n, "n", *normal)?;
-                error::holds(n, "n", "a non-zero vector", normal.length() > 1e-6, normal)?;
+                error::holds(n, "n", "a non-zero vector", normal.length() > 1e-6, error::nums(&normal.to_array()))?;
                 error::finite(n, "h", *h)
             }
             Prim2::Triangle { a, b, c } => {
@@ -296,7 +296,13 @@ impl Prim2 {
                 error::finite2(n, "c", *c)?;
                 let scale = (*b - *a).length().max((*c - *a).length()).max((*c - *b).length());
                 let area = (*b - *a).perp_dot(*c - *a).abs();
-                error::holds(n, "c", "a corner off the line through a and b", area > 1e-7 * scale * scale, c)
+                error::holds(
+                    n,
+                    "c",
+                    "a corner off the line through a and b",
+                    area > 1e-7 * scale * scale,
+                    error::nums(&c.to_array()),
+                )
             }
             Prim2::EquilateralTriangle { r } | Prim2::Pentagon { r } | Prim2::Hexagon { r } | Prim2::Octagon { r } => {
                 error::positive(n, "r", *r)

@@ -331,7 +331,7 @@ impl Prim3 {
             Prim3::CappedCylinderBetween { a, b, r } => {
                 error::finite3(n, "a", *a)?;
                 error::finite3(n, "b", *b)?;
-                error::holds(n, "b", "a point other than a", a.distance(*b) > 0.0, b)?;
+                error::holds(n, "b", "a point other than a", a.distance(*b) > 0.0, error::nums(&b.to_array()))?;
                 error::positive(n, "r", *r)
             }
             Prim3::RoundedCylinder { ra, rb, h } => {
@@ -356,7 +356,7 @@ impl Prim3 {
             }
             Prim3::Plane { n: normal, h } => {
                 error::finite3(n, "n", *normal)?;
-                error::holds(n, "n", "a non-zero vector", normal.length() > 1e-6, normal)?;
+                error::holds(n, "n", "a non-zero vector", normal.length() > 1e-6, error::nums(&normal.to_array()))?;
                 error::finite(n, "h", *h)
             }
             Prim3::HexPrism { h } | Prim3::TriPrism { h } => error::positive2(n, "h", *h),
@@ -391,7 +391,13 @@ impl Prim3 {
                 error::finite3(n, "c", *c)?;
                 let scale = a.distance(*b).max(a.distance(*c)).max(b.distance(*c));
                 let area = (*b - *a).cross(*c - *a).length();
-                error::holds(n, "c", "a corner off the line through a and b", area > 1e-7 * scale * scale, c)
+                error::holds(
+                    n,
+                    "c",
+                    "a corner off the line through a and b",
+                    area > 1e-7 * scale * scale,
+                    error::nums(&c.to_array()),
+                )
             }
             Prim3::Quad { a, b, c, d } => {
                 for (param, v) in [("a", a), ("b", b), ("c", c), ("d", d)] {
@@ -401,10 +407,22 @@ impl Prim3 {
                 // the diagonals' cross product: the normal of a non-degenerate quad
                 let nor = (*c - *a).cross(*d - *b);
                 let area = nor.length();
-                error::holds(n, "d", "four corners spanning an area", area > 1e-7 * scale * scale, d)?;
+                error::holds(
+                    n,
+                    "d",
+                    "four corners spanning an area",
+                    area > 1e-7 * scale * scale,
+                    error::nums(&d.to_array()),
+                )?;
                 let nor = nor / area;
                 let off_plane = [b, c, d].iter().map(|v| (**v - *a).dot(nor).abs()).fold(0.0, f32::max);
-                error::holds(n, "d", "a corner in the plane of the others", off_plane <= 1e-4 * scale, d)?;
+                error::holds(
+                    n,
+                    "d",
+                    "a corner in the plane of the others",
+                    off_plane <= 1e-4 * scale,
+                    error::nums(&d.to_array()),
+                )?;
                 // convex: every corner turns the same way as the diagonals
                 let v = [*a, *b, *c, *d];
                 let turn = (0..4)

@@ -12,7 +12,10 @@
 //! parent: that keeps the parent's allocation, so no other tape can take its
 //! address while the entry lives, without keeping the parent's ops alive. The
 //! cache is bounded by entries and by the ops it holds, and is emptied when
-//! either bound is reached.
+//! either bound is reached, and by every render as it starts ([`clear`]): a
+//! frame's cost does not depend on what rendered before it on the same threads
+//! (the bench's repeats, the explorer's frames), and nothing stays held between
+//! renders.
 //!
 //! Rejected: a cache shared by every thread (a lock or a concurrent map on
 //! every cell of every tile, for entries that the neighbouring tiles of the
@@ -114,14 +117,19 @@ pub(crate) fn simplified(tape: &Arc<Tape>, choices: &[Choice]) -> Arc<Tape> {
                 t
             }
         };
-        if ops <= MAX_OPS {
-            cache.entries += 1;
-            cache.ops += ops;
-            let entry = Entry { parent: Arc::downgrade(tape), choices: choices.into(), pruned: pruned.clone() };
-            cache.map.entry(h).or_default().push(entry);
-        }
+        // (an entry is at most twice MAX_PARENT ops and a few inputs: it always fits)
+        cache.entries += 1;
+        cache.ops += ops;
+        let entry = Entry { parent: Arc::downgrade(tape), choices: choices.into(), pruned: pruned.clone() };
+        cache.map.entry(h).or_default().push(entry);
         pruned
     })
+}
+
+/// Empty this thread's cache (a render calls it on every thread of its pool as
+/// it starts).
+pub(crate) fn clear() {
+    CACHE.with(|cell| *cell.borrow_mut() = Cache::default());
 }
 
 #[cfg(test)]
@@ -196,8 +204,13 @@ mod tests {
         CACHE.with(|cell| {
             let cache = cell.borrow();
             assert!(cache.entries <= 10, "not emptied: {} entries", cache.entries);
-            assert!(cache.ops <= MAX_OPS);
             assert_eq!(cache.entries, cache.map.values().map(Vec::len).sum::<usize>());
+        });
+        // and clearing empties it
+        clear();
+        CACHE.with(|cell| {
+            let cache = cell.borrow();
+            assert!(cache.map.is_empty() && cache.by_ops.is_empty() && cache.entries == 0 && cache.ops == 0);
         });
     }
 }

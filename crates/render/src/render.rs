@@ -125,6 +125,8 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
         return Err(RenderError::Cancelled);
     }
     let rays = c.scene.camera.rays(o.width, o.height);
+    // every render starts with empty tape caches (see `pruned`)
+    rayon::broadcast(|_| crate::pruned::clear());
     let full_tape = Arc::new(c.tape.clone());
     // culled, pruned cells for the whole image, bucketed per tile; distance
     // estimates (fractals) are not conservative, so where a ray starts changes

@@ -108,7 +108,7 @@ impl Limit {
             Limit::StringSize => "bytes in one string",
             Limit::ArraySize => "elements in one array",
             Limit::MapSize => {
-                "entries in one object map (checked when the map is next used, not at `m[key] = v` itself: Rhai skips that check; the `memory` limit bounds it meanwhile)"
+                "entries in one object map (checked when the map is next passed to a function or method, not at `m[key] = v` itself: Rhai skips that check; the `memory` limit bounds it meanwhile)"
             }
             Limit::Nodes => "nodes in one shape (stops absurd scenes)",
             Limit::Memory => "MiB of memory the script holds at once (the other size limits bound one value each)",

@@ -243,7 +243,8 @@ fn a_diagnostic_shows_the_line_and_a_caret() {
 
 #[test]
 fn control_characters_print_as_visible_ones_and_the_caret_still_lines_up() {
-    // a NUL in the script: the message and the excerpt show it as ␀, not raw
+    // a BEL in the script: the excerpt shows it as ␇, not raw; then a NUL (␀) in
+    // the message
     let e = run("let a = \"\u{7}\"; let b = sphere(-1.0); b", Limits::default());
     let text = e.to_string();
     assert!(!text.chars().any(|c| c.is_control() && c != '\n'), "{text:?}");

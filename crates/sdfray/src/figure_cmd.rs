@@ -176,7 +176,7 @@ pub fn options(a: &FigureArgs) -> Result<FigureOptions> {
     if let Some([x0, y0, x1, y1]) = a.view
         && !(x1 > x0 && y1 > y0)
     {
-        bail!("--view must be XMIN,YMIN,XMAX,YMAX with max above min on both axes, got {x0},{y0},{x1},{y1}");
+        bail!("--view must be X0,Y0,X1,Y1 with X1 above X0 and Y1 above Y0, got {x0},{y0},{x1},{y1}");
     }
     let v2 = |p: [f32; 2]| Vec2::new(p[0], p[1]);
     let dir = match (a.dir, a.angle) {

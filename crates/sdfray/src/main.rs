@@ -87,6 +87,12 @@ fn usage_line(text: &str) -> String {
 fn main() -> ExitCode {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     keep_freed_memory();
+    // (before parsing: `--help` may be piped too; the top level takes no flags
+    // but help and version, so the first argument is the command)
+    #[cfg(unix)]
+    if std::env::args_os().nth(1).is_none_or(|a| a != "serve") {
+        default_sigpipe();
+    }
     let cli = match cli::Cli::try_parse() {
         Ok(c) => c,
         // --help and --version print as clap formats them
@@ -103,10 +109,6 @@ fn main() -> ExitCode {
     // no subcommand: render the showcase with every default
     let command =
         cli.command.unwrap_or_else(|| cli::Cli::parse_from(["sdfray", "render"]).command.expect("render parses"));
-    #[cfg(unix)]
-    if !matches!(command, cli::Command::Serve(_)) {
-        default_sigpipe();
-    }
     let result = match command {
         cli::Command::Render(args) => render_cmd::run(&args),
         cli::Command::Scenes => {

@@ -71,12 +71,16 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
             let (mut f, tmp) =
                 create_temp(&dir_of(path)).with_context(|| format!("cannot write {}", path.display()))?;
             temps.push(tmp);
-            // (a file written over keeps its permissions, as an editor's save would)
-            if let Ok(meta) = std::fs::metadata(path) {
-                f.set_permissions(meta.permissions()).ok();
-            }
             f.write_all(bytes).with_context(|| format!("cannot write {}", path.display()))?;
             f.sync_all().ok();
+            // a file written over keeps its read, write and execute bits, as an
+            // editor's save would (not setuid or setgid: those are not ours to copy;
+            // set once written, so a read-only mode cannot stop the write)
+            #[cfg(unix)]
+            if let Ok(meta) = std::fs::metadata(path) {
+                use std::os::unix::fs::PermissionsExt;
+                f.set_permissions(std::fs::Permissions::from_mode(meta.permissions().mode() & 0o777)).ok();
+            }
             Ok(())
         })();
         if let Err(e) = written {
@@ -101,7 +105,8 @@ const TEMP_TRIES: usize = 16;
 /// A new, empty temporary file in `dir`, created exclusively, and its path.
 fn create_temp(dir: &Path) -> std::io::Result<(std::fs::File, PathBuf)> {
     use std::hash::{BuildHasher, Hasher};
-    // (each `RandomState` hashes with fresh keys from an OS-seeded generator)
+    // (std seeds each thread's hash keys from the OS once and steps them for every
+    // `RandomState`: unpredictable names, and `O_EXCL` refuses a taken one anyway)
     let names = std::iter::repeat_with(|| {
         let r = std::collections::hash_map::RandomState::new().build_hasher().finish();
         format!(".sdfray-{}-{r:016x}.tmp", std::process::id())
@@ -171,11 +176,9 @@ mod tests {
     }
 
     #[test]
-    fn temporary_names_are_short_and_differ() {
+    fn temporary_names_are_short() {
         let d = scratch("names");
         let (_, a) = create_temp(&d).unwrap();
-        let (_, b) = create_temp(&d).unwrap();
-        assert_ne!(a, b);
         assert!(a.file_name().unwrap().len() <= 40, "{}", a.display());
         std::fs::remove_dir_all(&d).unwrap();
     }
@@ -187,10 +190,12 @@ mod tests {
         let d = scratch("perms");
         let p = d.join("scene.rhai");
         std::fs::write(&p, b"old").unwrap();
-        std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o600)).unwrap();
+        // read-only and setgid: the write still goes through, the mode bits follow,
+        // the setgid bit does not
+        std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o2440)).unwrap();
         write_atomic(&p, b"new", &[]).unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"new");
-        assert_eq!(std::fs::metadata(&p).unwrap().permissions().mode() & 0o777, 0o600);
+        assert_eq!(std::fs::metadata(&p).unwrap().permissions().mode() & 0o7777, 0o440);
         std::fs::remove_dir_all(&d).unwrap();
     }
 }

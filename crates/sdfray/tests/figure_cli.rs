@@ -187,7 +187,7 @@ fn bad_flags_are_one_line_errors() {
     );
     assert_eq!(
         error(&["field", "--view", "1,1,0,0"], &out),
-        "--view must be XMIN,YMIN,XMAX,YMAX with max above min on both axes, got 1,1,0,0"
+        "--view must be X0,Y0,X1,Y1 with X1 above X0 and Y1 above Y0, got 1,1,0,0"
     );
     assert!(fails(&["normal", "--probe-eps", "0"], &out).contains("probe offset"));
     // negative values reach the checks (clap alone would call them unknown flags)
