@@ -4,6 +4,10 @@
 //! their Lipschitz bound; `sdfray check` prints it; renderers may use it to skip
 //! empty space. Unbounded shapes (planes, infinite repetition) have infinite
 //! extents; transforms of infinite boxes stay infinite instead of producing NaN.
+//!
+//! Rejected: leaving twist and bend's bound to the user (a guess too low
+//! overshoots), and tight boxes found by sampling the field (a box must hold the
+//! whole surface, and samples can miss a thin part).
 
 use glam::{Mat3, Vec3};
 

@@ -6,6 +6,9 @@
 //! Menger sponge, by contrast, is a true bound built from boxes and folds.
 //! Iterations are unrolled at compile time with escaped orbits frozen by
 //! `select`, so the estimator stays branch-free and runs on the tape.
+//!
+//! Rejected: loops that stop when an orbit escapes (the tape has no loops or
+//! branches, and the lanes of one block escape at different iterations).
 
 use crate::aabb::Aabb;
 use crate::error::{self, FieldError};

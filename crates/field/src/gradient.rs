@@ -6,6 +6,10 @@
 //! (4 evaluations at the vertices of a tetrahedron, second order: Quilez's
 //! favourite). All return the unnormalized gradient divided by the step, so its
 //! length is |∇f| (1 near an exact surface).
+//!
+//! Rejected: automatic differentiation through the tape (a fourth, dual-number
+//! evaluator, with every op's derivative written a second time, for what four
+//! samples give).
 
 use crate::point::PointEval;
 use glam::Vec3;

@@ -6,6 +6,11 @@
 //! tape at one point ([`PointEval`]), over many points with SIMD ([`BatchEval`]),
 //! and over boxes ([`IntervalEval`]), plus finite-difference [`gradient`]s.
 //!
+//! Rejected: a JIT, as Fidget has (a code generator per platform and a compile per
+//! pruned tape, where this interpreter over 256-point blocks runs within 1.6× of a
+//! hand-written loop on the showcase: BENCHMARKS.md), and evaluating the graph
+//! itself per sample (a dispatch and a pointer chase per node, and no pruning).
+//!
 //! Build once, evaluate millions of times:
 //!
 //! ```

@@ -5,6 +5,9 @@
 //! records the tape. Material weights ride along through the [`Mats`] parameter:
 //! `()` when only the distance is wanted (costs nothing), a weight per material
 //! tag when shading needs to know which surface was hit and how smooth blends mix.
+//!
+//! Rejected: a walk per evaluator (the reference and the compiler would each
+//! restate every node's formula, and could drift apart).
 
 use crate::builder::{self, E};
 use crate::error::FieldError;

@@ -4,6 +4,9 @@
 //! A `Noise` lowers to a sum of fused noise ops, one per octave, each at its own
 //! frequency and seed (`seed + octave`), so octaves do not correlate. Its Lipschitz
 //! bound is the sum over octaves of `amplitude · frequency · L_kind`.
+//!
+//! Rejected: one seed for every octave (the octaves would share a lattice and their
+//! features line up), and fBm as a loop (the tape has none).
 
 use crate::error::{self, FieldError};
 use crate::noise::NoiseKind;

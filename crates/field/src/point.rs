@@ -3,6 +3,9 @@
 //! The simplest way to run a tape, used where points arrive one at a time (probes,
 //! gradient stencils, 2D figure traces). A `match` per instruction over a small
 //! register file; no allocation after construction.
+//!
+//! Rejected: the batch evaluator with one live lane (a whole block's work for one
+//! point), and the tree walk (faster per point, but it cannot run a pruned tape).
 
 use crate::noise;
 use crate::tape::{OpCode, Tape};

@@ -8,6 +8,10 @@
 //! reference evaluator and the tape. Angles are taken in degrees. All are exact
 //! unless [`Prim2::exactness`] says otherwise; a few profiles are shared with the
 //! 3D solids of revolution in `prim3`.
+//!
+//! Rejected: branches in the formulas (the tape has none, and the lanes of one
+//! block take different sides), and a separate reference copy of each formula (two
+//! copies to keep equal).
 
 use crate::aabb::Aabb;
 use crate::error::{self, FieldError};

@@ -7,6 +7,9 @@
 //! code is the reference evaluator and the tape. Solids of revolution reuse the
 //! 2D profiles of `prim2` on `(√(x² + z²), y)`. Angles are taken in degrees. All
 //! are exact unless [`Prim3::exactness`] says otherwise.
+//!
+//! Rejected: each formula written twice, once for `f32` and once for the tape (two
+//! copies that can drift apart), and branches in them (see `prim2`).
 
 use crate::aabb::Aabb;
 use crate::error::{self, FieldError};

@@ -8,6 +8,10 @@
 //! Plain unions are n-ary and flatten as they are built, so `a | b | c | …` over
 //! thousands of shapes stays shallow and lowers to a balanced `min` tree (which
 //! interval pruning then cuts down per tile).
+//!
+//! Rejected: a mutable scene graph (its metadata would have to be recomputed on
+//! every edit, and a shared node would share the edits), and binary unions only (a
+//! chain of thousands of `|` would nest thousands deep).
 
 use crate::aabb::Aabb;
 use crate::error::{self, FieldError};

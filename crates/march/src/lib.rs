@@ -6,6 +6,10 @@
 //! tracing, and over-relaxed sphere tracing with its fallback. Every step is
 //! divided by the field's Lipschitz bound, so deformed fields never overshoot.
 //!
+//! Rejected: one marcher for every use (the figures need every sample recorded, the
+//! renderer needs lanes and no records): one rule, `RayState`, and two marchers
+//! that follow it, tested against each other.
+//!
 //! ```
 //! use sdfray_field::{sphere, PointEval};
 //! use sdfray_march::{march, MarchSettings, Outcome, Ray, Sample};

@@ -1,6 +1,9 @@
 //! The scalar marcher: one ray through any field closure, 2D or 3D, with an
 //! optional recorder. Figures, probes and tests use it; renderers use the packet
 //! marcher, which follows the same [`RayState`] rule.
+//!
+//! Rejected: the packet marcher with one ray (a block's copies and lane bookkeeping
+//! for one point a step, and no recorder).
 
 use crate::settings::MarchSettings;
 use crate::state::{RayState, Step};

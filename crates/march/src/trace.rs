@@ -1,5 +1,8 @@
 //! What a march reports: its [`Outcome`], a [`Trace`] summary, and the optional
 //! per-sample record used by figures and debugging.
+//!
+//! Rejected: recording every sample always (figures need them, renders must not pay
+//! for them): the recorder is a parameter, and `()` records nothing at no cost.
 
 /// How a march ended: exactly one of the article's three stop conditions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -16,6 +16,10 @@
 //! has `dir = forward` and starts at `eye + (sx · right + sy · up') · V / 2`, with
 //! `sx`, `sy` as above without the factor `h`. Tests and external tools rely on
 //! this exact mapping; do not change it.
+//!
+//! Rejected: a general view-projection matrix as the input (more freedom than the
+//! article needs, and a convention that is not pinned is one that tools disagree
+//! on: these formulas are checked pixel by pixel in `tests/analytic.rs`).
 
 use glam::{Vec2, Vec3};
 use sdfray_march::Ray;

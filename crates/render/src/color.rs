@@ -1,5 +1,9 @@
 //! Colour transforms: tone mapping, the sRGB transfer function, and the heatmap
 //! used for step-count images.
+//!
+//! Rejected: a lookup table for the sRGB curve (a table per precision, and a
+//! gather per channel that does not vectorize; the display pass in `encode`
+//! computes it with a vectorized polynomial power instead).
 
 use crate::settings::Tonemap;
 use glam::Vec3;

@@ -3,6 +3,9 @@
 //! Encoders return bytes and never touch the file system (only the binary does
 //! IO, and writes atomically). PNG output tone maps shaded frames and applies the
 //! sRGB transfer function; EXR output keeps linear floats.
+//!
+//! Rejected: writing files from the renderer (a library that does IO cannot promise
+//! the binary's atomic, all-or-nothing writes, nor serve frames from memory).
 
 use crate::color;
 use crate::error::RenderError;

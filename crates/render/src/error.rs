@@ -1,4 +1,7 @@
 //! [`RenderError`]: why a scene cannot be rendered or an image not encoded.
+//!
+//! Rejected: `String` errors (a caller could not tell a bad size from a cancelled
+//! render).
 
 use sdfray_field::FieldError;
 

@@ -1,4 +1,7 @@
 //! [`Frame`]: a rendered image with its AOVs and statistics.
+//!
+//! Rejected: an image crate's buffer type (a dependency in the renderer's core for
+//! what is a `Vec` of linear floats per channel).
 
 use glam::Vec3;
 

@@ -7,6 +7,10 @@
 //! Blinn-Phong lighting, soft shadows, ambient occlusion, reflections and fog.
 //! Frames encode to sRGB PNG or float OpenEXR bytes (the caller writes files).
 //!
+//! Rejected: rendering pixel by pixel as a fragment shader does (one point per
+//! evaluation, so the batch evaluator's SIMD lanes would sit idle): tiles of ray
+//! packets keep hundreds of points in every call.
+//!
 //! ```
 //! use sdfray_render::{scenes, render, RenderOptions, encode_png, display_rgb8};
 //! let scene = scenes::sphere_scene().compile().unwrap();

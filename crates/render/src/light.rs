@@ -1,4 +1,7 @@
 //! [`Light`]: directional (sun) and point lights, and their shadow settings.
+//!
+//! Rejected: area lights (their soft shadows need many rays per hit; the article's
+//! penumbra estimate gives soft shadows from one).
 
 use glam::Vec3;
 

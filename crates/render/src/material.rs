@@ -3,6 +3,9 @@
 //! Materials are looked up by the tag the field carries (`Sdf::material(tag)`);
 //! where smooth unions blend two tagged shapes, the renderer blends their
 //! materials with the field's blend weights. Colours are linear RGB.
+//!
+//! Rejected: the material of the nearest shape alone (a smooth blend would show a
+//! seam where the tag flips): the weights blend colours as the field blends shapes.
 
 use glam::Vec3;
 use sdfray_field::Noise;

@@ -7,6 +7,9 @@
 //! pruning off, as one packet, shades the hits in batch passes, and averages the
 //! samples. Progress is reported per finished tile; a cancel flag is checked
 //! between tiles.
+//!
+//! Rejected: rows or single pixels as the unit of work (a square tile's rays share
+//! culled cells and fill a packet's lanes; a row's or a pixel's would not).
 
 use crate::color;
 use crate::error::RenderError;

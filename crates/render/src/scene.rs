@@ -1,5 +1,8 @@
 //! [`Scene`]: a field with materials, lights, a camera and settings; and
 //! [`Compiled`], the scene with its tapes, ready to render many times.
+//!
+//! Rejected: compiling in every render (a scene's tapes are the same for every
+//! frame, and the explorer renders one compiled scene many times).
 
 use crate::camera::Camera;
 use crate::error::RenderError;

@@ -10,6 +10,10 @@
 //! | `terrain` | fBm displacement of a ground plane |
 //! | `fractal` | a Mandelbulb distance estimator |
 //! | `blobs-1000` | 1000 seeded random spheres (`blobs-N`: any count from 1 to 100 000) |
+//!
+//! Rejected: the standard scenes as script files only (the renderer's tests and
+//! benchmarks would depend on the scene language); the explorer's starter scripts
+//! are the same scenes, and a test keeps them equal.
 
 use crate::camera::{Camera, Projection};
 use crate::light::{Light, LightKind, Shadows};

@@ -2,6 +2,9 @@
 //! geometry, light or camera: marching, normals, ambient occlusion, reflections,
 //! fog, background and tone mapping. Scenes carry defaults; the command line
 //! overrides them.
+//!
+//! Rejected: a bool per effect beside its parameters (an `Option` carries them
+//! together: `ao: None` is off, `Some(..)` says how).
 
 use glam::Vec3;
 use sdfray_field::GradientMethod;

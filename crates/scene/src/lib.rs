@@ -7,6 +7,11 @@
 //! and a caret; scripts run sandboxed under [`Limits`], and `import` reaches only
 //! `.rhai` files in the scene's folder.
 //!
+//! Rejected: a declarative format such as TOML or JSON (no loops, functions or
+//! variables for procedural scenes), and a language of our own (a parser, an
+//! interpreter and their diagnostics to write and keep, where Rhai is small and
+//! sandboxes well).
+//!
 //! ```
 //! use sdfray_scene::{load_str, Content, Options};
 //! let src = r#"

@@ -1,5 +1,9 @@
 //! `sdfray bench`: every standard scene rendered side by side with each marcher,
 //! in one run, so that ratios compare like with like.
+//!
+//! Rejected: criterion (a harness that times one benchmark after another, on a
+//! clock that moves ±30% between them; here the runs a ratio divides alternate, so
+//! a slow phase slows both sides alike).
 
 use crate::cli::{BenchArgs, parse_size};
 use crate::render_cmd::pool;

@@ -1,4 +1,7 @@
 //! The command-line interface: every subcommand and flag, documented for `--help`.
+//!
+//! Rejected: clap's builder API (the derive keeps each flag's type, default and
+//! help text in one place).
 
 use crate::figure_cmd::FigureArgs;
 use clap::{Args, Parser, Subcommand, ValueEnum};

@@ -1,5 +1,8 @@
 //! `sdfray`: the command-line tool. The only crate that touches files, the
 //! terminal and the network; everything else is in the libraries.
+//!
+//! Rejected: `fn main() -> Result` (its error prints in `Debug` form with exit code
+//! 1; here every error is one lowercase line and exit code 2).
 
 /// `println!` that fails with an error instead of panicking when stdout cannot be
 /// written (a full disk, a closed file): `outln!(...)?`.

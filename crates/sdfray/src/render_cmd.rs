@@ -1,4 +1,8 @@
 //! `sdfray render`: a scene to an image, with AOVs and statistics.
+//!
+//! Rejected: writing the image before the AOVs are encoded (a failure between them
+//! would leave a new image beside old AOVs): every file is encoded first, then all
+//! are written together.
 
 use crate::cli::{CameraKind, MarchKind, ModeKind, NormalsKind, RenderArgs, StatsFormat, parse_size};
 use crate::output::{check_output, sibling, write_all_atomic};
