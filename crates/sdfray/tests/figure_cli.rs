@@ -168,27 +168,20 @@ fn bad_flags_are_one_line_errors() {
     assert!(fails(&["stepping", "--size", "10x10"], &out).contains("size"));
     assert!(fails(&["stepping", "--circle", "0,0,-1"], &out).contains("circle"));
     assert!(fails(&["stepping", "--stretch", "0,1"], &out).contains("stretch"));
-    assert_eq!(
-        error(&["stepping", "--max-steps", "0"], &out),
-        "figures draw every sample: --max-steps must be between 1 and 10000, got 0"
-    );
     // each message names the figure's own rule and the value that broke it
-    assert_eq!(
-        error(&["stepping", "--size", "16384x16384"], &out),
-        "figure size must be 64 to 4096 pixels a side, got 16384x16384"
-    );
-    assert_eq!(
-        error(&["normal", "--point", "1e30,1e30"], &out),
-        "the probe point must be within 1e6 of 0 on both axes, got 1e30,1e30"
-    );
-    assert_eq!(
-        error(&["stepping", "--origin", "-2e7,0"], &out),
-        "the ray's origin must be within 1e6 of 0 on both axes, got -2e7,0"
-    );
-    assert_eq!(
-        error(&["field", "--view", "1,1,0,0"], &out),
-        "--view must be X0,Y0,X1,Y1 with X1 above X0 and Y1 above Y0, got 1,1,0,0"
-    );
+    let exact: [(&[&str], &str); 5] = [
+        (
+            &["stepping", "--max-steps", "0"],
+            "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
+        ),
+        (&["stepping", "--size", "16384x16384"], "figure size must be 64 to 4096 pixels a side, got 16384x16384"),
+        (&["normal", "--point", "1e30,1e30"], "the probe point must be within 1e6 of 0 on both axes, got 1e30,1e30"),
+        (&["stepping", "--origin", "-2e7,0"], "the ray's origin must be within 1e6 of 0 on both axes, got -2e7,0"),
+        (&["field", "--view", "1,1,0,0"], "--view must be X0,Y0,X1,Y1 with X1 above X0 and Y1 above Y0, got 1,1,0,0"),
+    ];
+    for (args, msg) in exact {
+        assert_eq!(error(args, &out), msg, "{args:?}");
+    }
     assert!(fails(&["normal", "--probe-eps", "0"], &out).contains("probe offset"));
     // negative values reach the checks (clap alone would call them unknown flags)
     assert!(fails(&["scene", "--rays", "-5"], &out).contains("must not be negative"));
