@@ -157,6 +157,20 @@ test('stepping: dragging the circle changes the step count', async ({ page, url 
   await shot(page, 'stepping');
 });
 
+test('stepping: a handle dragged past the figure stays inside it', async ({ page, url }) => {
+  await open(page, url, 'stepping');
+  await until('the first trace', async () => (await stepCount(page)) > 0);
+  const box = await page.locator('#step-svg').boundingBox();
+  for (const sel of ['[data-drag=origin]', '[data-drag=circle]']) {
+    const c = await center(page, `#step-svg ${sel}`);
+    await drag(page, c, [box.x + box.width + 400, box.y - 300]);
+    await sleep(200);
+    const [x, y] = await center(page, `#step-svg ${sel}`);
+    assert.ok(x > box.x && x < box.x + box.width && y > box.y && y < box.y + box.height, `${sel} at ${x},${y} is outside ${JSON.stringify(box)}`);
+  }
+  await page.click('#step-reset');
+});
+
 test('stepping: step-by-step mode shows one ring and the update rule', async ({ page, url }) => {
   await open(page, url, 'stepping');
   await until('the first trace', async () => (await stepCount(page)) > 0);
@@ -226,6 +240,77 @@ test('normal: dragging the point moves it along the surface', async ({ page, url
   await until('the probes', async () => (await page.locator('#normal-svg circle.probe').count()) === 4);
   await sleep(300);
   await shot(page, 'normal');
+});
+
+test('normal: at the circle\'s centre the panel says there is no normal', async ({ page, url }) => {
+  await open(page, url, 'normal');
+  await until('the probes', async () => (await page.locator('#normal-svg circle.probe').count()) === 4);
+  // the view is centred on the circle's centre
+  const p = await center(page, '#normal-point-handle');
+  await drag(page, p, await center(page, '#normal-svg'));
+  await until('no normal', async () => /undefined/.test(await page.locator('#nv-normal').innerText()));
+  assert.equal(await page.locator('#nv-error').innerText(), '—');
+  assert.equal(await page.locator('#normal-svg .normal').count(), 0, 'no normal arrow is drawn');
+  assert.match(await page.locator('#normal-svg').evaluate((e) => e.textContent), /no normal here/);
+  // and dragged back out, the normal returns
+  await drag(page, await center(page, '#normal-point-handle'), [p[0] + 30, p[1] - 10]);
+  await until('a normal', async () => !/undefined/.test(await page.locator('#nv-normal').innerText()));
+});
+
+test('keyboard: tabs, toggles and editors', async ({ page, url }) => {
+  await open(page, url, 'stepping');
+  // the tab list: the open tab is selected and focusable, the arrows move on
+  const sel = () => page.evaluate(() => [...document.querySelectorAll('.tabs a')].map((a) => a.getAttribute('aria-selected')));
+  assert.deepEqual(await sel(), ['true', 'false', 'false', 'false']);
+  await page.focus('.tabs a[data-panel="stepping"]');
+  await page.keyboard.press('ArrowRight');
+  await until('the scene panel', () => page.evaluate(() => document.body.dataset.panel === 'scene'));
+  assert.deepEqual(await sel(), ['false', 'true', 'false', 'false']);
+  assert.equal(await page.evaluate(() => document.activeElement.dataset.panel), 'scene');
+  await page.keyboard.press('End');
+  await until('the 3D panel', () => page.evaluate(() => document.body.dataset.panel === 'render'));
+  await page.focus('.tabs a[data-panel="stepping"]');
+  await page.keyboard.press(' ');
+  await until('the stepping panel', () => page.evaluate(() => document.body.dataset.panel === 'stepping'));
+  // toggles say which one is on; the ε slider announces ε
+  const pressed = () => page.evaluate(() => [...document.querySelectorAll('#step-method button')].map((b) => b.getAttribute('aria-pressed')));
+  assert.deepEqual(await pressed(), ['true', 'false']);
+  await page.click('#step-method button[data-value="fixed"]');
+  await until('the fixed toggle', async () => (await pressed()).join() === 'false,true');
+  await page.click('#step-method button[data-value="sphere"]');
+  await page.locator('#step-eps').fill('-2');
+  await until('ε announced', async () => (await page.locator('#step-eps').getAttribute('aria-valuetext')) === 'ε = 0.01');
+  // an editor: Tab indents, Esc then Tab moves on
+  await page.goto(`${url}#scene`);
+  await until('the scene panel', () => page.evaluate(() => document.body.dataset.panel === 'scene'));
+  const ta = page.locator('#scene-editor textarea');
+  await ta.focus();
+  const before = await ta.inputValue();
+  await page.keyboard.press('Tab');
+  assert.equal(await page.evaluate(() => document.activeElement.tagName), 'TEXTAREA');
+  assert.notEqual(await ta.inputValue(), before, 'Tab indents');
+  await page.keyboard.press('Escape');
+  await page.keyboard.press('Tab');
+  assert.notEqual(await page.evaluate(() => document.activeElement.tagName), 'TEXTAREA', 'Esc, then Tab, moves on');
+  await ta.fill(before);
+});
+
+test('3D: a script\'s far camera renders, and the view follows the script back', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const ta = page.locator('#render-editor textarea');
+  const box = page.locator('#render-error');
+  const good = 'scene(sphere(1.0) | plane()).camera(look_at([0.0, 1.5, -4.0], [0.0, 0.5, 0.0], 40.0))\n';
+  const far = good.replace('-4.0', '-5000000.0');
+  for (const text of [good, far, good]) {
+    const n = (await canvasStats(page)).frames;
+    await ta.fill(text);
+    await until('a frame of it', async () => (await canvasStats(page)).frames > n, 30_000);
+    await sleep(400);
+    assert.ok(!(await box.isVisible()), `an error for ${text}: ${await box.innerText()}`);
+  }
+  const s = await canvasStats(page);
+  assert.ok(s.sd > 10, 'the near camera sees the sphere again');
 });
 
 test('3D: the preview renders and the canvas is not blank', async ({ page, url }) => {
@@ -311,6 +396,14 @@ test('3D: a save over a change on disk is refused, and a standard scene is an un
   // a standard scene in the served file's editor is an unsaved change
   await page.selectOption('#render-start', 'sphere');
   await until('the unsaved state', async () => (await save.innerText()) === 'Save');
+  // replacing unsaved edits asks first: declined, they stay
+  const edited = await ta.inputValue();
+  page.once('dialog', (d) => d.dismiss());
+  await page.selectOption('#render-start', '@served');
+  await sleep(300);
+  assert.equal(await ta.inputValue(), edited, 'declined: the edits stay');
+  assert.equal(await page.locator('#render-start').inputValue(), 'sphere');
+  page.once('dialog', (d) => d.accept());
   await page.selectOption('#render-start', '@served');
   await until('a clean state', async () => (await save.innerText()) === 'Saved');
   writeFileSync(sceneFile, text);
@@ -349,6 +442,29 @@ test('3D: zooming stops at a near and a far limit, and comes back', async ({ pag
   for (let i = 0; i < 5; i++) await page.mouse.wheel(0, 200);
   await until('a frame', async () => (await canvasStats(page)).frames > n, 20_000);
   assert.ok(!(await box.isVisible()));
+});
+
+test('3D: on a phone the preview comes before its editor', async ({ page, url }) => {
+  await page.setViewportSize({ width: 375, height: 667 });
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const top = (sel) => page.locator(sel).boundingBox().then((b) => b.y);
+  assert.ok((await top('#render-canvas')) < (await top('#render-editor')), 'the preview is above the editor');
+  assert.ok((await top('#render-canvas')) < 667, 'the preview starts on the first screen');
+  // nothing is wider than the screen
+  assert.ok(await page.evaluate(() => document.documentElement.scrollWidth <= 375 + 1));
+});
+
+test('3D: leaving the page with unsaved edits asks first', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  await page.locator('#render-editor textarea').click();
+  await page.keyboard.press('End');
+  await page.keyboard.type(' // unsaved');
+  await until('the unsaved state', async () => (await page.locator('#render-save').innerText()) === 'Save');
+  const asked = new Promise((ok) => page.once('dialog', (d) => { ok(d.type()); d.accept(); }));
+  await page.close({ runBeforeUnload: true });
+  assert.equal(await Promise.race([asked, sleep(5000).then(() => 'no dialog')]), 'beforeunload');
 });
 
 // ---- run --------------------------------------------------------------------------------

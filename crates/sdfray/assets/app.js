@@ -154,7 +154,10 @@ class Plane {
   move(e) {
     const p = this.worldAt(e);
     this.cursor = p; this.readCursor();
-    if (this.drag && this.onDrag) this.onDrag(this.drag, p);
+    // a handle stays inside the figure, 8 px from its edge, where it can be grabbed again
+    const m = 8 / this.s, v = this.view;
+    const q = [clamp(p[0], v.min[0] + m, v.max[0] - m), clamp(p[1], v.min[1] + m, v.max[1] - m)];
+    if (this.drag && this.onDrag) this.onDrag(this.drag, q);
   }
 
   up(e) {
@@ -245,8 +248,10 @@ function hideError(box, editor) {
 
 function makeEditor(host, { onInput, onSave }) {
   const gutter = el('pre', { class: 'gutter', 'aria-hidden': 'true' }, host);
-  const ta = el('textarea', { spellcheck: 'false', autocapitalize: 'off', autocomplete: 'off', wrap: 'off', 'aria-label': 'scene script' }, host);
-  let bad = 0;
+  const ta = el('textarea', { spellcheck: 'false', autocapitalize: 'off', autocomplete: 'off', wrap: 'off', 'aria-label': 'scene script', title: 'Tab indents; Esc, then Tab, moves to the next control' }, host);
+  // `bad`: the line an error points at; `leaving`: Esc was pressed, so the next
+  // Tab moves focus on instead of indenting (the keyboard is never trapped here)
+  let bad = 0, leaving = false;
   const renumber = () => {
     clear(gutter);
     const n = ta.value.split('\n').length;
@@ -258,7 +263,11 @@ function makeEditor(host, { onInput, onSave }) {
   };
   ta.addEventListener('input', () => { renumber(); onInput(ta.value); });
   ta.addEventListener('scroll', () => { gutter.scrollTop = ta.scrollTop; });
+  ta.addEventListener('focus', () => { leaving = false; });
   ta.addEventListener('keydown', (e) => {
+    if (e.key === 'Escape') { leaving = true; return; }
+    if (e.key === 'Tab' && leaving) { leaving = false; return; }
+    leaving = false;
     if (e.key === 'Tab' && !e.shiftKey) {
       e.preventDefault();
       const { selectionStart: a, selectionEnd: b } = ta;
@@ -422,7 +431,7 @@ function steppingPanel() {
   plane.onDragEnd = (d) => { if (d.kind === 'circle' || d.kind === 'radius') plane.refreshField(); };
 
   const outs = () => {
-    $('step-eps-out').textContent = pretty(S.eps);
+    $('step-eps-out').textContent = pretty(S.eps); $('step-eps').setAttribute('aria-valuetext', `ε = ${pretty(S.eps)}`);
     $('step-max-steps-out').textContent = S.maxSteps;
     $('step-max-dist-out').textContent = pretty(S.maxDist);
     $('step-fixed-out').textContent = pretty(S.fixed);
@@ -614,7 +623,23 @@ function normalPanel() {
     const g = plane.gOver; clear(g); const hg = plane.gHandles; clear(hg);
     const P = S.probe;
     if (!P) return;
-    const p = plane.px(P.point), n = [P.normal[0], -P.normal[1]];
+    const p = plane.px(P.point);
+    // where the gradient vanishes (a circle's centre) there is no normal to draw:
+    // the probes, their values and the readout say so
+    if (!P.normal) {
+      for (const [s, col, which] of [[P.left, C.px, 'left'], [P.right, C.px, 'right'], [P.below, C.py, 'below'], [P.above, C.py, 'above']]) {
+        const c = plane.px(s.p);
+        el('circle', { class: `probe ${which}`, cx: c[0], cy: c[1], r: 5, fill: col, stroke: '#fff', 'stroke-width': 1.5 }, g);
+      }
+      label(g, [p[0], p[1] - 16], `all four probes read ${sgn(P.left.d, 3)}: ∇d = 0, no normal here`, C.muted, 'middle', 11.5);
+      el('circle', { class: 'handle point', 'data-drag': 'point', id: 'normal-point-handle', cx: p[0], cy: p[1], r: 7, fill: '#000', stroke: '#fff', 'stroke-width': 1.8 }, hg);
+      readout(P);
+      $('nv-normal').textContent = 'undefined (∇d = 0)';
+      $('nv-error').textContent = '—';
+      $('nv-error').classList.remove('bad');
+      return;
+    }
+    const n = [P.normal[0], -P.normal[1]];
     // the arrow (and its label, 24 px beyond) stays inside the figure: shortened
     // where the point is near an edge, never below 30 px
     const fit = Math.min(
@@ -654,17 +679,21 @@ function normalPanel() {
       label(g, [c[0] + at[0], c[1] + at[1]], `${name} = ${sgn(s.d, 3)}`, col, anchor, 11.5);
     }
     el('circle', { class: 'handle point', 'data-drag': 'point', id: 'normal-point-handle', cx: p[0], cy: p[1], r: 7, fill: '#000', stroke: '#fff', 'stroke-width': 1.8 }, hg);
-    $('nv-left').textContent = sgn(P.left.d, 4); $('nv-right').textContent = sgn(P.right.d, 4);
-    $('nv-below').textContent = sgn(P.below.d, 4); $('nv-above').textContent = sgn(P.above.d, 4);
-    $('nv-grad').textContent = `(${sgn(P.gradient[0], 3)}, ${sgn(P.gradient[1], 3)})`;
-    $('nv-len').textContent = fix(P.gradient_length, 4);
+    readout(P);
     $('nv-normal').textContent = `(${sgn(P.normal[0], 3)}, ${sgn(P.normal[1], 3)})`;
     $('nv-error').textContent = `${fix(P.error_degrees, 2)}°`;
     $('nv-error').classList.toggle('bad', P.error_degrees > 1);
   }
 
+  function readout(P) {
+    $('nv-left').textContent = sgn(P.left.d, 4); $('nv-right').textContent = sgn(P.right.d, 4);
+    $('nv-below').textContent = sgn(P.below.d, 4); $('nv-above').textContent = sgn(P.above.d, 4);
+    $('nv-grad').textContent = `(${sgn(P.gradient[0], 3)}, ${sgn(P.gradient[1], 3)})`;
+    $('nv-len').textContent = fix(P.gradient_length, 4);
+  }
+
   plane.onDrag = (d, p) => { want = p; request(); };
-  const outs = () => { $('normal-eps-out').textContent = pretty(S.eps); };
+  const outs = () => { $('normal-eps-out').textContent = pretty(S.eps); $('normal-eps').setAttribute('aria-valuetext', `ε = ${pretty(S.eps)}`); };
   $('normal-eps').addEventListener('input', (e) => { S.eps = +(10 ** e.target.value).toPrecision(2); outs(); want = S.point; request(); });
   $('normal-shape').addEventListener('change', (e) => {
     S.shape = e.target.value; plane.world = SHAPES[S.shape].view; want = SHAPES[S.shape].point;
@@ -700,7 +729,10 @@ function renderPanel(starters, startName) {
   let served = null;
   const canvas = $('render-canvas'), ctx = canvas.getContext('2d');
   const R = {
-    script: '', good: null, bad: null, cam: null, sceneCam: null, mode: 'shaded', channel: 'tab-' + Math.random().toString(36).slice(2, 10),
+    // `cam`: the view; `moved`: whether the user moved it off the scene's own camera
+    // (only then is it sent: a script's camera outside the range a request may
+    // carry still renders, and the view follows the script when it changes)
+    script: '', good: null, bad: null, cam: null, sceneCam: null, moved: false, mode: 'shaded', channel: 'tab-' + Math.random().toString(36).slice(2, 10),
     inflight: false, dirty: false, refine: 0, drawn: 0, lastFull: null, seq: 0,
   };
   const editor = makeEditor($('render-editor'), {
@@ -711,7 +743,11 @@ function renderPanel(starters, startName) {
   // the start menu: the served file (if it is a 3D scene) and the standard scenes
   const sel = $('render-start');
   for (const s of starters) el('option', { value: s.name }, sel, `${s.name} — standard scene`);
+  // (unsaved edits of the served file are replaced only when the user says so)
+  let picked = sel.value;
   sel.addEventListener('change', () => {
+    if (served && served.dirty() && !confirm(`Discard the unsaved edits to ${served.name}?`)) { sel.value = picked; return; }
+    picked = sel.value;
     if (sel.value === '@served') { if (served) served.load(); return; }
     const s = starters.find((x) => x.name === sel.value);
     if (s) setScript(s.script, true);
@@ -719,7 +755,7 @@ function renderPanel(starters, startName) {
 
   function setScript(text, resetView) {
     editor.value = text; R.script = text;
-    if (resetView) { R.cam = null; R.sceneCam = null; }
+    if (resetView) { R.cam = null; R.sceneCam = null; R.moved = false; }
     // (a standard scene in the editor of a served file is an unsaved change)
     if (served) served.changed();
     frame();
@@ -739,7 +775,7 @@ function renderPanel(starters, startName) {
     // the last good script, and its error stays up
     const script = R.script === R.bad && R.good !== null ? R.good : R.script;
     const body = { script, width: w, height: h, mode: R.mode, channel: R.channel, preview: !full };
-    if (R.cam) body.camera = R.cam;
+    if (R.cam && R.moved) body.camera = R.cam;
     const t0 = performance.now();
     // every request supersedes the ones before it: a late answer to an older one
     // (a full frame of the last good script, finishing after the error of a newer
@@ -761,7 +797,7 @@ function renderPanel(starters, startName) {
     const sc = JSON.stringify(stats.scene_camera);
     if (sc !== R.sceneCam) {
       const hadOverride = body.camera !== undefined;
-      R.sceneCam = sc; R.cam = structuredClone(stats.scene_camera);
+      R.sceneCam = sc; R.cam = structuredClone(stats.scene_camera); R.moved = false;
       if (hadOverride) R.dirty = true; // drawn with the old view: draw the scene's own next
     }
     R.good = script;
@@ -841,6 +877,7 @@ function renderPanel(starters, startName) {
       yaw -= dx * 0.008; pitch = clamp(pitch + dy * 0.008, -1.45, 1.45);
       c.eye = v3.add(c.target, [r * Math.cos(pitch) * Math.sin(yaw), r * Math.sin(pitch), r * Math.cos(pitch) * Math.cos(yaw)]);
     }
+    R.moved = true;
     frame();
   });
   const endDrag = () => { drag = null; canvas.classList.remove('dragging'); };
@@ -859,9 +896,10 @@ function renderPanel(starters, startName) {
       // (a scene's own camera may start outside that range: it only moves toward it)
       c.eye = v3.add(c.target, v3.mul(off, clamp(d * f, Math.min(1e-3, d), Math.max(1e5, d)) / d));
     }
+    R.moved = true;
     frame();
   }, { passive: false });
-  const resetView = () => { if (R.sceneCam) { R.cam = JSON.parse(R.sceneCam); frame(); } };
+  const resetView = () => { if (R.sceneCam) { R.cam = JSON.parse(R.sceneCam); R.moved = false; frame(); } };
   canvas.addEventListener('dblclick', resetView);
   $('render-reset').addEventListener('click', resetView);
   $('render-mode').addEventListener('click', (e) => {
@@ -874,7 +912,7 @@ function renderPanel(starters, startName) {
   let started = false;
   return {
     editor, setScript, attach(f) { served = f; },
-    addServed(name) { el('option', { value: '@served' }, sel, `${name} — served file`); sel.insertBefore(sel.lastChild, sel.firstChild); sel.value = '@served'; },
+    addServed(name) { el('option', { value: '@served' }, sel, `${name} — served file`); sel.insertBefore(sel.lastChild, sel.firstChild); sel.value = picked = '@served'; },
     show() {
       if (!started) { started = true; if (!R.script) { sel.value = start.name; setScript(start.script, true); } else frame(); }
       else frame();
@@ -892,6 +930,9 @@ function servedFile(info, getEditor, setText, save, banner) {
   // Save button compares the editor with
   let version = info.version, base = null, disk = null;
   const S = {
+    name: info.name,
+    /** Whether the editor holds edits the file does not have. */
+    dirty() { return disk !== null && getEditor().value !== disk; },
     async load() {
       const s = await api('/api/source');
       version = s.version; base = disk = s.text;
@@ -899,7 +940,7 @@ function servedFile(info, getEditor, setText, save, banner) {
       S.changed(); banner.hidden = true;
     },
     changed() {
-      const dirty = disk !== null && getEditor().value !== disk;
+      const dirty = S.dirty();
       save.classList.toggle('clean', !dirty);
       save.textContent = dirty ? 'Save' : 'Saved';
       badge.dataset.dirty = dirty;
@@ -919,6 +960,8 @@ function servedFile(info, getEditor, setText, save, banner) {
     const x = el('button', { class: 'ghost' }, banner, 'Dismiss'); x.addEventListener('click', () => { banner.hidden = true; });
     banner.hidden = false;
   }
+  // leaving the page (reload, back, closing the tab) with unsaved edits asks first
+  window.addEventListener('beforeunload', (e) => { if (S.dirty()) { e.preventDefault(); e.returnValue = ''; } });
   badge.hidden = false; clear(badge);
   badge.appendChild(document.createTextNode('editing ')); el('b', {}, badge, info.name);
   save.hidden = false;
@@ -983,12 +1026,37 @@ async function main() {
     let name = location.hash.replace('#', '') || (served ? (servedIs2d ? 'scene' : 'render') : info.start_scene ? 'render' : 'stepping');
     if (!panels[name]) name = 'stepping';
     for (const sec of document.querySelectorAll('section.panel')) sec.hidden = sec.dataset.panel !== name;
-    for (const a of document.querySelectorAll('.tabs a')) a.classList.toggle('on', a.dataset.panel === name);
+    for (const a of document.querySelectorAll('.tabs a')) {
+      const on = a.dataset.panel === name;
+      a.classList.toggle('on', on); a.setAttribute('aria-selected', String(on)); a.tabIndex = on ? 0 : -1;
+    }
     panels[name].show();
     shown.add(name);
     document.body.dataset.panel = name;
   }
   window.addEventListener('hashchange', route);
+  // the tabs as a tab list: Space or Enter opens one, the arrow keys move between them
+  const tabs = [...document.querySelectorAll('.tabs a')];
+  document.querySelector('.tabs').addEventListener('keydown', (e) => {
+    const i = tabs.indexOf(document.activeElement);
+    if (i < 0) return;
+    let to = null;
+    if (e.key === ' ' || e.key === 'Enter') to = i;
+    else if (e.key === 'ArrowRight') to = (i + 1) % tabs.length;
+    else if (e.key === 'ArrowLeft') to = (i + tabs.length - 1) % tabs.length;
+    else if (e.key === 'Home') to = 0;
+    else if (e.key === 'End') to = tabs.length - 1;
+    if (to === null) return;
+    e.preventDefault();
+    tabs[to].focus();
+    location.hash = tabs[to].dataset.panel;
+  });
+  // the toggle buttons (marcher, view mode) say which one is on
+  const pressed = (b) => b.setAttribute('aria-pressed', String(b.classList.contains('on')));
+  for (const b of document.querySelectorAll('.seg button')) {
+    pressed(b);
+    new MutationObserver(() => pressed(b)).observe(b, { attributes: true, attributeFilter: ['class'] });
+  }
   window.addEventListener('resize', debounce(() => {
     const name = document.body.dataset.panel; if (panels[name]) panels[name].resize();
   }, 150));

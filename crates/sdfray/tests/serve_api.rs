@@ -607,6 +607,10 @@ fn values_and_probes() {
     assert!((p["gradient_length"].as_f64().unwrap() - 1.0).abs() < 0.01);
     assert!(p["error_degrees"].as_f64().unwrap() < 0.5);
     assert_eq!(p["left"]["p"][1], p["point"][1]);
+    // at the centre the gradient vanishes: no normal, rather than a made-up one
+    let p = s.post("/api/probe", &json!({ "scene": { "builtin": "unit-circle" }, "point": [0.0, 0.0] })).json();
+    assert_eq!((&p["normal"], &p["reference_normal"], &p["error_degrees"]), (&Value::Null, &Value::Null, &Value::Null));
+    assert!(p["gradient_length"].as_f64().unwrap() < 1e-6, "{p}");
     // snapping moves the point onto the surface
     let p = s.post("/api/probe", &json!({ "scene": { "builtin": "unit-circle" }, "point": [2.0, 0.0] })).json();
     assert!((p["point"][0].as_f64().unwrap() - 1.0).abs() < 1e-4 && p["value"].as_f64().unwrap().abs() < 1e-4);

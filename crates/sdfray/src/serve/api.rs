@@ -559,12 +559,13 @@ pub struct ProbeResponse {
     pub gradient: [f32; 2],
     /// `|∇d|` (1 for an exact field).
     pub gradient_length: f32,
-    /// The normalized gradient.
-    pub normal: [f32; 2],
-    /// The same estimate with ε = 10⁻⁴, for comparison.
-    pub reference_normal: [f32; 2],
-    /// The angle between the two normals, degrees.
-    pub error_degrees: f32,
+    /// The normalized gradient; `null` where the gradient vanishes (the centre of
+    /// a circle: no direction is nearer the surface than another).
+    pub normal: Option<[f32; 2]>,
+    /// The same estimate with ε = 10⁻⁴, for comparison (`null` as `normal` is).
+    pub reference_normal: Option<[f32; 2]>,
+    /// The angle between the two normals, degrees (`null` without both).
+    pub error_degrees: Option<f32>,
 }
 
 /// `POST /api/figure`: any figure of `sdfray figure`, as SVG.

@@ -415,7 +415,9 @@ pub fn probe_at(f: &PlaneField, req: &ProbeRequest) -> Result<ProbeResponse, Api
     let pr = probe(&f.field, p, eps).map_err(bad)?;
     let reference = probe(&f.field, p, 1e-4).map_err(bad)?;
     let s = |s: sdfray_figures::ProbeSample| ProbeSampleOut { p: arr(s.point), d: s.value };
-    let cos = pr.normal.dot(reference.normal).clamp(-1.0, 1.0);
+    // (a vanishing gradient has no direction: no normal, rather than a made-up one)
+    let normal = |p: &sdfray_figures::Probe| (p.gradient.length() > 1e-6).then_some(p.normal);
+    let (n, rn) = (normal(&pr), normal(&reference));
     Ok(ProbeResponse {
         point: arr(pr.point),
         value: pr.value,
@@ -426,9 +428,9 @@ pub fn probe_at(f: &PlaneField, req: &ProbeRequest) -> Result<ProbeResponse, Api
         above: s(pr.above),
         gradient: arr(pr.gradient),
         gradient_length: pr.gradient.length(),
-        normal: arr(pr.normal),
-        reference_normal: arr(reference.normal),
-        error_degrees: cos.acos().to_degrees(),
+        normal: n.map(arr),
+        reference_normal: rn.map(arr),
+        error_degrees: n.zip(rn).map(|(a, b)| a.dot(b).clamp(-1.0, 1.0).acos().to_degrees()),
     })
 }
 
