@@ -541,27 +541,42 @@ fn normal(r: &Resolved) -> Result<String, FigureError> {
             ],
         );
     };
+    // where the gradient vanishes (a circle's centre) no direction is nearer the
+    // surface than another: no normal is drawn, and the heading says so
+    let defined = pr.gradient.length() > 1e-6;
     // the tangent, dashed
     let tan = Vec2::new(pr.normal.y, -pr.normal.x);
-    line(&mut svg, "tangent", view.p(pr.point - tan * 10.0), view.p(pr.point + tan * 10.0), palette::MUTED, "1", "5 4");
+    if defined {
+        line(
+            &mut svg,
+            "tangent",
+            view.p(pr.point - tan * 10.0),
+            view.p(pr.point + tan * 10.0),
+            palette::MUTED,
+            "1",
+            "5 4",
+        );
+    }
     // the stencil: red left–right, purple below–above, through p
     line(&mut svg, "stencil", view.p(pr.left.point), view.p(pr.right.point), palette::PROBE_X, "1.4", "3 2");
     line(&mut svg, "stencil", view.p(pr.below.point), view.p(pr.above.point), palette::PROBE_Y, "1.4", "3 2");
     // the normal: the two differences as components, and their sum normalized
     let len = 0.28 * plot.size().y;
-    let n_px = Vec2::new(pr.normal.x, -pr.normal.y);
-    let (gx, gy) = (p + Vec2::new(n_px.x * len, 0.0), p + Vec2::new(0.0, n_px.y * len));
-    if (gx - p).length() > 8.0 {
-        draw::arrow(&mut svg, p, gx, palette::PROBE_X, 1.4, "component component-x");
+    let n_px = if defined { Vec2::new(pr.normal.x, -pr.normal.y) } else { Vec2::new(0.0, -1.0) };
+    if defined {
+        let (gx, gy) = (p + Vec2::new(n_px.x * len, 0.0), p + Vec2::new(0.0, n_px.y * len));
+        if (gx - p).length() > 8.0 {
+            draw::arrow(&mut svg, p, gx, palette::PROBE_X, 1.4, "component component-x");
+        }
+        if (gy - p).length() > 8.0 {
+            draw::arrow(&mut svg, p, gy, palette::PROBE_Y, 1.4, "component component-y");
+        }
+        let tip = p + n_px * len;
+        line(&mut svg, "guide", gx, tip, palette::MUTED, "0.8", "2 3");
+        line(&mut svg, "guide", gy, tip, palette::MUTED, "0.8", "2 3");
+        draw::arrow(&mut svg, p, tip, palette::HIT, 3.0, "normal");
+        draw::label(&mut svg, tip + n_px * 14.0 + Vec2::new(0.0, 4.0), "n", 14.0, palette::HIT, "middle");
     }
-    if (gy - p).length() > 8.0 {
-        draw::arrow(&mut svg, p, gy, palette::PROBE_Y, 1.4, "component component-y");
-    }
-    let tip = p + n_px * len;
-    line(&mut svg, "guide", gx, tip, palette::MUTED, "0.8", "2 3");
-    line(&mut svg, "guide", gy, tip, palette::MUTED, "0.8", "2 3");
-    draw::arrow(&mut svg, p, tip, palette::HIT, 3.0, "normal");
-    draw::label(&mut svg, tip + n_px * 14.0 + Vec2::new(0.0, 4.0), "n", 14.0, palette::HIT, "middle");
     // the probes and their values; labels sit off the axes, on the side away
     // from the normal, so neither the arrows nor each other cover them
     let off = view.len(pr.eps).max(40.0);
@@ -606,15 +621,25 @@ fn normal(r: &Resolved) -> Result<String, FigureError> {
     );
     svg.close("g");
     draw::frame(&mut svg, &view);
-    draw::heading(
-        &mut svg,
-        head,
-        &format!("Normal from four probes (ε = {}): n = ({}, {})", pretty(pr.eps), num(pr.normal.x), num(pr.normal.y)),
-    );
+    let title = if defined {
+        format!("Normal from four probes (ε = {}): n = ({}, {})", pretty(pr.eps), num(pr.normal.x), num(pr.normal.y))
+    } else {
+        format!("Four probes (ε = {}): ∇d = 0, so there is no normal here", pretty(pr.eps))
+    };
+    draw::heading(&mut svg, head, &title);
+    let (p_x, p_y) = (num(pr.point.x), num(pr.point.y));
     let notes = vec![
         "∇d ≈ (d(p+εx) − d(p−εx), d(p+εy) − d(p−εy)) / 2ε".to_string(),
-        format!("= ({}, {}),  n = ∇d / |∇d|", signed(pr.gradient.x, 3), signed(pr.gradient.y, 3)),
-        format!("p = ({}, {}) on the surface: d(p) = {}", num(pr.point.x), num(pr.point.y), signed(pr.value, 3)),
+        if defined {
+            format!("= ({}, {}),  n = ∇d / |∇d|", signed(pr.gradient.x, 3), signed(pr.gradient.y, 3))
+        } else {
+            "= (0, 0): n = ∇d / |∇d| is undefined".to_string()
+        },
+        if pr.value.abs() < 1e-3 {
+            format!("p = ({p_x}, {p_y}) on the surface: d(p) = {}", signed(pr.value, 3))
+        } else {
+            format!("p = ({p_x}, {p_y}), off the surface: d(p) = {}", signed(pr.value, 3))
+        },
     ];
     footer(&mut svg, &l, &info, &notes);
     Ok(svg.finish())

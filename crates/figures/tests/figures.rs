@@ -204,6 +204,20 @@ fn normal_shows_four_probes_their_values_and_the_normal() {
 }
 
 #[test]
+fn normal_draws_no_normal_where_the_gradient_vanishes() {
+    // the unit circle's centre: the four probes read alike, so there is no direction
+    let o = FigureOptions { scene: Some(circle(1.0)), point: Some(Vec2::ZERO), ..Default::default() };
+    let svg = svg_of(FigureKind::Normal, &o);
+    let doc = Document::parse(&svg).unwrap();
+    assert!(all(&doc, "normal").is_empty(), "a normal arrow was drawn");
+    assert!(all(&doc, "tangent").is_empty(), "a tangent was drawn");
+    assert_eq!(all(&doc, "probe").len(), 4);
+    let text: String = doc.descendants().filter_map(|n| n.text()).collect();
+    assert!(text.contains("∇d = 0, so there is no normal here"), "{text}");
+    assert!(text.contains(&format!("off the surface: d(p) = {}", signed(-1.0, 3))), "{text}");
+}
+
+#[test]
 fn field_is_a_heatmap_with_iso_lines_and_a_bold_zero_contour() {
     let svg = svg_of(FigureKind::Field, &FigureOptions::default());
     let doc = Document::parse(&svg).unwrap();
