@@ -523,7 +523,10 @@ fn trace_rejects_bad_requests_with_one_line_reasons() {
     let r = with(json!({ "scene": { "script": "let a = circle(0.5)\nlet b = ;" } }));
     assert_eq!(r.status, 422);
     assert!(r.json()["line"].as_u64().unwrap() >= 1);
-    assert_status(&with(json!({ "scene": { "script": "sphere(1.0)" } })), 422, "3D scene");
+    // (an error without a place names no file: the page shows it for whichever script it sent)
+    let e = with(json!({ "scene": { "script": "sphere(1.0)" } }));
+    assert_status(&e, 422, "3D scene");
+    assert!(e.error().starts_with("this script builds a 3D scene"), "{}", e.error());
     assert_status(&with(json!({ "scene": { "script": "loop { }" } })), 422, "scene.rhai");
 }
 
@@ -747,7 +750,9 @@ fn render_rejects_bad_requests() {
     assert_status(&bad, 422, "scene.rhai:2:");
     assert_eq!(bad.json()["line"], 2);
     assert!(bad.error().contains("flor"));
-    assert_status(&r(json!({ "script": "circle(1.0)", "width": 8, "height": 8 })), 422, "2D figure");
+    let e = r(json!({ "script": "circle(1.0)", "width": 8, "height": 8 }));
+    assert_status(&e, 422, "2D figure");
+    assert!(e.error().starts_with("this script builds a 2D figure"), "{}", e.error());
     let huge = format!("// {}\nsphere(1.0)", "x".repeat(206 * 1024));
     assert_status(&r(json!({ "script": huge, "width": 8, "height": 8 })), 422, "over the limit of 204800 bytes");
 }

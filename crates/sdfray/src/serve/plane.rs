@@ -98,7 +98,7 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
             Some(fig) => (fig.field.clone(), fig.view.map(|v| (v.center, v.height))),
             None => {
                 return Err(ApiError::invalid(
-                    "scene.rhai: this script builds a 3D scene; the 2D panels need a 2D shape (circle, box2, …) or figure(..)",
+                    "this script builds a 3D scene; the 2D panels need a 2D shape (circle, box2, …) or figure(..)",
                 ));
             }
         }

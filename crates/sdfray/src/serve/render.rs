@@ -213,7 +213,7 @@ impl Renderer {
                     sdfray_scene::Content::Scene(s) => *s,
                     sdfray_scene::Content::Figure(_) => {
                         return Err(ApiError::invalid(
-                            "scene.rhai: this script builds a 2D figure; the 3D panel needs a 3D shape or scene (extrude or revolve a 2D shape)",
+                            "this script builds a 2D figure; the 3D panel needs a 3D shape or scene (extrude or revolve a 2D shape)",
                         ));
                     }
                 }
