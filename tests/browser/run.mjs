@@ -222,6 +222,22 @@ test('scene: a broken scene script shows its error with the line', async ({ page
   await until('the error to clear', async () => !(await box.isVisible()));
 });
 
+test('scene: a script\'s own view is the panel\'s, and the ray origin moves into it', async ({ page, url }) => {
+  await open(page, url, 'scene');
+  await until('the default fan', async () => (await page.locator('#scene-svg g.ray').count()) === 9);
+  const ta = page.locator('#scene-editor textarea');
+  const good = await ta.inputValue();
+  await ta.fill('figure(circle(0.5).translate(10.0, 10.0, 0.0)).view([10.0, 10.0], 3.0)\n');
+  // the circle (its surface) and the origin handle are in the figure, and rays hit it
+  await until('the far circle in view', async () => (await page.locator('#scene-svg .surface').count()) > 0 && (await page.locator('#scene-svg g.ray[data-outcome=hit]').count()) > 0, 15_000);
+  const box = await page.locator('#scene-svg').boundingBox();
+  const [x, y] = await center(page, '#scene-svg [data-drag=origin]');
+  assert.ok(x > box.x && x < box.x + box.width && y > box.y && y < box.y + box.height, 'the origin is in view');
+  await ta.fill(good);
+  await until('the default view', async () => (await page.locator('#scene-svg g.ray').count()) === 9, 15_000);
+  await page.click('#scene-reset');
+});
+
 test('normal: dragging the point moves it along the surface', async ({ page, url }) => {
   await open(page, url, 'normal');
   await until('the probes', async () => (await page.locator('#normal-svg circle.probe').count()) === 4);

@@ -478,10 +478,26 @@ function steppingPanel() {
 
 const SCENE_DEFAULT = { origin: [-2.4, 0.2], angle: -5, rays: 9, spread: 60, maxSteps: 64, maxDist: 6.5 };
 
+const SCENE_WORLD = [-2.6, -1.3, 2.6, 1.8];
+
 function scenePanel(starter) {
   let served = null;
   const S = { ...structuredClone(SCENE_DEFAULT), script: starter, good: starter, trace: null };
-  const plane = new Plane($('scene-svg'), [-2.6, -1.3, 2.6, 1.8], () => ({ script: S.good }), $('scene-cursor'), $('scene-legend'));
+  const plane = new Plane($('scene-svg'), SCENE_WORLD, () => ({ script: S.good }), $('scene-cursor'), $('scene-legend'));
+  // the script's own `figure(..).view(..)` (the panel's view without one); a ray
+  // origin the new view leaves out moves in, where it can be grabbed
+  function adoptView(v) {
+    const world = v ? [v.min[0], v.min[1], v.max[0], v.max[1]] : SCENE_WORLD;
+    if (world.every((x, i) => x === plane.world[i])) return;
+    plane.world = world; plane.layout();
+    originInView();
+  }
+  function originInView() {
+    const { min, max } = plane.view, o = S.origin;
+    if (!(o[0] > min[0] && o[0] < max[0] && o[1] > min[1] && o[1] < max[1])) {
+      S.origin = [min[0] + 0.08 * (max[0] - min[0]), (min[1] + max[1]) / 2];
+    }
+  }
   const dir = () => [Math.cos(S.angle * Math.PI / 180), Math.sin(S.angle * Math.PI / 180)];
 
   const request = latest(async () => {
@@ -503,7 +519,11 @@ function scenePanel(starter) {
       const r = await api('/api/trace', { scene: { script }, origin: S.origin, angle: S.angle, rays: S.rays, spread: S.spread, march });
       S.good = script; S.trace = r;
       hideError($('scene-error'), editor);
+      const o = S.origin;
+      adoptView(r.view);
       plane.refreshField(); draw();
+      // (the origin moved into the new view: trace from there)
+      if (S.origin !== o) request();
     } catch (e) {
       if (e.status >= 400 && e.status < 500) showError($('scene-error'), editor, e); else throw e;
     }
@@ -578,12 +598,12 @@ function scenePanel(starter) {
     $(id).addEventListener('input', (e) => { S[key] = +e.target.value; outs(); request(); });
   }
   $('scene-reset').addEventListener('click', () => {
-    Object.assign(S, structuredClone(SCENE_DEFAULT)); sync(); request();
+    Object.assign(S, structuredClone(SCENE_DEFAULT)); originInView(); sync(); request();
   });
   $('scene-svg-dl').addEventListener('click', async () => {
     const body = {
       kind: 'scene', scene: { script: S.good }, origin: S.origin, dir: dir(), rays: S.rays, spread: S.spread,
-      march: { max_steps: S.maxSteps, max_distance: S.maxDist }, view: { min: [-2.6, -1.3], max: [2.6, 1.8] },
+      march: { max_steps: S.maxSteps, max_distance: S.maxDist }, view: { min: plane.view.min, max: plane.view.max },
     };
     const res = await api('/api/figure', body);
     download('scene.svg', await res.blob());

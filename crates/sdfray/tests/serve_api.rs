@@ -439,6 +439,11 @@ fn trace_fans_fixed_steps_and_lipschitz() {
         .json();
     assert_eq!(sc["traces"][0]["outcome"], "hit");
     assert!((sc["traces"][0]["end"][0].as_f64().unwrap() - 0.5).abs() < 0.01);
+    assert!(sc.get("view").is_none(), "a script without a view of its own: {sc}");
+    // a script's own view comes back, as a square of its height
+    let script = "figure(circle(0.5).translate(10.0, 10.0, 0.0)).view([10.0, 10.0], 3.0)";
+    let v = s.post("/api/trace", &json!({ "scene": { "script": script }, "origin": [8.6, 10.0], "angle": 0 })).json();
+    assert_eq!(v["view"], json!({ "min": [8.5, 8.5], "max": [11.5, 11.5] }));
     // every 2D endpoint holds a script to the same limit as a render
     let huge = json!({ "script": format!("// {}\ncircle(1.0)", "x".repeat(206 * 1024)) });
     for (path, body) in [

@@ -427,6 +427,10 @@ pub struct TraceResponse {
     pub counts: Counts,
     /// Server time spent, milliseconds.
     pub ms: f64,
+    /// The script's own `figure(..).view(center, height)`, as a square of that
+    /// height (a panel widens it to its aspect); absent without one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub view: Option<RectSpec>,
 }
 
 /// `POST /api/field`.

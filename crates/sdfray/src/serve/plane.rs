@@ -271,6 +271,7 @@ pub fn traces(f: &PlaneField, req: &TraceRequest) -> Result<TraceResponse, ApiEr
         traces: out,
         counts,
         ms: start.elapsed().as_secs_f64() * 1e3,
+        view: f.view.map(|(c, h)| RectSpec { min: arr(c - Vec2::splat(0.5 * h)), max: arr(c + Vec2::splat(0.5 * h)) }),
     })
 }
 
