@@ -296,6 +296,17 @@ test('keyboard: tabs, toggles and editors', async ({ page, url }) => {
   await page.click('#step-method button[data-value="sphere"]');
   await page.locator('#step-eps').fill('-2');
   await until('ε announced', async () => (await page.locator('#step-eps').getAttribute('aria-valuetext')) === 'ε = 0.01');
+  // a 2D handle: focusable, named, moved by the arrow keys, and still focused
+  // after the panel redraws it
+  await until('the first trace', async () => (await stepCount(page)) > 0);
+  const origin = page.locator('#step-origin-handle');
+  assert.equal(await origin.getAttribute('aria-label'), 'ray origin: arrow keys move it');
+  const y0 = +(await origin.getAttribute('cy'));
+  await origin.focus();
+  for (let i = 0; i < 4; i++) await page.keyboard.press('ArrowUp');
+  await until('the origin to move up', async () => +(await page.locator('#step-origin-handle').getAttribute('cy')) < y0 - 30);
+  await until('the redrawn handle to keep focus', () => page.evaluate(() => document.activeElement.id === 'step-origin-handle'));
+  await page.click('#step-reset');
   // an editor: Tab indents, Esc then Tab moves on
   await page.goto(`${url}#scene`);
   await until('the scene panel', () => page.evaluate(() => document.body.dataset.panel === 'scene'));

@@ -77,6 +77,9 @@ function download(name, blob) {
 
 // ---- a 2D drawing: the plane view, the field background, handles -----------------------
 
+/** What each kind of 2D handle is, for its accessible name. */
+const HANDLE_NAMES = { circle: 'circle', radius: "circle's rim", origin: 'ray origin', arrow: 'ray direction', point: 'probed point' };
+
 class Plane {
   constructor(svg, world, sceneOf, cursorEl, legendEl) {
     this.svg = svg; this.world = world; this.sceneOf = sceneOf; this.cursorEl = cursorEl; this.legendEl = legendEl;
@@ -93,6 +96,45 @@ class Plane {
     svg.addEventListener('pointerup', (e) => this.up(e));
     svg.addEventListener('pointercancel', (e) => this.up(e));
     svg.addEventListener('pointerleave', () => { if (!this.drag) { this.cursor = null; this.cursorEl.textContent = '—'; } });
+    // the keyboard: every handle takes focus, and the arrow keys move it (10 px a
+    // press, 1 px with Shift) as a drag would; the panels redraw their handles, so
+    // the one that had focus gets it back
+    this.focusKind = null;
+    svg.addEventListener('keydown', (e) => this.key(e));
+    document.addEventListener('focusin', (e) => {
+      const h = e.target.closest && e.target.closest('[data-drag]');
+      this.focusKind = h && this.svg.contains(h) ? h.dataset.drag : null;
+    });
+    new MutationObserver(() => this.decorate()).observe(this.gHandles, { childList: true });
+  }
+
+  decorate() {
+    for (const h of this.gHandles.querySelectorAll('[data-drag]')) {
+      h.setAttribute('tabindex', '0');
+      h.setAttribute('role', 'button');
+      h.setAttribute('aria-label', `${HANDLE_NAMES[h.dataset.drag] || h.dataset.drag}: arrow keys move it`);
+    }
+    if (this.focusKind && (document.activeElement === document.body || !document.activeElement)) {
+      const h = this.gHandles.querySelector(`[data-drag="${this.focusKind}"]`);
+      if (h) h.focus();
+    }
+  }
+
+  key(e) {
+    const h = e.target.closest && e.target.closest('[data-drag]');
+    const step = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] }[e.key];
+    if (!h || !step || !this.onDrag) return;
+    e.preventDefault();
+    // the handle's place in the world, moved as a drag from it would move it
+    const cx = +h.getAttribute('cx'), cy = +h.getAttribute('cy');
+    const at = [this.view.min[0] + cx / this.s, this.view.max[1] - cy / this.s];
+    const k = (e.shiftKey ? 1 : 10) / this.s;
+    const m = 8 / this.s, v = this.view;
+    const to = [clamp(at[0] + step[0] * k, v.min[0] + m, v.max[0] - m), clamp(at[1] + step[1] * k, v.min[1] + m, v.max[1] - m)];
+    const d = { kind: h.dataset.drag, start: at, id: 'keyboard' };
+    if (this.onDragStart) this.onDragStart(d);
+    this.onDrag(d, to);
+    if (this.onDragEnd) this.onDragEnd(d);
   }
 
   layout() {
