@@ -471,6 +471,18 @@ test('3D: zooming stops at a near and a far limit, and comes back', async ({ pag
   assert.ok(!(await box.isVisible()));
 });
 
+test('3D: the keyboard orbits, zooms and resets the view', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  await page.focus('#render-canvas');
+  for (const key of ['ArrowLeft', 'Shift+ArrowUp', '+', '-', '0']) {
+    const n = (await canvasStats(page)).frames;
+    await page.keyboard.press(key);
+    await until(`a frame after ${key}`, async () => (await canvasStats(page)).frames > n, 30_000);
+  }
+  assert.ok(!(await page.locator('#render-error').isVisible()));
+});
+
 test('3D: on a phone the preview comes before its editor', async ({ page, url }) => {
   await page.setViewportSize({ width: 375, height: 667 });
   await open(page, url, 'render');

@@ -927,8 +927,12 @@ function renderPanel(starters, startName) {
   canvas.addEventListener('pointermove', (e) => {
     if (!drag || !R.cam) return;
     const dx = e.clientX - drag.x, dy = e.clientY - drag.y; drag.x = e.clientX; drag.y = e.clientY;
+    move(dx, dy, drag.pan);
+  });
+  // orbit (or pan) by a pointer's movement in pixels
+  function move(dx, dy, pan) {
     const c = R.cam, off = v3.sub(c.eye, c.target), r = v3.len(off);
-    if (drag.pan) {
+    if (pan) {
       const f = v3.norm(v3.sub(c.target, c.eye)), right = v3.norm(v3.cross(f, c.up || [0, 1, 0])), up = v3.cross(right, f);
       const hpx = canvas.getBoundingClientRect().height;
       const k = c.view_height ? c.view_height / hpx : 2 * r * Math.tan((c.fov || 45) * Math.PI / 360) / hpx;
@@ -941,14 +945,18 @@ function renderPanel(starters, startName) {
     }
     R.moved = true;
     frame();
-  });
+  }
   const endDrag = () => { drag = null; canvas.classList.remove('dragging'); };
   canvas.addEventListener('pointerup', endDrag);
   canvas.addEventListener('pointercancel', endDrag);
   canvas.addEventListener('wheel', (e) => {
     if (!R.cam) return;
     e.preventDefault();
-    const f = Math.exp(clamp(e.deltaY, -200, 200) * 0.0015), c = R.cam;
+    zoom(e.deltaY);
+  }, { passive: false });
+  // zoom by a wheel's delta
+  function zoom(deltaY) {
+    const f = Math.exp(clamp(deltaY, -200, 200) * 0.0015), c = R.cam;
     if (c.view_height) c.view_height = clamp(c.view_height * f, 1e-3, 1e5);
     else {
       // the eye's distance to the target stays in [1e-3, 1e5]: closer, eye and
@@ -960,7 +968,20 @@ function renderPanel(starters, startName) {
     }
     R.moved = true;
     frame();
-  }, { passive: false });
+  }
+  // the keyboard: the arrow keys orbit (with Shift, pan), + and − zoom, 0 resets
+  canvas.tabIndex = 0;
+  canvas.setAttribute('aria-label', '3D preview: arrow keys orbit, Shift+arrows pan, + and − zoom, 0 resets the view');
+  canvas.addEventListener('keydown', (e) => {
+    if (!R.cam) return;
+    const arrows = { ArrowLeft: [-24, 0], ArrowRight: [24, 0], ArrowUp: [0, -24], ArrowDown: [0, 24] };
+    if (arrows[e.key]) move(...arrows[e.key], e.shiftKey);
+    else if (e.key === '+' || e.key === '=') zoom(-120);
+    else if (e.key === '-' || e.key === '_') zoom(120);
+    else if (e.key === '0') resetView();
+    else return;
+    e.preventDefault();
+  });
   const resetView = () => { if (R.sceneCam) { R.cam = JSON.parse(R.sceneCam); R.moved = false; frame(); } };
   canvas.addEventListener('dblclick', resetView);
   $('render-reset').addEventListener('click', resetView);
