@@ -492,6 +492,11 @@ test('3D: on a phone the preview comes before its editor', async ({ page, url })
   assert.ok((await top('#render-canvas')) < 667, 'the preview starts on the first screen');
   // nothing is wider than the screen
   assert.ok(await page.evaluate(() => document.documentElement.scrollWidth <= 375 + 1));
+  // the Normal figure leaves its four values to the readout (they would overlap)
+  await page.goto(`${url}#normal`);
+  await until('the probes', async () => (await page.locator('#normal-svg circle.probe').count()) === 4);
+  assert.equal(await page.locator('#normal-svg').evaluate((e) => e.textContent.includes('d(p+εx) =')), false);
+  assert.match(await page.locator('#nv-left').innerText(), /\d/);
 });
 
 test('3D: leaving the page with unsaved edits asks first', async ({ page, url }) => {

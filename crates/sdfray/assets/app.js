@@ -735,10 +735,12 @@ function normalPanel() {
       [P.below, C.py, 'below', 'd(p−εy)', [sx * 10, 16], side],
       [P.above, C.py, 'above', 'd(p+εy)', [sx * 10, -8], side],
     ];
+    // (on a narrow figure the four values would overlap: the readout beside lists them)
+    const labelled = plane.w >= 480;
     for (const [s, col, which, name, at, anchor] of probes) {
       const c = plane.px(s.p);
       el('circle', { class: `probe ${which}`, cx: c[0], cy: c[1], r: 5, fill: col, stroke: '#fff', 'stroke-width': 1.5 }, g);
-      label(g, [c[0] + at[0], c[1] + at[1]], `${name} = ${sgn(s.d, 3)}`, col, anchor, 11.5);
+      if (labelled) label(g, [c[0] + at[0], c[1] + at[1]], `${name} = ${sgn(s.d, 3)}`, col, anchor, 11.5);
     }
     el('circle', { class: 'handle point', 'data-drag': 'point', id: 'normal-point-handle', cx: p[0], cy: p[1], r: 7, fill: '#000', stroke: '#fff', 'stroke-width': 1.8 }, hg);
     readout(P);
