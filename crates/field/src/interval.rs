@@ -271,7 +271,8 @@ impl<'t> IntervalEval<'t> {
     /// - is at least the tape everywhere (only operands of `min`s are dropped);
     /// - keeps the tape's Lipschitz bound (it is a `min` of the tape's own members,
     ///   each of which the bound holds for on its own, as the field's bound is
-    ///   built: a union's is the largest of its members').
+    ///   built: a union takes its flattest part's bound and multiplies each steeper
+    ///   part down to it, and the tape holds those products).
     ///
     /// A member is never dropped beside one whose bound is the whole line (which
     /// may be NaN, where the `min` would have given the dropped member).

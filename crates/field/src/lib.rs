@@ -76,3 +76,8 @@ pub use prim2::*;
 pub use prim3::*;
 pub use sdf::{Axes, CombineOp, Dim, Exactness, FLAT_UNION, MAX_DEPTH, MAX_LIPSCHITZ, MAX_NODES, Sdf};
 pub use tape::{Choice, INPUT_REGS, Instr, OpCode, SsaOp, Tape};
+
+/// The README's Rust code, compiled and run as doctests (so it cannot go stale).
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeDoctests;

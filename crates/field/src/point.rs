@@ -36,8 +36,14 @@ impl<'t> PointEval<'t> {
         self.regs[self.tape.outputs()[0] as usize]
     }
 
-    /// Every output at `p`, written to `out` (which must have one slot per output).
+    /// Every output at `p`, written to `out` (one slot per output; more are left
+    /// alone).
+    ///
+    /// # Panics
+    /// If `out` has fewer slots than the tape has outputs (as
+    /// [`BatchEval::eval_all`](crate::BatchEval::eval_all) does).
     pub fn eval_all(&mut self, p: Vec3, out: &mut [f32]) {
+        assert!(out.len() >= self.tape.outputs().len(), "one output slot per tape output");
         self.run(p);
         for (o, &r) in out.iter_mut().zip(self.tape.outputs()) {
             *o = self.regs[r as usize];

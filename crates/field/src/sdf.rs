@@ -425,7 +425,10 @@ impl Sdf {
 
     // ---- combination -----------------------------------------------------------------
 
-    /// Union, `min(a, b)`: the nearer surface decides.
+    /// Union, `min(a, b)`: the nearer surface decides. (A part steeper than the
+    /// other, by Lipschitz bound, is multiplied down to the flatter one's bound
+    /// first: the same surface and sign, and steps near the flatter part are not
+    /// divided by the steeper bound; see [`Sdf::lipschitz`] and [`Sdf::steepest`].)
     pub fn union(&self, other: &Sdf) -> Sdf {
         Sdf::union_all([self.clone(), other.clone()])
     }

@@ -1748,3 +1748,12 @@ fn a_union_built_one_shape_at_a_time_stays_linear_and_shallow() {
         assert_eq!(pa.eval(p).to_bits(), pb.eval(p).to_bits(), "at {p}");
     }
 }
+
+#[test]
+#[should_panic(expected = "one output slot per tape output")]
+fn point_eval_all_refuses_a_buffer_shorter_than_the_outputs() {
+    // as the batch evaluator does: a short buffer is a caller's bug, not a truncation
+    let mats = sphere(1.0).material(1).union(&sphere(0.5).material(2)).compile_materials().unwrap();
+    let mut out = vec![0.0; mats.tape.outputs().len() - 1];
+    PointEval::new(&mats.tape).eval_all(Vec3::ZERO, &mut out);
+}

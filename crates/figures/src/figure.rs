@@ -106,7 +106,9 @@ pub struct FigureOptions {
     pub view: Option<Rect>,
     /// Image size in pixels.
     pub size: Option<(u32, u32)>,
-    /// The rays' origin.
+    /// The rays' origin. The default is the article figure's (for `stepping`,
+    /// (−1.4, −0.47)), not fitted to a custom scene: a ray that starts inside a
+    /// surface is a hit at its start, with no rings to draw.
     pub origin: Option<Vec2>,
     /// The ray direction (the centre of a fan).
     pub dir: Option<Vec2>,

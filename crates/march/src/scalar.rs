@@ -12,11 +12,26 @@ use glam::{Vec2, Vec3};
 use std::ops::{Add, Mul};
 
 /// A point type a ray can move through (`Vec2` for figures, `Vec3` for scenes).
-pub trait Point: Copy + Add<Output = Self> + Mul<f32, Output = Self> {}
-impl Point for Vec2 {}
-impl Point for Vec3 {}
+pub trait Point: Copy + Add<Output = Self> + Mul<f32, Output = Self> {
+    /// The squared length, as a vector.
+    fn length_squared(self) -> f32;
+}
+impl Point for Vec2 {
+    fn length_squared(self) -> f32 {
+        Vec2::length_squared(self)
+    }
+}
+impl Point for Vec3 {
+    fn length_squared(self) -> f32 {
+        Vec3::length_squared(self)
+    }
+}
 
 /// A ray: origin, unit direction, and the segment `[t_min, t_max]` to search.
+///
+/// The direction must have length 1: a march's steps are distances along it, so a
+/// longer one would step past surfaces. [`Ray::new`] normalizes it; a ray built
+/// field by field is the caller's to keep unit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray<P> {
     /// Origin.
@@ -30,8 +45,12 @@ pub struct Ray<P> {
 }
 
 impl<P: Point> Ray<P> {
-    /// A ray searched from 0 to the settings' max distance.
+    /// A ray searched from 0 to the settings' max distance, its direction
+    /// normalized (one of length 1 already, to a few ulps, is kept bit for bit;
+    /// a zero or non-finite one is kept as given, and marches nowhere).
     pub fn new(origin: P, dir: P) -> Self {
+        let l2 = dir.length_squared();
+        let dir = if (l2 - 1.0).abs() > 1e-6 && l2 > 0.0 && l2.is_finite() { dir * (1.0 / l2.sqrt()) } else { dir };
         Ray { origin, dir, t_min: 0.0, t_max: f32::INFINITY }
     }
 
@@ -43,7 +62,11 @@ impl<P: Point> Ray<P> {
 }
 
 /// March one ray through `field` (whose Lipschitz bound is `lipschitz`), giving
-/// every sample to `rec`. Always terminates within `settings.max_steps` samples.
+/// every sample to `rec`. Always terminates within `settings.max_steps` samples
+/// (at most [`crate::MAX_STEPS_LIMIT`]), whatever the settings; it does not
+/// validate them otherwise: call [`MarchSettings::validate`] first to reject a
+/// NaN epsilon or a relaxation outside [1, 2). A ray that starts inside a surface
+/// (d < ε at its first sample) is a hit at its start.
 pub fn march<P: Point>(
     field: &mut impl FnMut(P) -> f32,
     lipschitz: f32,
@@ -72,5 +95,33 @@ pub fn march<P: Point>(
                 return st.finish(outcome, d);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_ray_made_with_a_long_direction_still_hits_the_near_side() {
+        // the unit sphere seen from z = -4: the hit is at t = 3 whatever the length
+        // of the direction given (a three-unit one stepped through the sphere)
+        let mut sphere = |p: Vec3| p.length() - 1.0;
+        for dir in [Vec3::Z, Vec3::Z * 3.0, Vec3::Z * 0.25] {
+            let ray = Ray::new(Vec3::new(0.0, 0.0, -4.0), dir);
+            assert_eq!(ray.dir, Vec3::Z);
+            let t = march(&mut sphere, 1.0, &ray, &MarchSettings::default(), &mut ());
+            assert_eq!(t.outcome, crate::Outcome::Hit);
+            assert!((t.t - 3.0).abs() < 1e-3, "{dir}: t = {}", t.t);
+        }
+        // a unit direction is kept bit for bit
+        let d = Vec3::new(0.3, -0.4, 0.1).normalize();
+        assert_eq!(Ray::new(Vec3::ZERO, d).dir, d);
+        // a zero direction is kept, and the march still ends (t grows, the point
+        // does not move, so it runs out of range)
+        let ray = Ray::new(Vec3::new(0.0, 0.0, -4.0), Vec3::ZERO);
+        assert_eq!(ray.dir, Vec3::ZERO);
+        let t = march(&mut sphere, 1.0, &ray, &MarchSettings::default(), &mut ());
+        assert_eq!(t.outcome, crate::Outcome::MissMaxDistance);
     }
 }

@@ -82,7 +82,8 @@ pub struct Frame {
     pub mode: Mode,
     /// Linear radiance for [`Mode::Shaded`]; display colour for the other modes.
     pub color: Vec<Vec3>,
-    /// t of the pixel-centre ray (+∞ on a miss).
+    /// t of the pixel-centre ray (+∞ on a miss); empty unless the render asked
+    /// for AOVs (`RenderOptions::aovs`), as are the three below.
     pub depth: Vec<f32>,
     /// World-space normal at the centre ray's hit (0 on a miss).
     pub normal: Vec<Vec3>,

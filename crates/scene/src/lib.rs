@@ -5,7 +5,9 @@
 //! and returns a scene, a shape or a 2D figure. Every diagnostic is a
 //! [`SceneError`] that prints as `file:line:col: message` with the offending line
 //! and a caret; scripts run sandboxed under [`Limits`], and `import` reaches only
-//! `.rhai` files in the scene's folder.
+//! `.rhai` files in the scene's folder. The `memory` limit needs a probe of the
+//! memory held ([`Options::memory`]; the `sdfray` binary's counting allocator is
+//! one): without one, only the size limits of single values bound memory.
 //!
 //! Rejected: a declarative format such as TOML or JSON (no loops, functions or
 //! variables for procedural scenes), and a language of our own (a parser, an
