@@ -54,6 +54,9 @@ pub struct Camera {
 
 impl Camera {
     /// A perspective camera at `eye` looking at `target`, y up, `fov_y` degrees.
+    /// For a view straight up or down, where y cannot be up, set `up` too:
+    /// `Camera { up: Vec3::Z, ..Camera::look_at(eye, target, fov_y) }`
+    /// ([`validate`](Self::validate) refuses an up parallel to the view).
     pub fn look_at(eye: Vec3, target: Vec3, fov_y: f32) -> Camera {
         Camera { eye, target, up: Vec3::Y, projection: Projection::Perspective { fov_y } }
     }
@@ -109,7 +112,8 @@ impl Camera {
             Projection::Perspective { fov_y } => (fov_y.to_radians() * 0.5).tan(),
             Projection::Orthographic { .. } => 1.0,
         };
-        CameraRays { forward, right, up, cam: *self, width, height, tan_half }
+        // (a zero side would divide by zero: it is taken as one pixel)
+        CameraRays { forward, right, up, cam: *self, width: width.max(1), height: height.max(1), tan_half }
     }
 }
 
@@ -161,5 +165,20 @@ mod tests {
         assert!(says(Camera { up: Vec3::splat(1e-7), ..base }).contains("non-zero"));
         assert!(says(Camera { up: Vec3::new(0.0, 1.0, -4.0), ..base }).contains("parallel"));
         assert!(says(Camera { eye: Vec3::splat(f32::NAN), ..base }).contains("finite"));
+    }
+
+    #[test]
+    fn a_zero_sized_image_still_gives_finite_rays_and_a_top_down_view_works_with_its_up() {
+        let base = Camera::look_at(Vec3::new(0.0, 1.0, -4.0), Vec3::ZERO, 45.0);
+        for (w, h) in [(0, 0), (0, 5), (5, 0)] {
+            let r = base.ray(0, 0, w, h, Vec2::splat(0.5));
+            assert!(r.dir.is_finite() && (r.dir.length() - 1.0).abs() < 1e-5, "{w}x{h}: {}", r.dir);
+        }
+        // straight down: y cannot be up, so the doc's `up` makes it valid
+        let down = Camera::look_at(Vec3::new(0.0, 5.0, 0.0), Vec3::ZERO, 45.0);
+        assert!(down.validate().unwrap_err().contains("parallel"));
+        let down = Camera { up: Vec3::Z, ..down };
+        assert!(down.validate().is_ok());
+        assert!((down.ray(8, 8, 17, 17, Vec2::splat(0.5)).dir - Vec3::NEG_Y).length() < 1e-5);
     }
 }
