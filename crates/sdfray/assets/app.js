@@ -674,10 +674,15 @@ const SHAPES = {
 function normalPanel() {
   const S = { shape: 'unit-circle', eps: 0.12, point: SHAPES['unit-circle'].point, probe: null };
   const plane = new Plane($('normal-svg'), SHAPES[S.shape].view, () => SHAPES[S.shape].scene, $('normal-cursor'), $('normal-legend'));
+  // `want`: the point asked for (a drag's, a shape's default); once answered it
+  // becomes the snapped point, unless a newer one was asked for meanwhile (a new
+  // ε must not send the old shape's point while the new shape's is in flight)
   let want = S.point;
   const request = latest(async () => {
-    const r = await api('/api/probe', { scene: SHAPES[S.shape].scene, point: want, eps: S.eps, snap: true });
+    const asked = want;
+    const r = await api('/api/probe', { scene: SHAPES[S.shape].scene, point: asked, eps: S.eps, snap: true });
     S.probe = r; S.point = r.point;
+    if (want === asked) want = r.point;
     draw();
   });
 
@@ -758,7 +763,7 @@ function normalPanel() {
 
   plane.onDrag = (d, p) => { want = p; request(); };
   const outs = () => { $('normal-eps-out').textContent = pretty(S.eps); $('normal-eps').setAttribute('aria-valuetext', `ε = ${pretty(S.eps)}`); };
-  $('normal-eps').addEventListener('input', (e) => { S.eps = +(10 ** e.target.value).toPrecision(2); outs(); want = S.point; request(); });
+  $('normal-eps').addEventListener('input', (e) => { S.eps = +(10 ** e.target.value).toPrecision(2); outs(); request(); });
   $('normal-shape').addEventListener('change', (e) => {
     S.shape = e.target.value; plane.world = SHAPES[S.shape].view; want = SHAPES[S.shape].point;
     plane.layout(); plane.refreshField(); request();
@@ -773,7 +778,7 @@ function normalPanel() {
   });
   outs();
   return {
-    show() { plane.layout(); plane.refreshField(); want = S.point; request(); },
+    show() { plane.layout(); plane.refreshField(); request(); },
     resize() { plane.layout(); plane.refreshField(); draw(); },
   };
 }
