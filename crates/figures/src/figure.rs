@@ -545,7 +545,7 @@ fn normal(r: &Resolved) -> Result<String, FigureError> {
     };
     // where the gradient vanishes (a circle's centre) no direction is nearer the
     // surface than another: no normal is drawn, and the heading says so
-    let defined = pr.gradient.length() > 1e-6;
+    let defined = pr.defined_normal().is_some();
     // the tangent, dashed
     let tan = Vec2::new(pr.normal.y, -pr.normal.x);
     if defined {

@@ -39,8 +39,17 @@ pub struct Probe {
     pub above: ProbeSample,
     /// The central-difference gradient `((r − l) / 2ε, (a − b) / 2ε)`.
     pub gradient: Vec2,
-    /// The normalized gradient: the surface normal (+y if the gradient vanishes).
+    /// The normalized gradient: the surface normal (+y if the gradient vanishes:
+    /// see [`Probe::defined_normal`]).
     pub normal: Vec2,
+}
+
+impl Probe {
+    /// The normal, or `None` where the gradient vanishes (a circle's centre: no
+    /// direction is nearer the surface than another, so there is no normal).
+    pub fn defined_normal(&self) -> Option<Vec2> {
+        (self.gradient.length() > 1e-6).then_some(self.normal)
+    }
 }
 
 /// Probe `field` around `p` with offset `eps`.

@@ -62,22 +62,22 @@ thread_local! {
     static CACHE: RefCell<Cache> = RefCell::new(Cache::default());
 }
 
+/// One step of the fast hash below (Fx's rotate, xor and multiply).
+fn mix(h: u64, w: u64) -> u64 {
+    (h.rotate_left(5) ^ w).wrapping_mul(0x517c_c1b7_2722_0a95)
+}
+
 /// A fast hash of the parent's address and the choices (eight choices a word).
 fn key(parent: *const Tape, choices: &[Choice]) -> u64 {
-    const K: u64 = 0x517c_c1b7_2722_0a95;
-    let mut h = (parent as usize as u64).wrapping_mul(K);
-    for chunk in choices.chunks(8) {
-        let word = chunk.iter().fold(0u64, |w, c| (w << 8) | *c as u64);
-        h = (h.rotate_left(5) ^ word).wrapping_mul(K);
-    }
+    let h = choices
+        .chunks(8)
+        .fold(mix(0, parent as usize as u64), |h, chunk| mix(h, chunk.iter().fold(0u64, |w, c| (w << 8) | *c as u64)));
     h ^ choices.len() as u64
 }
 
 /// A fast hash of a tape's operands, immediates and outputs (equal ops hash
 /// equal; the op codes are left to the comparison).
 fn ops_key(tape: &Tape) -> u64 {
-    const K: u64 = 0x517c_c1b7_2722_0a95;
-    let mix = |h: u64, w: u64| (h.rotate_left(5) ^ w).wrapping_mul(K);
     let h = tape.ssa().iter().fold(0u64, |h, op| {
         let h = mix(h, op.imm as u64);
         mix(h, (op.a as u64) << 32 | op.b as u64 ^ (op.c as u64) << 16)

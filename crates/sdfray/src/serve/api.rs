@@ -209,22 +209,22 @@ fn too_large_for_f32(v: &serde_json::Value, path: &mut String) -> Option<(String
     use serde_json::Value;
     match v {
         Value::Number(n) => n.as_f64().filter(|x| x.abs() > f32::MAX as f64).map(|_| (path.clone(), n.clone())),
-        Value::Array(items) => items.iter().enumerate().find_map(|(i, item)| {
-            let len = path.len();
-            path.push_str(&format!("[{i}]"));
-            let found = too_large_for_f32(item, path);
-            path.truncate(len);
-            found
-        }),
+        Value::Array(items) => items.iter().enumerate().find_map(|(i, item)| within(path, &format!("[{i}]"), item)),
         Value::Object(fields) => fields.iter().find_map(|(k, item)| {
-            let len = path.len();
-            path.push_str(&if len == 0 { k.clone() } else { format!(".{k}") });
-            let found = too_large_for_f32(item, path);
-            path.truncate(len);
-            found
+            let step = if path.is_empty() { k.clone() } else { format!(".{k}") };
+            within(path, &step, item)
         }),
         _ => None,
     }
+}
+
+/// [`too_large_for_f32`] of `item`, at `path` followed by `step`.
+fn within(path: &mut String, step: &str, item: &serde_json::Value) -> Option<(String, serde_json::Number)> {
+    let len = path.len();
+    path.push_str(step);
+    let found = too_large_for_f32(item, path);
+    path.truncate(len);
+    found
 }
 
 /// A JSON response with `Cache-Control: no-store`.

@@ -417,8 +417,7 @@ pub fn probe_at(f: &PlaneField, req: &ProbeRequest) -> Result<ProbeResponse, Api
     let reference = probe(&f.field, p, 1e-4).map_err(bad)?;
     let s = |s: sdfray_figures::ProbeSample| ProbeSampleOut { p: arr(s.point), d: s.value };
     // (a vanishing gradient has no direction: no normal, rather than a made-up one)
-    let normal = |p: &sdfray_figures::Probe| (p.gradient.length() > 1e-6).then_some(p.normal);
-    let (n, rn) = (normal(&pr), normal(&reference));
+    let (n, rn) = (pr.defined_normal(), reference.defined_normal());
     Ok(ProbeResponse {
         point: arr(pr.point),
         value: pr.value,
