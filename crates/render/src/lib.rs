@@ -44,7 +44,7 @@ pub use camera::{Camera, CameraRays, Projection};
 pub use encode::{
     Aov, PngCompression, aov_exr, beauty_exr, decode_png, display_rgb8, encode_exr, encode_png, encode_png_with,
 };
-pub use error::RenderError;
+pub use error::{Part, RenderError};
 pub use frame::{Frame, Mode, Stats};
 pub use light::{Light, LightKind, Shadows};
 pub use material::{Material, Pattern};

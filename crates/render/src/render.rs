@@ -12,7 +12,7 @@
 //! culled cells and fill a packet's lanes; a row's or a pixel's would not).
 
 use crate::color;
-use crate::error::RenderError;
+use crate::error::{Part, RenderError};
 use crate::frame::{Frame, Mode, Stats};
 use crate::scene::Compiled;
 use crate::shade::{self, Shader};
@@ -106,10 +106,10 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
     // (the fields of `Compiled` are public: what was valid at compile may not be now)
     c.scene.validate()?;
     if c.mats.len() != c.materials.tags.len() || !(c.lipschitz.is_finite() && c.lipschitz > 0.0) {
-        return Err(RenderError::Invalid("the compiled scene's tapes do not match: compile it again".into()));
+        return Err(RenderError::invalid(Part::Compiled, "the compiled scene's tapes do not match: compile it again"));
     }
     if !(1..=256).contains(&o.tile) {
-        return Err(RenderError::Invalid(format!("tile size must be 1 to 256, got {}", o.tile)));
+        return Err(RenderError::invalid(Part::Options, format!("tile size must be 1 to 256, got {}", o.tile)));
     }
     let start = Instant::now();
     let spp = if o.mode == Mode::Shaded { c.scene.settings.spp } else { 1 };
@@ -448,16 +448,25 @@ mod tests {
         assert!(render(&good, &o, &|_, _| {}).is_ok());
         let mut c = good.clone();
         c.scene.settings.spp = 0;
-        assert!(matches!(render(&c, &o, &|_, _| {}), Err(RenderError::Invalid(m)) if m.contains("samples per pixel")));
+        assert!(
+            matches!(render(&c, &o, &|_, _| {}), Err(RenderError::Invalid { part: Part::Settings, reason }) if reason.contains("samples per pixel"))
+        );
+        let part = |c: &Compiled, o: &RenderOptions| match render(c, o, &|_, _| {}) {
+            Err(RenderError::Invalid { part, .. }) => Some(part),
+            _ => None,
+        };
         let mut c = good.clone();
         c.scene.settings.march.max_steps = 5_000_000;
-        assert!(render(&c, &o, &|_, _| {}).is_err());
+        assert_eq!(part(&c, &o), Some(Part::Settings));
         let mut c = good.clone();
         c.lipschitz = f32::NAN;
-        assert!(render(&c, &o, &|_, _| {}).is_err());
-        let mut c = good;
+        assert_eq!(part(&c, &o), Some(Part::Compiled));
+        let mut c = good.clone();
         c.mats.clear();
-        assert!(render(&c, &o, &|_, _| {}).is_err());
+        assert_eq!(part(&c, &o), Some(Part::Compiled));
+        let mut bad = o.clone();
+        bad.tile = 0;
+        assert_eq!(part(&good, &bad), Some(Part::Options));
         // and a sample count of 0 is the centre, as 1 is
         assert_eq!(sample_offset(3, 4, 0, 0), Vec2::splat(0.5));
     }

@@ -5,7 +5,7 @@
 //! frame, and the explorer renders one compiled scene many times).
 
 use crate::camera::Camera;
-use crate::error::RenderError;
+use crate::error::{Part, RenderError};
 use crate::light::Light;
 use crate::material::Material;
 use crate::settings::RenderSettings;
@@ -73,8 +73,9 @@ impl Scene {
     pub fn compile(&self) -> Result<Compiled, RenderError> {
         self.field.check()?;
         if self.field.dim() != Dim::D3 {
-            return Err(RenderError::Invalid(
-                "a 2D field cannot be rendered in 3D: use `sdfray figure`, or extrude or revolve it".into(),
+            return Err(RenderError::invalid(
+                Part::Field,
+                "a 2D field cannot be rendered in 3D: use `sdfray figure`, or extrude or revolve it",
             ));
         }
         self.validate()?;
@@ -87,16 +88,17 @@ impl Scene {
     /// Check the camera, settings, lights and materials (what [`Scene::compile`]
     /// checks besides the field).
     pub fn validate(&self) -> Result<(), RenderError> {
-        self.camera.validate().map_err(RenderError::Invalid)?;
-        self.settings.validate().map_err(RenderError::Invalid)?;
-        for l in &self.lights {
-            l.validate().map_err(RenderError::Invalid)?;
+        self.camera.validate().map_err(|e| RenderError::invalid(Part::Camera, e))?;
+        self.settings.validate().map_err(|e| RenderError::invalid(Part::Settings, e))?;
+        for (i, l) in self.lights.iter().enumerate() {
+            l.validate().map_err(|e| RenderError::invalid(Part::Light(i), e))?;
         }
         if self.lights.len() > 64 {
-            return Err(RenderError::Invalid(format!("at most 64 lights, got {}", self.lights.len())));
+            let n = self.lights.len();
+            return Err(RenderError::invalid(Part::Light(n), format!("at most 64 lights, got {n}")));
         }
-        for (_, m) in &self.materials {
-            m.validate().map_err(RenderError::Invalid)?;
+        for &(tag, ref m) in &self.materials {
+            m.validate().map_err(|e| RenderError::invalid(Part::Material(tag), e))?;
         }
         Ok(())
     }
@@ -118,4 +120,33 @@ pub struct Compiled {
     pub mats: Vec<Material>,
     /// The field's Lipschitz bound.
     pub lipschitz: f32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn part(s: &Scene) -> Option<Part> {
+        match s.compile() {
+            Err(RenderError::Invalid { part, .. }) => Some(part),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn an_invalid_scene_names_the_part_that_is_wrong() {
+        let good = Scene::new(sdfray_field::sphere(1.0));
+        assert!(good.compile().is_ok());
+        assert_eq!(part(&Scene::new(sdfray_field::circle(1.0))), Some(Part::Field));
+        let eye = good.camera.eye;
+        assert_eq!(part(&good.clone().with_camera(Camera::look_at(eye, eye, 40.0))), Some(Part::Camera));
+        let mut s = good.clone();
+        s.settings.exposure = -1.0;
+        assert_eq!(part(&s), Some(Part::Settings));
+        let lights = vec![Light::sun(Vec3::Y), Light::sun(Vec3::ZERO)];
+        assert_eq!(part(&good.clone().with_lights(lights)), Some(Part::Light(1)));
+        assert_eq!(part(&good.clone().with_lights(vec![Light::sun(Vec3::Y); 65])), Some(Part::Light(65)));
+        let m = Material { reflectivity: 2.0, ..Material::default() };
+        assert_eq!(part(&good.with_material(7, m)), Some(Part::Material(7)));
+    }
 }
