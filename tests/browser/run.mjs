@@ -530,10 +530,16 @@ try {
     const page = await context.newPage();
     const errors = [];
     page.on('pageerror', (e) => errors.push(e.message));
-    page.on('console', (m) => { if (m.type() === 'error' && !/409|Conflict/.test(m.text())) errors.push(m.text()); });
+    // (an answer the test asked for, 409 or 422, is logged by Chromium as a failed
+    // resource: that is not a script error)
+    page.on('console', (m) => {
+      if (m.type() === 'error' && !/409|Conflict|Failed to load resource/.test(m.text())) errors.push(m.text());
+    });
     const t0 = Date.now();
     try {
       await t.fn({ page, url, errors });
+      // every test, not only the first, ends without an uncaught error or a logged one
+      assert.deepEqual(errors, [], 'script errors on the page');
       passed++;
       console.log(`ok   ${t.name} (${Date.now() - t0} ms)`);
     } catch (e) {

@@ -438,7 +438,8 @@ fn run(name: &str, case: Case, seed: u64, points: usize) {
     let tape = sdf.compile().unwrap_or_else(|e| panic!("{name}: {e}"));
     let mut pe = PointEval::new(&tape);
     let mut rng = Rng::new(seed);
-    let tol = h + tol + 2e-5 * (1.0 + size);
+    // (the float tolerance only: the sampling's `h` enters the lower bound alone)
+    let tol = tol + 2e-5 * (1.0 + size);
     let spread = 0.5 * size;
 
     // a random point: uniform in the domain, or near a random sample
@@ -459,7 +460,6 @@ fn run(name: &str, case: Case, seed: u64, points: usize) {
         Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
     };
 
-    let mut worst = 0.0f64;
     for _ in 0..points {
         let pf = point(&mut rng);
         let d = sdf.eval_reference(pf) as f64;
@@ -481,17 +481,16 @@ fn run(name: &str, case: Case, seed: u64, points: usize) {
         if exact_here {
             // and, for exact fields, not below it (which is at least t − h)
             assert!(d.abs() >= t - h - tol, "{name}: |f| = {} below the distance {t} at {pf} (tol {tol})", d.abs());
-            worst = worst.max((d.abs() - t).abs());
         }
         match ins {
-            Some(ins) if t > 2.0 * tol => {
+            // (clear of the surface: the true distance, at least t − h, is over the float tolerance)
+            Some(ins) if t > h + 2.0 * tol => {
                 assert_eq!(d < 0.0, ins, "{name}: sign of {d} at {pf} (inside: {ins}, distance {t})")
             }
             None => assert!(d >= 0.0, "{name}: unsigned field negative ({d}) at {pf}"),
             _ => {}
         }
     }
-    assert!(worst <= h + tol, "{name}: worst error {worst}");
 
     // |f(p) − f(q)| ≤ L·|p − q|
     let l = sdf.lipschitz() as f64;

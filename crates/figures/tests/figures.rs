@@ -297,7 +297,9 @@ fn every_figure_takes_any_2d_scene_and_size() {
     }
     // the view can be set too
     let o = FigureOptions { view: Some(Rect::new(Vec2::splat(-1.0), Vec2::splat(1.0))), ..Default::default() };
-    svg_of(FigureKind::Field, &o);
+    let zoomed = svg_of(FigureKind::Field, &o);
+    common(&Document::parse(&zoomed).unwrap(), FigureKind::Field);
+    assert_ne!(zoomed, svg_of(FigureKind::Field, &FigureOptions::default()), "the view changes the picture");
 }
 
 #[test]

@@ -45,7 +45,7 @@ fn difference(a: &Pixmap, b: &Pixmap) -> (f64, f64) {
 
 #[test]
 fn figures_match_their_reference_images() {
-    let bless = std::env::var_os("SDFRAY_BLESS").is_some_and(|v| v == "1");
+    let bless = bless();
     let mut failures = Vec::new();
     for kind in FigureKind::ALL {
         let svg = render(kind, &FigureOptions::default()).unwrap();
@@ -84,4 +84,12 @@ fn figures_match_their_reference_images() {
         }
     }
     assert!(failures.is_empty(), "reference images differ:\n{}", failures.join("\n"));
+}
+
+/// `SDFRAY_BLESS=1` rewrites the reference files instead of checking them;
+/// under CI it is refused, so a CI run always compares.
+fn bless() -> bool {
+    let on = std::env::var_os("SDFRAY_BLESS").is_some_and(|v| v == "1");
+    assert!(!(on && std::env::var_os("CI").is_some()), "SDFRAY_BLESS=1 under CI: the references would not be checked");
+    on
 }

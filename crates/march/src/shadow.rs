@@ -327,19 +327,25 @@ mod tests {
         let mut eval = BatchEval::new(&tape);
         let rays = rays(700);
         let which: Vec<u32> = (0..rays.len() as u32).collect();
-        for penumbra in [Penumbra::Hard, Penumbra::Soft { k: 8.0 }] {
-            let s = ShadowSettings { penumbra, max_steps: 64, eps: 1e-3 };
+        // a field steeper than 1 (here, as if L = 4) steps by its distance ÷ L
+        for (penumbra, inv_l) in [
+            (Penumbra::Hard, 1.0),
+            (Penumbra::Soft { k: 8.0 }, 1.0),
+            (Penumbra::Hard, 0.25),
+            (Penumbra::Soft { k: 8.0 }, 0.25),
+        ] {
+            let s = ShadowSettings { penumbra, max_steps: 256, eps: 1e-3 };
             let mut state = vec![ShadowState::START; rays.len()];
-            march_shadows(&mut eval, &rays, &mut state, &which, Pause::END, 1.0, &s);
+            march_shadows(&mut eval, &rays, &mut state, &which, Pause::END, inv_l, &s);
             let mut pe = sdfray_field::PointEval::new(&tape);
             let mut dark = 0;
             for (r, st) in rays.iter().zip(&state) {
-                let want = reference(&mut |p| pe.eval(p), r, &s);
-                assert_eq!(*st, want, "{penumbra:?} ray {r:?}");
+                let want = reference(&mut |p| pe.eval(p) * inv_l, r, &s);
+                assert_eq!(*st, want, "{penumbra:?} 1/L {inv_l} ray {r:?}");
                 dark += (st.res < 0.5) as u32;
             }
             // the sphere shadows some of the floor, not all of it
-            assert!(dark > 0 && dark < rays.len() as u32, "{penumbra:?}: {dark} dark");
+            assert!(dark > 0 && dark < rays.len() as u32, "{penumbra:?} 1/L {inv_l}: {dark} dark");
         }
     }
 

@@ -28,8 +28,12 @@ fn reference_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests").join("reference").join(format!("{name}.png"))
 }
 
+/// `SDFRAY_BLESS=1` rewrites the reference files instead of checking them;
+/// under CI it is refused, so a CI run always compares.
 fn bless() -> bool {
-    std::env::var_os("SDFRAY_BLESS").is_some_and(|v| !v.is_empty() && v != "0")
+    let on = std::env::var_os("SDFRAY_BLESS").is_some_and(|v| v == "1");
+    assert!(!(on && std::env::var_os("CI").is_some()), "SDFRAY_BLESS=1 under CI: the references would not be checked");
+    on
 }
 
 /// Render a standard scene at 1 spp: the frame and its display RGB8 bytes.

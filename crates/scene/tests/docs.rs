@@ -12,7 +12,7 @@ fn reference() -> std::path::PathBuf {
 fn the_reference_matches_the_bindings() {
     let want = sdfray_scene::docs::markdown();
     let path = reference();
-    if std::env::var_os("SDFRAY_BLESS").is_some() {
+    if bless() {
         std::fs::write(&path, &want).unwrap();
     }
     let have = std::fs::read_to_string(&path).unwrap_or_default();
@@ -92,4 +92,12 @@ fn every_primitive_of_the_field_library_is_bound() {
         }
     }
     assert!(missing.is_empty(), "primitives without a binding (add a line to crates/scene/src/prims.rs): {missing:?}");
+}
+
+/// `SDFRAY_BLESS=1` rewrites the reference files instead of checking them;
+/// under CI it is refused, so a CI run always compares.
+fn bless() -> bool {
+    let on = std::env::var_os("SDFRAY_BLESS").is_some_and(|v| v == "1");
+    assert!(!(on && std::env::var_os("CI").is_some()), "SDFRAY_BLESS=1 under CI: the references would not be checked");
+    on
 }

@@ -520,8 +520,10 @@ fn mutated_scripts_never_panic() {
     ];
     let opts = Options { limits: Limits { operations: 200_000, ..Limits::default() }, ..Options::default() };
     let mut runs = 0;
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
+    // (in name order: the one seeded stream then replays the same mutations anywhere)
+    let mut paths: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    paths.sort();
+    for path in paths {
         if path.extension().is_none_or(|e| e != "rhai") {
             continue;
         }

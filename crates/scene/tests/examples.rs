@@ -51,8 +51,17 @@ fn every_example_loads_and_renders() {
         assert!(loaded.files.first().is_some_and(|f| f == &path), "{}: files start with the scene", path.display());
         match &loaded.content {
             sdfray_scene::Content::Scene(s) => {
-                let px = pixels(s, 24, 16);
-                assert!(px.iter().any(|&v| v > 0), "{}: a black image", path.display());
+                // the camera sees the scene (a tenth of the rays hit something), and
+                // the picture has shading in it, not one flat colour
+                let c = s.compile().unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                let frame = render(&c, &RenderOptions::new(24, 16), &|_, _| {}).unwrap();
+                let st = frame.stats;
+                assert!(st.hits * 10 >= st.rays, "{}: {} of {} rays hit", path.display(), st.hits, st.rays);
+                let px = display_rgb8(&frame, &c.scene.settings);
+                let mut colours: Vec<&[u8]> = px.chunks(3).collect();
+                colours.sort();
+                colours.dedup();
+                assert!(colours.len() >= 16, "{}: only {} colours", path.display(), colours.len());
             }
             sdfray_scene::Content::Figure(f) => {
                 figures += 1;

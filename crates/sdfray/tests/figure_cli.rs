@@ -207,7 +207,7 @@ fn bad_flags_are_one_line_errors() {
 #[test]
 fn docs_figures_regenerate_identically() {
     let docs = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/figures");
-    let bless = std::env::var_os("SDFRAY_BLESS").is_some_and(|v| v == "1");
+    let bless = bless();
     let dir = TempDir::new("docs");
     let mut stale = Vec::new();
     for (name, args) in DOCS {
@@ -292,4 +292,12 @@ fn a_figure_never_overwrites_its_scene_file() {
     assert_eq!(std::fs::read_to_string(&png).unwrap(), "keep");
     // and figures that would draw a million samples are refused up front
     fails(&["stepping", "--max-steps", "1000000"], &dir.join("big.svg"));
+}
+
+/// `SDFRAY_BLESS=1` rewrites the reference files instead of checking them;
+/// under CI it is refused, so a CI run always compares.
+fn bless() -> bool {
+    let on = std::env::var_os("SDFRAY_BLESS").is_some_and(|v| v == "1");
+    assert!(!(on && std::env::var_os("CI").is_some()), "SDFRAY_BLESS=1 under CI: the references would not be checked");
+    on
 }

@@ -848,8 +848,13 @@ fn bench_runs_every_scene_as_a_table_and_as_json() {
     // each effect adds field evaluations (normals, AO taps, shadow rays, reflection rays)
     let evals: Vec<f64> = effects.iter().map(|e| e.num("evals")).collect();
     assert!(evals.windows(2).all(|w| w[1] > w[0]), "evaluations {evals:?}");
-    let last = effects.last().unwrap().num("seconds") / effects[0].num("seconds");
-    assert!((last - r.num("showcase_shaded_over_primary")).abs() < 1e-2 * last, "{so}");
+    // the reported ratio divides the table's last frame by its first (not, say, the
+    // unpruned primary run): equal up to the printed rounding (seconds to 1e-6, the
+    // ratio to 1e-3)
+    let (first, last) = (effects[0].num("seconds"), effects.last().unwrap().num("seconds"));
+    let rounding = (last / first) * (0.5e-6 / first + 0.5e-6 / last) + 0.5e-3;
+    let ratio = r.num("showcase_shaded_over_primary");
+    assert!((last / first - ratio).abs() <= rounding * 1.01, "{} against {ratio} in {so}", last / first);
     assert!(std::fs::read_to_string(dir.join("p.svg")).unwrap().starts_with("<svg"), "the plot is not SVG");
     std::fs::remove_file(dir.join("p.svg")).unwrap();
     // only some scenes, and a bad scene name is an error
@@ -857,6 +862,35 @@ fn bench_runs_every_scene_as_a_table_and_as_json() {
     let Json::Arr(rows) = Json::parse(so.trim()) else { panic!() };
     assert_eq!(rows.len(), 2);
     fails(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", "nope"]);
+    // --prune off marches blobs-1000 from the camera: more steps, the same hits;
+    // --threads 1 gives the same counts (they do not depend on the threads)
+    let blobs = |extra: &[&str]| {
+        let mut args = vec!["bench", "--size", "16x16", "--repeat", "1", "--scenes", "blobs-1000", "--json"];
+        args.extend_from_slice(extra);
+        let Json::Arr(rows) = Json::parse(ok(&dir, &args).0.trim()) else { panic!("bench {extra:?}") };
+        let plain = rows[0].get("plain");
+        (plain.num("mean_steps"), plain.num("hits"))
+    };
+    let (on, off, one) = (blobs(&[]), blobs(&["--prune", "off"]), blobs(&["--threads", "1"]));
+    assert!(off.0 > on.0 && off.1 == on.1, "pruned {on:?}, unpruned {off:?}");
+    assert_eq!(one, on);
+    for n in ["0", "1001"] {
+        assert!(fails(&dir, &["bench", "--repeat", n]).contains("1..=1000"), "--repeat {n}");
+    }
+    // the primary-ray suite: its ratios are the rates it prints, divided
+    let (so, _) = ok(&dir, &["bench", "--primary", "--size", "32x32", "--repeat", "1", "--json"]);
+    let p = Json::parse(so.trim());
+    let rate = |k: &str| {
+        let v = p.num(k);
+        assert!(v.is_finite() && v > 0.0, "{k} in {so}");
+        v
+    };
+    let (all, one, scalar) =
+        (rate("packets_all_threads_mrays"), rate("packets_one_thread_mrays"), rate("scalar_one_thread_mrays"));
+    // (each rate is printed to 1e-3, each ratio to 1e-3)
+    let near = |got: f64, a: f64, b: f64| (got - a / b).abs() <= (a / b) * (0.6e-3 / a + 0.6e-3 / b) + 0.6e-3;
+    assert!(near(rate("batching_gain"), one, scalar), "{so}");
+    assert!(near(rate("thread_scaling"), all, one), "{so}");
     // the suites measure fixed scenes: flags they would ignore are errors
     for args in [["--cull", "--primary"], ["--cull", "--scenes=sphere"], ["--primary", "--scenes=twist"]] {
         let msg = fails(&dir, &["bench", "--size", "8x8", args[0], args[1]]);
@@ -920,4 +954,32 @@ fn a_scene_file_name_that_is_not_utf8_names_its_outputs_byte_for_byte() {
     names.sort();
     let want: [&[u8]; 3] = [b"n\xffu.v2.depth.exr", b"n\xffu.v2.png", b"n\xffu.v2.rhai"];
     assert_eq!(names, want.map(<[u8]>::to_vec));
+}
+
+/// The SIMD level is picked once per process, so the baseline runs in a second
+/// process with `SDFRAY_NO_SIMD=1`. Every multiversioned loop a shaded frame
+/// runs (the batch kernel, the packet and shadow marchers' lane updates, the
+/// lighting and specular kernels, the display encoding) must give the same
+/// bits at every level: the image and both AOVs are compared byte for byte.
+#[test]
+fn simd_and_baseline_renders_are_bit_identical() {
+    let dir = TempDir::new("simd");
+    for scene in ["showcase", "twist", "columns", "fractal"] {
+        let args = |out: &str| {
+            ["render", "--scene", scene, "--size", "48x32", "--aov", "depth,normal", "-o", out].map(String::from)
+        };
+        ok(&dir, &args(&format!("{scene}-simd.png")).each_ref().map(|s| s.as_str()));
+        let base = Command::new(BIN)
+            .args(args(&format!("{scene}-base.png")))
+            .current_dir(dir.path())
+            .env("SDFRAY_NO_SIMD", "1")
+            .output()
+            .unwrap();
+        assert!(base.status.success(), "{scene} without SIMD: {}", text(&base.stderr));
+        for ext in ["png", "depth.exr", "normal.exr"] {
+            let a = std::fs::read(dir.join(&format!("{scene}-simd.{ext}"))).unwrap();
+            let b = std::fs::read(dir.join(&format!("{scene}-base.{ext}"))).unwrap();
+            assert!(a == b, "{scene}: the {ext} differs between the SIMD and baseline code");
+        }
+    }
 }

@@ -154,6 +154,12 @@ fn probe_reports_distance_gradient_and_material() {
     assert!(text(&o.stderr).contains("is a 2D scene: give the point as X Y"));
     let o = run(&["probe", &example("sphere.rhai"), "0", "5"]);
     assert!(text(&o.stderr).contains("is a 3D scene: give the point as X Y Z"));
+    // a script limit applies to probe, and --limit raises it
+    let o = run(&["probe", &example("showcase.rhai"), "--limit", "operations=50", "0", "1", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("raise the limit with --limit operations=N"), "{}", text(&o.stderr));
+    let o = run(&["probe", &example("showcase.rhai"), "--limit", "operations=10000000", "0", "1", "0"]);
+    assert!(o.status.success() && text(&o.stdout).starts_with("distance  "), "{}", text(&o.stderr));
 }
 
 fn png_size(path: &Path) -> (u32, u32) {

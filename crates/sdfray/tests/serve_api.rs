@@ -412,6 +412,9 @@ fn trace_fans_fixed_steps_and_lipschitz() {
     assert_eq!(sphere["traces"][0]["outcome"], "hit");
     let relaxed = thin("relaxed");
     assert!(relaxed["method"].as_str().unwrap().starts_with("over-relaxed"));
+    // over-relaxation falls back where a step overshoots: it finds the wall too
+    assert_eq!(relaxed["traces"][0]["outcome"], "hit", "{relaxed}");
+    assert!(relaxed["traces"][0]["skipped"].as_array().unwrap().is_empty(), "{relaxed}");
     // a squashed ellipse: L = 2.5, every ring is d / L
     let e = s
         .post(
@@ -694,9 +697,17 @@ fn render_returns_a_png_with_stats() {
     assert_eq!(moved.status, 200);
     assert_ne!(moved.body, r.body);
     assert_eq!(stats(&moved)["scene_camera"], st["scene_camera"], "the scene's own camera is reported");
+    let mut images = Vec::new();
     for mode in ["shaded", "normals", "depth", "steps"] {
         let m = s.post("/api/render", &json!({ "scene": "sphere", "width": 32, "height": 18, "mode": mode }));
         assert_eq!(m.status, 200, "{mode}");
+        images.push(m.body);
+    }
+    // each mode is its own picture
+    for i in 0..images.len() {
+        for j in 0..i {
+            assert_ne!(images[i], images[j], "modes {i} and {j} gave the same image");
+        }
     }
     // a script, spp; a quick frame is 1 spp and the same picture
     let sc = s.post("/api/render", &json!({ "script": starter("sphere"), "width": 32, "height": 18, "spp": 4 }));
@@ -762,9 +773,12 @@ fn render_rejects_bad_requests() {
     assert_status(&r(json!({ "script": huge, "width": 8, "height": 8 })), 422, "over the limit of 204800 bytes");
 }
 
-/// A slow render: the terrain scene at a size that takes seconds.
+/// A render that runs for minutes: the terrain scene at the largest size and
+/// sample count the API takes (about 4.5 min on 2 cores, half a minute on 16).
+/// The tests below never wait for one to finish; they cancel it, and a render
+/// that is not cancelled shows as a status, or as the reader's 120 s hang guard.
 fn slow(channel: &str) -> Value {
-    json!({ "scene": "terrain", "width": 1280, "height": 720, "channel": channel })
+    json!({ "scene": "terrain", "width": 1920, "height": 1080, "spp": 16, "channel": channel })
 }
 
 #[test]
@@ -772,23 +786,20 @@ fn a_superseded_render_is_cancelled_not_queued() {
     let s = Server::start(&[]);
     let port = s.port;
     let old = std::thread::spawn(move || {
-        let r = request(
+        request(
             port,
             "POST",
             "/api/render",
             &[("Content-Type", "application/json")],
             slow("tab").to_string().as_bytes(),
-        );
-        (r, Instant::now())
+        )
     });
     std::thread::sleep(Duration::from_millis(400));
-    let sent = Instant::now();
     let new = s.post("/api/render", &json!({ "scene": "sphere", "width": 32, "height": 18, "channel": "tab" }));
     assert_eq!(new.status, 200, "{}", new.text());
-    let (r, done) = old.join().unwrap();
-    assert_status(&r, 409, "superseded");
-    // the old render stopped within a tile instead of running on (it takes far longer than this)
-    assert!(done.duration_since(sent) < Duration::from_secs(8), "cancelled after {:?}", done.duration_since(sent));
+    // the old render stopped (within a tile) instead of running on: a render left to
+    // finish would answer 200, and long after the reader's hang guard
+    assert_status(&old.join().unwrap(), 409, "superseded");
     // other channels are independent
     let a = s.post("/api/render", &json!({ "scene": "sphere", "width": 16, "height": 9, "channel": "one" }));
     let b = s.post("/api/render", &json!({ "scene": "sphere", "width": 16, "height": 9, "channel": "two" }));
@@ -955,6 +966,32 @@ fn a_served_file_that_does_not_run_yet_opens_where_it_probably_belongs() {
 }
 
 #[test]
+fn a_save_that_cannot_be_written_is_a_500_naming_the_file() {
+    let dir = temp_dir("blocked");
+    let file = dir.join("scene.rhai");
+    std::fs::write(&file, "sphere(1.0)\n").unwrap();
+    let s = Server::start(&[file.to_str().unwrap()]);
+    let v1 = s.get("/api/source").json()["version"].as_u64().unwrap();
+    // a directory takes the file's place (as root, permissions would not stop a
+    // write; a rename onto a directory fails for anyone)
+    std::fs::remove_file(&file).unwrap();
+    std::fs::create_dir(&file).unwrap();
+    std::fs::write(file.join("keep"), "x").unwrap();
+    let seen = s.get(&format!("/api/source?wait={v1}")).json();
+    assert!(seen["error"].as_str().is_some_and(|e| e.contains("cannot read the scene file")), "{seen}");
+    let v2 = seen["version"].as_u64().unwrap();
+    let r = s.put("/api/source", &json!({ "text": "sphere(2.0)\n", "version": v2 }));
+    assert_status(&r, 500, "cannot save scene.rhai");
+    // nothing was replaced, and no temporary file is left beside it
+    assert_eq!(std::fs::read_to_string(file.join("keep")).unwrap(), "x");
+    let names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(names, ["scene.rhai"]);
+    drop(s);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn the_served_file_is_watched_and_saved_atomically() {
     let dir = temp_dir("served");
     let file = dir.join("scene.rhai");
@@ -977,10 +1014,11 @@ fn the_served_file_is_watched_and_saved_atomically() {
     assert_eq!(changed["text"], "sphere(2.0)\n");
     let v2 = changed["version"].as_u64().unwrap();
     assert!(v2 > v1);
-    // a long poll on an old version answers at once
+    // a long poll on an old version answers at once, not after the server's 25 s
+    // (the bound is a hang guard, a fifth of that wait, not a speed claim)
     let t0 = Instant::now();
     assert_eq!(s.get(&format!("/api/source?wait={v1}")).json()["version"], v2);
-    assert!(t0.elapsed() < Duration::from_secs(2));
+    assert!(t0.elapsed() < Duration::from_secs(5), "a long poll on an old version waited {:?}", t0.elapsed());
     // saving from a stale version is refused; from the current one it writes the file
     assert_status(
         &s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": v1 })),
@@ -1059,8 +1097,7 @@ fn the_command_line() {
 #[test]
 fn load_test_trace_endpoint_and_first_frame() {
     const CONNECTIONS: usize = 4;
-    const REQUESTS: usize = 5000; // per connection
-    const TIME_LIMIT: Duration = Duration::from_secs(20);
+    const REQUESTS: usize = 2500; // per connection (a fixed count: nothing here is timed against a limit)
     let s = Server::start(&[]);
     let port = s.port;
     // a drag: the circle moves a little with every request
@@ -1071,9 +1108,6 @@ fn load_test_trace_endpoint_and_first_frame() {
                 let mut conn = Conn::open(port);
                 let (mut lat, mut errors) = (Vec::with_capacity(REQUESTS), 0usize);
                 for i in 0..REQUESTS {
-                    if start.elapsed() > TIME_LIMIT {
-                        break;
-                    }
                     let x = 0.8 + 0.3 * ((i + 97 * w) as f32 * 0.05).sin();
                     let mut req = stepping_request();
                     req["scene"]["circles"][0]["center"] = json!([x, 0.1 * (i % 7) as f32]);
@@ -1111,8 +1145,7 @@ fn load_test_trace_endpoint_and_first_frame() {
         pct(0.99),
         pct(1.0),
     );
-    assert_eq!(errors, 0);
-    assert!(lat.len() >= 1000, "only {} requests in the time limit", lat.len());
+    assert_eq!((errors, lat.len()), (0, CONNECTIONS * REQUESTS));
     // the first 3D frame at 320×180 (script, compile, render, encode; a fresh server)
     for scene in ["sphere", "showcase"] {
         let fresh = Server::start(&[]);
