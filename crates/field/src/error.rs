@@ -45,7 +45,9 @@ pub enum FieldError {
     #[error("polygon needs at least 3 vertices, got {0}")]
     TooFewVertices(usize),
     /// A shape nested deeper than the limit.
-    #[error("shape is nested deeper than {0} levels (use union_all for many shapes)")]
+    #[error(
+        "shape is nested deeper than {0} levels: a loop that applies an operation to its own result (s = s | part, s = s.translate(..)) nests one level a turn; join many parts with union_all, moving or dressing each before"
+    )]
     TooDeep(usize),
     /// A shape with more nodes than the limit, a shared part counted once per use.
     #[error("shape has more than {0} nodes (a part used in several places counts once per use)")]

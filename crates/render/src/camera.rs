@@ -53,12 +53,14 @@ pub struct Camera {
 }
 
 impl Camera {
-    /// A perspective camera at `eye` looking at `target`, y up, `fov_y` degrees.
-    /// For a view straight up or down, where y cannot be up, set `up` too:
-    /// `Camera { up: Vec3::Z, ..Camera::look_at(eye, target, fov_y) }`
+    /// A perspective camera at `eye` looking at `target`, `fov_y` degrees, y up;
+    /// for a view straight up or down, where y cannot be up, z is up (+z at the
+    /// top of the image). Another up is `Camera { up, ..Camera::look_at(..) }`
     /// ([`validate`](Self::validate) refuses an up parallel to the view).
     pub fn look_at(eye: Vec3, target: Vec3, fov_y: f32) -> Camera {
-        Camera { eye, target, up: Vec3::Y, projection: Projection::Perspective { fov_y } }
+        let vertical = (target - eye).normalize().cross(Vec3::Y).length() < 1e-6;
+        let up = if vertical { Vec3::Z } else { Vec3::Y };
+        Camera { eye, target, up, projection: Projection::Perspective { fov_y } }
     }
 
     /// Check that the camera defines a basis: eye ≠ target, up not parallel to the
@@ -168,17 +170,24 @@ mod tests {
     }
 
     #[test]
-    fn a_zero_sized_image_still_gives_finite_rays_and_a_top_down_view_works_with_its_up() {
+    fn a_zero_sized_image_still_gives_finite_rays_and_a_top_down_view_has_z_up() {
         let base = Camera::look_at(Vec3::new(0.0, 1.0, -4.0), Vec3::ZERO, 45.0);
         for (w, h) in [(0, 0), (0, 5), (5, 0)] {
             let r = base.ray(0, 0, w, h, Vec2::splat(0.5));
             assert!(r.dir.is_finite() && (r.dir.length() - 1.0).abs() < 1e-5, "{w}x{h}: {}", r.dir);
         }
-        // straight down: y cannot be up, so the doc's `up` makes it valid
+        // straight down or up: y cannot be up, so z is, with +z at the top of the image
+        for eye in [Vec3::new(0.0, 5.0, 0.0), Vec3::new(0.0, -5.0, 0.0)] {
+            let c = Camera::look_at(eye, Vec3::ZERO, 45.0);
+            assert_eq!(c.up, Vec3::Z);
+            assert!(c.validate().is_ok());
+            assert!((c.ray(8, 8, 17, 17, Vec2::splat(0.5)).dir + eye.normalize()).length() < 1e-5);
+            let top = c.ray(8, 0, 17, 17, Vec2::splat(0.5)).dir;
+            assert!(top.z > 0.1, "{eye}: the top row looks toward {top}");
+        }
+        // a view off the vertical keeps y up, and an up along the view is refused
+        assert_eq!(Camera::look_at(Vec3::new(0.0, 5.0, -0.01), Vec3::ZERO, 45.0).up, Vec3::Y);
         let down = Camera::look_at(Vec3::new(0.0, 5.0, 0.0), Vec3::ZERO, 45.0);
-        assert!(down.validate().unwrap_err().contains("parallel"));
-        let down = Camera { up: Vec3::Z, ..down };
-        assert!(down.validate().is_ok());
-        assert!((down.ray(8, 8, 17, 17, Vec2::splat(0.5)).dir - Vec3::NEG_Y).length() < 1e-5);
+        assert!(Camera { up: Vec3::Y, ..down }.validate().unwrap_err().contains("parallel"));
     }
 }

@@ -152,11 +152,14 @@ impl RenderSettings {
             return Err(format!("normal epsilon must be positive and finite, got {}", self.normal_epsilon));
         }
         if let Some(ao) = &self.ao {
-            if !((1..=16).contains(&ao.samples) && ao.distance.is_finite() && ao.distance > 0.0) {
-                return Err("ao: samples must be 1 to 16 and distance positive".into());
+            if !(1..=16).contains(&ao.samples) {
+                return Err(format!("ao: samples must be 1 to 16, got {}", ao.samples));
+            }
+            if !(ao.distance.is_finite() && ao.distance > 0.0) {
+                return Err(format!("ao: distance must be positive and finite, got {}", ao.distance));
             }
             if !(ao.strength.is_finite() && ao.strength >= 0.0) {
-                return Err("ao: strength must be non-negative".into());
+                return Err(format!("ao: strength must be non-negative, got {}", ao.strength));
             }
         }
         if self.reflections > 8 {
@@ -171,17 +174,17 @@ impl RenderSettings {
             }
         }
         if !(self.exposure.is_finite() && self.exposure > 0.0) {
-            return Err("exposure must be positive".into());
+            return Err(format!("exposure must be positive, got {}", self.exposure));
         }
         if !(self.ambient.is_finite() && self.ambient >= 0.0) {
-            return Err("ambient must be non-negative".into());
+            return Err(format!("ambient must be non-negative, got {}", self.ambient));
         }
         self.sky.validate().map_err(|(name, c)| format!("sky: {name} must be a non-negative colour, got {c}"))?;
         if self.spp == 0 || self.spp > MAX_SPP {
             return Err(format!("samples per pixel must be between 1 and {MAX_SPP}, got {}", self.spp));
         }
         if self.shadow_steps == 0 || self.shadow_steps > 10_000 {
-            return Err("shadow steps must be between 1 and 10000".into());
+            return Err(format!("shadow steps must be between 1 and 10000, got {}", self.shadow_steps));
         }
         Ok(())
     }

@@ -146,11 +146,14 @@ save with `sdfray render --watch my.rhai`.
 - **The last value** of the script is what it builds: a `scene(..)`, a bare 3D
   shape (rendered with the default camera, one sun and default settings), a 2D
   shape or a `figure(..)` (a 2D scene).
+- **The camera** defaults to `look_at(vec3(0.0, 2.0, -6.0), vec3(0.0, 1.0, 0.0), 40.0)`:
+  it looks along +z, so +y is up in the image and +x is to its **left** (the
+  world is right-handed). Looking straight up or down, +z is up in the image.
 - **Numbers**: integers are accepted wherever a number is expected
   (`sphere(1)`), and floats without a fraction wherever a whole number is
   (`menger(3.0)`).
 - **Vectors** are `vec3(x, y, z)` or `[x, y, z]` (and `vec2(x, y)` or `[x, y]` in
-  2D); colours are linear `rgb(r, g, b)` or `[r, g, b]`. Vectors support
+  2D: `circle(1.0).translate([1.0, 0.5])`); colours are linear `rgb(r, g, b)` or `[r, g, b]`. Vectors support
   `+ - * /` with vectors and numbers, unary `-`, `==`, and the fields `.x .y .z`;
   arrays do not (`+` on arrays joins them), so do arithmetic on `vec3`s.
 - **Operators** on shapes: `a | b` union, `a & b` intersection, `a - b`
@@ -160,7 +163,12 @@ save with `sdfray render --watch my.rhai`.
 - **Materials**: `shape.material(#{ color: rgb(0.9, 0.5, 0.3), specular: 0.5 })`
   registers a material for the scene; equal maps share one material, so a map in
   a variable can dress many shapes. Unions take the nearest child's material;
-  smooth blends mix them.
+  smooth blends mix them. A shape can also carry a numeric tag,
+  `.material(3)`, dressed once with `scene(..).material(3, #{ .. })`; maps take
+  the lowest free tags from 1, so a number a map already took is refused (use
+  another, or maps everywhere). Tag 0 is every untagged shape's: setting it
+  changes the default. A tag used without a material renders with the default,
+  and `check` and `render` warn about it.
 - **Loops, functions and variables** are ordinary Rhai: `for i in 0..10 { .. }`,
   `fn column(h) { capped_cylinder(h, 0.3) }`, `let r = 0.5;`. A function sees only
   its parameters and the script's constants, as `global::NAME` (`const R = 0.3;`
@@ -168,7 +176,10 @@ save with `sdfray render --watch my.rhai`.
 - **Imports**: `import "parts.rhai" as parts;` runs a file from the scene's folder
   (or a folder below it; nowhere else) and makes its functions available as
   `parts::column(2.0)`; top-level values are shared with `export const NAME = ..;`.
-  Editing an imported file re-renders under `--watch`.
+  A path is relative to the file that imports it, so `lib/kit.rhai` imports its
+  neighbour `lib/part.rhai` as `import "part" as p;`, whichever scene uses the
+  kit. A circle of imports is an error that names the circle. Editing an
+  imported file re-renders under `--watch`.
 - **Sandbox**: a script cannot read or write files, run commands or reach the
   network; `eval` is disabled.
 

@@ -147,6 +147,68 @@ fn after_last_token(text: &str, pos: Position) -> Position {
         .unwrap_or(pos)
 }
 
+/// Where the innermost `open` bracket (`(`, `[` or `{`) still open at the end of
+/// `text` stands, as (line, column) from 1; strings, characters and comments are
+/// skipped. A missing closer is found at the end of the file, where the caret
+/// helps nobody: the opener is where the fix goes.
+fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
+    let mut stack: Vec<(char, usize, usize)> = Vec::new();
+    let (mut line, mut col) = (1usize, 0usize);
+    let mut chars = text.chars().peekable();
+    // the character, with the position advanced past it
+    let mut next = |chars: &mut std::iter::Peekable<std::str::Chars>| {
+        let c = chars.next()?;
+        if c == '\n' {
+            (line, col) = (line + 1, 0);
+        } else {
+            col += 1;
+        }
+        Some((c, line, col))
+    };
+    while let Some((c, l, k)) = next(&mut chars) {
+        match c {
+            // a string or character: up to its unescaped end
+            '"' | '`' | '\'' => {
+                while let Some((d, _, _)) = next(&mut chars) {
+                    if d == '\\' {
+                        next(&mut chars);
+                    } else if d == c {
+                        break;
+                    }
+                }
+            }
+            '/' if chars.peek() == Some(&'/') => {
+                while chars.peek().is_some_and(|&d| d != '\n') {
+                    next(&mut chars);
+                }
+            }
+            '/' if chars.peek() == Some(&'*') => {
+                next(&mut chars);
+                let mut prev = ' ';
+                while let Some((d, _, _)) = next(&mut chars) {
+                    if prev == '*' && d == '/' {
+                        break;
+                    }
+                    prev = d;
+                }
+            }
+            '(' | '[' | '{' => stack.push((c, l, k)),
+            ')' | ']' | '}' => {
+                let want = match c {
+                    ')' => '(',
+                    ']' => '[',
+                    _ => '{',
+                };
+                if stack.last().is_some_and(|t| t.0 == want) {
+                    stack.pop();
+                }
+            }
+            _ => {}
+        }
+    }
+    stack.iter().rev().find(|t| t.0 == open).map(|t| (t.1, t.2))
+}
+
 /// Edit distance with adjacent transpositions (`fgo` is one edit from `fog`).
 fn distance(a: &str, b: &str) -> usize {
     let a: Vec<char> = a.chars().collect();
@@ -304,8 +366,9 @@ impl ErrCtx<'_> {
                     text.match_indices(&format!("{kw} {name}"))
                         .any(|(i, m)| !text[i + m.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '_'))
                 };
-                let hint = if table::all().any(|f| f.name == name.as_str()) {
-                    format!(" (`{name}` is a function: call it as `{name}(...)`)")
+                let hint = if table::all().any(|f| f.name == name.as_str()) || RHAI_FUNCTIONS.contains(&name.as_str()) {
+                    let args = if matches!(name.as_str(), "PI" | "E") { "" } else { "..." };
+                    format!(" (`{name}` is a function: call it as `{name}({args})`)")
                 } else if declared("const") {
                     format!(" (a function sees only its parameters: write `global::{name}` for the constant)")
                 } else if declared("let") {
@@ -338,11 +401,27 @@ impl ErrCtx<'_> {
         };
         // a missing `;` is found at the next token, often on the next line: it
         // belongs at the end of the statement before
-        let pos = match e {
+        let (pos, msg) = match e {
             ParseErrorType::MissingToken(t, _) if t == ";" => {
-                self.text(file).map_or(pos, |text| after_last_token(text, pos))
+                (self.text(file).map_or(pos, |text| after_last_token(text, pos)), msg)
             }
-            _ => pos,
+            // a bracket left open to the end of the file: point at it
+            ParseErrorType::MissingToken(t, _) if matches!(t.as_str(), ")" | "]" | "}") => {
+                let text = self.text(file).unwrap_or("");
+                let at_end = pos.line().is_some_and(|l| l >= text.lines().count());
+                let open = match t.as_str() {
+                    ")" => '(',
+                    "]" => '[',
+                    _ => '{',
+                };
+                match unclosed(text, open).filter(|_| at_end) {
+                    Some((l, c)) if l <= u16::MAX as usize && c <= u16::MAX as usize => {
+                        (Position::new(l as u16, c as u16), format!("{msg}: this `{open}` is never closed"))
+                    }
+                    _ => (pos, msg),
+                }
+            }
+            _ => (pos, msg),
         };
         self.at(file, pos, kind, msg)
     }
@@ -502,6 +581,13 @@ fn fn_not_found(sig: &str, script_fns: &[(String, Vec<String>)]) -> (ErrorKind, 
             let what = match types.len() {
                 1 => format!("`{name}` cannot be applied to {}", types[0]),
                 _ => format!("`{name}` cannot combine {}", types.join(" and ")),
+            };
+            // shapes combine with | & - (an arithmetic operator is a likely slip)
+            let shapes = types.len() == 2 && types.iter().all(|t| t == "a shape");
+            let what = match name {
+                "+" | "||" if shapes => format!("{what} (a union is `a | b`)"),
+                "*" | "&&" if shapes => format!("{what} (an intersection is `a & b`)"),
+                _ => what,
             };
             return (ErrorKind::Arguments, what);
         }

@@ -25,7 +25,8 @@ pub struct Limits {
     pub expr_depth: usize,
     /// Longest string, in bytes.
     pub string_size: usize,
-    /// Longest array.
+    /// Most elements in one array, counting those of the arrays inside it
+    /// (20 000 `[x, y]` points are 60 000: Rhai counts nested arrays).
     pub array_size: usize,
     /// Largest object map.
     pub map_size: usize,
@@ -106,7 +107,9 @@ impl Limit {
             Limit::CallLevels => "nested function calls (stops endless recursion); at most 1000",
             Limit::ExprDepth => "nesting of expressions in the source; at most 1000",
             Limit::StringSize => "bytes in one string",
-            Limit::ArraySize => "elements in one array",
+            Limit::ArraySize => {
+                "elements in one array, counting those of arrays inside it (20000 `[x, y]` points are 60000)"
+            }
             Limit::MapSize => {
                 "entries in one object map (checked when the map is next passed to a function or method, not at `m[key] = v` itself: Rhai skips that check; the `memory` limit bounds it meanwhile)"
             }
@@ -205,7 +208,9 @@ impl Limits {
             Limit::CallLevels => format!("functions nest deeper than {n} calls (endless recursion?)"),
             Limit::ExprDepth => format!("an expression is nested deeper than {n} levels"),
             Limit::StringSize => format!("a string grew longer than {n} bytes"),
-            Limit::ArraySize => format!("an array grew longer than {n} elements"),
+            Limit::ArraySize => {
+                format!("an array grew longer than {n} elements (counting those of the arrays inside it)")
+            }
             Limit::MapSize => format!("an object map grew larger than {n} entries"),
             Limit::Nodes => format!("a shape has more than {n} nodes"),
             Limit::Memory => format!("the script holds more than {n} MiB of memory"),

@@ -64,7 +64,7 @@ pub(crate) static PRIMITIVES: &[Func] = &[
     free(G::Prim2, "pentagon", &[p("r", F)], "shape", "A regular pentagon with inradius `r`, flat edge on top.", "pentagon(1.0)", |c| ok(f::pentagon(c.f(0)?))),
     free(G::Prim2, "hexagon", &[p("r", F)], "shape", "A regular hexagon with inradius `r`, flat edge on top.", "hexagon(1.0)", |c| ok(f::hexagon(c.f(0)?))),
     free(G::Prim2, "octagon", &[p("r", F)], "shape", "A regular octagon with inradius `r`, flat edge on top.", "octagon(1.0)", |c| ok(f::octagon(c.f(0)?))),
-    free(G::Prim2, "star", &[p("r", F), p("n", Int), p("m", F)], "shape", "A star with `n` tips at radius `r` and sharpness `m` in `[2, n]`.", "star(1.0, 5, 2.5)", |c| ok(f::star(c.f(0)?, c.u32(1, "n")?, c.f(2)?))),
+    free(G::Prim2, "star", &[p("r", F), p("n", Int), p("m", F)], "shape", "A star with `n` tips (3 to 1000) at radius `r` and sharpness `m` in `[2, n]`.", "star(1.0, 5, 2.5)", |c| ok(f::star(c.f(0)?, c.u32(1, "n")?, c.f(2)?))),
     free(G::Prim2, "pie", &[p("angle", F), p("r", F)], "shape", "A disk sector of radius `r` spanning `±angle` degrees about +y.", "pie(60.0, 1.0)", |c| ok(f::pie(c.f(0)?, c.f(1)?))),
     free(G::Prim2, "arc", &[p("angle", F), p("ra", F), p("rb", F)], "shape", "An arc of radius `ra` spanning `±angle` degrees about +y, thickened by `rb`.", "arc(120.0, 1.0, 0.1)", |c| ok(f::arc(c.f(0)?, c.f(1)?, c.f(2)?))),
     free(G::Prim2, "ring", &[p("angle", F), p("r", F), p("th", F)], "shape", "An annulus of centre radius `r` and thickness `th`, cut square at `±angle` degrees about +y.", "ring(150.0, 1.0, 0.2)", |c| ok(f::ring(c.f(0)?, c.f(1)?, c.f(2)?))),
@@ -77,6 +77,6 @@ pub(crate) static PRIMITIVES: &[Func] = &[
     free(G::Prim2, "egg", &[p("ra", F), p("rb", F)], "shape", "Moss's egg with bottom radius `ra`, rounded by `rb`.", "egg(0.8, 0.1)", |c| ok(f::egg(c.f(0)?, c.f(1)?))),
     free(G::Prim2, "uneven_capsule", &[p("r1", F), p("r2", F), p("h", F)], "shape", "The tangent hull of disks of radius `r1` at the origin and `r2` at `(0, h)`.", "uneven_capsule(0.5, 0.2, 1.2)", |c| ok(f::uneven_capsule(c.f(0)?, c.f(1)?, c.f(2)?))),
     // ---- fractals --------------------------------------------------------------------
-    free(G::Fractal, "mandelbulb", &[d("power", Int, Lit::I(8)), d("iterations", Int, Lit::I(8))], "shape", "A Mandelbulb distance estimate (an estimate: march it with a step scale below 1 if it shows holes).", "mandelbulb(8, 8)", |c| ok(f::mandelbulb(c.u32(0, "power")?, c.u32(1, "iterations")?))),
-    free(G::Fractal, "menger", &[d("iterations", Int, Lit::I(4))], "shape", "A Menger sponge filling the cube [-1, 1]^3 with `iterations` levels.", "menger(3)", |c| ok(f::menger(c.u32(0, "iterations")?))),
+    free(G::Fractal, "mandelbulb", &[d("power", Int, Lit::I(8)), d("iterations", Int, Lit::I(8))], "shape", "A Mandelbulb of `power` 2 to 16 with `iterations` 1 to 32 (a distance estimate: march it with a step scale below 1 if it shows holes).", "mandelbulb(8, 8)", |c| ok(f::mandelbulb(c.u32(0, "power")?, c.u32(1, "iterations")?))),
+    free(G::Fractal, "menger", &[d("iterations", Int, Lit::I(4))], "shape", "A Menger sponge filling the cube [-1, 1]^3 with `iterations` levels (1 to 8).", "menger(3)", |c| ok(f::menger(c.u32(0, "iterations")?))),
 ];

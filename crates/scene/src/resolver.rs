@@ -1,9 +1,11 @@
 //! The module resolver: `import "parts.rhai" as parts;` loads a `.rhai` file from
 //! the scene's folder (or a folder below it), and from nowhere else.
 //!
-//! Paths are relative, may not climb (`..`), must end in `.rhai` (or have no
-//! extension, which means `.rhai`), and must still lie inside the folder after
-//! links are resolved. Each file is evaluated once per load (a cache by canonical
+//! Paths are relative to the importing file (the scene, or an imported file in
+//! a folder below it, so a library folder imports its own parts wherever it is
+//! used), may not climb (`..`), must end in `.rhai` (or have no extension, which
+//! means `.rhai`), and must still lie inside the scene's folder after links are
+//! resolved. Each file is evaluated once per load (a cache by canonical
 //! path), runs under the same operation counter as the scene, and a file that
 //! imports itself, directly or not, is an error. Rejected: Rhai's
 //! `FileModuleResolver`, which resolves absolute paths and `..` anywhere on disk.
@@ -23,8 +25,9 @@ pub(crate) struct Resolver {
     pub state: Arc<State>,
 }
 
-/// The canonical path of an import and how to show it.
-fn confine(folder: &Folder, name: &str) -> Result<(PathBuf, String), String> {
+/// The canonical path of an import and how to show it. `from` is the folder of
+/// the importing file, relative to the scene's folder.
+fn confine(folder: &Folder, from: &Path, name: &str) -> Result<(PathBuf, String), String> {
     let rel = Path::new(name);
     if name.trim().is_empty() {
         return Err("import needs a file name, like import \"parts.rhai\" as parts".into());
@@ -40,9 +43,13 @@ fn confine(folder: &Folder, name: &str) -> Result<(PathBuf, String), String> {
         Some(e) if e == "rhai" => {}
         Some(_) => return Err(format!("cannot import \"{name}\": only .rhai files can be imported")),
     }
-    let shown = folder.shown.join(&rel).display().to_string();
-    let canon =
-        folder.canonical.join(&rel).canonicalize().map_err(|_| format!("cannot import \"{name}\": no file {shown}"))?;
+    let shown = folder.shown.join(from).join(&rel).display().to_string();
+    let canon = folder
+        .canonical
+        .join(from)
+        .join(&rel)
+        .canonicalize()
+        .map_err(|_| format!("cannot import \"{name}\": no file {shown}"))?;
     if !canon.starts_with(&folder.canonical) {
         return Err(format!("cannot import \"{name}\": it leads outside the scene's folder"));
     }
@@ -64,12 +71,29 @@ impl Resolver {
         let folder = st.folder.as_ref().ok_or_else(|| {
             fault(ErrorKind::Import, "import needs a scene file (this script was not loaded from a file)".into(), pos)
         })?;
-        let (canon, shown) = confine(folder, name).map_err(|m| fault(ErrorKind::Import, m, pos))?;
+        // relative to the file being imported now, or to the scene
+        let from = lock(&st.import_stack)
+            .last()
+            .and_then(|(importer, _)| importer.parent()?.strip_prefix(&folder.canonical).ok().map(Path::to_path_buf))
+            .unwrap_or_default();
+        let (canon, shown) = confine(folder, &from, name).map_err(|m| fault(ErrorKind::Import, m, pos))?;
         if let Some(m) = lock(&st.modules).get(&canon) {
             return Ok(m.clone());
         }
-        if lock(&st.import_stack).contains(&canon) {
-            return Err(fault(ErrorKind::Import, format!("cannot import \"{name}\": it imports itself"), pos));
+        {
+            let stack = lock(&st.import_stack);
+            if let Some(at) = stack.iter().position(|(p, _)| p == &canon) {
+                let chain: Vec<&str> = stack[at..].iter().map(|(_, shown)| shown.as_str()).collect();
+                let msg = if chain.len() == 1 {
+                    format!("cannot import \"{name}\": it imports itself")
+                } else {
+                    format!(
+                        "cannot import \"{name}\": the imports go round in a circle ({} → {shown})",
+                        chain.join(" → ")
+                    )
+                };
+                return Err(fault(ErrorKind::Import, msg, pos));
+            }
         }
         let text = crate::read_script(&canon).map_err(|e| {
             fault(ErrorKind::Import, format!("cannot read {shown}: {}", crate::error::tidy(&e.to_string())), pos)
@@ -82,13 +106,13 @@ impl Resolver {
         let mut ast = engine.compile(&text).map_err(|e| in_module(Box::new(EvalAltResult::ErrorParsing(*e.0, e.1))))?;
         ast.set_source(shown.clone());
         crate::record_fns(st, &ast);
-        lock(&st.import_stack).push(canon.clone());
+        lock(&st.import_stack).push((canon.clone(), shown.clone()));
         let mut scope = Scope::new();
         let result = match global {
             Some(g) => Module::eval_ast_as_new_raw(engine, &mut scope, g, &ast),
             None => Module::eval_ast_as_new(scope, &ast, engine),
         };
-        lock(&st.import_stack).retain(|p| p != &canon);
+        lock(&st.import_stack).retain(|(p, _)| p != &canon);
         let module: SharedModule = result.map_err(in_module)?.into();
         lock(&st.modules).insert(canon, module.clone());
         Ok(module)

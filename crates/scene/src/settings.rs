@@ -28,7 +28,7 @@ pub const SETTINGS_KEYS: [Key; 12] = [
     Key {
         name: "normals",
         accepts: "string",
-        doc: "normal estimator: `\"tetrahedron\"` (4 evaluations), `\"forward\"` (4) or `\"central\"` (6)",
+        doc: "normal estimator: `\"tetrahedron\"` (or `\"tetra\"`, as the CLI's `--normals` names it; 4 evaluations), `\"forward\"` (4) or `\"central\"` (6)",
     },
     Key { name: "normal_epsilon", accepts: "float", doc: "normal estimation step" },
     Key {
@@ -43,7 +43,7 @@ pub const SETTINGS_KEYS: [Key; 12] = [
     Key { name: "tonemap", accepts: "string", doc: "`\"aces\"`, `\"reinhard\"` or `\"clamp\"`" },
     Key { name: "exposure", accepts: "float", doc: "exposure multiplier before tone mapping" },
     Key { name: "spp", accepts: "int", doc: "samples per pixel (stratified), 1 to 1024" },
-    Key { name: "shadow_steps", accepts: "int", doc: "most steps a shadow ray takes" },
+    Key { name: "shadow_steps", accepts: "int", doc: "most steps a shadow ray takes (1 to 10000)" },
 ];
 
 /// The keys of `settings(#{ march: #{ .. } })`.

@@ -42,8 +42,9 @@ pub(crate) struct State {
     pub files: Mutex<Vec<PathBuf>>,
     /// Functions the scripts define: (name, parameters).
     pub script_fns: Mutex<Vec<(String, Vec<String>)>>,
-    /// Files being imported (to refuse cycles).
-    pub import_stack: Mutex<Vec<PathBuf>>,
+    /// Files being imported, innermost last, canonical and as shown (imports
+    /// resolve against the innermost; a file already on it is a cycle).
+    pub import_stack: Mutex<Vec<(PathBuf, String)>>,
     /// Modules already evaluated, by canonical path.
     pub modules: Mutex<HashMap<PathBuf, std::sync::Arc<rhai::Module>>>,
 }

@@ -308,7 +308,8 @@ pub fn all() -> impl Iterator<Item = &'static Func> {
 
 use Group as G;
 use Kind::{
-    Any, Color, Float as F, Int, Lights as LightsK, Map, Noise as NoiseK, Shape, Shapes, Str, Vec2 as V2, Vec3 as V3,
+    Any, Color, Float as F, Int, Lights as LightsK, Map, Noise as NoiseK, Offset, Shape, Shapes, Str, Vec2 as V2,
+    Vec3 as V3,
 };
 use Recv as R;
 
@@ -380,7 +381,14 @@ static CORE: &[Func] = &[
     method(G::Modify, R::Shape, "revolve", &[d("offset", F, Lit::F(0.0))], "shape", "Revolve a 2D shape around the y axis: its x becomes the distance from the axis minus `offset`.", "circle(0.25).revolve(1.0)", |c| ok(c.this_shape()?.revolve(c.f(0)?))),
     method(G::Modify, R::Shape, "extrude", &[p("h", F)], "shape", "Extrude a 2D shape along z to the slab `|z| <= h`.", "box2([1.0, 0.5]).extrude(0.2)", |c| ok(c.this_shape()?.extrude(c.f(0)?))),
     // ---- domain ----------------------------------------------------------------------
-    method(G::Domain, R::Shape, "translate", &[p("v", V3)], "shape", "Move by `v` (for 2D shapes z is ignored).", "sphere(1.0).translate(vec3(0.0, 1.0, 0.0))", |c| ok(c.this_shape()?.translate(c.v3(0)?))),
+    method(G::Domain, R::Shape, "translate", &[p("v", Offset)], "shape", "Move by `v`; a 2D shape moves by `[x, y]` too (and ignores a vec3's z).", "sphere(1.0).translate(vec3(0.0, 1.0, 0.0))", |c| {
+        let s = c.this_shape()?;
+        match c.args.first() {
+            Some(Val::V2(v)) if s.dim() == Dim::D2 => ok(s.translate(v.extend(0.0))),
+            Some(Val::V2(_)) => Err(Fault { kind: ErrorKind::Arguments, message: "translate: a 3D shape moves by a vec3 or [x, y, z], got a 2D vector".into() }),
+            _ => ok(s.translate(c.v3(0)?)),
+        }
+    }),
     method(G::Domain, R::Shape, "translate", &[p("x", F), p("y", F), p("z", F)], "shape", "Move by `(x, y, z)`.", "sphere(1.0).translate(0.0, 1.0, 0.0)", |c| ok(c.this_shape()?.translate(Vec3::new(c.f(0)?, c.f(1)?, c.f(2)?)))),
     method(G::Domain, R::Shape, "rotate", &[p("axis", V3), p("degrees", F)], "shape", "Rotate by `degrees` about `axis` (2D shapes only about z).", "box3([1.0, 0.2, 0.2]).rotate([1.0, 1.0, 0.0], 45.0)", |c| ok(c.this_shape()?.rotate(c.v3(0)?, c.f(1)?))),
     method(G::Domain, R::Shape, "rotate_x", &[p("degrees", F)], "shape", "Rotate about the x axis.", "torus(1.0, 0.2).rotate_x(90.0)", |c| ok(c.this_shape()?.rotate_x(c.f(0)?))),
@@ -395,8 +403,8 @@ static CORE: &[Func] = &[
         ok(c.this_shape()?.mirror(axes))
     }),
     method(G::Domain, R::Shape, "repeat", &[p("period", V3)], "shape", "Infinite repetition with cell size `period` per axis (0: no repetition on that axis).", "sphere(0.4).repeat([2.0, 0.0, 2.0])", |c| ok(c.this_shape()?.repeat(c.v3(0)?))),
-    method(G::Domain, R::Shape, "repeat_limited", &[p("period", V3), p("count", V3)], "shape", "Copies at `period * i` for whole `i` in `[-count, count]` per axis.", "sphere(0.4).repeat_limited([1.0, 0.0, 1.0], [2.0, 0.0, 2.0])", |c| ok(c.this_shape()?.repeat_limited(c.v3(0)?, c.v3(1)?))),
-    method(G::Domain, R::Shape, "repeat_polar", &[p("n", Int)], "shape", "`n` copies around the y axis (2D: around the origin); the copy at angle 0 lies along +x.", "sphere(0.3).translate(2.0, 0.0, 0.0).repeat_polar(8)", |c| {
+    method(G::Domain, R::Shape, "repeat_limited", &[p("period", V3), p("count", V3)], "shape", "Copies at `period * i` for whole `i` in `[-count, count]` per axis (each count a whole number up to 10000).", "sphere(0.4).repeat_limited([1.0, 0.0, 1.0], [2.0, 0.0, 2.0])", |c| ok(c.this_shape()?.repeat_limited(c.v3(0)?, c.v3(1)?))),
+    method(G::Domain, R::Shape, "repeat_polar", &[p("n", Int)], "shape", "`n` copies (1 to 10000) around the y axis (2D: around the origin). The shape is folded into the sector within ±180/n degrees of +x, and copied from there: place it on the +x side (as in the example); what lies outside that sector is cut away.", "sphere(0.3).translate(2.0, 0.0, 0.0).repeat_polar(8)", |c| {
         let n = c.u32(0, "n")?;
         ok(c.this_shape()?.repeat_polar(n))
     }),
@@ -421,7 +429,7 @@ static CORE: &[Func] = &[
     free(G::Noise, "perlin", &[d("seed", Int, Lit::I(0))], "noise", "One octave of 3D Perlin (gradient) noise at frequency 1.", "perlin(7)", |c| ok(Noise::perlin(c.u32(0, "seed")?))),
     free(G::Noise, "value_noise", &[d("seed", Int, Lit::I(0))], "noise", "One octave of 3D value noise at frequency 1 (Rust: `Noise::value`).", "value_noise(5).frequency(1.5)", |c| ok(Noise::value(c.u32(0, "seed")?))),
     method(G::Noise, R::Noise, "frequency", &[p("f", F)], "noise", "Set the base frequency (lattice cells per unit).", "perlin(1).frequency(0.35)", |c| checked_noise(c.this_noise()?.frequency(c.f(0)?))),
-    method(G::Noise, R::Noise, "fbm", &[p("octaves", Int), d("lacunarity", F, Lit::F(2.0)), d("gain", F, Lit::F(0.5))], "noise", "Fractal sum of `octaves` octaves, each `lacunarity` times the frequency and `gain` times the amplitude of the last.", "perlin(11).fbm(5, 2.0, 0.5)", |c| {
+    method(G::Noise, R::Noise, "fbm", &[p("octaves", Int), d("lacunarity", F, Lit::F(2.0)), d("gain", F, Lit::F(0.5))], "noise", "Fractal sum of `octaves` octaves (1 to 16), each `lacunarity` times the frequency and `gain` times the amplitude of the last.", "perlin(11).fbm(5, 2.0, 0.5)", |c| {
         let o = c.u32(0, "octaves")?;
         checked_noise(c.this_noise()?.fbm(o, c.f(1)?, c.f(2)?))
     }),
@@ -462,7 +470,7 @@ static CORE: &[Func] = &[
     method(G::Light, R::Light, "hard_shadows", &[], "light", "Hard shadows: any hit toward the light blocks it.", "sun([0.0, 1.0, 0.0]).hard_shadows()", |c| ok(Light { shadows: Shadows::Hard, ..c.this_light()? })),
     method(G::Light, R::Light, "no_shadows", &[], "light", "No shadow rays for this light.", "point_light([0.0, 3.0, 0.0]).no_shadows()", |c| ok(Light { shadows: Shadows::Off, ..c.this_light()? })),
     // ---- camera ----------------------------------------------------------------------
-    free(G::Camera, "look_at", &[p("eye", V3), p("target", V3), d("fov", F, Lit::F(40.0))], "camera", "A perspective camera at `eye` looking at `target`, y up, `fov` degrees vertically.", "look_at(vec3(0.0, 2.0, -6.0), vec3(0.0, 1.0, 0.0), 40.0)", |c| {
+    free(G::Camera, "look_at", &[p("eye", V3), p("target", V3), d("fov", F, Lit::F(40.0))], "camera", "A perspective camera at `eye` looking at `target`, `fov` degrees vertically; y up (z up for a view straight up or down).", "look_at(vec3(0.0, 2.0, -6.0), vec3(0.0, 1.0, 0.0), 40.0)", |c| {
         let cam = Camera::look_at(c.v3(0)?, c.v3(1)?, c.f(2)?);
         checked(cam, cam.validate())
     }),
@@ -470,12 +478,12 @@ static CORE: &[Func] = &[
         let cam = Camera { projection: Projection::Orthographic { view_height: c.f(2)? }, ..Camera::look_at(c.v3(0)?, c.v3(1)?, 45.0) };
         checked(cam, cam.validate())
     }),
-    method(G::Camera, R::Camera, "up", &[p("up", V3)], "camera", "Set the up hint (default y).", "look_at([0.0, 0.0, -5.0], [0.0, 0.0, 0.0]).up([1.0, 1.0, 0.0])", |c| {
+    method(G::Camera, R::Camera, "up", &[p("up", V3)], "camera", "Set the up hint (default y; z for a view straight up or down): the direction that points up in the image.", "look_at([0.0, 0.0, -5.0], [0.0, 0.0, 0.0]).up([1.0, 1.0, 0.0])", |c| {
         let cam = Camera { up: c.v3(0)?, ..c.this_camera()? };
         checked(cam, cam.validate())
     }),
     // ---- settings values -------------------------------------------------------------
-    free(G::Settings, "ao", &[d("samples", Int, Lit::I(5)), d("distance", F, Lit::F(0.5)), d("strength", F, Lit::F(1.0))], "ao", "Ambient occlusion sampled along the normal, for `settings(#{ ao: .. })`.", "ao(5, 0.5, 1.0)", |c| {
+    free(G::Settings, "ao", &[d("samples", Int, Lit::I(5)), d("distance", F, Lit::F(0.5)), d("strength", F, Lit::F(1.0))], "ao", "Ambient occlusion from `samples` taps (1 to 16) along the normal up to `distance`, for `settings(#{ ao: .. })`.", "ao(5, 0.5, 1.0)", |c| {
         let ao = AmbientOcclusion { samples: c.u32(0, "samples")?, distance: c.f(1)?, strength: c.f(2)? };
         let s = sdfray_render::RenderSettings { ao: Some(ao), ..Default::default() };
         checked(ao, s.validate())

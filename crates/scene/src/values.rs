@@ -12,7 +12,7 @@
 use glam::{Vec2, Vec3};
 use rhai::{Dynamic, INT};
 use sdfray_field::{Noise, Sdf};
-use sdfray_render::{Camera, Light, Pattern, Scene};
+use sdfray_render::{AmbientOcclusion, Camera, Fog, Light, Pattern, Scene, Sky};
 use std::any::TypeId;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -28,6 +28,8 @@ pub enum Kind {
     Vec3,
     /// A 2D vector: `vec2(x, y)` or `[x, y]`.
     Vec2,
+    /// An offset: a 3D vector, or a 2D one for a 2D shape (the binding checks which).
+    Offset,
     /// Four numbers: `[a, b, c, d]` (one number means all four).
     Vec4,
     /// A linear RGB colour: `rgb(r, g, b)` or `[r, g, b]`.
@@ -64,6 +66,7 @@ impl Kind {
             Kind::Int => "int",
             Kind::Vec3 => "vec3",
             Kind::Vec2 => "vec2",
+            Kind::Offset => "vec3 | vec2",
             Kind::Vec4 => "[a, b, c, d]",
             Kind::Color => "color",
             Kind::Shape => "shape",
@@ -87,6 +90,7 @@ impl Kind {
             Kind::Int => "a whole number",
             Kind::Vec3 => "a vec3 or [x, y, z]",
             Kind::Vec2 => "a vec2 or [x, y]",
+            Kind::Offset => "a vec3 or [x, y, z] (or, for a 2D shape, a vec2 or [x, y])",
             Kind::Vec4 => "[a, b, c, d] or one number",
             Kind::Color => "a colour, rgb(r, g, b) or [r, g, b]",
             Kind::Shape => "a shape",
@@ -267,17 +271,20 @@ pub(crate) const TYPE_NAMES: [(&str, &str); 13] = [
 
 /// A value's type, with an article, for messages (`a string`, `an array of 2`).
 pub(crate) fn describe(d: &Dynamic) -> String {
-    if d.is_int() {
-        return "an integer".into();
+    // a scalar is shown with its value (a string cut to its first 32 characters)
+    if let Ok(v) = d.as_int() {
+        return format!("the integer {v}");
     }
-    if d.is_float() {
-        return "a number".into();
+    if let Ok(v) = d.as_float() {
+        return format!("the number {v}");
     }
-    if d.is_string() {
-        return "a string".into();
+    if let Ok(s) = d.clone().into_string() {
+        let cut: String = s.chars().take(32).collect();
+        let more = if cut.len() < s.len() { "…" } else { "" };
+        return format!("the string {cut:?}{more}");
     }
-    if d.is_bool() {
-        return "a bool".into();
+    if let Ok(v) = d.as_bool() {
+        return format!("the bool {v}");
     }
     if d.is_unit() {
         return "nothing (`()`)".into();
@@ -297,7 +304,26 @@ pub(crate) fn describe(d: &Dynamic) -> String {
             n => format!("an array of {n}"),
         };
     }
-    describe_type(d.type_name())
+    // a script's own types by what they are (type_name() gives the Rust name)
+    let typed: [(bool, &str); 13] = [
+        (d.is::<Sdf>(), "a shape"),
+        (d.is::<Vec3>(), "a vec3"),
+        (d.is::<Vec2>(), "a vec2"),
+        (d.is::<Noise>(), "a noise"),
+        (d.is::<Light>(), "a light"),
+        (d.is::<Camera>(), "a camera"),
+        (d.is::<Pattern>(), "a pattern"),
+        (d.is::<AmbientOcclusion>(), "an ao setting"),
+        (d.is::<Fog>(), "a fog setting"),
+        (d.is::<Sky>(), "a sky"),
+        (d.is::<SceneVal>(), "a scene"),
+        (d.is::<FigureVal>(), "a figure"),
+        (d.is::<Rng>(), "an rng"),
+    ];
+    match typed.iter().find(|(is, _)| *is) {
+        Some((_, name)) => (*name).to_string(),
+        None => describe_type(d.type_name()),
+    }
 }
 
 /// A type name (as Rhai reports it) with an article.
@@ -377,6 +403,10 @@ pub(crate) fn convert(kind: Kind, d: &Dynamic) -> Option<Val> {
         Kind::Int => Val::I(whole(d)?),
         Kind::Vec3 | Kind::Color => Val::V3(to_vec3(d)?),
         Kind::Vec2 => Val::V2(to_vec2(d)?),
+        Kind::Offset => match to_vec3(d) {
+            Some(v) => Val::V3(v),
+            None => Val::V2(to_vec2(d)?),
+        },
         Kind::Vec4 => Val::V4(match number(d) {
             Some(v) => glam::Vec4::splat(v),
             None => glam::Vec4::from_array(numbers::<4>(d)?),
@@ -398,7 +428,7 @@ pub(crate) fn convert(kind: Kind, d: &Dynamic) -> Option<Val> {
 /// Why an array did not convert: the first element of the wrong type.
 pub(crate) fn describe_bad(kind: Kind, d: &Dynamic) -> String {
     let elem_ok = |e: &Dynamic| match kind {
-        Kind::Vec3 | Kind::Color | Kind::Vec2 | Kind::Vec4 => number(e).is_some(),
+        Kind::Vec3 | Kind::Color | Kind::Vec2 | Kind::Vec4 | Kind::Offset => number(e).is_some(),
         Kind::Shapes => e.is::<Sdf>(),
         Kind::Points => to_vec2(e).is_some(),
         Kind::Lights => e.is::<Light>(),

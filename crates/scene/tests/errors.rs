@@ -8,7 +8,13 @@ use std::path::{Path, PathBuf};
 /// (script, line, col, kind, message)
 const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     // syntax
-    ("sphere(1", 1, 9, Syntax, "expecting ')' to close the arguments list of this function call 'sphere'"),
+    (
+        "sphere(1",
+        1,
+        7,
+        Syntax,
+        "expecting ')' to close the arguments list of this function call 'sphere': this `(` is never closed",
+    ),
     ("let = 3;", 1, 5, Syntax, "expecting name of a variable"),
     // a missing `;` is reported where it is missing, not at the next line's start
     (
@@ -42,6 +48,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         "unknown variable `R` (a function sees only its parameters: write `global::R` for the constant)",
     ),
     ("let s = sphere;", 1, 9, Unknown, "unknown variable `sphere` (`sphere` is a function: call it as `sphere(...)`)"),
+    ("sphere(PI)", 1, 8, Unknown, "unknown variable `PI` (`PI` is a function: call it as `PI()`)"),
     // argument counts
     ("sphere(1, 2)", 1, 1, Arguments, "`sphere` got 2 arguments, expected sphere(r)"),
     (
@@ -59,26 +66,48 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Arguments,
         "wrong number of arguments for `leg`: got 1, expected leg(h, r)",
     ),
+    // a bracket open to the end of the file is shown where it opens (strings and
+    // comments skipped)
+    (
+        "scene(sphere(1.0)\n  .light(sun([0.0, 1.0, 0.0]))\n",
+        1,
+        6,
+        Syntax,
+        "expecting ')' to close the arguments list of this function call 'scene': this `(` is never closed",
+    ),
+    (
+        "let s = \"a ( b\"; // (\nlet c = [sphere(1.0), /* ] */\n  box3([1.0, 1.0, 1.0])\n",
+        2,
+        9,
+        Syntax,
+        "expecting ']' to end this array literal: this `[` is never closed",
+    ),
     // argument types
-    ("sphere(\"a\")", 1, 1, Arguments, "sphere: r must be a number, got a string"),
-    ("sphere(1).translate([1, 2])", 1, 11, Arguments, "translate: v must be a vec3 or [x, y, z], got an array of 2"),
+    ("sphere(\"a\")", 1, 1, Arguments, "sphere: r must be a number, got the string \"a\""),
+    (
+        "sphere(1).translate([1, 2])",
+        1,
+        11,
+        Arguments,
+        "translate: a 3D shape moves by a vec3 or [x, y, z], got a 2D vector",
+    ),
     (
         "box3([1, \"x\", 1])",
         1,
         1,
         Arguments,
-        "box3: half must be a vec3 or [x, y, z], got an array of 3 with a string at index 1",
+        "box3: half must be a vec3 or [x, y, z], got an array of 3 with the string \"x\" at index 1",
     ),
     ("perlin(1).translate(1, 2, 3)", 1, 11, Arguments, "`translate` works on a shape, got a noise"),
-    ("sphere(1) | 2", 1, 11, Arguments, "`|` needs a shape on the right, got an integer"),
-    ("sphere(1) + sphere(2)", 1, 11, Arguments, "`+` cannot combine a shape and a shape"),
-    ("mandelbulb(2.5)", 1, 1, Arguments, "mandelbulb: power must be a whole number, got a number"),
+    ("sphere(1) | 2", 1, 11, Arguments, "`|` needs a shape on the right, got the integer 2"),
+    ("sphere(1) + sphere(2)", 1, 11, Arguments, "`+` cannot combine a shape and a shape (a union is `a | b`)"),
+    ("mandelbulb(2.5)", 1, 1, Arguments, "mandelbulb: power must be a whole number, got the number 2.5"),
     (
         "sphere(1).material(\"red\")",
         1,
         11,
         Arguments,
-        "material: m must be a material map #{ color: .. }, a colour or a numeric tag, got a string",
+        "material: m must be a material map #{ color: .. }, a colour or a numeric tag, got the string \"red\"",
     ),
     (
         "scene(circle(1))",
@@ -87,7 +116,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Arguments,
         "scene: needs a 3D shape, got a 2D one (extrude or revolve it, or use figure(shape))",
     ),
-    ("let n = 1 + 2;\nn", 2, 1, Arguments, "the script must end with a shape, a scene or a figure, got an integer"),
+    ("let n = 1 + 2;\nn", 2, 1, Arguments, "the script must end with a shape, a scene or a figure, got the integer 3"),
     // invalid values
     ("let s = sphere(-1.0);", 1, 9, Value, "sphere: r must be positive, got -1"),
     ("sphere(0.0 / 0.0)", 1, 1, Value, "sphere: r must be finite, got NaN"),
@@ -259,7 +288,7 @@ fn control_characters_print_as_visible_ones_and_the_caret_still_lines_up() {
 #[test]
 fn an_error_at_the_end_of_the_file_shows_the_empty_last_line() {
     // the parse error points just past the final newline: the empty line there
-    let e = run("let a = sphere(1.0\n", Limits::default());
+    let e = run("let a = 1 +\n", Limits::default());
     assert_eq!((e.line, e.col, e.source_line.as_deref()), (2, 1, Some("")), "{e}");
     assert!(e.to_string().ends_with("\n 2 | \n   | ^"), "{e}");
 }
@@ -375,7 +404,10 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
 
     let e = run("let a = [];\nloop { a.push(1); }", Limits { array_size: 1000, ..Limits::default() });
     assert_eq!((e.line, e.kind), (2, Limit));
-    assert_eq!(e.message, "an array grew longer than 1000 elements; raise the limit with --limit array_size=N");
+    assert_eq!(
+        e.message,
+        "an array grew longer than 1000 elements (counting those of the arrays inside it); raise the limit with --limit array_size=N"
+    );
 
     let deep = format!("sphere({}1.0{})", "(".repeat(200), ")".repeat(200));
     let e = run(&deep, Limits::default());
@@ -470,8 +502,9 @@ fn errors_in_imported_files_point_into_them() {
     let dir = folder("imports-errors");
     write(&dir, "lib/parts.rhai", "fn leg(h) {\n    capped_cylinder(h, -1.0)\n}\n");
     write(&dir, "lib/broken.rhai", "fn leg(h) {\n    capped_cylinder(h 0.1)\n}\n");
-    write(&dir, "lib/a.rhai", "import \"lib/b\" as b;\nfn f() { 1 }\n");
-    write(&dir, "lib/b.rhai", "import \"lib/a\" as a;\nfn g() { 1 }\n");
+    // (an import is relative to the file that imports: lib/a's "b" is lib/b)
+    write(&dir, "lib/a.rhai", "import \"b\" as b;\nfn f() { 1 }\n");
+    write(&dir, "lib/b.rhai", "import \"a\" as a;\nfn g() { 1 }\n");
     let shown = |f: &str| dir.join(f).display().to_string();
 
     let p = write(&dir, "runtime.rhai", "import \"lib/parts\" as parts;\nparts::leg(1.0)");
@@ -489,7 +522,8 @@ fn errors_in_imported_files_point_into_them() {
     let p = write(&dir, "cycle.rhai", "import \"lib/a\" as a;\nsphere(1)");
     let e = load(&p).unwrap_err();
     assert_eq!((e.file.as_str(), e.line, e.col, e.kind), (shown("lib/b.rhai").as_str(), 1, 8, Import));
-    assert_eq!(e.message, "cannot import \"lib/a\": it imports itself");
+    let circle = format!("{} → {} → {}", shown("lib/a.rhai"), shown("lib/b.rhai"), shown("lib/a.rhai"));
+    assert_eq!(e.message, format!("cannot import \"a\": the imports go round in a circle ({circle})"));
 
     let p = write(&dir, "self.rhai", "import \"self\" as me;\nsphere(1)");
     let e = load(&p).unwrap_err();

@@ -35,6 +35,29 @@ fn integers_arrays_and_vectors_are_interchangeable_where_it_makes_sense() {
 }
 
 #[test]
+fn a_2d_shape_moves_by_a_2d_vector() {
+    let fig = |src: &str| match load_str("t.rhai", src, &Options::default()).unwrap_or_else(|e| panic!("{e}")).content {
+        Content::Figure(f) => f.field,
+        Content::Scene(_) => panic!("a scene"),
+    };
+    let p = Vec3::new(1.0, 0.5, 0.0);
+    for src in [
+        "circle(1.0).translate([1.0, 0.5])",
+        "circle(1.0).translate(vec2(1.0, 0.5))",
+        "circle(1.0).translate(1.0, 0.5, 0.0)",
+        "circle(1.0).translate([1.0, 0.5, 7.0])",
+    ] {
+        assert!((fig(src).eval_reference(p) + 1.0).abs() < 1e-6, "{src}");
+    }
+    // a 3D shape needs all three
+    let e = load_str("t.rhai", "sphere(1.0).translate([1.0, 0.5])", &Options::default()).unwrap_err();
+    assert_eq!((e.line, e.col), (1, 13));
+    assert!(e.message.contains("a 3D shape moves by a vec3 or [x, y, z]"), "{}", e.message);
+    let e = load_str("t.rhai", "circle(1.0).translate([1.0])", &Options::default()).unwrap_err();
+    assert!(e.message.contains("(or, for a 2D shape, a vec2 or [x, y])"), "{}", e.message);
+}
+
+#[test]
 fn operators_methods_and_functions_are_the_same_operations() {
     let p = Vec3::new(0.3, 0.2, 0.1);
     let a = dist("sphere(1) | box3([2, 0.2, 0.2])", p);
@@ -185,4 +208,26 @@ fn imports_share_functions_and_exported_constants() {
     let l = sdfray_scene::load(dir.join("table.rhai")).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(l.files.len(), 2, "{:?}", l.files);
     assert!(l.files[1].ends_with("parts/leg.rhai"));
+}
+
+#[test]
+fn an_import_is_relative_to_the_file_that_imports_it() {
+    // a library folder whose files import each other by their own names works
+    // from any scene above it
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("imports-nested");
+    std::fs::create_dir_all(dir.join("scenes/kit/sub")).unwrap();
+    std::fs::write(dir.join("scenes/kit/sub/r.rhai"), "export const R = 0.25;").unwrap();
+    std::fs::write(dir.join("scenes/kit/ball.rhai"), "import \"sub/r\" as r;\nfn ball() { sphere(r::R) }").unwrap();
+    for (scene, import) in [("scenes/a.rhai", "kit/ball"), ("b.rhai", "scenes/kit/ball")] {
+        std::fs::write(dir.join(scene), format!("import \"{import}\" as k;\nk::ball()")).unwrap();
+        let l = sdfray_scene::load(dir.join(scene)).unwrap_or_else(|e| panic!("{scene}: {e}"));
+        let Content::Scene(s) = l.content else { panic!("{scene}: a figure") };
+        assert!((s.field.eval_reference(Vec3::ZERO) + 0.25).abs() < 1e-6, "{scene}");
+        assert!(l.files[2].ends_with("kit/sub/r.rhai"), "{scene}: {:?}", l.files);
+    }
+    // and still not above the scene's own folder
+    std::fs::write(dir.join("scenes/kit/up.rhai"), "import \"../a\" as a;\nfn f() { 1 }").unwrap();
+    std::fs::write(dir.join("scenes/c.rhai"), "import \"kit/up\" as u;\nsphere(1.0)").unwrap();
+    let e = sdfray_scene::load(dir.join("scenes/c.rhai")).unwrap_err();
+    assert!(e.message.contains("only files in the scene's folder can be imported"), "{e}");
 }

@@ -60,7 +60,8 @@ pub enum NormalsKind {
     Central,
     /// Forward differences, 4 evaluations.
     Forward,
-    /// Tetrahedron technique, 4 evaluations.
+    /// Tetrahedron technique, 4 evaluations (also `tetrahedron`, as scene files name it).
+    #[value(alias = "tetrahedron")]
     Tetra,
 }
 
@@ -124,7 +125,7 @@ pub struct RenderArgs {
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Image size as WIDTHxHEIGHT.
-    #[arg(long, value_name = "WxH", default_value = "960x540")]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true, default_value = "960x540")]
     pub size: String,
     /// Samples per pixel (stratified) [default: the scene's].
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = count::<u32>)]
@@ -177,7 +178,7 @@ pub struct RenderArgs {
 #[derive(Args, Debug)]
 pub struct BenchArgs {
     /// Image size per scene as WIDTHxHEIGHT.
-    #[arg(long, value_name = "WxH", default_value = "256x256")]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true, default_value = "256x256")]
     pub size: String,
     /// Only these scenes (comma-separated) [default: all standard scenes].
     #[arg(long, value_delimiter = ',')]
@@ -242,5 +243,18 @@ pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
 pub fn parse_dims(s: &str) -> anyhow::Result<(u32, u32)> {
     let bad = || anyhow::anyhow!("size must look like 640x480, got {s:?}");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    Ok((w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?))
+    // a number that does not fit is named as such, not as a bad format
+    let side = |v: &str, what: &str| -> anyhow::Result<u32> {
+        let v = v.trim();
+        let digits = v.strip_prefix('-').unwrap_or(v);
+        match v.parse::<u32>() {
+            Ok(n) => Ok(n),
+            Err(_) if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) => Err(bad()),
+            Err(_) if v.starts_with('-') => {
+                anyhow::bail!("size: the {what} must be a positive number of pixels, got {v}")
+            }
+            Err(_) => anyhow::bail!("size: the {what} {v} is too large"),
+        }
+    };
+    Ok((side(w, "width")?, side(h, "height")?))
 }

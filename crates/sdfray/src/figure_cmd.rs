@@ -59,7 +59,7 @@ pub struct FigureArgs {
     #[arg(long)]
     pub png: bool,
     /// Image size as WIDTHxHEIGHT [default: the figure's, 720x520 or 720x760].
-    #[arg(long, value_name = "WxH")]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true)]
     pub size: Option<String>,
     /// A circle of radius R at (X, Y); repeat for more. Shapes replace the built-in scene.
     #[arg(long, value_name = "X,Y,R", allow_hyphen_values = true, value_parser = floats::<3>)]

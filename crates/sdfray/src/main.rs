@@ -30,6 +30,7 @@ mod output;
 mod render_cmd;
 mod scene_cmd;
 mod serve;
+mod warnings;
 
 use clap::Parser;
 use std::process::ExitCode;

@@ -162,23 +162,6 @@ pub fn render_with_progress(c: &sdfray_render::Compiled, o: &RenderOptions) -> R
     Ok(f?)
 }
 
-/// Past this Lipschitz bound a render is worth a warning.
-const STEEP: f32 = 100.0;
-
-/// What to tell the user about a field whose steepest part has Lipschitz bound
-/// `l` ([`sdfray_field::Sdf::steepest`]). A union rescales its steep parts to its
-/// flattest part's bound, so the floor beside them is marched at full speed; but
-/// near the steep part every step is still divided by its bound, and a ray stops
-/// as a hit where the safe distance d / L drops below ε (Hart's rule), so that
-/// part creeps and stops short of its surface.
-pub fn lipschitz_warning(l: f32) -> Option<String> {
-    (l > STEEP).then(|| {
-        format!(
-            "warning: part of the field has Lipschitz bound {l:.0}: near it every step is divided by {l:.0} and rays stop where d / {l:.0} < ε, so expect false hits in front of it and slow renders (a non-uniform scale or a strong twist or bend makes a part steep)"
-        )
-    })
-}
-
 /// `sdfray render`.
 pub fn run(a: &RenderArgs) -> Result<()> {
     match (&a.file, a.watch) {
@@ -234,7 +217,7 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
         check_output(&sibling(&out, &format!("{}.exr", aov.name())), inputs)?;
     }
     let compiled = scene.compile()?;
-    if let Some(w) = lipschitz_warning(compiled.scene.field.steepest()) {
+    for w in crate::warnings::scene(&compiled.scene, &compiled.materials.tags) {
         errln!("{w}");
     }
     let mode = match a.mode {

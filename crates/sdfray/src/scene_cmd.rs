@@ -97,21 +97,23 @@ fn fmt_bound(v: f32) -> String {
 pub fn check(a: &CheckArgs) -> Result<()> {
     let loaded = load(&a.file, &a.limit, &mut Vec::new())?;
     let field = loaded.field();
-    let (what, tape_len, extra) = match &loaded.content {
+    let (what, tape_len, extra, warnings) = match &loaded.content {
         Content::Scene(s) => {
             // the full validation a render does (camera, lights, settings, materials)
             let c = s.compile().map_err(|e| plain_error(&loaded, &a.file, &e.to_string()))?;
             let (lights, mats) = (s.lights.len(), s.materials.len());
             let plural = |n: usize| if n == 1 { "" } else { "s" };
-            ("3D scene", c.tape.len(), format!(", {mats} material{}, {lights} light{}", plural(mats), plural(lights)))
+            let extra = format!(", {mats} material{}, {lights} light{}", plural(mats), plural(lights));
+            ("3D scene", c.tape.len(), extra, crate::warnings::scene(s, &c.materials.tags))
         }
         Content::Figure(_) => {
             let tape = field.compile().map_err(|e| plain_error(&loaded, &a.file, &e.to_string()))?;
-            ("2D figure", tape.len(), String::new())
+            ("2D figure", tape.len(), String::new(), crate::warnings::field(field))
         }
     };
     let b = field.bounds();
     let bounds = match field.dim() {
+        _ if crate::warnings::is_empty(field) => "empty".to_string(),
         Dim::D3 => format!(
             "({}, {}, {})..({}, {}, {})",
             fmt_bound(b.min.x),
@@ -143,7 +145,7 @@ pub fn check(a: &CheckArgs) -> Result<()> {
         field.node_count(),
         field.lipschitz()
     )?;
-    if let Some(w) = crate::render_cmd::lipschitz_warning(field.steepest()) {
+    for w in warnings {
         errln!("{w}");
     }
     Ok(())
@@ -191,12 +193,19 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
     let weights: Vec<(u32, f32)> = mats.tags.iter().copied().zip(out[1..].iter().copied()).collect();
     let (tag, _) = weights.iter().copied().fold((0, f32::NEG_INFINITY), |b, w| if w.1 > b.1 { w } else { b });
     let material = loaded.scene().map(|s| s.material(tag));
+    // where materials blend, the colour the renderer mixes from them by weight
+    let total: f32 = weights.iter().map(|w| w.1.max(0.0)).sum();
+    let blended = weights.iter().filter(|w| w.1 > 1e-6 && w.1 < 1.0 - 1e-6).count() > 1;
+    let mixed = loaded
+        .scene()
+        .filter(|_| blended && total > 0.0)
+        .map(|s| weights.iter().map(|&(t, w)| s.material(t).color * (w.max(0.0) / total)).sum::<glam::Vec3>());
     let grad: Vec<f32> = if dim == Dim::D2 { vec![g.x, g.y] } else { vec![g.x, g.y, g.z] };
     if a.json {
         let g: Vec<String> = grad.iter().map(|v| num(*v)).collect();
         let w: Vec<String> =
             weights.iter().filter(|(_, w)| *w > 0.0).map(|(t, w)| format!("\"{t}\":{}", num(*w))).collect();
-        let m = match &material {
+        let mut m = match &material {
             Some(m) => format!(
                 ",\"color\":[{},{},{}],\"specular\":{},\"reflectivity\":{}",
                 num(m.color.x),
@@ -207,6 +216,9 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
             ),
             None => String::new(),
         };
+        if let Some(c) = mixed {
+            m.push_str(&format!(",\"mixed_color\":[{},{},{}]", num(c.x), num(c.y), num(c.z)));
+        }
         outln!(
             "{{\"distance\":{},\"gradient\":[{}],\"gradient_length\":{},\"material\":{tag},\"weights\":{{{}}}{m}}}",
             num(d),
@@ -223,7 +235,11 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
             .filter(|(_, w)| *w > 1e-6 && *w < 1.0 - 1e-6)
             .map(|(t, w)| format!("{t}: {:.3}", w))
             .collect();
-        let blend = if blend.is_empty() { String::new() } else { format!(" (blend {})", blend.join(", ")) };
+        let blend = match mixed {
+            Some(c) => format!(" (blend {}: mixed color ({:.3}, {:.3}, {:.3}))", blend.join(", "), c.x, c.y, c.z),
+            None if !blend.is_empty() => format!(" (blend {})", blend.join(", ")),
+            None => String::new(),
+        };
         match material {
             Some(m) => outln!(
                 "material  {tag}{}: color ({:.3}, {:.3}, {:.3}), diffuse {}, specular {}, shininess {}, reflectivity {}{blend}",

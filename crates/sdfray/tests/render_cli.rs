@@ -540,6 +540,24 @@ fn normal_estimators_give_nearly_the_same_normals() {
     }
     // and they are not the same computation
     assert!(got[0] != got[1] || got[0] != got[2], "the estimators give bit-identical normals");
+    // `tetrahedron`, as scene files spell it, is the same estimator
+    ok(
+        &dir,
+        &[
+            "render",
+            "--scene",
+            "sphere",
+            "--size",
+            "33x25",
+            "--normals",
+            "tetrahedron",
+            "-o",
+            "t.png",
+            "--aov",
+            "normal",
+        ],
+    );
+    assert!(read_exr(&dir.join("t.normal.exr")).2 == got[2], "--normals tetrahedron is not tetra");
 }
 
 #[test]
@@ -679,6 +697,11 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         (r(&["--size", "100000x100000"]), "size"),
         (r(&["--size", "abc"]), "size"),
         (r(&["--size", "8x"]), "size"),
+        // a side that does not fit, or is negative, is named (not "a bad format",
+        // nor clap's "unexpected argument")
+        (r(&["--size", "4294967296x1"]), "the width 4294967296 is too large"),
+        (r(&["--size", "-5x10"]), "the width must be a positive number of pixels, got -5"),
+        (r(&["--size", "10x-3"]), "the height must be a positive number of pixels, got -3"),
         (r(&["--aov", "bogus"]), "aov"),
         (r(&["--aov", "depth,bogus"]), "aov"),
         (r(&["-o", "out.jpg"]), ".png or .exr"),

@@ -154,6 +154,25 @@ fn probe_reports_distance_gradient_and_material() {
     assert!(text(&o.stderr).contains("is a 2D scene: give the point as X Y"));
     let o = run(&["probe", &example("sphere.rhai"), "0", "5"]);
     assert!(text(&o.stderr).contains("is a 3D scene: give the point as X Y Z"));
+    // where two materials blend, the colour they mix to, by weight
+    let dir = folder("probe-blend");
+    let file = dir.join("blend.rhai");
+    std::fs::write(
+        &file,
+        "let a = sphere(1.0).material(#{ color: rgb(1.0, 0.0, 0.0) });\n\
+         let b = sphere(1.0).translate(1.5, 0.0, 0.0).material(#{ color: rgb(0.0, 0.0, 1.0) });\n\
+         a.smooth_union(b, 0.5)",
+    )
+    .unwrap();
+    let f = file.display().to_string();
+    let o = run(&["probe", &f, "--json", "0.75", "0", "0"]);
+    let out = text(&o.stdout);
+    assert!(out.contains("\"weights\":{\"1\":0.5,\"2\":0.5}") && out.contains("\"mixed_color\":[0.5,0,0.5]"), "{out}");
+    let o = run(&["probe", &f, "0.75", "0", "0"]);
+    assert!(text(&o.stdout).contains("mixed color (0.500, 0.000, 0.500)"), "{}", text(&o.stdout));
+    // away from the blend, one material and no mixed colour
+    let o = run(&["probe", &f, "--json", "-0.9", "0", "0"]);
+    assert!(!text(&o.stdout).contains("mixed_color"), "{}", text(&o.stdout));
     // a script limit applies to probe, and --limit raises it
     let o = run(&["probe", &example("showcase.rhai"), "--limit", "operations=50", "0", "1", "0"]);
     assert_eq!(o.status.code(), Some(2));
@@ -323,4 +342,47 @@ fn a_scene_that_is_not_a_regular_file_is_an_error_not_a_hang() {
         }
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
+    let dir = folder("warnings");
+    let warned = |name: &str, src: &str, args: &[&str]| -> (String, String) {
+        let file = dir.join(name);
+        std::fs::write(&file, src).unwrap();
+        let f = file.display().to_string();
+        let mut all = vec![args[0], f.as_str()];
+        all.extend_from_slice(&args[1..]);
+        let o = sdfray().args(&all).current_dir(&dir).output().unwrap();
+        no_panic(&o);
+        assert!(o.status.success(), "{name}: {}", text(&o.stderr));
+        (text(&o.stdout), text(&o.stderr))
+    };
+    // an intersection of shapes that do not meet: empty bounds, and a warning
+    let (out, err) = warned("empty.rhai", "sphere(1.0) & sphere(1.0).translate(5.0, 0.0, 0.0)", &["check"]);
+    assert!(out.contains(", bounds empty, "), "{out}");
+    assert_eq!(err, "warning: the shape is empty: it intersects parts that do not overlap, so nothing will be drawn\n");
+    // a camera inside a solid, in check and before a render
+    let inside = "scene(sphere(5.0) | plane()).camera(look_at([0.0, 1.0, 0.0], [0.0, 1.0, 3.0], 40.0))";
+    for args in [&["check"][..], &["render", "--size", "16x16", "-o", "inside.png"]] {
+        let (_, err) = warned("inside.rhai", inside, args);
+        assert!(
+            err.starts_with("warning: the camera is inside a shape (distance -4.000 at the eye"),
+            "{args:?}: {err}"
+        );
+    }
+    // a numeric tag nobody dressed
+    let (_, err) = warned("bare.rhai", "scene(sphere(1.0).material(7) | plane())", &["check"]);
+    assert!(err.starts_with("warning: material tag 7 used but never given a material"), "{err}");
+    // none of these for a plain scene
+    let (_, err) = warned(
+        "fine.rhai",
+        "scene(sphere(1.0).material(7) | plane()).material(7, #{ color: rgb(1.0, 0.0, 0.0) })",
+        &["check"],
+    );
+    assert_eq!(err, "");
+    // a view straight down needs no up of its own
+    let down = "scene(sphere(1.0) | plane()).camera(look_at([0.5, 4.0, 0.0], [0.5, 0.0, 0.0], 40.0))";
+    let (_, err) = warned("down.rhai", down, &["render", "--size", "16x16", "-o", "down.png"]);
+    assert_eq!(err, "");
 }

@@ -156,7 +156,10 @@ fn apply_camera(scene: &Camera, spec: &CameraSpec) -> Result<Camera, ApiError> {
         (None, Some(view_height), _) => Projection::Orthographic { view_height },
         (None, None, p) => p,
     };
-    let cam = Camera { eye: v3(spec.eye), target: v3(spec.target), up: spec.up.map_or(Vec3::Y, v3), projection };
+    // (without an up, look_at's: y, or z for a view straight up or down)
+    let (eye, target) = (v3(spec.eye), v3(spec.target));
+    let up = spec.up.map_or(Camera::look_at(eye, target, 45.0).up, v3);
+    let cam = Camera { eye, target, up, projection };
     cam.validate().map_err(ApiError::invalid)?;
     Ok(cam)
 }

@@ -1,0 +1,116 @@
+//! Warnings before a render and after `sdfray check`: a scene that is valid but
+//! probably not what its author meant. Each is one line on stderr, starting
+//! `warning: `, and none stops the command.
+//!
+//! Rejected: refusing such scenes (each can be meant: an empty shape while a
+//! scene is being built, a steep twist worth its cost), and checks that sample
+//! the field over the image (a render's worth of work before the render).
+
+use sdfray_field::Sdf;
+use sdfray_render::Scene;
+
+/// Past this Lipschitz bound a render is worth a warning.
+const STEEP: f32 = 100.0;
+
+/// What to tell the user about a field whose steepest part has Lipschitz bound
+/// `l` ([`sdfray_field::Sdf::steepest`]). A union rescales its steep parts to its
+/// flattest part's bound, so the floor beside them is marched at full speed; but
+/// near the steep part every step is still divided by its bound, and a ray stops
+/// as a hit where the safe distance d / L drops below ε (Hart's rule), so that
+/// part creeps and stops short of its surface.
+pub fn lipschitz(l: f32) -> Option<String> {
+    (l > STEEP).then(|| {
+        format!(
+            "warning: part of the field has Lipschitz bound {l:.0}: near it every step is divided by {l:.0} and rays stop where d / {l:.0} < ε, so expect false hits in front of it and slow renders (a non-uniform scale or a strong twist or bend makes a part steep)"
+        )
+    })
+}
+
+/// Whether the field's bounding box is empty on some axis: then no point is on
+/// its surface (an intersection of shapes that do not overlap).
+pub fn is_empty(field: &Sdf) -> bool {
+    let b = field.bounds();
+    b.min.cmpgt(b.max).any()
+}
+
+/// The warnings for a field, 2D or 3D: steep, or empty.
+pub fn field(field: &Sdf) -> Vec<String> {
+    let mut out: Vec<String> = lipschitz(field.steepest()).into_iter().collect();
+    if is_empty(field) {
+        out.push(
+            "warning: the shape is empty: it intersects parts that do not overlap, so nothing will be drawn".into(),
+        );
+    }
+    out
+}
+
+/// The warnings for a 3D scene whose field uses the material `tags`: those of
+/// [`field`], a camera inside a shape, and tags no material was given for.
+pub fn scene(scene: &Scene, tags: &[u32]) -> Vec<String> {
+    let mut out = field(&scene.field);
+    // evaluate the field once, at the eye
+    let eye = scene.camera.eye;
+    let d = scene.field.eval_reference(eye);
+    if d < 0.0 {
+        out.push(format!(
+            "warning: the camera is inside a shape (distance {d:.3} at the eye ({:.3}, {:.3}, {:.3})): every ray hits where it starts, so the image is flat; move the eye out",
+            eye.x, eye.y, eye.z
+        ));
+    }
+    // tag 0 is the default material, set or not
+    let bare: Vec<String> = tags
+        .iter()
+        .filter(|&&t| t != 0 && !scene.materials.iter().any(|(m, _)| *m == t))
+        .map(|t| t.to_string())
+        .collect();
+    if !bare.is_empty() {
+        let (s, them) = if bare.len() == 1 { ("", "it renders") } else { ("s", "they render") };
+        out.push(format!(
+            "warning: material tag{s} {} used but never given a material (scene(..).material(tag, #{{ .. }})): {them} with the default",
+            bare.join(", ")
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+    use sdfray_field::{plane, sphere};
+    use sdfray_render::{Camera, Material};
+
+    #[test]
+    fn a_plain_scene_has_no_warnings() {
+        for (name, _) in sdfray_render::scenes::SCENES {
+            let s = sdfray_render::scenes::by_name(name).unwrap();
+            let c = s.compile().unwrap();
+            assert_eq!(scene(&s, &c.materials.tags), Vec::<String>::new(), "{name}");
+        }
+    }
+
+    #[test]
+    fn each_warning_names_its_cause() {
+        let ball = sphere(1.0).translate(Vec3::Y);
+        let inside = Scene::new(ball.clone() | plane(Vec3::Y, 0.0)).with_camera(Camera::look_at(
+            Vec3::new(0.0, 1.2, 0.0),
+            Vec3::new(0.0, 1.0, 5.0),
+            40.0,
+        ));
+        let w = scene(&inside, &[0]);
+        assert!(w.len() == 1 && w[0].contains("the camera is inside a shape (distance -0.800"), "{w:?}");
+
+        let empty = ball.intersect(&sphere(1.0).translate(Vec3::new(5.0, 0.0, 0.0)));
+        assert!(is_empty(&empty));
+        assert!(field(&empty)[0].contains("the shape is empty"));
+        assert!(!is_empty(&ball.subtract(&sphere(0.5))));
+
+        let tagged = Scene::new(ball.material(7) | plane(Vec3::Y, 0.0).material(3).material(3))
+            .with_material(3, Material::default());
+        let w = scene(&tagged, &[0, 3, 7]);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].starts_with("warning: material tag 7 used but never given a material"), "{w:?}");
+        let w = scene(&Scene::new(ball.material(7) | ball.material(8)), &[7, 8]);
+        assert!(w[0].contains("material tags 7, 8 used") && w[0].contains("they render"), "{w:?}");
+    }
+}
