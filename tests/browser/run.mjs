@@ -164,9 +164,12 @@ test('stepping: a handle dragged past the figure stays inside it', async ({ page
   for (const sel of ['[data-drag=origin]', '[data-drag=circle]']) {
     const c = await center(page, `#step-svg ${sel}`);
     await drag(page, c, [box.x + box.width + 400, box.y - 300]);
-    await sleep(200);
-    const [x, y] = await center(page, `#step-svg ${sel}`);
-    assert.ok(x > box.x && x < box.x + box.width && y > box.y && y < box.y + box.height, `${sel} at ${x},${y} is outside ${JSON.stringify(box)}`);
+    // (redrawn after the drag: it must come to rest inside the figure)
+    const inside = async () => {
+      const [x, y] = await center(page, `#step-svg ${sel}`);
+      return x > box.x && x < box.x + box.width && y > box.y && y < box.y + box.height;
+    };
+    await until(`${sel} inside ${JSON.stringify(box)}`, inside);
   }
   await page.click('#step-reset');
 });
@@ -425,9 +428,9 @@ test('3D: a save over a change on disk is refused, and a standard scene is an un
   await until('the unsaved state', async () => (await save.innerText()) === 'Save');
   // replacing unsaved edits asks first: declined, they stay
   const edited = await ta.inputValue();
-  page.once('dialog', (d) => d.dismiss());
+  const declined = new Promise((ok) => page.once('dialog', (d) => { d.dismiss(); ok(); }));
   await page.selectOption('#render-start', '@served');
-  await sleep(300);
+  await declined;
   assert.equal(await ta.inputValue(), edited, 'declined: the edits stay');
   assert.equal(await page.locator('#render-start').inputValue(), 'sphere');
   page.once('dialog', (d) => d.accept());

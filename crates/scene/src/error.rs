@@ -566,6 +566,22 @@ fn fn_not_found(sig: &str, script_fns: &[(String, Vec<String>)]) -> (ErrorKind, 
     let (name, args) = parse_sig(sig);
     let entries: Vec<&Func> = table::all().filter(|f| f.name == name).collect();
     let types: Vec<String> = args.iter().map(|a| describe_type(a)).collect();
+    // an imported module's function: `n::part` (the scripts' functions are
+    // recorded without their module, so the name is matched after the `::`)
+    if let Some((module, f)) = name.rsplit_once("::") {
+        if let Some((_, params)) = script_fns.iter().find(|(n, _)| n == f) {
+            let msg = format!(
+                "wrong number of arguments for `{name}`: got {}, expected {name}({})",
+                args.len(),
+                params.join(", ")
+            );
+            return (ErrorKind::Arguments, msg);
+        }
+        let near = nearest(f, script_fns.iter().map(|(n, _)| n.as_str()))
+            .map(|c| format!(" (did you mean `{module}::{c}`?)"))
+            .unwrap_or_default();
+        return (ErrorKind::Unknown, format!("unknown function `{name}`{near}"));
+    }
     if let Some((_, params)) = script_fns.iter().find(|(n, _)| n == name) {
         return (
             ErrorKind::Arguments,

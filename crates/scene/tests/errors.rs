@@ -514,6 +514,15 @@ fn errors_in_imported_files_point_into_them() {
     assert_eq!(e.source_line.as_deref(), Some("    capped_cylinder(h, -1.0)"));
     assert!(e.files.iter().any(|f| f.ends_with("lib/parts.rhai")), "{:?}", e.files);
 
+    // a module's function misspelt, or called with the wrong count, is named with its module
+    let p = write(&dir, "typo.rhai", "import \"lib/parts\" as parts;\nparts::lge(1.0)");
+    let e = load(&p).unwrap_err();
+    assert_eq!((e.line, e.col, e.kind), (2, 8, Unknown), "{e}");
+    assert_eq!(e.message, "unknown function `parts::lge` (did you mean `parts::leg`?)");
+    let p = write(&dir, "count.rhai", "import \"lib/parts\" as parts;\nparts::leg()");
+    let e = load(&p).unwrap_err();
+    assert_eq!(e.message, "wrong number of arguments for `parts::leg`: got 0, expected parts::leg(h)");
+
     let p = write(&dir, "syntax.rhai", "import \"lib/broken\" as parts;\nparts::leg(1.0)");
     let e = load(&p).unwrap_err();
     assert_eq!((e.file.as_str(), e.line, e.col, e.kind), (shown("lib/broken.rhai").as_str(), 2, 23, Syntax));

@@ -173,14 +173,23 @@ fn print_goes_to_the_callback_and_rng_is_deterministic() {
     };
     load_str(
         "t.rhai",
-        "let r = rng(7); print(r.next()); print(rng(7).next()); print(sphere(1)); print(vec3(1, 2, 3)); sphere(1)",
+        "let r = rng(7); print(r.next()); print(rng(7).next()); print(sphere(1)); print(vec3(1, 2, 3)); \
+         print(rng(8).next()); print(r.next()); let q = rng(7); for i in 0..100 { print(q.range(-2.0, 3.0)); } sphere(1)",
         &opts,
     )
     .unwrap();
     let l = lines.lock().unwrap();
+    // a seed repeats; another seed, or the next draw, does not
     assert_eq!(l[0], l[1]);
+    assert_ne!(l[0], l[4], "seeds 7 and 8 gave the same first number");
+    assert_ne!(l[0], l[5], "the second draw repeated the first");
     assert_eq!(l[2], "shape(sphere, 3D, 1 node)");
     assert_eq!(l[3], "vec3(1.0, 2.0, 3.0)");
+    // range stays in [lo, hi) and spreads over it
+    let v: Vec<f64> = l[6..].iter().map(|x| x.parse().unwrap()).collect();
+    assert_eq!(v.len(), 100);
+    assert!(v.iter().all(|x| (-2.0..3.0).contains(x)), "{v:?}");
+    assert!(v.iter().any(|&x| x < -1.0) && v.iter().any(|&x| x > 2.0), "{v:?}");
 }
 
 #[test]

@@ -1068,8 +1068,8 @@ fn the_command_line() {
     let s = Server::start(&["columns"]);
     assert_eq!(s.get("/api/info").json()["start_scene"], "columns");
     // another address only with --host, and then with a warning
+    // (the warning is written before the URL that `start` waits for)
     let s = Server::start(&["--host", "0.0.0.0"]);
-    std::thread::sleep(Duration::from_millis(100));
     let err = std::fs::read_to_string(&s.stderr).unwrap();
     assert!(err.contains("warning: listening on 0.0.0.0"), "{err}");
     let quiet = Server::start(&[]);
