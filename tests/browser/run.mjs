@@ -430,7 +430,7 @@ test('3D: a save over a change on disk is refused, and a standard scene is an un
   const edited = await ta.inputValue();
   const declined = new Promise((ok) => page.once('dialog', (d) => { d.dismiss(); ok(); }));
   await page.selectOption('#render-start', '@served');
-  await declined;
+  assert.equal(await Promise.race([declined.then(() => 'asked'), sleep(5000).then(() => 'no dialog')]), 'asked');
   assert.equal(await ta.inputValue(), edited, 'declined: the edits stay');
   assert.equal(await page.locator('#render-start').inputValue(), 'sphere');
   page.once('dialog', (d) => d.accept());
@@ -533,10 +533,11 @@ try {
     const page = await context.newPage();
     const errors = [];
     page.on('pageerror', (e) => errors.push(e.message));
-    // (an answer the test asked for, 409 or 422, is logged by Chromium as a failed
-    // resource: that is not a script error)
+    // (an answer a test asks for, a superseded 409 or a refused script's 422, is
+    // logged by Chromium as a failed resource: that is not a script error; any
+    // other failed resource, a 404 or a 500, is)
     page.on('console', (m) => {
-      if (m.type() === 'error' && !/409|Conflict|Failed to load resource/.test(m.text())) errors.push(m.text());
+      if (m.type() === 'error' && !/status of (409|422)\b/.test(m.text())) errors.push(m.text());
     });
     const t0 = Date.now();
     try {

@@ -153,7 +153,8 @@ save with `sdfray render --watch my.rhai`.
   (`sphere(1)`), and floats without a fraction wherever a whole number is
   (`menger(3.0)`).
 - **Vectors** are `vec3(x, y, z)` or `[x, y, z]` (and `vec2(x, y)` or `[x, y]` in
-  2D: `circle(1.0).translate([1.0, 0.5])`); colours are linear `rgb(r, g, b)` or `[r, g, b]`. Vectors support
+  2D: a 2D shape moves, repeats, stretches and scales by one,
+  `circle(1.0).translate([1.0, 0.5])`); colours are linear `rgb(r, g, b)` or `[r, g, b]`. Vectors support
   `+ - * /` with vectors and numbers, unary `-`, `==`, and the fields `.x .y .z`;
   arrays do not (`+` on arrays joins them), so do arithmetic on `vec3`s.
 - **Operators** on shapes: `a | b` union, `a & b` intersection, `a - b`

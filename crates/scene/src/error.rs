@@ -12,6 +12,7 @@
 //! the middle.
 
 use crate::limits::{Limit, Limits};
+use crate::state::ScriptFn;
 use crate::table::{self, Func};
 use crate::values::describe_type;
 use rhai::{EvalAltResult, ParseErrorType, Position};
@@ -167,10 +168,11 @@ fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
     };
     while let Some((c, l, k)) = next(&mut chars) {
         match c {
-            // a string or character: up to its unescaped end
+            // a string or character: up to its unescaped end (a backtick string
+            // has no escapes; its `${ }` parts are taken as text, a rare miss)
             '"' | '`' | '\'' => {
                 while let Some((d, _, _)) = next(&mut chars) {
-                    if d == '\\' {
+                    if d == '\\' && c != '`' {
                         next(&mut chars);
                     } else if d == c {
                         break;
@@ -182,14 +184,21 @@ fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
                     next(&mut chars);
                 }
             }
+            // block comments nest, as in Rhai
             '/' if chars.peek() == Some(&'*') => {
                 next(&mut chars);
-                let mut prev = ' ';
+                let (mut depth, mut prev) = (1u32, ' ');
                 while let Some((d, _, _)) = next(&mut chars) {
-                    if prev == '*' && d == '/' {
+                    match (prev, d) {
+                        ('*', '/') => depth -= 1,
+                        ('/', '*') => depth += 1,
+                        _ => {}
+                    }
+                    if depth == 0 {
                         break;
                     }
-                    prev = d;
+                    // (a pair's second character starts no new pair)
+                    prev = if matches!((prev, d), ('*', '/') | ('/', '*')) { ' ' } else { d };
                 }
             }
             '(' | '[' | '{' => stack.push((c, l, k)),
@@ -308,8 +317,8 @@ pub(crate) struct ErrCtx<'a> {
     pub main: &'a str,
     /// The source of every file read: (name, text).
     pub sources: &'a [(String, String)],
-    /// Functions defined by the scripts: (name, parameters).
-    pub script_fns: &'a [(String, Vec<String>)],
+    /// Functions defined by the scripts.
+    pub script_fns: &'a [ScriptFn],
     /// The limits in force.
     pub limits: &'a Limits,
     /// Every file read.
@@ -366,14 +375,16 @@ impl ErrCtx<'_> {
                     text.match_indices(&format!("{kw} {name}"))
                         .any(|(i, m)| !text[i + m.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '_'))
                 };
-                let hint = if table::all().any(|f| f.name == name.as_str()) || RHAI_FUNCTIONS.contains(&name.as_str()) {
-                    let args = if matches!(name.as_str(), "PI" | "E") { "" } else { "..." };
-                    format!(" (`{name}` is a function: call it as `{name}({args})`)")
-                } else if declared("const") {
+                let function = table::all().any(|f| f.name == name.as_str()) || RHAI_FUNCTIONS.contains(&name.as_str());
+                // (a script's own constant or variable first: `const PI = 3.0` shadows the function's name)
+                let hint = if declared("const") {
                     format!(" (a function sees only its parameters: write `global::{name}` for the constant)")
                 } else if declared("let") {
                     " (a function sees only its parameters: pass it in, or make it a `const` and write `global::NAME`)"
                         .replace("NAME", name)
+                } else if function {
+                    let args = if matches!(name.as_str(), "PI" | "E") { "" } else { "..." };
+                    format!(" (`{name}` is a function: call it as `{name}({args})`)")
                 } else {
                     suggest(name, words.iter().copied().filter(|w| *w != name.as_str()))
                 };
@@ -461,7 +472,11 @@ impl ErrCtx<'_> {
                 (ErrorKind::Limit, self.limits.exceeded(l))
             }
             E::ErrorMismatchDataType(want, got, _) | E::ErrorMismatchOutputType(want, got, _) => {
-                (ErrorKind::Arguments, format!("expected {}, got {}", describe_type(want), describe_type(got)))
+                let (want, got) = (describe_type(want), describe_type(got));
+                // `a || b` on shapes: a union is `|`
+                let hint =
+                    if want == "a bool" && got == "a shape" { " (shapes combine with `|`, `&` and `-`)" } else { "" };
+                (ErrorKind::Arguments, format!("expected {want}, got {got}{hint}"))
             }
             E::ErrorIndexingType(t, _) => (ErrorKind::Arguments, format!("cannot index into {}", describe_type(t))),
             E::ErrorArrayBounds(len, idx, _) => {
@@ -562,35 +577,37 @@ pub(crate) fn usage(f: &Func) -> String {
     }
 }
 
-fn fn_not_found(sig: &str, script_fns: &[(String, Vec<String>)]) -> (ErrorKind, String) {
+fn fn_not_found(sig: &str, script_fns: &[ScriptFn]) -> (ErrorKind, String) {
     let (name, args) = parse_sig(sig);
     let entries: Vec<&Func> = table::all().filter(|f| f.name == name).collect();
     let types: Vec<String> = args.iter().map(|a| describe_type(a)).collect();
-    // an imported module's function: `n::part` (the scripts' functions are
-    // recorded without their module, so the name is matched after the `::`)
+    let wrong_count = |params: &[String]| {
+        let msg = format!(
+            "wrong number of arguments for `{name}`: got {}, expected {name}({})",
+            args.len(),
+            params.join(", ")
+        );
+        (ErrorKind::Arguments, msg)
+    };
+    // an imported module's function: `n::part`, among the public functions of
+    // the imported files (which file `n` is, the message does not know)
     if let Some((module, f)) = name.rsplit_once("::") {
-        if let Some((_, params)) = script_fns.iter().find(|(n, _)| n == f) {
-            let msg = format!(
-                "wrong number of arguments for `{name}`: got {}, expected {name}({})",
-                args.len(),
-                params.join(", ")
-            );
-            return (ErrorKind::Arguments, msg);
+        let exported = || script_fns.iter().filter(|s| s.imported && s.public);
+        if let Some(s) = exported().find(|s| s.name == f) {
+            return wrong_count(&s.params);
         }
-        let near = nearest(f, script_fns.iter().map(|(n, _)| n.as_str()))
-            .map(|c| format!(" (did you mean `{module}::{c}`?)"))
-            .unwrap_or_default();
+        let private = script_fns.iter().any(|s| s.imported && !s.public && s.name == f);
+        let near = match nearest(f, exported().map(|s| s.name.as_str())) {
+            _ if private => format!(" (`{f}` is private to its file)"),
+            Some(c) => format!(" (did you mean `{module}::{c}`?)"),
+            None => String::new(),
+        };
         return (ErrorKind::Unknown, format!("unknown function `{name}`{near}"));
     }
-    if let Some((_, params)) = script_fns.iter().find(|(n, _)| n == name) {
-        return (
-            ErrorKind::Arguments,
-            format!(
-                "wrong number of arguments for `{name}`: got {}, expected {name}({})",
-                args.len(),
-                params.join(", ")
-            ),
-        );
+    // the scene's own functions first (a call inside an imported file may mean its own)
+    let own = script_fns.iter().find(|s| s.name == name && !s.imported);
+    if let Some(s) = own.or_else(|| script_fns.iter().find(|s| s.name == name)) {
+        return wrong_count(&s.params);
     }
     if entries.is_empty() {
         if !name.starts_with(|c: char| c.is_alphabetic() || c == '_') {
@@ -601,8 +618,8 @@ fn fn_not_found(sig: &str, script_fns: &[(String, Vec<String>)]) -> (ErrorKind, 
             // shapes combine with | & - (an arithmetic operator is a likely slip)
             let shapes = types.len() == 2 && types.iter().all(|t| t == "a shape");
             let what = match name {
-                "+" | "||" if shapes => format!("{what} (a union is `a | b`)"),
-                "*" | "&&" if shapes => format!("{what} (an intersection is `a & b`)"),
+                "+" if shapes => format!("{what} (a union is `a | b`)"),
+                "*" if shapes => format!("{what} (an intersection is `a & b`)"),
                 _ => what,
             };
             return (ErrorKind::Arguments, what);
@@ -611,7 +628,7 @@ fn fn_not_found(sig: &str, script_fns: &[(String, Vec<String>)]) -> (ErrorKind, 
             return (ErrorKind::Arguments, format!("`{name}` cannot take ({})", types.join(", ")));
         }
         let names =
-            table::all().map(|f| f.name).chain(RHAI_FUNCTIONS).chain(script_fns.iter().map(|(n, _)| n.as_str()));
+            table::all().map(|f| f.name).chain(RHAI_FUNCTIONS).chain(script_fns.iter().map(|s| s.name.as_str()));
         return (ErrorKind::Unknown, format!("unknown function `{name}`{}", suggest(name, names)));
     }
     // a method called on the wrong kind of value

@@ -62,7 +62,7 @@ use glam::Vec2;
 use rhai::Dynamic;
 use sdfray_field::{Dim, Sdf};
 use sdfray_render::Scene;
-use state::{Folder, State, lock};
+use state::{Folder, ScriptFn, State, lock};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use values::{FigureVal, SceneVal, describe};
@@ -267,10 +267,15 @@ pub fn run_snippet(source: &str) -> Result<String, SceneError> {
 }
 
 /// Record the functions a script defines (for argument-count messages).
-pub(crate) fn record_fns(st: &State, ast: &rhai::AST) {
+pub(crate) fn record_fns(st: &State, ast: &rhai::AST, imported: bool) {
     let mut fns = lock(&st.script_fns);
     for f in ast.iter_functions() {
-        fns.push((f.name.to_string(), f.params.iter().map(|p| p.to_string()).collect()));
+        fns.push(ScriptFn {
+            name: f.name.to_string(),
+            params: f.params.iter().map(|p| p.to_string()).collect(),
+            imported,
+            public: f.access != rhai::FnAccess::Private,
+        });
     }
 }
 
@@ -278,7 +283,7 @@ pub(crate) fn record_fns(st: &State, ast: &rhai::AST) {
 struct Errors {
     main: String,
     sources: Vec<(String, String)>,
-    script_fns: Vec<(String, Vec<String>)>,
+    script_fns: Vec<ScriptFn>,
     limits: Limits,
     files: Vec<PathBuf>,
 }
@@ -346,7 +351,7 @@ fn compile(engine: &rhai::Engine, st: &State, name: &str, source: &str) -> Resul
     }
     let mut ast = engine.compile(source).map_err(|e| errors(st, name).ctx().parse(name, &e.0, e.1))?;
     ast.set_source(name.to_string());
-    record_fns(st, &ast);
+    record_fns(st, &ast, false);
     Ok(ast)
 }
 

@@ -64,6 +64,7 @@ impl Resolver {
         &self,
         engine: &Engine,
         global: Option<&mut GlobalRuntimeState>,
+        source: Option<&str>,
         name: &str,
         pos: Position,
     ) -> RhaiResultOf<SharedModule> {
@@ -71,12 +72,27 @@ impl Resolver {
         let folder = st.folder.as_ref().ok_or_else(|| {
             fault(ErrorKind::Import, "import needs a scene file (this script was not loaded from a file)".into(), pos)
         })?;
-        // relative to the file being imported now, or to the scene
-        let from = lock(&st.import_stack)
-            .last()
-            .and_then(|(importer, _)| importer.parent()?.strip_prefix(&folder.canonical).ok().map(Path::to_path_buf))
+        // relative to the importing file: the one whose code runs the `import`
+        // (named by its source, also when one of its functions runs later), else
+        // the file being imported now, else the scene
+        let importer = source
+            .and_then(|src| lock(&st.imported).get(src).cloned())
+            .or_else(|| lock(&st.import_stack).last().map(|(p, _)| p.clone()));
+        let from = importer
+            .and_then(|p| p.parent()?.strip_prefix(&folder.canonical).ok().map(Path::to_path_buf))
             .unwrap_or_default();
-        let (canon, shown) = confine(folder, &from, name).map_err(|m| fault(ErrorKind::Import, m, pos))?;
+        let (canon, shown) = confine(folder, &from, name).map_err(|m| {
+            // a path written from the scene's folder, in a file below it
+            let hint = match confine(folder, Path::new(""), name) {
+                Ok(_) if !from.as_os_str().is_empty() => format!(
+                    " (imports are relative to the importing file, here {}: write the path from there)",
+                    folder.shown.join(&from).display()
+                ),
+                _ => String::new(),
+            };
+            fault(ErrorKind::Import, format!("{m}{hint}"), pos)
+        })?;
+        lock(&st.imported).insert(shown.clone(), canon.clone());
         if let Some(m) = lock(&st.modules).get(&canon) {
             return Ok(m.clone());
         }
@@ -105,7 +121,7 @@ impl Resolver {
         let in_module = |e: Box<EvalAltResult>| Box::new(EvalAltResult::ErrorInModule(shown.clone(), e, pos));
         let mut ast = engine.compile(&text).map_err(|e| in_module(Box::new(EvalAltResult::ErrorParsing(*e.0, e.1))))?;
         ast.set_source(shown.clone());
-        crate::record_fns(st, &ast);
+        crate::record_fns(st, &ast, true);
         lock(&st.import_stack).push((canon.clone(), shown.clone()));
         let mut scope = Scope::new();
         let result = match global {
@@ -120,8 +136,8 @@ impl Resolver {
 }
 
 impl ModuleResolver for Resolver {
-    fn resolve(&self, engine: &Engine, _source: Option<&str>, path: &str, pos: Position) -> RhaiResultOf<SharedModule> {
-        self.load(engine, None, path, pos)
+    fn resolve(&self, engine: &Engine, source: Option<&str>, path: &str, pos: Position) -> RhaiResultOf<SharedModule> {
+        self.load(engine, None, source, path, pos)
     }
 
     fn resolve_raw(
@@ -132,6 +148,7 @@ impl ModuleResolver for Resolver {
         path: &str,
         pos: Position,
     ) -> RhaiResultOf<SharedModule> {
-        self.load(engine, Some(global), path, pos)
+        let source = global.source().map(str::to_string);
+        self.load(engine, Some(global), source.as_deref(), path, pos)
     }
 }

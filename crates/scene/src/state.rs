@@ -23,6 +23,17 @@ pub(crate) struct Materials {
     pub explicit: BTreeSet<u32>,
 }
 
+/// A function a script defines (for the messages about calls to it).
+#[derive(Clone, Debug)]
+pub(crate) struct ScriptFn {
+    pub name: String,
+    pub params: Vec<String>,
+    /// Defined in an imported file (not the scene).
+    pub imported: bool,
+    /// Callable from outside its file (`n::name`): not `private`.
+    pub public: bool,
+}
+
 /// The folder imports are confined to.
 pub(crate) struct Folder {
     /// Its canonical path.
@@ -40,11 +51,13 @@ pub(crate) struct State {
     pub sources: Mutex<Vec<(String, String)>>,
     /// Every file read, in order.
     pub files: Mutex<Vec<PathBuf>>,
-    /// Functions the scripts define: (name, parameters).
-    pub script_fns: Mutex<Vec<(String, Vec<String>)>>,
+    /// Functions the scripts define.
+    pub script_fns: Mutex<Vec<ScriptFn>>,
     /// Files being imported, innermost last, canonical and as shown (imports
     /// resolve against the innermost; a file already on it is a cycle).
     pub import_stack: Mutex<Vec<(PathBuf, String)>>,
+    /// Imported files: the name they are shown by (their source) to their canonical path.
+    pub imported: Mutex<HashMap<String, PathBuf>>,
     /// Modules already evaluated, by canonical path.
     pub modules: Mutex<HashMap<PathBuf, std::sync::Arc<rhai::Module>>>,
 }
@@ -64,6 +77,7 @@ impl State {
             files: Mutex::default(),
             script_fns: Mutex::default(),
             import_stack: Mutex::default(),
+            imported: Mutex::default(),
             modules: Mutex::default(),
         }
     }

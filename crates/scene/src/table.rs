@@ -253,6 +253,20 @@ impl Call<'_> {
         })
     }
 
+    /// Argument `i` of kind `Offset` as a 3D vector: a vec3, or for a 2D `shape`
+    /// a vec2 with `z` added (0 for offsets and sizes, 1 for scales).
+    pub fn offset(&self, i: usize, shape: &Sdf, z: f32) -> Result<Vec3, Fault> {
+        match self.args.get(i) {
+            Some(Val::V3(v)) => Ok(*v),
+            Some(Val::V2(v)) if shape.dim() == Dim::D2 => Ok(v.extend(z)),
+            Some(Val::V2(_)) => Err(Fault {
+                kind: ErrorKind::Arguments,
+                message: format!("{}: a 3D shape needs a vec3 or [x, y, z], got a 2D vector", self.name),
+            }),
+            _ => Err(internal(self.name, i)),
+        }
+    }
+
     fn this<T: Clone + 'static>(&self) -> Result<T, Fault> {
         self.this.as_ref().and_then(|d| d.read_lock::<T>().map(|v| v.clone())).ok_or_else(|| internal(self.name, 0))
     }
@@ -381,13 +395,9 @@ static CORE: &[Func] = &[
     method(G::Modify, R::Shape, "revolve", &[d("offset", F, Lit::F(0.0))], "shape", "Revolve a 2D shape around the y axis: its x becomes the distance from the axis minus `offset`.", "circle(0.25).revolve(1.0)", |c| ok(c.this_shape()?.revolve(c.f(0)?))),
     method(G::Modify, R::Shape, "extrude", &[p("h", F)], "shape", "Extrude a 2D shape along z to the slab `|z| <= h`.", "box2([1.0, 0.5]).extrude(0.2)", |c| ok(c.this_shape()?.extrude(c.f(0)?))),
     // ---- domain ----------------------------------------------------------------------
-    method(G::Domain, R::Shape, "translate", &[p("v", Offset)], "shape", "Move by `v`; a 2D shape moves by `[x, y]` too (and ignores a vec3's z).", "sphere(1.0).translate(vec3(0.0, 1.0, 0.0))", |c| {
+    method(G::Domain, R::Shape, "translate", &[p("v", Offset)], "shape", "Move by `v` (a 2D shape takes `[x, y]` too, and ignores a vec3's z).", "sphere(1.0).translate(vec3(0.0, 1.0, 0.0))", |c| {
         let s = c.this_shape()?;
-        match c.args.first() {
-            Some(Val::V2(v)) if s.dim() == Dim::D2 => ok(s.translate(v.extend(0.0))),
-            Some(Val::V2(_)) => Err(Fault { kind: ErrorKind::Arguments, message: "translate: a 3D shape moves by a vec3 or [x, y, z], got a 2D vector".into() }),
-            _ => ok(s.translate(c.v3(0)?)),
-        }
+        ok(s.translate(c.offset(0, &s, 0.0)?))
     }),
     method(G::Domain, R::Shape, "translate", &[p("x", F), p("y", F), p("z", F)], "shape", "Move by `(x, y, z)`.", "sphere(1.0).translate(0.0, 1.0, 0.0)", |c| ok(c.this_shape()?.translate(Vec3::new(c.f(0)?, c.f(1)?, c.f(2)?)))),
     method(G::Domain, R::Shape, "rotate", &[p("axis", V3), p("degrees", F)], "shape", "Rotate by `degrees` about `axis` (2D shapes only about z).", "box3([1.0, 0.2, 0.2]).rotate([1.0, 1.0, 0.0], 45.0)", |c| ok(c.this_shape()?.rotate(c.v3(0)?, c.f(1)?))),
@@ -397,18 +407,30 @@ static CORE: &[Func] = &[
     method(G::Domain, R::Shape, "rotate_euler", &[p("degrees", V3)], "shape", "Rotate by Euler angles in degrees, about x, then y, then z.", "box3([1.0, 0.5, 0.2]).rotate_euler([30.0, 45.0, 0.0])", |c| ok(c.this_shape()?.rotate_euler(c.v3(0)?))),
     method(G::Domain, R::Shape, "rotate_quat", &[p("x", F), p("y", F), p("z", F), p("w", F)], "shape", "Rotate by the quaternion `(x, y, z, w)` (normalized on use).", "box3([1.0, 0.5, 0.2]).rotate_quat(0.0, 0.383, 0.0, 0.924)", |c| ok(c.this_shape()?.rotate_quat(Quat::from_xyzw(c.f(0)?, c.f(1)?, c.f(2)?, c.f(3)?)))),
     method(G::Domain, R::Shape, "scale", &[p("s", F)], "shape", "Uniform scale by `s` (exact: `s * f(p / s)`).", "sphere(1.0).scale(2.0)", |c| ok(c.this_shape()?.scale(c.f(0)?))),
-    method(G::Domain, R::Shape, "scale_xyz", &[p("s", V3)], "shape", "Non-uniform scale per axis; raises the Lipschitz bound by max(s) / min(s) (a union with flatter shapes takes their bound, see `union`).", "sphere(1.0).scale_xyz([2.0, 1.0, 1.0])", |c| ok(c.this_shape()?.scale_xyz(c.v3(0)?))),
+    method(G::Domain, R::Shape, "scale_xyz", &[p("s", Offset)], "shape", "Non-uniform scale per axis; raises the Lipschitz bound by max(s) / min(s) (a union with flatter shapes takes their bound, see `union`).", "sphere(1.0).scale_xyz([2.0, 1.0, 1.0])", |c| {
+        let s = c.this_shape()?;
+        ok(s.scale_xyz(c.offset(0, &s, 1.0)?))
+    }),
     method(G::Domain, R::Shape, "mirror", &[p("axes", Str)], "shape", "Mirror symmetry on the named axes (`\"x\"`, `\"xz\"`, …): the positive half is reflected onto the negative.", "sphere(0.5).translate(1.0, 0.0, 0.0).mirror(\"x\")", |c| {
         let axes = parse_axes(c, &c.s(0)?)?;
         ok(c.this_shape()?.mirror(axes))
     }),
-    method(G::Domain, R::Shape, "repeat", &[p("period", V3)], "shape", "Infinite repetition with cell size `period` per axis (0: no repetition on that axis).", "sphere(0.4).repeat([2.0, 0.0, 2.0])", |c| ok(c.this_shape()?.repeat(c.v3(0)?))),
-    method(G::Domain, R::Shape, "repeat_limited", &[p("period", V3), p("count", V3)], "shape", "Copies at `period * i` for whole `i` in `[-count, count]` per axis (each count a whole number up to 10000).", "sphere(0.4).repeat_limited([1.0, 0.0, 1.0], [2.0, 0.0, 2.0])", |c| ok(c.this_shape()?.repeat_limited(c.v3(0)?, c.v3(1)?))),
+    method(G::Domain, R::Shape, "repeat", &[p("period", Offset)], "shape", "Infinite repetition with cell size `period` per axis (0: no repetition on that axis).", "sphere(0.4).repeat([2.0, 0.0, 2.0])", |c| {
+        let s = c.this_shape()?;
+        ok(s.repeat(c.offset(0, &s, 0.0)?))
+    }),
+    method(G::Domain, R::Shape, "repeat_limited", &[p("period", Offset), p("count", Offset)], "shape", "Copies at `period * i` for whole `i` in `[-count, count]` per axis (each count a whole number up to 10000).", "sphere(0.4).repeat_limited([1.0, 0.0, 1.0], [2.0, 0.0, 2.0])", |c| {
+        let s = c.this_shape()?;
+        ok(s.repeat_limited(c.offset(0, &s, 0.0)?, c.offset(1, &s, 0.0)?))
+    }),
     method(G::Domain, R::Shape, "repeat_polar", &[p("n", Int)], "shape", "`n` copies (1 to 10000) around the y axis (2D: around the origin). The shape is folded into the sector within ±180/n degrees of +x, and copied from there: place it on the +x side (as in the example); what lies outside that sector is cut away.", "sphere(0.3).translate(2.0, 0.0, 0.0).repeat_polar(8)", |c| {
         let n = c.u32(0, "n")?;
         ok(c.this_shape()?.repeat_polar(n))
     }),
-    method(G::Domain, R::Shape, "elongate", &[p("h", V3)], "shape", "Stretch by inserting a slab of half-size `h` per axis at the centre.", "sphere(0.5).elongate([1.0, 0.0, 0.0])", |c| ok(c.this_shape()?.elongate(c.v3(0)?))),
+    method(G::Domain, R::Shape, "elongate", &[p("h", Offset)], "shape", "Stretch by inserting a slab of half-size `h` per axis at the centre.", "sphere(0.5).elongate([1.0, 0.0, 0.0])", |c| {
+        let s = c.this_shape()?;
+        ok(s.elongate(c.offset(0, &s, 0.0)?))
+    }),
     method(G::Domain, R::Shape, "twist", &[p("k", F)], "shape", "Twist about the y axis by `k` radians per unit of height (raises the Lipschitz bound).", "box3([0.5, 1.5, 0.5]).twist(1.2)", |c| ok(c.this_shape()?.twist(c.f(0)?))),
     method(G::Domain, R::Shape, "bend", &[p("k", F)], "shape", "Bend: rotate the (x, y) plane by `k * x` radians (raises the Lipschitz bound).", "box3([1.5, 0.2, 0.5]).bend(0.4)", |c| ok(c.this_shape()?.bend(c.f(0)?))),
     method(G::Domain, R::Shape, "displace", &[p("noise", NoiseK), p("amplitude", F)], "shape", "Displace the surface by `amplitude * noise(p)` (raises the Lipschitz bound).", "sphere(1.0).displace(perlin(3).frequency(2.0), 0.1)", |c| ok(c.this_shape()?.displace(&c.noise(0)?, c.f(1)?))),

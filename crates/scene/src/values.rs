@@ -276,7 +276,7 @@ pub(crate) fn describe(d: &Dynamic) -> String {
         return format!("the integer {v}");
     }
     if let Ok(v) = d.as_float() {
-        return format!("the number {v}");
+        return format!("the number {}", fmt_num(v));
     }
     if let Ok(s) = d.clone().into_string() {
         let cut: String = s.chars().take(32).collect();
@@ -329,7 +329,15 @@ pub(crate) fn describe(d: &Dynamic) -> String {
 /// A type name (as Rhai reports it) with an article.
 pub(crate) fn describe_type(name: &str) -> String {
     let short = name.rsplit("::").next().unwrap_or(name);
-    if let Some((_, d)) = TYPE_NAMES.iter().find(|(n, _)| *n == name || *n == short) {
+    // a script type by its script name, also when Rhai gives the Rust one (`Vec3`, `Sdf`)
+    let script = match short {
+        "Sdf" => "shape",
+        "AmbientOcclusion" => "ao",
+        "SceneVal" => "scene",
+        "FigureVal" => "figure",
+        other => other,
+    };
+    if let Some((_, d)) = TYPE_NAMES.iter().find(|(n, _)| *n == name || n.eq_ignore_ascii_case(script)) {
         return (*d).to_string();
     }
     match short {

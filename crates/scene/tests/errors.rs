@@ -82,6 +82,21 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Syntax,
         "expecting ']' to end this array literal: this `[` is never closed",
     ),
+    // (block comments nest; a backtick string has no escapes)
+    (
+        "sphere(1.0\n/* a /* b */ ( */\n",
+        1,
+        7,
+        Syntax,
+        "expecting ')' to close the arguments list of this function call 'sphere': this `(` is never closed",
+    ),
+    (
+        "let p = `dir\\`;\nscene(sphere(1.0)\n",
+        2,
+        6,
+        Syntax,
+        "expecting ')' to close the arguments list of this function call 'scene': this `(` is never closed",
+    ),
     // argument types
     ("sphere(\"a\")", 1, 1, Arguments, "sphere: r must be a number, got the string \"a\""),
     (
@@ -89,7 +104,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         1,
         11,
         Arguments,
-        "translate: a 3D shape moves by a vec3 or [x, y, z], got a 2D vector",
+        "translate: a 3D shape needs a vec3 or [x, y, z], got a 2D vector",
     ),
     (
         "box3([1, \"x\", 1])",
@@ -522,6 +537,20 @@ fn errors_in_imported_files_point_into_them() {
     let p = write(&dir, "count.rhai", "import \"lib/parts\" as parts;\nparts::leg()");
     let e = load(&p).unwrap_err();
     assert_eq!(e.message, "wrong number of arguments for `parts::leg`: got 0, expected parts::leg(h)");
+    // a private function, or one only the scene has, is not the module's
+    write(&dir, "lib/k.rhai", "private fn secret() { 1 }\nfn shown(x) { x }\n");
+    let p = write(&dir, "private.rhai", "import \"lib/k\" as k;\nk::secret()");
+    assert_eq!(load(&p).unwrap_err().message, "unknown function `k::secret` (`secret` is private to its file)");
+    let p = write(&dir, "local.rhai", "import \"lib/k\" as k;\nfn mine(x) { x }\nk::mine(1.0)");
+    assert_eq!(load(&p).unwrap_err().message, "unknown function `k::mine`");
+    // a nested import written from the scene's folder says how imports resolve
+    write(&dir, "lib/old.rhai", "import \"lib/parts\" as q;\nfn f() { 1 }\n");
+    let p = write(&dir, "old.rhai", "import \"lib/old\" as o;\nsphere(1.0)");
+    let e = load(&p).unwrap_err();
+    assert_eq!((e.file.as_str(), e.line, e.col), (shown("lib/old.rhai").as_str(), 1, 8));
+    let hint =
+        format!("(imports are relative to the importing file, here {}: write the path from there)", shown("lib"));
+    assert!(e.message.ends_with(&hint), "{}", e.message);
 
     let p = write(&dir, "syntax.rhai", "import \"lib/broken\" as parts;\nparts::leg(1.0)");
     let e = load(&p).unwrap_err();

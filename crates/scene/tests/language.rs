@@ -49,10 +49,26 @@ fn a_2d_shape_moves_by_a_2d_vector() {
     ] {
         assert!((fig(src).eval_reference(p) + 1.0).abs() < 1e-6, "{src}");
     }
+    // and repeats, stretches and scales by one (a scale's z is 1, the others' 0)
+    let same = |a: &str, b: &str| {
+        let (fa, fb) = (fig(a), fig(b));
+        for p in [Vec3::new(0.3, 0.1, 0.0), Vec3::new(2.6, -1.7, 0.0), Vec3::new(-4.1, 3.3, 0.0)] {
+            assert!((fa.eval_reference(p) - fb.eval_reference(p)).abs() < 1e-6, "{a} against {b} at {p}");
+        }
+    };
+    same("circle(0.3).repeat([2.0, 3.0])", "circle(0.3).repeat([2.0, 3.0, 0.0])");
+    same(
+        "circle(0.3).repeat_limited([1.0, 1.0], [2.0, 1.0])",
+        "circle(0.3).repeat_limited([1.0, 1.0, 0.0], [2.0, 1.0, 0.0])",
+    );
+    same("circle(0.3).elongate([1.0, 0.5])", "circle(0.3).elongate([1.0, 0.5, 0.0])");
+    same("circle(0.3).scale_xyz([2.0, 0.5])", "circle(0.3).scale_xyz([2.0, 0.5, 1.0])");
     // a 3D shape needs all three
     let e = load_str("t.rhai", "sphere(1.0).translate([1.0, 0.5])", &Options::default()).unwrap_err();
     assert_eq!((e.line, e.col), (1, 13));
-    assert!(e.message.contains("a 3D shape moves by a vec3 or [x, y, z]"), "{}", e.message);
+    assert!(e.message.contains("translate: a 3D shape needs a vec3 or [x, y, z], got a 2D vector"), "{}", e.message);
+    let e = load_str("t.rhai", "sphere(1.0).repeat([1.0, 0.5])", &Options::default()).unwrap_err();
+    assert!(e.message.contains("repeat: a 3D shape needs a vec3"), "{}", e.message);
     let e = load_str("t.rhai", "circle(1.0).translate([1.0])", &Options::default()).unwrap_err();
     assert!(e.message.contains("(or, for a 2D shape, a vec2 or [x, y])"), "{}", e.message);
 }
@@ -226,7 +242,12 @@ fn an_import_is_relative_to_the_file_that_imports_it() {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("imports-nested");
     std::fs::create_dir_all(dir.join("scenes/kit/sub")).unwrap();
     std::fs::write(dir.join("scenes/kit/sub/r.rhai"), "export const R = 0.25;").unwrap();
-    std::fs::write(dir.join("scenes/kit/ball.rhai"), "import \"sub/r\" as r;\nfn ball() { sphere(r::R) }").unwrap();
+    // (one import at the top, one inside a function that runs later, from the scene)
+    std::fs::write(
+        dir.join("scenes/kit/ball.rhai"),
+        "import \"sub/r\" as r;\nfn ball() { sphere(r::R) | lazy() }\nfn lazy() { import \"sub/r\" as q; sphere(q::R) }",
+    )
+    .unwrap();
     for (scene, import) in [("scenes/a.rhai", "kit/ball"), ("b.rhai", "scenes/kit/ball")] {
         std::fs::write(dir.join(scene), format!("import \"{import}\" as k;\nk::ball()")).unwrap();
         let l = sdfray_scene::load(dir.join(scene)).unwrap_or_else(|e| panic!("{scene}: {e}"));

@@ -199,7 +199,8 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
     let mixed = loaded
         .scene()
         .filter(|_| blended && total > 0.0)
-        .map(|s| weights.iter().map(|&(t, w)| s.material(t).color * (w.max(0.0) / total)).sum::<glam::Vec3>());
+        // (each material's colour at the point: a pattern's, not its base colour)
+        .map(|s| weights.iter().map(|&(t, w)| s.material(t).albedo(p) * (w.max(0.0) / total)).sum::<glam::Vec3>());
     let grad: Vec<f32> = if dim == Dim::D2 { vec![g.x, g.y] } else { vec![g.x, g.y, g.z] };
     if a.json {
         let g: Vec<String> = grad.iter().map(|v| num(*v)).collect();

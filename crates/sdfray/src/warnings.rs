@@ -7,7 +7,7 @@
 //! the field over the image (a render's worth of work before the render).
 
 use sdfray_field::Sdf;
-use sdfray_render::Scene;
+use sdfray_render::{Projection, Scene};
 
 /// Past this Lipschitz bound a render is worth a warning.
 const STEEP: f32 = 100.0;
@@ -48,10 +48,12 @@ pub fn field(field: &Sdf) -> Vec<String> {
 /// [`field`], a camera inside a shape, and tags no material was given for.
 pub fn scene(scene: &Scene, tags: &[u32]) -> Vec<String> {
     let mut out = field(&scene.field);
-    // evaluate the field once, at the eye
+    // evaluate the field once, at the eye (a perspective camera's rays all start
+    // there; an orthographic camera's start across its image plane)
     let eye = scene.camera.eye;
+    let perspective = matches!(scene.camera.projection, Projection::Perspective { .. });
     let d = scene.field.eval_reference(eye);
-    if d < 0.0 {
+    if perspective && d < 0.0 {
         out.push(format!(
             "warning: the camera is inside a shape (distance {d:.3} at the eye ({:.3}, {:.3}, {:.3})): every ray hits where it starts, so the image is flat; move the eye out",
             eye.x, eye.y, eye.z
@@ -99,6 +101,10 @@ mod tests {
         ));
         let w = scene(&inside, &[0]);
         assert!(w.len() == 1 && w[0].contains("the camera is inside a shape (distance -0.800"), "{w:?}");
+        // an orthographic camera's rays do not start at its eye
+        let mut ortho = inside.clone();
+        ortho.camera.projection = Projection::Orthographic { view_height: 6.0 };
+        assert_eq!(scene(&ortho, &[0]), Vec::<String>::new());
 
         let empty = ball.intersect(&sphere(1.0).translate(Vec3::new(5.0, 0.0, 0.0)));
         assert!(is_empty(&empty));

@@ -170,6 +170,21 @@ fn probe_reports_distance_gradient_and_material() {
     assert!(out.contains("\"weights\":{\"1\":0.5,\"2\":0.5}") && out.contains("\"mixed_color\":[0.5,0,0.5]"), "{out}");
     let o = run(&["probe", &f, "0.75", "0", "0"]);
     assert!(text(&o.stdout).contains("mixed color (0.500, 0.000, 0.500)"), "{}", text(&o.stdout));
+    // off-centre the weights differ: the mix pairs each weight with its own colour
+    let json = |x: &str| -> serde_json::Value {
+        serde_json::from_slice(&run(&["probe", &f, "--json", x, "0", "0"]).stdout).unwrap()
+    };
+    let colour = |x: &str| json(x)["color"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect::<Vec<_>>();
+    let (deep_a, deep_b) = (json("-0.9"), json("2.4"));
+    let by_tag = [(deep_a["material"].to_string(), colour("-0.9")), (deep_b["material"].to_string(), colour("2.4"))];
+    let off = json("0.6");
+    let w = off["weights"].as_object().unwrap();
+    let mixed: Vec<f64> = off["mixed_color"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    for k in 0..3 {
+        let want: f64 = by_tag.iter().map(|(t, c)| w[t.as_str()].as_f64().unwrap() * c[k]).sum();
+        assert!((mixed[k] - want).abs() < 1e-3, "channel {k}: {} against {want} in {off}", mixed[k]);
+    }
+    assert!(mixed[0] > mixed[2], "nearer the red ball, the mix is redder: {off}");
     // away from the blend, one material and no mixed colour
     let o = run(&["probe", &f, "--json", "-0.9", "0", "0"]);
     assert!(!text(&o.stdout).contains("mixed_color"), "{}", text(&o.stdout));

@@ -794,7 +794,10 @@ fn a_superseded_render_is_cancelled_not_queued() {
             slow("tab").to_string().as_bytes(),
         )
     });
-    std::thread::sleep(Duration::from_millis(400));
+    // (time for the slow request to arrive and take its channel: the order of the
+    // two requests is the test's premise; a slow one that came second would run
+    // for minutes and fail at the reader's hang guard, not pass)
+    std::thread::sleep(Duration::from_millis(1000));
     let new = s.post("/api/render", &json!({ "scene": "sphere", "width": 32, "height": 18, "channel": "tab" }));
     assert_eq!(new.status, 200, "{}", new.text());
     // the old render stopped (within a tile) instead of running on: a render left to
