@@ -12,7 +12,7 @@
 use glam::{Vec2, Vec3};
 use rhai::{Dynamic, INT};
 use sdfray_field::{Noise, Sdf};
-use sdfray_render::{AmbientOcclusion, Camera, Fog, Light, Pattern, Scene, Sky};
+use sdfray_render::{Camera, Light, Pattern, Scene};
 use std::any::TypeId;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -304,26 +304,8 @@ pub(crate) fn describe(d: &Dynamic) -> String {
             n => format!("an array of {n}"),
         };
     }
-    // a script's own types by what they are (type_name() gives the Rust name)
-    let typed: [(bool, &str); 13] = [
-        (d.is::<Sdf>(), "a shape"),
-        (d.is::<Vec3>(), "a vec3"),
-        (d.is::<Vec2>(), "a vec2"),
-        (d.is::<Noise>(), "a noise"),
-        (d.is::<Light>(), "a light"),
-        (d.is::<Camera>(), "a camera"),
-        (d.is::<Pattern>(), "a pattern"),
-        (d.is::<AmbientOcclusion>(), "an ao setting"),
-        (d.is::<Fog>(), "a fog setting"),
-        (d.is::<Sky>(), "a sky"),
-        (d.is::<SceneVal>(), "a scene"),
-        (d.is::<FigureVal>(), "a figure"),
-        (d.is::<Rng>(), "an rng"),
-    ];
-    match typed.iter().find(|(is, _)| *is) {
-        Some((_, name)) => (*name).to_string(),
-        None => describe_type(d.type_name()),
-    }
+    // (a script's own types map from their Rust names: `Vec3` is a vec3)
+    describe_type(d.type_name())
 }
 
 /// A type name (as Rhai reports it) with an article.

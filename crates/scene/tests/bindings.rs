@@ -50,32 +50,24 @@ fn same(what: &str, a: &Sdf, b: &Sdf, tol: f32) {
 fn each_binding_is_the_library_call_with_its_arguments_in_order() {
     let bx = f::box3(Vec3::new(1.0, 0.6, 0.3));
     let ball = f::sphere(0.9).translate(Vec3::new(0.4, 0.2, 0.0));
-    let cases: Vec<(&str, Sdf)> = vec![
+    // the blends of two shapes, each with its radius
+    type Blend = fn(&Sdf, &Sdf, f32) -> Sdf;
+    let blends: [(&str, f32, Blend); 6] = [
+        ("smooth_intersect", 0.3, Sdf::smooth_intersect),
+        ("smooth_subtract", 0.3, Sdf::smooth_subtract),
+        ("chamfer_intersect", 0.2, Sdf::chamfer_intersect),
+        ("chamfer_subtract", 0.2, Sdf::chamfer_subtract),
+        ("round_intersect", 0.2, Sdf::round_intersect),
+        ("round_subtract", 0.2, Sdf::round_subtract),
+    ];
+    let mut cases: Vec<(String, Sdf)> = blends
+        .iter()
+        .map(|(op, k, f)| {
+            (format!("box3([1.0, 0.6, 0.3]).{op}(sphere(0.9).translate(0.4, 0.2, 0.0), {k:?})"), f(&bx, &ball, *k))
+        })
+        .collect();
+    let more: Vec<(&str, Sdf)> = vec![
         ("box3([1.0, 0.6, 0.3]).xor(sphere(0.9).translate(0.4, 0.2, 0.0))", bx.xor(&ball)),
-        (
-            "box3([1.0, 0.6, 0.3]).smooth_intersect(sphere(0.9).translate(0.4, 0.2, 0.0), 0.3)",
-            bx.smooth_intersect(&ball, 0.3),
-        ),
-        (
-            "box3([1.0, 0.6, 0.3]).smooth_subtract(sphere(0.9).translate(0.4, 0.2, 0.0), 0.3)",
-            bx.smooth_subtract(&ball, 0.3),
-        ),
-        (
-            "box3([1.0, 0.6, 0.3]).chamfer_intersect(sphere(0.9).translate(0.4, 0.2, 0.0), 0.2)",
-            bx.chamfer_intersect(&ball, 0.2),
-        ),
-        (
-            "box3([1.0, 0.6, 0.3]).chamfer_subtract(sphere(0.9).translate(0.4, 0.2, 0.0), 0.2)",
-            bx.chamfer_subtract(&ball, 0.2),
-        ),
-        (
-            "box3([1.0, 0.6, 0.3]).round_intersect(sphere(0.9).translate(0.4, 0.2, 0.0), 0.2)",
-            bx.round_intersect(&ball, 0.2),
-        ),
-        (
-            "box3([1.0, 0.6, 0.3]).round_subtract(sphere(0.9).translate(0.4, 0.2, 0.0), 0.2)",
-            bx.round_subtract(&ball, 0.2),
-        ),
         ("box3([1.0, 0.6, 0.3]).rotate_euler([30.0, 45.0, 10.0])", bx.rotate_euler(Vec3::new(30.0, 45.0, 10.0))),
         (
             "box3([1.0, 0.6, 0.3]).rotate_quat(0.1, 0.383, 0.2, 0.9)",
@@ -104,6 +96,7 @@ fn each_binding_is_the_library_call_with_its_arguments_in_order() {
             f::sphere(0.4).repeat_limited(Vec3::new(1.0, 0.0, 0.7), Vec3::new(2.0, 0.0, 1.0)),
         ),
     ];
+    cases.extend(more.into_iter().map(|(src, rust)| (src.to_string(), rust)));
     for (src, rust) in &cases {
         same(src, &field(src), rust, 1e-6);
     }

@@ -115,6 +115,16 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ),
     ("perlin(1).translate(1, 2, 3)", 1, 11, Arguments, "`translate` works on a shape, got a noise"),
     ("sphere(1) | 2", 1, 11, Arguments, "`|` needs a shape on the right, got the integer 2"),
+    // the script's own types by their script names
+    ("sphere(vec3(1.0, 2.0, 3.0))", 1, 1, Arguments, "sphere: r must be a number, got a vec3"),
+    ("sphere(ao(5, 0.5, 1.0))", 1, 1, Arguments, "sphere: r must be a number, got an ao setting"),
+    (
+        "sphere(1.0) || sphere(2.0)",
+        1,
+        1,
+        Arguments,
+        "expected a bool, got a shape (shapes combine with `|`, `&` and `-`)",
+    ),
     ("sphere(1) + sphere(2)", 1, 11, Arguments, "`+` cannot combine a shape and a shape (a union is `a | b`)"),
     ("mandelbulb(2.5)", 1, 1, Arguments, "mandelbulb: power must be a whole number, got the number 2.5"),
     (
