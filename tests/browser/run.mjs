@@ -440,7 +440,7 @@ test('3D: a save over a change on disk is refused, and a standard scene is an un
   await until('the reload', async () => (await ta.inputValue()) === text, 15_000);
 });
 
-test('3D: a steep field says so beside its stats', async ({ page, url }) => {
+test('3D: a steep field, and a camera inside a shape, say so beside the stats', async ({ page, url }) => {
   await open(page, url, 'render');
   await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
   const stats = page.locator('#render-stats');
@@ -451,6 +451,13 @@ test('3D: a steep field says so beside its stats', async ({ page, url }) => {
   await until('the warning', async () => /steep part/.test(await stats.innerText()), 30_000);
   await ta.fill(good);
   await until('the warning to go', async () => !/steep part/.test(await stats.innerText()), 30_000);
+  // and what else `sdfray render` warns about: here a camera inside a shape
+  await ta.fill('scene(sphere(5.0) | plane()).camera(look_at([0.0, 1.0, 0.0], [0.0, 1.0, 3.0], 40.0))\n');
+  await until('the camera warning', async () => /the camera is inside a shape/.test(await stats.innerText()), 30_000);
+  const title = await page.locator('#render-stats .warning').getAttribute('title');
+  assert.match(title, /every ray hits where it starts/);
+  await ta.fill(good);
+  await until('that warning to go', async () => !/camera is inside/.test(await stats.innerText()), 30_000);
 });
 
 test('3D: zooming stops at a near and a far limit, and comes back', async ({ page, url }) => {

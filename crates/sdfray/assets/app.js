@@ -891,6 +891,12 @@ function renderPanel(starters, startName) {
       const w = el('span', { class: 'steep', title: `Part of the field has Lipschitz bound ${pretty(s.steepest)}: near it every step is divided by that bound, and a ray stops where d / L < ε, so expect false hits in front of it. A non-uniform scale or a strong twist or bend makes a part steep.` }, box, '');
       el('b', {}, w, 'steep part: rays stop short of it');
     }
+    // the other warnings `sdfray render` gives: the gist shown, the whole as a tooltip
+    for (const text of s.warnings || []) {
+      const whole = text.replace(/^warning: /, '');
+      const w = el('span', { class: 'steep warning', title: whole }, box, '');
+      el('b', {}, w, whole.split(/ \(|: /)[0]);
+    }
     box.dataset.renderMs = s.render_ms;
   }
 

@@ -33,13 +33,13 @@ pub fn is_empty(field: &Sdf) -> bool {
     b.min.cmpgt(b.max).any()
 }
 
+const EMPTY: &str = "warning: the shape is empty: it intersects parts that do not overlap, so nothing will be drawn";
+
 /// The warnings for a field, 2D or 3D: steep, or empty.
 pub fn field(field: &Sdf) -> Vec<String> {
     let mut out: Vec<String> = lipschitz(field.steepest()).into_iter().collect();
     if is_empty(field) {
-        out.push(
-            "warning: the shape is empty: it intersects parts that do not overlap, so nothing will be drawn".into(),
-        );
+        out.push(EMPTY.into());
     }
     out
 }
@@ -47,7 +47,18 @@ pub fn field(field: &Sdf) -> Vec<String> {
 /// The warnings for a 3D scene whose field uses the material `tags`: those of
 /// [`field`], a camera inside a shape, and tags no material was given for.
 pub fn scene(scene: &Scene, tags: &[u32]) -> Vec<String> {
-    let mut out = field(&scene.field);
+    let mut out: Vec<String> = lipschitz(scene.field.steepest()).into_iter().collect();
+    out.extend(besides_steepness(scene, tags));
+    out
+}
+
+/// [`scene`]'s warnings but the steep one (which the explorer shows from its own
+/// number, `steepest`).
+pub fn besides_steepness(scene: &Scene, tags: &[u32]) -> Vec<String> {
+    let mut out = Vec::new();
+    if is_empty(&scene.field) {
+        out.push(EMPTY.to_string());
+    }
     // evaluate the field once, at the eye (a perspective camera's rays all start
     // there; an orthographic camera's start across its image plane)
     let eye = scene.camera.eye;

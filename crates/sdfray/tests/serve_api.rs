@@ -687,6 +687,16 @@ fn render_returns_a_png_with_stats() {
     assert!(st["hits"].as_u64().unwrap() > 0);
     assert!(st["mean_steps"].as_f64().unwrap() > 1.0);
     assert_eq!(st["cached"], false);
+    assert_eq!(st["warnings"], json!([]));
+    // what `sdfray render` would warn about comes with the frame
+    let inside = "scene(sphere(5.0) | plane()).camera(look_at([0.0, 1.0, 0.0], [0.0, 1.0, 3.0], 40.0))";
+    let w = s.post("/api/render", &json!({ "script": inside, "width": 16, "height": 9 }));
+    let w = stats(&w)["warnings"].clone();
+    assert!(
+        w.as_array().is_some_and(|a| a.len() == 1)
+            && w[0].as_str().unwrap().starts_with("warning: the camera is inside a shape"),
+        "{w}"
+    );
     assert_eq!(st["scene_camera"]["fov"], 45.0);
     let again = s.post("/api/render", &json!({ "scene": "sphere", "width": 64, "height": 36 }));
     assert_eq!(stats(&again)["cached"], true);

@@ -342,6 +342,7 @@ impl Renderer {
                 scene_camera,
                 lipschitz: compiled.lipschitz,
                 steepest: compiled.scene.field.steepest(),
+                warnings: crate::warnings::besides_steepness(&compiled.scene, &compiled.materials.tags),
             };
             Ok(Rendered { png, stats })
         });
