@@ -450,10 +450,10 @@ static CORE: &[Func] = &[
     // ---- noise -----------------------------------------------------------------------
     free(G::Noise, "perlin", &[d("seed", Int, Lit::I(0))], "noise", "One octave of 3D Perlin (gradient) noise at frequency 1.", "perlin(7)", |c| ok(Noise::perlin(c.u32(0, "seed")?))),
     free(G::Noise, "value_noise", &[d("seed", Int, Lit::I(0))], "noise", "One octave of 3D value noise at frequency 1 (Rust: `Noise::value`).", "value_noise(5).frequency(1.5)", |c| ok(Noise::value(c.u32(0, "seed")?))),
-    method(G::Noise, R::Noise, "frequency", &[p("f", F)], "noise", "Set the base frequency (lattice cells per unit).", "perlin(1).frequency(0.35)", |c| checked_noise(c.this_noise()?.frequency(c.f(0)?))),
+    method(G::Noise, R::Noise, "frequency", &[p("f", F)], "noise", "Set the base frequency (lattice cells per unit).", "perlin(1).frequency(0.35)", |c| checked_noise(c, c.this_noise()?.frequency(c.f(0)?))),
     method(G::Noise, R::Noise, "fbm", &[p("octaves", Int), d("lacunarity", F, Lit::F(2.0)), d("gain", F, Lit::F(0.5))], "noise", "Fractal sum of `octaves` octaves (1 to 16), each `lacunarity` times the frequency and `gain` times the amplitude of the last.", "perlin(11).fbm(5, 2.0, 0.5)", |c| {
         let o = c.u32(0, "octaves")?;
-        checked_noise(c.this_noise()?.fbm(o, c.f(1)?, c.f(2)?))
+        checked_noise(c, c.this_noise()?.fbm(o, c.f(1)?, c.f(2)?))
     }),
     method(G::Noise, R::Noise, "planar", &[], "noise", "Make the noise 2D over (x, z), for heightfields.", "perlin(11).planar().frequency(0.35)", |c| ok(c.this_noise()?.planar())),
     method(G::Noise, R::Noise, "sample", &[p("p", V3)], "float", "The noise's value at point `p`.", "perlin(1).sample([0.3, 0.1, 0.2])", |c| Ok(float(c.this_noise()?.eval(c.v3(0)?)))),
@@ -599,7 +599,15 @@ static CORE: &[Func] = &[
     }),
 ];
 
-fn checked_noise(n: Noise) -> Result<Dynamic, Fault> {
-    n.validate().map_err(|e| Fault { kind: ErrorKind::Value, message: e.to_string() })?;
+/// `n`, checked; an error names the call (`fbm: octaves ..`), not the noise type.
+fn checked_noise(c: &Call, n: Noise) -> Result<Dynamic, Fault> {
+    n.validate().map_err(|e| {
+        let m = e.to_string();
+        let message = match m.strip_prefix("noise: ") {
+            Some(rest) => format!("{}: {rest}", c.name),
+            None => m,
+        };
+        Fault { kind: ErrorKind::Value, message }
+    })?;
     ok(n)
 }

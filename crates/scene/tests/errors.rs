@@ -158,7 +158,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ("menger(-1)", 1, 1, Value, "menger: iterations must not be negative, got -1"),
     ("mandelbulb(8, 5000000000)", 1, 1, Value, "mandelbulb: iterations must be at most 4294967295, got 5000000000"),
     ("mandelbulb(1, 8)", 1, 1, Value, "mandelbulb: power must be a whole number from 2 to 16, got 1"),
-    ("perlin(1).fbm(40)", 1, 11, Value, "noise: octaves must be between 1 and 16, got 40"),
+    ("perlin(1).fbm(40)", 1, 11, Value, "fbm: octaves must be between 1 and 16, got 40"),
     ("sphere(1).smooth_union(sphere(1), -0.5)", 1, 11, Value, "smooth_union: k must be positive, got -0.5"),
     ("sphere(1) | circle(1)", 1, 11, Value, "union needs a 3D shape, got a 2D one"),
     ("sphere(1).revolve()", 1, 11, Value, "revolve needs a 2D shape, got a 3D one"),
