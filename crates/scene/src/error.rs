@@ -55,7 +55,8 @@ pub struct SceneError {
     pub source_line: Option<String>,
     /// What kind of error.
     pub kind: ErrorKind,
-    /// Every file read before the error (for `--watch`).
+    /// Every file read before the error, and an import that was missing (for
+    /// `--watch`: creating it is a change).
     pub files: Vec<PathBuf>,
 }
 

@@ -25,15 +25,25 @@ pub(crate) struct Resolver {
     pub state: Arc<State>,
 }
 
+/// Why an import cannot be loaded, and, for a file that does not exist (yet),
+/// where it would be: `render --watch` watches for it.
+struct Refused(String, Option<PathBuf>);
+
+impl From<String> for Refused {
+    fn from(m: String) -> Refused {
+        Refused(m, None)
+    }
+}
+
 /// The canonical path of an import and how to show it. `from` is the folder of
 /// the importing file, relative to the scene's folder.
-fn confine(folder: &Folder, from: &Path, name: &str) -> Result<(PathBuf, String), String> {
+fn confine(folder: &Folder, from: &Path, name: &str) -> Result<(PathBuf, String), Refused> {
     let rel = Path::new(name);
     if name.trim().is_empty() {
-        return Err("import needs a file name, like import \"parts.rhai\" as parts".into());
+        return Err("import needs a file name, like import \"parts.rhai\" as parts".to_string().into());
     }
     if rel.is_absolute() || rel.components().any(|c| !matches!(c, Component::Normal(_) | Component::CurDir)) {
-        return Err(format!("cannot import \"{name}\": only files in the scene's folder can be imported"));
+        return Err(format!("cannot import \"{name}\": only files in the scene's folder can be imported").into());
     }
     let mut rel = rel.to_path_buf();
     match rel.extension() {
@@ -41,20 +51,18 @@ fn confine(folder: &Folder, from: &Path, name: &str) -> Result<(PathBuf, String)
             rel.set_extension("rhai");
         }
         Some(e) if e == "rhai" => {}
-        Some(_) => return Err(format!("cannot import \"{name}\": only .rhai files can be imported")),
+        Some(_) => return Err(format!("cannot import \"{name}\": only .rhai files can be imported").into()),
     }
     let shown = folder.shown.join(from).join(&rel).display().to_string();
-    let canon = folder
-        .canonical
-        .join(from)
-        .join(&rel)
+    let wanted = folder.canonical.join(from).join(&rel);
+    let canon = wanted
         .canonicalize()
-        .map_err(|_| format!("cannot import \"{name}\": no file {shown}"))?;
+        .map_err(|_| Refused(format!("cannot import \"{name}\": no file {shown}"), Some(wanted.clone())))?;
     if !canon.starts_with(&folder.canonical) {
-        return Err(format!("cannot import \"{name}\": it leads outside the scene's folder"));
+        return Err(format!("cannot import \"{name}\": it leads outside the scene's folder").into());
     }
     if !canon.is_file() {
-        return Err(format!("cannot import \"{name}\": {shown} is not a file"));
+        return Err(format!("cannot import \"{name}\": {shown} is not a file").into());
     }
     Ok((canon, shown))
 }
@@ -81,7 +89,15 @@ impl Resolver {
         let from = importer
             .and_then(|p| p.parent()?.strip_prefix(&folder.canonical).ok().map(Path::to_path_buf))
             .unwrap_or_default();
-        let (canon, shown) = confine(folder, &from, name).map_err(|m| {
+        let (canon, shown) = confine(folder, &from, name).map_err(|Refused(m, missing)| {
+            // a file that does not exist yet is one of the run's files: a watcher
+            // renders again when it appears
+            if let Some(p) = missing {
+                let mut files = lock(&st.files);
+                if !files.contains(&p) {
+                    files.push(p);
+                }
+            }
             // a path written from the scene's folder, in a file below it
             let hint = match confine(folder, Path::new(""), name) {
                 Ok(_) if !from.as_os_str().is_empty() => format!(

@@ -49,7 +49,7 @@ pub(crate) struct State {
     pub materials: Mutex<Materials>,
     /// (name as shown, text) of every file read.
     pub sources: Mutex<Vec<(String, String)>>,
-    /// Every file read, in order.
+    /// Every file read, in order, and imports that were missing (a watcher waits for them).
     pub files: Mutex<Vec<PathBuf>>,
     /// Functions the scripts define.
     pub script_fns: Mutex<Vec<ScriptFn>>,

@@ -30,6 +30,7 @@ mod output;
 mod render_cmd;
 mod scene_cmd;
 mod serve;
+mod stamp;
 mod warnings;
 
 use clap::Parser;
@@ -51,6 +52,41 @@ fn default_sigpipe() {
     // SAFETY: restoring the default action of one signal before any thread starts
     unsafe {
         signal(SIGPIPE, SIG_DFL);
+    }
+}
+
+/// On ctrl-c or SIGTERM, remove the temporary files of writes under way and exit
+/// (130 or 143, as the shell reports a process stopped so), instead of dying
+/// with them left beside the outputs. A thread waits for the signals (tokio's
+/// handler only writes to a pipe, which is safe in a signal handler); without
+/// it, the default action stays. Not for `serve`, which shuts down gracefully.
+#[cfg(unix)]
+fn remove_temporaries_on_stop() {
+    use tokio::signal::unix::{SignalKind, signal};
+    let (ready, set) = std::sync::mpsc::channel();
+    let started = std::thread::Builder::new().name("signals".into()).spawn(move || {
+        let Ok(rt) = tokio::runtime::Builder::new_current_thread().enable_all().build() else {
+            let _ = ready.send(());
+            return;
+        };
+        let code = rt.block_on(async {
+            let interrupt = signal(SignalKind::interrupt());
+            let terminate = signal(SignalKind::terminate());
+            let _ = ready.send(());
+            let (Ok(mut interrupt), Ok(mut terminate)) = (interrupt, terminate) else { return None };
+            tokio::select! {
+                _ = interrupt.recv() => Some(130),
+                _ = terminate.recv() => Some(143),
+            }
+        });
+        if let Some(code) = code {
+            let _held = output::remove_pending();
+            std::process::exit(code);
+        }
+    });
+    // (the handlers are in place before any output is written)
+    if started.is_ok() {
+        let _ = set.recv();
     }
 }
 
@@ -96,6 +132,7 @@ fn main() -> ExitCode {
     #[cfg(unix)]
     if std::env::args_os().nth(1).is_none_or(|a| a != "serve") {
         default_sigpipe();
+        remove_temporaries_on_stop();
     }
     let cli = match cli::Cli::try_parse() {
         Ok(c) => c,

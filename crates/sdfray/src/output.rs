@@ -12,10 +12,33 @@
 //! a short name with a random part, so any output name the file system accepts
 //! can be written. Rejected: a name built from the output's (`.NAME.PID.tmp`: a
 //! predictable name, and 11 bytes longer than the longest output name allowed).
+//!
+//! The temporary files not yet renamed are listed, so that a stop signal
+//! (ctrl-c, SIGTERM) removes them before the process exits
+//! ([`remove_pending`]).
 
 use anyhow::{Context, Result, bail};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
+
+/// The temporary files created and not yet renamed or removed.
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn pending() -> MutexGuard<'static, Vec<PathBuf>> {
+    PENDING.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Remove every temporary file not yet renamed (for a stop signal). The list
+/// stays locked while the guard lives, so no new one is created before the
+/// process exits.
+pub fn remove_pending() -> MutexGuard<'static, Vec<PathBuf>> {
+    let mut list = pending();
+    for t in list.drain(..) {
+        let _ = std::fs::remove_file(t);
+    }
+    list
+}
 
 /// The directory a file will be written to.
 fn dir_of(path: &Path) -> PathBuf {
@@ -65,11 +88,19 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
             let _ = std::fs::remove_file(t);
         }
     };
+    // (once renamed or removed, a temporary file is no longer pending)
+    let settled = |temps: &[PathBuf]| pending().retain(|p| !temps.contains(p));
     // write every temporary file beside its target
     for (path, bytes) in files {
         let written = (|| -> Result<()> {
-            let (mut f, tmp) =
-                create_temp(&dir_of(path)).with_context(|| format!("cannot write {}", path.display()))?;
+            // (created and listed under the list's lock: a stop cannot fall between)
+            let (mut f, tmp) = {
+                let mut list = pending();
+                let (f, tmp) =
+                    create_temp(&dir_of(path)).with_context(|| format!("cannot write {}", path.display()))?;
+                list.push(tmp.clone());
+                (f, tmp)
+            };
             temps.push(tmp);
             f.write_all(bytes).with_context(|| format!("cannot write {}", path.display()))?;
             f.sync_all().ok();
@@ -85,6 +116,7 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
         })();
         if let Err(e) = written {
             cleanup(&temps);
+            settled(&temps);
             return Err(e);
         }
     }
@@ -92,9 +124,11 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
     for (tmp, (path, _)) in temps.iter().zip(files) {
         if let Err(e) = std::fs::rename(tmp, path) {
             cleanup(&temps);
+            settled(&temps);
             return Err(e).with_context(|| format!("cannot write {}", path.display()));
         }
     }
+    settled(&temps);
     Ok(())
 }
 

@@ -18,7 +18,7 @@ use sdfray_field::{BatchEval, Dim, GradientMethod, PointEval, gradient};
 use sdfray_scene::{Content, Figure, Loaded, Options, SceneError};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::{Duration, Instant, SystemTime};
+use std::time::{Duration, Instant};
 
 /// `sdfray check`.
 #[derive(Args, Debug)]
@@ -361,11 +361,7 @@ pub fn render_figure(
 }
 
 /// A file's modification time and length (`None`: it cannot be read).
-type Stamp = Option<(SystemTime, u64)>;
-
-fn stamp(file: &Path) -> Stamp {
-    std::fs::metadata(file).ok().and_then(|m| Some((m.modified().ok()?, m.len())))
-}
+use crate::stamp::{Stamp, of as stamp};
 
 fn error_line(e: &anyhow::Error) -> String {
     let mut msg = format!("error: {e}");
@@ -380,6 +376,7 @@ fn error_line(e: &anyhow::Error) -> String {
 /// other failure (a bad flag) ends the watch.
 pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>) -> Result<()> {
     let mut watched = vec![file.to_path_buf()];
+    let mut rendered = false;
     loop {
         // stamped before the render reads them, so that a save during the render
         // is a change too (and starts the next one at once)
@@ -388,6 +385,7 @@ pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>)
         let started = Instant::now();
         match once(&mut files) {
             Ok(()) => {
+                rendered = true;
                 watched = files;
                 if !watched.iter().any(|f| f == file) {
                     watched.insert(0, file.to_path_buf());
@@ -399,13 +397,16 @@ pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>)
                     if watched.len() == 1 { "" } else { "s" }
                 );
             }
-            Err(e) if e.downcast_ref::<SceneError>().is_some() => {
+            // a broken scene, or (once a render worked: the flags are good) an
+            // output that cannot be written now, is reported and watched past
+            Err(e) if rendered || e.downcast_ref::<SceneError>().is_some() => {
                 for f in files {
                     if !watched.contains(&f) {
                         watched.push(f);
                     }
                 }
-                errln!("{}\nkeeping the last good image; watching for changes", error_line(&e));
+                let kept = if rendered { "keeping the last good image; " } else { "" };
+                errln!("{}\n{kept}watching for changes", error_line(&e));
             }
             Err(e) => return Err(e),
         }
@@ -432,21 +433,25 @@ mod tests {
         std::fs::write(&file, "scene(sphere(1.0))").unwrap();
         let (done, finished) = std::sync::mpsc::channel();
         let watched = file.clone();
+        // (the watch never returns once a render worked: the second render parks
+        // its thread for good)
         std::thread::spawn(move || {
             let mut calls = 0;
-            let r = watch(&watched, |_| {
+            let _ = watch(&watched, |_| {
                 calls += 1;
                 if calls == 1 {
                     // the user saves while the first render runs
                     std::fs::write(&watched, "scene(sphere(2.0) | sphere(0.5))").unwrap();
                     return Ok(());
                 }
-                bail!("second render")
+                let _ = done.send(calls);
+                loop {
+                    std::thread::park();
+                }
             });
-            done.send(r.map_err(|e| e.to_string())).unwrap();
         });
         let r = finished.recv_timeout(Duration::from_secs(20)).expect("the save during the render went unnoticed");
-        assert_eq!(r, Err("second render".to_string()));
+        assert_eq!(r, 2);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -1006,3 +1006,44 @@ fn simd_and_baseline_renders_are_bit_identical() {
         }
     }
 }
+
+/// A stop signal while the outputs are being written removes the temporary
+/// files and leaves every output whole or absent. The signal is sent the moment
+/// a temporary file appears (the image is large so that the write lasts).
+#[cfg(unix)]
+#[test]
+fn a_stop_while_writing_leaves_no_temporary_file_and_no_partial_output() {
+    let dir = TempDir::new("stop");
+    for (signal, code) in [("-INT", 130), ("-TERM", 143)] {
+        for f in dir.names() {
+            std::fs::remove_file(dir.join(&f)).unwrap();
+        }
+        let mut child = Command::new(BIN)
+            .args(["render", "--scene", "sphere", "--mode", "depth", "--size", "2000x1500", "--aov", "depth,normal"])
+            .args(["-o", "big.exr"])
+            .current_dir(dir.path())
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let temp = || dir.names().iter().any(|n| n.starts_with(".sdfray-"));
+        // (a busy poll: the write takes tens of milliseconds; waited for up to the render's end)
+        let mut caught = false;
+        while child.try_wait().unwrap().is_none() {
+            if temp() {
+                caught = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap().success();
+                break;
+            }
+        }
+        let status = child.wait().unwrap();
+        let names = dir.names();
+        assert!(!temp(), "{signal}: temporary files left: {names:?}");
+        let outputs = ["big.depth.exr", "big.exr", "big.normal.exr"];
+        let present = outputs.iter().filter(|o| names.contains(&o.to_string())).count();
+        assert!(present == 0 || present == 3, "{signal}: some outputs only: {names:?}");
+        if caught {
+            // stopped while writing, or (a rename already under way) finished
+            assert!(status.code() == Some(code) || status.success(), "{signal}: {status:?}");
+        }
+    }
+}

@@ -313,6 +313,49 @@ fn watch_re_renders_on_every_change_and_keeps_the_last_good_image() {
         edit(&part, "fn ball() { sphere(1).material(rgb(0.1, 0.1, 0.9)) }");
         wait_for("the third render", || renders() == 3);
         assert_ne!(std::fs::read(&out).unwrap(), second);
+
+        // an import that does not exist yet is watched for: creating it renders
+        edit(&file, "import \"lib/part\" as p;\nimport \"lib/later\" as l;\np::ball() | l::floor()");
+        wait_for("the missing import", || log_text().contains("cannot import \"lib/later\""));
+        edit(&dir.join("lib/later.rhai"), "fn floor() { plane(0.25) }");
+        wait_for("the render once it exists", || renders() == 4);
+    }));
+    child.kill().ok();
+    child.wait().ok();
+    if let Err(e) = result {
+        std::panic::resume_unwind(e);
+    }
+}
+
+#[test]
+fn watch_keeps_watching_when_the_output_cannot_be_written_for_a_while() {
+    let dir = folder("watch-output");
+    let file = dir.join("w.rhai");
+    std::fs::write(&file, "sphere(-1)").unwrap();
+    let (outdir, log) = (dir.join("out"), dir.join("stderr.txt"));
+    std::fs::create_dir_all(&outdir).unwrap();
+    let out = outdir.join("w.png");
+    let mut child = sdfray()
+        .args(["render", "--watch", &file.display().to_string(), "--size", "16x12", "-o", &out.display().to_string()])
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .unwrap();
+    let log_text = || std::fs::read_to_string(&log).unwrap_or_default();
+    let renders = || log_text().matches("rendered in").count();
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        // broken from the start: there is no last good image to keep
+        wait_for("the diagnostic", || log_text().contains("sphere: r must be positive"));
+        assert!(!log_text().contains("keeping the last good image"), "{}", log_text());
+        edit(&file, "sphere(1)");
+        wait_for("the first render", || renders() == 1 && out.exists());
+        // the output's folder goes away: an error, and the watch goes on
+        std::fs::remove_dir_all(&outdir).unwrap();
+        edit(&file, "sphere(0.5)");
+        wait_for("the output error", || log_text().contains("output directory does not exist"));
+        std::fs::create_dir_all(&outdir).unwrap();
+        edit(&file, "sphere(0.75)");
+        wait_for("a render into the folder again", || renders() == 2 && out.exists());
     }));
     child.kill().ok();
     child.wait().ok();

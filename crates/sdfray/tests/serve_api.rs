@@ -990,8 +990,15 @@ fn a_save_that_cannot_be_written_is_a_500_naming_the_file() {
     std::fs::remove_file(&file).unwrap();
     std::fs::create_dir(&file).unwrap();
     std::fs::write(file.join("keep"), "x").unwrap();
-    let seen = s.get(&format!("/api/source?wait={v1}")).json();
-    assert!(seen["error"].as_str().is_some_and(|e| e.contains("cannot read the scene file")), "{seen}");
+    // (the watcher may see the file missing first: wait for the directory)
+    let mut seen = s.get(&format!("/api/source?wait={v1}")).json();
+    for _ in 0..4 {
+        if seen["error"].as_str().is_some_and(|e| e.contains("not a regular file")) {
+            break;
+        }
+        seen = s.get(&format!("/api/source?wait={}", seen["version"])).json();
+    }
+    assert!(seen["error"].as_str().is_some_and(|e| e.contains("not a regular file")), "{seen}");
     let v2 = seen["version"].as_u64().unwrap();
     let r = s.put("/api/source", &json!({ "text": "sphere(2.0)\n", "version": v2 }));
     assert_status(&r, 500, "cannot save scene.rhai");
@@ -1000,6 +1007,40 @@ fn a_save_that_cannot_be_written_is_a_500_naming_the_file() {
     let names: Vec<String> =
         std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert_eq!(names, ["scene.rhai"]);
+    drop(s);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_served_file_replaced_by_a_pipe_is_an_error_and_the_server_recovers() {
+    let dir = temp_dir("fifo");
+    let file = dir.join("scene.rhai");
+    std::fs::write(&file, "sphere(1.0)\n").unwrap();
+    let s = Server::start(&[file.to_str().unwrap()]);
+    let v1 = s.get("/api/source").json()["version"].as_u64().unwrap();
+    // a named pipe nobody writes: opening it would block the watcher for good
+    std::fs::remove_file(&file).unwrap();
+    assert!(Command::new("mkfifo").arg(&file).status().is_ok_and(|st| st.success()), "mkfifo");
+    // (the watcher may see the file missing in between: each change is a version)
+    let until = |from: u64, done: &dyn Fn(&Value) -> bool| {
+        let mut v = from;
+        for _ in 0..4 {
+            let seen = s.get(&format!("/api/source?wait={v}")).json();
+            if done(&seen) {
+                return seen;
+            }
+            v = seen["version"].as_u64().unwrap();
+        }
+        panic!("no such state after version {from}");
+    };
+    let seen = until(v1, &|j| j["error"].as_str().is_some_and(|e| e.contains("not a regular file")));
+    // a real file again: the watcher sees it, and a save answers
+    std::fs::remove_file(&file).unwrap();
+    std::fs::write(&file, "sphere(2.0)\n").unwrap();
+    let back = until(seen["version"].as_u64().unwrap(), &|j| j["text"] == "sphere(2.0)\n");
+    let saved = s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": back["version"] }));
+    assert_eq!(saved.status, 200, "{}", saved.text());
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "sphere(3.0)\n");
     drop(s);
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -1054,6 +1095,7 @@ fn the_served_file_is_watched_and_saved_atomically() {
     assert_eq!(std::fs::read_to_string(&other).unwrap(), "// not served\n");
     // bad requests
     assert_status(&s.get("/api/source?wait=soon"), 400, "wait must be a version number");
+    assert_status(&s.get("/api/source?wait=1&wait=2"), 400, "wait is given twice");
     assert_status(&s.get("/api/source?path=/etc/passwd"), 400, "unknown query parameter");
     assert_status(&s.put("/api/source", &json!({ "text": "x" })), 400, "missing field `version`");
     let huge = "x".repeat(210 * 1024);

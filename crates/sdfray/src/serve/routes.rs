@@ -262,6 +262,7 @@ async fn source_get(State(s): St, RawQuery(q): RawQuery) -> Result<Response, Api
     let mut wait = None;
     for pair in q.as_deref().unwrap_or("").split('&').filter(|p| !p.is_empty()) {
         match pair.split_once('=') {
+            Some(("wait", _)) if wait.is_some() => return Err(ApiError::bad("wait is given twice")),
             Some(("wait", v)) => {
                 wait = Some(
                     v.parse::<u64>().map_err(|_| ApiError::bad(format!("wait must be a version number, got {v:?}")))?,

@@ -15,10 +15,11 @@
 
 use super::api::{ApiError, SourceResponse};
 use crate::output::write_atomic;
+use crate::stamp::Stamp;
 use axum::http::StatusCode;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::time::{Duration, SystemTime};
+use std::time::Duration;
 use tokio::sync::watch;
 
 /// How often the file is checked for changes.
@@ -40,7 +41,7 @@ pub struct Served {
     path: PathBuf,
     name: String,
     tx: watch::Sender<Snapshot>,
-    stamp: Mutex<Option<(u64, SystemTime)>>,
+    stamp: Mutex<Stamp>,
     /// Held while polling and while saving.
     io: Mutex<()>,
 }
@@ -48,12 +49,16 @@ pub struct Served {
 /// Largest served file.
 pub const MAX_FILE: u64 = super::assets::MAX_SCRIPT as u64;
 
-fn read(path: &Path) -> (Option<String>, Option<String>, Option<(u64, SystemTime)>) {
+fn read(path: &Path) -> (Option<String>, Option<String>, Stamp) {
     let meta = match std::fs::metadata(path) {
         Ok(m) => m,
         Err(e) => return (None, Some(format!("cannot read the scene file: {e}")), None),
     };
-    let stamp = Some((meta.len(), meta.modified().unwrap_or(SystemTime::UNIX_EPOCH)));
+    let stamp = Some(crate::stamp::of_meta(&meta));
+    // (opening a FIFO would block the watcher, and with it every save, for good)
+    if !meta.is_file() {
+        return (None, Some("cannot read the scene file: not a regular file".into()), stamp);
+    }
     if meta.len() > MAX_FILE {
         return (None, Some(format!("the scene file is over the limit of {MAX_FILE} bytes")), stamp);
     }
@@ -124,7 +129,7 @@ impl Served {
 
     /// [`Served::poll`], with the IO lock held.
     fn poll_locked(&self) {
-        let now = std::fs::metadata(&self.path).ok().map(|m| (m.len(), m.modified().unwrap_or(SystemTime::UNIX_EPOCH)));
+        let now = crate::stamp::of(&self.path);
         {
             let mut stamp = self.stamp.lock().unwrap_or_else(|p| p.into_inner());
             if now.is_some() && now == *stamp {
@@ -195,9 +200,7 @@ impl Served {
             ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, msg)
         };
         write_atomic(&self.path, text.as_bytes(), &[]).map_err(failed)?;
-        let written = std::fs::metadata(&self.path)
-            .map(|m| (m.len(), m.modified().unwrap_or(SystemTime::UNIX_EPOCH)))
-            .map_err(|e| failed(e.into()))?;
+        let written = std::fs::metadata(&self.path).map(|m| crate::stamp::of_meta(&m)).map_err(|e| failed(e.into()))?;
         *self.stamp.lock().unwrap_or_else(|p| p.into_inner()) = Some(written);
         let mut out = None;
         self.tx.send_modify(|s| {
