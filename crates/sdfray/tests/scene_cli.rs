@@ -270,6 +270,26 @@ fn edit(path: &Path, text: &str) {
     std::fs::write(path, text).unwrap();
 }
 
+/// Run `sdfray render --watch file --size size -o out` while `body` edits and
+/// checks; `body` gets the watcher's stderr so far. The watcher is stopped
+/// whatever `body` does.
+fn watching(file: &Path, size: &str, out: &Path, body: impl FnOnce(&dyn Fn() -> String)) {
+    let log = file.with_extension("stderr.txt");
+    let mut child = sdfray()
+        .args(["render", "--watch", &file.display().to_string(), "--size", size, "-o", &out.display().to_string()])
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .unwrap();
+    let log_text = || std::fs::read_to_string(&log).unwrap_or_default();
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| body(&log_text)));
+    child.kill().ok();
+    child.wait().ok();
+    if let Err(e) = result {
+        std::panic::resume_unwind(e);
+    }
+}
+
 #[test]
 fn watch_re_renders_on_every_change_and_keeps_the_last_good_image() {
     let dir = folder("watch");
@@ -278,16 +298,9 @@ fn watch_re_renders_on_every_change_and_keeps_the_last_good_image() {
     std::fs::write(&part, "fn ball() { sphere(1).material(rgb(0.9, 0.1, 0.1)) }").unwrap();
     let file = dir.join("w.rhai");
     std::fs::write(&file, "import \"lib/part\" as p;\np::ball() | plane(1)").unwrap();
-    let (out, log) = (dir.join("w.png"), dir.join("stderr.txt"));
-    let mut child = sdfray()
-        .args(["render", "--watch", &file.display().to_string(), "--size", "32x24", "-o", &out.display().to_string()])
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(&log).unwrap())
-        .spawn()
-        .unwrap();
-    let log_text = || std::fs::read_to_string(&log).unwrap_or_default();
-    let renders = || log_text().matches("rendered in").count();
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+    let out = dir.join("w.png");
+    watching(&file, "32x24", &out, |log_text| {
+        let renders = || log_text().matches("rendered in").count();
         wait_for("the first render", || renders() == 1 && out.exists());
         assert!(log_text().contains("watching 2 files for changes"), "{}", log_text());
         let first = std::fs::read(&out).unwrap();
@@ -319,12 +332,7 @@ fn watch_re_renders_on_every_change_and_keeps_the_last_good_image() {
         wait_for("the missing import", || log_text().contains("cannot import \"lib/later\""));
         edit(&dir.join("lib/later.rhai"), "fn floor() { plane(0.25) }");
         wait_for("the render once it exists", || renders() == 4);
-    }));
-    child.kill().ok();
-    child.wait().ok();
-    if let Err(e) = result {
-        std::panic::resume_unwind(e);
-    }
+    });
 }
 
 #[test]
@@ -332,18 +340,11 @@ fn watch_keeps_watching_when_the_output_cannot_be_written_for_a_while() {
     let dir = folder("watch-output");
     let file = dir.join("w.rhai");
     std::fs::write(&file, "sphere(-1)").unwrap();
-    let (outdir, log) = (dir.join("out"), dir.join("stderr.txt"));
+    let outdir = dir.join("out");
     std::fs::create_dir_all(&outdir).unwrap();
     let out = outdir.join("w.png");
-    let mut child = sdfray()
-        .args(["render", "--watch", &file.display().to_string(), "--size", "16x12", "-o", &out.display().to_string()])
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(&log).unwrap())
-        .spawn()
-        .unwrap();
-    let log_text = || std::fs::read_to_string(&log).unwrap_or_default();
-    let renders = || log_text().matches("rendered in").count();
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+    watching(&file, "16x12", &out, |log_text| {
+        let renders = || log_text().matches("rendered in").count();
         // broken from the start: there is no last good image to keep
         wait_for("the diagnostic", || log_text().contains("sphere: r must be positive"));
         assert!(!log_text().contains("keeping the last good image"), "{}", log_text());
@@ -356,12 +357,7 @@ fn watch_keeps_watching_when_the_output_cannot_be_written_for_a_while() {
         std::fs::create_dir_all(&outdir).unwrap();
         edit(&file, "sphere(0.75)");
         wait_for("a render into the folder again", || renders() == 2 && out.exists());
-    }));
-    child.kill().ok();
-    child.wait().ok();
-    if let Err(e) = result {
-        std::panic::resume_unwind(e);
-    }
+    });
 }
 
 #[test]
