@@ -978,6 +978,21 @@ fn a_served_file_that_does_not_run_yet_opens_where_it_probably_belongs() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The served file's state once `done` holds, waited for by long polls from
+/// version `from` (a watcher may see a state in between, such as the file
+/// missing while it is replaced: each is a version of its own).
+fn source_until(s: &Server, from: u64, done: impl Fn(&Value) -> bool) -> Value {
+    let mut v = from;
+    for _ in 0..4 {
+        let seen = s.get(&format!("/api/source?wait={v}")).json();
+        if done(&seen) {
+            return seen;
+        }
+        v = seen["version"].as_u64().unwrap();
+    }
+    panic!("no such state of the served file after version {from}");
+}
+
 #[test]
 fn a_save_that_cannot_be_written_is_a_500_naming_the_file() {
     let dir = temp_dir("blocked");
@@ -990,15 +1005,7 @@ fn a_save_that_cannot_be_written_is_a_500_naming_the_file() {
     std::fs::remove_file(&file).unwrap();
     std::fs::create_dir(&file).unwrap();
     std::fs::write(file.join("keep"), "x").unwrap();
-    // (the watcher may see the file missing first: wait for the directory)
-    let mut seen = s.get(&format!("/api/source?wait={v1}")).json();
-    for _ in 0..4 {
-        if seen["error"].as_str().is_some_and(|e| e.contains("not a regular file")) {
-            break;
-        }
-        seen = s.get(&format!("/api/source?wait={}", seen["version"])).json();
-    }
-    assert!(seen["error"].as_str().is_some_and(|e| e.contains("not a regular file")), "{seen}");
+    let seen = source_until(&s, v1, |j| j["error"].as_str().is_some_and(|e| e.contains("not a regular file")));
     let v2 = seen["version"].as_u64().unwrap();
     let r = s.put("/api/source", &json!({ "text": "sphere(2.0)\n", "version": v2 }));
     assert_status(&r, 500, "cannot save scene.rhai");
@@ -1021,23 +1028,11 @@ fn a_served_file_replaced_by_a_pipe_is_an_error_and_the_server_recovers() {
     // a named pipe nobody writes: opening it would block the watcher for good
     std::fs::remove_file(&file).unwrap();
     assert!(Command::new("mkfifo").arg(&file).status().is_ok_and(|st| st.success()), "mkfifo");
-    // (the watcher may see the file missing in between: each change is a version)
-    let until = |from: u64, done: &dyn Fn(&Value) -> bool| {
-        let mut v = from;
-        for _ in 0..4 {
-            let seen = s.get(&format!("/api/source?wait={v}")).json();
-            if done(&seen) {
-                return seen;
-            }
-            v = seen["version"].as_u64().unwrap();
-        }
-        panic!("no such state after version {from}");
-    };
-    let seen = until(v1, &|j| j["error"].as_str().is_some_and(|e| e.contains("not a regular file")));
+    let seen = source_until(&s, v1, |j| j["error"].as_str().is_some_and(|e| e.contains("not a regular file")));
     // a real file again: the watcher sees it, and a save answers
     std::fs::remove_file(&file).unwrap();
     std::fs::write(&file, "sphere(2.0)\n").unwrap();
-    let back = until(seen["version"].as_u64().unwrap(), &|j| j["text"] == "sphere(2.0)\n");
+    let back = source_until(&s, seen["version"].as_u64().unwrap(), |j| j["text"] == "sphere(2.0)\n");
     let saved = s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": back["version"] }));
     assert_eq!(saved.status, 200, "{}", saved.text());
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "sphere(3.0)\n");
