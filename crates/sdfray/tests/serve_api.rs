@@ -1019,6 +1019,25 @@ fn a_save_that_cannot_be_written_is_a_500_naming_the_file() {
 }
 
 #[test]
+fn an_outside_edit_that_keeps_size_and_modification_time_is_not_saved_over() {
+    let dir = temp_dir("hidden-edit");
+    let file = dir.join("scene.rhai");
+    std::fs::write(&file, "sphere(1.0)\n").unwrap();
+    let s = Server::start(&[file.to_str().unwrap()]);
+    let v1 = s.get("/api/source").json()["version"].as_u64().unwrap();
+    // an edit of the same length, its modification time set back (as `touch -r` or `cp -p` do)
+    let mtime = std::fs::metadata(&file).unwrap().modified().unwrap();
+    std::fs::write(&file, "sphere(0.9)\n").unwrap();
+    std::fs::File::options().write(true).open(&file).unwrap().set_modified(mtime).unwrap();
+    // a save from the version before it is refused (the save checks the file first)
+    let r = s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": v1 }));
+    assert_status(&r, 409, "changed since version");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "sphere(0.9)\n");
+    drop(s);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn a_served_file_replaced_by_a_pipe_is_an_error_and_the_server_recovers() {
     let dir = temp_dir("fifo");
     let file = dir.join("scene.rhai");
