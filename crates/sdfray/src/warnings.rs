@@ -45,7 +45,7 @@ pub fn field(field: &Sdf) -> Vec<String> {
 }
 
 /// The warnings for a 3D scene whose field uses the material `tags`: those of
-/// [`field`], a camera inside a shape, and tags no material was given for.
+/// [`field`], a camera inside or on a shape, and tags no material was given for.
 pub fn scene(scene: &Scene, tags: &[u32]) -> Vec<String> {
     let mut out: Vec<String> = lipschitz(scene.field.steepest()).into_iter().collect();
     out.extend(besides_steepness(scene, tags));
@@ -67,6 +67,12 @@ pub fn besides_steepness(scene: &Scene, tags: &[u32]) -> Vec<String> {
     if perspective && d < 0.0 {
         out.push(format!(
             "warning: the camera is inside a shape (distance {d:.3} at the eye ({:.3}, {:.3}, {:.3})): every ray hits where it starts, so the image is flat; move the eye out",
+            eye.x, eye.y, eye.z
+        ));
+    } else if perspective && d < scene.settings.march.hit_epsilon {
+        // (nearer a surface than the hit distance: the first sample of every ray is a hit)
+        out.push(format!(
+            "warning: the camera is on a surface (distance {d:.3} at the eye ({:.3}, {:.3}, {:.3})): every ray hits where it starts, so the image is flat; move the eye off it",
             eye.x, eye.y, eye.z
         ));
     }
@@ -112,6 +118,11 @@ mod tests {
         ));
         let w = scene(&inside, &[0]);
         assert!(w.len() == 1 && w[0].contains("the camera is inside a shape (distance -0.800"), "{w:?}");
+        // on a surface (the eye on a column's top)
+        let on =
+            Scene::new(plane(Vec3::Y, 0.0)).with_camera(Camera::look_at(Vec3::ZERO, Vec3::new(0.0, 1.0, 5.0), 40.0));
+        let w = scene(&on, &[0]);
+        assert!(w.len() == 1 && w[0].contains("the camera is on a surface (distance 0.000"), "{w:?}");
         // an orthographic camera's rays do not start at its eye
         let mut ortho = inside.clone();
         ortho.camera.projection = Projection::Orthographic { view_height: 6.0 };

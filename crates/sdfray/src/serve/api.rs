@@ -694,7 +694,7 @@ pub struct RenderStats {
     /// The largest Lipschitz bound of any part of the field.
     pub steepest: f32,
     /// What `sdfray render` would warn about besides a steep part (shown from
-    /// `steepest`): an empty shape, a camera inside a shape, a tag without a
+    /// `steepest`): an empty shape, a camera inside or on a shape, a tag without a
     /// material; each a line starting `warning: `.
     pub warnings: Vec<String>,
 }
