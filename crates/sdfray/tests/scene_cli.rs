@@ -428,6 +428,15 @@ fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
     // a numeric tag nobody dressed
     let (_, err) = warned("bare.rhai", "scene(sphere(1.0).material(7) | plane())", &["check"]);
     assert!(err.starts_with("warning: material tag 7 used but never given a material"), "{err}");
+    // none for any example of the gallery
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    for e in std::fs::read_dir(&examples).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "rhai") {
+            let o = run(&["check", &path.display().to_string()]);
+            assert!(o.status.success() && o.stderr.is_empty(), "{}: {}", path.display(), text(&o.stderr));
+        }
+    }
     // none of these for a plain scene
     let (_, err) = warned(
         "fine.rhai",
