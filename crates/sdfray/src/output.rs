@@ -15,7 +15,8 @@
 //!
 //! The temporary files not yet renamed are listed, so that a stop signal
 //! (ctrl-c, SIGTERM) removes them before the process exits
-//! ([`remove_pending`]).
+//! ([`remove_pending`]); a stop that comes during the renames waits for them,
+//! so the outputs stay all old or all new.
 
 use anyhow::{Context, Result, bail};
 use std::io::Write;
@@ -120,15 +121,16 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
             return Err(e);
         }
     }
-    // then rename them all into place
+    // then rename them all into place, under the list's lock: a stop waits for
+    // the renames, so it never leaves a new image beside old AOVs
+    let mut list = pending();
+    list.retain(|p| !temps.contains(p));
     for (tmp, (path, _)) in temps.iter().zip(files) {
         if let Err(e) = std::fs::rename(tmp, path) {
             cleanup(&temps);
-            settled(&temps);
             return Err(e).with_context(|| format!("cannot write {}", path.display()));
         }
     }
-    settled(&temps);
     Ok(())
 }
 
