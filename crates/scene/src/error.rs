@@ -149,6 +149,16 @@ fn after_last_token(text: &str, pos: Position) -> Position {
         .unwrap_or(pos)
 }
 
+/// The bracket a closing one closes.
+fn opener(close: char) -> Option<char> {
+    match close {
+        ')' => Some('('),
+        ']' => Some('['),
+        '}' => Some('{'),
+        _ => None,
+    }
+}
+
 /// Where the innermost `open` bracket (`(`, `[` or `{`) still open at the end of
 /// `text` stands, as (line, column) from 1; strings, characters and comments are
 /// skipped. A missing closer is found at the end of the file, where the caret
@@ -203,15 +213,8 @@ fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
                 }
             }
             '(' | '[' | '{' => stack.push((c, l, k)),
-            ')' | ']' | '}' => {
-                let want = match c {
-                    ')' => '(',
-                    ']' => '[',
-                    _ => '{',
-                };
-                if stack.last().is_some_and(|t| t.0 == want) {
-                    stack.pop();
-                }
+            ')' | ']' | '}' if stack.last().is_some_and(|t| Some(t.0) == opener(c)) => {
+                stack.pop();
             }
             _ => {}
         }
@@ -418,17 +421,17 @@ impl ErrCtx<'_> {
                 (self.text(file).map_or(pos, |text| after_last_token(text, pos)), msg)
             }
             // a bracket left open to the end of the file: point at it
-            ParseErrorType::MissingToken(t, _) if matches!(t.as_str(), ")" | "]" | "}") => {
+            ParseErrorType::MissingToken(t, _) => {
                 let text = self.text(file).unwrap_or("");
                 let at_end = pos.line().is_some_and(|l| l >= text.lines().count());
-                let open = match t.as_str() {
-                    ")" => '(',
-                    "]" => '[',
-                    _ => '{',
+                let mut cs = t.chars();
+                let open = match (cs.next(), cs.next()) {
+                    (Some(c), None) if at_end => opener(c),
+                    _ => None,
                 };
-                match unclosed(text, open).filter(|_| at_end) {
-                    Some((l, c)) if l <= u16::MAX as usize && c <= u16::MAX as usize => {
-                        (Position::new(l as u16, c as u16), format!("{msg}: this `{open}` is never closed"))
+                match open.and_then(|o| Some((o, unclosed(text, o)?))) {
+                    Some((o, (l, c))) if l <= u16::MAX as usize && c <= u16::MAX as usize => {
+                        (Position::new(l as u16, c as u16), format!("{msg}: this `{o}` is never closed"))
                     }
                     _ => (pos, msg),
                 }

@@ -124,6 +124,15 @@ fn usage_line(text: &str) -> String {
     if line.starts_with("error:") { line } else { format!("error: {line}") }
 }
 
+/// An error and its causes on one line (`cannot write a.png: permission denied`).
+pub(crate) fn with_causes(e: &anyhow::Error) -> String {
+    let mut msg = e.to_string();
+    for cause in e.chain().skip(1) {
+        msg.push_str(&format!(": {cause}"));
+    }
+    msg
+}
+
 fn main() -> ExitCode {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     keep_freed_memory();
@@ -165,11 +174,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             // one line: the error and its causes, lowercase, no backtrace
-            let mut msg = format!("error: {e}");
-            for cause in e.chain().skip(1) {
-                msg.push_str(&format!(": {cause}"));
-            }
-            errln!("{msg}");
+            errln!("error: {}", with_causes(&e));
             ExitCode::from(2)
         }
     }

@@ -11,6 +11,7 @@
 
 use crate::cli::RenderArgs;
 use crate::output::write_atomic;
+use crate::stamp::{Stamp, of as stamp};
 use anyhow::{Result, bail};
 use clap::Args;
 use glam::{Vec2, Vec3};
@@ -193,12 +194,13 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
     let weights: Vec<(u32, f32)> = mats.tags.iter().copied().zip(out[1..].iter().copied()).collect();
     let (tag, _) = weights.iter().copied().fold((0, f32::NEG_INFINITY), |b, w| if w.1 > b.1 { w } else { b });
     let material = loaded.scene().map(|s| s.material(tag));
-    // where materials blend, the colour the renderer mixes from them by weight
+    // the weights strictly between 0 and 1; where two or more materials blend,
+    // the colour the renderer mixes from them by weight
+    let partial: Vec<(u32, f32)> = weights.iter().copied().filter(|w| w.1 > 1e-6 && w.1 < 1.0 - 1e-6).collect();
     let total: f32 = weights.iter().map(|w| w.1.max(0.0)).sum();
-    let blended = weights.iter().filter(|w| w.1 > 1e-6 && w.1 < 1.0 - 1e-6).count() > 1;
     let mixed = loaded
         .scene()
-        .filter(|_| blended && total > 0.0)
+        .filter(|_| partial.len() > 1 && total > 0.0)
         // (each material's colour at the point: a pattern's, not its base colour)
         .map(|s| weights.iter().map(|&(t, w)| s.material(t).albedo(p) * (w.max(0.0) / total)).sum::<glam::Vec3>());
     let grad: Vec<f32> = if dim == Dim::D2 { vec![g.x, g.y] } else { vec![g.x, g.y, g.z] };
@@ -231,11 +233,7 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
         let g: Vec<String> = grad.iter().map(|v| format!("{v:.4}")).collect();
         outln!("distance  {d:.6}")?;
         outln!("gradient  ({})  length {:.4}", g.join(", "), g_len(&grad))?;
-        let blend: Vec<String> = weights
-            .iter()
-            .filter(|(_, w)| *w > 1e-6 && *w < 1.0 - 1e-6)
-            .map(|(t, w)| format!("{t}: {:.3}", w))
-            .collect();
+        let blend: Vec<String> = partial.iter().map(|(t, w)| format!("{t}: {w:.3}")).collect();
         let blend = match mixed {
             Some(c) => format!(" (blend {}: mixed color ({:.3}, {:.3}, {:.3}))", blend.join(", "), c.x, c.y, c.z),
             None if !blend.is_empty() => format!(" (blend {})", blend.join(", ")),
@@ -360,20 +358,10 @@ pub fn render_figure(
     Ok(())
 }
 
-/// A file's modification time and length (`None`: it cannot be read).
-use crate::stamp::{Stamp, of as stamp};
-
-fn error_line(e: &anyhow::Error) -> String {
-    let mut msg = format!("error: {e}");
-    for cause in e.chain().skip(1) {
-        msg.push_str(&format!(": {cause}"));
-    }
-    msg
-}
-
 /// Run `once` now and again whenever the scene file or a file it read changes.
-/// A failure of the scene (a diagnostic) is printed and watching goes on; any
-/// other failure (a bad flag) ends the watch.
+/// A failure of the scene (a diagnostic) is printed and watching goes on, as is
+/// any failure once a render has worked (an output folder gone for a while);
+/// any other failure of the first run (a bad flag) ends the watch.
 pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>) -> Result<()> {
     let mut watched = vec![file.to_path_buf()];
     let mut rendered = false;
@@ -406,7 +394,7 @@ pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>)
                     }
                 }
                 let kept = if rendered { "keeping the last good image; " } else { "" };
-                errln!("{}\n{kept}watching for changes", error_line(&e));
+                errln!("error: {}\n{kept}watching for changes", crate::with_causes(&e));
             }
             Err(e) => return Err(e),
         }

@@ -33,15 +33,16 @@ pub fn is_empty(field: &Sdf) -> bool {
     b.min.cmpgt(b.max).any()
 }
 
-const EMPTY: &str = "warning: the shape is empty: it intersects parts that do not overlap, so nothing will be drawn";
+/// The warning for an empty field.
+fn empty(field: &Sdf) -> Option<String> {
+    is_empty(field).then(|| {
+        "warning: the shape is empty: it intersects parts that do not overlap, so nothing will be drawn".into()
+    })
+}
 
 /// The warnings for a field, 2D or 3D: steep, or empty.
 pub fn field(field: &Sdf) -> Vec<String> {
-    let mut out: Vec<String> = lipschitz(field.steepest()).into_iter().collect();
-    if is_empty(field) {
-        out.push(EMPTY.into());
-    }
-    out
+    lipschitz(field.steepest()).into_iter().chain(empty(field)).collect()
 }
 
 /// The warnings for a 3D scene whose field uses the material `tags`: those of
@@ -55,24 +56,22 @@ pub fn scene(scene: &Scene, tags: &[u32]) -> Vec<String> {
 /// [`scene`]'s warnings but the steep one (which the explorer shows from its own
 /// number, `steepest`).
 pub fn besides_steepness(scene: &Scene, tags: &[u32]) -> Vec<String> {
-    let mut out = Vec::new();
-    if is_empty(&scene.field) {
-        out.push(EMPTY.to_string());
-    }
+    let mut out: Vec<String> = empty(&scene.field).into_iter().collect();
     // evaluate the field once, at the eye (a perspective camera's rays all start
     // there; an orthographic camera's start across its image plane)
     let eye = scene.camera.eye;
     let perspective = matches!(scene.camera.projection, Projection::Perspective { .. });
     let d = scene.field.eval_reference(eye);
-    if perspective && d < 0.0 {
+    // (nearer a surface than the hit distance, the first sample of every ray is a hit)
+    let place = match d {
+        _ if !perspective => None,
+        d if d < 0.0 => Some(("inside a shape", "out")),
+        d if d < scene.settings.march.hit_epsilon => Some(("on a surface", "off it")),
+        _ => None,
+    };
+    if let Some((where_, fix)) = place {
         out.push(format!(
-            "warning: the camera is inside a shape (distance {d:.3} at the eye ({:.3}, {:.3}, {:.3})): every ray hits where it starts, so the image is flat; move the eye out",
-            eye.x, eye.y, eye.z
-        ));
-    } else if perspective && d < scene.settings.march.hit_epsilon {
-        // (nearer a surface than the hit distance: the first sample of every ray is a hit)
-        out.push(format!(
-            "warning: the camera is on a surface (distance {d:.3} at the eye ({:.3}, {:.3}, {:.3})): every ray hits where it starts, so the image is flat; move the eye off it",
+            "warning: the camera is {where_} (distance {d:.3} at the eye ({:.3}, {:.3}, {:.3})): every ray hits where it starts, so the image is flat; move the eye {fix}",
             eye.x, eye.y, eye.z
         ));
     }

@@ -193,11 +193,10 @@ impl Served {
             .with("version", current.version.into()));
         }
         let failed = |e: anyhow::Error| {
-            let mut msg = format!("cannot save {}: {e}", self.name);
-            for c in e.chain().skip(1) {
-                msg.push_str(&format!(": {c}"));
-            }
-            ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, msg)
+            ApiError::new(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                format!("cannot save {}: {}", self.name, crate::with_causes(&e)),
+            )
         };
         write_atomic(&self.path, text.as_bytes(), &[]).map_err(failed)?;
         let written = std::fs::metadata(&self.path).map(|m| crate::stamp::of_meta(&m)).map_err(|e| failed(e.into()))?;
