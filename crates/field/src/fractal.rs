@@ -15,6 +15,7 @@ use crate::error::{self, FieldError};
 use crate::num::{Num, V3, v2, v3};
 use crate::sdf::{Dim, Exactness, Node, Sdf};
 use glam::Vec3;
+use std::ops::RangeInclusive;
 
 /// A fractal and its parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,6 +54,13 @@ fn powi<T: Num>(x: T, n: u32) -> T {
 }
 
 impl Fractal {
+    /// The Mandelbulb's powers.
+    pub const MANDELBULB_POWER: RangeInclusive<u32> = 2..=16;
+    /// The Mandelbulb's orbit iterations.
+    pub const MANDELBULB_ITERATIONS: RangeInclusive<u32> = 1..=32;
+    /// The Menger sponge's levels.
+    pub const MENGER_ITERATIONS: RangeInclusive<u32> = 1..=8;
+
     pub(crate) fn name(&self) -> &'static str {
         match self {
             Fractal::Mandelbulb { .. } => "mandelbulb",
@@ -63,15 +71,13 @@ impl Fractal {
     fn validate(&self) -> Result<(), FieldError> {
         match self {
             Fractal::Mandelbulb { power, iterations } => {
-                error::check("mandelbulb", "power", "a whole number from 2 to 16", *power as f32, |v| {
-                    (2.0..=16.0).contains(&v)
-                })?;
-                error::check("mandelbulb", "iterations", "from 1 to 32", *iterations as f32, |v| {
-                    (1.0..=32.0).contains(&v)
-                })
+                let (p, i) = (Fractal::MANDELBULB_POWER, Fractal::MANDELBULB_ITERATIONS);
+                error::holds("mandelbulb", "power", "between 2 and 16", p.contains(power), power)?;
+                error::holds("mandelbulb", "iterations", "between 1 and 32", i.contains(iterations), iterations)
             }
             Fractal::Menger { iterations } => {
-                error::check("menger", "iterations", "from 1 to 8", *iterations as f32, |v| (1.0..=8.0).contains(&v))
+                let i = Fractal::MENGER_ITERATIONS;
+                error::holds("menger", "iterations", "between 1 and 8", i.contains(iterations), iterations)
             }
         }
     }

@@ -70,11 +70,11 @@ pub use gradient::{GradientMethod, gradient, normal};
 pub use interval::{Interval, IntervalEval};
 pub use lower::{MaterialTape, smooth_min};
 pub use noise::NoiseKind;
-pub use noise_field::{Noise, NoiseBasis};
+pub use noise_field::{Noise, NoiseBasis, OCTAVES};
 pub use point::PointEval;
 pub use prim2::*;
 pub use prim3::*;
-pub use sdf::{Axes, CombineOp, Dim, Exactness, FLAT_UNION, MAX_DEPTH, MAX_LIPSCHITZ, MAX_NODES, Sdf};
+pub use sdf::{Axes, CombineOp, Dim, Exactness, FLAT_UNION, MAX_DEPTH, MAX_LIPSCHITZ, MAX_NODES, POLAR_COPIES, Sdf};
 pub use tape::{Choice, INPUT_REGS, Instr, OpCode, SsaOp, Tape};
 
 /// The README's Rust code, compiled and run as doctests (so it cannot go stale).

@@ -49,6 +49,9 @@ pub struct Noise {
 /// The highest frequency any octave may have.
 const MAX_FREQUENCY: f32 = 1e6;
 
+/// How many octaves a fractal sum ([`Noise::fbm`]) may take.
+pub const OCTAVES: std::ops::RangeInclusive<u32> = 1..=16;
+
 impl Noise {
     /// One octave of 3D value noise at frequency 1.
     pub fn value(seed: u32) -> Noise {
@@ -84,12 +87,13 @@ impl Noise {
     /// Check the parameters.
     pub fn validate(&self) -> Result<(), FieldError> {
         error::positive("noise", "frequency", self.frequency)?;
-        error::check("noise", "octaves", "between 1 and 16", self.octaves as f32, |v| (1.0..=16.0).contains(&v))?;
+        error::holds("noise", "octaves", "between 1 and 16", OCTAVES.contains(&self.octaves), self.octaves)?;
         error::positive("noise", "lacunarity", self.lacunarity)?;
         error::check("noise", "gain", "between 0 and 1", self.gain, |v| (0.0..=1.0).contains(&v))?;
         // past this the lattice coordinates lose every fractional bit (and overflow
         // to NaN further on): noise there is no longer noise
-        let top = self.frequency * self.lacunarity.powi(self.octaves.clamp(1, 16) as i32 - 1);
+        let top =
+            self.frequency * self.lacunarity.powi(self.octaves.clamp(*OCTAVES.start(), *OCTAVES.end()) as i32 - 1);
         error::check("noise", "frequency", "at most 1e6 at the highest octave", top, |v| v <= MAX_FREQUENCY)?;
         Ok(())
     }

@@ -38,6 +38,9 @@ pub const MAX_NODES: usize = 4_000_000;
 /// (see [`Sdf::union_all`]).
 pub const FLAT_UNION: usize = 256;
 
+/// How many copies [`Sdf::repeat_polar`] may make.
+pub const POLAR_COPIES: std::ops::RangeInclusive<u32> = 1..=10_000;
+
 /// Whether a field lives in the plane (x, y) or in space.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Dim {
@@ -830,7 +833,7 @@ impl Sdf {
     /// Polar repetition: `n` copies around the y axis (for 2D shapes: around the
     /// origin of the plane). The child's copy at angle 0 lies along +x.
     pub fn repeat_polar(&self, n: u32) -> Sdf {
-        try_sdf!(error::holds("repeat_polar", "n", "between 1 and 10000", (1..=10_000).contains(&n), n));
+        try_sdf!(error::holds("repeat_polar", "n", "between 1 and 10000", POLAR_COPIES.contains(&n), n));
         let b = self.bounds();
         let bounds = if self.dim() == Dim::D2 {
             let r = b.radius_in_plane(0, 1);

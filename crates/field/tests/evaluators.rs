@@ -1465,6 +1465,32 @@ fn bad_primitive_parameters_are_errors() {
 }
 
 #[test]
+fn count_ranges_are_the_ones_checked_and_named() {
+    // each published range: both ends accepted, one past either end refused,
+    // and the message names the range (the scene language quotes it)
+    let a = sphere(0.3).translate(Vec3::X);
+    let n = Noise::perlin(1);
+    type Make<'a> = &'a dyn Fn(u32) -> Sdf;
+    let counts: [(&str, std::ops::RangeInclusive<u32>, Make); 5] = [
+        ("repeat_polar", POLAR_COPIES, &|k| a.repeat_polar(k)),
+        ("octaves", OCTAVES, &|k| a.displace(&n.clone().fbm(k, 2.0, 0.5), 0.01)),
+        ("mandelbulb power", Fractal::MANDELBULB_POWER, &|k| mandelbulb(k, 4)),
+        ("mandelbulb iterations", Fractal::MANDELBULB_ITERATIONS, &|k| mandelbulb(8, k)),
+        ("menger", Fractal::MENGER_ITERATIONS, &menger),
+    ];
+    for (what, range, make) in counts {
+        let (lo, hi) = (*range.start(), *range.end());
+        for k in [lo, hi] {
+            assert_eq!(make(k).check(), Ok(()), "{what} {k}");
+        }
+        for k in [lo - 1, hi + 1] {
+            let e = expect_err(what, &make(k)).to_string();
+            assert!(e.contains(&format!("between {lo} and {hi}, got {k}")), "{what}: {e}");
+        }
+    }
+}
+
+#[test]
 fn bad_operator_parameters_are_errors() {
     let a = sphere(1.0);
     let b = box3(Vec3::splat(0.5));

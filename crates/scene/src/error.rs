@@ -161,45 +161,43 @@ fn opener(close: char) -> Option<char> {
 
 /// Where the innermost `open` bracket (`(`, `[` or `{`) still open at the end of
 /// `text` stands, as (line, column) from 1; strings, characters and comments are
-/// skipped. A missing closer is found at the end of the file, where the caret
-/// helps nobody: the opener is where the fix goes.
+/// skipped, and a backtick string's `${ }` parts are read as code. A missing
+/// closer is found at the end of the file, where the caret helps nobody: the
+/// opener is where the fix goes.
 fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
-    let mut stack: Vec<(char, usize, usize)> = Vec::new();
-    let (mut line, mut col) = (1usize, 0usize);
-    let mut chars = text.chars().peekable();
-    // the character, with the position advanced past it
-    let mut next = |chars: &mut std::iter::Peekable<std::str::Chars>| {
-        let c = chars.next()?;
-        if c == '\n' {
-            (line, col) = (line + 1, 0);
-        } else {
-            col += 1;
-        }
-        Some((c, line, col))
-    };
-    while let Some((c, l, k)) = next(&mut chars) {
+    // each open bracket with its position; `true` for the `{` of a `${`, whose
+    // `}` goes back into its backtick string
+    let mut stack: Vec<(char, usize, usize, bool)> = Vec::new();
+    let mut cur = Cursor { chars: text.chars().peekable(), line: 1, col: 0 };
+    while let Some((c, l, k)) = cur.next() {
         match c {
-            // a string or character: up to its unescaped end (a backtick string
-            // has no escapes; its `${ }` parts are taken as text, a rare miss)
-            '"' | '`' | '\'' => {
-                while let Some((d, _, _)) = next(&mut chars) {
-                    if d == '\\' && c != '`' {
-                        next(&mut chars);
+            // a string or character: up to its unescaped end
+            '"' | '\'' => {
+                while let Some((d, _, _)) = cur.next() {
+                    if d == '\\' {
+                        cur.next();
                     } else if d == c {
                         break;
                     }
                 }
             }
-            '/' if chars.peek() == Some(&'/') => {
-                while chars.peek().is_some_and(|&d| d != '\n') {
-                    next(&mut chars);
+            // a raw string `#"…"#`, with as many `#` at its end as at its start
+            '#' if matches!(cur.chars.peek(), Some('#' | '"')) => cur.raw_string(),
+            '`' => {
+                if let Some((l, k)) = cur.template() {
+                    stack.push(('{', l, k, true));
+                }
+            }
+            '/' if cur.chars.peek() == Some(&'/') => {
+                while cur.chars.peek().is_some_and(|&d| d != '\n') {
+                    cur.next();
                 }
             }
             // block comments nest, as in Rhai
-            '/' if chars.peek() == Some(&'*') => {
-                next(&mut chars);
+            '/' if cur.chars.peek() == Some(&'*') => {
+                cur.next();
                 let (mut depth, mut prev) = (1u32, ' ');
-                while let Some((d, _, _)) = next(&mut chars) {
+                while let Some((d, _, _)) = cur.next() {
                     match (prev, d) {
                         ('*', '/') => depth -= 1,
                         ('/', '*') => depth += 1,
@@ -212,14 +210,81 @@ fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
                     prev = if matches!((prev, d), ('*', '/') | ('/', '*')) { ' ' } else { d };
                 }
             }
-            '(' | '[' | '{' => stack.push((c, l, k)),
+            '(' | '[' | '{' => stack.push((c, l, k, false)),
             ')' | ']' | '}' if stack.last().is_some_and(|t| Some(t.0) == opener(c)) => {
-                stack.pop();
+                // the end of a `${ }` goes on with the rest of its string
+                if stack.pop().is_some_and(|t| t.3)
+                    && let Some((l, k)) = cur.template()
+                {
+                    stack.push(('{', l, k, true));
+                }
             }
             _ => {}
         }
     }
     stack.iter().rev().find(|t| t.0 == open).map(|t| (t.1, t.2))
+}
+
+/// Characters with their line and column (from 1), for [`unclosed`].
+struct Cursor<'a> {
+    chars: std::iter::Peekable<std::str::Chars<'a>>,
+    line: usize,
+    col: usize,
+}
+
+impl Cursor<'_> {
+    /// The next character, with the position advanced past it.
+    fn next(&mut self) -> Option<(char, usize, usize)> {
+        let c = self.chars.next()?;
+        if c == '\n' {
+            (self.line, self.col) = (self.line + 1, 0);
+        } else {
+            self.col += 1;
+        }
+        Some((c, self.line, self.col))
+    }
+
+    /// The rest of a backtick string (which has no escapes: a doubled backtick
+    /// reads as its end and a new start): where its `${` stands if one comes
+    /// before its end, `None` at its end.
+    fn template(&mut self) -> Option<(usize, usize)> {
+        while let Some((d, l, k)) = self.next() {
+            match d {
+                '`' => return None,
+                '$' if self.chars.peek() == Some(&'{') => {
+                    self.next();
+                    return Some((l, k + 1));
+                }
+                _ => {}
+            }
+        }
+        None
+    }
+
+    /// The rest of a raw string after its first `#`.
+    fn raw_string(&mut self) {
+        let mut hashes = 1;
+        while self.chars.peek() == Some(&'#') {
+            self.next();
+            hashes += 1;
+        }
+        if self.next().is_none_or(|(c, _, _)| c != '"') {
+            return;
+        }
+        // up to a `"` followed by as many `#`
+        while let Some((d, _, _)) = self.next() {
+            if d == '"' {
+                let mut n = 0;
+                while n < hashes && self.chars.peek() == Some(&'#') {
+                    self.next();
+                    n += 1;
+                }
+                if n == hashes {
+                    return;
+                }
+            }
+        }
+    }
 }
 
 /// Edit distance with adjacent transpositions (`fgo` is one edit from `fog`).

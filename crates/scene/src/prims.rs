@@ -77,6 +77,6 @@ pub(crate) static PRIMITIVES: &[Func] = &[
     free(G::Prim2, "egg", &[p("ra", F), p("rb", F)], "shape", "Moss's egg with bottom radius `ra`, rounded by `rb`.", "egg(0.8, 0.1)", |c| ok(f::egg(c.f(0)?, c.f(1)?))),
     free(G::Prim2, "uneven_capsule", &[p("r1", F), p("r2", F), p("h", F)], "shape", "The tangent hull of disks of radius `r1` at the origin and `r2` at `(0, h)`.", "uneven_capsule(0.5, 0.2, 1.2)", |c| ok(f::uneven_capsule(c.f(0)?, c.f(1)?, c.f(2)?))),
     // ---- fractals --------------------------------------------------------------------
-    free(G::Fractal, "mandelbulb", &[d("power", Int, Lit::I(8)), d("iterations", Int, Lit::I(8))], "shape", "A Mandelbulb of `power` 2 to 16 with `iterations` 1 to 32 (a distance estimate: march it with a step scale below 1 if it shows holes).", "mandelbulb(8, 8)", |c| ok(f::mandelbulb(c.u32(0, "power")?, c.u32(1, "iterations")?))),
-    free(G::Fractal, "menger", &[d("iterations", Int, Lit::I(4))], "shape", "A Menger sponge filling the cube [-1, 1]^3 with `iterations` levels (1 to 8).", "menger(3)", |c| ok(f::menger(c.u32(0, "iterations")?))),
+    free(G::Fractal, "mandelbulb", &[d("power", Int, Lit::I(8)), d("iterations", Int, Lit::I(8))], "shape", "A Mandelbulb of `power` 2 to 16 with `iterations` 1 to 32 (a distance estimate: march it with a step scale below 1 if it shows holes).", "mandelbulb(8, 8)", |c| ok(f::mandelbulb(c.count(0, "power", f::Fractal::MANDELBULB_POWER)?, c.count(1, "iterations", f::Fractal::MANDELBULB_ITERATIONS)?))),
+    free(G::Fractal, "menger", &[d("iterations", Int, Lit::I(4))], "shape", "A Menger sponge filling the cube [-1, 1]^3 with `iterations` levels (1 to 8).", "menger(3)", |c| ok(f::menger(c.count(0, "iterations", f::Fractal::MENGER_ITERATIONS)?))),
 ];

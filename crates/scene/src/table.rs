@@ -20,6 +20,7 @@ use rhai::Dynamic;
 use rhai::Variant;
 use sdfray_field::{Axes, Dim, Exactness, Noise, Sdf};
 use sdfray_render::{AmbientOcclusion, Camera, Fog, Light, Pattern, Projection, Scene, Shadows, Sky};
+use std::ops::RangeInclusive;
 
 /// The sections of the docs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -253,6 +254,16 @@ impl Call<'_> {
         })
     }
 
+    /// A whole number in `range` (counts whose range the field checks again):
+    /// one message for every value outside it, those past `u32` included.
+    pub fn count(&self, i: usize, param: &str, range: RangeInclusive<u32>) -> Result<u32, Fault> {
+        let v = self.i(i)?;
+        u32::try_from(v).ok().filter(|n| range.contains(n)).ok_or_else(|| Fault {
+            kind: ErrorKind::Value,
+            message: format!("{}: {param} must be between {} and {}, got {v}", self.name, range.start(), range.end()),
+        })
+    }
+
     /// Argument `i` of kind `Offset` as a 3D vector: a vec3, or for a 2D `shape`
     /// a vec2 with `z` added (0 for offsets and sizes, 1 for scales).
     pub fn offset(&self, i: usize, shape: &Sdf, z: f32) -> Result<Vec3, Fault> {
@@ -424,7 +435,7 @@ static CORE: &[Func] = &[
         ok(s.repeat_limited(c.offset(0, &s, 0.0)?, c.offset(1, &s, 0.0)?))
     }),
     method(G::Domain, R::Shape, "repeat_polar", &[p("n", Int)], "shape", "`n` copies (1 to 10000) around the y axis (2D: around the origin). The shape is folded into the sector within ±180/n degrees of +x, and copied from there: place it on the +x side (as in the example); what lies outside that sector is cut away.", "sphere(0.3).translate(2.0, 0.0, 0.0).repeat_polar(8)", |c| {
-        let n = c.u32(0, "n")?;
+        let n = c.count(0, "n", sdfray_field::POLAR_COPIES)?;
         ok(c.this_shape()?.repeat_polar(n))
     }),
     method(G::Domain, R::Shape, "elongate", &[p("h", Offset)], "shape", "Stretch by inserting a slab of half-size `h` per axis at the centre.", "sphere(0.5).elongate([1.0, 0.0, 0.0])", |c| {
@@ -452,7 +463,7 @@ static CORE: &[Func] = &[
     free(G::Noise, "value_noise", &[d("seed", Int, Lit::I(0))], "noise", "One octave of 3D value noise at frequency 1 (Rust: `Noise::value`).", "value_noise(5).frequency(1.5)", |c| ok(Noise::value(c.u32(0, "seed")?))),
     method(G::Noise, R::Noise, "frequency", &[p("f", F)], "noise", "Set the base frequency (lattice cells per unit).", "perlin(1).frequency(0.35)", |c| checked_noise(c, c.this_noise()?.frequency(c.f(0)?))),
     method(G::Noise, R::Noise, "fbm", &[p("octaves", Int), d("lacunarity", F, Lit::F(2.0)), d("gain", F, Lit::F(0.5))], "noise", "Fractal sum of `octaves` octaves (1 to 16), each `lacunarity` times the frequency and `gain` times the amplitude of the last.", "perlin(11).fbm(5, 2.0, 0.5)", |c| {
-        let o = c.u32(0, "octaves")?;
+        let o = c.count(0, "octaves", sdfray_field::OCTAVES)?;
         checked_noise(c, c.this_noise()?.fbm(o, c.f(1)?, c.f(2)?))
     }),
     method(G::Noise, R::Noise, "planar", &[], "noise", "Make the noise 2D over (x, z), for heightfields.", "perlin(11).planar().frequency(0.35)", |c| ok(c.this_noise()?.planar())),

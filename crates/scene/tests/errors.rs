@@ -97,6 +97,22 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Syntax,
         "expecting ')' to close the arguments list of this function call 'scene': this `(` is never closed",
     ),
+    // (a backtick string's `${ }` is code, with strings of its own; a raw string
+    // ends at its `"` and as many `#`)
+    (
+        "let n = 2;\nscene(sphere(1.0), `a ${ \"}\" + `${n})` } (`\n",
+        2,
+        6,
+        Syntax,
+        "expecting ')' to close the arguments list of this function call 'scene': this `(` is never closed",
+    ),
+    (
+        "let p = ##\"a \"# ( \"##;\nscene(sphere(1.0)\n",
+        2,
+        6,
+        Syntax,
+        "expecting ')' to close the arguments list of this function call 'scene': this `(` is never closed",
+    ),
     // argument types
     ("sphere(\"a\")", 1, 1, Arguments, "sphere: r must be a number, got the string \"a\""),
     (
@@ -155,10 +171,21 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ("box3(vec3(1.0, 1.0 / 0.0, 1.0))", 1, 1, Value, "box3: b must be finite, got [1, inf, 1]"),
     ("box3([1, 1, 1]).scale(0)", 1, 17, Value, "scale: s must be positive, got 0"),
     ("sphere(1).scale_xyz([1, 0, 1])", 1, 11, Value, "scale_xyz: s must be positive in every component, got [1, 0, 1]"),
-    ("menger(-1)", 1, 1, Value, "menger: iterations must not be negative, got -1"),
-    ("mandelbulb(8, 5000000000)", 1, 1, Value, "mandelbulb: iterations must be at most 4294967295, got 5000000000"),
-    ("mandelbulb(1, 8)", 1, 1, Value, "mandelbulb: power must be a whole number from 2 to 16, got 1"),
+    // a count out of range gets the count's range, however far out it is
+    ("menger(-1)", 1, 1, Value, "menger: iterations must be between 1 and 8, got -1"),
+    ("menger(9)", 1, 1, Value, "menger: iterations must be between 1 and 8, got 9"),
+    ("mandelbulb(8, 5000000000)", 1, 1, Value, "mandelbulb: iterations must be between 1 and 32, got 5000000000"),
+    ("mandelbulb(1, 8)", 1, 1, Value, "mandelbulb: power must be between 2 and 16, got 1"),
     ("perlin(1).fbm(40)", 1, 11, Value, "fbm: octaves must be between 1 and 16, got 40"),
+    ("perlin(1).fbm(-40)", 1, 11, Value, "fbm: octaves must be between 1 and 16, got -40"),
+    (
+        "sphere(0.4).repeat_polar(5000000000)",
+        1,
+        13,
+        Value,
+        "repeat_polar: n must be between 1 and 10000, got 5000000000",
+    ),
+    ("sphere(0.4).repeat_polar(-3)", 1, 13, Value, "repeat_polar: n must be between 1 and 10000, got -3"),
     ("sphere(1).smooth_union(sphere(1), -0.5)", 1, 11, Value, "smooth_union: k must be positive, got -0.5"),
     ("sphere(1) | circle(1)", 1, 11, Value, "union needs a 3D shape, got a 2D one"),
     ("sphere(1).revolve()", 1, 11, Value, "revolve needs a 2D shape, got a 3D one"),

@@ -242,6 +242,11 @@ pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
 /// `WIDTHxHEIGHT` as two numbers, with no rule on their size (the caller's).
 pub fn parse_dims(s: &str) -> anyhow::Result<(u32, u32)> {
     let bad = || anyhow::anyhow!("size must look like 640x480, got {s:?}");
+    // (`--size` takes values that start with `-`, so that `-5x10` is named as a
+    // negative width: a flag in its place means the size was left out)
+    if s.strip_prefix('-').is_some_and(|f| f.trim_start_matches('-').starts_with(|c: char| c.is_ascii_alphabetic())) {
+        anyhow::bail!("size must look like 640x480, got the flag {s:?}: give the size right after --size")
+    }
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
     // a number that does not fit is named as such, not as a bad format
     let side = |v: &str, what: &str| -> anyhow::Result<u32> {

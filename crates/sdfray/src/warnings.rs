@@ -7,10 +7,47 @@
 //! the field over the image (a render's worth of work before the render).
 
 use sdfray_field::Sdf;
+use sdfray_march::{MarchSettings, Method};
 use sdfray_render::{Projection, Scene};
 
 /// Past this Lipschitz bound a render is worth a warning.
 const STEEP: f32 = 100.0;
+
+/// Past this many steps a ray is worth a warning (a plain sphere tracer closes
+/// on a surface 100 units away in a dozen).
+const LONG_MARCH: f64 = 4096.0;
+
+/// What to tell the user about settings whose rays need more steps than they
+/// may take, or so many that the render crawls. With step scale s, a ray
+/// heading straight at a surface D away keeps 1 − s of the distance each step,
+/// so it comes within ε after ln(D / ε) / −ln(1 − s) steps; the estimate takes D =
+/// `max_distance` (fixed steps: `max_distance / step`).
+pub fn steps(m: &MarchSettings) -> Option<String> {
+    // (in f64: 1 − s of a tiny s is 1 in f32)
+    let need = match m.method {
+        Method::Fixed { step } => f64::from(m.max_distance) / f64::from(step),
+        _ if m.step_scale >= 1.0 => return None,
+        _ => f64::from(m.max_distance / m.hit_epsilon).ln() / -(-f64::from(m.step_scale)).ln_1p(),
+    };
+    let cap = f64::from(m.max_steps);
+    let how = match m.method {
+        Method::Fixed { step } => format!("with fixed steps of {step}"),
+        _ => format!("with step_scale {}", m.step_scale),
+    };
+    let head = format!("warning: {how} a ray needs about {need:.0} steps to cover max_distance {}", m.max_distance);
+    match (need > cap, need.min(cap) > LONG_MARCH) {
+        (false, false) => None,
+        (true, false) => Some(format!(
+            "{head}, more than max_steps {}: rays stop short of surfaces that far, as misses (raise max_steps or the step)",
+            m.max_steps
+        )),
+        (short, true) => Some(format!(
+            "{head}{}: every such ray costs {:.0} evaluations of the field, so expect a slow render (a step_scale of 0.5 to 0.9 suits most fields)",
+            if short { format!(" but may take only max_steps {}", m.max_steps) } else { String::new() },
+            need.min(cap)
+        )),
+    }
+}
 
 /// What to tell the user about a field whose steepest part has Lipschitz bound
 /// `l` ([`sdfray_field::Sdf::steepest`]). A union rescales its steep parts to its
@@ -46,7 +83,8 @@ pub fn field(field: &Sdf) -> Vec<String> {
 }
 
 /// The warnings for a 3D scene whose field uses the material `tags`: those of
-/// [`field`], a camera inside or on a shape, and tags no material was given for.
+/// [`field`], marches too long for their settings ([`steps`]), a camera inside
+/// or on a shape, and tags no material was given for.
 pub fn scene(scene: &Scene, tags: &[u32]) -> Vec<String> {
     let mut out: Vec<String> = lipschitz(scene.field.steepest()).into_iter().collect();
     out.extend(besides_steepness(scene, tags));
@@ -56,7 +94,7 @@ pub fn scene(scene: &Scene, tags: &[u32]) -> Vec<String> {
 /// [`scene`]'s warnings but the steep one (which the explorer shows from its own
 /// number, `steepest`).
 pub fn besides_steepness(scene: &Scene, tags: &[u32]) -> Vec<String> {
-    let mut out: Vec<String> = empty(&scene.field).into_iter().collect();
+    let mut out: Vec<String> = empty(&scene.field).into_iter().chain(steps(&scene.settings.march)).collect();
     // evaluate the field once, at the eye (a perspective camera's rays all start
     // there; an orthographic camera's start across its image plane)
     let eye = scene.camera.eye;
@@ -105,6 +143,31 @@ mod tests {
             let c = s.compile().unwrap();
             assert_eq!(scene(&s, &c.materials.tags), Vec::<String>::new(), "{name}");
         }
+    }
+
+    #[test]
+    fn marches_too_long_for_their_settings_are_named() {
+        let with = |f: &dyn Fn(&mut MarchSettings)| {
+            let mut m = MarchSettings::default();
+            f(&mut m);
+            steps(&m)
+        };
+        // plain and careful marches need a few dozen steps
+        assert_eq!(with(&|_| {}), None);
+        assert_eq!(with(&|m| m.step_scale = 0.5), None);
+        assert_eq!(with(&|m| m.method = Method::Relaxed { omega: 1.6 }), None);
+        assert_eq!(with(&|m| m.method = Method::Fixed { step: 0.5 }), None);
+        // ln(1e5) / -ln(0.98) = 570 steps, past the default 256
+        let w = with(&|m| m.step_scale = 0.02).unwrap();
+        assert!(w.starts_with("warning: with step_scale 0.02 a ray needs about 570 steps to cover max_distance 100, more than max_steps 256: rays stop short"), "{w}");
+        let w = with(&|m| m.method = Method::Fixed { step: 0.01 }).unwrap();
+        assert!(w.starts_with("warning: with fixed steps of 0.01 a ray needs about 10000 steps"), "{w}");
+        // enough steps allowed, but a crawl
+        let w = with(&|m| (m.step_scale, m.max_steps) = (0.002, 20_000)).unwrap();
+        assert!(w.contains("about 5751 steps to cover max_distance 100: every such ray costs 5751 evaluations"), "{w}");
+        // both (the script that ran for a minute at 320x240)
+        let w = with(&|m| (m.step_scale, m.max_steps) = (1e-6, 1_000_000)).unwrap();
+        assert!(w.contains("but may take only max_steps 1000000: every such ray costs 1000000 evaluations"), "{w}");
     }
 
     #[test]

@@ -702,6 +702,8 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         (r(&["--size", "4294967296x1"]), "the width 4294967296 is too large"),
         (r(&["--size", "-5x10"]), "the width must be a positive number of pixels, got -5"),
         (r(&["--size", "10x-3"]), "the height must be a positive number of pixels, got -3"),
+        (r(&["--size", "-o", "x.png"]), "got the flag \"-o\": give the size right after --size"),
+        (r(&["--size", "--spp", "2"]), "got the flag \"--spp\": give the size right after --size"),
         (r(&["--aov", "bogus"]), "aov"),
         (r(&["--aov", "depth,bogus"]), "aov"),
         (r(&["-o", "out.jpg"]), ".png or .exr"),

@@ -425,6 +425,16 @@ fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
             "{args:?}: {err}"
         );
     }
+    // a step scale that makes every ray crawl (the flags' settings count)
+    let crawl = "scene(sphere(1.0)).settings(#{ march: #{ step_scale: 0.000001, max_steps: 1000000 } })";
+    let (_, err) = warned("crawl.rhai", crawl, &["check"]);
+    assert!(err.starts_with("warning: with step_scale 0.000001 a ray needs about 1151292"), "{err}");
+    let (_, err) = warned(
+        "plain.rhai",
+        "scene(sphere(1.0))",
+        &["render", "--size", "8x8", "--march", "fixed", "--fixed-step", "0.01", "-o", "f.png"],
+    );
+    assert!(err.starts_with("warning: with fixed steps of 0.01 a ray needs about 10000 steps"), "{err}");
     // a numeric tag nobody dressed
     let (_, err) = warned("bare.rhai", "scene(sphere(1.0).material(7) | plane())", &["check"]);
     assert!(err.starts_with("warning: material tag 7 used but never given a material"), "{err}");

@@ -1101,6 +1101,14 @@ fn the_served_file_is_watched_and_saved_atomically() {
     assert!(v3 > v2);
     std::thread::sleep(Duration::from_millis(600));
     assert_eq!(s.get("/api/source").json()["version"], v3, "our own save is not a change on disk");
+    // saving what the file holds writes nothing and keeps the version, even from
+    // an old one (no edit can be lost), so another tab's version stays current
+    let before = std::fs::metadata(&file).unwrap().modified().unwrap();
+    for from in [v3, v1] {
+        let same = s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": from }));
+        assert_eq!((same.status, same.json()["version"].as_u64()), (200, Some(v3)), "{}", same.text());
+    }
+    assert_eq!(std::fs::metadata(&file).unwrap().modified().unwrap(), before);
     // only that file was touched: no temporary files left, the sibling untouched
     let mut names: Vec<String> =
         std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();

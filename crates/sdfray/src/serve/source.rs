@@ -7,7 +7,8 @@
 //! content every [`POLL`]; each change bumps a version that browsers wait on
 //! with a long poll (`GET /api/source?wait=N`). A save names the version it
 //! was edited from and is refused (409) if the file changed since, so an edit
-//! never silently overwrites a change made in another editor. Rejected: the
+//! never silently overwrites a change made in another editor; a save of the
+//! text the file holds already writes nothing and keeps the version. Rejected: the
 //! `notify` crate (a dependency with per-platform behaviour for what is one
 //! stat call per poll on one file; editors that save by rename-and-replace
 //! need extra handling there) and server-sent events (a second streaming
@@ -182,6 +183,11 @@ impl Served {
         // pick up a change on disk that the poller has not seen yet
         self.poll_locked();
         let current = self.snapshot();
+        // the text the file holds already: nothing to write and no conflict, and
+        // the version stays, so other tabs' versions stay current
+        if current.text.as_deref() == Some(text.as_str()) {
+            return Ok(current);
+        }
         if current.version != version {
             return Err(ApiError::new(
                 StatusCode::CONFLICT,
