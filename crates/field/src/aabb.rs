@@ -94,6 +94,9 @@ impl Aabb {
 
     /// The largest distance from the origin to a point of the box, in the plane of
     /// the two given axes (0 = x, 1 = y, 2 = z).
+    ///
+    /// # Panics
+    /// If an axis is over 2.
     pub fn radius_in_plane(&self, a: usize, b: usize) -> f32 {
         let ea = self.min[a].abs().max(self.max[a].abs());
         let eb = self.min[b].abs().max(self.max[b].abs());

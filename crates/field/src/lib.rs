@@ -77,6 +77,10 @@ pub use prim3::*;
 pub use sdf::{Axes, CombineOp, Dim, Exactness, FLAT_UNION, MAX_DEPTH, MAX_LIPSCHITZ, MAX_NODES, POLAR_COPIES, Sdf};
 pub use tape::{Choice, INPUT_REGS, Instr, OpCode, SsaOp, Tape};
 
+/// The vector types of every signature here (`Vec2`, `Vec3`, `Quat`), so that a
+/// user's glam is this one's.
+pub use glam;
+
 /// The README's Rust code, compiled and run as doctests (so it cannot go stale).
 #[cfg(doctest)]
 #[doc = include_str!("../../../README.md")]

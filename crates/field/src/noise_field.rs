@@ -29,6 +29,7 @@ pub enum NoiseBasis {
 /// assert_eq!(n.eval(glam::Vec3::new(0.3, 0.1, 0.2)), n.eval(glam::Vec3::new(0.3, 0.1, 0.2)));
 /// ```
 #[derive(Clone, Debug, PartialEq)]
+#[must_use = "a noise's methods return the changed noise"]
 pub struct Noise {
     /// Value or Perlin.
     pub basis: NoiseBasis,

@@ -215,6 +215,7 @@ pub(crate) struct SdfNode {
 /// assert!((d - 1.0).abs() < 1e-5);
 /// ```
 #[derive(Clone)]
+#[must_use = "a shape's methods return a new shape and leave this one as it was"]
 pub struct Sdf(pub(crate) Arc<SdfNode>);
 
 impl fmt::Debug for Sdf {
@@ -855,7 +856,8 @@ impl Sdf {
         Sdf::from_node(Node::Elongate { a: self.clone(), h }, self.dim(), self.exactness(), self.lipschitz(), b)
     }
 
-    /// Twist about the y axis by `k` radians per unit of height.
+    /// Twist about the y axis by `k` radians (not degrees, unlike the rotations)
+    /// per unit of height.
     ///
     /// L: the twist map's Jacobian has norm at most `c/2 + √(1 + c²/4)` with
     /// `c = |k|·R`, where R is the child's bounding radius about the axis; inside
@@ -875,7 +877,8 @@ impl Sdf {
         Sdf::from_node(Node::Twist { a: self.clone(), k }, Dim::D3, Exactness::Bound, l, bounds)
     }
 
-    /// Bend: rotate the (x, y) plane by `k·x` radians (Quilez's cheap bend).
+    /// Bend: rotate the (x, y) plane by `k·x` radians (not degrees, unlike the
+    /// rotations; Quilez's cheap bend).
     ///
     /// L: the Jacobian is `R·(I + u·eₓᵀ)` with `|u| = |k|·|(x, y)|`; unlike twist's,
     /// the extra column can lie along x itself, so its norm is at most `1 + c` with
@@ -912,9 +915,10 @@ impl Sdf {
         )
     }
 
-    /// Tag the shape with a material id (0 is the default material). Unions pick
-    /// the nearest child's material; smooth blends mix materials.
-    pub fn material(&self, tag: u32) -> Sdf {
+    /// Tag the shape with a material id (0 is the default material), which a
+    /// scene dresses with a material (`Scene::with_material(tag, ..)`). Unions
+    /// pick the nearest child's material; smooth blends mix materials.
+    pub fn tag(&self, tag: u32) -> Sdf {
         Sdf::from_node(
             Node::Tag { a: self.clone(), tag },
             self.dim(),

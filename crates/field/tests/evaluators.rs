@@ -418,7 +418,7 @@ fn gen3(r: &mut Pcg, depth: u32, g: Gen) -> Sdf {
                 let n = random_noise(r);
                 gen3(r, d, g).displace(&n, r.range(-0.25, 0.25))
             }
-            20 => gen3(r, d, g).material(1 + r.below(4) as u32),
+            20 => gen3(r, d, g).tag(1 + r.below(4) as u32),
             21 => gen2(r, d, g).revolve(r.range(-0.3, 1.5)),
             22 => gen2(r, d, g).extrude(r.range(0.1, 1.0)),
             23 => leaf3(r, g),
@@ -470,7 +470,7 @@ fn gen2(r: &mut Pcg, depth: u32, g: Gen) -> Sdf {
                 let n = random_noise(r);
                 gen2(r, d, g).displace(&n, r.range(-0.25, 0.25))
             }
-            16 => gen2(r, d, g).material(1 + r.below(4) as u32),
+            16 => gen2(r, d, g).tag(1 + r.below(4) as u32),
             _ => continue,
         };
         return s;
@@ -950,7 +950,7 @@ fn pruning_reaches_through_a_rescaled_part() {
     // multiplication, through which the pruning pass must still see
     let mut r = Pcg::new(6);
     let cloud: Vec<Sdf> = (0..300).map(|_| ellipsoid(r.vec3(0.1, 0.3)).translate(r.vec3(-10.0, 10.0))).collect();
-    let s = Sdf::union_all(cloud).material(1) | plane(Vec3::Y, 0.0).material(2);
+    let s = Sdf::union_all(cloud).tag(1) | plane(Vec3::Y, 0.0).tag(2);
     assert!(s.lipschitz() < Sdf::union_all([ellipsoid(Vec3::ONE * 0.2), sphere(1.0)]).steepest());
     // (and a uniform scale of a union, which multiplies too)
     let scaled = s.scale(2.0);
@@ -1248,7 +1248,7 @@ op_cases! {
         let n = Noise::value(r.next_u32()).frequency(r.range(0.5, 2.0)).fbm(3, 2.0, 0.5).planar();
         around(child3(r).displace(&n, r.range(-0.3, 0.3)))
     };
-    material(r) => around(child3(r).material(1 + r.below(5) as u32));
+    material(r) => around(child3(r).tag(1 + r.below(5) as u32));
     menger(r) => around(menger(1 + r.below(4) as u32).scale(r.range(0.5, 2.0)));
     random_composition(r) => around(random_field(r, SAFE));
 }
@@ -1616,7 +1616,7 @@ fn bad_operator_parameters_are_errors() {
         ("twist", bad.twist(1.0)),
         ("bend", bad.bend(1.0)),
         ("displace", bad.displace(&Noise::value(1), 0.1)),
-        ("material", bad.material(3)),
+        ("material", bad.tag(3)),
     ];
     for (what, s) in &wrapped {
         assert_eq!(expect_err(what, s), e, "{what}");
@@ -1663,7 +1663,7 @@ fn nesting_deeper_than_the_limit_is_an_error() {
     s.check().unwrap();
     let deep = s.translate(Vec3::Y);
     assert_eq!(expect_err("too deep", &deep), FieldError::TooDeep(MAX_DEPTH));
-    assert_eq!(expect_err("too deep, wrapped", &deep.material(2)), FieldError::TooDeep(MAX_DEPTH));
+    assert_eq!(expect_err("too deep, wrapped", &deep.tag(2)), FieldError::TooDeep(MAX_DEPTH));
     // long unions stay shallow: one level per FLAT_UNION shapes
     let wide = (0..5000).fold(sphere(1.0), |u, i| u | sphere(0.1).translate(Vec3::X * i as f32));
     assert!(wide.depth() <= 3 + 5000 / (FLAT_UNION - 1), "depth {}", wide.depth());
@@ -1715,11 +1715,11 @@ fn one_material_over_a_cloud_needs_none_of_its_distances() {
     for i in 1..100 {
         cloud = cloud.union(&sphere(0.1).translate(Vec3::new(i as f32 * 0.3, 0.0, 0.0)));
     }
-    let mt = cloud.material(3).union(&plane(Vec3::Y, 0.0).material(4)).compile_materials().unwrap();
+    let mt = cloud.tag(3).union(&plane(Vec3::Y, 0.0).tag(4)).compile_materials().unwrap();
     assert!(mt.tape.len() > 300, "{} instructions", mt.tape.len());
     // the weights still need the cloud's distance where it meets the plane's
     assert!(mt.weights.len() >= mt.tape.len() / 2, "{} of {}", mt.weights.len(), mt.tape.len());
-    let lone = cloud.material(3).compile_materials().unwrap();
+    let lone = cloud.tag(3).compile_materials().unwrap();
     assert!(lone.weights.len() <= 4, "{} instructions for constant weights", lone.weights.len());
     let mut w = vec![0.0; lone.tags.len()];
     PointEval::new(&lone.weights).eval_all(Vec3::new(0.5, 0.2, 0.1), &mut w);
@@ -1779,7 +1779,7 @@ fn a_union_built_one_shape_at_a_time_stays_linear_and_shallow() {
 #[should_panic(expected = "one output slot per tape output")]
 fn point_eval_all_refuses_a_buffer_shorter_than_the_outputs() {
     // as the batch evaluator does: a short buffer is a caller's bug, not a truncation
-    let mats = sphere(1.0).material(1).union(&sphere(0.5).material(2)).compile_materials().unwrap();
+    let mats = sphere(1.0).tag(1).union(&sphere(0.5).tag(2)).compile_materials().unwrap();
     let mut out = vec![0.0; mats.tape.outputs().len() - 1];
     PointEval::new(&mats.tape).eval_all(Vec3::ZERO, &mut out);
 }

@@ -94,9 +94,11 @@ pub struct FieldGrid {
 const FAR: f32 = f32::MAX;
 
 impl FieldGrid {
-    /// Sample `field` at `nx × ny` points over `rect` (each at least 2).
+    /// Sample `field` at `nx × ny` points over `rect`, each from 2 to
+    /// [`MAX_SIZE`](crate::MAX_SIZE) (a count outside is taken as the nearest).
     pub fn sample(field: &Field2, rect: Rect, nx: usize, ny: usize) -> FieldGrid {
-        let (nx, ny) = (nx.max(2), ny.max(2));
+        let most = crate::MAX_SIZE as usize;
+        let (nx, ny) = (nx.clamp(2, most), ny.clamp(2, most));
         let mut f = field.evaluator();
         let mut values = Vec::with_capacity(nx * ny);
         for j in 0..ny {

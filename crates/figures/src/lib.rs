@@ -6,8 +6,8 @@
 //! normal), the field on a grid with iso-lines ([`FieldGrid`]), and six
 //! figures drawn from them ([`render`]). The library returns data and SVG
 //! strings and never touches files; the CLI writes them and rasterizes with
-//! resvg. Every function takes any 2D [`Sdf`](sdfray_field::Sdf), so the
-//! figures work for any scene, not just the article's. Rejected: drawing the
+//! resvg. Every function takes any 2D [`Sdf`](sdfray_field::Sdf) (checked once
+//! as a [`Field2`]), so the figures work for any scene, not just the article's. Rejected: drawing the
 //! figures in the CLI crate (the explorer could not reuse them) and raster
 //! output from the library (SVG stays sharp, small and checkable element by
 //! element; rasterizing is one resvg call in the binary).
@@ -44,7 +44,7 @@ mod trace;
 pub use draw::{FieldInfo, nice_step};
 pub use error::FigureError;
 pub use field2::Field2;
-pub use figure::{FigureKind, FigureOptions, MAX_RAYS, MAX_SIZE, render};
+pub use figure::{FigureKind, FigureOptions, MAX_COORD, MAX_RAYS, MAX_SIZE, render};
 pub use grid::{FieldGrid, Rect, simplify_loop};
 pub use probe::{Probe, ProbeSample, probe, project_to_surface};
 pub use trace::{

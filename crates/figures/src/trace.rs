@@ -41,8 +41,10 @@ impl Ray2 {
 
 /// A fan of `count` rays from `origin`, spread evenly over `spread_degrees`
 /// and centred on `dir` (one ray: just `dir`). A full turn (360°) spaces them
-/// evenly around the circle, without a ray at both ends.
+/// evenly around the circle, without a ray at both ends. At most
+/// [`MAX_RAYS`](crate::MAX_RAYS) rays: a larger `count` is taken as that.
 pub fn fan(origin: Vec2, dir: Vec2, count: u32, spread_degrees: f32) -> Vec<Ray2> {
+    let count = count.min(crate::MAX_RAYS);
     let centre = dir.normalize_or_zero();
     let full = spread_degrees >= 360.0;
     (0..count)
@@ -76,7 +78,8 @@ pub struct TraceSample {
     /// surface (equal to the field value for an exact field, L = 1).
     pub radius: f32,
     /// The step taken from here: `d(p) / L` for sphere tracing, the fixed step
-    /// otherwise, 0 for the last sample of a hit.
+    /// otherwise, 0 for the last sample of a hit, and negative where the
+    /// over-relaxed march steps back (its fallback).
     pub step: f32,
 }
 

@@ -183,6 +183,8 @@ fn fans_spread_evenly_about_the_direction() {
     assert!(full.windows(2).all(|w| w[0].dir.dot(w[1].dir).abs() < 1e-5), "{full:?}");
     // and an odd count keeps a ray along the direction
     assert!(fan(o, Vec2::X, 9, 360.0).iter().any(|r| (r.dir - Vec2::X).length() < 1e-5));
+    // any count is bounded (not 4 billion rays' memory)
+    assert_eq!(fan(o, Vec2::X, u32::MAX, 60.0).len(), sdfray_figures::MAX_RAYS as usize);
 }
 
 #[test]
@@ -249,6 +251,10 @@ fn circle_contours_are_circles() {
     let field = Field2::new(&circle(1.0)).unwrap();
     let grid = FieldGrid::sample(&field, Rect::new(Vec2::splat(-2.0), Vec2::splat(2.0)), 81, 81);
     assert_eq!(grid.dims(), (81, 81));
+    // sample counts are bounded too (a product past usize, an allocation past memory)
+    let most = sdfray_figures::MAX_SIZE as usize;
+    let huge = FieldGrid::sample(&field, Rect::new(Vec2::splat(-2.0), Vec2::splat(2.0)), usize::MAX, 0);
+    assert_eq!(huge.dims(), (most, 2));
     let (lo, hi) = grid.range();
     assert!((lo + 1.0).abs() < 1e-6 && (hi - (8f32.sqrt() - 1.0)).abs() < 1e-5);
     for level in [-0.5f32, 0.0, 0.5] {

@@ -3,8 +3,9 @@
 //! Ray marching over signed distance fields: the article's loop, `p ← p + d(p)·r̂`,
 //! with its three stop conditions (hit below ε, miss past the maximum distance,
 //! miss out of steps). Three methods ([`Method`]): the naive fixed step, sphere
-//! tracing, and over-relaxed sphere tracing with its fallback. Every step is
-//! divided by the field's Lipschitz bound, so deformed fields never overshoot.
+//! tracing, and over-relaxed sphere tracing with its fallback. The sphere
+//! tracers divide every step by the field's Lipschitz bound, so deformed fields
+//! never overshoot (the fixed step, the naive baseline, ignores it).
 //!
 //! Rejected: one marcher for every use (the figures need every sample recorded, the
 //! renderer needs lanes and no records): one rule, `RayState`, and two marchers
@@ -41,3 +42,6 @@ pub use settings::{MAX_STEPS_LIMIT, MarchSettings, Method, SettingsError};
 pub use shadow::{Pause, Penumbra, ShadowRay, ShadowSettings, ShadowState, march_shadows};
 pub use state::{RayState, Step};
 pub use trace::{Outcome, Recorder, Sample, Trace};
+
+/// The vector types of every signature here ([`sdfray_field::glam`]).
+pub use sdfray_field::glam;

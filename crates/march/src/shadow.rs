@@ -22,6 +22,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::lanes::F;
+use crate::packet::End;
 use glam::Vec3;
 use sdfray_field::{BatchEval, LANES, multiversion};
 
@@ -123,19 +124,21 @@ lanes! {
 pub struct Pause {
     /// The fraction (1 or more: the rays' ends).
     pub at: f32,
-    /// No step crosses the pause: one that would ends there, and the next march
-    /// takes its sample at the pause (for a tape trusted only up to it).
-    pub clamp: bool,
+    /// Whether a step may cross the pause ([`End::Clamp`]: one that would ends
+    /// there, and the next march takes its sample at the pause, for a tape
+    /// trusted only up to it).
+    pub end: End,
 }
 
 impl Pause {
     /// March to the rays' ends.
-    pub const END: Pause = Pause { at: 1.0, clamp: false };
+    pub const END: Pause = Pause { at: 1.0, end: End::Overshoot };
 }
 
 /// March the rays `which` (distinct indices into `rays` and `state`) with `eval`
 /// until each has ended or reached the `pause`; their states are updated in
-/// place. Returns the samples taken. Lanes past the live ones are evaluated and
+/// place. Each sample is divided by `lipschitz`, the field's bound (as in
+/// [`crate::march`]). Returns the samples taken. Lanes past the live ones are evaluated and
 /// advanced with the block, as in the packet marcher, but never read back.
 ///
 /// # Panics
@@ -146,17 +149,13 @@ pub fn march_shadows(
     state: &mut [ShadowState],
     which: &[u32],
     pause: Pause,
-    inv_lipschitz: f32,
+    lipschitz: f32,
     s: &ShadowSettings,
 ) -> u64 {
     assert_eq!(rays.len(), state.len(), "one state per shadow ray");
     // (bounded whatever a caller passes: see `MarchSettings::bounded`)
     let s = &ShadowSettings { max_steps: s.max_steps.min(crate::MAX_STEPS_LIMIT), ..*s };
-    let inv_lipschitz = if inv_lipschitz.is_finite() && inv_lipschitz > 0.0 {
-        inv_lipschitz.clamp(1.0 / sdfray_field::MAX_LIPSCHITZ, 1e6)
-    } else {
-        1.0
-    };
+    let inv_lipschitz = crate::settings::inv_lipschitz(lipschitz);
     let mut ln = Lanes::take();
     let mut evals = 0u64;
     let mut next = 0usize;
@@ -190,7 +189,7 @@ pub fn march_shadows(
         let ds = eval.run_block(w);
         evals += n as u64;
         // take every lane's sample at once
-        let any = if pause.clamp {
+        let any = if pause.end == End::Clamp {
             advance_clamped_mv(&mut ln, ds, inv_lipschitz, s, w)
         } else {
             advance_mv(&mut ln, ds, inv_lipschitz, s, w)
@@ -328,15 +327,16 @@ mod tests {
         let rays = rays(700);
         let which: Vec<u32> = (0..rays.len() as u32).collect();
         // a field steeper than 1 (here, as if L = 4) steps by its distance ÷ L
-        for (penumbra, inv_l) in [
+        for (penumbra, l) in [
             (Penumbra::Hard, 1.0),
             (Penumbra::Soft { k: 8.0 }, 1.0),
-            (Penumbra::Hard, 0.25),
-            (Penumbra::Soft { k: 8.0 }, 0.25),
+            (Penumbra::Hard, 4.0),
+            (Penumbra::Soft { k: 8.0 }, 4.0),
         ] {
+            let inv_l = 1.0 / l;
             let s = ShadowSettings { penumbra, max_steps: 256, eps: 1e-3 };
             let mut state = vec![ShadowState::START; rays.len()];
-            march_shadows(&mut eval, &rays, &mut state, &which, Pause::END, inv_l, &s);
+            march_shadows(&mut eval, &rays, &mut state, &which, Pause::END, l, &s);
             let mut pe = sdfray_field::PointEval::new(&tape);
             let mut dark = 0;
             for (r, st) in rays.iter().zip(&state) {
@@ -361,7 +361,7 @@ mod tests {
         let mut parts = vec![ShadowState::START; rays.len()];
         let mut e2 = 0;
         for stop in [0.1, 0.3, 0.6, 1.0] {
-            e2 += march_shadows(&mut eval, &rays, &mut parts, &which, Pause { at: stop, clamp: false }, 1.0, &s);
+            e2 += march_shadows(&mut eval, &rays, &mut parts, &which, Pause { at: stop, end: End::Overshoot }, 1.0, &s);
             if stop < 1.0 {
                 // every ray has ended or passed this stop
                 for (r, st) in rays.iter().zip(&parts) {
@@ -385,7 +385,7 @@ mod tests {
             march_shadows(&mut eval, &rays, &mut whole, &which, Pause::END, 1.0, &s);
             let mut parts = vec![ShadowState::START; rays.len()];
             for at in [0.05, 0.2, 0.5, 1.0] {
-                let pause = Pause { at, clamp: at < 1.0 };
+                let pause = Pause { at, end: if at < 1.0 { End::Clamp } else { End::Overshoot } };
                 march_shadows(&mut eval, &rays, &mut parts, &which, pause, 1.0, &s);
                 if at < 1.0 {
                     // every ray that goes on stands exactly at the pause

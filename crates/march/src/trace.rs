@@ -61,7 +61,8 @@ pub struct Sample<P> {
     pub point: P,
     /// The field value there (the radius of the safe ring, times L).
     pub distance: f32,
-    /// The step taken from here (0 for the last sample).
+    /// The step taken from here (0 for the last sample; negative where the
+    /// over-relaxed march steps back, its fallback).
     pub step: f32,
 }
 

@@ -52,6 +52,13 @@ pub struct Camera {
     pub projection: Projection,
 }
 
+impl Default for Camera {
+    /// The camera of [`crate::Scene::new`]: from (0, 2, −6) at (0, 1, 0), 40° high.
+    fn default() -> Self {
+        Camera::look_at(Vec3::new(0.0, 2.0, -6.0), Vec3::new(0.0, 1.0, 0.0), 40.0)
+    }
+}
+
 impl Camera {
     /// A perspective camera at `eye` looking at `target`, `fov_y` degrees, y up;
     /// for a view straight up or down, where y cannot be up, z is up (+z at the
@@ -61,6 +68,25 @@ impl Camera {
         let vertical = (target - eye).normalize().cross(Vec3::Y).length() < 1e-6;
         let up = if vertical { Vec3::Z } else { Vec3::Y };
         Camera { eye, target, up, projection: Projection::Perspective { fov_y } }
+    }
+
+    /// An orthographic camera at `eye` looking at `target`, showing `view_height`
+    /// world units from the image's bottom to its top (the up as [`look_at`](Self::look_at)'s).
+    pub fn orthographic(eye: Vec3, target: Vec3, view_height: f32) -> Camera {
+        Camera { projection: Projection::Orthographic { view_height }, ..Camera::look_at(eye, target, 45.0) }
+    }
+
+    /// The height the view spans at its target, in world units: an orthographic
+    /// camera's view height, and for a perspective one the height its frustum has
+    /// there (so that `Camera::orthographic(c.eye, c.target, c.height_at_target())`
+    /// frames the target's neighbourhood as `c` does).
+    pub fn height_at_target(&self) -> f32 {
+        match self.projection {
+            Projection::Perspective { fov_y } => {
+                2.0 * (self.target - self.eye).length() * (fov_y.to_radians() * 0.5).tan()
+            }
+            Projection::Orthographic { view_height } => view_height,
+        }
     }
 
     /// Check that the camera defines a basis: eye ≠ target, up not parallel to the
@@ -189,5 +215,25 @@ mod tests {
         assert_eq!(Camera::look_at(Vec3::new(0.0, 5.0, -0.01), Vec3::ZERO, 45.0).up, Vec3::Y);
         let down = Camera::look_at(Vec3::new(0.0, 5.0, 0.0), Vec3::ZERO, 45.0);
         assert!(Camera { up: Vec3::Y, ..down }.validate().unwrap_err().contains("parallel"));
+    }
+
+    #[test]
+    fn an_orthographic_camera_matched_to_a_perspective_one_spans_its_height_at_the_target() {
+        let p = Camera::look_at(Vec3::new(0.0, 1.0, -4.0), Vec3::new(0.0, 1.0, 0.0), 40.0);
+        let o = Camera::orthographic(p.eye, p.target, p.height_at_target());
+        assert_eq!(o.height_at_target(), p.height_at_target());
+        // the top and bottom rows of both meet the target's plane (z = 0) at the
+        // same heights; the perspective pixel centres at the target's depth,
+        // rows 0 and h−1 of h
+        let (w, h) = (9, 101);
+        let at_target = |c: &Camera, y: u32| {
+            let r = c.ray(4, y, w, h, Vec2::splat(0.5));
+            (r.origin + r.dir * (-r.origin.z / r.dir.z)).y
+        };
+        for y in [0, h - 1] {
+            let (a, b) = (at_target(&p, y), at_target(&o, y));
+            assert!((a - b).abs() < 1e-4, "row {y}: {a} against {b}");
+        }
+        assert!(Camera::default().validate().is_ok());
     }
 }

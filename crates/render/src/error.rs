@@ -58,8 +58,6 @@ pub enum Part {
     Material(u32),
     /// The [`crate::RenderOptions`].
     Options,
-    /// A [`crate::Compiled`] whose tapes no longer match its scene.
-    Compiled,
 }
 
 impl RenderError {

@@ -89,7 +89,8 @@ pub struct Frame {
     pub normal: Vec<Vec3>,
     /// Steps of the centre ray's primary march.
     pub steps: Vec<u32>,
-    /// Dominant material tag at the centre ray's hit (−1 on a miss).
+    /// Dominant material tag at the centre ray's hit (−1 on a miss), as a float
+    /// for the EXR channel: exact up to 2^24, tags above that may round.
     pub material: Vec<f32>,
     /// Counters.
     pub stats: Stats,

@@ -16,7 +16,7 @@
 //! let scene = scenes::sphere_scene().compile().unwrap();
 //! let frame = render(&scene, &RenderOptions::new(32, 24), &|_, _| {}).unwrap();
 //! assert!(frame.stats.hits > 0);
-//! let png = encode_png(32, 24, &display_rgb8(&frame, &scene.scene.settings)).unwrap();
+//! let png = encode_png(32, 24, &display_rgb8(&frame, &scene.scene().settings)).unwrap();
 //! assert_eq!(&png[1..4], b"PNG");
 //! ```
 
@@ -51,3 +51,6 @@ pub use material::{Material, Pattern};
 pub use render::{MAX_PIXELS, MAX_SIDE, RenderOptions, check_size, render, sample_offset};
 pub use scene::{Compiled, Scene};
 pub use settings::{AmbientOcclusion, Fog, MAX_SPP, RenderSettings, Sky, Tonemap};
+
+/// The vector types of every signature here ([`sdfray_field::glam`]).
+pub use sdfray_field::glam;

@@ -1,6 +1,6 @@
 //! [`Material`]: how a surface reflects light, and procedural patterns.
 //!
-//! Materials are looked up by the tag the field carries (`Sdf::material(tag)`);
+//! Materials are looked up by the tag the field carries (`Sdf::tag(tag)`);
 //! where smooth unions blend two tagged shapes, the renderer blends their
 //! materials with the field's blend weights. Colours are linear RGB.
 //!

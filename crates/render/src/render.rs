@@ -103,11 +103,8 @@ struct TileOut {
 /// Render `c` at the options' size; `progress(done, total)` is called per tile.
 pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Frame, RenderError> {
     check_size(o.width, o.height)?;
-    // (the fields of `Compiled` are public: what was valid at compile may not be now)
+    // (what `Compiled` lets change since compile may no longer be valid)
     c.scene.validate()?;
-    if c.mats.len() != c.materials.tags.len() || !(c.lipschitz.is_finite() && c.lipschitz > 0.0) {
-        return Err(RenderError::invalid(Part::Compiled, "the compiled scene's tapes do not match: compile it again"));
-    }
     if !(1..=256).contains(&o.tile) {
         return Err(RenderError::invalid(Part::Options, format!("tile size must be 1 to 256, got {}", o.tile)));
     }
@@ -447,7 +444,7 @@ mod tests {
         let o = RenderOptions::new(8, 8);
         assert!(render(&good, &o, &|_, _| {}).is_ok());
         let mut c = good.clone();
-        c.scene.settings.spp = 0;
+        c.settings_mut().spp = 0;
         assert!(
             matches!(render(&c, &o, &|_, _| {}), Err(RenderError::Invalid { part: Part::Settings, reason }) if reason.contains("samples per pixel"))
         );
@@ -456,14 +453,17 @@ mod tests {
             _ => None,
         };
         let mut c = good.clone();
-        c.scene.settings.march.max_steps = 5_000_000;
+        c.settings_mut().march.max_steps = 5_000_000;
         assert_eq!(part(&c, &o), Some(Part::Settings));
         let mut c = good.clone();
-        c.lipschitz = f32::NAN;
-        assert_eq!(part(&c, &o), Some(Part::Compiled));
+        c.camera_mut().eye = Vec3::NAN;
+        assert_eq!(part(&c, &o), Some(Part::Camera));
         let mut c = good.clone();
-        c.mats.clear();
-        assert_eq!(part(&c, &o), Some(Part::Compiled));
+        c.lights_mut()[0].intensity = -1.0;
+        assert_eq!(part(&c, &o), Some(Part::Light(0)));
+        let mut c = good.clone();
+        c.set_material(0, crate::Material { reflectivity: 2.0, ..Default::default() });
+        assert_eq!(part(&c, &o), Some(Part::Material(0)));
         let mut bad = o.clone();
         bad.tile = 0;
         assert_eq!(part(&good, &bad), Some(Part::Options));

@@ -33,7 +33,7 @@ impl Scene {
         Scene {
             field,
             materials: Vec::new(),
-            camera: Camera::look_at(Vec3::new(0.0, 2.0, -6.0), Vec3::new(0.0, 1.0, 0.0), 40.0),
+            camera: Camera::default(),
             lights: vec![Light::sun(Vec3::new(-0.5, 0.8, -0.3))],
             settings: RenderSettings::default(),
         }
@@ -53,9 +53,14 @@ impl Scene {
 
     /// Set the material of a tag.
     pub fn with_material(mut self, tag: u32, m: Material) -> Scene {
+        self.set_material(tag, m);
+        self
+    }
+
+    /// Give `tag` the material `m`, replacing the one it had.
+    pub fn set_material(&mut self, tag: u32, m: Material) {
         self.materials.retain(|(t, _)| *t != tag);
         self.materials.push((tag, m));
-        self
     }
 
     /// Replace the settings.
@@ -104,22 +109,63 @@ impl Scene {
     }
 }
 
-/// A validated scene with its compiled tapes. The fields are public for reading;
-/// [`crate::render`] checks the settings again (they are cheap to check, and may
-/// have been changed since [`Scene::compile`]), but a tape swapped for another
-/// field's is the caller's to answer for.
+/// A validated scene with its compiled tapes. The field is frozen with its
+/// tapes: read it with [`Compiled::scene`], and compile a new scene to change
+/// it. What shading reads and no tape depends on (the camera, settings, lights
+/// and materials) can be changed in place, without compiling again;
+/// [`crate::render`] checks it again.
 #[derive(Clone, Debug)]
 pub struct Compiled {
-    /// The scene.
-    pub scene: Scene,
-    /// The distance tape.
-    pub tape: Tape,
-    /// The distance-and-material-weights tape.
-    pub materials: MaterialTape,
+    pub(crate) scene: Scene,
+    pub(crate) tape: Tape,
+    pub(crate) materials: MaterialTape,
     /// The material of each tag in `materials.tags`, in order.
-    pub mats: Vec<Material>,
+    pub(crate) mats: Vec<Material>,
+    pub(crate) lipschitz: f32,
+}
+
+impl Compiled {
+    /// The scene compiled.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The distance tape.
+    pub fn tape(&self) -> &Tape {
+        &self.tape
+    }
+
+    /// The distance-and-material-weights tape, with the tags the field uses.
+    pub fn material_tape(&self) -> &MaterialTape {
+        &self.materials
+    }
+
     /// The field's Lipschitz bound.
-    pub lipschitz: f32,
+    pub fn lipschitz(&self) -> f32 {
+        self.lipschitz
+    }
+
+    /// The camera, to move without compiling again.
+    pub fn camera_mut(&mut self) -> &mut Camera {
+        &mut self.scene.camera
+    }
+
+    /// The settings, to change without compiling again.
+    pub fn settings_mut(&mut self) -> &mut RenderSettings {
+        &mut self.scene.settings
+    }
+
+    /// The lights, to change without compiling again.
+    pub fn lights_mut(&mut self) -> &mut Vec<Light> {
+        &mut self.scene.lights
+    }
+
+    /// Give `tag` the material `m` (as [`Scene::with_material`]), without
+    /// compiling again.
+    pub fn set_material(&mut self, tag: u32, m: Material) {
+        self.scene.set_material(tag, m);
+        self.mats = self.materials.tags.iter().map(|&t| self.scene.material(t)).collect();
+    }
 }
 
 #[cfg(test)]

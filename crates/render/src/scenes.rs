@@ -15,7 +15,7 @@
 //! benchmarks would depend on the scene language); the explorer's starter scripts
 //! are the same scenes, and a test keeps them equal.
 
-use crate::camera::{Camera, Projection};
+use crate::camera::Camera;
 use crate::light::{Light, LightKind, Shadows};
 use crate::material::{Material, Pattern};
 use crate::scene::Scene;
@@ -67,7 +67,7 @@ fn checker_floor() -> Material {
 
 /// `sphere`: radius 1 at (0, 1, 0) on y = 0; eye (0, 1.5, −4), target (0, 1, 0), 45°.
 pub fn sphere_scene() -> Scene {
-    let field = sphere(1.0).translate(Vec3::new(0.0, 1.0, 0.0)).material(1) | plane(Vec3::Y, 0.0).material(2);
+    let field = sphere(1.0).translate(Vec3::new(0.0, 1.0, 0.0)).tag(1) | plane(Vec3::Y, 0.0).tag(2);
     Scene::new(field)
         .with_camera(Camera::look_at(Vec3::new(0.0, 1.5, -4.0), Vec3::new(0.0, 1.0, 0.0), 45.0))
         .with_lights(vec![Light::sun(Vec3::new(-0.5, 0.8, -0.4))])
@@ -79,15 +79,15 @@ pub fn sphere_scene() -> Scene {
 pub fn showcase_field() -> Sdf {
     let ball = sphere(1.0).translate(Vec3::new(0.0, 1.0, 0.0));
     let cube = round_box(Vec3::splat(0.75), 0.12).rotate_y(30.0).translate(Vec3::new(2.1, 0.75, 0.6));
-    let blob = ball.smooth_union(&cube, 0.45).material(1);
+    let blob = ball.smooth_union(&cube, 0.45).tag(1);
     let small = sphere(0.45)
         .translate(Vec3::new(-1.5, 0.45, -0.9))
         .smooth_union(&sphere(0.3).translate(Vec3::new(-1.05, 0.3, -1.35)), 0.25)
-        .material(2);
-    let mirror = sphere(0.8).translate(Vec3::new(-2.3, 0.8, 1.4)).material(3);
-    let ring = torus(0.6, 0.15).rotate_x(70.0).translate(Vec3::new(0.9, 0.6, -1.6)).material(4);
-    let pillar = capped_cylinder(1.2, 0.25).translate(Vec3::new(3.4, 1.2, 2.6)).material(4);
-    let ground = plane(Vec3::Y, 0.0).material(5);
+        .tag(2);
+    let mirror = sphere(0.8).translate(Vec3::new(-2.3, 0.8, 1.4)).tag(3);
+    let ring = torus(0.6, 0.15).rotate_x(70.0).translate(Vec3::new(0.9, 0.6, -1.6)).tag(4);
+    let pillar = capped_cylinder(1.2, 0.25).translate(Vec3::new(3.4, 1.2, 2.6)).tag(4);
+    let ground = plane(Vec3::Y, 0.0).tag(5);
     Sdf::union_all([blob, small, mirror, ring, pillar, ground])
 }
 
@@ -145,7 +145,7 @@ pub fn showcase() -> Scene {
 /// `columns`: an infinite grid of columns seen from low down.
 pub fn columns() -> Scene {
     let column = capped_cylinder(1.5, 0.3).round(0.05).translate(Vec3::new(0.0, 1.5, 0.0));
-    let field = column.repeat(Vec3::new(3.0, 0.0, 3.0)).material(1) | plane(Vec3::Y, 0.0).material(2);
+    let field = column.repeat(Vec3::new(3.0, 0.0, 3.0)).tag(1) | plane(Vec3::Y, 0.0).tag(2);
     let settings = RenderSettings {
         fog: Some(Fog { color: Vec3::new(0.75, 0.8, 0.9), density: 0.02 }),
         march: sdfray_march::MarchSettings { max_distance: 150.0, ..Default::default() },
@@ -161,8 +161,8 @@ pub fn columns() -> Scene {
 
 /// `twist`: a box twisted about y (L > 1 near it; the union with the floor takes the floor's).
 pub fn twist() -> Scene {
-    let bar = box3(Vec3::new(0.5, 1.5, 0.5)).twist(1.2).translate(Vec3::new(0.0, 1.5, 0.0)).material(1);
-    let field = bar | plane(Vec3::Y, 0.0).material(2);
+    let bar = box3(Vec3::new(0.5, 1.5, 0.5)).twist(1.2).translate(Vec3::new(0.0, 1.5, 0.0)).tag(1);
+    let field = bar | plane(Vec3::Y, 0.0).tag(2);
     Scene::new(field)
         .with_camera(Camera::look_at(Vec3::new(0.0, 2.0, -5.0), Vec3::new(0.0, 1.4, 0.0), 45.0))
         .with_lights(vec![Light::sun(Vec3::new(-0.6, 0.7, -0.4))])
@@ -173,7 +173,7 @@ pub fn twist() -> Scene {
 /// `terrain`: a ground plane displaced by planar fBm.
 pub fn terrain() -> Scene {
     let noise = Noise::perlin(11).planar().frequency(0.35).fbm(5, 2.0, 0.5);
-    let field = plane(Vec3::Y, 0.0).displace(&noise, 1.2).material(1);
+    let field = plane(Vec3::Y, 0.0).displace(&noise, 1.2).tag(1);
     let settings = RenderSettings {
         fog: Some(Fog { color: Vec3::new(0.72, 0.78, 0.88), density: 0.012 }),
         march: sdfray_march::MarchSettings { max_distance: 80.0, max_steps: 512, ..Default::default() },
@@ -195,7 +195,7 @@ pub fn terrain() -> Scene {
 
 /// `fractal`: a power-8 Mandelbulb.
 pub fn fractal() -> Scene {
-    let field = mandelbulb(8, 8).material(1);
+    let field = mandelbulb(8, 8).tag(1);
     let settings = RenderSettings {
         march: sdfray_march::MarchSettings { hit_epsilon: 5e-4, max_distance: 10.0, ..Default::default() },
         sky: Sky::flat(Vec3::new(0.08, 0.09, 0.12)),
@@ -227,15 +227,10 @@ pub fn blobs(n: usize, seed: u64) -> Scene {
             sphere(r).translate(c)
         })
         .collect();
-    let field = Sdf::union_all(spheres).material(1);
+    let field = Sdf::union_all(spheres).tag(1);
     let settings = RenderSettings { ao: None, reflections: 0, ..RenderSettings::default() };
     Scene::new(field)
-        .with_camera(Camera {
-            eye: Vec3::new(0.0, 0.0, -2.0),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-            projection: Projection::Orthographic { view_height: 2.0 },
-        })
+        .with_camera(Camera::orthographic(Vec3::new(0.0, 0.0, -2.0), Vec3::ZERO, 2.0))
         .with_lights(vec![Light::sun(Vec3::new(-0.5, 0.7, -0.6))])
         .with_material(1, Material { color: Vec3::new(0.8, 0.5, 0.3), ..Material::default() })
         .with_settings(settings)

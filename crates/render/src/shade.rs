@@ -225,7 +225,7 @@ fn shadow_cap(kind: Shadows, tb: f32, l: f32, eps: f32) -> f32 {
 fn shadow_rays(
     full: &mut BatchEval<'_>,
     cut: Option<&Cut>,
-    inv_l: f32,
+    lipschitz: f32,
     rays: &Rays<'_>,
     kind: Shadows,
     max_steps: u32,
@@ -245,15 +245,15 @@ fn shadow_rays(
     stats.secondary_rays += n as u64;
     let all: Vec<u32> = (0..n as u32).collect();
     stats.evals += match cut {
-        None => march_shadows(full, &sr, &mut st, &all, Pause::END, inv_l, &cfg),
+        None => march_shadows(full, &sr, &mut st, &all, Pause::END, lipschitz, &cfg),
         // part by part, in order, each with its tape (exact below the cap)
         Some(c) => c
             .parts
             .iter()
             .map(|p| match &p.tape {
                 Some(tape) => {
-                    let pause = Pause { at: p.end, clamp: p.clamp };
-                    march_shadows(&mut BatchEval::new(tape), &sr, &mut st, &all, pause, inv_l, &cfg)
+                    let pause = Pause { at: p.end, end: if p.clamp { End::Clamp } else { End::Overshoot } };
+                    march_shadows(&mut BatchEval::new(tape), &sr, &mut st, &all, pause, lipschitz, &cfg)
                 }
                 // a clear part: no sample there could change a result
                 None => {
@@ -461,7 +461,7 @@ impl<'t> Shader<'t> {
             let sh = shadow_rays(
                 self.marcher.evaluator(),
                 cut.as_ref(),
-                inv_l,
+                c.lipschitz,
                 &shadow,
                 light.shadows,
                 s.shadow_steps,

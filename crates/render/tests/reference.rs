@@ -42,7 +42,7 @@ fn render_scene(name: &str) -> (Frame, Vec<u8>) {
     scene.settings.spp = 1;
     let c = scene.compile().unwrap_or_else(|e| panic!("{name} compiles: {e}"));
     let f = render(&c, &RenderOptions::new(W, H), &|_, _| {}).unwrap_or_else(|e| panic!("{name} renders: {e}"));
-    let rgb = display_rgb8(&f, &c.scene.settings);
+    let rgb = display_rgb8(&f, &c.scene().settings);
     (f, rgb)
 }
 
@@ -117,7 +117,7 @@ fn every_standard_scene_is_a_sane_picture() {
         scene.settings.spp = 1;
         let c = scene.compile().unwrap();
         let f = render(&c, &RenderOptions { aovs: true, ..RenderOptions::new(W, H) }, &|_, _| {}).unwrap();
-        let rgb = display_rgb8(&f, &c.scene.settings);
+        let rgb = display_rgb8(&f, &c.scene().settings);
         let n = (W * H) as usize;
         for (i, col) in f.color.iter().enumerate() {
             assert!(col.is_finite() && col.min_element() >= 0.0, "{name}: pixel {i} has radiance {col:?}");

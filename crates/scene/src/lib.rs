@@ -32,6 +32,26 @@
 //! assert_eq!(err.to_string(), "bad.rhai:1:9: sphere: r must be positive, got -1\n 1 | let s = sphere(-1.0);\n   |         ^");
 //! ```
 //!
+//! From a scene file to a PNG: load, compile once, render, encode. The crate
+//! re-exports the renderer ([`render`]) and the field library ([`field`]), so
+//! this one dependency is enough:
+//!
+//! ```
+//! use sdfray_scene::render::{RenderOptions, display_rgb8, encode_png, render};
+//! use sdfray_scene::{Options, load_3d};
+//! # let dir = std::env::temp_dir().join(format!("sdfray-doc-{}", std::process::id()));
+//! # std::fs::create_dir_all(&dir).unwrap();
+//! # let path = dir.join("ball.rhai");
+//! std::fs::write(&path, "scene(sphere(1.0).translate(0, 1, 0) | plane())").unwrap();
+//! let scene = load_3d(&path, &Options::default()).unwrap();
+//! let compiled = scene.compile().unwrap();
+//! // (the closure hears of progress: tiles done, of all tiles)
+//! let frame = render(&compiled, &RenderOptions::new(64, 48), &|_done, _all| {}).unwrap();
+//! let png = encode_png(64, 48, &display_rgb8(&frame, &compiled.scene().settings)).unwrap();
+//! std::fs::write(dir.join("ball.png"), &png).unwrap();
+//! # std::fs::remove_dir_all(&dir).unwrap();
+//! ```
+//!
 //! The library reads the scene file and its imports (read-only, confined to the
 //! scene's folder) and nothing else; it never writes and never prints: `print`
 //! goes to [`Options::on_print`].
@@ -56,6 +76,11 @@ pub use materials::{Key, MATERIAL_KEYS};
 pub use settings::{MARCH_KEYS, SETTINGS_KEYS};
 pub use table::{Func, Group, Param, all as functions};
 pub use values::{Kind, Lit, Recv, Rng};
+
+/// The crates whose types a script builds (shapes, scenes) and their vectors, so
+/// that one dependency on this crate reaches them all.
+pub use sdfray_field::{self as field, glam};
+pub use sdfray_render as render;
 
 use error::ErrCtx;
 use glam::Vec2;
@@ -184,19 +209,35 @@ pub fn load(path: impl AsRef<Path>) -> Result<Loaded, SceneError> {
 
 /// Load a 2D scene file (for `sdfray figure`): an error if it builds a 3D scene.
 pub fn load_2d(path: impl AsRef<Path>, opts: &Options) -> Result<Figure, SceneError> {
-    let path = path.as_ref();
+    let wrong = "this script builds a 3D scene; a figure needs a 2D shape";
+    load_one(path.as_ref(), opts, wrong, |c| match c {
+        Content::Figure(f) => Some(f),
+        Content::Scene(_) => None,
+    })
+}
+
+/// Load a 3D scene file (to compile and [`render`](sdfray_render::render)): an
+/// error if it builds a 2D figure.
+pub fn load_3d(path: impl AsRef<Path>, opts: &Options) -> Result<Scene, SceneError> {
+    let wrong = "this script builds a 2D figure; a render needs a 3D scene (extrude or revolve the shape)";
+    load_one(path.as_ref(), opts, wrong, |c| match c {
+        Content::Scene(s) => Some(*s),
+        Content::Figure(_) => None,
+    })
+}
+
+/// Load a file and take one kind of content from it (`wrong`: the error otherwise).
+fn load_one<T>(
+    path: &Path,
+    opts: &Options,
+    wrong: &str,
+    take: impl FnOnce(Content) -> Option<T>,
+) -> Result<T, SceneError> {
     let loaded = load_with(path, opts)?;
-    match loaded.content {
-        Content::Figure(f) => Ok(f),
-        Content::Scene(_) => Err(SceneError {
-            files: loaded.files,
-            ..SceneError::new(
-                &path.display().to_string(),
-                ErrorKind::Arguments,
-                "this script builds a 3D scene; a figure needs a 2D shape",
-            )
-        }),
-    }
+    take(loaded.content).ok_or_else(|| SceneError {
+        files: loaded.files,
+        ..SceneError::new(&path.display().to_string(), ErrorKind::Arguments, wrong)
+    })
 }
 
 /// The most bytes a scene file (or an imported one) may have.

@@ -19,7 +19,7 @@ use glam::{Quat, Vec2, Vec3};
 use rhai::Dynamic;
 use rhai::Variant;
 use sdfray_field::{Axes, Dim, Exactness, Noise, Sdf};
-use sdfray_render::{AmbientOcclusion, Camera, Fog, Light, Pattern, Projection, Scene, Shadows, Sky};
+use sdfray_render::{AmbientOcclusion, Camera, Fog, Light, Pattern, Scene, Shadows, Sky};
 use std::ops::RangeInclusive;
 
 /// The sections of the docs.
@@ -447,7 +447,7 @@ static CORE: &[Func] = &[
     method(G::Domain, R::Shape, "displace", &[p("noise", NoiseK), p("amplitude", F)], "shape", "Displace the surface by `amplitude * noise(p)` (raises the Lipschitz bound).", "sphere(1.0).displace(perlin(3).frequency(2.0), 0.1)", |c| ok(c.this_shape()?.displace(&c.noise(0)?, c.f(1)?))),
     method(G::Material, R::Shape, "material", &[p("m", Any)], "shape", "Give the shape a material: a map `#{ color: rgb(..), specular: .., .. }` (see Materials), a colour, or a numeric tag set with `scene.material(tag, ..)`.", "sphere(1.0).material(#{ color: rgb(0.9, 0.5, 0.3), specular: 0.5 })", |c| {
         let tag = materials::tag_of(c, 0)?;
-        ok(c.this_shape()?.material(tag))
+        ok(c.this_shape()?.tag(tag))
     }),
     // ---- queries ---------------------------------------------------------------------
     method(G::Query, R::Shape, "distance", &[p("p", V3)], "float", "The field's value at point `p` (for placing things on surfaces; near a part a union rescales, the value is scaled down by the part's bound over the union's).", "sphere(1.0).distance([0.0, 3.0, 0.0])", |c| Ok(float(c.this_shape()?.eval_reference(c.v3(0)?)))),
@@ -508,7 +508,7 @@ static CORE: &[Func] = &[
         checked(cam, cam.validate())
     }),
     free(G::Camera, "orthographic", &[p("eye", V3), p("target", V3), p("view_height", F)], "camera", "An orthographic camera: parallel rays, the image spans `view_height` world units vertically.", "orthographic(vec3(0.0, 0.0, -2.0), vec3(0.0, 0.0, 0.0), 2.0)", |c| {
-        let cam = Camera { projection: Projection::Orthographic { view_height: c.f(2)? }, ..Camera::look_at(c.v3(0)?, c.v3(1)?, 45.0) };
+        let cam = Camera::orthographic(c.v3(0)?, c.v3(1)?, c.f(2)?);
         checked(cam, cam.validate())
     }),
     method(G::Camera, R::Camera, "up", &[p("up", V3)], "camera", "Set the up hint (default y; z for a view straight up or down): the direction that points up in the image.", "look_at([0.0, 0.0, -5.0], [0.0, 0.0, 0.0]).up([1.0, 1.0, 0.0])", |c| {

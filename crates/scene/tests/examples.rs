@@ -11,7 +11,7 @@ fn examples() -> PathBuf {
 fn pixels(scene: &Scene, w: u32, h: u32) -> Vec<u8> {
     let c = scene.compile().unwrap_or_else(|e| panic!("compile: {e}"));
     let frame = render(&c, &RenderOptions::new(w, h), &|_, _| {}).unwrap();
-    display_rgb8(&frame, &c.scene.settings)
+    display_rgb8(&frame, &c.scene().settings)
 }
 
 fn sorted(mut m: Vec<(u32, sdfray_render::Material)>) -> Vec<(u32, sdfray_render::Material)> {
@@ -57,7 +57,7 @@ fn every_example_loads_and_renders() {
                 let frame = render(&c, &RenderOptions::new(24, 16), &|_, _| {}).unwrap();
                 let st = frame.stats;
                 assert!(st.hits * 10 >= st.rays, "{}: {} of {} rays hit", path.display(), st.hits, st.rays);
-                let px = display_rgb8(&frame, &c.scene.settings);
+                let px = display_rgb8(&frame, &c.scene().settings);
                 let mut colours: Vec<&[u8]> = px.chunks(3).collect();
                 colours.sort();
                 colours.dedup();

@@ -180,6 +180,24 @@ fn a_2d_script_is_a_figure() {
 }
 
 #[test]
+fn a_file_of_the_other_kind_is_named_as_such() {
+    let dir = std::env::temp_dir().join(format!("sdfray-kinds-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (flat, solid) = (dir.join("flat.rhai"), dir.join("solid.rhai"));
+    std::fs::write(&flat, "circle(1.0)").unwrap();
+    std::fs::write(&solid, "sphere(1.0)").unwrap();
+    let o = Options::default();
+    assert_eq!(sdfray_scene::load_3d(&solid, &o).unwrap().field.dim(), sdfray_field::Dim::D3);
+    assert_eq!(sdfray_scene::load_2d(&flat, &o).unwrap().field.dim(), sdfray_field::Dim::D2);
+    let e = sdfray_scene::load_3d(&flat, &o).unwrap_err();
+    assert!(e.message.starts_with("this script builds a 2D figure; a render needs a 3D scene"), "{e}");
+    assert_eq!(e.files, std::slice::from_ref(&flat));
+    let e = sdfray_scene::load_2d(&solid, &o).unwrap_err();
+    assert_eq!(e.message, "this script builds a 3D scene; a figure needs a 2D shape");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn print_goes_to_the_callback_and_rng_is_deterministic() {
     let lines = Arc::new(Mutex::new(Vec::new()));
     let sink = lines.clone();

@@ -361,17 +361,18 @@ fn primary_suite(a: &BenchArgs) -> Result<()> {
     let all = pool(a.threads)?.install(|| measure(&c, &o, a.repeat))?;
     let one = pool(Some(1))?.install(|| measure(&c, &o, a.repeat))?;
     // one ray at a time: the scalar marcher and the point evaluator
-    let cam = c.scene.camera.rays(w, h);
+    let cam = c.scene().camera.rays(w, h);
     let mut best = f64::INFINITY;
     let mut hits = 0u64;
     for _ in 0..a.repeat.max(1) {
         let start = std::time::Instant::now();
-        let mut ev = sdfray_field::PointEval::new(&c.tape);
+        let mut ev = sdfray_field::PointEval::new(c.tape());
         hits = 0;
         for py in 0..h {
             for px in 0..w {
                 let ray = cam.ray(px, py, glam::Vec2::splat(0.5));
-                let t = sdfray_march::march(&mut |p| ev.eval(p), c.lipschitz, &ray, &c.scene.settings.march, &mut ());
+                let t =
+                    sdfray_march::march(&mut |p| ev.eval(p), c.lipschitz(), &ray, &c.scene().settings.march, &mut ());
                 hits += t.outcome.is_hit() as u64;
             }
         }
@@ -392,9 +393,9 @@ fn primary_suite(a: &BenchArgs) -> Result<()> {
     }
     outln!(
         "sphere at {w}x{h}, depth mode (primary rays, hit at d < {}, max distance {}, {} steps)",
-        c.scene.settings.march.hit_epsilon,
-        c.scene.settings.march.max_distance,
-        c.scene.settings.march.max_steps
+        c.scene().settings.march.hit_epsilon,
+        c.scene().settings.march.max_distance,
+        c.scene().settings.march.max_steps
     )?;
     outln!("  packets, all threads      {:>8.2} Mrays/s  ({:.1} ms)", all.mrays_per_s(), all.seconds * 1e3)?;
     outln!("  packets, one thread       {:>8.2} Mrays/s  ({:.1} ms)", one.mrays_per_s(), one.seconds * 1e3)?;

@@ -53,13 +53,7 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
         Some(CameraKind::Ortho) => {
             let cam = &mut scene.camera;
             // by default, the view height that the perspective view has at the target
-            let h = match (a.view_height, cam.projection) {
-                (Some(v), _) => v,
-                (None, Projection::Perspective { fov_y }) => {
-                    2.0 * (cam.target - cam.eye).length() * (fov_y.to_radians() * 0.5).tan()
-                }
-                (None, Projection::Orthographic { view_height }) => view_height,
-            };
+            let h = a.view_height.unwrap_or_else(|| cam.height_at_target());
             cam.projection = Projection::Orthographic { view_height: h };
         }
         Some(CameraKind::Perspective) => {
@@ -217,7 +211,7 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
         check_output(&sibling(&out, &format!("{}.exr", aov.name())), inputs)?;
     }
     let compiled = scene.compile()?;
-    for w in crate::warnings::scene(&compiled.scene, &compiled.materials.tags) {
+    for w in crate::warnings::scene(compiled.scene(), &compiled.material_tape().tags) {
         errln!("{w}");
     }
     let mode = match a.mode {
@@ -234,7 +228,7 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
     };
     let frame = pool(a.threads)?.install(|| render_with_progress(&compiled, &opts))?;
     // encode everything first, then write: a failed encode leaves no file behind
-    let s = &compiled.scene.settings;
+    let s = &compiled.scene().settings;
     let beauty = if ext == "exr" {
         sdfray_render::beauty_exr(&frame, s)?
     } else {

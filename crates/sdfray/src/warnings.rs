@@ -141,7 +141,7 @@ mod tests {
         for (name, _) in sdfray_render::scenes::SCENES {
             let s = sdfray_render::scenes::by_name(name).unwrap();
             let c = s.compile().unwrap();
-            assert_eq!(scene(&s, &c.materials.tags), Vec::<String>::new(), "{name}");
+            assert_eq!(scene(&s, &c.material_tape().tags), Vec::<String>::new(), "{name}");
         }
     }
 
@@ -195,12 +195,11 @@ mod tests {
         assert!(field(&empty)[0].contains("the shape is empty"));
         assert!(!is_empty(&ball.subtract(&sphere(0.5))));
 
-        let tagged = Scene::new(ball.material(7) | plane(Vec3::Y, 0.0).material(3).material(3))
-            .with_material(3, Material::default());
+        let tagged = Scene::new(ball.tag(7) | plane(Vec3::Y, 0.0).tag(3).tag(3)).with_material(3, Material::default());
         let w = scene(&tagged, &[0, 3, 7]);
         assert_eq!(w.len(), 1, "{w:?}");
         assert!(w[0].starts_with("warning: material tag 7 used but never given a material"), "{w:?}");
-        let w = scene(&Scene::new(ball.material(7) | ball.material(8)), &[7, 8]);
+        let w = scene(&Scene::new(ball.tag(7) | ball.tag(8)), &[7, 8]);
         assert!(w[0].contains("material tags 7, 8 used") && w[0].contains("they render"), "{w:?}");
     }
 }

@@ -367,7 +367,7 @@ fn scene_output_and_size_flags_match_the_library_render() {
         // the very image the library renders with the same defaults
         let c = scenes::by_name(name).unwrap().compile().unwrap();
         let f = render(&c, &RenderOptions::new(40, 30), &|_, _| {}).unwrap();
-        assert_eq!(cli, display_rgb8(&f, &c.scene.settings), "{name}: the CLI image differs from the library's");
+        assert_eq!(cli, display_rgb8(&f, &c.scene().settings), "{name}: the CLI image differs from the library's");
     }
     // without -o the image is SCENE.png in the working directory; sizes are WxH or WXH
     ok(&dir, &["render", "--scene", "columns", "--size", "17X9"]);

@@ -292,17 +292,18 @@ impl Renderer {
             let pool = this.pools.lock().unwrap_or_else(|p| p.into_inner()).pop().expect("a pool per permit");
             let pool = PoolGuard { pool: Some(pool), home: this.pools.clone() };
             let (base, cached) = this.compiled(&req)?;
-            let scene_camera = camera_spec(&base.scene.camera);
+            let scene_camera = camera_spec(&base.scene().camera);
             let camera = match &req.camera {
-                Some(spec) => apply_camera(&base.scene.camera, spec)?,
-                None => base.scene.camera,
+                Some(spec) => apply_camera(&base.scene().camera, spec)?,
+                None => base.scene().camera,
             };
-            let spp = if req.preview { 1 } else { req.spp.unwrap_or(base.scene.settings.spp).clamp(1, MAX_RENDER_SPP) };
+            let spp =
+                if req.preview { 1 } else { req.spp.unwrap_or(base.scene().settings.spp).clamp(1, MAX_RENDER_SPP) };
             let owned;
-            let compiled: &Compiled = if camera != base.scene.camera || spp != base.scene.settings.spp {
+            let compiled: &Compiled = if camera != base.scene().camera || spp != base.scene().settings.spp {
                 let mut c = (*base).clone();
-                c.scene.camera = camera;
-                c.scene.settings.spp = spp;
+                *c.camera_mut() = camera;
+                c.settings_mut().spp = spp;
                 owned = c;
                 &owned
             } else {
@@ -323,7 +324,7 @@ impl Renderer {
                 other => ApiError::invalid(other.to_string()),
             })?;
             // (a frame is shown once: encoded fast, not small)
-            let png = encode_png_with(w, h, &display_rgb8(&frame, &compiled.scene.settings), PngCompression::Fast)
+            let png = encode_png_with(w, h, &display_rgb8(&frame, &compiled.scene().settings), PngCompression::Fast)
                 .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?;
             let s = frame.stats;
             let stats = RenderStats {
@@ -340,9 +341,9 @@ impl Renderer {
                 cached,
                 preview: req.preview,
                 scene_camera,
-                lipschitz: compiled.lipschitz,
-                steepest: compiled.scene.field.steepest(),
-                warnings: crate::warnings::besides_steepness(&compiled.scene, &compiled.materials.tags),
+                lipschitz: compiled.lipschitz(),
+                steepest: compiled.scene().field.steepest(),
+                warnings: crate::warnings::besides_steepness(compiled.scene(), &compiled.material_tape().tags),
             };
             Ok(Rendered { png, stats })
         });
