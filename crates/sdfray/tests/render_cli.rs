@@ -825,6 +825,35 @@ fn a_failed_render_leaves_an_existing_output_unchanged() {
     assert_eq!(dir.names(), ["keep.png"]);
 }
 
+#[cfg(unix)]
+#[test]
+fn an_output_that_is_a_link_is_written_through() {
+    let dir = TempDir::new("link");
+    std::fs::create_dir(dir.join("real")).unwrap();
+    let target = dir.join("real").join("img.png");
+    std::fs::write(&target, b"the previous image").unwrap();
+    std::os::unix::fs::symlink("real/img.png", dir.join("img.png")).unwrap();
+    ok(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "img.png"]);
+    // the file the link leads to is the new image; the link is still a link
+    assert_eq!(png_size(&target), (8, 8));
+    assert!(std::fs::symlink_metadata(dir.join("img.png")).unwrap().file_type().is_symlink());
+    assert_eq!(dir.names(), ["img.png", "real"]);
+    let mut real: Vec<_> = std::fs::read_dir(dir.join("real")).unwrap().map(|e| e.unwrap().file_name()).collect();
+    real.sort();
+    assert_eq!(real, ["img.png"], "a temporary file was left beside the target");
+    // a link to nothing is replaced by the image
+    std::os::unix::fs::symlink("nowhere.png", dir.join("dangling.png")).unwrap();
+    ok(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "dangling.png"]);
+    assert_eq!(png_size(&dir.join("dangling.png")), (8, 8));
+    assert!(!std::fs::symlink_metadata(dir.join("dangling.png")).unwrap().file_type().is_symlink());
+    // and a link to the scene file is still refused, the scene untouched
+    std::fs::write(dir.join("s.rhai"), "sphere(1.0)").unwrap();
+    std::os::unix::fs::symlink("s.rhai", dir.join("s.png")).unwrap();
+    let err = fails(&dir, &["render", "s.rhai", "--size", "8x8", "-o", "s.png"]);
+    assert!(err.contains("refusing to overwrite the input file"), "{err}");
+    assert_eq!(std::fs::read_to_string(dir.join("s.rhai")).unwrap(), "sphere(1.0)");
+}
+
 #[test]
 fn a_failed_aov_write_leaves_the_existing_image_unchanged() {
     let dir = TempDir::new("atomic-aov");
