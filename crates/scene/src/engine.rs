@@ -12,7 +12,6 @@
 
 use crate::error::{ErrorKind, fault};
 use crate::limits::Limit;
-use crate::limits::MAX_DEPTH_LIMIT;
 use crate::resolver::Resolver;
 use crate::state::State;
 use crate::table::{self, Call, Func};
@@ -21,6 +20,11 @@ use glam::{Vec2, Vec3};
 use rhai::{Dynamic, Engine, EvalAltResult, INT, NativeCallContext};
 use sdfray_field::{Noise, Sdf};
 use sdfray_render::{AmbientOcclusion, Camera, Fog, Light, Pattern, Sky};
+
+/// The tokens a run's progress check stops a script with, by cause.
+pub(crate) const STOP_MEMORY: &str = "memory";
+pub(crate) const STOP_SECONDS: &str = "seconds";
+pub(crate) const STOP_CANCELLED: &str = "cancelled";
 use std::any::TypeId;
 use std::sync::Arc;
 
@@ -153,7 +157,7 @@ fn register_types(e: &mut Engine) {
 }
 
 /// A sandboxed engine with every binding, for one run with `state`.
-pub(crate) fn build(state: Arc<State>, on_print: Option<PrintFn>, memory: Option<crate::MemoryProbe>) -> Engine {
+pub(crate) fn build(state: Arc<State>, opts: &crate::Options) -> Engine {
     let mut e = Engine::new();
     e.set_module_resolver(Resolver { state: state.clone() });
     e.disable_symbol("eval");
@@ -161,21 +165,36 @@ pub(crate) fn build(state: Arc<State>, on_print: Option<PrintFn>, memory: Option
     e.set_max_operations(l.operations.max(1));
     // (the depths are clamped here too: the fields are public, and past the
     // bound Rhai's recursion overflows an 8 MiB stack, which aborts the process)
-    let (calls, depth) = (l.call_levels.clamp(1, MAX_DEPTH_LIMIT), l.expr_depth.clamp(2, MAX_DEPTH_LIMIT));
+    let (calls, depth) = l.depths();
     e.set_max_call_levels(calls);
     e.set_max_expr_depths(depth, (depth / 2).max(1));
     e.set_max_string_size(l.string_size.max(1));
     e.set_max_array_size(l.array_size.max(1));
     e.set_max_map_size(l.map_size.max(1));
-    // what the script holds, checked at every operation: Rhai bounds each string,
-    // array and map, but not a map or array filled by index with big values
-    if let Some(held) = memory {
+    // checked at every operation: what the script holds (Rhai bounds each
+    // string, array and map, but not a map or array filled by index with big
+    // values) and the caller's cancel flag; and every 64th, the clock. The token
+    // says which stopped the script.
+    let memory = opts.memory.clone().map(|held| {
         let (base, cap) = (held(), i64::try_from(l.memory).unwrap_or(i64::MAX).saturating_mul(1 << 20));
-        e.on_progress(move |_| (held().saturating_sub(base) > cap).then_some(Dynamic::UNIT));
-    }
+        move || held().saturating_sub(base) > cap
+    });
+    let cancel = opts.cancel.clone();
+    let deadline = std::time::Instant::now().checked_add(std::time::Duration::from_secs(l.seconds));
+    e.on_progress(move |ops| {
+        if cancel.as_ref().is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
+            Some(STOP_CANCELLED.into())
+        } else if memory.as_ref().is_some_and(|over| over()) {
+            Some(STOP_MEMORY.into())
+        } else if ops % 64 == 0 && deadline.is_some_and(|d| std::time::Instant::now() > d) {
+            Some(STOP_SECONDS.into())
+        } else {
+            None
+        }
+    });
     e.set_strict_variables(true);
     e.set_fail_on_invalid_map_property(true);
-    match on_print {
+    match opts.on_print.clone() {
         Some(f) => {
             let g = f.clone();
             e.on_print(move |s| f(s));

@@ -11,6 +11,7 @@
 //! letters first, and internal type names (`&str | ImmutableString | String`) in
 //! the middle.
 
+use crate::engine::{STOP_CANCELLED, STOP_SECONDS};
 use crate::limits::{Limit, Limits};
 use crate::state::ScriptFn;
 use crate::table::{self, Func};
@@ -38,6 +39,8 @@ pub enum ErrorKind {
     Import,
     /// Any other run-time error (a `throw`, an index out of bounds, …).
     Runtime,
+    /// The caller stopped the run ([`crate::Options::cancel`]).
+    Cancelled,
 }
 
 /// A diagnostic: where (file, 1-based line and column; 0 when unknown) and why.
@@ -528,8 +531,12 @@ impl ErrCtx<'_> {
             E::ErrorModuleNotFound(m, _) => (ErrorKind::Import, format!("cannot import \"{m}\": no such file")),
             E::ErrorTooManyOperations(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::Operations)),
             E::ErrorStackOverflow(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::CallLevels)),
-            // (only the memory probe terminates a script)
-            E::ErrorTerminated(..) => (ErrorKind::Limit, self.limits.exceeded(Limit::Memory)),
+            // (the progress check's token says why it stopped the script)
+            E::ErrorTerminated(why, _) => match why.clone().into_string().as_deref() {
+                Ok(STOP_SECONDS) => (ErrorKind::Limit, self.limits.exceeded(Limit::Seconds)),
+                Ok(STOP_CANCELLED) => (ErrorKind::Cancelled, "the script was cancelled".to_string()),
+                _ => (ErrorKind::Limit, self.limits.exceeded(Limit::Memory)),
+            },
             E::ErrorDataTooLarge(what, _) => {
                 let l = if what.contains("rray") {
                     Limit::ArraySize

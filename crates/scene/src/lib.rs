@@ -71,7 +71,7 @@ pub mod docs;
 
 pub use engine::PrintFn;
 pub use error::{ErrorKind, SceneError};
-pub use limits::{Limit, Limits};
+pub use limits::{Limit, Limits, MAX_STACK_KIB};
 pub use materials::{Key, MATERIAL_KEYS};
 pub use settings::{MARCH_KEYS, SETTINGS_KEYS};
 pub use table::{Func, Group, Param, all as functions};
@@ -105,6 +105,9 @@ pub struct Options {
     /// baseline is taken too), so a counting global allocator with a per-thread
     /// count (as the `sdfray` binary has) measures exactly what the script holds.
     pub memory: Option<MemoryProbe>,
+    /// Raised, the run stops with [`ErrorKind::Cancelled`] at its next
+    /// operation (the explorer's superseded renders).
+    pub cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// How many bytes the calling thread holds now: see [`Options::memory`].
@@ -116,6 +119,7 @@ impl std::fmt::Debug for Options {
             .field("limits", &self.limits)
             .field("on_print", &self.on_print.is_some())
             .field("memory", &self.memory.is_some())
+            .field("cancel", &self.cancel)
             .finish()
     }
 }
@@ -301,7 +305,7 @@ pub fn load_str(name: &str, source: &str, opts: &Options) -> Result<Loaded, Scen
 pub fn run_snippet(source: &str) -> Result<String, SceneError> {
     let state = Arc::new(State::new(Limits::default(), None));
     state.add_source("snippet".into(), PathBuf::new(), source.to_string());
-    let engine = engine::build(state.clone(), None, None);
+    let engine = engine::build(state.clone(), &Options::default());
     let ast = compile(&engine, &state, "snippet", source)?;
     let v = engine.eval_ast::<Dynamic>(&ast).map_err(|e| errors(&state, "snippet").eval(&e))?;
     Ok(engine.map_type_name(v.type_name()).to_string())
@@ -396,14 +400,16 @@ fn compile(engine: &rhai::Engine, st: &State, name: &str, source: &str) -> Resul
     Ok(ast)
 }
 
-/// The stack a script runs on: twice what Rhai's recursion needs at the deepest
-/// limits ([`limits::MAX_DEPTH_LIMIT`] calls fit in 8 MiB).
-const SCRIPT_STACK: usize = 16 << 20;
+/// The stack a script runs on besides what its recursion may take
+/// ([`Limits::stack_kib`]): parsing, the bindings, and building shapes.
+const SCRIPT_STACK: usize = 8 << 20;
 
-/// Run a script on a thread of its own with a stack of [`SCRIPT_STACK`], so that
-/// the depth limits hold whatever thread the caller is on (a stack overflow
-/// aborts the process, past any `catch_unwind`). Rejected: asking callers for a
-/// big stack (tokio's blocking threads have 2 MiB, and the failure is an abort).
+/// Run a script on a thread of its own, with a stack sized for its depth limits,
+/// so that they hold whatever thread the caller is on (a stack overflow aborts
+/// the process, past any `catch_unwind`); limits whose recursion would not fit
+/// [`limits::MAX_STACK_KIB`] are refused. Rejected: asking callers for a big stack
+/// (tokio's blocking threads have 2 MiB, and the failure is an abort), and one
+/// stack for every run (the deepest limits need over a hundred times the default's).
 fn run(
     name: &str,
     paths: Option<(PathBuf, PathBuf)>,
@@ -411,10 +417,12 @@ fn run(
     folder: Option<Folder>,
     opts: &Options,
 ) -> Result<Loaded, SceneError> {
+    opts.limits.check_depths().map_err(|m| SceneError::new(name, ErrorKind::Limit, m))?;
+    let stack = SCRIPT_STACK + usize::try_from(opts.limits.stack_kib() << 10).unwrap_or(usize::MAX);
     std::thread::scope(|s| {
         let worker = std::thread::Builder::new()
             .name("sdfray-script".into())
-            .stack_size(SCRIPT_STACK)
+            .stack_size(stack)
             .spawn_scoped(s, || run_here(name, paths, source, folder, opts));
         match worker.map(|w| w.join()) {
             Ok(Ok(result)) => result,
@@ -439,7 +447,7 @@ fn run_here(
         }
         None => lock(&state.sources).push((name.to_string(), source.to_string())),
     }
-    let engine = engine::build(state.clone(), opts.on_print.clone(), opts.memory.clone());
+    let engine = engine::build(state.clone(), opts);
     let ast = compile(&engine, &state, name, source)?;
     // the engine never panics on bad input as far as we know; if it does, a
     // diagnostic is still better than a backtrace

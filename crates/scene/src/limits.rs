@@ -14,6 +14,14 @@ use std::fmt;
 /// calls overflow the main thread's 8 MiB stack).
 pub const MAX_DEPTH_LIMIT: usize = 1000;
 
+/// What a script's recursion may take of its stack, in KiB, with the depths
+/// (below [`MAX_DEPTH_LIMIT`]) multiplied out: `call_levels × (16 + expr_depth)`.
+/// Rhai recurses once per call and once per level of expression, and measured
+/// 4.7 KiB a call plus 0.9 KiB a level in a function's body (a body nests up to
+/// half of `expr_depth`); the budget takes 16 KiB a call and 1 KiB a level of
+/// `expr_depth`, over twice that. At the defaults (64 and 128) it is 9 MiB.
+pub const MAX_STACK_KIB: u64 = 256 << 10;
+
 /// The resource limits of one script run.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Limits {
@@ -35,6 +43,10 @@ pub struct Limits {
     /// Most memory the script may hold at once, in MiB (enforced only when the
     /// run has a [`crate::Options::memory`] probe, as the CLI's runs do).
     pub memory: usize,
+    /// Longest the script may run, in seconds of the clock: operations are
+    /// not all alike (one on a long array or string walks all of it), so a
+    /// script within every other limit can still run for minutes.
+    pub seconds: u64,
 }
 
 impl Default for Limits {
@@ -48,6 +60,7 @@ impl Default for Limits {
             map_size: 10_000,
             nodes: 200_000,
             memory: 1024,
+            seconds: 30,
         }
     }
 }
@@ -71,11 +84,13 @@ pub enum Limit {
     Nodes,
     /// [`Limits::memory`].
     Memory,
+    /// [`Limits::seconds`].
+    Seconds,
 }
 
 impl Limit {
     /// Every limit, in documentation order.
-    pub const ALL: [Limit; 8] = [
+    pub const ALL: [Limit; 9] = [
         Limit::Operations,
         Limit::CallLevels,
         Limit::ExprDepth,
@@ -84,6 +99,7 @@ impl Limit {
         Limit::MapSize,
         Limit::Nodes,
         Limit::Memory,
+        Limit::Seconds,
     ];
 
     /// The name used by `--limit NAME=N`.
@@ -97,6 +113,7 @@ impl Limit {
             Limit::MapSize => "map_size",
             Limit::Nodes => "nodes",
             Limit::Memory => "memory",
+            Limit::Seconds => "seconds",
         }
     }
 
@@ -106,7 +123,9 @@ impl Limit {
             Limit::Operations => "operations the script may run (stops endless loops)",
             Limit::CallLevels => "nested function calls (stops endless recursion); at most 1000",
             Limit::ExprDepth => "nesting of expressions in the source; at most 1000",
-            Limit::StringSize => "bytes in one string",
+            Limit::StringSize => {
+                "bytes of text in one value: a string, or all the strings of one array or map together"
+            }
             Limit::ArraySize => {
                 "elements in one array, counting those of arrays inside it (20000 `[x, y]` points are 60000)"
             }
@@ -115,6 +134,9 @@ impl Limit {
             }
             Limit::Nodes => "nodes in one shape (stops absurd scenes)",
             Limit::Memory => "MiB of memory the script holds at once (the other size limits bound one value each)",
+            Limit::Seconds => {
+                "seconds the script may run by the clock (an operation on a long array or string walks all of it, so `operations` alone does not bound the time)"
+            }
         }
     }
 
@@ -142,6 +164,7 @@ impl Limits {
             Limit::MapSize => self.map_size as u64,
             Limit::Nodes => self.nodes as u64,
             Limit::Memory => self.memory as u64,
+            Limit::Seconds => self.seconds,
         }
     }
 
@@ -187,8 +210,36 @@ impl Limits {
             Limit::MapSize => self.map_size = v_usize,
             Limit::Nodes => self.nodes = v_usize,
             Limit::Memory => self.memory = v_usize,
+            Limit::Seconds => self.seconds = v,
         }
         Ok(())
+    }
+
+    /// The depths as the engine takes them (held to [`MAX_DEPTH_LIMIT`]).
+    pub(crate) fn depths(&self) -> (usize, usize) {
+        (self.call_levels.clamp(1, MAX_DEPTH_LIMIT), self.expr_depth.clamp(2, MAX_DEPTH_LIMIT))
+    }
+
+    /// The stack, in KiB, that recursion to the depth limits may take
+    /// ([`MAX_STACK_KIB`] tells how it is counted).
+    pub fn stack_kib(&self) -> u64 {
+        let (calls, depth) = self.depths();
+        calls as u64 * (16 + depth as u64)
+    }
+
+    /// Whether the two depth limits together fit the stack a script may grow: a
+    /// deep recursion through deeply nested expressions would overflow it,
+    /// which aborts the process.
+    pub fn check_depths(&self) -> Result<(), String> {
+        if self.stack_kib() <= MAX_STACK_KIB {
+            return Ok(());
+        }
+        let (calls, depth) = self.depths();
+        let depth_for = (MAX_STACK_KIB / calls as u64).saturating_sub(16);
+        let calls_for = MAX_STACK_KIB / (16 + depth as u64);
+        Err(format!(
+            "call_levels {calls} with expr_depth {depth} could nest deeper than a script's stack may grow: call_levels × (16 + expr_depth) must be at most {MAX_STACK_KIB} (with call_levels {calls}, expr_depth up to {depth_for}; with expr_depth {depth}, call_levels up to {calls_for})"
+        ))
     }
 
     /// Apply many `NAME=N` settings.
@@ -207,13 +258,16 @@ impl Limits {
             Limit::Operations => format!("the script ran more than {n} operations (an endless loop?)"),
             Limit::CallLevels => format!("functions nest deeper than {n} calls (endless recursion?)"),
             Limit::ExprDepth => format!("an expression is nested deeper than {n} levels"),
-            Limit::StringSize => format!("a string grew longer than {n} bytes"),
+            Limit::StringSize => {
+                format!("text grew past {n} bytes in one value (a string, or the strings of one array or map together)")
+            }
             Limit::ArraySize => {
                 format!("an array grew longer than {n} elements (counting those of the arrays inside it)")
             }
             Limit::MapSize => format!("an object map grew larger than {n} entries"),
             Limit::Nodes => format!("a shape has more than {n} nodes"),
             Limit::Memory => format!("the script holds more than {n} MiB of memory"),
+            Limit::Seconds => format!("the script ran longer than {n} second{}", if n == 1 { "" } else { "s" }),
         };
         let at_most = matches!(l, Limit::CallLevels | Limit::ExprDepth) && n >= MAX_DEPTH_LIMIT as u64;
         if at_most {

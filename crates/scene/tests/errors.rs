@@ -4,6 +4,7 @@
 use ErrorKind::*;
 use sdfray_scene::{ErrorKind, Limits, Options, SceneError, load, load_str, load_with};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// (script, line, col, kind, message)
 const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
@@ -405,6 +406,40 @@ fn the_deepest_recursion_allowed_runs_on_any_thread() {
         .join()
         .unwrap();
     assert!(r.is_ok(), "{r:?}");
+    // the deepest calls with bodies nested as deep as a body may (half of
+    // expr_depth: 2 levels a bracket) fit the stack sized for those limits
+    // (aborted the process on a fixed 16 MiB stack)
+    let worst = |calls: usize, depth: usize| {
+        let limits = Limits { call_levels: calls, expr_depth: depth, ..Limits::default() };
+        let opts = Options { limits, ..Options::default() };
+        // (the most brackets the body's depth limit lets through)
+        (0..depth / 4)
+            .rev()
+            .map(|brackets| {
+                let body = (0..brackets).fold("f(n - 1)".to_string(), |b, _| format!("({b} + 1)"));
+                let src = format!(
+                    "fn f(n) {{ if n == 0 {{ 0 }} else {{ {body} }} }}\nlet x = f({});\nsphere(1.0)",
+                    calls - 10
+                );
+                load_str("deep.rhai", &src, &opts).map(|_| ())
+            })
+            .find(|r| !r.as_ref().is_err_and(|e| e.message.starts_with("an expression is nested deeper")))
+            .unwrap()
+    };
+    for (calls, depth) in [(1000, 128), (1000, 246), (258, 1000), (64, 1000)] {
+        assert!(worst(calls, depth).is_ok(), "{calls} calls, expr_depth {depth}: {:?}", worst(calls, depth));
+    }
+    // and limits whose recursion would outgrow the largest stack are refused up front
+    let e = worst(1000, 1000).unwrap_err();
+    assert_eq!(e.kind, Limit);
+    assert!(
+        e.message.starts_with("call_levels 1000 with expr_depth 1000 could nest deeper than a script's stack may grow")
+            && e.message.ends_with(
+                "(with call_levels 1000, expr_depth up to 246; with expr_depth 1000, call_levels up to 258)"
+            ),
+        "{}",
+        e.message
+    );
     // past the most a script may nest (set straight in the field), it is the limit
     let limits = Limits { call_levels: 200_000, ..Limits::default() };
     let e = run("fn f(n) { f(n + 1) }\nf(0)", limits);
@@ -430,6 +465,31 @@ fn a_long_line_is_cut_to_a_window_around_the_caret() {
 }
 
 #[test]
+fn a_cancelled_run_stops_at_its_next_operation() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let cancel = Arc::new(AtomicBool::new(false));
+    let opts = Options {
+        limits: Limits { operations: u64::MAX, seconds: 600, ..Limits::default() },
+        cancel: Some(cancel.clone()),
+        ..Options::default()
+    };
+    // raised while an endless loop runs (the loop's count says it ran)
+    let raise = cancel.clone();
+    let stopper = std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        raise.store(true, Ordering::Relaxed);
+    });
+    let e = load_str("c.rhai", "let n = 0;\nloop { n += 1; }", &opts).unwrap_err();
+    stopper.join().unwrap();
+    assert_eq!((e.kind, e.message.as_str()), (ErrorKind::Cancelled, "the script was cancelled"));
+    // raised before, the script does not start its work
+    let e = load_str("c.rhai", "sphere(1.0)", &opts).unwrap_err();
+    assert_eq!(e.kind, ErrorKind::Cancelled);
+    cancel.store(false, Ordering::Relaxed);
+    assert!(load_str("c.rhai", "sphere(1.0)", &opts).is_ok());
+}
+
+#[test]
 fn limits_stop_runaway_scripts_and_name_the_flag() {
     let small = Limits { operations: 100_000, ..Limits::default() };
     let e = run("let n = 0;\nloop { n += 1; }", small.clone());
@@ -452,7 +512,24 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
 
     let e = run("let s = \"x\";\nloop { s += s; }", Limits::default());
     assert_eq!((e.line, e.kind), (2, Limit));
-    assert_eq!(e.message, "a string grew longer than 1048576 bytes; raise the limit with --limit string_size=N");
+    assert_eq!(
+        e.message,
+        "text grew past 1048576 bytes in one value (a string, or the strings of one array or map together); raise the limit with --limit string_size=N"
+    );
+    // (two strings of 600000 bytes, each under the limit, in one array)
+    let e = run(
+        "let b = \"a\";\nwhile b.len() < 600000 { b += b; }\nb.truncate(600000);\nlet a = [b, b];",
+        Limits::default(),
+    );
+    assert!(e.message.starts_with("text grew past 1048576 bytes in one value"), "{}", e.message);
+
+    // the clock bounds what operations do not: a loop allowed all the operations
+    // it wants stops after its seconds (the bound is a hang guard, far above)
+    let t0 = std::time::Instant::now();
+    let e = run("let n = 0;\nloop { n += 1; }", Limits { operations: u64::MAX, seconds: 1, ..Limits::default() });
+    assert_eq!((e.line, e.kind), (2, Limit));
+    assert_eq!(e.message, "the script ran longer than 1 second; raise the limit with --limit seconds=N");
+    assert!(t0.elapsed() < std::time::Duration::from_secs(20), "{:?}", t0.elapsed());
 
     let e = run("let a = [];\nloop { a.push(1); }", Limits { array_size: 1000, ..Limits::default() });
     assert_eq!((e.line, e.kind), (2, Limit));
@@ -490,12 +567,12 @@ fn unknown_limits_are_rejected_with_a_suggestion() {
     let mut l = Limits::default();
     assert_eq!(
         l.apply("operation=5").unwrap_err(),
-        "unknown limit `operation` (did you mean `operations`?) (limits: operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory)"
+        "unknown limit `operation` (did you mean `operations`?) (limits: operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory, seconds)"
     );
     assert_eq!(l.apply("nodes=-3").unwrap_err(), "--limit nodes needs a positive whole number, got \"-3\"");
     assert_eq!(
         l.apply("nodes").unwrap_err(),
-        "--limit needs NAME=N, got \"nodes\" (limits: operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory)"
+        "--limit needs NAME=N, got \"nodes\" (limits: operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory, seconds)"
     );
 }
 

@@ -27,7 +27,7 @@ pub struct CheckArgs {
     /// The scene file.
     #[arg(value_name = "SCENE.rhai")]
     pub file: PathBuf,
-    /// Raise a script limit: NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory).
+    /// Raise a script limit: NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory, seconds).
     #[arg(long = "limit", value_name = "NAME=N")]
     pub limit: Vec<String>,
 }

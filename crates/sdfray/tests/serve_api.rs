@@ -820,6 +820,34 @@ fn a_superseded_render_is_cancelled_not_queued() {
 }
 
 #[test]
+fn a_superseded_script_stops_running() {
+    // a script that would run for its whole minute: every operation allowed
+    let s = Server::start(&["--limit", "operations=100000000000", "--limit", "seconds=60"]);
+    let port = s.port;
+    let endless = json!({ "script": "let n = 0;\nloop { n += 1; }", "width": 16, "height": 9, "channel": "tab" });
+    let old = std::thread::spawn(move || {
+        let t0 = Instant::now();
+        let r = request(
+            port,
+            "POST",
+            "/api/render",
+            &[("Content-Type", "application/json")],
+            endless.to_string().as_bytes(),
+        );
+        (r, t0.elapsed())
+    });
+    // (time for the script to start: see above)
+    std::thread::sleep(Duration::from_millis(1000));
+    let new = s.post("/api/render", &json!({ "scene": "sphere", "width": 32, "height": 18, "channel": "tab" }));
+    assert_eq!(new.status, 200, "{}", new.text());
+    // the script stopped at its next operation, not at its limit a minute on
+    // (the bound is a hang guard, half that minute)
+    let (r, took) = old.join().unwrap();
+    assert_status(&r, 409, "superseded");
+    assert!(took < Duration::from_secs(30), "the superseded script ran {took:?}");
+}
+
+#[test]
 fn concurrent_renders_are_bounded() {
     let s = Server::start(&["--queue-timeout", "2"]);
     let port = s.port;

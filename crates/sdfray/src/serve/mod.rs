@@ -59,8 +59,8 @@ static LIMITS: std::sync::OnceLock<sdfray_scene::Limits> = std::sync::OnceLock::
 pub(crate) fn script_options() -> sdfray_scene::Options {
     sdfray_scene::Options {
         limits: LIMITS.get().cloned().unwrap_or_default(),
-        on_print: None,
         memory: Some(crate::counting::probe()),
+        ..sdfray_scene::Options::default()
     }
 }
 

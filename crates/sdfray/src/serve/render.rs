@@ -36,6 +36,11 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tokio::sync::{Notify, Semaphore};
 
+/// The answer to a render a newer one on its channel replaced.
+fn superseded() -> ApiError {
+    ApiError::new(StatusCode::CONFLICT, "render superseded by a newer one on the same channel")
+}
+
 /// A cancel flag that async code can wait on.
 #[derive(Clone, Default)]
 pub struct Cancel {
@@ -189,7 +194,9 @@ impl Renderer {
     }
 
     /// The compiled scene for a request's source, from the cache when it is there.
-    fn compiled(&self, req: &RenderRequest) -> Result<(Arc<Compiled>, bool), ApiError> {
+    /// The request's scene compiled (from the cache, or run and compiled now:
+    /// a raised `cancel` stops the script).
+    fn compiled(&self, req: &RenderRequest, cancel: &Arc<AtomicBool>) -> Result<(Arc<Compiled>, bool), ApiError> {
         let key = match (&req.script, &req.scene) {
             (Some(s), None) => format!("script:{s}"),
             (None, Some(n)) => format!("scene:{n}"),
@@ -210,8 +217,11 @@ impl Renderer {
         }
         let scene = match (&req.script, &req.scene) {
             (Some(src), _) => {
-                let loaded = sdfray_scene::load_str("scene.rhai", src, &super::script_options())
-                    .map_err(|e| ApiError::scene(&e))?;
+                let opts = sdfray_scene::Options { cancel: Some(cancel.clone()), ..super::script_options() };
+                let loaded = sdfray_scene::load_str("scene.rhai", src, &opts).map_err(|e| match e.kind {
+                    sdfray_scene::ErrorKind::Cancelled => superseded(),
+                    _ => ApiError::scene(&e),
+                })?;
                 match loaded.content {
                     sdfray_scene::Content::Scene(s) => *s,
                     sdfray_scene::Content::Figure(_) => {
@@ -272,7 +282,6 @@ impl Renderer {
             }
         }
         let _guard = JobGuard { renderer: self, channel, id, cancel: cancel.clone() };
-        let superseded = || ApiError::new(StatusCode::CONFLICT, "render superseded by a newer one on the same channel");
         // wait for a slot, unless superseded first
         let permit = tokio::select! {
             p = self.slots.clone().acquire_owned() => p.map_err(|_| ApiError::new(StatusCode::SERVICE_UNAVAILABLE, "the server is shutting down"))?,
@@ -291,7 +300,7 @@ impl Renderer {
             // this slot's pool, returned when the render ends however it ends
             let pool = this.pools.lock().unwrap_or_else(|p| p.into_inner()).pop().expect("a pool per permit");
             let pool = PoolGuard { pool: Some(pool), home: this.pools.clone() };
-            let (base, cached) = this.compiled(&req)?;
+            let (base, cached) = this.compiled(&req, &flag)?;
             let scene_camera = camera_spec(&base.scene().camera);
             let camera = match &req.camera {
                 Some(spec) => apply_camera(&base.scene().camera, spec)?,
