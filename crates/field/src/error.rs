@@ -82,8 +82,9 @@ pub(crate) fn non_negative(shape: &'static str, param: &'static str, value: f32)
 }
 
 /// A number as a message shows it: in exponent form when large (`1e30`, not 31
-/// digits) or tiny, as Rust prints it otherwise (`-1`, `0.25`).
-pub(crate) fn num(v: f32) -> String {
+/// digits) or tiny, as Rust prints it otherwise (`-1`, `0.25`). Every crate's
+/// messages show numbers this way (`sdfray_field::readable`).
+pub fn num(v: f32) -> String {
     if v.is_finite() && v != 0.0 && !(1e-4..1e6).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
 }
 

@@ -17,7 +17,7 @@ use crate::scenes;
 use crate::svg::{Svg, View, fixed, num, palette, pretty, signed};
 use crate::trace::{Ray2, Trace2, fan, method_name, skipped_surfaces, surface_entry, trace, trace_with_lipschitz};
 use glam::Vec2;
-use sdfray_field::Sdf;
+use sdfray_field::{Sdf, readable};
 use sdfray_march::{MarchSettings, Method, Outcome};
 
 /// Which figure to draw.
@@ -137,6 +137,8 @@ pub const MAX_RAYS: u32 = 256;
 /// The farthest a ray's origin or the probed point may lie from 0 on an axis:
 /// past it an `f32` has too few steps across a view to draw in.
 pub const MAX_COORD: f32 = 1e6;
+/// The narrowest a view may be, on either axis (world units).
+const MIN_VIEW: f32 = 1e-4;
 
 /// A point as `x,y` as the command line takes it, large values in exponent form.
 fn show(p: Vec2) -> String {
@@ -286,8 +288,15 @@ fn resolve(kind: FigureKind, o: &FigureOptions) -> Result<Resolved, FigureError>
         None => d.view,
     };
     let s = view.size();
-    if !(view.min.is_finite() && view.max.is_finite() && s.x > 1e-4 && s.y > 1e-4) {
-        return Err(bad("the view must be a finite rectangle with a positive width and height"));
+    let inside = view.min.abs().max_element().max(view.max.abs().max_element()) <= MAX_COORD;
+    if !(inside && s.x >= MIN_VIEW && s.y >= MIN_VIEW) {
+        return Err(bad(format!(
+            "the view must lie within {MAX_COORD:e} of 0 on both axes and be at least {MIN_VIEW} wide and high, got ({}, {})..({}, {})",
+            readable(view.min.x),
+            readable(view.min.y),
+            readable(view.max.x),
+            readable(view.max.y)
+        )));
     }
     Ok(Resolved {
         kind,

@@ -163,7 +163,7 @@ pub struct RenderArgs {
     /// Camera projection [default: the scene's].
     #[arg(long, value_enum)]
     pub camera: Option<CameraKind>,
-    /// View height in world units for --camera ortho [default: fits the perspective view at the target].
+    /// View height in world units of an orthographic camera (--camera ortho, or the scene's own) [default: the scene's, or for --camera ortho the perspective view's at the target].
     #[arg(long, value_name = "V", allow_negative_numbers = true)]
     pub view_height: Option<f32>,
     /// Interval culling and tape pruning of primary, shadow and reflection rays (nearly the same image, less work).

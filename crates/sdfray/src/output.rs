@@ -45,6 +45,10 @@ pub fn remove_pending() -> MutexGuard<'static, Vec<PathBuf>> {
     list
 }
 
+/// The longest file name (one path component) the common file systems take
+/// (Linux's `NAME_MAX`; ext4, XFS, Btrfs, APFS, NTFS).
+const MAX_NAME_BYTES: usize = 255;
+
 /// The directory a file will be written to.
 fn dir_of(path: &Path) -> PathBuf {
     match path.parent() {
@@ -60,8 +64,16 @@ pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<()> {
     if !dir.is_dir() {
         bail!("output directory does not exist: {}", dir.display());
     }
-    if path.file_name().is_none() {
+    let Some(name) = path.file_name() else {
         bail!("output path has no file name: {}", path.display());
+    };
+    // (found at the rename otherwise, after the other outputs were renamed)
+    if name.len() > MAX_NAME_BYTES {
+        bail!(
+            "output file name is {} bytes long, over the {MAX_NAME_BYTES} a file system takes: {}",
+            name.len(),
+            path.display()
+        );
     }
     if path.is_dir() {
         bail!("output is a directory: {}", path.display());

@@ -57,15 +57,23 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
             cam.projection = Projection::Orthographic { view_height: h };
         }
         Some(CameraKind::Perspective) => {
+            if a.view_height.is_some() {
+                bail!("--view-height sets an orthographic camera's view, not --camera perspective's");
+            }
             if let Projection::Orthographic { .. } = scene.camera.projection {
                 scene.camera.projection = Projection::Perspective { fov_y: 45.0 };
             }
         }
-        None => {
-            if a.view_height.is_some() {
-                bail!("--view-height needs --camera ortho");
+        // the scene's own camera: its view height, if it is orthographic
+        None => match (a.view_height, &mut scene.camera.projection) {
+            (Some(h), Projection::Orthographic { view_height }) => *view_height = h,
+            (Some(_), Projection::Perspective { .. }) => {
+                bail!(
+                    "--view-height needs an orthographic camera: add --camera ortho (the scene's camera is a perspective one)"
+                )
             }
-        }
+            (None, _) => {}
+        },
     }
     Ok(())
 }

@@ -85,7 +85,10 @@ pub fn stem(file: &Path) -> std::ffi::OsString {
 }
 
 fn fmt_bound(v: f32) -> String {
-    if v.is_finite() {
+    // (large bounds in exponent form: 1e38, not 39 digits)
+    if v.is_finite() && v.abs() >= 1e6 {
+        format!("{v:e}")
+    } else if v.is_finite() {
         format!("{v:.3}")
     } else if v > 0.0 {
         "inf".into()
@@ -180,8 +183,11 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
         (Dim::D3, _) => bail!("{} is a 3D scene: give the point as X Y Z", a.file.display()),
         (Dim::D2, _) => bail!("{} is a 2D scene: give the point as X Y", a.file.display()),
     };
-    if !p.is_finite() {
-        bail!("the point must be finite, got {p}");
+    // (past this, a distance's squares overflow f32: the answer would be inf or NaN)
+    const FARTHEST: f32 = 1e18;
+    if !(p.is_finite() && p.abs().max_element() <= FARTHEST) {
+        let shown: Vec<String> = a.coords.iter().map(|&c| sdfray_field::readable(c)).collect();
+        bail!("the point must be finite and within ±{FARTHEST:e} on every axis, got {}", shown.join(" "));
     }
     let tape = field.compile()?;
     let mats = field.compile_materials()?;

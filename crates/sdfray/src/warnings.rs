@@ -6,6 +6,7 @@
 //! scene is being built, a steep twist worth its cost), and checks that sample
 //! the field over the image (a render's worth of work before the render).
 
+use glam::Vec3;
 use sdfray_field::Sdf;
 use sdfray_march::{MarchSettings, Method};
 use sdfray_render::{Projection, Scene};
@@ -95,24 +96,7 @@ pub fn scene(scene: &Scene, tags: &[u32]) -> Vec<String> {
 /// number, `steepest`).
 pub fn besides_steepness(scene: &Scene, tags: &[u32]) -> Vec<String> {
     let mut out: Vec<String> = empty(&scene.field).into_iter().chain(steps(&scene.settings.march)).collect();
-    // evaluate the field once, at the eye (a perspective camera's rays all start
-    // there; an orthographic camera's start across its image plane)
-    let eye = scene.camera.eye;
-    let perspective = matches!(scene.camera.projection, Projection::Perspective { .. });
-    let d = scene.field.eval_reference(eye);
-    // (nearer a surface than the hit distance, the first sample of every ray is a hit)
-    let place = match d {
-        _ if !perspective => None,
-        d if d < 0.0 => Some(("inside a shape", "out")),
-        d if d < scene.settings.march.hit_epsilon => Some(("on a surface", "off it")),
-        _ => None,
-    };
-    if let Some((where_, fix)) = place {
-        out.push(format!(
-            "warning: the camera is {where_} (distance {d:.3} at the eye ({:.3}, {:.3}, {:.3})): every ray hits where it starts, so the image is flat; move the eye {fix}",
-            eye.x, eye.y, eye.z
-        ));
-    }
+    out.extend(camera_start(scene));
     // tag 0 is the default material, set or not
     let bare: Vec<String> = tags
         .iter()
@@ -129,10 +113,47 @@ pub fn besides_steepness(scene: &Scene, tags: &[u32]) -> Vec<String> {
     out
 }
 
+/// Where the camera's rays start, if that is inside a shape or on a surface:
+/// then they hit where they start (the first sample is nearer a surface than
+/// the hit distance), and those pixels are flat. A perspective camera's rays
+/// all start at the eye; an orthographic one's across its image plane, of which
+/// a grid of points is tried (the square of the view's height about the eye,
+/// which an image of any landscape aspect holds).
+fn camera_start(scene: &Scene) -> Option<String> {
+    let (c, eps) = (&scene.camera, scene.settings.march.hit_epsilon);
+    let at = |p: Vec3| (p, scene.field.eval_reference(p));
+    let starts: Vec<(Vec3, f32)> = match c.projection {
+        Projection::Perspective { .. } => vec![at(c.eye)],
+        Projection::Orthographic { .. } => {
+            const N: u32 = 9;
+            (0..N * N).map(|i| at(c.ray(i % N, i / N, N, N, glam::Vec2::splat(0.5)).origin)).collect()
+        }
+    };
+    let (p, d) = starts.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1))?;
+    let (where_, fix) = match d {
+        d if d < 0.0 => ("inside a shape", "out"),
+        d if d < eps => ("on a surface", "off it"),
+        _ => return None,
+    };
+    let shown = |v: f32| format!("{v:.3}");
+    let (x, y, z, d) = (shown(p.x), shown(p.y), shown(p.z), shown(d));
+    Some(match c.projection {
+        Projection::Perspective { .. } => format!(
+            "warning: the camera is {where_} (distance {d} at the eye ({x}, {y}, {z})): every ray hits where it starts, so the image is flat; move the eye {fix}"
+        ),
+        Projection::Orthographic { .. } => {
+            let n = starts.iter().filter(|s| s.1 < eps).count();
+            format!(
+                "warning: part of the orthographic view starts {where_} ({n} of {} rays tried across it, distance {d} at ({x}, {y}, {z})): those rays hit where they start, so that part of the image is flat; move the eye {fix} or lower the view height",
+                starts.len()
+            )
+        }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::Vec3;
     use sdfray_field::{plane, sphere};
     use sdfray_render::{Camera, Material};
 
@@ -185,9 +206,18 @@ mod tests {
             Scene::new(plane(Vec3::Y, 0.0)).with_camera(Camera::look_at(Vec3::ZERO, Vec3::new(0.0, 1.0, 5.0), 40.0));
         let w = scene(&on, &[0]);
         assert!(w.len() == 1 && w[0].contains("the camera is on a surface (distance 0.000"), "{w:?}");
-        // an orthographic camera's rays do not start at its eye
+        // an orthographic camera's rays start across its view: the ball's
+        // centre and the floor below hold some of them, a view in front of the
+        // ball none
         let mut ortho = inside.clone();
         ortho.camera.projection = Projection::Orthographic { view_height: 6.0 };
+        let w = scene(&ortho, &[0]);
+        assert!(
+            w.len() == 1 && w[0].starts_with("warning: part of the orthographic view starts inside a shape ("),
+            "{w:?}"
+        );
+        assert!(w[0].contains(" (34 of 81 rays tried across it, distance -1.465 at ("), "{w:?}");
+        ortho.camera = Camera::orthographic(Vec3::new(0.0, 1.0, -3.0), Vec3::new(0.0, 1.0, 0.0), 1.5);
         assert_eq!(scene(&ortho, &[0]), Vec::<String>::new());
 
         let empty = ball.intersect(&sphere(1.0).translate(Vec3::new(5.0, 0.0, 0.0)));

@@ -634,6 +634,9 @@ fn camera_projection_and_view_height() {
         ],
     );
     assert_ne!(png_pixels(&dir.join("bp.png")).2, png_pixels(&dir.join("bo.png")).2);
+    // a scene whose own camera is orthographic takes --view-height as it is
+    ok(&dir, &["render", "--scene", "blobs-1000", "--size", "16x16", "--view-height", "1", "-o", "bv.png"]);
+    assert_eq!(png_pixels(&dir.join("bv.png")).2, png_pixels(&dir.join("bo.png")).2);
 }
 
 #[test]
@@ -718,7 +721,8 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         (r(&["--march", "fixed", "--fixed-step", "0"]), "fixed step"),
         (r(&["--max-distance", "0"]), "max distance"),
         (r(&["--spp", "0"]), "samples per pixel"),
-        (r(&["--view-height", "2"]), "--camera ortho"),
+        (r(&["--view-height", "2"]), "--view-height needs an orthographic camera: add --camera ortho"),
+        (r(&["--camera", "perspective", "--view-height", "2"]), "not --camera perspective's"),
         (r(&["--camera", "ortho", "--view-height", "0"]), "view height"),
         (r(&["-o", "missing/deeper/out.png"]), "does not exist"),
         // a negative count is named as such (clap alone would call it an unknown flag)
@@ -863,6 +867,12 @@ fn a_failed_aov_write_leaves_the_existing_image_unchanged() {
     std::fs::create_dir(dir.join("img.depth.exr")).unwrap();
     fails(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "img.png", "--aov", "depth"]);
     assert!(std::fs::read(&out).unwrap() == b"the previous image", "the beauty image was replaced by a failed render");
+    // an AOV whose name is too long for the file system (the image's is not):
+    // refused before the render, nothing written
+    let long = format!("{}.png", "b".repeat(248));
+    let err = fails(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", &long, "--aov", "depth"]);
+    assert!(err.contains("output file name is 258 bytes long, over the 255 a file system takes"), "{err}");
+    assert_eq!(dir.names(), ["img.depth.exr", "img.png"]);
 }
 
 #[test]

@@ -154,6 +154,22 @@ fn probe_reports_distance_gradient_and_material() {
     assert!(text(&o.stderr).contains("is a 2D scene: give the point as X Y"));
     let o = run(&["probe", &example("sphere.rhai"), "0", "5"]);
     assert!(text(&o.stderr).contains("is a 3D scene: give the point as X Y Z"));
+    // a point whose distance would overflow (inf, a NaN gradient) is refused, as
+    // given (two coordinates for a 2D scene)
+    for (file, p, shown) in
+        [("sphere.rhai", &["1e20", "0", "0"][..], "got 1e20 0 0"), ("shapes-2d.rhai", &["nan", "0"], "got NaN 0")]
+    {
+        let mut args = vec!["probe".to_string(), example(file)];
+        args.extend(p.iter().map(|s| s.to_string()));
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2));
+        let err = text(&o.stderr);
+        assert!(
+            err.contains("the point must be finite and within ±1e18 on every axis") && err.contains(shown),
+            "{err}"
+        );
+    }
     // where two materials blend, the colour they mix to, by weight
     let dir = folder("probe-blend");
     let file = dir.join("blend.rhai");
