@@ -130,6 +130,30 @@ pub struct FigureOptions {
     pub point: Option<Vec2>,
 }
 
+impl FigureOptions {
+    /// The options set here that figure `kind` does not read, by field name
+    /// (`"rays"`, `"fixed_step"`, …): the scene, view and size apply to every
+    /// figure; a ray and its march to those that trace one; the fan to `scene`;
+    /// the fixed step to `fixed-vs-sphere`; the probe to `normal`.
+    pub fn unread(&self, kind: FigureKind) -> Vec<&'static str> {
+        use FigureKind as K;
+        let traces = matches!(kind, K::Stepping | K::Scene | K::FixedVsSphere | K::Overshoot);
+        let set = [
+            ("origin", self.origin.is_some(), traces),
+            ("dir", self.dir.is_some(), traces),
+            ("rays", self.rays.is_some(), kind == K::Scene),
+            ("spread", self.spread.is_some(), kind == K::Scene),
+            ("hit_epsilon", self.hit_epsilon.is_some(), traces),
+            ("max_steps", self.max_steps.is_some(), traces),
+            ("max_distance", self.max_distance.is_some(), traces),
+            ("fixed_step", self.fixed_step.is_some(), kind == K::FixedVsSphere),
+            ("probe_eps", self.probe_eps.is_some(), kind == K::Normal),
+            ("point", self.point.is_some(), kind == K::Normal),
+        ];
+        set.iter().filter(|(_, given, read)| *given && !read).map(|(name, _, _)| *name).collect()
+    }
+}
+
 /// Largest image side.
 pub const MAX_SIZE: u32 = 4096;
 /// Most rays in a fan.

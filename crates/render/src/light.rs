@@ -67,23 +67,23 @@ impl Light {
     pub fn validate(&self) -> Result<(), String> {
         match self.kind {
             LightKind::Sun { direction } if !(direction.is_finite() && direction.length() > 1e-6) => {
-                return Err("light: sun direction must be a non-zero vector".into());
+                return Err(format!("light: sun direction must be a finite, non-zero vector, got {direction}"));
             }
             LightKind::Point { position } if !position.is_finite() => {
-                return Err("light: point position must be finite".into());
+                return Err(format!("light: point position must be finite, got {position}"));
             }
             _ => {}
         }
         if !(self.color.is_finite() && self.color.min_element() >= 0.0) {
-            return Err("light: colour must be non-negative".into());
+            return Err(format!("light: colour must be finite and non-negative, got {}", self.color));
         }
         if !(self.intensity.is_finite() && self.intensity >= 0.0) {
-            return Err("light: intensity must be non-negative".into());
+            return Err(format!("light: intensity must be finite and non-negative, got {}", self.intensity));
         }
         if let Shadows::Soft { k } = self.shadows
             && !(k.is_finite() && k > 0.0)
         {
-            return Err(format!("light: soft shadow k must be positive, got {k}"));
+            return Err(format!("light: soft shadow k must be finite and positive, got {k}"));
         }
         Ok(())
     }

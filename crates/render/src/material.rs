@@ -72,10 +72,12 @@ impl Material {
     pub fn validate(&self) -> Result<(), String> {
         let ok = |v: f32| v.is_finite() && v >= 0.0;
         if !(self.color.is_finite() && self.color.min_element() >= 0.0) {
-            return Err(format!("material: color must be non-negative, got {}", self.color));
+            return Err(format!("material: color must be finite and non-negative, got {}", self.color));
         }
-        if !ok(self.diffuse) || !ok(self.specular) {
-            return Err("material: diffuse and specular must be non-negative".into());
+        for (name, v) in [("diffuse", self.diffuse), ("specular", self.specular)] {
+            if !ok(v) {
+                return Err(format!("material: {name} must be finite and non-negative, got {v}"));
+            }
         }
         if !(self.shininess.is_finite() && self.shininess >= 1.0 && self.shininess <= 10_000.0) {
             return Err(format!("material: shininess must be between 1 and 10000, got {}", self.shininess));

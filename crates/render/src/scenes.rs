@@ -42,8 +42,11 @@ pub const MAX_BLOBS: usize = 100_000;
 
 /// A standard scene by name (and `blobs-N` for any `N` from 1 to [`MAX_BLOBS`]).
 pub fn by_name(name: &str) -> Option<Scene> {
-    if let Some(n) = name.strip_prefix("blobs-").and_then(|n| n.parse::<usize>().ok()) {
-        return (1..=MAX_BLOBS).contains(&n).then(|| blobs(n, 1));
+    // (the count as written plainly: `blobs-01` or `blobs-+5` would name a scene twice)
+    if let Some(n) = name.strip_prefix("blobs-") {
+        let plain = !n.is_empty() && !n.starts_with('0') && n.bytes().all(|b| b.is_ascii_digit());
+        let n = n.parse::<usize>().ok().filter(|n| plain && (1..=MAX_BLOBS).contains(n))?;
+        return Some(blobs(n, 1));
     }
     Some(match name {
         "sphere" => sphere_scene(),

@@ -159,7 +159,7 @@ impl RenderSettings {
                 return Err(format!("ao: distance must be positive and finite, got {}", ao.distance));
             }
             if !(ao.strength.is_finite() && ao.strength >= 0.0) {
-                return Err(format!("ao: strength must be non-negative, got {}", ao.strength));
+                return Err(format!("ao: strength must be finite and non-negative, got {}", ao.strength));
             }
         }
         if self.reflections > 8 {
@@ -167,17 +167,17 @@ impl RenderSettings {
         }
         if let Some(f) = &self.fog {
             if !(f.density.is_finite() && f.density >= 0.0) {
-                return Err(format!("fog: density must be non-negative, got {}", f.density));
+                return Err(format!("fog: density must be finite and non-negative, got {}", f.density));
             }
             if !(f.color.is_finite() && f.color.min_element() >= 0.0) {
-                return Err(format!("fog: colour must be a non-negative colour, got {}", f.color));
+                return Err(format!("fog: colour must be a finite, non-negative colour, got {}", f.color));
             }
         }
         if !(self.exposure.is_finite() && self.exposure > 0.0) {
-            return Err(format!("exposure must be positive, got {}", self.exposure));
+            return Err(format!("exposure must be finite and positive, got {}", self.exposure));
         }
         if !(self.ambient.is_finite() && self.ambient >= 0.0) {
-            return Err(format!("ambient must be non-negative, got {}", self.ambient));
+            return Err(format!("ambient must be finite and non-negative, got {}", self.ambient));
         }
         self.sky.validate().map_err(|(name, c)| format!("sky: {name} must be a non-negative colour, got {c}"))?;
         if self.spp == 0 || self.spp > MAX_SPP {

@@ -317,9 +317,15 @@ fn distance(a: &str, b: &str) -> usize {
 
 /// The candidate nearest to `name`, if it is near enough to be a likely typo.
 pub(crate) fn nearest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    nearest_all(name, candidates).into_iter().next()
+}
+
+/// Every candidate as near `name` as the nearest, in name order (`box` is as
+/// near `box2` as `box3`).
+fn nearest_all<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Vec<&'a str> {
     // one- and two-letter names are too short to guess at
     let limit = (name.chars().count() / 3).min(3);
-    let mut best: Option<(usize, &str)> = None;
+    let mut best: Vec<(usize, &str)> = Vec::new();
     for c in candidates {
         if c == name {
             continue;
@@ -327,16 +333,27 @@ pub(crate) fn nearest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a s
         let d = distance(&name.to_ascii_lowercase(), &c.to_ascii_lowercase());
         // a prefix typo (`spher`) or a near miss
         let ok = (limit > 0 && d <= limit) || (name.len() >= 3 && c.starts_with(name) && c.len() <= name.len() + 3);
-        if ok && best.is_none_or(|(bd, bc)| d < bd || (d == bd && c < bc)) {
-            best = Some((d, c));
+        match best.first() {
+            _ if !ok => {}
+            Some(&(bd, _)) if d > bd => {}
+            Some(&(bd, _)) if d == bd => best.push((d, c)),
+            _ => best = vec![(d, c)],
         }
     }
-    best.map(|(_, c)| c)
+    let mut names: Vec<&str> = best.into_iter().map(|(_, c)| c).collect();
+    names.sort_unstable();
+    names.dedup();
+    names
 }
 
-/// ` (did you mean `x`?)`, or nothing.
+/// ` (did you mean `x`?)` (or `x` or `y`, for names as near), or nothing.
 pub(crate) fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
-    nearest(name, candidates).map(|c| format!(" (did you mean `{c}`?)")).unwrap_or_default()
+    let names = nearest_all(name, candidates);
+    if names.is_empty() {
+        return String::new();
+    }
+    let shown: Vec<String> = names.iter().take(3).map(|c| format!("`{c}`")).collect();
+    format!(" (did you mean {}?)", shown.join(" or "))
 }
 
 /// Rhai's own functions, for suggestions.

@@ -31,6 +31,8 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ("eval(\"sphere(1)\")", 1, 1, Syntax, "reserved keyword 'eval' is disabled"),
     // unknown names
     ("sphree(1)", 1, 1, Unknown, "unknown function `sphree` (did you mean `sphere`?)"),
+    // names as near as each other are all suggested
+    ("box([1, 1, 1])", 1, 1, Unknown, "unknown function `box` (did you mean `box2` or `box3`?)"),
     ("frobnicate(1)", 1, 1, Unknown, "unknown function `frobnicate`"),
     ("sphere(1).translat(0, 1, 0)", 1, 11, Unknown, "unknown function `translat` (did you mean `translate`?)"),
     ("let radius = 1;\nsphere(radus)", 2, 8, Unknown, "unknown variable `radus` (did you mean `radius`?)"),
@@ -259,7 +261,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         "settings.march: method must be one of \"sphere\", \"relaxed\", \"fixed\", got \"spher\" (did you mean `sphere`?)",
     ),
     ("scene(sphere(1)).camera(look_at([0, 1, 0], [0, 1, 0]))", 1, 25, Value, "camera: eye and target must differ"),
-    ("sun([0, 0, 0])", 1, 1, Value, "light: sun direction must be a non-zero vector"),
+    ("sun([0, 0, 0])", 1, 1, Value, "light: sun direction must be a finite, non-zero vector, got [0, 0, 0]"),
     (
         "sphere(1).material(#{ color: rgb(1, 0, 0) });\nsphere(1).material(1)",
         2,

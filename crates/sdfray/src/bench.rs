@@ -57,6 +57,9 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let (w, h) = parse_size(&a.size)?;
     let names: Vec<String> =
         if a.scenes.is_empty() { scenes::SCENES.iter().map(|s| s.0.to_string()).collect() } else { a.scenes.clone() };
+    if let Some((i, twice)) = names.iter().enumerate().find(|(i, n)| names[..*i].contains(n)) {
+        anyhow::bail!("--scenes names {twice:?} twice (the second time at position {})", i + 1);
+    }
     let pool = pool(a.threads)?;
     let mut rows = Vec::new();
     for name in &names {

@@ -216,7 +216,10 @@ pub fn count<T: std::str::FromStr>(s: &str) -> Result<T, String> {
     if t.strip_prefix('-').is_some_and(|n| n.parse::<f64>().is_ok()) {
         return Err("must not be negative".into());
     }
-    t.parse::<T>().map_err(|_| "must be a whole number".into())
+    t.parse::<T>().map_err(|_| {
+        let digits = !t.is_empty() && t.trim_start_matches('+').bytes().all(|b| b.is_ascii_digit());
+        if digits { "is too large".into() } else { "must be a whole number".into() }
+    })
 }
 
 /// Parse `--stats`'s optional format. The word after a bare `--stats` is taken as

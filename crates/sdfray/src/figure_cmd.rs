@@ -73,13 +73,13 @@ pub struct FigureArgs {
     /// Stretch the scene by (SX, SY): a non-uniform scale, Lipschitz bound max/min.
     #[arg(long, value_name = "SX,SY", value_parser = floats::<2>)]
     pub stretch: Option<[f32; 2]>,
-    /// The ray origin.
+    /// The ray origin (the figures that trace rays: all but `normal` and `field`).
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = floats::<2>)]
     pub origin: Option<[f32; 2]>,
-    /// The ray direction (the centre of the fan for `scene`).
+    /// The ray direction (the centre of the fan for `scene`; all but `normal` and `field`).
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = floats::<2>, conflicts_with = "angle")]
     pub dir: Option<[f32; 2]>,
-    /// The ray direction as an angle in degrees, counter-clockwise from +x.
+    /// The ray direction as an angle in degrees, counter-clockwise from +x (as --dir).
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub angle: Option<f32>,
     /// Number of rays in the fan (`scene`).
@@ -88,13 +88,13 @@ pub struct FigureArgs {
     /// Spread of the fan in degrees (`scene`).
     #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     pub spread: Option<f32>,
-    /// Hit threshold: a hit when the safe distance falls below E [default: 0.001].
+    /// Hit threshold: a hit when the safe distance falls below E (as --origin) [default: 0.001].
     #[arg(long, value_name = "E", allow_negative_numbers = true)]
     pub epsilon: Option<f32>,
-    /// Step limit: a miss after N steps [default: 64].
+    /// Step limit: a miss after N steps (as --origin) [default: 64].
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = crate::cli::count::<u32>)]
     pub max_steps: Option<u32>,
-    /// Range limit: a miss after travelling D.
+    /// Range limit: a miss after travelling D (as --origin).
     #[arg(long, value_name = "D", allow_negative_numbers = true)]
     pub max_distance: Option<f32>,
     /// Step length of the fixed-step marcher (`fixed-vs-sphere`) [default: 0.4].
@@ -146,6 +146,9 @@ fn scene_from_flags(a: &FigureArgs) -> Option<Sdf> {
 /// The library's options from the flags.
 pub fn options(a: &FigureArgs) -> Result<FigureOptions> {
     let kind = a.kind.kind();
+    if let Some(y) = a.ground.filter(|y| !y.is_finite()) {
+        bail!("--ground must be a finite height, got {y}");
+    }
     let mut scene = scene_from_flags(a);
     // a 2D scene file: its field, and its view unless --view says otherwise
     let mut file_view = None;
@@ -236,6 +239,33 @@ pub fn run(a: &FigureArgs) -> Result<()> {
         check_output(&png_path, &inputs)?;
     }
     let opts = options(a)?;
+    // a flag this figure does not read is an error, not silently nothing
+    let unread: Vec<&str> = opts
+        .unread(a.kind.kind())
+        .into_iter()
+        .map(|o| match o {
+            "dir" if a.dir.is_none() => "--angle",
+            "dir" => "--dir",
+            "hit_epsilon" => "--epsilon",
+            "max_steps" => "--max-steps",
+            "max_distance" => "--max-distance",
+            "fixed_step" => "--fixed-step",
+            "probe_eps" => "--probe-eps",
+            "origin" => "--origin",
+            "rays" => "--rays",
+            "spread" => "--spread",
+            "point" => "--point",
+            other => other,
+        })
+        .collect();
+    if !unread.is_empty() {
+        let verb = if unread.len() == 1 { "is" } else { "are" };
+        bail!(
+            "{} {verb} not read by the {} figure (see sdfray figure --help for which flags each figure reads)",
+            unread.join(", "),
+            a.kind.kind().name()
+        );
+    }
     let svg = render(a.kind.kind(), &opts)?;
     // rasterize first, then write both files together
     let mut files = vec![(a.output.clone(), svg.clone().into_bytes())];

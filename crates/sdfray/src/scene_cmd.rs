@@ -272,7 +272,24 @@ fn g_len(g: &[f32]) -> f32 {
 /// 2×2 supersampled.
 pub fn picture_2d(fig: &Figure, w: u32, h: u32) -> Result<Vec<u8>> {
     let tape = fig.field.compile()?;
-    let view = fig.fit(w as f32 / h as f32);
+    let aspect = w as f32 / h as f32;
+    let view = fig.fit(aspect);
+    // (as for `sdfray figure`: past that, the pixels' coordinates lose their steps)
+    let reach = view.center.abs().max_element() + 0.5 * view.height * aspect.max(1.0);
+    if !(reach <= sdfray_figures::MAX_COORD && view.height >= 1e-4) {
+        bail!(
+            "the view must lie within {:e} of 0 and be at least 0.0001 high, got a view {} high about ({}, {}){}",
+            sdfray_figures::MAX_COORD,
+            sdfray_field::readable(view.height),
+            sdfray_field::readable(view.center.x),
+            sdfray_field::readable(view.center.y),
+            if fig.view.is_some() {
+                ""
+            } else {
+                " (fitted to the shape: give a view with figure(..).view(center, height))"
+            }
+        );
+    }
     let px = view.height / h as f32;
     let origin = view.center - Vec2::new(w as f32, h as f32) * 0.5 * px;
     let period = view.height / 16.0;
@@ -343,6 +360,7 @@ pub fn render_figure(
         ("--mode", a.mode != crate::cli::ModeKind::Shaded),
         ("--camera", a.camera.is_some()),
         ("--view-height", a.view_height.is_some()),
+        ("--prune", a.prune == crate::cli::Toggle::Off),
     ];
     let given: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
     if !given.is_empty() {

@@ -169,7 +169,7 @@ fn bad_flags_are_one_line_errors() {
     assert!(fails(&["stepping", "--circle", "0,0,-1"], &out).contains("circle"));
     assert!(fails(&["stepping", "--stretch", "0,1"], &out).contains("stretch"));
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 5] = [
+    let exact: [(&[&str], &str); 11] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
@@ -178,6 +178,29 @@ fn bad_flags_are_one_line_errors() {
         (&["normal", "--point", "1e30,1e30"], "the probe point must be within 1e6 of 0 on both axes, got 1e30,1e30"),
         (&["stepping", "--origin", "-2e7,0"], "the ray's origin must be within 1e6 of 0 on both axes, got -2e7,0"),
         (&["field", "--view", "1,1,0,0"], "--view must be X0,Y0,X1,Y1 with X1 above X0 and Y1 above Y0, got 1,1,0,0"),
+        // a view past 1e6 drew NaN coordinates; a thin one is named as thin
+        (
+            &["stepping", "--view", "-1e38,-1e38,1e38,1e38"],
+            "the view must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, got (-1e38, -1e38)..(1e38, 1e38)",
+        ),
+        (
+            &["stepping", "--view", "0,0,1e-30,1"],
+            "the view must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, got (0, 0)..(1e-30, 1)",
+        ),
+        // a flag the figure does not read is named, not ignored
+        (
+            &["stepping", "--rays", "5"],
+            "--rays is not read by the stepping figure (see sdfray figure --help for which flags each figure reads)",
+        ),
+        (
+            &["normal", "--fixed-step", "0.1", "--epsilon", "0.01"],
+            "--epsilon, --fixed-step are not read by the normal figure (see sdfray figure --help for which flags each figure reads)",
+        ),
+        (
+            &["field", "--angle", "30"],
+            "--angle is not read by the field figure (see sdfray figure --help for which flags each figure reads)",
+        ),
+        (&["scene", "--ground", "inf"], "--ground must be a finite height, got inf"),
     ];
     for (args, msg) in exact {
         assert_eq!(error(args, &out), msg, "{args:?}");

@@ -696,6 +696,8 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         (vec!["render".into(), "--scene".into(), "nope".into(), "--size".into(), "8x8".into()], "unknown scene"),
         (vec!["render".into(), "--scene".into(), "blobs-0".into(), "--size".into(), "8x8".into()], "blobs-N"),
         (vec!["render".into(), "--scene".into(), "blobs-100001".into(), "--size".into(), "8x8".into()], "blobs-N"),
+        (vec!["render".into(), "--scene".into(), "blobs-01".into(), "--size".into(), "8x8".into()], "blobs-N"),
+        (vec!["render".into(), "--scene".into(), "blobs-+5".into(), "--size".into(), "8x8".into()], "blobs-N"),
         (r(&["--size", "0x0"]), "size"),
         (r(&["--size", "100000x100000"]), "size"),
         (r(&["--size", "abc"]), "size"),
@@ -721,6 +723,8 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         (r(&["--march", "fixed", "--fixed-step", "0"]), "fixed step"),
         (r(&["--max-distance", "0"]), "max distance"),
         (r(&["--spp", "0"]), "samples per pixel"),
+        (r(&["--spp", "4294967297"]), "invalid value '4294967297' for '--spp <N>': is too large"),
+        (r(&["--max-steps", "2.5"]), "invalid value '2.5' for '--max-steps <N>': must be a whole number"),
         (r(&["--view-height", "2"]), "--view-height needs an orthographic camera: add --camera ortho"),
         (r(&["--camera", "perspective", "--view-height", "2"]), "not --camera perspective's"),
         (r(&["--camera", "ortho", "--view-height", "0"]), "view height"),
@@ -926,6 +930,8 @@ fn bench_runs_every_scene_as_a_table_and_as_json() {
     let Json::Arr(rows) = Json::parse(so.trim()) else { panic!() };
     assert_eq!(rows.len(), 2);
     fails(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", "nope"]);
+    let twice = fails(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", "sphere,twist,sphere"]);
+    assert!(twice.contains("--scenes names \"sphere\" twice (the second time at position 3)"), "{twice}");
     // --prune off marches blobs-1000 from the camera: more steps, the same hits;
     // --threads 1 gives the same counts (they do not depend on the threads)
     let blobs = |extra: &[&str]| {

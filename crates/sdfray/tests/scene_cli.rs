@@ -255,6 +255,34 @@ fn render_takes_a_scene_file_and_flags_override_its_settings() {
         "{so}"
     );
 
+    // flags only a 3D render reads are errors for a 2D scene, not nothing
+    let fig = example("shapes-2d.rhai");
+    let out2 = out2.display().to_string();
+    for (flags, said) in [
+        (&["--spp", "2"][..], "--spp only applies to 3D scenes"),
+        (&["--prune", "off"], "--prune only applies to 3D scenes"),
+        (&["--camera", "ortho", "--mode", "depth"], "--mode, --camera only apply to 3D scenes"),
+    ] {
+        let mut args = vec!["render", fig.as_str(), "--size", "48x32", "-o", out2.as_str()];
+        args.extend_from_slice(flags);
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{flags:?}");
+        assert!(text(&o.stderr).contains(said), "{flags:?}: {}", text(&o.stderr));
+    }
+    // a view too far out for the pixels' coordinates is refused, the script's or
+    // one fitted to a shape that far out
+    for (src, said) in [
+        ("figure(circle(1.0)).view([0.0, 0.0], 1e20)", "got a view 1e20 high about (0, 0)\n"),
+        ("circle(1e20)", "(fitted to the shape: give a view with figure(..).view(center, height))"),
+    ] {
+        let g = dir.join("far.rhai");
+        std::fs::write(&g, src).unwrap();
+        let o = run(&["render", &g.display().to_string(), "--size", "48x32", "-o", out2.as_str()]);
+        assert_eq!(o.status.code(), Some(2), "{src}");
+        let err = text(&o.stderr);
+        assert!(err.starts_with("error: the view must lie within 1e6 of 0") && err.contains(said), "{src}: {err}");
+    }
+
     let o = run(&["render", &f, "--scene", "sphere"]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(text(&o.stderr), "error: give a scene file or --scene, not both\n");
