@@ -156,6 +156,9 @@ impl FigureOptions {
 
 /// Largest image side.
 pub const MAX_SIZE: u32 = 4096;
+/// The smallest figure, width by height: the footer's legend and notes need
+/// the width, the headings and two panels the height.
+pub const MIN_SIZE: (u32, u32) = (640, 400);
 /// Most rays in a fan.
 pub const MAX_RAYS: u32 = 256;
 /// The farthest a ray's origin or the probed point may lie from 0 on an axis:
@@ -252,8 +255,11 @@ fn resolve(kind: FigureKind, o: &FigureOptions) -> Result<Resolved, FigureError>
     let scene = o.scene.clone().unwrap_or_else(|| kind.default_scene());
     let field = Field2::new(&scene)?;
     let size = o.size.unwrap_or(d.size);
-    if !(64..=MAX_SIZE).contains(&size.0) || !(64..=MAX_SIZE).contains(&size.1) {
-        return Err(bad(format!("figure size must be 64 to {MAX_SIZE} pixels a side, got {}x{}", size.0, size.1)));
+    if !(MIN_SIZE.0..=MAX_SIZE).contains(&size.0) || !(MIN_SIZE.1..=MAX_SIZE).contains(&size.1) {
+        return Err(bad(format!(
+            "figure size must be {}x{} to {MAX_SIZE}x{MAX_SIZE} pixels (smaller, the labels overlap), got {}x{}",
+            MIN_SIZE.0, MIN_SIZE.1, size.0, size.1
+        )));
     }
     let origin = o.origin.unwrap_or(d.origin);
     let dir = o.dir.unwrap_or(d.dir);

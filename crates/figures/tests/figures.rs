@@ -284,7 +284,7 @@ fn every_figure_takes_any_2d_scene_and_size() {
     for kind in FigureKind::ALL {
         let o = FigureOptions {
             scene: Some(custom.clone()),
-            size: Some((320, 260)),
+            size: Some((640, 420)),
             origin: Some(Vec2::new(-2.0, 0.8)),
             dir: Some(Vec2::new(1.0, -0.3)),
             point: Some(Vec2::new(0.9, 0.9)),
@@ -292,7 +292,7 @@ fn every_figure_takes_any_2d_scene_and_size() {
         };
         let svg = svg_of(kind, &o);
         let doc = Document::parse(&svg).unwrap();
-        assert_eq!(doc.root_element().attribute("viewBox"), Some("0 0 320 260"));
+        assert_eq!(doc.root_element().attribute("viewBox"), Some("0 0 640 420"));
         common(&doc, kind);
     }
     // the view can be set too

@@ -58,7 +58,7 @@ pub struct FigureArgs {
     /// Also write a PNG beside the SVG (same name, .png), rasterized by resvg.
     #[arg(long)]
     pub png: bool,
-    /// Image size as WIDTHxHEIGHT [default: the figure's, 720x520 or 720x760].
+    /// Image size as WIDTHxHEIGHT, from 640x400 to 4096x4096 [default: the figure's, 720x520 or 720x760].
     #[arg(long, value_name = "WxH", allow_hyphen_values = true)]
     pub size: Option<String>,
     /// A circle of radius R at (X, Y); repeat for more. Shapes replace the built-in scene.
@@ -71,7 +71,7 @@ pub struct FigureArgs {
     #[arg(long, value_name = "Y", allow_hyphen_values = true)]
     pub ground: Option<f32>,
     /// Stretch the scene by (SX, SY): a non-uniform scale, Lipschitz bound max/min.
-    #[arg(long, value_name = "SX,SY", value_parser = floats::<2>)]
+    #[arg(long, value_name = "SX,SY", allow_hyphen_values = true, value_parser = floats::<2>)]
     pub stretch: Option<[f32; 2]>,
     /// The ray origin (the figures that trace rays: all but `normal` and `field`).
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = floats::<2>)]
@@ -127,8 +127,9 @@ fn floats<const N: usize>(s: &str) -> Result<[f32; N], String> {
     let mut out = [0.0; N];
     for (o, p) in out.iter_mut().zip(&parts) {
         *o = p.parse::<f32>().map_err(|_| err())?;
+        // (1e39 reads as inf in f32)
         if !o.is_finite() {
-            return Err(err());
+            return Err(format!("{p} is not a finite number (the largest is about 3.4e38), in {s:?}"));
         }
     }
     Ok(out)

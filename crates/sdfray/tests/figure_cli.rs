@@ -137,7 +137,7 @@ fn flags_set_the_scene_the_rays_and_the_size() {
             "--spread",
             "40",
             "--size",
-            "400x300",
+            "640x480",
             "--max-steps",
             "30",
             "--max-distance",
@@ -147,7 +147,7 @@ fn flags_set_the_scene_the_rays_and_the_size() {
         ],
         &out,
     );
-    assert!(svg.contains("viewBox=\"0 0 400 300\""));
+    assert!(svg.contains("viewBox=\"0 0 640 480\""));
     assert_eq!(svg.matches("<g class=\"ray ").count(), 5);
     assert!(svg.contains("d &lt; ε = 0.01 · t &gt; 5 · 30 steps"), "the stop conditions are printed");
     // the direction as a vector, a view, and a stretched scene (L = 3)
@@ -168,13 +168,22 @@ fn bad_flags_are_one_line_errors() {
     assert!(fails(&["stepping", "--size", "10x10"], &out).contains("size"));
     assert!(fails(&["stepping", "--circle", "0,0,-1"], &out).contains("circle"));
     assert!(fails(&["stepping", "--stretch", "0,1"], &out).contains("stretch"));
+    // a negative factor reaches the check (not clap's "unexpected argument '-2'")
+    assert!(fails(&["stepping", "--stretch", "-2,1"], &out).contains("stretch factors must be positive, got -2,1"));
+    for view in ["nan,0,1,1", "0,0,1e39,1"] {
+        let err = fails(&["stepping", "--view", view], &out);
+        assert!(err.contains("is not a finite number (the largest is about 3.4e38)"), "{err}");
+    }
     // each message names the figure's own rule and the value that broke it
     let exact: [(&[&str], &str); 11] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
         ),
-        (&["stepping", "--size", "16384x16384"], "figure size must be 64 to 4096 pixels a side, got 16384x16384"),
+        (
+            &["stepping", "--size", "16384x16384"],
+            "figure size must be 640x400 to 4096x4096 pixels (smaller, the labels overlap), got 16384x16384",
+        ),
         (&["normal", "--point", "1e30,1e30"], "the probe point must be within 1e6 of 0 on both axes, got 1e30,1e30"),
         (&["stepping", "--origin", "-2e7,0"], "the ray's origin must be within 1e6 of 0 on both axes, got -2e7,0"),
         (&["field", "--view", "1,1,0,0"], "--view must be X0,Y0,X1,Y1 with X1 above X0 and Y1 above Y0, got 1,1,0,0"),

@@ -661,7 +661,7 @@ fn figure_is_the_cli_figure() {
     }
     let r = s.post(
         "/api/figure",
-        &json!({ "kind": "scene", "scene": { "circles": [{ "center": [0, 0], "radius": 0.5 }] }, "rays": 5, "size": [400, 300],
+        &json!({ "kind": "scene", "scene": { "circles": [{ "center": [0, 0], "radius": 0.5 }] }, "rays": 5, "size": [640, 400],
                  "march": { "max_steps": 20 } }),
     );
     assert_eq!(r.status, 200);
