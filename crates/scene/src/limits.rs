@@ -122,7 +122,9 @@ impl Limit {
         match self {
             Limit::Operations => "operations the script may run (stops endless loops)",
             Limit::CallLevels => "nested function calls (stops endless recursion); at most 1000",
-            Limit::ExprDepth => "nesting of expressions in the source; at most 1000",
+            Limit::ExprDepth => {
+                "levels of nested expressions in the source (a pair of brackets is two); at most 1000, a function's body half of it"
+            }
             Limit::StringSize => {
                 "bytes of text in one value: a string, or all the strings of one array or map together"
             }

@@ -279,3 +279,17 @@ fn an_import_is_relative_to_the_file_that_imports_it() {
     let e = sdfray_scene::load(dir.join("scenes/c.rhai")).unwrap_err();
     assert!(e.message.contains("only files in the scene's folder can be imported"), "{e}");
 }
+
+#[test]
+fn the_library_types_cross_threads() {
+    // (a compile-time check: a server or a render farm shares these across threads)
+    fn shared<T: Send + Sync>() {}
+    shared::<sdfray_field::Sdf>();
+    shared::<sdfray_field::Tape>();
+    shared::<sdfray_render::Scene>();
+    shared::<sdfray_render::Compiled>();
+    shared::<sdfray_render::Frame>();
+    shared::<sdfray_scene::Loaded>();
+    shared::<sdfray_scene::Options>();
+    shared::<sdfray_scene::SceneError>();
+}
