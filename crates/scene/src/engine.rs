@@ -161,6 +161,11 @@ pub(crate) fn build(state: Arc<State>, opts: &crate::Options) -> Engine {
     let mut e = Engine::new();
     e.set_module_resolver(Resolver { state: state.clone() });
     e.disable_symbol("eval");
+    // no AST optimizer: a script runs once, so folding its constants saves
+    // nothing, and the optimizer takes time exponential in some nestings (each
+    // `switch`'s default case is optimized twice: 24 nested ones took 7 s, before
+    // any operation the limits count)
+    e.set_optimization_level(rhai::OptimizationLevel::None);
     let l = &state.limits;
     e.set_max_operations(l.operations.max(1));
     // (the depths are clamped here too: the fields are public, and past the

@@ -401,13 +401,15 @@ fn compile(engine: &rhai::Engine, st: &State, name: &str, source: &str) -> Resul
 }
 
 /// The stack a script runs on besides what its recursion may take
-/// ([`Limits::stack_kib`]): parsing, the bindings, and building shapes.
-const SCRIPT_STACK: usize = 8 << 20;
+/// ([`Limits::stack_kib`], [`Limits::value_stack_kib`]): parsing, the
+/// bindings, and building shapes.
+const SCRIPT_STACK: u64 = 16 << 20;
 
 /// Run a script on a thread of its own, with a stack sized for its depth limits,
 /// so that they hold whatever thread the caller is on (a stack overflow aborts
 /// the process, past any `catch_unwind`); limits whose recursion would not fit
-/// [`limits::MAX_STACK_KIB`] are refused. Rejected: asking callers for a big stack
+/// [`limits::MAX_STACK_KIB`] are refused, and so are size limits whose deepest
+/// value the system cannot reserve a stack for. Rejected: asking callers for a big stack
 /// (tokio's blocking threads have 2 MiB, and the failure is an abort), and one
 /// stack for every run (the deepest limits need over a hundred times the default's).
 fn run(
@@ -418,7 +420,9 @@ fn run(
     opts: &Options,
 ) -> Result<Loaded, SceneError> {
     opts.limits.check_depths().map_err(|m| SceneError::new(name, ErrorKind::Limit, m))?;
-    let stack = SCRIPT_STACK + usize::try_from(opts.limits.stack_kib() << 10).unwrap_or(usize::MAX);
+    // (a reservation of address space, not memory: only what is used is touched)
+    let kib = opts.limits.stack_kib().saturating_add(opts.limits.value_stack_kib());
+    let stack = usize::try_from(SCRIPT_STACK.saturating_add(kib.saturating_mul(1 << 10))).unwrap_or(usize::MAX);
     std::thread::scope(|s| {
         let worker = std::thread::Builder::new()
             .name("sdfray-script".into())
@@ -427,7 +431,14 @@ fn run(
         match worker.map(|w| w.join()) {
             Ok(Ok(result)) => result,
             Ok(Err(_)) => Err(SceneError::new(name, ErrorKind::Runtime, "internal error while running the script")),
-            Err(e) => Err(SceneError::new(name, ErrorKind::Runtime, format!("cannot start the script's thread: {e}"))),
+            Err(e) => Err(SceneError::new(
+                name,
+                ErrorKind::Limit,
+                format!(
+                    "cannot start the script's thread with a stack of {} MiB (the limits size it: array_size and map_size bound how deep a value nests, and nested values are walked recursively): {e}",
+                    stack >> 20
+                ),
+            )),
         }
     })
 }

@@ -229,6 +229,15 @@ impl Limits {
         calls as u64 * (16 + depth as u64)
     }
 
+    /// The stack, in KiB, that walking the most deeply nested value the size
+    /// limits allow may take: Rhai compares, prints and drops nested arrays and
+    /// maps recursively, about 1.8 KiB a level (measured), and a value nests at
+    /// most as deep as it has elements (`array_size` and `map_size` count those
+    /// inside); 4 KiB a level, over twice that.
+    pub fn value_stack_kib(&self) -> u64 {
+        (self.array_size as u64).saturating_add(self.map_size as u64).saturating_mul(4)
+    }
+
     /// Whether the two depth limits together fit the stack a script may grow: a
     /// deep recursion through deeply nested expressions would overflow it,
     /// which aborts the process.
@@ -245,8 +254,11 @@ impl Limits {
     }
 
     /// Apply many `NAME=N` settings.
+    /// Apply many `NAME=N` settings, and check the depths they leave together
+    /// ([`Limits::check_depths`]: refused at once, not at every script).
     pub fn apply_all<S: AsRef<str>>(&mut self, settings: &[S]) -> Result<(), String> {
-        settings.iter().try_for_each(|s| self.apply(s.as_ref()))
+        settings.iter().try_for_each(|s| self.apply(s.as_ref()))?;
+        self.check_depths()
     }
 
     /// The message for a script that ran into limit `l`.
@@ -259,7 +271,9 @@ impl Limits {
         let what = match l {
             Limit::Operations => format!("the script ran more than {n} operations (an endless loop?)"),
             Limit::CallLevels => format!("functions nest deeper than {n} calls (endless recursion?)"),
-            Limit::ExprDepth => format!("an expression is nested deeper than {n} levels"),
+            Limit::ExprDepth => {
+                format!("an expression is nested deeper than {n} levels ({} in a function's body)", (n / 2).max(1))
+            }
             Limit::StringSize => {
                 format!("text grew past {n} bytes in one value (a string, or the strings of one array or map together)")
             }

@@ -431,6 +431,20 @@ fn the_deepest_recursion_allowed_runs_on_any_thread() {
     for (calls, depth) in [(1000, 128), (1000, 246), (258, 1000), (64, 1000)] {
         assert!(worst(calls, depth).is_ok(), "{calls} calls, expr_depth {depth}: {:?}", worst(calls, depth));
     }
+    // values nested deep are compared and printed recursively, whatever the
+    // depth limits: the stack is sized by the size limits too (6000 levels need
+    // about 11 MiB, past a stack sized for call_levels 1 alone)
+    let limits = Limits { call_levels: 1, ..Limits::default() };
+    let src = "let a = [];\nfor i in 0..6000 { a = [a]; }\nlet b = a == a;\nlet s = `${a}`;\nsphere(1.0)";
+    assert!(load_str("nested.rhai", src, &Options { limits, ..Options::default() }).is_ok());
+    // a script the optimizer would take minutes over (each `switch`'s default
+    // is optimized twice) compiles at once: the engine does not optimize
+    let switches = (0..30).fold("0".to_string(), |b, _| format!("switch x {{ 1 => 1, _ => {b} }}"));
+    let t0 = std::time::Instant::now();
+    assert!(
+        load_str("switch.rhai", &format!("let x = 1;\nlet y = {switches};\nsphere(1.0)"), &Options::default()).is_ok()
+    );
+    assert!(t0.elapsed() < std::time::Duration::from_secs(20), "hang guard: {:?}", t0.elapsed());
     // and limits whose recursion would outgrow the largest stack are refused up front
     let e = worst(1000, 1000).unwrap_err();
     assert_eq!(e.kind, Limit);
@@ -543,7 +557,10 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
     let deep = format!("sphere({}1.0{})", "(".repeat(200), ")".repeat(200));
     let e = run(&deep, Limits::default());
     assert_eq!(e.kind, Limit);
-    assert_eq!(e.message, "an expression is nested deeper than 128 levels; raise the limit with --limit expr_depth=N");
+    assert_eq!(
+        e.message,
+        "an expression is nested deeper than 128 levels (64 in a function's body); raise the limit with --limit expr_depth=N"
+    );
 
     // raising a limit lets the script through
     let mut raised = Limits::default();
@@ -561,7 +578,10 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
     let deep = format!("sphere({}1.0{})", "(".repeat(1200), ")".repeat(1200));
     let e = run(&deep, l);
     assert_eq!(e.kind, Limit);
-    assert_eq!(e.message, "an expression is nested deeper than 1000 levels, the most a script may nest");
+    assert_eq!(
+        e.message,
+        "an expression is nested deeper than 1000 levels (500 in a function's body), the most a script may nest"
+    );
 }
 
 #[test]

@@ -217,7 +217,8 @@ pub fn count<T: std::str::FromStr>(s: &str) -> Result<T, String> {
         return Err("must not be negative".into());
     }
     t.parse::<T>().map_err(|_| {
-        let digits = !t.is_empty() && t.trim_start_matches('+').bytes().all(|b| b.is_ascii_digit());
+        let d = t.strip_prefix('+').unwrap_or(t);
+        let digits = !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit());
         if digits { "is too large".into() } else { "must be a whole number".into() }
     })
 }

@@ -144,8 +144,9 @@ fn scene_from_flags(a: &FigureArgs) -> Option<Sdf> {
     (!shapes.is_empty()).then(|| Sdf::union_all(shapes))
 }
 
-/// The library's options from the flags.
-pub fn options(a: &FigureArgs) -> Result<FigureOptions> {
+/// The library's options from the flags; the files a scene file's script read
+/// go to `inputs` (never overwritten).
+pub fn options(a: &FigureArgs, inputs: &mut Vec<std::path::PathBuf>) -> Result<FigureOptions> {
     let kind = a.kind.kind();
     if let Some(y) = a.ground.filter(|y| !y.is_finite()) {
         bail!("--ground must be a finite height, got {y}");
@@ -160,8 +161,10 @@ pub fn options(a: &FigureArgs) -> Result<FigureOptions> {
         if scene.is_some() {
             bail!("give --scene-file or shape flags (--circle, --box, --ground), not both");
         }
-        let opts = crate::scene_cmd::options(&a.limit)?;
-        let fig = sdfray_scene::load_2d(path, &opts).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let loaded = crate::scene_cmd::load(path, &a.limit, inputs)?;
+        let sdfray_scene::Content::Figure(fig) = loaded.content else {
+            bail!("{}: this script builds a 3D scene; a figure needs a 2D shape", path.display());
+        };
         file_view = fig.view.map(|v| {
             let half = Vec2::splat(v.height * 0.5);
             Rect::new(v.center - half, v.center + half)
@@ -233,13 +236,14 @@ pub fn run(a: &FigureArgs) -> Result<()> {
         );
     }
     let png_path = a.output.with_extension("png");
-    // the scene file is an input: never written over
-    let inputs: Vec<std::path::PathBuf> = a.scene_file.iter().cloned().collect();
+    // the scene file and what it imports are inputs: never written over (checked
+    // again as they are written, once the script has named its imports)
+    let mut inputs: Vec<std::path::PathBuf> = a.scene_file.iter().cloned().collect();
     check_output(&a.output, &inputs)?;
     if a.png {
         check_output(&png_path, &inputs)?;
     }
-    let opts = options(a)?;
+    let opts = options(a, &mut inputs)?;
     // a flag this figure does not read is an error, not silently nothing
     let unread: Vec<&str> = opts
         .unread(a.kind.kind())

@@ -13,9 +13,10 @@
 //! can be written. Rejected: a name built from the output's (`.NAME.PID.tmp`: a
 //! predictable name, and 11 bytes longer than the longest output name allowed).
 //!
-//! An output that is a symbolic link to a file is written through: the file is
-//! replaced (atomically, beside it) and the link stays. Rejected: replacing the
-//! link with the new file (the file it led to would keep the old image).
+//! An output that is a symbolic link is replaced by the new file; the file it
+//! led to is untouched. Rejected: writing through the link (a link planted in a
+//! shared directory, or put where the explorer's scene was, would aim the write
+//! at any file of the user's).
 //!
 //! The temporary files not yet renamed are listed, so that a stop signal
 //! (ctrl-c, SIGTERM) removes them before the process exits
@@ -99,8 +100,7 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
     for (path, _) in files {
         check_output(path, inputs)?;
     }
-    // a link is written through: the file it names is replaced, the link stays
-    let files: Vec<(PathBuf, &[u8])> = files.iter().map(|(p, b)| (through_link(p), b.as_slice())).collect();
+
     let mut temps: Vec<PathBuf> = Vec::new();
     let cleanup = |temps: &[PathBuf]| {
         for t in temps {
@@ -110,7 +110,7 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
     // (once renamed or removed, a temporary file is no longer pending)
     let settled = |temps: &[PathBuf]| pending().retain(|p| !temps.contains(p));
     // write every temporary file beside its target
-    for (path, bytes) in &files {
+    for (path, bytes) in files {
         let written = (|| -> Result<()> {
             // (created and listed under the list's lock: a stop cannot fall between)
             let (mut f, tmp) = {
@@ -143,24 +143,13 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
     // the renames, so it never leaves a new image beside old AOVs
     let mut list = pending();
     list.retain(|p| !temps.contains(p));
-    for (tmp, (path, _)) in temps.iter().zip(&files) {
+    for (tmp, (path, _)) in temps.iter().zip(files) {
         if let Err(e) = std::fs::rename(tmp, path) {
             cleanup(&temps);
             return Err(e).with_context(|| format!("cannot write {}", path.display()));
         }
     }
     Ok(())
-}
-
-/// The file a symbolic link at `path` leads to, so that a write lands there as
-/// an editor's save through the link would (the renamed file would otherwise
-/// replace the link); `path` itself when it is no link, or a link to nothing.
-fn through_link(path: &Path) -> PathBuf {
-    let link = path.symlink_metadata().is_ok_and(|m| m.file_type().is_symlink());
-    match path.canonicalize() {
-        Ok(target) if link && target.is_file() => target,
-        _ => path.to_path_buf(),
-    }
 }
 
 /// The most names tried for one temporary file (each taken one means someone

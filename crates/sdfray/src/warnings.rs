@@ -18,6 +18,12 @@ const STEEP: f32 = 100.0;
 /// on a surface 100 units away in a dozen).
 const LONG_MARCH: f64 = 4096.0;
 
+/// A count of steps as a warning shows it: whole, in exponent form past a
+/// billion.
+fn readable_steps(n: f64) -> String {
+    if n < 1e9 { format!("{n:.0}") } else { format!("{n:.1e}") }
+}
+
 /// What to tell the user about settings whose rays need more steps than they
 /// may take, or so many that the render crawls. With step scale s, a ray
 /// heading straight at a surface D away keeps 1 − s of the distance each step,
@@ -28,14 +34,18 @@ pub fn steps(m: &MarchSettings) -> Option<String> {
     let need = match m.method {
         Method::Fixed { step } => f64::from(m.max_distance) / f64::from(step),
         _ if m.step_scale >= 1.0 => return None,
-        _ => f64::from(m.max_distance / m.hit_epsilon).ln() / -(-f64::from(m.step_scale)).ln_1p(),
+        _ => (f64::from(m.max_distance) / f64::from(m.hit_epsilon)).ln() / -(-f64::from(m.step_scale)).ln_1p(),
     };
     let cap = f64::from(m.max_steps);
     let how = match m.method {
         Method::Fixed { step } => format!("with fixed steps of {step}"),
         _ => format!("with step_scale {}", m.step_scale),
     };
-    let head = format!("warning: {how} a ray needs about {need:.0} steps to cover max_distance {}", m.max_distance);
+    let head = format!(
+        "warning: {how} a ray needs about {} steps to cover max_distance {}",
+        readable_steps(need),
+        sdfray_field::readable(m.max_distance)
+    );
     match (need > cap, need.min(cap) > LONG_MARCH) {
         (false, false) => None,
         (true, false) => Some(format!(
@@ -83,20 +93,24 @@ pub fn field(field: &Sdf) -> Vec<String> {
     lipschitz(field.steepest()).into_iter().chain(empty(field)).collect()
 }
 
-/// The warnings for a 3D scene whose field uses the material `tags`: those of
-/// [`field`], marches too long for their settings ([`steps`]), a camera inside
-/// or on a shape, and tags no material was given for.
-pub fn scene(scene: &Scene, tags: &[u32]) -> Vec<String> {
+/// The warnings for a 3D scene whose field uses the material `tags`, rendered
+/// at `aspect` (width ÷ height): those of [`field`], marches too long for their
+/// settings ([`steps`]), a camera inside or on a shape, and tags no material
+/// was given for.
+pub fn scene(scene: &Scene, tags: &[u32], aspect: f32) -> Vec<String> {
     let mut out: Vec<String> = lipschitz(scene.field.steepest()).into_iter().collect();
-    out.extend(besides_steepness(scene, tags));
+    out.extend(besides_steepness(scene, tags, aspect));
     out
 }
 
+/// The aspect `sdfray check` warns for: that of `render`'s default size.
+pub const DEFAULT_ASPECT: f32 = 960.0 / 540.0;
+
 /// [`scene`]'s warnings but the steep one (which the explorer shows from its own
 /// number, `steepest`).
-pub fn besides_steepness(scene: &Scene, tags: &[u32]) -> Vec<String> {
+pub fn besides_steepness(scene: &Scene, tags: &[u32], aspect: f32) -> Vec<String> {
     let mut out: Vec<String> = empty(&scene.field).into_iter().chain(steps(&scene.settings.march)).collect();
-    out.extend(camera_start(scene));
+    out.extend(camera_start(scene, aspect));
     // tag 0 is the default material, set or not
     let bare: Vec<String> = tags
         .iter()
@@ -116,17 +130,20 @@ pub fn besides_steepness(scene: &Scene, tags: &[u32]) -> Vec<String> {
 /// Where the camera's rays start, if that is inside a shape or on a surface:
 /// then they hit where they start (the first sample is nearer a surface than
 /// the hit distance), and those pixels are flat. A perspective camera's rays
-/// all start at the eye; an orthographic one's across its image plane, of which
-/// a grid of points is tried (the square of the view's height about the eye,
-/// which an image of any landscape aspect holds).
-fn camera_start(scene: &Scene) -> Option<String> {
+/// all start at the eye; an orthographic one's across its image plane (of an
+/// image of `aspect`), of which a grid of points is tried.
+fn camera_start(scene: &Scene, aspect: f32) -> Option<String> {
     let (c, eps) = (&scene.camera, scene.settings.march.hit_epsilon);
     let at = |p: Vec3| (p, scene.field.eval_reference(p));
     let starts: Vec<(Vec3, f32)> = match c.projection {
         Projection::Perspective { .. } => vec![at(c.eye)],
         Projection::Orthographic { .. } => {
+            // N × N points spread over an image of that aspect (at pixels of a
+            // notional 900-row image)
             const N: u32 = 9;
-            (0..N * N).map(|i| at(c.ray(i % N, i / N, N, N, glam::Vec2::splat(0.5)).origin)).collect()
+            let (w, h) = (((900.0 * aspect).round() as u32).clamp(1, 90_000), 900);
+            let px = |k: u32, side: u32| (2 * k + 1) * side / (2 * N);
+            (0..N * N).map(|i| at(c.ray(px(i % N, w), px(i / N, h), w, h, glam::Vec2::splat(0.5)).origin)).collect()
         }
     };
     let (p, d) = starts.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1))?;
@@ -162,7 +179,7 @@ mod tests {
         for (name, _) in sdfray_render::scenes::SCENES {
             let s = sdfray_render::scenes::by_name(name).unwrap();
             let c = s.compile().unwrap();
-            assert_eq!(scene(&s, &c.material_tape().tags), Vec::<String>::new(), "{name}");
+            assert_eq!(scene(&s, &c.material_tape().tags, DEFAULT_ASPECT), Vec::<String>::new(), "{name}");
         }
     }
 
@@ -186,6 +203,12 @@ mod tests {
         // enough steps allowed, but a crawl
         let w = with(&|m| (m.step_scale, m.max_steps) = (0.002, 20_000)).unwrap();
         assert!(w.contains("about 5751 steps to cover max_distance 100: every such ray costs 5751 evaluations"), "{w}");
+        // a range of 1e30 over an epsilon of 1e-10: counted in f64, not inf
+        let w = with(&|m| (m.max_distance, m.hit_epsilon, m.step_scale) = (1e30, 1e-10, 0.1)).unwrap();
+        assert!(
+            w.starts_with("warning: with step_scale 0.1 a ray needs about 874 steps to cover max_distance 1e30"),
+            "{w}"
+        );
         // both (the script that ran for a minute at 320x240)
         let w = with(&|m| (m.step_scale, m.max_steps) = (1e-6, 1_000_000)).unwrap();
         assert!(w.contains("but may take only max_steps 1000000: every such ray costs 1000000 evaluations"), "{w}");
@@ -199,26 +222,31 @@ mod tests {
             Vec3::new(0.0, 1.0, 5.0),
             40.0,
         ));
-        let w = scene(&inside, &[0]);
+        let w = scene(&inside, &[0], DEFAULT_ASPECT);
         assert!(w.len() == 1 && w[0].contains("the camera is inside a shape (distance -0.800"), "{w:?}");
         // on a surface (the eye on a column's top)
         let on =
             Scene::new(plane(Vec3::Y, 0.0)).with_camera(Camera::look_at(Vec3::ZERO, Vec3::new(0.0, 1.0, 5.0), 40.0));
-        let w = scene(&on, &[0]);
+        let w = scene(&on, &[0], DEFAULT_ASPECT);
         assert!(w.len() == 1 && w[0].contains("the camera is on a surface (distance 0.000"), "{w:?}");
         // an orthographic camera's rays start across its view: the ball's
         // centre and the floor below hold some of them, a view in front of the
         // ball none
         let mut ortho = inside.clone();
         ortho.camera.projection = Projection::Orthographic { view_height: 6.0 };
-        let w = scene(&ortho, &[0]);
+        let w = scene(&ortho, &[0], DEFAULT_ASPECT);
         assert!(
             w.len() == 1 && w[0].starts_with("warning: part of the orthographic view starts inside a shape ("),
             "{w:?}"
         );
-        assert!(w[0].contains(" (34 of 81 rays tried across it, distance -1.465 at ("), "{w:?}");
+        assert!(w[0].contains(" (30 of 81 rays tried across it, distance -1.468 at ("), "{w:?}");
         ortho.camera = Camera::orthographic(Vec3::new(0.0, 1.0, -3.0), Vec3::new(0.0, 1.0, 0.0), 1.5);
-        assert_eq!(scene(&ortho, &[0]), Vec::<String>::new());
+        assert_eq!(scene(&ortho, &[0], DEFAULT_ASPECT), Vec::<String>::new());
+        // the view is the image's: a post beside a portrait image is out of it
+        let post = sdfray_field::box3(Vec3::new(0.1, 2.0, 1.0)).translate(Vec3::new(1.0, 1.0, -3.0));
+        ortho.field = post;
+        assert!(scene(&ortho, &[0], 2.0)[0].starts_with("warning: part of the orthographic view starts inside"));
+        assert_eq!(scene(&ortho, &[0], 0.5), Vec::<String>::new());
 
         let empty = ball.intersect(&sphere(1.0).translate(Vec3::new(5.0, 0.0, 0.0)));
         assert!(is_empty(&empty));
@@ -226,10 +254,10 @@ mod tests {
         assert!(!is_empty(&ball.subtract(&sphere(0.5))));
 
         let tagged = Scene::new(ball.tag(7) | plane(Vec3::Y, 0.0).tag(3).tag(3)).with_material(3, Material::default());
-        let w = scene(&tagged, &[0, 3, 7]);
+        let w = scene(&tagged, &[0, 3, 7], DEFAULT_ASPECT);
         assert_eq!(w.len(), 1, "{w:?}");
         assert!(w[0].starts_with("warning: material tag 7 used but never given a material"), "{w:?}");
-        let w = scene(&Scene::new(ball.tag(7) | ball.tag(8)), &[7, 8]);
+        let w = scene(&Scene::new(ball.tag(7) | ball.tag(8)), &[7, 8], DEFAULT_ASPECT);
         assert!(w[0].contains("material tags 7, 8 used") && w[0].contains("they render"), "{w:?}");
     }
 }

@@ -322,6 +322,17 @@ fn a_figure_never_overwrites_its_scene_file() {
     let o = figure(&["field", "--scene-file", png.to_str().unwrap(), "--png"], &dir.join("t.svg"));
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(std::fs::read_to_string(&png).unwrap(), "keep");
+    // nor a file the scene imports, reached through a link
+    #[cfg(unix)]
+    {
+        std::fs::write(dir.join("lib.rhai"), "fn r() { 0.5 }\n").unwrap();
+        std::fs::write(dir.join("fig.rhai"), "import \"lib\" as l;\nfigure(circle(l::r()))\n").unwrap();
+        std::os::unix::fs::symlink("lib.rhai", dir.join("out.svg")).unwrap();
+        let fig = dir.join("fig.rhai");
+        let err = fails(&["field", "--scene-file", fig.to_str().unwrap()], &dir.join("out.svg"));
+        assert!(err.contains("refusing to overwrite the input file"), "{err}");
+        assert_eq!(std::fs::read_to_string(dir.join("lib.rhai")).unwrap(), "fn r() { 0.5 }\n");
+    }
     // and figures that would draw a million samples are refused up front
     fails(&["stepping", "--max-steps", "1000000"], &dir.join("big.svg"));
 }

@@ -725,6 +725,8 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         (r(&["--spp", "0"]), "samples per pixel"),
         (r(&["--spp", "4294967297"]), "invalid value '4294967297' for '--spp <N>': is too large"),
         (r(&["--max-steps", "2.5"]), "invalid value '2.5' for '--max-steps <N>': must be a whole number"),
+        (r(&["--spp", "+"]), "invalid value '+' for '--spp <N>': must be a whole number"),
+        (r(&["--spp", "++5"]), "invalid value '++5' for '--spp <N>': must be a whole number"),
         (r(&["--view-height", "2"]), "--view-height needs an orthographic camera: add --camera ortho"),
         (r(&["--camera", "perspective", "--view-height", "2"]), "not --camera perspective's"),
         (r(&["--camera", "ortho", "--view-height", "0"]), "view height"),
@@ -835,26 +837,19 @@ fn a_failed_render_leaves_an_existing_output_unchanged() {
 
 #[cfg(unix)]
 #[test]
-fn an_output_that_is_a_link_is_written_through() {
+fn an_output_that_is_a_link_is_replaced_not_written_through() {
     let dir = TempDir::new("link");
-    std::fs::create_dir(dir.join("real")).unwrap();
-    let target = dir.join("real").join("img.png");
-    std::fs::write(&target, b"the previous image").unwrap();
-    std::os::unix::fs::symlink("real/img.png", dir.join("img.png")).unwrap();
+    std::fs::create_dir(dir.join("other")).unwrap();
+    let target = dir.join("other").join("victim.txt");
+    std::fs::write(&target, b"not an image").unwrap();
+    std::os::unix::fs::symlink("other/victim.txt", dir.join("img.png")).unwrap();
     ok(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "img.png"]);
-    // the file the link leads to is the new image; the link is still a link
-    assert_eq!(png_size(&target), (8, 8));
-    assert!(std::fs::symlink_metadata(dir.join("img.png")).unwrap().file_type().is_symlink());
-    assert_eq!(dir.names(), ["img.png", "real"]);
-    let mut real: Vec<_> = std::fs::read_dir(dir.join("real")).unwrap().map(|e| e.unwrap().file_name()).collect();
-    real.sort();
-    assert_eq!(real, ["img.png"], "a temporary file was left beside the target");
-    // a link to nothing is replaced by the image
-    std::os::unix::fs::symlink("nowhere.png", dir.join("dangling.png")).unwrap();
-    ok(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "dangling.png"]);
-    assert_eq!(png_size(&dir.join("dangling.png")), (8, 8));
-    assert!(!std::fs::symlink_metadata(dir.join("dangling.png")).unwrap().file_type().is_symlink());
-    // and a link to the scene file is still refused, the scene untouched
+    // the link is now the image; the file it led to is as it was
+    assert_eq!(png_size(&dir.join("img.png")), (8, 8));
+    assert!(!std::fs::symlink_metadata(dir.join("img.png")).unwrap().file_type().is_symlink());
+    assert_eq!(std::fs::read(&target).unwrap(), b"not an image");
+    assert_eq!(dir.names(), ["img.png", "other"]);
+    // and a link to the scene file is refused, the scene untouched
     std::fs::write(dir.join("s.rhai"), "sphere(1.0)").unwrap();
     std::os::unix::fs::symlink("s.rhai", dir.join("s.png")).unwrap();
     let err = fails(&dir, &["render", "s.rhai", "--size", "8x8", "-o", "s.png"]);

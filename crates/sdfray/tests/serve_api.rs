@@ -1087,6 +1087,33 @@ fn a_served_file_replaced_by_a_pipe_is_an_error_and_the_server_recovers() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+#[cfg(unix)]
+#[test]
+fn a_save_replaces_a_link_put_where_the_served_file_was() {
+    let dir = temp_dir("served-link");
+    std::fs::create_dir(dir.join("other")).unwrap();
+    let (file, victim) = (dir.join("scene.rhai"), dir.join("other").join("victim.txt"));
+    std::fs::write(&file, "sphere(1.0)\n").unwrap();
+    std::fs::write(&victim, "sphere(2.0) // not the served file\n").unwrap();
+    let s = Server::start(&[file.to_str().unwrap()]);
+    let v1 = s.get("/api/source").json()["version"].as_u64().unwrap();
+    // someone puts a link to another file where the scene was
+    std::fs::remove_file(&file).unwrap();
+    std::os::unix::fs::symlink("other/victim.txt", &file).unwrap();
+    // it is not read through
+    let seen = s.get(&format!("/api/source?wait={v1}")).json();
+    assert!(seen["text"].is_null(), "{seen}");
+    assert!(seen["error"].as_str().unwrap().starts_with("the scene file was replaced by a link"), "{seen}");
+    // nor written through: a save replaces the link, its target untouched
+    let saved = s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": seen["version"] }));
+    assert_eq!(saved.status, 200, "{}", saved.text());
+    assert!(!std::fs::symlink_metadata(&file).unwrap().file_type().is_symlink());
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "sphere(3.0)\n");
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "sphere(2.0) // not the served file\n");
+    drop(s);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn the_served_file_is_watched_and_saved_atomically() {
     let dir = temp_dir("served");
@@ -1194,6 +1221,11 @@ fn the_command_line() {
     let o = run(&["--limit", "nope=1", "--port", "0"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown limit"));
+    // depths that cannot fit the stack together are refused at the start, not
+    // at every script
+    let o = run(&["--limit", "call_levels=1000", "--limit", "expr_depth=1000", "--port", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("call_levels 1000 with expr_depth 1000 could nest deeper"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

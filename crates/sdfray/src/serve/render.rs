@@ -352,7 +352,11 @@ impl Renderer {
                 scene_camera,
                 lipschitz: compiled.lipschitz(),
                 steepest: compiled.scene().field.steepest(),
-                warnings: crate::warnings::besides_steepness(compiled.scene(), &compiled.material_tape().tags),
+                warnings: crate::warnings::besides_steepness(
+                    compiled.scene(),
+                    &compiled.material_tape().tags,
+                    w as f32 / h as f32,
+                ),
             };
             Ok(Rendered { png, stats })
         });

@@ -3,7 +3,8 @@
 //!
 //! The file's path is fixed when the server starts (canonicalized, so a
 //! symlink is followed once and the rename lands on the real file); no request
-//! names a path. A poller compares the file's length, modification time and
+//! names a path, and a link put at the path later is neither read through nor
+//! written through (a save replaces it). A poller compares the file's length, modification time and
 //! content every [`POLL`]; each change bumps a version that browsers wait on
 //! with a long poll (`GET /api/source?wait=N`). A save names the version it
 //! was edited from and is refused (409) if the file changed since, so an edit
@@ -50,12 +51,21 @@ pub struct Served {
 /// Largest served file.
 pub const MAX_FILE: u64 = super::assets::MAX_SCRIPT as u64;
 
+/// The served file's text (or why there is none) and its stamp. A link put
+/// at the path is not followed: the explorer reads only the file it started
+/// with (and a save replaces the link).
 fn read(path: &Path) -> (Option<String>, Option<String>, Stamp) {
-    let meta = match std::fs::metadata(path) {
+    use std::io::Read;
+    let meta = match std::fs::symlink_metadata(path) {
         Ok(m) => m,
         Err(e) => return (None, Some(format!("cannot read the scene file: {e}")), None),
     };
     let stamp = Some(crate::stamp::of_meta(&meta));
+    if meta.file_type().is_symlink() {
+        let why =
+            "the scene file was replaced by a link, which the explorer does not follow (a save replaces the link)";
+        return (None, Some(why.into()), stamp);
+    }
     // (opening a FIFO would block the watcher, and with it every save, for good)
     if !meta.is_file() {
         return (None, Some("cannot read the scene file: not a regular file".into()), stamp);
@@ -63,8 +73,17 @@ fn read(path: &Path) -> (Option<String>, Option<String>, Stamp) {
     if meta.len() > MAX_FILE {
         return (None, Some(format!("the scene file is over the limit of {MAX_FILE} bytes")), stamp);
     }
-    match std::fs::read_to_string(path) {
-        Ok(t) => (Some(t), None, stamp),
+    let mut text = String::new();
+    let opened = std::fs::File::open(path).and_then(|f| {
+        // (the file opened is the one looked at: not a link swapped in between)
+        let same = f.metadata().is_ok_and(|m| Some(crate::stamp::of_meta(&m)) == stamp);
+        f.take(MAX_FILE + 1).read_to_string(&mut text).map(|_| same)
+    });
+    match opened {
+        Ok(true) if text.len() as u64 <= MAX_FILE => (Some(text), None, stamp),
+        Ok(true) => (None, Some(format!("the scene file is over the limit of {MAX_FILE} bytes")), stamp),
+        // changed while read: no stamp, so the next poll reads it again
+        Ok(false) => (None, Some("the scene file changed while it was read".into()), None),
         Err(e) => (None, Some(format!("cannot read the scene file: {e}")), stamp),
     }
 }
@@ -130,15 +149,17 @@ impl Served {
 
     /// [`Served::poll`], with the IO lock held.
     fn poll_locked(&self) {
-        let now = crate::stamp::of(&self.path);
-        {
-            let mut stamp = self.stamp.lock().unwrap_or_else(|p| p.into_inner());
-            if now.is_some() && now == *stamp {
-                return;
-            }
-            *stamp = now;
+        // (the path itself, a link not followed, as `read` looks at it)
+        let now = std::fs::symlink_metadata(&self.path).ok().map(|m| crate::stamp::of_meta(&m));
+        let mut stamp = self.stamp.lock().unwrap_or_else(|p| p.into_inner());
+        if now.is_some() && now == *stamp {
+            return;
         }
-        let (text, error, _) = read(&self.path);
+        // (the stamp of what was read: none if it changed meanwhile, so the next
+        // poll reads it again)
+        let (text, error, read) = read(&self.path);
+        *stamp = read;
+        drop(stamp);
         self.tx.send_if_modified(|s| {
             if s.text == text && s.error == error {
                 return false;
