@@ -117,6 +117,15 @@ async function canvasStats(page) {
   });
 }
 
+// Whether the 3D panel is done with its last view: an error shown, or the full
+// frame (which follows the preview once the view is still) drawn with nothing in
+// flight. A late error would come before that, so an absence checked after it means
+// something.
+async function settled(page, box) {
+  if (await box.isVisible()) return true;
+  return (await canvasStats(page)).last === 'full' && (await page.locator('#render-busy').isHidden());
+}
+
 const stepCount = (page) => page.locator('#step-count').getAttribute('data-steps').then(Number);
 
 // ---- the tests --------------------------------------------------------------------------
@@ -336,7 +345,7 @@ test('3D: a script\'s far camera renders, and the view follows the script back',
     const n = (await canvasStats(page)).frames;
     await ta.fill(text);
     await until('a frame of it', async () => (await canvasStats(page)).frames > n, 30_000);
-    await sleep(400);
+    await until('its full frame, or an error', () => settled(page, box), 30_000);
     assert.ok(!(await box.isVisible()), `an error for ${text}: ${await box.innerText()}`);
   }
   const s = await canvasStats(page);
@@ -471,7 +480,7 @@ test('3D: zooming stops at a near and a far limit, and comes back', async ({ pag
     for (let i = 0; i < 90; i++) await page.mouse.wheel(0, dy);
     const n = (await canvasStats(page)).frames;
     await until('a frame at the limit', async () => (await canvasStats(page)).frames > n, 20_000);
-    await sleep(400);
+    await until('its full frame, or an error', () => settled(page, box), 20_000);
     assert.ok(!(await box.isVisible()), `no error at the ${dy > 0 ? 'far' : 'near'} limit: ${await box.innerText()}`);
   }
   // and back out from the near limit: the view still zooms
