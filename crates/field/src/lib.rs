@@ -75,7 +75,11 @@ pub use point::PointEval;
 pub use prim2::*;
 pub use prim3::*;
 pub use sdf::{Axes, CombineOp, Dim, Exactness, FLAT_UNION, MAX_DEPTH, MAX_LIPSCHITZ, MAX_NODES, POLAR_COPIES, Sdf};
-pub use tape::{Choice, INPUT_REGS, Instr, OpCode, SsaOp, Tape};
+pub use tape::{Choice, Tape};
+/// The tape's instructions, for the workspace's own passes over them (pruning,
+/// register allocation, tests): not a stable interface.
+#[doc(hidden)]
+pub use tape::{INPUT_REGS, Instr, OpCode, SsaOp};
 
 /// The vector types of every signature here (`Vec2`, `Vec3`, `Quat`), so that a
 /// user's glam is this one's.

@@ -12,6 +12,7 @@
 /// [`simd_level`](crate::simd_level) itself (a level passed in by the caller
 /// would let a safe caller pick instructions the CPU lacks).
 #[macro_export]
+#[doc(hidden)]
 macro_rules! multiversion {
     ($vis:vis fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty => $inner:path) => {
         $vis fn $name($($arg: $ty),*) -> $ret {

@@ -386,26 +386,31 @@ impl Tape {
     }
 
     /// The register instructions, in order.
+    #[doc(hidden)]
     pub fn instrs(&self) -> &[Instr] {
         &self.program().instrs
     }
 
     /// The SSA ops (inputs first), in order.
+    #[doc(hidden)]
     pub fn ssa(&self) -> &[SsaOp] {
         &self.ssa
     }
 
     /// Number of registers the program uses (including the three inputs).
+    #[doc(hidden)]
     pub fn nregs(&self) -> usize {
         self.program().nregs
     }
 
     /// The registers holding the outputs.
+    #[doc(hidden)]
     pub fn outputs(&self) -> &[u32] {
         &self.program().outputs
     }
 
     /// The SSA ops holding the outputs.
+    #[doc(hidden)]
     pub fn ssa_outputs(&self) -> &[u32] {
         &self.ssa_outputs
     }
