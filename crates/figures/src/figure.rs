@@ -104,6 +104,10 @@ pub struct FigureOptions {
     pub scene: Option<Sdf>,
     /// The part of the plane shown (default: the figure's, or fitted to a custom scene).
     pub view: Option<Rect>,
+    /// The part shown as its centre and the height it spans (a scene file's
+    /// `figure(..).view(c, h)`), the width following the plot's aspect;
+    /// [`view`](Self::view) wins when both are set.
+    pub centred_view: Option<(Vec2, f32)>,
     /// Image size in pixels.
     pub size: Option<(u32, u32)>,
     /// The rays' origin. The default is the article figure's (for `stepping`,
@@ -311,11 +315,20 @@ fn resolve(kind: FigureKind, o: &FigureOptions) -> Result<Resolved, FigureError>
     } else {
         o.point.unwrap_or(d.point)
     };
-    let view = match o.view {
-        Some(v) => v,
-        None if custom => fit_view(kind, &scene, origin, point, probe_eps, d.view),
-        None if kind == FigureKind::Normal => Rect::new(point - Vec2::new(0.75, 0.45), point + Vec2::new(0.75, 0.45)),
-        None => d.view,
+    let view = match (o.view, o.centred_view) {
+        (Some(v), _) => v,
+        (None, Some((c, h))) => {
+            // (the plot's own aspect: `View` widens a rectangle to it, and would
+            // heighten one narrower than the plot is tall)
+            let plot = layout(size, kind.panels()).panels[0].1.size();
+            let half = Vec2::new(h * plot.x / plot.y, h) * 0.5;
+            Rect::new(c - half, c + half)
+        }
+        (None, None) if custom => fit_view(kind, &scene, origin, point, probe_eps, d.view),
+        (None, None) if kind == FigureKind::Normal => {
+            Rect::new(point - Vec2::new(0.75, 0.45), point + Vec2::new(0.75, 0.45))
+        }
+        (None, None) => d.view,
     };
     let s = view.size();
     let inside = view.min.abs().max_element().max(view.max.abs().max_element()) <= MAX_COORD;

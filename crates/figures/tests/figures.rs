@@ -303,6 +303,30 @@ fn every_figure_takes_any_2d_scene_and_size() {
 }
 
 #[test]
+fn a_centred_view_spans_its_height_at_any_aspect() {
+    // the first ring (d = 2) has radius 2 in world units: its radius in pixels
+    // gives the scale, and the plot's frame spans the view's height, 8, at it
+    for size in [(640, 1000), (900, 520)] {
+        let o = FigureOptions {
+            scene: Some(circle(1.0)),
+            origin: Some(Vec2::new(-3.0, 0.0)),
+            dir: Some(Vec2::X),
+            size: Some(size),
+            centred_view: Some((Vec2::ZERO, 8.0)),
+            ..Default::default()
+        };
+        let svg = svg_of(FigureKind::Stepping, &o);
+        let doc = Document::parse(&svg).unwrap();
+        let find = |class: &str| doc.descendants().find(|n| n.attribute("class") == Some(class)).unwrap();
+        let f = |n: Node, a: &str| n.attribute(a).unwrap().parse::<f32>().unwrap();
+        let (ring, frame) = (find("ring"), find("frame"));
+        assert_eq!(ring.attribute("data-d"), Some("2"));
+        let shown = f(frame, "height") / (f(ring, "r") / 2.0);
+        assert!((shown - 8.0).abs() < 0.05, "{size:?}: the view shows {shown} high, not 8");
+    }
+}
+
+#[test]
 fn bad_options_are_one_line_errors() {
     let bad = [
         FigureOptions { scene: Some(sphere(1.0)), ..Default::default() },

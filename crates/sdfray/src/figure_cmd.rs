@@ -165,10 +165,7 @@ pub fn options(a: &FigureArgs, inputs: &mut Vec<std::path::PathBuf>) -> Result<F
         let sdfray_scene::Content::Figure(fig) = loaded.content else {
             bail!("{}: this script builds a 3D scene; a figure needs a 2D shape", path.display());
         };
-        file_view = fig.view.map(|v| {
-            let half = Vec2::splat(v.height * 0.5);
-            Rect::new(v.center - half, v.center + half)
-        });
+        file_view = fig.view.map(|v| (v.center, v.height));
         scene = Some(fig.field);
     }
     if let Some([sx, sy]) = a.stretch {
@@ -193,7 +190,8 @@ pub fn options(a: &FigureArgs, inputs: &mut Vec<std::path::PathBuf>) -> Result<F
     };
     Ok(FigureOptions {
         scene,
-        view: a.view.map(|[x0, y0, x1, y1]| Rect::new(Vec2::new(x0, y0), Vec2::new(x1, y1))).or(file_view),
+        view: a.view.map(|[x0, y0, x1, y1]| Rect::new(Vec2::new(x0, y0), Vec2::new(x1, y1))),
+        centred_view: file_view,
         size,
         origin: a.origin.map(v2),
         dir,

@@ -440,14 +440,19 @@ pub fn figure(cache: &PlaneCache, req: &FigureRequest) -> Result<String, ApiErro
         let names: Vec<&str> = FigureKind::ALL.iter().map(|k| k.name()).collect();
         ApiError::invalid(format!("unknown figure {:?} (known: {})", req.kind, names.join(", ")))
     })?;
-    let scene = match &req.scene {
-        Some(s) => Some(cache.get(s)?.field.sdf().clone()),
-        None => None,
+    // a script's scene brings its view, as `sdfray figure --scene-file` takes it
+    let (scene, centred_view) = match &req.scene {
+        Some(s) => {
+            let f = cache.get(s)?;
+            (Some(f.field.sdf().clone()), f.view)
+        }
+        None => (None, None),
     };
     let march = req.march.map(|m| march_settings(&m)).transpose()?;
     let opts = FigureOptions {
         scene,
         view: req.view.as_ref().map(|v| rect("view", v)).transpose()?,
+        centred_view,
         size: req.size.map(|[w, h]| (w, h)),
         origin: req.origin.map(|p| point("origin", p)).transpose()?,
         dir: req.dir.map(|p| point("dir", p)).transpose()?,
