@@ -18,7 +18,7 @@ use crate::table::{self, Func};
 use crate::values::describe_type;
 use rhai::{EvalAltResult, ParseErrorType, Position};
 use std::fmt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// What went wrong, broadly.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -543,7 +543,7 @@ impl ErrCtx<'_> {
                 Some(f) => (f.kind, f.message.clone()),
                 None => (ErrorKind::Runtime, format!("script threw: {d}")),
             },
-            E::ErrorFunctionNotFound(sig, _) => fn_not_found(sig, self.script_fns),
+            E::ErrorFunctionNotFound(sig, _) => fn_not_found(sig, self.script_fns, self.sources),
             E::ErrorVariableNotFound(name, _) => (ErrorKind::Unknown, format!("unknown variable `{name}`")),
             E::ErrorModuleNotFound(m, _) => (ErrorKind::Import, format!("cannot import \"{m}\": no such file")),
             E::ErrorTooManyOperations(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::Operations)),
@@ -670,7 +670,35 @@ pub(crate) fn usage(f: &Func) -> String {
     }
 }
 
-fn fn_not_found(sig: &str, script_fns: &[ScriptFn]) -> (ErrorKind, String) {
+/// The paths `import "PATH" as alias` names, in any of the `sources` (the
+/// statements written out; Rhai keeps no alias past the run).
+fn aliased(sources: &[(String, String)], alias: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for (_, text) in sources {
+        let mut rest = text.as_str();
+        while let Some(at) = rest.find("import") {
+            let before = rest[..at].chars().next_back();
+            rest = &rest[at + "import".len()..];
+            if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+                continue;
+            }
+            // `"PATH"`, `as`, the alias, with any spaces between
+            let Some(quoted) = rest.trim_start().strip_prefix('"') else { continue };
+            let Some((path, after)) = quoted.split_once('"') else { continue };
+            let Some(named) = after.trim_start().strip_prefix("as") else { continue };
+            if !named.starts_with(char::is_whitespace) {
+                continue;
+            }
+            let name: String = named.trim_start().chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+            if name == alias {
+                out.push(path.to_string());
+            }
+        }
+    }
+    out
+}
+
+fn fn_not_found(sig: &str, script_fns: &[ScriptFn], sources: &[(String, String)]) -> (ErrorKind, String) {
     let (name, args) = parse_sig(sig);
     let entries: Vec<&Func> = table::all().filter(|f| f.name == name).collect();
     let types: Vec<String> = args.iter().map(|a| describe_type(a)).collect();
@@ -683,13 +711,23 @@ fn fn_not_found(sig: &str, script_fns: &[ScriptFn]) -> (ErrorKind, String) {
         (ErrorKind::Arguments, msg)
     };
     // an imported module's function: `n::part`, among the public functions of
-    // the imported files (which file `n` is, the message does not know)
+    // the file `n` names (of every imported file, where that is not one file)
     if let Some((module, f)) = name.rsplit_once("::") {
-        let exported = || script_fns.iter().filter(|s| s.imported && s.public);
+        // (the path as written, from the importing file; `.rhai` may be left out)
+        let in_file = |s: &ScriptFn, p: &str| {
+            let p = p.trim_start_matches("./");
+            [p.to_string(), format!("{p}.rhai")].iter().any(|q| Path::new(&s.file).ends_with(q))
+        };
+        let of_alias: Vec<&ScriptFn> = match aliased(sources, module).as_slice() {
+            [p] => script_fns.iter().filter(|s| s.imported && in_file(s, p)).collect(),
+            _ => Vec::new(),
+        };
+        let pool = if of_alias.is_empty() { script_fns.iter().filter(|s| s.imported).collect() } else { of_alias };
+        let exported = || pool.iter().copied().filter(|s| s.public);
         if let Some(s) = exported().find(|s| s.name == f) {
             return wrong_count(&s.params);
         }
-        let private = script_fns.iter().any(|s| s.imported && !s.public && s.name == f);
+        let private = pool.iter().any(|s| !s.public && s.name == f);
         let near = match nearest(f, exported().map(|s| s.name.as_str())) {
             _ if private => format!(" (`{f}` is private to its file)"),
             Some(c) => format!(" (did you mean `{module}::{c}`?)"),

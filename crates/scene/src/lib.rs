@@ -312,13 +312,15 @@ pub fn run_snippet(source: &str) -> Result<String, SceneError> {
 }
 
 /// Record the functions a script defines (for argument-count messages).
-pub(crate) fn record_fns(st: &State, ast: &rhai::AST, imported: bool) {
+/// Record the functions `file` defines (`imported`: not the scene itself).
+pub(crate) fn record_fns(st: &State, ast: &rhai::AST, imported: bool, file: &str) {
     let mut fns = lock(&st.script_fns);
     for f in ast.iter_functions() {
         fns.push(ScriptFn {
             name: f.name.to_string(),
             params: f.params.iter().map(|p| p.to_string()).collect(),
             imported,
+            file: file.to_string(),
             public: f.access != rhai::FnAccess::Private,
         });
     }
@@ -396,7 +398,7 @@ fn compile(engine: &rhai::Engine, st: &State, name: &str, source: &str) -> Resul
     }
     let mut ast = engine.compile(source).map_err(|e| errors(st, name).ctx().parse(name, &e.0, e.1))?;
     ast.set_source(name.to_string());
-    record_fns(st, &ast, false);
+    record_fns(st, &ast, false, name);
     Ok(ast)
 }
 

@@ -137,7 +137,7 @@ impl Resolver {
         let in_module = |e: Box<EvalAltResult>| Box::new(EvalAltResult::ErrorInModule(shown.clone(), e, pos));
         let mut ast = engine.compile(&text).map_err(|e| in_module(Box::new(EvalAltResult::ErrorParsing(*e.0, e.1))))?;
         ast.set_source(shown.clone());
-        crate::record_fns(st, &ast, true);
+        crate::record_fns(st, &ast, true, &shown);
         lock(&st.import_stack).push((canon.clone(), shown.clone()));
         let mut scope = Scope::new();
         let result = match global {

@@ -30,6 +30,8 @@ pub(crate) struct ScriptFn {
     pub params: Vec<String>,
     /// Defined in an imported file (not the scene).
     pub imported: bool,
+    /// The file it is defined in, as shown in messages.
+    pub file: String,
     /// Callable from outside its file (`n::name`): not `private`.
     pub public: bool,
 }

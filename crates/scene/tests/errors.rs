@@ -679,6 +679,16 @@ fn errors_in_imported_files_point_into_them() {
     assert_eq!(load(&p).unwrap_err().message, "unknown function `k::secret` (`secret` is private to its file)");
     let p = write(&dir, "local.rhai", "import \"lib/k\" as k;\nfn mine(x) { x }\nk::mine(1.0)");
     assert_eq!(load(&p).unwrap_err().message, "unknown function `k::mine`");
+    // the module is the file its alias names, not any imported file
+    write(&dir, "lib/a2.rhai", "fn size(x) { x }\n");
+    write(&dir, "lib/b2.rhai", "fn sizes(x, y) { x }\n");
+    let p = write(&dir, "two.rhai", "import \"lib/a2\" as a;\nimport \"lib/b2\" as b;\na::sizes(1.0)");
+    assert_eq!(load(&p).unwrap_err().message, "unknown function `a::sizes` (did you mean `a::size`?)");
+    let p = write(&dir, "two-b.rhai", "import \"lib/a2\" as a;\nimport \"lib/b2.rhai\" as b;\nb::sizes(1.0)");
+    assert_eq!(
+        load(&p).unwrap_err().message,
+        "wrong number of arguments for `b::sizes`: got 1, expected b::sizes(x, y)"
+    );
     // a nested import written from the scene's folder says how imports resolve
     write(&dir, "lib/old.rhai", "import \"lib/parts\" as q;\nfn f() { 1 }\n");
     let p = write(&dir, "old.rhai", "import \"lib/old\" as o;\nsphere(1.0)");
