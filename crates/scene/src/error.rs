@@ -670,12 +670,68 @@ pub(crate) fn usage(f: &Func) -> String {
     }
 }
 
+/// `text` with its comments and backtick strings blanked out (double-quoted
+/// strings kept: an import's path is one), for [`aliased`].
+fn code_only(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' => {
+                out.push(c);
+                while let Some(d) = chars.next() {
+                    out.push(d);
+                    if d == '\\' {
+                        out.extend(chars.next());
+                    } else if d == '"' {
+                        break;
+                    }
+                }
+            }
+            '`' => {
+                out.push(' ');
+                for d in chars.by_ref() {
+                    out.push(' ');
+                    if d == '`' {
+                        break;
+                    }
+                }
+            }
+            '/' if chars.peek() == Some(&'/') => {
+                while chars.peek().is_some_and(|&d| d != '\n') {
+                    chars.next();
+                }
+            }
+            // (block comments nest, as in Rhai)
+            '/' if chars.peek() == Some(&'*') => {
+                chars.next();
+                let (mut depth, mut prev) = (1u32, ' ');
+                for d in chars.by_ref() {
+                    match (prev, d) {
+                        ('*', '/') => depth -= 1,
+                        ('/', '*') => depth += 1,
+                        _ => {}
+                    }
+                    if depth == 0 {
+                        break;
+                    }
+                    prev = if matches!((prev, d), ('*', '/') | ('/', '*')) { ' ' } else { d };
+                }
+                out.push(' ');
+            }
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
 /// The paths `import "PATH" as alias` names, in any of the `sources` (the
-/// statements written out; Rhai keeps no alias past the run).
+/// statements written out; Rhai keeps no alias past the run), each once.
 fn aliased(sources: &[(String, String)], alias: &str) -> Vec<String> {
     let mut out = Vec::new();
     for (_, text) in sources {
-        let mut rest = text.as_str();
+        let code = code_only(text);
+        let mut rest = code.as_str();
         while let Some(at) = rest.find("import") {
             let before = rest[..at].chars().next_back();
             rest = &rest[at + "import".len()..];
@@ -690,7 +746,7 @@ fn aliased(sources: &[(String, String)], alias: &str) -> Vec<String> {
                 continue;
             }
             let name: String = named.trim_start().chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
-            if name == alias {
+            if name == alias && !out.iter().any(|p| p == path) {
                 out.push(path.to_string());
             }
         }
@@ -714,15 +770,21 @@ fn fn_not_found(sig: &str, script_fns: &[ScriptFn], sources: &[(String, String)]
     // the file `n` names (of every imported file, where that is not one file)
     if let Some((module, f)) = name.rsplit_once("::") {
         // (the path as written, from the importing file; `.rhai` may be left out)
-        let in_file = |s: &ScriptFn, p: &str| {
+        let in_file = |file: &str, p: &str| {
             let p = p.trim_start_matches("./");
-            [p.to_string(), format!("{p}.rhai")].iter().any(|q| Path::new(&s.file).ends_with(q))
+            [p.to_string(), format!("{p}.rhai")].iter().any(|q| Path::new(file).ends_with(q))
         };
-        let of_alias: Vec<&ScriptFn> = match aliased(sources, module).as_slice() {
-            [p] => script_fns.iter().filter(|s| s.imported && in_file(s, p)).collect(),
-            _ => Vec::new(),
+        // the one file read whose name the alias's one path ends with, if there
+        // is one (its functions, maybe none); else every imported file's
+        let file = match aliased(sources, module).as_slice() {
+            [p] => {
+                let read: Vec<&str> = sources.iter().map(|(n, _)| n.as_str()).filter(|n| in_file(n, p)).collect();
+                if let [one] = read.as_slice() { Some(*one) } else { None }
+            }
+            _ => None,
         };
-        let pool = if of_alias.is_empty() { script_fns.iter().filter(|s| s.imported).collect() } else { of_alias };
+        let pool: Vec<&ScriptFn> =
+            script_fns.iter().filter(|s| s.imported && file.is_none_or(|f| s.file == f)).collect();
         let exported = || pool.iter().copied().filter(|s| s.public);
         if let Some(s) = exported().find(|s| s.name == f) {
             return wrong_count(&s.params);

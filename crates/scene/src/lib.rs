@@ -71,7 +71,7 @@ pub mod docs;
 
 pub use engine::PrintFn;
 pub use error::{ErrorKind, SceneError};
-pub use limits::{Limit, Limits, MAX_STACK_KIB};
+pub use limits::{Limit, Limits, MAX_STACK_KIB, MAX_VALUE_STACK_KIB};
 pub use materials::{Key, MATERIAL_KEYS};
 pub use settings::{MARCH_KEYS, SETTINGS_KEYS};
 pub use table::{Func, Group, Param, all as functions};
@@ -311,8 +311,8 @@ pub fn run_snippet(source: &str) -> Result<String, SceneError> {
     Ok(engine.map_type_name(v.type_name()).to_string())
 }
 
-/// Record the functions a script defines (for argument-count messages).
-/// Record the functions `file` defines (`imported`: not the scene itself).
+/// Record the functions `file` defines (`imported`: not the scene itself), for
+/// the messages about calls to them.
 pub(crate) fn record_fns(st: &State, ast: &rhai::AST, imported: bool, file: &str) {
     let mut fns = lock(&st.script_fns);
     for f in ast.iter_functions() {

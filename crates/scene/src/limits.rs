@@ -22,6 +22,12 @@ pub const MAX_DEPTH_LIMIT: usize = 1000;
 /// `expr_depth`, over twice that. At the defaults (64 and 128) it is 9 MiB.
 pub const MAX_STACK_KIB: u64 = 256 << 10;
 
+/// The most stack reserved for walking nested values, in KiB (1 GiB: 260 000
+/// levels). Building a value even a tenth that deep takes minutes, past the
+/// `seconds` limit (each level is a copy of the value so far: 20 000 levels
+/// took 25 s), so size limits raised for long flat arrays do not reserve more.
+pub const MAX_VALUE_STACK_KIB: u64 = 1 << 20;
+
 /// The resource limits of one script run.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Limits {
@@ -233,9 +239,9 @@ impl Limits {
     /// limits allow may take: Rhai compares, prints and drops nested arrays and
     /// maps recursively, about 1.8 KiB a level (measured), and a value nests at
     /// most as deep as it has elements (`array_size` and `map_size` count those
-    /// inside); 4 KiB a level, over twice that.
+    /// inside); 4 KiB a level, over twice that, up to [`MAX_VALUE_STACK_KIB`].
     pub fn value_stack_kib(&self) -> u64 {
-        (self.array_size as u64).saturating_add(self.map_size as u64).saturating_mul(4)
+        (self.array_size as u64).saturating_add(self.map_size as u64).saturating_mul(4).min(MAX_VALUE_STACK_KIB)
     }
 
     /// Whether the two depth limits together fit the stack a script may grow: a
@@ -253,7 +259,6 @@ impl Limits {
         ))
     }
 
-    /// Apply many `NAME=N` settings.
     /// Apply many `NAME=N` settings, and check the depths they leave together
     /// ([`Limits::check_depths`]: refused at once, not at every script).
     pub fn apply_all<S: AsRef<str>>(&mut self, settings: &[S]) -> Result<(), String> {

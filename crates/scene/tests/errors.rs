@@ -432,11 +432,15 @@ fn the_deepest_recursion_allowed_runs_on_any_thread() {
         assert!(worst(calls, depth).is_ok(), "{calls} calls, expr_depth {depth}: {:?}", worst(calls, depth));
     }
     // values nested deep are compared and printed recursively, whatever the
-    // depth limits: the stack is sized by the size limits too (6000 levels need
-    // about 11 MiB, past a stack sized for call_levels 1 alone)
+    // depth limits: the stack is sized by the size limits too (10 000 levels
+    // need about 18 MiB, past the 16 MiB base and call_levels 1's share)
     let limits = Limits { call_levels: 1, ..Limits::default() };
-    let src = "let a = [];\nfor i in 0..6000 { a = [a]; }\nlet b = a == a;\nlet s = `${a}`;\nsphere(1.0)";
+    let src = "let a = [];\nfor i in 0..10000 { a = [a]; }\nlet b = a == a;\nlet s = `${a}`;\nsphere(1.0)";
     assert!(load_str("nested.rhai", src, &Options { limits, ..Options::default() }).is_ok());
+    // and size limits raised for long flat arrays reserve no more than the cap
+    let wide = Limits { array_size: 100_000_000, ..Limits::default() };
+    assert_eq!(wide.value_stack_kib(), sdfray_scene::MAX_VALUE_STACK_KIB);
+    assert!(load_str("wide.rhai", "sphere(1.0)", &Options { limits: wide, ..Options::default() }).is_ok());
     // a script the optimizer would take minutes over (each `switch`'s default
     // is optimized twice) compiles at once: the engine does not optimize
     let switches = (0..30).fold("0".to_string(), |b, _| format!("switch x {{ 1 => 1, _ => {b} }}"));
@@ -689,6 +693,16 @@ fn errors_in_imported_files_point_into_them() {
         load(&p).unwrap_err().message,
         "wrong number of arguments for `b::sizes`: got 1, expected b::sizes(x, y)"
     );
+    // a module with no functions has none to offer; an import in a comment or a
+    // backtick string is no import
+    write(&dir, "lib/c2.rhai", "const K = 1;\n");
+    let p = write(&dir, "none.rhai", "import \"lib/c2\" as c;\nimport \"lib/b2\" as b;\nc::sizes(1.0)");
+    assert_eq!(load(&p).unwrap_err().message, "unknown function `c::sizes`");
+    for decoy in ["// import \"lib/b2\" as a;", "/* import \"lib/b2\" as a; */", "let s = `import \"lib/b2\" as a`;"] {
+        let src = format!("{decoy}\nimport \"lib/a2\" as a;\nimport \"lib/b2\" as b;\na::sizes(1.0)");
+        let p = write(&dir, "decoy.rhai", &src);
+        assert_eq!(load(&p).unwrap_err().message, "unknown function `a::sizes` (did you mean `a::size`?)", "{decoy}");
+    }
     // a nested import written from the scene's folder says how imports resolve
     write(&dir, "lib/old.rhai", "import \"lib/parts\" as q;\nfn f() { 1 }\n");
     let p = write(&dir, "old.rhai", "import \"lib/old\" as o;\nsphere(1.0)");

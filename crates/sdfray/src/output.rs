@@ -76,7 +76,8 @@ pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<()> {
             path.display()
         );
     }
-    if path.is_dir() {
+    // (a link to a directory is no directory here: the rename replaces the link)
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_dir()) {
         bail!("output is a directory: {}", path.display());
     }
     if let Ok(target) = path.canonicalize() {
@@ -125,9 +126,10 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
             f.sync_all().ok();
             // a file written over keeps its read, write and execute bits, as an
             // editor's save would (not setuid or setgid: those are not ours to copy;
-            // set once written, so a read-only mode cannot stop the write)
+            // set once written, so a read-only mode cannot stop the write; the
+            // file itself, not through a link: a link being replaced lends nothing)
             #[cfg(unix)]
-            if let Ok(meta) = std::fs::metadata(path) {
+            if let Some(meta) = std::fs::symlink_metadata(path).ok().filter(|m| m.is_file()) {
                 use std::os::unix::fs::PermissionsExt;
                 f.set_permissions(std::fs::Permissions::from_mode(meta.permissions().mode() & 0o777)).ok();
             }

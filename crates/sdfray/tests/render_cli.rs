@@ -840,15 +840,24 @@ fn a_failed_render_leaves_an_existing_output_unchanged() {
 fn an_output_that_is_a_link_is_replaced_not_written_through() {
     let dir = TempDir::new("link");
     std::fs::create_dir(dir.join("other")).unwrap();
+    use std::os::unix::fs::PermissionsExt;
     let target = dir.join("other").join("victim.txt");
     std::fs::write(&target, b"not an image").unwrap();
+    std::fs::set_permissions(&target, std::fs::Permissions::from_mode(0o777)).unwrap();
     std::os::unix::fs::symlink("other/victim.txt", dir.join("img.png")).unwrap();
     ok(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "img.png"]);
-    // the link is now the image; the file it led to is as it was
+    // the link is now the image, with a new file's mode, not the target's; the
+    // file it led to is as it was
     assert_eq!(png_size(&dir.join("img.png")), (8, 8));
-    assert!(!std::fs::symlink_metadata(dir.join("img.png")).unwrap().file_type().is_symlink());
+    let meta = std::fs::symlink_metadata(dir.join("img.png")).unwrap();
+    assert!(!meta.file_type().is_symlink());
+    assert_ne!(meta.permissions().mode() & 0o777, 0o777, "the image took the link target's mode");
     assert_eq!(std::fs::read(&target).unwrap(), b"not an image");
     assert_eq!(dir.names(), ["img.png", "other"]);
+    // a link to a directory is replaced too, not refused as a directory
+    std::os::unix::fs::symlink("other", dir.join("dir.png")).unwrap();
+    ok(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "dir.png"]);
+    assert_eq!(png_size(&dir.join("dir.png")), (8, 8));
     // and a link to the scene file is refused, the scene untouched
     std::fs::write(dir.join("s.rhai"), "sphere(1.0)").unwrap();
     std::os::unix::fs::symlink("s.rhai", dir.join("s.png")).unwrap();

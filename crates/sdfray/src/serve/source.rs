@@ -51,27 +51,36 @@ pub struct Served {
 /// Largest served file.
 pub const MAX_FILE: u64 = super::assets::MAX_SCRIPT as u64;
 
+/// What a look at the served file found.
+enum Reading {
+    /// Its text (or why there is none) and its stamp.
+    Done(Option<String>, Option<String>, Stamp),
+    /// It changed while it was read: nothing to tell, look again.
+    Changed,
+}
+
 /// The served file's text (or why there is none) and its stamp. A link put
 /// at the path is not followed: the explorer reads only the file it started
 /// with (and a save replaces the link).
-fn read(path: &Path) -> (Option<String>, Option<String>, Stamp) {
+fn read(path: &Path) -> Reading {
+    let done = |text, error: Option<String>, stamp| Reading::Done(text, error, stamp);
     use std::io::Read;
     let meta = match std::fs::symlink_metadata(path) {
         Ok(m) => m,
-        Err(e) => return (None, Some(format!("cannot read the scene file: {e}")), None),
+        Err(e) => return done(None, Some(format!("cannot read the scene file: {e}")), None),
     };
     let stamp = Some(crate::stamp::of_meta(&meta));
     if meta.file_type().is_symlink() {
         let why =
             "the scene file was replaced by a link, which the explorer does not follow (a save replaces the link)";
-        return (None, Some(why.into()), stamp);
+        return done(None, Some(why.into()), stamp);
     }
     // (opening a FIFO would block the watcher, and with it every save, for good)
     if !meta.is_file() {
-        return (None, Some("cannot read the scene file: not a regular file".into()), stamp);
+        return done(None, Some("cannot read the scene file: not a regular file".into()), stamp);
     }
     if meta.len() > MAX_FILE {
-        return (None, Some(format!("the scene file is over the limit of {MAX_FILE} bytes")), stamp);
+        return done(None, Some(format!("the scene file is over the limit of {MAX_FILE} bytes")), stamp);
     }
     let mut text = String::new();
     let opened = std::fs::File::open(path).and_then(|f| {
@@ -80,12 +89,22 @@ fn read(path: &Path) -> (Option<String>, Option<String>, Stamp) {
         f.take(MAX_FILE + 1).read_to_string(&mut text).map(|_| same)
     });
     match opened {
-        Ok(true) if text.len() as u64 <= MAX_FILE => (Some(text), None, stamp),
-        Ok(true) => (None, Some(format!("the scene file is over the limit of {MAX_FILE} bytes")), stamp),
-        // changed while read: no stamp, so the next poll reads it again
-        Ok(false) => (None, Some("the scene file changed while it was read".into()), None),
-        Err(e) => (None, Some(format!("cannot read the scene file: {e}")), stamp),
+        Ok(true) if text.len() as u64 <= MAX_FILE => done(Some(text), None, stamp),
+        Ok(true) => done(None, Some(format!("the scene file is over the limit of {MAX_FILE} bytes")), stamp),
+        Ok(false) => Reading::Changed,
+        Err(e) => done(None, Some(format!("cannot read the scene file: {e}")), stamp),
     }
+}
+
+/// [`read`], looking again while the file changes under it (a few times: a
+/// file rewritten without pause is reported as such).
+fn read_settled(path: &Path) -> (Option<String>, Option<String>, Stamp) {
+    for _ in 0..4 {
+        if let Reading::Done(text, error, stamp) = read(path) {
+            return (text, error, stamp);
+        }
+    }
+    (None, Some("the scene file kept changing while it was read".into()), None)
 }
 
 impl Served {
@@ -100,7 +119,7 @@ impl Served {
         }
         let name =
             canonical.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "scene.rhai".into());
-        let (text, error, stamp) = read(&canonical);
+        let (text, error, stamp) = read_settled(&canonical);
         if let Some(e) = &error {
             anyhow::bail!("{}: {e}", path.display());
         }
@@ -147,17 +166,24 @@ impl Served {
         self.poll_locked();
     }
 
-    /// [`Served::poll`], with the IO lock held.
-    fn poll_locked(&self) {
+    /// [`Served::poll`], with the IO lock held; false if the file was changing
+    /// as it was read (and so is not known now).
+    fn poll_locked(&self) -> bool {
         // (the path itself, a link not followed, as `read` looks at it)
         let now = std::fs::symlink_metadata(&self.path).ok().map(|m| crate::stamp::of_meta(&m));
         let mut stamp = self.stamp.lock().unwrap_or_else(|p| p.into_inner());
         if now.is_some() && now == *stamp {
-            return;
+            return true;
         }
-        // (the stamp of what was read: none if it changed meanwhile, so the next
-        // poll reads it again)
-        let (text, error, read) = read(&self.path);
+        // (the stamp of what was read; a file that changed while it was read is
+        // not told of: no stamp, so the next poll reads it again)
+        let (text, error, read) = match read(&self.path) {
+            Reading::Done(text, error, read) => (text, error, read),
+            Reading::Changed => {
+                *stamp = None;
+                return false;
+            }
+        };
         *stamp = read;
         drop(stamp);
         self.tx.send_if_modified(|s| {
@@ -169,6 +195,7 @@ impl Served {
             s.error = error;
             true
         });
+        true
     }
 
     /// Poll the file until `stop` is raised.
@@ -202,8 +229,16 @@ impl Served {
     fn save_blocking(&self, text: String, version: u64) -> Result<Snapshot, ApiError> {
         let _io = self.io.lock().unwrap_or_else(|p| p.into_inner());
         // pick up a change on disk that the poller has not seen yet
-        self.poll_locked();
+        // (a file being written as the save looks is someone else's edit under way)
+        let settled = self.poll_locked();
         let current = self.snapshot();
+        if !settled {
+            return Err(ApiError::new(
+                StatusCode::CONFLICT,
+                format!("{} is being changed on disk: reload it once the change is done", self.name),
+            )
+            .with("version", current.version.into()));
+        }
         // the text the file holds already: nothing to write and no conflict, and
         // the version stays, so other tabs' versions stay current
         if current.text.as_deref() == Some(text.as_str()) {
