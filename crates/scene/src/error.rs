@@ -196,22 +196,9 @@ fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
                     cur.next();
                 }
             }
-            // block comments nest, as in Rhai
             '/' if cur.chars.peek() == Some(&'*') => {
                 cur.next();
-                let (mut depth, mut prev) = (1u32, ' ');
-                while let Some((d, _, _)) = cur.next() {
-                    match (prev, d) {
-                        ('*', '/') => depth -= 1,
-                        ('/', '*') => depth += 1,
-                        _ => {}
-                    }
-                    if depth == 0 {
-                        break;
-                    }
-                    // (a pair's second character starts no new pair)
-                    prev = if matches!((prev, d), ('*', '/') | ('/', '*')) { ' ' } else { d };
-                }
+                skip_block_comment(|| cur.next().map(|t| t.0));
             }
             '(' | '[' | '{' => stack.push((c, l, k, false)),
             ')' | ']' | '}' if stack.last().is_some_and(|t| Some(t.0) == opener(c)) => {
@@ -226,6 +213,24 @@ fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
         }
     }
     stack.iter().rev().find(|t| t.0 == open).map(|t| (t.1, t.2))
+}
+
+/// Read past the rest of a block comment, after its `/*` (`next` gives the
+/// characters): block comments nest, as in Rhai.
+fn skip_block_comment(mut next: impl FnMut() -> Option<char>) {
+    let (mut depth, mut prev) = (1u32, ' ');
+    while let Some(d) = next() {
+        match (prev, d) {
+            ('*', '/') => depth -= 1,
+            ('/', '*') => depth += 1,
+            _ => {}
+        }
+        if depth == 0 {
+            break;
+        }
+        // (a pair's second character starts no new pair)
+        prev = if matches!((prev, d), ('*', '/') | ('/', '*')) { ' ' } else { d };
+    }
 }
 
 /// Characters with their line and column (from 1), for [`unclosed`].
@@ -702,21 +707,9 @@ fn code_only(text: &str) -> String {
                     chars.next();
                 }
             }
-            // (block comments nest, as in Rhai)
             '/' if chars.peek() == Some(&'*') => {
                 chars.next();
-                let (mut depth, mut prev) = (1u32, ' ');
-                for d in chars.by_ref() {
-                    match (prev, d) {
-                        ('*', '/') => depth -= 1,
-                        ('/', '*') => depth += 1,
-                        _ => {}
-                    }
-                    if depth == 0 {
-                        break;
-                    }
-                    prev = if matches!((prev, d), ('*', '/') | ('/', '*')) { ' ' } else { d };
-                }
+                skip_block_comment(|| chars.next());
                 out.push(' ');
             }
             _ => out.push(c),
