@@ -55,6 +55,7 @@
 use crate::pruned;
 use glam::Vec3;
 use sdfray_field::{Aabb, Choice, Interval, IntervalEval, Tape};
+use sdfray_march::{End, Pause};
 use std::sync::Arc;
 
 /// Where a bundle's rays may stop, and the tape to march them with until then.
@@ -77,6 +78,18 @@ pub(crate) struct Part {
     /// Whether no step may cross `end`: the tape dropped shapes for the cap that are known to
     /// be far only inside the part's box, so a step past it could skip them.
     pub clamp: bool,
+}
+
+impl Part {
+    /// Whether a march's last step in the part may cross its end.
+    pub fn step_end(&self) -> End {
+        if self.clamp { End::Clamp } else { End::Overshoot }
+    }
+
+    /// Where a shadow march through the part pauses.
+    pub fn pause(&self) -> Pause {
+        Pause { at: self.end, end: self.step_end() }
+    }
 }
 
 impl Cut {

@@ -251,10 +251,7 @@ fn shadow_rays(
             .parts
             .iter()
             .map(|p| match &p.tape {
-                Some(tape) => {
-                    let pause = Pause { at: p.end, end: if p.clamp { End::Clamp } else { End::Overshoot } };
-                    march_shadows(&mut BatchEval::new(tape), &sr, &mut st, &all, pause, lipschitz, &cfg)
-                }
+                Some(tape) => march_shadows(&mut BatchEval::new(tape), &sr, &mut st, &all, p.pause(), lipschitz, &cfg),
                 // a clear part: no sample there could change a result
                 None => {
                     for (r, st) in sr.iter().zip(&mut st) {
@@ -558,7 +555,7 @@ impl<'t> Shader<'t> {
                 .collect();
             live = march_piece(
                 tape,
-                if p.clamp { End::Clamp } else { End::Overshoot },
+                p.step_end(),
                 rays,
                 &live,
                 &part,

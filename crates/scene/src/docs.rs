@@ -212,14 +212,15 @@ pub fn markdown() -> String {
     }
     let _ = writeln!(
         out,
-        "\nSome bounds are fixed. `call_levels` and `expr_depth` go no higher than {m}, and together no higher than `call_levels × (16 + expr_depth)` = {s} (the interpreter recurses once per call and per level of expression: {m} calls allow `expr_depth` {d}, and `expr_depth` {m} allows {c} calls; a script runs on a stack sized for its limits). A shape nests at most 2048 levels deep (every pass over a shape recurses through it; `union_all` of any number of shapes is one level, and a chain `a | b | …` one level per 256 shapes). A script file is at most {} MiB, of at most {} lines of at most {} characters (the interpreter counts positions in 16 bits: past them its errors would point at the wrong place).",
+        "\nSome bounds are fixed. `call_levels` and `expr_depth` go no higher than {m}, and together no higher than `call_levels × ({k} + expr_depth)` = {s} (the interpreter recurses once per call and per level of expression: {m} calls allow `expr_depth` {d}, and `expr_depth` {m} allows {c} calls; a script runs on a stack sized for its limits). A shape nests at most 2048 levels deep (every pass over a shape recurses through it; `union_all` of any number of shapes is one level, and a chain `a | b | …` one level per 256 shapes). A script file is at most {} MiB, of at most {} lines of at most {} characters (the interpreter counts positions in 16 bits: past them its errors would point at the wrong place).",
         crate::MAX_SCRIPT_BYTES >> 20,
         crate::MAX_LINES,
         crate::MAX_LINE_CHARS,
         m = crate::limits::MAX_DEPTH_LIMIT,
         s = crate::MAX_STACK_KIB,
-        d = crate::MAX_STACK_KIB / crate::limits::MAX_DEPTH_LIMIT as u64 - 16,
-        c = crate::MAX_STACK_KIB / (16 + crate::limits::MAX_DEPTH_LIMIT as u64),
+        k = crate::limits::STACK_KIB_PER_CALL,
+        d = crate::MAX_STACK_KIB / crate::limits::MAX_DEPTH_LIMIT as u64 - crate::limits::STACK_KIB_PER_CALL,
+        c = crate::MAX_STACK_KIB / (crate::limits::STACK_KIB_PER_CALL + crate::limits::MAX_DEPTH_LIMIT as u64),
     );
     out.push_str("\n## Materials\n\n`shape.material(m)` takes a map with these keys (all optional), a colour, or a numeric tag whose material is set with `scene.material(tag, m)`:\n\n");
     key_table(&mut out, &MATERIAL_KEYS, material_default);

@@ -22,6 +22,9 @@ pub const MAX_DEPTH_LIMIT: usize = 1000;
 /// `expr_depth`, over twice that. At the defaults (64 and 128) it is 9 MiB.
 pub const MAX_STACK_KIB: u64 = 256 << 10;
 
+/// The stack budget's KiB a call, besides its body's levels ([`MAX_STACK_KIB`]).
+pub const STACK_KIB_PER_CALL: u64 = 16;
+
 /// The most stack reserved for walking nested values, in KiB (1 GiB: 260 000
 /// levels). Building a value even a tenth that deep takes minutes, past the
 /// `seconds` limit (each level is a copy of the value so far: 20 000 levels
@@ -232,7 +235,7 @@ impl Limits {
     /// ([`MAX_STACK_KIB`] tells how it is counted).
     pub fn stack_kib(&self) -> u64 {
         let (calls, depth) = self.depths();
-        calls as u64 * (16 + depth as u64)
+        calls as u64 * (STACK_KIB_PER_CALL + depth as u64)
     }
 
     /// The stack, in KiB, that walking the most deeply nested value the size
@@ -252,10 +255,10 @@ impl Limits {
             return Ok(());
         }
         let (calls, depth) = self.depths();
-        let depth_for = (MAX_STACK_KIB / calls as u64).saturating_sub(16);
-        let calls_for = MAX_STACK_KIB / (16 + depth as u64);
+        let depth_for = (MAX_STACK_KIB / calls as u64).saturating_sub(STACK_KIB_PER_CALL);
+        let calls_for = MAX_STACK_KIB / (STACK_KIB_PER_CALL + depth as u64);
         Err(format!(
-            "call_levels {calls} with expr_depth {depth} could nest deeper than a script's stack may grow: call_levels × (16 + expr_depth) must be at most {MAX_STACK_KIB} (with call_levels {calls}, expr_depth up to {depth_for}; with expr_depth {depth}, call_levels up to {calls_for})"
+            "call_levels {calls} with expr_depth {depth} could nest deeper than a script's stack may grow: call_levels × ({STACK_KIB_PER_CALL} + expr_depth) must be at most {MAX_STACK_KIB} (with call_levels {calls}, expr_depth up to {depth_for}; with expr_depth {depth}, call_levels up to {calls_for})"
         ))
     }
 
