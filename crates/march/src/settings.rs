@@ -24,6 +24,14 @@ pub enum Method {
     },
 }
 
+impl Method {
+    /// The relaxation factor a relaxed march takes when none is given (the
+    /// scene language's and the command line's default).
+    pub const DEFAULT_OMEGA: f32 = 1.6;
+    /// The step length a fixed march takes when none is given.
+    pub const DEFAULT_STEP: f32 = 0.05;
+}
+
 /// Settings shared by every marcher.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MarchSettings {

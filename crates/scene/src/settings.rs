@@ -17,10 +17,10 @@ use sdfray_march::{MarchSettings, Method};
 use sdfray_render::{AmbientOcclusion, Fog, RenderSettings, Sky, Tonemap};
 
 /// The relaxation factor `"relaxed"` starts with (the command line's default too).
-pub const DEFAULT_OMEGA: f32 = 1.6;
+pub const DEFAULT_OMEGA: f32 = Method::DEFAULT_OMEGA;
 
 /// The step length `"fixed"` starts with (the command line's default too).
-pub const DEFAULT_STEP: f32 = 0.05;
+pub const DEFAULT_STEP: f32 = Method::DEFAULT_STEP;
 
 /// The keys of `settings(#{ .. })`.
 pub const SETTINGS_KEYS: [Key; 12] = [
@@ -56,8 +56,16 @@ pub const MARCH_KEYS: [Key; 7] = [
         accepts: "string",
         doc: "`\"sphere\"` (sphere tracing), `\"relaxed\"` (over-relaxed, see `omega`) or `\"fixed\"` (see `step`)",
     },
-    Key { name: "omega", accepts: "float", doc: "relaxation factor in [1, 2) for `\"relaxed\"` (default 1.6)" },
-    Key { name: "step", accepts: "float", doc: "step length for `\"fixed\"` (default 0.05)" },
+    Key {
+        name: "omega",
+        accepts: "float",
+        doc: "relaxation factor in [1, 2); needs `\"relaxed\"`, set in the same map or an earlier `settings`",
+    },
+    Key {
+        name: "step",
+        accepts: "float",
+        doc: "step length; needs `\"fixed\"`, set in the same map or an earlier `settings`",
+    },
     Key { name: "step_scale", accepts: "float", doc: "safety factor on every step, in (0, 1]" },
 ];
 
@@ -128,10 +136,10 @@ fn apply_march(m: &mut MarchSettings, map: &rhai::Map) -> Result<(), Fault> {
         }
     };
     if omega.is_some() && name != "relaxed" {
-        return Err(bad(format!("{ctx}: omega needs method \"relaxed\"")));
+        return Err(bad(format!("{ctx}: omega needs method \"relaxed\" (the method is {name:?}: set it in this map)")));
     }
     if step.is_some() && name != "fixed" {
-        return Err(bad(format!("{ctx}: step needs method \"fixed\"")));
+        return Err(bad(format!("{ctx}: step needs method \"fixed\" (the method is {name:?}: set it in this map)")));
     }
     Ok(())
 }

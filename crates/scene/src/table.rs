@@ -371,7 +371,7 @@ static CORE: &[Func] = &[
     // ---- values ----------------------------------------------------------------------
     free(G::Values, "vec3", &[p("x", F), p("y", F), p("z", F)], "vec3", "A 3D vector; `[x, y, z]` works wherever a vector is expected.", "vec3(0.0, 1.0, 0.0)", |c| ok(Vec3::new(c.f(0)?, c.f(1)?, c.f(2)?))),
     free(G::Values, "vec2", &[p("x", F), p("y", F)], "vec2", "A 2D vector; `[x, y]` works wherever a 2D vector is expected.", "vec2(1.0, 0.5)", |c| ok(Vec2::new(c.f(0)?, c.f(1)?))),
-    free(G::Values, "rgb", &[p("r", F), p("g", F), p("b", F)], "color", "A linear RGB colour (components 0 to 1; `[r, g, b]` works too).", "rgb(0.9, 0.5, 0.3)", |c| ok(Vec3::new(c.f(0)?, c.f(1)?, c.f(2)?))),
+    free(G::Values, "rgb", &[p("r", F), p("g", F), p("b", F)], "color", "A linear RGB colour: 1 is full, and a component may pass it (brighter than white, as for a light) but not go below 0; `[r, g, b]` works too.", "rgb(0.9, 0.5, 0.3)", |c| ok(Vec3::new(c.f(0)?, c.f(1)?, c.f(2)?))),
     free(G::Values, "length", &[p("v", V3)], "float", "The length of a vector.", "length(vec3(3.0, 4.0, 0.0))", |c| Ok(float(c.v3(0)?.length()))),
     free(G::Values, "normalize", &[p("v", V3)], "vec3", "The vector scaled to length 1.", "normalize([1.0, 1.0, 0.0])", |c| {
         let v = c.v3(0)?;

@@ -260,6 +260,13 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Value,
         "settings.march: method must be one of \"sphere\", \"relaxed\", \"fixed\", got \"spher\" (did you mean `sphere`?)",
     ),
+    (
+        "scene(sphere(1)).settings(#{ march: #{ omega: 1.9 } })",
+        1,
+        18,
+        Value,
+        "settings.march: omega needs method \"relaxed\" (the method is \"sphere\": set it in this map)",
+    ),
     ("scene(sphere(1)).camera(look_at([0, 1, 0], [0, 1, 0]))", 1, 25, Value, "camera: eye and target must differ"),
     ("sun([0, 0, 0])", 1, 1, Value, "light: sun direction must be a finite, non-zero vector, got [0, 0, 0]"),
     (

@@ -71,7 +71,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         let prune = a.prune == crate::cli::Toggle::On;
         let o = RenderOptions { mode: Mode::Depth, prune, ..RenderOptions::new(w, h) };
         let plain = with_method(scene.clone(), Method::Sphere)?;
-        let relaxed = with_method(scene.clone(), Method::Relaxed { omega: 1.6 })?;
+        let relaxed = with_method(scene.clone(), Method::Relaxed { omega: Method::DEFAULT_OMEGA })?;
         let fixed = with_method(scene.clone(), Method::Fixed { step: 0.05 })?;
         let shaded = scene.compile()?;
         let all = RenderOptions { prune, ..RenderOptions::new(w, h) };
@@ -166,7 +166,7 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
     // showcase: evaluations per primary ray, pruned + relaxed against plain
     let show = scenes::showcase();
     let plain = with_method(show.clone(), Method::Sphere)?;
-    let relaxed = with_method(show.clone(), Method::Relaxed { omega: 1.6 })?;
+    let relaxed = with_method(show.clone(), Method::Relaxed { omega: Method::DEFAULT_OMEGA })?;
     let depth = |prune| RenderOptions { mode: Mode::Depth, prune, ..RenderOptions::new(w, h) };
     let (off, on, all) = (depth(false), depth(true), RenderOptions { prune: true, ..RenderOptions::new(w, h) });
     // and where the shaded frame's time goes: the showcase with its effects

@@ -136,10 +136,10 @@ pub struct RenderArgs {
     /// Marching method [default: the scene's, normally sphere].
     #[arg(long, value_enum)]
     pub march: Option<MarchKind>,
-    /// Relaxation factor ω for --march relaxed, in [1, 2) [default: 1.6].
+    /// Relaxation factor ω for --march relaxed, in [1, 2) [default: the scene's if it marches relaxed, else 1.6].
     #[arg(long, value_name = "W", allow_negative_numbers = true)]
     pub relaxation: Option<f32>,
-    /// Step length for --march fixed [default: 0.05].
+    /// Step length for --march fixed [default: the scene's if it marches fixed, else 0.05].
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub fixed_step: Option<f32>,
     /// Hit threshold: a hit when the safe distance falls below E.

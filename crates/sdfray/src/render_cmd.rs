@@ -20,19 +20,28 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
     if let Some(n) = a.spp {
         s.spp = n;
     }
-    if a.relaxation.is_some() && a.march != Some(MarchKind::Relaxed) {
-        bail!("--relaxation needs --march relaxed");
+    // the method: the flag's, else the scene's; its parameter from the flag, else
+    // from the scene if it marches that way, else the default
+    let (scene_kind, scene_name) = match s.march.method {
+        Method::Sphere => (MarchKind::Sphere, "sphere"),
+        Method::Fixed { .. } => (MarchKind::Fixed, "fixed"),
+        Method::Relaxed { .. } => (MarchKind::Relaxed, "relaxed"),
+    };
+    let kind = a.march.unwrap_or(scene_kind);
+    let why = if a.march.is_some() { String::new() } else { format!(" (the scene marches {scene_name})") };
+    if a.relaxation.is_some() && kind != MarchKind::Relaxed {
+        bail!("--relaxation needs --march relaxed{why}");
     }
-    if a.fixed_step.is_some() && a.march != Some(MarchKind::Fixed) {
-        bail!("--fixed-step needs --march fixed");
+    if a.fixed_step.is_some() && kind != MarchKind::Fixed {
+        bail!("--fixed-step needs --march fixed{why}");
     }
-    if let Some(m) = a.march {
-        s.march.method = match m {
-            MarchKind::Sphere => Method::Sphere,
-            MarchKind::Fixed => Method::Fixed { step: a.fixed_step.unwrap_or(0.05) },
-            MarchKind::Relaxed => Method::Relaxed { omega: a.relaxation.unwrap_or(1.6) },
-        };
-    }
+    s.march.method = match (kind, s.march.method) {
+        (MarchKind::Sphere, _) => Method::Sphere,
+        (MarchKind::Fixed, Method::Fixed { step }) => Method::Fixed { step: a.fixed_step.unwrap_or(step) },
+        (MarchKind::Fixed, _) => Method::Fixed { step: a.fixed_step.unwrap_or(Method::DEFAULT_STEP) },
+        (MarchKind::Relaxed, Method::Relaxed { omega }) => Method::Relaxed { omega: a.relaxation.unwrap_or(omega) },
+        (MarchKind::Relaxed, _) => Method::Relaxed { omega: a.relaxation.unwrap_or(Method::DEFAULT_OMEGA) },
+    };
     if let Some(e) = a.epsilon {
         s.march.hit_epsilon = e;
     }

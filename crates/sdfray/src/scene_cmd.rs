@@ -366,6 +366,8 @@ pub fn render_figure(
         ("--camera", a.camera.is_some()),
         ("--view-height", a.view_height.is_some()),
         ("--prune", a.prune == crate::cli::Toggle::Off),
+        // (the picture is drawn on one thread)
+        ("--threads", a.threads.is_some()),
     ];
     let given: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
     if !given.is_empty() {

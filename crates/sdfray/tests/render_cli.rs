@@ -501,6 +501,41 @@ fn march_methods_and_their_parameters_change_the_work() {
 }
 
 #[test]
+fn a_scene_s_own_method_takes_its_parameter_flag() {
+    let dir = TempDir::new("own-method");
+    std::fs::write(
+        dir.join("r.rhai"),
+        "scene(sphere(1.0)).settings(#{ march: #{ method: \"relaxed\", omega: 1.9 } })\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("f.rhai"), "scene(sphere(1.0)).settings(#{ march: #{ method: \"fixed\", step: 0.1 } })\n")
+        .unwrap();
+    let base = ["render", "r.rhai", "--size", "48x32", "--mode", "depth", "-o", "m.png"];
+    let with = |file: &str, extra: &[&str]| {
+        let mut a = base.to_vec();
+        a[1] = file;
+        a.extend_from_slice(extra);
+        stats(&dir, &a).num("mean_steps")
+    };
+    let own = with("r.rhai", &[]);
+    // the flag overrides the scene's ω without --march; --march relaxed alone keeps it
+    assert_ne!(with("r.rhai", &["--relaxation", "1.2"]), own, "--relaxation changes a relaxed scene's steps");
+    assert_eq!(with("r.rhai", &["--relaxation", "1.9"]), own, "the scene's ω is 1.9");
+    assert_eq!(with("r.rhai", &["--march", "relaxed"]), own, "--march relaxed keeps the scene's ω");
+    assert_ne!(with("r.rhai", &["--march", "relaxed", "--relaxation", "1.6"]), own);
+    let fixed = with("f.rhai", &[]);
+    assert_ne!(with("f.rhai", &["--fixed-step", "0.05"]), fixed, "--fixed-step changes a fixed scene's steps");
+    assert_eq!(with("f.rhai", &["--march", "fixed"]), fixed, "--march fixed keeps the scene's step");
+    // a scene that marches otherwise says so
+    let msg = fails(&dir, &["render", "f.rhai", "--size", "8x8", "--relaxation", "1.2"]);
+    assert!(msg.contains("--relaxation needs --march relaxed (the scene marches fixed)"), "{msg}");
+    let msg = fails(&dir, &["render", "r.rhai", "--size", "8x8", "--fixed-step", "0.1"]);
+    assert!(msg.contains("--fixed-step needs --march fixed (the scene marches relaxed)"), "{msg}");
+    let msg = fails(&dir, &["render", "r.rhai", "--size", "8x8", "--march", "sphere", "--relaxation", "1.2"]);
+    assert!(msg.ends_with("--relaxation needs --march relaxed"), "{msg}");
+}
+
+#[test]
 fn epsilon_max_steps_and_max_distance_are_the_three_stop_conditions() {
     let dir = TempDir::new("stop");
     let base = ["render", "--scene", "sphere", "--size", "48x32", "--mode", "depth", "-o", "s.png"];

@@ -261,6 +261,7 @@ fn render_takes_a_scene_file_and_flags_override_its_settings() {
     for (flags, said) in [
         (&["--spp", "2"][..], "--spp only applies to 3D scenes"),
         (&["--prune", "off"], "--prune only applies to 3D scenes"),
+        (&["--threads", "2"], "--threads only applies to 3D scenes"),
         (&["--camera", "ortho", "--mode", "depth"], "--mode, --camera only apply to 3D scenes"),
     ] {
         let mut args = vec!["render", fig.as_str(), "--size", "48x32", "-o", out2.as_str()];

@@ -397,10 +397,13 @@ fn trace_fans_fixed_steps_and_lipschitz() {
     );
     // fixed steps jump through the thin wall; sphere tracing never does
     let thin = |method: &str| {
+        let mut march = json!({ "method": method, "max_distance": 4.6 });
+        if method == "fixed" {
+            march["step"] = json!(0.4);
+        }
         s.post(
             "/api/trace",
-            &json!({ "scene": { "builtin": "thin-wall" }, "origin": [-2.3, 0.1], "dir": [1.0, 0.03],
-                     "march": { "method": method, "step": 0.4, "max_distance": 4.6 } }),
+            &json!({ "scene": { "builtin": "thin-wall" }, "origin": [-2.3, 0.1], "dir": [1.0, 0.03], "march": march }),
         )
         .json()
     };
@@ -508,6 +511,10 @@ fn trace_rejects_bad_requests_with_one_line_reasons() {
     assert_status(&with(json!({ "march": { "max_distance": -1 } })), 422, "max_distance");
     assert_status(&with(json!({ "march": { "method": "fixed", "step": 0 } })), 422, "step");
     assert_status(&with(json!({ "march": { "method": "relaxed", "omega": 2.5 } })), 422, "omega");
+    // a method's parameter without its method is refused, as in the scene language
+    assert_status(&with(json!({ "march": { "step": 0.3 } })), 422, "march: step needs method \"fixed\"");
+    assert_status(&with(json!({ "march": { "method": "relaxed", "step": 0.3 } })), 422, "step needs method");
+    assert_status(&with(json!({ "march": { "omega": 1.5 } })), 422, "march: omega needs method \"relaxed\"");
     assert_status(&with(json!({ "origin": [1e9, 0] })), 422, "origin must be a finite number");
     assert_status(&with(json!({ "angle": null, "dir": [0, 0] })), 422, "dir must not be zero");
     assert_status(&with(json!({ "dir": [1, 0] })), 422, "not both");
@@ -669,6 +676,14 @@ fn figure_is_the_cli_figure() {
     assert_status(&s.post("/api/figure", &json!({ "kind": "pie-chart" })), 422, "unknown figure \"pie-chart\"");
     assert_status(&s.post("/api/figure", &json!({ "kind": "scene", "rays": 300 })), 422, "rays");
     assert_status(&s.post("/api/figure", &json!({ "kind": "scene", "size": [3000, 3000] })), 422, "2048");
+    // both ends of the size range are the API's own
+    for size in [[639, 400], [2049, 2048]] {
+        let r = s.post("/api/figure", &json!({ "kind": "scene", "size": size }));
+        assert_status(&r, 422, "figure size must be 640x400 to 2048x2048 pixels, got");
+    }
+    // a figure's step is its fixed-step comparison, whatever the method
+    let r = s.post("/api/figure", &json!({ "kind": "stepping", "march": { "step": 0.3 } }));
+    assert_eq!(r.status, 200, "{}", r.text());
 }
 
 // ---- 3D ----------------------------------------------------------------------------------
@@ -760,7 +775,9 @@ fn render_rejects_bad_requests() {
         "unknown variant `xray`",
     );
     assert_status(&r(json!({ "scene": "teapot", "width": 8, "height": 8 })), 422, "unknown standard scene \"teapot\"");
-    assert_status(&r(json!({ "width": 8, "height": 8 })), 422, "give a scene script");
+    let neither = r(json!({ "width": 8, "height": 8 }));
+    assert_status(&neither, 422, "give a scene script (script) or a standard scene name (scene)");
+    assert!(!neither.error().contains("not both"), "{}", neither.error());
     assert_status(&r(json!({ "scene": "sphere", "script": "sphere(1.0)", "width": 8, "height": 8 })), 422, "not both");
     assert_status(&r(json!({ "scene": "sphere", "width": 8, "height": 8, "channel": "" })), 422, "channel");
     assert_status(&r(json!({ "scene": "sphere", "width": 8, "height": 8, "channel": "a b" })), 422, "channel");

@@ -41,6 +41,8 @@ pub const MAX_FIELD_SIDE: u32 = 4096;
 pub const MAX_FIELD_SAMPLES: usize = 250_000;
 /// Largest side of a rendered image.
 pub const MAX_RENDER_SIDE: u32 = 2048;
+/// Largest side of a figure (the CLI draws them up to 4096).
+pub const MAX_FIGURE_SIDE: u32 = 2048;
 /// Most pixels of a rendered image (1920 × 1080).
 pub const MAX_RENDER_PIXELS: u64 = 1920 * 1080;
 /// Most samples per pixel of a render.

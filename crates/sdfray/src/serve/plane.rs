@@ -173,7 +173,7 @@ pub fn march_settings(m: &MarchSpec) -> Result<MarchSettings, ApiError> {
             Method::Fixed { step }
         }
         MethodName::Relaxed => {
-            let omega = m.omega.unwrap_or(1.6);
+            let omega = m.omega.unwrap_or(Method::DEFAULT_OMEGA);
             ensure(omega.is_finite() && (1.0..2.0).contains(&omega), || {
                 format!("omega must be in [1, 2), got {omega}")
             })?;
@@ -210,7 +210,12 @@ fn rays(req: &TraceRequest) -> Result<Vec<Ray2>, ApiError> {
 /// `POST /api/trace`: march every ray of the request.
 pub fn traces(f: &PlaneField, req: &TraceRequest) -> Result<TraceResponse, ApiError> {
     let start = Instant::now();
-    let settings = march_settings(&req.march)?;
+    // (as in the scene language: a method's parameter without its method is a
+    // mistake; a figure's `step` is its fixed-step comparison, whatever the method)
+    let m = &req.march;
+    ensure(m.step.is_none() || m.method == MethodName::Fixed, || "march: step needs method \"fixed\"".into())?;
+    ensure(m.omega.is_none() || m.method == MethodName::Relaxed, || "march: omega needs method \"relaxed\"".into())?;
+    let settings = march_settings(m)?;
     let rays = rays(req)?;
     let samples = rays.len() as u64 * settings.max_steps as u64;
     ensure(samples <= MAX_TRACE_SAMPLES, || {
@@ -466,7 +471,10 @@ pub fn figure(cache: &PlaneCache, req: &FigureRequest) -> Result<String, ApiErro
         point: req.point.map(|p| point("point", p)).transpose()?,
     };
     if let Some((w, h)) = opts.size {
-        ensure(w <= 2048 && h <= 2048, || format!("figure size must be at most 2048 pixels a side, got {w}x{h}"))?;
+        let ((lw, lh), most) = (sdfray_figures::MIN_SIZE, MAX_FIGURE_SIDE);
+        ensure((lw..=most).contains(&w) && (lh..=most).contains(&h), || {
+            format!("figure size must be {lw}x{lh} to {most}x{most} pixels, got {w}x{h}")
+        })?;
     }
     sdfray_figures::render(kind, &opts).map_err(|e| ApiError::invalid(e.to_string()))
 }

@@ -200,10 +200,13 @@ impl Renderer {
         let key = match (&req.script, &req.scene) {
             (Some(s), None) => format!("script:{s}"),
             (None, Some(n)) => format!("scene:{n}"),
-            _ => {
+            (Some(_), Some(_)) => {
                 return Err(ApiError::invalid(
                     "give a scene script (script) or a standard scene name (scene), not both",
                 ));
+            }
+            (None, None) => {
+                return Err(ApiError::invalid("give a scene script (script) or a standard scene name (scene)"));
             }
         };
         {
