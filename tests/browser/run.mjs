@@ -250,6 +250,40 @@ test('scene: a script\'s own view is the panel\'s, and the ray origin moves into
   await page.click('#scene-reset');
 });
 
+test('scene: a view the explorer cannot show is the script\'s error, and a good script recovers', async ({ page, url }) => {
+  await open(page, url, 'scene');
+  await until('the default fan', async () => (await page.locator('#scene-svg g.ray').count()) === 9);
+  const ta = page.locator('#scene-editor textarea');
+  const good = await ta.inputValue();
+  const box = page.locator('#scene-error');
+  for (const far of ['figure(circle(0.5)).view([20000.0, 0.0], 2.0)\n', 'figure(circle(0.5)).view([0.0, 0.0], 30000.0)\n']) {
+    await ta.fill(far);
+    await until('the error', () => box.isVisible());
+    assert.match(await box.innerText(), /figure view: the explorer shows views centred within/);
+    // the last good drawing stays, rays and field alike
+    assert.equal(await page.locator('#scene-svg g.ray').count(), 9);
+    await ta.fill(good);
+    await until('the error to clear', async () => !(await box.isVisible()));
+  }
+  // and the panel goes on: a slider still traces
+  await page.locator('#scene-rays').fill('3');
+  await until('three rays', async () => (await page.locator('#scene-svg g.ray').count()) === 3);
+  await page.click('#scene-reset');
+});
+
+test('normal: at the largest offset the four probes stay on the figure', async ({ page, url }) => {
+  await open(page, url, 'normal');
+  await until('the probes', async () => (await page.locator('#normal-svg circle.probe').count()) === 4);
+  await page.selectOption('#normal-shape', 'box');
+  await page.locator('#normal-eps').fill('0');
+  const svg = await page.locator('#normal-svg').boundingBox();
+  await until('every probe on the figure', async () => {
+    const boxes = await page.locator('#normal-svg circle.probe').evaluateAll((cs) => cs.map((c) => c.getBoundingClientRect().toJSON()));
+    return boxes.length === 4 && boxes.every((b) => b.x >= svg.x && b.y >= svg.y && b.x + b.width <= svg.x + svg.width && b.y + b.height <= svg.y + svg.height);
+  });
+  await page.click('#normal-reset');
+});
+
 test('normal: dragging the point moves it along the surface', async ({ page, url }) => {
   await open(page, url, 'normal');
   await until('the probes', async () => (await page.locator('#normal-svg circle.probe').count()) === 4);
@@ -447,6 +481,98 @@ test('3D: a save over a change on disk is refused, and a standard scene is an un
   await until('a clean state', async () => (await save.innerText()) === 'Saved');
   writeFileSync(sceneFile, text);
   await until('the reload', async () => (await ta.inputValue()) === text, 15_000);
+});
+
+test('3D: a deleted served file stays unsaved, and Save writes it back', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const ta = page.locator('#render-editor textarea');
+  const save = page.locator('#render-save');
+  const text = readFileSync(sceneFile, 'utf8');
+  await until('the served text', async () => (await ta.inputValue()) === text, 15_000);
+  rmSync(sceneFile);
+  try {
+    await until('the banner', async () => /cannot read/.test(await page.locator('#render-banner').innerText()), 15_000);
+    // nothing on disk holds the editor's text: it is unsaved
+    await until('the unsaved state', async () => (await save.innerText()) === 'Save');
+    await save.click();
+    await until('the file back', () => { try { return readFileSync(sceneFile, 'utf8') === text; } catch { return false; } }, 10_000);
+    await until('a clean state', async () => (await save.innerText()) === 'Saved');
+  } finally {
+    // (the later tests need the file, whatever happened here)
+    try { readFileSync(sceneFile); } catch { writeFileSync(sceneFile, text); }
+  }
+});
+
+test('3D: edits put back to the file\'s new text are clean, and the next save goes through', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const ta = page.locator('#render-editor textarea');
+  const save = page.locator('#render-save');
+  const banner = page.locator('#render-banner');
+  const text = readFileSync(sceneFile, 'utf8');
+  await until('the served text', async () => (await ta.inputValue()) === text, 15_000);
+  await ta.fill(`${text}// mine\n`);
+  const theirs = `${text}// theirs\n`;
+  writeFileSync(sceneFile, theirs);
+  await until('the banner', async () => /changed on disk/.test(await banner.innerText()), 15_000);
+  // Ctrl+S from the preview, not the editor, saves too: refused here
+  await page.focus('#render-canvas');
+  await page.keyboard.press('Control+s');
+  await until('the refusal', async () => /Not saved/.test(await banner.innerText()), 20_000);
+  // the editor edited by hand into their text: clean, the warning gone
+  await ta.fill(theirs);
+  await until('a clean state', async () => (await save.innerText()) === 'Saved' && (await banner.isHidden()));
+  // and a save of a new edit is not refused
+  await ta.fill(`${theirs}// and mine\n`);
+  await until('the unsaved state', async () => (await save.innerText()) === 'Save');
+  await page.focus('#render-canvas');
+  await page.keyboard.press('Control+s');
+  await until('the save', () => readFileSync(sceneFile, 'utf8') === `${theirs}// and mine\n`, 10_000);
+  await until('a clean state', async () => (await save.innerText()) === 'Saved');
+  writeFileSync(sceneFile, text);
+  await until('the reload', async () => (await ta.inputValue()) === text, 15_000);
+});
+
+test('3D: a standard scene picked right after a keystroke is the one drawn', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const ta = page.locator('#render-editor textarea');
+  const sent = [];
+  page.on('request', (r) => { if (r.url().endsWith('/api/render')) sent.push(JSON.parse(r.postData()).script); });
+  await ta.click();
+  await page.keyboard.press('End');
+  await page.keyboard.type(' ');
+  page.once('dialog', (d) => d.accept());
+  await page.selectOption('#render-start', 'sphere');
+  const sphere = await ta.inputValue();
+  // past the editor's wait before it takes a keystroke (300 ms), and a frame after it
+  await sleep(800);
+  await until('a full frame', () => settled(page, page.locator('#render-error')), 30_000);
+  assert.equal(await ta.inputValue(), sphere, 'the editor keeps the picked scene');
+  assert.equal(sent.at(-1), sphere, 'the last frame asked for is the picked scene');
+  page.once('dialog', (d) => d.accept());
+  await page.selectOption('#render-start', '@served');
+  await until('a clean state', async () => (await page.locator('#render-save').innerText()) === 'Saved');
+});
+
+test('3D: a pan stops where the view would leave the range a request may carry', async ({ page, url }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const c = await center(page, '#render-canvas');
+  await page.mouse.move(c[0], c[1]);
+  for (let i = 0; i < 90; i++) await page.mouse.wheel(0, 200);
+  // each drag pans about 10⁵ at the far limit: far more than enough to reach 10⁶
+  for (let i = 0; i < 20; i++) {
+    await page.mouse.move(c[0] - 300, c[1]);
+    await page.mouse.down({ button: 'right' });
+    await page.mouse.move(c[0] + 300, c[1], { steps: 3 });
+    await page.mouse.up({ button: 'right' });
+  }
+  const box = page.locator('#render-error');
+  await until('its full frame, or an error', () => settled(page, box), 30_000);
+  assert.ok(!(await box.isVisible()), `no error after the pans: ${await box.innerText()}`);
+  await page.dblclick('#render-canvas');
 });
 
 test('3D: a steep field, and a camera inside a shape, say so beside the stats', async ({ page, url }) => {

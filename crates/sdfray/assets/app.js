@@ -64,15 +64,30 @@ function latest(fn) {
   return run;
 }
 
+// Run `fn` once calls have stopped for `ms`; `.cancel()` drops a pending call
+// (text put in an editor from elsewhere must not be overwritten by a late one)
 function debounce(fn, ms) {
   let t = 0;
-  return (...a) => { clearTimeout(t); t = setTimeout(() => fn(...a), ms); };
+  const d = (...a) => { clearTimeout(t); t = setTimeout(() => fn(...a), ms); };
+  d.cancel = () => clearTimeout(t);
+  return d;
 }
 
 function download(name, blob) {
   const a = el('a', { href: URL.createObjectURL(blob), download: name });
   document.body.appendChild(a); a.click(); a.remove();
   setTimeout(() => URL.revokeObjectURL(a.href), 5000);
+}
+
+// Download a figure as SVG; a refused request is shown in `box` (where the panel
+// has one) instead of failing without a word
+async function downloadFigure(name, body, box) {
+  try {
+    const res = await api('/api/figure', body);
+    download(name, await res.blob());
+  } catch (e) {
+    if (box) showError(box, null, e); else console.warn(e);
+  }
 }
 
 // ---- a 2D drawing: the plane view, the field background, handles -----------------------
@@ -409,7 +424,14 @@ function steppingPanel() {
     const cc = plane.px(S.circle.c), cr = plane.len(S.circle.r);
     el('circle', { class: 'drag-body', 'data-drag': 'circle', cx: cc[0], cy: cc[1], r: cr, fill: 'transparent' }, hg);
     el('circle', { cx: cc[0], cy: cc[1], r: 3, fill: C.muted, 'pointer-events': 'none' }, hg);
-    const rim = [cc[0] + cr * Math.SQRT1_2, cc[1] - cr * Math.SQRT1_2];
+    // (the rim handle sits up and to the right, or, where that is off the figure,
+    // at the first of the other seven compass points that is on it)
+    const onFigure = (q) => q[0] >= 8 && q[0] <= plane.w - 8 && q[1] >= 8 && q[1] <= plane.h - 8;
+    const rims = [45, 0, 90, -45, 135, -90, 180, -135].map((deg) => {
+      const a = deg * Math.PI / 180;
+      return [cc[0] + cr * Math.cos(a), cc[1] - cr * Math.sin(a)];
+    });
+    const rim = rims.find(onFigure) || rims[0];
     el('circle', { class: 'handle', 'data-drag': 'radius', cx: rim[0], cy: rim[1], r: 6, fill: '#fff', stroke: C.ink, 'stroke-width': 1.5 }, hg);
     const o = plane.px(S.origin), d = dir(), tip = [o[0] + d[0] * 56, o[1] - d[1] * 56];
     arrow(hg, o, tip, C.ink, 2.6, 'direction');
@@ -427,7 +449,7 @@ function steppingPanel() {
     const n = t.samples.length;
     $('step-prev').disabled = !S.stepMode || S.k <= 0;
     $('step-next').disabled = !S.stepMode || S.k >= n - 1;
-    $('step-index').textContent = S.stepMode ? `step ${S.k} of ${n - 1}` : `${n} samples`;
+    $('step-index').textContent = S.stepMode ? `step ${S.k} of ${n - 1}` : `${n} sample${n === 1 ? '' : 's'}`;
     const m = $('step-math'); clear(m);
     if (!S.stepMode) {
       const L = R.lipschitz !== 1 ? `/L (L = ${pretty(R.lipschitz)})` : '';
@@ -441,9 +463,11 @@ function steppingPanel() {
     line(`p${sub(k)} = `, pt(s.p, 3)); line(`\nt${sub(k)} = ${fix(s.t, 3)}\n`);
     line(`d(p${sub(k)}) = `, sgn(s.d, 4));
     if (k === n - 1) {
-      if (t.outcome === 'hit') line(` < ε = ${pretty(R.epsilon)}\n→ hit: the ray stops on the surface`);
+      // (a sample below −ε is inside the shape: the march stopped there, off its surface)
+      if (t.outcome === 'hit' && s.d < -R.epsilon) line(` < ε = ${pretty(R.epsilon)}\n→ hit, but inside the shape: the ray stops there, off the surface`);
+      else if (t.outcome === 'hit') line(` < ε = ${pretty(R.epsilon)}\n→ hit: the ray stops on the surface`);
       else if (t.outcome === 'miss-max-distance') line(`\nt + step = ${fix(s.t + s.step, 3)}\n  > max distance ${pretty(R.max_distance)}\n→ miss: the ray left the range`);
-      else line(`\n${n} samples = max steps ${R.max_steps}\n→ miss: out of steps`);
+      else line(`\n${n} sample${n === 1 ? '' : 's'} = max steps ${R.max_steps}\n→ miss: out of steps`);
       return;
     }
     const next = t.samples[k + 1];
@@ -506,8 +530,7 @@ function steppingPanel() {
       march: { epsilon: S.eps, max_steps: S.maxSteps, max_distance: S.maxDist, ...(fixed ? { step: S.fixed } : {}) },
       view: { min: [-2.2, -1.3], max: [2.2, 1.3] },
     };
-    const res = await api('/api/figure', body);
-    download(fixed ? 'fixed-vs-sphere.svg' : 'stepping.svg', await res.blob());
+    await downloadFigure(fixed ? 'fixed-vs-sphere.svg' : 'stepping.svg', body, null);
   });
   sync();
   return {
@@ -570,10 +593,8 @@ function scenePanel(starter) {
       if (e.status >= 400 && e.status < 500) showError($('scene-error'), editor, e); else throw e;
     }
   });
-  const editor = makeEditor($('scene-editor'), {
-    onInput: debounce((v) => { S.script = v; tryScript(); if (served) served.changed(); }, 250),
-    onSave: () => served && served.save(),
-  });
+  const onInput = debounce((v) => { S.script = v; tryScript(); if (served) served.changed(); }, 250);
+  const editor = makeEditor($('scene-editor'), { onInput, onSave: () => served && served.save() });
   editor.value = starter;
 
   function draw() {
@@ -647,14 +668,13 @@ function scenePanel(starter) {
       kind: 'scene', scene: { script: S.good }, origin: S.origin, dir: dir(), rays: S.rays, spread: S.spread,
       march: { max_steps: S.maxSteps, max_distance: S.maxDist }, view: { min: plane.view.min, max: plane.view.max },
     };
-    const res = await api('/api/figure', body);
-    download('scene.svg', await res.blob());
+    await downloadFigure('scene.svg', body, $('scene-error'));
   });
   sync();
   return {
     editor,
     attach(f) { served = f; },
-    setScript(text) { editor.value = text; S.script = text; tryScript(); },
+    setScript(text) { onInput.cancel(); editor.value = text; S.script = text; tryScript(); },
     get script() { return editor.value; },
     show() { plane.layout(); plane.refreshField(); request(); draw(); },
     resize() { plane.layout(); plane.refreshField(); draw(); },
@@ -763,18 +783,30 @@ function normalPanel() {
 
   plane.onDrag = (d, p) => { want = p; request(); };
   const outs = () => { $('normal-eps-out').textContent = pretty(S.eps); $('normal-eps').setAttribute('aria-valuetext', `ε = ${pretty(S.eps)}`); };
-  $('normal-eps').addEventListener('input', (e) => { S.eps = +(10 ** e.target.value).toPrecision(2); outs(); request(); });
+  // the shape's view, widened for offsets above 0.25 so that the probes (up to ε
+  // from the point) and their values stay on the figure; whether it changed
+  function fitWorld() {
+    const v = SHAPES[S.shape].view, g = Math.max(0, S.eps - 0.25) * 1.2;
+    const world = [v[0] - g, v[1] - g, v[2] + g, v[3] + g];
+    if (world.every((x, i) => x === plane.world[i])) return false;
+    plane.world = world;
+    return true;
+  }
+  $('normal-eps').addEventListener('input', (e) => {
+    S.eps = +(10 ** e.target.value).toPrecision(2); outs();
+    if (fitWorld()) { plane.layout(); plane.refreshField(); }
+    request();
+  });
   $('normal-shape').addEventListener('change', (e) => {
-    S.shape = e.target.value; plane.world = SHAPES[S.shape].view; want = SHAPES[S.shape].point;
-    plane.layout(); plane.refreshField(); request();
+    S.shape = e.target.value; want = SHAPES[S.shape].point;
+    fitWorld(); plane.layout(); plane.refreshField(); request();
   });
   $('normal-reset').addEventListener('click', () => {
     S.shape = 'unit-circle'; S.eps = 0.12; $('normal-shape').value = S.shape; $('normal-eps').value = Math.log10(S.eps);
-    plane.world = SHAPES[S.shape].view; want = SHAPES[S.shape].point; outs(); plane.layout(); plane.refreshField(); request();
+    want = SHAPES[S.shape].point; outs(); fitWorld(); plane.layout(); plane.refreshField(); request();
   });
   $('normal-svg-dl').addEventListener('click', async () => {
-    const res = await api('/api/figure', { kind: 'normal', scene: SHAPES[S.shape].scene, point: S.point, probe_eps: S.eps });
-    download('normal.svg', await res.blob());
+    await downloadFigure('normal.svg', { kind: 'normal', scene: SHAPES[S.shape].scene, point: S.point, probe_eps: S.eps }, null);
   });
   outs();
   return {
@@ -804,10 +836,8 @@ function renderPanel(starters, startName) {
     script: '', good: null, bad: null, cam: null, sceneCam: null, moved: false, mode: 'shaded', channel: 'tab-' + Math.random().toString(36).slice(2, 10),
     inflight: false, dirty: false, refine: 0, drawn: 0, lastFull: null, seq: 0,
   };
-  const editor = makeEditor($('render-editor'), {
-    onInput: debounce((v) => { R.script = v; frame(); if (served) served.changed(); }, 300),
-    onSave: () => served && served.save(),
-  });
+  const onInput = debounce((v) => { R.script = v; frame(); if (served) served.changed(); }, 300);
+  const editor = makeEditor($('render-editor'), { onInput, onSave: () => served && served.save() });
 
   // the start menu: the served file (if it is a 3D scene) and the standard scenes
   const sel = $('render-start');
@@ -823,7 +853,7 @@ function renderPanel(starters, startName) {
   });
 
   function setScript(text, resetView) {
-    editor.value = text; R.script = text;
+    onInput.cancel(); editor.value = text; R.script = text;
     if (resetView) { R.cam = null; R.sceneCam = null; R.moved = false; }
     // (a standard scene in the editor of a served file is an unsaved change)
     if (served) served.changed();
@@ -942,8 +972,17 @@ function renderPanel(starters, startName) {
     const dx = e.clientX - drag.x, dy = e.clientY - drag.y; drag.x = e.clientX; drag.y = e.clientY;
     move(dx, dy, drag.pan);
   });
+  // a moved view stays where a request may carry it: a move that would take it
+  // out of that range is not made (a scene's own camera may start outside it)
+  const CAM_RANGE = 1e6;
+  const inRange = (c) => [...c.eye, ...c.target].every((x) => Math.abs(x) <= CAM_RANGE);
+  function keepInRange(before) {
+    if (inRange(before) && !inRange(R.cam)) { R.cam = before; return false; }
+    return true;
+  }
   // orbit (or pan) by a pointer's movement in pixels
   function move(dx, dy, pan) {
+    const before = structuredClone(R.cam);
     const c = R.cam, off = v3.sub(c.eye, c.target), r = v3.len(off);
     if (pan) {
       const f = v3.norm(v3.sub(c.target, c.eye)), right = v3.norm(v3.cross(f, c.up || [0, 1, 0])), up = v3.cross(right, f);
@@ -956,6 +995,7 @@ function renderPanel(starters, startName) {
       yaw -= dx * 0.008; pitch = clamp(pitch + dy * 0.008, -1.45, 1.45);
       c.eye = v3.add(c.target, [r * Math.cos(pitch) * Math.sin(yaw), r * Math.sin(pitch), r * Math.cos(pitch) * Math.cos(yaw)]);
     }
+    if (!keepInRange(before)) return;
     R.moved = true;
     frame();
   }
@@ -969,6 +1009,7 @@ function renderPanel(starters, startName) {
   }, { passive: false });
   // zoom by a wheel's delta
   function zoom(deltaY) {
+    const before = structuredClone(R.cam);
     const f = Math.exp(clamp(deltaY, -200, 200) * 0.0015), c = R.cam;
     if (c.view_height) c.view_height = clamp(c.view_height * f, 1e-3, 1e5);
     else {
@@ -979,6 +1020,7 @@ function renderPanel(starters, startName) {
       // (a scene's own camera may start outside that range: it only moves toward it)
       c.eye = v3.add(c.target, v3.mul(off, clamp(d * f, Math.min(1e-3, d), Math.max(1e5, d)) / d));
     }
+    if (!keepInRange(before)) return;
     R.moved = true;
     frame();
   }
@@ -1022,20 +1064,32 @@ function renderPanel(starters, startName) {
 function servedFile(info, getEditor, setText, save, banner) {
   const badge = $('served-badge');
   // `version` and `base`: the file's version and text the editor's text is based
-  // on (a save sends that version); `disk`: the file's latest text, which the
-  // Save button compares the editor with
-  let version = info.version, base = null, disk = null;
+  // on (a save sends that version); `disk` and `diskVersion`: the file's latest
+  // text (null while it cannot be read: then everything in the editor is unsaved)
+  // and its version, which the Save button compares the editor with
+  let version = info.version, base = null, disk = null, diskVersion = info.version;
+  // whether the banner warns of a conflict with the file (it goes once the editor
+  // holds the file's text again)
+  let conflict = false;
   const S = {
     name: info.name,
     /** Whether the editor holds edits the file does not have. */
-    dirty() { return disk !== null && getEditor().value !== disk; },
+    dirty() { return disk === null || getEditor().value !== disk; },
     async load() {
       const s = await api('/api/source');
-      version = s.version; base = disk = s.text;
+      version = diskVersion = s.version; disk = s.text;
+      // (a file that cannot be read: the editor's text is what edits start from)
+      base = s.text ?? getEditor().value;
       if (s.text !== null) setText(s.text);
-      S.changed(); banner.hidden = true;
+      banner.hidden = true; conflict = false; S.changed();
     },
     changed() {
+      // the editor holds the file's text again (edited back by hand): it is based
+      // on the file's version now, and a warning of a conflict is over
+      if (disk !== null && getEditor().value === disk) {
+        version = diskVersion; base = disk;
+        if (conflict) { banner.hidden = true; conflict = false; }
+      }
       const dirty = S.dirty();
       save.classList.toggle('clean', !dirty);
       save.textContent = dirty ? 'Save' : 'Saved';
@@ -1044,17 +1098,17 @@ function servedFile(info, getEditor, setText, save, banner) {
     async save() {
       try {
         const s = await api('/api/source', { text: getEditor().value, version }, 'PUT');
-        version = s.version; base = disk = s.text; banner.hidden = true; S.changed();
+        version = diskVersion = s.version; base = disk = s.text; banner.hidden = true; conflict = false; S.changed();
       } catch (e) {
-        notice(`Not saved: ${e.message}`, e.status === 409 ? [['Load the file', () => S.load()]] : []);
+        notice(`Not saved: ${e.message}`, e.status === 409 ? [['Load the file', () => S.load()]] : [], e.status === 409);
       }
     },
   };
-  function notice(text, actions) {
+  function notice(text, actions, isConflict = false) {
     clear(banner); el('span', {}, banner, text);
     for (const [name, fn] of actions) { const b = el('button', {}, banner, name); b.addEventListener('click', fn); }
-    const x = el('button', { class: 'ghost' }, banner, 'Dismiss'); x.addEventListener('click', () => { banner.hidden = true; });
-    banner.hidden = false;
+    const x = el('button', { class: 'ghost' }, banner, 'Dismiss'); x.addEventListener('click', () => { banner.hidden = true; conflict = false; });
+    banner.hidden = false; conflict = isConflict;
   }
   // leaving the page (reload, back, closing the tab) with unsaved edits asks first
   window.addEventListener('beforeunload', (e) => { if (S.dirty()) { e.preventDefault(); e.returnValue = ''; } });
@@ -1072,10 +1126,15 @@ function servedFile(info, getEditor, setText, save, banner) {
         const s = await api(`/api/source?wait=${seen}`);
         if (s.version === seen) continue;
         seen = s.version;
-        if (s.text === null) { notice(`${info.name}: ${s.error}`, []); continue; }
+        // (gone or unreadable: the editor keeps its text, all of it unsaved, and a
+        // Save writes it back, since nothing on disk would be lost)
+        if (s.text === null) {
+          version = diskVersion = s.version; disk = null;
+          notice(`${info.name}: ${s.error}`, []); S.changed(); continue;
+        }
         const edited = base !== null && getEditor().value !== base;
         const fresh = s.text !== disk;
-        disk = s.text;
+        disk = s.text; diskVersion = s.version;
         if (!edited) {
           // nothing unsaved: the editor follows the file
           version = s.version; base = s.text;
@@ -1085,7 +1144,7 @@ function servedFile(info, getEditor, setText, save, banner) {
           version = s.version;
         } else {
           const [text, v] = [s.text, s.version];
-          notice(`${info.name} changed on disk; saving now would overwrite that change.`, [['Load it', () => { version = v; base = disk = text; setText(text); S.changed(); banner.hidden = true; }]]);
+          notice(`${info.name} changed on disk; saving now would overwrite that change.`, [['Load it', () => { version = v; base = disk = text; setText(text); banner.hidden = true; conflict = false; S.changed(); }]], true);
         }
         S.changed();
       } catch { await sleep(2000); }
@@ -1112,6 +1171,13 @@ async function main() {
     const ids = servedIs2d ? ['scene-save', 'scene-banner'] : ['render-save', 'render-banner'];
     const file = servedFile(served, () => target.editor, (t) => target.setScript(t, false), $(ids[0]), $(ids[1]));
     target.attach(file);
+    // Ctrl+S (⌘S) saves from anywhere on the file's panel, not only in its editor
+    // (which handles it first), instead of the browser's "save page as"
+    document.addEventListener('keydown', (e) => {
+      if (!(e.ctrlKey || e.metaKey) || e.key.toLowerCase() !== 's' || e.defaultPrevented) return;
+      if (document.body.dataset.panel !== (servedIs2d ? 'scene' : 'render')) return;
+      e.preventDefault(); file.save();
+    });
     if (servedIs2d) $('scene-file-label').textContent = `(${served.name})`;
     else panels.render.addServed(served.name);
     await file.load();

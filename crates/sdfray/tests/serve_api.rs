@@ -450,6 +450,24 @@ fn trace_fans_fixed_steps_and_lipschitz() {
     let script = "figure(circle(0.5).translate(10.0, 10.0, 0.0)).view([10.0, 10.0], 3.0)";
     let v = s.post("/api/trace", &json!({ "scene": { "script": script }, "origin": [8.6, 10.0], "angle": 0 })).json();
     assert_eq!(v["view"], json!({ "min": [8.5, 8.5], "max": [11.5, 11.5] }));
+    // a view the page could not ask the field of (widened to its aspect, it would
+    // leave the coordinates a request may carry) is the script's error, on every endpoint
+    for (view, got) in
+        [("[20000.0, 0.0], 2.0", "centre [20000, 0] and height 2"), ("[0.0, 0.0], 30000.0", "height 30000")]
+    {
+        let script = format!("figure(circle(0.5)).view({view})");
+        for (path, body) in [
+            ("/api/trace", json!({ "scene": { "script": script }, "origin": [0.0, 0.0], "angle": 0 })),
+            ("/api/field", json!({ "scene": { "script": script }, "size": [32, 32] })),
+        ] {
+            let r = s.post(path, &body);
+            assert_status(&r, 422, "figure view: the explorer shows views centred within ±5000 and at most 1250 high");
+            assert!(r.error().contains(got), "{}", r.error());
+        }
+    }
+    let edge = "figure(circle(0.5).translate(5000.0, 0.0, 0.0)).view([5000.0, 0.0], 1250.0)";
+    let r = s.post("/api/trace", &json!({ "scene": { "script": edge }, "origin": [4990.0, 0.0], "angle": 0 }));
+    assert_eq!(r.status, 200, "{}", r.text());
     // every 2D endpoint holds a script to the same limit as a render
     let huge = json!({ "script": format!("// {}\ncircle(1.0)", "x".repeat(206 * 1024)) });
     for (path, body) in [

@@ -27,6 +27,12 @@ pub const MAX_BODY: usize = 256 * 1024;
 pub const MAX_SHAPES: usize = 64;
 /// Largest coordinate, radius or extent accepted in a 2D request.
 pub const MAX_COORD: f32 = 1.0e4;
+/// The farthest centre of a 2D script's `figure(..).view(..)`: half the range, so
+/// that the view, widened to the page's aspect, stays within [`MAX_COORD`].
+pub const MAX_VIEW_CENTRE: f32 = MAX_COORD / 2.0;
+/// The greatest height of a 2D script's view (widened up to 4:1, it stays within
+/// [`MAX_COORD`] of its centre's range).
+pub const MAX_VIEW_HEIGHT: f32 = MAX_COORD / 8.0;
 /// Most steps of one 2D trace.
 pub const MAX_TRACE_STEPS: u32 = 1000;
 /// Most rays in one trace request (the figures' fan limit).

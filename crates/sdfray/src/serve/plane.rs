@@ -13,7 +13,7 @@
 
 use super::api::*;
 use glam::{Vec2, Vec3, Vec4};
-use sdfray_field::{Exactness, Sdf, box2, circle, half_plane, rounded_box2};
+use sdfray_field::{Exactness, Sdf, box2, circle, half_plane, readable, rounded_box2};
 use sdfray_figures::{
     Field2, FieldGrid, FigureKind, FigureOptions, Ray2, Rect, fan, method_name, nice_step, probe, project_to_surface,
     scenes, simplify_loop, skipped_surfaces, svg, trace,
@@ -95,7 +95,22 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
         let loaded =
             sdfray_scene::load_str("scene.rhai", src, &super::script_options()).map_err(|e| ApiError::scene(&e))?;
         match loaded.figure() {
-            Some(fig) => (fig.field.clone(), fig.view.map(|v| (v.center, v.height))),
+            Some(fig) => {
+                let view = fig.view.map(|v| (v.center, v.height));
+                if let Some((c, h)) = view {
+                    // (the page widens the view to its own aspect: a view it cannot
+                    // ask the field of would leave the panel drawing the old scene)
+                    ensure(c.abs().max_element() <= MAX_VIEW_CENTRE && h <= MAX_VIEW_HEIGHT, || {
+                        format!(
+                            "figure view: the explorer shows views centred within ±{MAX_VIEW_CENTRE} and at most {MAX_VIEW_HEIGHT} high, got centre [{}, {}] and height {}",
+                            readable(c.x),
+                            readable(c.y),
+                            readable(h)
+                        )
+                    })?;
+                }
+                (fig.field.clone(), view)
+            }
             None => {
                 return Err(ApiError::invalid(
                     "this script builds a 3D scene; the 2D panels need a 2D shape (circle, box2, …) or figure(..)",
