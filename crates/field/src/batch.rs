@@ -50,27 +50,63 @@ pub enum SimdLevel {
     Baseline,
 }
 
-/// The SIMD level this process uses (detected once).
+impl SimdLevel {
+    /// The level's name, as `SDFRAY_SIMD` takes it: `avx512`, `avx2` or `baseline`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SimdLevel::Avx512 => "avx512",
+            SimdLevel::Avx2 => "avx2",
+            SimdLevel::Baseline => "baseline",
+        }
+    }
+
+    /// How wide the level is, for comparing levels (baseline 0).
+    fn rank(self) -> u8 {
+        match self {
+            SimdLevel::Avx512 => 2,
+            SimdLevel::Avx2 => 1,
+            SimdLevel::Baseline => 0,
+        }
+    }
+}
+
+/// The widest level this CPU runs.
+pub fn detected_simd_level() -> SimdLevel {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if is_x86_feature_detected!("avx512f")
+            && is_x86_feature_detected!("avx512vl")
+            && is_x86_feature_detected!("avx2")
+            && is_x86_feature_detected!("fma")
+        {
+            return SimdLevel::Avx512;
+        }
+        if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+            return SimdLevel::Avx2;
+        }
+    }
+    SimdLevel::Baseline
+}
+
+/// The SIMD level this process uses (picked once): the CPU's widest, capped by
+/// the environment: `SDFRAY_SIMD=avx2` (or `baseline`) runs no wider than that,
+/// so that every level's code can be compared on one machine, and
+/// `SDFRAY_NO_SIMD` (any value) is `SDFRAY_SIMD=baseline`. A cap the CPU
+/// lacks, or a name not known, leaves the CPU's own level.
 pub fn simd_level() -> SimdLevel {
     static LEVEL: OnceLock<SimdLevel> = OnceLock::new();
     *LEVEL.get_or_init(|| {
+        let detected = detected_simd_level();
         if std::env::var_os("SDFRAY_NO_SIMD").is_some() {
             return SimdLevel::Baseline;
         }
-        #[cfg(target_arch = "x86_64")]
-        {
-            if is_x86_feature_detected!("avx512f")
-                && is_x86_feature_detected!("avx512vl")
-                && is_x86_feature_detected!("avx2")
-                && is_x86_feature_detected!("fma")
-            {
-                return SimdLevel::Avx512;
-            }
-            if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
-                return SimdLevel::Avx2;
-            }
+        let cap = std::env::var("SDFRAY_SIMD").ok().and_then(|v| {
+            [SimdLevel::Avx512, SimdLevel::Avx2, SimdLevel::Baseline].into_iter().find(|l| l.name() == v.trim())
+        });
+        match cap {
+            Some(c) if c.rank() < detected.rank() => c,
+            _ => detected,
         }
-        SimdLevel::Baseline
     })
 }
 

@@ -63,7 +63,7 @@ mod sdf;
 mod tape;
 
 pub use aabb::Aabb;
-pub use batch::{BatchEval, LANES, SimdLevel, simd_level};
+pub use batch::{BatchEval, LANES, SimdLevel, detected_simd_level, simd_level};
 pub use error::{FieldError, num as readable};
 pub use fractal::{Fractal, mandelbulb, menger};
 pub use gradient::{GradientMethod, gradient, normal};

@@ -678,11 +678,27 @@ fn material_tapes_agree_with_distance_tapes() {
 
 // ---- SIMD dispatch --------------------------------------------------------------------
 
+/// What `SDFRAY_SIMD` (or `SDFRAY_NO_SIMD`) caps the level at, if anything.
+fn capped_at() -> Option<SimdLevel> {
+    if std::env::var_os("SDFRAY_NO_SIMD").is_some() {
+        return Some(SimdLevel::Baseline);
+    }
+    match std::env::var("SDFRAY_SIMD").ok()?.as_str() {
+        "avx2" => Some(SimdLevel::Avx2),
+        "baseline" => Some(SimdLevel::Baseline),
+        _ => None,
+    }
+}
+
 #[test]
 fn simd_level_matches_the_cpu() {
-    let level = simd_level();
-    let expected = if std::env::var_os("SDFRAY_NO_SIMD").is_some() { SimdLevel::Baseline } else { detected_level() };
-    assert_eq!(level, expected);
+    assert_eq!(detected_simd_level(), detected_level());
+    let expected = match (capped_at(), detected_level()) {
+        (Some(SimdLevel::Baseline), _) => SimdLevel::Baseline,
+        (Some(SimdLevel::Avx2), SimdLevel::Avx512) => SimdLevel::Avx2,
+        (_, d) => d,
+    };
+    assert_eq!(simd_level(), expected);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -722,32 +738,46 @@ fn batch_checksum() -> u64 {
     h
 }
 
-/// The SIMD level is fixed per process, so the baseline kernel runs in a child
-/// process of this test binary with `SDFRAY_NO_SIMD` set; both must produce the
-/// same bits.
+/// The SIMD level is fixed per process, so each narrower level's kernel runs in
+/// a child process of this test binary with `SDFRAY_SIMD` capping it (on an
+/// AVX-512 machine: AVX2 and baseline); every level must produce the same bits.
 #[test]
 fn simd_and_baseline_kernels_are_bit_identical() {
     const NAME: &str = "simd_and_baseline_kernels_are_bit_identical";
     let sum = batch_checksum();
-    if std::env::var_os("SDFRAY_NO_SIMD").is_some() {
-        // the child (or a whole run under SDFRAY_NO_SIMD)
-        assert_eq!(simd_level(), SimdLevel::Baseline);
-        println!("CHECKSUM {sum:016x}");
+    if capped_at().is_some() {
+        // a child (or a whole run under a cap)
+        println!("CHECKSUM {} {sum:016x}", simd_level().name());
         return;
     }
+    let narrower: Vec<SimdLevel> = match simd_level() {
+        SimdLevel::Avx512 => vec![SimdLevel::Avx2, SimdLevel::Baseline],
+        SimdLevel::Avx2 => vec![SimdLevel::Baseline],
+        // (nothing narrower to compare with: the CPU has neither AVX2 nor AVX-512)
+        SimdLevel::Baseline => vec![],
+    };
     let exe = std::env::current_exe().expect("test binary path");
-    let out = std::process::Command::new(exe)
-        .args([NAME, "--exact", "--nocapture", "--test-threads=1"])
-        .env("SDFRAY_NO_SIMD", "1")
-        .output()
-        .expect("run the test binary again");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "baseline run failed:\n{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
-    let child = stdout
-        .lines()
-        .find_map(|l| l.split("CHECKSUM ").nth(1)?.split_whitespace().next())
-        .unwrap_or_else(|| panic!("no checksum in the child's output:\n{stdout}"));
-    assert_eq!(child, format!("{sum:016x}"), "{:?} and baseline kernels differ", simd_level());
+    for level in narrower {
+        let out = std::process::Command::new(&exe)
+            .args([NAME, "--exact", "--nocapture", "--test-threads=1"])
+            .env("SDFRAY_SIMD", level.name())
+            .env_remove("SDFRAY_NO_SIMD")
+            .output()
+            .expect("run the test binary again");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success(), "{level:?} run failed:\n{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+        let child = stdout
+            .lines()
+            .find_map(|l| l.split("CHECKSUM ").nth(1))
+            .unwrap_or_else(|| panic!("no checksum in the child's output:\n{stdout}"));
+        // (the child names the level it ran: the cap took effect)
+        assert_eq!(
+            child.trim(),
+            format!("{} {sum:016x}", level.name()),
+            "{:?} and {level:?} kernels differ",
+            simd_level()
+        );
+    }
 }
 
 // ---- intervals ------------------------------------------------------------------------
@@ -833,6 +863,21 @@ fn interval_bounds_hold_far_from_the_origin() {
             for p in corners(lo, hi).chain((0..30).map(|_| r.in_box(lo, hi))) {
                 let v = pe.eval(p);
                 assert!(iv.contains(v), "seed {seed}: {v} at {p} is outside {iv:?} for {}", describe(&s));
+            }
+            assert!(iv.lo <= iv.hi && iv.lo.is_finite() && iv.hi.is_finite(), "seed {seed}: {iv:?}");
+            // and far out they stay tight: a box's bounds within a few times the
+            // field's own slope across the box (the twist's rotated intervals
+            // overestimate: 6.7 times at worst over these seeds), plus f32's
+            // spacing out there
+            if seed % 2 == 0 {
+                let spread = s.lipschitz() * (hi - lo).length();
+                // (outward rounding at coordinates up to ~2000, over the tape's ops)
+                let slack = 1e-5 * (centre.abs().max_element() + 1000.0);
+                let width = iv.hi - iv.lo;
+                assert!(
+                    width <= 12.0 * spread + slack,
+                    "seed {seed}: {iv:?} is {width} wide, the slope allows {spread} (+ {slack})"
+                );
             }
         }
     }

@@ -328,19 +328,21 @@ fn a_centred_view_spans_its_height_at_any_aspect() {
 
 #[test]
 fn bad_options_are_one_line_errors() {
+    // each with the words its message must have: the option it refuses
     let bad = [
-        FigureOptions { scene: Some(sphere(1.0)), ..Default::default() },
-        FigureOptions { size: Some((10, 10)), ..Default::default() },
-        FigureOptions { rays: Some(0), ..Default::default() },
-        FigureOptions { dir: Some(Vec2::ZERO), ..Default::default() },
-        FigureOptions { probe_eps: Some(-1.0), ..Default::default() },
-        FigureOptions { max_steps: Some(0), ..Default::default() },
-        FigureOptions { fixed_step: Some(0.0), ..Default::default() },
-        FigureOptions { view: Some(Rect::new(Vec2::ZERO, Vec2::ZERO)), ..Default::default() },
+        (FigureOptions { scene: Some(sphere(1.0)), ..Default::default() }, "2D field"),
+        (FigureOptions { size: Some((10, 10)), ..Default::default() }, "figure size"),
+        (FigureOptions { rays: Some(0), ..Default::default() }, "rays"),
+        (FigureOptions { dir: Some(Vec2::ZERO), ..Default::default() }, "dir"),
+        (FigureOptions { probe_eps: Some(-1.0), ..Default::default() }, "probe"),
+        (FigureOptions { max_steps: Some(0), ..Default::default() }, "max steps"),
+        (FigureOptions { fixed_step: Some(0.0), ..Default::default() }, "step"),
+        (FigureOptions { view: Some(Rect::new(Vec2::ZERO, Vec2::ZERO)), ..Default::default() }, "view"),
     ];
-    for o in bad {
+    for (o, names) in bad {
         let e = render(FigureKind::FixedVsSphere, &o).unwrap_err().to_string();
         assert!(!e.contains('\n') && e.chars().next().unwrap().is_lowercase(), "{e:?}");
+        assert!(e.contains(names), "{e:?} does not name {names:?}");
     }
 }
 

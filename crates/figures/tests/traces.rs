@@ -297,10 +297,19 @@ fn saddles_keep_loops_separate() {
     ]);
     let field = Field2::new(&sdf).unwrap();
     let grid = FieldGrid::sample(&field, Rect::new(Vec2::splat(-1.5), Vec2::splat(1.5)), 31, 31);
-    for level in [-0.2f32, 0.0, 0.05, 0.3] {
-        for l in grid.contour(level) {
-            assert!(l.len() >= 3, "level {level}: a degenerate loop");
+    // the gap between them is √2 − 1 wide: its saddle is at 0.207, so levels
+    // below it have a loop per circle, and the level above it one around both
+    for (level, count) in [(-0.2f32, 2), (0.0, 2), (0.05, 2), (0.3, 1)] {
+        let loops = grid.contour(level);
+        assert_eq!(loops.len(), count, "level {level}: loops");
+        for l in &loops {
+            assert!(l.len() >= 8, "level {level}: a degenerate loop of {} points", l.len());
+            // every point lies on the level (to the grid's linear interpolation,
+            // a 0.1 cell on curves of radius 0.3 and more)
+            for p in l {
+                let d = field.value(*p);
+                assert!((d - level).abs() < 0.01, "level {level}: a point at {p} has d = {d}");
+            }
         }
     }
-    assert_eq!(grid.contour(-0.2).len(), 2);
 }

@@ -439,6 +439,19 @@ mod tests {
     use super::*;
 
     #[test]
+    fn progress_is_called_once_a_tile_up_to_the_total() {
+        use std::sync::Mutex;
+        let c = crate::scenes::sphere_scene().compile().unwrap();
+        // 70×40 in 32-pixel tiles: 3 × 2 tiles, the last row and column partial
+        let o = RenderOptions::new(70, 40);
+        let calls = Mutex::new(Vec::new());
+        render(&c, &o, &|done, total| calls.lock().unwrap().push((done, total))).unwrap();
+        let mut calls = calls.into_inner().unwrap();
+        calls.sort();
+        assert_eq!(calls, (1..=6).map(|n| (n, 6)).collect::<Vec<_>>());
+    }
+
+    #[test]
     fn settings_changed_after_compile_are_errors_not_panics() {
         let good = crate::scenes::sphere_scene().compile().unwrap();
         let o = RenderOptions::new(8, 8);

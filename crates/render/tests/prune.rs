@@ -40,9 +40,10 @@ fn pruned_tracing_matches_plain_tracing_on_every_standard_scene() {
 fn pruning_cuts_the_work_on_many_primitives() {
     let (_, plain) = depth("blobs-1000", false, 192, 192);
     let (_, pruned) = depth("blobs-1000", true, 192, 192);
-    // evaluations of a pruned tape count the same as of the full one, so compare
-    // steps: pruning starts rays at the first cell that may hold surface
-    // (measured: about 0.6; a subdivision that stops early lands near 0.9)
+    // (an evaluation of a pruned tape counts one, as of the full tape, however
+    // much shorter the tape: so these counts compare samples taken, and pruning
+    // takes fewer by starting rays at the first cell that may hold surface;
+    // measured: about 0.6, and a subdivision that stops early lands near 0.9)
     assert!((pruned as f64) < 0.75 * plain as f64, "pruned {pruned} evaluations, plain {plain}");
 }
 

@@ -493,22 +493,27 @@ fn a_long_line_is_cut_to_a_window_around_the_caret() {
 
 #[test]
 fn a_cancelled_run_stops_at_its_next_operation() {
+    use std::sync::atomic::AtomicUsize;
     use std::sync::atomic::{AtomicBool, Ordering};
     let cancel = Arc::new(AtomicBool::new(false));
+    // raised by the endless loop's own 100th print, so it is running when it is
+    // cancelled; how many prints follow says how soon it stops
+    let printed = Arc::new(AtomicUsize::new(0));
+    let (raise, count) = (cancel.clone(), printed.clone());
     let opts = Options {
         limits: Limits { operations: u64::MAX, seconds: 600, ..Limits::default() },
         cancel: Some(cancel.clone()),
+        on_print: Some(Arc::new(move |_: &str| {
+            if count.fetch_add(1, Ordering::Relaxed) + 1 == 100 {
+                raise.store(true, Ordering::Relaxed);
+            }
+        })),
         ..Options::default()
     };
-    // raised while an endless loop runs (the loop's count says it ran)
-    let raise = cancel.clone();
-    let stopper = std::thread::spawn(move || {
-        std::thread::sleep(std::time::Duration::from_millis(200));
-        raise.store(true, Ordering::Relaxed);
-    });
-    let e = load_str("c.rhai", "let n = 0;\nloop { n += 1; }", &opts).unwrap_err();
-    stopper.join().unwrap();
+    let e = load_str("c.rhai", "let n = 0;\nloop { n += 1; print(n); }", &opts).unwrap_err();
     assert_eq!((e.kind, e.message.as_str()), (ErrorKind::Cancelled, "the script was cancelled"));
+    let n = printed.load(Ordering::Relaxed);
+    assert!((100..200).contains(&n), "the loop printed {n} times: it stops within a few operations of the cancel");
     // raised before, the script does not start its work
     let e = load_str("c.rhai", "sphere(1.0)", &opts).unwrap_err();
     assert_eq!(e.kind, ErrorKind::Cancelled);

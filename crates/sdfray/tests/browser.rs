@@ -36,6 +36,13 @@ fn the_explorer_works_in_a_real_browser() {
     print!("{stdout}");
     eprint!("{stderr}");
     assert!(out.status.success(), "browser tests failed:\n{stdout}\n{stderr}");
+    // the summary counts every test the suite declares as passed, and none failed
     let last = stdout.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("");
-    assert!(last.contains("passed") && last.contains("0 failed"), "unexpected summary: {last}");
+    let declared = std::fs::read_to_string(dir.join("run.mjs"))
+        .expect("the suite")
+        .lines()
+        .filter(|l| l.starts_with("test('"))
+        .count();
+    assert!(declared > 0, "no tests declared in run.mjs");
+    assert_eq!(last, format!("{declared} passed, 0 failed"), "unexpected summary");
 }

@@ -272,13 +272,13 @@ fn a_2d_scene_file_draws_in_every_figure() {
     )
     .unwrap();
     let s = script.to_str().unwrap();
-    let plain = ok(&["field"], &dir.join("plain.svg"));
     for kind in ["stepping", "scene", "normal", "field", "fixed-vs-sphere", "overshoot"] {
         let svg = ok(&[kind, "--scene-file", s], &dir.join(&format!("{kind}.svg")));
         assert!(svg.starts_with("<svg") || svg.contains("<svg"), "{kind}: not an svg");
+        // the scene changes the picture of every kind
+        let plain = ok(&[kind], &dir.join(&format!("{kind}-plain.svg")));
+        assert_ne!(svg, plain, "{kind}: --scene-file drew the figure's own scene");
     }
-    // the scene changes the picture
-    assert_ne!(std::fs::read_to_string(dir.join("field.svg")).unwrap(), plain);
     // a 3D scene, a broken script, and a file together with shape flags are errors
     let solid = dir.join("solid.rhai");
     std::fs::write(&solid, "sphere(1.0)\n").unwrap();

@@ -63,6 +63,7 @@ fn run(dir: &Path, args: &[&str]) -> Output {
         .args(args)
         .current_dir(dir)
         .env_remove("SDFRAY_NO_SIMD")
+        .env_remove("SDFRAY_SIMD")
         .output()
         .unwrap_or_else(|e| panic!("cannot run {BIN}: {e}"))
 }
@@ -573,8 +574,10 @@ fn normal_estimators_give_nearly_the_same_normals() {
             assert!((ch[k][centre] - got[0][k][centre]).abs() < 5e-3, "{k} at the centre differs between estimators");
         }
     }
-    // and they are not the same computation
-    assert!(got[0] != got[1] || got[0] != got[2], "the estimators give bit-identical normals");
+    // and they are three computations, no two of them the same
+    for (a, b) in [(0, 1), (0, 2), (1, 2)] {
+        assert!(got[a] != got[b], "estimators {a} and {b} give bit-identical normals");
+    }
     // `tetrahedron`, as scene files spell it, is the same estimator
     ok(
         &dir,
@@ -678,8 +681,15 @@ fn camera_projection_and_view_height() {
 fn pruning_on_and_off_give_the_same_picture() {
     let dir = TempDir::new("prune");
     for scene in ["showcase", "blobs-1000"] {
-        ok(&dir, &["render", "--scene", scene, "--size", "64x36", "--prune", "on", "-o", "on.png"]);
-        ok(&dir, &["render", "--scene", scene, "--size", "64x36", "--prune", "off", "-o", "off.png"]);
+        let on = stats(&dir, &["render", "--scene", scene, "--size", "64x36", "--prune", "on", "-o", "on.png"]);
+        let off = stats(&dir, &["render", "--scene", scene, "--size", "64x36", "--prune", "off", "-o", "off.png"]);
+        // (the same picture, from less work: the flag is not ignored)
+        assert!(
+            on.num("evals_per_pixel") < 0.9 * off.num("evals_per_pixel"),
+            "{scene}: pruning took {} evaluations a pixel, none pruned {}",
+            on.num("evals_per_pixel"),
+            off.num("evals_per_pixel")
+        );
         let (a, b) = (png_pixels(&dir.join("on.png")).2, png_pixels(&dir.join("off.png")).2);
         let off = a
             .chunks(3)
@@ -1065,30 +1075,41 @@ fn a_scene_file_name_that_is_not_utf8_names_its_outputs_byte_for_byte() {
     assert_eq!(names, want.map(<[u8]>::to_vec));
 }
 
-/// The SIMD level is picked once per process, so the baseline runs in a second
-/// process with `SDFRAY_NO_SIMD=1`. Every multiversioned loop a shaded frame
-/// runs (the batch kernel, the packet and shadow marchers' lane updates, the
-/// lighting and specular kernels, the display encoding) must give the same
-/// bits at every level: the image and both AOVs are compared byte for byte.
+/// The SIMD level is picked once per process, so each narrower level runs in a
+/// process of its own with `SDFRAY_SIMD` capping it (on an AVX-512 machine, AVX2
+/// and baseline). Every multiversioned loop a shaded frame runs (the batch
+/// kernel, the packet and shadow marchers' lane updates, the lighting and
+/// specular kernels, the display encoding) must give the same bits at every
+/// level: the image and both AOVs are compared byte for byte.
 #[test]
 fn simd_and_baseline_renders_are_bit_identical() {
+    use sdfray_field::SimdLevel;
     let dir = TempDir::new("simd");
+    let narrower: &[SimdLevel] = match sdfray_field::detected_simd_level() {
+        SimdLevel::Avx512 => &[SimdLevel::Avx2, SimdLevel::Baseline],
+        SimdLevel::Avx2 => &[SimdLevel::Baseline],
+        SimdLevel::Baseline => &[],
+    };
     for scene in ["showcase", "twist", "columns", "fractal"] {
         let args = |out: &str| {
             ["render", "--scene", scene, "--size", "48x32", "--aov", "depth,normal", "-o", out].map(String::from)
         };
         ok(&dir, &args(&format!("{scene}-simd.png")).each_ref().map(|s| s.as_str()));
-        let base = Command::new(BIN)
-            .args(args(&format!("{scene}-base.png")))
-            .current_dir(dir.path())
-            .env("SDFRAY_NO_SIMD", "1")
-            .output()
-            .unwrap();
-        assert!(base.status.success(), "{scene} without SIMD: {}", text(&base.stderr));
-        for ext in ["png", "depth.exr", "normal.exr"] {
-            let a = std::fs::read(dir.join(&format!("{scene}-simd.{ext}"))).unwrap();
-            let b = std::fs::read(dir.join(&format!("{scene}-base.{ext}"))).unwrap();
-            assert!(a == b, "{scene}: the {ext} differs between the SIMD and baseline code");
+        for level in narrower {
+            let name = level.name();
+            let run = Command::new(BIN)
+                .args(args(&format!("{scene}-{name}.png")))
+                .current_dir(dir.path())
+                .env_remove("SDFRAY_NO_SIMD")
+                .env("SDFRAY_SIMD", name)
+                .output()
+                .unwrap();
+            assert!(run.status.success(), "{scene} at {name}: {}", text(&run.stderr));
+            for ext in ["png", "depth.exr", "normal.exr"] {
+                let a = std::fs::read(dir.join(&format!("{scene}-simd.{ext}"))).unwrap();
+                let b = std::fs::read(dir.join(&format!("{scene}-{name}.{ext}"))).unwrap();
+                assert!(a == b, "{scene}: the {ext} differs between the widest and the {name} code");
+            }
         }
     }
 }
@@ -1101,35 +1122,55 @@ fn simd_and_baseline_renders_are_bit_identical() {
 fn a_stop_while_writing_leaves_no_temporary_file_and_no_partial_output() {
     let dir = TempDir::new("stop");
     for (signal, code) in [("-INT", 130), ("-TERM", 143)] {
-        for f in dir.names() {
-            std::fs::remove_file(dir.join(&f)).unwrap();
-        }
-        let mut child = Command::new(BIN)
-            .args(["render", "--scene", "sphere", "--mode", "depth", "--size", "2000x1500", "--aov", "depth,normal"])
-            .args(["-o", "big.exr"])
-            .current_dir(dir.path())
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .spawn()
-            .unwrap();
-        let temp = || dir.names().iter().any(|n| n.starts_with(".sdfray-"));
-        // (a busy poll: the write takes tens of milliseconds; waited for up to the render's end)
-        let mut caught = false;
-        while child.try_wait().unwrap().is_none() {
-            if temp() {
-                caught = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap().success();
-                break;
+        // (a few tries: the signal must land while a temporary file exists, and
+        // the process stop by it, at least once; each try checks what is left)
+        let mut stopped_while_writing = false;
+        for _ in 0..8 {
+            for f in dir.names() {
+                std::fs::remove_file(dir.join(&f)).unwrap();
+            }
+            let mut child = Command::new(BIN)
+                .args([
+                    "render",
+                    "--scene",
+                    "sphere",
+                    "--mode",
+                    "depth",
+                    "--size",
+                    "2000x1500",
+                    "--aov",
+                    "depth,normal",
+                ])
+                .args(["-o", "big.exr"])
+                .current_dir(dir.path())
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .unwrap();
+            let temp = || dir.names().iter().any(|n| n.starts_with(".sdfray-"));
+            // (a busy poll: the write takes tens of milliseconds; waited for up to the render's end)
+            let mut caught = false;
+            while child.try_wait().unwrap().is_none() {
+                if temp() {
+                    caught = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap().success();
+                    break;
+                }
+            }
+            let status = child.wait().unwrap();
+            let names = dir.names();
+            assert!(!temp(), "{signal}: temporary files left: {names:?}");
+            let outputs = ["big.depth.exr", "big.exr", "big.normal.exr"];
+            let present = outputs.iter().filter(|o| names.contains(&o.to_string())).count();
+            assert!(present == 0 || present == 3, "{signal}: some outputs only: {names:?}");
+            if caught {
+                // stopped while writing, or (a rename already under way) finished
+                assert!(status.code() == Some(code) || status.success(), "{signal}: {status:?}");
+                if status.code() == Some(code) {
+                    stopped_while_writing = true;
+                    break;
+                }
             }
         }
-        let status = child.wait().unwrap();
-        let names = dir.names();
-        assert!(!temp(), "{signal}: temporary files left: {names:?}");
-        let outputs = ["big.depth.exr", "big.exr", "big.normal.exr"];
-        let present = outputs.iter().filter(|o| names.contains(&o.to_string())).count();
-        assert!(present == 0 || present == 3, "{signal}: some outputs only: {names:?}");
-        if caught {
-            // stopped while writing, or (a rename already under way) finished
-            assert!(status.code() == Some(code) || status.success(), "{signal}: {status:?}");
-        }
+        assert!(stopped_while_writing, "{signal}: never landed while the outputs were being written");
     }
 }

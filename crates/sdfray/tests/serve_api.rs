@@ -733,7 +733,11 @@ fn render_returns_a_png_with_stats() {
     assert_eq!(st["scene_camera"]["fov"], 45.0);
     let again = s.post("/api/render", &json!({ "scene": "sphere", "width": 64, "height": 36 }));
     assert_eq!(stats(&again)["cached"], true);
-    assert_eq!(again.body, r.body, "deterministic");
+    assert_eq!(again.body, r.body, "the cached scene renders the same frame");
+    // and a server of its own, compiling the scene afresh, renders it bit for bit
+    let fresh = Server::start(&[]).post("/api/render", &json!({ "scene": "sphere", "width": 64, "height": 36 }));
+    assert_eq!(stats(&fresh)["cached"], false);
+    assert_eq!(fresh.body, r.body, "deterministic");
     // the camera override and every mode
     let cam = json!({ "eye": [3.0, 2.0, -3.0], "target": [0.0, 1.0, 0.0] });
     let moved = s.post("/api/render", &json!({ "scene": "sphere", "width": 64, "height": 36, "camera": cam }));
@@ -773,6 +777,14 @@ fn render_returns_a_png_with_stats() {
     );
     assert_eq!(o.status, 200);
     assert_eq!(stats(&o)["scene_camera"]["view_height"], 2.0);
+    // the override's height is the one drawn: half the height, another picture
+    let o2 = s.post(
+        "/api/render",
+        &json!({ "scene": "blobs-1000", "width": 16, "height": 16,
+        "camera": { "eye": [0.0, 0.0, -2.0], "target": [0.0, 0.0, 0.0], "view_height": 2.0 } }),
+    );
+    assert_eq!(o2.status, 200);
+    assert_ne!(o.body, o2.body, "view_height 1 and 2 give the same frame");
 }
 
 #[test]
