@@ -268,11 +268,11 @@ impl Prim2 {
         let n = self.name();
         match self {
             Prim2::Circle { r } => error::positive(n, "r", *r),
-            Prim2::Box { b } => error::positive2(n, "b", *b),
+            Prim2::Box { b } => error::positive2(n, "half", *b),
             Prim2::RoundedBox { b, r } => {
-                error::positive2(n, "b", *b)?;
+                error::positive2(n, "half", *b)?;
                 let lim = b.min_element();
-                for (param, v) in [("r.x", r.x), ("r.y", r.y), ("r.z", r.z), ("r.w", r.w)] {
+                for (param, v) in [("radii.x", r.x), ("radii.y", r.y), ("radii.z", r.z), ("radii.w", r.w)] {
                     error::check(n, param, "non-negative and at most the smallest half extent", v, |v| {
                         (0.0..=lim).contains(&v)
                     })?;

@@ -296,15 +296,15 @@ impl Prim3 {
         let n = self.name();
         match self {
             Prim3::Sphere { r } => error::positive(n, "r", *r),
-            Prim3::Box { b } => error::positive3(n, "b", *b),
+            Prim3::Box { b } => error::positive3(n, "half", *b),
             Prim3::RoundBox { b, r } => {
-                error::positive3(n, "b", *b)?;
+                error::positive3(n, "half", *b)?;
                 error::check(n, "r", "non-negative and at most the smallest half extent", *r, |r| {
                     r >= 0.0 && r <= b.min_element()
                 })
             }
             Prim3::BoxFrame { b, e } => {
-                error::positive3(n, "b", *b)?;
+                error::positive3(n, "half", *b)?;
                 error::check(n, "e", "positive and below half the smallest half extent", *e, |e| {
                     e > 0.0 && 2.0 * e < b.min_element()
                 })

@@ -212,10 +212,11 @@ pub fn markdown() -> String {
     }
     let _ = writeln!(
         out,
-        "\nSome bounds are fixed. `call_levels` and `expr_depth` go no higher than {m}, and together no higher than `call_levels × ({k} + expr_depth)` = {s} (the interpreter recurses once per call and per level of expression: {m} calls allow `expr_depth` {d}, and `expr_depth` {m} allows {c} calls; a script runs on a stack sized for its limits). A shape nests at most 2048 levels deep (every pass over a shape recurses through it; `union_all` of any number of shapes is one level, and a chain `a | b | …` one level per 256 shapes). A script file is at most {} MiB, of at most {} lines of at most {} characters (the interpreter counts positions in 16 bits: past them its errors would point at the wrong place).",
+        "\nSome bounds are fixed. `call_levels` and `expr_depth` go no higher than {m}, and together no higher than `call_levels × ({k} + expr_depth)` = {s} (the interpreter recurses once per call and per level of expression: {m} calls allow `expr_depth` {d}, and `expr_depth` {m} allows {c} calls; a script runs on a stack sized for its limits). A shape nests at most 2048 levels deep (every pass over a shape recurses through it; `union_all` of any number of shapes is one level, and a chain `a | b | …` one level per 256 shapes). A script file is at most {} MiB, of at most {} lines of at most {} characters (the interpreter counts positions in 16 bits: past them its errors would point at the wrong place), and declares at most {} names with `let` and `const` (parsing slows down with each new one, before any limit counts).\n\nOf Rhai's own functions, `sleep` is not available (a script builds its scene once), and `sort` and `sort_desc` take numbers, strings, characters or booleans of one kind (a NaN sorts above every number), or a function of two elements that returns a number (its sign orders them) or `true` when the first goes first; whatever that function answers, the sort ends.",
         crate::MAX_SCRIPT_BYTES >> 20,
         crate::MAX_LINES,
         crate::MAX_LINE_CHARS,
+        crate::MAX_DECLARATIONS,
         m = crate::limits::MAX_DEPTH_LIMIT,
         s = crate::MAX_STACK_KIB,
         k = crate::limits::STACK_KIB_PER_CALL,

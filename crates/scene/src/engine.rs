@@ -66,17 +66,10 @@ fn invoke(
         vals.push(v);
     }
     let mut call = Call { name: func.name, this, args: vals, state: st };
-    let out = (func.run)(&mut call).map_err(|f| fault(f.kind, f.message, pos))?;
+    let out = (func.run)(&mut call).map_err(|f| fault(f.kind, f32_hint(f.message), pos))?;
     if let Some(s) = out.read_lock::<Sdf>() {
         if let Some(e) = s.error() {
-            let mut msg = e.to_string();
-            // script numbers are f32: a literal past its range reads as ±inf
-            if let sdfray_field::FieldError::BadParam { value, .. } = e
-                && (value == "inf" || value == "-inf")
-            {
-                msg.push_str(" (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)");
-            }
-            return Err(fault(ErrorKind::Value, msg, pos));
+            return Err(fault(ErrorKind::Value, f32_hint(e.to_string()), pos));
         }
         if s.node_count() > st.limits.nodes {
             return Err(fault(ErrorKind::Limit, st.limits.exceeded(Limit::Nodes), pos));
@@ -135,6 +128,35 @@ fn register_vectors(e: &mut Engine) {
     e.register_fn("to_debug", |v: &mut Vec2| vec2_text(v));
 }
 
+/// A message that shows an infinite value gets why: script numbers are f32, so
+/// a literal past its range reads as ±inf.
+fn f32_hint(mut msg: String) -> String {
+    if msg.split(|c: char| !c.is_alphanumeric()).any(|w| w == "inf") {
+        msg.push_str(" (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)");
+    }
+    msg
+}
+
+/// The language's name of a value of one of the types registered here.
+pub(crate) fn type_label(d: &Dynamic) -> Option<&'static str> {
+    let names: [(bool, &str); 13] = [
+        (d.is::<Sdf>(), "shape"),
+        (d.is::<Noise>(), "noise"),
+        (d.is::<Light>(), "light"),
+        (d.is::<Camera>(), "camera"),
+        (d.is::<Pattern>(), "pattern"),
+        (d.is::<AmbientOcclusion>(), "ao"),
+        (d.is::<Fog>(), "fog"),
+        (d.is::<Sky>(), "sky"),
+        (d.is::<SceneVal>(), "scene"),
+        (d.is::<FigureVal>(), "figure"),
+        (d.is::<Rng>(), "rng"),
+        (d.is::<Vec3>(), "vec3"),
+        (d.is::<Vec2>(), "vec2"),
+    ];
+    names.iter().find(|(is, _)| *is).map(|(_, n)| *n)
+}
+
 fn register_types(e: &mut Engine) {
     e.register_type_with_name::<Sdf>("shape");
     e.register_type_with_name::<Noise>("noise");
@@ -149,11 +171,48 @@ fn register_types(e: &mut Engine) {
     e.register_type_with_name::<Rng>("rng");
     e.register_fn("to_string", |s: &mut Sdf| shape_text(s));
     e.register_fn("to_debug", |s: &mut Sdf| shape_text(s));
-    e.register_fn("to_string", |n: &mut Noise| format!("{n:?}"));
-    e.register_fn("to_string", |l: &mut Light| format!("{l:?}"));
-    e.register_fn("to_string", |c: &mut Camera| format!("{c:?}"));
-    e.register_fn("to_string", |s: &mut SceneVal| format!("scene({})", shape_text(&s.scene.field)));
-    e.register_fn("to_string", |s: &mut FigureVal| format!("figure({})", shape_text(&s.field)));
+    // (printed and interpolated in the language's own words, not as Rust structs)
+    macro_rules! text {
+        ($t:ty, $f:expr) => {
+            e.register_fn("to_string", $f);
+            e.register_fn("to_debug", $f);
+        };
+    }
+    text!(Noise, |_: &mut Noise| "noise".to_string());
+    text!(Light, |l: &mut Light| light_text(l));
+    text!(Camera, |c: &mut Camera| camera_text(c));
+    text!(Pattern, |_: &mut Pattern| "pattern".to_string());
+    text!(AmbientOcclusion, |a: &mut AmbientOcclusion| {
+        format!("ao({}, {}, {})", a.samples, fmt_num(a.distance), fmt_num(a.strength))
+    });
+    text!(Fog, |f: &mut Fog| format!("fog({}, {})", vec3_text(&f.color), fmt_num(f.density)));
+    text!(Sky, |_: &mut Sky| "sky".to_string());
+    text!(Rng, |_: &mut Rng| "rng".to_string());
+    text!(SceneVal, |s: &mut SceneVal| format!("scene({})", shape_text(&s.scene.field)));
+    text!(FigureVal, |s: &mut FigureVal| format!("figure({})", shape_text(&s.field)));
+}
+
+fn light_text(l: &Light) -> String {
+    use sdfray_render::{LightKind, Shadows};
+    let kind = match l.kind {
+        LightKind::Sun { direction } => format!("sun toward {}", vec3_text(&direction)),
+        LightKind::Point { position } => format!("point light at {}", vec3_text(&position)),
+    };
+    let shadows = match l.shadows {
+        Shadows::Off => "no shadows".to_string(),
+        Shadows::Hard => "hard shadows".to_string(),
+        Shadows::Soft { k } => format!("soft shadows k {}", fmt_num(k)),
+    };
+    format!("light({kind}, colour {}, intensity {}, {shadows})", vec3_text(&l.color), fmt_num(l.intensity))
+}
+
+fn camera_text(c: &Camera) -> String {
+    use sdfray_render::Projection;
+    let view = match c.projection {
+        Projection::Perspective { fov_y } => format!("fov {}", fmt_num(fov_y)),
+        Projection::Orthographic { view_height } => format!("orthographic, view height {}", fmt_num(view_height)),
+    };
+    format!("camera(eye {}, target {}, {view})", vec3_text(&c.eye), vec3_text(&c.target))
 }
 
 /// A sandboxed engine with every binding, for one run with `state`.
@@ -215,6 +274,7 @@ pub(crate) fn build(state: Arc<State>, opts: &crate::Options) -> Engine {
     }
     register_types(&mut e);
     register_vectors(&mut e);
+    crate::builtins::register(&mut e);
     for func in table::all() {
         for n in func.required()..=func.params.len() {
             let mut types: Vec<TypeId> = Vec::with_capacity(n + 1);

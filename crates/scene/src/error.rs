@@ -471,7 +471,14 @@ impl ErrCtx<'_> {
                 };
                 let function = table::all().any(|f| f.name == name.as_str()) || RHAI_FUNCTIONS.contains(&name.as_str());
                 // (a script's own constant or variable first: `const PI = 3.0` shadows the function's name)
-                let hint = if declared("const") {
+                // (Rhai's names are ASCII: `sphére` reads as `sph` and then a stray `é`)
+                let cut = pos
+                    .line()
+                    .and_then(|l| text.lines().nth(l - 1))
+                    .and_then(|l| l.chars().nth(pos.position()?.saturating_sub(1) + name.chars().count()));
+                let hint = if let Some(c) = cut.filter(|c| !c.is_ascii() && c.is_alphanumeric()) {
+                    format!(" (`{c}` cannot be part of a name: names are ASCII letters, digits and `_`)")
+                } else if declared("const") {
                     format!(" (a function sees only its parameters: write `global::{name}` for the constant)")
                 } else if declared("let") {
                     " (a function sees only its parameters: pass it in, or make it a `const` and write `global::NAME`)"
@@ -546,7 +553,7 @@ impl ErrCtx<'_> {
         match e {
             E::ErrorRuntime(d, _) => match d.read_lock::<Fault>() {
                 Some(f) => (f.kind, f.message.clone()),
-                None => (ErrorKind::Runtime, format!("script threw: {d}")),
+                None => (ErrorKind::Runtime, thrown(d)),
             },
             E::ErrorFunctionNotFound(sig, _) => fn_not_found(sig, self.script_fns, self.sources),
             E::ErrorVariableNotFound(name, _) => (ErrorKind::Unknown, format!("unknown variable `{name}`")),
@@ -576,7 +583,14 @@ impl ErrCtx<'_> {
                     if want == "a bool" && got == "a shape" { " (shapes combine with `|`, `&` and `-`)" } else { "" };
                 (ErrorKind::Arguments, format!("expected {want}, got {got}{hint}"))
             }
-            E::ErrorIndexingType(t, _) => (ErrorKind::Arguments, format!("cannot index into {}", describe_type(t))),
+            E::ErrorIndexingType(t, _) => {
+                // (Rhai names the index's type after the value's: `shape [i64]`)
+                let t = t.split(" [").next().unwrap_or(t);
+                (
+                    ErrorKind::Arguments,
+                    format!("cannot index into {} (`[..]` is for arrays, maps and strings)", describe_type(t)),
+                )
+            }
             E::ErrorArrayBounds(len, idx, _) => {
                 (ErrorKind::Runtime, format!("index {idx} is out of bounds for an array of {len}"))
             }
@@ -587,6 +601,7 @@ impl ErrCtx<'_> {
             E::ErrorPropertyNotFound(p, _) => (ErrorKind::Unknown, format!("no property `{p}`")),
             E::ErrorAssignmentToConstant(v, _) => (ErrorKind::Runtime, format!("cannot change the constant `{v}`")),
             E::ErrorDotExpr(s, _) if s.is_empty() => (ErrorKind::Syntax, "malformed dot expression".into()),
+            E::ErrorDotExpr(s, _) if s.contains("is not registered for type") => property(s),
             E::ErrorArithmetic(s, _) => (ErrorKind::Value, tidy(s)),
             E::ErrorTooManyModules(_) => (ErrorKind::Limit, "too many imports".into()),
             E::ErrorTooManyVariables(_) => (ErrorKind::Limit, "too many variables".into()),
@@ -622,6 +637,11 @@ fn innermost<'a>(e: &'a EvalAltResult, file: &str) -> (&'a EvalAltResult, String
 /// Lowercase the first letter and drop a trailing period (Rhai's messages are sentences).
 pub(crate) fn tidy(s: &str) -> String {
     let s = s.trim().trim_end_matches('.');
+    // (the system's error number says nothing the words do not)
+    let s = match s.rfind(" (os error ") {
+        Some(i) if s.ends_with(')') => &s[..i],
+        _ => s,
+    };
     let mut c = s.chars();
     match c.next() {
         // keep acronyms and code (`AST`, `'x'`) as they are
@@ -637,6 +657,50 @@ pub(crate) fn tidy(s: &str) -> String {
 pub(crate) struct Fault {
     pub kind: ErrorKind,
     pub message: String,
+}
+
+/// Rhai's "unknown property 'p' - a getter is not registered for type 't'" (or
+/// "no writable property … a setter"), in the language's words: the values
+/// have methods, not properties, so the nearest method of that type is named.
+fn property(text: &str) -> (ErrorKind, String) {
+    let quoted: Vec<&str> = text.split('\'').skip(1).step_by(2).collect();
+    let (Some(name), Some(ty)) = (quoted.first(), quoted.get(1)) else {
+        return (ErrorKind::Unknown, tidy(text));
+    };
+    let methods = table::all().filter(|f| f.recv.is_some_and(|r| r.name() == *ty)).map(|f| f.name);
+    let ty_text = describe_type(ty);
+    if text.contains("setter") {
+        return (
+            ErrorKind::Unknown,
+            format!("{ty_text} has no property `{name}` to set (its values are made by functions and methods)"),
+        );
+    }
+    let near = match nearest(name, methods) {
+        Some(m) => format!(": did you mean the method `{m}(..)`?"),
+        None => String::new(),
+    };
+    (ErrorKind::Unknown, format!("{ty_text} has no property `{name}` (its values are read through methods{near})"))
+}
+
+/// What a script's own `throw` says: its text, or what kind of value it threw
+/// (a shape or a camera would print as a Rust type).
+fn thrown(d: &rhai::Dynamic) -> String {
+    if d.is_unit() {
+        return "the script threw an error (a `throw` with no value)".into();
+    }
+    if let Some(s) = d.read_lock::<rhai::ImmutableString>() {
+        return format!("script threw: {}", s.as_str());
+    }
+    let plain = d.is::<rhai::INT>()
+        || d.is::<rhai::FLOAT>()
+        || d.is::<bool>()
+        || d.is::<char>()
+        || d.is::<rhai::Array>()
+        || d.is::<rhai::Map>();
+    match crate::engine::type_label(d) {
+        Some(name) if !plain => format!("script threw a {name}"),
+        _ => format!("script threw: {d}"),
+    }
 }
 
 /// A binding's error as a Rhai error at `pos`.
@@ -795,6 +859,10 @@ fn fn_not_found(sig: &str, script_fns: &[ScriptFn], sources: &[(String, String)]
     if let Some(s) = own.or_else(|| script_fns.iter().find(|s| s.name == name)) {
         return wrong_count(&s.params);
     }
+    // (no argument list at all: `Fn("...")` was given something that is no name)
+    if !sig.contains(" (") && !name.starts_with(|c: char| c.is_alphabetic() || c == '_') {
+        return (ErrorKind::Arguments, format!("`{name}` is not a function's name (Fn takes the name of a function)"));
+    }
     if entries.is_empty() {
         if !name.starts_with(|c: char| c.is_alphabetic() || c == '_') {
             let what = match types.len() {
@@ -829,6 +897,14 @@ fn fn_not_found(sig: &str, script_fns: &[ScriptFn], sources: &[(String, String)]
         let on: Vec<String> = rs.iter().map(|r| describe_type(r)).collect();
         let got = types.first().cloned().unwrap_or_else(|| "nothing".into());
         return (ErrorKind::Arguments, format!("`{name}` works on {}, got {got}", on.join(" or ")));
+    }
+    // an operator the table has only between two values, given one: `-sphere(1.0)`
+    if args.len() == 1 && !name.starts_with(|c: char| c.is_alphabetic() || c == '_') {
+        let got = types.first().cloned().unwrap_or_default();
+        return (
+            ErrorKind::Arguments,
+            format!("`{name}` cannot be applied to {got} alone: it goes between two, as {}", forms.join(" or ")),
+        );
     }
     let n = if is_method { args.len().saturating_sub(1) } else { args.len() };
     let noun = if n == 1 { "argument" } else { "arguments" };

@@ -56,6 +56,7 @@
 //! scene's folder) and nothing else; it never writes and never prints: `print`
 //! goes to [`Options::on_print`].
 
+mod builtins;
 mod engine;
 mod error;
 mod limits;
@@ -264,8 +265,9 @@ pub(crate) fn read_script(path: &Path) -> std::io::Result<String> {
     if meta.len() > MAX_SCRIPT_BYTES {
         return Err(std::io::Error::other(format!("larger than {} MiB", MAX_SCRIPT_BYTES >> 20)));
     }
-    let mut text = String::new();
-    f.take(MAX_SCRIPT_BYTES + 1).read_to_string(&mut text)?;
+    let mut bytes = Vec::new();
+    f.take(MAX_SCRIPT_BYTES + 1).read_to_end(&mut bytes)?;
+    let mut text = String::from_utf8(bytes).map_err(|e| not_utf8(e.as_bytes(), e.utf8_error().valid_up_to()))?;
     if text.len() as u64 > MAX_SCRIPT_BYTES {
         return Err(std::io::Error::other(format!("larger than {} MiB", MAX_SCRIPT_BYTES >> 20)));
     }
@@ -274,6 +276,22 @@ pub(crate) fn read_script(path: &Path) -> std::io::Result<String> {
         text = rest.to_string();
     }
     Ok(text)
+}
+
+/// Why a script is not text: where its first byte that is not UTF-8 stands,
+/// and what the file probably is.
+fn not_utf8(bytes: &[u8], valid: usize) -> std::io::Error {
+    let before = String::from_utf8_lossy(&bytes[..valid]);
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    let hint = match bytes {
+        [0xff, 0xfe, ..] | [0xfe, 0xff, ..] => "it is UTF-16: save it as UTF-8",
+        _ => "save it as UTF-8",
+    };
+    std::io::Error::new(
+        std::io::ErrorKind::InvalidData,
+        format!("not UTF-8 text: the byte 0x{:02x} at line {line}, column {col} ({hint})", bytes[valid]),
+    )
 }
 
 /// Load a scene file.
@@ -361,6 +379,13 @@ fn errors(st: &State, main: &str) -> Errors {
     }
 }
 
+/// How far from 0 a figure's `view(center, height)` may reach (its centre plus
+/// its height), as the figure renderers allow (`sdfray_figures::MAX_COORD`).
+pub const FIGURE_VIEW_REACH: f32 = 1e6;
+
+/// The least height of a figure's view.
+pub const FIGURE_VIEW_MIN_HEIGHT: f32 = 1e-4;
+
 /// The most lines a script may have, and characters a line may have: Rhai
 /// counts positions in 16 bits, so past these its errors would point at the
 /// wrong place (line 65 535 for every later line).
@@ -369,12 +394,32 @@ pub const MAX_LINES: usize = 65_535;
 /// See [`MAX_LINES`].
 pub const MAX_LINE_CHARS: usize = 65_535;
 
-/// Where a script first goes past [`MAX_LINES`] or [`MAX_LINE_CHARS`]: its
-/// line and column, and why.
+/// The most names a script may declare with `let` and `const`. Rhai's parser
+/// looks each name up among all the names declared before it, so parsing takes
+/// time quadratic in how many differ, before any limit counts: 60 000 took 23 s,
+/// this many about 1.5 s. (The words are read wherever they stand, comments and
+/// strings too: a bound this far above real scripts needs no parser. A name
+/// declared again counts once: it is found at once.)
+pub const MAX_DECLARATIONS: usize = 16_384;
+
+/// Where a script first goes past [`MAX_LINES`], [`MAX_LINE_CHARS`] or
+/// [`MAX_DECLARATIONS`]: its line and column, and why.
 pub(crate) fn too_long(text: &str) -> Option<(usize, usize, String)> {
+    let (mut declared, mut naming) = (std::collections::HashSet::new(), false);
     for (i, line) in text.lines().enumerate() {
         if i >= MAX_LINES {
             return Some((i + 1, 1, format!("a script may have at most {MAX_LINES} lines")));
+        }
+        for (at, word) in words(line) {
+            // (the word after `let` or `const` is the name it declares)
+            if naming && declared.insert(word) && declared.len() > MAX_DECLARATIONS {
+                let col = line[..at].chars().count() + 1;
+                let msg = format!(
+                    "a script may declare at most {MAX_DECLARATIONS} names (let and const): build many shapes in a loop, into an array"
+                );
+                return Some((i + 1, col, msg));
+            }
+            naming = word == "let" || word == "const";
         }
         // (bytes first: a line is never more characters than bytes)
         if line.len() > MAX_LINE_CHARS && line.chars().count() > MAX_LINE_CHARS {
@@ -383,6 +428,17 @@ pub(crate) fn too_long(text: &str) -> Option<(usize, usize, String)> {
         }
     }
     None
+}
+
+/// The words of `line` (runs of letters, digits and `_`) with their byte offsets.
+fn words(line: &str) -> impl Iterator<Item = (usize, &str)> {
+    let word = |c: char| c.is_alphanumeric() || c == '_';
+    line.char_indices().filter(move |&(i, c)| word(c) && !line[..i].chars().next_back().is_some_and(word)).map(
+        move |(i, _)| {
+            let end = line[i..].find(|c: char| !word(c)).map_or(line.len(), |n| i + n);
+            (i, &line[i..end])
+        },
+    )
 }
 
 fn compile(engine: &rhai::Engine, st: &State, name: &str, source: &str) -> Result<rhai::AST, SceneError> {

@@ -596,6 +596,20 @@ static CORE: &[Func] = &[
         if !(center.is_finite() && h.is_finite() && h > 0.0) {
             return Err(c.bad(format!("height must be positive and center finite, got {h} and {center}")));
         }
+        // (where a figure's pixels still have steps of their own: the renderers'
+        // limit, checked here so that the error has its place in the script; the
+        // height counts twice for a wide picture)
+        let reach = center.abs().max_element() + h;
+        if !(reach <= crate::FIGURE_VIEW_REACH && h >= crate::FIGURE_VIEW_MIN_HEIGHT) {
+            return Err(c.bad(format!(
+                "the region must lie within {:e} of 0 and be at least {} high, got height {} about [{}, {}]",
+                crate::FIGURE_VIEW_REACH,
+                crate::FIGURE_VIEW_MIN_HEIGHT,
+                sdfray_field::readable(h),
+                sdfray_field::readable(center.x),
+                sdfray_field::readable(center.y)
+            )));
+        }
         ok(FigureVal { view: Some((center, h)), ..c.this_figure()? })
     }),
     // ---- random ----------------------------------------------------------------------

@@ -29,6 +29,67 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ("let a = sphere(1.0) // the ball\nlet b = 2;\na", 1, 20, Syntax, "expecting ';' to terminate this statement"),
     ("let s = sphere(1);\nsphere(\"abc", 2, 8, Syntax, "open string is not terminated"),
     ("eval(\"sphere(1)\")", 1, 1, Syntax, "reserved keyword 'eval' is disabled"),
+    // built-ins that could panic, hang or wait past every limit are the script's errors
+    (
+        "let a = []; for i in 0..21 { a.push(i); }\na.sort(|x, y| \"no\");\nsphere(1.0)",
+        2,
+        3,
+        Value,
+        "sort: the function must return a number or true/false, got a string",
+    ),
+    ("[1, 2.0].sort();\nsphere(1.0)", 1, 10, Value, "sort: the elements must be of one kind, got integer and float"),
+    (
+        "[sphere(1.0), sphere(2.0)].sort_desc();\nsphere(1.0)",
+        1,
+        28,
+        Value,
+        "sort: shape values have no order (sort numbers, strings, characters or booleans, or give sort a function that compares two of them)",
+    ),
+    ("let a = [3, 1, 2];\na.sort(|x, y| throw \"boom\");\nsphere(1.0)", 2, 15, Runtime, "script threw: boom"),
+    ("let s = \"\";\ns.pad(1, \"\");\nsphere(1.0)", 2, 3, Value, "pad: the padding string must not be empty"),
+    (
+        "sleep(1e30);\nsphere(1.0)",
+        1,
+        1,
+        Unknown,
+        "sleep is not available in scene scripts (a script builds a scene once; there is nothing to wait for)",
+    ),
+    // a thrown value is named in the language's words
+    ("throw sphere(1.0)", 1, 1, Runtime, "script threw a shape"),
+    ("throw", 1, 1, Runtime, "the script threw an error (a `throw` with no value)"),
+    // a figure's view is checked where the script gives it
+    (
+        "figure(circle(1.0)).view([0.0, 1e9], 1.0)",
+        1,
+        21,
+        Value,
+        "view: the region must lie within 1e6 of 0 and be at least 0.0001 high, got height 1 about [0, 1e9]",
+    ),
+    // Rhai's own words for these, in the language's
+    ("Fn(\"\")", 1, 4, Arguments, "`` is not a function's name (Fn takes the name of a function)"),
+    (
+        "sphere(1.0).materia",
+        1,
+        13,
+        Unknown,
+        "a shape has no property `materia` (its values are read through methods: did you mean the method `material(..)`?)",
+    ),
+    (
+        "let s = sphere(1.0);\ns.radius = 2.0;\ns",
+        2,
+        3,
+        Unknown,
+        "a shape has no property `radius` to set (its values are made by functions and methods)",
+    ),
+    ("sphere(1.0)[0]", 1, 12, Arguments, "cannot index into a shape (`[..]` is for arrays, maps and strings)"),
+    (
+        "sphére(1.0)",
+        1,
+        1,
+        Unknown,
+        "unknown variable `sph` (`é` cannot be part of a name: names are ASCII letters, digits and `_`)",
+    ),
+    ("-sphere(1.0)", 1, 1, Arguments, "`-` cannot be applied to a shape alone: it goes between two, as shape - other"),
     // unknown names
     ("sphree(1)", 1, 1, Unknown, "unknown function `sphree` (did you mean `sphere`?)"),
     // names as near as each other are all suggested
@@ -171,7 +232,20 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Value,
         "sphere: r must be finite, got inf (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)",
     ),
-    ("box3(vec3(1.0, 1.0 / 0.0, 1.0))", 1, 1, Value, "box3: b must be finite, got [1, inf, 1]"),
+    (
+        "box3(vec3(1.0, 1.0 / 0.0, 1.0))",
+        1,
+        1,
+        Value,
+        "box3: half must be finite, got [1, inf, 1] (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)",
+    ),
+    (
+        "scene(sphere(1.0)).settings(#{ march: #{ max_distance: 1e300 } })",
+        1,
+        20,
+        Value,
+        "settings: max distance must be positive and finite, got inf (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)",
+    ),
     ("box3([1, 1, 1]).scale(0)", 1, 17, Value, "scale: s must be positive, got 0"),
     ("sphere(1).scale_xyz([1, 0, 1])", 1, 11, Value, "scale_xyz: s must be positive in every component, got [1, 0, 1]"),
     // a count out of range gets the count's range, however far out it is
@@ -744,7 +818,7 @@ fn errors_in_imported_files_point_into_them() {
 fn a_missing_scene_file_is_a_diagnostic() {
     let e = load("no/such/scene.rhai").unwrap_err();
     assert_eq!(e.kind, Io);
-    assert_eq!(e.to_string(), "no/such/scene.rhai: cannot read: no such file or directory (os error 2)");
+    assert_eq!(e.to_string(), "no/such/scene.rhai: cannot read: no such file or directory");
 }
 
 #[test]
@@ -830,4 +904,84 @@ fn whole_number_settings_say_what_is_wrong() {
         .map(|_| ())
         .unwrap_err();
     assert!(e.message.ends_with("max_steps must not be negative, got -1"), "{}", e.message);
+}
+
+#[test]
+fn sort_orders_every_sortable_kind_and_prints_speak_the_language() {
+    let printed = Arc::new(std::sync::Mutex::new(Vec::new()));
+    let sink = printed.clone();
+    let opts = Options {
+        on_print: Some(Arc::new(move |s: &str| sink.lock().unwrap().push(s.to_string()))),
+        ..Options::default()
+    };
+    let src = r#"
+        // NaNs above every number; 21 elements (the standard sort's small-sort cut-off is 20)
+        let a = [];
+        for i in 0..21 { a.push(if i % 4 == 0 { 0.0 / 0.0 } else { (i * 7 % 11).to_float() }); }
+        a.sort();
+        print(a);
+        let b = [3, 1, 2]; b.sort_desc(); print(b);
+        let c = ["b", "c", "a"]; c.sort(); print(c);
+        // a function that is no order at all still ends, with every element kept
+        let d = []; for i in 0..40 { d.push(i); }
+        d.sort(|x, y| if (x ^ y) % 3 == 0 { -1 } else { 1 });
+        print(d.len); print(d.reduce(|s, x| s + x, 0));
+        let e = [5, 3, 4, 1, 2]; e.sort(|x, y| x - y); print(e);
+        let s = "ab"; s.pad(5, "xy"); print(s);
+        print(look_at([0.0, 0.0, -1.0], [0.0, 0.0, 0.0]));
+        print(sun([0.0, 1.0, 0.0]));
+        print(`${perlin(1)}`);
+        sphere(1.0)
+    "#;
+    load_str("s.rhai", src, &opts).unwrap();
+    let p = printed.lock().unwrap();
+    let mut nan_last = p[0].trim_matches(|c| c == '[' || c == ']').split(", ").map(str::to_string).collect::<Vec<_>>();
+    assert_eq!(nan_last.len(), 21, "{}", p[0]);
+    assert!(nan_last.split_off(15).iter().all(|x| x == "NaN"), "{}", p[0]);
+    let nums: Vec<f32> = nan_last.iter().map(|x| x.parse().unwrap()).collect();
+    assert!(nums.windows(2).all(|w| w[0] <= w[1]), "{}", p[0]);
+    assert_eq!(p[1], "[3, 2, 1]");
+    assert_eq!(p[2], r#"["a", "b", "c"]"#);
+    assert_eq!((p[3].as_str(), p[4].as_str()), ("40", "780"));
+    assert_eq!(p[5], "[1, 2, 3, 4, 5]");
+    assert_eq!(p[6], "abxyx");
+    assert_eq!(p[7], "camera(eye vec3(0.0, 0.0, -1.0), target vec3(0.0, 0.0, 0.0), fov 40.0)");
+    assert_eq!(
+        p[8],
+        "light(sun toward vec3(0.0, 1.0, 0.0), colour vec3(1.0, 1.0, 1.0), intensity 1.0, soft shadows k 16.0)"
+    );
+    assert_eq!(p[9], "noise");
+}
+
+#[test]
+fn a_file_that_is_not_utf8_says_where_and_what_it_probably_is() {
+    let dir = std::env::temp_dir().join(format!("sdfray-utf8-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let latin1 = dir.join("latin1.rhai");
+    std::fs::write(&latin1, b"sphere(1.0)\n// caf\xe9\n").unwrap();
+    let e = load(&latin1).unwrap_err();
+    assert!(
+        e.message.ends_with("cannot read: not UTF-8 text: the byte 0xe9 at line 2, column 7 (save it as UTF-8)"),
+        "{e}"
+    );
+    let utf16 = dir.join("utf16.rhai");
+    std::fs::write(&utf16, b"\xff\xfes\x00").unwrap();
+    let e = load(&utf16).unwrap_err();
+    assert!(e.message.ends_with("at line 1, column 1 (it is UTF-16: save it as UTF-8)"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn too_many_declarations_are_refused_before_parsing() {
+    let mut src: String = (0..=sdfray_scene::MAX_DECLARATIONS).map(|i| format!("let v{i} = {i};\n")).collect();
+    src.push_str("sphere(1.0)\n");
+    let e = load_str("d.rhai", &src, &Options::default()).unwrap_err();
+    assert_eq!((e.line, e.col, e.kind), (sdfray_scene::MAX_DECLARATIONS + 1, 5, Limit));
+    assert!(e.message.starts_with("a script may declare at most 16384 names"), "{}", e.message);
+    // (words that only contain the keyword do not count, nor a name declared again)
+    let fine: String =
+        (0..sdfray_scene::MAX_DECLARATIONS + 10).map(|i| format!("// letter{i} constant{i}\n")).collect();
+    assert!(load_str("w.rhai", &format!("{fine}sphere(1.0)"), &Options::default()).is_ok());
+    let again = "let a = 1;\n".repeat(sdfray_scene::MAX_DECLARATIONS + 10) + "sphere(1.0)";
+    assert!(load_str("a.rhai", &again, &Options::default()).is_ok());
 }

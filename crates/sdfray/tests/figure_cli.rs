@@ -344,3 +344,9 @@ fn bless() -> bool {
     assert!(!(on && std::env::var_os("CI").is_some()), "SDFRAY_BLESS=1 under CI: the references would not be checked");
     on
 }
+
+#[test]
+fn the_scene_language_checks_a_view_by_the_figures_own_bounds() {
+    // (the scene crate cannot name the figures crate: the two constants are one rule)
+    assert_eq!(sdfray_scene::FIGURE_VIEW_REACH, sdfray_figures::MAX_COORD);
+}

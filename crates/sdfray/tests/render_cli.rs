@@ -1033,7 +1033,7 @@ fn a_stdout_or_stderr_that_cannot_be_written_is_an_error_not_a_panic() {
         let out = Command::new(BIN).args(args).current_dir(dir.path()).stdout(full()).output().unwrap();
         let se = text(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {:?}, stderr: {se}", out.status);
-        assert_eq!(se.trim_end(), "error: cannot write to stdout: No space left on device (os error 28)", "{args:?}");
+        assert_eq!(se.trim_end(), "error: cannot write to stdout: no space left on device", "{args:?}");
     }
     // a failing stderr: the error has nowhere to go, but the exit status still says so
     let out = Command::new(BIN).args(["render", "--scene", "nope"]).current_dir(dir.path()).stderr(full()).output();

@@ -1,0 +1,173 @@
+//! Replacements for the few Rhai built-ins that a script could make panic, hang
+//! or stall past every limit: `sort` and `sort_desc` (a NaN, or a comparer that
+//! is not a total order, made the standard library's sort panic), `pad` with an
+//! empty padding string (it looped forever), and `sleep` (a scene script has
+//! nothing to wait for, and a sleep is not an operation the limits count).
+//!
+//! Registered on the engine, they take the place of the package functions of
+//! the same names and types. Rejected: `Engine::new_raw` with the packages
+//! picked by hand, which would drop the hundreds of ordinary functions with them
+//! (see `engine.rs`), and catching the panics, which still printed them.
+
+use crate::error::{ErrorKind, fault};
+use rhai::{Array, Dynamic, Engine, EvalAltResult, FnPtr, INT, ImmutableString, Map, NativeCallContext, Position};
+use std::cmp::Ordering;
+
+type Fallible<T> = Result<T, Box<EvalAltResult>>;
+
+fn fail<T>(message: String) -> Fallible<T> {
+    Err(fault(ErrorKind::Value, message, Position::NONE))
+}
+
+/// A value's kind in the language's words.
+fn kind(ctx: &NativeCallContext, v: &Dynamic) -> String {
+    let plain = [
+        (v.is::<INT>(), "integer"),
+        (v.is::<rhai::FLOAT>(), "float"),
+        (v.is::<ImmutableString>(), "string"),
+        (v.is::<char>(), "character"),
+        (v.is::<bool>(), "boolean"),
+        (v.is::<Array>(), "array"),
+        (v.is::<Map>(), "map"),
+        (v.is_unit(), "()"),
+    ];
+    match plain.iter().find(|(is, _)| *is) {
+        Some((_, name)) => name.to_string(),
+        None => ctx.engine().map_type_name(v.type_name()).to_string(),
+    }
+}
+
+/// Register every replacement on `e`.
+pub(crate) fn register(e: &mut Engine) {
+    e.register_fn("sort", |ctx: NativeCallContext, a: &mut Array| sort_plain(&ctx, a, Ordering::Less));
+    e.register_fn("sort_desc", |ctx: NativeCallContext, a: &mut Array| sort_plain(&ctx, a, Ordering::Greater));
+    for name in ["sort", "sort_by"] {
+        e.register_fn(name, |ctx: NativeCallContext, a: &mut Array, f: FnPtr| sort_with(&ctx, a, &f));
+    }
+    e.register_fn("pad", |ctx: NativeCallContext, s: &mut ImmutableString, len: INT, padding: &str| {
+        pad(&ctx, s, len, padding)
+    });
+    e.register_fn("sleep", |_: INT| -> Fallible<()> { Err(fault(ErrorKind::Unknown, SLEEP.into(), Position::NONE)) });
+    e.register_fn("sleep", |_: rhai::FLOAT| -> Fallible<()> {
+        Err(fault(ErrorKind::Unknown, SLEEP.into(), Position::NONE))
+    });
+}
+
+const SLEEP: &str =
+    "sleep is not available in scene scripts (a script builds a scene once; there is nothing to wait for)";
+
+/// How two plain values compare, if they are of one sortable kind: numbers (a
+/// NaN above every other number, so the order is total), strings, characters
+/// and booleans.
+fn plain_order(a: &Dynamic, b: &Dynamic) -> Option<Ordering> {
+    if let (Ok(x), Ok(y)) = (a.as_int(), b.as_int()) {
+        return Some(x.cmp(&y));
+    }
+    if let (Ok(x), Ok(y)) = (a.as_float(), b.as_float()) {
+        return Some(match (x.is_nan(), y.is_nan()) {
+            (false, false) => x.total_cmp(&y),
+            (nx, ny) => nx.cmp(&ny),
+        });
+    }
+    if let (Ok(x), Ok(y)) = (a.as_char(), b.as_char()) {
+        return Some(x.cmp(&y));
+    }
+    if let (Ok(x), Ok(y)) = (a.as_bool(), b.as_bool()) {
+        return Some(x.cmp(&y));
+    }
+    match (a.read_lock::<ImmutableString>(), b.read_lock::<ImmutableString>()) {
+        (Some(x), Some(y)) => Some(x.as_str().cmp(y.as_str())),
+        _ => None,
+    }
+}
+
+/// `array.sort()` (`first` = `Less`) and `array.sort_desc()` (`Greater`).
+fn sort_plain(ctx: &NativeCallContext, a: &mut Array, first: Ordering) -> Fallible<()> {
+    let Some(head) = a.first() else { return Ok(()) };
+    let name = |v: &Dynamic| kind(ctx, v);
+    if let Some(other) = a.iter().find(|v| v.type_id() != head.type_id()) {
+        return fail(format!("sort: the elements must be of one kind, got {} and {}", name(head), name(other)));
+    }
+    if a.len() > 1 && plain_order(head, head).is_none() {
+        return fail(format!(
+            "sort: {} values have no order (sort numbers, strings, characters or booleans, or give sort a function that compares two of them)",
+            name(head)
+        ));
+    }
+    // (every pair is of one sortable kind now, so the order is total)
+    let order = |x: &Dynamic, y: &Dynamic| {
+        let o = plain_order(x, y).unwrap_or(Ordering::Equal);
+        if first == Ordering::Less { o } else { o.reverse() }
+    };
+    a.sort_by(order);
+    Ok(())
+}
+
+/// `array.sort(|a, b| ..)`: a merge sort that asks the script's function, which
+/// returns a number (its sign orders the pair) or a boolean (true: `a` first).
+/// It never panics, whatever the function answers, and an error the function
+/// raises is the script's error.
+fn sort_with(ctx: &NativeCallContext, a: &mut Array, f: &FnPtr) -> Fallible<()> {
+    let before = |x: &Dynamic, y: &Dynamic| -> Fallible<bool> {
+        let v = f.call_raw(ctx, None, [x.clone(), y.clone()])?;
+        if let Ok(n) = v.as_int() {
+            return Ok(n <= 0);
+        }
+        if let Ok(b) = v.as_bool() {
+            return Ok(b);
+        }
+        fail(format!("sort: the function must return a number or true/false, got a {}", kind(ctx, &v)))
+    };
+    // bottom-up merge of runs of width 1, 2, 4, … (stable: ties keep their order)
+    let n = a.len();
+    let mut src: Vec<Dynamic> = std::mem::take(a);
+    let mut dst: Vec<Dynamic> = Vec::with_capacity(n);
+    let mut width = 1;
+    while width < n {
+        dst.clear();
+        let mut start = 0;
+        while start < n {
+            let mid = (start + width).min(n);
+            let end = (start + 2 * width).min(n);
+            let (mut i, mut j) = (start, mid);
+            while i < mid && j < end {
+                // the left element first unless the function puts it after
+                // (a number 0 keeps the pair's order: the sort is stable)
+                if before(&src[i], &src[j])? {
+                    dst.push(src[i].clone());
+                    i += 1;
+                } else {
+                    dst.push(src[j].clone());
+                    j += 1;
+                }
+            }
+            dst.extend_from_slice(&src[i..mid]);
+            dst.extend_from_slice(&src[j..end]);
+            start = end;
+        }
+        std::mem::swap(&mut src, &mut dst);
+        width *= 2;
+    }
+    *a = src;
+    Ok(())
+}
+
+/// `string.pad(len, padding)`: pad with copies of `padding` up to `len`
+/// characters; an empty padding is an error (it can never reach `len`).
+fn pad(ctx: &NativeCallContext, s: &mut ImmutableString, len: INT, padding: &str) -> Fallible<()> {
+    let have = s.chars().count();
+    let Ok(len) = usize::try_from(len) else { return Ok(()) };
+    if len <= have {
+        return Ok(());
+    }
+    if padding.is_empty() {
+        return fail("pad: the padding string must not be empty".into());
+    }
+    let max = ctx.engine().max_string_size();
+    if max > 0 && len > max {
+        return Err(EvalAltResult::ErrorDataTooLarge("Length of string".into(), Position::NONE).into());
+    }
+    let p = s.make_mut();
+    p.extend(padding.chars().cycle().take(len - have));
+    Ok(())
+}
