@@ -88,8 +88,10 @@ impl Material {
         match &self.pattern {
             Pattern::Solid => Ok(()),
             Pattern::Checker { other, scale } => {
-                if !(other.is_finite() && other.min_element() >= 0.0 && scale.is_finite() && *scale > 0.0) {
-                    Err("material: checker needs a non-negative colour and a positive scale".into())
+                if !(other.is_finite() && other.min_element() >= 0.0) {
+                    Err(format!("material: checker other must be finite and not negative, got {other}"))
+                } else if !(scale.is_finite() && *scale > 0.0) {
+                    Err(format!("material: checker scale must be positive and finite, got {scale}"))
                 } else {
                     Ok(())
                 }
@@ -99,7 +101,7 @@ impl Material {
                 if other.is_finite() && other.min_element() >= 0.0 {
                     Ok(())
                 } else {
-                    Err("material: noise pattern needs a non-negative colour".into())
+                    Err(format!("material: noise_pattern other must be finite and not negative, got {other}"))
                 }
             }
         }

@@ -157,7 +157,12 @@ pub(crate) fn tag_of(c: &Call, i: usize) -> Result<u32, Fault> {
 
 /// Validate a pattern as a material would.
 pub(crate) fn check_pattern(c: &Call, p: &Pattern) -> Result<(), Fault> {
-    Material { pattern: p.clone(), ..Material::default() }.validate().map_err(|m| c.bad(m.replace("material: ", "")))
+    // (the call names itself: `checker: scale must …`, not `checker: material: checker scale …`)
+    let own = |m: String| {
+        let m = m.strip_prefix("material: ").unwrap_or(&m).to_string();
+        c.bad(m.strip_prefix(&format!("{} ", c.name)).map(str::to_string).unwrap_or(m))
+    };
+    Material { pattern: p.clone(), ..Material::default() }.validate().map_err(own)
 }
 
 /// A sky's colours must be finite and non-negative.

@@ -21,6 +21,9 @@ pub(crate) struct Materials {
     pub allocated: Vec<(u32, Material)>,
     /// Tags the script used as numbers.
     pub explicit: BTreeSet<u32>,
+    /// Every tag below this one is allocated or explicit (so the search for a
+    /// free tag starts here, not at 1: from 1 it made many materials cubic).
+    pub taken_below: u32,
 }
 
 /// A function a script defines (for the messages about calls to it).
@@ -90,11 +93,14 @@ impl State {
         if let Some((t, _)) = mats.allocated.iter().find(|(_, x)| *x == m) {
             return Ok(*t);
         }
-        let mut tag = 1u32;
-        while mats.explicit.contains(&tag) || mats.allocated.iter().any(|(t, _)| *t == tag) {
+        // (allocated tags are all below `taken_below`: each new one is the lowest
+        // free tag at or past it)
+        let mut tag = mats.taken_below.max(1);
+        while mats.explicit.contains(&tag) {
             tag = tag.checked_add(1).ok_or("too many materials")?;
         }
         mats.allocated.push((tag, m));
+        mats.taken_below = tag.checked_add(1).ok_or("too many materials")?;
         Ok(tag)
     }
 

@@ -620,6 +620,9 @@ static CORE: &[Func] = &[
     method(G::Random, R::Rng, "next", &[], "float", "The next number in [0, 1).", "rng(1).next()", |c| Ok(float(c.this_rng()?.next_f32()))),
     method(G::Random, R::Rng, "range", &[p("lo", F), p("hi", F)], "float", "The next number in [lo, hi).", "rng(1).range(-1.0, 1.0)", |c| {
         let (lo, hi) = (c.f(0)?, c.f(1)?);
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Err(c.bad(format!("lo and hi must be finite with lo at most hi, got {lo} and {hi}")));
+        }
         Ok(float(lo + (hi - lo) * c.this_rng()?.next_f32()))
     }),
 ];

@@ -54,6 +54,28 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Unknown,
         "sleep is not available in scene scripts (a script builds a scene once; there is nothing to wait for)",
     ),
+    // a pattern's message names its own parameter, once
+    (
+        "sphere(1.0).material(#{ pattern: checker(rgb(-1.0, 0.0, 0.0), 1.0) })",
+        1,
+        34,
+        Value,
+        "checker: other must be finite and not negative, got [-1, 0, 0]",
+    ),
+    (
+        "sphere(1.0).material(#{ pattern: checker(rgb(1.0, 0.0, 0.0), 0.0) })",
+        1,
+        34,
+        Value,
+        "checker: scale must be positive and finite, got 0",
+    ),
+    (
+        "let r = rng(1);\nr.range(2.0, 1.0);\nsphere(1.0)",
+        2,
+        3,
+        Value,
+        "range: lo and hi must be finite with lo at most hi, got 2 and 1",
+    ),
     // a thrown value is named in the language's words
     ("throw sphere(1.0)", 1, 1, Runtime, "script threw a shape"),
     ("throw", 1, 1, Runtime, "the script threw an error (a `throw` with no value)"),
