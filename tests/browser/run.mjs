@@ -562,6 +562,8 @@ test('3D: a pan stops where the view would leave the range a request may carry',
   const c = await center(page, '#render-canvas');
   await page.mouse.move(c[0], c[1]);
   for (let i = 0; i < 90; i++) await page.mouse.wheel(0, 200);
+  await until('the far view drawn', () => settled(page, page.locator('#render-error')), 30_000);
+  const before = (await canvasStats(page)).frames;
   // each drag pans about 10⁵ at the far limit: far more than enough to reach 10⁶
   for (let i = 0; i < 20; i++) {
     await page.mouse.move(c[0] - 300, c[1]);
@@ -572,6 +574,8 @@ test('3D: a pan stops where the view would leave the range a request may carry',
   const box = page.locator('#render-error');
   await until('its full frame, or an error', () => settled(page, box), 30_000);
   assert.ok(!(await box.isVisible()), `no error after the pans: ${await box.innerText()}`);
+  // (the pans that stayed in range did move the view)
+  assert.ok((await canvasStats(page)).frames > before, 'the pans drew no new frame');
   await page.dblclick('#render-canvas');
 });
 

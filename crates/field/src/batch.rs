@@ -91,8 +91,9 @@ pub fn detected_simd_level() -> SimdLevel {
 /// The SIMD level this process uses (picked once): the CPU's widest, capped by
 /// the environment: `SDFRAY_SIMD=avx2` (or `baseline`) runs no wider than that,
 /// so that every level's code can be compared on one machine, and
-/// `SDFRAY_NO_SIMD` (any value) is `SDFRAY_SIMD=baseline`. A cap the CPU
-/// lacks, or a name not known, leaves the CPU's own level.
+/// `SDFRAY_NO_SIMD` (any value) is `SDFRAY_SIMD=baseline` (names in any case).
+/// A cap the CPU lacks, or a name not known, leaves the CPU's own level
+/// (`sdfray render --stats json` says which ran).
 pub fn simd_level() -> SimdLevel {
     static LEVEL: OnceLock<SimdLevel> = OnceLock::new();
     *LEVEL.get_or_init(|| {
@@ -101,7 +102,8 @@ pub fn simd_level() -> SimdLevel {
             return SimdLevel::Baseline;
         }
         let cap = std::env::var("SDFRAY_SIMD").ok().and_then(|v| {
-            [SimdLevel::Avx512, SimdLevel::Avx2, SimdLevel::Baseline].into_iter().find(|l| l.name() == v.trim())
+            let v = v.trim().to_ascii_lowercase();
+            [SimdLevel::Avx512, SimdLevel::Avx2, SimdLevel::Baseline].into_iter().find(|l| l.name() == v)
         });
         match cap {
             Some(c) if c.rank() < detected.rank() => c,

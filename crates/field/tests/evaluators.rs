@@ -683,7 +683,7 @@ fn capped_at() -> Option<SimdLevel> {
     if std::env::var_os("SDFRAY_NO_SIMD").is_some() {
         return Some(SimdLevel::Baseline);
     }
-    match std::env::var("SDFRAY_SIMD").ok()?.as_str() {
+    match std::env::var("SDFRAY_SIMD").ok()?.trim().to_ascii_lowercase().as_str() {
         "avx2" => Some(SimdLevel::Avx2),
         "baseline" => Some(SimdLevel::Baseline),
         _ => None,

@@ -1,8 +1,10 @@
 //! Replacements for the few Rhai built-ins that a script could make panic, hang
 //! or stall past every limit: `sort` and `sort_desc` (a NaN, or a comparer that
 //! is not a total order, made the standard library's sort panic), `pad` with an
-//! empty padding string (it looped forever), and `sleep` (a scene script has
-//! nothing to wait for, and a sleep is not an operation the limits count).
+//! empty padding string (it looped forever), `replace` (one call could build a
+//! string of gigabytes before the size limit looked), and `sleep` (a scene
+//! script has nothing to wait for, and a sleep is not an operation the limits
+//! count).
 //!
 //! Registered on the engine, they take the place of the package functions of
 //! the same names and types. Rejected: `Engine::new_raw` with the packages
@@ -44,6 +46,19 @@ pub(crate) fn register(e: &mut Engine) {
     for name in ["sort", "sort_by"] {
         e.register_fn(name, |ctx: NativeCallContext, a: &mut Array, f: FnPtr| sort_with(&ctx, a, &f));
     }
+    // (Rhai's older form names the function as a string)
+    e.register_fn("sort", |ctx: NativeCallContext, a: &mut Array, name: &str| sort_with(&ctx, a, &FnPtr::new(name)?));
+    // (replacing can grow a string past every limit in one operation: "".replace("", s) and
+    // "aaa".replace("a", s) are quadratic in s; the result's size is checked first)
+    e.register_fn("replace", |ctx: NativeCallContext, s: &mut ImmutableString, find: &str, with: &str| {
+        replace(&ctx, s, find, with)
+    });
+    e.register_fn("replace", |ctx: NativeCallContext, s: &mut ImmutableString, find: &str, with: char| {
+        replace(&ctx, s, find, with.encode_utf8(&mut [0; 4]))
+    });
+    e.register_fn("replace", |ctx: NativeCallContext, s: &mut ImmutableString, find: char, with: &str| {
+        replace(&ctx, s, find.encode_utf8(&mut [0; 4]), with)
+    });
     e.register_fn("pad", |ctx: NativeCallContext, s: &mut ImmutableString, len: INT, padding: &str| {
         pad(&ctx, s, len, padding)
     });
@@ -88,6 +103,10 @@ fn sort_plain(ctx: &NativeCallContext, a: &mut Array, first: Ordering) -> Fallib
     if let Some(other) = a.iter().find(|v| v.type_id() != head.type_id()) {
         return fail(format!("sort: the elements must be of one kind, got {} and {}", name(head), name(other)));
     }
+    // (Rhai sorts an array of `()` as it is)
+    if head.is_unit() {
+        return Ok(());
+    }
     if a.len() > 1 && plain_order(head, head).is_none() {
         return fail(format!(
             "sort: {} values have no order (sort numbers, strings, characters or booleans, or give sort a function that compares two of them)",
@@ -113,14 +132,28 @@ fn sort_with(ctx: &NativeCallContext, a: &mut Array, f: &FnPtr) -> Fallible<()> 
         if let Ok(n) = v.as_int() {
             return Ok(n <= 0);
         }
+        if let Ok(n) = v.as_float() {
+            if n.is_nan() {
+                return fail("sort: the function returned NaN, which orders nothing".into());
+            }
+            return Ok(n <= 0.0);
+        }
         if let Ok(b) = v.as_bool() {
             return Ok(b);
         }
         fail(format!("sort: the function must return a number or true/false, got a {}", kind(ctx, &v)))
     };
-    // bottom-up merge of runs of width 1, 2, 4, … (stable: ties keep their order)
-    let n = a.len();
-    let mut src: Vec<Dynamic> = std::mem::take(a);
+    // (on an error the array is left as it was)
+    let mut src: Vec<Dynamic> = a.clone();
+    merge_sort(&mut src, before)?;
+    *a = src;
+    Ok(())
+}
+
+/// Sort `src` by `before(x, y)` (whether `x` may stay before `y`): bottom-up
+/// merges of runs of width 1, 2, 4, … (stable: ties keep their order).
+fn merge_sort(src: &mut Vec<Dynamic>, before: impl Fn(&Dynamic, &Dynamic) -> Fallible<bool>) -> Fallible<()> {
+    let n = src.len();
     let mut dst: Vec<Dynamic> = Vec::with_capacity(n);
     let mut width = 1;
     while width < n {
@@ -145,10 +178,23 @@ fn sort_with(ctx: &NativeCallContext, a: &mut Array, f: &FnPtr) -> Fallible<()> 
             dst.extend_from_slice(&src[j..end]);
             start = end;
         }
-        std::mem::swap(&mut src, &mut dst);
+        std::mem::swap(src, &mut dst);
         width *= 2;
     }
-    *a = src;
+    Ok(())
+}
+
+/// `string.replace(find, with)`, its result's size checked against the string
+/// limit before it is built.
+fn replace(ctx: &NativeCallContext, s: &mut ImmutableString, find: &str, with: &str) -> Fallible<()> {
+    // (an empty `find` matches before every character and at the end)
+    let count = if find.is_empty() { s.chars().count() + 1 } else { s.matches(find).count() };
+    let grown = s.len().saturating_add(count.saturating_mul(with.len())).saturating_sub(count * find.len());
+    let max = ctx.engine().max_string_size();
+    if max > 0 && grown > max {
+        return Err(EvalAltResult::ErrorDataTooLarge("Length of string".into(), Position::NONE).into());
+    }
+    *s = s.replace(find, with).into();
     Ok(())
 }
 

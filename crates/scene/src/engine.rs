@@ -131,7 +131,11 @@ fn register_vectors(e: &mut Engine) {
 /// A message that shows an infinite value gets why: script numbers are f32, so
 /// a literal past its range reads as ±inf.
 fn f32_hint(mut msg: String) -> String {
-    if msg.split(|c: char| !c.is_alphanumeric()).any(|w| w == "inf") {
+    // (a value shown, not a word the script wrote: `got inf`, `[1, inf, 1]`)
+    let shown = ["got inf", "got -inf", "[inf", "[-inf", ", inf", ", -inf"]
+        .iter()
+        .any(|w| msg.match_indices(w).any(|(i, _)| !msg[i + w.len()..].starts_with(|c: char| c.is_alphanumeric())));
+    if shown {
         msg.push_str(" (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)");
     }
     msg

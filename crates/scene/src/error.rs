@@ -667,8 +667,22 @@ fn property(text: &str) -> (ErrorKind, String) {
     let (Some(name), Some(ty)) = (quoted.first(), quoted.get(1)) else {
         return (ErrorKind::Unknown, tidy(text));
     };
-    let methods = table::all().filter(|f| f.recv.is_some_and(|r| r.name() == *ty)).map(|f| f.name);
+    let methods: Vec<&str> = table::all().filter(|f| f.recv.is_some_and(|r| r.name() == *ty)).map(|f| f.name).collect();
     let ty_text = describe_type(ty);
+    // (a method's own name without its brackets; the properties there are)
+    if methods.contains(name) && !text.contains("setter") {
+        return (ErrorKind::Unknown, format!("`{name}` is a method of {ty_text}: call it, as `.{name}(..)`"));
+    }
+    let has = match *ty {
+        "vec3" => Some("its properties are x, y and z"),
+        "vec2" => Some("its properties are x and y"),
+        "array" | "string" | "map" => Some("its length is `len`"),
+        _ => None,
+    };
+    if let Some(has) = has {
+        return (ErrorKind::Unknown, format!("{ty_text} has no property `{name}` ({has})"));
+    }
+    let methods = methods.into_iter();
     if text.contains("setter") {
         return (
             ErrorKind::Unknown,
@@ -691,15 +705,25 @@ fn thrown(d: &rhai::Dynamic) -> String {
     if let Some(s) = d.read_lock::<rhai::ImmutableString>() {
         return format!("script threw: {}", s.as_str());
     }
-    let plain = d.is::<rhai::INT>()
-        || d.is::<rhai::FLOAT>()
-        || d.is::<bool>()
-        || d.is::<char>()
-        || d.is::<rhai::Array>()
-        || d.is::<rhai::Map>();
     match crate::engine::type_label(d) {
-        Some(name) if !plain => format!("script threw a {name}"),
-        _ => format!("script threw: {d}"),
+        Some(name) => format!("script threw a {name}"),
+        None => format!("script threw: {}", value_text(d)),
+    }
+}
+
+/// A thrown value written out, with the language's names for its shapes,
+/// cameras and the like (Rhai would write their Rust types).
+fn value_text(d: &rhai::Dynamic) -> String {
+    if let Some(a) = d.read_lock::<rhai::Array>() {
+        return format!("[{}]", a.iter().map(value_text).collect::<Vec<_>>().join(", "));
+    }
+    if let Some(m) = d.read_lock::<rhai::Map>() {
+        let items: Vec<String> = m.iter().map(|(k, v)| format!("{k}: {}", value_text(v))).collect();
+        return format!("#{{{}}}", items.join(", "));
+    }
+    match crate::engine::type_label(d) {
+        Some(name) => name.to_string(),
+        None => d.to_string(),
     }
 }
 
@@ -891,13 +915,6 @@ fn fn_not_found(sig: &str, script_fns: &[ScriptFn], sources: &[(String, String)]
     let first_short = first.rsplit("::").next().unwrap_or(first);
     let is_method = !recvs.is_empty() && entries.iter().all(|f| f.recv.is_some());
     let forms: Vec<String> = entries.iter().map(|f| usage(f)).collect();
-    if is_method && !recvs.contains(&first_short) {
-        let mut rs = recvs.clone();
-        rs.dedup();
-        let on: Vec<String> = rs.iter().map(|r| describe_type(r)).collect();
-        let got = types.first().cloned().unwrap_or_else(|| "nothing".into());
-        return (ErrorKind::Arguments, format!("`{name}` works on {}, got {got}", on.join(" or ")));
-    }
     // an operator the table has only between two values, given one: `-sphere(1.0)`
     if args.len() == 1 && !name.starts_with(|c: char| c.is_alphabetic() || c == '_') {
         let got = types.first().cloned().unwrap_or_default();
@@ -905,6 +922,13 @@ fn fn_not_found(sig: &str, script_fns: &[ScriptFn], sources: &[(String, String)]
             ErrorKind::Arguments,
             format!("`{name}` cannot be applied to {got} alone: it goes between two, as {}", forms.join(" or ")),
         );
+    }
+    if is_method && !recvs.contains(&first_short) {
+        let mut rs = recvs.clone();
+        rs.dedup();
+        let on: Vec<String> = rs.iter().map(|r| describe_type(r)).collect();
+        let got = types.first().cloned().unwrap_or_else(|| "nothing".into());
+        return (ErrorKind::Arguments, format!("`{name}` works on {}, got {got}", on.join(" or ")));
     }
     let n = if is_method { args.len().saturating_sub(1) } else { args.len() };
     let noun = if n == 1 { "argument" } else { "arguments" };

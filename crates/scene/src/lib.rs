@@ -481,25 +481,55 @@ fn run(
     // (a reservation of address space, not memory: only what is used is touched)
     let kib = opts.limits.stack_kib().saturating_add(opts.limits.value_stack_kib());
     let stack = usize::try_from(SCRIPT_STACK.saturating_add(kib.saturating_mul(1 << 10))).unwrap_or(usize::MAX);
-    std::thread::scope(|s| {
-        let worker = std::thread::Builder::new()
-            .name("sdfray-script".into())
-            .stack_size(stack)
-            .spawn_scoped(s, || run_here(name, paths, source, folder, opts));
-        match worker.map(|w| w.join()) {
-            Ok(Ok(result)) => result,
-            Ok(Err(_)) => Err(SceneError::new(name, ErrorKind::Runtime, "internal error while running the script")),
-            Err(e) => Err(SceneError::new(
-                name,
-                ErrorKind::Limit,
-                format!(
-                    "cannot start the script's thread with a stack of {} MiB (the limits size it: array_size and map_size bound how deep a value nests, and nested values are walked recursively): {e}",
-                    stack >> 20
-                ),
-            )),
+    // (the thread owns what it runs, so that a parse that outlasts the limits,
+    // which no operation count reaches, can be left behind: see below)
+    let (tx, rx) = std::sync::mpsc::channel();
+    let (owned_name, owned_source, owned_opts) = (name.to_string(), source.to_string(), opts.clone());
+    let worker = std::thread::Builder::new().name("sdfray-script".into()).stack_size(stack).spawn(move || {
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run_here(&owned_name, paths, &owned_source, folder, &owned_opts)
+        }));
+        let _ = tx.send(r);
+    });
+    if let Err(e) = worker {
+        return Err(SceneError::new(
+            name,
+            ErrorKind::Limit,
+            format!(
+                "cannot start the script's thread with a stack of {} MiB (the limits size it: array_size and map_size bound how deep a value nests, and nested values are walked recursively): {e}",
+                stack >> 20
+            ),
+        ));
+    }
+    // wait for the run; the script stops itself at the `seconds` limit or the
+    // cancel flag, at its next operation. Parsing counts no operations: a parse
+    // still going a few seconds past the limit (or when cancelled) is left to
+    // finish on its own, and the caller gets the limit's error now
+    let grace = std::time::Duration::from_secs(opts.limits.seconds.saturating_add(PARSE_GRACE_SECONDS));
+    let deadline = std::time::Instant::now().checked_add(grace);
+    loop {
+        let cancelled = opts.cancel.as_ref().is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
+        match rx.recv_timeout(std::time::Duration::from_millis(if cancelled { 1000 } else { 50 })) {
+            Ok(Ok(result)) => return result,
+            Ok(Err(_)) | Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(SceneError::new(name, ErrorKind::Runtime, "internal error while running the script"));
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if cancelled {
+                    return Err(SceneError::new(name, ErrorKind::Cancelled, "the script was cancelled"));
+                }
+                if deadline.is_some_and(|d| std::time::Instant::now() > d) {
+                    return Err(SceneError::new(name, ErrorKind::Limit, opts.limits.exceeded(Limit::Seconds)));
+                }
+            }
         }
-    })
+    }
 }
+
+/// How long past the `seconds` limit a run is waited for before it is left
+/// behind (its own check stops it at the limit, with the place it reached,
+/// unless it is still parsing).
+const PARSE_GRACE_SECONDS: u64 = 5;
 
 fn run_here(
     name: &str,

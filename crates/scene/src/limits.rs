@@ -146,7 +146,7 @@ impl Limit {
             Limit::Nodes => "nodes in one shape (stops absurd scenes)",
             Limit::Memory => "MiB of memory the script holds at once (the other size limits bound one value each)",
             Limit::Seconds => {
-                "seconds the script may run by the clock (an operation on a long array or string walks all of it, so `operations` alone does not bound the time)"
+                "seconds the script may run by the clock (an operation on a long array or string walks all of it, so `operations` alone does not bound the time); a script still being parsed 5 seconds past it is given up on"
             }
         }
     }

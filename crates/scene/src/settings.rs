@@ -136,12 +136,21 @@ fn apply_march(m: &mut MarchSettings, map: &rhai::Map) -> Result<(), Fault> {
         }
     };
     if omega.is_some() && name != "relaxed" {
-        return Err(bad(format!("{ctx}: omega needs method \"relaxed\" (the method is {name:?}: set it in this map)")));
+        return Err(bad(format!("{ctx}: omega needs method \"relaxed\" ({})", method_note(&method, &name, "relaxed"))));
     }
     if step.is_some() && name != "fixed" {
-        return Err(bad(format!("{ctx}: step needs method \"fixed\" (the method is {name:?}: set it in this map)")));
+        return Err(bad(format!("{ctx}: step needs method \"fixed\" ({})", method_note(&method, &name, "fixed"))));
     }
     Ok(())
+}
+
+/// Why a method's parameter does not apply: the map set another method, or the
+/// method it carries on is another.
+fn method_note(set: &Option<String>, name: &str, needs: &str) -> String {
+    match set {
+        Some(_) => format!("this map sets method {name:?}"),
+        None => format!("the method is {name:?}: set method: \"{needs}\" in this map"),
+    }
 }
 
 /// Apply a settings map to `s`, then validate the result.

@@ -76,6 +76,39 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Value,
         "range: lo and hi must be finite with lo at most hi, got 2 and 1",
     ),
+    (
+        "let a = [3.0, 1.0];\na.sort(|x, y| 0.0 / 0.0);\nsphere(1.0)",
+        2,
+        3,
+        Value,
+        "sort: the function returned NaN, which orders nothing",
+    ),
+    (
+        "let t = \"aaaa\";\nlet s = \"\";\ns.pad(400000, \"b\");\nt.replace(\"a\", s);\nsphere(1.0)",
+        4,
+        3,
+        Limit,
+        "text grew past 1048576 bytes in one value (a string, or the strings of one array or map together); raise the limit with --limit string_size=N",
+    ),
+    // the f32 note is for values shown, not for the script's own words
+    (
+        "scene(sphere(1.0)).settings(#{ inf: 1.0 })",
+        1,
+        20,
+        Unknown,
+        "settings: unknown key `inf` (keys: march, normals, normal_epsilon, ao, reflections, fog, sky, ambient, tonemap, exposure, spp, shadow_steps)",
+    ),
+    ("sphere(1.0).translate", 1, 13, Unknown, "`translate` is a method of a shape: call it, as `.translate(..)`"),
+    ("vec3(1.0, 2.0, 3.0).w", 1, 21, Unknown, "a vec3 has no property `w` (its properties are x, y and z)"),
+    ("let a = [1];\na.length", 2, 3, Unknown, "an array has no property `length` (its length is `len`)"),
+    (
+        "scene(sphere(1.0)).settings(#{ march: #{ method: \"fixed\", omega: 1.3 } })",
+        1,
+        20,
+        Value,
+        "settings.march: omega needs method \"relaxed\" (this map sets method \"fixed\")",
+    ),
+    ("throw [sphere(1.0), 2]", 1, 1, Runtime, "script threw: [shape, 2]"),
     // a thrown value is named in the language's words
     ("throw sphere(1.0)", 1, 1, Runtime, "script threw a shape"),
     ("throw", 1, 1, Runtime, "the script threw an error (a `throw` with no value)"),
@@ -361,7 +394,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         1,
         18,
         Value,
-        "settings.march: omega needs method \"relaxed\" (the method is \"sphere\": set it in this map)",
+        "settings.march: omega needs method \"relaxed\" (the method is \"sphere\": set method: \"relaxed\" in this map)",
     ),
     ("scene(sphere(1)).camera(look_at([0, 1, 0], [0, 1, 0]))", 1, 25, Value, "camera: eye and target must differ"),
     ("sun([0, 0, 0])", 1, 1, Value, "light: sun direction must be a finite, non-zero vector, got [0, 0, 0]"),
@@ -937,6 +970,7 @@ fn sort_orders_every_sortable_kind_and_prints_speak_the_language() {
         ..Options::default()
     };
     let src = r#"
+        fn down(x, y) { y - x }
         // NaNs above every number; 21 elements (the standard sort's small-sort cut-off is 20)
         let a = [];
         for i in 0..21 { a.push(if i % 4 == 0 { 0.0 / 0.0 } else { (i * 7 % 11).to_float() }); }
@@ -949,6 +983,14 @@ fn sort_orders_every_sortable_kind_and_prints_speak_the_language() {
         d.sort(|x, y| if (x ^ y) % 3 == 0 { -1 } else { 1 });
         print(d.len); print(d.reduce(|s, x| s + x, 0));
         let e = [5, 3, 4, 1, 2]; e.sort(|x, y| x - y); print(e);
+        // float and boolean answers, the older form that names the function,
+        // stability, and an array left as it was when the function fails
+        let f = [3.0, 1.0, 2.0]; f.sort(|x, y| x - y); print(f);
+        let g = [3, 1, 2]; g.sort(|x, y| x > y); print(g);
+        let h = [1, 3, 2]; h.sort("down"); print(h);
+        let k = [[1, "a"], [0, "b"], [1, "c"], [0, "d"]]; k.sort(|x, y| x[0] - y[0]); print(k);
+        let m = [3, 1, 2]; try { m.sort(|x, y| if x == 1 { throw "no" } else { x - y }) } catch {} print(m);
+        let u = [(), ()]; u.sort(); print(u.len);
         let s = "ab"; s.pad(5, "xy"); print(s);
         print(look_at([0.0, 0.0, -1.0], [0.0, 0.0, 0.0]));
         print(sun([0.0, 1.0, 0.0]));
@@ -966,13 +1008,19 @@ fn sort_orders_every_sortable_kind_and_prints_speak_the_language() {
     assert_eq!(p[2], r#"["a", "b", "c"]"#);
     assert_eq!((p[3].as_str(), p[4].as_str()), ("40", "780"));
     assert_eq!(p[5], "[1, 2, 3, 4, 5]");
-    assert_eq!(p[6], "abxyx");
-    assert_eq!(p[7], "camera(eye vec3(0.0, 0.0, -1.0), target vec3(0.0, 0.0, 0.0), fov 40.0)");
+    assert_eq!(p[6], "[1.0, 2.0, 3.0]");
+    assert_eq!(p[7], "[3, 2, 1]");
+    assert_eq!(p[8], "[3, 2, 1]");
+    assert_eq!(p[9], r#"[[0, "b"], [0, "d"], [1, "a"], [1, "c"]]"#);
+    assert_eq!(p[10], "[3, 1, 2]");
+    assert_eq!(p[11], "2");
+    assert_eq!(p[12], "abxyx");
+    assert_eq!(p[13], "camera(eye vec3(0.0, 0.0, -1.0), target vec3(0.0, 0.0, 0.0), fov 40.0)");
     assert_eq!(
-        p[8],
+        p[14],
         "light(sun toward vec3(0.0, 1.0, 0.0), colour vec3(1.0, 1.0, 1.0), intensity 1.0, soft shadows k 16.0)"
     );
-    assert_eq!(p[9], "noise");
+    assert_eq!(p[15], "noise");
 }
 
 #[test]
@@ -1006,4 +1054,21 @@ fn too_many_declarations_are_refused_before_parsing() {
     assert!(load_str("w.rhai", &format!("{fine}sphere(1.0)"), &Options::default()).is_ok());
     let again = "let a = 1;\n".repeat(sdfray_scene::MAX_DECLARATIONS + 10) + "sphere(1.0)";
     assert!(load_str("a.rhai", &again, &Options::default()).is_ok());
+}
+
+#[test]
+fn a_parse_that_outlasts_the_seconds_limit_is_given_up_on() {
+    // 60 000 parameters: Rhai's parse takes about 14 s (quadratic in the names)
+    // and counts no operations; the caller hears of the limit some 5 s past it
+    let params: Vec<String> = (0..60_000).map(|i| format!("p{i}")).collect();
+    let src = format!("fn f({}) {{ 1 }}\nsphere(1.0)", params.join(",\n"));
+    let opts = Options { limits: Limits { seconds: 1, ..Limits::default() }, ..Options::default() };
+    let t0 = std::time::Instant::now();
+    let e = load_str("p.rhai", &src, &opts).unwrap_err();
+    assert_eq!(
+        (e.kind, e.message.as_str()),
+        (Limit, "the script ran longer than 1 second; raise the limit with --limit seconds=N")
+    );
+    // (a hang guard, not a speed claim: the parse alone would run past 10 s)
+    assert!(t0.elapsed() < std::time::Duration::from_secs(10), "{:?}", t0.elapsed());
 }

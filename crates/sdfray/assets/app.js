@@ -349,6 +349,7 @@ function makeEditor(host, { onInput, onSave }) {
 const STEP_DEFAULT = { circle: { c: [0.8, 0], r: 0.9 }, origin: [-1.4, -0.47], angle: 34, method: 'sphere', fixed: 0.25, eps: 1e-3, maxSteps: 64, maxDist: 6, stepMode: false, k: 0 };
 
 function steppingPanel() {
+  let rimAt = null; // which compass point of the circle the rim handle is at
   const S = { ...structuredClone(STEP_DEFAULT), trace: null };
   const scene = () => ({ circles: [{ center: S.circle.c, radius: S.circle.r }] });
   const plane = new Plane($('step-svg'), [-2.2, -1.3, 2.2, 1.3], scene, $('step-cursor'), $('step-legend'));
@@ -431,7 +432,10 @@ function steppingPanel() {
       const a = deg * Math.PI / 180;
       return [cc[0] + cr * Math.cos(a), cc[1] - cr * Math.sin(a)];
     });
-    const rim = rims.find(onFigure) || rims[0];
+    // (kept while the rim is dragged, so that it stays under the pointer)
+    const dragging = plane.drag && plane.drag.kind === 'radius';
+    if (!dragging || rimAt === null) rimAt = Math.max(0, rims.findIndex(onFigure));
+    const rim = rims[rimAt];
     el('circle', { class: 'handle', 'data-drag': 'radius', cx: rim[0], cy: rim[1], r: 6, fill: '#fff', stroke: C.ink, 'stroke-width': 1.5 }, hg);
     const o = plane.px(S.origin), d = dir(), tip = [o[0] + d[0] * 56, o[1] - d[1] * 56];
     arrow(hg, o, tip, C.ink, 2.6, 'direction');
@@ -1071,17 +1075,21 @@ function servedFile(info, getEditor, setText, save, banner) {
   // whether the banner warns of a conflict with the file (it goes once the editor
   // holds the file's text again)
   let conflict = false;
+  // (nothing is unsaved before the file was first loaded)
+  let loaded = false;
   const S = {
     name: info.name,
     /** Whether the editor holds edits the file does not have. */
-    dirty() { return disk === null || getEditor().value !== disk; },
+    dirty() { return loaded && (disk === null || getEditor().value !== disk); },
     async load() {
       const s = await api('/api/source');
-      version = diskVersion = s.version; disk = s.text;
+      version = diskVersion = s.version; disk = s.text; loaded = true;
       // (a file that cannot be read: the editor's text is what edits start from)
       base = s.text ?? getEditor().value;
       if (s.text !== null) setText(s.text);
-      banner.hidden = true; conflict = false; S.changed();
+      banner.hidden = true; conflict = false;
+      if (s.text === null) notice(`${info.name}: ${s.error}`, []);
+      S.changed();
     },
     changed() {
       // the editor holds the file's text again (edited back by hand): it is based
@@ -1174,7 +1182,7 @@ async function main() {
     // Ctrl+S (⌘S) saves from anywhere on the file's panel, not only in its editor
     // (which handles it first), instead of the browser's "save page as"
     document.addEventListener('keydown', (e) => {
-      if (!(e.ctrlKey || e.metaKey) || e.key.toLowerCase() !== 's' || e.defaultPrevented) return;
+      if (!(e.ctrlKey || e.metaKey) || e.shiftKey || e.key.toLowerCase() !== 's' || e.defaultPrevented) return;
       if (document.body.dataset.panel !== (servedIs2d ? 'scene' : 'render')) return;
       e.preventDefault(); file.save();
     });

@@ -100,10 +100,10 @@ fn parse_aovs(list: &[String]) -> Result<Vec<Aov>> {
     Ok(out)
 }
 
-/// The statistics as one JSON object.
+/// The statistics as one JSON object, with the SIMD level the kernels ran at.
 pub fn stats_json(st: &Stats) -> String {
     format!(
-        "{{\"width\":{},\"height\":{},\"spp\":{},\"rays\":{},\"hits\":{},\"mean_steps\":{:.4},\"max_steps\":{},\"secondary_rays\":{},\"evals\":{},\"evals_per_pixel\":{:.3},\"seconds\":{:.6},\"mrays_per_s\":{:.4}}}",
+        "{{\"width\":{},\"height\":{},\"spp\":{},\"rays\":{},\"hits\":{},\"mean_steps\":{:.4},\"max_steps\":{},\"secondary_rays\":{},\"evals\":{},\"evals_per_pixel\":{:.3},\"seconds\":{:.6},\"mrays_per_s\":{:.4},\"simd\":\"{}\"}}",
         st.width,
         st.height,
         st.spp,
@@ -115,7 +115,8 @@ pub fn stats_json(st: &Stats) -> String {
         st.evals,
         st.evals_per_pixel(),
         st.seconds,
-        st.mrays_per_s()
+        st.mrays_per_s(),
+        sdfray_field::simd_level().name()
     )
 }
 

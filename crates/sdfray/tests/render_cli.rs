@@ -1099,12 +1099,15 @@ fn simd_and_baseline_renders_are_bit_identical() {
             let name = level.name();
             let run = Command::new(BIN)
                 .args(args(&format!("{scene}-{name}.png")))
+                .args(["--stats", "json"])
                 .current_dir(dir.path())
                 .env_remove("SDFRAY_NO_SIMD")
                 .env("SDFRAY_SIMD", name)
                 .output()
                 .unwrap();
             assert!(run.status.success(), "{scene} at {name}: {}", text(&run.stderr));
+            // (the run says the level it took: the cap took effect)
+            assert!(text(&run.stdout).contains(&format!("\"simd\":\"{name}\"")), "{}", text(&run.stdout));
             for ext in ["png", "depth.exr", "normal.exr"] {
                 let a = std::fs::read(dir.join(&format!("{scene}-simd.{ext}"))).unwrap();
                 let b = std::fs::read(dir.join(&format!("{scene}-{name}.{ext}"))).unwrap();

@@ -273,7 +273,8 @@ fn render_takes_a_scene_file_and_flags_override_its_settings() {
     // a view too far out for the pixels' coordinates is refused, the script's or
     // one fitted to a shape that far out
     // (a view the script gives is checked where it gives it: see the scene tests)
-    for (src, said) in [("circle(1e20)", "(fitted to the shape: give a view with figure(..).view(center, height))")] {
+    {
+        let (src, said) = ("circle(1e20)", "(fitted to the shape: give a view with figure(..).view(center, height))");
         let g = dir.join("far.rhai");
         std::fs::write(&g, src).unwrap();
         let o = run(&["render", &g.display().to_string(), "--size", "48x32", "-o", out2.as_str()]);

@@ -1082,15 +1082,21 @@ fn a_save_that_cannot_be_written_is_a_500_naming_the_file() {
     std::fs::write(file.join("keep"), "x").unwrap();
     let seen = source_until(&s, v1, |j| j["error"].as_str().is_some_and(|e| e.contains("not a regular file")));
     let v2 = seen["version"].as_u64().unwrap();
+    // something there that cannot be read is not saved over (409)
     let r = s.put("/api/source", &json!({ "text": "sphere(2.0)\n", "version": v2 }));
-    assert_status(&r, 500, "cannot save scene.rhai");
-    // nothing was replaced, and no temporary file is left beside it
+    assert_status(&r, 409, "is there but cannot be read");
     assert_eq!(std::fs::read_to_string(file.join("keep")).unwrap(), "x");
     let names: Vec<String> =
         std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert_eq!(names, ["scene.rhai"]);
-    drop(s);
+    // its whole folder gone: the save is tried and fails, naming the file (500)
     std::fs::remove_dir_all(&dir).unwrap();
+    let seen = source_until(&s, v2, |j| j["error"].as_str().is_some_and(|e| !e.contains("not a regular file")));
+    let r = s.put("/api/source", &json!({ "text": "sphere(2.0)\n", "version": seen["version"] }));
+    assert_status(&r, 500, "cannot save scene.rhai");
+    // and nothing is created in its place
+    assert!(!dir.exists());
+    drop(s);
 }
 
 #[test]
@@ -1129,6 +1135,32 @@ fn a_served_file_replaced_by_a_pipe_is_an_error_and_the_server_recovers() {
     let back = source_until(&s, seen["version"].as_u64().unwrap(), |j| j["text"] == "sphere(2.0)\n");
     let saved = s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": back["version"] }));
     assert_eq!(saved.status, 200, "{}", saved.text());
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "sphere(3.0)\n");
+    drop(s);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_save_writes_back_a_deleted_file_but_not_over_one_it_cannot_read() {
+    let dir = temp_dir("served-unreadable");
+    let file = dir.join("scene.rhai");
+    std::fs::write(&file, "sphere(1.0)\n").unwrap();
+    let s = Server::start(&[file.to_str().unwrap()]);
+    let v1 = s.get("/api/source").json()["version"].as_u64().unwrap();
+    // Latin-1 text in the file: not readable as a script, and not saved over
+    std::fs::write(&file, b"sphere(1.0) // caf\xe9\n").unwrap();
+    let seen = s.get(&format!("/api/source?wait={v1}")).json();
+    assert!(seen["text"].is_null(), "{seen}");
+    let r = s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": seen["version"] }));
+    assert_status(&r, 409, "is there but cannot be read");
+    assert_eq!(std::fs::read(&file).unwrap(), b"sphere(1.0) // caf\xe9\n");
+    // deleted: a save writes it back
+    std::fs::remove_file(&file).unwrap();
+    let v = seen["version"].as_u64().unwrap();
+    let gone = s.get(&format!("/api/source?wait={v}")).json();
+    assert!(gone["text"].is_null(), "{gone}");
+    let r = s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": gone["version"] }));
+    assert_eq!(r.status, 200, "{}", r.text());
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "sphere(3.0)\n");
     drop(s);
     std::fs::remove_dir_all(&dir).unwrap();

@@ -244,6 +244,22 @@ impl Served {
         if current.text.as_deref() == Some(text.as_str()) {
             return Ok(current);
         }
+        // a file that is there but cannot be read as a script (not UTF-8, too
+        // large, unreadable) is not written over: its contents would be lost. A
+        // missing file is written back, and a link put in its place is replaced
+        // (its target untouched)
+        let present = std::fs::symlink_metadata(&self.path).is_ok_and(|m| !m.file_type().is_symlink());
+        if current.text.is_none() && present {
+            return Err(ApiError::new(
+                StatusCode::CONFLICT,
+                format!(
+                    "{} is there but cannot be read ({}): it is not saved over",
+                    self.name,
+                    current.error.as_deref().unwrap_or("unreadable")
+                ),
+            )
+            .with("version", current.version.into()));
+        }
         if current.version != version {
             return Err(ApiError::new(
                 StatusCode::CONFLICT,
