@@ -126,6 +126,18 @@ async function settled(page, box) {
   return (await canvasStats(page)).last === 'full' && (await page.locator('#render-busy').isHidden());
 }
 
+// The 3D panel on the served file, its first frame drawn and its text loaded:
+// the editor, the Save button and the file's text.
+async function servedEditor(page, url) {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const ta = page.locator('#render-editor textarea');
+  const save = page.locator('#render-save');
+  const text = readFileSync(sceneFile, 'utf8');
+  await until('the served text', async () => (await ta.inputValue()) === text, 15_000);
+  return { ta, save, text };
+}
+
 const stepCount = (page) => page.locator('#step-count').getAttribute('data-steps').then(Number);
 
 // ---- the tests --------------------------------------------------------------------------
@@ -445,12 +457,7 @@ test('3D: the served file reloads when it changes on disk, and Save writes it', 
 });
 
 test('3D: a save over a change on disk is refused, and a standard scene is an unsaved edit', async ({ page, url }) => {
-  await open(page, url, 'render');
-  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
-  const ta = page.locator('#render-editor textarea');
-  const save = page.locator('#render-save');
-  const text = readFileSync(sceneFile, 'utf8');
-  await until('the served text', async () => (await ta.inputValue()) === text, 15_000);
+  const { ta, save, text } = await servedEditor(page, url);
   // unsaved edits here, then someone else changes the file
   await ta.fill(`${text}// mine\n`);
   await until('the unsaved state', async () => (await save.innerText()) === 'Save');
@@ -484,12 +491,7 @@ test('3D: a save over a change on disk is refused, and a standard scene is an un
 });
 
 test('3D: a deleted served file stays unsaved, and Save writes it back', async ({ page, url }) => {
-  await open(page, url, 'render');
-  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
-  const ta = page.locator('#render-editor textarea');
-  const save = page.locator('#render-save');
-  const text = readFileSync(sceneFile, 'utf8');
-  await until('the served text', async () => (await ta.inputValue()) === text, 15_000);
+  const { ta, save, text } = await servedEditor(page, url);
   rmSync(sceneFile);
   try {
     await until('the banner', async () => /cannot read/.test(await page.locator('#render-banner').innerText()), 15_000);
@@ -505,13 +507,8 @@ test('3D: a deleted served file stays unsaved, and Save writes it back', async (
 });
 
 test('3D: edits put back to the file\'s new text are clean, and the next save goes through', async ({ page, url }) => {
-  await open(page, url, 'render');
-  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
-  const ta = page.locator('#render-editor textarea');
-  const save = page.locator('#render-save');
+  const { ta, save, text } = await servedEditor(page, url);
   const banner = page.locator('#render-banner');
-  const text = readFileSync(sceneFile, 'utf8');
-  await until('the served text', async () => (await ta.inputValue()) === text, 15_000);
   await ta.fill(`${text}// mine\n`);
   const theirs = `${text}// theirs\n`;
   writeFileSync(sceneFile, theirs);

@@ -92,8 +92,6 @@ fn vec2_text(v: &Vec2) -> String {
 }
 
 fn register_vectors(e: &mut Engine) {
-    e.register_type_with_name::<Vec3>("vec3");
-    e.register_type_with_name::<Vec2>("vec2");
     e.register_get_set("x", |v: &mut Vec3| v.x, |v: &mut Vec3, x: f32| v.x = x);
     e.register_get_set("y", |v: &mut Vec3| v.y, |v: &mut Vec3, x: f32| v.y = x);
     e.register_get_set("z", |v: &mut Vec3| v.z, |v: &mut Vec3, x: f32| v.z = x);
@@ -141,38 +139,32 @@ fn f32_hint(mut msg: String) -> String {
     msg
 }
 
-/// The language's name of a value of one of the types registered here.
-pub(crate) fn type_label(d: &Dynamic) -> Option<&'static str> {
-    let names: [(bool, &str); 13] = [
-        (d.is::<Sdf>(), "shape"),
-        (d.is::<Noise>(), "noise"),
-        (d.is::<Light>(), "light"),
-        (d.is::<Camera>(), "camera"),
-        (d.is::<Pattern>(), "pattern"),
-        (d.is::<AmbientOcclusion>(), "ao"),
-        (d.is::<Fog>(), "fog"),
-        (d.is::<Sky>(), "sky"),
-        (d.is::<SceneVal>(), "scene"),
-        (d.is::<FigureVal>(), "figure"),
-        (d.is::<Rng>(), "rng"),
-        (d.is::<Vec3>(), "vec3"),
-        (d.is::<Vec2>(), "vec2"),
-    ];
-    names.iter().find(|(is, _)| *is).map(|(_, n)| *n)
+/// The script's value types and their names in the language, written once for
+/// the engine (which names them in its messages) and for [`type_label`].
+macro_rules! script_types {
+    ($($t:ty => $name:literal),* $(,)?) => {
+        fn register_type_names(e: &mut Engine) {
+            $(e.register_type_with_name::<$t>($name);)*
+        }
+
+        /// The language's name of a value of one of the types registered here.
+        pub(crate) fn type_label(d: &Dynamic) -> Option<&'static str> {
+            $(if d.is::<$t>() {
+                return Some($name);
+            })*
+            None
+        }
+    };
+}
+
+script_types! {
+    Sdf => "shape", Noise => "noise", Light => "light", Camera => "camera", Pattern => "pattern",
+    AmbientOcclusion => "ao", Fog => "fog", Sky => "sky", SceneVal => "scene", FigureVal => "figure",
+    Rng => "rng", Vec3 => "vec3", Vec2 => "vec2",
 }
 
 fn register_types(e: &mut Engine) {
-    e.register_type_with_name::<Sdf>("shape");
-    e.register_type_with_name::<Noise>("noise");
-    e.register_type_with_name::<Light>("light");
-    e.register_type_with_name::<Camera>("camera");
-    e.register_type_with_name::<Pattern>("pattern");
-    e.register_type_with_name::<AmbientOcclusion>("ao");
-    e.register_type_with_name::<Fog>("fog");
-    e.register_type_with_name::<Sky>("sky");
-    e.register_type_with_name::<SceneVal>("scene");
-    e.register_type_with_name::<FigureVal>("figure");
-    e.register_type_with_name::<Rng>("rng");
+    register_type_names(e);
     e.register_fn("to_string", |s: &mut Sdf| shape_text(s));
     e.register_fn("to_debug", |s: &mut Sdf| shape_text(s));
     // (printed and interpolated in the language's own words, not as Rust structs)
