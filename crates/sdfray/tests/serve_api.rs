@@ -912,7 +912,12 @@ fn concurrent_renders_are_bounded() {
             })
         })
         .collect();
-    std::thread::sleep(Duration::from_millis(500));
+    // (both slow renders hold their slots: the server says so)
+    let t0 = Instant::now();
+    while s.get("/api/info").json()["renders_running"] != 2 {
+        assert!(t0.elapsed() < Duration::from_secs(30), "the two slow renders never both started");
+        std::thread::sleep(Duration::from_millis(20));
+    }
     // both slots are taken: a third render waits for the queue timeout and is refused
     let t0 = Instant::now();
     let third = s.post("/api/render", &json!({ "scene": "sphere", "width": 16, "height": 9, "channel": "z" }));

@@ -170,6 +170,11 @@ fn apply_camera(scene: &Camera, spec: &CameraSpec) -> Result<Camera, ApiError> {
 }
 
 impl Renderer {
+    /// How many renders hold a slot now (the rest wait, or are refused).
+    pub fn running(&self) -> usize {
+        MAX_CONCURRENT_RENDERS.saturating_sub(self.slots.available_permits())
+    }
+
     /// A renderer with [`MAX_CONCURRENT_RENDERS`] slots; a render waits at
     /// most `queue_timeout` for one.
     pub fn new(queue_timeout: Duration) -> anyhow::Result<Renderer> {

@@ -156,6 +156,7 @@ async fn info(State(s): St) -> Response {
         "scenes": scenes,
         "figures": figures,
         "builtins_2d": builtins,
+        "renders_running": s.renderer.running(),
         "limits": {
             "body_bytes": MAX_BODY,
             "script_bytes": assets::MAX_SCRIPT,
