@@ -571,8 +571,11 @@ fn run_here(
 /// Turn the script's value into a scene or figure.
 fn finish(st: &State, v: Dynamic) -> Result<Content, String> {
     let with_materials = |mut scene: Scene| {
+        // (a set of the tags set already: a search of the list for each of
+        // 50 000 allocated materials took minutes)
+        let set: std::collections::HashSet<u32> = scene.materials.iter().map(|(t, _)| *t).collect();
         for (tag, m) in &lock(&st.materials).allocated {
-            if !scene.materials.iter().any(|(t, _)| t == tag) {
+            if !set.contains(tag) {
                 scene.materials.push((*tag, m.clone()));
             }
         }
