@@ -238,6 +238,22 @@ impl Num for E {
         }
         push(SsaOp { op: OpCode::Select, a: self.0, b: a.0, c: b.0, imm: 0 })
     }
+    fn select_by_min(self, m: Self, a: Self, b: Self) -> Self {
+        // linked only where the ops are what the caller says: `self` is `q − p`,
+        // `m` is `min(p, q)` (its operands in either order); else a plain select
+        let (c, mo) = (op_of(self), op_of(m));
+        let link = if c.op == OpCode::Sub && mo.op == OpCode::Min && (mo.a, mo.b) == (c.b, c.a) {
+            crate::tape::link(m.0, false)
+        } else if c.op == OpCode::Sub && mo.op == OpCode::Min && (mo.a, mo.b) == (c.a, c.b) {
+            crate::tape::link(m.0, true)
+        } else {
+            0
+        };
+        if a == b || link == 0 {
+            return self.select(a, b);
+        }
+        push(SsaOp { op: OpCode::Select, a: self.0, b: a.0, c: b.0, imm: link })
+    }
     fn noise(kind: NoiseKind, seed: u32, x: Self, y: Self, z: Self) -> Self {
         let z = if kind.is_3d() { z } else { konst(0.0) };
         if let (Some(a), Some(b), Some(c)) = (const_of(x), const_of(y), const_of(z)) {

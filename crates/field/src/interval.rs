@@ -269,6 +269,10 @@ impl<'t> IntervalEval<'t> {
     /// - equals the tape at every point of the box where either is below `cap`,
     ///   and is at least `cap` where the tape is;
     /// - is at least the tape everywhere (only operands of `min`s are dropped);
+    /// - gives the tape's other outputs (a material tape's weights) wherever its
+    ///   first output is below `cap` (a union's weights select is settled with its
+    ///   `min`, see [`crate::tape::link`]), and everywhere in the box if nothing
+    ///   was [`capped`](Self::capped);
     /// - keeps the tape's Lipschitz bound (it is a `min` of the tape's own members,
     ///   each of which the bound holds for on its own, as the field's bound is
     ///   built: a union takes its flattest part's bound and multiplies each steeper
@@ -375,7 +379,29 @@ impl<'t> IntervalEval<'t> {
             r[out] = v;
         }
         self.prune_min_trees(cap);
+        self.settle_links();
         r_out(&self.regs, self.tape)
+    }
+
+    /// Settle each linked select (a union's material weights, see
+    /// [`crate::tape::link`]) as its `min` was, where the select's own condition
+    /// left it open: where the `min` keeps one side, the select picks that side's
+    /// weights. Exact wherever the `min` is: at a point where the dropped side
+    /// would be the smaller, the union is not what the output shows (an ancestor
+    /// picks a smaller value, or the output is above the cap there), so its
+    /// weights are not what the output's weights are made of.
+    fn settle_links(&mut self) {
+        for &(sel, m, swapped) in &self.tape.min_tree().links {
+            let (sel, m) = (sel as usize, m as usize);
+            if self.choices[sel] != Choice::Both {
+                continue;
+            }
+            self.choices[sel] = match (self.choices[m], swapped) {
+                (Choice::Left, false) | (Choice::Right, true) => Choice::Left,
+                (Choice::Right, false) | (Choice::Left, true) => Choice::Right,
+                (Choice::Both, _) => Choice::Both,
+            };
+        }
     }
 
     /// Strengthen the choices of `min` ops by what lies above them.

@@ -24,6 +24,11 @@ pub(crate) trait Mats<T: Num> {
     fn tag(&self, tag: u32) -> Self::W;
     /// `a` where `c >= 0`, else `b`.
     fn select(&self, c: T, a: Self::W, b: Self::W) -> Self::W;
+    /// [`select`](Self::select) for a union `m = min(p, q)` with `c = q − p`
+    /// (see [`Num::select_by_min`]).
+    fn select_min(&self, c: T, _m: T, a: Self::W, b: Self::W) -> Self::W {
+        self.select(c, a, b)
+    }
     /// `a·h + b·(1 − h)`.
     fn mix(&self, a: Self::W, b: Self::W, h: T) -> Self::W;
 }
@@ -38,21 +43,70 @@ impl<T: Num> Mats<T> for NoMats {
     fn mix(&self, _: (), _: (), _: T) {}
 }
 
-/// One weight per distinct tag of the field.
+/// One weight per distinct tag of the field, kept sparse: the pairs (index into
+/// `tags`, weight) of the tags a value can carry, by index, every other weight 0.
+///
+/// Rejected: a dense weight per tag at every node. Each `tag`, `select` and `mix`
+/// then costs one (hash-consed) op per tag of the whole field, most of them folding
+/// to 0, so a union of n differently tagged shapes took n² ops to compile: 10 000
+/// materials 3.8 s, 50 000 over a minute. Sparse, each node costs what its own
+/// subtree's tags do, and the tape is the same (the dense form's extra ops all fold
+/// to the constant 0).
 pub(crate) struct TagMats {
     pub tags: Vec<u32>,
 }
 
+/// Merge two sparse weight sets by index, `f` combining the two weights of a tag
+/// (0 standing in for a tag one side lacks).
+fn merge<T: Num>(a: &[(u32, T)], b: &[(u32, T)], f: impl Fn(T, T) -> T) -> Vec<(u32, T)> {
+    let zero = T::lit(0.0);
+    let mut out = Vec::with_capacity(a.len().max(b.len()));
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        // the next tag by index, from one side or both (indices are below the tag
+        // count, so `u32::MAX` marks a side that has run out)
+        let ka = a.get(i).map_or(u32::MAX, |e| e.0);
+        let kb = b.get(j).map_or(u32::MAX, |e| e.0);
+        if ka == kb {
+            out.push((ka, f(a[i].1, b[j].1)));
+            (i, j) = (i + 1, j + 1);
+        } else if ka < kb {
+            out.push((ka, f(a[i].1, zero)));
+            i += 1;
+        } else {
+            out.push((kb, f(zero, b[j].1)));
+            j += 1;
+        }
+    }
+    out
+}
+
+impl TagMats {
+    /// The dense weights, one per tag of `tags`, of a sparse set.
+    pub(crate) fn dense<T: Num>(&self, w: &[(u32, T)]) -> Vec<T> {
+        let mut out: Vec<T> = (0..self.tags.len()).map(|_| T::lit(0.0)).collect();
+        for (i, x) in w {
+            out[*i as usize] = *x;
+        }
+        out
+    }
+}
+
 impl<T: Num> Mats<T> for TagMats {
-    type W = Vec<T>;
-    fn tag(&self, tag: u32) -> Vec<T> {
-        self.tags.iter().map(|&t| T::lit(if t == tag { 1.0 } else { 0.0 })).collect()
+    type W = Vec<(u32, T)>;
+    fn tag(&self, tag: u32) -> Vec<(u32, T)> {
+        // (every tag of the field is in `tags`, which is sorted)
+        let i = self.tags.binary_search(&tag).unwrap_or(0) as u32;
+        vec![(i, T::lit(1.0))]
     }
-    fn select(&self, c: T, a: Vec<T>, b: Vec<T>) -> Vec<T> {
-        a.into_iter().zip(b).map(|(a, b)| c.select(a, b)).collect()
+    fn select(&self, c: T, a: Self::W, b: Self::W) -> Self::W {
+        merge(&a, &b, |a, b| c.select(a, b))
     }
-    fn mix(&self, a: Vec<T>, b: Vec<T>, h: T) -> Vec<T> {
-        a.into_iter().zip(b).map(|(a, b)| T::mix(b, a, h)).collect()
+    fn select_min(&self, c: T, m: T, a: Self::W, b: Self::W) -> Self::W {
+        merge(&a, &b, |a, b| c.select_by_min(m, a, b))
+    }
+    fn mix(&self, a: Self::W, b: Self::W, h: T) -> Self::W {
+        merge(&a, &b, |a, b| T::mix(b, a, h))
     }
 }
 
@@ -243,7 +297,8 @@ fn union_balanced<T: Num, M: Mats<T>>(list: &[Sdf], l: Option<f32>, p: V3<T>, m:
     let (left, right) = list.split_at(list.len() / 2);
     let (a, wa) = union_balanced(left, l, p, m, w);
     let (b, wb) = union_balanced(right, l, p, m, w);
-    (a.min(b), m.select(b - a, wa, wb))
+    let d = a.min(b);
+    (d, m.select_min(b - a, d, wa, wb))
 }
 
 /// A part's value `d` with Lipschitz bound `from`, brought down to the bound `to`
@@ -267,7 +322,9 @@ fn tags_of(s: &Sdf, out: &mut Vec<u32>) {
 #[derive(Clone, Debug)]
 pub struct MaterialTape {
     /// The program: output 0 is the distance, output `1 + i` the weight of `tags[i]`.
-    pub tape: Tape,
+    /// Shared: renders prune it per batch of hits (its unions' weights selects are
+    /// linked to their `min`s, so they prune with them).
+    pub tape: std::sync::Arc<Tape>,
     /// The weights alone: output `i` is the weight of `tags[i]`. What only the
     /// distance needs is dropped, so where one material covers a subtree (a cloud
     /// of spheres under one tag) its whole distance computation goes.
@@ -298,13 +355,14 @@ impl Sdf {
         self.check()?;
         let mats = TagMats { tags: self.tags() };
         let (ops, (d, ws)) = builder::record(|x, y, z| {
-            let base: Vec<E> = Mats::<E>::tag(&mats, 0);
-            lower(self, v3(x, y, z), &mats, &base)
+            let base = Mats::<E>::tag(&mats, 0);
+            let (d, ws) = lower(self, v3(x, y, z), &mats, &base);
+            (d, mats.dense(&ws))
         });
         let outputs: Vec<u32> = std::iter::once(d.0).chain(ws.iter().map(|e| e.0)).collect();
         let weights: Vec<u32> = ws.iter().map(|e| e.0).collect();
         Ok(MaterialTape {
-            tape: Tape::from_ssa(&ops, &outputs),
+            tape: std::sync::Arc::new(Tape::from_ssa(&ops, &outputs)),
             weights: Tape::from_ssa(&ops, &weights),
             tags: mats.tags,
         })
@@ -319,7 +377,8 @@ impl Sdf {
     /// the graph.
     pub fn eval_reference_materials(&self, p: Vec3) -> (f32, Vec<f32>) {
         let mats = TagMats { tags: self.tags() };
-        let base: Vec<f32> = Mats::<f32>::tag(&mats, 0);
-        lower(self, v3(p.x, p.y, p.z), &mats, &base)
+        let base = Mats::<f32>::tag(&mats, 0);
+        let (d, ws) = lower(self, v3(p.x, p.y, p.z), &mats, &base);
+        (d, mats.dense(&ws))
     }
 }

@@ -53,6 +53,13 @@ pub trait Num:
     fn atan2(self, x: Self) -> Self;
     /// `a` where `self >= 0`, else `b`.
     fn select(self, a: Self, b: Self) -> Self;
+    /// [`select`](Self::select) for a union's material: `self` is `q − p` and `m`
+    /// is `min(p, q)`, so the select picks `a` where `p` is the smaller. The value
+    /// is a plain select's; a tape also records the `min`, so that pruning a side
+    /// of the `min` prunes the select with it (see [`crate::Tape::simplify`]).
+    fn select_by_min(self, _m: Self, a: Self, b: Self) -> Self {
+        self.select(a, b)
+    }
     /// Lattice noise at a point (`z` is ignored by the 2D kinds).
     fn noise(kind: NoiseKind, seed: u32, x: Self, y: Self, z: Self) -> Self;
 

@@ -69,7 +69,8 @@ pub enum OpCode {
     MinC,
     /// max(a, imm)
     MaxC,
-    /// b where a ≥ 0, else c
+    /// b where a ≥ 0, else c; `imm`, where not 0, links it to the union `min`
+    /// whose sides its condition compares (see [`link`])
     Select,
     /// lattice noise of (a, b, c), seed `imm`
     Noise(NoiseKind),
@@ -234,6 +235,8 @@ pub(crate) struct MinTree {
     /// The `min` and `min`-with-constant ops, and the multiplications by a
     /// positive constant (a cap passes through them scaled), in order.
     pub mins: Vec<u32>,
+    /// The linked selects (see [`link`]): the select, its min, and whether swapped.
+    pub links: Vec<(u32, u32, bool)>,
 }
 
 /// The register-allocated form of a tape.
@@ -246,6 +249,29 @@ struct Program {
 
 /// Number of registers reserved for the inputs x, y, z.
 pub const INPUT_REGS: usize = 3;
+
+/// The `imm` of a select linked to the `min` op `min` (`swapped`: the select's
+/// first branch is the min's second operand), or 0 (no link) for an op id too
+/// large to encode.
+///
+/// A union's material weights pick a side's weights by the sign of `q − p` where
+/// its distance is `min(p, q)`; the link lets interval pruning settle the select
+/// wherever it settles the `min`, by the caller's cap included, so that a tile's
+/// weights keep only the shapes that can be its surface. Without it the
+/// condition reads both sides, and neither side of any union could ever be
+/// dropped from the weights. Rejected: a separate opcode (every evaluator would
+/// restate the select; the link changes only what pruning may do).
+pub(crate) fn link(min: u32, swapped: bool) -> u32 {
+    match min.checked_add(1).and_then(|m| m.checked_mul(2)) {
+        Some(m) if m < u32::MAX => m | swapped as u32,
+        _ => 0,
+    }
+}
+
+/// The `min` op a select's `imm` links it to, and whether it is swapped.
+pub(crate) fn linked(imm: u32) -> Option<(u32, bool)> {
+    (imm >= 2).then(|| ((imm >> 1) - 1, imm & 1 == 1))
+}
 
 impl Tape {
     /// Build a tape from SSA ops (topological, inputs first) and output op indices:
@@ -288,6 +314,13 @@ impl Tape {
             if n > 2 {
                 op.c = remap(op.c);
             }
+            if op.op == OpCode::Select {
+                // a link survives where its min does
+                op.imm = match linked(op.imm) {
+                    Some((m, sw)) if live[m as usize] => link(new_id[m as usize], sw),
+                    _ => 0,
+                };
+            }
             new_id[i] = ssa.len() as u32;
             ssa.push(op);
         }
@@ -303,9 +336,30 @@ impl Tape {
     /// `min`s are (so an interval pass visits only those on its way back).
     pub(crate) fn min_tree(&self) -> &MinTree {
         self.min_tree.get_or_init(|| {
-            let mut plain_use = vec![false; self.ssa.len()];
+            let n = self.ssa.len();
+            // the linked selects; and the ops read only as their conditions (a
+            // union's `q − p`, which a settled select no longer reads: its reads of
+            // the union's sides are not plain uses)
+            let mut links = Vec::new();
+            let mut uses = vec![0u32; n];
+            let mut cond_uses = vec![0u32; n];
+            for (i, op) in self.ssa.iter().enumerate().skip(INPUT_REGS) {
+                for &arg in [op.a, op.b, op.c].iter().take(op.op.arity()) {
+                    uses[arg as usize] += 1;
+                }
+                if op.op == OpCode::Select
+                    && let Some((m, sw)) = linked(op.imm)
+                {
+                    links.push((i as u32, m, sw));
+                    cond_uses[op.a as usize] += 1;
+                }
+            }
+            for &o in &self.ssa_outputs {
+                uses[o as usize] += 1;
+            }
+            let mut plain_use = vec![false; n];
             // (whether an op is listed: a min, or a scale of a listed op)
-            let mut listed = vec![false; self.ssa.len()];
+            let mut listed = vec![false; n];
             let mut mins = Vec::new();
             for (i, op) in self.ssa.iter().enumerate().skip(INPUT_REGS) {
                 let k = f32::from_bits(op.imm);
@@ -322,6 +376,8 @@ impl Tape {
                         mins.push(i as u32);
                         listed[i] = true;
                     }
+                    // a condition read by linked selects alone
+                    OpCode::Sub if cond_uses[i] > 0 && cond_uses[i] == uses[i] => {}
                     _ => {
                         for &arg in [op.a, op.b, op.c].iter().take(op.op.arity()) {
                             plain_use[arg as usize] = true;
@@ -329,7 +385,7 @@ impl Tape {
                     }
                 }
             }
-            MinTree { plain_use, mins }
+            MinTree { plain_use, mins, links }
         })
     }
 
@@ -425,9 +481,30 @@ impl Tape {
         self.len() == 0
     }
 
+    /// The value of output `k` where it is a constant (as pruning leaves an output
+    /// whose every choice is settled in the box), else `None`.
+    ///
+    /// # Panics
+    /// If the tape has no output `k`.
+    pub fn output_constant(&self, k: usize) -> Option<f32> {
+        let op = self.ssa[self.ssa_outputs[k] as usize];
+        (op.op == OpCode::Const).then(|| f32::from_bits(op.imm))
+    }
+
+    /// The tape of the outputs `keep` alone, in that order (what none of them
+    /// needs is dropped): output `i` of the result is output `keep[i]` of this one.
+    ///
+    /// # Panics
+    /// If `keep` names an output the tape does not have.
+    pub fn with_outputs(&self, keep: &[usize]) -> Tape {
+        let outputs: Vec<u32> = keep.iter().map(|&k| self.ssa_outputs[k]).collect();
+        Tape::from_ssa(&self.ssa, &outputs)
+    }
+
     /// A shorter tape that computes the same outputs wherever `choices` hold:
     /// every `min`/`max`/`select` with a one-sided choice is replaced by the operand
-    /// that wins, and what no longer feeds an output is dropped.
+    /// that wins (and a `select` whose branches came to be the same value by that
+    /// value), and what no longer feeds an output is dropped.
     ///
     /// `choices` is indexed by SSA op (as filled by the interval evaluator).
     ///
@@ -475,6 +552,9 @@ impl Tape {
                 }
                 (OpCode::Select, Choice::Left) => alias[op.b as usize],
                 (OpCode::Select, Choice::Right) => alias[op.c as usize],
+                // both branches the same value (a weight that both sides of a union
+                // lost to pruning: 0 either way)
+                (OpCode::Select, Choice::Both) if alias[op.b as usize] == alias[op.c as usize] => alias[op.b as usize],
                 _ => i as u32,
             };
             alias.push(a);
@@ -517,10 +597,21 @@ impl Tape {
             } else {
                 let k = op.op.arity();
                 let remap = |v: u32| new_id[alias[v as usize] as usize];
+                // a link survives where its min stays itself (a min replaced by a
+                // side leaves a select its choice did not settle: unlinked)
+                let imm = match (op.op, linked(op.imm)) {
+                    (OpCode::Select, Some((m, sw))) => {
+                        let m = m as usize;
+                        if alias[m] == m as u32 && flags[m] & LIVE != 0 { link(new_id[m], sw) } else { 0 }
+                    }
+                    (OpCode::Select, None) => 0,
+                    _ => op.imm,
+                };
                 SsaOp {
                     a: if k > 0 { remap(op.a) } else { op.a },
                     b: if k > 1 { remap(op.b) } else { op.b },
                     c: if k > 2 { remap(op.c) } else { op.c },
+                    imm,
                     ..*op
                 }
             };

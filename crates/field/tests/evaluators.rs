@@ -967,6 +967,92 @@ fn tapes_pruned_below_a_cap_agree_below_it() {
     assert!(shorter * 10 > boxes, "a cap rarely pruned more: {shorter} of {boxes}");
 }
 
+/// A material tape pruned below a cap gives the tape's weights, bit for bit,
+/// wherever the distance is below the cap (where the renderer reads them: at
+/// hits), and everywhere in the box when nothing was dropped for the cap; its
+/// unions' weights selects go with the sides their `min`s drop.
+#[test]
+fn material_tapes_pruned_below_a_cap_weigh_the_same_below_it() {
+    let (mut shorter, mut boxes, mut below) = (0, 0, 0);
+    for seed in 4800..5100 {
+        let mut r = Pcg::new(seed);
+        // a union of tagged random fields (some left untagged) and a tagged floor
+        let members: Vec<Sdf> = (0..r.below(8) + 2)
+            .map(|_| {
+                let depth = 1 + r.below(3) as u32;
+                let m = gen3(&mut r, depth, ANY);
+                if r.chance(0.8) { m.tag(1 + r.below(6) as u32) } else { m }
+            })
+            .collect();
+        let s = Sdf::union_all(members).union(&plane(Vec3::Y, r.range(0.5, 3.0)).tag(9));
+        let mt = s.compile_materials().unwrap();
+        let n = mt.tape.outputs().len();
+        let mut ie = IntervalEval::new(&mt.tape);
+        let mut pe = PointEval::new(&mt.tape);
+        let (mut full, mut pruned) = (vec![0.0; n], vec![0.0; n]);
+        for _ in 0..12 {
+            let (lo, hi) = random_box(&mut r);
+            let (x, y, z) = intervals(lo, hi);
+            let cap = if r.chance(0.1) { f32::INFINITY } else { r.range(0.0, 2.0) };
+            ie.eval_below(x, y, z, cap);
+            let small = mt.tape.simplify(ie.choices());
+            boxes += 1;
+            shorter += (small.len() < mt.tape.len()) as u32;
+            let mut ps = PointEval::new(&small);
+            let inside: Vec<Vec3> = (0..40).map(|_| r.in_box(lo, hi)).collect();
+            for p in corners(lo, hi).chain(inside) {
+                pe.eval_all(p, &mut full);
+                ps.eval_all(p, &mut pruned);
+                if full[0] < cap || !ie.capped() {
+                    below += (full[0] < cap) as u32;
+                    for k in 1..n {
+                        assert!(
+                            same_bits(full[k], pruned[k]),
+                            "seed {seed}: weight {k} pruned {} vs full {} at {p} (distance {}, cap {cap}) for {}",
+                            pruned[k],
+                            full[k],
+                            full[0],
+                            describe(&s)
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(below > 10_000, "only {below} points below the cap");
+    assert!(shorter * 3 > boxes, "pruning rarely shortened a material tape: {shorter} of {boxes}");
+}
+
+#[test]
+fn a_tape_of_some_outputs_computes_them_and_settled_outputs_are_constants() {
+    let mt = sphere(1.0).tag(1).union(&sphere(0.5).translate(Vec3::X * 3.0).tag(2)).compile_materials().unwrap();
+    assert_eq!(mt.tags, [0, 1, 2]);
+    // outputs 3 and 0 (the weight of tag 2, the distance), in that order
+    let sub = mt.tape.with_outputs(&[3, 0]);
+    assert_eq!(sub.outputs().len(), 2);
+    assert!(sub.len() <= mt.tape.len());
+    let (mut pe, mut ps) = (PointEval::new(&mt.tape), PointEval::new(&sub));
+    let (mut all, mut two) = (vec![0.0; 4], vec![0.0; 2]);
+    let mut r = Pcg::new(77);
+    for _ in 0..200 {
+        let p = r.vec3(-2.0, 5.0);
+        pe.eval_all(p, &mut all);
+        ps.eval_all(p, &mut two);
+        assert_eq!((two[0].to_bits(), two[1].to_bits()), (all[3].to_bits(), all[0].to_bits()), "at {p}");
+    }
+    // a box at the first sphere's surface, below a cap: every weight settles
+    let mut ie = IntervalEval::new(&mt.tape);
+    let c = Vec3::new(0.0, 1.0, 0.0);
+    let (x, y, z) = intervals(c - 0.05, c + 0.05);
+    ie.eval_below(x, y, z, 0.01);
+    let t = mt.tape.simplify(ie.choices());
+    assert_eq!(t.output_constant(0), None, "the distance varies");
+    assert_eq!([t.output_constant(1), t.output_constant(2), t.output_constant(3)], [Some(0.0), Some(1.0), Some(0.0)]);
+    // the weights-only tape has no min to link to, and runs as a plain one
+    assert!(mt.weights.ssa().iter().all(|op| op.op != OpCode::Select || op.imm == 0));
+    assert!(mt.tape.ssa().iter().any(|op| op.op == OpCode::Select && op.imm != 0), "no linked select");
+}
+
 #[test]
 fn pruning_cuts_a_big_union_down_to_its_neighbourhood() {
     let mut r = Pcg::new(5);

@@ -86,7 +86,12 @@ impl Scene {
         self.validate()?;
         let tape = self.field.compile()?;
         let materials = self.field.compile_materials()?;
-        let mats = materials.tags.iter().map(|&t| self.material(t)).collect();
+        // (a map of the materials, the first of a tag winning as in `material`: a
+        // search of the list for each of 50 000 tags was quadratic)
+        let by_tag: std::collections::HashMap<u32, &Material> =
+            self.materials.iter().rev().map(|(t, m)| (*t, m)).collect();
+        let mats =
+            materials.tags.iter().map(|t| by_tag.get(t).map_or_else(Material::default, |m| (*m).clone())).collect();
         Ok(Compiled { scene: self.clone(), tape, materials, mats, lipschitz: self.field.lipschitz() })
     }
 

@@ -154,25 +154,101 @@ pub(crate) fn march_piece(
     left
 }
 
-/// Material weights at hit points, with the weights-only material tape: `out[k][i]`
-/// is the weight of tag `k` at hit `i`.
-fn material_weights(eval: &mut BatchEval<'_>, ntags: usize, points: &[Vec3], stats: &mut Stats) -> Vec<Vec<f32>> {
+/// Weights tapes at least this long (scenes of many materials) are pruned to each
+/// batch's hits before they run: there most tags settle to a constant weight,
+/// mostly 0, and only the few left are evaluated. Shorter ones run whole (the
+/// interval pass and the simplification cost about what they would save).
+const PRUNE_WEIGHTS: usize = 512;
+
+/// Material weights at hit points whose field is below `cap` (see [`hit_cap`]),
+/// with the weights-only material tape: each tag that some hit weighs (by its
+/// index in the tags, in order) with its weight at every hit; a tag no hit weighs
+/// is left out (most batches see one or two of a scene's materials).
+///
+/// Rejected: one weight row per tag of the scene for every batch, from the whole
+/// weights tape. With 10 000 materials that was 10 000 rows per tile and a tape
+/// of 250 000 mostly settled selects run at every hit: 4.9 s of a 7.7 s frame at
+/// 512×512. Pruning the weights alone to the hits' box kept 99% of it: a union's
+/// select reads both its sides, and a tile's box is deep. So it is the distance
+/// and weights tape that is pruned, below the cap, where the unions' selects go
+/// with the sides their `min`s drop.
+fn material_weights(
+    c: &Compiled,
+    eval: &mut BatchEval<'_>,
+    points: &[Vec3],
+    cap: f32,
+    stats: &mut Stats,
+) -> Vec<(usize, Vec<f32>)> {
+    let n = points.len();
+    stats.evals += n as u64;
     let (xs, ys, zs) = soa(points);
-    let mut bufs: Vec<Vec<f32>> = vec![vec![0.0; points.len()]; ntags];
-    {
-        let mut slices: Vec<&mut [f32]> = bufs.iter_mut().map(|b| b.as_mut_slice()).collect();
-        eval.eval_all(&xs, &ys, &zs, &mut slices);
+    // the rows of `tape`'s outputs that some hit weighs, as the tags `tags`
+    let run = |eval: &mut BatchEval<'_>, tags: &[usize]| -> Vec<(usize, Vec<f32>)> {
+        let mut bufs: Vec<Vec<f32>> = vec![vec![0.0; n]; tags.len()];
+        {
+            let mut slices: Vec<&mut [f32]> = bufs.iter_mut().map(|b| b.as_mut_slice()).collect();
+            eval.eval_all(&xs, &ys, &zs, &mut slices);
+        }
+        tags.iter().copied().zip(bufs).filter(|(_, w)| w.iter().any(|&x| x > 0.0)).collect()
+    };
+    let ntags = c.materials.tags.len();
+    if c.materials.weights.len() < PRUNE_WEIGHTS {
+        return run(eval, &(0..ntags).collect::<Vec<_>>());
     }
-    stats.evals += points.len() as u64;
-    bufs
+    // prune to the hits' box below the cap (with room for the rounding of points
+    // far from the origin); split the settled tags from the rest
+    let far = points.iter().fold(0.0f32, |m, p| m.max(p.abs().max_element()));
+    let t = pruned_near(&c.materials.tape, points, 0.0, cap + 1e-5 * (1.0 + far) * c.lipschitz);
+    let mut rows = Vec::new();
+    let mut open = Vec::new();
+    for k in 0..ntags {
+        // (output 0 is the distance)
+        match t.output_constant(1 + k) {
+            Some(w) if w > 0.0 => rows.push((k, vec![w; n])),
+            Some(_) => {}
+            None => open.push(k),
+        }
+    }
+    if !open.is_empty() {
+        let outputs: Vec<usize> = open.iter().map(|k| 1 + k).collect();
+        let weights = t.with_outputs(&outputs);
+        rows.extend(run(&mut BatchEval::new(&weights), &open));
+        // (by tag, as the whole tape gives them: the blend sums them in this order)
+        rows.sort_unstable_by_key(|r| r.0);
+    }
+    rows
 }
 
-/// The dominant tag at each point (for the material AOV).
-pub(crate) fn dominant_tags(eval: &mut BatchEval<'_>, tags: &[u32], points: &[Vec3], stats: &mut Stats) -> Vec<f32> {
-    let w = material_weights(eval, tags.len(), points, stats);
+/// A value the field stays below at the hits of `traces` (their last samples'
+/// values, with room for the hit points being computed again from `t`): what
+/// [`material_weights`] needs. +∞ where a value is not finite.
+pub(crate) fn hit_cap(c: &Compiled, traces: &[Trace]) -> f32 {
+    let mut top = c.scene.settings.march.hit_epsilon.max(0.0);
+    for t in traces.iter().filter(|t| t.outcome.is_hit()) {
+        if !t.distance.is_finite() {
+            return f32::INFINITY;
+        }
+        top = top.max(t.distance);
+    }
+    // (the margin is far below any gap between shapes that pruning could use)
+    2.0 * top * c.lipschitz.max(1.0) + 1e-4
+}
+
+/// The dominant tag at each point (for the material AOV); `cap` as for
+/// [`material_weights`].
+pub(crate) fn dominant_tags(
+    c: &Compiled,
+    eval: &mut BatchEval<'_>,
+    points: &[Vec3],
+    cap: f32,
+    stats: &mut Stats,
+) -> Vec<f32> {
+    let rows = material_weights(c, eval, points, cap, stats);
+    let tags = &c.materials.tags;
     (0..points.len())
         .map(|i| {
-            let best = (0..tags.len()).max_by(|&a, &b| w[a][i].total_cmp(&w[b][i])).unwrap_or(0);
+            // (the last of equal weights, as over every tag; a tag left out weighs nothing)
+            let best = rows.iter().max_by(|a, b| a.1[i].total_cmp(&b.1[i])).map_or(0, |r| r.0);
             tags[best] as f32
         })
         .collect()
@@ -365,20 +441,15 @@ impl<'t> Shader<'t> {
             _ => normals(self.marcher.evaluator(), &hits.p, s.normals, s.normal_epsilon, &mut self.stats),
         };
         // surface properties: blend the materials by the field's weights
-        let weights = material_weights(&mut self.mat_eval, c.materials.tags.len(), &hits.p, &mut self.stats);
+        let weights = material_weights(c, &mut self.mat_eval, &hits.p, hit_cap(c, traces), &mut self.stats);
         let nh = hits.index.len();
         let mut albedo = vec![Vec3::ZERO; nh];
         let mut diffuse = vec![0.0f32; nh];
         let mut specular = vec![0.0f32; nh];
         let mut shininess = vec![0.0f32; nh];
         let mut reflect = vec![0.0f32; nh];
-        for (k, m) in c.mats.iter().enumerate() {
-            let w = &weights[k];
-            // a material no hit of the batch weighs adds exactly nothing: skipped
-            // (most tiles see one or two of a scene's materials)
-            if !w.iter().any(|&x| x > 0.0) {
-                continue;
-            }
+        for (k, w) in &weights {
+            let m = &c.mats[*k];
             let solid = matches!(m.pattern, crate::material::Pattern::Solid);
             for i in 0..nh {
                 // a weight of zero (or below) adds exactly nothing: a select, not a branch
@@ -600,6 +671,73 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn many_materials_weigh_the_same_pruned_to_a_tile_as_from_the_whole_tape() {
+        // 400 spheres of their own materials, a tenth of them smooth-blended into a
+        // neighbour (fractional weights), over a floor of another
+        let mut rnd = crate::seeded::uniform(0x5eed_0400);
+        let mut parts = vec![sdfray_field::plane(Vec3::Y, 0.8).tag(1)];
+        for i in 0..400u32 {
+            let at = Vec3::new(rnd(), rnd(), rnd()) * 1.6 - 0.8;
+            let ball = sdfray_field::sphere(0.04 + 0.06 * rnd()).translate(at).tag(2 + i);
+            parts.push(if i % 10 == 0 {
+                let near = sdfray_field::sphere(0.05).translate(at + Vec3::new(0.1, 0.0, 0.0)).tag(1000 + i);
+                ball.smooth_union(&near, 0.05)
+            } else {
+                ball
+            });
+        }
+        let mut scene = crate::Scene::new(sdfray_field::Sdf::union_all(parts));
+        scene.camera = crate::Camera::orthographic(Vec3::new(0.0, 0.3, -2.0), Vec3::ZERO, 2.0);
+        let c = scene.compile().unwrap();
+        assert!(c.materials.weights.len() >= PRUNE_WEIGHTS, "the weights tape runs whole");
+        let ntags = c.materials.tags.len();
+        let (w, h, tile) = (64, 64, 16);
+        let cam = c.scene.camera.rays(w, h);
+        let mut marcher = PacketMarcher::new(&c.tape);
+        let mut full = BatchEval::new(&c.materials.weights);
+        let (mut pruned_ops, mut fractional, mut batches) = (0, 0, 0);
+        for (tx, ty) in (0..(w / tile) * (h / tile)).map(|k| (k % (w / tile) * tile, k / (w / tile) * tile)) {
+            let rays: Vec<Ray<Vec3>> =
+                (0..tile * tile).map(|i| cam.ray(tx + i % tile, ty + i / tile, Vec2::splat(0.5))).collect();
+            let mut traces = vec![Trace::EMPTY; rays.len()];
+            marcher.march(&rays, c.lipschitz, &c.scene.settings.march, &mut traces);
+            let pts: Vec<Vec3> =
+                rays.iter().zip(&traces).filter(|(_, t)| t.outcome.is_hit()).map(|(r, t)| r.at(t.t)).collect();
+            if pts.is_empty() {
+                continue;
+            }
+            batches += 1;
+            let rows = material_weights(&c, &mut full, &pts, hit_cap(&c, &traces), &mut Stats::default());
+            // the whole tape's weights at the same points
+            let (xs, ys, zs) = soa(&pts);
+            let mut whole = vec![vec![0.0f32; pts.len()]; ntags];
+            let mut slices: Vec<&mut [f32]> = whole.iter_mut().map(|b| b.as_mut_slice()).collect();
+            BatchEval::new(&c.materials.weights).eval_all(&xs, &ys, &zs, &mut slices);
+            let listed: Vec<usize> = rows.iter().map(|r| r.0).collect();
+            assert!(listed.windows(2).all(|p| p[0] < p[1]), "tile ({tx}, {ty}): rows out of order {listed:?}");
+            for (k, whole) in whole.iter().enumerate() {
+                match rows.iter().find(|r| r.0 == k) {
+                    Some((_, row)) => {
+                        for (i, (a, b)) in row.iter().zip(whole).enumerate() {
+                            assert_eq!(a.to_bits(), b.to_bits(), "tile ({tx}, {ty}), tag {k}, hit {i}: {a} vs {b}");
+                        }
+                        fractional += row.iter().filter(|&&x| x > 0.0 && x < 1.0).count();
+                    }
+                    None => assert!(whole.iter().all(|&x| x <= 0.0), "tile ({tx}, {ty}): tag {k} left out"),
+                }
+            }
+            // (what ran: the tape pruned to the tile)
+            pruned_ops += pruned_near(&c.materials.tape, &pts, 0.0, hit_cap(&c, &traces)).len();
+        }
+        // (the tiles' tapes were short: a 16-pixel tile's box, the depth of the
+        // scene, holds about a tenth of the spheres; and blends were among the hits)
+        assert!(batches >= 12, "{batches} tiles with hits");
+        let whole_ops = batches * c.materials.tape.len();
+        assert!(pruned_ops * 4 < whole_ops, "pruned tapes of {pruned_ops} ops in all, of {whole_ops}");
+        assert!(fractional > 0, "no blended hit");
     }
 
     #[test]

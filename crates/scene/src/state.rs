@@ -24,6 +24,10 @@ pub(crate) struct Materials {
     /// Every tag below this one is allocated or explicit (so the search for a
     /// free tag starts here, not at 1: from 1 it made many materials cubic).
     pub taken_below: u32,
+    /// The allocated tags by their material's text (`{:?}` prints every float
+    /// exactly, so equal texts mean equal fields): a search of `allocated` for
+    /// each new material made 50 000 of them quadratic.
+    pub by_text: HashMap<String, u32>,
 }
 
 /// A function a script defines (for the messages about calls to it).
@@ -90,8 +94,9 @@ impl State {
     /// The tag of material `m`: an equal material's, or the lowest free one from 1.
     pub(crate) fn materials_tag_for(&self, m: Material) -> Result<u32, String> {
         let mut mats = lock(&self.materials);
-        if let Some((t, _)) = mats.allocated.iter().find(|(_, x)| *x == m) {
-            return Ok(*t);
+        let text = format!("{m:?}");
+        if let Some(&t) = mats.by_text.get(&text) {
+            return Ok(t);
         }
         // (allocated tags are all below `taken_below`: each new one is the lowest
         // free tag at or past it)
@@ -100,6 +105,7 @@ impl State {
             tag = tag.checked_add(1).ok_or("too many materials")?;
         }
         mats.allocated.push((tag, m));
+        mats.by_text.insert(text, tag);
         mats.taken_below = tag.checked_add(1).ok_or("too many materials")?;
         Ok(tag)
     }
@@ -107,7 +113,8 @@ impl State {
     /// Record a tag the script uses as a number.
     pub(crate) fn materials_mark_explicit(&self, tag: u32) -> Result<(), String> {
         let mut mats = lock(&self.materials);
-        if mats.allocated.iter().any(|(t, _)| *t == tag) {
+        // (from 1 up to `taken_below`, a tag is allocated or explicit)
+        if (1..mats.taken_below).contains(&tag) && !mats.explicit.contains(&tag) {
             return Err(format!(
                 "tag {tag} is already used by a material map; use another number (or maps everywhere)"
             ));

@@ -111,17 +111,21 @@ pub const DEFAULT_ASPECT: f32 = 960.0 / 540.0;
 pub fn besides_steepness(scene: &Scene, tags: &[u32], aspect: f32) -> Vec<String> {
     let mut out: Vec<String> = empty(&scene.field).into_iter().chain(steps(&scene.settings.march)).collect();
     out.extend(camera_start(scene, aspect));
-    // tag 0 is the default material, set or not
-    let bare: Vec<String> = tags
-        .iter()
-        .filter(|&&t| t != 0 && !scene.materials.iter().any(|(m, _)| *m == t))
-        .map(|t| t.to_string())
-        .collect();
+    // tag 0 is the default material, set or not (a set of the given tags: a
+    // search of the list for each of 50 000 tags was quadratic)
+    let given: std::collections::HashSet<u32> = scene.materials.iter().map(|(t, _)| *t).collect();
+    let bare: Vec<u32> = tags.iter().copied().filter(|t| *t != 0 && !given.contains(t)).collect();
     if !bare.is_empty() {
         let (s, them) = if bare.len() == 1 { ("", "it renders") } else { ("s", "they render") };
+        // (the first few by number, and how many more)
+        const SHOWN: usize = 8;
+        let mut list: Vec<String> = bare.iter().take(SHOWN).map(|t| t.to_string()).collect();
+        if bare.len() > SHOWN {
+            list.push(format!("and {} more", bare.len() - SHOWN));
+        }
         out.push(format!(
             "warning: material tag{s} {} used but never given a material (scene(..).material(tag, #{{ .. }})): {them} with the default",
-            bare.join(", ")
+            list.join(", ")
         ));
     }
     out

@@ -482,6 +482,14 @@ fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
     // a numeric tag nobody dressed
     let (_, err) = warned("bare.rhai", "scene(sphere(1.0).material(7) | plane())", &["check"]);
     assert!(err.starts_with("warning: material tag 7 used but never given a material"), "{err}");
+    // many of them: the first few and a count
+    let many = "let s = []; for i in 1..=30 { s.push(sphere(0.1).translate(i.to_float(), 0.0, 0.0).material(i)); }
+                scene(union_all(s))";
+    let (_, err) = warned("many.rhai", many, &["check"]);
+    assert!(
+        err.starts_with("warning: material tags 1, 2, 3, 4, 5, 6, 7, 8, and 22 more used but never given a material"),
+        "{err}"
+    );
     // none for any example of the gallery
     let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
     for e in std::fs::read_dir(&examples).unwrap() {
