@@ -12,7 +12,7 @@
 //! (see `engine.rs`), and catching the panics, which still printed them.
 
 use crate::error::{ErrorKind, fault};
-use rhai::{Array, Dynamic, Engine, EvalAltResult, FnPtr, INT, ImmutableString, Map, NativeCallContext, Position};
+use rhai::{Array, Dynamic, Engine, EvalAltResult, FnPtr, INT, ImmutableString, NativeCallContext, Position};
 use std::cmp::Ordering;
 
 type Fallible<T> = Result<T, Box<EvalAltResult>>;
@@ -21,28 +21,15 @@ fn fail<T>(message: String) -> Fallible<T> {
     Err(fault(ErrorKind::Value, message, Position::NONE))
 }
 
-/// A value's kind in the language's words.
-fn kind(ctx: &NativeCallContext, v: &Dynamic) -> String {
-    let plain = [
-        (v.is::<INT>(), "integer"),
-        (v.is::<rhai::FLOAT>(), "float"),
-        (v.is::<ImmutableString>(), "string"),
-        (v.is::<char>(), "character"),
-        (v.is::<bool>(), "boolean"),
-        (v.is::<Array>(), "array"),
-        (v.is::<Map>(), "map"),
-        (v.is_unit(), "()"),
-    ];
-    match plain.iter().find(|(is, _)| *is) {
-        Some((_, name)) => name.to_string(),
-        None => ctx.engine().map_type_name(v.type_name()).to_string(),
-    }
+/// A value's kind in the language's words, with its article.
+fn kind(v: &Dynamic) -> String {
+    crate::values::describe_type(v.type_name())
 }
 
 /// Register every replacement on `e`.
 pub(crate) fn register(e: &mut Engine) {
-    e.register_fn("sort", |ctx: NativeCallContext, a: &mut Array| sort_plain(&ctx, a, Ordering::Less));
-    e.register_fn("sort_desc", |ctx: NativeCallContext, a: &mut Array| sort_plain(&ctx, a, Ordering::Greater));
+    e.register_fn("sort", |a: &mut Array| sort_plain(a, Ordering::Less));
+    e.register_fn("sort_desc", |a: &mut Array| sort_plain(a, Ordering::Greater));
     for name in ["sort", "sort_by"] {
         e.register_fn(name, |ctx: NativeCallContext, a: &mut Array, f: FnPtr| sort_with(&ctx, a, &f));
     }
@@ -97,11 +84,10 @@ fn plain_order(a: &Dynamic, b: &Dynamic) -> Option<Ordering> {
 }
 
 /// `array.sort()` (`first` = `Less`) and `array.sort_desc()` (`Greater`).
-fn sort_plain(ctx: &NativeCallContext, a: &mut Array, first: Ordering) -> Fallible<()> {
+fn sort_plain(a: &mut Array, first: Ordering) -> Fallible<()> {
     let Some(head) = a.first() else { return Ok(()) };
-    let name = |v: &Dynamic| kind(ctx, v);
     if let Some(other) = a.iter().find(|v| v.type_id() != head.type_id()) {
-        return fail(format!("sort: the elements must be of one kind, got {} and {}", name(head), name(other)));
+        return fail(format!("sort: the elements must be of one kind, got {} and {}", kind(head), kind(other)));
     }
     // (Rhai sorts an array of `()` as it is)
     if head.is_unit() {
@@ -109,8 +95,8 @@ fn sort_plain(ctx: &NativeCallContext, a: &mut Array, first: Ordering) -> Fallib
     }
     if a.len() > 1 && plain_order(head, head).is_none() {
         return fail(format!(
-            "sort: {} values have no order (sort numbers, strings, characters or booleans, or give sort a function that compares two of them)",
-            name(head)
+            "sort: elements like {} have no order (sort numbers, strings, characters or booleans, or give sort a function that compares two of them)",
+            kind(head)
         ));
     }
     // (every pair is of one sortable kind now, so the order is total)
@@ -141,7 +127,7 @@ fn sort_with(ctx: &NativeCallContext, a: &mut Array, f: &FnPtr) -> Fallible<()> 
         if let Ok(b) = v.as_bool() {
             return Ok(b);
         }
-        fail(format!("sort: the function must return a number or true/false, got a {}", kind(ctx, &v)))
+        fail(format!("sort: the function must return a number or true/false, got {}", kind(&v)))
     };
     // (on an error the array is left as it was)
     let mut src: Vec<Dynamic> = a.clone();

@@ -139,10 +139,11 @@ fn f32_hint(mut msg: String) -> String {
     msg
 }
 
-/// The script's value types and their names in the language, written once for
-/// the engine (which names them in its messages) and for [`type_label`].
+/// The script's value types, their names in the language and how messages
+/// describe them, written once for the engine (which names them in its
+/// messages), for [`type_label`] and for [`TYPE_NAMES`].
 macro_rules! script_types {
-    ($($t:ty => $name:literal),* $(,)?) => {
+    ($($t:ident => $name:literal, $desc:literal),* $(,)?) => {
         fn register_type_names(e: &mut Engine) {
             $(e.register_type_with_name::<$t>($name);)*
         }
@@ -154,13 +155,27 @@ macro_rules! script_types {
             })*
             None
         }
+
+        /// Each script type: its Rust name (as Rhai gives it in some messages),
+        /// its name in the language, and that name with its article.
+        pub(crate) const TYPE_NAMES: &[(&str, &str, &str)] = &[$((stringify!($t), $name, $desc)),*];
     };
 }
 
 script_types! {
-    Sdf => "shape", Noise => "noise", Light => "light", Camera => "camera", Pattern => "pattern",
-    AmbientOcclusion => "ao", Fog => "fog", Sky => "sky", SceneVal => "scene", FigureVal => "figure",
-    Rng => "rng", Vec3 => "vec3", Vec2 => "vec2",
+    Sdf => "shape", "a shape",
+    Noise => "noise", "a noise",
+    Light => "light", "a light",
+    Camera => "camera", "a camera",
+    Pattern => "pattern", "a pattern",
+    AmbientOcclusion => "ao", "an ao setting",
+    Fog => "fog", "a fog setting",
+    Sky => "sky", "a sky",
+    SceneVal => "scene", "a scene",
+    FigureVal => "figure", "a figure",
+    Rng => "rng", "an rng",
+    Vec3 => "vec3", "a vec3",
+    Vec2 => "vec2", "a vec2",
 }
 
 fn register_types(e: &mut Engine) {

@@ -509,6 +509,9 @@ impl ErrCtx<'_> {
             }
             ParseErrorType::Reserved(s) => (ErrorKind::Syntax, format!("`{s}` is a reserved word")),
             ParseErrorType::UnexpectedEOF => (ErrorKind::Syntax, "unexpected end of file".into()),
+            ParseErrorType::BadInput(rhai::LexError::ImproperSymbol(sym, why)) => {
+                (ErrorKind::Syntax, improper_symbol(sym, why))
+            }
             other => (ErrorKind::Syntax, tidy(&other.to_string())),
         };
         // a missing `;` is found at the next token, often on the next line: it
@@ -540,10 +543,18 @@ impl ErrCtx<'_> {
 
     /// A run-time error, located where it happened.
     pub(crate) fn eval(&self, e: &EvalAltResult) -> SceneError {
-        let (inner, file, pos) = innermost(e, self.main);
+        let (inner, file, mut pos) = innermost(e, self.main);
         let (kind, msg) = self.message(inner);
         if let EvalAltResult::ErrorParsing(p, ppos) = inner {
             return self.parse(&file, p, *ppos);
+        }
+        // Rhai places no data race of a call's arguments: where the file calls
+        // that function once, that call is the place
+        if let EvalAltResult::ErrorDataRace(what, _) = inner
+            && pos.is_none()
+            && let Some(name) = what.split_once("function '").and_then(|(_, n)| n.strip_suffix('\''))
+        {
+            pos = self.text(&file).and_then(|t| only_call(t, name)).unwrap_or(pos);
         }
         self.at(&file, pos, kind, msg)
     }
@@ -603,6 +614,19 @@ impl ErrCtx<'_> {
             E::ErrorDotExpr(s, _) if s.is_empty() => (ErrorKind::Syntax, "malformed dot expression".into()),
             E::ErrorDotExpr(s, _) if s.contains("is not registered for type") => property(s),
             E::ErrorArithmetic(s, _) => (ErrorKind::Value, tidy(s)),
+            // (a closure that changes what the call it is given to is working on:
+            // a sort's function pushing to the array it sorts)
+            E::ErrorDataRace(what, _) => {
+                let what = match what.split_once("function '").and_then(|(_, n)| n.strip_suffix('\'')) {
+                    Some(name) => format!("`{name}` was given a value that is in use"),
+                    None if what.is_empty() => "a value was changed while in use".to_string(),
+                    None => format!("{what} was changed while in use"),
+                };
+                (
+                    ErrorKind::Runtime,
+                    format!("{what}: a function may not change the variable that its call is working on"),
+                )
+            }
             E::ErrorTooManyModules(_) => (ErrorKind::Limit, "too many imports".into()),
             E::ErrorTooManyVariables(_) => (ErrorKind::Limit, "too many variables".into()),
             E::ErrorSystem(s, err) => (ErrorKind::Io, tidy(&format!("{s}: {err}"))),
@@ -632,6 +656,20 @@ fn innermost<'a>(e: &'a EvalAltResult, file: &str) -> (&'a EvalAltResult, String
     };
     let (ie, f, p) = innermost(inner, &inner_file);
     if p.is_none() { (ie, file.to_string(), outer_pos) } else { (ie, f, p) }
+}
+
+/// Where `text` calls `name` (`name(` or `.name(`), if it does so exactly once.
+fn only_call(text: &str, name: &str) -> Option<Position> {
+    let pattern = format!("{name}(");
+    let mut calls =
+        text.match_indices(&pattern).filter(|(i, _)| !text[..*i].ends_with(|c: char| c.is_alphanumeric() || c == '_'));
+    let (i, _) = calls.next()?;
+    if calls.next().is_some() {
+        return None;
+    }
+    let line = text[..i].matches('\n').count() + 1;
+    let col = text[..i].rsplit('\n').next().unwrap_or("").chars().count() + 1;
+    (line <= u16::MAX as usize && col <= u16::MAX as usize).then(|| Position::new(line as u16, col as u16))
 }
 
 /// Lowercase the first letter and drop a trailing period (Rhai's messages are sentences).
@@ -706,7 +744,7 @@ fn thrown(d: &rhai::Dynamic) -> String {
         return format!("script threw: {}", s.as_str());
     }
     match crate::engine::type_label(d) {
-        Some(name) => format!("script threw a {name}"),
+        Some(_) => format!("script threw {}", crate::values::describe_type(d.type_name())),
         None => format!("script threw: {}", value_text(d)),
     }
 }
@@ -724,6 +762,24 @@ fn value_text(d: &rhai::Dynamic) -> String {
     match crate::engine::type_label(d) {
         Some(name) => name.to_string(),
         None => d.to_string(),
+    }
+}
+
+/// A symbol the tokenizer refuses, in the language's words (Rhai's own say which
+/// language the script is not, in sentences).
+fn improper_symbol(sym: &str, why: &str) -> String {
+    let alien = |hint: &str| format!("`{sym}` is not a symbol of the language{hint}");
+    match sym {
+        "eval" => "`eval` is disabled in scene scripts: write the code directly".into(),
+        _ if why.starts_with("reserved") => format!("`{sym}` is disabled in scene scripts"),
+        "===" => "`===` is not an operator: equality is `==`".into(),
+        "!==" => "`!==` is not an operator: inequality is `!=`".into(),
+        ":=" => "`:=` is not an assignment: assign with `=`".into(),
+        "(*" | "*)" => "`(* .. *)` is not a comment: comments are `// ..` and `/* .. */`".into(),
+        "<-" => alien(" (did you mean `<=`?)"),
+        ":;" | "::<" => alien(" (did you mean `::`?)"),
+        "# {" => "`#` is not a symbol of the language (an object map opens with `#{`, no space)".into(),
+        _ => alien(""),
     }
 }
 
@@ -840,13 +896,37 @@ fn fn_not_found(sig: &str, script_fns: &[ScriptFn], sources: &[(String, String)]
     let entries: Vec<&Func> = table::all().filter(|f| f.name == name).collect();
     let types: Vec<String> = args.iter().map(|a| describe_type(a)).collect();
     let wrong_count = |params: &[String]| {
-        let msg = format!(
-            "wrong number of arguments for `{name}`: got {}, expected {name}({})",
-            args.len(),
-            params.join(", ")
-        );
+        // (a closure's name is Rhai's own, `anon$` and a hash: it is shown by its parameters)
+        let msg = if name.starts_with("anon$") {
+            format!("wrong number of arguments for a closure: got {}, expected |{}|", args.len(), params.join(", "))
+        } else {
+            format!(
+                "wrong number of arguments for `{name}`: got {}, expected {name}({})",
+                args.len(),
+                params.join(", ")
+            )
+        };
         (ErrorKind::Arguments, msg)
     };
+    // Rhai's sorts (replaced, see `builtins`) with what they do not take
+    if matches!(name, "sort" | "sort_desc" | "sort_by") && args.first().is_some_and(|a| describe_type(a) == "an array")
+    {
+        return (
+            ErrorKind::Arguments,
+            format!(
+                "`{name}` takes {}, got {}",
+                match name {
+                    "sort" => "nothing, or a function that compares two elements (`a.sort(|x, y| x - y)`)",
+                    "sort_by" => "a function that compares two elements (`a.sort_by(|x, y| x - y)`)",
+                    _ => "nothing (for another order, give sort a function: `a.sort(|x, y| y - x)`)",
+                },
+                match types.len() {
+                    1 => "nothing".to_string(),
+                    _ => types[1..].join(" and "),
+                }
+            ),
+        );
+    }
     // an imported module's function: `n::part`, among the public functions of
     // the file `n` names (of every imported file, where that is not one file)
     if let Some((module, f)) = name.rsplit_once("::") {

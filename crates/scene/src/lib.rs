@@ -586,13 +586,35 @@ fn finish(st: &State, v: Dynamic) -> Result<Content, String> {
     }
     if let Some(f) = v.read_lock::<FigureVal>() {
         let view = f.view.map(|(center, height)| View { center, height });
-        return Ok(Content::Figure(Figure { field: f.field.clone(), view }));
+        return fitted(Figure { field: f.field.clone(), view }).map(Content::Figure);
     }
     if let Some(s) = v.read_lock::<Sdf>() {
-        return Ok(match s.dim() {
-            Dim::D3 => Content::Scene(Box::new(with_materials(Scene::new(s.clone())))),
-            Dim::D2 => Content::Figure(Figure { field: s.clone(), view: None }),
-        });
+        return match s.dim() {
+            Dim::D3 => Ok(Content::Scene(Box::new(with_materials(Scene::new(s.clone()))))),
+            Dim::D2 => fitted(Figure { field: s.clone(), view: None }).map(Content::Figure),
+        };
     }
     Err(format!("the script must end with a shape, a scene or a figure, got {}", describe(&v)))
+}
+
+/// `fig`, if the view fitted to its shape (where the script gives none) is one a
+/// figure can show: checked as `view(..)` checks a given one (the height counting
+/// twice, for a wide picture), so that a shape too far out or too large fails
+/// with its place in the script, in `check` too, not only once a render fits it.
+fn fitted(fig: Figure) -> Result<Figure, String> {
+    if fig.view.is_some() {
+        return Ok(fig);
+    }
+    let v = fig.fit(1.0);
+    let reach = v.center.abs().max_element() + v.height;
+    if !(reach <= FIGURE_VIEW_REACH && v.height >= FIGURE_VIEW_MIN_HEIGHT) {
+        return Err(format!(
+            "the view fitted to the shape is {} high about [{}, {}], and a figure's region must lie within {:e} of 0: give one with figure(..).view(center, height)",
+            sdfray_field::readable(v.height),
+            sdfray_field::readable(v.center.x),
+            sdfray_field::readable(v.center.y),
+            FIGURE_VIEW_REACH,
+        ));
+    }
+    Ok(fig)
 }

@@ -584,14 +584,14 @@ static CORE: &[Func] = &[
         ok(s)
     }),
     // ---- figures ---------------------------------------------------------------------
-    free(G::Figure, "figure", &[p("shape", Shape)], "figure", "A 2D figure of a 2D shape, viewed to fit its bounds; the script's last value.", "figure(circle(1.0) | box2([2.0, 0.2]))", |c| {
+    free(G::Figure, "figure", &[p("shape", Shape)], "figure", "A 2D figure of a 2D shape, viewed to fit its bounds (a region that must meet the limits of `view`: for a shape far from the origin or vast, give one); the script's last value.", "figure(circle(1.0) | box2([2.0, 0.2]))", |c| {
         let field = c.shape(0)?;
         if field.dim() != Dim::D2 {
             return Err(c.wrong("needs a 2D shape, got a 3D one (use scene(shape) for 3D)"));
         }
         ok(FigureVal { field, view: None })
     }),
-    method(G::Figure, R::Figure, "view", &[p("center", V2), p("height", F)], "figure", "Show the region of height `height` (world units) centred on `center`.", "figure(circle(1.0)).view([0.0, 0.0], 3.0)", |c| {
+    method(G::Figure, R::Figure, "view", &[p("center", V2), p("height", F)], "figure", "Show the region of height `height` (world units) centred on `center`; it must lie within 1e6 of 0, the height counting twice (for a wide picture), and be at least 0.0001 high.", "figure(circle(1.0)).view([0.0, 0.0], 3.0)", |c| {
         let (center, h) = (c.v2(0)?, c.f(1)?);
         if !(center.is_finite() && h.is_finite() && h > 0.0) {
             return Err(c.bad(format!("height must be positive and center finite, got {h} and {center}")));

@@ -252,23 +252,6 @@ impl Recv {
     }
 }
 
-/// The script-facing name of every custom type, as registered with the engine.
-pub(crate) const TYPE_NAMES: [(&str, &str); 13] = [
-    ("shape", "a shape"),
-    ("vec3", "a vec3"),
-    ("vec2", "a vec2"),
-    ("noise", "a noise"),
-    ("light", "a light"),
-    ("camera", "a camera"),
-    ("pattern", "a pattern"),
-    ("ao", "an ao setting"),
-    ("fog", "a fog setting"),
-    ("sky", "a sky"),
-    ("scene", "a scene"),
-    ("figure", "a figure"),
-    ("rng", "an rng"),
-];
-
 /// A value's type, with an article, for messages (`a string`, `an array of 2`).
 pub(crate) fn describe(d: &Dynamic) -> String {
     // a scalar is shown with its value (a string cut to its first 32 characters)
@@ -312,14 +295,10 @@ pub(crate) fn describe(d: &Dynamic) -> String {
 pub(crate) fn describe_type(name: &str) -> String {
     let short = name.rsplit("::").next().unwrap_or(name);
     // a script type by its script name, also when Rhai gives the Rust one (`Vec3`, `Sdf`)
-    let script = match short {
-        "Sdf" => "shape",
-        "AmbientOcclusion" => "ao",
-        "SceneVal" => "scene",
-        "FigureVal" => "figure",
-        other => other,
-    };
-    if let Some((_, d)) = TYPE_NAMES.iter().find(|(n, _)| *n == name || n.eq_ignore_ascii_case(script)) {
+    let script = crate::engine::TYPE_NAMES
+        .iter()
+        .find(|(rust, script, _)| *rust == short || *script == name || script.eq_ignore_ascii_case(short));
+    if let Some((_, _, d)) = script {
         return (*d).to_string();
     }
     match short {

@@ -28,7 +28,11 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ("let a = sphere(1.0) let b = 2;\na", 1, 21, Syntax, "expecting ';' to terminate this statement"),
     ("let a = sphere(1.0) // the ball\nlet b = 2;\na", 1, 20, Syntax, "expecting ';' to terminate this statement"),
     ("let s = sphere(1);\nsphere(\"abc", 2, 8, Syntax, "open string is not terminated"),
-    ("eval(\"sphere(1)\")", 1, 1, Syntax, "reserved keyword 'eval' is disabled"),
+    ("eval(\"sphere(1)\")", 1, 1, Syntax, "`eval` is disabled in scene scripts: write the code directly"),
+    // symbols of other languages
+    ("let a = 1 :; 2;\nsphere(1.0)", 1, 11, Syntax, "`:;` is not a symbol of the language (did you mean `::`?)"),
+    ("(* a ball *)\nsphere(1.0)", 1, 1, Syntax, "`(* .. *)` is not a comment: comments are `// ..` and `/* .. */`"),
+    ("let same = 1 === 1;\nsphere(1.0)", 1, 14, Syntax, "`===` is not an operator: equality is `==`"),
     // built-ins that could panic, hang or wait past every limit are the script's errors
     (
         "let a = []; for i in 0..21 { a.push(i); }\na.sort(|x, y| \"no\");\nsphere(1.0)",
@@ -37,13 +41,47 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Value,
         "sort: the function must return a number or true/false, got a string",
     ),
-    ("[1, 2.0].sort();\nsphere(1.0)", 1, 10, Value, "sort: the elements must be of one kind, got integer and float"),
+    (
+        "let a = [3, 1, 2];\na.sort(|x, y| { a.push(1); x - y });\nsphere(1.0)",
+        2,
+        3,
+        Runtime,
+        "`sort` was given a value that is in use: a function may not change the variable that its call is working on",
+    ),
+    (
+        "[3, 1].sort_desc(|x, y| x - y);\nsphere(1.0)",
+        1,
+        8,
+        Arguments,
+        "`sort_desc` takes nothing (for another order, give sort a function: `a.sort(|x, y| y - x)`), got a function pointer",
+    ),
+    (
+        "[3, 1].sort(1);\nsphere(1.0)",
+        1,
+        8,
+        Arguments,
+        "`sort` takes nothing, or a function that compares two elements (`a.sort(|x, y| x - y)`), got an integer",
+    ),
+    (
+        "let f = |x| x + 1;\nf.call(1, 2);\nsphere(1.0)",
+        2,
+        3,
+        Arguments,
+        "wrong number of arguments for a closure: got 2, expected |x|",
+    ),
+    (
+        "[1, 2.0].sort();\nsphere(1.0)",
+        1,
+        10,
+        Value,
+        "sort: the elements must be of one kind, got an integer and a number",
+    ),
     (
         "[sphere(1.0), sphere(2.0)].sort_desc();\nsphere(1.0)",
         1,
         28,
         Value,
-        "sort: shape values have no order (sort numbers, strings, characters or booleans, or give sort a function that compares two of them)",
+        "sort: elements like a shape have no order (sort numbers, strings, characters or booleans, or give sort a function that compares two of them)",
     ),
     ("let a = [3, 1, 2];\na.sort(|x, y| throw \"boom\");\nsphere(1.0)", 2, 15, Runtime, "script threw: boom"),
     ("let s = \"\";\ns.pad(1, \"\");\nsphere(1.0)", 2, 3, Value, "pad: the padding string must not be empty"),
@@ -111,6 +149,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ("throw [sphere(1.0), 2]", 1, 1, Runtime, "script threw: [shape, 2]"),
     // a thrown value is named in the language's words
     ("throw sphere(1.0)", 1, 1, Runtime, "script threw a shape"),
+    ("throw ao(5, 0.5, 1.0)", 1, 1, Runtime, "script threw an ao setting"),
     ("throw", 1, 1, Runtime, "the script threw an error (a `throw` with no value)"),
     // a figure's view is checked where the script gives it
     (

@@ -271,16 +271,29 @@ fn render_takes_a_scene_file_and_flags_override_its_settings() {
         assert!(text(&o.stderr).contains(said), "{flags:?}: {}", text(&o.stderr));
     }
     // a view too far out for the pixels' coordinates is refused, the script's or
-    // one fitted to a shape that far out
+    // one fitted to a shape that far out or that large, where the script ends, by
+    // `check` as by `render`
     // (a view the script gives is checked where it gives it: see the scene tests)
-    {
-        let (src, said) = ("circle(1e20)", "(fitted to the shape: give a view with figure(..).view(center, height))");
+    for (src, said) in [
+        ("circle(1e20)", "far.rhai:1:1: the view fitted to the shape is 2.5e20 high about [0, 0]"),
+        (
+            "let c = circle(1.0);\nfigure(c.translate([1e9, 0.0]))",
+            "far.rhai:2:1: the view fitted to the shape is 2.5 high about [1e9, 0]",
+        ),
+    ] {
         let g = dir.join("far.rhai");
         std::fs::write(&g, src).unwrap();
-        let o = run(&["render", &g.display().to_string(), "--size", "48x32", "-o", out2.as_str()]);
-        assert_eq!(o.status.code(), Some(2), "{src}");
-        let err = text(&o.stderr);
-        assert!(err.starts_with("error: the view must lie within 1e6 of 0") && err.contains(said), "{src}: {err}");
+        for args in [&["check"][..], &["render", "--size", "48x32", "-o", out2.as_str()]] {
+            let mut all = vec![args[0], g.to_str().unwrap()];
+            all.extend_from_slice(&args[1..]);
+            let o = run(&all);
+            assert_eq!(o.status.code(), Some(2), "{src}");
+            let err = text(&o.stderr);
+            assert!(
+                err.contains(said) && err.contains("give one with figure(..).view(center, height)"),
+                "{src}: {err}"
+            );
+        }
     }
 
     let o = run(&["render", &f, "--scene", "sphere"]);
