@@ -390,16 +390,30 @@ impl<'t> IntervalEval<'t> {
     /// would be the smaller, the union is not what the output shows (an ancestor
     /// picks a smaller value, or the output is above the cap there), so its
     /// weights are not what the output's weights are made of.
+    ///
+    /// Not where the side kept may be NaN (its bound reaches −∞, or is NaN): a
+    /// `min` hides a NaN side, and the pass may keep one beside a side it drops
+    /// for an ancestor's sake, but a select would pass the NaN on to the
+    /// condition above it, and so pick other weights than the whole tape's.
     fn settle_links(&mut self) {
+        let ssa = self.tape.ssa();
         for &(sel, m, swapped) in &self.tape.min_tree().links {
             let (sel, m) = (sel as usize, m as usize);
             if self.choices[sel] != Choice::Both {
                 continue;
             }
+            let kept = match self.choices[m] {
+                Choice::Left => ssa[m].a,
+                Choice::Right => ssa[m].b,
+                Choice::Both => continue,
+            };
+            let lo = self.regs[kept as usize].lo;
+            if lo.is_nan() || lo == f32::NEG_INFINITY {
+                continue;
+            }
             self.choices[sel] = match (self.choices[m], swapped) {
                 (Choice::Left, false) | (Choice::Right, true) => Choice::Left,
-                (Choice::Right, false) | (Choice::Left, true) => Choice::Right,
-                (Choice::Both, _) => Choice::Both,
+                _ => Choice::Right,
             };
         }
     }

@@ -1048,7 +1048,8 @@ fn a_tape_of_some_outputs_computes_them_and_settled_outputs_are_constants() {
     let t = mt.tape.simplify(ie.choices());
     assert_eq!(t.output_constant(0), None, "the distance varies");
     assert_eq!([t.output_constant(1), t.output_constant(2), t.output_constant(3)], [Some(0.0), Some(1.0), Some(0.0)]);
-    // the weights-only tape has no min to link to, and runs as a plain one
+    // the weights-only tape of a union of two has no min to link to (of more, the
+    // inner mins stay: the conditions above read them), and runs as a plain one
     assert!(mt.weights.ssa().iter().all(|op| op.op != OpCode::Select || op.imm == 0));
     assert!(mt.tape.ssa().iter().any(|op| op.op == OpCode::Select && op.imm != 0), "no linked select");
 }

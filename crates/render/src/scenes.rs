@@ -215,6 +215,32 @@ pub fn fractal() -> Scene {
 /// `blobs-N`: `n` spheres of radius 0.03–0.12 with centres uniform in
 /// [−0.8, 0.8]³ (seeded), seen orthographically over [−1, 1]³ from −z.
 pub fn blobs(n: usize, seed: u64) -> Scene {
+    let spheres: Vec<Sdf> = blob_spheres(n, seed).into_iter().map(|(c, r)| sphere(r).translate(c)).collect();
+    blobs_of(Sdf::union_all(spheres).tag(1))
+        .with_material(1, Material { color: Vec3::new(0.8, 0.5, 0.3), ..Material::default() })
+}
+
+/// [`blobs`] with a material of its own for every sphere (coloured by where it
+/// is): a scene of `n` materials, for measuring what shading many materials
+/// costs beside one.
+pub fn blobs_in_colours(n: usize, seed: u64) -> Scene {
+    let balls = blob_spheres(n, seed);
+    let spheres: Vec<Sdf> =
+        balls.iter().enumerate().map(|(i, (c, r))| sphere(*r).translate(*c).tag(1 + i as u32)).collect();
+    let mut scene = blobs_of(Sdf::union_all(spheres));
+    scene.materials = balls
+        .iter()
+        .enumerate()
+        .map(|(i, (c, _))| {
+            let color = (*c * 0.5 + 0.5).clamp(Vec3::ZERO, Vec3::ONE) * 0.8 + 0.1;
+            (1 + i as u32, Material { color, ..Material::default() })
+        })
+        .collect();
+    scene
+}
+
+/// The centres and radii of [`blobs`]'s spheres (at least one).
+fn blob_spheres(n: usize, seed: u64) -> Vec<(Vec3, f32)> {
     let mut rng = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
     let mut next = || {
         // xorshift64*
@@ -223,18 +249,20 @@ pub fn blobs(n: usize, seed: u64) -> Scene {
         rng ^= rng >> 27;
         (rng.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
     };
-    let spheres: Vec<Sdf> = (0..n.max(1))
+    (0..n.max(1))
         .map(|_| {
             let c = Vec3::new(next(), next(), next()) * 1.6 - 0.8;
             let r = 0.03 + 0.09 * next();
-            sphere(r).translate(c)
+            (c, r)
         })
-        .collect();
-    let field = Sdf::union_all(spheres).tag(1);
+        .collect()
+}
+
+/// The blobs' camera, light and settings around `field`.
+fn blobs_of(field: Sdf) -> Scene {
     let settings = RenderSettings { ao: None, reflections: 0, ..RenderSettings::default() };
     Scene::new(field)
         .with_camera(Camera::orthographic(Vec3::new(0.0, 0.0, -2.0), Vec3::ZERO, 2.0))
         .with_lights(vec![Light::sun(Vec3::new(-0.5, 0.7, -0.6))])
-        .with_material(1, Material { color: Vec3::new(0.8, 0.5, 0.3), ..Material::default() })
         .with_settings(settings)
 }

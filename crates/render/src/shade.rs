@@ -180,6 +180,9 @@ fn material_weights(
     stats: &mut Stats,
 ) -> Vec<(usize, Vec<f32>)> {
     let n = points.len();
+    if n == 0 {
+        return Vec::new();
+    }
     stats.evals += n as u64;
     let (xs, ys, zs) = soa(points);
     // the rows of `tape`'s outputs that some hit weighs, as the tags `tags`
@@ -195,10 +198,8 @@ fn material_weights(
     if c.materials.weights.len() < PRUNE_WEIGHTS {
         return run(eval, &(0..ntags).collect::<Vec<_>>());
     }
-    // prune to the hits' box below the cap (with room for the rounding of points
-    // far from the origin); split the settled tags from the rest
-    let far = points.iter().fold(0.0f32, |m, p| m.max(p.abs().max_element()));
-    let t = pruned_near(&c.materials.tape, points, 0.0, cap + 1e-5 * (1.0 + far) * c.lipschitz);
+    // prune to the hits' box below the cap; split the settled tags from the rest
+    let t = weights_near(c, points, cap);
     let mut rows = Vec::new();
     let mut open = Vec::new();
     for k in 0..ntags {
@@ -217,6 +218,13 @@ fn material_weights(
         rows.sort_unstable_by_key(|r| r.0);
     }
     rows
+}
+
+/// The distance-and-weights tape pruned to the box of `points`, exact below `cap`
+/// (with room for the rounding of points far from the origin).
+fn weights_near(c: &Compiled, points: &[Vec3], cap: f32) -> Arc<Tape> {
+    let far = points.iter().fold(0.0f32, |m, p| m.max(p.abs().max_element()));
+    pruned_near(&c.materials.tape, points, 0.0, cap + 1e-5 * (1.0 + far) * c.lipschitz)
 }
 
 /// A value the field stays below at the hits of `traces` (their last samples'
@@ -730,7 +738,7 @@ mod tests {
                 }
             }
             // (what ran: the tape pruned to the tile)
-            pruned_ops += pruned_near(&c.materials.tape, &pts, 0.0, hit_cap(&c, &traces)).len();
+            pruned_ops += weights_near(&c, &pts, hit_cap(&c, &traces)).len();
         }
         // (the tiles' tapes were short: a 16-pixel tile's box, the depth of the
         // scene, holds about a tenth of the spheres; and blends were among the hits)

@@ -24,10 +24,30 @@ pub(crate) struct Materials {
     /// Every tag below this one is allocated or explicit (so the search for a
     /// free tag starts here, not at 1: from 1 it made many materials cubic).
     pub taken_below: u32,
-    /// The allocated tags by their material's text (`{:?}` prints every float
-    /// exactly, so equal texts mean equal fields): a search of `allocated` for
-    /// each new material made 50 000 of them quadratic.
+    /// The allocated tags by their material's text ([`material_text`]: equal
+    /// texts mean equal materials): a search of `allocated` for each new material
+    /// made 50 000 of them quadratic.
     pub by_text: HashMap<String, u32>,
+}
+
+/// A material's text, as a key: `{:?}` prints every float exactly (so equal texts
+/// mean equal fields), with −0 written as 0, which `==` takes it to be (NaN
+/// never gets here: materials are checked first).
+fn material_text(m: &Material) -> String {
+    let text = format!("{m:?}");
+    // (`-0.0` as a whole number: not `-0.05`, not `-0.0e-5`)
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text.as_str();
+    while let Some(i) = rest.find("-0.0") {
+        let after = &rest[i + 4..];
+        let whole = !after.starts_with(|c: char| c.is_ascii_digit() || c == 'e');
+        let before_ok = !rest[..i].ends_with(|c: char| c.is_ascii_alphanumeric() || c == '.');
+        out.push_str(&rest[..i]);
+        out.push_str(if whole && before_ok { "0.0" } else { "-0.0" });
+        rest = after;
+    }
+    out.push_str(rest);
+    out
 }
 
 /// A function a script defines (for the messages about calls to it).
@@ -94,7 +114,7 @@ impl State {
     /// The tag of material `m`: an equal material's, or the lowest free one from 1.
     pub(crate) fn materials_tag_for(&self, m: Material) -> Result<u32, String> {
         let mut mats = lock(&self.materials);
-        let text = format!("{m:?}");
+        let text = material_text(&m);
         if let Some(&t) = mats.by_text.get(&text) {
             return Ok(t);
         }
@@ -129,5 +149,34 @@ impl State {
         if !files.contains(&path) {
             files.push(path);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn a_material_s_text_writes_minus_zero_as_zero_and_nothing_else_changes() {
+        let m = |c: Vec3, reflectivity: f32| Material { color: c, reflectivity, ..Material::default() };
+        let (a, b) = (m(Vec3::new(0.0, 0.5, -0.05), 0.0), m(Vec3::new(-0.0, 0.5, -0.05), -0.0));
+        assert_eq!(a, b);
+        assert_eq!(material_text(&a), material_text(&b));
+        // (neighbours of −0 keep their sign and digits)
+        assert!(material_text(&b).contains("-0.05"), "{}", material_text(&b));
+        for other in [m(Vec3::new(-0.01, 0.5, -0.05), 0.0), m(Vec3::new(0.0, 0.5, 0.05), 0.0)] {
+            assert_ne!(material_text(&a), material_text(&other));
+        }
+        // equal materials share a tag, and the next one takes the next tag
+        let st = State::new(Limits::default(), None);
+        assert_eq!(st.materials_tag_for(a.clone()), Ok(1));
+        assert_eq!(st.materials_tag_for(b), Ok(1));
+        assert_eq!(st.materials_tag_for(m(Vec3::ONE, 0.0)), Ok(2));
+        // an allocated tag cannot be taken as a number; an explicit one is skipped
+        assert!(st.materials_mark_explicit(2).is_err());
+        assert_eq!(st.materials_mark_explicit(3), Ok(()));
+        assert_eq!(st.materials_mark_explicit(3), Ok(()));
+        assert_eq!(st.materials_tag_for(m(Vec3::ZERO, 0.5)), Ok(4));
     }
 }

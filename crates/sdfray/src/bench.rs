@@ -163,6 +163,12 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
         })?;
         rows.push((n, on, off));
     }
+    // blobs-1000 shaded, a material per sphere against one: what shading many
+    // materials costs (the weights follow what is near the hits)
+    let (one, each) = (scenes::blobs(1000, 1).compile()?, scenes::blobs_in_colours(1000, 1).compile()?);
+    let shade = RenderOptions::new(w, h);
+    let mats = pool.install(|| measure_alternated(&[(&one, &shade), (&each, &shade)], a.repeat))?;
+    let mats_ratio = mats[1].seconds / mats[0].seconds.max(1e-9);
     // showcase: evaluations per primary ray, pruned + relaxed against plain
     let show = scenes::showcase();
     let plain = with_method(show.clone(), Method::Sphere)?;
@@ -198,8 +204,11 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
             })
             .collect();
         outln!(
-            "{{\"width\":{w},\"height\":{h},\"blobs\":[{}],\"showcase_evals_per_ray\":{{\"plain\":{:.3},\"pruned\":{:.3},\"relaxed\":{:.3},\"pruned_relaxed\":{:.3}}},\"showcase_shaded_over_primary\":{:.3},\"showcase_effects\":[{}]}}",
+            "{{\"width\":{w},\"height\":{h},\"blobs\":[{}],\"materials\":{{\"one_seconds\":{:.6},\"each_seconds\":{:.6},\"each_over_one\":{:.3}}},\"showcase_evals_per_ray\":{{\"plain\":{:.3},\"pruned\":{:.3},\"relaxed\":{:.3},\"pruned_relaxed\":{:.3}}},\"showcase_shaded_over_primary\":{:.3},\"showcase_effects\":[{}]}}",
             blobs.join(","),
+            mats[0].seconds,
+            mats[1].seconds,
+            mats_ratio,
             per_ray(&p_plain),
             per_ray(&p_pruned),
             per_ray(&p_relaxed),
@@ -223,6 +232,12 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
                 off.seconds / on.seconds.max(1e-9)
             )?;
         }
+        outln!()?;
+        outln!(
+            "blobs-1000 at {w}x{h}, shaded: a material per sphere {:.1} ms, one material {:.1} ms ({mats_ratio:.2}x)",
+            mats[1].seconds * 1e3,
+            mats[0].seconds * 1e3
+        )?;
         outln!()?;
         outln!("showcase at {w}x{h}: field evaluations per primary ray")?;
         outln!("  plain sphere tracing     {:>7.2}", per_ray(&p_plain))?;

@@ -960,6 +960,12 @@ fn bench_runs_every_scene_as_a_table_and_as_json() {
     let Json::Arr(blobs) = r.get("blobs") else { panic!("no blobs in {so}") };
     assert_eq!(blobs.iter().map(|b| b.num("spheres")).collect::<Vec<_>>(), [10.0, 100.0, 1000.0, 10_000.0]);
     assert!(r.get("showcase_evals_per_ray").num("pruned") > 0.0, "{so}");
+    // many materials beside one: both timed, and the ratio theirs (to the printed rounding)
+    let m = r.get("materials");
+    let (one, each) = (m.num("one_seconds"), m.num("each_seconds"));
+    assert!(one > 0.0 && each > 0.0, "{so}");
+    let rounding = (each / one) * (0.5e-6 / one + 0.5e-6 / each) + 0.5e-3;
+    assert!((each / one - m.num("each_over_one")).abs() <= rounding * 1.01, "{so}");
     let Json::Arr(effects) = r.get("showcase_effects") else { panic!("no effects in {so}") };
     assert_eq!(effects.len(), 5, "{so}");
     // each effect adds field evaluations (normals, AO taps, shadow rays, reflection rays)
