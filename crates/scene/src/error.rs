@@ -442,6 +442,10 @@ impl ErrCtx<'_> {
                 }
             })
             .flatten();
+        let message = match &source_line {
+            Some(l) => zero_hint(message, l),
+            None => message,
+        };
         SceneError { file: file.to_string(), line, col, message, source_line, kind, files: self.files.to_vec() }
     }
 
@@ -656,6 +660,55 @@ fn innermost<'a>(e: &'a EvalAltResult, file: &str) -> (&'a EvalAltResult, String
     };
     let (ie, f, p) = innermost(inner, &inner_file);
     if p.is_none() { (ie, file.to_string(), outer_pos) } else { (ie, f, p) }
+}
+
+/// A message that shows a 0 where the line has a literal too small for a 32-bit
+/// float (`1e-46`: script numbers are f32, and that reads as 0) gets why.
+fn zero_hint(mut msg: String, line: &str) -> String {
+    // (a value shown, not a word: `got 0`, `got -0`, then no more digits)
+    let shown = ["got 0", "got -0"].iter().any(|w| {
+        msg.match_indices(w).any(|(i, _)| !msg[i + w.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '.'))
+    });
+    if shown && tiny_literal(line) {
+        msg.push_str(" (numbers are 32-bit floats: a literal below 1.4e-45 reads as 0)");
+    }
+    msg
+}
+
+/// Whether `line` holds a number literal that is not 0 but is 0 as an f32.
+fn tiny_literal(line: &str) -> bool {
+    let b = line.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        // a literal starts at a digit that does not continue a name
+        if b[i].is_ascii_digit()
+            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_' || b[i - 1] == b'.'))
+        {
+            let start = i;
+            while i < b.len() && (b[i].is_ascii_digit() || b[i] == b'.' || b[i] == b'_') {
+                i += 1;
+            }
+            if i < b.len() && (b[i] == b'e' || b[i] == b'E') {
+                i += 1;
+                if i < b.len() && (b[i] == b'-' || b[i] == b'+') {
+                    i += 1;
+                }
+                while i < b.len() && b[i].is_ascii_digit() {
+                    i += 1;
+                }
+            }
+            let text: String = line[start..i].chars().filter(|c| *c != '_').collect();
+            if let Ok(v) = text.parse::<f64>()
+                && v != 0.0
+                && v as f32 == 0.0
+            {
+                return true;
+            }
+        } else {
+            i += 1;
+        }
+    }
+    false
 }
 
 /// Where `text` calls `name` (`name(` or `.name(`), if it does so exactly once.

@@ -148,6 +148,14 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ),
     ("throw [sphere(1.0), 2]", 1, 1, Runtime, "script threw: [shape, 2]"),
     // a thrown value is named in the language's words
+    (
+        "sphere(1e-46)",
+        1,
+        1,
+        Value,
+        "sphere: r must be positive, got 0 (numbers are 32-bit floats: a literal below 1.4e-45 reads as 0)",
+    ),
+    ("sphere(0.0)", 1, 1, Value, "sphere: r must be positive, got 0"),
     ("throw sphere(1.0)", 1, 1, Runtime, "script threw a shape"),
     ("throw ao(5, 0.5, 1.0)", 1, 1, Runtime, "script threw an ao setting"),
     ("throw", 1, 1, Runtime, "the script threw an error (a `throw` with no value)"),
