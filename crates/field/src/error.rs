@@ -52,6 +52,12 @@ pub enum FieldError {
     /// A shape with more nodes than the limit, a shared part counted once per use.
     #[error("shape has more than {0} nodes (a part used in several places counts once per use)")]
     TooLarge(usize),
+    /// Materials that would carry more weights through the blends above them
+    /// than the limit ([`crate::MAX_WEIGHTS`]).
+    #[error(
+        "the shape's materials carry more than {0} weights through the blends above them: a blend applied to its own result in a loop (s = s.smooth_union(part, k)) carries every material below it at every turn; blend the dressed parts side by side (union_all, or a tree of blends), or dress fewer of them"
+    )]
+    TooManyWeights(usize),
 }
 
 /// Check that a value is finite and satisfies `ok`.

@@ -68,7 +68,7 @@ pub use error::{FieldError, num as readable};
 pub use fractal::{Fractal, mandelbulb, menger};
 pub use gradient::{GradientMethod, gradient, normal};
 pub use interval::{Interval, IntervalEval};
-pub use lower::{MaterialTape, smooth_min};
+pub use lower::{MAX_WEIGHTS, MaterialTape, smooth_min};
 pub use noise::NoiseKind;
 pub use noise_field::{Noise, NoiseBasis, OCTAVES};
 pub use point::PointEval;

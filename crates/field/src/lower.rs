@@ -54,7 +54,19 @@ impl<T: Num> Mats<T> for NoMats {
 /// to the constant 0).
 pub(crate) struct TagMats {
     pub tags: Vec<u32>,
+    /// Weights carried through blends so far, against [`MAX_WEIGHTS`]; past it
+    /// the weights are dropped (the compile fails).
+    spent: std::cell::Cell<usize>,
 }
+
+/// The most weights the blends of one field may carry (each a weight of a tag
+/// through a union, intersection or blend above its shape). A union of n
+/// dressed shapes carries about n log₂ n (66 000 dressed spheres, the most
+/// [`crate::MAX_NODES`] allows, about 1.1 million). A blend applied to its own
+/// result in a loop carries every tag below it at every turn (quadratic: 2000
+/// smooth unions over 10 materials each took 14 s and 1.6 GB), so past this it
+/// is refused instead (in about a second).
+pub const MAX_WEIGHTS: usize = 2_000_000;
 
 /// Merge two sparse weight sets by index, `f` combining the two weights of a tag
 /// (0 standing in for a tag one side lacks).
@@ -82,6 +94,22 @@ fn merge<T: Num>(a: &[(u32, T)], b: &[(u32, T)], f: impl Fn(T, T) -> T) -> Vec<(
 }
 
 impl TagMats {
+    pub(crate) fn new(tags: Vec<u32>) -> TagMats {
+        TagMats { tags, spent: std::cell::Cell::new(0) }
+    }
+
+    /// Whether the blends carried more than [`MAX_WEIGHTS`] weights.
+    pub(crate) fn overspent(&self) -> bool {
+        self.spent.get() > MAX_WEIGHTS
+    }
+
+    /// [`merge`], counted; nothing once over the budget.
+    fn merged<T: Num>(&self, a: &[(u32, T)], b: &[(u32, T)], f: impl Fn(T, T) -> T) -> Vec<(u32, T)> {
+        let spent = self.spent.get().saturating_add(a.len() + b.len());
+        self.spent.set(spent);
+        if spent > MAX_WEIGHTS { Vec::new() } else { merge(a, b, f) }
+    }
+
     /// The dense weights, one per tag of `tags`, of a sparse set.
     pub(crate) fn dense<T: Num>(&self, w: &[(u32, T)]) -> Vec<T> {
         let mut out: Vec<T> = (0..self.tags.len()).map(|_| T::lit(0.0)).collect();
@@ -100,13 +128,13 @@ impl<T: Num> Mats<T> for TagMats {
         vec![(i, T::lit(1.0))]
     }
     fn select(&self, c: T, a: Self::W, b: Self::W) -> Self::W {
-        merge(&a, &b, |a, b| c.select(a, b))
+        self.merged(&a, &b, |a, b| c.select(a, b))
     }
     fn select_min(&self, c: T, m: T, a: Self::W, b: Self::W) -> Self::W {
-        merge(&a, &b, |a, b| c.select_by_min(m, a, b))
+        self.merged(&a, &b, |a, b| c.select_by_min(m, a, b))
     }
     fn mix(&self, a: Self::W, b: Self::W, h: T) -> Self::W {
-        merge(&a, &b, |a, b| T::mix(b, a, h))
+        self.merged(&a, &b, |a, b| T::mix(b, a, h))
     }
 }
 
@@ -190,7 +218,12 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
         Node::Prim2(prim) => (prim.eval(p.xy()), w.clone()),
         Node::Fractal(f) => (f.eval(p), w.clone()),
         // (a raw union rescales nothing)
-        Node::Union(list) => union_balanced(list, if raw { None } else { Some(s.lipschitz()) }, p, m, w),
+        Node::Union(list) => {
+            let l = if raw { None } else { Some(s.lipschitz()) };
+            let mut parts = Vec::with_capacity(list.len());
+            spread(list, l, &mut parts);
+            union_balanced(&parts, l, p, m, w)
+        }
         Node::Combine { op, a, b, k } if op.has_radius() => combine(m, *op, read(a, p, m, w), read(b, p, m, w), *k),
         Node::Combine { op, a, b, k } => {
             let (mut ra, mut rb) = (lower(a, p, m, w), lower(b, p, m, w));
@@ -287,11 +320,37 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
     }
 }
 
+/// The parts of a union with bound `l` (`None`: raw), its nested plain unions
+/// spread into it where that changes no value: where neither the nested union
+/// nor any of its parts would be rescaled (raw: nothing is), `min` of `min`s is
+/// the one `min` of all their parts, the first least part winning either way.
+///
+/// So a chain built in a loop (`s = s | part`, which nests one union per
+/// [`crate::FLAT_UNION`] parts) is one balanced `min`: its depth is log n, not
+/// n / 256. A material's weights go through every union above its part, so
+/// nested, n differently dressed parts took n² / 512 selects (50 000: 40 s and
+/// 3 GB to compile).
+fn spread<'a>(list: &'a [Sdf], l: Option<f32>, out: &mut Vec<&'a Sdf>) {
+    for part in list {
+        match part.node() {
+            Node::Union(inner)
+                if l.is_none_or(|l| {
+                    let lu = part.lipschitz();
+                    lu <= l && inner.iter().all(|q| q.lipschitz() <= lu)
+                }) =>
+            {
+                spread(inner, l, out)
+            }
+            _ => out.push(part),
+        }
+    }
+}
+
 /// A balanced `min` over `list`, each part rescaled to the bound `l` (`None`:
 /// raw, nothing rescaled, see [`lower_as`]).
-fn union_balanced<T: Num, M: Mats<T>>(list: &[Sdf], l: Option<f32>, p: V3<T>, m: &M, w: &M::W) -> (T, M::W) {
+fn union_balanced<T: Num, M: Mats<T>>(list: &[&Sdf], l: Option<f32>, p: V3<T>, m: &M, w: &M::W) -> (T, M::W) {
     if list.len() == 1 {
-        let (d, wd) = lower_as(&list[0], p, m, w, l.is_none());
+        let (d, wd) = lower_as(list[0], p, m, w, l.is_none());
         return (l.map_or(d, |l| rescaled(d, list[0].lipschitz(), l)), wd);
     }
     let (left, right) = list.split_at(list.len() / 2);
@@ -353,12 +412,15 @@ impl Sdf {
     /// Compile to a tape computing the distance and the material weights.
     pub fn compile_materials(&self) -> Result<MaterialTape, FieldError> {
         self.check()?;
-        let mats = TagMats { tags: self.tags() };
+        let mats = TagMats::new(self.tags());
         let (ops, (d, ws)) = builder::record(|x, y, z| {
             let base = Mats::<E>::tag(&mats, 0);
             let (d, ws) = lower(self, v3(x, y, z), &mats, &base);
             (d, mats.dense(&ws))
         });
+        if mats.overspent() {
+            return Err(FieldError::TooManyWeights(MAX_WEIGHTS));
+        }
         let outputs: Vec<u32> = std::iter::once(d.0).chain(ws.iter().map(|e| e.0)).collect();
         let weights: Vec<u32> = ws.iter().map(|e| e.0).collect();
         Ok(MaterialTape {
@@ -376,7 +438,7 @@ impl Sdf {
     /// The distance and the material weights (per [`Sdf::tags`]) at `p`, by walking
     /// the graph.
     pub fn eval_reference_materials(&self, p: Vec3) -> (f32, Vec<f32>) {
-        let mats = TagMats { tags: self.tags() };
+        let mats = TagMats::new(self.tags());
         let base = Mats::<f32>::tag(&mats, 0);
         let (d, ws) = lower(self, v3(p.x, p.y, p.z), &mats, &base);
         (d, mats.dense(&ws))

@@ -1054,6 +1054,76 @@ fn a_tape_of_some_outputs_computes_them_and_settled_outputs_are_constants() {
     assert!(mt.tape.ssa().iter().any(|op| op.op == OpCode::Select && op.imm != 0), "no linked select");
 }
 
+/// A chain of unions built a part at a time nests one union per `FLAT_UNION`
+/// parts; lowered, it is the one balanced union of all of them: the same
+/// distances and weights, bit for bit, as `union_all` of the parts, and a tape
+/// as short (nested, 3000 dressed parts took 3000² / 512 selects).
+#[test]
+fn a_chain_of_unions_lowers_as_the_one_union_of_its_parts() {
+    let mut r = Pcg::new(31);
+    let parts: Vec<Sdf> =
+        (0..3000).map(|i| sphere(r.range(0.02, 0.1)).translate(r.vec3(-2.0, 2.0)).tag(1 + i % 1500)).collect();
+    let mut chain = parts[0].clone();
+    for p in &parts[1..] {
+        chain = chain.union(p);
+    }
+    assert!(chain.depth() > 10, "the chain did not nest: depth {}", chain.depth());
+    let flat = Sdf::union_all(parts.clone());
+    let (c, f) = (chain.compile_materials().unwrap(), flat.compile_materials().unwrap());
+    assert_eq!(c.tags, f.tags);
+    assert_eq!((c.tape.len(), c.weights.len()), (f.tape.len(), f.weights.len()));
+    let (mut pc, mut pf) = (PointEval::new(&c.tape), PointEval::new(&f.tape));
+    let n = c.tape.outputs().len();
+    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+    for _ in 0..300 {
+        let p = r.vec3(-2.2, 2.2);
+        pc.eval_all(p, &mut a);
+        pf.eval_all(p, &mut b);
+        assert!(a.iter().zip(&b).all(|(x, y)| same_bits(*x, *y)), "at {p}");
+    }
+    // a nested union whose parts are rescaled stays nested: spread, its steepest
+    // part would be rescaled once (×1/7) instead of twice (×3/7, then ×1/3),
+    // rounded otherwise
+    let stretched = |z: f32, at: Vec3| sphere(0.1).scale_xyz(Vec3::new(1.0, 1.0, z)).translate(at);
+    let mut inner: Vec<Sdf> = (0..299).map(|i| stretched(3.0, Vec3::new(i as f32 * 0.5, 3.0, 0.0))).collect();
+    inner.push(stretched(7.0, Vec3::ZERO));
+    let inner = Sdf::union_all(inner);
+    let floor = plane(Vec3::Y, 1.0);
+    let mixed = inner.union(&floor);
+    assert_eq!((inner.lipschitz(), mixed.lipschitz()), (3.0, 1.0));
+    let t = mixed.compile().unwrap();
+    let mut pe = PointEval::new(&t);
+    let mut near_it = 0;
+    for _ in 0..400 {
+        let p = r.vec3(-0.3, 0.3);
+        let steep = stretched(7.0, Vec3::ZERO).eval_reference(p);
+        // (the parts of `inner` near the origin: only the steepest one)
+        let want = (steep * (3.0f32 / 7.0) * (1.0f32 / 3.0)).min(floor.eval_reference(p));
+        assert!(same_bits(pe.eval(p), want), "at {p}: {} against {want}", pe.eval(p));
+        near_it += (steep * (1.0f32 / 7.0) != steep * (3.0f32 / 7.0) * (1.0f32 / 3.0)) as u32;
+    }
+    // (and spreading it would have shown)
+    assert!(near_it > 20, "the two roundings agreed at {near_it} of 400 points");
+}
+
+/// A blend applied to its own result over many materials would carry every
+/// material below it at every turn: refused, not compiled for minutes.
+#[test]
+fn materials_carried_through_too_many_blends_are_refused() {
+    let mut s = sphere(1.0).tag(1);
+    for g in 0..700u32 {
+        let row: Vec<Sdf> =
+            (0..10).map(|i| sphere(0.5).translate(Vec3::X * (g as f32 * 0.01)).tag(2 + g * 10 + i)).collect();
+        s = s.smooth_union(&Sdf::union_all(row), 0.1);
+    }
+    assert_eq!(s.compile_materials().unwrap_err(), FieldError::TooManyWeights(MAX_WEIGHTS));
+    // (the distance alone carries no weights)
+    assert!(s.compile().is_ok());
+    // while a union of as many dressed parts is fine
+    let flat: Vec<Sdf> = (0..7000u32).map(|i| sphere(0.5).translate(Vec3::X * (i as f32 * 0.01)).tag(1 + i)).collect();
+    assert!(Sdf::union_all(flat).compile_materials().is_ok());
+}
+
 #[test]
 fn pruning_cuts_a_big_union_down_to_its_neighbourhood() {
     let mut r = Pcg::new(5);

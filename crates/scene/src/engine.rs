@@ -10,7 +10,7 @@
 //! packages, which loses the ordinary math, string and array functions that
 //! scene scripts use and are all pure.
 
-use crate::error::{ErrorKind, fault};
+use crate::error::{ErrorKind, Fault, fault};
 use crate::limits::Limit;
 use crate::resolver::Resolver;
 use crate::state::State;
@@ -25,6 +25,9 @@ use sdfray_render::{AmbientOcclusion, Camera, Fog, Light, Pattern, Sky};
 pub(crate) const STOP_MEMORY: &str = "memory";
 pub(crate) const STOP_SECONDS: &str = "seconds";
 pub(crate) const STOP_CANCELLED: &str = "cancelled";
+/// The progress token of a script past its operations (counted here: Rhai's own
+/// count starts again for every function an array method calls).
+pub(crate) const STOP_OPERATIONS: &str = "operations";
 use std::any::TypeId;
 use std::sync::Arc;
 
@@ -176,6 +179,7 @@ script_types! {
     Rng => "rng", "an rng",
     Vec3 => "vec3", "a vec3",
     Vec2 => "vec2", "a vec2",
+    Fault => "error", "an error",
 }
 
 fn register_types(e: &mut Engine) {
@@ -201,6 +205,16 @@ fn register_types(e: &mut Engine) {
     text!(Rng, |_: &mut Rng| "rng".to_string());
     text!(SceneVal, |s: &mut SceneVal| format!("scene({})", shape_text(&s.scene.field)));
     text!(FigureVal, |s: &mut FigureVal| format!("figure({})", shape_text(&s.field)));
+    // an error a `catch` holds: its message (and `e.message`)
+    text!(Fault, |f: &mut Fault| f.message.clone());
+    e.register_get("message", |f: &mut Fault| f.message.clone());
+    // a closure by what it is, not by Rhai's name for it (`anon$` and a hash)
+    text!(rhai::FnPtr, |f: &mut rhai::FnPtr| fn_text(f));
+}
+
+/// A function pointer in the language's words: a closure, or the function it names.
+pub(crate) fn fn_text(f: &rhai::FnPtr) -> String {
+    if f.fn_name().starts_with("anon$") { "a closure".to_string() } else { format!("Fn(\"{}\")", f.fn_name()) }
 }
 
 fn light_text(l: &Light) -> String {
@@ -256,11 +270,17 @@ pub(crate) fn build(state: Arc<State>, opts: &crate::Options) -> Engine {
     });
     let cancel = opts.cancel.clone();
     let deadline = std::time::Instant::now().checked_add(std::time::Duration::from_secs(l.seconds));
-    e.on_progress(move |ops| {
+    // (every operation of the run, those of the functions that `map`, `filter`,
+    // `sort` and the like call included: Rhai counts each of those calls from 0)
+    let (counted, most) = (std::sync::atomic::AtomicU64::new(0), l.operations.max(1));
+    e.on_progress(move |_| {
+        let ops = counted.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         if cancel.as_ref().is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
             Some(STOP_CANCELLED.into())
         } else if memory.as_ref().is_some_and(|over| over()) {
             Some(STOP_MEMORY.into())
+        } else if ops > most {
+            Some(STOP_OPERATIONS.into())
         } else if ops % 64 == 0 && deadline.is_some_and(|d| std::time::Instant::now() > d) {
             Some(STOP_SECONDS.into())
         } else {

@@ -11,7 +11,7 @@
 //! letters first, and internal type names (`&str | ImmutableString | String`) in
 //! the middle.
 
-use crate::engine::{STOP_CANCELLED, STOP_SECONDS};
+use crate::engine::{STOP_CANCELLED, STOP_OPERATIONS, STOP_SECONDS};
 use crate::limits::{Limit, Limits};
 use crate::state::ScriptFn;
 use crate::table::{self, Func};
@@ -168,9 +168,26 @@ fn opener(close: char) -> Option<char> {
 /// closer is found at the end of the file, where the caret helps nobody: the
 /// opener is where the fix goes.
 fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
+    open_at_end(text).0.iter().rev().find(|t| t.0 == open).map(|t| (t.1, t.2))
+}
+
+/// Where a block comment still open at the end of `text` starts (its `/*`), as
+/// (line, column) from 1: Rhai ends it at the end of the file without a word, so
+/// the rest of the file is silently gone.
+pub(crate) fn unclosed_comment(text: &str) -> Option<(usize, usize)> {
+    open_at_end(text).1
+}
+
+/// An open bracket, its line and column, and `true` for the `{` of a `${`.
+type Bracket = (char, usize, usize, bool);
+
+/// What is still open at the end of `text`: the brackets, innermost last; and a
+/// block comment.
+fn open_at_end(text: &str) -> (Vec<Bracket>, Option<(usize, usize)>) {
     // each open bracket with its position; `true` for the `{` of a `${`, whose
     // `}` goes back into its backtick string
-    let mut stack: Vec<(char, usize, usize, bool)> = Vec::new();
+    let mut stack: Vec<Bracket> = Vec::new();
+    let mut comment = None;
     let mut cur = Cursor { chars: text.chars().peekable(), line: 1, col: 0 };
     while let Some((c, l, k)) = cur.next() {
         match c {
@@ -198,7 +215,9 @@ fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
             }
             '/' if cur.chars.peek() == Some(&'*') => {
                 cur.next();
-                skip_block_comment(|| cur.next().map(|t| t.0));
+                if !skip_block_comment(|| cur.next().map(|t| t.0)) {
+                    comment = Some((l, k));
+                }
             }
             '(' | '[' | '{' => stack.push((c, l, k, false)),
             ')' | ']' | '}' if stack.last().is_some_and(|t| Some(t.0) == opener(c)) => {
@@ -212,12 +231,12 @@ fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
             _ => {}
         }
     }
-    stack.iter().rev().find(|t| t.0 == open).map(|t| (t.1, t.2))
+    (stack, comment)
 }
 
 /// Read past the rest of a block comment, after its `/*` (`next` gives the
-/// characters): block comments nest, as in Rhai.
-fn skip_block_comment(mut next: impl FnMut() -> Option<char>) {
+/// characters): block comments nest, as in Rhai. Whether it was closed.
+fn skip_block_comment(mut next: impl FnMut() -> Option<char>) -> bool {
     let (mut depth, mut prev) = (1u32, ' ');
     while let Some(d) = next() {
         match (prev, d) {
@@ -226,11 +245,23 @@ fn skip_block_comment(mut next: impl FnMut() -> Option<char>) {
             _ => {}
         }
         if depth == 0 {
-            break;
+            return true;
         }
         // (a pair's second character starts no new pair)
         prev = if matches!((prev, d), ('*', '/') | ('/', '*')) { ' ' } else { d };
     }
+    false
+}
+
+/// The parse error of a block comment never closed, at its `/*`.
+pub(crate) fn open_comment(text: &str) -> Option<(ParseErrorType, Position)> {
+    let (l, k) = unclosed_comment(text)?;
+    let msg = "this `/*` comment is never closed, so the rest of the file is inside it (comments nest: each `/*` needs its `*/`)";
+    let pos = match (u16::try_from(l), u16::try_from(k)) {
+        (Ok(l), Ok(k)) => Position::new(l, k),
+        _ => Position::NONE,
+    };
+    Some((ParseErrorType::BadInput(rhai::LexError::Runtime(msg.into())), pos))
 }
 
 /// Characters with their line and column (from 1), for [`unclosed`].
@@ -579,6 +610,7 @@ impl ErrCtx<'_> {
             E::ErrorTerminated(why, _) => match why.clone().into_string().as_deref() {
                 Ok(STOP_SECONDS) => (ErrorKind::Limit, self.limits.exceeded(Limit::Seconds)),
                 Ok(STOP_CANCELLED) => (ErrorKind::Cancelled, "the script was cancelled".to_string()),
+                Ok(STOP_OPERATIONS) => (ErrorKind::Limit, self.limits.exceeded(Limit::Operations)),
                 _ => (ErrorKind::Limit, self.limits.exceeded(Limit::Memory)),
             },
             E::ErrorDataTooLarge(what, _) => {
@@ -628,7 +660,7 @@ impl ErrCtx<'_> {
                 };
                 (
                     ErrorKind::Runtime,
-                    format!("{what}: a function may not change the variable that its call is working on"),
+                    format!("{what}: a function it calls may not use the variable that the call is working on"),
                 )
             }
             E::ErrorTooManyModules(_) => (ErrorKind::Limit, "too many imports".into()),
@@ -812,6 +844,12 @@ fn value_text(d: &rhai::Dynamic) -> String {
         let items: Vec<String> = m.iter().map(|(k, v)| format!("{k}: {}", value_text(v))).collect();
         return format!("#{{{}}}", items.join(", "));
     }
+    if let Some(f) = d.read_lock::<rhai::FnPtr>() {
+        return crate::engine::fn_text(&f);
+    }
+    if let Some(f) = d.read_lock::<Fault>() {
+        return f.message.clone();
+    }
     match crate::engine::type_label(d) {
         Some(name) => name.to_string(),
         None => d.to_string(),
@@ -906,7 +944,7 @@ fn code_only(text: &str) -> String {
             }
             '/' if chars.peek() == Some(&'*') => {
                 chars.next();
-                skip_block_comment(|| chars.next());
+                let _ = skip_block_comment(|| chars.next());
                 out.push(' ');
             }
             _ => out.push(c),
@@ -951,7 +989,15 @@ fn fn_not_found(sig: &str, script_fns: &[ScriptFn], sources: &[(String, String)]
     let wrong_count = |params: &[String]| {
         // (a closure's name is Rhai's own, `anon$` and a hash: it is shown by its parameters)
         let msg = if name.starts_with("anon$") {
-            format!("wrong number of arguments for a closure: got {}, expected |{}|", args.len(), params.join(", "))
+            // (the variables a closure uses from outside it are its first
+            // parameters, passed for the caller)
+            let captured =
+                if params.len() > 1 { " (counting the variables it uses from outside, which come first)" } else { "" };
+            format!(
+                "wrong number of arguments for a closure: got {}, expected |{}|{captured}",
+                args.len(),
+                params.join(", ")
+            )
         } else {
             format!(
                 "wrong number of arguments for `{name}`: got {}, expected {name}({})",

@@ -161,6 +161,27 @@ impl Figure {
             View { center: Vec2::ZERO, height: 4.0 }
         }
     }
+
+    /// Why the view fitted to the shape (where the script gives none) is one no
+    /// figure can show, if it is: checked as `view(..)` checks a given one (the
+    /// height counting twice, for a wide picture), for the renderers that fit one.
+    /// (A probe needs no view, and `sdfray figure --view` gives its own.)
+    pub fn fit_problem(&self) -> Option<String> {
+        if self.view.is_some() {
+            return None;
+        }
+        let v = self.fit(1.0);
+        let reach = v.center.abs().max_element() + v.height;
+        (!(reach <= FIGURE_VIEW_REACH && v.height >= FIGURE_VIEW_MIN_HEIGHT)).then(|| {
+            format!(
+                "the view fitted to the shape is {} high about [{}, {}], and a figure's region must lie within {:e} of 0: give one with figure(..).view(center, height)",
+                sdfray_field::readable(v.height),
+                sdfray_field::readable(v.center.x),
+                sdfray_field::readable(v.center.y),
+                FIGURE_VIEW_REACH,
+            )
+        })
+    }
 }
 
 /// What a script built.
@@ -179,9 +200,17 @@ pub struct Loaded {
     pub content: Content,
     /// The scene file and every file it imported, in reading order (for `--watch`).
     pub files: Vec<PathBuf>,
+    /// Where the script ends (its last statement), for what is wrong with the
+    /// whole of what it built.
+    end: SceneError,
 }
 
 impl Loaded {
+    /// An error of what the script built as a whole, placed where it ends.
+    pub fn error_at_end(&self, message: impl Into<String>) -> SceneError {
+        SceneError { message: message.into(), ..self.end.clone() }
+    }
+
     /// The field (3D for scenes, 2D for figures).
     pub fn field(&self) -> &Sdf {
         match &self.content {
@@ -452,6 +481,9 @@ fn compile(engine: &rhai::Engine, st: &State, name: &str, source: &str) -> Resul
             ..SceneError::new(name, ErrorKind::Limit, message)
         });
     }
+    if let Some((e, pos)) = error::open_comment(source) {
+        return Err(errors(st, name).ctx().parse(name, &e, pos));
+    }
     let mut ast = engine.compile(source).map_err(|e| errors(st, name).ctx().parse(name, &e.0, e.1))?;
     ast.set_source(name.to_string());
     record_fns(st, &ast, false, name);
@@ -561,11 +593,10 @@ fn run_here(
         }
     };
     let files = lock(&state.files).clone();
-    let content = finish(&state, value).map_err(|message| {
-        let pos = ast.statements().last().map(|s| s.position()).unwrap_or(rhai::Position::NONE);
-        errors(&state, name).ctx().at(name, pos, ErrorKind::Arguments, message)
-    })?;
-    Ok(Loaded { content, files })
+    let pos = ast.statements().last().map(|s| s.position()).unwrap_or(rhai::Position::NONE);
+    let at_end = |message| errors(&state, name).ctx().at(name, pos, ErrorKind::Arguments, message);
+    let content = finish(&state, value).map_err(at_end)?;
+    Ok(Loaded { content, files, end: at_end(String::new()) })
 }
 
 /// Turn the script's value into a scene or figure.
@@ -586,35 +617,13 @@ fn finish(st: &State, v: Dynamic) -> Result<Content, String> {
     }
     if let Some(f) = v.read_lock::<FigureVal>() {
         let view = f.view.map(|(center, height)| View { center, height });
-        return fitted(Figure { field: f.field.clone(), view }).map(Content::Figure);
+        return Ok(Content::Figure(Figure { field: f.field.clone(), view }));
     }
     if let Some(s) = v.read_lock::<Sdf>() {
         return match s.dim() {
             Dim::D3 => Ok(Content::Scene(Box::new(with_materials(Scene::new(s.clone()))))),
-            Dim::D2 => fitted(Figure { field: s.clone(), view: None }).map(Content::Figure),
+            Dim::D2 => Ok(Content::Figure(Figure { field: s.clone(), view: None })),
         };
     }
     Err(format!("the script must end with a shape, a scene or a figure, got {}", describe(&v)))
-}
-
-/// `fig`, if the view fitted to its shape (where the script gives none) is one a
-/// figure can show: checked as `view(..)` checks a given one (the height counting
-/// twice, for a wide picture), so that a shape too far out or too large fails
-/// with its place in the script, in `check` too, not only once a render fits it.
-fn fitted(fig: Figure) -> Result<Figure, String> {
-    if fig.view.is_some() {
-        return Ok(fig);
-    }
-    let v = fig.fit(1.0);
-    let reach = v.center.abs().max_element() + v.height;
-    if !(reach <= FIGURE_VIEW_REACH && v.height >= FIGURE_VIEW_MIN_HEIGHT) {
-        return Err(format!(
-            "the view fitted to the shape is {} high about [{}, {}], and a figure's region must lie within {:e} of 0: give one with figure(..).view(center, height)",
-            sdfray_field::readable(v.height),
-            sdfray_field::readable(v.center.x),
-            sdfray_field::readable(v.center.y),
-            FIGURE_VIEW_REACH,
-        ));
-    }
-    Ok(fig)
 }

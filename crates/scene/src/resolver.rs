@@ -135,6 +135,9 @@ impl Resolver {
         }
         st.add_source(shown.clone(), canon.clone(), text.clone());
         let in_module = |e: Box<EvalAltResult>| Box::new(EvalAltResult::ErrorInModule(shown.clone(), e, pos));
+        if let Some((e, at)) = crate::error::open_comment(&text) {
+            return Err(in_module(Box::new(EvalAltResult::ErrorParsing(e, at))));
+        }
         let mut ast = engine.compile(&text).map_err(|e| in_module(Box::new(EvalAltResult::ErrorParsing(*e.0, e.1))))?;
         ast.set_source(shown.clone());
         crate::record_fns(st, &ast, true, &shown);

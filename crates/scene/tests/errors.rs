@@ -29,6 +29,21 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ("let a = sphere(1.0) // the ball\nlet b = 2;\na", 1, 20, Syntax, "expecting ';' to terminate this statement"),
     ("let s = sphere(1);\nsphere(\"abc", 2, 8, Syntax, "open string is not terminated"),
     ("eval(\"sphere(1)\")", 1, 1, Syntax, "`eval` is disabled in scene scripts: write the code directly"),
+    // a block comment left open hides the rest of the file: refused where it opens
+    (
+        "let s = sphere(1.0); /* more parts\nscene(s)",
+        1,
+        22,
+        Syntax,
+        "this `/*` comment is never closed, so the rest of the file is inside it (comments nest: each `/*` needs its `*/`)",
+    ),
+    (
+        "let t = \"/*\";\nsphere(1.0) /* a /* nested */ one",
+        2,
+        13,
+        Syntax,
+        "this `/*` comment is never closed, so the rest of the file is inside it (comments nest: each `/*` needs its `*/`)",
+    ),
     // symbols of other languages
     ("let a = 1 :; 2;\nsphere(1.0)", 1, 11, Syntax, "`:;` is not a symbol of the language (did you mean `::`?)"),
     ("(* a ball *)\nsphere(1.0)", 1, 1, Syntax, "`(* .. *)` is not a comment: comments are `// ..` and `/* .. */`"),
@@ -46,7 +61,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         2,
         3,
         Runtime,
-        "`sort` was given a value that is in use: a function may not change the variable that its call is working on",
+        "`sort` was given a value that is in use: a function it calls may not use the variable that the call is working on",
     ),
     (
         "[3, 1].sort_desc(|x, y| x - y);\nsphere(1.0)",
@@ -157,6 +172,14 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ),
     ("sphere(0.0)", 1, 1, Value, "sphere: r must be positive, got 0"),
     ("throw sphere(1.0)", 1, 1, Runtime, "script threw a shape"),
+    ("throw |x| x;\nsphere(1.0)", 1, 1, Runtime, "script threw: a closure"),
+    (
+        "try { sphere(-1.0); } catch (e) { throw `${type_of(e)}: ${e.message}`; }",
+        1,
+        35,
+        Runtime,
+        "script threw: error: sphere: r must be positive, got -1",
+    ),
     ("throw ao(5, 0.5, 1.0)", 1, 1, Runtime, "script threw an ao setting"),
     ("throw", 1, 1, Runtime, "the script threw an error (a `throw` with no value)"),
     // a figure's view is checked where the script gives it
@@ -706,6 +729,16 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
         e.message,
         "the script ran more than 100000 operations (an endless loop?); raise the limit with --limit operations=N"
     );
+
+    // the functions an array method calls count too (Rhai counts each call from 0)
+    for call in [
+        "a.map(|x| { let j = 0; while j < 1000 { j += 1; } x })",
+        "a.sort(|x, y| { let j = 0; while j < 1000 { j += 1; } x - y })",
+    ] {
+        let e = run(&format!("let a = [];\nfor i in 0..2000 {{ a.push(i); }}\n{call};\nsphere(1.0)"), small.clone());
+        assert_eq!(e.kind, Limit, "{call}: {}", e.message);
+        assert!(e.message.starts_with("the script ran more than 100000 operations"), "{call}: {}", e.message);
+    }
 
     let e = run("fn f(x) { f(x + 1) }\nf(1)", Limits::default());
     assert_eq!((e.line, e.col, e.kind), (2, 1, Limit));

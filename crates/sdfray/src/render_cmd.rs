@@ -193,10 +193,13 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
             }
             let loaded = crate::scene_cmd::load(file, &a.limit, inputs)?;
             let name = crate::scene_cmd::stem(file);
-            match loaded.content {
-                sdfray_scene::Content::Scene(s) => (name, *s),
+            match &loaded.content {
+                sdfray_scene::Content::Scene(s) => (name, (**s).clone()),
                 sdfray_scene::Content::Figure(f) => {
-                    return crate::scene_cmd::render_figure(a, &f, &name, (w, h), inputs);
+                    if let Some(why) = f.fit_problem() {
+                        return Err(loaded.error_at_end(why).into());
+                    }
+                    return crate::scene_cmd::render_figure(a, f, &name, (w, h), inputs);
                 }
             }
         }

@@ -115,8 +115,12 @@ pub fn check(a: &CheckArgs) -> Result<()> {
                 crate::warnings::scene(s, &c.material_tape().tags, crate::warnings::DEFAULT_ASPECT),
             )
         }
-        Content::Figure(_) => {
+        Content::Figure(fig) => {
             let tape = field.compile().map_err(|e| plain_error(&loaded, &a.file, &e.to_string()))?;
+            // (what `render` draws it in)
+            if let Some(why) = fig.fit_problem() {
+                return Err(loaded.error_at_end(why).into());
+            }
             ("2D figure", tape.len(), String::new(), crate::warnings::field(field))
         }
     };

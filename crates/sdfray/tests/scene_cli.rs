@@ -294,6 +294,20 @@ fn render_takes_a_scene_file_and_flags_override_its_settings() {
                 "{src}: {err}"
             );
         }
+        // (a probe needs no view, and `figure --view` gives its own)
+        let o = run(&["probe", g.to_str().unwrap(), "0", "0"]);
+        assert!(o.status.success(), "{src}: {}", text(&o.stderr));
+        let svg = dir.join("far.svg");
+        let o = run(&[
+            "figure",
+            "field",
+            "--scene-file",
+            g.to_str().unwrap(),
+            "--view=-1,-1,1,1",
+            "-o",
+            svg.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{src}: {}", text(&o.stderr));
     }
 
     let o = run(&["render", &f, "--scene", "sphere"]);
