@@ -378,7 +378,8 @@ static CORE: &[Func] = &[
         if v.length_squared() < 1e-24 || !v.is_finite() {
             return Err(c.bad(format!("v must be a finite, non-zero vector, got {v}")));
         }
-        ok(v.normalize())
+        // (a vector whose squared length overflows is scaled down first)
+        ok(if v.length_squared().is_finite() { v.normalize() } else { (v / v.abs().max_element()).normalize() })
     }),
     free(G::Values, "dot", &[p("a", V3), p("b", V3)], "float", "The dot product.", "dot(vec3(1.0, 0.0, 0.0), [0.5, 1.0, 0.0])", |c| Ok(float(c.v3(0)?.dot(c.v3(1)?)))),
     free(G::Values, "cross", &[p("a", V3), p("b", V3)], "vec3", "The cross product.", "cross(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0))", |c| ok(c.v3(0)?.cross(c.v3(1)?))),
@@ -623,7 +624,12 @@ static CORE: &[Func] = &[
         if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
             return Err(c.bad(format!("lo and hi must be finite with lo at most hi, got {lo} and {hi}")));
         }
-        Ok(float(lo + (hi - lo) * c.this_rng()?.next_f32()))
+        let u = c.this_rng()?.next_f32();
+        let v = lo + (hi - lo) * u;
+        // (a range wider than an f32 reaches, -3e38..3e38: its width overflows, so
+        // it is taken in f64, and kept inside [lo, hi) after rounding back)
+        let v = if v.is_finite() { v } else { (lo as f64 + (hi as f64 - lo as f64) * u as f64) as f32 };
+        Ok(float(if v >= hi && lo < hi { hi.next_down().max(lo) } else { v.max(lo) }))
     }),
 ];
 

@@ -293,3 +293,12 @@ fn the_library_types_cross_threads() {
     shared::<sdfray_scene::Options>();
     shared::<sdfray_scene::SceneError>();
 }
+
+#[test]
+fn numbers_at_the_ends_of_the_f32_range_stay_what_they_say() {
+    // a range wider than an f32 reaches still gives numbers inside it, and a
+    // vector whose squared length overflows still normalizes
+    let src = "let r = rng(1);\nfor i in 0..200 { let v = r.range(-3e38, 3e38); if !(v >= -3e38 && v < 3e38) { throw `${v}`; } }\nlet n = normalize([3e38, 3e38, 0.0]);\nsphere(1.0).translate(n * 2.0)";
+    let d = dist(src, Vec3::new(2.0f32.sqrt(), 2.0f32.sqrt(), 0.0));
+    assert!((d + 1.0).abs() < 1e-5, "distance {d} at the sphere's centre: normalize gave another direction");
+}
