@@ -121,17 +121,15 @@ fn parse_map(map: &rhai::Map) -> Result<Material, Fault> {
     Ok(m)
 }
 
-/// A material from a map or a colour.
-pub(crate) fn material_of(c: &Call, v: &Dynamic, param: &str) -> Result<Material, Fault> {
+/// A material from a map or a colour; `takes` says what the call takes, for
+/// its error (`a material map #{ color: .. } or a colour`).
+pub(crate) fn material_of(c: &Call, v: &Dynamic, param: &str, takes: &str) -> Result<Material, Fault> {
     let m = if let Some(map) = v.read_lock::<rhai::Map>() {
         parse_map(&map)?
     } else if let Some(col) = crate::values::to_vec3(v) {
         Material::color(col)
     } else {
-        return Err(c.wrong(format!(
-            "{param} must be a material map #{{ color: .. }}, a colour or a numeric tag, got {}",
-            describe(v)
-        )));
+        return Err(c.wrong(format!("{param} must be {takes}, got {}", describe(v))));
     };
     m.validate().map_err(|message| Fault { kind: ErrorKind::Value, message })?;
     Ok(m)
@@ -151,7 +149,7 @@ pub(crate) fn tag_of(c: &Call, i: usize) -> Result<u32, Fault> {
         c.state.materials_mark_explicit(tag).map_err(|m| c.bad(m))?;
         return Ok(tag);
     }
-    let m = material_of(c, &v, "m")?;
+    let m = material_of(c, &v, "m", "a material map #{ color: .. }, a colour or a numeric tag")?;
     c.state.materials_tag_for(m).map_err(|m| c.bad(m))
 }
 

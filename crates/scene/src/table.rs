@@ -580,7 +580,8 @@ static CORE: &[Func] = &[
         let mut s = c.this_scene()?;
         let tag = c.u32(0, "tag")?;
         c.state.materials_mark_explicit(tag).map_err(|m| c.bad(m))?;
-        let m = materials::material_of(c, &c.any(1)?, "m")?;
+        // (a tag names a material here: it cannot be one)
+        let m = materials::material_of(c, &c.any(1)?, "m", "a material map #{ color: .. } or a colour")?;
         s.scene = s.scene.with_material(tag, m);
         ok(s)
     }),

@@ -172,6 +172,13 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ),
     ("sphere(0.0)", 1, 1, Value, "sphere: r must be positive, got 0"),
     ("throw sphere(1.0)", 1, 1, Runtime, "script threw a shape"),
+    (
+        "scene(sphere(1.0).material(5)).material(5, 7)",
+        1,
+        32,
+        Arguments,
+        "material: m must be a material map #{ color: .. } or a colour, got the integer 7",
+    ),
     ("throw |x| x;\nsphere(1.0)", 1, 1, Runtime, "script threw: a closure"),
     (
         "try { sphere(-1.0); } catch (e) { throw `${type_of(e)}: ${e.message}`; }",
