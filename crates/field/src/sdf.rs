@@ -230,13 +230,25 @@ impl fmt::Debug for Sdf {
 }
 
 /// A field too steep to march: near it a step of `d / L` would never arrive.
-fn too_steep(shape: &'static str, l: f32) -> Sdf {
-    invalid(FieldError::BadParam {
-        shape,
-        param: "Lipschitz bound",
-        rule: "at most 1e6 (a smaller twist, bend, stretch, frequency or amplitude)",
-        value: format!("{l}"),
-    })
+/// The rule says what made it steep, by the node that went past the bound.
+fn too_steep(node: &Node, l: f32) -> Sdf {
+    let rule = match node {
+        Node::Combine { op, .. } if op.has_radius() => {
+            "at most 1e6 (round, chamfer and smooth blends nested in one another multiply it by up to 1.41 a level: blend the parts side by side)"
+        }
+        Node::Prim3(_) | Node::Prim2(_) => {
+            "at most 1e6 (a shape less drawn out: its longest and shortest sizes are too far apart)"
+        }
+        _ => STEEP,
+    };
+    too_steep_as(node_name(node), rule, l)
+}
+
+/// What makes a field steep, most often.
+const STEEP: &str = "at most 1e6 (a smaller twist, bend, stretch, frequency or amplitude)";
+
+fn too_steep_as(shape: &'static str, rule: &'static str, l: f32) -> Sdf {
+    invalid(FieldError::BadParam { shape, param: "Lipschitz bound", rule, value: format!("{l}") })
 }
 
 pub(crate) fn invalid(e: FieldError) -> Sdf {
@@ -269,7 +281,7 @@ impl Sdf {
         }
         // a marcher divides its steps by L: beyond this bound it would never arrive
         if !(lipschitz.is_finite() && lipschitz <= MAX_LIPSCHITZ) {
-            return too_steep(node_name(&node), lipschitz);
+            return too_steep(&node, lipschitz);
         }
         let depth = 1 + children.iter().map(|c| c.0.depth).max().unwrap_or(0);
         if depth > MAX_DEPTH {
@@ -292,7 +304,7 @@ impl Sdf {
             _ => lipschitz,
         };
         if !(steepest.is_finite() && steepest <= MAX_LIPSCHITZ) {
-            return too_steep(node_name(&node), steepest);
+            return too_steep(&node, steepest);
         }
         Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, steepest, bounds, depth, count }))
     }
@@ -478,7 +490,7 @@ impl Sdf {
                 }
                 let steepest = list.iter().map(|c| c.0.steepest).fold(l, f32::max);
                 if !(steepest.is_finite() && steepest <= MAX_LIPSCHITZ) {
-                    return too_steep("union", steepest);
+                    return too_steep_as("union", STEEP, steepest);
                 }
                 let b = list.iter().map(|s| s.bounds()).reduce(|a, b| a.union(&b)).expect("nonempty");
                 // depth and count of a flat union: one level over its widest child
@@ -943,6 +955,8 @@ fn node_name(n: &Node) -> &'static str {
         Node::Displace { .. } => "displace",
         Node::ScaleXyz { .. } => "scale_xyz",
         Node::Combine { op, .. } => op.name(),
+        Node::Prim3(p) => p.name(),
+        Node::Prim2(p) => p.name(),
         _ => "shape",
     }
 }

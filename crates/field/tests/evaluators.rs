@@ -1880,6 +1880,24 @@ fn fields_too_steep_to_march_are_errors() {
     assert!(sphere(1.0).displace(&Noise::perlin(0).frequency(1e38), 1.0).check().is_err());
     assert!(sphere(1.0).scale_xyz(glam::Vec3::new(1e7, 1.0, 1.0)).check().is_err());
     assert!(sphere(1.0).twist(2.0).check().is_ok());
+    // the error names what went steep, and why such a thing does
+    let rule = |s: Sdf| match s.check() {
+        Err(FieldError::BadParam { shape, rule, .. }) => (shape, rule),
+        other => panic!("{other:?}"),
+    };
+    let (shape, why) = rule(ellipsoid(Vec3::new(1.0, 1.0, 1e-7)));
+    assert_eq!(shape, "ellipsoid");
+    assert!(why.contains("longest and shortest sizes"), "{why}");
+    let mut blends = sphere(1.0);
+    for i in 0..40 {
+        blends = blends.round_union(&sphere(1.0).translate(Vec3::X * (i as f32 * 0.5)), 0.1);
+    }
+    let (shape, why) = rule(blends);
+    assert_eq!(shape, "round_union");
+    assert!(why.contains("blends nested in one another"), "{why}");
+    let (shape, why) = rule(sphere(1.0).twist(1e30));
+    assert_eq!(shape, "twist");
+    assert!(why.contains("a smaller twist"), "{why}");
 }
 
 #[test]
