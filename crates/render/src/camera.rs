@@ -113,7 +113,13 @@ impl Camera {
                 Err(format!("camera: fov must be between 0 and 180 degrees, got {fov_y}"))
             }
             Projection::Orthographic { view_height } if !(view_height.is_finite() && view_height > 0.0) => {
-                Err(format!("camera: view height must be positive, got {view_height}"))
+                // (an f32: a height written past 3.4e38 reads as inf)
+                let hint = if view_height.is_infinite() {
+                    " (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)"
+                } else {
+                    ""
+                };
+                Err(format!("camera: view height must be positive and finite, got {view_height}{hint}"))
             }
             _ => Ok(()),
         }
@@ -193,6 +199,12 @@ mod tests {
         assert!(says(Camera { up: Vec3::splat(1e-7), ..base }).contains("non-zero"));
         assert!(says(Camera { up: Vec3::new(0.0, 1.0, -4.0), ..base }).contains("parallel"));
         assert!(says(Camera { eye: Vec3::splat(f32::NAN), ..base }).contains("finite"));
+        let ortho = |view_height| Camera { projection: Projection::Orthographic { view_height }, ..base };
+        assert_eq!(says(ortho(0.0)), "camera: view height must be positive and finite, got 0");
+        assert!(
+            says(ortho(f32::INFINITY))
+                .ends_with("got inf (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)")
+        );
     }
 
     #[test]

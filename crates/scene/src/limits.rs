@@ -197,13 +197,15 @@ impl Limits {
             let hint = crate::error::suggest(name, names.iter().copied());
             format!("unknown limit `{name}`{hint} (limits: {})", names.join(", "))
         })?;
-        let v: u64 = value
-            .trim()
-            .replace('_', "")
-            .parse()
-            .ok()
-            .filter(|&v| v > 0)
-            .ok_or_else(|| format!("--limit {name} needs a positive whole number, got {value:?}"))?;
+        let digits = value.trim().replace('_', "");
+        let v: u64 = match digits.parse::<u64>() {
+            Ok(v) if v > 0 => v,
+            // (all digits, only too many of them)
+            Err(_) if !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()) => {
+                return Err(format!("--limit {name} can be at most {}, got {value:?}", u64::MAX));
+            }
+            _ => return Err(format!("--limit {name} needs a positive whole number, got {value:?}")),
+        };
         // the engine stores most limits as usize and panics on nothing, but keep them sane
         let v_usize = usize::try_from(v).unwrap_or(usize::MAX);
         match limit {

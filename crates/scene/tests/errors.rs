@@ -825,6 +825,10 @@ fn unknown_limits_are_rejected_with_a_suggestion() {
     );
     assert_eq!(l.apply("nodes=-3").unwrap_err(), "--limit nodes needs a positive whole number, got \"-3\"");
     assert_eq!(
+        l.apply("seconds=99999999999999999999").unwrap_err(),
+        "--limit seconds can be at most 18446744073709551615, got \"99999999999999999999\""
+    );
+    assert_eq!(
         l.apply("nodes").unwrap_err(),
         "--limit needs NAME=N, got \"nodes\" (limits: operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory, seconds)"
     );
