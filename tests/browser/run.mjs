@@ -394,8 +394,9 @@ test('3D: a script\'s far camera renders, and the view follows the script back',
     await until('its full frame, or an error', () => settled(page, box), 30_000);
     assert.ok(!(await box.isVisible()), `an error for ${text}: ${await box.innerText()}`);
   }
-  const s = await canvasStats(page);
-  assert.ok(s.sd > 10, 'the near camera sees the sphere again');
+  // (a frame of the far view may still be on its way when the near one settles:
+  // the near camera's picture is what the canvas comes to show)
+  await until('the near camera sees the sphere again', async () => (await canvasStats(page)).sd > 10, 30_000);
 });
 
 test('3D: the preview renders and the canvas is not blank', async ({ page, url }) => {

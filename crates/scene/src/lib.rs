@@ -602,11 +602,13 @@ fn run_here(
 /// Turn the script's value into a scene or figure.
 fn finish(st: &State, v: Dynamic) -> Result<Content, String> {
     let with_materials = |mut scene: Scene| {
-        // (a set of the tags set already: a search of the list for each of
-        // 50 000 allocated materials took minutes)
+        // the maps the scene's shapes carry (not those of values the script left
+        // out of it), where the scene sets none already (sets of tags: a search of
+        // the list for each of 50 000 allocated materials took minutes)
         let set: std::collections::HashSet<u32> = scene.materials.iter().map(|(t, _)| *t).collect();
+        let used: std::collections::HashSet<u32> = scene.field.tags().into_iter().collect();
         for (tag, m) in &lock(&st.materials).allocated {
-            if !set.contains(tag) {
+            if used.contains(tag) && !set.contains(tag) {
                 scene.materials.push((*tag, m.clone()));
             }
         }

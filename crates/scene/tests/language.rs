@@ -116,6 +116,12 @@ fn equal_materials_share_a_tag_and_register_in_the_scene() {
     assert_eq!(s.material(2).color, Vec3::new(0.1, 0.2, 0.3));
     assert_eq!(s.material(7).reflectivity, 0.5);
     assert_eq!(s.field.tags(), vec![0, 1, 2, 7]);
+    // a map only a value left out of the scene carries is not the scene's
+    let s = scene(
+        "let unused = sphere(1.0).material(rgb(0.1, 0.9, 0.1));\nscene(sphere(1.0).material(rgb(0.9, 0.1, 0.1)))",
+    );
+    assert_eq!(s.materials.len(), 1);
+    assert_eq!(s.materials[0].1.color, Vec3::new(0.9, 0.1, 0.1));
 }
 
 #[test]
