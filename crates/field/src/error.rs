@@ -87,6 +87,11 @@ pub(crate) fn non_negative(shape: &'static str, param: &'static str, value: f32)
     check(shape, param, "non-negative", value, |v| v >= 0.0)
 }
 
+/// What a message showing an infinite value adds: numbers are 32-bit floats, so
+/// one written past their range reads as ±inf (said once, wherever the message
+/// comes from).
+pub const INF_NOTE: &str = " (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)";
+
 /// A number as a message shows it: in exponent form when large (`1e30`, not 31
 /// digits) or tiny, as Rust prints it otherwise (`-1`, `0.25`). Every crate's
 /// messages show numbers this way (`sdfray_field::readable`).

@@ -114,11 +114,7 @@ impl Camera {
             }
             Projection::Orthographic { view_height } if !(view_height.is_finite() && view_height > 0.0) => {
                 // (an f32: a height written past 3.4e38 reads as inf)
-                let hint = if view_height.is_infinite() {
-                    " (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)"
-                } else {
-                    ""
-                };
+                let hint = if view_height.is_infinite() { sdfray_field::INF_NOTE } else { "" };
                 Err(format!("camera: view height must be positive and finite, got {view_height}{hint}"))
             }
             _ => Ok(()),

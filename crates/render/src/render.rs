@@ -258,7 +258,7 @@ fn render_tile<'t>(
         let hit: Vec<usize> = (0..centre_traces.len()).filter(|&i| centre_traces[i].outcome.is_hit()).collect();
         let pts: Vec<Vec3> = hit.iter().map(|&i| centre_rays[i].at(centre_traces[i].t)).collect();
         {
-            let tags = shade::dominant_tags(c, &mut sh.mat_eval, &pts, shade::hit_cap(c, centre_traces), &mut sh.stats);
+            let tags = shade::dominant_tags(c, &mut sh.mat_eval, &pts, centre_traces, &mut sh.stats);
             for (k, &i) in hit.iter().enumerate() {
                 material[i] = tags[k];
             }

@@ -160,8 +160,8 @@ pub(crate) fn march_piece(
 /// interval pass and the simplification cost about what they would save).
 const PRUNE_WEIGHTS: usize = 512;
 
-/// Material weights at hit points whose field is below `cap` (see [`hit_cap`]),
-/// with the weights-only material tape: each tag that some hit weighs (by its
+/// Material weights at hit points, the hits of `traces` (their field values bound
+/// the pruning, see [`hit_cap`]), with the weights-only material tape: each tag that some hit weighs (by its
 /// index in the tags, in order) with its weight at every hit; a tag no hit weighs
 /// is left out (most batches see one or two of a scene's materials).
 ///
@@ -176,7 +176,7 @@ fn material_weights(
     c: &Compiled,
     eval: &mut BatchEval<'_>,
     points: &[Vec3],
-    cap: f32,
+    traces: &[Trace],
     stats: &mut Stats,
 ) -> Vec<(usize, Vec<f32>)> {
     let n = points.len();
@@ -199,7 +199,7 @@ fn material_weights(
         return run(eval, &(0..ntags).collect::<Vec<_>>());
     }
     // prune to the hits' box below the cap; split the settled tags from the rest
-    let t = weights_near(c, points, cap);
+    let t = weights_near(c, points, hit_cap(c, traces));
     let mut rows = Vec::new();
     let mut open = Vec::new();
     for k in 0..ntags {
@@ -230,7 +230,7 @@ fn weights_near(c: &Compiled, points: &[Vec3], cap: f32) -> Arc<Tape> {
 /// A value the field stays below at the hits of `traces` (their last samples'
 /// values, with room for the hit points being computed again from `t`): what
 /// [`material_weights`] needs. +∞ where a value is not finite.
-pub(crate) fn hit_cap(c: &Compiled, traces: &[Trace]) -> f32 {
+fn hit_cap(c: &Compiled, traces: &[Trace]) -> f32 {
     let mut top = c.scene.settings.march.hit_epsilon.max(0.0);
     for t in traces.iter().filter(|t| t.outcome.is_hit()) {
         if !t.distance.is_finite() {
@@ -242,16 +242,16 @@ pub(crate) fn hit_cap(c: &Compiled, traces: &[Trace]) -> f32 {
     2.0 * top * c.lipschitz.max(1.0) + 1e-4
 }
 
-/// The dominant tag at each point (for the material AOV); `cap` as for
+/// The dominant tag at each point (for the material AOV); `traces` as for
 /// [`material_weights`].
 pub(crate) fn dominant_tags(
     c: &Compiled,
     eval: &mut BatchEval<'_>,
     points: &[Vec3],
-    cap: f32,
+    traces: &[Trace],
     stats: &mut Stats,
 ) -> Vec<f32> {
-    let rows = material_weights(c, eval, points, cap, stats);
+    let rows = material_weights(c, eval, points, traces, stats);
     let tags = &c.materials.tags;
     (0..points.len())
         .map(|i| {
@@ -449,7 +449,7 @@ impl<'t> Shader<'t> {
             _ => normals(self.marcher.evaluator(), &hits.p, s.normals, s.normal_epsilon, &mut self.stats),
         };
         // surface properties: blend the materials by the field's weights
-        let weights = material_weights(c, &mut self.mat_eval, &hits.p, hit_cap(c, traces), &mut self.stats);
+        let weights = material_weights(c, &mut self.mat_eval, &hits.p, traces, &mut self.stats);
         let nh = hits.index.len();
         let mut albedo = vec![Vec3::ZERO; nh];
         let mut diffuse = vec![0.0f32; nh];
@@ -718,7 +718,7 @@ mod tests {
                 continue;
             }
             batches += 1;
-            let rows = material_weights(&c, &mut full, &pts, hit_cap(&c, &traces), &mut Stats::default());
+            let rows = material_weights(&c, &mut full, &pts, &traces, &mut Stats::default());
             // the whole tape's weights at the same points
             let (xs, ys, zs) = soa(&pts);
             let mut whole = vec![vec![0.0f32; pts.len()]; ntags];

@@ -136,8 +136,9 @@ fn f32_hint(mut msg: String) -> String {
     let shown = ["got inf", "got -inf", "[inf", "[-inf", ", inf", ", -inf"]
         .iter()
         .any(|w| msg.match_indices(w).any(|(i, _)| !msg[i + w.len()..].starts_with(|c: char| c.is_alphanumeric())));
-    if shown {
-        msg.push_str(" (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)");
+    // (once: a binding's own message may say it already)
+    if shown && !msg.contains(sdfray_field::INF_NOTE) {
+        msg.push_str(sdfray_field::INF_NOTE);
     }
     msg
 }

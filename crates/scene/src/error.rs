@@ -146,8 +146,7 @@ fn after_last_token(text: &str, pos: Position) -> Position {
             // (a trailing `//` comment is not the statement: the `;` goes before it)
             let code = lines[l].find("//").map_or(lines[l], |i| &lines[l][..i]);
             let t = code.trim_end();
-            let (l, c) = (u16::try_from(l + 1).ok()?, u16::try_from(t.chars().count() + 1).ok()?);
-            (!t.is_empty()).then(|| Position::new(l, c))
+            if t.is_empty() { None } else { position(l + 1, t.chars().count() + 1) }
         })
         .unwrap_or(pos)
 }
@@ -169,13 +168,6 @@ fn opener(close: char) -> Option<char> {
 /// opener is where the fix goes.
 fn unclosed(text: &str, open: char) -> Option<(usize, usize)> {
     open_at_end(text).0.iter().rev().find(|t| t.0 == open).map(|t| (t.1, t.2))
-}
-
-/// Where a block comment still open at the end of `text` starts (its `/*`), as
-/// (line, column) from 1: Rhai ends it at the end of the file without a word, so
-/// the rest of the file is silently gone.
-pub(crate) fn unclosed_comment(text: &str) -> Option<(usize, usize)> {
-    open_at_end(text).1
 }
 
 /// An open bracket, its line and column, and `true` for the `{` of a `${`.
@@ -253,15 +245,23 @@ fn skip_block_comment(mut next: impl FnMut() -> Option<char>) -> bool {
     false
 }
 
-/// The parse error of a block comment never closed, at its `/*`.
+/// The parse error of a block comment never closed, at its `/*` (Rhai ends it
+/// at the end of the file without a word, so the rest of the file is silently
+/// gone).
 pub(crate) fn open_comment(text: &str) -> Option<(ParseErrorType, Position)> {
-    let (l, k) = unclosed_comment(text)?;
+    let (l, k) = open_at_end(text).1?;
     let msg = "this `/*` comment is never closed, so the rest of the file is inside it (comments nest: each `/*` needs its `*/`)";
-    let pos = match (u16::try_from(l), u16::try_from(k)) {
-        (Ok(l), Ok(k)) => Position::new(l, k),
-        _ => Position::NONE,
-    };
-    Some((ParseErrorType::BadInput(rhai::LexError::Runtime(msg.into())), pos))
+    Some((ParseErrorType::BadInput(rhai::LexError::Runtime(msg.into())), position(l, k).unwrap_or(Position::NONE)))
+}
+
+/// Line `l` and column `c` (from 1) as Rhai's position, if its 16 bits hold them.
+fn position(l: usize, c: usize) -> Option<Position> {
+    Some(Position::new(u16::try_from(l).ok()?, u16::try_from(c).ok()?))
+}
+
+/// The function a data race names (`argument #1 of function 'sort'`), if any.
+fn raced_function(what: &str) -> Option<&str> {
+    what.split_once("function '").and_then(|(_, n)| n.strip_suffix('\''))
 }
 
 /// Characters with their line and column (from 1), for [`unclosed`].
@@ -564,10 +564,11 @@ impl ErrCtx<'_> {
                     (Some(c), None) if at_end => opener(c),
                     _ => None,
                 };
-                match open.and_then(|o| Some((o, unclosed(text, o)?))) {
-                    Some((o, (l, c))) if l <= u16::MAX as usize && c <= u16::MAX as usize => {
-                        (Position::new(l as u16, c as u16), format!("{msg}: this `{o}` is never closed"))
-                    }
+                match open
+                    .and_then(|o| Some((o, unclosed(text, o)?)))
+                    .and_then(|(o, (l, c))| Some((o, position(l, c)?)))
+                {
+                    Some((o, p)) => (p, format!("{msg}: this `{o}` is never closed")),
                     _ => (pos, msg),
                 }
             }
@@ -587,7 +588,7 @@ impl ErrCtx<'_> {
         // that function once, that call is the place
         if let EvalAltResult::ErrorDataRace(what, _) = inner
             && pos.is_none()
-            && let Some(name) = what.split_once("function '").and_then(|(_, n)| n.strip_suffix('\''))
+            && let Some(name) = raced_function(what)
         {
             pos = self.text(&file).and_then(|t| only_call(t, name)).unwrap_or(pos);
         }
@@ -653,7 +654,7 @@ impl ErrCtx<'_> {
             // (a closure that changes what the call it is given to is working on:
             // a sort's function pushing to the array it sorts)
             E::ErrorDataRace(what, _) => {
-                let what = match what.split_once("function '").and_then(|(_, n)| n.strip_suffix('\'')) {
+                let what = match raced_function(what) {
                     Some(name) => format!("`{name}` was given a value that is in use"),
                     None if what.is_empty() => "a value was changed while in use".to_string(),
                     None => format!("{what} was changed while in use"),
@@ -754,7 +755,7 @@ fn only_call(text: &str, name: &str) -> Option<Position> {
     }
     let line = text[..i].matches('\n').count() + 1;
     let col = text[..i].rsplit('\n').next().unwrap_or("").chars().count() + 1;
-    (line <= u16::MAX as usize && col <= u16::MAX as usize).then(|| Position::new(line as u16, col as u16))
+    position(line, col)
 }
 
 /// Lowercase the first letter and drop a trailing period (Rhai's messages are sentences).

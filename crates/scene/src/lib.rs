@@ -171,8 +171,7 @@ impl Figure {
             return None;
         }
         let v = self.fit(1.0);
-        let reach = v.center.abs().max_element() + v.height;
-        (!(reach <= FIGURE_VIEW_REACH && v.height >= FIGURE_VIEW_MIN_HEIGHT)).then(|| {
+        (!showable(v.center, v.height)).then(|| {
             format!(
                 "the view fitted to the shape is {} high about [{}, {}], and a figure's region must lie within {:e} of 0: give one with figure(..).view(center, height)",
                 sdfray_field::readable(v.height),
@@ -182,6 +181,13 @@ impl Figure {
             )
         })
     }
+}
+
+/// Whether a figure's region of height `h` about `center` is one its renderers
+/// can show: within [`FIGURE_VIEW_REACH`] of 0, the height counting twice (for a
+/// wide picture), and at least [`FIGURE_VIEW_MIN_HEIGHT`] high.
+pub(crate) fn showable(center: Vec2, h: f32) -> bool {
+    center.abs().max_element() + h <= FIGURE_VIEW_REACH && h >= FIGURE_VIEW_MIN_HEIGHT
 }
 
 /// What a script built.

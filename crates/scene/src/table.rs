@@ -601,8 +601,7 @@ static CORE: &[Func] = &[
         // (where a figure's pixels still have steps of their own: the renderers'
         // limit, checked here so that the error has its place in the script; the
         // height counts twice for a wide picture)
-        let reach = center.abs().max_element() + h;
-        if !(reach <= crate::FIGURE_VIEW_REACH && h >= crate::FIGURE_VIEW_MIN_HEIGHT) {
+        if !crate::showable(center, h) {
             return Err(c.bad(format!(
                 "the region must lie within {:e} of 0 and be at least {} high, got height {} about [{}, {}]",
                 crate::FIGURE_VIEW_REACH,

@@ -173,6 +173,13 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ("sphere(0.0)", 1, 1, Value, "sphere: r must be positive, got 0"),
     ("throw sphere(1.0)", 1, 1, Runtime, "script threw a shape"),
     (
+        "scene(sphere(1.0)).camera(orthographic(vec3(0.0, 0.0, -2.0), vec3(0.0, 0.0, 0.0), 1e39))",
+        1,
+        27,
+        Value,
+        "camera: view height must be positive and finite, got inf (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)",
+    ),
+    (
         "scene(sphere(1.0).material(5)).material(5, 7)",
         1,
         32,

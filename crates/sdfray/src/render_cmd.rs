@@ -193,13 +193,15 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
             }
             let loaded = crate::scene_cmd::load(file, &a.limit, inputs)?;
             let name = crate::scene_cmd::stem(file);
-            match &loaded.content {
-                sdfray_scene::Content::Scene(s) => (name, (**s).clone()),
+            if let sdfray_scene::Content::Figure(f) = &loaded.content
+                && let Some(why) = f.fit_problem()
+            {
+                return Err(loaded.error_at_end(why).into());
+            }
+            match loaded.content {
+                sdfray_scene::Content::Scene(s) => (name, *s),
                 sdfray_scene::Content::Figure(f) => {
-                    if let Some(why) = f.fit_problem() {
-                        return Err(loaded.error_at_end(why).into());
-                    }
-                    return crate::scene_cmd::render_figure(a, f, &name, (w, h), inputs);
+                    return crate::scene_cmd::render_figure(a, &f, &name, (w, h), inputs);
                 }
             }
         }
