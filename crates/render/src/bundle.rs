@@ -12,6 +12,19 @@
 //! costs a few interval passes, not one per segment; then the last segment that
 //! is not clear is halved twice, to find where in it the tail starts.
 //!
+//! For a long tape (a scene of many shapes) a pass of the whole tape costs far
+//! more than a pruned one, so the search's nodes are pruned below their caps as
+//! the segments are (below, and [`BundleSettings::below`] for when that is
+//! sound): the nodes out past every shape keep a few instructions, and their
+//! halves cost next to nothing. A node found clear builds no tape (none reads
+//! it). Each segment's own pass then starts from the tape of the smallest node
+//! searched that holds it, not from the root's: the root's box spans the whole
+//! range (for a sun, out to the range limit) and prunes nothing, and segments
+//! that only the root holds get one node of their own. Measured with callgrind
+//! (shaded, 256×256, one thread): `blobs-10000` 15.5 → 10.8 G instructions,
+//! `blobs-1000` 2.42 → 2.15 G, `blobs-100` 360 → 343 M; a shorter tape
+//! (the showcase's) is searched as before, bit for bit.
+//!
 //! Before the clear tail, shadow and reflection rays need the field only below a
 //! cap: a reflection ray asks only whether a surface lies within ε, a shadow ray
 //! also how close it passes relative to how far it has come. So every segment
@@ -50,7 +63,12 @@
 //! tapes (one packet's lanes would need different tapes), and smaller bundles
 //! (a tile's shadow rays in groups of 256 or 128: fewer samples, but the extra
 //! interval passes cost more: callgrind, shaded showcase at 512×512, 12% and
-//! 29% more instructions).
+//! 29% more instructions). For long tapes, also rejected: skipping the root's
+//! pass as a short tape does (3% and 6.5% fewer instructions on the sunlit
+//! `blobs-1000` and `blobs-10000`, 0.8% more on the same thousand spheres lit
+//! by two point lights, every surface reflecting), and skipping every node whose box
+//! holds the scene's bounds, which must hold a surface (a tile's bundle seldom
+//! holds all of them: on the blobs it never did).
 
 use crate::pruned;
 use glam::Vec3;
@@ -111,6 +129,14 @@ pub(crate) struct BundleSettings<'a> {
     /// is pruned with [`IntervalEval::eval_below`], which also drops the shapes
     /// that stay above the cap there; runs of segments with the same tape march as
     /// one part, whose steps stop at its end if it dropped one.
+    ///
+    /// For a long tape the search for the clear tail prunes its nodes below their
+    /// caps too, so the far end's nodes keep only the shapes near them. That is
+    /// sound where `below` agrees with the caller's `clear`: `below` does not
+    /// decrease with `tb`, `clear` does not get stricter as `lo` grows or as `tb`
+    /// shrinks, and `clear(below(tb), tb)` holds (a tape exact below the cap
+    /// then proves what the whole tape proves). `cut` checks the last at every
+    /// segment end and the first there too, and caps no search node where they fail.
     pub below: &'a dyn Fn(f32) -> f32,
     /// Whether the rays may jump the clear stretches before the clear tail (not
     /// for fixed steps: their samples lie on a grid and every step counts toward
@@ -203,18 +229,27 @@ pub(crate) fn cut(
     };
     let boxes: Vec<Aabb> = ends.windows(2).map(|w| seg_box(w[0], w[1])).collect();
     let tb: Vec<f32> = ends.iter().map(|s| s * t_end).collect();
-    let search = Search { ends: &tb, boxes: &boxes, clear };
+    // a long tape's search nodes are pruned below their caps too, where the caller's
+    // cap and test agree as `below` promises (checked: a test that disagrees gets no caps)
+    let agree = tb[1..].iter().all(|&t| clear((bs.below)(t), t))
+        && tb[1..].windows(2).all(|w| (bs.below)(w[0]) <= (bs.below)(w[1]));
+    let below = agree.then_some(bs.below);
+    let search = Search { ends: &tb, boxes: &boxes, clear, below };
+    let mut nodes = Vec::new();
     // the last segment that is not clear, searched from the far end (a short tape
     // skips the root: it holds the origins, next to surfaces, and is seldom clear)
     let n = boxes.len();
-    let (root, last) = if tape.len() >= PRUNE_SEARCH || n == 1 {
-        search.last_unclear(tape, 0, n)
+    let long = tape.len() >= PRUNE_SEARCH;
+    let (root, last) = if long || n == 1 {
+        search.last_unclear(&mut nodes, tape, false, 0, n)
     } else {
-        match search.last_unclear(tape, n / 2, n) {
+        match search.last_unclear(&mut nodes, tape, false, n / 2, n) {
             (_, Some(k)) => (tape.clone(), Some(k)),
-            _ => (tape.clone(), search.last_unclear(tape, 0, n / 2).1),
+            _ => (tape.clone(), search.last_unclear(&mut nodes, tape, false, 0, n / 2).1),
         }
     };
+    // (a root pruned below its cap proves only what that cap allows)
+    let root_cap = if long { below.map_or(f32::INFINITY, |b| b(tb[n])) } else { f32::INFINITY };
     let Some(last) = last else {
         return Some(Cut { parts: Vec::new() });
     };
@@ -225,7 +260,7 @@ pub(crate) fn cut(
     for _ in 0..if root.len() < PRUNE_SEARCH { TAIL_BISECTIONS } else { 0 } {
         let mid = 0.5 * (a + b);
         let (lo, _) = bound(&root, &seg_box(mid, b), false, f32::INFINITY);
-        if !lo.is_nan() && clear(lo, b * t_end) {
+        if !lo.is_nan() && clear(lo, b * t_end) && clear(root_cap, b * t_end) {
             b = mid;
         } else {
             a = mid;
@@ -236,8 +271,30 @@ pub(crate) fn cut(
         tb[last + 1] = b * t_end;
         boxes[last] = seg_box(ends[last], b);
     }
+    // each segment's pass starts from the tape of the smallest node searched that
+    // holds it (the root's box holds the whole range, a long sun ray's mostly empty
+    // far end included, and prunes little)
+    let mut starts: Vec<Start> = (0..=last)
+        .map(|k| {
+            let node = nodes.iter().filter(|nd| nd.i <= k && k < nd.j).min_by_key(|nd| nd.j - nd.i);
+            node.map_or_else(
+                || Start { tape: tape.clone(), capped: false, end: n },
+                |nd| Start { tape: nd.tape.clone(), capped: nd.capped, end: nd.j },
+            )
+        })
+        .collect();
+    // the segments that only the whole tape holds (the search went by them inside
+    // a node it could not prune) start from one node of their own
+    let whole: Vec<usize> = (0..=last).filter(|&k| Arc::ptr_eq(&starts[k].tape, tape)).collect();
+    if let (true, Some(&i), Some(&j)) = (long, whole.first(), whole.last()) {
+        let cap = below.map_or(f32::INFINITY, |b| b(tb[j + 1]));
+        let (_, pruned, capped) = prune_to(tape, &union(&boxes[i..=j]), cap);
+        for &k in &whole {
+            starts[k] = Start { tape: pruned.clone(), capped, end: j + 1 };
+        }
+    }
     let jump = bs.jump.then_some(clear);
-    Some(Cut { parts: capped_parts(&root, &boxes[..=last], (&ends, &tb), bs.below, jump) })
+    Some(Cut { parts: capped_parts(&starts, &boxes[..=last], (&ends, &tb), bs.below, jump) })
 }
 
 /// The segments of a bundle and the caller's clear test.
@@ -245,59 +302,92 @@ struct Search<'a> {
     ends: &'a [f32],
     boxes: &'a [Aabb],
     clear: &'a dyn Fn(f32, f32) -> bool,
+    /// The caller's cap, where it agrees with `clear` (see [`BundleSettings::below`]).
+    below: Option<&'a dyn Fn(f32) -> f32>,
+}
+
+/// A node of the search that was not clear: segments `i..j` and the tape pruned
+/// over their box (below the cap of `j`).
+struct Node {
+    i: usize,
+    j: usize,
+    tape: Arc<Tape>,
+    /// Whether a cap dropped a shape from the tape, here or in a node above (such a
+    /// shape is known to be far only inside the node's box).
+    capped: bool,
+}
+
+/// Where a segment's interval pass starts: a tape exact over its box below its cap.
+struct Start {
+    tape: Arc<Tape>,
+    /// As [`Node::capped`].
+    capped: bool,
+    /// The segment after the last one that the tape's box holds.
+    end: usize,
 }
 
 impl Search<'_> {
-    /// Over segments `i..j`, bounded with `tape`: the node's pruned tape and the
-    /// last segment that is not clear, if any (the right half is searched first,
-    /// and the left only if the right is all clear).
-    fn last_unclear(&self, tape: &Arc<Tape>, i: usize, j: usize) -> (Arc<Tape>, Option<usize>) {
-        let (lo, pruned) = bound(tape, &union(&self.boxes[i..j]), tape.len() >= PRUNE_SEARCH, f32::INFINITY);
+    /// Over segments `i..j`, bounded with `tape` (`capped`: as [`Node::capped`]):
+    /// the node's pruned tape and the last segment that is not clear, if any (the
+    /// right half is searched first, and the left only if the right is all clear).
+    /// The nodes that are not clear are added to `nodes`.
+    fn last_unclear(
+        &self,
+        nodes: &mut Vec<Node>,
+        tape: &Arc<Tape>,
+        capped: bool,
+        i: usize,
+        j: usize,
+    ) -> (Arc<Tape>, Option<usize>) {
+        let bx = union(&self.boxes[i..j]);
+        // (below the node's cap: what its segments' tests and marches need)
+        let prune = tape.len() >= PRUNE_SEARCH;
+        let cap = self.below.filter(|_| prune).map_or(f32::INFINITY, |b| b(self.ends[j]));
+        let mut ev = IntervalEval::new(tape);
+        let lo = eval_box(&mut ev, &bx, cap);
         if !lo.is_nan() && (self.clear)(lo, self.ends[j]) {
-            return (pruned, None);
+            // (a clear node's tape is never used)
+            return (tape.clone(), None);
         }
+        let pruned = if prune { pruned_by(tape, &ev) } else { tape.clone() };
+        let capped = capped || ev.capped();
+        nodes.push(Node { i, j, tape: pruned.clone(), capped });
         if j - i == 1 {
             return (pruned, Some(i));
         }
         let mid = (i + j) / 2;
-        if let (_, Some(k)) = self.last_unclear(&pruned, mid, j) {
+        if let (_, Some(k)) = self.last_unclear(nodes, &pruned, capped, mid, j) {
             return (pruned, Some(k));
         }
-        let (_, k) = self.last_unclear(&pruned, i, mid);
+        let (_, k) = self.last_unclear(nodes, &pruned, capped, i, mid);
         (pruned, k)
     }
 }
 
 /// The segments `boxes` (ending at fractions `ends[1..]`, rays by `tb[1..]`), each
-/// pruned below its cap; a run of segments with the same tape is one part, which
-/// is clamped if its tape dropped a shape for the cap, unless it is the last (past
-/// it lies the clear tail, where nothing is hit and a dropped shape changes
-/// nothing). With `jump`, a run of segments that it passes is a clear part:
+/// pruned below its cap from its start; a run of segments with the same tape is one
+/// part, which is clamped if its tape dropped a shape for the cap, unless it is the
+/// last (past it lies the clear tail, where nothing is hit and a dropped shape
+/// changes nothing). With `jump`, a run of segments that it passes is a clear part:
 /// nothing there can change a result, so the rays jump over it.
 fn capped_parts(
-    root: &Arc<Tape>,
+    starts: &[Start],
     boxes: &[Aabb],
     (ends, tb): (&[f32], &[f32]),
     below: &dyn Fn(f32) -> f32,
     jump: Option<&dyn Fn(f32, f32) -> bool>,
 ) -> Vec<Part> {
     let mut parts: Vec<Part> = Vec::new();
-    let mut ev = IntervalEval::new(root);
-    // the choices of the last marched part, and its tape
-    let mut last: Vec<Choice> = Vec::new();
-    let mut last_tape: Option<Arc<Tape>> = None;
-    for (j, bx) in boxes.iter().enumerate() {
-        let iv = ev.eval_below(
-            Interval::new(bx.min.x, bx.max.x),
-            Interval::new(bx.min.y, bx.max.y),
-            Interval::new(bx.min.z, bx.max.z),
-            below(tb[j + 1]),
-        );
-        // a clear segment, jumped over (the bound is the whole tape's: the cap
-        // changes only the choices)
+    // the start and choices of the last marched segment, and its tape
+    let mut last: Option<(&Arc<Tape>, Vec<Choice>, Arc<Tape>)> = None;
+    for (j, (bx, start)) in boxes.iter().zip(starts).enumerate() {
+        let mut ev = IntervalEval::new(&start.tape);
+        let lo = eval_box(&mut ev, bx, below(tb[j + 1]));
+        // a clear segment, jumped over (the bound is the start's: the cap changes
+        // only the choices)
         if let Some(clear) = jump
-            && !iv.lo.is_nan()
-            && clear(iv.lo, tb[j + 1])
+            && !lo.is_nan()
+            && clear(lo, tb[j + 1])
         {
             match parts.last_mut() {
                 Some(p) if p.tape.is_none() => p.end = ends[j + 1],
@@ -305,12 +395,13 @@ fn capped_parts(
             }
             continue;
         }
-        // (a tape exact over its box lets steps leave it)
-        let clamp = ev.capped();
-        let tape = match &last_tape {
-            // the same choices as the last marched segment: the same tape (and,
-            // right after it, the same part)
-            Some(t) if last == ev.choices() => {
+        // (a tape exact over its box lets steps leave it; one whose start dropped a
+        // shape for a cap, only while its start's box holds the rest up to the tail)
+        let clamp = ev.capped() || (start.capped && start.end < boxes.len());
+        let tape = match &last {
+            // the same start and choices as the last marched segment: the same tape
+            // (and, right after it, the same part)
+            Some((s, choices, t)) if Arc::ptr_eq(s, &start.tape) && choices == ev.choices() => {
                 if let Some(p) = parts.last_mut()
                     && p.tape.is_some()
                 {
@@ -320,12 +411,11 @@ fn capped_parts(
                 t.clone()
             }
             _ => {
-                last.clear();
-                last.extend_from_slice(ev.choices());
-                if last.iter().any(|c| *c != Choice::Both) { pruned::simplified(root, &last) } else { root.clone() }
+                let t = pruned_by(&start.tape, &ev);
+                last = Some((&start.tape, ev.choices().to_vec(), t.clone()));
+                t
             }
         };
-        last_tape = Some(tape.clone());
         // choices that differ only where the tape was cut anyway give the same ops
         match parts.last_mut() {
             Some(p) if p.tape.as_ref().is_some_and(|t| t.ssa() == tape.ssa()) => {
@@ -359,24 +449,48 @@ const PRUNE_SEARCH: usize = 512;
 /// exact below `cap` (`+∞`: everywhere; see [`IntervalEval::eval_below`]).
 pub(crate) fn bound(tape: &Arc<Tape>, bx: &Aabb, prune: bool, cap: f32) -> (f32, Arc<Tape>) {
     let mut ev = IntervalEval::new(tape);
+    let lo = eval_box(&mut ev, bx, cap);
+    (lo, if prune { pruned_by(tape, &ev) } else { tape.clone() })
+}
+
+/// A lower bound of `tape` over `bx`, the tape pruned to the box below `cap`, and
+/// whether the cap dropped a shape ([`IntervalEval::capped`]).
+fn prune_to(tape: &Arc<Tape>, bx: &Aabb, cap: f32) -> (f32, Arc<Tape>, bool) {
+    let mut ev = IntervalEval::new(tape);
+    let lo = eval_box(&mut ev, bx, cap);
+    (lo, pruned_by(tape, &ev), ev.capped())
+}
+
+/// The lower bound of `ev`'s tape over `bx`, exact below `cap`.
+fn eval_box(ev: &mut IntervalEval<'_>, bx: &Aabb, cap: f32) -> f32 {
+    #[cfg(test)]
+    tests::WORK.with(|w| w.set(w.get() + ev.choices().len()));
     let iv = ev.eval_below(
         Interval::new(bx.min.x, bx.max.x),
         Interval::new(bx.min.y, bx.max.y),
         Interval::new(bx.min.z, bx.max.z),
         cap,
     );
-    let pruned = if prune && ev.choices().iter().any(|c| *c != Choice::Both) {
-        pruned::simplified(tape, ev.choices())
-    } else {
-        tape.clone()
-    };
-    (iv.lo, pruned)
+    iv.lo
+}
+
+/// `tape` simplified with the choices of `ev`'s last pass over it (itself where
+/// every choice is both).
+fn pruned_by(tape: &Arc<Tape>, ev: &IntervalEval<'_>) -> Arc<Tape> {
+    if ev.choices().iter().any(|c| *c != Choice::Both) { pruned::simplified(tape, ev.choices()) } else { tape.clone() }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use sdfray_field::{BatchEval, OpCode, plane, sphere};
+    use glam::Vec2;
+    use sdfray_field::{BatchEval, OpCode, Sdf, plane, sphere};
+    use std::cell::Cell;
+
+    thread_local! {
+        /// Instructions run by this thread's interval passes (each test runs on a thread of its own).
+        pub(super) static WORK: Cell<usize> = const { Cell::new(0) };
+    }
 
     fn spheres() -> Arc<Tape> {
         // three spheres in a row and a far one: a bundle near the first sees one
@@ -502,11 +616,23 @@ mod tests {
         assert!(tapes[2..].iter().all(|t| !floor(t)) && !p.last().unwrap().clamp);
         assert!(p.last().unwrap().tape.is_some(), "a clear part ends the cut");
         assert!(c.parts.windows(2).all(|w| w[0].end < w[1].end));
-        // densely sampled, each part's tape gives the full tape's bits below its cap
-        // (and in a clear part the field stays above it)
-        let mut full = BatchEval::new(&tape);
+        assert_parts_capped(&tape, &c, (&o, &d, &t), (&cap, &cap));
+    }
+
+    /// Densely sampled, each part's tape gives the full tape's bits below the cap
+    /// at the sample (at least the cap of its part's start, where it was pruned),
+    /// and no less above it; in a clear part, and past the last part, the field
+    /// stays at or above the clear test's bound.
+    fn assert_parts_capped(
+        tape: &Tape,
+        c: &Cut,
+        (o, d, t): (&[Vec3], &[Vec3], &[f32]),
+        (cap, least): (&dyn Fn(f32) -> f32, &dyn Fn(f32) -> f32),
+    ) {
+        let mut full = BatchEval::new(tape);
         let mut start = 0.0;
-        for p in &c.parts {
+        let tail = Part { end: 1.0, tape: None, clamp: false };
+        for p in c.parts.iter().chain([&tail]) {
             let mut pruned = p.tape.as_deref().map(BatchEval::new);
             for i in 0..o.len() {
                 for k in 0..=64 {
@@ -515,12 +641,10 @@ mod tests {
                     let (mut a, mut b) = ([0.0f32], [0.0f32]);
                     full.eval(&[q.x], &[q.y], &[q.z], &mut a);
                     let Some(pruned) = &mut pruned else {
-                        // (the clear test holds with the cap at the segment's end)
-                        assert!(a[0] >= cap(s * t[i]), "ray {i} at {s} (clear part ending at {}): {}", p.end, a[0]);
+                        assert!(a[0] >= least(s * t[i]), "ray {i} at {s} (clear part ending at {}): {}", p.end, a[0]);
                         continue;
                     };
                     pruned.eval(&[q.x], &[q.y], &[q.z], &mut b);
-                    // (the cap of the segment holding the sample is at least the cap of its start)
                     if a[0] < cap(s * t[i]) {
                         assert_eq!(a[0].to_bits(), b[0].to_bits(), "ray {i} at {s} (part ending at {})", p.end);
                     } else {
@@ -530,6 +654,66 @@ mod tests {
             }
             start = p.end;
         }
+    }
+
+    #[test]
+    fn a_long_tapes_search_prunes_its_nodes_below_their_caps() {
+        // 600 small spheres in a cube (thousands of instructions), seen along +z
+        // through a tile of 16×16 pixels, and the sun's shadow rays from what the
+        // pixels see, out past the cube
+        let mut rnd = crate::seeded::uniform(0x5eed_0007);
+        let balls: Vec<(Vec3, f32)> =
+            (0..600).map(|_| (Vec3::new(rnd(), rnd(), rnd()) * 1.6 - 0.8, 0.03 + 0.09 * rnd())).collect();
+        let f = Sdf::union_all(balls.iter().map(|(c, r)| sphere(*r).translate(*c)));
+        let tape = Arc::new(f.compile().unwrap());
+        assert!(tape.len() >= 4000, "{} instructions", tape.len());
+        let sun = Vec3::new(-0.5, 0.7, -0.6).normalize();
+        let (mut o, mut d) = (Vec::new(), Vec::new());
+        for k in 0..256 {
+            let (x, y) = (0.2 + 0.1 * (k % 16) as f32 / 16.0, -0.3 + 0.1 * (k / 16) as f32 / 16.0);
+            // the nearest sphere along the pixel's ray (z from −2 up)
+            let hit = balls
+                .iter()
+                .filter_map(|(c, r)| {
+                    let q = Vec2::new(x - c.x, y - c.y).length_squared();
+                    (q < r * r).then(|| c.z - (r * r - q).sqrt())
+                })
+                .min_by(f32::total_cmp);
+            let Some(z) = hit else { continue };
+            let p = Vec3::new(x, y, z);
+            let (c, _) = balls
+                .iter()
+                .min_by(|a, b| (a.0.distance(p) - a.1).abs().total_cmp(&(b.0.distance(p) - b.1).abs()))
+                .unwrap();
+            let n = (p - *c).normalize();
+            if n.dot(sun) > 0.0 {
+                o.push(p + n * 0.01);
+                d.push(sun);
+            }
+        }
+        assert!(o.len() >= 64, "{} rays", o.len());
+        let t = vec![100.0; o.len()];
+        let rays = Rays { origins: &o, dirs: &d, t_max: &t };
+        // a soft shadow's test and cap (as the shader's, with a sun's k = 16)
+        let least = |tb: f32| (std::f32::consts::SQRT_2 * tb * 1.001 / 16.0).max(1e-3);
+        let cap = |tb: f32| least(tb) * 1.001;
+        let work = |bs: &BundleSettings| {
+            WORK.with(|w| w.set(0));
+            let c = cut(&tape, &rays, bs, &|lo, tb| lo >= least(tb)).unwrap();
+            (c, WORK.with(|w| w.get()))
+        };
+        let (c, fast) = work(&BundleSettings { first: 0.04, below: &cap, jump: true });
+        // the same search, its nodes pruned without caps
+        let (_, slow) = work(&BundleSettings { first: 0.04, below: &|_| f32::INFINITY, jump: true });
+        // the far end's nodes keep only what is near them, and the near end's parts
+        // start from tapes pruned near them: 6 passes of the whole tape, against 11
+        assert!(fast < 7 * tape.len(), "{fast} instructions, the tape has {}", tape.len());
+        assert!(fast * 3 < slow * 2, "{fast} instructions, {slow} without caps");
+        // a cap the test disagrees with (the test passes nothing at it) caps no node
+        let (_, low) = work(&BundleSettings { first: 0.04, below: &|tb| 0.5 * least(tb), jump: true });
+        assert_eq!(low, slow, "a cap below the test's bound was used in the search");
+        assert!(c.stop() > 0.0 && c.stop() < 0.1, "stop {}", c.stop());
+        assert_parts_capped(&tape, &c, (&o, &d, &t), (&cap, &least));
     }
 
     #[test]
