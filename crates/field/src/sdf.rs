@@ -929,7 +929,9 @@ impl Sdf {
 
     /// Tag the shape with a material id (0 is the default material), which a
     /// scene dresses with a material (`Scene::with_material(tag, ..)`). Unions
-    /// pick the nearest child's material; smooth blends mix materials.
+    /// pick the nearest child's material; smooth blends mix materials. Parts
+    /// already tagged keep their tag: the innermost tag wins, so
+    /// `s.tag(1).tag(2)` is tag 1 throughout.
     pub fn tag(&self, tag: u32) -> Sdf {
         Sdf::from_node(
             Node::Tag { a: self.clone(), tag },

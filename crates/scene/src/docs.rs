@@ -164,7 +164,10 @@ save with `sdfray render --watch my.rhai`.
 - **Materials**: `shape.material(#{ color: rgb(0.9, 0.5, 0.3), specular: 0.5 })`
   registers a material for the scene; equal maps share one material, so a map in
   a variable can dress many shapes. Unions take the nearest child's material;
-  smooth blends mix them. A shape can also carry a numeric tag,
+  smooth blends mix them. A material dresses the parts of a shape that have
+  none yet: `(a.material(red) | b).material(blue)` leaves `a` red, so a second
+  `.material(..)` on one shape changes nothing (`check` and `render` warn about
+  a material no part shows). A shape can also carry a numeric tag,
   `.material(3)`, dressed once with `scene(..).material(3, #{ .. })`; maps take
   the lowest free tags from 1, so a number a map already took is refused (use
   another, or maps everywhere). Tag 0 is every untagged shape's: setting it

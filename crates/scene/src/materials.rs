@@ -103,7 +103,7 @@ fn parse_map(map: &rhai::Map) -> Result<Material, Fault> {
             "pattern" => {
                 m.pattern = if let Some(p) = v.read_lock::<Pattern>() {
                     p.clone()
-                } else if v.is_unit() || v.clone().into_string().is_ok_and(|s| s == "solid") {
+                } else if v.clone().into_string().is_ok_and(|s| s == "solid") {
                     Pattern::Solid
                 } else {
                     return Err(Fault {

@@ -445,6 +445,14 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ),
     ("plane([0, 0, 0], 1)", 1, 1, Value, "plane: n must be a non-zero vector, got [0, 0, 0]"),
     ("sphere(1).material(#{ reflectivity: 2 })", 1, 11, Value, "material: reflectivity must be between 0 and 1, got 2"),
+    // (a function that forgot its pattern gives nothing: not taken for "solid")
+    (
+        "fn stripes() { let s = checker(rgb(0, 0, 0), 1.0); }\nsphere(1).material(#{ pattern: stripes() })",
+        2,
+        11,
+        Arguments,
+        "material: pattern must be checker(..), noise_pattern(..) or \"solid\", got nothing (`()`)",
+    ),
     (
         "sphere(1).material(#{ colr: 1 })",
         1,

@@ -112,7 +112,7 @@ pub fn check(a: &CheckArgs) -> Result<()> {
                 "3D scene",
                 c.tape().len(),
                 extra,
-                crate::warnings::scene(s, &c.material_tape().tags, crate::warnings::DEFAULT_ASPECT),
+                crate::warnings::scene(s, c.material_tape(), crate::warnings::DEFAULT_ASPECT),
             )
         }
         Content::Figure(fig) => {

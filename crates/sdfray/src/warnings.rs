@@ -7,7 +7,7 @@
 //! the field over the image (a render's worth of work before the render).
 
 use glam::Vec3;
-use sdfray_field::Sdf;
+use sdfray_field::{MaterialTape, Sdf};
 use sdfray_march::{MarchSettings, Method};
 use sdfray_render::{Projection, Scene};
 
@@ -93,13 +93,13 @@ pub fn field(field: &Sdf) -> Vec<String> {
     lipschitz(field.steepest()).into_iter().chain(empty(field)).collect()
 }
 
-/// The warnings for a 3D scene whose field uses the material `tags`, rendered
-/// at `aspect` (width ÷ height): those of [`field`], marches too long for their
-/// settings ([`steps`]), a camera inside or on a shape, and tags no material
-/// was given for.
-pub fn scene(scene: &Scene, tags: &[u32], aspect: f32) -> Vec<String> {
+/// The warnings for a 3D scene whose field's materials are `mats`, rendered at
+/// `aspect` (width ÷ height): those of [`field`], marches too long for their
+/// settings ([`steps`]), a camera inside or on a shape, tags no material was
+/// given for, and materials no part shows.
+pub fn scene(scene: &Scene, mats: &MaterialTape, aspect: f32) -> Vec<String> {
     let mut out: Vec<String> = lipschitz(scene.field.steepest()).into_iter().collect();
-    out.extend(besides_steepness(scene, tags, aspect));
+    out.extend(besides_steepness(scene, mats, aspect));
     out
 }
 
@@ -108,7 +108,8 @@ pub const DEFAULT_ASPECT: f32 = 960.0 / 540.0;
 
 /// [`scene`]'s warnings but the steep one (which the explorer shows from its own
 /// number, `steepest`).
-pub fn besides_steepness(scene: &Scene, tags: &[u32], aspect: f32) -> Vec<String> {
+pub fn besides_steepness(scene: &Scene, mats: &MaterialTape, aspect: f32) -> Vec<String> {
+    let tags = &mats.tags;
     let mut out: Vec<String> = empty(&scene.field).into_iter().chain(steps(&scene.settings.march)).collect();
     out.extend(camera_start(scene, aspect));
     // tag 0 is the default material, set or not (a set of the given tags: a
@@ -118,17 +119,46 @@ pub fn besides_steepness(scene: &Scene, tags: &[u32], aspect: f32) -> Vec<String
     if !bare.is_empty() {
         let (s, them) = if bare.len() == 1 { ("", "it renders") } else { ("s", "they render") };
         // (the first few by number, and how many more)
-        const SHOWN: usize = 8;
-        let mut list: Vec<String> = bare.iter().take(SHOWN).map(|t| t.to_string()).collect();
-        if bare.len() > SHOWN {
-            list.push(format!("and {} more", bare.len() - SHOWN));
-        }
         out.push(format!(
             "warning: material tag{s} {} used but never given a material (scene(..).material(tag, #{{ .. }})): {them} with the default",
-            list.join(", ")
+            few(bare.iter().map(|t| t.to_string()), bare.len())
         ));
     }
+    out.extend(unseen(scene, mats));
     out
+}
+
+/// The first few of `items` and how many more.
+fn few(items: impl Iterator<Item = String>, n: usize) -> String {
+    const SHOWN: usize = 8;
+    let mut list: Vec<String> = items.take(SHOWN).collect();
+    if n > SHOWN {
+        list.push(format!("and {} more", n - SHOWN));
+    }
+    list.join(", ")
+}
+
+/// Materials that every shape given them already had one for: a shape keeps the
+/// first it is given (a union's parts keep theirs, the others take the union's),
+/// so a later `.material(..)` on it is never seen. (Its weight is 0 everywhere:
+/// the material tape's output for it is the constant 0.)
+fn unseen(scene: &Scene, mats: &MaterialTape) -> Option<String> {
+    let unseen: Vec<u32> = (mats.tags.iter().enumerate())
+        .filter(|(k, t)| **t != 0 && mats.tape.output_constant(1 + k) == Some(0.0))
+        .map(|(_, t)| *t)
+        .collect();
+    if unseen.is_empty() {
+        return None;
+    }
+    let named = unseen.iter().map(|t| match scene.materials.iter().find(|(m, _)| m == t) {
+        Some((_, m)) => format!("{t} (color {:.3}, {:.3}, {:.3})", m.color.x, m.color.y, m.color.z),
+        None => t.to_string(),
+    });
+    let (s, it) = if unseen.len() == 1 { ("", "it") } else { ("s", "them") };
+    Some(format!(
+        "warning: material{s} {} never seen: every shape given {it} already had a material, and a shape keeps the first it is given (`s.material(a).material(b)` is `a`; dress the parts, or the whole shape once)",
+        few(named, unseen.len())
+    ))
 }
 
 /// Where the camera's rays start, if that is inside a shape or on a surface:
@@ -183,7 +213,7 @@ mod tests {
         for (name, _) in sdfray_render::scenes::SCENES {
             let s = sdfray_render::scenes::by_name(name).unwrap();
             let c = s.compile().unwrap();
-            assert_eq!(scene(&s, &c.material_tape().tags, DEFAULT_ASPECT), Vec::<String>::new(), "{name}");
+            assert_eq!(scene(&s, c.material_tape(), DEFAULT_ASPECT), Vec::<String>::new(), "{name}");
         }
     }
 
@@ -226,31 +256,31 @@ mod tests {
             Vec3::new(0.0, 1.0, 5.0),
             40.0,
         ));
-        let w = scene(&inside, &[0], DEFAULT_ASPECT);
+        let w = warn(&inside, DEFAULT_ASPECT);
         assert!(w.len() == 1 && w[0].contains("the camera is inside a shape (distance -0.800"), "{w:?}");
         // on a surface (the eye on a column's top)
         let on =
             Scene::new(plane(Vec3::Y, 0.0)).with_camera(Camera::look_at(Vec3::ZERO, Vec3::new(0.0, 1.0, 5.0), 40.0));
-        let w = scene(&on, &[0], DEFAULT_ASPECT);
+        let w = warn(&on, DEFAULT_ASPECT);
         assert!(w.len() == 1 && w[0].contains("the camera is on a surface (distance 0.000"), "{w:?}");
         // an orthographic camera's rays start across its view: the ball's
         // centre and the floor below hold some of them, a view in front of the
         // ball none
         let mut ortho = inside.clone();
         ortho.camera.projection = Projection::Orthographic { view_height: 6.0 };
-        let w = scene(&ortho, &[0], DEFAULT_ASPECT);
+        let w = warn(&ortho, DEFAULT_ASPECT);
         assert!(
             w.len() == 1 && w[0].starts_with("warning: part of the orthographic view starts inside a shape ("),
             "{w:?}"
         );
         assert!(w[0].contains(" (30 of 81 rays tried across it, distance -1.468 at ("), "{w:?}");
         ortho.camera = Camera::orthographic(Vec3::new(0.0, 1.0, -3.0), Vec3::new(0.0, 1.0, 0.0), 1.5);
-        assert_eq!(scene(&ortho, &[0], DEFAULT_ASPECT), Vec::<String>::new());
+        assert_eq!(warn(&ortho, DEFAULT_ASPECT), Vec::<String>::new());
         // the view is the image's: a post beside a portrait image is out of it
         let post = sdfray_field::box3(Vec3::new(0.1, 2.0, 1.0)).translate(Vec3::new(1.0, 1.0, -3.0));
         ortho.field = post;
-        assert!(scene(&ortho, &[0], 2.0)[0].starts_with("warning: part of the orthographic view starts inside"));
-        assert_eq!(scene(&ortho, &[0], 0.5), Vec::<String>::new());
+        assert!(warn(&ortho, 2.0)[0].starts_with("warning: part of the orthographic view starts inside"));
+        assert_eq!(warn(&ortho, 0.5), Vec::<String>::new());
 
         let empty = ball.intersect(&sphere(1.0).translate(Vec3::new(5.0, 0.0, 0.0)));
         assert!(is_empty(&empty));
@@ -258,10 +288,35 @@ mod tests {
         assert!(!is_empty(&ball.subtract(&sphere(0.5))));
 
         let tagged = Scene::new(ball.tag(7) | plane(Vec3::Y, 0.0).tag(3).tag(3)).with_material(3, Material::default());
-        let w = scene(&tagged, &[0, 3, 7], DEFAULT_ASPECT);
+        let w = warn(&tagged, DEFAULT_ASPECT);
         assert_eq!(w.len(), 1, "{w:?}");
         assert!(w[0].starts_with("warning: material tag 7 used but never given a material"), "{w:?}");
-        let w = scene(&Scene::new(ball.tag(7) | ball.tag(8)), &[7, 8], DEFAULT_ASPECT);
+        let w = warn(&Scene::new(ball.tag(7) | ball.tag(8)), DEFAULT_ASPECT);
         assert!(w[0].contains("material tags 7, 8 used") && w[0].contains("they render"), "{w:?}");
+
+        // a second material on a shape that has one is never seen; on a union
+        // it dresses the part without one
+        let red = Material { color: Vec3::X, ..Material::default() };
+        let twice = Scene::new(ball.tag(1).tag(2) | plane(Vec3::Y, 0.0).tag(3))
+            .with_material(1, Material::default())
+            .with_material(2, red.clone())
+            .with_material(3, Material::default());
+        let w = warn(&twice, DEFAULT_ASPECT);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].starts_with(
+                "warning: material 2 (color 1.000, 0.000, 0.000) never seen: every shape given it already had"
+            ),
+            "{w:?}"
+        );
+        let parts = Scene::new((ball.tag(1) | plane(Vec3::Y, 0.0)).tag(2))
+            .with_material(1, Material::default())
+            .with_material(2, red);
+        assert_eq!(warn(&parts, DEFAULT_ASPECT), Vec::<String>::new());
+    }
+
+    /// The warnings of a scene as `render` gives them.
+    fn warn(s: &Scene, aspect: f32) -> Vec<String> {
+        scene(s, s.compile().unwrap().material_tape(), aspect)
     }
 }

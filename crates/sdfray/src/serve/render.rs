@@ -362,7 +362,7 @@ impl Renderer {
                 steepest: compiled.scene().field.steepest(),
                 warnings: crate::warnings::besides_steepness(
                     compiled.scene(),
-                    &compiled.material_tape().tags,
+                    compiled.material_tape(),
                     w as f32 / h as f32,
                 ),
             };
