@@ -542,6 +542,9 @@ impl ErrCtx<'_> {
             ParseErrorType::Reserved(s) if s == "eval" => {
                 (ErrorKind::Syntax, "`eval` is disabled in scene scripts: write the code directly".into())
             }
+            ParseErrorType::Reserved(s) | ParseErrorType::UnknownOperator(s) if s == "#" => {
+                (ErrorKind::Syntax, hash(self.text(file).unwrap_or(""), pos))
+            }
             ParseErrorType::Reserved(s) => (ErrorKind::Syntax, format!("`{s}` is a reserved word")),
             ParseErrorType::UnexpectedEOF => (ErrorKind::Syntax, "unexpected end of file".into()),
             ParseErrorType::BadInput(rhai::LexError::ImproperSymbol(sym, why)) => {
@@ -870,8 +873,26 @@ fn improper_symbol(sym: &str, why: &str) -> String {
         "(*" | "*)" => "`(* .. *)` is not a comment: comments are `// ..` and `/* .. */`".into(),
         "<-" => alien(" (did you mean `<=`?)"),
         ":;" | "::<" => alien(" (did you mean `::`?)"),
-        "# {" => "`#` is not a symbol of the language (an object map opens with `#{`, no space)".into(),
+        "# {" => MAP_HASH.into(),
         _ => alien(""),
+    }
+}
+
+/// A `#` apart from its map's `{`.
+const MAP_HASH: &str = "`#` is not a symbol of the language (an object map opens with `#{`, no space)";
+
+/// What a stray `#` at `pos` of `text` was likely meant as: a map's `#{` with a
+/// space in it, or a comment of another language (`# ..`, `#!`, `x # ..`).
+fn hash(text: &str, pos: Position) -> String {
+    let line = pos.line().and_then(|l| text.lines().nth(l.saturating_sub(1))).unwrap_or("");
+    let col = pos.position().unwrap_or(1).saturating_sub(1);
+    let (before, after): (String, String) = (line.chars().take(col).collect(), line.chars().skip(col + 1).collect());
+    if after.trim_start().starts_with('{') {
+        MAP_HASH.into()
+    } else if before.trim().is_empty() || after.starts_with(['!', ' ']) {
+        "`#` does not start a comment: comments are `// ..` and `/* .. */`".into()
+    } else {
+        "`#` is not a symbol of the language: it only opens an object map, `#{ .. }`".into()
     }
 }
 

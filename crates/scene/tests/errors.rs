@@ -48,6 +48,30 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ("let a = 1 :; 2;\nsphere(1.0)", 1, 11, Syntax, "`:;` is not a symbol of the language (did you mean `::`?)"),
     ("(* a ball *)\nsphere(1.0)", 1, 1, Syntax, "`(* .. *)` is not a comment: comments are `// ..` and `/* .. */`"),
     ("let same = 1 === 1;\nsphere(1.0)", 1, 14, Syntax, "`===` is not an operator: equality is `==`"),
+    // a `#` apart from its map's `{`, or as a comment
+    (
+        "let m = # { x: 1 };\nsphere(1.0)",
+        1,
+        9,
+        Syntax,
+        "`#` is not a symbol of the language (an object map opens with `#{`, no space)",
+    ),
+    (
+        "let m = #  { x: 1 };\nsphere(1.0)",
+        1,
+        9,
+        Syntax,
+        "`#` is not a symbol of the language (an object map opens with `#{`, no space)",
+    ),
+    ("# the ball\nsphere(1.0)", 1, 1, Syntax, "`#` does not start a comment: comments are `// ..` and `/* .. */`"),
+    ("sphere(1.0) # the ball", 1, 13, Syntax, "`#` does not start a comment: comments are `// ..` and `/* .. */`"),
+    (
+        "let m = 2 #x;\nsphere(1.0)",
+        1,
+        11,
+        Syntax,
+        "`#` is not a symbol of the language: it only opens an object map, `#{ .. }`",
+    ),
     // built-ins that could panic, hang or wait past every limit are the script's errors
     (
         "let a = []; for i in 0..21 { a.push(i); }\na.sort(|x, y| \"no\");\nsphere(1.0)",
