@@ -378,6 +378,9 @@ pub fn render_figure(
         let verb = if given.len() == 1 { "applies" } else { "apply" };
         bail!("a 2D scene is drawn as a distance picture: {} only {verb} to 3D scenes", given.join(", "));
     }
+    for w in crate::warnings::field(&fig.field) {
+        errln!("{w}");
+    }
     let started = Instant::now();
     let png = sdfray_render::encode_png(w, h, &picture_2d(fig, w, h)?)?;
     write_atomic(&out, &png, inputs)?;

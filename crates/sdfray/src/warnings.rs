@@ -88,9 +88,18 @@ fn empty(field: &Sdf) -> Option<String> {
     })
 }
 
-/// The warnings for a field, 2D or 3D: steep, or empty.
+/// The warnings for a 2D figure's field: steep, empty, or dressed in materials
+/// that its picture does not show.
 pub fn field(field: &Sdf) -> Vec<String> {
-    lipschitz(field.steepest()).into_iter().chain(empty(field)).collect()
+    lipschitz(field.steepest()).into_iter().chain(empty(field)).chain(undrawn_materials(field)).collect()
+}
+
+/// The warning for a 2D field with materials: a figure draws the distance, not
+/// the surface, so they show nowhere.
+fn undrawn_materials(field: &Sdf) -> Option<String> {
+    (field.dim() == sdfray_field::Dim::D2 && field.tags().len() > 1).then(|| {
+        "warning: a 2D figure draws its distance field, so its materials show nowhere (they dress 3D shapes: extrude or revolve it into a scene)".into()
+    })
 }
 
 /// The warnings for a 3D scene whose field's materials are `mats`, rendered at
@@ -281,6 +290,15 @@ mod tests {
         ortho.field = post;
         assert!(warn(&ortho, 2.0)[0].starts_with("warning: part of the orthographic view starts inside"));
         assert_eq!(warn(&ortho, 0.5), Vec::<String>::new());
+
+        // a 2D figure's materials are drawn nowhere
+        let disc = sdfray_field::circle(1.0);
+        assert_eq!(field(&disc), Vec::<String>::new());
+        let w = field(&(disc.tag(2) | sdfray_field::circle(0.5).translate(Vec3::X)));
+        assert!(
+            w.len() == 1 && w[0].starts_with("warning: a 2D figure draws its distance field, so its materials"),
+            "{w:?}"
+        );
 
         let empty = ball.intersect(&sphere(1.0).translate(Vec3::new(5.0, 0.0, 0.0)));
         assert!(is_empty(&empty));
