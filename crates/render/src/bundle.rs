@@ -231,7 +231,9 @@ pub(crate) fn cut(
     let tb: Vec<f32> = ends.iter().map(|s| s * t_end).collect();
     // a long tape's search nodes are pruned below their caps too, where the caller's
     // cap and test agree as `below` promises (checked: a test that disagrees gets no caps)
-    let agree = tb[1..].iter().all(|&t| clear((bs.below)(t), t))
+    let long = tape.len() >= PRUNE_SEARCH;
+    let agree = long
+        && tb[1..].iter().all(|&t| clear((bs.below)(t), t))
         && tb[1..].windows(2).all(|w| (bs.below)(w[0]) <= (bs.below)(w[1]));
     let below = agree.then_some(bs.below);
     let search = Search { ends: &tb, boxes: &boxes, clear, below };
@@ -239,7 +241,6 @@ pub(crate) fn cut(
     // the last segment that is not clear, searched from the far end (a short tape
     // skips the root: it holds the origins, next to surfaces, and is seldom clear)
     let n = boxes.len();
-    let long = tape.len() >= PRUNE_SEARCH;
     let (root, last) = if long || n == 1 {
         search.last_unclear(&mut nodes, tape, false, 0, n)
     } else {
@@ -248,8 +249,7 @@ pub(crate) fn cut(
             _ => (tape.clone(), search.last_unclear(&mut nodes, tape, false, 0, n / 2).1),
         }
     };
-    // (a root pruned below its cap proves only what that cap allows)
-    let root_cap = if long { below.map_or(f32::INFINITY, |b| b(tb[n])) } else { f32::INFINITY };
+    let root_cap = below.map_or(f32::INFINITY, |b| b(tb[n]));
     let Some(last) = last else {
         return Some(Cut { parts: Vec::new() });
     };
@@ -257,10 +257,16 @@ pub(crate) fn cut(
     // it (the part after `b` is clear; `a` is where it may not be)
     let (mut ends, mut boxes, mut tb) = (ends, boxes, tb);
     let (mut a, mut b) = (ends[last], ends[last + 1]);
+    // (with caps: a root pruned below its cap proves only what that cap allows, and
+    // a new end is checked as the segment ends were, for the last segment's start
+    // and jump test there)
+    let sound = |t: f32, end: f32| {
+        below.is_none_or(|bf| clear(root_cap, t) && clear(bf(end), end) && bf(end) <= bf(tb[last + 1]))
+    };
     for _ in 0..if root.len() < PRUNE_SEARCH { TAIL_BISECTIONS } else { 0 } {
         let mid = 0.5 * (a + b);
         let (lo, _) = bound(&root, &seg_box(mid, b), false, f32::INFINITY);
-        if !lo.is_nan() && clear(lo, b * t_end) && clear(root_cap, b * t_end) {
+        if !lo.is_nan() && clear(lo, b * t_end) && sound(b * t_end, mid * t_end) {
             b = mid;
         } else {
             a = mid;

@@ -388,14 +388,23 @@ fn reflection_cut(
     let (origins, dirs): (Vec<Vec3>, Vec<Vec3>) = rays.iter().map(|r| (r.origin, r.dir)).unzip();
     let t_max: Vec<f32> = rays.iter().map(|r| r.t_max.min(s.march.max_distance)).collect();
     let hit_eps = s.march.hit_epsilon;
+    let clear = |lo: f32, _| lo * inv_l >= hit_eps * 1.001;
     // a reflection ray needs the field only below the hit threshold (its normals
-    // are taken afterwards, with a tape exact around its hits)
-    let below = |_: f32| hit_eps * c.lipschitz * 1.001;
+    // are taken afterwards, with a tape exact around its hits); the cap passes the
+    // test, as `BundleSettings::below` asks (rounded up where the product rounds
+    // below it)
+    let mut cap = hit_eps * c.lipschitz * 1.001;
+    for _ in 0..4 {
+        if clear(cap, 0.0) {
+            break;
+        }
+        cap = cap.next_up();
+    }
     bundle::cut(
         full,
         &Rays { origins: &origins, dirs: &dirs, t_max: &t_max },
-        &BundleSettings { first: 4.0 * first, below: &below, jump },
-        &|lo, _| lo * inv_l >= hit_eps * 1.001,
+        &BundleSettings { first: 4.0 * first, below: &|_| cap, jump },
+        &clear,
     )
     .map(|cut| (cut, t_max))
 }

@@ -124,7 +124,11 @@ pub fn besides_steepness(scene: &Scene, mats: &MaterialTape, aspect: f32) -> Vec
     // tag 0 is the default material, set or not (a set of the given tags: a
     // search of the list for each of 50 000 tags was quadratic)
     let given: std::collections::HashSet<u32> = scene.materials.iter().map(|(t, _)| *t).collect();
-    let bare: Vec<u32> = tags.iter().copied().filter(|t| *t != 0 && !given.contains(t)).collect();
+    // (a tag no part shows is that warning's, not this one's: it renders nowhere)
+    let unseen = unseen_tags(mats);
+    let hidden: std::collections::HashSet<u32> = unseen.iter().copied().collect();
+    let bare: Vec<u32> =
+        tags.iter().copied().filter(|t| *t != 0 && !given.contains(t) && !hidden.contains(t)).collect();
     if !bare.is_empty() {
         let (s, them) = if bare.len() == 1 { ("", "it renders") } else { ("s", "they render") };
         // (the first few by number, and how many more)
@@ -133,7 +137,7 @@ pub fn besides_steepness(scene: &Scene, mats: &MaterialTape, aspect: f32) -> Vec
             few(bare.iter().map(|t| t.to_string()), bare.len())
         ));
     }
-    out.extend(unseen(scene, mats));
+    out.extend(unseen_warning(scene, &unseen));
     out
 }
 
@@ -147,15 +151,20 @@ fn few(items: impl Iterator<Item = String>, n: usize) -> String {
     list.join(", ")
 }
 
-/// Materials that every shape given them already had one for: a shape keeps the
-/// first it is given (a union's parts keep theirs, the others take the union's),
+/// The tags of materials that every shape given them already had one for (as
+/// the material tape weighs them): a shape keeps the first it is given (a union's parts keep theirs, the others take the union's),
 /// so a later `.material(..)` on it is never seen. (Its weight is 0 everywhere:
 /// the material tape's output for it is the constant 0.)
-fn unseen(scene: &Scene, mats: &MaterialTape) -> Option<String> {
-    let unseen: Vec<u32> = (mats.tags.iter().enumerate())
+fn unseen_tags(mats: &MaterialTape) -> Vec<u32> {
+    (mats.tags.iter().enumerate())
         .filter(|(k, t)| **t != 0 && mats.tape.output_constant(1 + k) == Some(0.0))
         .map(|(_, t)| *t)
-        .collect();
+        .collect()
+}
+
+/// The warning for the [`unseen_tags`], naming each one's colour where the scene
+/// gives it a material.
+fn unseen_warning(scene: &Scene, unseen: &[u32]) -> Option<String> {
     if unseen.is_empty() {
         return None;
     }
@@ -327,6 +336,10 @@ mod tests {
             ),
             "{w:?}"
         );
+        // (one that was never given a material either is only unseen)
+        let w =
+            warn(&Scene::new(ball.tag(3).tag(4) | plane(Vec3::Y, 0.0)).with_material(3, red.clone()), DEFAULT_ASPECT);
+        assert!(w.len() == 1 && w[0].starts_with("warning: material 4 never seen"), "{w:?}");
         let parts = Scene::new((ball.tag(1) | plane(Vec3::Y, 0.0)).tag(2))
             .with_material(1, Material::default())
             .with_material(2, red);
