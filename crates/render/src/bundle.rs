@@ -449,7 +449,7 @@ fn union(boxes: &[Aabb]) -> Aabb {
 /// Tapes at least this long are pruned at every node of the search (shorter
 /// ones only once, for the prefix: pruning costs about as much as the interval
 /// pass, and the search visits several nodes).
-const PRUNE_SEARCH: usize = 512;
+pub(crate) const PRUNE_SEARCH: usize = 512;
 
 /// A lower bound of `tape` over `bx`, and (if `prune`) the tape pruned to the box,
 /// exact below `cap` (`+∞`: everywhere; see [`IntervalEval::eval_below`]).

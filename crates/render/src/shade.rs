@@ -600,6 +600,32 @@ impl<'t> Shader<'t> {
     /// a jump takes no step of the budget), and the normals at the hits with a
     /// tape pruned exactly around them (the parts' tapes are exact only below ε).
     fn reflect(&mut self, c: &Compiled, rays: &[Ray<Vec3>], first: f32) -> (Vec<Trace>, Option<Vec<Vec3>>) {
+        // a long tape's bundle in groups of like directions (below)
+        let long = self.prune.as_ref().is_some_and(|t| t.len() >= bundle::PRUNE_SEARCH);
+        let groups = if long { by_direction(rays) } else { Vec::new() };
+        if groups.len() < 2 {
+            return self.reflect_bundle(c, rays, first);
+        }
+        let mut traces = vec![Trace::EMPTY; rays.len()];
+        let mut normals_out = vec![Vec3::ZERO; rays.len()];
+        for g in &groups {
+            let sub: Vec<Ray<Vec3>> = g.iter().map(|&i| rays[i]).collect();
+            let (tr, ns) = self.reflect_bundle(c, &sub, first);
+            // (marched whole: the normals at its hits with the whole tape)
+            let ns = ns.unwrap_or_else(|| {
+                let s = &c.scene.settings;
+                let pts: Vec<Vec3> = sub.iter().zip(&tr).map(|(r, t)| r.at(t.t)).collect();
+                normals(self.marcher.evaluator(), &pts, s.normals, s.normal_epsilon, &mut self.stats)
+            });
+            for (k, &i) in g.iter().enumerate() {
+                (traces[i], normals_out[i]) = (tr[k], ns[k]);
+            }
+        }
+        (traces, Some(normals_out))
+    }
+
+    /// [`reflect`](Self::reflect) for one bundle.
+    fn reflect_bundle(&mut self, c: &Compiled, rays: &[Ray<Vec3>], first: f32) -> (Vec<Trace>, Option<Vec<Vec3>>) {
         let s = &c.scene.settings;
         let mut traces = vec![Trace::EMPTY; rays.len()];
         // (not for over-relaxation: its step depends on where the range ends, so a
@@ -670,11 +696,85 @@ impl<'t> Shader<'t> {
     }
 }
 
+/// Reflection rays in groups of like directions (by the cube face their
+/// direction points through, and a square of it, `DIRECTION_BINS` to a side),
+/// each its own bundle, marched in a fixed order (and shaded together). A tile's
+/// reflection rays off curved surfaces fan out over a hemisphere, so one
+/// bundle's boxes soon hold most of a scene, and so does every part's tape; a
+/// group's boxes grow by far less.
+/// For long tapes only: each bundle costs its own interval passes, which a short
+/// tape's marching does not repay (smaller shadow bundles on the showcase: 12%
+/// and 29% more instructions, see [`bundle`]).
+fn by_direction(rays: &[Ray<Vec3>]) -> Vec<Vec<usize>> {
+    let k = DIRECTION_BINS;
+    let bin = |d: Vec3| {
+        let a = d.abs();
+        // the major axis, its sign, and the other two coordinates over it
+        let (axis, u, v) = if a.x >= a.y && a.x >= a.z {
+            (0, d.y, d.z)
+        } else if a.y >= a.z {
+            (1, d.x, d.z)
+        } else {
+            (2, d.x, d.y)
+        };
+        let m = a[axis].max(f32::MIN_POSITIVE);
+        let cell = |w: f32| (((w / m + 1.0) * 0.5 * k as f32) as usize).min(k - 1);
+        ((axis * 2 + (d[axis] < 0.0) as usize) * k + cell(u)) * k + cell(v)
+    };
+    let mut groups: std::collections::BTreeMap<usize, Vec<usize>> = std::collections::BTreeMap::new();
+    for (i, r) in rays.iter().enumerate() {
+        groups.entry(bin(r.dir)).or_default().push(i);
+    }
+    groups.into_values().collect()
+}
+
+/// Squares to a cube face's side in [`by_direction`] (measured with callgrind on
+/// `blobs-1000` lit by two point lights, every surface reflecting, 256×256, one
+/// thread: one bundle 23.6 G instructions; 1, 2, 3 and 4 squares 19.1, 21.8,
+/// 32.9 and 39.7 G: past the faces, the groups' own interval passes cost more
+/// than their shorter tapes save. Shading each group's hits as its own batch
+/// too, their shadows as bundles of their own, cost 25.3 G with one square).)
+const DIRECTION_BINS: usize = 1;
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::scenes;
     use glam::Vec2;
+
+    #[test]
+    fn mirror_rays_go_by_the_cube_face_of_their_direction() {
+        let mut rnd = crate::seeded::uniform(0x0d1c_e5ed);
+        let rays: Vec<Ray<Vec3>> = (0..500)
+            .map(|_| Ray::new(Vec3::ZERO, Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize_or(Vec3::X)))
+            .chain([Ray::new(Vec3::ZERO, Vec3::NAN), Ray::new(Vec3::ZERO, Vec3::ZERO)])
+            .collect();
+        let groups = by_direction(&rays);
+        assert_eq!(groups.len(), 6, "{} groups", groups.len());
+        // every ray once, in order within its group
+        let mut seen: Vec<usize> = groups.iter().flatten().copied().collect();
+        assert!(groups.iter().all(|g| g.windows(2).all(|w| w[0] < w[1])));
+        seen.sort_unstable();
+        assert_eq!(seen, (0..rays.len()).collect::<Vec<_>>());
+        // a group's directions point through one face: one major axis, one sign
+        let face = |d: Vec3| {
+            let a = d.abs();
+            let axis = if a.x >= a.y && a.x >= a.z {
+                0
+            } else if a.y >= a.z {
+                1
+            } else {
+                2
+            };
+            (axis, d[axis] < 0.0)
+        };
+        for g in &groups {
+            let finite: Vec<Vec3> = g.iter().map(|&i| rays[i].dir).filter(|d| d.length() > 0.5).collect();
+            assert!(finite.windows(2).all(|w| face(w[0]) == face(w[1])), "{finite:?}");
+        }
+        // the same rays, the same groups
+        assert_eq!(by_direction(&rays), groups);
+    }
 
     #[test]
     fn the_shadow_cap_is_the_least_value_the_clear_test_passes() {
@@ -847,7 +947,16 @@ mod tests {
             s.settings.march.method = sdfray_march::Method::Fixed { step: 0.05 };
             ("showcase, fixed steps", s)
         };
-        let all = scenes::SCENES.iter().map(|(n, _)| (*n, scenes::by_name(n).unwrap())).chain([relaxed, fixed]);
+        // (a long tape whose mirror rays fan out: their bundles go by direction)
+        let mirrors = {
+            let mut s = scenes::blobs(300, 7);
+            s.settings.reflections = 1;
+            s.materials = vec![(1, crate::Material { reflectivity: 0.5, ..crate::Material::default() })];
+            s.lights.push(crate::Light::point(Vec3::new(0.3, -0.2, -1.2), 1.0));
+            ("300 mirror blobs", s)
+        };
+        let all =
+            scenes::SCENES.iter().map(|(n, _)| (*n, scenes::by_name(n).unwrap())).chain([relaxed, fixed, mirrors]);
         for (name, scene) in all {
             let c = scene.compile().unwrap();
             let (w, h) = (48, 32);
