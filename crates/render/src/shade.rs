@@ -733,7 +733,10 @@ fn by_direction(rays: &[Ray<Vec3>]) -> Vec<Vec<usize>> {
 /// thread: one bundle 23.6 G instructions; 1, 2, 3 and 4 squares 19.1, 21.8,
 /// 32.9 and 39.7 G: past the faces, the groups' own interval passes cost more
 /// than their shorter tapes save. Shading each group's hits as its own batch
-/// too, their shadows as bundles of their own, cost 25.3 G with one square).)
+/// too, their shadows as bundles of their own, cost 25.3 G with one square; and
+/// shadow bundles split by the octant of their origins' box, 19.9 G for the
+/// reflected hits' and 21.7 G for all, where the sunlit `blobs-1000` went from
+/// 2.15 to 4.91 G.)
 const DIRECTION_BINS: usize = 1;
 
 #[cfg(test)]
