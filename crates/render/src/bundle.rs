@@ -17,13 +17,13 @@
 //! the segments are (below, and [`BundleSettings::below`] for when that is
 //! sound): the nodes out past every shape keep a few instructions, and their
 //! halves cost next to nothing. A node found clear builds no tape (none reads
-//! it). Each segment's own pass then starts from the tape of the smallest node
-//! searched that holds it, not from the root's: the root's box spans the whole
-//! range (for a sun, out to the range limit) and prunes nothing, and segments
-//! that only the root holds get one node of their own. Measured with callgrind
-//! (shaded, 256×256, one thread): `blobs-10000` 15.5 → 10.8 G instructions,
-//! `blobs-1000` 2.42 → 2.15 G, `blobs-100` 360 → 343 M; a shorter tape
-//! (the showcase's) is searched as before, bit for bit.
+//! it). The root is not bounded, as for a short tape: its box spans the whole
+//! range (for a sun, out to the range limit) and prunes nothing. Each segment's
+//! own pass then starts from the tape of the smallest node searched that holds
+//! it, and segments that no node holds get one node of their own. Measured with
+//! callgrind (shaded, 256×256, one thread): `blobs-10000` 15.5 → 10.1 G
+//! instructions, `blobs-1000` 2.42 → 2.08 G, `blobs-100` 360 → 337 M; a shorter
+//! tape (the showcase's) is searched as before, bit for bit.
 //!
 //! Before the clear tail, shadow and reflection rays need the field only below a
 //! cap: a reflection ray asks only whether a surface lies within ε, a shadow ray
@@ -63,12 +63,9 @@
 //! tapes (one packet's lanes would need different tapes), and smaller bundles
 //! (a tile's shadow rays in groups of 256 or 128: fewer samples, but the extra
 //! interval passes cost more: callgrind, shaded showcase at 512×512, 12% and
-//! 29% more instructions). For long tapes, also rejected: skipping the root's
-//! pass as a short tape does (3% and 6.5% fewer instructions on the sunlit
-//! `blobs-1000` and `blobs-10000`, 0.8% more on the same thousand spheres lit
-//! by two point lights, every surface reflecting), and skipping every node whose box
-//! holds the scene's bounds, which must hold a surface (a tile's bundle seldom
-//! holds all of them: on the blobs it never did).
+//! 29% more instructions). For long tapes, also rejected: skipping every node
+//! whose box holds the scene's bounds, which must hold a surface (a tile's
+//! bundle seldom holds all of them: on the blobs it never did).
 
 use crate::pruned;
 use glam::Vec3;
@@ -238,10 +235,11 @@ pub(crate) fn cut(
     let below = agree.then_some(bs.below);
     let search = Search { ends: &tb, boxes: &boxes, clear, below };
     let mut nodes = Vec::new();
-    // the last segment that is not clear, searched from the far end (a short tape
-    // skips the root: it holds the origins, next to surfaces, and is seldom clear)
+    // the last segment that is not clear, searched from the far end (skipping the
+    // root: it holds the origins, next to surfaces, and is seldom clear; and for a
+    // long range it prunes nothing)
     let n = boxes.len();
-    let (root, last) = if long || n == 1 {
+    let (root, last) = if n == 1 {
         search.last_unclear(&mut nodes, tape, false, 0, n)
     } else {
         match search.last_unclear(&mut nodes, tape, false, n / 2, n) {
@@ -249,7 +247,8 @@ pub(crate) fn cut(
             _ => (tape.clone(), search.last_unclear(&mut nodes, tape, false, 0, n / 2).1),
         }
     };
-    let root_cap = below.map_or(f32::INFINITY, |b| b(tb[n]));
+    // (the root is pruned, and below its cap, only as the one node)
+    let root_cap = if n == 1 { below.map_or(f32::INFINITY, |b| b(tb[n])) } else { f32::INFINITY };
     let Some(last) = last else {
         return Some(Cut { parts: Vec::new() });
     };
