@@ -711,8 +711,8 @@ mod tests {
         // the same search, its nodes pruned without caps
         let (_, slow) = work(&BundleSettings { first: 0.04, below: &|_| f32::INFINITY, jump: true });
         // the far end's nodes keep only what is near them, and the near end's parts
-        // start from tapes pruned near them: 6 passes of the whole tape, against 11
-        assert!(fast < 7 * tape.len(), "{fast} instructions, the tape has {}", tape.len());
+        // start from tapes pruned near them: 5 passes of the whole tape, against 10
+        assert!(fast < 6 * tape.len(), "{fast} instructions, the tape has {}", tape.len());
         assert!(fast * 3 < slow * 2, "{fast} instructions, {slow} without caps");
         // a cap the test disagrees with (the test passes nothing at it) caps no node
         let (_, low) = work(&BundleSettings { first: 0.04, below: &|tb| 0.5 * least(tb), jump: true });
