@@ -152,7 +152,10 @@ const MAX_SEGMENTS: usize = 40;
 /// 544, 538, 534 and 544 M instructions on the showcase and 2925, 2582, 2433
 /// and 2548 M on `blobs-1000`; by the clock, 512×512 on one thread, four runs
 /// of each alternated, growth 2 against 4: the showcase 147–188 against 146–151
-/// ms, `blobs-1000` 552–609 against 431–440 ms).
+/// ms, `blobs-1000` 552–609 against 431–440 ms). With the capped search of long
+/// tapes (session 13, callgrind as above, shaded): growth 2 for long tapes only
+/// took 4% fewer instructions on the sunlit `blobs-1000` and `blobs-10000` but
+/// 11% more with point lights and mirrors, 8 more on all three: kept at 4.
 const GROWTH: f32 = 4.0;
 
 /// How many times the last segment before the clear tail is halved to find
