@@ -588,12 +588,13 @@ impl ErrCtx<'_> {
             return self.parse(&file, p, *ppos);
         }
         // Rhai places no data race of a call's arguments: where the file calls
-        // that function once, that call is the place
+        // that function once (or once on a value its arguments name), that call
+        // is the place
         if let EvalAltResult::ErrorDataRace(what, _) = inner
             && pos.is_none()
             && let Some(name) = raced_function(what)
         {
-            pos = self.text(&file).and_then(|t| only_call(t, name)).unwrap_or(pos);
+            pos = self.text(&file).and_then(|t| raced_call(t, name)).unwrap_or(pos);
         }
         self.at(&file, pos, kind, msg)
     }
@@ -747,17 +748,46 @@ fn tiny_literal(line: &str) -> bool {
     false
 }
 
-/// Where `text` calls `name` (`name(` or `.name(`), if it does so exactly once.
-fn only_call(text: &str, name: &str) -> Option<Position> {
+/// Where `text` calls `name` (`name(` or `.name(`) in the way a data race needs:
+/// its only call, or else its only method call whose arguments name the value it
+/// is called on (`a.sort(|x, y| { a.push(1); x - y })`).
+fn raced_call(text: &str, name: &str) -> Option<Position> {
     let pattern = format!("{name}(");
-    let mut calls =
-        text.match_indices(&pattern).filter(|(i, _)| !text[..*i].ends_with(|c: char| c.is_alphanumeric() || c == '_'));
-    let (i, _) = calls.next()?;
-    if calls.next().is_some() {
-        return None;
-    }
-    let line = text[..i].matches('\n').count() + 1;
-    let col = text[..i].rsplit('\n').next().unwrap_or("").chars().count() + 1;
+    let word = |c: char| c.is_alphanumeric() || c == '_';
+    let calls: Vec<usize> =
+        text.match_indices(&pattern).map(|(i, _)| i).filter(|i| !text[..*i].ends_with(word)).collect();
+    let at = match calls[..] {
+        [i] => i,
+        _ => {
+            // (the receiver's name before the dot, the arguments up to the closing bracket)
+            let names_its_receiver = |i: usize| {
+                let Some(before) = text[..i].strip_suffix('.') else { return false };
+                let receiver = &before[before.trim_end_matches(word).len()..];
+                let open = i + pattern.len();
+                let mut depth = 1usize;
+                let close = text[open..].char_indices().find_map(|(k, c)| {
+                    match c {
+                        '(' => depth += 1,
+                        ')' => depth -= 1,
+                        _ => {}
+                    }
+                    (depth == 0).then_some(open + k)
+                });
+                let args = &text[open..close.unwrap_or(text.len())];
+                !receiver.is_empty()
+                    && args
+                        .match_indices(receiver)
+                        .any(|(k, m)| !args[..k].ends_with(word) && !args[k + m.len()..].starts_with(word))
+            };
+            let mut raced = calls.iter().copied().filter(|&i| names_its_receiver(i));
+            match (raced.next(), raced.next()) {
+                (Some(i), None) => i,
+                _ => return None,
+            }
+        }
+    };
+    let line = text[..at].matches('\n').count() + 1;
+    let col = text[..at].rsplit('\n').next().unwrap_or("").chars().count() + 1;
     position(line, col)
 }
 

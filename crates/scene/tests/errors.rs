@@ -87,6 +87,14 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Runtime,
         "`sort` was given a value that is in use: a function it calls may not use the variable that the call is working on",
     ),
+    // (among several calls, the one whose function uses the value it works on)
+    (
+        "let b = [2, 1];\nb.sort(|x, y| x - y);\nlet a = [3, 1, 2];\na.sort(|x, y| { a.push(1); x - y });\nb.sort();\nsphere(1.0)",
+        4,
+        3,
+        Runtime,
+        "`sort` was given a value that is in use: a function it calls may not use the variable that the call is working on",
+    ),
     (
         "[3, 1].sort_desc(|x, y| x - y);\nsphere(1.0)",
         1,
