@@ -245,10 +245,8 @@ pub(crate) fn cut(
     let (root, last) = if n == 1 {
         search.last_unclear(&mut nodes, tape, false, 0, n)
     } else {
-        match search.last_unclear(&mut nodes, tape, false, n / 2, n) {
-            (_, Some(k)) => (tape.clone(), Some(k)),
-            _ => (tape.clone(), search.last_unclear(&mut nodes, tape, false, 0, n / 2).1),
-        }
+        let right = search.last_unclear(&mut nodes, tape, false, n / 2, n).1;
+        (tape.clone(), right.or_else(|| search.last_unclear(&mut nodes, tape, false, 0, n / 2).1))
     };
     // (the root is pruned, and below its cap, only as the one node)
     let root_cap = if n == 1 { below.map_or(f32::INFINITY, |b| b(tb[n])) } else { f32::INFINITY };
@@ -280,8 +278,8 @@ pub(crate) fn cut(
         boxes[last] = seg_box(ends[last], b);
     }
     // each segment's pass starts from the tape of the smallest node searched that
-    // holds it (the root's box holds the whole range, a long sun ray's mostly empty
-    // far end included, and prunes little)
+    // holds it (a node's box is far smaller than the whole range, which for a sun's
+    // rays reaches out to the range limit)
     let mut starts: Vec<Start> = (0..=last)
         .map(|k| {
             let node = nodes.iter().filter(|nd| nd.i <= k && k < nd.j).min_by_key(|nd| nd.j - nd.i);

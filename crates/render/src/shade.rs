@@ -708,16 +708,10 @@ impl<'t> Shader<'t> {
 fn by_direction(rays: &[Ray<Vec3>]) -> Vec<Vec<usize>> {
     let k = DIRECTION_BINS;
     let bin = |d: Vec3| {
-        let a = d.abs();
         // the major axis, its sign, and the other two coordinates over it
-        let (axis, u, v) = if a.x >= a.y && a.x >= a.z {
-            (0, d.y, d.z)
-        } else if a.y >= a.z {
-            (1, d.x, d.z)
-        } else {
-            (2, d.x, d.y)
-        };
-        let m = a[axis].max(f32::MIN_POSITIVE);
+        let axis = major_axis(d);
+        let (u, v) = (d[(axis + 1) % 3], d[(axis + 2) % 3]);
+        let m = d[axis].abs().max(f32::MIN_POSITIVE);
         let cell = |w: f32| (((w / m + 1.0) * 0.5 * k as f32) as usize).min(k - 1);
         ((axis * 2 + (d[axis] < 0.0) as usize) * k + cell(u)) * k + cell(v)
     };
@@ -726,6 +720,18 @@ fn by_direction(rays: &[Ray<Vec3>]) -> Vec<Vec<usize>> {
         groups.entry(bin(r.dir)).or_default().push(i);
     }
     groups.into_values().collect()
+}
+
+/// The axis along which `d` is longest (the first of equals; 0 for NaN).
+fn major_axis(d: Vec3) -> usize {
+    let a = d.abs();
+    if a.x >= a.y && a.x >= a.z {
+        0
+    } else if a.y >= a.z {
+        1
+    } else {
+        2
+    }
 }
 
 /// Squares to a cube face's side in [`by_direction`] (measured with callgrind on
@@ -760,17 +766,7 @@ mod tests {
         seen.sort_unstable();
         assert_eq!(seen, (0..rays.len()).collect::<Vec<_>>());
         // a group's directions point through one face: one major axis, one sign
-        let face = |d: Vec3| {
-            let a = d.abs();
-            let axis = if a.x >= a.y && a.x >= a.z {
-                0
-            } else if a.y >= a.z {
-                1
-            } else {
-                2
-            };
-            (axis, d[axis] < 0.0)
-        };
+        let face = |d: Vec3| (major_axis(d), d[major_axis(d)] < 0.0);
         for g in &groups {
             let finite: Vec<Vec3> = g.iter().map(|&i| rays[i].dir).filter(|d| d.length() > 0.5).collect();
             assert!(finite.windows(2).all(|w| face(w[0]) == face(w[1])), "{finite:?}");

@@ -152,9 +152,10 @@ fn few(items: impl Iterator<Item = String>, n: usize) -> String {
 }
 
 /// The tags of materials that every shape given them already had one for (as
-/// the material tape weighs them): a shape keeps the first it is given (a union's parts keep theirs, the others take the union's),
-/// so a later `.material(..)` on it is never seen. (Its weight is 0 everywhere:
-/// the material tape's output for it is the constant 0.)
+/// the material tape weighs them): a shape keeps the first it is given (a
+/// union's parts keep theirs, the others take the union's), so a later
+/// `.material(..)` on it is never seen. (Its weight is 0 everywhere: the
+/// material tape's output for it is the constant 0.)
 fn unseen_tags(mats: &MaterialTape) -> Vec<u32> {
     (mats.tags.iter().enumerate())
         .filter(|(k, t)| **t != 0 && mats.tape.output_constant(1 + k) == Some(0.0))
