@@ -233,6 +233,12 @@ pub fn markdown() -> String {
     out.push_str("`march` is a map with these keys:\n\n");
     key_table(&mut out, &MARCH_KEYS, march_default);
     out.push_str("## Functions\n\n");
+    out.push_str(
+        "Each function's example is an expression. Those that give a shape, a scene or a\n\
+         figure run as a scene file of their own (`sdfray render` draws them, each is\n\
+         tested); the others (vectors, noises, lights, cameras, numbers) are values to\n\
+         use inside one: as a file's last value, `sdfray check` names what it got.\n\n",
+    );
     for g in Group::ALL {
         let fs: Vec<&Func> = all().filter(|f| f.group == g).collect();
         if fs.is_empty() {

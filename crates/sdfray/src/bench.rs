@@ -43,6 +43,45 @@ fn with_method(mut scene: sdfray_render::Scene, m: Method) -> Result<Compiled> {
     Ok(scene.compile()?)
 }
 
+/// What the bench is measuring, as a spinner on an interactive stderr (a suite
+/// runs for tens of seconds before its last line); nothing on a pipe or a file.
+struct Progress(Option<indicatif::ProgressBar>);
+
+impl Progress {
+    fn new() -> Progress {
+        use std::io::IsTerminal as _;
+        Progress(std::io::stderr().is_terminal().then(|| {
+            let b = indicatif::ProgressBar::new_spinner();
+            b.set_style(indicatif::ProgressStyle::with_template("{spinner} {msg} {elapsed}").expect("valid template"));
+            b.enable_steady_tick(std::time::Duration::from_millis(120));
+            b
+        }))
+    }
+
+    /// Say what is measured now.
+    fn at(&self, what: String) {
+        if let Some(b) = &self.0 {
+            b.set_message(what);
+        }
+    }
+
+    /// Run `f` (which prints) with the spinner off the line.
+    fn print<T>(&self, f: impl FnOnce() -> T) -> T {
+        match &self.0 {
+            Some(b) => b.suspend(f),
+            None => f(),
+        }
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        if let Some(b) = &self.0 {
+            b.finish_and_clear();
+        }
+    }
+}
+
 /// `sdfray bench`.
 pub fn run(a: &BenchArgs) -> Result<()> {
     if a.cull {
@@ -60,13 +99,25 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     if let Some((i, twice)) = names.iter().enumerate().find(|(i, n)| names[..*i].contains(n)) {
         anyhow::bail!("--scenes names {twice:?} twice (the second time at position {})", i + 1);
     }
+    // (every name is checked before the first row is printed)
+    let picked = names
+        .iter()
+        .map(|name| {
+            scenes::by_name(name).with_context(|| {
+                let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();
+                format!("unknown scene {name:?} (expected one of: {}, or blobs-N)", names.join(", "))
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
     let pool = pool(a.threads)?;
+    let progress = Progress::new();
+    // (the table's rows are printed as they are measured; JSON once, at the end)
+    if !a.json {
+        print_header(w, h)?;
+    }
     let mut rows = Vec::new();
-    for name in &names {
-        let scene = scenes::by_name(name).with_context(|| {
-            let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();
-            format!("unknown scene {name:?} (expected one of: {}, or blobs-N)", names.join(", "))
-        })?;
+    for (i, (name, scene)) in names.iter().zip(picked).enumerate() {
+        progress.at(format!("measuring {name} ({} of {})", i + 1, names.len()));
         // primary rays only: the marchers are what is compared
         let prune = a.prune == crate::cli::Toggle::On;
         let o = RenderOptions { mode: Mode::Depth, prune, ..RenderOptions::new(w, h) };
@@ -77,6 +128,9 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         let all = RenderOptions { prune, ..RenderOptions::new(w, h) };
         let runs = [(&plain, &o), (&relaxed, &o), (&fixed, &o), (&shaded, &all)];
         let m = pool.install(|| measure_alternated(&runs, a.repeat))?;
+        if !a.json {
+            progress.print(|| print_row(name, &m[0], &m[1], &m[2], &m[3]))?;
+        }
         rows.push((name.clone(), m[0], m[1], m[2], m[3]));
     }
     if a.json {
@@ -97,8 +151,12 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             })
             .collect();
         outln!("[{}]", items.join(","))?;
-        return Ok(());
     }
+    Ok(())
+}
+
+/// The default suite's table header.
+fn print_header(w: u32, h: u32) -> Result<()> {
     outln!("primary rays at {w}x{h} (depth mode); shaded = all effects at the scene's settings")?;
     outln!(
         "{:<12} {:>9} {:>9} {:>10} {:>10} {:>9} {:>9} {:>9} {:>9}",
@@ -124,21 +182,24 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         "(steps)",
         "(time)"
     )?;
-    for (n, p, r, f, s) in &rows {
-        outln!(
-            "{:<12} {:>9.1} {:>9.2} {:>10.1} {:>10.1} {:>9.2} {:>9.2} {:>9.2} {:>9.2}   {:>9.1}",
-            n,
-            p.seconds * 1e3,
-            p.mrays_per_s(),
-            p.mean_steps(),
-            p.evals_per_pixel(),
-            r.mean_steps() / p.mean_steps().max(1e-9),
-            r.seconds / p.seconds.max(1e-9),
-            f.mean_steps() / p.mean_steps().max(1e-9),
-            f.seconds / p.seconds.max(1e-9),
-            s.seconds * 1e3,
-        )?;
-    }
+    Ok(())
+}
+
+/// One row of the default suite's table: a scene's plain, relaxed, fixed and shaded runs.
+fn print_row(n: &str, p: &Stats, r: &Stats, f: &Stats, s: &Stats) -> Result<()> {
+    outln!(
+        "{:<12} {:>9.1} {:>9.2} {:>10.1} {:>10.1} {:>9.2} {:>9.2} {:>9.2} {:>9.2}   {:>9.1}",
+        n,
+        p.seconds * 1e3,
+        p.mrays_per_s(),
+        p.mean_steps(),
+        p.evals_per_pixel(),
+        r.mean_steps() / p.mean_steps().max(1e-9),
+        r.seconds / p.seconds.max(1e-9),
+        f.mean_steps() / p.mean_steps().max(1e-9),
+        f.seconds / p.seconds.max(1e-9),
+        s.seconds * 1e3,
+    )?;
     Ok(())
 }
 
@@ -153,9 +214,11 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
     }
     let pool = pool(a.threads)?;
     let normals = |prune| RenderOptions { mode: Mode::Normals, prune, ..RenderOptions::new(w, h) };
+    let progress = Progress::new();
     // time against scene size: blobs-N, depth and normals, pruned and not
     let mut rows = Vec::new();
     for n in [10usize, 100, 1000, 10_000] {
+        progress.at(format!("measuring blobs-{n}, pruned and unpruned"));
         let c = scenes::blobs(n, 1).compile()?;
         let (on, off) = pool.install(|| -> Result<_> {
             let m = measure_alternated(&[(&c, &normals(true)), (&c, &normals(false))], a.repeat)?;
@@ -167,6 +230,7 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
     // materials costs (the weights follow what is near the hits)
     let (one, each) = (scenes::blobs(1000, 1).compile()?, scenes::blobs_in_colours(1000, 1).compile()?);
     let shade = RenderOptions::new(w, h);
+    progress.at("measuring blobs-1000 in one material and in a material per sphere".into());
     let mats = pool.install(|| measure_alternated(&[(&one, &shade), (&each, &shade)], a.repeat))?;
     let mats_ratio = mats[1].seconds / mats[0].seconds.max(1e-9);
     // showcase: evaluations per primary ray, pruned + relaxed against plain
@@ -181,6 +245,7 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
     let effects = showcase_effects(&show)?;
     let mut runs = vec![(&plain, &off), (&plain, &on), (&relaxed, &off), (&relaxed, &on), (&plain, &all)];
     runs.extend(effects.iter().map(|(_, c)| (c, &all)));
+    progress.at("measuring the showcase: marchers and effects".into());
     let m = pool.install(|| measure_alternated(&runs, a.repeat))?;
     // (primary-only is the pruned plain depth run)
     let (p_plain, p_pruned, p_relaxed, p_both, shaded, primary) = (m[0], m[1], m[2], m[3], m[4], m[1]);
@@ -189,6 +254,7 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
         .chain(effects.iter().zip(&m[5..]).map(|((name, _), s)| (*name, *s)))
         .chain([("+ reflections: the shaded frame", shaded)])
         .collect();
+    drop(progress);
     let per_ray = |s: &Stats| s.mean_steps();
     let ratio = shaded.seconds / primary.seconds.max(1e-9);
     if a.json {
@@ -376,6 +442,8 @@ fn primary_suite(a: &BenchArgs) -> Result<()> {
     let (w, h) = parse_size(&a.size)?;
     let c = scenes::sphere_scene().compile()?;
     let o = RenderOptions { mode: Mode::Depth, prune: false, ..RenderOptions::new(w, h) };
+    let progress = Progress::new();
+    progress.at("measuring packets on all threads, on one, and one ray at a time".into());
     let all = pool(a.threads)?.install(|| measure(&c, &o, a.repeat))?;
     let one = pool(Some(1))?.install(|| measure(&c, &o, a.repeat))?;
     // one ray at a time: the scalar marcher and the point evaluator
@@ -396,6 +464,7 @@ fn primary_suite(a: &BenchArgs) -> Result<()> {
         }
         best = best.min(start.elapsed().as_secs_f64());
     }
+    drop(progress);
     let rays = (w * h) as f64;
     let mr = |s: f64| rays / s / 1e6;
     if a.json {

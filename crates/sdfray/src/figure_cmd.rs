@@ -52,9 +52,9 @@ pub struct FigureArgs {
     /// Which figure to draw.
     #[arg(value_enum)]
     pub kind: FigureName,
-    /// Output SVG file.
+    /// Output SVG file [default: KIND.svg, as `stepping.svg`].
     #[arg(short, long, value_name = "FILE")]
-    pub output: PathBuf,
+    pub output: Option<PathBuf>,
     /// Also write a PNG beside the SVG (same name, .png), rasterized by resvg.
     #[arg(long)]
     pub png: bool,
@@ -226,18 +226,19 @@ pub fn run(a: &FigureArgs) -> Result<()> {
     if let Some(n) = a.max_steps.filter(|n| !(1..=MAX_FIGURE_STEPS).contains(n)) {
         bail!("figures draw every sample: --max-steps must be between 1 and {MAX_FIGURE_STEPS}, got {n}");
     }
-    // figures are SVG (with --png, a PNG beside it)
-    if !a.output.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
+    // figures are SVG (with --png, a PNG beside it), named after the figure unless told
+    let output = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{}.svg", a.kind.kind().name())));
+    if !output.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
         bail!(
             "a figure is written as SVG: the output must end in .svg (add --png for a PNG beside it), got {}",
-            a.output.display()
+            output.display()
         );
     }
-    let png_path = a.output.with_extension("png");
+    let png_path = output.with_extension("png");
     // the scene file and what it imports are inputs: never written over (checked
     // again as they are written, once the script has named its imports)
     let mut inputs: Vec<std::path::PathBuf> = a.scene_file.iter().cloned().collect();
-    check_output(&a.output, &inputs)?;
+    check_output(&output, &inputs)?;
     if a.png {
         check_output(&png_path, &inputs)?;
     }
@@ -271,7 +272,7 @@ pub fn run(a: &FigureArgs) -> Result<()> {
     }
     let svg = render(a.kind.kind(), &opts)?;
     // rasterize first, then write both files together
-    let mut files = vec![(a.output.clone(), svg.clone().into_bytes())];
+    let mut files = vec![(output, svg.clone().into_bytes())];
     if a.png {
         files.push((png_path, rasterize(&svg)?));
     }

@@ -192,6 +192,22 @@ pub fn sibling(path: &Path, suffix: &str) -> PathBuf {
     path.with_file_name(named(stem, suffix))
 }
 
+/// The line an interactive `render` ends with (in the place of its progress
+/// bar): what it wrote, at what size, in how long. Not printed to a pipe or a
+/// file, which get the files only (and `--stats` if asked).
+pub fn wrote_line(files: &[&Path], (width, height): (u32, u32), seconds: f64) -> String {
+    let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    format!("wrote {} ({width}x{height} in {seconds:.2} s)", names.join(", "))
+}
+
+/// Print [`wrote_line`] where stderr is a terminal.
+pub fn tell_wrote(files: &[&Path], size: (u32, u32), seconds: f64) {
+    use std::io::IsTerminal as _;
+    if std::io::stderr().is_terminal() {
+        errln!("{}", wrote_line(files, size, seconds));
+    }
+}
+
 /// `name.suffix` as a path, byte for byte (`a.b` + `png` → `a.b.png`, where
 /// `with_extension` would give `a.png`; a name that is not UTF-8 stays so).
 pub fn named(name: &std::ffi::OsStr, suffix: &str) -> PathBuf {
@@ -204,6 +220,13 @@ pub fn named(name: &std::ffi::OsStr, suffix: &str) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_wrote_line_names_every_file_the_size_and_the_time() {
+        let (a, b) = (Path::new("showcase.png"), Path::new("out/showcase.depth.exr"));
+        assert_eq!(wrote_line(&[a], (960, 540), 0.314), "wrote showcase.png (960x540 in 0.31 s)");
+        assert_eq!(wrote_line(&[a, b], (16, 9), 2.0), "wrote showcase.png, out/showcase.depth.exr (16x9 in 2.00 s)");
+    }
 
     fn scratch(tag: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!("sdfray-output-{}-{tag}", std::process::id()));

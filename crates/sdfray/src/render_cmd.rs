@@ -265,7 +265,10 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
     match a.stats {
         Some(StatsFormat::Json) => outln!("{}", stats_json(&frame.stats))?,
         Some(StatsFormat::Text) => errln!("{}", stats_text(&frame.stats)),
-        None => {}
+        None => {
+            let names: Vec<&std::path::Path> = files.iter().map(|f| f.0.as_path()).collect();
+            crate::output::tell_wrote(&names, (w, h), frame.stats.seconds);
+        }
     }
     Ok(())
 }

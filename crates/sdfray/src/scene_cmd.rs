@@ -391,7 +391,7 @@ pub fn render_figure(
             "{{\"width\":{w},\"height\":{h},\"dim\":\"2d\",\"evals\":{evals},\"evals_per_pixel\":4.000,\"seconds\":{secs:.6}}}"
         )?,
         Some(crate::cli::StatsFormat::Text) => errln!("{w}x{h} 2D figure: {evals} evals (4/pixel), {secs:.3} s"),
-        None => {}
+        None => crate::output::tell_wrote(&[out.as_path()], (w, h), secs),
     }
     Ok(())
 }

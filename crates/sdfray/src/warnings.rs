@@ -184,22 +184,16 @@ fn unseen_warning(scene: &Scene, unseen: &[u32]) -> Option<String> {
 /// then they hit where they start (the first sample is nearer a surface than
 /// the hit distance), and those pixels are flat. A perspective camera's rays
 /// all start at the eye; an orthographic one's across its image plane (of an
-/// image of `aspect`), of which a grid of points is tried.
+/// image of `aspect`), searched by [`ortho_starts`].
 fn camera_start(scene: &Scene, aspect: f32) -> Option<String> {
     let (c, eps) = (&scene.camera, scene.settings.march.hit_epsilon);
-    let at = |p: Vec3| (p, scene.field.eval_reference(p));
-    let starts: Vec<(Vec3, f32)> = match c.projection {
-        Projection::Perspective { .. } => vec![at(c.eye)],
-        Projection::Orthographic { .. } => {
-            // N × N points spread over an image of that aspect (at pixels of a
-            // notional 900-row image)
-            const N: u32 = 9;
-            let (w, h) = (((900.0 * aspect).round() as u32).clamp(1, 90_000), 900);
-            let px = |k: u32, side: u32| (2 * k + 1) * side / (2 * N);
-            (0..N * N).map(|i| at(c.ray(px(i % N, w), px(i / N, h), w, h, glam::Vec2::splat(0.5)).origin)).collect()
+    let (p, d, share) = match c.projection {
+        Projection::Perspective { .. } => (c.eye, scene.field.eval_reference(c.eye), None),
+        Projection::Orthographic { view_height } => {
+            let o = ortho_starts(scene, aspect, view_height)?;
+            (o.at, o.distance, Some(o))
         }
     };
-    let (p, d) = starts.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1))?;
     let (where_, fix) = match d {
         d if d < 0.0 => ("inside a shape", "out"),
         d if d < eps => ("on a surface", "off it"),
@@ -207,19 +201,109 @@ fn camera_start(scene: &Scene, aspect: f32) -> Option<String> {
     };
     let shown = |v: f32| format!("{v:.3}");
     let (x, y, z, d) = (shown(p.x), shown(p.y), shown(p.z), shown(d));
-    Some(match c.projection {
-        Projection::Perspective { .. } => format!(
+    Some(match share {
+        None => format!(
             "warning: the camera is {where_} (distance {d} at the eye ({x}, {y}, {z})): every ray hits where it starts, so the image is flat; move the eye {fix}"
         ),
-        Projection::Orthographic { .. } => {
-            let n = starts.iter().filter(|s| s.1 < eps).count();
+        Some(o) => {
+            let pct = 100.0 * o.pixels as f64 / o.of as f64;
+            let share = match (pct, o.complete) {
+                (p, true) if p < 0.1 => "under 0.1%".to_string(),
+                (p, true) => format!("{p:.1}%"),
+                (p, false) => format!("at least {p:.1}%"),
+            };
             format!(
-                "warning: part of the orthographic view starts {where_} ({n} of {} rays tried across it, distance {d} at ({x}, {y}, {z})): those rays hit where they start, so that part of the image is flat; move the eye {fix} or lower the view height",
-                starts.len()
+                "warning: part of the orthographic view starts {where_} ({share} of it, distance {d} at ({x}, {y}, {z})): those rays hit where they start, so that part of the image is flat; move the eye {fix} or lower the view height"
             )
         }
     })
 }
+
+/// What [`ortho_starts`] found: the deepest start, and the share of the view
+/// whose rays start within the hit distance of a surface or inside one.
+struct OrthoStarts {
+    at: Vec3,
+    distance: f32,
+    pixels: u64,
+    of: u64,
+    /// Whether every square was settled within the evaluation budget.
+    complete: bool,
+}
+
+/// The pixels of an orthographic view (a notional image [`ORTHO_ROWS`] high, of
+/// `aspect`) whose rays start within the hit distance of a surface, found by a
+/// quadtree over the view: a square whose centre's distance, over the Lipschitz
+/// bound, exceeds its half-diagonal (plus ε) is clear, one whose distance stays
+/// below ε over all of it is counted whole, and the rest split down to single
+/// pixels, each sampled at its centre. Rejected: a fixed grid of 81 rays, which
+/// missed a floor cutting the bottom 4% of the showcase's view.
+fn ortho_starts(scene: &Scene, aspect: f32, view_height: f32) -> Option<OrthoStarts> {
+    let eps = scene.settings.march.hit_epsilon;
+    let l = scene.field.lipschitz().max(1.0);
+    let (w, h) = (((ORTHO_ROWS as f32 * aspect).round() as u32).clamp(1, 100 * ORTHO_ROWS), ORTHO_ROWS);
+    let rays = scene.camera.rays(w, h);
+    // (world units per pixel: the view's height over its rows)
+    let px_world = view_height / h as f32;
+    let mut side = 1u32;
+    while side < w.max(h) {
+        side *= 2;
+    }
+    let mut o = OrthoStarts {
+        at: Vec3::ZERO,
+        distance: f32::INFINITY,
+        pixels: 0,
+        of: u64::from(w) * u64::from(h),
+        complete: true,
+    };
+    let mut budget = ORTHO_EVALS;
+    // the squares still to settle: corner and side in pixels
+    let mut todo = vec![(0u32, 0u32, side)];
+    while let Some((x0, y0, n)) = todo.pop() {
+        if x0 >= w || y0 >= h {
+            continue;
+        }
+        if budget == 0 {
+            o.complete = false;
+            break;
+        }
+        budget -= 1;
+        // the square's centre: a pixel corner, or the one pixel's centre
+        let ray = if n == 1 {
+            rays.ray(x0, y0, glam::Vec2::splat(0.5))
+        } else {
+            rays.ray(x0 + n / 2, y0 + n / 2, glam::Vec2::ZERO)
+        };
+        let d = scene.field.eval_reference(ray.origin);
+        let inside_image = n == 1 || (x0 + n / 2 < w && y0 + n / 2 < h);
+        if inside_image && d < o.distance {
+            (o.at, o.distance) = (ray.origin, d);
+        }
+        // how far the field can change across the square
+        let reach = l * n as f32 * px_world * std::f32::consts::FRAC_1_SQRT_2;
+        if d - reach >= eps {
+            continue;
+        }
+        if n == 1 || d + reach < eps {
+            if n == 1 && d >= eps {
+                continue;
+            }
+            // (the part of the square inside the image)
+            o.pixels += u64::from(n.min(w - x0)) * u64::from(n.min(h - y0));
+            continue;
+        }
+        let k = n / 2;
+        todo.extend([(x0, y0, k), (x0 + k, y0, k), (x0, y0 + k, k), (x0 + k, y0 + k, k)]);
+    }
+    (o.pixels > 0).then_some(o)
+}
+
+/// The rows of the notional image [`ortho_starts`] searches: a band of a few
+/// rows at any render size is seen.
+const ORTHO_ROWS: u32 = 180;
+
+/// The most field evaluations [`ortho_starts`] takes (each is of the whole
+/// field: a square per evaluation, most settled at once).
+const ORTHO_EVALS: u32 = 8192;
 
 #[cfg(test)]
 mod tests {
@@ -267,6 +351,54 @@ mod tests {
         assert!(w.contains("but may take only max_steps 1000000: every such ray costs 1000000 evaluations"), "{w}");
     }
 
+    /// The quadtree's share of an orthographic view that starts inside or on a
+    /// shape is the count of every pixel's own start, on seeded random scenes of
+    /// spheres and a tilted floor.
+    #[test]
+    fn the_orthographic_search_counts_what_every_pixel_would() {
+        // (xorshift32: the same scenes on every run)
+        let mut seed = 0x9e37_79b9u32;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        let mut seen = 0;
+        for case in 0..12 {
+            let mut field = plane(Vec3::new(0.2 * next() - 0.1, 1.0, 0.3 * next()).normalize(), 1.5 * next());
+            for _ in 0..1 + case % 4 {
+                let c = Vec3::new(8.0 * next() - 4.0, 4.0 * next(), 4.0 * next() - 2.0);
+                field = field | sphere(0.2 + 1.5 * next()).translate(c);
+            }
+            let mut s = Scene::new(field).with_camera(Camera::orthographic(
+                Vec3::new(4.0 * next() - 2.0, 1.0 + 2.0 * next(), 0.0),
+                Vec3::new(0.0, 1.0, 5.0),
+                2.0 + 6.0 * next(),
+            ));
+            s.settings.march.hit_epsilon = 0.001;
+            let Projection::Orthographic { view_height } = s.camera.projection else { unreachable!() };
+            let aspect = 0.5 + 1.5 * next();
+            let (w, h) = (((ORTHO_ROWS as f32 * aspect).round() as u32).max(1), ORTHO_ROWS);
+            let rays = s.camera.rays(w, h);
+            let every = (0..w * h)
+                .filter(|i| s.field.eval_reference(rays.ray(i % w, i / w, glam::Vec2::splat(0.5)).origin) < 0.001)
+                .count() as u64;
+            let found = ortho_starts(&s, aspect, view_height);
+            let (pixels, of) = found.as_ref().map_or((0, u64::from(w * h)), |o| (o.pixels, o.of));
+            assert_eq!(of, u64::from(w * h), "case {case}");
+            assert!(found.as_ref().is_none_or(|o| o.complete), "case {case}: over budget");
+            // (a pixel centre within rounding of a surface may go either way)
+            assert!(
+                pixels.abs_diff(every) <= 2,
+                "case {case}: the quadtree found {pixels} pixels, every pixel {every}"
+            );
+            seen += usize::from(every > 0);
+        }
+        // (the cases hold views with such starts and views without)
+        assert!((3..12).contains(&seen), "{seen} of 12 views start inside");
+    }
+
     #[test]
     fn each_warning_names_its_cause() {
         let ball = sphere(1.0).translate(Vec3::Y);
@@ -292,7 +424,7 @@ mod tests {
             w.len() == 1 && w[0].starts_with("warning: part of the orthographic view starts inside a shape ("),
             "{w:?}"
         );
-        assert!(w[0].contains(" (30 of 81 rays tried across it, distance -1.468 at ("), "{w:?}");
+        assert!(w[0].contains(" (34.9% of it, distance -1.664 at ("), "{w:?}");
         ortho.camera = Camera::orthographic(Vec3::new(0.0, 1.0, -3.0), Vec3::new(0.0, 1.0, 0.0), 1.5);
         assert_eq!(warn(&ortho, DEFAULT_ASPECT), Vec::<String>::new());
         // the view is the image's: a post beside a portrait image is out of it

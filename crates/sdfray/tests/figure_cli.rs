@@ -115,6 +115,20 @@ fn every_kind_writes_svg_and_png() {
 }
 
 #[test]
+fn without_output_a_figure_is_named_after_its_kind_in_the_working_directory() {
+    let dir = TempDir::new("default-name");
+    let named = ok(&["fixed-vs-sphere"], &dir.join("given.svg"));
+    let o = Command::new(BIN)
+        .current_dir(&dir.0)
+        .args(["figure", "fixed-vs-sphere", "--png"])
+        .output()
+        .expect("run sdfray");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(dir.join("fixed-vs-sphere.svg")).unwrap(), named);
+    assert_eq!(dir.files(), ["fixed-vs-sphere.png", "fixed-vs-sphere.svg", "given.svg"]);
+}
+
+#[test]
 fn flags_set_the_scene_the_rays_and_the_size() {
     let dir = TempDir::new("flags");
     let out = dir.join("f.svg");

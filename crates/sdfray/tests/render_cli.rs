@@ -700,6 +700,23 @@ fn pruning_on_and_off_give_the_same_picture() {
     }
 }
 
+/// On a terminal (a pseudo-terminal from util-linux's `script`, which Debian
+/// always has) `render` ends by saying what it wrote; to a pipe it says nothing.
+#[cfg(target_os = "linux")]
+#[test]
+fn an_interactive_render_says_what_it_wrote() {
+    let dir = TempDir::new("tty");
+    let cmd = format!("{BIN} render --scene sphere --size 24x12 -o a.png --aov depth");
+    let out = Command::new("script").args(["-qec", &cmd, "/dev/null"]).current_dir(dir.path()).output();
+    let out = out.expect("util-linux's script runs the binary on a pseudo-terminal");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let said = text(&out.stdout);
+    assert!(said.contains("wrote a.png, a.depth.exr (24x12 in "), "{said:?}");
+    assert_eq!(dir.names(), ["a.depth.exr", "a.png"]);
+    let (so, se) = ok(&dir, &["render", "--scene", "sphere", "--size", "24x12", "-o", "a.png"]);
+    assert!(so.is_empty() && se.is_empty(), "{so:?} {se:?}");
+}
+
 #[test]
 fn stats_print_one_line_as_text_or_json() {
     let dir = TempDir::new("stats");
@@ -1024,8 +1041,8 @@ fn bench_runs_every_scene_as_a_table_and_as_json() {
     // a missing argument is named
     let msg = fails(&dir, &["check"]);
     assert!(msg.contains("not provided: <SCENE"), "{msg}");
-    let msg = fails(&dir, &["figure", "stepping"]);
-    assert!(msg.contains("--output"), "{msg}");
+    let msg = fails(&dir, &["figure"]);
+    assert!(msg.contains("not provided: <KIND>"), "{msg}");
     fails(&dir, &["bench", "--size", "0x8"]);
     assert!(dir.names().is_empty(), "bench writes no files (but the plot asked for)");
 }

@@ -1280,6 +1280,26 @@ fn the_command_line() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("serves scene scripts (.rhai) only"));
     let o = run(&["no-such-scene", "--port", "0"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("no such scene file or standard scene"));
+    // a new scene file is started with a small scene that renders, and served
+    let new = dir.join("new.rhai");
+    let s = Server::start(&[new.to_str().unwrap()]);
+    let text = std::fs::read_to_string(&new).unwrap();
+    assert!(text.starts_with("// a new scene") && text.contains("scene(ball | plane()"), "{text}");
+    let src = s.get("/api/source").json();
+    assert_eq!((src["name"].as_str(), src["text"].as_str()), (Some("new.rhai"), Some(text.as_str())));
+    assert_eq!(s.get("/api/info").json()["served"]["kind"], "scene");
+    let err = std::fs::read_to_string(&s.stderr).unwrap();
+    assert!(err.contains("new.rhai: a new scene file, started with a sphere on a floor"), "{err}");
+    drop(s);
+    // (nothing else was left beside it)
+    let mut names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    assert_eq!(names, ["new.rhai", "notes.txt"]);
+    // but not in a directory that does not exist
+    let o = run(&[dir.join("no/such/dir.rhai").to_str().unwrap(), "--port", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no such scene file, and no directory"), "{o:?}");
     // a standard scene by name opens the 3D panel with it
     let s = Server::start(&["columns"]);
     assert_eq!(s.get("/api/info").json()["start_scene"], "columns");

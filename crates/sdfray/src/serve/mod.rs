@@ -32,7 +32,8 @@ use tokio::sync::{Semaphore, watch};
 /// `sdfray serve`.
 #[derive(Args, Debug)]
 pub struct ServeArgs {
-    /// A scene file (.rhai) to edit live: it is watched for changes and edits are saved back to it.
+    /// A scene file (.rhai) to edit live: it is watched for changes and edits are saved back to it
+    /// (a new one is started with a small scene).
     /// Or the name of a standard scene (see `sdfray scenes`) to start the 3D panel with.
     #[arg(value_name = "SCENE")]
     pub scene: Option<String>,
@@ -85,6 +86,12 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         None => (None, None),
         Some(s) if Path::new(s).exists() => (Some(Arc::new(source::Served::open(Path::new(s))?)), None),
         Some(s) if sdfray_render::scenes::by_name(s).is_some() => (None, Some(s.clone())),
+        // a new scene file: start it with a small scene to edit
+        Some(s) if s.ends_with(".rhai") => {
+            source::create_starter(Path::new(s))?;
+            eprintln!("{s}: a new scene file, started with a sphere on a floor");
+            (Some(Arc::new(source::Served::open(Path::new(s))?)), None)
+        }
         Some(s) => bail!("{s}: no such scene file or standard scene (see `sdfray scenes`)"),
     };
     let ip = args.host.unwrap_or(IpAddr::V4(Ipv4Addr::LOCALHOST));

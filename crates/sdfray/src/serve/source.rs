@@ -107,6 +107,38 @@ fn read_settled(path: &Path) -> (Option<String>, Option<String>, Stamp) {
     (None, Some("the scene file kept changing while it was read".into()), None)
 }
 
+/// The scene a new file served is started with.
+const STARTER: &str = "// a new scene: edit it here or in the explorer (Save writes it back);
+// the language is described in docs/scene-language.md
+
+let ball = sphere(1.0).translate(0.0, 1.0, 0.0).material(#{ color: rgb(0.9, 0.35, 0.2) });
+let floor = #{ color: rgb(0.75, 0.75, 0.75), pattern: checker(rgb(0.3, 0.3, 0.3), 1.0) };
+
+scene(ball | plane().material(floor))
+    .camera(look_at(vec3(0.0, 1.5, -4.0), vec3(0.0, 1.0, 0.0), 45.0))
+    .light(sun(vec3(-0.5, 0.8, -0.4)))
+";
+
+/// Write [`STARTER`] to `path`, which must not exist: written beside it first,
+/// then linked into place, which fails rather than replace a file that appeared
+/// meanwhile (a rename would replace it).
+pub fn create_starter(path: &Path) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        anyhow::bail!("{}: no such scene file, and no directory {} to start one in", path.display(), dir.display());
+    }
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let temp = dir.join(format!(".{name}.sdfray-new-{}", std::process::id()));
+    std::fs::write(&temp, STARTER).with_context(|| format!("cannot write {}", temp.display()))?;
+    let linked = std::fs::hard_link(&temp, path);
+    let _ = std::fs::remove_file(&temp);
+    linked.with_context(|| format!("cannot create {}", path.display()))
+}
+
 impl Served {
     /// Serve `path`, which must be an existing `.rhai` file.
     pub fn open(path: &Path) -> anyhow::Result<Served> {
