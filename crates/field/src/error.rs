@@ -60,7 +60,21 @@ pub enum FieldError {
     TooManyWeights(usize),
 }
 
-/// Check that a value is finite and satisfies `ok`.
+/// The largest magnitude any number of a shape may have. Past it the powers
+/// inside the distance functions overflow 32-bit floats (a cone 1e20 high has
+/// h² = inf; a pyramid's formula takes fourth powers, inf from 1e10), and the
+/// field reads NaN where a distance should be: a black image, with no error.
+/// (A test evaluates every kind of primitive at this bound.)
+pub const MAX_PARAM: f32 = 1e9;
+
+/// The smallest size a shape may have: below it the powers underflow to 0
+/// and are divided by (a `heart(1e-25)` was NaN everywhere).
+pub const MIN_SIZE: f32 = 1e-9;
+
+/// The rule a number past [`MAX_PARAM`] breaks.
+const WITHIN: &str = "within ±1e9 (past it 32-bit floats overflow inside the distance)";
+
+/// Check that a value is finite, within [`MAX_PARAM`], and satisfies `ok`.
 pub(crate) fn check(
     shape: &'static str,
     param: &'static str,
@@ -68,18 +82,25 @@ pub(crate) fn check(
     value: f32,
     ok: impl Fn(f32) -> bool,
 ) -> Result<(), FieldError> {
-    if value.is_finite() && ok(value) {
+    if value.is_finite() && value.abs() <= MAX_PARAM && ok(value) {
         Ok(())
     } else {
         // (an infinity or NaN breaks the finite part of every rule: say that one)
-        let rule = if value.is_finite() { rule } else { "finite" };
+        let rule = match value {
+            v if !v.is_finite() => "finite",
+            v if v.abs() > MAX_PARAM => WITHIN,
+            _ => rule,
+        };
         Err(FieldError::BadParam { shape, param, rule, value: num(value) })
     }
 }
 
-/// `value > 0` and finite.
+/// `value > 0` (at least [`MIN_SIZE`]) and finite.
 pub(crate) fn positive(shape: &'static str, param: &'static str, value: f32) -> Result<(), FieldError> {
-    check(shape, param, "positive", value, |v| v > 0.0)
+    check(shape, param, "positive", value, |v| v > 0.0)?;
+    check(shape, param, "at least 1e-9 (below it 32-bit floats underflow inside the distance)", value, |v| {
+        v >= MIN_SIZE
+    })
 }
 
 /// `value >= 0` and finite.
@@ -99,8 +120,8 @@ pub fn num(v: f32) -> String {
     if v.is_finite() && v != 0.0 && !(1e-4..1e6).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
 }
 
-/// Numbers as `[a, b, c]`, each as [`num`] shows it.
-pub(crate) fn nums(v: &[f32]) -> String {
+/// Numbers as `[a, b, c]`, each as [`num`] shows it (`sdfray_field::readable_all`).
+pub fn nums(v: &[f32]) -> String {
     format!("[{}]", v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(", "))
 }
 
@@ -121,40 +142,39 @@ pub(crate) fn finite(shape: &'static str, param: &'static str, value: f32) -> Re
     check(shape, param, "finite", value, |_| true)
 }
 
-/// Every component finite.
+/// Every component finite and within [`MAX_PARAM`], and if `positive`, at
+/// least [`MIN_SIZE`].
+fn components(shape: &'static str, param: &'static str, v: &[f32], positive: bool) -> Result<(), FieldError> {
+    let rule = if v.iter().any(|x| !x.is_finite()) {
+        "finite"
+    } else if v.iter().any(|x| x.abs() > MAX_PARAM) {
+        WITHIN
+    } else if positive && v.iter().any(|x| *x <= 0.0) {
+        "positive in every component"
+    } else if positive && v.iter().any(|x| *x < MIN_SIZE) {
+        "at least 1e-9 in every component (below it 32-bit floats underflow inside the distance)"
+    } else {
+        return Ok(());
+    };
+    Err(FieldError::BadParam { shape, param, rule, value: nums(v) })
+}
+
+/// Every component finite (and within [`MAX_PARAM`]).
 pub(crate) fn finite3(shape: &'static str, param: &'static str, v: glam::Vec3) -> Result<(), FieldError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(FieldError::BadParam { shape, param, rule: "finite", value: nums(&v.to_array()) })
-    }
+    components(shape, param, &v.to_array(), false)
 }
 
-/// Every component positive and finite.
+/// Every component positive (at least [`MIN_SIZE`]) and finite.
 pub(crate) fn positive3(shape: &'static str, param: &'static str, v: glam::Vec3) -> Result<(), FieldError> {
-    if v.is_finite() && v.min_element() > 0.0 {
-        Ok(())
-    } else {
-        let rule = if v.is_finite() { "positive in every component" } else { "finite" };
-        Err(FieldError::BadParam { shape, param, rule, value: nums(&v.to_array()) })
-    }
+    components(shape, param, &v.to_array(), true)
 }
 
-/// Every component positive and finite (2D).
+/// Every component positive (at least [`MIN_SIZE`]) and finite (2D).
 pub(crate) fn positive2(shape: &'static str, param: &'static str, v: glam::Vec2) -> Result<(), FieldError> {
-    if v.is_finite() && v.min_element() > 0.0 {
-        Ok(())
-    } else {
-        let rule = if v.is_finite() { "positive in every component" } else { "finite" };
-        Err(FieldError::BadParam { shape, param, rule, value: nums(&v.to_array()) })
-    }
+    components(shape, param, &v.to_array(), true)
 }
 
-/// Every component finite (2D).
+/// Every component finite (and within [`MAX_PARAM`]) (2D).
 pub(crate) fn finite2(shape: &'static str, param: &'static str, v: glam::Vec2) -> Result<(), FieldError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(FieldError::BadParam { shape, param, rule: "finite", value: nums(&v.to_array()) })
-    }
+    components(shape, param, &v.to_array(), false)
 }

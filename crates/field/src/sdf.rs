@@ -248,7 +248,7 @@ fn too_steep(node: &Node, l: f32) -> Sdf {
 const STEEP: &str = "at most 1e6 (a smaller twist, bend, stretch, frequency or amplitude)";
 
 fn too_steep_as(shape: &'static str, rule: &'static str, l: f32) -> Sdf {
-    invalid(FieldError::BadParam { shape, param: "Lipschitz bound", rule, value: format!("{l}") })
+    invalid(FieldError::BadParam { shape, param: "Lipschitz bound", rule, value: error::num(l) })
 }
 
 pub(crate) fn invalid(e: FieldError) -> Sdf {

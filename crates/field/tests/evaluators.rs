@@ -1895,7 +1895,7 @@ fn fields_too_steep_to_march_are_errors() {
     let (shape, why) = rule(blends);
     assert_eq!(shape, "round_union");
     assert!(why.contains("blends nested in one another"), "{why}");
-    let (shape, why) = rule(sphere(1.0).twist(1e30));
+    let (shape, why) = rule(sphere(1.0).twist(1e8));
     assert_eq!(shape, "twist");
     assert!(why.contains("a smaller twist"), "{why}");
 }
@@ -2002,4 +2002,68 @@ fn point_eval_all_refuses_a_buffer_shorter_than_the_outputs() {
     let mats = sphere(1.0).tag(1).union(&sphere(0.5).tag(2)).compile_materials().unwrap();
     let mut out = vec![0.0; mats.tape.outputs().len() - 1];
     PointEval::new(&mats.tape).eval_all(Vec3::ZERO, &mut out);
+}
+
+/// A shape's numbers are bounded so that its distance stays a number: past
+/// ±1e9, or below a size of 1e-9, construction fails with the rule; at the
+/// bounds every evaluator gives finite distances at seeded points of the
+/// shape's own scale (a cone 1e20 high, a heart 1e-25 wide and a sphere moved
+/// to 3e38 gave NaN everywhere before).
+#[test]
+fn numbers_past_the_float_range_are_refused_and_those_within_it_evaluate() {
+    let beyond = [
+        (cone(30.0, 1e20), "cone"),
+        (capped_cone(1e20, 1.0, 0.3), "capped_cone"),
+        (heart(1e-25), "heart"),
+        (pentagon(3e38), "pentagon"),
+        (egg(3e38, 0.1), "egg"),
+        (sphere(1.0).translate(Vec3::splat(3e38)), "translate"),
+        (box3(Vec3::new(1.0, 2e9, 1.0)), "box3"),
+        (ellipse(Vec2::new(1e-10, 1e-10)), "ellipse"),
+    ];
+    for (s, name) in beyond {
+        match s.check() {
+            Err(FieldError::BadParam { shape, rule, .. }) => {
+                assert_eq!(shape, name);
+                assert!(rule.contains("1e9") || rule.contains("1e-9"), "{name}: {rule}");
+            }
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+    let mut r = Pcg::new(0x5ca1e);
+    // (the smallest part of each is a tenth of its scale: 1e-9 at the small end)
+    for s in [1e-8f32, 1e9] {
+        let shapes = [
+            sphere(s),
+            box3(Vec3::new(s, 0.5 * s, 0.7 * s)),
+            round_box(Vec3::splat(s), 0.1 * s),
+            torus(s, 0.3 * s),
+            cone(30.0, s),
+            capped_cone(s, 0.5 * s, 0.2 * s),
+            round_cone(0.5 * s, 0.2 * s, s),
+            capsule(Vec3::ZERO, Vec3::splat(s), 0.2 * s),
+            ellipsoid(Vec3::new(s, 0.5 * s, 0.8 * s)),
+            octahedron(s),
+            pyramid(s),
+            cut_sphere(s, 0.3 * s),
+            heart(s),
+            pentagon(s),
+            hexagon(s),
+            star(s, 5, 2.0),
+            egg(s, 0.3 * s),
+            ellipse(Vec2::new(s, 0.5 * s)),
+            moon(0.5 * s, s, 0.8 * s),
+            sphere(s).translate(Vec3::new(s, -s, 0.5 * s)),
+        ];
+        for shape in shapes {
+            shape.check().unwrap_or_else(|e| panic!("{} at scale {s:e}: {e}", describe(&shape)));
+            let tape = shape.compile().unwrap();
+            let mut pe = PointEval::new(&tape);
+            for _ in 0..200 {
+                let p = r.vec3(-3.0, 3.0) * s;
+                let (v, reference) = (pe.eval(p), shape.eval_reference(p));
+                assert!(v.is_finite() && reference.is_finite(), "{} at {p}: {v}, {reference}", describe(&shape));
+            }
+        }
+    }
 }

@@ -168,6 +168,9 @@ pub const MAX_RAYS: u32 = 256;
 /// The farthest a ray's origin or the probed point may lie from 0 on an axis:
 /// past it an `f32` has too few steps across a view to draw in.
 pub const MAX_COORD: f32 = 1e6;
+
+/// The largest offset of the normal figure's probes (as the explorer's probe).
+pub const MAX_PROBE_EPS: f32 = 10.0;
 /// The narrowest a view may be, on either axis (world units).
 const MIN_VIEW: f32 = 1e-4;
 
@@ -282,16 +285,28 @@ fn resolve(kind: FigureKind, o: &FigureOptions) -> Result<Resolved, FigureError>
     }
     let spread = o.spread.unwrap_or(d.spread);
     if !(spread.is_finite() && (0.0..=360.0).contains(&spread)) {
-        return Err(bad(format!("spread must be 0 to 360 degrees, got {spread}")));
+        return Err(bad(format!("spread must be 0 to 360 degrees, got {}", readable(spread))));
     }
     let fixed_step = o.fixed_step.unwrap_or(d.fixed_step);
     let probe_eps = o.probe_eps.unwrap_or(d.probe_eps);
-    if !(probe_eps.is_finite() && probe_eps > 0.0) {
-        return Err(bad(format!("the probe offset must be positive, got {probe_eps}")));
+    if !(probe_eps.is_finite() && probe_eps > 0.0 && probe_eps <= MAX_PROBE_EPS) {
+        return Err(bad(format!(
+            "the probe offset must be positive and at most {MAX_PROBE_EPS}, got {}",
+            readable(probe_eps)
+        )));
+    }
+    // (what a ray may travel and step is drawn: bounded as coordinates are, so
+    // that every drawn point is finite)
+    let max_distance = o.max_distance.unwrap_or(d.max_distance);
+    if max_distance.is_finite() && max_distance > MAX_COORD {
+        return Err(bad(format!("the maximum distance must be at most {MAX_COORD:e}, got {}", readable(max_distance))));
+    }
+    if fixed_step.is_finite() && fixed_step > MAX_COORD {
+        return Err(bad(format!("the fixed step must be at most {MAX_COORD:e}, got {}", readable(fixed_step))));
     }
     let settings = MarchSettings {
         hit_epsilon: o.hit_epsilon.unwrap_or(1e-3),
-        max_distance: o.max_distance.unwrap_or(d.max_distance),
+        max_distance,
         max_steps: o.max_steps.unwrap_or(d.max_steps),
         method: Method::Sphere,
         step_scale: 1.0,

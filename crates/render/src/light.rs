@@ -5,6 +5,13 @@
 
 use glam::Vec3;
 
+/// The brightest a light may be (its intensity).
+pub const MAX_INTENSITY: f32 = 1e12;
+
+/// The largest component of a colour (of a light or a material), and the
+/// largest diffuse or specular weight.
+pub const MAX_COLOR: f32 = 1e6;
+
 /// Where the light comes from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LightKind {
@@ -74,11 +81,19 @@ impl Light {
             }
             _ => {}
         }
-        if !(self.color.is_finite() && self.color.min_element() >= 0.0) {
-            return Err(format!("light: colour must be finite and non-negative, got {}", self.color));
+        // (the bounds keep every product of the shading finite: radiance of at
+        // most 1e12 / 1e-4 times a colour, a diffuse and a specular of 1e6 each)
+        if !(self.color.is_finite() && self.color.min_element() >= 0.0 && self.color.max_element() <= MAX_COLOR) {
+            return Err(format!(
+                "light: colour must be between 0 and 1e6 in every component, got {}",
+                sdfray_field::readable_all(&self.color.to_array())
+            ));
         }
-        if !(self.intensity.is_finite() && self.intensity >= 0.0) {
-            return Err(format!("light: intensity must be finite and non-negative, got {}", self.intensity));
+        if !(self.intensity.is_finite() && (0.0..=MAX_INTENSITY).contains(&self.intensity)) {
+            return Err(format!(
+                "light: intensity must be between 0 and 1e12, got {}",
+                sdfray_field::readable(self.intensity)
+            ));
         }
         if let Shadows::Soft { k } = self.shadows
             && !(k.is_finite() && k > 0.0)

@@ -7,6 +7,7 @@
 //! Rejected: the material of the nearest shape alone (a smooth blend would show a
 //! seam where the tag flips): the weights blend colours as the field blends shapes.
 
+use crate::light::MAX_COLOR;
 use glam::Vec3;
 use sdfray_field::Noise;
 
@@ -70,13 +71,18 @@ impl Material {
 
     /// Check the parameters.
     pub fn validate(&self) -> Result<(), String> {
-        let ok = |v: f32| v.is_finite() && v >= 0.0;
-        if !(self.color.is_finite() && self.color.min_element() >= 0.0) {
-            return Err(format!("material: color must be finite and non-negative, got {}", self.color));
+        // (bounded so that shading stays finite: see `light::MAX_COLOR`)
+        let ok = |v: f32| v.is_finite() && (0.0..=MAX_COLOR).contains(&v);
+        let colour = |c: Vec3| c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= MAX_COLOR;
+        if !colour(self.color) {
+            return Err(format!(
+                "material: color must be between 0 and 1e6 in every component, got {}",
+                sdfray_field::readable_all(&self.color.to_array())
+            ));
         }
         for (name, v) in [("diffuse", self.diffuse), ("specular", self.specular)] {
             if !ok(v) {
-                return Err(format!("material: {name} must be finite and non-negative, got {v}"));
+                return Err(format!("material: {name} must be between 0 and 1e6, got {}", sdfray_field::readable(v)));
             }
         }
         if !(self.shininess.is_finite() && self.shininess >= 1.0 && self.shininess <= 10_000.0) {
@@ -88,8 +94,11 @@ impl Material {
         match &self.pattern {
             Pattern::Solid => Ok(()),
             Pattern::Checker { other, scale } => {
-                if !(other.is_finite() && other.min_element() >= 0.0) {
-                    Err(format!("material: checker other must be finite and not negative, got {other}"))
+                if !colour(*other) {
+                    Err(format!(
+                        "material: checker other must be between 0 and 1e6 in every component, got {}",
+                        sdfray_field::readable_all(&other.to_array())
+                    ))
                 } else if !(scale.is_finite() && *scale > 0.0) {
                     Err(format!("material: checker scale must be positive and finite, got {scale}"))
                 } else {
@@ -98,10 +107,13 @@ impl Material {
             }
             Pattern::Noise { other, noise } => {
                 noise.validate().map_err(|e| e.to_string())?;
-                if other.is_finite() && other.min_element() >= 0.0 {
+                if colour(*other) {
                     Ok(())
                 } else {
-                    Err(format!("material: noise_pattern other must be finite and not negative, got {other}"))
+                    Err(format!(
+                        "material: noise_pattern other must be between 0 and 1e6 in every component, got {}",
+                        sdfray_field::readable_all(&other.to_array())
+                    ))
                 }
             }
         }

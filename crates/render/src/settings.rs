@@ -58,7 +58,7 @@ impl Sky {
     /// one that is not (`"zenith"`, `"horizon"` or `"ground"`), with its value.
     pub fn validate(&self) -> Result<(), (&'static str, Vec3)> {
         for (name, c) in [("zenith", self.zenith), ("horizon", self.horizon), ("ground", self.ground)] {
-            if !(c.is_finite() && c.min_element() >= 0.0) {
+            if !(c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= crate::light::MAX_COLOR) {
                 return Err((name, c));
             }
         }
@@ -169,17 +169,32 @@ impl RenderSettings {
             if !(f.density.is_finite() && f.density >= 0.0) {
                 return Err(format!("fog: density must be finite and non-negative, got {}", f.density));
             }
-            if !(f.color.is_finite() && f.color.min_element() >= 0.0) {
-                return Err(format!("fog: colour must be a finite, non-negative colour, got {}", f.color));
+            if !(f.color.is_finite()
+                && f.color.min_element() >= 0.0
+                && f.color.max_element() <= crate::light::MAX_COLOR)
+            {
+                return Err(format!(
+                    "fog: colour must be between 0 and 1e6 in every component, got {}",
+                    sdfray_field::readable_all(&f.color.to_array())
+                ));
             }
         }
-        if !(self.exposure.is_finite() && self.exposure > 0.0) {
-            return Err(format!("exposure must be finite and positive, got {}", self.exposure));
+        // (bounded, as colours are, so that shading stays finite)
+        if !(self.exposure.is_finite() && self.exposure > 0.0 && self.exposure <= crate::light::MAX_COLOR) {
+            return Err(format!(
+                "exposure must be positive and at most 1e6, got {}",
+                sdfray_field::readable(self.exposure)
+            ));
         }
-        if !(self.ambient.is_finite() && self.ambient >= 0.0) {
-            return Err(format!("ambient must be finite and non-negative, got {}", self.ambient));
+        if !(self.ambient.is_finite() && (0.0..=crate::light::MAX_COLOR).contains(&self.ambient)) {
+            return Err(format!("ambient must be between 0 and 1e6, got {}", sdfray_field::readable(self.ambient)));
         }
-        self.sky.validate().map_err(|(name, c)| format!("sky: {name} must be a non-negative colour, got {c}"))?;
+        self.sky.validate().map_err(|(name, c)| {
+            format!(
+                "sky: {name} must be between 0 and 1e6 in every component, got {}",
+                sdfray_field::readable_all(&c.to_array())
+            )
+        })?;
         if self.spp == 0 || self.spp > MAX_SPP {
             return Err(format!("samples per pixel must be between 1 and {MAX_SPP}, got {}", self.spp));
         }
@@ -205,13 +220,19 @@ mod tests {
     }
 
     #[test]
-    fn skies_need_non_negative_finite_colours() {
+    fn skies_need_non_negative_finite_colours_of_at_most_a_million() {
         assert!(RenderSettings::default().validate().is_ok());
-        for bad in [Vec3::new(-0.1, 0.5, 0.5), Vec3::new(f32::NAN, 0.5, 0.5), Vec3::splat(f32::INFINITY)] {
+        let bad =
+            [Vec3::new(-0.1, 0.5, 0.5), Vec3::new(f32::NAN, 0.5, 0.5), Vec3::splat(f32::INFINITY), Vec3::splat(2e6)];
+        for bad in bad {
             let mut s = RenderSettings::default();
             s.sky.ground = bad;
             let e = s.validate().unwrap_err();
-            assert!(e.starts_with("sky: ground must be a non-negative colour"), "{e}");
+            assert!(e.starts_with("sky: ground must be between 0 and 1e6 in every component"), "{e}");
         }
+        // (a bright sky is a colour too)
+        let mut s = RenderSettings::default();
+        s.sky.zenith = Vec3::splat(1e6);
+        assert!(s.validate().is_ok());
     }
 }

@@ -151,7 +151,11 @@ save with `sdfray render --watch my.rhai`.
   world is right-handed). Looking straight up or down, +z is up in the image.
 - **Numbers**: integers are accepted wherever a number is expected
   (`sphere(1)`), and floats without a fraction wherever a whole number is
-  (`menger(3.0)`).
+  (`menger(3.0)`). They are 32-bit floats inside the field, so a shape's
+  numbers must lie within ±1e9 and its sizes be at least 1e-9; colours,
+  `diffuse`, `specular`, `ambient` and `exposure` at most 1e6, and a light's
+  intensity at most 1e12. Past these the squares inside a distance or the
+  products of the shading overflow, and the image would be black, not an error.
 - **Vectors** are `vec3(x, y, z)` or `[x, y, z]` (and `vec2(x, y)` or `[x, y]` in
   2D: a 2D shape moves, repeats, stretches and scales by one,
   `circle(1.0).translate([1.0, 0.5])`); colours are linear `rgb(r, g, b)` or `[r, g, b]`. Vectors support

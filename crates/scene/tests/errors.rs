@@ -145,7 +145,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         1,
         34,
         Value,
-        "checker: other must be finite and not negative, got [-1, 0, 0]",
+        "checker: other must be between 0 and 1e6 in every component, got [-1, 0, 0]",
     ),
     (
         "sphere(1.0).material(#{ pattern: checker(rgb(1.0, 0.0, 0.0), 0.0) })",

@@ -96,6 +96,9 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let (w, h) = parse_size(&a.size)?;
     let names: Vec<String> =
         if a.scenes.is_empty() { scenes::SCENES.iter().map(|s| s.0.to_string()).collect() } else { a.scenes.clone() };
+    if names.iter().any(|n| n.trim().is_empty()) {
+        anyhow::bail!("--scenes got an empty name (expected a comma-separated list of scenes, see `sdfray scenes`)");
+    }
     if let Some((i, twice)) = names.iter().enumerate().find(|(i, n)| names[..*i].contains(n)) {
         anyhow::bail!("--scenes names {twice:?} twice (the second time at position {})", i + 1);
     }
@@ -105,7 +108,11 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         .map(|name| {
             scenes::by_name(name).with_context(|| {
                 let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();
-                format!("unknown scene {name:?} (expected one of: {}, or blobs-N)", names.join(", "))
+                format!(
+                    "unknown scene {name:?} (expected one of: {}, or blobs-N for N from 1 to {})",
+                    names.join(", "),
+                    scenes::MAX_BLOBS
+                )
             })
         })
         .collect::<Result<Vec<_>>>()?;

@@ -162,6 +162,14 @@ pub fn options(a: &FigureArgs, inputs: &mut Vec<std::path::PathBuf>) -> Result<F
             bail!("give --scene-file or shape flags (--circle, --box, --ground), not both");
         }
         let loaded = crate::scene_cmd::load(path, &a.limit, inputs)?;
+        // (a shape no view can fit is the script's error, at its place, as for
+        // `render` and `check`; a --view given decides for itself)
+        if a.view.is_none()
+            && let sdfray_scene::Content::Figure(f) = &loaded.content
+            && let Some(why) = f.fit_problem()
+        {
+            return Err(loaded.error_at_end(why).into());
+        }
         let sdfray_scene::Content::Figure(fig) = loaded.content else {
             bail!("{}: this script builds a 3D scene; a figure needs a 2D shape", path.display());
         };

@@ -90,7 +90,10 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
 /// Parse the AOV list.
 fn parse_aovs(list: &[String]) -> Result<Vec<Aov>> {
     let mut out = Vec::new();
-    for name in list.iter().map(|s| s.trim()).filter(|s| !s.is_empty()) {
+    for name in list.iter().map(|s| s.trim()) {
+        if name.is_empty() {
+            bail!("--aov got an empty name (expected a comma-separated list of depth, normal, steps or material)");
+        }
         let aov = Aov::parse(name)
             .with_context(|| format!("unknown aov {name:?} (expected depth, normal, steps or material)"))?;
         if !out.contains(&aov) {

@@ -38,7 +38,7 @@ pub fn steps(m: &MarchSettings) -> Option<String> {
     };
     let cap = f64::from(m.max_steps);
     let how = match m.method {
-        Method::Fixed { step } => format!("with fixed steps of {step}"),
+        Method::Fixed { step } => format!("with fixed steps of {}", sdfray_field::readable(step)),
         _ => format!("with step_scale {}", m.step_scale),
     };
     let head = format!(
@@ -199,7 +199,8 @@ fn camera_start(scene: &Scene, aspect: f32) -> Option<String> {
         d if d < eps => ("on a surface", "off it"),
         _ => return None,
     };
-    let shown = |v: f32| format!("{v:.3}");
+    // (three decimals near the scene; past a million, as every message shows numbers)
+    let shown = |v: f32| if v.abs() < 1e6 { format!("{v:.3}") } else { sdfray_field::readable(v) };
     let (x, y, z, d) = (shown(p.x), shown(p.y), shown(p.z), shown(d));
     Some(match share {
         None => format!(

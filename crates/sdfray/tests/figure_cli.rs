@@ -189,7 +189,7 @@ fn bad_flags_are_one_line_errors() {
         assert!(err.contains("is not a finite number (the largest is about 3.4e38)"), "{err}");
     }
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 11] = [
+    let exact: [(&[&str], &str); 14] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
@@ -224,9 +224,23 @@ fn bad_flags_are_one_line_errors() {
             "--angle is not read by the field figure (see sdfray figure --help for which flags each figure reads)",
         ),
         (&["scene", "--ground", "inf"], "--ground must be a finite height, got inf"),
+        // what a ray travels is drawn: past 1e6 the rasterizer panicked on it
+        (&["stepping", "--max-distance", "1e10"], "the maximum distance must be at most 1e6, got 1e10"),
+        (&["fixed-vs-sphere", "--fixed-step", "1e7"], "the fixed step must be at most 1e6, got 1e7"),
+        (&["normal", "--probe-eps", "1e30"], "the probe offset must be positive and at most 10, got 1e30"),
     ];
     for (args, msg) in exact {
         assert_eq!(error(args, &out), msg, "{args:?}");
+    }
+    // and at the bounds every drawn number is finite, as SVG and as PNG
+    let far = TempDir::new("far");
+    for kind in ["stepping", "overshoot", "fixed-vs-sphere"] {
+        let mut args = vec![kind, "--origin", "0,5", "--dir", "1,0", "--max-distance", "1e6", "--png"];
+        if kind == "fixed-vs-sphere" {
+            args.extend(["--fixed-step", "1e6"]);
+        }
+        let svg = ok(&args, &far.join("far.svg"));
+        assert!(!svg.contains("inf") && !svg.contains("NaN"), "{kind}");
     }
     assert!(fails(&["normal", "--probe-eps", "0"], &out).contains("probe offset"));
     // negative values reach the checks (clap alone would call them unknown flags)
@@ -304,6 +318,15 @@ fn a_2d_scene_file_draws_in_every_figure() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("broken.rhai:"), "{o:?}");
     fails(&["field", "--scene-file", s, "--circle", "0,0,1"], &dir.join("z.svg"));
+    // a shape no fitted view can hold is the script's error, at its place (as
+    // `render` says it); a view given draws it
+    let far = dir.join("far.rhai");
+    std::fs::write(&far, "circle(1.0).translate([1e8, 0.0])\n").unwrap();
+    let o = figure(&["field", "--scene-file", far.to_str().unwrap()], &dir.join("w.svg"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("far.rhai:1:1: the view fitted to the shape is 2.5 high about [1e8, 0]"), "{err}");
+    ok(&["field", "--scene-file", far.to_str().unwrap(), "--view", "-1,-1,1,1"], &dir.join("v.svg"));
 }
 
 #[test]

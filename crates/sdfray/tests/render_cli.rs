@@ -773,6 +773,8 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         (r(&["--size", "--spp", "2"]), "got the flag \"--spp\": give the size right after --size"),
         (r(&["--aov", "bogus"]), "aov"),
         (r(&["--aov", "depth,bogus"]), "aov"),
+        (r(&["--aov", ""]), "--aov got an empty name"),
+        (r(&["--aov", "depth,,normal"]), "--aov got an empty name"),
         (r(&["-o", "out.jpg"]), ".png or .exr"),
         (r(&["-o", "out"]), ".png or .exr"),
         (r(&["--threads", "0"]), "threads"),
@@ -1001,7 +1003,10 @@ fn bench_runs_every_scene_as_a_table_and_as_json() {
     let (so, _) = ok(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", "sphere,twist", "--json"]);
     let Json::Arr(rows) = Json::parse(so.trim()) else { panic!() };
     assert_eq!(rows.len(), 2);
-    fails(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", "nope"]);
+    let nope = fails(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", "nope"]);
+    assert!(nope.contains("or blobs-N for N from 1 to 100000"), "{nope}");
+    let empty = fails(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", ","]);
+    assert!(empty.contains("--scenes got an empty name"), "{empty}");
     let twice = fails(&dir, &["bench", "--size", "8x8", "--repeat", "1", "--scenes", "sphere,twist,sphere"]);
     assert!(twice.contains("--scenes names \"sphere\" twice (the second time at position 3)"), "{twice}");
     // --prune off marches blobs-1000 from the camera: more steps, the same hits;

@@ -275,7 +275,7 @@ fn render_takes_a_scene_file_and_flags_override_its_settings() {
     // `check` as by `render`
     // (a view the script gives is checked where it gives it: see the scene tests)
     for (src, said) in [
-        ("circle(1e20)", "far.rhai:1:1: the view fitted to the shape is 2.5e20 high about [0, 0]"),
+        ("circle(1e8)", "far.rhai:1:1: the view fitted to the shape is 2.5e8 high about [0, 0]"),
         (
             "let c = circle(1.0);\nfigure(c.translate([1e9, 0.0]))",
             "far.rhai:2:1: the view fitted to the shape is 2.5 high about [1e9, 0]",

@@ -290,6 +290,7 @@ fn info_lists_the_scenes_the_figures_and_the_limits() {
     assert_eq!(v["figures"].as_array().unwrap().len(), 6);
     assert_eq!(v["limits"]["rays"], 256);
     assert_eq!(v["limits"]["concurrent_renders"], 2);
+    assert_eq!(v["limits"]["concurrent_2d_scripts"], 2);
     assert_eq!(v["limits"]["body_bytes"], 256 * 1024);
 }
 
@@ -607,6 +608,10 @@ fn field_backgrounds_are_bands_iso_lines_and_the_surface() {
         &json!({ "scene": { "builtin": "unit-circle" }, "view": { "min": [1, 1], "max": [1, 2] }, "size": [100, 100] }),
     );
     assert_status(&bad_view, 422, "view must have max above min");
+    let tiny = json!({ "min": [-1e-30, -1e-30], "max": [1e-30, 1e-30] });
+    let tiny =
+        s.post("/api/field", &json!({ "scene": { "builtin": "unit-circle" }, "view": tiny, "size": [100, 100] }));
+    assert_status(&tiny, 422, "view must be more than 0.0001 wide and high, got 2e-30 by 2e-30");
 }
 
 #[test]
@@ -892,6 +897,46 @@ fn a_superseded_script_stops_running() {
     let (r, took) = old.join().unwrap();
     assert_status(&r, 409, "superseded");
     assert!(took < Duration::from_secs(30), "the superseded script ran {took:?}");
+}
+
+#[test]
+fn at_most_two_2d_scripts_run_at_once() {
+    let s = Server::start(&[]);
+    let port = s.port;
+    // five different slow scripts (none is cached): each loops a few million
+    // operations, then gives a circle
+    let slow: Vec<_> = (0..5)
+        .map(|k| {
+            std::thread::spawn(move || {
+                let script = format!("let x = 0;\nfor i in 0..1500000 {{ x += i; }}\ncircle(1.0 + {k}.0 * 0.01)");
+                let body = json!({ "scene": { "script": script }, "points": [[2, 0]] });
+                request(
+                    port,
+                    "POST",
+                    "/api/value",
+                    &[("Content-Type", "application/json")],
+                    body.to_string().as_bytes(),
+                )
+            })
+        })
+        .collect();
+    // (the server counts them: two run, never more, until all are done)
+    let (mut most, t0) = (0, Instant::now());
+    while slow.iter().any(|t| !t.is_finished()) {
+        let n = s.get("/api/info").json()["scripts_running_2d"].as_u64().unwrap();
+        most = most.max(n);
+        assert!(n <= 2, "{n} 2D scripts ran at once");
+        assert!(t0.elapsed() < Duration::from_secs(120), "the scripts never finished");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(most, 2, "two scripts should have run side by side");
+    for (k, t) in slow.into_iter().enumerate() {
+        let r = t.join().unwrap();
+        assert_eq!(r.status, 200, "{}", r.text());
+        let d = r.json()["values"][0].as_f64().unwrap();
+        assert!((d - (1.0 - k as f64 * 0.01)).abs() < 1e-4, "{k}: {d}");
+    }
+    assert_eq!(s.get("/api/info").json()["scripts_running_2d"], 0);
 }
 
 #[test]

@@ -20,7 +20,7 @@ use sdfray_figures::{
 };
 use sdfray_march::{MarchSettings, Method};
 use std::fmt::Write;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 use std::time::Instant;
 
 /// A compiled 2D scene and the view its script asked for.
@@ -34,14 +34,23 @@ pub struct PlaneField {
 /// Compiled 2D scenes, most recently used first.
 pub struct PlaneCache {
     entries: Mutex<Vec<(PlaneScene, Arc<PlaneField>)>>,
+    /// How many 2D scripts run now (at most [`MAX_CONCURRENT_SCRIPTS`]), and
+    /// the signal that one has finished.
+    scripts: (Mutex<usize>, Condvar),
 }
+
+/// The most 2D scene scripts run at once. Each may hold up to the memory
+/// limit (1 GiB by default), and the 2D endpoints take more requests at once
+/// than renders do: six scripts filling their memory at once took 6.3 GB.
+/// (Renders run theirs inside their own slots, [`MAX_CONCURRENT_RENDERS`].)
+pub const MAX_CONCURRENT_SCRIPTS: usize = 2;
 
 const CACHE_ENTRIES: usize = 32;
 
 impl PlaneCache {
     /// An empty cache.
     pub fn new() -> PlaneCache {
-        PlaneCache { entries: Mutex::new(Vec::new()) }
+        PlaneCache { entries: Mutex::new(Vec::new()), scripts: (Mutex::new(0), Condvar::new()) }
     }
 
     /// The field of `scene`, compiled once and reused while it stays in the cache.
@@ -55,11 +64,42 @@ impl PlaneCache {
                 return Ok(f);
             }
         }
-        let built = Arc::new(build(scene)?);
+        let built = Arc::new(match scene.script {
+            Some(_) => self.one_of_few_scripts(|| build(scene))?,
+            None => build(scene)?,
+        });
         let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
         e.insert(0, (scene.clone(), built.clone()));
         e.truncate(CACHE_ENTRIES);
         Ok(built)
+    }
+}
+
+impl PlaneCache {
+    /// How many 2D scripts run now.
+    pub fn scripts_running(&self) -> usize {
+        *self.scripts.0.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Run `f` (which runs a script) once fewer than [`MAX_CONCURRENT_SCRIPTS`]
+    /// others do; its slot is given back however `f` ends.
+    fn one_of_few_scripts<T>(&self, f: impl FnOnce() -> T) -> T {
+        struct Slot<'a>(&'a (Mutex<usize>, Condvar));
+        impl Drop for Slot<'_> {
+            fn drop(&mut self) {
+                *self.0.0.lock().unwrap_or_else(|p| p.into_inner()) -= 1;
+                self.0.1.notify_one();
+            }
+        }
+        let (count, freed) = &self.scripts;
+        let mut n = count.lock().unwrap_or_else(|p| p.into_inner());
+        while *n >= MAX_CONCURRENT_SCRIPTS {
+            n = freed.wait(n).unwrap_or_else(|p| p.into_inner());
+        }
+        *n += 1;
+        drop(n);
+        let _slot = Slot(&self.scripts);
+        f()
     }
 }
 
@@ -217,7 +257,7 @@ fn rays(req: &TraceRequest) -> Result<Vec<Ray2>, ApiError> {
     ensure((1..=MAX_RAYS).contains(&count), || format!("rays must be from 1 to {MAX_RAYS}, got {count}"))?;
     let spread = req.spread.unwrap_or(0.0);
     ensure(spread.is_finite() && (0.0..=360.0).contains(&spread), || {
-        format!("spread must be from 0 to 360 degrees, got {spread}")
+        format!("spread must be from 0 to 360 degrees, got {}", readable(spread))
     })?;
     Ok(fan(origin, dir, count, spread))
 }
@@ -298,7 +338,10 @@ pub fn traces(f: &PlaneField, req: &TraceRequest) -> Result<TraceResponse, ApiEr
 /// A rectangle from the request, checked.
 fn rect(name: &str, r: &RectSpec) -> Result<Rect, ApiError> {
     let (a, b) = (point(name, r.min)?, point(name, r.max)?);
-    ensure(b.x - a.x > 1e-4 && b.y - a.y > 1e-4, || format!("{name} must have max above min on both axes"))?;
+    ensure(b.x > a.x && b.y > a.y, || format!("{name} must have max above min on both axes"))?;
+    ensure(b.x - a.x > 1e-4 && b.y - a.y > 1e-4, || {
+        format!("{name} must be more than 0.0001 wide and high, got {} by {}", readable(b.x - a.x), readable(b.y - a.y))
+    })?;
     Ok(Rect::new(a, b))
 }
 

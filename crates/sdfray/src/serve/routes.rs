@@ -157,6 +157,7 @@ async fn info(State(s): St) -> Response {
         "figures": figures,
         "builtins_2d": builtins,
         "renders_running": s.renderer.running(),
+        "scripts_running_2d": s.plane.scripts_running(),
         "limits": {
             "body_bytes": MAX_BODY,
             "script_bytes": assets::MAX_SCRIPT,
@@ -171,6 +172,7 @@ async fn info(State(s): St) -> Response {
             "render_pixels": MAX_RENDER_PIXELS,
             "render_spp": MAX_RENDER_SPP,
             "concurrent_renders": MAX_CONCURRENT_RENDERS,
+            "concurrent_2d_scripts": plane::MAX_CONCURRENT_SCRIPTS,
         },
     }))
 }
