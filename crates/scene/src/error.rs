@@ -99,11 +99,16 @@ impl fmt::Display for SceneError {
             let to = (from + EXCERPT).min(chars.len());
             let (open, close) = (if from > 0 { "…" } else { "" }, if to < chars.len() { "…" } else { "" });
             let shown: String = chars[from..to].iter().collect();
-            // keep tabs so that the caret lines up under the same characters
+            // keep tabs so that the caret lines up under the same characters, and
+            // pad each other one by the columns a terminal gives it (two for 日,
+            // none for a combining accent)
             let lead: String = open
                 .chars()
                 .chain(chars[from..at].iter().copied())
-                .map(|c| if c == '\t' { '\t' } else { ' ' })
+                .map(|c| match c {
+                    '\t' => "\t".to_string(),
+                    c => " ".repeat(unicode_width::UnicodeWidthChar::width(c).unwrap_or(1)),
+                })
                 .collect();
             write!(f, "\n {num} | {open}{shown}{close}\n {pad} | {lead}^")?;
         }

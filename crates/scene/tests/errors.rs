@@ -583,6 +583,14 @@ fn a_diagnostic_shows_the_line_and_a_caret() {
         e.to_string(),
         "bad.rhai:1:10: sphere: r must be positive, got -1\n 1 | \tlet b = sphere(-1.0);\n   | \t        ^"
     );
+    // and so does a line with characters a terminal draws two columns wide, or
+    // none (a combining accent)
+    let e = run("let s = \"日本語\"; let b = sphere(-1.0);", Limits::default());
+    let text = e.to_string();
+    assert!(text.ends_with(&format!("\n   | {}^", " ".repeat(8 + 8 + 10))), "{text}");
+    let e = run("let s = \"e\u{301}\"; let b = sphere(-1.0);", Limits::default());
+    let text = e.to_string();
+    assert!(text.ends_with(&format!("\n   | {}^", " ".repeat(8 + 3 + 10))), "{text}");
 }
 
 #[test]
