@@ -95,7 +95,9 @@ impl Noise {
         // to NaN further on): noise there is no longer noise
         let top =
             self.frequency * self.lacunarity.powi(self.octaves.clamp(*OCTAVES.start(), *OCTAVES.end()) as i32 - 1);
-        error::check("noise", "frequency", "at most 1e6 at the highest octave", top, |v| v <= MAX_FREQUENCY)?;
+        // (a rule on a derived number, shown as it is: not the ±1e9 bound on
+        // numbers given)
+        error::holds("noise", "frequency", "at most 1e6 at the highest octave", top <= MAX_FREQUENCY, error::num(top))?;
         Ok(())
     }
 

@@ -431,7 +431,14 @@ impl Prim3 {
                 let turn = (0..4)
                     .map(|i| (v[(i + 1) % 4] - v[i]).cross(v[(i + 2) % 4] - v[(i + 1) % 4]).dot(nor))
                     .fold(f32::INFINITY, f32::min);
-                error::check(n, "d", "corners in order around a convex quad", turn, |t| t > 1e-7 * scale * scale)
+                // (a rule on a derived number: the corner is what is shown)
+                error::holds(
+                    n,
+                    "d",
+                    "corners in order around a convex quad",
+                    turn > 1e-7 * scale * scale,
+                    error::nums(&d.to_array()),
+                )
             }
         }
     }

@@ -2030,6 +2030,17 @@ fn numbers_past_the_float_range_are_refused_and_those_within_it_evaluate() {
             other => panic!("{name}: {other:?}"),
         }
     }
+    // (the bound is on numbers given, not on what the checks derive from them:
+    // a quad's turn is about its side squared, an fbm's top frequency a product)
+    let k = 30_000.0;
+    let big = quad(Vec3::new(-k, 0.0, -k), Vec3::new(k, 0.0, -k), Vec3::new(k, 0.0, k), Vec3::new(-k, 0.0, k));
+    big.check().unwrap();
+    match sphere(1.0).displace(&Noise::perlin(1).fbm(6, 100.0, 0.5), 0.1).check() {
+        Err(FieldError::BadParam { rule, value, .. }) => {
+            assert_eq!((rule, value.as_str()), ("at most 1e6 at the highest octave", "1e10"));
+        }
+        other => panic!("{other:?}"),
+    }
     let mut r = Pcg::new(0x5ca1e);
     // (the smallest part of each is a tenth of its scale: 1e-9 at the small end)
     for s in [1e-8f32, 1e9] {

@@ -299,10 +299,16 @@ fn resolve(kind: FigureKind, o: &FigureOptions) -> Result<Resolved, FigureError>
     // that every drawn point is finite)
     let max_distance = o.max_distance.unwrap_or(d.max_distance);
     if max_distance.is_finite() && max_distance > MAX_COORD {
-        return Err(bad(format!("the maximum distance must be at most {MAX_COORD:e}, got {}", readable(max_distance))));
+        return Err(bad(format!(
+            "max distance must be positive and at most {MAX_COORD:e}, got {}",
+            readable(max_distance)
+        )));
     }
     if fixed_step.is_finite() && fixed_step > MAX_COORD {
-        return Err(bad(format!("the fixed step must be at most {MAX_COORD:e}, got {}", readable(fixed_step))));
+        return Err(bad(format!(
+            "fixed step must be positive and at most {MAX_COORD:e}, got {}",
+            readable(fixed_step)
+        )));
     }
     let settings = MarchSettings {
         hit_epsilon: o.hit_epsilon.unwrap_or(1e-3),

@@ -182,11 +182,13 @@ fn unseen_warning(scene: &Scene, unseen: &[u32]) -> Option<String> {
 
 /// Where the camera's rays start, if that is inside a shape or on a surface:
 /// then they hit where they start (the first sample is nearer a surface than
-/// the hit distance), and those pixels are flat. A perspective camera's rays
-/// all start at the eye; an orthographic one's across its image plane (of an
-/// image of `aspect`), searched by [`ortho_starts`].
+/// the hit distance, over the Lipschitz bound, as the marcher asks), and those
+/// pixels are flat. A perspective camera's rays all start at the eye; an
+/// orthographic one's across its image plane (of an image of `aspect`),
+/// searched by [`ortho_starts`].
 fn camera_start(scene: &Scene, aspect: f32) -> Option<String> {
     let (c, eps) = (&scene.camera, scene.settings.march.hit_epsilon);
+    let inv_l = 1.0 / scene.field.lipschitz().max(1e-6);
     let (p, d, share) = match c.projection {
         Projection::Perspective { .. } => (c.eye, scene.field.eval_reference(c.eye), None),
         Projection::Orthographic { view_height } => {
@@ -196,7 +198,7 @@ fn camera_start(scene: &Scene, aspect: f32) -> Option<String> {
     };
     let (where_, fix) = match d {
         d if d < 0.0 => ("inside a shape", "out"),
-        d if d < eps => ("on a surface", "off it"),
+        d if d * inv_l < eps => ("on a surface", "off it"),
         _ => return None,
     };
     // (three decimals near the scene; past a million, as every message shows numbers)
@@ -211,6 +213,7 @@ fn camera_start(scene: &Scene, aspect: f32) -> Option<String> {
             let share = match (pct, o.complete) {
                 (p, true) if p < 0.1 => "under 0.1%".to_string(),
                 (p, true) => format!("{p:.1}%"),
+                (p, false) if p < 0.1 => "some".to_string(),
                 (p, false) => format!("at least {p:.1}%"),
             };
             format!(
@@ -220,7 +223,7 @@ fn camera_start(scene: &Scene, aspect: f32) -> Option<String> {
     })
 }
 
-/// What [`ortho_starts`] found: the deepest start, and the share of the view
+/// What [`ortho_starts`] found: the deepest start sampled, and the share of the view
 /// whose rays start within the hit distance of a surface or inside one.
 struct OrthoStarts {
     at: Vec3,
@@ -231,17 +234,27 @@ struct OrthoStarts {
     complete: bool,
 }
 
-/// The pixels of an orthographic view (a notional image [`ORTHO_ROWS`] high, of
-/// `aspect`) whose rays start within the hit distance of a surface, found by a
-/// quadtree over the view: a square whose centre's distance, over the Lipschitz
-/// bound, exceeds its half-diagonal (plus ε) is clear, one whose distance stays
-/// below ε over all of it is counted whole, and the rest split down to single
-/// pixels, each sampled at its centre. Rejected: a fixed grid of 81 rays, which
-/// missed a floor cutting the bottom 4% of the showcase's view.
+/// The notional image [`ortho_starts`] searches for a view of `aspect`: its
+/// shorter side [`ORTHO_SIDE`] pixels (a band of a few rows at any render size
+/// is seen), its longer side at most [`ORTHO_LONGEST`].
+fn ortho_image(aspect: f32) -> (u32, u32) {
+    let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
+    let long = |k: f32| ((ORTHO_SIDE as f32 * k).round() as u32).clamp(ORTHO_SIDE, ORTHO_LONGEST);
+    if aspect >= 1.0 { (long(aspect), ORTHO_SIDE) } else { (ORTHO_SIDE, long(1.0 / aspect)) }
+}
+
+/// The pixels of an orthographic view (the notional image [`ortho_image`])
+/// whose rays start within the hit distance of a surface, found by a quadtree
+/// over the view, largest squares first: each square's part inside the image is
+/// sampled at its centre; it is clear where that distance, over the Lipschitz
+/// bound, exceeds its half-diagonal plus ε, counted whole where it stays below
+/// ε over all of it, and split otherwise, down to single pixels, sampled at
+/// their centres as the renderer's rays are. Rejected: a fixed grid of 81 rays,
+/// which missed a floor cutting the bottom 4% of the showcase's view.
 fn ortho_starts(scene: &Scene, aspect: f32, view_height: f32) -> Option<OrthoStarts> {
     let eps = scene.settings.march.hit_epsilon;
-    let l = scene.field.lipschitz().max(1.0);
-    let (w, h) = (((ORTHO_ROWS as f32 * aspect).round() as u32).clamp(1, 100 * ORTHO_ROWS), ORTHO_ROWS);
+    let inv_l = 1.0 / scene.field.lipschitz().max(1e-6);
+    let (w, h) = ortho_image(aspect);
     let rays = scene.camera.rays(w, h);
     // (world units per pixel: the view's height over its rows)
     let px_world = view_height / h as f32;
@@ -257,9 +270,10 @@ fn ortho_starts(scene: &Scene, aspect: f32, view_height: f32) -> Option<OrthoSta
         complete: true,
     };
     let mut budget = ORTHO_EVALS;
-    // the squares still to settle: corner and side in pixels
-    let mut todo = vec![(0u32, 0u32, side)];
-    while let Some((x0, y0, n)) = todo.pop() {
+    // the squares still to settle (corner and side in pixels), largest first, so
+    // that a budget spent is spread over the whole view
+    let mut todo = std::collections::VecDeque::from([(0u32, 0u32, side)]);
+    while let Some((x0, y0, n)) = todo.pop_front() {
         if x0 >= w || y0 >= h {
             continue;
         }
@@ -268,28 +282,27 @@ fn ortho_starts(scene: &Scene, aspect: f32, view_height: f32) -> Option<OrthoSta
             break;
         }
         budget -= 1;
-        // the square's centre: a pixel corner, or the one pixel's centre
-        let ray = if n == 1 {
-            rays.ray(x0, y0, glam::Vec2::splat(0.5))
-        } else {
-            rays.ray(x0 + n / 2, y0 + n / 2, glam::Vec2::ZERO)
-        };
+        // the centre of the square's part inside the image (a single pixel's
+        // centre where that is all of it)
+        let (mw, mh) = (n.min(w - x0), n.min(h - y0));
+        let (cx, cy) = (x0 as f32 + mw as f32 * 0.5, y0 as f32 + mh as f32 * 0.5);
+        let ray = rays.ray(cx as u32, cy as u32, glam::Vec2::new(cx.fract(), cy.fract()));
         let d = scene.field.eval_reference(ray.origin);
-        let inside_image = n == 1 || (x0 + n / 2 < w && y0 + n / 2 < h);
-        if inside_image && d < o.distance {
+        if d < o.distance {
             (o.at, o.distance) = (ray.origin, d);
         }
-        // how far the field can change across the square
-        let reach = l * n as f32 * px_world * std::f32::consts::FRAC_1_SQRT_2;
-        if d - reach >= eps {
+        // the safe distance, and how far the part reaches from its centre
+        let r = d * inv_l;
+        let half = 0.5 * px_world * ((mw * mw + mh * mh) as f32).sqrt();
+        if r - half >= eps {
             continue;
         }
-        if n == 1 || d + reach < eps {
-            if n == 1 && d >= eps {
-                continue;
-            }
-            // (the part of the square inside the image)
-            o.pixels += u64::from(n.min(w - x0)) * u64::from(n.min(h - y0));
+        if mw * mh == 1 {
+            o.pixels += u64::from(r < eps);
+            continue;
+        }
+        if r + half < eps {
+            o.pixels += u64::from(mw) * u64::from(mh);
             continue;
         }
         let k = n / 2;
@@ -298,9 +311,12 @@ fn ortho_starts(scene: &Scene, aspect: f32, view_height: f32) -> Option<OrthoSta
     (o.pixels > 0).then_some(o)
 }
 
-/// The rows of the notional image [`ortho_starts`] searches: a band of a few
-/// rows at any render size is seen.
-const ORTHO_ROWS: u32 = 180;
+/// The shorter side of [`ortho_image`], in pixels.
+const ORTHO_SIDE: u32 = 180;
+
+/// The longer side of [`ortho_image`] at most, in pixels: the widest image
+/// renders (`MAX_SIDE` by 1); the search is bounded by its budget.
+const ORTHO_LONGEST: u32 = sdfray_render::MAX_SIDE * ORTHO_SIDE;
 
 /// The most field evaluations [`ortho_starts`] takes (each is of the whole
 /// field: a square per evaluation, most settled at once).
@@ -380,10 +396,11 @@ mod tests {
             s.settings.march.hit_epsilon = 0.001;
             let Projection::Orthographic { view_height } = s.camera.projection else { unreachable!() };
             let aspect = 0.5 + 1.5 * next();
-            let (w, h) = (((ORTHO_ROWS as f32 * aspect).round() as u32).max(1), ORTHO_ROWS);
+            let (w, h) = ortho_image(aspect);
             let rays = s.camera.rays(w, h);
+            let l = s.field.lipschitz();
             let every = (0..w * h)
-                .filter(|i| s.field.eval_reference(rays.ray(i % w, i / w, glam::Vec2::splat(0.5)).origin) < 0.001)
+                .filter(|i| s.field.eval_reference(rays.ray(i % w, i / w, glam::Vec2::splat(0.5)).origin) / l < 0.001)
                 .count() as u64;
             let found = ortho_starts(&s, aspect, view_height);
             let (pixels, of) = found.as_ref().map_or((0, u64::from(w * h)), |o| (o.pixels, o.of));
@@ -398,6 +415,20 @@ mod tests {
         }
         // (the cases hold views with such starts and views without)
         assert!((3..12).contains(&seen), "{seen} of 12 views start inside");
+        // a view wholly inside, deep or not, wide or tall: every pixel, with the
+        // deepest start found (the first square's centre lay outside the image,
+        // and went unrecorded)
+        for (radius, aspect) in [(3.0, 16.0 / 9.0), (100.0, 16.0 / 9.0), (100.0, 0.25), (1e6, 40.0)] {
+            let s = Scene::new(sphere(radius)).with_camera(Camera::orthographic(
+                Vec3::new(0.0, 0.0, -2.0),
+                Vec3::ZERO,
+                2.0,
+            ));
+            let o = ortho_starts(&s, aspect, 2.0).expect("a view inside a sphere starts inside it");
+            assert_eq!((o.pixels, o.complete), (o.of, true), "radius {radius}, aspect {aspect}");
+            // (the first sample is the view's centre, 2 from the sphere's)
+            assert!((o.distance - (2.0 - radius)).abs() <= 1e-6 * radius, "radius {radius}: {}", o.distance);
+        }
     }
 
     #[test]
@@ -425,9 +456,17 @@ mod tests {
             w.len() == 1 && w[0].starts_with("warning: part of the orthographic view starts inside a shape ("),
             "{w:?}"
         );
-        assert!(w[0].contains(" (34.9% of it, distance -1.664 at ("), "{w:?}");
+        assert!(w[0].contains(" (34.9% of it, distance -1.465 at ("), "{w:?}");
         ortho.camera = Camera::orthographic(Vec3::new(0.0, 1.0, -3.0), Vec3::new(0.0, 1.0, 0.0), 1.5);
         assert_eq!(warn(&ortho, DEFAULT_ASPECT), Vec::<String>::new());
+        // an eye under the floor: all of the view
+        let under = Scene::new(plane(Vec3::Y, 0.0)).with_camera(Camera::orthographic(
+            Vec3::new(0.0, -10.0, -3.0),
+            Vec3::new(0.0, -10.0, 0.0),
+            2.0,
+        ));
+        let w = warn(&under, DEFAULT_ASPECT);
+        assert!(w.len() == 1 && w[0].contains("starts inside a shape (100.0% of it, distance -10.000 at ("), "{w:?}");
         // the view is the image's: a post beside a portrait image is out of it
         let post = sdfray_field::box3(Vec3::new(0.1, 2.0, 1.0)).translate(Vec3::new(1.0, 1.0, -3.0));
         ortho.field = post;

@@ -225,8 +225,8 @@ fn bad_flags_are_one_line_errors() {
         ),
         (&["scene", "--ground", "inf"], "--ground must be a finite height, got inf"),
         // what a ray travels is drawn: past 1e6 the rasterizer panicked on it
-        (&["stepping", "--max-distance", "1e10"], "the maximum distance must be at most 1e6, got 1e10"),
-        (&["fixed-vs-sphere", "--fixed-step", "1e7"], "the fixed step must be at most 1e6, got 1e7"),
+        (&["stepping", "--max-distance", "1e10"], "max distance must be positive and at most 1e6, got 1e10"),
+        (&["fixed-vs-sphere", "--fixed-step", "1e7"], "fixed step must be positive and at most 1e6, got 1e7"),
         (&["normal", "--probe-eps", "1e30"], "the probe offset must be positive and at most 10, got 1e30"),
     ];
     for (args, msg) in exact {

@@ -706,7 +706,8 @@ fn pruning_on_and_off_give_the_same_picture() {
 #[test]
 fn an_interactive_render_says_what_it_wrote() {
     let dir = TempDir::new("tty");
-    let cmd = format!("{BIN} render --scene sphere --size 24x12 -o a.png --aov depth");
+    // (the binary's path quoted for the shell `script` runs it with)
+    let cmd = format!("'{}' render --scene sphere --size 24x12 -o a.png --aov depth", BIN.replace('\'', "'\\''"));
     let out = Command::new("script").args(["-qec", &cmd, "/dev/null"]).current_dir(dir.path()).output();
     let out = out.expect("util-linux's script runs the binary on a pseudo-terminal");
     assert!(out.status.success(), "{}", text(&out.stderr));

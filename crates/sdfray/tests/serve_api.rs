@@ -937,6 +937,40 @@ fn at_most_two_2d_scripts_run_at_once() {
         assert!((d - (1.0 - k as f64 * 0.01)).abs() < 1e-4, "{k}: {d}");
     }
     assert_eq!(s.get("/api/info").json()["scripts_running_2d"], 0);
+    drop(s);
+    // two runaway scripts hold both slots: a third waits the queue timeout and
+    // is refused, not queued forever; the runaways stop at their own limit
+    let s = Server::start(&["--queue-timeout", "1", "--limit", "seconds=4", "--limit", "operations=100000000000"]);
+    let port = s.port;
+    let runaways: Vec<_> = (0..2)
+        .map(|k| {
+            std::thread::spawn(move || {
+                let body = json!({ "scene": { "script": format!("let k = {k}; loop {{ }}") }, "points": [[0, 0]] });
+                request(
+                    port,
+                    "POST",
+                    "/api/value",
+                    &[("Content-Type", "application/json")],
+                    body.to_string().as_bytes(),
+                )
+            })
+        })
+        .collect();
+    let t0 = Instant::now();
+    while s.get("/api/info").json()["scripts_running_2d"] != 2 {
+        assert!(t0.elapsed() < Duration::from_secs(30), "the runaway scripts never both started");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let t0 = Instant::now();
+    let third = s.post("/api/value", &json!({ "scene": { "script": "circle(1.0)" }, "points": [[2, 0]] }));
+    assert_status(&third, 503, "2D script slots stayed busy for 1 s");
+    assert!(t0.elapsed() >= Duration::from_millis(900), "{:?}", t0.elapsed());
+    for r in runaways {
+        assert_status(&r.join().unwrap(), 422, "longer than 4 seconds");
+    }
+    // (and once they are done, the script runs)
+    let v = s.post("/api/value", &json!({ "scene": { "script": "circle(1.0)" }, "points": [[2, 0]] }));
+    assert_eq!(v.json()["values"][0], 1.0);
 }
 
 #[test]

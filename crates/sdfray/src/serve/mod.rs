@@ -44,7 +44,7 @@ pub struct ServeArgs {
     /// explorer and save over the served file.
     #[arg(long, value_name = "ADDR")]
     pub host: Option<IpAddr>,
-    /// Seconds a render may wait for a free render slot before it is refused (for tests).
+    /// Seconds a render or a 2D script may wait for a free slot before it is refused (for tests).
     #[arg(long, hide = true, value_name = "S", default_value_t = api::RENDER_QUEUE_SECONDS)]
     pub queue_timeout: u64,
     /// Raise a limit of every script the explorer runs: NAME=N (see `sdfray check --help`).
@@ -152,7 +152,7 @@ async fn serve(
         tokio::spawn(f.clone().watch(stop.clone()));
     }
     let state = Arc::new(AppState {
-        plane: plane::PlaneCache::new(),
+        plane: plane::PlaneCache::new(renderer.queue_timeout()),
         plane_slots: Semaphore::new(4 * std::thread::available_parallelism().map_or(2, |n| n.get())),
         renderer,
         served: served.clone(),

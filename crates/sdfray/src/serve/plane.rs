@@ -37,6 +37,8 @@ pub struct PlaneCache {
     /// How many 2D scripts run now (at most [`MAX_CONCURRENT_SCRIPTS`]), and
     /// the signal that one has finished.
     scripts: (Mutex<usize>, Condvar),
+    /// How long a script waits for a slot before it is refused.
+    queue_timeout: std::time::Duration,
 }
 
 /// The most 2D scene scripts run at once. Each may hold up to the memory
@@ -48,58 +50,82 @@ pub const MAX_CONCURRENT_SCRIPTS: usize = 2;
 const CACHE_ENTRIES: usize = 32;
 
 impl PlaneCache {
-    /// An empty cache.
-    pub fn new() -> PlaneCache {
-        PlaneCache { entries: Mutex::new(Vec::new()), scripts: (Mutex::new(0), Condvar::new()) }
+    /// An empty cache, whose scripts wait at most `queue_timeout` for a slot.
+    pub fn new(queue_timeout: std::time::Duration) -> PlaneCache {
+        PlaneCache { entries: Mutex::new(Vec::new()), scripts: (Mutex::new(0), Condvar::new()), queue_timeout }
     }
 
     /// The field of `scene`, compiled once and reused while it stays in the cache.
     pub fn get(&self, scene: &PlaneScene) -> Result<Arc<PlaneField>, ApiError> {
-        {
-            let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
-            if let Some(i) = e.iter().position(|(k, _)| k == scene) {
-                let hit = e.remove(i);
-                let f = hit.1.clone();
-                e.insert(0, hit);
-                return Ok(f);
-            }
+        if let Some(f) = self.cached(scene) {
+            return Ok(f);
         }
-        let built = Arc::new(match scene.script {
-            Some(_) => self.one_of_few_scripts(|| build(scene))?,
-            None => build(scene)?,
-        });
+        // a script runs in one of a few slots (held until its field is cached)
+        let _slot = match scene.script {
+            Some(_) => {
+                let slot = self.script_slot()?;
+                // (another request for the same script may have built it meanwhile)
+                if let Some(f) = self.cached(scene) {
+                    return Ok(f);
+                }
+                Some(slot)
+            }
+            None => None,
+        };
+        let built = Arc::new(build(scene)?);
         let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
         e.insert(0, (scene.clone(), built.clone()));
         e.truncate(CACHE_ENTRIES);
         Ok(built)
     }
-}
 
-impl PlaneCache {
+    /// The cached field of `scene`, moved to the front.
+    fn cached(&self, scene: &PlaneScene) -> Option<Arc<PlaneField>> {
+        let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
+        let i = e.iter().position(|(k, _)| k == scene)?;
+        let hit = e.remove(i);
+        let f = hit.1.clone();
+        e.insert(0, hit);
+        Some(f)
+    }
+
     /// How many 2D scripts run now.
     pub fn scripts_running(&self) -> usize {
         *self.scripts.0.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    /// Run `f` (which runs a script) once fewer than [`MAX_CONCURRENT_SCRIPTS`]
-    /// others do; its slot is given back however `f` ends.
-    fn one_of_few_scripts<T>(&self, f: impl FnOnce() -> T) -> T {
-        struct Slot<'a>(&'a (Mutex<usize>, Condvar));
-        impl Drop for Slot<'_> {
-            fn drop(&mut self) {
-                *self.0.0.lock().unwrap_or_else(|p| p.into_inner()) -= 1;
-                self.0.1.notify_one();
-            }
-        }
+    /// One of the [`MAX_CONCURRENT_SCRIPTS`] slots, once one is free (given back
+    /// when dropped, however the script ends); 503 if none frees within the
+    /// queue timeout (as for renders, [`RENDER_QUEUE_SECONDS`] unless told).
+    fn script_slot(&self) -> Result<ScriptSlot<'_>, ApiError> {
         let (count, freed) = &self.scripts;
+        let deadline = Instant::now() + self.queue_timeout;
         let mut n = count.lock().unwrap_or_else(|p| p.into_inner());
         while *n >= MAX_CONCURRENT_SCRIPTS {
-            n = freed.wait(n).unwrap_or_else(|p| p.into_inner());
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Err(ApiError::new(
+                    axum::http::StatusCode::SERVICE_UNAVAILABLE,
+                    format!(
+                        "all {MAX_CONCURRENT_SCRIPTS} 2D script slots stayed busy for {} s; try again",
+                        self.queue_timeout.as_secs_f32()
+                    ),
+                ));
+            }
+            n = freed.wait_timeout(n, left).unwrap_or_else(|p| p.into_inner()).0;
         }
         *n += 1;
-        drop(n);
-        let _slot = Slot(&self.scripts);
-        f()
+        Ok(ScriptSlot(&self.scripts))
+    }
+}
+
+/// A held 2D script slot.
+struct ScriptSlot<'a>(&'a (Mutex<usize>, Condvar));
+
+impl Drop for ScriptSlot<'_> {
+    fn drop(&mut self) {
+        *self.0.0.lock().unwrap_or_else(|p| p.into_inner()) -= 1;
+        self.0.1.notify_one();
     }
 }
 

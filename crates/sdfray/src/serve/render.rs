@@ -175,6 +175,11 @@ impl Renderer {
         MAX_CONCURRENT_RENDERS.saturating_sub(self.slots.available_permits())
     }
 
+    /// How long a render waits for a slot before it is refused.
+    pub fn queue_timeout(&self) -> Duration {
+        self.queue_timeout
+    }
+
     /// A renderer with [`MAX_CONCURRENT_RENDERS`] slots; a render waits at
     /// most `queue_timeout` for one.
     pub fn new(queue_timeout: Duration) -> anyhow::Result<Renderer> {

@@ -121,9 +121,12 @@ scene(ball | plane().material(floor))
 
 /// Write [`STARTER`] to `path`, which must not exist: written beside it first,
 /// then linked into place, which fails rather than replace a file that appeared
-/// meanwhile (a rename would replace it).
+/// meanwhile (a rename would replace it). Where the file system has no hard
+/// links (FAT, some network mounts), the file is created exclusively and
+/// written in one call instead. A file that appeared meanwhile is left as it is,
+/// and served.
 pub fn create_starter(path: &Path) -> anyhow::Result<()> {
-    use anyhow::Context;
+    use std::io::{ErrorKind, Write as _};
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -131,12 +134,22 @@ pub fn create_starter(path: &Path) -> anyhow::Result<()> {
     if !dir.is_dir() {
         anyhow::bail!("{}: no such scene file, and no directory {} to start one in", path.display(), dir.display());
     }
+    let cannot = |e: std::io::Error| anyhow::Error::new(e).context(format!("cannot create {}", path.display()));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let temp = dir.join(format!(".{name}.sdfray-new-{}", std::process::id()));
-    std::fs::write(&temp, STARTER).with_context(|| format!("cannot write {}", temp.display()))?;
+    std::fs::write(&temp, STARTER).map_err(cannot)?;
     let linked = std::fs::hard_link(&temp, path);
     let _ = std::fs::remove_file(&temp);
-    linked.with_context(|| format!("cannot create {}", path.display()))
+    match linked {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == ErrorKind::AlreadyExists => Ok(()),
+        // (no hard links here: one exclusive create, never over another file)
+        Err(_) => match std::fs::OpenOptions::new().write(true).create_new(true).open(path) {
+            Ok(mut f) => f.write_all(STARTER.as_bytes()).and_then(|()| f.sync_all()).map_err(cannot),
+            Err(e) if e.kind() == ErrorKind::AlreadyExists => Ok(()),
+            Err(e) => Err(cannot(e)),
+        },
+    }
 }
 
 impl Served {
