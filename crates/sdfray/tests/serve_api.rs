@@ -899,6 +899,11 @@ fn a_superseded_script_stops_running() {
     assert!(took < Duration::from_secs(30), "the superseded script ran {took:?}");
 }
 
+/// `POST /api/value` with `body`, from any thread.
+fn post_value(port: u16, body: serde_json::Value) -> Resp {
+    request(port, "POST", "/api/value", &[("Content-Type", "application/json")], body.to_string().as_bytes())
+}
+
 #[test]
 fn at_most_two_2d_scripts_run_at_once() {
     let s = Server::start(&[]);
@@ -909,14 +914,7 @@ fn at_most_two_2d_scripts_run_at_once() {
         .map(|k| {
             std::thread::spawn(move || {
                 let script = format!("let x = 0;\nfor i in 0..1500000 {{ x += i; }}\ncircle(1.0 + {k}.0 * 0.01)");
-                let body = json!({ "scene": { "script": script }, "points": [[2, 0]] });
-                request(
-                    port,
-                    "POST",
-                    "/api/value",
-                    &[("Content-Type", "application/json")],
-                    body.to_string().as_bytes(),
-                )
+                post_value(port, json!({ "scene": { "script": script }, "points": [[2, 0]] }))
             })
         })
         .collect();
@@ -945,13 +943,9 @@ fn at_most_two_2d_scripts_run_at_once() {
     let runaways: Vec<_> = (0..2)
         .map(|k| {
             std::thread::spawn(move || {
-                let body = json!({ "scene": { "script": format!("let k = {k}; loop {{ }}") }, "points": [[0, 0]] });
-                request(
+                post_value(
                     port,
-                    "POST",
-                    "/api/value",
-                    &[("Content-Type", "application/json")],
-                    body.to_string().as_bytes(),
+                    json!({ "scene": { "script": format!("let k = {k}; loop {{ }}") }, "points": [[0, 0]] }),
                 )
             })
         })
