@@ -237,7 +237,7 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
         check_output(&sibling(&out, &format!("{}.exr", aov.name())), inputs)?;
     }
     let compiled = scene.compile()?;
-    for w in crate::warnings::scene(compiled.scene(), compiled.material_tape(), w as f32 / h as f32) {
+    for w in crate::warnings::scene(&compiled, w as f32 / h as f32) {
         errln!("{w}");
     }
     let mode = match a.mode {

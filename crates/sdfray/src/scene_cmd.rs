@@ -108,12 +108,7 @@ pub fn check(a: &CheckArgs) -> Result<()> {
             let (lights, mats) = (s.lights.len(), s.materials.len());
             let plural = |n: usize| if n == 1 { "" } else { "s" };
             let extra = format!(", {mats} material{}, {lights} light{}", plural(mats), plural(lights));
-            (
-                "3D scene",
-                c.tape().len(),
-                extra,
-                crate::warnings::scene(s, c.material_tape(), crate::warnings::DEFAULT_ASPECT),
-            )
+            ("3D scene", c.tape().len(), extra, crate::warnings::scene(&c, crate::warnings::DEFAULT_ASPECT))
         }
         Content::Figure(fig) => {
             let tape = field.compile().map_err(|e| plain_error(&loaded, &a.file, &e.to_string()))?;

@@ -9,7 +9,7 @@
 use glam::Vec3;
 use sdfray_field::{MaterialTape, Sdf};
 use sdfray_march::{MarchSettings, Method};
-use sdfray_render::{Projection, Scene};
+use sdfray_render::{Compiled, Projection, Scene};
 
 /// Past this Lipschitz bound a render is worth a warning.
 const STEEP: f32 = 100.0;
@@ -102,13 +102,13 @@ fn undrawn_materials(field: &Sdf) -> Option<String> {
     })
 }
 
-/// The warnings for a 3D scene whose field's materials are `mats`, rendered at
-/// `aspect` (width ÷ height): those of [`field`], marches too long for their
-/// settings ([`steps`]), a camera inside or on a shape, tags no material was
-/// given for, and materials no part shows.
-pub fn scene(scene: &Scene, mats: &MaterialTape, aspect: f32) -> Vec<String> {
-    let mut out: Vec<String> = lipschitz(scene.field.steepest()).into_iter().collect();
-    out.extend(besides_steepness(scene, mats, aspect));
+/// The warnings for a compiled 3D scene rendered at `aspect` (width ÷ height):
+/// those of [`field`], marches too long for their settings ([`steps`]), a
+/// camera inside or on a shape, tags no material was given for, and materials
+/// no part shows.
+pub fn scene(c: &Compiled, aspect: f32) -> Vec<String> {
+    let mut out: Vec<String> = lipschitz(c.scene().field.steepest()).into_iter().collect();
+    out.extend(besides_steepness(c, aspect));
     out
 }
 
@@ -117,10 +117,11 @@ pub const DEFAULT_ASPECT: f32 = 960.0 / 540.0;
 
 /// [`scene`]'s warnings but the steep one (which the explorer shows from its own
 /// number, `steepest`).
-pub fn besides_steepness(scene: &Scene, mats: &MaterialTape, aspect: f32) -> Vec<String> {
+pub fn besides_steepness(c: &Compiled, aspect: f32) -> Vec<String> {
+    let (scene, mats) = (c.scene(), c.material_tape());
     let tags = &mats.tags;
     let mut out: Vec<String> = empty(&scene.field).into_iter().chain(steps(&scene.settings.march)).collect();
-    out.extend(camera_start(scene, aspect));
+    out.extend(camera_start(c, aspect));
     // tag 0 is the default material, set or not (a set of the given tags: a
     // search of the list for each of 50 000 tags was quadratic)
     let given: std::collections::HashSet<u32> = scene.materials.iter().map(|(t, _)| *t).collect();
@@ -186,13 +187,14 @@ fn unseen_warning(scene: &Scene, unseen: &[u32]) -> Option<String> {
 /// pixels are flat. A perspective camera's rays all start at the eye; an
 /// orthographic one's across its image plane (of an image of `aspect`),
 /// searched by [`ortho_starts`].
-fn camera_start(scene: &Scene, aspect: f32) -> Option<String> {
+fn camera_start(compiled: &Compiled, aspect: f32) -> Option<String> {
+    let scene = compiled.scene();
     let (c, eps) = (&scene.camera, scene.settings.march.hit_epsilon);
     let inv_l = 1.0 / scene.field.lipschitz().max(1e-6);
     let (p, d, share) = match c.projection {
         Projection::Perspective { .. } => (c.eye, scene.field.eval_reference(c.eye), None),
         Projection::Orthographic { view_height } => {
-            let o = ortho_starts(scene, aspect, view_height)?;
+            let o = ortho_starts(compiled, aspect, view_height)?;
             (o.at, o.distance, Some(o))
         }
     };
@@ -249,9 +251,12 @@ fn ortho_image(aspect: f32) -> (u32, u32) {
 /// sampled at its centre; it is clear where that distance, over the Lipschitz
 /// bound, exceeds its half-diagonal plus ε, counted whole where it stays below
 /// ε over all of it, and split otherwise, down to single pixels, sampled at
-/// their centres as the renderer's rays are. Rejected: a fixed grid of 81 rays,
+/// their centres as the renderer's rays are. A level's samples run through the
+/// batch evaluator together (the tree walk of `eval_reference` took 130 ms for
+/// 3000 spheres over a floor; the batch, 30). Rejected: a fixed grid of 81 rays,
 /// which missed a floor cutting the bottom 4% of the showcase's view.
-fn ortho_starts(scene: &Scene, aspect: f32, view_height: f32) -> Option<OrthoStarts> {
+fn ortho_starts(c: &Compiled, aspect: f32, view_height: f32) -> Option<OrthoStarts> {
+    let scene = c.scene();
     let eps = scene.settings.march.hit_epsilon;
     let inv_l = 1.0 / scene.field.lipschitz().max(1e-6);
     let (w, h) = ortho_image(aspect);
@@ -269,44 +274,59 @@ fn ortho_starts(scene: &Scene, aspect: f32, view_height: f32) -> Option<OrthoSta
         of: u64::from(w) * u64::from(h),
         complete: true,
     };
-    let mut budget = ORTHO_EVALS;
-    // the squares still to settle (corner and side in pixels), largest first, so
-    // that a budget spent is spread over the whole view
-    let mut todo = std::collections::VecDeque::from([(0u32, 0u32, side)]);
-    while let Some((x0, y0, n)) = todo.pop_front() {
-        if x0 >= w || y0 >= h {
-            continue;
-        }
-        if budget == 0 {
+    let mut eval = sdfray_field::BatchEval::new(c.tape());
+    let mut budget = ORTHO_EVALS as usize;
+    // the squares still to settle (corner and side in pixels), a level at a time,
+    // largest first (so that a budget spent is spread over the whole view), each
+    // level's samples evaluated together
+    let mut level = vec![(0u32, 0u32, side)];
+    while !level.is_empty() {
+        level.retain(|&(x0, y0, _)| x0 < w && y0 < h);
+        if level.len() > budget {
+            level.truncate(budget);
             o.complete = false;
+        }
+        budget -= level.len();
+        // the centre of each square's part inside the image (a single pixel's
+        // centre where that is all of it)
+        let parts: Vec<(u32, u32)> = level.iter().map(|&(x0, y0, n)| (n.min(w - x0), n.min(h - y0))).collect();
+        let at: Vec<Vec3> = level
+            .iter()
+            .zip(&parts)
+            .map(|(&(x0, y0, _), &(mw, mh))| {
+                let (cx, cy) = (x0 as f32 + mw as f32 * 0.5, y0 as f32 + mh as f32 * 0.5);
+                rays.ray(cx as u32, cy as u32, glam::Vec2::new(cx.fract(), cy.fract())).origin
+            })
+            .collect();
+        let (xs, ys, zs): (Vec<f32>, Vec<f32>, Vec<f32>) = at.iter().map(|p| (p.x, p.y, p.z)).collect();
+        let mut ds = vec![0.0; at.len()];
+        eval.eval(&xs, &ys, &zs, &mut ds);
+        let mut next = Vec::new();
+        for (((&(x0, y0, n), &(mw, mh)), &p), &d) in level.iter().zip(&parts).zip(&at).zip(&ds) {
+            if d < o.distance {
+                (o.at, o.distance) = (p, d);
+            }
+            // the safe distance, and how far the part reaches from its centre
+            let r = d * inv_l;
+            let half = 0.5 * px_world * ((mw * mw + mh * mh) as f32).sqrt();
+            if r - half >= eps {
+                continue;
+            }
+            if mw * mh == 1 {
+                o.pixels += u64::from(r < eps);
+                continue;
+            }
+            if r + half < eps {
+                o.pixels += u64::from(mw) * u64::from(mh);
+                continue;
+            }
+            let k = n / 2;
+            next.extend([(x0, y0, k), (x0 + k, y0, k), (x0, y0 + k, k), (x0 + k, y0 + k, k)]);
+        }
+        if !o.complete {
             break;
         }
-        budget -= 1;
-        // the centre of the square's part inside the image (a single pixel's
-        // centre where that is all of it)
-        let (mw, mh) = (n.min(w - x0), n.min(h - y0));
-        let (cx, cy) = (x0 as f32 + mw as f32 * 0.5, y0 as f32 + mh as f32 * 0.5);
-        let ray = rays.ray(cx as u32, cy as u32, glam::Vec2::new(cx.fract(), cy.fract()));
-        let d = scene.field.eval_reference(ray.origin);
-        if d < o.distance {
-            (o.at, o.distance) = (ray.origin, d);
-        }
-        // the safe distance, and how far the part reaches from its centre
-        let r = d * inv_l;
-        let half = 0.5 * px_world * ((mw * mw + mh * mh) as f32).sqrt();
-        if r - half >= eps {
-            continue;
-        }
-        if mw * mh == 1 {
-            o.pixels += u64::from(r < eps);
-            continue;
-        }
-        if r + half < eps {
-            o.pixels += u64::from(mw) * u64::from(mh);
-            continue;
-        }
-        let k = n / 2;
-        todo.extend([(x0, y0, k), (x0 + k, y0, k), (x0, y0 + k, k), (x0 + k, y0 + k, k)]);
+        level = next;
     }
     (o.pixels > 0).then_some(o)
 }
@@ -333,7 +353,7 @@ mod tests {
         for (name, _) in sdfray_render::scenes::SCENES {
             let s = sdfray_render::scenes::by_name(name).unwrap();
             let c = s.compile().unwrap();
-            assert_eq!(scene(&s, c.material_tape(), DEFAULT_ASPECT), Vec::<String>::new(), "{name}");
+            assert_eq!(scene(&c, DEFAULT_ASPECT), Vec::<String>::new(), "{name}");
         }
     }
 
@@ -399,10 +419,12 @@ mod tests {
             let (w, h) = ortho_image(aspect);
             let rays = s.camera.rays(w, h);
             let l = s.field.lipschitz();
+            let compiled = s.compile().unwrap();
+            let mut pe = sdfray_field::PointEval::new(compiled.tape());
             let every = (0..w * h)
-                .filter(|i| s.field.eval_reference(rays.ray(i % w, i / w, glam::Vec2::splat(0.5)).origin) / l < 0.001)
+                .filter(|i| pe.eval(rays.ray(i % w, i / w, glam::Vec2::splat(0.5)).origin) / l < 0.001)
                 .count() as u64;
-            let found = ortho_starts(&s, aspect, view_height);
+            let found = ortho_starts(&compiled, aspect, view_height);
             let (pixels, of) = found.as_ref().map_or((0, u64::from(w * h)), |o| (o.pixels, o.of));
             assert_eq!(of, u64::from(w * h), "case {case}");
             assert!(found.as_ref().is_none_or(|o| o.complete), "case {case}: over budget");
@@ -424,7 +446,7 @@ mod tests {
                 Vec3::ZERO,
                 2.0,
             ));
-            let o = ortho_starts(&s, aspect, 2.0).expect("a view inside a sphere starts inside it");
+            let o = ortho_starts(&s.compile().unwrap(), aspect, 2.0).expect("a view inside a sphere starts inside it");
             assert_eq!((o.pixels, o.complete), (o.of, true), "radius {radius}, aspect {aspect}");
             // (the first sample is the view's centre, 2 from the sphere's)
             assert!((o.distance - (2.0 - radius)).abs() <= 1e-6 * radius, "radius {radius}: {}", o.distance);
@@ -521,6 +543,6 @@ mod tests {
 
     /// The warnings of a scene as `render` gives them.
     fn warn(s: &Scene, aspect: f32) -> Vec<String> {
-        scene(s, s.compile().unwrap().material_tape(), aspect)
+        scene(&s.compile().unwrap(), aspect)
     }
 }

@@ -365,11 +365,7 @@ impl Renderer {
                 scene_camera,
                 lipschitz: compiled.lipschitz(),
                 steepest: compiled.scene().field.steepest(),
-                warnings: crate::warnings::besides_steepness(
-                    compiled.scene(),
-                    compiled.material_tape(),
-                    w as f32 / h as f32,
-                ),
+                warnings: crate::warnings::besides_steepness(compiled, w as f32 / h as f32),
             };
             Ok(Rendered { png, stats })
         });
