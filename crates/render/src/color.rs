@@ -8,6 +8,24 @@
 use crate::settings::Tonemap;
 use glam::Vec3;
 
+/// The largest component of a colour (of a light, a material, the sky or the
+/// fog), and the largest diffuse, specular, ambient or exposure: with a light's
+/// intensity at most [`crate::light::MAX_INTENSITY`], every product of the
+/// shading stays finite (radiance of at most 1e12 / 1e-4 times a colour, a
+/// diffuse and a specular of 1e6 each).
+pub const MAX_COLOR: f32 = 1e6;
+
+/// Whether every component of `c` lies in [0, [`MAX_COLOR`]] (a NaN does not).
+pub fn in_range(c: Vec3) -> bool {
+    c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= MAX_COLOR
+}
+
+/// The message for a colour that is not [`in_range`]: `WHAT must be between 0
+/// and 1e6 in every component, got [..]`.
+pub fn out_of_range(what: &str, c: Vec3) -> String {
+    format!("{what} must be between 0 and 1e6 in every component, got {}", sdfray_field::readable_all(&c.to_array()))
+}
+
 /// [`tonemap`] of one channel (every curve acts on each channel alone), for
 /// passes over plain `f32`s.
 #[inline(always)]

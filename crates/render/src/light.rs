@@ -5,12 +5,8 @@
 
 use glam::Vec3;
 
-/// The brightest a light may be (its intensity).
+/// The brightest a light may be (its intensity; see `color::MAX_COLOR`).
 pub const MAX_INTENSITY: f32 = 1e12;
-
-/// The largest component of a colour (of a light or a material), and the
-/// largest diffuse or specular weight.
-pub const MAX_COLOR: f32 = 1e6;
 
 /// Where the light comes from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,13 +77,9 @@ impl Light {
             }
             _ => {}
         }
-        // (the bounds keep every product of the shading finite: radiance of at
-        // most 1e12 / 1e-4 times a colour, a diffuse and a specular of 1e6 each)
-        if !(self.color.is_finite() && self.color.min_element() >= 0.0 && self.color.max_element() <= MAX_COLOR) {
-            return Err(format!(
-                "light: colour must be between 0 and 1e6 in every component, got {}",
-                sdfray_field::readable_all(&self.color.to_array())
-            ));
+        // (the bounds keep every product of the shading finite: see `color::MAX_COLOR`)
+        if !crate::color::in_range(self.color) {
+            return Err(crate::color::out_of_range("light: colour", self.color));
         }
         if !(self.intensity.is_finite() && (0.0..=MAX_INTENSITY).contains(&self.intensity)) {
             return Err(format!(

@@ -7,7 +7,7 @@
 //! Rejected: the material of the nearest shape alone (a smooth blend would show a
 //! seam where the tag flips): the weights blend colours as the field blends shapes.
 
-use crate::light::MAX_COLOR;
+use crate::color::{MAX_COLOR, in_range, out_of_range};
 use glam::Vec3;
 use sdfray_field::Noise;
 
@@ -71,14 +71,10 @@ impl Material {
 
     /// Check the parameters.
     pub fn validate(&self) -> Result<(), String> {
-        // (bounded so that shading stays finite: see `light::MAX_COLOR`)
+        // (bounded so that shading stays finite: see `color::MAX_COLOR`)
         let ok = |v: f32| v.is_finite() && (0.0..=MAX_COLOR).contains(&v);
-        let colour = |c: Vec3| c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= MAX_COLOR;
-        if !colour(self.color) {
-            return Err(format!(
-                "material: color must be between 0 and 1e6 in every component, got {}",
-                sdfray_field::readable_all(&self.color.to_array())
-            ));
+        if !in_range(self.color) {
+            return Err(out_of_range("material: color", self.color));
         }
         for (name, v) in [("diffuse", self.diffuse), ("specular", self.specular)] {
             if !ok(v) {
@@ -94,11 +90,8 @@ impl Material {
         match &self.pattern {
             Pattern::Solid => Ok(()),
             Pattern::Checker { other, scale } => {
-                if !colour(*other) {
-                    Err(format!(
-                        "material: checker other must be between 0 and 1e6 in every component, got {}",
-                        sdfray_field::readable_all(&other.to_array())
-                    ))
+                if !in_range(*other) {
+                    Err(out_of_range("material: checker other", *other))
                 } else if !(scale.is_finite() && *scale > 0.0) {
                     Err(format!("material: checker scale must be positive and finite, got {scale}"))
                 } else {
@@ -107,14 +100,7 @@ impl Material {
             }
             Pattern::Noise { other, noise } => {
                 noise.validate().map_err(|e| e.to_string())?;
-                if colour(*other) {
-                    Ok(())
-                } else {
-                    Err(format!(
-                        "material: noise_pattern other must be between 0 and 1e6 in every component, got {}",
-                        sdfray_field::readable_all(&other.to_array())
-                    ))
-                }
+                if in_range(*other) { Ok(()) } else { Err(out_of_range("material: noise_pattern other", *other)) }
             }
         }
     }

@@ -58,7 +58,7 @@ impl Sky {
     /// one that is not (`"zenith"`, `"horizon"` or `"ground"`), with its value.
     pub fn validate(&self) -> Result<(), (&'static str, Vec3)> {
         for (name, c) in [("zenith", self.zenith), ("horizon", self.horizon), ("ground", self.ground)] {
-            if !(c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= crate::light::MAX_COLOR) {
+            if !crate::color::in_range(c) {
                 return Err((name, c));
             }
         }
@@ -169,32 +169,21 @@ impl RenderSettings {
             if !(f.density.is_finite() && f.density >= 0.0) {
                 return Err(format!("fog: density must be finite and non-negative, got {}", f.density));
             }
-            if !(f.color.is_finite()
-                && f.color.min_element() >= 0.0
-                && f.color.max_element() <= crate::light::MAX_COLOR)
-            {
-                return Err(format!(
-                    "fog: colour must be between 0 and 1e6 in every component, got {}",
-                    sdfray_field::readable_all(&f.color.to_array())
-                ));
+            if !crate::color::in_range(f.color) {
+                return Err(crate::color::out_of_range("fog: colour", f.color));
             }
         }
         // (bounded, as colours are, so that shading stays finite)
-        if !(self.exposure.is_finite() && self.exposure > 0.0 && self.exposure <= crate::light::MAX_COLOR) {
+        if !(self.exposure.is_finite() && self.exposure > 0.0 && self.exposure <= crate::color::MAX_COLOR) {
             return Err(format!(
                 "exposure must be positive and at most 1e6, got {}",
                 sdfray_field::readable(self.exposure)
             ));
         }
-        if !(self.ambient.is_finite() && (0.0..=crate::light::MAX_COLOR).contains(&self.ambient)) {
+        if !(self.ambient.is_finite() && (0.0..=crate::color::MAX_COLOR).contains(&self.ambient)) {
             return Err(format!("ambient must be between 0 and 1e6, got {}", sdfray_field::readable(self.ambient)));
         }
-        self.sky.validate().map_err(|(name, c)| {
-            format!(
-                "sky: {name} must be between 0 and 1e6 in every component, got {}",
-                sdfray_field::readable_all(&c.to_array())
-            )
-        })?;
+        self.sky.validate().map_err(|(name, c)| crate::color::out_of_range(&format!("sky: {name}"), c))?;
         if self.spp == 0 || self.spp > MAX_SPP {
             return Err(format!("samples per pixel must be between 1 and {MAX_SPP}, got {}", self.spp));
         }

@@ -165,10 +165,5 @@ pub(crate) fn check_pattern(c: &Call, p: &Pattern) -> Result<(), Fault> {
 
 /// A sky's colours must be finite, non-negative and at most 1e6.
 pub(crate) fn check_sky(c: &Call, s: &Sky) -> Result<(), Fault> {
-    s.validate().map_err(|(name, v)| {
-        c.bad(format!(
-            "{name} must be between 0 and 1e6 in every component, got {}",
-            sdfray_field::readable_all(&v.to_array())
-        ))
-    })
+    s.validate().map_err(|(name, v)| c.bad(sdfray_render::color::out_of_range(name, v)))
 }

@@ -51,7 +51,7 @@ pub fn remove_pending() -> MutexGuard<'static, Vec<PathBuf>> {
 const MAX_NAME_BYTES: usize = 255;
 
 /// The directory a file will be written to.
-fn dir_of(path: &Path) -> PathBuf {
+pub(crate) fn dir_of(path: &Path) -> PathBuf {
     match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),

@@ -1357,7 +1357,7 @@ fn the_command_line() {
     let new = dir.join("new.rhai");
     let s = Server::start(&[new.to_str().unwrap()]);
     let text = std::fs::read_to_string(&new).unwrap();
-    assert!(text.starts_with("// a new scene") && text.contains("scene(ball | plane()"), "{text}");
+    assert!(text.starts_with("// a new scene") && text.contains("scene(ball | floor)"), "{text}");
     let src = s.get("/api/source").json();
     assert_eq!((src["name"].as_str(), src["text"].as_str()), (Some("new.rhai"), Some(text.as_str())));
     assert_eq!(s.get("/api/info").json()["served"]["kind"], "scene");

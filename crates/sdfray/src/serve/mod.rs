@@ -89,7 +89,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         // a new scene file: start it with a small scene to edit
         Some(s) if s.ends_with(".rhai") => {
             source::create_starter(Path::new(s))?;
-            eprintln!("{s}: a new scene file, started with a sphere on a floor");
+            errln!("{s}: a new scene file, started with a sphere on a floor");
             (Some(Arc::new(source::Served::open(Path::new(s))?)), None)
         }
         Some(s) => bail!("{s}: no such scene file or standard scene (see `sdfray scenes`)"),

@@ -107,17 +107,13 @@ fn read_settled(path: &Path) -> (Option<String>, Option<String>, Stamp) {
     (None, Some("the scene file kept changing while it was read".into()), None)
 }
 
-/// The scene a new file served is started with.
-const STARTER: &str = "// a new scene: edit it here or in the explorer (Save writes it back);
-// the language is described in docs/scene-language.md
-
-let ball = sphere(1.0).translate(0.0, 1.0, 0.0).material(#{ color: rgb(0.9, 0.35, 0.2) });
-let floor = #{ color: rgb(0.75, 0.75, 0.75), pattern: checker(rgb(0.3, 0.3, 0.3), 1.0) };
-
-scene(ball | plane().material(floor))
-    .camera(look_at(vec3(0.0, 1.5, -4.0), vec3(0.0, 1.0, 0.0), 45.0))
-    .light(sun(vec3(-0.5, 0.8, -0.4)))
-";
+/// The scene a new file served is started with: the standard `sphere` scene's
+/// script (the 3D editor's starter of that name), under a line saying so.
+const STARTER: &str = concat!(
+    "// a new scene: edit it here or in the explorer (Save writes it back);\n",
+    "// the language is described in docs/scene-language.md\n\n",
+    include_str!("../../assets/scenes/sphere.rhai")
+);
 
 /// Write [`STARTER`] to `path`, which must not exist: written beside it first,
 /// then linked into place, which fails rather than replace a file that appeared
@@ -127,10 +123,7 @@ scene(ball | plane().material(floor))
 /// and served.
 pub fn create_starter(path: &Path) -> anyhow::Result<()> {
     use std::io::{ErrorKind, Write as _};
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
+    let dir = crate::output::dir_of(path);
     if !dir.is_dir() {
         anyhow::bail!("{}: no such scene file, and no directory {} to start one in", path.display(), dir.display());
     }
