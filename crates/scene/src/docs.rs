@@ -207,6 +207,18 @@ you mean `sphere`?)`), wrong argument counts with the expected forms, wrong
 types with what was expected, and invalid values (negative radius, NaN, zero
 scale) with the rule they break. Errors inside an imported file point into that
 file.
+
+A scene that is valid but probably not what was meant renders with a warning
+(`sdfray check` gives the same ones), placed at the call that gave what it is
+about: the `.camera(..)` of a camera inside a shape, the `.settings(..)` of a
+march too long for its steps, the first `.material(..)` of a tag no part shows
+or nobody gave a material, the `scene(..)` of an empty shape:
+
+```text
+warning: cave.rhai:4:6: the camera is inside a shape (distance -4.000 at the eye (0.000, 1.000, 0.000)): every ray hits where it starts, so the image is flat; move the eye out
+ 4 |     .camera(look_at(vec3(0.0, 1.0, 0.0), vec3(0.0, 0.0, 1.0), 40.0))
+   |      ^
+```
 "#;
 
 /// The reference page, in Markdown.

@@ -68,7 +68,7 @@ fn invoke(
         };
         vals.push(v);
     }
-    let mut call = Call { name: func.name, this, args: vals, state: st };
+    let mut call = Call { name: func.name, this, args: vals, state: st, source: ctx.call_source(), pos };
     let out = (func.run)(&mut call).map_err(|f| fault(f.kind, f32_hint(f.message), pos))?;
     if let Some(s) = out.read_lock::<Sdf>() {
         if let Some(e) = s.error() {

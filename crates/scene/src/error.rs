@@ -13,6 +13,7 @@
 
 use crate::engine::{STOP_CANCELLED, STOP_OPERATIONS, STOP_SECONDS};
 use crate::limits::{Limit, Limits};
+use crate::site::{Shown, Site};
 use crate::state::ScriptFn;
 use crate::table::{self, Func};
 use crate::values::describe_type;
@@ -78,41 +79,20 @@ impl SceneError {
 
     /// `file:line:col` (or just the file when there is no position).
     pub fn location(&self) -> String {
-        if self.line > 0 { format!("{}:{}:{}", self.file, self.line, self.col) } else { self.file.clone() }
+        self.site().location()
     }
 }
 
-/// The most characters of the source line an error shows.
-const EXCERPT: usize = 120;
+impl SceneError {
+    /// Where the error is, as a [`Site`].
+    pub fn site(&self) -> Site {
+        Site { file: self.file.clone(), line: self.line, col: self.col, source_line: self.source_line.clone() }
+    }
+}
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", visible(&self.location()), visible(&self.message))?;
-        if let Some(src) = &self.source_line {
-            let src = &visible(src);
-            let num = self.line.to_string();
-            let pad = " ".repeat(num.len());
-            // a long line is cut to a window around the caret, marked by ellipses
-            let chars: Vec<char> = src.chars().collect();
-            let at = self.col.saturating_sub(1).min(chars.len());
-            let from = at.saturating_sub(EXCERPT / 2);
-            let to = (from + EXCERPT).min(chars.len());
-            let (open, close) = (if from > 0 { "…" } else { "" }, if to < chars.len() { "…" } else { "" });
-            let shown: String = chars[from..to].iter().collect();
-            // keep tabs so that the caret lines up under the same characters, and
-            // pad each other one by the columns a terminal gives it (two for 日,
-            // none for a combining accent)
-            let lead: String = open
-                .chars()
-                .chain(chars[from..at].iter().copied())
-                .map(|c| match c {
-                    '\t' => "\t".to_string(),
-                    c => " ".repeat(unicode_width::UnicodeWidthChar::width(c).unwrap_or(1)),
-                })
-                .collect();
-            write!(f, "\n {num} | {open}{shown}{close}\n {pad} | {lead}^")?;
-        }
-        Ok(())
+        Shown { site: &self.site(), message: &self.message }.fmt(f)
     }
 }
 
@@ -121,7 +101,7 @@ impl std::error::Error for SceneError {}
 /// `s` safe to print on a terminal: each control character other than a tab
 /// becomes one visible character (its control picture, `␀` for NUL, or `�`), so
 /// a caret under it still lines up.
-fn visible(s: &str) -> std::borrow::Cow<'_, str> {
+pub(crate) fn visible(s: &str) -> std::borrow::Cow<'_, str> {
     let shown = |c: char| match c {
         '\t' => c,
         '\0'..='\x1f' => char::from_u32(0x2400 + c as u32).unwrap_or('\u{fffd}'),

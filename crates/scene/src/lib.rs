@@ -64,6 +64,7 @@ mod materials;
 mod prims;
 mod resolver;
 mod settings;
+mod site;
 mod state;
 mod table;
 mod values;
@@ -75,6 +76,7 @@ pub use error::{ErrorKind, SceneError};
 pub use limits::{Limit, Limits, MAX_STACK_KIB, MAX_VALUE_STACK_KIB};
 pub use materials::{Key, MATERIAL_KEYS};
 pub use settings::{MARCH_KEYS, SETTINGS_KEYS};
+pub use site::{Site, Sites};
 pub use table::{Func, Group, Param, all as functions};
 pub use values::{Kind, Lit, Recv, Rng};
 
@@ -206,6 +208,8 @@ pub struct Loaded {
     pub content: Content,
     /// The scene file and every file it imported, in reading order (for `--watch`).
     pub files: Vec<PathBuf>,
+    /// Where the script gave the parts of what it built (for warnings about them).
+    pub sites: Sites,
     /// Where the script ends (its last statement), for what is wrong with the
     /// whole of what it built.
     end: SceneError,
@@ -599,14 +603,59 @@ fn run_here(
         }
     };
     let files = lock(&state.files).clone();
-    let pos = ast.statements().last().map(|s| s.position()).unwrap_or(rhai::Position::NONE);
-    let at_end = |message| errors(&state, name).ctx().at(name, pos, ErrorKind::Arguments, message);
-    let content = finish(&state, value).map_err(at_end)?;
-    Ok(Loaded { content, files, end: at_end(String::new()) })
+    let pos = ast.statements().last().map(statement_start).unwrap_or(rhai::Position::NONE);
+    let errs = errors(&state, name);
+    let at_end = |message| errs.ctx().at(name, pos, ErrorKind::Arguments, message);
+    let content = finish(&state, &value).map_err(at_end)?;
+    let sites = sites(&state, &errs, &value, &content, at_end(String::new()).site());
+    Ok(Loaded { content, files, sites, end: at_end(String::new()) })
+}
+
+/// Where a statement starts: for an expression, its leftmost operand (Rhai
+/// places `a | b` at its operator and `a.b(..)` at the method).
+fn statement_start(s: &rhai::Stmt) -> rhai::Position {
+    fn start(e: &rhai::Expr) -> rhai::Position {
+        match e {
+            rhai::Expr::FnCall(f, _) if f.op_token.is_some() && f.args.len() == 2 => start(&f.args[0]),
+            rhai::Expr::Dot(x, ..) | rhai::Expr::Index(x, ..) => start(&x.lhs),
+            rhai::Expr::And(x, ..) | rhai::Expr::Or(x, ..) | rhai::Expr::Coalesce(x, ..) => start(&x[0]),
+            e => e.start_position(),
+        }
+    }
+    match s {
+        rhai::Stmt::Expr(e) => start(e),
+        s => s.position(),
+    }
+}
+
+/// Where the script gave the parts of what it built (`end`: where it ends, the
+/// site of a bare shape).
+fn sites(st: &State, errs: &Errors, v: &Dynamic, content: &Content, end: Site) -> Sites {
+    let site = |c: &site::CallSite| {
+        let file = c.file.as_deref().unwrap_or(&errs.main);
+        errs.ctx().at(file, c.pos, ErrorKind::Arguments, String::new()).site()
+    };
+    let mut out = Sites { made: Some(end), ..Sites::default() };
+    if let Some(s) = v.read_lock::<SceneVal>() {
+        out.made = s.sites.made.as_ref().map(site).or(out.made);
+        out.camera = s.sites.camera.as_ref().map(site);
+        out.settings = s.sites.settings.as_ref().map(site);
+    }
+    if let Some(f) = v.read_lock::<FigureVal>() {
+        out.made = f.made.as_ref().map(site).or(out.made);
+    }
+    // (the tags the built field carries: not those of shapes left out of it)
+    let given = lock(&st.tag_sites);
+    let tags = match content {
+        Content::Scene(s) => s.field.tags(),
+        Content::Figure(f) => f.field.tags(),
+    };
+    out.tags = tags.into_iter().filter_map(|t| Some((t, site(given.get(&t)?)))).collect();
+    out
 }
 
 /// Turn the script's value into a scene or figure.
-fn finish(st: &State, v: Dynamic) -> Result<Content, String> {
+fn finish(st: &State, v: &Dynamic) -> Result<Content, String> {
     let with_materials = |mut scene: Scene| {
         // the maps the scene's shapes carry (not those of values the script left
         // out of it), where the scene sets none already (sets of tags: a search of
@@ -621,7 +670,8 @@ fn finish(st: &State, v: Dynamic) -> Result<Content, String> {
         scene
     };
     if let Some(s) = v.read_lock::<SceneVal>() {
-        return Ok(Content::Scene(Box::new(with_materials(s.scene.clone()))));
+        let scene = Scene { materials: s.set.resolved(), ..s.scene.clone() };
+        return Ok(Content::Scene(Box::new(with_materials(scene))));
     }
     if let Some(f) = v.read_lock::<FigureVal>() {
         let view = f.view.map(|(center, height)| View { center, height });
@@ -633,5 +683,5 @@ fn finish(st: &State, v: Dynamic) -> Result<Content, String> {
             Dim::D2 => Ok(Content::Figure(Figure { field: s.clone(), view: None })),
         };
     }
-    Err(format!("the script must end with a shape, a scene or a figure, got {}", describe(&v)))
+    Err(format!("the script must end with a shape, a scene or a figure, got {}", describe(v)))
 }

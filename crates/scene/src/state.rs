@@ -9,6 +9,8 @@
 //! between loads on the same thread when a load fails half-way.
 
 use crate::limits::Limits;
+use crate::site::CallSite;
+use crate::table::Call;
 use sdfray_render::Material;
 use std::collections::{BTreeSet, HashMap};
 use std::path::PathBuf;
@@ -89,6 +91,8 @@ pub(crate) struct State {
     pub imported: Mutex<HashMap<String, PathBuf>>,
     /// Modules already evaluated, by canonical path.
     pub modules: Mutex<HashMap<PathBuf, std::sync::Arc<rhai::Module>>>,
+    /// Where each material tag was first given.
+    pub tag_sites: Mutex<HashMap<u32, CallSite>>,
 }
 
 /// Lock, ignoring poisoning (a panic elsewhere must not turn into another here).
@@ -108,6 +112,7 @@ impl State {
             import_stack: Mutex::default(),
             imported: Mutex::default(),
             modules: Mutex::default(),
+            tag_sites: Mutex::default(),
         }
     }
 
@@ -141,6 +146,11 @@ impl State {
         }
         mats.explicit.insert(tag);
         Ok(())
+    }
+
+    /// Record where `tag` was given, if it is the first time.
+    pub(crate) fn tag_given(&self, tag: u32, c: &Call) {
+        lock(&self.tag_sites).entry(tag).or_insert_with(|| c.site());
     }
 
     pub(crate) fn add_source(&self, shown: String, path: PathBuf, text: String) {

@@ -13,8 +13,9 @@
 
 use crate::error::{ErrorKind, Fault};
 use crate::materials;
+use crate::site::CallSite;
 use crate::state::State;
-use crate::values::{FigureVal, Kind, Lit, Recv, Rng, SceneVal, Val, float, int};
+use crate::values::{FigureVal, Kind, Lit, Recv, Rng, SceneSites, SceneVal, SetMaterials, Val, float, int};
 use glam::{Quat, Vec2, Vec3};
 use rhai::Dynamic;
 use rhai::Variant;
@@ -198,6 +199,17 @@ pub(crate) struct Call<'a> {
     pub this: Option<Dynamic>,
     pub args: Vec<Val>,
     pub state: &'a State,
+    /// The file the call is in, as Rhai names it (`None`: the scene file).
+    pub source: Option<&'a str>,
+    /// Where in it the call stands.
+    pub pos: rhai::Position,
+}
+
+impl Call<'_> {
+    /// Where the call stands, to keep.
+    pub fn site(&self) -> CallSite {
+        CallSite { file: self.source.map(str::to_string), pos: self.pos }
+    }
 }
 
 fn internal(name: &str, i: usize) -> Fault {
@@ -543,11 +555,17 @@ static CORE: &[Func] = &[
         if field.dim() != Dim::D3 {
             return Err(c.wrong("needs a 3D shape, got a 2D one (extrude or revolve it, or use figure(shape))"));
         }
-        ok(SceneVal { scene: Scene::new(field), default_lights: true })
+        ok(SceneVal {
+            scene: Scene::new(field),
+            default_lights: true,
+            sites: SceneSites::made(c.site()),
+            set: SetMaterials::default(),
+        })
     }),
     method(G::Scene, R::Scene, "camera", &[p("camera", Kind::Camera)], "scene", "Set the camera.", "scene(sphere(1.0)).camera(look_at([0.0, 1.0, -4.0], [0.0, 0.0, 0.0], 45.0))", |c| {
         let mut s = c.this_scene()?;
         s.scene.camera = c.camera(0)?;
+        s.sites.camera = Some(c.site());
         ok(s)
     }),
     method(G::Scene, R::Scene, "light", &[p("light", Kind::Light)], "scene", "Add a light; the first call replaces the default sun.", "scene(sphere(1.0)).light(sun([-0.5, 0.8, -0.4]))", |c| {
@@ -574,15 +592,17 @@ static CORE: &[Func] = &[
     method(G::Scene, R::Scene, "settings", &[p("settings", Map)], "scene", "Change render settings from a map (see Render settings); keys not given keep their values.", "scene(sphere(1.0)).settings(#{ reflections: 2, spp: 4, fog: fog(rgb(0.7, 0.76, 0.85), 0.025) })", |c| {
         let mut s = c.this_scene()?;
         crate::settings::apply(c, &mut s.scene.settings, &c.map(0)?)?;
+        s.sites.settings = Some(c.site());
         ok(s)
     }),
     method(G::Scene, R::Scene, "material", &[p("tag", Int), p("m", Any)], "scene", "Set the material of a numeric tag (as given to `shape.material(tag)`).", "scene(sphere(1.0).material(7)).material(7, #{ color: rgb(0.2, 0.6, 0.9) })", |c| {
         let mut s = c.this_scene()?;
         let tag = c.u32(0, "tag")?;
         c.state.materials_mark_explicit(tag).map_err(|m| c.bad(m))?;
+        c.state.tag_given(tag, c);
         // (a tag names a material here: it cannot be one)
         let m = materials::material_of(c, &c.any(1)?, "m", "a material map #{ color: .. } or a colour")?;
-        s.scene = s.scene.with_material(tag, m);
+        s.set = s.set.with(tag, m);
         ok(s)
     }),
     // ---- figures ---------------------------------------------------------------------
@@ -591,7 +611,7 @@ static CORE: &[Func] = &[
         if field.dim() != Dim::D2 {
             return Err(c.wrong("needs a 2D shape, got a 3D one (use scene(shape) for 3D)"));
         }
-        ok(FigureVal { field, view: None })
+        ok(FigureVal { field, view: None, made: Some(c.site()) })
     }),
     method(G::Figure, R::Figure, "view", &[p("center", V2), p("height", F)], "figure", "Show the region of height `height` (world units) centred on `center`; it must lie within 1e6 of 0, the height counting twice (for a wide picture), and be at least 0.0001 high.", "figure(circle(1.0)).view([0.0, 0.0], 3.0)", |c| {
         let (center, h) = (c.v2(0)?, c.f(1)?);

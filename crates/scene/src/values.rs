@@ -9,10 +9,11 @@
 //! dispatches on exact types), which multiplies the registrations by 2ⁿ and still
 //! gives Rhai's generic "function not found" for every other mistake.
 
+use crate::site::CallSite;
 use glam::{Vec2, Vec3};
 use rhai::{Dynamic, INT};
 use sdfray_field::{Noise, Sdf};
-use sdfray_render::{Camera, Light, Pattern, Scene};
+use sdfray_render::{Camera, Light, Material, Pattern, Scene};
 use std::any::TypeId;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -197,6 +198,77 @@ pub(crate) struct SceneVal {
     pub scene: Scene,
     /// Whether the lights are still the defaults (the first `.light` replaces them).
     pub default_lights: bool,
+    /// Where its parts were given.
+    pub sites: SceneSites,
+    /// The materials `scene.material(tag, ..)` set, newest first (the scene's
+    /// own list stays empty until the script ends).
+    pub set: SetMaterials,
+}
+
+/// Materials set by tag, as a list that shares its tail: a script method gets
+/// its scene by value, so a scene that held its materials in a `Vec` copied it
+/// on every call, and setting 20 000 took 3.3 s (quadratic); here a call adds
+/// one link. The newest setting of a tag wins.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct SetMaterials(Option<Arc<SetLink>>);
+
+#[derive(Debug)]
+struct SetLink {
+    tag: u32,
+    material: Material,
+    older: SetMaterials,
+}
+
+impl SetMaterials {
+    /// With `tag` set to `material`.
+    pub fn with(&self, tag: u32, material: Material) -> SetMaterials {
+        SetMaterials(Some(Arc::new(SetLink { tag, material, older: self.clone() })))
+    }
+
+    /// Each tag's newest material, in the order the tags were first set.
+    pub fn resolved(&self) -> Vec<(u32, Material)> {
+        let mut seen = std::collections::HashSet::new();
+        let mut out = Vec::new();
+        let mut at = self.0.as_deref();
+        while let Some(link) = at {
+            if seen.insert(link.tag) {
+                out.push((link.tag, link.material.clone()));
+            }
+            at = link.older.0.as_deref();
+        }
+        // (newest first above; a tag's place is where it was last set: the
+        // order a `Vec` with a replace-by-push gave)
+        out.reverse();
+        out
+    }
+}
+
+impl Drop for SetLink {
+    // unlink iteratively: a long list dropped recursively would overflow the stack
+    fn drop(&mut self) {
+        let mut next = self.older.0.take();
+        while let Some(link) = next {
+            match Arc::try_unwrap(link) {
+                Ok(mut l) => next = l.older.0.take(),
+                Err(_) => break,
+            }
+        }
+    }
+}
+
+/// Where a scene's parts were given, as the script runs (see [`crate::Sites`]).
+#[derive(Clone, Debug)]
+pub(crate) struct SceneSites {
+    pub made: Option<CallSite>,
+    pub camera: Option<CallSite>,
+    pub settings: Option<CallSite>,
+}
+
+impl SceneSites {
+    /// A scene made at `at`, with nothing else given yet.
+    pub fn made(at: CallSite) -> SceneSites {
+        SceneSites { made: Some(at), camera: None, settings: None }
+    }
 }
 
 /// A 2D figure under construction.
@@ -204,6 +276,8 @@ pub(crate) struct SceneVal {
 pub(crate) struct FigureVal {
     pub field: Sdf,
     pub view: Option<(Vec2, f32)>,
+    /// Where the `figure(..)` call stands.
+    pub made: Option<CallSite>,
 }
 
 /// The receiver of a method.

@@ -122,6 +122,22 @@ fn equal_materials_share_a_tag_and_register_in_the_scene() {
     );
     assert_eq!(s.materials.len(), 1);
     assert_eq!(s.materials[0].1.color, Vec3::new(0.9, 0.1, 0.1));
+    // a tag set again takes the newest material; a scene value set later does
+    // not change the one it came from; and many settings (each a new scene
+    // value) are each kept once
+    let s = scene(
+        "let base = scene(sphere(1.0).material(3) | plane().material(4)).material(3, rgb(1.0, 0.0, 0.0));
+         let other = base.material(3, rgb(0.0, 0.0, 1.0));
+         let s = base.material(4, rgb(0.0, 1.0, 0.0)).material(3, rgb(0.5, 0.5, 0.5));
+         for i in 0..20000 { s = s.material(4, rgb(0.0, (i % 10) / 10.0, 0.0)); }
+         s",
+    );
+    let set: Vec<(u32, Vec3)> = s.materials.iter().map(|(t, m)| (*t, m.color)).collect();
+    assert_eq!(set, vec![(3, Vec3::splat(0.5)), (4, Vec3::new(0.0, 0.9, 0.0))]);
+    let s = scene(
+        "let base = scene(sphere(1.0).material(3)).material(3, rgb(1.0, 0.0, 0.0));\nbase.material(3, rgb(0.0, 0.0, 1.0));\nbase",
+    );
+    assert_eq!(s.material(3).color, Vec3::X);
 }
 
 #[test]
@@ -307,4 +323,49 @@ fn numbers_at_the_ends_of_the_f32_range_stay_what_they_say() {
     let src = "let r = rng(1);\nfor i in 0..200 { let v = r.range(-3e38, 3e38); if !(v >= -3e38 && v < 3e38) { throw `${v}`; } }\nlet n = normalize([3e38, 3e38, 0.0]);\nsphere(1.0).translate(n * 2.0)";
     let d = dist(src, Vec3::new(2.0f32.sqrt(), 2.0f32.sqrt(), 0.0));
     assert!((d + 1.0).abs() < 1e-5, "distance {d} at the sphere's centre: normalize gave another direction");
+}
+
+/// A loaded script keeps where it gave the scene, its camera, its settings and
+/// each material tag its shapes carry, in the file (an imported one too) where
+/// the call stands (a method at its name); what it never set has no site.
+#[test]
+fn the_calls_that_gave_each_part_of_a_scene_are_kept() {
+    let dir = std::env::temp_dir().join(format!("sdfray-sites-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("lib")).unwrap();
+    std::fs::write(dir.join("lib/parts.rhai"), "fn dressed(s) {\n    s.material(9)\n}\n").unwrap();
+    let main = "import \"lib/parts\" as p;\n\
+                let ball = p::dressed(sphere(1.0));\n\
+                let red = #{ color: rgb(1.0, 0.0, 0.0) };\n\
+                let left = sphere(0.5).translate(-2.0, 0.0, 0.0).material(red);\n\
+                let unused = sphere(0.5).material(#{ color: rgb(0.0, 1.0, 0.0) });\n\
+                scene(ball | left | plane())\n    \
+                    .camera(look_at([0.0, 1.0, -5.0], [0.0, 0.0, 0.0], 40.0))\n    \
+                    .settings(#{ spp: 2 })\n";
+    let file = dir.join("s.rhai");
+    std::fs::write(&file, main).unwrap();
+    let loaded = sdfray_scene::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    let shown = file.display().to_string();
+    let at = |s: &Option<sdfray_scene::Site>| s.as_ref().map(|s| (s.file.clone(), s.line, s.col));
+    let sites = &loaded.sites;
+    assert_eq!(at(&sites.made), Some((shown.clone(), 6, 1)));
+    assert_eq!(at(&sites.camera), Some((shown.clone(), 7, 6)));
+    assert_eq!(at(&sites.settings), Some((shown.clone(), 8, 6)));
+    let settings = sites.settings.as_ref().unwrap();
+    assert_eq!(settings.source_line.as_deref(), Some("    .settings(#{ spp: 2 })"));
+    assert_eq!(settings.show("hello"), format!("{shown}:8:6: hello\n 8 |     .settings(#{{ spp: 2 }})\n   |      ^"));
+    // the tags the scene's shapes carry: 9 in the imported file, the map's on
+    // line 4 (the green map's shape is left out of the scene, so it has none)
+    let tags: Vec<(u32, String, usize, usize)> =
+        sites.tags.iter().map(|(t, s)| (*t, s.file.clone(), s.line, s.col)).collect();
+    let lib = dir.join("lib/parts.rhai").display().to_string();
+    assert_eq!(tags, vec![(1, shown.clone(), 4, 50), (9, lib, 2, 7)]);
+
+    // a bare shape: made where the script ends, and nothing else set
+    let bare = load_str("b.rhai", "let a = 1;\nsphere(1.0)", &Options::default()).unwrap();
+    assert_eq!(at(&bare.sites.made), Some(("b.rhai".into(), 2, 1)));
+    assert_eq!((at(&bare.sites.camera), at(&bare.sites.settings)), (None, None));
+    // a figure: its `figure(..)` call
+    let fig = load_str("f.rhai", "let c = circle(1.0);\n  figure(c)", &Options::default()).unwrap();
+    assert_eq!(at(&fig.sites.made), Some(("f.rhai".into(), 2, 3)));
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -11,6 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use sdfray_field::GradientMethod;
 use sdfray_march::Method;
 use sdfray_render::{Aov, Frame, Mode, Projection, RenderOptions, Scene, Stats, scenes};
+use sdfray_scene::Sites;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -189,7 +190,8 @@ pub fn run(a: &RenderArgs) -> Result<()> {
 /// One render; the files a scene script read go to `inputs` (never overwritten).
 fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
     let (w, h) = parse_size(&a.size)?;
-    let (name, mut scene) = match &a.file {
+    // (where a scene file gave each part, to place its warnings)
+    let (name, mut scene, sites) = match &a.file {
         Some(file) => {
             if a.scene.is_some() {
                 bail!("give a scene file or --scene, not both");
@@ -202,9 +204,9 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
                 return Err(loaded.error_at_end(why).into());
             }
             match loaded.content {
-                sdfray_scene::Content::Scene(s) => (name, *s),
+                sdfray_scene::Content::Scene(s) => (name, *s, Some(loaded.sites)),
                 sdfray_scene::Content::Figure(f) => {
-                    return crate::scene_cmd::render_figure(a, &f, &name, (w, h), inputs);
+                    return crate::scene_cmd::render_figure(a, &f, &loaded.sites, &name, (w, h), inputs);
                 }
             }
         }
@@ -221,7 +223,7 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
                     scenes::MAX_BLOBS
                 )
             })?;
-            (name.into(), scene)
+            (name.into(), scene, None)
         }
     };
     apply_overrides(&mut scene, a)?;
@@ -237,8 +239,16 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
         check_output(&sibling(&out, &format!("{}.exr", aov.name())), inputs)?;
     }
     let compiled = scene.compile()?;
+    // (march settings the flags changed are the flags', not the script's)
+    let flags_march = a.march.is_some()
+        || a.relaxation.is_some()
+        || a.fixed_step.is_some()
+        || a.epsilon.is_some()
+        || a.max_steps.is_some()
+        || a.max_distance.is_some();
+    let sites = sites.map(|s| if flags_march { Sites { settings: None, ..s } } else { s });
     for w in crate::warnings::scene(&compiled, w as f32 / h as f32) {
-        errln!("{w}");
+        errln!("{}", w.shown(sites.as_ref()));
     }
     let mode = match a.mode {
         ModeKind::Shaded => Mode::Shaded,

@@ -16,7 +16,7 @@ use anyhow::{Result, bail};
 use clap::Args;
 use glam::{Vec2, Vec3};
 use sdfray_field::{BatchEval, Dim, GradientMethod, PointEval, gradient};
-use sdfray_scene::{Content, Figure, Loaded, Options, SceneError};
+use sdfray_scene::{Content, Figure, Loaded, Options, SceneError, Sites};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -154,7 +154,7 @@ pub fn check(a: &CheckArgs) -> Result<()> {
         field.lipschitz()
     )?;
     for w in warnings {
-        errln!("{w}");
+        errln!("{}", w.shown(Some(&loaded.sites)));
     }
     Ok(())
 }
@@ -338,6 +338,7 @@ pub fn picture_2d(fig: &Figure, w: u32, h: u32) -> Result<Vec<u8>> {
 pub fn render_figure(
     a: &RenderArgs,
     fig: &Figure,
+    sites: &Sites,
     name: &std::ffi::OsStr,
     size: (u32, u32),
     inputs: &[PathBuf],
@@ -374,7 +375,7 @@ pub fn render_figure(
         bail!("a 2D scene is drawn as a distance picture: {} only {verb} to 3D scenes", given.join(", "));
     }
     for w in crate::warnings::field(&fig.field) {
-        errln!("{w}");
+        errln!("{}", w.shown(Some(sites)));
     }
     let started = Instant::now();
     let png = sdfray_render::encode_png(w, h, &picture_2d(fig, w, h)?)?;

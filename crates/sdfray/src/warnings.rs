@@ -1,6 +1,9 @@
 //! Warnings before a render and after `sdfray check`: a scene that is valid but
-//! probably not what its author meant. Each is one line on stderr, starting
-//! `warning: `, and none stops the command.
+//! probably not what its author meant. Each is a [`Warning`] on stderr, starting
+//! `warning: `, and none stops the command. A scene file's warning is placed
+//! at the call that gave what it is about (the `.camera(..)`, the `.settings(..)`,
+//! the `.material(..)`, the `scene(..)`), from the script's
+//! [`Sites`], with the line and a caret as errors show them.
 //!
 //! Rejected: refusing such scenes (each can be meant: an empty shape while a
 //! scene is being built, a steep twist worth its cost), and checks that sample
@@ -10,6 +13,64 @@ use glam::Vec3;
 use sdfray_field::{MaterialTape, Sdf};
 use sdfray_march::{MarchSettings, Method};
 use sdfray_render::{Compiled, Projection, Scene};
+use sdfray_scene::{Site, Sites};
+
+/// One warning: what it is about and what it says.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Warning {
+    /// The part of the scene it is about (which places it in the scene file).
+    pub about: About,
+    /// What it says (lowercase, no `warning: ` in front).
+    pub text: String,
+}
+
+/// The part of a scene a [`Warning`] is about.
+#[derive(Clone, Debug, PartialEq)]
+pub enum About {
+    /// The field as a whole (steep, empty, or a figure's materials).
+    Field,
+    /// The march settings.
+    March,
+    /// The camera.
+    Camera,
+    /// Material tags (the first few of them, by number).
+    Tags(Vec<u32>),
+}
+
+impl Warning {
+    fn new(about: About, text: String) -> Warning {
+        Warning { about, text }
+    }
+
+    /// Where in the scene file the script gave what this warning is about: the
+    /// call that set it, or the `scene(..)` call for a camera left as the
+    /// default; nothing for march settings that the script never set (the
+    /// flags' or the defaults').
+    pub fn site<'a>(&self, sites: &'a Sites) -> Option<&'a Site> {
+        match &self.about {
+            About::Field => sites.made.as_ref(),
+            About::March => sites.settings.as_ref(),
+            About::Camera => sites.camera.as_ref().or(sites.made.as_ref()),
+            About::Tags(tags) => tags.iter().find_map(|t| sites.tags.get(t)),
+        }
+    }
+
+    /// The warning as printed: `warning: file:line:col: text` and the line with a
+    /// caret, where the scene file gave what it is about (`sites`: a scene
+    /// file's), else `warning: text`.
+    pub fn shown(&self, sites: Option<&Sites>) -> String {
+        match sites.and_then(|s| self.site(s)) {
+            Some(site) => format!("warning: {}", site.show(&self.text)),
+            None => self.to_string(),
+        }
+    }
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "warning: {}", self.text)
+    }
+}
 
 /// Past this Lipschitz bound a render is worth a warning.
 const STEEP: f32 = 100.0;
@@ -29,7 +90,7 @@ fn readable_steps(n: f64) -> String {
 /// heading straight at a surface D away keeps 1 − s of the distance each step,
 /// so it comes within ε after ln(D / ε) / −ln(1 − s) steps; the estimate takes D =
 /// `max_distance` (fixed steps: `max_distance / step`).
-pub fn steps(m: &MarchSettings) -> Option<String> {
+pub fn steps(m: &MarchSettings) -> Option<Warning> {
     // (in f64: 1 − s of a tiny s is 1 in f32)
     let need = match m.method {
         Method::Fixed { step } => f64::from(m.max_distance) / f64::from(step),
@@ -42,12 +103,12 @@ pub fn steps(m: &MarchSettings) -> Option<String> {
         _ => format!("with step_scale {}", m.step_scale),
     };
     let head = format!(
-        "warning: {how} a ray needs about {} steps to cover max_distance {}",
+        "{how} a ray needs about {} steps to cover max_distance {}",
         readable_steps(need),
         sdfray_field::readable(m.max_distance)
     );
-    match (need > cap, need.min(cap) > LONG_MARCH) {
-        (false, false) => None,
+    let text = match (need > cap, need.min(cap) > LONG_MARCH) {
+        (false, false) => return None,
         (true, false) => Some(format!(
             "{head}, more than max_steps {}: rays stop short of surfaces that far, as misses (raise max_steps or the step)",
             m.max_steps
@@ -57,7 +118,8 @@ pub fn steps(m: &MarchSettings) -> Option<String> {
             if short { format!(" but may take only max_steps {}", m.max_steps) } else { String::new() },
             need.min(cap)
         )),
-    }
+    };
+    text.map(|t| Warning::new(About::March, t))
 }
 
 /// What to tell the user about a field whose steepest part has Lipschitz bound
@@ -66,11 +128,11 @@ pub fn steps(m: &MarchSettings) -> Option<String> {
 /// near the steep part every step is still divided by its bound, and a ray stops
 /// as a hit where the safe distance d / L drops below ε (Hart's rule), so that
 /// part creeps and stops short of its surface.
-pub fn lipschitz(l: f32) -> Option<String> {
+pub fn lipschitz(l: f32) -> Option<Warning> {
     (l > STEEP).then(|| {
-        format!(
-            "warning: part of the field has Lipschitz bound {l:.0}: near it every step is divided by {l:.0} and rays stop where d / {l:.0} < ε, so expect false hits in front of it and slow renders (a non-uniform scale or a strong twist or bend makes a part steep)"
-        )
+        Warning::new(About::Field, format!(
+            "part of the field has Lipschitz bound {l:.0}: near it every step is divided by {l:.0} and rays stop where d / {l:.0} < ε, so expect false hits in front of it and slow renders (a non-uniform scale or a strong twist or bend makes a part steep)"
+        ))
     })
 }
 
@@ -82,23 +144,27 @@ pub fn is_empty(field: &Sdf) -> bool {
 }
 
 /// The warning for an empty field.
-fn empty(field: &Sdf) -> Option<String> {
+fn empty(field: &Sdf) -> Option<Warning> {
     is_empty(field).then(|| {
-        "warning: the shape is empty: it intersects parts that do not overlap, so nothing will be drawn".into()
+        Warning::new(
+            About::Field,
+            "the shape is empty: it intersects parts that do not overlap, so nothing will be drawn".into(),
+        )
     })
 }
 
 /// The warnings for a 2D figure's field: steep, empty, or dressed in materials
 /// that its picture does not show.
-pub fn field(field: &Sdf) -> Vec<String> {
+pub fn field(field: &Sdf) -> Vec<Warning> {
     lipschitz(field.steepest()).into_iter().chain(empty(field)).chain(undrawn_materials(field)).collect()
 }
 
 /// The warning for a 2D field with materials: a figure draws the distance, not
 /// the surface, so they show nowhere.
-fn undrawn_materials(field: &Sdf) -> Option<String> {
-    (field.dim() == sdfray_field::Dim::D2 && field.tags().len() > 1).then(|| {
-        "warning: a 2D figure draws its distance field, so its materials show nowhere (they dress 3D shapes: extrude or revolve it into a scene)".into()
+fn undrawn_materials(field: &Sdf) -> Option<Warning> {
+    let tags: Vec<u32> = field.tags().into_iter().filter(|t| *t != 0).collect();
+    (field.dim() == sdfray_field::Dim::D2 && !tags.is_empty()).then(|| {
+        Warning::new(About::Tags(tags), "a 2D figure draws its distance field, so its materials show nowhere (they dress 3D shapes: extrude or revolve it into a scene)".into())
     })
 }
 
@@ -106,8 +172,8 @@ fn undrawn_materials(field: &Sdf) -> Option<String> {
 /// those of [`field`], marches too long for their settings ([`steps`]), a
 /// camera inside or on a shape, tags no material was given for, and materials
 /// no part shows.
-pub fn scene(c: &Compiled, aspect: f32) -> Vec<String> {
-    let mut out: Vec<String> = lipschitz(c.scene().field.steepest()).into_iter().collect();
+pub fn scene(c: &Compiled, aspect: f32) -> Vec<Warning> {
+    let mut out: Vec<Warning> = lipschitz(c.scene().field.steepest()).into_iter().collect();
     out.extend(besides_steepness(c, aspect));
     out
 }
@@ -117,10 +183,10 @@ pub const DEFAULT_ASPECT: f32 = 960.0 / 540.0;
 
 /// [`scene`]'s warnings but the steep one (which the explorer shows from its own
 /// number, `steepest`).
-pub fn besides_steepness(c: &Compiled, aspect: f32) -> Vec<String> {
+pub fn besides_steepness(c: &Compiled, aspect: f32) -> Vec<Warning> {
     let (scene, mats) = (c.scene(), c.material_tape());
     let tags = &mats.tags;
-    let mut out: Vec<String> = empty(&scene.field).into_iter().chain(steps(&scene.settings.march)).collect();
+    let mut out: Vec<Warning> = empty(&scene.field).into_iter().chain(steps(&scene.settings.march)).collect();
     out.extend(camera_start(c, aspect));
     // tag 0 is the default material, set or not (a set of the given tags: a
     // search of the list for each of 50 000 tags was quadratic)
@@ -133,10 +199,11 @@ pub fn besides_steepness(c: &Compiled, aspect: f32) -> Vec<String> {
     if !bare.is_empty() {
         let (s, them) = if bare.len() == 1 { ("", "it renders") } else { ("s", "they render") };
         // (the first few by number, and how many more)
-        out.push(format!(
-            "warning: material tag{s} {} used but never given a material (scene(..).material(tag, #{{ .. }})): {them} with the default",
+        let text = format!(
+            "material tag{s} {} used but never given a material (scene(..).material(tag, #{{ .. }})): {them} with the default",
             few(bare.iter().map(|t| t.to_string()), bare.len())
-        ));
+        );
+        out.push(Warning::new(About::Tags(bare), text));
     }
     out.extend(unseen_warning(scene, &unseen));
     out
@@ -166,7 +233,7 @@ fn unseen_tags(mats: &MaterialTape) -> Vec<u32> {
 
 /// The warning for the [`unseen_tags`], naming each one's colour where the scene
 /// gives it a material.
-fn unseen_warning(scene: &Scene, unseen: &[u32]) -> Option<String> {
+fn unseen_warning(scene: &Scene, unseen: &[u32]) -> Option<Warning> {
     if unseen.is_empty() {
         return None;
     }
@@ -175,10 +242,11 @@ fn unseen_warning(scene: &Scene, unseen: &[u32]) -> Option<String> {
         None => t.to_string(),
     });
     let (s, it) = if unseen.len() == 1 { ("", "it") } else { ("s", "them") };
-    Some(format!(
-        "warning: material{s} {} never seen: every shape given {it} already had a material, and a shape keeps the first it is given (`s.material(a).material(b)` is `a`; dress the parts, or the whole shape once)",
+    let text = format!(
+        "material{s} {} never seen: every shape given {it} already had a material, and a shape keeps the first it is given (`s.material(a).material(b)` is `a`; dress the parts, or the whole shape once)",
         few(named, unseen.len())
-    ))
+    );
+    Some(Warning::new(About::Tags(unseen.to_vec()), text))
 }
 
 /// Where the camera's rays start, if that is inside a shape or on a surface:
@@ -187,7 +255,7 @@ fn unseen_warning(scene: &Scene, unseen: &[u32]) -> Option<String> {
 /// pixels are flat. A perspective camera's rays all start at the eye; an
 /// orthographic one's across its image plane (of an image of `aspect`),
 /// searched by [`ortho_starts`].
-fn camera_start(compiled: &Compiled, aspect: f32) -> Option<String> {
+fn camera_start(compiled: &Compiled, aspect: f32) -> Option<Warning> {
     let scene = compiled.scene();
     let (c, eps) = (&scene.camera, scene.settings.march.hit_epsilon);
     let inv_l = 1.0 / scene.field.lipschitz().max(1e-6);
@@ -206,9 +274,9 @@ fn camera_start(compiled: &Compiled, aspect: f32) -> Option<String> {
     // (three decimals near the scene; past a million, as every message shows numbers)
     let shown = |v: f32| if v.abs() < 1e6 { format!("{v:.3}") } else { sdfray_field::readable(v) };
     let (x, y, z, d) = (shown(p.x), shown(p.y), shown(p.z), shown(d));
-    Some(match share {
+    let text = match share {
         None => format!(
-            "warning: the camera is {where_} (distance {d} at the eye ({x}, {y}, {z})): every ray hits where it starts, so the image is flat; move the eye {fix}"
+            "the camera is {where_} (distance {d} at the eye ({x}, {y}, {z})): every ray hits where it starts, so the image is flat; move the eye {fix}"
         ),
         Some(o) => {
             let pct = 100.0 * o.pixels as f64 / o.of as f64;
@@ -219,10 +287,11 @@ fn camera_start(compiled: &Compiled, aspect: f32) -> Option<String> {
                 (p, false) => format!("at least {p:.1}%"),
             };
             format!(
-                "warning: part of the orthographic view starts {where_} ({share} of it, distance {d} at ({x}, {y}, {z})): those rays hit where they start, so that part of the image is flat; move the eye {fix} or lower the view height"
+                "part of the orthographic view starts {where_} ({share} of it, distance {d} at ({x}, {y}, {z})): those rays hit where they start, so that part of the image is flat; move the eye {fix} or lower the view height"
             )
         }
-    })
+    };
+    Some(Warning::new(About::Camera, text))
 }
 
 /// What [`ortho_starts`] found: the deepest start sampled, and the share of the view
@@ -353,7 +422,7 @@ mod tests {
         for (name, _) in sdfray_render::scenes::SCENES {
             let s = sdfray_render::scenes::by_name(name).unwrap();
             let c = s.compile().unwrap();
-            assert_eq!(scene(&c, DEFAULT_ASPECT), Vec::<String>::new(), "{name}");
+            assert_eq!(scene(&c, DEFAULT_ASPECT), Vec::new(), "{name}");
         }
     }
 
@@ -362,7 +431,7 @@ mod tests {
         let with = |f: &dyn Fn(&mut MarchSettings)| {
             let mut m = MarchSettings::default();
             f(&mut m);
-            steps(&m)
+            steps(&m).map(|w| w.to_string())
         };
         // plain and careful marches need a few dozen steps
         assert_eq!(with(&|_| {}), None);
@@ -497,8 +566,8 @@ mod tests {
 
         // a 2D figure's materials are drawn nowhere
         let disc = sdfray_field::circle(1.0);
-        assert_eq!(field(&disc), Vec::<String>::new());
-        let w = field(&(disc.tag(2) | sdfray_field::circle(0.5).translate(Vec3::X)));
+        assert_eq!(field(&disc), Vec::new());
+        let w = texts(field(&(disc.tag(2) | sdfray_field::circle(0.5).translate(Vec3::X))));
         assert!(
             w.len() == 1 && w[0].starts_with("warning: a 2D figure draws its distance field, so its materials"),
             "{w:?}"
@@ -506,7 +575,7 @@ mod tests {
 
         let empty = ball.intersect(&sphere(1.0).translate(Vec3::new(5.0, 0.0, 0.0)));
         assert!(is_empty(&empty));
-        assert!(field(&empty)[0].contains("the shape is empty"));
+        assert!(field(&empty)[0].text.contains("the shape is empty"));
         assert!(!is_empty(&ball.subtract(&sphere(0.5))));
 
         let tagged = Scene::new(ball.tag(7) | plane(Vec3::Y, 0.0).tag(3).tag(3)).with_material(3, Material::default());
@@ -543,6 +612,10 @@ mod tests {
 
     /// The warnings of a scene as `render` gives them.
     fn warn(s: &Scene, aspect: f32) -> Vec<String> {
-        scene(&s.compile().unwrap(), aspect)
+        texts(scene(&s.compile().unwrap(), aspect))
+    }
+
+    fn texts(w: Vec<Warning>) -> Vec<String> {
+        w.iter().map(Warning::to_string).collect()
     }
 }

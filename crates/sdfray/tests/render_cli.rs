@@ -833,14 +833,18 @@ fn a_steep_field_renders_with_a_warning() {
     let out = run(dir.path(), &["render", "flat.rhai", "--size", "16x12"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let err = text(&out.stderr);
-    assert!(err.contains("warning: part of the field has Lipschitz bound 1000"), "{err}");
+    assert!(err.contains("warning: flat.rhai:1:1: part of the field has Lipschitz bound 1000"), "{err}");
     let out = run(dir.path(), &["render", "fine.rhai", "--size", "16x12"]);
     assert!(!text(&out.stderr).contains("warning"), "{}", text(&out.stderr));
     // check says so too, beside its summary
     let out = run(dir.path(), &["check", "flat.rhai"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(text(&out.stdout).contains("ok: 3D"), "{}", text(&out.stdout));
-    assert!(text(&out.stderr).contains("warning: part of the field has Lipschitz bound 1000"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("warning: flat.rhai:1:1: part of the field has Lipschitz bound 1000"),
+        "{}",
+        text(&out.stderr)
+    );
 }
 
 #[test]

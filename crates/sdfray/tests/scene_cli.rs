@@ -472,6 +472,7 @@ fn a_scene_that_is_not_a_regular_file_is_an_error_not_a_hang() {
 #[test]
 fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
     let dir = folder("warnings");
+    // (stderr with the folder taken out of the files' names)
     let warned = |name: &str, src: &str, args: &[&str]| -> (String, String) {
         let file = dir.join(name);
         std::fs::write(&file, src).unwrap();
@@ -481,42 +482,67 @@ fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
         let o = sdfray().args(&all).current_dir(&dir).output().unwrap();
         no_panic(&o);
         assert!(o.status.success(), "{name}: {}", text(&o.stderr));
-        (text(&o.stdout), text(&o.stderr))
+        (text(&o.stdout), text(&o.stderr).replace(&format!("{}/", dir.display()), ""))
     };
-    // an intersection of shapes that do not meet: empty bounds, and a warning
+    // an intersection of shapes that do not meet: empty bounds, and a warning at
+    // the end of the script (a bare shape)
     let (out, err) = warned("empty.rhai", "sphere(1.0) & sphere(1.0).translate(5.0, 0.0, 0.0)", &["check"]);
     assert!(out.contains(", bounds empty, "), "{out}");
-    assert_eq!(err, "warning: the shape is empty: it intersects parts that do not overlap, so nothing will be drawn\n");
-    // a camera inside a solid, in check and before a render
+    assert_eq!(
+        err,
+        "warning: empty.rhai:1:1: the shape is empty: it intersects parts that do not overlap, so nothing will be drawn\n \
+         1 | sphere(1.0) & sphere(1.0).translate(5.0, 0.0, 0.0)\n   | ^\n"
+    );
+    // a camera inside a solid, in check and before a render, at its `.camera(..)`
     let inside = "scene(sphere(5.0) | plane()).camera(look_at([0.0, 1.0, 0.0], [0.0, 1.0, 3.0], 40.0))";
     for args in [&["check"][..], &["render", "--size", "16x16", "-o", "inside.png"]] {
         let (_, err) = warned("inside.rhai", inside, args);
         assert!(
-            err.starts_with("warning: the camera is inside a shape (distance -4.000 at the eye"),
+            err.starts_with("warning: inside.rhai:1:30: the camera is inside a shape (distance -4.000 at the eye"),
             "{args:?}: {err}"
         );
+        assert!(err.ends_with(&format!(" 1 | {inside}\n   | {}^\n", " ".repeat(29))), "{err}");
     }
-    // a step scale that makes every ray crawl (the flags' settings count)
+    // the default camera inside: at the `scene(..)` call
+    let (_, err) = warned("default.rhai", "let big = sphere(10.0);\nscene(big)", &["check"]);
+    assert!(err.starts_with("warning: default.rhai:2:1: the camera is inside a shape"), "{err}");
+    // a step scale that makes every ray crawl, at its `.settings(..)`; but where
+    // the flags set the march, it is theirs, and has no place in the file
     let crawl = "scene(sphere(1.0)).settings(#{ march: #{ step_scale: 0.000001, max_steps: 1000000 } })";
     let (_, err) = warned("crawl.rhai", crawl, &["check"]);
-    assert!(err.starts_with("warning: with step_scale 0.000001 a ray needs about 1151292"), "{err}");
+    assert!(err.starts_with("warning: crawl.rhai:1:20: with step_scale 0.000001 a ray needs about 1151292"), "{err}");
     let (_, err) = warned(
         "plain.rhai",
-        "scene(sphere(1.0))",
+        "scene(sphere(1.0)).settings(#{ spp: 1 })",
         &["render", "--size", "8x8", "--march", "fixed", "--fixed-step", "0.01", "-o", "f.png"],
     );
     assert!(err.starts_with("warning: with fixed steps of 0.01 a ray needs about 10000 steps"), "{err}");
-    // a numeric tag nobody dressed
+    // a numeric tag nobody dressed, at the `.material(7)` that gave it
     let (_, err) = warned("bare.rhai", "scene(sphere(1.0).material(7) | plane())", &["check"]);
-    assert!(err.starts_with("warning: material tag 7 used but never given a material"), "{err}");
-    // many of them: the first few and a count
+    assert!(err.starts_with("warning: bare.rhai:1:19: material tag 7 used but never given a material"), "{err}");
+    // many of them: the first few and a count, at the first one's call
     let many = "let s = []; for i in 1..=30 { s.push(sphere(0.1).translate(i.to_float(), 0.0, 0.0).material(i)); }
                 scene(union_all(s))";
+    let col = many.find("material").unwrap() + 1;
     let (_, err) = warned("many.rhai", many, &["check"]);
     assert!(
-        err.starts_with("warning: material tags 1, 2, 3, 4, 5, 6, 7, 8, and 22 more used but never given a material"),
+        err.starts_with(&format!(
+            "warning: many.rhai:1:{col}: material tags 1, 2, 3, 4, 5, 6, 7, 8, and 22 more used but never given a material"
+        )),
         "{err}"
     );
+    // a material no part shows, at the call that gave it; a figure's materials,
+    // before its picture is drawn
+    let twice = "scene(sphere(1.0).material(rgb(0.0, 0.0, 1.0)).material(rgb(1.0, 0.0, 0.0)))";
+    let (_, err) = warned("twice.rhai", twice, &["check"]);
+    let col = twice.rfind("material").unwrap() + 1;
+    assert!(
+        err.starts_with(&format!("warning: twice.rhai:1:{col}: material 2 (color 1.000, 0.000, 0.000) never seen")),
+        "{err}"
+    );
+    let fig = "figure(circle(1.0).material(rgb(1.0, 0.0, 0.0)) | circle(0.5).translate([2.0, 0.0]))";
+    let (_, err) = warned("fig.rhai", fig, &["render", "--size", "16x16", "-o", "fig.png"]);
+    assert!(err.starts_with("warning: fig.rhai:1:20: a 2D figure draws its distance field"), "{err}");
     // none for any example of the gallery
     let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
     for e in std::fs::read_dir(&examples).unwrap() {

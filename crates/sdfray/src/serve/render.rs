@@ -365,7 +365,10 @@ impl Renderer {
                 scene_camera,
                 lipschitz: compiled.lipschitz(),
                 steepest: compiled.scene().field.steepest(),
-                warnings: crate::warnings::besides_steepness(compiled, w as f32 / h as f32),
+                warnings: crate::warnings::besides_steepness(compiled, w as f32 / h as f32)
+                    .iter()
+                    .map(|w| w.to_string())
+                    .collect(),
             };
             Ok(Rendered { png, stats })
         });

@@ -1,0 +1,107 @@
+//! [`Site`]: a place in a scene's source (file, line, column and the line's
+//! text), shown as errors are (`file:line:col: message`, the line, a caret);
+//! and [`Sites`]: where the script gave the parts of what it built, so that
+//! what is found wrong later with the built scene as a whole (a camera inside a
+//! shape, a material no part shows) can point at the call that set it.
+//!
+//! Rejected: a site on every node of the field, which would carry a file name
+//! through every shape the script builds (and every tape) for the few warnings
+//! that are about one call; the calls that set a scene's camera, settings and
+//! materials are few, so they are recorded as they run.
+
+use crate::error::visible;
+use rhai::Position;
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// Where a binding was called: the file as Rhai names it (`None`: the scene
+/// file) and Rhai's position. It becomes a [`Site`], with the line's text, once
+/// the script has run.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct CallSite {
+    pub file: Option<String>,
+    pub pos: Position,
+}
+
+/// A place in a scene file (or a file it imports).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Site {
+    /// The file, as given (the scene file, or the imported file the place is in).
+    pub file: String,
+    /// Line, from 1 (0: no position).
+    pub line: usize,
+    /// Column, from 1 (0: no position).
+    pub col: usize,
+    /// The source line, if known.
+    pub source_line: Option<String>,
+}
+
+impl Site {
+    /// `file:line:col` (or just the file when there is no position).
+    pub fn location(&self) -> String {
+        if self.line > 0 { format!("{}:{}:{}", self.file, self.line, self.col) } else { self.file.clone() }
+    }
+
+    /// `message` placed here: `file:line:col: message`, then the source line
+    /// with a caret under the column, as [`SceneError`](crate::SceneError)s print.
+    pub fn show(&self, message: &str) -> String {
+        Shown { site: self, message }.to_string()
+    }
+}
+
+/// Where the script gave the parts of what it built. A part it never set (the
+/// default camera) has no site; so has everything of a built-in scene.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Sites {
+    /// The `scene(..)` or `figure(..)` call that made it, or the end of the
+    /// script for a bare shape.
+    pub made: Option<Site>,
+    /// The last `.camera(..)` call on it.
+    pub camera: Option<Site>,
+    /// The last `.settings(..)` call on it.
+    pub settings: Option<Site>,
+    /// Each material tag the scene's shapes carry, where the script first gave
+    /// it (`shape.material(..)`, `scene.material(tag, ..)`).
+    pub tags: BTreeMap<u32, Site>,
+}
+
+/// The most characters of the source line a message shows.
+const EXCERPT: usize = 120;
+
+/// A message at a site, as shown.
+pub(crate) struct Shown<'a> {
+    pub site: &'a Site,
+    pub message: &'a str,
+}
+
+impl fmt::Display for Shown<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = self.site;
+        write!(f, "{}: {}", visible(&s.location()), visible(self.message))?;
+        if let Some(src) = &s.source_line {
+            let src = &visible(src);
+            let num = s.line.to_string();
+            let pad = " ".repeat(num.len());
+            // a long line is cut to a window around the caret, marked by ellipses
+            let chars: Vec<char> = src.chars().collect();
+            let at = s.col.saturating_sub(1).min(chars.len());
+            let from = at.saturating_sub(EXCERPT / 2);
+            let to = (from + EXCERPT).min(chars.len());
+            let (open, close) = (if from > 0 { "…" } else { "" }, if to < chars.len() { "…" } else { "" });
+            let shown: String = chars[from..to].iter().collect();
+            // keep tabs so that the caret lines up under the same characters, and
+            // pad each other one by the columns a terminal gives it (two for 日,
+            // none for a combining accent)
+            let lead: String = open
+                .chars()
+                .chain(chars[from..at].iter().copied())
+                .map(|c| match c {
+                    '\t' => "\t".to_string(),
+                    c => " ".repeat(unicode_width::UnicodeWidthChar::width(c).unwrap_or(1)),
+                })
+                .collect();
+            write!(f, "\n {num} | {open}{shown}{close}\n {pad} | {lead}^")?;
+        }
+        Ok(())
+    }
+}
