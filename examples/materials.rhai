@@ -17,6 +17,6 @@ for i in 0..looks.len() {
 let floor = plane().material(#{ color: rgb(0.55, 0.55, 0.58), specular: 0.05 });
 
 scene(union_all(row) | floor)
-    .camera(look_at(vec3(0.0, 1.6, -4.8), vec3(0.0, 0.4, 0.0), 38.0))
+    .camera(look_at(vec3(0.0, 1.8, -6.2), vec3(0.0, 0.4, 0.0), 36.0))
     .light(sun(vec3(-0.5, 0.8, -0.7)).soft_shadows(12.0))
     .settings(#{ reflections: 2, spp: 2 })
