@@ -402,6 +402,26 @@ impl Sdf {
         t
     }
 
+    /// Each part that gives a material tag (made by [`tag`](Self::tag)), as the
+    /// tag and the part's [`id`](Self::id): depth first from the left, a part
+    /// shared by several parents once. (For telling where each was made.)
+    pub fn tagged_parts(&self) -> Vec<(u32, usize)> {
+        fn walk(s: &Sdf, seen: &mut std::collections::HashSet<usize>, out: &mut Vec<(u32, usize)>) {
+            if !seen.insert(s.id()) {
+                return;
+            }
+            if let Node::Tag { tag, .. } = s.node() {
+                out.push((*tag, s.id()));
+            }
+            for c in crate::sdf::node_children(s.node()) {
+                walk(c, seen, out);
+            }
+        }
+        let mut out = Vec::new();
+        walk(self, &mut std::collections::HashSet::new(), &mut out);
+        out
+    }
+
     /// Compile to a tape computing the distance.
     pub fn compile(&self) -> Result<Tape, FieldError> {
         self.check()?;

@@ -927,6 +927,12 @@ impl Sdf {
         )
     }
 
+    /// This node's identity: the same for clones of one shape, different for
+    /// any two nodes alive at once (the address of the shared node).
+    pub fn id(&self) -> usize {
+        Arc::as_ptr(&self.0) as usize
+    }
+
     /// Tag the shape with a material id (0 is the default material), which a
     /// scene dresses with a material (`Scene::with_material(tag, ..)`). Unions
     /// pick the nearest child's material; smooth blends mix materials. Parts

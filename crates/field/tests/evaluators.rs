@@ -614,6 +614,28 @@ fn point_batch_and_reference_agree() {
     assert!(instrs > FIELDS as usize * 40, "fields too small: {instrs} instructions in {FIELDS} fields");
 }
 
+/// `tagged_parts` names each tagged part once, by the identity its clones
+/// share, leftmost first; its tags are `tags()` but the default.
+#[test]
+fn tagged_parts_are_named_once_by_identity() {
+    let red = sphere(1.0).tag(1);
+    let blue = sphere(0.5).translate(Vec3::X).tag(2);
+    // `red` twice (one part shared), `blue` once, a part tagged twice
+    let s = red.union(&blue).union(&red).union(&sphere(0.2).tag(3).tag(4));
+    let parts = s.tagged_parts();
+    let ids: Vec<usize> = parts.iter().map(|p| p.1).collect();
+    let tags: Vec<u32> = parts.iter().map(|p| p.0).collect();
+    assert_eq!(tags, vec![1, 2, 4, 3]);
+    assert_eq!((ids[0], ids[1]), (red.id(), blue.id()));
+    assert_eq!(red.clone().id(), red.id());
+    assert_ne!(sphere(1.0).tag(1).id(), red.id());
+    let mut all = tags.clone();
+    all.push(0);
+    all.sort_unstable();
+    assert_eq!(all, s.tags());
+    assert_eq!(sphere(1.0).tagged_parts(), vec![]);
+}
+
 #[test]
 fn material_tapes_agree_with_distance_tapes() {
     let mut tagged = 0;

@@ -81,9 +81,7 @@ impl SceneError {
     pub fn location(&self) -> String {
         self.site().location()
     }
-}
 
-impl SceneError {
     /// Where the error is, as a [`Site`].
     pub fn site(&self) -> Site {
         Site { file: self.file.clone(), line: self.line, col: self.col, source_line: self.source_line.clone() }

@@ -607,12 +607,14 @@ fn run_here(
     let errs = errors(&state, name);
     let at_end = |message| errs.ctx().at(name, pos, ErrorKind::Arguments, message);
     let content = finish(&state, &value).map_err(at_end)?;
-    let sites = sites(&state, &errs, &value, &content, at_end(String::new()).site());
-    Ok(Loaded { content, files, sites, end: at_end(String::new()) })
+    let end = at_end(String::new());
+    let sites = sites(&state, &errs, &value, &content, end.site());
+    Ok(Loaded { content, files, sites, end })
 }
 
-/// Where a statement starts: for an expression, its leftmost operand (Rhai
-/// places `a | b` at its operator and `a.b(..)` at the method).
+/// Where a statement starts: for an expression or an assignment, its leftmost
+/// operand (Rhai places `a | b` and `a = b` at the operator, `a.b(..)` at the
+/// method).
 fn statement_start(s: &rhai::Stmt) -> rhai::Position {
     fn start(e: &rhai::Expr) -> rhai::Position {
         match e {
@@ -624,6 +626,7 @@ fn statement_start(s: &rhai::Stmt) -> rhai::Position {
     }
     match s {
         rhai::Stmt::Expr(e) => start(e),
+        rhai::Stmt::Assignment(x) => start(&x.1.lhs),
         s => s.position(),
     }
 }
@@ -631,26 +634,42 @@ fn statement_start(s: &rhai::Stmt) -> rhai::Position {
 /// Where the script gave the parts of what it built (`end`: where it ends, the
 /// site of a bare shape).
 fn sites(st: &State, errs: &Errors, v: &Dynamic, content: &Content, end: Site) -> Sites {
-    let site = |c: &site::CallSite| {
+    // (each file's lines split once: a scene of 40 000 tagged parts places each)
+    let mut lines: std::collections::HashMap<usize, Vec<&str>> = std::collections::HashMap::new();
+    let mut site = |c: &site::CallSite| {
         let file = c.file.as_deref().unwrap_or(&errs.main);
-        errs.ctx().at(file, c.pos, ErrorKind::Arguments, String::new()).site()
+        let (line, col) = match (c.pos.line(), c.pos.position()) {
+            (Some(l), Some(k)) => (l, k),
+            (Some(l), None) => (l, 1),
+            _ => (0, 0),
+        };
+        let source = errs.sources.iter().position(|(n, _)| n == file);
+        let text = source.map(|i| &*lines.entry(i).or_insert_with(|| errs.sources[i].1.lines().collect()));
+        let source_line = line.checked_sub(1).and_then(|i| text?.get(i)).map(|l| l.trim_end().to_string());
+        Site { file: file.to_string(), line, col, source_line }
     };
     let mut out = Sites { made: Some(end), ..Sites::default() };
     if let Some(s) = v.read_lock::<SceneVal>() {
-        out.made = s.sites.made.as_ref().map(site).or(out.made);
-        out.camera = s.sites.camera.as_ref().map(site);
-        out.settings = s.sites.settings.as_ref().map(site);
+        out.made = s.sites.made.as_ref().map(&mut site).or(out.made);
+        out.march = s.sites.march.as_ref().map(&mut site);
     }
     if let Some(f) = v.read_lock::<FigureVal>() {
-        out.made = f.made.as_ref().map(site).or(out.made);
+        out.made = f.made.as_ref().map(&mut site).or(out.made);
     }
-    // (the tags the built field carries: not those of shapes left out of it)
-    let given = lock(&st.tag_sites);
-    let tags = match content {
-        Content::Scene(s) => s.field.tags(),
-        Content::Figure(f) => f.field.tags(),
+    // (the default camera is the scene's: a bare shape's too)
+    out.camera = v.read_lock::<SceneVal>().and_then(|s| s.sites.camera.as_ref().map(&mut site)).or(out.made.clone());
+    // the parts of the built field that carry a tag (not those of shapes left out
+    // of it), each where its `.material(..)` made it
+    let made = lock(&st.tagged);
+    let field = match content {
+        Content::Scene(s) => &s.field,
+        Content::Figure(f) => &f.field,
     };
-    out.tags = tags.into_iter().filter_map(|t| Some((t, site(given.get(&t)?)))).collect();
+    for (tag, id) in field.tagged_parts() {
+        if let (std::collections::btree_map::Entry::Vacant(e), Some(c)) = (out.tags.entry(tag), made.get(&id)) {
+            e.insert(site(c));
+        }
+    }
     out
 }
 

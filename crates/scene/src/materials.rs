@@ -147,13 +147,10 @@ pub(crate) fn tag_of(c: &Call, i: usize) -> Result<u32, Fault> {
         let tag = u32::try_from(t)
             .map_err(|_| c.bad(format!("a tag must be a whole number from 0 to {}, got {t}", u32::MAX)))?;
         c.state.materials_mark_explicit(tag).map_err(|m| c.bad(m))?;
-        c.state.tag_given(tag, c);
         return Ok(tag);
     }
     let m = material_of(c, &v, "m", "a material map #{ color: .. }, a colour or a numeric tag")?;
-    let tag = c.state.materials_tag_for(m).map_err(|m| c.bad(m))?;
-    c.state.tag_given(tag, c);
-    Ok(tag)
+    c.state.materials_tag_for(m).map_err(|m| c.bad(m))
 }
 
 /// Validate a pattern as a material would.

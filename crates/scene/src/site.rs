@@ -49,19 +49,22 @@ impl Site {
     }
 }
 
-/// Where the script gave the parts of what it built. A part it never set (the
-/// default camera) has no site; so has everything of a built-in scene.
+/// Where the script gave the parts of what it built. What it never set (the
+/// march settings, where no `.settings(..)` set them) has no site.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Sites {
     /// The `scene(..)` or `figure(..)` call that made it, or the end of the
     /// script for a bare shape.
     pub made: Option<Site>,
-    /// The last `.camera(..)` call on it.
+    /// The last `.camera(..)` call on it; for the default camera, where the
+    /// scene was made.
     pub camera: Option<Site>,
-    /// The last `.settings(..)` call on it.
-    pub settings: Option<Site>,
-    /// Each material tag the scene's shapes carry, where the script first gave
-    /// it (`shape.material(..)`, `scene.material(tag, ..)`).
+    /// The last `.settings(..)` call on it that set `march`.
+    pub march: Option<Site>,
+    /// Each material tag that a part of the built field carries: the
+    /// `.material(..)` call that made the first such part (leftmost in the
+    /// field). A tag set with `scene.material(tag, ..)` is placed where a shape
+    /// took it, not there.
     pub tags: BTreeMap<u32, Site>,
 }
 

@@ -1,6 +1,7 @@
 //! [`State`]: what one script run accumulates besides its value: the files it
-//! read (with their text, for diagnostics), the materials it registered, the
-//! functions it defined, and the import stack.
+//! read (with their text, for diagnostics), the materials it registered, where
+//! it made each tagged part (for warnings), the functions it defined, and the
+//! import stack.
 //!
 //! The bindings are `Fn + Send + Sync` closures registered once per engine, and
 //! the engine is built per load, so the state is shared behind an `Arc` with a
@@ -91,8 +92,10 @@ pub(crate) struct State {
     pub imported: Mutex<HashMap<String, PathBuf>>,
     /// Modules already evaluated, by canonical path.
     pub modules: Mutex<HashMap<PathBuf, std::sync::Arc<rhai::Module>>>,
-    /// Where each material tag was first given.
-    pub tag_sites: Mutex<HashMap<u32, CallSite>>,
+    /// Where each tagged part (`shape.material(..)`) was made, by the part's
+    /// [`Sdf::id`](sdfray_field::Sdf::id). Only that call makes tagged parts, so
+    /// a part made later at a freed part's address replaces its entry.
+    pub tagged: Mutex<HashMap<usize, CallSite>>,
 }
 
 /// Lock, ignoring poisoning (a panic elsewhere must not turn into another here).
@@ -112,7 +115,7 @@ impl State {
             import_stack: Mutex::default(),
             imported: Mutex::default(),
             modules: Mutex::default(),
-            tag_sites: Mutex::default(),
+            tagged: Mutex::default(),
         }
     }
 
@@ -148,9 +151,9 @@ impl State {
         Ok(())
     }
 
-    /// Record where `tag` was given, if it is the first time.
-    pub(crate) fn tag_given(&self, tag: u32, c: &Call) {
-        lock(&self.tag_sites).entry(tag).or_insert_with(|| c.site());
+    /// Record that call `c` made the tagged part `id`.
+    pub(crate) fn tagged_at(&self, id: usize, c: &Call) {
+        lock(&self.tagged).insert(id, c.site());
     }
 
     pub(crate) fn add_source(&self, shown: String, path: PathBuf, text: String) {

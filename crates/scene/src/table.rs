@@ -460,7 +460,9 @@ static CORE: &[Func] = &[
     method(G::Domain, R::Shape, "displace", &[p("noise", NoiseK), p("amplitude", F)], "shape", "Displace the surface by `amplitude * noise(p)` (raises the Lipschitz bound).", "sphere(1.0).displace(perlin(3).frequency(2.0), 0.1)", |c| ok(c.this_shape()?.displace(&c.noise(0)?, c.f(1)?))),
     method(G::Material, R::Shape, "material", &[p("m", Any)], "shape", "Give the shape a material: a map `#{ color: rgb(..), specular: .., .. }` (see Materials), a colour, or a numeric tag set with `scene.material(tag, ..)`. Parts that already have a material keep it.", "sphere(1.0).material(#{ color: rgb(0.9, 0.5, 0.3), specular: 0.5 })", |c| {
         let tag = materials::tag_of(c, 0)?;
-        ok(c.this_shape()?.tag(tag))
+        let tagged = c.this_shape()?.tag(tag);
+        c.state.tagged_at(tagged.id(), c);
+        ok(tagged)
     }),
     // ---- queries ---------------------------------------------------------------------
     method(G::Query, R::Shape, "distance", &[p("p", V3)], "float", "The field's value at point `p` (for placing things on surfaces; near a part a union rescales, the value is scaled down by the part's bound over the union's).", "sphere(1.0).distance([0.0, 3.0, 0.0])", |c| Ok(float(c.this_shape()?.eval_reference(c.v3(0)?)))),
@@ -591,15 +593,17 @@ static CORE: &[Func] = &[
     }),
     method(G::Scene, R::Scene, "settings", &[p("settings", Map)], "scene", "Change render settings from a map (see Render settings); keys not given keep their values.", "scene(sphere(1.0)).settings(#{ reflections: 2, spp: 4, fog: fog(rgb(0.7, 0.76, 0.85), 0.025) })", |c| {
         let mut s = c.this_scene()?;
-        crate::settings::apply(c, &mut s.scene.settings, &c.map(0)?)?;
-        s.sites.settings = Some(c.site());
+        let map = c.map(0)?;
+        crate::settings::apply(c, &mut s.scene.settings, &map)?;
+        if map.contains_key("march") {
+            s.sites.march = Some(c.site());
+        }
         ok(s)
     }),
     method(G::Scene, R::Scene, "material", &[p("tag", Int), p("m", Any)], "scene", "Set the material of a numeric tag (as given to `shape.material(tag)`).", "scene(sphere(1.0).material(7)).material(7, #{ color: rgb(0.2, 0.6, 0.9) })", |c| {
         let mut s = c.this_scene()?;
         let tag = c.u32(0, "tag")?;
         c.state.materials_mark_explicit(tag).map_err(|m| c.bad(m))?;
-        c.state.tag_given(tag, c);
         // (a tag names a material here: it cannot be one)
         let m = materials::material_of(c, &c.any(1)?, "m", "a material map #{ color: .. } or a colour")?;
         s.set = s.set.with(tag, m);

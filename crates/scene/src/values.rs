@@ -208,36 +208,65 @@ pub(crate) struct SceneVal {
 /// Materials set by tag, as a list that shares its tail: a script method gets
 /// its scene by value, so a scene that held its materials in a `Vec` copied it
 /// on every call, and setting 20 000 took 3.3 s (quadratic); here a call adds
-/// one link. The newest setting of a tag wins.
+/// one link. The newest setting of a tag wins. The list is compacted to one
+/// link per tag whenever it has doubled since the last look and is mostly
+/// overridden settings, so its length stays within twice the number of tags
+/// (or 64), and each call's share of the compaction is constant.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct SetMaterials(Option<Arc<SetLink>>);
+pub(crate) struct SetMaterials {
+    head: Option<Arc<SetLink>>,
+    /// Links in the list.
+    len: usize,
+    /// The length at which to look again.
+    check_at: usize,
+}
 
 #[derive(Debug)]
 struct SetLink {
     tag: u32,
     material: Material,
-    older: SetMaterials,
+    older: Option<Arc<SetLink>>,
 }
+
+/// The shortest list worth compacting.
+const COMPACT_FROM: usize = 64;
 
 impl SetMaterials {
     /// With `tag` set to `material`.
     pub fn with(&self, tag: u32, material: Material) -> SetMaterials {
-        SetMaterials(Some(Arc::new(SetLink { tag, material, older: self.clone() })))
+        let head = Some(Arc::new(SetLink { tag, material, older: self.head.clone() }));
+        let out = SetMaterials { head, len: self.len + 1, check_at: self.check_at.max(COMPACT_FROM) };
+        if out.len < out.check_at {
+            return out;
+        }
+        // look: keep one link per tag if most are overridden
+        let kept = out.resolved();
+        let mut out = if kept.len() * 2 <= out.len { SetMaterials::of(kept) } else { out };
+        out.check_at = (2 * out.len).max(COMPACT_FROM);
+        out
     }
 
-    /// Each tag's newest material, in the order the tags were first set.
+    /// A list of `set`, oldest first.
+    fn of(set: Vec<(u32, Material)>) -> SetMaterials {
+        let len = set.len();
+        let head =
+            set.into_iter().fold(None, |older, (tag, material)| Some(Arc::new(SetLink { tag, material, older })));
+        SetMaterials { head, len, check_at: 0 }
+    }
+
+    /// Each tag's newest material, in the order the tags were last set (the
+    /// order a `Vec` that replaced a tag's entry by pushing a new one gave).
     pub fn resolved(&self) -> Vec<(u32, Material)> {
         let mut seen = std::collections::HashSet::new();
         let mut out = Vec::new();
-        let mut at = self.0.as_deref();
+        let mut at = self.head.as_deref();
         while let Some(link) = at {
             if seen.insert(link.tag) {
                 out.push((link.tag, link.material.clone()));
             }
-            at = link.older.0.as_deref();
+            at = link.older.as_deref();
         }
-        // (newest first above; a tag's place is where it was last set: the
-        // order a `Vec` with a replace-by-push gave)
+        // (newest first above)
         out.reverse();
         out
     }
@@ -246,10 +275,10 @@ impl SetMaterials {
 impl Drop for SetLink {
     // unlink iteratively: a long list dropped recursively would overflow the stack
     fn drop(&mut self) {
-        let mut next = self.older.0.take();
+        let mut next = self.older.take();
         while let Some(link) = next {
             match Arc::try_unwrap(link) {
-                Ok(mut l) => next = l.older.0.take(),
+                Ok(mut l) => next = l.older.take(),
                 Err(_) => break,
             }
         }
@@ -261,13 +290,14 @@ impl Drop for SetLink {
 pub(crate) struct SceneSites {
     pub made: Option<CallSite>,
     pub camera: Option<CallSite>,
-    pub settings: Option<CallSite>,
+    /// The last `.settings(..)` that set `march`.
+    pub march: Option<CallSite>,
 }
 
 impl SceneSites {
     /// A scene made at `at`, with nothing else given yet.
     pub fn made(at: CallSite) -> SceneSites {
-        SceneSites { made: Some(at), camera: None, settings: None }
+        SceneSites { made: Some(at), camera: None, march: None }
     }
 }
 
@@ -492,4 +522,30 @@ pub(crate) fn float(v: f32) -> Dynamic {
 
 pub(crate) fn int(v: i64) -> Dynamic {
     Dynamic::from_int(v as INT)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    /// Settings over and over of a few tags stay a short list, with each tag's
+    /// newest material; settings of many tags are all kept.
+    #[test]
+    fn set_materials_stay_within_twice_their_tags() {
+        let m = |g: f32| Material::color(Vec3::new(0.5, g, 0.5));
+        let mut s = SetMaterials::default();
+        for i in 0..10_000u32 {
+            s = s.with(i % 3, m(i as f32 / 10_000.0));
+            assert!(s.len <= COMPACT_FROM, "{} links after {} settings", s.len, i + 1);
+        }
+        // (the last three settings: 9997 of tag 1, 9998 of tag 2, 9999 of tag 0)
+        let got: Vec<(u32, f32)> = s.resolved().iter().map(|(t, m)| (*t, m.color.y)).collect();
+        assert_eq!(got, vec![(1, 9997.0 / 10_000.0), (2, 9998.0 / 10_000.0), (0, 9999.0 / 10_000.0)]);
+        let mut many = SetMaterials::default();
+        for i in 0..1000 {
+            many = many.with(i, m(0.0));
+        }
+        assert_eq!((many.resolved().len(), many.len), (1000, 1000));
+    }
 }

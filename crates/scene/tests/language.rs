@@ -325,9 +325,10 @@ fn numbers_at_the_ends_of_the_f32_range_stay_what_they_say() {
     assert!((d + 1.0).abs() < 1e-5, "distance {d} at the sphere's centre: normalize gave another direction");
 }
 
-/// A loaded script keeps where it gave the scene, its camera, its settings and
-/// each material tag its shapes carry, in the file (an imported one too) where
-/// the call stands (a method at its name); what it never set has no site.
+/// A loaded script keeps where it gave the scene, its camera, its march
+/// settings and each material tag its field carries, in the file (an imported
+/// one too) where the call stands (a method at its name); what it never set has
+/// no site.
 #[test]
 fn the_calls_that_gave_each_part_of_a_scene_are_kept() {
     let dir = std::env::temp_dir().join(format!("sdfray-sites-{}", std::process::id()));
@@ -336,11 +337,13 @@ fn the_calls_that_gave_each_part_of_a_scene_are_kept() {
     let main = "import \"lib/parts\" as p;\n\
                 let ball = p::dressed(sphere(1.0));\n\
                 let red = #{ color: rgb(1.0, 0.0, 0.0) };\n\
+                let unused = sphere(0.5).material(red).material(7);\n\
                 let left = sphere(0.5).translate(-2.0, 0.0, 0.0).material(red);\n\
-                let unused = sphere(0.5).material(#{ color: rgb(0.0, 1.0, 0.0) });\n\
-                scene(ball | left | plane())\n    \
+                scene(ball | left | plane().material(7))\n    \
                     .camera(look_at([0.0, 1.0, -5.0], [0.0, 0.0, 0.0], 40.0))\n    \
-                    .settings(#{ spp: 2 })\n";
+                    .settings(#{ march: #{ max_steps: 300 } })\n    \
+                    .settings(#{ spp: 2 })\n    \
+                    .material(7, rgb(0.0, 1.0, 0.0))\n";
     let file = dir.join("s.rhai");
     std::fs::write(&file, main).unwrap();
     let loaded = sdfray_scene::load(&file).unwrap_or_else(|e| panic!("{e}"));
@@ -349,21 +352,27 @@ fn the_calls_that_gave_each_part_of_a_scene_are_kept() {
     let sites = &loaded.sites;
     assert_eq!(at(&sites.made), Some((shown.clone(), 6, 1)));
     assert_eq!(at(&sites.camera), Some((shown.clone(), 7, 6)));
-    assert_eq!(at(&sites.settings), Some((shown.clone(), 8, 6)));
-    let settings = sites.settings.as_ref().unwrap();
-    assert_eq!(settings.source_line.as_deref(), Some("    .settings(#{ spp: 2 })"));
-    assert_eq!(settings.show("hello"), format!("{shown}:8:6: hello\n 8 |     .settings(#{{ spp: 2 }})\n   |      ^"));
-    // the tags the scene's shapes carry: 9 in the imported file, the map's on
-    // line 4 (the green map's shape is left out of the scene, so it has none)
+    // (the settings that set the march, not the later ones)
+    assert_eq!(at(&sites.march), Some((shown.clone(), 8, 6)));
+    let march = sites.march.as_ref().unwrap();
+    assert_eq!(march.source_line.as_deref(), Some("    .settings(#{ march: #{ max_steps: 300 } })"));
+    assert_eq!(
+        march.show("hello"),
+        format!("{shown}:8:6: hello\n 8 |     .settings(#{{ march: #{{ max_steps: 300 }} }})\n   |      ^")
+    );
+    // the tags of the field's parts, where a shape of the scene took them: 9 in
+    // the imported file; the map's on line 5 and 7 on line 6, not on the unused
+    // shape of line 4 (which took both first) nor at `scene.material`
     let tags: Vec<(u32, String, usize, usize)> =
         sites.tags.iter().map(|(t, s)| (*t, s.file.clone(), s.line, s.col)).collect();
     let lib = dir.join("lib/parts.rhai").display().to_string();
-    assert_eq!(tags, vec![(1, shown.clone(), 4, 50), (9, lib, 2, 7)]);
+    assert_eq!(tags, vec![(1, shown.clone(), 5, 50), (7, shown.clone(), 6, 29), (9, lib, 2, 7)]);
 
-    // a bare shape: made where the script ends, and nothing else set
-    let bare = load_str("b.rhai", "let a = 1;\nsphere(1.0)", &Options::default()).unwrap();
+    // a bare shape: made where the script ends, with its default camera there,
+    // and no march settings
+    let bare = load_str("b.rhai", "let a = 1;\nsphere(1.0) | plane()", &Options::default()).unwrap();
     assert_eq!(at(&bare.sites.made), Some(("b.rhai".into(), 2, 1)));
-    assert_eq!((at(&bare.sites.camera), at(&bare.sites.settings)), (None, None));
+    assert_eq!((at(&bare.sites.camera), at(&bare.sites.march)), (at(&bare.sites.made), None));
     // a figure: its `figure(..)` call
     let fig = load_str("f.rhai", "let c = circle(1.0);\n  figure(c)", &Options::default()).unwrap();
     assert_eq!(at(&fig.sites.made), Some(("f.rhai".into(), 2, 3)));

@@ -226,7 +226,14 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
             (name.into(), scene, None)
         }
     };
+    // (what the flags changed is theirs: its warnings have no place in the file)
+    let (march, camera) = (scene.settings.march, scene.camera);
     apply_overrides(&mut scene, a)?;
+    let sites = sites.map(|s| Sites {
+        march: s.march.filter(|_| scene.settings.march == march),
+        camera: s.camera.filter(|_| scene.camera == camera),
+        ..s
+    });
     let aovs = parse_aovs(&a.aov)?;
     let out = a.output.clone().unwrap_or_else(|| crate::output::named(&name, "png"));
     let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
@@ -239,14 +246,6 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
         check_output(&sibling(&out, &format!("{}.exr", aov.name())), inputs)?;
     }
     let compiled = scene.compile()?;
-    // (march settings the flags changed are the flags', not the script's)
-    let flags_march = a.march.is_some()
-        || a.relaxation.is_some()
-        || a.fixed_step.is_some()
-        || a.epsilon.is_some()
-        || a.max_steps.is_some()
-        || a.max_distance.is_some();
-    let sites = sites.map(|s| if flags_march { Sites { settings: None, ..s } } else { s });
     for w in crate::warnings::scene(&compiled, w as f32 / h as f32) {
         errln!("{}", w.shown(sites.as_ref()));
     }

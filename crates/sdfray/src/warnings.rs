@@ -42,15 +42,14 @@ impl Warning {
         Warning { about, text }
     }
 
-    /// Where in the scene file the script gave what this warning is about: the
-    /// call that set it, or the `scene(..)` call for a camera left as the
-    /// default; nothing for march settings that the script never set (the
+    /// Where in the scene file the script gave what this warning is about (see
+    /// [`Sites`]): nothing for march settings that the script never set (the
     /// flags' or the defaults').
     pub fn site<'a>(&self, sites: &'a Sites) -> Option<&'a Site> {
         match &self.about {
             About::Field => sites.made.as_ref(),
-            About::March => sites.settings.as_ref(),
-            About::Camera => sites.camera.as_ref().or(sites.made.as_ref()),
+            About::March => sites.march.as_ref(),
+            About::Camera => sites.camera.as_ref(),
             About::Tags(tags) => tags.iter().find_map(|t| sites.tags.get(t)),
         }
     }

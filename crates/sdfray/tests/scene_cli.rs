@@ -503,6 +503,9 @@ fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
         );
         assert!(err.ends_with(&format!(" 1 | {inside}\n   | {}^\n", " ".repeat(29))), "{err}");
     }
+    // a camera the flags changed is theirs: no place in the file
+    let (_, err) = warned("inside.rhai", inside, &["render", "--size", "16x16", "-o", "o.png", "--camera", "ortho"]);
+    assert!(err.starts_with("warning: part of the orthographic view starts inside a shape"), "{err}");
     // the default camera inside: at the `scene(..)` call
     let (_, err) = warned("default.rhai", "let big = sphere(10.0);\nscene(big)", &["check"]);
     assert!(err.starts_with("warning: default.rhai:2:1: the camera is inside a shape"), "{err}");
@@ -543,6 +546,8 @@ fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
     let fig = "figure(circle(1.0).material(rgb(1.0, 0.0, 0.0)) | circle(0.5).translate([2.0, 0.0]))";
     let (_, err) = warned("fig.rhai", fig, &["render", "--size", "16x16", "-o", "fig.png"]);
     assert!(err.starts_with("warning: fig.rhai:1:20: a 2D figure draws its distance field"), "{err}");
+    let (_, err) = warned("fig7.rhai", "figure(circle(1.0).material(7))", &["check"]);
+    assert!(err.starts_with("warning: fig7.rhai:1:20: a 2D figure draws its distance field"), "{err}");
     // none for any example of the gallery
     let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
     for e in std::fs::read_dir(&examples).unwrap() {
