@@ -271,7 +271,7 @@ impl<'t> IntervalEval<'t> {
     /// - is at least the tape everywhere (only operands of `min`s are dropped);
     /// - gives the tape's other outputs (a material tape's weights) wherever its
     ///   first output is below `cap` (a union's weights select is settled with its
-    ///   `min`, see [`crate::tape::link`]), and everywhere in the box if nothing
+    ///   `min`, linked when the tape is built), and everywhere in the box if nothing
     ///   was [`capped`](Self::capped);
     /// - keeps the tape's Lipschitz bound (it is a `min` of the tape's own members,
     ///   each of which the bound holds for on its own, as the field's bound is

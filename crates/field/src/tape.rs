@@ -70,7 +70,7 @@ pub enum OpCode {
     /// max(a, imm)
     MaxC,
     /// b where a ≥ 0, else c; `imm`, where not 0, links it to the union `min`
-    /// whose sides its condition compares (see [`link`])
+    /// whose sides its condition compares (linked when the tape is built, by `tape::link`)
     Select,
     /// lattice noise of (a, b, c), seed `imm`
     Noise(NoiseKind),

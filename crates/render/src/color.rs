@@ -10,7 +10,7 @@ use glam::Vec3;
 
 /// The largest component of a colour (of a light, a material, the sky or the
 /// fog), and the largest diffuse, specular, ambient or exposure: with a light's
-/// intensity at most [`crate::light::MAX_INTENSITY`], every product of the
+/// intensity at most [`crate::MAX_INTENSITY`], every product of the
 /// shading stays finite (radiance of at most 1e12 / 1e-4 times a colour, a
 /// diffuse and a specular of 1e6 each).
 pub const MAX_COLOR: f32 = 1e6;

@@ -46,7 +46,7 @@ pub use encode::{
 };
 pub use error::{Part, RenderError};
 pub use frame::{Frame, Mode, Stats};
-pub use light::{Light, LightKind, Shadows};
+pub use light::{Light, LightKind, MAX_INTENSITY, Shadows};
 pub use material::{Material, Pattern};
 pub use render::{MAX_PIXELS, MAX_SIDE, RenderOptions, check_size, render, sample_offset};
 pub use scene::{Compiled, Scene};
