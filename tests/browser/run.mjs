@@ -593,8 +593,13 @@ test('3D: a steep field, and a camera inside a shape, say so beside the stats', 
   await until('the camera warning', async () => /the camera is inside a shape/.test(await stats.innerText()), 30_000);
   const title = await page.locator('#render-stats .warning').getAttribute('title');
   assert.match(title, /every ray hits where it starts/);
+  // at the line of its `.camera(..)`, marked in the gutter too
+  await ta.fill('let s = scene(sphere(5.0) | plane());\ns.camera(look_at([0.0, 1.0, 0.0], [0.0, 1.0, 3.0], 40.0))\n');
+  await until('the camera warning at line 2', async () => /line 2: the camera is inside a shape/.test(await stats.innerText()), 30_000);
+  assert.equal(await page.locator('#render-editor .gutter .warned').innerText(), '2');
   await ta.fill(good);
   await until('that warning to go', async () => !/camera is inside/.test(await stats.innerText()), 30_000);
+  assert.equal(await page.locator('#render-editor .gutter .warned').count(), 0);
 });
 
 test('3D: zooming stops at a near and a far limit, and comes back', async ({ page, url }) => {

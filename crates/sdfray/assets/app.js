@@ -306,14 +306,17 @@ function hideError(box, editor) {
 function makeEditor(host, { onInput, onSave }) {
   const gutter = el('pre', { class: 'gutter', 'aria-hidden': 'true' }, host);
   const ta = el('textarea', { spellcheck: 'false', autocapitalize: 'off', autocomplete: 'off', wrap: 'off', 'aria-label': 'scene script', title: 'Tab indents; Esc, then Tab, moves to the next control' }, host);
-  // `bad`: the line an error points at; `leaving`: Esc was pressed, so the next
-  // Tab moves focus on instead of indenting (the keyboard is never trapped here)
-  let bad = 0, leaving = false;
+  // `bad`: the line an error points at; `warned`: the lines warnings point at;
+  // `leaving`: Esc was pressed, so the next Tab moves focus on instead of
+  // indenting (the keyboard is never trapped here)
+  let bad = 0, warned = new Set(), leaving = false;
   const renumber = () => {
     clear(gutter);
     const n = ta.value.split('\n').length;
     for (let i = 1; i <= n; i++) {
-      if (i === bad) el('span', { class: 'bad' }, gutter, String(i)); else gutter.appendChild(document.createTextNode(String(i)));
+      if (i === bad) el('span', { class: 'bad' }, gutter, String(i));
+      else if (warned.has(i)) el('span', { class: 'warned' }, gutter, String(i));
+      else gutter.appendChild(document.createTextNode(String(i)));
       if (i < n) gutter.appendChild(document.createTextNode('\n'));
     }
     gutter.scrollTop = ta.scrollTop;
@@ -341,6 +344,7 @@ function makeEditor(host, { onInput, onSave }) {
     get value() { return ta.value; },
     set value(v) { ta.value = v; renumber(); },
     markError(line) { bad = line; renumber(); },
+    markWarnings(lines) { warned = new Set(lines.filter((l) => l > 0)); renumber(); },
   };
 }
 
@@ -925,12 +929,16 @@ function renderPanel(starters, startName) {
       const w = el('span', { class: 'steep', title: `Part of the field has Lipschitz bound ${pretty(s.steepest)}: near it every step is divided by that bound, and a ray stops where d / L < ε, so expect false hits in front of it. A non-uniform scale or a strong twist or bend makes a part steep.` }, box, '');
       el('b', {}, w, 'steep part: rays stop short of it');
     }
-    // the other warnings `sdfray render` gives: the gist shown, the whole as a tooltip
-    for (const text of s.warnings || []) {
+    // the other warnings `sdfray render` gives: the gist shown (with the line of
+    // the script it is about, marked in the gutter too), the whole as a tooltip
+    const lines = s.warning_lines || [];
+    (s.warnings || []).forEach((text, i) => {
       const whole = text.replace(/^warning: /, '');
-      const w = el('span', { class: 'steep warning', title: whole }, box, '');
-      el('b', {}, w, whole.split(/ \(|: /)[0]);
-    }
+      const at = lines[i] > 0 ? `line ${lines[i]}: ` : '';
+      const w = el('span', { class: 'steep warning', title: at + whole }, box, '');
+      el('b', {}, w, at + whole.split(/ \(|: /)[0]);
+    });
+    editor.markWarnings(lines);
     box.dataset.renderMs = s.render_ms;
   }
 

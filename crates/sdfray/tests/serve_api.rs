@@ -728,13 +728,21 @@ fn render_returns_a_png_with_stats() {
     assert_eq!(st["warnings"], json!([]));
     // what `sdfray render` would warn about comes with the frame
     let inside = "scene(sphere(5.0) | plane()).camera(look_at([0.0, 1.0, 0.0], [0.0, 1.0, 3.0], 40.0))";
-    let w = s.post("/api/render", &json!({ "script": inside, "width": 16, "height": 9 }));
-    let w = stats(&w)["warnings"].clone();
+    let inside = format!("let s = {inside};\ns");
+    let wr = s.post("/api/render", &json!({ "script": inside, "width": 16, "height": 9 }));
+    let w = stats(&wr)["warnings"].clone();
     assert!(
         w.as_array().is_some_and(|a| a.len() == 1)
             && w[0].as_str().unwrap().starts_with("warning: the camera is inside a shape"),
         "{w}"
     );
+    // with the line of the script it is about (0 for a standard scene's), but
+    // not once the view is another camera
+    assert_eq!(stats(&wr)["warning_lines"], json!([1]));
+    assert_eq!(st["warning_lines"], json!([]));
+    let camera = json!({ "eye": [0.0, 1.0, 0.5], "target": [0.0, 1.0, 3.0], "fov": 40.0 });
+    let wr = s.post("/api/render", &json!({ "script": inside, "width": 16, "height": 9, "camera": camera }));
+    assert_eq!(stats(&wr)["warning_lines"], json!([0]), "{}", wr.text());
     assert_eq!(st["scene_camera"]["fov"], 45.0);
     let again = s.post("/api/render", &json!({ "scene": "sphere", "width": 64, "height": 36 }));
     assert_eq!(stats(&again)["cached"], true);

@@ -705,6 +705,10 @@ pub struct RenderStats {
     /// `steepest`): an empty shape, a camera inside or on a shape, a tag without a
     /// material; each a line starting `warning: `.
     pub warnings: Vec<String>,
+    /// The line of the script each of the `warnings` is about (the call that
+    /// gave it, as `sdfray render` places it), or 0 where it has none (a
+    /// standard scene, march settings never set, a camera the view changed).
+    pub warning_lines: Vec<usize>,
 }
 
 /// `PUT /api/source`.

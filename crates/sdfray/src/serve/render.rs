@@ -30,6 +30,7 @@ use sdfray_render::{
     Camera, Compiled, Mode, PngCompression, Projection, RenderError, RenderOptions, display_rgb8, encode_png_with,
     render,
 };
+use sdfray_scene::Sites;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -73,8 +74,15 @@ impl Cancel {
     }
 }
 
+/// A request's scene compiled, with where its script gave each part (none for
+/// a standard scene), for its warnings' lines.
+struct Built {
+    compiled: Compiled,
+    sites: Sites,
+}
+
 /// Compiled scenes, most recently used first, keyed by source.
-type CompiledCache = Vec<(String, Arc<Compiled>)>;
+type CompiledCache = Vec<(String, Arc<Built>)>;
 
 /// The render service shared by all requests.
 pub struct Renderer {
@@ -206,7 +214,7 @@ impl Renderer {
     /// The compiled scene for a request's source, from the cache when it is there.
     /// The request's scene compiled (from the cache, or run and compiled now:
     /// a raised `cancel` stops the script).
-    fn compiled(&self, req: &RenderRequest, cancel: &Arc<AtomicBool>) -> Result<(Arc<Compiled>, bool), ApiError> {
+    fn compiled(&self, req: &RenderRequest, cancel: &Arc<AtomicBool>) -> Result<(Arc<Built>, bool), ApiError> {
         let key = match (&req.script, &req.scene) {
             (Some(s), None) => format!("script:{s}"),
             (None, Some(n)) => format!("scene:{n}"),
@@ -228,7 +236,7 @@ impl Renderer {
                 return Ok((hit, true));
             }
         }
-        let scene = match (&req.script, &req.scene) {
+        let (scene, sites) = match (&req.script, &req.scene) {
             (Some(src), _) => {
                 let opts = sdfray_scene::Options { cancel: Some(cancel.clone()), ..super::script_options() };
                 let loaded = sdfray_scene::load_str("scene.rhai", src, &opts).map_err(|e| match e.kind {
@@ -236,7 +244,7 @@ impl Renderer {
                     _ => ApiError::scene(&e),
                 })?;
                 match loaded.content {
-                    sdfray_scene::Content::Scene(s) => *s,
+                    sdfray_scene::Content::Scene(s) => (*s, loaded.sites),
                     sdfray_scene::Content::Figure(_) => {
                         return Err(ApiError::invalid(
                             "this script builds a 2D figure; the 3D panel needs a 3D shape or scene (extrude or revolve a 2D shape)",
@@ -244,17 +252,21 @@ impl Renderer {
                     }
                 }
             }
-            (None, Some(name)) => sdfray_render::scenes::by_name(name).ok_or_else(|| {
-                let names: Vec<&str> = sdfray_render::scenes::SCENES.iter().map(|(n, _)| *n).collect();
-                ApiError::invalid(format!("unknown standard scene {name:?} (known: {})", names.join(", ")))
-            })?,
+            (None, Some(name)) => {
+                let scene = sdfray_render::scenes::by_name(name).ok_or_else(|| {
+                    let names: Vec<&str> = sdfray_render::scenes::SCENES.iter().map(|(n, _)| *n).collect();
+                    ApiError::invalid(format!("unknown standard scene {name:?} (known: {})", names.join(", ")))
+                })?;
+                (scene, Sites::default())
+            }
             (None, None) => unreachable!("checked above"),
         };
-        let compiled = Arc::new(scene.compile().map_err(|e| ApiError::invalid(format!("scene.rhai: {e}")))?);
+        let compiled = scene.compile().map_err(|e| ApiError::invalid(format!("scene.rhai: {e}")))?;
+        let built = Arc::new(Built { compiled, sites });
         let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
-        c.insert(0, (key, compiled.clone()));
+        c.insert(0, (key, built.clone()));
         c.truncate(CACHE_ENTRIES);
-        Ok((compiled, false))
+        Ok((built, false))
     }
 
     /// Render a request: wait for a slot, render on a blocking thread, encode PNG.
@@ -313,7 +325,8 @@ impl Renderer {
             // this slot's pool, returned when the render ends however it ends
             let pool = this.pools.lock().unwrap_or_else(|p| p.into_inner()).pop().expect("a pool per permit");
             let pool = PoolGuard { pool: Some(pool), home: this.pools.clone() };
-            let (base, cached) = this.compiled(&req, &flag)?;
+            let (built, cached) = this.compiled(&req, &flag)?;
+            let base = &built.compiled;
             let scene_camera = camera_spec(&base.scene().camera);
             let camera = match &req.camera {
                 Some(spec) => apply_camera(&base.scene().camera, spec)?,
@@ -323,13 +336,13 @@ impl Renderer {
                 if req.preview { 1 } else { req.spp.unwrap_or(base.scene().settings.spp).clamp(1, MAX_RENDER_SPP) };
             let owned;
             let compiled: &Compiled = if camera != base.scene().camera || spp != base.scene().settings.spp {
-                let mut c = (*base).clone();
+                let mut c = base.clone();
                 *c.camera_mut() = camera;
                 c.settings_mut().spp = spp;
                 owned = c;
                 &owned
             } else {
-                &base
+                base
             };
             if flag.load(Ordering::SeqCst) {
                 return Err(superseded());
@@ -349,6 +362,16 @@ impl Renderer {
             let png = encode_png_with(w, h, &display_rgb8(&frame, &compiled.scene().settings), PngCompression::Fast)
                 .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?;
             let s = frame.stats;
+            // each warning's line in the script (a camera's only while the
+            // frame is seen through the script's own camera)
+            let own_camera = camera == base.scene().camera;
+            let warnings = crate::warnings::besides_steepness(compiled, w as f32 / h as f32);
+            let warning_lines = (warnings.iter())
+                .map(|w| match w.about {
+                    crate::warnings::About::Camera if !own_camera => 0,
+                    _ => w.site(&built.sites).map_or(0, |s| s.line),
+                })
+                .collect();
             let stats = RenderStats {
                 width: w,
                 height: h,
@@ -365,10 +388,8 @@ impl Renderer {
                 scene_camera,
                 lipschitz: compiled.lipschitz(),
                 steepest: compiled.scene().field.steepest(),
-                warnings: crate::warnings::besides_steepness(compiled, w as f32 / h as f32)
-                    .iter()
-                    .map(|w| w.to_string())
-                    .collect(),
+                warnings: warnings.iter().map(|w| w.to_string()).collect(),
+                warning_lines,
             };
             Ok(Rendered { png, stats })
         });
