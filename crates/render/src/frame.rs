@@ -71,6 +71,10 @@ impl Stats {
     }
 }
 
+/// The largest material tag the material AOV holds exactly (2^24: it is a
+/// 32-bit float channel, as compositors read material ids).
+pub const MAX_EXACT_TAG: u32 = 1 << 24;
+
 /// A rendered image and its per-pixel AOVs (row-major, top row first).
 #[derive(Clone, Debug)]
 pub struct Frame {
@@ -90,7 +94,8 @@ pub struct Frame {
     /// Steps of the centre ray's primary march.
     pub steps: Vec<u32>,
     /// Dominant material tag at the centre ray's hit (−1 on a miss), as a float
-    /// for the EXR channel: exact up to 2^24, tags above that may round.
+    /// for the EXR channel: exact up to [`MAX_EXACT_TAG`], tags above that may
+    /// round (scene scripts take no tag above it).
     pub material: Vec<f32>,
     /// Counters.
     pub stats: Stats,

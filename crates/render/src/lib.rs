@@ -45,7 +45,7 @@ pub use encode::{
     Aov, PngCompression, aov_exr, beauty_exr, decode_png, display_rgb8, encode_exr, encode_png, encode_png_with,
 };
 pub use error::{Part, RenderError};
-pub use frame::{Frame, Mode, Stats};
+pub use frame::{Frame, MAX_EXACT_TAG, Mode, Stats};
 pub use light::{Light, LightKind, MAX_INTENSITY, Shadows};
 pub use material::{Material, Pattern};
 pub use render::{MAX_PIXELS, MAX_SIDE, RenderOptions, check_size, render, sample_offset};

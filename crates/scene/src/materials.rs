@@ -12,7 +12,7 @@ use crate::error::{ErrorKind, Fault};
 use crate::table::Call;
 use crate::values::{Kind, Val, convert, describe, describe_bad};
 use rhai::Dynamic;
-use sdfray_render::{Material, Pattern, Sky};
+use sdfray_render::{MAX_EXACT_TAG, Material, Pattern, Sky};
 
 /// A key of a settings-like map, for parsing and the docs.
 #[derive(Clone, Copy, Debug)]
@@ -135,6 +135,16 @@ pub(crate) fn material_of(c: &Call, v: &Dynamic, param: &str, takes: &str) -> Re
     Ok(m)
 }
 
+/// A numeric tag as given: from 0 to [`MAX_EXACT_TAG`], so that the material
+/// AOV holds it exactly.
+pub(crate) fn numeric_tag(c: &Call, t: i64) -> Result<u32, Fault> {
+    u32::try_from(t).ok().filter(|t| *t <= MAX_EXACT_TAG).ok_or_else(|| {
+        c.bad(format!(
+            "a tag must be a whole number from 0 to {MAX_EXACT_TAG} (the material AOV holds tags as floats, exact that far), got {t}"
+        ))
+    })
+}
+
 /// The tag for argument `i` of a `.material(..)` call: a number is used as given;
 /// a map or colour is registered (equal materials share a tag).
 pub(crate) fn tag_of(c: &Call, i: usize) -> Result<u32, Fault> {
@@ -144,8 +154,7 @@ pub(crate) fn tag_of(c: &Call, i: usize) -> Result<u32, Fault> {
             Some(Val::I(t)) => t,
             _ => return Err(c.wrong(format!("a numeric tag must be a whole number, got {}", describe(&v)))),
         };
-        let tag = u32::try_from(t)
-            .map_err(|_| c.bad(format!("a tag must be a whole number from 0 to {}, got {t}", u32::MAX)))?;
+        let tag = numeric_tag(c, t)?;
         c.state.materials_mark_explicit(tag).map_err(|m| c.bad(m))?;
         return Ok(tag);
     }

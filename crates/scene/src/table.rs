@@ -458,7 +458,7 @@ static CORE: &[Func] = &[
     method(G::Domain, R::Shape, "twist", &[p("k", F)], "shape", "Twist about the y axis by `k` radians per unit of height (raises the Lipschitz bound).", "box3([0.5, 1.5, 0.5]).twist(1.2)", |c| ok(c.this_shape()?.twist(c.f(0)?))),
     method(G::Domain, R::Shape, "bend", &[p("k", F)], "shape", "Bend: rotate the (x, y) plane by `k * x` radians (raises the Lipschitz bound).", "box3([1.5, 0.2, 0.5]).bend(0.4)", |c| ok(c.this_shape()?.bend(c.f(0)?))),
     method(G::Domain, R::Shape, "displace", &[p("noise", NoiseK), p("amplitude", F)], "shape", "Displace the surface by `amplitude * noise(p)` (raises the Lipschitz bound).", "sphere(1.0).displace(perlin(3).frequency(2.0), 0.1)", |c| ok(c.this_shape()?.displace(&c.noise(0)?, c.f(1)?))),
-    method(G::Material, R::Shape, "material", &[p("m", Any)], "shape", "Give the shape a material: a map `#{ color: rgb(..), specular: .., .. }` (see Materials), a colour, or a numeric tag set with `scene.material(tag, ..)`. Parts that already have a material keep it.", "sphere(1.0).material(#{ color: rgb(0.9, 0.5, 0.3), specular: 0.5 })", |c| {
+    method(G::Material, R::Shape, "material", &[p("m", Any)], "shape", "Give the shape a material: a map `#{ color: rgb(..), specular: .., .. }` (see Materials), a colour, or a numeric tag (0 to 16777216) set with `scene.material(tag, ..)`. Parts that already have a material keep it.", "sphere(1.0).material(#{ color: rgb(0.9, 0.5, 0.3), specular: 0.5 })", |c| {
         let tag = materials::tag_of(c, 0)?;
         let tagged = c.this_shape()?.tag(tag);
         c.state.tagged_at(tagged.id(), c);
@@ -600,9 +600,9 @@ static CORE: &[Func] = &[
         }
         ok(s)
     }),
-    method(G::Scene, R::Scene, "material", &[p("tag", Int), p("m", Any)], "scene", "Set the material of a numeric tag (as given to `shape.material(tag)`).", "scene(sphere(1.0).material(7)).material(7, #{ color: rgb(0.2, 0.6, 0.9) })", |c| {
+    method(G::Scene, R::Scene, "material", &[p("tag", Int), p("m", Any)], "scene", "Set the material of a numeric tag (as given to `shape.material(tag)`: 0 to 16777216, which the material AOV holds exactly).", "scene(sphere(1.0).material(7)).material(7, #{ color: rgb(0.2, 0.6, 0.9) })", |c| {
         let mut s = c.this_scene()?;
-        let tag = c.u32(0, "tag")?;
+        let tag = materials::numeric_tag(c, c.i(0)?)?;
         c.state.materials_mark_explicit(tag).map_err(|m| c.bad(m))?;
         // (a tag names a material here: it cannot be one)
         let m = materials::material_of(c, &c.any(1)?, "m", "a material map #{ color: .. } or a colour")?;

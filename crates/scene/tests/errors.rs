@@ -529,6 +529,21 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Value,
         "material: tag 1 is already used by a material map; use another number (or maps everywhere)",
     ),
+    // a numeric tag the material AOV holds exactly, on a shape or a scene
+    (
+        "sphere(1).material(16777217)",
+        1,
+        11,
+        Value,
+        "material: a tag must be a whole number from 0 to 16777216 (the material AOV holds tags as floats, exact that far), got 16777217",
+    ),
+    (
+        "scene(sphere(1).material(16777216)).material(-1, [1, 0, 0])",
+        1,
+        37,
+        Value,
+        "material: a tag must be a whole number from 0 to 16777216 (the material AOV holds tags as floats, exact that far), got -1",
+    ),
     // errors inside functions point into the function
     (
         "fn leg(h) {\n    capped_cylinder(h, -0.1)\n}\nleg(1.0)",
