@@ -439,23 +439,8 @@ impl ErrCtx<'_> {
     }
 
     pub(crate) fn at(&self, file: &str, pos: Position, kind: ErrorKind, message: String) -> SceneError {
-        let (line, col) = match (pos.line(), pos.position()) {
-            (Some(l), Some(c)) => (l, c),
-            (Some(l), None) => (l, 1),
-            _ => (0, 0),
-        };
-        // (a position just past a final newline is the empty line at the end of
-        // the file, where a parse error at the end of the text points)
-        let source_line = (line > 0)
-            .then(|| {
-                let text = self.text(file)?;
-                match text.lines().nth(line - 1) {
-                    Some(l) => Some(l.trim_end().to_string()),
-                    None if line == text.lines().count() + 1 => Some(String::new()),
-                    None => None,
-                }
-            })
-            .flatten();
+        let (line, col) = crate::site::line_col(pos);
+        let source_line = self.text(file).and_then(|t| crate::site::source_line(&t.lines().collect::<Vec<_>>(), line));
         let message = match &source_line {
             Some(l) => zero_hint(message, l),
             None => message,

@@ -638,14 +638,10 @@ fn sites(st: &State, errs: &Errors, v: &Dynamic, content: &Content, end: Site) -
     let mut lines: std::collections::HashMap<usize, Vec<&str>> = std::collections::HashMap::new();
     let mut site = |c: &site::CallSite| {
         let file = c.file.as_deref().unwrap_or(&errs.main);
-        let (line, col) = match (c.pos.line(), c.pos.position()) {
-            (Some(l), Some(k)) => (l, k),
-            (Some(l), None) => (l, 1),
-            _ => (0, 0),
-        };
+        let (line, col) = site::line_col(c.pos);
         let source = errs.sources.iter().position(|(n, _)| n == file);
         let text = source.map(|i| &*lines.entry(i).or_insert_with(|| errs.sources[i].1.lines().collect()));
-        let source_line = line.checked_sub(1).and_then(|i| text?.get(i)).map(|l| l.trim_end().to_string());
+        let source_line = text.and_then(|t| site::source_line(t, line));
         Site { file: file.to_string(), line, col, source_line }
     };
     let mut out = Sites { made: Some(end), ..Sites::default() };

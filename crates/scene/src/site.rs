@@ -6,8 +6,10 @@
 //!
 //! Rejected: a site on every node of the field, which would carry a file name
 //! through every shape the script builds (and every tape) for the few warnings
-//! that are about one call; the calls that set a scene's camera, settings and
-//! materials are few, so they are recorded as they run.
+//! that are about one call. The calls that set a scene's camera and settings
+//! are kept on the scene value; a `.material(..)` call's, by the identity of
+//! the part it made, in the run's state (one small entry per call); only the
+//! ones the built scene holds become [`Site`]s, when the script has run.
 
 use crate::error::visible;
 use rhai::Position;
@@ -66,6 +68,27 @@ pub struct Sites {
     /// field). A tag set with `scene.material(tag, ..)` is placed where a shape
     /// took it, not there.
     pub tags: BTreeMap<u32, Site>,
+}
+
+/// Rhai's position as a line and column from 1 (a line without a column: its
+/// first; no position: 0 and 0).
+pub(crate) fn line_col(pos: Position) -> (usize, usize) {
+    match (pos.line(), pos.position()) {
+        (Some(l), Some(c)) => (l, c),
+        (Some(l), None) => (l, 1),
+        _ => (0, 0),
+    }
+}
+
+/// Line `line` (from 1) of a file of `lines`, as a message shows it. A position
+/// just past a final newline is the empty line at the end of the file, where a
+/// parse error at the end of the text points.
+pub(crate) fn source_line(lines: &[&str], line: usize) -> Option<String> {
+    match line.checked_sub(1).map(|i| lines.get(i)) {
+        Some(Some(l)) => Some(l.trim_end().to_string()),
+        Some(None) if line == lines.len() + 1 => Some(String::new()),
+        _ => None,
+    }
 }
 
 /// The most characters of the source line a message shows.

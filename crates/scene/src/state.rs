@@ -132,6 +132,10 @@ impl State {
         while mats.explicit.contains(&tag) {
             tag = tag.checked_add(1).ok_or("too many materials")?;
         }
+        // (every tag a scene file gives is one the material AOV holds exactly)
+        if tag > sdfray_render::MAX_EXACT_TAG {
+            return Err(format!("too many materials: every tag from 1 to {} is taken", sdfray_render::MAX_EXACT_TAG));
+        }
         mats.allocated.push((tag, m));
         mats.by_text.insert(text, tag);
         mats.taken_below = tag.checked_add(1).ok_or("too many materials")?;

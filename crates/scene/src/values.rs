@@ -208,10 +208,14 @@ pub(crate) struct SceneVal {
 /// Materials set by tag, as a list that shares its tail: a script method gets
 /// its scene by value, so a scene that held its materials in a `Vec` copied it
 /// on every call, and setting 20 000 took 3.3 s (quadratic); here a call adds
-/// one link. The newest setting of a tag wins. The list is compacted to one
-/// link per tag whenever it has doubled since the last look and is mostly
-/// overridden settings, so its length stays within twice the number of tags
-/// (or 64), and each call's share of the compaction is constant.
+/// one link. The newest setting of a tag wins.
+///
+/// The list is looked at whenever it has doubled since the last look, and
+/// compacted to one link per tag if most of it is overridden settings, so its
+/// length stays within four times the number of tags (or 64). What a look
+/// found is kept on the list's head link, so that scenes made from one saved
+/// scene (`base.material(..)` again and again) share one look, and each call's
+/// share of the looks stays constant.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SetMaterials {
     head: Option<Arc<SetLink>>,
@@ -226,6 +230,17 @@ struct SetLink {
     tag: u32,
     material: Material,
     older: Option<Arc<SetLink>>,
+    /// What a look at the list this link heads found.
+    looked: std::sync::OnceLock<Looked>,
+}
+
+/// What a look at a list found.
+#[derive(Debug)]
+enum Looked {
+    /// Worth keeping as it is, until this length.
+    Kept { check_at: usize },
+    /// Its compacted form (new links: never the list itself, so no cycle).
+    Compacted(SetMaterials),
 }
 
 /// The shortest list worth compacting.
@@ -234,24 +249,42 @@ const COMPACT_FROM: usize = 64;
 impl SetMaterials {
     /// With `tag` set to `material`.
     pub fn with(&self, tag: u32, material: Material) -> SetMaterials {
-        let head = Some(Arc::new(SetLink { tag, material, older: self.head.clone() }));
-        let out = SetMaterials { head, len: self.len + 1, check_at: self.check_at.max(COMPACT_FROM) };
-        if out.len < out.check_at {
-            return out;
+        let base = self.looked_at();
+        let head =
+            Some(Arc::new(SetLink { tag, material, older: base.head.clone(), looked: std::sync::OnceLock::new() }));
+        SetMaterials { head, len: base.len + 1, check_at: base.check_at }
+    }
+
+    /// This list, or its compacted form, with when to look again: as it is
+    /// below its look's length, else as its (kept) look found.
+    fn looked_at(&self) -> SetMaterials {
+        let check_at = self.check_at.max(COMPACT_FROM);
+        let Some(head) = self.head.as_ref().filter(|_| self.len >= check_at) else {
+            return SetMaterials { check_at, ..self.clone() };
+        };
+        let looked = head.looked.get_or_init(|| {
+            let kept = self.resolved();
+            if kept.len() * 2 <= self.len {
+                let mut c = SetMaterials::of(kept);
+                c.check_at = (2 * c.len).max(COMPACT_FROM);
+                Looked::Compacted(c)
+            } else {
+                Looked::Kept { check_at: (2 * self.len).max(COMPACT_FROM) }
+            }
+        });
+        match looked {
+            Looked::Kept { check_at } => SetMaterials { check_at: *check_at, ..self.clone() },
+            Looked::Compacted(c) => c.clone(),
         }
-        // look: keep one link per tag if most are overridden
-        let kept = out.resolved();
-        let mut out = if kept.len() * 2 <= out.len { SetMaterials::of(kept) } else { out };
-        out.check_at = (2 * out.len).max(COMPACT_FROM);
-        out
     }
 
     /// A list of `set`, oldest first.
     fn of(set: Vec<(u32, Material)>) -> SetMaterials {
         let len = set.len();
-        let head =
-            set.into_iter().fold(None, |older, (tag, material)| Some(Arc::new(SetLink { tag, material, older })));
-        SetMaterials { head, len, check_at: 0 }
+        let link = |older, (tag, material)| {
+            Some(Arc::new(SetLink { tag, material, older, looked: std::sync::OnceLock::new() }))
+        };
+        SetMaterials { head: set.into_iter().fold(None, link), len, check_at: 0 }
     }
 
     /// Each tag's newest material, in the order the tags were last set (the
@@ -530,9 +563,10 @@ mod tests {
     use glam::Vec3;
 
     /// Settings over and over of a few tags stay a short list, with each tag's
-    /// newest material; settings of many tags are all kept.
+    /// newest material; settings of many tags are all kept; scenes made from
+    /// one saved scene again and again share its look.
     #[test]
-    fn set_materials_stay_within_twice_their_tags() {
+    fn set_materials_stay_within_four_times_their_tags() {
         let m = |g: f32| Material::color(Vec3::new(0.5, g, 0.5));
         let mut s = SetMaterials::default();
         for i in 0..10_000u32 {
@@ -547,5 +581,19 @@ mod tests {
             many = many.with(i, m(0.0));
         }
         assert_eq!((many.resolved().len(), many.len), (1000, 1000));
+        // a saved scene of 1000 settings of 10 tags, set again and again: each
+        // new scene is one link on the one compacted list
+        let mut base = SetMaterials::default();
+        for i in 0..1000 {
+            base = SetMaterials { check_at: usize::MAX, ..base.with(i % 10, m(0.0)) };
+        }
+        base.check_at = 0;
+        let older = |s: &SetMaterials| s.head.as_ref().and_then(|h| h.older.clone()).unwrap();
+        let (a, b) = (base.with(3, m(0.5)), base.with(4, m(0.25)));
+        assert!(Arc::ptr_eq(&older(&a), &older(&b)));
+        assert_eq!((a.len, b.len), (11, 11));
+        assert_eq!(a.resolved().iter().find(|(t, _)| *t == 3).unwrap().1.color.y, 0.5);
+        assert_eq!(b.resolved().iter().find(|(t, _)| *t == 3).unwrap().1.color.y, 0.0);
+        assert_eq!(base.resolved().len(), 10);
     }
 }

@@ -909,10 +909,11 @@ function renderPanel(starters, startName) {
     }
     R.good = script;
     if (script === R.script) { R.bad = null; hideError($('render-error'), editor); }
-    showStats(stats, performance.now() - t0, full);
+    showStats(stats, performance.now() - t0, full, script === R.script);
   }
 
-  function showStats(s, wall, full) {
+  // (`current`: the frame is of the editor's script, so the warnings' lines are its lines)
+  function showStats(s, wall, full, current) {
     const box = $('render-stats'); clear(box);
     const item = (k, v) => { const sp = el('span', {}, box, `${k} `); el('b', {}, sp, v); };
     item('steps/ray', fix(s.mean_steps, 1));
@@ -931,7 +932,7 @@ function renderPanel(starters, startName) {
     }
     // the other warnings `sdfray render` gives: the gist shown (with the line of
     // the script it is about, marked in the gutter too), the whole as a tooltip
-    const lines = s.warning_lines || [];
+    const lines = current ? s.warning_lines || [] : [];
     (s.warnings || []).forEach((text, i) => {
       const whole = text.replace(/^warning: /, '');
       const at = lines[i] > 0 ? `line ${lines[i]}: ` : '';
@@ -949,6 +950,7 @@ function renderPanel(starters, startName) {
     // camera out of range: views of it draw the last good one)
     if (e.info && e.info.line !== undefined && e.script === R.script) R.bad = R.script;
     canvas.classList.add('stale');
+    editor.markWarnings([]);
     showError($('render-error'), editor, e);
   }
 

@@ -33,7 +33,7 @@ pub enum About {
     March,
     /// The camera.
     Camera,
-    /// Material tags (the first few of them, by number).
+    /// Material tags (each that the warning names, by number).
     Tags(Vec<u32>),
 }
 

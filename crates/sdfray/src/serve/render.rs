@@ -211,9 +211,8 @@ impl Renderer {
         })
     }
 
-    /// The compiled scene for a request's source, from the cache when it is there.
-    /// The request's scene compiled (from the cache, or run and compiled now:
-    /// a raised `cancel` stops the script).
+    /// The request's scene compiled, with its sites (from the cache, or run and
+    /// compiled now: a raised `cancel` stops the script).
     fn compiled(&self, req: &RenderRequest, cancel: &Arc<AtomicBool>) -> Result<(Arc<Built>, bool), ApiError> {
         let key = match (&req.script, &req.scene) {
             (Some(s), None) => format!("script:{s}"),
