@@ -550,7 +550,7 @@ impl ErrCtx<'_> {
 
     /// A run-time error, located where it happened.
     pub(crate) fn eval(&self, e: &EvalAltResult) -> SceneError {
-        let (inner, file, mut pos) = innermost(e, self.main);
+        let (inner, file, mut pos) = innermost(e, self.main, self.script_fns);
         let (kind, msg) = self.message(inner);
         if let EvalAltResult::ErrorParsing(p, ppos) = inner {
             return self.parse(&file, p, *ppos);
@@ -654,17 +654,34 @@ impl ErrCtx<'_> {
 
 /// The innermost error, the file it is in and its position (errors inside a
 /// function or module are wrapped; an inner error without a position belongs to
-/// the call that raised it).
-fn innermost<'a>(e: &'a EvalAltResult, file: &str) -> (&'a EvalAltResult, String, Position) {
+/// the call that raised it). An error inside a function is in the file that
+/// defines it (`fns`): Rhai names the caller's file for a closure written in
+/// one file and called from a function of another.
+fn innermost<'a>(e: &'a EvalAltResult, file: &str, fns: &[ScriptFn]) -> (&'a EvalAltResult, String, Position) {
     let (inner_file, inner, outer_pos) = match e {
-        EvalAltResult::ErrorInFunctionCall(_, src, inner, pos) => {
-            (if src.is_empty() { file.to_string() } else { src.clone() }, inner, *pos)
+        EvalAltResult::ErrorInFunctionCall(name, src, inner, pos) => {
+            let src = if src.is_empty() { file } else { src.as_str() };
+            (defining_file(name, src, fns), inner, *pos)
         }
         EvalAltResult::ErrorInModule(path, inner, pos) => (path.clone(), inner, *pos),
         other => return (other, file.to_string(), other.position()),
     };
-    let (ie, f, p) = innermost(inner, &inner_file);
+    let (ie, f, p) = innermost(inner, &inner_file, fns);
     if p.is_none() { (ie, file.to_string(), outer_pos) } else { (ie, f, p) }
+}
+
+/// The file that defines the script function `name`, which Rhai says is `src`:
+/// `src` if it defines one of that name, else the one file that does (if only
+/// one does), else `src`.
+fn defining_file(name: &str, src: &str, fns: &[ScriptFn]) -> String {
+    let mut files = fns.iter().filter(|f| f.name == name).map(|f| f.file.as_str());
+    if fns.iter().any(|f| f.name == name && f.file == src) {
+        return src.to_string();
+    }
+    match (files.next(), files.next()) {
+        (Some(only), None) => only.to_string(),
+        _ => src.to_string(),
+    }
 }
 
 /// A message that shows a 0 where the line has a literal too small for a 32-bit

@@ -637,12 +637,32 @@ fn sites(st: &State, errs: &Errors, v: &Dynamic, content: &Content, end: Site) -
     // (each file's lines split once: a scene of 40 000 tagged parts places each)
     let mut lines: std::collections::HashMap<usize, Vec<&str>> = std::collections::HashMap::new();
     let mut site = |c: &site::CallSite| {
-        let file = c.file.as_deref().unwrap_or(&errs.main);
         let (line, col) = site::line_col(c.pos);
-        let source = errs.sources.iter().position(|(n, _)| n == file);
-        let text = source.map(|i| &*lines.entry(i).or_insert_with(|| errs.sources[i].1.lines().collect()));
-        let source_line = text.and_then(|t| site::source_line(t, line));
-        Site { file: file.to_string(), line, col, source_line }
+        // the file Rhai names, if the call's name stands there; else the one it
+        // does stand in, the scene file first (Rhai names the caller's file for a
+        // closure written in one file and called from a function of another)
+        let named = c.file.as_deref().unwrap_or(&errs.main);
+        let order = (errs.sources.iter().position(|(n, _)| n == named).into_iter())
+            .chain(errs.sources.iter().position(|(n, _)| *n == errs.main))
+            .chain(0..errs.sources.len());
+        let mut found = None;
+        for i in order {
+            let text = lines.entry(i).or_insert_with(|| errs.sources[i].1.lines().collect());
+            if let Some(l) = line.checked_sub(1).and_then(|k| text.get(k))
+                && site::names_at(l, col, c.name)
+            {
+                found = Some((i, l.trim_end().to_string()));
+                break;
+            }
+        }
+        match found {
+            Some((i, l)) => Site { file: errs.sources[i].0.clone(), line, col, source_line: Some(l) },
+            None => {
+                let text = (errs.sources.iter().position(|(n, _)| n == named))
+                    .map(|i| &*lines.entry(i).or_insert_with(|| errs.sources[i].1.lines().collect()));
+                Site { file: named.to_string(), line, col, source_line: text.and_then(|t| site::source_line(t, line)) }
+            }
+        }
     };
     let mut out = Sites { made: Some(end), ..Sites::default() };
     if let Some(s) = v.read_lock::<SceneVal>() {

@@ -17,12 +17,19 @@ use std::collections::BTreeMap;
 use std::fmt;
 
 /// Where a binding was called: the file as Rhai names it (`None`: the scene
-/// file) and Rhai's position. It becomes a [`Site`], with the line's text, once
-/// the script has run.
+/// file), Rhai's position and the binding's name. It becomes a [`Site`], with
+/// the line's text, once the script has run.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct CallSite {
     pub file: Option<String>,
     pub pos: Position,
+    pub name: &'static str,
+}
+
+/// Whether `name` stands at column `col` (from 1) of `line`: where Rhai places
+/// a call.
+pub(crate) fn names_at(line: &str, col: usize, name: &str) -> bool {
+    col > 0 && line.chars().skip(col - 1).zip(name.chars()).filter(|(a, b)| a == b).count() == name.chars().count()
 }
 
 /// A place in a scene file (or a file it imports).

@@ -208,7 +208,7 @@ pub(crate) struct Call<'a> {
 impl Call<'_> {
     /// Where the call stands, to keep.
     pub fn site(&self) -> CallSite {
-        CallSite { file: self.source.map(str::to_string), pos: self.pos }
+        CallSite { file: self.source.map(str::to_string), pos: self.pos, name: self.name }
     }
 }
 

@@ -971,6 +971,18 @@ fn errors_in_imported_files_point_into_them() {
     assert_eq!(e.source_line.as_deref(), Some("    capped_cylinder(h, -1.0)"));
     assert!(e.files.iter().any(|f| f.ends_with("lib/parts.rhai")), "{:?}", e.files);
 
+    // an error in a closure of the scene file, called by a module's function,
+    // is in the scene file (Rhai names the caller's file)
+    write(&dir, "lib/apply.rhai", "// a helper\n// that applies\nfn apply(f, s) { f.call(s) }\n");
+    let p = write(
+        &dir,
+        "closure.rhai",
+        "import \"lib/apply\" as a;\nlet f = |s| s.material(-4);\na::apply(f, sphere(1.0))",
+    );
+    let e = load(&p).unwrap_err();
+    assert_eq!((e.file.as_str(), e.line, e.col), (shown("closure.rhai").as_str(), 2, 15), "{e}");
+    assert_eq!(e.source_line.as_deref(), Some("let f = |s| s.material(-4);"));
+
     // a module's function misspelt, or called with the wrong count, is named with its module
     let p = write(&dir, "typo.rhai", "import \"lib/parts\" as parts;\nparts::lge(1.0)");
     let e = load(&p).unwrap_err();

@@ -333,13 +333,14 @@ fn numbers_at_the_ends_of_the_f32_range_stay_what_they_say() {
 fn the_calls_that_gave_each_part_of_a_scene_are_kept() {
     let dir = std::env::temp_dir().join(format!("sdfray-sites-{}", std::process::id()));
     std::fs::create_dir_all(dir.join("lib")).unwrap();
-    std::fs::write(dir.join("lib/parts.rhai"), "fn dressed(s) {\n    s.material(9)\n}\n").unwrap();
+    std::fs::write(dir.join("lib/parts.rhai"), "fn dressed(s) {\n    s.material(9)\n}\nfn apply(f, s) { f.call(s) }\n")
+        .unwrap();
     let main = "import \"lib/parts\" as p;\n\
                 let ball = p::dressed(sphere(1.0));\n\
                 let red = #{ color: rgb(1.0, 0.0, 0.0) };\n\
                 let unused = sphere(0.5).material(red).material(7);\n\
                 let left = sphere(0.5).translate(-2.0, 0.0, 0.0).material(red);\n\
-                scene(ball | left | plane().material(7))\n    \
+                scene(ball | left | plane().material(7) | p::apply(|s| s.material(5), sphere(0.2)))\n    \
                     .camera(look_at([0.0, 1.0, -5.0], [0.0, 0.0, 0.0], 40.0))\n    \
                     .settings(#{ march: #{ max_steps: 300 } })\n    \
                     .settings(#{ spp: 2 })\n    \
@@ -366,7 +367,12 @@ fn the_calls_that_gave_each_part_of_a_scene_are_kept() {
     let tags: Vec<(u32, String, usize, usize)> =
         sites.tags.iter().map(|(t, s)| (*t, s.file.clone(), s.line, s.col)).collect();
     let lib = dir.join("lib/parts.rhai").display().to_string();
-    assert_eq!(tags, vec![(1, shown.clone(), 5, 50), (7, shown.clone(), 6, 29), (9, lib, 2, 7)]);
+    // (and 5 where its closure stands in the scene file, not in the module
+    // that calls it)
+    assert_eq!(
+        tags,
+        vec![(1, shown.clone(), 5, 50), (5, shown.clone(), 6, 58), (7, shown.clone(), 6, 29), (9, lib, 2, 7)]
+    );
 
     // a bare shape: made where the script ends, with its default camera there,
     // and no march settings
