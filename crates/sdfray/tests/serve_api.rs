@@ -1267,15 +1267,8 @@ fn a_save_replaces_a_link_put_where_the_served_file_was() {
     std::os::unix::fs::symlink("other/victim.txt", &file).unwrap();
     // it is not read through (a poll may have come between the removal and the
     // link, and seen no file: then the link is the next change)
-    let link = |v: &Value| v["error"].as_str().is_some_and(|e| e.starts_with("the scene file was replaced"));
-    let mut seen = s.get(&format!("/api/source?wait={v1}")).json();
-    for _ in 0..8 {
-        if link(&seen) {
-            break;
-        }
-        assert!(seen["error"].as_str().is_some_and(|e| e.starts_with("cannot read the scene file")), "{seen}");
-        seen = s.get(&format!("/api/source?wait={}", seen["version"])).json();
-    }
+    let seen =
+        source_until(&s, v1, |j| j["error"].as_str().is_some_and(|e| e.starts_with("the scene file was replaced")));
     assert!(seen["text"].is_null(), "{seen}");
     assert!(seen["error"].as_str().unwrap().starts_with("the scene file was replaced by a link"), "{seen}");
     // nor written through: a save replaces the link, its target untouched
