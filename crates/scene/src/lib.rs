@@ -694,9 +694,12 @@ fn finish(st: &State, v: &Dynamic) -> Result<Content, String> {
     let with_materials = |mut scene: Scene| {
         // the maps the scene's shapes carry (not those of values the script left
         // out of it), where the scene sets none already (sets of tags: a search of
-        // the list for each of 50 000 allocated materials took minutes)
-        let set: std::collections::HashSet<u32> = scene.materials.iter().map(|(t, _)| *t).collect();
+        // the list for each of 50 000 allocated materials took minutes); and of
+        // the tags `scene.material` set, those its shapes carry (a material for a
+        // tag no part has shows nowhere, and counted in `check`'s summary)
         let used: std::collections::HashSet<u32> = scene.field.tags().into_iter().collect();
+        scene.materials.retain(|(t, _)| used.contains(t));
+        let set: std::collections::HashSet<u32> = scene.materials.iter().map(|(t, _)| *t).collect();
         for (tag, m) in &lock(&st.materials).allocated {
             if used.contains(tag) && !set.contains(tag) {
                 scene.materials.push((*tag, m.clone()));

@@ -138,6 +138,9 @@ fn equal_materials_share_a_tag_and_register_in_the_scene() {
         "let base = scene(sphere(1.0).material(3)).material(3, rgb(1.0, 0.0, 0.0));\nbase.material(3, rgb(0.0, 0.0, 1.0));\nbase",
     );
     assert_eq!(s.material(3).color, Vec3::X);
+    // a tag no part carries is no material of the scene's
+    let s = scene("scene(sphere(1.0).material(3)).material(3, rgb(1.0, 0.0, 0.0)).material(99, rgb(0.0, 0.0, 1.0))");
+    assert_eq!(s.materials.iter().map(|(t, _)| *t).collect::<Vec<_>>(), vec![3]);
 }
 
 #[test]
