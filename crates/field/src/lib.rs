@@ -74,7 +74,9 @@ pub use noise_field::{Noise, NoiseBasis, OCTAVES};
 pub use point::PointEval;
 pub use prim2::*;
 pub use prim3::*;
-pub use sdf::{Axes, CombineOp, Dim, Exactness, FLAT_UNION, MAX_DEPTH, MAX_LIPSCHITZ, MAX_NODES, POLAR_COPIES, Sdf};
+pub use sdf::{
+    Axes, CombineOp, Dim, Exactness, FLAT_UNION, MAX_DEPTH, MAX_LIPSCHITZ, MAX_NODES, POLAR_COPIES, STEEP_PART, Sdf,
+};
 pub use tape::{Choice, Tape};
 /// The tape's instructions, for the workspace's own passes over them (pruning,
 /// register allocation, tests): not a stable interface.

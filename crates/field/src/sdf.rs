@@ -25,6 +25,11 @@ use std::sync::Arc;
 /// The largest Lipschitz bound a field may have: steps of d/L shrink to nothing past it.
 pub const MAX_LIPSCHITZ: f32 = 1e6;
 
+/// A Lipschitz bound past which a part is worth a warning: near it every step
+/// is divided by the bound, and rays stop where d / L < ε, in front of its
+/// surface (see [`Sdf::steep_part`]).
+pub const STEEP_PART: f32 = 100.0;
+
 /// Deepest nesting a field may have (bounds every recursion over the graph).
 pub const MAX_DEPTH: usize = 2048;
 
@@ -376,6 +381,27 @@ impl Sdf {
     /// its shape does not depend on what else the union holds: its bound is this.
     pub fn steepest(&self) -> f32 {
         self.0.steepest
+    }
+
+    /// The part that makes this field steeper than `above` ([`steepest`](Self::steepest)):
+    /// going down through the steepest part at every node, the last one steeper
+    /// than `above`, whose own operation (a non-uniform scale, a twist, a
+    /// nesting of blends) made it so; `None` if no part is that steep.
+    pub fn steep_part(&self, above: f32) -> Option<Sdf> {
+        if above.is_nan() || self.steepest() <= above {
+            return None;
+        }
+        let mut at = self.clone();
+        loop {
+            let steeper = (node_children(at.node()).into_iter())
+                .filter(|c| c.steepest() > above)
+                .max_by(|a, b| a.steepest().total_cmp(&b.steepest()))
+                .cloned();
+            match steeper {
+                Some(c) => at = c,
+                None => return Some(at),
+            }
+        }
     }
 
     /// A box that holds the surface (infinite for unbounded shapes).

@@ -636,6 +636,19 @@ fn tagged_parts_are_named_once_by_identity() {
     assert_eq!(sphere(1.0).tagged_parts(), vec![]);
 }
 
+/// `steep_part` is the part whose own operation made the field steep: not
+/// what moved it or joined it with flatter parts after.
+#[test]
+fn the_steep_part_is_the_one_made_steep() {
+    let squashed = sphere(1.0).scale_xyz(Vec3::new(1.0, 1.0, 0.001));
+    let s = squashed.translate(Vec3::Y).union(&sphere(0.5)).twist(0.1);
+    assert!(s.steepest() > STEEP_PART, "{}", s.steepest());
+    assert_eq!(s.steep_part(STEEP_PART).map(|p| p.id()), Some(squashed.id()));
+    // none past the steepest, nor in a field of exact parts
+    assert!(s.steep_part(s.steepest()).is_none());
+    assert_eq!(sphere(1.0).union(&sphere(2.0)).steep_part(STEEP_PART).map(|p| p.id()), None);
+}
+
 #[test]
 fn material_tapes_agree_with_distance_tapes() {
     let mut tagged = 0;

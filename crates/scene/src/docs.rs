@@ -212,8 +212,9 @@ A scene that is valid but probably not what was meant renders with a warning
 (`sdfray check` gives the same ones), placed at the call that gave what it is
 about: the `.camera(..)` of a camera inside a shape, the `.settings(..)` of a
 march too long for its steps, the `.material(..)` that made the first part
-carrying a tag no part shows or nobody gave a material, the `scene(..)` of an
-empty shape:
+carrying a tag no part shows or nobody gave a material, the call that made a
+part steep (`.scale_xyz(..)`, `.twist(..)`), the `scene(..)` of an empty
+shape:
 
 ```text
 warning: cave.rhai:4:6: the camera is inside a shape (distance -4.000 at the eye (0.000, 1.000, 0.000)): every ray hits where it starts, so the image is flat; move the eye out

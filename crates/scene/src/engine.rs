@@ -13,6 +13,7 @@
 use crate::error::{ErrorKind, Fault, fault};
 use crate::limits::Limit;
 use crate::resolver::Resolver;
+use crate::site::CallSite;
 use crate::state::State;
 use crate::table::{self, Call, Func};
 use crate::values::{FigureVal, Rng, SceneVal, convert, describe_bad, fmt_num};
@@ -76,6 +77,10 @@ fn invoke(
         }
         if s.node_count() > st.limits.nodes {
             return Err(fault(ErrorKind::Limit, st.limits.exceeded(Limit::Nodes), pos));
+        }
+        // (where a steep part was made, for the warning about it)
+        if s.steepest() > sdfray_field::STEEP_PART {
+            st.steep_at(s.id(), CallSite { file: ctx.call_source().map(str::to_string), pos, name: func.name });
         }
     }
     Ok(out)

@@ -681,6 +681,8 @@ fn sites(st: &State, errs: &Errors, v: &Dynamic, content: &Content, end: Site) -
         Content::Scene(s) => &s.field,
         Content::Figure(f) => &f.field,
     };
+    let steep = field.steep_part(sdfray_field::STEEP_PART).and_then(|p| lock(&st.steep).get(&p.id()).cloned());
+    out.steep = steep.as_ref().map(&mut site);
     for (tag, id) in field.tagged_parts() {
         if let (std::collections::btree_map::Entry::Vacant(e), Some(c)) = (out.tags.entry(tag), made.get(&id)) {
             e.insert(site(c));

@@ -7,9 +7,10 @@
 //! Rejected: a site on every node of the field, which would carry a file name
 //! through every shape the script builds (and every tape) for the few warnings
 //! that are about one call. The calls that set a scene's camera and settings
-//! are kept on the scene value; a `.material(..)` call's, by the identity of
-//! the part it made, in the run's state (one small entry per call); only the
-//! ones the built scene holds become [`Site`]s, when the script has run.
+//! are kept on the scene value; a `.material(..)` call's, and a call's that
+//! made a steep part, by the identity of the part it made, in the run's state
+//! (one small entry per call); only the ones the built scene holds become
+//! [`Site`]s, when the script has run.
 
 use crate::error::visible;
 use rhai::Position;
@@ -70,6 +71,10 @@ pub struct Sites {
     pub camera: Option<Site>,
     /// The last `.settings(..)` call on it that set `march`.
     pub march: Option<Site>,
+    /// The call that made the part that makes the field steep (its
+    /// [`Sdf::steep_part`](sdfray_field::Sdf::steep_part) above
+    /// [`STEEP_PART`](sdfray_field::STEEP_PART)), if it is.
+    pub steep: Option<Site>,
     /// Each material tag that a part of the built field carries: the
     /// `.material(..)` call that made the first such part (leftmost in the
     /// field). A tag set with `scene.material(tag, ..)` is placed where a shape

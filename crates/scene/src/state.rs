@@ -96,6 +96,10 @@ pub(crate) struct State {
     /// [`Sdf::id`](sdfray_field::Sdf::id). Only that call makes tagged parts, so
     /// a part made later at a freed part's address replaces its entry.
     pub tagged: Mutex<HashMap<usize, CallSite>>,
+    /// Where each call that returned a part steeper than
+    /// [`STEEP_PART`](sdfray_field::STEEP_PART) made it, by the part's id (as
+    /// `tagged`: a binding made every such part the warning looks for).
+    pub steep: Mutex<HashMap<usize, CallSite>>,
 }
 
 /// Lock, ignoring poisoning (a panic elsewhere must not turn into another here).
@@ -116,6 +120,7 @@ impl State {
             imported: Mutex::default(),
             modules: Mutex::default(),
             tagged: Mutex::default(),
+            steep: Mutex::default(),
         }
     }
 
@@ -158,6 +163,11 @@ impl State {
     /// Record that call `c` made the tagged part `id`.
     pub(crate) fn tagged_at(&self, id: usize, c: &Call) {
         lock(&self.tagged).insert(id, c.site());
+    }
+
+    /// Record that a call at `at` made the steep part `id`.
+    pub(crate) fn steep_at(&self, id: usize, at: CallSite) {
+        lock(&self.steep).insert(id, at);
     }
 
     pub(crate) fn add_source(&self, shown: String, path: PathBuf, text: String) {

@@ -377,6 +377,13 @@ fn the_calls_that_gave_each_part_of_a_scene_are_kept() {
         vec![(1, shown.clone(), 5, 50), (5, shown.clone(), 6, 58), (7, shown.clone(), 6, 29), (9, lib, 2, 7)]
     );
 
+    // no part is steep: no site for it; a steep part's is the call that made it
+    // steep (not what moved it after)
+    assert_eq!(at(&sites.steep), None);
+    let steep = "let s = sphere(1.0)\n    .scale_xyz([1.0, 1.0, 0.001])\n    .translate(0.0, 1.0, 0.0);\nscene(s.twist(0.1) | plane())";
+    let l = load_str("st.rhai", steep, &Options::default()).unwrap();
+    assert_eq!(at(&l.sites.steep), Some(("st.rhai".into(), 2, 6)));
+
     // a bare shape: made where the script ends, with its default camera there,
     // and no march settings
     let bare = load_str("b.rhai", "let a = 1;\nsphere(1.0) | plane()", &Options::default()).unwrap();

@@ -27,8 +27,10 @@ pub struct Warning {
 /// The part of a scene a [`Warning`] is about.
 #[derive(Clone, Debug, PartialEq)]
 pub enum About {
-    /// The field as a whole (steep, empty, or a figure's materials).
+    /// The field as a whole (empty).
     Field,
+    /// A steep part of the field.
+    Steep,
     /// The march settings.
     March,
     /// The camera.
@@ -48,6 +50,7 @@ impl Warning {
     pub fn site<'a>(&self, sites: &'a Sites) -> Option<&'a Site> {
         match &self.about {
             About::Field => sites.made.as_ref(),
+            About::Steep => sites.steep.as_ref().or(sites.made.as_ref()),
             About::March => sites.march.as_ref(),
             About::Camera => sites.camera.as_ref(),
             About::Tags(tags) => tags.iter().find_map(|t| sites.tags.get(t)),
@@ -70,9 +73,6 @@ impl std::fmt::Display for Warning {
         write!(f, "warning: {}", self.text)
     }
 }
-
-/// Past this Lipschitz bound a render is worth a warning.
-const STEEP: f32 = 100.0;
 
 /// Past this many steps a ray is worth a warning (a plain sphere tracer closes
 /// on a surface 100 units away in a dozen).
@@ -128,8 +128,8 @@ pub fn steps(m: &MarchSettings) -> Option<Warning> {
 /// as a hit where the safe distance d / L drops below ε (Hart's rule), so that
 /// part creeps and stops short of its surface.
 pub fn lipschitz(l: f32) -> Option<Warning> {
-    (l > STEEP).then(|| {
-        Warning::new(About::Field, format!(
+    (l > sdfray_field::STEEP_PART).then(|| {
+        Warning::new(About::Steep, format!(
             "part of the field has Lipschitz bound {l:.0}: near it every step is divided by {l:.0} and rays stop where d / {l:.0} < ε, so expect false hits in front of it and slow renders (a non-uniform scale or a strong twist or bend makes a part steep)"
         ))
     })

@@ -827,13 +827,14 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
 #[test]
 fn a_steep_field_renders_with_a_warning() {
     let dir = TempDir::new("steep");
-    // squashed to a thousandth: L = 1000 near the sphere (the floor's is 1)
+    // squashed to a thousandth: L = 1000 near the sphere (the floor's is 1); the
+    // warning stands at the squashing call
     std::fs::write(dir.join("flat.rhai"), "plane([0, 1, 0], 0.0) | sphere(1.0).scale_xyz([1, 1, 0.001])").unwrap();
     std::fs::write(dir.join("fine.rhai"), "plane([0, 1, 0], 0.0) | sphere(1.0)").unwrap();
     let out = run(dir.path(), &["render", "flat.rhai", "--size", "16x12"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let err = text(&out.stderr);
-    assert!(err.contains("warning: flat.rhai:1:1: part of the field has Lipschitz bound 1000"), "{err}");
+    assert!(err.contains("warning: flat.rhai:1:37: part of the field has Lipschitz bound 1000"), "{err}");
     let out = run(dir.path(), &["render", "fine.rhai", "--size", "16x12"]);
     assert!(!text(&out.stderr).contains("warning"), "{}", text(&out.stderr));
     // check says so too, beside its summary
@@ -841,7 +842,7 @@ fn a_steep_field_renders_with_a_warning() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(text(&out.stdout).contains("ok: 3D"), "{}", text(&out.stdout));
     assert!(
-        text(&out.stderr).contains("warning: flat.rhai:1:1: part of the field has Lipschitz bound 1000"),
+        text(&out.stderr).contains("warning: flat.rhai:1:37: part of the field has Lipschitz bound 1000"),
         "{}",
         text(&out.stderr)
     );
