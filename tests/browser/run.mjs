@@ -586,6 +586,9 @@ test('3D: a steep field, and a camera inside a shape, say so beside the stats', 
   const good = await ta.inputValue();
   await ta.fill('plane([0, 1, 0], 0.0) | sphere(1.0).scale_xyz([1, 1, 0.001])\n');
   await until('the warning', async () => /steep part/.test(await stats.innerText()), 30_000);
+  // at the line of the call that made it steep
+  assert.match(await stats.innerText(), /line 1: steep part/);
+  assert.equal(await page.locator('#render-editor .gutter .warned').innerText(), '1');
   await ta.fill(good);
   await until('the warning to go', async () => !/steep part/.test(await stats.innerText()), 30_000);
   // and what else `sdfray render` warns about: here a camera inside a shape

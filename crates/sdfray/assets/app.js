@@ -926,9 +926,10 @@ function renderPanel(starters, startName) {
     if (s.lipschitz !== 1) item('L', pretty(s.lipschitz));
     // (as `sdfray render` warns: near a steep part every step is divided by its L,
     // and rays stop where d / L < ε)
+    const steepAt = current && s.steep_line > 0 ? `line ${s.steep_line}: ` : '';
     if (s.steepest > 100) {
-      const w = el('span', { class: 'steep', title: `Part of the field has Lipschitz bound ${pretty(s.steepest)}: near it every step is divided by that bound, and a ray stops where d / L < ε, so expect false hits in front of it. A non-uniform scale or a strong twist or bend makes a part steep.` }, box, '');
-      el('b', {}, w, 'steep part: rays stop short of it');
+      const w = el('span', { class: 'steep', title: `${steepAt}Part of the field has Lipschitz bound ${pretty(s.steepest)}: near it every step is divided by that bound, and a ray stops where d / L < ε, so expect false hits in front of it. A non-uniform scale or a strong twist or bend makes a part steep.` }, box, '');
+      el('b', {}, w, `${steepAt}steep part: rays stop short of it`);
     }
     // the other warnings `sdfray render` gives: the gist shown (with the line of
     // the script it is about, marked in the gutter too), the whole as a tooltip
@@ -939,7 +940,7 @@ function renderPanel(starters, startName) {
       const w = el('span', { class: 'steep warning', title: at + whole }, box, '');
       el('b', {}, w, at + whole.split(/ \(|: /)[0]);
     });
-    editor.markWarnings(lines);
+    editor.markWarnings(current && s.steepest > 100 ? [...lines, s.steep_line] : lines);
     box.dataset.renderMs = s.render_ms;
   }
 

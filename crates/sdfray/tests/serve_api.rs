@@ -743,6 +743,11 @@ fn render_returns_a_png_with_stats() {
     let camera = json!({ "eye": [0.0, 1.0, 0.5], "target": [0.0, 1.0, 3.0], "fov": 40.0 });
     let wr = s.post("/api/render", &json!({ "script": inside, "width": 16, "height": 9, "camera": camera }));
     assert_eq!(stats(&wr)["warning_lines"], json!([0]), "{}", wr.text());
+    // a steep part's line, apart (the page shows that warning from `steepest`)
+    let steep = "let floor = plane();\nfloor | sphere(1.0).scale_xyz([1.0, 1.0, 0.001])";
+    let wr = s.post("/api/render", &json!({ "script": steep, "width": 16, "height": 9 }));
+    assert_eq!((stats(&wr)["steep_line"].clone(), stats(&wr)["warnings"].clone()), (json!(2), json!([])));
+    assert_eq!(st["steep_line"], json!(0));
     assert_eq!(st["scene_camera"]["fov"], 45.0);
     let again = s.post("/api/render", &json!({ "scene": "sphere", "width": 64, "height": 36 }));
     assert_eq!(stats(&again)["cached"], true);

@@ -709,6 +709,9 @@ pub struct RenderStats {
     /// gave it, as `sdfray render` places it), or 0 where it has none (a
     /// standard scene, march settings never set, a camera the view changed).
     pub warning_lines: Vec<usize>,
+    /// The line of the script that made a part steeper than 100 (`steepest`),
+    /// or 0.
+    pub steep_line: usize,
 }
 
 /// `PUT /api/source`.

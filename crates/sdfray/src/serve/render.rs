@@ -389,6 +389,12 @@ impl Renderer {
                 steepest: compiled.scene().field.steepest(),
                 warnings: warnings.iter().map(|w| w.to_string()).collect(),
                 warning_lines,
+                steep_line: built
+                    .sites
+                    .steep
+                    .as_ref()
+                    .filter(|_| compiled.scene().field.steepest() > sdfray_field::STEEP_PART)
+                    .map_or(0, |s| s.line),
             };
             Ok(Rendered { png, stats })
         });
