@@ -384,22 +384,27 @@ impl Sdf {
     }
 
     /// The part that makes this field steeper than `above` ([`steepest`](Self::steepest)):
-    /// going down through the steepest part at every node, the last one steeper
-    /// than `above`, whose own operation (a non-uniform scale, a twist, a
-    /// nesting of blends) made it so; `None` if no part is that steep.
+    /// going down through the steepest part at every node, of the parts steeper
+    /// than `above`, the one whose own operation (a non-uniform scale, a twist,
+    /// a blend of blends) raised the bound the most (the deepest of equals);
+    /// `None` if no part is that steep. (A squash to L = 101 twisted to 4043
+    /// is the twist's; a translate raises nothing.)
     pub fn steep_part(&self, above: f32) -> Option<Sdf> {
         if above.is_nan() || self.steepest() <= above {
             return None;
         }
-        let mut at = self.clone();
+        let (mut at, mut best) = (self.clone(), None::<(f32, Sdf)>);
         loop {
-            let steeper = (node_children(at.node()).into_iter())
-                .filter(|c| c.steepest() > above)
-                .max_by(|a, b| a.steepest().total_cmp(&b.steepest()))
-                .cloned();
-            match steeper {
-                Some(c) => at = c,
-                None => return Some(at),
+            let children = node_children(at.node());
+            let steeper = children.iter().max_by(|a, b| a.steepest().total_cmp(&b.steepest())).copied();
+            // (what this node's own operation added to its steepest part's bound)
+            let raise = at.steepest() - steeper.map_or(1.0, |c| c.steepest());
+            if best.as_ref().is_none_or(|(r, _)| raise >= *r) {
+                best = Some((raise, at.clone()));
+            }
+            match steeper.filter(|c| c.steepest() > above) {
+                Some(c) => at = c.clone(),
+                None => return best.map(|(_, s)| s),
             }
         }
     }

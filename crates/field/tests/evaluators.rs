@@ -644,6 +644,11 @@ fn the_steep_part_is_the_one_made_steep() {
     let s = squashed.translate(Vec3::Y).union(&sphere(0.5)).twist(0.1);
     assert!(s.steepest() > STEEP_PART, "{}", s.steepest());
     assert_eq!(s.steep_part(STEEP_PART).map(|p| p.id()), Some(squashed.id()));
+    // of two steep operations, the one that raised the bound the most
+    let mild = sphere(1.0).scale_xyz(Vec3::new(1.0, 1.0, 0.0099));
+    let twisted = mild.twist(40.0);
+    assert!(mild.steepest() > STEEP_PART && twisted.steepest() > 30.0 * mild.steepest());
+    assert_eq!(twisted.union(&sphere(1.0)).steep_part(STEEP_PART).map(|p| p.id()), Some(twisted.id()));
     // none past the steepest, nor in a field of exact parts
     assert!(s.steep_part(s.steepest()).is_none());
     assert_eq!(sphere(1.0).union(&sphere(2.0)).steep_part(STEEP_PART).map(|p| p.id()), None);

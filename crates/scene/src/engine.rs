@@ -16,7 +16,7 @@ use crate::resolver::Resolver;
 use crate::site::CallSite;
 use crate::state::State;
 use crate::table::{self, Call, Func};
-use crate::values::{FigureVal, Rng, SceneVal, convert, describe_bad, fmt_num};
+use crate::values::{FigureVal, Rng, SceneVal, Val, convert, describe_bad, fmt_num};
 use glam::{Vec2, Vec3};
 use rhai::{Dynamic, Engine, EvalAltResult, INT, NativeCallContext};
 use sdfray_field::{Noise, Sdf};
@@ -78,12 +78,24 @@ fn invoke(
         if s.node_count() > st.limits.nodes {
             return Err(fault(ErrorKind::Limit, st.limits.exceeded(Limit::Nodes), pos));
         }
-        // (where a steep part was made, for the warning about it)
-        if s.steepest() > sdfray_field::STEEP_PART {
+        // (where a steep part was made, for the warning about it: not a call
+        // that handed back a shape it was given, as `union_all([s])` does)
+        if s.steepest() > sdfray_field::STEEP_PART && !gave(&call, s.id()) {
             st.steep_at(s.id(), CallSite { file: ctx.call_source().map(str::to_string), pos, name: func.name });
         }
     }
     Ok(out)
+}
+
+/// Whether a call was given the shape `id` (as its receiver or an argument).
+fn gave(call: &Call, id: usize) -> bool {
+    let this = call.this.as_ref().and_then(|d| d.read_lock::<Sdf>().map(|s| s.id()));
+    this == Some(id)
+        || call.args.iter().any(|v| match v {
+            Val::Shape(s) => s.id() == id,
+            Val::Shapes(list) => list.iter().any(|s| s.id() == id),
+            _ => false,
+        })
 }
 
 fn shape_text(s: &Sdf) -> String {

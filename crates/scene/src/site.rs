@@ -7,10 +7,12 @@
 //! Rejected: a site on every node of the field, which would carry a file name
 //! through every shape the script builds (and every tape) for the few warnings
 //! that are about one call. The calls that set a scene's camera and settings
-//! are kept on the scene value; a `.material(..)` call's, and a call's that
-//! made a steep part, by the identity of the part it made, in the run's state
-//! (one small entry per call); only the ones the built scene holds become
-//! [`Site`]s, when the script has run.
+//! are kept on the scene value; a `.material(..)` call's, and that of every
+//! call that returns a new part steeper than
+//! [`STEEP_PART`](sdfray_field::STEEP_PART), by the identity of the part, in
+//! the run's state (a small entry per such call: 200 000 calls on a steep part
+//! hold about 20 MB); only the ones the built scene holds become [`Site`]s,
+//! when the script has run.
 
 use crate::error::visible;
 use rhai::Position;
@@ -27,10 +29,13 @@ pub(crate) struct CallSite {
     pub name: &'static str,
 }
 
-/// Whether `name` stands at column `col` (from 1) of `line`: where Rhai places
-/// a call.
+/// Whether a call of `name` stands at column `col` (from 1) of `line`, where
+/// Rhai places it: the name, then its `(` (so not a mention in a comment).
 pub(crate) fn names_at(line: &str, col: usize, name: &str) -> bool {
-    col > 0 && line.chars().skip(col - 1).zip(name.chars()).filter(|(a, b)| a == b).count() == name.chars().count()
+    let Some(rest) = col.checked_sub(1).and_then(|k| line.char_indices().nth(k)).map(|(i, _)| &line[i..]) else {
+        return false;
+    };
+    rest.strip_prefix(name).is_some_and(|after| after.trim_start().starts_with('('))
 }
 
 /// A place in a scene file (or a file it imports).
@@ -141,5 +146,21 @@ impl fmt::Display for Shown<'_> {
             write!(f, "\n {num} | {open}{shown}{close}\n {pad} | {lead}^")?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_call_is_its_name_and_its_parenthesis() {
+        use super::names_at;
+        assert!(names_at("s.material(4)", 3, "material"));
+        assert!(names_at("s.material (4)", 3, "material"));
+        assert!(names_at("日本 s.material(4)", 6, "material"));
+        assert!(!names_at("// material 4", 4, "material"));
+        assert!(!names_at("s.materials(4)", 3, "material"));
+        assert!(!names_at("s.mat", 3, "material"));
+        assert!(!names_at("s", 9, "material"));
+        assert!(!names_at("s.material(4)", 0, "material"));
     }
 }

@@ -1,7 +1,7 @@
 //! [`State`]: what one script run accumulates besides its value: the files it
 //! read (with their text, for diagnostics), the materials it registered, where
-//! it made each tagged part (for warnings), the functions it defined, and the
-//! import stack.
+//! it made each tagged part and each steep one (for warnings), the functions it
+//! defined, and the import stack.
 //!
 //! The bindings are `Fn + Send + Sync` closures registered once per engine, and
 //! the engine is built per load, so the state is shared behind an `Arc` with a
@@ -96,9 +96,11 @@ pub(crate) struct State {
     /// [`Sdf::id`](sdfray_field::Sdf::id). Only that call makes tagged parts, so
     /// a part made later at a freed part's address replaces its entry.
     pub tagged: Mutex<HashMap<usize, CallSite>>,
-    /// Where each call that returned a part steeper than
-    /// [`STEEP_PART`](sdfray_field::STEEP_PART) made it, by the part's id (as
-    /// `tagged`: a binding made every such part the warning looks for).
+    /// Where each call that returned a new part steeper than
+    /// [`STEEP_PART`](sdfray_field::STEEP_PART) (not one it was given) made
+    /// it, by the part's id; as with `tagged`, a part returned later at a freed
+    /// one's address replaces its entry (a steep part a binding builds inside
+    /// what it returns has none of its own: its steepness is what it returns).
     pub steep: Mutex<HashMap<usize, CallSite>>,
 }
 

@@ -383,6 +383,14 @@ fn the_calls_that_gave_each_part_of_a_scene_are_kept() {
     let steep = "let s = sphere(1.0)\n    .scale_xyz([1.0, 1.0, 0.001])\n    .translate(0.0, 1.0, 0.0);\nscene(s.twist(0.1) | plane())";
     let l = load_str("st.rhai", steep, &Options::default()).unwrap();
     assert_eq!(at(&l.sites.steep), Some(("st.rhai".into(), 2, 6)));
+    // a call that hands back the shape it was given made nothing
+    let l = load_str(
+        "u.rhai",
+        "let s = sphere(1.0).scale_xyz([1.0, 1.0, 0.001]);\nscene(union_all([s]) | plane())",
+        &Options::default(),
+    )
+    .unwrap();
+    assert_eq!(at(&l.sites.steep), Some(("u.rhai".into(), 1, 21)));
 
     // a bare shape: made where the script ends, with its default camera there,
     // and no march settings
