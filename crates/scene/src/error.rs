@@ -551,7 +551,7 @@ impl ErrCtx<'_> {
     /// A run-time error, located where it happened.
     pub(crate) fn eval(&self, e: &EvalAltResult) -> SceneError {
         let (inner, file, mut pos) = innermost(e, self.main, self.script_fns);
-        let (kind, msg) = self.message(inner);
+        let (kind, msg) = self.message(inner, &file);
         if let EvalAltResult::ErrorParsing(p, ppos) = inner {
             return self.parse(&file, p, *ppos);
         }
@@ -567,14 +567,15 @@ impl ErrCtx<'_> {
         self.at(&file, pos, kind, msg)
     }
 
-    fn message(&self, e: &EvalAltResult) -> (ErrorKind, String) {
+    /// What went wrong, for an error raised in `file`.
+    fn message(&self, e: &EvalAltResult, file: &str) -> (ErrorKind, String) {
         use EvalAltResult as E;
         match e {
             E::ErrorRuntime(d, _) => match d.read_lock::<Fault>() {
                 Some(f) => (f.kind, f.message.clone()),
                 None => (ErrorKind::Runtime, thrown(d)),
             },
-            E::ErrorFunctionNotFound(sig, _) => fn_not_found(sig, self.script_fns, self.sources),
+            E::ErrorFunctionNotFound(sig, _) => fn_not_found(sig, file, self.script_fns, self.sources),
             E::ErrorVariableNotFound(name, _) => (ErrorKind::Unknown, format!("unknown variable `{name}`")),
             E::ErrorModuleNotFound(m, _) => (ErrorKind::Import, format!("cannot import \"{m}\": no such file")),
             E::ErrorTooManyOperations(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::Operations)),
@@ -990,9 +991,9 @@ fn code_only(text: &str) -> String {
     out
 }
 
-/// The paths `import "PATH" as alias` names, in any of the `sources` (the
-/// statements written out; Rhai keeps no alias past the run), each once.
-fn aliased(sources: &[(String, String)], alias: &str) -> Vec<String> {
+/// Every `import "PATH" as alias` of the `sources`, as (alias, path) (the
+/// statements written out; Rhai keeps no alias past the run).
+fn imports(sources: &[(String, String)]) -> Vec<(String, String)> {
     let mut out = Vec::new();
     for (_, text) in sources {
         let code = code_only(text);
@@ -1011,15 +1012,51 @@ fn aliased(sources: &[(String, String)], alias: &str) -> Vec<String> {
                 continue;
             }
             let name: String = named.trim_start().chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
-            if name == alias && !out.iter().any(|p| p == path) {
-                out.push(path.to_string());
-            }
+            out.push((name, path.to_string()));
         }
     }
     out
 }
 
-fn fn_not_found(sig: &str, script_fns: &[ScriptFn], sources: &[(String, String)]) -> (ErrorKind, String) {
+/// The paths `import "PATH" as alias` names, in any of the `sources`, each once.
+fn aliased(sources: &[(String, String)], alias: &str) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for (name, path) in imports(sources) {
+        if name == alias && !out.contains(&path) {
+            out.push(path);
+        }
+    }
+    out
+}
+
+/// Whether the file shown as `file` is the one an import of `path` reads (the
+/// path as written, from the importing file; `.rhai` may be left out).
+fn imports_file(file: &str, path: &str) -> bool {
+    let p = path.trim_start_matches("./");
+    [p.to_string(), format!("{p}.rhai")].iter().any(|q| Path::new(file).ends_with(q))
+}
+
+/// Why a function of an imported file, called by its bare name with the
+/// arguments it takes, was not found: a file's functions are reached through
+/// its alias, and a closure made in a file cannot be called outside it (Rhai
+/// does not carry the file's functions with the closure).
+fn not_here(s: &ScriptFn, sources: &[(String, String)]) -> String {
+    if s.name.starts_with("anon$") {
+        return format!(
+            "this closure was made in {}, and a closure made in an imported file can only be called there: call it in a function of that file",
+            s.file
+        );
+    }
+    match imports(sources).into_iter().find(|(_, p)| imports_file(&s.file, p)) {
+        Some((alias, _)) => {
+            format!("unknown function `{}` (it is {}'s: call it as `{alias}::{}(..)`)", s.name, s.file, s.name)
+        }
+        None => format!("unknown function `{}` (it is {}'s)", s.name, s.file),
+    }
+}
+
+/// What a call Rhai found no function for (in `file`) meant.
+fn fn_not_found(sig: &str, file: &str, script_fns: &[ScriptFn], sources: &[(String, String)]) -> (ErrorKind, String) {
     let (name, args) = parse_sig(sig);
     let entries: Vec<&Func> = table::all().filter(|f| f.name == name).collect();
     let types: Vec<String> = args.iter().map(|a| describe_type(a)).collect();
@@ -1067,10 +1104,7 @@ fn fn_not_found(sig: &str, script_fns: &[ScriptFn], sources: &[(String, String)]
     // the file `n` names (of every imported file, where that is not one file)
     if let Some((module, f)) = name.rsplit_once("::") {
         // (the path as written, from the importing file; `.rhai` may be left out)
-        let in_file = |file: &str, p: &str| {
-            let p = p.trim_start_matches("./");
-            [p.to_string(), format!("{p}.rhai")].iter().any(|q| Path::new(file).ends_with(q))
-        };
+        let in_file = imports_file;
         // the one file read whose name the alias's one path ends with, if there
         // is one (its functions, maybe none); else every imported file's
         let file = match aliased(sources, module).as_slice() {
@@ -1097,6 +1131,12 @@ fn fn_not_found(sig: &str, script_fns: &[ScriptFn], sources: &[(String, String)]
     // the scene's own functions first (a call inside an imported file may mean its own)
     let own = script_fns.iter().find(|s| s.name == name && !s.imported);
     if let Some(s) = own.or_else(|| script_fns.iter().find(|s| s.name == name)) {
+        // (another file's function, by its bare name; or its closure, with the
+        // arguments it takes: neither is reachable from here)
+        let closure = s.name.starts_with("anon$");
+        if s.imported && s.file != file && (!closure || s.params.len() == args.len()) {
+            return (ErrorKind::Unknown, not_here(s, sources));
+        }
         return wrong_count(&s.params);
     }
     // (no argument list at all: `Fn("...")` was given something that is no name)

@@ -983,6 +983,22 @@ fn errors_in_imported_files_point_into_them() {
     assert_eq!((e.file.as_str(), e.line, e.col), (shown("closure.rhai").as_str(), 2, 15), "{e}");
     assert_eq!(e.source_line.as_deref(), Some("let f = |s| s.material(-4);"));
 
+    // a module's function called by its bare name, or its closure called from
+    // the scene file, says so (Rhai finds no function: not a wrong count)
+    let p = write(&dir, "bare.rhai", "import \"lib/parts\" as parts;\nleg(1.0)");
+    let e = load(&p).unwrap_err();
+    let lib = shown("lib/parts.rhai");
+    assert_eq!(e.message, format!("unknown function `leg` (it is {lib}'s: call it as `parts::leg(..)`)"));
+    write(&dir, "lib/maker.rhai", "fn maker() {\n    |s| s.translate(1.0, 0.0, 0.0)\n}\n");
+    let p = write(&dir, "made.rhai", "import \"lib/maker\" as m;\nlet f = m::maker();\nf.call(sphere(1.0))");
+    let e = load(&p).unwrap_err();
+    assert_eq!((e.line, e.col), (3, 3));
+    assert!(e.message.starts_with(&format!("this closure was made in {}, and", shown("lib/maker.rhai"))), "{e}");
+    // (and a wrong count inside a module is still the module's own)
+    write(&dir, "lib/self.rhai", "fn g(a) { a }\nfn f() { g(1.0, 2.0) }\n");
+    let p = write(&dir, "selfcall.rhai", "import \"lib/self\" as s;\ns::f()");
+    assert_eq!(load(&p).unwrap_err().message, "wrong number of arguments for `g`: got 2, expected g(a)");
+
     // a module's function misspelt, or called with the wrong count, is named with its module
     let p = write(&dir, "typo.rhai", "import \"lib/parts\" as parts;\nparts::lge(1.0)");
     let e = load(&p).unwrap_err();
