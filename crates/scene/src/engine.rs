@@ -13,7 +13,6 @@
 use crate::error::{ErrorKind, Fault, fault};
 use crate::limits::Limit;
 use crate::resolver::Resolver;
-use crate::site::CallSite;
 use crate::state::State;
 use crate::table::{self, Call, Func};
 use crate::values::{FigureVal, Rng, SceneVal, Val, convert, describe_bad, fmt_num};
@@ -81,7 +80,7 @@ fn invoke(
         // (where a steep part was made, for the warning about it: not a call
         // that handed back a shape it was given, as `union_all([s])` does)
         if s.steepest() > sdfray_field::STEEP_PART && !gave(&call, s.id()) {
-            st.steep_at(s.id(), CallSite { file: ctx.call_source().map(str::to_string), pos, name: func.name });
+            st.steep_at(s.id(), &call);
         }
     }
     Ok(out)

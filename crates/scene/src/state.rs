@@ -167,9 +167,9 @@ impl State {
         lock(&self.tagged).insert(id, c.site());
     }
 
-    /// Record that a call at `at` made the steep part `id`.
-    pub(crate) fn steep_at(&self, id: usize, at: CallSite) {
-        lock(&self.steep).insert(id, at);
+    /// Record that call `c` made the steep part `id`.
+    pub(crate) fn steep_at(&self, id: usize, c: &Call) {
+        lock(&self.steep).insert(id, c.site());
     }
 
     pub(crate) fn add_source(&self, shown: String, path: PathBuf, text: String) {
