@@ -635,45 +635,35 @@ fn statement_start(s: &rhai::Stmt) -> rhai::Position {
 /// site of a bare shape).
 fn sites(st: &State, errs: &Errors, v: &Dynamic, content: &Content, end: Site) -> Sites {
     // (each file's lines split once: a scene of 40 000 tagged parts places each)
-    let mut lines: std::collections::HashMap<usize, Vec<&str>> = std::collections::HashMap::new();
-    let mut site = |c: &site::CallSite| {
+    let lines: Vec<Vec<&str>> = errs.sources.iter().map(|(_, t)| t.lines().collect()).collect();
+    let site = |c: &site::CallSite| {
         let (line, col) = site::line_col(c.pos);
         // the file Rhai names, if the call's name stands there; else the one it
         // does stand in, the scene file first (Rhai names the caller's file for a
         // closure written in one file and called from a function of another)
         let named = c.file.as_deref().unwrap_or(&errs.main);
-        let order = (errs.sources.iter().position(|(n, _)| n == named).into_iter())
-            .chain(errs.sources.iter().position(|(n, _)| *n == errs.main))
-            .chain(0..errs.sources.len());
-        let mut found = None;
-        for i in order {
-            let text = lines.entry(i).or_insert_with(|| errs.sources[i].1.lines().collect());
-            if let Some(l) = line.checked_sub(1).and_then(|k| text.get(k))
-                && site::names_at(l, col, c.name)
-            {
-                found = Some((i, l.trim_end().to_string()));
-                break;
+        let index = |name: &str| errs.sources.iter().position(|(n, _)| n == name);
+        let stands = (index(named).into_iter().chain(index(&errs.main)).chain(0..errs.sources.len())).find(|&i| {
+            line.checked_sub(1).and_then(|k| lines[i].get(k)).is_some_and(|l| site::names_at(l, col, c.name))
+        });
+        match stands.or(index(named)) {
+            Some(i) => {
+                Site { file: errs.sources[i].0.clone(), line, col, source_line: site::source_line(&lines[i], line) }
             }
-        }
-        match found {
-            Some((i, l)) => Site { file: errs.sources[i].0.clone(), line, col, source_line: Some(l) },
-            None => {
-                let text = (errs.sources.iter().position(|(n, _)| n == named))
-                    .map(|i| &*lines.entry(i).or_insert_with(|| errs.sources[i].1.lines().collect()));
-                Site { file: named.to_string(), line, col, source_line: text.and_then(|t| site::source_line(t, line)) }
-            }
+            None => Site { file: named.to_string(), line, col, source_line: None },
         }
     };
     let mut out = Sites { made: Some(end), ..Sites::default() };
     if let Some(s) = v.read_lock::<SceneVal>() {
-        out.made = s.sites.made.as_ref().map(&mut site).or(out.made);
-        out.march = s.sites.march.as_ref().map(&mut site);
+        out.made = s.sites.made.as_ref().map(site).or(out.made);
+        out.march = s.sites.march.as_ref().map(site);
+        out.camera = s.sites.camera.as_ref().map(site);
     }
     if let Some(f) = v.read_lock::<FigureVal>() {
-        out.made = f.made.as_ref().map(&mut site).or(out.made);
+        out.made = f.made.as_ref().map(site).or(out.made);
     }
     // (the default camera is the scene's: a bare shape's too)
-    out.camera = v.read_lock::<SceneVal>().and_then(|s| s.sites.camera.as_ref().map(&mut site)).or(out.made.clone());
+    out.camera = out.camera.or(out.made.clone());
     // the parts of the built field that carry a tag (not those of shapes left out
     // of it), each where its `.material(..)` made it
     let made = lock(&st.tagged);
@@ -682,7 +672,7 @@ fn sites(st: &State, errs: &Errors, v: &Dynamic, content: &Content, end: Site) -
         Content::Figure(f) => &f.field,
     };
     let steep = field.steep_part(sdfray_field::STEEP_PART).and_then(|p| lock(&st.steep).get(&p.id()).cloned());
-    out.steep = steep.as_ref().map(&mut site);
+    out.steep = steep.as_ref().map(site);
     for (tag, id) in field.tagged_parts() {
         if let (std::collections::btree_map::Entry::Vacant(e), Some(c)) = (out.tags.entry(tag), made.get(&id)) {
             e.insert(site(c));

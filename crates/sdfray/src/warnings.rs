@@ -2,7 +2,8 @@
 //! probably not what its author meant. Each is a [`Warning`] on stderr, starting
 //! `warning: `, and none stops the command. A scene file's warning is placed
 //! at the call that gave what it is about (the `.camera(..)`, the `.settings(..)`,
-//! the `.material(..)`, the `scene(..)`), from the script's
+//! the `.material(..)`, the call that made a part steep, the `scene(..)`), from
+//! the script's
 //! [`Sites`], with the line and a caret as errors show them.
 //!
 //! Rejected: refusing such scenes (each can be meant: an empty shape while a

@@ -389,12 +389,8 @@ impl Renderer {
                 steepest: compiled.scene().field.steepest(),
                 warnings: warnings.iter().map(|w| w.to_string()).collect(),
                 warning_lines,
-                steep_line: built
-                    .sites
-                    .steep
-                    .as_ref()
-                    .filter(|_| compiled.scene().field.steepest() > sdfray_field::STEEP_PART)
-                    .map_or(0, |s| s.line),
+                // (a site only where the field has a steep part)
+                steep_line: built.sites.steep.as_ref().map_or(0, |s| s.line),
             };
             Ok(Rendered { png, stats })
         });
