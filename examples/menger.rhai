@@ -7,7 +7,7 @@ let sponge = menger(4).rotate_y(35.0).scale(0.9).translate(0.0, 0.9, 0.0)
 let floor = plane().material(#{ color: rgb(0.15, 0.16, 0.2), specular: 0.6, shininess: 96.0, reflectivity: 0.35 });
 
 scene(sponge | floor)
-    .camera(look_at(vec3(2.2, 2.0, -3.0), vec3(0.0, 0.75, 0.0), 40.0))
+    .camera(look_at(vec3(3.0, 2.3, -4.1), vec3(0.0, 0.6, 0.0), 40.0))
     .light(sun(vec3(-0.3, 0.5, -0.8)).color(rgb(1.0, 0.9, 0.75)).intensity(1.3).soft_shadows(24.0))
     .settings(#{
         ao: ao(6, 0.3, 1.2),

@@ -18,7 +18,7 @@ let floor = plane().material(#{
 });
 
 scene(union_all(balls) | floor)
-    .camera(look_at(vec3(0.0, 1.4, -4.6), vec3(0.0, 0.5, 0.0), 40.0))
+    .camera(look_at(vec3(0.0, 1.5, -5.2), vec3(0.0, 0.45, 0.0), 40.0))
     .light(sun(vec3(-0.4, 0.8, -0.6)).soft_shadows(20.0))
     .light(point_light(vec3(0.0, 3.0, 2.0), 3.0).color(rgb(1.0, 0.8, 0.6)))
     .settings(#{ reflections: 4, spp: 2 })

@@ -186,10 +186,10 @@ save with `sdfray render --watch my.rhai`.
   `parts::column(2.0)`; top-level values are shared with `export const NAME = ..;`.
   A path is relative to the file that imports it, so `lib/kit.rhai` imports its
   neighbour `lib/part.rhai` as `import "part" as p;`, whichever scene uses the
-  kit. A circle of imports is an error that names the circle. A closure made
-  in an imported file can be called only in that file (give the file a
-  function that takes what it needs instead); a closure of the scene passed to
-  an imported function works. Editing an imported file re-renders under
+  kit; it never climbs with `..` (nor starts at `/`). A circle of imports is
+  an error that names the circle. A closure made in an imported file can be
+  called only in that file (give the file a function that takes what it needs
+  instead); a closure of the scene passed to an imported function works. Editing an imported file re-renders under
   `--watch`.
 - **Sandbox**: a script cannot read or write files, run commands or reach the
   network; `eval` is disabled.

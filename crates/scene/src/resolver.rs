@@ -43,7 +43,7 @@ fn confine(folder: &Folder, from: &Path, name: &str) -> Result<(PathBuf, String)
         return Err("import needs a file name, like import \"parts.rhai\" as parts".to_string().into());
     }
     if rel.is_absolute() || rel.components().any(|c| !matches!(c, Component::Normal(_) | Component::CurDir)) {
-        return Err(format!("cannot import \"{name}\": only files in the scene's folder can be imported").into());
+        return Err(format!("cannot import \"{name}\": only files in the scene's folder and the folders below it can be imported, by a path without `..`").into());
     }
     let mut rel = rel.to_path_buf();
     match rel.extension() {

@@ -927,11 +927,11 @@ fn imports_stay_inside_the_scene_folder() {
     let cases = [
         (
             "import \"../outside.rhai\" as o;\no::x()",
-            "cannot import \"../outside.rhai\": only files in the scene's folder can be imported",
+            "cannot import \"../outside.rhai\": only files in the scene's folder and the folders below it can be imported, by a path without `..`",
         ),
         (
             "import \"/etc/passwd\" as o;\no::x()",
-            "cannot import \"/etc/passwd\": only files in the scene's folder can be imported",
+            "cannot import \"/etc/passwd\": only files in the scene's folder and the folders below it can be imported, by a path without `..`",
         ),
         (
             "import \"missing\" as o;\no::x()",

@@ -302,7 +302,12 @@ fn an_import_is_relative_to_the_file_that_imports_it() {
     std::fs::write(dir.join("scenes/kit/up.rhai"), "import \"../a\" as a;\nfn f() { 1 }").unwrap();
     std::fs::write(dir.join("scenes/c.rhai"), "import \"kit/up\" as u;\nsphere(1.0)").unwrap();
     let e = sdfray_scene::load(dir.join("scenes/c.rhai")).unwrap_err();
-    assert!(e.message.contains("only files in the scene's folder can be imported"), "{e}");
+    assert!(
+        e.message.contains(
+            "only files in the scene's folder and the folders below it can be imported, by a path without `..`"
+        ),
+        "{e}"
+    );
 }
 
 #[test]

@@ -165,6 +165,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
 /// The default suite's table header.
 fn print_header(w: u32, h: u32) -> Result<()> {
     outln!("primary rays at {w}x{h} (depth mode); shaded = all effects at the scene's settings")?;
+    outln!("pl = plain sphere tracing, relax = over-relaxed, fixed = fixed steps; a ratio below 1 beats plain")?;
     outln!(
         "{:<12} {:>9} {:>9} {:>10} {:>10} {:>9} {:>9} {:>9} {:>9}",
         "scene",

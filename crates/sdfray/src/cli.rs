@@ -30,7 +30,7 @@ pub enum Command {
     Render(Box<RenderArgs>),
     /// List the built-in standard scenes.
     Scenes,
-    /// Render every standard scene side by side and compare marchers.
+    /// Time every standard scene with each marcher and print the ratios in one table.
     Bench(BenchArgs),
     /// Draw one of the article's 2D figures as SVG (and PNG with --png).
     Figure(FigureArgs),

@@ -143,7 +143,7 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     };
     // (a union takes its flattest part's bound: the steepest part's is shown beside it)
     let steepest = if field.steepest() > field.lipschitz() {
-        format!(" (steepest part {:.3})", field.steepest())
+        format!(" overall ({:.3} near its steepest part, where steps shrink to match)", field.steepest())
     } else {
         String::new()
     };

@@ -48,7 +48,12 @@ fn check_prints_a_one_line_summary() {
 
     let o = run(&["check", &example("twist.rhai")]);
     // (the floor's bound, and the twisted box's beside it)
-    assert!(text(&o.stdout).contains("lipschitz 1.000 (steepest part 1.511), "), "{}", text(&o.stdout));
+    assert!(
+        text(&o.stdout)
+            .contains("lipschitz 1.000 overall (1.511 near its steepest part, where steps shrink to match), "),
+        "{}",
+        text(&o.stdout)
+    );
     let o = run(&["check", &example("shapes-2d.rhai")]);
     assert!(text(&o.stdout).contains(": ok: 2D figure, "), "{}", text(&o.stdout));
 }

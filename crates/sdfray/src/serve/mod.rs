@@ -160,6 +160,7 @@ async fn serve(
         hosts,
         stop,
     });
+    let start_scene = state.start_scene.clone();
     let app = routes::router(state);
     {
         let mut out = std::io::stdout().lock();
@@ -168,7 +169,13 @@ async fn serve(
             Some(f) => {
                 writeln!(out, "editing {} (reloaded when it changes; edits are saved to it)", f.path().display())?
             }
-            None => writeln!(out, "no scene file: start with `sdfray serve FILE.rhai` to edit one")?,
+            None => match &start_scene {
+                Some(name) => writeln!(
+                    out,
+                    "the 3D panel opens on the standard scene {name} (to edit a scene file, start with `sdfray serve FILE.rhai`)"
+                )?,
+                None => writeln!(out, "no scene file: start with `sdfray serve FILE.rhai` to edit one")?,
+            },
         }
         writeln!(out, "press Ctrl-C to stop")?;
         out.flush()?;
