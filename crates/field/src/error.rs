@@ -50,7 +50,9 @@ pub enum FieldError {
     )]
     TooDeep(usize),
     /// A shape with more nodes than the limit, a shared part counted once per use.
-    #[error("shape has more than {0} nodes (a part used in several places counts once per use)")]
+    #[error(
+        "shape has more than {0} nodes, counting a part once per use (a fixed bound on the work of compiling it, beside the nodes limit, which counts a part once)"
+    )]
     TooLarge(usize),
     /// Materials that would carry more weights through the blends above them
     /// than the limit ([`crate::MAX_WEIGHTS`]).

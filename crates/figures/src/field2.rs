@@ -43,6 +43,11 @@ impl Field2 {
         move |p: Vec2| eval.eval(p.extend(0.0))
     }
 
+    /// The compiled tape (its first output is the field).
+    pub(crate) fn tape(&self) -> &Tape {
+        &self.tape
+    }
+
     /// The field value at one point (allocates an evaluator: use
     /// [`Field2::evaluator`] for many points).
     pub fn value(&self, p: Vec2) -> f32 {

@@ -13,7 +13,9 @@
 
 use crate::field2::Field2;
 use glam::Vec2;
+use sdfray_field::{Interval, IntervalEval, PointEval, Tape};
 use std::collections::HashMap;
+use std::ops::Range;
 
 /// An axis-aligned rectangle in the plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -93,21 +95,85 @@ pub struct FieldGrid {
 /// Stands for "far outside" beyond the grid's border and for non-finite values.
 const FAR: f32 = f32::MAX;
 
+/// Samples along each side of the smallest block that
+/// [`FieldGrid::sample_while`] prunes the tape to.
+const BLOCK: usize = 16;
+
+/// Tapes of at most this many ops are run whole: pruning them costs more than
+/// it saves.
+const PRUNE_ABOVE: usize = 64;
+
 impl FieldGrid {
     /// Sample `field` at `nx × ny` points over `rect`, each from 2 to
     /// [`MAX_SIZE`](crate::MAX_SIZE) (a count outside is taken as the nearest).
     pub fn sample(field: &Field2, rect: Rect, nx: usize, ny: usize) -> FieldGrid {
+        Self::sample_while(field, rect, nx, ny, &|| true).expect("never stopped")
+    }
+
+    /// As [`sample`](Self::sample), asking `go_on` between blocks of samples
+    /// whether to continue (`None`: it said no), for a caller that may give up
+    /// on a slow field (a server whose client left).
+    ///
+    /// A long tape is pruned to the grid's quarters, their quarters and so on
+    /// down to blocks of [`BLOCK`]² samples: each interval pass over a block's
+    /// box keeps, of every `min` and `max`, the operands that can win there, so
+    /// a union of thousands of shapes costs each block the few near it, with
+    /// the same values (the pruned tape equals the tape everywhere in the box).
+    /// Rejected: one tape for the whole grid, whose cost grows with the scene
+    /// whatever the view shows; and one pass per block from the whole tape,
+    /// which costs a long tape's length per block.
+    pub fn sample_while(
+        field: &Field2,
+        rect: Rect,
+        nx: usize,
+        ny: usize,
+        go_on: &dyn Fn() -> bool,
+    ) -> Option<FieldGrid> {
         let most = crate::MAX_SIZE as usize;
         let (nx, ny) = (nx.clamp(2, most), ny.clamp(2, most));
-        let mut f = field.evaluator();
-        let mut values = Vec::with_capacity(nx * ny);
-        for j in 0..ny {
-            for i in 0..nx {
-                let v = f(Self::grid_point(&rect, nx, ny, i, j));
-                values.push(if v.is_finite() { v } else { FAR });
+        let mut grid = FieldGrid { rect, nx, ny, values: vec![FAR; nx * ny] };
+        grid.fill(field.tape(), (0..nx, 0..ny), go_on).then_some(grid)
+    }
+
+    /// Sample the block `is × js` with `tape`, pruned to it first when long, and
+    /// split into quarters while wider than a [`BLOCK`]; `false` once `go_on`
+    /// says stop.
+    fn fill(&mut self, tape: &Tape, (is, js): (Range<usize>, Range<usize>), go_on: &dyn Fn() -> bool) -> bool {
+        if !go_on() {
+            return false;
+        }
+        // the tape pruned to the box of the block's sample points (the points
+        // grow with i and j, so its corners bound them)
+        let pruned = (tape.ssa().len() > PRUNE_ABOVE).then(|| {
+            let (lo, hi) = (self.point(is.start, js.start), self.point(is.end - 1, js.end - 1));
+            let mut ev = IntervalEval::new(tape);
+            ev.eval(Interval::new(lo.x, hi.x), Interval::new(lo.y, hi.y), Interval::point(0.0));
+            tape.simplify(ev.choices())
+        });
+        let tape = pruned.as_ref().unwrap_or(tape);
+        if is.len() > BLOCK || js.len() > BLOCK {
+            // split each long side in two, and go on into each part
+            let halves = |r: Range<usize>| {
+                let mid = if r.len() > BLOCK { r.start + r.len() / 2 } else { r.end };
+                [r.start..mid, mid..r.end]
+            };
+            for j in halves(js.clone()) {
+                for i in halves(is.clone()) {
+                    if !i.is_empty() && !j.is_empty() && !self.fill(tape, (i, j.clone()), go_on) {
+                        return false;
+                    }
+                }
+            }
+            return true;
+        }
+        let mut eval = PointEval::new(tape);
+        for j in js {
+            for i in is.clone() {
+                let v = eval.eval(self.point(i, j).extend(0.0));
+                self.values[j * self.nx + i] = if v.is_finite() { v } else { FAR };
             }
         }
-        FieldGrid { rect, nx, ny, values }
+        true
     }
 
     fn grid_point(rect: &Rect, nx: usize, ny: usize, i: usize, j: usize) -> Vec2 {

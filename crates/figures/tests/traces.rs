@@ -313,3 +313,46 @@ fn saddles_keep_loops_separate() {
         }
     }
 }
+
+/// A field of many shapes is sampled block by block with its tape pruned to
+/// each block's box: every sample is the whole tape's own value, bit for bit,
+/// and a caller can stop the sampling between blocks.
+#[test]
+fn pruned_blocks_give_the_whole_tapes_values() {
+    // 300 seeded circles, cut by a box and with a hole: unions, an
+    // intersection and a subtraction for the interval pass to settle
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut rand = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let circles: Vec<Sdf> = (0..300)
+        .map(|_| {
+            let c = Vec3::new(4.0 * rand() - 2.0, 4.0 * rand() - 2.0, 0.0);
+            circle(0.02 + 0.1 * rand()).translate(c)
+        })
+        .collect();
+    let sdf = Sdf::union_all(circles).intersect(&box2(Vec2::splat(1.8))).subtract(&circle(0.5));
+    let field = Field2::new(&sdf).unwrap();
+    let rect = Rect::new(Vec2::splat(-2.2), Vec2::splat(2.2));
+    let (nx, ny) = (101, 77);
+    let grid = FieldGrid::sample(&field, rect, nx, ny);
+    let tape = sdf.compile().unwrap();
+    let mut whole = PointEval::new(&tape);
+    for j in 0..ny {
+        for i in 0..nx {
+            let v = whole.eval(grid.point(i, j).extend(0.0));
+            assert_eq!(grid.value(i, j).to_bits(), v.to_bits(), "sample ({i}, {j}): {} against {v}", grid.value(i, j));
+        }
+    }
+    // asked between blocks: the third answer stops it
+    let asked = std::cell::Cell::new(0);
+    let stopped = FieldGrid::sample_while(&field, rect, nx, ny, &|| {
+        asked.set(asked.get() + 1);
+        asked.get() < 3
+    });
+    assert!(stopped.is_none());
+    assert_eq!(asked.get(), 3);
+}

@@ -98,13 +98,15 @@ impl std::error::Error for SceneError {}
 
 /// `s` safe to print on a terminal: each control character other than a tab
 /// becomes one visible character (its control picture, `␀` for NUL, or `�`), so
-/// a caret under it still lines up.
+/// a caret under it still lines up; so does each bidirectional control (which
+/// would reorder the rest of the line as the terminal shows it).
 pub(crate) fn visible(s: &str) -> std::borrow::Cow<'_, str> {
     let shown = |c: char| match c {
         '\t' => c,
         '\0'..='\x1f' => char::from_u32(0x2400 + c as u32).unwrap_or('\u{fffd}'),
         '\x7f' => '\u{2421}',
         c if c.is_control() => '\u{fffd}',
+        '\u{061c}' | '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' => '\u{fffd}',
         c => c,
     };
     if s.chars().all(|c| shown(c) == c) { s.into() } else { s.chars().map(shown).collect::<String>().into() }

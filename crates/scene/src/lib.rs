@@ -306,7 +306,7 @@ pub(crate) fn read_script(path: &Path) -> std::io::Result<String> {
     }
     let mut bytes = Vec::new();
     f.take(MAX_SCRIPT_BYTES + 1).read_to_end(&mut bytes)?;
-    let mut text = String::from_utf8(bytes).map_err(|e| not_utf8(e.as_bytes(), e.utf8_error().valid_up_to()))?;
+    let mut text = utf8_text(bytes).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
     if text.len() as u64 > MAX_SCRIPT_BYTES {
         return Err(std::io::Error::other(format!("larger than {} MiB", MAX_SCRIPT_BYTES >> 20)));
     }
@@ -319,18 +319,20 @@ pub(crate) fn read_script(path: &Path) -> std::io::Result<String> {
 
 /// Why a script is not text: where its first byte that is not UTF-8 stands,
 /// and what the file probably is.
-fn not_utf8(bytes: &[u8], valid: usize) -> std::io::Error {
-    let before = String::from_utf8_lossy(&bytes[..valid]);
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    let hint = match bytes {
-        [0xff, 0xfe, ..] | [0xfe, 0xff, ..] => "it is UTF-16: save it as UTF-8",
-        _ => "save it as UTF-8",
-    };
-    std::io::Error::new(
-        std::io::ErrorKind::InvalidData,
-        format!("not UTF-8 text: the byte 0x{:02x} at line {line}, column {col} ({hint})", bytes[valid]),
-    )
+/// A script file's bytes as text, or why they are not UTF-8: the first bad
+/// byte, with its line and column (and a hint for UTF-16).
+pub fn utf8_text(bytes: Vec<u8>) -> Result<String, String> {
+    String::from_utf8(bytes).map_err(|e| {
+        let (bytes, valid) = (e.as_bytes(), e.utf8_error().valid_up_to());
+        let before = String::from_utf8_lossy(&bytes[..valid]);
+        let line = before.matches('\n').count() + 1;
+        let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        let hint = match bytes {
+            [0xff, 0xfe, ..] | [0xfe, 0xff, ..] => "it is UTF-16: save it as UTF-8",
+            _ => "save it as UTF-8",
+        };
+        format!("not UTF-8 text: the byte 0x{:02x} at line {line}, column {col} ({hint})", bytes[valid])
+    })
 }
 
 /// Load a scene file.

@@ -621,6 +621,10 @@ fn control_characters_print_as_visible_ones_and_the_caret_still_lines_up() {
     assert!(e.to_string().starts_with("bad.rhai:1:12: unexpected '\u{2400}'"), "{e}");
     // the message itself keeps the character (for the API's JSON)
     assert!(e.message.contains('\u{0}'), "{:?}", e.message);
+    // a right-to-left override would reorder the line on a terminal: shown as �
+    let e = run("let y = \"\u{202e}\"; sphere(-1.0)", Limits::default());
+    let text = e.to_string();
+    assert!(!text.contains('\u{202e}') && text.contains(" 1 | let y = \"\u{fffd}\"; sphere(-1.0)"), "{text:?}");
 }
 
 #[test]

@@ -80,7 +80,7 @@ pub struct FigureArgs {
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = floats::<2>, conflicts_with = "angle")]
     pub dir: Option<[f32; 2]>,
     /// The ray direction as an angle in degrees, counter-clockwise from +x (as --dir).
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = finite)]
     pub angle: Option<f32>,
     /// Number of rays in the fan (`scene`).
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = crate::cli::count::<u32>)]
@@ -126,13 +126,20 @@ fn floats<const N: usize>(s: &str) -> Result<[f32; N], String> {
     }
     let mut out = [0.0; N];
     for (o, p) in out.iter_mut().zip(&parts) {
-        *o = p.parse::<f32>().map_err(|_| err())?;
-        // (1e39 reads as inf in f32)
-        if !o.is_finite() {
-            return Err(format!("{p} is not a finite number (the largest is about 3.4e38), in {s:?}"));
-        }
+        *o = finite(p).map_err(|e| format!("{e}, in {s:?}"))?;
     }
     Ok(out)
+}
+
+/// A finite number (`--angle`, and each of the numbers of [`floats`]).
+fn finite(p: &str) -> Result<f32, String> {
+    let v = p.trim().parse::<f32>().map_err(|_| format!("expected a number, got {p:?}"))?;
+    match v {
+        v if v.is_nan() => Err(format!("{p} is not a number")),
+        // (1e39 reads as inf in f32)
+        v if v.is_infinite() => Err(format!("{p} is not a finite number (the largest is about 3.4e38)")),
+        v => Ok(v),
+    }
 }
 
 /// The scene from the shape flags, if any were given.

@@ -63,6 +63,9 @@ pub(crate) fn dir_of(path: &Path) -> PathBuf {
 pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<()> {
     let dir = dir_of(path);
     if !dir.is_dir() {
+        if dir.exists() {
+            bail!("the output's folder is not a directory: {}", dir.display());
+        }
         bail!("output directory does not exist: {}", dir.display());
     }
     let Some(name) = path.file_name() else {

@@ -100,7 +100,7 @@ pub fn steps(m: &MarchSettings) -> Option<Warning> {
     let cap = f64::from(m.max_steps);
     let how = match m.method {
         Method::Fixed { step } => format!("with fixed steps of {}", sdfray_field::readable(step)),
-        _ => format!("with step_scale {}", m.step_scale),
+        _ => format!("with step_scale {}", sdfray_field::readable(m.step_scale)),
     };
     let head = format!(
         "{how} a ray needs about {} steps to cover max_distance {}",

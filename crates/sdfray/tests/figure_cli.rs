@@ -184,10 +184,13 @@ fn bad_flags_are_one_line_errors() {
     assert!(fails(&["stepping", "--stretch", "0,1"], &out).contains("stretch"));
     // a negative factor reaches the check (not clap's "unexpected argument '-2'")
     assert!(fails(&["stepping", "--stretch", "-2,1"], &out).contains("stretch factors must be positive, got -2,1"));
-    for view in ["nan,0,1,1", "0,0,1e39,1"] {
-        let err = fails(&["stepping", "--view", view], &out);
-        assert!(err.contains("is not a finite number (the largest is about 3.4e38)"), "{err}");
-    }
+    let err = fails(&["stepping", "--view", "0,0,1e39,1"], &out);
+    assert!(err.contains("1e39 is not a finite number (the largest is about 3.4e38), in \"0,0,1e39,1\""), "{err}");
+    let err = fails(&["stepping", "--view", "nan,0,1,1"], &out);
+    assert!(err.contains("nan is not a number, in \"nan,0,1,1\""), "{err}");
+    // the angle too, named by its flag
+    let err = fails(&["stepping", "--angle", "inf"], &out);
+    assert!(err.contains("'--angle <DEG>'") && err.contains("inf is not a finite number"), "{err}");
     // each message names the figure's own rule and the value that broke it
     let exact: [(&[&str], &str); 14] = [
         (

@@ -815,6 +815,10 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
     let msg = fails(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "taken.png"]);
     assert!(msg.contains("taken.png"), "{msg}");
     assert!(dir.join("taken.png").is_dir(), "the directory in the way survives");
+    // and a file where its folder should be
+    std::fs::write(dir.join("plain"), "x").unwrap();
+    let msg = fails(&dir, &["render", "--scene", "sphere", "--size", "8x8", "-o", "plain/out.png"]);
+    assert!(msg.contains("the output's folder is not a directory: plain"), "{msg}");
     #[cfg(target_os = "linux")]
     {
         // and a file system that refuses new files, even to root

@@ -518,7 +518,7 @@ fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
     // the flags set the march, it is theirs, and has no place in the file
     let crawl = "scene(sphere(1.0)).settings(#{ march: #{ step_scale: 0.000001, max_steps: 1000000 } })";
     let (_, err) = warned("crawl.rhai", crawl, &["check"]);
-    assert!(err.starts_with("warning: crawl.rhai:1:20: with step_scale 0.000001 a ray needs about 1151292"), "{err}");
+    assert!(err.starts_with("warning: crawl.rhai:1:20: with step_scale 1e-6 a ray needs about 1151292"), "{err}");
     let (_, err) = warned(
         "plain.rhai",
         "scene(sphere(1.0)).settings(#{ spp: 1 })",

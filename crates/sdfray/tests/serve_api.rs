@@ -291,6 +291,8 @@ fn info_lists_the_scenes_the_figures_and_the_limits() {
     assert_eq!(v["limits"]["rays"], 256);
     assert_eq!(v["limits"]["concurrent_renders"], 2);
     assert_eq!(v["limits"]["concurrent_2d_scripts"], 2);
+    assert_eq!(v["limits"]["concurrent_2d_requests"], 8);
+    assert_eq!(v["work_running_2d"], 0);
     assert_eq!(v["limits"]["body_bytes"], 256 * 1024);
 }
 
@@ -1030,21 +1032,70 @@ fn a_client_that_goes_away_frees_its_render_slot() {
     let s = Server::start(&["--queue-timeout", "3"]);
     // two slow renders whose clients hang up
     for ch in ["gone-1", "gone-2"] {
-        let body = slow(ch).to_string();
-        let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
-        let head = format!(
-            "POST /api/render HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n",
-            s.port,
-            body.len()
-        );
-        c.write_all(head.as_bytes()).unwrap();
-        c.write_all(body.as_bytes()).unwrap();
+        let c = open_post(s.port, "/api/render", &slow(ch));
         std::thread::sleep(Duration::from_millis(300));
         drop(c);
     }
     // their renders were cancelled, so a new one gets a slot well within the queue timeout
     let r = s.post("/api/render", &json!({ "scene": "sphere", "width": 16, "height": 9, "channel": "here" }));
     assert_eq!(r.status, 200, "{}", r.text());
+}
+
+/// Send a JSON POST and keep the connection open without reading the answer
+/// (drop the stream to hang up).
+fn open_post(port: u16, path: &str, body: &Value) -> TcpStream {
+    let body = body.to_string();
+    let mut c = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    let head = format!(
+        "POST {path} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+        body.len()
+    );
+    c.write_all(head.as_bytes()).unwrap();
+    c.write_all(body.as_bytes()).unwrap();
+    c
+}
+
+/// Wait until `/api/info` reports `n` 2D requests at work.
+fn await_2d_work(s: &Server, n: u64, within: Duration) {
+    let t0 = Instant::now();
+    while s.get("/api/info").json()["work_running_2d"] != n {
+        assert!(t0.elapsed() < within, "2D work never came to {n} within {within:?}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// 2D work holds its slot until it ends, and stops once its client leaves: a
+/// slow trace does not outlive its request. A stop signal ends the server
+/// within seconds while one runs for a client still waiting.
+#[test]
+fn a_client_that_goes_away_stops_its_2d_work() {
+    let s = Server::start(&[]);
+    // 65 rays of 1000 fixed steps through 20 000 circles: many seconds of work
+    let script =
+        "let a = []; for i in 0..20000 { a.push(circle(0.001).translate([i * 0.0001 + 5.0, 3.0])); } union_all(a)";
+    let slow_trace = json!({
+        "scene": { "script": script },
+        "origin": [0.0, 0.0], "angle": 0.0, "rays": 65, "spread": 10.0,
+        "march": { "method": "fixed", "step": 0.001, "max_steps": 1000, "max_distance": 100.0 }
+    });
+    let c = open_post(s.port, "/api/trace", &slow_trace);
+    await_2d_work(&s, 1, Duration::from_secs(30));
+    drop(c);
+    // (one ray's march is a fraction of a second: the work stops at the next)
+    await_2d_work(&s, 0, Duration::from_secs(10));
+
+    let mut s = s;
+    let _waiting = open_post(s.port, "/api/trace", &slow_trace);
+    await_2d_work(&s, 1, Duration::from_secs(30));
+    let sent = Instant::now();
+    assert!(Command::new("kill").args(["-TERM", &s.child.id().to_string()]).status().unwrap().success());
+    loop {
+        if s.child.try_wait().unwrap().is_some() {
+            break;
+        }
+        assert!(sent.elapsed() < Duration::from_secs(10), "the server still runs 10 s after SIGTERM");
+        std::thread::sleep(Duration::from_millis(50));
+    }
 }
 
 // ---- limits, guards, routes ---------------------------------------------------------------------
@@ -1242,6 +1293,9 @@ fn a_save_writes_back_a_deleted_file_but_not_over_one_it_cannot_read() {
     std::fs::write(&file, b"sphere(1.0) // caf\xe9\n").unwrap();
     let seen = s.get(&format!("/api/source?wait={v1}")).json();
     assert!(seen["text"].is_null(), "{seen}");
+    // (placed, as the CLI places it)
+    let why = "cannot read the scene file: not UTF-8 text: the byte 0xe9 at line 1, column 19 (save it as UTF-8)";
+    assert_eq!(seen["error"], why, "{seen}");
     let r = s.put("/api/source", &json!({ "text": "sphere(3.0)\n", "version": seen["version"] }));
     assert_status(&r, 409, "is there but cannot be read");
     assert_eq!(std::fs::read(&file).unwrap(), b"sphere(1.0) // caf\xe9\n");
@@ -1387,7 +1441,15 @@ fn the_command_line() {
     // but not in a directory that does not exist
     let o = run(&[dir.join("no/such/dir.rhai").to_str().unwrap(), "--port", "0"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("no such scene file, and no directory"), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(
+        err.contains("no such scene file, and ") && err.contains("no/such does not exist to start one in"),
+        "{o:?}"
+    );
+    // nor below a file
+    let o = run(&[dir.join("notes.txt/dir.rhai").to_str().unwrap(), "--port", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("notes.txt is not a directory to start one in"), "{o:?}");
     // a standard scene by name opens the 3D panel with it
     let s = Server::start(&["columns"]);
     assert_eq!(s.get("/api/info").json()["start_scene"], "columns");

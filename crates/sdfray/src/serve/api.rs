@@ -55,6 +55,9 @@ pub const MAX_RENDER_PIXELS: u64 = 1920 * 1080;
 pub const MAX_RENDER_SPP: u32 = 16;
 /// Renders that may run at once (a newer render on the same channel cancels the older).
 pub const MAX_CONCURRENT_RENDERS: usize = 2;
+/// 2D requests (traces, fields, values, probes, figures) that may run at once,
+/// each until it ends or its client leaves; others wait.
+pub const MAX_CONCURRENT_2D: usize = 8;
 /// How long a render waits for a free slot before it is refused.
 pub const RENDER_QUEUE_SECONDS: u64 = 10;
 /// Longest render channel name.

@@ -68,7 +68,8 @@ pub(crate) fn script_options() -> sdfray_scene::Options {
 /// What every request shares.
 pub struct AppState {
     plane: plane::PlaneCache,
-    plane_slots: Semaphore,
+    /// Slots for 2D requests ([`api::MAX_CONCURRENT_2D`]).
+    plane_slots: Arc<Semaphore>,
     renderer: Arc<render::Renderer>,
     served: Option<Arc<source::Served>>,
     start_scene: Option<String>,
@@ -101,7 +102,12 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         .build()
         .context("cannot start the async runtime")?;
     let renderer = Arc::new(render::Renderer::new(Duration::from_secs(args.queue_timeout))?);
-    runtime.block_on(serve(ip, args.port, args.host.is_some(), served, start_scene, renderer))
+    let served = runtime.block_on(serve(ip, args.port, args.host.is_some(), served, start_scene, renderer));
+    // work a client gave up on may still run on the blocking threads (it stops
+    // at its next check of the cancel flag): dropping the runtime would wait for
+    // it, so stop without it
+    runtime.shutdown_timeout(Duration::from_millis(200));
+    served
 }
 
 async fn serve(
@@ -153,7 +159,7 @@ async fn serve(
     }
     let state = Arc::new(AppState {
         plane: plane::PlaneCache::new(renderer.queue_timeout()),
-        plane_slots: Semaphore::new(4 * std::thread::available_parallelism().map_or(2, |n| n.get())),
+        plane_slots: Arc::new(Semaphore::new(api::MAX_CONCURRENT_2D)),
         renderer,
         served: served.clone(),
         start_scene,

@@ -288,8 +288,8 @@ fn rays(req: &TraceRequest) -> Result<Vec<Ray2>, ApiError> {
     Ok(fan(origin, dir, count, spread))
 }
 
-/// `POST /api/trace`: march every ray of the request.
-pub fn traces(f: &PlaneField, req: &TraceRequest) -> Result<TraceResponse, ApiError> {
+/// `POST /api/trace`: march every ray of the request (asking `go_on` before each).
+pub fn traces(f: &PlaneField, req: &TraceRequest, go_on: &dyn Fn() -> bool) -> Result<TraceResponse, ApiError> {
     let start = Instant::now();
     // (as in the scene language: a method's parameter without its method is a
     // mistake; a figure's `step` is its fixed-step comparison, whatever the method)
@@ -315,6 +315,9 @@ pub fn traces(f: &PlaneField, req: &TraceRequest) -> Result<TraceResponse, ApiEr
     let mut out = Vec::with_capacity(rays.len());
     let mut counts = Counts::default();
     for ray in &rays {
+        if !go_on() {
+            return Err(left());
+        }
         let t = trace(field, ray, &settings).map_err(|e| ApiError::invalid(e.to_string()))?;
         match t.outcome {
             sdfray_march::Outcome::Hit => counts.hit += 1,
@@ -359,6 +362,12 @@ pub fn traces(f: &PlaneField, req: &TraceRequest) -> Result<TraceResponse, ApiEr
         ms: start.elapsed().as_secs_f64() * 1e3,
         view: f.view.map(|(c, h)| RectSpec { min: arr(c - Vec2::splat(0.5 * h)), max: arr(c + Vec2::splat(0.5 * h)) }),
     })
+}
+
+/// The answer to a request whose work stopped because its client left (which
+/// no one reads).
+fn left() -> ApiError {
+    ApiError::new(axum::http::StatusCode::SERVICE_UNAVAILABLE, "the request was given up")
 }
 
 /// A rectangle from the request, checked.
@@ -407,7 +416,8 @@ fn path(lines: &[Vec<Vec2>], closed: bool, decimals: usize, out: &mut String) {
 
 /// `POST /api/field`: the field as colour bands, iso-lines and the surface,
 /// the same construction as the figures' background.
-pub fn field(f: &PlaneField, req: &FieldRequest) -> Result<FieldResponse, ApiError> {
+/// `go_on` is asked between blocks of samples (see [`FieldGrid::sample_while`]).
+pub fn field(f: &PlaneField, req: &FieldRequest, go_on: &dyn Fn() -> bool) -> Result<FieldResponse, ApiError> {
     let start = Instant::now();
     let [w, h] = req.size;
     ensure((16..=MAX_FIELD_SIDE).contains(&w) && (16..=MAX_FIELD_SIDE).contains(&h), || {
@@ -428,7 +438,7 @@ pub fn field(f: &PlaneField, req: &FieldRequest) -> Result<FieldResponse, ApiErr
     }
     .fit_aspect(aspect);
     let scale = w as f32 / world.size().x;
-    let grid = FieldGrid::sample(&f.field, world, nx, ny);
+    let grid = FieldGrid::sample_while(&f.field, world, nx, ny, go_on).ok_or_else(left)?;
     let (lo, hi) = grid.range();
     let (lo, hi) = if lo <= hi { (lo, hi) } else { (0.0, 1.0) };
     // iso-levels: multiples of a nice step, about 12 over the range (as the figures)

@@ -15,6 +15,7 @@ use super::AppState;
 use super::api::*;
 use super::assets;
 use super::plane;
+use super::render::Cancel;
 use axum::Router;
 use axum::body::Body;
 use axum::extract::{RawQuery, Request, State};
@@ -158,6 +159,7 @@ async fn info(State(s): St) -> Response {
         "builtins_2d": builtins,
         "renders_running": s.renderer.running(),
         "scripts_running_2d": s.plane.scripts_running(),
+        "work_running_2d": s.plane_work_running(),
         "limits": {
             "body_bytes": MAX_BODY,
             "script_bytes": assets::MAX_SCRIPT,
@@ -173,6 +175,7 @@ async fn info(State(s): St) -> Response {
             "render_spp": MAX_RENDER_SPP,
             "concurrent_renders": MAX_CONCURRENT_RENDERS,
             "concurrent_2d_scripts": plane::MAX_CONCURRENT_SCRIPTS,
+            "concurrent_2d_requests": MAX_CONCURRENT_2D,
         },
     }))
 }
@@ -191,45 +194,68 @@ async fn scenes() -> Response {
 // ---- 2D ---------------------------------------------------------------------------------
 
 impl AppState {
-    /// Run 2D work on a blocking thread, a bounded number at once.
+    /// Run 2D work on a blocking thread, a bounded number at once. The work
+    /// holds its slot until it ends, and is told to stop (`go_on` turns false)
+    /// once the request is dropped, as when its client leaves: a slow field
+    /// neither piles up nor runs on for no one.
     async fn plane_work<T: Send + 'static>(
         self: &Arc<Self>,
-        work: impl FnOnce(&AppState) -> Result<T, ApiError> + Send + 'static,
+        work: impl FnOnce(&AppState, &dyn Fn() -> bool) -> Result<T, ApiError> + Send + 'static,
     ) -> Result<T, ApiError> {
-        let _slot = self
+        let slot = self
             .plane_slots
-            .acquire()
+            .clone()
+            .acquire_owned()
             .await
             .map_err(|_| ApiError::new(StatusCode::SERVICE_UNAVAILABLE, "the server is shutting down"))?;
+        let cancel = Cancel::default();
+        let _left = CancelOnDrop(cancel.clone());
         let st = self.clone();
-        tokio::task::spawn_blocking(move || work(&st))
-            .await
-            .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, format!("the request failed: {e}")))?
+        tokio::task::spawn_blocking(move || {
+            let _slot = slot;
+            work(&st, &|| !cancel.is_cancelled())
+        })
+        .await
+        .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, format!("the request failed: {e}")))?
+    }
+
+    /// How many 2D requests hold a slot now.
+    fn plane_work_running(&self) -> usize {
+        MAX_CONCURRENT_2D.saturating_sub(self.plane_slots.available_permits())
+    }
+}
+
+/// Raises its flag when dropped: with the request's future, when the client leaves.
+struct CancelOnDrop(Cancel);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        self.0.cancel();
     }
 }
 
 async fn trace(State(s): St, JsonBody(req): JsonBody<TraceRequest>) -> Result<Response, ApiError> {
-    let out = s.plane_work(move |st| plane::traces(&*st.plane.get(&req.scene)?, &req)).await?;
+    let out = s.plane_work(move |st, go_on| plane::traces(&*st.plane.get(&req.scene)?, &req, go_on)).await?;
     Ok(json_response(&out))
 }
 
 async fn field(State(s): St, JsonBody(req): JsonBody<FieldRequest>) -> Result<Response, ApiError> {
-    let out = s.plane_work(move |st| plane::field(&*st.plane.get(&req.scene)?, &req)).await?;
+    let out = s.plane_work(move |st, go_on| plane::field(&*st.plane.get(&req.scene)?, &req, go_on)).await?;
     Ok(json_response(&out))
 }
 
 async fn value(State(s): St, JsonBody(req): JsonBody<ValueRequest>) -> Result<Response, ApiError> {
-    let out = s.plane_work(move |st| plane::values(&*st.plane.get(&req.scene)?, &req)).await?;
+    let out = s.plane_work(move |st, _| plane::values(&*st.plane.get(&req.scene)?, &req)).await?;
     Ok(json_response(&out))
 }
 
 async fn probe(State(s): St, JsonBody(req): JsonBody<ProbeRequest>) -> Result<Response, ApiError> {
-    let out = s.plane_work(move |st| plane::probe_at(&*st.plane.get(&req.scene)?, &req)).await?;
+    let out = s.plane_work(move |st, _| plane::probe_at(&*st.plane.get(&req.scene)?, &req)).await?;
     Ok(json_response(&out))
 }
 
 async fn figure(State(s): St, JsonBody(req): JsonBody<FigureRequest>) -> Result<Response, ApiError> {
-    let svg = s.plane_work(move |st| plane::figure(&st.plane, &req)).await?;
+    let svg = s.plane_work(move |st, _| plane::figure(&st.plane, &req)).await?;
     let mut r = Response::new(Body::from(svg));
     r.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("image/svg+xml"));
     Ok(r)

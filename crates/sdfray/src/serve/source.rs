@@ -82,15 +82,20 @@ fn read(path: &Path) -> Reading {
     if meta.len() > MAX_FILE {
         return done(None, Some(format!("the scene file is over the limit of {MAX_FILE} bytes")), stamp);
     }
-    let mut text = String::new();
+    let mut bytes = Vec::new();
     let opened = std::fs::File::open(path).and_then(|f| {
         // (the file opened is the one looked at: not a link swapped in between)
         let same = f.metadata().is_ok_and(|m| Some(crate::stamp::of_meta(&m)) == stamp);
-        f.take(MAX_FILE + 1).read_to_string(&mut text).map(|_| same)
+        f.take(MAX_FILE + 1).read_to_end(&mut bytes).map(|_| same)
     });
     match opened {
-        Ok(true) if text.len() as u64 <= MAX_FILE => done(Some(text), None, stamp),
-        Ok(true) => done(None, Some(format!("the scene file is over the limit of {MAX_FILE} bytes")), stamp),
+        Ok(true) if bytes.len() as u64 > MAX_FILE => {
+            done(None, Some(format!("the scene file is over the limit of {MAX_FILE} bytes")), stamp)
+        }
+        Ok(true) => match sdfray_scene::utf8_text(bytes) {
+            Ok(text) => done(Some(text), None, stamp),
+            Err(why) => done(None, Some(format!("cannot read the scene file: {why}")), stamp),
+        },
         Ok(false) => Reading::Changed,
         Err(e) => done(None, Some(format!("cannot read the scene file: {e}")), stamp),
     }
@@ -125,7 +130,8 @@ pub fn create_starter(path: &Path) -> anyhow::Result<()> {
     use std::io::{ErrorKind, Write as _};
     let dir = crate::output::dir_of(path);
     if !dir.is_dir() {
-        anyhow::bail!("{}: no such scene file, and no directory {} to start one in", path.display(), dir.display());
+        let why = if dir.exists() { "is not a directory" } else { "does not exist" };
+        anyhow::bail!("{}: no such scene file, and {} {why} to start one in", path.display(), dir.display());
     }
     let cannot = |e: std::io::Error| anyhow::Error::new(e).context(format!("cannot create {}", path.display()));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
