@@ -80,12 +80,19 @@ pub fn clip(svg: &mut Svg, view: &View, id: &str) -> String {
 }
 
 /// The field as filled colour bands, thin iso-distance lines and a bold zero
-/// contour, clipped to the view. Returns the range and levels for the legend.
-pub fn field_background(svg: &mut Svg, view: &View, field: &Field2, id: &str) -> FieldInfo {
+/// contour, clipped to the view. Returns the range and levels for the legend
+/// (`None`: `go_on` said stop while the field was sampled).
+pub fn field_background(
+    svg: &mut Svg,
+    view: &View,
+    field: &Field2,
+    id: &str,
+    go_on: &dyn Fn() -> bool,
+) -> Option<FieldInfo> {
     // sample the field on a grid of about CELL_PX pixels per cell
     let px = view.px.size();
     let (nx, ny) = ((px.x / CELL_PX).ceil() as usize + 1, (px.y / CELL_PX).ceil() as usize + 1);
-    let grid = FieldGrid::sample(field, view.world, nx, ny);
+    let grid = FieldGrid::sample_while(field, view.world, nx, ny, go_on)?;
     let (lo, hi) = grid.range();
     let (lo, hi) = if lo <= hi { (lo, hi) } else { (0.0, 1.0) };
     // iso-levels: multiples of a nice step, about 16 over the range
@@ -152,7 +159,7 @@ pub fn field_background(svg: &mut Svg, view: &View, field: &Field2, id: &str) ->
         );
     }
     svg.close("g");
-    info
+    Some(info)
 }
 
 /// Douglas–Peucker on an open polyline (a closed one repeats its first point).

@@ -19,6 +19,8 @@ pub enum FigureError {
     Settings(SettingsError),
     /// A figure option is out of range (the message says which and why).
     Option(String),
+    /// The caller of [`render_while`](crate::render_while) said stop.
+    Stopped,
 }
 
 impl fmt::Display for FigureError {
@@ -28,6 +30,7 @@ impl fmt::Display for FigureError {
             FigureError::NotPlanar(d) => write!(f, "figures need a 2D field, got a {d} one"),
             FigureError::Settings(e) => write!(f, "{e}"),
             FigureError::Option(m) => f.write_str(m),
+            FigureError::Stopped => f.write_str("stopped before the figure was done"),
         }
     }
 }

@@ -8,7 +8,7 @@
 
 use crate::error::FigureError;
 use glam::Vec2;
-use sdfray_field::{Dim, PointEval, Sdf, Tape};
+use sdfray_field::{Dim, Interval, IntervalEval, PointEval, Sdf, Tape};
 
 /// A compiled 2D field and its Lipschitz bound.
 #[derive(Clone, Debug)]
@@ -52,5 +52,37 @@ impl Field2 {
     /// [`Field2::evaluator`] for many points).
     pub fn value(&self, p: Vec2) -> f32 {
         (self.evaluator())(p)
+    }
+}
+
+/// Tapes of at most this many ops are run whole: pruning them to a part of
+/// the plane costs more than it saves.
+pub(crate) const PRUNE_ABOVE: usize = 64;
+
+/// `tape` pruned to the box `lo..hi` of the plane (z = 0): the operands of its
+/// `min`s and `max`s that cannot win there dropped, its values the same at
+/// every point of the box (those of a union of thousands of shapes come from
+/// the few near it).
+pub(crate) fn pruned_to(tape: &Tape, lo: Vec2, hi: Vec2) -> Tape {
+    let mut ev = IntervalEval::new(tape);
+    ev.eval(Interval::new(lo.x, hi.x), Interval::new(lo.y, hi.y), Interval::point(0.0));
+    tape.simplify(ev.choices())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+    use sdfray_field::{Sdf, circle};
+
+    /// A block's tape keeps the shapes that can be nearest in it: of 400
+    /// circles 0.1 apart on a line, a box around one keeps a few of them.
+    #[test]
+    fn a_blocks_tape_keeps_only_the_shapes_near_it() {
+        let sdf = Sdf::union_all((0..400).map(|i| circle(0.02).translate(Vec3::new(i as f32 * 0.1, 0.0, 0.0))));
+        let tape = sdf.compile().unwrap();
+        let near = pruned_to(&tape, Vec2::new(9.98, -0.02), Vec2::new(10.02, 0.02));
+        assert!(near.ssa().len() * 20 < tape.ssa().len(), "{} of {} ops", near.ssa().len(), tape.ssa().len());
+        assert!(tape.ssa().len() > PRUNE_ABOVE, "a tape the sampler prunes");
     }
 }

@@ -241,8 +241,11 @@ fn defaults(kind: FigureKind) -> Defaults {
     }
 }
 
-/// Options with every default filled in and checked.
-struct Resolved {
+/// Options with every default filled in and checked, and the caller's
+/// question whether to go on (asked before each trace and between blocks of
+/// field samples).
+struct Resolved<'a> {
+    go_on: &'a dyn Fn() -> bool,
     kind: FigureKind,
     field: Field2,
     view: Rect,
@@ -256,7 +259,7 @@ struct Resolved {
     point: Vec2,
 }
 
-fn resolve(kind: FigureKind, o: &FigureOptions) -> Result<Resolved, FigureError> {
+fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool) -> Result<Resolved<'a>, FigureError> {
     let d = defaults(kind);
     let custom = o.scene.is_some();
     let scene = o.scene.clone().unwrap_or_else(|| kind.default_scene());
@@ -367,6 +370,7 @@ fn resolve(kind: FigureKind, o: &FigureOptions) -> Result<Resolved, FigureError>
         field,
         view,
         size,
+        go_on,
         ray: Ray2::new(origin, dir),
         rays,
         spread,
@@ -395,15 +399,41 @@ fn fit_view(kind: FigureKind, scene: &Sdf, origin: Vec2, point: Vec2, eps: f32, 
 
 /// Draw figure `kind` with `options`, as an SVG document.
 pub fn render(kind: FigureKind, options: &FigureOptions) -> Result<String, FigureError> {
-    let r = resolve(kind, options)?;
-    Ok(match kind {
-        FigureKind::Stepping => stepping(&r)?,
-        FigureKind::Scene => scene(&r)?,
-        FigureKind::Normal => normal(&r)?,
+    render_while(kind, options, &|| true)
+}
+
+/// As [`render`], asking `go_on` before each trace and between blocks of field
+/// samples whether to continue ([`FigureError::Stopped`] once it says no), for
+/// a caller that may give up on a slow scene (a server whose client left).
+pub fn render_while(
+    kind: FigureKind,
+    options: &FigureOptions,
+    go_on: &dyn Fn() -> bool,
+) -> Result<String, FigureError> {
+    let r = resolve(kind, options, go_on)?;
+    match kind {
+        FigureKind::Stepping => stepping(&r),
+        FigureKind::Scene => scene(&r),
+        FigureKind::Normal => normal(&r),
         FigureKind::Field => field(&r),
-        FigureKind::FixedVsSphere => fixed_vs_sphere(&r)?,
-        FigureKind::Overshoot => overshoot(&r)?,
-    })
+        FigureKind::FixedVsSphere => fixed_vs_sphere(&r),
+        FigureKind::Overshoot => overshoot(&r),
+    }
+}
+
+impl Resolved<'_> {
+    /// A trace of `ray` with `settings`, unless the caller said stop.
+    fn trace(&self, ray: &Ray2, settings: &MarchSettings) -> Result<Trace2, FigureError> {
+        if !(self.go_on)() {
+            return Err(FigureError::Stopped);
+        }
+        trace(&self.field, ray, settings)
+    }
+
+    /// The field's background in `view` (see [`draw::field_background`]).
+    fn background(&self, svg: &mut Svg, view: &View, id: &str) -> Result<FieldInfo, FigureError> {
+        draw::field_background(svg, view, &self.field, id, self.go_on).ok_or(FigureError::Stopped)
+    }
 }
 
 // ---- layout ---------------------------------------------------------------------------
@@ -488,11 +518,11 @@ fn landed_inside(svg: &mut Svg, view: &View, field: &Field2, t: &Trace2) {
 // ---- the figures ----------------------------------------------------------------------
 
 fn stepping(r: &Resolved) -> Result<String, FigureError> {
-    let t = trace(&r.field, &r.ray, &r.settings)?;
+    let t = r.trace(&r.ray, &r.settings)?;
     let (mut svg, l) = new_svg(r, "Distance-guided stepping");
     let (head, plot) = l.panels[0];
     let view = View::new(r.view, plot);
-    let info = draw::field_background(&mut svg, &view, &r.field, "p0");
+    let info = r.background(&mut svg, &view, "p0")?;
     overlay(&mut svg, "p0");
     let style = TraceStyle {
         color: palette::INK,
@@ -520,11 +550,11 @@ fn stepping(r: &Resolved) -> Result<String, FigureError> {
 
 fn scene(r: &Resolved) -> Result<String, FigureError> {
     let rays = fan(r.ray.origin, r.ray.dir, r.rays, r.spread);
-    let traces = rays.iter().map(|ray| trace(&r.field, ray, &r.settings)).collect::<Result<Vec<_>, _>>()?;
+    let traces = rays.iter().map(|ray| r.trace(ray, &r.settings)).collect::<Result<Vec<_>, _>>()?;
     let (mut svg, l) = new_svg(r, "A 2D ray-marching scene");
     let (head, plot) = l.panels[0];
     let view = View::new(r.view, plot);
-    let info = draw::field_background(&mut svg, &view, &r.field, "p0");
+    let info = r.background(&mut svg, &view, "p0")?;
     overlay(&mut svg, "p0");
     // every ring under every ray (the shared first ring once)
     let mut seen = Vec::new();
@@ -598,7 +628,7 @@ fn normal(r: &Resolved) -> Result<String, FigureError> {
     let (mut svg, l) = new_svg(r, "Gradient samples and surface normal");
     let (head, plot) = l.panels[0];
     let view = View::new(r.view, plot);
-    let info = draw::field_background(&mut svg, &view, &r.field, "p0");
+    let info = r.background(&mut svg, &view, "p0")?;
     overlay(&mut svg, "p0");
     let p = view.p(pr.point);
     let line = |svg: &mut Svg, class: &str, a: Vec2, b: Vec2, color: &str, width: &str, dash: &str| {
@@ -720,11 +750,11 @@ fn normal(r: &Resolved) -> Result<String, FigureError> {
     Ok(svg.finish())
 }
 
-fn field(r: &Resolved) -> String {
+fn field(r: &Resolved) -> Result<String, FigureError> {
     let (mut svg, l) = new_svg(r, "A signed distance field");
     let (head, plot) = l.panels[0];
     let view = View::new(r.view, plot);
-    let info = draw::field_background(&mut svg, &view, &r.field, "p0");
+    let info = r.background(&mut svg, &view, "p0")?;
     draw::frame(&mut svg, &view);
     draw::heading(&mut svg, head, "The signed distance field: negative inside, zero on the surface, positive outside");
     let mut notes = vec![
@@ -735,20 +765,20 @@ fn field(r: &Resolved) -> String {
         notes.push(format!("Lipschitz bound L = {}", pretty(r.field.lipschitz())));
     }
     footer(&mut svg, &l, &info, &notes);
-    svg.finish()
+    Ok(svg.finish())
 }
 
 fn fixed_vs_sphere(r: &Resolved) -> Result<String, FigureError> {
     let fixed = MarchSettings { method: Method::Fixed { step: r.fixed_step }, ..r.settings };
-    let tf = trace(&r.field, &r.ray, &fixed)?;
-    let ts = trace(&r.field, &r.ray, &r.settings)?;
+    let tf = r.trace(&r.ray, &fixed)?;
+    let ts = r.trace(&r.ray, &r.settings)?;
     let (mut svg, l) = new_svg(r, "Fixed steps against sphere tracing");
     let mut info = None;
     for (i, t) in [&tf, &ts].into_iter().enumerate() {
         let id = format!("p{i}");
         let (head, plot) = l.panels[i];
         let view = View::new(r.view, plot);
-        info = Some(draw::field_background(&mut svg, &view, &r.field, &id));
+        info = Some(r.background(&mut svg, &view, &id)?);
         overlay(&mut svg, &id);
         let style = if i == 0 {
             TraceStyle {
@@ -807,14 +837,14 @@ fn trace_panel(svg: &mut Svg, view: &View, r: &Resolved, t: &Trace2, style: &Tra
 fn overshoot(r: &Resolved) -> Result<String, FigureError> {
     let lip = r.field.lipschitz();
     let naive = trace_with_lipschitz(&r.field, &r.ray, &r.settings, 1.0)?;
-    let safe = trace(&r.field, &r.ray, &r.settings)?;
+    let safe = r.trace(&r.ray, &r.settings)?;
     let (mut svg, l) = new_svg(r, "Why the Lipschitz bound matters");
     let mut info = None;
     for (i, t) in [&naive, &safe].into_iter().enumerate() {
         let id = format!("p{i}");
         let (head, plot) = l.panels[i];
         let view = View::new(r.view, plot);
-        info = Some(draw::field_background(&mut svg, &view, &r.field, &id));
+        info = Some(r.background(&mut svg, &view, &id)?);
         overlay(&mut svg, &id);
         let style = TraceStyle {
             color: if i == 0 { palette::WARN } else { palette::INK },

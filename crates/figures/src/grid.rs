@@ -11,9 +11,9 @@
 //! library, and cannot be checked element by element) and one `<rect>` per cell
 //! (hundreds of kilobytes per figure, with stair-stepped band edges).
 
-use crate::field2::Field2;
+use crate::field2::{Field2, PRUNE_ABOVE, pruned_to};
 use glam::Vec2;
-use sdfray_field::{Interval, IntervalEval, PointEval, Tape};
+use sdfray_field::{PointEval, Tape};
 use std::collections::HashMap;
 use std::ops::Range;
 
@@ -99,10 +99,6 @@ const FAR: f32 = f32::MAX;
 /// [`FieldGrid::sample_while`] prunes the tape to.
 const BLOCK: usize = 16;
 
-/// Tapes of at most this many ops are run whole: pruning them costs more than
-/// it saves.
-const PRUNE_ABOVE: usize = 64;
-
 impl FieldGrid {
     /// Sample `field` at `nx × ny` points over `rect`, each from 2 to
     /// [`MAX_SIZE`](crate::MAX_SIZE) (a count outside is taken as the nearest).
@@ -145,10 +141,8 @@ impl FieldGrid {
         // the tape pruned to the box of the block's sample points (the points
         // grow with i and j, so its corners bound them)
         let pruned = (tape.ssa().len() > PRUNE_ABOVE).then(|| {
-            let (lo, hi) = (self.point(is.start, js.start), self.point(is.end - 1, js.end - 1));
-            let mut ev = IntervalEval::new(tape);
-            ev.eval(Interval::new(lo.x, hi.x), Interval::new(lo.y, hi.y), Interval::point(0.0));
-            tape.simplify(ev.choices())
+            let (a, b) = (self.point(is.start, js.start), self.point(is.end - 1, js.end - 1));
+            pruned_to(tape, a.min(b), a.max(b))
         });
         let tape = pruned.as_ref().unwrap_or(tape);
         if is.len() > BLOCK || js.len() > BLOCK {

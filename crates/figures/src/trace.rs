@@ -8,8 +8,9 @@
 //! algorithm and render with another.
 
 use crate::error::{FigureError, bad};
-use crate::field2::Field2;
+use crate::field2::{Field2, PRUNE_ABOVE, pruned_to};
 use glam::Vec2;
+use sdfray_field::PointEval;
 use sdfray_march::{MarchSettings, Method, Outcome, Ray, Sample, march};
 
 /// A ray in the plane: an origin and a unit direction.
@@ -197,8 +198,12 @@ fn first_inside(f: &mut impl FnMut(Vec2) -> f32, ray: &Ray2, a: f32, b: f32) -> 
 /// consecutive samples that are both outside (and from the last sample to the
 /// end of a miss), the first point between them where the field is negative.
 /// Sphere tracing of a conservative field never has any; fixed steps and steps
-/// that ignore L can.
+/// that ignore L can. A long tape is pruned to each stretch's box before the
+/// scan (the points of `o + t·d` between two samples lie in the box of the
+/// two, coordinate by coordinate), so a union of thousands of shapes costs the
+/// scan the few near the stretch.
 pub fn skipped_surfaces(field: &Field2, trace: &Trace2) -> Vec<Vec2> {
+    let tape = field.tape();
     let mut f = field.evaluator();
     let ends: Vec<f32> = trace
         .samples
@@ -209,10 +214,17 @@ pub fn skipped_surfaces(field: &Field2, trace: &Trace2) -> Vec<Vec2> {
     let mut out = Vec::new();
     for w in ends.windows(2) {
         // an end inside: the march saw this surface (late, maybe)
-        if f(trace.ray.at(w[0])) < 0.0 || f(trace.ray.at(w[1])) < 0.0 {
+        let (a, b) = (trace.ray.at(w[0]), trace.ray.at(w[1]));
+        if f(a) < 0.0 || f(b) < 0.0 {
             continue;
         }
-        out.extend(first_inside(&mut f, &trace.ray, w[0], w[1]));
+        if tape.ssa().len() > PRUNE_ABOVE {
+            let near = pruned_to(tape, a.min(b), a.max(b));
+            let mut ev = PointEval::new(&near);
+            out.extend(first_inside(&mut |p: Vec2| ev.eval(p.extend(0.0)), &trace.ray, w[0], w[1]));
+        } else {
+            out.extend(first_inside(&mut f, &trace.ray, w[0], w[1]));
+        }
     }
     out
 }

@@ -356,3 +356,24 @@ fn kinds_have_stable_names() {
     }
     assert_eq!(FigureKind::from_name("nope"), None);
 }
+
+/// A caller can stop a figure: before its traces or while its field is
+/// sampled, every figure ends with `Stopped` once asked to; asked never to,
+/// it is the figure `render` draws.
+#[test]
+fn every_figure_stops_when_its_caller_says_so() {
+    use sdfray_figures::{FigureError, render_while};
+    let opts = FigureOptions::default();
+    for kind in FigureKind::ALL {
+        for answers in [0, 1, 2] {
+            let asked = std::cell::Cell::new(0);
+            let r = render_while(kind, &opts, &|| {
+                asked.set(asked.get() + 1);
+                asked.get() <= answers
+            });
+            assert!(matches!(r, Err(FigureError::Stopped)), "{}: went on past {answers} yes", kind.name());
+            assert_eq!(asked.get(), answers + 1, "{}", kind.name());
+        }
+        assert_eq!(render_while(kind, &opts, &|| true).unwrap(), render(kind, &opts).unwrap(), "{}", kind.name());
+    }
+}

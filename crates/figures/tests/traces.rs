@@ -314,13 +314,10 @@ fn saddles_keep_loops_separate() {
     }
 }
 
-/// A field of many shapes is sampled block by block with its tape pruned to
-/// each block's box: every sample is the whole tape's own value, bit for bit,
-/// and a caller can stop the sampling between blocks.
-#[test]
-fn pruned_blocks_give_the_whole_tapes_values() {
-    // 300 seeded circles, cut by a box and with a hole: unions, an
-    // intersection and a subtraction for the interval pass to settle
+/// 300 seeded circles, cut by a box and with a hole: unions, an intersection
+/// and a subtraction for an interval pass to settle, in a tape long enough to
+/// be pruned.
+fn many_circles() -> Sdf {
     let mut state = 0x2545_f491_4f6c_dd1du64;
     let mut rand = move || {
         state ^= state << 13;
@@ -334,7 +331,54 @@ fn pruned_blocks_give_the_whole_tapes_values() {
             circle(0.02 + 0.1 * rand()).translate(c)
         })
         .collect();
-    let sdf = Sdf::union_all(circles).intersect(&box2(Vec2::splat(1.8))).subtract(&circle(0.5));
+    Sdf::union_all(circles).intersect(&box2(Vec2::splat(1.8))).subtract(&circle(0.5))
+}
+
+/// The skipped surfaces of a long tape, found with the tape pruned to each
+/// stretch between samples, are those a scan of the whole tape finds.
+#[test]
+fn skipped_surfaces_of_a_pruned_tape_are_the_whole_tapes() {
+    let field = Field2::new(&many_circles()).unwrap();
+    let fixed = MarchSettings { method: Method::Fixed { step: 0.2 }, max_distance: 6.0, max_steps: 64, ..settings() };
+    let mut found = 0;
+    for ray in fan(Vec2::new(-2.5, -0.3), Vec2::X, 9, 40.0) {
+        let t = trace(&field, &ray, &fixed).unwrap();
+        // the reference: a dense scan and a bisection with the whole tape
+        let mut f = field.evaluator();
+        let ends: Vec<f32> =
+            t.samples.iter().map(|s| s.t).chain((!t.outcome.is_hit()).then_some(t.t_end.min(6.0))).collect();
+        let mut want = Vec::new();
+        for w in ends.windows(2) {
+            if f(ray.at(w[0])) < 0.0 || f(ray.at(w[1])) < 0.0 {
+                continue;
+            }
+            let mut prev = w[0];
+            for k in 1..=64 {
+                let at = w[0] + (w[1] - w[0]) * k as f32 / 64.0;
+                if f(ray.at(at)) < 0.0 {
+                    let (mut lo, mut hi) = (prev, at);
+                    for _ in 0..24 {
+                        let mid = 0.5 * (lo + hi);
+                        if f(ray.at(mid)) < 0.0 { hi = mid } else { lo = mid }
+                    }
+                    want.push(ray.at(hi));
+                    break;
+                }
+                prev = at;
+            }
+        }
+        assert_eq!(skipped_surfaces(&field, &t), want);
+        found += want.len();
+    }
+    assert!(found >= 3, "the fan should step over some circles, found {found}");
+}
+
+/// A field of many shapes is sampled block by block with its tape pruned to
+/// each block's box: every sample is the whole tape's own value, bit for bit,
+/// and a caller can stop the sampling between blocks.
+#[test]
+fn pruned_blocks_give_the_whole_tapes_values() {
+    let sdf = many_circles();
     let field = Field2::new(&sdf).unwrap();
     let rect = Rect::new(Vec2::splat(-2.2), Vec2::splat(2.2));
     let (nx, ny) = (101, 77);

@@ -1065,14 +1065,17 @@ fn await_2d_work(s: &Server, n: u64, within: Duration) {
 }
 
 /// 2D work holds its slot until it ends, and stops once its client leaves: a
-/// slow trace does not outlive its request. A stop signal ends the server
-/// within seconds while one runs for a client still waiting.
+/// slow trace does not outlive its request. A stop signal ends the server at
+/// once, even while work a client gave up on still runs (a 2D script, which
+/// runs to its limits).
 #[test]
 fn a_client_that_goes_away_stops_its_2d_work() {
-    let s = Server::start(&[]);
-    // 65 rays of 1000 fixed steps through 20 000 circles: many seconds of work
+    // (scripts may loop for their 30 seconds)
+    let mut s = Server::start(&["--limit", "operations=1000000000000"]);
+    // 65 rays of 1000 fixed steps near 5000 circles: about a second a ray
+    // here (each sample takes its touch point and a scan for skipped surfaces)
     let script =
-        "let a = []; for i in 0..20000 { a.push(circle(0.001).translate([i * 0.0001 + 5.0, 3.0])); } union_all(a)";
+        "let a = []; for i in 0..5000 { a.push(circle(0.001).translate([i * 0.0004 + 5.0, 3.0])); } union_all(a)";
     let slow_trace = json!({
         "scene": { "script": script },
         "origin": [0.0, 0.0], "angle": 0.0, "rays": 65, "spread": 10.0,
@@ -1080,20 +1083,29 @@ fn a_client_that_goes_away_stops_its_2d_work() {
     });
     let c = open_post(s.port, "/api/trace", &slow_trace);
     await_2d_work(&s, 1, Duration::from_secs(30));
+    // (held on a little, so that the script is surely done and the rays march)
+    std::thread::sleep(Duration::from_millis(1500));
     drop(c);
-    // (one ray's march is a fraction of a second: the work stops at the next)
-    await_2d_work(&s, 0, Duration::from_secs(10));
+    // the work stops after the ray it is on, long before the rest would have run
+    await_2d_work(&s, 0, Duration::from_secs(6));
 
-    let mut s = s;
-    let _waiting = open_post(s.port, "/api/trace", &slow_trace);
-    await_2d_work(&s, 1, Duration::from_secs(30));
+    // a script that loops for its 30 seconds, whose client left
+    let c = open_post(s.port, "/api/value", &json!({ "scene": { "script": "loop { }" }, "points": [[0, 0]] }));
+    let t0 = Instant::now();
+    while s.get("/api/info").json()["scripts_running_2d"] != 1 {
+        assert!(t0.elapsed() < Duration::from_secs(30), "the script never started");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    drop(c);
+    std::thread::sleep(Duration::from_millis(300));
     let sent = Instant::now();
     assert!(Command::new("kill").args(["-TERM", &s.child.id().to_string()]).status().unwrap().success());
     loop {
-        if s.child.try_wait().unwrap().is_some() {
+        if let Some(status) = s.child.try_wait().unwrap() {
+            assert!(status.success(), "{status}");
             break;
         }
-        assert!(sent.elapsed() < Duration::from_secs(10), "the server still runs 10 s after SIGTERM");
+        assert!(sent.elapsed() < Duration::from_secs(3), "the server still runs 3 s after SIGTERM");
         std::thread::sleep(Duration::from_millis(50));
     }
 }

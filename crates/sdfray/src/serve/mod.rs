@@ -104,9 +104,15 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     let renderer = Arc::new(render::Renderer::new(Duration::from_secs(args.queue_timeout))?);
     let served = runtime.block_on(serve(ip, args.port, args.host.is_some(), served, start_scene, renderer));
     // work a client gave up on may still run on the blocking threads (it stops
-    // at its next check of the cancel flag): dropping the runtime would wait for
-    // it, so stop without it
+    // at its next check of the cancel flag, but a 2D script runs to its limits):
+    // dropping the runtime would wait for it, so it gets a moment (a save takes
+    // milliseconds), then the process ends without it; a save cut off leaves
+    // the scene as it was and no temporary file behind
     runtime.shutdown_timeout(Duration::from_millis(200));
+    if served.is_ok() {
+        let _held = crate::output::remove_pending();
+        std::process::exit(0);
+    }
     served
 }
 
@@ -192,6 +198,7 @@ async fn serve(
         // long polls end at once; anything else gets a moment to finish
         tokio::spawn(async {
             tokio::time::sleep(Duration::from_secs(3)).await;
+            let _held = crate::output::remove_pending();
             std::process::exit(0);
         });
     };

@@ -533,8 +533,9 @@ pub fn probe_at(f: &PlaneField, req: &ProbeRequest) -> Result<ProbeResponse, Api
     })
 }
 
-/// `POST /api/figure`: one of the CLI's figures, as SVG.
-pub fn figure(cache: &PlaneCache, req: &FigureRequest) -> Result<String, ApiError> {
+/// `POST /api/figure`: one of the CLI's figures, as SVG (asking `go_on`
+/// before each trace and between blocks of field samples).
+pub fn figure(cache: &PlaneCache, req: &FigureRequest, go_on: &dyn Fn() -> bool) -> Result<String, ApiError> {
     let kind = FigureKind::from_name(&req.kind).ok_or_else(|| {
         let names: Vec<&str> = FigureKind::ALL.iter().map(|k| k.name()).collect();
         ApiError::invalid(format!("unknown figure {:?} (known: {})", req.kind, names.join(", ")))
@@ -570,5 +571,8 @@ pub fn figure(cache: &PlaneCache, req: &FigureRequest) -> Result<String, ApiErro
             format!("figure size must be {lw}x{lh} to {most}x{most} pixels, got {w}x{h}")
         })?;
     }
-    sdfray_figures::render(kind, &opts).map_err(|e| ApiError::invalid(e.to_string()))
+    sdfray_figures::render_while(kind, &opts, go_on).map_err(|e| match e {
+        sdfray_figures::FigureError::Stopped => left(),
+        e => ApiError::invalid(e.to_string()),
+    })
 }

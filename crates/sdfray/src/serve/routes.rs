@@ -255,7 +255,7 @@ async fn probe(State(s): St, JsonBody(req): JsonBody<ProbeRequest>) -> Result<Re
 }
 
 async fn figure(State(s): St, JsonBody(req): JsonBody<FigureRequest>) -> Result<Response, ApiError> {
-    let svg = s.plane_work(move |st, _| plane::figure(&st.plane, &req)).await?;
+    let svg = s.plane_work(move |st, go_on| plane::figure(&st.plane, &req, go_on)).await?;
     let mut r = Response::new(Body::from(svg));
     r.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("image/svg+xml"));
     Ok(r)
