@@ -414,6 +414,14 @@ test('3D: the preview renders and the canvas is not blank', async ({ page, url }
   await page.dblclick('#render-canvas');
   await until('a full frame', async () => (await canvasStats(page)).last === 'full', 60_000);
   await shot(page, 'render');
+  // the depth and steps views show their scales; the shaded view none
+  assert.ok(await page.locator('#render-scale').isHidden(), 'a scale beside the shaded view');
+  await page.click('#render-mode button[data-value="depth"]');
+  await until('the depth scale', async () => (await page.locator('#render-scale').isVisible()) && (await page.locator('#render-scale').innerText()).includes('at the eye'));
+  await page.click('#render-mode button[data-value="steps"]');
+  await until('the steps scale', async () => /\d+ \(max steps\)/.test(await page.locator('#render-scale').innerText()));
+  await page.click('#render-mode button[data-value="shaded"]');
+  await until('no scale', async () => page.locator('#render-scale').isHidden());
 });
 
 test('3D: a broken scene shows its line while the last image stays', async ({ page, url }) => {
@@ -695,7 +703,7 @@ try {
     try {
       await t.fn({ page, url, errors });
       // every test, not only the first, ends without an uncaught error or a logged one
-      assert.deepEqual(errors, [], 'script errors on the page');
+      assert.deepEqual(errors, [], `script errors on the page: ${JSON.stringify(errors)}`);
       passed++;
       console.log(`ok   ${t.name} (${Date.now() - t0} ms)`);
     } catch (e) {

@@ -457,7 +457,8 @@ function steppingPanel() {
     const n = t.samples.length;
     $('step-prev').disabled = !S.stepMode || S.k <= 0;
     $('step-next').disabled = !S.stepMode || S.k >= n - 1;
-    $('step-index').textContent = S.stepMode ? `step ${S.k} of ${n - 1}` : `${n} sample${n === 1 ? '' : 's'}`;
+    // (each step evaluates the field once: sample p₀ is step 1's, as the count above says)
+    $('step-index').textContent = S.stepMode ? `step ${S.k + 1} of ${n}: p${sub(S.k)}` : `${n} sample${n === 1 ? '' : 's'}`;
     const m = $('step-math'); clear(m);
     if (!S.stepMode) {
       const L = R.lipschitz !== 1 ? `/L (L = ${pretty(R.lipschitz)})` : '';
@@ -912,18 +913,42 @@ function renderPanel(starters, startName) {
     showStats(stats, performance.now() - t0, full, script === R.script);
   }
 
+  // The depth and steps views' scales, as the renderer colours them: depth
+  // grey 1 − √(t / max distance) (white at the eye, black at the range and
+  // where a ray missed), steps the heat map of steps / max steps (its stops,
+  // `sdfray_render::color::heatmap`'s, are in the style sheet).
+  function showScale(s) {
+    const box = $('render-scale'); clear(box);
+    box.hidden = R.mode !== 'depth' && R.mode !== 'steps';
+    if (box.hidden) return;
+    const depth = R.mode === 'depth';
+    el('span', {}, box, depth ? 'at the eye' : '0 steps');
+    // (the gradients are in the style sheet: the page's policy allows no inline style)
+    el('span', { class: `bar ${R.mode}` }, box, '');
+    el('span', {}, box, depth ? `${pretty(s.max_distance)} away` : `${s.march_max_steps} (max steps)`);
+    el('span', { class: 'note' }, box, depth
+      ? `grey 1 − √(t / ${pretty(s.max_distance)}): half grey at ${pretty(s.max_distance / 4)}; black where a ray missed`
+      : `the steps each pixel's ray took, of at most ${s.march_max_steps}`);
+  }
+
   // (`current`: the frame is of the editor's script, so the warnings' lines are its lines)
   function showStats(s, wall, full, current) {
+    showScale(s);
     const box = $('render-stats'); clear(box);
-    const item = (k, v) => { const sp = el('span', {}, box, `${k} `); el('b', {}, sp, v); };
-    item('steps/ray', fix(s.mean_steps, 1));
-    item('max', String(s.max_steps));
-    item('hits', `${fix(100 * s.hits / Math.max(1, s.rays), 0)}%`);
+    const item = (k, v, title) => { const sp = el('span', title ? { title } : {}, box, `${k} `); el('b', {}, sp, v); };
+    item('steps/ray', fix(s.mean_steps, 1), 'field evaluations per primary ray, on average (the march\'s steps)');
+    item('max', String(s.max_steps), 'the most steps any primary ray took');
+    item('hits', `${fix(100 * s.hits / Math.max(1, s.rays), 0)}%`, 'primary rays that hit a surface');
     item('frame', `${s.width}×${s.height}${full ? '' : ' (preview)'}`);
-    item('spp', String(s.spp));
-    item('render', `${fix(s.render_ms, 1)} ms`);
-    item('round trip', `${fix(wall, 1)} ms`);
-    if (s.lipschitz !== 1) item('L', pretty(s.lipschitz));
+    item('spp', String(s.spp), 'samples per pixel');
+    item('render', `${fix(s.render_ms, 1)} ms`, 'time the renderer took');
+    item('round trip', `${fix(wall, 1)} ms`, 'time from request to image, the script and the transfer included');
+    // (a union takes its flattest part's bound and scales steeper parts down to
+    // it: the steepest part's own bound is what shrinks the steps near it)
+    if (s.lipschitz !== 1 || s.steepest > s.lipschitz) {
+      const both = s.steepest > s.lipschitz ? ` (steepest part ${pretty(s.steepest)})` : '';
+      item('L', pretty(s.lipschitz) + both, 'the Lipschitz bound: the field changes by at most L per unit of distance, so each step is d / L. A union takes its flattest part\'s bound and scales steeper parts down to it, so steps shrink only near the steep ones.');
+    }
     // (as `sdfray render` warns: near a steep part every step is divided by its L,
     // and rays stop where d / L < ε)
     const steepAt = current && s.steep_line > 0 ? `line ${s.steep_line}: ` : '';
@@ -939,6 +964,8 @@ function renderPanel(starters, startName) {
       const at = lines[i] > 0 ? `line ${lines[i]}: ` : '';
       const w = el('span', { class: 'steep warning', title: at + whole }, box, '');
       el('b', {}, w, at + whole.split(/ \(|: /)[0]);
+      // (an orbit that went under the floor: the way back)
+      if (R.moved && /^the camera is (inside a shape|on a surface)/.test(whole)) el('span', {}, w, ' (Reset view, or double-click, goes back to the scene\'s camera)');
     });
     editor.markWarnings(current && s.steepest > 100 ? [...lines, s.steep_line] : lines);
     box.dataset.renderMs = s.render_ms;

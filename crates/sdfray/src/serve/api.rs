@@ -700,6 +700,10 @@ pub struct RenderStats {
     pub preview: bool,
     /// The scene's own camera (for "reset view").
     pub scene_camera: CameraSpec,
+    /// The march's step limit: the top of the steps view's colour scale.
+    pub march_max_steps: u32,
+    /// The march's range: the far end of the depth view's grey scale.
+    pub max_distance: f32,
     /// The field's Lipschitz bound.
     pub lipschitz: f32,
     /// The largest Lipschitz bound of any part of the field.

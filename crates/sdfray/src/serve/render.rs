@@ -385,6 +385,8 @@ impl Renderer {
                 cached,
                 preview: req.preview,
                 scene_camera,
+                march_max_steps: compiled.scene().settings.march.max_steps,
+                max_distance: compiled.scene().settings.march.max_distance,
                 lipschitz: compiled.lipschitz(),
                 steepest: compiled.scene().field.steepest(),
                 warnings: warnings.iter().map(|w| w.to_string()).collect(),
