@@ -453,6 +453,8 @@ function steppingPanel() {
     const what = { hit: 'Hit', 'miss-max-distance': 'Missed (max distance)', 'miss-max-steps': 'Missed (out of steps)' }[t.outcome];
     el('span', { class: `o-${t.outcome}` }, box, what);
     box.appendChild(document.createTextNode(` after ${t.steps} step${t.steps === 1 ? '' : 's'}`));
+    // (a ray that starts inside a shape stops at its first sample)
+    if (t.samples.length && t.samples[0].d < 0) box.appendChild(document.createTextNode(': it starts inside the shape'));
     box.dataset.steps = t.steps; box.dataset.outcome = t.outcome;
     const n = t.samples.length;
     $('step-prev').disabled = !S.stepMode || S.k <= 0;
