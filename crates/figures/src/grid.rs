@@ -111,7 +111,7 @@ impl FieldGrid {
     /// on a slow field (a server whose client left).
     ///
     /// A long tape is pruned to the grid's quarters, their quarters and so on
-    /// down to blocks of [`BLOCK`]² samples: each interval pass over a block's
+    /// down to blocks of 16 × 16 samples: each interval pass over a block's
     /// box keeps, of every `min` and `max`, the operands that can win there, so
     /// a union of thousands of shapes costs each block the few near it, with
     /// the same values (the pruned tape equals the tape everywhere in the box).
