@@ -26,7 +26,8 @@ pub struct Interval {
 }
 
 impl Interval {
-    /// `[lo, hi]`.
+    /// `[lo, hi]`, for `lo ≤ hi`: the evaluators take an interval as given, so
+    /// inverted ends give bounds of no use (and pruning by them is wrong).
     pub const fn new(lo: f32, hi: f32) -> Self {
         Interval { lo, hi }
     }

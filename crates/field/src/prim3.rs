@@ -663,11 +663,18 @@ impl Prim3 {
                 p.y.select(sides.max(-p.y), base)
             }
             Prim3::Ellipsoid { r } => {
-                let k0 = v3(p.x / r.x, p.y / r.y, p.z / r.z).length();
-                let k1 = v3(p.x / (r.x * r.x), p.y / (r.y * r.y), p.z / (r.z * r.z)).length();
-                let outside = k0 * (k0 - 1.0) / k1.max_c(1e-30);
-                let inside = (k0 - 1.0) * r.min_element();
-                (k0 - 1.0).select(outside, inside)
+                // Quilez's k0 = |p / r| and k1 = |p / r²|, each scaled by a power of
+                // the smallest semi-axis m (a = m·k0, b = m²·k1), so that
+                // k0·(k0 − 1)/k1 = a·(a − m)/b and (k0 − 1)·m = a − m: the same
+                // bound, but p / r² squared no longer overflows for points far out
+                // in the shape's frame (under a strong scale), where k1 became
+                // infinite and the bound 0
+                let m = r.min_element();
+                let a = v3(p.x * (m / r.x), p.y * (m / r.y), p.z * (m / r.z)).length();
+                let b =
+                    v3(p.x * (m * m / (r.x * r.x)), p.y * (m * m / (r.y * r.y)), p.z * (m * m / (r.z * r.z))).length();
+                let outside = a * (a - m) / b.max_c(1e-37);
+                (a - m).select(outside, a - m)
             }
             Prim3::Triangle { a, b, c } => {
                 let nor = (*b - *a).cross(*a - *c);

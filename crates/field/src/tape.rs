@@ -495,8 +495,10 @@ impl Tape {
     /// needs is dropped): output `i` of the result is output `keep[i]` of this one.
     ///
     /// # Panics
-    /// If `keep` names an output the tape does not have.
+    /// If `keep` is empty (every evaluator reads a first output), or names an
+    /// output the tape does not have.
     pub fn with_outputs(&self, keep: &[usize]) -> Tape {
+        assert!(!keep.is_empty(), "a tape keeps at least one output");
         let outputs: Vec<u32> = keep.iter().map(|&k| self.ssa_outputs[k]).collect();
         Tape::from_ssa(&self.ssa, &outputs)
     }

@@ -1640,3 +1640,19 @@ fn bad_parameters_are_errors_not_panics() {
         assert_eq!(e, FieldError::TooFewVertices(n));
     }
 }
+
+/// An ellipsoid scaled down twice, to 1e-18 of its size, is evaluated at points
+/// 1e18 of its semi-axes out in its own frame: its bound there is still a
+/// distance (it was 0 once p / r² squared overflowed, and rays "hit" in
+/// empty space), and at most the true one, which is nearly |p| at that range.
+#[test]
+fn a_strongly_scaled_ellipsoid_still_bounds_far_away() {
+    let e = ellipsoid(Vec3::new(1.0, 0.5, 0.3)).scale(1e-9).scale(1e-9);
+    e.check().unwrap();
+    let tape = e.compile().unwrap();
+    let mut ev = PointEval::new(&tape);
+    for p in [Vec3::new(1.0, 2.0, 3.0), Vec3::new(-4.0, 0.5, 0.0), Vec3::new(0.0, 0.0, -10.0)] {
+        let d = ev.eval(p);
+        assert!(d > 0.5 * p.length() && d <= p.length() * 1.0001, "d({p}) = {d}, |p| = {}", p.length());
+    }
+}

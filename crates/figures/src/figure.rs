@@ -165,6 +165,12 @@ pub const MAX_SIZE: u32 = 4096;
 pub const MIN_SIZE: (u32, u32) = (640, 400);
 /// Most rays in a fan.
 pub const MAX_RAYS: u32 = 256;
+/// Most steps of a figure's march: a figure draws every sample (a ring, a
+/// point and a label each).
+pub const MAX_STEPS: u32 = 10_000;
+/// Most samples a figure draws in all (its rays times their steps): bounds the
+/// work, the memory and the size of the SVG.
+pub const MAX_SAMPLES: u64 = 65_536;
 /// The farthest a ray's origin or the probed point may lie from 0 on an axis:
 /// past it an `f32` has too few steps across a view to draw in.
 pub const MAX_COORD: f32 = 1e6;
@@ -313,10 +319,21 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
             readable(fixed_step)
         )));
     }
+    let max_steps = o.max_steps.unwrap_or(d.max_steps);
+    if !(1..=MAX_STEPS).contains(&max_steps) {
+        return Err(bad(format!("figures draw every sample: max steps must be 1 to {MAX_STEPS}, got {max_steps}")));
+    }
+    // (only the fan draws more than one ray)
+    let traced = if kind == FigureKind::Scene { u64::from(rays) } else { 1 };
+    if traced * u64::from(max_steps) > MAX_SAMPLES {
+        return Err(bad(format!(
+            "figures draw every sample: rays × max steps must be at most {MAX_SAMPLES}, got {rays} × {max_steps}"
+        )));
+    }
     let settings = MarchSettings {
         hit_epsilon: o.hit_epsilon.unwrap_or(1e-3),
         max_distance,
-        max_steps: o.max_steps.unwrap_or(d.max_steps),
+        max_steps,
         method: Method::Sphere,
         step_scale: 1.0,
     };
@@ -342,6 +359,9 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
     let view = match (o.view, o.centred_view) {
         (Some(v), _) => v,
         (None, Some((c, h))) => {
+            if !(h.is_finite() && h > 0.0) {
+                return Err(bad(format!("the view's height must be positive, got {}", readable(h))));
+            }
             // (the plot's own aspect: `View` widens a rectangle to it, and would
             // heighten one narrower than the plot is tall)
             let plot = layout(size, kind.panels()).panels[0].1.size();

@@ -102,6 +102,8 @@ const BLOCK: usize = 16;
 impl FieldGrid {
     /// Sample `field` at `nx × ny` points over `rect`, each from 2 to
     /// [`MAX_SIZE`](crate::MAX_SIZE) (a count outside is taken as the nearest).
+    /// Non-finite values, and every sample of a rectangle that is not finite
+    /// (its corners or its size), read as far outside.
     pub fn sample(field: &Field2, rect: Rect, nx: usize, ny: usize) -> FieldGrid {
         Self::sample_while(field, rect, nx, ny, &|| true).expect("never stopped")
     }
@@ -128,6 +130,11 @@ impl FieldGrid {
         let most = crate::MAX_SIZE as usize;
         let (nx, ny) = (nx.clamp(2, most), ny.clamp(2, most));
         let mut grid = FieldGrid { rect, nx, ny, values: vec![FAR; nx * ny] };
+        // (a rectangle whose corners or size are not finite has no finite sample
+        // point: far outside everywhere, without evaluating the field at each)
+        if !(rect.min.is_finite() && rect.max.is_finite() && rect.size().is_finite()) {
+            return Some(grid);
+        }
         grid.fill(field.tape(), (0..nx, 0..ny), go_on).then_some(grid)
     }
 

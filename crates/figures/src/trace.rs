@@ -24,8 +24,11 @@ pub struct Ray2 {
 
 impl Ray2 {
     /// A ray from `origin` towards `dir` (normalized; zero stays zero and is
-    /// refused by [`trace`]).
+    /// refused by [`trace`]; a direction whose squared length overflows, such
+    /// as (1e30, 1e30), is scaled down first, not lost).
     pub fn new(origin: Vec2, dir: Vec2) -> Ray2 {
+        let m = dir.abs().max_element();
+        let dir = if m.is_finite() && m > 1.0 { dir / m } else { dir };
         Ray2 { origin, dir: dir.normalize_or_zero() }
     }
 

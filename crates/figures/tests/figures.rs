@@ -338,12 +338,22 @@ fn bad_options_are_one_line_errors() {
         (FigureOptions { max_steps: Some(0), ..Default::default() }, "max steps"),
         (FigureOptions { fixed_step: Some(0.0), ..Default::default() }, "step"),
         (FigureOptions { view: Some(Rect::new(Vec2::ZERO, Vec2::ZERO)), ..Default::default() }, "view"),
+        (FigureOptions { centred_view: Some((Vec2::ZERO, -3.0)), ..Default::default() }, "view's height"),
     ];
     for (o, names) in bad {
         let e = render(FigureKind::FixedVsSphere, &o).unwrap_err().to_string();
         assert!(!e.contains('\n') && e.chars().next().unwrap().is_lowercase(), "{e:?}");
         assert!(e.contains(names), "{e:?} does not name {names:?}");
     }
+    // every sample is drawn: the steps of one ray, and of a fan's rays together,
+    // are bounded (a million steps took minutes and gigabytes)
+    let steps = FigureOptions { max_steps: Some(400_000), ..Default::default() };
+    let e = render(FigureKind::Stepping, &steps).unwrap_err().to_string();
+    assert_eq!(e, "figures draw every sample: max steps must be 1 to 10000, got 400000");
+    let fan = FigureOptions { rays: Some(256), max_steps: Some(1000), ..Default::default() };
+    let e = render(FigureKind::Scene, &fan).unwrap_err().to_string();
+    assert_eq!(e, "figures draw every sample: rays × max steps must be at most 65536, got 256 × 1000");
+    assert!(render(FigureKind::Scene, &FigureOptions { rays: Some(64), max_steps: Some(1000), ..fan }).is_ok());
 }
 
 #[test]

@@ -391,6 +391,10 @@ fn pruned_blocks_give_the_whole_tapes_values() {
             assert_eq!(grid.value(i, j).to_bits(), v.to_bits(), "sample ({i}, {j}): {} against {v}", grid.value(i, j));
         }
     }
+    // a rectangle too large for an f32 has no sample point: far outside
+    // everywhere, at once (not a long tape evaluated at NaN points)
+    let huge = FieldGrid::sample(&field, Rect { min: Vec2::splat(-3e38), max: Vec2::splat(3e38) }, 64, 64);
+    assert_eq!(huge.range(), (f32::INFINITY, f32::NEG_INFINITY), "no finite sample");
     // asked between blocks: the third answer stops it
     let asked = std::cell::Cell::new(0);
     let stopped = FieldGrid::sample_while(&field, rect, nx, ny, &|| {
@@ -399,4 +403,13 @@ fn pruned_blocks_give_the_whole_tapes_values() {
     });
     assert!(stopped.is_none());
     assert_eq!(asked.get(), 3);
+}
+
+/// A direction is a direction however long: one whose squared length
+/// overflows an f32 normalizes as a short one does.
+#[test]
+fn a_huge_direction_normalizes() {
+    let r = Ray2::new(Vec2::ZERO, Vec2::splat(1e30));
+    assert!((r.dir - Vec2::splat(0.5f32.sqrt())).length() < 1e-6, "{}", r.dir);
+    assert_eq!(Ray2::new(Vec2::ZERO, Vec2::ZERO).dir, Vec2::ZERO);
 }

@@ -234,7 +234,7 @@ pub fn rasterize(svg: &str) -> Result<Vec<u8>> {
 }
 
 /// The most samples a figure may draw (each is a ring and a dot in the SVG).
-const MAX_FIGURE_STEPS: u32 = 10_000;
+const MAX_FIGURE_STEPS: u32 = sdfray_figures::MAX_STEPS;
 
 /// Run `sdfray figure`.
 pub fn run(a: &FigureArgs) -> Result<()> {
