@@ -182,11 +182,13 @@ impl<'t> BatchEval<'t> {
     /// Every output at each point: `outs[k][i]` is output `k` at point `i`.
     ///
     /// # Panics
-    /// If the slices differ in length or `outs` has fewer slices than outputs.
+    /// If the slices differ in length, `outs` has fewer slices than outputs, or
+    /// one of them holds fewer values than there are points.
     pub fn eval_all(&mut self, xs: &[f32], ys: &[f32], zs: &[f32], outs: &mut [&mut [f32]]) {
         let n = xs.len();
         assert!(ys.len() == n && zs.len() == n, "batch slices differ in length");
         assert!(outs.len() >= self.tape.outputs().len(), "one output slice per tape output");
+        assert!(outs.iter().all(|o| o.len() >= n), "each output slice holds a value per point");
         let mut start = 0;
         while start < n {
             let len = (n - start).min(LANES);

@@ -70,11 +70,13 @@ pub fn check_size(width: u32, height: u32) -> Result<(), RenderError> {
 
 /// Stratified sub-pixel offset of sample `s` of `n` at pixel `(x, y)`:
 /// one jittered point per cell of a near-square grid, deterministic per pixel
-/// (`n` of 0 or 1: the pixel's centre).
+/// (`n` of 0 or 1: the pixel's centre; a sample `s` past `n` counts from 0
+/// again, so the offset stays inside the pixel).
 pub fn sample_offset(x: u32, y: u32, s: u32, n: u32) -> Vec2 {
     if n <= 1 {
         return Vec2::splat(0.5);
     }
+    let s = s % n;
     let cols = (n as f32).sqrt().ceil() as u32;
     let rows = n.div_ceil(cols);
     let (cx, cy) = (s % cols, s / cols);
@@ -480,7 +482,13 @@ mod tests {
         let mut bad = o.clone();
         bad.tile = 0;
         assert_eq!(part(&good, &bad), Some(Part::Options));
-        // and a sample count of 0 is the centre, as 1 is
+        // and a sample count of 0 is the centre, as 1 is; a sample past the
+        // count stays inside the pixel (it counts from 0 again)
         assert_eq!(sample_offset(3, 4, 0, 0), Vec2::splat(0.5));
+        assert_eq!(sample_offset(0, 0, 5, 2), sample_offset(0, 0, 1, 2));
+        for s in 0..40 {
+            let o = sample_offset(7, 9, s, 5);
+            assert!(o.cmpge(Vec2::ZERO).all() && o.cmplt(Vec2::ONE).all(), "sample {s}: {o}");
+        }
     }
 }
