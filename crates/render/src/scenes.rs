@@ -206,7 +206,7 @@ pub fn fractal() -> Scene {
         ..RenderSettings::default()
     };
     Scene::new(field)
-        .with_camera(Camera::look_at(Vec3::new(0.0, 1.2, -2.6), Vec3::ZERO, 45.0))
+        .with_camera(Camera::look_at(Vec3::new(0.0, 1.3, -2.85), Vec3::ZERO, 45.0))
         .with_lights(vec![Light { shadows: Shadows::Soft { k: 8.0 }, ..Light::sun(Vec3::new(-0.5, 0.8, -0.6)) }])
         .with_material(1, Material { color: Vec3::new(0.85, 0.7, 0.45), specular: 0.4, ..Material::default() })
         .with_settings(settings)
