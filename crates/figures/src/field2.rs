@@ -59,14 +59,18 @@ impl Field2 {
 /// the plane costs more than it saves.
 pub(crate) const PRUNE_ABOVE: usize = 64;
 
-/// `tape` pruned to the box `lo..hi` of the plane (z = 0): the operands of its
-/// `min`s and `max`s that cannot win there dropped, its values the same at
-/// every point of the box (those of a union of thousands of shapes come from
-/// the few near it).
-pub(crate) fn pruned_to(tape: &Tape, lo: Vec2, hi: Vec2) -> Tape {
-    let mut ev = IntervalEval::new(tape);
-    ev.eval(Interval::new(lo.x, hi.x), Interval::new(lo.y, hi.y), Interval::point(0.0));
-    tape.simplify(ev.choices())
+/// `tape` pruned to the box with corners `a` and `b` (in either order) of the
+/// plane (z = 0), when it is long enough to be worth it (`None`: run it
+/// whole): the operands of its `min`s and `max`s that cannot win there
+/// dropped, its values the same at every point of the box (those of a union
+/// of thousands of shapes come from the few near it).
+pub(crate) fn pruned_near(tape: &Tape, a: Vec2, b: Vec2) -> Option<Tape> {
+    (tape.ssa().len() > PRUNE_ABOVE).then(|| {
+        let (lo, hi) = (a.min(b), a.max(b));
+        let mut ev = IntervalEval::new(tape);
+        ev.eval(Interval::new(lo.x, hi.x), Interval::new(lo.y, hi.y), Interval::point(0.0));
+        tape.simplify(ev.choices())
+    })
 }
 
 #[cfg(test)]
@@ -81,8 +85,10 @@ mod tests {
     fn a_blocks_tape_keeps_only_the_shapes_near_it() {
         let sdf = Sdf::union_all((0..400).map(|i| circle(0.02).translate(Vec3::new(i as f32 * 0.1, 0.0, 0.0))));
         let tape = sdf.compile().unwrap();
-        let near = pruned_to(&tape, Vec2::new(9.98, -0.02), Vec2::new(10.02, 0.02));
-        assert!(near.ssa().len() * 20 < tape.ssa().len(), "{} of {} ops", near.ssa().len(), tape.ssa().len());
         assert!(tape.ssa().len() > PRUNE_ABOVE, "a tape the sampler prunes");
+        let near = pruned_near(&tape, Vec2::new(10.02, 0.02), Vec2::new(9.98, -0.02)).expect("a long tape is pruned");
+        assert!(near.ssa().len() * 20 < tape.ssa().len(), "{} of {} ops", near.ssa().len(), tape.ssa().len());
+        // a short one is run whole
+        assert!(pruned_near(&circle(1.0).compile().unwrap(), Vec2::ZERO, Vec2::ONE).is_none());
     }
 }

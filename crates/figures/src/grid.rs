@@ -11,7 +11,7 @@
 //! library, and cannot be checked element by element) and one `<rect>` per cell
 //! (hundreds of kilobytes per figure, with stair-stepped band edges).
 
-use crate::field2::{Field2, PRUNE_ABOVE, pruned_to};
+use crate::field2::{Field2, pruned_near};
 use glam::Vec2;
 use sdfray_field::{PointEval, Tape};
 use std::collections::HashMap;
@@ -147,10 +147,7 @@ impl FieldGrid {
         }
         // the tape pruned to the box of the block's sample points (the points
         // grow with i and j, so its corners bound them)
-        let pruned = (tape.ssa().len() > PRUNE_ABOVE).then(|| {
-            let (a, b) = (self.point(is.start, js.start), self.point(is.end - 1, js.end - 1));
-            pruned_to(tape, a.min(b), a.max(b))
-        });
+        let pruned = pruned_near(tape, self.point(is.start, js.start), self.point(is.end - 1, js.end - 1));
         let tape = pruned.as_ref().unwrap_or(tape);
         if is.len() > BLOCK || js.len() > BLOCK {
             // split each long side in two, and go on into each part

@@ -8,7 +8,7 @@
 //! algorithm and render with another.
 
 use crate::error::{FigureError, bad};
-use crate::field2::{Field2, PRUNE_ABOVE, pruned_to};
+use crate::field2::{Field2, pruned_near};
 use glam::Vec2;
 use sdfray_field::PointEval;
 use sdfray_march::{MarchSettings, Method, Outcome, Ray, Sample, march};
@@ -221,12 +221,12 @@ pub fn skipped_surfaces(field: &Field2, trace: &Trace2) -> Vec<Vec2> {
         if f(a) < 0.0 || f(b) < 0.0 {
             continue;
         }
-        if tape.ssa().len() > PRUNE_ABOVE {
-            let near = pruned_to(tape, a.min(b), a.max(b));
-            let mut ev = PointEval::new(&near);
-            out.extend(first_inside(&mut |p: Vec2| ev.eval(p.extend(0.0)), &trace.ray, w[0], w[1]));
-        } else {
-            out.extend(first_inside(&mut f, &trace.ray, w[0], w[1]));
+        match pruned_near(tape, a, b) {
+            Some(near) => {
+                let mut ev = PointEval::new(&near);
+                out.extend(first_inside(&mut |p: Vec2| ev.eval(p.extend(0.0)), &trace.ray, w[0], w[1]));
+            }
+            None => out.extend(first_inside(&mut f, &trace.ray, w[0], w[1])),
         }
     }
     out

@@ -172,22 +172,19 @@ async fn serve(
         hosts,
         stop,
     });
-    let start_scene = state.start_scene.clone();
-    let app = routes::router(state);
+    let app = routes::router(state.clone());
     {
         let mut out = std::io::stdout().lock();
         writeln!(out, "sdfray explorer: http://{url}/")?;
-        match &served {
-            Some(f) => {
+        match (&served, &state.start_scene) {
+            (Some(f), _) => {
                 writeln!(out, "editing {} (reloaded when it changes; edits are saved to it)", f.path().display())?
             }
-            None => match &start_scene {
-                Some(name) => writeln!(
-                    out,
-                    "the 3D panel opens on the standard scene {name} (to edit a scene file, start with `sdfray serve FILE.rhai`)"
-                )?,
-                None => writeln!(out, "no scene file: start with `sdfray serve FILE.rhai` to edit one")?,
-            },
+            (None, Some(name)) => writeln!(
+                out,
+                "the 3D panel opens on the standard scene {name} (to edit a scene file, start with `sdfray serve FILE.rhai`)"
+            )?,
+            (None, None) => writeln!(out, "no scene file: start with `sdfray serve FILE.rhai` to edit one")?,
         }
         writeln!(out, "press Ctrl-C to stop")?;
         out.flush()?;
