@@ -517,6 +517,24 @@ fn trace_rejects_bad_requests_with_one_line_reasons() {
     assert_status(&r, 415, "application/json");
     let r = request(s.port, "POST", "/api/trace", &[], stepping_request().to_string().as_bytes());
     assert_eq!(r.status, 415);
+    // compressed: 415, not "malformed JSON" (the body is never decompressed)
+    let r = request(
+        s.port,
+        "POST",
+        "/api/trace",
+        &[("Content-Type", "application/json"), ("Content-Encoding", "gzip")],
+        stepping_request().to_string().as_bytes(),
+    );
+    assert_status(&r, 415, "content-encoding \"gzip\"");
+    // a key twice, even deep inside: which one counts would be a guess
+    let body = stepping_request().to_string();
+    for twice in
+        [body.replacen('{', "{\"angle\": 3, ", 1), body.replacen("\"march\":{", "\"march\":{\"max_steps\":9,", 1)]
+    {
+        assert_ne!(twice, body, "the request has a march object");
+        let r = request(s.port, "POST", "/api/trace", &[("Content-Type", "application/json")], twice.as_bytes());
+        assert_status(&r, 400, "appears twice in one object");
+    }
     // out of range: 422
     assert_status(&with(json!({ "rays": 0 })), 422, "rays must be from 1 to 256");
     assert_status(&with(json!({ "rays": 257 })), 422, "rays must be from 1 to 256");

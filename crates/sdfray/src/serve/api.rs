@@ -180,6 +180,16 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
                 format!("the request body must be JSON with content-type application/json, got {:?}", ct),
             ));
         }
+        // a compressed body would otherwise be read as malformed JSON
+        if let Some(enc) = req.headers().get(header::CONTENT_ENCODING) {
+            let enc = enc.to_str().unwrap_or("").trim();
+            if !enc.eq_ignore_ascii_case("identity") {
+                return Err(ApiError::new(
+                    StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                    format!("request bodies must not be compressed, got content-encoding {enc:?}"),
+                ));
+            }
+        }
         let too_large = || {
             ApiError::new(
                 StatusCode::PAYLOAD_TOO_LARGE,
@@ -198,14 +208,15 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
 
 /// Parse a JSON body, mapping serde's errors onto one-line 400s, and a number
 /// too large for the `f32` it becomes onto a 422 that names it (serde would turn
-/// `1e308` into infinity, and the message would then say "got inf").
+/// `1e308` into infinity, and the message would then say "got inf"). A key given
+/// twice in one object is malformed: which of the two counts would be a guess.
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     use serde_json::error::Category;
     let map = |e: serde_json::Error| match e.classify() {
         Category::Syntax | Category::Eof | Category::Io => ApiError::bad(format!("malformed JSON: {e}")),
         Category::Data => ApiError::bad(format!("bad request: {e}")),
     };
-    let value: serde_json::Value = serde_json::from_slice(bytes).map_err(map)?;
+    let UniqueKeys(value) = serde_json::from_slice(bytes).map_err(map)?;
     if let Some((path, n)) = too_large_for_f32(&value, &mut String::new()) {
         return Err(ApiError::invalid(format!(
             "numbers must be at most {:e} in size (32-bit floats), got {n} at {path}",
@@ -213,6 +224,70 @@ pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
         )));
     }
     serde_json::from_value(value).map_err(map)
+}
+
+/// A JSON value whose objects each name a key once (serde_json's own `Value`
+/// keeps the last of two).
+struct UniqueKeys(Value);
+
+impl<'de> Deserialize<'de> for UniqueKeys {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(UniqueKeysVisitor).map(UniqueKeys)
+    }
+}
+
+/// Builds a [`Value`] like serde_json's own visitor, refusing repeated keys.
+struct UniqueKeysVisitor;
+
+impl<'de> serde::de::Visitor<'de> for UniqueKeysVisitor {
+    type Value = Value;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, v: bool) -> Result<Value, E> {
+        Ok(Value::Bool(v))
+    }
+    fn visit_i64<E>(self, v: i64) -> Result<Value, E> {
+        Ok(Value::from(v))
+    }
+    fn visit_u64<E>(self, v: u64) -> Result<Value, E> {
+        Ok(Value::from(v))
+    }
+    fn visit_f64<E>(self, v: f64) -> Result<Value, E> {
+        // JSON numbers are finite, so this is always a number
+        Ok(serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number))
+    }
+    fn visit_str<E>(self, v: &str) -> Result<Value, E> {
+        Ok(Value::String(v.to_owned()))
+    }
+    fn visit_string<E>(self, v: String) -> Result<Value, E> {
+        Ok(Value::String(v))
+    }
+    fn visit_unit<E>(self) -> Result<Value, E> {
+        Ok(Value::Null)
+    }
+    fn visit_none<E>(self) -> Result<Value, E> {
+        Ok(Value::Null)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Value, A::Error> {
+        let mut items = Vec::new();
+        while let Some(UniqueKeys(v)) = seq.next_element()? {
+            items.push(v);
+        }
+        Ok(Value::Array(items))
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Value, A::Error> {
+        let mut fields = Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            let UniqueKeys(v) = map.next_value()?;
+            if fields.contains_key(&key) {
+                return Err(serde::de::Error::custom(format_args!("the key {key:?} appears twice in one object")));
+            }
+            fields.insert(key, v);
+        }
+        Ok(Value::Object(fields))
+    }
 }
 
 /// The first number in `v` (depth first) whose size no `f32` reaches, and where.
