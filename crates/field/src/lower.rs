@@ -275,25 +275,53 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
         }
         Node::Repeat { a, period } => {
             // fold every axis into the cell around the origin
-            let rep = |x: T, c: f32| if c > 0.0 { x - (x / c).round() * c } else { x };
-            lower(a, v3(rep(p.x, period.x), rep(p.y, period.y), rep(p.z, period.z)), m, w)
+            let c = period.to_array();
+            let fold = |x: T, i: usize| if c[i] > 0.0 { x - (x / c[i]).round() * c[i] } else { x };
+            let q = [fold(p.x, 0), fold(p.y, 1), fold(p.z, 2)];
+            // the neighbouring cell on the point's side: the part's copy there is
+            // the only other one that can be nearer (for a part within its cell)
+            let near = |i: usize| (c[i] > 0.0 && !a.mirror_symmetric(i)).then(|| q[i] - q[i].sign() * c[i]);
+            let nb = [near(0), near(1), near(2)];
+            nearest_copy(a, q, nb, m, w, &lower)
         }
         Node::RepeatLimited { a, period, count } => {
-            let rep = |x: T, c: f32, n: f32| {
-                if c > 0.0 { x - (x / c).round().clamp(-n, n) * c } else { x }
+            let (c, n) = (period.to_array(), count.to_array());
+            let x = [p.x, p.y, p.z];
+            // the cell of each axis, clamped to the copies there are
+            let id = |i: usize| (x[i] / c[i]).round().clamp(-n[i], n[i]);
+            let q: [T; 3] = std::array::from_fn(|i| if c[i] > 0.0 { x[i] - id(i) * c[i] } else { x[i] });
+            // the neighbouring copy on the point's side, where there is one
+            let near = |i: usize| {
+                (c[i] > 0.0 && !a.mirror_symmetric(i)).then(|| x[i] - (id(i) + q[i].sign()).clamp(-n[i], n[i]) * c[i])
             };
-            let q = v3(rep(p.x, period.x, count.x), rep(p.y, period.y, count.y), rep(p.z, period.z, count.z));
-            lower(a, q, m, w)
+            let nb = [near(0), near(1), near(2)];
+            nearest_copy(a, q, nb, m, w, &lower)
         }
         Node::RepeatPolar { a, n } => {
             let sector = TAU / *n as f32;
-            let (u, v) = if a.dim() == Dim::D2 { (p.x, p.y) } else { (p.x, p.z) };
+            let d2 = a.dim() == Dim::D2;
+            let (u, v) = if d2 { (p.x, p.y) } else { (p.x, p.z) };
             // fold the angle into the sector centred on +x
             let ang = (v.atan2(u) + sector * 0.5).modulo(sector) - sector * 0.5;
             let r = v2(u, v).length();
-            let (cu, cv) = (r * ang.cos(), r * ang.sin());
-            let q = if a.dim() == Dim::D2 { v3(cu, cv, p.z) } else { v3(cu, p.y, cv) };
-            lower(a, q, m, w)
+            let at = |ang: T| {
+                let (cu, cv) = (r * ang.cos(), r * ang.sin());
+                if d2 { [cu, cv, p.z] } else { [cu, p.y, cv] }
+            };
+            let q = at(ang);
+            // a part not symmetric about the sector's centre line may be nearer in
+            // the neighbouring sector on the point's side (one copy: the angle)
+            let across = if d2 { 1 } else { 2 };
+            let nb = (*n > 1 && !a.mirror_symmetric(across)).then(|| at(ang - ang.sign() * sector));
+            match nb {
+                None => lower(a, v3(q[0], q[1], q[2]), m, w),
+                Some(o) => {
+                    let (da, wa) = lower(a, v3(q[0], q[1], q[2]), m, w);
+                    let (db, wb) = lower(a, v3(o[0], o[1], o[2]), m, w);
+                    let d = da.min(db);
+                    (d, m.select_min(db - da, d, wa, wb))
+                }
+            }
         }
         Node::Elongate { a, h } => {
             let q = v3(p.x - p.x.clamp(-h.x, h.x), p.y - p.y.clamp(-h.y, h.y), p.z - p.z.clamp(-h.z, h.z));
@@ -358,6 +386,41 @@ fn union_balanced<T: Num, M: Mats<T>>(list: &[&Sdf], l: Option<f32>, p: V3<T>, m
     let (b, wb) = union_balanced(right, l, p, m, w);
     let d = a.min(b);
     (d, m.select_min(b - a, d, wa, wb))
+}
+
+/// The nearest copy of a repeated part `a`: the union of its copy at the folded
+/// point `q` and, for each axis with a neighbour coordinate in `nb`, the copies
+/// with that coordinate moved to the neighbouring cell (2^k copies for k such
+/// axes). Per axis, the copy in the cell on the far side is never nearer than
+/// the one in the point's own cell (for a part within its cell), so these are
+/// all the copies that can be nearest: the union is exact where the part is.
+fn nearest_copy<T: Num, M: Mats<T>>(
+    a: &Sdf,
+    q: [T; 3],
+    nb: [Option<T>; 3],
+    m: &M,
+    w: &M::W,
+    lower: &dyn Fn(&Sdf, V3<T>, &M, &M::W) -> (T, M::W),
+) -> (T, M::W) {
+    let axes: Vec<usize> = (0..3).filter(|&i| nb[i].is_some()).collect();
+    let mut best: Option<(T, M::W)> = None;
+    for pick in 0..1usize << axes.len() {
+        let mut o = q;
+        for (bit, &i) in axes.iter().enumerate() {
+            if pick >> bit & 1 == 1 {
+                o[i] = nb[i].expect("an axis with a neighbour");
+            }
+        }
+        let (b, wb) = lower(a, v3(o[0], o[1], o[2]), m, w);
+        best = Some(match best {
+            None => (b, wb),
+            Some((d0, w0)) => {
+                let d = d0.min(b);
+                (d, m.select_min(b - d0, d, w0, wb))
+            }
+        });
+    }
+    best.expect("at least the copy in the point's own cell")
 }
 
 /// A part's value `d` with Lipschitz bound `from`, brought down to the bound `to`

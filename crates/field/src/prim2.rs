@@ -230,6 +230,32 @@ pub enum Prim2 {
 }
 
 impl Prim2 {
+    /// Whether the field is known to be unchanged by mirroring axis `axis` of
+    /// the plane (0: x, 1: y); see `Prim3::mirror_symmetric`.
+    pub(crate) fn mirror_symmetric(&self, axis: usize) -> bool {
+        match self {
+            Prim2::Circle { .. }
+            | Prim2::Box { .. }
+            | Prim2::Rhombus { .. }
+            | Prim2::Hexagon { .. }
+            | Prim2::Octagon { .. }
+            | Prim2::Ellipse { .. }
+            | Prim2::Cross { .. }
+            | Prim2::Vesica { .. } => axis < 2,
+            // about the y axis
+            Prim2::EquilateralTriangle { .. }
+            | Prim2::IsoscelesTriangle { .. }
+            | Prim2::Trapezoid { .. }
+            | Prim2::Pentagon { .. }
+            | Prim2::Star { .. }
+            | Prim2::Pie { .. }
+            | Prim2::Arc { .. }
+            | Prim2::Heart { .. }
+            | Prim2::Egg { .. } => axis == 0,
+            _ => false,
+        }
+    }
+
     /// The primitive's name (as in the API).
     pub fn name(&self) -> &'static str {
         match self {

@@ -258,6 +258,47 @@ pub enum Prim3 {
 }
 
 impl Prim3 {
+    /// Whether the field is known to be unchanged by mirroring axis `axis`
+    /// (`x_axis → −x_axis`); `false` where it is not, or not known (the domain
+    /// repetitions evaluate a neighbour copy too for a part that is not).
+    pub(crate) fn mirror_symmetric(&self, axis: usize) -> bool {
+        match self {
+            // centred on the origin, symmetric on every axis
+            Prim3::Sphere { .. }
+            | Prim3::Box { .. }
+            | Prim3::RoundBox { .. }
+            | Prim3::BoxFrame { .. }
+            | Prim3::Torus { .. }
+            | Prim3::Link { .. }
+            | Prim3::CappedCylinder { .. }
+            | Prim3::RoundedCylinder { .. }
+            | Prim3::HexPrism { .. }
+            | Prim3::Octahedron { .. }
+            | Prim3::Ellipsoid { .. } => true,
+            // about the y axis, not centred on y
+            Prim3::Cone { .. }
+            | Prim3::CappedCone { .. }
+            | Prim3::RoundCone { .. }
+            | Prim3::VerticalCapsule { .. }
+            | Prim3::SolidAngle { .. }
+            | Prim3::CutSphere { .. }
+            | Prim3::CutHollowSphere { .. }
+            | Prim3::Pyramid { .. }
+            | Prim3::CappedTorus { .. }
+            | Prim3::TriPrism { .. } => axis != 1,
+            Prim3::Cylinder { c, .. } => match axis {
+                0 => c.x == 0.0,
+                1 => true,
+                _ => c.y == 0.0,
+            },
+            Prim3::Plane { n, .. } => n[axis] == 0.0,
+            Prim3::CappedCylinderBetween { .. }
+            | Prim3::Capsule { .. }
+            | Prim3::Triangle { .. }
+            | Prim3::Quad { .. } => false,
+        }
+    }
+
     /// The primitive's name (as in the API).
     pub fn name(&self) -> &'static str {
         match self {

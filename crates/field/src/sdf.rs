@@ -370,6 +370,47 @@ impl Sdf {
         self.0.lipschitz
     }
 
+    /// Whether the field is known to be unchanged by mirroring axis `axis`
+    /// (0 = x): `false` where it is not, or where that is not known (a rotation
+    /// about another axis, a twist, noise). The domain repetitions fold every
+    /// point into one cell; a part that is symmetric there is nearest to the
+    /// point in that cell, one that is not may be nearer in the neighbouring
+    /// cell, which is then evaluated too.
+    pub(crate) fn mirror_symmetric(&self, axis: usize) -> bool {
+        let all = |list: &[&Sdf]| list.iter().all(|c| c.mirror_symmetric(axis));
+        match self.node() {
+            Node::Prim3(p) => p.mirror_symmetric(axis),
+            Node::Prim2(p) => axis == 2 || p.mirror_symmetric(axis),
+            Node::Union(list) => list.iter().all(|c| c.mirror_symmetric(axis)),
+            Node::Combine { a, b, .. } => all(&[a, b]),
+            Node::Round { a, .. }
+            | Node::Onion { a, .. }
+            | Node::Scale { a, .. }
+            | Node::ScaleXyz { a, .. }
+            | Node::Elongate { a, .. }
+            | Node::Repeat { a, .. }
+            | Node::RepeatLimited { a, .. }
+            | Node::Tag { a, .. } => a.mirror_symmetric(axis),
+            // (the 2D x is the distance from the y axis)
+            Node::Revolve { a, .. } => axis != 1 || a.mirror_symmetric(1),
+            Node::Extrude { a, .. } => axis == 2 || a.mirror_symmetric(axis),
+            Node::Translate { a, v } => v[axis] == 0.0 && a.mirror_symmetric(axis),
+            // a rotation about this axis commutes with mirroring it
+            Node::Rotate { a, inv } => {
+                (0..3).all(|j| j == axis || (inv[axis][j] == 0.0 && inv[j][axis] == 0.0)) && a.mirror_symmetric(axis)
+            }
+            Node::Mirror { a, axes } => axes.has(axis) || a.mirror_symmetric(axis),
+            // the copies turn about y, and fold about the sector's centre line
+            Node::RepeatPolar { a, .. } => {
+                let (up, across) = if self.dim() == Dim::D2 { (2, 1) } else { (1, 2) };
+                (axis == up || axis == across) && a.mirror_symmetric(axis)
+            }
+            Node::Fractal(_) | Node::Twist { .. } | Node::Bend { .. } | Node::Displace { .. } | Node::Invalid(_) => {
+                false
+            }
+        }
+    }
+
     /// The field's Lipschitz bound as if no `min` or `max` rescaled its parts:
     /// the largest factor by which steps are divided anywhere. A union (or
     /// `min`/`max` combination) takes the bound of its flattest part and rescales
@@ -822,7 +863,11 @@ impl Sdf {
     }
 
     /// Infinite repetition with cell size `period` per axis (0 = no repetition on
-    /// that axis). Exact when the child is symmetric within its cell and fits in it.
+    /// that axis). Exact (for an exact child) when the child fits in its cell
+    /// around the origin: on an axis where the child is not known to be
+    /// mirror-symmetric, the copy in the neighbouring cell on the point's side
+    /// is evaluated too (the only other one that can be nearer), so an
+    /// off-centre child costs up to twice per such axis.
     pub fn repeat(&self, period: Vec3) -> Sdf {
         try_sdf!(
             error::check("repeat", "period", "non-negative in every component", period.min_element(), |v| v >= 0.0)
@@ -842,7 +887,8 @@ impl Sdf {
     }
 
     /// Limited repetition: copies at `period·i` for integer `i` in `[−count, count]`
-    /// per axis (a period of 0 means no repetition on that axis).
+    /// per axis (a period of 0 means no repetition on that axis). Exact under the
+    /// rule of [`Sdf::repeat`], which also says what an off-centre child costs.
     pub fn repeat_limited(&self, period: Vec3, count: Vec3) -> Sdf {
         try_sdf!(error::finite3("repeat_limited", "period", period));
         try_sdf!(error::finite3("repeat_limited", "count", count));
@@ -875,7 +921,11 @@ impl Sdf {
     }
 
     /// Polar repetition: `n` copies around the y axis (for 2D shapes: around the
-    /// origin of the plane). The child's copy at angle 0 lies along +x.
+    /// origin of the plane). The child's copy at angle 0 lies along +x. Exact
+    /// (for an exact child) when the child lies within its sector, ±180°/n
+    /// about +x: a child not known to be symmetric about that line costs two
+    /// evaluations, its copy in the point's sector and in the next one on the
+    /// point's side.
     pub fn repeat_polar(&self, n: u32) -> Sdf {
         try_sdf!(error::holds("repeat_polar", "n", "between 1 and 10000", POLAR_COPIES.contains(&n), n));
         let b = self.bounds();
@@ -1072,5 +1122,102 @@ impl std::ops::Sub for Sdf {
     type Output = Sdf;
     fn sub(self, o: Sdf) -> Sdf {
         self.subtract(&o)
+    }
+}
+
+#[cfg(test)]
+mod symmetry_tests {
+    use crate::*;
+    use glam::{Vec2, Vec3, Vec4};
+
+    /// Every mirror symmetry that `mirror_symmetric` claims holds: the field
+    /// takes the same value at a point and at its mirror image, at seeded
+    /// random points (the repetitions trust the claim to skip a neighbour copy).
+    #[test]
+    fn every_claimed_mirror_symmetry_holds() {
+        let v = Vec3::new(0.7, 0.4, 0.5);
+        let shapes3 = [
+            sphere(0.8),
+            box3(v),
+            round_box(v, 0.1),
+            box_frame(v, 0.05),
+            torus(0.6, 0.2),
+            capped_torus(50.0, 0.6, 0.1),
+            link(0.3, 0.4, 0.1),
+            cylinder(Vec2::new(0.3, 0.0), 0.4),
+            cylinder(Vec2::ZERO, 0.4),
+            capped_cylinder(0.5, 0.3),
+            rounded_cylinder(0.4, 0.1, 0.5),
+            cone(30.0, 1.0),
+            capped_cone(0.5, 0.4, 0.2),
+            round_cone(0.3, 0.1, 0.8),
+            plane(Vec3::new(0.0, 1.0, 0.0), 0.2),
+            plane(Vec3::new(0.6, 0.8, 0.0), 0.2),
+            hex_prism(Vec2::new(0.5, 0.3)),
+            tri_prism(Vec2::new(0.5, 0.3)),
+            vertical_capsule(0.8, 0.2),
+            solid_angle(40.0, 0.8),
+            cut_sphere(0.8, 0.3),
+            cut_hollow_sphere(0.8, 0.3, 0.05),
+            octahedron(0.8),
+            pyramid(1.2),
+            ellipsoid(v),
+            sphere(0.3).translate(Vec3::new(0.5, 0.0, 0.0)),
+            box3(v).rotate_y(30.0),
+            box3(v).rotate_x(30.0).mirror(Axes::Y),
+            box3(v).translate(Vec3::new(0.0, 0.3, 0.0)).repeat(Vec3::new(2.0, 0.0, 2.0)),
+            sphere(0.3).translate(Vec3::new(1.0, 0.2, 0.0)).repeat_polar(5),
+            circle(0.3).translate(Vec3::new(0.6, 0.2, 0.0)).revolve(0.0),
+            star(0.5, 5, 3.0).extrude(0.2),
+        ];
+        let shapes2 = [
+            circle(0.7),
+            box2(Vec2::new(0.6, 0.3)),
+            rhombus(Vec2::new(0.6, 0.3)),
+            hexagon(0.5),
+            octagon(0.5),
+            ellipse(Vec2::new(0.6, 0.3)),
+            cross(Vec2::new(0.6, 0.2)),
+            vesica(0.6, 0.3),
+            equilateral_triangle(0.5),
+            isosceles_triangle(Vec2::new(0.3, 0.7)),
+            trapezoid(0.5, 0.3, 0.4),
+            pentagon(0.5),
+            star(0.5, 5, 3.0),
+            pie(40.0, 0.7),
+            arc(60.0, 0.6, 0.1),
+            heart(0.8),
+            egg(0.5, 0.2),
+            rounded_box2(Vec2::new(0.6, 0.3), Vec4::splat(0.1)),
+        ];
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut unit = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        let mut claims = 0;
+        for s in shapes3.iter().chain(&shapes2) {
+            s.check().unwrap();
+            let tape = s.compile().unwrap();
+            let mut pe = PointEval::new(&tape);
+            for axis in 0..3 {
+                if !s.mirror_symmetric(axis) {
+                    continue;
+                }
+                claims += 1;
+                for _ in 0..300 {
+                    let p = Vec3::new(unit(), unit(), unit()) * 1.5;
+                    let mut q = p;
+                    q[axis] = -q[axis];
+                    let (a, b) = (pe.eval(p), pe.eval(q));
+                    assert!((a - b).abs() <= 1e-5 * (1.0 + a.abs()), "{s:?} on axis {axis}: {a} at {p}, {b} at {q}");
+                }
+            }
+        }
+        assert!(claims > 80, "the claims are tested ({claims})");
+        // and the parts that are not symmetric say so
+        assert!(!sphere(0.3).translate(Vec3::new(0.0, 0.0, 0.5)).mirror_symmetric(2));
+        assert!(!box3(v).rotate_y(30.0).mirror_symmetric(0));
+        assert!(!capsule(Vec3::ZERO, Vec3::X, 0.1).mirror_symmetric(0));
     }
 }

@@ -1388,6 +1388,97 @@ fn symmetric3(r: &mut Pcg, half: f32) -> Sdf {
     }
 }
 
+/// A part that is not mirror-symmetric, within the cell of size `period`
+/// around the origin (on the axes that repeat).
+fn off_centre3(r: &mut Pcg, period: Vec3) -> Sdf {
+    let cell = 0.5 * Vec3::select(period.cmpgt(Vec3::ZERO), period, Vec3::splat(4.0)).min_element();
+    // a symmetric shape of radius at most 0.5 · cell, turned and moved off centre
+    let part = symmetric3(r, 0.29 * cell).rotate(r.dir(), r.range(10.0, 80.0)).translate(r.vec3(-0.45, 0.45) * cell);
+    part
+}
+
+/// `n` polar copies of a part that is not symmetric about its sector's centre
+/// line, within its sector (3D or, `d2`, 2D); also the part itself.
+fn off_sector(r: &mut Pcg, n: u32, d2: bool) -> (Sdf, Sdf) {
+    let half = std::f32::consts::PI / n as f32;
+    let radius = r.range(1.0, 2.0);
+    // the part's extent: a fraction of the sector's half width at that radius
+    let e = 0.3 * radius * half.min(1.0).sin();
+    let spare = half - (e / radius).asin();
+    let at = r.range(-0.9, 0.9) * spare;
+    let (c, s) = (radius * at.cos(), radius * at.sin());
+    let part = if d2 {
+        symmetric2(r, e / 1.5).rotate_z(r.range(10.0, 80.0)).translate(Vec3::new(c, s, 0.0))
+    } else {
+        symmetric3(r, e / 1.8).rotate(r.dir(), r.range(10.0, 80.0)).translate(Vec3::new(c, r.range(-0.5, 0.5), s))
+    };
+    (part.repeat_polar(n), part)
+}
+
+/// A repeated part that is not mirror-symmetric has, at every point, the
+/// distance of its nearest copy: the union of copies built one by one.
+#[test]
+fn an_off_centre_part_repeats_as_the_union_of_its_copies() {
+    for seed in 0..60 {
+        let mut r = Pcg::new(9100 + seed);
+        let period = r.vec3(1.0, 3.0).with_y(if r.chance(0.5) { 0.0 } else { r.range(1.0, 3.0) });
+        let part = off_centre3(&mut r, period);
+        let rep = part.repeat(period);
+        let count = Vec3::new(r.below(3) as f32, r.below(3) as f32, r.below(3) as f32);
+        let limited = part.repeat_limited(period, count);
+        // the copies near the sampled points, one by one
+        let ks = |c: f32, n: f32| -> Vec<f32> {
+            if c > 0.0 { (-4..=4).map(|k| k as f32).filter(|k| k.abs() <= n).collect() } else { vec![0.0] }
+        };
+        let copies = |n: Vec3| {
+            let mut all = Vec::new();
+            for x in ks(period.x, n.x) {
+                for y in ks(period.y, n.y) {
+                    for z in ks(period.z, n.z) {
+                        all.push(part.translate(Vec3::new(x, y, z) * period));
+                    }
+                }
+            }
+            Sdf::union_all(all)
+        };
+        let (sides, corner) = (period * 1.5, Vec3::splat(2.5));
+        for (what, s, truth) in
+            [("repeat", &rep, copies(Vec3::splat(9.0))), ("repeat_limited", &limited, copies(count))]
+        {
+            let (t, u) = (s.compile().unwrap(), truth.compile().unwrap());
+            let (mut pe, mut pu) = (PointEval::new(&t), PointEval::new(&u));
+            for _ in 0..400 {
+                let p = r.in_box(-sides.max(corner), sides.max(corner));
+                let (got, want) = (pe.eval(p), pu.eval(p));
+                assert!(
+                    (got - want).abs() <= 1e-4 * (1.0 + want.abs()),
+                    "{what} (seed {seed}) at {p}: {got}, the copies {want}"
+                );
+            }
+        }
+    }
+    for seed in 0..60 {
+        let mut r = Pcg::new(9200 + seed);
+        let n = 2 + r.below(11) as u32;
+        let d2 = r.chance(0.5);
+        let (s, part) = off_sector(&mut r, n, d2);
+        let step = 360.0 / n as f32;
+        let turned = |k: u32| if d2 { part.rotate_z(k as f32 * step) } else { part.rotate_y(k as f32 * step) };
+        let truth = Sdf::union_all((0..n).map(turned));
+        let (t, u) = (s.compile().unwrap(), truth.compile().unwrap());
+        let (mut pe, mut pu) = (PointEval::new(&t), PointEval::new(&u));
+        for _ in 0..400 {
+            let p = r.in_box(Vec3::splat(-3.0), Vec3::splat(3.0));
+            let p = if d2 { p.with_z(0.0) } else { p };
+            let (got, want) = (pe.eval(p), pu.eval(p));
+            assert!(
+                (got - want).abs() <= 1e-4 * (1.0 + want.abs()),
+                "repeat_polar({n}) (seed {seed}, 2D {d2}) at {p}: {got}, the copies {want}"
+            );
+        }
+    }
+}
+
 fn symmetric2(r: &mut Pcg, half: f32) -> Sdf {
     if r.chance(0.5) { circle(r.range(0.2, 1.0) * half) } else { box2(r.vec2(0.2, 1.0) * half) }
 }
@@ -1466,6 +1557,19 @@ op_cases! {
         let c = symmetric2(r, 0.6).translate(Vec3::new(r.range(0.0, 2.0), 0.0, 0.0));
         around(c.repeat_polar(1 + r.below(12) as u32))
     };
+    // parts off their cell's centre, or off their sector's centre line (the
+    // neighbouring copy is evaluated too: without it the field jumps at the cell walls)
+    repeat_off_centre(r) => {
+        let period = Vec3::new(r.range(1.0, 3.0), if r.chance(0.5) { 0.0 } else { r.range(1.0, 3.0) }, r.range(1.0, 3.0));
+        (off_centre3(r, period).repeat(period), Region::Box(Vec3::splat(-5.0), Vec3::splat(5.0)))
+    };
+    repeat_limited_off_centre(r) => {
+        let period = r.vec3(1.0, 3.0);
+        let count = Vec3::new(r.below(4) as f32, r.below(4) as f32, r.below(4) as f32);
+        around(off_centre3(r, period).repeat_limited(period, count))
+    };
+    repeat_polar_off_centre(r) => { let n = 2 + r.below(11) as u32; around(off_sector(r, n, false).0) };
+    repeat_polar_2d_off_centre(r) => { let n = 2 + r.below(11) as u32; around(off_sector(r, n, true).0) };
     elongate(r) => around(child3(r).elongate(r.vec3(0.0, 1.0)));
     elongate_2d(r) => around(child2(r).elongate(r.vec3(0.0, 1.0)));
     twist(r) => {
