@@ -179,7 +179,9 @@ pub fn terrain() -> Scene {
     let field = plane(Vec3::Y, 0.0).displace(&noise, 1.2).tag(1);
     let settings = RenderSettings {
         fog: Some(Fog { color: Vec3::new(0.72, 0.78, 0.88), density: 0.012 }),
-        march: sdfray_march::MarchSettings { max_distance: 80.0, max_steps: 512, ..Default::default() },
+        // the fBm's bound (6.25) divides every step, so rays grazing the far ridges
+        // need about 700 steps to reach them: with 512 some ran out and showed sky
+        march: sdfray_march::MarchSettings { max_distance: 80.0, max_steps: 1024, ..Default::default() },
         ao: None,
         ..RenderSettings::default()
     };

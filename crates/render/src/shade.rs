@@ -367,8 +367,10 @@ fn ambient_occlusion(
         eval_with(eval, p.len() * taps, p.iter().zip(n).flat_map(|(p, n)| hs.iter().map(move |h| *p + *n * *h)), stats);
     (0..p.len())
         .map(|i| {
-            // how much closer the geometry is than the tap distance, weighted
-            let occ: f32 = (0..taps).map(|k| (hs[k] - d[i * taps + k] * inv_l).max(0.0) * ws[k]).sum();
+            // how much closer the geometry is than the tap distance, weighted; a
+            // tap inside geometry is fully occluded, no more (its negative distance
+            // would outweigh the open taps and clamp the whole crease to black)
+            let occ: f32 = (0..taps).map(|k| (hs[k] - d[i * taps + k].max(0.0) * inv_l).max(0.0) * ws[k]).sum();
             (1.0 - ao.strength * occ / norm).clamp(0.0, 1.0)
         })
         .collect()
@@ -750,6 +752,28 @@ mod tests {
     use super::*;
     use crate::scenes;
     use glam::Vec2;
+
+    /// Each AO tap counts at most as fully occluded: on a floor under a ball
+    /// that the outer taps reach into, the occlusion is partial (a tap inside
+    /// the ball used to count its depth too, and clamped the crease to black);
+    /// out in the open it is none, and with every tap inside it is total.
+    #[test]
+    fn an_ao_tap_inside_geometry_counts_as_occluded_no_more() {
+        let ao = crate::settings::AmbientOcclusion::default();
+        // the floor y = 0 and a ball whose bottom is 0.35 above it: the taps at
+        // 0.41 and 0.51 (of 0.11 … 0.51) are inside the ball
+        let ball = sdfray_field::sphere(0.5).translate(Vec3::new(0.0, 0.85, 0.0));
+        let field = sdfray_field::plane(Vec3::Y, 0.0).union(&ball);
+        let tape = field.compile().unwrap();
+        let mut eval = BatchEval::new(&tape);
+        let p = [Vec3::ZERO, Vec3::new(5.0, 0.0, 0.0), Vec3::new(0.0, 0.6, 0.0)];
+        // (the last point: inside the ball, facing up into it)
+        let n = [Vec3::Y; 3];
+        let a = ambient_occlusion(&mut eval, &ao, 1.0, &p, &n, &mut Stats::default());
+        assert!(a[0] > 0.1 && a[0] < 0.9, "under the ball: {}", a[0]);
+        assert_eq!(a[1], 1.0, "in the open");
+        assert_eq!(a[2], 0.0, "every tap inside");
+    }
 
     #[test]
     fn mirror_rays_go_by_the_cube_face_of_their_direction() {

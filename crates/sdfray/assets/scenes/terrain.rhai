@@ -13,6 +13,8 @@ scene(plane(0.0).displace(hills, 1.2).material(rock))
     .light(sun(vec3(-0.7, 0.35, 0.2)).soft_shadows(8.0))
     .settings(#{
         fog: fog(rgb(0.72, 0.78, 0.88), 0.012),
-        march: #{ max_distance: 80.0, max_steps: 512 },
+        // (the fBm divides every step by its bound, 6.25: rays grazing the far
+        // ridges need about 700 steps, so 512 left specks of sky there)
+        march: #{ max_distance: 80.0, max_steps: 1024 },
         ao: false,
     })
