@@ -282,7 +282,7 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
             // the only other one that can be nearer (for a part within its cell)
             let near = |i: usize| (c[i] > 0.0 && !a.mirror_symmetric(i)).then(|| q[i] - q[i].sign() * c[i]);
             let nb = [near(0), near(1), near(2)];
-            nearest_copy(a, q, nb, m, w, &lower)
+            nearest_copy(a, q, nb, m, w, raw)
         }
         Node::RepeatLimited { a, period, count } => {
             let (c, n) = (period.to_array(), count.to_array());
@@ -295,7 +295,7 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
                 (c[i] > 0.0 && !a.mirror_symmetric(i)).then(|| x[i] - (id(i) + q[i].sign()).clamp(-n[i], n[i]) * c[i])
             };
             let nb = [near(0), near(1), near(2)];
-            nearest_copy(a, q, nb, m, w, &lower)
+            nearest_copy(a, q, nb, m, w, raw)
         }
         Node::RepeatPolar { a, n } => {
             let sector = TAU / *n as f32;
@@ -394,14 +394,8 @@ fn union_balanced<T: Num, M: Mats<T>>(list: &[&Sdf], l: Option<f32>, p: V3<T>, m
 /// axes). Per axis, the copy in the cell on the far side is never nearer than
 /// the one in the point's own cell (for a part within its cell), so these are
 /// all the copies that can be nearest: the union is exact where the part is.
-fn nearest_copy<T: Num, M: Mats<T>>(
-    a: &Sdf,
-    q: [T; 3],
-    nb: [Option<T>; 3],
-    m: &M,
-    w: &M::W,
-    lower: &dyn Fn(&Sdf, V3<T>, &M, &M::W) -> (T, M::W),
-) -> (T, M::W) {
+/// `raw` as for [`lower_as`].
+fn nearest_copy<T: Num, M: Mats<T>>(a: &Sdf, q: [T; 3], nb: [Option<T>; 3], m: &M, w: &M::W, raw: bool) -> (T, M::W) {
     let axes: Vec<usize> = (0..3).filter(|&i| nb[i].is_some()).collect();
     let mut best: Option<(T, M::W)> = None;
     for pick in 0..1usize << axes.len() {
@@ -411,7 +405,7 @@ fn nearest_copy<T: Num, M: Mats<T>>(
                 o[i] = nb[i].expect("an axis with a neighbour");
             }
         }
-        let (b, wb) = lower(a, v3(o[0], o[1], o[2]), m, w);
+        let (b, wb) = lower_as(a, v3(o[0], o[1], o[2]), m, w, raw);
         best = Some(match best {
             None => (b, wb),
             Some((d0, w0)) => {

@@ -1393,8 +1393,7 @@ fn symmetric3(r: &mut Pcg, half: f32) -> Sdf {
 fn off_centre3(r: &mut Pcg, period: Vec3) -> Sdf {
     let cell = 0.5 * Vec3::select(period.cmpgt(Vec3::ZERO), period, Vec3::splat(4.0)).min_element();
     // a symmetric shape of radius at most 0.5 · cell, turned and moved off centre
-    let part = symmetric3(r, 0.29 * cell).rotate(r.dir(), r.range(10.0, 80.0)).translate(r.vec3(-0.45, 0.45) * cell);
-    part
+    symmetric3(r, 0.29 * cell).rotate(r.dir(), r.range(10.0, 80.0)).translate(r.vec3(-0.45, 0.45) * cell)
 }
 
 /// `n` polar copies of a part that is not symmetric about its sector's centre

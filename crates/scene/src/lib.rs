@@ -338,19 +338,29 @@ pub fn utf8_text(bytes: Vec<u8>) -> Result<String, String> {
 /// Load a scene file.
 pub fn load_with(path: impl AsRef<Path>, opts: &Options) -> Result<Loaded, SceneError> {
     let path = path.as_ref();
-    let shown = path.display().to_string();
-    let io = |e: std::io::Error| {
-        let mut err = SceneError::new(&shown, ErrorKind::Io, format!("cannot read: {}", error::tidy(&e.to_string())));
-        err.files = vec![path.to_path_buf()];
-        err
-    };
-    let text = read_script(path).map_err(io)?;
-    let canonical = path.canonicalize().map_err(io)?;
+    let text = read_script(path).map_err(|e| unreadable(path, &e))?;
+    load_str_at(path, &text, opts)
+}
+
+/// Run `source` as the scene file at `path` (its text as edited, which may
+/// differ from the file on disk): diagnostics name `path`, and imports
+/// resolve beside it, as [`load_with`] would (the explorer's edited file).
+pub fn load_str_at(path: impl AsRef<Path>, source: &str, opts: &Options) -> Result<Loaded, SceneError> {
+    let path = path.as_ref();
+    let canonical = path.canonicalize().map_err(|e| unreadable(path, &e))?;
     let folder = Folder {
         canonical: canonical.parent().map(Path::to_path_buf).unwrap_or_default(),
         shown: path.parent().map(Path::to_path_buf).unwrap_or_default(),
     };
-    run(&shown, Some((path.to_path_buf(), canonical)), &text, Some(folder), opts)
+    run(&path.display().to_string(), Some((path.to_path_buf(), canonical)), source, Some(folder), opts)
+}
+
+/// The error of a scene file that cannot be read.
+fn unreadable(path: &Path, e: &std::io::Error) -> SceneError {
+    let shown = path.display().to_string();
+    let mut err = SceneError::new(&shown, ErrorKind::Io, format!("cannot read: {}", error::tidy(&e.to_string())));
+    err.files = vec![path.to_path_buf()];
+    err
 }
 
 /// Run a script given as a string, named `name` in diagnostics (it cannot `import`).

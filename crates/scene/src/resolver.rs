@@ -77,9 +77,10 @@ impl Resolver {
         pos: Position,
     ) -> RhaiResultOf<SharedModule> {
         let st = &self.state;
-        let folder = st.folder.as_ref().ok_or_else(|| {
-            fault(ErrorKind::Import, "import needs a scene file (this script was not loaded from a file)".into(), pos)
-        })?;
+        let folder = st
+            .folder
+            .as_ref()
+            .ok_or_else(|| fault(ErrorKind::Import, crate::error::IMPORT_WITHOUT_FILE.into(), pos))?;
         // relative to the importing file: the one whose code runs the `import`
         // (named by its source, also when one of its functions runs later), else
         // the file being imported now, else the scene

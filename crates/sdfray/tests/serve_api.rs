@@ -1225,6 +1225,46 @@ fn a_served_file_that_does_not_run_yet_opens_where_it_probably_belongs() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The served file runs as it does from the command line: its imports load
+/// from beside it, in the 3D and the 2D panels, and an edit of an imported file
+/// is seen by the next request (what imports is not cached by its text). A
+/// script without a served file still cannot import.
+#[test]
+fn the_served_file_imports_from_beside_it() {
+    let dir = temp_dir("imports");
+    std::fs::create_dir_all(dir.join("lib")).unwrap();
+    std::fs::write(dir.join("lib/parts.rhai"), "fn ball(r) { sphere(r) }\nfn disc(r) { circle(r) }\n").unwrap();
+    let main = "import \"lib/parts\" as parts;\nscene(parts::ball(1.0) | plane())\n";
+    let file = dir.join("main.rhai");
+    std::fs::write(&file, main).unwrap();
+    let s = Server::start(&[file.to_str().unwrap()]);
+    assert_eq!(s.get("/api/info").json()["served"]["kind"], "scene");
+    let render = |script: &str| s.post("/api/render", &json!({ "script": script, "width": 32, "height": 18 }));
+    assert_eq!(render(main).status, 200, "{}", render(main).text());
+    // (an edit in the page: its text, not the file's)
+    let flat = "import \"lib/parts\" as parts;\nfigure(parts::disc(0.5))\n";
+    let field = s.post("/api/field", &json!({ "scene": { "script": flat }, "size": [16, 16] }));
+    assert_eq!(field.status, 200, "{}", field.text());
+    // the imported file changes: the same script now fails there, named
+    std::fs::write(dir.join("lib/parts.rhai"), "fn ball(r) { sphere(-r) }\n").unwrap();
+    let r = render(main);
+    assert_status(&r, 422, "parts.rhai:1:14");
+    assert!(r.error().contains("must be positive"), "{}", r.error());
+    // a missing import is named from the served file
+    assert_status(
+        &render("import \"nothere\" as n;\nscene(sphere(1.0))"),
+        422,
+        "main.rhai:1:8: cannot import \"nothere\"",
+    );
+    drop(s);
+    // with no file served, a script reads no file
+    let s = Server::start(&[]);
+    let r = s.post("/api/render", &json!({ "script": main, "width": 32, "height": 18 }));
+    assert_status(&r, 422, "scene.rhai:1:8: import needs a scene file");
+    drop(s);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// The served file's state once `done` holds, waited for by long polls from
 /// version `from` (a watcher may see a state in between, such as the file
 /// missing while it is replaced: each is a version of its own).

@@ -65,6 +65,28 @@ pub(crate) fn script_options() -> sdfray_scene::Options {
     }
 }
 
+/// The served file's canonical path, if a file is served (set once, at start).
+static SERVED: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+
+/// Run a script the page sent. As given, it is named `scene.rhai` and cannot
+/// `import` (the explorer reads no file but the served one); one that imports,
+/// while a file is served, is that file's text (as edited) and runs as it
+/// would from the file: named by it, importing from beside it. The flag says
+/// it did: what it built then depends on files besides its text, so it is not
+/// cached by its text.
+pub(crate) fn load_script(
+    src: &str,
+    opts: &sdfray_scene::Options,
+) -> Result<(sdfray_scene::Loaded, bool), sdfray_scene::SceneError> {
+    match sdfray_scene::load_str("scene.rhai", src, opts) {
+        Err(e) if e.is_import_without_file() => match SERVED.get() {
+            Some(path) => sdfray_scene::load_str_at(path, src, opts).map(|l| (l, true)),
+            None => Err(e),
+        },
+        other => other.map(|l| (l, false)),
+    }
+}
+
 /// What every request shares.
 pub struct AppState {
     plane: plane::PlaneCache,
@@ -95,6 +117,9 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         }
         Some(s) => bail!("{s}: no such scene file or standard scene (see `sdfray scenes`)"),
     };
+    if let Some(f) = &served {
+        let _ = SERVED.set(f.path().to_path_buf());
+    }
     let ip = args.host.unwrap_or(IpAddr::V4(Ipv4Addr::LOCALHOST));
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()

@@ -29,6 +29,9 @@ pub struct PlaneField {
     pub field: Field2,
     /// The script's `figure(..).view(..)`, as a centre and a height.
     pub view: Option<(Vec2, f32)>,
+    /// Built from files besides the request (the served file's imports): not
+    /// cached by the request, which would not see them change.
+    pub beside: bool,
 }
 
 /// Compiled 2D scenes, most recently used first.
@@ -73,9 +76,11 @@ impl PlaneCache {
             None => None,
         };
         let built = Arc::new(build(scene)?);
-        let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
-        e.insert(0, (scene.clone(), built.clone()));
-        e.truncate(CACHE_ENTRIES);
+        if !built.beside {
+            let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
+            e.insert(0, (scene.clone(), built.clone()));
+            e.truncate(CACHE_ENTRIES);
+        }
         Ok(built)
     }
 
@@ -150,6 +155,7 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
             "a 2D scene needs exactly one of builtin, script, or shapes (circles, boxes, ground)",
         ));
     }
+    let mut imported = false;
     let (sdf, view) = if let Some(name) = &spec.builtin {
         let f = BUILTINS.iter().find(|(n, _)| n == name).ok_or_else(|| {
             let names: Vec<&str> = BUILTINS.iter().map(|(n, _)| *n).collect();
@@ -158,8 +164,8 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
         (f.1(), None)
     } else if let Some(src) = &spec.script {
         ApiError::check_script(src)?;
-        let loaded =
-            sdfray_scene::load_str("scene.rhai", src, &super::script_options()).map_err(|e| ApiError::scene(&e))?;
+        let (loaded, beside) = super::load_script(src, &super::script_options()).map_err(|e| ApiError::scene(&e))?;
+        imported = beside;
         match loaded.figure() {
             Some(fig) => {
                 let view = fig.view.map(|v| (v.center, v.height));
@@ -213,7 +219,7 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
         (Sdf::union_all(parts), None)
     };
     let field = Field2::new(&sdf).map_err(|e| ApiError::invalid(e.to_string()))?;
-    Ok(PlaneField { field, view })
+    Ok(PlaneField { field, view, beside: imported })
 }
 
 /// The library's name for an exactness.

@@ -235,13 +235,15 @@ impl Renderer {
                 return Ok((hit, true));
             }
         }
+        let mut cacheable = true;
         let (scene, sites) = match (&req.script, &req.scene) {
             (Some(src), _) => {
                 let opts = sdfray_scene::Options { cancel: Some(cancel.clone()), ..super::script_options() };
-                let loaded = sdfray_scene::load_str("scene.rhai", src, &opts).map_err(|e| match e.kind {
+                let (loaded, beside) = super::load_script(src, &opts).map_err(|e| match e.kind {
                     sdfray_scene::ErrorKind::Cancelled => superseded(),
                     _ => ApiError::scene(&e),
                 })?;
+                cacheable = !beside;
                 match loaded.content {
                     sdfray_scene::Content::Scene(s) => (*s, loaded.sites),
                     sdfray_scene::Content::Figure(_) => {
@@ -262,9 +264,11 @@ impl Renderer {
         };
         let compiled = scene.compile().map_err(|e| ApiError::invalid(format!("scene.rhai: {e}")))?;
         let built = Arc::new(Built { compiled, sites });
-        let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
-        c.insert(0, (key, built.clone()));
-        c.truncate(CACHE_ENTRIES);
+        if cacheable {
+            let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
+            c.insert(0, (key, built.clone()));
+            c.truncate(CACHE_ENTRIES);
+        }
         Ok((built, false))
     }
 

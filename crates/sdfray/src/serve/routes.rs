@@ -133,8 +133,8 @@ async fn info(State(s): St) -> Response {
             let text = snap.text.clone();
             let (kind, likely) = tokio::task::spawn_blocking(move || match text {
                 None => ("unreadable", "scene"),
-                Some(t) => match sdfray_scene::load_str("scene.rhai", &t, &super::script_options()) {
-                    Ok(l) if l.figure().is_some() => ("figure", "figure"),
+                Some(t) => match super::load_script(&t, &super::script_options()) {
+                    Ok((l, _)) if l.figure().is_some() => ("figure", "figure"),
                     Ok(_) => ("scene", "scene"),
                     // broken: the panel is guessed from the functions it calls
                     Err(_) => ("error", if looks_like_a_figure(&t) { "figure" } else { "scene" }),
