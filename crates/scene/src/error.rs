@@ -62,6 +62,36 @@ pub struct SceneError {
     /// Every file read before the error, and an import that was missing (for
     /// `--watch`: creating it is a change).
     pub files: Vec<PathBuf>,
+    /// For an error inside a script function or an imported file, the calls
+    /// (and imports) that led there, innermost first.
+    pub trail: Vec<Called>,
+}
+
+/// One step of a [`SceneError`]'s trail: the function (or imported file) the
+/// error is in, and where it was called (imported) from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Called {
+    /// The function's name (as called: `parts::ball`), or the imported file.
+    pub what: String,
+    /// Whether `what` is an imported file (else a function).
+    pub import: bool,
+    /// The file of the call.
+    pub file: String,
+    /// Line of the call, from 1.
+    pub line: usize,
+    /// Column of the call, from 1.
+    pub col: usize,
+}
+
+impl fmt::Display for Called {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let at = format!("{}:{}:{}", self.file, self.line, self.col);
+        if self.import {
+            write!(f, "in {}, imported at {}", visible(&self.what), visible(&at))
+        } else {
+            write!(f, "in `{}`, called at {}", visible(&self.what), visible(&at))
+        }
+    }
 }
 
 /// Why a script given as a string cannot `import`.
@@ -83,6 +113,7 @@ impl SceneError {
             source_line: None,
             kind,
             files: Vec::new(),
+            trail: Vec::new(),
         }
     }
 
@@ -99,7 +130,11 @@ impl SceneError {
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        Shown { site: &self.site(), message: &self.message }.fmt(f)
+        Shown { site: &self.site(), message: &self.message }.fmt(f)?;
+        for c in &self.trail {
+            write!(f, "\n = {c}")?;
+        }
+        Ok(())
     }
 }
 
@@ -456,7 +491,16 @@ impl ErrCtx<'_> {
             Some(l) => zero_hint(message, l),
             None => message,
         };
-        SceneError { file: file.to_string(), line, col, message, source_line, kind, files: self.files.to_vec() }
+        SceneError {
+            file: file.to_string(),
+            line,
+            col,
+            message,
+            source_line,
+            kind,
+            files: self.files.to_vec(),
+            trail: Vec::new(),
+        }
     }
 
     /// Words of a file, for suggesting variable names.
@@ -561,7 +605,8 @@ impl ErrCtx<'_> {
 
     /// A run-time error, located where it happened.
     pub(crate) fn eval(&self, e: &EvalAltResult) -> SceneError {
-        let (inner, file, mut pos) = innermost(e, self.main, self.script_fns);
+        let mut trail = Vec::new();
+        let (inner, file, mut pos) = innermost(e, self.main, self.script_fns, &mut trail);
         let (kind, msg) = self.message(inner, &file);
         if let EvalAltResult::ErrorParsing(p, ppos) = inner {
             return self.parse(&file, p, *ppos);
@@ -575,7 +620,10 @@ impl ErrCtx<'_> {
         {
             pos = self.text(&file).and_then(|t| raced_call(t, name)).unwrap_or(pos);
         }
-        self.at(&file, pos, kind, msg)
+        let mut err = self.at(&file, pos, kind, msg);
+        trail.reverse();
+        err.trail = trail;
+        err
     }
 
     /// What went wrong, for an error raised in `file`.
@@ -668,18 +716,35 @@ impl ErrCtx<'_> {
 /// function or module are wrapped; an inner error without a position belongs to
 /// the call that raised it). An error inside a function is in the file that
 /// defines it (`fns`): Rhai names the caller's file for a closure written in
-/// one file and called from a function of another.
-fn innermost<'a>(e: &'a EvalAltResult, file: &str, fns: &[ScriptFn]) -> (&'a EvalAltResult, String, Position) {
-    let (inner_file, inner, outer_pos) = match e {
+/// one file and called from a function of another. `trail` gets the calls and
+/// imports on the way in, outermost first.
+fn innermost<'a>(
+    e: &'a EvalAltResult,
+    file: &str,
+    fns: &[ScriptFn],
+    trail: &mut Vec<Called>,
+) -> (&'a EvalAltResult, String, Position) {
+    let (inner_file, inner, outer_pos, what, import) = match e {
         EvalAltResult::ErrorInFunctionCall(name, src, inner, pos) => {
             let src = if src.is_empty() { file } else { src.as_str() };
-            (defining_file(name, src, fns), inner, *pos)
+            (defining_file(name, src, fns), inner, *pos, name.clone(), false)
         }
-        EvalAltResult::ErrorInModule(path, inner, pos) => (path.clone(), inner, *pos),
+        EvalAltResult::ErrorInModule(path, inner, pos) => (path.clone(), inner, *pos, path.clone(), true),
         other => return (other, file.to_string(), other.position()),
     };
-    let (ie, f, p) = innermost(inner, &inner_file, fns);
-    if p.is_none() { (ie, file.to_string(), outer_pos) } else { (ie, f, p) }
+    let mark = trail.len();
+    let (line, col) = crate::site::line_col(outer_pos);
+    if line > 0 {
+        trail.push(Called { what, import, file: file.to_string(), line, col });
+    }
+    let (ie, f, p) = innermost(inner, &inner_file, fns, trail);
+    if p.is_none() {
+        // the error is the call's own: no step inside it
+        trail.truncate(mark);
+        (ie, file.to_string(), outer_pos)
+    } else {
+        (ie, f, p)
+    }
 }
 
 /// The file that defines the script function `name`, which Rhai says is `src`:

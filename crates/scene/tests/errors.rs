@@ -974,6 +974,28 @@ fn errors_in_imported_files_point_into_them() {
     assert_eq!(e.message, "capped_cylinder: r must be positive, got -1");
     assert_eq!(e.source_line.as_deref(), Some("    capped_cylinder(h, -1.0)"));
     assert!(e.files.iter().any(|f| f.ends_with("lib/parts.rhai")), "{:?}", e.files);
+    // the call that led there: the scene file's, not only the module's line
+    let called = |what: &str, import: bool, file: &str, line: usize, col: usize| sdfray_scene::Called {
+        what: what.into(),
+        import,
+        file: shown(file),
+        line,
+        col,
+    };
+    assert_eq!(e.trail, [called("leg", false, "runtime.rhai", 2, 8)]);
+    assert!(e.to_string().ends_with(&format!("\n = in `leg`, called at {}:2:8", shown("runtime.rhai"))), "{e}");
+    // through two functions, innermost first; and an error while importing
+    write(&dir, "lib/rows.rhai", "import \"parts\" as p;\nfn row(n) {\n    p::leg(n)\n}\n");
+    let p = write(&dir, "rows.rhai", "import \"lib/rows\" as rows;\n\nrows::row(2.0)");
+    let e = load(&p).unwrap_err();
+    assert_eq!(e.trail, [called("leg", false, "lib/rows.rhai", 3, 8), called("row", false, "rows.rhai", 3, 7)]);
+    write(&dir, "lib/top.rhai", "let s = sphere(-1.0);\n");
+    let p = write(&dir, "top.rhai", "import \"lib/top\" as t;\nsphere(1.0)");
+    let e = load(&p).unwrap_err();
+    assert_eq!(e.trail, [called(&shown("lib/top.rhai"), true, "top.rhai", 1, 8)]);
+    // an error that is the call's own has no step inside it
+    let p = write(&dir, "own.rhai", "import \"lib/parts\" as parts;\nparts::leg(1.0, 2.0)");
+    assert_eq!(load(&p).unwrap_err().trail, []);
 
     // an error in a closure of the scene file, called by a module's function,
     // is in the scene file (Rhai names the caller's file)

@@ -169,6 +169,7 @@ fn plain_error(loaded: &Loaded, file: &Path, message: &str) -> SceneError {
         source_line: None,
         kind: sdfray_scene::ErrorKind::Value,
         files: loaded.files.clone(),
+        trail: Vec::new(),
     }
 }
 

@@ -123,6 +123,9 @@ impl ApiError {
         if let Some(src) = &e.source_line {
             err.extra.insert("source_line".into(), json!(src));
         }
+        if !e.trail.is_empty() {
+            err.extra.insert("trail".into(), json!(e.trail.iter().map(|c| c.to_string()).collect::<Vec<_>>()));
+        }
         err
     }
 
