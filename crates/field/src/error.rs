@@ -46,7 +46,7 @@ pub enum FieldError {
     TooFewVertices(usize),
     /// A shape nested deeper than the limit.
     #[error(
-        "shape is nested deeper than {0} levels: a loop that applies an operation to its own result (s = s | part, s = s.translate(..)) nests one level a turn; join many parts with union_all, moving or dressing each before"
+        "shape is nested deeper than {0} levels: a loop that applies an operation to its own result (s = s | part, s = s.translate(..)) nests one level a turn; join many parts with union_all (smooth_union_all to blend them), moving or dressing each before"
     )]
     TooDeep(usize),
     /// A shape with more nodes than the limit, a shared part counted once per use.

@@ -647,6 +647,33 @@ impl Sdf {
         self.combine(CombineOp::SmoothUnion, other, k)
     }
 
+    /// The smooth union of many shapes with blend radius `k`: each pair blended
+    /// as by [`Sdf::smooth_union`], in a balanced tree (depth log₂ n, where a loop
+    /// of `s = s.smooth_union(part, k)` nests one level a part and runs into
+    /// [`crate::MAX_DEPTH`]). The order of the shapes changes the blend a little
+    /// where three or more meet, as it does for a loop.
+    pub fn smooth_union_all(shapes: impl IntoIterator<Item = Sdf>, k: f32) -> Sdf {
+        let list: Vec<Sdf> = shapes.into_iter().collect();
+        if list.is_empty() {
+            return invalid(FieldError::BadParam {
+                shape: "smooth_union_all",
+                param: "shapes",
+                rule: "at least one shape",
+                value: "none".into(),
+            });
+        }
+        fn tree(list: &[Sdf], k: f32) -> Sdf {
+            match list {
+                [one] => one.clone(),
+                _ => {
+                    let (a, b) = list.split_at(list.len() / 2);
+                    tree(a, k).smooth_union(&tree(b, k), k)
+                }
+            }
+        }
+        tree(&list, k)
+    }
+
     /// Smooth intersection with blend radius `k`.
     pub fn smooth_intersect(&self, other: &Sdf, k: f32) -> Sdf {
         self.combine(CombineOp::SmoothIntersect, other, k)

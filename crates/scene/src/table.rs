@@ -355,6 +355,22 @@ fn combine(c: &mut Call, f: fn(&Sdf, &Sdf, f32) -> Sdf) -> Result<Dynamic, Fault
     ok(f(&c.this_shape()?, &c.shape(0)?, k))
 }
 
+/// The linear colour of a web colour code, `#rrggbb` or `#rgb` (sRGB).
+fn hex_color(code: &str) -> Option<Vec3> {
+    let digits = code.strip_prefix('#')?;
+    if !digits.chars().all(|c| c.is_ascii_hexdigit()) {
+        return None;
+    }
+    let n = |s: &str| u8::from_str_radix(s, 16).ok().map(|v| v as f32 / 255.0);
+    let (r, g, b) = match digits.len() {
+        6 => (n(&digits[0..2])?, n(&digits[2..4])?, n(&digits[4..6])?),
+        // (#abc is #aabbcc)
+        3 => (n(&digits[0..1])? * 17.0, n(&digits[1..2])? * 17.0, n(&digits[2..3])? * 17.0),
+        _ => return None,
+    };
+    Some(Vec3::new(r, g, b).to_array().map(sdfray_render::color::srgb_decode).into())
+}
+
 fn parse_axes(c: &Call, s: &str) -> Result<Axes, Fault> {
     let mut axes: Option<Axes> = None;
     for ch in s.chars() {
@@ -383,7 +399,18 @@ static CORE: &[Func] = &[
     // ---- values ----------------------------------------------------------------------
     free(G::Values, "vec3", &[p("x", F), p("y", F), p("z", F)], "vec3", "A 3D vector; `[x, y, z]` works wherever a vector is expected.", "vec3(0.0, 1.0, 0.0)", |c| ok(Vec3::new(c.f(0)?, c.f(1)?, c.f(2)?))),
     free(G::Values, "vec2", &[p("x", F), p("y", F)], "vec2", "A 2D vector; `[x, y]` works wherever a 2D vector is expected.", "vec2(1.0, 0.5)", |c| ok(Vec2::new(c.f(0)?, c.f(1)?))),
-    free(G::Values, "rgb", &[p("r", F), p("g", F), p("b", F)], "color", "A linear RGB colour: 1 is full, and a component may pass it (brighter than white, as for a light) but not go below 0; `[r, g, b]` works too.", "rgb(0.9, 0.5, 0.3)", |c| ok(Vec3::new(c.f(0)?, c.f(1)?, c.f(2)?))),
+    free(G::Values, "rgb", &[p("r", F), p("g", F), p("b", F)], "color", "A linear RGB colour: 1 is full, and a component may pass it (brighter than white, as for a light) but not go below 0; `[r, g, b]` works too. For a colour picked on screen (sRGB, as colour pickers give it) use `srgb` or `hex`.", "rgb(0.9, 0.5, 0.3)", |c| ok(Vec3::new(c.f(0)?, c.f(1)?, c.f(2)?))),
+    free(G::Values, "srgb", &[p("r", F), p("g", F), p("b", F)], "color", "A colour as a colour picker shows it (sRGB, each component 0 to 1), made linear: `srgb(0.5, 0.5, 0.5)` is the mid grey of a screen, `rgb(0.214, 0.214, 0.214)`.", "srgb(0.8, 0.6, 0.2)", |c| {
+        let v = [c.f(0)?, c.f(1)?, c.f(2)?];
+        if let Some(x) = v.iter().find(|x| !(0.0..=1.0).contains(*x)) {
+            return Err(c.bad(format!("each component must be from 0 to 1, got {}", crate::values::fmt_num(*x))));
+        }
+        ok(Vec3::from(v.map(sdfray_render::color::srgb_decode)))
+    }),
+    free(G::Values, "hex", &[p("code", Str)], "color", "A colour from its web code (`\"#rrggbb\"` or `\"#rgb\"`, sRGB), made linear.", "hex(\"#e07b39\")", |c| {
+        let code = c.s(0)?;
+        ok(hex_color(&code).ok_or_else(|| c.bad(format!("the code must be #rrggbb or #rgb in hexadecimal digits, got {code:?}")))?)
+    }),
     free(G::Values, "length", &[p("v", V3)], "float", "The length of a vector.", "length(vec3(3.0, 4.0, 0.0))", |c| Ok(float(c.v3(0)?.length()))),
     free(G::Values, "normalize", &[p("v", V3)], "vec3", "The vector scaled to length 1.", "normalize([1.0, 1.0, 0.0])", |c| {
         let v = c.v3(0)?;
@@ -401,6 +428,7 @@ static CORE: &[Func] = &[
     method(G::Combine, R::Shape, "-", &[p("other", Shape)], "shape", "Subtraction: the left shape with the right one carved out; same as `subtract`.", "box3([1.0, 1.0, 1.0]) - sphere(1.2)", |c| combine(c, |a, b, _| a.subtract(b))),
     method(G::Combine, R::Shape, "union", &[p("other", Shape)], "shape", "Union, `min(a, b)`. Its Lipschitz bound is the flatter shape's: a steeper one is rescaled to it (same surface), so a twisted shape does not slow the floor beside it; but `round`, `onion`, `displace` and the smooth, chamfer and round blends of a union read its plain `min`, with the steeper bound.", "sphere(1.0).union(sphere(0.5).translate(1.0, 0.0, 0.0))", |c| combine(c, |a, b, _| a.union(b))),
     free(G::Combine, "union_all", &[p("shapes", Shapes)], "shape", "The union of many shapes at once (a flat, balanced `min`); steeper shapes are rescaled to the flattest one's Lipschitz bound, as in `union`.", "union_all([sphere(0.5), sphere(0.5).translate(1.0, 0.0, 0.0)])", |c| ok(Sdf::union_all(c.shapes(0)?))),
+    free(G::Combine, "smooth_union_all", &[p("shapes", Shapes), p("k", F)], "shape", "The smooth union of many shapes with blend radius `k`: pairs blended as by `smooth_union`, in a balanced tree, so thousands of parts stay shallow (a loop of `s = s.smooth_union(part, k)` nests a level a part and stops at the depth limit).", "smooth_union_all([sphere(0.5), sphere(0.4).translate(0.7, 0.0, 0.0), sphere(0.3).translate(0.0, 0.6, 0.0)], 0.2)", |c| ok(Sdf::smooth_union_all(c.shapes(0)?, c.f(1)?))),
     method(G::Combine, R::Shape, "intersect", &[p("other", Shape)], "shape", "Intersection, `max(a, b)` (the steeper shape rescaled to the flatter's Lipschitz bound, as in `union`).", "sphere(1.0).intersect(box3([0.8, 0.8, 0.8]))", |c| combine(c, |a, b, _| a.intersect(b))),
     method(G::Combine, R::Shape, "subtract", &[p("other", Shape)], "shape", "Subtraction, `max(a, -b)`: this shape with `other` carved out (the steeper shape rescaled, as in `union`).", "box3([1.0, 1.0, 1.0]).subtract(sphere(1.2))", |c| combine(c, |a, b, _| a.subtract(b))),
     method(G::Combine, R::Shape, "xor", &[p("other", Shape)], "shape", "Exclusive or: inside exactly one of the two (the steeper shape rescaled, as in `union`).", "sphere(1.0).xor(box3([0.7, 0.7, 0.7]))", |c| combine(c, |a, b, _| a.xor(b))),

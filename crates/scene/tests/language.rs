@@ -407,3 +407,48 @@ fn the_calls_that_gave_each_part_of_a_scene_are_kept() {
     assert_eq!(at(&fig.sites.made), Some(("f.rhai".into(), 2, 3)));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Colours as pickers give them (sRGB) become linear; a web code too.
+#[test]
+fn srgb_and_hex_colours_are_made_linear() {
+    let color = |expr: &str| scene(&format!("scene(sphere(1.0).material({expr}))")).material(1).color;
+    let close = |a: Vec3, b: Vec3| (a - b).abs().max_element() < 1e-4;
+    assert!(close(color("srgb(0.5, 0.5, 0.5)"), Vec3::splat(0.21404)), "{}", color("srgb(0.5, 0.5, 0.5)"));
+    assert_eq!(color("srgb(1.0, 0.0, 1.0)"), Vec3::new(1.0, 0.0, 1.0));
+    assert_eq!(color("hex(\"#FF00ff\")"), Vec3::new(1.0, 0.0, 1.0));
+    assert!(close(color("hex(\"#808080\")"), Vec3::splat(0.21586)));
+    assert_eq!(color("hex(\"#f0f\")"), color("hex(\"#ff00ff\")"));
+    assert!(close(color("hex(\"#e07b39\")"), color("srgb(224.0 / 255.0, 123.0 / 255.0, 57.0 / 255.0)")));
+    let err = |expr: &str| {
+        load_str("t.rhai", &format!("scene(sphere(1.0).material({expr}))"), &Options::default()).unwrap_err().message
+    };
+    assert_eq!(err("srgb(1.5, 0.0, 0.0)"), "srgb: each component must be from 0 to 1, got 1.5");
+    for bad in ["ff00ff", "#ff00f", "#ggg", "#ff00ff00", "", "#"] {
+        assert_eq!(
+            err(&format!("hex({bad:?})")),
+            format!("hex: the code must be #rrggbb or #rgb in hexadecimal digits, got {bad:?}")
+        );
+    }
+}
+
+/// Many parts blend in a balanced tree of smooth unions: the same field as
+/// the pairs nested by hand, and far more parts than a loop's nesting allows.
+#[test]
+fn smooth_union_all_blends_many_parts_in_a_balanced_tree() {
+    let p = Vec3::new(0.3, 0.2, 0.1);
+    let all = dist(
+        "smooth_union_all([sphere(0.5), sphere(0.4).translate(0.7, 0.0, 0.0), sphere(0.3).translate(0.0, 0.6, 0.0)], 0.2)",
+        p,
+    );
+    let by_hand = dist(
+        "sphere(0.5).smooth_union(sphere(0.4).translate(0.7, 0.0, 0.0).smooth_union(sphere(0.3).translate(0.0, 0.6, 0.0), 0.2), 0.2)",
+        p,
+    );
+    assert_eq!(all, by_hand);
+    assert_eq!(dist("smooth_union_all([sphere(0.5)], 0.2)", p), dist("sphere(0.5)", p));
+    // 5000 parts: a loop of smooth_union would nest 5000 levels, past the limit
+    let many = "let parts = [];\nfor i in 0..5000 { parts.push(sphere(0.05).translate(i * 0.01, 0.0, 0.0)); }\nsmooth_union_all(parts, 0.02)";
+    assert!(dist(many, Vec3::new(10.0, 1.0, 0.0)) > 0.9);
+    let e = load_str("t.rhai", "smooth_union_all([], 0.2)", &Options::default()).unwrap_err();
+    assert!(e.message.contains("at least one shape"), "{}", e.message);
+}
