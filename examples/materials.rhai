@@ -4,7 +4,7 @@
 let looks = [
     #{ color: rgb(0.8, 0.3, 0.2), specular: 0.0 },
     #{ color: rgb(0.2, 0.5, 0.9), specular: 0.9, shininess: 128.0 },
-    #{ color: rgb(0.95, 0.8, 0.5), specular: 1.0, shininess: 200.0, reflectivity: 0.6 },
+    #{ color: rgb(0.95, 0.8, 0.5), specular: 1.0, shininess: 200.0, reflectivity: 0.6, metallic: 1.0 },
     #{ color: rgb(0.95, 0.95, 0.95), pattern: checker(rgb(0.1, 0.1, 0.1), 0.25) },
     #{ color: rgb(0.2, 0.6, 0.25), pattern: noise_pattern(rgb(0.9, 0.85, 0.3), perlin(4).frequency(4.0)) },
     #{ color: rgb(0.9, 0.9, 0.88), specular: 0.5, pattern: noise_pattern(rgb(0.3, 0.3, 0.35), perlin(9).frequency(2.5).fbm(4)) },

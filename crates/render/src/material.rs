@@ -46,6 +46,10 @@ pub struct Material {
     pub shininess: f32,
     /// Mirror reflection weight in [0, 1].
     pub reflectivity: f32,
+    /// How much the reflection takes the surface's colour, in [0, 1]: 0 a clear
+    /// coat (reflects the world as it is: glass, lacquer, water), 1 a metal
+    /// (gold reflects in gold).
+    pub metallic: f32,
     /// Surface pattern.
     pub pattern: Pattern,
 }
@@ -58,6 +62,7 @@ impl Default for Material {
             specular: 0.3,
             shininess: 32.0,
             reflectivity: 0.0,
+            metallic: 0.0,
             pattern: Pattern::Solid,
         }
     }
@@ -86,6 +91,9 @@ impl Material {
         }
         if !(0.0..=1.0).contains(&self.reflectivity) {
             return Err(format!("material: reflectivity must be between 0 and 1, got {}", self.reflectivity));
+        }
+        if !(0.0..=1.0).contains(&self.metallic) {
+            return Err(format!("material: metallic must be between 0 and 1, got {}", self.metallic));
         }
         match &self.pattern {
             Pattern::Solid => Ok(()),

@@ -467,6 +467,7 @@ impl<'t> Shader<'t> {
         let mut specular = vec![0.0f32; nh];
         let mut shininess = vec![0.0f32; nh];
         let mut reflect = vec![0.0f32; nh];
+        let mut metal = vec![0.0f32; nh];
         for (k, w) in &weights {
             let m = &c.mats[*k];
             let solid = matches!(m.pattern, crate::material::Pattern::Solid);
@@ -483,6 +484,7 @@ impl<'t> Shader<'t> {
                 specular[i] += m.specular * wi;
                 shininess[i] += m.shininess * wi;
                 reflect[i] += m.reflectivity * wi;
+                metal[i] += m.metallic * wi;
             }
         }
         for sh in &mut shininess {
@@ -579,7 +581,9 @@ impl<'t> Shader<'t> {
                 let (tr2, n2) = self.reflect(c, &rays2, offset);
                 let c2 = self.shade(c, &rays2, &tr2, n2.as_deref(), depth + 1);
                 for (k, &i) in refl.iter().enumerate() {
-                    col[i] = col[i].lerp(c2[k], reflect[i]);
+                    // a metal's reflection takes its colour, a clear coat's does not
+                    let tint = Vec3::ONE.lerp(albedo[i], metal[i]);
+                    col[i] = col[i].lerp(c2[k] * tint, reflect[i]);
                 }
             }
         }

@@ -30,6 +30,7 @@ fn material_default(key: &str) -> String {
         "specular" => fmt_num(m.specular),
         "shininess" => fmt_num(m.shininess),
         "reflectivity" => fmt_num(m.reflectivity),
+        "metallic" => fmt_num(m.metallic),
         "pattern" => match m.pattern {
             Pattern::Solid => "\"solid\"".into(),
             _ => "a pattern".into(),

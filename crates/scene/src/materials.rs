@@ -26,12 +26,17 @@ pub struct Key {
 }
 
 /// The keys of a material map.
-pub const MATERIAL_KEYS: [Key; 6] = [
+pub const MATERIAL_KEYS: [Key; 7] = [
     Key { name: "color", accepts: "color", doc: "base colour, linear RGB" },
     Key { name: "diffuse", accepts: "float", doc: "diffuse (Lambert) weight" },
     Key { name: "specular", accepts: "float", doc: "specular (Blinn-Phong) weight" },
     Key { name: "shininess", accepts: "float", doc: "Blinn-Phong exponent, 1 to 10000" },
     Key { name: "reflectivity", accepts: "float", doc: "mirror reflection weight, 0 to 1 (needs `reflections` > 0)" },
+    Key {
+        name: "metallic",
+        accepts: "float",
+        doc: "how much the reflection takes the base colour, 0 (a clear coat: glass, lacquer) to 1 (a metal: gold reflects in gold)",
+    },
     Key { name: "pattern", accepts: "pattern", doc: "`checker(..)`, `noise_pattern(..)` or `\"solid\"`" },
 ];
 
@@ -100,6 +105,7 @@ fn parse_map(map: &rhai::Map) -> Result<Material, Fault> {
             "specular" => m.specular = num(ctx, k, v)?,
             "shininess" => m.shininess = num(ctx, k, v)?,
             "reflectivity" => m.reflectivity = num(ctx, k, v)?,
+            "metallic" => m.metallic = num(ctx, k, v)?,
             "pattern" => {
                 m.pattern = if let Some(p) = v.read_lock::<Pattern>() {
                     p.clone()

@@ -490,7 +490,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         1,
         11,
         Unknown,
-        "material: unknown key `colr` (did you mean `color`?) (keys: color, diffuse, specular, shininess, reflectivity, pattern)",
+        "material: unknown key `colr` (did you mean `color`?) (keys: color, diffuse, specular, shininess, reflectivity, metallic, pattern)",
     ),
     (
         "scene(sphere(1)).settings(#{ fgo: 1 })",

@@ -205,6 +205,9 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
     let weights: Vec<(u32, f32)> = mats.tags.iter().copied().zip(out[1..].iter().copied()).collect();
     let (tag, _) = weights.iter().copied().fold((0, f32::NEG_INFINITY), |b, w| if w.1 > b.1 { w } else { b });
     let material = loaded.scene().map(|s| s.material(tag));
+    // a patterned material's colour at the point (its base colour is only one of two)
+    let patterned =
+        material.as_ref().filter(|m| !matches!(m.pattern, sdfray_render::Pattern::Solid)).map(|m| m.albedo(p));
     // the weights strictly between 0 and 1; where two or more materials blend,
     // the colour the renderer mixes from them by weight
     let partial: Vec<(u32, f32)> = weights.iter().copied().filter(|w| w.1 > 1e-6 && w.1 < 1.0 - 1e-6).collect();
@@ -221,15 +224,19 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
             weights.iter().filter(|(_, w)| *w > 0.0).map(|(t, w)| format!("\"{t}\":{}", num(*w))).collect();
         let mut m = match &material {
             Some(m) => format!(
-                ",\"color\":[{},{},{}],\"specular\":{},\"reflectivity\":{}",
+                ",\"color\":[{},{},{}],\"specular\":{},\"reflectivity\":{},\"metallic\":{}",
                 num(m.color.x),
                 num(m.color.y),
                 num(m.color.z),
                 num(m.specular),
-                num(m.reflectivity)
+                num(m.reflectivity),
+                num(m.metallic)
             ),
             None => String::new(),
         };
+        if let Some(c) = patterned {
+            m.push_str(&format!(",\"color_here\":[{},{},{}]", num(c.x), num(c.y), num(c.z)));
+        }
         if let Some(c) = mixed {
             m.push_str(&format!(",\"mixed_color\":[{},{},{}]", num(c.x), num(c.y), num(c.z)));
         }
@@ -250,9 +257,11 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
             None if !blend.is_empty() => format!(" (blend {})", blend.join(", ")),
             None => String::new(),
         };
+        let here =
+            patterned.map_or(String::new(), |c| format!(" (a pattern: ({:.3}, {:.3}, {:.3}) here)", c.x, c.y, c.z));
         match material {
             Some(m) => outln!(
-                "material  {tag}{}: color ({:.3}, {:.3}, {:.3}), diffuse {}, specular {}, shininess {}, reflectivity {}{blend}",
+                "material  {tag}{}: color ({:.3}, {:.3}, {:.3}){here}, diffuse {}, specular {}, shininess {}, reflectivity {}, metallic {}{blend}",
                 if tag == 0 { " (default)" } else { "" },
                 m.color.x,
                 m.color.y,
@@ -260,7 +269,8 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
                 m.diffuse,
                 m.specular,
                 m.shininess,
-                m.reflectivity
+                m.reflectivity,
+                m.metallic
             )?,
             None => outln!("material  {tag}{blend}")?,
         }

@@ -209,6 +209,20 @@ fn probe_reports_distance_gradient_and_material() {
     // away from the blend, one material and no mixed colour
     let o = run(&["probe", &f, "--json", "-0.9", "0", "0"]);
     assert!(!text(&o.stdout).contains("mixed_color"), "{}", text(&o.stdout));
+    // a pattern's colour at the point, beside the base colour; and metallic
+    let file = dir.join("checker.rhai");
+    std::fs::write(
+        &file,
+        "sphere(1.0).material(#{ color: rgb(0.9, 0.9, 0.9), metallic: 0.25, pattern: checker(rgb(0.1, 0.2, 0.3), 0.5) })",
+    )
+    .unwrap();
+    let f = file.display().to_string();
+    let o = run(&["probe", &f, "--json", "0.3", "0.9", "0.2"]);
+    let out = text(&o.stdout);
+    assert!(out.contains("\"metallic\":0.25,\"color_here\":[0.1,0.2,0.3]"), "{out}");
+    let o = run(&["probe", &f, "0.3", "0.9", "0.2"]);
+    let out = text(&o.stdout);
+    assert!(out.contains("(a pattern: (0.100, 0.200, 0.300) here)") && out.contains("metallic 0.25"), "{out}");
     // a script limit applies to probe, and --limit raises it
     let o = run(&["probe", &example("showcase.rhai"), "--limit", "operations=50", "0", "1", "0"]);
     assert_eq!(o.status.code(), Some(2));
