@@ -22,6 +22,6 @@ let chamfer = slab.chamfer_union(post, 0.15).translate(1.1, 0.12, -1.9);
 let joints = (fillet | chamfer).material(#{ color: rgb(0.3, 0.55, 0.85), specular: 0.4 });
 
 scene(classic | hollow | joints | floor::ground())
-    .camera(look_at(vec3(0.4, 2.6, -5.2), vec3(0.0, 0.6, -0.2), 42.0))
+    .camera(look_at(vec3(0.4, 2.9, -6.0), vec3(0.0, 0.45, -0.4), 42.0))
     .light(sun(vec3(-0.6, 0.8, -0.5)).soft_shadows(14.0))
     .settings(#{ spp: 2 })
