@@ -545,6 +545,14 @@ pub(crate) fn describe_bad(kind: Kind, d: &Dynamic) -> String {
     {
         return format!("{} with {} at index {i}", describe(d), describe(e));
     }
+    // an array where one shape goes: most likely parts that were meant joined
+    if kind == Kind::Shape
+        && let Ok(a) = d.as_array_ref()
+        && !a.is_empty()
+        && a.iter().all(|e| e.is::<Sdf>())
+    {
+        return format!("{} (to make one shape of them: union_all(..), or smooth_union_all(.., k))", describe(d));
+    }
     describe(d)
 }
 

@@ -364,6 +364,13 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Arguments,
         "box3: half must be a vec3 or [x, y, z], got an array of 3 with the string \"x\" at index 1",
     ),
+    (
+        "scene([sphere(1.0), sphere(0.5)])",
+        1,
+        1,
+        Arguments,
+        "scene: shape must be a shape, got an array of 2 (to make one shape of them: union_all(..), or smooth_union_all(.., k))",
+    ),
     ("perlin(1).translate(1, 2, 3)", 1, 11, Arguments, "`translate` works on a shape, got a noise"),
     ("sphere(1) | 2", 1, 11, Arguments, "`|` needs a shape on the right, got the integer 2"),
     // the script's own types by their script names
