@@ -368,13 +368,6 @@ pub fn outcome_color(o: Outcome) -> &'static str {
     }
 }
 
-/// The nearest surface point of an exact field: `p − d·∇f/|∇f|`.
-fn nearest_surface(f: &mut impl FnMut(Vec2) -> f32, p: Vec2, d: f32) -> Option<Vec2> {
-    let h = 1e-3;
-    let g = Vec2::new(f(p + Vec2::X * h) - f(p - Vec2::X * h), f(p + Vec2::Y * h) - f(p - Vec2::Y * h));
-    g.try_normalize().map(|n| p - n * d)
-}
-
 /// The safe rings of a trace (orange circles of radius `d/L` about each
 /// sample), with optional radii to, and marks at, the nearest surface point.
 /// Rings already in `seen` (rays of a fan share their first) are drawn once.
@@ -390,9 +383,10 @@ pub fn rings(
         return;
     }
     let exact = field.sdf().exactness() >= Exactness::ExactOutside && trace.lipschitz == 1.0;
-    let mut f = field.evaluator();
+    let touches =
+        if exact && (style.radii || style.touch) { crate::trace::touch_points(field, trace) } else { Vec::new() };
     svg.open("g", &[("class", "rings".into())]);
-    for s in &trace.samples {
+    for (i, s) in trace.samples.iter().enumerate() {
         let r = view.len(s.radius);
         if r < 0.5 {
             continue;
@@ -418,10 +412,7 @@ pub fn rings(
                 ("stroke-width", if style.ring_fill { "1.6".into() } else { "1.2".into() }),
             ],
         );
-        if !(exact && (style.radii || style.touch)) {
-            continue;
-        }
-        let Some(q) = nearest_surface(&mut f, s.point, s.distance) else { continue };
+        let Some(q) = touches.get(i).copied().flatten() else { continue };
         let q = view.p(q);
         if style.radii {
             svg.leaf(

@@ -50,5 +50,6 @@ pub use figure::{
 pub use grid::{FieldGrid, Rect, simplify_loop};
 pub use probe::{Probe, ProbeSample, probe, project_to_surface};
 pub use trace::{
-    Ray2, Trace2, TraceSample, fan, method_name, skipped_surfaces, surface_entry, trace, trace_with_lipschitz,
+    Ray2, Trace2, TraceSample, fan, method_name, skipped_surfaces, surface_entry, touch_points, trace,
+    trace_with_lipschitz,
 };

@@ -152,9 +152,10 @@ pub fn trace_with_lipschitz(
         return Err(bad(format!("the lipschitz bound must be positive, got {lipschitz}")));
     }
     // the shared marcher, recording every sample
-    let mut f = field.evaluator();
-    let mut recorded: Vec<Sample<Vec2>> = Vec::new();
     let r = Ray::new(ray.origin, ray.dir.normalize());
+    let mut along = AlongRay::new(field, r.dir);
+    let mut f = |p: Vec2| along.eval(p);
+    let mut recorded: Vec<Sample<Vec2>> = Vec::new();
     let summary = march(&mut f, lipschitz, &r, settings, &mut recorded);
     // the safe ring of each sample: the disc of radius d / L
     let samples = recorded
@@ -175,6 +176,133 @@ pub fn trace_with_lipschitz(
         outcome: summary.outcome,
         t_end: summary.t,
     })
+}
+
+/// A long tape pruned to boxes along one ray, each kept while what is asked
+/// lies in it: a union of thousands of shapes then costs a sample the few
+/// shapes near the ray, with the same values (a pruned tape is exact in its
+/// box, to within the rounding of a sum its program may order differently).
+/// A box reaches ahead of the stretch it is made for by a number of stretches
+/// that adapts to the scene: halved when a box kept more than a sixteenth of
+/// the tape (in a dense scene a long box keeps every shape along its length),
+/// doubled when it kept less than a sixty-fourth (in a sparse one a long box
+/// is nearly free per sample), from 1 to [`REACH`].
+///
+/// Rejected: fixed stretches of the ray's range (a range of 1000 holds every
+/// shape of a small scene in each stretch), pruning once to the whole path's
+/// box (the same), and a box per stretch between two samples (an interval
+/// pass over the whole tape per sample: 200 s for 64 rays of 1000 fixed steps
+/// past 20 000 circles).
+pub(crate) struct Boxes<'a> {
+    tape: &'a sdfray_field::Tape,
+    dir: Vec2,
+    /// The box's corners and its tape.
+    near: Option<(Vec2, Vec2, sdfray_field::Tape)>,
+    /// How many stretches the next box reaches ahead.
+    reach: f32,
+    /// How far around its path a box holds what is asked (a gradient's stencil).
+    margin: f32,
+    /// Boxes made (for the tests).
+    pub(crate) made: u32,
+}
+
+/// How many times the stretch it is made for a box reaches ahead, at most.
+const REACH: f32 = 128.0;
+
+impl<'a> Boxes<'a> {
+    pub(crate) fn new(tape: &'a sdfray_field::Tape, dir: Vec2) -> Boxes<'a> {
+        Boxes { tape, dir, near: None, reach: REACH, margin: 0.0, made: 0 }
+    }
+
+    /// Boxes that hold what is asked `margin` around the path, not only on it.
+    pub(crate) fn with_margin(mut self, margin: f32) -> Boxes<'a> {
+        self.margin = margin;
+        self
+    }
+
+    /// Whether pruning can pay: the tape is long.
+    fn worth_it(&self) -> bool {
+        self.tape.ssa().len() > crate::field2::PRUNE_ABOVE
+    }
+
+    /// The current box's tape, if the box holds `a` and `b`.
+    fn holding(&self, a: Vec2, b: Vec2) -> Option<&sdfray_field::Tape> {
+        let (lo, hi, t) = self.near.as_ref()?;
+        let m = Vec2::splat(self.margin);
+        let inside = |p: Vec2| (p - m).cmpge(*lo).all() && (p + m).cmple(*hi).all();
+        (inside(a) && inside(b)).then_some(t)
+    }
+
+    /// A new box for the stretch from `a` to `b`: from a stretch behind `a` (the
+    /// over-relaxed march steps back) to its reach ahead, a little wider than
+    /// the path so that rounding in the points never leaves it.
+    fn make(&mut self, a: Vec2, b: Vec2) {
+        let len = (b - a).length();
+        let (from, to) = (a - self.dir * len, a + self.dir * len * self.reach);
+        let pad = Vec2::splat(1e-4 * (len + from.abs().max(to.abs()).max_element()) + 2.0 * self.margin);
+        let (lo, hi) = (from.min(to).min(b) - pad, from.max(to).max(b) + pad);
+        self.near = pruned_near(self.tape, lo, hi).map(|t| (lo, hi, t));
+        self.made += 1;
+        // the next box longer or shorter, by what this one kept
+        if let Some((_, _, t)) = &self.near {
+            let (kept, all) = (t.ssa().len(), self.tape.ssa().len());
+            if kept * 16 > all {
+                self.reach = (self.reach * 0.5).max(1.0);
+            } else if kept * 64 < all {
+                self.reach = (self.reach * 2.0).min(REACH);
+            }
+        }
+    }
+
+    /// A tape exact on the stretch from `a` to `b` (`None`: run the whole tape).
+    fn covering(&mut self, a: Vec2, b: Vec2) -> Option<&sdfray_field::Tape> {
+        if !self.worth_it() {
+            return None;
+        }
+        if self.holding(a, b).is_none() {
+            self.make(a, b);
+        }
+        self.holding(a, b)
+    }
+}
+
+/// The field along one march: [`Boxes`] once [`BEFORE_BOX`] samples in a row
+/// fell outside every box (so a short march never pays for pruning).
+pub(crate) struct AlongRay<'a> {
+    full: PointEval<'a>,
+    boxes: Boxes<'a>,
+    /// Samples in a row outside every box.
+    outside: u32,
+    /// The previous sample.
+    last: Option<Vec2>,
+    /// Samples that ran the whole tape (for the tests).
+    pub(crate) whole: u32,
+}
+
+/// Samples in a row outside every box before one is made.
+const BEFORE_BOX: u32 = 2;
+
+impl<'a> AlongRay<'a> {
+    pub(crate) fn new(field: &'a Field2, dir: Vec2) -> AlongRay<'a> {
+        let tape = field.tape();
+        AlongRay { full: PointEval::new(tape), boxes: Boxes::new(tape, dir), outside: 0, last: None, whole: 0 }
+    }
+
+    pub(crate) fn eval(&mut self, p: Vec2) -> f32 {
+        let last = self.last.replace(p);
+        if let Some(t) = self.boxes.holding(p, p) {
+            return PointEval::new(t).eval(p.extend(0.0));
+        }
+        self.whole += 1;
+        let d = self.full.eval(p.extend(0.0));
+        self.outside += 1;
+        // (the box is for the samples after this one: a stretch as long as the last step)
+        if let Some(q) = last.filter(|q| *q != p && self.outside >= BEFORE_BOX && self.boxes.worth_it()) {
+            self.boxes.make(p, p + (p - q).length() * self.boxes.dir);
+            self.outside = 0;
+        }
+        d
+    }
 }
 
 /// The first point in `(a, b]` along the ray where the field is negative: a
@@ -206,30 +334,70 @@ fn first_inside(f: &mut impl FnMut(Vec2) -> f32, ray: &Ray2, a: f32, b: f32) -> 
 /// two, coordinate by coordinate), so a union of thousands of shapes costs the
 /// scan the few near the stretch.
 pub fn skipped_surfaces(field: &Field2, trace: &Trace2) -> Vec<Vec2> {
-    let tape = field.tape();
     let mut f = field.evaluator();
-    let ends: Vec<f32> = trace
-        .samples
-        .iter()
-        .map(|s| s.t)
-        .chain((!trace.outcome.is_hit()).then_some(trace.t_end.min(trace.settings.max_distance)))
-        .collect();
+    let mut boxes = Boxes::new(field.tape(), trace.ray.dir);
+    // each end and its field value: the samples', and a miss's end
+    let mut ends: Vec<(f32, f32)> = trace.samples.iter().map(|s| (s.t, s.distance)).collect();
+    if !trace.outcome.is_hit() {
+        let t = trace.t_end.min(trace.settings.max_distance);
+        ends.push((t, f(trace.ray.at(t))));
+    }
+    // (the field's own bound, whatever the march divided by)
+    let inv_l = 1.0 / field.lipschitz();
     let mut out = Vec::new();
     for w in ends.windows(2) {
         // an end inside: the march saw this surface (late, maybe)
-        let (a, b) = (trace.ray.at(w[0]), trace.ray.at(w[1]));
-        if f(a) < 0.0 || f(b) < 0.0 {
+        let ((ta, da), (tb, db)) = (w[0], w[1]);
+        if da < 0.0 || db < 0.0 {
             continue;
         }
-        match pruned_near(tape, a, b) {
+        // the two ends' safe discs cover the stretch: no surface in it
+        if (da + db) * inv_l >= tb - ta {
+            continue;
+        }
+        match boxes.covering(trace.ray.at(ta), trace.ray.at(tb)) {
             Some(near) => {
-                let mut ev = PointEval::new(&near);
-                out.extend(first_inside(&mut |p: Vec2| ev.eval(p.extend(0.0)), &trace.ray, w[0], w[1]));
+                let mut ev = PointEval::new(near);
+                out.extend(first_inside(&mut |p: Vec2| ev.eval(p.extend(0.0)), &trace.ray, ta, tb));
             }
-            None => out.extend(first_inside(&mut f, &trace.ray, w[0], w[1])),
+            None => out.extend(first_inside(&mut f, &trace.ray, ta, tb)),
         }
     }
     out
+}
+
+/// Where each sample's safe ring touches the nearest surface: `p − d·n`, with
+/// `n` the field's gradient direction by central differences of step 1e-3,
+/// for samples outside a field that is an exact distance there (`None` for
+/// the others). A long tape runs pruned to boxes along the ray, as the march.
+pub fn touch_points(field: &Field2, trace: &Trace2) -> Vec<Option<Vec2>> {
+    const H: f32 = 1e-3;
+    let exact = field.sdf().exactness() >= sdfray_field::Exactness::ExactOutside && field.lipschitz() == 1.0;
+    let mut full = field.evaluator();
+    let mut boxes = Boxes::new(field.tape(), trace.ray.dir).with_margin(H);
+    let s = &trace.samples;
+    (0..s.len())
+        .map(|i| {
+            let (p, d) = (s[i].point, s[i].distance);
+            if !(exact && d > 0.0) {
+                return None;
+            }
+            // the stretch to the next sample (the last: the point itself)
+            let next = s.get(i + 1).map_or(p, |n| n.point);
+            let g = match boxes.covering(p, next) {
+                Some(near) => {
+                    let mut ev = PointEval::new(near);
+                    let mut f = |q: Vec2| ev.eval(q.extend(0.0));
+                    Vec2::new(f(p + Vec2::X * H) - f(p - Vec2::X * H), f(p + Vec2::Y * H) - f(p - Vec2::Y * H))
+                }
+                None => Vec2::new(
+                    full(p + Vec2::X * H) - full(p - Vec2::X * H),
+                    full(p + Vec2::Y * H) - full(p - Vec2::Y * H),
+                ),
+            };
+            g.try_normalize().map(|n| p - n * d)
+        })
+        .collect()
 }
 
 /// For a march that ended inside a shape, where the ray really entered it
@@ -239,9 +407,15 @@ pub fn surface_entry(field: &Field2, trace: &Trace2) -> Option<Vec2> {
         return None;
     }
     let n = trace.samples.len();
-    let a = if n >= 2 { trace.samples[n - 2].t } else { 0.0 };
-    let mut f = field.evaluator();
-    first_inside(&mut f, &trace.ray, a, trace.samples[n - 1].t)
+    let (a, b) = (if n >= 2 { trace.samples[n - 2].t } else { 0.0 }, trace.samples[n - 1].t);
+    // (a long tape pruned to the stretch's box, as in `skipped_surfaces`)
+    match pruned_near(field.tape(), trace.ray.at(a), trace.ray.at(b)) {
+        Some(near) => {
+            let mut ev = PointEval::new(&near);
+            first_inside(&mut |p: Vec2| ev.eval(p.extend(0.0)), &trace.ray, a, b)
+        }
+        None => first_inside(&mut field.evaluator(), &trace.ray, a, b),
+    }
 }
 
 /// A short description of a method (`"sphere tracing"`, `"fixed steps of 0.4"`).
@@ -250,5 +424,131 @@ pub fn method_name(m: Method) -> String {
         Method::Sphere => "sphere tracing".into(),
         Method::Fixed { step } => format!("fixed steps of {}", crate::svg::pretty(step)),
         Method::Relaxed { omega } => format!("over-relaxed sphere tracing (ω = {})", crate::svg::pretty(omega)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+    use sdfray_field::{Sdf, circle};
+
+    /// A march along 400 circles on a line: the trace through the boxes' short
+    /// tapes is the trace through the whole tape (the same samples, to within
+    /// rounding: the whole tape's program may order a sum differently), for
+    /// every method, and a long march runs few samples on the whole tape.
+    #[test]
+    fn a_trace_through_pruned_boxes_is_the_trace_through_the_whole_tape() {
+        let sdf = Sdf::union_all((0..400).map(|i| circle(0.02).translate(Vec3::new(i as f32 * 0.1, 0.0, 0.0))));
+        let field = Field2::new(&sdf).unwrap();
+        assert!(field.tape().ssa().len() > crate::field2::PRUNE_ABOVE);
+        let methods = [Method::Fixed { step: 0.01 }, Method::Sphere, Method::Relaxed { omega: 1.6 }];
+        for method in methods {
+            for (origin, dir) in [
+                (Vec2::new(-1.0, 0.03), Vec2::X),
+                (Vec2::new(-1.0, 0.5), Vec2::new(1.0, -0.02)),
+                (Vec2::new(20.0, 3.0), Vec2::new(-0.3, -1.0)),
+            ] {
+                let settings =
+                    MarchSettings { method, max_steps: 4000, max_distance: 50.0, hit_epsilon: 1e-4, step_scale: 1.0 };
+                let ray = Ray2::new(origin, dir);
+                let got = trace(&field, &ray, &settings).unwrap();
+                // the same march through the whole tape
+                let mut whole = field.evaluator();
+                let mut want: Vec<Sample<Vec2>> = Vec::new();
+                let summary = march(&mut whole, 1.0, &Ray::new(ray.origin, ray.dir), &settings, &mut want);
+                let close = |a: f32, b: f32| (a - b).abs() <= 1e-4;
+                assert_eq!(got.outcome, summary.outcome, "{method:?} from {origin}");
+                assert!(close(got.t_end, summary.t), "{method:?}: {} against {}", got.t_end, summary.t);
+                assert_eq!(got.samples.len(), want.len(), "{method:?} from {origin}");
+                for (g, w) in got.samples.iter().zip(&want) {
+                    assert!(close(g.t, w.t) && close(g.distance, w.distance), "{method:?}: {g:?} against {w:?}");
+                }
+            }
+        }
+        // fixed steps along the row: thousands of samples, a few on the whole tape
+        let ray = Ray2::new(Vec2::new(-1.0, 0.03), Vec2::X);
+        let mut along = AlongRay::new(&field, ray.dir);
+        let s = MarchSettings {
+            method: Method::Fixed { step: 0.01 },
+            max_steps: 4000,
+            max_distance: 50.0,
+            ..MarchSettings::default()
+        };
+        let mut rec: Vec<Sample<Vec2>> = Vec::new();
+        march(&mut |p: Vec2| along.eval(p), 1.0, &Ray::new(ray.origin, ray.dir), &s, &mut rec);
+        assert!(
+            rec.len() > 3000 && along.whole * 20 < rec.len() as u32,
+            "{} of {} on the whole tape",
+            along.whole,
+            rec.len()
+        );
+    }
+
+    /// Fixed steps through a row of small circles step over every one (the
+    /// samples fall halfway between a circle and the next): the scan
+    /// finds the same ones with boxes as with the whole tape between every two
+    /// samples, making a box per tens of stretches, not one per stretch.
+    #[test]
+    fn skipped_surfaces_are_found_through_boxes_too() {
+        let sdf =
+            Sdf::union_all((0..400).map(|i| circle(0.004).translate(Vec3::new(i as f32 * 0.1 + 0.0125, 0.0, 0.0))));
+        let field = Field2::new(&sdf).unwrap();
+        let s = MarchSettings {
+            method: Method::Fixed { step: 0.025 },
+            max_steps: 3000,
+            max_distance: 45.0,
+            ..MarchSettings::default()
+        };
+        let ray = Ray2::new(Vec2::new(0.0, 0.001), Vec2::X);
+        let trace = trace(&field, &ray, &s).unwrap();
+        let got = skipped_surfaces(&field, &trace);
+        // the scan of every stretch through the whole tape
+        let mut f = field.evaluator();
+        let mut want = Vec::new();
+        let ts: Vec<f32> = trace.samples.iter().map(|s| s.t).chain([trace.t_end.min(s.max_distance)]).collect();
+        for w in ts.windows(2) {
+            if f(ray.at(w[0])) >= 0.0 && f(ray.at(w[1])) >= 0.0 {
+                want.extend(first_inside(&mut f, &ray, w[0], w[1]));
+            }
+        }
+        assert_eq!(want.len(), 400, "the ray steps over every circle");
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(&want) {
+            assert!((*g - *w).length() < 1e-4, "{g} against {w}");
+        }
+        let mut boxes = Boxes::new(field.tape(), ray.dir);
+        for w in ts.windows(2) {
+            boxes.covering(ray.at(w[0]), ray.at(w[1]));
+        }
+        assert!(boxes.made * 20 < ts.len() as u32, "{} boxes for {} stretches", boxes.made, ts.len());
+    }
+
+    /// Touch points through boxes are those of the whole tape's stencil; a
+    /// field that is not an exact distance has none.
+    #[test]
+    fn touch_points_through_boxes_match_the_whole_tape() {
+        let sdf = Sdf::union_all((0..400).map(|i| circle(0.02).translate(Vec3::new(i as f32 * 0.1, 0.0, 0.0))));
+        let field = Field2::new(&sdf).unwrap();
+        let s = MarchSettings {
+            method: Method::Fixed { step: 0.01 },
+            max_steps: 2000,
+            max_distance: 45.0,
+            ..MarchSettings::default()
+        };
+        let trace = trace(&field, &Ray2::new(Vec2::new(-1.0, 0.03), Vec2::X), &s).unwrap();
+        let got = touch_points(&field, &trace);
+        let mut f = field.evaluator();
+        let h = 1e-3;
+        assert_eq!(got.len(), trace.samples.len());
+        for (t, s) in got.iter().zip(&trace.samples) {
+            let p = s.point;
+            let g = Vec2::new(f(p + Vec2::X * h) - f(p - Vec2::X * h), f(p + Vec2::Y * h) - f(p - Vec2::Y * h));
+            let want = g.try_normalize().map(|n| p - n * s.distance).unwrap();
+            assert!((t.unwrap() - want).length() < 1e-4, "{t:?} against {want}");
+        }
+        let squashed = Field2::new(&circle(1.0).scale_xyz(Vec3::new(2.0, 1.0, 1.0))).unwrap();
+        let t = super::trace(&squashed, &Ray2::new(Vec2::new(-4.0, 0.0), Vec2::X), &MarchSettings::default()).unwrap();
+        assert!(touch_points(&squashed, &t).iter().all(Option::is_none));
     }
 }

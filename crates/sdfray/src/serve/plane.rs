@@ -16,7 +16,7 @@ use glam::{Vec2, Vec3, Vec4};
 use sdfray_field::{Exactness, Sdf, box2, circle, half_plane, readable, rounded_box2};
 use sdfray_figures::{
     Field2, FieldGrid, FigureKind, FigureOptions, Ray2, Rect, fan, method_name, nice_step, probe, project_to_surface,
-    scenes, simplify_loop, skipped_surfaces, svg, trace,
+    scenes, simplify_loop, skipped_surfaces, svg, touch_points, trace,
 };
 use sdfray_march::{MarchSettings, Method};
 use std::fmt::Write;
@@ -309,15 +309,6 @@ pub fn traces(f: &PlaneField, req: &TraceRequest, go_on: &dyn Fn() -> bool) -> R
         format!("rays × max_steps must be at most {MAX_TRACE_SAMPLES}, got {} × {}", rays.len(), settings.max_steps)
     })?;
     let field = &f.field;
-    // touch points (where a ring meets the surface) exist for exact distances only
-    let exact = field.sdf().exactness() >= Exactness::ExactOutside && field.lipschitz() == 1.0;
-    let mut eval = field.evaluator();
-    // the nearest surface point p − d·∇d/|∇d| (central differences, as the figures draw it)
-    let mut touch_of = |p: Vec2, d: f32| -> Option<[f32; 2]> {
-        let h = 1e-3;
-        let g = Vec2::new(eval(p + Vec2::X * h) - eval(p - Vec2::X * h), eval(p + Vec2::Y * h) - eval(p - Vec2::Y * h));
-        g.try_normalize().map(|n| arr(p - n * d))
-    };
     let mut out = Vec::with_capacity(rays.len());
     let mut counts = Counts::default();
     for ray in &rays {
@@ -330,12 +321,19 @@ pub fn traces(f: &PlaneField, req: &TraceRequest, go_on: &dyn Fn() -> bool) -> R
             sdfray_march::Outcome::MissMaxDistance => counts.miss_max_distance += 1,
             sdfray_march::Outcome::MissMaxSteps => counts.miss_max_steps += 1,
         }
+        // where each ring meets the surface (exact distances only), as the figures draw it
+        let touches = touch_points(field, &t);
         let samples = t
             .samples
             .iter()
-            .map(|s| {
-                let touch = if exact && s.distance > 0.0 { touch_of(s.point, s.distance) } else { None };
-                SampleOut { t: s.t, p: arr(s.point), d: s.distance, r: s.radius, step: s.step, touch }
+            .zip(touches)
+            .map(|(s, touch)| SampleOut {
+                t: s.t,
+                p: arr(s.point),
+                d: s.distance,
+                r: s.radius,
+                step: s.step,
+                touch: touch.map(arr),
             })
             .collect();
         // stepping over a surface only happens when steps are not the safe distance
