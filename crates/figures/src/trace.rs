@@ -384,16 +384,15 @@ pub fn touch_points(field: &Field2, trace: &Trace2) -> Vec<Option<Vec2>> {
             }
             // the stretch to the next sample (the last: the point itself)
             let next = s.get(i + 1).map_or(p, |n| n.point);
+            let stencil = |f: &mut dyn FnMut(Vec2) -> f32| {
+                Vec2::new(f(p + Vec2::X * H) - f(p - Vec2::X * H), f(p + Vec2::Y * H) - f(p - Vec2::Y * H))
+            };
             let g = match boxes.covering(p, next) {
                 Some(near) => {
                     let mut ev = PointEval::new(near);
-                    let mut f = |q: Vec2| ev.eval(q.extend(0.0));
-                    Vec2::new(f(p + Vec2::X * H) - f(p - Vec2::X * H), f(p + Vec2::Y * H) - f(p - Vec2::Y * H))
+                    stencil(&mut |q: Vec2| ev.eval(q.extend(0.0)))
                 }
-                None => Vec2::new(
-                    full(p + Vec2::X * H) - full(p - Vec2::X * H),
-                    full(p + Vec2::Y * H) - full(p - Vec2::Y * H),
-                ),
+                None => stencil(&mut full),
             };
             g.try_normalize().map(|n| p - n * d)
         })
