@@ -284,7 +284,8 @@ function showError(box, editor, err) {
   clear(box);
   const info = err.info || {};
   if (info.line > 0) {
-    el('b', {}, box, `line ${info.line}, col ${info.col}: `);
+    // (an error in an imported file names it: its line is not the editor's)
+    el('b', {}, box, info.imported ? `${info.file}:${info.line}:${info.col}: ` : `line ${info.line}, col ${info.col}: `);
     box.appendChild(document.createTextNode(info.message || err.message));
     if (info.source_line) {
       box.appendChild(document.createTextNode(`\n${info.source_line}\n${' '.repeat(Math.max(0, info.col - 1))}^`));
@@ -292,8 +293,10 @@ function showError(box, editor, err) {
   } else {
     box.appendChild(document.createTextNode(info.error || err.message));
   }
+  // the calls that led there, innermost first
+  for (const step of info.trail || []) box.appendChild(document.createTextNode(`\n= ${step}`));
   box.hidden = false;
-  if (editor) editor.markError(info.line || 0);
+  if (editor) editor.markError((info.imported ? info.script_line : info.line) || 0);
 }
 
 function hideError(box, editor) {

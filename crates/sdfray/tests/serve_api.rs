@@ -1250,6 +1250,11 @@ fn the_served_file_imports_from_beside_it() {
     let r = render(main);
     assert_status(&r, 422, "parts.rhai:1:14");
     assert!(r.error().contains("must be positive"), "{}", r.error());
+    // (not the editor's line: the page names the file, and marks the call that led there)
+    let body = r.json();
+    assert_eq!((body["imported"].as_bool(), body["script_line"].as_u64()), (Some(true), Some(2)), "{body}");
+    let step = body["trail"][0].as_str().unwrap();
+    assert!(step.starts_with("in `ball`, called at ") && step.contains("main.rhai:2:"), "{step}");
     // a missing import is named from the served file
     assert_status(
         &render("import \"nothere\" as n;\nscene(sphere(1.0))"),

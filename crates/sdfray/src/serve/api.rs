@@ -126,6 +126,15 @@ impl ApiError {
         if !e.trail.is_empty() {
             err.extra.insert("trail".into(), json!(e.trail.iter().map(|c| c.to_string()).collect::<Vec<_>>()));
         }
+        // an error in a file the script imports: its line is not the editor's,
+        // but the script's call or import that led there is
+        let own = |f: &str| f == "scene.rhai" || super::SERVED.get().is_some_and(|p| p.display().to_string() == f);
+        if !own(&e.file) {
+            err.extra.insert("imported".into(), json!(true));
+            if let Some(c) = e.trail.iter().rev().find(|c| own(&c.file)) {
+                err.extra.insert("script_line".into(), json!(c.line));
+            }
+        }
         err
     }
 

@@ -66,7 +66,7 @@ pub(crate) fn script_options() -> sdfray_scene::Options {
 }
 
 /// The served file's canonical path, if a file is served (set once, at start).
-static SERVED: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+pub(crate) static SERVED: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
 
 /// Run a script the page sent. As given, it is named `scene.rhai` and cannot
 /// `import` (the explorer reads no file but the served one); one that imports,
