@@ -49,9 +49,10 @@ pub enum FieldError {
         "shape is nested deeper than {0} levels: a loop that applies an operation to its own result (s = s | part, s = s.translate(..)) nests one level a turn; join many parts with union_all (smooth_union_all to blend them), moving or dressing each before"
     )]
     TooDeep(usize),
-    /// A shape with more nodes than the limit, a shared part counted once per use.
+    /// A shape with more nodes than the limit, a shared part counted once per use
+    /// (a repeated one once per copy it evaluates).
     #[error(
-        "shape has more than {0} nodes, counting a part once per use (a fixed bound on the work of compiling it, beside the nodes limit, which counts a part once)"
+        "shape has more than {0} nodes, counting a part once per use and a repeated part once per copy it evaluates (a fixed bound on the work of compiling it, beside the nodes limit, which counts a part once)"
     )]
     TooLarge(usize),
     /// Materials that would carry more weights through the blends above them

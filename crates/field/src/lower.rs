@@ -280,7 +280,8 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
             let q = [fold(p.x, 0), fold(p.y, 1), fold(p.z, 2)];
             // the neighbouring cell on the point's side: the part's copy there is
             // the only other one that can be nearer (for a part within its cell)
-            let near = |i: usize| (c[i] > 0.0 && !a.mirror_symmetric(i)).then(|| q[i] - q[i].sign() * c[i]);
+            let axes = crate::sdf::neighbour_axes(s.node());
+            let near = |i: usize| axes[i].then(|| q[i] - q[i].sign() * c[i]);
             let nb = [near(0), near(1), near(2)];
             nearest_copy(a, q, nb, m, w, raw)
         }
@@ -291,9 +292,8 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
             let id = |i: usize| (x[i] / c[i]).round().clamp(-n[i], n[i]);
             let q: [T; 3] = std::array::from_fn(|i| if c[i] > 0.0 { x[i] - id(i) * c[i] } else { x[i] });
             // the neighbouring copy on the point's side, where there is one
-            let near = |i: usize| {
-                (c[i] > 0.0 && !a.mirror_symmetric(i)).then(|| x[i] - (id(i) + q[i].sign()).clamp(-n[i], n[i]) * c[i])
-            };
+            let axes = crate::sdf::neighbour_axes(s.node());
+            let near = |i: usize| axes[i].then(|| x[i] - (id(i) + q[i].sign()).clamp(-n[i], n[i]) * c[i]);
             let nb = [near(0), near(1), near(2)];
             nearest_copy(a, q, nb, m, w, raw)
         }
@@ -311,8 +311,7 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
             let q = at(ang);
             // a part not symmetric about the sector's centre line may be nearer in
             // the neighbouring sector on the point's side (one copy: the angle)
-            let across = if d2 { 1 } else { 2 };
-            let nb = (*n > 1 && !a.mirror_symmetric(across)).then(|| at(ang - ang.sign() * sector));
+            let nb = crate::sdf::polar_neighbour(a, *n).then(|| at(ang - ang.sign() * sector));
             match nb {
                 None => lower(a, v3(q[0], q[1], q[2]), m, w),
                 Some(o) => {

@@ -200,7 +200,12 @@ pub(crate) struct SdfNode {
     pub steepest: f32,
     pub bounds: Aabb,
     pub depth: usize,
+    /// Nodes the compile visits: a shared part once per use, a repeated part
+    /// once per copy it evaluates (see [`copies`]).
     pub count: usize,
+    /// Bit `i`: the field is known to be unchanged by mirroring axis `i` (see
+    /// [`Sdf::mirror_symmetric`]).
+    pub symmetric: u8,
 }
 
 /// A signed distance field: a node of the field graph.
@@ -249,6 +254,71 @@ fn too_steep(node: &Node, l: f32) -> Sdf {
     too_steep_as(node_name(node), rule, l)
 }
 
+/// The mirror symmetries of a node (bit `i`: axis `i`), from its children's.
+fn symmetry(node: &Node, dim: Dim) -> u8 {
+    let of = |s: &Sdf| s.0.symmetric;
+    let bit = |i: usize, on: bool| (on as u8) << i;
+    let each = |f: &dyn Fn(usize) -> bool| bit(0, f(0)) | bit(1, f(1)) | bit(2, f(2));
+    match node {
+        Node::Prim3(p) => each(&|i| p.mirror_symmetric(i)),
+        // (a 2D field ignores z)
+        Node::Prim2(p) => each(&|i| i == 2 || p.mirror_symmetric(i)),
+        Node::Union(list) => list.iter().fold(7, |m, c| m & of(c)),
+        Node::Combine { a, b, .. } => of(a) & of(b),
+        Node::Round { a, .. }
+        | Node::Onion { a, .. }
+        | Node::Scale { a, .. }
+        | Node::ScaleXyz { a, .. }
+        | Node::Elongate { a, .. }
+        | Node::Repeat { a, .. }
+        | Node::RepeatLimited { a, .. }
+        | Node::Tag { a, .. } => of(a),
+        // (the 2D x is the distance from the y axis: x and z always)
+        Node::Revolve { a, .. } => 0b101 | (of(a) & 0b010),
+        Node::Extrude { a, .. } => 0b100 | (of(a) & 0b011),
+        Node::Translate { a, v } => of(a) & each(&|i| v[i] == 0.0),
+        // a rotation about an axis commutes with mirroring it
+        Node::Rotate { a, inv } => of(a) & each(&|i| (0..3).all(|j| j == i || (inv[i][j] == 0.0 && inv[j][i] == 0.0))),
+        Node::Mirror { a, axes } => of(a) | each(&|i| axes.has(i)),
+        // the copies turn about the up axis and fold about the sector's centre line
+        Node::RepeatPolar { a, .. } => {
+            let (up, across) = if dim == Dim::D2 { (2, 1) } else { (1, 2) };
+            of(a) & (bit(up, true) | bit(across, true))
+        }
+        Node::Fractal(_) | Node::Twist { .. } | Node::Bend { .. } | Node::Displace { .. } | Node::Invalid(_) => 0,
+    }
+}
+
+/// The axes on which a repetition also evaluates the copy in the neighbouring
+/// cell: those it repeats on (a limited one: with more than one copy) where its
+/// part is not known to be mirror-symmetric.
+pub(crate) fn neighbour_axes(node: &Node) -> [bool; 3] {
+    match node {
+        Node::Repeat { a, period } => std::array::from_fn(|i| period[i] > 0.0 && !a.mirror_symmetric(i)),
+        Node::RepeatLimited { a, period, count } => {
+            std::array::from_fn(|i| period[i] > 0.0 && count[i] > 0.0 && !a.mirror_symmetric(i))
+        }
+        _ => [false; 3],
+    }
+}
+
+/// Whether a polar repetition also evaluates the copy in the neighbouring
+/// sector: its part is not known to be symmetric about the sector's centre line.
+pub(crate) fn polar_neighbour(a: &Sdf, n: u32) -> bool {
+    let across = if a.dim() == Dim::D2 { 1 } else { 2 };
+    n > 1 && !a.mirror_symmetric(across)
+}
+
+/// How many times a node evaluates each child: a repetition once per copy it
+/// may need (2^k for k neighbour axes, 2 for a polar neighbour), anything else once.
+fn copies(node: &Node) -> usize {
+    match node {
+        Node::Repeat { .. } | Node::RepeatLimited { .. } => 1 << neighbour_axes(node).iter().filter(|&&b| b).count(),
+        Node::RepeatPolar { a, n } if polar_neighbour(a, *n) => 2,
+        _ => 1,
+    }
+}
+
 /// What makes a field steep, most often.
 const STEEP: &str = "at most 1e6 (a smaller twist, bend, stretch, frequency or amplitude)";
 
@@ -266,6 +336,7 @@ pub(crate) fn invalid(e: FieldError) -> Sdf {
         bounds: Aabb::EVERYTHING,
         depth: 1,
         count: 1,
+        symmetric: 0,
     }))
 }
 
@@ -292,7 +363,9 @@ impl Sdf {
         if depth > MAX_DEPTH {
             return invalid(FieldError::TooDeep(MAX_DEPTH));
         }
-        let count = children.iter().fold(1usize, |n, c| n.saturating_add(c.0.count));
+        // (a repetition evaluates its part once per copy it may need: nested
+        // repetitions of a part off centre multiply, and the limit bounds that too)
+        let count = children.iter().fold(1usize, |n, c| n.saturating_add(c.0.count.saturating_mul(copies(&node))));
         if count > MAX_NODES {
             return invalid(FieldError::TooLarge(MAX_NODES));
         }
@@ -311,7 +384,8 @@ impl Sdf {
         if !(steepest.is_finite() && steepest <= MAX_LIPSCHITZ) {
             return too_steep(&node, steepest);
         }
-        Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, steepest, bounds, depth, count }))
+        let symmetric = symmetry(&node, dim);
+        Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, steepest, bounds, depth, count, symmetric }))
     }
 
     /// A 3D primitive (validated).
@@ -377,38 +451,7 @@ impl Sdf {
     /// point in that cell, one that is not may be nearer in the neighbouring
     /// cell, which is then evaluated too.
     pub(crate) fn mirror_symmetric(&self, axis: usize) -> bool {
-        let all = |list: &[&Sdf]| list.iter().all(|c| c.mirror_symmetric(axis));
-        match self.node() {
-            Node::Prim3(p) => p.mirror_symmetric(axis),
-            Node::Prim2(p) => axis == 2 || p.mirror_symmetric(axis),
-            Node::Union(list) => list.iter().all(|c| c.mirror_symmetric(axis)),
-            Node::Combine { a, b, .. } => all(&[a, b]),
-            Node::Round { a, .. }
-            | Node::Onion { a, .. }
-            | Node::Scale { a, .. }
-            | Node::ScaleXyz { a, .. }
-            | Node::Elongate { a, .. }
-            | Node::Repeat { a, .. }
-            | Node::RepeatLimited { a, .. }
-            | Node::Tag { a, .. } => a.mirror_symmetric(axis),
-            // (the 2D x is the distance from the y axis)
-            Node::Revolve { a, .. } => axis != 1 || a.mirror_symmetric(1),
-            Node::Extrude { a, .. } => axis == 2 || a.mirror_symmetric(axis),
-            Node::Translate { a, v } => v[axis] == 0.0 && a.mirror_symmetric(axis),
-            // a rotation about this axis commutes with mirroring it
-            Node::Rotate { a, inv } => {
-                (0..3).all(|j| j == axis || (inv[axis][j] == 0.0 && inv[j][axis] == 0.0)) && a.mirror_symmetric(axis)
-            }
-            Node::Mirror { a, axes } => axes.has(axis) || a.mirror_symmetric(axis),
-            // the copies turn about y, and fold about the sector's centre line
-            Node::RepeatPolar { a, .. } => {
-                let (up, across) = if self.dim() == Dim::D2 { (2, 1) } else { (1, 2) };
-                (axis == up || axis == across) && a.mirror_symmetric(axis)
-            }
-            Node::Fractal(_) | Node::Twist { .. } | Node::Bend { .. } | Node::Displace { .. } | Node::Invalid(_) => {
-                false
-            }
-        }
+        self.0.symmetric >> axis & 1 == 1
     }
 
     /// The field's Lipschitz bound as if no `min` or `max` rescaled its parts:
@@ -574,6 +617,7 @@ impl Sdf {
                 if count > MAX_NODES {
                     return invalid(FieldError::TooLarge(MAX_NODES));
                 }
+                let symmetric = list.iter().fold(7, |m, c| m & c.0.symmetric);
                 Sdf(Arc::new(SdfNode {
                     node: Node::Union(list),
                     dim,
@@ -583,6 +627,7 @@ impl Sdf {
                     bounds: b,
                     depth,
                     count,
+                    symmetric,
                 }))
             }
         }
@@ -653,6 +698,7 @@ impl Sdf {
     /// [`crate::MAX_DEPTH`]). The order of the shapes changes the blend a little
     /// where three or more meet, as it does for a loop.
     pub fn smooth_union_all(shapes: impl IntoIterator<Item = Sdf>, k: f32) -> Sdf {
+        try_sdf!(error::positive("smooth_union_all", "k", k));
         let list: Vec<Sdf> = shapes.into_iter().collect();
         if list.is_empty() {
             return invalid(FieldError::BadParam {
@@ -890,11 +936,13 @@ impl Sdf {
     }
 
     /// Infinite repetition with cell size `period` per axis (0 = no repetition on
-    /// that axis). Exact (for an exact child) when the child fits in its cell
-    /// around the origin: on an axis where the child is not known to be
-    /// mirror-symmetric, the copy in the neighbouring cell on the point's side
-    /// is evaluated too (the only other one that can be nearer), so an
-    /// off-centre child costs up to twice per such axis.
+    /// that axis). When the child fits in its cell around the origin the field
+    /// is the nearest copy's distance (a bound; the child's exact distance where
+    /// that is): on an axis where the child is not known to be mirror-symmetric,
+    /// the copy in the neighbouring cell on the point's side is evaluated too
+    /// (the only other one that can be nearer), so an off-centre child costs
+    /// twice per such axis (and nested repetitions multiply; each copy counts
+    /// against [`MAX_NODES`]).
     pub fn repeat(&self, period: Vec3) -> Sdf {
         try_sdf!(
             error::check("repeat", "period", "non-negative in every component", period.min_element(), |v| v >= 0.0)
@@ -948,11 +996,11 @@ impl Sdf {
     }
 
     /// Polar repetition: `n` copies around the y axis (for 2D shapes: around the
-    /// origin of the plane). The child's copy at angle 0 lies along +x. Exact
-    /// (for an exact child) when the child lies within its sector, ±180°/n
-    /// about +x: a child not known to be symmetric about that line costs two
-    /// evaluations, its copy in the point's sector and in the next one on the
-    /// point's side.
+    /// origin of the plane). The child's copy at angle 0 lies along +x. When
+    /// the child lies within its sector, ±180°/n about +x, the field is the
+    /// nearest copy's distance: a child not known to be symmetric about the
+    /// sector's centre (z → −z; in 2D y → −y) costs two evaluations, its copy
+    /// in the point's sector and in the next one on the point's side.
     pub fn repeat_polar(&self, n: u32) -> Sdf {
         try_sdf!(error::holds("repeat_polar", "n", "between 1 and 10000", POLAR_COPIES.contains(&n), n));
         let b = self.bounds();

@@ -1478,6 +1478,38 @@ fn an_off_centre_part_repeats_as_the_union_of_its_copies() {
     }
 }
 
+/// A repetition counts its part once per copy it evaluates, so nested
+/// repetitions of a part off centre (8 copies a level in 3D, 2 a polar one)
+/// reach the size limit in a few levels instead of compiling 8^10 boxes; a
+/// symmetric part costs one copy a level; a limited repetition with one copy
+/// on an axis needs no neighbour there.
+#[test]
+fn nested_repetitions_of_an_off_centre_part_are_counted_per_copy() {
+    let turned = box3(Vec3::new(0.3, 0.2, 0.1)).rotate(Vec3::ONE, 30.0);
+    let mut s = turned.clone();
+    let mut levels = 0;
+    while s.check().is_ok() && levels < 12 {
+        s = s.repeat(Vec3::ONE);
+        levels += 1;
+    }
+    assert!(matches!(s.check(), Err(FieldError::TooLarge(_))), "{levels} levels: {:?}", s.check());
+    assert!(levels <= 8, "{levels} levels before the limit");
+    let mut s = box3(Vec3::new(0.3, 0.2, 0.1)).translate(Vec3::new(1.0, 0.0, 0.3));
+    for _ in 0..30 {
+        s = s.rotate_y(10.0).repeat_polar(3);
+    }
+    assert!(matches!(s.check(), Err(FieldError::TooLarge(_))), "{:?}", s.check());
+    // symmetric: one copy a level
+    let mut s = box3(Vec3::splat(0.2));
+    for _ in 0..30 {
+        s = s.repeat(Vec3::ONE);
+    }
+    assert!(s.check().is_ok() && s.node_count() == 31, "{}", s.node_count());
+    // two copies on z only: x repeats once (count 0), y not at all
+    let l = turned.repeat_limited(Vec3::new(1.0, 0.0, 1.0), Vec3::new(0.0, 0.0, 2.0));
+    assert_eq!(l.node_count(), 1 + 2 * turned.node_count());
+}
+
 fn symmetric2(r: &mut Pcg, half: f32) -> Sdf {
     if r.chance(0.5) { circle(r.range(0.2, 1.0) * half) } else { box2(r.vec2(0.2, 1.0) * half) }
 }

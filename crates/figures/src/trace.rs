@@ -291,6 +291,7 @@ impl<'a> AlongRay<'a> {
     pub(crate) fn eval(&mut self, p: Vec2) -> f32 {
         let last = self.last.replace(p);
         if let Some(t) = self.boxes.holding(p, p) {
+            self.outside = 0;
             return PointEval::new(t).eval(p.extend(0.0));
         }
         self.whole += 1;
@@ -311,7 +312,8 @@ fn first_inside(f: &mut impl FnMut(Vec2) -> f32, ray: &Ray2, a: f32, b: f32) -> 
     const SCAN: usize = 64;
     let mut prev = a;
     for k in 1..=SCAN {
-        let t = a + (b - a) * k as f32 / SCAN as f32;
+        // (the last is `b` itself: a pruned tape is exact up to there, not an ulp past)
+        let t = if k == SCAN { b } else { a + (b - a) * k as f32 / SCAN as f32 };
         if f(ray.at(t)) < 0.0 {
             let (mut lo, mut hi) = (prev, t);
             for _ in 0..24 {
@@ -323,6 +325,17 @@ fn first_inside(f: &mut impl FnMut(Vec2) -> f32, ray: &Ray2, a: f32, b: f32) -> 
         prev = t;
     }
     None
+}
+
+/// [`first_inside`] through `near`, a tape exact on the stretch, or else the whole field.
+fn first_inside_on(field: &Field2, near: Option<&sdfray_field::Tape>, ray: &Ray2, a: f32, b: f32) -> Option<Vec2> {
+    match near {
+        Some(t) => {
+            let mut ev = PointEval::new(t);
+            first_inside(&mut |p: Vec2| ev.eval(p.extend(0.0)), ray, a, b)
+        }
+        None => first_inside(&mut field.evaluator(), ray, a, b),
+    }
 }
 
 /// Where the march stepped over a surface without sampling it: for each pair of
@@ -355,13 +368,8 @@ pub fn skipped_surfaces(field: &Field2, trace: &Trace2) -> Vec<Vec2> {
         if (da + db) * inv_l >= tb - ta {
             continue;
         }
-        match boxes.covering(trace.ray.at(ta), trace.ray.at(tb)) {
-            Some(near) => {
-                let mut ev = PointEval::new(near);
-                out.extend(first_inside(&mut |p: Vec2| ev.eval(p.extend(0.0)), &trace.ray, ta, tb));
-            }
-            None => out.extend(first_inside(&mut f, &trace.ray, ta, tb)),
-        }
+        let near = boxes.covering(trace.ray.at(ta), trace.ray.at(tb));
+        out.extend(first_inside_on(field, near, &trace.ray, ta, tb));
     }
     out
 }
@@ -408,13 +416,8 @@ pub fn surface_entry(field: &Field2, trace: &Trace2) -> Option<Vec2> {
     let n = trace.samples.len();
     let (a, b) = (if n >= 2 { trace.samples[n - 2].t } else { 0.0 }, trace.samples[n - 1].t);
     // (a long tape pruned to the stretch's box, as in `skipped_surfaces`)
-    match pruned_near(field.tape(), trace.ray.at(a), trace.ray.at(b)) {
-        Some(near) => {
-            let mut ev = PointEval::new(&near);
-            first_inside(&mut |p: Vec2| ev.eval(p.extend(0.0)), &trace.ray, a, b)
-        }
-        None => first_inside(&mut field.evaluator(), &trace.ray, a, b),
-    }
+    let near = pruned_near(field.tape(), trace.ray.at(a), trace.ray.at(b));
+    first_inside_on(field, near.as_ref(), &trace.ray, a, b)
 }
 
 /// A short description of a method (`"sphere tracing"`, `"fixed steps of 0.4"`).

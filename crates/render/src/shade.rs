@@ -582,7 +582,8 @@ impl<'t> Shader<'t> {
                 let c2 = self.shade(c, &rays2, &tr2, n2.as_deref(), depth + 1);
                 for (k, &i) in refl.iter().enumerate() {
                     // a metal's reflection takes its colour, a clear coat's does not
-                    let tint = Vec3::ONE.lerp(albedo[i], metal[i]);
+                    // (a colour may pass 1: a tint never brightens the reflection)
+                    let tint = Vec3::ONE.lerp(albedo[i].min(Vec3::ONE), metal[i]);
                     col[i] = col[i].lerp(c2[k] * tint, reflect[i]);
                 }
             }

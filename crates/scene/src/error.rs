@@ -607,9 +607,11 @@ impl ErrCtx<'_> {
     pub(crate) fn eval(&self, e: &EvalAltResult) -> SceneError {
         let mut trail = Vec::new();
         let (inner, file, mut pos) = innermost(e, self.main, self.script_fns, &mut trail);
+        trail.reverse();
         let (kind, msg) = self.message(inner, &file);
         if let EvalAltResult::ErrorParsing(p, ppos) = inner {
-            return self.parse(&file, p, *ppos);
+            // (a syntax error in an imported file: the import that led there too)
+            return SceneError { trail, ..self.parse(&file, p, *ppos) };
         }
         // Rhai places no data race of a call's arguments: where the file calls
         // that function once (or once on a value its arguments name), that call
@@ -620,10 +622,7 @@ impl ErrCtx<'_> {
         {
             pos = self.text(&file).and_then(|t| raced_call(t, name)).unwrap_or(pos);
         }
-        let mut err = self.at(&file, pos, kind, msg);
-        trail.reverse();
-        err.trail = trail;
-        err
+        SceneError { trail, ..self.at(&file, pos, kind, msg) }
     }
 
     /// What went wrong, for an error raised in `file`.

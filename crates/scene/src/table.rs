@@ -467,15 +467,15 @@ static CORE: &[Func] = &[
         let axes = parse_axes(c, &c.s(0)?)?;
         ok(c.this_shape()?.mirror(axes))
     }),
-    method(G::Domain, R::Shape, "repeat", &[p("period", Offset)], "shape", "Infinite repetition with cell size `period` per axis (0: no repetition on that axis). Keep the shape within its cell around the origin. A shape that is not mirror-symmetric on a repeated axis (moved off centre, turned) may be nearer in the next cell than in its own, so that cell's copy is evaluated too: exact, at up to twice the cost per such axis.", "sphere(0.4).repeat([2.0, 0.0, 2.0])", |c| {
+    method(G::Domain, R::Shape, "repeat", &[p("period", Offset)], "shape", "Infinite repetition with cell size `period` per axis (0: no repetition on that axis). Keep the shape within its cell around the origin. A shape that is not mirror-symmetric on a repeated axis (moved off centre, turned) may be nearer in the next cell than in its own, so that cell's copy is evaluated too and the field stays the nearest copy's distance: twice the cost per such axis (8× with all three, multiplying when repeats nest).", "sphere(0.4).repeat([2.0, 0.0, 2.0])", |c| {
         let s = c.this_shape()?;
         ok(s.repeat(c.offset(0, &s, 0.0)?))
     }),
-    method(G::Domain, R::Shape, "repeat_limited", &[p("period", Offset), p("count", Offset)], "shape", "Copies at `period * i` for whole `i` in `[-count, count]` per axis (each count a whole number up to 10000), about the origin: repeat first, then move the whole. As for `repeat`, keep the shape within its cell; one that is not mirror-symmetric costs up to twice per axis.", "sphere(0.4).repeat_limited([1.0, 0.0, 1.0], [2.0, 0.0, 2.0])", |c| {
+    method(G::Domain, R::Shape, "repeat_limited", &[p("period", Offset), p("count", Offset)], "shape", "Copies at `period * i` for whole `i` in `[-count, count]` per axis (each count a whole number up to 10000), about the origin: repeat first, then move the whole. As for `repeat`, keep the shape within its cell; one that is not mirror-symmetric costs twice per such axis (that has more than one copy).", "sphere(0.4).repeat_limited([1.0, 0.0, 1.0], [2.0, 0.0, 2.0])", |c| {
         let s = c.this_shape()?;
         ok(s.repeat_limited(c.offset(0, &s, 0.0)?, c.offset(1, &s, 0.0)?))
     }),
-    method(G::Domain, R::Shape, "repeat_polar", &[p("n", Int)], "shape", "`n` copies (1 to 10000) around the y axis (2D: around the origin). Keep the shape within its sector, ±180/n degrees about +x (as in the example): what reaches beyond it is not copied whole. A shape that is not symmetric about the +x axis (moved or turned off it) may be nearer in the next sector than in its own, so that sector's copy is evaluated too: exact, at twice the cost.", "sphere(0.3).translate(2.0, 0.0, 0.0).repeat_polar(8)", |c| {
+    method(G::Domain, R::Shape, "repeat_polar", &[p("n", Int)], "shape", "`n` copies (1 to 10000) around the y axis (2D: around the origin). Keep the shape within its sector, ±180/n degrees about +x (as in the example): what reaches beyond it is not copied whole. A shape that is not symmetric about the plane of the y axis and +x (turned, or moved off it along z; in 2D, about the x axis) may be nearer in the next sector than in its own, so that sector's copy is evaluated too and the field stays the nearest copy's distance, at twice the cost.", "sphere(0.3).translate(2.0, 0.0, 0.0).repeat_polar(8)", |c| {
         let n = c.count(0, "n", sdfray_field::POLAR_COPIES)?;
         ok(c.this_shape()?.repeat_polar(n))
     }),

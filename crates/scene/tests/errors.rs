@@ -1078,6 +1078,14 @@ fn errors_in_imported_files_point_into_them() {
     let p = write(&dir, "syntax.rhai", "import \"lib/broken\" as parts;\nparts::leg(1.0)");
     let e = load(&p).unwrap_err();
     assert_eq!((e.file.as_str(), e.line, e.col, e.kind), (shown("lib/broken.rhai").as_str(), 2, 23, Syntax));
+    let import = sdfray_scene::Called {
+        what: shown("lib/broken.rhai"),
+        import: true,
+        file: shown("syntax.rhai"),
+        line: 1,
+        col: 8,
+    };
+    assert_eq!(e.trail, [import], "the import that led to the syntax error");
     assert_eq!(e.message, "expecting ',' to separate the arguments to function call 'capped_cylinder'");
 
     let p = write(&dir, "cycle.rhai", "import \"lib/a\" as a;\nsphere(1)");

@@ -526,6 +526,22 @@ fn trace_rejects_bad_requests_with_one_line_reasons() {
         stepping_request().to_string().as_bytes(),
     );
     assert_status(&r, 415, "content-encoding \"gzip\"");
+    // (however it is spelled: a second header, or a list)
+    for headers in [
+        &[("Content-Type", "application/json"), ("Content-Encoding", "identity"), ("Content-Encoding", "gzip")][..],
+        &[("Content-Type", "application/json"), ("Content-Encoding", "identity, br")],
+    ] {
+        let r = request(s.port, "POST", "/api/trace", headers, stepping_request().to_string().as_bytes());
+        assert_eq!(r.status, 415, "{headers:?}: {}", r.text());
+    }
+    let r = request(
+        s.port,
+        "POST",
+        "/api/trace",
+        &[("Content-Type", "application/json"), ("Content-Encoding", "identity")],
+        stepping_request().to_string().as_bytes(),
+    );
+    assert_eq!(r.status, 200, "{}", r.text());
     // a key twice, even deep inside: which one counts would be a guess
     let body = stepping_request().to_string();
     for twice in
@@ -1255,12 +1271,21 @@ fn the_served_file_imports_from_beside_it() {
     assert_eq!((body["imported"].as_bool(), body["script_line"].as_u64()), (Some(true), Some(2)), "{body}");
     let step = body["trail"][0].as_str().unwrap();
     assert!(step.starts_with("in `ball`, called at ") && step.contains("main.rhai:2:"), "{step}");
-    // a missing import is named from the served file
+    // a missing import is named from the served file, and so is any error of a
+    // script while a file is served (the page's editor holds that file)
     assert_status(
         &render("import \"nothere\" as n;\nscene(sphere(1.0))"),
         422,
         "main.rhai:1:8: cannot import \"nothere\"",
     );
+    assert_status(&render("let b = sphere(-1.0);\nscene(b)"), 422, "main.rhai:1:9: sphere: r must be positive");
+    // the imported file fixed again: the cached scene's import changed, so the
+    // same script renders again (not the stale error, not a stale field)
+    std::fs::write(dir.join("lib/parts.rhai"), "fn ball(r) { sphere(r) }\nfn disc(r) { circle(r) }\n").unwrap();
+    assert_eq!(render(main).status, 200);
+    std::fs::write(dir.join("lib/parts.rhai"), "fn ball(r) { sphere(r) }\nfn disc(r) { circle(-r) }\n").unwrap();
+    let field = s.post("/api/field", &json!({ "scene": { "script": flat }, "size": [16, 16] }));
+    assert_status(&field, 422, "parts.rhai:2:14");
     drop(s);
     // with no file served, a script reads no file
     let s = Server::start(&[]);

@@ -192,10 +192,11 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
                 format!("the request body must be JSON with content-type application/json, got {:?}", ct),
             ));
         }
-        // a compressed body would otherwise be read as malformed JSON
-        if let Some(enc) = req.headers().get(header::CONTENT_ENCODING) {
-            let enc = enc.to_str().unwrap_or("").trim();
-            if !enc.eq_ignore_ascii_case("identity") {
+        // a compressed body would otherwise be read as malformed JSON (every
+        // coding of every Content-Encoding header, as a list may name several)
+        for value in req.headers().get_all(header::CONTENT_ENCODING) {
+            let codings = value.to_str().unwrap_or("?");
+            if let Some(enc) = codings.split(',').map(str::trim).find(|c| !c.eq_ignore_ascii_case("identity")) {
                 return Err(ApiError::new(
                     StatusCode::UNSUPPORTED_MEDIA_TYPE,
                     format!("request bodies must not be compressed, got content-encoding {enc:?}"),

@@ -68,22 +68,40 @@ pub(crate) fn script_options() -> sdfray_scene::Options {
 /// The served file's canonical path, if a file is served (set once, at start).
 pub(crate) static SERVED: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
 
-/// Run a script the page sent. As given, it is named `scene.rhai` and cannot
-/// `import` (the explorer reads no file but the served one); one that imports,
-/// while a file is served, is that file's text (as edited) and runs as it
-/// would from the file: named by it, importing from beside it. The flag says
-/// it did: what it built then depends on files besides its text, so it is not
-/// cached by its text.
+/// Run a script the page sent. With no file served it is named `scene.rhai`
+/// and cannot `import` (the explorer reads no file but the served one); while
+/// a file is served, a script is that file's text as edited in the page (a
+/// starter scene put in its editor is an unsaved change of it), so it runs as
+/// it would from the file: named by it, importing from beside it. What it
+/// imported comes back with it, for the caches.
 pub(crate) fn load_script(
     src: &str,
     opts: &sdfray_scene::Options,
-) -> Result<(sdfray_scene::Loaded, bool), sdfray_scene::SceneError> {
-    match sdfray_scene::load_str("scene.rhai", src, opts) {
-        Err(e) if e.is_import_without_file() => match SERVED.get() {
-            Some(path) => sdfray_scene::load_str_at(path, src, opts).map(|l| (l, true)),
-            None => Err(e),
-        },
-        other => other.map(|l| (l, false)),
+) -> Result<(sdfray_scene::Loaded, Imports), sdfray_scene::SceneError> {
+    match SERVED.get() {
+        Some(path) => sdfray_scene::load_str_at(path, src, opts).map(|l| {
+            let imports = Imports::of(&l.files, path);
+            (l, imports)
+        }),
+        None => sdfray_scene::load_str("scene.rhai", src, opts).map(|l| (l, Imports::default())),
+    }
+}
+
+/// The files a script imported, with their stamps when it ran: what was built
+/// from the script is stale once one of them changes (its text alone is not
+/// the whole of its input).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Imports(Vec<(std::path::PathBuf, crate::stamp::Stamp)>);
+
+impl Imports {
+    /// The files of a run but the script's own (whose text came with the request).
+    fn of(files: &[std::path::PathBuf], script: &Path) -> Imports {
+        Imports(files.iter().filter(|f| f.as_path() != script).map(|f| (f.clone(), crate::stamp::of(f))).collect())
+    }
+
+    /// Whether every file is as it was.
+    pub(crate) fn current(&self) -> bool {
+        self.0.iter().all(|(f, s)| crate::stamp::of(f) == *s)
     }
 }
 
@@ -177,7 +195,7 @@ async fn serve(
     });
     if explicit_host && !ip.is_loopback() {
         let what = match &served {
-            Some(f) => format!(", and save over {}", f.path().display()),
+            Some(f) => format!(", save over {} and run the .rhai files of its folder", f.path().display()),
             None => String::new(),
         };
         errln!(

@@ -29,9 +29,8 @@ pub struct PlaneField {
     pub field: Field2,
     /// The script's `figure(..).view(..)`, as a centre and a height.
     pub view: Option<(Vec2, f32)>,
-    /// Built from files besides the request (the served file's imports): not
-    /// cached by the request, which would not see them change.
-    pub beside: bool,
+    /// The files the script imported: the cached field is stale once one changes.
+    pub imports: super::Imports,
 }
 
 /// Compiled 2D scenes, most recently used first.
@@ -76,11 +75,9 @@ impl PlaneCache {
             None => None,
         };
         let built = Arc::new(build(scene)?);
-        if !built.beside {
-            let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
-            e.insert(0, (scene.clone(), built.clone()));
-            e.truncate(CACHE_ENTRIES);
-        }
+        let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
+        e.insert(0, (scene.clone(), built.clone()));
+        e.truncate(CACHE_ENTRIES);
         Ok(built)
     }
 
@@ -89,6 +86,10 @@ impl PlaneCache {
         let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
         let i = e.iter().position(|(k, _)| k == scene)?;
         let hit = e.remove(i);
+        // (an imported file changed: build again)
+        if !hit.1.imports.current() {
+            return None;
+        }
         let f = hit.1.clone();
         e.insert(0, hit);
         Some(f)
@@ -155,7 +156,7 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
             "a 2D scene needs exactly one of builtin, script, or shapes (circles, boxes, ground)",
         ));
     }
-    let mut imported = false;
+    let mut imports = super::Imports::default();
     let (sdf, view) = if let Some(name) = &spec.builtin {
         let f = BUILTINS.iter().find(|(n, _)| n == name).ok_or_else(|| {
             let names: Vec<&str> = BUILTINS.iter().map(|(n, _)| *n).collect();
@@ -164,8 +165,8 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
         (f.1(), None)
     } else if let Some(src) = &spec.script {
         ApiError::check_script(src)?;
-        let (loaded, beside) = super::load_script(src, &super::script_options()).map_err(|e| ApiError::scene(&e))?;
-        imported = beside;
+        let (loaded, read) = super::load_script(src, &super::script_options()).map_err(|e| ApiError::scene(&e))?;
+        imports = read;
         match loaded.figure() {
             Some(fig) => {
                 let view = fig.view.map(|v| (v.center, v.height));
@@ -219,7 +220,7 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
         (Sdf::union_all(parts), None)
     };
     let field = Field2::new(&sdf).map_err(|e| ApiError::invalid(e.to_string()))?;
-    Ok(PlaneField { field, view, beside: imported })
+    Ok(PlaneField { field, view, imports })
 }
 
 /// The library's name for an exactness.

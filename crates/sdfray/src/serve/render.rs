@@ -81,8 +81,9 @@ struct Built {
     sites: Sites,
 }
 
-/// Compiled scenes, most recently used first, keyed by source.
-type CompiledCache = Vec<(String, Arc<Built>)>;
+/// Compiled scenes, most recently used first, keyed by source (and valid while
+/// the files it imported stay as they were).
+type CompiledCache = Vec<(String, Arc<Built>, super::Imports)>;
 
 /// The render service shared by all requests.
 pub struct Renderer {
@@ -228,22 +229,25 @@ impl Renderer {
         };
         {
             let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
-            if let Some(i) = c.iter().position(|(k, _)| *k == key) {
+            if let Some(i) = c.iter().position(|(k, _, _)| *k == key) {
                 let e = c.remove(i);
-                let hit = e.1.clone();
-                c.insert(0, e);
-                return Ok((hit, true));
+                // (an imported file changed: compile again)
+                if e.2.current() {
+                    let hit = e.1.clone();
+                    c.insert(0, e);
+                    return Ok((hit, true));
+                }
             }
         }
-        let mut cacheable = true;
+        let mut imports = super::Imports::default();
         let (scene, sites) = match (&req.script, &req.scene) {
             (Some(src), _) => {
                 let opts = sdfray_scene::Options { cancel: Some(cancel.clone()), ..super::script_options() };
-                let (loaded, beside) = super::load_script(src, &opts).map_err(|e| match e.kind {
+                let (loaded, read) = super::load_script(src, &opts).map_err(|e| match e.kind {
                     sdfray_scene::ErrorKind::Cancelled => superseded(),
                     _ => ApiError::scene(&e),
                 })?;
-                cacheable = !beside;
+                imports = read;
                 match loaded.content {
                     sdfray_scene::Content::Scene(s) => (*s, loaded.sites),
                     sdfray_scene::Content::Figure(_) => {
@@ -264,11 +268,9 @@ impl Renderer {
         };
         let compiled = scene.compile().map_err(|e| ApiError::invalid(format!("scene.rhai: {e}")))?;
         let built = Arc::new(Built { compiled, sites });
-        if cacheable {
-            let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
-            c.insert(0, (key, built.clone()));
-            c.truncate(CACHE_ENTRIES);
-        }
+        let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
+        c.insert(0, (key, built.clone(), imports));
+        c.truncate(CACHE_ENTRIES);
         Ok((built, false))
     }
 
