@@ -52,7 +52,7 @@ pub enum FieldError {
     /// A shape with more nodes than the limit, a shared part counted once per use
     /// (a repeated one once per copy it evaluates).
     #[error(
-        "shape has more than {0} nodes, counting a part once per use and a repeated part once per copy it evaluates (a fixed bound on the work of compiling it, beside the nodes limit, which counts a part once)"
+        "shape has more than {0} nodes, counting a part once per use and a repeated part once per copy it evaluates (a fixed bound on the work of compiling it, however the scene language's nodes limit is raised)"
     )]
     TooLarge(usize),
     /// Materials that would carry more weights through the blends above them

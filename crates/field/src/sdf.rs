@@ -498,7 +498,8 @@ impl Sdf {
         self.0.bounds
     }
 
-    /// Number of graph nodes (shared nodes counted once per use).
+    /// Number of graph nodes, as compiling visits them: a shared node once per
+    /// use, a repeated part once per copy it evaluates (see [`Sdf::repeat`]).
     pub fn node_count(&self) -> usize {
         self.0.count
     }

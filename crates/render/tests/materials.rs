@@ -7,14 +7,11 @@ use sdfray_render::{Camera, Material, RenderOptions, RenderSettings, Scene, rend
 /// The centre pixel of a mirror ball seen head on: only its reflection (of
 /// the sky behind the camera) lights it.
 fn mirror_ball(metallic: f32) -> Vec3 {
-    let gold = Material {
-        color: Vec3::new(1.0, 0.6, 0.2),
-        diffuse: 0.0,
-        specular: 0.0,
-        reflectivity: 1.0,
-        metallic,
-        ..Material::default()
-    };
+    mirror_ball_of(Vec3::new(1.0, 0.6, 0.2), metallic)
+}
+
+fn mirror_ball_of(color: Vec3, metallic: f32) -> Vec3 {
+    let gold = Material { color, diffuse: 0.0, specular: 0.0, reflectivity: 1.0, metallic, ..Material::default() };
     let scene = Scene::new(sphere(1.0).tag(1))
         .with_camera(Camera::look_at(Vec3::new(0.0, 0.0, -4.0), Vec3::ZERO, 20.0))
         .with_material(1, gold)
@@ -34,6 +31,8 @@ fn a_metallic_reflection_is_tinted_by_the_base_colour() {
     // half metallic: half way
     let half = mirror_ball(0.5) / clear;
     assert!((half - Vec3::new(1.0, 0.8, 0.6)).abs().max_element() < 1e-3, "{half}");
+    // a colour brighter than white tints no brighter than white
+    assert_eq!(mirror_ball_of(Vec3::new(5.0, 0.6, 0.2), 1.0).x, clear.x);
     // out of range: refused
     let m = Material { metallic: 1.5, ..Material::default() };
     assert_eq!(m.validate().unwrap_err(), "material: metallic must be between 0 and 1, got 1.5");

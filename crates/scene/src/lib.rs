@@ -347,7 +347,18 @@ pub fn load_with(path: impl AsRef<Path>, opts: &Options) -> Result<Loaded, Scene
 /// resolve beside it, as [`load_with`] would (the explorer's edited file).
 pub fn load_str_at(path: impl AsRef<Path>, source: &str, opts: &Options) -> Result<Loaded, SceneError> {
     let path = path.as_ref();
-    let canonical = path.canonicalize().map_err(|e| unreadable(path, &e))?;
+    // (the text came with the call: the file may be gone for a moment, in a save
+    // that replaces it, and only its folder must exist)
+    let canonical = path
+        .canonicalize()
+        .or_else(|e| match (path.parent(), path.file_name()) {
+            (Some(dir), Some(name)) => {
+                let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
+                dir.canonicalize().map(|d| d.join(name))
+            }
+            _ => Err(e),
+        })
+        .map_err(|e| unreadable(path, &e))?;
     let folder = Folder {
         canonical: canonical.parent().map(Path::to_path_buf).unwrap_or_default(),
         shown: path.parent().map(Path::to_path_buf).unwrap_or_default(),

@@ -143,7 +143,9 @@ impl Limit {
             Limit::MapSize => {
                 "entries in one object map (checked when the map is next passed to a function or method, not at `m[key] = v` itself: Rhai skips that check; the `memory` limit bounds it meanwhile)"
             }
-            Limit::Nodes => "nodes in one shape, a part counted once per use (stops absurd scenes)",
+            Limit::Nodes => {
+                "nodes in one shape, a part counted once per use and a repeated one once per copy it evaluates (stops absurd scenes)"
+            }
             Limit::Memory => "MiB of memory the script holds at once (the other size limits bound one value each)",
             Limit::Seconds => {
                 "seconds the script may run by the clock (an operation on a long array or string walks all of it, so `operations` alone does not bound the time); a script still being parsed 5 seconds past it is given up on"

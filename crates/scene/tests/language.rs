@@ -451,4 +451,9 @@ fn smooth_union_all_blends_many_parts_in_a_balanced_tree() {
     assert!(dist(many, Vec3::new(10.0, 1.0, 0.0)) > 0.9);
     let e = load_str("t.rhai", "smooth_union_all([], 0.2)", &Options::default()).unwrap_err();
     assert!(e.message.contains("at least one shape"), "{}", e.message);
+    // the blend radius is checked however many shapes there are
+    for src in ["smooth_union_all([sphere(0.5)], -1.0)", "smooth_union_all([sphere(0.5), sphere(0.4)], 0.0)"] {
+        let e = load_str("t.rhai", src, &Options::default()).unwrap_err();
+        assert!(e.message.contains("k must be positive"), "{src}: {}", e.message);
+    }
 }

@@ -527,21 +527,27 @@ fn trace_rejects_bad_requests_with_one_line_reasons() {
     );
     assert_status(&r, 415, "content-encoding \"gzip\"");
     // (however it is spelled: a second header, or a list)
-    for headers in [
-        &[("Content-Type", "application/json"), ("Content-Encoding", "identity"), ("Content-Encoding", "gzip")][..],
-        &[("Content-Type", "application/json"), ("Content-Encoding", "identity, br")],
+    for (headers, named) in [
+        (
+            &[("Content-Type", "application/json"), ("Content-Encoding", "identity"), ("Content-Encoding", "gzip")][..],
+            "\"gzip\"",
+        ),
+        (&[("Content-Type", "application/json"), ("Content-Encoding", "identity, br")], "\"br\""),
     ] {
         let r = request(s.port, "POST", "/api/trace", headers, stepping_request().to_string().as_bytes());
-        assert_eq!(r.status, 415, "{headers:?}: {}", r.text());
+        assert_status(&r, 415, named);
     }
-    let r = request(
-        s.port,
-        "POST",
-        "/api/trace",
-        &[("Content-Type", "application/json"), ("Content-Encoding", "identity")],
-        stepping_request().to_string().as_bytes(),
-    );
-    assert_eq!(r.status, 200, "{}", r.text());
+    // identity, in any spelling of a list (an empty element counts for nothing)
+    for value in ["identity", "Identity, ", ""] {
+        let r = request(
+            s.port,
+            "POST",
+            "/api/trace",
+            &[("Content-Type", "application/json"), ("Content-Encoding", value)],
+            stepping_request().to_string().as_bytes(),
+        );
+        assert_eq!(r.status, 200, "{value:?}: {}", r.text());
+    }
     // a key twice, even deep inside: which one counts would be a guess
     let body = stepping_request().to_string();
     for twice in
@@ -1286,6 +1292,11 @@ fn the_served_file_imports_from_beside_it() {
     std::fs::write(dir.join("lib/parts.rhai"), "fn ball(r) { sphere(r) }\nfn disc(r) { circle(-r) }\n").unwrap();
     let field = s.post("/api/field", &json!({ "scene": { "script": flat }, "size": [16, 16] }));
     assert_status(&field, 422, "parts.rhai:2:14");
+    // the served file gone for a while (a save that replaces it): the page's
+    // scripts still run, their imports still load
+    std::fs::remove_file(&file).unwrap();
+    assert_eq!(render("scene(sphere(1.0))").status, 200);
+    assert_eq!(render(main).status, 200, "{}", render(main).text());
     drop(s);
     // with no file served, a script reads no file
     let s = Server::start(&[]);

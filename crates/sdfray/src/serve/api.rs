@@ -196,7 +196,9 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
         // coding of every Content-Encoding header, as a list may name several)
         for value in req.headers().get_all(header::CONTENT_ENCODING) {
             let codings = value.to_str().unwrap_or("?");
-            if let Some(enc) = codings.split(',').map(str::trim).find(|c| !c.eq_ignore_ascii_case("identity")) {
+            // (an empty element of a list counts for nothing)
+            let mut coded = codings.split(',').map(str::trim).filter(|c| !c.is_empty());
+            if let Some(enc) = coded.find(|c| !c.eq_ignore_ascii_case("identity")) {
                 return Err(ApiError::new(
                     StatusCode::UNSUPPORTED_MEDIA_TYPE,
                     format!("request bodies must not be compressed, got content-encoding {enc:?}"),

@@ -79,10 +79,13 @@ pub(crate) fn load_script(
     opts: &sdfray_scene::Options,
 ) -> Result<(sdfray_scene::Loaded, Imports), sdfray_scene::SceneError> {
     match SERVED.get() {
-        Some(path) => sdfray_scene::load_str_at(path, src, opts).map(|l| {
-            let imports = Imports::of(&l.files, path);
-            (l, imports)
-        }),
+        Some(path) => {
+            let started = std::time::SystemTime::now();
+            sdfray_scene::load_str_at(path, src, opts).map(|l| {
+                let imports = Imports::of(&l.files, path, started);
+                (l, imports)
+            })
+        }
         None => sdfray_scene::load_str("scene.rhai", src, opts).map(|l| (l, Imports::default())),
     }
 }
@@ -94,15 +97,28 @@ pub(crate) fn load_script(
 pub(crate) struct Imports(Vec<(std::path::PathBuf, crate::stamp::Stamp)>);
 
 impl Imports {
-    /// The files of a run but the script's own (whose text came with the request).
-    fn of(files: &[std::path::PathBuf], script: &Path) -> Imports {
-        Imports(files.iter().filter(|f| f.as_path() != script).map(|f| (f.clone(), crate::stamp::of(f))).collect())
+    /// The files of a run that started at `started`, but the script's own (whose
+    /// text came with the request). A file changed since a second before the
+    /// run began may have changed while the run read it (and file clocks can
+    /// be coarser than the system's): it gets no stamp, so the next request
+    /// builds again, rather than keep what an older version made.
+    fn of(files: &[std::path::PathBuf], script: &Path, started: std::time::SystemTime) -> Imports {
+        let since = started.checked_sub(Duration::from_secs(1)).unwrap_or(started);
+        let settled = |s: crate::stamp::Stamp| s.filter(|(_, modified, ..)| *modified < since);
+        Imports(
+            files.iter().filter(|f| f.as_path() != script).map(|f| (f.clone(), settled(crate::stamp::of(f)))).collect(),
+        )
     }
 
     /// Whether every file is as it was.
     pub(crate) fn current(&self) -> bool {
         self.0.iter().all(|(f, s)| crate::stamp::of(f) == *s)
     }
+}
+
+/// The name a script's diagnostics go by: the served file's, or `scene.rhai`.
+pub(crate) fn script_name() -> String {
+    SERVED.get().map_or_else(|| "scene.rhai".to_string(), |p| p.display().to_string())
 }
 
 /// What every request shares.

@@ -76,6 +76,8 @@ impl PlaneCache {
         };
         let built = Arc::new(build(scene)?);
         let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
+        // (a request for the same scene may have built it meanwhile, from other files)
+        e.retain(|(k, _)| k != scene);
         e.insert(0, (scene.clone(), built.clone()));
         e.truncate(CACHE_ENTRIES);
         Ok(built)

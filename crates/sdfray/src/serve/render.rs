@@ -266,9 +266,11 @@ impl Renderer {
             }
             (None, None) => unreachable!("checked above"),
         };
-        let compiled = scene.compile().map_err(|e| ApiError::invalid(format!("scene.rhai: {e}")))?;
+        let compiled = scene.compile().map_err(|e| ApiError::invalid(format!("{}: {e}", super::script_name())))?;
         let built = Arc::new(Built { compiled, sites });
         let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
+        // (a request for the same script may have built it meanwhile, from other files)
+        c.retain(|(k, _, _)| *k != key);
         c.insert(0, (key, built.clone(), imports));
         c.truncate(CACHE_ENTRIES);
         Ok((built, false))
