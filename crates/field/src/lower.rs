@@ -314,12 +314,7 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
             let nb = crate::sdf::polar_neighbour(a, *n).then(|| at(ang - ang.sign() * sector));
             match nb {
                 None => lower(a, v3(q[0], q[1], q[2]), m, w),
-                Some(o) => {
-                    let (da, wa) = lower(a, v3(q[0], q[1], q[2]), m, w);
-                    let (db, wb) = lower(a, v3(o[0], o[1], o[2]), m, w);
-                    let d = da.min(db);
-                    (d, m.select_min(db - da, d, wa, wb))
-                }
+                Some(o) => min_of(m, lower(a, v3(q[0], q[1], q[2]), m, w), lower(a, v3(o[0], o[1], o[2]), m, w)),
             }
         }
         Node::Elongate { a, h } => {
@@ -381,8 +376,11 @@ fn union_balanced<T: Num, M: Mats<T>>(list: &[&Sdf], l: Option<f32>, p: V3<T>, m
         return (l.map_or(d, |l| rescaled(d, list[0].lipschitz(), l)), wd);
     }
     let (left, right) = list.split_at(list.len() / 2);
-    let (a, wa) = union_balanced(left, l, p, m, w);
-    let (b, wb) = union_balanced(right, l, p, m, w);
+    min_of(m, union_balanced(left, l, p, m, w), union_balanced(right, l, p, m, w))
+}
+
+/// The union of two values, `min(a, b)`, and the weights of the side that wins.
+fn min_of<T: Num, M: Mats<T>>(m: &M, (a, wa): (T, M::W), (b, wb): (T, M::W)) -> (T, M::W) {
     let d = a.min(b);
     (d, m.select_min(b - a, d, wa, wb))
 }
@@ -404,13 +402,10 @@ fn nearest_copy<T: Num, M: Mats<T>>(a: &Sdf, q: [T; 3], nb: [Option<T>; 3], m: &
                 o[i] = nb[i].expect("an axis with a neighbour");
             }
         }
-        let (b, wb) = lower_as(a, v3(o[0], o[1], o[2]), m, w, raw);
+        let copy = lower_as(a, v3(o[0], o[1], o[2]), m, w, raw);
         best = Some(match best {
-            None => (b, wb),
-            Some((d0, w0)) => {
-                let d = d0.min(b);
-                (d, m.select_min(b - d0, d, w0, wb))
-            }
+            None => copy,
+            Some(so_far) => min_of(m, so_far, copy),
         });
     }
     best.expect("at least the copy in the point's own cell")

@@ -240,7 +240,8 @@ impl<'a> Boxes<'a> {
         let len = (b - a).length();
         let (from, to) = (a - self.dir * len, a + self.dir * len * self.reach);
         let pad = Vec2::splat(1e-4 * (len + from.abs().max(to.abs()).max_element()) + 2.0 * self.margin);
-        let (lo, hi) = (from.min(to).min(b) - pad, from.max(to).max(b) + pad);
+        // (`b` lies between the two: a box reaches at least one stretch ahead)
+        let (lo, hi) = (from.min(to) - pad, from.max(to) + pad);
         self.near = pruned_near(self.tape, lo, hi).map(|t| (lo, hi, t));
         self.made += 1;
         // the next box longer or shorter, by what this one kept
@@ -342,10 +343,10 @@ fn first_inside_on(field: &Field2, near: Option<&sdfray_field::Tape>, ray: &Ray2
 /// consecutive samples that are both outside (and from the last sample to the
 /// end of a miss), the first point between them where the field is negative.
 /// Sphere tracing of a conservative field never has any; fixed steps and steps
-/// that ignore L can. A long tape is pruned to each stretch's box before the
-/// scan (the points of `o + t·d` between two samples lie in the box of the
-/// two, coordinate by coordinate), so a union of thousands of shapes costs the
-/// scan the few near the stretch.
+/// that ignore L can. A stretch that its two ends' safe discs cover holds no
+/// surface and is not scanned; the others are scanned through [`Boxes`] (a
+/// stretch lies in any box that holds its two ends), so a union of thousands
+/// of shapes costs the scan the few near the ray.
 pub fn skipped_surfaces(field: &Field2, trace: &Trace2) -> Vec<Vec2> {
     let mut f = field.evaluator();
     let mut boxes = Boxes::new(field.tape(), trace.ray.dir);

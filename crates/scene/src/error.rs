@@ -98,12 +98,6 @@ impl fmt::Display for Called {
 pub(crate) const IMPORT_WITHOUT_FILE: &str = "import needs a scene file (this script was not loaded from a file)";
 
 impl SceneError {
-    /// Whether this is a script given as a string (not a file) that imports:
-    /// run it as a file ([`crate::load_str_at`]) to give its imports a folder.
-    pub fn is_import_without_file(&self) -> bool {
-        self.kind == ErrorKind::Import && self.message == IMPORT_WITHOUT_FILE
-    }
-
     pub(crate) fn new(file: &str, kind: ErrorKind, message: impl Into<String>) -> SceneError {
         SceneError {
             file: file.to_string(),

@@ -128,7 +128,7 @@ impl ApiError {
         }
         // an error in a file the script imports: its line is not the editor's,
         // but the script's call or import that led there is
-        let own = |f: &str| f == "scene.rhai" || super::SERVED.get().is_some_and(|p| p.display().to_string() == f);
+        let own = |f: &str| f == super::script_name();
         if !own(&e.file) {
             err.extra.insert("imported".into(), json!(true));
             if let Some(c) = e.trail.iter().rev().find(|c| own(&c.file)) {

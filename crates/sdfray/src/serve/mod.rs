@@ -66,7 +66,7 @@ pub(crate) fn script_options() -> sdfray_scene::Options {
 }
 
 /// The served file's canonical path, if a file is served (set once, at start).
-pub(crate) static SERVED: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+static SERVED: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
 
 /// Run a script the page sent. With no file served it is named `scene.rhai`
 /// and cannot `import` (the explorer reads no file but the served one); while
@@ -86,7 +86,7 @@ pub(crate) fn load_script(
                 (l, imports)
             })
         }
-        None => sdfray_scene::load_str("scene.rhai", src, opts).map(|l| (l, Imports::default())),
+        None => sdfray_scene::load_str(&script_name(), src, opts).map(|l| (l, Imports::default())),
     }
 }
 
