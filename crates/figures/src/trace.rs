@@ -344,9 +344,9 @@ fn first_inside_on(field: &Field2, near: Option<&sdfray_field::Tape>, ray: &Ray2
 /// end of a miss), the first point between them where the field is negative.
 /// Sphere tracing of a conservative field never has any; fixed steps and steps
 /// that ignore L can. A stretch that its two ends' safe discs cover holds no
-/// surface and is not scanned; the others are scanned through [`Boxes`] (a
-/// stretch lies in any box that holds its two ends), so a union of thousands
-/// of shapes costs the scan the few near the ray.
+/// surface and is not scanned; the others are scanned through a long tape
+/// pruned to boxes along the ray (a stretch lies in any box that holds its two
+/// ends), so a union of thousands of shapes costs the scan the few near the ray.
 pub fn skipped_surfaces(field: &Field2, trace: &Trace2) -> Vec<Vec2> {
     let mut f = field.evaluator();
     let mut boxes = Boxes::new(field.tape(), trace.ray.dir);
