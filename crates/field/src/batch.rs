@@ -323,6 +323,7 @@ fn kernel_n<const N: usize>(instrs: &[Instr], regs: &mut [Block]) {
             OpCode::Min => map2!(f32::min),
             OpCode::Max => map2!(f32::max),
             OpCode::Atan2 => map2!(crate::math::atan2),
+            OpCode::SmoothMin => map2!(|x: f32, y: f32| crate::math::smooth_min(x, y, k)),
             OpCode::AddC => map1!(|x: f32| x + k),
             OpCode::SubC => map1!(|x: f32| x - k),
             OpCode::RSubC => map1!(|x: f32| k - x),

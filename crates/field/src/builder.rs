@@ -254,6 +254,14 @@ impl Num for E {
         }
         push(SsaOp { op: OpCode::Select, a: self.0, b: a.0, c: b.0, imm: link })
     }
+    fn smooth_min(self, b: Self, k: f32) -> Self {
+        if let (Some(x), Some(y)) = (const_of(self), const_of(b)) {
+            return konst(crate::math::smooth_min(x, y, k));
+        }
+        // symmetric in its operands: canonical order, as for `min`
+        let (a, b) = if self.0 > b.0 { (b, self) } else { (self, b) };
+        push(SsaOp { op: OpCode::SmoothMin, a: a.0, b: b.0, c: 0, imm: k.to_bits() })
+    }
     fn noise(kind: NoiseKind, seed: u32, x: Self, y: Self, z: Self) -> Self {
         let z = if kind.is_3d() { z } else { konst(0.0) };
         if let (Some(a), Some(b), Some(c)) = (const_of(x), const_of(y), const_of(z)) {

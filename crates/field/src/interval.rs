@@ -14,7 +14,7 @@
 
 use crate::math;
 use crate::noise;
-use crate::tape::{Choice, OpCode, Tape};
+use crate::tape::{Choice, OpCode, SsaOp, Tape};
 
 /// A closed interval `[lo, hi]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -176,6 +176,33 @@ impl Interval {
         // the angular extremes of a box seen from outside lie at its corners
         let c = [math::atan2(y.lo, x.lo), math::atan2(y.lo, x.hi), math::atan2(y.hi, x.lo), math::atan2(y.hi, x.hi)];
         Interval::new(c[0].min(c[1]).min(c[2]).min(c[3]), c[0].max(c[1]).max(c[2]).max(c[3])).widen(2e-5)
+    }
+
+    /// The blend [`math::smooth_min`] over the box, and the side that is its value
+    /// there, if one is. The blend rises with both operands, so its values at the
+    /// low and the high corners bound it exactly (the nine ops it is made of,
+    /// bounded one by one, lost up to `k/4` at every blend of overlapping sides:
+    /// a tree of blends went on widening to the root, and pruned nothing).
+    fn smooth_min(a: Interval, b: Interval, k: f32) -> (Interval, Choice) {
+        if a.lo.is_nan() || a.hi.is_nan() || b.lo.is_nan() || b.hi.is_nan() {
+            // a NaN side gives the other (as a min does); never pruned
+            return (Interval::new(a.lo.min(b.lo) - 0.25 * k, a.hi.min(b.hi)).out(), Choice::Both);
+        }
+        // (each end rounded outward by more than its ops' rounding: a few ulps of
+        // the value and of k)
+        let slack = |v: f32| if v.is_finite() { (v.abs() + k) * (8.0 * f32::EPSILON) } else { 0.0 };
+        let (lo, hi) = (math::smooth_min(a.lo, b.lo, k), math::smooth_min(a.hi, b.hi, k));
+        let v = Interval::new(lo - slack(lo), hi + slack(hi));
+        // a side k below the other everywhere is the blend's value, bit for bit (the
+        // bulge is 0 once |a − b| ≥ k, even as rounded: rounding is monotone)
+        let c = if b.lo - a.hi > k {
+            Choice::Left
+        } else if a.lo - b.hi > k {
+            Choice::Right
+        } else {
+            Choice::Both
+        };
+        (v, c)
     }
 
     fn floor(self) -> Interval {
@@ -342,6 +369,11 @@ impl<'t> IntervalEval<'t> {
                     v
                 }
                 OpCode::Atan2 => Interval::atan2(a, r[ins.b as usize]),
+                OpCode::SmoothMin => {
+                    let (v, c) = Interval::smooth_min(a, r[ins.b as usize], f32::from_bits(ins.imm));
+                    *choice = c;
+                    v
+                }
                 OpCode::AddC => a.add(k),
                 OpCode::SubC => a.sub(k),
                 OpCode::RSubC => k.sub(a),
@@ -435,6 +467,8 @@ impl<'t> IntervalEval<'t> {
     ///
     /// A multiplication by a positive constant `k` passes its cap on as `cap / k`
     /// (a union's rescaled part, a uniform scale: `k·min(a, b) = min(k·a, k·b)`).
+    /// A smooth min is a `min` whose sides' caps are raised by up to its radius
+    /// (see `side_cap`): a tree of blends prunes as a union does.
     ///
     /// Only the `min`s (and those scales) are visited: an op used by an output or
     /// by anything else has a cap of +∞ from the start ([`crate::tape::MinTree`], found once
@@ -482,13 +516,13 @@ impl<'t> IntervalEval<'t> {
             let ci = cap[i];
             let xi = if CAPPING { exact[i] } else { ci };
             match op.op {
-                OpCode::Min => {
+                OpCode::Min | OpCode::SmoothMin => {
                     let (a, b) = (op.a as usize, op.b as usize);
-                    let (ca, cb) = (ci.min(r[b].hi), ci.min(r[a].hi));
+                    let (ca, cb) = (side_cap(op, ci, r[b]), side_cap(op, ci, r[a]));
                     cap[a] = cap[a].max(ca);
                     cap[b] = cap[b].max(cb);
                     let (xa, xb) = if CAPPING {
-                        let (xa, xb) = (xi.min(r[b].hi), xi.min(r[a].hi));
+                        let (xa, xb) = (side_cap(op, xi, r[b]), side_cap(op, xi, r[a]));
                         exact[a] = exact[a].max(xa);
                         exact[b] = exact[b].max(xb);
                         (xa, xb)
@@ -545,6 +579,41 @@ impl<'t> IntervalEval<'t> {
             }
         }
     }
+}
+
+/// The cap of one side of the `min` or smooth min `op`, whose own cap is `c`, where
+/// `other` bounds its other side over the box: above it, the side's value cannot
+/// matter (it may be replaced by anything above it too, dropped included).
+///
+/// For a `min`, `min(c, other.hi)`. A blend of radius `k` is the other side's value
+/// wherever this side is `k` above it, and rises with both sides, so this side
+/// cannot matter above the lower of
+///
+/// - `other.hi + k`: the blend is the other side, bit for bit;
+/// - `c + δ`, where `δ = clamp(k − (other.lo − c), 0, k)`: there the blend is at
+///   least `c` (its value at the corner `(c + δ, other.lo)` is, for every
+///   `other.lo ≥ c`; and where the other side is below `c`, this one is `k` above
+///   it). So a side under far siblings keeps its ancestors' cap unraised: the
+///   raise is only for the blends that may bulge below their caps (raising it by
+///   `k` at every level, a leaf deep in a tree of blends kept a cap `k` times the
+///   depth above its nearest neighbour's, and most of the tree).
+///
+/// Rounded up (never below the exact value); a NaN cap is no cap for the caller.
+fn side_cap(op: SsaOp, c: f32, other: Interval) -> f32 {
+    if op.op == OpCode::Min {
+        return c.min(other.hi);
+    }
+    let k = f32::from_bits(op.imm);
+    let up = |v: f32| if v.is_finite() { v.next_up() } else { v };
+    let settled = up(other.hi + k);
+    let above = if c.is_finite() {
+        // (the difference rounded down by at most an ulp of its operands)
+        let slack = if other.lo.is_finite() { (other.lo.abs() + c.abs() + k) * (2.0 * f32::EPSILON) } else { 0.0 };
+        up(c + (k - (other.lo - c) + slack).clamp(0.0, k))
+    } else {
+        c
+    };
+    settled.min(above)
 }
 
 fn r_out(regs: &[Interval], tape: &Tape) -> Interval {

@@ -144,13 +144,9 @@ pub fn smooth_min<T: Num>(a: T, b: T, k: f32) -> (T, T) {
     // blend weight of a: 1/2 where a = b, saturating once |a − b| ≥ k
     // (dividing by k, not multiplying by 1/k: a subnormal k would make 1/k infinite)
     let h = ((b - a) / (2.0 * k) + 0.5).clamp(0.0, 1.0);
-    // the polynomial mix(b, a, h) − k·h·(1 − h), written as min(a, b) minus a bulge
-    // that vanishes once |a − b| ≥ k: the same function, but interval arithmetic
-    // bounds this form within k/4 however wide its inputs (the mix form loses the
-    // bound to the dependency between a, b and h)
-    let q = (a - b).abs().rsub(k).max_c(0.0) / k;
-    let d = a.min(b) - q * q * (0.25 * k);
-    (d, h)
+    // the polynomial mix(b, a, h) − k·h·(1 − h), as one op of the tape (only the
+    // materials read h: a distance tape drops it)
+    (a.smooth_min(b, k), h)
 }
 
 /// Combine two child results.

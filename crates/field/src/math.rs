@@ -101,6 +101,21 @@ pub fn atan2(y: f32, x: f32) -> f32 {
     if y < 0.0 { -r } else { r }
 }
 
+/// Quilez's polynomial smooth minimum of `a` and `b` with radius `k` (> 0): the
+/// value of the tape's smooth-min op in every evaluator, bit for bit.
+///
+/// It is `mix(b, a, h) − k·h·(1 − h)` with `h = clamp((b − a)/2k + 1/2, 0, 1)`,
+/// written as `min(a, b)` minus a bulge that vanishes once `|a − b| ≥ k`, so that a
+/// NaN side gives the other (as `min` does) and the bulge never exceeds `k/4`.
+/// It rises with both operands (its gradient is `(h, 1 − h)`), so over a box its
+/// bounds are its values at the corners ([`crate::IntervalEval`]).
+#[inline(always)]
+pub fn smooth_min(a: f32, b: f32, k: f32) -> f32 {
+    // (dividing by k, not multiplying by 1/k: a subnormal k would make 1/k infinite)
+    let q = (k - (a - b).abs()).max(0.0) / k;
+    a.min(b) - q * q * (0.25 * k)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

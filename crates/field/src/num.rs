@@ -60,6 +60,9 @@ pub trait Num:
     fn select_by_min(self, _m: Self, a: Self, b: Self) -> Self {
         self.select(a, b)
     }
+    /// The polynomial smooth minimum with radius `k` > 0
+    /// ([`crate::math::smooth_min`]; a tape records it as one op).
+    fn smooth_min(self, b: Self, k: f32) -> Self;
     /// Lattice noise at a point (`z` is ignored by the 2D kinds).
     fn noise(kind: NoiseKind, seed: u32, x: Self, y: Self, z: Self) -> Self;
 
@@ -145,6 +148,10 @@ impl Num for f32 {
     #[inline(always)]
     fn select(self, a: Self, b: Self) -> Self {
         if self >= 0.0 { a } else { b }
+    }
+    #[inline(always)]
+    fn smooth_min(self, b: Self, k: f32) -> Self {
+        crate::math::smooth_min(self, b, k)
     }
     #[inline(always)]
     fn noise(kind: NoiseKind, seed: u32, x: Self, y: Self, z: Self) -> Self {

@@ -79,6 +79,7 @@ impl<'t> PointEval<'t> {
                 | OpCode::RDivC
                 | OpCode::MinC
                 | OpCode::MaxC => ins.op.eval_binary(a, ins.fimm()),
+                OpCode::SmoothMin => crate::math::smooth_min(a, r[ins.b as usize], ins.fimm()),
                 OpCode::Select => {
                     if a >= 0.0 {
                         r[ins.b as usize]

@@ -53,6 +53,11 @@ pub enum OpCode {
     Max,
     /// atan2(a, b)
     Atan2,
+    /// The polynomial smooth minimum of a and b with radius `imm` (f32 bits, > 0):
+    /// [`math::smooth_min`]. One op, not the nine it is made of, so that an
+    /// interval pass bounds it exactly (it rises with both operands) and a union's
+    /// pruning reaches through blends (a side `k` above the other drops out)
+    SmoothMin,
     /// a + imm
     AddC,
     /// a − imm
@@ -115,7 +120,14 @@ impl OpCode {
             | OpCode::RDivC
             | OpCode::MinC
             | OpCode::MaxC => 1,
-            OpCode::Add | OpCode::Sub | OpCode::Mul | OpCode::Div | OpCode::Min | OpCode::Max | OpCode::Atan2 => 2,
+            OpCode::Add
+            | OpCode::Sub
+            | OpCode::Mul
+            | OpCode::Div
+            | OpCode::Min
+            | OpCode::Max
+            | OpCode::Atan2
+            | OpCode::SmoothMin => 2,
             OpCode::Select | OpCode::Noise(_) => 3,
         }
     }
@@ -201,7 +213,7 @@ impl Instr {
     }
 }
 
-/// Which operand of a `min`/`max`/`select` can win inside a region (from interval
+/// Which operand of a `min`/`max`/smooth min/`select` can win inside a region (from interval
 /// evaluation), used to prune the tape there.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Choice {
@@ -232,7 +244,7 @@ pub(crate) struct MinTree {
     /// Per op: used by an op that is not a `min` or a positive scale (its cap is
     /// +∞ whatever the box; the outputs' caps are the caller's).
     pub plain_use: Vec<bool>,
-    /// The `min` and `min`-with-constant ops, and the multiplications by a
+    /// The `min`, `min`-with-constant and smooth-min ops, and the multiplications by a
     /// positive constant (a cap passes through them scaled), in order.
     pub mins: Vec<u32>,
     /// The linked selects (see [`link`]): the select, its min, and whether swapped.
@@ -364,7 +376,8 @@ impl Tape {
             for (i, op) in self.ssa.iter().enumerate().skip(INPUT_REGS) {
                 let k = f32::from_bits(op.imm);
                 match op.op {
-                    OpCode::Min | OpCode::MinC => {
+                    // (a blend passes caps down too, raised by its radius)
+                    OpCode::Min | OpCode::MinC | OpCode::SmoothMin => {
                         mins.push(i as u32);
                         listed[i] = true;
                     }
@@ -504,7 +517,7 @@ impl Tape {
     }
 
     /// A shorter tape that computes the same outputs wherever `choices` hold:
-    /// every `min`/`max`/`select` with a one-sided choice is replaced by the operand
+    /// every `min`/`max`/smooth min/`select` with a one-sided choice is replaced by the operand
     /// that wins (and a `select` whose branches came to be the same value by that
     /// value), and what no longer feeds an output is dropped.
     ///
@@ -546,8 +559,10 @@ impl Tape {
         flags.resize(n, 0);
         for (i, (op, choice)) in ops.iter().zip(choices).enumerate() {
             let a = match (op.op, *choice) {
-                (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC, Choice::Left) => alias[op.a as usize],
-                (OpCode::Min | OpCode::Max, Choice::Right) => alias[op.b as usize],
+                (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC | OpCode::SmoothMin, Choice::Left) => {
+                    alias[op.a as usize]
+                }
+                (OpCode::Min | OpCode::Max | OpCode::SmoothMin, Choice::Right) => alias[op.b as usize],
                 (OpCode::MinC | OpCode::MaxC, Choice::Right) => {
                     flags[i] = CONST;
                     i as u32

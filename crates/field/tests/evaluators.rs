@@ -972,7 +972,10 @@ fn tapes_pruned_below_a_cap_agree_below_it() {
                 gen3(&mut r, depth, ANY)
             })
             .collect();
-        let s = Sdf::union_all(members).union(&plane(Vec3::Y, r.range(0.5, 3.0)));
+        // (or a tree of blends: a blend passes its cap on, raised by its radius)
+        let joined =
+            if seed % 2 == 0 { Sdf::union_all(members) } else { Sdf::smooth_union_all(members, r.range(0.05, 1.0)) };
+        let s = joined.union(&plane(Vec3::Y, r.range(0.5, 3.0)));
         let tape = s.compile().unwrap();
         let mut ie = IntervalEval::new(&tape);
         let mut pe = PointEval::new(&tape);
@@ -1183,6 +1186,35 @@ fn pruning_cuts_a_big_union_down_to_its_neighbourhood() {
         let p = r.in_box(lo, hi);
         assert_eq!(pe.eval(p).to_bits(), ps.eval(p).to_bits());
     }
+}
+
+#[test]
+fn pruning_reaches_through_a_tree_of_blends() {
+    // 300 spheres blended in a balanced tree, as blobby scenes are built: a box
+    // near a few of them keeps only those, and gives the tape's bits. (Bounded op
+    // by op, each blend of overlapping sides lost k/4, so the tree's bounds widened
+    // level by level, and a blend passed no cap down to its sides.)
+    let mut r = Pcg::new(51);
+    let balls: Vec<Sdf> = (0..300).map(|_| sphere(r.range(0.1, 0.3)).translate(r.vec3(-4.0, 4.0))).collect();
+    let s = Sdf::smooth_union_all(balls, 0.1);
+    let tape = s.compile().unwrap();
+    let (mut ie, mut pe) = (IntervalEval::new(&tape), PointEval::new(&tape));
+    let mut kept = 0;
+    for _ in 0..20 {
+        let c = r.vec3(-3.0, 3.0);
+        let (lo, hi) = (c - 0.25, c + 0.25);
+        let (x, y, z) = intervals(lo, hi);
+        ie.eval(x, y, z);
+        let small = tape.simplify(ie.choices());
+        kept += small.len();
+        let mut ps = PointEval::new(&small);
+        for p in corners(lo, hi).chain((0..100).map(|_| r.in_box(lo, hi))) {
+            assert_eq!(pe.eval(p).to_bits(), ps.eval(p).to_bits(), "at {p}");
+        }
+    }
+    // (measured: 3.7% of the tape on average, where a hard union of the same
+    // spheres keeps 2.3%; 18% of a tape nearly twice as long when bounded op by op)
+    assert!(kept * 10 < 20 * tape.len(), "{} of {} instructions left on average", kept / 20, tape.len());
 }
 
 #[test]
@@ -2077,16 +2109,19 @@ fn fields_too_steep_to_march_are_errors() {
 
 #[test]
 fn smooth_blends_keep_tight_interval_bounds_over_wide_boxes() {
-    // the blend is written as min(a, b) minus a bulge of at most k/4, so however
-    // wide the box, the bound stays within k/4 of the plain union's (the mix form
-    // of the same polynomial lost it: a box 15 units from two spheres bounded
-    // below zero)
+    // the blend rises with both sides, so its bound over a box is its value at the
+    // sides' low and high ends: within k/4 of the plain union's however wide the
+    // box (the mix form of the same polynomial lost that: a box 15 units from two
+    // spheres bounded below zero), and exactly the blend of the sides' bounds
+    // (the min-minus-bulge form, bounded op by op, lost k/4 wherever they overlap)
     let a = sphere(1.0).translate(Vec3::new(-1.0, 1.0, 0.0));
     let b = sphere(1.0).translate(Vec3::new(1.5, 1.0, 0.0));
     let k = 0.5;
     let smooth = a.smooth_union(&b, k).compile().unwrap();
     let hard = a.union(&b).compile().unwrap();
+    let (ta, tb) = (a.compile().unwrap(), b.compile().unwrap());
     let mut r = Pcg::new(0x5eed_b1e4);
+    let mut tighter = 0;
     for _ in 0..200 {
         let c = Vec3::new(r.range(-20.0, 20.0), r.range(-20.0, 20.0), r.range(-20.0, 20.0));
         let h = Vec3::splat(r.range(0.1, 8.0));
@@ -2100,7 +2135,14 @@ fn smooth_blends_keep_tight_interval_bounds_over_wide_boxes() {
         let (s, u) = (bx(&smooth), bx(&hard));
         assert!(s.lo >= u.lo - k / 4.0 - 1e-4, "box at {c} ± {h}: smooth {s:?}, union {u:?}");
         assert!(s.hi <= u.hi + 1e-4, "box at {c} ± {h}: smooth {s:?}, union {u:?}");
+        let (ia, ib) = (bx(&ta), bx(&tb));
+        let (lo, hi) = (math::smooth_min(ia.lo, ib.lo, k), math::smooth_min(ia.hi, ib.hi, k));
+        let near = |x: f32, y: f32| (x - y).abs() <= 1e-5 * (1.0 + y.abs());
+        assert!(near(s.lo, lo) && near(s.hi, hi), "box at {c} ± {h}: {s:?} against [{lo}, {hi}]");
+        // (where the sides' bounds overlap the op-by-op form gave the union's less k/4)
+        tighter += (s.lo > u.lo - k / 4.0 + 0.01) as u32;
     }
+    assert!(tighter > 20, "tighter than min − k/4 in {tighter} of 200 boxes");
 }
 
 #[test]

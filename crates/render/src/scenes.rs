@@ -222,6 +222,15 @@ pub fn blobs(n: usize, seed: u64) -> Scene {
         .with_material(1, Material { color: Vec3::new(0.8, 0.5, 0.3), ..Material::default() })
 }
 
+/// [`blobs`] with its spheres blended (`smooth_union_all` with radius `k`, a
+/// balanced tree of blends), as blobby scenes are built: for measuring what
+/// culling and pruning do through blends beside hard unions.
+pub fn blobs_blended(n: usize, seed: u64, k: f32) -> Scene {
+    let spheres: Vec<Sdf> = blob_spheres(n, seed).into_iter().map(|(c, r)| sphere(r).translate(c)).collect();
+    blobs_of(Sdf::smooth_union_all(spheres, k).tag(1))
+        .with_material(1, Material { color: Vec3::new(0.8, 0.5, 0.3), ..Material::default() })
+}
+
 /// [`blobs`] with a material of its own for every sphere (coloured by where it
 /// is): a scene of `n` materials, for measuring what shading many materials
 /// costs beside one.

@@ -48,6 +48,34 @@ fn pruning_cuts_the_work_on_many_primitives() {
 }
 
 #[test]
+fn pruning_reaches_through_blends() {
+    // 300 spheres in a balanced tree of blends: the same hits at the same depths
+    // as the plain tracer (each blend bounded at its sides' corners, and a side
+    // far enough above its neighbours dropped)
+    let c = scenes::blobs_blended(300, 2, 0.05).compile().expect("compiles");
+    let run = |prune| {
+        let o = RenderOptions { mode: Mode::Depth, aovs: true, prune, ..RenderOptions::new(96, 96) };
+        render(&c, &o, &|_, _| {}).expect("renders")
+    };
+    let (plain, pruned) = (run(false), run(true));
+    let same = plain.depth.iter().zip(&pruned.depth).filter(|(a, b)| a.is_finite() == b.is_finite()).count();
+    assert!(same as f64 >= 0.999 * plain.depth.len() as f64, "hit masks differ on {} pixels", plain.depth.len() - same);
+    let worst = plain
+        .depth
+        .iter()
+        .zip(&pruned.depth)
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst <= 1e-3, "depth differs by {worst}");
+    // (evaluations count samples, whatever the tape's length: culling takes fewer
+    // by starting rays where a cell may hold surface, measured 0.74 of the plain
+    // tracer's; what pruning saves through the blends, the tapes' length, is
+    // tested in the field crate and measured by `sdfray bench --cull`)
+    assert!(pruned.stats.evals < plain.stats.evals, "{} against {}", pruned.stats.evals, plain.stats.evals);
+}
+
+#[test]
 fn an_eye_touching_a_surface_does_not_recurse_forever() {
     use glam::Vec3;
     use sdfray_field::{Sdf, sphere};

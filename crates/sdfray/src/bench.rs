@@ -211,6 +211,10 @@ fn print_row(n: &str, p: &Stats, r: &Stats, f: &Stats, s: &Stats) -> Result<()> 
     Ok(())
 }
 
+/// The blend radius of the culling suite's blended `blobs-1000` (about half the
+/// smallest sphere's radius: the spheres merge where they nearly touch).
+const BLEND_K: f32 = 0.05;
+
 /// `sdfray bench --cull`: what interval culling and tape pruning buy, side by side.
 fn cull_suite(a: &BenchArgs) -> Result<()> {
     let (w, h) = parse_size(&a.size)?;
@@ -234,6 +238,12 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
         })?;
         rows.push((n, on, off));
     }
+    // blobs-1000 blended: the same spheres in a tree of smooth unions, pruned and not
+    // (what culling and pruning do through blends)
+    progress.at("measuring blobs-1000 blended, pruned and unpruned".into());
+    let blended = scenes::blobs_blended(1000, 1, BLEND_K).compile()?;
+    let blend =
+        pool.install(|| measure_alternated(&[(&blended, &normals(true)), (&blended, &normals(false))], a.repeat))?;
     // blobs-1000 shaded, a material per sphere against one: what shading many
     // materials costs (the weights follow what is near the hits)
     let (one, each) = (scenes::blobs(1000, 1).compile()?, scenes::blobs_in_colours(1000, 1).compile()?);
@@ -278,11 +288,14 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
             })
             .collect();
         outln!(
-            "{{\"width\":{w},\"height\":{h},\"blobs\":[{}],\"materials\":{{\"one_seconds\":{:.6},\"each_seconds\":{:.6},\"each_over_one\":{:.3}}},\"showcase_evals_per_ray\":{{\"plain\":{:.3},\"pruned\":{:.3},\"relaxed\":{:.3},\"pruned_relaxed\":{:.3}}},\"showcase_shaded_over_primary\":{:.3},\"showcase_effects\":[{}]}}",
+            "{{\"width\":{w},\"height\":{h},\"blobs\":[{}],\"materials\":{{\"one_seconds\":{:.6},\"each_seconds\":{:.6},\"each_over_one\":{:.3}}},\"blended\":{{\"k\":{BLEND_K},\"pruned_seconds\":{:.6},\"unpruned_seconds\":{:.6},\"speedup\":{:.3}}},\"showcase_evals_per_ray\":{{\"plain\":{:.3},\"pruned\":{:.3},\"relaxed\":{:.3},\"pruned_relaxed\":{:.3}}},\"showcase_shaded_over_primary\":{:.3},\"showcase_effects\":[{}]}}",
             blobs.join(","),
             mats[0].seconds,
             mats[1].seconds,
             mats_ratio,
+            blend[0].seconds,
+            blend[1].seconds,
+            blend[1].seconds / blend[0].seconds.max(1e-9),
             per_ray(&p_plain),
             per_ray(&p_pruned),
             per_ray(&p_relaxed),
@@ -306,6 +319,13 @@ fn cull_suite(a: &BenchArgs) -> Result<()> {
                 off.seconds / on.seconds.max(1e-9)
             )?;
         }
+        outln!(
+            "{:>8} {:>12.1} {:>12.1} {:>8.1}x   (blobs-1000 blended: smooth_union_all, k = {BLEND_K})",
+            "blended",
+            blend[0].seconds * 1e3,
+            blend[1].seconds * 1e3,
+            blend[1].seconds / blend[0].seconds.max(1e-9)
+        )?;
         outln!()?;
         outln!(
             "blobs-1000 at {w}x{h}, shaded: a material per sphere {:.1} ms, one material {:.1} ms ({mats_ratio:.2}x)",

@@ -196,7 +196,7 @@ pub struct BenchArgs {
     #[arg(long, value_enum, default_value_t = Toggle::On)]
     pub prune: Toggle,
     /// Run the culling suite instead: blobs-N (10 to 10000 spheres) pruned and
-    /// unpruned, showcase evaluations per ray, where the showcase's shaded time
+    /// unpruned, blobs-1000 blended likewise, showcase evaluations per ray, where the showcase's shaded time
     /// goes (its effects added one at a time), shaded ÷ primary time.
     #[arg(long, conflicts_with_all = ["primary", "scenes", "prune"])]
     pub cull: bool,

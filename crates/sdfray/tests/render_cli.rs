@@ -995,6 +995,12 @@ fn bench_runs_every_scene_as_a_table_and_as_json() {
     assert!(one > 0.0 && each > 0.0, "{so}");
     let rounding = (each / one) * (0.5e-6 / one + 0.5e-6 / each) + 0.5e-3;
     assert!((each / one - m.num("each_over_one")).abs() <= rounding * 1.01, "{so}");
+    // the blended spheres, pruned and not, and their ratio
+    let b = r.get("blended");
+    let (on, off) = (b.num("pruned_seconds"), b.num("unpruned_seconds"));
+    assert!(on > 0.0 && off > 0.0 && b.num("k") > 0.0, "{so}");
+    let rounding = (off / on) * (0.5e-6 / on + 0.5e-6 / off) + 0.5e-3;
+    assert!((off / on - b.num("speedup")).abs() <= rounding * 1.01, "{so}");
     let Json::Arr(effects) = r.get("showcase_effects") else { panic!("no effects in {so}") };
     assert_eq!(effects.len(), 5, "{so}");
     // each effect adds field evaluations (normals, AO taps, shadow rays, reflection rays)
