@@ -465,6 +465,31 @@ test('3D: the served file reloads when it changes on disk, and Save writes it', 
   await until('the reload', async () => (await ta.inputValue()) === text, 15_000);
 });
 
+test('3D: a change of a file the scene imports redraws the frame by itself', async ({ page, url }) => {
+  const { ta, text } = await servedEditor(page, url);
+  const box = page.locator('#render-error');
+  const parts = join(work, 'parts.rhai');
+  writeFileSync(parts, 'fn ball() { sphere(1.0) }\n');
+  try {
+    // (an unsaved edit of the served file: it imports from beside it all the same)
+    await ta.fill('import "parts" as parts;\nscene(parts::ball() | plane())\n');
+    await until('the importing scene', async () => (await settled(page, box)) && !(await box.isVisible()), 60_000);
+    await sleep(500);
+    const before = await canvasStats(page);
+    // nothing on the page changes: only the imported file
+    writeFileSync(parts, 'fn ball() { sphere(1.6) }\n');
+    await until('a frame of its new shape', async () => (await canvasStats(page)).frames > before.frames, 20_000);
+    await until('the full frame', () => settled(page, box), 60_000);
+    assert.notEqual((await canvasStats(page)).mean, before.mean, 'the frame is drawn from the new file');
+    // and an error there shows the same way
+    writeFileSync(parts, 'fn ball() { sphere(-1.0) }\n');
+    await until('the error in the imported file', async () => /parts\.rhai/.test(await box.innerText()), 20_000);
+  } finally {
+    await ta.fill(text);
+    rmSync(parts, { force: true });
+  }
+});
+
 test('3D: a save over a change on disk is refused, and a standard scene is an unsaved edit', async ({ page, url }) => {
   const { ta, save, text } = await servedEditor(page, url);
   // unsaved edits here, then someone else changes the file

@@ -689,6 +689,8 @@ function scenePanel(starter) {
     editor,
     attach(f) { served = f; },
     setScript(text) { onInput.cancel(); editor.value = text; S.script = text; tryScript(); },
+    // (an imported file changed: the same script traces, and bounds, anew)
+    refresh() { tryScript(); },
     get script() { return editor.value; },
     show() { plane.layout(); plane.refreshField(); request(); draw(); },
     resize() { plane.layout(); plane.refreshField(); draw(); },
@@ -1103,12 +1105,14 @@ function renderPanel(starters, startName) {
       else frame();
     },
     resize() { frame(); },
+    // (an imported file changed: the same script renders anew)
+    refresh() { if (started) frame(); },
   };
 }
 
 // ---- the served file: reload on change, save back -----------------------------------------------
 
-function servedFile(info, getEditor, setText, save, banner) {
+function servedFile(info, getEditor, setText, save, banner, refresh) {
   const badge = $('served-badge');
   // `version` and `base`: the file's version and text the editor's text is based
   // on (a save sends that version); `disk` and `diskVersion`: the file's latest
@@ -1170,13 +1174,19 @@ function servedFile(info, getEditor, setText, save, banner) {
   // long poll: the server answers when the file changes on disk. `seen` is the
   // last version heard of. With unsaved edits, `version` stays behind, so that
   // saving over the change on disk is refused (409) instead of losing it
+  // (`imports` counts changes of the files the latest run imported: the view runs
+  // the editor's script again, since what it shows came from them too)
   (async () => {
-    let seen = version;
+    let seen = version, imports = null;
     for (;;) {
       try {
-        const s = await api(`/api/source?wait=${seen}`);
-        if (s.version === seen) continue;
+        if (imports === null) imports = (await api('/api/source')).imports;
+        const s = await api(`/api/source?wait=${seen}&imports=${imports}`);
+        const importsChanged = s.imports !== imports;
+        imports = s.imports;
+        if (s.version === seen) { if (importsChanged) refresh(); continue; }
         seen = s.version;
+        if (importsChanged) refresh();
         // (gone or unreadable: the editor keeps its text, all of it unsaved, and a
         // Save writes it back, since nothing on disk would be lost)
         if (s.text === null) {
@@ -1220,7 +1230,7 @@ async function main() {
   if (served) {
     const target = servedIs2d ? panels.scene : panels.render;
     const ids = servedIs2d ? ['scene-save', 'scene-banner'] : ['render-save', 'render-banner'];
-    const file = servedFile(served, () => target.editor, (t) => target.setScript(t, false), $(ids[0]), $(ids[1]));
+    const file = servedFile(served, () => target.editor, (t) => target.setScript(t, false), $(ids[0]), $(ids[1]), () => target.refresh());
     target.attach(file);
     // Ctrl+S (⌘S) saves from anywhere on the file's panel, not only in its editor
     // (which handles it first), instead of the browser's "save page as"

@@ -1306,6 +1306,45 @@ fn the_served_file_imports_from_beside_it() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+#[test]
+fn a_change_of_an_imported_file_is_told_to_the_page() {
+    let dir = temp_dir("imports-told");
+    std::fs::write(dir.join("parts.rhai"), "fn ball() { sphere(1.0) }\n").unwrap();
+    let main = "import \"parts\" as parts;\nscene(parts::ball() | plane())\n";
+    let file = dir.join("main.rhai");
+    std::fs::write(&file, main).unwrap();
+    let s = Server::start(&[file.to_str().unwrap()]);
+    let render = |script: &str| s.post("/api/render", &json!({ "script": script, "width": 32, "height": 18 }));
+    assert_eq!(render(main).status, 200);
+    let first = s.get("/api/source").json();
+    let (v, i) = (first["version"].as_u64().unwrap(), first["imports"].as_u64().unwrap());
+    // the imported file changes, the served one does not: the long poll answers
+    // with the imports' count bumped and the same version (a save from the page
+    // is still based on it)
+    std::fs::write(dir.join("parts.rhai"), "fn ball() { sphere(1.25) }\n").unwrap();
+    let told = s.get(&format!("/api/source?wait={v}&imports={i}")).json();
+    assert_eq!((told["version"].as_u64(), told["imports"].as_u64()), (Some(v), Some(i + 1)), "{told}");
+    // told once: the next wait is for the next change
+    std::fs::write(dir.join("parts.rhai"), "fn ball() { sphere(1.5) }\n").unwrap();
+    let again = s.get(&format!("/api/source?wait={v}&imports={}", i + 1)).json();
+    assert_eq!(again["imports"].as_u64(), Some(i + 2), "{again}");
+    let r = s.put("/api/source", &json!({ "text": format!("{main}// saved\n"), "version": v }));
+    assert_eq!(r.status, 200, "{}", r.text());
+    // an import that is missing: creating it is a change too
+    assert_status(&render("import \"later\" as l;\nscene(l::ball())"), 422, "cannot import \"later\"");
+    let now = s.get("/api/source").json();
+    std::fs::write(dir.join("later.rhai"), "fn ball() { sphere(1.0) }\n").unwrap();
+    let n = now["imports"].as_u64().unwrap();
+    let created = s.get(&format!("/api/source?wait={}&imports={n}", now["version"])).json();
+    assert_eq!(created["imports"].as_u64(), Some(n + 1), "{created}");
+    // (a count is a number, and goes with a version to wait on)
+    assert_status(&s.get(&format!("/api/source?wait={v}&imports=x")), 400, "imports must be a version number");
+    assert_status(&s.get("/api/source?imports=1"), 400, "imports=COUNT goes with wait=VERSION");
+    assert_status(&s.get(&format!("/api/source?wait={v}&imports=1&imports=2")), 400, "imports is given twice");
+    drop(s);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// The served file's state once `done` holds, waited for by long polls from
 /// version `from` (a watcher may see a state in between, such as the file
 /// missing while it is replaced: each is a version of its own).

@@ -828,6 +828,8 @@ pub struct SourceResponse {
     pub name: String,
     /// Bumped on every change (on disk or saved).
     pub version: u64,
+    /// Bumped when a file the latest script run imported changes on disk.
+    pub imports: u64,
     /// Its text (absent if it cannot be read).
     pub text: Option<String>,
     /// Why it cannot be read.

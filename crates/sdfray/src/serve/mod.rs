@@ -81,10 +81,20 @@ pub(crate) fn load_script(
     match SERVED.get() {
         Some(path) => {
             let started = std::time::SystemTime::now();
-            sdfray_scene::load_str_at(path, src, opts).map(|l| {
+            let run = sdfray_scene::load_str_at(path, src, opts).map(|l| {
                 let imports = Imports::of(&l.files, path, started);
                 (l, imports)
-            })
+            });
+            // (the page is told when one changes: of a failed run, every file it
+            // read and an import it missed, which creating is a change of, as
+            // for `render --watch`)
+            let files = match &run {
+                Ok((l, _)) => &l.files,
+                Err(e) => &e.files,
+            };
+            let files: Vec<_> = files.iter().filter(|f| f.as_path() != path.as_path()).cloned().collect();
+            source::note_imports(&files);
+            run
         }
         None => sdfray_scene::load_str(&script_name(), src, opts).map(|l| (l, Imports::default())),
     }

@@ -288,21 +288,27 @@ fn served(s: &AppState) -> Result<&Arc<super::source::Served>, ApiError> {
 
 async fn source_get(State(s): St, RawQuery(q): RawQuery) -> Result<Response, ApiError> {
     let f = served(&s)?;
-    let mut wait = None;
+    let (mut wait, mut imports) = (None, None);
     for pair in q.as_deref().unwrap_or("").split('&').filter(|p| !p.is_empty()) {
+        let count = |v: &str, what: &str| {
+            v.parse::<u64>().map_err(|_| ApiError::bad(format!("{what} must be a version number, got {v:?}")))
+        };
         match pair.split_once('=') {
             Some(("wait", _)) if wait.is_some() => return Err(ApiError::bad("wait is given twice")),
-            Some(("wait", v)) => {
-                wait = Some(
-                    v.parse::<u64>().map_err(|_| ApiError::bad(format!("wait must be a version number, got {v:?}")))?,
-                )
+            Some(("imports", _)) if imports.is_some() => return Err(ApiError::bad("imports is given twice")),
+            Some(("wait", v)) => wait = Some(count(v, "wait")?),
+            Some(("imports", v)) => imports = Some(count(v, "imports")?),
+            _ => {
+                return Err(ApiError::bad(format!(
+                    "unknown query parameter {pair:?} (only wait=VERSION and imports=COUNT)"
+                )));
             }
-            _ => return Err(ApiError::bad(format!("unknown query parameter {pair:?} (only wait=VERSION)"))),
         }
     }
-    let snap = match wait {
-        Some(seen) => f.wait_change(seen, Duration::from_secs(LONG_POLL_SECONDS), s.stop.clone()).await,
-        None => f.snapshot(),
+    let snap = match (wait, imports) {
+        (Some(seen), _) => f.wait_change(seen, imports, Duration::from_secs(LONG_POLL_SECONDS), s.stop.clone()).await,
+        (None, Some(_)) => return Err(ApiError::bad("imports=COUNT goes with wait=VERSION")),
+        (None, None) => f.snapshot(),
     };
     Ok(json_response(&f.response(&snap)))
 }

@@ -32,6 +32,10 @@ pub const POLL: Duration = Duration::from_millis(250);
 pub struct Snapshot {
     /// Bumped on every change.
     pub version: u64,
+    /// Bumped when a file the latest script run imported changes (see
+    /// [`note_imports`]): what the page shows is stale, though the served file
+    /// is not (so a save from the page is still based on its version).
+    pub imports: u64,
     /// The text, if it could be read.
     pub text: Option<String>,
     /// Why it could not.
@@ -46,6 +50,44 @@ pub struct Served {
     stamp: Mutex<Stamp>,
     /// Held while polling and while saving.
     io: Mutex<()>,
+}
+
+/// The files the latest script run imported (the served file aside), with their
+/// stamps as the poller last saw them. One list for the process, as there is
+/// one served file ([`super::load_script`] notes every run while one is served).
+static IMPORTED: Mutex<Vec<(PathBuf, Stamp)>> = Mutex::new(Vec::new());
+
+/// Note the files a run of a script imported: the poller tells the page when
+/// one of them changes, so that it runs the script again (only the served file
+/// itself was watched before: an edit of an imported file showed at the next
+/// edit or move, not by itself). A file the previous run imported too keeps
+/// the stamp the poller saw, so a change made while this run read it is still
+/// told of; a newly imported one is stamped now.
+pub(crate) fn note_imports(files: &[PathBuf]) {
+    let mut watched = IMPORTED.lock().unwrap_or_else(|p| p.into_inner());
+    let old = std::mem::take(&mut *watched);
+    *watched = files
+        .iter()
+        .map(|f| {
+            let seen = old.iter().find(|(g, _)| g == f).map(|(_, s)| *s);
+            (f.clone(), seen.unwrap_or_else(|| crate::stamp::of(f)))
+        })
+        .collect();
+}
+
+/// Whether a noted import changed since the poller last looked (its stamps
+/// then become the current ones).
+fn imports_changed() -> bool {
+    let mut watched = IMPORTED.lock().unwrap_or_else(|p| p.into_inner());
+    let mut changed = false;
+    for (f, seen) in watched.iter_mut() {
+        let now = crate::stamp::of(f);
+        if now != *seen {
+            *seen = now;
+            changed = true;
+        }
+    }
+    changed
 }
 
 /// Largest served file.
@@ -167,7 +209,7 @@ impl Served {
         if let Some(e) = &error {
             anyhow::bail!("{}: {e}", path.display());
         }
-        let (tx, _) = watch::channel(Snapshot { version: 1, text, error: None });
+        let (tx, _) = watch::channel(Snapshot { version: 1, imports: 0, text, error: None });
         Ok(Served { path: canonical, name, tx, stamp: Mutex::new(stamp), io: Mutex::new(()) })
     }
 
@@ -188,13 +230,26 @@ impl Served {
 
     /// The wire form of a snapshot.
     pub fn response(&self, s: &Snapshot) -> SourceResponse {
-        SourceResponse { name: self.name.clone(), version: s.version, text: s.text.clone(), error: s.error.clone() }
+        SourceResponse {
+            name: self.name.clone(),
+            version: s.version,
+            imports: s.imports,
+            text: s.text.clone(),
+            error: s.error.clone(),
+        }
     }
 
-    /// Wait until the version differs from `seen`, at most `limit` (or until `stop`).
-    pub async fn wait_change(&self, seen: u64, limit: Duration, mut stop: watch::Receiver<bool>) -> Snapshot {
+    /// Wait until the version differs from `seen`, or the imports' count from
+    /// `imports` (where given), at most `limit` (or until `stop`).
+    pub async fn wait_change(
+        &self,
+        seen: u64,
+        imports: Option<u64>,
+        limit: Duration,
+        mut stop: watch::Receiver<bool>,
+    ) -> Snapshot {
         let mut rx = self.tx.subscribe();
-        let changed = rx.wait_for(|s| s.version != seen);
+        let changed = rx.wait_for(|s| s.version != seen || imports.is_some_and(|i| s.imports != i));
         tokio::select! {
             r = tokio::time::timeout(limit, changed) => {
                 if let Ok(Ok(s)) = r { return s.clone(); }
@@ -204,10 +259,14 @@ impl Served {
         self.snapshot()
     }
 
-    /// Check the file once; bump the version if its contents changed.
+    /// Check the file once; bump the version if its contents changed, and the
+    /// imports' count if a noted import did.
     pub fn poll(&self) {
         let _io = self.io.lock().unwrap_or_else(|p| p.into_inner());
         self.poll_locked();
+        if imports_changed() {
+            self.tx.send_modify(|s| s.imports += 1);
+        }
     }
 
     /// [`Served::poll`], with the IO lock held; false if the file was changing
