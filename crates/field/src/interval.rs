@@ -179,8 +179,10 @@ impl Interval {
     }
 
     /// The blend [`math::smooth_min`] over the box, and the side that is its value
-    /// there, if one is. The blend rises with both operands, so its values at the
-    /// low and the high corners bound it exactly (the nine ops it is made of,
+    /// there, if one is. The blend rises with both operands (in real numbers: its
+    /// rounding dips by a fraction of an ulp of `|v| + k` here and there, which the
+    /// slack covers 28 times over), so its values at the low and the high corners
+    /// bound it exactly (the nine ops it is made of,
     /// bounded one by one, lost up to `k/4` at every blend of overlapping sides:
     /// a tree of blends went on widening to the root, and pruned nothing).
     fn smooth_min(a: Interval, b: Interval, k: f32) -> (Interval, Choice) {
@@ -296,7 +298,9 @@ impl<'t> IntervalEval<'t> {
     ///
     /// - equals the tape at every point of the box where either is below `cap`,
     ///   and is at least `cap` where the tape is;
-    /// - is at least the tape everywhere (only operands of `min`s are dropped);
+    /// - is at least the tape everywhere (only operands of `min`s and smooth mins
+    ///   are dropped; above the cap a blend's rounding may put it a few ulps below:
+    ///   the blend rises with its sides in real numbers, not ulp by ulp in `f32`);
     /// - gives the tape's other outputs (a material tape's weights) wherever its
     ///   first output is below `cap` (a union's weights select is settled with its
     ///   `min`, linked when the tape is built), and everywhere in the box if nothing
@@ -598,10 +602,16 @@ impl<'t> IntervalEval<'t> {
 ///   `k` at every level, a leaf deep in a tree of blends kept a cap `k` times the
 ///   depth above its nearest neighbour's, and most of the tree).
 ///
-/// Rounded up (never below the exact value); a NaN cap is no cap for the caller.
+/// Rounded up (never below the exact value).
 fn side_cap(op: SsaOp, c: f32, other: Interval) -> f32 {
     if op.op == OpCode::Min {
         return c.min(other.hi);
+    }
+    // (a NaN other side: the blend is this side there, as a min is; a NaN cap,
+    // carried into a blend's sum, would read as −∞ to the caller's max, and let
+    // this side's members drop)
+    if other.lo.is_nan() || other.hi.is_nan() {
+        return c;
     }
     let k = f32::from_bits(op.imm);
     let up = |v: f32| if v.is_finite() { v.next_up() } else { v };

@@ -108,7 +108,8 @@ pub fn atan2(y: f32, x: f32) -> f32 {
 /// written as `min(a, b)` minus a bulge that vanishes once `|a − b| ≥ k`, so that a
 /// NaN side gives the other (as `min` does) and the bulge never exceeds `k/4`.
 /// It rises with both operands (its gradient is `(h, 1 − h)`), so over a box its
-/// bounds are its values at the corners ([`crate::IntervalEval`]).
+/// bounds are its values at the corners ([`crate::IntervalEval`]); as rounded,
+/// to within a fraction of an ulp of `|value| + k`.
 #[inline(always)]
 pub fn smooth_min(a: f32, b: f32, k: f32) -> f32 {
     // (dividing by k, not multiplying by 1/k: a subnormal k would make 1/k infinite)

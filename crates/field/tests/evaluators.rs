@@ -1003,7 +1003,10 @@ fn tapes_pruned_below_a_cap_agree_below_it() {
                 } else {
                     assert!(pruned >= cap || full.is_nan(), "{}", what());
                 }
-                assert!(pruned >= full || full.is_nan() || pruned.is_nan(), "{}", what());
+                // (a blend's rounding may dip a fraction of an ulp where it should
+                // rise: above the cap, the pruned one may be that far below)
+                let dip = if seed % 2 == 1 && full >= cap { (full.abs() + 1.0) * 4.0 * f32::EPSILON } else { 0.0 };
+                assert!(pruned >= full - dip || full.is_nan() || pruned.is_nan(), "{}", what());
             }
         }
     }
@@ -1027,7 +1030,10 @@ fn material_tapes_pruned_below_a_cap_weigh_the_same_below_it() {
                 if r.chance(0.8) { m.tag(1 + r.below(6) as u32) } else { m }
             })
             .collect();
-        let s = Sdf::union_all(members).union(&plane(Vec3::Y, r.range(0.5, 3.0)).tag(9));
+        // (or blended: the blend's weights mix by its factor, whatever it prunes)
+        let joined =
+            if seed % 2 == 0 { Sdf::union_all(members) } else { Sdf::smooth_union_all(members, r.range(0.05, 1.0)) };
+        let s = joined.union(&plane(Vec3::Y, r.range(0.5, 3.0)).tag(9));
         let mt = s.compile_materials().unwrap();
         let n = mt.tape.outputs().len();
         let mut ie = IntervalEval::new(&mt.tape);

@@ -211,8 +211,8 @@ fn print_row(n: &str, p: &Stats, r: &Stats, f: &Stats, s: &Stats) -> Result<()> 
     Ok(())
 }
 
-/// The blend radius of the culling suite's blended `blobs-1000` (about half the
-/// smallest sphere's radius: the spheres merge where they nearly touch).
+/// The blend radius of the culling suite's blended `blobs-1000` (about two thirds
+/// of the mean sphere radius of 0.075: neighbours merge where they nearly touch).
 const BLEND_K: f32 = 0.05;
 
 /// `sdfray bench --cull`: what interval culling and tape pruning buy, side by side.
