@@ -254,6 +254,12 @@ impl Num for E {
         }
         push(SsaOp { op: OpCode::Select, a: self.0, b: a.0, c: b.0, imm: link })
     }
+    fn weigh(self, b: Self, h: Self) -> Self {
+        if self == b {
+            return self;
+        }
+        self * h + b * h.rsub(1.0)
+    }
     fn smooth_min(self, b: Self, k: f32) -> Self {
         if let (Some(x), Some(y)) = (const_of(self), const_of(b)) {
             return konst(crate::math::smooth_min(x, y, k));

@@ -134,7 +134,11 @@ impl<T: Num> Mats<T> for TagMats {
         self.merged(&a, &b, |a, b| c.select_by_min(m, a, b))
     }
     fn mix(&self, a: Self::W, b: Self::W, h: T) -> Self::W {
-        self.merged(&a, &b, |a, b| T::mix(b, a, h))
+        // (as `a·h + b·(1 − h)`, not `b + (a − b)·h`: where a blend settles, h is
+        // 0 or 1 and this is `b` or `a` bit for bit, so pruning folds it to the
+        // side kept; the other form rounds `b + (a − b)` where h = 1. Equal sides,
+        // as of a tag on neither, are that weight: no op reads h for them)
+        self.merged(&a, &b, |a, b| a.weigh(b, h))
     }
 }
 

@@ -63,6 +63,9 @@ pub trait Num:
     /// The polynomial smooth minimum with radius `k` > 0
     /// ([`crate::math::smooth_min`]; a tape records it as one op).
     fn smooth_min(self, b: Self, k: f32) -> Self;
+    /// `self·h + b·(1 − h)`, the weights of a blend: `self` itself where `b` is the
+    /// same value, and `self` or `b` exactly where `h` is 1 or 0.
+    fn weigh(self, b: Self, h: Self) -> Self;
     /// Lattice noise at a point (`z` is ignored by the 2D kinds).
     fn noise(kind: NoiseKind, seed: u32, x: Self, y: Self, z: Self) -> Self;
 
@@ -148,6 +151,10 @@ impl Num for f32 {
     #[inline(always)]
     fn select(self, a: Self, b: Self) -> Self {
         if self >= 0.0 { a } else { b }
+    }
+    #[inline(always)]
+    fn weigh(self, b: Self, h: Self) -> Self {
+        if self == b { self } else { self * h + b * (1.0 - h) }
     }
     #[inline(always)]
     fn smooth_min(self, b: Self, k: f32) -> Self {

@@ -7,8 +7,7 @@
 //! Rejected: the batch evaluator with one live lane (a whole block's work for one
 //! point), and the tree walk (faster per point, but it cannot run a pruned tape).
 
-use crate::noise;
-use crate::tape::{OpCode, Tape};
+use crate::tape::Tape;
 use glam::Vec3;
 
 /// Evaluates a [`Tape`] at single points. Reuse one per thread.
@@ -56,40 +55,8 @@ impl<'t> PointEval<'t> {
         r[1] = p.y;
         r[2] = p.z;
         for ins in self.tape.instrs() {
-            let a = r[ins.a as usize];
-            let v = match ins.op {
-                OpCode::Const => ins.fimm(),
-                OpCode::Neg
-                | OpCode::Abs
-                | OpCode::Sqrt
-                | OpCode::Square
-                | OpCode::Sin
-                | OpCode::Cos
-                | OpCode::Floor
-                | OpCode::Sign
-                | OpCode::Ln => ins.op.eval_unary(a),
-                OpCode::Add | OpCode::Sub | OpCode::Mul | OpCode::Div | OpCode::Min | OpCode::Max | OpCode::Atan2 => {
-                    ins.op.eval_binary(a, r[ins.b as usize])
-                }
-                OpCode::AddC
-                | OpCode::SubC
-                | OpCode::RSubC
-                | OpCode::MulC
-                | OpCode::DivC
-                | OpCode::RDivC
-                | OpCode::MinC
-                | OpCode::MaxC => ins.op.eval_binary(a, ins.fimm()),
-                OpCode::SmoothMin => crate::math::smooth_min(a, r[ins.b as usize], ins.fimm()),
-                OpCode::Select => {
-                    if a >= 0.0 {
-                        r[ins.b as usize]
-                    } else {
-                        r[ins.c as usize]
-                    }
-                }
-                OpCode::Noise(kind) => noise::eval(kind, ins.imm, a, r[ins.b as usize], r[ins.c as usize]),
-                OpCode::Input => unreachable!("inputs are not instructions"),
-            };
+            // (an operand the op does not read is register 0, x: read and ignored)
+            let v = ins.op.eval(ins.imm, r[ins.a as usize], r[ins.b as usize], r[ins.c as usize]);
             r[ins.out as usize] = v;
         }
     }

@@ -167,6 +167,51 @@ impl OpCode {
     }
 }
 
+impl OpCode {
+    /// Evaluate any instruction on its operand values (those it does not read are
+    /// ignored) and its immediate: what every evaluator computes, bit for bit.
+    ///
+    /// # Panics
+    /// On `Input`, which is not an instruction.
+    #[inline(always)]
+    pub fn eval(self, imm: u32, a: f32, b: f32, c: f32) -> f32 {
+        let k = f32::from_bits(imm);
+        match self {
+            OpCode::Const => k,
+            OpCode::Neg
+            | OpCode::Abs
+            | OpCode::Sqrt
+            | OpCode::Square
+            | OpCode::Sin
+            | OpCode::Cos
+            | OpCode::Floor
+            | OpCode::Sign
+            | OpCode::Ln => self.eval_unary(a),
+            OpCode::Add | OpCode::Sub | OpCode::Mul | OpCode::Div | OpCode::Min | OpCode::Max | OpCode::Atan2 => {
+                self.eval_binary(a, b)
+            }
+            OpCode::AddC
+            | OpCode::SubC
+            | OpCode::RSubC
+            | OpCode::MulC
+            | OpCode::DivC
+            | OpCode::RDivC
+            | OpCode::MinC
+            | OpCode::MaxC => self.eval_binary(a, k),
+            OpCode::SmoothMin => math::smooth_min(a, b, k),
+            OpCode::Select => {
+                if a >= 0.0 {
+                    b
+                } else {
+                    c
+                }
+            }
+            OpCode::Noise(kind) => crate::noise::eval(kind, imm, a, b, c),
+            OpCode::Input => unreachable!("inputs are not instructions"),
+        }
+    }
+}
+
 /// One op in SSA form: operands are indices of earlier ops.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct SsaOp {
@@ -519,7 +564,9 @@ impl Tape {
     /// A shorter tape that computes the same outputs wherever `choices` hold:
     /// every `min`/`max`/smooth min/`select` with a one-sided choice is replaced by the operand
     /// that wins (and a `select` whose branches came to be the same value by that
-    /// value), and what no longer feeds an output is dropped.
+    /// value), an op whose operands came to be constants is folded (see `fold`:
+    /// a settled blend's weights become the kept side's), and what no longer feeds
+    /// an output is dropped.
     ///
     /// `choices` is indexed by SSA op (as filled by the interval evaluator).
     ///
@@ -531,32 +578,29 @@ impl Tape {
         // scratch reused per thread: culling simplifies many long tapes, and fresh
         // buffers for each cost page faults
         thread_local! {
-            static SCRATCH: std::cell::RefCell<(Vec<u32>, Vec<u32>, Vec<u8>)> =
-                const { std::cell::RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
+            static SCRATCH: std::cell::RefCell<Scratch> = const {
+                std::cell::RefCell::new(Scratch { alias: Vec::new(), new_id: Vec::new(), flags: Vec::new(), folded: Vec::new() })
+            };
         }
-        SCRATCH.with(|cell| {
-            let mut guard = cell.borrow_mut();
-            let (alias, new_id, flags) = &mut *guard;
-            self.simplify_with(choices, alias, new_id, flags)
-        })
+        SCRATCH.with(|cell| self.simplify_with(choices, &mut cell.borrow_mut()))
     }
 
-    fn simplify_with(
-        &self,
-        choices: &[Choice],
-        alias: &mut Vec<u32>,
-        new_id: &mut Vec<u32>,
-        flags: &mut Vec<u8>,
-    ) -> Tape {
+    fn simplify_with(&self, choices: &[Choice], scratch: &mut Scratch) -> Tape {
+        let Scratch { alias, new_id, flags, folded } = scratch;
         const LIVE: u8 = 1;
         const CONST: u8 = 2;
+        const KNOWN: u8 = 4;
         let ops = &self.ssa;
         let n = ops.len();
         // alias[i]: the SSA value op i is replaced by (itself unless a choice drops a
-        // side); a `min`/`max` with a constant whose constant wins becomes that constant
+        // side); a `min`/`max` with a constant whose constant wins becomes that
+        // constant, and so does an op whose operands all became constants (its
+        // value, `folded[i]`, as the evaluators compute it)
         alias.clear();
         flags.clear();
         flags.resize(n, 0);
+        folded.clear();
+        folded.resize(n, 0);
         for (i, (op, choice)) in ops.iter().zip(choices).enumerate() {
             let a = match (op.op, *choice) {
                 (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC | OpCode::SmoothMin, Choice::Left) => {
@@ -565,6 +609,7 @@ impl Tape {
                 (OpCode::Min | OpCode::Max | OpCode::SmoothMin, Choice::Right) => alias[op.b as usize],
                 (OpCode::MinC | OpCode::MaxC, Choice::Right) => {
                     flags[i] = CONST;
+                    folded[i] = op.imm;
                     i as u32
                 }
                 (OpCode::Select, Choice::Left) => alias[op.b as usize],
@@ -575,6 +620,19 @@ impl Tape {
                 _ => i as u32,
             };
             alias.push(a);
+            // (KNOWN marks a value that is a constant: a `Const`, a folded op, or one
+            // replaced by either; only an op reading one can fold, and finding out
+            // costs a byte per operand, where looking at the operands themselves
+            // cost a tenth of a long tape's pruning)
+            if op.op == OpCode::Const || flags[i] & CONST != 0 {
+                flags[i] |= KNOWN;
+            } else if a != i as u32 {
+                flags[i] |= flags[a as usize] & KNOWN;
+            } else if i >= INPUT_REGS
+                && [op.a, op.b, op.c][..op.op.arity()].iter().any(|&v| flags[v as usize] & KNOWN != 0)
+            {
+                fold(ops, op, i, alias, flags, folded);
+            }
         }
         // mark what the outputs still depend on (ids are topological: one reverse pass)
         for &o in &self.ssa_outputs {
@@ -610,7 +668,7 @@ impl Tape {
                 continue;
             }
             let op = if flags[i] & CONST != 0 {
-                SsaOp { op: OpCode::Const, a: 0, b: 0, c: 0, imm: op.imm }
+                SsaOp { op: OpCode::Const, a: 0, b: 0, c: 0, imm: folded[i] }
             } else {
                 let k = op.op.arity();
                 let remap = |v: u32| new_id[alias[v as usize] as usize];
@@ -619,7 +677,7 @@ impl Tape {
                 let imm = match (op.op, linked(op.imm)) {
                     (OpCode::Select, Some((m, sw))) => {
                         let m = m as usize;
-                        if alias[m] == m as u32 && flags[m] & LIVE != 0 { link(new_id[m], sw) } else { 0 }
+                        if alias[m] == m as u32 && flags[m] & (LIVE | CONST) == LIVE { link(new_id[m], sw) } else { 0 }
                     }
                     (OpCode::Select, None) => 0,
                     _ => op.imm,
@@ -637,5 +695,59 @@ impl Tape {
         }
         let ssa_outputs = self.ssa_outputs.iter().map(|&o| new_id[alias[o as usize] as usize]).collect();
         Tape { ssa, ssa_outputs, program: std::sync::OnceLock::new(), min_tree: std::sync::OnceLock::new() }
+    }
+}
+
+/// The buffers of [`Tape::simplify`], reused per thread: per op, what it is
+/// replaced by, its new index, its flags, and its value where it folded.
+struct Scratch {
+    alias: Vec<u32>,
+    new_id: Vec<u32>,
+    flags: Vec<u8>,
+    folded: Vec<u32>,
+}
+
+/// Fold op `i` of a simplification (see [`Tape::simplify`]) where pruning made
+/// its operands constants: to its value, computed as the evaluators would, or to
+/// the operand it passes on (`x·1`, `x + 0`, `x − 0`, a select whose condition is
+/// settled); `x·0` to 0, as the builder folds it (fields are finite wherever they
+/// are evaluated). So a pruned material tape's weights settle to constants, or to
+/// the side kept: a settled blend's factor is 0 or 1, and its weights mix as
+/// `a·h + b·(1 − h)`, which is then `b` or `a` exactly.
+fn fold(ops: &[SsaOp], op: &SsaOp, i: usize, alias: &mut [u32], flags: &mut [u8], folded: &mut [u32]) {
+    const CONST: u8 = 2;
+    const KNOWN: u8 = 4;
+    let value = |v: u32| {
+        if flags[v as usize] & KNOWN == 0 {
+            return None;
+        }
+        let t = alias[v as usize] as usize;
+        Some(f32::from_bits(if ops[t].op == OpCode::Const { ops[t].imm } else { folded[t] }))
+    };
+    let arity = op.op.arity();
+    let vals = [op.a, op.b, op.c].map(value);
+    if vals[..arity].iter().all(Option::is_some) {
+        let [a, b, c] = vals.map(|v| v.unwrap_or(0.0));
+        flags[i] = CONST | KNOWN;
+        folded[i] = op.op.eval(op.imm, a, b, c).to_bits();
+        return;
+    }
+    let pass = |v: u32| alias[v as usize];
+    let to = match (op.op, vals[0], vals[1]) {
+        (OpCode::Mul, Some(1.0), _) => Some(pass(op.b)),
+        (OpCode::Mul, _, Some(1.0)) => Some(pass(op.a)),
+        (OpCode::Add, Some(0.0), _) => Some(pass(op.b)),
+        (OpCode::Add | OpCode::Sub, _, Some(0.0)) => Some(pass(op.a)),
+        (OpCode::Select, Some(x), _) => Some(if x >= 0.0 { pass(op.b) } else { pass(op.c) }),
+        (OpCode::Mul, Some(0.0), _) | (OpCode::Mul, _, Some(0.0)) => {
+            flags[i] = CONST | KNOWN;
+            folded[i] = 0f32.to_bits();
+            None
+        }
+        _ => None,
+    };
+    if let Some(t) = to {
+        alias[i] = t;
+        flags[i] |= flags[t as usize] & KNOWN;
     }
 }

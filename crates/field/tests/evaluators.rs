@@ -1224,6 +1224,52 @@ fn pruning_reaches_through_a_tree_of_blends() {
 }
 
 #[test]
+fn a_blends_weights_settle_where_the_blend_does() {
+    // 200 spheres of 200 colours blended in a tree: in a box near one of them,
+    // below a cap, the material tape keeps its weights and little else (each
+    // settled blend's factor is 0 or 1, and its weights fold to the side kept;
+    // before, every weight stayed a mix of mixes reading every sphere's distance)
+    let mut r = Pcg::new(52);
+    let parts: Vec<(Vec3, f32)> = (0..200).map(|_| (r.vec3(-4.0, 4.0), r.range(0.1, 0.3))).collect();
+    let balls = parts.iter().enumerate().map(|(i, &(c, radius))| sphere(radius).translate(c).tag(1 + i as u32));
+    let s = Sdf::smooth_union_all(balls, 0.1);
+    let mt = s.compile_materials().unwrap();
+    let n = mt.tape.outputs().len();
+    let (mut ie, mut pe) = (IntervalEval::new(&mt.tape), PointEval::new(&mt.tape));
+    let (mut full, mut pruned) = (vec![0.0; n], vec![0.0; n]);
+    let (mut kept, mut open, mut below) = (0, 0, 0);
+    for _ in 0..20 {
+        // (a box at a sphere's surface, where hits are)
+        let (o, radius) = parts[r.below(200)];
+        let c = o + r.vec3(-1.0, 1.0).normalize_or(Vec3::X) * radius;
+        let (lo, hi) = (c - 0.05, c + 0.05);
+        let (x, y, z) = intervals(lo, hi);
+        let cap = 0.05;
+        ie.eval_below(x, y, z, cap);
+        let small = mt.tape.simplify(ie.choices());
+        kept += small.len();
+        open += (1..n).filter(|&k| small.output_constant(k).is_none()).count();
+        let mut ps = PointEval::new(&small);
+        for p in corners(lo, hi).chain((0..100).map(|_| r.in_box(lo, hi))) {
+            pe.eval_all(p, &mut full);
+            ps.eval_all(p, &mut pruned);
+            if full[0] < cap {
+                below += 1;
+                for k in 0..n {
+                    assert!(same_bits(full[k], pruned[k]), "output {k} at {p}: {} against {}", pruned[k], full[k]);
+                }
+            }
+        }
+    }
+    // (measured: 4.3% of the tape kept on average, 6 weights left open in the 20
+    // boxes; with the weights as `b + (a − b)·h` and no folding, 57% of a tape a
+    // quarter longer)
+    assert!(kept * 10 < 20 * mt.tape.len(), "{} of {} instructions left on average", kept / 20, mt.tape.len());
+    assert!(open <= 20 * 2, "{open} weights left open in 20 boxes");
+    assert!(below > 0, "no point below the cap");
+}
+
+#[test]
 fn pruning_reaches_through_a_rescaled_part() {
     // an ellipsoid's bound is a little above 1, so the cloud of them (a tagged
     // group, one part of the outer union) is rescaled to the floor's bound: a
