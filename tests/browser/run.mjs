@@ -12,7 +12,7 @@
 
 import { chromium } from 'playwright-core';
 import { spawn } from 'node:child_process';
-import { mkdtempSync, rmSync, writeFileSync, readFileSync, copyFileSync, mkdirSync } from 'node:fs';
+import { mkdtempSync, rmSync, writeFileSync, readFileSync, copyFileSync, mkdirSync, utimesSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -470,6 +470,10 @@ test('3D: a change of a file the scene imports redraws the frame by itself', asy
   const box = page.locator('#render-error');
   const parts = join(work, 'parts.rhai');
   writeFileSync(parts, 'fn ball() { sphere(1.0) }\n');
+  // (written a while ago, as far as its stamp says: a file changed just before a
+  // run is told of once anyway, since the run may have read it half-written)
+  const past = new Date(Date.now() - 60_000);
+  utimesSync(parts, past, past);
   try {
     // (an unsaved edit of the served file: it imports from beside it all the same)
     await ta.fill('import "parts" as parts;\nscene(parts::ball() | plane())\n');

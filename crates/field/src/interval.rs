@@ -296,8 +296,9 @@ impl<'t> IntervalEval<'t> {
     /// the output's union (its tree of `min`s) that stay above `cap` in the box.
     /// The pruned tape then
     ///
-    /// - equals the tape at every point of the box where either is below `cap`,
-    ///   and is at least `cap` where the tape is;
+    /// - equals the tape at every point of the box where either is below `cap`
+    ///   (bit for bit, but for the sign of a zero: see [`Tape::simplify`]), and is
+    ///   at least `cap` where the tape is;
     /// - is at least the tape everywhere (only operands of `min`s and smooth mins
     ///   are dropped; above the cap a blend's rounding may put it a few ulps below:
     ///   the blend rises with its sides in real numbers, not ulp by ulp in `f32`);

@@ -64,7 +64,9 @@ pub trait Num:
     /// ([`crate::math::smooth_min`]; a tape records it as one op).
     fn smooth_min(self, b: Self, k: f32) -> Self;
     /// `self·h + b·(1 − h)`, the weights of a blend: `self` itself where `b` is the
-    /// same value, and `self` or `b` exactly where `h` is 1 or 0.
+    /// same value, and `self` or `b` exactly where `h` is 1 or 0. (A tape compares
+    /// the two as expressions, `f32` as values: two expressions that come to the
+    /// same value are mixed, to within an ulp of it.)
     fn weigh(self, b: Self, h: Self) -> Self;
     /// Lattice noise at a point (`z` is ignored by the 2D kinds).
     fn noise(kind: NoiseKind, seed: u32, x: Self, y: Self, z: Self) -> Self;

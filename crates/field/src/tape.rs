@@ -278,6 +278,9 @@ pub enum Choice {
 pub struct Tape {
     ssa: Vec<SsaOp>,
     ssa_outputs: Vec<u32>,
+    /// Whether an op is a constant, or a `min`/`max` with one (which pruning may
+    /// make a constant): only then can simplifying fold anything.
+    constants: bool,
     program: std::sync::OnceLock<Program>,
     min_tree: std::sync::OnceLock<MinTree>,
 }
@@ -382,7 +385,8 @@ impl Tape {
             ssa.push(op);
         }
         let ssa_outputs: Vec<u32> = outputs.iter().map(|&o| new_id[o as usize]).collect();
-        Tape { ssa, ssa_outputs, program: std::sync::OnceLock::new(), min_tree: std::sync::OnceLock::new() }
+        let constants = has_constants(&ssa);
+        Tape { ssa, ssa_outputs, constants, program: std::sync::OnceLock::new(), min_tree: std::sync::OnceLock::new() }
     }
 
     fn program(&self) -> &Program {
@@ -566,7 +570,9 @@ impl Tape {
     /// that wins (and a `select` whose branches came to be the same value by that
     /// value), an op whose operands came to be constants is folded (see `fold`:
     /// a settled blend's weights become the kept side's), and what no longer feeds
-    /// an output is dropped.
+    /// an output is dropped. The values are the tape's, bit for bit, but for the
+    /// sign of a zero (`x + 0` is `x`) and `x·0`, which is 0, as the builder folds
+    /// them: fields are finite wherever they are evaluated.
     ///
     /// `choices` is indexed by SSA op (as filled by the interval evaluator).
     ///
@@ -589,7 +595,6 @@ impl Tape {
         let Scratch { alias, new_id, flags, folded } = scratch;
         const LIVE: u8 = 1;
         const CONST: u8 = 2;
-        const KNOWN: u8 = 4;
         let ops = &self.ssa;
         let n = ops.len();
         // alias[i]: the SSA value op i is replaced by (itself unless a choice drops a
@@ -599,40 +604,20 @@ impl Tape {
         alias.clear();
         flags.clear();
         flags.resize(n, 0);
-        folded.clear();
-        folded.resize(n, 0);
-        for (i, (op, choice)) in ops.iter().zip(choices).enumerate() {
-            let a = match (op.op, *choice) {
-                (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC | OpCode::SmoothMin, Choice::Left) => {
-                    alias[op.a as usize]
-                }
-                (OpCode::Min | OpCode::Max | OpCode::SmoothMin, Choice::Right) => alias[op.b as usize],
-                (OpCode::MinC | OpCode::MaxC, Choice::Right) => {
-                    flags[i] = CONST;
-                    folded[i] = op.imm;
-                    i as u32
-                }
-                (OpCode::Select, Choice::Left) => alias[op.b as usize],
-                (OpCode::Select, Choice::Right) => alias[op.c as usize],
-                // both branches the same value (a weight that both sides of a union
-                // lost to pruning: 0 either way)
-                (OpCode::Select, Choice::Both) if alias[op.b as usize] == alias[op.c as usize] => alias[op.b as usize],
-                _ => i as u32,
-            };
-            alias.push(a);
-            // (KNOWN marks a value that is a constant: a `Const`, a folded op, or one
-            // replaced by either; only an op reading one can fold, and finding out
-            // costs a byte per operand, where looking at the operands themselves
-            // cost a tenth of a long tape's pruning)
-            if op.op == OpCode::Const || flags[i] & CONST != 0 {
-                flags[i] |= KNOWN;
-            } else if a != i as u32 {
-                flags[i] |= flags[a as usize] & KNOWN;
-            } else if i >= INPUT_REGS
-                && [op.a, op.b, op.c][..op.op.arity()].iter().any(|&v| flags[v as usize] & KNOWN != 0)
-            {
-                fold(ops, op, i, alias, flags, folded);
-            }
+        // (each entry read is written first: only an op flagged CONST is read, and
+        // flagging it writes its value; clearing a long tape's would be a memset
+        // of hundreds of KiB per pruning)
+        if folded.len() < n {
+            folded.resize(n, 0);
+        }
+        // (folding is for tapes that hold constants, or may come to: a `min` or
+        // `max` with one; the rest, long unions of shapes, run the plain pass:
+        // `blobs-1000` depth and normals at 256×256 on one thread took 1042 M
+        // instructions before folding, 1124 M with it on every tape, 1051 M so)
+        if self.constants {
+            forward::<true>(ops, choices, alias, flags, folded);
+        } else {
+            forward::<false>(ops, choices, alias, flags, folded);
         }
         // mark what the outputs still depend on (ids are topological: one reverse pass)
         for &o in &self.ssa_outputs {
@@ -694,7 +679,60 @@ impl Tape {
             ssa.push(op);
         }
         let ssa_outputs = self.ssa_outputs.iter().map(|&o| new_id[alias[o as usize] as usize]).collect();
-        Tape { ssa, ssa_outputs, program: std::sync::OnceLock::new(), min_tree: std::sync::OnceLock::new() }
+        // (a tape without constants keeps none: pruning only drops its ops)
+        let constants = self.constants && has_constants(&ssa);
+        Tape { ssa, ssa_outputs, constants, program: std::sync::OnceLock::new(), min_tree: std::sync::OnceLock::new() }
+    }
+}
+
+/// Whether `ssa` holds a constant, or a `min`/`max` with one.
+fn has_constants(ssa: &[SsaOp]) -> bool {
+    ssa.iter().any(|o| matches!(o.op, OpCode::Const | OpCode::MinC | OpCode::MaxC))
+}
+
+/// The forward pass of [`Tape::simplify`]: what each op is replaced by (`alias`),
+/// and with `FOLD`, which ops fold to constants (`flags`, `folded`; see [`fold`]).
+fn forward<const FOLD: bool>(
+    ops: &[SsaOp],
+    choices: &[Choice],
+    alias: &mut Vec<u32>,
+    flags: &mut [u8],
+    folded: &mut [u32],
+) {
+    const CONST: u8 = 2;
+    const KNOWN: u8 = 4;
+    for (i, (op, choice)) in ops.iter().zip(choices).enumerate() {
+        let a = match (op.op, *choice) {
+            (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC | OpCode::SmoothMin, Choice::Left) => {
+                alias[op.a as usize]
+            }
+            (OpCode::Min | OpCode::Max | OpCode::SmoothMin, Choice::Right) => alias[op.b as usize],
+            (OpCode::MinC | OpCode::MaxC, Choice::Right) => {
+                flags[i] = CONST | KNOWN;
+                folded[i] = op.imm;
+                i as u32
+            }
+            (OpCode::Select, Choice::Left) => alias[op.b as usize],
+            (OpCode::Select, Choice::Right) => alias[op.c as usize],
+            // both branches the same value (a weight that both sides of a union
+            // lost to pruning: 0 either way)
+            (OpCode::Select, Choice::Both) if alias[op.b as usize] == alias[op.c as usize] => alias[op.b as usize],
+            _ => i as u32,
+        };
+        alias.push(a);
+        // (KNOWN marks a value that is a constant: a `Const`, a folded op, or one
+        // replaced by either; only an op reading one can fold)
+        if FOLD && flags[i] & KNOWN == 0 {
+            if op.op == OpCode::Const {
+                flags[i] = KNOWN;
+            } else if a != i as u32 {
+                flags[i] |= flags[a as usize] & KNOWN;
+            } else if i >= INPUT_REGS
+                && [op.a, op.b, op.c][..op.op.arity()].iter().any(|&v| flags[v as usize] & KNOWN != 0)
+            {
+                fold(ops, op, i, alias, flags, folded);
+            }
+        }
     }
 }
 

@@ -1186,7 +1186,8 @@ function servedFile(info, getEditor, setText, save, banner, refresh) {
         imports = s.imports;
         if (s.version === seen) { if (importsChanged) refresh(); continue; }
         seen = s.version;
-        if (importsChanged) refresh();
+        // (a reload below runs the new text, imports and all: one run, not two)
+        if (importsChanged && !(s.text !== null && s.text !== disk && !(base !== null && getEditor().value !== base))) refresh();
         // (gone or unreadable: the editor keeps its text, all of it unsaved, and a
         // Save writes it back, since nothing on disk would be lost)
         if (s.text === null) {

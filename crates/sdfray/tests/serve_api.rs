@@ -1310,6 +1310,10 @@ fn the_served_file_imports_from_beside_it() {
 fn a_change_of_an_imported_file_is_told_to_the_page() {
     let dir = temp_dir("imports-told");
     std::fs::write(dir.join("parts.rhai"), "fn ball() { sphere(1.0) }\n").unwrap();
+    // (written a while ago, as far as its stamp says: a file changed just before a
+    // run is told of once anyway, since the run may have read it half-written)
+    let past = std::time::SystemTime::now() - std::time::Duration::from_secs(60);
+    std::fs::File::options().write(true).open(dir.join("parts.rhai")).unwrap().set_modified(past).unwrap();
     let main = "import \"parts\" as parts;\nscene(parts::ball() | plane())\n";
     let file = dir.join("main.rhai");
     std::fs::write(&file, main).unwrap();
@@ -1337,6 +1341,21 @@ fn a_change_of_an_imported_file_is_told_to_the_page() {
     let n = now["imports"].as_u64().unwrap();
     let created = s.get(&format!("/api/source?wait={}&imports={n}", now["version"])).json();
     assert_eq!(created["imports"].as_u64(), Some(n + 1), "{created}");
+    // runs that read no import (a syntax error, another panel's script) leave the
+    // imported files watched: what the page shows may still come from them
+    assert_status(&render("scene(sphere(1.0)"), 422, "main.rhai");
+    assert_eq!(render("scene(sphere(1.0))").status, 200);
+    let n = created["imports"].as_u64().unwrap();
+    std::fs::write(dir.join("parts.rhai"), "fn ball() { sphere(1.75) }\n").unwrap();
+    let still = s.get(&format!("/api/source?wait={}&imports={n}", created["version"])).json();
+    assert_eq!(still["imports"].as_u64(), Some(n + 1), "{still}");
+    // a file changed just before the run that first read it may have changed as
+    // it read it: told of once, with no further change
+    std::fs::write(dir.join("fresh.rhai"), "fn ball() { sphere(1.0) }\n").unwrap();
+    assert_eq!(render("import \"fresh\" as f;\nscene(f::ball())").status, 200);
+    let n = still["imports"].as_u64().unwrap();
+    let once = s.get(&format!("/api/source?wait={}&imports={n}", still["version"])).json();
+    assert_eq!(once["imports"].as_u64(), Some(n + 1), "{once}");
     // (a count is a number, and goes with a version to wait on)
     assert_status(&s.get(&format!("/api/source?wait={v}&imports=x")), 400, "imports must be a version number");
     assert_status(&s.get("/api/source?imports=1"), 400, "imports=COUNT goes with wait=VERSION");

@@ -828,7 +828,7 @@ pub struct SourceResponse {
     pub name: String,
     /// Bumped on every change (on disk or saved).
     pub version: u64,
-    /// Bumped when a file the latest script run imported changes on disk.
+    /// Bumped when a file that scripts imported changes on disk.
     pub imports: u64,
     /// Its text (absent if it cannot be read).
     pub text: Option<String>,

@@ -93,7 +93,7 @@ pub(crate) fn load_script(
                 Err(e) => &e.files,
             };
             let files: Vec<_> = files.iter().filter(|f| f.as_path() != path.as_path()).cloned().collect();
-            source::note_imports(&files);
+            source::note_imports(&files, started);
             run
         }
         None => sdfray_scene::load_str(&script_name(), src, opts).map(|l| (l, Imports::default())),

@@ -32,9 +32,9 @@ pub const POLL: Duration = Duration::from_millis(250);
 pub struct Snapshot {
     /// Bumped on every change.
     pub version: u64,
-    /// Bumped when a file the latest script run imported changes (see
-    /// [`note_imports`]): what the page shows is stale, though the served file
-    /// is not (so a save from the page is still based on its version).
+    /// Bumped when a file that scripts imported changes (see [`note_imports`]):
+    /// what the page shows is stale, though the served file is not (so a save
+    /// from the page is still based on its version).
     pub imports: u64,
     /// The text, if it could be read.
     pub text: Option<String>,
@@ -52,27 +52,40 @@ pub struct Served {
     io: Mutex<()>,
 }
 
-/// The files the latest script run imported (the served file aside), with their
-/// stamps as the poller last saw them. One list for the process, as there is
-/// one served file ([`super::load_script`] notes every run while one is served).
+/// The files that scripts run while a file is served have imported (the served
+/// file aside), with their stamps as the poller last saw them. One list for the
+/// process, as there is one served file ([`super::load_script`] notes every run).
 static IMPORTED: Mutex<Vec<(PathBuf, Stamp)>> = Mutex::new(Vec::new());
 
-/// Note the files a run of a script imported: the poller tells the page when
-/// one of them changes, so that it runs the script again (only the served file
-/// itself was watched before: an edit of an imported file showed at the next
-/// edit or move, not by itself). A file the previous run imported too keeps
-/// the stamp the poller saw, so a change made while this run read it is still
-/// told of; a newly imported one is stamped now.
-pub(crate) fn note_imports(files: &[PathBuf]) {
+/// The most files [`IMPORTED`] holds (the oldest noted go first).
+const MAX_WATCHED: usize = 256;
+
+/// Note the files a run of a script read (imports, and an import it missed,
+/// whose creation is a change), the run having started at `started`: the poller
+/// tells the page when one of them changes, so that it runs its script again.
+///
+/// The list only grows (up to [`MAX_WATCHED`]): the page's panels, its tabs, a
+/// run that failed before it reached an import, a cancelled one and a cached
+/// scene that ran nothing all leave the files that the image on show came from
+/// watched (a list replaced by each run lost them, and with them the redraw).
+/// A change of a file no script reads any more costs one needless redraw.
+///
+/// A file noted before keeps the stamp the poller saw, so a change made while
+/// this run read it is still told of. A new one is stamped now, but left
+/// unstamped if it changed since a second before the run began (it may have
+/// changed as the run read it): the poller then tells of it once.
+pub(crate) fn note_imports(files: &[PathBuf], started: std::time::SystemTime) {
+    let since = started.checked_sub(Duration::from_secs(1)).unwrap_or(started);
     let mut watched = IMPORTED.lock().unwrap_or_else(|p| p.into_inner());
-    let old = std::mem::take(&mut *watched);
-    *watched = files
-        .iter()
-        .map(|f| {
-            let seen = old.iter().find(|(g, _)| g == f).map(|(_, s)| *s);
-            (f.clone(), seen.unwrap_or_else(|| crate::stamp::of(f)))
-        })
-        .collect();
+    for f in files {
+        if watched.iter().any(|(g, _)| g == f) {
+            continue;
+        }
+        let stamp = crate::stamp::of(f).filter(|(_, modified, ..)| *modified < since);
+        watched.push((f.clone(), stamp));
+    }
+    let extra = watched.len().saturating_sub(MAX_WATCHED);
+    watched.drain(..extra);
 }
 
 /// Whether a noted import changed since the poller last looked (its stamps
