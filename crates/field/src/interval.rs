@@ -4,10 +4,12 @@
 //! every point inside them. Containment holds for the evaluators' own `f32`
 //! results, not just for real arithmetic: arithmetic ops round their ends outward
 //! by one ulp (the rounded point results of every input inside then stay inside),
-//! and non-monotone ops (`sin`, `cos`, `atan2`, noise) use Lipschitz or corner
-//! arguments and are widened by a few ulps.
-//! While it runs, the evaluator records for each `min`/`max`/`select` which side can
-//! win; [`crate::Tape::simplify`] turns that into a shorter tape for the box.
+//! the smooth min is bounded at its sides' corners (it rises with both) with a
+//! slack of a few ulps of `|value| + k`, and non-monotone ops (`sin`, `cos`,
+//! `atan2`, noise) use Lipschitz or corner arguments and are widened by a few ulps.
+//! While it runs, the evaluator records for each `min`/`max`/smooth min/`select`
+//! which side can win; [`crate::Tape::simplify`] turns that into a shorter tape
+//! for the box.
 //!
 //! Rejected: affine arithmetic (tighter bounds, but several times the cost per op
 //! and no simple choice record).
@@ -179,10 +181,10 @@ impl Interval {
     }
 
     /// The blend [`math::smooth_min`] over the box, and the side that is its value
-    /// there, if one is. The blend rises with both operands (in real numbers: its
-    /// rounding dips by a fraction of an ulp of `|v| + k` here and there, which the
-    /// slack covers 28 times over), so its values at the low and the high corners
-    /// bound it exactly (the nine ops it is made of,
+    /// there, if one is. The blend rises with both operands (in real numbers: as
+    /// rounded it dips here and there, by up to about an ulp of `|v| + k`, which
+    /// the slack of 8 ε·(|v| + k) covers about 13 times over), so its values at
+    /// the low and the high corners bound it exactly (the nine ops it is made of,
     /// bounded one by one, lost up to `k/4` at every blend of overlapping sides:
     /// a tree of blends went on widening to the root, and pruned nothing).
     fn smooth_min(a: Interval, b: Interval, k: f32) -> (Interval, Choice) {

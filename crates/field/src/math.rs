@@ -4,7 +4,9 @@
 //! the batch evaluator must vectorize. `std`'s `sin`/`atan2` call libm per lane, which
 //! blocks vectorization and may differ between platforms, so all evaluators use these
 //! polynomial versions instead (absolute error below 1e-6 for `sin`/`cos` on
-//! |x| < 1e4, below 1e-5 rad for `atan2`).
+//! |x| < 1e4, below 1e-5 rad for `atan2`). The smooth min lives here for the same
+//! reason: one definition, which the point and batch evaluators, the interval
+//! pass's corners and the simplifier's folding all compute bit for bit.
 
 use std::f32::consts::{FRAC_PI_2, PI};
 
@@ -109,7 +111,7 @@ pub fn atan2(y: f32, x: f32) -> f32 {
 /// NaN side gives the other (as `min` does) and the bulge never exceeds `k/4`.
 /// It rises with both operands (its gradient is `(h, 1 − h)`), so over a box its
 /// bounds are its values at the corners ([`crate::IntervalEval`]); as rounded,
-/// to within a fraction of an ulp of `|value| + k`.
+/// to within about an ulp of `|value| + k`.
 #[inline(always)]
 pub fn smooth_min(a: f32, b: f32, k: f32) -> f32 {
     // (dividing by k, not multiplying by 1/k: a subnormal k would make 1/k infinite)
@@ -119,6 +121,35 @@ pub fn smooth_min(a: f32, b: f32, k: f32) -> f32 {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_smooth_min_rises_with_its_operands_to_within_the_intervals_slack() {
+        // (seeded; one ulp up in either operand never lowers the rounded blend by
+        // more than the slack `IntervalEval` widens its corners by, and a side k
+        // below the other is the blend bit for bit)
+        let mut s = 0x5eed_5a1du64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut worst = 0.0f32;
+        for _ in 0..200_000 {
+            let k = 0.001 + 2.0 * next();
+            let a = (next() - 0.5) * 4.0 * k;
+            let b = a + (next() - 0.5) * 3.0 * k;
+            let v = smooth_min(a, b, k);
+            for (x, y) in [(a.next_up(), b), (a, b.next_up())] {
+                let dip = (v - smooth_min(x, y, k)) / ((v.abs() + k) * f32::EPSILON);
+                worst = worst.max(dip);
+            }
+            if b - a > k {
+                assert_eq!(smooth_min(a, b, k).to_bits(), a.to_bits(), "{a} {b} {k}");
+            }
+        }
+        assert!(worst < 8.0, "a dip of {worst} ε·(|v| + k)");
+    }
     use super::*;
 
     #[test]

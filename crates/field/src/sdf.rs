@@ -697,7 +697,9 @@ impl Sdf {
     /// as by [`Sdf::smooth_union`], in a balanced tree (depth log₂ n, where a loop
     /// of `s = s.smooth_union(part, k)` nests one level a part and runs into
     /// [`crate::MAX_DEPTH`]). The order of the shapes changes the blend a little
-    /// where three or more meet, as it does for a loop.
+    /// where three or more meet, as it does for a loop. Interval pruning reaches
+    /// through it as through [`Sdf::union_all`]: a part drops out where it stays
+    /// more than `k` farther than the parts it blends with up the tree.
     pub fn smooth_union_all(shapes: impl IntoIterator<Item = Sdf>, k: f32) -> Sdf {
         try_sdf!(error::positive("smooth_union_all", "k", k));
         let list: Vec<Sdf> = shapes.into_iter().collect();

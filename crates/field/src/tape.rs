@@ -289,8 +289,8 @@ pub struct Tape {
 /// the first interval pass (see `IntervalEval::prune_min_trees`).
 #[derive(Clone, Debug)]
 pub(crate) struct MinTree {
-    /// Per op: used by an op that is not a `min` or a positive scale (its cap is
-    /// +∞ whatever the box; the outputs' caps are the caller's).
+    /// Per op: used by an op that is not a `min`, a smooth min or a positive scale
+    /// (its cap is +∞ whatever the box; the outputs' caps are the caller's).
     pub plain_use: Vec<bool>,
     /// The `min`, `min`-with-constant and smooth-min ops, and the multiplications by a
     /// positive constant (a cap passes through them scaled), in order.
@@ -393,8 +393,9 @@ impl Tape {
         self.program.get_or_init(|| Self::allocate(&self.ssa, &self.ssa_outputs))
     }
 
-    /// The tape's min trees: which ops have a use that is not a `min`, and where the
-    /// `min`s are (so an interval pass visits only those on its way back).
+    /// The tape's min trees: which ops have a use that is not a `min` (or smooth
+    /// min), and where those are (so an interval pass visits only them on its way
+    /// back).
     pub(crate) fn min_tree(&self) -> &MinTree {
         self.min_tree.get_or_init(|| {
             let n = self.ssa.len();
@@ -544,7 +545,8 @@ impl Tape {
     }
 
     /// The value of output `k` where it is a constant (as pruning leaves an output
-    /// whose every choice is settled in the box), else `None`.
+    /// whose every choice is settled in the box, or whose ops all folded to
+    /// constants), else `None`.
     ///
     /// # Panics
     /// If the tape has no output `k`.
@@ -584,9 +586,7 @@ impl Tape {
         // scratch reused per thread: culling simplifies many long tapes, and fresh
         // buffers for each cost page faults
         thread_local! {
-            static SCRATCH: std::cell::RefCell<Scratch> = const {
-                std::cell::RefCell::new(Scratch { alias: Vec::new(), new_id: Vec::new(), flags: Vec::new(), folded: Vec::new() })
-            };
+            static SCRATCH: std::cell::RefCell<Scratch> = const { std::cell::RefCell::new(Scratch::new()) };
         }
         SCRATCH.with(|cell| self.simplify_with(choices, &mut cell.borrow_mut()))
     }
@@ -743,6 +743,12 @@ struct Scratch {
     new_id: Vec<u32>,
     flags: Vec<u8>,
     folded: Vec<u32>,
+}
+
+impl Scratch {
+    const fn new() -> Scratch {
+        Scratch { alias: Vec::new(), new_id: Vec::new(), flags: Vec::new(), folded: Vec::new() }
+    }
 }
 
 /// Fold op `i` of a simplification (see [`Tape::simplify`]) where pruning made

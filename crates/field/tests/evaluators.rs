@@ -1220,7 +1220,7 @@ fn pruning_reaches_through_a_tree_of_blends() {
     }
     // (measured: 3.7% of the tape on average, where a hard union of the same
     // spheres keeps 2.3%; 18% of a tape nearly twice as long when bounded op by op)
-    assert!(kept * 10 < 20 * tape.len(), "{} of {} instructions left on average", kept / 20, tape.len());
+    assert!(kept * 100 < 8 * 20 * tape.len(), "{} of {} instructions left on average", kept / 20, tape.len());
 }
 
 #[test]
@@ -1264,8 +1264,8 @@ fn a_blends_weights_settle_where_the_blend_does() {
     // (measured: 4.3% of the tape kept on average, 6 weights left open in the 20
     // boxes; with the weights as `b + (a − b)·h` and no folding, 57% of a tape a
     // quarter longer)
-    assert!(kept * 10 < 20 * mt.tape.len(), "{} of {} instructions left on average", kept / 20, mt.tape.len());
-    assert!(open <= 20 * 2, "{open} weights left open in 20 boxes");
+    assert!(kept * 100 < 9 * 20 * mt.tape.len(), "{} of {} instructions left on average", kept / 20, mt.tape.len());
+    assert!(open <= 12, "{open} weights left open in 20 boxes");
     assert!(below > 0, "no point below the cap");
 }
 

@@ -48,7 +48,7 @@ fn pruning_cuts_the_work_on_many_primitives() {
 }
 
 #[test]
-fn pruning_reaches_through_blends() {
+fn pruned_tracing_matches_plain_tracing_through_blends() {
     // 300 spheres in a balanced tree of blends: the same hits at the same depths
     // as the plain tracer (each blend bounded at its sides' corners, and a side
     // far enough above its neighbours dropped)
@@ -72,7 +72,12 @@ fn pruning_reaches_through_blends() {
     // by starting rays where a cell may hold surface, measured 0.74 of the plain
     // tracer's; what pruning saves through the blends, the tapes' length, is
     // tested in the field crate and measured by `sdfray bench --cull`)
-    assert!(pruned.stats.evals < plain.stats.evals, "{} against {}", pruned.stats.evals, plain.stats.evals);
+    assert!(
+        (pruned.stats.evals as f64) < 0.85 * plain.stats.evals as f64,
+        "{} against {}",
+        pruned.stats.evals,
+        plain.stats.evals
+    );
 }
 
 #[test]

@@ -1105,8 +1105,9 @@ function renderPanel(starters, startName) {
       else frame();
     },
     resize() { frame(); },
-    // (an imported file changed: the same script renders anew)
-    refresh() { if (started) frame(); },
+    // (an imported file changed: the editor's script renders anew, even one that
+    // failed before: the change may be what it was missing)
+    refresh() { if (started) { R.bad = null; frame(); } },
   };
 }
 
@@ -1186,16 +1187,16 @@ function servedFile(info, getEditor, setText, save, banner, refresh) {
         imports = s.imports;
         if (s.version === seen) { if (importsChanged) refresh(); continue; }
         seen = s.version;
+        const edited = base !== null && getEditor().value !== base;
+        const fresh = s.text !== disk;
         // (a reload below runs the new text, imports and all: one run, not two)
-        if (importsChanged && !(s.text !== null && s.text !== disk && !(base !== null && getEditor().value !== base))) refresh();
+        if (importsChanged && !(s.text !== null && !edited && fresh)) refresh();
         // (gone or unreadable: the editor keeps its text, all of it unsaved, and a
         // Save writes it back, since nothing on disk would be lost)
         if (s.text === null) {
           version = diskVersion = s.version; disk = null;
           notice(`${info.name}: ${s.error}`, []); S.changed(); continue;
         }
-        const edited = base !== null && getEditor().value !== base;
-        const fresh = s.text !== disk;
         disk = s.text; diskVersion = s.version;
         if (!edited) {
           // nothing unsaved: the editor follows the file

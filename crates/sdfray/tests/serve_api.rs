@@ -1328,6 +1328,9 @@ fn a_change_of_an_imported_file_is_told_to_the_page() {
     std::fs::write(dir.join("parts.rhai"), "fn ball() { sphere(1.25) }\n").unwrap();
     let told = s.get(&format!("/api/source?wait={v}&imports={i}")).json();
     assert_eq!((told["version"].as_u64(), told["imports"].as_u64()), (Some(v), Some(i + 1)), "{told}");
+    // (and then not again: the poller checks every 250 ms)
+    std::thread::sleep(std::time::Duration::from_millis(1000));
+    assert_eq!(s.get("/api/source").json()["imports"].as_u64(), Some(i + 1), "told more than once");
     // told once: the next wait is for the next change
     std::fs::write(dir.join("parts.rhai"), "fn ball() { sphere(1.5) }\n").unwrap();
     let again = s.get(&format!("/api/source?wait={v}&imports={}", i + 1)).json();
@@ -1356,8 +1359,10 @@ fn a_change_of_an_imported_file_is_told_to_the_page() {
     let n = still["imports"].as_u64().unwrap();
     let once = s.get(&format!("/api/source?wait={}&imports={n}", still["version"])).json();
     assert_eq!(once["imports"].as_u64(), Some(n + 1), "{once}");
+    std::thread::sleep(std::time::Duration::from_millis(1000));
+    assert_eq!(s.get("/api/source").json()["imports"].as_u64(), Some(n + 1), "told more than once");
     // (a count is a number, and goes with a version to wait on)
-    assert_status(&s.get(&format!("/api/source?wait={v}&imports=x")), 400, "imports must be a version number");
+    assert_status(&s.get(&format!("/api/source?wait={v}&imports=x")), 400, "imports must be a whole number");
     assert_status(&s.get("/api/source?imports=1"), 400, "imports=COUNT goes with wait=VERSION");
     assert_status(&s.get(&format!("/api/source?wait={v}&imports=1&imports=2")), 400, "imports is given twice");
     drop(s);

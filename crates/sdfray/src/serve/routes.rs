@@ -290,14 +290,14 @@ async fn source_get(State(s): St, RawQuery(q): RawQuery) -> Result<Response, Api
     let f = served(&s)?;
     let (mut wait, mut imports) = (None, None);
     for pair in q.as_deref().unwrap_or("").split('&').filter(|p| !p.is_empty()) {
-        let count = |v: &str, what: &str| {
-            v.parse::<u64>().map_err(|_| ApiError::bad(format!("{what} must be a version number, got {v:?}")))
+        let count = |v: &str, what: &str, kind: &str| {
+            v.parse::<u64>().map_err(|_| ApiError::bad(format!("{what} must be {kind}, got {v:?}")))
         };
         match pair.split_once('=') {
             Some(("wait", _)) if wait.is_some() => return Err(ApiError::bad("wait is given twice")),
             Some(("imports", _)) if imports.is_some() => return Err(ApiError::bad("imports is given twice")),
-            Some(("wait", v)) => wait = Some(count(v, "wait")?),
-            Some(("imports", v)) => imports = Some(count(v, "imports")?),
+            Some(("wait", v)) => wait = Some(count(v, "wait", "a version number")?),
+            Some(("imports", v)) => imports = Some(count(v, "imports", "a whole number")?),
             _ => {
                 return Err(ApiError::bad(format!(
                     "unknown query parameter {pair:?} (only wait=VERSION and imports=COUNT)"

@@ -1,5 +1,12 @@
 //! The served scene file: read it, notice when it changes on disk, and save
-//! edits back to it atomically. It is the only file the explorer touches.
+//! edits back to it atomically. It is the only file the explorer writes; the
+//! files that scripts import from beside it are watched too (only stat'ed: the
+//! scripts read them), and a change of one bumps a count of its own, not the
+//! file's version, so that the page runs its script again while a save from it
+//! is still based on the file it edits. Rejected for those: a list replaced by
+//! each run (a run that read no import, another panel's, dropped what the image
+//! on show came from), and bumping the version (a save would be refused as if
+//! the file had changed).
 //!
 //! The file's path is fixed when the server starts (canonicalized, so a
 //! symlink is followed once and the rename lands on the real file); no request
@@ -57,7 +64,7 @@ pub struct Served {
 /// process, as there is one served file ([`super::load_script`] notes every run).
 static IMPORTED: Mutex<Vec<(PathBuf, Stamp)>> = Mutex::new(Vec::new());
 
-/// The most files [`IMPORTED`] holds (the oldest noted go first).
+/// The most files [`IMPORTED`] holds (those noted longest ago go first).
 const MAX_WATCHED: usize = 256;
 
 /// Note the files a run of a script read (imports, and an import it missed,
@@ -78,10 +85,12 @@ pub(crate) fn note_imports(files: &[PathBuf], started: std::time::SystemTime) {
     let since = started.checked_sub(Duration::from_secs(1)).unwrap_or(started);
     let mut watched = IMPORTED.lock().unwrap_or_else(|p| p.into_inner());
     for f in files {
-        if watched.iter().any(|(g, _)| g == f) {
-            continue;
-        }
-        let stamp = crate::stamp::of(f).filter(|(_, modified, ..)| *modified < since);
+        // (a file noted again moves to the back, its stamp kept: what every run
+        // reads is the last to go)
+        let stamp = match watched.iter().position(|(g, _)| g == f) {
+            Some(at) => watched.remove(at).1,
+            None => crate::stamp::of(f).filter(|(_, modified, ..)| *modified < since),
+        };
         watched.push((f.clone(), stamp));
     }
     let extra = watched.len().saturating_sub(MAX_WATCHED);
