@@ -132,10 +132,31 @@ impl OpCode {
         }
     }
 
-    /// Evaluate a unary op (also used for constant folding).
+    /// Evaluate a unary op (the builder's constant folding).
     #[inline(always)]
     pub fn eval_unary(self, a: f32) -> f32 {
+        self.eval(0, a, 0.0, 0.0)
+    }
+
+    /// Evaluate a binary op, or a constant-operand op with `b` as the constant
+    /// (the builder's constant folding).
+    #[inline(always)]
+    pub fn eval_binary(self, a: f32, b: f32) -> f32 {
+        self.eval(b.to_bits(), a, b, 0.0)
+    }
+
+    /// Evaluate any instruction on its operand values (those it does not read are
+    /// ignored) and its immediate: what every evaluator computes, bit for bit (the
+    /// point evaluator and the simplifier's folding run this; the batch kernel
+    /// restates each op as a loop over lanes, and the shared tests hold them to it).
+    ///
+    /// # Panics
+    /// On `Input`, which is not an instruction.
+    #[inline(always)]
+    pub fn eval(self, imm: u32, a: f32, b: f32, c: f32) -> f32 {
+        let k = f32::from_bits(imm);
         match self {
+            OpCode::Const => k,
             OpCode::Neg => -a,
             OpCode::Abs => a.abs(),
             OpCode::Sqrt => a.sqrt(),
@@ -145,60 +166,22 @@ impl OpCode {
             OpCode::Floor => a.floor(),
             OpCode::Sign => math::sign(a),
             OpCode::Ln => math::ln(a),
-            _ => unreachable!("not a unary op: {self:?}"),
-        }
-    }
-
-    /// Evaluate a binary op, or a constant-operand op with `b` as the constant.
-    #[inline(always)]
-    pub fn eval_binary(self, a: f32, b: f32) -> f32 {
-        match self {
-            OpCode::Add | OpCode::AddC => a + b,
-            OpCode::Sub | OpCode::SubC => a - b,
-            OpCode::RSubC => b - a,
-            OpCode::Mul | OpCode::MulC => a * b,
-            OpCode::Div | OpCode::DivC => a / b,
-            OpCode::RDivC => b / a,
-            OpCode::Min | OpCode::MinC => a.min(b),
-            OpCode::Max | OpCode::MaxC => a.max(b),
+            OpCode::Add => a + b,
+            OpCode::Sub => a - b,
+            OpCode::Mul => a * b,
+            OpCode::Div => a / b,
+            OpCode::Min => a.min(b),
+            OpCode::Max => a.max(b),
             OpCode::Atan2 => math::atan2(a, b),
-            _ => unreachable!("not a binary op: {self:?}"),
-        }
-    }
-}
-
-impl OpCode {
-    /// Evaluate any instruction on its operand values (those it does not read are
-    /// ignored) and its immediate: what every evaluator computes, bit for bit.
-    ///
-    /// # Panics
-    /// On `Input`, which is not an instruction.
-    #[inline(always)]
-    pub fn eval(self, imm: u32, a: f32, b: f32, c: f32) -> f32 {
-        let k = f32::from_bits(imm);
-        match self {
-            OpCode::Const => k,
-            OpCode::Neg
-            | OpCode::Abs
-            | OpCode::Sqrt
-            | OpCode::Square
-            | OpCode::Sin
-            | OpCode::Cos
-            | OpCode::Floor
-            | OpCode::Sign
-            | OpCode::Ln => self.eval_unary(a),
-            OpCode::Add | OpCode::Sub | OpCode::Mul | OpCode::Div | OpCode::Min | OpCode::Max | OpCode::Atan2 => {
-                self.eval_binary(a, b)
-            }
-            OpCode::AddC
-            | OpCode::SubC
-            | OpCode::RSubC
-            | OpCode::MulC
-            | OpCode::DivC
-            | OpCode::RDivC
-            | OpCode::MinC
-            | OpCode::MaxC => self.eval_binary(a, k),
             OpCode::SmoothMin => math::smooth_min(a, b, k),
+            OpCode::AddC => a + k,
+            OpCode::SubC => a - k,
+            OpCode::RSubC => k - a,
+            OpCode::MulC => a * k,
+            OpCode::DivC => a / k,
+            OpCode::RDivC => k / a,
+            OpCode::MinC => a.min(k),
+            OpCode::MaxC => a.max(k),
             OpCode::Select => {
                 if a >= 0.0 {
                     b
