@@ -46,8 +46,15 @@ const watchdog = setTimeout(async () => {
 // ---- the server -------------------------------------------------------------------------
 
 function startServer() {
+  return spawnServer(sceneFile, (p) => { server = p; });
+}
+
+// `sdfray serve FILE` on a free port: its URL once it prints it (`keep` is given
+// the process first, so that whoever started it can stop it).
+function spawnServer(file, keep) {
   return new Promise((ok, fail) => {
-    server = spawn(BIN, ['serve', sceneFile, '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    const server = spawn(BIN, ['serve', file, '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    keep(server);
     let out = '', err = '';
     const t = setTimeout(() => fail(new Error(`the server printed no URL within 20 s: ${out}${err}`)), 20_000);
     server.stdout.on('data', (d) => {
@@ -491,6 +498,32 @@ test('3D: a change of a file the scene imports redraws the frame by itself', asy
   } finally {
     await ta.fill(text);
     rmSync(parts, { force: true });
+  }
+});
+
+test('scene: a served figure redraws by itself when a file it imports changes', async ({ page }) => {
+  // (a server of its own, serving a 2D figure: its panel is the served file's)
+  const dir = mkdtempSync(join(tmpdir(), 'sdfray-figure-'));
+  const parts = join(dir, 'disc.rhai');
+  writeFileSync(parts, 'fn disc() { circle(0.5) }\n');
+  const past = new Date(Date.now() - 60_000);
+  utimesSync(parts, past, past);
+  writeFileSync(join(dir, 'figure.rhai'), 'import "disc" as d;\nfigure(d::disc())\n');
+  let proc = null;
+  try {
+    const url2 = await spawnServer(join(dir, 'figure.rhai'), (p) => { proc = p; });
+    await open(page, url2, 'scene');
+    // (the rays as drawn: their outcomes and paths)
+    const rays = () => page.locator('#scene-svg g.ray').evaluateAll((gs) => gs.map((g) => g.outerHTML).join(''));
+    await until('rays that hit the disc', async () => (await page.locator('#scene-svg g.ray[data-outcome=hit]').count()) > 0, 20_000);
+    await sleep(500);
+    const before = await rays();
+    // the disc shrinks, in the imported file only: the same rays march otherwise
+    writeFileSync(parts, 'fn disc() { circle(0.2) }\n');
+    await until('the rays drawn anew', async () => (await rays()) !== before, 20_000);
+  } finally {
+    if (proc && proc.exitCode === null) proc.kill('SIGTERM');
+    rmSync(dir, { recursive: true, force: true });
   }
 });
 
