@@ -576,8 +576,6 @@ impl Tape {
 
     fn simplify_with(&self, choices: &[Choice], scratch: &mut Scratch) -> Tape {
         let Scratch { alias, new_id, flags, folded } = scratch;
-        const LIVE: u8 = 1;
-        const CONST: u8 = 2;
         let ops = &self.ssa;
         let n = ops.len();
         // alias[i]: the SSA value op i is replaced by (itself unless a choice drops a
@@ -668,6 +666,13 @@ impl Tape {
     }
 }
 
+/// Flags of an op in [`Tape::simplify`]: an output depends on it (`LIVE`), it
+/// folded to a constant, its value in `Scratch::folded` (`CONST`), its value is
+/// a constant, its own or what it is replaced by (`KNOWN`).
+const LIVE: u8 = 1;
+const CONST: u8 = 2;
+const KNOWN: u8 = 4;
+
 /// Whether `ssa` holds a constant, or a `min`/`max` with one.
 fn has_constants(ssa: &[SsaOp]) -> bool {
     ssa.iter().any(|o| matches!(o.op, OpCode::Const | OpCode::MinC | OpCode::MaxC))
@@ -682,8 +687,6 @@ fn forward<const FOLD: bool>(
     flags: &mut [u8],
     folded: &mut [u32],
 ) {
-    const CONST: u8 = 2;
-    const KNOWN: u8 = 4;
     for (i, (op, choice)) in ops.iter().zip(choices).enumerate() {
         let a = match (op.op, *choice) {
             (OpCode::Min | OpCode::Max | OpCode::MinC | OpCode::MaxC | OpCode::SmoothMin, Choice::Left) => {
@@ -742,8 +745,6 @@ impl Scratch {
 /// the side kept: a settled blend's factor is 0 or 1, and its weights mix as
 /// `a·h + b·(1 − h)`, which is then `b` or `a` exactly.
 fn fold(ops: &[SsaOp], op: &SsaOp, i: usize, alias: &mut [u32], flags: &mut [u8], folded: &mut [u32]) {
-    const CONST: u8 = 2;
-    const KNOWN: u8 = 4;
     let value = |v: u32| {
         if flags[v as usize] & KNOWN == 0 {
             return None;

@@ -1175,8 +1175,8 @@ function servedFile(info, getEditor, setText, save, banner, refresh) {
   // long poll: the server answers when the file changes on disk. `seen` is the
   // last version heard of. With unsaved edits, `version` stays behind, so that
   // saving over the change on disk is refused (409) instead of losing it
-  // (`imports` counts changes of the files the latest run imported: the view runs
-  // the editor's script again, since what it shows came from them too)
+  // (`imports` counts changes of the files that scripts have imported: the view
+  // runs the editor's script again, since what it shows may come from them)
   (async () => {
     let seen = version, imports = null;
     for (;;) {

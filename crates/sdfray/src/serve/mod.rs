@@ -88,12 +88,10 @@ pub(crate) fn load_script(
             // (the page is told when one changes: of a failed run, every file it
             // read and an import it missed, which creating is a change of, as
             // for `render --watch`)
-            let files = match &run {
-                Ok((l, _)) => &l.files,
-                Err(e) => &e.files,
-            };
-            let files: Vec<_> = files.iter().filter(|f| f.as_path() != path.as_path()).cloned().collect();
-            source::note_imports(&files, started);
+            match &run {
+                Ok((_, imports)) => source::note_imports(imports),
+                Err(e) => source::note_imports(&Imports::of(&e.files, path, started)),
+            }
             run
         }
         None => sdfray_scene::load_str(&script_name(), src, opts).map(|l| (l, Imports::default())),

@@ -68,7 +68,8 @@ static IMPORTED: Mutex<Vec<(PathBuf, Stamp)>> = Mutex::new(Vec::new());
 const MAX_WATCHED: usize = 256;
 
 /// Note the files a run of a script read (imports, and an import it missed,
-/// whose creation is a change), the run having started at `started`: the poller
+/// whose creation is a change; the served file aside), with their stamps as the
+/// run left them ([`super::Imports::of`]): the poller
 /// tells the page when one of them changes, so that it runs its script again.
 ///
 /// The list only grows (up to [`MAX_WATCHED`]): the page's panels, its tabs, a
@@ -78,18 +79,17 @@ const MAX_WATCHED: usize = 256;
 /// A change of a file no script reads any more costs one needless redraw.
 ///
 /// A file noted before keeps the stamp the poller saw, so a change made while
-/// this run read it is still told of. A new one is stamped now, but left
-/// unstamped if it changed since a second before the run began (it may have
-/// changed as the run read it): the poller then tells of it once.
-pub(crate) fn note_imports(files: &[PathBuf], started: std::time::SystemTime) {
-    let since = started.checked_sub(Duration::from_secs(1)).unwrap_or(started);
+/// this run read it is still told of. A new one takes the run's stamp, which is
+/// none if it changed since a second before the run began (it may have changed
+/// as the run read it): the poller then tells of it once.
+pub(crate) fn note_imports(imports: &super::Imports) {
     let mut watched = IMPORTED.lock().unwrap_or_else(|p| p.into_inner());
-    for f in files {
+    for (f, stamp) in &imports.0 {
         // (a file noted again moves to the back, its stamp kept: what every run
         // reads is the last to go)
         let stamp = match watched.iter().position(|(g, _)| g == f) {
             Some(at) => watched.remove(at).1,
-            None => crate::stamp::of(f).filter(|(_, modified, ..)| *modified < since),
+            None => *stamp,
         };
         watched.push((f.clone(), stamp));
     }
