@@ -17,11 +17,13 @@ pub trait Point: Copy + Add<Output = Self> + Mul<f32, Output = Self> {
     fn length_squared(self) -> f32;
 }
 impl Point for Vec2 {
+    #[inline]
     fn length_squared(self) -> f32 {
         Vec2::length_squared(self)
     }
 }
 impl Point for Vec3 {
+    #[inline]
     fn length_squared(self) -> f32 {
         Vec3::length_squared(self)
     }

@@ -156,9 +156,12 @@ pub(crate) fn march_piece(
 
 /// Weights tapes at least this long (scenes of many materials) are pruned to each
 /// batch's hits before they run: there most tags settle to a constant weight,
-/// mostly 0, and only the few left are evaluated. Shorter ones run whole (the
-/// interval pass and the simplification cost about what they would save).
-const PRUNE_WEIGHTS: usize = 512;
+/// mostly 0, and only the few left are evaluated. Shorter ones run whole: the
+/// interval pass and the simplification cost about what they would save
+/// (callgrind, shaded, one thread: pruning every weights tape took 0.1–0.5% more
+/// instructions on the standard scenes whose tapes are 13–35 ops long, and 2.5%
+/// fewer on the showcase's 132 ops at 512×512, 1492 → 1455 M, bit for bit).
+const PRUNE_WEIGHTS: usize = 64;
 
 /// Material weights at hit points, the hits of `traces` (their field values bound
 /// the pruning, see [`hit_cap`]), with the weights-only material tape: each tag that some hit weighs (by its
