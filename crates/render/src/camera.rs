@@ -21,6 +21,7 @@
 //! article needs, and a convention that is not pinned is one that tools disagree
 //! on: these formulas are checked pixel by pixel in `tests/analytic.rs`).
 
+use crate::footprint::Cone;
 use glam::{Vec2, Vec3};
 use sdfray_march::Ray;
 
@@ -160,6 +161,19 @@ pub struct CameraRays {
 }
 
 impl CameraRays {
+    /// The footprint of each of a pixel's `spp` samples: a pixel's width (square
+    /// pixels) shared among the samples' `√spp × √spp` strata, widening with
+    /// distance for a perspective camera and not at all for an orthographic one.
+    pub(crate) fn cone(&self, spp: u32) -> Cone {
+        let share = 1.0 / (spp.max(1) as f32).sqrt();
+        let h = self.height as f32;
+        match self.cam.projection {
+            // (the pixel's angle at the centre of the image: 2·tan(fov/2) over the rows)
+            Projection::Perspective { .. } => Cone { width: 0.0, spread: 2.0 * self.tan_half / h * share },
+            Projection::Orthographic { view_height } => Cone { width: view_height / h * share, spread: 0.0 },
+        }
+    }
+
     /// The ray through pixel `(px, py)` at sub-pixel offset `j`.
     #[inline]
     pub fn ray(&self, px: u32, py: u32, j: Vec2) -> Ray<Vec3> {

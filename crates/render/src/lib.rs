@@ -26,6 +26,7 @@ pub mod color;
 mod cull;
 mod encode;
 mod error;
+mod footprint;
 mod frame;
 mod light;
 mod lighting;

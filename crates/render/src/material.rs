@@ -115,17 +115,151 @@ impl Material {
 
     /// The albedo at world point `p`.
     pub fn albedo(&self, p: Vec3) -> Vec3 {
+        self.albedo_over(p, Vec3::ZERO)
+    }
+
+    /// The albedo averaged over the box around `p` that is `w` wide on each
+    /// axis (a sample's footprint, see [`crate::footprint`]): the checker by its
+    /// exact box-filtered integral, so a pixel that spans many cells takes their
+    /// average rather than the colour of one. The noise pattern is taken at `p`,
+    /// unfiltered.
+    pub fn albedo_over(&self, p: Vec3, w: Vec3) -> Vec3 {
         match &self.pattern {
             Pattern::Solid => self.color,
             Pattern::Checker { other, scale } => {
-                let c = (p / *scale).floor();
-                let parity = (c.x + c.y + c.z).rem_euclid(2.0);
-                if parity < 0.5 { self.color } else { *other }
+                // the parity is the product of one square wave per axis (+1 on even
+                // cells), so its box average is the product of theirs
+                let (q, w) = (p / *scale, w / *scale);
+                let s = square_wave(q.x, w.x) * square_wave(q.y, w.y) * square_wave(q.z, w.z);
+                // (exactly one colour or the other where the wave is ±1)
+                let t = 0.5 + 0.5 * s;
+                self.color * t + *other * (1.0 - t)
             }
             Pattern::Noise { other, noise } => {
                 let t = (noise.eval(p) / noise.amplitude().max(1e-6) * 0.5 + 0.5).clamp(0.0, 1.0);
                 self.color.lerp(*other, t)
             }
         }
+    }
+}
+
+/// Widths (in cells) below this take the square wave's value at the point: the
+/// integral's difference of nearly equal terms would be rounding, and the average
+/// differs from the value only within half this of a cell's edge.
+const MIN_FILTER: f32 = 1e-3;
+
+/// The average over `[x − w/2, x + w/2]` of the square wave that is +1 on the
+/// cells `[2k, 2k + 1)` and −1 on the others: the difference of its integral, the
+/// triangle wave `1 − 2|fract(x/2) − 1/2|`, across the box, over `w`.
+fn square_wave(x: f32, w: f32) -> f32 {
+    // (NaN too: it fails both tests)
+    if !(w.is_finite() && w >= MIN_FILTER) {
+        // (an even cell: x and x/2 round down to the same pair)
+        return if floor(x) - 2.0 * floor(x * 0.5) < 0.5 { 1.0 } else { -1.0 };
+    }
+    let tri = |x: f32| (x * 0.5 - floor(x * 0.5) - 0.5).abs();
+    (2.0 * (tri(x - 0.5 * w) - tri(x + 0.5 * w)) / w).clamp(-1.0, 1.0)
+}
+
+/// `x.floor()` without the libm call that the baseline x86-64 target makes of it
+/// (it has no rounding instruction; the checker takes up to nine a hit).
+#[inline]
+fn floor(x: f32) -> f32 {
+    // (past 2^22 a value may be too coarse for the trick below: rare, and exact;
+    // NaN and ±∞ as they are)
+    if x.is_nan() || x.abs() >= 4_194_304.0 {
+        return x.floor();
+    }
+    // round to the nearest whole number by adding and taking away 1.5·2^23 (at that
+    // magnitude an f32 holds only whole numbers), then step down if that went up
+    const MAGIC: f32 = 12_582_912.0;
+    let r = (x + MAGIC) - MAGIC;
+    // (a whole x as it is: −0 stays −0)
+    if r == x {
+        x
+    } else if r > x {
+        r - 1.0
+    } else {
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn checker() -> Material {
+        Material {
+            color: Vec3::ONE,
+            pattern: Pattern::Checker { other: Vec3::ZERO, scale: 0.5 },
+            ..Material::default()
+        }
+    }
+
+    #[test]
+    fn the_filtered_checker_is_the_checker_s_average_over_the_box() {
+        // seeded boxes of every size from a hundredth of a cell to many cells,
+        // flat ones (a floor's footprint) among them: the closed form against the
+        // mean of 40³ point samples of the unfiltered checker on a grid in the box
+        let m = checker();
+        let mut rnd = crate::seeded::uniform(0xc4ec_4e25);
+        for k in 0..60 {
+            let p = Vec3::new(rnd(), rnd(), rnd()) * 20.0 - 10.0;
+            let size = |r: f32| 0.005 * 400f32.powf(r);
+            let mut w = Vec3::new(size(rnd()), size(rnd()), size(rnd()));
+            if k % 3 == 0 {
+                w.y = 0.0;
+            }
+            let n = 40;
+            let mut sum = 0.0;
+            for i in 0..n {
+                for j in 0..n {
+                    for l in 0..n {
+                        let f = |a: usize| (a as f32 + 0.5) / n as f32 - 0.5;
+                        sum += m.albedo(p + w * Vec3::new(f(i), f(j), f(l))).x;
+                    }
+                }
+            }
+            let (got, want) = (m.albedo_over(p, w).x, sum / (n * n * n) as f32);
+            // (the grid's own error: a cell edge crossing it shifts the mean by up
+            // to a row of samples per axis)
+            assert!((got - want).abs() < 0.04, "at {p} over {w}: {got} against {want}");
+        }
+    }
+
+    #[test]
+    fn the_fast_floor_is_floor() {
+        let mut rnd = crate::seeded::uniform(0xf1_00e5);
+        let edge = [0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 8_388_607.5, -8_388_607.5, 8_388_608.0, 3e9, -3e9, f32::MAX];
+        let random = (0..2000).map(|k| (rnd() - 0.5) * 10f32.powi(k % 9));
+        for x in edge.into_iter().chain(random) {
+            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "floor({x})");
+        }
+        assert!(floor(f32::NAN).is_nan());
+        assert_eq!(floor(f32::NEG_INFINITY), f32::NEG_INFINITY);
+    }
+
+    #[test]
+    fn a_tiny_footprint_is_the_point_and_a_huge_one_the_mean() {
+        let m = checker();
+        let mut rnd = crate::seeded::uniform(0x5a11_f007);
+        for _ in 0..200 {
+            let p = Vec3::new(rnd(), rnd(), rnd()) * 8.0 - 4.0;
+            // (away from cell edges, a footprint of a thousandth of a cell changes nothing)
+            let cell = p / 0.5;
+            if (cell - cell.round()).abs().min_element() < 0.01 {
+                continue;
+            }
+            assert_eq!(m.albedo_over(p, Vec3::splat(1e-4)), m.albedo(p), "at {p}");
+            assert_eq!(m.albedo_over(p, Vec3::ZERO), m.albedo(p), "at {p}");
+            let small = m.albedo_over(p, Vec3::splat(2e-3));
+            assert!((small - m.albedo(p)).abs().max_element() < 1e-3, "at {p}: {small}");
+            // a box of many cells: both colours equally, within a cell's share
+            let big = m.albedo_over(p, Vec3::splat(40.0));
+            assert!((big - Vec3::splat(0.5)).abs().max_element() < 0.02, "at {p}: {big}");
+        }
+        // (a solid material is its colour whatever the footprint)
+        let solid = Material::color(Vec3::new(0.2, 0.4, 0.6));
+        assert_eq!(solid.albedo_over(Vec3::ONE, Vec3::splat(5.0)), solid.color);
     }
 }

@@ -1,5 +1,7 @@
 //! Shading a batch of rays: normals, materials, lights with shadows, ambient
-//! occlusion, reflections and fog, all through batch evaluation.
+//! occlusion, reflections and fog, all through batch evaluation. Each ray comes
+//! with its footprint's cone ([`crate::footprint`]), over which patterns are
+//! averaged.
 //!
 //! Work is organised as whole-batch passes rather than per-pixel recursion: all
 //! normals of a tile's hits in one batch call, all AO taps in another, every
@@ -16,6 +18,7 @@
 //! in [`crate::bundle`]; tested on every standard scene).
 
 use crate::bundle::{self, BundleSettings, Cut, Rays};
+use crate::footprint::{self, Cone};
 use crate::frame::Stats;
 use crate::light::Shadows;
 use crate::lighting::{self, Surfaces};
@@ -426,11 +429,13 @@ impl<'t> Shader<'t> {
         }
     }
 
-    /// Shade a batch of rays with their traces; `depth` counts reflection bounces.
+    /// Shade a batch of rays, each with its footprint's cone (for filtering
+    /// patterns) and its trace; `depth` counts reflection bounces.
     pub fn shade(
         &mut self,
         c: &'t Compiled,
         rays: &[Ray<Vec3>],
+        cones: &[Cone],
         traces: &[Trace],
         normals_in: Option<&[Vec3]>,
         depth: u32,
@@ -481,7 +486,9 @@ impl<'t> Shader<'t> {
                 if solid {
                     albedo[i] += m.color * wi;
                 } else if wi > 0.0 {
-                    albedo[i] += m.albedo(hits.p[i]) * wi;
+                    // (a pattern averaged over the sample's footprint on the surface)
+                    let w = cones[hits.index[i]].at(hits.t[i]);
+                    albedo[i] += m.albedo_over(hits.p[i], footprint::axis_widths(w, hits.n[i], hits.dir[i])) * wi;
                 }
                 diffuse[i] += m.diffuse * wi;
                 specular[i] += m.specular * wi;
@@ -580,9 +587,17 @@ impl<'t> Shader<'t> {
                         Ray::new(hits.p[i] + n * offset, d)
                     })
                     .collect();
+                // (each starts as wide as its parent was at the mirror, and spreads as it did)
+                let cones2: Vec<Cone> = refl
+                    .iter()
+                    .map(|&i| {
+                        let parent = cones[hits.index[i]];
+                        Cone { width: parent.at(hits.t[i]), spread: parent.spread }
+                    })
+                    .collect();
                 self.stats.secondary_rays += rays2.len() as u64;
                 let (tr2, n2) = self.reflect(c, &rays2, offset);
-                let c2 = self.shade(c, &rays2, &tr2, n2.as_deref(), depth + 1);
+                let c2 = self.shade(c, &rays2, &cones2, &tr2, n2.as_deref(), depth + 1);
                 for (k, &i) in refl.iter().enumerate() {
                     // a metal's reflection takes its colour, a clear coat's does not
                     // (a colour may pass 1: a tint never brightens the reflection)
@@ -998,7 +1013,7 @@ mod tests {
             PacketMarcher::new(&c.tape).march(&rays, c.lipschitz, &c.scene.settings.march, &mut traces);
             let shade = |prune: Option<Arc<Tape>>| {
                 let mut sh = Shader::new(&c, prune);
-                let col = sh.shade(&c, &rays, &traces, None, 0);
+                let col = sh.shade(&c, &rays, &vec![cam.cone(1); rays.len()], &traces, None, 0);
                 (col, sh.stats.evals)
             };
             let (plain, plain_evals) = shade(None);

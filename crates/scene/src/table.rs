@@ -512,7 +512,7 @@ static CORE: &[Func] = &[
     method(G::Noise, R::Noise, "planar", &[], "noise", "Make the noise 2D over (x, z), for heightfields.", "perlin(11).planar().frequency(0.35)", |c| ok(c.this_noise()?.planar())),
     method(G::Noise, R::Noise, "sample", &[p("p", V3)], "float", "The noise's value at point `p`.", "perlin(1).sample([0.3, 0.1, 0.2])", |c| Ok(float(c.this_noise()?.eval(c.v3(0)?)))),
     // ---- materials -------------------------------------------------------------------
-    free(G::Material, "checker", &[p("other", Color), d("scale", F, Lit::F(1.0))], "pattern", "A 3D checkerboard of the material's colour and `other`, cells of size `scale`.", "checker(rgb(0.45, 0.45, 0.45), 1.0)", |c| {
+    free(G::Material, "checker", &[p("other", Color), d("scale", F, Lit::F(1.0))], "pattern", "A 3D checkerboard of the material's colour and `other`, cells of size `scale`, averaged over each sample's footprint on the surface (so it does not shimmer into moiré toward the horizon).", "checker(rgb(0.45, 0.45, 0.45), 1.0)", |c| {
         let pat = Pattern::Checker { other: c.v3(0)?, scale: c.f(1)? };
         materials::check_pattern(c, &pat)?;
         ok(pat)

@@ -1,0 +1,114 @@
+//! [`Cone`]: how wide a ray's sample is where it meets a surface, so that
+//! patterns can be filtered over that footprint instead of point-sampled.
+//!
+//! Each ray carries a cone (Amanatides' ray cones): its width at the origin
+//! and how fast it widens per unit of distance, a pixel's share for a camera
+//! ray. Where it meets a surface the cone's circular cross-section stretches
+//! into an ellipse on the surface, longer by `1 / |n·d|` along the ray's
+//! direction; [`axis_widths`] boxes that ellipse on the world axes, which is
+//! what a separable box filter of a 3D pattern needs. A reflection ray starts
+//! with the width its parent had at the mirror and keeps the parent's spread
+//! (as a flat mirror would: a curved one spreads the cone further, and its
+//! reflected patterns are filtered less than they might be).
+//!
+//! Rejected: ray differentials (two offset rays per ray, carried through every
+//! bounce: the same widths for a pixel's square footprint up to the box, at the
+//! cost of two more vectors per ray), and supersampling alone (64 samples a
+//! pixel still alias where a pixel sees hundreds of cells at the horizon, and
+//! cost 64 times the rays).
+
+use glam::Vec3;
+
+/// A ray's footprint: `width` at its origin, growing by `spread` per unit of
+/// distance along it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Cone {
+    /// Width at the origin (world units).
+    pub width: f32,
+    /// Growth of the width per unit of distance.
+    pub spread: f32,
+}
+
+impl Cone {
+    /// The width at distance `t` along the ray.
+    #[inline]
+    pub fn at(&self, t: f32) -> f32 {
+        self.width + self.spread * t.max(0.0)
+    }
+}
+
+/// The most a footprint stretches along a surface the ray grazes (`1 / |n·d|`
+/// past this is taken as this: a pixel there already spans far more than any
+/// pattern's cell, and the filter's average no longer moves).
+const MAX_STRETCH: f32 = 1e3;
+
+/// The widths along x, y and z of the box around the footprint of a cone `w`
+/// wide meeting a surface of unit normal `n` along the unit direction `d`: the
+/// ellipse with semi-axes `w/(2|n·d|)` along the ray's direction in the surface,
+/// and `w/2` across it. Zero for a zero (or non-finite) width.
+pub(crate) fn axis_widths(w: f32, n: Vec3, d: Vec3) -> Vec3 {
+    if !(w.is_finite() && w > 0.0) {
+        return Vec3::ZERO;
+    }
+    let cos = n.dot(d).abs();
+    let stretch = if cos * MAX_STRETCH > 1.0 { 1.0 / cos } else { MAX_STRETCH };
+    // the ray's direction within the surface, and the surface direction across it
+    // (head on, any direction in the surface: the ellipse is a circle)
+    let along = (d - n * n.dot(d)).try_normalize().unwrap_or_else(|| n.any_orthonormal_vector());
+    let across = n.cross(along);
+    // the box of the ellipse a·cos θ + b·sin θ: half-extent √(a_k² + b_k²) on axis k
+    let (a, b) = (along * (0.5 * w * stretch), across * (0.5 * w));
+    2.0 * (a * a + b * b).map(f32::sqrt)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_footprint_head_on_is_a_disc_and_grazing_it_stretches_along_the_ray() {
+        // straight down onto a floor: a disc w across, flat in y
+        let w = axis_widths(0.1, Vec3::Y, -Vec3::Y);
+        assert!((w - Vec3::new(0.1, 0.0, 0.1)).abs().max_element() < 1e-6, "{w}");
+        // at 60° from the normal (cos 0.5), toward +z: twice as long along z
+        let d = Vec3::new(0.0, -0.5, 0.75f32.sqrt());
+        let w = axis_widths(0.1, Vec3::Y, d);
+        assert!((w - Vec3::new(0.1, 0.0, 0.2)).abs().max_element() < 1e-6, "{w}");
+        // parallel to the surface: stretched to the limit, not to infinity
+        let w = axis_widths(0.1, Vec3::Y, Vec3::Z);
+        assert!(w.is_finite() && (w.z - 0.1 * MAX_STRETCH).abs() < 1e-2, "{w}");
+        // no width, no footprint
+        assert_eq!(axis_widths(0.0, Vec3::Y, Vec3::Z), Vec3::ZERO);
+        assert_eq!(axis_widths(f32::NAN, Vec3::Y, Vec3::Z), Vec3::ZERO);
+        assert_eq!(Cone { width: 0.5, spread: 0.25 }.at(2.0), 1.0);
+    }
+
+    #[test]
+    fn the_box_holds_the_footprint_and_touches_it_on_every_axis() {
+        // seeded random surfaces and rays: every point of the stretched ellipse
+        // (the cone's circle projected along the ray onto the surface) lies in the
+        // box, and on each axis some point comes within 1% of its side
+        let mut rnd = crate::seeded::uniform(0xf007_9e17);
+        let mut unit = || Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize_or(Vec3::Y);
+        for _ in 0..200 {
+            let (n, d) = (unit(), unit());
+            if n.dot(d).abs() < 0.05 {
+                continue;
+            }
+            let w = 0.3;
+            let half = axis_widths(w, n, d) * 0.5;
+            // the circle of radius w/2 across the ray, projected along d onto the plane n·x = 0
+            let u = d.any_orthonormal_vector();
+            let v = d.cross(u);
+            let mut reach = Vec3::ZERO;
+            for k in 0..720 {
+                let th = k as f32 / 720.0 * std::f32::consts::TAU;
+                let c = (u * th.cos() + v * th.sin()) * (0.5 * w);
+                let p = c - d * (n.dot(c) / n.dot(d));
+                assert!(p.abs().cmple(half * 1.0001 + 1e-6).all(), "n {n}, d {d}: {p} outside ±{half}");
+                reach = reach.max(p.abs());
+            }
+            assert!((reach - half).abs().cmple(half * 0.01 + 1e-5).all(), "n {n}, d {d}: reach {reach} of {half}");
+        }
+    }
+}
