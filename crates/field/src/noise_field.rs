@@ -144,4 +144,87 @@ impl Noise {
     pub fn eval(&self, p: glam::Vec3) -> f32 {
         self.eval_num(crate::num::v3(p.x, p.y, p.z))
     }
+
+    /// The noise at a point as a sample `w` wide sees it (`w` in world units: the
+    /// widest side of its footprint): each octave is faded out, toward the noise's
+    /// mean of 0, as the footprint grows from half a lattice cell of it to a whole
+    /// one, past which a box filter would average the octave's features away.
+    /// Octave clamping (Norton, Rockwood and Skolmoski, 1982): the octaves a
+    /// sample could only alias are left out. `w` of 0 is [`eval`](Self::eval).
+    pub fn eval_over(&self, p: glam::Vec3, w: f32) -> f32 {
+        let kind = self.kind();
+        let mut sum = 0.0;
+        for (a, f, seed) in self.octave_list() {
+            // (how many of the octave's cells the footprint spans: ½ keeps all of
+            // the octave, 1 none, smoothly between; NaN keeps it)
+            let fade = (2.0 - 2.0 * w * f).clamp(0.0, 1.0);
+            let fade = if fade.is_nan() { 1.0 } else { fade * fade * (3.0 - 2.0 * fade) };
+            if fade == 0.0 {
+                continue;
+            }
+            let (x, y, z) = if self.three_d { (p.x * f, p.y * f, p.z * f) } else { (p.x * f, p.z * f, 0.0) };
+            sum += f32::noise(kind, seed, x, y, z) * (a * fade);
+        }
+        sum
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    /// Seeded points in [−10, 10]³.
+    fn points(n: usize) -> Vec<Vec3> {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut f = move || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 40) as f32 / (1u64 << 24) as f32) * 20.0 - 10.0
+        };
+        (0..n).map(|_| Vec3::new(f(), f(), f())).collect()
+    }
+
+    #[test]
+    fn a_footprint_keeps_the_octaves_coarser_than_it_and_drops_the_finer() {
+        let noises = [
+            Noise::perlin(3).frequency(1.5).fbm(5, 2.0, 0.55),
+            Noise::value(8).frequency(0.7).fbm(4, 2.0, 0.5).planar(),
+        ];
+        for n in &noises {
+            for p in points(300) {
+                // no footprint: the noise itself, bit for bit
+                assert_eq!(n.eval_over(p, 0.0).to_bits(), n.eval(p).to_bits(), "{n:?} at {p}");
+                // half a cell of octave m, so a whole cell of octave m + 1: the first
+                // m + 1 octaves in full and none of the rest, as a shorter sum gives them
+                for m in 0..n.octaves - 1 {
+                    let f = n.frequency * n.lacunarity.powi(m as i32);
+                    let fewer = Noise { octaves: m + 1, ..n.clone() };
+                    assert_eq!(n.eval_over(p, 0.5 / f).to_bits(), fewer.eval(p).to_bits(), "{n:?} at {p}, m {m}");
+                }
+                // wider than a cell of the coarsest octave: nothing left but the mean
+                assert_eq!(n.eval_over(p, 1.0 / n.frequency), 0.0);
+                // (a NaN width keeps everything rather than nothing)
+                assert_eq!(n.eval_over(p, f32::NAN).to_bits(), n.eval(p).to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn between_half_a_cell_and_a_cell_an_octave_fades_steadily() {
+        // one octave: as the footprint grows from half a cell to a whole one, the
+        // noise shrinks toward 0 by a factor that never grows
+        let n = Noise::perlin(5).frequency(2.0);
+        for p in points(100) {
+            let full = n.eval(p);
+            let mut last = 1.0f32;
+            for k in 0..=20 {
+                let w = (0.5 + 0.5 * k as f32 / 20.0) / n.frequency;
+                let got = n.eval_over(p, w);
+                let share = if full == 0.0 { 0.0 } else { got / full };
+                assert!((0.0..=last + 1e-6).contains(&share), "at {p}, w {w}: {share} after {last}");
+                last = share;
+            }
+            assert_eq!(last, 0.0);
+        }
+    }
 }

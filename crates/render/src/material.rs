@@ -121,8 +121,8 @@ impl Material {
     /// The albedo averaged over the box around `p` that is `w` wide on each
     /// axis (a sample's footprint, see [`crate::footprint`]): the checker by its
     /// exact box-filtered integral, so a pixel that spans many cells takes their
-    /// average rather than the colour of one. The noise pattern is taken at `p`,
-    /// unfiltered.
+    /// average rather than the colour of one; the noise pattern with the octaves
+    /// finer than the box faded out ([`Noise::eval_over`], an approximation).
     pub fn albedo_over(&self, p: Vec3, w: Vec3) -> Vec3 {
         match &self.pattern {
             Pattern::Solid => self.color,
@@ -136,7 +136,18 @@ impl Material {
                 self.color * t + *other * (1.0 - t)
             }
             Pattern::Noise { other, noise } => {
-                let t = (noise.eval(p) / noise.amplitude().max(1e-6) * 0.5 + 0.5).clamp(0.0, 1.0);
+                // (the octaves finer than the footprint faded out; its size for a
+                // lattice, which has no direction, is the geometric mean of the box's
+                // two widest sides: its widest blurred the far rows of a floor
+                // seen at a slant, its narrowest left them aliased, both measured
+                // in `tests/filtering.rs`; a planar noise reads x and z only)
+                let w = if noise.three_d {
+                    let (hi, lo) = (w.max_element(), w.min_element());
+                    (hi * (w.x + w.y + w.z - hi - lo)).sqrt()
+                } else {
+                    (w.x * w.z).sqrt()
+                };
+                let t = (noise.eval_over(p, w) / noise.amplitude().max(1e-6) * 0.5 + 0.5).clamp(0.0, 1.0);
                 self.color.lerp(*other, t)
             }
         }
