@@ -5,8 +5,13 @@
 //! frequency and seed (`seed + octave`), so octaves do not correlate. Its Lipschitz
 //! bound is the sum over octaves of `amplitude · frequency · L_kind`.
 //!
+//! For patterns, [`Noise::eval_over`] leaves out the octaves finer than a
+//! sample's footprint, which the sample could only alias.
+//!
 //! Rejected: one seed for every octave (the octaves would share a lattice and their
-//! features line up), and fBm as a loop (the tape has none).
+//! features line up), fBm as a loop (the tape has none), and for patterns the
+//! octaves' exact box averages (no closed form for lattice noise: it would take
+//! samples, the cost fading spares).
 
 use crate::error::{self, FieldError};
 use crate::noise::NoiseKind;
@@ -146,7 +151,7 @@ impl Noise {
     }
 
     /// The noise at a point as a sample `w` wide sees it (`w` in world units: the
-    /// widest side of its footprint): each octave is faded out, toward the noise's
+    /// size of its footprint on the surface): each octave is faded out, toward the noise's
     /// mean of 0, as the footprint grows from half a lattice cell of it to a whole
     /// one, past which a box filter would average the octave's features away.
     /// Octave clamping (Norton, Rockwood and Skolmoski, 1982): the octaves a

@@ -161,15 +161,20 @@ pub struct CameraRays {
 }
 
 impl CameraRays {
-    /// The footprint of each of a pixel's `spp` samples: a pixel's width (square
-    /// pixels) shared among the samples' `√spp × √spp` strata, widening with
-    /// distance for a perspective camera and not at all for an orthographic one.
-    pub(crate) fn cone(&self, spp: u32) -> Cone {
+    /// The footprint of `ray`, one of a pixel's `spp` samples: the pixel's width
+    /// (square pixels) shared among the samples as if on a `√spp × √spp` grid,
+    /// widening with distance for a perspective camera (by the pixel's angle
+    /// where `ray` points: smaller off the image's centre, by the cosine to the
+    /// view direction) and not at all for an orthographic one.
+    pub(crate) fn cone(&self, ray: &Ray<Vec3>, spp: u32) -> Cone {
         let share = 1.0 / (spp.max(1) as f32).sqrt();
         let h = self.height as f32;
         match self.cam.projection {
-            // (the pixel's angle at the centre of the image: 2·tan(fov/2) over the rows)
-            Projection::Perspective { .. } => Cone { width: 0.0, spread: 2.0 * self.tan_half / h * share },
+            // (2·tan(fov/2) over the rows at the centre)
+            Projection::Perspective { .. } => {
+                let cos = ray.dir.dot(self.forward).clamp(0.0, 1.0);
+                Cone { width: 0.0, spread: 2.0 * self.tan_half / h * share * cos }
+            }
             Projection::Orthographic { view_height } => Cone { width: view_height / h * share, spread: 0.0 },
         }
     }
@@ -198,6 +203,27 @@ impl CameraRays {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_sample_s_cone_is_its_share_of_the_pixel() {
+        // perspective: at the image's centre, the pixel's angle; a quarter of the
+        // samples' strata, half the width; off the centre, narrower by the cosine
+        let p = Camera::look_at(Vec3::new(0.0, 1.0, -4.0), Vec3::new(0.0, 1.0, 0.0), 40.0);
+        let rays = p.rays(64, 48);
+        let centre = Ray::new(p.eye, (p.target - p.eye).normalize());
+        let tan_half = 20f32.to_radians().tan();
+        let one = rays.cone(&centre, 1);
+        assert_eq!(one.width, 0.0);
+        assert!((one.spread - 2.0 * tan_half / 48.0).abs() < 1e-7, "{one:?}");
+        assert!((rays.cone(&centre, 4).spread - one.spread / 2.0).abs() < 1e-7);
+        let corner = rays.ray(0, 0, Vec2::splat(0.5));
+        let cos = corner.dir.dot(centre.dir);
+        assert!(cos < 0.95 && (rays.cone(&corner, 1).spread - one.spread * cos).abs() < 1e-7);
+        // orthographic: the pixel's width everywhere, not widening
+        let o = Camera::orthographic(p.eye, p.target, 3.0).rays(64, 48);
+        assert_eq!(o.cone(&corner, 1), Cone { width: 3.0 / 48.0, spread: 0.0 });
+        assert_eq!(o.cone(&corner, 9), Cone { width: 1.0 / 48.0, spread: 0.0 });
+    }
 
     #[test]
     fn a_bad_camera_is_told_what_is_wrong() {

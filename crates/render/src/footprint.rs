@@ -1,12 +1,17 @@
-//! [`Cone`]: how wide a ray's sample is where it meets a surface, so that
-//! patterns can be filtered over that footprint instead of point-sampled.
+//! [`Cone`] and [`Footprint`]: how wide a ray's sample is where it meets a
+//! surface, so that patterns can be filtered over that footprint instead of
+//! point-sampled.
 //!
 //! Each ray carries a cone (Amanatides' ray cones): its width at the origin
 //! and how fast it widens per unit of distance, a pixel's share for a camera
 //! ray. Where it meets a surface the cone's circular cross-section stretches
 //! into an ellipse on the surface, longer by `1 / |n·d|` along the ray's
-//! direction; [`axis_widths`] boxes that ellipse on the world axes, which is
-//! what a separable box filter of a 3D pattern needs. A reflection ray starts
+//! direction; [`Footprint::on_surface`] boxes that ellipse on the world axes,
+//! which is what a separable box filter of a 3D pattern needs, and gives its
+//! size for filters that have no direction. The box is the ellipse's bounding
+//! box: where a slanted footprint runs diagonally to the axes it is wider than the
+//! footprint, and the checker blurs there more than it must (the price of a
+//! filter that is exact and separable). A reflection ray starts
 //! with the width its parent had at the mirror and keeps the parent's spread
 //! (as a flat mirror would: a curved one spreads the cone further, and its
 //! reflected patterns are filtered less than they might be).
@@ -42,23 +47,40 @@ impl Cone {
 /// pattern's cell, and the filter's average no longer moves).
 const MAX_STRETCH: f32 = 1e3;
 
-/// The widths along x, y and z of the box around the footprint of a cone `w`
-/// wide meeting a surface of unit normal `n` along the unit direction `d`: the
-/// ellipse with semi-axes `w/(2|n·d|)` along the ray's direction in the surface,
-/// and `w/2` across it. Zero for a zero (or non-finite) width.
-pub(crate) fn axis_widths(w: f32, n: Vec3, d: Vec3) -> Vec3 {
-    if !(w.is_finite() && w > 0.0) {
-        return Vec3::ZERO;
+/// Where a sample's cone meets a surface: the box around its footprint on the
+/// world axes, for a separable filter (the checker's), and the footprint's size,
+/// for a filter that has no direction (the noise's octaves).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Footprint {
+    /// The box's widths along x, y and z (world units).
+    pub widths: Vec3,
+    /// The geometric mean of the footprint ellipse's two diameters (world units):
+    /// the same whichever way the surface is turned.
+    pub size: f32,
+}
+
+impl Footprint {
+    /// A point: no width at all (patterns are sampled, not filtered).
+    pub const POINT: Footprint = Footprint { widths: Vec3::ZERO, size: 0.0 };
+
+    /// The footprint of a cone `w` wide meeting a surface of unit normal `n` along
+    /// the unit direction `d`: the ellipse with semi-axes `w/(2|n·d|)` along the
+    /// ray's direction in the surface, and `w/2` across it. A point for a zero (or
+    /// non-finite) width.
+    pub fn on_surface(w: f32, n: Vec3, d: Vec3) -> Footprint {
+        if !(w.is_finite() && w > 0.0) {
+            return Footprint::POINT;
+        }
+        let cos = n.dot(d).abs();
+        let stretch = if cos * MAX_STRETCH > 1.0 { 1.0 / cos } else { MAX_STRETCH };
+        // the ray's direction within the surface, and the surface direction across it
+        // (head on, any direction in the surface: the ellipse is a circle)
+        let along = (d - n * n.dot(d)).try_normalize().unwrap_or_else(|| n.any_orthonormal_vector());
+        let across = n.cross(along);
+        // the box of the ellipse a·cos θ + b·sin θ: half-extent √(a_k² + b_k²) on axis k
+        let (a, b) = (along * (0.5 * w * stretch), across * (0.5 * w));
+        Footprint { widths: 2.0 * (a * a + b * b).map(f32::sqrt), size: w * stretch.sqrt() }
     }
-    let cos = n.dot(d).abs();
-    let stretch = if cos * MAX_STRETCH > 1.0 { 1.0 / cos } else { MAX_STRETCH };
-    // the ray's direction within the surface, and the surface direction across it
-    // (head on, any direction in the surface: the ellipse is a circle)
-    let along = (d - n * n.dot(d)).try_normalize().unwrap_or_else(|| n.any_orthonormal_vector());
-    let across = n.cross(along);
-    // the box of the ellipse a·cos θ + b·sin θ: half-extent √(a_k² + b_k²) on axis k
-    let (a, b) = (along * (0.5 * w * stretch), across * (0.5 * w));
-    2.0 * (a * a + b * b).map(f32::sqrt)
 }
 
 #[cfg(test)]
@@ -68,18 +90,27 @@ mod tests {
     #[test]
     fn a_footprint_head_on_is_a_disc_and_grazing_it_stretches_along_the_ray() {
         // straight down onto a floor: a disc w across, flat in y
-        let w = axis_widths(0.1, Vec3::Y, -Vec3::Y);
-        assert!((w - Vec3::new(0.1, 0.0, 0.1)).abs().max_element() < 1e-6, "{w}");
+        let f = Footprint::on_surface(0.1, Vec3::Y, -Vec3::Y);
+        assert!((f.widths - Vec3::new(0.1, 0.0, 0.1)).abs().max_element() < 1e-6, "{f:?}");
+        assert!((f.size - 0.1).abs() < 1e-6, "{f:?}");
         // at 60° from the normal (cos 0.5), toward +z: twice as long along z
         let d = Vec3::new(0.0, -0.5, 0.75f32.sqrt());
-        let w = axis_widths(0.1, Vec3::Y, d);
-        assert!((w - Vec3::new(0.1, 0.0, 0.2)).abs().max_element() < 1e-6, "{w}");
+        let f = Footprint::on_surface(0.1, Vec3::Y, d);
+        assert!((f.widths - Vec3::new(0.1, 0.0, 0.2)).abs().max_element() < 1e-6, "{f:?}");
+        assert!((f.size - 0.1 * 2f32.sqrt()).abs() < 1e-6, "{f:?}");
+        // (turned about the normal, the same size; the box as wide either way at 45°)
+        let turned = Footprint::on_surface(
+            0.1,
+            Vec3::Y,
+            Vec3::new(0.75f32.sqrt() * 0.5f32.sqrt(), -0.5, 0.75f32.sqrt() * 0.5f32.sqrt()),
+        );
+        assert!((turned.size - f.size).abs() < 1e-6 && (turned.widths.x - turned.widths.z).abs() < 1e-6, "{turned:?}");
         // parallel to the surface: stretched to the limit, not to infinity
-        let w = axis_widths(0.1, Vec3::Y, Vec3::Z);
-        assert!(w.is_finite() && (w.z - 0.1 * MAX_STRETCH).abs() < 1e-2, "{w}");
+        let f = Footprint::on_surface(0.1, Vec3::Y, Vec3::Z);
+        assert!(f.widths.is_finite() && (f.widths.z - 0.1 * MAX_STRETCH).abs() < 1e-2, "{f:?}");
         // no width, no footprint
-        assert_eq!(axis_widths(0.0, Vec3::Y, Vec3::Z), Vec3::ZERO);
-        assert_eq!(axis_widths(f32::NAN, Vec3::Y, Vec3::Z), Vec3::ZERO);
+        assert_eq!(Footprint::on_surface(0.0, Vec3::Y, Vec3::Z), Footprint::POINT);
+        assert_eq!(Footprint::on_surface(f32::NAN, Vec3::Y, Vec3::Z), Footprint::POINT);
         assert_eq!(Cone { width: 0.5, spread: 0.25 }.at(2.0), 1.0);
     }
 
@@ -96,7 +127,7 @@ mod tests {
                 continue;
             }
             let w = 0.3;
-            let half = axis_widths(w, n, d) * 0.5;
+            let half = Footprint::on_surface(w, n, d).widths * 0.5;
             // the circle of radius w/2 across the ray, projected along d onto the plane n·x = 0
             let u = d.any_orthonormal_vector();
             let v = d.cross(u);

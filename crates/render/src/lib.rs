@@ -46,6 +46,7 @@ pub use encode::{
     Aov, PngCompression, aov_exr, beauty_exr, decode_png, display_rgb8, encode_exr, encode_png, encode_png_with,
 };
 pub use error::{Part, RenderError};
+pub use footprint::Footprint;
 pub use frame::{Frame, MAX_EXACT_TAG, Mode, Stats};
 pub use light::{Light, LightKind, MAX_INTENSITY, Shadows};
 pub use material::{Material, Pattern};

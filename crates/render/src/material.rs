@@ -4,10 +4,16 @@
 //! where smooth unions blend two tagged shapes, the renderer blends their
 //! materials with the field's blend weights. Colours are linear RGB.
 //!
-//! Rejected: the material of the nearest shape alone (a smooth blend would show a
-//! seam where the tag flips): the weights blend colours as the field blends shapes.
+//! Patterns are averaged over each sample's [`Footprint`]: the checker by its
+//! exact box-filtered integral, the noise by fading out the octaves finer than
+//! the footprint. Rejected: the material of the nearest shape alone (a smooth
+//! blend would show a seam where the tag flips): the weights blend colours as
+//! the field blends shapes; and fading the checker to its mean colour with
+//! distance (a guess at the footprint that blurs near cells seen at a slant and
+//! leaves far ones seen head on aliased).
 
 use crate::color::{MAX_COLOR, in_range, out_of_range};
+use crate::footprint::Footprint;
 use glam::Vec3;
 use sdfray_field::Noise;
 
@@ -115,38 +121,30 @@ impl Material {
 
     /// The albedo at world point `p`.
     pub fn albedo(&self, p: Vec3) -> Vec3 {
-        self.albedo_over(p, Vec3::ZERO)
+        self.albedo_over(p, &Footprint::POINT)
     }
 
-    /// The albedo averaged over the box around `p` that is `w` wide on each
-    /// axis (a sample's footprint, see [`crate::footprint`]): the checker by its
-    /// exact box-filtered integral, so a pixel that spans many cells takes their
-    /// average rather than the colour of one; the noise pattern with the octaves
-    /// finer than the box faded out ([`Noise::eval_over`], an approximation).
-    pub fn albedo_over(&self, p: Vec3, w: Vec3) -> Vec3 {
+    /// The albedo at `p` averaged over a sample's footprint `f` there: the checker
+    /// over the footprint's box by its exact box-filtered integral, so a pixel
+    /// that spans many cells takes their average rather than the colour of one;
+    /// the noise pattern with the octaves finer than the footprint's size faded
+    /// out ([`Noise::eval_over`], an approximation).
+    pub fn albedo_over(&self, p: Vec3, f: &Footprint) -> Vec3 {
         match &self.pattern {
             Pattern::Solid => self.color,
             Pattern::Checker { other, scale } => {
                 // the parity is the product of one square wave per axis (+1 on even
-                // cells), so its box average is the product of theirs
-                let (q, w) = (p / *scale, w / *scale);
+                // cells), and the box is a product of intervals: its average is the
+                // product of theirs
+                let (q, w) = (p / *scale, f.widths / *scale);
                 let s = square_wave(q.x, w.x) * square_wave(q.y, w.y) * square_wave(q.z, w.z);
                 // (exactly one colour or the other where the wave is ±1)
                 let t = 0.5 + 0.5 * s;
                 self.color * t + *other * (1.0 - t)
             }
             Pattern::Noise { other, noise } => {
-                // (the octaves finer than the footprint faded out; its size for a
-                // lattice, which has no direction, is the geometric mean of the box's
-                // two widest sides: its widest blurred the far rows of a floor
-                // seen at a slant, its narrowest left them aliased, both measured
-                // in `tests/filtering.rs`; a planar noise reads x and z only)
-                let w = if noise.three_d {
-                    let (hi, lo) = (w.max_element(), w.min_element());
-                    (hi * (w.x + w.y + w.z - hi - lo)).sqrt()
-                } else {
-                    (w.x * w.z).sqrt()
-                };
+                // (the octaves finer than the footprint faded out)
+                let w = f.size;
                 let t = (noise.eval_over(p, w) / noise.amplitude().max(1e-6) * 0.5 + 0.5).clamp(0.0, 1.0);
                 self.color.lerp(*other, t)
             }
@@ -163,13 +161,22 @@ const MIN_FILTER: f32 = 1e-3;
 /// cells `[2k, 2k + 1)` and −1 on the others: the difference of its integral, the
 /// triangle wave `1 − 2|fract(x/2) − 1/2|`, across the box, over `w`.
 fn square_wave(x: f32, w: f32) -> f32 {
-    // (NaN too: it fails both tests)
-    if !(w.is_finite() && w >= MIN_FILTER) {
-        // (an even cell: x and x/2 round down to the same pair)
-        return if floor(x) - 2.0 * floor(x * 0.5) < 0.5 { 1.0 } else { -1.0 };
+    let point = || if floor(x) - 2.0 * floor(x * 0.5) < 0.5 { 1.0 } else { -1.0 };
+    // (a box of every cell: the mean; NaN fails the next test and is a point)
+    if w == f32::INFINITY {
+        return 0.0;
     }
+    if !(w.is_finite() && w >= MIN_FILTER) {
+        return point();
+    }
+    // take the whole periods off x first (to an ulp): far from the origin the
+    // box's ends would otherwise round to the spacing of x's floats, an error
+    // that the division by w then magnifies
+    let x = x - 2.0 * floor(x * 0.5);
     let tri = |x: f32| (x * 0.5 - floor(x * 0.5) - 0.5).abs();
-    (2.0 * (tri(x - 0.5 * w) - tri(x + 0.5 * w)) / w).clamp(-1.0, 1.0)
+    let s = 2.0 * (tri(x - 0.5 * w) - tri(x + 0.5 * w)) / w;
+    // (an x that is not finite: the point's own answer, as unfiltered)
+    if s.is_finite() { s.clamp(-1.0, 1.0) } else { point() }
 }
 
 /// `x.floor()` without the libm call that the baseline x86-64 target makes of it
@@ -207,6 +214,41 @@ mod tests {
         }
     }
 
+    /// A footprint of box `w` (and no size: the checker reads only the box).
+    fn boxed(w: Vec3) -> Footprint {
+        Footprint { widths: w, size: 0.0 }
+    }
+
+    #[test]
+    fn far_from_the_origin_a_small_box_inside_a_cell_is_that_cell() {
+        // 5·10³ and 5·10⁴ cells out, where f32 spacing is 5e-4 and 4e-3 of a cell: a
+        // box of 0.02 cells well inside one cell is that cell's colour, not grey
+        // (rounded to the spacing, the box's ends were off by up to a fifth of it)
+        let m = checker();
+        for far in [5e3f32, 5e4] {
+            for k in 0..50 {
+                // (cell centres: scale 0.5, so a cell is 0.5 wide; its centre is at a quarter past)
+                let c = Vec3::new(far + k as f32, -far - 3.0 * k as f32, 7.0 + far * 0.5) * 0.5 + 0.25;
+                let got = m.albedo_over(c, &boxed(Vec3::splat(0.01)));
+                assert!((got - m.albedo(c)).abs().max_element() < 1e-3, "at {c}: {got}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_box_of_any_size_at_any_point_gives_a_finite_colour() {
+        let m = checker();
+        let odd = [f32::INFINITY, f32::NEG_INFINITY, f32::NAN, f32::MAX, 1e30, 0.3];
+        for x in odd {
+            for w in odd.iter().map(|w| w.abs()).chain([0.0, 1e-3, 0.01]) {
+                let c = m.albedo_over(Vec3::new(x, 0.3, -0.7), &boxed(Vec3::splat(w)));
+                assert!(c.is_finite() && c.cmpge(Vec3::ZERO).all() && c.cmple(Vec3::ONE).all(), "x {x}, w {w}: {c}");
+            }
+        }
+        // a box of every cell: both colours equally
+        assert_eq!(m.albedo_over(Vec3::splat(0.3), &boxed(Vec3::splat(f32::INFINITY))), Vec3::splat(0.5));
+    }
+
     #[test]
     fn the_filtered_checker_is_the_checker_s_average_over_the_box() {
         // seeded boxes of every size from a hundredth of a cell to many cells,
@@ -231,7 +273,7 @@ mod tests {
                     }
                 }
             }
-            let (got, want) = (m.albedo_over(p, w).x, sum / (n * n * n) as f32);
+            let (got, want) = (m.albedo_over(p, &boxed(w)).x, sum / (n * n * n) as f32);
             // (the grid's own error: a cell edge crossing it shifts the mean by up
             // to a row of samples per axis)
             assert!((got - want).abs() < 0.04, "at {p} over {w}: {got} against {want}");
@@ -241,7 +283,22 @@ mod tests {
     #[test]
     fn the_fast_floor_is_floor() {
         let mut rnd = crate::seeded::uniform(0xf1_00e5);
-        let edge = [0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 8_388_607.5, -8_388_607.5, 8_388_608.0, 3e9, -3e9, f32::MAX];
+        let edge = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            4_194_303.5,
+            -4_194_303.5,
+            4_194_304.5,
+            8_388_607.5,
+            8_388_608.0,
+            3e9,
+            -3e9,
+            f32::MAX,
+        ];
         let random = (0..2000).map(|k| (rnd() - 0.5) * 10f32.powi(k % 9));
         for x in edge.into_iter().chain(random) {
             assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "floor({x})");
@@ -261,16 +318,16 @@ mod tests {
             if (cell - cell.round()).abs().min_element() < 0.01 {
                 continue;
             }
-            assert_eq!(m.albedo_over(p, Vec3::splat(1e-4)), m.albedo(p), "at {p}");
-            assert_eq!(m.albedo_over(p, Vec3::ZERO), m.albedo(p), "at {p}");
-            let small = m.albedo_over(p, Vec3::splat(2e-3));
+            assert_eq!(m.albedo_over(p, &boxed(Vec3::splat(1e-4))), m.albedo(p), "at {p}");
+            assert_eq!(m.albedo_over(p, &Footprint::POINT), m.albedo(p), "at {p}");
+            let small = m.albedo_over(p, &boxed(Vec3::splat(2e-3)));
             assert!((small - m.albedo(p)).abs().max_element() < 1e-3, "at {p}: {small}");
             // a box of many cells: both colours equally, within a cell's share
-            let big = m.albedo_over(p, Vec3::splat(40.0));
+            let big = m.albedo_over(p, &boxed(Vec3::splat(40.0)));
             assert!((big - Vec3::splat(0.5)).abs().max_element() < 0.02, "at {p}: {big}");
         }
         // (a solid material is its colour whatever the footprint)
         let solid = Material::color(Vec3::new(0.2, 0.4, 0.6));
-        assert_eq!(solid.albedo_over(Vec3::ONE, Vec3::splat(5.0)), solid.color);
+        assert_eq!(solid.albedo_over(Vec3::ONE, &boxed(Vec3::splat(5.0))), solid.color);
     }
 }

@@ -275,7 +275,7 @@ fn render_tile<'t>(
     // the image itself
     let color: Vec<Vec3> = match o.mode {
         Mode::Shaded => {
-            let cones = vec![cam.cone(spp); rays.len()];
+            let cones: Vec<_> = rays.iter().map(|r| cam.cone(r, spp)).collect();
             let col = sh.shade(c, &rays, &cones, &traces, Some(&pre_normals), 0);
             // average the samples of each pixel
             col.chunks(spp as usize).map(|c| c.iter().copied().sum::<Vec3>() / spp as f32).collect()

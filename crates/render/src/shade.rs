@@ -18,7 +18,7 @@
 //! in [`crate::bundle`]; tested on every standard scene).
 
 use crate::bundle::{self, BundleSettings, Cut, Rays};
-use crate::footprint::{self, Cone};
+use crate::footprint::{Cone, Footprint};
 use crate::frame::Stats;
 use crate::light::Shadows;
 use crate::lighting::{self, Surfaces};
@@ -440,6 +440,7 @@ impl<'t> Shader<'t> {
         normals_in: Option<&[Vec3]>,
         depth: u32,
     ) -> Vec<Vec3> {
+        debug_assert_eq!(cones.len(), rays.len(), "a cone for every ray");
         let s = &c.scene.settings;
         let inv_l = 1.0 / c.lipschitz.max(1e-6);
         let mut out: Vec<Vec3> = rays.iter().map(|r| s.sky.color(r.dir)).collect();
@@ -488,7 +489,7 @@ impl<'t> Shader<'t> {
                 } else if wi > 0.0 {
                     // (a pattern averaged over the sample's footprint on the surface)
                     let w = cones[hits.index[i]].at(hits.t[i]);
-                    albedo[i] += m.albedo_over(hits.p[i], footprint::axis_widths(w, hits.n[i], hits.dir[i])) * wi;
+                    albedo[i] += m.albedo_over(hits.p[i], &Footprint::on_surface(w, hits.n[i], hits.dir[i])) * wi;
                 }
                 diffuse[i] += m.diffuse * wi;
                 specular[i] += m.specular * wi;
@@ -1013,7 +1014,8 @@ mod tests {
             PacketMarcher::new(&c.tape).march(&rays, c.lipschitz, &c.scene.settings.march, &mut traces);
             let shade = |prune: Option<Arc<Tape>>| {
                 let mut sh = Shader::new(&c, prune);
-                let col = sh.shade(&c, &rays, &vec![cam.cone(1); rays.len()], &traces, None, 0);
+                let cones: Vec<_> = rays.iter().map(|r| cam.cone(r, 1)).collect();
+                let col = sh.shade(&c, &rays, &cones, &traces, None, 0);
                 (col, sh.stats.evals)
             };
             let (plain, plain_evals) = shade(None);

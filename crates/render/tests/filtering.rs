@@ -1,18 +1,27 @@
 //! Patterns are filtered over each sample's pixel footprint: a checker floor and
-//! a noise floor running to the horizon, at one sample per pixel, against the
-//! same floors supersampled 64 times (each sample's footprint an eighth of a
-//! pixel, so the reference is all but unfiltered).
+//! a noise floor running to the horizon, rendered at one sample per pixel,
+//! against each pixel's true average, which this file computes on its own: the
+//! pattern point-sampled (`Material::albedo`) where 16 × 16 rays across the
+//! pixel meet the floor, found analytically (and, for a view in a mirror wall,
+//! by unfolding the ray through the mirror).
 //!
 //! Unfiltered, a pixel near the horizon covers many cells but takes the colour
-//! of the one its centre ray hits: moiré, far from the reference. Filtered, it
+//! of the one its centre ray hits: moiré, far from the average. Filtered, it
 //! takes the cells' average over its footprint (the noise: its octaves finer
-//! than the footprint left out), as the supersampled reference does.
+//! than the footprint left out).
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use sdfray_render::{Camera, Material, Pattern, RenderOptions, Scene, render};
 
 const W: u32 = 64;
 const H: u32 = 48;
+/// Rays to a side of a pixel for its true average.
+const SUB: u32 = 16;
+/// The mirror wall, where there is one: the plane z = `WALL`, facing −z.
+const WALL: f32 = 10.0;
+/// Floor points farther than this along a ray (unfolded) are left out: the
+/// renderer's range ends at 200.
+const REACH: f32 = 150.0;
 
 fn checker() -> Pattern {
     Pattern::Checker { other: Vec3::ZERO, scale: 1.0 }
@@ -23,17 +32,56 @@ fn noise() -> Pattern {
     Pattern::Noise { other: Vec3::ZERO, noise: sdfray_field::Noise::perlin(3).frequency(1.25).fbm(4, 2.0, 0.6) }
 }
 
-/// A floor of `pattern` under a camera looking at its horizon, lit by ambient
-/// light alone (so the image is the albedo times a constant).
-fn floor(pattern: Pattern, camera: Camera, spp: u32) -> Vec<f32> {
-    let mut scene = Scene::new(sdfray_field::plane(Vec3::Y, 0.0).tag(1));
-    scene.materials =
-        vec![(1, Material { color: Vec3::ONE, specular: 0.0, diffuse: 0.0, pattern, ..Material::default() })];
+/// A view of the floor, with or without the mirror wall.
+#[derive(Clone, Copy)]
+struct View {
+    name: &'static str,
+    camera: Camera,
+    mirror: bool,
+}
+
+/// A perspective camera looking at the floor's horizon, the same turned 45° (the
+/// footprints run diagonally to the checker's axes), an orthographic one looking
+/// down at a slant (its footprints stretched 11 times along the view), and one
+/// that sees the floor beyond in a mirror wall (the reflection rays' cones).
+fn views() -> [View; 4] {
+    let eye = Vec3::new(0.3, 1.0, -4.0);
+    [
+        View { name: "perspective", camera: Camera::look_at(eye, Vec3::new(0.0, 0.6, 30.0), 50.0), mirror: false },
+        View { name: "turned", camera: Camera::look_at(eye, eye + Vec3::new(30.0, -0.4, 30.0), 50.0), mirror: false },
+        View {
+            name: "orthographic",
+            camera: Camera::orthographic(Vec3::new(0.3, 3.0, -4.0), Vec3::new(0.0, 0.0, 30.0), 4.0),
+            mirror: false,
+        },
+        // (4 in front of the wall: below the horizon, it shows the floor behind the
+        // camera in its lower part, down to where rays meet the floor first)
+        View {
+            name: "mirror",
+            camera: Camera::look_at(Vec3::new(0.3, 1.0, WALL - 4.0), Vec3::new(0.0, 0.8, WALL), 50.0),
+            mirror: true,
+        },
+    ]
+}
+
+/// The floor (and the wall) lit by ambient light alone, so that a pixel is its
+/// albedo times a constant: red channel, at `spp` samples per pixel.
+fn render_floor(pattern: Pattern, view: View, spp: u32) -> Vec<f32> {
+    let mut field = sdfray_field::plane(Vec3::Y, 0.0).tag(1);
+    if view.mirror {
+        field = field.union(&sdfray_field::plane(-Vec3::Z, WALL).tag(2));
+    }
+    let mut scene = Scene::new(field);
+    let floor = Material { color: Vec3::ONE, specular: 0.0, diffuse: 0.0, pattern, ..Material::default() };
+    // (a perfect mirror, no colour of its own: a pixel there is the floor it shows)
+    let mirror = Material { color: Vec3::ZERO, specular: 0.0, diffuse: 0.0, reflectivity: 1.0, ..Material::default() };
+    scene.materials = vec![(1, floor), (2, mirror)];
     scene.lights.clear();
-    scene.camera = camera;
+    scene.camera = view.camera;
     scene.settings.ambient = 1.0;
     scene.settings.ao = None;
     scene.settings.fog = None;
+    scene.settings.reflections = 1;
     scene.settings.spp = spp;
     scene.settings.march.max_distance = 200.0;
     scene.settings.march.max_steps = 2048;
@@ -42,48 +90,72 @@ fn floor(pattern: Pattern, camera: Camera, spp: u32) -> Vec<f32> {
     frame.color.iter().map(|p| p.x).collect()
 }
 
-/// Mean absolute difference over the pixels of `rows` (all of them floor).
-fn error(a: &[f32], b: &[f32], rows: std::ops::Range<u32>) -> f32 {
-    let px: Vec<usize> = rows.flat_map(|y| (0..W).map(move |x| (y * W + x) as usize)).collect();
-    px.iter().map(|&i| (a[i] - b[i]).abs()).sum::<f32>() / px.len() as f32
+/// Where a ray meets the floor: with the mirror wall, only a ray that meets the
+/// wall first, unfolded through it (the pixels seen in the mirror are the ones
+/// that test the reflection rays' cones); `None` past `REACH` or never.
+fn floor_point(o: Vec3, d: Vec3, mirror: bool) -> Option<Vec3> {
+    let t = -o.y / d.y;
+    if !(d.y < 0.0 && t < REACH) {
+        return None;
+    }
+    let q = o + d * t;
+    match (mirror, q.z > WALL) {
+        (false, _) => Some(q),
+        // (past the wall, the ray's mirror image: z folded back about it)
+        (true, true) => Some(Vec3::new(q.x, q.y, 2.0 * WALL - q.z)),
+        (true, false) => None,
+    }
 }
 
-fn cameras() -> [(&'static str, Camera); 2] {
-    [
-        ("perspective", Camera::look_at(Vec3::new(0.3, 1.0, -4.0), Vec3::new(0.0, 0.6, 30.0), 50.0)),
-        ("orthographic", Camera::orthographic(Vec3::new(0.3, 3.0, -4.0), Vec3::new(0.0, 0.0, 30.0), 4.0)),
-    ]
+/// Each pixel's true average of `pattern`'s albedo, `None` where some of its
+/// rays leave the floor (or, in the mirror view, miss the mirror).
+fn truth(pattern: &Pattern, view: View) -> Vec<Option<f32>> {
+    let m = Material { color: Vec3::ONE, pattern: pattern.clone(), ..Material::default() };
+    let rays = view.camera.rays(W, H);
+    (0..W * H)
+        .map(|i| {
+            let mut sum = 0.0;
+            for s in 0..SUB * SUB {
+                let j = Vec2::new((s % SUB) as f32 + 0.5, (s / SUB) as f32 + 0.5) / SUB as f32;
+                let r = rays.ray(i % W, i / W, j);
+                sum += m.albedo(floor_point(r.origin, r.dir, view.mirror)?).x;
+            }
+            Some(sum / (SUB * SUB) as f32)
+        })
+        .collect()
+}
+
+/// The mean error of `pattern`'s floor at one sample per pixel against its true
+/// average, over the pixels whose rays all meet the floor, and how many those are.
+fn error(pattern: &Pattern, view: View) -> (f32, usize) {
+    let one = render_floor(pattern.clone(), view, 1);
+    // the lighting, a constant: a white floor's pixels (the sky light from straight up)
+    let white = render_floor(Pattern::Solid, view, 1);
+    let px: Vec<(f32, f32)> =
+        one.iter().zip(&white).zip(truth(pattern, view)).filter_map(|((a, k), b)| b.map(|b| (*a, k * b))).collect();
+    (px.iter().map(|(a, b)| (a - b).abs()).sum::<f32>() / px.len() as f32, px.len())
 }
 
 #[test]
-fn a_checker_floor_at_one_sample_matches_its_supersampled_self() {
-    for (name, camera) in cameras() {
-        let (one, truth) = (floor(checker(), camera, 1), floor(checker(), camera, 64));
-        // (the rows of the floor: the lower half and a little more, up to the horizon)
-        let far = error(&one, &truth, H / 2..H * 3 / 4);
-        let near = error(&one, &truth, H * 3 / 4..H);
-        // (point-sampled, as before the filter: far 0.077 and 0.069, near 0.018 and
-        // 0.040; filtered: far 0.011 and 0.003, near 0.002 and 0.003)
-        assert!(far < 0.025, "{name}: far rows off by {far} on average");
-        assert!(near < 0.01, "{name}: near rows off by {near} on average");
+fn a_checker_floor_at_one_sample_comes_near_each_pixel_s_average() {
+    // (point-sampled, as before the filter, in the order of `views`: 0.047, 0.047,
+    // 0.067 and 0.081, the mirror's also with reflection rays of no width;
+    // filtered: 0.0075, 0.0100, 0.0142 and 0.0134)
+    for (view, bound) in views().into_iter().zip([0.015, 0.02, 0.025, 0.025]) {
+        let (err, n) = error(&checker(), view);
+        assert!(n > 400, "{}: {n} pixels on the floor", view.name);
+        assert!(err < bound, "{}: off by {err} on average", view.name);
     }
 }
 
 #[test]
-fn a_noise_floor_at_one_sample_comes_near_its_supersampled_self() {
+fn a_noise_floor_at_one_sample_comes_nearer_each_pixel_s_average() {
     // (fading octaves is an approximation, not the exact average the checker's
-    // filter is: the far rows lose their fine octaves' contrast, as the
-    // supersampled floor does, but not exactly as much)
-    for (name, camera) in cameras() {
-        let (one, truth) = (floor(noise(), camera, 1), floor(noise(), camera, 64));
-        let far = error(&one, &truth, H / 2..H * 3 / 4);
-        let near = error(&one, &truth, H * 3 / 4..H);
-        // (point-sampled, as before the fading: far 0.0049 and 0.0048, near 0.0011
-        // and 0.0048; faded: far 0.0019 and 0.0036, near 0.0010 and 0.0037; faded
-        // by the footprint's widest side instead of the geometric mean of its
-        // two widest, far 0.0023 and 0.0044)
-        let (far_max, near_max) = if name == "perspective" { (0.003, 0.0013) } else { (0.0042, 0.0043) };
-        assert!(far < far_max, "{name}: far rows off by {far} on average");
-        assert!(near < near_max, "{name}: near rows off by {near} on average");
+    // filter is; point-sampled, in the order of `views`: 0.0030, 0.0031, 0.0046
+    // and 0.0054, the mirror's also with reflection rays of no width; faded:
+    // 0.0015, 0.0016, 0.0035 and 0.0026)
+    for (view, bound) in views().into_iter().zip([0.0022, 0.0023, 0.0041, 0.0038]) {
+        let (err, _) = error(&noise(), view);
+        assert!(err < bound, "{}: off by {err} on average", view.name);
     }
 }

@@ -205,7 +205,8 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
     let weights: Vec<(u32, f32)> = mats.tags.iter().copied().zip(out[1..].iter().copied()).collect();
     let (tag, _) = weights.iter().copied().fold((0, f32::NEG_INFINITY), |b, w| if w.1 > b.1 { w } else { b });
     let material = loaded.scene().map(|s| s.material(tag));
-    // a patterned material's colour at the point (its base colour is only one of two)
+    // a patterned material's colour at the point (its base colour is only one of two;
+    // a point's, unfiltered: the renderer averages it over each sample's footprint)
     let patterned =
         material.as_ref().filter(|m| !matches!(m.pattern, sdfray_render::Pattern::Solid)).map(|m| m.albedo(p));
     // the weights strictly between 0 and 1; where two or more materials blend,

@@ -1464,9 +1464,9 @@ fn a_save_writes_back_a_deleted_file_but_not_over_one_it_cannot_read() {
     let s = Server::start(&[file.to_str().unwrap()]);
     let v1 = s.get("/api/source").json()["version"].as_u64().unwrap();
     // Latin-1 text in the file: not readable as a script, and not saved over
+    // (the write truncates first: the watcher may see the empty file on the way)
     std::fs::write(&file, b"sphere(1.0) // caf\xe9\n").unwrap();
-    let seen = s.get(&format!("/api/source?wait={v1}")).json();
-    assert!(seen["text"].is_null(), "{seen}");
+    let seen = source_until(&s, v1, |j| j["text"].is_null());
     // (placed, as the CLI places it)
     let why = "cannot read the scene file: not UTF-8 text: the byte 0xe9 at line 1, column 19 (save it as UTF-8)";
     assert_eq!(seen["error"], why, "{seen}");
