@@ -71,15 +71,17 @@ impl Footprint {
         if !(w.is_finite() && w > 0.0) {
             return Footprint::POINT;
         }
-        let cos = n.dot(d).abs();
-        let stretch = if cos * MAX_STRETCH > 1.0 { 1.0 / cos } else { MAX_STRETCH };
-        // the ray's direction within the surface, and the surface direction across it
-        // (head on, any direction in the surface: the ellipse is a circle)
-        let along = (d - n * n.dot(d)).try_normalize().unwrap_or_else(|| n.any_orthonormal_vector());
-        let across = n.cross(along);
-        // the box of the ellipse a·cos θ + b·sin θ: half-extent √(a_k² + b_k²) on axis k
-        let (a, b) = (along * (0.5 * w * stretch), across * (0.5 * w));
-        Footprint { widths: 2.0 * (a * a + b * b).map(f32::sqrt), size: w * stretch.sqrt() }
+        // the box of the ellipse a·cos θ + b·sin θ has the half-extent √(a_k² + b_k²)
+        // on axis k, with a = (w/2)·s·u along the ray's direction in the surface u,
+        // stretched by s = 1/|n·d|, and b = (w/2)·v across it; as u, v and n are
+        // orthonormal, v_k² = 1 − n_k² − u_k², and u = (d − c·n)/√(1 − c²) for
+        // c = n·d, so a_k² + b_k² = (w/2)²·(1 − n_k² + (d_k − c·n_k)²/c²): no
+        // normalizing, and head on (d = ±n) a circle
+        let c = n.dot(d);
+        let c2 = (c * c).max(1.0 / (MAX_STRETCH * MAX_STRETCH));
+        let slant = d - n * c;
+        let e2 = (Vec3::ONE - n * n).max(Vec3::ZERO) + slant * slant / c2;
+        Footprint { widths: w * e2.map(f32::sqrt), size: w / c2.sqrt().sqrt() }
     }
 }
 

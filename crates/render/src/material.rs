@@ -157,49 +157,44 @@ impl Material {
 /// differs from the value only within half this of a cell's edge.
 const MIN_FILTER: f32 = 1e-3;
 
+/// Past this, an f32 may hold no fraction finer than a half: [`floor_small`]'s
+/// trick no longer holds, and a box this wide averages any wave to 0.
+const LARGE: f32 = 4_194_304.0;
+
 /// The average over `[x − w/2, x + w/2]` of the square wave that is +1 on the
 /// cells `[2k, 2k + 1)` and −1 on the others: the difference of its integral, the
 /// triangle wave `1 − 2|fract(x/2) − 1/2|`, across the box, over `w`.
 fn square_wave(x: f32, w: f32) -> f32 {
-    let point = || if floor(x) - 2.0 * floor(x * 0.5) < 0.5 { 1.0 } else { -1.0 };
-    // (a box of every cell: the mean; NaN fails the next test and is a point)
-    if w == f32::INFINITY {
-        return 0.0;
-    }
-    if !(w.is_finite() && w >= MIN_FILTER) {
-        return point();
+    // (huge, ±∞ or NaN: the point's answer as the unfiltered checker gave it)
+    if x.is_nan() || x.abs() >= LARGE {
+        return if x.floor().rem_euclid(2.0) < 0.5 { 1.0 } else { -1.0 };
     }
     // take the whole periods off x first (to an ulp): far from the origin the
     // box's ends would otherwise round to the spacing of x's floats, an error
     // that the division by w then magnifies
-    let x = x - 2.0 * floor(x * 0.5);
-    let tri = |x: f32| (x * 0.5 - floor(x * 0.5) - 0.5).abs();
-    let s = 2.0 * (tri(x - 0.5 * w) - tri(x + 0.5 * w)) / w;
-    // (an x that is not finite: the point's own answer, as unfiltered)
-    if s.is_finite() { s.clamp(-1.0, 1.0) } else { point() }
+    let m = x - 2.0 * floor_small(x * 0.5);
+    // (a box of every cell, or of more than could be told apart: the mean; a NaN
+    // width is a point)
+    if w >= LARGE {
+        return 0.0;
+    }
+    if w.is_nan() || w < MIN_FILTER {
+        return if m < 1.0 { 1.0 } else { -1.0 };
+    }
+    let tri = |v: f32| (v * 0.5 - floor_small(v * 0.5) - 0.5).abs();
+    (2.0 * (tri(m - 0.5 * w) - tri(m + 0.5 * w)) / w).clamp(-1.0, 1.0)
 }
 
-/// `x.floor()` without the libm call that the baseline x86-64 target makes of it
-/// (it has no rounding instruction; the checker takes up to nine a hit).
+/// `x.floor()` for `|x| <` [`LARGE`], without the libm call that the baseline
+/// x86-64 target makes of it (it has no rounding instruction, and the checker
+/// takes five a hit); −0 comes out as +0.
 #[inline]
-fn floor(x: f32) -> f32 {
-    // (past 2^22 a value may be too coarse for the trick below: rare, and exact;
-    // NaN and ±∞ as they are)
-    if x.is_nan() || x.abs() >= 4_194_304.0 {
-        return x.floor();
-    }
+fn floor_small(x: f32) -> f32 {
     // round to the nearest whole number by adding and taking away 1.5·2^23 (at that
     // magnitude an f32 holds only whole numbers), then step down if that went up
     const MAGIC: f32 = 12_582_912.0;
     let r = (x + MAGIC) - MAGIC;
-    // (a whole x as it is: −0 stays −0)
-    if r == x {
-        x
-    } else if r > x {
-        r - 1.0
-    } else {
-        r
-    }
+    if r > x { r - 1.0 } else { r }
 }
 
 #[cfg(test)]
@@ -281,30 +276,14 @@ mod tests {
     }
 
     #[test]
-    fn the_fast_floor_is_floor() {
+    fn the_fast_floor_is_floor_below_its_bound() {
         let mut rnd = crate::seeded::uniform(0xf1_00e5);
-        let edge = [
-            0.0,
-            -0.0,
-            0.5,
-            -0.5,
-            1.0,
-            -1.0,
-            4_194_303.5,
-            -4_194_303.5,
-            4_194_304.5,
-            8_388_607.5,
-            8_388_608.0,
-            3e9,
-            -3e9,
-            f32::MAX,
-        ];
-        let random = (0..2000).map(|k| (rnd() - 0.5) * 10f32.powi(k % 9));
+        let edge = [0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.5, 3.5, -2.5, 4_194_303.5, -4_194_303.5, 4_194_303.0];
+        let random = (0..4000).map(|k| (rnd() - 0.5) * 10f32.powi(k % 7));
         for x in edge.into_iter().chain(random) {
-            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "floor({x})");
+            // (by value: −0 may come out as +0)
+            assert_eq!(floor_small(x), x.floor(), "floor({x})");
         }
-        assert!(floor(f32::NAN).is_nan());
-        assert_eq!(floor(f32::NEG_INFINITY), f32::NEG_INFINITY);
     }
 
     #[test]
