@@ -55,6 +55,20 @@ impl NoiseKind {
         }
     }
 
+    /// The standard deviation of this noise over space, measured (on a million
+    /// seeded points, three seeds, within 0.1% of each other; the mean is 0): the
+    /// scale a pattern maps its colours by, where the bound ([`amplitude`](Self::amplitude))
+    /// is reached almost nowhere (it is 3.7 deviations for Perlin noise in 3D).
+    /// The test `deviations_hold` checks them on fresh points.
+    pub fn deviation(self) -> f32 {
+        match self {
+            NoiseKind::Value2 => 0.452,
+            NoiseKind::Value3 => 0.401,
+            NoiseKind::Perlin2 => 0.216,
+            NoiseKind::Perlin3 => 0.270,
+        }
+    }
+
     /// Whether this kind reads z.
     pub fn is_3d(self) -> bool {
         matches!(self, NoiseKind::Value3 | NoiseKind::Perlin3)
@@ -191,6 +205,24 @@ mod tests {
     }
 
     const KINDS: [NoiseKind; 4] = [NoiseKind::Value2, NoiseKind::Value3, NoiseKind::Perlin2, NoiseKind::Perlin3];
+
+    #[test]
+    fn deviations_hold() {
+        // fresh seeded points over many lattice cells, and a seed of their own
+        let mut r = Rng(0x5d_e71a);
+        for k in KINDS {
+            let v: Vec<f64> =
+                (0..200_000).map(|_| eval(k, 99, r.f() * 300.0, r.f() * 300.0, r.f() * 300.0) as f64).collect();
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+            assert!(mean.abs() < 0.01, "{k:?}: mean {mean}");
+            assert!(
+                (sd / k.deviation() as f64 - 1.0).abs() < 0.03,
+                "{k:?}: deviation {sd}, taken as {}",
+                k.deviation()
+            );
+        }
+    }
 
     #[test]
     fn deterministic_and_seeded() {

@@ -128,6 +128,14 @@ impl Noise {
         self.octave_list().map(|(a, f, _)| a * f * l).sum()
     }
 
+    /// The standard deviation of the sum over space: its kind's
+    /// ([`NoiseKind::deviation`]) times the root of the octaves' squared
+    /// amplitudes, the octaves being independent (their seeds differ).
+    pub fn deviation(&self) -> f32 {
+        let d = self.kind().deviation();
+        self.octave_list().map(|(a, _, _)| a * a).sum::<f32>().sqrt() * d
+    }
+
     /// A bound on |noise|.
     pub fn amplitude(&self) -> f32 {
         let a = self.kind().amplitude();
@@ -211,6 +219,24 @@ mod tests {
                 // (a NaN width keeps everything rather than nothing)
                 assert_eq!(n.eval_over(p, f32::NAN).to_bits(), n.eval(p).to_bits());
             }
+        }
+    }
+
+    #[test]
+    fn a_sum_of_octaves_deviates_as_independent_octaves_would() {
+        for n in [
+            Noise::perlin(9).frequency(2.5).fbm(4, 2.0, 0.5),
+            Noise::value(2).frequency(0.8).fbm(6, 2.0, 0.6),
+            Noise::perlin(4).frequency(1.5).fbm(3, 2.0, 0.7).planar(),
+        ] {
+            let v: Vec<f64> = points(100_000).iter().map(|p| n.eval(*p * 10.0) as f64).collect();
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+            assert!(
+                (sd / n.deviation() as f64 - 1.0).abs() < 0.06,
+                "{n:?}: deviation {sd}, taken as {}",
+                n.deviation()
+            );
         }
     }
 

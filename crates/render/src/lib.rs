@@ -49,7 +49,7 @@ pub use error::{Part, RenderError};
 pub use footprint::Footprint;
 pub use frame::{Frame, MAX_EXACT_TAG, Mode, Stats};
 pub use light::{Light, LightKind, MAX_INTENSITY, Shadows};
-pub use material::{Material, Pattern};
+pub use material::{Material, NOISE_SPAN, Pattern};
 pub use render::{MAX_PIXELS, MAX_SIDE, RenderOptions, check_size, render, sample_offset};
 pub use scene::{Compiled, Scene};
 pub use settings::{AmbientOcclusion, Fog, MAX_SPP, RenderSettings, Sky, Tonemap};

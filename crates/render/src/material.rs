@@ -30,7 +30,8 @@ pub enum Pattern {
         /// Cell size in world units.
         scale: f32,
     },
-    /// Blend from the base colour to `other` by a noise field mapped to [0, 1].
+    /// Blend from the base colour to `other` by a noise field: its mean halfway,
+    /// [`NOISE_SPAN`] standard deviations either side at each colour.
     Noise {
         /// The second colour.
         other: Vec3,
@@ -143,14 +144,22 @@ impl Material {
                 self.color * t + *other * (1.0 - t)
             }
             Pattern::Noise { other, noise } => {
-                // (the octaves finer than the footprint faded out)
-                let w = f.size;
-                let t = (noise.eval_over(p, w) / noise.amplitude().max(1e-6) * 0.5 + 0.5).clamp(0.0, 1.0);
-                self.color.lerp(*other, t)
+                // the noise's mean at the middle, `NOISE_SPAN` deviations either
+                // side at each colour (the octaves finer than the footprint faded out)
+                let n = noise.eval_over(p, f.size) / (NOISE_SPAN * noise.deviation()).max(1e-6);
+                self.color.lerp(*other, (n * 0.5 + 0.5).clamp(0.0, 1.0))
             }
         }
     }
 }
+
+/// How many standard deviations of its noise a noise pattern spans from its
+/// mean to each of its colours (clamped past them: about 1% of the surface). Its
+/// bound would be the exact span, but Perlin noise reaches it almost nowhere (it
+/// is 3.7 deviations out): mapped by it, a pattern kept to the middle tenth of
+/// its two colours' range on most of the surface, and fBm sums, whose bound adds
+/// the octaves' amplitudes while their deviations add in squares, less still.
+pub const NOISE_SPAN: f32 = 2.5;
 
 /// Widths (in cells) below this take the square wave's value at the point: the
 /// integral's difference of nearly equal terms would be rounding, and the average
@@ -272,6 +281,33 @@ mod tests {
             // (the grid's own error: a cell edge crossing it shifts the mean by up
             // to a row of samples per axis)
             assert!((got - want).abs() < 0.04, "at {p} over {w}: {got} against {want}");
+        }
+    }
+
+    #[test]
+    fn a_noise_pattern_spans_most_of_its_two_colours() {
+        // over seeded points, a tenth of the surface within a fifth of each colour,
+        // and little of it at either colour exactly; mapped by the noise's bound,
+        // the Perlin patterns kept within 0.35–0.65 and 0.41–0.59 on 98% of it
+        let mut rnd = crate::seeded::uniform(0xc0_1005);
+        for noise in [
+            Noise::perlin(4).frequency(4.0),
+            Noise::perlin(9).frequency(2.5).fbm(4, 2.0, 0.5),
+            Noise::value(5).frequency(1.5),
+            Noise::value(3).fbm(5, 2.0, 0.5).planar(),
+        ] {
+            let m = Material {
+                color: Vec3::ZERO,
+                pattern: Pattern::Noise { other: Vec3::ONE, noise },
+                ..Material::default()
+            };
+            let mut t: Vec<f32> =
+                (0..20_000).map(|_| m.albedo(Vec3::new(rnd(), rnd(), rnd()) * 40.0 - 20.0).x).collect();
+            t.sort_by(f32::total_cmp);
+            let (p5, p95) = (t[1000], t[19_000]);
+            let ends = t.iter().filter(|&&x| x == 0.0 || x == 1.0).count();
+            assert!(p5 < 0.2 && p95 > 0.8, "{:?}: 5th and 95th percentiles {p5} and {p95}", m.pattern);
+            assert!(ends < 1000, "{:?}: {ends} of 20000 at either colour", m.pattern);
         }
     }
 

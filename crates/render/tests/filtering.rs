@@ -151,10 +151,10 @@ fn a_checker_floor_at_one_sample_comes_near_each_pixel_s_average() {
 #[test]
 fn a_noise_floor_at_one_sample_comes_nearer_each_pixel_s_average() {
     // (fading octaves is an approximation, not the exact average the checker's
-    // filter is; point-sampled, in the order of `views`: 0.0030, 0.0031, 0.0046
-    // and 0.0054, the mirror's also with reflection rays of no width; faded:
-    // 0.0015, 0.0016, 0.0035 and 0.0026)
-    for (view, bound) in views().into_iter().zip([0.0022, 0.0023, 0.0041, 0.0038]) {
+    // filter is; point-sampled, in the order of `views`: 0.0156, 0.0161, 0.0240
+    // and 0.0279, the mirror's also with reflection rays of no width; faded:
+    // 0.0077, 0.0085, 0.0181 and 0.0133)
+    for (view, bound) in views().into_iter().zip([0.011, 0.012, 0.021, 0.019]) {
         let (err, _) = error(&noise(), view);
         assert!(err < bound, "{}: off by {err} on average", view.name);
     }
