@@ -58,7 +58,7 @@ impl NoiseKind {
     /// The standard deviation of this noise over space, measured (on a million
     /// seeded points, three seeds, within 0.1% of each other; the mean is 0): the
     /// scale a pattern maps its colours by, where the bound ([`amplitude`](Self::amplitude))
-    /// is reached almost nowhere (it is 3.7 deviations for Perlin noise in 3D).
+    /// is reached almost nowhere (for Perlin noise it is 7.4 deviations out in 3D).
     /// The test `deviations_hold` checks them on fresh points.
     pub fn deviation(self) -> f32 {
         match self {

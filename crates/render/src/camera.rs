@@ -164,8 +164,11 @@ impl CameraRays {
     /// The footprint of `ray`, one of a pixel's `spp` samples: the pixel's width
     /// (square pixels) shared among the samples as if on a `√spp × √spp` grid,
     /// widening with distance for a perspective camera (by the pixel's angle
-    /// where `ray` points: smaller off the image's centre, by the cosine to the
-    /// view direction) and not at all for an orthographic one.
+    /// where `ray` points: smaller off the image's centre, by the cosine θ to the
+    /// view direction; across the direction from the centre that is exact, and
+    /// along it the angle is cos² θ, so a corner pixel's cone is up to a quarter
+    /// wider there than it needs, at 50° and 4:3) and not at all for an
+    /// orthographic one.
     pub(crate) fn cone(&self, ray: &Ray<Vec3>, spp: u32) -> Cone {
         let share = 1.0 / (spp.max(1) as f32).sqrt();
         let h = self.height as f32;

@@ -68,6 +68,7 @@ impl Footprint {
     /// ray's direction in the surface, and `w/2` across it. A point for a zero (or
     /// non-finite) width.
     pub fn on_surface(w: f32, n: Vec3, d: Vec3) -> Footprint {
+        debug_assert!(!n.is_finite() || n.is_normalized(), "a unit normal, not {n}");
         if !(w.is_finite() && w > 0.0) {
             return Footprint::POINT;
         }

@@ -31,7 +31,8 @@ pub enum Pattern {
         scale: f32,
     },
     /// Blend from the base colour to `other` by a noise field: its mean halfway,
-    /// [`NOISE_SPAN`] standard deviations either side at each colour.
+    /// [`NOISE_SPAN`] standard deviations either side (or its bound, if nearer) at
+    /// each colour.
     Noise {
         /// The second colour.
         other: Vec3,
@@ -145,8 +146,10 @@ impl Material {
             }
             Pattern::Noise { other, noise } => {
                 // the noise's mean at the middle, `NOISE_SPAN` deviations either
-                // side at each colour (the octaves finer than the footprint faded out)
-                let n = noise.eval_over(p, f.size) / (NOISE_SPAN * noise.deviation()).max(1e-6);
+                // side (or its bound, if nearer) at each colour; the octaves finer
+                // than the footprint faded out
+                let span = (NOISE_SPAN * noise.deviation()).min(noise.amplitude());
+                let n = noise.eval_over(p, f.size) / span.max(1e-6);
                 self.color.lerp(*other, (n * 0.5 + 0.5).clamp(0.0, 1.0))
             }
         }
@@ -154,11 +157,14 @@ impl Material {
 }
 
 /// How many standard deviations of its noise a noise pattern spans from its
-/// mean to each of its colours (clamped past them: about 1% of the surface). Its
-/// bound would be the exact span, but Perlin noise reaches it almost nowhere (it
-/// is 3.7 deviations out): mapped by it, a pattern kept to the middle tenth of
-/// its two colours' range on most of the surface, and fBm sums, whose bound adds
-/// the octaves' amplitudes while their deviations add in squares, less still.
+/// mean to each of its colours, at most the noise's bound (clamped past them:
+/// about 1% of the surface for Perlin noise and for sums of octaves, nothing for
+/// one octave of value noise, whose bound is 2.2 and 2.5 deviations out in 2D and
+/// 3D). The bound alone would be the exact span, but Perlin noise reaches it
+/// almost nowhere (7.4 deviations out in 3D, 6.5 in 2D): mapped by it, a pattern
+/// kept to the middle third of its two colours' range on 98% of the surface, and
+/// fBm sums, whose bound adds the octaves' amplitudes while their deviations add
+/// in squares, less still.
 pub const NOISE_SPAN: f32 = 2.5;
 
 /// Widths (in cells) below this take the square wave's value at the point: the
@@ -174,14 +180,15 @@ const LARGE: f32 = 4_194_304.0;
 /// cells `[2k, 2k + 1)` and −1 on the others: the difference of its integral, the
 /// triangle wave `1 − 2|fract(x/2) − 1/2|`, across the box, over `w`.
 fn square_wave(x: f32, w: f32) -> f32 {
-    // (huge, ±∞ or NaN: the point's answer as the unfiltered checker gave it)
-    if x.is_nan() || x.abs() >= LARGE {
-        return if x.floor().rem_euclid(2.0) < 0.5 { 1.0 } else { -1.0 };
+    // (±∞ or NaN: the point's answer as the unfiltered checker gave it)
+    if !x.is_finite() {
+        return -1.0;
     }
-    // take the whole periods off x first (to an ulp): far from the origin the
-    // box's ends would otherwise round to the spacing of x's floats, an error
-    // that the division by w then magnifies
-    let m = x - 2.0 * floor_small(x * 0.5);
+    // take the whole periods off x first (to an ulp; exactly, by libm, past
+    // `LARGE`, where every x is whole): far from the origin the box's ends would
+    // otherwise round to the spacing of x's floats, an error that the division by
+    // w then magnifies
+    let m = if x.abs() < LARGE { x - 2.0 * floor_small(x * 0.5) } else { x.rem_euclid(2.0) };
     // (a box of every cell, or of more than could be told apart: the mean; a NaN
     // width is a point)
     if w >= LARGE {
@@ -196,7 +203,7 @@ fn square_wave(x: f32, w: f32) -> f32 {
 
 /// `x.floor()` for `|x| <` [`LARGE`], without the libm call that the baseline
 /// x86-64 target makes of it (it has no rounding instruction, and the checker
-/// takes five a hit); −0 comes out as +0.
+/// takes seven a hit on a floor, nine in general); −0 comes out as +0.
 #[inline]
 fn floor_small(x: f32) -> f32 {
     // round to the nearest whole number by adding and taking away 1.5·2^23 (at that
@@ -249,8 +256,13 @@ mod tests {
                 assert!(c.is_finite() && c.cmpge(Vec3::ZERO).all() && c.cmple(Vec3::ONE).all(), "x {x}, w {w}: {c}");
             }
         }
-        // a box of every cell: both colours equally
-        assert_eq!(m.albedo_over(Vec3::splat(0.3), &boxed(Vec3::splat(f32::INFINITY))), Vec3::splat(0.5));
+        // a box of every cell: both colours equally, near the origin and far out
+        // (past 2^22 cells too, where every coordinate is whole)
+        for p in [Vec3::splat(0.3), Vec3::new(1e7, -3e7, 2.5e6), Vec3::splat(5e3)] {
+            assert_eq!(m.albedo_over(p, &boxed(Vec3::splat(f32::INFINITY))), Vec3::splat(0.5), "at {p}");
+            let wide = m.albedo_over(p, &boxed(Vec3::splat(2e3)));
+            assert!((wide - Vec3::splat(0.5)).abs().max_element() < 1e-3, "at {p}: {wide}");
+        }
     }
 
     #[test]

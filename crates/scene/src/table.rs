@@ -517,7 +517,7 @@ static CORE: &[Func] = &[
         materials::check_pattern(c, &pat)?;
         ok(pat)
     }),
-    free(G::Material, "noise_pattern", &[p("other", Color), p("noise", NoiseK)], "pattern", "Blend from the material's colour to `other` by a noise: its mean in the middle, 2.5 standard deviations either side at each colour (clamped past them, about 1% of the surface); the octaves finer than a sample's footprint on the surface fade out (so they do not alias far off).", "noise_pattern(rgb(0.35, 0.5, 0.25), value_noise(5).frequency(1.5))", |c| {
+    free(G::Material, "noise_pattern", &[p("other", Color), p("noise", NoiseK)], "pattern", "Blend from the material's colour to `other` by a noise: its mean in the middle, 2.5 standard deviations either side (or the noise's bound, if nearer) at each colour, clamped past them; the octaves finer than a sample's footprint on the surface fade out (so they do not alias far off).", "noise_pattern(rgb(0.35, 0.5, 0.25), value_noise(5).frequency(1.5))", |c| {
         let pat = Pattern::Noise { other: c.v3(0)?, noise: c.noise(1)? };
         materials::check_pattern(c, &pat)?;
         ok(pat)

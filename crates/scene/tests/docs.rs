@@ -101,3 +101,11 @@ fn bless() -> bool {
     assert!(!(on && std::env::var_os("CI").is_some()), "SDFRAY_BLESS=1 under CI: the references would not be checked");
     on
 }
+
+#[test]
+fn the_noise_pattern_s_span_is_the_renderer_s() {
+    // (the binding's doc states the number; the renderer holds it)
+    let doc = std::fs::read_to_string(reference()).unwrap();
+    let says = format!("by a noise: its mean in the middle, {} standard deviations", sdfray_render::NOISE_SPAN);
+    assert!(doc.contains(&says), "docs/scene-language.md does not say: {says}");
+}
