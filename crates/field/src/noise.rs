@@ -192,6 +192,14 @@ fn perlin3(seed: u32, x: f32, y: f32, z: f32) -> f32 {
     lerp(a, b, w)
 }
 
+/// The mean and the standard deviation of samples (for the tests of noise
+/// deviations, here and in `noise_field`).
+#[cfg(test)]
+pub(crate) fn mean_and_deviation(v: &[f64]) -> (f64, f64) {
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    (mean, (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -213,8 +221,7 @@ mod tests {
         for k in KINDS {
             let v: Vec<f64> =
                 (0..200_000).map(|_| eval(k, 99, r.f() * 300.0, r.f() * 300.0, r.f() * 300.0) as f64).collect();
-            let mean = v.iter().sum::<f64>() / v.len() as f64;
-            let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+            let (mean, sd) = mean_and_deviation(&v);
             assert!(mean.abs() < 0.01, "{k:?}: mean {mean}");
             assert!(
                 (sd / k.deviation() as f64 - 1.0).abs() < 0.03,

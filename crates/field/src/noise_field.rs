@@ -230,8 +230,7 @@ mod tests {
             Noise::perlin(4).frequency(1.5).fbm(3, 2.0, 0.7).planar(),
         ] {
             let v: Vec<f64> = points(100_000).iter().map(|p| n.eval(*p * 10.0) as f64).collect();
-            let mean = v.iter().sum::<f64>() / v.len() as f64;
-            let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+            let (_, sd) = crate::noise::mean_and_deviation(&v);
             assert!(
                 (sd / n.deviation() as f64 - 1.0).abs() < 0.06,
                 "{n:?}: deviation {sd}, taken as {}",
