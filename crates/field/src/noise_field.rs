@@ -144,13 +144,7 @@ impl Noise {
 
     /// The noise at a point, for any [`Num`].
     pub fn eval_num<T: Num>(&self, p: V3<T>) -> T {
-        let kind = self.kind();
-        let mut sum = T::lit(0.0);
-        for (a, f, seed) in self.octave_list() {
-            let (x, y, z) = if self.three_d { (p.x * f, p.y * f, p.z * f) } else { (p.x * f, p.z * f, T::lit(0.0)) };
-            sum = sum + T::noise(kind, seed, x, y, z) * a;
-        }
-        sum
+        self.sum_octaves(p, |_| 1.0)
     }
 
     /// The noise at a point.
@@ -165,18 +159,26 @@ impl Noise {
     /// Octave clamping (Norton, Rockwood and Skolmoski, 1982): the octaves a
     /// sample could only alias are left out. `w` of 0 is [`eval`](Self::eval).
     pub fn eval_over(&self, p: glam::Vec3, w: f32) -> f32 {
-        let kind = self.kind();
-        let mut sum = 0.0;
-        for (a, f, seed) in self.octave_list() {
+        self.sum_octaves(crate::num::v3(p.x, p.y, p.z), |f| {
             // (how many of the octave's cells the footprint spans: ½ keeps all of
             // the octave, 1 none, smoothly between; NaN keeps it)
             let fade = (2.0 - 2.0 * w * f).clamp(0.0, 1.0);
-            let fade = if fade.is_nan() { 1.0 } else { fade * fade * (3.0 - 2.0 * fade) };
-            if fade == 0.0 {
+            if fade.is_nan() { 1.0 } else { fade * fade * (3.0 - 2.0 * fade) }
+        })
+    }
+
+    /// The sum of the octaves at `p`, each weighed by `weight` of its frequency
+    /// (an octave of weight 0 is not evaluated).
+    fn sum_octaves<T: Num>(&self, p: V3<T>, weight: impl Fn(f32) -> f32) -> T {
+        let kind = self.kind();
+        let mut sum = T::lit(0.0);
+        for (a, f, seed) in self.octave_list() {
+            let w = weight(f);
+            if w == 0.0 {
                 continue;
             }
-            let (x, y, z) = if self.three_d { (p.x * f, p.y * f, p.z * f) } else { (p.x * f, p.z * f, 0.0) };
-            sum += f32::noise(kind, seed, x, y, z) * (a * fade);
+            let (x, y, z) = if self.three_d { (p.x * f, p.y * f, p.z * f) } else { (p.x * f, p.z * f, T::lit(0.0)) };
+            sum = sum + T::noise(kind, seed, x, y, z) * (a * w);
         }
         sum
     }

@@ -132,8 +132,33 @@ impl Material {
     /// the noise pattern with the octaves finer than the footprint's size faded
     /// out ([`Noise::eval_over`], an approximation).
     pub fn albedo_over(&self, p: Vec3, f: &Footprint) -> Vec3 {
-        match &self.pattern {
-            Pattern::Solid => self.color,
+        self.prepare().albedo_over(p, f)
+    }
+
+    /// The material ready to colour many points: what its pattern needs of the
+    /// whole material, worked out once (a noise's span sums over its octaves).
+    pub(crate) fn prepare(&self) -> Prepared<'_> {
+        let span = match &self.pattern {
+            Pattern::Noise { noise, .. } => (NOISE_SPAN * noise.deviation()).min(noise.amplitude()).max(1e-6),
+            Pattern::Solid | Pattern::Checker { .. } => 1.0,
+        };
+        Prepared { m: self, span }
+    }
+}
+
+/// A [`Material`] with what its pattern needs of it worked out ([`Material::prepare`]).
+pub(crate) struct Prepared<'a> {
+    m: &'a Material,
+    /// A noise pattern's span: the noise's value at either colour.
+    span: f32,
+}
+
+impl Prepared<'_> {
+    /// [`Material::albedo_over`].
+    pub fn albedo_over(&self, p: Vec3, f: &Footprint) -> Vec3 {
+        let m = self.m;
+        match &m.pattern {
+            Pattern::Solid => m.color,
             Pattern::Checker { other, scale } => {
                 // the parity is the product of one square wave per axis (+1 on even
                 // cells), and the box is a product of intervals: its average is the
@@ -142,15 +167,14 @@ impl Material {
                 let s = square_wave(q.x, w.x) * square_wave(q.y, w.y) * square_wave(q.z, w.z);
                 // (exactly one colour or the other where the wave is ±1)
                 let t = 0.5 + 0.5 * s;
-                self.color * t + *other * (1.0 - t)
+                m.color * t + *other * (1.0 - t)
             }
             Pattern::Noise { other, noise } => {
                 // the noise's mean at the middle, `NOISE_SPAN` deviations either
                 // side (or its bound, if nearer) at each colour; the octaves finer
                 // than the footprint faded out
-                let span = (NOISE_SPAN * noise.deviation()).min(noise.amplitude());
-                let n = noise.eval_over(p, f.size) / span.max(1e-6);
-                self.color.lerp(*other, (n * 0.5 + 0.5).clamp(0.0, 1.0))
+                let n = noise.eval_over(p, f.size) / self.span;
+                m.color.lerp(*other, (n * 0.5 + 0.5).clamp(0.0, 1.0))
             }
         }
     }

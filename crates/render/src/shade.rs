@@ -480,6 +480,7 @@ impl<'t> Shader<'t> {
         for (k, w) in &weights {
             let m = &c.mats[*k];
             let solid = matches!(m.pattern, crate::material::Pattern::Solid);
+            let pattern = m.prepare();
             for i in 0..nh {
                 // a weight of zero (or below) adds exactly nothing: a select, not a branch
                 // (away from blends weights are 0 or 1, in an order no branch predicts)
@@ -489,7 +490,7 @@ impl<'t> Shader<'t> {
                 } else if wi > 0.0 {
                     // (a pattern averaged over the sample's footprint on the surface)
                     let w = cones[hits.index[i]].at(hits.t[i]);
-                    albedo[i] += m.albedo_over(hits.p[i], &Footprint::on_surface(w, hits.n[i], hits.dir[i])) * wi;
+                    albedo[i] += pattern.albedo_over(hits.p[i], &Footprint::on_surface(w, hits.n[i], hits.dir[i])) * wi;
                 }
                 diffuse[i] += m.diffuse * wi;
                 specular[i] += m.specular * wi;
