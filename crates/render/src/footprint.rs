@@ -11,16 +11,23 @@
 //! size for filters that have no direction. The box is the ellipse's bounding
 //! box: where a slanted footprint runs diagonally to the axes it is wider than the
 //! footprint, and the checker blurs there more than it must (the price of a
-//! filter that is exact and separable). A reflection ray starts
-//! with the width its parent had at the mirror and keeps the parent's spread
-//! (as a flat mirror would: a curved one spreads the cone further, and its
-//! reflected patterns are filtered less than they might be).
+//! filter that is exact and separable).
+//!
+//! A reflection ray starts with the width its parent had at the mirror. A flat
+//! mirror keeps the parent's spread; a curved one turns its normal across the
+//! footprint, and the reflected directions fan out by twice that turn. The turn
+//! is measured against the neighbouring samples' hits on the tile's [`Grid`]
+//! (one pixel over, the normal turned by so much over so great a separation of
+//! the rays), which costs no evaluation of the field.
 //!
 //! Rejected: ray differentials (two offset rays per ray, carried through every
 //! bounce: the same widths for a pixel's square footprint up to the box, at the
-//! cost of two more vectors per ray), and supersampling alone (64 samples a
-//! pixel still alias where a pixel sees hundreds of cells at the horizon, and
-//! cost 64 times the rays).
+//! cost of two more vectors per ray, and the normal's derivative at each mirror,
+//! which the field gives only by more evaluations), curvature from the field's
+//! Laplacian (four more evaluations a mirror hit, and in `f32` too noisy at the
+//! stencil's width), and supersampling alone (64 samples a pixel still alias
+//! where a pixel sees hundreds of cells at the horizon, and cost 64 times the
+//! rays).
 
 use glam::Vec3;
 
@@ -39,6 +46,68 @@ impl Cone {
     #[inline]
     pub fn at(&self, t: f32) -> f32 {
         self.width + self.spread * t.max(0.0)
+    }
+}
+
+/// A batch's footprints: each ray's cone, and where the rays lie on their tile's
+/// grid of samples (`None`: not known, and every mirror is taken as flat).
+#[derive(Clone, Debug)]
+pub(crate) struct Beams {
+    pub cones: Vec<Cone>,
+    pub grid: Option<Grid>,
+}
+
+/// Where a batch's rays lie on their tile's grid of samples (pixel-major, `spp`
+/// to a pixel), so that each ray's neighbours, one pixel over, can be found. A
+/// reflection batch keeps its parents' places: its grid has holes where a
+/// parent sent no reflection ray.
+#[derive(Clone, Debug)]
+pub(crate) struct Grid {
+    w: usize,
+    h: usize,
+    spp: usize,
+    /// The batch's ray at each sample of the grid (`NONE`: no ray of this batch).
+    ray_at: Vec<u32>,
+    /// Each ray's sample on the grid.
+    sample_of: Vec<u32>,
+}
+
+/// No ray of the batch at this sample.
+const NONE: u32 = u32::MAX;
+
+impl Grid {
+    /// A tile's primary rays: `spp` samples for each of `w × h` pixels, pixel-major.
+    pub fn tile(w: u32, h: u32, spp: u32) -> Grid {
+        let n = w as usize * h as usize * spp as usize;
+        let ids: Vec<u32> = (0..n as u32).collect();
+        Grid { w: w as usize, h: h as usize, spp: spp as usize, ray_at: ids.clone(), sample_of: ids }
+    }
+
+    /// The grid of a batch whose ray `k` is this batch's ray `parents[k]`.
+    pub fn subset(&self, parents: &[usize]) -> Grid {
+        let sample_of: Vec<u32> = parents.iter().map(|&i| self.sample_of[i]).collect();
+        let mut ray_at = vec![NONE; self.ray_at.len()];
+        for (k, &g) in sample_of.iter().enumerate() {
+            ray_at[g as usize] = k as u32;
+        }
+        Grid { w: self.w, h: self.h, spp: self.spp, ray_at, sample_of }
+    }
+
+    /// The rays of this batch one pixel to either side of ray `ray` (the same
+    /// sample of the neighbouring pixels), along x and then along y.
+    pub fn neighbours(&self, ray: usize) -> [[Option<usize>; 2]; 2] {
+        let g = self.sample_of[ray] as usize;
+        let (px, k) = (g / self.spp, g % self.spp);
+        let (x, y) = (px % self.w, px / self.w);
+        let at = |x: usize, y: usize| match self.ray_at[(y * self.w + x) * self.spp + k] {
+            NONE => None,
+            r => Some(r as usize),
+        };
+        let next = |v: usize, n: usize| (v + 1 < n).then_some(v + 1);
+        [
+            [x.checked_sub(1).and_then(|x| at(x, y)), next(x, self.w).and_then(|x| at(x, y))],
+            [y.checked_sub(1).and_then(|y| at(x, y)), next(y, self.h).and_then(|y| at(x, y))],
+        ]
     }
 }
 
@@ -115,6 +184,24 @@ mod tests {
         assert_eq!(Footprint::on_surface(0.0, Vec3::Y, Vec3::Z), Footprint::POINT);
         assert_eq!(Footprint::on_surface(f32::NAN, Vec3::Y, Vec3::Z), Footprint::POINT);
         assert_eq!(Cone { width: 0.5, spread: 0.25 }.at(2.0), 1.0);
+    }
+
+    #[test]
+    fn a_grid_finds_the_same_sample_one_pixel_over_and_a_subset_keeps_its_places() {
+        // 3 × 2 pixels, 2 samples each, pixel-major: ray (y·3 + x)·2 + k
+        let g = Grid::tile(3, 2, 2);
+        let ray = |x: usize, y: usize, k: usize| (y * 3 + x) * 2 + k;
+        // the middle of the top row, sample 1: both sides along x, below along y
+        assert_eq!(g.neighbours(ray(1, 0, 1)), [[Some(ray(0, 0, 1)), Some(ray(2, 0, 1))], [None, Some(ray(1, 1, 1))]]);
+        // a corner has a neighbour on one side of each axis only
+        assert_eq!(g.neighbours(ray(2, 1, 0)), [[Some(ray(1, 1, 0)), None], [Some(ray(2, 0, 0)), None]]);
+        // a batch of three of those rays (as reflection rays): numbered in its own
+        // order, with holes where the others were
+        let sub = g.subset(&[ray(1, 1, 1), ray(0, 0, 1), ray(1, 0, 1)]);
+        assert_eq!(sub.neighbours(2), [[Some(1), None], [None, Some(0)]]);
+        assert_eq!(sub.neighbours(0), [[None, None], [Some(2), None]]);
+        // (and a subset of that one)
+        assert_eq!(sub.subset(&[2, 0]).neighbours(1), [[None, None], [Some(0), None]]);
     }
 
     #[test]

@@ -13,6 +13,7 @@
 
 use crate::color;
 use crate::error::{Part, RenderError};
+use crate::footprint::{Beams, Grid};
 use crate::frame::{Frame, Mode, Stats};
 use crate::scene::Compiled;
 use crate::shade::{self, Shader};
@@ -275,8 +276,9 @@ fn render_tile<'t>(
     // the image itself
     let color: Vec<Vec3> = match o.mode {
         Mode::Shaded => {
-            let cones: Vec<_> = rays.iter().map(|r| cam.cone(r, spp)).collect();
-            let col = sh.shade(c, &rays, &cones, &traces, Some(&pre_normals), 0);
+            let beams =
+                Beams { cones: rays.iter().map(|r| cam.cone(r, spp)).collect(), grid: Some(Grid::tile(w, h, spp)) };
+            let col = sh.shade(c, &rays, &beams, &traces, Some(&pre_normals), 0);
             // average the samples of each pixel
             col.chunks(spp as usize).map(|c| c.iter().copied().sum::<Vec3>() / spp as f32).collect()
         }

@@ -18,7 +18,7 @@
 //! in [`crate::bundle`]; tested on every standard scene).
 
 use crate::bundle::{self, BundleSettings, Cut, Rays};
-use crate::footprint::{Cone, Footprint};
+use crate::footprint::{Beams, Cone, Footprint};
 use crate::frame::Stats;
 use crate::light::Shadows;
 use crate::lighting::{self, Surfaces};
@@ -77,6 +77,46 @@ fn eval_with(eval: &mut BatchEval<'_>, n: usize, points: impl Iterator<Item = Ve
     }
     stats.evals += n as u64;
     out
+}
+
+/// How far the normal turns across the footprint of each reflecting hit of
+/// `refl`, measured against the hits of its neighbours on the grid: the normal
+/// turned by `|n' − n|` over the rays' separation at the hit, scaled to the
+/// hit's cone width; the most of any neighbour that lies on the same mirror (a
+/// reflecting hit, its normal within 90°, no farther than a few separations
+/// across the surface), so that an edge can only blur a reflection, never alias
+/// it. Zero without a grid, or with no such neighbour.
+fn mirror_turns(hits: &Hits, rays: &[Ray<Vec3>], beams: &Beams, reflect: &[f32], refl: &[usize]) -> Vec<f32> {
+    let Some(grid) = &beams.grid else { return vec![0.0; refl.len()] };
+    let mut hit_of = vec![usize::MAX; rays.len()];
+    for (k, &i) in hits.index.iter().enumerate() {
+        hit_of[i] = k;
+    }
+    refl.iter()
+        .map(|&i| {
+            let (ray, p, n, d, t) = (hits.index[i], hits.p[i], hits.n[i], hits.dir[i], hits.t[i]);
+            let w = beams.cones[ray].at(t);
+            let mut turn = 0.0f32;
+            for r in grid.neighbours(ray).into_iter().flatten().flatten() {
+                let j = hit_of[r];
+                if j == usize::MAX || reflect[j] <= 0.0 || n.dot(hits.n[j]) <= 0.0 {
+                    continue;
+                }
+                // the rays' separation at this hit's distance, across its ray
+                let q = rays[r].at(t) - p;
+                let apart = (q - d * q.dot(d)).length();
+                // (on the same surface, the neighbour's hit is about a separation away,
+                // stretched by the slant: not a surface behind or in front)
+                let chord = (hits.p[j] - p).length();
+                if !(apart > 0.0 && chord * n.dot(d).abs().max(0.25) <= 4.0 * apart) {
+                    continue;
+                }
+                turn = turn.max((hits.n[j] - n).length() * w / apart);
+            }
+            // (a unit normal turns by at most 2, a half turn)
+            turn.min(2.0)
+        })
+        .collect()
 }
 
 /// Normals at many points by the gradient stencil, in one batch.
@@ -435,12 +475,12 @@ impl<'t> Shader<'t> {
         &mut self,
         c: &'t Compiled,
         rays: &[Ray<Vec3>],
-        cones: &[Cone],
+        beams: &Beams,
         traces: &[Trace],
         normals_in: Option<&[Vec3]>,
         depth: u32,
     ) -> Vec<Vec3> {
-        debug_assert_eq!(cones.len(), rays.len(), "a cone for every ray");
+        debug_assert_eq!(beams.cones.len(), rays.len(), "a cone for every ray");
         let s = &c.scene.settings;
         let inv_l = 1.0 / c.lipschitz.max(1e-6);
         let mut out: Vec<Vec3> = rays.iter().map(|r| s.sky.color(r.dir)).collect();
@@ -489,7 +529,7 @@ impl<'t> Shader<'t> {
                     albedo[i] += m.color * wi;
                 } else if wi > 0.0 {
                     // (a pattern averaged over the sample's footprint on the surface)
-                    let w = cones[hits.index[i]].at(hits.t[i]);
+                    let w = beams.cones[hits.index[i]].at(hits.t[i]);
                     albedo[i] += pattern.albedo_over(hits.p[i], &Footprint::on_surface(w, hits.n[i], hits.dir[i])) * wi;
                 }
                 diffuse[i] += m.diffuse * wi;
@@ -589,17 +629,25 @@ impl<'t> Shader<'t> {
                         Ray::new(hits.p[i] + n * offset, d)
                     })
                     .collect();
-                // (each starts as wide as its parent was at the mirror, and spreads as it did)
-                let cones2: Vec<Cone> = refl
-                    .iter()
-                    .map(|&i| {
-                        let parent = cones[hits.index[i]];
-                        Cone { width: parent.at(hits.t[i]), spread: parent.spread }
-                    })
-                    .collect();
+                // (each starts as wide as its parent was at the mirror, and spreads as it
+                // did, and by twice the turn of the mirror's normal across it more)
+                let turns = mirror_turns(&hits, rays, beams, &reflect, &refl);
+                let parents: Vec<usize> = refl.iter().map(|&i| hits.index[i]).collect();
+                let beams2 = Beams {
+                    cones: parents
+                        .iter()
+                        .zip(&refl)
+                        .zip(&turns)
+                        .map(|((&r, &i), &turn)| {
+                            let parent = beams.cones[r];
+                            Cone { width: parent.at(hits.t[i]), spread: parent.spread + 2.0 * turn }
+                        })
+                        .collect(),
+                    grid: beams.grid.as_ref().map(|g| g.subset(&parents)),
+                };
                 self.stats.secondary_rays += rays2.len() as u64;
                 let (tr2, n2) = self.reflect(c, &rays2, offset);
-                let c2 = self.shade(c, &rays2, &cones2, &tr2, n2.as_deref(), depth + 1);
+                let c2 = self.shade(c, &rays2, &beams2, &tr2, n2.as_deref(), depth + 1);
                 for (k, &i) in refl.iter().enumerate() {
                     // a metal's reflection takes its colour, a clear coat's does not
                     // (a colour may pass 1: a tint never brightens the reflection)
@@ -1015,8 +1063,8 @@ mod tests {
             PacketMarcher::new(&c.tape).march(&rays, c.lipschitz, &c.scene.settings.march, &mut traces);
             let shade = |prune: Option<Arc<Tape>>| {
                 let mut sh = Shader::new(&c, prune);
-                let cones: Vec<_> = rays.iter().map(|r| cam.cone(r, 1)).collect();
-                let col = sh.shade(&c, &rays, &cones, &traces, None, 0);
+                let beams = Beams { cones: rays.iter().map(|r| cam.cone(r, 1)).collect(), grid: None };
+                let col = sh.shade(&c, &rays, &beams, &traces, None, 0);
                 (col, sh.stats.evals)
             };
             let (plain, plain_evals) = shade(None);
