@@ -860,11 +860,16 @@ impl Sdf {
 
     /// Rotate by `degrees` about `axis`.
     pub fn rotate(&self, axis: Vec3, degrees: f32) -> Sdf {
-        try_sdf!(error::finite3("rotate", "axis", axis));
-        try_sdf!(error::finite("rotate", "degrees", degrees));
+        self.rotate_as("rotate", axis, degrees)
+    }
+
+    /// [`Sdf::rotate`], its errors naming the operation `op` (`rotate_x`, ..).
+    fn rotate_as(&self, op: &'static str, axis: Vec3, degrees: f32) -> Sdf {
+        try_sdf!(error::finite3(op, "axis", axis));
+        try_sdf!(error::finite(op, "degrees", degrees));
         if axis.length_squared() < 1e-12 {
             return invalid(FieldError::BadParam {
-                shape: "rotate",
+                shape: op,
                 param: "axis",
                 rule: "non-zero",
                 value: format!("{axis}"),
@@ -882,17 +887,17 @@ impl Sdf {
 
     /// Rotate about the x axis by `degrees`.
     pub fn rotate_x(&self, degrees: f32) -> Sdf {
-        self.rotate(Vec3::X, degrees)
+        self.rotate_as("rotate_x", Vec3::X, degrees)
     }
 
     /// Rotate about the y axis by `degrees`.
     pub fn rotate_y(&self, degrees: f32) -> Sdf {
-        self.rotate(Vec3::Y, degrees)
+        self.rotate_as("rotate_y", Vec3::Y, degrees)
     }
 
     /// Rotate about the z axis by `degrees` (the 2D rotation).
     pub fn rotate_z(&self, degrees: f32) -> Sdf {
-        self.rotate(Vec3::Z, degrees)
+        self.rotate_as("rotate_z", Vec3::Z, degrees)
     }
 
     /// Uniform scale by `s` (exact: `s·f(p/s)`).

@@ -96,7 +96,7 @@ impl MarchSettings {
                 bad(format!("fixed step must be positive and finite, got {step}"))
             }
             Method::Relaxed { omega } if !(omega.is_finite() && (1.0..2.0).contains(&omega)) => {
-                bad(format!("relaxation must be in [1, 2), got {omega}"))
+                bad(format!("relaxation omega must be in [1, 2), got {omega}"))
             }
             _ => Ok(()),
         }

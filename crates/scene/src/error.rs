@@ -846,8 +846,10 @@ fn raced_call(text: &str, name: &str) -> Option<Position> {
     position(line, col)
 }
 
-/// Lowercase the first letter and drop a trailing period (Rhai's messages are sentences).
-pub(crate) fn tidy(s: &str) -> String {
+/// A message in the tool's style: the first letter lowercased (Rhai's messages
+/// and the system's are sentences), no trailing period, no "(os error N)"
+/// (acronyms and code keep their case).
+pub fn tidy(s: &str) -> String {
     let s = s.trim().trim_end_matches('.');
     // (the system's error number says nothing the words do not)
     let s = match s.rfind(" (os error ") {

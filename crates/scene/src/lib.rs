@@ -72,7 +72,7 @@ mod values;
 pub mod docs;
 
 pub use engine::PrintFn;
-pub use error::{Called, ErrorKind, SceneError};
+pub use error::{Called, ErrorKind, SceneError, tidy};
 pub use limits::{Limit, Limits, MAX_DEPTH_LIMIT, MAX_STACK_KIB, MAX_VALUE_STACK_KIB};
 pub use materials::{Key, MATERIAL_KEYS};
 pub use settings::{MARCH_KEYS, SETTINGS_KEYS};

@@ -280,22 +280,32 @@ impl Limits {
             Limit::CallLevels | Limit::ExprDepth => self.get(l).min(MAX_DEPTH_LIMIT as u64),
             _ => self.get(l),
         };
+        // (`1 node`, `2 nodes`)
+        let count = |n: u64, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
         let what = match l {
-            Limit::Operations => format!("the script ran more than {n} operations (an endless loop?)"),
-            Limit::CallLevels => format!("functions nest deeper than {n} calls (endless recursion?)"),
-            Limit::ExprDepth => {
-                format!("an expression is nested deeper than {n} levels ({} in a function's body)", (n / 2).max(1))
+            Limit::Operations => {
+                format!("the script ran more than {} (an endless loop?)", count(n, "operation", "operations"))
             }
-            Limit::StringSize => {
-                format!("text grew past {n} bytes in one value (a string, or the strings of one array or map together)")
+            Limit::CallLevels => {
+                format!("functions nest deeper than {} (endless recursion?)", count(n, "call", "calls"))
             }
-            Limit::ArraySize => {
-                format!("an array grew longer than {n} elements (counting those of the arrays inside it)")
-            }
-            Limit::MapSize => format!("an object map grew larger than {n} entries"),
-            Limit::Nodes => format!("a shape has more than {n} nodes"),
+            Limit::ExprDepth => format!(
+                "an expression is nested deeper than {} ({} in a function's body)",
+                count(n, "level", "levels"),
+                (n / 2).max(1)
+            ),
+            Limit::StringSize => format!(
+                "text grew past {} in one value (a string, or the strings of one array or map together)",
+                count(n, "byte", "bytes")
+            ),
+            Limit::ArraySize => format!(
+                "an array grew longer than {} (counting those of the arrays inside it)",
+                count(n, "element", "elements")
+            ),
+            Limit::MapSize => format!("an object map grew larger than {}", count(n, "entry", "entries")),
+            Limit::Nodes => format!("a shape has more than {}", count(n, "node", "nodes")),
             Limit::Memory => format!("the script holds more than {n} MiB of memory"),
-            Limit::Seconds => format!("the script ran longer than {n} second{}", if n == 1 { "" } else { "s" }),
+            Limit::Seconds => format!("the script ran longer than {}", count(n, "second", "seconds")),
         };
         let at_most = matches!(l, Limit::CallLevels | Limit::ExprDepth) && n >= MAX_DEPTH_LIMIT as u64;
         if at_most {

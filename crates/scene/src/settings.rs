@@ -207,9 +207,11 @@ pub(crate) fn apply(c: &Call, s: &mut RenderSettings, map: &rhai::Map) -> Result
                     *sky
                 } else if crate::values::to_vec3(v).is_some() {
                     let col = color(ctx, k, v)?;
-                    let sky = Sky::flat(col);
-                    crate::materials::check_sky(c, &sky)?;
-                    sky
+                    // (one colour: named as the sky, not as the first of its three)
+                    if !sdfray_render::color::in_range(col) {
+                        return Err(c.bad(sdfray_render::color::out_of_range("sky", col)));
+                    }
+                    Sky::flat(col)
                 } else {
                     return Err(c.wrong(format!("sky must be sky(..) or a colour, got {}", describe(v))));
                 }

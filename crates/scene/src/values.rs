@@ -424,7 +424,11 @@ pub(crate) fn describe(d: &Dynamic) -> String {
             n => format!("an array of {n}"),
         };
     }
-    // (a script's own types map from their Rust names: `Vec3` is a vec3)
+    // (`rgb(..)` gives a vec3 too: a value may be either, and the message says so)
+    if d.is::<Vec3>() {
+        return "a vec3 (a vector or a colour)".into();
+    }
+    // (a script's own types map from their Rust names: `Vec2` is a vec2)
     describe_type(d.type_name())
 }
 

@@ -193,6 +193,21 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Value,
         "settings.march: omega needs method \"relaxed\" (this map sets method \"fixed\")",
     ),
+    // (a value's own name: the single sky colour, relaxation's omega)
+    (
+        "scene(sphere(1.0)).settings(#{ sky: rgb(-1.0, 0.0, 0.0) })",
+        1,
+        20,
+        Value,
+        "settings: sky must be between 0 and 1e6 in every component, got [-1, 0, 0]",
+    ),
+    (
+        "scene(sphere(1.0)).settings(#{ march: #{ method: \"relaxed\", omega: 2.0 } })",
+        1,
+        20,
+        Value,
+        "settings: relaxation omega must be in [1, 2), got 2",
+    ),
     ("throw [sphere(1.0), 2]", 1, 1, Runtime, "script threw: [shape, 2]"),
     // a thrown value is named in the language's words
     (
@@ -374,7 +389,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ("perlin(1).translate(1, 2, 3)", 1, 11, Arguments, "`translate` works on a shape, got a noise"),
     ("sphere(1) | 2", 1, 11, Arguments, "`|` needs a shape on the right, got the integer 2"),
     // the script's own types by their script names
-    ("sphere(vec3(1.0, 2.0, 3.0))", 1, 1, Arguments, "sphere: r must be a number, got a vec3"),
+    ("sphere(vec3(1.0, 2.0, 3.0))", 1, 1, Arguments, "sphere: r must be a number, got a vec3 (a vector or a colour)"),
     ("sphere(ao(5, 0.5, 1.0))", 1, 1, Arguments, "sphere: r must be a number, got an ao setting"),
     (
         "sphere(1.0) || sphere(2.0)",
@@ -453,6 +468,8 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ),
     ("sphere(1).mirror(\"xw\")", 1, 11, Value, "mirror: axes must be letters x, y and z (like \"xz\"), got \"xw\""),
     ("sphere(1).rotate([0, 0, 0], 30)", 1, 11, Value, "rotate: axis must be non-zero, got [0, 0, 0]"),
+    // (an axis's rotation named as called)
+    ("sphere(1).rotate_y(0.0 / 0.0)", 1, 11, Value, "rotate_y: degrees must be finite, got NaN"),
     // a rule on several numbers shows what was given, the first bad component of many
     (
         "sphere(0.4).repeat_limited([1, 1, 1], [1, -2, 0.5])",
@@ -838,6 +855,11 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
     let e = run("let a = sphere(1);\nfor i in 0..30 { a = a | a; }\na", Limits::default());
     assert_eq!((e.line, e.col, e.kind), (2, 24, Limit));
     assert_eq!(e.message, "a shape has more than 200000 nodes; raise the limit with --limit nodes=N");
+    // (a limit of one, in the singular)
+    let mut one = Limits::default();
+    one.apply("nodes=1").unwrap();
+    let e = run("sphere(1) | sphere(2)", one);
+    assert_eq!(e.message, "a shape has more than 1 node; raise the limit with --limit nodes=N");
 
     let e = run("let s = \"x\";\nloop { s += s; }", Limits::default());
     assert_eq!((e.line, e.kind), (2, Limit));

@@ -512,10 +512,10 @@ fn primary_suite(a: &BenchArgs) -> Result<()> {
         c.scene().settings.march.max_distance,
         c.scene().settings.march.max_steps
     )?;
-    outln!("  packets, all threads      {:>8.2} Mrays/s  ({:.1} ms)", all.mrays_per_s(), all.seconds * 1e3)?;
-    outln!("  packets, one thread       {:>8.2} Mrays/s  ({:.1} ms)", one.mrays_per_s(), one.seconds * 1e3)?;
-    outln!("  one ray at a time, one    {:>8.2} Mrays/s  ({:.1} ms, {hits} hits)", mr(best), best * 1e3)?;
-    outln!("  batching gain (one thread)   {:.1}x", one.mrays_per_s() / mr(best))?;
-    outln!("  thread scaling               {:.2}x", all.mrays_per_s() / one.mrays_per_s().max(1e-9))?;
+    outln!("  packets, all threads          {:>8.2} Mrays/s  ({:.1} ms)", all.mrays_per_s(), all.seconds * 1e3)?;
+    outln!("  packets, one thread           {:>8.2} Mrays/s  ({:.1} ms)", one.mrays_per_s(), one.seconds * 1e3)?;
+    outln!("  one ray at a time, one thread {:>8.2} Mrays/s  ({:.1} ms, {hits} hits)", mr(best), best * 1e3)?;
+    outln!("  batching gain (one thread)        {:.1}x", one.mrays_per_s() / mr(best))?;
+    outln!("  thread scaling                    {:.2}x", all.mrays_per_s() / one.mrays_per_s().max(1e-9))?;
     Ok(())
 }

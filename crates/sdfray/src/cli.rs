@@ -239,6 +239,12 @@ fn stats_format(s: &str) -> Result<StatsFormat, String> {
 /// Parse `WIDTHxHEIGHT`.
 pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
     let (w, h) = parse_dims(s)?;
+    // (a side of 0 worded as a negative one is)
+    for (v, what) in [(w, "width"), (h, "height")] {
+        if v == 0 {
+            anyhow::bail!("size: the {what} must be a positive number of pixels, got 0");
+        }
+    }
     sdfray_render::check_size(w, h)?;
     Ok((w, h))
 }

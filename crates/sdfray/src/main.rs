@@ -128,25 +128,9 @@ fn usage_line(text: &str) -> String {
 pub(crate) fn with_causes(e: &anyhow::Error) -> String {
     let mut msg = e.to_string();
     for cause in e.chain().skip(1) {
-        msg.push_str(&format!(": {}", plain(&cause.to_string())));
+        msg.push_str(&format!(": {}", sdfray_scene::tidy(&cause.to_string())));
     }
     msg
-}
-
-/// A cause's text in the messages' style: the system's "Not a directory (os
-/// error 20)" as "not a directory" (lowercase, no period, no error number;
-/// acronyms and code keep their case).
-fn plain(text: &str) -> String {
-    let t = text.trim().trim_end_matches('.');
-    let t = match t.rfind(" (os error ") {
-        Some(i) if t.ends_with(')') => &t[..i],
-        _ => t,
-    };
-    let mut c = t.chars();
-    match (c.next(), c.clone().next()) {
-        (Some(f), Some(n)) if f.is_uppercase() && n.is_lowercase() => f.to_lowercase().chain(c).collect(),
-        _ => t.to_string(),
-    }
 }
 
 fn main() -> ExitCode {

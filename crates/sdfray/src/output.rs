@@ -86,7 +86,15 @@ pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<()> {
     if let Ok(target) = path.canonicalize() {
         for i in inputs {
             if i.canonicalize().is_ok_and(|c| c == target) {
-                bail!("refusing to overwrite the input file {}", i.display());
+                // (named as given, and what it leads to where that is another name)
+                if path == i.as_path() {
+                    bail!("refusing to overwrite the input file {}", i.display());
+                }
+                bail!(
+                    "refusing to overwrite the input file {}: the output {} is that file",
+                    i.display(),
+                    path.display()
+                );
             }
         }
     }

@@ -148,9 +148,11 @@ pub fn check(a: &CheckArgs) -> Result<()> {
         String::new()
     };
     outln!(
-        "{}: ok: {what}, {} nodes, tape {tape_len} instructions, lipschitz {:.3}{steepest}, bounds {bounds}{extra}",
+        "{}: ok: {what}, {} node{}, tape {tape_len} instruction{}, lipschitz {:.3}{steepest}, bounds {bounds}{extra}",
         a.file.display(),
         field.node_count(),
+        if field.node_count() == 1 { "" } else { "s" },
+        if tape_len == 1 { "" } else { "s" },
         field.lipschitz()
     )?;
     for w in warnings {
@@ -224,12 +226,16 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
         let w: Vec<String> =
             weights.iter().filter(|(_, w)| *w > 0.0).map(|(t, w)| format!("\"{t}\":{}", num(*w))).collect();
         let mut m = match &material {
+            // (what the text shows, in its order)
             Some(m) => format!(
-                ",\"color\":[{},{},{}],\"specular\":{},\"reflectivity\":{},\"metallic\":{}",
+                ",\"default\":{},\"color\":[{},{},{}],\"diffuse\":{},\"specular\":{},\"shininess\":{},\"reflectivity\":{},\"metallic\":{}",
+                tag == 0,
                 num(m.color.x),
                 num(m.color.y),
                 num(m.color.z),
+                num(m.diffuse),
                 num(m.specular),
+                num(m.shininess),
                 num(m.reflectivity),
                 num(m.metallic)
             ),
@@ -361,11 +367,10 @@ pub fn render_figure(
     if ext != "png" {
         bail!("a 2D scene renders to .png, got {}", out.display());
     }
-    if !a.aov.is_empty() {
-        bail!("a 2D scene has no AOVs (--aov is for 3D scenes)");
-    }
-    // flags that only a 3D render reads: an error, not silently nothing
+    // flags that only a 3D render reads: an error, not silently nothing (all of
+    // them named at once)
     let given = [
+        ("--aov", !a.aov.is_empty()),
         ("--spp", a.spp.is_some()),
         ("--march", a.march.is_some()),
         ("--relaxation", a.relaxation.is_some()),

@@ -186,7 +186,8 @@ pub const DEFAULT_ASPECT: f32 = 960.0 / 540.0;
 pub fn besides_steepness(c: &Compiled, aspect: f32) -> Vec<Warning> {
     let (scene, mats) = (c.scene(), c.material_tape());
     let tags = &mats.tags;
-    let mut out: Vec<Warning> = empty(&scene.field).into_iter().chain(steps(&scene.settings.march)).collect();
+    let mut out: Vec<Warning> =
+        empty(&scene.field).into_iter().chain(steps(&scene.settings.march)).chain(epsilon_resolution(scene)).collect();
     out.extend(camera_start(c, aspect));
     // tag 0 is the default material, set or not (a set of the given tags: a
     // search of the list for each of 50 000 tags was quadratic)
@@ -266,13 +267,17 @@ fn camera_start(compiled: &Compiled, aspect: f32) -> Option<Warning> {
             (o.at, o.distance, Some(o))
         }
     };
-    let (where_, fix) = match d {
-        d if d < 0.0 => ("inside a shape", "out"),
-        d if d * inv_l < eps => ("on a surface", "off it"),
-        _ => return None,
-    };
     // (three decimals near the scene; past a million, as every message shows numbers)
     let shown = |v: f32| if v.abs() < 1e6 { format!("{v:.3}") } else { sdfray_field::readable(v) };
+    // (a hit distance as wide as the scene puts every eye "on a surface": that is ε's doing)
+    let (where_, fix) = match d {
+        d if d < 0.0 => ("inside a shape".to_string(), "out"),
+        d if d * inv_l < eps && d > 0.1 => {
+            (format!("within the hit distance ε = {} of a surface", sdfray_field::readable(eps)), "off it or lower ε")
+        }
+        d if d * inv_l < eps => ("on a surface".to_string(), "off it"),
+        _ => return None,
+    };
     let (x, y, z, d) = (shown(p.x), shown(p.y), shown(p.z), shown(d));
     let text = match share {
         None => format!(
@@ -292,6 +297,31 @@ fn camera_start(compiled: &Compiled, aspect: f32) -> Option<Warning> {
         }
     };
     Some(Warning::new(About::Camera, text))
+}
+
+/// What to tell the user about a hit distance ε finer than `f32` resolves where
+/// the rays go: a sample's position `o + t·d` is rounded to about 2⁻²³ of its
+/// size, and so is the distance there, so a ray that must come within ε of a
+/// surface farther than `ε / 2⁻²³` from the origin (or from an eye that far out)
+/// may never do so, and ends a miss at its step limit.
+fn epsilon_resolution(scene: &Scene) -> Option<Warning> {
+    let eps = scene.settings.march.hit_epsilon;
+    // the scene's scale: the eye's distance from the origin, and the bounded
+    // field's extent (at least 1)
+    let b = scene.field.bounds();
+    let extent = if b.min.is_finite() && b.max.is_finite() { b.min.abs().max(b.max.abs()).max_element() } else { 0.0 };
+    let scale = scene.camera.eye.length().max(extent).max(1.0);
+    // (below one unit in the last place the distance's rounding decides: on the
+    // unit sphere seen from 4.3 away, ε = 3e-7 loses a tenth of the hits and 1e-7
+    // two thirds, while 1e-6 loses none)
+    let finest = f32::EPSILON * scale;
+    (eps < finest).then(|| {
+        Warning::new(About::March, format!(
+            "the hit distance ε = {} is below what f32 resolves at this scene's scale (about {finest:.1e} at {scale:.1} from the origin): rays may never come that close to a surface and end as misses (raise it to {:.1e} or more)",
+            sdfray_field::readable(eps),
+            8.0 * finest,
+        ))
+    })
 }
 
 /// What [`ortho_starts`] found: the deepest start sampled, and the share of the view
@@ -537,6 +567,25 @@ mod tests {
             Scene::new(plane(Vec3::Y, 0.0)).with_camera(Camera::look_at(Vec3::ZERO, Vec3::new(0.0, 1.0, 5.0), 40.0));
         let w = warn(&on, DEFAULT_ASPECT);
         assert!(w.len() == 1 && w[0].contains("the camera is on a surface (distance 0.000"), "{w:?}");
+        // an ε as wide as the scene: the eye is not on a surface, it is within ε
+        let mut wide = Scene::new(ball.clone());
+        wide.settings.march.hit_epsilon = 1e6;
+        let w = warn(&wide, DEFAULT_ASPECT);
+        assert!(w.iter().any(|w| w.contains("the camera is within the hit distance ε = 1e6 of a surface")), "{w:?}");
+        assert!(w.iter().any(|w| w.contains("move the eye off it or lower ε")), "{w:?}");
+        // an ε finer than f32 resolves at the scene's scale (the eye 5 out), but not
+        // one a little coarser
+        for (eps, warned) in [(1e-30, true), (3e-7, true), (1e-6, false)] {
+            let mut fine =
+                Scene::new(ball.clone()).with_camera(Camera::look_at(Vec3::new(0.0, 0.0, -5.0), Vec3::ZERO, 40.0));
+            fine.settings.march.hit_epsilon = eps;
+            let w = warn(&fine, DEFAULT_ASPECT);
+            assert_eq!(
+                w.iter().any(|w| w.contains("is below what f32 resolves at this scene's scale")),
+                warned,
+                "{eps}: {w:?}"
+            );
+        }
         // an orthographic camera's rays start across its view: the ball's
         // centre and the floor below hold some of them, a view in front of the
         // ball none

@@ -770,6 +770,8 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         (r(&["--size", "4294967296x1"]), "the width 4294967296 is too large"),
         (r(&["--size", "-5x10"]), "the width must be a positive number of pixels, got -5"),
         (r(&["--size", "10x-3"]), "the height must be a positive number of pixels, got -3"),
+        (r(&["--size", "0x0"]), "the width must be a positive number of pixels, got 0"),
+        (r(&["--size", "10x0"]), "the height must be a positive number of pixels, got 0"),
         (r(&["--size", "-o", "x.png"]), "got the flag \"-o\": give the size right after --size"),
         (r(&["--size", "--spp", "2"]), "got the flag \"--spp\": give the size right after --size"),
         (r(&["--aov", "bogus"]), "aov"),
@@ -936,7 +938,7 @@ fn an_output_that_is_a_link_is_replaced_not_written_through() {
     std::fs::write(dir.join("s.rhai"), "sphere(1.0)").unwrap();
     std::os::unix::fs::symlink("s.rhai", dir.join("s.png")).unwrap();
     let err = fails(&dir, &["render", "s.rhai", "--size", "8x8", "-o", "s.png"]);
-    assert!(err.contains("refusing to overwrite the input file"), "{err}");
+    assert!(err.contains("refusing to overwrite the input file s.rhai: the output s.png is that file"), "{err}");
     assert_eq!(std::fs::read_to_string(dir.join("s.rhai")).unwrap(), "sphere(1.0)");
 }
 

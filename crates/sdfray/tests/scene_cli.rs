@@ -220,6 +220,9 @@ fn probe_reports_distance_gradient_and_material() {
     let o = run(&["probe", &f, "--json", "0.3", "0.9", "0.2"]);
     let out = text(&o.stdout);
     assert!(out.contains("\"metallic\":0.25,\"color_here\":[0.1,0.2,0.3]"), "{out}");
+    // (every property the text shows: the JSON has it too)
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!((&v["default"], &v["diffuse"], &v["shininess"]), (&false.into(), &1.into(), &32.into()), "{out}");
     let o = run(&["probe", &f, "0.3", "0.9", "0.2"]);
     let out = text(&o.stdout);
     assert!(out.contains("(a pattern: (0.100, 0.200, 0.300) here)") && out.contains("metallic 0.25"), "{out}");
@@ -282,6 +285,8 @@ fn render_takes_a_scene_file_and_flags_override_its_settings() {
         (&["--prune", "off"], "--prune only applies to 3D scenes"),
         (&["--threads", "2"], "--threads only applies to 3D scenes"),
         (&["--camera", "ortho", "--mode", "depth"], "--mode, --camera only apply to 3D scenes"),
+        // (every such flag named at once, AOVs too)
+        (&["--mode", "depth", "--aov", "depth"], "--aov, --mode only apply to 3D scenes"),
     ] {
         let mut args = vec!["render", fig.as_str(), "--size", "48x32", "-o", out2.as_str()];
         args.extend_from_slice(flags);

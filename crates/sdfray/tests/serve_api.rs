@@ -778,6 +778,15 @@ fn render_returns_a_png_with_stats() {
             && w[0].as_str().unwrap().starts_with("warning: the camera is inside a shape"),
         "{w}"
     );
+    // (one that says `ε`, past ASCII, comes too: a header carries it escaped)
+    let far = "scene(sphere(1.0) | plane()).camera(look_at([0.0, 1.5, -5000000.0], [0.0, 0.5, 0.0], 40.0))";
+    let fr = s.post("/api/render", &json!({ "script": far, "width": 16, "height": 9 }));
+    assert_eq!(fr.status, 200, "{}", fr.text());
+    let w = stats(&fr)["warnings"].clone();
+    assert!(
+        w[0].as_str().unwrap().starts_with("warning: the hit distance ε = 0.001 is below what f32 resolves"),
+        "{w}"
+    );
     // with the line of the script it is about (0 for a standard scene's), but
     // not once the view is another camera
     assert_eq!(stats(&wr)["warning_lines"], json!([1]));

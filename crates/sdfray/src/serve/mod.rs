@@ -65,7 +65,7 @@ pub(crate) fn script_options() -> sdfray_scene::Options {
     }
 }
 
-/// The served file's canonical path, if a file is served (set once, at start).
+/// The served file's path as given, if a file is served (set once, at start).
 static SERVED: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
 
 /// Run a script the page sent. With no file served it is named `scene.rhai`
@@ -159,8 +159,10 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         }
         Some(s) => bail!("{s}: no such scene file or standard scene (see `sdfray scenes`)"),
     };
-    if let Some(f) = &served {
-        let _ = SERVED.set(f.path().to_path_buf());
+    // (diagnostics name the file as it was given, as `render` names it; the
+    // scene crate resolves its imports from the canonical folder)
+    if let (Some(_), Some(s)) = (&served, &args.scene) {
+        let _ = SERVED.set(std::path::PathBuf::from(s));
     }
     let ip = args.host.unwrap_or(IpAddr::V4(Ipv4Addr::LOCALHOST));
     let runtime = tokio::runtime::Builder::new_multi_thread()

@@ -265,14 +265,34 @@ async fn figure(State(s): St, JsonBody(req): JsonBody<FigureRequest>) -> Result<
 
 async fn render(State(s): St, JsonBody(req): JsonBody<RenderRequest>) -> Result<Response, ApiError> {
     let out = s.renderer.render(req).await?;
-    let stats = serde_json::to_string(&out.stats).unwrap_or_else(|_| "{}".into());
+    let stats = serde_json::to_string(&out.stats)
+        .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, format!("cannot encode the stats: {e}")))?;
+    // (a header is visible ASCII: a warning's `ε` goes as `\u03b5`, which is JSON
+    // still; dropped, the page would have no stats at all)
+    let v = HeaderValue::from_str(&ascii_json(&stats))
+        .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, format!("cannot send the stats: {e}")))?;
     let mut r = Response::new(Body::from(out.png));
     let h = r.headers_mut();
     h.insert(header::CONTENT_TYPE, HeaderValue::from_static("image/png"));
-    if let Ok(v) = HeaderValue::from_str(&stats) {
-        h.insert("x-sdfray-stats", v);
-    }
+    h.insert("x-sdfray-stats", v);
     Ok(r)
+}
+
+/// JSON text with every character past ASCII's printable ones (and DEL) written
+/// as `\uXXXX` escapes (UTF-16 units): the same JSON, fit for a header. Such
+/// characters occur only inside strings, where the escapes mean them.
+fn ascii_json(json: &str) -> String {
+    let mut out = String::with_capacity(json.len());
+    for c in json.chars() {
+        if (c as u32) < 0x7f {
+            out.push(c);
+        } else {
+            for unit in c.encode_utf16(&mut [0; 2]) {
+                out.push_str(&format!("\\u{unit:04x}"));
+            }
+        }
+    }
+    out
 }
 
 // ---- the served file --------------------------------------------------------------------
@@ -317,4 +337,17 @@ async fn source_put(State(s): St, JsonBody(req): JsonBody<SaveRequest>) -> Resul
     let f = served(&s)?.clone();
     let snap = f.save(req.text, req.version).await?;
     Ok(json_response(&f.response(&snap)))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn json_past_ascii_is_escaped_and_means_the_same() {
+        let text = serde_json::json!({ "w": "ε = 1e6, 😀 and \u{7f}" }).to_string();
+        let ascii = super::ascii_json(&text);
+        assert!(ascii.bytes().all(|b| (0x20..0x7f).contains(&b)), "{ascii}");
+        assert!(ascii.contains("\\u03b5") && ascii.contains("\\ud83d\\ude00"), "{ascii}");
+        let back: serde_json::Value = serde_json::from_str(&ascii).unwrap();
+        assert_eq!(back.to_string(), text);
+    }
 }

@@ -131,7 +131,7 @@ fn read(path: &Path) -> Reading {
     use std::io::Read;
     let meta = match std::fs::symlink_metadata(path) {
         Ok(m) => m,
-        Err(e) => return done(None, Some(format!("cannot read the scene file: {e}")), None),
+        Err(e) => return done(None, Some(format!("cannot read the scene file: {}", tidy_io(&e))), None),
     };
     let stamp = Some(crate::stamp::of_meta(&meta));
     if meta.file_type().is_symlink() {
@@ -161,8 +161,13 @@ fn read(path: &Path) -> Reading {
             Err(why) => done(None, Some(format!("cannot read the scene file: {why}")), stamp),
         },
         Ok(false) => Reading::Changed,
-        Err(e) => done(None, Some(format!("cannot read the scene file: {e}")), stamp),
+        Err(e) => done(None, Some(format!("cannot read the scene file: {}", tidy_io(&e))), stamp),
     }
+}
+
+/// A system error's text in the messages' style ("no such file or directory").
+fn tidy_io(e: &std::io::Error) -> String {
+    sdfray_scene::tidy(&e.to_string())
 }
 
 /// [`read`], looking again while the file changes under it (a few times: a
@@ -218,9 +223,11 @@ pub fn create_starter(path: &Path) -> anyhow::Result<()> {
 impl Served {
     /// Serve `path`, which must be an existing `.rhai` file.
     pub fn open(path: &Path) -> anyhow::Result<Served> {
-        let canonical = path.canonicalize().map_err(|e| anyhow::anyhow!("cannot open {}: {e}", path.display()))?;
+        // (worded as `render` words it)
+        let canonical =
+            path.canonicalize().map_err(|e| anyhow::anyhow!("{}: cannot read: {}", path.display(), tidy_io(&e)))?;
         if !canonical.is_file() {
-            anyhow::bail!("{} is not a file", path.display());
+            anyhow::bail!("{}: cannot read: not a regular file", path.display());
         }
         if canonical.extension().and_then(|e| e.to_str()) != Some("rhai") {
             anyhow::bail!("the explorer serves scene scripts (.rhai) only, got {}", path.display());
