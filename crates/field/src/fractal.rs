@@ -82,10 +82,15 @@ impl Fractal {
         }
     }
 
-    /// The distance estimate at `p`.
+    /// The distance estimate at `p`. A fractal built with numbers outside its
+    /// ranges (which [`mandelbulb`] and [`menger`] refuse) is evaluated with them
+    /// clamped into the ranges: its loop stays bounded and its powers defined.
     pub fn eval<T: Num>(&self, p: V3<T>) -> T {
+        let clamp = |v: u32, r: RangeInclusive<u32>| v.clamp(*r.start(), *r.end());
         match self {
             Fractal::Mandelbulb { power, iterations } => {
+                let power = &clamp(*power, Fractal::MANDELBULB_POWER);
+                let iterations = &clamp(*iterations, Fractal::MANDELBULB_ITERATIONS);
                 let n = *power as f32;
                 let mut w = p;
                 let mut m = w.length2();
@@ -111,6 +116,7 @@ impl Fractal {
                 m.max_c(1e-30).ln() * m.sqrt() * 0.25 / dz
             }
             Fractal::Menger { iterations } => {
+                let iterations = &clamp(*iterations, Fractal::MENGER_ITERATIONS);
                 // start from the cube, then carve a cross at every level
                 let q = p.abs().sub_c([1.0, 1.0, 1.0]);
                 let mut d = q.max_c(0.0).length() + q.max_elem().min_c(0.0);
@@ -147,4 +153,21 @@ pub fn menger(iterations: u32) -> Sdf {
         return Sdf::invalid(e);
     }
     Sdf::from_node(Node::Fractal(f), Dim::D3, Exactness::Bound, 1.0, Aabb::centered(Vec3::ONE))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fractal_out_of_its_ranges_evaluates_as_the_nearest_in_them() {
+        // (built directly: the constructors refuse these numbers)
+        let p = V3 { x: 0.3f32, y: 0.2, z: -0.4 };
+        let eval = |f: Fractal| f.eval(p);
+        let bulb = |power, iterations| Fractal::Mandelbulb { power, iterations };
+        assert_eq!(eval(bulb(0, u32::MAX)), eval(bulb(2, 32)));
+        assert_eq!(eval(bulb(99, 0)), eval(bulb(16, 1)));
+        assert_eq!(eval(Fractal::Menger { iterations: u32::MAX }), eval(Fractal::Menger { iterations: 8 }));
+        assert_eq!(eval(Fractal::Menger { iterations: 0 }), eval(Fractal::Menger { iterations: 1 }));
+    }
 }

@@ -377,6 +377,9 @@ impl Prim2 {
                 if v.len() < 3 {
                     return Err(FieldError::TooFewVertices(v.len()));
                 }
+                // (every sample visits every edge: a bound on the polygon is one on its cost)
+                let many = format!("{} vertices", v.len());
+                error::holds(n, "v", "at most 65536 vertices", v.len() <= MAX_POLYGON_VERTICES, many)?;
                 for p in v {
                     error::finite2(n, "v", *p)?;
                 }
@@ -981,7 +984,11 @@ pub fn ellipse(ab: Vec2) -> Sdf {
     Sdf::prim2(Prim2::Ellipse { ab })
 }
 
-/// The closed polygon through `vertices` (at least 3; inside by the even-odd rule).
+/// Most vertices a [`polygon`] may have.
+pub const MAX_POLYGON_VERTICES: usize = 65_536;
+
+/// The closed polygon through `vertices` (3 to [`MAX_POLYGON_VERTICES`]; inside
+/// by the even-odd rule).
 pub fn polygon(vertices: impl Into<Vec<Vec2>>) -> Sdf {
     Sdf::prim2(Prim2::Polygon { v: vertices.into() })
 }

@@ -31,6 +31,12 @@ pub const MAX_LIPSCHITZ: f32 = 1e6;
 pub const STEEP_PART: f32 = 100.0;
 
 /// Deepest nesting a field may have (bounds every recursion over the graph).
+///
+/// Every pass over a field (compiling it, its reference evaluation) recurses
+/// once per level: at this depth that takes under 2 MiB of stack in a release
+/// build, and up to 16 MiB in a debug build, more than a main thread's usual
+/// 8 MiB. Build and compile the deepest fields on a thread with room for them
+/// (`std::thread::Builder::stack_size`), as the `sdfray` binary does.
 pub const MAX_DEPTH: usize = 2048;
 
 /// Most nodes a field may have, a shared node counted once per use: compiling

@@ -2132,6 +2132,41 @@ fn nesting_deeper_than_the_limit_is_an_error() {
 }
 
 #[test]
+fn the_deepest_field_allowed_compiles_and_evaluates_on_a_small_stack() {
+    // every pass over a field recurses once per level: at the deepest nesting
+    // allowed, of many kinds of op, compiling (distance and materials) and the
+    // reference evaluation fit a 2 MiB thread in a release build (tokio's
+    // default), 16 MiB in a debug build (8 overflow), as `MAX_DEPTH` says
+    let r = std::thread::Builder::new()
+        .stack_size(if cfg!(debug_assertions) { 16 << 20 } else { 2 << 20 })
+        .spawn(|| {
+            let mut s = sphere(1.0);
+            for i in 1..MAX_DEPTH {
+                s = match i % 8 {
+                    0 => s.rotate_y(1.0),
+                    1 => s.smooth_subtract(&sphere(0.2), 0.05),
+                    2 => s.scale(1.0001),
+                    3 => s.round(1e-4),
+                    4 => s.smooth_intersect(&sphere(50.0), 0.1),
+                    5 => s.tag(1 + (i % 3) as u32),
+                    6 => s.twist(1e-3),
+                    _ => s.smooth_union(&sphere(0.5).translate(Vec3::X), 0.1),
+                };
+            }
+            assert_eq!(s.depth(), MAX_DEPTH);
+            let tape = s.compile().unwrap();
+            let mats = s.compile_materials().unwrap();
+            let p = Vec3::new(0.3, 0.2, 0.1);
+            let (d, reference) = (PointEval::new(&tape).eval(p), s.eval_reference(p));
+            assert!((d - reference).abs() <= 1e-4 * reference.abs().max(1.0), "{d} against {reference}");
+            assert!(mats.tags.len() >= 3);
+        })
+        .unwrap()
+        .join();
+    assert!(r.is_ok(), "the deepest field overflowed or failed on a 2 MiB stack");
+}
+
+#[test]
 fn fields_too_steep_to_march_are_errors() {
     use sdfray_field::{Noise, sphere};
     // L = ∞ or beyond MAX_LIPSCHITZ: steps of d/L would never arrive

@@ -1639,6 +1639,13 @@ fn bad_parameters_are_errors_not_panics() {
         let e = polygon(vec![Vec2::ONE; n]).check().expect_err("short polygon");
         assert_eq!(e, FieldError::TooFewVertices(n));
     }
+    // and at most MAX_POLYGON_VERTICES (a sample visits every edge)
+    let ring = |n: usize| {
+        polygon((0..n).map(|i| Vec2::from_angle(i as f32 / n as f32 * std::f32::consts::TAU)).collect::<Vec<_>>())
+    };
+    assert!(ring(MAX_POLYGON_VERTICES).check().is_ok());
+    let e = ring(MAX_POLYGON_VERTICES + 1).check().expect_err("a polygon of too many vertices").to_string();
+    assert!(e.contains("polygon: v must be at most 65536 vertices, got 65537 vertices"), "{e}");
 }
 
 /// An ellipsoid scaled down twice, to 1e-18 of its size, is evaluated at points

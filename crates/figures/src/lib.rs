@@ -53,3 +53,9 @@ pub use trace::{
     Ray2, Trace2, TraceSample, fan, method_name, skipped_surfaces, surface_entry, touch_points, trace,
     trace_with_lipschitz,
 };
+
+/// The crates whose types this one's signatures take (a figure's `Sdf`, a
+/// trace's `MarchSettings` and `Outcome`) and their vectors, so that one
+/// dependency on this crate reaches them.
+pub use sdfray_field::{self as field, glam};
+pub use sdfray_march as march;

@@ -17,7 +17,8 @@ pub enum Method {
     Sphere,
     /// Over-relaxed sphere tracing (Keinert et al. 2014): advance by `ω·d/L`
     /// while consecutive safe spheres overlap; when they stop overlapping, step
-    /// back to the last safe point and continue with plain sphere tracing.
+    /// back to the last safe point and continue with plain sphere tracing, and
+    /// relax again once the field grows (the ray is back in open space).
     Relaxed {
         /// The relaxation factor ω in [1, 2).
         omega: f32,

@@ -18,7 +18,8 @@ pub struct RayState {
     pub t_max: f32,
     /// Samples evaluated so far.
     pub steps: u32,
-    /// Current relaxation factor (drops to 1 after a failed relaxed step).
+    /// Current relaxation factor (drops to 1 after a failed relaxed step, back
+    /// to the method's ω once the field grows again).
     omega: f32,
     /// Last sample whose safe sphere was trusted, its radius and the step taken.
     last_t: f32,

@@ -43,7 +43,8 @@ pub struct RenderOptions {
     pub mode: Mode,
     /// Fill the AOV buffers (depth, normal, steps, material) from centre rays.
     pub aovs: bool,
-    /// Tile side in pixels.
+    /// Tile side in pixels, 1 to 256, with at most [`MAX_TILE_SAMPLES`] samples
+    /// to a tile (side² × spp).
     pub tile: u32,
     /// Set to stop the render early (it then returns [`RenderError::Cancelled`]).
     pub cancel: Option<Arc<AtomicBool>>,
@@ -59,6 +60,11 @@ impl RenderOptions {
         RenderOptions { width, height, mode: Mode::Shaded, aovs: false, tile: 32, cancel: None, prune: true }
     }
 }
+
+/// Most samples a tile may hold (its side² × samples per pixel): a tile's rays,
+/// traces and colours are in memory at once on each thread, about 100 bytes a
+/// sample (32-pixel tiles, the default, at the most samples per pixel fit).
+pub const MAX_TILE_SAMPLES: u64 = 1 << 20;
 
 /// Check an image size against the limits.
 pub fn check_size(width: u32, height: u32) -> Result<(), RenderError> {
@@ -104,6 +110,8 @@ struct TileOut {
 }
 
 /// Render `c` at the options' size; `progress(done, total)` is called per tile.
+/// The tiles run on the current rayon pool: render inside a pool's `install`
+/// to choose how many threads it takes.
 pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Frame, RenderError> {
     check_size(o.width, o.height)?;
     // (what `Compiled` lets change since compile may no longer be valid)
@@ -113,6 +121,17 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
     }
     let start = Instant::now();
     let spp = if o.mode == Mode::Shaded { c.scene.settings.spp } else { 1 };
+    // (a tile's samples are in memory at once, on every thread)
+    let samples = u64::from(o.tile).pow(2) * u64::from(spp);
+    if samples > MAX_TILE_SAMPLES {
+        return Err(RenderError::invalid(
+            Part::Options,
+            format!(
+                "a tile of {0}x{0} pixels at {spp} samples per pixel holds {samples} samples, over the {MAX_TILE_SAMPLES} a tile may: use a smaller tile",
+                o.tile
+            ),
+        ));
+    }
     // cut the image into tiles
     let mut tiles = Vec::new();
     for y0 in (0..o.height).step_by(o.tile as usize) {
@@ -485,6 +504,13 @@ mod tests {
         let mut bad = o.clone();
         bad.tile = 0;
         assert_eq!(part(&good, &bad), Some(Part::Options));
+        // a tile of more samples than one may hold (256² pixels at 1024 spp: 64
+        // million), though tile and spp are each in range; 32² at 1024 is not
+        let mut dense = good.clone();
+        dense.settings_mut().spp = crate::settings::MAX_SPP;
+        let big = RenderOptions { tile: 256, width: 8, height: 8, ..o.clone() };
+        assert_eq!(part(&dense, &big), Some(Part::Options));
+        assert_eq!(part(&dense, &RenderOptions { tile: 32, ..big }), None);
         // and a sample count of 0 is the centre, as 1 is; a sample past the
         // count stays inside the pixel (it counts from 0 again)
         assert_eq!(sample_offset(3, 4, 0, 0), Vec2::splat(0.5));

@@ -215,7 +215,8 @@ pub fn fractal() -> Scene {
 }
 
 /// `blobs-N`: `n` spheres of radius 0.03–0.12 with centres uniform in
-/// [−0.8, 0.8]³ (seeded), seen orthographically over [−1, 1]³ from −z.
+/// [−0.8, 0.8]³ (seeded), seen orthographically over [−1, 1]³ from −z; `n`
+/// is taken as 1 to [`MAX_BLOBS`] (as for every `blobs` scene).
 pub fn blobs(n: usize, seed: u64) -> Scene {
     let spheres: Vec<Sdf> = blob_spheres(n, seed).into_iter().map(|(c, r)| sphere(r).translate(c)).collect();
     blobs_of(Sdf::union_all(spheres).tag(1))
@@ -250,7 +251,7 @@ pub fn blobs_in_colours(n: usize, seed: u64) -> Scene {
     scene
 }
 
-/// The centres and radii of [`blobs`]'s spheres (at least one).
+/// The centres and radii of [`blobs`]'s spheres (1 to [`MAX_BLOBS`] of them).
 fn blob_spheres(n: usize, seed: u64) -> Vec<(Vec3, f32)> {
     let mut rng = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
     let mut next = || {
@@ -260,7 +261,7 @@ fn blob_spheres(n: usize, seed: u64) -> Vec<(Vec3, f32)> {
         rng ^= rng >> 27;
         (rng.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
     };
-    (0..n.max(1))
+    (0..n.clamp(1, MAX_BLOBS))
         .map(|_| {
             let c = Vec3::new(next(), next(), next()) * 1.6 - 0.8;
             let r = 0.03 + 0.09 * next();

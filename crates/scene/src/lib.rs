@@ -83,7 +83,7 @@ pub use values::{Kind, Lit, Recv, Rng};
 /// The crates whose types a script builds (shapes, scenes) and their vectors, so
 /// that one dependency on this crate reaches them all.
 pub use sdfray_field::{self as field, glam};
-pub use sdfray_render as render;
+pub use sdfray_render::{self as render, march};
 
 use error::ErrCtx;
 use glam::Vec2;

@@ -159,7 +159,32 @@ fn main() -> ExitCode {
     // no subcommand: render the showcase with every default
     let command =
         cli.command.unwrap_or_else(|| cli::Cli::parse_from(["sdfray", "render"]).command.expect("render parses"));
-    let result = match command {
+    // (on a thread with room for the deepest field a scene may build: every pass
+    // over a field recurses once per level, which a debug build's frames make
+    // several times deeper than the main thread's 8 MiB allow)
+    let worker = std::thread::Builder::new().name("sdfray".into()).stack_size(STACK).spawn(move || run(command));
+    let result = match worker.map(|w| w.join()) {
+        Ok(Ok(r)) => r,
+        Ok(Err(panic)) => std::panic::resume_unwind(panic),
+        Err(e) => Err(anyhow::Error::new(e).context("cannot start the command's thread")),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // one line: the error and its causes, lowercase, no backtrace
+            errln!("error: {}", with_causes(&e));
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// The stack of the thread a command runs on, and of the explorer's threads
+/// (reserved, not committed: pages are touched only as deep as a pass goes).
+pub(crate) const STACK: usize = 64 << 20;
+
+/// Run one command.
+fn run(command: cli::Command) -> anyhow::Result<()> {
+    match command {
         cli::Command::Render(args) => render_cmd::run(&args),
         cli::Command::Scenes => {
             sdfray_render::scenes::SCENES.iter().try_for_each(|(name, about)| outln!("{name:<12} {about}"))
@@ -169,13 +194,5 @@ fn main() -> ExitCode {
         cli::Command::Check(args) => scene_cmd::check(&args),
         cli::Command::Probe(args) => scene_cmd::probe(&args),
         cli::Command::Serve(args) => serve::run(&args),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            // one line: the error and its causes, lowercase, no backtrace
-            errln!("error: {}", with_causes(&e));
-            ExitCode::from(2)
-        }
     }
 }

@@ -167,6 +167,9 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     let ip = args.host.unwrap_or(IpAddr::V4(Ipv4Addr::LOCALHOST));
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
+        // (a script's field is compiled on the blocking threads: as deep as a
+        // command's, see `STACK`)
+        .thread_stack_size(crate::STACK)
         .thread_name("sdfray-serve")
         .build()
         .context("cannot start the async runtime")?;
