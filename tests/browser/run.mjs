@@ -303,6 +303,26 @@ test('normal: at the largest offset the four probes stay on the figure', async (
   await page.click('#normal-reset');
 });
 
+test('normal: at the top of the circle the normal and every probe stay on the figure', async ({ page, url }) => {
+  await open(page, url, 'normal');
+  await until('the probes', async () => (await page.locator('#normal-svg circle.probe').count()) === 4);
+  // (the point dragged to the circle's top, where the view once ended just above it)
+  const p = await center(page, '#normal-point-handle');
+  const c = await center(page, '#normal-svg');
+  await drag(page, p, [c[0] - 10, c[1] - 400]);
+  await until('the point near the top', async () => Math.abs(parseFloat((await page.locator('#nv-normal').innerText()).split(',')[1])) > 0.97);
+  const svg = await page.locator('#normal-svg').boundingBox();
+  const inside = (b) => b.x >= svg.x && b.y >= svg.y && b.x + b.width <= svg.x + svg.width && b.y + b.height <= svg.y + svg.height;
+  await until('the arrow, its label and the probes inside', async () => {
+    const boxes = await page.locator('#normal-svg circle.probe, #normal-svg g.normal, #normal-svg text').evaluateAll((es) => es.map((e) => e.getBoundingClientRect().toJSON()));
+    return boxes.length >= 6 && boxes.every(inside);
+  });
+  // (and the arrow is an arrow, not a stub)
+  const arrow = await page.locator('#normal-svg g.normal').boundingBox();
+  assert.ok(arrow.height > 60, `the normal is ${arrow.height} px long`);
+  await page.click('#normal-reset');
+});
+
 test('normal: dragging the point moves it along the surface', async ({ page, url }) => {
   await open(page, url, 'normal');
   await until('the probes', async () => (await page.locator('#normal-svg circle.probe').count()) === 4);
@@ -619,6 +639,12 @@ test('3D: a standard scene picked right after a keystroke is the one drawn', asy
   await until('a full frame', () => settled(page, page.locator('#render-error')), 30_000);
   assert.equal(await ta.inputValue(), sphere, 'the editor keeps the picked scene');
   assert.equal(sent.at(-1), sphere, 'the last frame asked for is the picked scene');
+  // a scene picked after the editor was scrolled sideways shows from its start
+  await ta.evaluate((t) => { t.value += `\n// ${'x'.repeat(400)}`; t.scrollLeft = 200; });
+  assert.ok(await ta.evaluate((t) => t.scrollLeft) > 0, 'the editor scrolls sideways');
+  page.once('dialog', (d) => d.accept());
+  await page.selectOption('#render-start', 'twist');
+  assert.equal(await ta.evaluate((t) => t.scrollLeft), 0, 'the picked scene is scrolled back to its start');
   page.once('dialog', (d) => d.accept());
   await page.selectOption('#render-start', '@served');
   await until('a clean state', async () => (await page.locator('#render-save').innerText()) === 'Saved');

@@ -517,16 +517,23 @@ fn steps(n: usize) -> String {
 fn trace_summary(t: &Trace2) -> String {
     let n = steps(t.steps());
     match t.outcome {
+        // (a ray that starts inside stops at its first sample: not a surface found)
+        Outcome::Hit if starts_inside(t) => "it starts inside the shape (d < 0 at its first sample)".into(),
         Outcome::Hit => format!("hit in {n}"),
         Outcome::MissMaxDistance => format!("missed (max distance) after {n}"),
         Outcome::MissMaxSteps => format!("missed (out of steps) after {n}"),
     }
 }
 
+/// Whether a trace's first sample is inside a shape.
+fn starts_inside(t: &Trace2) -> bool {
+    t.samples.first().is_some_and(|s| s.distance < 0.0)
+}
+
 /// Label the last sample of a trace that ended inside a shape, and mark where
 /// the ray really entered it.
 fn landed_inside(svg: &mut Svg, view: &View, field: &Field2, t: &Trace2) {
-    if let (true, Some(s)) = (t.ended_inside(), t.samples.last()) {
+    if let (true, Some(s)) = (t.ended_inside() && !starts_inside(t), t.samples.last()) {
         let at = view.p(s.point) + Vec2::new(0.0, 20.0);
         draw::label(svg, at, &format!("landed inside: d = {}", signed(s.distance, 2)), 11.0, palette::WARN, "middle");
         if let Some(p) = surface_entry(field, t) {
@@ -884,7 +891,7 @@ fn overshoot(r: &Resolved) -> Result<String, FigureError> {
         let mut text = format!("{what}: {}", trace_summary(t));
         if !skipped.is_empty() {
             text.push_str(&format!(", stepping over {} surface{}", skipped.len(), plural(skipped.len())));
-        } else if t.outcome.is_hit() && t.ended_inside() {
+        } else if t.outcome.is_hit() && t.ended_inside() && !starts_inside(t) {
             text.push_str(", but inside the shape");
         }
         draw::heading(&mut svg, head, &text);

@@ -112,6 +112,17 @@ fn stepping_shows_a_miss() {
 }
 
 #[test]
+fn stepping_from_inside_a_shape_says_so_not_that_it_hit() {
+    // (the default scene's right circle, centre (0.8, 0), radius 0.9)
+    let o = FigureOptions { origin: Some(Vec2::new(0.8, 0.0)), ..stepping_opts() };
+    let doc_s = svg_of(FigureKind::Stepping, &o);
+    let doc = Document::parse(&doc_s).unwrap();
+    let t = texts(&doc);
+    assert!(t.iter().any(|t| t.contains("Sphere tracing one ray: it starts inside the shape")), "{t:?}");
+    assert!(!t.iter().any(|t| t.contains("hit in") || t.contains("landed inside")), "{t:?}");
+}
+
+#[test]
 fn scene_has_a_fan_coloured_by_stop_reason() {
     let o = FigureOptions { rays: Some(7), max_steps: Some(20), ..Default::default() };
     let svg = svg_of(FigureKind::Scene, &o);

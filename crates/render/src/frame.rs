@@ -15,7 +15,7 @@ pub enum Mode {
     Depth,
     /// World-space normals as colour (`n·½ + ½`).
     Normals,
-    /// Steps per primary ray as a heatmap.
+    /// Steps per primary ray as a heatmap, on a log scale of the step limit.
     Steps,
 }
 

@@ -311,7 +311,10 @@ fn render_tile<'t>(
         Mode::Normals => normal.iter().map(|n| if *n == Vec3::ZERO { Vec3::ZERO } else { *n * 0.5 + 0.5 }).collect(),
         Mode::Steps => {
             let max = s.march.max_steps as f32;
-            centre_traces.iter().map(|t| color::heatmap(t.steps as f32 / max)).collect()
+            // (on a log scale: most rays take a few steps of a budget of hundreds,
+            // and a linear scale leaves all but the worst dark blue)
+            let span = max.ln_1p();
+            centre_traces.iter().map(|t| color::heatmap((t.steps as f32).ln_1p() / span)).collect()
         }
     };
     TileOut { x0, y0, w, h, color, depth, normal, steps, material }

@@ -346,6 +346,9 @@ function makeEditor(host, { onInput, onSave }) {
     textarea: ta,
     get value() { return ta.value; },
     set value(v) { ta.value = v; renumber(); },
+    // another script altogether (a scene picked): shown from its start, not
+    // scrolled as the last one was
+    load(v) { ta.value = v; ta.scrollLeft = 0; ta.scrollTop = 0; renumber(); },
     markError(line) { bad = line; renumber(); },
     markWarnings(lines) { warned = new Set(lines.filter((l) => l > 0)); renumber(); },
   };
@@ -456,8 +459,11 @@ function steppingPanel() {
     const what = { hit: 'Hit', 'miss-max-distance': 'Missed (max distance)', 'miss-max-steps': 'Missed (out of steps)' }[t.outcome];
     el('span', { class: `o-${t.outcome}` }, box, what);
     box.appendChild(document.createTextNode(` after ${t.steps} step${t.steps === 1 ? '' : 's'}`));
-    // (a ray that starts inside a shape stops at its first sample)
+    // (a ray that starts inside a shape stops at its first sample; a fixed step
+    // "hits" where it lands inside, past the surface)
+    const last = t.samples.at(-1);
     if (t.samples.length && t.samples[0].d < 0) box.appendChild(document.createTextNode(': it starts inside the shape'));
+    else if (t.outcome === 'hit' && last && last.d < 0) box.appendChild(document.createTextNode(`, but it landed inside the shape (d = ${sgn(last.d, 2)}): the step overshot the surface`));
     box.dataset.steps = t.steps; box.dataset.outcome = t.outcome;
     const n = t.samples.length;
     $('step-prev').disabled = !S.stepMode || S.k <= 0;
@@ -699,12 +705,14 @@ function scenePanel(starter) {
 
 // ---- panel 3: gradient probes and the normal ---------------------------------------------------
 
+// (each view leaves room past the shape for the probes and the normal's arrow
+// and label, wherever on the surface the point is dragged)
 const SHAPES = {
-  'unit-circle': { scene: { builtin: 'unit-circle' }, view: [-1.7, -1.1, 1.7, 1.1], point: [0.643, 0.766] },
-  'rounded-box': { scene: { boxes: [{ center: [0, 0], half: [1.2, 0.7], round: 0.3 }] }, view: [-1.8, -1.1, 1.8, 1.1], point: [0.6, 0.7] },
-  box: { scene: { boxes: [{ center: [0, 0], half: [1.2, 0.7] }] }, view: [-1.8, -1.1, 1.8, 1.1], point: [1.15, 0.7] },
-  'circles-and-ground': { scene: { builtin: 'circles-and-ground' }, view: [-2.6, -1.3, 2.6, 1.8], point: [0.3, 0.25] },
-  'squashed-ellipse': { scene: { builtin: 'squashed-ellipse' }, view: [-2.2, -1.4, 2.6, 1.0], point: [1.0, 0.3] },
+  'unit-circle': { scene: { builtin: 'unit-circle' }, view: [-2.6, -1.7, 2.6, 1.7], point: [0.643, 0.766] },
+  'rounded-box': { scene: { boxes: [{ center: [0, 0], half: [1.2, 0.7], round: 0.3 }] }, view: [-2.6, -1.5, 2.6, 1.5], point: [0.6, 0.7] },
+  box: { scene: { boxes: [{ center: [0, 0], half: [1.2, 0.7] }] }, view: [-2.6, -1.5, 2.6, 1.5], point: [1.15, 0.7] },
+  'circles-and-ground': { scene: { builtin: 'circles-and-ground' }, view: [-3.0, -1.3, 3.4, 2.3], point: [0.3, 0.25] },
+  'squashed-ellipse': { scene: { builtin: 'squashed-ellipse' }, view: [-2.6, -1.7, 3.0, 1.3], point: [1.0, 0.3] },
 };
 
 function normalPanel() {
@@ -778,9 +786,12 @@ function normalPanel() {
     ];
     // (on a narrow figure the four values would overlap: the readout beside lists them)
     const labelled = plane.w >= 480;
+    // (probes drawn smaller where they sit close to the point: a small figure,
+    // a small ε; they never cover each other or the point's handle)
+    const pr = clamp(plane.len(S.eps) - 8, 2.5, 5);
     for (const [s, col, which, name, at, anchor] of probes) {
       const c = plane.px(s.p);
-      el('circle', { class: `probe ${which}`, cx: c[0], cy: c[1], r: 5, fill: col, stroke: '#fff', 'stroke-width': 1.5 }, g);
+      el('circle', { class: `probe ${which}`, cx: c[0], cy: c[1], r: pr, fill: col, stroke: '#fff', 'stroke-width': pr < 4 ? 1 : 1.5 }, g);
       if (labelled) label(g, [c[0] + at[0], c[1] + at[1]], `${name} = ${sgn(s.d, 3)}`, col, anchor, 11.5);
     }
     el('circle', { class: 'handle point', 'data-drag': 'point', id: 'normal-point-handle', cx: p[0], cy: p[1], r: 7, fill: '#000', stroke: '#fff', 'stroke-width': 1.8 }, hg);
@@ -869,7 +880,9 @@ function renderPanel(starters, startName) {
   });
 
   function setScript(text, resetView) {
-    onInput.cancel(); editor.value = text; R.script = text;
+    onInput.cancel();
+    if (resetView) editor.load(text); else editor.value = text;
+    R.script = text;
     if (resetView) { R.cam = null; R.sceneCam = null; R.moved = false; }
     // (a standard scene in the editor of a served file is an unsaved change)
     if (served) served.changed();
@@ -922,8 +935,8 @@ function renderPanel(starters, startName) {
 
   // The depth and steps views' scales, as the renderer colours them: depth
   // grey 1 − √(t / max distance) (white at the eye, black at the range and
-  // where a ray missed), steps the heat map of steps / max steps (its stops,
-  // `sdfray_render::color::heatmap`'s, are in the style sheet).
+  // where a ray missed), steps the heat map of ln(1 + steps) / ln(1 + max
+  // steps) (its stops, `sdfray_render::color::heatmap`'s, are in the style sheet).
   function showScale(s) {
     const box = $('render-scale'); clear(box);
     box.hidden = R.mode !== 'depth' && R.mode !== 'steps';
@@ -935,7 +948,7 @@ function renderPanel(starters, startName) {
     el('span', {}, box, depth ? `${pretty(s.max_distance)} away` : `${s.march_max_steps} (max steps)`);
     el('span', { class: 'note' }, box, depth
       ? `grey 1 − √(t / ${pretty(s.max_distance)}): half grey at ${pretty(s.max_distance / 4)}; black where a ray missed`
-      : `the steps each pixel's ray took, of at most ${s.march_max_steps}`);
+      : `the steps each pixel's ray took, of at most ${s.march_max_steps}, on a log scale: half way at ${Math.round(Math.sqrt(1 + s.march_max_steps) - 1)}`);
   }
 
   // (`current`: the frame is of the editor's script, so the warnings' lines are its lines)

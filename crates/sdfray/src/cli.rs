@@ -75,7 +75,7 @@ pub enum ModeKind {
     Depth,
     /// Surface normals as colour.
     Normals,
-    /// Steps per primary ray as a heatmap.
+    /// Steps per primary ray as a heatmap, on a log scale of the step limit.
     Steps,
 }
 

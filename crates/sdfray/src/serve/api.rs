@@ -714,7 +714,7 @@ pub enum ModeName {
     Normals,
     /// Depth.
     Depth,
-    /// Steps per ray as a heatmap.
+    /// Steps per ray as a heatmap, on a log scale of the step limit.
     Steps,
 }
 
