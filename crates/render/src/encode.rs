@@ -300,7 +300,7 @@ mod tests {
             .unwrap();
         let layer = &image.layer_data;
         for (name, data) in &want {
-            let got = layer.channel_data.list.iter().find(|c| c.name == *name).unwrap();
+            let got = layer.channel_data.list.iter().find(|c| c.name == **name).unwrap();
             let FlatSamples::F32(got) = &got.sample_data else { panic!("channel {name} is not f32") };
             let got: Vec<u32> = got.iter().map(|v| v.to_bits()).collect();
             assert_eq!(got, data.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "channel {name}");
