@@ -13,15 +13,15 @@ use crate::frame::{Frame, Mode};
 use crate::settings::{RenderSettings, Tonemap};
 use sdfray_field::multiversion;
 
-/// The frame's colour as display sRGB bytes (RGB, row-major).
+/// The frame's colour as display sRGB bytes (RGB, row-major), on the current
+/// rayon pool (a 1920×1080 frame is 2 million tone-mapped pixels).
 pub fn display_rgb8(f: &Frame, s: &RenderSettings) -> Vec<u8> {
+    use rayon::prelude::*;
     let mut out = vec![0u8; f.color.len() * 3];
     // a few thousand pixels at a time, through a buffer that stays in cache
     const CHUNK: usize = 4096;
-    let mut flat = Vec::with_capacity(CHUNK * 3);
-    for (pixels, out) in f.color.chunks(CHUNK).zip(out.chunks_mut(CHUNK * 3)) {
-        flat.clear();
-        flat.extend(pixels.iter().flat_map(|c| c.to_array()));
+    f.color.par_chunks(CHUNK).zip(out.par_chunks_mut(CHUNK * 3)).for_each(|(pixels, out)| {
+        let flat: Vec<f32> = pixels.iter().flat_map(|c| c.to_array()).collect();
         match f.mode {
             // shaded frames are linear radiance: tone map, then encode (a vectorized
             // pass: libm's `powf` per channel kept the loop scalar)
@@ -33,7 +33,7 @@ pub fn display_rgb8(f: &Frame, s: &RenderSettings) -> Vec<u8> {
                 }
             }
         }
-    }
+    });
     out
 }
 
