@@ -93,21 +93,26 @@ impl Grid {
         Grid { w: self.w, h: self.h, spp: self.spp, ray_at, sample_of }
     }
 
-    /// The rays of this batch one pixel to either side of ray `ray` (the same
-    /// sample of the neighbouring pixels), along x and then along y.
-    pub fn neighbours(&self, ray: usize) -> [[Option<usize>; 2]; 2] {
+    /// Where ray `ray` lies on the grid: its pixel's column and row, and which
+    /// of the pixel's samples it is.
+    pub fn place(&self, ray: usize) -> (usize, usize, usize) {
         let g = self.sample_of[ray] as usize;
         let (px, k) = (g / self.spp, g % self.spp);
-        let (x, y) = (px % self.w, px / self.w);
-        let at = |x: usize, y: usize| match self.ray_at[(y * self.w + x) * self.spp + k] {
+        (px % self.w, px / self.w, k)
+    }
+
+    /// The ray of this batch one pixel over from the place `(x, y, k)` (the same
+    /// sample of the neighbouring pixel): along x (`axis` 0) or y (1), to the side
+    /// `side` (+1 or −1).
+    pub fn neighbour(&self, (x, y, k): (usize, usize, usize), axis: usize, side: isize) -> Option<usize> {
+        let (x, y) = if axis == 0 { (x.checked_add_signed(side)?, y) } else { (x, y.checked_add_signed(side)?) };
+        if x >= self.w || y >= self.h {
+            return None;
+        }
+        match self.ray_at[(y * self.w + x) * self.spp + k] {
             NONE => None,
             r => Some(r as usize),
-        };
-        let next = |v: usize, n: usize| (v + 1 < n).then_some(v + 1);
-        [
-            [x.checked_sub(1).and_then(|x| at(x, y)), next(x, self.w).and_then(|x| at(x, y))],
-            [y.checked_sub(1).and_then(|y| at(x, y)), next(y, self.h).and_then(|y| at(x, y))],
-        ]
+        }
     }
 }
 
@@ -191,17 +196,19 @@ mod tests {
         // 3 × 2 pixels, 2 samples each, pixel-major: ray (y·3 + x)·2 + k
         let g = Grid::tile(3, 2, 2);
         let ray = |x: usize, y: usize, k: usize| (y * 3 + x) * 2 + k;
+        // every neighbour: along x to either side, then along y
+        let all = |g: &Grid, r: usize| [(0, -1), (0, 1), (1, -1), (1, 1)].map(|(a, s)| g.neighbour(g.place(r), a, s));
         // the middle of the top row, sample 1: both sides along x, below along y
-        assert_eq!(g.neighbours(ray(1, 0, 1)), [[Some(ray(0, 0, 1)), Some(ray(2, 0, 1))], [None, Some(ray(1, 1, 1))]]);
+        assert_eq!(all(&g, ray(1, 0, 1)), [Some(ray(0, 0, 1)), Some(ray(2, 0, 1)), None, Some(ray(1, 1, 1))]);
         // a corner has a neighbour on one side of each axis only
-        assert_eq!(g.neighbours(ray(2, 1, 0)), [[Some(ray(1, 1, 0)), None], [Some(ray(2, 0, 0)), None]]);
+        assert_eq!(all(&g, ray(2, 1, 0)), [Some(ray(1, 1, 0)), None, Some(ray(2, 0, 0)), None]);
         // a batch of three of those rays (as reflection rays): numbered in its own
         // order, with holes where the others were
         let sub = g.subset(&[ray(1, 1, 1), ray(0, 0, 1), ray(1, 0, 1)]);
-        assert_eq!(sub.neighbours(2), [[Some(1), None], [None, Some(0)]]);
-        assert_eq!(sub.neighbours(0), [[None, None], [Some(2), None]]);
+        assert_eq!(all(&sub, 2), [Some(1), None, None, Some(0)]);
+        assert_eq!(all(&sub, 0), [None, None, Some(2), None]);
         // (and a subset of that one)
-        assert_eq!(sub.subset(&[2, 0]).neighbours(1), [[None, None], [Some(0), None]]);
+        assert_eq!(all(&sub.subset(&[2, 0]), 1), [None, None, Some(0), None]);
     }
 
     #[test]

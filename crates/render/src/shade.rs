@@ -82,10 +82,13 @@ fn eval_with(eval: &mut BatchEval<'_>, n: usize, points: impl Iterator<Item = Ve
 /// How far the normal turns across the footprint of each reflecting hit of
 /// `refl`, measured against the hits of its neighbours on the grid: the normal
 /// turned by `|n' − n|` over the rays' separation at the hit, scaled to the
-/// hit's cone width; the most of any neighbour that lies on the same mirror (a
+/// hit's cone width. Along each axis of the grid the neighbour is the next
+/// pixel's sample, else the previous one's, where it lies on the same mirror (a
 /// reflecting hit, its normal within 90°, no farther than a few separations
-/// across the surface), so that an edge can only blur a reflection, never alias
-/// it. Zero without a grid, or with no such neighbour.
+/// across the surface); the hit takes the more of the two axes' turns, so that
+/// a cone stays round by its sharper bend. Zero without a grid, or with no such
+/// neighbour. (Squared throughout, one root a hit: this runs for every hit that
+/// reflects, a floor's included.)
 fn mirror_turns(hits: &Hits, rays: &[Ray<Vec3>], beams: &Beams, reflect: &[f32], refl: &[usize]) -> Vec<f32> {
     let Some(grid) = &beams.grid else { return vec![0.0; refl.len()] };
     let mut hit_of = vec![usize::MAX; rays.len()];
@@ -95,26 +98,38 @@ fn mirror_turns(hits: &Hits, rays: &[Ray<Vec3>], beams: &Beams, reflect: &[f32],
     refl.iter()
         .map(|&i| {
             let (ray, p, n, d, t) = (hits.index[i], hits.p[i], hits.n[i], hits.dir[i], hits.t[i]);
-            let w = beams.cones[ray].at(t);
-            let mut turn = 0.0f32;
-            for r in grid.neighbours(ray).into_iter().flatten().flatten() {
-                let j = hit_of[r];
-                if j == usize::MAX || reflect[j] <= 0.0 || n.dot(hits.n[j]) <= 0.0 {
-                    continue;
+            let slant = n.dot(d).abs().max(0.25);
+            // the most turn per separation, squared
+            let mut most = 0.0f32;
+            let place = grid.place(ray);
+            for axis in 0..2 {
+                for side in [1, -1] {
+                    let Some(r) = grid.neighbour(place, axis, side) else { continue };
+                    let j = hit_of[r];
+                    if j == usize::MAX || reflect[j] <= 0.0 || n.dot(hits.n[j]) <= 0.0 {
+                        continue;
+                    }
+                    // (the same normal turns by nothing, wherever the neighbour is: a
+                    // flat floor's hits end here)
+                    let dn2 = (hits.n[j] - n).length_squared();
+                    if dn2 == 0.0 {
+                        break;
+                    }
+                    // the rays' separation at this hit's distance, across its ray
+                    let q = rays[r].at(t) - p;
+                    let apart2 = (q - d * q.dot(d)).length_squared();
+                    // (on the same surface, the neighbour's hit is about a separation
+                    // away, stretched by the slant: not a surface behind or in front)
+                    let chord2 = (hits.p[j] - p).length_squared();
+                    if !(apart2 > 0.0 && chord2 * slant * slant <= 16.0 * apart2) {
+                        continue;
+                    }
+                    most = most.max(dn2 / apart2);
+                    break;
                 }
-                // the rays' separation at this hit's distance, across its ray
-                let q = rays[r].at(t) - p;
-                let apart = (q - d * q.dot(d)).length();
-                // (on the same surface, the neighbour's hit is about a separation away,
-                // stretched by the slant: not a surface behind or in front)
-                let chord = (hits.p[j] - p).length();
-                if !(apart > 0.0 && chord * n.dot(d).abs().max(0.25) <= 4.0 * apart) {
-                    continue;
-                }
-                turn = turn.max((hits.n[j] - n).length() * w / apart);
             }
             // (a unit normal turns by at most 2, a half turn)
-            turn.min(2.0)
+            (most.sqrt() * beams.cones[ray].at(t)).min(2.0)
         })
         .collect()
 }

@@ -187,7 +187,7 @@ fn error(pattern: &Pattern, view: View) -> (f32, usize) {
 fn a_checker_floor_at_one_sample_comes_near_each_pixel_s_average() {
     // (point-sampled, as before the filter, in the order of `views`: 0.047, 0.047,
     // 0.067, 0.081 and 0.061, the mirrors' also with reflection rays of no width;
-    // filtered: 0.0075, 0.0100, 0.0142, 0.0135 and 0.0181, the ball's 0.0334 if
+    // filtered: 0.0075, 0.0100, 0.0142, 0.0135 and 0.0176, the ball's 0.0334 if
     // its curvature did not spread the cones)
     for (view, bound) in views().into_iter().zip([0.015, 0.02, 0.025, 0.025, 0.025]) {
         let (err, n) = error(&checker(), view);
@@ -201,7 +201,7 @@ fn a_noise_floor_at_one_sample_comes_nearer_each_pixel_s_average() {
     // (fading octaves is an approximation, not the exact average the checker's
     // filter is; point-sampled, in the order of `views`: 0.0156, 0.0161, 0.0240,
     // 0.0279 and 0.0201, the mirrors' also with reflection rays of no width;
-    // faded: 0.0077, 0.0085, 0.0181, 0.0133 and 0.0105, the ball's 0.0145 if its
+    // faded: 0.0077, 0.0085, 0.0181, 0.0133 and 0.0104, the ball's 0.0145 if its
     // curvature did not spread the cones)
     for (view, bound) in views().into_iter().zip([0.011, 0.012, 0.021, 0.019, 0.013]) {
         let (err, _) = error(&noise(), view);
