@@ -377,7 +377,9 @@ impl Prim2 {
                 if v.len() < 3 {
                     return Err(FieldError::TooFewVertices(v.len()));
                 }
-                // (every sample visits every edge: a bound on the polygon is one on its cost)
+                // (every sample visits every edge: a bound on the polygon is one on its cost;
+                // the rule's text is the constant's, checked as the crate compiles)
+                const _: () = assert!(MAX_POLYGON_VERTICES == 65_536, "the rule below names the limit");
                 let many = format!("{} vertices", v.len());
                 error::holds(n, "v", "at most 65536 vertices", v.len() <= MAX_POLYGON_VERTICES, many)?;
                 for p in v {

@@ -2163,7 +2163,7 @@ fn the_deepest_field_allowed_compiles_and_evaluates_on_a_small_stack() {
         })
         .unwrap()
         .join();
-    assert!(r.is_ok(), "the deepest field overflowed or failed on a 2 MiB stack");
+    assert!(r.is_ok(), "the deepest field failed on its small stack");
 }
 
 #[test]

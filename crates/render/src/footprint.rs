@@ -15,7 +15,9 @@
 //!
 //! A reflection ray starts with the width its parent had at the mirror. A flat
 //! mirror keeps the parent's spread; a curved one turns its normal across the
-//! footprint, and the reflected directions fan out by twice that turn. The turn
+//! footprint, and the reflected directions fan out by twice that turn (a
+//! concave mirror focuses them instead: its turn is taken as a spread all the
+//! same, which blurs its reflection more than it must, never less). The turn
 //! is measured against the neighbouring samples' hits on the tile's [`Grid`]
 //! (one pixel over, the normal turned by so much over so great a separation of
 //! the rays), which costs no evaluation of the field.

@@ -479,6 +479,22 @@ mod tests {
     }
 
     #[test]
+    fn the_steps_view_colours_each_pixel_by_its_steps_on_a_log_scale() {
+        // the sphere scene's pixels take 1 to dozens of steps of 64: every one is
+        // the heat map at ln(1 + steps) / ln(1 + 64), none on a linear scale
+        let mut c = crate::scenes::sphere_scene().compile().unwrap();
+        c.settings_mut().march.max_steps = 64;
+        let o = RenderOptions { mode: Mode::Steps, aovs: true, ..RenderOptions::new(48, 32) };
+        let f = render(&c, &o, &|_, _| {}).unwrap();
+        let span = 64f32.ln_1p();
+        for (col, &n) in f.color.iter().zip(&f.steps) {
+            assert_eq!(*col, color::heatmap((n as f32).ln_1p() / span), "{n} steps");
+        }
+        let (few, many) = (f.steps.iter().min().unwrap(), f.steps.iter().max().unwrap());
+        assert!(*few <= 8 && *many >= 24, "steps {few} to {many}: the view spans the scale");
+    }
+
+    #[test]
     fn settings_changed_after_compile_are_errors_not_panics() {
         let good = crate::scenes::sphere_scene().compile().unwrap();
         let o = RenderOptions::new(8, 8);

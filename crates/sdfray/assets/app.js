@@ -463,7 +463,7 @@ function steppingPanel() {
     // "hits" where it lands inside, past the surface)
     const last = t.samples.at(-1);
     if (t.samples.length && t.samples[0].d < 0) box.appendChild(document.createTextNode(': it starts inside the shape'));
-    else if (t.outcome === 'hit' && last && last.d < 0) box.appendChild(document.createTextNode(`, but it landed inside the shape (d = ${sgn(last.d, 2)}): the step overshot the surface`));
+    else if (t.outcome === 'hit' && last && last.d < -R.epsilon) box.appendChild(document.createTextNode(`, but it landed inside the shape (d = ${sgn(last.d, 2)}): the step overshot the surface`));
     box.dataset.steps = t.steps; box.dataset.outcome = t.outcome;
     const n = t.samples.length;
     $('step-prev').disabled = !S.stepMode || S.k <= 0;
@@ -786,8 +786,8 @@ function normalPanel() {
     ];
     // (on a narrow figure the four values would overlap: the readout beside lists them)
     const labelled = plane.w >= 480;
-    // (probes drawn smaller where they sit close to the point: a small figure,
-    // a small ε; they never cover each other or the point's handle)
+    // (probes drawn smaller where they sit close to the point, a small figure or
+    // a small ε, so that they cover each other and the point's handle less)
     const pr = clamp(plane.len(S.eps) - 8, 2.5, 5);
     for (const [s, col, which, name, at, anchor] of probes) {
       const c = plane.px(s.p);

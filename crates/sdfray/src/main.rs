@@ -179,7 +179,8 @@ fn main() -> ExitCode {
 }
 
 /// The stack of the thread a command runs on, and of the explorer's threads
-/// (reserved, not committed: pages are touched only as deep as a pass goes).
+/// (reserved, not committed where memory is overcommitted, as by default on
+/// Linux: pages are touched only as deep as a pass goes).
 pub(crate) const STACK: usize = 64 << 20;
 
 /// Run one command.

@@ -261,13 +261,15 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
         prune: a.prune == crate::cli::Toggle::On,
         ..RenderOptions::new(w, h)
     };
-    let frame = pool(a.threads)?.install(|| render_with_progress(&compiled, &opts))?;
+    let pool = pool(a.threads)?;
+    let frame = pool.install(|| render_with_progress(&compiled, &opts))?;
     // encode everything first, then write: a failed encode leaves no file behind
+    // (the display pass on the render's threads, as many as --threads says)
     let s = &compiled.scene().settings;
     let beauty = if ext == "exr" {
         sdfray_render::beauty_exr(&frame, s)?
     } else {
-        sdfray_render::encode_png(w, h, &sdfray_render::display_rgb8(&frame, s))?
+        sdfray_render::encode_png(w, h, &pool.install(|| sdfray_render::display_rgb8(&frame, s)))?
     };
     let mut files = vec![(out.clone(), beauty)];
     for aov in &aovs {

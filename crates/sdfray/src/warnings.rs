@@ -317,7 +317,7 @@ fn epsilon_resolution(scene: &Scene) -> Option<Warning> {
     let finest = f32::EPSILON * scale;
     (eps < finest).then(|| {
         Warning::new(About::March, format!(
-            "the hit distance ε = {} is below what f32 resolves at this scene's scale (about {finest:.1e} at {scale:.1} from the origin): rays may never come that close to a surface and end as misses (raise it to {:.1e} or more)",
+            "the hit distance ε = {} is below what f32 resolves at this scene's scale (about {finest:.1e} at {scale:.1} from the origin): rays may never come that close to a surface and end as misses (raise it to {finest:.1e} at the least, {:.1e} for a margin)",
             sdfray_field::readable(eps),
             8.0 * finest,
         ))

@@ -365,8 +365,10 @@ impl Renderer {
                 RenderError::Cancelled => superseded(),
                 other => ApiError::invalid(other.to_string()),
             })?;
-            // (a frame is shown once: encoded fast, not small)
-            let png = encode_png_with(w, h, &display_rgb8(&frame, &compiled.scene().settings), PngCompression::Fast)
+            // (a frame is shown once: encoded fast, not small; its display pass on
+            // the slot's pool, as its render was)
+            let rgb = pool.install(|| display_rgb8(&frame, &compiled.scene().settings));
+            let png = encode_png_with(w, h, &rgb, PngCompression::Fast)
                 .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?;
             let s = frame.stats;
             // each warning's line in the script (a camera's only while the
