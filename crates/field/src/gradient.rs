@@ -14,7 +14,10 @@
 use crate::point::PointEval;
 use glam::Vec3;
 
-/// Which finite-difference stencil to use.
+/// Which finite-difference stencil to use. The default is `Central`, the
+/// gradient along each axis on its own (what `sdfray probe` shows); the
+/// renderer's default for normals is `Tetrahedron`, as accurate for a unit
+/// normal at two thirds of the evaluations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum GradientMethod {
     /// (f(p + εeᵢ) − f(p − εeᵢ)) / 2ε: 6 evaluations.

@@ -62,13 +62,15 @@ fn display_lanes(v: &[f32], tonemap: Tonemap, exposure: f32, out: &mut [u8]) {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum PngCompression {
-    /// The `png` crate's balanced level (zlib's 6), for images that are kept
-    /// (`sdfray render`).
+    /// zlib's level 5, for images that are kept (`sdfray render`): on a
+    /// 1920×1080 showcase frame 54 ms and 469 kB, where level 6 (the `png`
+    /// crate's balanced one) took 114 ms for 449 kB, and level 4 42 ms for 477 kB.
     #[default]
     Balanced,
-    /// The `png` crate's fast level (fdeflate): about fifteen times faster, for
-    /// files about a third larger; for frames shown once (the explorer sends one
-    /// per view change). Measured in BENCHMARKS.md.
+    /// The `png` crate's fast level (fdeflate): on the same frame 10 ms and
+    /// 557 kB, five times faster than `Balanced` for a file a fifth larger; for
+    /// frames shown once (the explorer sends one per view change). Measured in
+    /// BENCHMARKS.md.
     Fast,
 }
 
@@ -89,10 +91,14 @@ pub fn encode_png_with(width: u32, height: u32, rgb: &[u8], c: PngCompression) -
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        enc.set_compression(match c {
-            PngCompression::Balanced => png::Compression::Balanced,
-            PngCompression::Fast => png::Compression::Fast,
-        });
+        match c {
+            // (the balanced filters, with zlib's level 5)
+            PngCompression::Balanced => {
+                enc.set_compression(png::Compression::Balanced);
+                enc.set_deflate_compression(png::DeflateCompression::Level(5));
+            }
+            PngCompression::Fast => enc.set_compression(png::Compression::Fast),
+        }
         let mut w = enc.write_header().map_err(|e| RenderError::Encode(e.to_string()))?;
         w.write_image_data(rgb).map_err(|e| RenderError::Encode(e.to_string()))?;
     }
