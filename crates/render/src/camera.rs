@@ -160,17 +160,29 @@ pub struct CameraRays {
     tan_half: f32,
 }
 
+/// The least share of its pixel's width a sample's footprint takes, however
+/// many samples a pixel has. Narrower footprints leave a pattern's sub-pixel
+/// cells to the samples' jitter instead of the filter, and that grain grew with
+/// the sample count: on a checker floor's far band, the mean difference between
+/// neighbouring pixels was 0.03, 0.88 and 1.35 levels at 1, 4 and 16 samples a
+/// pixel with shares of 1/√spp, and is 0.03, 0.33 and 0.14 with this floor; the
+/// error against each pixel's true average moves from 0.0080, 0.0102, 0.0053 to
+/// 0.0080, 0.0105, 0.0082 (a wider filter blurs a little; a share of 1 had
+/// 0.16 and 0.06 levels, for errors of 0.0127 and 0.0118).
+const MIN_SHARE: f32 = std::f32::consts::FRAC_1_SQRT_2;
+
 impl CameraRays {
     /// The footprint of `ray`, one of a pixel's `spp` samples: the pixel's width
     /// (square pixels) shared among the samples as if on a `√spp × √spp` grid,
-    /// widening with distance for a perspective camera (by the pixel's angle
+    /// but never less than [`MIN_SHARE`] of it, widening with distance for a
+    /// perspective camera (by the pixel's angle
     /// where `ray` points: smaller off the image's centre, by the cosine θ to the
     /// view direction; across the direction from the centre that is exact, and
     /// along it the angle is cos² θ, so a corner pixel's cone is up to a quarter
     /// wider there than it needs, at 50° and 4:3) and not at all for an
     /// orthographic one.
     pub(crate) fn cone(&self, ray: &Ray<Vec3>, spp: u32) -> Cone {
-        let share = 1.0 / (spp.max(1) as f32).sqrt();
+        let share = (1.0 / (spp.max(1) as f32).sqrt()).max(MIN_SHARE);
         let h = self.height as f32;
         match self.cam.projection {
             // (2·tan(fov/2) over the rows at the centre)
@@ -209,8 +221,8 @@ mod tests {
 
     #[test]
     fn a_sample_s_cone_is_its_share_of_the_pixel() {
-        // perspective: at the image's centre, the pixel's angle; a quarter of the
-        // samples' strata, half the width; off the centre, narrower by the cosine
+        // perspective: at the image's centre, the pixel's angle; off the centre,
+        // narrower by the cosine
         let p = Camera::look_at(Vec3::new(0.0, 1.0, -4.0), Vec3::new(0.0, 1.0, 0.0), 40.0);
         let rays = p.rays(64, 48);
         let centre = Ray::new(p.eye, (p.target - p.eye).normalize());
@@ -218,14 +230,16 @@ mod tests {
         let one = rays.cone(&centre, 1);
         assert_eq!(one.width, 0.0);
         assert!((one.spread - 2.0 * tan_half / 48.0).abs() < 1e-7, "{one:?}");
-        assert!((rays.cone(&centre, 4).spread - one.spread / 2.0).abs() < 1e-7);
+        // (two samples share it by √2; more take no less than that)
+        assert!((rays.cone(&centre, 2).spread - one.spread * MIN_SHARE).abs() < 1e-7);
+        assert_eq!(rays.cone(&centre, 16), rays.cone(&centre, 2));
         let corner = rays.ray(0, 0, Vec2::splat(0.5));
         let cos = corner.dir.dot(centre.dir);
         assert!(cos < 0.95 && (rays.cone(&corner, 1).spread - one.spread * cos).abs() < 1e-7);
         // orthographic: the pixel's width everywhere, not widening
         let o = Camera::orthographic(p.eye, p.target, 3.0).rays(64, 48);
         assert_eq!(o.cone(&corner, 1), Cone { width: 3.0 / 48.0, spread: 0.0 });
-        assert_eq!(o.cone(&corner, 9), Cone { width: 1.0 / 48.0, spread: 0.0 });
+        assert_eq!(o.cone(&corner, 9), Cone { width: 3.0 / 48.0 * MIN_SHARE, spread: 0.0 });
     }
 
     #[test]

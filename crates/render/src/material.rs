@@ -5,7 +5,7 @@
 //! materials with the field's blend weights. Colours are linear RGB.
 //!
 //! Patterns are averaged over each sample's [`Footprint`]: the checker by its
-//! exact box-filtered integral, the noise by fading out the octaves finer than
+//! exact tent-filtered integral, the noise by fading out the octaves finer than
 //! the footprint. Rejected: the material of the nearest shape alone (a smooth
 //! blend would show a seam where the tag flips): the weights blend colours as
 //! the field blends shapes; and fading the checker to its mean colour with
@@ -127,7 +127,8 @@ impl Material {
     }
 
     /// The albedo at `p` averaged over a sample's footprint `f` there: the checker
-    /// over the footprint's box by its exact box-filtered integral, so a pixel
+    /// by its exact integral under a tent as wide as the footprint's box (the
+    /// same spread; a box's average rings), so a pixel
     /// that spans many cells takes their average rather than the colour of one;
     /// the noise pattern with the octaves finer than the footprint's size faded
     /// out ([`Noise::eval_over`], an approximation).
@@ -161,8 +162,8 @@ impl Prepared<'_> {
             Pattern::Solid => m.color,
             Pattern::Checker { other, scale } => {
                 // the parity is the product of one square wave per axis (+1 on even
-                // cells), and the box is a product of intervals: its average is the
-                // product of theirs
+                // cells), and the filter a product of one tent per axis: its average
+                // is the product of theirs
                 let (q, w) = (p / *scale, f.widths / *scale);
                 let s = square_wave(q.x, w.x) * square_wave(q.y, w.y) * square_wave(q.z, w.z);
                 // (exactly one colour or the other where the wave is ±1)
@@ -200,10 +201,67 @@ const MIN_FILTER: f32 = 1e-3;
 /// trick no longer holds, and a box this wide averages any wave to 0.
 const LARGE: f32 = 4_194_304.0;
 
+/// The tent-weighted average about `x` of the square wave that is +1 on the
+/// cells `[2k, 2k + 1)` and −1 on the others, for a footprint `w` wide: the
+/// tent's half-width is `w/√2`, so that it spreads as far (the same variance) as
+/// the box `[x − w/2, x + w/2]`. A box's average rings: it swings by up to
+/// `1/w` as the box slides across the cells, which the samples' jitter turns
+/// into grain that more samples per pixel make worse (each sample's footprint is
+/// a smaller share of its pixel); the tent's swings fall off as `1/w²`.
+fn square_wave(x: f32, w: f32) -> f32 {
+    // (±∞ or NaN: the point's answer as the unfiltered checker gave it)
+    if !x.is_finite() {
+        return -1.0;
+    }
+    // take the whole periods off x first (see `box_wave`)
+    let m = if x.abs() < LARGE { x - 2.0 * floor_small(x * 0.5) } else { x.rem_euclid(2.0) };
+    let a = w * std::f32::consts::FRAC_1_SQRT_2;
+    // (a tent this wide averages any wave to 0 but for a millionth; a NaN width is a point)
+    if a >= TENT_WIDE {
+        return 0.0;
+    }
+    if a.is_nan() || a < MIN_FILTER {
+        return if m < 1.0 { 1.0 } else { -1.0 };
+    }
+    if a < 0.5 {
+        // at most one cell edge under the tent, the nearest: its two sides
+        // weighed by the tent's mass on each (well conditioned, where the
+        // second difference below divides rounding by a²)
+        let e = floor_small(m + 0.5);
+        let d = m - e;
+        // (an even edge has the −1 cell before it, an odd one the +1 cell)
+        let before = if e == 1.0 { 1.0 } else { -1.0 };
+        // the tent's mass past the edge: its CDF at d, from −a to a
+        let past = if d <= -a {
+            0.0
+        } else if d < 0.0 {
+            (a + d) * (a + d) / (2.0 * a * a)
+        } else if d < a {
+            1.0 - (a - d) * (a - d) / (2.0 * a * a)
+        } else {
+            1.0
+        };
+        return before - 2.0 * before * past;
+    }
+    // the second difference of the wave's second integral S₂ across the tent,
+    // over a²: S₂ gains 1 a period, and within one it is u²/2 up to u = 1 and
+    // 2u − u²/2 − 1 after
+    let s2 = |v: f32| {
+        let k = floor_small(v * 0.5);
+        let u = v - 2.0 * k;
+        k + if u <= 1.0 { 0.5 * u * u } else { 2.0 * u - 0.5 * u * u - 1.0 }
+    };
+    ((s2(m + a) - 2.0 * s2(m) + s2(m - a)) / (a * a)).clamp(-1.0, 1.0)
+}
+
+/// Tents wider than this (in cells) average the wave to 0 within a millionth.
+const TENT_WIDE: f32 = 1024.0;
+
 /// The average over `[x − w/2, x + w/2]` of the square wave that is +1 on the
 /// cells `[2k, 2k + 1)` and −1 on the others: the difference of its integral, the
 /// triangle wave `1 − 2|fract(x/2) − 1/2|`, across the box, over `w`.
-fn square_wave(x: f32, w: f32) -> f32 {
+#[cfg(test)]
+fn box_wave(x: f32, w: f32) -> f32 {
     // (±∞ or NaN: the point's answer as the unfiltered checker gave it)
     if !x.is_finite() {
         return -1.0;
@@ -290,10 +348,11 @@ mod tests {
     }
 
     #[test]
-    fn the_filtered_checker_is_the_checker_s_average_over_the_box() {
-        // seeded boxes of every size from a hundredth of a cell to many cells,
-        // flat ones (a floor's footprint) among them: the closed form against the
-        // mean of 40³ point samples of the unfiltered checker on a grid in the box
+    fn the_filtered_checker_is_the_checker_s_tent_weighted_average() {
+        // seeded footprints of every size from a hundredth of a cell to many
+        // cells, flat ones (a floor's) among them: the closed form against the
+        // mean of 40³ point samples of the unfiltered checker on a grid over the
+        // tents (half-width w/√2 per axis), each weighed by the tents' product
         let m = checker();
         let mut rnd = crate::seeded::uniform(0xc4ec_4e25);
         for k in 0..60 {
@@ -303,20 +362,40 @@ mod tests {
             if k % 3 == 0 {
                 w.y = 0.0;
             }
+            let a = w * std::f32::consts::FRAC_1_SQRT_2;
             let n = 40;
-            let mut sum = 0.0;
+            let (mut sum, mut total) = (0.0, 0.0);
             for i in 0..n {
                 for j in 0..n {
                     for l in 0..n {
-                        let f = |a: usize| (a as f32 + 0.5) / n as f32 - 0.5;
-                        sum += m.albedo(p + w * Vec3::new(f(i), f(j), f(l))).x;
+                        // (a sample's place in [−1, 1] across the tent, and its weight)
+                        let f = |a: usize| (a as f32 + 0.5) / n as f32 * 2.0 - 1.0;
+                        let u = Vec3::new(f(i), f(j), f(l));
+                        let weight = (1.0 - u.x.abs()) * (1.0 - u.y.abs()) * (1.0 - u.z.abs());
+                        sum += m.albedo(p + a * u).x * weight;
+                        total += weight;
                     }
                 }
             }
-            let (got, want) = (m.albedo_over(p, &boxed(w)).x, sum / (n * n * n) as f32);
+            let (got, want) = (m.albedo_over(p, &boxed(w)).x, sum / total);
             // (the grid's own error: a cell edge crossing it shifts the mean by up
             // to a row of samples per axis)
             assert!((got - want).abs() < 0.04, "at {p} over {w}: {got} against {want}");
+        }
+    }
+
+    #[test]
+    fn the_tent_does_not_ring_as_a_box_does() {
+        // slid across the cells, a box 5.3 cells wide swings the wave's average
+        // by up to a tenth; the tent of the same spread by well under a hundredth
+        let swing = |f: fn(f32, f32) -> f32| (0..400).map(|i| f(i as f32 * 0.01, 5.3).abs()).fold(0.0, f32::max);
+        let (boxed, tent) = (swing(box_wave), swing(square_wave));
+        assert!(boxed > 0.1 && tent < 0.01, "box {boxed}, tent {tent}");
+        // (and both are the wave itself for a tiny footprint, its mean for a huge one)
+        for x in [0.25f32, 1.5, -0.7, 13.2] {
+            let point = if x.rem_euclid(2.0) < 1.0 { 1.0 } else { -1.0 };
+            assert_eq!((square_wave(x, 1e-4), box_wave(x, 1e-4)), (point, point));
+            assert_eq!((square_wave(x, 1e9), box_wave(x, 1e9)), (0.0, 0.0));
         }
     }
 

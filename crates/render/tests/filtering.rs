@@ -172,10 +172,16 @@ fn truth(pattern: &Pattern, view: View) -> Vec<Option<f32>> {
         .collect()
 }
 
-/// The mean error of `pattern`'s floor at one sample per pixel against its true
-/// average, over the pixels whose rays all meet the floor, and how many those are.
+/// [`error_at`] one sample per pixel.
 fn error(pattern: &Pattern, view: View) -> (f32, usize) {
-    let one = render_floor(pattern.clone(), view, 1);
+    error_at(pattern, view, 1)
+}
+
+/// The mean error of `pattern`'s floor at `spp` samples per pixel against its
+/// true average, over the pixels whose rays all meet the floor, and how many
+/// those are.
+fn error_at(pattern: &Pattern, view: View, spp: u32) -> (f32, usize) {
+    let one = render_floor(pattern.clone(), view, spp);
     // the lighting, a constant: a white floor's pixels (the sky light from straight up)
     let white = render_floor(Pattern::Solid, view, 1);
     let px: Vec<(f32, f32)> =
@@ -187,8 +193,10 @@ fn error(pattern: &Pattern, view: View) -> (f32, usize) {
 fn a_checker_floor_at_one_sample_comes_near_each_pixel_s_average() {
     // (point-sampled, as before the filter, in the order of `views`: 0.047, 0.047,
     // 0.067, 0.081 and 0.061, the mirrors' also with reflection rays of no width;
-    // filtered: 0.0075, 0.0100, 0.0142, 0.0135 and 0.0176, the ball's 0.0334 if
-    // its curvature did not spread the cones)
+    // filtered by a box: 0.0075, 0.0100, 0.0142, 0.0135 and 0.0176, the ball's
+    // 0.0334 if its curvature did not spread the cones; by the tent, which does not
+    // ring, 0.0080, 0.0103, 0.0173, 0.0146 and 0.0164: the truth here is the
+    // pixel's box)
     for (view, bound) in views().into_iter().zip([0.015, 0.02, 0.025, 0.025, 0.025]) {
         let (err, n) = error(&checker(), view);
         assert!(n > 400, "{}: {n} pixels on the floor", view.name);
@@ -206,5 +214,19 @@ fn a_noise_floor_at_one_sample_comes_nearer_each_pixel_s_average() {
     for (view, bound) in views().into_iter().zip([0.011, 0.012, 0.021, 0.019, 0.013]) {
         let (err, _) = error(&noise(), view);
         assert!(err < bound, "{}: off by {err} on average", view.name);
+    }
+}
+
+#[test]
+fn more_samples_a_pixel_keep_a_pattern_near_each_pixel_s_average() {
+    // (each sample filters at least 1/√2 of its pixel: with a share of 1/√spp the
+    // sub-pixel cells were left to the jitter, and grain grew with the count; at 16
+    // samples the checker comes within 0.0082, 0.0102, 0.0160, 0.0139 and 0.0158
+    // of the average, the noise 0.0036, 0.0036, 0.0046, 0.0056 and 0.0068)
+    for (name, pattern) in [("checker", checker()), ("noise", noise())] {
+        for view in views() {
+            let (one, many) = (error_at(&pattern, view, 1).0, error_at(&pattern, view, 16).0);
+            assert!(many <= one * 1.1, "{name}, {}: {many} at 16 samples, {one} at 1", view.name);
+        }
     }
 }
