@@ -178,8 +178,10 @@ impl Aov {
         }
     }
 
-    /// Parse a name.
+    /// Parse a name (its [`name`](Aov::name), or `normals` for the normal).
     pub fn parse(s: &str) -> Option<Aov> {
+        // (`normals` too, as `--mode normals` spells it)
+        let s = if s == "normals" { "normal" } else { s };
         Aov::ALL.into_iter().find(|a| a.name() == s)
     }
 }
@@ -311,5 +313,14 @@ mod tests {
             let got: Vec<u32> = got.iter().map(|v| v.to_bits()).collect();
             assert_eq!(got, data.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "channel {name}");
         }
+    }
+
+    #[test]
+    fn every_aov_parses_by_its_name_and_the_normal_by_the_mode_s_too() {
+        for a in Aov::ALL {
+            assert_eq!(Aov::parse(a.name()), Some(a));
+        }
+        assert_eq!(Aov::parse("normals"), Some(Aov::Normal));
+        assert_eq!(Aov::parse("depths"), None);
     }
 }

@@ -32,6 +32,9 @@ pub struct Stats {
     pub rays: u64,
     /// Primary rays that hit.
     pub hits: u64,
+    /// Primary rays that ran out of steps before they hit or left the range
+    /// (grazing rays, steep fields): misses that may hide a surface.
+    pub out_of_steps: u64,
     /// Sum of primary-ray steps.
     pub steps: u64,
     /// Most steps of one primary ray.
@@ -64,6 +67,7 @@ impl Stats {
     pub(crate) fn add(&mut self, o: &Stats) {
         self.rays += o.rays;
         self.hits += o.hits;
+        self.out_of_steps += o.out_of_steps;
         self.steps += o.steps;
         self.max_steps = self.max_steps.max(o.max_steps);
         self.secondary_rays += o.secondary_rays;

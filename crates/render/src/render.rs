@@ -255,6 +255,7 @@ fn render_tile<'t>(
     for t in &traces {
         sh.stats.rays += 1;
         sh.stats.hits += t.outcome.is_hit() as u64;
+        sh.stats.out_of_steps += (t.outcome == sdfray_march::Outcome::MissMaxSteps) as u64;
         sh.stats.steps += t.steps as u64;
         sh.stats.max_steps = sh.stats.max_steps.max(t.steps);
         sh.stats.evals += t.evals as u64;

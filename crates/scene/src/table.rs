@@ -564,7 +564,7 @@ static CORE: &[Func] = &[
         let s = sdfray_render::RenderSettings { ao: Some(ao), ..Default::default() };
         checked(ao, s.validate())
     }),
-    free(G::Settings, "fog", &[p("color", Color), p("density", F)], "fog", "Exponential distance fog: transmittance `exp(-density * t)`, for `settings(#{ fog: .. })`.", "fog(rgb(0.7, 0.76, 0.85), 0.025)", |c| {
+    free(G::Settings, "fog", &[p("color", Color), p("density", F)], "fog", "Exponential distance fog over surfaces: transmittance `exp(-density * t)` at a hit `t` away, for `settings(#{ fog: .. })`. The sky is not fogged: give the fog the sky's horizon colour, or far surfaces fade to a colour the horizon beside them is not.", "fog(rgb(0.7, 0.76, 0.85), 0.025)", |c| {
         let f = Fog { color: c.v3(0)?, density: c.f(1)? };
         let s = sdfray_render::RenderSettings { fog: Some(f), ..Default::default() };
         checked(f, s.validate())

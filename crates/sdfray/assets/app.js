@@ -959,6 +959,8 @@ function renderPanel(starters, startName) {
     item('steps/ray', fix(s.mean_steps, 1), 'field evaluations per primary ray, on average (the march\'s steps)');
     item('max', String(s.max_steps), 'the most steps any primary ray took');
     item('hits', `${fix(100 * s.hits / Math.max(1, s.rays), 0)}%`, 'primary rays that hit a surface');
+    // (rays that ran out of steps are drawn as misses: the sky where a surface may be)
+    if (s.out_of_steps > 0) item('out of steps', `${fix(100 * s.out_of_steps / Math.max(1, s.rays), 1)}%`, 'primary rays that ran out of steps before they hit or left the range (rays that graze a surface creep): drawn as misses; raise max_steps, and see where in the steps view');
     item('frame', `${s.width}×${s.height}${full ? '' : ' (preview)'}`);
     item('spp', String(s.spp), 'samples per pixel');
     item('render', `${fix(s.render_ms, 1)} ms`, 'time the renderer took');

@@ -107,12 +107,13 @@ fn parse_aovs(list: &[String]) -> Result<Vec<Aov>> {
 /// The statistics as one JSON object, with the SIMD level the kernels ran at.
 pub fn stats_json(st: &Stats) -> String {
     format!(
-        "{{\"width\":{},\"height\":{},\"spp\":{},\"rays\":{},\"hits\":{},\"mean_steps\":{:.4},\"max_steps\":{},\"secondary_rays\":{},\"evals\":{},\"evals_per_pixel\":{:.3},\"seconds\":{:.6},\"mrays_per_s\":{:.4},\"simd\":\"{}\"}}",
+        "{{\"width\":{},\"height\":{},\"spp\":{},\"rays\":{},\"hits\":{},\"out_of_steps\":{},\"mean_steps\":{:.4},\"max_steps\":{},\"secondary_rays\":{},\"evals\":{},\"evals_per_pixel\":{:.3},\"seconds\":{:.6},\"mrays_per_s\":{:.4},\"simd\":\"{}\"}}",
         st.width,
         st.height,
         st.spp,
         st.rays,
         st.hits,
+        st.out_of_steps,
         st.mean_steps(),
         st.max_steps,
         st.secondary_rays,
@@ -127,12 +128,13 @@ pub fn stats_json(st: &Stats) -> String {
 /// The statistics as one line of text.
 pub fn stats_text(st: &Stats) -> String {
     format!(
-        "{}x{} at {} spp: {} rays, {:.1}% hit, {:.1} steps/ray (max {}), {:.0} evals/pixel, {:.3} s, {:.2} Mrays/s",
+        "{}x{} at {} spp: {} rays, {:.1}% hit, {:.1}% out of steps, {:.1} steps/ray (max {}), {:.0} evals/pixel, {:.3} s, {:.2} Mrays/s",
         st.width,
         st.height,
         st.spp,
         st.rays,
         if st.rays > 0 { 100.0 * st.hits as f64 / st.rays as f64 } else { 0.0 },
+        if st.rays > 0 { 100.0 * st.out_of_steps as f64 / st.rays as f64 } else { 0.0 },
         st.mean_steps(),
         st.max_steps,
         st.evals_per_pixel(),

@@ -276,8 +276,19 @@ impl Json {
     }
 }
 
-const STATS_KEYS: [&str; 10] =
-    ["width", "height", "spp", "rays", "hits", "mean_steps", "max_steps", "evals_per_pixel", "seconds", "mrays_per_s"];
+const STATS_KEYS: [&str; 11] = [
+    "width",
+    "height",
+    "spp",
+    "rays",
+    "hits",
+    "out_of_steps",
+    "mean_steps",
+    "max_steps",
+    "evals_per_pixel",
+    "seconds",
+    "mrays_per_s",
+];
 
 /// Check one stats object against the image it describes.
 fn check_stats(j: &Json, w: u32, h: u32, spp: u32, ctx: &str) {
@@ -288,7 +299,7 @@ fn check_stats(j: &Json, w: u32, h: u32, spp: u32, ctx: &str) {
     assert_eq!((j.num("width"), j.num("height"), j.num("spp")), (w as f64, h as f64, spp as f64), "{ctx}");
     let rays = j.num("rays");
     assert_eq!(rays, (w * h * spp) as f64, "{ctx}: one primary ray per sample");
-    assert!(j.num("hits") <= rays, "{ctx}: more hits than rays");
+    assert!(j.num("hits") + j.num("out_of_steps") <= rays, "{ctx}: more hits and step-outs than rays");
     assert!(j.num("mean_steps") <= j.num("max_steps"), "{ctx}: mean steps above the maximum");
     assert!(j.num("mean_steps") >= 1.0 || rays == 0.0, "{ctx}: every ray takes a step");
     assert!(j.num("evals_per_pixel") >= j.num("mean_steps") * spp as f64 * 0.99, "{ctx}: fewer evaluations than steps");
@@ -735,6 +746,13 @@ fn stats_print_one_line_as_text_or_json() {
     for k in STATS_KEYS {
         assert!(items.iter().any(|(x, _)| x == k), "--stats json lacks {k}: {so}");
     }
+    // rays that run out of steps are counted (a budget of 12 leaves the floor's
+    // far rays short), and none with the scene's own
+    let few = stats(&dir, &["render", "--scene", "sphere", "--size", "20x10", "--max-steps", "12", "-o", "c.png"]);
+    assert!(few.num("out_of_steps") > 10.0 && j.num("out_of_steps") < few.num("out_of_steps"), "{so}");
+    let (_, se) =
+        ok(&dir, &["render", "--scene", "sphere", "--size", "20x10", "--max-steps", "12", "--stats", "-o", "c.png"]);
+    assert!(se.contains("% out of steps"), "{se}");
     // a shaded showcase also casts secondary rays
     let j = stats(&dir, &["render", "--size", "20x10", "--spp", "2", "-o", "b.png"]);
     check_stats(&j, 20, 10, 2, "showcase --spp 2");

@@ -774,6 +774,8 @@ pub struct RenderStats {
     pub rays: u64,
     /// Primary rays that hit.
     pub hits: u64,
+    /// Primary rays that ran out of steps (drawn as misses).
+    pub out_of_steps: u64,
     /// Mean steps per primary ray.
     pub mean_steps: f64,
     /// Most steps of one ray.

@@ -387,6 +387,7 @@ impl Renderer {
                 spp: s.spp,
                 rays: s.rays,
                 hits: s.hits,
+                out_of_steps: s.out_of_steps,
                 mean_steps: s.mean_steps(),
                 max_steps: s.max_steps,
                 evals_per_pixel: s.evals_per_pixel(),
