@@ -8,7 +8,7 @@
 //! `.cargo/config.toml`, which is simpler but makes every binary non-portable and
 //! silently changes the code that tests run on a different machine.
 
-use crate::noise;
+use crate::noise::{self, NoiseKind};
 use crate::tape::{Instr, OpCode, Tape};
 use std::sync::OnceLock;
 
@@ -338,9 +338,22 @@ fn kernel_n<const N: usize>(instrs: &[Instr], regs: &mut [Block]) {
                 }
             }
             OpCode::Noise(kind) => {
+                // (one loop per kind, the noise inlined into it: straight-line lane
+                // code the SIMD levels vectorize, `floor` an instruction, where a
+                // call per lane took libm's `floorf` and 90% of a displaced frame)
                 let seed = ins.imm;
-                for i in 0..N {
-                    o[i] = noise::eval(kind, seed, a[i], b[i], c[i]);
+                macro_rules! lanes {
+                    ($kind:expr) => {
+                        for i in 0..N {
+                            o[i] = noise::eval($kind, seed, a[i], b[i], c[i]);
+                        }
+                    };
+                }
+                match kind {
+                    NoiseKind::Value2 => lanes!(NoiseKind::Value2),
+                    NoiseKind::Value3 => lanes!(NoiseKind::Value3),
+                    NoiseKind::Perlin2 => lanes!(NoiseKind::Perlin2),
+                    NoiseKind::Perlin3 => lanes!(NoiseKind::Perlin3),
                 }
             }
             OpCode::Input => {}

@@ -81,7 +81,7 @@ pub use tape::{Choice, Tape};
 /// The tape's instructions, for the workspace's own passes over them (pruning,
 /// register allocation, tests): not a stable interface.
 #[doc(hidden)]
-pub use tape::{INPUT_REGS, Instr, OpCode, SsaOp};
+pub use tape::{INPUT_REGS, Instr, NOISE_COST, OpCode, SsaOp};
 
 /// The vector types of every signature here (`Vec2`, `Vec3`, `Quat`), so that a
 /// user's glam is this one's.

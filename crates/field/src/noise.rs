@@ -125,6 +125,7 @@ fn cell(v: f32) -> (i32, f32) {
     (f.clamp(-2.0e9, 2.0e9) as i32, v - f)
 }
 
+#[inline(always)]
 fn value2(seed: u32, x: f32, y: f32) -> f32 {
     let (ix, fx) = cell(x);
     let (iy, fy) = cell(y);
@@ -134,6 +135,7 @@ fn value2(seed: u32, x: f32, y: f32) -> f32 {
     lerp(a, b, v)
 }
 
+#[inline(always)]
 fn value3(seed: u32, x: f32, y: f32, z: f32) -> f32 {
     let (ix, fx) = cell(x);
     let (iy, fy) = cell(y);
@@ -171,6 +173,7 @@ fn grad3(h: u32, x: f32, y: f32, z: f32) -> f32 {
     (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
 }
 
+#[inline(always)]
 fn perlin2(seed: u32, x: f32, y: f32) -> f32 {
     let (ix, fx) = cell(x);
     let (iy, fy) = cell(y);
@@ -179,6 +182,7 @@ fn perlin2(seed: u32, x: f32, y: f32) -> f32 {
     lerp(lerp(g(0, 0), g(1, 0), u), lerp(g(0, 1), g(1, 1), u), v)
 }
 
+#[inline(always)]
 fn perlin3(seed: u32, x: f32, y: f32, z: f32) -> f32 {
     let (ix, fx) = cell(x);
     let (iy, fy) = cell(y);

@@ -81,7 +81,20 @@ pub enum OpCode {
     Noise(NoiseKind),
 }
 
+/// What one noise op costs a batch evaluation, in arithmetic ops: a Perlin
+/// lane hashes eight lattice corners (three multiplies each) and blends them,
+/// about a hundred vector instructions where an `add` is one (measured: a
+/// 46-op tape of four noise octaves evaluated at 37 ns a point against about 5
+/// for the showcase's pruned tapes).
+pub const NOISE_COST: usize = 64;
+
 impl OpCode {
+    /// What this op costs a batch evaluation, in arithmetic ops (see
+    /// [`NOISE_COST`]): 1 but for noise.
+    pub fn cost(self) -> usize {
+        if matches!(self, OpCode::Noise(_)) { NOISE_COST } else { 1 }
+    }
+
     /// The form of this binary op that takes a constant right operand.
     pub fn with_const(self) -> Option<OpCode> {
         Some(match self {
@@ -520,6 +533,12 @@ impl Tape {
     /// Number of instructions.
     pub fn len(&self) -> usize {
         self.ssa.len() - INPUT_REGS
+    }
+
+    /// What evaluating the tape costs, in arithmetic ops ([`OpCode::cost`]): its
+    /// length, with each noise op counted as the many it takes.
+    pub fn cost(&self) -> usize {
+        self.ssa[INPUT_REGS..].iter().map(|o| o.op.cost()).sum()
     }
 
     /// Whether the tape has no instructions (a field that is a constant or an input).

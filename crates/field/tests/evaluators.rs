@@ -2382,3 +2382,18 @@ fn numbers_past_the_float_range_are_refused_and_those_within_it_evaluate() {
         }
     }
 }
+
+#[test]
+fn a_tape_costs_its_length_and_a_noise_op_the_many_it_takes() {
+    // (what culling weighs: a short tape of noise is dear per sample)
+    let plain = sphere(1.0).translate(Vec3::Y) | plane(Vec3::Y, 0.0);
+    let t = plain.compile().unwrap();
+    assert_eq!(t.cost(), t.len());
+    let octaves = 4;
+    let displaced = sphere(1.0).displace(&Noise::perlin(3).fbm(octaves, 2.0, 0.5), 0.05);
+    let t = displaced.compile().unwrap();
+    let noise_ops = t.ssa().iter().filter(|o| matches!(o.op, OpCode::Noise(_))).count();
+    assert_eq!(noise_ops, octaves as usize);
+    assert_eq!(t.cost(), t.len() + noise_ops * (NOISE_COST - 1));
+    assert!(t.len() < 48 && t.cost() > 48, "{} ops, cost {}", t.len(), t.cost());
+}

@@ -48,7 +48,7 @@ pub(crate) struct Work {
 pub(crate) struct CullSettings {
     /// Grow every cell box by this (covers hit and normal epsilons).
     pub margin: f32,
-    /// Stop splitting once a tape is this short.
+    /// Stop splitting once a tape costs this little (`Tape::cost`).
     pub short_tape: usize,
     /// Smallest cell side in pixels.
     pub min_px: u32,
@@ -162,7 +162,7 @@ pub(crate) fn judge(
     // stays "deep" however thin it gets), and bounds that are not numbers (infinite
     // bounds are normal in the upper levels and still split)
     let unbounded = iv.lo.is_nan() || iv.hi.is_nan();
-    if tape.len() <= cs.short_tape
+    if tape.cost() <= cs.short_tape
         || out_of_budget
         || (!deep && !wide)
         || iv.hi < 0.0

@@ -29,7 +29,8 @@ pub const MAX_SIDE: u32 = 16_384;
 /// The most pixels in one image.
 pub const MAX_PIXELS: u64 = 64 * 1024 * 1024;
 
-/// Culling stops splitting a cell once its tape is this short.
+/// Culling stops splitting a cell once its tape costs this little
+/// (`Tape::cost`: its length, a noise op counted as the many ops it takes).
 const SHORT_TAPE: usize = 48;
 
 /// What to render.
@@ -155,9 +156,11 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
     // what it hits: they are always traced whole
     let conservative = c.scene.field.exactness() != sdfray_field::Exactness::Estimate;
     let prune = o.prune && conservative;
-    // a tape already as short as a leaf's would be one leaf per tile: culling it only
-    // adds bookkeeping (measured 10–20% on `sphere`, `columns` and `twist`)
-    let cull = (prune && full_tape.len() > SHORT_TAPE).then(|| {
+    // a tape already as cheap as a leaf's would be one leaf per tile: culling it only
+    // adds bookkeeping (measured 10–20% on `sphere`, `columns` and `twist`); a
+    // short tape of noise is dear, and culled (a small box displaced by four
+    // octaves over a floor: 10x faster, 0.39 -> 0.037 s at 640x360; `terrain` 18%)
+    let cull = (prune && full_tape.cost() > SHORT_TAPE).then(|| {
         let s = &c.scene.settings;
         let cs = crate::cull::CullSettings {
             margin: 2.0 * (s.normal_epsilon * 1.75 + s.march.hit_epsilon),
