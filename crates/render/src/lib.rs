@@ -68,7 +68,7 @@ pub use encode::{
 };
 pub use error::{Part, RenderError};
 pub use footprint::Footprint;
-pub use frame::{Frame, MAX_EXACT_TAG, Mode, Stats};
+pub use frame::{Frame, MAX_EXACT_TAG, Mode, NEAR_RANGE, Stats};
 pub use light::{Light, LightKind, MAX_INTENSITY, Shadows};
 pub use material::{Material, NOISE_SPAN, Pattern};
 pub use render::{MAX_PIXELS, MAX_SIDE, MAX_TILE_SAMPLES, RenderOptions, check_size, render, sample_offset};

@@ -14,7 +14,7 @@
 use crate::color;
 use crate::error::{Part, RenderError};
 use crate::footprint::{Beams, Grid};
-use crate::frame::{Frame, Mode, Stats};
+use crate::frame::{Frame, Mode, NEAR_RANGE, Stats};
 use crate::scene::Compiled;
 use crate::shade::{self, Shader};
 use glam::{Vec2, Vec3};
@@ -258,7 +258,9 @@ fn render_tile<'t>(
     for t in &traces {
         sh.stats.rays += 1;
         sh.stats.hits += t.outcome.is_hit() as u64;
-        sh.stats.out_of_steps += (t.outcome == sdfray_march::Outcome::MissMaxSteps) as u64;
+        let short = t.outcome == sdfray_march::Outcome::MissMaxSteps;
+        sh.stats.out_of_steps += short as u64;
+        sh.stats.out_of_steps_near += (short && t.t < NEAR_RANGE * s.march.max_distance) as u64;
         sh.stats.steps += t.steps as u64;
         sh.stats.max_steps = sh.stats.max_steps.max(t.steps);
         sh.stats.evals += t.evals as u64;

@@ -265,6 +265,10 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
     };
     let pool = pool(a.threads)?;
     let frame = pool.install(|| render_with_progress(&compiled, &opts))?;
+    // (what the frame showed: rays that ran out of steps near the eye are holes)
+    if let Some(w) = crate::warnings::out_of_steps(&frame.stats, &compiled.scene().settings.march) {
+        errln!("{}", w.shown(sites.as_ref()));
+    }
     // encode everything first, then write: a failed encode leaves no file behind
     // (the display pass on the render's threads, as many as --threads says)
     let s = &compiled.scene().settings;

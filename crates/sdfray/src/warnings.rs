@@ -122,6 +122,28 @@ pub fn steps(m: &MarchSettings) -> Option<Warning> {
     text.map(|t| Warning::new(About::March, t))
 }
 
+/// Past this share of its primary rays running out of steps near the eye, a
+/// frame is worth a warning.
+const OUT_OF_STEPS: f64 = 0.01;
+
+/// What to tell the user after a render whose primary rays ran out of steps
+/// within the nearer part of the range ([`sdfray_render::NEAR_RANGE`]) more than
+/// [`OUT_OF_STEPS`] of the time: they are drawn as misses, so the sky shows
+/// through where a surface may be (rays that graze a surface, or cross a steep
+/// part, creep; no estimate before the render sees them). Rays that run out
+/// farther off are mostly a floor's, grazing it toward the horizon: not counted.
+pub fn out_of_steps(stats: &sdfray_render::Stats, m: &MarchSettings) -> Option<Warning> {
+    let share = stats.out_of_steps_near as f64 / stats.rays.max(1) as f64;
+    (share > OUT_OF_STEPS).then(|| {
+        Warning::new(About::March, format!(
+            "{:.1}% of the primary rays ran out of steps (max_steps {}) within {:.0}% of max_distance and are drawn as misses, the sky showing where a surface may be: raise max_steps (or step_scale), or see where with --mode steps",
+            100.0 * share,
+            m.max_steps,
+            100.0 * sdfray_render::NEAR_RANGE
+        ))
+    })
+}
+
 /// What to tell the user about a field whose steepest part has Lipschitz bound
 /// `l` ([`sdfray_field::Sdf::steepest`]). A union rescales its steep parts to its
 /// flattest part's bound, so the floor beside them is marched at full speed; but
@@ -454,6 +476,23 @@ mod tests {
             let c = s.compile().unwrap();
             assert_eq!(scene(&c, DEFAULT_ASPECT), Vec::new(), "{name}");
         }
+    }
+
+    #[test]
+    fn a_frame_whose_near_rays_ran_out_of_steps_says_so() {
+        // the sphere scene with a budget too small to reach the floor near the eye
+        let mut s = sdfray_render::scenes::sphere_scene();
+        s.settings.march.max_steps = 8;
+        let c = s.compile().unwrap();
+        let f = sdfray_render::render(&c, &sdfray_render::RenderOptions::new(32, 24), &|_, _| {}).unwrap();
+        let w = out_of_steps(&f.stats, &s.settings.march).expect("a warning").to_string();
+        assert!(w.contains("of the primary rays ran out of steps (max_steps 8) within 40% of max_distance"), "{w}");
+        // with its own budget only the horizon's grazing rays run out, far off,
+        // even on a small image, where they are many: no warning
+        let c = sdfray_render::scenes::sphere_scene().compile().unwrap();
+        let f = sdfray_render::render(&c, &sdfray_render::RenderOptions::new(24, 12), &|_, _| {}).unwrap();
+        assert!(f.stats.out_of_steps * 50 > f.stats.rays, "{:?}", f.stats);
+        assert_eq!(out_of_steps(&f.stats, &c.scene().settings.march), None, "{:?}", f.stats);
     }
 
     #[test]

@@ -374,7 +374,9 @@ impl Renderer {
             // each warning's line in the script (a camera's only while the
             // frame is seen through the script's own camera)
             let own_camera = camera == base.scene().camera;
-            let warnings = crate::warnings::besides_steepness(compiled, w as f32 / h as f32);
+            let mut warnings = crate::warnings::besides_steepness(compiled, w as f32 / h as f32);
+            // (and what the frame showed: rays that ran out of steps near the eye)
+            warnings.extend(crate::warnings::out_of_steps(&frame.stats, &compiled.scene().settings.march));
             let warning_lines = (warnings.iter())
                 .map(|w| match w.about {
                     crate::warnings::About::Camera if !own_camera => 0,
