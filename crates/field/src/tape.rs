@@ -81,11 +81,11 @@ pub enum OpCode {
     Noise(NoiseKind),
 }
 
-/// What one noise op costs a batch evaluation, in arithmetic ops: a Perlin
-/// lane hashes eight lattice corners (three multiplies each) and blends them,
-/// about a hundred vector instructions where an `add` is one (measured: a
-/// 46-op tape of four noise octaves evaluated at 37 ns a point against about 5
-/// for the showcase's pruned tapes).
+/// What one noise op costs a batch evaluation, in arithmetic ops: a 3D lane
+/// hashes eight lattice corners (four in 2D), five multiplies each, and blends
+/// them, where an `add` is one op (measured: a 46-op tape of four noise octaves
+/// evaluated at 37 ns a point against about 5 for the showcase's pruned tapes).
+/// Counted as 64, one noise op alone makes a tape dear enough to cull.
 pub const NOISE_COST: usize = 64;
 
 impl OpCode {

@@ -127,8 +127,8 @@ impl Material {
     }
 
     /// The albedo at `p` averaged over a sample's footprint `f` there: the checker
-    /// by its exact integral under a tent as wide as the footprint's box (the
-    /// same spread; a box's average rings), so a pixel
+    /// by its exact integral under a tent of the footprint box's spread (its
+    /// variance: half-width w/√2; a box's average rings), so a pixel
     /// that spans many cells takes their average rather than the colour of one;
     /// the noise pattern with the octaves finer than the footprint's size faded
     /// out ([`Noise::eval_over`], an approximation).
@@ -192,9 +192,10 @@ impl Prepared<'_> {
 /// in squares, less still.
 pub const NOISE_SPAN: f32 = 2.5;
 
-/// Widths (in cells) below this take the square wave's value at the point: the
-/// integral's difference of nearly equal terms would be rounding, and the average
-/// differs from the value only within half this of a cell's edge.
+/// Filters (in cells: a box's width, a tent's half-width) below this take the
+/// square wave's value at the point: differences of nearly equal terms would be
+/// rounding, and the average differs from the value only within this of a cell's
+/// edge.
 const MIN_FILTER: f32 = 1e-3;
 
 /// Past this, an f32 may hold no fraction finer than a half: [`floor_small`]'s
@@ -267,7 +268,7 @@ fn box_wave(x: f32, w: f32) -> f32 {
         return -1.0;
     }
     // take the whole periods off x first (to an ulp; exactly, by libm, past
-    // `LARGE`, where every x is whole): far from the origin the box's ends would
+    // `LARGE`, where every x is a multiple of a half): far from the origin the box's ends would
     // otherwise round to the spacing of x's floats, an error that the division by
     // w then magnifies
     let m = if x.abs() < LARGE { x - 2.0 * floor_small(x * 0.5) } else { x.rem_euclid(2.0) };

@@ -159,7 +159,7 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
     // a tape already as cheap as a leaf's would be one leaf per tile: culling it only
     // adds bookkeeping (measured 10–20% on `sphere`, `columns` and `twist`); a
     // short tape of noise is dear, and culled (a small box displaced by four
-    // octaves over a floor: 10x faster, 0.39 -> 0.037 s at 640x360; `terrain` 18%)
+    // octaves over a floor: 10x faster, 0.39 -> 0.037 s at 640x360; `terrain` 1.2x)
     let cull = (prune && full_tape.cost() > SHORT_TAPE).then(|| {
         let s = &c.scene.settings;
         let cs = crate::cull::CullSettings {

@@ -219,10 +219,13 @@ fn a_noise_floor_at_one_sample_comes_nearer_each_pixel_s_average() {
 
 #[test]
 fn more_samples_a_pixel_keep_a_pattern_near_each_pixel_s_average() {
-    // (each sample filters at least 1/√2 of its pixel: with a share of 1/√spp the
-    // sub-pixel cells were left to the jitter, and grain grew with the count; at 16
-    // samples the checker comes within 0.0082, 0.0102, 0.0160, 0.0139 and 0.0158
-    // of the average, the noise 0.0036, 0.0036, 0.0046, 0.0056 and 0.0068)
+    // (each sample filters at least 1/√2 of its pixel, which the camera's tests
+    // pin: with 1/√spp the far floor's grain grew with the count, though its mean
+    // error fell; this guards the other side, a footprint so wide that more
+    // samples blur the pattern off its average (a share of 1 gave 0.0118 for the
+    // perspective checker). At 16 samples the checker comes within 0.0082,
+    // 0.0102, 0.0160, 0.0139 and 0.0158 of the average, the noise 0.0036, 0.0036,
+    // 0.0046, 0.0056 and 0.0068)
     for (name, pattern) in [("checker", checker()), ("noise", noise())] {
         for view in views() {
             let (one, many) = (error_at(&pattern, view, 1).0, error_at(&pattern, view, 16).0);

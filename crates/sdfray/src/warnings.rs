@@ -136,7 +136,7 @@ pub fn out_of_steps(stats: &sdfray_render::Stats, m: &MarchSettings) -> Option<W
     let share = stats.out_of_steps_near as f64 / stats.rays.max(1) as f64;
     (share > OUT_OF_STEPS).then(|| {
         Warning::new(About::March, format!(
-            "{:.1}% of the primary rays ran out of steps (max_steps {}) within {:.0}% of max_distance and are drawn as misses, the sky showing where a surface may be: raise max_steps (or step_scale), or see where with --mode steps",
+            "{:.1}% of the primary rays ran out of steps (max_steps {}) within {:.0}% of max_distance and are drawn as misses, the sky showing where a surface may be: raise max_steps (and step_scale, if it is below 1); the steps view shows where",
             100.0 * share,
             m.max_steps,
             100.0 * sdfray_render::NEAR_RANGE

@@ -746,10 +746,11 @@ fn stats_print_one_line_as_text_or_json() {
     for k in STATS_KEYS {
         assert!(items.iter().any(|(x, _)| x == k), "--stats json lacks {k}: {so}");
     }
-    // rays that run out of steps are counted (a budget of 12 leaves the floor's
-    // far rays short), and none with the scene's own
+    // rays that run out of steps are counted: a budget of 12 leaves more of the
+    // floor's rays short than the scene's own (with which only some grazing the
+    // horizon run out)
     let few = stats(&dir, &["render", "--scene", "sphere", "--size", "20x10", "--max-steps", "12", "-o", "c.png"]);
-    assert!(few.num("out_of_steps") > 10.0 && j.num("out_of_steps") < few.num("out_of_steps"), "{so}");
+    assert!(few.num("out_of_steps") > 10.0 && j.num("out_of_steps") < few.num("out_of_steps"), "{few:?} {j:?}");
     let (_, se) =
         ok(&dir, &["render", "--scene", "sphere", "--size", "20x10", "--max-steps", "12", "--stats", "-o", "c.png"]);
     assert!(se.contains("% out of steps"), "{se}");
