@@ -5,8 +5,9 @@
 //! Each ray carries a cone (Amanatides' ray cones): its width at the origin
 //! and how fast it widens per unit of distance, a pixel's share for a camera
 //! ray (at least 1/√2 of it, however many samples the pixel has). Where it
-//! meets a surface the cone's circular cross-section stretches into an ellipse on the surface, longer by `1 / |n·d|` along the ray's
-//! direction; [`Footprint::on_surface`] boxes that ellipse on the world axes,
+//! meets a surface the cone's circular cross-section stretches into an ellipse
+//! on the surface, longer by `1 / |n·d|` along the ray's direction;
+//! [`Footprint::on_surface`] boxes that ellipse on the world axes,
 //! which is what a separable filter of a 3D pattern needs, and gives its
 //! size for filters that have no direction. The box is the ellipse's bounding
 //! box: where a slanted footprint runs diagonally to the axes it is wider than the

@@ -214,15 +214,14 @@ fn square_wave(x: f32, w: f32) -> f32 {
     if !x.is_finite() {
         return -1.0;
     }
-    // take the whole periods off x first (see `box_wave`)
-    let m = if x.abs() < LARGE { x - 2.0 * floor_small(x * 0.5) } else { x.rem_euclid(2.0) };
+    let m = in_period(x);
     let a = w * std::f32::consts::FRAC_1_SQRT_2;
     // (a tent this wide averages any wave to 0 but for a millionth; a NaN width is a point)
     if a >= TENT_WIDE {
         return 0.0;
     }
     if a.is_nan() || a < MIN_FILTER {
-        return if m < 1.0 { 1.0 } else { -1.0 };
+        return at_point(m);
     }
     if a < 0.5 {
         // at most one cell edge under the tent, the nearest: its two sides
@@ -258,6 +257,19 @@ fn square_wave(x: f32, w: f32) -> f32 {
 /// Tents wider than this (in cells) average the wave to 0 within a millionth.
 const TENT_WIDE: f32 = 1024.0;
 
+/// Finite `x` with its whole periods of 2 taken off, in [0, 2] (to an ulp;
+/// exactly, by libm, past `LARGE`, where every x is a multiple of a half): far
+/// from the origin a filter's ends would otherwise round to the spacing of x's
+/// floats, an error that the division by its width then magnifies.
+fn in_period(x: f32) -> f32 {
+    if x.abs() < LARGE { x - 2.0 * floor_small(x * 0.5) } else { x.rem_euclid(2.0) }
+}
+
+/// The square wave's value at `m` in [0, 2] (unfiltered).
+fn at_point(m: f32) -> f32 {
+    if m < 1.0 { 1.0 } else { -1.0 }
+}
+
 /// The average over `[x − w/2, x + w/2]` of the square wave that is +1 on the
 /// cells `[2k, 2k + 1)` and −1 on the others: the difference of its integral, the
 /// triangle wave `1 − 2|fract(x/2) − 1/2|`, across the box, over `w`.
@@ -267,18 +279,14 @@ fn box_wave(x: f32, w: f32) -> f32 {
     if !x.is_finite() {
         return -1.0;
     }
-    // take the whole periods off x first (to an ulp; exactly, by libm, past
-    // `LARGE`, where every x is a multiple of a half): far from the origin the box's ends would
-    // otherwise round to the spacing of x's floats, an error that the division by
-    // w then magnifies
-    let m = if x.abs() < LARGE { x - 2.0 * floor_small(x * 0.5) } else { x.rem_euclid(2.0) };
+    let m = in_period(x);
     // (a box of every cell, or of more than could be told apart: the mean; a NaN
     // width is a point)
     if w >= LARGE {
         return 0.0;
     }
     if w.is_nan() || w < MIN_FILTER {
-        return if m < 1.0 { 1.0 } else { -1.0 };
+        return at_point(m);
     }
     let tri = |v: f32| (v * 0.5 - floor_small(v * 0.5) - 0.5).abs();
     (2.0 * (tri(m - 0.5 * w) - tri(m + 0.5 * w)) / w).clamp(-1.0, 1.0)
