@@ -174,6 +174,15 @@ fn after_last_token(text: &str, pos: Position) -> Position {
         .unwrap_or(pos)
 }
 
+/// `text` up to the character at `pos` (line and column from 1), if `pos` is in it.
+fn text_before(text: &str, pos: Position) -> Option<&str> {
+    let (line, col) = (pos.line()?, pos.position()?);
+    let start: usize = text.split_inclusive('\n').take(line.saturating_sub(1)).map(str::len).sum();
+    let rest = text.get(start..)?;
+    let within = rest.char_indices().nth(col.saturating_sub(1)).map_or(rest.len(), |(i, _)| i);
+    text.get(..start + within)
+}
+
 /// The bracket a closing one closes.
 fn opener(close: char) -> Option<char> {
     match close {
@@ -575,6 +584,24 @@ impl ErrCtx<'_> {
             ParseErrorType::MissingToken(t, _) if t == ";" => {
                 (self.text(file).map_or(pos, |text| after_last_token(text, pos)), msg)
             }
+            // a call left open at the end of a line: Rhai stops at the next
+            // line's first token, expecting a `,`; the `)` belongs after the
+            // last argument, on the line before
+            ParseErrorType::MissingToken(t, what) if t == "," && what.contains("function call '") => {
+                let text = self.text(file).unwrap_or("");
+                let end = after_last_token(text, pos);
+                let name = what.rsplit_once(" '").and_then(|(_, n)| n.strip_suffix('\''));
+                let open = text_before(text, pos).and_then(|p| open_at_end(p).0.into_iter().rev().find(|b| b.0 == '('));
+                match (name, open) {
+                    (Some(n), Some((_, l, c, _))) if end != pos => (
+                        end,
+                        format!(
+                            "expecting `)` to close the call to `{n}` opened at {l}:{c} (or `,` before more arguments)"
+                        ),
+                    ),
+                    _ => (pos, msg),
+                }
+            }
             // a bracket left open to the end of the file: point at it
             ParseErrorType::MissingToken(t, _) => {
                 let text = self.text(file).unwrap_or("");
@@ -628,7 +655,9 @@ impl ErrCtx<'_> {
                 None => (ErrorKind::Runtime, thrown(d)),
             },
             E::ErrorFunctionNotFound(sig, _) => fn_not_found(sig, file, self.script_fns, self.sources),
-            E::ErrorVariableNotFound(name, _) => (ErrorKind::Unknown, format!("unknown variable `{name}`")),
+            E::ErrorVariableNotFound(name, _) => {
+                (ErrorKind::Unknown, var_not_found(name, self.script_fns, self.sources))
+            }
             E::ErrorModuleNotFound(m, _) => (ErrorKind::Import, format!("cannot import \"{m}\": no such file")),
             E::ErrorTooManyOperations(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::Operations)),
             E::ErrorStackOverflow(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::CallLevels)),
@@ -1107,6 +1136,52 @@ fn imports_file(file: &str, path: &str) -> bool {
     [p.to_string(), format!("{p}.rhai")].iter().any(|q| Path::new(file).ends_with(q))
 }
 
+/// The one file read whose name the alias's one import path ends with, if
+/// there is one.
+fn module_file<'a>(sources: &'a [(String, String)], module: &str) -> Option<&'a str> {
+    match aliased(sources, module).as_slice() {
+        [p] => {
+            let read: Vec<&str> = sources.iter().map(|(n, _)| n.as_str()).filter(|n| imports_file(n, p)).collect();
+            if let [one] = read.as_slice() { Some(*one) } else { None }
+        }
+        _ => None,
+    }
+}
+
+/// The names `code` declares with `const` or `let`, each with whether
+/// `export` comes before it, in order.
+fn declared_values(code: &str) -> Vec<(String, bool)> {
+    let words: Vec<&str> = code.split(|c: char| !(c.is_alphanumeric() || c == '_')).filter(|w| !w.is_empty()).collect();
+    let mut out: Vec<(String, bool)> = Vec::new();
+    for (i, w) in words.iter().enumerate() {
+        if matches!(*w, "const" | "let") && i + 1 < words.len() {
+            let exported = i > 0 && words[i - 1] == "export";
+            out.push((words[i + 1].to_string(), exported));
+        }
+    }
+    out
+}
+
+/// Why `module::NAME` is unknown: a misspelt export (the nearest is named), a
+/// constant its file does not export, or a function named without its call.
+fn var_not_found(name: &str, script_fns: &[ScriptFn], sources: &[(String, String)]) -> String {
+    let unknown = format!("unknown variable `{name}`");
+    let Some((module, var)) = name.rsplit_once("::") else { return unknown };
+    let Some(file) = module_file(sources, module) else { return unknown };
+    if script_fns.iter().any(|s| s.imported && s.public && s.file == file && s.name == var) {
+        return format!("{unknown} (`{name}` is a function: call it as `{name}(..)`)");
+    }
+    let code = sources.iter().find(|(n, _)| n == file).map(|(_, t)| code_only(t)).unwrap_or_default();
+    let values = declared_values(&code);
+    if values.iter().any(|(v, exported)| v == var && !exported) {
+        return format!("{unknown} (`{var}` is not exported: declare it `export const {var} = ..;` in {file})");
+    }
+    match nearest(var, values.iter().filter(|(_, exported)| *exported).map(|(v, _)| v.as_str())) {
+        Some(c) => format!("{unknown} (did you mean `{module}::{c}`?)"),
+        None => unknown,
+    }
+}
+
 /// Why a function of an imported file, called by its bare name with the
 /// arguments it takes, was not found: a file's functions are reached through
 /// its alias, and a closure made in a file cannot be called outside it (Rhai
@@ -1175,16 +1250,8 @@ fn fn_not_found(sig: &str, file: &str, script_fns: &[ScriptFn], sources: &[(Stri
     // the file `n` names (of every imported file, where that is not one file)
     if let Some((module, f)) = name.rsplit_once("::") {
         // (the path as written, from the importing file; `.rhai` may be left out)
-        let in_file = imports_file;
-        // the one file read whose name the alias's one path ends with, if there
-        // is one (its functions, maybe none); else every imported file's
-        let file = match aliased(sources, module).as_slice() {
-            [p] => {
-                let read: Vec<&str> = sources.iter().map(|(n, _)| n.as_str()).filter(|n| in_file(n, p)).collect();
-                if let [one] = read.as_slice() { Some(*one) } else { None }
-            }
-            _ => None,
-        };
+        // (its functions, maybe none; else every imported file's)
+        let file = module_file(sources, module);
         let pool: Vec<&ScriptFn> =
             script_fns.iter().filter(|s| s.imported && file.is_none_or(|f| s.file == f)).collect();
         let exported = || pool.iter().copied().filter(|s| s.public);

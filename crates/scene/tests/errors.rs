@@ -17,6 +17,16 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         "expecting ')' to close the arguments list of this function call 'sphere': this `(` is never closed",
     ),
     ("let = 3;", 1, 5, Syntax, "expecting name of a variable"),
+    // a call left open at a line's end is reported there, not at the next line's start
+    (
+        "let a = sphere(1.0).translate(vec3(0.0, 1.0, 0.0)\n// c\n\nlet b = 2;\na",
+        1,
+        50,
+        Syntax,
+        "expecting `)` to close the call to `translate` opened at 1:30 (or `,` before more arguments)",
+    ),
+    // (and one missing its `,` in the middle of a line is where Rhai finds it)
+    ("sphere(1.0 2.0)", 1, 12, Syntax, "expecting ',' to separate the arguments to function call 'sphere'"),
     // a missing `;` is reported where it is missing, not at the next line's start
     (
         "let a = sphere(1.0)\n// the other\n\nlet b = sphere(2.0);\na | b",
@@ -1066,6 +1076,27 @@ fn errors_in_imported_files_point_into_them() {
     write(&dir, "lib/k.rhai", "private fn secret() { 1 }\nfn shown(x) { x }\n");
     let p = write(&dir, "private.rhai", "import \"lib/k\" as k;\nk::secret()");
     assert_eq!(load(&p).unwrap_err().message, "unknown function `k::secret` (`secret` is private to its file)");
+    // a module's constant misspelt, not exported, or a function named without its call
+    write(&dir, "lib/c.rhai", "export const MARBLE = 1.0;\nconst SECRET = 2.0;\nfn column(h) { h }\n");
+    let p = write(&dir, "constant.rhai", "import \"lib/c\" as c;\nsphere(c::MARBEL)");
+    let e = load(&p).unwrap_err();
+    assert_eq!((e.line, e.col, e.kind), (2, 8, Unknown), "{e}");
+    assert_eq!(e.message, "unknown variable `c::MARBEL` (did you mean `c::MARBLE`?)");
+    let p = write(&dir, "unexported.rhai", "import \"lib/c\" as c;\nsphere(c::SECRET)");
+    let lib = shown("lib/c.rhai");
+    assert_eq!(
+        load(&p).unwrap_err().message,
+        format!(
+            "unknown variable `c::SECRET` (`SECRET` is not exported: declare it `export const SECRET = ..;` in {lib})"
+        )
+    );
+    let p = write(&dir, "uncalled.rhai", "import \"lib/c\" as c;\nsphere(c::column)");
+    assert_eq!(
+        load(&p).unwrap_err().message,
+        "unknown variable `c::column` (`c::column` is a function: call it as `c::column(..)`)"
+    );
+    let p = write(&dir, "far.rhai", "import \"lib/c\" as c;\nsphere(c::GRANITE)");
+    assert_eq!(load(&p).unwrap_err().message, "unknown variable `c::GRANITE`");
     let p = write(&dir, "local.rhai", "import \"lib/k\" as k;\nfn mine(x) { x }\nk::mine(1.0)");
     assert_eq!(load(&p).unwrap_err().message, "unknown function `k::mine`");
     // the module is the file its alias names, not any imported file
