@@ -1,5 +1,5 @@
 // columns: an infinite grid of columns — repetition, and many glancing rays
-// toward the horizon. The floor comes from a shared file beside the scene.
+// toward the horizon. The floor comes from a shared file in lib/, below the scene.
 
 import "lib/floor.rhai" as floor;
 

@@ -90,6 +90,21 @@ impl Camera {
         }
     }
 
+    /// The vertical field of view, in degrees, that frames the target's
+    /// neighbourhood as this camera does: a perspective camera's own, and for an
+    /// orthographic one the angle its view height spans from the eye, so that
+    /// [`Camera::height_at_target`] of the perspective camera is the view height
+    /// (at most 120°, for a view much taller than the eye is far).
+    pub fn fov_at_target(&self) -> f32 {
+        match self.projection {
+            Projection::Perspective { fov_y } => fov_y,
+            Projection::Orthographic { view_height } => {
+                let d = (self.target - self.eye).length();
+                (2.0 * (0.5 * view_height / d).atan()).to_degrees().min(120.0)
+            }
+        }
+    }
+
     /// Check that the camera defines a basis: eye ≠ target, up not parallel to the
     /// view direction, a field of view in (0, 180) or a positive view height.
     pub fn validate(&self) -> Result<(), String> {
@@ -280,6 +295,21 @@ mod tests {
         assert_eq!(Camera::look_at(Vec3::new(0.0, 5.0, -0.01), Vec3::ZERO, 45.0).up, Vec3::Y);
         let down = Camera::look_at(Vec3::new(0.0, 5.0, 0.0), Vec3::ZERO, 45.0);
         assert!(Camera { up: Vec3::Y, ..down }.validate().unwrap_err().contains("parallel"));
+    }
+
+    #[test]
+    fn a_perspective_camera_matched_to_an_orthographic_one_spans_its_view_at_the_target() {
+        let o = Camera::orthographic(Vec3::new(0.0, 0.0, -3.0), Vec3::ZERO, 2.0);
+        let fov_y = o.fov_at_target();
+        assert!((fov_y - 2f32.atan2(6.0).to_degrees() * 2.0).abs() < 1e-4, "{fov_y}");
+        let p = Camera { projection: Projection::Perspective { fov_y }, ..o };
+        assert!((p.height_at_target() - 2.0).abs() < 1e-5, "{}", p.height_at_target());
+        assert_eq!(p.fov_at_target(), fov_y);
+        // a view far taller than the eye is far is capped at 120°, still a camera
+        let wide = Camera::orthographic(Vec3::new(0.0, 0.0, -1e-3), Vec3::ZERO, 1e3);
+        assert_eq!(wide.fov_at_target(), 120.0);
+        let p = Camera { projection: Projection::Perspective { fov_y: wide.fov_at_target() }, ..wide };
+        assert_eq!(p.validate(), Ok(()));
     }
 
     #[test]

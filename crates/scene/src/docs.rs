@@ -162,6 +162,12 @@ save with `sdfray render --watch my.rhai`.
   `circle(1.0).translate([1.0, 0.5])`); colours are linear `rgb(r, g, b)` or `[r, g, b]`. Vectors support
   `+ - * /` with vectors and numbers, unary `-`, `==`, and the fields `.x .y .z`;
   arrays do not (`+` on arrays joins them), so do arithmetic on `vec3`s.
+- **Rhai's own functions** work on numbers too: `sin cos tan asin acos atan
+  sqrt exp ln log abs sign floor ceiling round min max`, `x ** y`, `PI()` and
+  `E()`, `to_radians`/`to_degrees`; its trigonometry is in **radians**, while
+  rotations, cones and fields of view take degrees (a twist takes radians per unit). There is no
+  `clamp` or `mix`: write `min(max(x, lo), hi)` and `a + (b - a) * t`. Arrays have
+  `len`, `push`, `map`, `filter`, `reduce` and the other Rhai array functions.
 - **Operators** on shapes: `a | b` union, `a & b` intersection, `a - b`
   subtraction.
 - **Methods** are functions whose first argument is the value before the dot:

@@ -1299,6 +1299,19 @@ fn fn_not_found(sig: &str, file: &str, script_fns: &[ScriptFn], sources: &[(Stri
         if RHAI_FUNCTIONS.contains(&name) {
             return (ErrorKind::Arguments, format!("`{name}` cannot take ({})", types.join(", ")));
         }
+        // (a shader's helpers, which Rhai's math does not have)
+        let shader = match name {
+            "clamp" => Some("`min(max(x, lo), hi)`"),
+            "mix" | "lerp" => Some("`a + (b - a) * t`"),
+            "saturate" => Some("`min(max(x, 0.0), 1.0)`"),
+            "radians" => Some("`to_radians(x)`"),
+            "degrees" => Some("`to_degrees(x)`"),
+            "pow" => Some("`x ** y`"),
+            _ => None,
+        };
+        if let Some(write) = shader.filter(|_| !script_fns.iter().any(|s| s.name == name)) {
+            return (ErrorKind::Unknown, format!("unknown function `{name}` (write {write})"));
+        }
         let names =
             table::all().map(|f| f.name).chain(RHAI_FUNCTIONS).chain(script_fns.iter().map(|s| s.name.as_str()));
         return (ErrorKind::Unknown, format!("unknown function `{name}`{}", suggest(name, names)));

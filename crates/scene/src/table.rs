@@ -493,13 +493,16 @@ static CORE: &[Func] = &[
         ok(tagged)
     }),
     // ---- queries ---------------------------------------------------------------------
-    method(G::Query, R::Shape, "distance", &[p("p", V3)], "float", "The field's value at point `p` (for placing things on surfaces; near a part a union rescales, the value is scaled down by the part's bound over the union's).", "sphere(1.0).distance([0.0, 3.0, 0.0])", |c| Ok(float(c.this_shape()?.eval_reference(c.v3(0)?)))),
+    method(G::Query, R::Shape, "distance", &[p("p", Offset)], "float", "The field's value at point `p` (for placing things on surfaces; near a part a union rescales, the value is scaled down by the part's bound over the union's). A 2D shape takes `[x, y]` too.", "sphere(1.0).distance([0.0, 3.0, 0.0])", |c| {
+        let s = c.this_shape()?;
+        Ok(float(s.eval_reference(c.offset(0, &s, 0.0)?)))
+    }),
     method(G::Query, R::Shape, "lipschitz", &[], "float", "The shape's Lipschitz bound L (1 for exact distances).", "box3([0.5, 1.5, 0.5]).twist(1.2).lipschitz()", |c| Ok(float(c.this_shape()?.lipschitz()))),
     method(G::Query, R::Shape, "steepest", &[], "float", "The bound as if no union rescaled its parts (at least `lipschitz()`): a union takes its flattest part's bound, but near a steeper part steps are still divided by this.", "(box3([0.5, 1.5, 0.5]).twist(1.2) | plane([0.0, 1.0, 0.0], 0.0)).steepest()", |c| Ok(float(c.this_shape()?.steepest()))),
     method(G::Query, R::Shape, "node_count", &[], "int", "The number of nodes in the shape's graph, as the `nodes` limit counts them: a part used twice counts twice, and a repeated part off its cell's centre once per copy evaluated.", "(sphere(1.0) | plane()).node_count()", |c| Ok(int(c.this_shape()?.node_count() as i64))),
     method(G::Query, R::Shape, "dim", &[], "string", "`\"2D\"` or `\"3D\"`.", "circle(1.0).dim()", |c| Ok(Dynamic::from(c.this_shape()?.dim().to_string()))),
     method(G::Query, R::Shape, "exactness", &[], "string", "`\"exact\"`, `\"exact outside\"`, `\"bound\"` or `\"estimate\"`.", "sphere(1.0).smooth_union(sphere(0.5), 0.2).exactness()", |c| Ok(Dynamic::from(exactness_name(c.this_shape()?.exactness()).to_string()))),
-    method(G::Query, R::Shape, "bounds_min", &[], "vec3", "The low corner of a box that holds the surface (components may be infinite).", "sphere(1.0).translate(0.0, 1.0, 0.0).bounds_min()", |c| ok(c.this_shape()?.bounds().min)),
+    method(G::Query, R::Shape, "bounds_min", &[], "vec3", "The low corner of a box that holds the surface (components may be infinite: a 2D shape's z is).", "sphere(1.0).translate(0.0, 1.0, 0.0).bounds_min()", |c| ok(c.this_shape()?.bounds().min)),
     method(G::Query, R::Shape, "bounds_max", &[], "vec3", "The high corner of a box that holds the surface (components may be infinite).", "sphere(1.0).bounds_max()", |c| ok(c.this_shape()?.bounds().max)),
     // ---- noise -----------------------------------------------------------------------
     free(G::Noise, "perlin", &[d("seed", Int, Lit::I(0))], "noise", "One octave of 3D Perlin (gradient) noise at frequency 1.", "perlin(7)", |c| ok(Noise::perlin(c.u32(0, "seed")?))),

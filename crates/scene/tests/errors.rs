@@ -17,6 +17,9 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         "expecting ')' to close the arguments list of this function call 'sphere': this `(` is never closed",
     ),
     ("let = 3;", 1, 5, Syntax, "expecting name of a variable"),
+    // a shader's helper that Rhai lacks says how to write it
+    ("sphere(clamp(2.0, 0.5, 1.0))", 1, 8, Unknown, "unknown function `clamp` (write `min(max(x, lo), hi)`)"),
+    ("sphere(mix(1.0, 2.0, 0.5))", 1, 8, Unknown, "unknown function `mix` (write `a + (b - a) * t`)"),
     // a call left open at a line's end is reported there, not at the next line's start
     (
         "let a = sphere(1.0).translate(vec3(0.0, 1.0, 0.0)\n// c\n\nlet b = 2;\na",

@@ -264,6 +264,11 @@ fn queries_answer_questions_about_shapes() {
     assert!(s.field.steepest() > 1.0);
     let s = scene("let s = sphere(1); sphere(s.distance([0, 3, 0])).translate(s.bounds_max())");
     assert!((s.field.eval_reference(Vec3::ONE) + 2.0).abs() < 1e-5);
+    // a 2D shape is asked at [x, y] (or a vec3, whose z it ignores); a 3D one is not
+    let s = scene("let c = circle(1.0); sphere(c.distance([0.0, 3.0]) + c.distance(vec3(0.0, 3.0, 5.0)))");
+    assert!((s.field.eval_reference(Vec3::ZERO) + 4.0).abs() < 1e-5);
+    let e = sdfray_scene::load_str("q.rhai", "sphere(1.0).distance([0.0, 3.0])", &Default::default()).unwrap_err();
+    assert!(e.message.contains("a 3D shape needs a vec3 or [x, y, z], got a 2D vector"), "{e}");
 }
 
 #[test]

@@ -82,7 +82,7 @@ pub enum ModeKind {
 /// The camera projection.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum CameraKind {
-    /// The scene's perspective camera.
+    /// A perspective camera: the scene's own, or for an orthographic scene one with the same eye and target that frames the target as its view does.
     Perspective,
     /// An orthographic camera with the same eye and target (see --view-height).
     Ortho,

@@ -70,9 +70,10 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
             if a.view_height.is_some() {
                 bail!("--view-height sets an orthographic camera's view, not --camera perspective's");
             }
-            if let Projection::Orthographic { .. } = scene.camera.projection {
-                scene.camera.projection = Projection::Perspective { fov_y: 45.0 };
-            }
+            // for an orthographic scene, the perspective view that frames the
+            // target as the scene's view does
+            let fov_y = scene.camera.fov_at_target();
+            scene.camera.projection = Projection::Perspective { fov_y };
         }
         // the scene's own camera: its view height, if it is orthographic
         None => match (a.view_height, &mut scene.camera.projection) {

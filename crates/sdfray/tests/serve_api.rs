@@ -290,6 +290,7 @@ fn info_lists_the_scenes_the_figures_and_the_limits() {
     assert_eq!(v["figures"].as_array().unwrap().len(), 6);
     assert_eq!(v["limits"]["rays"], 256);
     assert_eq!(v["limits"]["concurrent_renders"], 2);
+    assert_eq!(v["limits"]["channel_chars"], 64);
     assert_eq!(v["limits"]["concurrent_2d_scripts"], 2);
     assert_eq!(v["limits"]["concurrent_2d_requests"], 8);
     assert_eq!(v["work_running_2d"], 0);

@@ -173,6 +173,7 @@ async fn info(State(s): St) -> Response {
             "render_side": MAX_RENDER_SIDE,
             "render_pixels": MAX_RENDER_PIXELS,
             "render_spp": MAX_RENDER_SPP,
+            "channel_chars": MAX_CHANNEL_LEN,
             "concurrent_renders": MAX_CONCURRENT_RENDERS,
             "concurrent_2d_scripts": plane::MAX_CONCURRENT_SCRIPTS,
             "concurrent_2d_requests": MAX_CONCURRENT_2D,
