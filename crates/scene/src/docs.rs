@@ -194,7 +194,9 @@ save with `sdfray render --watch my.rhai`.
   A path is relative to the file that imports it, so `lib/kit.rhai` imports its
   neighbour `lib/part.rhai` as `import "part" as p;`, whichever scene uses the
   kit; it never climbs with `..` (nor starts at `/`). A circle of imports is
-  an error that names the circle. A closure made in an imported file can be
+  an error that names the circle. Each import holds a copy of the file and of
+  everything it imports, so files that import the next under many names
+  multiply: a file may hold at most 256 modules that way (import each file once). A closure made in an imported file can be
   called only in that file (give the file a function that takes what it needs
   instead); a closure of the scene passed to an imported function works. Editing an imported file re-renders under
   `--watch`.

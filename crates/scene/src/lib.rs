@@ -607,7 +607,7 @@ fn run_here(
     match &paths {
         Some((given, canonical)) => {
             state.add_source(name.to_string(), given.clone(), source.to_string());
-            lock(&state.import_stack).push((canonical.clone(), name.to_string()));
+            lock(&state.import_stack).push((canonical.clone(), name.to_string(), 1));
         }
         None => lock(&state.sources).push((name.to_string(), source.to_string())),
     }

@@ -7,7 +7,9 @@
 //! means `.rhai`), and must still lie inside the scene's folder after links are
 //! resolved. Each file is evaluated once per load (a cache by canonical
 //! path), runs under the same operation counter as the scene, and a file that
-//! imports itself, directly or not, is an error. Rejected: Rhai's
+//! imports itself, directly or not, is an error, and so is an import that
+//! takes a file past [`MAX_HELD_MODULES`] (Rhai's module index copies every
+//! path through the imports). Rejected: Rhai's
 //! `FileModuleResolver`, which resolves absolute paths and `..` anywhere on disk.
 
 use crate::error::{ErrorKind, fault};
@@ -67,6 +69,30 @@ fn confine(folder: &Folder, from: &Path, name: &str) -> Result<(PathBuf, String)
     Ok((canon, shown))
 }
 
+/// The most modules one file may hold through its imports, counting every
+/// import of every file it imports in turn. Rhai keeps an imported file's own
+/// imports inside its module and indexes every path through them when the file
+/// has run, with no limit checked: files that import the next one under 32
+/// names, five deep, held 32⁴ copies and took 3.3 GB and 35 s before the
+/// seconds limit could stop them. Real libraries hold a few dozen.
+pub(crate) const MAX_HELD_MODULES: u64 = 256;
+
+/// Count a module holding `held` modules against the file importing it now (the
+/// innermost file being run), refusing the import that takes it past
+/// [`MAX_HELD_MODULES`].
+fn hold(st: &State, held: u64, name: &str, pos: Position) -> RhaiResultOf<()> {
+    let mut stack = lock(&st.import_stack);
+    let Some((_, importer, total)) = stack.last_mut() else { return Ok(()) };
+    *total = total.saturating_add(held);
+    if *total <= MAX_HELD_MODULES {
+        return Ok(());
+    }
+    let msg = format!(
+        "cannot import \"{name}\": {importer} would hold more than {MAX_HELD_MODULES} modules through its imports and theirs (each import of a file holds a copy of it and of everything it imports): import each file once, under one name"
+    );
+    Err(fault(ErrorKind::Import, msg, pos))
+}
+
 impl Resolver {
     fn load(
         &self,
@@ -86,7 +112,7 @@ impl Resolver {
         // the file being imported now, else the scene
         let importer = source
             .and_then(|src| lock(&st.imported).get(src).cloned())
-            .or_else(|| lock(&st.import_stack).last().map(|(p, _)| p.clone()));
+            .or_else(|| lock(&st.import_stack).last().map(|(p, _, _)| p.clone()));
         let from = importer
             .and_then(|p| p.parent()?.strip_prefix(&folder.canonical).ok().map(Path::to_path_buf))
             .unwrap_or_default();
@@ -110,13 +136,15 @@ impl Resolver {
             fault(ErrorKind::Import, format!("{m}{hint}"), pos)
         })?;
         lock(&st.imported).insert(shown.clone(), canon.clone());
-        if let Some(m) = lock(&st.modules).get(&canon) {
-            return Ok(m.clone());
+        let cached = lock(&st.modules).get(&canon).cloned();
+        if let Some((m, held)) = cached {
+            hold(st, held, name, pos)?;
+            return Ok(m);
         }
         {
             let stack = lock(&st.import_stack);
-            if let Some(at) = stack.iter().position(|(p, _)| p == &canon) {
-                let chain: Vec<&str> = stack[at..].iter().map(|(_, shown)| shown.as_str()).collect();
+            if let Some(at) = stack.iter().position(|(p, _, _)| p == &canon) {
+                let chain: Vec<&str> = stack[at..].iter().map(|(_, shown, _)| shown.as_str()).collect();
                 let msg = if chain.len() == 1 {
                     format!("cannot import \"{name}\": it imports itself")
                 } else {
@@ -142,15 +170,20 @@ impl Resolver {
         let mut ast = engine.compile(&text).map_err(|e| in_module(Box::new(EvalAltResult::ErrorParsing(*e.0, e.1))))?;
         ast.set_source(shown.clone());
         crate::record_fns(st, &ast, true, &shown);
-        lock(&st.import_stack).push((canon.clone(), shown.clone()));
+        lock(&st.import_stack).push((canon.clone(), shown.clone(), 1));
         let mut scope = Scope::new();
         let result = match global {
             Some(g) => Module::eval_ast_as_new_raw(engine, &mut scope, g, &ast),
             None => Module::eval_ast_as_new(scope, &ast, engine),
         };
-        lock(&st.import_stack).retain(|(p, _)| p != &canon);
+        let held = {
+            let mut stack = lock(&st.import_stack);
+            let at = stack.iter().position(|(p, _, _)| p == &canon);
+            at.map_or(1, |i| stack.remove(i).2)
+        };
         let module: SharedModule = result.map_err(in_module)?.into();
-        lock(&st.modules).insert(canon, module.clone());
+        lock(&st.modules).insert(canon, (module.clone(), held));
+        hold(st, held, name, pos)?;
         Ok(module)
     }
 }

@@ -85,13 +85,15 @@ pub(crate) struct State {
     pub files: Mutex<Vec<PathBuf>>,
     /// Functions the scripts define.
     pub script_fns: Mutex<Vec<ScriptFn>>,
-    /// Files being imported, innermost last, canonical and as shown (imports
-    /// resolve against the innermost; a file already on it is a cycle).
-    pub import_stack: Mutex<Vec<(PathBuf, String)>>,
+    /// Files being imported, innermost last, canonical and as shown, each with
+    /// the modules its imports hold so far (imports resolve against the
+    /// innermost; a file already on it is a cycle).
+    pub import_stack: Mutex<Vec<(PathBuf, String, u64)>>,
     /// Imported files: the name they are shown by (their source) to their canonical path.
     pub imported: Mutex<HashMap<String, PathBuf>>,
-    /// Modules already evaluated, by canonical path.
-    pub modules: Mutex<HashMap<PathBuf, std::sync::Arc<rhai::Module>>>,
+    /// Modules already evaluated, by canonical path, each with the modules it
+    /// holds, itself included (see [`MAX_HELD_MODULES`](crate::resolver::MAX_HELD_MODULES)).
+    pub modules: Mutex<HashMap<PathBuf, (std::sync::Arc<rhai::Module>, u64)>>,
     /// Where each tagged part (`shape.material(..)`) was made, by the part's
     /// [`Sdf::id`](sdfray_field::Sdf::id). Only that call makes tagged parts, so
     /// a part made later at a freed part's address replaces its entry.

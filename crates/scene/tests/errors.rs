@@ -1001,6 +1001,39 @@ fn imports_stay_inside_the_scene_folder() {
 }
 
 #[test]
+fn imports_that_fan_out_are_refused_at_the_import_that_passes_the_limit() {
+    // lib/f0 imports f1 under eight names, f1 imports f2 so, f2 imports f3: f2
+    // holds 9 modules, f1 73, and f0 would hold 585 (Rhai indexes every path)
+    let dir = folder("imports-fan");
+    let names = |next: &str| (0..8).map(|i| format!("import \"{next}\" as m{i}; ")).collect::<String>();
+    write(&dir, "lib/f3.rhai", "fn f() { 1 }\n");
+    for (f, next) in [("f2", "f3"), ("f1", "f2"), ("f0", "f1")] {
+        write(&dir, &format!("lib/{f}.rhai"), &format!("{}\nfn f() {{ 1 }}\n", names(next)));
+    }
+    let p = write(&dir, "fan.rhai", "import \"lib/f0\" as f;\nsphere(1.0)");
+    let shown = |f: &str| dir.join(f).display().to_string();
+    let started = std::time::Instant::now();
+    let e = load(&p).unwrap_err();
+    // (the fourth import of f1 takes f0 to 1 + 4 × 73 = 293 modules)
+    let at = names("f1").match_indices("import").nth(3).unwrap().0 + 8;
+    assert_eq!((e.file.as_str(), e.line, e.col, e.kind), (shown("lib/f0.rhai").as_str(), 1, at, Import), "{e}");
+    assert!(e.message.starts_with("cannot import \"f1\": "), "{e}");
+    assert!(e.message.contains("would hold more than 256 modules"), "{e}");
+    assert!(started.elapsed() < std::time::Duration::from_secs(20), "{:?}", started.elapsed());
+    // a diamond (two files importing a third) and one file imported under two
+    // names by the scene are far below it
+    write(&dir, "lib/c.rhai", "fn c() { 1.0 }\n");
+    write(&dir, "lib/a.rhai", "import \"c\" as c;\nfn a() { c::c() }\n");
+    write(&dir, "lib/b.rhai", "import \"c\" as c;\nfn b() { c::c() }\n");
+    let p = write(
+        &dir,
+        "diamond.rhai",
+        "import \"lib/a\" as a;\nimport \"lib/b\" as b;\nimport \"lib/b\" as b2;\nsphere(a::a() + b::b() + b2::b())",
+    );
+    load(&p).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
 fn errors_in_imported_files_point_into_them() {
     let dir = folder("imports-errors");
     write(&dir, "lib/parts.rhai", "fn leg(h) {\n    capped_cylinder(h, -1.0)\n}\n");
