@@ -55,6 +55,11 @@ pub enum FieldError {
         "shape has more than {0} nodes, counting a part once per use and a repeated part once per copy it evaluates (a fixed bound on the work of compiling it, however the scene language's nodes limit is raised)"
     )]
     TooLarge(usize),
+    /// A shape whose tape would be longer than the limit.
+    #[error(
+        "shape compiles to more than {0} tape instructions, counting a part once per use and a repeated part once per copy it evaluates (a fractal's instructions grow with its iterations, a polygon's with its vertices): use fewer or simpler parts"
+    )]
+    TooLong(usize),
     /// Materials that would carry more weights through the blends above them
     /// than the limit ([`crate::MAX_WEIGHTS`]).
     #[error(

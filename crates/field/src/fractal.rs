@@ -54,6 +54,15 @@ fn powi<T: Num>(x: T, n: u32) -> T {
 }
 
 impl Fractal {
+    /// An upper bound on the tape ops the estimator records, by its iterations
+    /// (a test holds it to compiled tapes; see [`crate::MAX_TAPE_OPS`]).
+    pub fn ops(&self) -> usize {
+        match self {
+            Fractal::Mandelbulb { iterations, .. } => 16 + 44 * *iterations as usize,
+            Fractal::Menger { iterations } => 20 + 44 * *iterations as usize,
+        }
+    }
+
     /// The Mandelbulb's powers.
     pub const MANDELBULB_POWER: RangeInclusive<u32> = 2..=16;
     /// The Mandelbulb's orbit iterations.

@@ -439,6 +439,41 @@ impl Prim2 {
         }
     }
 
+    /// An upper bound on the tape ops the formula records (a test holds it to
+    /// compiled tapes), for the bound on what a field may compile to
+    /// ([`crate::MAX_TAPE_OPS`]).
+    pub fn ops(&self) -> usize {
+        match self {
+            Prim2::Circle { .. } => 7,
+            Prim2::Box { .. } => 17,
+            Prim2::Segment { .. } => 21,
+            Prim2::HalfPlane { .. } => 6,
+            Prim2::RoundedBox { .. } => 29,
+            Prim2::OrientedBox { .. } => 27,
+            Prim2::Triangle { .. } => 82,
+            Prim2::EquilateralTriangle { .. } => 29,
+            Prim2::IsoscelesTriangle { .. } => 43,
+            Prim2::Rhombus { .. } => 33,
+            Prim2::Trapezoid { .. } => 43,
+            Prim2::Parallelogram { .. } => 54,
+            Prim2::Pentagon { .. } => 37,
+            Prim2::Hexagon { .. } => 27,
+            Prim2::Octagon { .. } => 38,
+            Prim2::Star { .. } => 42,
+            Prim2::Pie { .. } => 32,
+            Prim2::Arc { .. } => 23,
+            Prim2::Ring { .. } => 32,
+            Prim2::Ellipse { .. } => 249,
+            Prim2::Polygon { v } => 8 + 28 * v.len(),
+            Prim2::Cross { .. } => 34,
+            Prim2::Vesica { .. } => 22,
+            Prim2::Moon { .. } => 37,
+            Prim2::Heart { .. } => 38,
+            Prim2::Egg { .. } => 27,
+            Prim2::UnevenCapsule { .. } => 28,
+        }
+    }
+
     /// A Lipschitz bound of the formula (1 for exact distances).
     pub fn lipschitz(&self) -> f32 {
         1.0

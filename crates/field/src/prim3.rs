@@ -506,6 +506,41 @@ impl Prim3 {
         }
     }
 
+    /// An upper bound on the tape ops the formula records (a test holds it to
+    /// compiled tapes), for the bound on what a field may compile to
+    /// ([`crate::MAX_TAPE_OPS`]).
+    pub fn ops(&self) -> usize {
+        match self {
+            Prim3::Sphere { .. } => 6,
+            Prim3::Box { .. } => 24,
+            Prim3::RoundBox { .. } => 26,
+            Prim3::Torus { .. } => 13,
+            Prim3::Plane { .. } => 8,
+            Prim3::Capsule { .. } => 31,
+            Prim3::CappedCylinder { .. } => 21,
+            Prim3::BoxFrame { .. } => 92,
+            Prim3::CappedTorus { .. } => 28,
+            Prim3::Link { .. } => 17,
+            Prim3::Cylinder { .. } => 9,
+            Prim3::CappedCylinderBetween { .. } => 54,
+            Prim3::RoundedCylinder { .. } => 22,
+            Prim3::Cone { .. } => 44,
+            Prim3::CappedCone { .. } => 47,
+            Prim3::RoundCone { .. } => 32,
+            Prim3::HexPrism { .. } => 41,
+            Prim3::TriPrism { .. } => 13,
+            Prim3::VerticalCapsule { .. } => 13,
+            Prim3::SolidAngle { .. } => 36,
+            Prim3::CutSphere { .. } => 36,
+            Prim3::CutHollowSphere { .. } => 27,
+            Prim3::Octahedron { .. } => 73,
+            Prim3::Pyramid { .. } => 76,
+            Prim3::Ellipsoid { .. } => 26,
+            Prim3::Triangle { .. } => 123,
+            Prim3::Quad { .. } => 161,
+        }
+    }
+
     /// A Lipschitz bound of the formula (1 for exact distances; see the bounds'
     /// variants for their derivations).
     pub fn lipschitz(&self) -> f32 {

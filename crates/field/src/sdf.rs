@@ -45,6 +45,16 @@ pub const MAX_DEPTH: usize = 2048;
 /// repeated doubles the count each time and would otherwise run for days).
 pub const MAX_NODES: usize = 4_000_000;
 
+/// Most tape ops a field may compile to, as [`Sdf::ops_bound`] counts them.
+/// Nodes alone do not bound a tape: a Mandelbulb of 32 iterations is one node
+/// and 1300 ops, a polygon 28 ops a vertex, so 100 000 Mandelbulbs, well under
+/// the scene language's node limit, asked for 130 million ops and ran out of
+/// memory compiling them. At this bound a compile takes about 6 s and 510 MB
+/// (2900 of those Mandelbulbs); the largest standard scene, 10 000 spheres,
+/// is 110 000 ops, and the scene language's 200 000 nodes of moved spheres
+/// would be 2.6 million.
+pub const MAX_TAPE_OPS: usize = 1 << 22;
+
 /// Unions of fewer shapes than this are flattened into a union that takes them
 /// (see [`Sdf::union_all`]).
 pub const FLAT_UNION: usize = 256;
@@ -209,6 +219,9 @@ pub(crate) struct SdfNode {
     /// Nodes the compile visits: a shared part once per use, a repeated part
     /// once per copy it evaluates (see [`copies`]).
     pub count: usize,
+    /// An upper bound on the ops the compile records, counted as `count` is
+    /// (see [`own_ops`]).
+    pub ops: usize,
     /// Bit `i`: the field is known to be unchanged by mirroring axis `i` (see
     /// [`Sdf::mirror_symmetric`]).
     pub symmetric: u8,
@@ -317,6 +330,33 @@ pub(crate) fn polar_neighbour(a: &Sdf, n: u32) -> bool {
 
 /// How many times a node evaluates each child: a repetition once per copy it
 /// may need (2^k for k neighbour axes, 2 for a polar neighbour), anything else once.
+/// An upper bound on the tape ops `node` records itself, its children apart
+/// (a test holds the sums to compiled tapes of random fields): a primitive's
+/// formula, a transform's change of point, a combination's formula.
+fn own_ops(node: &Node) -> usize {
+    match node {
+        Node::Prim3(p) => p.ops(),
+        Node::Prim2(p) => p.ops(),
+        Node::Fractal(f) => f.ops(),
+        // (a min per part, a steeper part rescaled first)
+        Node::Union(list) => 3 * list.len(),
+        Node::Combine { .. } => 24,
+        Node::Round { .. } | Node::Onion { .. } | Node::Translate { .. } | Node::Mirror { .. } | Node::Tag { .. } => 4,
+        Node::Scale { .. } | Node::ScaleXyz { .. } => 6,
+        Node::Rotate { .. } => 20,
+        Node::Revolve { .. }
+        | Node::Extrude { .. }
+        | Node::Elongate { .. }
+        | Node::Twist { .. }
+        | Node::Bend { .. } => 16,
+        // (the cell's point per axis, and the min over the copies)
+        Node::Repeat { .. } | Node::RepeatLimited { .. } => 48,
+        Node::RepeatPolar { .. } => 48,
+        Node::Displace { noise, .. } => 8 + 8 * noise.octaves as usize,
+        Node::Invalid(_) => 1,
+    }
+}
+
 fn copies(node: &Node) -> usize {
     match node {
         Node::Repeat { .. } | Node::RepeatLimited { .. } => 1 << neighbour_axes(node).iter().filter(|&&b| b).count(),
@@ -342,6 +382,7 @@ pub(crate) fn invalid(e: FieldError) -> Sdf {
         bounds: Aabb::EVERYTHING,
         depth: 1,
         count: 1,
+        ops: 1,
         symmetric: 0,
     }))
 }
@@ -375,6 +416,10 @@ impl Sdf {
         if count > MAX_NODES {
             return invalid(FieldError::TooLarge(MAX_NODES));
         }
+        let ops = children.iter().fold(own_ops(&node), |n, c| n.saturating_add(c.0.ops.saturating_mul(copies(&node))));
+        if ops > MAX_TAPE_OPS {
+            return invalid(FieldError::TooLong(MAX_TAPE_OPS));
+        }
         let steepest = match (&node, children.as_slice()) {
             // a min or max of parts: the steepest part's (as the plain min or max)
             (Node::Combine { op, .. }, _) if !op.has_radius() => {
@@ -391,7 +436,7 @@ impl Sdf {
             return too_steep(&node, steepest);
         }
         let symmetric = symmetry(&node, dim);
-        Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, steepest, bounds, depth, count, symmetric }))
+        Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, steepest, bounds, depth, count, ops, symmetric }))
     }
 
     /// A 3D primitive (validated).
@@ -510,6 +555,13 @@ impl Sdf {
         self.0.count
     }
 
+    /// An upper bound on the length of the compiled distance tape (less the
+    /// three inputs), a shared part counted once per use and a repeated part
+    /// once per copy it evaluates; at most [`MAX_TAPE_OPS`].
+    pub fn ops_bound(&self) -> usize {
+        self.0.ops
+    }
+
     /// Nesting depth of the graph.
     pub fn depth(&self) -> usize {
         self.0.depth
@@ -624,6 +676,10 @@ impl Sdf {
                 if count > MAX_NODES {
                     return invalid(FieldError::TooLarge(MAX_NODES));
                 }
+                let ops = list.iter().fold(3 * list.len(), |n, c| n.saturating_add(c.0.ops));
+                if ops > MAX_TAPE_OPS {
+                    return invalid(FieldError::TooLong(MAX_TAPE_OPS));
+                }
                 let symmetric = list.iter().fold(7, |m, c| m & c.0.symmetric);
                 Sdf(Arc::new(SdfNode {
                     node: Node::Union(list),
@@ -634,6 +690,7 @@ impl Sdf {
                     bounds: b,
                     depth,
                     count,
+                    ops,
                     symmetric,
                 }))
             }

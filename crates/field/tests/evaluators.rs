@@ -1576,13 +1576,15 @@ fn nested_repetitions_of_an_off_centre_part_are_counted_per_copy() {
         s = s.repeat(Vec3::ONE);
         levels += 1;
     }
-    assert!(matches!(s.check(), Err(FieldError::TooLarge(_))), "{levels} levels: {:?}", s.check());
+    // (the node count or, first, the tape's ops)
+    let past = |s: &Sdf| matches!(s.check(), Err(FieldError::TooLarge(_) | FieldError::TooLong(_)));
+    assert!(past(&s), "{levels} levels: {:?}", s.check());
     assert!(levels <= 8, "{levels} levels before the limit");
     let mut s = box3(Vec3::new(0.3, 0.2, 0.1)).translate(Vec3::new(1.0, 0.0, 0.3));
     for _ in 0..30 {
         s = s.rotate_y(10.0).repeat_polar(3);
     }
-    assert!(matches!(s.check(), Err(FieldError::TooLarge(_))), "{:?}", s.check());
+    assert!(past(&s), "{:?}", s.check());
     // symmetric: one copy a level
     let mut s = box3(Vec3::splat(0.2));
     for _ in 0..30 {
@@ -2100,12 +2102,14 @@ fn a_graph_that_shares_its_parts_is_bounded_by_its_uses() {
         n += 1;
         assert!(n < 64, "the count never reached the limit");
     }
-    assert_eq!(s.check(), Err(FieldError::TooLarge(MAX_NODES)));
+    // (the bound on its tape's ops is reached first: a node is a few ops)
+    let past = |e: FieldError| matches!(e, FieldError::TooLarge(MAX_NODES) | FieldError::TooLong(MAX_TAPE_OPS));
+    assert!(past(s.check().unwrap_err()), "{:?}", s.check());
     // far past the limit it stays an error (the count saturates, never wraps)
     for _ in 0..70 {
         s = s.smooth_union(&s.translate(Vec3::X * 0.01), 0.1);
     }
-    assert_eq!(s.compile().unwrap_err(), FieldError::TooLarge(MAX_NODES));
+    assert!(past(s.compile().unwrap_err()));
     // below it, a shared graph compiles (hash-consing shares its code)
     let mut small = sphere(0.5);
     for _ in 0..10 {
@@ -2396,4 +2400,47 @@ fn a_tape_costs_its_length_and_a_noise_op_the_many_it_takes() {
     assert_eq!(noise_ops, octaves as usize);
     assert_eq!(t.cost(), t.len() + noise_ops * (NOISE_COST - 1));
     assert!(t.len() < 48 && t.cost() > 48, "{} ops, cost {}", t.len(), t.cost());
+}
+
+#[test]
+fn the_ops_bound_holds_every_tape_and_stops_fields_past_the_limit() {
+    let mut r = Pcg::new(11);
+    let ops = |s: &Sdf| s.compile().unwrap_or_else(|e| panic!("{}: {e}", describe(s))).len() - 3;
+    // each primitive's bound holds its tapes, and is not loose (at most twice
+    // the longest tape seen, and 8)
+    for p in PRIM3.iter().chain(PRIM2).chain(FRACTALS.iter()) {
+        let (mut most, mut bound) = (0, 0);
+        for _ in 0..40 {
+            let s = (p.make)(&mut r);
+            assert!(ops(&s) <= s.ops_bound(), "{}: {} ops, bound {}", p.variant, ops(&s), s.ops_bound());
+            (most, bound) = (most.max(ops(&s)), bound.max(s.ops_bound()));
+        }
+        assert!(bound <= 2 * most + 8, "{}: bound {bound} for at most {most} ops", p.variant);
+    }
+    for n in [3, 4, 7, 16, 100, 1000] {
+        let v: Vec<Vec2> = (0..n).map(|i| Vec2::from_angle(i as f32 / n as f32 * std::f32::consts::TAU)).collect();
+        let s = polygon(v);
+        assert!(ops(&s) <= s.ops_bound() && s.ops_bound() <= 2 * ops(&s), "{n}: {} {}", ops(&s), s.ops_bound());
+    }
+    for it in 1..=32 {
+        for s in [mandelbulb(16, it), mandelbulb(2, it), menger(it.min(8))] {
+            assert!(ops(&s) <= s.ops_bound() && s.ops_bound() <= 2 * ops(&s), "{it}: {} {}", ops(&s), s.ops_bound());
+        }
+    }
+    // the sums hold random fields of every kind of node
+    for _ in 0..400 {
+        let s = random_field(&mut r, ANY);
+        assert!(ops(&s) <= s.ops_bound(), "{}: {} ops, bound {}", describe(&s), ops(&s), s.ops_bound());
+    }
+    // a union of thousands of Mandelbulbs, each one node and 1300 ops, is refused
+    // (at once: nothing is compiled) where it passes the limit
+    let bulb = mandelbulb(16, 32);
+    let copies =
+        |n: usize| Sdf::union_all((0..n).map(|i| bulb.translate(Vec3::X * (3 * i) as f32)).collect::<Vec<_>>());
+    let fits = MAX_TAPE_OPS / (bulb.ops_bound() + 16);
+    assert_eq!(copies(fits).error(), None);
+    assert!(copies(fits).ops_bound() <= MAX_TAPE_OPS);
+    let e = copies(2 * fits).compile().unwrap_err();
+    assert_eq!(e, FieldError::TooLong(MAX_TAPE_OPS), "{e}");
+    assert!(e.to_string().starts_with(&format!("shape compiles to more than {MAX_TAPE_OPS} tape instructions")), "{e}");
 }

@@ -868,6 +868,14 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
     let e = run("let a = sphere(1);\nfor i in 0..30 { a = a | a; }\na", Limits::default());
     assert_eq!((e.line, e.col, e.kind), (2, 24, Limit));
     assert_eq!(e.message, "a shape has more than 200000 nodes; raise the limit with --limit nodes=N");
+    // a shape of few nodes and many tape instructions stops at the call that
+    // passes the fixed bound, before anything is compiled
+    let e = run(
+        "let p = mandelbulb(16, 32);\nlet a = [];\nfor i in 0..3000 { a.push(p.translate(i * 3.0, 0.0, 0.0)); }\nunion_all(a)",
+        Limits::default(),
+    );
+    assert_eq!((e.line, e.col), (4, 1), "{e}");
+    assert!(e.message.starts_with("shape compiles to more than 4194304 tape instructions"), "{e}");
     // (a limit of one, in the singular)
     let mut one = Limits::default();
     one.apply("nodes=1").unwrap();
