@@ -909,15 +909,23 @@ impl Sdf {
                 });
             }
         }
-        let m = glam::Mat3::from_quat(q);
-        let inv = m.transpose();
+        let mut inv = glam::Mat3::from_quat(q).transpose();
+        let mut part = self.clone();
+        // a turn of a turned part is one turn of the part: its box is the part's
+        // turned once (each turn of a turned box's box grows it, so 2000 turns
+        // of a degree made a unit sphere's box 1e15 wide)
+        if let Node::Rotate { a, inv: rows } = self.node() {
+            inv = glam::Mat3::from_cols_array_2d(rows).transpose() * inv;
+            part = a.clone();
+        }
         let rows = [inv.row(0).to_array(), inv.row(1).to_array(), inv.row(2).to_array()];
+        let bounds = part.bounds().transform(inv.transpose());
         Sdf::from_node(
-            Node::Rotate { a: self.clone(), inv: rows },
+            Node::Rotate { a: part.clone(), inv: rows },
             self.dim(),
-            self.exactness(),
-            self.lipschitz(),
-            self.bounds().transform(m),
+            part.exactness(),
+            part.lipschitz(),
+            bounds,
         )
     }
 

@@ -2444,3 +2444,29 @@ fn the_ops_bound_holds_every_tape_and_stops_fields_past_the_limit() {
     assert_eq!(e, FieldError::TooLong(MAX_TAPE_OPS), "{e}");
     assert!(e.to_string().starts_with(&format!("shape compiles to more than {MAX_TAPE_OPS} tape instructions")), "{e}");
 }
+
+#[test]
+fn a_turn_of_a_turned_part_is_one_turn() {
+    let part = box3(Vec3::new(0.5, 0.3, 0.2)).translate(Vec3::new(0.4, 0.0, 0.1));
+    let mut s = part.clone();
+    for _ in 0..2045 {
+        s = s.rotate_y(1.0);
+    }
+    let once = part.rotate_y(2045.0);
+    assert_eq!(s.node_count(), once.node_count());
+    // its box is the part's turned once, not grown by every turn
+    let grown = (s.bounds().max - once.bounds().max).abs().max(s.bounds().min - once.bounds().min).abs();
+    assert!(grown.max_element() < 1e-3, "{:?} against {:?}", s.bounds(), once.bounds());
+    // turns about different axes compose in the order they were given
+    let xyz = part.rotate_x(30.0).rotate_y(40.0).rotate_z(50.0);
+    let q = Quat::from_rotation_z(50f32.to_radians())
+        * Quat::from_rotation_y(40f32.to_radians())
+        * Quat::from_rotation_x(30f32.to_radians());
+    let one = part.rotate_quat(q);
+    let mut r = Pcg::new(3);
+    for _ in 0..500 {
+        let p = r.vec3(-2.0, 2.0);
+        assert!((s.eval_reference(p) - once.eval_reference(p)).abs() < 2e-3, "{p}");
+        assert!((xyz.eval_reference(p) - one.eval_reference(p)).abs() < 1e-5, "{p}");
+    }
+}

@@ -799,6 +799,7 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         (r(&["--aov", "depth,,normal"]), "--aov got an empty name"),
         (r(&["-o", "out.jpg"]), ".png or .exr"),
         (r(&["-o", "out"]), ".png or .exr"),
+        (r(&["-o", ".png"]), "output needs a name before its extension, got .png"),
         (r(&["--threads", "0"]), "threads"),
         (r(&["--epsilon", "-1"]), "epsilon"),
         (r(&["--epsilon=-1"]), "epsilon"),
