@@ -51,8 +51,9 @@ pub const MAX_NODES: usize = 4_000_000;
 /// the scene language's node limit, asked for 130 million ops and ran out of
 /// memory compiling them. At this bound a compile takes about 6 s and 510 MB
 /// (2900 of those Mandelbulbs); the largest standard scene, 10 000 spheres,
-/// is 110 000 ops, and the scene language's 200 000 nodes of moved spheres
-/// would be 2.6 million.
+/// is 110 000 ops, and the scene language's 200 000 nodes as moved spheres
+/// 1.3 million. Every node is at least a few ops, so this bound binds before
+/// [`MAX_NODES`] does (at about a million nodes).
 pub const MAX_TAPE_OPS: usize = 1 << 22;
 
 /// Unions of fewer shapes than this are flattened into a union that takes them
@@ -328,8 +329,6 @@ pub(crate) fn polar_neighbour(a: &Sdf, n: u32) -> bool {
     n > 1 && !a.mirror_symmetric(across)
 }
 
-/// How many times a node evaluates each child: a repetition once per copy it
-/// may need (2^k for k neighbour axes, 2 for a polar neighbour), anything else once.
 /// An upper bound on the tape ops `node` records itself, its children apart
 /// (a test holds the sums to compiled tapes of random fields): a primitive's
 /// formula, a transform's change of point, a combination's formula.
@@ -357,6 +356,8 @@ fn own_ops(node: &Node) -> usize {
     }
 }
 
+/// How many times a node evaluates each child: a repetition once per copy it
+/// may need (2^k for k neighbour axes, 2 for a polar neighbour), anything else once.
 fn copies(node: &Node) -> usize {
     match node {
         Node::Repeat { .. } | Node::RepeatLimited { .. } => 1 << neighbour_axes(node).iter().filter(|&&b| b).count(),
@@ -918,6 +919,8 @@ impl Sdf {
             inv = glam::Mat3::from_cols_array_2d(rows).transpose() * inv;
             part = a.clone();
         }
+        // (kept a rotation: thousands of products in f32 drift from one)
+        let inv = glam::Mat3::from_quat(glam::Quat::from_mat3(&inv).normalize());
         let rows = [inv.row(0).to_array(), inv.row(1).to_array(), inv.row(2).to_array()];
         let bounds = part.bounds().transform(inv.transpose());
         Sdf::from_node(

@@ -2455,7 +2455,7 @@ fn a_turn_of_a_turned_part_is_one_turn() {
     let once = part.rotate_y(2045.0);
     assert_eq!(s.node_count(), once.node_count());
     // its box is the part's turned once, not grown by every turn
-    let grown = (s.bounds().max - once.bounds().max).abs().max(s.bounds().min - once.bounds().min).abs();
+    let grown = (s.bounds().max - once.bounds().max).abs().max((s.bounds().min - once.bounds().min).abs());
     assert!(grown.max_element() < 1e-3, "{:?} against {:?}", s.bounds(), once.bounds());
     // turns about different axes compose in the order they were given
     let xyz = part.rotate_x(30.0).rotate_y(40.0).rotate_z(50.0);

@@ -425,7 +425,9 @@ pub(crate) fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a s
 }
 
 /// Rhai's own functions, for suggestions.
-const RHAI_FUNCTIONS: [&str; 40] = [
+const RHAI_FUNCTIONS: [&str; 42] = [
+    "to_radians",
+    "to_degrees",
     "print",
     "debug",
     "len",
@@ -592,8 +594,18 @@ impl ErrCtx<'_> {
                 let end = after_last_token(text, pos);
                 let name = what.rsplit_once(" '").and_then(|(_, n)| n.strip_suffix('\''));
                 let open = text_before(text, pos).and_then(|p| open_at_end(p).0.into_iter().rev().find(|b| b.0 == '('));
+                // (arguments over several lines may only miss a `,`: unless the
+                // next line starts a statement, that is Rhai's message)
+                let next: String = text_before(text, pos)
+                    .and_then(|b| text.get(b.len()..))
+                    .map(|rest| rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect())
+                    .unwrap_or_default();
+                let statement = matches!(
+                    next.as_str(),
+                    "let" | "const" | "fn" | "import" | "export" | "if" | "for" | "while" | "loop" | "return" | "scene"
+                );
                 match (name, open) {
-                    (Some(n), Some((_, l, c, _))) if end != pos => (
+                    (Some(n), Some((_, l, c, _))) if end != pos && (end.line() == Some(l) || statement) => (
                         end,
                         format!(
                             "expecting `)` to close the call to `{n}` opened at {l}:{c} (or `,` before more arguments)"
@@ -1148,15 +1160,40 @@ fn module_file<'a>(sources: &'a [(String, String)], module: &str) -> Option<&'a 
     }
 }
 
-/// The names `code` declares with `const` or `let`, each with whether
-/// `export` comes before it, in order.
+/// The names `code` declares at its top level with `const` or `let`, each with
+/// whether it is exported: `export const`/`export let`, or a later `export NAME`
+/// (or `export NAME as ALIAS`, which also names the alias).
 fn declared_values(code: &str) -> Vec<(String, bool)> {
-    let words: Vec<&str> = code.split(|c: char| !(c.is_alphanumeric() || c == '_')).filter(|w| !w.is_empty()).collect();
+    // the words outside braces (function bodies, blocks, maps), in order
+    let (mut words, mut word, mut depth) = (Vec::<String>::new(), String::new(), 0usize);
+    for c in code.chars().chain([' ']) {
+        if c.is_alphanumeric() || c == '_' {
+            word.push(c);
+            continue;
+        }
+        let w = std::mem::take(&mut word);
+        if !w.is_empty() && depth == 0 {
+            words.push(w);
+        }
+        match c {
+            '{' => depth += 1,
+            '}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    let word = |i: usize| words.get(i).map(String::as_str);
     let mut out: Vec<(String, bool)> = Vec::new();
-    for (i, w) in words.iter().enumerate() {
-        if matches!(*w, "const" | "let") && i + 1 < words.len() {
-            let exported = i > 0 && words[i - 1] == "export";
-            out.push((words[i + 1].to_string(), exported));
+    for i in 0..words.len() {
+        match (word(i), word(i + 1)) {
+            (Some("const" | "let"), Some(n)) => out.push((n.to_string(), i > 0 && word(i - 1) == Some("export"))),
+            (Some("export"), Some(n)) if n != "const" && n != "let" => {
+                // (an aliased name is no longer "not exported": it is reached by its alias)
+                out.push((n.to_string(), true));
+                if let (Some("as"), Some(alias)) = (word(i + 2), word(i + 3)) {
+                    out.push((alias.to_string(), true));
+                }
+            }
+            _ => {}
         }
     }
     out
@@ -1173,10 +1210,11 @@ fn var_not_found(name: &str, script_fns: &[ScriptFn], sources: &[(String, String
     }
     let code = sources.iter().find(|(n, _)| n == file).map(|(_, t)| code_only(t)).unwrap_or_default();
     let values = declared_values(&code);
-    if values.iter().any(|(v, exported)| v == var && !exported) {
+    let exported = |name: &str| values.iter().any(|(v, e)| v == name && *e);
+    if values.iter().any(|(v, _)| v == var) && !exported(var) {
         return format!("{unknown} (`{var}` is not exported: declare it `export const {var} = ..;` in {file})");
     }
-    match nearest(var, values.iter().filter(|(_, exported)| *exported).map(|(v, _)| v.as_str())) {
+    match nearest(var, values.iter().filter(|(v, e)| *e && v != var).map(|(v, _)| v.as_str())) {
         Some(c) => format!("{unknown} (did you mean `{module}::{c}`?)"),
         None => unknown,
     }

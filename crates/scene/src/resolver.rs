@@ -80,11 +80,20 @@ pub(crate) const MAX_HELD_MODULES: u64 = 256;
 /// Count a module holding `held` modules against the file importing it now (the
 /// innermost file being run), refusing the import that takes it past
 /// [`MAX_HELD_MODULES`].
-fn hold(st: &State, held: u64, name: &str, pos: Position) -> RhaiResultOf<()> {
+fn hold(st: &State, held: u64, statement: (Option<&str>, Position), name: &str) -> RhaiResultOf<()> {
+    let pos = statement.1;
     let mut stack = lock(&st.import_stack);
     let Some((_, importer, total)) = stack.last_mut() else { return Ok(()) };
-    *total = total.saturating_add(held);
-    if *total <= MAX_HELD_MODULES {
+    // (an import statement counts once: one in a function runs at every call,
+    // and holds its module only until the function returns)
+    let key = (statement.0.unwrap_or_default().to_string(), pos.line(), pos.position());
+    if lock(&st.held_by).contains(&key) {
+        return Ok(());
+    }
+    let now = total.saturating_add(held);
+    if now <= MAX_HELD_MODULES {
+        *total = now;
+        lock(&st.held_by).insert(key);
         return Ok(());
     }
     let msg = format!(
@@ -138,7 +147,7 @@ impl Resolver {
         lock(&st.imported).insert(shown.clone(), canon.clone());
         let cached = lock(&st.modules).get(&canon).cloned();
         if let Some((m, held)) = cached {
-            hold(st, held, name, pos)?;
+            hold(st, held, (source, pos), name)?;
             return Ok(m);
         }
         {
@@ -183,7 +192,7 @@ impl Resolver {
         };
         let module: SharedModule = result.map_err(in_module)?.into();
         lock(&st.modules).insert(canon, (module.clone(), held));
-        hold(st, held, name, pos)?;
+        hold(st, held, (source, pos), name)?;
         Ok(module)
     }
 }

@@ -94,6 +94,9 @@ pub(crate) struct State {
     /// Modules already evaluated, by canonical path, each with the modules it
     /// holds, itself included (see [`MAX_HELD_MODULES`](crate::resolver::MAX_HELD_MODULES)).
     pub modules: Mutex<HashMap<PathBuf, (std::sync::Arc<rhai::Module>, u64)>>,
+    /// The import statements counted toward their files' held modules, by the
+    /// importing file's shown name, line and column.
+    pub held_by: Mutex<std::collections::HashSet<ImportSite>>,
     /// Where each tagged part (`shape.material(..)`) was made, by the part's
     /// [`Sdf::id`](sdfray_field::Sdf::id). Only that call makes tagged parts, so
     /// a part made later at a freed part's address replaces its entry.
@@ -105,6 +108,9 @@ pub(crate) struct State {
     /// what it returns has none of its own: its steepness is what it returns).
     pub steep: Mutex<HashMap<usize, CallSite>>,
 }
+
+/// An import statement: the importing file's shown name, its line and column.
+pub(crate) type ImportSite = (String, Option<usize>, Option<usize>);
 
 /// Lock, ignoring poisoning (a panic elsewhere must not turn into another here).
 pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -123,6 +129,7 @@ impl State {
             import_stack: Mutex::default(),
             imported: Mutex::default(),
             modules: Mutex::default(),
+            held_by: Mutex::default(),
             tagged: Mutex::default(),
             steep: Mutex::default(),
         }

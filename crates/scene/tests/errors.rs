@@ -28,6 +28,15 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Syntax,
         "expecting `)` to close the call to `translate` opened at 1:30 (or `,` before more arguments)",
     ),
+    // (arguments over lines may miss only a `,`: Rhai's message, where it finds it)
+    ("sphere(\n  1.0\n  2.0\n)", 3, 3, Syntax, "expecting ',' to separate the arguments to function call 'sphere'"),
+    (
+        "let a = translate(sphere(1.0),\n  1.0, 2.0, 3.0\nlet b = 2;\na",
+        2,
+        16,
+        Syntax,
+        "expecting `)` to close the call to `translate` opened at 1:18 (or `,` before more arguments)",
+    ),
     // (and one missing its `,` in the middle of a line is where Rhai finds it)
     ("sphere(1.0 2.0)", 1, 12, Syntax, "expecting ',' to separate the arguments to function call 'sphere'"),
     // a missing `;` is reported where it is missing, not at the next line's start
@@ -1039,6 +1048,14 @@ fn imports_that_fan_out_are_refused_at_the_import_that_passes_the_limit() {
         "import \"lib/a\" as a;\nimport \"lib/b\" as b;\nimport \"lib/b\" as b2;\nsphere(a::a() + b::b() + b2::b())",
     );
     load(&p).unwrap_or_else(|e| panic!("{e}"));
+    // an import in a function counts once, however often the function runs
+    write(&dir, "lib/lazy.rhai", "fn lazy() {\n    import \"c\" as c;\n    c::c()\n}\n");
+    let p = write(
+        &dir,
+        "lazy.rhai",
+        "import \"lib/lazy\" as l;\nlet r = 0.0;\nfor i in 0..300 { r += l::lazy(); }\nsphere(r / 300.0)",
+    );
+    load(&p).unwrap_or_else(|e| panic!("{e}"));
 }
 
 #[test]
@@ -1121,7 +1138,11 @@ fn errors_in_imported_files_point_into_them() {
     let p = write(&dir, "private.rhai", "import \"lib/k\" as k;\nk::secret()");
     assert_eq!(load(&p).unwrap_err().message, "unknown function `k::secret` (`secret` is private to its file)");
     // a module's constant misspelt, not exported, or a function named without its call
-    write(&dir, "lib/c.rhai", "export const MARBLE = 1.0;\nconst SECRET = 2.0;\nfn column(h) { h }\n");
+    write(
+        &dir,
+        "lib/c.rhai",
+        "export const MARBLE = 1.0;\nconst SECRET = 2.0;\nfn column(h) { let local = h; local }\nlet x = 3.0;\nexport x as GRANITE;\n",
+    );
     let p = write(&dir, "constant.rhai", "import \"lib/c\" as c;\nsphere(c::MARBEL)");
     let e = load(&p).unwrap_err();
     assert_eq!((e.line, e.col, e.kind), (2, 8, Unknown), "{e}");
@@ -1139,8 +1160,13 @@ fn errors_in_imported_files_point_into_them() {
         load(&p).unwrap_err().message,
         "unknown variable `c::column` (`c::column` is a function: call it as `c::column(..)`)"
     );
-    let p = write(&dir, "far.rhai", "import \"lib/c\" as c;\nsphere(c::GRANITE)");
-    assert_eq!(load(&p).unwrap_err().message, "unknown variable `c::GRANITE`");
+    // (a function's local is no constant of the file; an alias is an export)
+    let p = write(&dir, "local.rhai", "import \"lib/c\" as c;\nsphere(c::local)");
+    assert_eq!(load(&p).unwrap_err().message, "unknown variable `c::local`");
+    let p = write(&dir, "alias.rhai", "import \"lib/c\" as c;\nsphere(c::GRANIT)");
+    assert_eq!(load(&p).unwrap_err().message, "unknown variable `c::GRANIT` (did you mean `c::GRANITE`?)");
+    let p = write(&dir, "far.rhai", "import \"lib/c\" as c;\nsphere(c::BASALT + c::GRANITE)");
+    assert_eq!(load(&p).unwrap_err().message, "unknown variable `c::BASALT`");
     let p = write(&dir, "local.rhai", "import \"lib/k\" as k;\nfn mine(x) { x }\nk::mine(1.0)");
     assert_eq!(load(&p).unwrap_err().message, "unknown function `k::mine`");
     // the module is the file its alias names, not any imported file
