@@ -63,7 +63,7 @@ pub enum FieldError {
     /// Materials that would carry more weights through the blends above them
     /// than the limit ([`crate::MAX_WEIGHTS`]).
     #[error(
-        "the shape's materials carry more than {0} weights through the blends above them: a blend applied to its own result in a loop (s = s.smooth_union(part, k)) carries every material below it at every turn; blend the dressed parts side by side (union_all, or a tree of blends), or dress fewer of them"
+        "the shape's materials carry more than {0} weights through the combinations above them: a combination applied to its own result in a loop (s = s.smooth_union(part, k), or any other: xor, an intersection, ..) carries every material below it at every turn; combine the dressed parts side by side (union_all, or a tree of blends), or dress fewer of them"
     )]
     TooManyWeights(usize),
 }

@@ -194,6 +194,8 @@ pub fn run(a: &RenderArgs) -> Result<()> {
 fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
     let (w, h) = parse_size(&a.size)?;
     // (where a scene file gave each part, to place its warnings)
+    // (and where the script ends, for what is wrong with the whole it built)
+    let mut end = None;
     let (name, mut scene, sites) = match &a.file {
         Some(file) => {
             if a.scene.is_some() {
@@ -206,6 +208,7 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
             {
                 return Err(loaded.error_at_end(why).into());
             }
+            end = Some(loaded.error_at_end(""));
             match loaded.content {
                 sdfray_scene::Content::Scene(s) => (name, *s, Some(loaded.sites)),
                 sdfray_scene::Content::Figure(f) => {
@@ -253,7 +256,10 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
     for aov in &aovs {
         check_output(&sibling(&out, &format!("{}.exr", aov.name())), inputs)?;
     }
-    let compiled = scene.compile()?;
+    let compiled = scene.compile().map_err(|e| match &end {
+        Some(at) => anyhow::Error::new(sdfray_scene::SceneError { message: e.to_string(), ..at.clone() }),
+        None => anyhow::Error::new(e),
+    })?;
     for w in crate::warnings::scene(&compiled, w as f32 / h as f32) {
         errln!("{}", w.shown(sites.as_ref()));
     }

@@ -104,14 +104,14 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     let (what, tape_len, extra, warnings) = match &loaded.content {
         Content::Scene(s) => {
             // the full validation a render does (camera, lights, settings, materials)
-            let c = s.compile().map_err(|e| plain_error(&loaded, &a.file, &e.to_string()))?;
+            let c = s.compile().map_err(|e| loaded.error_at_end(e.to_string()))?;
             let (lights, mats) = (s.lights.len(), s.materials.len());
             let plural = |n: usize| if n == 1 { "" } else { "s" };
             let extra = format!(", {mats} material{}, {lights} light{}", plural(mats), plural(lights));
             ("3D scene", c.tape().len(), extra, crate::warnings::scene(&c, crate::warnings::DEFAULT_ASPECT))
         }
         Content::Figure(fig) => {
-            let tape = field.compile().map_err(|e| plain_error(&loaded, &a.file, &e.to_string()))?;
+            let tape = field.compile().map_err(|e| loaded.error_at_end(e.to_string()))?;
             // (what `render` draws it in)
             if let Some(why) = fig.fit_problem() {
                 return Err(loaded.error_at_end(why).into());
@@ -159,20 +159,6 @@ pub fn check(a: &CheckArgs) -> Result<()> {
         errln!("{}", w.shown(Some(&loaded.sites)));
     }
     Ok(())
-}
-
-/// A diagnostic without a position (for checks after the script ran).
-fn plain_error(loaded: &Loaded, file: &Path, message: &str) -> SceneError {
-    SceneError {
-        file: file.display().to_string(),
-        line: 0,
-        col: 0,
-        message: message.to_string(),
-        source_line: None,
-        kind: sdfray_scene::ErrorKind::Value,
-        files: loaded.files.clone(),
-        trail: Vec::new(),
-    }
 }
 
 fn num(v: f32) -> String {

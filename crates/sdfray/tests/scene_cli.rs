@@ -59,6 +59,29 @@ fn check_prints_a_one_line_summary() {
 }
 
 #[test]
+fn a_shape_that_fails_to_compile_is_placed_where_the_script_ends() {
+    // (its materials carry too many weights, found only when the tape compiles)
+    let dir = folder("compile");
+    let file = dir.join("weights.rhai");
+    std::fs::write(
+        &file,
+        "let s = sphere(1.0).material(rgb(0.0, 0.0, 1.0));\nfor i in 1..2040 { s = s.xor(sphere(0.5).translate(i * 0.001, 0.0, 0.0).material(rgb(i / 2040.0, 0.0, 0.0))); }\ns\n",
+    )
+    .unwrap();
+    let f = file.display().to_string();
+    let out = dir.join("unused.png").display().to_string();
+    for args in [vec!["check", &f], vec!["render", &f, "--size", "8x8", "-o", &out]] {
+        let o = run(&args);
+        no_panic(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = text(&o.stderr);
+        assert!(err.starts_with(&format!("error: {f}:3:1: the shape's materials carry more than")), "{args:?}: {err}");
+        assert!(err.contains("xor") && err.contains("\n 3 | s\n"), "{err}");
+    }
+    assert!(!dir.join("unused.png").exists());
+}
+
+#[test]
 fn a_bad_scene_prints_its_diagnostic_and_exits_2() {
     let dir = folder("bad");
     let file = dir.join("bad.rhai");
