@@ -120,7 +120,11 @@ fn keep_freed_memory() {
 /// summary that follows.
 fn usage_line(text: &str) -> String {
     let parts: Vec<&str> = text.lines().take_while(|l| !l.trim().is_empty()).map(str::trim).collect();
-    let line = if parts.is_empty() { "error: invalid arguments".to_string() } else { parts.join(" ") };
+    let mut line = if parts.is_empty() { "error: invalid arguments".to_string() } else { parts.join(" ") };
+    // (clap's tips, such as how to pass `-inf` as a value, are kept)
+    for tip in text.lines().map(str::trim).filter(|l| l.starts_with("tip:")) {
+        line = format!("{line}; {tip}");
+    }
     if line.starts_with("error:") { line } else { format!("error: {line}") }
 }
 

@@ -798,6 +798,9 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         (r(&["--aov", ""]), "--aov got an empty name"),
         (r(&["--aov", "depth,,normal"]), "--aov got an empty name"),
         (r(&["-o", "out.jpg"]), ".png or .exr"),
+        // a misspelt flag or command keeps clap's suggestion, on the one line
+        (r(&["--sise", "8x8"]), "unexpected argument '--sise' found; tip: a similar argument exists: '--size'"),
+        (vec!["rendr".into()], "unrecognized subcommand 'rendr'; tip: a similar subcommand exists: 'render'"),
         (r(&["-o", "out"]), ".png or .exr"),
         (r(&["-o", ".png"]), "output needs a name before its extension, got .png"),
         (r(&["--threads", "0"]), "threads"),
