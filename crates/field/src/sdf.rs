@@ -329,6 +329,9 @@ pub(crate) fn polar_neighbour(a: &Sdf, n: u32) -> bool {
     n > 1 && !a.mirror_symmetric(across)
 }
 
+/// The most ops a union records per part: a min, a steeper part rescaled first.
+const UNION_OPS: usize = 3;
+
 /// An upper bound on the tape ops `node` records itself, its children apart
 /// (a test holds the sums to compiled tapes of random fields): a primitive's
 /// formula, a transform's change of point, a combination's formula.
@@ -337,8 +340,7 @@ fn own_ops(node: &Node) -> usize {
         Node::Prim3(p) => p.ops(),
         Node::Prim2(p) => p.ops(),
         Node::Fractal(f) => f.ops(),
-        // (a min per part, a steeper part rescaled first)
-        Node::Union(list) => 3 * list.len(),
+        Node::Union(list) => UNION_OPS * list.len(),
         Node::Combine { .. } => 24,
         Node::Round { .. } | Node::Onion { .. } | Node::Translate { .. } | Node::Mirror { .. } | Node::Tag { .. } => 4,
         Node::Scale { .. } | Node::ScaleXyz { .. } => 6,
@@ -349,8 +351,7 @@ fn own_ops(node: &Node) -> usize {
         | Node::Twist { .. }
         | Node::Bend { .. } => 16,
         // (the cell's point per axis, and the min over the copies)
-        Node::Repeat { .. } | Node::RepeatLimited { .. } => 48,
-        Node::RepeatPolar { .. } => 48,
+        Node::Repeat { .. } | Node::RepeatLimited { .. } | Node::RepeatPolar { .. } => 48,
         Node::Displace { noise, .. } => 8 + 8 * noise.octaves as usize,
         Node::Invalid(_) => 1,
     }
@@ -677,7 +678,7 @@ impl Sdf {
                 if count > MAX_NODES {
                     return invalid(FieldError::TooLarge(MAX_NODES));
                 }
-                let ops = list.iter().fold(3 * list.len(), |n, c| n.saturating_add(c.0.ops));
+                let ops = list.iter().fold(UNION_OPS * list.len(), |n, c| n.saturating_add(c.0.ops));
                 if ops > MAX_TAPE_OPS {
                     return invalid(FieldError::TooLong(MAX_TAPE_OPS));
                 }

@@ -593,10 +593,11 @@ impl ErrCtx<'_> {
                 let text = self.text(file).unwrap_or("");
                 let end = after_last_token(text, pos);
                 let name = what.rsplit_once(" '").and_then(|(_, n)| n.strip_suffix('\''));
-                let open = text_before(text, pos).and_then(|p| open_at_end(p).0.into_iter().rev().find(|b| b.0 == '('));
+                let before = text_before(text, pos);
+                let open = before.and_then(|p| open_at_end(p).0.into_iter().rev().find(|b| b.0 == '('));
                 // (arguments over several lines may only miss a `,`: unless the
                 // next line starts a statement, that is Rhai's message)
-                let next: String = text_before(text, pos)
+                let next: String = before
                     .and_then(|b| text.get(b.len()..))
                     .map(|rest| rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect())
                     .unwrap_or_default();
@@ -1337,7 +1338,8 @@ fn fn_not_found(sig: &str, file: &str, script_fns: &[ScriptFn], sources: &[(Stri
         if RHAI_FUNCTIONS.contains(&name) {
             return (ErrorKind::Arguments, format!("`{name}` cannot take ({})", types.join(", ")));
         }
-        // (a shader's helpers, which Rhai's math does not have)
+        // (a shader's helpers, which Rhai's math does not have; a script's own
+        // function of that name was found above)
         let shader = match name {
             "clamp" => Some("`min(max(x, lo), hi)`"),
             "mix" | "lerp" => Some("`a + (b - a) * t`"),
@@ -1347,7 +1349,7 @@ fn fn_not_found(sig: &str, file: &str, script_fns: &[ScriptFn], sources: &[(Stri
             "pow" => Some("`x ** y`"),
             _ => None,
         };
-        if let Some(write) = shader.filter(|_| !script_fns.iter().any(|s| s.name == name)) {
+        if let Some(write) = shader {
             return (ErrorKind::Unknown, format!("unknown function `{name}` (write {write})"));
         }
         let names =
