@@ -238,7 +238,7 @@ warning: cave.rhai:4:6: the camera is inside a shape (distance -4.000 at the eye
 /// The reference page, in Markdown.
 pub fn markdown() -> String {
     let mut out = String::from(INTRO);
-    out.push_str("\n## Limits\n\nA script runs under limits that stop endless loops, endless recursion and absurd scenes. Each error names its limit; raise one with `--limit NAME=N` (on `render`, `check`, `probe`, `figure --scene-file` and `serve`).\n\n| limit | default | bounds |\n|---|---|---|\n");
+    out.push_str("\n## Limits\n\nA script runs under limits that stop endless loops, endless recursion and absurd scenes. Each error names its limit; raise one with `--limit NAME=N` (on `render`, `check`, `probe`, `figure --scene-file` and `serve`). An endless loop or recursion inside a function (`operations`, `call_levels`) is placed at the statement it stopped in, with the calls that led there: the interpreter reports only the outermost call, so the script is run once more under its debugger to find the place (about 2.5 times slower, so such an error takes about three times as long to come). A value grown too large, or the `memory` limit, inside a function is placed at the outermost call (the debugger copies each call's arguments, so finding it would take time quadratic in the value's size).\n\n| limit | default | bounds |\n|---|---|---|\n");
     let l = Limits::default();
     for lim in Limit::ALL {
         let _ = writeln!(out, "| `{}` | {} | {} |", lim.name(), l.get(lim), lim.about());

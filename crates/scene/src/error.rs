@@ -71,7 +71,9 @@ pub struct SceneError {
 /// error is in, and where it was called (imported) from.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Called {
-    /// The function's name (as called: `parts::ball`), or the imported file.
+    /// The function's name (as called: `parts::ball`), a closure's parameters
+    /// between bars (`|x|`: the variables it uses from outside come first), or
+    /// the imported file.
     pub what: String,
     /// Whether `what` is an imported file (else a function).
     pub import: bool,
@@ -81,6 +83,8 @@ pub struct Called {
     pub line: usize,
     /// Column of the call, from 1.
     pub col: usize,
+    /// How many calls in a row this one stands for (a recursion's): 1 but for those.
+    pub times: usize,
 }
 
 impl fmt::Display for Called {
@@ -89,9 +93,24 @@ impl fmt::Display for Called {
         if self.import {
             write!(f, "in {}, imported at {}", visible(&self.what), visible(&at))
         } else {
-            write!(f, "in `{}`, called at {}", visible(&self.what), visible(&at))
+            let closure = if self.what.starts_with('|') { "the closure " } else { "" };
+            write!(f, "in {closure}`{}`, called at {}", visible(&self.what), visible(&at))?;
+            if self.times > 1 {
+                write!(f, " ({} nested calls)", self.times)?;
+            }
+            Ok(())
         }
     }
+}
+
+/// A call on the debugger's stack (see [`crate::locate`]).
+pub(crate) struct Frame {
+    /// The function called.
+    pub name: String,
+    /// The file Rhai names for the call.
+    pub source: Option<String>,
+    /// Where the call is.
+    pub pos: Position,
 }
 
 /// Why a script given as a string cannot `import`.
@@ -659,6 +678,48 @@ impl ErrCtx<'_> {
         SceneError { trail, ..self.at(&file, pos, kind, msg) }
     }
 
+    /// A limit's error `e`, placed where a second run under the debugger found
+    /// it: at the statement that was running, in the function that runs it
+    /// (the file that defines it), with the calls that led there, innermost
+    /// first; calls in a row from the same place are one step of the trail.
+    pub(crate) fn stopped(&self, e: &EvalAltResult, stopped: &crate::locate::Stopped) -> SceneError {
+        // each call is in the function of the frame before it (the first in the main file)
+        let mut caller = self.main.to_string();
+        let mut trail: Vec<Called> = Vec::new();
+        for f in &stopped.frames {
+            let (line, col) = crate::site::line_col(f.pos);
+            let file = std::mem::replace(
+                &mut caller,
+                defining_file(&f.name, f.source.as_deref().unwrap_or(self.main), self.script_fns),
+            );
+            match trail.last_mut() {
+                Some(c)
+                    if c.what == shown_fn(&f.name, self.script_fns)
+                        && c.file == file
+                        && (c.line, c.col) == (line, col) =>
+                {
+                    c.times += 1
+                }
+                _ => trail.push(Called {
+                    what: shown_fn(&f.name, self.script_fns),
+                    import: false,
+                    file,
+                    line,
+                    col,
+                    times: 1,
+                }),
+            }
+        }
+        trail.reverse();
+        let (src, pos) = &stopped.at;
+        let file = match stopped.frames.last() {
+            Some(f) => defining_file(&f.name, src.as_deref().unwrap_or(&caller), self.script_fns),
+            None => src.as_deref().unwrap_or(self.main).to_string(),
+        };
+        let (kind, msg) = self.message(e, &file);
+        SceneError { trail, ..self.at(&file, *pos, kind, msg) }
+    }
+
     /// What went wrong, for an error raised in `file`.
     fn message(&self, e: &EvalAltResult, file: &str) -> (ErrorKind, String) {
         use EvalAltResult as E;
@@ -762,7 +823,7 @@ fn innermost<'a>(
     let (inner_file, inner, outer_pos, what, import) = match e {
         EvalAltResult::ErrorInFunctionCall(name, src, inner, pos) => {
             let src = if src.is_empty() { file } else { src.as_str() };
-            (defining_file(name, src, fns), inner, *pos, name.clone(), false)
+            (defining_file(name, src, fns), inner, *pos, shown_fn(name, fns), false)
         }
         EvalAltResult::ErrorInModule(path, inner, pos) => (path.clone(), inner, *pos, path.clone(), true),
         other => return (other, file.to_string(), other.position()),
@@ -770,7 +831,7 @@ fn innermost<'a>(
     let mark = trail.len();
     let (line, col) = crate::site::line_col(outer_pos);
     if line > 0 {
-        trail.push(Called { what, import, file: file.to_string(), line, col });
+        trail.push(Called { what, import, file: file.to_string(), line, col, times: 1 });
     }
     let (ie, f, p) = innermost(inner, &inner_file, fns, trail);
     if p.is_none() {
@@ -779,6 +840,15 @@ fn innermost<'a>(
         (ie, file.to_string(), outer_pos)
     } else {
         (ie, f, p)
+    }
+}
+
+/// How a trail shows the function `name`: a closure (Rhai names it `anon$` and
+/// a hash) by its parameters between bars.
+fn shown_fn(name: &str, fns: &[ScriptFn]) -> String {
+    match fns.iter().find(|f| f.name == name) {
+        Some(f) if name.starts_with("anon$") => format!("|{}|", f.params.join(", ")),
+        _ => name.to_string(),
     }
 }
 

@@ -60,6 +60,7 @@ mod builtins;
 mod engine;
 mod error;
 mod limits;
+mod locate;
 mod materials;
 mod prims;
 mod resolver;
@@ -603,14 +604,8 @@ fn run_here(
     folder: Option<Folder>,
     opts: &Options,
 ) -> Result<Loaded, SceneError> {
-    let state = Arc::new(State::new(opts.limits.clone(), folder));
-    match &paths {
-        Some((given, canonical)) => {
-            state.add_source(name.to_string(), given.clone(), source.to_string());
-            lock(&state.import_stack).push((canonical.clone(), name.to_string(), 1));
-        }
-        None => lock(&state.sources).push((name.to_string(), source.to_string())),
-    }
+    let started = std::time::Instant::now();
+    let state = Arc::new(fresh_state(name, &paths, source, folder.clone(), opts.limits.clone()));
     let engine = engine::build(state.clone(), opts);
     let ast = compile(&engine, &state, name, source)?;
     // the engine never panics on bad input as far as we know; if it does, a
@@ -618,7 +613,16 @@ fn run_here(
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| engine.eval_ast::<Dynamic>(&ast)));
     let value = match result {
         Ok(Ok(v)) => v,
-        Ok(Err(e)) => return Err(errors(&state, name).eval(&e)),
+        Ok(Err(e)) => {
+            let first = errors(&state, name).eval(&e);
+            // a limit reached inside a function (Rhai places it at the outermost
+            // call): run again to find where
+            let again = (locate::moved(&e) && !lock(&state.script_fns).is_empty() && locate::at_call(&first))
+                .then(|| locate::budget(started.elapsed(), opts.limits.seconds))
+                .flatten()
+                .and_then(|seconds| rerun(name, &paths, source, folder, opts, seconds, &e));
+            return Err(again.unwrap_or(first));
+        }
         Err(_) => {
             let mut e = SceneError::new(name, ErrorKind::Runtime, "internal error while running the script");
             e.files = lock(&state.files).clone();
@@ -635,22 +639,73 @@ fn run_here(
     Ok(Loaded { content, files, sites, end })
 }
 
+/// A run's state before the script starts: its file (or its text) on the
+/// sources and the import stack.
+fn fresh_state(
+    name: &str,
+    paths: &Option<(PathBuf, PathBuf)>,
+    source: &str,
+    folder: Option<Folder>,
+    limits: Limits,
+) -> State {
+    let state = State::new(limits, folder);
+    match paths {
+        Some((given, canonical)) => {
+            state.add_source(name.to_string(), given.clone(), source.to_string());
+            lock(&state.import_stack).push((canonical.clone(), name.to_string(), 1));
+        }
+        None => lock(&state.sources).push((name.to_string(), source.to_string())),
+    }
+    state
+}
+
+/// The error of a second run of a script whose first stopped with `first`
+/// (a limit's error that Rhai moved out of the function it happened in), under
+/// the debugger, within `seconds` and printing nothing: the same error, placed
+/// where it happened, with the calls that led there; `None` when this run went
+/// another way or stopped outside any function.
+fn rerun(
+    name: &str,
+    paths: &Option<(PathBuf, PathBuf)>,
+    source: &str,
+    folder: Option<Folder>,
+    opts: &Options,
+    seconds: u64,
+    first: &rhai::EvalAltResult,
+) -> Option<SceneError> {
+    let opts = Options { limits: Limits { seconds, ..opts.limits.clone() }, on_print: None, ..opts.clone() };
+    let trace = Arc::new(std::sync::Mutex::new(locate::Trace::default()));
+    let mut state = fresh_state(name, paths, source, folder, opts.limits.clone());
+    state.trace = Some(trace.clone());
+    let state = Arc::new(state);
+    let engine = engine::build(state.clone(), &opts);
+    let ast = compile(&engine, &state, name, source).ok()?;
+    let run =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| locate::run_traced(engine, &ast, trace.clone())));
+    let e = run.ok()?.err()?;
+    let stopped = lock(&trace).stopped.take()?;
+    (locate::same(&e, first) && !stopped.frames.is_empty())
+        .then(|| errors(&state, name).ctx().stopped(locate::limit(&e), &stopped))
+}
+
 /// Where a statement starts: for an expression or an assignment, its leftmost
 /// operand (Rhai places `a | b` and `a = b` at the operator, `a.b(..)` at the
 /// method).
-fn statement_start(s: &rhai::Stmt) -> rhai::Position {
-    fn start(e: &rhai::Expr) -> rhai::Position {
-        match e {
-            rhai::Expr::FnCall(f, _) if f.op_token.is_some() && f.args.len() == 2 => start(&f.args[0]),
-            rhai::Expr::Dot(x, ..) | rhai::Expr::Index(x, ..) => start(&x.lhs),
-            rhai::Expr::And(x, ..) | rhai::Expr::Or(x, ..) | rhai::Expr::Coalesce(x, ..) => start(&x[0]),
-            e => e.start_position(),
-        }
-    }
+pub(crate) fn statement_start(s: &rhai::Stmt) -> rhai::Position {
     match s {
-        rhai::Stmt::Expr(e) => start(e),
-        rhai::Stmt::Assignment(x) => start(&x.1.lhs),
+        rhai::Stmt::Expr(e) => expr_start(e),
+        rhai::Stmt::Assignment(x) => expr_start(&x.1.lhs),
         s => s.position(),
+    }
+}
+
+/// Where an expression starts: its leftmost operand (see [`statement_start`]).
+pub(crate) fn expr_start(e: &rhai::Expr) -> rhai::Position {
+    match e {
+        rhai::Expr::FnCall(f, _) if f.op_token.is_some() && f.args.len() == 2 => expr_start(&f.args[0]),
+        rhai::Expr::Dot(x, ..) | rhai::Expr::Index(x, ..) => expr_start(&x.lhs),
+        rhai::Expr::And(x, ..) | rhai::Expr::Or(x, ..) | rhai::Expr::Coalesce(x, ..) => expr_start(&x[0]),
+        e => e.start_position(),
     }
 }
 

@@ -179,6 +179,9 @@ impl Resolver {
         let mut ast = engine.compile(&text).map_err(|e| in_module(Box::new(EvalAltResult::ErrorParsing(*e.0, e.1))))?;
         ast.set_source(shown.clone());
         crate::record_fns(st, &ast, true, &shown);
+        if let Some(t) = &st.trace {
+            lock(t).add(&ast);
+        }
         lock(&st.import_stack).push((canon.clone(), shown.clone(), 1));
         let mut scope = Scope::new();
         let result = match global {

@@ -67,6 +67,7 @@ pub(crate) struct ScriptFn {
 }
 
 /// The folder imports are confined to.
+#[derive(Clone)]
 pub(crate) struct Folder {
     /// Its canonical path.
     pub canonical: PathBuf,
@@ -107,6 +108,9 @@ pub(crate) struct State {
     /// one's address replaces its entry (a steep part a binding builds inside
     /// what it returns has none of its own: its steepness is what it returns).
     pub steep: Mutex<HashMap<usize, CallSite>>,
+    /// What the debugger sees, in a second run that finds where a limit stopped
+    /// the first ([`crate::locate`]); `None` in a first run.
+    pub trace: Option<std::sync::Arc<Mutex<crate::locate::Trace>>>,
 }
 
 /// An import statement: the importing file's shown name, its line and column.
@@ -132,6 +136,7 @@ impl State {
             held_by: Mutex::default(),
             tagged: Mutex::default(),
             steep: Mutex::default(),
+            trace: None,
         }
     }
 

@@ -744,7 +744,7 @@ fn the_deepest_recursion_allowed_runs_on_any_thread() {
     // the deepest calls with bodies nested as deep as a body may (half of
     // expr_depth: 2 levels a bracket) fit the stack sized for those limits
     // (aborted the process on a fixed 16 MiB stack)
-    let worst = |calls: usize, depth: usize| {
+    let deepest = |calls: usize, depth: usize, first: usize| {
         let limits = Limits { call_levels: calls, expr_depth: depth, ..Limits::default() };
         let opts = Options { limits, ..Options::default() };
         // (the most brackets the body's depth limit lets through)
@@ -752,17 +752,20 @@ fn the_deepest_recursion_allowed_runs_on_any_thread() {
             .rev()
             .map(|brackets| {
                 let body = (0..brackets).fold("f(n - 1)".to_string(), |b, _| format!("({b} + 1)"));
-                let src = format!(
-                    "fn f(n) {{ if n == 0 {{ 0 }} else {{ {body} }} }}\nlet x = f({});\nsphere(1.0)",
-                    calls - 10
-                );
+                let src =
+                    format!("fn f(n) {{ if n == 0 {{ 0 }} else {{ {body} }} }}\nlet x = f({first});\nsphere(1.0)");
                 load_str("deep.rhai", &src, &opts).map(|_| ())
             })
             .find(|r| !r.as_ref().is_err_and(|e| e.message.starts_with("an expression is nested deeper")))
             .unwrap()
     };
+    let worst = |calls: usize, depth: usize| deepest(calls, depth, calls - 10);
     for (calls, depth) in [(1000, 128), (1000, 246), (258, 1000), (64, 1000)] {
         assert!(worst(calls, depth).is_ok(), "{calls} calls, expr_depth {depth}: {:?}", worst(calls, depth));
+        // past the limit, the second run that finds the recursive call (under
+        // the debugger, which adds to each level's stack) fits too
+        let e = deepest(calls, depth, calls + 10).unwrap_err();
+        assert_eq!((e.line, e.kind, e.trail.len()), (1, Limit, 2), "{calls} calls, expr_depth {depth}: {e}");
     }
     // values nested deep are compared and printed recursively, whatever the
     // depth limits: the stack is sized by the size limits too (10 000 levels
@@ -868,7 +871,7 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
     }
 
     let e = run("fn f(x) { f(x + 1) }\nf(1)", Limits::default());
-    assert_eq!((e.line, e.col, e.kind), (2, 1, Limit));
+    assert_eq!((e.line, e.col, e.kind), (1, 11, Limit), "the recursive call, not the first: {e}");
     assert_eq!(
         e.message,
         "functions nest deeper than 64 calls (endless recursion?); raise the limit with --limit call_levels=N"
@@ -1059,6 +1062,84 @@ fn imports_that_fan_out_are_refused_at_the_import_that_passes_the_limit() {
 }
 
 #[test]
+fn limits_reached_inside_functions_point_inside_them() {
+    // Rhai moves these errors out to the outermost call; a second run under its
+    // debugger finds the statement, and the calls that led there
+    let called = |what: &str, file: &str, line: usize, col: usize, times: usize| sdfray_scene::Called {
+        what: what.into(),
+        import: false,
+        file: file.into(),
+        line,
+        col,
+        times,
+    };
+    let small = Limits { operations: 100_000, ..Limits::default() };
+    let e = run(
+        "fn spin(n) {\n    loop {\n        n += 1;\n    }\n}\nfn run() { spin(0) }\nrun();\nsphere(1)",
+        small.clone(),
+    );
+    assert_eq!((e.line, e.col, e.kind), (3, 9, Limit), "{e}");
+    assert_eq!(e.source_line.as_deref(), Some("        n += 1;"));
+    assert!(e.message.starts_with("the script ran more than 100000 operations"), "{e}");
+    assert_eq!(e.trail, [called("spin", "bad.rhai", 6, 12, 1), called("run", "bad.rhai", 7, 1, 1)]);
+    assert_eq!(
+        e.to_string().lines().skip(3).collect::<Vec<_>>(),
+        [" = in `spin`, called at bad.rhai:6:12", " = in `run`, called at bad.rhai:7:1"]
+    );
+
+    // a recursion: its calls from one place are one step of the trail
+    let e = run("fn f(x) {\n    let y = x + 1;\n    f(y)\n}\nfn g() { f(0) }\ng()", Limits::default());
+    assert_eq!((e.line, e.col, e.kind), (3, 5, Limit), "{e}");
+    assert_eq!(
+        e.trail,
+        [called("f", "bad.rhai", 3, 5, 62), called("f", "bad.rhai", 5, 10, 1), called("g", "bad.rhai", 6, 1, 1)]
+    );
+    assert!(e.to_string().contains(" = in `f`, called at bad.rhai:3:5 (62 nested calls)\n"), "{e}");
+
+    // inside a closure that a native function calls (shown by its parameters)
+    let e = run(
+        "let a = [1, 2];\nlet b = a.map(|x| {\n    while x > 0 { x += 1; }\n    x\n});\nfn unused() { 1 }",
+        small.clone(),
+    );
+    assert_eq!((e.line, e.col), (3, 19), "{e}");
+    assert_eq!(e.trail, [called("|x|", "bad.rhai", 2, 11, 1), called("map", "bad.rhai", 2, 11, 1)]);
+    assert!(e.to_string().contains(" = in the closure `|x|`, called at bad.rhai:2:11\n"), "{e}");
+
+    // in an imported file, called from the scene
+    let dir = folder("limits-in-functions");
+    write(
+        &dir,
+        "lib/parts.rhai",
+        "fn spin(n) {\n    while n > 0 {\n        n += 1;\n    }\n    n\n}\nfn ring() { spin(1) }\n",
+    );
+    let p = write(
+        &dir,
+        "main.rhai",
+        "import \"lib/parts\" as parts;\nfn build() {\n    parts::ring()\n}\nbuild();\nsphere(1)",
+    );
+    let shown = |f: &str| dir.join(f).display().to_string();
+    let e = load_with(&p, &Options { limits: small.clone(), ..Options::default() }).unwrap_err();
+    assert_eq!((e.file.as_str(), e.line, e.col), (shown("lib/parts.rhai").as_str(), 3, 9), "{e}");
+    assert_eq!(
+        e.trail,
+        [
+            called("spin", &shown("lib/parts.rhai"), 7, 13, 1),
+            called("ring", &shown("main.rhai"), 3, 12, 1),
+            called("build", &shown("main.rhai"), 5, 1, 1)
+        ]
+    );
+
+    // a loop at the top level is placed where it is, with no trail (no second run)
+    let e = run("fn f() { 1 }\nlet n = 0;\nloop { n += f(); }", small.clone());
+    assert_eq!((e.line, e.kind, e.trail.len()), (3, Limit, 0), "{e}");
+    // a value grown too large is not looked for (the debugger would copy the
+    // array at every push): the outermost call it is
+    let e =
+        run("fn fill() { let a = []; loop { a.push(1); } }\nfill()", Limits { array_size: 100, ..Limits::default() });
+    assert_eq!((e.line, e.col, e.trail.len()), (2, 1, 0), "{e}");
+}
+
+#[test]
 fn errors_in_imported_files_point_into_them() {
     let dir = folder("imports-errors");
     write(&dir, "lib/parts.rhai", "fn leg(h) {\n    capped_cylinder(h, -1.0)\n}\n");
@@ -1081,6 +1162,7 @@ fn errors_in_imported_files_point_into_them() {
         file: shown(file),
         line,
         col,
+        times: 1,
     };
     assert_eq!(e.trail, [called("leg", false, "runtime.rhai", 2, 8)]);
     assert!(e.to_string().ends_with(&format!("\n = in `leg`, called at {}:2:8", shown("runtime.rhai"))), "{e}");
@@ -1207,6 +1289,7 @@ fn errors_in_imported_files_point_into_them() {
         file: shown("syntax.rhai"),
         line: 1,
         col: 8,
+        times: 1,
     };
     assert_eq!(e.trail, [import], "the import that led to the syntax error");
     assert_eq!(e.message, "expecting ',' to separate the arguments to function call 'capped_cylinder'");

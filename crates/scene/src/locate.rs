@@ -1,0 +1,175 @@
+//! Where a script stopped at a limit inside a function. Rhai passes a limit's
+//! error (too many operations, calls nested too deep, a value grown too large:
+//! its "system exceptions") straight out of every script function, setting its
+//! position to each call on the way out, so the error names the outermost call
+//! and the place inside is lost. A run is deterministic (no clock, no
+//! randomness, the same operation count), so a run that stopped so is run once
+//! more under Rhai's debugger, which keeps the stack of calls and reports each
+//! statement before it runs: the statement running at each depth, and the stack
+//! when the error leaves the innermost function, give the place where the
+//! script stopped and the calls that led there. This is done for endless loops
+//! and recursions (the operations and call-depth limits), not for a value grown
+//! too large or the memory limit (see [`moved`]).
+//!
+//! Rejected: running every script under the debugger (it copies each call's
+//! arguments into its stack, a cost to every run for the few that fail), and
+//! naming each statement's line as it runs in the progress callback (Rhai gives
+//! that callback no position).
+
+use crate::error::{Frame, SceneError};
+use crate::state::lock;
+use rhai::debugger::{DebuggerCommand, DebuggerEvent};
+use rhai::{AST, ASTNode, Dynamic, Engine, EvalAltResult, ImmutableString, Position};
+use std::collections::HashSet;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// Whether `e` is a limit's error that Rhai may have moved out of the function
+/// it happened in, and that a second run reaches the same way (the clock's
+/// limit and a cancel are not: they depend on when), and cheaply: not a value
+/// grown too large or the memory limit, since the debugger copies every
+/// call's arguments (each `a.push(x)` copies `a`: a run that fills a big
+/// array would take time quadratic in its size).
+pub(crate) fn moved(e: &EvalAltResult) -> bool {
+    use EvalAltResult as E;
+    match limit(e) {
+        E::ErrorTooManyOperations(_) | E::ErrorStackOverflow(_) | E::ErrorTooManyVariables(_) => true,
+        E::ErrorTerminated(why, _) => why.clone().into_string().is_ok_and(|w| w == crate::engine::STOP_OPERATIONS),
+        _ => false,
+    }
+}
+
+/// Whether `e` is placed at a call (a name and its `(`), as Rhai places a
+/// limit's error that left a function; one placed elsewhere happened there.
+pub(crate) fn at_call(e: &SceneError) -> bool {
+    let Some(line) = &e.source_line else { return false };
+    let Some(rest) = e.col.checked_sub(1).and_then(|k| line.char_indices().nth(k)).map(|(i, _)| &line[i..]) else {
+        return false;
+    };
+    let name = rest.trim_start_matches(|c: char| c.is_alphanumeric() || c == '_');
+    name.len() < rest.len() && name.trim_start().starts_with('(')
+}
+
+/// The whole seconds a second run may take after a first that took `took`
+/// under a limit of `seconds`: three times the first and one second (the
+/// debugger makes a run about 2.5 times slower), within what is left of the
+/// grace its caller waits past the limit for both
+/// ([`PARSE_GRACE_SECONDS`](crate::PARSE_GRACE_SECONDS)); `None` when none is left.
+pub(crate) fn budget(took: Duration, seconds: u64) -> Option<u64> {
+    let wanted = (took.as_secs_f64() * 3.0 + 1.0).ceil() as u64;
+    let left = seconds.saturating_add(crate::PARSE_GRACE_SECONDS - 1).checked_sub(took.as_secs_f64().ceil() as u64)?;
+    Some(wanted.min(left)).filter(|s| *s > 0)
+}
+
+/// The error a limit raised, inside the calls of native functions that wrap it
+/// (`map` wraps what the closure it calls raises).
+pub(crate) fn limit(e: &EvalAltResult) -> &EvalAltResult {
+    match e {
+        EvalAltResult::ErrorInFunctionCall(_, _, inner, _) => limit(inner),
+        e => e,
+    }
+}
+
+/// Whether two runs stopped at the same limit.
+pub(crate) fn same(a: &EvalAltResult, b: &EvalAltResult) -> bool {
+    let (a, b) = (limit(a), limit(b));
+    let token = |e: &EvalAltResult| match e {
+        EvalAltResult::ErrorTerminated(why, _) => why.clone().into_string().ok(),
+        _ => None,
+    };
+    std::mem::discriminant(a) == std::mem::discriminant(b) && token(a) == token(b)
+}
+
+/// A position as a key: (line, column), 0 where none.
+fn key(p: Position) -> (usize, usize) {
+    (p.line().unwrap_or(0), p.position().unwrap_or(0))
+}
+
+/// What the debugger saw of a run.
+#[derive(Default)]
+pub(crate) struct Trace {
+    /// The positions where statements start, as the debugger reports them
+    /// (an expression statement by its expression's position), in every file
+    /// compiled so far; (line, column).
+    statements: HashSet<(usize, usize)>,
+    /// The statement running at each depth of script calls (0: the top level):
+    /// the file Rhai names and where the statement starts.
+    running: Vec<(Option<ImmutableString>, Position)>,
+    /// Where the run stopped, once a limit's error left a function.
+    pub stopped: Option<Stopped>,
+}
+
+/// Where a run stopped at a limit inside a function.
+pub(crate) struct Stopped {
+    /// The calls that led there, outermost first.
+    pub frames: Vec<Frame>,
+    /// The file Rhai names for the statement that was running, and where it starts.
+    pub at: (Option<ImmutableString>, Position),
+}
+
+impl Trace {
+    /// Adds the statements of `ast` (its functions' bodies included).
+    pub(crate) fn add(&mut self, ast: &AST) {
+        ast.walk(&mut |path: &[ASTNode]| {
+            match path.last() {
+                Some(ASTNode::Stmt(rhai::Stmt::Expr(e))) => {
+                    self.statements.insert(key(e.position()));
+                }
+                Some(ASTNode::Stmt(s)) => {
+                    self.statements.insert(key(s.position()));
+                }
+                _ => {}
+            }
+            true
+        });
+    }
+}
+
+/// Runs `ast` on `engine` with the debugger watching, into `trace`.
+pub(crate) fn run_traced(
+    mut engine: Engine,
+    ast: &AST,
+    trace: Arc<Mutex<Trace>>,
+) -> Result<Dynamic, Box<EvalAltResult>> {
+    lock(&trace).add(ast);
+    #[allow(deprecated)] // (volatile, not deprecated: Rhai's marking)
+    engine.register_debugger(
+        |_, d| d,
+        move |ctx, event, node, _, pos| {
+            let stack = ctx.debugger().map(|d| d.call_stack()).unwrap_or(&[]);
+            let depth = stack.len();
+            let mut t = lock(&trace);
+            match event {
+                // note the statement about to run at this depth (the deeper ones are done)
+                DebuggerEvent::Start | DebuggerEvent::Step if t.statements.contains(&key(pos)) => {
+                    let start = match node {
+                        ASTNode::Stmt(s) => crate::statement_start(s),
+                        ASTNode::Expr(e) => crate::expr_start(e),
+                        _ => pos,
+                    };
+                    t.running.truncate(depth);
+                    t.running.resize(depth, (None, Position::NONE));
+                    // (the file as Rhai holds it: a shared string, not a copy per statement)
+                    t.running.push((ctx.global_runtime_state().source.clone(), start));
+                }
+                // the innermost function a limit's error leaves: the stack as it
+                // is, and the statement that was running in it
+                DebuggerEvent::FunctionExitWithError(e) if t.stopped.is_none() && e.is_system_exception() => {
+                    let frames = stack
+                        .iter()
+                        .map(|f| Frame {
+                            name: f.fn_name.to_string(),
+                            source: f.source.as_ref().map(|s| s.to_string()),
+                            pos: f.pos,
+                        })
+                        .collect();
+                    let at = t.running.get(depth).cloned().unwrap_or((None, Position::NONE));
+                    t.stopped = Some(Stopped { frames, at });
+                }
+                _ => {}
+            }
+            Ok(DebuggerCommand::StepInto)
+        },
+    );
+    engine.eval_ast::<Dynamic>(ast)
+}
