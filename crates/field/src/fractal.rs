@@ -2,7 +2,10 @@
 //!
 //! These are the article's example of fields that are only *estimates*: the
 //! Mandelbulb's `½·ln|w|·|w| / |dw|` is not a proved bound, so a marcher that
-//! trusts it fully may overshoot by a little (use a `step_scale` below 1). The
+//! trusts it fully may overshoot by a little (use a `step_scale` below 1), and
+//! far from the set by a lot, so there it is capped by the distance to the ball
+//! that provably holds the set (from 6 units away a ray stepped into a power-8
+//! bulb on the estimate alone). The
 //! Menger sponge, by contrast, is a true bound built from boxes and folds.
 //! Iterations are unrolled at compile time with escaped orbits frozen by
 //! `select`, so the estimator stays branch-free and runs on the tape.
@@ -20,7 +23,8 @@ use std::ops::RangeInclusive;
 /// A fractal and its parameters.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Fractal {
-    /// The Mandelbulb `w ← w^n + p` in spherical coordinates, bounded by radius ~1.2.
+    /// The Mandelbulb `w ← w^n + p` in spherical coordinates, inside the ball of
+    /// [`mandelbulb_radius`] (2 for power 2, 1.104 for power 8).
     Mandelbulb {
         /// Integer power (2 to 16; 8 is the classic).
         power: u32,
@@ -122,7 +126,14 @@ impl Fractal {
                 }
                 // the Hubbard–Douady estimate ½·ln|w|·|w| / |dz| = ¼·ln(m)·√m / dz; the
                 // origin's orbit stays at w = 0, where ln(m)·√m would be −∞·0 = NaN
-                m.max_c(1e-30).ln() * m.sqrt() * 0.25 / dz
+                let estimate = m.max_c(1e-30).ln() * m.sqrt() * 0.25 / dz;
+                // far from the set the estimate overshoots, by more the farther
+                // (a power-8 bulb's is 5.7 at |p| = 6.3, where no point of it is
+                // nearer than 5.2: a ray from the default camera stepped into it);
+                // there the distance to the ball that holds the set is a proved
+                // bound, and the estimate is trusted only near the ball
+                let ball = p.length() - mandelbulb_radius(*power);
+                estimate.min(ball.max_c(MANDELBULB_TRUSTED))
             }
             Fractal::Menger { iterations } => {
                 let iterations = &clamp(*iterations, Fractal::MENGER_ITERATIONS);
@@ -146,13 +157,27 @@ impl Fractal {
     }
 }
 
+/// The radius of the ball that holds a power-`power` Mandelbulb: 2^(1/(n−1)).
+/// Outside it every orbit grows: |w^n| = |w|^n in the bulb's spherical
+/// coordinates, so from |p| = r with r^(n−1) > 2, |w^n + p| ≥ |w|·(|w|^(n−1) − 1) > |w|
+/// at every step (2 for power 2, 1.104 for power 8).
+pub fn mandelbulb_radius(power: u32) -> f32 {
+    2f32.powf(1.0 / (power.max(2) - 1) as f32)
+}
+
+/// How far outside [`mandelbulb_radius`] the Mandelbulb's estimate is taken as
+/// it is; beyond, it is capped by the distance to that ball (which it passes
+/// far away: near the set it is the better bound).
+const MANDELBULB_TRUSTED: f32 = 0.5;
+
 /// A power-`power` Mandelbulb distance estimate with `iterations` orbit steps.
 pub fn mandelbulb(power: u32, iterations: u32) -> Sdf {
     let f = Fractal::Mandelbulb { power, iterations };
     if let Err(e) = f.validate() {
         return Sdf::invalid(e);
     }
-    Sdf::from_node(Node::Fractal(f), Dim::D3, Exactness::Estimate, 1.0, Aabb::centered(Vec3::splat(1.25)))
+    let bounds = Aabb::centered(Vec3::splat(mandelbulb_radius(power)));
+    Sdf::from_node(Node::Fractal(f), Dim::D3, Exactness::Estimate, 1.0, bounds)
 }
 
 /// A Menger sponge filling [−1, 1]³ with `iterations` levels.
@@ -178,5 +203,38 @@ mod tests {
         assert_eq!(eval(bulb(99, 0)), eval(bulb(16, 1)));
         assert_eq!(eval(Fractal::Menger { iterations: u32::MAX }), eval(Fractal::Menger { iterations: 8 }));
         assert_eq!(eval(Fractal::Menger { iterations: 0 }), eval(Fractal::Menger { iterations: 1 }));
+    }
+
+    #[test]
+    fn the_mandelbulbs_ball_holds_its_surface_and_caps_its_estimate() {
+        // seeded points over [−2.5, 2.5]³ (an LCG: the field crate has no
+        // generator of its own), for every power and a few iteration counts
+        let mut state = 0x5eed_b01bu64;
+        let mut unit = move || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for power in Fractal::MANDELBULB_POWER {
+            let radius = mandelbulb_radius(power);
+            for iterations in [1, 4, 8] {
+                let f = Fractal::Mandelbulb { power, iterations };
+                for _ in 0..4000 {
+                    let p = V3 { x: unit() * 5.0 - 2.5, y: unit() * 5.0 - 2.5, z: unit() * 5.0 - 2.5 };
+                    let (d, r) = (f.eval(p), p.length());
+                    let at = format!("power {power}, {iterations} iterations, at {r}");
+                    // outside the ball every orbit escapes: the estimate is positive
+                    if r > radius {
+                        assert!(d > 0.0, "{at}: {d}");
+                    }
+                    // and past the trusted shell it is at most the ball's distance
+                    if r > radius + MANDELBULB_TRUSTED {
+                        assert!(d <= r - radius, "{at}: {d}");
+                    }
+                }
+            }
+        }
+        // the ball's radius: 2 for power 2, 2^(1/7) for power 8
+        assert_eq!(mandelbulb_radius(2), 2.0);
+        assert!((mandelbulb_radius(8) - 1.104_089_5).abs() < 1e-6);
     }
 }

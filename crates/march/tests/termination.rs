@@ -15,7 +15,10 @@
 //! its seed, so a failure is reproducible.
 
 use glam::Vec3;
-use sdfray_field::{GradientMethod, PointEval, Sdf, Tape, box3, gradient, plane, round_box, sphere, torus};
+use sdfray_field::{
+    GradientMethod, PointEval, Sdf, Tape, box3, gradient, mandelbulb, mandelbulb_radius, plane, round_box, sphere,
+    torus,
+};
 use sdfray_march::{End, MarchSettings, Method, Outcome, PacketMarcher, Ray, Sample, Trace, march};
 
 /// PCG-XSH-RR 64/32 (O'Neill): a tiny seeded generator.
@@ -643,5 +646,31 @@ fn settings_no_caller_validated_still_bound_the_march() {
         let mut packet = [Trace::EMPTY];
         PacketMarcher::new(&tape).march(&[ray], l, &s, &mut packet);
         assert_eq!(packet[0].outcome, Outcome::Hit, "packet, L = {l}: {:?}", packet[0]);
+    }
+}
+
+#[test]
+fn a_mandelbulb_is_hit_where_it_is_from_near_and_far() {
+    // (its estimate overshoots far from the set, the more the farther: from the
+    // default camera, 6 units out, rays stepped inside a power-8 bulb and the
+    // image showed its dark inside; beyond a shell around the ball that holds
+    // the set, the ball's distance caps it)
+    let mut r = Pcg::new(0xb01b);
+    let s = MarchSettings::default();
+    for case in 0..60 {
+        let (power, iterations) = (2 + r.below(15), 4 + r.below(5));
+        let field = field_of(mandelbulb(power, iterations));
+        // a line through the bulb's core, from any direction
+        let (dir, aim) = (r.dir(), r.vec3(-0.2, 0.2));
+        let near = mandelbulb_radius(power) + 1.0;
+        let hit_from = |back: f32| {
+            let ray = Ray::new(aim - dir * back, dir);
+            let (tr, _) = scalar(&field, &ray, &s);
+            (tr.outcome, ray.origin + dir * tr.t)
+        };
+        let ((o_near, p_near), (o_far, p_far)) = (hit_from(near), hit_from(near + r.range(4.0, 40.0)));
+        let ctx = format!("case {case}: power {power}, {iterations} iterations, dir {dir}, aim {aim}");
+        assert_eq!((o_near, o_far), (Outcome::Hit, Outcome::Hit), "{ctx}");
+        assert!(p_near.distance(p_far) < 0.02, "{ctx}: hit at {p_near} from near, {p_far} from far");
     }
 }
