@@ -24,7 +24,7 @@ use std::ops::RangeInclusive;
 #[derive(Clone, Debug, PartialEq)]
 pub enum Fractal {
     /// The Mandelbulb `w ← w^n + p` in spherical coordinates, inside the ball of
-    /// [`mandelbulb_radius`] (2 for power 2, 1.104 for power 8).
+    /// [`Fractal::mandelbulb_radius`] (2 for power 2, 1.104 for power 8).
     Mandelbulb {
         /// Integer power (2 to 16; 8 is the classic).
         power: u32,
@@ -58,6 +58,14 @@ fn powi<T: Num>(x: T, n: u32) -> T {
 }
 
 impl Fractal {
+    /// The radius of the ball that holds a power-`power` Mandelbulb: 2^(1/(n−1)).
+    /// Outside it every orbit grows: |w^n| = |w|^n in the bulb's spherical
+    /// coordinates, so from |p| = r with r^(n−1) > 2, |w^n + p| ≥ |w|·(|w|^(n−1) − 1) > |w|
+    /// at every step (2 for power 2, 1.104 for power 8).
+    pub fn mandelbulb_radius(power: u32) -> f32 {
+        2f32.powf(1.0 / (power.max(2) - 1) as f32)
+    }
+
     /// An upper bound on the tape ops the estimator records, by its iterations
     /// (a test holds it to compiled tapes; see [`crate::MAX_TAPE_OPS`]).
     pub fn ops(&self) -> usize {
@@ -132,7 +140,7 @@ impl Fractal {
                 // nearer than 5.2: a ray from the default camera stepped into it);
                 // there the distance to the ball that holds the set is a proved
                 // bound, and the estimate is trusted only near the ball
-                let ball = p.length() - mandelbulb_radius(*power);
+                let ball = p.length() - Fractal::mandelbulb_radius(*power);
                 estimate.min(ball.max_c(MANDELBULB_TRUSTED))
             }
             Fractal::Menger { iterations } => {
@@ -157,15 +165,7 @@ impl Fractal {
     }
 }
 
-/// The radius of the ball that holds a power-`power` Mandelbulb: 2^(1/(n−1)).
-/// Outside it every orbit grows: |w^n| = |w|^n in the bulb's spherical
-/// coordinates, so from |p| = r with r^(n−1) > 2, |w^n + p| ≥ |w|·(|w|^(n−1) − 1) > |w|
-/// at every step (2 for power 2, 1.104 for power 8).
-pub fn mandelbulb_radius(power: u32) -> f32 {
-    2f32.powf(1.0 / (power.max(2) - 1) as f32)
-}
-
-/// How far outside [`mandelbulb_radius`] the Mandelbulb's estimate is taken as
+/// How far outside [`Fractal::mandelbulb_radius`] the Mandelbulb's estimate is taken as
 /// it is; beyond, it is capped by the distance to that ball (which it passes
 /// far away: near the set it is the better bound).
 const MANDELBULB_TRUSTED: f32 = 0.5;
@@ -176,7 +176,7 @@ pub fn mandelbulb(power: u32, iterations: u32) -> Sdf {
     if let Err(e) = f.validate() {
         return Sdf::invalid(e);
     }
-    let bounds = Aabb::centered(Vec3::splat(mandelbulb_radius(power)));
+    let bounds = Aabb::centered(Vec3::splat(Fractal::mandelbulb_radius(power)));
     Sdf::from_node(Node::Fractal(f), Dim::D3, Exactness::Estimate, 1.0, bounds)
 }
 
@@ -215,7 +215,7 @@ mod tests {
             (state >> 40) as f32 / (1u64 << 24) as f32
         };
         for power in Fractal::MANDELBULB_POWER {
-            let radius = mandelbulb_radius(power);
+            let radius = Fractal::mandelbulb_radius(power);
             for iterations in [1, 4, 8] {
                 let f = Fractal::Mandelbulb { power, iterations };
                 for _ in 0..4000 {
@@ -234,7 +234,7 @@ mod tests {
             }
         }
         // the ball's radius: 2 for power 2, 2^(1/7) for power 8
-        assert_eq!(mandelbulb_radius(2), 2.0);
-        assert!((mandelbulb_radius(8) - 1.104_089_5).abs() < 1e-6);
+        assert_eq!(Fractal::mandelbulb_radius(2), 2.0);
+        assert!((Fractal::mandelbulb_radius(8) - 1.104_089_5).abs() < 1e-6);
     }
 }

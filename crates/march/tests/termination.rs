@@ -16,8 +16,7 @@
 
 use glam::Vec3;
 use sdfray_field::{
-    GradientMethod, PointEval, Sdf, Tape, box3, gradient, mandelbulb, mandelbulb_radius, plane, round_box, sphere,
-    torus,
+    Fractal, GradientMethod, PointEval, Sdf, Tape, box3, gradient, mandelbulb, plane, round_box, sphere, torus,
 };
 use sdfray_march::{End, MarchSettings, Method, Outcome, PacketMarcher, Ray, Sample, Trace, march};
 
@@ -662,7 +661,7 @@ fn a_mandelbulb_is_hit_where_it_is_from_near_and_far() {
         let field = field_of(mandelbulb(power, iterations));
         // a line through the bulb's core, from any direction
         let (dir, aim) = (r.dir(), r.vec3(-0.2, 0.2));
-        let near = mandelbulb_radius(power) + 1.0;
+        let near = Fractal::mandelbulb_radius(power) + 1.0;
         let hit_from = |back: f32| {
             let ray = Ray::new(aim - dir * back, dir);
             let (tr, _) = scalar(&field, &ray, &s);

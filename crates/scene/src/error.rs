@@ -83,7 +83,8 @@ pub struct Called {
     pub line: usize,
     /// Column of the call, from 1.
     pub col: usize,
-    /// How many calls in a row this one stands for (a recursion's): 1 but for those.
+    /// How many times this call repeats, nested, in a recursion (with the
+    /// calls beside it that repeat with it): 1 but for those.
     pub times: usize,
 }
 
@@ -681,40 +682,32 @@ impl ErrCtx<'_> {
     /// A limit's error `e`, placed where a second run under the debugger found
     /// it: at the statement that was running, in the function that runs it
     /// (the file that defines it), with the calls that led there, innermost
-    /// first; calls in a row from the same place are one step of the trail.
-    pub(crate) fn stopped(&self, e: &EvalAltResult, stopped: &crate::locate::Stopped) -> SceneError {
-        // each call is in the function of the frame before it (the first in the main file)
-        let mut caller = self.main.to_string();
+    /// first, then the imports that led to the first of them (those of `first`,
+    /// the first run's error, placed at that call); a recursion's calls are
+    /// one step each (see [`collapse`]).
+    pub(crate) fn stopped(
+        &self,
+        e: &EvalAltResult,
+        stopped: &crate::locate::Stopped,
+        first: &SceneError,
+    ) -> SceneError {
+        // each call is in the function of the frame before it (the first where
+        // the first run placed the error: the scene file, or an imported one)
+        let mut caller = first.file.clone();
         let mut trail: Vec<Called> = Vec::new();
         for f in &stopped.frames {
             let (line, col) = crate::site::line_col(f.pos);
-            let file = std::mem::replace(
-                &mut caller,
-                defining_file(&f.name, f.source.as_deref().unwrap_or(self.main), self.script_fns),
-            );
-            match trail.last_mut() {
-                Some(c)
-                    if c.what == shown_fn(&f.name, self.script_fns)
-                        && c.file == file
-                        && (c.line, c.col) == (line, col) =>
-                {
-                    c.times += 1
-                }
-                _ => trail.push(Called {
-                    what: shown_fn(&f.name, self.script_fns),
-                    import: false,
-                    file,
-                    line,
-                    col,
-                    times: 1,
-                }),
-            }
+            let defines = defining_file(&f.name, f.source.as_deref().unwrap_or(&caller), self.script_fns);
+            let file = std::mem::replace(&mut caller, defines);
+            trail.push(Called { what: shown_fn(&f.name, self.script_fns), import: false, file, line, col, times: 1 });
         }
         trail.reverse();
+        let mut trail = collapse(trail);
+        trail.extend(first.trail.iter().filter(|c| c.import).cloned());
         let (src, pos) = &stopped.at;
         let file = match stopped.frames.last() {
             Some(f) => defining_file(&f.name, src.as_deref().unwrap_or(&caller), self.script_fns),
-            None => src.as_deref().unwrap_or(self.main).to_string(),
+            None => first.file.clone(),
         };
         let (kind, msg) = self.message(e, &file);
         SceneError { trail, ..self.at(&file, *pos, kind, msg) }
@@ -841,6 +834,35 @@ fn innermost<'a>(
     } else {
         (ie, f, p)
     }
+}
+
+/// A trail with each repetition folded: where a run of calls (one to four
+/// of them, a recursion through that many call sites) repeats back to back,
+/// it is shown once, each call with the number of times it repeats.
+fn collapse(trail: Vec<Called>) -> Vec<Called> {
+    let same = |a: &[Called], b: &[Called]| {
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| (&x.what, x.import, &x.file, x.line, x.col) == (&y.what, y.import, &y.file, y.line, y.col))
+    };
+    let mut out = Vec::with_capacity(trail.len());
+    let mut i = 0;
+    while i < trail.len() {
+        // the shortest period that repeats here, and how many times in a row
+        let repeat = (1..=4).find_map(|k| {
+            let times = (1..)
+                .take_while(|r| {
+                    i + (r + 1) * k <= trail.len() && same(&trail[i..i + k], &trail[i + r * k..i + (r + 1) * k])
+                })
+                .count()
+                + 1;
+            (times > 1).then_some((k, times))
+        });
+        let (k, times) = repeat.unwrap_or((1, 1));
+        out.extend(trail[i..i + k].iter().map(|c| Called { times: c.times * times, ..c.clone() }));
+        i += k * times;
+    }
+    out
 }
 
 /// How a trail shows the function `name`: a closure (Rhai names it `anon$` and

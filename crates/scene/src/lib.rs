@@ -620,7 +620,7 @@ fn run_here(
             let again = (locate::moved(&e) && !lock(&state.script_fns).is_empty() && locate::at_call(&first))
                 .then(|| locate::budget(started.elapsed(), opts.limits.seconds))
                 .flatten()
-                .and_then(|seconds| rerun(name, &paths, source, folder, opts, seconds, &e));
+                .and_then(|seconds| rerun(name, &paths, source, folder, opts, seconds, &e, &first));
             return Err(again.unwrap_or(first));
         }
         Err(_) => {
@@ -662,8 +662,9 @@ fn fresh_state(
 /// The error of a second run of a script whose first stopped with `first`
 /// (a limit's error that Rhai moved out of the function it happened in), under
 /// the debugger, within `seconds` and printing nothing: the same error, placed
-/// where it happened, with the calls that led there; `None` when this run went
-/// another way or stopped outside any function.
+/// where it happened, with the calls that led there (and the imports of
+/// `first_error`, the first run's); `None` when this run went another way or
+/// stopped outside any function.
 fn rerun(
     name: &str,
     paths: &Option<(PathBuf, PathBuf)>,
@@ -672,6 +673,7 @@ fn rerun(
     opts: &Options,
     seconds: u64,
     first: &rhai::EvalAltResult,
+    first_error: &SceneError,
 ) -> Option<SceneError> {
     let opts = Options { limits: Limits { seconds, ..opts.limits.clone() }, on_print: None, ..opts.clone() };
     let trace = Arc::new(std::sync::Mutex::new(locate::Trace::default()));
@@ -685,7 +687,7 @@ fn rerun(
     let e = run.ok()?.err()?;
     let stopped = lock(&trace).stopped.take()?;
     (locate::same(&e, first) && !stopped.frames.is_empty())
-        .then(|| errors(&state, name).ctx().stopped(locate::limit(&e), &stopped))
+        .then(|| errors(&state, name).ctx().stopped(locate::limit(&e), &stopped, first_error))
 }
 
 /// Where a statement starts: for an expression or an assignment, its leftmost

@@ -54,18 +54,27 @@ pub(crate) fn at_call(e: &SceneError) -> bool {
 /// under a limit of `seconds`: three times the first and one second (the
 /// debugger makes a run about 2.5 times slower), within what is left of the
 /// grace its caller waits past the limit for both
-/// ([`PARSE_GRACE_SECONDS`](crate::PARSE_GRACE_SECONDS)); `None` when none is left.
+/// ([`PARSE_GRACE_SECONDS`](crate::PARSE_GRACE_SECONDS)) and within
+/// [`MAX_RERUN_SECONDS`]; `None` when that leaves too little for a second run
+/// to get as far.
 pub(crate) fn budget(took: Duration, seconds: u64) -> Option<u64> {
-    let wanted = (took.as_secs_f64() * 3.0 + 1.0).ceil() as u64;
-    let left = seconds.saturating_add(crate::PARSE_GRACE_SECONDS - 1).checked_sub(took.as_secs_f64().ceil() as u64)?;
-    Some(wanted.min(left)).filter(|s| *s > 0)
+    let took = took.as_secs_f64();
+    let left = seconds.saturating_add(crate::PARSE_GRACE_SECONDS - 1).saturating_sub(took.ceil() as u64);
+    let most = left.min(MAX_RERUN_SECONDS);
+    ((took * 2.5).ceil() as u64 <= most).then(|| ((took * 3.0 + 1.0).ceil() as u64).min(most)).filter(|s| *s > 0)
 }
 
+/// The longest a second run may take: an error that took more than 4 s to
+/// come is not held back longer to be placed (and the debugger copies every
+/// call's arguments, so a loop that passes a big array around runs far slower
+/// than 2.5 times).
+const MAX_RERUN_SECONDS: u64 = 10;
+
 /// The error a limit raised, inside the calls of native functions that wrap it
-/// (`map` wraps what the closure it calls raises).
+/// (`map` wraps what the closure it calls raises) and the imports it happened in.
 pub(crate) fn limit(e: &EvalAltResult) -> &EvalAltResult {
     match e {
-        EvalAltResult::ErrorInFunctionCall(_, _, inner, _) => limit(inner),
+        EvalAltResult::ErrorInFunctionCall(_, _, inner, _) | EvalAltResult::ErrorInModule(_, inner, _) => limit(inner),
         e => e,
     }
 }
@@ -90,20 +99,33 @@ fn key(p: Position) -> (usize, usize) {
 pub(crate) struct Trace {
     /// The positions where statements start, as the debugger reports them
     /// (an expression statement by its expression's position), in every file
-    /// compiled so far; (line, column).
+    /// compiled so far; (line, column). (Not by file: Rhai names the caller's
+    /// file inside a function of another; two files' statements at one place
+    /// only move a caret to the start of an expression there.)
     statements: HashSet<(usize, usize)>,
-    /// The statement running at each depth of script calls (0: the top level):
-    /// the file Rhai names and where the statement starts.
-    running: Vec<(Option<ImmutableString>, Position)>,
+    /// The statement running at each depth of calls (0: the top level).
+    running: Vec<Running>,
     /// Where the run stopped, once a limit's error left a function.
     pub stopped: Option<Stopped>,
+}
+
+/// The statement running at one depth of calls.
+#[derive(Clone)]
+struct Running {
+    /// The file Rhai names, and where the statement starts.
+    at: (Option<ImmutableString>, Position),
+    /// The call it runs in (its function and where that was called; `None` at
+    /// the top level): a statement of an earlier call at the same depth is not
+    /// this call's.
+    call: Option<(ImmutableString, Position)>,
 }
 
 /// Where a run stopped at a limit inside a function.
 pub(crate) struct Stopped {
     /// The calls that led there, outermost first.
     pub frames: Vec<Frame>,
-    /// The file Rhai names for the statement that was running, and where it starts.
+    /// The file Rhai names for the statement that was running, and where it
+    /// starts (or, when the innermost call had run none yet, that call).
     pub at: (Option<ImmutableString>, Position),
 }
 
@@ -115,6 +137,9 @@ impl Trace {
                 Some(ASTNode::Stmt(rhai::Stmt::Expr(e))) => {
                     self.statements.insert(key(e.position()));
                 }
+                // (not the variables a closure captures, which Rhai shares by a
+                // statement at their first use in its body, nor empty ones)
+                Some(ASTNode::Stmt(rhai::Stmt::Share(..) | rhai::Stmt::Noop(..))) => {}
                 Some(ASTNode::Stmt(s)) => {
                     self.statements.insert(key(s.position()));
                 }
@@ -139,7 +164,13 @@ pub(crate) fn run_traced(
             let stack = ctx.debugger().map(|d| d.call_stack()).unwrap_or(&[]);
             let depth = stack.len();
             let mut t = lock(&trace);
+            let call = |f: &rhai::debugger::CallStackFrame| (f.fn_name.clone(), f.pos);
             match event {
+                // a function's body begins (Rhai's empty statement at its start):
+                // what ran at this depth before belongs to an earlier call
+                DebuggerEvent::Step if matches!(node, ASTNode::Stmt(rhai::Stmt::Noop(_))) => {
+                    t.running.truncate(depth);
+                }
                 // note the statement about to run at this depth (the deeper ones are done)
                 DebuggerEvent::Start | DebuggerEvent::Step if t.statements.contains(&key(pos)) => {
                     let start = match node {
@@ -148,14 +179,16 @@ pub(crate) fn run_traced(
                         _ => pos,
                     };
                     t.running.truncate(depth);
-                    t.running.resize(depth, (None, Position::NONE));
+                    t.running.resize(depth, Running { at: (None, Position::NONE), call: None });
                     // (the file as Rhai holds it: a shared string, not a copy per statement)
-                    t.running.push((ctx.global_runtime_state().source.clone(), start));
+                    let at = (ctx.global_runtime_state().source.clone(), start);
+                    t.running.push(Running { at, call: stack.last().map(call) });
                 }
                 // the innermost function a limit's error leaves: the stack as it
-                // is, and the statement that was running in it
+                // is, and the statement that was running in it; or, where it had
+                // run none yet (the limit came as it was called), its call
                 DebuggerEvent::FunctionExitWithError(e) if t.stopped.is_none() && e.is_system_exception() => {
-                    let frames = stack
+                    let mut frames: Vec<Frame> = stack
                         .iter()
                         .map(|f| Frame {
                             name: f.fn_name.to_string(),
@@ -163,7 +196,15 @@ pub(crate) fn run_traced(
                             pos: f.pos,
                         })
                         .collect();
-                    let at = t.running.get(depth).cloned().unwrap_or((None, Position::NONE));
+                    let running = t.running.get(depth).filter(|r| r.call == stack.last().map(call));
+                    let at = match (running, frames.pop()) {
+                        (Some(r), Some(last)) => {
+                            frames.push(last);
+                            r.at.clone()
+                        }
+                        (None, Some(last)) => (last.source.map(Into::into), last.pos),
+                        (_, None) => (None, Position::NONE),
+                    };
                     t.stopped = Some(Stopped { frames, at });
                 }
                 _ => {}

@@ -1105,6 +1105,41 @@ fn limits_reached_inside_functions_point_inside_them() {
     assert_eq!(e.trail, [called("|x|", "bad.rhai", 2, 11, 1), called("map", "bad.rhai", 2, 11, 1)]);
     assert!(e.to_string().contains(" = in the closure `|x|`, called at bad.rhai:2:11\n"), "{e}");
 
+    // a mutual recursion: each call of the cycle once, with how often it repeats
+    let e = run("let x = f(0);\nfn f(n) { g(n + 1) }\nfn g(n) { f(n + 1) }", Limits::default());
+    assert_eq!((e.line, e.col), (3, 11), "{e}");
+    assert_eq!(
+        e.trail,
+        [
+            called("g", "bad.rhai", 2, 11, 31),
+            called("f", "bad.rhai", 3, 11, 31),
+            called("g", "bad.rhai", 2, 11, 1),
+            called("f", "bad.rhai", 1, 9, 1)
+        ]
+    );
+    // stopped as a function was called, before its first statement: at that call
+    // (not nowhere, and not at a statement an earlier call ran at that depth)
+    let e =
+        run("fn cond(x) { x > -1 }\nfn f() {\n    let x = 0;\n    while cond(x) { x += 1; }\n}\nf();", small.clone());
+    assert_eq!((e.line, e.col), (4, 11), "{e}");
+    assert_eq!(e.trail, [called("f", "bad.rhai", 6, 1, 1)]);
+    let siblings = "fn g(x) {\n    x\n}\nfn k(x) { x }\nfn f() { loop { g(1) + k(1); } }\nf();";
+    for ops in [1004, 1005, 1010, 1011] {
+        let e = run(siblings, Limits { operations: ops, ..Limits::default() });
+        assert_eq!(e.trail.last(), Some(&called("f", "bad.rhai", 6, 1, 1)), "{ops}: {e}");
+        // (in g's body, or at the call of g or of k in f's, named by the trail)
+        match e.trail[..] {
+            [_] => assert!([(5, 10), (5, 17), (5, 24)].contains(&(e.line, e.col)), "{ops}: {e}"),
+            _ => assert_eq!((e.line, e.col, e.trail[0].what.as_str()), (2, 5, "g"), "{ops}: {e}"),
+        }
+    }
+    // a closure's captured variable is not a statement of its own
+    let captured = "let base = 2;\nlet r = |n| { let k = 0; while true { k += base; } };\nr.call(0);";
+    for ops in [100_000, 100_001, 100_002] {
+        let e = run(captured, Limits { operations: ops, ..Limits::default() });
+        assert_eq!((e.line, e.col), (2, 39), "{ops}: {e}");
+    }
+
     // in an imported file, called from the scene
     let dir = folder("limits-in-functions");
     write(
@@ -1127,6 +1162,17 @@ fn limits_reached_inside_functions_point_inside_them() {
             called("ring", &shown("main.rhai"), 3, 12, 1),
             called("build", &shown("main.rhai"), 5, 1, 1)
         ]
+    );
+
+    // a recursion run as a file is imported: placed in it, the import after the calls
+    write(&dir, "lib/top.rhai", "fn down(n) {\n    down(n + 1)\n}\nlet z = down(0);\n");
+    let p = write(&dir, "deep.rhai", "import \"lib/top\" as t;\nsphere(1)");
+    let e = load(&p).unwrap_err();
+    assert_eq!((e.file.as_str(), e.line, e.col), (shown("lib/top.rhai").as_str(), 2, 5), "{e}");
+    let import = sdfray_scene::Called { import: true, ..called(&shown("lib/top.rhai"), &shown("deep.rhai"), 1, 8, 1) };
+    assert_eq!(
+        e.trail,
+        [called("down", &shown("lib/top.rhai"), 2, 5, 63), called("down", &shown("lib/top.rhai"), 4, 9, 1), import]
     );
 
     // a loop at the top level is placed where it is, with no trail (no second run)
