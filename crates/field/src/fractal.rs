@@ -112,7 +112,7 @@ impl Fractal {
             Fractal::Mandelbulb { power, iterations } => {
                 let power = &clamp(*power, Fractal::MANDELBULB_POWER);
                 let iterations = &clamp(*iterations, Fractal::MANDELBULB_ITERATIONS);
-                let n = *power as f32;
+                let (n, radius) = (*power as f32, Fractal::mandelbulb_radius(*power));
                 let mut w = p;
                 let mut m = w.length2();
                 let mut dz = T::lit(1.0);
@@ -139,9 +139,9 @@ impl Fractal {
                 // (a power-8 bulb's is 5.7 at |p| = 6.3, where no point of it is
                 // nearer than 5.2: a ray from the default camera stepped into it);
                 // there the distance to the ball that holds the set is a proved
-                // bound, and the estimate is trusted only near the ball
-                let ball = p.length() - Fractal::mandelbulb_radius(*power);
-                estimate.min(ball.max_c(MANDELBULB_TRUSTED))
+                // bound; near the ball (and in it) the estimate is as it is
+                let ball = p.length() - radius;
+                (ball - MANDELBULB_TRUSTED).select(estimate.min(ball), estimate)
             }
             Fractal::Menger { iterations } => {
                 let iterations = &clamp(*iterations, Fractal::MENGER_ITERATIONS);
@@ -165,9 +165,9 @@ impl Fractal {
     }
 }
 
-/// How far outside [`Fractal::mandelbulb_radius`] the Mandelbulb's estimate is taken as
-/// it is; beyond, it is capped by the distance to that ball (which it passes
-/// far away: near the set it is the better bound).
+/// How far outside [`Fractal::mandelbulb_radius`] the Mandelbulb's estimate is
+/// taken as it is (inside that ball too); beyond, it is capped by the distance
+/// to the ball (which it passes far away; nearer, it is the better bound).
 const MANDELBULB_TRUSTED: f32 = 0.5;
 
 /// A power-`power` Mandelbulb distance estimate with `iterations` orbit steps.
@@ -206,9 +206,9 @@ mod tests {
     }
 
     #[test]
-    fn the_mandelbulbs_ball_holds_its_surface_and_caps_its_estimate() {
-        // seeded points over [−2.5, 2.5]³ (an LCG: the field crate has no
-        // generator of its own), for every power and a few iteration counts
+    fn the_mandelbulbs_ball_holds_its_surface_and_far_off_its_estimate_does_not_overshoot() {
+        // seeded points (an LCG: the field crate has no generator of its own),
+        // for every power and a few iteration counts
         let mut state = 0x5eed_b01bu64;
         let mut unit = move || {
             state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
@@ -218,18 +218,27 @@ mod tests {
             let radius = Fractal::mandelbulb_radius(power);
             for iterations in [1, 4, 8] {
                 let f = Fractal::Mandelbulb { power, iterations };
-                for _ in 0..4000 {
+                let mut surface = Vec::new();
+                for _ in 0..6000 {
+                    // over [−2.5, 2.5]³
                     let p = V3 { x: unit() * 5.0 - 2.5, y: unit() * 5.0 - 2.5, z: unit() * 5.0 - 2.5 };
                     let (d, r) = (f.eval(p), p.length());
-                    let at = format!("power {power}, {iterations} iterations, at {r}");
                     // outside the ball every orbit escapes: the estimate is positive
-                    if r > radius {
-                        assert!(d > 0.0, "{at}: {d}");
+                    assert!(r <= radius || d > 0.0, "power {power}, {iterations} iterations, at {r}: {d}");
+                    if d <= 0.0 {
+                        surface.push(p);
                     }
-                    // and past the trusted shell it is at most the ball's distance
-                    if r > radius + MANDELBULB_TRUSTED {
-                        assert!(d <= r - radius, "{at}: {d}");
-                    }
+                }
+                assert!(!surface.is_empty(), "power {power}, {iterations} iterations: no point of the set sampled");
+                // far off, the estimate is no more than the distance to any point
+                // of the set (before the cap it was: 5.7 at 6.3 from a power-8 bulb)
+                for _ in 0..200 {
+                    let dir = V3 { x: unit() - 0.5, y: unit() - 0.5, z: unit() - 0.5 };
+                    let at = radius + MANDELBULB_TRUSTED + unit() * 20.0;
+                    let p = dir.scale(at / dir.length().max(1e-3));
+                    let nearest = surface.iter().map(|q| p.sub(*q).length()).fold(f32::INFINITY, f32::min);
+                    let d = f.eval(p);
+                    assert!(d <= nearest, "power {power}, {iterations} iterations, at {p:?}: {d} past {nearest}");
                 }
             }
         }

@@ -2,9 +2,10 @@
 //! or stall past every limit: `sort` and `sort_desc` (a NaN, or a comparer that
 //! is not a total order, made the standard library's sort panic), `pad` with an
 //! empty padding string (it looped forever), `replace` (one call could build a
-//! string of gigabytes before the size limit looked), and `sleep` (a scene
+//! string of gigabytes before the size limit looked), `sleep` (a scene
 //! script has nothing to wait for, and a sleep is not an operation the limits
-//! count).
+//! count), and `back_trace` (it answers differently under the debugger that a
+//! second run to place an error uses).
 //!
 //! Registered on the engine, they take the place of the package functions of
 //! the same names and types. Rejected: `Engine::new_raw` with the packages
@@ -53,7 +54,14 @@ pub(crate) fn register(e: &mut Engine) {
     e.register_fn("sleep", |_: rhai::FLOAT| -> Fallible<()> {
         Err(fault(ErrorKind::Unknown, SLEEP.into(), Position::NONE))
     });
+    // (the interpreter's debugger, which places a limit reached inside a
+    // function, brings it; it would tell the second run from the first)
+    e.register_fn("back_trace", || -> Fallible<()> {
+        Err(fault(ErrorKind::Unknown, BACK_TRACE.into(), Position::NONE))
+    });
 }
+
+const BACK_TRACE: &str = "back_trace is not available in scene scripts (an error names the calls that led to it)";
 
 const SLEEP: &str =
     "sleep is not available in scene scripts (a script builds a scene once; there is nothing to wait for)";

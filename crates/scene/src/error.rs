@@ -662,6 +662,7 @@ impl ErrCtx<'_> {
         let mut trail = Vec::new();
         let (inner, file, mut pos) = innermost(e, self.main, self.script_fns, &mut trail);
         trail.reverse();
+        let trail = collapse(trail);
         let (kind, msg) = self.message(inner, &file);
         if let EvalAltResult::ErrorParsing(p, ppos) = inner {
             // (a syntax error in an imported file: the import that led there too)
@@ -699,7 +700,17 @@ impl ErrCtx<'_> {
             let (line, col) = crate::site::line_col(f.pos);
             let defines = defining_file(&f.name, f.source.as_deref().unwrap_or(&caller), self.script_fns);
             let file = std::mem::replace(&mut caller, defines);
-            trail.push(Called { what: shown_fn(&f.name, self.script_fns), import: false, file, line, col, times: 1 });
+            // (as in `innermost`: a call with no place is not a step)
+            if line > 0 {
+                trail.push(Called {
+                    what: shown_fn(&f.name, self.script_fns),
+                    import: false,
+                    file,
+                    line,
+                    col,
+                    times: 1,
+                });
+            }
         }
         trail.reverse();
         let mut trail = collapse(trail);
@@ -838,29 +849,41 @@ fn innermost<'a>(
 
 /// A trail with each repetition folded: where a run of calls (one to four
 /// of them, a recursion through that many call sites) repeats back to back,
-/// it is shown once, each call with the number of times it repeats.
+/// it is shown once, each call with the number of times it repeats (a part of
+/// one more turn, the recursion's outermost calls, counted with it).
 fn collapse(trail: Vec<Called>) -> Vec<Called> {
-    let same = |a: &[Called], b: &[Called]| {
-        a.iter()
-            .zip(b)
-            .all(|(x, y)| (&x.what, x.import, &x.file, x.line, x.col) == (&y.what, y.import, &y.file, y.line, y.col))
+    let same = |x: &Called, y: &Called| {
+        (&x.what, x.import, &x.file, x.line, x.col) == (&y.what, y.import, &y.file, y.line, y.col)
     };
-    let mut out = Vec::with_capacity(trail.len());
+    let mut out: Vec<Called> = Vec::with_capacity(trail.len());
     let mut i = 0;
     while i < trail.len() {
-        // the shortest period that repeats here, and how many times in a row
-        let repeat = (1..=4).find_map(|k| {
-            let times = (1..)
+        // how many times the `k` calls from `i` repeat back to back
+        let repeats = |k: usize| {
+            (1..)
                 .take_while(|r| {
-                    i + (r + 1) * k <= trail.len() && same(&trail[i..i + k], &trail[i + r * k..i + (r + 1) * k])
+                    i + (r + 1) * k <= trail.len() && (0..k).all(|j| same(&trail[i + j], &trail[i + r * k + j]))
                 })
                 .count()
-                + 1;
-            (times > 1).then_some((k, times))
-        });
-        let (k, times) = repeat.unwrap_or((1, 1));
+                + 1
+        };
+        // the period whose repeats cover the most of the trail (the shorter of two that cover as much)
+        let (k, times) = (1..=4)
+            .filter(|k| i + k <= trail.len())
+            .map(|k| (k, repeats(k)))
+            .filter(|&(_, times)| times > 1)
+            .max_by_key(|&(k, times)| (k * times, std::cmp::Reverse(k)))
+            .unwrap_or((1, 1));
+        let start = out.len();
         out.extend(trail[i..i + k].iter().map(|c| Called { times: c.times * times, ..c.clone() }));
         i += k * times;
+        if times > 1 {
+            let mut j = 0;
+            while j < k && i < trail.len() && same(&trail[i], &out[start + j]) {
+                out[start + j].times += trail[i].times;
+                (i, j) = (i + 1, j + 1);
+            }
+        }
     }
     out
 }

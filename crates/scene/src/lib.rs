@@ -617,7 +617,8 @@ fn run_here(
             let first = errors(&state, name).eval(&e);
             // a limit reached inside a function (Rhai places it at the outermost
             // call): run again to find where
-            let again = (locate::moved(&e) && !lock(&state.script_fns).is_empty() && locate::at_call(&first))
+            let placed_at_call = locate::at_call(&first, &lock(&state.script_fns));
+            let again = (locate::moved(&e) && placed_at_call && !locate::import_in_call(&first))
                 .then(|| locate::budget(started.elapsed(), opts.limits.seconds))
                 .flatten()
                 .and_then(|seconds| rerun(name, &paths, source, folder, opts, seconds, &e, &first));

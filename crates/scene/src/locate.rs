@@ -17,7 +17,7 @@
 //! that callback no position).
 
 use crate::error::{Frame, SceneError};
-use crate::state::lock;
+use crate::state::{ScriptFn, lock};
 use rhai::debugger::{DebuggerCommand, DebuggerEvent};
 use rhai::{AST, ASTNode, Dynamic, Engine, EvalAltResult, ImmutableString, Position};
 use std::collections::HashSet;
@@ -39,15 +39,50 @@ pub(crate) fn moved(e: &EvalAltResult) -> bool {
     }
 }
 
-/// Whether `e` is placed at a call (a name and its `(`), as Rhai places a
-/// limit's error that left a function; one placed elsewhere happened there.
-pub(crate) fn at_call(e: &SceneError) -> bool {
+/// Whether `e` is placed where Rhai places a limit's error that left a
+/// function: at a call (a name and its `(`) of one of the script's functions
+/// (`fns`) or of a function that calls the closures it is given. One placed
+/// elsewhere happened there, and one at another call (`sphere(` in a loop at
+/// the top level) needs no second run.
+pub(crate) fn at_call(e: &SceneError, fns: &[ScriptFn]) -> bool {
     let Some(line) = &e.source_line else { return false };
     let Some(rest) = e.col.checked_sub(1).and_then(|k| line.char_indices().nth(k)).map(|(i, _)| &line[i..]) else {
         return false;
     };
-    let name = rest.trim_start_matches(|c: char| c.is_alphanumeric() || c == '_');
-    name.len() < rest.len() && name.trim_start().starts_with('(')
+    // (`parts::ring(`: the name after the module's)
+    let called = rest.trim_start_matches(|c: char| c.is_alphanumeric() || c == '_' || c == ':');
+    let name = rest[..rest.len() - called.len()].rsplit("::").next().unwrap_or("");
+    !name.is_empty()
+        && called.trim_start().starts_with('(')
+        && (fns.iter().any(|f| f.name == name) || CLOSURE_CALLERS.contains(&name))
+}
+
+/// Rhai's functions that call a closure they are given (and `call`, which
+/// calls a function pointer).
+const CLOSURE_CALLERS: [&str; 16] = [
+    "call",
+    "map",
+    "filter",
+    "reduce",
+    "reduce_rev",
+    "for_each",
+    "all",
+    "some",
+    "find",
+    "find_map",
+    "index_of",
+    "retain",
+    "drain",
+    "dedup",
+    "sort",
+    "sort_by",
+];
+
+/// Whether the first run's error came through an import made inside a
+/// function (a call outside the import in its trail): the calls of a second
+/// run would not say where the import stands among them.
+pub(crate) fn import_in_call(e: &SceneError) -> bool {
+    e.trail.iter().skip_while(|c| !c.import).any(|c| !c.import)
 }
 
 /// The whole seconds a second run may take after a first that took `took`
@@ -142,6 +177,16 @@ impl Trace {
                 Some(ASTNode::Stmt(rhai::Stmt::Share(..) | rhai::Stmt::Noop(..))) => {}
                 Some(ASTNode::Stmt(s)) => {
                     self.statements.insert(key(s.position()));
+                    // a condition runs on its own, between turns of a loop's body
+                    match s {
+                        rhai::Stmt::While(f, _) | rhai::Stmt::Do(f, ..) | rhai::Stmt::If(f, _) => {
+                            self.statements.insert(key(f.expr.position()));
+                        }
+                        rhai::Stmt::Switch(x, _) => {
+                            self.statements.insert(key(x.0.position()));
+                        }
+                        _ => {}
+                    }
                 }
                 _ => {}
             }
@@ -202,7 +247,9 @@ pub(crate) fn run_traced(
                             frames.push(last);
                             r.at.clone()
                         }
-                        (None, Some(last)) => (last.source.map(Into::into), last.pos),
+                        // (its file is the caller's, which Rhai does not name here:
+                        // the frame's is the callee's; see `ErrCtx::stopped`)
+                        (None, Some(last)) => (None, last.pos),
                         (_, None) => (None, Position::NONE),
                     };
                     t.stopped = Some(Stopped { frames, at });
@@ -213,4 +260,52 @@ pub(crate) fn run_traced(
         },
     );
     engine.eval_ast::<Dynamic>(ast)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::{Called, ErrorKind};
+
+    fn placed(line: &str, col: usize) -> SceneError {
+        SceneError { line: 1, col, source_line: Some(line.into()), ..SceneError::new("a.rhai", ErrorKind::Limit, "") }
+    }
+
+    #[test]
+    fn a_second_run_is_for_errors_at_calls_that_can_hide_a_loop() {
+        let f = ScriptFn { name: "ring".into(), params: vec![], imported: false, file: "a.rhai".into(), public: true };
+        let fns = [f];
+        // the script's functions (by a module's name too) and those that call closures
+        assert!(at_call(&placed("let r = ring();", 9), &fns));
+        assert!(at_call(&placed("let r = parts::ring ( 1 );", 9), &fns));
+        assert!(at_call(&placed("a.map(|x| x)", 3), &fns));
+        // not another call, not a place that is no call, not past the line
+        assert!(!at_call(&placed("loop { s = s | sphere(1.0); }", 16), &fns));
+        assert!(!at_call(&placed("loop { n += 1; }", 8), &fns));
+        assert!(!at_call(&placed("ring", 1), &fns));
+        assert!(!at_call(&placed("ring()", 40), &fns));
+    }
+
+    #[test]
+    fn an_import_inside_a_call_is_not_run_again() {
+        let step = |import| Called { what: "x".into(), import, file: "a.rhai".into(), line: 1, col: 1, times: 1 };
+        let with = |trail: Vec<Called>| SceneError { trail, ..SceneError::new("a.rhai", ErrorKind::Limit, "") };
+        assert!(!import_in_call(&with(vec![step(false), step(true), step(true)])));
+        assert!(import_in_call(&with(vec![step(true), step(false)])));
+        assert!(!import_in_call(&with(vec![])));
+    }
+
+    #[test]
+    fn a_second_run_gets_what_it_needs_or_none() {
+        let s = Duration::from_secs_f64;
+        // three times the first and a second, in whole seconds
+        assert_eq!(budget(s(0.2), 30), Some(2));
+        assert_eq!(budget(s(1.0), 30), Some(4));
+        // within the grace past the limit, and within the most
+        assert_eq!(budget(s(1.2), 1), Some(3));
+        assert_eq!(budget(s(3.5), 30), Some(10));
+        // not where 2.5 times the first would not fit
+        assert_eq!(budget(s(4.5), 30), None);
+        assert_eq!(budget(s(5.0), 8), None);
+    }
 }

@@ -161,6 +161,13 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Unknown,
         "sleep is not available in scene scripts (a script builds a scene once; there is nothing to wait for)",
     ),
+    (
+        "let t = back_trace();\nsphere(1.0)",
+        1,
+        9,
+        Unknown,
+        "back_trace is not available in scene scripts (an error names the calls that led to it)",
+    ),
     // a pattern's message names its own parameter, once
     (
         "sphere(1.0).material(#{ pattern: checker(rgb(-1.0, 0.0, 0.0), 1.0) })",
@@ -1101,7 +1108,8 @@ fn limits_reached_inside_functions_point_inside_them() {
         "let a = [1, 2];\nlet b = a.map(|x| {\n    while x > 0 { x += 1; }\n    x\n});\nfn unused() { 1 }",
         small.clone(),
     );
-    assert_eq!((e.line, e.col), (3, 19), "{e}");
+    // (stopped in the loop's condition, which is a place of its own)
+    assert_eq!((e.line, e.col), (3, 11), "{e}");
     assert_eq!(e.trail, [called("|x|", "bad.rhai", 2, 11, 1), called("map", "bad.rhai", 2, 11, 1)]);
     assert!(e.to_string().contains(" = in the closure `|x|`, called at bad.rhai:2:11\n"), "{e}");
 
@@ -1110,13 +1118,14 @@ fn limits_reached_inside_functions_point_inside_them() {
     assert_eq!((e.line, e.col), (3, 11), "{e}");
     assert_eq!(
         e.trail,
-        [
-            called("g", "bad.rhai", 2, 11, 31),
-            called("f", "bad.rhai", 3, 11, 31),
-            called("g", "bad.rhai", 2, 11, 1),
-            called("f", "bad.rhai", 1, 9, 1)
-        ]
+        [called("g", "bad.rhai", 2, 11, 32), called("f", "bad.rhai", 3, 11, 31), called("f", "bad.rhai", 1, 9, 1)]
     );
+    // a recursion that takes its two call sites in turns of two folds as one turn of four
+    let e = run("fn f(n) {\n    if n % 4 < 2 { f(n + 1) }\n    else { f(n + 1) }\n}\nf(0)", Limits::default());
+    assert!(e.trail.len() <= 5 && e.trail.iter().map(|c| c.times).sum::<usize>() == 64, "{e}");
+    // and any error's trail folds so (not only a limit's)
+    let e = run("fn f(n) { if n == 6 { sphere(-1.0) } else { f(n + 1) } }\nf(0)", Limits::default());
+    assert_eq!(e.trail, [called("f", "bad.rhai", 1, 45, 6), called("f", "bad.rhai", 2, 1, 1)], "{e}");
     // stopped as a function was called, before its first statement: at that call
     // (not nowhere, and not at a statement an earlier call ran at that depth)
     let e =
@@ -1154,7 +1163,7 @@ fn limits_reached_inside_functions_point_inside_them() {
     );
     let shown = |f: &str| dir.join(f).display().to_string();
     let e = load_with(&p, &Options { limits: small.clone(), ..Options::default() }).unwrap_err();
-    assert_eq!((e.file.as_str(), e.line, e.col), (shown("lib/parts.rhai").as_str(), 3, 9), "{e}");
+    assert_eq!((e.file.as_str(), e.line, e.col), (shown("lib/parts.rhai").as_str(), 2, 11), "{e}");
     assert_eq!(
         e.trail,
         [
