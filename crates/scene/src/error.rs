@@ -692,15 +692,21 @@ impl ErrCtx<'_> {
         stopped: &crate::locate::Stopped,
         first: &SceneError,
     ) -> SceneError {
-        // each call is in the function of the frame before it (the first where
-        // the first run placed the error: the scene file, or an imported one)
-        let mut caller = first.file.clone();
+        // each call is in the function of the frame before it; the first at the
+        // top level of the scene file, or of the file being imported (the
+        // innermost import of the first run's trail: no import was made inside a
+        // call, see `locate::import_in_call`)
+        let mut caller = first.trail.iter().find(|c| c.import).map_or(self.main, |c| c.what.as_str()).to_string();
         let mut trail: Vec<Called> = Vec::new();
+        let mut outer = Position::NONE;
         for f in &stopped.frames {
-            let (line, col) = crate::site::line_col(f.pos);
+            // (a closure a native function calls may have no place of its own: it
+            // is called where that function was)
+            let pos = if f.pos.is_none() { outer } else { f.pos };
+            outer = pos;
+            let (line, col) = crate::site::line_col(pos);
             let defines = defining_file(&f.name, f.source.as_deref().unwrap_or(&caller), self.script_fns);
             let file = std::mem::replace(&mut caller, defines);
-            // (as in `innermost`: a call with no place is not a step)
             if line > 0 {
                 trail.push(Called {
                     what: shown_fn(&f.name, self.script_fns),
@@ -847,8 +853,12 @@ fn innermost<'a>(
     }
 }
 
-/// A trail with each repetition folded: where a run of calls (one to four
-/// of them, a recursion through that many call sites) repeats back to back,
+/// The most calls a repetition of a trail that [`collapse`] folds may have.
+const MAX_PERIOD: usize = 8;
+
+/// A trail with each repetition folded: where a run of calls (one to
+/// [`MAX_PERIOD`] of them, a recursion through that many call sites, a closure
+/// and the native function that calls it counted apart) repeats back to back,
 /// it is shown once, each call with the number of times it repeats (a part of
 /// one more turn, the recursion's outermost calls, counted with it).
 fn collapse(trail: Vec<Called>) -> Vec<Called> {
@@ -868,7 +878,7 @@ fn collapse(trail: Vec<Called>) -> Vec<Called> {
                 + 1
         };
         // the period whose repeats cover the most of the trail (the shorter of two that cover as much)
-        let (k, times) = (1..=4)
+        let (k, times) = (1..=MAX_PERIOD)
             .filter(|k| i + k <= trail.len())
             .map(|k| (k, repeats(k)))
             .filter(|&(_, times)| times > 1)

@@ -52,9 +52,16 @@ pub(crate) fn at_call(e: &SceneError, fns: &[ScriptFn]) -> bool {
     // (`parts::ring(`: the name after the module's)
     let called = rest.trim_start_matches(|c: char| c.is_alphanumeric() || c == '_' || c == ':');
     let name = rest[..rest.len() - called.len()].rsplit("::").next().unwrap_or("");
-    !name.is_empty()
-        && called.trim_start().starts_with('(')
-        && (fns.iter().any(|f| f.name == name) || CLOSURE_CALLERS.contains(&name))
+    let Some(args) = called.trim_start().strip_prefix('(') else { return false };
+    // (a closure caller given only literals, `a.index_of(2)` or `a.sort()`,
+    // calls none; `f.call(2)` calls what it is called on)
+    let may_call = || {
+        let args = args.trim_start();
+        name == "call"
+            || !args.starts_with(')')
+                && (args.contains('|') || args.starts_with(|c: char| c.is_alphabetic() || c == '_'))
+    };
+    !name.is_empty() && (fns.iter().any(|f| f.name == name) || (CLOSURE_CALLERS.contains(&name) && may_call()))
 }
 
 /// Rhai's functions that call a closure they are given (and `call`, which
@@ -279,6 +286,11 @@ mod tests {
         assert!(at_call(&placed("let r = ring();", 9), &fns));
         assert!(at_call(&placed("let r = parts::ring ( 1 );", 9), &fns));
         assert!(at_call(&placed("a.map(|x| x)", 3), &fns));
+        assert!(at_call(&placed("a.sort(by_size)", 3), &fns));
+        assert!(at_call(&placed("r.call(0)", 3), &fns));
+        // not one that is given no function
+        assert!(!at_call(&placed("s += a.index_of(2);", 8), &fns));
+        assert!(!at_call(&placed("a.sort();", 3), &fns));
         // not another call, not a place that is no call, not past the line
         assert!(!at_call(&placed("loop { s = s | sphere(1.0); }", 16), &fns));
         assert!(!at_call(&placed("loop { n += 1; }", 8), &fns));
