@@ -1173,6 +1173,13 @@ fn limits_reached_inside_functions_point_inside_them() {
         ]
     );
 
+    // a closure in a library, placed there by its caller (`map`): the scene's call is the scene's
+    write(&dir, "lib/each.rhai", "fn each(a) {\n    a.map(|x| { loop { x += 1; } })\n}\n");
+    let p = write(&dir, "each.rhai", "import \"lib/each\" as m;\nlet r = m::each([1]);\nsphere(1)");
+    let e = load_with(&p, &Options { limits: small.clone(), ..Options::default() }).unwrap_err();
+    assert_eq!((e.file.as_str(), e.line), (shown("lib/each.rhai").as_str(), 2), "{e}");
+    assert_eq!(e.trail.last(), Some(&called("each", &shown("each.rhai"), 2, 12, 1)), "{e}");
+
     // a recursion run as a file is imported: placed in it, the import after the calls
     write(&dir, "lib/top.rhai", "fn down(n) {\n    down(n + 1)\n}\nlet z = down(0);\n");
     let p = write(&dir, "deep.rhai", "import \"lib/top\" as t;\nsphere(1)");
