@@ -45,10 +45,7 @@ pub(crate) fn moved(e: &EvalAltResult) -> bool {
 /// elsewhere happened there, and one at another call (`sphere(` in a loop at
 /// the top level) needs no second run.
 pub(crate) fn at_call(e: &SceneError, fns: &[ScriptFn]) -> bool {
-    let Some(line) = &e.source_line else { return false };
-    let Some(rest) = e.col.checked_sub(1).and_then(|k| line.char_indices().nth(k)).map(|(i, _)| &line[i..]) else {
-        return false;
-    };
+    let Some(rest) = e.source_line.as_deref().and_then(|line| crate::site::from_col(line, e.col)) else { return false };
     // (`parts::ring(`: the name after the module's)
     let called = rest.trim_start_matches(|c: char| c.is_alphanumeric() || c == '_' || c == ':');
     let name = rest[..rest.len() - called.len()].rsplit("::").next().unwrap_or("");
@@ -249,15 +246,11 @@ pub(crate) fn run_traced(
                         })
                         .collect();
                     let running = t.running.get(depth).filter(|r| r.call == stack.last().map(call));
-                    let at = match (running, frames.pop()) {
-                        (Some(r), Some(last)) => {
-                            frames.push(last);
-                            r.at.clone()
-                        }
+                    let at = match running {
+                        Some(r) => r.at.clone(),
                         // (its file is the caller's, which Rhai does not name here:
                         // the frame's is the callee's; see `ErrCtx::stopped`)
-                        (None, Some(last)) => (None, last.pos),
-                        (_, None) => (None, Position::NONE),
+                        None => (None, frames.pop().map_or(Position::NONE, |last| last.pos)),
                     };
                     t.stopped = Some(Stopped { frames, at });
                 }

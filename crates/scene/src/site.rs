@@ -32,10 +32,14 @@ pub(crate) struct CallSite {
 /// Whether a call of `name` stands at column `col` (from 1) of `line`, where
 /// Rhai places it: the name, then its `(` (so not a mention in a comment).
 pub(crate) fn names_at(line: &str, col: usize, name: &str) -> bool {
-    let Some(rest) = col.checked_sub(1).and_then(|k| line.char_indices().nth(k)).map(|(i, _)| &line[i..]) else {
-        return false;
-    };
-    rest.strip_prefix(name).is_some_and(|after| after.trim_start().starts_with('('))
+    from_col(line, col)
+        .and_then(|rest| rest.strip_prefix(name))
+        .is_some_and(|after| after.trim_start().starts_with('('))
+}
+
+/// `line` from column `col` (from 1, in characters, as Rhai counts), if it has one.
+pub(crate) fn from_col(line: &str, col: usize) -> Option<&str> {
+    col.checked_sub(1).and_then(|k| line.char_indices().nth(k)).map(|(i, _)| &line[i..])
 }
 
 /// A place in a scene file (or a file it imports).
