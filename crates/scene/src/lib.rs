@@ -617,7 +617,7 @@ fn run_here(
             let first = errors(&state, name).eval(&e);
             // a limit reached inside a function (Rhai places it at the outermost
             // call): run again to find where
-            let placed_at_call = locate::at_call(&first, &lock(&state.script_fns));
+            let placed_at_call = locate::at_call(&first, &lock(&state.script_fns), |n| locate::native(&engine, n));
             let again = (locate::moved(&e) && placed_at_call && !locate::import_in_call(&first))
                 .then(|| locate::budget(started.elapsed(), opts.limits.seconds))
                 .flatten()

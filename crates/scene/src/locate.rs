@@ -41,10 +41,12 @@ pub(crate) fn moved(e: &EvalAltResult) -> bool {
 
 /// Whether `e` is placed where Rhai places a limit's error that left a
 /// function: at a call (a name and its `(`) of one of the script's functions
-/// (`fns`) or of a function that calls the closures it is given. One placed
-/// elsewhere happened there, and one at another call (`sphere(` in a loop at
-/// the top level) needs no second run.
-pub(crate) fn at_call(e: &SceneError, fns: &[ScriptFn]) -> bool {
+/// (`fns`), of a function that calls the closures it is given, or of a name no
+/// native function has (`native` says which do): a closure in a variable
+/// (`f(1)`) or in a map's property (`m.f(1)`). One placed elsewhere happened
+/// there, and one at another call (`sphere(` in a loop at the top level)
+/// needs no second run.
+pub(crate) fn at_call(e: &SceneError, fns: &[ScriptFn], native: impl Fn(&str) -> bool) -> bool {
     let Some(rest) = e.source_line.as_deref().and_then(|line| crate::site::from_col(line, e.col)) else { return false };
     // (`parts::ring(`: the name after the module's)
     let called = rest.trim_start_matches(|c: char| c.is_alphanumeric() || c == '_' || c == ':');
@@ -58,7 +60,17 @@ pub(crate) fn at_call(e: &SceneError, fns: &[ScriptFn]) -> bool {
             || !args.starts_with(')')
                 && (args.contains('|') || args.starts_with(|c: char| c.is_alphabetic() || c == '_'))
     };
-    !name.is_empty() && (fns.iter().any(|f| f.name == name) || (CLOSURE_CALLERS.contains(&name) && may_call()))
+    let closure = || !KEYWORD_FNS.contains(&name) && !native(name);
+    !name.is_empty()
+        && (fns.iter().any(|f| f.name == name) || (CLOSURE_CALLERS.contains(&name) && may_call()) || closure())
+}
+
+/// The functions Rhai's language itself gives, which no package registers.
+const KEYWORD_FNS: [&str; 9] = ["Fn", "call", "curry", "type_of", "print", "debug", "eval", "is_def_var", "is_def_fn"];
+
+/// Whether `engine` has a native function (its own or a package's) named `name`.
+pub(crate) fn native(engine: &Engine, name: &str) -> bool {
+    !engine.collect_fn_metadata(None, |f| (f.metadata.name == name).then_some(()), true).is_empty()
 }
 
 /// Rhai's functions that call a closure they are given (and `call`, which
@@ -275,15 +287,24 @@ mod tests {
     fn a_second_run_is_for_errors_at_calls_that_can_hide_a_loop() {
         let f = ScriptFn { name: "ring".into(), params: vec![], imported: false, file: "a.rhai".into(), public: true };
         let fns = [f];
+        let at_call = |e: &SceneError, fns: &[ScriptFn]| {
+            at_call(e, fns, |n| ["sphere", "len"].contains(&n) || CLOSURE_CALLERS.contains(&n))
+        };
         // the script's functions (by a module's name too) and those that call closures
         assert!(at_call(&placed("let r = ring();", 9), &fns));
         assert!(at_call(&placed("let r = parts::ring ( 1 );", 9), &fns));
         assert!(at_call(&placed("a.map(|x| x)", 3), &fns));
         assert!(at_call(&placed("a.sort(by_size)", 3), &fns));
         assert!(at_call(&placed("r.call(0)", 3), &fns));
+        // a closure in a variable or in a map's property
+        assert!(at_call(&placed("let r = f(1);", 9), &fns));
+        assert!(at_call(&placed("let r = m.f(1);", 11), &fns));
         // not one that is given no function
         assert!(!at_call(&placed("s += a.index_of(2);", 8), &fns));
         assert!(!at_call(&placed("a.sort();", 3), &fns));
+        // nor a native function, or one of the language's own
+        assert!(!at_call(&placed("n += a.len();", 8), &fns));
+        assert!(!at_call(&placed("print(x)", 1), &fns));
         // not another call, not a place that is no call, not past the line
         assert!(!at_call(&placed("loop { s = s | sphere(1.0); }", 16), &fns));
         assert!(!at_call(&placed("loop { n += 1; }", 8), &fns));

@@ -1148,6 +1148,10 @@ fn limits_reached_inside_functions_point_inside_them() {
         let e = run(captured, Limits { operations: ops, ..Limits::default() });
         assert_eq!((e.line, e.col), (2, 39), "{ops}: {e}");
     }
+    // a closure in a map's property, called as its method
+    let e = run("let m = #{ f: |x| {\n    loop { x += 1; }\n} };\nm.f(1);", small.clone());
+    assert_eq!((e.line, e.col), (2, 12), "{e}");
+    assert_eq!(e.trail, [called("|x|", "bad.rhai", 4, 3, 1)], "{e}");
 
     // in an imported file, called from the scene
     let dir = folder("limits-in-functions");
