@@ -160,8 +160,8 @@ save with `sdfray render --watch my.rhai`.
 - **Vectors** are `vec3(x, y, z)` or `[x, y, z]` (and `vec2(x, y)` or `[x, y]` in
   2D: a 2D shape moves, repeats, stretches and scales by one,
   `circle(1.0).translate([1.0, 0.5])`); colours are linear `rgb(r, g, b)` or `[r, g, b]`. Vectors support
-  `+ - * /` with vectors and numbers, unary `-`, `==`, and the fields `.x .y .z`;
-  arrays do not (`+` on arrays joins them), so do arithmetic on `vec3`s.
+  `+ - * /` with vectors and with numbers on either side (`1.0 - v` is
+  `vec3(1, 1, 1) - v`), unary `-`, `==`, and the fields `.x .y .z`; arrays do not (`+` on arrays joins them), so do arithmetic on `vec3`s.
 - **Rhai's own functions** work on numbers too: `sin cos tan asin acos atan
   sqrt exp ln log abs sign floor ceiling round min max`, `x ** y`, `PI()` and
   `E()`, `to_radians`/`to_degrees`; its trigonometry is in **radians**, while

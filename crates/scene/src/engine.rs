@@ -129,12 +129,18 @@ fn register_vectors(e: &mut Engine) {
             e.register_fn("-", |a: $t, s: f32| a - s);
             e.register_fn("*", |a: $t, s: f32| a * s);
             e.register_fn("/", |a: $t, s: f32| a / s);
+            e.register_fn("+", |s: f32, a: $t| s + a);
+            e.register_fn("-", |s: f32, a: $t| s - a);
             e.register_fn("*", |s: f32, a: $t| a * s);
+            e.register_fn("/", |s: f32, a: $t| s / a);
             e.register_fn("+", |a: $t, s: INT| a + s as f32);
             e.register_fn("-", |a: $t, s: INT| a - s as f32);
             e.register_fn("*", |a: $t, s: INT| a * s as f32);
             e.register_fn("/", |a: $t, s: INT| a / s as f32);
+            e.register_fn("+", |s: INT, a: $t| s as f32 + a);
+            e.register_fn("-", |s: INT, a: $t| s as f32 - a);
             e.register_fn("*", |s: INT, a: $t| a * s as f32);
+            e.register_fn("/", |s: INT, a: $t| s as f32 / a);
         };
     }
     arith!(Vec3);

@@ -1449,14 +1449,7 @@ fn fn_not_found(sig: &str, file: &str, script_fns: &[ScriptFn], sources: &[(Stri
         if !name.starts_with(|c: char| c.is_alphabetic() || c == '_') {
             let what = match types.len() {
                 1 => format!("`{name}` cannot be applied to {}", types[0]),
-                _ => format!("`{name}` cannot combine {}", types.join(" and ")),
-            };
-            // shapes combine with | & - (an arithmetic operator is a likely slip)
-            let shapes = types.len() == 2 && types.iter().all(|t| t == "a shape");
-            let what = match name {
-                "+" if shapes => format!("{what} (a union is `a | b`)"),
-                "*" if shapes => format!("{what} (an intersection is `a & b`)"),
-                _ => what,
+                _ => operands(name, &types),
             };
             return (ErrorKind::Arguments, what);
         }
@@ -1495,6 +1488,10 @@ fn fn_not_found(sig: &str, file: &str, script_fns: &[ScriptFn], sources: &[(Stri
             format!("`{name}` cannot be applied to {got} alone: it goes between two, as {}", forms.join(" or ")),
         );
     }
+    // an operator between two values the table's forms do not take: `1.0 - sphere(1.0)`
+    if args.len() == 2 && !name.starts_with(|c: char| c.is_alphabetic() || c == '_') {
+        return (ErrorKind::Arguments, operands(name, &types));
+    }
     if is_method && !recvs.contains(&first_short) {
         let mut rs = recvs.clone();
         rs.dedup();
@@ -1505,4 +1502,22 @@ fn fn_not_found(sig: &str, file: &str, script_fns: &[ScriptFn], sources: &[(Stri
     let n = if is_method { args.len().saturating_sub(1) } else { args.len() };
     let noun = if n == 1 { "argument" } else { "arguments" };
     (ErrorKind::Arguments, format!("`{name}` got {n} {noun}, expected {}", forms.join(" or ")))
+}
+
+/// An operator's message for two operands it cannot combine (`types`, as
+/// messages describe them), with the likely slip: arithmetic on shapes (they
+/// combine with `| & -`) or on arrays (which do none).
+fn operands(name: &str, types: &[String]) -> String {
+    let what = format!("`{name}` cannot combine {}", types.join(" and "));
+    let shapes = types.iter().all(|t| t == "a shape");
+    let array = types.iter().any(|t| t == "an array") && types.iter().any(|t| t.contains("vec") || t == "a number");
+    match name {
+        "+" if shapes => format!("{what} (a union is `a | b`)"),
+        "*" if shapes => format!("{what} (an intersection is `a & b`)"),
+        "+" | "-" | "*" | "/" if array => {
+            let vec = if types.iter().any(|t| t == "a vec2") { "vec2(x, y)" } else { "vec3(x, y, z)" };
+            format!("{what} (arrays do no arithmetic: make it a `{vec}`)")
+        }
+        _ => what,
+    }
 }

@@ -428,6 +428,22 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         "expected a bool, got a shape (shapes combine with `|`, `&` and `-`)",
     ),
     ("sphere(1) + sphere(2)", 1, 11, Arguments, "`+` cannot combine a shape and a shape (a union is `a | b`)"),
+    // an operator the table has between shapes, given other values
+    ("1.0 - sphere(1)", 1, 5, Arguments, "`-` cannot combine a number and a shape"),
+    (
+        "vec3(1, 2, 3) - [1.0, 1.0, 1.0]",
+        1,
+        15,
+        Arguments,
+        "`-` cannot combine a vec3 and an array (arrays do no arithmetic: make it a `vec3(x, y, z)`)",
+    ),
+    (
+        "[1.0, 2.0] * vec2(1, 2)",
+        1,
+        12,
+        Arguments,
+        "`*` cannot combine an array and a vec2 (arrays do no arithmetic: make it a `vec2(x, y)`)",
+    ),
     ("mandelbulb(2.5)", 1, 1, Arguments, "mandelbulb: power must be a whole number, got the number 2.5"),
     (
         "sphere(1).material(\"red\")",

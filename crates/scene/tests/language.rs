@@ -30,6 +30,14 @@ fn integers_arrays_and_vectors_are_interchangeable_where_it_makes_sense() {
     assert!((d + 1.0).abs() < 1e-6, "{d}");
     let d = dist("let v = vec3(0, 0, 0); v.y = 2.0; sphere(1).translate(-v / 2)", Vec3::new(0.0, -1.0, 0.0));
     assert!((d + 1.0).abs() < 1e-6, "{d}");
+    // a number on either side, each operator, as in a shader: 1 - v is (1, 1, 1) - v
+    let d = dist(
+        "let v = (1.0 - vec3(1, 2, 3)) + (2 / vec3(1, 2, 4)) * (0.5 + vec3(1.5, 0, 0)) - (3 + vec3(-3, 0, 0)); \
+         sphere(1).translate(v.x, v.y, v.z)",
+        // (0, -1, -2) + (2, 1, 0.5) * (2, 0.5, 0.5) - (0, 3, 3) = (4, -3.5, -4.75)
+        Vec3::new(4.0, -3.5, -4.75),
+    );
+    assert!((d + 1.0).abs() < 1e-6, "{d}");
     // whole floats where whole numbers are expected
     load_str("t.rhai", "menger(3.0)", &Options::default()).unwrap();
 }
@@ -49,6 +57,9 @@ fn a_2d_shape_moves_by_a_2d_vector() {
     ] {
         assert!((fig(src).eval_reference(p) + 1.0).abs() < 1e-6, "{src}");
     }
+    // (4, 4) - (0.5, 1.5) * (2, 2) = (3, 1)
+    let moved = fig("let v = 4 - vec2(1, 3) / 2 * (1.0 + vec2(1, 1)); circle(1.0).translate(v)");
+    assert!((moved.eval_reference(Vec3::new(3.0, 1.0, 0.0)) + 1.0).abs() < 1e-6);
     // and repeats, stretches and scales by one (a scale's z is 1, the others' 0)
     let same = |a: &str, b: &str| {
         let (fa, fb) = (fig(a), fig(b));
