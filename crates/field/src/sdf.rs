@@ -95,6 +95,19 @@ pub enum Exactness {
     Exact,
 }
 
+impl Exactness {
+    /// Its name in words, as the scene language and the explorer's API give
+    /// it: `"exact"`, `"exact outside"`, `"bound"` or `"estimate"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Exactness::Exact => "exact",
+            Exactness::ExactOutside => "exact outside",
+            Exactness::Bound => "bound",
+            Exactness::Estimate => "estimate",
+        }
+    }
+}
+
 /// Which axes an operation applies to (a small bit set: `Axes::X | Axes::Z`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Axes(u8);

@@ -125,9 +125,10 @@ impl Trace2 {
     }
 
     /// Whether the ray ended inside a shape (a fixed step or an overshooting
-    /// step that landed past the surface).
+    /// step that landed past the surface): its last sample deeper than the
+    /// hit's tolerance, not one a rounding below zero that is a hit like any.
     pub fn ended_inside(&self) -> bool {
-        self.samples.last().is_some_and(|s| s.distance < 0.0)
+        self.samples.last().is_some_and(|s| s.distance / self.lipschitz <= -self.settings.hit_epsilon)
     }
 }
 
@@ -343,7 +344,9 @@ fn first_inside_on(field: &Field2, near: Option<&sdfray_field::Tape>, ray: &Ray2
 /// consecutive samples that are both outside (and from the last sample to the
 /// end of a miss), the first point between them where the field is negative.
 /// Sphere tracing of a conservative field never has any; fixed steps and steps
-/// that ignore L can. A stretch that its two ends' safe discs cover holds no
+/// that ignore L can. A surface that the march came back to (an over-relaxed
+/// step that jumped it falls back to before it) was not stepped over, and is
+/// left out. A stretch that its two ends' safe discs cover holds no
 /// surface and is not scanned; the others are scanned through a long tape
 /// pruned to boxes along the ray (a stretch lies in any box that holds its two
 /// ends), so a union of thousands of shapes costs the scan the few near the ray.
@@ -358,8 +361,14 @@ pub fn skipped_surfaces(field: &Field2, trace: &Trace2) -> Vec<Vec2> {
     }
     // (the field's own bound, whatever the march divided by)
     let inv_l = 1.0 / field.lipschitz();
+    // the nearest the march came back to after each stretch: the least t of
+    // the ends past it
+    let mut back = vec![f32::INFINITY; ends.len() + 1];
+    for i in (0..ends.len()).rev() {
+        back[i] = back[i + 1].min(ends[i].0);
+    }
     let mut out = Vec::new();
-    for w in ends.windows(2) {
+    for (i, w) in ends.windows(2).enumerate() {
         // an end inside: the march saw this surface (late, maybe)
         let ((ta, da), (tb, db)) = (w[0], w[1]);
         if da < 0.0 || db < 0.0 {
@@ -370,7 +379,9 @@ pub fn skipped_surfaces(field: &Field2, trace: &Trace2) -> Vec<Vec2> {
             continue;
         }
         let near = boxes.covering(trace.ray.at(ta), trace.ray.at(tb));
-        out.extend(first_inside_on(field, near, &trace.ray, ta, tb));
+        let found = first_inside_on(field, near, &trace.ray, ta, tb);
+        // (not a surface the march stepped back to before)
+        out.extend(found.filter(|p| (*p - trace.ray.origin).dot(trace.ray.dir) < back[i + 2]));
     }
     out
 }
@@ -486,6 +497,28 @@ mod tests {
             along.whole,
             rec.len()
         );
+    }
+
+    /// The thin wall met head on: an over-relaxed step jumps it and falls back
+    /// to before it, then hits it; sphere tracing ends a rounding below zero.
+    /// Neither stepped over the wall, and neither ended inside it; fixed steps
+    /// too long for it do both.
+    #[test]
+    fn a_surface_the_march_came_back_to_was_not_stepped_over() {
+        let field = Field2::new(&crate::scenes::thin_wall()).unwrap();
+        let ray = Ray2::from_angle(Vec2::new(-1.4, 0.5), 0.0);
+        let run = |method| trace(&field, &ray, &MarchSettings { method, ..MarchSettings::default() }).unwrap();
+        let relaxed = run(Method::Relaxed { omega: 1.6 });
+        let wall = relaxed.hit().expect("a hit");
+        // (the march went past the wall and back)
+        assert!(relaxed.samples.iter().any(|s| s.t > relaxed.t_end + 0.01), "{relaxed:?}");
+        assert_eq!(skipped_surfaces(&field, &relaxed), Vec::<Vec2>::new());
+        for t in [&relaxed, &run(Method::Sphere)] {
+            assert!(!t.ended_inside(), "{:?}", t.samples.last());
+            assert!((t.hit().unwrap() - wall).length() < 1e-2);
+        }
+        let fixed = run(Method::Fixed { step: 0.5 });
+        assert!(!skipped_surfaces(&field, &fixed).is_empty() || fixed.ended_inside(), "{fixed:?}");
     }
 
     /// Fixed steps through a row of small circles step over every one (the

@@ -19,7 +19,7 @@ use crate::values::{FigureVal, Kind, Lit, Recv, Rng, SceneSites, SceneVal, SetMa
 use glam::{Quat, Vec2, Vec3};
 use rhai::Dynamic;
 use rhai::Variant;
-use sdfray_field::{Axes, Dim, Exactness, Noise, Sdf};
+use sdfray_field::{Axes, Dim, Noise, Sdf};
 use sdfray_render::{AmbientOcclusion, Camera, Fog, Light, Pattern, Scene, Shadows, Sky};
 use std::ops::RangeInclusive;
 
@@ -385,15 +385,6 @@ fn parse_axes(c: &Call, s: &str) -> Result<Axes, Fault> {
     axes.ok_or_else(|| c.bad("axes must name at least one of x, y and z (like \"xz\")"))
 }
 
-fn exactness_name(e: Exactness) -> &'static str {
-    match e {
-        Exactness::Exact => "exact",
-        Exactness::ExactOutside => "exact outside",
-        Exactness::Bound => "bound",
-        Exactness::Estimate => "estimate",
-    }
-}
-
 #[rustfmt::skip]
 static CORE: &[Func] = &[
     // ---- values ----------------------------------------------------------------------
@@ -501,7 +492,7 @@ static CORE: &[Func] = &[
     method(G::Query, R::Shape, "steepest", &[], "float", "The bound as if no union rescaled its parts (at least `lipschitz()`): a union takes its flattest part's bound, but near a steeper part steps are still divided by this.", "(box3([0.5, 1.5, 0.5]).twist(1.2) | plane([0.0, 1.0, 0.0], 0.0)).steepest()", |c| Ok(float(c.this_shape()?.steepest()))),
     method(G::Query, R::Shape, "node_count", &[], "int", "The number of nodes in the shape's graph, as the `nodes` limit counts them: a part used twice counts twice, and a repeated part off its cell's centre once per copy evaluated.", "(sphere(1.0) | plane()).node_count()", |c| Ok(int(c.this_shape()?.node_count() as i64))),
     method(G::Query, R::Shape, "dim", &[], "string", "`\"2D\"` or `\"3D\"`.", "circle(1.0).dim()", |c| Ok(Dynamic::from(c.this_shape()?.dim().to_string()))),
-    method(G::Query, R::Shape, "exactness", &[], "string", "`\"exact\"`, `\"exact outside\"`, `\"bound\"` or `\"estimate\"`.", "sphere(1.0).smooth_union(sphere(0.5), 0.2).exactness()", |c| Ok(Dynamic::from(exactness_name(c.this_shape()?.exactness()).to_string()))),
+    method(G::Query, R::Shape, "exactness", &[], "string", "`\"exact\"`, `\"exact outside\"`, `\"bound\"` or `\"estimate\"`.", "sphere(1.0).smooth_union(sphere(0.5), 0.2).exactness()", |c| Ok(Dynamic::from(c.this_shape()?.exactness().name().to_string()))),
     method(G::Query, R::Shape, "bounds_min", &[], "vec3", "The low corner of a box that holds the surface (components may be infinite: a 2D shape's z is).", "sphere(1.0).translate(0.0, 1.0, 0.0).bounds_min()", |c| ok(c.this_shape()?.bounds().min)),
     method(G::Query, R::Shape, "bounds_max", &[], "vec3", "The high corner of a box that holds the surface (components may be infinite).", "sphere(1.0).bounds_max()", |c| ok(c.this_shape()?.bounds().max)),
     // ---- noise -----------------------------------------------------------------------

@@ -273,6 +273,12 @@ fn queries_answer_questions_about_shapes() {
         "let u = box3([0.5, 1.5, 0.5]).twist(1.2) | plane([0, 1, 0], 0.0); if u.lipschitz() == 1.0 && u.steepest() > 1.0 { u } else { sphere(1) }",
     );
     assert!(s.field.steepest() > 1.0);
+    // exactness in words, the library's own
+    let exactness = "[sphere(1), sphere(1) | plane([0, 1, 0], 0.0), sphere(1).twist(1.0), mandelbulb(8, 4)]\
+        .map(|s| s.exactness()) == [\"exact\", \"exact outside\", \"bound\", \"estimate\"]";
+    let s = scene(&format!("if {exactness} {{ sphere(2) }} else {{ sphere(1) }}"));
+    assert!((s.field.eval_reference(Vec3::ZERO) + 2.0).abs() < 1e-5);
+    assert_eq!(sdfray_field::Exactness::ExactOutside.name(), "exact outside");
     let s = scene("let s = sphere(1); sphere(s.distance([0, 3, 0])).translate(s.bounds_max())");
     assert!((s.field.eval_reference(Vec3::ONE) + 2.0).abs() < 1e-5);
     // a 2D shape is asked at [x, y] (or a vec3, whose z it ignores); a 3D one is not

@@ -70,7 +70,7 @@ pub struct FigureArgs {
     /// A ground line at height Y (inside below it).
     #[arg(long, value_name = "Y", allow_hyphen_values = true)]
     pub ground: Option<f32>,
-    /// Stretch the scene by (SX, SY): a non-uniform scale, Lipschitz bound max/min.
+    /// Stretch the scene by (SX, SY): a non-uniform scale (Lipschitz bound max/min) on top of any the scene has.
     #[arg(long, value_name = "SX,SY", allow_hyphen_values = true, value_parser = floats::<2>)]
     pub stretch: Option<[f32; 2]>,
     /// The ray origin (the figures that trace rays: all but `normal` and `field`).

@@ -450,6 +450,10 @@ fn trace_fans_fixed_steps_and_lipschitz() {
     assert_eq!(sc["traces"][0]["outcome"], "hit");
     assert!((sc["traces"][0]["end"][0].as_f64().unwrap() - 0.5).abs() < 0.01);
     assert!(sc.get("view").is_none(), "a script without a view of its own: {sc}");
+    // its exactness in the scene language's words
+    let union = "circle(0.5) | half_plane([0.0, 1.0], 1.0)";
+    let ex = s.post("/api/trace", &json!({ "scene": { "script": union }, "origin": [-1.0, 0.0], "angle": 0 })).json();
+    assert_eq!(ex["exactness"], "exact outside");
     // a script's own view comes back, as a square of its height
     let script = "figure(circle(0.5).translate(10.0, 10.0, 0.0)).view([10.0, 10.0], 3.0)";
     let v = s.post("/api/trace", &json!({ "scene": { "script": script }, "origin": [8.6, 10.0], "angle": 0 })).json();

@@ -13,7 +13,7 @@
 
 use super::api::*;
 use glam::{Vec2, Vec3, Vec4};
-use sdfray_field::{Exactness, Sdf, box2, circle, half_plane, readable, rounded_box2};
+use sdfray_field::{Sdf, box2, circle, half_plane, readable, rounded_box2};
 use sdfray_figures::{
     Field2, FieldGrid, FigureKind, FigureOptions, Ray2, Rect, fan, method_name, nice_step, probe, project_to_surface,
     scenes, simplify_loop, skipped_surfaces, svg, touch_points, trace,
@@ -225,16 +225,6 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
     Ok(PlaneField { field, view, imports })
 }
 
-/// The library's name for an exactness.
-pub fn exactness_name(e: Exactness) -> &'static str {
-    match e {
-        Exactness::Exact => "exact",
-        Exactness::ExactOutside => "exact-outside",
-        Exactness::Bound => "bound",
-        Exactness::Estimate => "estimate",
-    }
-}
-
 fn arr(v: Vec2) -> [f32; 2] {
     [v.x, v.y]
 }
@@ -359,7 +349,7 @@ pub fn traces(f: &PlaneField, req: &TraceRequest, go_on: &dyn Fn() -> bool) -> R
     }
     Ok(TraceResponse {
         lipschitz: field.lipschitz(),
-        exactness: exactness_name(field.sdf().exactness()),
+        exactness: field.sdf().exactness().name(),
         method: method_name(settings.method),
         epsilon: settings.hit_epsilon,
         max_steps: settings.max_steps,
@@ -496,7 +486,7 @@ pub fn field(f: &PlaneField, req: &FieldRequest, go_on: &dyn Fn() -> bool) -> Re
         surface,
         legend,
         lipschitz: f.field.lipschitz(),
-        exactness: exactness_name(f.field.sdf().exactness()),
+        exactness: f.field.sdf().exactness().name(),
         ms: start.elapsed().as_secs_f64() * 1e3,
     })
 }
