@@ -44,7 +44,7 @@ impl Field2 {
     }
 
     /// The compiled tape (its first output is the field).
-    pub(crate) fn tape(&self) -> &Tape {
+    pub fn tape(&self) -> &Tape {
         &self.tape
     }
 

@@ -1185,6 +1185,54 @@ fn request_bodies_are_bounded() {
     }
     chunked.extend_from_slice(b"0\r\n\r\n");
     assert_status(&raw(s.port, &head, &chunked), 413, "over the limit");
+    // a request's fields come in an object, not in an array in their order
+    let r = request(s.port, "POST", "/api/trace", &[("Content-Type", "application/json")], b"[]");
+    assert_status(&r, 400, "the request body must be a JSON object, got an array");
+}
+
+#[test]
+fn stalled_clients_are_cut_off_and_cannot_crowd_others_out() {
+    let s = Server::start(&["--idle-timeout", "1"]);
+    let started = Instant::now();
+    // more connections than are served at once, each sending half a request head
+    let stalled: Vec<TcpStream> = (0..300)
+        .map(|_| {
+            let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+            c.write_all(format!("GET /api/info HTTP/1.1\r\nHost: 127.0.0.1:{}\r\n", s.port).as_bytes()).unwrap();
+            c
+        })
+        .collect();
+    // no more are open in the server than it serves at once (the others wait
+    // in the backlog, costing it no file)
+    #[cfg(target_os = "linux")]
+    {
+        std::thread::sleep(Duration::from_millis(300));
+        let open = std::fs::read_dir(format!("/proc/{}/fd", s.child.id())).unwrap().count();
+        assert!(open < 290, "{open} files open");
+    }
+    // a whole request is still answered (once the stalled ones are closed)
+    assert_eq!(s.get("/api/info").status, 200);
+    // and each stalled one was closed, with nothing sent back
+    for mut c in stalled {
+        c.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+        let mut buf = Vec::new();
+        c.read_to_end(&mut buf).expect("closed by the server");
+        assert!(buf.is_empty() || buf.starts_with(b"HTTP/1.1 408"), "{}", String::from_utf8_lossy(&buf));
+    }
+    assert!(started.elapsed() < Duration::from_secs(60));
+    // a body that stops short of its length gets a 408, in JSON
+    let head = format!(
+        "POST /api/trace HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nContent-Length: 100\r\n\r\n",
+        s.port
+    );
+    let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+    c.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+    c.write_all(head.as_bytes()).unwrap();
+    c.write_all(b"{").unwrap();
+    let mut buf = vec![0; 4096];
+    let n = c.read(&mut buf).unwrap();
+    let r = parse(&buf[..n]).unwrap_or_else(|| panic!("{}", String::from_utf8_lossy(&buf[..n])));
+    assert_status(&r, 408, "the request body did not arrive within 1 s");
 }
 
 #[test]

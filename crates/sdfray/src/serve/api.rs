@@ -18,6 +18,7 @@ use sdfray_scene::SceneError;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
+use std::time::Duration;
 
 // ---- limits -----------------------------------------------------------------------------
 
@@ -64,6 +65,17 @@ pub const RENDER_QUEUE_SECONDS: u64 = 10;
 pub const MAX_CHANNEL_LEN: usize = 64;
 /// Longest wait of `GET /api/source?wait=…`, in seconds.
 pub const LONG_POLL_SECONDS: u64 = 25;
+/// Seconds a client may take to send a request's head, and a kept-alive
+/// connection may sit idle before its next one; and seconds a body may take to
+/// arrive once its head has. Past them the connection is closed (a body cut
+/// off gets a 408 first).
+pub const IDLE_SECONDS: u64 = 30;
+/// The most tape instructions each compiled-scene cache holds, all its
+/// entries together (2D and 3D: about 300 to 450 MB).
+pub const CACHE_INSTRUCTIONS: usize = 2_000_000;
+/// Connections served at once: past them the next waits in the listener's
+/// backlog (costing the server no file or memory) until one closes.
+pub const MAX_CONNECTIONS: usize = 256;
 
 // ---- errors -----------------------------------------------------------------------------
 
@@ -216,8 +228,16 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
         if declared.is_some_and(|n| n > MAX_BODY as u64) {
             return Err(too_large());
         }
-        let bytes = axum::body::to_bytes(req.into_body(), MAX_BODY).await.map_err(|_| too_large())?;
-        parse_json(&bytes).map(JsonBody)
+        // (a body that never ends holds no slot for long)
+        let seconds = crate::serve::idle_seconds();
+        let read = tokio::time::timeout(Duration::from_secs(seconds), axum::body::to_bytes(req.into_body(), MAX_BODY));
+        let Ok(bytes) = read.await else {
+            return Err(ApiError::new(
+                StatusCode::REQUEST_TIMEOUT,
+                format!("the request body did not arrive within {seconds} s"),
+            ));
+        };
+        parse_json(&bytes.map_err(|_| too_large())?).map(JsonBody)
     }
 }
 
@@ -232,6 +252,10 @@ pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
         Category::Data => ApiError::bad(format!("bad request: {e}")),
     };
     let UniqueKeys(value) = serde_json::from_slice(bytes).map_err(map)?;
+    // (serde would take an array for a request's fields, in their order)
+    if !value.is_object() {
+        return Err(ApiError::bad(format!("the request body must be a JSON object, got {}", json_kind(&value))));
+    }
     if let Some((path, n)) = too_large_for_f32(&value, &mut String::new()) {
         return Err(ApiError::invalid(format!(
             "numbers must be at most {:e} in size (32-bit floats), got {n} at {path}",
@@ -239,6 +263,18 @@ pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
         )));
     }
     serde_json::from_value(value).map_err(map)
+}
+
+/// What a JSON value is, for messages.
+fn json_kind(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
+    }
 }
 
 /// A JSON value whose objects each name a key once (serde_json's own `Value`

@@ -7,8 +7,10 @@
 //! library's own traces and probes ([`plane`]); renders run on blocking
 //! threads over rayon with cancellation of superseded frames ([`render`]);
 //! the served scene file is watched and saved atomically ([`source`]). The
-//! server is axum on a multi-threaded tokio runtime, started here and shut
-//! down gracefully on Ctrl-C or SIGTERM. Rejected: a hand-rolled HTTP server
+//! server is axum's router on a multi-threaded tokio runtime, its connections
+//! served here one by one through hyper (for the timeouts and the cap on
+//! connections that `axum::serve` does not set), and shut down gracefully on
+//! Ctrl-C or SIGTERM. Rejected: a hand-rolled HTTP server
 //! on `std::net` (HTTP parsing, keep-alive and back-pressure are exactly what
 //! a maintained stack gets right) and a WebSocket protocol (request/response
 //! with per-channel cancellation covers dragging without a second protocol).
@@ -47,6 +49,10 @@ pub struct ServeArgs {
     /// Seconds a render or a 2D script may wait for a free slot before it is refused (for tests).
     #[arg(long, hide = true, value_name = "S", default_value_t = api::RENDER_QUEUE_SECONDS)]
     pub queue_timeout: u64,
+    /// Seconds a connection may idle or send a request's head or body in (for tests).
+    #[arg(long, hide = true, value_name = "S", default_value_t = api::IDLE_SECONDS,
+          value_parser = clap::value_parser!(u64).range(1..=3600))]
+    pub idle_timeout: u64,
     /// Raise a limit of every script the explorer runs: NAME=N (see `sdfray check --help`).
     #[arg(long = "limit", value_name = "NAME=N")]
     pub limit: Vec<String>,
@@ -63,6 +69,15 @@ pub(crate) fn script_options() -> sdfray_scene::Options {
         memory: Some(crate::counting::probe()),
         ..sdfray_scene::Options::default()
     }
+}
+
+/// Seconds a connection may idle, or take over a request's head or body (set
+/// once, at start: [`api::IDLE_SECONDS`] unless a test says otherwise).
+static IDLE: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
+
+/// Seconds a connection may idle, or take over a request's head or body.
+pub(crate) fn idle_seconds() -> u64 {
+    IDLE.get().copied().unwrap_or(api::IDLE_SECONDS)
 }
 
 /// The served file's path as given, if a file is served (set once, at start).
@@ -124,6 +139,24 @@ impl Imports {
     }
 }
 
+/// Keep the newest of a cache's `entries` (newest first) that fit `most` and,
+/// together, [`api::CACHE_INSTRUCTIONS`] of tape (`size` gives an entry's):
+/// what a field holds grows with its tape, a few hundred bytes an instruction,
+/// so a count alone would let a few huge scenes hold gigabytes. The newest is
+/// kept whatever its size (it is in use).
+pub(crate) fn trim_cache<T>(entries: &mut Vec<T>, most: usize, size: impl Fn(&T) -> usize) {
+    let mut total = 0usize;
+    let keep = entries
+        .iter()
+        .take(most)
+        .position(|e| {
+            total = total.saturating_add(size(e));
+            total > api::CACHE_INSTRUCTIONS
+        })
+        .map_or(most.min(entries.len()), |i| i.max(1));
+    entries.truncate(keep);
+}
+
 /// The name a script's diagnostics go by: the served file's, or `scene.rhai`.
 pub(crate) fn script_name() -> String {
     SERVED.get().map_or_else(|| "scene.rhai".to_string(), |p| p.display().to_string())
@@ -147,6 +180,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     let mut limits = sdfray_scene::Limits::default();
     limits.apply_all(&args.limit).map_err(anyhow::Error::msg)?;
     let _ = LIMITS.set(limits);
+    let _ = IDLE.set(args.idle_timeout);
     let (served, start_scene) = match &args.scene {
         None => (None, None),
         Some(s) if Path::new(s).exists() => (Some(Arc::new(source::Served::open(Path::new(s))?)), None),
@@ -261,7 +295,7 @@ async fn serve(
         writeln!(out, "press Ctrl-C to stop")?;
         out.flush()?;
     }
-    let shutdown = async move {
+    tokio::spawn(async move {
         stop_signal().await;
         let _ = stop_tx.send(true);
         // long polls end at once; anything else gets a moment to finish
@@ -270,9 +304,70 @@ async fn serve(
             let _held = crate::output::remove_pending();
             std::process::exit(0);
         });
-    };
-    axum::serve(listener, app).with_graceful_shutdown(shutdown).await.context("the server failed")?;
+    });
+    accept_until_stopped(listener, app, state.stop.clone()).await;
     Ok(())
+}
+
+/// Serve each connection on its own task until `stop`, then wait for those
+/// open to finish. This is `axum::serve` with what it does not set: a
+/// connection that sends no complete request head for [`idle_seconds`]
+/// (a client that sends a few bytes and stalls, or a kept-alive one left
+/// idle) is closed, and at most [`api::MAX_CONNECTIONS`] are open at once,
+/// so stalled clients cannot take every file the process may open.
+/// (HTTP/1 only: the page is served over plain HTTP, which browsers speak as
+/// HTTP/1.1.)
+async fn accept_until_stopped(listener: tokio::net::TcpListener, app: axum::Router, mut stop: watch::Receiver<bool>) {
+    let slots = Arc::new(Semaphore::new(api::MAX_CONNECTIONS));
+    let idle = Duration::from_secs(idle_seconds());
+    loop {
+        // a slot first: past the cap the next connection waits in the backlog
+        let slot = tokio::select! {
+            slot = slots.clone().acquire_owned() => slot,
+            _ = stopped(&mut stop) => break,
+        };
+        let Ok(slot) = slot else { break };
+        let stream = tokio::select! {
+            accepted = listener.accept() => accepted,
+            _ = stopped(&mut stop) => break,
+        };
+        let stream = match stream {
+            Ok((stream, _)) => stream,
+            // (a client that left before it was accepted; or out of files:
+            // wait for some to close)
+            Err(e) => {
+                use std::io::ErrorKind as K;
+                if !matches!(e.kind(), K::ConnectionAborted | K::ConnectionRefused | K::ConnectionReset) {
+                    tokio::time::sleep(Duration::from_secs(1)).await;
+                }
+                continue;
+            }
+        };
+        let service = hyper_util::service::TowerToHyperService::new(app.clone());
+        let mut stop = stop.clone();
+        tokio::spawn(async move {
+            let mut http = hyper::server::conn::http1::Builder::new();
+            http.timer(hyper_util::rt::TokioTimer::new()).header_read_timeout(idle);
+            let conn = http.serve_connection(hyper_util::rt::TokioIo::new(stream), service);
+            tokio::pin!(conn);
+            tokio::select! {
+                _ = conn.as_mut() => {}
+                // (an idle connection closes at once, a busy one after its response)
+                _ = stopped(&mut stop) => {
+                    conn.as_mut().graceful_shutdown();
+                    let _ = conn.await;
+                }
+            }
+            drop(slot);
+        });
+    }
+    // every slot back: every connection closed
+    let _ = slots.acquire_many(api::MAX_CONNECTIONS as u32).await;
+}
+
+/// Once `stop` says so.
+async fn stopped(stop: &mut watch::Receiver<bool>) {
+    let _ = stop.wait_for(|s| *s).await;
 }
 
 /// Ctrl-C, or SIGTERM on Unix.
@@ -294,5 +389,28 @@ async fn stop_signal() {
     tokio::select! {
         _ = ctrl_c => {}
         _ = term => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cache_keeps_what_fits_its_count_and_its_instructions() {
+        let trimmed = |sizes: &[usize], most: usize| {
+            let mut e = sizes.to_vec();
+            trim_cache(&mut e, most, |s| *s);
+            e
+        };
+        let big = api::CACHE_INSTRUCTIONS;
+        // small entries: the count decides
+        assert_eq!(trimmed(&[10, 20, 30], 2), [10, 20]);
+        assert_eq!(trimmed(&[10, 20], 8), [10, 20]);
+        // the instructions, all together
+        assert_eq!(trimmed(&[big / 2, big / 2, 1, 1], 8), [big / 2, big / 2]);
+        // the newest stays, however large
+        assert_eq!(trimmed(&[big * 3, 1], 8), [big * 3]);
+        assert_eq!(trimmed(&[], 8), Vec::<usize>::new());
     }
 }

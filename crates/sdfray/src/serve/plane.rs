@@ -79,7 +79,7 @@ impl PlaneCache {
         // (a request for the same scene may have built it meanwhile, from other files)
         e.retain(|(k, _)| k != scene);
         e.insert(0, (scene.clone(), built.clone()));
-        e.truncate(CACHE_ENTRIES);
+        super::trim_cache(&mut e, CACHE_ENTRIES, |(_, f)| f.field.tape().len());
         Ok(built)
     }
 

@@ -272,7 +272,7 @@ impl Renderer {
         // (a request for the same script may have built it meanwhile, from other files)
         c.retain(|(k, _, _)| *k != key);
         c.insert(0, (key, built.clone(), imports));
-        c.truncate(CACHE_ENTRIES);
+        super::trim_cache(&mut c, CACHE_ENTRIES, |(_, b, _)| b.compiled.tape().len());
         Ok((built, false))
     }
 
