@@ -15,14 +15,25 @@ use sdfray_scene::Sites;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
-/// Apply the command-line overrides to a scene's settings and camera.
+/// Apply the command-line overrides to a scene's settings and camera. A
+/// flag's bad value is the flag's error (`--max-steps: max steps must be …`),
+/// not the scene file's: each is checked as it is applied, where the scene's
+/// own settings and camera are good (a bad one of those is the scene's error,
+/// placed in its file when it is compiled).
 pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
-    let s = &mut scene.settings;
+    let valid = |scene: &Scene| scene.settings.validate().and_then(|_| scene.camera.validate());
+    let checked = valid(scene).is_ok();
+    let check = |scene: &Scene, flag: &str| match valid(scene) {
+        Err(e) if checked => Err(anyhow::anyhow!("{flag}: {e}")),
+        _ => Ok(()),
+    };
     if let Some(n) = a.spp {
-        s.spp = n;
+        scene.settings.spp = n;
+        check(scene, "--spp")?;
     }
     // the method: the flag's, else the scene's; its parameter from the flag, else
     // from the scene if it marches that way, else the default
+    let s = &mut scene.settings;
     let (scene_kind, scene_name) = match s.march.method {
         Method::Sphere => (MarchKind::Sphere, "sphere"),
         Method::Fixed { .. } => (MarchKind::Fixed, "fixed"),
@@ -43,17 +54,26 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
         (MarchKind::Relaxed, Method::Relaxed { omega }) => Method::Relaxed { omega: a.relaxation.unwrap_or(omega) },
         (MarchKind::Relaxed, _) => Method::Relaxed { omega: a.relaxation.unwrap_or(Method::DEFAULT_OMEGA) },
     };
+    let method_flag = match (a.relaxation, a.fixed_step) {
+        (Some(_), _) => "--relaxation",
+        (_, Some(_)) => "--fixed-step",
+        _ => "--march",
+    };
+    check(scene, method_flag)?;
     if let Some(e) = a.epsilon {
-        s.march.hit_epsilon = e;
+        scene.settings.march.hit_epsilon = e;
+        check(scene, "--epsilon")?;
     }
     if let Some(n) = a.max_steps {
-        s.march.max_steps = n;
+        scene.settings.march.max_steps = n;
+        check(scene, "--max-steps")?;
     }
     if let Some(d) = a.max_distance {
-        s.march.max_distance = d;
+        scene.settings.march.max_distance = d;
+        check(scene, "--max-distance")?;
     }
     if let Some(n) = a.normals {
-        s.normals = match n {
+        scene.settings.normals = match n {
             NormalsKind::Central => GradientMethod::Central,
             NormalsKind::Forward => GradientMethod::Forward,
             NormalsKind::Tetra => GradientMethod::Tetrahedron,
@@ -86,6 +106,7 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
             (None, _) => {}
         },
     }
+    check(scene, if a.view_height.is_some() { "--view-height" } else { "--camera" })?;
     Ok(())
 }
 

@@ -548,6 +548,34 @@ fn a_scene_s_own_method_takes_its_parameter_flag() {
 }
 
 #[test]
+fn a_flag_s_bad_value_is_the_flag_s_error_not_the_scene_file_s() {
+    let dir = TempDir::new("flag-values");
+    std::fs::write(dir.join("s.rhai"), "let ball = sphere(1.0);\nscene(ball)\n").unwrap();
+    for (flags, want) in [
+        (&["--max-steps", "0"][..], "--max-steps: max steps must be between 1 and"),
+        (&["--spp", "0"], "--spp: samples per pixel must be between 1 and 1024, got 0"),
+        (&["--epsilon", "NaN"], "--epsilon: hit epsilon must be positive and finite, got NaN"),
+        (&["--max-distance", "0"], "--max-distance: max distance must be positive"),
+        (&["--march", "relaxed", "--relaxation", "2"], "--relaxation: relaxation omega must be in [1, 2), got 2"),
+        (&["--march", "fixed", "--fixed-step", "0"], "--fixed-step: fixed step must be positive"),
+        (&["--camera", "ortho", "--view-height", "0"], "--view-height: camera: view height must be positive"),
+    ] {
+        let mut args = vec!["render", "s.rhai", "--size", "8x8", "-o", "x.png"];
+        args.extend_from_slice(flags);
+        let msg = fails(&dir, &args);
+        assert!(msg.contains(want), "{flags:?}: {msg}");
+        // (not placed in the file, which is fine)
+        assert!(!msg.contains("s.rhai:"), "{flags:?}: {msg}");
+    }
+    // the scene's own bad setting is still the scene's, placed in it
+    std::fs::write(dir.join("b.rhai"), "scene(sphere(1.0))\n    .settings(#{ march: #{ max_steps: 0 } })\n").unwrap();
+    let out = run(dir.path(), &["render", "b.rhai", "--size", "8x8", "-o", "x.png", "--spp", "2"]);
+    let msg = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{msg}");
+    assert!(msg.starts_with("error: b.rhai:2:6: settings: max steps must be between"), "{msg}");
+}
+
+#[test]
 fn epsilon_max_steps_and_max_distance_are_the_three_stop_conditions() {
     let dir = TempDir::new("stop");
     let base = ["render", "--scene", "sphere", "--size", "48x32", "--mode", "depth", "-o", "s.png"];
