@@ -64,7 +64,7 @@ mod tape;
 
 pub use aabb::Aabb;
 pub use batch::{BatchEval, LANES, SimdLevel, detected_simd_level, simd_level};
-pub use error::{FieldError, INF_NOTE, num as readable, nums as readable_all};
+pub use error::{FieldError, INF_NOTE, MAX_PARAM, MIN_SIZE, num as readable, nums as readable_all};
 pub use fractal::{Fractal, mandelbulb, menger};
 pub use gradient::{GradientMethod, gradient, normal};
 pub use interval::{Interval, IntervalEval};

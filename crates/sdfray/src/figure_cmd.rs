@@ -151,13 +151,44 @@ fn scene_from_flags(a: &FigureArgs) -> Option<Sdf> {
     (!shapes.is_empty()).then(|| Sdf::union_all(shapes))
 }
 
+/// The shape flags' numbers, checked by the rules the field checks its shapes
+/// by, so that a bad one is named by its flag (not as the `half_plane` or
+/// `translate` it becomes).
+fn check_shape_flags(a: &FigureArgs) -> Result<()> {
+    use sdfray_field::{MAX_PARAM, MIN_SIZE, readable as r};
+    let coord = |v: f32| v.is_finite() && v.abs() <= MAX_PARAM;
+    let size = |v: f32| (MIN_SIZE..=MAX_PARAM).contains(&v);
+    const SIZES: &str = "from 1e-9 to 1e9";
+    for &[x, y, radius] in &a.circle {
+        if !(coord(x) && coord(y) && size(radius)) {
+            bail!("--circle X,Y,R needs X and Y within ±1e9 and R {SIZES}, got {},{},{}", r(x), r(y), r(radius));
+        }
+    }
+    for &[x, y, w, h] in &a.boxes {
+        if !(coord(x) && coord(y) && size(w) && size(h)) {
+            bail!(
+                "--box X,Y,W,H needs X and Y within ±1e9 and W and H {SIZES}, got {},{},{},{}",
+                r(x),
+                r(y),
+                r(w),
+                r(h)
+            );
+        }
+    }
+    if let Some(y) = a.ground.filter(|y| !coord(*y)) {
+        bail!("--ground must be a finite height within ±1e9, got {}", r(y));
+    }
+    if let Some([sx, sy]) = a.stretch.filter(|[sx, sy]| !(size(*sx) && size(*sy))) {
+        bail!("--stretch factors must be {SIZES}, got {},{}", r(sx), r(sy));
+    }
+    Ok(())
+}
+
 /// The library's options from the flags; the files a scene file's script read
 /// go to `inputs` (never overwritten).
 pub fn options(a: &FigureArgs, inputs: &mut Vec<std::path::PathBuf>) -> Result<FigureOptions> {
     let kind = a.kind.kind();
-    if let Some(y) = a.ground.filter(|y| !y.is_finite()) {
-        bail!("--ground must be a finite height, got {y}");
-    }
+    check_shape_flags(a)?;
     let mut scene = scene_from_flags(a);
     // a 2D scene file: its field, and its view unless --view says otherwise
     let mut file_view = None;
@@ -184,9 +215,6 @@ pub fn options(a: &FigureArgs, inputs: &mut Vec<std::path::PathBuf>) -> Result<F
         scene = Some(fig.field);
     }
     if let Some([sx, sy]) = a.stretch {
-        if !(sx > 0.0 && sy > 0.0) {
-            bail!("stretch factors must be positive, got {sx},{sy}");
-        }
         let base = scene.take().unwrap_or_else(|| kind.default_scene());
         scene = Some(base.scale_xyz(Vec3::new(sx, sy, 1.0)));
     }

@@ -183,7 +183,10 @@ fn bad_flags_are_one_line_errors() {
     assert!(fails(&["stepping", "--circle", "0,0,-1"], &out).contains("circle"));
     assert!(fails(&["stepping", "--stretch", "0,1"], &out).contains("stretch"));
     // a negative factor reaches the check (not clap's "unexpected argument '-2'")
-    assert!(fails(&["stepping", "--stretch", "-2,1"], &out).contains("stretch factors must be positive, got -2,1"));
+    assert!(
+        fails(&["stepping", "--stretch", "-2,1"], &out)
+            .contains("--stretch factors must be from 1e-9 to 1e9, got -2,1")
+    );
     let err = fails(&["stepping", "--view", "0,0,1e39,1"], &out);
     assert!(err.contains("1e39 is not a finite number (the largest is about 3.4e38), in \"0,0,1e39,1\""), "{err}");
     let err = fails(&["stepping", "--view", "nan,0,1,1"], &out);
@@ -192,7 +195,7 @@ fn bad_flags_are_one_line_errors() {
     let err = fails(&["stepping", "--angle", "inf"], &out);
     assert!(err.contains("'--angle <DEG>'") && err.contains("inf is not a finite number"), "{err}");
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 14] = [
+    let exact: [(&[&str], &str); 18] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
@@ -226,7 +229,18 @@ fn bad_flags_are_one_line_errors() {
             &["field", "--angle", "30"],
             "--angle is not read by the field figure (see sdfray figure --help for which flags each figure reads)",
         ),
-        (&["scene", "--ground", "inf"], "--ground must be a finite height, got inf"),
+        (&["scene", "--ground", "inf"], "--ground must be a finite height within ±1e9, got inf"),
+        // the shape flags by their flags' names and values (not the shapes they become)
+        (&["field", "--ground", "1e30"], "--ground must be a finite height within ±1e9, got 1e30"),
+        (
+            &["stepping", "--circle", "5e9,0,1"],
+            "--circle X,Y,R needs X and Y within ±1e9 and R from 1e-9 to 1e9, got 5e9,0,1",
+        ),
+        (
+            &["field", "--box", "0,0,0,0"],
+            "--box X,Y,W,H needs X and Y within ±1e9 and W and H from 1e-9 to 1e9, got 0,0,0,0",
+        ),
+        (&["field", "--stretch", "1e-30,1"], "--stretch factors must be from 1e-9 to 1e9, got 1e-30,1"),
         // what a ray travels is drawn: past 1e6 the rasterizer panicked on it
         (&["stepping", "--max-distance", "1e10"], "max distance must be positive and at most 1e6, got 1e10"),
         (&["fixed-vs-sphere", "--fixed-step", "1e7"], "fixed step must be positive and at most 1e6, got 1e7"),
