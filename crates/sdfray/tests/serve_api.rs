@@ -1686,6 +1686,18 @@ fn the_command_line() {
     let o = run(&[dir.join("notes.txt/dir.rhai").to_str().unwrap(), "--port", "0"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("notes.txt is not a directory to start one in"), "{o:?}");
+    // nor through a link that leads to no file
+    #[cfg(unix)]
+    {
+        let dangling = dir.join("dangling.rhai");
+        std::os::unix::fs::symlink(dir.join("elsewhere/gone.rhai"), &dangling).unwrap();
+        let o = run(&[dangling.to_str().unwrap(), "--port", "0"]);
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(err.contains("dangling.rhai: a link to ") && err.contains("that leads to no file"), "{err}");
+        assert!(!err.contains("a new scene file"), "{err}");
+        std::fs::remove_file(&dangling).unwrap();
+    }
     // a standard scene by name opens the 3D panel with it
     let s = Server::start(&["columns"]);
     assert_eq!(s.get("/api/info").json()["start_scene"], "columns");

@@ -202,6 +202,14 @@ pub fn create_starter(path: &Path) -> anyhow::Result<()> {
         let why = if dir.exists() { "is not a directory" } else { "does not exist" };
         anyhow::bail!("{}: no such scene file, and {} {why} to start one in", path.display(), dir.display());
     }
+    // (a link to nothing, or a loop of links, is no new file to start)
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+        let to = std::fs::read_link(path).map(|t| format!(" to {}", t.display())).unwrap_or_default();
+        anyhow::bail!(
+            "{}: a link{to} that leads to no file (the explorer starts no scene file through a link)",
+            path.display()
+        );
+    }
     let cannot = |e: std::io::Error| anyhow::Error::new(e).context(format!("cannot create {}", path.display()));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let temp = dir.join(format!(".{name}.sdfray-new-{}", std::process::id()));
