@@ -27,7 +27,7 @@ use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 use sdfray_field::{Aabb, Choice, Interval, IntervalEval, Tape};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// A cell of the subdivision handed to a tile: a pixel rectangle (inside the
 /// tile), a depth segment, and a tape exact inside its (margin-grown) box. A
@@ -205,10 +205,14 @@ fn subdivide(
     tape: Arc<Tape>,
     cam: &CameraRays,
     c: Cell,
-    cs: &CullSettings,
+    (cs, stop): (&CullSettings, Option<&AtomicBool>),
     budget: &AtomicUsize,
     level: u32,
 ) -> Vec<Work> {
+    // (a cancelled render stops here too: on a long tape this pass takes seconds)
+    if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+        return Vec::new();
+    }
     if c.w * c.h <= cs.lazy_px {
         return vec![Work { cell: c, tape, level, leaf: false }];
     }
@@ -217,9 +221,11 @@ fn subdivide(
         Verdict::Leaf(tape) => vec![Work { cell: c, tape, level, leaf: true }],
         Verdict::Split(tape, kids) => {
             if c.w * c.h >= 64 * 64 {
-                kids.into_par_iter().flat_map_iter(|k| subdivide(tape.clone(), cam, k, cs, budget, level + 1)).collect()
+                kids.into_par_iter()
+                    .flat_map_iter(|k| subdivide(tape.clone(), cam, k, (cs, stop), budget, level + 1))
+                    .collect()
             } else {
-                kids.into_iter().flat_map(|k| subdivide(tape.clone(), cam, k, cs, budget, level + 1)).collect()
+                kids.into_iter().flat_map(|k| subdivide(tape.clone(), cam, k, (cs, stop), budget, level + 1)).collect()
             }
         }
     }
@@ -234,18 +240,20 @@ fn subdivide(
 /// times over, which cost more than the marching it saved). Below the tile size
 /// it is lazy: a tile judges a cell only when one of its rays gets there, so the
 /// cells behind the first surface are never bounded (measured on `blobs-10000`:
-/// rays entered one leaf in ten of the eager subdivision).
+/// rays entered one leaf in ten of the eager subdivision). A raised `stop`
+/// ends it early, with what it has (the caller drops it).
 pub(crate) fn tile_work(
     tape: &Arc<Tape>,
     cam: &CameraRays,
     (width, height): (u32, u32),
     tiles: &[(u32, u32, u32, u32)],
     (t_near, t_far): (f32, f32),
-    cs: &CullSettings,
+    (cs, stop): (&CullSettings, Option<&AtomicBool>),
 ) -> Vec<Vec<Work>> {
     let budget = AtomicUsize::new(cs.max_cells);
     let leaves = if t_near <= t_far {
-        subdivide(tape.clone(), cam, Cell { x0: 0, y0: 0, w: width, h: height, ta: t_near, tb: t_far }, cs, &budget, 0)
+        let all = Cell { x0: 0, y0: 0, w: width, h: height, ta: t_near, tb: t_far };
+        subdivide(tape.clone(), cam, all, (cs, stop), &budget, 0)
     } else {
         Vec::new()
     };
@@ -311,4 +319,34 @@ pub(crate) fn depth_range(
     // the tile's own extent
     let spread = origins[0].distance(origins[1]);
     ((near - spread).max(0.0), far.min(max_distance) + spread)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The whole image's pass hands the tiles cells that may hold surface, and
+    /// none once its render is cancelled (it checks at every cell: on a long
+    /// tape it runs for seconds, and a cancelled render gives its slot back).
+    #[test]
+    fn the_culling_pass_stops_when_its_render_is_cancelled() {
+        let scene = crate::scenes::by_name("blobs-1000").unwrap();
+        let tape = Arc::new(scene.field.compile().unwrap());
+        let (w, h, side) = (128, 128, 32);
+        let cam = scene.camera.rays(w, h);
+        let tiles: Vec<(u32, u32, u32, u32)> =
+            (0..h / side).flat_map(|y| (0..w / side).map(move |x| (x * side, y * side, side, side))).collect();
+        let cs = CullSettings {
+            margin: 1e-3,
+            short_tape: 64,
+            min_px: 16,
+            max_cells: 1 << 20,
+            depth_ratio: 2.0,
+            lazy_px: side * side,
+        };
+        let range = depth_range(&cam, (0, 0, w, h), &scene.field.bounds(), 100.0);
+        let cells = |stop: &AtomicBool| tile_work(&tape, &cam, (w, h), &tiles, range, (&cs, Some(stop))).concat();
+        assert!(!cells(&AtomicBool::new(false)).is_empty());
+        assert!(cells(&AtomicBool::new(true)).is_empty());
+    }
 }

@@ -172,9 +172,13 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
         };
         let range =
             crate::cull::depth_range(&rays, (0, 0, o.width, o.height), &c.scene.field.bounds(), s.march.max_distance);
-        let work = crate::cull::tile_work(&full_tape, &rays, (o.width, o.height), &tiles, range, &cs);
+        let stop = o.cancel.as_deref();
+        let work = crate::cull::tile_work(&full_tape, &rays, (o.width, o.height), &tiles, range, (&cs, stop));
         (work, cs)
     });
+    if cancelled() {
+        return Err(RenderError::Cancelled);
+    }
     let budget = AtomicUsize::new(cull.as_ref().map_or(0, |(_, cs)| cs.max_cells));
     let results: Vec<(Option<TileOut>, Stats)> = tiles
         .par_iter()
