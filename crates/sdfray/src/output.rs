@@ -21,7 +21,12 @@
 //! The temporary files not yet renamed are listed, so that a stop signal
 //! (ctrl-c, SIGTERM) removes them before the process exits
 //! ([`remove_pending`]); a stop that comes during the renames waits for them,
-//! so the outputs stay all old or all new.
+//! so the outputs stay all old or all new. A process killed outright (SIGKILL,
+//! a power cut) leaves its temporaries behind: the next write to the same
+//! folder removes those of processes that are gone and that are over an hour
+//! old ([`sweep_stale`]). Rejected: removing any that are gone (a process of
+//! another PID namespace, in a container sharing the folder, looks gone and
+//! may be writing them).
 
 use anyhow::{Context, Result, bail};
 use std::io::Write;
@@ -162,7 +167,56 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
             return Err(e).with_context(|| format!("cannot write {}", path.display()));
         }
     }
+    drop(list);
+    let mut dirs: Vec<PathBuf> = files.iter().map(|(p, _)| dir_of(p)).collect();
+    dirs.dedup();
+    for d in dirs {
+        sweep_stale(&d, std::time::Duration::from_secs(STALE_SECONDS));
+    }
     Ok(())
+}
+
+/// How old a dead process's temporary file must be to be removed.
+const STALE_SECONDS: u64 = 3600;
+
+/// The most entries of a folder looked at for stale temporaries (a write to a
+/// huge folder stays cheap).
+const SWEEP_ENTRIES: usize = 10_000;
+
+/// Remove the temporary files in `dir` that processes now gone left behind
+/// and that are older than `age` (Linux only: whether a process is gone is
+/// read from `/proc`). Errors are ignored: a file of another user's, or one
+/// that went meanwhile, stays as it is.
+fn sweep_stale(dir: &Path, age: std::time::Duration) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.take(SWEEP_ENTRIES).flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(temp_pid) else { continue };
+        if pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists() {
+            continue;
+        }
+        // (a plain file, not through a link, old enough)
+        let old = entry
+            .metadata()
+            .ok()
+            .filter(|m| m.is_file())
+            .and_then(|m| m.modified().ok())
+            .is_some_and(|t| t.elapsed().is_ok_and(|e| e >= age));
+        if old {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// The process id in a temporary file's name (`.sdfray-PID-RANDOM.tmp`, as
+/// [`create_temp`] names them), or `None` for any other name.
+fn temp_pid(name: &str) -> Option<u32> {
+    let (pid, rest) = name.strip_prefix(".sdfray-")?.strip_suffix(".tmp")?.split_once('-')?;
+    let hex = rest.len() == 16 && rest.bytes().all(|b| b.is_ascii_hexdigit());
+    (hex && !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit())).then(|| pid.parse().ok()).flatten()
 }
 
 /// The most names tried for one temporary file (each taken one means someone
@@ -244,6 +298,32 @@ mod tests {
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_dead_process_s_old_temporaries_are_swept_and_nothing_else() {
+        let d = scratch("stale");
+        // (no process has an id past the kernel's most, 2^22)
+        let dead = d.join(".sdfray-4000000000-0123456789abcdef.tmp");
+        let ours = d.join(format!(".sdfray-{}-0123456789abcdef.tmp", std::process::id()));
+        let init = d.join(".sdfray-1-0123456789abcdef.tmp");
+        let others =
+            ["a.tmp", ".sdfray-4000000000-xyz.tmp", ".sdfray--0123456789abcdef.tmp", "sdfray-9-0123456789abcdef.tmp"];
+        for f in [&dead, &ours, &init].into_iter().cloned().chain(others.iter().map(|n| d.join(n))) {
+            std::fs::write(f, b"x").unwrap();
+        }
+        // too young: kept
+        sweep_stale(&d, std::time::Duration::from_secs(3600));
+        assert!(dead.exists());
+        sweep_stale(&d, std::time::Duration::ZERO);
+        assert!(!dead.exists());
+        // a live process's (ours, init's) and other names stay
+        assert!(ours.exists() && init.exists());
+        assert!(others.iter().all(|n| d.join(n).exists()));
+        assert_eq!(temp_pid(".sdfray-12-0123456789abcdef.tmp"), Some(12));
+        assert_eq!(temp_pid(".sdfray-12-0123456789abcdeg.tmp"), None);
+        std::fs::remove_dir_all(&d).unwrap();
     }
 
     #[cfg(unix)]
