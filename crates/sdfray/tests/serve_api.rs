@@ -508,8 +508,12 @@ fn trace_rejects_bad_requests_with_one_line_reasons() {
     assert_status(&r, 400, "malformed JSON");
     assert_status(&with(json!({ "origni": [0, 0] })), 400, "unknown field `origni`");
     assert_status(&with(json!({ "origin": null })), 400, "missing field `origin`");
-    assert_status(&with(json!({ "origin": "left" })), 400, "bad request");
-    assert_status(&with(json!({ "rays": -3 })), 400, "bad request");
+    // (named by its path, in the API's words)
+    assert_status(&with(json!({ "origin": "left" })), 400, "bad request: origin: invalid type: string \"left\"");
+    let e = with(json!({ "rays": -3 })).error();
+    assert_eq!(e, "bad request: rays: invalid value: integer `-3`, expected a whole number from 0 to 4294967295");
+    let e = with(json!({ "march": { "max_steps": 1.5 } })).error();
+    assert!(e.starts_with("bad request: march.max_steps: invalid type: floating point `1.5`"), "{e}");
     assert_status(&with(json!({ "march": { "method": "bisection" } })), 400, "unknown variant `bisection`");
     // not JSON at all: 415
     let r = request(

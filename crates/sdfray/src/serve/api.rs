@@ -262,7 +262,25 @@ pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
             f32::MAX
         )));
     }
-    serde_json::from_value(value).map_err(map)
+    // (a field's error names the field, in the words of the API: `rays: a whole
+    // number from 0 …, got -3`, not serde's `expected u32`)
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = data_words(&e.into_inner().to_string());
+        match path.as_str() {
+            "" | "." => ApiError::bad(format!("bad request: {inner}")),
+            _ => ApiError::bad(format!("bad request: {path}: {inner}")),
+        }
+    })
+}
+
+/// Serde's names of Rust types in a message, in the API's words.
+fn data_words(msg: &str) -> String {
+    msg.replace("expected u32", "expected a whole number from 0 to 4294967295")
+        .replace("expected u64", "expected a whole number from 0")
+        .replace("expected usize", "expected a whole number from 0")
+        .replace("expected f32", "expected a number")
+        .replace("expected a boolean", "expected true or false")
 }
 
 /// What a JSON value is, for messages.
