@@ -1510,7 +1510,8 @@ fn fn_not_found(sig: &str, file: &str, script_fns: &[ScriptFn], sources: &[(Stri
 fn operands(name: &str, types: &[String]) -> String {
     let what = format!("`{name}` cannot combine {}", types.join(" and "));
     let shapes = types.iter().all(|t| t == "a shape");
-    let array = types.iter().any(|t| t == "an array") && types.iter().any(|t| t.contains("vec") || t == "a number");
+    let number = |t: &String| t.contains("vec") || t == "a number" || t == "an integer";
+    let array = types.iter().any(|t| t == "an array") && types.iter().any(number);
     match name {
         "+" if shapes => format!("{what} (a union is `a | b`)"),
         "*" if shapes => format!("{what} (an intersection is `a & b`)"),

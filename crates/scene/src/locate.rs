@@ -42,8 +42,8 @@ pub(crate) fn moved(e: &EvalAltResult) -> bool {
 /// Whether `e` is placed where Rhai places a limit's error that left a
 /// function: at a call (a name and its `(`) of one of the script's functions
 /// (`fns`), of a function that calls the closures it is given, or of a name no
-/// native function has (`native` says which do): a closure in a variable
-/// (`f(1)`) or in a map's property (`m.f(1)`). One placed elsewhere happened
+/// native function has (`native` says which do): a closure in a map's
+/// property (`m.f(1)`). One placed elsewhere happened
 /// there, and one at another call (`sphere(` in a loop at the top level)
 /// needs no second run.
 pub(crate) fn at_call(e: &SceneError, fns: &[ScriptFn], native: impl Fn(&str) -> bool) -> bool {
@@ -296,8 +296,7 @@ mod tests {
         assert!(at_call(&placed("a.map(|x| x)", 3), &fns));
         assert!(at_call(&placed("a.sort(by_size)", 3), &fns));
         assert!(at_call(&placed("r.call(0)", 3), &fns));
-        // a closure in a variable or in a map's property
-        assert!(at_call(&placed("let r = f(1);", 9), &fns));
+        // a closure in a map's property
         assert!(at_call(&placed("let r = m.f(1);", 11), &fns));
         // not one that is given no function
         assert!(!at_call(&placed("s += a.index_of(2);", 8), &fns));

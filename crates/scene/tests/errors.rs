@@ -438,6 +438,13 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         "`-` cannot combine a vec3 and an array (arrays do no arithmetic: make it a `vec3(x, y, z)`)",
     ),
     (
+        "1 - [1.0, 2.0]",
+        1,
+        3,
+        Arguments,
+        "`-` cannot combine an integer and an array (arrays do no arithmetic: make it a `vec3(x, y, z)`)",
+    ),
+    (
         "[1.0, 2.0] * vec2(1, 2)",
         1,
         12,

@@ -12,7 +12,7 @@ use crate::output::{check_output, write_all_atomic};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use glam::{Vec2, Vec3};
-use sdfray_field::{Sdf, box2, circle, half_plane};
+use sdfray_field::{Sdf, box2, circle, half_plane, readable};
 use sdfray_figures::{FigureKind, FigureOptions, Rect, render};
 use std::path::PathBuf;
 
@@ -152,34 +152,31 @@ fn scene_from_flags(a: &FigureArgs) -> Option<Sdf> {
 }
 
 /// The shape flags' numbers, checked by the rules the field checks its shapes
-/// by, so that a bad one is named by its flag (not as the `half_plane` or
-/// `translate` it becomes).
+/// by (sizes) and the figures draw by (places, within their coordinates), so
+/// that a bad one is named by its flag (not as the `half_plane` or `translate`
+/// it becomes).
 fn check_shape_flags(a: &FigureArgs) -> Result<()> {
     use sdfray_field::{MAX_PARAM, MIN_SIZE, readable as r};
-    let coord = |v: f32| v.is_finite() && v.abs() <= MAX_PARAM;
+    use sdfray_figures::MAX_COORD;
+    let coord = |v: f32| v.is_finite() && v.abs() <= MAX_COORD;
     let size = |v: f32| (MIN_SIZE..=MAX_PARAM).contains(&v);
-    const SIZES: &str = "from 1e-9 to 1e9";
+    let places = format!("within ±{}", r(MAX_COORD));
+    let sizes = format!("from {} to {}", r(MIN_SIZE), r(MAX_PARAM));
     for &[x, y, radius] in &a.circle {
         if !(coord(x) && coord(y) && size(radius)) {
-            bail!("--circle X,Y,R needs X and Y within ±1e9 and R {SIZES}, got {},{},{}", r(x), r(y), r(radius));
+            bail!("--circle X,Y,R needs X and Y {places} and R {sizes}, got {},{},{}", r(x), r(y), r(radius));
         }
     }
     for &[x, y, w, h] in &a.boxes {
         if !(coord(x) && coord(y) && size(w) && size(h)) {
-            bail!(
-                "--box X,Y,W,H needs X and Y within ±1e9 and W and H {SIZES}, got {},{},{},{}",
-                r(x),
-                r(y),
-                r(w),
-                r(h)
-            );
+            bail!("--box X,Y,W,H needs X and Y {places} and W and H {sizes}, got {},{},{},{}", r(x), r(y), r(w), r(h));
         }
     }
     if let Some(y) = a.ground.filter(|y| !coord(*y)) {
-        bail!("--ground must be a finite height within ±1e9, got {}", r(y));
+        bail!("--ground must be a finite height {places}, got {}", r(y));
     }
     if let Some([sx, sy]) = a.stretch.filter(|[sx, sy]| !(size(*sx) && size(*sy))) {
-        bail!("--stretch factors must be {SIZES}, got {},{}", r(sx), r(sy));
+        bail!("--stretch factors must be {sizes}, got {},{}", r(sx), r(sy));
     }
     Ok(())
 }
@@ -216,7 +213,10 @@ pub fn options(a: &FigureArgs, inputs: &mut Vec<std::path::PathBuf>) -> Result<F
     }
     if let Some([sx, sy]) = a.stretch {
         let base = scene.take().unwrap_or_else(|| kind.default_scene());
-        scene = Some(base.scale_xyz(Vec3::new(sx, sy, 1.0)));
+        let stretched = base.scale_xyz(Vec3::new(sx, sy, 1.0));
+        // (the scene's own stretch and this one together: their bound)
+        stretched.check().map_err(|e| anyhow::anyhow!("--stretch {},{}: {e}", readable(sx), readable(sy)))?;
+        scene = Some(stretched);
     }
     // (the figure's own rule on its size, in the library)
     let size = a.size.as_deref().map(crate::cli::parse_dims).transpose()?;

@@ -24,9 +24,13 @@
 //! so the outputs stay all old or all new. A process killed outright (SIGKILL,
 //! a power cut) leaves its temporaries behind: the next write to the same
 //! folder removes those of processes that are gone and that are over an hour
-//! old ([`sweep_stale`]). Rejected: removing any that are gone (a process of
-//! another PID namespace, in a container sharing the folder, looks gone and
-//! may be writing them).
+//! old ([`sweep_stale`], on Linux: whether a process is gone is read from
+//! `/proc`). Rejected: removing any that are gone (a process of another PID
+//! namespace, in a container sharing the folder, looks gone and may be
+//! writing them). The hour is the file's modification time, so a writer
+//! suspended for an hour on a folder whose clock is skewed by an hour, or
+//! whose processes `/proc` hides (`hidepid`), could lose its temporary: the
+//! write then fails, and nothing else is touched.
 
 use anyhow::{Context, Result, bail};
 use std::io::Write;

@@ -195,7 +195,7 @@ fn bad_flags_are_one_line_errors() {
     let err = fails(&["stepping", "--angle", "inf"], &out);
     assert!(err.contains("'--angle <DEG>'") && err.contains("inf is not a finite number"), "{err}");
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 18] = [
+    let exact: [(&[&str], &str); 19] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
@@ -229,16 +229,20 @@ fn bad_flags_are_one_line_errors() {
             &["field", "--angle", "30"],
             "--angle is not read by the field figure (see sdfray figure --help for which flags each figure reads)",
         ),
-        (&["scene", "--ground", "inf"], "--ground must be a finite height within ±1e9, got inf"),
+        (&["scene", "--ground", "inf"], "--ground must be a finite height within ±1e6, got inf"),
         // the shape flags by their flags' names and values (not the shapes they become)
-        (&["field", "--ground", "1e30"], "--ground must be a finite height within ±1e9, got 1e30"),
+        (&["field", "--ground", "1e30"], "--ground must be a finite height within ±1e6, got 1e30"),
+        (
+            &["overshoot", "--stretch", "1e9,1"],
+            "--stretch 1e9,1: scale_xyz: Lipschitz bound must be at most 1e6 (a smaller twist, bend, stretch, frequency or amplitude), got 2.5e9",
+        ),
         (
             &["stepping", "--circle", "5e9,0,1"],
-            "--circle X,Y,R needs X and Y within ±1e9 and R from 1e-9 to 1e9, got 5e9,0,1",
+            "--circle X,Y,R needs X and Y within ±1e6 and R from 1e-9 to 1e9, got 5e9,0,1",
         ),
         (
             &["field", "--box", "0,0,0,0"],
-            "--box X,Y,W,H needs X and Y within ±1e9 and W and H from 1e-9 to 1e9, got 0,0,0,0",
+            "--box X,Y,W,H needs X and Y within ±1e6 and W and H from 1e-9 to 1e9, got 0,0,0,0",
         ),
         (&["field", "--stretch", "1e-30,1"], "--stretch factors must be from 1e-9 to 1e9, got 1e-30,1"),
         // what a ray travels is drawn: past 1e6 the rasterizer panicked on it

@@ -1224,6 +1224,25 @@ fn stalled_clients_are_cut_off_and_cannot_crowd_others_out() {
         assert!(buf.is_empty() || buf.starts_with(b"HTTP/1.1 408"), "{}", String::from_utf8_lossy(&buf));
     }
     assert!(started.elapsed() < Duration::from_secs(60));
+    // a client that asks and never reads is cut off once the server has waited
+    // that long to write (it held its place for as long as it stayed)
+    let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+    c.set_write_timeout(Some(Duration::from_secs(5))).unwrap();
+    let asked = 2000;
+    let _ = c.write_all(format!("GET /app.js HTTP/1.1\r\nHost: 127.0.0.1:{}\r\n\r\n", s.port).repeat(asked).as_bytes());
+    std::thread::sleep(Duration::from_secs(3));
+    c.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    let (mut got, mut buf) = (0, vec![0; 1 << 16]);
+    loop {
+        match c.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => got += n,
+            Err(e) if e.kind() == std::io::ErrorKind::ConnectionReset => break,
+            Err(e) => panic!("still open after {got} bytes: {e}"),
+        }
+    }
+    let one = s.get("/app.js").body.len();
+    assert!(got < asked * one, "{got} bytes: every response");
     // a body that stops short of its length gets a 408, in JSON
     let head = format!(
         "POST /api/trace HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nContent-Length: 100\r\n\r\n",

@@ -566,7 +566,7 @@ pub struct Counts {
 pub struct TraceResponse {
     /// The field's Lipschitz bound (steps are d/L).
     pub lipschitz: f32,
-    /// `exact`, `exact-outside`, `bound` or `estimate`.
+    /// `exact`, `exact outside`, `bound` or `estimate` ([`sdfray_field::Exactness::name`]).
     pub exactness: &'static str,
     /// The method's description ("sphere tracing", "fixed steps of 0.4").
     pub method: String,

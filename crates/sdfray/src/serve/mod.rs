@@ -21,6 +21,7 @@ mod plane;
 mod render;
 mod routes;
 mod source;
+mod timed_io;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -313,8 +314,10 @@ async fn serve(
 /// open to finish. This is `axum::serve` with what it does not set: a
 /// connection that sends no complete request head for [`idle_seconds`]
 /// (a client that sends a few bytes and stalls, or a kept-alive one left
-/// idle) is closed, and at most [`api::MAX_CONNECTIONS`] are open at once,
-/// so stalled clients cannot take every file the process may open.
+/// idle), or takes none of a response for as long ([`timed_io`]: one that
+/// never reads), is closed, and at most [`api::MAX_CONNECTIONS`] are open at
+/// once, so stalled clients cannot take every file the process may open, nor
+/// hold every place for long.
 /// (HTTP/1 only: the page is served over plain HTTP, which browsers speak as
 /// HTTP/1.1.)
 async fn accept_until_stopped(listener: tokio::net::TcpListener, app: axum::Router, mut stop: watch::Receiver<bool>) {
@@ -348,7 +351,8 @@ async fn accept_until_stopped(listener: tokio::net::TcpListener, app: axum::Rout
         tokio::spawn(async move {
             let mut http = hyper::server::conn::http1::Builder::new();
             http.timer(hyper_util::rt::TokioTimer::new()).header_read_timeout(idle);
-            let conn = http.serve_connection(hyper_util::rt::TokioIo::new(stream), service);
+            let io = timed_io::TimedIo::new(stream, idle);
+            let conn = http.serve_connection(hyper_util::rt::TokioIo::new(io), service);
             tokio::pin!(conn);
             tokio::select! {
                 _ = conn.as_mut() => {}
