@@ -24,7 +24,8 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
     let valid = |scene: &Scene| scene.settings.validate().and_then(|_| scene.camera.validate());
     let checked = valid(scene).is_ok();
     let check = |scene: &Scene, flag: &str| match valid(scene) {
-        Err(e) if checked => Err(anyhow::anyhow!("{flag}: {e}")),
+        // (the camera's own messages name it: the flag says what it is here)
+        Err(e) if checked => Err(anyhow::anyhow!("{flag}: {}", e.strip_prefix("camera: ").unwrap_or(&e))),
         _ => Ok(()),
     };
     if let Some(n) = a.spp {

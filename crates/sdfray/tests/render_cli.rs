@@ -558,7 +558,7 @@ fn a_flag_s_bad_value_is_the_flag_s_error_not_the_scene_file_s() {
         (&["--max-distance", "0"], "--max-distance: max distance must be positive"),
         (&["--march", "relaxed", "--relaxation", "2"], "--relaxation: relaxation omega must be in [1, 2), got 2"),
         (&["--march", "fixed", "--fixed-step", "0"], "--fixed-step: fixed step must be positive"),
-        (&["--camera", "ortho", "--view-height", "0"], "--view-height: camera: view height must be positive"),
+        (&["--camera", "ortho", "--view-height", "0"], "--view-height: view height must be positive"),
     ] {
         let mut args = vec!["render", "s.rhai", "--size", "8x8", "-o", "x.png"];
         args.extend_from_slice(flags);
