@@ -1243,6 +1243,42 @@ fn stalled_clients_are_cut_off_and_cannot_crowd_others_out() {
     }
     let one = s.get("/app.js").body.len();
     assert!(got < asked * one, "{got} bytes: every response");
+    // but one that reads slowly, past the idle time, gets the whole of a large answer
+    let body = json!({ "scene": { "script": "circle(0.013).repeat([0.031, 0.029])" },
+                       "view": { "min": [-2, -2], "max": [2, 2] }, "size": [498, 498], "cell": 1 })
+    .to_string();
+    let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+    let head = format!(
+        "POST /api/field HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+        s.port,
+        body.len()
+    );
+    c.write_all(head.as_bytes()).unwrap();
+    c.write_all(body.as_bytes()).unwrap();
+    c.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+    let (mut got, mut buf) = (Vec::new(), vec![0; 32 * 1024]);
+    // (the answer takes seconds to make: slow from its first bytes on)
+    let n = c.read(&mut buf).unwrap();
+    got.extend_from_slice(&buf[..n]);
+    let slow = Instant::now();
+    while slow.elapsed() < Duration::from_secs(4) {
+        let n = c.read(&mut buf).unwrap();
+        got.extend_from_slice(&buf[..n]);
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    c.read_to_end(&mut got).expect("the rest of the answer");
+    let r = parse(&got).unwrap();
+    let declared: usize = r.header("content-length").unwrap().parse().unwrap();
+    assert!(declared > 8 << 20, "a large answer: {declared} bytes");
+    assert_eq!(r.body.len(), declared);
+    // and one that half-closes once its request is sent still gets its answer
+    let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+    c.write_all(format!("GET /api/info HTTP/1.1\r\nHost: 127.0.0.1:{}\r\n\r\n", s.port).as_bytes()).unwrap();
+    c.shutdown(std::net::Shutdown::Write).unwrap();
+    let mut buf = Vec::new();
+    c.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    let _ = c.read_to_end(&mut buf);
+    assert!(buf.starts_with(b"HTTP/1.1 200"), "{}", String::from_utf8_lossy(&buf));
     // a body that stops short of its length gets a 408, in JSON
     let head = format!(
         "POST /api/trace HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nContent-Length: 100\r\n\r\n",

@@ -73,6 +73,9 @@ pub const IDLE_SECONDS: u64 = 30;
 /// The most tape instructions each compiled-scene cache holds, all its
 /// entries together (2D and 3D: about 300 to 450 MB).
 pub const CACHE_INSTRUCTIONS: usize = 2_000_000;
+/// The bytes of a response each connection keeps in the kernel's send buffer
+/// (which Linux doubles): see `listen` in the serve module.
+pub const SEND_BUFFER: u32 = 128 * 1024;
 /// Connections served at once: past them the next waits in the listener's
 /// backlog (costing the server no file or memory) until one closes.
 pub const MAX_CONNECTIONS: usize = 256;

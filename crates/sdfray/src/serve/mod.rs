@@ -232,7 +232,7 @@ async fn serve(
     renderer: Arc<render::Renderer>,
 ) -> Result<()> {
     let addr = SocketAddr::new(ip, port);
-    let listener = tokio::net::TcpListener::bind(addr).await.with_context(|| {
+    let listener = listen(addr).with_context(|| {
         format!("cannot listen on {addr} (is another explorer running there? --port 0 picks a free port)")
     })?;
     let local = listener.local_addr().context("cannot read the listening address")?;
@@ -310,6 +310,26 @@ async fn serve(
     Ok(())
 }
 
+/// A listener on `addr` whose connections keep at most [`api::SEND_BUFFER`]
+/// bytes of a response in the kernel (each accepted socket takes the
+/// listener's size): a writer blocked on a full buffer may go on once about
+/// half of it has drained, so with the kernel's own sizing (up to 4 MiB) a
+/// client reading 16 KB a second let no write through for minutes, and was cut
+/// off as one that does not read ([`timed_io`]). With this size the rule is a
+/// rate: a client must take about 128 KiB each idle time.
+fn listen(addr: SocketAddr) -> std::io::Result<tokio::net::TcpListener> {
+    let socket = match addr {
+        SocketAddr::V4(_) => tokio::net::TcpSocket::new_v4()?,
+        SocketAddr::V6(_) => tokio::net::TcpSocket::new_v6()?,
+    };
+    // (as `TcpListener::bind` does: a restarted explorer takes its port back at once)
+    #[cfg(unix)]
+    socket.set_reuseaddr(true)?;
+    socket.set_send_buffer_size(api::SEND_BUFFER)?;
+    socket.bind(addr)?;
+    socket.listen(1024)
+}
+
 /// Serve each connection on its own task until `stop`, then wait for those
 /// open to finish. This is `axum::serve` with what it does not set: a
 /// connection that sends no complete request head for [`idle_seconds`]
@@ -350,7 +370,8 @@ async fn accept_until_stopped(listener: tokio::net::TcpListener, app: axum::Rout
         let mut stop = stop.clone();
         tokio::spawn(async move {
             let mut http = hyper::server::conn::http1::Builder::new();
-            http.timer(hyper_util::rt::TokioTimer::new()).header_read_timeout(idle);
+            // (a client that half-closes once its request is sent still gets its answer)
+            http.timer(hyper_util::rt::TokioTimer::new()).header_read_timeout(idle).half_close(true);
             let io = timed_io::TimedIo::new(stream, idle);
             let conn = http.serve_connection(hyper_util::rt::TokioIo::new(io), service);
             tokio::pin!(conn);
