@@ -116,6 +116,12 @@ fn register_vectors(e: &mut Engine) {
     e.register_get_set("z", |v: &mut Vec3| v.z, |v: &mut Vec3, x: f32| v.z = x);
     e.register_get_set("x", |v: &mut Vec2| v.x, |v: &mut Vec2, x: f32| v.x = x);
     e.register_get_set("y", |v: &mut Vec2| v.y, |v: &mut Vec2, x: f32| v.y = x);
+    // (a whole number too, as everywhere a number goes)
+    e.register_set("x", |v: &mut Vec3, x: INT| v.x = x as f32);
+    e.register_set("y", |v: &mut Vec3, x: INT| v.y = x as f32);
+    e.register_set("z", |v: &mut Vec3, x: INT| v.z = x as f32);
+    e.register_set("x", |v: &mut Vec2, x: INT| v.x = x as f32);
+    e.register_set("y", |v: &mut Vec2, x: INT| v.y = x as f32);
     macro_rules! arith {
         ($t:ty) => {
             e.register_fn("+", |a: $t, b: $t| a + b);

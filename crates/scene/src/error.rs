@@ -1054,6 +1054,15 @@ fn property(text: &str) -> (ErrorKind, String) {
     if methods.contains(name) && !text.contains("setter") {
         return (ErrorKind::Unknown, format!("`{name}` is a method of {ty_text}: call it, as `.{name}(..)`"));
     }
+    // (a component given what is no number: `v.x = "a"`)
+    let components: &[&str] = match *ty {
+        "vec3" => &["x", "y", "z"],
+        "vec2" => &["x", "y"],
+        _ => &[],
+    };
+    if components.contains(name) && text.contains("setter") {
+        return (ErrorKind::Arguments, format!("`{name}` of {ty_text} takes a number"));
+    }
     let has = match *ty {
         "vec3" => Some("its properties are x, y and z"),
         "vec2" => Some("its properties are x and y"),

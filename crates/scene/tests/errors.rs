@@ -428,6 +428,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         "expected a bool, got a shape (shapes combine with `|`, `&` and `-`)",
     ),
     ("sphere(1) + sphere(2)", 1, 11, Arguments, "`+` cannot combine a shape and a shape (a union is `a | b`)"),
+    ("let v = vec3(1, 2, 3);\nv.x = \"a\";\nsphere(1)", 2, 3, Arguments, "`x` of a vec3 takes a number"),
     // an operator the table has between shapes, given other values
     ("1.0 - sphere(1)", 1, 5, Arguments, "`-` cannot combine a number and a shape"),
     (

@@ -30,6 +30,9 @@ fn integers_arrays_and_vectors_are_interchangeable_where_it_makes_sense() {
     assert!((d + 1.0).abs() < 1e-6, "{d}");
     let d = dist("let v = vec3(0, 0, 0); v.y = 2.0; sphere(1).translate(-v / 2)", Vec3::new(0.0, -1.0, 0.0));
     assert!((d + 1.0).abs() < 1e-6, "{d}");
+    // a component set to a whole number
+    let d = dist("let v = vec3(0, 0, 0); v.y = 2; v.z += 1; sphere(1).translate(v)", Vec3::new(0.0, 2.0, 1.0));
+    assert!((d + 1.0).abs() < 1e-6, "{d}");
     // a number on either side, each operator, as in a shader: 1 - v is (1, 1, 1) - v
     let d = dist(
         "let v = (1.0 - vec3(1, 2, 3)) + (2 / vec3(1, 2, 4)) * (0.5 + vec3(1.5, 0, 0)) - (3 + vec3(-3, 0, 0)); \

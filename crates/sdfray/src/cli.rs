@@ -137,19 +137,19 @@ pub struct RenderArgs {
     #[arg(long, value_enum)]
     pub march: Option<MarchKind>,
     /// Relaxation factor ω for --march relaxed, in [1, 2) [default: the scene's if it marches relaxed, else 1.6].
-    #[arg(long, value_name = "W", allow_negative_numbers = true)]
+    #[arg(long, value_name = "W", allow_negative_numbers = true, value_parser = finite)]
     pub relaxation: Option<f32>,
     /// Step length for --march fixed [default: the scene's if it marches fixed, else 0.05].
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = finite)]
     pub fixed_step: Option<f32>,
     /// Hit threshold: a hit when the safe distance falls below E.
-    #[arg(long, value_name = "E", allow_negative_numbers = true)]
+    #[arg(long, value_name = "E", allow_negative_numbers = true, value_parser = finite)]
     pub epsilon: Option<f32>,
     /// Step limit: a miss after N steps.
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = count::<u32>)]
     pub max_steps: Option<u32>,
     /// Range limit: a miss after travelling D.
-    #[arg(long, value_name = "D", allow_negative_numbers = true)]
+    #[arg(long, value_name = "D", allow_negative_numbers = true, value_parser = finite)]
     pub max_distance: Option<f32>,
     /// Normal estimator.
     #[arg(long, value_enum)]
@@ -164,7 +164,7 @@ pub struct RenderArgs {
     #[arg(long, value_enum)]
     pub camera: Option<CameraKind>,
     /// View height in world units of an orthographic camera (--camera ortho, or the scene's own) [default: the scene's, or for --camera ortho the perspective view's at the target].
-    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    #[arg(long, value_name = "V", allow_negative_numbers = true, value_parser = finite)]
     pub view_height: Option<f32>,
     /// Interval culling and tape pruning of primary, shadow and reflection rays (nearly the same image, less work).
     #[arg(long, value_enum, default_value_t = Toggle::On)]
@@ -247,6 +247,17 @@ pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
     }
     sdfray_render::check_size(w, h)?;
     Ok((w, h))
+}
+
+/// A finite number (a flag's value parser: 1e39, which reads as inf in `f32`,
+/// is named as the user wrote it, not as the `inf` it would become).
+pub fn finite(p: &str) -> Result<f32, String> {
+    let v = p.trim().parse::<f32>().map_err(|_| format!("expected a number, got {p:?}"))?;
+    match v {
+        v if v.is_nan() => Err(format!("{p} is not a number")),
+        v if v.is_infinite() => Err(format!("{p} is not a finite number (the largest is about 3.4e38)")),
+        v => Ok(v),
+    }
 }
 
 /// `WIDTHxHEIGHT` as two numbers, with no rule on their size (the caller's).

@@ -80,7 +80,7 @@ pub struct FigureArgs {
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = floats::<2>, conflicts_with = "angle")]
     pub dir: Option<[f32; 2]>,
     /// The ray direction as an angle in degrees, counter-clockwise from +x (as --dir).
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = finite)]
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = crate::cli::finite)]
     pub angle: Option<f32>,
     /// Number of rays in the fan (`scene`).
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = crate::cli::count::<u32>)]
@@ -126,20 +126,9 @@ fn floats<const N: usize>(s: &str) -> Result<[f32; N], String> {
     }
     let mut out = [0.0; N];
     for (o, p) in out.iter_mut().zip(&parts) {
-        *o = finite(p).map_err(|e| format!("{e}, in {s:?}"))?;
+        *o = crate::cli::finite(p).map_err(|e| format!("{e}, in {s:?}"))?;
     }
     Ok(out)
-}
-
-/// A finite number (`--angle`, and each of the numbers of [`floats`]).
-fn finite(p: &str) -> Result<f32, String> {
-    let v = p.trim().parse::<f32>().map_err(|_| format!("expected a number, got {p:?}"))?;
-    match v {
-        v if v.is_nan() => Err(format!("{p} is not a number")),
-        // (1e39 reads as inf in f32)
-        v if v.is_infinite() => Err(format!("{p} is not a finite number (the largest is about 3.4e38)")),
-        v => Ok(v),
-    }
 }
 
 /// The scene from the shape flags, if any were given.
@@ -215,7 +204,15 @@ pub fn options(a: &FigureArgs, inputs: &mut Vec<std::path::PathBuf>) -> Result<F
         let base = scene.take().unwrap_or_else(|| kind.default_scene());
         let stretched = base.scale_xyz(Vec3::new(sx, sy, 1.0));
         // (the scene's own stretch and this one together: their bound)
-        stretched.check().map_err(|e| anyhow::anyhow!("--stretch {},{}: {e}", readable(sx), readable(sy)))?;
+        if stretched.check().is_err() {
+            bail!(
+                "--stretch {},{} makes the field's Lipschitz bound over {} (the larger factor over the smaller, times the scene's own {}, must stay within it)",
+                readable(sx),
+                readable(sy),
+                readable(sdfray_field::MAX_LIPSCHITZ),
+                readable(base.lipschitz())
+            );
+        }
         scene = Some(stretched);
     }
     // (the figure's own rule on its size, in the library)

@@ -234,7 +234,7 @@ fn bad_flags_are_one_line_errors() {
         (&["field", "--ground", "1e30"], "--ground must be a finite height within ±1e6, got 1e30"),
         (
             &["overshoot", "--stretch", "1e9,1"],
-            "--stretch 1e9,1: scale_xyz: Lipschitz bound must be at most 1e6 (a smaller twist, bend, stretch, frequency or amplitude), got 2.5e9",
+            "--stretch 1e9,1 makes the field's Lipschitz bound over 1e6 (the larger factor over the smaller, times the scene's own 2.5, must stay within it)",
         ),
         (
             &["stepping", "--circle", "5e9,0,1"],

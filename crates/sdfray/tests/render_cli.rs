@@ -554,7 +554,10 @@ fn a_flag_s_bad_value_is_the_flag_s_error_not_the_scene_file_s() {
     for (flags, want) in [
         (&["--max-steps", "0"][..], "--max-steps: max steps must be between 1 and"),
         (&["--spp", "0"], "--spp: samples per pixel must be between 1 and 1024, got 0"),
-        (&["--epsilon", "NaN"], "--epsilon: hit epsilon must be positive and finite, got NaN"),
+        (&["--epsilon", "0"], "--epsilon: hit epsilon must be positive and finite, got 0"),
+        // (a number past f32's range is named as written, not as the inf it reads as)
+        (&["--epsilon", "NaN"], "'--epsilon <E>': NaN is not a number"),
+        (&["--max-distance", "1e39"], "'--max-distance <D>': 1e39 is not a finite number"),
         (&["--max-distance", "0"], "--max-distance: max distance must be positive"),
         (&["--march", "relaxed", "--relaxation", "2"], "--relaxation: relaxation omega must be in [1, 2), got 2"),
         (&["--march", "fixed", "--fixed-step", "0"], "--fixed-step: fixed step must be positive"),
