@@ -177,6 +177,33 @@ pub(crate) fn positive3(shape: &'static str, param: &'static str, v: glam::Vec3)
     components(shape, param, &v.to_array(), true)
 }
 
+/// [`finite3`] for an operation on a shape of `dim`: a 2D shape's vectors are
+/// checked and shown as `[x, y]` (the language gives their z, which it ignores).
+pub(crate) fn finite_in(
+    dim: crate::Dim,
+    shape: &'static str,
+    param: &'static str,
+    v: glam::Vec3,
+) -> Result<(), FieldError> {
+    match dim {
+        crate::Dim::D2 => finite2(shape, param, v.truncate()),
+        crate::Dim::D3 => finite3(shape, param, v),
+    }
+}
+
+/// [`positive3`] for an operation on a shape of `dim`, as [`finite_in`].
+pub(crate) fn positive_in(
+    dim: crate::Dim,
+    shape: &'static str,
+    param: &'static str,
+    v: glam::Vec3,
+) -> Result<(), FieldError> {
+    match dim {
+        crate::Dim::D2 => positive2(shape, param, v.truncate()),
+        crate::Dim::D3 => positive3(shape, param, v),
+    }
+}
+
 /// Every component positive (at least [`MIN_SIZE`]) and finite (2D).
 pub(crate) fn positive2(shape: &'static str, param: &'static str, v: glam::Vec2) -> Result<(), FieldError> {
     components(shape, param, &v.to_array(), true)

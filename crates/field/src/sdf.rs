@@ -892,7 +892,7 @@ impl Sdf {
 
     /// Move by `v` (for 2D shapes z is ignored).
     pub fn translate(&self, v: Vec3) -> Sdf {
-        try_sdf!(error::finite3("translate", "v", v));
+        try_sdf!(error::finite_in(self.dim(), "translate", "v", v));
         let v = if self.dim() == Dim::D2 { v.with_z(0.0) } else { v };
         Sdf::from_node(
             Node::Translate { a: self.clone(), v },
@@ -1006,7 +1006,7 @@ impl Sdf {
     /// distance in the squeezed directions, so L grows by `max(s)/min(s)`.
     pub fn scale_xyz(&self, s: Vec3) -> Sdf {
         let s = if self.dim() == Dim::D2 { s.with_z(1.0) } else { s };
-        try_sdf!(error::positive3("scale_xyz", "s", s));
+        try_sdf!(error::positive_in(self.dim(), "scale_xyz", "s", s));
         let ratio = if self.dim() == Dim::D2 { s.x.max(s.y) / s.x.min(s.y) } else { s.max_element() / s.min_element() };
         Sdf::from_node(
             Node::ScaleXyz { a: self.clone(), s },
@@ -1043,7 +1043,7 @@ impl Sdf {
         try_sdf!(
             error::check("repeat", "period", "non-negative in every component", period.min_element(), |v| v >= 0.0)
         );
-        try_sdf!(error::finite3("repeat", "period", period));
+        try_sdf!(error::finite_in(self.dim(), "repeat", "period", period));
         if period == Vec3::ZERO {
             return self.clone();
         }
@@ -1061,8 +1061,8 @@ impl Sdf {
     /// per axis (a period of 0 means no repetition on that axis). Exact under the
     /// rule of [`Sdf::repeat`], which also says what an off-centre child costs.
     pub fn repeat_limited(&self, period: Vec3, count: Vec3) -> Sdf {
-        try_sdf!(error::finite3("repeat_limited", "period", period));
-        try_sdf!(error::finite3("repeat_limited", "count", count));
+        try_sdf!(error::finite_in(self.dim(), "repeat_limited", "period", period));
+        try_sdf!(error::finite_in(self.dim(), "repeat_limited", "count", count));
         try_sdf!(error::check(
             "repeat_limited",
             "period",
@@ -1113,7 +1113,7 @@ impl Sdf {
     /// Elongate: stretch the shape by inserting a slab of half-size `h` per axis at
     /// its centre (exact for exact shapes).
     pub fn elongate(&self, h: Vec3) -> Sdf {
-        try_sdf!(error::finite3("elongate", "h", h));
+        try_sdf!(error::finite_in(self.dim(), "elongate", "h", h));
         try_sdf!(error::check("elongate", "h", "non-negative in every component", h.min_element(), |v| v >= 0.0));
         let h = if self.dim() == Dim::D2 { h.with_z(0.0) } else { h };
         let b = Aabb::new(self.bounds().min - h, self.bounds().max + h);

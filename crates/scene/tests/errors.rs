@@ -429,6 +429,15 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ),
     ("sphere(1) + sphere(2)", 1, 11, Arguments, "`+` cannot combine a shape and a shape (a union is `a | b`)"),
     ("let v = vec3(1, 2, 3);\nv.x = \"a\";\nsphere(1)", 2, 3, Arguments, "`x` of a vec3 takes a number"),
+    // a 2D shape's vector is shown as the script wrote it, with two numbers
+    (
+        "circle(1.0).translate(vec2(1e10, 1))",
+        1,
+        13,
+        Value,
+        "translate: v must be within ±1e9 (past it 32-bit floats overflow inside the distance), got [1e10, 1]",
+    ),
+    ("circle(1.0).scale_xyz(vec2(0, 1))", 1, 13, Value, "scale_xyz: s must be positive in every component, got [0, 1]"),
     // an operator the table has between shapes, given other values
     ("1.0 - sphere(1)", 1, 5, Arguments, "`-` cannot combine a number and a shape"),
     (
