@@ -1525,8 +1525,12 @@ fn operands(name: &str, types: &[String]) -> String {
         "+" if shapes => format!("{what} (a union is `a | b`)"),
         "*" if shapes => format!("{what} (an intersection is `a & b`)"),
         "+" | "-" | "*" | "/" if array => {
-            let vec = if types.iter().any(|t| t == "a vec2") { "vec2(x, y)" } else { "vec3(x, y, z)" };
-            format!("{what} (arrays do no arithmetic: make it a `{vec}`)")
+            let vec = match (types.iter().any(|t| t == "a vec2"), types.iter().any(|t| t == "a vec3")) {
+                (true, _) => "a `vec2(x, y)`",
+                (_, true) => "a `vec3(x, y, z)`",
+                _ => "a `vec3(x, y, z)` or a `vec2(x, y)`",
+            };
+            format!("{what} (arrays do no arithmetic: make it {vec})")
         }
         _ => what,
     }

@@ -452,7 +452,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         1,
         3,
         Arguments,
-        "`-` cannot combine an integer and an array (arrays do no arithmetic: make it a `vec3(x, y, z)`)",
+        "`-` cannot combine an integer and an array (arrays do no arithmetic: make it a `vec3(x, y, z)` or a `vec2(x, y)`)",
     ),
     (
         "[1.0, 2.0] * vec2(1, 2)",
