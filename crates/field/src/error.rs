@@ -185,10 +185,7 @@ pub(crate) fn finite_in(
     param: &'static str,
     v: glam::Vec3,
 ) -> Result<(), FieldError> {
-    match dim {
-        crate::Dim::D2 => finite2(shape, param, v.truncate()),
-        crate::Dim::D3 => finite3(shape, param, v),
-    }
+    components(shape, param, of_dim(dim, &v), false)
 }
 
 /// [`positive3`] for an operation on a shape of `dim`, as [`finite_in`].
@@ -198,9 +195,15 @@ pub(crate) fn positive_in(
     param: &'static str,
     v: glam::Vec3,
 ) -> Result<(), FieldError> {
+    components(shape, param, of_dim(dim, &v), true)
+}
+
+/// The components of `v` that a shape of `dim` uses.
+fn of_dim(dim: crate::Dim, v: &glam::Vec3) -> &[f32] {
+    let all: &[f32; 3] = v.as_ref();
     match dim {
-        crate::Dim::D2 => positive2(shape, param, v.truncate()),
-        crate::Dim::D3 => positive3(shape, param, v),
+        crate::Dim::D2 => &all[..2],
+        crate::Dim::D3 => all,
     }
 }
 

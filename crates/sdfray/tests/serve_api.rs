@@ -1271,14 +1271,6 @@ fn stalled_clients_are_cut_off_and_cannot_crowd_others_out() {
     let declared: usize = r.header("content-length").unwrap().parse().unwrap();
     assert!(declared > 8 << 20, "a large answer: {declared} bytes");
     assert_eq!(r.body.len(), declared);
-    // and one that half-closes once its request is sent still gets its answer
-    let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
-    c.write_all(format!("GET /api/info HTTP/1.1\r\nHost: 127.0.0.1:{}\r\n\r\n", s.port).as_bytes()).unwrap();
-    c.shutdown(std::net::Shutdown::Write).unwrap();
-    let mut buf = Vec::new();
-    c.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
-    let _ = c.read_to_end(&mut buf);
-    assert!(buf.starts_with(b"HTTP/1.1 200"), "{}", String::from_utf8_lossy(&buf));
     // a body that stops short of its length gets a 408, in JSON
     let head = format!(
         "POST /api/trace HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\nContent-Length: 100\r\n\r\n",

@@ -370,8 +370,10 @@ async fn accept_until_stopped(listener: tokio::net::TcpListener, app: axum::Rout
         let mut stop = stop.clone();
         tokio::spawn(async move {
             let mut http = hyper::server::conn::http1::Builder::new();
-            // (a client that half-closes once its request is sent still gets its answer)
-            http.timer(hyper_util::rt::TokioTimer::new()).header_read_timeout(idle).half_close(true);
+            // (not `half_close`: a client whose side closes is taken as gone, and its
+            // work stops; a browser that gives up on a fetch closes it so, and none
+            // half-closes to wait for an answer)
+            http.timer(hyper_util::rt::TokioTimer::new()).header_read_timeout(idle);
             let io = timed_io::TimedIo::new(stream, idle);
             let conn = http.serve_connection(hyper_util::rt::TokioIo::new(io), service);
             tokio::pin!(conn);
