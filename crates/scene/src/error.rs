@@ -902,7 +902,8 @@ fn collapse(trail: Vec<Called>) -> Vec<Called> {
 /// a hash) by its parameters between bars.
 fn shown_fn(name: &str, fns: &[ScriptFn]) -> String {
     match fns.iter().find(|f| f.name == name) {
-        Some(f) if name.starts_with("anon$") => format!("|{}|", f.params.join(", ")),
+        // (the parameters it declares, not the variables it captured)
+        Some(f) if name.starts_with("anon$") => format!("|{}|", f.params[f.captured..].join(", ")),
         _ => name.to_string(),
     }
 }

@@ -395,10 +395,24 @@ pub fn run_snippet(source: &str) -> Result<String, SceneError> {
 /// Record the functions `file` defines (`imported`: not the scene itself), for
 /// the messages about calls to them.
 pub(crate) fn record_fns(st: &State, ast: &rhai::AST, imported: bool, file: &str) {
+    // a closure that captures variables is made as `curry(Fn(closure), captured..)`
+    // and takes them as its first parameters: how many, by the closure's name
+    let mut captured = std::collections::HashMap::new();
+    ast.walk(&mut |path: &[rhai::ASTNode]| {
+        if let Some(rhai::ASTNode::Expr(rhai::Expr::FnCall(call, _))) = path.last()
+            && call.name == "curry"
+            && let Some(rhai::Expr::DynamicConstant(f, _)) = call.args.first()
+            && let Some(f) = f.read_lock::<rhai::FnPtr>()
+        {
+            captured.insert(f.fn_name().to_string(), call.args.len() - 1);
+        }
+        true
+    });
     let mut fns = lock(&st.script_fns);
     for f in ast.iter_functions() {
         fns.push(ScriptFn {
             name: f.name.to_string(),
+            captured: captured.get(f.name).copied().unwrap_or(0).min(f.params.len()),
             params: f.params.iter().map(|p| p.to_string()).collect(),
             imported,
             file: file.to_string(),

@@ -285,7 +285,14 @@ mod tests {
 
     #[test]
     fn a_second_run_is_for_errors_at_calls_that_can_hide_a_loop() {
-        let f = ScriptFn { name: "ring".into(), params: vec![], imported: false, file: "a.rhai".into(), public: true };
+        let f = ScriptFn {
+            name: "ring".into(),
+            params: vec![],
+            captured: 0,
+            imported: false,
+            file: "a.rhai".into(),
+            public: true,
+        };
         let fns = [f];
         let at_call = |e: &SceneError, fns: &[ScriptFn]| {
             at_call(e, fns, |n| ["sphere", "len"].contains(&n) || CLOSURE_CALLERS.contains(&n))

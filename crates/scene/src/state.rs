@@ -57,7 +57,10 @@ fn material_text(m: &Material) -> String {
 #[derive(Clone, Debug)]
 pub(crate) struct ScriptFn {
     pub name: String,
+    /// Its parameters: a closure's captured variables first, then those it declares.
     pub params: Vec<String>,
+    /// How many of `params` a closure captured (0 for a function).
+    pub captured: usize,
     /// Defined in an imported file (not the scene).
     pub imported: bool,
     /// The file it is defined in, as shown in messages.

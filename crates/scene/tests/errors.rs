@@ -1180,6 +1180,8 @@ fn limits_reached_inside_functions_point_inside_them() {
     for ops in [100_000, 100_001, 100_002] {
         let e = run(captured, Limits { operations: ops, ..Limits::default() });
         assert_eq!((e.line, e.col), (2, 39), "{ops}: {e}");
+        // (named by the parameter it declares, not with the variable it captured)
+        assert!(e.to_string().contains(" = in the closure `|n|`, called at bad.rhai:3:3"), "{ops}: {e}");
     }
     // a closure in a map's property, called as its method
     let e = run("let m = #{ f: |x| {\n    loop { x += 1; }\n} };\nm.f(1);", small.clone());
