@@ -173,6 +173,7 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
     }
     drop(list);
     let mut dirs: Vec<PathBuf> = files.iter().map(|(p, _)| dir_of(p)).collect();
+    dirs.sort();
     dirs.dedup();
     for d in dirs {
         sweep_stale(&d, std::time::Duration::from_secs(STALE_SECONDS));
@@ -215,8 +216,14 @@ fn sweep_stale(dir: &Path, age: std::time::Duration) {
     }
 }
 
-/// The process id in a temporary file's name (`.sdfray-PID-RANDOM.tmp`, as
-/// [`create_temp`] names them), or `None` for any other name.
+/// A temporary file's name: `.sdfray-PID-RANDOM.tmp`, the random part 16 hex
+/// digits ([`temp_pid`] reads the process back).
+fn temp_name(pid: u32, random: u64) -> String {
+    format!(".sdfray-{pid}-{random:016x}.tmp")
+}
+
+/// The process id in a temporary file's name (as [`temp_name`] makes it), or
+/// `None` for any other name.
 fn temp_pid(name: &str) -> Option<u32> {
     let (pid, rest) = name.strip_prefix(".sdfray-")?.strip_suffix(".tmp")?.split_once('-')?;
     let hex = rest.len() == 16 && rest.bytes().all(|b| b.is_ascii_hexdigit());
@@ -234,7 +241,7 @@ fn create_temp(dir: &Path) -> std::io::Result<(std::fs::File, PathBuf)> {
     // `RandomState`: unpredictable names, and `O_EXCL` refuses a taken one anyway)
     let names = std::iter::repeat_with(|| {
         let r = std::collections::hash_map::RandomState::new().build_hasher().finish();
-        format!(".sdfray-{}-{r:016x}.tmp", std::process::id())
+        temp_name(std::process::id(), r)
     });
     create_first_free(dir, names)
 }
@@ -326,6 +333,7 @@ mod tests {
         assert!(ours.exists() && init.exists());
         assert!(others.iter().all(|n| d.join(n).exists()));
         assert_eq!(temp_pid(".sdfray-12-0123456789abcdef.tmp"), Some(12));
+        assert_eq!(temp_pid(&temp_name(77, 5)), Some(77));
         assert_eq!(temp_pid(".sdfray-12-0123456789abcdeg.tmp"), None);
         std::fs::remove_dir_all(&d).unwrap();
     }
