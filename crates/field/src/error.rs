@@ -119,7 +119,7 @@ pub(crate) fn non_negative(shape: &'static str, param: &'static str, value: f32)
 /// What a message showing an infinite value adds: numbers are 32-bit floats, so
 /// one written past their range reads as ±inf (said once, wherever the message
 /// comes from).
-pub const INF_NOTE: &str = " (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)";
+pub const INF_NOTE: &str = " (numbers are 32-bit floats: beyond ±3.4e38 they read as inf, as does a division by zero)";
 
 /// A number as a message shows it: in exponent form when large (`1e30`, not 31
 /// digits) or tiny, as Rust prints it otherwise (`-1`, `0.25`). Every crate's

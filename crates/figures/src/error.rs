@@ -4,7 +4,8 @@
 //! explorer) decide how to print it, and tests can match on the kind. Messages
 //! are one lowercase line, ready for the CLI's `error: …`.
 
-use sdfray_field::{Dim, FieldError};
+use glam::Vec2;
+use sdfray_field::{Dim, FieldError, readable};
 use sdfray_march::SettingsError;
 use std::fmt;
 
@@ -19,6 +20,9 @@ pub enum FigureError {
     Settings(SettingsError),
     /// A figure option is out of range (the message says which and why).
     Option(String),
+    /// No view was given, and the one fitted to a custom scene's shapes (with a
+    /// margin) reaches past [`MAX_COORD`](crate::MAX_COORD) of 0: its corners.
+    FittedView(Vec2, Vec2),
     /// The caller of [`render_while`](crate::render_while) said stop.
     Stopped,
 }
@@ -30,6 +34,15 @@ impl fmt::Display for FigureError {
             FigureError::NotPlanar(d) => write!(f, "figures need a 2D field, got a {d} one"),
             FigureError::Settings(e) => write!(f, "{e}"),
             FigureError::Option(m) => f.write_str(m),
+            FigureError::FittedView(lo, hi) => write!(
+                f,
+                "the view fitted to the shapes, ({}, {})..({}, {}), must lie within {:e} of 0 on both axes",
+                readable(lo.x),
+                readable(lo.y),
+                readable(hi.x),
+                readable(hi.y),
+                crate::MAX_COORD
+            ),
             FigureError::Stopped => f.write_str("stopped before the figure was done"),
         }
     }

@@ -376,6 +376,10 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
     };
     let s = view.size();
     let inside = view.min.abs().max_element().max(view.max.abs().max_element()) <= MAX_COORD;
+    // (a view fitted to the shapes is named as such: no view was given)
+    if !inside && custom && o.view.is_none() && o.centred_view.is_none() && kind != FigureKind::Normal {
+        return Err(FigureError::FittedView(view.min, view.max));
+    }
     if !(inside && s.x >= MIN_VIEW && s.y >= MIN_VIEW) {
         return Err(bad(format!(
             "the view must lie within {MAX_COORD:e} of 0 on both axes and be at least {MIN_VIEW} wide and high, got ({}, {})..({}, {})",

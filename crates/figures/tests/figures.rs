@@ -5,7 +5,9 @@ use glam::{Vec2, Vec3};
 use roxmltree::{Document, Node};
 use sdfray_field::{Sdf, box2, circle, sphere};
 use sdfray_figures::svg::{palette, signed};
-use sdfray_figures::{Field2, FigureKind, FigureOptions, Ray2, Rect, probe, project_to_surface, render, scenes, trace};
+use sdfray_figures::{
+    Field2, FigureError, FigureKind, FigureOptions, Ray2, Rect, probe, project_to_surface, render, scenes, trace,
+};
 use sdfray_march::MarchSettings;
 
 fn svg_of(kind: FigureKind, opts: &FigureOptions) -> String {
@@ -335,6 +337,20 @@ fn a_centred_view_spans_its_height_at_any_aspect() {
         let shown = f(frame, "height") / (f(ring, "r") / 2.0);
         assert!((shown - 8.0).abs() < 0.05, "{size:?}: the view shows {shown} high, not 8");
     }
+}
+
+#[test]
+fn a_view_fitted_to_shapes_out_of_reach_is_named_as_fitted() {
+    // shapes past the figures' reach, and no view: the fitted one is refused as such,
+    // with its corners; a view given draws them
+    let far = circle(5e5).translate(Vec3::new(9e5, 0.0, 0.0));
+    let o = FigureOptions { scene: Some(far), ..Default::default() };
+    match render(FigureKind::Field, &o) {
+        Err(FigureError::FittedView(lo, hi)) => assert!(lo.x < 1e6 && hi.x > 1e6, "{lo} {hi}"),
+        other => panic!("expected a fitted view out of reach, got {other:?}"),
+    }
+    let seen = FigureOptions { view: Some(Rect::new(Vec2::splat(-1e5), Vec2::splat(1e5))), ..o };
+    assert!(render(FigureKind::Field, &seen).is_ok());
 }
 
 #[test]

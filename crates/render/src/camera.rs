@@ -269,10 +269,9 @@ mod tests {
         assert!(says(Camera { eye: Vec3::splat(f32::NAN), ..base }).contains("finite"));
         let ortho = |view_height| Camera { projection: Projection::Orthographic { view_height }, ..base };
         assert_eq!(says(ortho(0.0)), "camera: view height must be positive and finite, got 0");
-        assert!(
-            says(ortho(f32::INFINITY))
-                .ends_with("got inf (numbers are 32-bit floats: beyond ±3.4e38 they read as inf)")
-        );
+        assert!(says(ortho(f32::INFINITY)).ends_with(
+            "got inf (numbers are 32-bit floats: beyond ±3.4e38 they read as inf, as does a division by zero)"
+        ));
     }
 
     #[test]

@@ -242,10 +242,10 @@ pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
     // (a side of 0 worded as a negative one is)
     for (v, what) in [(w, "width"), (h, "height")] {
         if v == 0 {
-            anyhow::bail!("size: the {what} must be a positive number of pixels, got 0");
+            anyhow::bail!("--size: the {what} must be a positive number of pixels, got 0");
         }
     }
-    sdfray_render::check_size(w, h)?;
+    sdfray_render::check_size(w, h).map_err(|e| anyhow::anyhow!("--size: {e}"))?;
     Ok((w, h))
 }
 
@@ -262,11 +262,11 @@ pub fn finite(p: &str) -> Result<f32, String> {
 
 /// `WIDTHxHEIGHT` as two numbers, with no rule on their size (the caller's).
 pub fn parse_dims(s: &str) -> anyhow::Result<(u32, u32)> {
-    let bad = || anyhow::anyhow!("size must look like 640x480, got {s:?}");
+    let bad = || anyhow::anyhow!("--size must look like 640x480, got {s:?}");
     // (`--size` takes values that start with `-`, so that `-5x10` is named as a
     // negative width: a flag in its place means the size was left out)
     if s.strip_prefix('-').is_some_and(|f| f.trim_start_matches('-').starts_with(|c: char| c.is_ascii_alphabetic())) {
-        anyhow::bail!("size must look like 640x480, got the flag {s:?}: give the size right after --size")
+        anyhow::bail!("--size must look like 640x480, got the flag {s:?}: give the size right after --size")
     }
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
     // a number that does not fit is named as such, not as a bad format
@@ -277,9 +277,9 @@ pub fn parse_dims(s: &str) -> anyhow::Result<(u32, u32)> {
             Ok(n) => Ok(n),
             Err(_) if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) => Err(bad()),
             Err(_) if v.starts_with('-') => {
-                anyhow::bail!("size: the {what} must be a positive number of pixels, got {v}")
+                anyhow::bail!("--size: the {what} must be a positive number of pixels, got {v}")
             }
-            Err(_) => anyhow::bail!("size: the {what} {v} is too large"),
+            Err(_) => anyhow::bail!("--size: the {what} {v} is too large"),
         }
     };
     Ok((side(w, "width")?, side(h, "height")?))

@@ -9,11 +9,11 @@
 //! the user may not have installed.
 
 use crate::output::{check_output, write_all_atomic};
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, ValueEnum};
 use glam::{Vec2, Vec3};
 use sdfray_field::{Sdf, box2, circle, half_plane, readable};
-use sdfray_figures::{FigureKind, FigureOptions, Rect, render};
+use sdfray_figures::{FigureError, FigureKind, FigureOptions, Rect, render};
 use std::path::PathBuf;
 
 /// The figures (as in the article, plus three that explain its claims).
@@ -310,7 +310,16 @@ pub fn run(a: &FigureArgs) -> Result<()> {
             a.kind.kind().name()
         );
     }
-    let svg = render(a.kind.kind(), &opts)?;
+    let svg = render(a.kind.kind(), &opts).map_err(|e| match (&e, a.stretch) {
+        // (the stretch may be what moved the shapes out of reach)
+        (FigureError::FittedView(..), Some([sx, sy])) => anyhow!(
+            "{e} (--stretch {},{} stretches the shapes, and the view fitted to them): give one with --view X0,Y0,X1,Y1",
+            readable(sx),
+            readable(sy)
+        ),
+        (FigureError::FittedView(..), None) => anyhow!("{e}: give one with --view X0,Y0,X1,Y1"),
+        _ => e.into(),
+    })?;
     // rasterize first, then write both files together
     let mut files = vec![(output, svg.clone().into_bytes())];
     if a.png {

@@ -171,7 +171,7 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
         if n == 0 || n > 1024 {
-            bail!("threads must be between 1 and 1024, got {n}");
+            bail!("--threads must be between 1 and 1024, got {n}");
         }
         b = b.num_threads(n);
     }

@@ -195,7 +195,7 @@ fn bad_flags_are_one_line_errors() {
     let err = fails(&["stepping", "--angle", "inf"], &out);
     assert!(err.contains("'--angle <DEG>'") && err.contains("inf is not a finite number"), "{err}");
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 19] = [
+    let exact: [(&[&str], &str); 21] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
@@ -245,6 +245,15 @@ fn bad_flags_are_one_line_errors() {
             "--box X,Y,W,H needs X and Y within ±1e6 and W and H from 1e-9 to 1e9, got 0,0,0,0",
         ),
         (&["field", "--stretch", "1e-30,1"], "--stretch factors must be from 1e-9 to 1e9, got 1e-30,1"),
+        // a view fitted to shapes out of reach is named as fitted, and the stretch that moved them
+        (
+            &["field", "--circle", "9e5,0,5e5"],
+            "the view fitted to the shapes, (250000, -650000)..(1.55e6, 650000), must lie within 1e6 of 0 on both axes: give one with --view X0,Y0,X1,Y1",
+        ),
+        (
+            &["field", "--circle", "0,0,1", "--stretch", "1e9,1e9"],
+            "the view fitted to the shapes, (-1.3e9, -1.3e9)..(1.3e9, 1.3e9), must lie within 1e6 of 0 on both axes (--stretch 1e9,1e9 stretches the shapes, and the view fitted to them): give one with --view X0,Y0,X1,Y1",
+        ),
         // what a ray travels is drawn: past 1e6 the rasterizer panicked on it
         (&["stepping", "--max-distance", "1e10"], "max distance must be positive and at most 1e6, got 1e10"),
         (&["fixed-vs-sphere", "--fixed-step", "1e7"], "fixed step must be positive and at most 1e6, got 1e7"),
