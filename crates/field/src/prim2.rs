@@ -380,10 +380,9 @@ impl Prim2 {
                 // (every sample visits every edge: a bound on the polygon is one on its cost;
                 // the rule's text is the constant's, checked as the crate compiles)
                 const _: () = assert!(MAX_POLYGON_VERTICES == 65_536, "the rule below names the limit");
-                let many = format!("{} vertices", v.len());
-                error::holds(n, "v", "at most 65536 vertices", v.len() <= MAX_POLYGON_VERTICES, many)?;
+                error::holds(n, "vertices", "at most 65536", v.len() <= MAX_POLYGON_VERTICES, v.len())?;
                 for p in v {
-                    error::finite2(n, "v", *p)?;
+                    error::finite2(n, "vertices", *p)?;
                 }
                 // a polygon whose vertices all lie on one line has no inside
                 let far = v.iter().copied().max_by(|a, b| a.distance(v[0]).total_cmp(&b.distance(v[0])));
@@ -392,8 +391,8 @@ impl Prim2 {
                 let on_line = format!("{} vertices on one line", v.len());
                 error::holds(
                     n,
-                    "v",
-                    "vertices that are not all on one line",
+                    "vertices",
+                    "spread over more than one line",
                     area > 1e-7 * axis.length_squared(),
                     on_line,
                 )

@@ -659,7 +659,7 @@ impl Sdf {
         }
         match list.len() {
             0 => invalid(FieldError::BadParam {
-                shape: "union",
+                shape: "union_all",
                 param: "shapes",
                 rule: "at least one shape",
                 value: "none".into(),
@@ -872,9 +872,23 @@ impl Sdf {
         try_sdf!(self.need_dim("revolve", Dim::D2));
         try_sdf!(error::finite("revolve", "offset", offset));
         let b = self.bounds();
-        let r = (b.min.x.abs().max(b.max.x.abs()) + offset.abs()).max(0.0);
-        let bounds = Aabb::new(Vec3::new(-r, b.min.y, -r), Vec3::new(r, b.max.y, r));
-        Sdf::from_node(Node::Revolve { a: self.clone(), offset }, Dim::D3, self.exactness(), self.lipschitz(), bounds)
+        // the surface lies where the profile's x + offset is a radius (≥ 0): out to
+        // b.max.x + offset; a profile wholly left of x = −offset is never reached
+        let r = b.max.x + offset;
+        let bounds = if r >= 0.0 {
+            Aabb::new(Vec3::new(-r, b.min.y, -r), Vec3::new(r, b.max.y, r))
+        } else {
+            Aabb::new(Vec3::ZERO, Vec3::splat(-1.0))
+        };
+        // the part of a profile left of x = −offset is never a surface, yet its
+        // distance is still read: an exact profile that reaches there gives a bound
+        // (exact after all where the axis mirrors it, as for a disc revolved into a
+        // ball; the bounds cannot tell, and a claim of exact must hold)
+        let exactness = match self.exactness() {
+            Exactness::Exact | Exactness::ExactOutside if b.min.x < -offset => Exactness::Bound,
+            e => e,
+        };
+        Sdf::from_node(Node::Revolve { a: self.clone(), offset }, Dim::D3, exactness, self.lipschitz(), bounds)
     }
 
     /// Extrude a 2D shape along z, to the slab |z| ≤ `h` (exact for exact shapes).
@@ -959,8 +973,8 @@ impl Sdf {
             return invalid(FieldError::BadParam {
                 shape: op,
                 param: "axis",
-                rule: "non-zero",
-                value: format!("{axis}"),
+                rule: "non-zero (a length of at least 1e-6)",
+                value: error::nums(&axis.to_array()),
             });
         }
         self.rotate_quat(Quat::from_axis_angle(axis.normalize(), degrees.to_radians()))
@@ -1020,6 +1034,10 @@ impl Sdf {
     /// Mirror symmetry: evaluate the child at `|p|` on the given axes, so the
     /// positive half is reflected onto the negative half.
     pub fn mirror(&self, axes: Axes) -> Sdf {
+        // (a 2D shape has no z to mirror: refused, as a turn off its plane is)
+        if self.dim() == Dim::D2 && axes.has(2) {
+            return invalid(FieldError::Dimension { op: "mirror in z", expected: Dim::D3, got: Dim::D2 });
+        }
         let mut b = self.bounds();
         for i in 0..3 {
             if axes.has(i) {
@@ -1062,7 +1080,7 @@ impl Sdf {
     /// rule of [`Sdf::repeat`], which also says what an off-centre child costs.
     pub fn repeat_limited(&self, period: Vec3, count: Vec3) -> Sdf {
         try_sdf!(error::finite_in(self.dim(), "repeat_limited", "period", period));
-        try_sdf!(error::finite_in(self.dim(), "repeat_limited", "count", count));
+        // (a count is checked by its own range alone: 5e9 is past it, not "past ±1e9")
         try_sdf!(error::check(
             "repeat_limited",
             "period",
@@ -1073,12 +1091,12 @@ impl Sdf {
         // (the first component that breaks the rule is the one named)
         let whole = |v: f32| (0.0..=10_000.0).contains(&v) && v.round() == v;
         let bad = count.to_array().into_iter().find(|v| !whole(*v));
-        try_sdf!(error::check(
+        try_sdf!(error::holds(
             "repeat_limited",
             "count",
             "non-negative whole numbers up to 10000",
-            bad.unwrap_or(0.0),
-            whole
+            bad.is_none(),
+            error::num(bad.unwrap_or(0.0))
         ));
         let ext = period * count;
         let b = Aabb::new(self.bounds().min - ext, self.bounds().max + ext);

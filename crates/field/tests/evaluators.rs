@@ -325,6 +325,15 @@ fn random_noise(r: &mut Pcg) -> Noise {
     n
 }
 
+/// The axes of `a` in the plane (a 2D shape has no z to mirror): z alone becomes y.
+fn planar(a: Axes) -> Axes {
+    match (a.has(0), a.has(1)) {
+        (true, true) => Axes::X | Axes::Y,
+        (true, false) => Axes::X,
+        _ => Axes::Y,
+    }
+}
+
 fn random_axes(r: &mut Pcg) -> Axes {
     let all = [Axes::X, Axes::Y, Axes::Z];
     let mut a = all[r.below(3)];
@@ -458,7 +467,7 @@ fn gen2(r: &mut Pcg, depth: u32, g: Gen) -> Sdf {
             }
             8 => gen2(r, d, g).scale(r.range(0.4, 2.0)),
             9 => gen2(r, d, g).scale_xyz(r.vec3(0.5, 2.0)),
-            10 => gen2(r, d, g).mirror(random_axes(r)),
+            10 => gen2(r, d, g).mirror(planar(random_axes(r))),
             11 if g.warps => gen2(r, d, g).repeat(Vec3::new(r.range(1.0, 4.0), r.range(0.0, 4.0), 0.0)),
             12 if g.warps => {
                 let count = Vec3::new(r.below(3) as f32, r.below(3) as f32, 0.0);
@@ -2468,5 +2477,42 @@ fn a_turn_of_a_turned_part_is_one_turn() {
         let p = r.vec3(-2.0, 2.0);
         assert!((s.eval_reference(p) - once.eval_reference(p)).abs() < 2e-3, "{p}");
         assert!((xyz.eval_reference(p) - one.eval_reference(p)).abs() < 1e-5, "{p}");
+    }
+}
+
+#[test]
+fn a_revolved_profile_is_bounded_by_what_the_axis_reaches() {
+    // a circle wholly past the axis is never reached: empty bounds, no surface
+    let gone = circle(0.25).revolve(-1.0);
+    let b = gone.bounds();
+    assert!(b.min.cmpgt(b.max).any(), "{b:?}");
+    let mut r = Pcg::new(11);
+    for _ in 0..2000 {
+        let p = r.in_box(Vec3::splat(-3.0), Vec3::splat(3.0));
+        assert!(gone.eval_reference(p) > 0.0, "{p}");
+    }
+    // a ring off the axis reaches out to its profile's x + offset, and stays exact
+    let ring = circle(0.25).translate(Vec3::new(1.0, 0.0, 0.0)).revolve(0.5);
+    assert!((ring.bounds().max.x - 1.75).abs() < 1e-6, "{:?}", ring.bounds());
+    assert_eq!(ring.exactness(), Exactness::Exact);
+    // a profile reaching past the axis is a bound, and a true one: never above the
+    // distance to its surface, sampled (radius x − 1 for the circle's x ≥ 1)
+    let cut = circle(2.0).revolve(-1.0);
+    assert_eq!(cut.exactness(), Exactness::Bound);
+    assert!((cut.bounds().max.x - 1.0).abs() < 1e-6, "{:?}", cut.bounds());
+    let mut surface = Vec::new();
+    for i in 0..=400 {
+        let a = (i as f32 / 400.0 - 0.5) * 2.0 * (0.5f32).acos();
+        let (x, y) = (2.0 * a.cos(), 2.0 * a.sin());
+        for j in 0..64 {
+            let t = j as f32 / 64.0 * std::f32::consts::TAU;
+            surface.push(Vec3::new((x - 1.0) * t.cos(), y, (x - 1.0) * t.sin()));
+        }
+    }
+    for _ in 0..300 {
+        let p = r.in_box(Vec3::splat(-3.0), Vec3::splat(3.0));
+        let d = cut.eval_reference(p).abs();
+        let nearest = surface.iter().map(|s| s.distance(p)).fold(f32::INFINITY, f32::min);
+        assert!(d <= nearest + 0.03, "at {p}: field {d}, surface {nearest} away");
     }
 }

@@ -1645,7 +1645,7 @@ fn bad_parameters_are_errors_not_panics() {
     };
     assert!(ring(MAX_POLYGON_VERTICES).check().is_ok());
     let e = ring(MAX_POLYGON_VERTICES + 1).check().expect_err("a polygon of too many vertices").to_string();
-    assert!(e.contains("polygon: v must be at most 65536 vertices, got 65537 vertices"), "{e}");
+    assert!(e.contains("polygon: vertices must be at most 65536, got 65537"), "{e}");
 }
 
 /// An ellipsoid scaled down twice, to 1e-18 of its size, is evaluated at points

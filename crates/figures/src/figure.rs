@@ -182,8 +182,7 @@ const MIN_VIEW: f32 = 1e-4;
 
 /// A point as `x,y` as the command line takes it, large values in exponent form.
 fn show(p: Vec2) -> String {
-    let one = |v: f32| if v.abs() >= 1e6 { format!("{v:e}") } else { format!("{v}") };
-    format!("{},{}", one(p.x), one(p.y))
+    format!("{},{}", readable(p.x), readable(p.y))
 }
 
 /// The article's defaults for one figure.
@@ -279,8 +278,14 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
     }
     let origin = o.origin.unwrap_or(d.origin);
     let dir = o.dir.unwrap_or(d.dir);
-    if !origin.is_finite() || !dir.is_finite() || dir.length_squared() < 1e-12 {
-        return Err(bad("the ray needs a finite origin and a non-zero direction"));
+    if !origin.is_finite() {
+        return Err(bad(format!("the ray's origin must be finite, got {}", show(origin))));
+    }
+    if !dir.is_finite() || dir.length_squared() < 1e-12 {
+        return Err(bad(format!(
+            "the ray's direction must be finite and non-zero (a length of at least 1e-6), got {}",
+            show(dir)
+        )));
     }
     if origin.abs().max_element() > MAX_COORD {
         return Err(bad(format!(
@@ -419,6 +424,13 @@ fn fit_view(kind: FigureKind, scene: &Sdf, origin: Vec2, point: Vec2, eps: f32, 
         r = r.include(origin);
     }
     r.expand(0.15 * r.size().max_element().max(0.1))
+}
+
+/// Whether figure `kind` can be drawn with `options`: [`render`]'s errors
+/// before any drawing (a caller can find which option is at fault by adding
+/// them one at a time).
+pub fn check(kind: FigureKind, options: &FigureOptions) -> Result<(), FigureError> {
+    resolve(kind, options, &|| true).map(|_| ())
 }
 
 /// Draw figure `kind` with `options`, as an SVG document.

@@ -113,13 +113,19 @@ impl Camera {
         }
         let f = self.target - self.eye;
         if f.length() < 1e-6 {
-            return Err("camera: eye and target must differ".into());
+            return Err(format!(
+                "camera: eye and target must be at least 1e-6 apart, got {} apart",
+                sdfray_field::readable(f.length())
+            ));
         }
         if !f.length().is_finite() {
             return Err("camera: eye and target are too far apart (their distance overflows)".into());
         }
         if self.up.length() < 1e-6 {
-            return Err(format!("camera: up must be a non-zero vector, got {}", self.up));
+            return Err(format!(
+                "camera: up must be a non-zero vector (a length of at least 1e-6), got {}",
+                sdfray_field::readable_all(&self.up.to_array())
+            ));
         }
         if f.normalize().cross(self.up.normalize()).length() < 1e-6 {
             return Err("camera: up must not be parallel to the view direction".into());
@@ -262,9 +268,15 @@ mod tests {
         let base = Camera::look_at(Vec3::new(0.0, 1.0, -4.0), Vec3::ZERO, 45.0);
         assert!(base.validate().is_ok());
         let says = |c: Camera| c.validate().unwrap_err();
-        assert!(says(Camera { eye: Vec3::ZERO, ..base }).contains("must differ"));
+        assert_eq!(
+            says(Camera { eye: Vec3::ZERO, ..base }),
+            "camera: eye and target must be at least 1e-6 apart, got 0 apart"
+        );
         assert!(says(Camera { eye: Vec3::new(0.0, 0.0, -1e20), ..base }).contains("too far apart"));
-        assert!(says(Camera { up: Vec3::splat(1e-7), ..base }).contains("non-zero"));
+        assert_eq!(
+            says(Camera { up: Vec3::splat(1e-7), ..base }),
+            "camera: up must be a non-zero vector (a length of at least 1e-6), got [1e-7, 1e-7, 1e-7]"
+        );
         assert!(says(Camera { up: Vec3::new(0.0, 1.0, -4.0), ..base }).contains("parallel"));
         assert!(says(Camera { eye: Vec3::splat(f32::NAN), ..base }).contains("finite"));
         let ortho = |view_height| Camera { projection: Projection::Orthographic { view_height }, ..base };

@@ -70,7 +70,10 @@ impl Light {
     pub fn validate(&self) -> Result<(), String> {
         match self.kind {
             LightKind::Sun { direction } if !(direction.is_finite() && direction.length() > 1e-6) => {
-                return Err(format!("light: sun direction must be a finite, non-zero vector, got {direction}"));
+                return Err(format!(
+                    "light: sun direction must be a finite, non-zero vector (a length of at least 1e-6), got {}",
+                    sdfray_field::readable_all(&direction.to_array())
+                ));
             }
             LightKind::Point { position } if !position.is_finite() => {
                 return Err(format!("light: point position must be finite, got {position}"));

@@ -45,7 +45,8 @@ pub struct RenderOptions {
     /// Fill the AOV buffers (depth, normal, steps, material) from centre rays.
     pub aovs: bool,
     /// Tile side in pixels, 1 to 256, with at most [`MAX_TILE_SAMPLES`] samples
-    /// to a tile (side² × spp).
+    /// to a tile (side² × spp). A tile of more than [`TILE_SAMPLES`] is halved
+    /// until it holds that many (memory per thread stays small at high spp).
     pub tile: u32,
     /// Set to stop the render early (it then returns [`RenderError::Cancelled`]).
     pub cancel: Option<Arc<AtomicBool>>,
@@ -63,9 +64,13 @@ impl RenderOptions {
 }
 
 /// Most samples a tile may hold (its side² × samples per pixel): a tile's rays,
-/// traces and colours are in memory at once on each thread, about 100 bytes a
+/// traces and colours are in memory at once on each thread, about 300 bytes a
 /// sample (32-pixel tiles, the default, at the most samples per pixel fit).
 pub const MAX_TILE_SAMPLES: u64 = 1 << 20;
+
+/// The most samples a tile is rendered with: a larger tile at a high spp is
+/// halved until it holds this many (the default 32-pixel tiles up to 64 spp).
+pub const TILE_SAMPLES: u64 = 1 << 16;
 
 /// Check an image size against the limits.
 pub fn check_size(width: u32, height: u32) -> Result<(), RenderError> {
@@ -122,6 +127,13 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
     }
     let start = Instant::now();
     let spp = if o.mode == Mode::Shaded { c.scene.settings.spp } else { 1 };
+    // (a tile's samples are in memory at once on every thread, about 300 bytes
+    // each: at high spp tiles are halved until one holds at most TILE_SAMPLES,
+    // so that 1024 spp on many threads takes megabytes a thread, not hundreds)
+    let mut tile = o.tile;
+    while tile > 1 && u64::from(tile).pow(2) * u64::from(spp) > TILE_SAMPLES {
+        tile /= 2;
+    }
     // (a tile's samples are in memory at once, on every thread)
     let samples = u64::from(o.tile).pow(2) * u64::from(spp);
     if samples > MAX_TILE_SAMPLES {
@@ -133,6 +145,7 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
             ),
         ));
     }
+    let o = &RenderOptions { tile, ..o.clone() };
     // cut the image into tiles
     let mut tiles = Vec::new();
     for y0 in (0..o.height).step_by(o.tile as usize) {
@@ -540,6 +553,13 @@ mod tests {
         let big = RenderOptions { tile: 256, width: 8, height: 8, ..o.clone() };
         assert_eq!(part(&dense, &big), Some(Part::Options));
         assert_eq!(part(&dense, &RenderOptions { tile: 32, ..big }), None);
+        // at a high spp the tiles shrink to TILE_SAMPLES: the same frame as with
+        // tiles of that size asked for
+        let mut many = crate::scenes::by_name("sphere").unwrap();
+        many.settings.spp = crate::settings::MAX_SPP;
+        let many = many.compile().unwrap();
+        let at = |tile| render(&many, &RenderOptions { tile, ..RenderOptions::new(12, 10) }, &|_, _| {}).unwrap().color;
+        assert_eq!(at(32), at(8));
         // and a sample count of 0 is the centre, as 1 is; a sample past the
         // count stays inside the pixel (it counts from 0 again)
         assert_eq!(sample_offset(3, 4, 0, 0), Vec2::splat(0.5));

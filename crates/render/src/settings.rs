@@ -153,7 +153,7 @@ impl RenderSettings {
         }
         if let Some(ao) = &self.ao {
             if !(1..=16).contains(&ao.samples) {
-                return Err(format!("ao: samples must be 1 to 16, got {}", ao.samples));
+                return Err(format!("ao: samples must be between 1 and 16, got {}", ao.samples));
             }
             if !(ao.distance.is_finite() && ao.distance > 0.0) {
                 return Err(format!("ao: distance must be positive and finite, got {}", ao.distance));

@@ -141,7 +141,7 @@ impl Limit {
                 "elements in one array, counting those of arrays inside it (20000 `[x, y]` points are 60000)"
             }
             Limit::MapSize => {
-                "entries in one object map (checked when the map is next passed to a function or method, not at `m[key] = v` itself: Rhai skips that check; the `memory` limit bounds it meanwhile)"
+                "entries in one object map (checked when the map is next passed to a built-in function or method, such as `m.len()` or `.material(m)`, not at `m[key] = v` itself nor when it is passed to a script's own function: Rhai skips those checks; the `memory` limit bounds it meanwhile)"
             }
             Limit::Nodes => {
                 "nodes in one shape, a part counted once per use and a repeated one once per copy it evaluates (stops absurd scenes)"

@@ -55,18 +55,32 @@ pub(crate) fn num(ctx: &str, key: &str, v: &Dynamic) -> Result<f32, Fault> {
     }
 }
 
-pub(crate) fn whole(ctx: &str, key: &str, v: &Dynamic) -> Result<u32, Fault> {
+/// A whole-number setting. The setting's own range is checked where it is used;
+/// one past `u32` is held as `u32::MAX`, past every such range, and noted in
+/// `big`, so that that check names the range and the value written
+/// ([`past_u32`] puts it back into the message).
+pub(crate) fn whole(ctx: &str, key: &str, v: &Dynamic, big: &mut Vec<i64>) -> Result<u32, Fault> {
     match entry(ctx, key, Kind::Int, v)? {
-        // (the setting's own range is checked where it is used: here only what fits)
-        Val::I(x) => u32::try_from(x).map_err(|_| Fault {
-            kind: ErrorKind::Value,
-            message: if x < 0 {
-                format!("{ctx}: {key} must not be negative, got {x}")
-            } else {
-                format!("{ctx}: {key} is too large, got {x}")
-            },
-        }),
+        Val::I(x) if x < 0 => {
+            Err(Fault { kind: ErrorKind::Value, message: format!("{ctx}: {key} must not be negative, got {x}") })
+        }
+        Val::I(x) => Ok(u32::try_from(x).unwrap_or_else(|_| {
+            big.push(x);
+            u32::MAX
+        })),
         _ => unreachable_kind(ctx),
+    }
+}
+
+/// A range check's message about a setting [`whole`] held as `u32::MAX`, with the
+/// value written in its place (when one setting was so held: with more, the
+/// check may be of another).
+pub(crate) fn past_u32(message: String, big: &[i64]) -> String {
+    let held = format!("got {}", u32::MAX);
+    match (big, message.strip_suffix(held.as_str())) {
+        ([x], Some(head)) => format!("{head}got {x}"),
+        (_, Some(head)) if !big.is_empty() => format!("{head}got a number past {}", u32::MAX),
+        _ => message,
     }
 }
 

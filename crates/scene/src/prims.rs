@@ -64,7 +64,7 @@ pub(crate) static PRIMITIVES: &[Func] = &[
     free(G::Prim2, "pentagon", &[p("r", F)], "shape", "A regular pentagon with inradius `r`, flat edge on top.", "pentagon(1.0)", |c| ok(f::pentagon(c.f(0)?))),
     free(G::Prim2, "hexagon", &[p("r", F)], "shape", "A regular hexagon with inradius `r`, flat edge on top.", "hexagon(1.0)", |c| ok(f::hexagon(c.f(0)?))),
     free(G::Prim2, "octagon", &[p("r", F)], "shape", "A regular octagon with inradius `r`, flat edge on top.", "octagon(1.0)", |c| ok(f::octagon(c.f(0)?))),
-    free(G::Prim2, "star", &[p("r", F), p("n", Int), p("m", F)], "shape", "A star with `n` tips (3 to 1000) at radius `r` and sharpness `m` in `[2, n]`.", "star(1.0, 5, 2.5)", |c| ok(f::star(c.f(0)?, c.u32(1, "n")?, c.f(2)?))),
+    free(G::Prim2, "star", &[p("r", F), p("n", Int), p("m", F)], "shape", "A star with `n` tips (3 to 1000) at radius `r` and sharpness `m` in `[2, n]`.", "star(1.0, 5, 2.5)", |c| ok(f::star(c.f(0)?, c.count(1, "n", 3..=1000)?, c.f(2)?))),
     free(G::Prim2, "pie", &[p("angle", F), p("r", F)], "shape", "A disk sector of radius `r` spanning `±angle` degrees about +y.", "pie(60.0, 1.0)", |c| ok(f::pie(c.f(0)?, c.f(1)?))),
     free(G::Prim2, "arc", &[p("angle", F), p("ra", F), p("rb", F)], "shape", "An arc of radius `ra` spanning `±angle` degrees about +y, thickened by `rb`.", "arc(120.0, 1.0, 0.1)", |c| ok(f::arc(c.f(0)?, c.f(1)?, c.f(2)?))),
     free(G::Prim2, "ring", &[p("angle", F), p("r", F), p("th", F)], "shape", "An annulus of centre radius `r` and thickness `th`, cut square at `±angle` degrees about +y.", "ring(150.0, 1.0, 0.2)", |c| ok(f::ring(c.f(0)?, c.f(1)?, c.f(2)?))),

@@ -8,7 +8,7 @@
 //! doubles the function table and splits the settings docs across it.
 
 use crate::error::{ErrorKind, Fault};
-use crate::materials::{Key, color, num, unknown_key, whole};
+use crate::materials::{Key, color, num, past_u32, unknown_key, whole};
 use crate::table::Call;
 use crate::values::describe;
 use rhai::Dynamic;
@@ -91,7 +91,7 @@ fn one_of<T: Copy>(ctx: &str, key: &str, v: &Dynamic, options: &[(&str, T)]) -> 
     })
 }
 
-fn apply_march(m: &mut MarchSettings, map: &rhai::Map) -> Result<(), Fault> {
+fn apply_march(m: &mut MarchSettings, map: &rhai::Map, big: &mut Vec<i64>) -> Result<(), Fault> {
     let ctx = "settings.march";
     let mut method: Option<String> = None;
     let (mut omega, mut step) = (None, None);
@@ -99,7 +99,7 @@ fn apply_march(m: &mut MarchSettings, map: &rhai::Map) -> Result<(), Fault> {
         match k.as_str() {
             "hit_epsilon" => m.hit_epsilon = num(ctx, k, v)?,
             "max_distance" => m.max_distance = num(ctx, k, v)?,
-            "max_steps" => m.max_steps = whole(ctx, k, v)?,
+            "max_steps" => m.max_steps = whole(ctx, k, v, big)?,
             "step_scale" => m.step_scale = num(ctx, k, v)?,
             "method" => method = Some(word(ctx, k, v)?),
             "omega" => omega = Some(num(ctx, k, v)?),
@@ -156,10 +156,12 @@ fn method_note(set: &Option<String>, name: &str, needs: &str) -> String {
 /// Apply a settings map to `s`, then validate the result.
 pub(crate) fn apply(c: &Call, s: &mut RenderSettings, map: &rhai::Map) -> Result<(), Fault> {
     let ctx = "settings";
+    // (whole numbers past `u32`, held as its largest: see `whole`)
+    let mut big = Vec::new();
     for (k, v) in map {
         match k.as_str() {
             "march" => match v.read_lock::<rhai::Map>() {
-                Some(m) => apply_march(&mut s.march, &m)?,
+                Some(m) => apply_march(&mut s.march, &m, &mut big)?,
                 None => {
                     return Err(c.wrong(format!(
                         "march must be an object map #{{ hit_epsilon: .., .. }}, got {}",
@@ -192,7 +194,7 @@ pub(crate) fn apply(c: &Call, s: &mut RenderSettings, map: &rhai::Map) -> Result
                     return Err(c.wrong(format!("ao must be ao(..), true or false, got {}", describe(v))));
                 }
             }
-            "reflections" => s.reflections = whole(ctx, k, v)?,
+            "reflections" => s.reflections = whole(ctx, k, v, &mut big)?,
             "fog" => {
                 s.fog = if let Some(f) = v.read_lock::<Fog>() {
                     Some(*f)
@@ -226,10 +228,16 @@ pub(crate) fn apply(c: &Call, s: &mut RenderSettings, map: &rhai::Map) -> Result
                 )?
             }
             "exposure" => s.exposure = num(ctx, k, v)?,
-            "spp" => s.spp = whole(ctx, k, v)?,
-            "shadow_steps" => s.shadow_steps = whole(ctx, k, v)?,
+            "spp" => s.spp = whole(ctx, k, v, &mut big)?,
+            "shadow_steps" => s.shadow_steps = whole(ctx, k, v, &mut big)?,
             other => return Err(unknown_key(ctx, other, &SETTINGS_KEYS)),
         }
     }
-    s.validate().map_err(|m| Fault { kind: ErrorKind::Value, message: format!("settings: {m}") })
+    s.validate().map_err(|m| Fault { kind: ErrorKind::Value, message: past_u32(format!("settings: {m}"), &big) })?;
+    // (every whole-number setting's range ends far below `u32::MAX`; were one not
+    // to, the value is still refused)
+    match big.first() {
+        Some(x) => Err(Fault { kind: ErrorKind::Value, message: format!("settings: {x} is too large") }),
+        None => Ok(()),
+    }
 }

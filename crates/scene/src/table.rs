@@ -406,7 +406,10 @@ static CORE: &[Func] = &[
     free(G::Values, "normalize", &[p("v", V3)], "vec3", "The vector scaled to length 1.", "normalize([1.0, 1.0, 0.0])", |c| {
         let v = c.v3(0)?;
         if v.length_squared() < 1e-24 || !v.is_finite() {
-            return Err(c.bad(format!("v must be a finite, non-zero vector, got {v}")));
+            return Err(c.bad(format!(
+                "v must be a finite, non-zero vector (a length of at least 1e-12), got {}",
+                sdfray_field::readable_all(&v.to_array())
+            )));
         }
         // (a vector whose squared length overflows is scaled down first)
         ok(if v.length_squared().is_finite() { v.normalize() } else { (v / v.abs().max_element()).normalize() })
@@ -554,7 +557,7 @@ static CORE: &[Func] = &[
     }),
     // ---- settings values -------------------------------------------------------------
     free(G::Settings, "ao", &[d("samples", Int, Lit::I(5)), d("distance", F, Lit::F(0.5)), d("strength", F, Lit::F(1.0))], "ao", "Ambient occlusion from `samples` taps (1 to 16) along the normal up to `distance`, for `settings(#{ ao: .. })`.", "ao(5, 0.5, 1.0)", |c| {
-        let ao = AmbientOcclusion { samples: c.u32(0, "samples")?, distance: c.f(1)?, strength: c.f(2)? };
+        let ao = AmbientOcclusion { samples: c.count(0, "samples", 1..=16)?, distance: c.f(1)?, strength: c.f(2)? };
         let s = sdfray_render::RenderSettings { ao: Some(ao), ..Default::default() };
         checked(ao, s.validate())
     }),
@@ -592,7 +595,7 @@ static CORE: &[Func] = &[
         s.sites.camera = Some(c.site());
         ok(s)
     }),
-    method(G::Scene, R::Scene, "light", &[p("light", Kind::Light)], "scene", "Add a light; the first call replaces the default sun.", "scene(sphere(1.0)).light(sun([-0.5, 0.8, -0.4]))", |c| {
+    method(G::Scene, R::Scene, "light", &[p("light", Kind::Light)], "scene", "Add a light (a scene has at most 64); the first call replaces the default sun.", "scene(sphere(1.0)).light(sun([-0.5, 0.8, -0.4]))", |c| {
         let mut s = c.this_scene()?;
         if s.default_lights {
             s.scene.lights.clear();
@@ -604,7 +607,7 @@ static CORE: &[Func] = &[
         }
         ok(s)
     }),
-    method(G::Scene, R::Scene, "lights", &[p("lights", LightsK)], "scene", "Replace all lights (an empty array: no lights).", "scene(sphere(1.0)).lights([sun([0.0, 1.0, 0.0]), point_light([2.0, 2.0, -2.0], 3.0)])", |c| {
+    method(G::Scene, R::Scene, "lights", &[p("lights", LightsK)], "scene", "Replace all lights (at most 64; an empty array: no lights).", "scene(sphere(1.0)).lights([sun([0.0, 1.0, 0.0]), point_light([2.0, 2.0, -2.0], 3.0)])", |c| {
         let mut s = c.this_scene()?;
         s.scene.lights = c.lights(0)?;
         s.default_lights = false;

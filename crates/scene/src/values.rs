@@ -135,7 +135,15 @@ impl std::fmt::Display for Lit {
 
 /// A number as a script would write it (`1.0`, `0.25`).
 pub fn fmt_num(v: f32) -> String {
-    if v.is_finite() && v == v.trunc() && v.abs() < 1e7 { format!("{v:.1}") } else { format!("{v}") }
+    let small_or_large = v != 0.0 && !(1e-4..1e7).contains(&v.abs());
+    if v.is_finite() && small_or_large {
+        // (`1e-30`, not thirty digits; `1e20`, not twenty-one)
+        format!("{v:e}")
+    } else if v.is_finite() && v == v.trunc() {
+        format!("{v:.1}")
+    } else {
+        format!("{v}")
+    }
 }
 
 /// A converted argument.
@@ -452,7 +460,7 @@ pub(crate) fn describe_type(name: &str) -> String {
         "map" | "Map" => "an object map".into(),
         "array" | "Array" => "an array".into(),
         "Fn" | "FnPtr" => "a function pointer".into(),
-        "range" | "Range<i64>" => "a range".into(),
+        "range" | "range=" | "Range<i64>" | "RangeInclusive<i64>" => "a range".into(),
         other if other.starts_with("Vec<") || other.contains("Dynamic>") => "an array".into(),
         other if other.starts_with(|c: char| "aeiou".contains(c)) => format!("an {other}"),
         other => format!("a {other}"),
@@ -537,6 +545,14 @@ pub(crate) fn convert(kind: Kind, d: &Dynamic) -> Option<Val> {
 
 /// Why an array did not convert: the first element of the wrong type.
 pub(crate) fn describe_bad(kind: Kind, d: &Dynamic) -> String {
+    // a float with no fraction is a whole number only this far (see `whole`)
+    if kind == Kind::Int
+        && let Ok(v) = d.as_float()
+        && v.is_finite()
+        && v == v.trunc()
+    {
+        return format!("the number {}, past the ±9e15 a whole number may reach", fmt_num(v));
+    }
     let elem_ok = |e: &Dynamic| match kind {
         Kind::Vec3 | Kind::Color | Kind::Vec2 | Kind::Vec4 | Kind::Offset => number(e).is_some(),
         Kind::Shapes => e.is::<Sdf>(),

@@ -529,7 +529,13 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         "twist needs a bounded shape (it derives its Lipschitz bound from the shape's extent)",
     ),
     ("sphere(1).mirror(\"xw\")", 1, 11, Value, "mirror: axes must be letters x, y and z (like \"xz\"), got \"xw\""),
-    ("sphere(1).rotate([0, 0, 0], 30)", 1, 11, Value, "rotate: axis must be non-zero, got [0, 0, 0]"),
+    (
+        "sphere(1).rotate([0, 0, 0], 30)",
+        1,
+        11,
+        Value,
+        "rotate: axis must be non-zero (a length of at least 1e-6), got [0, 0, 0]",
+    ),
     // (an axis's rotation named as called)
     ("sphere(1).rotate_y(0.0 / 0.0)", 1, 11, Value, "rotate_y: degrees must be finite, got NaN"),
     // a rule on several numbers shows what was given, the first bad component of many
@@ -540,6 +546,62 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Value,
         "repeat_limited: count must be non-negative whole numbers up to 10000, got -2",
     ),
+    // a count past its own range by far is named against that range (not ±1e9)
+    (
+        "sphere(0.4).repeat_limited([1, 0, 1], [5e9, 0, 2])",
+        1,
+        13,
+        Value,
+        "repeat_limited: count must be non-negative whole numbers up to 10000, got 5e9",
+    ),
+    // whole numbers past u32 are named against the documented ranges
+    ("star(1.0, 5000000000, 2.5)", 1, 1, Value, "star: n must be between 3 and 1000, got 5000000000"),
+    (
+        "scene(sphere(1)).settings(#{ ao: ao(5000000000) })",
+        1,
+        34,
+        Value,
+        "ao: samples must be between 1 and 16, got 5000000000",
+    ),
+    (
+        "scene(sphere(1)).settings(#{ spp: 4294967297 })",
+        1,
+        18,
+        Value,
+        "settings: samples per pixel must be between 1 and 1024, got 4294967297",
+    ),
+    (
+        "scene(sphere(1)).settings(#{ march: #{ max_steps: 5000000000 } })",
+        1,
+        18,
+        Value,
+        "settings: max steps must be between 1 and 1000000, got 5000000000",
+    ),
+    (
+        "scene(sphere(1)).settings(#{ reflections: 4294967297, spp: 4294967297 })",
+        1,
+        18,
+        Value,
+        "settings: reflections must be at most 8, got a number past 4294967295",
+    ),
+    // a whole float past what a whole number reaches is named as such, in short
+    (
+        "menger(1e20)",
+        1,
+        1,
+        Arguments,
+        "menger: iterations must be a whole number, got the number 1e20, past the ±9e15 a whole number may reach",
+    ),
+    (
+        "sphere(1).rotate([1e-30, 0, 0], 30)",
+        1,
+        11,
+        Value,
+        "rotate: axis must be non-zero (a length of at least 1e-6), got [1e-30, 0, 0]",
+    ),
+    ("sphere(1..=5)", 1, 1, Arguments, "sphere: r must be a number, got a range"),
+    ("union_all([])", 1, 1, Value, "union_all: shapes must be at least one shape, got none"),
+    ("circle(0.5).mirror(\"z\")", 1, 13, Value, "mirror in z needs a 3D shape, got a 2D one"),
     (
         "sphere(0.4).repeat_polar(2147483647)",
         1,
@@ -552,7 +614,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         1,
         1,
         Value,
-        "polygon: v must be vertices that are not all on one line, got 3 vertices on one line",
+        "polygon: vertices must be spread over more than one line, got 3 vertices on one line",
     ),
     (
         "capped_cylinder_between([1, 2, 3], [1, 2, 3], 0.2)",
@@ -606,8 +668,20 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Value,
         "settings.march: omega needs method \"relaxed\" (the method is \"sphere\": set method: \"relaxed\" in this map)",
     ),
-    ("scene(sphere(1)).camera(look_at([0, 1, 0], [0, 1, 0]))", 1, 25, Value, "camera: eye and target must differ"),
-    ("sun([0, 0, 0])", 1, 1, Value, "light: sun direction must be a finite, non-zero vector, got [0, 0, 0]"),
+    (
+        "scene(sphere(1)).camera(look_at([0, 1, 0], [0, 1, 0]))",
+        1,
+        25,
+        Value,
+        "camera: eye and target must be at least 1e-6 apart, got 0 apart",
+    ),
+    (
+        "sun([0, 0, 0])",
+        1,
+        1,
+        Value,
+        "light: sun direction must be a finite, non-zero vector (a length of at least 1e-6), got [0, 0, 0]",
+    ),
     (
         "sphere(1).material(#{ color: rgb(1, 0, 0) });\nsphere(1).material(1)",
         2,

@@ -11,8 +11,11 @@ use anyhow::{Context, Result};
 use sdfray_march::Method;
 use sdfray_render::{Compiled, Mode, RenderOptions, Stats, render, scenes};
 
-/// One measurement: the fastest of `repeat` renders.
+/// One measurement: the fastest of `repeat` renders, after one that is not timed
+/// (the first render of a scene pays for cold caches, fresh pages and threads
+/// waking: with `--repeat 1` it was the only one, and its ratios were off by 3×).
 fn measure(c: &Compiled, o: &RenderOptions, repeat: u32) -> Result<Stats> {
+    render(c, o, &|_, _| {})?;
     let mut best: Option<Stats> = None;
     for _ in 0..repeat.max(1) {
         let f = render(c, o, &|_, _| {})?;
@@ -24,8 +27,12 @@ fn measure(c: &Compiled, o: &RenderOptions, repeat: u32) -> Result<Stats> {
 }
 
 /// As [`measure`] for several renders, alternated run by run, so that a slow
-/// phase of a shared machine slows each alike (their ratios are what is reported).
+/// phase of a shared machine slows each alike (their ratios are what is reported);
+/// each is run once untimed first.
 fn measure_alternated(runs: &[(&Compiled, &RenderOptions)], repeat: u32) -> Result<Vec<Stats>> {
+    for (c, o) in runs {
+        render(c, o, &|_, _| {})?;
+    }
     let mut best: Vec<Option<Stats>> = vec![None; runs.len()];
     for _ in 0..repeat.max(1) {
         for ((c, o), best) in runs.iter().zip(&mut best) {
@@ -478,7 +485,8 @@ fn primary_suite(a: &BenchArgs) -> Result<()> {
     let cam = c.scene().camera.rays(w, h);
     let mut best = f64::INFINITY;
     let mut hits = 0u64;
-    for _ in 0..a.repeat.max(1) {
+    // (the first pass is not timed, as in `measure`)
+    for run in 0..=a.repeat.max(1) {
         let start = std::time::Instant::now();
         let mut ev = sdfray_field::PointEval::new(c.tape());
         hits = 0;
@@ -490,7 +498,9 @@ fn primary_suite(a: &BenchArgs) -> Result<()> {
                 hits += t.outcome.is_hit() as u64;
             }
         }
-        best = best.min(start.elapsed().as_secs_f64());
+        if run > 0 {
+            best = best.min(start.elapsed().as_secs_f64());
+        }
     }
     drop(progress);
     let rays = (w * h) as f64;

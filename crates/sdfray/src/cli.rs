@@ -183,7 +183,7 @@ pub struct BenchArgs {
     /// Only these scenes (comma-separated) [default: all standard scenes].
     #[arg(long, value_delimiter = ',')]
     pub scenes: Vec<String>,
-    /// Repetitions per measurement (the fastest counts), 1 to 1000.
+    /// Repetitions per measurement (the fastest counts, after one untimed run), 1 to 1000.
     #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub repeat: u32,
     /// Worker threads [default: all cores].

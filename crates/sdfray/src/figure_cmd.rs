@@ -246,6 +246,37 @@ pub fn options(a: &FigureArgs, inputs: &mut Vec<std::path::PathBuf>) -> Result<F
     })
 }
 
+/// The flag whose value the figure refuses: the options are checked with the
+/// flags added one at a time, in the order of `sdfray figure --help`, and the
+/// first that makes them fail is it (`None` where the scene or its view fail
+/// alone, or only flags together do, as rays × max steps).
+fn at_fault(kind: FigureKind, all: &FigureOptions) -> Option<&'static str> {
+    let mut o = FigureOptions { scene: all.scene.clone(), centred_view: all.centred_view, ..FigureOptions::default() };
+    sdfray_figures::check(kind, &o).ok()?;
+    type Add<'a> = &'a dyn Fn(&mut FigureOptions);
+    let steps: [(&'static str, Add); 12] = [
+        ("--size", &|o| o.size = all.size),
+        ("--view", &|o| o.view = all.view),
+        ("--origin", &|o| o.origin = all.origin),
+        ("--dir", &|o| o.dir = all.dir),
+        ("--rays", &|o| o.rays = all.rays),
+        ("--spread", &|o| o.spread = all.spread),
+        ("--epsilon", &|o| o.hit_epsilon = all.hit_epsilon),
+        ("--max-steps", &|o| o.max_steps = all.max_steps),
+        ("--max-distance", &|o| o.max_distance = all.max_distance),
+        ("--fixed-step", &|o| o.fixed_step = all.fixed_step),
+        ("--probe-eps", &|o| o.probe_eps = all.probe_eps),
+        ("--point", &|o| o.point = all.point),
+    ];
+    for (flag, add) in steps {
+        add(&mut o);
+        if sdfray_figures::check(kind, &o).is_err() {
+            return Some(flag);
+        }
+    }
+    None
+}
+
 /// Rasterize an SVG document to PNG bytes with resvg (system fonts for the labels).
 pub fn rasterize(svg: &str) -> Result<Vec<u8>> {
     let mut opt = resvg::usvg::Options::default();
@@ -318,6 +349,10 @@ pub fn run(a: &FigureArgs) -> Result<()> {
             readable(sy)
         ),
         (FigureError::FittedView(..), None) => anyhow!("{e}: give one with --view X0,Y0,X1,Y1"),
+        (FigureError::Option(_) | FigureError::Settings(_), _) => match at_fault(a.kind.kind(), &opts) {
+            Some(flag) => anyhow!("{}: {e}", if flag == "--dir" && a.dir.is_none() { "--angle" } else { flag }),
+            None => e.into(),
+        },
         _ => e.into(),
     })?;
     // rasterize first, then write both files together

@@ -55,8 +55,9 @@ fn default_sigpipe() {
     }
 }
 
-/// On ctrl-c or SIGTERM, remove the temporary files of writes under way and exit
-/// (130 or 143, as the shell reports a process stopped so), instead of dying
+/// On ctrl-c, SIGTERM or SIGHUP (a closed terminal, a dropped SSH session),
+/// remove the temporary files of writes under way and exit (130, 143 or 129, as
+/// the shell reports a process stopped so), instead of dying
 /// with them left beside the outputs. A thread waits for the signals (tokio's
 /// handler only writes to a pipe, which is safe in a signal handler); without
 /// it, the default action stays. Not for `serve`, which shuts down gracefully.
@@ -72,11 +73,15 @@ fn remove_temporaries_on_stop() {
         let code = rt.block_on(async {
             let interrupt = signal(SignalKind::interrupt());
             let terminate = signal(SignalKind::terminate());
+            let hangup = signal(SignalKind::hangup());
             let _ = ready.send(());
-            let (Ok(mut interrupt), Ok(mut terminate)) = (interrupt, terminate) else { return None };
+            let (Ok(mut interrupt), Ok(mut terminate), Ok(mut hangup)) = (interrupt, terminate, hangup) else {
+                return None;
+            };
             tokio::select! {
                 _ = interrupt.recv() => Some(130),
                 _ = terminate.recv() => Some(143),
+                _ = hangup.recv() => Some(129),
             }
         });
         if let Some(code) = code {

@@ -3,9 +3,14 @@
 //!
 //! A render that writes several files (the image and its AOVs) writes every
 //! temporary file first and renames only when all of them were written, so a
-//! failure part-way leaves every existing output as it was. Rejected: writing
+//! failure part-way leaves every existing output as it was. A rename can fail
+//! too (an output another user owns, in a sticky folder): each file about to be
+//! replaced is kept under a second name first (a hard link, where it is ours),
+//! and a failed rename puts back those already replaced; one that cannot be so
+//! kept is renamed first, while nothing is replaced yet. Rejected: writing
 //! and renaming file by file (a failed AOV write would leave a new image beside
-//! old AOVs).
+//! old AOVs), and copies as the backups (an image's bytes again, for the rare
+//! failure).
 //!
 //! A temporary file is created exclusively (`O_CREAT | O_EXCL`: never through a
 //! link or over a file someone planted, in a shared directory such as /tmp) under
@@ -19,7 +24,7 @@
 //! at any file of the user's).
 //!
 //! The temporary files not yet renamed are listed, so that a stop signal
-//! (ctrl-c, SIGTERM) removes them before the process exits
+//! (ctrl-c, SIGTERM, SIGHUP) removes them before the process exits
 //! ([`remove_pending`]); a stop that comes during the renames waits for them,
 //! so the outputs stay all old or all new. A process killed outright (SIGKILL,
 //! a power cut) leaves its temporaries behind: the next write to the same
@@ -165,11 +170,10 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
     // the renames, so it never leaves a new image beside old AOVs
     let mut list = pending();
     list.retain(|p| !temps.contains(p));
-    for (tmp, (path, _)) in temps.iter().zip(files) {
-        if let Err(e) = std::fs::rename(tmp, path) {
-            cleanup(&temps);
-            return Err(e).with_context(|| format!("cannot write {}", path.display()));
-        }
+    let targets: Vec<&Path> = files.iter().map(|(p, _)| p.as_path()).collect();
+    if let Err((k, e)) = place_all(&temps, &targets, &|from, to| std::fs::rename(from, to)) {
+        cleanup(&temps);
+        return Err(e).with_context(|| format!("cannot write {}", targets[k].display()));
     }
     drop(list);
     let mut dirs: Vec<PathBuf> = files.iter().map(|(p, _)| dir_of(p)).collect();
@@ -244,6 +248,72 @@ fn create_temp(dir: &Path) -> std::io::Result<(std::fs::File, PathBuf)> {
         temp_name(std::process::id(), r)
     });
     create_first_free(dir, names)
+}
+
+/// Rename each of `temps` onto its target, all or none: each file about to be
+/// replaced is kept under a second name first (a hard link: the old file itself,
+/// at no cost), so that a rename that fails part-way puts back the ones done;
+/// those that cannot be kept so go first, while nothing is replaced yet. The
+/// error names the target (by index) that could not be written.
+fn place_all(
+    temps: &[PathBuf],
+    targets: &[&Path],
+    rename: &dyn Fn(&Path, &Path) -> std::io::Result<()>,
+) -> Result<(), (usize, std::io::Error)> {
+    let backups: Vec<Option<PathBuf>> = targets.iter().zip(temps).map(|(path, tmp)| link_backup(path, tmp)).collect();
+    let existed: Vec<bool> = targets.iter().map(|p| std::fs::symlink_metadata(p).is_ok()).collect();
+    let mut order: Vec<usize> = (0..targets.len()).collect();
+    order.sort_by_key(|&k| backups[k].is_some() || !existed[k]);
+    let mut result = Ok(());
+    for (n, &k) in order.iter().enumerate() {
+        if let Err(e) = rename(&temps[k], targets[k]) {
+            // undo the renames done: each old file back, each new one that replaced nothing removed
+            for &j in &order[..n] {
+                match &backups[j] {
+                    Some(b) => drop(std::fs::rename(b, targets[j])),
+                    None if !existed[j] => drop(std::fs::remove_file(targets[j])),
+                    None => {}
+                }
+            }
+            result = Err((k, e));
+            break;
+        }
+    }
+    // (a backup put back is gone already)
+    for b in backups.iter().flatten() {
+        let _ = std::fs::remove_file(b);
+    }
+    result
+}
+
+/// A second name for the file (or link) at `path`, beside it, if there is one,
+/// it is ours (its owner is `ours`'s, a file this process made: in a sticky
+/// folder such as /tmp, a link to another user's file could not be removed
+/// again), and the file system allows a hard link to it. Under a temporary's
+/// name, so that one a process killed meanwhile leaves is swept ([`sweep_stale`]).
+fn link_backup(path: &Path, ours: &Path) -> Option<PathBuf> {
+    use std::hash::{BuildHasher, Hasher};
+    let meta = std::fs::symlink_metadata(path).ok()?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if std::fs::symlink_metadata(ours).ok()?.uid() != meta.uid() {
+            return None;
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = (meta, ours);
+    let dir = dir_of(path);
+    for _ in 0..TEMP_TRIES {
+        let r = std::collections::hash_map::RandomState::new().build_hasher().finish();
+        let b = dir.join(temp_name(std::process::id(), r));
+        match std::fs::hard_link(path, &b) {
+            Ok(()) => return Some(b),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(_) => return None,
+        }
+    }
+    None
 }
 
 /// The first of `names` in `dir` that can be created exclusively (a name that
@@ -354,6 +424,54 @@ mod tests {
         // every name taken: an error, after a bounded number of tries
         let taken = std::iter::repeat_n(String::from("b.tmp"), 1000);
         assert_eq!(create_first_free(&d, taken).unwrap_err().kind(), std::io::ErrorKind::AlreadyExists);
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_rename_that_fails_part_way_puts_back_the_files_it_replaced() {
+        let d = scratch("rollback");
+        let (a, b, c) = (d.join("a.png"), d.join("a.depth.exr"), d.join("a.normal.exr"));
+        std::fs::write(&a, b"old a").unwrap();
+        std::fs::write(&b, b"old b").unwrap();
+        let temps: Vec<PathBuf> = (0..3)
+            .map(|k| {
+                let (mut f, t) = create_temp(&d).unwrap();
+                f.write_all(format!("new {k}").as_bytes()).unwrap();
+                t
+            })
+            .collect();
+        let targets = [a.as_path(), b.as_path(), c.as_path()];
+        // the third rename fails: the first two are undone (the third target is new)
+        let calls = std::cell::Cell::new(0);
+        let failing = |from: &Path, to: &Path| {
+            calls.set(calls.get() + 1);
+            if calls.get() == 3 { Err(std::io::Error::other("refused")) } else { std::fs::rename(from, to) }
+        };
+        assert_eq!(place_all(&temps, &targets, &failing).unwrap_err().0, 2);
+        assert_eq!(std::fs::read(&a).unwrap(), b"old a");
+        assert_eq!(std::fs::read(&b).unwrap(), b"old b");
+        assert!(!c.exists());
+        // and only the temporary left unrenamed is there besides them (no backup)
+        let mut names: Vec<String> =
+            std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        names.sort();
+        assert_eq!(names.len(), 3, "{names:?}");
+        assert!(names.iter().filter(|n| n.starts_with(".sdfray-")).count() == 1, "{names:?}");
+        // all succeeding: every target new, no backup left
+        let temps: Vec<PathBuf> = (0..3)
+            .map(|k| {
+                let (mut f, t) = create_temp(&d).unwrap();
+                f.write_all(format!("new {k}").as_bytes()).unwrap();
+                t
+            })
+            .collect();
+        place_all(&temps, &targets, &|from, to| std::fs::rename(from, to)).unwrap();
+        assert_eq!(std::fs::read(&c).unwrap(), b"new 2");
+        let left = std::fs::read_dir(&d).unwrap().filter(|e| {
+            let n = e.as_ref().unwrap().file_name();
+            n.to_string_lossy().starts_with(".sdfray-")
+        });
+        assert_eq!(left.count(), 1, "only the failed run's temporary");
         std::fs::remove_dir_all(&d).unwrap();
     }
 

@@ -350,6 +350,10 @@ pub fn render_figure(
     let (w, h) = size;
     let out = a.output.clone().unwrap_or_else(|| crate::output::named(name, "png"));
     let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    // (`.png` alone is a hidden file's name with no extension)
+    if ext.is_empty() && out.file_name().is_some_and(|n| n.eq_ignore_ascii_case(".png")) {
+        bail!("output needs a name before its extension, got {}", out.display());
+    }
     if ext != "png" {
         bail!("a 2D scene renders to .png, got {}", out.display());
     }
@@ -377,6 +381,8 @@ pub fn render_figure(
         let verb = if given.len() == 1 { "applies" } else { "apply" };
         bail!("a 2D scene is drawn as a distance picture: {} only {verb} to 3D scenes", given.join(", "));
     }
+    // fail before the work (drawn on one thread, a big picture takes a while), not after it
+    crate::output::check_output(&out, inputs)?;
     for w in crate::warnings::field(&fig.field) {
         errln!("{}", w.shown(Some(sites)));
     }

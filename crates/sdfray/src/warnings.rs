@@ -170,7 +170,7 @@ fn empty(field: &Sdf) -> Option<Warning> {
     is_empty(field).then(|| {
         Warning::new(
             About::Field,
-            "the shape is empty: it intersects parts that do not overlap, so nothing will be drawn".into(),
+            "the shape is empty (it intersects parts that do not overlap, or revolves a profile that lies wholly past the axis), so nothing will be drawn".into(),
         )
     })
 }

@@ -195,26 +195,32 @@ fn bad_flags_are_one_line_errors() {
     let err = fails(&["stepping", "--angle", "inf"], &out);
     assert!(err.contains("'--angle <DEG>'") && err.contains("inf is not a finite number"), "{err}");
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 21] = [
+    let exact: [(&[&str], &str); 25] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
         ),
         (
             &["stepping", "--size", "16384x16384"],
-            "figure size must be 640x400 to 4096x4096 pixels (smaller, the labels overlap), got 16384x16384",
+            "--size: figure size must be 640x400 to 4096x4096 pixels (smaller, the labels overlap), got 16384x16384",
         ),
-        (&["normal", "--point", "1e30,1e30"], "the probe point must be within 1e6 of 0 on both axes, got 1e30,1e30"),
-        (&["stepping", "--origin", "-2e7,0"], "the ray's origin must be within 1e6 of 0 on both axes, got -2e7,0"),
+        (
+            &["normal", "--point", "1e30,1e30"],
+            "--point: the probe point must be within 1e6 of 0 on both axes, got 1e30,1e30",
+        ),
+        (
+            &["stepping", "--origin", "-2e7,0"],
+            "--origin: the ray's origin must be within 1e6 of 0 on both axes, got -2e7,0",
+        ),
         (&["field", "--view", "1,1,0,0"], "--view must be X0,Y0,X1,Y1 with X1 above X0 and Y1 above Y0, got 1,1,0,0"),
         // a view past 1e6 drew NaN coordinates; a thin one is named as thin
         (
             &["stepping", "--view", "-1e38,-1e38,1e38,1e38"],
-            "the view must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, got (-1e38, -1e38)..(1e38, 1e38)",
+            "--view: the view must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, got (-1e38, -1e38)..(1e38, 1e38)",
         ),
         (
             &["stepping", "--view", "0,0,1e-30,1"],
-            "the view must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, got (0, 0)..(1e-30, 1)",
+            "--view: the view must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, got (0, 0)..(1e-30, 1)",
         ),
         // a flag the figure does not read is named, not ignored
         (
@@ -255,9 +261,23 @@ fn bad_flags_are_one_line_errors() {
             "the view fitted to the shapes, (-1.3e9, -1.3e9)..(1.3e9, 1.3e9), must lie within 1e6 of 0 on both axes (--stretch 1e9,1e9 stretches the shapes, and the view fitted to them): give one with --view X0,Y0,X1,Y1",
         ),
         // what a ray travels is drawn: past 1e6 the rasterizer panicked on it
-        (&["stepping", "--max-distance", "1e10"], "max distance must be positive and at most 1e6, got 1e10"),
-        (&["fixed-vs-sphere", "--fixed-step", "1e7"], "fixed step must be positive and at most 1e6, got 1e7"),
-        (&["normal", "--probe-eps", "1e30"], "the probe offset must be positive and at most 10, got 1e30"),
+        (
+            &["stepping", "--max-distance", "1e10"],
+            "--max-distance: max distance must be positive and at most 1e6, got 1e10",
+        ),
+        (
+            &["fixed-vs-sphere", "--fixed-step", "1e7"],
+            "--fixed-step: fixed step must be positive and at most 1e6, got 1e7",
+        ),
+        (&["normal", "--probe-eps", "1e30"], "--probe-eps: the probe offset must be positive and at most 10, got 1e30"),
+        // the flag at fault is named, as for render's flags
+        (&["scene", "--spread", "400"], "--spread: spread must be 0 to 360 degrees, got 400"),
+        (&["scene", "--rays", "0"], "--rays: rays must be 1 to 256, got 0"),
+        (
+            &["stepping", "--dir", "1e-30,0"],
+            "--dir: the ray's direction must be finite and non-zero (a length of at least 1e-6), got 1e-30,0",
+        ),
+        (&["stepping", "--epsilon", "0"], "--epsilon: hit epsilon must be positive and finite, got 0"),
     ];
     for (args, msg) in exact {
         assert_eq!(error(args, &out), msg, "{args:?}");

@@ -1224,7 +1224,7 @@ fn simd_and_baseline_renders_are_bit_identical() {
 #[test]
 fn a_stop_while_writing_leaves_no_temporary_file_and_no_partial_output() {
     let dir = TempDir::new("stop");
-    for (signal, code) in [("-INT", 130), ("-TERM", 143)] {
+    for (signal, code) in [("-INT", 130), ("-TERM", 143), ("-HUP", 129)] {
         // (a few tries: the signal must land while a temporary file exists, and
         // the process stop by it, at least once; each try checks what is left)
         let mut stopped_while_writing = false;

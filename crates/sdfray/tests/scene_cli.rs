@@ -317,6 +317,17 @@ fn render_takes_a_scene_file_and_flags_override_its_settings() {
         assert_eq!(o.status.code(), Some(2), "{flags:?}");
         assert!(text(&o.stderr).contains(said), "{flags:?}: {}", text(&o.stderr));
     }
+    // an output that cannot be written is refused before the picture is drawn,
+    // as for a 3D render; `.png` alone is a name without an extension
+    let (missing, bare) = (dir.join("no-such-folder/q.png"), dir.join(".png"));
+    for (out, said) in [
+        (missing.display().to_string(), "output directory does not exist".to_string()),
+        (bare.display().to_string(), format!("output needs a name before its extension, got {}", bare.display())),
+    ] {
+        let o = run(&["render", fig.as_str(), "--size", "48x32", "-o", out.as_str()]);
+        assert_eq!(o.status.code(), Some(2), "{out}");
+        assert!(text(&o.stderr).contains(&said), "{out}: {}", text(&o.stderr));
+    }
     // a view too far out for the pixels' coordinates is refused, the script's or
     // one fitted to a shape that far out or that large, where the script ends, by
     // `check` as by `render`
@@ -537,7 +548,7 @@ fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
     assert!(out.contains(", bounds empty, "), "{out}");
     assert_eq!(
         err,
-        "warning: empty.rhai:1:1: the shape is empty: it intersects parts that do not overlap, so nothing will be drawn\n \
+        "warning: empty.rhai:1:1: the shape is empty (it intersects parts that do not overlap, or revolves a profile that lies wholly past the axis), so nothing will be drawn\n \
          1 | sphere(1.0) & sphere(1.0).translate(5.0, 0.0, 0.0)\n   | ^\n"
     );
     // a camera inside a solid, in check and before a render, at its `.camera(..)`

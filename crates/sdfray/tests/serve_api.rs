@@ -893,7 +893,7 @@ fn render_rejects_bad_requests() {
     assert_status(
         &r(json!({ "scene": "sphere", "width": 8, "height": 8, "camera": same })),
         422,
-        "eye and target must differ",
+        "eye and target must be at least 1e-6 apart",
     );
     let both = json!({ "eye": [0, 1, -3], "target": [0, 1, 0], "fov": 40, "view_height": 2 });
     assert_status(&r(json!({ "scene": "sphere", "width": 8, "height": 8, "camera": both })), 422, "not both");
