@@ -145,7 +145,16 @@ impl SceneError {
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         Shown { site: &self.site(), message: &self.message }.fmt(f)?;
-        for c in &self.trail {
+        // (a long trail, a chain of hundreds of imports, shows its ends: the
+        // innermost steps and the outermost; `trail` holds them all)
+        let n = self.trail.len();
+        for (i, c) in self.trail.iter().enumerate() {
+            if n > 2 * TRAIL_ENDS && (TRAIL_ENDS..n - TRAIL_ENDS).contains(&i) {
+                if i == TRAIL_ENDS {
+                    write!(f, "\n = … {} more", n - 2 * TRAIL_ENDS)?;
+                }
+                continue;
+            }
             write!(f, "\n = {c}")?;
         }
         Ok(())
@@ -153,6 +162,9 @@ impl fmt::Display for SceneError {
 }
 
 impl std::error::Error for SceneError {}
+
+/// How many steps of a long trail are shown at each end.
+const TRAIL_ENDS: usize = 8;
 
 /// `s` safe to print on a terminal: each control character other than a tab
 /// becomes one visible character (its control picture, `␀` for NUL, or `�`), so
@@ -741,6 +753,16 @@ impl ErrCtx<'_> {
             E::ErrorFunctionNotFound(sig, _) => fn_not_found(sig, file, self.script_fns, self.sources),
             E::ErrorVariableNotFound(name, _) => {
                 (ErrorKind::Unknown, var_not_found(name, self.script_fns, self.sources))
+            }
+            // (a path of names, `global::x`, is a module the script never imported, not a file)
+            E::ErrorModuleNotFound(m, _) if m.contains("::") => {
+                let last = m.rsplit("::").next().unwrap_or(m);
+                (
+                    ErrorKind::Unknown,
+                    format!(
+                        "unknown module `{m}` (import it first, under a name of its own: import \"{last}.rhai\" as {last};)"
+                    ),
+                )
             }
             E::ErrorModuleNotFound(m, _) => (ErrorKind::Import, format!("cannot import \"{m}\": no such file")),
             E::ErrorTooManyOperations(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::Operations)),

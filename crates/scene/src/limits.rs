@@ -132,7 +132,7 @@ impl Limit {
             Limit::Operations => "operations the script may run (stops endless loops)",
             Limit::CallLevels => "nested function calls (stops endless recursion); at most 1000",
             Limit::ExprDepth => {
-                "levels of nested expressions in the source (a pair of brackets is two); at most 1000, a function's body half of it"
+                "levels of nested expressions in the source (a pair of brackets is two, each operator of a chain `a | b | c` one more); at most 1000, a function's body half of it"
             }
             Limit::StringSize => {
                 "bytes of text in one value: a string, or all the strings of one array or map together"
@@ -290,7 +290,7 @@ impl Limits {
                 format!("functions nest deeper than {} (endless recursion?)", count(n, "call", "calls"))
             }
             Limit::ExprDepth => format!(
-                "an expression is nested deeper than {} ({} in a function's body)",
+                "an expression is nested deeper than {} ({} in a function's body; each operator of a chain such as `a | b | c` nests one more: join many parts with union_all([..]))",
                 count(n, "level", "levels"),
                 (n / 2).max(1)
             ),

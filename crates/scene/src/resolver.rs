@@ -97,7 +97,7 @@ fn hold(st: &State, held: u64, statement: (Option<&str>, Position), name: &str) 
         return Ok(());
     }
     let msg = format!(
-        "cannot import \"{name}\": {importer} would hold more than {MAX_HELD_MODULES} modules through its imports and theirs (each import of a file holds a copy of it and of everything it imports): import each file once, under one name"
+        "cannot import \"{name}\": {importer} would hold more than {MAX_HELD_MODULES} modules through its imports and theirs (each import of a file holds a copy of it and of everything it imports, and a chain of imports all it passes through): import each file once, under one name, and keep chains of imports short"
     );
     Err(fault(ErrorKind::Import, msg, pos))
 }

@@ -601,6 +601,13 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ),
     ("sphere(1..=5)", 1, 1, Arguments, "sphere: r must be a number, got a range"),
     ("union_all([])", 1, 1, Value, "union_all: shapes must be at least one shape, got none"),
+    (
+        "global::x::y()",
+        1,
+        1,
+        Unknown,
+        "unknown module `global::x` (import it first, under a name of its own: import \"x.rhai\" as x;)",
+    ),
     ("circle(0.5).mirror(\"z\")", 1, 13, Value, "mirror in z needs a 3D shape, got a 2D one"),
     (
         "sphere(0.4).repeat_polar(2147483647)",
@@ -1041,7 +1048,7 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
     assert_eq!(e.kind, Limit);
     assert_eq!(
         e.message,
-        "an expression is nested deeper than 128 levels (64 in a function's body); raise the limit with --limit expr_depth=N"
+        "an expression is nested deeper than 128 levels (64 in a function's body; each operator of a chain such as `a | b | c` nests one more: join many parts with union_all([..])); raise the limit with --limit expr_depth=N"
     );
 
     // raising a limit lets the script through
@@ -1062,7 +1069,7 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
     assert_eq!(e.kind, Limit);
     assert_eq!(
         e.message,
-        "an expression is nested deeper than 1000 levels (500 in a function's body), the most a script may nest"
+        "an expression is nested deeper than 1000 levels (500 in a function's body; each operator of a chain such as `a | b | c` nests one more: join many parts with union_all([..])), the most a script may nest"
     );
 }
 
@@ -1132,6 +1139,26 @@ fn imports_stay_inside_the_scene_folder() {
         let e = load(&p).unwrap_err();
         assert_eq!(e.message, "cannot import \"link\": it leads outside the scene's folder");
     }
+}
+
+#[test]
+fn a_long_chain_of_imports_shows_the_ends_of_its_trail() {
+    // c0 imports c1, which imports c2, … c300: c44 would hold 257 modules
+    let dir = folder("imports-chain");
+    for i in 0..300 {
+        write(&dir, &format!("lib/c{i}.rhai"), &format!("import \"c{}\" as a;\n", i + 1));
+    }
+    write(&dir, "lib/c300.rhai", "fn f() { 1 }\n");
+    let p = write(&dir, "chain.rhai", "import \"lib/c0\" as m;\nsphere(1.0)");
+    let e = load(&p).unwrap_err();
+    assert!(e.message.contains("keep chains of imports short"), "{e}");
+    assert_eq!(e.trail.len(), 45, "{e}");
+    // the trail as shown: its eight innermost steps, how many more, its eight outermost
+    let shown = e.to_string();
+    let steps: Vec<&str> = shown.lines().filter(|l| l.starts_with(" = ")).collect();
+    assert_eq!(steps.len(), 17, "{shown}");
+    assert_eq!(steps[8], " = … 29 more", "{shown}");
+    assert!(steps[16].contains("imported at") && steps[16].contains("chain.rhai:1:8"), "{shown}");
 }
 
 #[test]
