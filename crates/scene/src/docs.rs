@@ -183,7 +183,8 @@ save with `sdfray render --watch my.rhai`.
   the lowest free tags from 1, so a number a map already took is refused (use
   another, or maps everywhere). Tag 0 is every untagged shape's: setting it
   changes the default. A tag used without a material renders with the default,
-  and `check` and `render` warn about it.
+  and `check` and `render` warn about it, as about a material given to a tag
+  no shape carries.
 - **Loops, functions and variables** are ordinary Rhai: `for i in 0..10 { .. }`,
   `fn column(h) { capped_cylinder(h, 0.3) }`, `let r = 0.5;`. A function sees only
   its parameters and the script's constants, as `global::NAME` (`const R = 0.3;`

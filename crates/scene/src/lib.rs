@@ -773,6 +773,16 @@ fn sites(st: &State, errs: &Errors, v: &Dynamic, content: &Content, end: Site) -
             e.insert(site(c));
         }
     }
+    // the tags the scene gave a material that no part carries (`finish` drops them)
+    if let Some(s) = v.read_lock::<SceneVal>() {
+        let used: std::collections::HashSet<u32> = field.tags().into_iter().collect();
+        let given = lock(&st.given);
+        for (tag, _) in s.set.resolved() {
+            if let (false, Some(c)) = (used.contains(&tag), given.get(&tag)) {
+                out.unused.insert(tag, site(c));
+            }
+        }
+    }
     out
 }
 

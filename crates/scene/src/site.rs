@@ -89,6 +89,9 @@ pub struct Sites {
     /// field). A tag set with `scene.material(tag, ..)` is placed where a shape
     /// took it, not there.
     pub tags: BTreeMap<u32, Site>,
+    /// Each tag given a material with `scene.material(tag, ..)` that no part of
+    /// the built field carries (the material shows nowhere): the first such call.
+    pub unused: BTreeMap<u32, Site>,
 }
 
 /// Rhai's position as a line and column from 1 (a line without a column: its

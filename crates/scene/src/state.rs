@@ -111,6 +111,8 @@ pub(crate) struct State {
     /// one's address replaces its entry (a steep part a binding builds inside
     /// what it returns has none of its own: its steepness is what it returns).
     pub steep: Mutex<HashMap<usize, CallSite>>,
+    /// Where each tag was first given a material by `scene.material(tag, ..)`.
+    pub given: Mutex<std::collections::BTreeMap<u32, CallSite>>,
     /// What the debugger sees, in a second run that finds where a limit stopped
     /// the first ([`crate::locate`]); `None` in a first run.
     pub trace: Option<std::sync::Arc<Mutex<crate::locate::Trace>>>,
@@ -138,6 +140,7 @@ impl State {
             modules: Mutex::default(),
             held_by: Mutex::default(),
             tagged: Mutex::default(),
+            given: Mutex::default(),
             steep: Mutex::default(),
             trace: None,
         }

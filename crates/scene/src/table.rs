@@ -14,7 +14,7 @@
 use crate::error::{ErrorKind, Fault};
 use crate::materials;
 use crate::site::CallSite;
-use crate::state::State;
+use crate::state::{State, lock};
 use crate::values::{FigureVal, Kind, Lit, Recv, Rng, SceneSites, SceneVal, SetMaterials, Val, float, int};
 use glam::{Quat, Vec2, Vec3};
 use rhai::Dynamic;
@@ -631,6 +631,7 @@ static CORE: &[Func] = &[
         c.state.materials_mark_explicit(tag).map_err(|m| c.bad(m))?;
         // (a tag names a material here: it cannot be one)
         let m = materials::material_of(c, &c.any(1)?, "m", "a material map #{ color: .. } or a colour")?;
+        lock(&c.state.given).entry(tag).or_insert_with(|| c.site());
         s.set = s.set.with(tag, m);
         ok(s)
     }),

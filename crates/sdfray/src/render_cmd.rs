@@ -282,7 +282,8 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
         Some(at) => anyhow::Error::new(sdfray_scene::SceneError { message: e.to_string(), ..at.clone() }),
         None => anyhow::Error::new(e),
     })?;
-    for w in crate::warnings::scene(&compiled, w as f32 / h as f32) {
+    let unused = sites.as_ref().and_then(crate::warnings::unused_materials);
+    for w in crate::warnings::scene(&compiled, w as f32 / h as f32).into_iter().chain(unused) {
         errln!("{}", w.shown(sites.as_ref()));
     }
     let mode = match a.mode {

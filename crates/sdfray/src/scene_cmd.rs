@@ -108,7 +108,9 @@ pub fn check(a: &CheckArgs) -> Result<()> {
             let (lights, mats) = (s.lights.len(), s.materials.len());
             let plural = |n: usize| if n == 1 { "" } else { "s" };
             let extra = format!(", {mats} material{}, {lights} light{}", plural(mats), plural(lights));
-            ("3D scene", c.tape().len(), extra, crate::warnings::scene(&c, crate::warnings::DEFAULT_ASPECT))
+            let mut warnings = crate::warnings::scene(&c, crate::warnings::DEFAULT_ASPECT);
+            warnings.extend(crate::warnings::unused_materials(&loaded.sites));
+            ("3D scene", c.tape().len(), extra, warnings)
         }
         Content::Figure(fig) => {
             let tape = field.compile().map_err(|e| loaded.error_at_end(e.to_string()))?;

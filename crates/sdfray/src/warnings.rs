@@ -38,6 +38,9 @@ pub enum About {
     Camera,
     /// Material tags (each that the warning names, by number).
     Tags(Vec<u32>),
+    /// Tags given a material that no part carries (placed at the
+    /// `scene.material(tag, ..)` that gave it).
+    Unused(Vec<u32>),
 }
 
 impl Warning {
@@ -55,6 +58,7 @@ impl Warning {
             About::March => sites.march.as_ref(),
             About::Camera => sites.camera.as_ref(),
             About::Tags(tags) => tags.iter().find_map(|t| sites.tags.get(t)),
+            About::Unused(tags) => tags.iter().find_map(|t| sites.unused.get(t)),
         }
     }
 
@@ -230,6 +234,22 @@ pub fn besides_steepness(c: &Compiled, aspect: f32) -> Vec<Warning> {
     }
     out.extend(unseen_warning(scene, &unseen));
     out
+}
+
+/// The warning for the tags a scene file gave a material (`scene.material(tag,
+/// ..)`) that no part carries: the materials show nowhere (a tag mistyped, or
+/// the shape that took it left out of the scene).
+pub fn unused_materials(sites: &Sites) -> Option<Warning> {
+    let tags: Vec<u32> = sites.unused.keys().copied().collect();
+    if tags.is_empty() {
+        return None;
+    }
+    let (s, them, show) = if tags.len() == 1 { ("", "it", "it shows") } else { ("s", "them", "they show") };
+    let text = format!(
+        "material tag{s} {} given a material but no shape carries {them}: {show} nowhere (a shape takes a tag with .material(tag))",
+        few(tags.iter().map(|t| t.to_string()), tags.len())
+    );
+    Some(Warning::new(About::Unused(tags), text))
 }
 
 /// The first few of `items` and how many more.

@@ -581,6 +581,19 @@ fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
     // a numeric tag nobody dressed, at the `.material(7)` that gave it
     let (_, err) = warned("bare.rhai", "scene(sphere(1.0).material(7) | plane())", &["check"]);
     assert!(err.starts_with("warning: bare.rhai:1:19: material tag 7 used but never given a material"), "{err}");
+    // a material given to a tag no shape carries (a mistyped tag), at the
+    // `scene.material(..)` that gave it, by check and render alike
+    let given =
+        "scene(sphere(1.0).material(3))\n    .material(3, rgb(0.9, 0.1, 0.1))\n    .material(7, rgb(0.2, 0.6, 0.9))";
+    for args in [&["check"][..], &["render", "--size", "8x8", "-o", "g.png"]] {
+        let (_, err) = warned("given.rhai", given, args);
+        assert!(
+            err.starts_with(
+                "warning: given.rhai:3:6: material tag 7 given a material but no shape carries it: it shows nowhere"
+            ),
+            "{args:?}: {err}"
+        );
+    }
     // many of them: the first few and a count, at the first one's call
     let many = "let s = []; for i in 1..=30 { s.push(sphere(0.1).translate(i.to_float(), 0.0, 0.0).material(i)); }
                 scene(union_all(s))";

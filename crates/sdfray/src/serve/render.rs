@@ -375,6 +375,7 @@ impl Renderer {
             // frame is seen through the script's own camera)
             let own_camera = camera == base.scene().camera;
             let mut warnings = crate::warnings::besides_steepness(compiled, w as f32 / h as f32);
+            warnings.extend(crate::warnings::unused_materials(&built.sites));
             // (and what the frame showed: rays that ran out of steps near the eye)
             warnings.extend(crate::warnings::out_of_steps(&frame.stats, &compiled.scene().settings.march));
             let warning_lines = (warnings.iter())
