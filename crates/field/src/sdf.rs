@@ -873,13 +873,11 @@ impl Sdf {
         try_sdf!(error::finite("revolve", "offset", offset));
         let b = self.bounds();
         // the surface lies where the profile's x + offset is a radius (≥ 0): out to
-        // b.max.x + offset; a profile wholly left of x = −offset is never reached
+        // b.max.x + offset. A profile wholly left of x = −offset is never reached:
+        // the box is then empty, inverted in x and z by that much, so that growing
+        // it (round, onion) by the distance to the axis makes it the true one again
         let r = b.max.x + offset;
-        let bounds = if r >= 0.0 {
-            Aabb::new(Vec3::new(-r, b.min.y, -r), Vec3::new(r, b.max.y, r))
-        } else {
-            Aabb::new(Vec3::ZERO, Vec3::splat(-1.0))
-        };
+        let bounds = Aabb::new(Vec3::new(-r, b.min.y, -r), Vec3::new(r, b.max.y, r));
         // the part of a profile left of x = −offset is never a surface, yet its
         // distance is still read: an exact profile that reaches there gives a bound
         // (exact after all where the axis mirrors it, as for a disc revolved into a

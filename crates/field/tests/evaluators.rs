@@ -2491,6 +2491,17 @@ fn a_revolved_profile_is_bounded_by_what_the_axis_reaches() {
         let p = r.in_box(Vec3::splat(-3.0), Vec3::splat(3.0));
         assert!(gone.eval_reference(p) > 0.0, "{p}");
     }
+    // grown back past the axis (round), the box holds the surface again: the
+    // circle's far side, 1 from the axis, under a rounding of 1.5
+    let grown = circle(1.0).translate(Vec3::new(-3.0, 10.0, 0.0)).revolve(0.0).round(2.5);
+    let gb = grown.bounds();
+    assert!(!gb.min.cmpgt(gb.max).any(), "{gb:?}");
+    for _ in 0..4000 {
+        let p = r.in_box(Vec3::new(-3.0, 5.0, -3.0), Vec3::new(3.0, 15.0, 3.0));
+        if grown.eval_reference(p) <= 0.0 {
+            assert!(p.cmpge(gb.min).all() && p.cmple(gb.max).all(), "{p} inside the shape, outside its bounds {gb:?}");
+        }
+    }
     // a ring off the axis reaches out to its profile's x + offset, and stays exact
     let ring = circle(0.25).translate(Vec3::new(1.0, 0.0, 0.0)).revolve(0.5);
     assert!((ring.bounds().max.x - 1.75).abs() < 1e-6, "{:?}", ring.bounds());

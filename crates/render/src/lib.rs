@@ -71,7 +71,7 @@ pub use footprint::Footprint;
 pub use frame::{Frame, MAX_EXACT_TAG, Mode, NEAR_RANGE, Stats};
 pub use light::{Light, LightKind, MAX_INTENSITY, Shadows};
 pub use material::{Material, NOISE_SPAN, Pattern};
-pub use render::{MAX_PIXELS, MAX_SIDE, MAX_TILE_SAMPLES, RenderOptions, check_size, render, sample_offset};
+pub use render::{MAX_PIXELS, MAX_SIDE, RenderOptions, TILE_SAMPLES, check_size, render, sample_offset};
 pub use scene::{Compiled, Scene};
 pub use settings::{AmbientOcclusion, Fog, MAX_SPP, RenderSettings, Sky, Tonemap};
 

@@ -44,9 +44,9 @@ pub struct RenderOptions {
     pub mode: Mode,
     /// Fill the AOV buffers (depth, normal, steps, material) from centre rays.
     pub aovs: bool,
-    /// Tile side in pixels, 1 to 256, with at most [`MAX_TILE_SAMPLES`] samples
-    /// to a tile (side² × spp). A tile of more than [`TILE_SAMPLES`] is halved
-    /// until it holds that many (memory per thread stays small at high spp).
+    /// Tile side in pixels, 1 to 256. A tile of more than [`TILE_SAMPLES`]
+    /// samples (side² × spp) is halved until it holds that many (memory per
+    /// thread stays small at high spp).
     pub tile: u32,
     /// Set to stop the render early (it then returns [`RenderError::Cancelled`]).
     pub cancel: Option<Arc<AtomicBool>>,
@@ -63,13 +63,10 @@ impl RenderOptions {
     }
 }
 
-/// Most samples a tile may hold (its side² × samples per pixel): a tile's rays,
-/// traces and colours are in memory at once on each thread, about 300 bytes a
-/// sample (32-pixel tiles, the default, at the most samples per pixel fit).
-pub const MAX_TILE_SAMPLES: u64 = 1 << 20;
-
-/// The most samples a tile is rendered with: a larger tile at a high spp is
-/// halved until it holds this many (the default 32-pixel tiles up to 64 spp).
+/// The most samples a tile is rendered with (its side² × samples per pixel): a
+/// tile's rays, traces and colours are in memory at once on each thread, about
+/// 300 bytes a sample, so a larger tile at a high spp is halved until it holds
+/// this many (the default 32-pixel tiles up to 64 spp).
 pub const TILE_SAMPLES: u64 = 1 << 16;
 
 /// Check an image size against the limits.
@@ -133,17 +130,6 @@ pub fn render(c: &Compiled, o: &RenderOptions, progress: &(dyn Fn(usize, usize) 
     let mut tile = o.tile;
     while tile > 1 && u64::from(tile).pow(2) * u64::from(spp) > TILE_SAMPLES {
         tile /= 2;
-    }
-    // (a tile's samples are in memory at once, on every thread)
-    let samples = u64::from(o.tile).pow(2) * u64::from(spp);
-    if samples > MAX_TILE_SAMPLES {
-        return Err(RenderError::invalid(
-            Part::Options,
-            format!(
-                "a tile of {0}x{0} pixels at {spp} samples per pixel holds {samples} samples, over the {MAX_TILE_SAMPLES} a tile may: use a smaller tile",
-                o.tile
-            ),
-        ));
     }
     let o = &RenderOptions { tile, ..o.clone() };
     // cut the image into tiles
@@ -546,13 +532,11 @@ mod tests {
         let mut bad = o.clone();
         bad.tile = 0;
         assert_eq!(part(&good, &bad), Some(Part::Options));
-        // a tile of more samples than one may hold (256² pixels at 1024 spp: 64
-        // million), though tile and spp are each in range; 32² at 1024 is not
+        // a tile of many samples (256² pixels at 1024 spp: 64 million) is halved, not refused
         let mut dense = good.clone();
         dense.settings_mut().spp = crate::settings::MAX_SPP;
         let big = RenderOptions { tile: 256, width: 8, height: 8, ..o.clone() };
-        assert_eq!(part(&dense, &big), Some(Part::Options));
-        assert_eq!(part(&dense, &RenderOptions { tile: 32, ..big }), None);
+        assert_eq!(part(&dense, &big), None);
         // at a high spp the tiles shrink to TILE_SAMPLES: the same frame as with
         // tiles of that size asked for
         let mut many = crate::scenes::by_name("sphere").unwrap();

@@ -56,32 +56,38 @@ pub(crate) fn num(ctx: &str, key: &str, v: &Dynamic) -> Result<f32, Fault> {
 }
 
 /// A whole-number setting. The setting's own range is checked where it is used;
-/// one past `u32` is held as `u32::MAX`, past every such range, and noted in
-/// `big`, so that that check names the range and the value written
-/// ([`past_u32`] puts it back into the message).
+/// one past `u32` (or within [`HELD`] of its largest) is held as a number from
+/// `u32::MAX` down, one for each such setting, past every such range, and
+/// noted in `big`, so that that check names the range and [`past_u32`] puts
+/// the value written back into its message.
 pub(crate) fn whole(ctx: &str, key: &str, v: &Dynamic, big: &mut Vec<i64>) -> Result<u32, Fault> {
     match entry(ctx, key, Kind::Int, v)? {
         Val::I(x) if x < 0 => {
             Err(Fault { kind: ErrorKind::Value, message: format!("{ctx}: {key} must not be negative, got {x}") })
         }
-        Val::I(x) => Ok(u32::try_from(x).unwrap_or_else(|_| {
+        Val::I(x) if x > i64::from(u32::MAX - HELD) && big.len() < HELD as usize => {
             big.push(x);
-            u32::MAX
-        })),
+            Ok(u32::MAX - (big.len() as u32 - 1))
+        }
+        Val::I(x) => u32::try_from(x)
+            .map_err(|_| Fault { kind: ErrorKind::Value, message: format!("{ctx}: {key} is too large, got {x}") }),
         _ => unreachable_kind(ctx),
     }
 }
 
-/// A range check's message about a setting [`whole`] held as `u32::MAX`, with the
-/// value written in its place (when one setting was so held: with more, the
-/// check may be of another).
+/// How many whole-number settings one map may hold past `u32` (more than it has).
+const HELD: u32 = 16;
+
+/// A range check's message about a setting [`whole`] held, with the value
+/// written in its place.
 pub(crate) fn past_u32(message: String, big: &[i64]) -> String {
-    let held = format!("got {}", u32::MAX);
-    match (big, message.strip_suffix(held.as_str())) {
-        ([x], Some(head)) => format!("{head}got {x}"),
-        (_, Some(head)) if !big.is_empty() => format!("{head}got a number past {}", u32::MAX),
-        _ => message,
+    for (i, x) in big.iter().enumerate() {
+        let held = format!("got {}", u32::MAX - i as u32);
+        if let Some(head) = message.strip_suffix(held.as_str()) {
+            return format!("{head}got {x}");
+        }
     }
+    message
 }
 
 pub(crate) fn color(ctx: &str, key: &str, v: &Dynamic) -> Result<glam::Vec3, Fault> {

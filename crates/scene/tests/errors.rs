@@ -582,7 +582,14 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         1,
         18,
         Value,
-        "settings: reflections must be at most 8, got a number past 4294967295",
+        "settings: reflections must be at most 8, got 4294967297",
+    ),
+    (
+        "scene(sphere(1)).settings(#{ spp: 4294967295, shadow_steps: 5000000000 })",
+        1,
+        18,
+        Value,
+        "settings: samples per pixel must be between 1 and 1024, got 4294967295",
     ),
     // a whole float past what a whole number reaches is named as such, in short
     (

@@ -246,11 +246,12 @@ pub fn options(a: &FigureArgs, inputs: &mut Vec<std::path::PathBuf>) -> Result<F
     })
 }
 
-/// The flag whose value the figure refuses: the options are checked with the
-/// flags added one at a time, in the order of `sdfray figure --help`, and the
-/// first that makes them fail is it (`None` where the scene or its view fail
-/// alone, or only flags together do, as rays × max steps).
-fn at_fault(kind: FigureKind, all: &FigureOptions) -> Option<&'static str> {
+/// The flag whose value the figure refuses with `error`: the options are checked
+/// with the flags added one at a time, in the order of `sdfray figure --help`,
+/// and the first whose addition brings that very error is it (for a rule on two
+/// flags, rays × max steps, the later of them; `None` where the scene fails
+/// alone). Only on the way to an error: each check builds the field again.
+fn at_fault(kind: FigureKind, all: &FigureOptions, error: &FigureError) -> Option<&'static str> {
     let mut o = FigureOptions { scene: all.scene.clone(), centred_view: all.centred_view, ..FigureOptions::default() };
     sdfray_figures::check(kind, &o).ok()?;
     type Add<'a> = &'a dyn Fn(&mut FigureOptions);
@@ -270,7 +271,7 @@ fn at_fault(kind: FigureKind, all: &FigureOptions) -> Option<&'static str> {
     ];
     for (flag, add) in steps {
         add(&mut o);
-        if sdfray_figures::check(kind, &o).is_err() {
+        if sdfray_figures::check(kind, &o).as_ref().err() == Some(error) {
             return Some(flag);
         }
     }
@@ -349,7 +350,7 @@ pub fn run(a: &FigureArgs) -> Result<()> {
             readable(sy)
         ),
         (FigureError::FittedView(..), None) => anyhow!("{e}: give one with --view X0,Y0,X1,Y1"),
-        (FigureError::Option(_) | FigureError::Settings(_), _) => match at_fault(a.kind.kind(), &opts) {
+        (FigureError::Option(_) | FigureError::Settings(_), _) => match at_fault(a.kind.kind(), &opts, &e) {
             Some(flag) => anyhow!("{}: {e}", if flag == "--dir" && a.dir.is_none() { "--angle" } else { flag }),
             None => e.into(),
         },

@@ -44,9 +44,6 @@ static ALLOC: counting::Counting = counting::Counting;
 /// `serve`, whose sockets must survive clients that hang up.
 #[cfg(unix)]
 fn default_sigpipe() {
-    unsafe extern "C" {
-        fn signal(signum: i32, handler: usize) -> usize;
-    }
     const SIGPIPE: i32 = 13;
     const SIG_DFL: usize = 0;
     // SAFETY: restoring the default action of one signal before any thread starts
@@ -55,7 +52,28 @@ fn default_sigpipe() {
     }
 }
 
-/// On ctrl-c, SIGTERM or SIGHUP (a closed terminal, a dropped SSH session),
+#[cfg(unix)]
+unsafe extern "C" {
+    fn signal(signum: i32, handler: usize) -> usize;
+}
+
+/// Whether SIGHUP is ignored, as `nohup` leaves it: then a closed terminal must
+/// not stop the process, and no handler is put in its place.
+#[cfg(unix)]
+fn hangup_ignored() -> bool {
+    const SIGHUP: i32 = 1;
+    const SIG_IGN: usize = 1;
+    // SAFETY: the action is read by setting one and putting the old one back,
+    // before any thread starts
+    unsafe {
+        let was = signal(SIGHUP, SIG_IGN);
+        signal(SIGHUP, was);
+        was == SIG_IGN
+    }
+}
+
+/// On ctrl-c, SIGTERM or SIGHUP (a closed terminal, a dropped SSH session; not
+/// under `nohup`, which ignores it),
 /// remove the temporary files of writes under way and exit (130, 143 or 129, as
 /// the shell reports a process stopped so), instead of dying
 /// with them left beside the outputs. A thread waits for the signals (tokio's
@@ -64,6 +82,7 @@ fn default_sigpipe() {
 #[cfg(unix)]
 fn remove_temporaries_on_stop() {
     use tokio::signal::unix::{SignalKind, signal};
+    let ignore_hangup = hangup_ignored();
     let (ready, set) = std::sync::mpsc::channel();
     let started = std::thread::Builder::new().name("signals".into()).spawn(move || {
         let Ok(rt) = tokio::runtime::Builder::new_current_thread().enable_all().build() else {
@@ -73,15 +92,25 @@ fn remove_temporaries_on_stop() {
         let code = rt.block_on(async {
             let interrupt = signal(SignalKind::interrupt());
             let terminate = signal(SignalKind::terminate());
-            let hangup = signal(SignalKind::hangup());
+            // (not where `nohup` ignores it: the process goes on after a hangup)
+            let hangup = (!ignore_hangup).then(|| signal(SignalKind::hangup()));
             let _ = ready.send(());
-            let (Ok(mut interrupt), Ok(mut terminate), Ok(mut hangup)) = (interrupt, terminate, hangup) else {
-                return None;
+            let (Ok(mut interrupt), Ok(mut terminate)) = (interrupt, terminate) else { return None };
+            let mut hangup = match hangup {
+                Some(Ok(h)) => Some(h),
+                Some(Err(_)) => return None,
+                None => None,
+            };
+            let hung_up = async {
+                match &mut hangup {
+                    Some(h) => h.recv().await,
+                    None => std::future::pending().await,
+                }
             };
             tokio::select! {
                 _ = interrupt.recv() => Some(130),
                 _ = terminate.recv() => Some(143),
-                _ = hangup.recv() => Some(129),
+                _ = hung_up => Some(129),
             }
         });
         if let Some(code) = code {

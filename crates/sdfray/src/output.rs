@@ -171,9 +171,10 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Res
     let mut list = pending();
     list.retain(|p| !temps.contains(p));
     let targets: Vec<&Path> = files.iter().map(|(p, _)| p.as_path()).collect();
-    if let Err((k, e)) = place_all(&temps, &targets, &|from, to| std::fs::rename(from, to)) {
+    if let Err(f) = place_all(&temps, &targets, &|from, to| std::fs::rename(from, to)) {
         cleanup(&temps);
-        return Err(e).with_context(|| format!("cannot write {}", targets[k].display()));
+        let left = f.left();
+        return Err(f.error).with_context(|| format!("cannot write {}{left}", targets[f.at].display()));
     }
     drop(list);
     let mut dirs: Vec<PathBuf> = files.iter().map(|(p, _)| dir_of(p)).collect();
@@ -207,17 +208,34 @@ fn sweep_stale(dir: &Path, age: std::time::Duration) {
         if pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists() {
             continue;
         }
-        // (a plain file, not through a link, old enough)
+        // (a plain file, not through a link, old enough: by the later of its
+        // modification and status change, so that a backup, a hard link to an old
+        // file made a moment ago, is young)
         let old = entry
             .metadata()
             .ok()
             .filter(|m| m.is_file())
-            .and_then(|m| m.modified().ok())
+            .and_then(|m| last_change(&m))
             .is_some_and(|t| t.elapsed().is_ok_and(|e| e >= age));
         if old {
             let _ = std::fs::remove_file(entry.path());
         }
     }
+}
+
+/// When a file last changed: its modification time, or its status change time
+/// where that is later (a new link to it, on Unix).
+fn last_change(m: &std::fs::Metadata) -> Option<std::time::SystemTime> {
+    let modified = m.modified().ok()?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let secs = u64::try_from(m.ctime()).ok()?;
+        let ctime = std::time::UNIX_EPOCH + std::time::Duration::new(secs, m.ctime_nsec().clamp(0, 999_999_999) as u32);
+        Some(modified.max(ctime))
+    }
+    #[cfg(not(unix))]
+    Some(modified)
 }
 
 /// A temporary file's name: `.sdfray-PID-RANDOM.tmp`, the random part 16 hex
@@ -250,70 +268,148 @@ fn create_temp(dir: &Path) -> std::io::Result<(std::fs::File, PathBuf)> {
     create_first_free(dir, names)
 }
 
-/// Rename each of `temps` onto its target, all or none: each file about to be
-/// replaced is kept under a second name first (a hard link: the old file itself,
-/// at no cost), so that a rename that fails part-way puts back the ones done;
-/// those that cannot be kept so go first, while nothing is replaced yet. The
-/// error names the target (by index) that could not be written.
+/// Rename each of `temps` onto its target, all or none. Each file about to be
+/// replaced is kept under a second name first, so that a rename that fails
+/// part-way puts back the ones done: a hard link where the file is ours (the
+/// old file itself, at no cost), else a copy (another user's file, a file
+/// system without hard links). Another user's files go first: in a shared
+/// folder their renames are the ones that fail, best while nothing is replaced.
 fn place_all(
     temps: &[PathBuf],
     targets: &[&Path],
     rename: &dyn Fn(&Path, &Path) -> std::io::Result<()>,
-) -> Result<(), (usize, std::io::Error)> {
-    let backups: Vec<Option<PathBuf>> = targets.iter().zip(temps).map(|(path, tmp)| link_backup(path, tmp)).collect();
+) -> Result<(), Failed> {
     let existed: Vec<bool> = targets.iter().map(|p| std::fs::symlink_metadata(p).is_ok()).collect();
+    let ours: Vec<bool> = targets.iter().zip(temps).map(|(p, t)| same_owner(p, t)).collect();
+    let backups: Vec<Option<PathBuf>> = (0..targets.len())
+        .map(|k| {
+            if !existed[k] {
+                return None;
+            }
+            ours[k].then(|| link_backup(targets[k])).flatten().or_else(|| copy_backup(targets[k]))
+        })
+        .collect();
     let mut order: Vec<usize> = (0..targets.len()).collect();
-    order.sort_by_key(|&k| backups[k].is_some() || !existed[k]);
-    let mut result = Ok(());
+    order.sort_by_key(|&k| !existed[k] || ours[k]);
+    let mut failed = None;
     for (n, &k) in order.iter().enumerate() {
-        if let Err(e) = rename(&temps[k], targets[k]) {
+        if let Err(error) = rename(&temps[k], targets[k]) {
+            let mut f = Failed { at: k, error, kept: Vec::new(), lost: Vec::new() };
             // undo the renames done: each old file back, each new one that replaced nothing removed
-            for &j in &order[..n] {
+            for &j in order[..n].iter().rev() {
                 match &backups[j] {
-                    Some(b) => drop(std::fs::rename(b, targets[j])),
+                    Some(b) => {
+                        if rename(b, targets[j]).is_err() {
+                            f.kept.push((targets[j].to_path_buf(), b.clone()));
+                        }
+                    }
                     None if !existed[j] => drop(std::fs::remove_file(targets[j])),
-                    None => {}
+                    None => f.lost.push(targets[j].to_path_buf()),
                 }
             }
-            result = Err((k, e));
+            failed = Some(f);
             break;
         }
     }
-    // (a backup put back is gone already)
-    for b in backups.iter().flatten() {
+    // (a backup put back is gone already; one that could not be is the old file's
+    // only name, and stays)
+    let kept: Vec<&PathBuf> = failed.iter().flat_map(|f| f.kept.iter().map(|(_, b)| b)).collect();
+    for b in backups.iter().flatten().filter(|b| !kept.contains(b)) {
         let _ = std::fs::remove_file(b);
     }
-    result
+    failed.map_or(Ok(()), Err)
 }
 
-/// A second name for the file (or link) at `path`, beside it, if there is one,
-/// it is ours (its owner is `ours`'s, a file this process made: in a sticky
-/// folder such as /tmp, a link to another user's file could not be removed
-/// again), and the file system allows a hard link to it. Under a temporary's
-/// name, so that one a process killed meanwhile leaves is swept ([`sweep_stale`]).
-fn link_backup(path: &Path, ours: &Path) -> Option<PathBuf> {
-    use std::hash::{BuildHasher, Hasher};
-    let meta = std::fs::symlink_metadata(path).ok()?;
+/// Why [`place_all`] stopped: the target (by index) whose rename failed, and the
+/// files it replaced but could not put back (each old file kept under another
+/// name, or not kept at all).
+#[derive(Debug)]
+struct Failed {
+    at: usize,
+    error: std::io::Error,
+    kept: Vec<(PathBuf, PathBuf)>,
+    lost: Vec<PathBuf>,
+}
+
+impl Failed {
+    /// What else the failure left, for its message (empty where all was put back).
+    fn left(&self) -> String {
+        let kept = self.kept.iter().map(|(t, b)| {
+            format!("; {} was replaced and could not be put back: its old file is {}", t.display(), b.display())
+        });
+        let lost = self.lost.iter().map(|t| format!("; {} was replaced (its old file could not be kept)", t.display()));
+        kept.chain(lost).collect()
+    }
+}
+
+/// Whether the file (or link) at `path` has the owner of `ours`, a file this
+/// process made (always, where owners are not told).
+fn same_owner(path: &Path, ours: &Path) -> bool {
     #[cfg(unix)]
     {
         use std::os::unix::fs::MetadataExt;
-        if std::fs::symlink_metadata(ours).ok()?.uid() != meta.uid() {
-            return None;
+        match (std::fs::symlink_metadata(path), std::fs::symlink_metadata(ours)) {
+            (Ok(a), Ok(b)) => a.uid() == b.uid(),
+            _ => false,
         }
     }
     #[cfg(not(unix))]
-    let _ = (meta, ours);
-    let dir = dir_of(path);
+    {
+        let _ = (path, ours);
+        true
+    }
+}
+
+/// A free temporary's name in `dir` for `make` to create (it fails with
+/// `AlreadyExists` on a taken one), up to [`TEMP_TRIES`] of them.
+fn make_beside(dir: &Path, make: &dyn Fn(&Path) -> std::io::Result<()>) -> Option<PathBuf> {
+    use std::hash::{BuildHasher, Hasher};
     for _ in 0..TEMP_TRIES {
         let r = std::collections::hash_map::RandomState::new().build_hasher().finish();
         let b = dir.join(temp_name(std::process::id(), r));
-        match std::fs::hard_link(path, &b) {
+        match make(&b) {
             Ok(()) => return Some(b),
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
             Err(_) => return None,
         }
     }
     None
+}
+
+/// A second name for the file (or link) at `path`, beside it: a hard link,
+/// where the file system allows one. Only for a file of ours: in a sticky
+/// folder such as /tmp, a link to another user's file could not be removed
+/// again. Under a temporary's name, so that one a process killed meanwhile
+/// leaves is swept ([`sweep_stale`], by the link's own time, not the file's).
+fn link_backup(path: &Path) -> Option<PathBuf> {
+    make_beside(&dir_of(path), &|b| std::fs::hard_link(path, b))
+}
+
+/// A copy of the file (or link) at `path`, beside it, where a hard link cannot
+/// be had; its read, write and execute bits kept.
+fn copy_backup(path: &Path) -> Option<PathBuf> {
+    let meta = std::fs::symlink_metadata(path).ok()?;
+    let dir = dir_of(path);
+    #[cfg(unix)]
+    if meta.file_type().is_symlink() {
+        let to = std::fs::read_link(path).ok()?;
+        return make_beside(&dir, &|b| std::os::unix::fs::symlink(&to, b));
+    }
+    if !meta.is_file() {
+        return None;
+    }
+    let (mut f, b) = create_temp(&dir).ok()?;
+    let copied = std::fs::File::open(path).and_then(|mut from| std::io::copy(&mut from, &mut f)).is_ok();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        f.set_permissions(std::fs::Permissions::from_mode(meta.permissions().mode() & 0o777)).ok();
+    }
+    if !copied {
+        let _ = std::fs::remove_file(&b);
+        return None;
+    }
+    Some(b)
 }
 
 /// The first of `names` in `dir` that can be created exclusively (a name that
@@ -447,7 +543,8 @@ mod tests {
             calls.set(calls.get() + 1);
             if calls.get() == 3 { Err(std::io::Error::other("refused")) } else { std::fs::rename(from, to) }
         };
-        assert_eq!(place_all(&temps, &targets, &failing).unwrap_err().0, 2);
+        let f = place_all(&temps, &targets, &failing).unwrap_err();
+        assert_eq!((f.at, f.left()), (2, String::new()));
         assert_eq!(std::fs::read(&a).unwrap(), b"old a");
         assert_eq!(std::fs::read(&b).unwrap(), b"old b");
         assert!(!c.exists());
@@ -457,6 +554,35 @@ mod tests {
         names.sort();
         assert_eq!(names.len(), 3, "{names:?}");
         assert!(names.iter().filter(|n| n.starts_with(".sdfray-")).count() == 1, "{names:?}");
+        // a put-back that fails too keeps the old file under its backup's name, and says so
+        let temps: Vec<PathBuf> = (0..3)
+            .map(|k| {
+                let (mut f, t) = create_temp(&d).unwrap();
+                f.write_all(format!("new {k}").as_bytes()).unwrap();
+                t
+            })
+            .collect();
+        calls.set(0);
+        let twice = |from: &Path, to: &Path| {
+            calls.set(calls.get() + 1);
+            if [3, 4].contains(&calls.get()) {
+                Err(std::io::Error::other("refused"))
+            } else {
+                std::fs::rename(from, to)
+            }
+        };
+        let f = place_all(&temps, &targets, &twice).unwrap_err();
+        // (the put-backs run in reverse: the depth file's failed, the image's worked)
+        assert_eq!(f.kept.len(), 1, "{}", f.left());
+        let (target, backup) = &f.kept[0];
+        assert_eq!(target, &b);
+        assert_eq!(std::fs::read(backup).unwrap(), b"old b");
+        assert_eq!(std::fs::read(&a).unwrap(), b"old a");
+        assert!(f.left().contains("could not be put back: its old file is"), "{}", f.left());
+        for t in temps.iter().chain([backup]) {
+            let _ = std::fs::remove_file(t);
+        }
+        std::fs::write(&b, b"old b").unwrap();
         // all succeeding: every target new, no backup left
         let temps: Vec<PathBuf> = (0..3)
             .map(|k| {

@@ -195,7 +195,7 @@ fn bad_flags_are_one_line_errors() {
     let err = fails(&["stepping", "--angle", "inf"], &out);
     assert!(err.contains("'--angle <DEG>'") && err.contains("inf is not a finite number"), "{err}");
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 25] = [
+    let exact: [(&[&str], &str); 26] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
@@ -270,7 +270,12 @@ fn bad_flags_are_one_line_errors() {
             "--fixed-step: fixed step must be positive and at most 1e6, got 1e7",
         ),
         (&["normal", "--probe-eps", "1e30"], "--probe-eps: the probe offset must be positive and at most 10, got 1e30"),
-        // the flag at fault is named, as for render's flags
+        // the flag at fault is named, as for render's flags: the one whose value
+        // the message is about, whatever else is wrong
+        (
+            &["stepping", "--circle", "0,0,1", "--origin", "9.5e5,0", "--max-distance", "2e6"],
+            "--max-distance: max distance must be positive and at most 1e6, got 2e6",
+        ),
         (&["scene", "--spread", "400"], "--spread: spread must be 0 to 360 degrees, got 400"),
         (&["scene", "--rays", "0"], "--rays: rays must be 1 to 256, got 0"),
         (
