@@ -401,10 +401,43 @@ test('keyboard: tabs, toggles and editors', async ({ page, url }) => {
   await page.keyboard.press('Tab');
   assert.equal(await page.evaluate(() => document.activeElement.tagName), 'TEXTAREA');
   assert.notEqual(await ta.inputValue(), before, 'Tab indents');
+  // a selection of lines: Tab indents each, and deletes none
+  await ta.fill('circle(0.5)\n| circle(0.3)\n| circle(0.2)');
+  await ta.focus();
+  await page.keyboard.press('Control+A');
+  await page.keyboard.press('Tab');
+  assert.equal(await ta.inputValue(), '    circle(0.5)\n    | circle(0.3)\n    | circle(0.2)', 'Tab indents every selected line');
   await page.keyboard.press('Escape');
   await page.keyboard.press('Tab');
   assert.notEqual(await page.evaluate(() => document.activeElement.tagName), 'TEXTAREA', 'Esc, then Tab, moves on');
   await ta.fill(before);
+});
+
+test('an error\'s caret stays under its column on a long line; a server that does not answer is told', async ({ page, url, errors }) => {
+  await open(page, url, 'render');
+  await until('a frame', async () => (await canvasStats(page)).frames > 0, 60_000);
+  const ta = page.locator('#render-editor textarea');
+  const pad = 'sphere(1.0).translate(0.0, 1.0, 0.0).translate(0.0, 0.0, 0.0).translate(0.0, 0.0, 0.0)';
+  await ta.fill(`scene(${pad}.material(#{ color: rgb(0.9, 0.1, 0.1), shine: 2.0 }))\n`);
+  const src = page.locator('#render-error pre.source');
+  await until('the error', () => src.isVisible(), 30_000);
+  const [line, caret] = (await src.innerText()).split('\n');
+  // the caret's column in the shown line is where `material` stands (the line is
+  // shown around it, never wrapped)
+  assert.equal(line.slice(caret.indexOf('^'), caret.indexOf('^') + 8), 'material', `${line}\n${caret}`);
+  assert.ok(line.startsWith('…') && line.endsWith('…'), line);
+  assert.equal(await src.evaluate((e) => getComputedStyle(e).whiteSpace), 'pre');
+  // the server stops answering (every request fails): a line says so; it goes once one is answered
+  const offline = page.locator('#offline');
+  assert.ok(await offline.isHidden());
+  await page.route('**/api/**', (route) => route.abort());
+  await ta.fill('scene(sphere(1.0))\n');
+  await until('the offline line', () => offline.isVisible(), 30_000);
+  await page.unroute('**/api/**');
+  await ta.fill('scene(sphere(0.9))\n');
+  await until('the offline line to go', () => offline.isHidden(), 30_000);
+  // (the requests this test made fail are logged as failed resources: not script errors)
+  errors.splice(0, errors.length, ...errors.filter((e) => !e.includes('net::ERR_FAILED')));
 });
 
 test('3D: a script\'s far camera renders, and the view follows the script back', async ({ page, url }) => {
@@ -424,6 +457,16 @@ test('3D: a script\'s far camera renders, and the view follows the script back',
   // (a frame of the far view may still be on its way when the near one settles:
   // the near camera's picture is what the canvas comes to show)
   await until('the near camera sees the sphere again', async () => (await canvasStats(page)).sd > 10, 30_000);
+  // an orbit of the far camera (past the ±1e6 a moved view may go) brings it in,
+  // and renders: no refusal
+  await ta.fill(far);
+  await until('its full frame, or an error', () => settled(page, box), 30_000);
+  const n = (await canvasStats(page)).frames;
+  const c = await center(page, '#render-canvas');
+  await drag(page, c, [c[0] + 60, c[1]], 6);
+  await until('a frame of the orbit', async () => (await canvasStats(page)).frames > n, 30_000);
+  await until('its full frame, or an error', () => settled(page, box), 30_000);
+  assert.ok(!(await box.isVisible()), `an error after orbiting the far camera: ${await box.innerText()}`);
 });
 
 test('3D: the preview renders and the canvas is not blank', async ({ page, url }) => {

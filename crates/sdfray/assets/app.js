@@ -38,10 +38,20 @@ class ApiError extends Error {
   constructor(status, info) { super(info.error || `HTTP ${status}`); this.status = status; this.info = info; }
 }
 
+// The server stopped answering (a fetch failed outright): a line at the top of
+// the page says so, instead of the drawings going stale without a word; any
+// answer, refusals included, takes it away.
+function offline(down) {
+  const bar = document.getElementById('offline');
+  if (bar) bar.hidden = !down;
+}
+
 async function api(path, body, method) {
   const init = { method: method || (body === undefined ? 'GET' : 'POST'), headers: {} };
   if (body !== undefined) { init.headers['content-type'] = 'application/json'; init.body = JSON.stringify(body); }
-  const res = await fetch(path, init);
+  let res;
+  try { res = await fetch(path, init); } catch (e) { offline(true); throw e; }
+  offline(false);
   if (!res.ok) {
     let info; try { info = await res.json(); } catch { info = { error: res.statusText }; }
     throw new ApiError(res.status, info);
@@ -288,13 +298,22 @@ function showError(box, editor, err) {
     el('b', {}, box, info.imported ? `${info.file}:${info.line}:${info.col}: ` : `line ${info.line}, col ${info.col}: `);
     box.appendChild(document.createTextNode(info.message || err.message));
     if (info.source_line) {
-      box.appendChild(document.createTextNode(`\n${info.source_line}\n${' '.repeat(Math.max(0, info.col - 1))}^`));
+      // (in a block of its own that never wraps, so the caret stays under its
+      // column; a long line is shown around the column, as the CLI does)
+      const chars = Array.from(info.source_line), at = Math.max(0, info.col - 1), half = 36;
+      const from = chars.length > 2 * half && at > half ? at - half : 0;
+      const to = Math.min(chars.length, from + 2 * half);
+      const head = from > 0 ? '…' : '', tail = to < chars.length ? '…' : '';
+      const shown = head + chars.slice(from, to).join('') + tail;
+      el('pre', { class: 'source' }, box, `${shown}\n${' '.repeat(head.length + at - from)}^`);
     }
   } else {
     box.appendChild(document.createTextNode(info.error || err.message));
   }
   // the calls that led there, innermost first
-  for (const step of info.trail || []) box.appendChild(document.createTextNode(`\n= ${step}`));
+  (info.trail || []).forEach((step, i) => {
+    box.appendChild(document.createTextNode(`${i === 0 && info.source_line ? '' : '\n'}= ${step}`));
+  });
   box.hidden = false;
   if (editor) editor.markError((info.imported ? info.script_line : info.line) || 0);
 }
@@ -334,7 +353,15 @@ function makeEditor(host, { onInput, onSave }) {
     if (e.key === 'Tab' && !e.shiftKey) {
       e.preventDefault();
       const { selectionStart: a, selectionEnd: b } = ta;
-      ta.setRangeText('    ', a, b, 'end');
+      if (ta.value.slice(a, b).includes('\n')) {
+        // a selection of lines: each is indented, and stays selected
+        const start = ta.value.lastIndexOf('\n', a - 1) + 1;
+        const end = ta.value[b - 1] === '\n' ? b - 1 : b;
+        const lines = ta.value.slice(start, end).split('\n');
+        ta.setRangeText(lines.map((l) => '    ' + l).join('\n'), start, end, 'select');
+      } else {
+        ta.setRangeText('    ', a, b, 'end');
+      }
       renumber(); onInput(ta.value);
     } else if ((e.ctrlKey || e.metaKey) && e.key === 's') {
       e.preventDefault();
@@ -600,15 +627,21 @@ function scenePanel(starter) {
   const tryScript = latest(async () => {
     const script = S.script;
     const march = { epsilon: 1e-3, max_steps: S.maxSteps, max_distance: S.maxDist };
+    const inputs = () => JSON.stringify([S.origin, S.angle, S.rays, S.spread, S.maxSteps, S.maxDist]);
+    const asked = inputs();
     try {
       const r = await api('/api/trace', { scene: { script }, origin: S.origin, angle: S.angle, rays: S.rays, spread: S.spread, march });
-      S.good = script; S.trace = r;
+      S.good = script;
+      // (a slider or the origin moved while the script was checked: this trace is
+      // of the old values, and the latest input wins)
+      const current = inputs() === asked;
+      if (current) S.trace = r;
       hideError($('scene-error'), editor);
       const o = S.origin;
       adoptView(r.view);
       plane.refreshField(); draw();
       // (the origin moved into the new view: trace from there)
-      if (S.origin !== o) request();
+      if (S.origin !== o || !current) request();
     } catch (e) {
       if (e.status >= 400 && e.status < 500) showError($('scene-error'), editor, e); else throw e;
     }
@@ -1041,8 +1074,13 @@ function renderPanel(starters, startName) {
   const CAM_RANGE = 1e6;
   const inRange = (c) => [...c.eye, ...c.target].every((x) => Math.abs(x) <= CAM_RANGE);
   function keepInRange(before) {
-    if (inRange(before) && !inRange(R.cam)) { R.cam = before; return false; }
-    return true;
+    if (inRange(R.cam)) return true;
+    // a move out of range is not made; one from a scene's own camera that starts
+    // outside it brings the eye in toward the target (if the target is inside)
+    const t = R.cam.target;
+    if (inRange(before) || !t.every((x) => Math.abs(x) <= CAM_RANGE)) { R.cam = before; return false; }
+    for (let i = 0; i < 64 && !inRange(R.cam); i++) R.cam.eye = v3.add(t, v3.mul(v3.sub(R.cam.eye, t), 0.5));
+    return inRange(R.cam);
   }
   // orbit (or pan) by a pointer's movement in pixels
   function move(dx, dy, pan) {

@@ -1498,6 +1498,27 @@ fn source_until(s: &Server, from: u64, done: impl Fn(&Value) -> bool) -> Value {
 }
 
 #[test]
+fn a_restarted_server_never_repeats_a_version() {
+    // a page left open across a restart holds the old server's version: the new
+    // one must not have it, or a save from the page would pass over an edit made
+    // on disk while the server was down
+    let dir = temp_dir("restart");
+    let file = dir.join("scene.rhai");
+    std::fs::write(&file, "sphere(1.0)\n").unwrap();
+    let s = Server::start(&[file.to_str().unwrap()]);
+    let old = s.get("/api/source").json()["version"].as_u64().unwrap();
+    drop(s);
+    std::fs::write(&file, "sphere(1.0)\n// edited elsewhere\n").unwrap();
+    let s = Server::start(&[file.to_str().unwrap()]);
+    let now = s.get("/api/source").json()["version"].as_u64().unwrap();
+    assert_ne!(old, now);
+    let r = s.put("/api/source", &json!({ "text": "sphere(2.0)\n", "version": old }));
+    assert_status(&r, 409, "reload it first");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "sphere(1.0)\n// edited elsewhere\n");
+    drop(s);
+}
+
+#[test]
 fn a_save_that_cannot_be_written_is_a_500_naming_the_file() {
     let dir = temp_dir("blocked");
     let file = dir.join("scene.rhai");

@@ -12,7 +12,8 @@
 //! symlink is followed once and the rename lands on the real file); no request
 //! names a path, and a link put at the path later is neither read through nor
 //! written through (a save replaces it). A poller compares the file's length, modification time and
-//! content every [`POLL`]; each change bumps a version that browsers wait on
+//! content every [`POLL`]; each change bumps a version (which starts at the
+//! clock's milliseconds, so that no version repeats across restarts) that browsers wait on
 //! with a long poll (`GET /api/source?wait=N`). A save names the version it
 //! was edited from and is refused (409) if the file changed since, so an edit
 //! never silently overwrites a change made in another editor; a save of the
@@ -246,7 +247,7 @@ impl Served {
         if let Some(e) = &error {
             anyhow::bail!("{}: {e}", path.display());
         }
-        let (tx, _) = watch::channel(Snapshot { version: 1, imports: 0, text, error: None });
+        let (tx, _) = watch::channel(Snapshot { version: first_version(), imports: 0, text, error: None });
         Ok(Served { path: canonical, name, tx, stamp: Mutex::new(stamp), io: Mutex::new(()) })
     }
 
@@ -428,4 +429,14 @@ impl Served {
         });
         Ok(out.expect("send_modify ran"))
     }
+}
+
+/// The version a server starts its file at: the milliseconds since 1970, so
+/// that a page left open across a restart holds a version the new server has
+/// never had (one from 1 on would match the old numbers, and a save from the
+/// page would pass over what changed on disk meanwhile). Safe as a JSON number
+/// (below 2^53) for thousands of years of changes.
+fn first_version() -> u64 {
+    let ms = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());
+    u64::try_from(ms).unwrap_or(1).max(1)
 }
