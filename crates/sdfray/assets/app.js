@@ -332,9 +332,16 @@ function makeEditor(host, { onInput, onSave }) {
   // `leaving`: Esc was pressed, so the next Tab moves focus on instead of
   // indenting (the keyboard is never trapped here)
   let bad = 0, warned = new Set(), leaving = false;
+  // (the gutter is rebuilt only when what it shows changes: the line count or a
+  // mark; at 10 000 lines a rebuild on every keystroke took half of its time)
+  let shown = '';
   const renumber = () => {
+    let n = 1;
+    for (let i = ta.value.indexOf('\n'); i >= 0; i = ta.value.indexOf('\n', i + 1)) n++;
+    const key = `${n} ${bad} ${[...warned].join(',')}`;
+    if (key === shown) { gutter.scrollTop = ta.scrollTop; return; }
+    shown = key;
     clear(gutter);
-    const n = ta.value.split('\n').length;
     for (let i = 1; i <= n; i++) {
       if (i === bad) el('span', { class: 'bad' }, gutter, String(i));
       else if (warned.has(i)) el('span', { class: 'warned' }, gutter, String(i));
