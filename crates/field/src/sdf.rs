@@ -857,7 +857,10 @@ impl Sdf {
         Sdf::from_node(
             Node::Onion { a: self.clone(), t },
             self.dim(),
-            if self.is_exact() { Exactness::Exact } else { Exactness::Bound },
+            // (exact off the shell, both sides, for an exact part; inside the shell
+            // not where the part is thinner than 2t: `sphere(1).onion(1.5)` fills its
+            // centre, which reads −0.5 where the shell's surface is 2.5 away)
+            if self.is_exact() { Exactness::ExactOutside } else { Exactness::Bound },
             // (`|d| − t` reads the value: the part's unrescaled bound)
             self.steepest(),
             self.bounds().expand(t),
@@ -883,7 +886,8 @@ impl Sdf {
         // (exact after all where the axis mirrors it, as for a disc revolved into a
         // ball; the bounds cannot tell, and a claim of exact must hold)
         let exactness = match self.exactness() {
-            Exactness::Exact | Exactness::ExactOutside if b.min.x < -offset => Exactness::Bound,
+            // (an edge on the axis itself is a surface in the plane, not in space)
+            Exactness::Exact | Exactness::ExactOutside if b.min.x <= -offset => Exactness::Bound,
             e => e,
         };
         Sdf::from_node(Node::Revolve { a: self.clone(), offset }, Dim::D3, exactness, self.lipschitz(), bounds)
@@ -1127,13 +1131,20 @@ impl Sdf {
     }
 
     /// Elongate: stretch the shape by inserting a slab of half-size `h` per axis at
-    /// its centre (exact for exact shapes).
+    /// its centre (exact outside for exact shapes).
     pub fn elongate(&self, h: Vec3) -> Sdf {
         try_sdf!(error::finite_in(self.dim(), "elongate", "h", h));
         try_sdf!(error::check("elongate", "h", "non-negative in every component", h.min_element(), |v| v >= 0.0));
         let h = if self.dim() == Dim::D2 { h.with_z(0.0) } else { h };
         let b = Aabb::new(self.bounds().min - h, self.bounds().max + h);
-        Sdf::from_node(Node::Elongate { a: self.clone(), h }, self.dim(), self.exactness(), self.lipschitz(), b)
+        // (`f(p − clamp(p, −h, h))` is exact outside; inside, the inserted slab reads
+        // the part's value at its middle: `box3([0.1, 1, 1]).elongate([1, 0, 0])` gives
+        // −0.1 where the surface is 0.87 away)
+        let exactness = match self.exactness() {
+            Exactness::Exact => Exactness::ExactOutside,
+            e => e,
+        };
+        Sdf::from_node(Node::Elongate { a: self.clone(), h }, self.dim(), exactness, self.lipschitz(), b)
     }
 
     /// Twist about the y axis by `k` radians (not degrees, unlike the rotations)

@@ -2506,6 +2506,9 @@ fn a_revolved_profile_is_bounded_by_what_the_axis_reaches() {
     let ring = circle(0.25).translate(Vec3::new(1.0, 0.0, 0.0)).revolve(0.5);
     assert!((ring.bounds().max.x - 1.75).abs() < 1e-6, "{:?}", ring.bounds());
     assert_eq!(ring.exactness(), Exactness::Exact);
+    // a profile with an edge on the axis is a bound too (that edge is no surface in space)
+    let cylinder = box2(Vec2::splat(0.5)).translate(Vec3::new(0.5, 0.0, 0.0)).revolve(0.0);
+    assert_eq!(cylinder.exactness(), Exactness::Bound);
     // a profile reaching past the axis is a bound, and a true one: never above the
     // distance to its surface, sampled (radius x − 1 for the circle's x ≥ 1)
     let cut = circle(2.0).revolve(-1.0);
@@ -2526,4 +2529,33 @@ fn a_revolved_profile_is_bounded_by_what_the_axis_reaches() {
         let nearest = surface.iter().map(|s| s.distance(p)).fold(f32::INFINITY, f32::min);
         assert!(d <= nearest + 0.03, "at {p}: field {d}, surface {nearest} away");
     }
+}
+
+#[test]
+fn onion_and_elongate_are_exact_outside_only() {
+    // inside, each reads less than the distance to its surface (seeded points,
+    // against the analytic distance), so neither may claim exact
+    let shell = sphere(1.0).onion(1.5);
+    assert_eq!(shell.exactness(), Exactness::ExactOutside);
+    // (the shell fills the centre: its surface is the sphere of radius 2.5)
+    let at = Vec3::new(-0.446, -0.130, -0.242);
+    assert!(shell.eval_reference(at) > -2.5 + at.length() + 0.5, "{}", shell.eval_reference(at));
+    let long = box3(Vec3::new(0.1, 1.0, 1.0)).elongate(Vec3::new(1.0, 0.0, 0.0));
+    assert_eq!(long.exactness(), Exactness::ExactOutside);
+    // outside, both are the exact distance
+    let mut r = Pcg::new(5);
+    for _ in 0..500 {
+        let p = r.in_box(Vec3::splat(-4.0), Vec3::splat(4.0));
+        let shell_true = p.length() - 2.5;
+        if shell_true > 0.0 {
+            assert!((shell.eval_reference(p) - shell_true).abs() < 1e-4, "{p}");
+        }
+        let q = p.abs() - Vec3::new(1.1, 1.0, 1.0);
+        let box_true = q.max(Vec3::ZERO).length() + q.max_element().min(0.0);
+        if box_true > 0.0 {
+            assert!((long.eval_reference(p) - box_true).abs() < 1e-4, "{p}");
+        }
+    }
+    // an exact part still elongates to an exact capsule's outside, and a bound stays one
+    assert_eq!(sphere(0.5).twist(0.5).elongate(Vec3::X).exactness(), sphere(0.5).twist(0.5).exactness());
 }

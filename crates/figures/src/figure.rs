@@ -512,8 +512,11 @@ fn new_svg(r: &Resolved, title: &str) -> (Svg, Layout) {
     (svg, layout(r.size, r.kind.panels()))
 }
 
-fn stop_note(s: &MarchSettings) -> String {
-    format!("stops: d < ε = {} · t > {} · {} steps", pretty(s.hit_epsilon), pretty(s.max_distance), s.max_steps)
+/// The three stop conditions, as the marcher tests them: the safe distance d/L
+/// below ε (d itself where the field's bound L is 1, as in the article's scenes).
+fn stop_note(s: &MarchSettings, field: &Field2) -> String {
+    let d = if field.lipschitz() > 1.0 { "d/L" } else { "d" };
+    format!("stops: {d} < ε = {} · t > {} · {} steps", pretty(s.hit_epsilon), pretty(s.max_distance), s.max_steps)
 }
 
 fn lipschitz_note(field: &Field2) -> Option<String> {
@@ -585,7 +588,7 @@ fn stepping(r: &Resolved) -> Result<String, FigureError> {
     let notes = vec![
         "orange ring: d(p), the distance to the nearest surface".to_string(),
         lipschitz_note(&r.field).unwrap_or_else(|| "each step: pₙ₊₁ = pₙ + d(pₙ)·r̂".to_string()),
-        stop_note(&r.settings),
+        stop_note(&r.settings, &r.field),
     ];
     footer(&mut svg, &l, &info, &notes);
     Ok(svg.finish())
@@ -648,7 +651,7 @@ fn scene(r: &Resolved) -> Result<String, FigureError> {
     let notes = vec![
         String::new(),
         lipschitz_note(&r.field).unwrap_or_else(|| "each ring touches the nearest shape (white dot)".to_string()),
-        stop_note(&r.settings),
+        stop_note(&r.settings, &r.field),
     ];
     footer(&mut svg, &l, &info, &notes);
     Ok(svg.finish())
@@ -854,7 +857,7 @@ fn fixed_vs_sphere(r: &Resolved) -> Result<String, FigureError> {
     let notes = vec![
         format!("fixed step {}: {} · sphere tracing: {}", pretty(r.fixed_step), steps(tf.steps()), steps(ts.steps())),
         "a fixed step can jump past a thin shape; d(p) cannot".to_string(),
-        stop_note(&r.settings),
+        stop_note(&r.settings, &r.field),
     ];
     footer(&mut svg, &l, &info.expect("two panels"), &notes);
     Ok(svg.finish())
@@ -915,7 +918,7 @@ fn overshoot(r: &Resolved) -> Result<String, FigureError> {
     let notes = vec![
         format!("here d(p) can be up to {}× the true distance", pretty(lip)),
         format!("d(p)/L is safe again: {} instead of {}", steps(safe.steps()), steps(naive.steps())),
-        stop_note(&r.settings),
+        stop_note(&r.settings, &r.field),
     ];
     footer(&mut svg, &l, &info.expect("two panels"), &notes);
     Ok(svg.finish())
