@@ -56,26 +56,24 @@ pub(crate) fn num(ctx: &str, key: &str, v: &Dynamic) -> Result<f32, Fault> {
 }
 
 /// A whole-number setting. The setting's own range is checked where it is used;
-/// one past `u32` (or within [`HELD`] of its largest) is held as a number from
-/// `u32::MAX` down, one for each such setting, past every such range, and
-/// noted in `big`, so that that check names the range and [`past_u32`] puts
-/// the value written back into its message.
+/// one that `u32` cannot hold, negative or past it (or within [`HELD`] of its
+/// largest), is held as a number from `u32::MAX` down, one for each such
+/// setting, past every such range, and noted in `big`, so that that check
+/// names the range, in the words it names every value out of it with, and
+/// [`past_u32`] puts the value written back into its message.
 pub(crate) fn whole(ctx: &str, key: &str, v: &Dynamic, big: &mut Vec<i64>) -> Result<u32, Fault> {
     match entry(ctx, key, Kind::Int, v)? {
-        Val::I(x) if x < 0 => {
-            Err(Fault { kind: ErrorKind::Value, message: format!("{ctx}: {key} must not be negative, got {x}") })
-        }
-        Val::I(x) if x > i64::from(u32::MAX - HELD) && big.len() < HELD as usize => {
+        Val::I(x) if (x < 0 || x > i64::from(u32::MAX - HELD)) && big.len() < HELD as usize => {
             big.push(x);
             Ok(u32::MAX - (big.len() as u32 - 1))
         }
         Val::I(x) => u32::try_from(x)
-            .map_err(|_| Fault { kind: ErrorKind::Value, message: format!("{ctx}: {key} is too large, got {x}") }),
+            .map_err(|_| Fault { kind: ErrorKind::Value, message: format!("{ctx}: {key} is out of range, got {x}") }),
         _ => unreachable_kind(ctx),
     }
 }
 
-/// How many whole-number settings one map may hold past `u32` (more than it has).
+/// How many whole-number settings one map may hold out of `u32` (more than it has).
 const HELD: u32 = 16;
 
 /// A range check's message about a setting [`whole`] held, with the value

@@ -237,7 +237,7 @@ pub(crate) fn apply(c: &Call, s: &mut RenderSettings, map: &rhai::Map) -> Result
     // (every whole-number setting's range ends far below `u32::MAX`; were one not
     // to, the value is still refused)
     match big.first() {
-        Some(x) => Err(Fault { kind: ErrorKind::Value, message: format!("settings: {x} is too large") }),
+        Some(x) => Err(Fault { kind: ErrorKind::Value, message: format!("settings: {x} is out of range") }),
         None => Ok(()),
     }
 }

@@ -1603,7 +1603,12 @@ fn whole_number_settings_say_what_is_wrong() {
     let e = load_str("s.rhai", "scene(sphere(1.0)).settings(#{ march: #{ max_steps: -1 } })", &Options::default())
         .map(|_| ())
         .unwrap_err();
-    assert!(e.message.ends_with("max_steps must not be negative, got -1"), "{}", e.message);
+    // (named as every value out of its range is, the range with it)
+    assert!(e.message.ends_with("settings: max steps must be between 1 and 1000000, got -1"), "{}", e.message);
+    let e = load_str("s.rhai", "scene(sphere(1.0)).settings(#{ reflections: -3 })", &Options::default())
+        .map(|_| ())
+        .unwrap_err();
+    assert!(e.message.ends_with("settings: reflections must be at most 8, got -3"), "{}", e.message);
 }
 
 #[test]
