@@ -523,19 +523,24 @@ mod tests {
         std::fs::remove_dir_all(&d).unwrap();
     }
 
+    /// Three temporaries in `d`, holding `new 0`, `new 1` and `new 2`.
+    fn new_temps(d: &Path) -> Vec<PathBuf> {
+        (0..3)
+            .map(|k| {
+                let (mut f, t) = create_temp(d).unwrap();
+                f.write_all(format!("new {k}").as_bytes()).unwrap();
+                t
+            })
+            .collect()
+    }
+
     #[test]
     fn a_rename_that_fails_part_way_puts_back_the_files_it_replaced() {
         let d = scratch("rollback");
         let (a, b, c) = (d.join("a.png"), d.join("a.depth.exr"), d.join("a.normal.exr"));
         std::fs::write(&a, b"old a").unwrap();
         std::fs::write(&b, b"old b").unwrap();
-        let temps: Vec<PathBuf> = (0..3)
-            .map(|k| {
-                let (mut f, t) = create_temp(&d).unwrap();
-                f.write_all(format!("new {k}").as_bytes()).unwrap();
-                t
-            })
-            .collect();
+        let temps = new_temps(&d);
         let targets = [a.as_path(), b.as_path(), c.as_path()];
         // the third rename fails: the first two are undone (the third target is new)
         let calls = std::cell::Cell::new(0);
@@ -555,13 +560,7 @@ mod tests {
         assert_eq!(names.len(), 3, "{names:?}");
         assert!(names.iter().filter(|n| n.starts_with(".sdfray-")).count() == 1, "{names:?}");
         // a put-back that fails too keeps the old file under its backup's name, and says so
-        let temps: Vec<PathBuf> = (0..3)
-            .map(|k| {
-                let (mut f, t) = create_temp(&d).unwrap();
-                f.write_all(format!("new {k}").as_bytes()).unwrap();
-                t
-            })
-            .collect();
+        let temps = new_temps(&d);
         calls.set(0);
         let twice = |from: &Path, to: &Path| {
             calls.set(calls.get() + 1);
@@ -584,13 +583,7 @@ mod tests {
         }
         std::fs::write(&b, b"old b").unwrap();
         // all succeeding: every target new, no backup left
-        let temps: Vec<PathBuf> = (0..3)
-            .map(|k| {
-                let (mut f, t) = create_temp(&d).unwrap();
-                f.write_all(format!("new {k}").as_bytes()).unwrap();
-                t
-            })
-            .collect();
+        let temps = new_temps(&d);
         place_all(&temps, &targets, &|from, to| std::fs::rename(from, to)).unwrap();
         assert_eq!(std::fs::read(&c).unwrap(), b"new 2");
         let left = std::fs::read_dir(&d).unwrap().filter(|e| {
