@@ -914,8 +914,10 @@ pub fn round_cone(r1: f32, r2: f32, h: f32) -> Sdf {
     Sdf::prim3(Prim3::RoundCone { r1, r2, h })
 }
 
-/// The half-space below the plane with normal `n` at signed offset `h`
-/// (`plane(Vec3::Y, 0.0)` is the ground y ≤ 0).
+/// The half-space `n̂·p + h ≤ 0` below the plane with normal `n` (normalized):
+/// the surface lies at `−h` along `n̂`, so `plane(Vec3::Y, 0.0)` is the ground
+/// y ≤ 0 and `plane(Vec3::Y, 2.0)` the ground y ≤ −2 (a floor at y = 2 is
+/// `plane(Vec3::Y, -2.0)`).
 pub fn plane(n: Vec3, h: f32) -> Sdf {
     Sdf::prim3(Prim3::Plane { n, h })
 }

@@ -36,7 +36,10 @@ impl Outcome {
 pub struct Trace {
     /// How it ended.
     pub outcome: Outcome,
-    /// Distance along the ray of the last sample (the hit, for a hit).
+    /// Where along the ray the march ended: the hit's sample for a hit; for a
+    /// miss, one step past the last sample (never sampled, and past
+    /// `max_distance` for a ray that left it; [`Trace::distance`] is the field at
+    /// the last sample).
     pub t: f32,
     /// Steps taken (samples evaluated by the marcher).
     pub steps: u32,

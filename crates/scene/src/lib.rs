@@ -279,10 +279,9 @@ fn load_one<T>(
     take: impl FnOnce(Content) -> Option<T>,
 ) -> Result<T, SceneError> {
     let loaded = load_with(path, opts)?;
-    take(loaded.content).ok_or_else(|| SceneError {
-        files: loaded.files,
-        ..SceneError::new(&path.display().to_string(), ErrorKind::Arguments, wrong)
-    })
+    // (placed where the script ends, as every error of what it built as a whole is)
+    let at_end = SceneError { kind: ErrorKind::Arguments, files: loaded.files.clone(), ..loaded.error_at_end(wrong) };
+    take(loaded.content).ok_or(at_end)
 }
 
 /// The most bytes a scene file (or an imported one) may have.

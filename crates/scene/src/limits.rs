@@ -275,9 +275,11 @@ impl Limits {
 
     /// The message for a script that ran into limit `l`.
     pub fn exceeded(&self, l: Limit) -> String {
-        // (the engine holds the depths to the most a script may nest)
+        // (the engine holds the depths to the most a script may nest, and a size or
+        // count of 0 as 1: Rhai reads 0 as no limit)
         let n = match l {
             Limit::CallLevels | Limit::ExprDepth => self.get(l).min(MAX_DEPTH_LIMIT as u64),
+            Limit::Operations | Limit::StringSize | Limit::ArraySize | Limit::MapSize => self.get(l).max(1),
             _ => self.get(l),
         };
         // (`1 node`, `2 nodes`)

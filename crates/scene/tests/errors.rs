@@ -1722,3 +1722,11 @@ fn a_parse_that_outlasts_the_seconds_limit_is_given_up_on() {
     // (a hang guard, not a speed claim: the parse alone would run past 10 s)
     assert!(t0.elapsed() < std::time::Duration::from_secs(10), "{:?}", t0.elapsed());
 }
+
+#[test]
+fn a_limit_of_zero_through_the_api_is_told_as_the_one_it_is() {
+    // (the interpreter reads 0 as no limit: the engine holds it as 1, and says so)
+    let opts = Options { limits: Limits { operations: 0, ..Limits::default() }, ..Options::default() };
+    let e = load_str("zero.rhai", "let x = 0;\nfor i in 0..10 { x += 1; }\nsphere(1.0)", &opts).unwrap_err();
+    assert!(e.message.starts_with("the script ran more than 1 operation "), "{e}");
+}

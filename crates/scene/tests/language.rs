@@ -231,8 +231,11 @@ fn a_file_of_the_other_kind_is_named_as_such() {
     let e = sdfray_scene::load_3d(&flat, &o).unwrap_err();
     assert!(e.message.starts_with("this script builds a 2D figure; a render needs a 3D scene"), "{e}");
     assert_eq!(e.files, std::slice::from_ref(&flat));
+    // (placed where the script ends, with its line)
+    assert_eq!((e.line, e.col, e.source_line.as_deref()), (1, 1, Some("circle(1.0)")), "{e}");
     let e = sdfray_scene::load_2d(&solid, &o).unwrap_err();
     assert_eq!(e.message, "this script builds a 3D scene; a figure needs a 2D shape");
+    assert_eq!((e.line, e.col), (1, 1), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
