@@ -156,7 +156,8 @@ fn method_note(set: &Option<String>, name: &str, needs: &str) -> String {
 /// Apply a settings map to `s`, then validate the result.
 pub(crate) fn apply(c: &Call, s: &mut RenderSettings, map: &rhai::Map) -> Result<(), Fault> {
     let ctx = "settings";
-    // (whole numbers past `u32`, held as its largest: see `whole`)
+    // (whole numbers `u32` cannot hold, each held as its own number from `u32::MAX`
+    // down: see `whole`)
     let mut big = Vec::new();
     for (k, v) in map {
         match k.as_str() {

@@ -5,12 +5,12 @@
 //! temporary file first and renames only when all of them were written, so a
 //! failure part-way leaves every existing output as it was. A rename can fail
 //! too (an output another user owns, in a sticky folder): each file about to be
-//! replaced is kept under a second name first (a hard link, where it is ours),
-//! and a failed rename puts back those already replaced; one that cannot be so
-//! kept is renamed first, while nothing is replaced yet. Rejected: writing
-//! and renaming file by file (a failed AOV write would leave a new image beside
-//! old AOVs), and copies as the backups (an image's bytes again, for the rare
-//! failure).
+//! replaced is kept under a second name first (a hard link where it is ours, at
+//! no cost; a copy otherwise), another user's files are renamed first, while
+//! nothing is replaced yet, and a failed rename puts back those already
+//! replaced ([`place_all`]). Rejected: writing and renaming file by file (a
+//! failed AOV write would leave a new image beside old AOVs), and copies as
+//! every backup (an image's bytes again, for the rare failure).
 //!
 //! A temporary file is created exclusively (`O_CREAT | O_EXCL`: never through a
 //! link or over a file someone planted, in a shared directory such as /tmp) under
@@ -32,7 +32,8 @@
 //! old ([`sweep_stale`], on Linux: whether a process is gone is read from
 //! `/proc`). Rejected: removing any that are gone (a process of another PID
 //! namespace, in a container sharing the folder, looks gone and may be
-//! writing them). The hour is the file's modification time, so a writer
+//! writing them). The hour is the file's modification or status change time,
+//! whichever is later (a backup, a new link to an old file, is young), so a writer
 //! suspended for an hour on a folder whose clock is skewed by an hour, or
 //! whose processes `/proc` hides (`hidepid`), could lose its temporary: the
 //! write then fails, and nothing else is touched.
@@ -256,16 +257,21 @@ fn temp_pid(name: &str) -> Option<u32> {
 /// else is creating files of this form in the directory).
 const TEMP_TRIES: usize = 16;
 
-/// A new, empty temporary file in `dir`, created exclusively, and its path.
-fn create_temp(dir: &Path) -> std::io::Result<(std::fs::File, PathBuf)> {
+/// Temporary names for this process, each with a fresh random part (std seeds
+/// each thread's hash keys from the OS once and steps them for every
+/// `RandomState`: unpredictable names, and an exclusive create refuses a taken
+/// one anyway).
+fn temp_names() -> impl Iterator<Item = String> {
     use std::hash::{BuildHasher, Hasher};
-    // (std seeds each thread's hash keys from the OS once and steps them for every
-    // `RandomState`: unpredictable names, and `O_EXCL` refuses a taken one anyway)
-    let names = std::iter::repeat_with(|| {
+    std::iter::repeat_with(|| {
         let r = std::collections::hash_map::RandomState::new().build_hasher().finish();
         temp_name(std::process::id(), r)
-    });
-    create_first_free(dir, names)
+    })
+}
+
+/// A new, empty temporary file in `dir`, created exclusively, and its path.
+fn create_temp(dir: &Path) -> std::io::Result<(std::fs::File, PathBuf)> {
+    create_first_free(dir, temp_names())
 }
 
 /// Rename each of `temps` onto its target, all or none. Each file about to be
@@ -360,20 +366,10 @@ fn same_owner(path: &Path, ours: &Path) -> bool {
     }
 }
 
-/// A free temporary's name in `dir` for `make` to create (it fails with
-/// `AlreadyExists` on a taken one), up to [`TEMP_TRIES`] of them.
+/// A temporary's name in `dir` that `make` creates (it fails with
+/// `AlreadyExists` on a taken one, and the next name is tried), if any.
 fn make_beside(dir: &Path, make: &dyn Fn(&Path) -> std::io::Result<()>) -> Option<PathBuf> {
-    use std::hash::{BuildHasher, Hasher};
-    for _ in 0..TEMP_TRIES {
-        let r = std::collections::hash_map::RandomState::new().build_hasher().finish();
-        let b = dir.join(temp_name(std::process::id(), r));
-        match make(&b) {
-            Ok(()) => return Some(b),
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
-            Err(_) => return None,
-        }
-    }
-    None
+    first_free(dir, temp_names(), make).ok().map(|((), p)| p)
 }
 
 /// A second name for the file (or link) at `path`, beside it: a hard link,
@@ -415,16 +411,39 @@ fn copy_backup(path: &Path) -> Option<PathBuf> {
 /// The first of `names` in `dir` that can be created exclusively (a name that
 /// exists, as a file or a link, is passed over), up to [`TEMP_TRIES`] of them.
 fn create_first_free(dir: &Path, names: impl Iterator<Item = String>) -> std::io::Result<(std::fs::File, PathBuf)> {
+    first_free(dir, names, &|tmp| std::fs::OpenOptions::new().write(true).create_new(true).open(tmp))
+}
+
+/// The first of `names` in `dir` that `make` creates (one it refuses as taken,
+/// `AlreadyExists`, is passed over), up to [`TEMP_TRIES`] of them: what it made
+/// and the path.
+fn first_free<T>(
+    dir: &Path,
+    names: impl Iterator<Item = String>,
+    make: &dyn Fn(&Path) -> std::io::Result<T>,
+) -> std::io::Result<(T, PathBuf)> {
     let mut last = None;
     for name in names.take(TEMP_TRIES) {
         let tmp = dir.join(name);
-        match std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
-            Ok(f) => return Ok((f, tmp)),
+        match make(&tmp) {
+            Ok(made) => return Ok((made, tmp)),
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
             Err(e) => return Err(e),
         }
     }
     Err(last.unwrap_or_else(|| std::io::Error::other("no free temporary name")))
+}
+
+/// The lowercase extension of output `out` (empty for none), refusing a name
+/// that is only an extension among `exts` (`.png` alone is a hidden file's
+/// name with no extension: meant as `NAME.png`).
+pub fn output_extension(out: &Path, exts: &[&str]) -> Result<String> {
+    let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    let file = out.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase());
+    if ext.is_empty() && file.is_some_and(|f| exts.iter().any(|e| f.strip_prefix('.') == Some(*e))) {
+        bail!("output needs a name before its extension, got {}", out.display());
+    }
+    Ok(ext)
 }
 
 /// `dir/stem.suffix` for a sibling file of `path` (`out/a.png` + `depth.exr` →

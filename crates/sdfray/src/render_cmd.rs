@@ -264,12 +264,7 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
     });
     let aovs = parse_aovs(&a.aov)?;
     let out = a.output.clone().unwrap_or_else(|| crate::output::named(&name, "png"));
-    let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
-    // (`.png` alone is a hidden file's name with no extension)
-    let file = out.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase());
-    if ext.is_empty() && matches!(file.as_deref(), Some(".png" | ".exr")) {
-        bail!("output needs a name before its extension, got {}", out.display());
-    }
+    let ext = crate::output::output_extension(&out, &["png", "exr"])?;
     if ext != "png" && ext != "exr" {
         bail!("output must end in .png or .exr, got {}", out.display());
     }

@@ -351,11 +351,7 @@ pub fn render_figure(
 ) -> Result<()> {
     let (w, h) = size;
     let out = a.output.clone().unwrap_or_else(|| crate::output::named(name, "png"));
-    let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
-    // (`.png` alone is a hidden file's name with no extension)
-    if ext.is_empty() && out.file_name().is_some_and(|n| n.eq_ignore_ascii_case(".png")) {
-        bail!("output needs a name before its extension, got {}", out.display());
-    }
+    let ext = crate::output::output_extension(&out, &["png"])?;
     if ext != "png" {
         bail!("a 2D scene renders to .png, got {}", out.display());
     }
