@@ -1,8 +1,9 @@
 //! [`multiversion!`](crate::multiversion): one function compiled for each SIMD
 //! level the batch kernel knows, picked at run time by [`crate::SimdLevel`].
 //!
-//! The batch kernel, the marchers' lane loops and the shader's lighting pass all
-//! need it, so it lives here beside the level detection. Rejected: compiling the
+//! The marchers' lane loops and the shader's lighting, specular and display
+//! passes need it (the batch kernel, one function, has its wrappers written
+//! out in `batch.rs`), so it lives here beside the level detection. Rejected: compiling the
 //! whole binary for a newer CPU (`-C target-cpu`), which would not run on an
 //! older one; and a dependency for it (the macro is a few lines).
 

@@ -2,8 +2,9 @@
 //!
 //! Noise is a fused tape op (one op, not dozens of arithmetic ops) because its
 //! lattice hashing needs integer arithmetic that the float tape does not have.
-//! Each kind carries a proved Lipschitz bound, derived below, so that displaced
-//! fields still trace safely. Hashing is integer-only and branch-free, so the batch
+//! Each kind carries a Lipschitz bound, so that displaced fields still trace
+//! safely: value noise's is proved, gradient noise's measured with a 25% margin
+//! (both derived below, and tested on fresh points). Hashing is integer-only and branch-free, so the batch
 //! evaluator vectorizes it, and a seed always gives the same field on every machine.
 //! fBm is not a kind: it is a sum of scaled noise ops built by [`crate::Noise`].
 

@@ -7,7 +7,7 @@
 //! an `Sdf` (cloning it) shares the node; the tape compiler deduplicates the ops.
 //! Plain unions are n-ary and flatten as they are built, so `a | b | c | …` over
 //! thousands of shapes stays shallow and lowers to a balanced `min` tree (which
-//! interval pruning then cuts down per tile).
+//! interval pruning then cuts down per cell).
 //!
 //! Rejected: a mutable scene graph (its metadata would have to be recomputed on
 //! every edit, and a shared node would share the edits), and binary unions only (a

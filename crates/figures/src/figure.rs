@@ -4,7 +4,7 @@
 //! One entry point, [`render`], takes a [`FigureKind`] and [`FigureOptions`]
 //! whose every field is optional: unset means "the article's default for this
 //! figure". The CLI maps its flags onto the options one to one, and a scene
-//! from anywhere (built in, flags, a scene file later) is just `Some(sdf)`.
+//! from anywhere (built in, flags, a scene file) is just `Some(sdf)`.
 //! Rejected: one options struct per figure, which would make the CLI and the
 //! explorer repeat six near-identical sets of flags and defaults.
 

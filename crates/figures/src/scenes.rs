@@ -1,7 +1,7 @@
 //! The article's built-in 2D scenes, one per figure.
 //!
-//! Plain functions returning an [`Sdf`], so a scene file (once the scene
-//! language exists) replaces any of them without the figures noticing.
+//! Plain functions returning an [`Sdf`], so a scene file replaces any of them
+//! without the figures noticing.
 //! Rejected: hard-coding the circle formula into the stepping figure, which
 //! would make it a drawing of one case instead of a figure of any field.
 

@@ -3,7 +3,10 @@
 //!
 //! This is a thin layer over [`sdfray_march::march`], the very loop that the 3D
 //! renderer runs (generic over `Vec2`), so a figure cannot disagree with the
-//! renderer about a step, a stop condition or the Lipschitz division.
+//! renderer about a step, a stop condition or the Lipschitz division. Along
+//! a long ray the field is evaluated with the tape pruned to a box around the
+//! stretch ahead (boxes grown or shrunk by what they keep), as the renderer's
+//! cells do: the same distances, for less work.
 //! Rejected: a separate, simpler 2D loop for figures, which would teach one
 //! algorithm and render with another.
 

@@ -1,5 +1,6 @@
-//! Interval culling and tape pruning per screen tile: the cost of a primary ray
-//! follows what is near it, not the size of the scene.
+//! Interval culling and tape pruning over screen cells, from the whole image
+//! down to tiles and below: the cost of a primary ray follows what is near it,
+//! not the size of the scene.
 //!
 //! A tile's rays, over a depth segment `[ta, tb]`, fill a frustum segment; its
 //! bounding box goes through the interval evaluator. If the field is positive

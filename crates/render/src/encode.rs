@@ -105,9 +105,12 @@ pub fn encode_png_with(width: u32, height: u32, rgb: &[u8], c: PngCompression) -
     Ok(bytes)
 }
 
-/// Decode a PNG into (width, height, RGB8) — for tests and reference images.
+/// Decode a PNG into (width, height, RGB8) — for tests and reference images;
+/// any bit depth and colour type (16 bits are cut to 8, grey and palette
+/// images expanded, alpha dropped).
 pub fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), RenderError> {
-    let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    dec.set_transformations(png::Transformations::normalize_to_color8());
     let mut r = dec.read_info().map_err(|e| RenderError::Encode(e.to_string()))?;
     let mut buf = vec![0; r.output_buffer_size().ok_or_else(|| RenderError::Encode("png too large".into()))?];
     let info = r.next_frame(&mut buf).map_err(|e| RenderError::Encode(e.to_string()))?;
@@ -115,6 +118,8 @@ pub fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), RenderError> {
     let rgb = match info.color_type {
         png::ColorType::Rgb => buf,
         png::ColorType::Rgba => buf.chunks(4).flat_map(|p| [p[0], p[1], p[2]]).collect(),
+        png::ColorType::Grayscale => buf.iter().flat_map(|&v| [v, v, v]).collect(),
+        png::ColorType::GrayscaleAlpha => buf.chunks(2).flat_map(|p| [p[0], p[0], p[0]]).collect(),
         other => return Err(RenderError::Encode(format!("unsupported png colour type {other:?}"))),
     };
     Ok((info.width, info.height, rgb))
@@ -125,6 +130,13 @@ pub fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), RenderError> {
 /// 358 ms and 17.8 MB, and 31 ms and 24.9 MB uncompressed).
 pub fn encode_exr(width: u32, height: u32, channels: &[(&str, Vec<f32>)]) -> Result<Vec<u8>, RenderError> {
     use exr::prelude::*;
+    // (the exr crate panics on an image of no pixels)
+    if width == 0 || height == 0 {
+        return Err(RenderError::Encode(format!("an exr needs at least one pixel, got {width}x{height}")));
+    }
+    if channels.is_empty() {
+        return Err(RenderError::Encode("an exr needs at least one channel".into()));
+    }
     let n = (width as usize).checked_mul(height as usize);
     if channels.iter().any(|(_, d)| Some(d.len()) != n) {
         return Err(RenderError::Encode("channel does not match the image size".into()));
@@ -278,6 +290,37 @@ mod tests {
         }
         // (and a wrong size is an error for both)
         assert!(encode_png_with(97, 64, &rgb, PngCompression::Fast).is_err());
+    }
+
+    #[test]
+    fn degenerate_inputs_are_errors_not_panics() {
+        // an EXR of no channels, or of no pixels, is refused
+        assert!(encode_exr(2, 2, &[]).is_err());
+        assert!(encode_exr(0, 0, &[("Z", Vec::new())]).is_err());
+        assert!(encode_exr(0, 3, &[("Z", Vec::new())]).is_err());
+        // a 16-bit PNG decodes to 8 bits a channel, as every other
+        let mut bytes = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut bytes, 2, 1);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Sixteen);
+            let mut w = enc.write_header().unwrap();
+            w.write_image_data(&[0xff, 0xff, 0x80, 0x00, 0x00, 0x00, 0x12, 0x34, 0x00, 0x00, 0xff, 0xff]).unwrap();
+        }
+        assert_eq!(decode_png(&bytes).unwrap(), (2, 1, vec![0xff, 0x80, 0x00, 0x12, 0x00, 0xff]));
+        // and grey, grey with alpha and palette PNGs come back as RGB
+        for (color, data) in
+            [(png::ColorType::Grayscale, vec![7u8, 9]), (png::ColorType::GrayscaleAlpha, vec![7, 1, 9, 2])]
+        {
+            let mut bytes = Vec::new();
+            {
+                let mut enc = png::Encoder::new(&mut bytes, 2, 1);
+                enc.set_color(color);
+                let mut w = enc.write_header().unwrap();
+                w.write_image_data(&data).unwrap();
+            }
+            assert_eq!(decode_png(&bytes).unwrap(), (2, 1, vec![7, 7, 7, 9, 9, 9]), "{color:?}");
+        }
     }
 
     #[test]

@@ -6,7 +6,8 @@
 //! Work is organised as whole-batch passes rather than per-pixel recursion: all
 //! normals of a tile's hits in one batch call, all AO taps in another, every
 //! shadow ray of a light marched as one packet, every reflection ray as one
-//! packet shaded by the same function one level deeper. Per-pixel recursion
+//! packet (a long tape's in groups by direction) shaded by the same function
+//! one level deeper. Per-pixel recursion
 //! (the shader way) would evaluate one point at a time and lose the SIMD batch.
 //!
 //! With pruning on, AO taps use the tape pruned to the box of every tap, and a

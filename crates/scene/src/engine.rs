@@ -75,7 +75,7 @@ fn invoke(
             return Err(fault(ErrorKind::Value, f32_hint(e.to_string()), pos));
         }
         if s.node_count() > st.limits.nodes {
-            return Err(fault(ErrorKind::Limit, st.limits.exceeded(Limit::Nodes), pos));
+            return Err(fault(ErrorKind::Limit(Some(Limit::Nodes)), st.limits.exceeded(Limit::Nodes), pos));
         }
         // (where a steep part was made, for the warning about it: not a call
         // that handed back a shape it was given, as `union_all([s])` does)
@@ -298,7 +298,7 @@ pub(crate) fn build(state: Arc<State>, opts: &crate::Options) -> Engine {
         move || held().saturating_sub(base) > cap
     });
     let cancel = opts.cancel.clone();
-    let deadline = std::time::Instant::now().checked_add(std::time::Duration::from_secs(l.seconds));
+    let deadline = std::time::Instant::now().checked_add(std::time::Duration::from_secs(l.seconds.max(1)));
     // (every operation of the run, those of the functions that `map`, `filter`,
     // `sort` and the like call included: Rhai counts each of those calls from 0)
     let (counted, most) = (std::sync::atomic::AtomicU64::new(0), l.operations.max(1));

@@ -34,8 +34,9 @@ pub enum ErrorKind {
     Arguments,
     /// A value out of its valid range (negative radius, NaN, zero scale, …).
     Value,
-    /// A resource limit stopped the script.
-    Limit,
+    /// A resource limit stopped the script: the one of [`Limits`] named, or a
+    /// fixed bound (a line's length, the imports, the variables) for `None`.
+    Limit(Option<Limit>),
     /// An `import` that is not allowed or not found.
     Import,
     /// Any other run-time error (a `throw`, an index out of bounds, …).
@@ -589,15 +590,17 @@ impl ErrCtx<'_> {
             ParseErrorType::ModuleUndefined(m) => {
                 (ErrorKind::Unknown, format!("unknown module `{m}` (import it first: import \"{m}.rhai\" as {m};)"))
             }
-            ParseErrorType::ExprTooDeep => (ErrorKind::Limit, self.limits.exceeded(Limit::ExprDepth)),
+            ParseErrorType::ExprTooDeep => {
+                (ErrorKind::Limit(Some(Limit::ExprDepth)), self.limits.exceeded(Limit::ExprDepth))
+            }
             ParseErrorType::LiteralTooLarge(what, _) if what.contains("tring") => {
-                (ErrorKind::Limit, self.limits.exceeded(Limit::StringSize))
+                (ErrorKind::Limit(Some(Limit::StringSize)), self.limits.exceeded(Limit::StringSize))
             }
             ParseErrorType::LiteralTooLarge(what, _) if what.contains("rray") => {
-                (ErrorKind::Limit, self.limits.exceeded(Limit::ArraySize))
+                (ErrorKind::Limit(Some(Limit::ArraySize)), self.limits.exceeded(Limit::ArraySize))
             }
             ParseErrorType::LiteralTooLarge(what, _) if what.contains("map") => {
-                (ErrorKind::Limit, self.limits.exceeded(Limit::MapSize))
+                (ErrorKind::Limit(Some(Limit::MapSize)), self.limits.exceeded(Limit::MapSize))
             }
             ParseErrorType::Reserved(s) if s == "eval" => {
                 (ErrorKind::Syntax, "`eval` is disabled in scene scripts: write the code directly".into())
@@ -765,14 +768,20 @@ impl ErrCtx<'_> {
                 )
             }
             E::ErrorModuleNotFound(m, _) => (ErrorKind::Import, format!("cannot import \"{m}\": no such file")),
-            E::ErrorTooManyOperations(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::Operations)),
-            E::ErrorStackOverflow(_) => (ErrorKind::Limit, self.limits.exceeded(Limit::CallLevels)),
+            E::ErrorTooManyOperations(_) => {
+                (ErrorKind::Limit(Some(Limit::Operations)), self.limits.exceeded(Limit::Operations))
+            }
+            E::ErrorStackOverflow(_) => {
+                (ErrorKind::Limit(Some(Limit::CallLevels)), self.limits.exceeded(Limit::CallLevels))
+            }
             // (the progress check's token says why it stopped the script)
             E::ErrorTerminated(why, _) => match why.clone().into_string().as_deref() {
-                Ok(STOP_SECONDS) => (ErrorKind::Limit, self.limits.exceeded(Limit::Seconds)),
+                Ok(STOP_SECONDS) => (ErrorKind::Limit(Some(Limit::Seconds)), self.limits.exceeded(Limit::Seconds)),
                 Ok(STOP_CANCELLED) => (ErrorKind::Cancelled, "the script was cancelled".to_string()),
-                Ok(STOP_OPERATIONS) => (ErrorKind::Limit, self.limits.exceeded(Limit::Operations)),
-                _ => (ErrorKind::Limit, self.limits.exceeded(Limit::Memory)),
+                Ok(STOP_OPERATIONS) => {
+                    (ErrorKind::Limit(Some(Limit::Operations)), self.limits.exceeded(Limit::Operations))
+                }
+                _ => (ErrorKind::Limit(Some(Limit::Memory)), self.limits.exceeded(Limit::Memory)),
             },
             E::ErrorDataTooLarge(what, _) => {
                 let l = if what.contains("rray") {
@@ -782,7 +791,7 @@ impl ErrCtx<'_> {
                 } else {
                     Limit::StringSize
                 };
-                (ErrorKind::Limit, self.limits.exceeded(l))
+                (ErrorKind::Limit(Some(l)), self.limits.exceeded(l))
             }
             E::ErrorMismatchDataType(want, got, _) | E::ErrorMismatchOutputType(want, got, _) => {
                 let (want, got) = (describe_type(want), describe_type(got));
@@ -824,8 +833,8 @@ impl ErrCtx<'_> {
                     format!("{what}: a function it calls may not use the variable that the call is working on"),
                 )
             }
-            E::ErrorTooManyModules(_) => (ErrorKind::Limit, "too many imports".into()),
-            E::ErrorTooManyVariables(_) => (ErrorKind::Limit, "too many variables".into()),
+            E::ErrorTooManyModules(_) => (ErrorKind::Limit(None), "too many imports".into()),
+            E::ErrorTooManyVariables(_) => (ErrorKind::Limit(None), "too many variables".into()),
             E::ErrorSystem(s, err) => (ErrorKind::Io, tidy(&format!("{s}: {err}"))),
             other => {
                 let text = other.to_string();

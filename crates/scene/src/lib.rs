@@ -525,7 +525,7 @@ fn compile(engine: &rhai::Engine, st: &State, name: &str, source: &str) -> Resul
             col,
             source_line: None,
             files,
-            ..SceneError::new(name, ErrorKind::Limit, message)
+            ..SceneError::new(name, ErrorKind::Limit(None), message)
         });
     }
     if let Some((e, pos)) = error::open_comment(source) {
@@ -556,7 +556,7 @@ fn run(
     folder: Option<Folder>,
     opts: &Options,
 ) -> Result<Loaded, SceneError> {
-    opts.limits.check_depths().map_err(|m| SceneError::new(name, ErrorKind::Limit, m))?;
+    opts.limits.check_depths().map_err(|m| SceneError::new(name, ErrorKind::Limit(None), m))?;
     // (a reservation of address space, not memory: only what is used is touched)
     let kib = opts.limits.stack_kib().saturating_add(opts.limits.value_stack_kib());
     let stack = usize::try_from(SCRIPT_STACK.saturating_add(kib.saturating_mul(1 << 10))).unwrap_or(usize::MAX);
@@ -573,7 +573,7 @@ fn run(
     if let Err(e) = worker {
         return Err(SceneError::new(
             name,
-            ErrorKind::Limit,
+            ErrorKind::Limit(None),
             format!(
                 "cannot start the script's thread with a stack of {} MiB (the limits size it: array_size and map_size bound how deep a value nests, and nested values are walked recursively): {e}",
                 stack >> 20
@@ -584,7 +584,7 @@ fn run(
     // cancel flag, at its next operation. Parsing counts no operations: a parse
     // still going a few seconds past the limit (or when cancelled) is left to
     // finish on its own, and the caller gets the limit's error now
-    let grace = std::time::Duration::from_secs(opts.limits.seconds.saturating_add(PARSE_GRACE_SECONDS));
+    let grace = std::time::Duration::from_secs(opts.limits.seconds.max(1).saturating_add(PARSE_GRACE_SECONDS));
     let deadline = std::time::Instant::now().checked_add(grace);
     loop {
         let cancelled = opts.cancel.as_ref().is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
@@ -598,7 +598,11 @@ fn run(
                     return Err(SceneError::new(name, ErrorKind::Cancelled, "the script was cancelled"));
                 }
                 if deadline.is_some_and(|d| std::time::Instant::now() > d) {
-                    return Err(SceneError::new(name, ErrorKind::Limit, opts.limits.exceeded(Limit::Seconds)));
+                    return Err(SceneError::new(
+                        name,
+                        ErrorKind::Limit(Some(Limit::Seconds)),
+                        opts.limits.exceeded(Limit::Seconds),
+                    ));
                 }
             }
         }

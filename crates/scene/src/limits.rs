@@ -3,10 +3,13 @@
 //!
 //! Bad input is the normal case for a scene file, and a script is a program: it
 //! can loop forever, recurse without end, or build a field with a billion nodes.
-//! Each of those is stopped by one named limit, and every limit's message says how
-//! to raise it (`--limit NAME=N` on the command line). Rejected: a wall-clock
-//! timeout, which makes the same script pass or fail depending on the machine and
-//! needs a second thread to enforce; Rhai's operation counter is deterministic.
+//! Each of those is stopped by one named limit, and every limit's message names
+//! it (`raise the NAME limit`; the command line adds `with --limit NAME=N`).
+//! The limits are counts first: Rhai's operation counter is deterministic, so a
+//! script passes or fails alike on every machine, and the clock (`seconds`) is
+//! only the backstop for single operations that walk a long value. Rejected: a
+//! wall-clock timeout alone, which makes the same script pass or fail depending
+//! on the machine.
 
 use std::fmt;
 
@@ -54,7 +57,8 @@ pub struct Limits {
     pub memory: usize,
     /// Longest the script may run, in seconds of the clock: operations are
     /// not all alike (one on a long array or string walks all of it), so a
-    /// script within every other limit can still run for minutes.
+    /// script within every other limit can still run for minutes. (0 is held
+    /// as 1: the clock is read every 64 operations, so no script stops at once.)
     pub seconds: u64,
 }
 
@@ -124,6 +128,12 @@ impl Limit {
             Limit::Memory => "memory",
             Limit::Seconds => "seconds",
         }
+    }
+
+    /// How the message of a limit that can be raised ends: `raise the NAME
+    /// limit` (the command line adds how: `with --limit NAME=N`).
+    pub fn raise(self) -> String {
+        format!("raise the {} limit", self.name())
     }
 
     /// What the limit bounds, for the docs.
@@ -276,10 +286,12 @@ impl Limits {
     /// The message for a script that ran into limit `l`.
     pub fn exceeded(&self, l: Limit) -> String {
         // (the engine holds the depths to the most a script may nest, and a size or
-        // count of 0 as 1: Rhai reads 0 as no limit)
+        // count of 0 as 1: Rhai reads 0 as no limit; and seconds too, see `Limits::seconds`)
         let n = match l {
             Limit::CallLevels | Limit::ExprDepth => self.get(l).min(MAX_DEPTH_LIMIT as u64),
-            Limit::Operations | Limit::StringSize | Limit::ArraySize | Limit::MapSize => self.get(l).max(1),
+            Limit::Operations | Limit::StringSize | Limit::ArraySize | Limit::MapSize | Limit::Seconds => {
+                self.get(l).max(1)
+            }
             _ => self.get(l),
         };
         // (`1 node`, `2 nodes`)
@@ -310,10 +322,6 @@ impl Limits {
             Limit::Seconds => format!("the script ran longer than {}", count(n, "second", "seconds")),
         };
         let at_most = matches!(l, Limit::CallLevels | Limit::ExprDepth) && n >= MAX_DEPTH_LIMIT as u64;
-        if at_most {
-            format!("{what}, the most a script may nest")
-        } else {
-            format!("{what}; raise the limit with --limit {}=N", l.name())
-        }
+        if at_most { format!("{what}, the most a script may nest") } else { format!("{what}; {}", l.raise()) }
     }
 }

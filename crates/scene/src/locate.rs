@@ -280,7 +280,12 @@ mod tests {
     use crate::error::{Called, ErrorKind};
 
     fn placed(line: &str, col: usize) -> SceneError {
-        SceneError { line: 1, col, source_line: Some(line.into()), ..SceneError::new("a.rhai", ErrorKind::Limit, "") }
+        SceneError {
+            line: 1,
+            col,
+            source_line: Some(line.into()),
+            ..SceneError::new("a.rhai", ErrorKind::Limit(None), "")
+        }
     }
 
     #[test]
@@ -321,7 +326,7 @@ mod tests {
     #[test]
     fn an_import_inside_a_call_is_not_run_again() {
         let step = |import| Called { what: "x".into(), import, file: "a.rhai".into(), line: 1, col: 1, times: 1 };
-        let with = |trail: Vec<Called>| SceneError { trail, ..SceneError::new("a.rhai", ErrorKind::Limit, "") };
+        let with = |trail: Vec<Called>| SceneError { trail, ..SceneError::new("a.rhai", ErrorKind::Limit(None), "") };
         assert!(!import_in_call(&with(vec![step(false), step(true), step(true)])));
         assert!(import_in_call(&with(vec![step(true), step(false)])));
         assert!(!import_in_call(&with(vec![])));

@@ -169,7 +169,11 @@ impl Resolver {
             fault(ErrorKind::Import, format!("cannot read {shown}: {}", crate::error::tidy(&e.to_string())), pos)
         })?;
         if let Some((line, col, msg)) = crate::too_long(&text) {
-            return Err(fault(ErrorKind::Limit, format!("cannot import \"{name}\": {shown}:{line}:{col}: {msg}"), pos));
+            return Err(fault(
+                ErrorKind::Limit(None),
+                format!("cannot import \"{name}\": {shown}:{line}:{col}: {msg}"),
+                pos,
+            ));
         }
         st.add_source(shown.clone(), canon.clone(), text.clone());
         let in_module = |e: Box<EvalAltResult>| Box::new(EvalAltResult::ErrorInModule(shown.clone(), e, pos));

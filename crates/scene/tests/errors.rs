@@ -2,6 +2,7 @@
 //! (`file:line:col`), never with a panic.
 
 use ErrorKind::*;
+use sdfray_scene::Limit as L;
 use sdfray_scene::{ErrorKind, Limits, Options, SceneError, load, load_str, load_with};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -201,8 +202,8 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         "let t = \"aaaa\";\nlet s = \"\";\ns.pad(400000, \"b\");\nt.replace(\"a\", s);\nsphere(1.0)",
         4,
         3,
-        Limit,
-        "text grew past 1048576 bytes in one value (a string, or the strings of one array or map together); raise the limit with --limit string_size=N",
+        Limit(Some(L::StringSize)),
+        "text grew past 1048576 bytes in one value (a string, or the strings of one array or map together); raise the string_size limit",
     ),
     // the f32 note is for values shown, not for the script's own words
     (
@@ -816,17 +817,17 @@ fn scripts_past_the_positions_rhai_can_count_are_refused_where_they_go_past() {
     let ok_lines = "let a = 1;\n".repeat(65_534) + "sphere(1.0)";
     assert!(load_str("long.rhai", &ok_lines, &Options::default()).is_ok());
     let e = run(&("let a = 1;\n".repeat(69_999) + "sphere(-1.0)"), Limits::default());
-    assert_eq!((e.line, e.col, e.kind), (65_536, 1, Limit), "{e}");
+    assert_eq!((e.line, e.col, e.kind), (65_536, 1, Limit(None)), "{e}");
     assert_eq!(e.message, "a script may have at most 65535 lines");
     let e = run(&format!("let b = {}sphere(-1.0); b", " ".repeat(70_000)), Limits::default());
-    assert_eq!((e.line, e.col, e.kind), (1, 65_536, Limit), "{e}");
+    assert_eq!((e.line, e.col, e.kind), (1, 65_536, Limit(None)), "{e}");
     assert_eq!(e.message, "a line may have at most 65535 characters");
     // an imported file too
     let dir = folder("imports-too-long");
     write(&dir, "lib/long.rhai", &"let a = 1;\n".repeat(65_536));
     let p = write(&dir, "main.rhai", "import \"lib/long\" as l;\nsphere(1.0)");
     let e = load(&p).unwrap_err();
-    assert_eq!((e.line, e.col, e.kind), (1, 8, Limit), "{e}");
+    assert_eq!((e.line, e.col, e.kind), (1, 8, Limit(None)), "{e}");
     assert!(e.message.ends_with("lib/long.rhai:65536:1: a script may have at most 65535 lines"), "{}", e.message);
 }
 
@@ -842,8 +843,8 @@ fn the_memory_limit_stops_a_script_that_holds_too_much() {
     let limits = Limits { memory: 64, ..Limits::default() };
     let opts = Options { limits, memory: Some(probe.clone()), ..Options::default() };
     let e = load_str("big.rhai", src, &opts).unwrap_err();
-    assert_eq!(e.kind, Limit, "{e}");
-    assert_eq!(e.message, "the script holds more than 64 MiB of memory; raise the limit with --limit memory=N");
+    assert_eq!(e.kind, Limit(Some(L::Memory)), "{e}");
+    assert_eq!(e.message, "the script holds more than 64 MiB of memory; raise the memory limit");
     // it stopped soon after 64 MiB, not at the end
     assert!(seen.load(Ordering::Relaxed) < 80 << 20);
     // a probe that sees nothing new lets it run; and without a probe there is no bound
@@ -893,7 +894,11 @@ fn the_deepest_recursion_allowed_runs_on_any_thread() {
         // past the limit, the second run that finds the recursive call (under
         // the debugger, which adds to each level's stack) fits too
         let e = deepest(calls, depth, calls + 10).unwrap_err();
-        assert_eq!((e.line, e.kind, e.trail.len()), (1, Limit, 2), "{calls} calls, expr_depth {depth}: {e}");
+        assert_eq!(
+            (e.line, e.kind, e.trail.len()),
+            (1, Limit(Some(L::CallLevels)), 2),
+            "{calls} calls, expr_depth {depth}: {e}"
+        );
     }
     // values nested deep are compared and printed recursively, whatever the
     // depth limits: the stack is sized by the size limits too (10 000 levels
@@ -915,7 +920,7 @@ fn the_deepest_recursion_allowed_runs_on_any_thread() {
     assert!(t0.elapsed() < std::time::Duration::from_secs(20), "hang guard: {:?}", t0.elapsed());
     // and limits whose recursion would outgrow the largest stack are refused up front
     let e = worst(1000, 1000).unwrap_err();
-    assert_eq!(e.kind, Limit);
+    assert_eq!(e.kind, Limit(None));
     assert!(
         e.message.starts_with("call_levels 1000 with expr_depth 1000 could nest deeper than a script's stack may grow")
             && e.message.ends_with(
@@ -982,11 +987,8 @@ fn a_cancelled_run_stops_at_its_next_operation() {
 fn limits_stop_runaway_scripts_and_name_the_flag() {
     let small = Limits { operations: 100_000, ..Limits::default() };
     let e = run("let n = 0;\nloop { n += 1; }", small.clone());
-    assert_eq!((e.line, e.kind), (2, Limit));
-    assert_eq!(
-        e.message,
-        "the script ran more than 100000 operations (an endless loop?); raise the limit with --limit operations=N"
-    );
+    assert_eq!((e.line, e.kind), (2, Limit(Some(L::Operations))));
+    assert_eq!(e.message, "the script ran more than 100000 operations (an endless loop?); raise the operations limit");
 
     // the functions an array method calls count too (Rhai counts each call from 0)
     for call in [
@@ -994,20 +996,17 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
         "a.sort(|x, y| { let j = 0; while j < 1000 { j += 1; } x - y })",
     ] {
         let e = run(&format!("let a = [];\nfor i in 0..2000 {{ a.push(i); }}\n{call};\nsphere(1.0)"), small.clone());
-        assert_eq!(e.kind, Limit, "{call}: {}", e.message);
+        assert_eq!(e.kind, Limit(Some(L::Operations)), "{call}: {}", e.message);
         assert!(e.message.starts_with("the script ran more than 100000 operations"), "{call}: {}", e.message);
     }
 
     let e = run("fn f(x) { f(x + 1) }\nf(1)", Limits::default());
-    assert_eq!((e.line, e.col, e.kind), (1, 11, Limit), "the recursive call, not the first: {e}");
-    assert_eq!(
-        e.message,
-        "functions nest deeper than 64 calls (endless recursion?); raise the limit with --limit call_levels=N"
-    );
+    assert_eq!((e.line, e.col, e.kind), (1, 11, Limit(Some(L::CallLevels))), "the recursive call, not the first: {e}");
+    assert_eq!(e.message, "functions nest deeper than 64 calls (endless recursion?); raise the call_levels limit");
 
     let e = run("let a = sphere(1);\nfor i in 0..30 { a = a | a; }\na", Limits::default());
-    assert_eq!((e.line, e.col, e.kind), (2, 24, Limit));
-    assert_eq!(e.message, "a shape has more than 200000 nodes; raise the limit with --limit nodes=N");
+    assert_eq!((e.line, e.col, e.kind), (2, 24, Limit(Some(L::Nodes))));
+    assert_eq!(e.message, "a shape has more than 200000 nodes; raise the nodes limit");
     // a shape of few nodes and many tape instructions stops at the call that
     // passes the fixed bound, before anything is compiled
     let e = run(
@@ -1020,13 +1019,13 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
     let mut one = Limits::default();
     one.apply("nodes=1").unwrap();
     let e = run("sphere(1) | sphere(2)", one);
-    assert_eq!(e.message, "a shape has more than 1 node; raise the limit with --limit nodes=N");
+    assert_eq!(e.message, "a shape has more than 1 node; raise the nodes limit");
 
     let e = run("let s = \"x\";\nloop { s += s; }", Limits::default());
-    assert_eq!((e.line, e.kind), (2, Limit));
+    assert_eq!((e.line, e.kind), (2, Limit(Some(L::StringSize))));
     assert_eq!(
         e.message,
-        "text grew past 1048576 bytes in one value (a string, or the strings of one array or map together); raise the limit with --limit string_size=N"
+        "text grew past 1048576 bytes in one value (a string, or the strings of one array or map together); raise the string_size limit"
     );
     // (two strings of 600000 bytes, each under the limit, in one array)
     let e = run(
@@ -1039,23 +1038,26 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
     // it wants stops after its seconds (the bound is a hang guard, far above)
     let t0 = std::time::Instant::now();
     let e = run("let n = 0;\nloop { n += 1; }", Limits { operations: u64::MAX, seconds: 1, ..Limits::default() });
-    assert_eq!((e.line, e.kind), (2, Limit));
-    assert_eq!(e.message, "the script ran longer than 1 second; raise the limit with --limit seconds=N");
+    assert_eq!((e.line, e.kind), (2, Limit(Some(L::Seconds))));
+    assert_eq!(e.message, "the script ran longer than 1 second; raise the seconds limit");
     assert!(t0.elapsed() < std::time::Duration::from_secs(20), "{:?}", t0.elapsed());
+    // (0 seconds, through the API, is held as the 1 it is named as)
+    let e = run("let n = 0;\nloop { n += 1; }", Limits { operations: u64::MAX, seconds: 0, ..Limits::default() });
+    assert_eq!(e.message, "the script ran longer than 1 second; raise the seconds limit");
 
     let e = run("let a = [];\nloop { a.push(1); }", Limits { array_size: 1000, ..Limits::default() });
-    assert_eq!((e.line, e.kind), (2, Limit));
+    assert_eq!((e.line, e.kind), (2, Limit(Some(L::ArraySize))));
     assert_eq!(
         e.message,
-        "an array grew longer than 1000 elements (counting those of the arrays inside it); raise the limit with --limit array_size=N"
+        "an array grew longer than 1000 elements (counting those of the arrays inside it); raise the array_size limit"
     );
 
     let deep = format!("sphere({}1.0{})", "(".repeat(200), ")".repeat(200));
     let e = run(&deep, Limits::default());
-    assert_eq!(e.kind, Limit);
+    assert_eq!(e.kind, Limit(Some(L::ExprDepth)));
     assert_eq!(
         e.message,
-        "an expression is nested deeper than 128 levels (64 in a function's body; each operator of a chain such as `a | b | c` nests one more: join many parts with union_all([..])); raise the limit with --limit expr_depth=N"
+        "an expression is nested deeper than 128 levels (64 in a function's body; each operator of a chain such as `a | b | c` nests one more: join many parts with union_all([..])); raise the expr_depth limit"
     );
 
     // raising a limit lets the script through
@@ -1073,7 +1075,7 @@ fn limits_stop_runaway_scripts_and_name_the_flag() {
     l.apply("expr_depth=1000").unwrap();
     let deep = format!("sphere({}1.0{})", "(".repeat(1200), ")".repeat(1200));
     let e = run(&deep, l);
-    assert_eq!(e.kind, Limit);
+    assert_eq!(e.kind, Limit(Some(L::ExprDepth)));
     assert_eq!(
         e.message,
         "an expression is nested deeper than 1000 levels (500 in a function's body; each operator of a chain such as `a | b | c` nests one more: join many parts with union_all([..])), the most a script may nest"
@@ -1226,7 +1228,7 @@ fn limits_reached_inside_functions_point_inside_them() {
         "fn spin(n) {\n    loop {\n        n += 1;\n    }\n}\nfn run() { spin(0) }\nrun();\nsphere(1)",
         small.clone(),
     );
-    assert_eq!((e.line, e.col, e.kind), (3, 9, Limit), "{e}");
+    assert_eq!((e.line, e.col, e.kind), (3, 9, Limit(Some(L::Operations))), "{e}");
     assert_eq!(e.source_line.as_deref(), Some("        n += 1;"));
     assert!(e.message.starts_with("the script ran more than 100000 operations"), "{e}");
     assert_eq!(e.trail, [called("spin", "bad.rhai", 6, 12, 1), called("run", "bad.rhai", 7, 1, 1)]);
@@ -1237,7 +1239,7 @@ fn limits_reached_inside_functions_point_inside_them() {
 
     // a recursion: its calls from one place are one step of the trail
     let e = run("fn f(x) {\n    let y = x + 1;\n    f(y)\n}\nfn g() { f(0) }\ng()", Limits::default());
-    assert_eq!((e.line, e.col, e.kind), (3, 5, Limit), "{e}");
+    assert_eq!((e.line, e.col, e.kind), (3, 5, Limit(Some(L::CallLevels))), "{e}");
     assert_eq!(
         e.trail,
         [called("f", "bad.rhai", 3, 5, 62), called("f", "bad.rhai", 5, 10, 1), called("g", "bad.rhai", 6, 1, 1)]
@@ -1332,6 +1334,9 @@ fn limits_reached_inside_functions_point_inside_them() {
     let p = write(&dir, "deep.rhai", "import \"lib/top\" as t;\nsphere(1)");
     let e = load(&p).unwrap_err();
     assert_eq!((e.file.as_str(), e.line, e.col), (shown("lib/top.rhai").as_str(), 2, 5), "{e}");
+    // (and names the limit: one stopped inside an import is still that limit)
+    assert_eq!(e.kind, Limit(Some(L::CallLevels)), "{e}");
+    assert!(e.message.ends_with("; raise the call_levels limit"), "{e}");
     let import = sdfray_scene::Called { import: true, ..called(&shown("lib/top.rhai"), &shown("deep.rhai"), 1, 8, 1) };
     assert_eq!(
         e.trail,
@@ -1340,7 +1345,7 @@ fn limits_reached_inside_functions_point_inside_them() {
 
     // a loop at the top level is placed where it is, with no trail (no second run)
     let e = run("fn f() { 1 }\nlet n = 0;\nloop { n += f(); }", small.clone());
-    assert_eq!((e.line, e.kind, e.trail.len()), (3, Limit, 0), "{e}");
+    assert_eq!((e.line, e.kind, e.trail.len()), (3, Limit(Some(L::Operations)), 0), "{e}");
     // a value grown too large is not looked for (the debugger would copy the
     // array at every push): the outermost call it is
     let e =
@@ -1696,7 +1701,7 @@ fn too_many_declarations_are_refused_before_parsing() {
     let mut src: String = (0..=sdfray_scene::MAX_DECLARATIONS).map(|i| format!("let v{i} = {i};\n")).collect();
     src.push_str("sphere(1.0)\n");
     let e = load_str("d.rhai", &src, &Options::default()).unwrap_err();
-    assert_eq!((e.line, e.col, e.kind), (sdfray_scene::MAX_DECLARATIONS + 1, 5, Limit));
+    assert_eq!((e.line, e.col, e.kind), (sdfray_scene::MAX_DECLARATIONS + 1, 5, Limit(None)));
     assert!(e.message.starts_with("a script may declare at most 16384 names"), "{}", e.message);
     // (words that only contain the keyword do not count, nor a name declared again)
     let fine: String =
@@ -1717,7 +1722,7 @@ fn a_parse_that_outlasts_the_seconds_limit_is_given_up_on() {
     let e = load_str("p.rhai", &src, &opts).unwrap_err();
     assert_eq!(
         (e.kind, e.message.as_str()),
-        (Limit, "the script ran longer than 1 second; raise the limit with --limit seconds=N")
+        (Limit(Some(L::Seconds)), "the script ran longer than 1 second; raise the seconds limit")
     );
     // (a hang guard, not a speed claim: the parse alone would run past 10 s)
     assert!(t0.elapsed() < std::time::Duration::from_secs(10), "{:?}", t0.elapsed());

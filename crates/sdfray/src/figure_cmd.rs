@@ -2,8 +2,8 @@
 //!
 //! The flags map one to one onto [`FigureOptions`]; a flag left out keeps the
 //! article's default for that figure. Shapes given with `--circle`, `--box` and
-//! `--ground` replace the built-in scene (a scene file will plug in the same
-//! way, as one more source of an `Sdf`). Rasterizing lives here, not in the
+//! `--ground` replace the built-in scene, as a scene file does (`--scene-file`:
+//! one more source of an `Sdf`). Rasterizing lives here, not in the
 //! figures library, so that only the binary depends on resvg and only the
 //! binary does IO. Rejected: shelling out to an external rasterizer, which
 //! the user may not have installed.

@@ -1,5 +1,6 @@
-//! `sdfray`: the command-line tool. The only crate that touches files, the
-//! terminal and the network; everything else is in the libraries.
+//! `sdfray`: the command-line tool. The only crate that writes files and
+//! touches the terminal and the network (the scene library only reads a scene
+//! file and its imports); everything else is in the libraries.
 //!
 //! Rejected: `fn main() -> Result` (its error prints in `Debug` form with exit code
 //! 1; here every error is one lowercase line and exit code 2).

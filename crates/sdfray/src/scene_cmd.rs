@@ -3,8 +3,8 @@
 //!
 //! `check` loads, validates and compiles a script and prints one line (or the
 //! diagnostic, exit 2); `probe` evaluates the compiled tape at one point. Watching
-//! polls the modification times of the scene and every file it imported, every
-//! 200 ms; a broken edit prints its diagnostic and leaves the last good image in
+//! polls the stamps (size, modification and change times, inode) of the scene
+//! and every file it imported, every 200 ms; a broken edit prints its diagnostic and leaves the last good image in
 //! place. Rejected: a file-notification crate (inotify and friends), which adds a
 //! dependency, behaves differently per platform and over network mounts, and
 //! saves nothing a 200 ms poll of a handful of files costs.
@@ -73,9 +73,20 @@ pub fn load(file: &Path, limits: &[String], inputs: &mut Vec<PathBuf>) -> Result
             if inputs.is_empty() {
                 inputs.push(file.to_path_buf());
             }
-            Err(e.into())
+            Err(flagged(e).into())
         }
     }
+}
+
+/// A script stopped by a limit that can be raised says how on the command
+/// line: the library's `raise the NAME limit` gets `with --limit NAME=N`.
+pub fn flagged(mut e: SceneError) -> SceneError {
+    if let sdfray_scene::ErrorKind::Limit(Some(l)) = e.kind
+        && e.message.ends_with(&l.raise())
+    {
+        e.message.push_str(&format!(" with --limit {}=N", l.name()));
+    }
+    e
 }
 
 /// The name of a scene file without folder and extension (`examples/x.rhai` →

@@ -394,7 +394,7 @@ fn limit_bounds_the_scene_file_s_script() {
     let o = figure(&["field", "--scene-file", s, "--limit", "operations=500"], &dir.join("a.svg"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("raise the limit with --limit operations=N"), "{err}");
+    assert!(err.contains("raise the operations limit with --limit operations=N"), "{err}");
     ok(&["field", "--scene-file", s, "--limit", "operations=100000"], &dir.join("b.svg"));
     assert!(fails(&["field", "--scene-file", s, "--limit", "nope=1"], &dir.join("c.svg")).contains("unknown limit"));
 }

@@ -115,7 +115,7 @@ fn limits_are_raised_from_the_command_line() {
     assert_eq!(o.status.code(), Some(2));
     assert!(
         text(&o.stderr).contains(
-            "the script ran more than 1000 operations (an endless loop?); raise the limit with --limit operations=N"
+            "the script ran more than 1000 operations (an endless loop?); raise the operations limit with --limit operations=N"
         ),
         "{}",
         text(&o.stderr)
@@ -142,7 +142,7 @@ fn a_script_that_fills_a_map_with_big_values_stops_at_the_memory_limit() {
     let err = text(&o.stderr);
     assert!(err.contains("hoard.rhai:4:"), "{err}");
     assert!(
-        err.contains("the script holds more than 64 MiB of memory; raise the limit with --limit memory=N"),
+        err.contains("the script holds more than 64 MiB of memory; raise the memory limit with --limit memory=N"),
         "{err}"
     );
     // a script that holds little is not affected
@@ -252,7 +252,7 @@ fn probe_reports_distance_gradient_and_material() {
     // a script limit applies to probe, and --limit raises it
     let o = run(&["probe", &example("showcase.rhai"), "--limit", "operations=50", "0", "1", "0"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o.stderr).contains("raise the limit with --limit operations=N"), "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("raise the operations limit with --limit operations=N"), "{}", text(&o.stderr));
     let o = run(&["probe", &example("showcase.rhai"), "--limit", "operations=10000000", "0", "1", "0"]);
     assert!(o.status.success() && text(&o.stdout).starts_with("distance  "), "{}", text(&o.stderr));
 }

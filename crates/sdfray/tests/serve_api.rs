@@ -1784,7 +1784,9 @@ fn the_command_line() {
     let looping = "let r = 0.0;\nfor i in 0..2000 { r += 0.0001; }\nsphere(1.0 + r)";
     let body = json!({ "script": looping, "width": 8, "height": 8 });
     let tight = Server::start(&["--limit", "operations=500"]);
-    assert_status(&tight.post("/api/render", &body), 422, "raise the limit with --limit operations=N");
+    let r = tight.post("/api/render", &body);
+    assert_status(&r, 422, "raise the operations limit with --limit operations=N");
+    assert_eq!((r.json()["kind"].as_str(), r.json()["limit"].as_str()), (Some("limit"), Some("operations")));
     assert_eq!(quiet.post("/api/render", &body).status, 200);
     // the deepest recursion the limits allow runs on the explorer's threads
     let deep = Server::start(&["--limit", "call_levels=1000"]);

@@ -14,7 +14,7 @@ use axum::body::Body;
 use axum::extract::{FromRequest, Request};
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use sdfray_scene::SceneError;
+use sdfray_scene::{ErrorKind, SceneError};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
@@ -134,7 +134,21 @@ impl ApiError {
         err.extra.insert("line".into(), json!(e.line));
         err.extra.insert("col".into(), json!(e.col));
         err.extra.insert("message".into(), json!(e.message));
-        err.extra.insert("kind".into(), json!(format!("{:?}", e.kind).to_lowercase()));
+        let kind = match e.kind {
+            ErrorKind::Io => "io",
+            ErrorKind::Syntax => "syntax",
+            ErrorKind::Unknown => "unknown",
+            ErrorKind::Arguments => "arguments",
+            ErrorKind::Value => "value",
+            ErrorKind::Limit(_) => "limit",
+            ErrorKind::Import => "import",
+            ErrorKind::Runtime => "runtime",
+            ErrorKind::Cancelled => "cancelled",
+        };
+        err.extra.insert("kind".into(), json!(kind));
+        if let ErrorKind::Limit(Some(l)) = e.kind {
+            err.extra.insert("limit".into(), json!(l.name()));
+        }
         if let Some(src) = &e.source_line {
             err.extra.insert("source_line".into(), json!(src));
         }

@@ -94,6 +94,13 @@ pub(crate) fn load_script(
     src: &str,
     opts: &sdfray_scene::Options,
 ) -> Result<(sdfray_scene::Loaded, Imports), sdfray_scene::SceneError> {
+    load_served(src, opts).map_err(crate::scene_cmd::flagged)
+}
+
+fn load_served(
+    src: &str,
+    opts: &sdfray_scene::Options,
+) -> Result<(sdfray_scene::Loaded, Imports), sdfray_scene::SceneError> {
     match SERVED.get() {
         Some(path) => {
             let started = std::time::SystemTime::now();
