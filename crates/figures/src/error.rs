@@ -21,7 +21,8 @@ pub enum FigureError {
     /// A figure option is out of range (the message says which and why).
     Option(String),
     /// No view was given, and the one fitted to a custom scene's shapes (with a
-    /// margin) reaches past [`MAX_COORD`](crate::MAX_COORD) of 0: its corners.
+    /// margin) reaches past [`MAX_COORD`](crate::MAX_COORD) of 0, or is
+    /// narrower than [`MIN_VIEW`](crate::MIN_VIEW): its corners.
     FittedView(Vec2, Vec2),
     /// The caller of [`render_while`](crate::render_while) said stop.
     Stopped,
@@ -36,12 +37,13 @@ impl fmt::Display for FigureError {
             FigureError::Option(m) => f.write_str(m),
             FigureError::FittedView(lo, hi) => write!(
                 f,
-                "the view fitted to the shapes, ({}, {})..({}, {}), must lie within {:e} of 0 on both axes",
+                "the view fitted to the shapes, ({}, {})..({}, {}), must lie within {:e} of 0 on both axes and be at least {} wide and high",
                 readable(lo.x),
                 readable(lo.y),
                 readable(hi.x),
                 readable(hi.y),
-                crate::MAX_COORD
+                crate::MAX_COORD,
+                crate::MIN_VIEW
             ),
             FigureError::Stopped => f.write_str("stopped before the figure was done"),
         }

@@ -178,7 +178,7 @@ pub const MAX_COORD: f32 = 1e6;
 /// The largest offset of the normal figure's probes (as the explorer's probe).
 pub const MAX_PROBE_EPS: f32 = 10.0;
 /// The narrowest a view may be, on either axis (world units).
-const MIN_VIEW: f32 = 1e-4;
+pub const MIN_VIEW: f32 = 1e-4;
 
 /// A point as `x,y` as the command line takes it, large values in exponent form.
 fn show(p: Vec2) -> String {
@@ -381,11 +381,22 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
     };
     let s = view.size();
     let inside = view.min.abs().max_element().max(view.max.abs().max_element()) <= MAX_COORD;
-    // (a view fitted to the shapes is named as such: no view was given)
-    if !inside && custom && o.view.is_none() && o.centred_view.is_none() && kind != FigureKind::Normal {
+    let fits = inside && s.x >= MIN_VIEW && s.y >= MIN_VIEW;
+    // (a view made for the figure is named as such: no view was given)
+    let given = o.view.is_some() || o.centred_view.is_some();
+    if !fits && !given && kind == FigureKind::Normal {
+        return Err(bad(format!(
+            "the view around the probe point, ({}, {})..({}, {}), must lie within {MAX_COORD:e} of 0 on both axes: give a point nearer 0",
+            readable(view.min.x),
+            readable(view.min.y),
+            readable(view.max.x),
+            readable(view.max.y)
+        )));
+    }
+    if !fits && !given && custom {
         return Err(FigureError::FittedView(view.min, view.max));
     }
-    if !(inside && s.x >= MIN_VIEW && s.y >= MIN_VIEW) {
+    if !fits {
         return Err(bad(format!(
             "the view must lie within {MAX_COORD:e} of 0 on both axes and be at least {MIN_VIEW} wide and high, got ({}, {})..({}, {})",
             readable(view.min.x),

@@ -45,8 +45,8 @@ pub use draw::{FieldInfo, nice_step};
 pub use error::FigureError;
 pub use field2::Field2;
 pub use figure::{
-    FigureKind, FigureOptions, MAX_COORD, MAX_RAYS, MAX_SAMPLES, MAX_SIZE, MAX_STEPS, MIN_SIZE, check, render,
-    render_while,
+    FigureKind, FigureOptions, MAX_COORD, MAX_RAYS, MAX_SAMPLES, MAX_SIZE, MAX_STEPS, MIN_SIZE, MIN_VIEW, check,
+    render, render_while,
 };
 pub use grid::{FieldGrid, Rect, simplify_loop};
 pub use probe::{Probe, ProbeSample, probe, project_to_surface};

@@ -40,6 +40,12 @@ pub const SCENES: [(&str, &str); 7] = [
 /// The most spheres `blobs-N` takes by name.
 pub const MAX_BLOBS: usize = 100_000;
 
+/// Why [`by_name`] found no scene of that name: the names it knows.
+pub fn unknown(name: &str) -> String {
+    let names: Vec<&str> = SCENES.iter().map(|s| s.0).collect();
+    format!("unknown scene {name:?} (expected one of: {}, or blobs-N for N from 1 to {MAX_BLOBS})", names.join(", "))
+}
+
 /// A standard scene by name (and `blobs-N` for any `N` from 1 to [`MAX_BLOBS`]).
 pub fn by_name(name: &str) -> Option<Scene> {
     // (the count as written plainly: `blobs-01` or `blobs-+5` would name a scene twice)

@@ -583,7 +583,14 @@ impl ErrCtx<'_> {
                     let args = if matches!(name.as_str(), "PI" | "E") { "" } else { "..." };
                     format!(" (`{name}` is a function: call it as `{name}({args})`)")
                 } else {
-                    suggest(name, words.iter().copied().filter(|w| *w != name.as_str()))
+                    // (the script's own words first; else a function's name, misspelt
+                    // and called without its parentheses)
+                    let own = suggest(name, words.iter().copied().filter(|w| *w != name.as_str()));
+                    let functions = table::all().map(|f| f.name).chain(RHAI_FUNCTIONS);
+                    match nearest(name, functions).filter(|_| own.is_empty()) {
+                        Some(f) => format!(" (did you mean the function `{f}`? call it as `{f}(...)`)"),
+                        None => own,
+                    }
                 };
                 (ErrorKind::Unknown, format!("unknown variable `{name}`{hint}"))
             }

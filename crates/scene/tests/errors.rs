@@ -329,6 +329,16 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
     ),
     ("let s = sphere;", 1, 9, Unknown, "unknown variable `sphere` (`sphere` is a function: call it as `sphere(...)`)"),
     ("sphere(PI)", 1, 8, Unknown, "unknown variable `PI` (`PI` is a function: call it as `PI()`)"),
+    // a misspelt function without its parentheses: the function is suggested
+    (
+        "let s = sphre;\ns",
+        1,
+        9,
+        Unknown,
+        "unknown variable `sphre` (did you mean the function `sphere`? call it as `sphere(...)`)",
+    ),
+    // (but a word of the script's own comes first)
+    ("let sphra = 1.0;\nsphere(sphre)", 2, 8, Unknown, "unknown variable `sphre` (did you mean `sphere` or `sphra`?)"),
     // argument counts
     ("sphere(1, 2)", 1, 1, Arguments, "`sphere` got 2 arguments, expected sphere(r)"),
     (

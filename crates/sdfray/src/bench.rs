@@ -112,16 +112,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     // (every name is checked before the first row is printed)
     let picked = names
         .iter()
-        .map(|name| {
-            scenes::by_name(name).with_context(|| {
-                let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();
-                format!(
-                    "unknown scene {name:?} (expected one of: {}, or blobs-N for N from 1 to {})",
-                    names.join(", "),
-                    scenes::MAX_BLOBS
-                )
-            })
-        })
+        .map(|name| scenes::by_name(name).with_context(|| scenes::unknown(name)))
         .collect::<Result<Vec<_>>>()?;
     let pool = pool(a.threads)?;
     let progress = Progress::new();

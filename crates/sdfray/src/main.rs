@@ -163,6 +163,37 @@ fn usage_line(text: &str) -> String {
     if line.starts_with("error:") { line } else { format!("error: {line}") }
 }
 
+/// For arguments that name no command but that `render` takes (`sdfray
+/// --scene sphere`, `sdfray my.rhai`): the command they need.
+fn render_hint(args: &[std::ffi::OsString]) -> Option<String> {
+    use clap::CommandFactory;
+    let first = args.get(1)?.to_str()?;
+    // (a flag or a scene file; a bare word is a misspelt command, which clap names)
+    let render_like = first.starts_with('-') || first.ends_with(".rhai") || first.contains('/');
+    if !render_like || cli::Cli::command().get_subcommands().any(|c| c.get_name() == first) {
+        return None;
+    }
+    let with: Vec<&std::ffi::OsStr> =
+        [args[0].as_os_str(), "render".as_ref()].into_iter().chain(args[1..].iter().map(|a| a.as_os_str())).collect();
+    cli::Cli::try_parse_from(with).ok()?;
+    // (the arguments shown as typed when the shell would take them back so)
+    let shown: Vec<&str> = args[1..].iter().map(|a| a.to_str()).collect::<Option<_>>()?;
+    let plain = |a: &str| !a.is_empty() && a.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=,:+@%".contains(c));
+    Some(if shown.iter().all(|a| plain(a)) {
+        format!("did you mean `sdfray render {}`?", shown.join(" "))
+    } else {
+        "did you mean `sdfray render …`?".into()
+    })
+}
+
+/// For a point given to `probe` with commas (as the figures' flags take
+/// points): how it takes one.
+fn probe_hint(args: &[std::ffi::OsString]) -> Option<String> {
+    let commas = |a: &std::ffi::OsString| a.to_str().is_some_and(|a| a.contains(',') && !a.ends_with(".rhai"));
+    (args.get(1)? == "probe" && args[2..].iter().any(commas))
+        .then(|| "give the point as X Y Z, separated by spaces: sdfray probe scene.rhai 0 1.5 0".into())
+}
+
 /// An error and its causes on one line (`cannot write a.png: permission denied`).
 pub(crate) fn with_causes(e: &anyhow::Error) -> String {
     let mut msg = e.to_string();
@@ -189,9 +220,17 @@ fn main() -> ExitCode {
             // (a help that cannot be printed is a failure, as any other output)
             return if e.print().is_ok() { ExitCode::SUCCESS } else { ExitCode::from(2) };
         }
-        // usage errors: one line, like every other error
+        // usage errors: one line, like every other error (and what `render`,
+        // the command that runs with none named, would take: said so)
         Err(e) => {
-            errln!("{} (see --help)", usage_line(&e.to_string()));
+            let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+            let line = usage_line(&e.to_string());
+            let line = match render_hint(&args) {
+                // (clap's tip, a command spelt like a file name, gives way)
+                Some(hint) => format!("{} ({hint})", line.split("; tip:").next().unwrap_or(&line)),
+                None => format!("{line} ({})", probe_hint(&args).unwrap_or_else(|| "see --help".into())),
+            };
+            errln!("{line}");
             return ExitCode::from(2);
         }
     };
@@ -227,7 +266,12 @@ fn run(command: cli::Command) -> anyhow::Result<()> {
     match command {
         cli::Command::Render(args) => render_cmd::run(&args),
         cli::Command::Scenes => {
-            sdfray_render::scenes::SCENES.iter().try_for_each(|(name, about)| outln!("{name:<12} {about}"))
+            let blobs = format!("blobs-1000 with N spheres, N from 1 to {}", sdfray_render::scenes::MAX_BLOBS);
+            sdfray_render::scenes::SCENES
+                .iter()
+                .map(|&(name, about)| (name, about.to_string()))
+                .chain([("blobs-N", blobs)])
+                .try_for_each(|(name, about)| outln!("{name:<12} {about}"))
         }
         cli::Command::Bench(args) => bench::run(&args),
         cli::Command::Figure(args) => figure_cmd::run(&args),

@@ -243,14 +243,7 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
                 bail!("--limit needs a scene file (it bounds the script): sdfray render --limit NAME=N scene.rhai");
             }
             let name: String = a.scene.clone().unwrap_or_else(|| "showcase".into());
-            let scene = scenes::by_name(&name).with_context(|| {
-                let names: Vec<&str> = scenes::SCENES.iter().map(|s| s.0).collect();
-                format!(
-                    "unknown scene {name:?} (expected one of: {}, or blobs-N for N from 1 to {})",
-                    names.join(", "),
-                    scenes::MAX_BLOBS
-                )
-            })?;
+            let scene = scenes::by_name(&name).with_context(|| scenes::unknown(&name))?;
             (name.into(), scene, None)
         }
     };

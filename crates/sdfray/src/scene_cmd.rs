@@ -39,7 +39,7 @@ pub struct ProbeArgs {
     #[arg(value_name = "SCENE.rhai")]
     pub file: PathBuf,
     /// The point: X Y Z (X Y for a 2D scene).
-    #[arg(value_name = "COORD", num_args = 2..=3, required = true, allow_negative_numbers = true)]
+    #[arg(value_names = ["X", "Y", "Z"], num_args = 2..=3, required = true, allow_negative_numbers = true)]
     pub coords: Vec<f32>,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -278,6 +278,8 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
                 m.reflectivity,
                 m.metallic
             )?,
+            // (a figure's materials show nowhere: its tags are said only where it has some)
+            None if tag == 0 && blend.is_empty() => {}
             None => outln!("material  {tag}{blend}")?,
         }
     }

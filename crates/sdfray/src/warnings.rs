@@ -34,6 +34,9 @@ pub enum About {
     Steep,
     /// The march settings.
     March,
+    /// The hit distance against the scene's size: where the script set it,
+    /// else where it made the scene.
+    Scale,
     /// The camera.
     Camera,
     /// Material tags (each that the warning names, by number).
@@ -56,6 +59,7 @@ impl Warning {
             About::Field => sites.made.as_ref(),
             About::Steep => sites.steep.as_ref().or(sites.made.as_ref()),
             About::March => sites.march.as_ref(),
+            About::Scale => sites.march.as_ref().or(sites.made.as_ref()),
             About::Camera => sites.camera.as_ref(),
             About::Tags(tags) => tags.iter().find_map(|t| sites.tags.get(t)),
             About::Unused(tags) => tags.iter().find_map(|t| sites.unused.get(t)),
@@ -358,8 +362,8 @@ fn epsilon_resolution(scene: &Scene) -> Option<Warning> {
     // two thirds, while 1e-6 loses none)
     let finest = f32::EPSILON * scale;
     (eps < finest).then(|| {
-        Warning::new(About::March, format!(
-            "the hit distance ε = {} is below what f32 resolves at this scene's scale (about {finest:.1e} at {scale:.1} from the origin): rays may never come that close to a surface and end as misses (raise it to {finest:.1e} at the least, {:.1e} for a margin)",
+        Warning::new(About::Scale, format!(
+            "the hit distance ε = {} is below what f32 resolves at this scene's scale (about {finest:.1e} at {scale:.1} from the origin): rays may never come that close to a surface and end as misses (raise it, with --epsilon or the script's `march: #{{ hit_epsilon: .. }}` setting, to {finest:.1e} at the least, {:.1e} for a margin)",
             sdfray_field::readable(eps),
             8.0 * finest,
         ))

@@ -195,7 +195,7 @@ fn bad_flags_are_one_line_errors() {
     let err = fails(&["stepping", "--angle", "inf"], &out);
     assert!(err.contains("'--angle <DEG>'") && err.contains("inf is not a finite number"), "{err}");
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 26] = [
+    let exact: [(&[&str], &str); 28] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
@@ -254,11 +254,21 @@ fn bad_flags_are_one_line_errors() {
         // a view fitted to shapes out of reach is named as fitted, and the stretch that moved them
         (
             &["field", "--circle", "9e5,0,5e5"],
-            "the view fitted to the shapes, (250000, -650000)..(1.55e6, 650000), must lie within 1e6 of 0 on both axes: give one with --view X0,Y0,X1,Y1",
+            "the view fitted to the shapes, (250000, -650000)..(1.55e6, 650000), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high: give one with --view X0,Y0,X1,Y1",
         ),
         (
             &["field", "--circle", "0,0,1", "--stretch", "1e9,1e9"],
-            "the view fitted to the shapes, (-1.3e9, -1.3e9)..(1.3e9, 1.3e9), must lie within 1e6 of 0 on both axes (--stretch 1e9,1e9 stretches the shapes, and the view fitted to them): give one with --view X0,Y0,X1,Y1",
+            "the view fitted to the shapes, (-1.3e9, -1.3e9)..(1.3e9, 1.3e9), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high (--stretch 1e9,1e9 stretches the shapes, and the view fitted to them): give one with --view X0,Y0,X1,Y1",
+        ),
+        // (and one too narrow to draw, around a tiny shape far out)
+        (
+            &["field", "--circle", "999990,999990,1e-9"],
+            "the view fitted to the shapes, (999990, 999990)..(999990, 999990), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high: give one with --view X0,Y0,X1,Y1",
+        ),
+        // the normal figure's view is around its point
+        (
+            &["normal", "--point", "1e6,1e6"],
+            "--point: the view around the probe point, (999999.25, 999999.56)..(1.00000075e6, 1.00000044e6), must lie within 1e6 of 0 on both axes: give a point nearer 0",
         ),
         // what a ray travels is drawn: past 1e6 the rasterizer panicked on it
         (

@@ -339,7 +339,9 @@ fn scenes_lists_all_seven_with_descriptions() {
     let dir = TempDir::new("scenes");
     let (so, _) = ok(&dir, &["scenes"]);
     let names: Vec<&str> = so.lines().map(|l| l.split_whitespace().next().unwrap_or("")).collect();
-    assert_eq!(names, ["sphere", "showcase", "columns", "twist", "terrain", "fractal", "blobs-1000"], "{so}");
+    let all = ["sphere", "showcase", "columns", "twist", "terrain", "fractal", "blobs-1000", "blobs-N"];
+    assert_eq!(names, all, "{so}");
+    assert!(so.ends_with("blobs-N      blobs-1000 with N spheres, N from 1 to 100000\n"), "{so}");
     for line in so.lines() {
         assert!(line.split_whitespace().count() >= 3, "a scene without a description: {line:?}");
     }
@@ -832,6 +834,18 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         // a misspelt flag or command keeps clap's suggestion, on the one line
         (r(&["--sise", "8x8"]), "unexpected argument '--sise' found; tip: a similar argument exists: '--size'"),
         (vec!["rendr".into()], "unrecognized subcommand 'rendr'; tip: a similar subcommand exists: 'render'"),
+        // render's arguments with no command name it (the one that runs with none)
+        (
+            vec!["--scene".into(), "sphere".into()],
+            "unexpected argument '--scene' found (did you mean `sdfray render --scene sphere`?)",
+        ),
+        (vec!["my scene.rhai".into()], "unrecognized subcommand 'my scene.rhai' (did you mean `sdfray render …`?)"),
+        (vec!["--bogus".into()], "unexpected argument '--bogus' found (see --help)"),
+        // a point with commas, as the figures' flags take one
+        (
+            vec!["probe".into(), "a.rhai".into(), "1,2".into(), "3".into()],
+            "(give the point as X Y Z, separated by spaces: sdfray probe scene.rhai 0 1.5 0)",
+        ),
         (r(&["-o", "out"]), ".png or .exr"),
         (r(&["-o", ".png"]), "output needs a name before its extension, got .png"),
         (r(&["--threads", "0"]), "--threads must be between 1 and 1024"),

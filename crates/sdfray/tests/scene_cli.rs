@@ -177,6 +177,8 @@ fn probe_reports_distance_gradient_and_material() {
     let o = run(&["probe", &example("shapes-2d.rhai"), "0", "5"]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert!(text(&o.stdout).starts_with("distance  "));
+    // (two lines: a figure's materials show nowhere, so none is named)
+    assert_eq!(text(&o.stdout).lines().count(), 2, "{}", text(&o.stdout));
     let o = run(&["probe", &example("shapes-2d.rhai"), "0", "5", "0"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o.stderr).contains("is a 2D scene: give the point as X Y"));
@@ -567,6 +569,15 @@ fn a_scene_that_is_probably_a_mistake_is_warned_about_not_refused() {
     // the default camera inside: at the `scene(..)` call
     let (_, err) = warned("default.rhai", "let big = sphere(10.0);\nscene(big)", &["check"]);
     assert!(err.starts_with("warning: default.rhai:2:1: the camera is inside a shape"), "{err}");
+    // an ε too fine for the scene's scale: at the `scene(..)` call, which made
+    // the scene that large, when no `.settings(..)` set it
+    let far = "let b = sphere(1.0).translate(1000000.0, 0.0, 0.0);\nscene(b)";
+    let (_, err) = warned("far.rhai", far, &["check"]);
+    assert!(err.starts_with("warning: far.rhai:2:1: the hit distance ε = 0.001 is below what f32 resolves"), "{err}");
+    assert!(
+        err.contains("(raise it, with --epsilon or the script's `march: #{ hit_epsilon: .. }` setting, to"),
+        "{err}"
+    );
     // a step scale that makes every ray crawl, at its `.settings(..)`; but where
     // the flags set the march, it is theirs, and has no place in the file
     let crawl = "scene(sphere(1.0)).settings(#{ march: #{ step_scale: 0.000001, max_steps: 1000000 } })";

@@ -758,6 +758,13 @@ fn figure_is_the_cli_figure() {
     // a figure's step is its fixed-step comparison, whatever the method
     let r = s.post("/api/figure", &json!({ "kind": "stepping", "march": { "step": 0.3 } }));
     assert_eq!(r.status, 200, "{}", r.text());
+    // the direction as an angle, as `--angle` gives it
+    let r = s.post("/api/figure", &json!({ "kind": "stepping", "angle": 40 }));
+    let dir = sdfray_figures::glam::Vec2::from_angle(40f32.to_radians());
+    let opts = sdfray_figures::FigureOptions { dir: Some(dir), ..Default::default() };
+    assert_eq!(r.text(), sdfray_figures::render(sdfray_figures::FigureKind::Stepping, &opts).unwrap());
+    let both = json!({ "kind": "stepping", "angle": 40, "dir": [1, 0] });
+    assert_status(&s.post("/api/figure", &both), 422, "give dir or angle, not both");
 }
 
 // ---- 3D ----------------------------------------------------------------------------------
@@ -799,6 +806,7 @@ fn render_returns_a_png_with_stats() {
     // with the line of the script it is about (0 for a standard scene's), but
     // not once the view is another camera
     assert_eq!(stats(&wr)["warning_lines"], json!([1]));
+    assert_eq!(stats(&fr)["warning_lines"], json!([1]));
     assert_eq!(st["warning_lines"], json!([]));
     let camera = json!({ "eye": [0.0, 1.0, 0.5], "target": [0.0, 1.0, 3.0], "fov": 40.0 });
     let wr = s.post("/api/render", &json!({ "script": inside, "width": 16, "height": 9, "camera": camera }));
@@ -882,7 +890,11 @@ fn render_rejects_bad_requests() {
         400,
         "unknown variant `xray`",
     );
-    assert_status(&r(json!({ "scene": "teapot", "width": 8, "height": 8 })), 422, "unknown standard scene \"teapot\"");
+    assert_status(
+        &r(json!({ "scene": "teapot", "width": 8, "height": 8 })),
+        422,
+        "unknown scene \"teapot\" (expected one of: sphere, ",
+    );
     let neither = r(json!({ "width": 8, "height": 8 }));
     assert_status(&neither, 422, "give a scene script (script) or a standard scene name (scene)");
     assert!(!neither.error().contains("not both"), "{}", neither.error());

@@ -760,6 +760,8 @@ pub struct FigureRequest {
     pub origin: Option<[f32; 2]>,
     /// Ray direction.
     pub dir: Option<[f32; 2]>,
+    /// Ray direction as an angle in degrees, counter-clockwise from +x (or `dir`).
+    pub angle: Option<f32>,
     /// Rays in the fan.
     pub rays: Option<u32>,
     /// Fan spread, degrees.

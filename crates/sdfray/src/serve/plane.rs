@@ -265,18 +265,24 @@ pub fn march_settings(m: &MarchSpec) -> Result<MarchSettings, ApiError> {
     Ok(s)
 }
 
+/// A ray direction given as `dir` or as `angle` (degrees), if either.
+fn direction(dir: Option<[f32; 2]>, angle: Option<f32>) -> Result<Option<Vec2>, ApiError> {
+    match (dir, angle) {
+        (Some(_), Some(_)) => Err(ApiError::invalid("give dir or angle, not both")),
+        (Some(d), None) => point("dir", d).map(Some),
+        (None, Some(a)) => {
+            ensure(a.is_finite(), || format!("angle must be finite, got {a}"))?;
+            Ok(Some(Vec2::from_angle(a.to_radians())))
+        }
+        (None, None) => Ok(None),
+    }
+}
+
 /// The rays of a trace request.
 fn rays(req: &TraceRequest) -> Result<Vec<Ray2>, ApiError> {
     let origin = point("origin", req.origin)?;
-    let dir = match (req.dir, req.angle) {
-        (Some(_), Some(_)) => return Err(ApiError::invalid("give dir or angle, not both")),
-        (Some(d), None) => point("dir", d)?,
-        (None, Some(a)) => {
-            ensure(a.is_finite(), || format!("angle must be finite, got {a}"))?;
-            Vec2::from_angle(a.to_radians())
-        }
-        (None, None) => return Err(ApiError::invalid("give the ray direction as dir or angle")),
-    };
+    let dir =
+        direction(req.dir, req.angle)?.ok_or_else(|| ApiError::invalid("give the ray direction as dir or angle"))?;
     ensure(dir.length_squared() > 1e-12, || "dir must not be zero".into())?;
     let count = req.rays.unwrap_or(1);
     ensure((1..=MAX_RAYS).contains(&count), || format!("rays must be from 1 to {MAX_RAYS}, got {count}"))?;
@@ -552,7 +558,7 @@ pub fn figure(cache: &PlaneCache, req: &FigureRequest, go_on: &dyn Fn() -> bool)
         centred_view,
         size: req.size.map(|[w, h]| (w, h)),
         origin: req.origin.map(|p| point("origin", p)).transpose()?,
-        dir: req.dir.map(|p| point("dir", p)).transpose()?,
+        dir: direction(req.dir, req.angle)?,
         rays: req.rays,
         spread: req.spread,
         hit_epsilon: march.map(|m| m.hit_epsilon),

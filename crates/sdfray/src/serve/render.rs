@@ -258,10 +258,8 @@ impl Renderer {
                 }
             }
             (None, Some(name)) => {
-                let scene = sdfray_render::scenes::by_name(name).ok_or_else(|| {
-                    let names: Vec<&str> = sdfray_render::scenes::SCENES.iter().map(|(n, _)| *n).collect();
-                    ApiError::invalid(format!("unknown standard scene {name:?} (known: {})", names.join(", ")))
-                })?;
+                let scene = sdfray_render::scenes::by_name(name)
+                    .ok_or_else(|| ApiError::invalid(sdfray_render::scenes::unknown(name)))?;
                 (scene, Sites::default())
             }
             (None, None) => unreachable!("checked above"),
