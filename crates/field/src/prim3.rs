@@ -215,22 +215,39 @@ pub enum Prim3 {
         /// Height.
         h: f32,
     },
-    /// `sdEllipsoid` (a bound, Quilez's improved `k0·(k0 − 1)/k1`): semi-axes `r`.
+    /// An ellipsoid with semi-axes `r`: a bound, the largest of three 1-Lipschitz
+    /// bounds, so L = 1 whatever the aspect ratio.
     ///
-    /// Inside (k0 < 1) the value is `(k0 − 1)·min(r)` instead: Quilez's formula
-    /// tends to `−r` along each axis at the centre (different values along
-    /// different axes), so it is discontinuous there and overestimates the depth.
+    /// - Quilez's improved `k0·(k0 − 1)/k1`, outside only, divided by its own L
+    ///   (below): near exact for a round ellipsoid, but its L grows like the
+    ///   square of the aspect ratio.
+    /// - The scaled sphere's `(k0 − 1)·min(r)`: in the frame where the ellipsoid
+    ///   is the unit sphere a point is `k0 − 1` from it, and a step there is at
+    ///   most `1 / min(r)` times the step in space. A bound on both sides.
+    /// - The exact distance to the bounding box `±r`, which holds the ellipsoid:
+    ///   outside, the box is nearer than the ellipsoid; inside, a ball around
+    ///   the point that fits the ellipsoid fits the box too, so the box's depth
+    ///   is at least the ellipsoid's. A long or flat ellipsoid fills its box
+    ///   closely but for the corners, so this is what keeps its steps long.
     ///
-    /// L, derived: outside, write p = λ·e with e on the surface (λ = k0 ≥ 1) and n
+    /// The largest of lower bounds is a lower bound, and of 1-Lipschitz
+    /// functions 1-Lipschitz. Inside Quilez's formula is left out: it tends to
+    /// `−r` along each axis at the centre (different values along different
+    /// axes), so it is discontinuous there and overestimates the depth.
+    /// Rejected: Quilez's formula alone with its L, which is 153 at an aspect
+    /// ratio of 20, so that every step near such an ellipsoid was divided by 153
+    /// and most rays ran out of steps.
+    ///
+    /// Quilez's L, derived: outside, write p = λ·e with e on the surface (λ = k0 ≥ 1) and n
     /// the unit normal at e. Then ∇f = (1 + α)·n − α·m with α = 1 − 1/λ ∈ [0, 1)
     /// and `mᵢ = nᵢ·S/aᵢ`, `aᵢ = rᵢ²`, `S = Σ nⱼ²·aⱼ`. |∇f|² is a convex quadratic
     /// in α, so it peaks at α = 0 (|∇f| = 1, on the surface) or as α → 1, where it
     /// is `F(w) = Σ wᵢ·(2 − S/aᵢ)²` over the weights `wᵢ = nᵢ²`. For a fixed S, F
     /// is linear in w, so its maximum over the simplex lies on an edge (two
     /// non-zero weights): a cubic in one variable, maximized exactly per pair of
-    /// axes. L = √max(1, F). Inside, |∇((k0 − 1)·min r)| = min r·k1/k0 ≤ 1. The
-    /// pieces meet continuously at k0 = 1, so L bounds the whole field. L grows
-    /// like 0.385·(max r / min r)² for elongated ellipsoids (1 for a sphere).
+    /// axes. L = √max(1, F); it grows like 0.385·(max r / min r)² for elongated
+    /// ellipsoids (1 for a sphere). And |∇((k0 − 1)·min r)| = min r·k1/k0 ≤ 1.
+    /// The pieces meet continuously at k0 = 1 (all three are 0 or below there).
     Ellipsoid {
         /// Semi-axes.
         r: Vec3,
@@ -535,19 +552,16 @@ impl Prim3 {
             Prim3::CutHollowSphere { .. } => 27,
             Prim3::Octahedron { .. } => 73,
             Prim3::Pyramid { .. } => 76,
-            Prim3::Ellipsoid { .. } => 26,
+            Prim3::Ellipsoid { .. } => 52,
             Prim3::Triangle { .. } => 123,
             Prim3::Quad { .. } => 161,
         }
     }
 
-    /// A Lipschitz bound of the formula (1 for exact distances; see the bounds'
-    /// variants for their derivations).
+    /// A Lipschitz bound of the formula: 1 for every one (exact distances, and
+    /// the bounds' formulas are made 1-Lipschitz: see their variants).
     pub fn lipschitz(&self) -> f32 {
-        match self {
-            Prim3::Ellipsoid { r } => ellipsoid_lipschitz(*r),
-            _ => 1.0,
-        }
+        1.0
     }
 
     /// A box holding the surface.
@@ -749,8 +763,11 @@ impl Prim3 {
                 let a = v3(p.x * (m / r.x), p.y * (m / r.y), p.z * (m / r.z)).length();
                 let b =
                     v3(p.x * (m * m / (r.x * r.x)), p.y * (m * m / (r.y * r.y)), p.z * (m * m / (r.z * r.z))).length();
-                let outside = a * (a - m) / b.max_c(1e-37);
-                (a - m).select(outside, a - m)
+                let outside = a * (a - m) / b.max_c(1e-37) * (1.0 / ellipsoid_lipschitz(*r));
+                // three bounds, each 1-Lipschitz, and the largest kept: Quilez's
+                // outside (over its L), the scaled sphere's (a − m) and the
+                // bounding box's exact distance
+                (a - m).select(outside, a - m).max(a - m).max(box_dist(p, *r))
             }
             Prim3::Triangle { a, b, c } => {
                 let nor = (*b - *a).cross(*a - *c);
@@ -798,8 +815,8 @@ fn seg_d2<T: Num>(p: V3<T>, a: Vec3, b: Vec3) -> T {
     pa.sub(c3::<T>(ba).scale(h)).length2()
 }
 
-/// The ellipsoid's Lipschitz bound (derived on [`Prim3::Ellipsoid`]): `√max(1, F)`
-/// with F maximized over each pair of axes.
+/// The Lipschitz bound of Quilez's ellipsoid formula outside (derived on
+/// [`Prim3::Ellipsoid`]): `√max(1, F)` with F maximized over each pair of axes.
 fn ellipsoid_lipschitz(r: Vec3) -> f32 {
     let a = [r.x as f64 * r.x as f64, r.y as f64 * r.y as f64, r.z as f64 * r.z as f64];
     let mut f = 1.0f64;
@@ -967,7 +984,7 @@ pub fn pyramid(h: f32) -> Sdf {
     Sdf::prim3(Prim3::Pyramid { h })
 }
 
-/// An ellipsoid with semi-axes `r` (a bound; its L grows with the aspect ratio).
+/// An ellipsoid with semi-axes `r` (a bound, with L = 1 at any aspect ratio).
 pub fn ellipsoid(r: Vec3) -> Sdf {
     Sdf::prim3(Prim3::Ellipsoid { r })
 }

@@ -279,9 +279,6 @@ fn too_steep(node: &Node, l: f32) -> Sdf {
         Node::Combine { op, .. } if op.has_radius() => {
             "at most 1e6 (round, chamfer and smooth blends nested in one another multiply it by up to 1.41 a level: blend the parts side by side)"
         }
-        Node::Prim3(_) | Node::Prim2(_) => {
-            "at most 1e6 (a shape less drawn out: its longest and shortest sizes are too far apart)"
-        }
         _ => STEEP,
     };
     too_steep_as(node_name(node), rule, l)

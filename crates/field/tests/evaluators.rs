@@ -1280,13 +1280,14 @@ fn a_blends_weights_settle_where_the_blend_does() {
 
 #[test]
 fn pruning_reaches_through_a_rescaled_part() {
-    // an ellipsoid's bound is a little above 1, so the cloud of them (a tagged
-    // group, one part of the outer union) is rescaled to the floor's bound: a
-    // multiplication, through which the pruning pass must still see
+    // a stretched sphere's bound is a little above 1, so the cloud of them (a
+    // tagged group, one part of the outer union) is rescaled to the floor's
+    // bound: a multiplication, through which the pruning pass must still see
     let mut r = Pcg::new(6);
-    let cloud: Vec<Sdf> = (0..300).map(|_| ellipsoid(r.vec3(0.1, 0.3)).translate(r.vec3(-10.0, 10.0))).collect();
+    let stretched = |s: f32| sphere(s).scale_xyz(Vec3::new(1.0, 1.3, 1.0));
+    let cloud: Vec<Sdf> = (0..300).map(|_| stretched(r.range(0.1, 0.3)).translate(r.vec3(-10.0, 10.0))).collect();
     let s = Sdf::union_all(cloud).tag(1) | plane(Vec3::Y, 0.0).tag(2);
-    assert!(s.lipschitz() < Sdf::union_all([ellipsoid(Vec3::ONE * 0.2), sphere(1.0)]).steepest());
+    assert!(s.lipschitz() < Sdf::union_all([stretched(0.2), sphere(1.0)]).steepest());
     // (and a uniform scale of a union, which multiplies too)
     let scaled = s.scale(2.0);
     for (what, s, lo, hi) in [
@@ -2192,9 +2193,8 @@ fn fields_too_steep_to_march_are_errors() {
         Err(FieldError::BadParam { shape, rule, .. }) => (shape, rule),
         other => panic!("{other:?}"),
     };
-    let (shape, why) = rule(ellipsoid(Vec3::new(1.0, 1.0, 1e-7)));
-    assert_eq!(shape, "ellipsoid");
-    assert!(why.contains("longest and shortest sizes"), "{why}");
+    // (an ellipsoid, however drawn out, is not: its bound keeps L = 1)
+    assert_eq!(ellipsoid(Vec3::new(1.0, 1.0, 1e-7)).lipschitz(), 1.0);
     let mut blends = sphere(1.0);
     for i in 0..40 {
         blends = blends.round_union(&sphere(1.0).translate(Vec3::X * (i as f32 * 0.5)), 0.1);

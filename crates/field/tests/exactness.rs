@@ -1324,6 +1324,8 @@ cases! {
     pyramid_flat_exact => pyramid_case(0.25);
     ellipsoid_bound => ellipsoid_case([0.9, 0.5, 0.6]);
     ellipsoid_elongated_bound => ellipsoid_case([1.0, 0.25, 0.5]);
+    ellipsoid_long_bound => ellipsoid_case([1.5, 0.08, 0.1]);
+    ellipsoid_flat_bound => ellipsoid_case([1.2, 0.03, 1.0]);
     triangle_exact => triangle_case([-0.6, -0.3, 0.2], [0.7, -0.1, -0.4], [0.1, 0.6, 0.3]);
     quad_exact => quad_case(random_quad(&mut Rng::new(7)));
     circle_exact => circle_case(0.8);
@@ -1473,14 +1475,27 @@ sweeps! {
     uneven_capsule(5, false, r) => { let (r1, r2) = (r.f(0.05, 0.8), r.f(0.05, 0.8)); uneven_capsule_case(r1, r2, (r1 - r2).abs() + r.f(0.05, 1.0)) };
 }
 
-/// The ellipsoid's L is 1 for a sphere and grows with the aspect ratio.
+/// The ellipsoid's L is 1 at any aspect ratio, and its bound stays close to
+/// the distance where a long or flat one is: beside it, and off its ends.
 #[test]
-fn ellipsoid_lipschitz_grows_with_aspect_ratio() {
-    assert!((ellipsoid(Vec3::splat(0.7)).lipschitz() - 1.0).abs() < 1e-3);
-    let l2 = ellipsoid(Vec3::new(1.0, 0.5, 1.0)).lipschitz();
-    let l10 = ellipsoid(Vec3::new(1.0, 0.1, 1.0)).lipschitz();
-    assert!(l2 > 1.0 && l2 < 2.0, "aspect 2: {l2}");
-    assert!(l10 > 30.0 && l10 < 45.0, "aspect 10: {l10}");
+fn a_drawn_out_ellipsoid_keeps_long_steps() {
+    for r in [Vec3::splat(0.7), Vec3::new(1.0, 0.5, 1.0), Vec3::new(4.0, 0.2, 0.2), Vec3::new(3.0, 3.0, 0.01)] {
+        assert_eq!(ellipsoid(r).lipschitz(), 1.0, "{r}");
+    }
+    let tape = ellipsoid(Vec3::new(4.0, 0.2, 0.2)).compile().unwrap();
+    let mut ev = PointEval::new(&tape);
+    // (the true distances: off the tip, and beside the middle, where the
+    // surface is 0.2 · √(1 − (x/4)²) from the axis)
+    for (p, d) in [(Vec3::new(4.5, 0.0, 0.0), 0.5), (Vec3::new(0.0, 0.7, 0.0), 0.5), (Vec3::new(0.0, 0.0, -3.2), 3.0)] {
+        let f = ev.eval(p);
+        assert!(f <= d * 1.0001 && f >= 0.9 * d, "f({p}) = {f}, the distance is {d}");
+    }
+    // (a sphere's is its exact distance)
+    let tape = ellipsoid(Vec3::splat(0.7)).compile().unwrap();
+    let mut ev = PointEval::new(&tape);
+    for p in [Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.3, -0.2, 0.1), Vec3::new(-1.0, 1.0, 1.0)] {
+        assert!((ev.eval(p) - (p.length() - 0.7)).abs() < 1e-5, "{p}");
+    }
 }
 
 // ---- bad parameters -------------------------------------------------------------------
