@@ -38,9 +38,12 @@ fn sin_reduced(r: f32, k: f32) -> f32 {
         * (1.0
             + r2 * (-1.0 / 6.0
                 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362_880.0 + r2 * (-1.0 / 39_916_800.0))))));
-    // sin(kπ + r) = (−1)^k sin(r)
+    // sin(kπ + r) = (−1)^k sin(r), held to [−1, 1]: past about 1e7 radians the
+    // reduction leaves |r| beyond π/2 (x's own rounding is more than π there),
+    // where the polynomial grows without bound, and the interval evaluator
+    // takes [−1, 1] for a wide argument
     let parity = k - 2.0 * (k * 0.5).floor();
-    p * (1.0 - 2.0 * parity)
+    (p * (1.0 - 2.0 * parity)).clamp(-1.0, 1.0)
 }
 
 /// Natural logarithm by exponent extraction and an odd series in
@@ -159,6 +162,14 @@ mod tests {
             assert!((sin(x) - x.sin()).abs() < 2e-5, "sin {x}");
             assert!((cos(x) - x.cos()).abs() < 2e-5, "cos {x}");
             x += 0.0137;
+        }
+        // (and never leave [−1, 1], however large the angle)
+        let mut x = 1e6f32;
+        while x < 3e38 {
+            for v in [sin(x), cos(x), sin(-x), cos(-x)] {
+                assert!((-1.0..=1.0).contains(&v), "{x}: {v}");
+            }
+            x *= 1.013;
         }
     }
 

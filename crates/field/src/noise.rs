@@ -34,15 +34,17 @@ impl NoiseKind {
     /// Gradient noise (measured): the proved bound by the same argument,
     /// `(2·1.875·max|g·d| + 1)·√dims` (8.9 in 2D, 14.7 in 3D), is four to five
     /// times the true maximum, and every displaced field pays for it in steps. We
-    /// use the largest gradient norm found on 3 million random points (2.00 in 2D,
-    /// 3.08 in 3D) with a 25% margin; the test `lipschitz_and_amplitude_bounds_hold`
-    /// checks it on fresh points, and displaced fields report `Exactness::Bound`.
+    /// use the largest gradient norm found (2.00 in 2D on 3 million random points;
+    /// 3.75 in 3D, twice the fade's slope, near (4.5, 682.5, 491.5) for seed 0,
+    /// where 3 million random points found only 3.08) with a 25% margin; the test
+    /// `lipschitz_and_amplitude_bounds_hold` checks it on fresh points and at that
+    /// one, and displaced fields report `Exactness::Bound`.
     pub fn lipschitz(self) -> f32 {
         match self {
             NoiseKind::Value2 => 2.0 * FADE_SLOPE * std::f32::consts::SQRT_2,
             NoiseKind::Value3 => 2.0 * FADE_SLOPE * 1.732_050_8,
             NoiseKind::Perlin2 => 2.0 * 1.25,
-            NoiseKind::Perlin3 => 3.09 * 1.25,
+            NoiseKind::Perlin3 => 3.75 * 1.25,
         }
     }
 
@@ -264,5 +266,20 @@ mod tests {
                 assert!(a.abs() <= k.amplitude() + 1e-5, "{k:?} amplitude {a}");
             }
         }
+        // the steepest place found for 3D gradient noise (seed 0): a secant
+        // across it of 3.75, well above what random points find
+        let (p, h) = ([4.5, 682.5, 491.5], 0.02);
+        let secant = (0..3)
+            .map(|i| {
+                let (mut lo, mut hi) = (p, p);
+                lo[i] -= h;
+                hi[i] += h;
+                let g =
+                    eval(NoiseKind::Perlin3, 0, hi[0], hi[1], hi[2]) - eval(NoiseKind::Perlin3, 0, lo[0], lo[1], lo[2]);
+                (g / (2.0 * h)).powi(2)
+            })
+            .sum::<f32>()
+            .sqrt();
+        assert!(secant > 3.7 && secant <= NoiseKind::Perlin3.lipschitz(), "{secant}");
     }
 }

@@ -132,7 +132,7 @@ pub enum Prim2 {
         r: f32,
         /// Number of tips.
         n: u32,
-        /// Sharpness, between 2 and `n`.
+        /// Sharpness, from 2 up to `n` (not included: there the tips are needles).
         m: f32,
     },
     /// `sdPie`: the disk sector of radius `r` spanning `±angle` degrees about +y.
@@ -164,8 +164,13 @@ pub enum Prim2 {
     },
     /// `sdEllipse`: semi-axes `ab`. The nearest point is found by five unrolled
     /// steps of the evolute iteration (trig-free, from a 45° start), which keeps
-    /// the distance within 2e-5 of exact for aspect ratios up to 20 (measured by
-    /// the exactness tests; four steps leave 1e-4 at aspect 10).
+    /// the distance within 2e-5 of exact for aspect ratios up to
+    /// [`ELLIPSE_EXACT_ASPECT`] (measured by the exactness tests; four steps
+    /// leave 1e-4 at aspect 10). A more drawn-out ellipse is a bound, the larger
+    /// of the scaled circle's `(|p / ab| − 1)·min(ab)` and the bounding box's
+    /// distance (L = 1, as the ellipsoid's): the iteration's point lies on the
+    /// ellipse but not yet nearest, so its distance is too long, 23 times the
+    /// distance at aspect 100, and rays would step through the shape.
     Ellipse {
         /// Semi-axes along x and y.
         ab: Vec2,
@@ -356,7 +361,8 @@ impl Prim2 {
             Prim2::Star { r, n: tips, m } => {
                 error::positive(n, "r", *r)?;
                 error::check(n, "n", "between 3 and 1000", *tips as f32, |v| (3.0..=1000.0).contains(&v))?;
-                error::check(n, "m", "between 2 and n", *m, |v| v >= 2.0 && v <= *tips as f32)
+                // (at m = n the edges run along the radius: n needles, no area)
+                error::check(n, "m", "at least 2 and below n", *m, |v| v >= 2.0 && v < *tips as f32)
             }
             Prim2::Pie { angle, r } => {
                 error::check(n, "angle", "between 0 and 180 degrees (exclusive)", *angle, |a| a > 0.0 && a < 180.0)?;
@@ -434,6 +440,7 @@ impl Prim2 {
     pub fn exactness(&self) -> Exactness {
         match self {
             Prim2::Arc { angle, ra, rb } => tube_arc_exactness(*angle, *ra, *rb),
+            Prim2::Ellipse { ab } if !ellipse_exact(*ab) => Exactness::Bound,
             _ => Exactness::Exact,
         }
     }
@@ -664,7 +671,12 @@ impl Prim2 {
                 let cut = v2(q.x, (q.y.rsub(*r).abs() - th * 0.5).max_c(0.0)).length() * q.x.sign();
                 annulus.max(cut)
             }
-            Prim2::Ellipse { ab } => ellipse_dist(p, *ab),
+            Prim2::Ellipse { ab } if ellipse_exact(*ab) => ellipse_dist(p, *ab),
+            Prim2::Ellipse { ab } => {
+                let m = ab.min_element();
+                let scaled = v2(p.x * (m / ab.x), p.y * (m / ab.y)).length() - m;
+                scaled.max(box_dist(p, *ab))
+            }
             Prim2::Polygon { v } => polygon_dist(p, v),
             Prim2::Cross { b } => {
                 let p = p.abs();
@@ -867,6 +879,7 @@ pub(crate) fn uneven_capsule_dist<T: Num>(p: V2<T>, r1: f32, r2: f32, h: f32) ->
 /// to p crosses the osculating circle, renormalized onto the ellipse. It is
 /// trig-free and converges from the 45° start for every p in the first quadrant.
 fn ellipse_dist<T: Num>(p: V2<T>, ab: Vec2) -> T {
+    debug_assert!(ellipse_exact(ab));
     let (a, b) = (ab.x, ab.y);
     let pa = p.abs();
     let mut tx = T::lit(std::f32::consts::FRAC_1_SQRT_2);
@@ -892,6 +905,14 @@ fn ellipse_dist<T: Num>(p: V2<T>, ab: Vec2) -> T {
     // the sign of the implicit equation decides inside
     let g = (pa.x / a).square() + (pa.y / b).square() - 1.0;
     d * g.sign()
+}
+
+/// The largest ratio of an ellipse's axes that [`ellipse_dist`] resolves.
+pub const ELLIPSE_EXACT_ASPECT: f32 = 20.0;
+
+/// Whether an ellipse of semi-axes `ab` is within [`ELLIPSE_EXACT_ASPECT`].
+fn ellipse_exact(ab: Vec2) -> bool {
+    ab.max_element() <= ELLIPSE_EXACT_ASPECT * ab.min_element()
 }
 
 /// `sdPolygon`: the distance to the nearest edge, the sign by the even-odd rule
@@ -995,7 +1016,7 @@ pub fn octagon(r: f32) -> Sdf {
     Sdf::prim2(Prim2::Octagon { r })
 }
 
-/// A star with `n` tips at radius `r` and sharpness `m` in `[2, n]`.
+/// A star with `n` tips at radius `r` and sharpness `m` in `[2, n)`.
 pub fn star(r: f32, n: u32, m: f32) -> Sdf {
     Sdf::prim2(Prim2::Star { r, n, m })
 }

@@ -649,9 +649,12 @@ impl Prim3 {
             Prim3::CappedTorus { angle, ra, rb } => {
                 let (s, c) = sin_cos_deg(*angle);
                 let px = p.x.abs();
-                // past the end: project on the end's direction; else on the ring's plane
-                let k = (px * c - p.y * s).select(px * s + p.y * c, v2(px, p.y).length());
-                (p.length2() + ra * ra - k * (2.0 * ra)).max_c(0.0).sqrt() - *rb
+                // past the end: the distance to the end's centre; else to the ring.
+                // (Quilez's `√(|p|² + ra² − 2·ra·k)` is the same, expanded: near a
+                // thin tube it cancels to nothing, an error of about ε·ra²/rb)
+                let end = v3(px - ra * s, p.y - ra * c, p.z).length();
+                let ring = v2(v2(px, p.y).length() - *ra, p.z).length();
+                (px * c - p.y * s).select(end, ring) - *rb
             }
             Prim3::Link { le, r1, r2 } => {
                 let qy = (p.y.abs() - *le).max_c(0.0);

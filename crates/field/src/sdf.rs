@@ -1128,7 +1128,8 @@ impl Sdf {
     }
 
     /// Elongate: stretch the shape by inserting a slab of half-size `h` per axis at
-    /// its centre (exact outside for exact shapes).
+    /// its centre (exact outside for exact shapes mirror-symmetric across each
+    /// axis it stretches; a bound for others).
     pub fn elongate(&self, h: Vec3) -> Sdf {
         try_sdf!(error::finite_in(self.dim(), "elongate", "h", h));
         try_sdf!(error::check("elongate", "h", "non-negative in every component", h.min_element(), |v| v >= 0.0));
@@ -1137,8 +1138,16 @@ impl Sdf {
         // (`f(p − clamp(p, −h, h))` is exact outside; inside, the inserted slab reads
         // the part's value at its middle: `box3([0.1, 1, 1]).elongate([1, 0, 0])` gives
         // −0.1 where the surface is 0.87 away)
+        // (and `p − clamp(p, −h, h)` moves a point by at most what it moves the
+        // nearest point of the result, so the value never overestimates; it is
+        // exact outside only where the part's nearest point lies on the point's
+        // side of each stretched axis, as for a part mirror-symmetric across it:
+        // `sphere(0.5).translate(-1, 0, 0).elongate([1, 0, 0])` is a sphere at
+        // x = −2, read as 1 from x = 1.5, 3 away)
+        let symmetric = (0..3).all(|i| h[i] == 0.0 || self.mirror_symmetric(i));
         let exactness = match self.exactness() {
-            Exactness::Exact => Exactness::ExactOutside,
+            Exactness::Exact | Exactness::ExactOutside if symmetric => Exactness::ExactOutside,
+            Exactness::Exact | Exactness::ExactOutside => Exactness::Bound,
             e => e,
         };
         Sdf::from_node(Node::Elongate { a: self.clone(), h }, self.dim(), exactness, self.lipschitz(), b)

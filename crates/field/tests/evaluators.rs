@@ -2558,4 +2558,20 @@ fn onion_and_elongate_are_exact_outside_only() {
     }
     // an exact part still elongates to an exact capsule's outside, and a bound stays one
     assert_eq!(sphere(0.5).twist(0.5).elongate(Vec3::X).exactness(), sphere(0.5).twist(0.5).exactness());
+    // an off-centre part is no longer exact outside: it is a bound (the sphere
+    // lands at x = −2, and reads 1 from x = 1.5, 3 away), which it stays
+    // everywhere, seeded points against the analytic distance
+    let off = sphere(0.5).translate(Vec3::new(-1.0, 0.0, 0.0)).elongate(Vec3::X);
+    assert_eq!(off.exactness(), Exactness::Bound);
+    assert!((off.eval_reference(Vec3::new(1.5, 0.0, 0.0)) - 1.0).abs() < 1e-5);
+    for _ in 0..500 {
+        let p = r.in_box(Vec3::splat(-4.0), Vec3::splat(4.0));
+        let d = (p - Vec3::new(-2.0, 0.0, 0.0)).length() - 0.5;
+        let f = off.eval_reference(p);
+        assert!(f.abs() <= d.abs() + 1e-5 && f.signum() == d.signum(), "{p}: {f} against {d}");
+    }
+    // (a part symmetric across the stretched axis only keeps it)
+    let half = sphere(0.5).translate(Vec3::new(0.0, 0.7, 0.0));
+    assert_eq!(half.elongate(Vec3::X).exactness(), Exactness::ExactOutside);
+    assert_eq!(half.elongate(Vec3::Y).exactness(), Exactness::Bound);
 }

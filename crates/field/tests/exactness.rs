@@ -1359,6 +1359,9 @@ cases! {
     ellipse_exact => ellipse_case(0.9, 0.4);
     ellipse_thin_exact => ellipse_case(1.0, 0.1);
     ellipse_thinner_tall_exact => ellipse_case(0.0625, 1.25);
+    ellipse_aspect_20_exact => ellipse_case(1.0, 0.05);
+    ellipse_aspect_100_bound => ellipse_case(1.0, 0.01).expect(Exactness::Bound);
+    ellipse_aspect_1000_bound => ellipse_case(0.002, 2.0).expect(Exactness::Bound);
     polygon_concave_exact => polygon_case(vec![
         [-0.75, -0.5], [0.125, -0.625], [0.75, 0.0], [0.25, 0.125], [0.5, 0.75], [-0.125, 0.25], [-0.625, 0.625], [-0.25, 0.0],
     ]);
@@ -1473,6 +1476,30 @@ sweeps! {
     heart(2, false, r) => heart_case(r.f(0.2, 1.5));
     egg(5, false, r) => { let ra = r.f(0.2, 1.0); egg_case(ra, r.f(0.0, ra)) };
     uneven_capsule(5, false, r) => { let (r1, r2) = (r.f(0.05, 0.8), r.f(0.05, 0.8)); uneven_capsule_case(r1, r2, (r1 - r2).abs() + r.f(0.05, 1.0)) };
+}
+
+/// A capped torus of a thin tube on a wide ring keeps the torus's precision
+/// (Quilez's expanded `√(|p|² + ra² − 2·ra·k)` lost it: 4× the tube's radius
+/// wrong at ra = 100, rb = 0.01, and signs flipped beside it).
+#[test]
+fn a_thin_capped_torus_keeps_its_precision() {
+    let mut r = Rng::new(31);
+    for (ra, rb) in [(10.0f64, 0.001f64), (100.0, 0.01), (1.0, 0.001)] {
+        let tape = capped_torus(90.0, ra as f32, rb as f32).compile().unwrap();
+        let mut ev = PointEval::new(&tape);
+        for _ in 0..2000 {
+            // a point beside the tube, within the arc (angles from +y up to 90°)
+            let (phi, u, w) = (r.f(-1.5, 1.5), r.f(-3.0, 3.0) * rb, r.f(-3.0, 3.0) * rb);
+            let p = [(ra + u) * phi.sin(), (ra + u) * phi.cos(), w];
+            let want = ((p[0].hypot(p[1]) - ra).powi(2) + p[2] * p[2]).sqrt() - rb;
+            let got = ev.eval(Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)) as f64;
+            // (the f32 rounding of the point itself: a few ulps of ra)
+            assert!(
+                (got - want).abs() < 8.0 * ra * f32::EPSILON as f64 + 1e-7,
+                "ra {ra}, rb {rb}, at {p:?}: {got} against {want}"
+            );
+        }
+    }
 }
 
 /// The ellipsoid's L is 1 at any aspect ratio, and its bound stays close to
@@ -1608,6 +1635,7 @@ fn bad_parameters_are_errors_not_panics() {
         ("star", star(1.0, 2, 2.0)),
         ("star", star(1.0, 5, 1.0)),
         ("star", star(1.0, 5, 6.0)),
+        ("star", star(1.0, 5, 5.0)),
         ("star", star(-1.0, 5, 3.0)),
         ("pie", pie(0.0, 1.0)),
         ("pie", pie(180.0, 1.0)),
