@@ -278,12 +278,22 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
             let c = period.to_array();
             let fold = |x: T, i: usize| if c[i] > 0.0 { x - (x / c[i]).round() * c[i] } else { x };
             let q = [fold(p.x, 0), fold(p.y, 1), fold(p.z, 2)];
-            // the neighbouring cell on the point's side: the part's copy there is
-            // the only other one that can be nearer (for a part within its cell)
-            let axes = crate::sdf::neighbour_axes(s.node());
-            let near = |i: usize| axes[i].then(|| q[i] - q[i].sign() * c[i]);
-            let nb = [near(0), near(1), near(2)];
-            nearest_copy(a, q, nb, m, w, raw)
+            // the point in the frame of each copy that can be nearest: cell n's
+            // is q − n·c, the cells by the side of its own the point is on
+            let cells = crate::sdf::cell_copies(s.node());
+            let at: [Vec<T>; 3] = std::array::from_fn(|i| {
+                let cell = |(&up, &down): (&f32, &f32)| {
+                    if up == 0.0 && down == 0.0 {
+                        q[i]
+                    } else if up == down {
+                        q[i] - up * c[i]
+                    } else {
+                        q[i] - q[i].select(T::lit(up * c[i]), T::lit(down * c[i]))
+                    }
+                };
+                cells[i].pos.iter().zip(&cells[i].neg).map(cell).collect()
+            });
+            nearest_copy(a, at, m, w, raw)
         }
         Node::RepeatLimited { a, period, count } => {
             let (c, n) = (period.to_array(), count.to_array());
@@ -291,11 +301,24 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
             // the cell of each axis, clamped to the copies there are
             let id = |i: usize| (x[i] / c[i]).round().clamp(-n[i], n[i]);
             let q: [T; 3] = std::array::from_fn(|i| if c[i] > 0.0 { x[i] - id(i) * c[i] } else { x[i] });
-            // the neighbouring copy on the point's side, where there is one
-            let axes = crate::sdf::neighbour_axes(s.node());
-            let near = |i: usize| axes[i].then(|| x[i] - (id(i) + q[i].sign()).clamp(-n[i], n[i]) * c[i]);
-            let nb = [near(0), near(1), near(2)];
-            nearest_copy(a, q, nb, m, w, raw)
+            // the point in the frame of each copy that can be nearest, as for
+            // `Repeat`: counted from the cell the point is in as if the copies
+            // went on (past the last one, the copies that can be nearest are
+            // found from there, not from the last), then held to those there are
+            let cells = crate::sdf::cell_copies(s.node());
+            let at: [Vec<T>; 3] = std::array::from_fn(|i| {
+                let cell = |(&up, &down): (&f32, &f32)| {
+                    if up == 0.0 && down == 0.0 {
+                        return q[i];
+                    }
+                    let own = (x[i] / c[i]).round();
+                    let side = x[i] - own * c[i];
+                    let step = if up == down { T::lit(up) } else { side.select(T::lit(up), T::lit(down)) };
+                    x[i] - (own + step).clamp(-n[i], n[i]) * c[i]
+                };
+                cells[i].pos.iter().zip(&cells[i].neg).map(cell).collect()
+            });
+            nearest_copy(a, at, m, w, raw)
         }
         Node::RepeatPolar { a, n } => {
             let sector = TAU / *n as f32;
@@ -385,30 +408,24 @@ fn min_of<T: Num, M: Mats<T>>(m: &M, (a, wa): (T, M::W), (b, wb): (T, M::W)) -> 
     (d, m.select_min(b - a, d, wa, wb))
 }
 
-/// The nearest copy of a repeated part `a`: the union of its copy at the folded
-/// point `q` and, for each axis with a neighbour coordinate in `nb`, the copies
-/// with that coordinate moved to the neighbouring cell (2^k copies for k such
-/// axes). Per axis, the copy in the cell on the far side is never nearer than
-/// the one in the point's own cell (for a part within its cell), so these are
-/// all the copies that can be nearest: the union is exact where the part is.
-/// `raw` as for [`lower_as`].
-fn nearest_copy<T: Num, M: Mats<T>>(a: &Sdf, q: [T; 3], nb: [Option<T>; 3], m: &M, w: &M::W, raw: bool) -> (T, M::W) {
-    let axes: Vec<usize> = (0..3).filter(|&i| nb[i].is_some()).collect();
+/// The nearest copy of a repeated part `a`: the union of its copies at every
+/// combination of the coordinates in `at` (per axis, the point in the frame
+/// of each copy that can be nearest: see [`crate::sdf::CellCopies`]), so the
+/// union is exact where the part is. `raw` as for [`lower_as`].
+fn nearest_copy<T: Num, M: Mats<T>>(a: &Sdf, at: [Vec<T>; 3], m: &M, w: &M::W, raw: bool) -> (T, M::W) {
     let mut best: Option<(T, M::W)> = None;
-    for pick in 0..1usize << axes.len() {
-        let mut o = q;
-        for (bit, &i) in axes.iter().enumerate() {
-            if pick >> bit & 1 == 1 {
-                o[i] = nb[i].expect("an axis with a neighbour");
+    for &x in &at[0] {
+        for &y in &at[1] {
+            for &z in &at[2] {
+                let copy = lower_as(a, v3(x, y, z), m, w, raw);
+                best = Some(match best {
+                    None => copy,
+                    Some(so_far) => min_of(m, so_far, copy),
+                });
             }
         }
-        let copy = lower_as(a, v3(o[0], o[1], o[2]), m, w, raw);
-        best = Some(match best {
-            None => copy,
-            Some(so_far) => min_of(m, so_far, copy),
-        });
     }
-    best.expect("at least the copy in the point's own cell")
+    best.expect("at least one copy per axis")
 }
 
 /// A part's value `d` with Lipschitz bound `from`, brought down to the bound `to`

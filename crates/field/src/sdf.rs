@@ -319,17 +319,111 @@ fn symmetry(node: &Node, dim: Dim) -> u8 {
     }
 }
 
-/// The axes on which a repetition also evaluates the copy in the neighbouring
-/// cell: those it repeats on (a limited one: with more than one copy) where its
-/// part is not known to be mirror-symmetric.
-pub(crate) fn neighbour_axes(node: &Node) -> [bool; 3] {
-    match node {
-        Node::Repeat { a, period } => std::array::from_fn(|i| period[i] > 0.0 && !a.mirror_symmetric(i)),
-        Node::RepeatLimited { a, period, count } => {
-            std::array::from_fn(|i| period[i] > 0.0 && count[i] > 0.0 && !a.mirror_symmetric(i))
-        }
-        _ => [false; 3],
+/// The most copies of its part a repetition evaluates along one axis (see
+/// [`CellCopies`]): a part that reaches over more cells is refused.
+pub const MAX_CELL_COPIES: usize = 8;
+
+/// Along one axis of a repetition, the cells, counted from the point's own,
+/// whose copies of the part are evaluated: `pos` for a point on the positive
+/// side of its cell (folded coordinate q ≥ 0), `neg` for one on the negative
+/// side, of one length (the shorter padded with its last cell).
+///
+/// Which copies can be nearest: copy n (the part moved by n periods c) is never
+/// nearer than copy n − 1 where all of it lies at least c/2 ahead of the point,
+/// nor than copy n + 1 where all of it lies c/2 behind. For a part spanning
+/// [lo, hi] that leaves, for 0 ≤ q ≤ c/2, the n with −1/2 − hi/c < n < 1 − lo/c
+/// (for q < 0, −1 − hi/c < n < 1/2 − lo/c): {0, 1} and {0, −1} for a part
+/// within its cell, other cells for one moved off the origin, more for one
+/// larger than its cell. A part mirror-symmetric across the axis is nearest in
+/// the point's own cell, whatever its size (mirroring about the plane halfway
+/// to copy n maps copy n onto copy 0, on the point's side), so `[0]`. And one
+/// unbounded along the axis is taken as within its cell.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct CellCopies {
+    pub pos: Vec<f32>,
+    pub neg: Vec<f32>,
+}
+
+impl CellCopies {
+    /// The point's own cell only.
+    fn own() -> CellCopies {
+        CellCopies { pos: vec![0.0], neg: vec![0.0] }
     }
+
+    /// The cells for a part spanning `lo..hi` along an axis of period `c` (see
+    /// the type's docs), or the number of them, past [`MAX_CELL_COPIES`].
+    fn of(lo: f32, hi: f32, c: f32) -> Result<CellCopies, usize> {
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Ok(CellCopies { pos: vec![0.0, 1.0], neg: vec![0.0, -1.0] });
+        }
+        // (the whole numbers strictly between a and b)
+        let between = |a: f64, b: f64| -> Vec<f64> {
+            let (first, last) = (a.floor() + 1.0, b.ceil() - 1.0);
+            let n = (last - first + 1.0).clamp(0.0, 1e6) as usize;
+            (0..n).map(|k| first + k as f64).collect()
+        };
+        // (the span in periods, in f64 for a part far out)
+        let (lo, hi) = (lo as f64 / c as f64, hi as f64 / c as f64);
+        let pos = between(-0.5 - hi, 1.0 - lo);
+        let neg = between(-1.0 - hi, 0.5 - lo);
+        let n = pos.len().max(neg.len());
+        if n > MAX_CELL_COPIES {
+            return Err(n);
+        }
+        let pad = |mut v: Vec<f64>| {
+            let last = v.last().copied().unwrap_or(0.0);
+            v.resize(n, last);
+            v.into_iter().map(|x| x as f32).collect()
+        };
+        Ok(CellCopies { pos: pad(pos), neg: pad(neg) })
+    }
+
+    /// How many copies: the same for both sides.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+}
+
+/// Per axis, the cells whose copies a repetition evaluates ([`CellCopies`]):
+/// the point's own on an axis it does not repeat on (a limited one: with no
+/// copy beside the first), or where its part is mirror-symmetric.
+pub(crate) fn cell_copies(node: &Node) -> [CellCopies; 3] {
+    let of = |a: &Sdf, period: Vec3, repeats: &dyn Fn(usize) -> bool| {
+        let b = a.bounds();
+        std::array::from_fn(|i| {
+            if !repeats(i) || a.mirror_symmetric(i) {
+                return CellCopies::own();
+            }
+            // (a part reaching too far was refused when the repetition was built)
+            CellCopies::of(b.min[i], b.max[i], period[i]).unwrap_or_else(|_| CellCopies::own())
+        })
+    };
+    match node {
+        Node::Repeat { a, period } => of(a, *period, &|i| period[i] > 0.0),
+        Node::RepeatLimited { a, period, count } => of(a, *period, &|i| period[i] > 0.0 && count[i] > 0.0),
+        _ => std::array::from_fn(|_| CellCopies::own()),
+    }
+}
+
+/// A repetition's part that reaches over more than [`MAX_CELL_COPIES`] cells
+/// along an axis it repeats on: the error that names it.
+fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(usize) -> bool) -> Option<Sdf> {
+    let b = a.bounds();
+    (0..3).filter(|&i| repeats(i) && !a.mirror_symmetric(i)).find_map(|i| {
+        let n = CellCopies::of(b.min[i], b.max[i], period[i]).err()?;
+        let axis = ["x", "y", "z"][i];
+        Some(invalid(FieldError::BadParam {
+            shape,
+            param: "period",
+            rule: "wide enough that a point needs at most 8 copies of the part along an axis (a part off the origin: move it after repeating, not before)",
+            value: format!(
+                "{} along {axis}, where the part spans {}..{}: {n} copies",
+                error::num(period[i]),
+                error::num(b.min[i]),
+                error::num(b.max[i])
+            ),
+        }))
+    })
 }
 
 /// Whether a polar repetition also evaluates the copy in the neighbouring
@@ -361,17 +455,24 @@ fn own_ops(node: &Node) -> usize {
         | Node::Twist { .. }
         | Node::Bend { .. } => 16,
         // (the cell's point per axis, and the min over the copies)
-        Node::Repeat { .. } | Node::RepeatLimited { .. } | Node::RepeatPolar { .. } => 48,
+        Node::Repeat { .. } | Node::RepeatLimited { .. } => {
+            let cells = cell_copies(node);
+            let (sum, product) = (cells.iter().map(CellCopies::len).sum::<usize>(), copies(node));
+            // (per axis its cell and each copy's coordinate; per copy a min and a weights select)
+            24 + 8 * sum + 3 * product
+        }
+        Node::RepeatPolar { .. } => 48,
         Node::Displace { noise, .. } => 8 + 8 * noise.octaves as usize,
         Node::Invalid(_) => 1,
     }
 }
 
 /// How many times a node evaluates each child: a repetition once per copy it
-/// may need (2^k for k neighbour axes, 2 for a polar neighbour), anything else once.
+/// may need (the product over its axes of [`CellCopies::len`], 2 for a polar
+/// neighbour), anything else once.
 fn copies(node: &Node) -> usize {
     match node {
-        Node::Repeat { .. } | Node::RepeatLimited { .. } => 1 << neighbour_axes(node).iter().filter(|&&b| b).count(),
+        Node::Repeat { .. } | Node::RepeatLimited { .. } => cell_copies(node).iter().map(CellCopies::len).product(),
         Node::RepeatPolar { a, n } if polar_neighbour(a, *n) => 2,
         _ => 1,
     }
@@ -1049,13 +1150,15 @@ impl Sdf {
     }
 
     /// Infinite repetition with cell size `period` per axis (0 = no repetition on
-    /// that axis). When the child fits in its cell around the origin the field
-    /// is the nearest copy's distance (a bound; the child's exact distance where
-    /// that is): on an axis where the child is not known to be mirror-symmetric,
-    /// the copy in the neighbouring cell on the point's side is evaluated too
-    /// (the only other one that can be nearer), so an off-centre child costs
-    /// twice per such axis (and nested repetitions multiply; each copy counts
-    /// against [`MAX_NODES`]).
+    /// that axis). The field is the nearest copy's distance (a bound; the
+    /// child's exact distance where that is): on an axis where the child is not
+    /// known to be mirror-symmetric, the copies in the cells that can hold the
+    /// nearest are evaluated (two for a child within its cell, more for one
+    /// larger than its cell, at most [`MAX_CELL_COPIES`]; one moved off the
+    /// origin is found in the cells it lies in), so such a child costs twice or
+    /// more per such axis (and nested repetitions multiply; each copy counts
+    /// against [`MAX_NODES`]). A mirror-symmetric child is nearest in the
+    /// point's own cell, whatever its size.
     pub fn repeat(&self, period: Vec3) -> Sdf {
         try_sdf!(
             error::check("repeat", "period", "non-negative in every component", period.min_element(), |v| v >= 0.0)
@@ -1063,6 +1166,9 @@ impl Sdf {
         try_sdf!(error::finite_in(self.dim(), "repeat", "period", period));
         if period == Vec3::ZERO {
             return self.clone();
+        }
+        if let Some(e) = too_many_copies("repeat", self, period, |i| period[i] > 0.0) {
+            return e;
         }
         let mut b = self.bounds();
         for i in 0..3 {
@@ -1097,6 +1203,9 @@ impl Sdf {
             bad.is_none(),
             error::num(bad.unwrap_or(0.0))
         ));
+        if let Some(e) = too_many_copies("repeat_limited", self, period, |i| period[i] > 0.0 && count[i] > 0.0) {
+            return e;
+        }
         let ext = period * count;
         let b = Aabb::new(self.bounds().min - ext, self.bounds().max + ext);
         Sdf::from_node(

@@ -412,12 +412,14 @@ fn gen3(r: &mut Pcg, depth: u32, g: Gen) -> Sdf {
             13 if g.warps => {
                 let p = Vec3::new(r.range(0.0, 1.0), r.range(0.0, 1.0), r.range(0.0, 1.0));
                 let period = Vec3::select(p.cmplt(Vec3::splat(0.4)), Vec3::ZERO, p * 4.0 + 1.0);
-                gen3(r, d, g).repeat(period)
+                let part = gen3(r, d, g);
+                part.repeat(fit_period(&part, period))
             }
             14 if g.warps => {
                 let period = r.vec3(1.0, 3.0);
                 let count = Vec3::new(r.below(3) as f32, r.below(3) as f32, r.below(3) as f32);
-                gen3(r, d, g).repeat_limited(period, count)
+                let part = gen3(r, d, g);
+                part.repeat_limited(fit_period(&part, period), count)
             }
             15 if g.warps => gen3(r, d, g).repeat_polar(1 + r.below(9) as u32),
             16 => gen3(r, d, g).elongate(r.vec3(0.0, 0.6)),
@@ -468,10 +470,16 @@ fn gen2(r: &mut Pcg, depth: u32, g: Gen) -> Sdf {
             8 => gen2(r, d, g).scale(r.range(0.4, 2.0)),
             9 => gen2(r, d, g).scale_xyz(r.vec3(0.5, 2.0)),
             10 => gen2(r, d, g).mirror(planar(random_axes(r))),
-            11 if g.warps => gen2(r, d, g).repeat(Vec3::new(r.range(1.0, 4.0), r.range(0.0, 4.0), 0.0)),
+            11 if g.warps => {
+                let period = Vec3::new(r.range(1.0, 4.0), r.range(0.0, 4.0), 0.0);
+                let part = gen2(r, d, g);
+                part.repeat(fit_period(&part, period))
+            }
             12 if g.warps => {
                 let count = Vec3::new(r.below(3) as f32, r.below(3) as f32, 0.0);
-                gen2(r, d, g).repeat_limited(r.vec3(1.0, 3.0).with_z(0.0), count)
+                let period = r.vec3(1.0, 3.0).with_z(0.0);
+                let part = gen2(r, d, g);
+                part.repeat_limited(fit_period(&part, period), count)
             }
             13 if g.warps => gen2(r, d, g).repeat_polar(1 + r.below(9) as u32),
             14 => gen2(r, d, g).elongate(r.vec3(0.0, 0.6)),
@@ -1506,6 +1514,17 @@ fn off_sector(r: &mut Pcg, n: u32, d2: bool) -> (Sdf, Sdf) {
         symmetric3(r, e / 1.8).rotate(r.dir(), r.range(10.0, 80.0)).translate(Vec3::new(c, r.range(-0.5, 0.5), s))
     };
     (part.repeat_polar(n), part)
+}
+
+/// A period no less than half the part's span on each axis it repeats on (a
+/// point then needs at most 4 copies, so that nested repetitions stay small;
+/// below a sixth of it, 8 copies, a repetition is refused).
+fn fit_period(part: &Sdf, period: Vec3) -> Vec3 {
+    let b = part.bounds();
+    Vec3::from_array(std::array::from_fn(|i| {
+        let span = b.max[i] - b.min[i];
+        if period[i] > 0.0 && span.is_finite() { period[i].max(span / 2.0 + 1e-3) } else { period[i] }
+    }))
 }
 
 /// A repeated part that is not mirror-symmetric has, at every point, the
@@ -2574,4 +2593,49 @@ fn onion_and_elongate_are_exact_outside_only() {
     let half = sphere(0.5).translate(Vec3::new(0.0, 0.7, 0.0));
     assert_eq!(half.elongate(Vec3::X).exactness(), Exactness::ExactOutside);
     assert_eq!(half.elongate(Vec3::Y).exactness(), Exactness::Bound);
+}
+
+/// A repeated part moved off its cell, or wider than it, is found in every
+/// cell it reaches: the repetition is the nearest of all its copies (seeded
+/// parts and points, against the minimum over 61 copies, tree walk and tape).
+#[test]
+fn a_repeated_part_off_its_cell_or_wider_than_it_is_the_union_of_its_copies() {
+    let mut r = Pcg::new(11);
+    for case in 0..60 {
+        // two spheres along x: not mirror-symmetric, anywhere in a few cells
+        let ball =
+            |r: &mut Pcg| sphere(r.range(0.05, 1.0)).translate(Vec3::new(r.range(-2.5, 2.5), r.range(-0.3, 0.3), 0.0));
+        let part = ball(&mut r) | ball(&mut r);
+        // (a period from a sixth of the part's span, the most a point may need, up)
+        let span = part.bounds().max.x - part.bounds().min.x;
+        let c = r.range(0.4, 2.0).max(span / 6.0);
+        let limited = case % 2 == 1;
+        let n = 3.0;
+        let rep = if limited {
+            part.repeat_limited(Vec3::new(c, 0.0, 0.0), Vec3::new(n, 0.0, 0.0))
+        } else {
+            part.repeat(Vec3::new(c, 0.0, 0.0))
+        };
+        rep.check().unwrap_or_else(|e| panic!("case {case}: {e}"));
+        let tape = rep.compile().unwrap();
+        let mut ev = PointEval::new(&tape);
+        let copies: Vec<f32> =
+            if limited { (-3..=3).map(|k| k as f32).collect() } else { (-30..=30).map(|k| k as f32).collect() };
+        for _ in 0..300 {
+            let p = r.in_box(Vec3::new(-8.0, -1.5, -1.5), Vec3::new(8.0, 1.5, 1.5));
+            let want = copies.iter().map(|&k| part.eval_reference(p - Vec3::X * (k * c))).fold(f32::INFINITY, f32::min);
+            for (how, got) in [("tree", rep.eval_reference(p)), ("tape", ev.eval(p))] {
+                assert!((got - want).abs() < 1e-4, "case {case} ({how}), period {c}, at {p}: {got} against {want}");
+            }
+        }
+    }
+    // a part reaching over more cells than a point may evaluate is refused, by name
+    let wide = sphere(5.0).translate(Vec3::new(0.1, 0.0, 0.0)).repeat(Vec3::new(1.0, 0.0, 0.0));
+    let e = wide.check().expect_err("a part over 10 cells").to_string();
+    assert!(
+        e.contains("repeat: period must be wide enough") && e.contains("1 along x, where the part spans -4.9..5.1"),
+        "{e}"
+    );
+    // (a mirror-symmetric one is nearest in its own cell, whatever its size)
+    assert!(sphere(5.0).repeat(Vec3::new(1.0, 0.0, 0.0)).check().is_ok());
 }

@@ -461,11 +461,11 @@ static CORE: &[Func] = &[
         let axes = parse_axes(c, &c.s(0)?)?;
         ok(c.this_shape()?.mirror(axes))
     }),
-    method(G::Domain, R::Shape, "repeat", &[p("period", Offset)], "shape", "Infinite repetition with cell size `period` per axis (0: no repetition on that axis). Keep the shape within its cell around the origin. A shape that is not mirror-symmetric on a repeated axis (moved off centre, turned) may be nearer in the next cell than in its own, so that cell's copy is evaluated too and the field stays the nearest copy's distance: twice the cost per such axis (8× with all three, multiplying when repeats nest).", "sphere(0.4).repeat([2.0, 0.0, 2.0])", |c| {
+    method(G::Domain, R::Shape, "repeat", &[p("period", Offset)], "shape", "Infinite repetition with cell size `period` per axis (0: no repetition on that axis). Best kept within its cell around the origin. A shape that is not mirror-symmetric on a repeated axis (moved off centre, turned) may be nearer in another cell than in its own, so the copies of every cell that can hold the nearest are evaluated and the field stays the nearest copy's distance: twice the cost per such axis for a shape within its cell (8× with all three, multiplying when repeats nest), more for one wider than its cell; a shape whose copies a point would need more than 8 of along an axis is refused (move an off-centre shape after repeating it, not before). A mirror-symmetric shape costs one copy, whatever its size.", "sphere(0.4).repeat([2.0, 0.0, 2.0])", |c| {
         let s = c.this_shape()?;
         ok(s.repeat(c.offset(0, &s, 0.0)?))
     }),
-    method(G::Domain, R::Shape, "repeat_limited", &[p("period", Offset), p("count", Offset)], "shape", "Copies at `period * i` for whole `i` in `[-count, count]` per axis (each count a whole number up to 10000), about the origin: repeat first, then move the whole. As for `repeat`, keep the shape within its cell; one that is not mirror-symmetric costs twice per such axis (that has more than one copy).", "sphere(0.4).repeat_limited([1.0, 0.0, 1.0], [2.0, 0.0, 2.0])", |c| {
+    method(G::Domain, R::Shape, "repeat_limited", &[p("period", Offset), p("count", Offset)], "shape", "Copies at `period * i` for whole `i` in `[-count, count]` per axis (each count a whole number up to 10000), about the origin: repeat first, then move the whole. As for `repeat`, best kept within its cell; one that is not mirror-symmetric costs twice or more per such axis (that has more than one copy).", "sphere(0.4).repeat_limited([1.0, 0.0, 1.0], [2.0, 0.0, 2.0])", |c| {
         let s = c.this_shape()?;
         ok(s.repeat_limited(c.offset(0, &s, 0.0)?, c.offset(1, &s, 0.0)?))
     }),
