@@ -75,8 +75,8 @@ pub use point::PointEval;
 pub use prim2::*;
 pub use prim3::*;
 pub use sdf::{
-    Axes, CombineOp, Dim, Exactness, FLAT_UNION, MAX_DEPTH, MAX_LIPSCHITZ, MAX_NODES, MAX_TAPE_OPS, POLAR_COPIES,
-    STEEP_PART, Sdf,
+    Axes, CombineOp, Dim, Exactness, FLAT_UNION, MAX_CELL_COPIES, MAX_DEPTH, MAX_LIPSCHITZ, MAX_NODES,
+    MAX_POLAR_COPIES, MAX_TAPE_OPS, POLAR_COPIES, STEEP_PART, Sdf,
 };
 pub use tape::{Choice, Tape};
 /// The tape's instructions, for the workspace's own passes over them (pruning,

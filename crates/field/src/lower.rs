@@ -331,14 +331,26 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
                 let (cu, cv) = (r * ang.cos(), r * ang.sin());
                 if d2 { [cu, cv, p.z] } else { [cu, p.y, cv] }
             };
-            let q = at(ang);
             // a part not symmetric about the sector's centre line may be nearer in
-            // the neighbouring sector on the point's side (one copy: the angle)
-            let nb = crate::sdf::polar_neighbour(a, *n).then(|| at(ang - ang.sign() * sector));
-            match nb {
-                None => lower(a, v3(q[0], q[1], q[2]), m, w),
-                Some(o) => min_of(m, lower(a, v3(q[0], q[1], q[2]), m, w), lower(a, v3(o[0], o[1], o[2]), m, w)),
+            // another sector: each copy that can be nearest, by the side of its
+            // own sector the point is on (a part refused for needing too many
+            // was never built)
+            let sectors = crate::sdf::polar_copies(a, *n).unwrap_or_else(|_| crate::sdf::CellCopies::own());
+            let mut best: Option<(T, M::W)> = None;
+            for (&up, &down) in sectors.pos.iter().zip(&sectors.neg) {
+                let turn = match (up * sector, down * sector) {
+                    (0.0, 0.0) => ang,
+                    (u, d) if u == d => ang - u,
+                    (u, d) => ang - ang.select(T::lit(u), T::lit(d)),
+                };
+                let o = at(turn);
+                let copy = lower(a, v3(o[0], o[1], o[2]), m, w);
+                best = Some(match best {
+                    None => copy,
+                    Some(so_far) => min_of(m, so_far, copy),
+                });
             }
+            best.expect("at least the point's own sector")
         }
         Node::Elongate { a, h } => {
             let q = v3(p.x - p.x.clamp(-h.x, h.x), p.y - p.y.clamp(-h.y, h.y), p.z - p.z.clamp(-h.z, h.z));

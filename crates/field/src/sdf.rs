@@ -18,7 +18,7 @@ use crate::error::{self, FieldError};
 use crate::noise_field::Noise;
 use crate::prim2::Prim2;
 use crate::prim3::Prim3;
-use glam::{Quat, Vec3};
+use glam::{Quat, Vec2, Vec3};
 use std::fmt;
 use std::sync::Arc;
 
@@ -323,6 +323,11 @@ fn symmetry(node: &Node, dim: Dim) -> u8 {
 /// [`CellCopies`]): a part that reaches over more cells is refused.
 pub const MAX_CELL_COPIES: usize = 8;
 
+/// The most copies of its part a polar repetition evaluates where each point
+/// needs all of them (a part around the axis, not symmetric about its sector's
+/// centre line): more copies of one are refused.
+pub const MAX_POLAR_COPIES: usize = 32;
+
 /// Along one axis of a repetition, the cells, counted from the point's own,
 /// whose copies of the part are evaluated: `pos` for a point on the positive
 /// side of its cell (folded coordinate q ≥ 0), `neg` for one on the negative
@@ -346,7 +351,7 @@ pub(crate) struct CellCopies {
 
 impl CellCopies {
     /// The point's own cell only.
-    fn own() -> CellCopies {
+    pub(crate) fn own() -> CellCopies {
         CellCopies { pos: vec![0.0], neg: vec![0.0] }
     }
 
@@ -356,14 +361,17 @@ impl CellCopies {
         if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
             return Ok(CellCopies { pos: vec![0.0, 1.0], neg: vec![0.0, -1.0] });
         }
+        CellCopies::span(lo as f64 / c as f64, hi as f64 / c as f64)
+    }
+
+    /// The cells for a part spanning `lo..hi` periods (f64 for a part far out).
+    fn span(lo: f64, hi: f64) -> Result<CellCopies, usize> {
         // (the whole numbers strictly between a and b)
         let between = |a: f64, b: f64| -> Vec<f64> {
             let (first, last) = (a.floor() + 1.0, b.ceil() - 1.0);
             let n = (last - first + 1.0).clamp(0.0, 1e6) as usize;
             (0..n).map(|k| first + k as f64).collect()
         };
-        // (the span in periods, in f64 for a part far out)
-        let (lo, hi) = (lo as f64 / c as f64, hi as f64 / c as f64);
         let pos = between(-0.5 - hi, 1.0 - lo);
         let neg = between(-1.0 - hi, 0.5 - lo);
         let n = pos.len().max(neg.len());
@@ -426,13 +434,53 @@ fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(
     })
 }
 
-/// Whether a polar repetition also evaluates the copy in the neighbouring
-/// sector: its part is not known to be symmetric about the sector's centre line.
-pub(crate) fn polar_neighbour(a: &Sdf, n: u32) -> bool {
-    let across = if a.dim() == Dim::D2 { 1 } else { 2 };
-    n > 1 && !a.mirror_symmetric(across)
+/// The sectors, counted from the point's own, whose copies of its part a
+/// polar repetition of `n` evaluates ([`CellCopies`], in sectors of 2π/n), or
+/// how many a point would need, past [`MAX_CELL_COPIES`].
+///
+/// As along a line: rotating a copy that lies between half a sector and half a
+/// turn ahead of the point back by one sector brings it nearer (the angle
+/// between the two shrinks), so the copies that can be nearest are those of
+/// the sectors the part's angles reach, by the same rule with angles for
+/// lengths. A part symmetric about the sector's centre line is nearest in the
+/// point's own sector, whatever its size; one whose box holds the axis spans
+/// every angle, and then all `n` copies are evaluated (at most
+/// [`MAX_POLAR_COPIES`]).
+pub(crate) fn polar_copies(a: &Sdf, n: u32) -> Result<CellCopies, usize> {
+    let (u, v) = if a.dim() == Dim::D2 { (0, 1) } else { (0, 2) };
+    if n <= 1 || a.mirror_symmetric(v) {
+        return Ok(CellCopies::own());
+    }
+    let b = a.bounds();
+    let all = || {
+        if n as usize > MAX_POLAR_COPIES {
+            return Err(n as usize);
+        }
+        let every: Vec<f32> = (0..n).map(|k| k as f32).collect();
+        Ok(CellCopies { pos: every.clone(), neg: every })
+    };
+    let (lo, hi) = (Vec2::new(b.min[u], b.min[v]), Vec2::new(b.max[u], b.max[v]));
+    let finite = lo.is_finite() && hi.is_finite() && lo.cmple(hi).all();
+    // (a box that holds or touches the axis: every angle)
+    if !finite || (lo.x <= 0.0 && hi.x >= 0.0 && lo.y <= 0.0 && hi.y >= 0.0) {
+        return all();
+    }
+    // the angles of the box's corners, about the angle of its centre (all within
+    // half a turn of it: the box does not hold the axis)
+    let centre = ((lo + hi) * 0.5).to_angle() as f64;
+    let turn = std::f64::consts::TAU;
+    let angles = [lo, hi, Vec2::new(lo.x, hi.y), Vec2::new(hi.x, lo.y)].map(|c| {
+        let d = c.to_angle() as f64 - centre;
+        centre + (d + 0.5 * turn).rem_euclid(turn) - 0.5 * turn
+    });
+    let sector = turn / n as f64;
+    let first = angles.iter().copied().fold(f64::INFINITY, f64::min) / sector;
+    let last = angles.iter().copied().fold(f64::NEG_INFINITY, f64::max) / sector;
+    match CellCopies::span(first, last) {
+        Ok(c) if c.len() < n as usize => Ok(c),
+        _ => all(),
+    }
 }
-
 /// The most ops a union records per part: a min, a steeper part rescaled first.
 const UNION_OPS: usize = 3;
 
@@ -461,7 +509,7 @@ fn own_ops(node: &Node) -> usize {
             // (per axis its cell and each copy's coordinate; per copy a min and a weights select)
             24 + 8 * sum + 3 * product
         }
-        Node::RepeatPolar { .. } => 48,
+        Node::RepeatPolar { a, n } => 48 + 12 * polar_copies(a, *n).map_or(1, |c| c.len()),
         Node::Displace { noise, .. } => 8 + 8 * noise.octaves as usize,
         Node::Invalid(_) => 1,
     }
@@ -473,7 +521,7 @@ fn own_ops(node: &Node) -> usize {
 fn copies(node: &Node) -> usize {
     match node {
         Node::Repeat { .. } | Node::RepeatLimited { .. } => cell_copies(node).iter().map(CellCopies::len).product(),
-        Node::RepeatPolar { a, n } if polar_neighbour(a, *n) => 2,
+        Node::RepeatPolar { a, n } => polar_copies(a, *n).map_or(1, |c| c.len()),
         _ => 1,
     }
 }
@@ -1218,13 +1266,22 @@ impl Sdf {
     }
 
     /// Polar repetition: `n` copies around the y axis (for 2D shapes: around the
-    /// origin of the plane). The child's copy at angle 0 lies along +x. When
-    /// the child lies within its sector, ±180°/n about +x, the field is the
-    /// nearest copy's distance: a child not known to be symmetric about the
-    /// sector's centre (z → −z; in 2D y → −y) costs two evaluations, its copy
-    /// in the point's sector and in the next one on the point's side.
+    /// origin of the plane). The child's copy at angle 0 lies along +x. The
+    /// field is the nearest copy's distance: a child not known to be symmetric
+    /// about the sector's centre (z → −z; in 2D y → −y) costs an evaluation for
+    /// each sector whose copy can be nearest (two for a child within its
+    /// sector, ±180°/n about +x; more for one wider or turned off it; at most
+    /// 8, all `n` for one around the axis), a symmetric one a single one.
     pub fn repeat_polar(&self, n: u32) -> Sdf {
         try_sdf!(error::holds("repeat_polar", "n", "between 1 and 10000", POLAR_COPIES.contains(&n), n));
+        if let Err(k) = polar_copies(self, n) {
+            return invalid(FieldError::BadParam {
+                shape: "repeat_polar",
+                param: "n",
+                rule: "small enough that a point needs at most 8 copies of the part, or 32 for one around the axis (a part not symmetric about its sector's centre line, +x: keep it within ±180°/n of it, or make it symmetric)",
+                value: format!("{n}, where the part spans {k} sectors"),
+            });
+        }
         let b = self.bounds();
         let bounds = if self.dim() == Dim::D2 {
             let r = b.radius_in_plane(0, 1);

@@ -2639,3 +2639,52 @@ fn a_repeated_part_off_its_cell_or_wider_than_it_is_the_union_of_its_copies() {
     // (a mirror-symmetric one is nearest in its own cell, whatever its size)
     assert!(sphere(5.0).repeat(Vec3::new(1.0, 0.0, 0.0)).check().is_ok());
 }
+
+/// A polar repetition of a part turned off its sector, or wider than it, is
+/// the nearest of all its copies (seeded parts and points, 3D and 2D, against
+/// the minimum over all n copies, tree walk and tape); a part turned off its
+/// sector was lost (its copy at a right angle read 1.11 where one is 0.22 away).
+#[test]
+fn a_polar_part_off_its_sector_or_wider_than_it_is_the_union_of_its_copies() {
+    let mut r = Pcg::new(21);
+    let (mut built, mut refused) = (0, 0);
+    for case in 0..120 {
+        let d2 = case % 3 == 2;
+        let n = 2 + r.below(40) as u32;
+        let ball = |r: &mut Pcg| {
+            let c = Vec2::from_angle(r.range(-3.1, 3.1)) * r.range(0.3, 2.0);
+            if d2 {
+                circle(r.range(0.05, 0.6)).translate(c.extend(0.0))
+            } else {
+                sphere(r.range(0.05, 0.6)).translate(Vec3::new(c.x, r.range(-0.3, 0.3), c.y))
+            }
+        };
+        let part = ball(&mut r) | ball(&mut r);
+        let rep = part.repeat_polar(n);
+        if let Err(e) = rep.check() {
+            assert!(e.to_string().contains("repeat_polar: n must be small enough"), "case {case}: {e}");
+            refused += 1;
+            continue;
+        }
+        built += 1;
+        let tape = rep.compile().unwrap();
+        let mut ev = PointEval::new(&tape);
+        let sector = std::f32::consts::TAU / n as f32;
+        for _ in 0..200 {
+            let p = r.in_box(Vec3::splat(-3.0), Vec3::splat(3.0));
+            let p = if d2 { p.with_z(0.0) } else { p };
+            let (u, v) = if d2 { (p.x, p.y) } else { (p.x, p.z) };
+            let want = (0..n)
+                .map(|k| {
+                    let (s, c) = (k as f32 * sector).sin_cos();
+                    let (u, v) = (u * c + v * s, v * c - u * s);
+                    part.eval_reference(if d2 { Vec3::new(u, v, 0.0) } else { Vec3::new(u, p.y, v) })
+                })
+                .fold(f32::INFINITY, f32::min);
+            for (how, got) in [("tree", rep.eval_reference(p)), ("tape", ev.eval(p))] {
+                assert!((got - want).abs() < 2e-4, "case {case} ({how}), n {n}, 2D {d2}, at {p}: {got} against {want}");
+            }
+        }
+    }
+    assert!(built > 60 && refused > 0, "{built} built, {refused} refused");
+}

@@ -469,7 +469,7 @@ static CORE: &[Func] = &[
         let s = c.this_shape()?;
         ok(s.repeat_limited(c.offset(0, &s, 0.0)?, c.offset(1, &s, 0.0)?))
     }),
-    method(G::Domain, R::Shape, "repeat_polar", &[p("n", Int)], "shape", "`n` copies (1 to 10000) around the y axis (2D: around the origin). Keep the shape within its sector, ±180/n degrees about +x (as in the example): what reaches beyond it is not copied whole. A shape that is not symmetric about the plane of the y axis and +x (turned, or moved off it along z; in 2D, about the x axis) may be nearer in the next sector than in its own, so that sector's copy is evaluated too and the field stays the nearest copy's distance, at twice the cost.", "sphere(0.3).translate(2.0, 0.0, 0.0).repeat_polar(8)", |c| {
+    method(G::Domain, R::Shape, "repeat_polar", &[p("n", Int)], "shape", "`n` copies (1 to 10000) around the y axis (2D: around the origin). Best kept within its sector, ±180/n degrees about +x (as in the example). A shape that is not symmetric about the plane of the y axis and +x (turned, or moved off it along z; in 2D, about the x axis) may be nearer in another sector than in its own, so the copies of every sector that can hold the nearest are evaluated and the field stays the nearest copy's distance: twice the cost for a shape within its sector, more for one wider or turned off it, and all `n` for one around the axis; a shape that would need more than 8 copies a point (32 around the axis) is refused. A symmetric shape costs one copy, whatever its size.", "sphere(0.3).translate(2.0, 0.0, 0.0).repeat_polar(8)", |c| {
         let n = c.count(0, "n", sdfray_field::POLAR_COPIES)?;
         ok(c.this_shape()?.repeat_polar(n))
     }),
