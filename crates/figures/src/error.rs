@@ -5,7 +5,7 @@
 //! are one lowercase line, ready for the CLI's `error: …`.
 
 use glam::Vec2;
-use sdfray_field::{Dim, FieldError, readable};
+use sdfray_field::{Dim, FieldError};
 use sdfray_march::SettingsError;
 use std::fmt;
 
@@ -37,11 +37,8 @@ impl fmt::Display for FigureError {
             FigureError::Option(m) => f.write_str(m),
             FigureError::FittedView(lo, hi) => write!(
                 f,
-                "the view fitted to the shapes, ({}, {})..({}, {}), must lie within {:e} of 0 on both axes and be at least {} wide and high",
-                readable(lo.x),
-                readable(lo.y),
-                readable(hi.x),
-                readable(hi.y),
+                "the view fitted to the shapes, {}, must lie within {:e} of 0 on both axes and be at least {} wide and high",
+                crate::figure::corners(*lo, *hi),
                 crate::MAX_COORD,
                 crate::MIN_VIEW
             ),

@@ -180,6 +180,11 @@ pub const MAX_PROBE_EPS: f32 = 10.0;
 /// The narrowest a view may be, on either axis (world units).
 pub const MIN_VIEW: f32 = 1e-4;
 
+/// A view's corners as messages show them: `(x0, y0)..(x1, y1)`.
+pub(crate) fn corners(lo: Vec2, hi: Vec2) -> String {
+    format!("({}, {})..({}, {})", readable(lo.x), readable(lo.y), readable(hi.x), readable(hi.y))
+}
+
 /// A point as `x,y` as the command line takes it, large values in exponent form.
 fn show(p: Vec2) -> String {
     format!("{},{}", readable(p.x), readable(p.y))
@@ -386,11 +391,8 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
     let given = o.view.is_some() || o.centred_view.is_some();
     if !fits && !given && kind == FigureKind::Normal {
         return Err(bad(format!(
-            "the view around the probe point, ({}, {})..({}, {}), must lie within {MAX_COORD:e} of 0 on both axes: give a point nearer 0",
-            readable(view.min.x),
-            readable(view.min.y),
-            readable(view.max.x),
-            readable(view.max.y)
+            "the view around the probe point, {}, must lie within {MAX_COORD:e} of 0 on both axes: give a point nearer 0",
+            corners(view.min, view.max)
         )));
     }
     if !fits && !given && custom {
@@ -398,11 +400,8 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
     }
     if !fits {
         return Err(bad(format!(
-            "the view must lie within {MAX_COORD:e} of 0 on both axes and be at least {MIN_VIEW} wide and high, got ({}, {})..({}, {})",
-            readable(view.min.x),
-            readable(view.min.y),
-            readable(view.max.x),
-            readable(view.max.y)
+            "the view must lie within {MAX_COORD:e} of 0 on both axes and be at least {MIN_VIEW} wide and high, got {}",
+            corners(view.min, view.max)
         )));
     }
     Ok(Resolved {
