@@ -907,7 +907,8 @@ fn ellipse_dist<T: Num>(p: V2<T>, ab: Vec2) -> T {
     d * g.sign()
 }
 
-/// The largest ratio of an ellipse's axes that [`ellipse_dist`] resolves.
+/// The largest ratio of an ellipse's axes that its iteration resolves (see
+/// [`Prim2::Ellipse`]): past it an ellipse is a bound.
 pub const ELLIPSE_EXACT_ASPECT: f32 = 20.0;
 
 /// Whether an ellipse of semi-axes `ab` is within [`ELLIPSE_EXACT_ASPECT`].

@@ -320,7 +320,7 @@ fn symmetry(node: &Node, dim: Dim) -> u8 {
 }
 
 /// The most copies of its part a repetition evaluates along one axis (see
-/// [`CellCopies`]): a part that reaches over more cells is refused.
+/// [`Sdf::repeat`]): a part that reaches over more cells is refused.
 pub const MAX_CELL_COPIES: usize = 8;
 
 /// The most copies of its part a polar repetition evaluates where each point
