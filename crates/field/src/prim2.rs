@@ -235,6 +235,31 @@ pub enum Prim2 {
 }
 
 impl Prim2 {
+    /// Whether the shape is a convex set (see `Prim3::convex`).
+    pub(crate) fn convex(&self) -> bool {
+        matches!(
+            self,
+            Prim2::Circle { .. }
+                | Prim2::Box { .. }
+                | Prim2::RoundedBox { .. }
+                | Prim2::OrientedBox { .. }
+                | Prim2::Segment { .. }
+                | Prim2::HalfPlane { .. }
+                | Prim2::Triangle { .. }
+                | Prim2::EquilateralTriangle { .. }
+                | Prim2::IsoscelesTriangle { .. }
+                | Prim2::Rhombus { .. }
+                | Prim2::Trapezoid { .. }
+                | Prim2::Parallelogram { .. }
+                | Prim2::Pentagon { .. }
+                | Prim2::Hexagon { .. }
+                | Prim2::Octagon { .. }
+                | Prim2::Ellipse { .. }
+                | Prim2::Vesica { .. }
+                | Prim2::UnevenCapsule { .. }
+        )
+    }
+
     /// Whether the field is known to be unchanged by mirroring axis `axis` of
     /// the plane (0: x, 1: y); see `Prim3::mirror_symmetric`.
     pub(crate) fn mirror_symmetric(&self, axis: usize) -> bool {

@@ -275,6 +275,35 @@ pub enum Prim3 {
 }
 
 impl Prim3 {
+    /// Whether the solid (or, for the flat triangle and quad, the surface) is a
+    /// convex set: what lets a repetition of a symmetric part wider than its
+    /// cell evaluate one copy (see `CellCopies`).
+    pub(crate) fn convex(&self) -> bool {
+        matches!(
+            self,
+            Prim3::Sphere { .. }
+                | Prim3::Box { .. }
+                | Prim3::RoundBox { .. }
+                | Prim3::Cylinder { .. }
+                | Prim3::CappedCylinder { .. }
+                | Prim3::CappedCylinderBetween { .. }
+                | Prim3::RoundedCylinder { .. }
+                | Prim3::CappedCone { .. }
+                | Prim3::RoundCone { .. }
+                | Prim3::Plane { .. }
+                | Prim3::HexPrism { .. }
+                | Prim3::TriPrism { .. }
+                | Prim3::Capsule { .. }
+                | Prim3::VerticalCapsule { .. }
+                | Prim3::CutSphere { .. }
+                | Prim3::Octahedron { .. }
+                | Prim3::Pyramid { .. }
+                | Prim3::Ellipsoid { .. }
+                | Prim3::Triangle { .. }
+                | Prim3::Quad { .. }
+        )
+    }
+
     /// Whether the field is known to be unchanged by mirroring axis `axis`
     /// (`x_axis → −x_axis`); `false` where it is not, or not known (the domain
     /// repetitions evaluate a neighbour copy too for a part that is not).

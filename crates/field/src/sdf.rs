@@ -339,10 +339,9 @@ pub const MAX_POLAR_COPIES: usize = 32;
 /// [lo, hi] that leaves, for 0 ≤ q ≤ c/2, the n with −1/2 − hi/c < n < 1 − lo/c
 /// (for q < 0, −1 − hi/c < n < 1/2 − lo/c): {0, 1} and {0, −1} for a part
 /// within its cell, other cells for one moved off the origin, more for one
-/// larger than its cell. A part mirror-symmetric across the axis is nearest in
-/// the point's own cell, whatever its size (mirroring about the plane halfway
-/// to copy n maps copy n onto copy 0, on the point's side), so `[0]`. And one
-/// unbounded along the axis is taken as within its cell.
+/// larger than its cell. A part mirror-symmetric across the axis and within its
+/// cell, or convex, is nearest in the point's own cell (see `own_cell`), so
+/// `[0]`. And one unbounded along the axis is taken as within its cell.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct CellCopies {
     pub pos: Vec<f32>,
@@ -399,7 +398,7 @@ pub(crate) fn cell_copies(node: &Node) -> [CellCopies; 3] {
     let of = |a: &Sdf, period: Vec3, repeats: &dyn Fn(usize) -> bool| {
         let b = a.bounds();
         std::array::from_fn(|i| {
-            if !repeats(i) || a.mirror_symmetric(i) {
+            if !repeats(i) || own_cell(a, i, period[i]) {
                 return CellCopies::own();
             }
             // (a part reaching too far was refused when the repetition was built)
@@ -413,11 +412,26 @@ pub(crate) fn cell_copies(node: &Node) -> [CellCopies; 3] {
     }
 }
 
+/// Whether a repeated part is always nearest in the point's own cell along axis
+/// `i` (period `c`): where it is mirror-symmetric across the axis and lies
+/// within its cell (mirroring about the plane halfway to copy n maps copy n
+/// onto copy 0, which lies on the point's side), or is convex (the distance to
+/// a convex set moved along the axis is convex in the move, and symmetric
+/// about the point's own cell, so it is least there). Not for a symmetric
+/// part wider than its cell that is not convex: a ring's neighbour can hold
+/// the point.
+fn own_cell(a: &Sdf, i: usize, c: f32) -> bool {
+    let b = a.bounds();
+    let within = b.min[i] >= -0.5 * c && b.max[i] <= 0.5 * c;
+    let unbounded = !(b.min[i].is_finite() && b.max[i].is_finite());
+    a.mirror_symmetric(i) && (within || unbounded || a.convex())
+}
+
 /// A repetition's part that reaches over more than [`MAX_CELL_COPIES`] cells
 /// along an axis it repeats on: the error that names it.
 fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(usize) -> bool) -> Option<Sdf> {
     let b = a.bounds();
-    (0..3).filter(|&i| repeats(i) && !a.mirror_symmetric(i)).find_map(|i| {
+    (0..3).filter(|&i| repeats(i) && !own_cell(a, i, period[i])).find_map(|i| {
         let n = CellCopies::of(b.min[i], b.max[i], period[i]).err()?;
         let axis = ["x", "y", "z"][i];
         Some(invalid(FieldError::BadParam {
@@ -442,16 +456,23 @@ fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(
 /// turn ahead of the point back by one sector brings it nearer (the angle
 /// between the two shrinks), so the copies that can be nearest are those of
 /// the sectors the part's angles reach, by the same rule with angles for
-/// lengths. A part symmetric about the sector's centre line is nearest in the
-/// point's own sector, whatever its size; one whose box holds the axis spans
-/// every angle, and then all `n` copies are evaluated (at most
+/// lengths. A part symmetric about the sector's centre line and within its
+/// sector is nearest in the point's own sector (mirroring about the line
+/// halfway to copy k maps copy k onto copy 0, on the point's side; not for
+/// one wider than its sector, convex or not); one whose box holds the axis
+/// spans every angle, and then all `n` copies are evaluated (at most
 /// [`MAX_POLAR_COPIES`]).
 pub(crate) fn polar_copies(a: &Sdf, n: u32) -> Result<CellCopies, usize> {
     let (u, v) = if a.dim() == Dim::D2 { (0, 1) } else { (0, 2) };
-    if n <= 1 || a.mirror_symmetric(v) {
+    let b = a.bounds();
+    // (a symmetric part is nearest in the point's own sector where it lies
+    // within it: its box off the axis, on +x, within ±180°/n)
+    let half = std::f32::consts::PI / n.max(1) as f32;
+    let within =
+        b.min[u] > 0.0 && [b.min[v], b.max[v]].iter().all(|&w| w.is_finite() && w.atan2(b.min[u]).abs() <= half);
+    if n <= 1 || (a.mirror_symmetric(v) && within) {
         return Ok(CellCopies::own());
     }
-    let b = a.bounds();
     let all = || {
         if n as usize > MAX_POLAR_COPIES {
             return Err(n as usize);
@@ -664,6 +685,26 @@ impl Sdf {
     /// cell, which is then evaluated too.
     pub(crate) fn mirror_symmetric(&self, axis: usize) -> bool {
         self.0.symmetric >> axis & 1 == 1
+    }
+
+    /// Whether the shape is known to be a convex set: a convex primitive, moved,
+    /// turned, scaled, rounded or extruded, or an intersection of such (`false`
+    /// where it is not, or not known). A convex shape symmetric across an axis
+    /// is nearest, among its copies along that axis, in the point's own cell.
+    pub(crate) fn convex(&self) -> bool {
+        match self.node() {
+            Node::Prim3(p) => p.convex(),
+            Node::Prim2(p) => p.convex(),
+            Node::Translate { a, .. }
+            | Node::Rotate { a, .. }
+            | Node::Scale { a, .. }
+            | Node::ScaleXyz { a, .. }
+            | Node::Round { a, .. }
+            | Node::Extrude { a, .. }
+            | Node::Tag { a, .. } => a.convex(),
+            Node::Combine { op: CombineOp::Intersect, a, b, .. } => a.convex() && b.convex(),
+            _ => false,
+        }
     }
 
     /// The field's Lipschitz bound as if no `min` or `max` rescaled its parts:
@@ -1205,8 +1246,9 @@ impl Sdf {
     /// larger than its cell, at most [`MAX_CELL_COPIES`]; one moved off the
     /// origin is found in the cells it lies in), so such a child costs twice or
     /// more per such axis (and nested repetitions multiply; each copy counts
-    /// against [`MAX_NODES`]). A mirror-symmetric child is nearest in the
-    /// point's own cell, whatever its size.
+    /// against [`MAX_NODES`]). A mirror-symmetric child within its cell, or
+    /// convex (a sphere, a box, …) whatever its size, is nearest in the
+    /// point's own cell: one copy.
     pub fn repeat(&self, period: Vec3) -> Sdf {
         try_sdf!(
             error::check("repeat", "period", "non-negative in every component", period.min_element(), |v| v >= 0.0)
@@ -1271,7 +1313,8 @@ impl Sdf {
     /// about the sector's centre (z → −z; in 2D y → −y) costs an evaluation for
     /// each sector whose copy can be nearest (two for a child within its
     /// sector, ±180°/n about +x; more for one wider or turned off it; at most
-    /// 8, all `n` for one around the axis), a symmetric one a single one.
+    /// 8, all `n` for one around the axis), a symmetric one within its sector
+    /// a single one.
     pub fn repeat_polar(&self, n: u32) -> Sdf {
         try_sdf!(error::holds("repeat_polar", "n", "between 1 and 10000", POLAR_COPIES.contains(&n), n));
         if let Err(k) = polar_copies(self, n) {
@@ -1310,7 +1353,8 @@ impl Sdf {
         // side of each stretched axis, as for a part mirror-symmetric across it:
         // `sphere(0.5).translate(-1, 0, 0).elongate([1, 0, 0])` is a sphere at
         // x = −2, read as 1 from x = 1.5, 3 away)
-        let symmetric = (0..3).all(|i| h[i] == 0.0 || self.mirror_symmetric(i));
+        // (and convex: a ring's nearest point to the slab's middle lies off it)
+        let symmetric = self.convex() && (0..3).all(|i| h[i] == 0.0 || self.mirror_symmetric(i));
         let exactness = match self.exactness() {
             Exactness::Exact | Exactness::ExactOutside if symmetric => Exactness::ExactOutside,
             Exactness::Exact | Exactness::ExactOutside => Exactness::Bound,

@@ -1964,7 +1964,9 @@ fn count_ranges_are_the_ones_checked_and_named() {
     let n = Noise::perlin(1);
     type Make<'a> = &'a dyn Fn(u32) -> Sdf;
     let counts: [(&str, std::ops::RangeInclusive<u32>, Make); 5] = [
-        ("repeat_polar", POLAR_COPIES, &|k| a.repeat_polar(k)),
+        // (a part within its sector at 10000 copies: one that reaches past
+        // it would need too many copies a point)
+        ("repeat_polar", POLAR_COPIES, &|k| sphere(1e-4).translate(Vec3::X).repeat_polar(k)),
         ("octaves", OCTAVES, &|k| a.displace(&n.clone().fbm(k, 2.0, 0.5), 0.01)),
         ("mandelbulb power", Fractal::MANDELBULB_POWER, &|k| mandelbulb(k, 4)),
         ("mandelbulb iterations", Fractal::MANDELBULB_ITERATIONS, &|k| mandelbulb(8, k)),
@@ -2636,7 +2638,7 @@ fn a_repeated_part_off_its_cell_or_wider_than_it_is_the_union_of_its_copies() {
         e.contains("repeat: period must be wide enough") && e.contains("1 along x, where the part spans -4.9..5.1"),
         "{e}"
     );
-    // (a mirror-symmetric one is nearest in its own cell, whatever its size)
+    // (a convex mirror-symmetric one is nearest in its own cell, whatever its size)
     assert!(sphere(5.0).repeat(Vec3::new(1.0, 0.0, 0.0)).check().is_ok());
 }
 
@@ -2687,4 +2689,65 @@ fn a_polar_part_off_its_sector_or_wider_than_it_is_the_union_of_its_copies() {
         }
     }
     assert!(built > 60 && refused > 0, "{built} built, {refused} refused");
+}
+
+/// Symmetric parts that are not convex and reach past their cell or sector (a
+/// ring beside its neighbour, a pair of balls, a shell, a ball across the
+/// axis) are not taken as nearest in the point's own cell: each is the union
+/// of its copies (the review's counter-examples, and seeded points around them).
+#[test]
+fn symmetric_parts_past_their_cell_are_the_union_of_their_copies() {
+    let pair = sphere(0.2).translate(Vec3::new(1.0, 0.0, 0.0)).mirror(Axes::X);
+    let linear = [
+        ("a ring wider than its cell", torus(0.7, 0.1).repeat(Vec3::X), torus(0.7, 0.1), 1.0, 40),
+        ("a mirrored pair", pair.repeat(Vec3::X * 1.5), pair.clone(), 1.5, 40),
+        ("a shell", sphere(0.7).onion(0.05).repeat(Vec3::X), sphere(0.7).onion(0.05), 1.0, 40),
+        ("a limited mirrored pair", pair.repeat_limited(Vec3::X * 1.5, Vec3::X * 2.0), pair.clone(), 1.5, 2),
+    ];
+    let mut r = Pcg::new(77);
+    for (what, rep, part, c, n) in linear {
+        rep.check().unwrap();
+        let tape = rep.compile().unwrap();
+        let mut ev = PointEval::new(&tape);
+        let mut points = vec![Vec3::new(0.3, 0.0, 0.0), Vec3::new(0.5, 0.0, 0.0)];
+        points.extend((0..400).map(|_| r.in_box(Vec3::splat(-4.0), Vec3::splat(4.0))));
+        for p in points {
+            let want =
+                (-n..=n).map(|k| part.eval_reference(p - Vec3::X * (k as f32 * c))).fold(f32::INFINITY, f32::min);
+            for (how, got) in [("tree", rep.eval_reference(p)), ("tape", ev.eval(p))] {
+                assert!((got - want).abs() < 1e-4, "{what} ({how}) at {p}: {got} against {want}");
+            }
+        }
+    }
+    let polar = [
+        ("a ball on −x", sphere(0.3).translate(Vec3::new(-2.0, 0.0, 0.0)), 4),
+        ("a ball on −x, thirds", sphere(0.3).translate(Vec3::new(-2.0, 0.0, 0.0)), 3),
+        ("a bar across the axis", box3(Vec3::new(2.0, 0.1, 0.1)), 3),
+        ("a ring wider than its sector", torus(0.7, 0.1).translate(Vec3::new(1.5, 0.0, 0.0)), 12),
+    ];
+    for (what, part, n) in polar {
+        let rep = part.repeat_polar(n);
+        rep.check().unwrap();
+        let tape = rep.compile().unwrap();
+        let mut ev = PointEval::new(&tape);
+        let sector = std::f32::consts::TAU / n as f32;
+        let mut points = vec![Vec3::new(2.0, 0.0, 0.0), Vec3::new(1.649, 0.0, 0.144)];
+        points.extend((0..400).map(|_| r.in_box(Vec3::splat(-3.0), Vec3::splat(3.0))));
+        for p in points {
+            let want = (0..n)
+                .map(|k| {
+                    let (s, c) = (k as f32 * sector).sin_cos();
+                    part.eval_reference(Vec3::new(p.x * c + p.z * s, p.y, p.z * c - p.x * s))
+                })
+                .fold(f32::INFINITY, f32::min);
+            for (how, got) in [("tree", rep.eval_reference(p)), ("tape", ev.eval(p))] {
+                assert!((got - want).abs() < 2e-4, "{what} ({how}) at {p}: {got} against {want}");
+            }
+        }
+    }
+    // a convex symmetric part is still one copy, whatever its size; a ring is not
+    assert_eq!(sphere(5.0).repeat(Vec3::X).node_count(), 2);
+    assert!(torus(0.7, 0.1).repeat(Vec3::X).node_count() > 2);
+    // and a symmetric part that is not convex elongates to a bound
+    assert_eq!(link(1.0, 0.5, 0.1).elongate(Vec3::X).exactness(), Exactness::Bound);
 }
