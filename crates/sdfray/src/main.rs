@@ -194,6 +194,18 @@ fn probe_hint(args: &[std::ffi::OsString]) -> Option<String> {
         .then(|| "give the point as X Y Z, separated by spaces: sdfray probe scene.rhai 0 1.5 0".into())
 }
 
+/// For a point given to `probe` with a coordinate of −inf or −NaN, which clap
+/// takes for a flag: what probe says of a point that is not finite.
+fn probe_infinite(args: &[std::ffi::OsString]) -> Option<String> {
+    let words: Vec<&str> = args.get(2..)?.iter().map(|a| a.to_str()).collect::<Option<_>>()?;
+    let not_finite = |w: &str| matches!(w.to_ascii_lowercase().as_str(), "-inf" | "-infinity" | "-nan");
+    (args.get(1)? == "probe" && words.iter().any(|w| not_finite(w))).then(|| {
+        let point: Vec<&str> = words.iter().copied().filter(|w| w.parse::<f32>().is_ok() || not_finite(w)).collect();
+        let most = scene_cmd::FARTHEST;
+        format!("the point must be finite and within ±{most:e} on every axis, got {}", point.join(" "))
+    })
+}
+
 /// An error and its causes on one line (`cannot write a.png: permission denied`).
 pub(crate) fn with_causes(e: &anyhow::Error) -> String {
     let mut msg = e.to_string();
@@ -224,6 +236,11 @@ fn main() -> ExitCode {
         // the command that runs with none named, would take: said so)
         Err(e) => {
             let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+            // (a point of −inf reads as a flag to clap: it is told as probe tells an inf)
+            if let Some(line) = probe_infinite(&args) {
+                errln!("error: {line}");
+                return ExitCode::from(2);
+            }
             let line = usage_line(&e.to_string());
             let line = match render_hint(&args) {
                 // (clap's tip, a command spelt like a file name, gives way)

@@ -78,6 +78,10 @@ pub fn load(file: &Path, limits: &[String], inputs: &mut Vec<PathBuf>) -> Result
     }
 }
 
+/// The farthest out `probe` evaluates a point, on any axis: past it, a
+/// distance's squares overflow f32, and the answer would be inf or NaN.
+pub const FARTHEST: f32 = 1e18;
+
 /// A script stopped by a limit that can be raised says how on the command
 /// line: the library's `raise the NAME limit` gets `with --limit NAME=N`.
 pub fn flagged(mut e: SceneError) -> SceneError {
@@ -189,8 +193,6 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
         (Dim::D3, _) => bail!("{} is a 3D scene: give the point as X Y Z", a.file.display()),
         (Dim::D2, _) => bail!("{} is a 2D scene: give the point as X Y", a.file.display()),
     };
-    // (past this, a distance's squares overflow f32: the answer would be inf or NaN)
-    const FARTHEST: f32 = 1e18;
     if !(p.is_finite() && p.abs().max_element() <= FARTHEST) {
         let shown: Vec<String> = a.coords.iter().map(|&c| sdfray_field::readable(c)).collect();
         bail!("the point must be finite and within ±{FARTHEST:e} on every axis, got {}", shown.join(" "));

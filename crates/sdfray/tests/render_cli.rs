@@ -841,6 +841,11 @@ fn every_error_path_exits_2_with_one_lowercase_line() {
         ),
         (vec!["my scene.rhai".into()], "unrecognized subcommand 'my scene.rhai' (did you mean `sdfray render …`?)"),
         (vec!["--bogus".into()], "unexpected argument '--bogus' found (see --help)"),
+        // a point of −inf, which clap took for a flag, is told as probe tells inf
+        (
+            vec!["probe".into(), "a.rhai".into(), "0".into(), "-inf".into(), "0".into()],
+            "the point must be finite and within ±1e18 on every axis, got 0 -inf 0",
+        ),
         // a point with commas, as the figures' flags take one
         (
             vec!["probe".into(), "a.rhai".into(), "1,2".into(), "3".into()],
