@@ -36,6 +36,14 @@ pub enum ErrorKind {
     Value,
     /// A resource limit stopped the script: the one of [`Limits`] named, or a
     /// fixed bound (a line's length, the imports, the variables) for `None`.
+    ///
+    /// ```
+    /// use sdfray_scene::{ErrorKind, Limit, Limits, Options, load_str};
+    /// let limits = Limits { operations: 1000, ..Limits::default() };
+    /// let e = load_str("spin.rhai", "loop {}", &Options { limits, ..Options::default() }).unwrap_err();
+    /// assert_eq!(e.kind, ErrorKind::Limit(Some(Limit::Operations)));
+    /// assert!(e.message.ends_with(&Limit::Operations.raise()));
+    /// ```
     Limit(Option<Limit>),
     /// An `import` that is not allowed or not found.
     Import,
