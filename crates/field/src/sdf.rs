@@ -499,6 +499,7 @@ pub(crate) fn polar_copies(a: &Sdf, n: u32) -> Result<CellCopies, usize> {
     let last = angles.iter().copied().fold(f64::NEG_INFINITY, f64::max) / sector;
     match CellCopies::span(first, last) {
         Ok(c) if c.len() < n as usize => Ok(c),
+        Err(k) if k < n as usize => Err(k),
         _ => all(),
     }
 }
@@ -1322,7 +1323,13 @@ impl Sdf {
                 shape: "repeat_polar",
                 param: "n",
                 rule: "small enough that a point needs at most 8 copies of the part, or 32 for one around the axis (a part not symmetric about its sector's centre line, +x: keep it within ±180°/n of it, or make it symmetric)",
-                value: format!("{n}, where the part spans {k} sectors"),
+                value: if k == n as usize {
+                    format!(
+                        "{n}, where a point needs every copy (the part's box reaches the axis, or the part reaches over every sector)"
+                    )
+                } else {
+                    format!("{n}, where a point needs the copies of {k} sectors")
+                },
             });
         }
         let b = self.bounds();

@@ -2751,3 +2751,15 @@ fn symmetric_parts_past_their_cell_are_the_union_of_their_copies() {
     // and a symmetric part that is not convex elongates to a bound
     assert_eq!(link(1.0, 0.5, 0.1).elongate(Vec3::X).exactness(), Exactness::Bound);
 }
+
+/// A polar repetition that would need too many copies a point says why: the
+/// part's box reaches the axis, or how many sectors it reaches over.
+#[test]
+fn a_polar_repetition_of_too_many_copies_says_why() {
+    let around = capsule(Vec3::ZERO, Vec3::new(2.0, 0.0, 0.3), 0.05).repeat_polar(48);
+    let e = around.check().expect_err("48 copies of a part at the axis").to_string();
+    assert!(e.ends_with("got 48, where a point needs every copy (the part's box reaches the axis, or the part reaches over every sector)"), "{e}");
+    let wide = sphere(0.3).translate(Vec3::X).repeat_polar(1000);
+    let e = wide.check().expect_err("a part over many sectors").to_string();
+    assert!(e.contains("got 1000, where a point needs the copies of"), "{e}");
+}
