@@ -282,15 +282,8 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
             // is q − n·c, the cells by the side of its own the point is on
             let cells = crate::sdf::cell_copies(s.node());
             let at: [Vec<T>; 3] = std::array::from_fn(|i| {
-                let cell = |(&up, &down): (&f32, &f32)| {
-                    if up == 0.0 && down == 0.0 {
-                        q[i]
-                    } else if up == down {
-                        q[i] - up * c[i]
-                    } else {
-                        q[i] - q[i].select(T::lit(up * c[i]), T::lit(down * c[i]))
-                    }
-                };
+                let cell =
+                    |(&up, &down): (&f32, &f32)| cell_step(q[i], up * c[i], down * c[i]).map_or(q[i], |s| q[i] - s);
                 cells[i].pos.iter().zip(&cells[i].neg).map(cell).collect()
             });
             nearest_copy(a, at, m, w, raw)
@@ -307,14 +300,10 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
             // found from there, not from the last), then held to those there are
             let cells = crate::sdf::cell_copies(s.node());
             let at: [Vec<T>; 3] = std::array::from_fn(|i| {
+                let own = (x[i] / c[i]).round();
+                let side = x[i] - own * c[i];
                 let cell = |(&up, &down): (&f32, &f32)| {
-                    if up == 0.0 && down == 0.0 {
-                        return q[i];
-                    }
-                    let own = (x[i] / c[i]).round();
-                    let side = x[i] - own * c[i];
-                    let step = if up == down { T::lit(up) } else { side.select(T::lit(up), T::lit(down)) };
-                    x[i] - (own + step).clamp(-n[i], n[i]) * c[i]
+                    cell_step(side, up, down).map_or(q[i], |s| x[i] - (own + s).clamp(-n[i], n[i]) * c[i])
                 };
                 cells[i].pos.iter().zip(&cells[i].neg).map(cell).collect()
             });
@@ -336,21 +325,11 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
             // own sector the point is on (a part refused for needing too many
             // was never built)
             let sectors = crate::sdf::polar_copies(a, *n).unwrap_or_else(|_| crate::sdf::CellCopies::own());
-            let mut best: Option<(T, M::W)> = None;
-            for (&up, &down) in sectors.pos.iter().zip(&sectors.neg) {
-                let turn = match (up * sector, down * sector) {
-                    (0.0, 0.0) => ang,
-                    (u, d) if u == d => ang - u,
-                    (u, d) => ang - ang.select(T::lit(u), T::lit(d)),
-                };
-                let o = at(turn);
-                let copy = lower(a, v3(o[0], o[1], o[2]), m, w);
-                best = Some(match best {
-                    None => copy,
-                    Some(so_far) => min_of(m, so_far, copy),
-                });
-            }
-            best.expect("at least the point's own sector")
+            let copies = sectors.pos.iter().zip(&sectors.neg).map(|(&up, &down)| {
+                let o = at(cell_step(ang, up * sector, down * sector).map_or(ang, |s| ang - s));
+                lower(a, v3(o[0], o[1], o[2]), m, w)
+            });
+            union_of(m, copies)
         }
         Node::Elongate { a, h } => {
             let q = v3(p.x - p.x.clamp(-h.x, h.x), p.y - p.y.clamp(-h.y, h.y), p.z - p.z.clamp(-h.z, h.z));
@@ -425,19 +404,25 @@ fn min_of<T: Num, M: Mats<T>>(m: &M, (a, wa): (T, M::W), (b, wb): (T, M::W)) -> 
 /// of each copy that can be nearest: see [`crate::sdf::CellCopies`]), so the
 /// union is exact where the part is. `raw` as for [`lower_as`].
 fn nearest_copy<T: Num, M: Mats<T>>(a: &Sdf, at: [Vec<T>; 3], m: &M, w: &M::W, raw: bool) -> (T, M::W) {
-    let mut best: Option<(T, M::W)> = None;
-    for &x in &at[0] {
-        for &y in &at[1] {
-            for &z in &at[2] {
-                let copy = lower_as(a, v3(x, y, z), m, w, raw);
-                best = Some(match best {
-                    None => copy,
-                    Some(so_far) => min_of(m, so_far, copy),
-                });
-            }
-        }
+    let [xs, ys, zs] = &at;
+    let points = xs.iter().flat_map(|&x| ys.iter().flat_map(move |&y| zs.iter().map(move |&z| v3(x, y, z))));
+    union_of(m, points.map(|p| lower_as(a, p, m, w, raw)))
+}
+
+/// The union, in order, of copies of a repeated part (at least one).
+fn union_of<T: Num, M: Mats<T>>(m: &M, copies: impl Iterator<Item = (T, M::W)>) -> (T, M::W) {
+    copies.reduce(|so_far, copy| min_of(m, so_far, copy)).expect("at least the copy in the point's own cell")
+}
+
+/// How far one copy of a repeated part is from the point's own, in the
+/// coordinate the point is folded to: `up` for a point on the positive side of
+/// its cell (`side` ≥ 0), `down` on the negative side; `None` for the own copy.
+fn cell_step<T: Num>(side: T, up: f32, down: f32) -> Option<T> {
+    match (up, down) {
+        (0.0, 0.0) => None,
+        (u, d) if u == d => Some(T::lit(u)),
+        (u, d) => Some(side.select(T::lit(u), T::lit(d))),
     }
-    best.expect("at least one copy per axis")
 }
 
 /// A part's value `d` with Lipschitz bound `from`, brought down to the bound `to`

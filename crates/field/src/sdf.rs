@@ -527,7 +527,8 @@ fn own_ops(node: &Node) -> usize {
         // (the cell's point per axis, and the min over the copies)
         Node::Repeat { .. } | Node::RepeatLimited { .. } => {
             let cells = cell_copies(node);
-            let (sum, product) = (cells.iter().map(CellCopies::len).sum::<usize>(), copies(node));
+            let sum = cells.iter().map(CellCopies::len).sum::<usize>();
+            let product = cells.iter().map(CellCopies::len).product::<usize>();
             // (per axis its cell and each copy's coordinate; per copy a min and a weights select)
             24 + 8 * sum + 3 * product
         }
@@ -538,8 +539,8 @@ fn own_ops(node: &Node) -> usize {
 }
 
 /// How many times a node evaluates each child: a repetition once per copy it
-/// may need (the product over its axes of [`CellCopies::len`], 2 for a polar
-/// neighbour), anything else once.
+/// may need (the product over its axes of [`CellCopies::len`]; a polar one,
+/// its sectors' from [`polar_copies`]), anything else once.
 fn copies(node: &Node) -> usize {
     match node {
         Node::Repeat { .. } | Node::RepeatLimited { .. } => cell_copies(node).iter().map(CellCopies::len).product(),
