@@ -239,6 +239,8 @@ pub(crate) struct SdfNode {
     /// Bit `i`: the field is known to be unchanged by mirroring axis `i` (see
     /// [`Sdf::mirror_symmetric`]).
     pub symmetric: u8,
+    /// Per axis, where the shape changes along it (see [`variation`]).
+    pub varying: [Span; 3],
 }
 
 /// A signed distance field: a node of the field graph.
@@ -319,6 +321,130 @@ fn symmetry(node: &Node, dim: Dim) -> u8 {
     }
 }
 
+/// Where along one axis a shape changes: an interval of the axis that holds
+/// every part of it that a move along the axis changes (a copy of it is moved
+/// so), empty where nothing does (a floor along x, a cylinder along its axis).
+/// For a bounded shape its bounds; for an unbounded one, the span of its parts
+/// that are not unchanged along the axis, where that is known (a floor with
+/// columns on it: the columns'), else the whole axis.
+///
+/// What a repetition needs it for: where a part is a union, blend or
+/// intersection (a combination that grows with each of its values) of parts
+/// unchanged along the axis and others, its copies differ only in those others,
+/// and the copy nearest a point is that of their nearest one, so the cells
+/// their span reaches are the ones to evaluate ([`CellCopies`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Span {
+    pub lo: f32,
+    pub hi: f32,
+}
+
+impl Span {
+    /// Unchanged along the axis.
+    pub const NONE: Span = Span { lo: f32::INFINITY, hi: f32::NEG_INFINITY };
+    /// Changing anywhere along it (or not known).
+    pub const ALL: Span = Span { lo: f32::NEG_INFINITY, hi: f32::INFINITY };
+
+    fn is_none(self) -> bool {
+        self.lo > self.hi
+    }
+
+    fn is_finite(self) -> bool {
+        self.lo.is_finite() && self.hi.is_finite()
+    }
+
+    fn hull(self, o: Span) -> Span {
+        Span { lo: self.lo.min(o.lo), hi: self.hi.max(o.hi) }
+    }
+
+    /// The span moved, scaled or grown (none stays none).
+    fn map(self, f: impl Fn(f32, f32) -> (f32, f32)) -> Span {
+        if self.is_none() {
+            return self;
+        }
+        let (a, b) = f(self.lo, self.hi);
+        Span { lo: a.min(b), hi: a.max(b) }
+    }
+}
+
+/// The [`Span`] of `node` (with bounds `bounds`) along axis `i`, from its children's.
+fn variation(node: &Node, dim: Dim, bounds: &Aabb, i: usize) -> Span {
+    if bounds.min[i].is_finite() && bounds.max[i].is_finite() {
+        return Span { lo: bounds.min[i], hi: bounds.max[i] };
+    }
+    let of = |a: &Sdf, j: usize| a.0.varying[j];
+    let unless_none = |v: Span| if v.is_none() { Span::NONE } else { Span::ALL };
+    match node {
+        Node::Prim3(Prim3::Plane { n, .. }) if n[i] == 0.0 => Span::NONE,
+        Node::Prim3(Prim3::Cylinder { .. }) if i == 1 => Span::NONE,
+        // (a 2D field ignores z)
+        Node::Prim2(_) if i == 2 => Span::NONE,
+        Node::Prim2(Prim2::HalfPlane { n, .. }) if n[i] == 0.0 => Span::NONE,
+        Node::Union(list) => list.iter().fold(Span::NONE, |v, c| v.hull(of(c, i))),
+        Node::Combine { op, a, b, .. } => match op {
+            // (growing with each value: the copy nearest is the nearest copy of a part)
+            CombineOp::Intersect
+            | CombineOp::SmoothUnion
+            | CombineOp::SmoothIntersect
+            | CombineOp::ChamferUnion
+            | CombineOp::ChamferIntersect
+            | CombineOp::RoundUnion
+            | CombineOp::RoundIntersect => of(a, i).hull(of(b, i)),
+            // (falling with the part cut away: only one unchanged along the axis)
+            CombineOp::Subtract | CombineOp::SmoothSubtract | CombineOp::ChamferSubtract | CombineOp::RoundSubtract => {
+                if of(b, i).is_none() {
+                    of(a, i)
+                } else {
+                    Span::ALL
+                }
+            }
+            CombineOp::Xor => unless_none(of(a, i).hull(of(b, i))),
+        },
+        Node::Round { a, r } => of(a, i).map(|lo, hi| (lo - r, hi + r)),
+        Node::Elongate { a, h } => of(a, i).map(|lo, hi| (lo - h[i], hi + h[i])),
+        Node::Onion { a, .. } => unless_none(of(a, i)),
+        Node::Translate { a, v } => of(a, i).map(|lo, hi| (lo + v[i], hi + v[i])),
+        Node::Scale { a, s } => of(a, i).map(|lo, hi| (lo * s, hi * s)),
+        Node::ScaleXyz { a, s } => of(a, i).map(|lo, hi| (lo * s[i], hi * s[i])),
+        Node::Mirror { a, axes } if axes.has(i) => of(a, i).map(|lo, hi| {
+            let m = lo.abs().max(hi.abs());
+            (-m, m)
+        }),
+        Node::Tag { a, .. } | Node::Mirror { a, .. } => of(a, i),
+        // the part's point is `inv · p`: moving p along i moves it along column i
+        Node::Rotate { a, inv } => {
+            let keeps = (0..3).all(|j| j == i || (inv[i][j] == 0.0 && inv[j][i] == 0.0));
+            if keeps {
+                let sign = inv[i][i];
+                of(a, i).map(|lo, hi| (lo * sign, hi * sign))
+            } else if (0..3).all(|j| inv[j][i] == 0.0 || of(a, j).is_none()) {
+                Span::NONE
+            } else {
+                Span::ALL
+            }
+        }
+        Node::Repeat { a, period } if period[i] == 0.0 => of(a, i),
+        Node::RepeatLimited { a, period, count } if period[i] == 0.0 || count[i] == 0.0 => of(a, i),
+        Node::Repeat { a, .. } | Node::RepeatLimited { a, .. } => unless_none(of(a, i)),
+        // the copies turn about the up axis: along it as the part, across it only
+        // where the part is unchanged across
+        Node::RepeatPolar { a, .. } => {
+            let (up, across) = if dim == Dim::D2 { (2, [0, 1]) } else { (1, [0, 2]) };
+            if i == up { of(a, i) } else { unless_none(of(a, across[0]).hull(of(a, across[1]))) }
+        }
+        // (the 2D shape's y is the height; its x, the distance from the axis)
+        Node::Revolve { a, .. } => {
+            if i == 1 {
+                of(a, 1)
+            } else {
+                unless_none(of(a, 0))
+            }
+        }
+        Node::Extrude { a, .. } if i < 2 => of(a, i),
+        _ => Span::ALL,
+    }
+}
+
 /// The most copies of its part a repetition evaluates along one axis (see
 /// [`Sdf::repeat`]): a part that reaches over more cells is refused.
 pub const MAX_CELL_COPIES: usize = 8;
@@ -341,7 +467,8 @@ pub const MAX_POLAR_COPIES: usize = 32;
 /// within its cell, other cells for one moved off the origin, more for one
 /// larger than its cell. A part mirror-symmetric across the axis and within its
 /// cell, or convex, is nearest in the point's own cell (see `own_cell`), so
-/// `[0]`. And one unbounded along the axis is taken as within its cell.
+/// `[0]`. For a part without end along the axis, all of this holds of what in
+/// it changes along the axis ([`Span`]): a floor under balls is the balls.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct CellCopies {
     pub pos: Vec<f32>,
@@ -395,45 +522,67 @@ impl CellCopies {
 /// the point's own on an axis it does not repeat on (a limited one: with no
 /// copy beside the first), or where its part is mirror-symmetric.
 pub(crate) fn cell_copies(node: &Node) -> [CellCopies; 3] {
-    let of = |a: &Sdf, period: Vec3, repeats: &dyn Fn(usize) -> bool| {
-        let b = a.bounds();
+    let of = |a: &Sdf, period: Vec3, limited: bool, repeats: &dyn Fn(usize) -> bool| {
         std::array::from_fn(|i| {
-            if !repeats(i) || own_cell(a, i, period[i]) {
+            if !repeats(i) || own_cell(a, i, period[i], limited) {
                 return CellCopies::own();
             }
             // (a part reaching too far was refused when the repetition was built)
-            CellCopies::of(b.min[i], b.max[i], period[i]).unwrap_or_else(|_| CellCopies::own())
+            let v = a.0.varying[i];
+            CellCopies::of(v.lo, v.hi, period[i]).unwrap_or_else(|_| CellCopies::own())
         })
     };
     match node {
-        Node::Repeat { a, period } => of(a, *period, &|i| period[i] > 0.0),
-        Node::RepeatLimited { a, period, count } => of(a, *period, &|i| period[i] > 0.0 && count[i] > 0.0),
+        Node::Repeat { a, period } => of(a, *period, false, &|i| period[i] > 0.0),
+        Node::RepeatLimited { a, period, count } => of(a, *period, true, &|i| period[i] > 0.0 && count[i] > 0.0),
         _ => std::array::from_fn(|_| CellCopies::own()),
     }
 }
 
 /// Whether a repeated part is always nearest in the point's own cell along axis
-/// `i` (period `c`): where it is mirror-symmetric across the axis and lies
-/// within its cell (mirroring about the plane halfway to copy n maps copy n
-/// onto copy 0, which lies on the point's side), or is convex (the distance to
-/// a convex set moved along the axis is convex in the move, and symmetric
-/// about the point's own cell, so it is least there). Not for a symmetric
-/// part wider than its cell that is not convex: a ring's neighbour can hold
-/// the point.
-fn own_cell(a: &Sdf, i: usize, c: f32) -> bool {
-    let b = a.bounds();
-    let within = b.min[i] >= -0.5 * c && b.max[i] <= 0.5 * c;
-    let unbounded = !(b.min[i].is_finite() && b.max[i].is_finite());
-    a.mirror_symmetric(i) && (within || unbounded || a.convex())
+/// `i` (period `c`): where it does not change along the axis (every copy is the
+/// same), or is mirror-symmetric across it and what changes lies within its
+/// cell (mirroring about the plane halfway to copy n maps copy n onto copy 0,
+/// which lies on the point's side), or is convex (the distance to a convex set
+/// moved along the axis is convex in the move, and symmetric about the point's
+/// own cell, so it is least there). Not for a symmetric part wider than its
+/// cell that is not convex: a ring's neighbour can hold the point.
+///
+/// A symmetric part that changes without end along the axis (a zigzag of
+/// tilted planes) is taken in its own cell by an unlimited repetition: the
+/// shader's fold, continuous there and a bound of the shape it draws, for
+/// there is no finite set of copies to take. A limited one refuses it
+/// ([`too_many_copies`]): past its last copy the fold would cut the part.
+fn own_cell(a: &Sdf, i: usize, c: f32, limited: bool) -> bool {
+    let v = a.0.varying[i];
+    if v.is_none() {
+        return true;
+    }
+    let within = v.lo >= -0.5 * c && v.hi <= 0.5 * c;
+    a.mirror_symmetric(i) && (within || a.convex() || (!v.is_finite() && !limited))
 }
 
 /// A repetition's part that reaches over more than [`MAX_CELL_COPIES`] cells
 /// along an axis it repeats on: the error that names it.
 fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(usize) -> bool) -> Option<Sdf> {
-    let b = a.bounds();
-    (0..3).filter(|&i| repeats(i) && !own_cell(a, i, period[i])).find_map(|i| {
-        let n = CellCopies::of(b.min[i], b.max[i], period[i]).err()?;
+    // (an invalid part's own error is the one told)
+    if a.error().is_some() {
+        return None;
+    }
+    let limited = shape == "repeat_limited";
+    (0..3).filter(|&i| repeats(i) && !own_cell(a, i, period[i], limited)).find_map(|i| {
         let axis = ["x", "y", "z"][i];
+        // a part that changes without end along the axis: no set of copies holds the nearest
+        if !a.0.varying[i].is_finite() {
+            return Some(invalid(FieldError::BadParam {
+                shape,
+                param: "part",
+                rule: "bounded along an axis it repeats on, unchanged along it (a floor along x), or for an unlimited repetition mirror-symmetric across it: the copies of a part without end, such as a tilted plane, cannot be counted",
+                value: format!("a part that changes without end along {axis}"),
+            }));
+        }
+        let v = a.0.varying[i];
+        let n = CellCopies::of(v.lo, v.hi, period[i]).err()?;
         Some(invalid(FieldError::BadParam {
             shape,
             param: "period",
@@ -441,8 +590,8 @@ fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(
             value: format!(
                 "{} along {axis}, where the part spans {}..{}: {n} copies",
                 error::num(period[i]),
-                error::num(b.min[i]),
-                error::num(b.max[i])
+                error::num(v.lo),
+                error::num(v.hi)
             ),
         }))
     })
@@ -568,6 +717,7 @@ pub(crate) fn invalid(e: FieldError) -> Sdf {
         count: 1,
         ops: 1,
         symmetric: 0,
+        varying: [Span::ALL; 3],
     }))
 }
 
@@ -620,7 +770,11 @@ impl Sdf {
             return too_steep(&node, steepest);
         }
         let symmetric = symmetry(&node, dim);
-        Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, steepest, bounds, depth, count, ops, symmetric }))
+        let varying = std::array::from_fn(|i| variation(&node, dim, &bounds, i));
+        // (an estimate anywhere below is an estimate: a min or a move of a
+        // fractal's value is not proved to bound its distance either)
+        let exact = if children.iter().any(|c| c.0.exact == Exactness::Estimate) { Exactness::Estimate } else { exact };
+        Sdf(Arc::new(SdfNode { node, dim, exact, lipschitz, steepest, bounds, depth, count, ops, symmetric, varying }))
     }
 
     /// A 3D primitive (validated).
@@ -885,8 +1039,10 @@ impl Sdf {
                     return invalid(FieldError::TooLong(MAX_TAPE_OPS));
                 }
                 let symmetric = list.iter().fold(7, |m, c| m & c.0.symmetric);
+                let node = Node::Union(list);
+                let varying = std::array::from_fn(|i| variation(&node, dim, &b, i));
                 Sdf(Arc::new(SdfNode {
-                    node: Node::Union(list),
+                    node,
                     dim,
                     exact,
                     lipschitz: l,
@@ -896,6 +1052,7 @@ impl Sdf {
                     count,
                     ops,
                     symmetric,
+                    varying,
                 }))
             }
         }
@@ -1251,6 +1408,13 @@ impl Sdf {
     /// against [`MAX_NODES`]). A mirror-symmetric child within its cell, or
     /// convex (a sphere, a box, …) whatever its size, is nearest in the
     /// point's own cell: one copy.
+    ///
+    /// A child without end along a repeated axis is counted by what in it changes
+    /// along the axis (a floor is the same in every copy: balls on it count); one
+    /// that changes without end along it (a tilted plane, a half-space along its
+    /// normal, a repetition along the same axis) is refused unless it is
+    /// mirror-symmetric across the axis, where it is taken in its own cell (the
+    /// shader's fold; [`Sdf::repeat_limited`] refuses that too).
     pub fn repeat(&self, period: Vec3) -> Sdf {
         try_sdf!(
             error::check("repeat", "period", "non-negative in every component", period.min_element(), |v| v >= 0.0)

@@ -413,13 +413,19 @@ fn gen3(r: &mut Pcg, depth: u32, g: Gen) -> Sdf {
                 let p = Vec3::new(r.range(0.0, 1.0), r.range(0.0, 1.0), r.range(0.0, 1.0));
                 let period = Vec3::select(p.cmplt(Vec3::splat(0.4)), Vec3::ZERO, p * 4.0 + 1.0);
                 let part = gen3(r, d, g);
-                part.repeat(fit_period(&part, period))
+                match countable(part.repeat(fit_period(&part, period))) {
+                    Some(s) => s,
+                    None => continue,
+                }
             }
             14 if g.warps => {
                 let period = r.vec3(1.0, 3.0);
                 let count = Vec3::new(r.below(3) as f32, r.below(3) as f32, r.below(3) as f32);
                 let part = gen3(r, d, g);
-                part.repeat_limited(fit_period(&part, period), count)
+                match countable(part.repeat_limited(fit_period(&part, period), count)) {
+                    Some(s) => s,
+                    None => continue,
+                }
             }
             15 if g.warps => gen3(r, d, g).repeat_polar(1 + r.below(9) as u32),
             16 => gen3(r, d, g).elongate(r.vec3(0.0, 0.6)),
@@ -473,13 +479,19 @@ fn gen2(r: &mut Pcg, depth: u32, g: Gen) -> Sdf {
             11 if g.warps => {
                 let period = Vec3::new(r.range(1.0, 4.0), r.range(0.0, 4.0), 0.0);
                 let part = gen2(r, d, g);
-                part.repeat(fit_period(&part, period))
+                match countable(part.repeat(fit_period(&part, period))) {
+                    Some(s) => s,
+                    None => continue,
+                }
             }
             12 if g.warps => {
                 let count = Vec3::new(r.below(3) as f32, r.below(3) as f32, 0.0);
                 let period = r.vec3(1.0, 3.0).with_z(0.0);
                 let part = gen2(r, d, g);
-                part.repeat_limited(fit_period(&part, period), count)
+                match countable(part.repeat_limited(fit_period(&part, period), count)) {
+                    Some(s) => s,
+                    None => continue,
+                }
             }
             13 if g.warps => gen2(r, d, g).repeat_polar(1 + r.below(9) as u32),
             14 => gen2(r, d, g).elongate(r.vec3(0.0, 0.6)),
@@ -492,6 +504,14 @@ fn gen2(r: &mut Pcg, depth: u32, g: Gen) -> Sdf {
         };
         return s;
     }
+}
+
+/// A repetition the generator keeps: `None` where it refused its part for
+/// changing without end along an axis it repeats on (a plane drawn as the
+/// part), and the generator draws again.
+fn countable(s: Sdf) -> Option<Sdf> {
+    let refused = s.check().is_err_and(|e| e.to_string().contains("changes without end along"));
+    (!refused).then_some(s)
 }
 
 /// A random valid field: mostly 3D, sometimes 2D.
@@ -1592,21 +1612,26 @@ fn an_off_centre_part_repeats_as_the_union_of_its_copies() {
 }
 
 /// A repetition counts its part once per copy it evaluates, so nested
-/// repetitions of a part off centre (8 copies a level in 3D, 2 a polar one)
-/// reach the size limit in a few levels instead of compiling 8^10 boxes; a
-/// symmetric part costs one copy a level; a limited repetition with one copy
-/// on an axis needs no neighbour there.
+/// repetitions of a part off centre (2 copies a polar one, 8 a level in 3D
+/// where the levels repeat along different axes) reach the size limit in a few
+/// levels instead of compiling 8^10 boxes (one repeated again along the same
+/// axis is refused at once: it changes without end along it); a symmetric part
+/// costs one copy a level; a limited repetition with one copy on an axis needs
+/// no neighbour there.
 #[test]
 fn nested_repetitions_of_an_off_centre_part_are_counted_per_copy() {
     let turned = box3(Vec3::new(0.3, 0.2, 0.1)).rotate(Vec3::ONE, 30.0);
+    let again = turned.repeat(Vec3::ONE).repeat(Vec3::ONE).check().unwrap_err().to_string();
+    assert!(again.contains("changes without end along x"), "{again}");
+    // (the node count or, first, the tape's ops)
+    let past = |s: &Sdf| matches!(s.check(), Err(FieldError::TooLarge(_) | FieldError::TooLong(_)));
+    // (each level cut to its cell and moved off centre: bounded, 8 copies or more)
     let mut s = turned.clone();
     let mut levels = 0;
     while s.check().is_ok() && levels < 12 {
-        s = s.repeat(Vec3::ONE);
+        s = (s.repeat(Vec3::ONE) & box3(Vec3::splat(0.5))).translate(Vec3::splat(0.1));
         levels += 1;
     }
-    // (the node count or, first, the tape's ops)
-    let past = |s: &Sdf| matches!(s.check(), Err(FieldError::TooLarge(_) | FieldError::TooLong(_)));
     assert!(past(&s), "{levels} levels: {:?}", s.check());
     assert!(levels <= 8, "{levels} levels before the limit");
     let mut s = box3(Vec3::new(0.3, 0.2, 0.1)).translate(Vec3::new(1.0, 0.0, 0.3));
@@ -2640,6 +2665,78 @@ fn a_repeated_part_off_its_cell_or_wider_than_it_is_the_union_of_its_copies() {
     );
     // (a convex mirror-symmetric one is nearest in its own cell, whatever its size)
     assert!(sphere(5.0).repeat(Vec3::new(1.0, 0.0, 0.0)).check().is_ok());
+}
+
+/// A part without end along the axis it repeats on: what does not change along
+/// the axis (a floor) is the same in every copy, so the cells to evaluate are
+/// those of the rest (balls off their cells, on the floor or blended into it),
+/// and the field is the union of the copies (seeded parts and points, tree walk
+/// and tape); a part that changes without end along the axis (a tilted plane,
+/// a half-space along its normal, a lattice repeated again in a limited
+/// repetition) has no copies to count and is refused: two copies of a tilted
+/// slab read 13.5 where a slab was 0.11 away.
+#[test]
+fn a_part_without_end_repeats_by_what_changes_along_the_axis() {
+    let mut r = Pcg::new(31);
+    for case in 0..40 {
+        let ball = |r: &mut Pcg| {
+            sphere(r.range(0.05, 0.4)).translate(Vec3::new(r.range(-1.5, 1.5), r.range(0.0, 0.6), r.range(-1.5, 1.5)))
+        };
+        let floor = plane(Vec3::Y, r.range(-0.2, 0.2));
+        let balls = ball(&mut r) | ball(&mut r);
+        let part = if case % 2 == 0 { floor | balls } else { balls.smooth_union(&floor, r.range(0.05, 0.3)) };
+        let c = Vec3::new(r.range(0.8, 2.0), 0.0, r.range(0.8, 2.0));
+        let limited = case % 4 >= 2;
+        let rep = if limited { part.repeat_limited(c, Vec3::new(2.0, 0.0, 2.0)) } else { part.repeat(c) };
+        rep.check().unwrap_or_else(|e| panic!("case {case}: {e}"));
+        let tape = rep.compile().unwrap();
+        let mut ev = PointEval::new(&tape);
+        let ks: Vec<f32> =
+            if limited { (-2..=2).map(|k| k as f32).collect() } else { (-12..=12).map(|k| k as f32).collect() };
+        for _ in 0..200 {
+            let p = r.in_box(Vec3::new(-6.0, -0.5, -6.0), Vec3::new(6.0, 1.5, 6.0));
+            let want = ks
+                .iter()
+                .flat_map(|&i| ks.iter().map(move |&k| Vec3::new(i * c.x, 0.0, k * c.z)))
+                .map(|o| part.eval_reference(p - o))
+                .fold(f32::INFINITY, f32::min);
+            for (how, got) in [("tree", rep.eval_reference(p)), ("tape", ev.eval(p))] {
+                assert!((got - want).abs() < 1e-4, "case {case} ({how}), period {c}, at {p}: {got} against {want}");
+            }
+        }
+    }
+    let x = Vec3::new(1.0, 0.0, 0.0);
+    let refused = [
+        ("repeat", plane(Vec3::new(1.0, 1.0, 0.0).normalize(), 0.0).onion(0.1).repeat(x)),
+        ("repeat", cylinder(Vec2::ZERO, 0.2).rotate_z(45.0).repeat(x)),
+        ("repeat_limited", plane(Vec3::Y, 1.0).repeat_limited(Vec3::new(0.0, 0.2, 0.0), Vec3::Y)),
+        ("repeat_limited", sphere(0.2).repeat(x).repeat_limited(x * 0.5, x)),
+    ];
+    for (k, (op, rep)) in refused.iter().enumerate() {
+        let e = rep.check().expect_err("a part without end").to_string();
+        assert!(e.starts_with(&format!("{op}: part must be bounded")) && e.contains("without end along"), "{k}: {e}");
+    }
+    // (along an axis it does not change on, a part without end is one copy: a
+    // cylinder along y stacked in y, a floor repeated across the ground)
+    assert!(cylinder(Vec2::ZERO, 0.2).repeat_limited(Vec3::Y, Vec3::splat(3.0)).check().is_ok());
+    assert_eq!(plane(Vec3::Y, 0.0).repeat(Vec3::new(1.0, 0.0, 1.0)).node_count(), 2);
+}
+
+/// A fractal's estimate stays an estimate through what is built on it (a cut
+/// by a box, a blend, a move): renderers trace estimates whole, unpruned.
+#[test]
+fn an_estimate_stays_an_estimate_through_every_op() {
+    let bulb = mandelbulb(8, 8);
+    for s in [
+        bulb.clone() & box3(Vec3::splat(2.0)),
+        bulb.clone() - sphere(0.3),
+        bulb.smooth_union(&sphere(0.5), 0.2),
+        bulb.onion(0.01),
+        bulb.translate(Vec3::X).scale(0.5),
+        bulb.clone() | sphere(1.0),
+    ] {
+        assert_eq!(s.exactness(), Exactness::Estimate, "{s:?}");
+    }
 }
 
 /// A polar repetition of a part turned off its sector, or wider than it, is
