@@ -314,11 +314,20 @@ pub(crate) fn read_script(path: &Path) -> std::io::Result<String> {
     if let Some(rest) = text.strip_prefix('\u{feff}') {
         text = rest.to_string();
     }
+    // a lone carriage return (an old Mac line end, a doubled CRLF) ends a line,
+    // as editors show it and as the engine counts it in a comment (outside one
+    // it took it for a space: the lines it named were not the ones shown)
+    if text.contains('\r') {
+        let mut chars = text.chars().peekable();
+        let mut plain = String::with_capacity(text.len());
+        while let Some(c) = chars.next() {
+            plain.push(if c == '\r' && chars.peek() != Some(&'\n') { '\n' } else { c });
+        }
+        text = plain;
+    }
     Ok(text)
 }
 
-/// Why a script is not text: where its first byte that is not UTF-8 stands,
-/// and what the file probably is.
 /// A script file's bytes as text, or why they are not UTF-8: the first bad
 /// byte, with its line and column (and a hint for UTF-16).
 pub fn utf8_text(bytes: Vec<u8>) -> Result<String, String> {

@@ -1613,6 +1613,27 @@ fn a_byte_order_mark_is_not_part_of_the_script() {
     load(&path).unwrap();
 }
 
+/// A lone carriage return ends a line, as an editor shows it: the engine
+/// counted one in a comment as a line and one elsewhere as a space, so a
+/// comment ending in `\r\r\n` (a doubled CRLF) moved every later error a
+/// line down, onto an empty one.
+#[test]
+fn a_lone_carriage_return_ends_a_line_wherever_it_stands() {
+    let dir = folder("lone-cr");
+    let path = dir.join("cr.rhai");
+    for (text, line) in [
+        ("// c\r\r\nsphere(-1.0)\r\r\n", 3),
+        ("// c\rsphere(-1.0)\n", 2),
+        ("let a = 1;\rsphere(-1.0)\n", 2),
+        ("let a = 1;\r\nsphere(-1.0)\r\n", 2),
+    ] {
+        std::fs::write(&path, text).unwrap();
+        let e = load(&path).map(|_| ()).unwrap_err();
+        assert_eq!((e.line, e.col), (line, 1), "{text:?}: {e:?}");
+        assert!(e.to_string().contains("sphere(-1.0)"), "{text:?}: the line shown is the error's: {e}");
+    }
+}
+
 #[test]
 fn whole_number_settings_say_what_is_wrong() {
     let e = load_str("s.rhai", "scene(sphere(1.0)).settings(#{ march: #{ max_steps: -1 } })", &Options::default())
