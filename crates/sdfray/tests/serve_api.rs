@@ -668,6 +668,16 @@ fn field_backgrounds_are_bands_iso_lines_and_the_surface() {
 #[test]
 fn values_and_probes() {
     let s = Server::start(&[]);
+    // a field whose shapes lie far out: no fitted view to send back, an error
+    // (not a view of no width and a scale of null)
+    for x in ["1e8", "20000.0"] {
+        let script = format!("circle(1.0).translate([{x}, 0.0])");
+        let r = s.post("/api/field", &json!({ "scene": { "script": script }, "size": [64, 64] }));
+        assert_status(&r, 422, "the view fitted to the shapes");
+    }
+    // a probe's ε below the trace's least rounds its stencil to one value
+    let r = s.post("/api/probe", &json!({ "scene": { "builtin": "unit-circle" }, "point": [2, 0], "eps": 1e-30 }));
+    assert_status(&r, 422, "eps must be from 0.000001 to 10");
     let v = s
         .post("/api/value", &json!({ "scene": { "builtin": "unit-circle" }, "points": [[0, 0], [2, 0], [0, 1]] }))
         .json();
@@ -721,12 +731,12 @@ fn values_and_probes() {
     assert_status(
         &s.post("/api/probe", &json!({ "scene": { "builtin": "unit-circle" }, "point": [1, 0], "eps": 0 })),
         422,
-        "eps must be positive",
+        "eps must be from 0.000001 to 10, got 0",
     );
     assert_status(
         &s.post("/api/probe", &json!({ "scene": { "builtin": "unit-circle" }, "point": [1, 0], "eps": 11 })),
         422,
-        "at most 10",
+        "eps must be from 0.000001 to 10, got 11",
     );
 }
 
@@ -1333,6 +1343,10 @@ fn other_sites_are_kept_out() {
     // no Host at all
     let r = raw(s.port, "GET /api/info HTTP/1.0\r\n\r\n", b"");
     assert_eq!(r.status, 400);
+    // two, the second another site's (which one a proxy read is not known)
+    let two =
+        format!("GET /api/info HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nHost: evil\r\nConnection: close\r\n\r\n", s.port);
+    assert_status(&raw(s.port, &two, b""), 400, "more than one Host header");
 }
 
 #[test]

@@ -437,7 +437,20 @@ pub fn field(f: &PlaneField, req: &FieldRequest, go_on: &dyn Fn() -> bool) -> Re
     let aspect = w as f32 / h as f32;
     let world = match &req.view {
         Some(v) => rect("view", v)?,
-        None => default_view(f, aspect),
+        // (held to a given view's rule: a shape far out fits no view that can be sent back)
+        None => {
+            let v = default_view(f, aspect);
+            let spec = RectSpec { min: v.min.to_array(), max: v.max.to_array() };
+            rect("view", &spec).map_err(|_| {
+                ApiError::invalid(format!(
+                    "the view fitted to the shapes, ({}, {})..({}, {}), must lie within ±{MAX_COORD} of 0 and be more than 0.0001 wide and high: give a view",
+                    readable(v.min.x),
+                    readable(v.min.y),
+                    readable(v.max.x),
+                    readable(v.max.y)
+                ))
+            })?
+        }
     }
     .fit_aspect(aspect);
     let scale = w as f32 / world.size().x;
@@ -512,7 +525,8 @@ pub fn values(f: &PlaneField, req: &ValueRequest) -> Result<ValueResponse, ApiEr
 pub fn probe_at(f: &PlaneField, req: &ProbeRequest) -> Result<ProbeResponse, ApiError> {
     let p = point("point", req.point)?;
     let eps = req.eps.unwrap_or(0.12);
-    ensure(eps.is_finite() && eps > 0.0 && eps <= 10.0, || format!("eps must be positive and at most 10, got {eps}"))?;
+    // (as the trace's ε: below it the stencil's samples round to one value)
+    ensure(eps.is_finite() && (1e-6..=10.0).contains(&eps), || format!("eps must be from 0.000001 to 10, got {eps}"))?;
     let p = if req.snap.unwrap_or(true) { project_to_surface(&f.field, p, 1e-3) } else { p };
     let bad = |e: sdfray_figures::FigureError| ApiError::invalid(e.to_string());
     let pr = probe(&f.field, p, eps).map_err(bad)?;

@@ -57,9 +57,15 @@ pub fn router(state: Arc<AppState>) -> Router {
 /// Refuse requests whose `Host` is not this server or whose `Origin` is
 /// another site; mark every answer `nosniff` and API answers `no-store`.
 async fn guard(State(s): St, req: Request, next: Next) -> Response {
-    let host = req.headers().get(header::HOST).and_then(|v| v.to_str().ok()).map(str::to_ascii_lowercase);
-    let Some(host) = host else {
-        return ApiError::bad("the request has no Host header").into_response();
+    // (one Host, as HTTP/1.1 asks: with two, which one a proxy read is not known)
+    let mut hosts = req.headers().get_all(header::HOST).iter();
+    let host = match (hosts.next(), hosts.next()) {
+        (None, _) => return ApiError::bad("the request has no Host header").into_response(),
+        (Some(_), Some(_)) => return ApiError::bad("the request has more than one Host header").into_response(),
+        (Some(h), None) => match h.to_str() {
+            Ok(h) => h.to_ascii_lowercase(),
+            Err(_) => return ApiError::bad("the request's Host header is not ASCII text").into_response(),
+        },
     };
     if let Some(allowed) = &s.hosts
         && !allowed.contains(&host)
