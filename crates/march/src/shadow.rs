@@ -79,6 +79,7 @@ impl ShadowState {
     pub const START: ShadowState = ShadowState { t: 0.0, ph: 1e20, res: 1.0, steps: 0 };
 
     /// Whether the ray's march is over: dark, past its end, or out of steps.
+    #[inline]
     pub fn ended(&self, ray: &ShadowRay, s: &ShadowSettings) -> bool {
         self.res == 0.0 || self.t >= ray.t_end || self.steps >= s.max_steps
     }
@@ -87,6 +88,7 @@ impl ShadowState {
     /// no sample could end the ray or lower its estimate: a ray still marching and
     /// short of the fraction `at` of its range moves there, and its next sample
     /// starts the closest-approach estimate afresh (no previous safe sphere).
+    #[inline]
     pub fn skip_to(&mut self, ray: &ShadowRay, s: &ShadowSettings, at: f32) {
         let t = at * ray.t_end;
         if !self.ended(ray, s) && self.t < t {
@@ -95,6 +97,7 @@ impl ShadowState {
     }
 
     /// The light factor (1 lit, 0 dark): soft penumbras are smoothstepped.
+    #[inline]
     pub fn light(&self, s: &ShadowSettings) -> f32 {
         match s.penumbra {
             Penumbra::Hard => self.res,

@@ -17,6 +17,7 @@ pub enum Outcome {
 
 impl Outcome {
     /// Whether the ray hit a surface.
+    #[inline]
     pub fn is_hit(self) -> bool {
         self == Outcome::Hit
     }

@@ -593,6 +593,14 @@ impl<'t> Shader<'t> {
         let (mut pow, mut shadowed) = (Vec::with_capacity(nh), vec![0.0f32; nh]);
         for light in &c.scene.lights {
             let toward = lighting::toward(light, &surf);
+            // (a light without shadows marches nothing: every hit facing it is lit)
+            if light.shadows == Shadows::Off {
+                for (sh, &ndl) in shadowed.iter_mut().zip(&toward.ndl) {
+                    *sh = if ndl > 0.0 { 1.0 } else { 0.0 };
+                }
+                lighting::add_light(light, &surf, &toward, &shadowed, &mut rgb, &mut pow);
+                continue;
+            }
             let mut lit = Vec::with_capacity(nh);
             let (mut o, mut d, mut tm) = (Vec::with_capacity(nh), Vec::with_capacity(nh), Vec::with_capacity(nh));
             for i in 0..nh {
