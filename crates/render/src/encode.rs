@@ -155,11 +155,18 @@ pub fn encode_exr(width: u32, height: u32, channels: &[(&str, Vec<f32>)]) -> Res
     Ok(bytes.into_inner())
 }
 
-/// The beauty image as linear float RGB EXR (shaded frames: exposure applied, no
-/// tone mapping).
+/// The beauty image as linear float RGB EXR: a shaded frame's radiance with the
+/// exposure applied, no tone mapping; a visualization mode's display colours
+/// (depth, normals, steps) decoded from sRGB, so that a viewer, which encodes
+/// the linear values for the screen, shows the PNG's picture. The values
+/// themselves are the AOVs ([`aov_exr`]).
 pub fn beauty_exr(f: &Frame, s: &RenderSettings) -> Result<Vec<u8>, RenderError> {
-    let k = if f.mode == Mode::Shaded { s.exposure } else { 1.0 };
-    let ch = |i: usize| f.color.iter().map(|c| c[i] * k).collect::<Vec<f32>>();
+    let ch = |i: usize| -> Vec<f32> {
+        match f.mode {
+            Mode::Shaded => f.color.iter().map(|c| c[i] * s.exposure).collect(),
+            _ => f.color.iter().map(|c| color::srgb_decode(c[i])).collect(),
+        }
+    };
     encode_exr(f.width, f.height, &[("R", ch(0)), ("G", ch(1)), ("B", ch(2))])
 }
 

@@ -217,7 +217,7 @@ const BLEND_K: f32 = 0.05;
 fn cull_suite(a: &BenchArgs) -> Result<()> {
     let (w, h) = parse_size(&a.size)?;
     if let Some(p) = &a.plot {
-        if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
+        if crate::output::output_extension(p, &["svg"])? != "svg" {
             anyhow::bail!("the plot is SVG: --plot must end in .svg, got {}", p.display());
         }
         crate::output::check_output(p, &[])?;

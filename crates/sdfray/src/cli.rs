@@ -115,7 +115,7 @@ pub struct RenderArgs {
     /// Re-render whenever the scene file (or a file it imports) changes; a broken edit keeps the last image.
     #[arg(long)]
     pub watch: bool,
-    /// Raise a scene script limit: NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory, seconds).
+    /// Set a scene script limit (to raise it, mostly): NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory, seconds).
     #[arg(long = "limit", value_name = "NAME=N")]
     pub limit: Vec<String>,
     /// A built-in standard scene (see `sdfray scenes`; `blobs-N` takes any count up to 100000).

@@ -300,7 +300,7 @@ pub fn run(a: &FigureArgs) -> Result<()> {
     }
     // figures are SVG (with --png, a PNG beside it), named after the figure unless told
     let output = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{}.svg", a.kind.kind().name())));
-    if !output.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
+    if crate::output::output_extension(&output, &["svg"])? != "svg" {
         bail!(
             "a figure is written as SVG: the output must end in .svg (add --png for a PNG beside it), got {}",
             output.display()

@@ -194,6 +194,68 @@ fn probe_hint(args: &[std::ffi::OsString]) -> Option<String> {
         .then(|| "give the point as X Y Z, separated by spaces: sdfray probe scene.rhai 0 1.5 0".into())
 }
 
+/// The arguments with each negative number that clap would take for a flag
+/// written without an exponent: clap's test for a negative number (clap_lex's
+/// `is_number`) passes `-1e3` and `-0.5` but not `-1e-3`, `-1e+3` or `-.5`, which
+/// it then reports as unknown flags. The digits move, none change, so the value
+/// parses as it would have. Nothing after `--` is touched (a file may be named so).
+fn plain_numbers(args: impl Iterator<Item = std::ffi::OsString>) -> Vec<std::ffi::OsString> {
+    let mut escaped = false;
+    args.map(|a| {
+        escaped |= a == "--";
+        match a.to_str().and_then(|w| w.strip_prefix('-')).filter(|_| !escaped).and_then(plain_decimal) {
+            Some(plain) => format!("-{plain}").into(),
+            None => a,
+        }
+    })
+    .collect()
+}
+
+/// `word`, a decimal number with a signed exponent or a leading dot (`1e-3`,
+/// `2.5E+2`, `.5`), as digits and a point alone (`0.001`, `250`, `0.5`); `None`
+/// for any other word, and for an exponent past ±400 (an f32 or f64 reads it as
+/// 0 or ∞ either way: left as typed).
+fn plain_decimal(word: &str) -> Option<String> {
+    let (mantissa, exp) = match word.find(['e', 'E']) {
+        Some(i) => (&word[..i], Some(&word[i + 1..])),
+        None => (word, None),
+    };
+    let signed = exp.is_some_and(|e| e.starts_with(['+', '-']));
+    if !(signed || mantissa.starts_with('.')) {
+        return None;
+    }
+    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    let digits_only = |d: &str| d.bytes().all(|b| b.is_ascii_digit());
+    if int.len() + frac.len() == 0 || !digits_only(int) || !digits_only(frac) {
+        return None;
+    }
+    let shift: i32 = match exp {
+        Some(e) => {
+            let body = e.strip_prefix(['+', '-']).unwrap_or(e);
+            if body.is_empty() || body.len() > 3 || !digits_only(body) {
+                return None;
+            }
+            let v: i32 = body.parse().ok()?;
+            if v > 400 {
+                return None;
+            }
+            if e.starts_with('-') { -v } else { v }
+        }
+        None => 0,
+    };
+    // move the point `shift` places through the digits, padding with zeros
+    let digits = format!("{int}{frac}");
+    let point = int.len() as i32 + shift;
+    let plain = if point <= 0 {
+        format!("0.{}{digits}", "0".repeat(point.unsigned_abs() as usize))
+    } else if point as usize >= digits.len() {
+        format!("{digits}{}", "0".repeat(point as usize - digits.len()))
+    } else {
+        format!("{}.{}", &digits[..point as usize], &digits[point as usize..])
+    };
+    Some(plain)
+}
+
 /// For a point given to `probe` with a coordinate of −inf or −NaN, which clap
 /// takes for a flag: what probe says of a point that is not finite.
 fn probe_infinite(args: &[std::ffi::OsString]) -> Option<String> {
@@ -225,7 +287,7 @@ fn main() -> ExitCode {
         default_sigpipe();
         remove_temporaries_on_stop();
     }
-    let cli = match cli::Cli::try_parse() {
+    let cli = match cli::Cli::try_parse_from(plain_numbers(std::env::args_os())) {
         Ok(c) => c,
         // --help and --version print as clap formats them
         Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion) => {

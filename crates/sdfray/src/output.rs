@@ -8,7 +8,8 @@
 //! replaced is kept under a second name first (a hard link where it is ours, at
 //! no cost; a copy otherwise), another user's files are renamed first, while
 //! nothing is replaced yet, and a failed rename puts back those already
-//! replaced ([`place_all`]). Rejected: writing and renaming file by file (a
+//! replaced ([`place_all`]); an old file that cannot be put back stays as
+//! `NAME.old`, out of reach of the sweep below. Rejected: writing and renaming file by file (a
 //! failed AOV write would leave a new image beside old AOVs), and copies as
 //! every backup (an image's bytes again, for the rare failure).
 //!
@@ -83,7 +84,8 @@ pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<()> {
         }
         bail!("output directory does not exist: {}", dir.display());
     }
-    let Some(name) = path.file_name() else {
+    // (`a.png/` names a directory to the system: the rename would fail at the end)
+    let Some(name) = path.file_name().filter(|_| !path.as_os_str().as_encoded_bytes().ends_with(b"/")) else {
         bail!("output path has no file name: {}", path.display());
     };
     // (found at the rename otherwise, after the other outputs were renamed)
@@ -97,6 +99,15 @@ pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<()> {
     // (a link to a directory is no directory here: the rename replaces the link)
     if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_dir()) {
         bail!("output is a directory: {}", path.display());
+    }
+    // a folder that takes no new file (read-only, another user's) is found now,
+    // by a temporary made and removed, not at the write after the work (under
+    // the list's lock: a stop cannot leave it behind)
+    {
+        let _list = pending();
+        let (f, tmp) = create_temp(&dir).with_context(|| format!("cannot write {}", path.display()))?;
+        drop(f);
+        let _ = std::fs::remove_file(tmp);
     }
     if let Ok(target) = path.canonicalize() {
         for i in inputs {
@@ -306,7 +317,7 @@ fn place_all(
                 match &backups[j] {
                     Some(b) => {
                         if rename(b, targets[j]).is_err() {
-                            f.kept.push((targets[j].to_path_buf(), b.clone()));
+                            f.kept.push((targets[j].to_path_buf(), lasting(b, targets[j])));
                         }
                     }
                     None if !existed[j] => drop(std::fs::remove_file(targets[j])),
@@ -324,6 +335,22 @@ fn place_all(
         let _ = std::fs::remove_file(b);
     }
     failed.map_or(Ok(()), Err)
+}
+
+/// A name for the backup `b` of `target` that the sweep of stale temporaries
+/// passes over (`NAME.old`, else `NAME.old2` … where taken), once it is the old
+/// file's only copy: made by a hard link, which never replaces a file, and the
+/// temporary name removed. `b` itself where no such name can be made.
+fn lasting(b: &Path, target: &Path) -> PathBuf {
+    let Some(file) = target.file_name().map(|f| f.to_string_lossy().into_owned()) else { return b.to_path_buf() };
+    let names = std::iter::once(format!("{file}.old")).chain((2..).map(|k| format!("{file}.old{k}")));
+    match first_free(&dir_of(target), names, &|n| std::fs::hard_link(b, n)) {
+        Ok(((), kept)) => {
+            let _ = std::fs::remove_file(b);
+            kept
+        }
+        Err(_) => b.to_path_buf(),
+    }
 }
 
 /// Why [`place_all`] stopped: the target (by index) whose rename failed, and the
@@ -438,6 +465,10 @@ fn first_free<T>(
 /// that is only an extension among `exts` (`.png` alone is a hidden file's
 /// name with no extension: meant as `NAME.png`).
 pub fn output_extension(out: &Path, exts: &[&str]) -> Result<String> {
+    // (a directory is told as one, not by the extension it lacks)
+    if std::fs::symlink_metadata(out).is_ok_and(|m| m.is_dir()) {
+        bail!("output is a directory: {}", out.display());
+    }
     let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     let file = out.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase());
     if ext.is_empty() && file.is_some_and(|f| exts.iter().any(|e| f.strip_prefix('.') == Some(*e))) {
@@ -595,6 +626,10 @@ mod tests {
         let (target, backup) = &f.kept[0];
         assert_eq!(target, &b);
         assert_eq!(std::fs::read(backup).unwrap(), b"old b");
+        // (under a name of its own, which no sweep of stale temporaries takes)
+        assert_eq!(backup, &d.join("a.depth.exr.old"));
+        sweep_stale(&d, std::time::Duration::ZERO);
+        assert!(backup.exists());
         assert_eq!(std::fs::read(&a).unwrap(), b"old a");
         assert!(f.left().contains("could not be put back: its old file is"), "{}", f.left());
         for t in temps.iter().chain([backup]) {

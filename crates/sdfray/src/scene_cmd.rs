@@ -27,7 +27,7 @@ pub struct CheckArgs {
     /// The scene file.
     #[arg(value_name = "SCENE.rhai")]
     pub file: PathBuf,
-    /// Raise a script limit: NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory, seconds).
+    /// Set a script limit (to raise it, mostly): NAME=N (operations, call_levels, expr_depth, string_size, array_size, map_size, nodes, memory, seconds).
     #[arg(long = "limit", value_name = "NAME=N")]
     pub limit: Vec<String>,
 }
@@ -44,7 +44,7 @@ pub struct ProbeArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Raise a script limit: NAME=N (see `sdfray check --help`).
+    /// Set a script limit (to raise it, mostly): NAME=N (see `sdfray check --help`).
     #[arg(long = "limit", value_name = "NAME=N")]
     pub limit: Vec<String>,
 }
@@ -442,8 +442,9 @@ pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>)
                 );
             }
             // a broken scene, or (once a render worked: the flags are good) an
-            // output that cannot be written now, is reported and watched past
-            Err(e) if rendered || e.downcast_ref::<SceneError>().is_some() => {
+            // output that cannot be written now, is reported and watched past;
+            // a scene file that is not there at the start is a mistyped name
+            Err(e) if rendered || (e.downcast_ref::<SceneError>().is_some() && file.exists()) => {
                 for f in files {
                     if !watched.contains(&f) {
                         watched.push(f);

@@ -316,12 +316,16 @@ fn camera_start(compiled: &Compiled, aspect: f32) -> Option<Warning> {
     // (three decimals near the scene; past a million, as every message shows numbers)
     let shown = |v: f32| if v.abs() < 1e6 { format!("{v:.3}") } else { sdfray_field::readable(v) };
     // (a hit distance as wide as the scene puts every eye "on a surface": that is ε's doing)
-    let (where_, fix) = match d {
-        d if d < 0.0 => ("inside a shape".to_string(), "out"),
-        d if d * inv_l < eps && d > 0.1 => {
-            (format!("within the hit distance ε = {} of a surface", sdfray_field::readable(eps)), "off it or lower ε")
-        }
-        d if d * inv_l < eps => ("on a surface".to_string(), "off it"),
+    // (placed at what caused it: the camera, or for a wide ε the march settings,
+    // which a flag may have set)
+    let (where_, fix, about) = match d {
+        d if d < 0.0 => ("inside a shape".to_string(), "out", About::Camera),
+        d if d * inv_l < eps && d > 0.1 => (
+            format!("within the hit distance ε = {} of a surface", sdfray_field::readable(eps)),
+            "off it or lower ε",
+            About::March,
+        ),
+        d if d * inv_l < eps => ("on a surface".to_string(), "off it", About::Camera),
         _ => return None,
     };
     let (x, y, z, d) = (shown(p.x), shown(p.y), shown(p.z), shown(d));
@@ -342,7 +346,7 @@ fn camera_start(compiled: &Compiled, aspect: f32) -> Option<Warning> {
             )
         }
     };
-    Some(Warning::new(About::Camera, text))
+    Some(Warning::new(about, text))
 }
 
 /// What to tell the user about a hit distance ε finer than `f32` resolves where

@@ -482,6 +482,21 @@ fn exr_beauty_is_linear_float_rgb() {
     // an upper-case extension is an EXR too
     ok(&dir, &["render", "--scene", "sphere", "--size", "4x4", "-o", "c.EXR"]);
     assert_eq!(read_exr(&dir.join("c.EXR")).0, 4);
+    // a visualization's EXR shows its PNG's picture: the linear values, encoded
+    // for the screen as a viewer does, are the PNG's bytes
+    for mode in ["depth", "normals", "steps"] {
+        for out in ["v.png", "v.exr"] {
+            ok(&dir, &["render", "--scene", "sphere", "--size", "16x12", "--mode", mode, "-o", out]);
+        }
+        let (_, _, png) = png_pixels(&dir.join("v.png"));
+        let (_, _, exr) = read_exr(&dir.join("v.exr"));
+        for (i, px) in png.chunks(3).enumerate() {
+            for (c, name) in ["R", "G", "B"].iter().enumerate() {
+                let shown = sdfray_render::color::to_u8(sdfray_render::color::srgb_encode(exr[*name][i]));
+                assert!(shown.abs_diff(px[c]) <= 1, "{mode} pixel {i} {name}: exr shows {shown}, png {}", px[c]);
+            }
+        }
+    }
 }
 
 #[test]
@@ -578,6 +593,21 @@ fn a_flag_s_bad_value_is_the_flag_s_error_not_the_scene_file_s() {
     let msg = text(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{msg}");
     assert!(msg.starts_with("error: b.rhai:2:6: settings: max steps must be between"), "{msg}");
+    // numbers clap alone would take for flags: a signed exponent, a leading dot
+    for (flags, want) in [
+        (&["--epsilon", "-1e-3"][..], "--epsilon: hit epsilon must be positive and finite, got -0.001"),
+        (&["--max-distance", "-.5"], "--max-distance: max distance must be positive"),
+    ] {
+        let mut args = vec!["render", "s.rhai", "--size", "8x8", "-o", "x.png"];
+        args.extend_from_slice(flags);
+        let msg = fails(&dir, &args);
+        assert!(msg.contains(want), "{flags:?}: {msg}");
+    }
+    // a warning that a flag's value caused is not placed in the file either (a
+    // hit distance wider than the scene puts the eye "on a surface")
+    let (_, err) = ok(&dir, &["render", "s.rhai", "--size", "8x8", "-o", "x.png", "--epsilon", "3e38"]);
+    assert!(err.contains("within the hit distance"), "{err}");
+    assert!(!err.contains("s.rhai:"), "{err}");
 }
 
 #[test]

@@ -172,6 +172,10 @@ fn probe_reports_distance_gradient_and_material() {
     let out = text(&o.stdout);
     assert!(out.starts_with("{\"distance\":-0.5,\"gradient\":["), "{out}");
     assert!(out.contains("\"material\":2"), "{out}");
+    // (a signed exponent and a leading dot read as the numbers they are, not as flags)
+    let o = run(&["probe", &example("sphere.rhai"), "--json", "0", "-5e-1", "-.2e+1"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(text(&o.stdout), out);
 
     // 2D scenes take X Y
     let o = run(&["probe", &example("shapes-2d.rhai"), "0", "5"]);
@@ -464,6 +468,32 @@ fn watch_re_renders_on_every_change_and_keeps_the_last_good_image() {
         edit(&dir.join("lib/later.rhai"), "fn floor() { plane(0.25) }");
         wait_for("the render once it exists", || renders() == 4);
     });
+}
+
+#[test]
+fn watch_of_a_scene_file_that_is_not_there_is_an_error_at_once() {
+    let dir = folder("watch-missing");
+    let mut child = sdfray()
+        .args(["render", "--watch", &dir.join("nothere.rhai").display().to_string(), "--size", "8x8"])
+        .current_dir(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // (a mistyped name, not a file to wait for: bounded, and killed if it waits)
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while child.try_wait().unwrap().is_none() {
+        if std::time::Instant::now() > deadline {
+            child.kill().ok();
+            panic!("--watch of a missing scene file waited instead of failing");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = text(&o.stderr);
+    assert!(err.contains("nothere.rhai") && err.contains("cannot read"), "{err}");
+    assert!(!err.contains("watching"), "{err}");
 }
 
 #[test]
