@@ -346,7 +346,7 @@ impl Span {
     pub const ALL: Span = Span { lo: f32::NEG_INFINITY, hi: f32::INFINITY };
 
     fn is_none(self) -> bool {
-        self.lo > self.hi
+        self == Span::NONE
     }
 
     fn is_finite(self) -> bool {
@@ -369,8 +369,11 @@ impl Span {
 
 /// The [`Span`] of `node` (with bounds `bounds`) along axis `i`, from its children's.
 fn variation(node: &Node, dim: Dim, bounds: &Aabb, i: usize) -> Span {
-    if bounds.min[i].is_finite() && bounds.max[i].is_finite() {
-        return Span { lo: bounds.min[i], hi: bounds.max[i] };
+    // (an empty box, of parts that do not meet, is still a span: a rounding or a
+    // shell grows the parts' field back into a shape there)
+    let (lo, hi) = (bounds.min[i], bounds.max[i]);
+    if lo.is_finite() && hi.is_finite() {
+        return Span { lo: lo.min(hi), hi: lo.max(hi) };
     }
     let of = |a: &Sdf, j: usize| a.0.varying[j];
     let unless_none = |v: Span| if v.is_none() { Span::NONE } else { Span::ALL };
@@ -411,17 +414,24 @@ fn variation(node: &Node, dim: Dim, bounds: &Aabb, i: usize) -> Span {
             (-m, m)
         }),
         Node::Tag { a, .. } | Node::Mirror { a, .. } => of(a, i),
-        // the part's point is `inv · p`: moving p along i moves it along column i
+        // the part's point is `inv · p`: a move along i moves it by column i, along
+        // the part's axes j where inv[j][i] is not 0 (below 1e-6: a quarter turn's
+        // rounding, taken as 0). Unchanged along all of those, the part is
+        // unchanged along i; else its span is the sum of theirs, each weighed by
+        // inv[j][i] (a part unchanged along one of them reaches without end there)
         Node::Rotate { a, inv } => {
-            let keeps = (0..3).all(|j| j == i || (inv[i][j] == 0.0 && inv[j][i] == 0.0));
-            if keeps {
-                let sign = inv[i][i];
-                of(a, i).map(|lo, hi| (lo * sign, hi * sign))
-            } else if (0..3).all(|j| inv[j][i] == 0.0 || of(a, j).is_none()) {
-                Span::NONE
-            } else {
-                Span::ALL
+            let along: Vec<usize> = (0..3).filter(|&j| inv[j][i].abs() >= 1e-6).collect();
+            if along.iter().all(|&j| of(a, j).is_none()) {
+                return Span::NONE;
             }
+            along.iter().fold(Span { lo: 0.0, hi: 0.0 }, |v, &j| {
+                let (w, sj) = (inv[j][i], of(a, j));
+                if sj.is_none() || !sj.is_finite() {
+                    return Span::ALL;
+                }
+                let (x, y) = (w * sj.lo, w * sj.hi);
+                Span { lo: v.lo + x.min(y), hi: v.hi + x.max(y) }
+            })
         }
         Node::Repeat { a, period } if period[i] == 0.0 => of(a, i),
         Node::RepeatLimited { a, period, count } if period[i] == 0.0 || count[i] == 0.0 => of(a, i),
@@ -578,7 +588,7 @@ fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(
                 shape,
                 param: "part",
                 rule: "bounded along an axis it repeats on, unchanged along it (a floor along x), or for an unlimited repetition mirror-symmetric across it: the copies of a part without end, such as a tilted plane, cannot be counted",
-                value: format!("a part that changes without end along {axis}"),
+                value: format!("a part not known to change only within a bounded span along {axis}"),
             }));
         }
         let v = a.0.varying[i];

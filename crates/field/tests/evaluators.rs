@@ -510,7 +510,7 @@ fn gen2(r: &mut Pcg, depth: u32, g: Gen) -> Sdf {
 /// changing without end along an axis it repeats on (a plane drawn as the
 /// part), and the generator draws again.
 fn countable(s: Sdf) -> Option<Sdf> {
-    let refused = s.check().is_err_and(|e| e.to_string().contains("changes without end along"));
+    let refused = s.check().is_err_and(|e| e.to_string().contains("within a bounded span along"));
     (!refused).then_some(s)
 }
 
@@ -1622,7 +1622,7 @@ fn an_off_centre_part_repeats_as_the_union_of_its_copies() {
 fn nested_repetitions_of_an_off_centre_part_are_counted_per_copy() {
     let turned = box3(Vec3::new(0.3, 0.2, 0.1)).rotate(Vec3::ONE, 30.0);
     let again = turned.repeat(Vec3::ONE).repeat(Vec3::ONE).check().unwrap_err().to_string();
-    assert!(again.contains("changes without end along x"), "{again}");
+    assert!(again.contains("within a bounded span along x"), "{again}");
     // (the node count or, first, the tape's ops)
     let past = |s: &Sdf| matches!(s.check(), Err(FieldError::TooLarge(_) | FieldError::TooLong(_)));
     // (each level cut to its cell and moved off centre: bounded, 8 copies or more)
@@ -2705,6 +2705,30 @@ fn a_part_without_end_repeats_by_what_changes_along_the_axis() {
             }
         }
     }
+    // a floor with a ball, turned about the up axis (a quarter turn's rounding
+    // included), and parts that do not meet, grown back into a shape by a
+    // rounding (their box is empty): each the union of its copies along x
+    let floor_ball = plane(Vec3::Y, 1.0) | sphere(0.5).translate(Vec3::new(0.7, 0.0, 0.0));
+    let lens = (sphere(0.5).translate(Vec3::new(-3.0, 0.0, 0.0)) & sphere(0.5).translate(Vec3::new(3.0, 0.0, 0.0)))
+        .translate(Vec3::new(0.4, 0.0, 0.0));
+    let parts = [
+        floor_ball.rotate_y(30.0),
+        floor_ball.rotate_y(90.0),
+        floor_ball.rotate_y(180.0),
+        lens.round(3.0),
+        (plane(Vec3::Y, 20.0) | lens.clone()).round(3.0),
+    ];
+    for (k, part) in parts.iter().enumerate() {
+        let rep = part.repeat(Vec3::new(2.0, 0.0, 0.0));
+        rep.check().unwrap_or_else(|e| panic!("part {k}: {e}"));
+        for _ in 0..200 {
+            let p = r.in_box(Vec3::splat(-5.0), Vec3::splat(5.0));
+            let want =
+                (-12..=12).map(|n| part.eval_reference(p - Vec3::X * (2.0 * n as f32))).fold(f32::INFINITY, f32::min);
+            let got = rep.eval_reference(p);
+            assert!((got - want).abs() < 1e-4, "part {k} at {p}: {got} against {want}");
+        }
+    }
     let x = Vec3::new(1.0, 0.0, 0.0);
     let refused = [
         ("repeat", plane(Vec3::new(1.0, 1.0, 0.0).normalize(), 0.0).onion(0.1).repeat(x)),
@@ -2714,7 +2738,10 @@ fn a_part_without_end_repeats_by_what_changes_along_the_axis() {
     ];
     for (k, (op, rep)) in refused.iter().enumerate() {
         let e = rep.check().expect_err("a part without end").to_string();
-        assert!(e.starts_with(&format!("{op}: part must be bounded")) && e.contains("without end along"), "{k}: {e}");
+        assert!(
+            e.starts_with(&format!("{op}: part must be bounded")) && e.contains("within a bounded span along"),
+            "{k}: {e}"
+        );
     }
     // (along an axis it does not change on, a part without end is one copy: a
     // cylinder along y stacked in y, a floor repeated across the ground)
