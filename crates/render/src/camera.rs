@@ -108,8 +108,14 @@ impl Camera {
     /// Check that the camera defines a basis: eye ≠ target, up not parallel to the
     /// view direction, a field of view in (0, 180) or a positive view height.
     pub fn validate(&self) -> Result<(), String> {
-        if !(self.eye.is_finite() && self.target.is_finite() && self.up.is_finite()) {
-            return Err("camera: eye, target and up must be finite".into());
+        // (the first that is not, named with its value)
+        for (name, v) in [("eye", self.eye), ("target", self.target), ("up", self.up)] {
+            if !v.is_finite() {
+                return Err(format!(
+                    "camera: {name} must be finite, got {}",
+                    sdfray_field::readable_all(&v.to_array())
+                ));
+            }
         }
         let f = self.target - self.eye;
         if f.length() < 1e-6 {
@@ -278,7 +284,13 @@ mod tests {
             "camera: up must be a non-zero vector (a length of at least 1e-6), got [1e-7, 1e-7, 1e-7]"
         );
         assert!(says(Camera { up: Vec3::new(0.0, 1.0, -4.0), ..base }).contains("parallel"));
-        assert!(says(Camera { eye: Vec3::splat(f32::NAN), ..base }).contains("finite"));
+        assert_eq!(
+            says(Camera { eye: Vec3::splat(f32::NAN), ..base }),
+            "camera: eye must be finite, got [NaN, NaN, NaN]"
+        );
+        assert!(
+            says(Camera { up: Vec3::new(0.0, f32::INFINITY, 0.0), ..base }).starts_with("camera: up must be finite")
+        );
         let ortho = |view_height| Camera { projection: Projection::Orthographic { view_height }, ..base };
         assert_eq!(says(ortho(0.0)), "camera: view height must be positive and finite, got 0");
         assert!(says(ortho(f32::INFINITY)).ends_with(

@@ -628,6 +628,9 @@ impl ErrCtx<'_> {
             ParseErrorType::BadInput(rhai::LexError::ImproperSymbol(sym, why)) => {
                 (ErrorKind::Syntax, improper_symbol(sym, why))
             }
+            ParseErrorType::BadInput(rhai::LexError::UnexpectedInput(s)) if invisible(s).is_some() => {
+                (ErrorKind::Syntax, invisible(s).unwrap_or_default())
+            }
             other => (ErrorKind::Syntax, tidy(&other.to_string())),
         };
         // a missing `;` is found at the next token, often on the next line: it
@@ -1581,4 +1584,32 @@ fn operands(name: &str, types: &[String]) -> String {
         }
         _ => what,
     }
+}
+
+/// The message for an unexpected character that does not show, or shows as a
+/// space (a no-break space pasted from a web page, a zero-width space, a
+/// direction mark): named by its code point, since quoted it looks like
+/// nothing or like a plain space. `None` for any other input.
+fn invisible(input: &str) -> Option<String> {
+    let mut chars = input.chars();
+    let (Some(c), None) = (chars.next(), chars.next()) else { return None };
+    let name = match c {
+        '\u{a0}' => "no-break space",
+        '\u{ad}' => "soft hyphen",
+        '\u{200b}' => "zero-width space",
+        '\u{200c}' => "zero-width non-joiner",
+        '\u{200d}' => "zero-width joiner",
+        '\u{200e}' | '\u{200f}' => "direction mark",
+        '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' => "direction control",
+        '\u{2028}' => "line separator",
+        '\u{2029}' => "paragraph separator",
+        '\u{2060}' => "word joiner",
+        '\u{feff}' => "byte-order mark",
+        c if !c.is_ascii() && (c.is_whitespace() || c.is_control()) => "a space or control character",
+        _ => return None,
+    };
+    Some(format!(
+        "unexpected U+{:04X} ({name}), a character that does not show: delete it, or type a plain space (often pasted from a web page)",
+        c as u32
+    ))
 }

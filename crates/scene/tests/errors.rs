@@ -1613,6 +1613,25 @@ fn a_byte_order_mark_is_not_part_of_the_script() {
     load(&path).unwrap();
 }
 
+/// A character that does not show (a no-break space pasted from a web page, a
+/// zero-width space, a direction control) is named by its code point: quoted,
+/// it read as `unexpected ' '` or as nothing at all.
+#[test]
+fn an_invisible_character_is_named_by_its_code_point() {
+    for (c, name) in [
+        ('\u{a0}', "U+00A0 (no-break space)"),
+        ('\u{200b}', "U+200B (zero-width space)"),
+        ('\u{202e}', "U+202E (direction control)"),
+    ] {
+        let e = load_str("s.rhai", &format!("sphere({c}1.0)"), &Options::default()).map(|_| ()).unwrap_err();
+        assert_eq!((e.line, e.col), (1, 8), "{e:?}");
+        assert!(e.message.starts_with(&format!("unexpected {name}, a character that does not show")), "{}", e.message);
+    }
+    // (a visible one is quoted as before)
+    let e = load_str("s.rhai", "sphere(\u{2192}1.0)", &Options::default()).map(|_| ()).unwrap_err();
+    assert!(e.message.contains('\u{2192}'), "{}", e.message);
+}
+
 /// A lone carriage return ends a line, as an editor shows it: the engine
 /// counted one in a comment as a line and one elsewhere as a space, so a
 /// comment ending in `\r\r\n` (a doubled CRLF) moved every later error a

@@ -195,20 +195,44 @@ fn probe_hint(args: &[std::ffi::OsString]) -> Option<String> {
 }
 
 /// The arguments with each negative number that clap would take for a flag
-/// written without an exponent: clap's test for a negative number (clap_lex's
-/// `is_number`) passes `-1e3` and `-0.5` but not `-1e-3`, `-1e+3` or `-.5`, which
-/// it then reports as unknown flags. The digits move, none change, so the value
-/// parses as it would have. Nothing after `--` is touched (a file may be named so).
+/// made a value: clap's test for a negative number (clap_lex's `is_number`)
+/// passes `-1e3` and `-0.5` but not `-1e-3`, `-1e+3` or `-.5`, which it then
+/// reports as unknown flags. After a long flag it joins it (`--epsilon=-1e-3`:
+/// a message shows the value as typed); elsewhere (probe's point) it is written
+/// without an exponent, the digits moved and none changed, so it parses as it
+/// would have. Nothing after `--` is touched (a file may be named so).
 fn plain_numbers(args: impl Iterator<Item = std::ffi::OsString>) -> Vec<std::ffi::OsString> {
+    use clap::CommandFactory;
+    let command = cli::Cli::command();
+    // (whether `--name` of the command named first takes a value)
+    let takes_value = |out: &[std::ffi::OsString], name: &str| {
+        let sub = out.get(1).and_then(|s| s.to_str()).and_then(|s| command.find_subcommand(s));
+        sub.and_then(|c| c.get_arguments().find(|a| a.get_long() == Some(name)))
+            .is_some_and(|a| a.get_action().takes_values())
+    };
+    let mut out: Vec<std::ffi::OsString> = Vec::new();
     let mut escaped = false;
-    args.map(|a| {
+    for a in args {
         escaped |= a == "--";
-        match a.to_str().and_then(|w| w.strip_prefix('-')).filter(|_| !escaped).and_then(plain_decimal) {
-            Some(plain) => format!("-{plain}").into(),
-            None => a,
+        let Some(plain) = a.to_str().and_then(|w| w.strip_prefix('-')).filter(|_| !escaped).and_then(plain_decimal)
+        else {
+            out.push(a);
+            continue;
+        };
+        let flag = out
+            .last()
+            .and_then(|f| f.to_str())
+            .filter(|f| f.len() > 2 && !f.contains('=') && f.strip_prefix("--").is_some_and(|n| takes_value(&out, n)))
+            .map(str::to_string);
+        match flag {
+            Some(f) => {
+                let joined = format!("{f}={}", a.to_string_lossy());
+                *out.last_mut().expect("a flag before") = joined.into();
+            }
+            None => out.push(format!("-{plain}").into()),
         }
-    })
-    .collect()
+    }
+    out
 }
 
 /// `word`, a decimal number with a signed exponent or a leading dot (`1e-3`,
@@ -287,7 +311,8 @@ fn main() -> ExitCode {
         default_sigpipe();
         remove_temporaries_on_stop();
     }
-    let cli = match cli::Cli::try_parse_from(plain_numbers(std::env::args_os())) {
+    let args = plain_numbers(std::env::args_os());
+    let cli = match cli::Cli::try_parse_from(&args) {
         Ok(c) => c,
         // --help and --version print as clap formats them
         Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion) => {
@@ -297,7 +322,6 @@ fn main() -> ExitCode {
         // usage errors: one line, like every other error (and what `render`,
         // the command that runs with none named, would take: said so)
         Err(e) => {
-            let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
             // (a point of −inf reads as a flag to clap: it is told as probe tells an inf)
             if let Some(line) = probe_infinite(&args) {
                 errln!("error: {line}");

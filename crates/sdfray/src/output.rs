@@ -85,7 +85,8 @@ pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<()> {
         bail!("output directory does not exist: {}", dir.display());
     }
     // (`a.png/` names a directory to the system: the rename would fail at the end)
-    let Some(name) = path.file_name().filter(|_| !path.as_os_str().as_encoded_bytes().ends_with(b"/")) else {
+    let raw = path.as_os_str().as_encoded_bytes();
+    let Some(name) = path.file_name().filter(|_| !(raw.ends_with(b"/") || raw.ends_with(b"/.") || raw == b".")) else {
         bail!("output path has no file name: {}", path.display());
     };
     // (found at the rename otherwise, after the other outputs were renamed)
@@ -343,6 +344,12 @@ fn place_all(
 /// temporary name removed. `b` itself where no such name can be made.
 fn lasting(b: &Path, target: &Path) -> PathBuf {
     let Some(file) = target.file_name().map(|f| f.to_string_lossy().into_owned()) else { return b.to_path_buf() };
+    // (a name too long for `.old` loses its end: at most 248 bytes, at a character)
+    let mut cut = file.len().min(248);
+    while !file.is_char_boundary(cut) {
+        cut -= 1;
+    }
+    let file = &file[..cut];
     let names = std::iter::once(format!("{file}.old")).chain((2..).map(|k| format!("{file}.old{k}")));
     match first_free(&dir_of(target), names, &|n| std::fs::hard_link(b, n)) {
         Ok(((), kept)) => {

@@ -597,11 +597,18 @@ fn a_flag_s_bad_value_is_the_flag_s_error_not_the_scene_file_s() {
     for (flags, want) in [
         (&["--epsilon", "-1e-3"][..], "--epsilon: hit epsilon must be positive and finite, got -0.001"),
         (&["--max-distance", "-.5"], "--max-distance: max distance must be positive"),
+        // (named as typed)
+        (&["--epsilon", "-1e+39"], "'--epsilon <E>': -1e+39 is not a finite number"),
     ] {
         let mut args = vec!["render", "s.rhai", "--size", "8x8", "-o", "x.png"];
         args.extend_from_slice(flags);
         let msg = fails(&dir, &args);
         assert!(msg.contains(want), "{flags:?}: {msg}");
+    }
+    // an output that names a folder, however spelt, is refused before the render
+    for out in ["x.png/", "x.png/."] {
+        let msg = fails(&dir, &["render", "s.rhai", "--size", "8x8", "-o", out]);
+        assert!(msg.contains("output path has no file name"), "{out}: {msg}");
     }
     // a warning that a flag's value caused is not placed in the file either (a
     // hit distance wider than the scene puts the eye "on a surface")
