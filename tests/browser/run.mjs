@@ -278,7 +278,7 @@ test('scene: a view the explorer cannot show is the script\'s error, and a good 
   for (const far of ['figure(circle(0.5)).view([20000.0, 0.0], 2.0)\n', 'figure(circle(0.5)).view([0.0, 0.0], 30000.0)\n']) {
     await ta.fill(far);
     await until('the error', () => box.isVisible());
-    assert.match(await box.innerText(), /figure view: the explorer shows views centred within/);
+    assert.match(await box.innerText(), /view: the explorer shows views centred within/);
     // the last good drawing stays, rays and field alike
     assert.equal(await page.locator('#scene-svg g.ray').count(), 9);
     await ta.fill(good);

@@ -244,6 +244,13 @@ fn projecting_lands_on_the_surface() {
         let q = project_to_surface(&field, p, 1e-3);
         assert!(field.value(q).abs() < 1e-4, "{p} → {q}: d = {}", field.value(q));
     }
+    // from far out, onto the near side (a gradient a little short from the
+    // rounding of a far point sent Newton's step across the circle)
+    let unit = Field2::new(&circle(1.0)).unwrap();
+    for x in [2.0f32, 100.0, 1000.0, 9999.0] {
+        let q = project_to_surface(&unit, Vec2::new(x, 0.0), 1e-3);
+        assert!((q - Vec2::X).length() < 1e-3, "from {x}: {q}");
+    }
 }
 
 #[test]

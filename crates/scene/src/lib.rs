@@ -768,6 +768,8 @@ fn sites(st: &State, errs: &Errors, v: &Dynamic, content: &Content, end: Site) -
     }
     if let Some(f) = v.read_lock::<FigureVal>() {
         out.made = f.made.as_ref().map(site).or(out.made);
+        // (a figure's view is its camera)
+        out.camera = f.viewed.as_ref().map(site);
     }
     // (the default camera is the scene's: a bare shape's too)
     out.camera = out.camera.or(out.made.clone());

@@ -75,8 +75,8 @@ pub struct Sites {
     /// The `scene(..)` or `figure(..)` call that made it, or the end of the
     /// script for a bare shape.
     pub made: Option<Site>,
-    /// The last `.camera(..)` call on it; for the default camera, where the
-    /// scene was made.
+    /// The last `.camera(..)` call on it (a figure's: its last `.view(..)`);
+    /// for the default camera or view, where the scene or figure was made.
     pub camera: Option<Site>,
     /// The last `.settings(..)` call on it that set `march`.
     pub march: Option<Site>,

@@ -641,7 +641,7 @@ static CORE: &[Func] = &[
         if field.dim() != Dim::D2 {
             return Err(c.wrong("needs a 2D shape, got a 3D one (use scene(shape) for 3D)"));
         }
-        ok(FigureVal { field, view: None, made: Some(c.site()) })
+        ok(FigureVal { field, view: None, made: Some(c.site()), viewed: None })
     }),
     method(G::Figure, R::Figure, "view", &[p("center", V2), p("height", F)], "figure", "Show the region of height `height` (world units) centred on `center`; it must lie within 1e6 of 0, the height counting twice (for a wide picture), and be at least 0.0001 high.", "figure(circle(1.0)).view([0.0, 0.0], 3.0)", |c| {
         let (center, h) = (c.v2(0)?, c.f(1)?);
@@ -661,7 +661,7 @@ static CORE: &[Func] = &[
                 sdfray_field::readable(center.y)
             )));
         }
-        ok(FigureVal { view: Some((center, h)), ..c.this_figure()? })
+        ok(FigureVal { view: Some((center, h)), viewed: Some(c.site()), ..c.this_figure()? })
     }),
     // ---- random ----------------------------------------------------------------------
     free(G::Random, "rng", &[d("seed", Int, Lit::I(1))], "rng", "A seeded random number generator (xorshift64*, the one `blobs` uses); copies share its state.", "rng(42)", |c| {

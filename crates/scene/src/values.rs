@@ -349,6 +349,8 @@ pub(crate) struct FigureVal {
     pub view: Option<(Vec2, f32)>,
     /// Where the `figure(..)` call stands.
     pub made: Option<CallSite>,
+    /// Where the last `.view(..)` call stands.
+    pub viewed: Option<CallSite>,
 }
 
 /// The receiver of a method.

@@ -195,7 +195,7 @@ fn bad_flags_are_one_line_errors() {
     let err = fails(&["stepping", "--angle", "inf"], &out);
     assert!(err.contains("'--angle <DEG>'") && err.contains("inf is not a finite number"), "{err}");
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 28] = [
+    let exact: [(&[&str], &str); 27] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
@@ -264,11 +264,6 @@ fn bad_flags_are_one_line_errors() {
         (
             &["field", "--circle", "999990,999990,1e-9"],
             "the view fitted to the shapes, (999990, 999990)..(999990, 999990), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high: give one with --view X0,Y0,X1,Y1",
-        ),
-        // the normal figure's view is around its point
-        (
-            &["normal", "--point", "1e6,1e6"],
-            "--point: the view around the probe point, (999999.25, 999999.56)..(1.00000075e6, 1.00000044e6), must lie within 1e6 of 0 on both axes: give a point nearer 0",
         ),
         // what a ray travels is drawn: past 1e6 the rasterizer panicked on it
         (
@@ -392,6 +387,16 @@ fn a_2d_scene_file_draws_in_every_figure() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("far.rhai:1:1: the view fitted to the shape is 2.5 high about [1e8, 0]"), "{err}");
     ok(&["field", "--scene-file", far.to_str().unwrap(), "--view", "-1,-1,1,1"], &dir.join("v.svg"));
+    // the normal figure's probe point goes onto the surface, from however far
+    // (a far point's Newton step once crossed the shape); its view is around it
+    ok(&["normal", "--point", "1e6,1e6"], &dir.join("n.svg"));
+    let err = fails(&["normal", "--circle", "999999,0,0.5", "--point", "999999.5,0"], &dir.join("e.svg"));
+    assert!(
+        err.contains(
+            "--point: the view around the probe point, (999998.75, -0.48)..(1.00000025e6, 0.48), must lie within 1e6"
+        ),
+        "{err}"
+    );
 }
 
 #[test]

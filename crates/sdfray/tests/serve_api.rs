@@ -469,8 +469,11 @@ fn trace_fans_fixed_steps_and_lipschitz() {
             ("/api/field", json!({ "scene": { "script": script }, "size": [32, 32] })),
         ] {
             let r = s.post(path, &body);
-            assert_status(&r, 422, "figure view: the explorer shows views centred within ±5000 and at most 1250 high");
+            assert_status(&r, 422, "view: the explorer shows views centred within ±5000 and at most 1250 high");
             assert!(r.error().contains(got), "{}", r.error());
+            // (placed at the `.view(..)` call, as the script's own errors are)
+            let j = r.json();
+            assert!(j["line"] == 1 && j["col"].as_u64().is_some_and(|c| c > 19), "{j}");
         }
     }
     let edge = "figure(circle(0.5).translate(5000.0, 0.0, 0.0)).view([5000.0, 0.0], 1250.0)";

@@ -172,17 +172,24 @@ fn build(spec: &PlaneScene) -> Result<PlaneField, ApiError> {
         match loaded.figure() {
             Some(fig) => {
                 let view = fig.view.map(|v| (v.center, v.height));
-                if let Some((c, h)) = view {
-                    // (the page widens the view to its own aspect: a view it cannot
-                    // ask the field of would leave the panel drawing the old scene)
-                    ensure(c.abs().max_element() <= MAX_VIEW_CENTRE && h <= MAX_VIEW_HEIGHT, || {
-                        format!(
-                            "figure view: the explorer shows views centred within ±{MAX_VIEW_CENTRE} and at most {MAX_VIEW_HEIGHT} high, got centre [{}, {}] and height {}",
-                            readable(c.x),
-                            readable(c.y),
-                            readable(h)
-                        )
-                    })?;
+                // (the page widens the view to its own aspect: a view it cannot
+                // ask the field of would leave the panel drawing the old scene;
+                // told at the `.view(..)` call, as the script's own errors are)
+                if let Some((c, h)) = view
+                    && !(c.abs().max_element() <= MAX_VIEW_CENTRE && h <= MAX_VIEW_HEIGHT)
+                {
+                    let message = format!(
+                        "view: the explorer shows views centred within ±{MAX_VIEW_CENTRE} and at most {MAX_VIEW_HEIGHT} high, got centre [{}, {}] and height {}",
+                        readable(c.x),
+                        readable(c.y),
+                        readable(h)
+                    );
+                    let mut e = loaded.error_at_end(message);
+                    if let Some(at) = &loaded.sites.camera {
+                        (e.file, e.line, e.col, e.source_line) =
+                            (at.file.clone(), at.line, at.col, at.source_line.clone());
+                    }
+                    return Err(ApiError::scene(&e));
                 }
                 (fig.field.clone(), view)
             }
