@@ -239,8 +239,8 @@ pub(crate) struct SdfNode {
     /// Bit `i`: the field is known to be unchanged by mirroring axis `i` (see
     /// [`Sdf::mirror_symmetric`]).
     pub symmetric: u8,
-    /// Per axis, where the shape changes along it (see [`variation`]).
-    pub varying: [Span; 3],
+    /// Where the shape changes, per axis and set of axes (see [`Varying`]).
+    pub varying: Varying,
 }
 
 /// A signed distance field: a node of the field graph.
@@ -367,23 +367,78 @@ impl Span {
     }
 }
 
-/// The [`Span`] of `node` (with bounds `bounds`) along axis `i`, from its children's.
-fn variation(node: &Node, dim: Dim, bounds: &Aabb, i: usize) -> Span {
+/// Per set of axes and per axis in it, where the shape's parts that change
+/// along some axis of the set lie (their [`Span`]s): the set `{i}` gives where
+/// the shape changes along `i` ([`Varying::along`]). A turned part needs the
+/// others: a move along a world axis is a move along a mix of the part's axes,
+/// and a part unchanged along one of them (a tube along x) is one that changes
+/// along the mix, without end along x. Rejected: one span per axis, weighed
+/// through the turn (a tube along x beside a ball has the ball's x span; turned,
+/// the tube's copies were lost and the field read 6.87 where a tube was 2.63 away).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Varying([[Span; 3]; 7]);
+
+impl Varying {
+    /// Nothing known: changing everywhere along every axis.
+    pub const ALL: Varying = Varying([[Span::ALL; 3]; 7]);
+
+    /// The span along axis `j` of the parts that change along some axis of `set`
+    /// (a bit set of axes, `j` one of them).
+    fn get(&self, set: u8, j: usize) -> Span {
+        self.0[set as usize - 1][j]
+    }
+
+    /// Where the shape changes along axis `i`.
+    pub fn along(&self, i: usize) -> Span {
+        self.get(1 << i, i)
+    }
+
+    /// Whether no part changes along any axis of `set`.
+    fn unchanged(&self, set: u8) -> bool {
+        axes_of(set).all(|k| self.get(set, k).is_none())
+    }
+}
+
+/// The axes of a bit set of axes.
+fn axes_of(set: u8) -> impl Iterator<Item = usize> {
+    (0..3).filter(move |k| set >> k & 1 == 1)
+}
+
+/// A rotation's weights below this count as 0: a quarter turn's rounding (a
+/// rotation through its quaternion leaves 1.2e-7, an ulp of 1, where 0 was
+/// meant) is not a tilt. A real tilt this small would move a copy 1e5 out by 0.05.
+const TILT: f32 = 5e-7;
+
+/// The [`Varying`] of `node` (with bounds `bounds`), from its children's.
+fn variation(node: &Node, bounds: &Aabb) -> Varying {
+    let mut out = Varying([[Span::NONE; 3]; 7]);
+    for set in 1..=7u8 {
+        for j in axes_of(set) {
+            out.0[set as usize - 1][j] = span_of(node, bounds, set, j);
+        }
+    }
+    out
+}
+
+/// One entry of [`variation`]: along axis `j`, the parts of `node` that change
+/// along some axis of `set`.
+fn span_of(node: &Node, bounds: &Aabb, set: u8, j: usize) -> Span {
     // (an empty box, of parts that do not meet, is still a span: a rounding or a
     // shell grows the parts' field back into a shape there)
-    let (lo, hi) = (bounds.min[i], bounds.max[i]);
+    let (lo, hi) = (bounds.min[j], bounds.max[j]);
     if lo.is_finite() && hi.is_finite() {
         return Span { lo: lo.min(hi), hi: lo.max(hi) };
     }
-    let of = |a: &Sdf, j: usize| a.0.varying[j];
-    let unless_none = |v: Span| if v.is_none() { Span::NONE } else { Span::ALL };
+    let of = |a: &Sdf, s: u8, k: usize| a.0.varying.get(s, k);
+    let or_all = |unchanged: bool| if unchanged { Span::NONE } else { Span::ALL };
     match node {
-        Node::Prim3(Prim3::Plane { n, .. }) if n[i] == 0.0 => Span::NONE,
-        Node::Prim3(Prim3::Cylinder { .. }) if i == 1 => Span::NONE,
+        // a primitive without end: unchanged along the axes it does not depend on
+        Node::Prim3(Prim3::Plane { n, .. }) => or_all(axes_of(set).all(|k| n[k] == 0.0)),
+        Node::Prim3(Prim3::Cylinder { .. }) => or_all(set == 0b010),
         // (a 2D field ignores z)
-        Node::Prim2(_) if i == 2 => Span::NONE,
-        Node::Prim2(Prim2::HalfPlane { n, .. }) if n[i] == 0.0 => Span::NONE,
-        Node::Union(list) => list.iter().fold(Span::NONE, |v, c| v.hull(of(c, i))),
+        Node::Prim2(Prim2::HalfPlane { n, .. }) => or_all(axes_of(set).all(|k| k == 2 || n[k] == 0.0)),
+        Node::Prim2(_) => or_all(set == 0b100),
+        Node::Union(list) => list.iter().fold(Span::NONE, |v, c| v.hull(of(c, set, j))),
         Node::Combine { op, a, b, .. } => match op {
             // (growing with each value: the copy nearest is the nearest copy of a part)
             CombineOp::Intersect
@@ -392,66 +447,78 @@ fn variation(node: &Node, dim: Dim, bounds: &Aabb, i: usize) -> Span {
             | CombineOp::ChamferUnion
             | CombineOp::ChamferIntersect
             | CombineOp::RoundUnion
-            | CombineOp::RoundIntersect => of(a, i).hull(of(b, i)),
-            // (falling with the part cut away: only one unchanged along the axis)
+            | CombineOp::RoundIntersect => of(a, set, j).hull(of(b, set, j)),
+            // (falling with the part cut away: only one unchanged along the axes)
             CombineOp::Subtract | CombineOp::SmoothSubtract | CombineOp::ChamferSubtract | CombineOp::RoundSubtract => {
-                if of(b, i).is_none() {
-                    of(a, i)
+                if b.0.varying.unchanged(set) {
+                    of(a, set, j)
                 } else {
                     Span::ALL
                 }
             }
-            CombineOp::Xor => unless_none(of(a, i).hull(of(b, i))),
+            CombineOp::Xor => or_all(a.0.varying.unchanged(set) && b.0.varying.unchanged(set)),
         },
-        Node::Round { a, r } => of(a, i).map(|lo, hi| (lo - r, hi + r)),
-        Node::Elongate { a, h } => of(a, i).map(|lo, hi| (lo - h[i], hi + h[i])),
-        Node::Onion { a, .. } => unless_none(of(a, i)),
-        Node::Translate { a, v } => of(a, i).map(|lo, hi| (lo + v[i], hi + v[i])),
-        Node::Scale { a, s } => of(a, i).map(|lo, hi| (lo * s, hi * s)),
-        Node::ScaleXyz { a, s } => of(a, i).map(|lo, hi| (lo * s[i], hi * s[i])),
-        Node::Mirror { a, axes } if axes.has(i) => of(a, i).map(|lo, hi| {
+        Node::Round { a, r } => of(a, set, j).map(|lo, hi| (lo - r, hi + r)),
+        Node::Elongate { a, h } => of(a, set, j).map(|lo, hi| (lo - h[j], hi + h[j])),
+        Node::Onion { a, .. } => or_all(a.0.varying.unchanged(set)),
+        Node::Translate { a, v } => of(a, set, j).map(|lo, hi| (lo + v[j], hi + v[j])),
+        Node::Scale { a, s } => of(a, set, j).map(|lo, hi| (lo * s, hi * s)),
+        Node::ScaleXyz { a, s } => of(a, set, j).map(|lo, hi| (lo * s[j], hi * s[j])),
+        Node::Mirror { a, axes } if axes.has(j) => of(a, set, j).map(|lo, hi| {
             let m = lo.abs().max(hi.abs());
             (-m, m)
         }),
-        Node::Tag { a, .. } | Node::Mirror { a, .. } => of(a, i),
-        // the part's point is `inv · p`: a move along i moves it by column i, along
-        // the part's axes j where inv[j][i] is not 0 (below 1e-6: a quarter turn's
-        // rounding, taken as 0). Unchanged along all of those, the part is
-        // unchanged along i; else its span is the sum of theirs, each weighed by
-        // inv[j][i] (a part unchanged along one of them reaches without end there)
+        Node::Tag { a, .. } | Node::Mirror { a, .. } => of(a, set, j),
+        // the part's point is `inv · p`: a move along world axis i moves it by
+        // column i, along the part's axes k where inv[k][i] is not 0; world
+        // coordinate j is the part's point weighed by column j
         Node::Rotate { a, inv } => {
-            let along: Vec<usize> = (0..3).filter(|&j| inv[j][i].abs() >= 1e-6).collect();
-            if along.iter().all(|&j| of(a, j).is_none()) {
+            let column = |i: usize| (0..3).filter(move |&k| inv[k][i].abs() >= TILT);
+            let local = axes_of(set).flat_map(column).fold(0u8, |m, k| m | 1 << k);
+            if local == 0 || a.0.varying.unchanged(local) {
                 return Span::NONE;
             }
-            along.iter().fold(Span { lo: 0.0, hi: 0.0 }, |v, &j| {
-                let (w, sj) = (inv[j][i], of(a, j));
-                if sj.is_none() || !sj.is_finite() {
+            column(j).fold(Span { lo: 0.0, hi: 0.0 }, |v, k| {
+                let (w, sk) = (inv[k][j], of(a, local, k));
+                if sk.is_none() || !sk.is_finite() {
                     return Span::ALL;
                 }
-                let (x, y) = (w * sj.lo, w * sj.hi);
+                let (x, y) = (w * sk.lo, w * sk.hi);
                 Span { lo: v.lo + x.min(y), hi: v.hi + x.max(y) }
             })
         }
-        Node::Repeat { a, period } if period[i] == 0.0 => of(a, i),
-        Node::RepeatLimited { a, period, count } if period[i] == 0.0 || count[i] == 0.0 => of(a, i),
-        Node::Repeat { a, .. } | Node::RepeatLimited { a, .. } => unless_none(of(a, i)),
-        // the copies turn about the up axis: along it as the part, across it only
-        // where the part is unchanged across
-        Node::RepeatPolar { a, .. } => {
-            let (up, across) = if dim == Dim::D2 { (2, [0, 1]) } else { (1, [0, 2]) };
-            if i == up { of(a, i) } else { unless_none(of(a, across[0]).hull(of(a, across[1]))) }
-        }
-        // (the 2D shape's y is the height; its x, the distance from the axis)
-        Node::Revolve { a, .. } => {
-            if i == 1 {
-                of(a, 1)
+        // a repetition's copies reach without end along its axes
+        Node::Repeat { a, period } => {
+            if a.0.varying.unchanged(set) {
+                Span::NONE
+            } else if period[j] > 0.0 {
+                Span::ALL
             } else {
-                unless_none(of(a, 0))
+                of(a, set, j)
             }
         }
-        Node::Extrude { a, .. } if i < 2 => of(a, i),
-        _ => Span::ALL,
+        Node::RepeatLimited { a, period, count } => {
+            if a.0.varying.unchanged(set) {
+                Span::NONE
+            } else if period[j] > 0.0 && count[j] > 0.0 {
+                Span::ALL
+            } else {
+                of(a, set, j)
+            }
+        }
+        // (z bounded: its entries are the bounds'; x and y as the 2D part's, which
+        // changes along z where it changes at all)
+        Node::Extrude { a, .. } => of(a, if set & 0b100 != 0 { 0b111 } else { set }, j),
+        // (the rest turn, bend or displace the point: not known; where they are
+        // bounded, the bounds above hold it)
+        Node::RepeatPolar { .. }
+        | Node::Revolve { .. }
+        | Node::Twist { .. }
+        | Node::Bend { .. }
+        | Node::Displace { .. }
+        | Node::Prim3(_)
+        | Node::Fractal(_)
+        | Node::Invalid(_) => Span::ALL,
     }
 }
 
@@ -538,7 +605,7 @@ pub(crate) fn cell_copies(node: &Node) -> [CellCopies; 3] {
                 return CellCopies::own();
             }
             // (a part reaching too far was refused when the repetition was built)
-            let v = a.0.varying[i];
+            let v = a.0.varying.along(i);
             CellCopies::of(v.lo, v.hi, period[i]).unwrap_or_else(|_| CellCopies::own())
         })
     };
@@ -564,7 +631,7 @@ pub(crate) fn cell_copies(node: &Node) -> [CellCopies; 3] {
 /// there is no finite set of copies to take. A limited one refuses it
 /// ([`too_many_copies`]): past its last copy the fold would cut the part.
 fn own_cell(a: &Sdf, i: usize, c: f32, limited: bool) -> bool {
-    let v = a.0.varying[i];
+    let v = a.0.varying.along(i);
     if v.is_none() {
         return true;
     }
@@ -583,7 +650,7 @@ fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(
     (0..3).filter(|&i| repeats(i) && !own_cell(a, i, period[i], limited)).find_map(|i| {
         let axis = ["x", "y", "z"][i];
         // a part that changes without end along the axis: no set of copies holds the nearest
-        if !a.0.varying[i].is_finite() {
+        if !a.0.varying.along(i).is_finite() {
             return Some(invalid(FieldError::BadParam {
                 shape,
                 param: "part",
@@ -591,7 +658,7 @@ fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(
                 value: format!("a part not known to change only within a bounded span along {axis}"),
             }));
         }
-        let v = a.0.varying[i];
+        let v = a.0.varying.along(i);
         let n = CellCopies::of(v.lo, v.hi, period[i]).err()?;
         Some(invalid(FieldError::BadParam {
             shape,
@@ -727,7 +794,7 @@ pub(crate) fn invalid(e: FieldError) -> Sdf {
         count: 1,
         ops: 1,
         symmetric: 0,
-        varying: [Span::ALL; 3],
+        varying: Varying::ALL,
     }))
 }
 
@@ -780,7 +847,7 @@ impl Sdf {
             return too_steep(&node, steepest);
         }
         let symmetric = symmetry(&node, dim);
-        let varying = std::array::from_fn(|i| variation(&node, dim, &bounds, i));
+        let varying = variation(&node, &bounds);
         // (an estimate anywhere below is an estimate: a min or a move of a
         // fractal's value is not proved to bound its distance either)
         let exact = if children.iter().any(|c| c.0.exact == Exactness::Estimate) { Exactness::Estimate } else { exact };
@@ -1050,7 +1117,7 @@ impl Sdf {
                 }
                 let symmetric = list.iter().fold(7, |m, c| m & c.0.symmetric);
                 let node = Node::Union(list);
-                let varying = std::array::from_fn(|i| variation(&node, dim, &b, i));
+                let varying = variation(&node, &b);
                 Sdf(Arc::new(SdfNode {
                     node,
                     dim,

@@ -2711,7 +2711,10 @@ fn a_part_without_end_repeats_by_what_changes_along_the_axis() {
     let floor_ball = plane(Vec3::Y, 1.0) | sphere(0.5).translate(Vec3::new(0.7, 0.0, 0.0));
     let lens = (sphere(0.5).translate(Vec3::new(-3.0, 0.0, 0.0)) & sphere(0.5).translate(Vec3::new(3.0, 0.0, 0.0)))
         .translate(Vec3::new(0.4, 0.0, 0.0));
+    let tube_ball = cylinder(Vec2::ZERO, 0.2).rotate_z(90.0) | sphere(0.3).translate(Vec3::Z * 0.8);
     let parts = [
+        // (a tube along the axis beside a ball, not turned off it)
+        tube_ball.rotate_x(30.0),
         floor_ball.rotate_y(30.0),
         floor_ball.rotate_y(90.0),
         floor_ball.rotate_y(180.0),
@@ -2733,6 +2736,15 @@ fn a_part_without_end_repeats_by_what_changes_along_the_axis() {
     let refused = [
         ("repeat", plane(Vec3::new(1.0, 1.0, 0.0).normalize(), 0.0).onion(0.1).repeat(x)),
         ("repeat", cylinder(Vec2::ZERO, 0.2).rotate_z(45.0).repeat(x)),
+        // (a tube along x beside a ball, turned: the tube's copies differ along x)
+        (
+            "repeat",
+            (cylinder(Vec2::ZERO, 0.2).rotate_z(90.0) | sphere(0.3).translate(Vec3::Z * 0.8))
+                .rotate_y(45.0)
+                .repeat(x * 3.0),
+        ),
+        // (a plane tilted by a hair: a real tilt, not a quarter turn's rounding)
+        ("repeat", plane(Vec3::Y, 0.0).rotate_z(0.0002).repeat(x * 2e5)),
         ("repeat_limited", plane(Vec3::Y, 1.0).repeat_limited(Vec3::new(0.0, 0.2, 0.0), Vec3::Y)),
         ("repeat_limited", sphere(0.2).repeat(x).repeat_limited(x * 0.5, x)),
     ];
