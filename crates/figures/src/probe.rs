@@ -72,17 +72,18 @@ pub fn probe(field: &Field2, p: Vec2, eps: f32) -> Result<Probe, FigureError> {
     Ok(Probe { point: p, eps, value, left, right, below, above, gradient, normal })
 }
 
-/// Move `p` onto the surface: steps of `f(p)` along the unit gradient `n`,
-/// divided by `|∇f|` where that passes 1 (Newton's step there), at most 32 of
-/// them. For an exact field one step from anywhere lands on the nearest surface
-/// point, and a flatter bound steps short, never across. The gradient's offset
-/// is `eps`, grown with the point's distance from the origin (at 1000, a
-/// thousandth of a unit is a few roundings of the point: the gradient came out
-/// 2% short, and Newton's `f·∇f/|∇f|²` overshot past the far side). Returns `p`
-/// unchanged where the gradient vanishes.
+/// Move `p` onto the surface: Newton steps `p ← p − f(p)·∇f / |∇f|²`, each
+/// halved while it would not lower `|f|`, at most 32 of them. For an exact
+/// field one step from anywhere lands on the nearest surface point; a flatter
+/// or steeper field takes a few. The gradient's offset is `eps`, grown with the
+/// point's distance from the origin and with its value (at 1000 out, an offset
+/// of a thousandth is a few roundings of the point: the gradient came out 2%
+/// short and the step crossed to the far side). Returns `p` unchanged where the
+/// gradient vanishes.
 ///
-/// Rejected: Newton's step everywhere (a gradient a little short sends a far
-/// point across the shape).
+/// Rejected: steps of the value along the unit normal (no crossing, but on a
+/// field flatter than a distance, a stretched circle's, each step shrank the
+/// value by a constant factor only, and 32 of them stopped off the surface).
 pub fn project_to_surface(field: &Field2, p: Vec2, eps: f32) -> Vec2 {
     let mut f = field.evaluator();
     let mut q = p;
@@ -91,14 +92,25 @@ pub fn project_to_surface(field: &Field2, p: Vec2, eps: f32) -> Vec2 {
         if d.abs() < 1e-6 {
             break;
         }
-        let h = eps.max(1e-5).max(1e-5 * q.abs().max_element());
+        let h = eps.max(1e-5).max(1e-5 * q.abs().max_element()).max(1e-3 * d.abs());
         let g = Vec2::new(f(q + Vec2::X * h) - f(q - Vec2::X * h), f(q + Vec2::Y * h) - f(q - Vec2::Y * h)) / (2.0 * h);
-        let len = g.length();
-        if len.is_nan() || len <= 1e-6 {
+        if g.is_nan() || g.length_squared() < 1e-12 {
             break;
         }
-        // step by the value along the unit normal (no farther than Newton's)
-        q -= g * (d / (len * len.max(1.0)));
+        // Newton's step, halved until it lowers |f| (a curved field can send it past)
+        let mut step = g * (d / g.length_squared());
+        let mut moved = false;
+        for _ in 0..24 {
+            let c = q - step;
+            if f(c).abs() < d.abs() {
+                (q, moved) = (c, true);
+                break;
+            }
+            step *= 0.5;
+        }
+        if !moved {
+            break;
+        }
     }
     if q.is_finite() { q } else { p }
 }

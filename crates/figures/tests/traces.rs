@@ -251,6 +251,18 @@ fn projecting_lands_on_the_surface() {
         let q = project_to_surface(&unit, Vec2::new(x, 0.0), 1e-3);
         assert!((q - Vec2::X).length() < 1e-3, "from {x}: {q}");
     }
+    // fields steeper and flatter than a distance (a circle squashed and
+    // stretched), from near and far: onto the near side, on the surface
+    for (s, from, to) in [
+        (Vec3::new(1.0, 10.0, 1.0), [300.0f32, 1000.0, 2000.0], Vec2::X),
+        (Vec3::new(10.0, 1.0, 1.0), [15.0, 100.0, 1000.0], Vec2::X * 10.0),
+    ] {
+        let field = Field2::new(&circle(1.0).scale_xyz(s)).unwrap();
+        for x in from {
+            let q = project_to_surface(&field, Vec2::new(x, 0.0), 1e-3);
+            assert!((q - to).length() < 1e-3 * to.length(), "stretch {s}, from {x}: {q}");
+        }
+    }
 }
 
 #[test]

@@ -204,11 +204,16 @@ fn probe_hint(args: &[std::ffi::OsString]) -> Option<String> {
 fn plain_numbers(args: impl Iterator<Item = std::ffi::OsString>) -> Vec<std::ffi::OsString> {
     use clap::CommandFactory;
     let command = cli::Cli::command();
-    // (whether `--name` of the command named first takes a value)
-    let takes_value = |out: &[std::ffi::OsString], name: &str| {
+    // (whether the flag `--name` or `-n` of the command named first takes a value)
+    let takes_value = |out: &[std::ffi::OsString], flag: &str| {
         let sub = out.get(1).and_then(|s| s.to_str()).and_then(|s| command.find_subcommand(s));
-        sub.and_then(|c| c.get_arguments().find(|a| a.get_long() == Some(name)))
-            .is_some_and(|a| a.get_action().takes_values())
+        let named = |a: &&clap::Arg| match flag.strip_prefix("--") {
+            Some(long) => a.get_long() == Some(long),
+            None => flag
+                .strip_prefix('-')
+                .is_some_and(|c| c.len() == 1 && a.get_short().map(String::from).as_deref() == Some(c)),
+        };
+        sub.and_then(|c| c.get_arguments().find(named)).is_some_and(|a| a.get_action().takes_values())
     };
     let mut out: Vec<std::ffi::OsString> = Vec::new();
     let mut escaped = false;
@@ -222,11 +227,16 @@ fn plain_numbers(args: impl Iterator<Item = std::ffi::OsString>) -> Vec<std::ffi
         let flag = out
             .last()
             .and_then(|f| f.to_str())
-            .filter(|f| f.len() > 2 && !f.contains('=') && f.strip_prefix("--").is_some_and(|n| takes_value(&out, n)))
+            .filter(|f| f.starts_with('-') && f != &"--" && !f.contains('=') && takes_value(&out, f))
             .map(str::to_string);
         match flag {
+            // (`--epsilon=-1e-3`, `-o-1e-3`: clap's own ways to give a value)
             Some(f) => {
-                let joined = format!("{f}={}", a.to_string_lossy());
+                let joined = if f.starts_with("--") {
+                    format!("{f}={}", a.to_string_lossy())
+                } else {
+                    format!("{f}{}", a.to_string_lossy())
+                };
                 *out.last_mut().expect("a flag before") = joined.into();
             }
             None => out.push(format!("-{plain}").into()),
@@ -322,8 +332,10 @@ fn main() -> ExitCode {
         // usage errors: one line, like every other error (and what `render`,
         // the command that runs with none named, would take: said so)
         Err(e) => {
-            // (a point of −inf reads as a flag to clap: it is told as probe tells an inf)
-            if let Some(line) = probe_infinite(&args) {
+            // (a point of −inf reads as a flag to clap: it is told as probe tells an
+            // inf, the point as typed)
+            let typed: Vec<std::ffi::OsString> = std::env::args_os().collect();
+            if let Some(line) = probe_infinite(&typed) {
                 errln!("error: {line}");
                 return ExitCode::from(2);
             }

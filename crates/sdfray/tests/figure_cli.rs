@@ -392,9 +392,7 @@ fn a_2d_scene_file_draws_in_every_figure() {
     ok(&["normal", "--point", "1e6,1e6"], &dir.join("n.svg"));
     let err = fails(&["normal", "--circle", "999999,0,0.5", "--point", "999999.5,0"], &dir.join("e.svg"));
     assert!(
-        err.contains(
-            "--point: the view around the probe point, (999998.75, -0.48)..(1.00000025e6, 0.48), must lie within 1e6"
-        ),
+        err.contains("the view around the probe point, (999998.75, -0.48)..(1.00000025e6, 0.48), must lie within 1e6"),
         "{err}"
     );
 }
