@@ -497,23 +497,53 @@ fn span_of(node: &Node, bounds: &Aabb, set: u8, j: usize) -> Span {
                 of(a, set, j)
             }
         }
+        // (a limited one's, as far as its last copies)
         Node::RepeatLimited { a, period, count } => {
-            if a.0.varying.unchanged(set) {
-                Span::NONE
-            } else if period[j] > 0.0 && count[j] > 0.0 {
-                Span::ALL
-            } else {
-                of(a, set, j)
-            }
+            let reach = period[j] * count[j];
+            if a.0.varying.unchanged(set) { Span::NONE } else { of(a, set, j).map(|lo, hi| (lo - reach, hi + reach)) }
         }
         // (z bounded: its entries are the bounds'; x and y as the 2D part's, which
         // changes along z where it changes at all)
         Node::Extrude { a, .. } => of(a, if set & 0b100 != 0 { 0b111 } else { set }, j),
-        // (the rest turn, bend or displace the point: not known; where they are
+        // the copies turn about the up axis: across it, within the radius of the
+        // part's span across (its two axes mixed); along it, as the part
+        Node::RepeatPolar { a, .. } => {
+            let (u, v, up) = if a.dim() == Dim::D2 { (0, 1, 2) } else { (0, 2, 1) };
+            let across = (1 << u) | (1 << v);
+            let local = if set & across != 0 { across } else { 0 } | (set & (1 << up));
+            if a.0.varying.unchanged(local) {
+                return Span::NONE;
+            }
+            if j == up {
+                return of(a, local, up);
+            }
+            let (su, sv) = (of(a, local, u), of(a, local, v));
+            if !(su.is_finite() && sv.is_finite()) {
+                return Span::ALL;
+            }
+            let r = su.lo.abs().max(su.hi.abs()).hypot(sv.lo.abs().max(sv.hi.abs()));
+            Span { lo: -r, hi: r }
+        }
+        // the profile's x is the distance from the y axis, less the offset: across
+        // y, within the radius its span reaches; along y, as the profile's y
+        Node::Revolve { a, offset } => {
+            let local = if set & 0b101 != 0 { 0b001 } else { 0 } | if set & 0b010 != 0 { 0b010 } else { 0 };
+            if a.0.varying.unchanged(local) {
+                return Span::NONE;
+            }
+            if j == 1 {
+                return of(a, local, 1);
+            }
+            let sx = of(a, local, 0);
+            if !sx.is_finite() {
+                return Span::ALL;
+            }
+            let r = (sx.hi + offset).abs().max((sx.lo + offset).abs());
+            Span { lo: -r, hi: r }
+        }
+        // (the rest bend or displace the point: not known; where they are
         // bounded, the bounds above hold it)
-        Node::RepeatPolar { .. }
-        | Node::Revolve { .. }
-        | Node::Twist { .. }
+        Node::Twist { .. }
         | Node::Bend { .. }
         | Node::Displace { .. }
         | Node::Prim3(_)
@@ -1489,9 +1519,12 @@ impl Sdf {
     /// A child without end along a repeated axis is counted by what in it changes
     /// along the axis (a floor is the same in every copy: balls on it count); one
     /// that changes without end along it (a tilted plane, a half-space along its
-    /// normal, a repetition along the same axis) is refused unless it is
-    /// mirror-symmetric across the axis, where it is taken in its own cell (the
-    /// shader's fold; [`Sdf::repeat_limited`] refuses that too).
+    /// normal, an unlimited repetition along the same axis) is refused unless it
+    /// is mirror-symmetric across the axis, where it is taken in its own cell (the
+    /// shader's fold; [`Sdf::repeat_limited`] refuses that too). Where it changes
+    /// is not known through a shell, a subtraction of a part without end, a
+    /// twist, a bend or a displacement of one: such a part counts as changing
+    /// without end.
     pub fn repeat(&self, period: Vec3) -> Sdf {
         try_sdf!(
             error::check("repeat", "period", "non-negative in every component", period.min_element(), |v| v >= 0.0)

@@ -2720,6 +2720,11 @@ fn a_part_without_end_repeats_by_what_changes_along_the_axis() {
         floor_ball.rotate_y(180.0),
         lens.round(3.0),
         (plane(Vec3::Y, 20.0) | lens.clone()).round(3.0),
+        // a ring on a floor, revolved (wider than its cell: its neighbours count),
+        // balls on a floor about the axis, and a group of balls on a floor
+        (circle(0.3).translate(Vec3::new(2.0, 0.3, 0.0)) | half_plane(Vec2::Y, 0.0)).revolve(0.0),
+        (sphere(0.5).translate(Vec3::new(2.0, 0.0, 0.0)) | plane(Vec3::Y, 0.0)).repeat_polar(6),
+        (plane(Vec3::Y, 0.0) | sphere(0.4)).repeat_limited(Vec3::X, Vec3::X),
     ];
     for (k, part) in parts.iter().enumerate() {
         let rep = part.repeat(Vec3::new(2.0, 0.0, 0.0));
