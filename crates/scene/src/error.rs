@@ -185,7 +185,9 @@ pub(crate) fn visible(s: &str) -> std::borrow::Cow<'_, str> {
         '\0'..='\x1f' => char::from_u32(0x2400 + c as u32).unwrap_or('\u{fffd}'),
         '\x7f' => '\u{2421}',
         c if c.is_control() => '\u{fffd}',
+        // (and the line and paragraph separators, which end a terminal's line)
         '\u{061c}' | '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' => '\u{fffd}',
+        '\u{2028}' | '\u{2029}' => '\u{fffd}',
         c => c,
     };
     if s.chars().all(|c| shown(c) == c) { s.into() } else { s.chars().map(shown).collect::<String>().into() }

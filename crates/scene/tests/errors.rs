@@ -1627,6 +1627,10 @@ fn an_invisible_character_is_named_by_its_code_point() {
         assert_eq!((e.line, e.col), (1, 8), "{e:?}");
         assert!(e.message.starts_with(&format!("unexpected {name}, a character that does not show")), "{}", e.message);
     }
+    // (a line separator is named too, and not echoed raw: it ends a terminal's line)
+    let e = load_str("s.rhai", "sphere(\u{2028}1.0)", &Options::default()).map(|_| ()).unwrap_err();
+    assert!(e.message.starts_with("unexpected U+2028 (line separator)"), "{}", e.message);
+    assert!(!e.to_string().contains('\u{2028}'), "{e}");
     // (a visible one is quoted as before)
     let e = load_str("s.rhai", "sphere(\u{2192}1.0)", &Options::default()).map(|_| ()).unwrap_err();
     assert!(e.message.contains('\u{2192}'), "{}", e.message);
