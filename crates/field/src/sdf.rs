@@ -488,18 +488,13 @@ fn span_of(node: &Node, bounds: &Aabb, set: u8, j: usize) -> Span {
             })
         }
         // a repetition's copies reach without end along its axes
-        Node::Repeat { a, period } => {
-            if a.0.varying.unchanged(set) {
-                Span::NONE
-            } else if period[j] > 0.0 {
-                Span::ALL
-            } else {
-                of(a, set, j)
-            }
-        }
         // (a limited one's, as far as its last copies)
-        Node::RepeatLimited { a, period, count } => {
-            let reach = period[j] * count[j];
+        Node::Repeat { a, period } | Node::RepeatLimited { a, period, .. } => {
+            let reach = match node {
+                Node::RepeatLimited { count, .. } => period[j] * count[j],
+                _ if period[j] > 0.0 => f32::INFINITY,
+                _ => 0.0,
+            };
             if a.0.varying.unchanged(set) { Span::NONE } else { of(a, set, j).map(|lo, hi| (lo - reach, hi + reach)) }
         }
         // (z bounded: its entries are the bounds'; x and y as the 2D part's, which
@@ -679,8 +674,9 @@ fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(
     let limited = shape == "repeat_limited";
     (0..3).filter(|&i| repeats(i) && !own_cell(a, i, period[i], limited)).find_map(|i| {
         let axis = ["x", "y", "z"][i];
+        let v = a.0.varying.along(i);
         // a part that changes without end along the axis: no set of copies holds the nearest
-        if !a.0.varying.along(i).is_finite() {
+        if !v.is_finite() {
             return Some(invalid(FieldError::BadParam {
                 shape,
                 param: "part",
@@ -688,7 +684,6 @@ fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(
                 value: format!("a part not known to change only within a bounded span along {axis}"),
             }));
         }
-        let v = a.0.varying.along(i);
         let n = CellCopies::of(v.lo, v.hi, period[i]).err()?;
         Some(invalid(FieldError::BadParam {
             shape,

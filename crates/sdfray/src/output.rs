@@ -75,8 +75,22 @@ pub(crate) fn dir_of(path: &Path) -> PathBuf {
 }
 
 /// Check, before any work, that `path` can be an output: its directory exists
-/// and it is not one of `inputs`.
+/// and takes a new file, and it is not one of `inputs`.
 pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<()> {
+    check_target(path, inputs)?;
+    // a folder that takes no new file (read-only, another user's) is found now,
+    // by a temporary made and removed, not at the write after the work (under
+    // the list's lock: a stop cannot leave it behind)
+    let _list = pending();
+    let (f, tmp) = create_temp(&dir_of(path)).with_context(|| format!("cannot write {}", path.display()))?;
+    drop(f);
+    let _ = std::fs::remove_file(tmp);
+    Ok(())
+}
+
+/// [`check_output`] but for the folder's taking a new file: what a write checks
+/// again just before it makes its own temporaries (which find that themselves).
+fn check_target(path: &Path, inputs: &[PathBuf]) -> Result<()> {
     let dir = dir_of(path);
     if !dir.is_dir() {
         if dir.exists() {
@@ -100,15 +114,6 @@ pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<()> {
     // (a link to a directory is no directory here: the rename replaces the link)
     if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_dir()) {
         bail!("output is a directory: {}", path.display());
-    }
-    // a folder that takes no new file (read-only, another user's) is found now,
-    // by a temporary made and removed, not at the write after the work (under
-    // the list's lock: a stop cannot leave it behind)
-    {
-        let _list = pending();
-        let (f, tmp) = create_temp(&dir).with_context(|| format!("cannot write {}", path.display()))?;
-        drop(f);
-        let _ = std::fs::remove_file(tmp);
     }
     if let Ok(target) = path.canonicalize() {
         for i in inputs {
@@ -137,7 +142,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8], inputs: &[PathBuf]) -> Result<()>
 /// temporary file is written and synced first; only then are they renamed.
 pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)], inputs: &[PathBuf]) -> Result<()> {
     for (path, _) in files {
-        check_output(path, inputs)?;
+        check_target(path, inputs)?;
     }
 
     let mut temps: Vec<PathBuf> = Vec::new();
