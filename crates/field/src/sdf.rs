@@ -685,12 +685,16 @@ fn too_many_copies(shape: &'static str, a: &Sdf, period: Vec3, repeats: impl Fn(
             }));
         }
         let n = CellCopies::of(v.lo, v.hi, period[i]).err()?;
+        // (a part of parts that do not meet holds no surface, but its field, which
+        // an outer rounding grows back, changes across the gap between them)
+        let b = a.bounds();
+        let what = if b.min[i] > b.max[i] { "is empty (its parts do not meet) and its field changes over" } else { "spans" };
         Some(invalid(FieldError::BadParam {
             shape,
             param: "period",
             rule: "wide enough that a point needs at most 8 copies of the part along an axis (a part off the origin: move it after repeating, not before)",
             value: format!(
-                "{} along {axis}, where the part spans {}..{}: {n} copies",
+                "{} along {axis}, where the part {what} {}..{}: {n} copies",
                 error::num(period[i]),
                 error::num(v.lo),
                 error::num(v.hi)

@@ -2663,6 +2663,13 @@ fn a_repeated_part_off_its_cell_or_wider_than_it_is_the_union_of_its_copies() {
         e.contains("repeat: period must be wide enough") && e.contains("1 along x, where the part spans -4.9..5.1"),
         "{e}"
     );
+    // (and one of parts that do not meet is named empty, not as spanning their gap)
+    let apart = sphere(1.0).translate(Vec3::X * -40.0) & sphere(1.0).translate(Vec3::X * 40.0);
+    let e = apart.round(0.1).repeat(Vec3::new(3.0, 0.0, 0.0)).check().expect_err("a gap over 27 cells").to_string();
+    assert!(
+        e.contains("3 along x, where the part is empty (its parts do not meet) and its field changes over -38.9..38.9"),
+        "{e}"
+    );
     // (a convex mirror-symmetric one is nearest in its own cell, whatever its size)
     assert!(sphere(5.0).repeat(Vec3::new(1.0, 0.0, 0.0)).check().is_ok());
 }

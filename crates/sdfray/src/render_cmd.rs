@@ -208,12 +208,13 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     match (&a.file, a.watch) {
         (Some(file), true) => crate::scene_cmd::watch(file, |inputs| render_once(a, inputs)),
         (None, true) => bail!("--watch needs a scene file: sdfray render --watch scene.rhai"),
-        _ => render_once(a, &mut Vec::new()),
+        _ => render_once(a, &mut Vec::new()).map(drop),
     }
 }
 
 /// One render; the files a scene script read go to `inputs` (never overwritten).
-fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
+/// Returns the files it wrote.
+fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<Vec<PathBuf>> {
     let (w, h) = parse_size(&a.size)?;
     // (where a scene file gave each part, to place its warnings)
     // (and where the script ends, for what is wrong with the whole it built)
@@ -313,5 +314,5 @@ fn render_once(a: &RenderArgs, inputs: &mut Vec<PathBuf>) -> Result<()> {
             crate::output::tell_wrote(&names, (w, h), frame.stats.seconds);
         }
     }
-    Ok(())
+    Ok(files.into_iter().map(|f| f.0).collect())
 }

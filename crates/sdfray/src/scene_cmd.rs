@@ -355,7 +355,8 @@ pub fn picture_2d(fig: &Figure, w: u32, h: u32) -> Result<Vec<u8>> {
     Ok(rgb)
 }
 
-/// `sdfray render` of a 2D scene: its distance field as a PNG.
+/// `sdfray render` of a 2D scene: its distance field as a PNG. Returns the
+/// file it wrote.
 pub fn render_figure(
     a: &RenderArgs,
     fig: &Figure,
@@ -363,7 +364,7 @@ pub fn render_figure(
     name: &std::ffi::OsStr,
     size: (u32, u32),
     inputs: &[PathBuf],
-) -> Result<()> {
+) -> Result<Vec<PathBuf>> {
     let (w, h) = size;
     let out = a.output.clone().unwrap_or_else(|| crate::output::named(name, "png"));
     let ext = crate::output::output_extension(&out, &["png"])?;
@@ -411,16 +412,19 @@ pub fn render_figure(
         Some(crate::cli::StatsFormat::Text) => errln!("{w}x{h} 2D figure: {evals} evals (4/pixel), {secs:.3} s"),
         None => crate::output::tell_wrote(&[out.as_path()], (w, h), secs),
     }
-    Ok(())
+    Ok(vec![out])
 }
 
-/// Run `once` now and again whenever the scene file or a file it read changes.
-/// A failure of the scene (a diagnostic) is printed and watching goes on, as is
-/// any failure once a render has worked (an output folder gone for a while);
-/// any other failure of the first run (a bad flag) ends the watch.
-pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>) -> Result<()> {
+/// Run `once` now and again whenever the scene file or a file it read changes;
+/// it returns the files it wrote. A failure of the scene (a diagnostic) is
+/// printed and watching goes on, as is any failure once a render has worked (an
+/// output folder gone for a while); any other failure of the first run (a bad
+/// flag) ends the watch.
+pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<Vec<PathBuf>>) -> Result<()> {
     let mut watched = vec![file.to_path_buf()];
     let mut rendered = false;
+    // (the last good render's files: kept, unless the user removed them)
+    let mut wrote: Vec<PathBuf> = Vec::new();
     loop {
         // stamped before the render reads them, so that a save during the render
         // is a change too (and starts the next one at once)
@@ -428,8 +432,9 @@ pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>)
         let mut files = Vec::new();
         let started = Instant::now();
         match once(&mut files) {
-            Ok(()) => {
+            Ok(out) => {
                 rendered = true;
+                wrote = out;
                 watched = files;
                 if !watched.iter().any(|f| f == file) {
                     watched.insert(0, file.to_path_buf());
@@ -450,7 +455,8 @@ pub fn watch(file: &Path, mut once: impl FnMut(&mut Vec<PathBuf>) -> Result<()>)
                         watched.push(f);
                     }
                 }
-                let kept = if rendered { "keeping the last good image; " } else { "" };
+                let kept =
+                    if rendered && wrote.iter().all(|f| f.exists()) { "keeping the last good image; " } else { "" };
                 errln!("error: {}\n{kept}watching for changes", crate::with_causes(&e));
             }
             Err(e) => return Err(e),
@@ -487,7 +493,7 @@ mod tests {
                 if calls == 1 {
                     // the user saves while the first render runs
                     std::fs::write(&watched, "scene(sphere(2.0) | sphere(0.5))").unwrap();
-                    return Ok(());
+                    return Ok(Vec::new());
                 }
                 let _ = done.send(calls);
                 loop {

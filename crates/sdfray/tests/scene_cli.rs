@@ -515,6 +515,8 @@ fn watch_keeps_watching_when_the_output_cannot_be_written_for_a_while() {
         std::fs::remove_dir_all(&outdir).unwrap();
         edit(&file, "sphere(0.5)");
         wait_for("the output error", || log_text().contains("output directory does not exist"));
+        // (the last good image went with its folder: none is said to be kept)
+        assert!(!log_text().contains("keeping the last good image"), "{}", log_text());
         std::fs::create_dir_all(&outdir).unwrap();
         edit(&file, "sphere(0.75)");
         wait_for("a render into the folder again", || renders() == 2 && out.exists());
