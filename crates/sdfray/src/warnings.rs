@@ -319,16 +319,35 @@ fn camera_start(compiled: &Compiled, aspect: f32) -> Option<Warning> {
     // (placed at what caused it: the camera, or for a wide ε the march settings,
     // which a flag may have set)
     let (where_, fix, about) = match d {
-        d if d < 0.0 => ("inside a shape".to_string(), "out", About::Camera),
+        d if d < 0.0 => ("inside a shape".to_string(), "out".to_string(), About::Camera),
         d if d * inv_l < eps && d > 0.1 => (
             format!("within the hit distance ε = {} of a surface", sdfray_field::readable(eps)),
-            "off it or lower ε",
+            "off it or lower ε".to_string(),
             About::March,
         ),
-        d if d * inv_l < eps => ("on a surface".to_string(), "off it", About::Camera),
+        // (a union divides a steep part's values by its bound: far from it, its
+        // field can read within ε where the part is not: that part is the cause)
+        d if d * inv_l < eps
+            && d > 0.0
+            && scene.field.steepest() > sdfray_field::STEEP_PART
+            && d * scene.field.steepest() * inv_l >= eps =>
+        {
+            let l = scene.field.steepest();
+            (
+                "within ε of a surface as the field reads it".to_string(),
+                format!(
+                    "off it or make the part with Lipschitz bound {l:.0} less steep: the field reads that part's distance divided by {l:.0}, and the part may be up to {} away",
+                    shown(d * l * inv_l)
+                ),
+                About::Steep,
+            )
+        }
+        d if d * inv_l < eps => ("on a surface".to_string(), "off it".to_string(), About::Camera),
         _ => return None,
     };
-    let (x, y, z, d) = (shown(p.x), shown(p.y), shown(p.z), shown(d));
+    // (a distance that three decimals round to 0 is shown as it is)
+    let shown_d = |v: f32| if v != 0.0 && v.abs() < 1e-3 { format!("{v:.2e}") } else { shown(v) };
+    let (x, y, z, d) = (shown(p.x), shown(p.y), shown(p.z), shown_d(d));
     let text = match share {
         None => format!(
             "the camera is {where_} (distance {d} at the eye ({x}, {y}, {z})): every ray hits where it starts, so the image is flat; move the eye {fix}"
@@ -494,7 +513,7 @@ const ORTHO_EVALS: u32 = 8192;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use sdfray_field::{plane, sphere};
+    use sdfray_field::{box3, plane, sphere};
     use sdfray_render::{Camera, Material};
 
     #[test]
@@ -633,7 +652,15 @@ mod tests {
         let on =
             Scene::new(plane(Vec3::Y, 0.0)).with_camera(Camera::look_at(Vec3::ZERO, Vec3::new(0.0, 1.0, 5.0), 40.0));
         let w = warn(&on, DEFAULT_ASPECT);
-        assert!(w.len() == 1 && w[0].contains("the camera is on a surface (distance 0.000"), "{w:?}");
+        assert!(w.len() == 1 && w[0].contains("the camera is on a surface (distance 0.000 at"), "{w:?}");
+        // a steep part rescaled in a union reads near from afar: named as the cause
+        let twisted = box3(Vec3::ONE).twist(10000.0) | plane(Vec3::Y, 0.0);
+        let w = warn(&Scene::new(twisted), DEFAULT_ASPECT);
+        assert!(
+            w.iter().any(|w| w.contains("the camera is within ε of a surface as the field reads it (distance 3.3")
+                && w.contains("move the eye off it or make the part with Lipschitz bound 14142 less steep: the field reads that part's distance divided by 14142, and the part may be up to 4.7")),
+            "{w:?}"
+        );
         // an ε as wide as the scene: the eye is not on a surface, it is within ε
         let mut wide = Scene::new(ball.clone());
         wide.settings.march.hit_epsilon = 1e6;
