@@ -201,6 +201,14 @@ pub fn probe(a: &ProbeArgs) -> Result<()> {
     let mats = field.compile_materials()?;
     let mut eval = PointEval::new(&tape);
     let d = eval.eval(p);
+    // (within the range, a part scaled down still sees the point that much farther
+    // out, where its f32 arithmetic can overflow)
+    if !d.is_finite() {
+        bail!(
+            "the field is not finite at ({}): its f32 arithmetic overflows this far out (a part scaled down by s sees the point 1/s times farther away); probe nearer the shape",
+            a.coords.iter().map(|&c| sdfray_field::readable(c)).collect::<Vec<_>>().join(", ")
+        );
+    }
     // a step that stays well above the f32 spacing of the point's coordinates
     let g = gradient(&mut eval, p, GradientMethod::Central, 1e-3 * p.length().max(1.0));
     let mut out = vec![0.0; mats.tags.len() + 1];

@@ -204,6 +204,15 @@ fn probe_reports_distance_gradient_and_material() {
             "{err}"
         );
     }
+    // within the range, a part scaled down sees the point farther out, where its
+    // field overflows: an error, not a distance of inf
+    let dir = folder("probe-far");
+    let file = dir.join("small.rhai");
+    std::fs::write(&file, "sphere(1.0).scale(0.001)").unwrap();
+    let o = run(&["probe", file.to_str().unwrap(), "1e17", "0", "0"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stdout));
+    assert!(text(&o.stderr).contains("the field is not finite at (1e17, 0, 0): its f32 arithmetic overflows"));
+    assert!(text(&run(&["probe", file.to_str().unwrap(), "1e16", "0", "0"]).stdout).contains("distance  1000000"));
     // where two materials blend, the colour they mix to, by weight
     let dir = folder("probe-blend");
     let file = dir.join("blend.rhai");
