@@ -98,8 +98,10 @@ impl Noise {
         error::check("noise", "gain", "between 0 and 1", self.gain, |v| (0.0..=1.0).contains(&v))?;
         // past this the lattice coordinates lose every fractional bit (and overflow
         // to NaN further on): noise there is no longer noise
-        let top =
+        // (the last octave's, or with a lacunarity below 1 the first's)
+        let last =
             self.frequency * self.lacunarity.powi(self.octaves.clamp(*OCTAVES.start(), *OCTAVES.end()) as i32 - 1);
+        let top = last.max(self.frequency);
         // (a rule on a derived number, shown as it is: not the ±1e9 bound on
         // numbers given)
         error::holds("noise", "frequency", "at most 1e6 at the highest octave", top <= MAX_FREQUENCY, error::num(top))?;

@@ -421,7 +421,14 @@ impl Prim3 {
             Prim3::CappedCylinderBetween { a, b, r } => {
                 error::finite3(n, "a", *a)?;
                 error::finite3(n, "b", *b)?;
-                error::holds(n, "b", "a point other than a", a.distance(*b) > 0.0, error::nums(&b.to_array()))?;
+                // (a shorter axis has no direction f32 resolves)
+                error::holds(
+                    n,
+                    "b",
+                    "a point at least 1e-9 from a (nearer, 32-bit floats underflow inside the distance)",
+                    a.as_dvec3().distance(b.as_dvec3()) >= error::MIN_SIZE as f64,
+                    error::nums(&b.to_array()),
+                )?;
                 error::positive(n, "r", *r)
             }
             Prim3::RoundedCylinder { ra, rb, h } => {
@@ -695,17 +702,17 @@ impl Prim3 {
                 d.x.max(d.y).min_c(0.0) + d.max_c(0.0).length()
             }
             Prim3::CappedCylinderBetween { a, b, r } => {
-                let ba = *b - *a;
-                let baba = ba.length_squared();
+                // in the cylinder's own frame: the axial coordinate along the unit
+                // axis and the radial distance from it, then `sdCappedCylinder`'s
+                // 2D box. (Quilez's division-free form scales both by |b − a|² and
+                // squares them again: for a short axis the products underflow, and
+                // the field read 0 everywhere.)
+                let (half, u) = cylinder_axis(*a, *b);
                 let pa = p.sub_c(a.to_array());
-                let paba = pa.dot_c(ba.to_array());
-                // radial and axial excess, both scaled by |ba|² to stay division-free
-                let x = pa.scale_c(baba).sub(c3::<T>(ba).scale(paba)).length() - r * baba;
-                let y = (paba - baba * 0.5).abs() - baba * 0.5;
-                let (x2, y2) = (x * x, y * y * baba);
-                let outside = x.select(x2, T::lit(0.0)) + y.select(y2, T::lit(0.0));
-                let d = x.max(y).select(outside, -x2.min(y2));
-                d.sign() * d.abs().sqrt() / baba
+                let h = pa.dot_c(u.to_array());
+                let radial = pa.sub(c3::<T>(u).scale(h)).length();
+                let d = v2(radial - *r, (h - half).abs() - half);
+                d.x.max(d.y).min_c(0.0) + d.max_c(0.0).length()
             }
             Prim3::RoundedCylinder { ra, rb, h } => {
                 let d = v2(p.xz().length() - (ra - rb), p.y.abs() - (h - rb));
@@ -838,6 +845,14 @@ fn box_dist<T: Num>(p: V3<T>, b: Vec3) -> T {
 }
 
 /// The squared distance from `p` to the segment `a`–`b`.
+/// A cylinder's axis from `a` to `b`: half its length and its unit direction
+/// (in f64, then rounded once).
+fn cylinder_axis(a: Vec3, b: Vec3) -> (f32, Vec3) {
+    let ba = b.as_dvec3() - a.as_dvec3();
+    let len = ba.length();
+    ((len * 0.5) as f32, (ba / len).as_vec3())
+}
+
 fn seg_d2<T: Num>(p: V3<T>, a: Vec3, b: Vec3) -> T {
     let pa = p.sub_c(a.to_array());
     let ba = b - a;

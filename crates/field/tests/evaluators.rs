@@ -2404,6 +2404,13 @@ fn numbers_past_the_float_range_are_refused_and_those_within_it_evaluate() {
         }
         other => panic!("{other:?}"),
     }
+    // (with a lacunarity below 1 the first octave is the highest)
+    match sphere(1.0).displace(&Noise::perlin(1).fbm(2, 0.01, 1.0).frequency(1e8), 1e-3).check() {
+        Err(FieldError::BadParam { rule, value, .. }) => {
+            assert_eq!((rule, value.as_str()), ("at most 1e6 at the highest octave", "1e8"));
+        }
+        other => panic!("{other:?}"),
+    }
     let mut r = Pcg::new(0x5ca1e);
     // (the smallest part of each is a tenth of its scale: 1e-9 at the small end)
     for s in [1e-8f32, 1e9] {

@@ -1525,6 +1525,31 @@ fn a_drawn_out_ellipsoid_keeps_long_steps() {
     }
 }
 
+/// A capped cylinder between two points reads its distance whatever the axis's
+/// length: a short one (Quilez's division-free form squares |b − a|² twice, so
+/// an axis of 1e-15 read 0 everywhere), and a long one seen from far off (where
+/// that form overflowed), by the tree walk and the tape alike.
+#[test]
+fn a_capped_cylinder_between_is_exact_for_short_and_long_axes() {
+    for (len, r) in [(1e-9f32, 1e-9f32), (1e-6, 1.0), (1e-3, 0.5), (1e6, 2.0)] {
+        let c = capped_cylinder_between(Vec3::new(0.0, 1.0, 0.0), Vec3::new(len, 1.0, 0.0), r);
+        let tape = c.compile().unwrap();
+        let mut ev = PointEval::new(&tape);
+        let mid = len * 0.5;
+        // above the middle, past an end, off the rim, and far above
+        for (p, d) in [
+            (Vec3::new(mid, 1.0 + r + 2.0, 0.0), 2.0),
+            (Vec3::new(len + 3.0, 1.0, 0.0), 3.0),
+            (Vec3::new(-3.0, 1.0 + r + 4.0, 0.0), 5.0),
+            (Vec3::new(mid, 1e8, 0.0), 1e8 - 1.0 - r),
+        ] {
+            for (how, f) in [("tree", c.eval_reference(p)), ("tape", ev.eval(p))] {
+                assert!((f - d).abs() <= 1e-5 * d, "{how}: length {len}, f({p}) = {f}, the distance is {d}");
+            }
+        }
+    }
+}
+
 // ---- bad parameters -------------------------------------------------------------------
 
 #[test]
@@ -1557,6 +1582,7 @@ fn bad_parameters_are_errors_not_panics() {
         ("capped_cylinder", capped_cylinder(0.0, 0.5)),
         ("capped_cylinder", capped_cylinder(0.5, nan)),
         ("capped_cylinder_between", capped_cylinder_between(Vec3::ONE, Vec3::ONE, 0.5)),
+        ("capped_cylinder_between", capped_cylinder_between(Vec3::ZERO, Vec3::X * 1e-12, 0.5)),
         ("capped_cylinder_between", capped_cylinder_between(Vec3::ZERO, Vec3::ONE, -0.5)),
         ("capped_cylinder_between", capped_cylinder_between(Vec3::splat(nan), Vec3::ONE, 0.5)),
         ("rounded_cylinder", rounded_cylinder(0.5, 0.6, 1.0)),

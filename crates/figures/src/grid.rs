@@ -363,6 +363,14 @@ pub fn simplify_loop(ring: &[Vec2], tol: f32) -> Vec<Vec2> {
     keep[far] = true;
     keep[ring.len()] = true;
     refine(|i| ring[i % ring.len()], &mut keep, vec![(0, far), (far, ring.len())], tol);
+    // (a tolerance as wide as the loop, or NaN, keeps only the two ends: a loop
+    // needs a third, the point farthest from their chord)
+    if keep[..ring.len()].iter().filter(|&&k| k).count() < 3 {
+        let off = |i: usize| seg_distance(ring[i], ring[0], ring[far]);
+        if let Some(i) = (1..ring.len()).filter(|&i| i != far).max_by(|&a, &b| off(a).total_cmp(&off(b))) {
+            keep[i] = true;
+        }
+    }
     (0..ring.len()).filter(|&i| keep[i]).map(|i| ring[i]).collect()
 }
 

@@ -73,9 +73,11 @@ pub fn probe(field: &Field2, p: Vec2, eps: f32) -> Result<Probe, FigureError> {
 }
 
 /// Move `p` onto the surface: Newton steps `p ← p − f(p)·∇f / |∇f|²`, each
-/// halved while it would not lower `|f|`, at most 32 of them. For an exact
-/// field one step from anywhere lands on the nearest surface point; a flatter
-/// or steeper field takes a few. The gradient's offset is `eps`, grown with the
+/// halved while it would not lower `|f|`, at most 32 of them, nine tenths of a
+/// step while `|f| > 1e-3`. For an exact field the steps go straight to the
+/// nearest surface point, each leaving a tenth of the way; a flatter or
+/// steeper field takes a few more. (A field that is not a distance, a displaced
+/// one, is followed down its gradient to a surface point, not always the nearest.) The gradient's offset is `eps`, grown with the
 /// point's distance from the origin and with its value (at 1000 out, an offset
 /// of a thousandth is a few roundings of the point: the gradient came out 2%
 /// short and the step crossed to the far side). Returns `p` unchanged where the
@@ -97,8 +99,12 @@ pub fn project_to_surface(field: &Field2, p: Vec2, eps: f32) -> Vec2 {
         if g.is_nan() || g.length_squared() < 1e-12 {
             break;
         }
-        // Newton's step, halved until it lowers |f| (a curved field can send it past)
-        let mut step = g * (d / g.length_squared());
+        // Newton's step, halved until it lowers |f| (a curved field can send it
+        // past); nine tenths of it while far off, where the gradient's rounding
+        // (parts in 1e5 at 1e6 out) would land a whole step tens of units aside,
+        // on any side of a small shape: each shorter step aims again
+        let part = if d.abs() > 1e-3 { 0.9 } else { 1.0 };
+        let mut step = g * (part * d / g.length_squared());
         let mut moved = false;
         for _ in 0..24 {
             let c = q - step;

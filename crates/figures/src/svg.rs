@@ -76,8 +76,10 @@ pub fn pretty(v: f32) -> String {
     fixed(v, decimals)
 }
 
-/// A number with at most `decimals` decimals, trailing zeros dropped.
+/// A number with at most `decimals` decimals (at most 12: past that an `f32`
+/// has only rounding to show), trailing zeros dropped.
 pub fn fixed(v: f32, decimals: usize) -> String {
+    let decimals = decimals.min(12);
     let mut s = format!("{v:.decimals$}");
     if s.contains('.') {
         while s.ends_with('0') {
@@ -90,8 +92,10 @@ pub fn fixed(v: f32, decimals: usize) -> String {
     if s == "-0" { "0".into() } else { s }
 }
 
-/// A field value for a label: always signed, `decimals` places (`+0.42`, `−0.16`).
+/// A field value for a label: always signed, `decimals` places (`+0.42`,
+/// `−0.16`; at most 12).
 pub fn signed(v: f32, decimals: usize) -> String {
+    let decimals = decimals.min(12);
     let s = format!("{:+.decimals$}", v);
     let zero = format!("{:.decimals$}", 0.0);
     if s.trim_start_matches(['+', '-']) == zero { zero } else { s.replacen('-', "−", 1) }
@@ -261,6 +265,9 @@ mod tests {
         assert_eq!(signed(0.0812, 3), "+0.081");
         assert_eq!(signed(-0.16, 2), "−0.16");
         assert_eq!(signed(-0.0001, 3), "0.000");
+        // (a precision past what an f32 shows is cut, not a string of 2 GB)
+        assert_eq!(fixed(1.25, 1 << 31), "1.25");
+        assert_eq!(signed(0.5, usize::MAX), "+0.500000000000");
     }
 
     #[test]

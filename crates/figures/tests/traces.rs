@@ -251,6 +251,14 @@ fn projecting_lands_on_the_surface() {
         let q = project_to_surface(&unit, Vec2::new(x, 0.0), 1e-3);
         assert!((q - Vec2::X).length() < 1e-3, "from {x}: {q}");
     }
+    // and off the axes, as far as a figure's coordinates go (a whole step from
+    // 1e6 out landed tens of units aside: on the far side of the circle)
+    for p in
+        [Vec2::new(1e6, 1e6), Vec2::new(-1e6, -1e6), Vec2::new(1e6, 1.0), Vec2::new(3e5, -2e5), Vec2::new(-7.0, 5.0)]
+    {
+        let q = project_to_surface(&unit, p, 1e-3);
+        assert!((q - p.normalize()).length() < 1e-2 && unit.value(q).abs() < 1e-5, "from {p}: {q}");
+    }
     // fields steeper and flatter than a distance (a circle squashed and
     // stretched), from near and far: onto the near side, on the surface
     for (s, from, to) in [
@@ -431,4 +439,15 @@ fn a_huge_direction_normalizes() {
     let r = Ray2::new(Vec2::ZERO, Vec2::splat(1e30));
     assert!((r.dir - Vec2::splat(0.5f32.sqrt())).length() < 1e-6, "{}", r.dir);
     assert_eq!(Ray2::new(Vec2::ZERO, Vec2::ZERO).dir, Vec2::ZERO);
+}
+
+#[test]
+fn a_simplified_loop_keeps_three_points_whatever_the_tolerance() {
+    let ring: Vec<Vec2> = (0..9).map(|k| Vec2::from_angle(k as f32 * std::f32::consts::TAU / 9.0)).collect();
+    for tol in [0.0, 0.05, 10.0, f32::INFINITY, f32::NAN] {
+        let s = sdfray_figures::simplify_loop(&ring, tol);
+        assert!(s.len() >= 3 && s.iter().all(|p| ring.contains(p)), "tolerance {tol}: {s:?}");
+    }
+    // (a tolerance finer than every point's offset keeps them all)
+    assert_eq!(sdfray_figures::simplify_loop(&ring, 0.0), ring);
 }

@@ -143,9 +143,12 @@ impl Footprint {
     /// The footprint of a cone `w` wide meeting a surface of unit normal `n` along
     /// the unit direction `d`: the ellipse with semi-axes `w/(2|n·d|)` along the
     /// ray's direction in the surface, and `w/2` across it. A point for a zero (or
-    /// non-finite) width.
+    /// non-finite) width, or a normal or direction with no direction at all; a
+    /// normal or direction that is not of unit length is normalized first.
     pub fn on_surface(w: f32, n: Vec3, d: Vec3) -> Footprint {
-        debug_assert!(!n.is_finite() || n.is_normalized(), "a unit normal, not {n}");
+        let (Some(n), Some(d)) = (n.try_normalize(), d.try_normalize()) else {
+            return Footprint::POINT;
+        };
         if !(w.is_finite() && w > 0.0) {
             return Footprint::POINT;
         }
@@ -166,6 +169,17 @@ impl Footprint {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_normal_or_direction_of_any_length_is_taken_as_its_direction() {
+        let d = Vec3::new(0.3, -1.0, 0.2).normalize();
+        let unit = Footprint::on_surface(0.1, Vec3::Y, d);
+        let long = Footprint::on_surface(0.1, Vec3::Y * 7.0, d * 0.25);
+        assert!((unit.widths - long.widths).abs().max_element() < 1e-6 && (unit.size - long.size).abs() < 1e-6);
+        for (n, d) in [(Vec3::ZERO, d), (Vec3::Y, Vec3::ZERO), (Vec3::NAN, d)] {
+            assert_eq!(Footprint::on_surface(0.1, n, d), Footprint::POINT, "{n} {d}");
+        }
+    }
 
     #[test]
     fn a_footprint_head_on_is_a_disc_and_grazing_it_stretches_along_the_ray() {

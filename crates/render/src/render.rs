@@ -97,7 +97,9 @@ pub fn sample_offset(x: u32, y: u32, s: u32, n: u32) -> Vec2 {
     h ^= h >> 15;
     let jx = (h & 0xffff) as f32 / 65_536.0;
     let jy = (h >> 16) as f32 / 65_536.0;
-    Vec2::new((cx as f32 + jx) / cols as f32, (cy as f32 + jy) / rows as f32)
+    // (for a count past 65 536 the quotient can round up to 1: the next pixel)
+    let below_one = 1.0 - f32::EPSILON / 2.0;
+    Vec2::new((cx as f32 + jx) / cols as f32, (cy as f32 + jy) / rows as f32).min(Vec2::splat(below_one))
 }
 
 struct TileOut {
@@ -551,6 +553,13 @@ mod tests {
         for s in 0..40 {
             let o = sample_offset(7, 9, s, 5);
             assert!(o.cmpge(Vec2::ZERO).all() && o.cmplt(Vec2::ONE).all(), "sample {s}: {o}");
+        }
+        // (so does a cell's last jitter for counts past 65 536, which rounded up to 1)
+        for n in [70_000, 1 << 20, u32::MAX] {
+            for s in [0, n / 2, n - 1] {
+                let o = sample_offset(0, 0, s, n);
+                assert!(o.cmpge(Vec2::ZERO).all() && o.cmplt(Vec2::ONE).all(), "sample {s} of {n}: {o}");
+            }
         }
     }
 }

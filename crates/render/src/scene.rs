@@ -169,7 +169,12 @@ impl Compiled {
     /// compiling again.
     pub fn set_material(&mut self, tag: u32, m: Material) {
         self.scene.set_material(tag, m);
-        self.mats = self.materials.tags.iter().map(|&t| self.scene.material(t)).collect();
+        // (only that tag's entries change: every tag looked up again was a search
+        // of the list per tag, quadratic in a cloud of 100 000 colours)
+        let m = self.scene.material(tag);
+        for (slot, _) in self.mats.iter_mut().zip(&self.materials.tags).filter(|(_, t)| **t == tag) {
+            *slot = m.clone();
+        }
     }
 }
 
@@ -199,5 +204,21 @@ mod tests {
         assert_eq!(part(&good.clone().with_lights(vec![Light::sun(Vec3::Y); 65])), Some(Part::Light(65)));
         let m = Material { reflectivity: 2.0, ..Material::default() };
         assert_eq!(part(&good.with_material(7, m)), Some(Part::Material(7)));
+    }
+
+    #[test]
+    fn a_material_set_after_compiling_is_the_one_a_compile_gives() {
+        use sdfray_field::sphere;
+        let red = Material { color: Vec3::X, ..Material::default() };
+        let field = sphere(1.0).tag(1) | sphere(0.5).tag(2).translate(Vec3::X * 2.0) | sphere(0.3).tag(1);
+        let scene = Scene::new(field).with_material(1, red.clone());
+        let mut c = scene.compile().unwrap();
+        // (a new tag's, and one replaced; the other tags' stay)
+        let blue = Material { color: Vec3::Z, ..Material::default() };
+        c.set_material(2, blue.clone());
+        c.set_material(1, blue.clone());
+        let fresh = scene.with_material(2, blue.clone()).with_material(1, blue).compile().unwrap();
+        assert_eq!(c.mats, fresh.mats);
+        assert_eq!(c.materials.tags, fresh.materials.tags);
     }
 }

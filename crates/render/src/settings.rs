@@ -148,15 +148,24 @@ impl RenderSettings {
     /// Check every setting.
     pub fn validate(&self) -> Result<(), String> {
         self.march.validate().map_err(|e| e.to_string())?;
-        if !(self.normal_epsilon.is_finite() && self.normal_epsilon > 0.0) {
-            return Err(format!("normal epsilon must be positive and finite, got {}", self.normal_epsilon));
+        // (past ±1e9 the stencil's samples, and the AO taps, overflow inside the
+        // distance: the normals came out NaN, every one taken as +y)
+        let most = sdfray_field::MAX_PARAM;
+        if !(self.normal_epsilon.is_finite() && self.normal_epsilon > 0.0 && self.normal_epsilon <= most) {
+            return Err(format!(
+                "normal epsilon must be positive and at most 1e9, got {}",
+                sdfray_field::readable(self.normal_epsilon)
+            ));
         }
         if let Some(ao) = &self.ao {
             if !(1..=16).contains(&ao.samples) {
                 return Err(format!("ao: samples must be between 1 and 16, got {}", ao.samples));
             }
-            if !(ao.distance.is_finite() && ao.distance > 0.0) {
-                return Err(format!("ao: distance must be positive and finite, got {}", ao.distance));
+            if !(ao.distance.is_finite() && ao.distance > 0.0 && ao.distance <= most) {
+                return Err(format!(
+                    "ao: distance must be positive and at most 1e9, got {}",
+                    sdfray_field::readable(ao.distance)
+                ));
             }
             if !(ao.strength.is_finite() && ao.strength >= 0.0) {
                 return Err(format!("ao: strength must be finite and non-negative, got {}", ao.strength));

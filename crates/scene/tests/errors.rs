@@ -574,6 +574,21 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         Value,
         "ao: samples must be between 1 and 16, got 5000000000",
     ),
+    // (sizes past ±1e9 overflow inside the distance: the normals were NaN)
+    (
+        "scene(sphere(1)).settings(#{ normal_epsilon: 1e30 })",
+        1,
+        18,
+        Value,
+        "settings: normal epsilon must be positive and at most 1e9, got 1e30",
+    ),
+    (
+        "scene(sphere(1)).settings(#{ ao: ao(5, 1e20, 1.0) })",
+        1,
+        34,
+        Value,
+        "ao: distance must be positive and at most 1e9, got 1e20",
+    ),
     (
         "scene(sphere(1)).settings(#{ spp: 4294967297 })",
         1,
@@ -646,7 +661,7 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         1,
         1,
         Value,
-        "capped_cylinder_between: b must be a point other than a, got [1, 2, 3]",
+        "capped_cylinder_between: b must be a point at least 1e-9 from a (nearer, 32-bit floats underflow inside the distance), got [1, 2, 3]",
     ),
     ("plane([0, 0, 0], 1)", 1, 1, Value, "plane: n must be a non-zero vector, got [0, 0, 0]"),
     ("sphere(1).material(#{ reflectivity: 2 })", 1, 11, Value, "material: reflectivity must be between 0 and 1, got 2"),
