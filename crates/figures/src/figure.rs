@@ -16,7 +16,7 @@ use crate::probe::{probe, project_to_surface};
 use crate::scenes;
 use crate::svg::{Svg, View, fixed, num, palette, pretty, signed};
 use crate::trace::{Ray2, Trace2, fan, method_name, skipped_surfaces, surface_entry, trace, trace_with_lipschitz};
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 use sdfray_field::{Sdf, readable};
 use sdfray_march::{MarchSettings, Method, Outcome};
 
@@ -427,13 +427,51 @@ fn fit_view(kind: FigureKind, scene: &Sdf, origin: Vec2, point: Vec2, eps: f32, 
         let h = (4.0 * eps).max(0.3);
         return Rect::new(point - Vec2::new(h * 1.6, h), point + Vec2::new(h * 1.6, h));
     }
-    let b = scene.bounds();
-    let (min, max) = (b.min.truncate(), b.max.truncate());
-    let mut r = if min.is_finite() && max.is_finite() { Rect::new(min, max) } else { fallback };
+    // (per axis the shapes' finite extent; on an axis they have none on, the
+    // default view's)
+    let (x, y) = (finite_span(scene, 0), finite_span(scene, 1));
+    let mut r = if x.is_none() && y.is_none() {
+        fallback
+    } else {
+        let on = |s: Option<(f32, f32)>, lo: f32, hi: f32| s.unwrap_or((lo, hi));
+        let (x0, x1) = on(x, fallback.min.x, fallback.max.x);
+        let (y0, y1) = on(y, fallback.min.y, fallback.max.y);
+        Rect::new(Vec2::new(x0, y0), Vec2::new(x1, y1))
+    };
     if kind != FigureKind::Field {
         r = r.include(origin);
     }
     r.expand(0.15 * r.size().max_element().max(0.1))
+}
+
+/// Where along axis `k` a scene's shapes lie, as far as that is finite: its
+/// bounds, or for a union with parts without end (a ground line beside
+/// circles) the hull of its parts', a part without end along the axis adding
+/// only the end it has (the ground's height, where a half-plane lies across
+/// the axis). Rejected: the union's bounds
+/// alone, infinite with a ground line in it, which fitted the default view and
+/// left the circles out of it.
+fn finite_span(s: &Sdf, k: usize) -> Option<(f32, f32)> {
+    let b = s.bounds();
+    let (lo, hi) = (b.min[k].min(b.max[k]), b.min[k].max(b.max[k]));
+    match (lo.is_finite(), hi.is_finite()) {
+        (true, true) => Some((lo, hi)),
+        _ if matches!(s.kind_name(), "union" | "material") => {
+            s.children().iter().filter_map(|c| finite_span(c, k)).reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
+        }
+        (true, false) => Some((lo, lo)),
+        (false, true) => Some((hi, hi)),
+        // a half-plane's box is the whole plane: one across the axis has its
+        // edge where its field, linear, is 0 (a ground line's height)
+        (false, false) if s.kind_name() == "half_plane" => {
+            let (at, along, across) = (Vec3::ZERO, Vec3::AXES[k], Vec3::AXES[1 - k]);
+            let f0 = s.eval_reference(at);
+            let (slope, flat) = (s.eval_reference(at + along) - f0, s.eval_reference(at + across) - f0);
+            let edge = -f0 / slope;
+            (flat.abs() < 1e-6 && slope.abs() > 0.5 && edge.is_finite()).then_some((edge, edge))
+        }
+        (false, false) => None,
+    }
 }
 
 /// Whether figure `kind` can be drawn with `options`: [`render`]'s errors
@@ -796,7 +834,12 @@ fn normal(r: &Resolved) -> Result<String, FigureError> {
         } else {
             "= (0, 0): n = ∇d / |∇d| is undefined".to_string()
         },
-        if pr.value.abs() < 1e-3 {
+        if pr.value.abs() < 1e-3 && !defined {
+            format!(
+                "p = ({p_x}, {p_y}): d(p) = {} but ∇d = 0, a seam where shapes meet, not a boundary",
+                signed(pr.value, 3)
+            )
+        } else if pr.value.abs() < 1e-3 {
             format!("p = ({p_x}, {p_y}) on the surface: d(p) = {}", signed(pr.value, 3))
         } else {
             format!("p = ({p_x}, {p_y}), off the surface: d(p) = {}", signed(pr.value, 3))

@@ -46,9 +46,18 @@ pub struct Probe {
 
 impl Probe {
     /// The normal, or `None` where the gradient vanishes (a circle's centre: no
-    /// direction is nearer the surface than another, so there is no normal).
+    /// direction is nearer the surface than another, so there is no normal; a
+    /// seam where two shapes' faces meet inside their union, where the field
+    /// is 0 and falls on both sides). Vanishing is below what rounding leaves:
+    /// each probe's value is rounded to a few units in the last place of the
+    /// point's coordinates and of the value, divided by the offset (at a seam
+    /// through (0.3, 0.5) the difference of two equal values was 2e-6, not 0,
+    /// and drew a normal into the shape).
     pub fn defined_normal(&self) -> Option<Vec2> {
-        (self.gradient.length() > 1e-6).then_some(self.normal)
+        let values = [self.left, self.right, self.below, self.above].map(|s| s.value.abs());
+        let scale = self.point.abs().max_element().max(values.into_iter().fold(0.0, f32::max));
+        let noise = 64.0 * f32::EPSILON * scale / self.eps;
+        (self.gradient.length() > noise.max(1e-6)).then_some(self.normal)
     }
 }
 

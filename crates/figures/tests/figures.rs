@@ -228,6 +228,16 @@ fn normal_draws_no_normal_where_the_gradient_vanishes() {
     let text: String = doc.descendants().filter_map(|n| n.text()).collect();
     assert!(text.contains("∇d = 0, so there is no normal here"), "{text}");
     assert!(text.contains(&format!("off the surface: d(p) = {}", signed(-1.0, 3))), "{text}");
+    // where two boxes' faces meet inside their union the field is 0 and falls
+    // on both sides: the point is moved onto that seam, and the rounding of its
+    // two equal probes is no normal either
+    let boxes = box2(Vec2::new(1.0, 0.5)) | box2(Vec2::new(1.0, 0.5)).translate(Vec3::Y);
+    let o = FigureOptions { scene: Some(boxes), point: Some(Vec2::new(0.3, 0.45)), ..Default::default() };
+    let doc_svg = svg_of(FigureKind::Normal, &o);
+    let doc = Document::parse(&doc_svg).unwrap();
+    assert!(all(&doc, "normal").is_empty(), "a normal arrow was drawn at the seam");
+    let text: String = doc.descendants().filter_map(|n| n.text()).collect();
+    assert!(text.contains("but ∇d = 0, a seam where shapes meet, not a boundary"), "{text}");
 }
 
 #[test]
@@ -337,6 +347,19 @@ fn a_centred_view_spans_its_height_at_any_aspect() {
         let shown = f(frame, "height") / (f(ring, "r") / 2.0);
         assert!((shown - 8.0).abs() < 0.05, "{size:?}: the view shows {shown} high, not 8");
     }
+}
+
+#[test]
+fn a_view_fitted_to_shapes_beside_a_ground_line_holds_them() {
+    // the ground has no end along x, so the union's bounds have none: the view
+    // fits the circle and the ground's height, not the default view without them
+    let scene = circle(1.0).translate(Vec3::new(5.0, 5.0, 0.0)) | sdfray_field::half_plane(Vec2::Y, 0.0);
+    let svg = svg_of(FigureKind::Field, &FigureOptions { scene: Some(scene), ..Default::default() });
+    let doc = Document::parse(&svg).unwrap();
+    let d: String = all(&doc, "surface").iter().filter_map(|n| n.attribute("d")).collect();
+    // (two lines: the ground's two points across the view, and the circle's many)
+    let lines: Vec<usize> = d.split('M').skip(1).map(|l| l.matches('L').count() + 1).collect();
+    assert!(lines.len() == 2 && lines.contains(&2) && lines.iter().any(|&n| n > 20), "{d}");
 }
 
 #[test]
