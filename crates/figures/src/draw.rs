@@ -257,14 +257,22 @@ pub fn legend(svg: &mut Svg, at: Vec2, width: f32, info: &FieldInfo) {
     let small = |svg: &mut Svg, at: Vec2, text: &str, anchor: &str, color: &str| {
         svg.text(at, &[("font-size", "10.5".into()), ("fill", color.into()), ("text-anchor", anchor.into())], text);
     };
-    // the words above the bar, the values below it
+    // the words above the bar, the values below it (two decimals, or as many
+    // as a value under a hundredth needs: a tiny shape's inside is not 0.00)
+    let value = |v: f32| {
+        if v.abs() >= 0.01 {
+            signed(v, 2)
+        } else {
+            format!("{}{}", if v < 0.0 { "−" } else { "+" }, crate::svg::pretty(v.abs()))
+        }
+    };
     if lo < 0.0 {
         small(svg, Vec2::new(x(0.5 * lo), top - 4.0), "inside", "middle", palette::MUTED);
-        small(svg, Vec2::new(x0, top + h + 13.0), &signed(lo, 2), "start", palette::INK);
+        small(svg, Vec2::new(x0, top + h + 13.0), &value(lo), "start", palette::INK);
     }
     if hi > 0.0 {
         small(svg, Vec2::new(x(0.5 * hi), top - 4.0), "outside", "middle", palette::MUTED);
-        small(svg, Vec2::new(x0 + w, top + h + 13.0), &signed(hi, 2), "end", palette::INK);
+        small(svg, Vec2::new(x0 + w, top + h + 13.0), &value(hi), "end", palette::INK);
     }
     svg.leaf(
         "line",

@@ -564,7 +564,13 @@ fn new_svg(r: &Resolved, title: &str) -> (Svg, Layout) {
 /// below ε (d itself where the field's bound L is 1, as in the article's scenes).
 fn stop_note(s: &MarchSettings, field: &Field2) -> String {
     let d = if field.lipschitz() > 1.0 { "d/L" } else { "d" };
-    format!("stops: {d} < ε = {} · t > {} · {} steps", pretty(s.hit_epsilon), pretty(s.max_distance), s.max_steps)
+    let plural = if s.max_steps == 1 { "" } else { "s" };
+    format!(
+        "stops: {d} < ε = {} · t > {} · {} step{plural}",
+        pretty(s.hit_epsilon),
+        pretty(s.max_distance),
+        s.max_steps
+    )
 }
 
 fn lipschitz_note(field: &Field2) -> Option<String> {

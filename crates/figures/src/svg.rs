@@ -72,6 +72,14 @@ pub fn pretty(v: f32) -> String {
     if v == 0.0 || !v.is_finite() {
         return fixed(v, 0);
     }
+    // (past what six decimals show, or a million, in exponent form: `1e-7`,
+    // `2.5e30`, not `0` or 31 digits)
+    if !(1e-4..1e6).contains(&v.abs()) {
+        let s = format!("{v:.2e}");
+        let (mantissa, exp) = s.split_once('e').unwrap_or((&s, "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exp}");
+    }
     let decimals = (3 - v.abs().log10().floor() as i32).clamp(0, 6) as usize;
     fixed(v, decimals)
 }
@@ -262,6 +270,10 @@ mod tests {
         assert_eq!(pretty(6.5), "6.5");
         assert_eq!(pretty(2.5000002), "2.5");
         assert_eq!(pretty(0.0), "0");
+        assert_eq!(pretty(1e-7), "1e-7");
+        assert_eq!(pretty(1e30), "1e30");
+        assert_eq!(pretty(-2.5e-5), "-2.5e-5");
+        assert_eq!(pretty(123456.0), "123456");
         assert_eq!(signed(0.0812, 3), "+0.081");
         assert_eq!(signed(-0.16, 2), "−0.16");
         assert_eq!(signed(-0.0001, 3), "0.000");

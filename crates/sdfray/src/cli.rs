@@ -260,6 +260,13 @@ pub fn finite(p: &str) -> Result<f32, String> {
     }
 }
 
+/// A finite number read to `f64`: for an angle in degrees, reduced mod 360
+/// before it is rounded to `f32` (as `f32`, 36000034 reads 36000032).
+pub fn finite_f64(p: &str) -> Result<f64, String> {
+    let v = p.trim().parse::<f64>().map_err(|_| format!("expected a number, got {p:?}"))?;
+    if v.is_finite() { Ok(v) } else { Err(format!("{p} is not a finite number")) }
+}
+
 /// `WIDTHxHEIGHT` as two numbers, with no rule on their size (the caller's).
 pub fn parse_dims(s: &str) -> anyhow::Result<(u32, u32)> {
     let bad = || anyhow::anyhow!("--size must look like 640x480, got {s:?}");

@@ -80,8 +80,8 @@ pub struct FigureArgs {
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = floats::<2>, conflicts_with = "angle")]
     pub dir: Option<[f32; 2]>,
     /// The ray direction as an angle in degrees, counter-clockwise from +x (as --dir).
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = crate::cli::finite)]
-    pub angle: Option<f32>,
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = crate::cli::finite_f64)]
+    pub angle: Option<f64>,
     /// Number of rays in the fan (`scene`).
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = crate::cli::count::<u32>)]
     pub rays: Option<u32>,
@@ -225,7 +225,8 @@ pub fn options(a: &FigureArgs, inputs: &mut Vec<std::path::PathBuf>) -> Result<F
     let v2 = |p: [f32; 2]| Vec2::new(p[0], p[1]);
     let dir = match (a.dir, a.angle) {
         (Some(d), _) => Some(v2(d)),
-        (None, Some(deg)) => Some(Vec2::from_angle(deg.to_radians())),
+        // (whole turns taken off first, in f64: the angle as given, at any size)
+        (None, Some(deg)) => Some(Vec2::from_angle((deg % 360.0).to_radians() as f32)),
         (None, None) => None,
     };
     Ok(FigureOptions {

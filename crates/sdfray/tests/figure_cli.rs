@@ -171,6 +171,15 @@ fn flags_set_the_scene_the_rays_and_the_size() {
     assert!(svg.contains("ε = 0.05"));
     let svg = ok(&["fixed-vs-sphere", "--fixed-step", "0.05"], &out);
     assert!(svg.contains("Fixed steps of 0.05"));
+    // an angle past whole turns is the angle it comes to (as an f32, 36000034
+    // read 36000032), and numbers too small or large for decimals show as such
+    assert_eq!(ok(&["stepping", "--angle", "36000034"], &out), ok(&["stepping", "--angle", "34"], &out));
+    assert!(
+        ok(&["stepping", "--epsilon", "1e-7", "--max-steps", "1"], &out)
+            .contains("d &lt; ε = 1e-7 · t &gt; 6 · 1 step<")
+    );
+    assert!(ok(&["fixed-vs-sphere", "--fixed-step", "1e-7"], &out).contains("Fixed steps of 1e-7"));
+    assert!(ok(&["field", "--circle", "0,0,0.001"], &out).contains(">−0.0008"));
 }
 
 #[test]
