@@ -578,6 +578,22 @@ fn lipschitz_note(field: &Field2) -> Option<String> {
     (l != 1.0).then(|| format!("Lipschitz bound L = {}: each step is d(p)/L", pretty(l)))
 }
 
+/// Whether the rings touch the surface (the drawing marks where): only where
+/// the field outside is the distance itself, at L = 1 (a blend's or a stretch's
+/// field is a bound, and its rings stop short).
+fn rings_touch(field: &Field2) -> bool {
+    field.sdf().exactness() >= sdfray_field::Exactness::ExactOutside && field.lipschitz() == 1.0
+}
+
+/// What the orange rings are: the distance, or its bound over L.
+fn ring_note(field: &Field2) -> String {
+    match (field.lipschitz(), rings_touch(field)) {
+        (l, _) if l != 1.0 => "orange ring: d(p)/L, a radius no surface comes within".to_string(),
+        (_, true) => "orange ring: d(p), the distance to the nearest surface".to_string(),
+        _ => "orange ring: d(p), at most the distance to the nearest surface (this field is a bound)".to_string(),
+    }
+}
+
 /// A clipped group for drawings over the field.
 fn overlay(svg: &mut Svg, id: &str) {
     svg.open("g", &[("class", "overlay".into()), ("clip-path", format!("url(#{id}-clip)"))]);
@@ -640,7 +656,7 @@ fn stepping(r: &Resolved) -> Result<String, FigureError> {
     draw::frame(&mut svg, &view);
     draw::heading(&mut svg, head, &format!("Sphere tracing one ray: {}", trace_summary(&t)));
     let notes = vec![
-        "orange ring: d(p), the distance to the nearest surface".to_string(),
+        ring_note(&r.field),
         lipschitz_note(&r.field).unwrap_or_else(|| "each step: pₙ₊₁ = pₙ + d(pₙ)·r̂".to_string()),
         stop_note(&r.settings, &r.field),
     ];
@@ -704,7 +720,13 @@ fn scene(r: &Resolved) -> Result<String, FigureError> {
     svg.close("g");
     let notes = vec![
         String::new(),
-        lipschitz_note(&r.field).unwrap_or_else(|| "each ring touches the nearest shape (white dot)".to_string()),
+        lipschitz_note(&r.field).unwrap_or_else(|| {
+            if rings_touch(&r.field) {
+                "each ring touches the nearest shape (white dot)".to_string()
+            } else {
+                "each ring stays clear of the shapes (the field is a bound here, so a ring can stop short)".to_string()
+            }
+        }),
         stop_note(&r.settings, &r.field),
     ];
     footer(&mut svg, &l, &info, &notes);

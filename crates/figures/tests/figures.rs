@@ -350,6 +350,24 @@ fn a_centred_view_spans_its_height_at_any_aspect() {
 }
 
 #[test]
+fn the_notes_say_rings_touch_only_where_they_do() {
+    // a smooth union is a bound: its rings stop short, and no touch is marked
+    let blend = circle(0.6).smooth_union(&circle(0.6).translate(Vec3::new(0.9, 0.0, 0.0)), 0.3);
+    let svg = svg_of(FigureKind::Scene, &FigureOptions { scene: Some(blend), ..Default::default() });
+    let doc = Document::parse(&svg).unwrap();
+    assert!(all(&doc, "touch").is_empty());
+    let text: String = doc.descendants().filter_map(|n| n.text()).collect();
+    assert!(text.contains("each ring stays clear of the shapes (the field is a bound here"), "{text}");
+    assert!(!text.contains("touches"), "{text}");
+    // exact circles: they touch, and say so
+    let svg = svg_of(FigureKind::Scene, &FigureOptions { scene: Some(circle(0.6)), ..Default::default() });
+    let doc = Document::parse(&svg).unwrap();
+    assert!(!all(&doc, "touch").is_empty());
+    let text: String = doc.descendants().filter_map(|n| n.text()).collect();
+    assert!(text.contains("each ring touches the nearest shape (white dot)"), "{text}");
+}
+
+#[test]
 fn a_view_fitted_to_shapes_beside_a_ground_line_holds_them() {
     // the ground has no end along x, so the union's bounds have none: the view
     // fits the circle and the ground's height, not the default view without them

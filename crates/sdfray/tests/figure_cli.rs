@@ -167,6 +167,7 @@ fn flags_set_the_scene_the_rays_and_the_size() {
     // the direction as a vector, a view, and a stretched scene (L = 3)
     let svg = ok(&["stepping", "--dir", "1,0.2", "--view", "-3,-2,3,2", "--stretch", "3,1"], &out);
     assert!(svg.contains("L = 3"), "the Lipschitz bound is shown");
+    assert!(svg.contains("orange ring: d(p)/L, a radius no surface comes within"), "the rings are d/L");
     let svg = ok(&["normal", "--point", "0.2,1.5", "--probe-eps", "0.05"], &out);
     assert!(svg.contains("ε = 0.05"));
     let svg = ok(&["fixed-vs-sphere", "--fixed-step", "0.05"], &out);
