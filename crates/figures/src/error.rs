@@ -37,10 +37,9 @@ impl fmt::Display for FigureError {
             FigureError::Option(m) => f.write_str(m),
             FigureError::FittedView(lo, hi) => write!(
                 f,
-                "the view fitted to the shapes, {}, must lie within {:e} of 0 on both axes and be at least {} wide and high",
+                "the view fitted to the shapes, {}, must {}",
                 crate::figure::corners(*lo, *hi),
-                crate::MAX_COORD,
-                crate::MIN_VIEW
+                crate::figure::view_rule()
             ),
             FigureError::Stopped => f.write_str("stopped before the figure was done"),
         }

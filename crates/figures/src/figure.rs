@@ -179,6 +179,23 @@ pub const MAX_COORD: f32 = 1e6;
 pub const MAX_PROBE_EPS: f32 = 10.0;
 /// The narrowest a view may be, on either axis (world units).
 pub const MIN_VIEW: f32 = 1e-4;
+/// The narrowest a view may be against its farthest coordinate from 0: about
+/// 3400 steps of an `f32` there, four or more per pixel of a figure's plot (a
+/// circle of radius 0.05 about (999990, 999990), fitted, was drawn as a
+/// diamond, its normal the wrong way round).
+pub const MIN_VIEW_SHARE: f32 = 4e-4;
+
+/// The narrowest a view may be whose farthest coordinate from 0 is `reach`.
+pub fn narrowest_view(reach: f32) -> f32 {
+    MIN_VIEW.max(MIN_VIEW_SHARE * reach)
+}
+
+/// A view's rule, as its errors state it.
+pub fn view_rule() -> String {
+    format!(
+        "lie within {MAX_COORD:e} of 0 on both axes and be at least {MIN_VIEW} wide and high, and {MIN_VIEW_SHARE:e} of its farthest coordinate (an f32 has too few steps across a narrower one)"
+    )
+}
 
 /// A view's corners as messages show them: `(x0, y0)..(x1, y1)`.
 pub(crate) fn corners(lo: Vec2, hi: Vec2) -> String {
@@ -385,24 +402,22 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
         (None, None) => d.view,
     };
     let s = view.size();
-    let inside = view.min.abs().max_element().max(view.max.abs().max_element()) <= MAX_COORD;
-    let fits = inside && s.x >= MIN_VIEW && s.y >= MIN_VIEW;
+    let reach = view.min.abs().max_element().max(view.max.abs().max_element());
+    let fits = reach <= MAX_COORD && s.min_element() >= narrowest_view(reach);
     // (a view made for the figure is named as such: no view was given)
     let given = o.view.is_some() || o.centred_view.is_some();
     if !fits && !given && kind == FigureKind::Normal {
         return Err(bad(format!(
-            "the view around the probe point, {}, must lie within {MAX_COORD:e} of 0 on both axes: give a point nearer 0",
-            corners(view.min, view.max)
+            "the view around the probe point, {}, must {}: give a point nearer 0, or a view with it",
+            corners(view.min, view.max),
+            view_rule()
         )));
     }
     if !fits && !given && custom {
         return Err(FigureError::FittedView(view.min, view.max));
     }
     if !fits {
-        return Err(bad(format!(
-            "the view must lie within {MAX_COORD:e} of 0 on both axes and be at least {MIN_VIEW} wide and high, got {}",
-            corners(view.min, view.max)
-        )));
+        return Err(bad(format!("the view must {}, got {}", view_rule(), corners(view.min, view.max))));
     }
     Ok(Resolved {
         kind,

@@ -45,8 +45,8 @@ pub use draw::{FieldInfo, nice_step};
 pub use error::FigureError;
 pub use field2::Field2;
 pub use figure::{
-    FigureKind, FigureOptions, MAX_COORD, MAX_RAYS, MAX_SAMPLES, MAX_SIZE, MAX_STEPS, MIN_SIZE, MIN_VIEW, check,
-    render, render_while,
+    FigureKind, FigureOptions, MAX_COORD, MAX_RAYS, MAX_SAMPLES, MAX_SIZE, MAX_STEPS, MIN_SIZE, MIN_VIEW,
+    MIN_VIEW_SHARE, check, narrowest_view, render, render_while, view_rule,
 };
 pub use grid::{FieldGrid, Rect, simplify_loop};
 pub use probe::{Probe, ProbeSample, probe, project_to_surface};

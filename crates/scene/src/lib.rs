@@ -190,7 +190,8 @@ impl Figure {
 /// can show: within [`FIGURE_VIEW_REACH`] of 0, the height counting twice (for a
 /// wide picture), and at least [`FIGURE_VIEW_MIN_HEIGHT`] high.
 pub(crate) fn showable(center: Vec2, h: f32) -> bool {
-    center.abs().max_element() + h <= FIGURE_VIEW_REACH && h >= FIGURE_VIEW_MIN_HEIGHT
+    let reach = center.abs().max_element() + h;
+    reach <= FIGURE_VIEW_REACH && h >= FIGURE_VIEW_MIN_HEIGHT.max(FIGURE_VIEW_SHARE * reach)
 }
 
 /// What a script built.
@@ -470,6 +471,11 @@ pub const FIGURE_VIEW_REACH: f32 = 1e6;
 
 /// The least height of a figure's view.
 pub const FIGURE_VIEW_MIN_HEIGHT: f32 = 1e-4;
+
+/// The least height of a figure's view against how far it reaches from 0, as
+/// the figure renderers allow (`sdfray_figures::MIN_VIEW_SHARE`: narrower, an
+/// `f32` has too few steps across it there).
+pub const FIGURE_VIEW_SHARE: f32 = 4e-4;
 
 /// The most lines a script may have, and characters a line may have: Rhai
 /// counts positions in 16 bits, so past these its errors would point at the

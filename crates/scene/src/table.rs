@@ -643,7 +643,7 @@ static CORE: &[Func] = &[
         }
         ok(FigureVal { field, view: None, made: Some(c.site()), viewed: None })
     }),
-    method(G::Figure, R::Figure, "view", &[p("center", V2), p("height", F)], "figure", "Show the region of height `height` (world units) centred on `center`; it must lie within 1e6 of 0, the height counting twice (for a wide picture), and be at least 0.0001 high.", "figure(circle(1.0)).view([0.0, 0.0], 3.0)", |c| {
+    method(G::Figure, R::Figure, "view", &[p("center", V2), p("height", F)], "figure", "Show the region of height `height` (world units) centred on `center`; it must lie within 1e6 of 0, the height counting twice (for a wide picture), and be at least 0.0001 high and 4e-4 of how far it reaches (narrower, an f32 has too few steps across it there).", "figure(circle(1.0)).view([0.0, 0.0], 3.0)", |c| {
         let (center, h) = (c.v2(0)?, c.f(1)?);
         if !(center.is_finite() && h.is_finite() && h > 0.0) {
             return Err(c.bad(format!("height must be positive and center finite, got {h} and {center}")));
@@ -653,9 +653,10 @@ static CORE: &[Func] = &[
         // height counts twice for a wide picture)
         if !crate::showable(center, h) {
             return Err(c.bad(format!(
-                "the region must lie within {:e} of 0 and be at least {} high, got height {} about [{}, {}]",
+                "the region must lie within {:e} of 0 and be at least {} high and {:e} of how far it reaches, got height {} about [{}, {}]",
                 crate::FIGURE_VIEW_REACH,
                 crate::FIGURE_VIEW_MIN_HEIGHT,
+                crate::FIGURE_VIEW_SHARE,
                 sdfray_field::readable(h),
                 sdfray_field::readable(center.x),
                 sdfray_field::readable(center.y)

@@ -279,7 +279,15 @@ const BAD: &[(&str, usize, usize, ErrorKind, &str)] = &[
         1,
         21,
         Value,
-        "view: the region must lie within 1e6 of 0 and be at least 0.0001 high, got height 1 about [0, 1e9]",
+        "view: the region must lie within 1e6 of 0 and be at least 0.0001 high and 4e-4 of how far it reaches, got height 1 about [0, 1e9]",
+    ),
+    // (within reach, but too narrow for an f32's steps there)
+    (
+        "figure(circle(1.0)).view([5e5, 0.0], 1.0)",
+        1,
+        21,
+        Value,
+        "view: the region must lie within 1e6 of 0 and be at least 0.0001 high and 4e-4 of how far it reaches, got height 1 about [500000, 0]",
     ),
     // Rhai's own words for these, in the language's
     ("Fn(\"\")", 1, 4, Arguments, "`` is not a function's name (Fn takes the name of a function)"),

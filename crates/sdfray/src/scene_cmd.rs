@@ -309,10 +309,11 @@ pub fn picture_2d(fig: &Figure, w: u32, h: u32) -> Result<Vec<u8>> {
     let view = fig.fit(aspect);
     // (as for `sdfray figure`: past that, the pixels' coordinates lose their steps)
     let reach = view.center.abs().max_element() + 0.5 * view.height * aspect.max(1.0);
-    if !(reach <= sdfray_figures::MAX_COORD && view.height >= 1e-4) {
+    let narrowest = view.height * aspect.min(1.0);
+    if !(reach <= sdfray_figures::MAX_COORD && narrowest >= sdfray_figures::narrowest_view(reach)) {
         bail!(
-            "the view must lie within {:e} of 0 and be at least 0.0001 high, got a view {} high about ({}, {}){}",
-            sdfray_figures::MAX_COORD,
+            "the view must {}, got a view {} high about ({}, {}){}",
+            sdfray_figures::view_rule(),
             sdfray_field::readable(view.height),
             sdfray_field::readable(view.center.x),
             sdfray_field::readable(view.center.y),

@@ -205,7 +205,7 @@ fn bad_flags_are_one_line_errors() {
     let err = fails(&["stepping", "--angle", "inf"], &out);
     assert!(err.contains("'--angle <DEG>'") && err.contains("inf is not a finite number"), "{err}");
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 27] = [
+    let exact: [(&[&str], &str); 28] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
@@ -226,11 +226,11 @@ fn bad_flags_are_one_line_errors() {
         // a view past 1e6 drew NaN coordinates; a thin one is named as thin
         (
             &["stepping", "--view", "-1e38,-1e38,1e38,1e38"],
-            "--view: the view must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, got (-1e38, -1e38)..(1e38, 1e38)",
+            "--view: the view must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one), got (-1e38, -1e38)..(1e38, 1e38)",
         ),
         (
             &["stepping", "--view", "0,0,1e-30,1"],
-            "--view: the view must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, got (0, 0)..(1e-30, 1)",
+            "--view: the view must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one), got (0, 0)..(1e-30, 1)",
         ),
         // a flag the figure does not read is named, not ignored
         (
@@ -264,16 +264,22 @@ fn bad_flags_are_one_line_errors() {
         // a view fitted to shapes out of reach is named as fitted, and the stretch that moved them
         (
             &["field", "--circle", "9e5,0,5e5"],
-            "the view fitted to the shapes, (250000, -650000)..(1.55e6, 650000), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high: give one with --view X0,Y0,X1,Y1",
+            "the view fitted to the shapes, (250000, -650000)..(1.55e6, 650000), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give one with --view X0,Y0,X1,Y1",
         ),
         (
             &["field", "--circle", "0,0,1", "--stretch", "1e9,1e9"],
-            "the view fitted to the shapes, (-1.3e9, -1.3e9)..(1.3e9, 1.3e9), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high (--stretch 1e9,1e9 stretches the shapes, and the view fitted to them): give one with --view X0,Y0,X1,Y1",
+            "the view fitted to the shapes, (-1.3e9, -1.3e9)..(1.3e9, 1.3e9), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one) (--stretch 1e9,1e9 stretches the shapes, and the view fitted to them): give one with --view X0,Y0,X1,Y1",
         ),
         // (and one too narrow to draw, around a tiny shape far out)
         (
             &["field", "--circle", "999990,999990,1e-9"],
-            "the view fitted to the shapes, (999990, 999990)..(999990, 999990), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high: give one with --view X0,Y0,X1,Y1",
+            "the view fitted to the shapes, (999990, 999990)..(999990, 999990), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give one with --view X0,Y0,X1,Y1",
+        ),
+        // (or a view of a small shape far out, too narrow for an f32's steps there:
+        // the circle came out a diamond)
+        (
+            &["normal", "--circle", "999990,999990,0.05", "--point", "999990.1,999990"],
+            "the view around the probe point, (999989.2, 999989.5)..(999990.7, 999990.5), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give a point nearer 0, or a view with it",
         ),
         // what a ray travels is drawn: past 1e6 the rasterizer panicked on it
         (
@@ -464,4 +470,6 @@ fn bless() -> bool {
 fn the_scene_language_checks_a_view_by_the_figures_own_bounds() {
     // (the scene crate cannot name the figures crate: the two constants are one rule)
     assert_eq!(sdfray_scene::FIGURE_VIEW_REACH, sdfray_figures::MAX_COORD);
+    assert_eq!(sdfray_scene::FIGURE_VIEW_SHARE, sdfray_figures::MIN_VIEW_SHARE);
+    assert_eq!(sdfray_scene::FIGURE_VIEW_MIN_HEIGHT, sdfray_figures::MIN_VIEW);
 }

@@ -665,7 +665,16 @@ fn field_backgrounds_are_bands_iso_lines_and_the_surface() {
     let tiny = json!({ "min": [-1e-30, -1e-30], "max": [1e-30, 1e-30] });
     let tiny =
         s.post("/api/field", &json!({ "scene": { "builtin": "unit-circle" }, "view": tiny, "size": [100, 100] }));
-    assert_status(&tiny, 422, "view must be more than 0.0001 wide and high, got 2e-30 by 2e-30");
+    assert_status(
+        &tiny,
+        422,
+        "view must be more than 0.0001 wide and high (0.0001, and 4e-4 of its farthest coordinate",
+    );
+    assert_status(&tiny, 422, "got 2e-30 by 2e-30");
+    // (far out, wide enough for an f32's steps there: 4 at 1e4)
+    let far = json!({ "min": [9999.0, 9999.0], "max": [9999.5, 9999.5] });
+    let far = s.post("/api/field", &json!({ "scene": { "builtin": "unit-circle" }, "view": far, "size": [100, 100] }));
+    assert_status(&far, 422, "view must be more than 3.9998 wide and high");
 }
 
 #[test]

@@ -384,8 +384,17 @@ fn left() -> ApiError {
 fn rect(name: &str, r: &RectSpec) -> Result<Rect, ApiError> {
     let (a, b) = (point(name, r.min)?, point(name, r.max)?);
     ensure(b.x > a.x && b.y > a.y, || format!("{name} must have max above min on both axes"))?;
-    ensure(b.x - a.x > 1e-4 && b.y - a.y > 1e-4, || {
-        format!("{name} must be more than 0.0001 wide and high, got {} by {}", readable(b.x - a.x), readable(b.y - a.y))
+    // (and wide enough for an f32's steps where it lies, as a figure's view)
+    let reach = a.abs().max_element().max(b.abs().max_element());
+    let least = sdfray_figures::narrowest_view(reach);
+    ensure(b.x - a.x > least && b.y - a.y > least, || {
+        format!(
+            "{name} must be more than {} wide and high (0.0001, and {:e} of its farthest coordinate: an f32 has too few steps across a narrower one), got {} by {}",
+            readable(least),
+            sdfray_figures::MIN_VIEW_SHARE,
+            readable(b.x - a.x),
+            readable(b.y - a.y)
+        )
     })?;
     Ok(Rect::new(a, b))
 }
@@ -450,7 +459,7 @@ pub fn field(f: &PlaneField, req: &FieldRequest, go_on: &dyn Fn() -> bool) -> Re
             let spec = RectSpec { min: v.min.to_array(), max: v.max.to_array() };
             rect("view", &spec).map_err(|_| {
                 ApiError::invalid(format!(
-                    "the view fitted to the shapes, ({}, {})..({}, {}), must lie within ±{MAX_COORD} of 0 and be more than 0.0001 wide and high: give a view",
+                    "the view fitted to the shapes, ({}, {})..({}, {}), must lie within ±{MAX_COORD} of 0 and be wide enough to draw there: give a view",
                     readable(v.min.x),
                     readable(v.min.y),
                     readable(v.max.x),
