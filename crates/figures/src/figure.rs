@@ -419,6 +419,18 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
     if !fits {
         return Err(bad(format!("the view must {}, got {}", view_rule(), corners(view.min, view.max))));
     }
+    // (a view given, by a flag or the scene file, can leave out the point the
+    // normal figure is about: it was drawn off the canvas)
+    let plot = layout(size, kind.panels()).panels[0].1.size();
+    let shown = view.fit_aspect(plot.x / plot.y);
+    if kind == FigureKind::Normal && !shown.contains(point) {
+        return Err(bad(format!(
+            "the probe point, on the surface at ({}, {}), lies outside the view {}: give a view that holds it, or a point inside this one",
+            readable(point.x),
+            readable(point.y),
+            corners(shown.min, shown.max)
+        )));
+    }
     Ok(Resolved {
         kind,
         field,

@@ -205,7 +205,7 @@ fn bad_flags_are_one_line_errors() {
     let err = fails(&["stepping", "--angle", "inf"], &out);
     assert!(err.contains("'--angle <DEG>'") && err.contains("inf is not a finite number"), "{err}");
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 28] = [
+    let exact: [(&[&str], &str); 29] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
@@ -280,6 +280,11 @@ fn bad_flags_are_one_line_errors() {
         (
             &["normal", "--circle", "999990,999990,0.05", "--point", "999990.1,999990"],
             "the view around the probe point, (999989.2, 999989.5)..(999990.7, 999990.5), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give a point nearer 0, or a view with it",
+        ),
+        // (a view that leaves out the normal figure's point: drawn off the canvas)
+        (
+            &["normal", "--point", "0.2,1.5", "--view", "5,5,6,6"],
+            "--point: the probe point, on the surface at (0.13217767, 0.991226), lies outside the view (4.6477833, 5)..(6.3522167, 6): give a view that holds it, or a point inside this one",
         ),
         // what a ray travels is drawn: past 1e6 the rasterizer panicked on it
         (
