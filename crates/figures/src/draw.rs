@@ -637,12 +637,16 @@ pub fn entry_mark(svg: &mut Svg, view: &View, p: Vec2) {
 }
 
 /// A panel heading: bold text at the top-left of a pixel rectangle.
-pub fn heading(svg: &mut Svg, at: Vec2, text: &str) {
+pub fn heading(svg: &mut Svg, at: Vec2, width: f32, text: &str) {
+    // (smaller where it would run past its panel: a bold sans letter is about
+    // 0.58 of the font size wide; never below 8 px)
+    let wide = 0.58 * 13.5 * text.chars().count() as f32;
+    let size = if wide > width { (13.5 * width / wide).max(8.0) } else { 13.5 };
     svg.text(
         at,
         &[
             ("class", "heading".into()),
-            ("font-size", "13.5".into()),
+            ("font-size", fixed(size, 1)),
             ("font-weight", "bold".into()),
             ("fill", palette::INK.into()),
         ],

@@ -681,7 +681,7 @@ fn stepping(r: &Resolved) -> Result<String, FigureError> {
     draw::origin(&mut svg, &view, r.ray.origin, &[r.ray.dir]);
     svg.close("g");
     draw::frame(&mut svg, &view);
-    draw::heading(&mut svg, head, &format!("Sphere tracing one ray: {}", trace_summary(&t)));
+    draw::heading(&mut svg, head, plot.size().x, &format!("Sphere tracing one ray: {}", trace_summary(&t)));
     let notes = vec![
         ring_note(&r.field),
         lipschitz_note(&r.field).unwrap_or_else(|| "each step: pₙ₊₁ = pₙ + d(pₙ)·r̂".to_string()),
@@ -714,6 +714,7 @@ fn scene(r: &Resolved) -> Result<String, FigureError> {
     draw::heading(
         &mut svg,
         head,
+        plot.size().x,
         &format!("A fan of {n} ray{}: each step is the distance to the nearest shape", if n == 1 { "" } else { "s" }),
     );
     // the key: one swatch per stop reason, with counts
@@ -880,7 +881,7 @@ fn normal(r: &Resolved) -> Result<String, FigureError> {
     } else {
         format!("Four probes (ε = {}): ∇d = 0, so there is no normal here", pretty(pr.eps))
     };
-    draw::heading(&mut svg, head, &title);
+    draw::heading(&mut svg, head, plot.size().x, &title);
     let (p_x, p_y) = (num(pr.point.x), num(pr.point.y));
     let notes = vec![
         "∇d ≈ (d(p+εx) − d(p−εx), d(p+εy) − d(p−εy)) / 2ε".to_string(),
@@ -910,7 +911,12 @@ fn field(r: &Resolved) -> Result<String, FigureError> {
     let view = View::new(r.view, plot);
     let info = r.background(&mut svg, &view, "p0")?;
     draw::frame(&mut svg, &view);
-    draw::heading(&mut svg, head, "The signed distance field: negative inside, zero on the surface, positive outside");
+    draw::heading(
+        &mut svg,
+        head,
+        plot.size().x,
+        "The signed distance field: negative inside, zero on the surface, positive outside",
+    );
     let mut notes = vec![
         format!("thin lines: iso-distance every {}", pretty(info.step)),
         "bold line: the surface, d = 0".to_string(),
@@ -960,7 +966,7 @@ fn fixed_vs_sphere(r: &Resolved) -> Result<String, FigureError> {
         if !skipped.is_empty() {
             text.push_str(&format!(", stepping over {} surface{}", skipped.len(), plural(skipped.len())));
         }
-        draw::heading(&mut svg, head, &text);
+        draw::heading(&mut svg, head, plot.size().x, &text);
     }
     let notes = vec![
         format!("fixed step {}: {} · sphere tracing: {}", pretty(r.fixed_step), steps(tf.steps()), steps(ts.steps())),
@@ -1021,7 +1027,7 @@ fn overshoot(r: &Resolved) -> Result<String, FigureError> {
         } else if t.outcome.is_hit() && t.ended_inside() && !starts_inside(t) {
             text.push_str(", but inside the shape");
         }
-        draw::heading(&mut svg, head, &text);
+        draw::heading(&mut svg, head, plot.size().x, &text);
     }
     let notes = vec![
         format!("here d(p) can be up to {}× the true distance", pretty(lip)),
