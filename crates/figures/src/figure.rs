@@ -401,14 +401,24 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
         }
         (None, None) => d.view,
     };
-    let s = view.size();
-    let reach = view.min.abs().max_element().max(view.max.abs().max_element());
-    let fits = reach <= MAX_COORD && s.min_element() >= narrowest_view(reach);
+    let fits_view = |view: &Rect| {
+        let reach = view.min.abs().max_element().max(view.max.abs().max_element());
+        reach <= MAX_COORD && view.size().min_element() >= narrowest_view(reach)
+    };
+    let fits = fits_view(&view);
     // (a view made for the figure is named as such: no view was given)
     let given = o.view.is_some() || o.centred_view.is_some();
     if !fits && !given && kind == FigureKind::Normal {
         return Err(bad(format!(
             "the view around the probe point, {}, must {}: give a point nearer 0, or a view with it",
+            corners(view.min, view.max),
+            view_rule()
+        )));
+    }
+    // (a ray's origin far from the shapes stretches the view fitted to both)
+    if !fits && !given && custom && fits_view(&fit_view(FigureKind::Field, &scene, origin, point, probe_eps, d.view)) {
+        return Err(bad(format!(
+            "the view fitted to the shapes and the ray's origin, {}, must {}: give an origin nearer the shapes, or a view with --view",
             corners(view.min, view.max),
             view_rule()
         )));

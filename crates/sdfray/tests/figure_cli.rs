@@ -208,7 +208,7 @@ fn bad_flags_are_one_line_errors() {
     let err = fails(&["stepping", "--angle", "inf"], &out);
     assert!(err.contains("'--angle <DEG>'") && err.contains("inf is not a finite number"), "{err}");
     // each message names the figure's own rule and the value that broke it
-    let exact: [(&[&str], &str); 29] = [
+    let exact: [(&[&str], &str); 30] = [
         (
             &["stepping", "--max-steps", "0"],
             "figures draw every sample: --max-steps must be between 1 and 10000, got 0",
@@ -283,6 +283,11 @@ fn bad_flags_are_one_line_errors() {
         (
             &["normal", "--circle", "999990,999990,0.05", "--point", "999990.1,999990"],
             "the view around the probe point, (999989.2, 999989.5)..(999990.7, 999990.5), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give a point nearer 0, or a view with it",
+        ),
+        // (a ray's origin far from the shapes, which stretched the view fitted to both)
+        (
+            &["stepping", "--circle", "0,0,1", "--origin", "9e5,0"],
+            "--origin: the view fitted to the shapes and the ray's origin, (-135001.16, -135001.16)..(1.0350001e6, 135001.16), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give an origin nearer the shapes, or a view with --view",
         ),
         // (a view that leaves out the normal figure's point: drawn off the canvas)
         (
