@@ -1039,11 +1039,20 @@ fn overshoot(r: &Resolved) -> Result<String, FigureError> {
         }
         draw::heading(&mut svg, head, plot.size().x, &text);
     }
-    let notes = vec![
-        format!("here d(p) can be up to {}× the true distance", pretty(lip)),
-        format!("d(p)/L is safe again: {} instead of {}", steps(safe.steps()), steps(naive.steps())),
-        stop_note(&r.settings, &r.field),
-    ];
+    // (a field of L = 1 is a distance already: both panels step alike)
+    let notes = if lip > 1.0 {
+        vec![
+            format!("here d(p) can be up to {}× the true distance", pretty(lip)),
+            format!("d(p)/L is safe again: {} instead of {}", steps(safe.steps()), steps(naive.steps())),
+            stop_note(&r.settings, &r.field),
+        ]
+    } else {
+        vec![
+            "L = 1 here: the field is a distance, so ignoring L changes nothing".to_string(),
+            "a stretch (--stretch 3,1), a twist or a bend makes a field steeper".to_string(),
+            stop_note(&r.settings, &r.field),
+        ]
+    };
     footer(&mut svg, &l, &info.expect("two panels"), &notes);
     Ok(svg.finish())
 }

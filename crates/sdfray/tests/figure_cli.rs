@@ -180,6 +180,9 @@ fn flags_set_the_scene_the_rays_and_the_size() {
             .contains("d &lt; ε = 1e-7 · t &gt; 6 · 1 step<")
     );
     assert!(ok(&["fixed-vs-sphere", "--fixed-step", "1e-7"], &out).contains("Fixed steps of 1e-7"));
+    // an overshoot figure of a distance (L = 1) says that nothing overshoots
+    let svg = ok(&["overshoot", "--circle", "0,0,1"], &out);
+    assert!(svg.contains("L = 1 here: the field is a distance, so ignoring L changes nothing") && !svg.contains("1×"));
     // a heading too long for its panel is set smaller, not cut at the edge
     let svg = ok(&["overshoot", "--stretch", "3,1", "--size", "640x400"], &out);
     assert!(svg.contains("class=\"heading\" font-size=\"11.7\"") && svg.contains("stepping over 1 surface<"), "{svg}");
