@@ -687,6 +687,9 @@ impl Prim2 {
                 let circ = (v2(px, p.y).length() - *ra).abs();
                 (px * c - p.y * s).select(end, circ) - *rb
             }
+            // a full ring has no cut (at 180° the cut's edge, sin π rounded to
+            // 1.2e-16, kept a slit of width 0 at −y)
+            Prim2::Ring { angle, r, th } if *angle >= 180.0 => (p.length() - *r).abs() - th * 0.5,
             Prim2::Ring { angle, r, th } => {
                 let (s, c) = sin_cos_deg(*angle);
                 let px = p.x.abs();
@@ -696,6 +699,8 @@ impl Prim2 {
                 let cut = v2(q.x, (q.y.rsub(*r).abs() - th * 0.5).max_c(0.0)).length() * q.x.sign();
                 annulus.max(cut)
             }
+            // (a circle: the ellipse's solver read 0 at its centre)
+            Prim2::Ellipse { ab } if ab.x == ab.y => p.length() - ab.x,
             Prim2::Ellipse { ab } if ellipse_exact(*ab) => ellipse_dist(p, *ab),
             Prim2::Ellipse { ab } => {
                 let m = ab.min_element();
@@ -716,6 +721,8 @@ impl Prim2 {
                 let inside = -(x.rsub(b.x).min(notch));
                 k.select(outside, inside)
             }
+            // (of d = 0 a disk: the tip's test, 0 on the axis, took the axis for the tip)
+            Prim2::Vesica { r, d } if *d == 0.0 => p.length() - *r,
             Prim2::Vesica { r, d } => {
                 let p = p.abs();
                 let b = (r * r - d * d).sqrt();
@@ -723,6 +730,10 @@ impl Prim2 {
                 let circ = v2(p.x + *d, p.y).length() - *r;
                 ((p.y - b) * *d - p.x * b).select(tip, circ)
             }
+            // a bite wholly inside the disk leaves no horns: the ring's two
+            // circles are the distance (the horn's test, with the horn at the
+            // axis, took the axis itself for a horn: 5.4 where the disk was 0.6 away)
+            Prim2::Moon { d, ra, rb } if d + rb < *ra => (p.length() - *ra).max(-(v2(p.x - *d, p.y).length() - *rb)),
             Prim2::Moon { d, ra, rb } => {
                 let py = p.y.abs();
                 let a = (ra * ra - rb * rb + d * d) / (2.0 * d);

@@ -1403,6 +1403,30 @@ impl Sdf {
         }
         // (kept a rotation: thousands of products in f32 drift from one)
         let inv = glam::Mat3::from_quat(glam::Quat::from_mat3(&inv).normalize());
+        // a 2D shape turns about z alone: its nearest turn about z (an axis
+        // within 1e-4 of z, or turns about x and y that add up to one about z,
+        // left a tilt that spread its box, without end in z, over x and y)
+        let inv = if self.dim() == Dim::D2 {
+            let (c, s) = (inv.x_axis.x + inv.y_axis.y, inv.x_axis.y - inv.y_axis.x);
+            let l = (c * c + s * s).sqrt();
+            let (c, s) = if l > 0.0 { (c / l, s / l) } else { (1.0, 0.0) };
+            glam::Mat3::from_cols(Vec3::new(c, s, 0.0), Vec3::new(-s, c, 0.0), Vec3::Z)
+        } else {
+            inv
+        };
+        // a quarter turn's rounding (1.2e-7 where 0 was meant) is not a tilt:
+        // evaluated as it is bounded, exactly 0 and ±1 (left in, a floor or a
+        // tube turned 180° lost the bounds it has along its other axes)
+        let snap = |v: f32| {
+            if v.abs() < TILT {
+                0.0
+            } else if (v.abs() - 1.0).abs() < TILT {
+                v.signum()
+            } else {
+                v
+            }
+        };
+        let inv = glam::Mat3::from_cols_array(&inv.to_cols_array().map(snap));
         let rows = [inv.row(0).to_array(), inv.row(1).to_array(), inv.row(2).to_array()];
         let bounds = part.bounds().transform(inv.transpose());
         Sdf::from_node(

@@ -2918,3 +2918,35 @@ fn a_polar_repetition_of_too_many_copies_says_why() {
     let e = wide.check().expect_err("a part over many sectors").to_string();
     assert!(e.contains("got 1000, where a point needs the copies of"), "{e}");
 }
+
+/// Turns that come to quarter turns keep the bounds the part has: a quarter
+/// turn's rounding (1.2e-7 where 0 was meant) spread a box without end along
+/// one axis over every axis; a 2D shape turns about z alone, its axis within
+/// 1e-4 of z taken as z. The field is the turned part's, as bounded.
+#[test]
+fn quarter_turns_keep_the_bounds_of_parts_without_end() {
+    let near = |a: Vec3, b: Vec3| (a - b).abs().max_element() < 1e-5;
+    let disk = circle(1.0).translate(Vec3::new(1.0, 0.0, 0.0));
+    for (k, turned) in [
+        disk.rotate_euler(Vec3::new(180.0, 180.0, 0.0)),
+        disk.rotate_z(180.0),
+        disk.rotate(Vec3::new(0.0, 1e-5, 1.0), 180.0),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let b = turned.bounds();
+        assert!(near(b.min.truncate().extend(0.0), Vec3::new(-2.0, -1.0, 0.0)), "{k}: {b:?}");
+        assert!(near(b.max.truncate().extend(0.0), Vec3::new(0.0, 1.0, 0.0)), "{k}: {b:?}");
+        for p in [Vec3::new(-1.0, 0.0, 0.0), Vec3::new(-2.5, 0.3, 0.0), Vec3::new(0.0, 2.0, 0.0)] {
+            let want = (p.truncate() - Vec2::new(-1.0, 0.0)).length() - 1.0;
+            assert!((turned.eval_reference(p) - want).abs() < 1e-5, "{k} at {p}");
+        }
+    }
+    for turned in [cylinder(Vec2::ZERO, 0.5).rotate_x(180.0), cylinder(Vec2::ZERO, 0.5).rotate(Vec3::X, 360.0)] {
+        let b = turned.bounds();
+        assert!(near(Vec3::new(b.min.x, 0.0, b.min.z), Vec3::new(-0.5, 0.0, -0.5)), "{b:?}");
+        assert!(near(Vec3::new(b.max.x, 0.0, b.max.z), Vec3::new(0.5, 0.0, 0.5)), "{b:?}");
+        assert!((turned.eval_reference(Vec3::new(2.0, 7.0, 0.0)) - 1.5).abs() < 1e-6);
+    }
+}

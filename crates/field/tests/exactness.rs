@@ -455,6 +455,13 @@ fn run(name: &str, case: Case, seed: u64, points: usize) {
             }
             p
         };
+        // one in four on an axis plane (x, y or z exactly 0), where the
+        // formulas' symmetric cases meet: a moon's bite inside its disk read
+        // 5.4 on y = 0 where the disk was 0.6 away, a point never drawn at random
+        let mut p = p;
+        if rng.below(4) == 0 {
+            p[rng.below(if is2d { 2 } else { 3 })] = 0.0;
+        }
         // inside the domain (unbounded shapes are sampled only near it)
         let p: Vec<f64> = (0..3).map(|i| p[i].clamp(dlo[i], dhi[i])).collect();
         Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
@@ -1147,13 +1154,15 @@ fn ring_case(deg: f64, r: f64, th: f64) -> Case {
     for rr in [ri, ro] {
         arc2(&mut s, [0.0, 0.0], rr, FRAC_PI_2 - half, FRAC_PI_2 + half, S2);
     }
-    for sign in [-1.0, 1.0] {
+    // (a full ring has no ends: no cut at −y)
+    let full = deg >= 180.0;
+    for sign in [-1.0, 1.0].into_iter().filter(|_| !full) {
         let d = [sign * half.sin(), half.cos()];
         seg2(&mut s, [d[0] * ri, d[1] * ri], [d[0] * ro, d[1] * ro], S2);
     }
     Case::new(ring(deg as f32, r as f32, th as f32), flat(s), S2 / 2.0, move |p| {
         let l = len2([p[0], p[1]]);
-        l > ri && l < ro && angle_from_y(p[0], p[1]) < half
+        l > ri && l < ro && (full || angle_from_y(p[0], p[1]) < half)
     })
 }
 
@@ -1373,6 +1382,11 @@ cases! {
     cross_stubby_exact => cross_case(0.5, 0.4);
     vesica_exact => vesica_case(0.9, 0.5);
     moon_exact => moon_case(0.4, 0.7, 0.5);
+    // (the cases whose symmetric points the random sweeps never draw: a bite
+    // wholly inside the disk, a vesica of d = 0, a full ring, a circular ellipse)
+    moon_bite_inside_exact => moon_case(0.1, 1.0, 0.5);
+    vesica_disk_exact => vesica_case(1.0, 0.0);
+    ellipse_circle_exact => ellipse_case(0.7, 0.7);
     moon_hole_exact => moon_case(0.2, 0.8, 0.4);
     heart_exact => heart_case(1.25);
     egg_exact => egg_case(0.6, 0.1);
@@ -1522,6 +1536,32 @@ fn a_drawn_out_ellipsoid_keeps_long_steps() {
     let mut ev = PointEval::new(&tape);
     for p in [Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.3, -0.2, 0.1), Vec3::new(-1.0, 1.0, 1.0)] {
         assert!((ev.eval(p) - (p.length() - 0.7)).abs() < 1e-5, "{p}");
+    }
+}
+
+/// Points where 2D formulas' symmetric cases meet read their distance (each
+/// read 0 or a far horn's distance there): the centre of a circular ellipse and
+/// of a vesica of d = 0, the axis through a moon whose bite lies inside its
+/// disk, and the bottom of a full ring.
+#[test]
+fn two_d_shapes_read_their_distance_on_their_axes() {
+    let cases = [
+        (ellipse(Vec2::splat(1.0)), Vec2::ZERO, -1.0),
+        (ellipse(Vec2::splat(1.0)), Vec2::new(0.0, 0.25), -0.75),
+        (vesica(1.0, 0.0), Vec2::ZERO, -1.0),
+        (vesica(1.0, 0.0), Vec2::new(0.0, 0.5), -0.5),
+        (moon(0.1, 1.0, 0.5), Vec2::new(-1.6, 0.0), 0.6),
+        (moon(0.1, 1.0, 0.5), Vec2::new(0.7, 0.0), -0.1),
+        (moon(0.1, 1.0, 0.5), Vec2::ZERO, 0.4),
+        (ring(180.0, 1.0, 0.2), Vec2::new(0.0, -1.0), -0.1),
+        (ring(180.0, 1.0, 0.2), Vec2::new(0.05, -1.0), 0.00125 - 0.1),
+    ];
+    for (k, (s, p, d)) in cases.iter().enumerate() {
+        let tape = s.compile().unwrap();
+        let p = p.extend(0.0);
+        for (how, f) in [("tree", s.eval_reference(p)), ("tape", PointEval::new(&tape).eval(p))] {
+            assert!((f - d).abs() < 1e-5, "{k} ({how}): f({p}) = {f}, the distance is {d}");
+        }
     }
 }
 
