@@ -275,7 +275,7 @@ test('scene: a view the explorer cannot show is the script\'s error, and a good 
   const ta = page.locator('#scene-editor textarea');
   const good = await ta.inputValue();
   const box = page.locator('#scene-error');
-  for (const far of ['figure(circle(0.5)).view([20000.0, 0.0], 2.0)\n', 'figure(circle(0.5)).view([0.0, 0.0], 30000.0)\n']) {
+  for (const far of ['figure(circle(0.5)).view([20000.0, 0.0], 10.0)\n', 'figure(circle(0.5)).view([0.0, 0.0], 30000.0)\n']) {
     await ta.fill(far);
     await until('the error', () => box.isVisible());
     assert.match(await box.innerText(), /view: the explorer shows views centred within/);
