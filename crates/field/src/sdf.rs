@@ -406,7 +406,8 @@ fn axes_of(set: u8) -> impl Iterator<Item = usize> {
 
 /// A rotation's weights below this count as 0: a quarter turn's rounding (a
 /// rotation through its quaternion leaves 1.2e-7, an ulp of 1, where 0 was
-/// meant) is not a tilt. A real tilt this small would move a copy 1e5 out by 0.05.
+/// meant) is not a tilt. A turn's matrix is snapped by it ([`Sdf::rotate_quat`]),
+/// so a tilt this small is evaluated as none, as it is bounded.
 const TILT: f32 = 5e-7;
 
 /// The [`Varying`] of `node` (with bounds `bounds`), from its children's.
