@@ -254,7 +254,7 @@ fn lower_as<T: Num, M: Mats<T>>(s: &Sdf, p: V3<T>, m: &M, w: &M::W, raw: bool) -
             (d, wa)
         }
         Node::Translate { a, v } => lower(a, p.sub_c(v.to_array()), m, w),
-        Node::Rotate { a, inv } => lower(a, p.mat_c(*inv), m, w),
+        Node::Rotate { a, inv, .. } => lower(a, p.mat_c(*inv), m, w),
         Node::Scale { a, s } => {
             let (d, wa) = lower(a, p.scale_c(1.0 / *s), m, w);
             (d * *s, wa)

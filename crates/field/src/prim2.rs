@@ -730,10 +730,10 @@ impl Prim2 {
                 let circ = v2(p.x + *d, p.y).length() - *r;
                 ((p.y - b) * *d - p.x * b).select(tip, circ)
             }
-            // a bite wholly inside the disk leaves no horns: the ring's two
+            // a bite wholly inside the disk (or touching it from inside) leaves no horns: the ring's two
             // circles are the distance (the horn's test, with the horn at the
             // axis, took the axis itself for a horn: 5.4 where the disk was 0.6 away)
-            Prim2::Moon { d, ra, rb } if d + rb < *ra => (p.length() - *ra).max(-(v2(p.x - *d, p.y).length() - *rb)),
+            Prim2::Moon { d, ra, rb } if d + rb <= *ra => (p.length() - *ra).max(-(v2(p.x - *d, p.y).length() - *rb)),
             Prim2::Moon { d, ra, rb } => {
                 let py = p.y.abs();
                 let a = (ra * ra - rb * rb + d * d) / (2.0 * d);

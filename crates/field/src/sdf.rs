@@ -199,24 +199,85 @@ pub(crate) enum Node {
     Prim2(Prim2),
     Fractal(crate::fractal::Fractal),
     Union(Vec<Sdf>),
-    Combine { op: CombineOp, a: Sdf, b: Sdf, k: f32 },
-    Round { a: Sdf, r: f32 },
-    Onion { a: Sdf, t: f32 },
-    Revolve { a: Sdf, offset: f32 },
-    Extrude { a: Sdf, h: f32 },
-    Translate { a: Sdf, v: Vec3 },
-    Rotate { a: Sdf, inv: [[f32; 3]; 3] },
-    Scale { a: Sdf, s: f32 },
-    ScaleXyz { a: Sdf, s: Vec3 },
-    Mirror { a: Sdf, axes: Axes },
-    Repeat { a: Sdf, period: Vec3 },
-    RepeatLimited { a: Sdf, period: Vec3, count: Vec3 },
-    RepeatPolar { a: Sdf, n: u32 },
-    Elongate { a: Sdf, h: Vec3 },
-    Twist { a: Sdf, k: f32 },
-    Bend { a: Sdf, k: f32 },
-    Displace { a: Sdf, noise: Noise, amp: f32 },
-    Tag { a: Sdf, tag: u32 },
+    Combine {
+        op: CombineOp,
+        a: Sdf,
+        b: Sdf,
+        k: f32,
+    },
+    Round {
+        a: Sdf,
+        r: f32,
+    },
+    Onion {
+        a: Sdf,
+        t: f32,
+    },
+    Revolve {
+        a: Sdf,
+        offset: f32,
+    },
+    Extrude {
+        a: Sdf,
+        h: f32,
+    },
+    Translate {
+        a: Sdf,
+        v: Vec3,
+    },
+    /// `inv` the matrix evaluated (rows), `turn` the turn it was made from
+    /// before a quarter turn's rounding was snapped, for turns of this one.
+    Rotate {
+        a: Sdf,
+        inv: [[f32; 3]; 3],
+        turn: Quat,
+    },
+    Scale {
+        a: Sdf,
+        s: f32,
+    },
+    ScaleXyz {
+        a: Sdf,
+        s: Vec3,
+    },
+    Mirror {
+        a: Sdf,
+        axes: Axes,
+    },
+    Repeat {
+        a: Sdf,
+        period: Vec3,
+    },
+    RepeatLimited {
+        a: Sdf,
+        period: Vec3,
+        count: Vec3,
+    },
+    RepeatPolar {
+        a: Sdf,
+        n: u32,
+    },
+    Elongate {
+        a: Sdf,
+        h: Vec3,
+    },
+    Twist {
+        a: Sdf,
+        k: f32,
+    },
+    Bend {
+        a: Sdf,
+        k: f32,
+    },
+    Displace {
+        a: Sdf,
+        noise: Noise,
+        amp: f32,
+    },
+    Tag {
+        a: Sdf,
+        tag: u32,
+    },
     Invalid(FieldError),
 }
 
@@ -310,7 +371,9 @@ fn symmetry(node: &Node, dim: Dim) -> u8 {
         Node::Extrude { a, .. } => 0b100 | (of(a) & 0b011),
         Node::Translate { a, v } => of(a) & each(&|i| v[i] == 0.0),
         // a rotation about an axis commutes with mirroring it
-        Node::Rotate { a, inv } => of(a) & each(&|i| (0..3).all(|j| j == i || (inv[i][j] == 0.0 && inv[j][i] == 0.0))),
+        Node::Rotate { a, inv, .. } => {
+            of(a) & each(&|i| (0..3).all(|j| j == i || (inv[i][j] == 0.0 && inv[j][i] == 0.0)))
+        }
         Node::Mirror { a, axes } => of(a) | each(&|i| axes.has(i)),
         // the copies turn about the up axis and fold about the sector's centre line
         Node::RepeatPolar { a, .. } => {
@@ -406,8 +469,8 @@ fn axes_of(set: u8) -> impl Iterator<Item = usize> {
 
 /// A rotation's weights below this count as 0: a quarter turn's rounding (a
 /// rotation through its quaternion leaves 1.2e-7, an ulp of 1, where 0 was
-/// meant) is not a tilt. A turn's matrix is snapped by it ([`Sdf::rotate_quat`]),
-/// so a tilt this small is evaluated as none, as it is bounded.
+/// meant) is not a tilt. A turn's matrix within it of a quarter turn's is
+/// snapped to that ([`Sdf::rotate_quat`]), evaluated as it is bounded.
 const TILT: f32 = 5e-7;
 
 /// The [`Varying`] of `node` (with bounds `bounds`), from its children's.
@@ -473,7 +536,7 @@ fn span_of(node: &Node, bounds: &Aabb, set: u8, j: usize) -> Span {
         // the part's point is `inv · p`: a move along world axis i moves it by
         // column i, along the part's axes k where inv[k][i] is not 0; world
         // coordinate j is the part's point weighed by column j
-        Node::Rotate { a, inv } => {
+        Node::Rotate { a, inv, .. } => {
             let column = |i: usize| (0..3).filter(move |&k| inv[k][i].abs() >= TILT);
             let local = axes_of(set).flat_map(column).fold(0u8, |m, k| m | 1 << k);
             if local == 0 || a.0.varying.unchanged(local) {
@@ -1393,17 +1456,19 @@ impl Sdf {
                 });
             }
         }
-        let mut inv = glam::Mat3::from_quat(q).transpose();
-        let mut part = self.clone();
+        let (mut turn, mut part) = (q, self.clone());
         // a turn of a turned part is one turn of the part: its box is the part's
         // turned once (each turn of a turned box's box grows it, so 2000 turns
-        // of a degree made a unit sphere's box 1e15 wide)
-        if let Node::Rotate { a, inv: rows } = self.node() {
-            inv = glam::Mat3::from_cols_array_2d(rows).transpose() * inv;
+        // of a degree made a unit sphere's box 1e15 wide), made of the turns as
+        // given (a thousand turns of a hair, each snapped to none below, add up
+        // to the turn they make)
+        if let Node::Rotate { a, turn: inner, .. } = self.node() {
+            turn = q * *inner;
             part = a.clone();
         }
         // (kept a rotation: thousands of products in f32 drift from one)
-        let inv = glam::Mat3::from_quat(glam::Quat::from_mat3(&inv).normalize());
+        let turn = turn.normalize();
+        let inv = glam::Mat3::from_quat(turn).transpose();
         // a 2D shape turns about z alone: its nearest turn about z (an axis
         // within 1e-4 of z, or turns about x and y that add up to one about z,
         // left a tilt that spread its box, without end in z, over x and y)
@@ -1416,22 +1481,22 @@ impl Sdf {
             inv
         };
         // a quarter turn's rounding (1.2e-7 where 0 was meant) is not a tilt:
-        // evaluated as it is bounded, exactly 0 and ±1 (left in, a floor or a
-        // tube turned 180° lost the bounds it has along its other axes)
-        let snap = |v: f32| {
-            if v.abs() < TILT {
-                0.0
-            } else if (v.abs() - 1.0).abs() < TILT {
-                v.signum()
-            } else {
-                v
-            }
+        // a matrix within it of a signed permutation is evaluated, as it is
+        // bounded, as that permutation (left in, a floor or a tube turned 180°
+        // lost the bounds it has along its other axes). Only a whole one: a
+        // real turn of a hair keeps its small sine, and a cosine snapped to 1
+        // beside its sine would make the matrix no turn at all.
+        let entries = inv.to_cols_array();
+        let quarter = entries.iter().all(|v| v.abs() < TILT || (v.abs() - 1.0).abs() < TILT);
+        let inv = if quarter {
+            glam::Mat3::from_cols_array(&entries.map(|v| if v.abs() < TILT { 0.0 } else { v.signum() }))
+        } else {
+            inv
         };
-        let inv = glam::Mat3::from_cols_array(&inv.to_cols_array().map(snap));
         let rows = [inv.row(0).to_array(), inv.row(1).to_array(), inv.row(2).to_array()];
         let bounds = part.bounds().transform(inv.transpose());
         Sdf::from_node(
-            Node::Rotate { a: part.clone(), inv: rows },
+            Node::Rotate { a: part.clone(), inv: rows, turn },
             self.dim(),
             part.exactness(),
             part.lipschitz(),

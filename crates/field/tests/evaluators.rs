@@ -2943,6 +2943,20 @@ fn quarter_turns_keep_the_bounds_of_parts_without_end() {
             assert!((turned.eval_reference(p) - want).abs() < 1e-5, "{k} at {p}");
         }
     }
+    // (a real turn of a hair is kept: its sine, and its cosine beside it; a
+    // thousand of them are the turn they add up to)
+    let far = sphere(1.0).translate(Vec3::new(0.0, 0.0, 1e5));
+    let turned = far.rotate_x(0.05);
+    let centre = Quat::from_rotation_x(0.05f32.to_radians()) * Vec3::new(0.0, 0.0, 1e5);
+    assert!((turned.eval_reference(centre) + 1.0).abs() < 0.02, "{}", turned.eval_reference(centre));
+    let b = turned.bounds();
+    assert!(centre.cmpge(b.min).all() && centre.cmple(b.max).all(), "{centre} outside {b:?}");
+    let mut many = sphere(1.0).translate(Vec3::new(0.0, 1000.0, 0.0));
+    for _ in 0..1000 {
+        many = many.rotate_z(0.00002);
+    }
+    let centre = Quat::from_rotation_z(0.02f32.to_radians()) * Vec3::new(0.0, 1000.0, 0.0);
+    assert!((many.eval_reference(centre) + 1.0).abs() < 0.01, "{}", many.eval_reference(centre));
     for turned in [cylinder(Vec2::ZERO, 0.5).rotate_x(180.0), cylinder(Vec2::ZERO, 0.5).rotate(Vec3::X, 360.0)] {
         let b = turned.bounds();
         assert!(near(Vec3::new(b.min.x, 0.0, b.min.z), Vec3::new(-0.5, 0.0, -0.5)), "{b:?}");

@@ -1553,6 +1553,9 @@ fn two_d_shapes_read_their_distance_on_their_axes() {
         (moon(0.1, 1.0, 0.5), Vec2::new(-1.6, 0.0), 0.6),
         (moon(0.1, 1.0, 0.5), Vec2::new(0.7, 0.0), -0.1),
         (moon(0.1, 1.0, 0.5), Vec2::ZERO, 0.4),
+        // (the bite touching the disk from inside)
+        (moon(0.5, 1.0, 0.5), Vec2::new(-1.6, 0.0), 0.6),
+        (moon(0.5, 1.0, 0.5), Vec2::ZERO, 0.0),
         (ring(180.0, 1.0, 0.2), Vec2::new(0.0, -1.0), -0.1),
         (ring(180.0, 1.0, 0.2), Vec2::new(0.05, -1.0), 0.00125 - 0.1),
     ];
