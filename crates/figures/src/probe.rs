@@ -45,19 +45,26 @@ pub struct Probe {
 }
 
 impl Probe {
-    /// The normal, or `None` where the gradient vanishes (a circle's centre: no
-    /// direction is nearer the surface than another, so there is no normal; a
-    /// seam where two shapes' faces meet inside their union, where the field
-    /// is 0 and falls on both sides). Vanishing is below what rounding leaves:
-    /// each probe's value is rounded to a few units in the last place of the
-    /// point's coordinates and of the value, divided by the offset (at a seam
-    /// through (0.3, 0.5) the difference of two equal values was 2e-6, not 0,
-    /// and drew a normal into the shape).
+    /// The normal, or `None` where the probes show no direction: along each
+    /// axis, the share of their spread about p's value that is a slope (1 for a
+    /// field rising through p, 0 where both probes lie on one side of it, past
+    /// what rounding leaves), and no normal where neither axis has more than a
+    /// thousandth. So none at a circle's centre (no direction is nearer the
+    /// surface than another) or on a seam where two shapes' faces meet inside
+    /// their union (the field 0 there and falling on both sides: its gradient,
+    /// 2e-6 from where the point stopped, drew a normal into the shape). Rejected:
+    /// a floor on the gradient's length grown with the point's coordinates,
+    /// which hid true normals of shapes far out probed with small offsets.
     pub fn defined_normal(&self) -> Option<Vec2> {
-        let values = [self.left, self.right, self.below, self.above].map(|s| s.value.abs());
-        let scale = self.point.abs().max_element().max(values.into_iter().fold(0.0, f32::max));
-        let noise = 64.0 * f32::EPSILON * scale / self.eps;
-        (self.gradient.length() > noise.max(1e-6)).then_some(self.normal)
+        let c = self.value;
+        let slope = |lo: f32, hi: f32| {
+            let spread = (hi - c).abs() + (lo - c).abs();
+            let rounding = 4.0 * f32::EPSILON * lo.abs().max(hi.abs()).max(c.abs());
+            let rise = ((hi - lo).abs() - rounding).max(0.0);
+            if spread > 0.0 { rise / spread } else { 0.0 }
+        };
+        let share = slope(self.left.value, self.right.value).max(slope(self.below.value, self.above.value));
+        (share > 1e-3 && self.gradient.length() > 0.0).then_some(self.normal)
     }
 }
 

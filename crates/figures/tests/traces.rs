@@ -451,3 +451,21 @@ fn a_simplified_loop_keeps_three_points_whatever_the_tolerance() {
     // (a tolerance finer than every point's offset keeps them all)
     assert_eq!(sdfray_figures::simplify_loop(&ring, 0.0), ring);
 }
+
+#[test]
+fn a_normal_far_out_probed_with_a_small_offset_is_still_a_normal() {
+    // (a floor on the gradient grown with the coordinates hid these)
+    for (centre, eps) in [(20.0f32, 1e-4f32), (2000.0, 0.01), (20_000.0, 0.12), (0.0, 2e-6)] {
+        let field = Field2::new(&circle(1.0).translate(Vec3::new(centre, 0.0, 0.0))).unwrap();
+        let pr = sdfray_figures::probe(&field, Vec2::new(centre + 1.0, 0.0), eps).unwrap();
+        let n = pr.defined_normal().unwrap_or_else(|| panic!("no normal at {centre} with ε = {eps}: {pr:?}"));
+        assert!((n - Vec2::X).length() < 0.05, "{centre}, {eps}: {n}");
+    }
+    // and none at the centre, or on a seam between two boxes inside their union
+    let field = Field2::new(&circle(1.0)).unwrap();
+    assert!(sdfray_figures::probe(&field, Vec2::ZERO, 0.1).unwrap().defined_normal().is_none());
+    let seam = box2(Vec2::new(1.0, 0.5)) | box2(Vec2::new(1.0, 0.5)).translate(Vec3::Y);
+    let field = Field2::new(&seam).unwrap();
+    let on = project_to_surface(&field, Vec2::new(0.3, 0.45), 1e-3);
+    assert!(sdfray_figures::probe(&field, on, 0.12).unwrap().defined_normal().is_none(), "{on}");
+}
