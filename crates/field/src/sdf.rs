@@ -1077,6 +1077,38 @@ impl Sdf {
         self.0.bounds
     }
 
+    /// Where along axis `k` the shape's surface lies, as far as that is finite,
+    /// for fitting a view to it: its bounds; for a union with parts without
+    /// end (a ground line beside circles), the hull of its parts' spans, a
+    /// part without end along the axis adding only the end it has, and a plane
+    /// or half-plane across the axis its edge. `None` where nothing on the axis
+    /// is finite. Not a bound of the shape: a view fitted to it need not hold
+    /// all of a part without end. Rejected for fitting: the bounds alone,
+    /// infinite with a ground line in the union, which fitted a default view
+    /// and left the circles out of it.
+    pub fn finite_span(&self, k: usize) -> Option<(f32, f32)> {
+        let b = self.bounds();
+        let (lo, hi) = (b.min[k].min(b.max[k]), b.min[k].max(b.max[k]));
+        // (a plane's edge along its normal, where that is the axis)
+        let edge = |n: &[f32], h: f32| {
+            let l = n.iter().map(|v| v * v).sum::<f32>().sqrt();
+            let along = n.iter().enumerate().all(|(i, v)| i == k || *v == 0.0) && n[k] != 0.0;
+            along.then(|| -h * l / n[k]).filter(|e| e.is_finite()).map(|e| (e, e))
+        };
+        match (lo.is_finite(), hi.is_finite(), self.node()) {
+            (true, true, _) => Some((lo, hi)),
+            (_, _, Node::Union(parts)) => {
+                parts.iter().filter_map(|c| c.finite_span(k)).reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
+            }
+            (_, _, Node::Tag { a, .. }) => a.finite_span(k),
+            (true, false, _) => Some((lo, lo)),
+            (false, true, _) => Some((hi, hi)),
+            (_, _, Node::Prim2(Prim2::HalfPlane { n, h })) if k < 2 => edge(&n.to_array(), *h),
+            (_, _, Node::Prim3(Prim3::Plane { n, h })) => edge(&n.to_array(), *h),
+            _ => None,
+        }
+    }
+
     /// Number of graph nodes, as compiling visits them: a shared node once per
     /// use, a repeated part once per copy it evaluates (see [`Sdf::repeat`]).
     pub fn node_count(&self) -> usize {

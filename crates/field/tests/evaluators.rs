@@ -2964,3 +2964,19 @@ fn quarter_turns_keep_the_bounds_of_parts_without_end() {
         assert!((turned.eval_reference(Vec3::new(2.0, 7.0, 0.0)) - 1.5).abs() < 1e-6);
     }
 }
+
+/// What a view is fitted to: the finite extent per axis, a ground line's
+/// height beside circles whose union has no bounds, a plane's edge across its
+/// normal, and nothing where nothing is finite.
+#[test]
+fn the_finite_span_of_a_union_with_a_ground_holds_its_shapes_and_the_ground() {
+    let scene = circle(1.0).translate(Vec3::new(5.0, 5.0, 0.0)) | half_plane(Vec2::Y, -0.5);
+    assert_eq!(scene.finite_span(0), Some((4.0, 6.0)));
+    assert_eq!(scene.finite_span(1), Some((0.5, 6.0)));
+    assert_eq!(half_plane(Vec2::new(0.0, -2.0), 3.0).finite_span(1), Some((3.0, 3.0)));
+    assert_eq!(half_plane(Vec2::Y, 0.0).finite_span(0), None);
+    assert_eq!(half_plane(Vec2::new(1.0, 1.0), 0.0).finite_span(0), None);
+    let floor = plane(Vec3::Y, 1.0) | sphere(0.5).tag(2);
+    assert_eq!(floor.finite_span(1), Some((-1.0, 0.5)));
+    assert_eq!(floor.finite_span(0), Some((-0.5, 0.5)));
+}

@@ -16,7 +16,7 @@ use crate::probe::{probe, project_to_surface};
 use crate::scenes;
 use crate::svg::{Svg, View, fixed, num, palette, pretty, signed};
 use crate::trace::{Ray2, Trace2, fan, method_name, skipped_surfaces, surface_entry, trace, trace_with_lipschitz};
-use glam::{Vec2, Vec3};
+use glam::Vec2;
 use sdfray_field::{Sdf, readable};
 use sdfray_march::{MarchSettings, Method, Outcome};
 
@@ -395,9 +395,9 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
             let half = Vec2::new(h * plot.x / plot.y, h) * 0.5;
             Rect::new(c - half, c + half)
         }
-        (None, None) if custom => fit_view(kind, &scene, origin, point, probe_eps, d.view),
+        (None, None) if custom => widened(fit_view(kind, &scene, origin, point, probe_eps, d.view)),
         (None, None) if kind == FigureKind::Normal => {
-            Rect::new(point - Vec2::new(0.75, 0.45), point + Vec2::new(0.75, 0.45))
+            widened(Rect::new(point - Vec2::new(0.75, 0.45), point + Vec2::new(0.75, 0.45)))
         }
         (None, None) => d.view,
     };
@@ -457,6 +457,21 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
     })
 }
 
+/// An automatic view grown about its centre to the narrowest a view may be
+/// there ([`narrowest_view`]; its reach grows with it, by half the size): a
+/// small shape far out is drawn small, not refused for a view nobody gave;
+/// one past [`MAX_COORD`] already is returned as it is.
+pub fn widened(view: Rect) -> Rect {
+    // (a view out of reach already is told as it is)
+    if view.min.abs().max_element().max(view.max.abs().max_element()) > MAX_COORD {
+        return view;
+    }
+    let c = view.center();
+    let least = MIN_VIEW.max(MIN_VIEW_SHARE * c.abs().max_element() / (1.0 - 0.5 * MIN_VIEW_SHARE)) * 1.0001;
+    let half = view.size().max(Vec2::splat(least)) * 0.5;
+    Rect::new(c - half, c + half)
+}
+
 /// A view for a custom scene: its bounds (where finite) and the ray origin, or
 /// the probe's neighbourhood for the normal figure, with a margin.
 fn fit_view(kind: FigureKind, scene: &Sdf, origin: Vec2, point: Vec2, eps: f32, fallback: Rect) -> Rect {
@@ -466,7 +481,7 @@ fn fit_view(kind: FigureKind, scene: &Sdf, origin: Vec2, point: Vec2, eps: f32, 
     }
     // (per axis the shapes' finite extent; on an axis they have none on, the
     // default view's)
-    let (x, y) = (finite_span(scene, 0), finite_span(scene, 1));
+    let (x, y) = (scene.finite_span(0), scene.finite_span(1));
     let mut r = if x.is_none() && y.is_none() {
         fallback
     } else {
@@ -479,36 +494,6 @@ fn fit_view(kind: FigureKind, scene: &Sdf, origin: Vec2, point: Vec2, eps: f32, 
         r = r.include(origin);
     }
     r.expand(0.15 * r.size().max_element().max(0.1))
-}
-
-/// Where along axis `k` a scene's shapes lie, as far as that is finite: its
-/// bounds, or for a union with parts without end (a ground line beside
-/// circles) the hull of its parts', a part without end along the axis adding
-/// only the end it has (the ground's height, where a half-plane lies across
-/// the axis). Rejected: the union's bounds
-/// alone, infinite with a ground line in it, which fitted the default view and
-/// left the circles out of it.
-fn finite_span(s: &Sdf, k: usize) -> Option<(f32, f32)> {
-    let b = s.bounds();
-    let (lo, hi) = (b.min[k].min(b.max[k]), b.min[k].max(b.max[k]));
-    match (lo.is_finite(), hi.is_finite()) {
-        (true, true) => Some((lo, hi)),
-        _ if matches!(s.kind_name(), "union" | "material") => {
-            s.children().iter().filter_map(|c| finite_span(c, k)).reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
-        }
-        (true, false) => Some((lo, lo)),
-        (false, true) => Some((hi, hi)),
-        // a half-plane's box is the whole plane: one across the axis has its
-        // edge where its field, linear, is 0 (a ground line's height)
-        (false, false) if s.kind_name() == "half_plane" => {
-            let (at, along, across) = (Vec3::ZERO, Vec3::AXES[k], Vec3::AXES[1 - k]);
-            let f0 = s.eval_reference(at);
-            let (slope, flat) = (s.eval_reference(at + along) - f0, s.eval_reference(at + across) - f0);
-            let edge = -f0 / slope;
-            (flat.abs() < 1e-6 && slope.abs() > 0.5 && edge.is_finite()).then_some((edge, edge))
-        }
-        (false, false) => None,
-    }
 }
 
 /// Whether figure `kind` can be drawn with `options`: [`render`]'s errors

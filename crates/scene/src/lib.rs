@@ -148,21 +148,32 @@ pub struct Figure {
 
 impl Figure {
     /// The region to show in an image of aspect `width / height`: the script's
-    /// view, or the shape's bounds with a margin (a 4-unit view about the origin
-    /// for unbounded shapes).
+    /// view, or the shape's extent with a margin ([`Sdf::finite_span`]: a
+    /// ground line beside circles fits both; a 4-unit view about the origin on
+    /// an axis where nothing is finite), at least as high as a view may be
+    /// there (a small shape far out is drawn small, not refused).
     pub fn fit(&self, aspect: f32) -> View {
         if let Some(v) = self.view {
             return v;
         }
-        let b = self.field.bounds();
-        let (lo, hi) = (b.min.truncate(), b.max.truncate());
-        if lo.is_finite() && hi.is_finite() {
-            let size = hi - lo;
-            let height = (size.y.max(size.x / aspect.max(1e-3)) * 1.25).max(1e-3);
-            View { center: (lo + hi) * 0.5, height }
-        } else {
-            View { center: Vec2::ZERO, height: 4.0 }
+        let span = |k: usize| self.field.finite_span(k);
+        if span(0).is_none() && span(1).is_none() {
+            return View { center: Vec2::ZERO, height: 4.0 };
         }
+        let (x0, x1) = span(0).unwrap_or((-2.0, 2.0));
+        let (y0, y1) = span(1).unwrap_or((-2.0, 2.0));
+        let (lo, hi) = (Vec2::new(x0, y0), Vec2::new(x1, y1));
+        let (size, center) = (hi - lo, (lo + hi) * 0.5);
+        let height = (size.y.max(size.x / aspect.max(1e-3)) * 1.25).max(1e-3);
+        // (the view's reach grows with it: the height counts twice, as `showable`
+        // checks; a view out of reach already is told as it is)
+        if center.abs().max_element() + height > FIGURE_VIEW_REACH {
+            return View { center, height };
+        }
+        let least = FIGURE_VIEW_MIN_HEIGHT
+            .max(FIGURE_VIEW_SHARE * center.abs().max_element() / (1.0 - FIGURE_VIEW_SHARE))
+            * 1.0001;
+        View { center, height: height.max(least) }
     }
 
     /// Why the view fitted to the shape (where the script gives none) is one no
@@ -176,11 +187,13 @@ impl Figure {
         let v = self.fit(1.0);
         (!showable(v.center, v.height)).then(|| {
             format!(
-                "the view fitted to the shape is {} high about [{}, {}], and a figure's region must lie within {:e} of 0: give one with figure(..).view(center, height)",
+                "the view fitted to the shape is {} high about [{}, {}], and a figure's region must lie within {:e} of 0 and be at least {} high and {:e} of how far it reaches: give one with figure(..).view(center, height)",
                 sdfray_field::readable(v.height),
                 sdfray_field::readable(v.center.x),
                 sdfray_field::readable(v.center.y),
                 FIGURE_VIEW_REACH,
+                FIGURE_VIEW_MIN_HEIGHT,
+                FIGURE_VIEW_SHARE,
             )
         })
     }

@@ -213,6 +213,14 @@ fn a_2d_script_is_a_figure() {
     let l = load_str("t.rhai", "figure(circle(1)).view([1, 2], 5)", &Options::default()).unwrap();
     let v = l.figure().unwrap().fit(1.0);
     assert_eq!((v.center, v.height), (Vec2::new(1.0, 2.0), 5.0));
+    // a fitted view holds circles beside a ground line (whose box has no end),
+    // and one of a small shape far out is grown to the narrowest view there
+    let l = load_str("t.rhai", "circle(1).translate([5, 5]) | half_plane([0, 1], 0)", &Options::default()).unwrap();
+    let v = l.figure().unwrap().fit(1.0);
+    assert!(v.center.y - v.height / 2.0 <= 0.0 && v.center.y + v.height / 2.0 >= 6.0, "{v:?}");
+    let l = load_str("t.rhai", "circle(0.5).translate([5000, 0])", &Options::default()).unwrap();
+    let f = l.figure().unwrap();
+    assert!(f.fit_problem().is_none() && f.fit(1.0).height >= 2.0, "{:?}", f.fit(1.0));
     // and 2D shapes become solids
     let d = dist("circle(0.25).revolve(1.0)", Vec3::new(1.0, 0.0, 0.0));
     assert!((d + 0.25).abs() < 1e-5);

@@ -309,8 +309,10 @@ pub fn picture_2d(fig: &Figure, w: u32, h: u32) -> Result<Vec<u8>> {
     let view = fig.fit(aspect);
     // (as for `sdfray figure`: past that, the pixels' coordinates lose their steps)
     let reach = view.center.abs().max_element() + 0.5 * view.height * aspect.max(1.0);
-    let narrowest = view.height * aspect.min(1.0);
-    if !(reach <= sdfray_figures::MAX_COORD && narrowest >= sdfray_figures::narrowest_view(reach)) {
+    // (the height against the reach a script's `view(..)` is checked by, whatever
+    // the picture's aspect: a tall picture of a view the script took is drawn)
+    let least = sdfray_figures::narrowest_view(view.center.abs().max_element() + view.height);
+    if !(reach <= sdfray_figures::MAX_COORD && view.height >= least) {
         bail!(
             "the view must {}, got a view {} high about ({}, {}){}",
             sdfray_figures::view_rule(),

@@ -276,16 +276,17 @@ fn bad_flags_are_one_line_errors() {
             &["field", "--circle", "0,0,1", "--stretch", "1e9,1e9"],
             "the view fitted to the shapes, (-1.3e9, -1.3e9)..(1.3e9, 1.3e9), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one) (--stretch 1e9,1e9 stretches the shapes, and the view fitted to them): give one with --view X0,Y0,X1,Y1",
         ),
-        // (and one too narrow to draw, around a tiny shape far out)
+        // (and one grown to the narrowest view there, around a tiny shape far
+        // out, which then reaches past 1e6)
         (
             &["field", "--circle", "999990,999990,1e-9"],
-            "the view fitted to the shapes, (999990, 999990)..(999990, 999990), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give one with --view X0,Y0,X1,Y1",
+            "the view fitted to the shapes, (999789.94, 999789.94)..(1.00019006e6, 1.00019006e6), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give one with --view X0,Y0,X1,Y1",
         ),
-        // (or a view of a small shape far out, too narrow for an f32's steps there:
-        // the circle came out a diamond)
+        // (or a view of a small shape far out, too narrow for an f32's steps there
+        // (the circle came out a diamond): grown to the narrowest, past 1e6)
         (
             &["normal", "--circle", "999990,999990,0.05", "--point", "999990.1,999990"],
-            "the view around the probe point, (999989.2, 999989.5)..(999990.7, 999990.5), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give a point nearer 0, or a view with it",
+            "the view around the probe point, (999789.9, 999789.94)..(1.00019e6, 1.00019006e6), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give a point nearer 0, or a view with it",
         ),
         // (a ray's origin far from the shapes, which stretched the view fitted to both)
         (

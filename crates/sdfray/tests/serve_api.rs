@@ -461,7 +461,7 @@ fn trace_fans_fixed_steps_and_lipschitz() {
     // a view the page could not ask the field of (widened to its aspect, it would
     // leave the coordinates a request may carry) is the script's error, on every endpoint
     for (view, got) in
-        [("[20000.0, 0.0], 2.0", "centre [20000, 0] and height 2"), ("[0.0, 0.0], 30000.0", "height 30000")]
+        [("[20000.0, 0.0], 10.0", "centre [20000, 0] and height 10"), ("[0.0, 0.0], 30000.0", "height 30000")]
     {
         let script = format!("figure(circle(0.5)).view({view})");
         for (path, body) in [

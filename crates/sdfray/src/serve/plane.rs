@@ -387,7 +387,7 @@ fn rect(name: &str, r: &RectSpec) -> Result<Rect, ApiError> {
     // (and wide enough for an f32's steps where it lies, as a figure's view)
     let reach = a.abs().max_element().max(b.abs().max_element());
     let least = sdfray_figures::narrowest_view(reach);
-    ensure(b.x - a.x > least && b.y - a.y > least, || {
+    ensure(b.x - a.x >= least && b.y - a.y >= least && b.x - a.x > 1e-4 && b.y - a.y > 1e-4, || {
         format!(
             "{name} must be more than {} wide and high (0.0001, and {:e} of its farthest coordinate: an f32 has too few steps across a narrower one), got {} by {}",
             readable(least),
@@ -399,20 +399,26 @@ fn rect(name: &str, r: &RectSpec) -> Result<Rect, ApiError> {
     Ok(Rect::new(a, b))
 }
 
-/// The default view of a scene: the script's, or its bounds with a margin.
+/// The default view of a scene: the script's, or its shapes' extent with a
+/// margin (`Sdf::finite_span`: a ground line beside circles fits both), grown
+/// to the narrowest view there (as the figures fit theirs).
 fn default_view(f: &PlaneField, aspect: f32) -> Rect {
     if let Some((c, h)) = f.view {
         let half = Vec2::new(h * aspect, h) * 0.5;
         return Rect::new(c - half, c + half);
     }
-    let b = f.field.sdf().bounds();
-    let (lo, hi) = (b.min.truncate(), b.max.truncate());
-    let r = if lo.is_finite() && hi.is_finite() && (hi - lo).max_element() < 1e3 {
-        Rect::new(lo, hi)
-    } else {
-        Rect::new(Vec2::new(-2.6, -1.3), Vec2::new(2.6, 1.8))
+    let fallback = Rect::new(Vec2::new(-2.6, -1.3), Vec2::new(2.6, 1.8));
+    let span = |k: usize| f.field.sdf().finite_span(k);
+    let r = match (span(0), span(1)) {
+        (None, None) => fallback,
+        (x, y) => {
+            let (x0, x1) = x.unwrap_or((fallback.min.x, fallback.max.x));
+            let (y0, y1) = y.unwrap_or((fallback.min.y, fallback.max.y));
+            Rect::new(Vec2::new(x0, y0), Vec2::new(x1, y1))
+        }
     };
-    r.expand(0.15 * r.size().max_element().max(0.1))
+    let r = if r.size().max_element() < 1e3 { r } else { fallback };
+    sdfray_figures::widened(r.expand(0.15 * r.size().max_element().max(0.1)))
 }
 
 /// Path data for polylines in plane coordinates, rounded to `decimals`.
