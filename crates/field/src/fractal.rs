@@ -139,9 +139,12 @@ impl Fractal {
                 // (a power-8 bulb's is 5.7 at |p| = 6.3, where no point of it is
                 // nearer than 5.2: a ray from the default camera stepped into it);
                 // there the distance to the ball that holds the set is a proved
-                // bound; near the ball (and in it) the estimate is as it is
+                // bound, and is taken. Near the ball the estimate is taken where it
+                // is the larger: no point of the set is nearer than the ball, so an
+                // estimate below that only shortens steps, and a rounding of it
+                // grew past its box (the ball's distance is at least the box's)
                 let ball = p.length() - radius;
-                (ball - MANDELBULB_TRUSTED).select(estimate.min(ball), estimate)
+                (ball - MANDELBULB_TRUSTED).select(ball, estimate.max(ball))
             }
             Fractal::Menger { iterations } => {
                 let iterations = &clamp(*iterations, Fractal::MENGER_ITERATIONS);
@@ -166,8 +169,8 @@ impl Fractal {
 }
 
 /// How far outside [`Fractal::mandelbulb_radius`] the Mandelbulb's estimate is
-/// taken as it is (inside that ball too); beyond, it is capped by the distance
-/// to the ball (which it passes far away; nearer, it is the better bound).
+/// taken where it is above the distance to the ball (inside that ball, as it
+/// is); beyond, the distance to the ball (which the estimate passes far away).
 const MANDELBULB_TRUSTED: f32 = 0.5;
 
 /// A power-`power` Mandelbulb distance estimate with `iterations` orbit steps.

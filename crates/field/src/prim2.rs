@@ -841,6 +841,21 @@ pub(crate) fn hexagon_dist<T: Num>(p: V2<T>, r: f32) -> T {
     flat_top_edge(p, r, kz)
 }
 
+/// `sdEquilateralTriangle`: centred, a corner up, inradius `inr` (shared with
+/// the triangular prism). Fold onto the right half, then across the right
+/// edge's normal onto the bottom edge's side, then the distance to that edge.
+pub(crate) fn equilateral_dist<T: Num>(p: V2<T>, inr: f32) -> T {
+    let k = 3f32.sqrt();
+    // (half a side: the bottom edge runs from −r to r at y = −inr)
+    let r = inr * k;
+    let (x, y) = (p.x.abs() - r, p.y + inr);
+    let past = x + y * k;
+    let (fx, fy) = ((x - y * k) * 0.5, (x * -k - y) * 0.5);
+    let (x, y) = (past.select(fx, x), past.select(fy, y));
+    let x = x - x.clamp(-2.0 * r, 0.0);
+    -(v2(x, y).length()) * y.sign()
+}
+
 /// `sdTriangle` with corners `a`, `b`, `c`.
 fn triangle_dist<T: Num>(p: V2<T>, a: Vec2, b: Vec2, c: Vec2) -> T {
     // the winding, so that inside is negative for either order

@@ -151,12 +151,11 @@ pub enum Prim3 {
         /// Inradius (x) and half length (y).
         h: Vec2,
     },
-    /// `sdTriPrism` (a bound): an equilateral triangle in xy with inradius `h.x/2`
-    /// (a corner up), extruded along z to half length `h.y`.
-    ///
-    /// L = 1: the formula is a max of plane distances, each with a gradient of
-    /// length at most 1. It is exact inside and underestimates near the edges
-    /// outside (the max of planes is a bound for a convex polytope).
+    /// A triangular prism: an equilateral triangle in xy with inradius `h.x/2`
+    /// (a corner up), extruded along z to half length `h.y`. Exact: the
+    /// triangle's distance (`sdEquilateralTriangle`) extruded, not Quilez's
+    /// `sdTriPrism`, a max of the faces' planes that underestimates off the
+    /// edges (rounded, its corners grew twice the radius, past its box).
     TriPrism {
         /// Twice the inradius (x) and half length (y).
         h: Vec2,
@@ -554,7 +553,7 @@ impl Prim3 {
             Prim3::CutHollowSphere { r, h, t } => {
                 tube_arc_exactness((-(*h as f64) / *r as f64).acos().to_degrees() as f32, *r, *t)
             }
-            Prim3::TriPrism { .. } | Prim3::Ellipsoid { .. } => Exactness::Bound,
+            Prim3::Ellipsoid { .. } => Exactness::Bound,
             _ => Exactness::Exact,
         }
     }
@@ -581,7 +580,7 @@ impl Prim3 {
             Prim3::CappedCone { .. } => 47,
             Prim3::RoundCone { .. } => 32,
             Prim3::HexPrism { .. } => 41,
-            Prim3::TriPrism { .. } => 13,
+            Prim3::TriPrism { .. } => 40,
             Prim3::VerticalCapsule { .. } => 13,
             Prim3::SolidAngle { .. } => 36,
             Prim3::CutSphere { .. } => 36,
@@ -733,9 +732,13 @@ impl Prim3 {
                 let dz = p.z.abs() - h.y;
                 d.max(dz).min_c(0.0) + v2(d.max_c(0.0), dz.max_c(0.0)).length()
             }
+            // the exact triangle extruded (Quilez's sdTriPrism, the max of the
+            // faces' planes, is a bound: rounded, its corners grew twice the
+            // radius, past the box of the triangle grown by it)
             Prim3::TriPrism { h } => {
-                let q = p.abs();
-                (q.z - h.y).max((q.x * TRI_K + p.y * 0.5).max(-p.y) - h.x * 0.5)
+                let d = crate::prim2::equilateral_dist(p.xy(), h.x * 0.5);
+                let dz = p.z.abs() - h.y;
+                d.max(dz).min_c(0.0) + v2(d.max_c(0.0), dz.max_c(0.0)).length()
             }
             Prim3::Capsule { a, b, r } => seg_d2(p, *a, *b).sqrt() - *r,
             Prim3::VerticalCapsule { h, r } => v3(p.x, p.y - p.y.clamp(0.0, *h), p.z).length() - *r,

@@ -2980,3 +2980,32 @@ fn the_finite_span_of_a_union_with_a_ground_holds_its_shapes_and_the_ground() {
     assert_eq!(floor.finite_span(1), Some((-1.0, 0.5)));
     assert_eq!(floor.finite_span(0), Some((-0.5, 0.5)));
 }
+
+/// A rounding or shell of a part whose field underestimates outside (a
+/// fractal's estimate, a bound) stays in its box: every seeded point the
+/// field puts inside lies in the bounds (a triangular prism's max of planes,
+/// rounded by 0.5, reached 0.44 past them; a rounded Mandelbulb's estimate
+/// too).
+#[test]
+fn a_rounded_or_shelled_part_stays_in_its_box() {
+    let mut r = Pcg::new(0xb0c5);
+    let parts = [
+        tri_prism(Vec2::new(1.0, 1.0)).round(0.5),
+        tri_prism(Vec2::new(1.0, 1.0)).onion(0.5),
+        tri_prism(Vec2::new(1.0, 0.5)).rotate_x(90.0).round(0.3),
+        mandelbulb(8, 4).round(0.5),
+        menger(2).round(0.4),
+        ellipsoid(Vec3::new(1.0, 0.3, 0.6)).round(0.5),
+        sphere(0.5).smooth_union(&sphere(0.5).translate(Vec3::X), 0.4).round(0.3),
+    ];
+    for (k, s) in parts.iter().enumerate() {
+        let b = s.bounds();
+        let (lo, hi) = (b.min - (b.max - b.min) * 0.5, b.max + (b.max - b.min) * 0.5);
+        for _ in 0..20_000 {
+            let p = r.in_box(lo, hi);
+            if s.eval_reference(p) <= 0.0 {
+                assert!(p.cmpge(b.min).all() && p.cmple(b.max).all(), "part {k}: {p} inside, outside {b:?}");
+            }
+        }
+    }
+}

@@ -854,7 +854,6 @@ fn tri_prism_case(hx: f64, hz: f64) -> Case {
     Case::new(tri_prism(Vec2::new(hx as f32, hz as f32)), s, s3(), move |p| {
         p[2].abs() < hz && in_polygon([p[0], p[1]], &v)
     })
-    .expect(Exactness::Bound)
 }
 
 /// A round-ended tube of radius r along the segment from `o` of length `l` along `d`.
@@ -1318,7 +1317,7 @@ cases! {
     round_cone_exact => round_cone_case(0.4, 0.2, 0.8);
     plane_exact => plane_case([0.6, 2.0, -0.4], 0.25);
     hex_prism_exact => hex_prism_case(0.5, 0.4);
-    tri_prism_bound => tri_prism_case(0.8, 0.4);
+    tri_prism_exact => tri_prism_case(0.8, 0.4);
     capsule_exact => capsule_case([-0.4, -0.3, 0.1], [0.5, 0.4, -0.2], 0.3);
     vertical_capsule_exact => vertical_capsule_case(0.8, 0.3);
     solid_angle_narrow_exact => solid_angle_case(40.0, 0.9);

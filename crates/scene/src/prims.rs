@@ -37,7 +37,7 @@ pub(crate) static PRIMITIVES: &[Func] = &[
     free(G::Prim3, "plane", &[p("n", V3), p("h", F)], "shape", "The half-space `dot(n, p) + h <= 0` (`n` is normalized).", "plane([0.0, 1.0, 0.0], 0.0)", |c| ok(f::plane(c.v3(0)?, c.f(1)?))),
     free(G::Prim3, "plane", &[d("h", F, Lit::F(0.0))], "shape", "The ground: `plane([0, 1, 0], h)`, the half-space `y + h <= 0`, whose surface is at y = -h (`plane(0.5)` is a floor half a unit below the origin).", "plane()", |c| ok(f::plane(Vec3::Y, c.f(0)?))),
     free(G::Prim3, "hex_prism", &[p("h", V2)], "shape", "A hexagonal prism along z: inradius `h.x`, half length `h.y`.", "hex_prism([0.5, 0.3])", |c| ok(f::hex_prism(c.v2(0)?))),
-    free(G::Prim3, "tri_prism", &[p("h", V2)], "shape", "A triangular prism along z (a bound): inradius `h.x / 2`, half length `h.y`.", "tri_prism([0.8, 0.3])", |c| ok(f::tri_prism(c.v2(0)?))),
+    free(G::Prim3, "tri_prism", &[p("h", V2)], "shape", "A triangular prism along z (exact): inradius `h.x / 2`, half length `h.y`.", "tri_prism([0.8, 0.3])", |c| ok(f::tri_prism(c.v2(0)?))),
     free(G::Prim3, "capsule", &[p("a", V3), p("b", V3), p("r", F)], "shape", "The segment from `a` to `b` swept by radius `r`.", "capsule([0.0, 0.0, 0.0], [0.0, 2.0, 0.0], 0.3)", |c| ok(f::capsule(c.v3(0)?, c.v3(1)?, c.f(2)?))),
     free(G::Prim3, "vertical_capsule", &[p("h", F), p("r", F)], "shape", "A capsule from the origin up to `(0, h, 0)` with radius `r`.", "vertical_capsule(1.5, 0.3)", |c| ok(f::vertical_capsule(c.f(0)?, c.f(1)?))),
     free(G::Prim3, "solid_angle", &[p("angle", F), p("ra", F)], "shape", "The part of the ball of radius `ra` within `angle` degrees of +y.", "solid_angle(30.0, 1.0)", |c| ok(f::solid_angle(c.f(0)?, c.f(1)?))),
