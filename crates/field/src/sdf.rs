@@ -473,6 +473,33 @@ fn axes_of(set: u8) -> impl Iterator<Item = usize> {
 /// snapped to that ([`Sdf::rotate_quat`]), evaluated as it is bounded.
 const TILT: f32 = 5e-7;
 
+/// The box of `s` turned by `m`. An empty box (an intersection of parts that
+/// do not meet, which a rounding grows back into a shape) is not turned as a
+/// box: a rounding grows the parts' sets by a ball, which a turn keeps, but
+/// the turned box of their gap no longer grows back to their turned meeting
+/// (a lens rounded after a 45° turn reached 0.69 past it). It is turned
+/// through its structure: an intersection's is the meeting of its parts'
+/// turned boxes, a rounding's or a move's that of its part, grown or moved.
+fn turned_bounds(s: &Sdf, m: glam::Mat3) -> Aabb {
+    let b = s.bounds();
+    if !b.min.cmpgt(b.max).any() {
+        return b.transform(m);
+    }
+    match s.node() {
+        Node::Combine { op, a, b: c, k } => match op {
+            CombineOp::Intersect | CombineOp::ChamferIntersect | CombineOp::RoundIntersect => {
+                turned_bounds(a, m).intersect(&turned_bounds(c, m))
+            }
+            CombineOp::SmoothIntersect => turned_bounds(a, m).intersect(&turned_bounds(c, m)).expand(*k),
+            _ => b.transform(m),
+        },
+        Node::Round { a, r } => turned_bounds(a, m).expand(*r),
+        Node::Translate { a, v } => turned_bounds(a, m).translate(m * *v),
+        Node::Tag { a, .. } => turned_bounds(a, m),
+        _ => b.transform(m),
+    }
+}
+
 /// The [`Varying`] of `node` (with bounds `bounds`), from its children's.
 fn variation(node: &Node, bounds: &Aabb) -> Varying {
     let mut out = Varying([[Span::NONE; 3]; 7]);
@@ -1526,7 +1553,7 @@ impl Sdf {
             inv
         };
         let rows = [inv.row(0).to_array(), inv.row(1).to_array(), inv.row(2).to_array()];
-        let bounds = part.bounds().transform(inv.transpose());
+        let bounds = turned_bounds(&part, inv.transpose());
         Sdf::from_node(
             Node::Rotate { a: part.clone(), inv: rows, turn },
             self.dim(),

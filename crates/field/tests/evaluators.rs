@@ -2985,7 +2985,7 @@ fn the_finite_span_of_a_union_with_a_ground_holds_its_shapes_and_the_ground() {
 /// fractal's estimate, a bound) stays in its box: every seeded point the
 /// field puts inside lies in the bounds (a triangular prism's max of planes,
 /// rounded by 0.5, reached 0.44 past them; a rounded Mandelbulb's estimate
-/// too).
+/// too; a lens of spheres that do not meet, turned, 0.69).
 #[test]
 fn a_rounded_or_shelled_part_stays_in_its_box() {
     let mut r = Pcg::new(0xb0c5);
@@ -2997,6 +2997,11 @@ fn a_rounded_or_shelled_part_stays_in_its_box() {
         menger(2).round(0.4),
         ellipsoid(Vec3::new(1.0, 0.3, 0.6)).round(0.5),
         sphere(0.5).smooth_union(&sphere(0.5).translate(Vec3::X), 0.4).round(0.3),
+        // (parts that do not meet, turned, then rounded back into a lens)
+        (sphere(1.0) & sphere(1.0).translate(Vec3::new(3.0, 3.0, 0.0))).rotate_z(45.0).round(2.0),
+        (sphere(1.0) & sphere(1.0).translate(Vec3::new(3.0, 3.0, 0.0)))
+            .rotate(Vec3::new(1.0, 2.0, 0.5), 70.0)
+            .round(1.5),
     ];
     for (k, s) in parts.iter().enumerate() {
         let b = s.bounds();
