@@ -473,30 +473,47 @@ fn axes_of(set: u8) -> impl Iterator<Item = usize> {
 /// snapped to that ([`Sdf::rotate_quat`]), evaluated as it is bounded.
 const TILT: f32 = 5e-7;
 
-/// The box of `s` turned by `m`. An empty box (an intersection of parts that
-/// do not meet, which a rounding grows back into a shape) is not turned as a
-/// box: a rounding grows the parts' sets by a ball, which a turn keeps, but
-/// the turned box of their gap no longer grows back to their turned meeting
-/// (a lens rounded after a 45° turn reached 0.69 past it). It is turned
-/// through its structure: an intersection's is the meeting of its parts'
-/// turned boxes, a rounding's or a move's that of its part, grown or moved.
+/// The box of `s` turned by `m`, such that a rounding after the turn stays in
+/// it grown by the radius. The box turned as a box does for a field exact
+/// outside (its sets grow by a ball, which a turn keeps), not for one that
+/// grows faster off its surface: an intersection's sets grow from where its
+/// parts meet, which a turned box of that meeting no longer holds (a lens of
+/// spheres that do not meet, turned 45° and rounded, reached 0.69 past it). So
+/// combinations and the operations above them are turned through their parts,
+/// as their own boxes are made from their parts' (`Sdf::combine`).
 fn turned_bounds(s: &Sdf, m: glam::Mat3) -> Aabb {
+    // (a field exact outside, in a box that holds something, turns as its box:
+    // the walk goes only as deep as parts that are not)
     let b = s.bounds();
-    if !b.min.cmpgt(b.max).any() {
+    if s.exactness() >= Exactness::ExactOutside && !b.min.cmpgt(b.max).any() {
         return b.transform(m);
     }
+    let turn = |a: &Sdf| turned_bounds(a, m);
     match s.node() {
-        Node::Combine { op, a, b: c, k } => match op {
-            CombineOp::Intersect | CombineOp::ChamferIntersect | CombineOp::RoundIntersect => {
-                turned_bounds(a, m).intersect(&turned_bounds(c, m))
+        Node::Combine { op, a, b, k } => {
+            let (ta, tb) = (turn(a), turn(b));
+            match op {
+                CombineOp::Intersect | CombineOp::ChamferIntersect | CombineOp::RoundIntersect => ta.intersect(&tb),
+                CombineOp::SmoothIntersect => ta.intersect(&tb).expand(*k),
+                CombineOp::Subtract | CombineOp::ChamferSubtract | CombineOp::RoundSubtract => ta,
+                CombineOp::SmoothSubtract => ta.expand(*k),
+                CombineOp::Xor => ta.union(&tb),
+                _ => ta.union(&tb).expand(*k),
             }
-            CombineOp::SmoothIntersect => turned_bounds(a, m).intersect(&turned_bounds(c, m)).expand(*k),
-            _ => b.transform(m),
-        },
-        Node::Round { a, r } => turned_bounds(a, m).expand(*r),
-        Node::Translate { a, v } => turned_bounds(a, m).translate(m * *v),
-        Node::Tag { a, .. } => turned_bounds(a, m),
-        _ => b.transform(m),
+        }
+        Node::Union(parts) => parts.iter().map(turn).reduce(|a, b| a.union(&b)).unwrap_or(s.bounds().transform(m)),
+        Node::Round { a, r } => turn(a).expand(*r),
+        Node::Onion { a, t } => turn(a).expand(*t),
+        Node::Translate { a, v } => turn(a).translate(m * *v),
+        Node::Scale { a, s: f } => turn(a).scale(Vec3::splat(*f)),
+        Node::Tag { a, .. } => turn(a),
+        // (the part grown by the box of half extents h, turned)
+        Node::Elongate { a, h } => {
+            let g = Aabb::centered(*h).transform(m).max;
+            let t = turn(a);
+            Aabb::new(t.min - g, t.max + g)
+        }
+        _ => s.bounds().transform(m),
     }
 }
 
@@ -1545,13 +1562,16 @@ impl Sdf {
         // lost the bounds it has along its other axes). Only a whole one: a
         // real turn of a hair keeps its small sine, and a cosine snapped to 1
         // beside its sine would make the matrix no turn at all.
-        let entries = inv.to_cols_array();
-        let quarter = entries.iter().all(|v| v.abs() < TILT || (v.abs() - 1.0).abs() < TILT);
-        let inv = if quarter {
-            glam::Mat3::from_cols_array(&entries.map(|v| if v.abs() < TILT { 0.0 } else { v.signum() }))
+        // Entries below it are 0 in any turn (a turn of a hair is one below
+        // it, as bounded: 0.00002° about z), the ±1 of a whole quarter turn's
+        // matrix ±1 (a cosine snapped to 1 beside its sine would be no turn).
+        let entries = inv.to_cols_array().map(|v| if v.abs() < TILT { 0.0 } else { v });
+        let quarter = entries.iter().all(|v| *v == 0.0 || (v.abs() - 1.0).abs() < TILT);
+        let inv = glam::Mat3::from_cols_array(&if quarter {
+            entries.map(|v| if v == 0.0 { 0.0 } else { v.signum() })
         } else {
-            inv
-        };
+            entries
+        });
         let rows = [inv.row(0).to_array(), inv.row(1).to_array(), inv.row(2).to_array()];
         let bounds = turned_bounds(&part, inv.transpose());
         Sdf::from_node(

@@ -2957,6 +2957,20 @@ fn quarter_turns_keep_the_bounds_of_parts_without_end() {
     }
     let centre = Quat::from_rotation_z(0.02f32.to_radians()) * Vec3::new(0.0, 1000.0, 0.0);
     assert!((many.eval_reference(centre) + 1.0).abs() < 0.01, "{}", many.eval_reference(centre));
+    // (turns of turns, and Euler turns, whose products leave 1.2e-7 where 0
+    // was meant beside real sines: a tube keeps its bounds across its axis)
+    let tube = cylinder(Vec2::ZERO, 0.5);
+    for (k, (turned, y)) in [
+        (tube.rotate_z(90.0).rotate_x(30.0), 0.5 * (30f32.to_radians().cos() + 30f32.to_radians().sin())),
+        (tube.rotate_x(90.0).rotate_y(30.0), 0.5),
+        (tube.rotate_euler(Vec3::new(30.0, 0.0, 90.0)), 0.5),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let b = turned.bounds();
+        assert!((b.max.y - y).abs() < 1e-4 && (b.min.y + y).abs() < 1e-4, "{k}: {b:?}");
+    }
     for turned in [cylinder(Vec2::ZERO, 0.5).rotate_x(180.0), cylinder(Vec2::ZERO, 0.5).rotate(Vec3::X, 360.0)] {
         let b = turned.bounds();
         assert!(near(Vec3::new(b.min.x, 0.0, b.min.z), Vec3::new(-0.5, 0.0, -0.5)), "{b:?}");
@@ -2986,6 +3000,11 @@ fn the_finite_span_of_a_union_with_a_ground_holds_its_shapes_and_the_ground() {
 /// field puts inside lies in the bounds (a triangular prism's max of planes,
 /// rounded by 0.5, reached 0.44 past them; a rounded Mandelbulb's estimate
 /// too; a lens of spheres that do not meet, turned, 0.69).
+/// Two unit spheres that do not meet: their intersection is empty until rounded.
+fn lens() -> Sdf {
+    sphere(1.0) & sphere(1.0).translate(Vec3::new(3.0, 3.0, 0.0))
+}
+
 #[test]
 fn a_rounded_or_shelled_part_stays_in_its_box() {
     let mut r = Pcg::new(0xb0c5);
@@ -3002,6 +3021,13 @@ fn a_rounded_or_shelled_part_stays_in_its_box() {
         (sphere(1.0) & sphere(1.0).translate(Vec3::new(3.0, 3.0, 0.0)))
             .rotate(Vec3::new(1.0, 2.0, 0.5), 70.0)
             .round(1.5),
+        // (and through what lies between: a rounding, a scale, a union, a cut)
+        lens().round(0.5).rotate_z(45.0).round(1.5),
+        lens().round(1.2).rotate_z(45.0).round(0.8),
+        lens().scale(1.0).rotate_z(45.0).round(2.0),
+        (lens() | lens().translate(Vec3::Z * 0.1)).rotate_z(45.0).round(2.0),
+        (lens() - sphere(0.1)).rotate_z(45.0).round(2.0),
+        lens().elongate(Vec3::new(0.2, 0.0, 0.1)).rotate_z(45.0).round(2.0),
     ];
     for (k, s) in parts.iter().enumerate() {
         let b = s.bounds();

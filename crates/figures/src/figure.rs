@@ -466,9 +466,15 @@ pub fn widened(view: Rect) -> Rect {
     if view.min.abs().max_element().max(view.max.abs().max_element()) > MAX_COORD {
         return view;
     }
-    let c = view.center();
-    let least = MIN_VIEW.max(MIN_VIEW_SHARE * c.abs().max_element() / (1.0 - 0.5 * MIN_VIEW_SHARE)) * 1.0001;
-    let half = view.size().max(Vec2::splat(least)) * 0.5;
+    let (c, half) = (view.center(), view.size() * 0.5);
+    // the reach is the centre's farthest coordinate and the larger half: the
+    // one that stays, or half of what the view grows to
+    let at = c.abs().max_element();
+    let least = MIN_VIEW
+        .max(MIN_VIEW_SHARE * (at + half.max_element()))
+        .max(MIN_VIEW_SHARE * at / (1.0 - 0.5 * MIN_VIEW_SHARE))
+        * 1.0001;
+    let half = half.max(Vec2::splat(0.5 * least));
     Rect::new(c - half, c + half)
 }
 

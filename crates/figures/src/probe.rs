@@ -45,26 +45,23 @@ pub struct Probe {
 }
 
 impl Probe {
-    /// The normal, or `None` where the probes show no direction: along each
-    /// axis, the share of their spread about p's value that is a slope (1 for a
-    /// field rising through p, 0 where both probes lie on one side of it, past
-    /// what rounding leaves), and no normal where neither axis has more than a
-    /// thousandth. So none at a circle's centre (no direction is nearer the
-    /// surface than another) or on a seam where two shapes' faces meet inside
-    /// their union (the field 0 there and falling on both sides: its gradient,
-    /// 2e-6 from where the point stopped, drew a normal into the shape). Rejected:
-    /// a floor on the gradient's length grown with the point's coordinates,
-    /// which hid true normals of shapes far out probed with small offsets.
+    /// The normal, or `None` where the probes show no direction: no slope
+    /// along either axis past what rounding leaves (a circle's centre, where no
+    /// direction is nearer the surface than another), or no probe above p's
+    /// value (a ridge: on a seam where two shapes' faces meet inside their
+    /// union the field is 0 and falls every way, and its gradient, from where
+    /// the point stopped a hair off the seam, drew a normal into the shape).
+    /// Rejected: a floor on the gradient's length grown with the coordinates
+    /// (it hid true normals far out probed with small offsets), and a least
+    /// share of the spread that is slope (a point stopped 1e-6 off a seam,
+    /// probed 1e-4 away, passed it; a shape smaller than the offset failed it).
     pub fn defined_normal(&self) -> Option<Vec2> {
         let c = self.value;
-        let slope = |lo: f32, hi: f32| {
-            let spread = (hi - c).abs() + (lo - c).abs();
-            let rounding = 4.0 * f32::EPSILON * lo.abs().max(hi.abs()).max(c.abs());
-            let rise = ((hi - lo).abs() - rounding).max(0.0);
-            if spread > 0.0 { rise / spread } else { 0.0 }
-        };
-        let share = slope(self.left.value, self.right.value).max(slope(self.below.value, self.above.value));
-        (share > 1e-3 && self.gradient.length() > 0.0).then_some(self.normal)
+        let probes = [self.left.value, self.right.value, self.below.value, self.above.value];
+        let rounding = 4.0 * f32::EPSILON * probes.iter().fold(c.abs(), |m, v| m.max(v.abs()));
+        let slope = (self.right.value - self.left.value).abs().max((self.above.value - self.below.value).abs());
+        let rises = probes.iter().any(|&v| v > c + rounding);
+        (slope > rounding && rises && self.gradient.length() > 0.0).then_some(self.normal)
     }
 }
 

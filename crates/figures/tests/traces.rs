@@ -467,5 +467,12 @@ fn a_normal_far_out_probed_with_a_small_offset_is_still_a_normal() {
     let seam = box2(Vec2::new(1.0, 0.5)) | box2(Vec2::new(1.0, 0.5)).translate(Vec3::Y);
     let field = Field2::new(&seam).unwrap();
     let on = project_to_surface(&field, Vec2::new(0.3, 0.45), 1e-3);
-    assert!(sdfray_figures::probe(&field, on, 0.12).unwrap().defined_normal().is_none(), "{on}");
+    for eps in [0.12, 1e-4, 1e-5] {
+        assert!(sdfray_figures::probe(&field, on, eps).unwrap().defined_normal().is_none(), "{on}, ε = {eps}");
+    }
+    // (a shape smaller than the offset: the probes all read outside it, and
+    // their difference is still a direction)
+    let tiny = Field2::new(&circle(1e-4)).unwrap();
+    let n = sdfray_figures::probe(&tiny, Vec2::new(1e-4, 0.0), 0.12).unwrap().defined_normal();
+    assert!(n.is_some_and(|n| (n - Vec2::X).length() < 1e-3), "{n:?}");
 }

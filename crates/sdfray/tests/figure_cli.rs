@@ -183,6 +183,10 @@ fn flags_set_the_scene_the_rays_and_the_size() {
     // an overshoot figure of a distance (L = 1) says that nothing overshoots
     let svg = ok(&["overshoot", "--circle", "0,0,1"], &out);
     assert!(svg.contains("L = 1 here: the field is a distance, so ignoring L changes nothing") && !svg.contains("1×"));
+    // a small shape far out gets a view grown to what an f32 draws there, its
+    // reach counted with the half that stays (a long, thin box; a wide probe)
+    ok(&["field", "--box", "100000,0,50,0.001"], &out);
+    ok(&["normal", "--circle", "10000,0,1", "--point", "10001,0", "--probe-eps", "0.48"], &out);
     // a heading too long for its panel is set smaller, not cut at the edge
     let svg = ok(&["overshoot", "--stretch", "3,1", "--size", "640x400"], &out);
     assert!(svg.contains("class=\"heading\" font-size=\"11.7\"") && svg.contains("stepping over 1 surface<"), "{svg}");
