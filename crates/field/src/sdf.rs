@@ -473,6 +473,11 @@ fn axes_of(set: u8) -> impl Iterator<Item = usize> {
 /// snapped to that ([`Sdf::rotate_quat`]), evaluated as it is bounded.
 const TILT: f32 = 5e-7;
 
+/// A turn's matrix entries below this are 0: two roundings of 1, what a
+/// product of turns leaves where 0 was meant (below [`TILT`], so that a real
+/// turn of 0.00002°, a sine of 3.5e-7, is kept).
+const ROUNDING_OF_ZERO: f32 = 2.5e-7;
+
 /// The box of `s` turned by `m`, such that a rounding after the turn stays in
 /// it grown by the radius. The box turned as a box does for a field exact
 /// outside (its sets grow by a ball, which a turn keeps), not for one that
@@ -507,6 +512,8 @@ fn turned_bounds(s: &Sdf, m: glam::Mat3) -> Aabb {
         Node::Translate { a, v } => turn(a).translate(m * *v),
         Node::Scale { a, s: f } => turn(a).scale(Vec3::splat(*f)),
         Node::Tag { a, .. } => turn(a),
+        // (a turn within: one turn, through its part)
+        Node::Rotate { a, inv, .. } => turned_bounds(a, m * glam::Mat3::from_cols_array_2d(inv)),
         // (the part grown by the box of half extents h, turned)
         Node::Elongate { a, h } => {
             let g = Aabb::centered(*h).transform(m).max;
@@ -1562,10 +1569,11 @@ impl Sdf {
         // lost the bounds it has along its other axes). Only a whole one: a
         // real turn of a hair keeps its small sine, and a cosine snapped to 1
         // beside its sine would make the matrix no turn at all.
-        // Entries below it are 0 in any turn (a turn of a hair is one below
-        // it, as bounded: 0.00002° about z), the ±1 of a whole quarter turn's
-        // matrix ±1 (a cosine snapped to 1 beside its sine would be no turn).
-        let entries = inv.to_cols_array().map(|v| if v.abs() < TILT { 0.0 } else { v });
+        // Entries within two roundings of 0 are 0 in any turn (composed turns
+        // leave 1.2e-7 where 0 was meant; a real sine that small moves a part
+        // 1e6 out by 0.25), the ±1 of a whole quarter turn's matrix ±1 (a
+        // cosine snapped to 1 beside its sine would be no turn).
+        let entries = inv.to_cols_array().map(|v| if v.abs() < ROUNDING_OF_ZERO { 0.0 } else { v });
         let quarter = entries.iter().all(|v| *v == 0.0 || (v.abs() - 1.0).abs() < TILT);
         let inv = glam::Mat3::from_cols_array(&if quarter {
             entries.map(|v| if v == 0.0 { 0.0 } else { v.signum() })

@@ -2951,6 +2951,12 @@ fn quarter_turns_keep_the_bounds_of_parts_without_end() {
     assert!((turned.eval_reference(centre) + 1.0).abs() < 0.02, "{}", turned.eval_reference(centre));
     let b = turned.bounds();
     assert!(centre.cmpge(b.min).all() && centre.cmple(b.max).all(), "{centre} outside {b:?}");
+    // (and one beside a real turn: its sine of 3.5e-7 is not a rounding of 0)
+    let hair = far.rotate_x(30.0).rotate_z(0.00002);
+    let centre = Quat::from_rotation_z(0.00002f32.to_radians())
+        * Quat::from_rotation_x(30f32.to_radians())
+        * Vec3::new(0.0, 0.0, 1e5);
+    assert!((hair.eval_reference(centre) + 1.0).abs() < 0.02, "{}", hair.eval_reference(centre));
     let mut many = sphere(1.0).translate(Vec3::new(0.0, 1000.0, 0.0));
     for _ in 0..1000 {
         many = many.rotate_z(0.00002);
@@ -3028,6 +3034,8 @@ fn a_rounded_or_shelled_part_stays_in_its_box() {
         (lens() | lens().translate(Vec3::Z * 0.1)).rotate_z(45.0).round(2.0),
         (lens() - sphere(0.1)).rotate_z(45.0).round(2.0),
         lens().elongate(Vec3::new(0.2, 0.0, 0.1)).rotate_z(45.0).round(2.0),
+        // (a turn within a turn, a material between them)
+        lens().rotate_z(10.0).tag(1).rotate_z(35.0).round(2.0),
     ];
     for (k, s) in parts.iter().enumerate() {
         let b = s.bounds();

@@ -470,10 +470,10 @@ pub fn widened(view: Rect) -> Rect {
     // the reach is the centre's farthest coordinate and the larger half: the
     // one that stays, or half of what the view grows to
     let at = c.abs().max_element();
-    let least = MIN_VIEW
-        .max(MIN_VIEW_SHARE * (at + half.max_element()))
-        .max(MIN_VIEW_SHARE * at / (1.0 - 0.5 * MIN_VIEW_SHARE))
-        * 1.0001;
+    // (a thousandth over, and a few f32 steps at the reach: the corners round)
+    let reach = at + half.max_element();
+    let least = MIN_VIEW.max(MIN_VIEW_SHARE * reach).max(MIN_VIEW_SHARE * at / (1.0 - 0.5 * MIN_VIEW_SHARE)) * 1.001
+        + 8.0 * f32::EPSILON * reach;
     let half = half.max(Vec2::splat(0.5 * least));
     Rect::new(c - half, c + half)
 }

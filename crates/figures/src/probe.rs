@@ -47,10 +47,10 @@ pub struct Probe {
 impl Probe {
     /// The normal, or `None` where the probes show no direction: no slope
     /// along either axis past what rounding leaves (a circle's centre, where no
-    /// direction is nearer the surface than another), or no probe above p's
-    /// value (a ridge: on a seam where two shapes' faces meet inside their
-    /// union the field is 0 and falls every way, and its gradient, from where
-    /// the point stopped a hair off the seam, drew a normal into the shape).
+    /// direction is nearer the surface than another), or a ridge through p's
+    /// value (on a seam where two shapes' faces meet inside their union the
+    /// field is 0 and falls every way, and its gradient, from where the point
+    /// stopped a hair off the seam, drew a normal into the shape).
     /// Rejected: a floor on the gradient's length grown with the coordinates
     /// (it hid true normals far out probed with small offsets), and a least
     /// share of the spread that is slope (a point stopped 1e-6 off a seam,
@@ -60,8 +60,13 @@ impl Probe {
         let probes = [self.left.value, self.right.value, self.below.value, self.above.value];
         let rounding = 4.0 * f32::EPSILON * probes.iter().fold(c.abs(), |m, v| m.max(v.abs()));
         let slope = (self.right.value - self.left.value).abs().max((self.above.value - self.below.value).abs());
+        // a ridge through p's own value: nothing rises above it, and the probes
+        // differ by no more than p's own offset from 0 explains (a point stopped
+        // δ off a seam reads −δ, its probes 2δ apart); a wall of a gap narrower
+        // than the offset, or a concave corner, differs by more
         let rises = probes.iter().any(|&v| v > c + rounding);
-        (slope > rounding && rises && self.gradient.length() > 0.0).then_some(self.normal)
+        let ridge = !rises && slope <= 4.0 * c.abs() + rounding;
+        (slope > rounding && !ridge && self.gradient.length() > 0.0).then_some(self.normal)
     }
 }
 

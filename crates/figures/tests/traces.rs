@@ -470,6 +470,16 @@ fn a_normal_far_out_probed_with_a_small_offset_is_still_a_normal() {
     for eps in [0.12, 1e-4, 1e-5] {
         assert!(sdfray_figures::probe(&field, on, eps).unwrap().defined_normal().is_none(), "{on}, ε = {eps}");
     }
+    // (but a wall of a gap narrower than the offset, and a concave corner, are
+    // boundaries: their probes differ by more than the point's offset from 0)
+    let gap = box2(Vec2::ONE).translate(Vec3::X * -1.0) | box2(Vec2::ONE).translate(Vec3::X * 1.05);
+    let field = Field2::new(&gap).unwrap();
+    let n = sdfray_figures::probe(&field, Vec2::new(0.0, 0.3), 0.12).unwrap().defined_normal();
+    assert!(n.is_some_and(|n| (n - Vec2::X).length() < 1e-3), "{n:?}");
+    let ell = box2(Vec2::new(1.0, 0.25)) | box2(Vec2::new(0.25, 1.0));
+    let field = Field2::new(&ell).unwrap();
+    let n = sdfray_figures::probe(&field, Vec2::splat(0.25), 0.12).unwrap().defined_normal();
+    assert!(n.is_some_and(|n| (n - Vec2::ONE.normalize()).length() < 1e-3), "{n:?}");
     // (a shape smaller than the offset: the probes all read outside it, and
     // their difference is still a direction)
     let tiny = Field2::new(&circle(1e-4)).unwrap();

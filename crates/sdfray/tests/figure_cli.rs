@@ -186,6 +186,7 @@ fn flags_set_the_scene_the_rays_and_the_size() {
     // a small shape far out gets a view grown to what an f32 draws there, its
     // reach counted with the half that stays (a long, thin box; a wide probe)
     ok(&["field", "--box", "100000,0,50,0.001"], &out);
+    ok(&["field", "--circle", "999500,999500,0.05"], &out);
     ok(&["normal", "--circle", "10000,0,1", "--point", "10001,0", "--probe-eps", "0.48"], &out);
     // a heading too long for its panel is set smaller, not cut at the edge
     let svg = ok(&["overshoot", "--stretch", "3,1", "--size", "640x400"], &out);
@@ -284,13 +285,13 @@ fn bad_flags_are_one_line_errors() {
         // out, which then reaches past 1e6)
         (
             &["field", "--circle", "999990,999990,1e-9"],
-            "the view fitted to the shapes, (999789.94, 999789.94)..(1.00019006e6, 1.00019006e6), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give one with --view X0,Y0,X1,Y1",
+            "the view fitted to the shapes, (999789.3, 999789.3)..(1.0001907e6, 1.0001907e6), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give one with --view X0,Y0,X1,Y1",
         ),
         // (or a view of a small shape far out, too narrow for an f32's steps there
         // (the circle came out a diamond): grown to the narrowest, past 1e6)
         (
             &["normal", "--circle", "999990,999990,0.05", "--point", "999990.1,999990"],
-            "the view around the probe point, (999789.9, 999789.94)..(1.00019e6, 1.00019006e6), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give a point nearer 0, or a view with it",
+            "the view around the probe point, (999789.25, 999789.3)..(1.0001906e6, 1.0001907e6), must lie within 1e6 of 0 on both axes and be at least 0.0001 wide and high, and 4e-4 of its farthest coordinate (an f32 has too few steps across a narrower one): give a point nearer 0, or a view with it",
         ),
         // (a ray's origin far from the shapes, which stretched the view fitted to both)
         (
