@@ -514,6 +514,22 @@ fn turned_bounds(s: &Sdf, m: glam::Mat3) -> Aabb {
         Node::Tag { a, .. } => turn(a),
         // (a turn within: one turn, through its part)
         Node::Rotate { a, inv, .. } => turned_bounds(a, m * glam::Mat3::from_cols_array_2d(inv)),
+        // (the part and its mirror images, each a turn through the part)
+        Node::Mirror { a, axes } => (0..8u8)
+            .filter(|f| (0..3).all(|i| f >> i & 1 == 0 || axes.has(i)))
+            .map(|f| {
+                let flip = Vec3::from_array(std::array::from_fn(|i| if f >> i & 1 == 1 { -1.0 } else { 1.0 }));
+                turned_bounds(a, m * glam::Mat3::from_diagonal(flip))
+            })
+            .reduce(|x, y| x.union(&y))
+            .unwrap_or(s.bounds().transform(m)),
+        Node::Displace { a, noise, amp } => turn(a).expand(amp.abs() * noise.amplitude()),
+        // (the part grown by the copies' reach, turned)
+        Node::RepeatLimited { a, period, count } => {
+            let g = Aabb::centered(*period * *count).transform(m).max;
+            let t = turn(a);
+            Aabb::new(t.min - g, t.max + g)
+        }
         // (the part grown by the box of half extents h, turned)
         Node::Elongate { a, h } => {
             let g = Aabb::centered(*h).transform(m).max;

@@ -3034,8 +3034,12 @@ fn a_rounded_or_shelled_part_stays_in_its_box() {
         (lens() | lens().translate(Vec3::Z * 0.1)).rotate_z(45.0).round(2.0),
         (lens() - sphere(0.1)).rotate_z(45.0).round(2.0),
         lens().elongate(Vec3::new(0.2, 0.0, 0.1)).rotate_z(45.0).round(2.0),
-        // (a turn within a turn, a material between them)
+        // (a turn within a turn, a material between them; a mirror, a
+        // displacement and a limited repetition between the lens and the turn)
         lens().rotate_z(10.0).tag(1).rotate_z(35.0).round(2.0),
+        lens().mirror(Axes::Z).rotate(Vec3::new(1.0, 2.0, 0.5), 70.0).round(2.0),
+        lens().displace(&Noise::perlin(1), 1e-4).rotate(Vec3::new(1.0, 2.0, 0.5), 70.0).round(2.0),
+        lens().repeat_limited(Vec3::new(8.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0)).rotate_z(45.0).round(2.0),
     ];
     for (k, s) in parts.iter().enumerate() {
         let b = s.bounds();
