@@ -486,44 +486,55 @@ const ROUNDING_OF_ZERO: f32 = 2.5e-7;
 /// spheres that do not meet, turned 45° and rounded, reached 0.69 past it). So
 /// combinations and the operations above them are turned through their parts,
 /// as their own boxes are made from their parts' (`Sdf::combine`).
-fn turned_bounds(s: &Sdf, m: glam::Mat3) -> Aabb {
+///
+/// `m` may stretch as well as turn (a non-uniform scale within), by at most
+/// `sigma`: the box holds the part mapped by `m`, and its sets mapped, grown
+/// by `sigma` times their growth (so a rounding within grows the box by
+/// `sigma` times its radius).
+fn turned_bounds(s: &Sdf, m: glam::Mat3, sigma: f32) -> Aabb {
     // (a field exact outside, in a box that holds something, turns as its box:
     // the walk goes only as deep as parts that are not)
     let b = s.bounds();
     if s.exactness() >= Exactness::ExactOutside && !b.min.cmpgt(b.max).any() {
         return b.transform(m);
     }
-    let turn = |a: &Sdf| turned_bounds(a, m);
+    let turn = |a: &Sdf| turned_bounds(a, m, sigma);
     match s.node() {
         Node::Combine { op, a, b, k } => {
             let (ta, tb) = (turn(a), turn(b));
             match op {
                 CombineOp::Intersect | CombineOp::ChamferIntersect | CombineOp::RoundIntersect => ta.intersect(&tb),
-                CombineOp::SmoothIntersect => ta.intersect(&tb).expand(*k),
+                CombineOp::SmoothIntersect => ta.intersect(&tb).expand(sigma * k),
                 CombineOp::Subtract | CombineOp::ChamferSubtract | CombineOp::RoundSubtract => ta,
-                CombineOp::SmoothSubtract => ta.expand(*k),
+                CombineOp::SmoothSubtract => ta.expand(sigma * k),
                 CombineOp::Xor => ta.union(&tb),
-                _ => ta.union(&tb).expand(*k),
+                _ => ta.union(&tb).expand(sigma * k),
             }
         }
         Node::Union(parts) => parts.iter().map(turn).reduce(|a, b| a.union(&b)).unwrap_or(s.bounds().transform(m)),
-        Node::Round { a, r } => turn(a).expand(*r),
-        Node::Onion { a, t } => turn(a).expand(*t),
+        Node::Round { a, r } => turn(a).expand(sigma * r),
+        Node::Onion { a, t } => turn(a).expand(sigma * t),
         Node::Translate { a, v } => turn(a).translate(m * *v),
         Node::Scale { a, s: f } => turn(a).scale(Vec3::splat(*f)),
         Node::Tag { a, .. } => turn(a),
         // (a turn within: one turn, through its part)
-        Node::Rotate { a, inv, .. } => turned_bounds(a, m * glam::Mat3::from_cols_array_2d(inv)),
+        Node::Rotate { a, inv, .. } => turned_bounds(a, m * glam::Mat3::from_cols_array_2d(inv), sigma),
+        // (a stretch within: the part's sets, read in its units (the field is
+        // its value times the largest factor), mapped through the stretch)
+        Node::ScaleXyz { a, s: f } => {
+            let most = if a.dim() == Dim::D2 { f.x.max(f.y) } else { f.max_element() };
+            turned_bounds(a, m * glam::Mat3::from_diagonal(*f), sigma * most)
+        }
         // (the part and its mirror images, each a turn through the part)
         Node::Mirror { a, axes } => (0..8u8)
             .filter(|f| (0..3).all(|i| f >> i & 1 == 0 || axes.has(i)))
             .map(|f| {
                 let flip = Vec3::from_array(std::array::from_fn(|i| if f >> i & 1 == 1 { -1.0 } else { 1.0 }));
-                turned_bounds(a, m * glam::Mat3::from_diagonal(flip))
+                turned_bounds(a, m * glam::Mat3::from_diagonal(flip), sigma)
             })
             .reduce(|x, y| x.union(&y))
             .unwrap_or(s.bounds().transform(m)),
-        Node::Displace { a, noise, amp } => turn(a).expand(amp.abs() * noise.amplitude()),
+        Node::Displace { a, noise, amp } => turn(a).expand(sigma * amp.abs() * noise.amplitude()),
         // (the part grown by the copies' reach, turned)
         Node::RepeatLimited { a, period, count } => {
             let g = Aabb::centered(*period * *count).transform(m).max;
@@ -1597,7 +1608,7 @@ impl Sdf {
             entries
         });
         let rows = [inv.row(0).to_array(), inv.row(1).to_array(), inv.row(2).to_array()];
-        let bounds = turned_bounds(&part, inv.transpose());
+        let bounds = turned_bounds(&part, inv.transpose(), 1.0);
         Sdf::from_node(
             Node::Rotate { a: part.clone(), inv: rows, turn },
             self.dim(),

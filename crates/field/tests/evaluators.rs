@@ -3040,6 +3040,9 @@ fn a_rounded_or_shelled_part_stays_in_its_box() {
         lens().mirror(Axes::Z).rotate(Vec3::new(1.0, 2.0, 0.5), 70.0).round(2.0),
         lens().displace(&Noise::perlin(1), 1e-4).rotate(Vec3::new(1.0, 2.0, 0.5), 70.0).round(2.0),
         lens().repeat_limited(Vec3::new(8.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0)).rotate_z(45.0).round(2.0),
+        // (a stretch within, of a rounded lens: its rounding grows with the stretch)
+        lens().round(0.5).scale_xyz(Vec3::new(1.0, 1.0, 1.00001)).rotate(Vec3::new(1.0, 2.0, 0.5), 70.0).round(2.0),
+        lens().round(1.5).scale_xyz(Vec3::new(2.0, 0.5, 1.0)).rotate_z(30.0).round(1.0),
     ];
     for (k, s) in parts.iter().enumerate() {
         let b = s.bounds();
