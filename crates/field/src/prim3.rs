@@ -847,7 +847,6 @@ fn box_dist<T: Num>(p: V3<T>, b: Vec3) -> T {
     q.max_c(0.0).length() + q.max_elem().min_c(0.0)
 }
 
-/// The squared distance from `p` to the segment `a`–`b`.
 /// A cylinder's axis from `a` to `b`: half its length and its unit direction
 /// (in f64, then rounded once).
 fn cylinder_axis(a: Vec3, b: Vec3) -> (f32, Vec3) {
@@ -856,6 +855,7 @@ fn cylinder_axis(a: Vec3, b: Vec3) -> (f32, Vec3) {
     ((len * 0.5) as f32, (ba / len).as_vec3())
 }
 
+/// The squared distance from `p` to the segment `a`–`b`.
 fn seg_d2<T: Num>(p: V3<T>, a: Vec3, b: Vec3) -> T {
     let pa = p.sub_c(a.to_array());
     let ba = b - a;

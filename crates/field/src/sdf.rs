@@ -467,10 +467,10 @@ fn axes_of(set: u8) -> impl Iterator<Item = usize> {
     (0..3).filter(move |k| set >> k & 1 == 1)
 }
 
-/// A rotation's weights below this count as 0: a quarter turn's rounding (a
-/// rotation through its quaternion leaves 1.2e-7, an ulp of 1, where 0 was
-/// meant) is not a tilt. A turn's matrix within it of a quarter turn's is
-/// snapped to that ([`Sdf::rotate_quat`]), evaluated as it is bounded.
+/// A turn's matrix within this of a quarter turn's is snapped to it
+/// ([`Sdf::rotate_quat`]): that rounding (a turn through its quaternion leaves
+/// 1.2e-7, an ulp of 1, where 0 was meant) is not a tilt. Evaluated as it is
+/// bounded.
 const TILT: f32 = 5e-7;
 
 /// A turn's matrix entries below this are 0: two roundings of 1, what a
@@ -615,7 +615,8 @@ fn span_of(node: &Node, bounds: &Aabb, set: u8, j: usize) -> Span {
         // column i, along the part's axes k where inv[k][i] is not 0; world
         // coordinate j is the part's point weighed by column j
         Node::Rotate { a, inv, .. } => {
-            let column = |i: usize| (0..3).filter(move |&k| inv[k][i].abs() >= TILT);
+            // (a quarter turn's rounding was taken out when the turn was made)
+            let column = |i: usize| (0..3).filter(move |&k| inv[k][i] != 0.0);
             let local = axes_of(set).flat_map(column).fold(0u8, |m, k| m | 1 << k);
             if local == 0 || a.0.varying.unchanged(local) {
                 return Span::NONE;

@@ -376,6 +376,13 @@ pub fn outcome_color(o: Outcome) -> &'static str {
     }
 }
 
+/// Whether rings of a march with bound `lipschitz` touch the surface: only
+/// where the field outside is the distance itself and the steps are not
+/// divided (a blend's or a stretch's field is a bound, its rings stop short).
+pub(crate) fn rings_touch(field: &Field2, lipschitz: f32) -> bool {
+    field.sdf().exactness() >= Exactness::ExactOutside && lipschitz == 1.0
+}
+
 /// The safe rings of a trace (orange circles of radius `d/L` about each
 /// sample), with optional radii to, and marks at, the nearest surface point.
 /// Rings already in `seen` (rays of a fan share their first) are drawn once.
@@ -390,7 +397,7 @@ pub fn rings(
     if style.ring_opacity <= 0.0 {
         return;
     }
-    let exact = field.sdf().exactness() >= Exactness::ExactOutside && trace.lipschitz == 1.0;
+    let exact = rings_touch(field, trace.lipschitz);
     let touches =
         if exact && (style.radii || style.touch) { crate::trace::touch_points(field, trace) } else { Vec::new() };
     svg.open("g", &[("class", "rings".into())]);

@@ -402,7 +402,7 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
         (None, None) => d.view,
     };
     let fits_view = |view: &Rect| {
-        let reach = view.min.abs().max_element().max(view.max.abs().max_element());
+        let reach = reach(view);
         reach <= MAX_COORD && view.size().min_element() >= narrowest_view(reach)
     };
     let fits = fits_view(&view);
@@ -463,19 +463,24 @@ fn resolve<'a>(kind: FigureKind, o: &FigureOptions, go_on: &'a dyn Fn() -> bool)
 /// one past [`MAX_COORD`] already is returned as it is.
 pub fn widened(view: Rect) -> Rect {
     // (a view out of reach already is told as it is)
-    if view.min.abs().max_element().max(view.max.abs().max_element()) > MAX_COORD {
+    if reach(&view) > MAX_COORD {
         return view;
     }
     let (c, half) = (view.center(), view.size() * 0.5);
     // the reach is the centre's farthest coordinate and the larger half: the
-    // one that stays, or half of what the view grows to
+    // one that stays, or half of what the view grows to; a thousandth over, and
+    // a few f32 steps at the reach (the corners round)
     let at = c.abs().max_element();
-    // (a thousandth over, and a few f32 steps at the reach: the corners round)
     let reach = at + half.max_element();
     let least = MIN_VIEW.max(MIN_VIEW_SHARE * reach).max(MIN_VIEW_SHARE * at / (1.0 - 0.5 * MIN_VIEW_SHARE)) * 1.001
         + 8.0 * f32::EPSILON * reach;
     let half = half.max(Vec2::splat(0.5 * least));
     Rect::new(c - half, c + half)
+}
+
+/// How far a view reaches from 0: its farthest coordinate.
+fn reach(view: &Rect) -> f32 {
+    view.min.abs().max_element().max(view.max.abs().max_element())
 }
 
 /// A view for a custom scene: its bounds (where finite) and the ray origin, or
@@ -592,12 +597,12 @@ fn new_svg(r: &Resolved, title: &str) -> (Svg, Layout) {
 /// below ε (d itself where the field's bound L is 1, as in the article's scenes).
 fn stop_note(s: &MarchSettings, field: &Field2) -> String {
     let d = if field.lipschitz() > 1.0 { "d/L" } else { "d" };
-    let plural = if s.max_steps == 1 { "" } else { "s" };
     format!(
-        "stops: {d} < ε = {} · t > {} · {} step{plural}",
+        "stops: {d} < ε = {} · t > {} · {} step{}",
         pretty(s.hit_epsilon),
         pretty(s.max_distance),
-        s.max_steps
+        s.max_steps,
+        plural(s.max_steps as usize)
     )
 }
 
@@ -606,16 +611,9 @@ fn lipschitz_note(field: &Field2) -> Option<String> {
     (l != 1.0).then(|| format!("Lipschitz bound L = {}: each step is d(p)/L", pretty(l)))
 }
 
-/// Whether the rings touch the surface (the drawing marks where): only where
-/// the field outside is the distance itself, at L = 1 (a blend's or a stretch's
-/// field is a bound, and its rings stop short).
-fn rings_touch(field: &Field2) -> bool {
-    field.sdf().exactness() >= sdfray_field::Exactness::ExactOutside && field.lipschitz() == 1.0
-}
-
 /// What the orange rings are: the distance, or its bound over L.
 fn ring_note(field: &Field2) -> String {
-    match (field.lipschitz(), rings_touch(field)) {
+    match (field.lipschitz(), draw::rings_touch(field, field.lipschitz())) {
         (l, _) if l != 1.0 => "orange ring: d(p)/L, a radius no surface comes within".to_string(),
         (_, true) => "orange ring: d(p), the distance to the nearest surface".to_string(),
         _ => "orange ring: d(p), at most the distance to the nearest surface (this field is a bound)".to_string(),
@@ -750,7 +748,7 @@ fn scene(r: &Resolved) -> Result<String, FigureError> {
     let notes = vec![
         String::new(),
         lipschitz_note(&r.field).unwrap_or_else(|| {
-            if rings_touch(&r.field) {
+            if draw::rings_touch(&r.field, r.field.lipschitz()) {
                 "each ring touches the nearest shape (white dot)".to_string()
             } else {
                 "each ring stays clear of the shapes (the field is a bound here, so a ring can stop short)".to_string()

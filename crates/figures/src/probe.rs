@@ -95,8 +95,9 @@ pub fn probe(field: &Field2, p: Vec2, eps: f32) -> Result<Probe, FigureError> {
 /// step while `|f| > 1e-3`. For an exact field the steps go straight to the
 /// nearest surface point, each leaving a tenth of the way; a flatter or
 /// steeper field takes a few more. (A field that is not a distance, a displaced
-/// one, is followed down its gradient to a surface point, not always the nearest.) The gradient's offset is `eps`, grown with the
-/// point's distance from the origin and with its value (at 1000 out, an offset
+/// one, is followed down its gradient to a surface point, not always the
+/// nearest.) The gradient's offset is `eps`, grown with the point's distance
+/// from the origin and with its value (at 1000 out, an offset
 /// of a thousandth is a few roundings of the point: the gradient came out 2%
 /// short and the step crossed to the far side). Returns `p` unchanged where the
 /// gradient vanishes.
