@@ -478,6 +478,16 @@ pub fn widened(view: Rect) -> Rect {
     Rect::new(c - half, c + half)
 }
 
+/// Where a 2D scene's shapes lie, per axis as far as that is finite
+/// ([`Sdf::finite_span`]: a ground line beside circles holds both); on an axis
+/// where nothing is finite, `fallback`'s extent (all of `fallback` where
+/// nothing is on either).
+pub fn shapes_extent(scene: &Sdf, fallback: Rect) -> Rect {
+    let on = |k: usize, lo: f32, hi: f32| scene.finite_span(k).unwrap_or((lo, hi));
+    let ((x0, x1), (y0, y1)) = (on(0, fallback.min.x, fallback.max.x), on(1, fallback.min.y, fallback.max.y));
+    Rect::new(Vec2::new(x0, y0), Vec2::new(x1, y1))
+}
+
 /// How far a view reaches from 0: its farthest coordinate.
 fn reach(view: &Rect) -> f32 {
     view.min.abs().max_element().max(view.max.abs().max_element())
@@ -490,17 +500,7 @@ fn fit_view(kind: FigureKind, scene: &Sdf, origin: Vec2, point: Vec2, eps: f32, 
         let h = (4.0 * eps).max(0.3);
         return Rect::new(point - Vec2::new(h * 1.6, h), point + Vec2::new(h * 1.6, h));
     }
-    // (per axis the shapes' finite extent; on an axis they have none on, the
-    // default view's)
-    let (x, y) = (scene.finite_span(0), scene.finite_span(1));
-    let mut r = if x.is_none() && y.is_none() {
-        fallback
-    } else {
-        let on = |s: Option<(f32, f32)>, lo: f32, hi: f32| s.unwrap_or((lo, hi));
-        let (x0, x1) = on(x, fallback.min.x, fallback.max.x);
-        let (y0, y1) = on(y, fallback.min.y, fallback.max.y);
-        Rect::new(Vec2::new(x0, y0), Vec2::new(x1, y1))
-    };
+    let mut r = shapes_extent(scene, fallback);
     if kind != FigureKind::Field {
         r = r.include(origin);
     }

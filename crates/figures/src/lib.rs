@@ -46,7 +46,7 @@ pub use error::FigureError;
 pub use field2::Field2;
 pub use figure::{
     FigureKind, FigureOptions, MAX_COORD, MAX_RAYS, MAX_SAMPLES, MAX_SIZE, MAX_STEPS, MIN_SIZE, MIN_VIEW,
-    MIN_VIEW_SHARE, check, narrowest_view, render, render_while, view_rule, widened,
+    MIN_VIEW_SHARE, check, narrowest_view, render, render_while, shapes_extent, view_rule, widened,
 };
 pub use grid::{FieldGrid, Rect, simplify_loop};
 pub use probe::{Probe, ProbeSample, probe, project_to_surface};

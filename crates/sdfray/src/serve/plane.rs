@@ -408,15 +408,7 @@ fn default_view(f: &PlaneField, aspect: f32) -> Rect {
         return Rect::new(c - half, c + half);
     }
     let fallback = Rect::new(Vec2::new(-2.6, -1.3), Vec2::new(2.6, 1.8));
-    let span = |k: usize| f.field.sdf().finite_span(k);
-    let r = match (span(0), span(1)) {
-        (None, None) => fallback,
-        (x, y) => {
-            let (x0, x1) = x.unwrap_or((fallback.min.x, fallback.max.x));
-            let (y0, y1) = y.unwrap_or((fallback.min.y, fallback.max.y));
-            Rect::new(Vec2::new(x0, y0), Vec2::new(x1, y1))
-        }
-    };
+    let r = sdfray_figures::shapes_extent(f.field.sdf(), fallback);
     let r = if r.size().max_element() < 1e3 { r } else { fallback };
     sdfray_figures::widened(r.expand(0.15 * r.size().max_element().max(0.1)))
 }
